@@ -1,0 +1,166 @@
+"""VTK pipeline algorithms for pvtexmap (``pvtexmap.filters``).
+
+Each is a ``VTKPythonAlgorithmBase`` with one ``vtkPolyData`` input and one
+output, used like VTK's own C++ filters::
+
+    from vtkmodules.vtkFiltersSources import vtkSphereSource
+    from pvtexmap.filters import TextureMapToSphere
+
+    source = vtkSphereSource()
+    mapper = TextureMapToSphere()
+    mapper.SetInputConnection(source.GetOutputPort())
+    mapper.SetUp(0, 0, 1)
+    mapper.Update()
+    mapped = mapper.GetOutput()
+
+Every option has a VTK-style ``SetX``/``GetX`` pair (``Set`` calls
+``Modified()`` when the value changes; booleans also get ``XOn``/``XOff``).
+They give exactly what the ``mesh.texmap`` accessor gives. A bad input or
+option is reported through VTK's error mechanism (an ``ErrorEvent`` carrying
+the accessor's message) and leaves the output empty. Only numpy and vtkmodules
+are imported, so the filters run in ParaView's ``pvbatch`` too.
+"""
+
+from __future__ import annotations
+
+from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
+from vtkmodules.vtkCommonCore import vtkCommand, vtkOutputWindow
+from vtkmodules.vtkCommonDataModel import vtkPolyData
+
+from .. import ops
+
+__all__ = [
+    "TextureMapToAtlas",
+    "TextureMapToCube",
+    "TextureMapToCylinder",
+    "TextureMapToPlane",
+    "TextureMapToSphere",
+]
+
+
+def _vtk_value(args):
+    """``SetX(1, 2, 3)`` and ``SetX((1, 2, 3))`` both mean the tuple."""
+    if len(args) == 1:
+        value = args[0]
+        return tuple(value) if isinstance(value, (list, tuple)) else value
+    return tuple(args)
+
+
+class PolyDataFilter(VTKPythonAlgorithmBase):
+    """Base of the pvtexmap filters: PolyData in, PolyData out, options as Set/Get.
+
+    Subclasses name the operation (a function of :mod:`pvtexmap.ops`) and the
+    options with their defaults; ``SetX``/``GetX`` are made from ``_options``.
+    """
+
+    _operation = None
+    _options: dict = {}
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        for key, default in cls._options.items():
+            name = "".join(part.capitalize() for part in key.split("_"))
+            cls._add_accessors(key, name, isinstance(default, bool))
+
+    @classmethod
+    def _add_accessors(cls, key, name, boolean):
+        def setter(self, *args):
+            value = _vtk_value(args)
+            if self._values[key] != value:
+                self._values[key] = value
+                self.Modified()
+
+        def getter(self):
+            return self._values[key]
+
+        setter.__doc__ = f"Set the {key!r} option (see pvtexmap.ops.{cls._operation.__name__})."
+        getter.__doc__ = f"Get the {key!r} option."
+        setattr(cls, f"Set{name}", setter)
+        setattr(cls, f"Get{name}", getter)
+        if boolean:
+            setattr(cls, f"{name}On", lambda self: setter(self, True))
+            setattr(cls, f"{name}Off", lambda self: setter(self, False))
+
+    def __init__(self):
+        super().__init__(nInputPorts=1, inputType="vtkPolyData",
+                         nOutputPorts=1, outputType="vtkPolyData")
+        self._values = dict(self._options)
+
+    def SetInputData(self, data):
+        """Use ``data`` (a vtkPolyData) as the input, like VTK's C++ filters."""
+        self.SetInputDataObject(0, data)
+
+    def GetOutput(self):
+        """The output vtkPolyData (after ``Update()``)."""
+        return self.GetOutputDataObject(0)
+
+    def _kwargs(self):
+        return dict(self._values)
+
+    def RequestData(self, request, inInfo, outInfo):
+        mesh = vtkPolyData.GetData(inInfo[0])
+        try:
+            result = type(self)._operation(
+                mesh, progress=lambda fraction, stage: self.UpdateProgress(fraction),
+                **self._kwargs(),
+            )
+        except (ValueError, TypeError) as error:
+            message = f"{type(self).__name__}: {error}"
+            vtkOutputWindow.GetInstance().DisplayErrorText(message)
+            self.InvokeEvent(vtkCommand.ErrorEvent, message)
+            return 0
+        vtkPolyData.GetData(outInfo).ShallowCopy(result)
+        return 1
+
+
+class TextureMapToPlane(PolyDataFilter):
+    """Planar texture coordinates (like ``vtkTextureMapToPlane``, see ``mesh.texmap.planar``).
+
+    Options: ``Origin``, ``PointU``, ``PointV`` (all three, or None to fit the plane).
+    """
+
+    _operation = staticmethod(ops.planar)
+    _options = {"origin": None, "point_u": None, "point_v": None}
+
+
+class TextureMapToSphere(PolyDataFilter):
+    """Spherical texture coordinates with split seams (see ``mesh.texmap.spherical``).
+
+    Options: ``Center`` (None: bounding-box centre), ``Up``, ``SplitSeams``.
+    """
+
+    _operation = staticmethod(ops.spherical)
+    _options = {"center": None, "up": (0.0, 1.0, 0.0), "split_seams": True}
+
+
+class TextureMapToCylinder(PolyDataFilter):
+    """Cylindrical texture coordinates with split seams (see ``mesh.texmap.cylindrical``).
+
+    Options: ``Center``, ``Axis``, ``SplitSeams``.
+    """
+
+    _operation = staticmethod(ops.cylindrical)
+    _options = {"center": None, "axis": (0.0, 1.0, 0.0), "split_seams": True}
+
+
+class TextureMapToCube(PolyDataFilter):
+    """Cube-map texture coordinates (see ``mesh.texmap.cube``).
+
+    Options: ``Layout`` ("cross" or "faces"), ``Center``, ``Size``.
+    """
+
+    _operation = staticmethod(ops.cube)
+    _options = {"layout": "cross", "center": None, "size": None}
+
+
+class TextureMapToAtlas(PolyDataFilter):
+    """Automatic xatlas UV atlas (see ``mesh.texmap.atlas``).
+
+    Options: ``Options``, a dict of xatlas chart and pack options.
+    """
+
+    _operation = staticmethod(ops.atlas)
+    _options = {"options": None}
+
+    def _kwargs(self):
+        return dict(self._values["options"] or {})

@@ -1,0 +1,25 @@
+"""pvtexmap: texture coordinates with real seams, MikkTSpace tangents and normal maps.
+
+The core functions here take and return numpy arrays. Meshes get the same
+operations through the PyVista accessor ``mesh.texmap`` (registered through
+the ``pyvista.accessors`` entry point), the VTK algorithms in
+:mod:`pvtexmap.filters` and the ``pvtexmap`` command line.
+"""
+
+from .atlas import atlas_uv
+from .seams import Split, split_points, split_seams
+from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Split",
+    "atlas_uv",
+    "cube_uv",
+    "cylindrical_uv",
+    "planar_uv",
+    "spherical_uv",
+    "split_points",
+    "split_seams",
+    "wrap_corners",
+]

@@ -1,0 +1,81 @@
+"""Argument checks shared by the core functions.
+
+Every public entry point checks its input here and raises a ``ValueError`` or
+``TypeError`` that says what was wrong and how to fix it, so no bad input gets
+as far as producing NaN.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def as_points(points, name="points"):
+    """Return ``points`` as a finite ``(N, 3)`` float array (no copy when possible).
+
+    Parameters
+    ----------
+    points : (N, 3) array_like
+        Point coordinates.
+    name : str, optional
+        Name used in error messages.
+
+    Returns
+    -------
+    (N, 3) numpy.ndarray
+        float32 or float64, whichever ``points`` was (other types become float64).
+    """
+    arr = np.asarray(points)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be a numeric (N, 3) array, got dtype {arr.dtype}")
+    if arr.dtype not in (np.float32, np.float64):
+        arr = arr.astype(np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"{name} must have shape (N, 3), got {arr.shape}")
+    if arr.shape[0] == 0:
+        raise ValueError(f"{name} is empty; the mesh has no points to map")
+    if not np.isfinite(arr).all():
+        bad = int(np.count_nonzero(~np.isfinite(arr).all(axis=1)))
+        raise ValueError(
+            f"{name} contains {bad} point(s) with NaN or infinite coordinates; "
+            "remove or repair them first (for example with mesh.clean())"
+        )
+    return arr
+
+
+def as_triangles(triangles, n_points):
+    """Return ``triangles`` as an ``(M, 3)`` integer array of valid point ids."""
+    tri = np.asarray(triangles)
+    if tri.dtype.kind not in "iu":
+        raise TypeError(f"triangles must be integer point ids, got dtype {tri.dtype}")
+    if tri.ndim != 2 or tri.shape[1] != 3:
+        raise ValueError(f"triangles must have shape (M, 3), got {tri.shape}")
+    if tri.size and (tri.min() < 0 or tri.max() >= n_points):
+        raise ValueError(
+            f"triangles refer to point ids outside 0..{n_points - 1}; "
+            "the connectivity does not match the points"
+        )
+    return tri
+
+
+def as_vector(vector, name, *, unit=True):
+    """Return a finite, non-zero 3-vector (normalized when ``unit``)."""
+    vec = np.asarray(vector, dtype=np.float64)
+    if vec.shape != (3,):
+        raise ValueError(f"{name} must be a 3-vector, got shape {vec.shape}")
+    if not np.isfinite(vec).all():
+        raise ValueError(f"{name} must be finite, got {vec.tolist()}")
+    norm = float(np.linalg.norm(vec))
+    if unit:
+        if norm == 0.0:
+            raise ValueError(f"{name} must be a non-zero direction, got {vec.tolist()}")
+        vec = vec / norm
+    return vec
+
+
+def as_choice(value, name, choices):
+    """Return ``value`` if it is one of ``choices``, else say which are valid."""
+    if value not in choices:
+        valid = ", ".join(repr(c) for c in choices)
+        raise ValueError(f"unknown {name} {value!r}; use one of {valid}")
+    return value

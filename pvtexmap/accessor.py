@@ -1,0 +1,221 @@
+"""The ``mesh.texmap`` accessor on every ``pyvista.DataSet``.
+
+Registered through the ``pyvista.accessors`` entry point, so it works after
+``pip install pvtexmap`` without ``import pvtexmap``. Every method returns a
+new ``pyvista.PolyData`` and leaves the mesh unchanged.
+"""
+
+from __future__ import annotations
+
+import pyvista as pv
+
+from . import ops
+
+
+def _progress(enabled, title):
+    """A ``progress(fraction, stage)`` callback drawing a tqdm bar, or None."""
+    if not enabled:
+        return None
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=100, desc=title, leave=False)
+
+    def update(fraction, stage):
+        bar.set_postfix_str(stage)
+        bar.update(int(fraction * 100) - bar.n)
+        if fraction >= 1.0:
+            bar.close()
+
+    return update
+
+
+def _run(operation, mesh, progress_bar, **kwargs):
+    return pv.wrap(operation(mesh, progress=_progress(progress_bar, operation.__name__), **kwargs))
+
+
+@pv.register_dataset_accessor("texmap", pv.DataSet)
+class TexmapAccessor:
+    """Texture mapping, tangent frames and normal maps for a PyVista mesh.
+
+    Parameters
+    ----------
+    mesh : pyvista.DataSet
+        The mesh; methods need a ``pyvista.PolyData`` surface.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> mapped = pv.Sphere().texmap.spherical()
+    >>> mapped.active_texture_coordinates.shape[1]
+    2
+    """
+
+    def __init__(self, mesh):
+        self._mesh = mesh
+
+    def planar(self, *, origin=None, point_u=None, point_v=None, progress_bar=False):
+        """Planar texture coordinates.
+
+        With no arguments the least-squares plane through the points is used:
+        u follows the world axis with the largest projection on the plane,
+        ``v = cross(normal, u)``, both scaled to [0, 1] over the mesh. With
+        ``origin``, ``point_u`` and ``point_v`` they mean what VTK's origin,
+        point1 and point2 mean. See :func:`pvtexmap.planar_uv`.
+
+        Parameters
+        ----------
+        origin, point_u, point_v : sequence[float], optional
+            The plane: the points that get uv (0, 0), (1, 0) and (0, 1).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active ``"Texture Coordinates"``.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> plane = pv.Plane(i_size=1, j_size=1).texmap.planar()
+        >>> plane.active_texture_coordinates.min(), plane.active_texture_coordinates.max()
+        (np.float32(0.0), np.float32(1.0))
+        """
+        return _run(ops.planar, self._mesh, progress_bar,
+                    origin=origin, point_u=point_u, point_v=point_v)
+
+    def spherical(self, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True,
+                  progress_bar=False):
+        """Spherical texture coordinates with the seam split.
+
+        The seed's formula: for the unit direction d from ``center``,
+        ``U = 1 - atan2(d.z, d.x) / 2 pi`` and ``V = 1 - acos(d.y) / pi`` (in
+        the frame where ``up`` is +y). With ``split_seams`` no triangle spans
+        the u wrap (its low side gets u + 1) and each pole corner takes the mean
+        u of its triangle's other corners; split points carry all point data
+        and record ``vtkOriginalPointIds``.
+
+        Parameters
+        ----------
+        center : sequence[float], optional
+            Centre of the projection; the centre of the bounding box by default.
+        up : sequence[float], default: (0, 1, 0)
+            The polar axis.
+        split_seams : bool, default: True
+            Split points on the seam and at the poles.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active ``"Texture Coordinates"``.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> sphere = pv.Sphere()
+        >>> mapped = sphere.texmap.spherical()
+        >>> mapped.n_points > sphere.n_points
+        True
+        """
+        return _run(ops.spherical, self._mesh, progress_bar,
+                    center=center, up=up, split_seams=split_seams)
+
+    def cylindrical(self, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True,
+                    progress_bar=False):
+        """Cylindrical texture coordinates with the seam split.
+
+        u is the angle around ``axis`` as in :meth:`spherical`; v is the height
+        along the axis, scaled to [0, 1] over the mesh.
+
+        Parameters
+        ----------
+        center : sequence[float], optional
+            A point on the axis; the centre of the bounding box by default.
+        axis : sequence[float], default: (0, 1, 0)
+            The cylinder axis.
+        split_seams : bool, default: True
+            Split points on the seam and on the axis.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active ``"Texture Coordinates"``.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> mesh = pv.Cylinder(direction=(0, 1, 0)).texmap.cylindrical()
+        >>> float(mesh.active_texture_coordinates[:, 1].max())
+        1.0
+        """
+        return _run(ops.cylindrical, self._mesh, progress_bar,
+                    center=center, axis=axis, split_seams=split_seams)
+
+    def cube(self, *, layout="cross", center=None, size=None, progress_bar=False):
+        """Cube-map texture coordinates, one face per dominant normal axis.
+
+        ``layout="cross"`` puts the faces in a 4 x 3 cross (for a 4:3 image)::
+
+                  +Y
+             -X   +Z   +X   -Z
+                  -Y
+
+        ``layout="faces"`` gives each face all of [0, 1]^2. On a cube the cross
+        has exactly 7 cut edges. See :func:`pvtexmap.cube_uv`.
+
+        Parameters
+        ----------
+        layout : {"cross", "faces"}, default: "cross"
+            Where the faces go in texture space.
+        center : sequence[float], optional
+            Centre of the cube; the centre of the bounding box by default.
+        size : float, optional
+            Edge length of the cube; the largest extent of the bounds by default.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active ``"Texture Coordinates"``, points split at the
+            face boundaries.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> box = pv.Cube().triangulate().texmap.cube()
+        >>> box.n_points
+        14
+        """
+        return _run(ops.cube, self._mesh, progress_bar,
+                    layout=layout, center=center, size=size)
+
+    def atlas(self, *, progress_bar=False, **options):
+        """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1].
+
+        Parameters
+        ----------
+        progress_bar : bool, default: False
+            Show a progress bar.
+        **options
+            xatlas chart and pack options by name (``max_chart_area``,
+            ``max_cost``, ``padding``, ``resolution``, ...); see
+            :func:`pvtexmap.atlas_uv`.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active ``"Texture Coordinates"``, split at chart seams.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> mesh = pv.Sphere(theta_resolution=12, phi_resolution=12).texmap.atlas()
+        >>> bool(mesh.active_texture_coordinates.max() <= 1.0)
+        True
+        """
+        return _run(ops.atlas, self._mesh, progress_bar, **options)

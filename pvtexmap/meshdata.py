@@ -1,0 +1,224 @@
+"""The only module that reads or writes VTK data.
+
+It turns a ``vtkPolyData`` into numpy arrays (:class:`Surface`) and arrays back
+into a new ``vtkPolyData`` (:meth:`Surface.output`). When points are split it
+carries every point-data array over to the copies and records
+``vtkOriginalPointIds``; cell data, verts and lines pass through. The input is
+never modified. Only numpy and vtkmodules are imported here (no pyvista), so
+the VTK filters work in ParaView's Python too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
+from vtkmodules.vtkCommonDataModel import (
+    vtkCellArray,
+    vtkDataSet,
+    vtkDataSetAttributes,
+    vtkPolyData,
+)
+from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+
+ORIGINAL_IDS = "vtkOriginalPointIds"
+_CELL_IDS = "__pvtexmap_cell_ids"
+
+
+def as_polydata(mesh):
+    """Return ``mesh`` if it is a ``vtkPolyData``; otherwise say what to do."""
+    if isinstance(mesh, vtkPolyData):
+        return mesh
+    if isinstance(mesh, vtkDataSet):
+        raise TypeError(
+            f"pvtexmap works on surface meshes (PolyData), got {type(mesh).__name__}; "
+            "call mesh.extract_surface() first"
+        )
+    raise TypeError(
+        f"expected a pyvista.PolyData or vtkPolyData, got {type(mesh).__name__}"
+    )
+
+
+def _to_vtk(array, name):
+    array = np.ascontiguousarray(array)
+    vtk_array = numpy_to_vtk(array, deep=False)
+    vtk_array.SetName(name)
+    return vtk_array
+
+
+def _cells(triangles):
+    conn = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1)
+    offsets = np.arange(0, conn.size + 1, 3, dtype=np.int64)
+    cells = vtkCellArray()
+    cells.SetData(_to_vtk(offsets, "offsets"), _to_vtk(conn, "connectivity"))
+    return cells
+
+
+def _take(attributes, rows, n_keep):
+    """New attributes: the first ``n_keep`` rows as they are, then ``rows``."""
+    out = vtkDataSetAttributes.SafeDownCast(attributes.NewInstance())
+    for i in range(attributes.GetNumberOfArrays()):
+        arr = attributes.GetAbstractArray(i)
+        np_arr = vtk_to_numpy(arr) if arr.IsNumeric() else None
+        if np_arr is not None:
+            new = _to_vtk(np.concatenate([np_arr[:n_keep], np_arr[rows]]), arr.GetName())
+        else:  # strings and other non-numeric arrays: VTK's own tuple copy
+            new = arr.NewInstance()
+            new.SetName(arr.GetName())
+            new.SetNumberOfComponents(arr.GetNumberOfComponents())
+            ids = np.concatenate([np.arange(n_keep), rows])
+            src = vtkIdList()
+            dst = vtkIdList()
+            for j, k in enumerate(ids.tolist()):
+                src.InsertNextId(k)
+                dst.InsertNextId(j)
+            new.InsertTuples(dst, src, arr)
+        out.AddArray(new)
+    for role in range(vtkDataSetAttributes.NUM_ATTRIBUTES):
+        active = attributes.GetAbstractAttribute(role)
+        if active is not None and active.GetName():
+            out.SetActiveAttribute(active.GetName(), role)
+    return out
+
+
+class Surface:
+    """A triangulated view of a PolyData as numpy arrays.
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+        The input; never modified.
+
+    Attributes
+    ----------
+    points : (N, 3) float array
+        The points (a view of the input's).
+    triangles : (M, 3) int64 array
+        The polygons and strips as triangles (polygons triangulated).
+    """
+
+    def __init__(self, mesh):
+        mesh = as_polydata(mesh)
+        if mesh.GetNumberOfPoints() == 0:
+            raise ValueError("the mesh is empty (it has no points); there is nothing to map")
+        self.mesh = mesh
+        self.points = vtk_to_numpy(mesh.GetPoints().GetData())
+        polys = mesh.GetPolys()
+        self._n_other = mesh.GetNumberOfVerts() + mesh.GetNumberOfLines()
+        if mesh.GetNumberOfStrips() == 0 and polys.IsHomogeneous() in (3, 0):
+            self.triangles = vtk_to_numpy(polys.GetConnectivityArray()).reshape(-1, 3)
+            self._cell_rows = None
+        else:
+            self.triangles, self._cell_rows = self._triangulate(mesh)
+        if self.triangles.shape[0] == 0:
+            raise ValueError(
+                "the mesh has no polygons to map (only verts or lines); "
+                "texture coordinates need a surface"
+            )
+        if not np.isfinite(self.points).all():
+            raise ValueError(
+                "the mesh has points with NaN or infinite coordinates; remove or repair them "
+                "first (for example with mesh.clean())"
+            )
+
+    def _triangulate(self, mesh):
+        """Triangulate polygons and strips, remembering each triangle's source cell."""
+        faces = vtkPolyData()
+        faces.SetPoints(mesh.GetPoints())
+        faces.SetPolys(mesh.GetPolys())
+        faces.SetStrips(mesh.GetStrips())
+        n_faces = mesh.GetNumberOfPolys() + mesh.GetNumberOfStrips()
+        ids = np.arange(self._n_other, self._n_other + n_faces, dtype=np.int64)
+        faces.GetCellData().AddArray(_to_vtk(ids, _CELL_IDS))
+        tri = vtkTriangleFilter()
+        tri.SetInputData(faces)
+        tri.PassVertsOff()
+        tri.PassLinesOff()
+        tri.Update()
+        out = tri.GetOutput()
+        triangles = vtk_to_numpy(out.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+        rows = vtk_to_numpy(out.GetCellData().GetArray(_CELL_IDS))
+        return triangles.astype(np.int64), rows.astype(np.int64)
+
+    @property
+    def n_points(self):
+        return self.points.shape[0]
+
+    def bounds_center(self):
+        """Centre of the bounding box, (3,) float64."""
+        b = self.mesh.GetBounds()
+        return np.array([(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2])
+
+    def point_array(self, role):
+        """The active ``"tcoords"``, ``"normals"`` or ``"tangents"`` array, or None."""
+        pd = self.mesh.GetPointData()
+        arr = {"tcoords": pd.GetTCoords, "normals": pd.GetNormals, "tangents": pd.GetTangents}[
+            role
+        ]()
+        return None if arr is None else vtk_to_numpy(arr)
+
+    def output(self, *, triangles=None, source=None, arrays=()):
+        """Build the new PolyData.
+
+        Parameters
+        ----------
+        triangles : (M, 3) int array, optional
+            New connectivity (after a split); the surface's own by default.
+        source : (S,) int array, optional
+            Source ids of the appended points. Giving it (even empty) records
+            ``vtkOriginalPointIds``.
+        arrays : iterable of (name, (N + S, ...) array, role)
+            New point arrays; role is None, ``"tcoords"``, ``"normals"`` or
+            ``"tangents"`` (the array becomes the active one of that role).
+
+        Returns
+        -------
+        vtkPolyData
+            A new mesh; the input's arrays are shared, never modified.
+        """
+        mesh = self.mesh
+        out = vtkPolyData()
+        out.SetVerts(mesh.GetVerts())
+        out.SetLines(mesh.GetLines())
+        if triangles is None and self._cell_rows is None:
+            out.SetPolys(mesh.GetPolys())
+        else:
+            out.SetPolys(_cells(self.triangles if triangles is None else triangles))
+        if self._cell_rows is None:
+            out.GetCellData().ShallowCopy(mesh.GetCellData())
+        else:
+            out.GetCellData().ShallowCopy(
+                _take(mesh.GetCellData(), self._cell_rows, self._n_other)
+            )
+        if source is None:
+            out.SetPoints(mesh.GetPoints())
+            out.GetPointData().ShallowCopy(mesh.GetPointData())
+        else:
+            source = np.asarray(source, dtype=np.int64)
+            points = vtkPoints()
+            points.SetData(
+                _to_vtk(np.concatenate([self.points, self.points[source]]), "Points")
+            )
+            out.SetPoints(points)
+            out.GetPointData().ShallowCopy(_take(mesh.GetPointData(), source, self.n_points))
+            if out.GetPointData().GetAbstractArray(ORIGINAL_IDS) is None:
+                ids = np.concatenate([np.arange(self.n_points, dtype=np.int64), source])
+                out.GetPointData().AddArray(_to_vtk(ids, ORIGINAL_IDS))
+        out.GetFieldData().ShallowCopy(mesh.GetFieldData())
+        pd = out.GetPointData()
+        for name, values, role in arrays:
+            vtk_array = _to_vtk(values, name)
+            if role is None:
+                pd.AddArray(vtk_array)
+            else:
+                {"tcoords": pd.SetTCoords, "normals": pd.SetNormals,
+                 "tangents": pd.SetTangents}[role](vtk_array)
+        return out
+
+
+def copy_output(algorithm_output, result):
+    """Shallow-copy ``result`` into a VTK pipeline's output object."""
+    output = vtkPolyData.GetData(algorithm_output)
+    output.ShallowCopy(result)
+    return output
+

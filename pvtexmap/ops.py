@@ -1,0 +1,98 @@
+"""Mesh-in, mesh-out operations shared by every front end.
+
+Each function takes a ``vtkPolyData`` (a ``pyvista.PolyData`` is one), reads it
+through :class:`pvtexmap.meshdata.Surface`, calls the core and returns a new
+``vtkPolyData``. The accessor, the VTK filters and the command line are thin
+wrappers over these, so all three give the same result. No pyvista here.
+
+``progress``, where accepted, is a callable ``progress(fraction, stage)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import uv as _uv
+from .meshdata import Surface
+from .seams import split_points, split_seams
+
+TCOORDS = "Texture Coordinates"
+
+
+def _report(progress, fraction, stage):
+    if progress is not None:
+        progress(fraction, stage)
+
+
+def _tcoords_output(surface, split):
+    """Output with the split applied and its values as active float32 tcoords."""
+    arrays = [(TCOORDS, split.values.astype(np.float32), "tcoords")]
+    return surface.output(triangles=split.triangles, source=split.source, arrays=arrays)
+
+
+def planar(mesh, *, origin=None, point_u=None, point_v=None, progress=None):
+    """Planar texture coordinates (see :func:`pvtexmap.planar_uv`)."""
+    surface = Surface(mesh)
+    _report(progress, 0.1, "fitting plane")
+    uv = _uv.planar_uv(
+        surface.points, origin=origin, point_u=point_u, point_v=point_v,
+        normals=surface.point_array("normals"),
+    )
+    _report(progress, 0.9, "writing")
+    return surface.output(arrays=[(TCOORDS, uv.astype(np.float32), "tcoords")])
+
+
+def _periodic(surface, uv, on_axis, split, progress):
+    if not split:
+        return surface.output(arrays=[(TCOORDS, uv.astype(np.float32), "tcoords")])
+    _report(progress, 0.5, "splitting seams")
+    corners, corner_uv = _uv.wrap_corners(surface.triangles, uv, on_axis)
+    _report(progress, 0.7, "writing")
+    return _tcoords_output(surface, split_points(surface.triangles, uv, corners, corner_uv))
+
+
+def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True, progress=None):
+    """Spherical texture coordinates (see :func:`pvtexmap.spherical_uv`)."""
+    surface = Surface(mesh)
+    center = surface.bounds_center() if center is None else center
+    _report(progress, 0.1, "projecting")
+    uv, on_axis = _uv.spherical_uv(surface.points, center=center, up=up)
+    return _periodic(surface, uv, on_axis, split_seams, progress)
+
+
+def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True, progress=None):
+    """Cylindrical texture coordinates (see :func:`pvtexmap.cylindrical_uv`)."""
+    surface = Surface(mesh)
+    center = surface.bounds_center() if center is None else center
+    _report(progress, 0.1, "projecting")
+    uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=axis)
+    return _periodic(surface, uv, on_axis, split_seams, progress)
+
+
+def cube(mesh, *, layout="cross", center=None, size=None, progress=None):
+    """Cube-map texture coordinates (see :func:`pvtexmap.cube_uv`)."""
+    surface = Surface(mesh)
+    _report(progress, 0.1, "projecting")
+    corner_uv = _uv.cube_uv(
+        surface.points, surface.triangles, layout=layout, center=center, size=size
+    )
+    _report(progress, 0.5, "splitting seams")
+    split = split_seams(
+        surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
+    )
+    _report(progress, 0.8, "writing")
+    return _tcoords_output(surface, split)
+
+
+def atlas(mesh, *, progress=None, **options):
+    """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_uv`)."""
+    from .atlas import atlas_uv
+
+    surface = Surface(mesh)
+    _report(progress, 0.1, "computing charts")
+    corner_uv = atlas_uv(surface.points, surface.triangles, **options)
+    _report(progress, 0.8, "splitting seams")
+    split = split_seams(
+        surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
+    )
+    return _tcoords_output(surface, split)

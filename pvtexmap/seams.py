@@ -1,0 +1,137 @@
+"""The generic seam splitter.
+
+A point carries one value per array, so wherever the corners of one point need
+different values (the u wrap of a sphere, a pole, cube faces, atlas charts,
+mirrored tangent frames) the point is split. Every mapping in pvtexmap hands its
+per-corner values to the functions here; nothing else splits points.
+
+Original points keep their ids and order; the copies are appended after them,
+and ``source`` says which original point each copy came from.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class Split(NamedTuple):
+    """Result of a seam split.
+
+    Attributes
+    ----------
+    triangles : (M, 3) int64
+        Connectivity with split corners pointing at the new points.
+    source : (S,) int64
+        For each new point ``N + i``, the id of the point it was copied from.
+    values : (N + S, K)
+        Per-point values, originals first, then one row per new point.
+    """
+
+    triangles: np.ndarray
+    source: np.ndarray
+    values: np.ndarray
+
+
+def split_points(triangles, point_values, corners, corner_values):
+    """Split points at the given corners (sparse form).
+
+    Corners listed in ``corners`` need a value other than their point's; all
+    listed corners of one point with the same value share one new point.
+
+    Parameters
+    ----------
+    triangles : (M, 3) int array
+        Triangle connectivity.
+    point_values : (N, K) array
+        The value each point keeps for its unlisted corners.
+    corners : (C,) int array
+        Flat corner indices into ``triangles.ravel()`` whose value differs.
+    corner_values : (C, K) array
+        The value each listed corner needs.
+
+    Returns
+    -------
+    Split
+        New connectivity, source ids of the appended points and all values.
+
+    Examples
+    --------
+    Two triangles share the edge 1-2; give the second one its own copy of
+    point 2 with another value.
+
+    >>> import numpy as np
+    >>> from pvtexmap import split_points
+    >>> tri = np.array([[0, 1, 2], [2, 1, 3]])
+    >>> vals = np.array([[0.0], [1.0], [2.0], [3.0]])
+    >>> out = split_points(tri, vals, np.array([3]), np.array([[9.0]]))
+    >>> out.triangles.tolist(), out.source.tolist(), out.values.ravel().tolist()
+    ([[0, 1, 2], [4, 1, 3]], [2], [0.0, 1.0, 2.0, 3.0, 9.0])
+    """
+    triangles = np.asarray(triangles)
+    point_values = np.asarray(point_values)
+    corners = np.asarray(corners, dtype=np.int64).ravel()
+    n_points = point_values.shape[0]
+    if corners.size == 0:
+        return Split(triangles, np.zeros(0, np.int64), point_values)
+    corner_values = np.asarray(corner_values, dtype=point_values.dtype).reshape(
+        corners.size, -1
+    )
+    flat = triangles.reshape(-1)
+    pid = flat[corners].astype(np.int64)
+    # One new point per distinct (point id, value): sort the keys row-wise.
+    keys = np.column_stack([pid.astype(np.float64), corner_values.astype(np.float64)])
+    uniq, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    source = pid[first]
+    new_flat = flat.astype(np.int64, copy=True)
+    new_flat[corners] = n_points + inverse.ravel()
+    values = np.concatenate([point_values, corner_values[first]])
+    return Split(new_flat.reshape(-1, 3), source, values)
+
+
+def split_seams(triangles, corner_values, *, point_values=None):
+    """Split points wherever their corners carry different values (dense form).
+
+    Parameters
+    ----------
+    triangles : (M, 3) int array
+        Triangle connectivity.
+    corner_values : (M, 3, K) array
+        The value every triangle corner needs.
+    point_values : (N, K) array, optional
+        Values of points that no triangle uses (and the preferred value of the
+        others). By default a point keeps the value of its last corner and
+        points outside every triangle get zeros.
+
+    Returns
+    -------
+    Split
+        New connectivity, source ids of the appended points and all values.
+
+    Examples
+    --------
+    A cube-like case: point 1 is used with two different values.
+
+    >>> import numpy as np
+    >>> from pvtexmap import split_seams
+    >>> tri = np.array([[0, 1, 2], [1, 3, 2]])
+    >>> cv = np.array([[[0.0], [1.0], [2.0]], [[5.0], [3.0], [2.0]]])
+    >>> out = split_seams(tri, cv)
+    >>> out.triangles.tolist(), out.source.tolist()
+    ([[0, 4, 2], [1, 3, 2]], [1])
+    """
+    triangles = np.asarray(triangles)
+    corner_values = np.asarray(corner_values)
+    n_corner = triangles.size
+    flat_values = corner_values.reshape(n_corner, -1)
+    flat = triangles.reshape(-1)
+    if point_values is None:
+        n_points = int(flat.max()) + 1 if flat.size else 0
+        point_values = np.zeros((n_points, flat_values.shape[1]), flat_values.dtype)
+        point_values[flat] = flat_values
+    else:
+        point_values = np.asarray(point_values, dtype=flat_values.dtype).copy()
+        point_values[flat] = flat_values
+    differ = np.flatnonzero((flat_values != point_values[flat]).any(axis=1))
+    return split_points(triangles, point_values, differ, flat_values[differ])

@@ -1,0 +1,356 @@
+"""Texture-coordinate projections (pure numpy; arrays in, arrays out).
+
+Conventions (see DESIGN.md): texture space is normalized, (u, v) in [0, 1]
+with v up. Per-point projections return ``(N, 2)`` arrays; where corners of one
+point need different coordinates the projection returns per-corner values or
+a sparse list of corner fixes, which :mod:`pvtexmap.seams` turns into split
+points.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import kernels
+from ._checks import as_choice, as_points, as_triangles, as_vector
+
+_WORLD_AXES = np.eye(3)
+
+
+def _frame_for_up(up):
+    """Rows: local x, up, local z; the identity for up = +y (the seed's frame)."""
+    up = as_vector(up, "up")
+    y = np.array([0.0, 1.0, 0.0])
+    if np.allclose(up, y):
+        return np.eye(3)
+    # Minimal rotation taking +y to ``up`` (Rodrigues), applied to the world x, z.
+    v = np.cross(y, up)
+    c = float(np.dot(y, up))
+    if np.linalg.norm(v) < 1e-12:  # up = -y: rotate half a turn about z
+        rot = np.diag([-1.0, -1.0, 1.0])
+    else:
+        vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+        rot = np.eye(3) + vx + vx @ vx / (1.0 + c)
+    return rot.T  # rows are the rotated x, y(=up), z axes
+
+
+def _bbox_center(points):
+    return (points.min(axis=0).astype(np.float64) + points.max(axis=0)) / 2.0
+
+
+def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
+    """Project points onto a plane and return normalized texture coordinates.
+
+    With no plane given, the least-squares plane through the points is used:
+    its normal is oriented along the mean of ``normals`` (or, without normals,
+    so that its largest component is positive); u follows the world axis (x,
+    then y, then z on ties) with the largest projection on the plane and
+    ``v = cross(normal, u)``; u and v are each scaled to [0, 1] over the points.
+
+    With ``origin``, ``point_u`` and ``point_v`` (VTK's origin, point1 and
+    point2), ``u = (p - origin) . a / |a|^2`` with ``a = point_u - origin`` and
+    likewise v, unscaled: points on ``point_u`` get u = 1.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates.
+    origin, point_u, point_v : (3,) float array, optional
+        The plane as VTK gives it; all three or none.
+    normals : (N, 3) float array, optional
+        Point normals, only used to orient the fitted plane.
+
+    Returns
+    -------
+    (N, 2) float64 array
+        Texture coordinates.
+
+    Examples
+    --------
+    The seed's unit square: (0.4, -0.25) maps to (0.9, 0.25).
+
+    >>> import numpy as np
+    >>> from pvtexmap import planar_uv
+    >>> pts = np.array([[-.5, -.5, 0], [.5, -.5, 0], [.5, .5, 0], [-.5, .5, 0], [.4, -.25, 0]])
+    >>> planar_uv(pts)[-1].round(12).tolist()
+    [0.9, 0.25]
+    """
+    points = as_points(points)
+    given = [x is not None for x in (origin, point_u, point_v)]
+    if any(given):
+        if not all(given):
+            raise ValueError(
+                "give all of origin, point_u and point_v to define the plane, "
+                "or none of them to fit it to the points"
+            )
+        origin = as_vector(origin, "origin", unit=False)
+        axes = np.stack(
+            [as_vector(point_u, "point_u", unit=False), as_vector(point_v, "point_v", unit=False)]
+        ) - origin
+        lengths2 = (axes * axes).sum(axis=1)
+        if np.any(lengths2 == 0.0):
+            raise ValueError("point_u and point_v must differ from origin")
+        if np.linalg.norm(np.cross(axes[0], axes[1])) <= 1e-12 * lengths2.max():
+            raise ValueError("origin, point_u and point_v are collinear; they must span a plane")
+        return (points - origin) @ (axes / lengths2[:, None]).T
+
+    center = _bbox_center(points)
+    local = points - center.astype(points.dtype)
+    cov = local.T.astype(np.float64) @ local.astype(np.float64) if points.dtype == np.float64 \
+        else (local.T @ local).astype(np.float64)
+    evals, evecs = np.linalg.eigh(cov)
+    if evals[1] <= 1e-12 * max(evals[2], np.finfo(float).tiny):
+        raise ValueError(
+            "the points are collinear (or a single point), so no plane fits them; "
+            "give origin, point_u and point_v"
+        )
+    normal = evecs[:, 0]
+    if normals is not None:
+        direction = np.asarray(normals, dtype=np.float64).mean(axis=0)
+    else:
+        direction = np.where(np.arange(3) == np.argmax(np.abs(normal)), 1.0, 0.0)
+    if np.dot(normal, direction) < 0.0:
+        normal = -normal
+    projected = _WORLD_AXES - np.outer(_WORLD_AXES @ normal, normal)
+    lengths = np.linalg.norm(projected, axis=1)
+    u_axis = projected[np.flatnonzero(lengths >= lengths.max() - 1e-9)[0]]
+    u_axis /= np.linalg.norm(u_axis)
+    v_axis = np.cross(normal, u_axis)
+    st = local @ np.stack([u_axis, v_axis]).T.astype(points.dtype)
+    lo = st.min(axis=0)
+    extent = st.max(axis=0) - lo
+    return (st - lo) / extent
+
+
+def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0)):
+    """Spherical texture coordinates per point, the seed's formula.
+
+    For the unit direction d from ``center`` (in the frame where ``up`` is +y):
+    ``phi = atan2(d.z, d.x)`` (+2 pi when negative), ``theta = acos(d.y)``,
+    ``U = 1 - phi / 2 pi``, ``V = 1 - theta / pi``.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates.
+    center : (3,) float array, optional
+        Centre of the projection; the centre of the bounding box by default.
+    up : (3,) float array, optional
+        The polar axis, +y by default.
+
+    Returns
+    -------
+    uv : (N, 2) float64 array
+        Texture coordinates.
+    on_axis : (N,) bool array
+        Points on the polar axis (the poles), whose u is undefined.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap import spherical_uv
+    >>> uv, pole = spherical_uv(np.array([[0.0, 0, -1], [0, 1, 0], [1, 0, 0]]), center=(0, 0, 0))
+    >>> uv.round(12).tolist(), pole.tolist()
+    [[0.25, 0.5], [1.0, 1.0], [1.0, 0.5]], [False, True, False]
+    """
+    return _around_axis(points, center, up, "up", spherical=True)
+
+
+def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
+    """Cylindrical texture coordinates per point.
+
+    u is the spherical u around ``axis``; v is the height along ``axis``
+    scaled to [0, 1] over the points.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates.
+    center : (3,) float array, optional
+        A point on the axis; the centre of the bounding box by default.
+    axis : (3,) float array, optional
+        Direction of the cylinder axis, +y by default.
+
+    Returns
+    -------
+    uv : (N, 2) float64 array
+        Texture coordinates.
+    on_axis : (N,) bool array
+        Points on the axis, whose u is undefined.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap import cylindrical_uv
+    >>> uv, _ = cylindrical_uv(np.array([[0.0, -1, -1], [1, 1, 0]]), center=(0, 0, 0))
+    >>> uv.round(12).tolist()
+    [[0.25, 0.0], [1.0, 1.0]]
+    """
+    uv, on_axis = _around_axis(points, center, axis, "axis", spherical=False)
+    lo, hi = uv[:, 1].min(), uv[:, 1].max()
+    if hi - lo <= 0.0:
+        raise ValueError(
+            "the mesh has no extent along the cylinder axis; choose another axis "
+            "or use planar mapping"
+        )
+    uv[:, 1] = (uv[:, 1] - lo) / (hi - lo)
+    return uv, on_axis
+
+
+def _around_axis(points, center, up, up_name, *, spherical):
+    points = as_points(points)
+    frame = _frame_for_up(as_vector(up, up_name))
+    center = _bbox_center(points) if center is None else as_vector(center, "center", unit=False)
+    uv = np.empty((points.shape[0], 2))
+    on_axis = np.empty(points.shape[0], dtype=bool)
+    at_center = kernels.around_axis(points, center, frame, spherical, uv, on_axis)
+    if at_center:
+        raise ValueError(
+            f"{at_center} point(s) lie exactly at the projection centre {center.tolist()}, "
+            "where the spherical direction is undefined; pass another center"
+        )
+    return uv, on_axis
+
+
+def wrap_corners(triangles, uv, on_axis):
+    """Corner fixes for a periodic u: the wrap seam and the poles.
+
+    A triangle whose corners span more than half a turn gets u + 1 on its low
+    side (so u can exceed 1 a little; textures repeat). A corner on the axis
+    takes the mean u of the triangle's other corners.
+
+    Parameters
+    ----------
+    triangles : (M, 3) int array
+        Triangle connectivity.
+    uv : (N, 2) float array
+        Per-point coordinates from :func:`spherical_uv` or :func:`cylindrical_uv`.
+    on_axis : (N,) bool array
+        Points whose u is undefined.
+
+    Returns
+    -------
+    corners : (C,) int64 array
+        Flat corner indices into ``triangles.ravel()`` that need another value.
+    corner_uv : (C, 2) float array
+        The value each of them needs (pass both to :func:`split_points`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap import wrap_corners
+    >>> uv = np.array([[0.9, 0.5], [0.1, 0.5], [0.95, 0.6]])
+    >>> corners, cuv = wrap_corners(np.array([[0, 1, 2]]), uv, np.zeros(3, bool))
+    >>> corners.tolist(), cuv.round(12).tolist()
+    ([1], [[1.1, 0.5]])
+    """
+    triangles = as_triangles(triangles, uv.shape[0])
+    flags = np.zeros(triangles.shape[0], np.uint8)
+    kernels.periodic_triangles(triangles, np.ascontiguousarray(uv[:, 0]), on_axis, flags)
+    tris = np.flatnonzero(flags)
+    tri = triangles[tris]
+    cuv = uv[tri]  # (T, 3, 2)
+    u = cuv[..., 0]
+    pole = on_axis[tri]
+    lo = np.where(pole, np.inf, u).min(axis=1, keepdims=True)
+    hi = np.where(pole, -np.inf, u).max(axis=1, keepdims=True)
+    u = np.where((hi - lo > 0.5) & (u < 0.5) & ~pole, u + 1.0, u)
+    n_other = (~pole).sum(axis=1, keepdims=True)
+    mean_other = np.where(pole, 0.0, u).sum(axis=1, keepdims=True) / np.maximum(n_other, 1)
+    u = np.where(pole & (n_other > 0), mean_other, u)
+    cuv[..., 0] = u
+    corner_ids = tris[:, None] * 3 + np.arange(3)
+    changed = (cuv != uv[tri]).any(axis=2)
+    return corner_ids[changed], cuv[changed]
+
+
+# Cube map: for each face (+X, -X, +Y, -Y, +Z, -Z) the local (a, b) axes as
+# signed world axes, and the (column, row-from-bottom) of its cell in the cross.
+_CUBE_AXES = {
+    # face: (a axis, a sign, b axis, b sign)
+    0: (2, -1.0, 1, 1.0),  # +X: u along -z, v along +y
+    1: (2, 1.0, 1, 1.0),  # -X: u along +z
+    2: (0, 1.0, 2, -1.0),  # +Y: u along +x, v along -z
+    3: (0, 1.0, 2, 1.0),  # -Y: u along +x, v along +z
+    4: (0, 1.0, 1, 1.0),  # +Z: u along +x
+    5: (0, -1.0, 1, 1.0),  # -Z: u along -x
+}
+_CROSS_CELLS = {0: (2, 1), 1: (0, 1), 2: (1, 2), 3: (1, 0), 4: (1, 1), 5: (3, 1)}
+CUBE_LAYOUTS = ("cross", "faces")
+
+
+def cube_uv(points, triangles, *, layout="cross", center=None, size=None):
+    """Cube-map texture coordinates per triangle corner.
+
+    Each triangle goes to the face of the dominant axis of its face normal
+    (ties: x, then y, then z). ``"cross"`` lays the faces out in a 4 x 3 grid
+    of equal cells (for a 4:3 image)::
+
+              +Y
+         -X   +Z   +X   -Z
+              -Y
+
+    ``"faces"`` gives every face the whole [0, 1]^2. All faces share one scale
+    (the cube of edge ``size``), so texels stay square.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates.
+    triangles : (M, 3) int array
+        Triangle connectivity.
+    layout : {"cross", "faces"}, optional
+        Where the faces go in texture space.
+    center : (3,) float array, optional
+        Centre of the cube; the centre of the bounding box by default.
+    size : float, optional
+        Edge length of the cube; by default twice the largest half-extent of
+        the bounds.
+
+    Returns
+    -------
+    (M, 3, 2) float64 array
+        Texture coordinates of every corner (split them with
+        :func:`split_seams`).
+
+    Examples
+    --------
+    A triangle on the +Z face of the unit cube lands in the centre cell.
+
+    >>> import numpy as np
+    >>> from pvtexmap import cube_uv
+    >>> pts = np.array([[-1.0, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, -1]])
+    >>> cube_uv(pts, np.array([[0, 1, 2]])).round(6).tolist()
+    [[[0.25, 0.333333], [0.5, 0.333333], [0.5, 0.666667]]]
+    """
+    points = as_points(points)
+    triangles = as_triangles(triangles, points.shape[0])
+    as_choice(layout, "layout", CUBE_LAYOUTS)
+    lo = points.min(axis=0).astype(np.float64)
+    hi = points.max(axis=0).astype(np.float64)
+    center = (lo + hi) / 2.0 if center is None else as_vector(center, "center", unit=False)
+    if size is None:
+        half = float(np.max(np.maximum(hi - center, center - lo)))
+    else:
+        if not np.isfinite(size) or size <= 0:
+            raise ValueError(f"size must be a positive edge length, got {size!r}")
+        half = float(size) / 2.0
+    if half <= 0.0:
+        raise ValueError("all points coincide, so there is no cube to project on; pass size")
+    corner = (points[triangles].astype(np.float64) - center) / half  # (M, 3, 3) in [-1, 1]
+    normal = np.cross(corner[:, 1] - corner[:, 0], corner[:, 2] - corner[:, 0])
+    axis = np.argmax(np.abs(normal), axis=1)
+    positive = normal[np.arange(len(axis)), axis] >= 0.0
+    face = 2 * axis + (~positive)
+    uv = np.empty(corner.shape[:2] + (2,))
+    for f, (a_axis, a_sign, b_axis, b_sign) in _CUBE_AXES.items():
+        sel = face == f
+        a = (a_sign * corner[sel, :, a_axis] + 1.0) / 2.0
+        b = (b_sign * corner[sel, :, b_axis] + 1.0) / 2.0
+        if layout == "cross":
+            col, row = _CROSS_CELLS[f]
+            a = (col + a) / 4.0
+            b = (row + b) / 3.0
+        uv[sel, :, 0] = a
+        uv[sel, :, 1] = b
+    return uv
