@@ -1,0 +1,241 @@
+"""The ``pvtexmap`` command line (cyclopts).
+
+``pvtexmap map {planar,spherical,cylindrical,cube,atlas} IN OUT`` maps any mesh
+file PyVista reads and writes; ``pvtexmap demo`` renders the built-in demo.
+Errors in the input print one line and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated, Literal
+
+from cyclopts import App, Parameter
+
+Vector = tuple[float, float, float]
+
+app = App(name="pvtexmap", help="Texture coordinates, tangent frames and normal maps for meshes.")
+map_app = App(name="map", help="Add texture coordinates to a mesh file: IN -> OUT.")
+app.command(map_app)
+
+
+class _Bar:
+    """A tqdm bar fed by ``progress(fraction, stage)`` callbacks."""
+
+    def __init__(self, title):
+        from tqdm import tqdm
+
+        self._bar = tqdm(total=100, desc=title, file=sys.stderr,
+                         bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix}")
+
+    def __call__(self, fraction, stage):
+        self._bar.set_postfix_str(stage)
+        self._bar.update(round(fraction * 100) - self._bar.n)
+
+    def close(self):
+        self._bar.close()
+
+
+def _fail(message):
+    print(f"pvtexmap: error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def _read(path):
+    import pyvista as pv
+
+    path = Path(path)
+    if not path.is_file():
+        _fail(f"input file {str(path)!r} does not exist")
+    try:
+        mesh = pv.read(path)
+    except Exception as error:  # readers raise many types; the message is what matters
+        _fail(f"cannot read {str(path)!r}: {error}")
+    if isinstance(mesh, pv.MultiBlock):
+        mesh = mesh.combine()
+    if not isinstance(mesh, pv.PolyData):
+        print(f"pvtexmap: {path.name} holds a {type(mesh).__name__}; "
+              "using its extract_surface()", file=sys.stderr)
+        mesh = mesh.extract_surface()
+    return mesh
+
+
+def run_operation(operation, input, output, **options):
+    """Read ``input``, apply an ``pvtexmap.ops`` function with a progress bar, write ``output``."""
+    mesh = _read(input)
+    bar = _Bar(operation.__name__)
+    try:
+        import pyvista as pv
+
+        result = pv.wrap(operation(mesh, progress=bar, **options))
+        bar(1.0, "writing")
+    except (ValueError, TypeError) as error:
+        bar.close()
+        _fail(str(error))
+    bar.close()
+    try:
+        result.save(output)
+    except Exception as error:  # writers raise many types; say which file failed
+        _fail(f"cannot write {str(output)!r}: {error}")
+    print(f"wrote {output} ({result.n_points} points, {result.n_cells} cells)")
+
+
+@map_app.command
+def planar(input: Path, output: Path, *, origin: Vector | None = None,
+           point_u: Vector | None = None, point_v: Vector | None = None):
+    """Planar mapping: fitted plane, or the plane through ORIGIN, POINT_U, POINT_V.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    origin
+        Point that gets uv (0, 0).
+    point_u
+        Point that gets uv (1, 0).
+    point_v
+        Point that gets uv (0, 1).
+    """
+    from . import ops
+
+    run_operation(ops.planar, input, output, origin=origin, point_u=point_u, point_v=point_v)
+
+
+@map_app.command
+def spherical(input: Path, output: Path, *, center: Vector | None = None,
+              up: Vector = (0.0, 1.0, 0.0), split_seams: bool = True):
+    """Spherical mapping (the seed formula), seams split.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    center
+        Projection centre (default: bounding-box centre).
+    up
+        Polar axis.
+    split_seams
+        Split points at the u wrap and the poles.
+    """
+    from . import ops
+
+    run_operation(ops.spherical, input, output, center=center, up=up, split_seams=split_seams)
+
+
+@map_app.command
+def cylindrical(input: Path, output: Path, *, center: Vector | None = None,
+                axis: Vector = (0.0, 1.0, 0.0), split_seams: bool = True):
+    """Cylindrical mapping, seams split.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    center
+        A point on the axis (default: bounding-box centre).
+    axis
+        Cylinder axis.
+    split_seams
+        Split points at the u wrap and on the axis.
+    """
+    from . import ops
+
+    run_operation(ops.cylindrical, input, output, center=center, axis=axis,
+                  split_seams=split_seams)
+
+
+@map_app.command
+def cube(input: Path, output: Path, *, layout: Literal["cross", "faces"] = "cross",
+         center: Vector | None = None, size: float | None = None):
+    """Cube mapping: a 4x3 cross, or every face over the whole image.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    layout
+        Where the faces go in texture space.
+    center
+        Cube centre (default: bounding-box centre).
+    size
+        Cube edge length (default: the largest extent).
+    """
+    from . import ops
+
+    run_operation(ops.cube, input, output, layout=layout, center=center, size=size)
+
+
+@map_app.command
+def atlas(input: Path, output: Path, *,
+          option: Annotated[list[str] | None, Parameter(name=["--option", "-o"])] = None):
+    """Automatic xatlas atlas; pass chart/pack options as -o NAME=VALUE.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    option
+        xatlas option as NAME=VALUE (for example -o padding=2 -o max_cost=4).
+    """
+    from . import ops
+
+    options = {}
+    for item in option or []:
+        key, sep, value = item.partition("=")
+        if not sep:
+            _fail(f"atlas option {item!r} must look like NAME=VALUE")
+        options[key] = _literal(value)
+    run_operation(ops.atlas, input, output, **options)
+
+
+def _literal(text):
+    """'2' -> 2, '0.5' -> 0.5, 'true' -> True, anything else stays text."""
+    lowered = text.lower()
+    if lowered in ("true", "false"):
+        return lowered == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+@app.command
+def demo(*, out: Path = Path("pvtexmap-demo")):
+    """Map built-in meshes with a procedural checker texture and render PNGs offscreen.
+
+    Parameters
+    ----------
+    out
+        Folder for the pictures.
+    """
+    import pyvista as pv
+
+    from .demo import run
+
+    pv.OFF_SCREEN = True
+    bar = _Bar("demo")
+    written = run(out, progress=bar)
+    bar.close()
+    for path in written:
+        print(f"wrote {path}")
+
+
+def main(argv=None):
+    """Entry point of the ``pvtexmap`` script."""
+    app(argv)
+
+
+__all__ = ["app", "main"]
