@@ -43,14 +43,17 @@ def as_points(points, name="points"):
     return arr
 
 
-def as_triangles(triangles, n_points):
-    """Return ``triangles`` as an ``(M, 3)`` integer array of valid point ids."""
+def as_triangles(triangles, n_points, *, check_range=True):
+    """Return ``triangles`` as an ``(M, 3)`` integer array of point ids.
+
+    ``check_range=False`` leaves the id range to a kernel that checks it anyway.
+    """
     tri = np.asarray(triangles)
     if tri.dtype.kind not in "iu":
         raise TypeError(f"triangles must be integer point ids, got dtype {tri.dtype}")
     if tri.ndim != 2 or tri.shape[1] != 3:
         raise ValueError(f"triangles must have shape (M, 3), got {tri.shape}")
-    if tri.size and (tri.min() < 0 or tri.max() >= n_points):
+    if check_range and tri.size and (tri.min() < 0 or tri.max() >= n_points):
         raise ValueError(
             f"triangles refer to point ids outside 0..{n_points - 1}; "
             "the connectivity does not match the points"

@@ -10,13 +10,19 @@ the VTK filters work in ParaView's Python too.
 
 from __future__ import annotations
 
+import os
+import struct
+import zlib
+from pathlib import Path
+
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
+from vtkmodules.vtkCommonCore import vtkIdList, vtkObjectBase, vtkPoints
 from vtkmodules.vtkCommonDataModel import (
     vtkCellArray,
     vtkDataSet,
     vtkDataSetAttributes,
+    vtkImageData,
     vtkPolyData,
 )
 from vtkmodules.vtkFiltersCore import vtkTriangleFilter
@@ -47,8 +53,11 @@ def _to_vtk(array, name):
 
 
 def _cells(triangles):
-    conn = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1)
-    offsets = np.arange(0, conn.size + 1, 3, dtype=np.int64)
+    """A vtkCellArray of triangles sharing the (int32 or int64) connectivity."""
+    triangles = np.asarray(triangles)
+    dtype = triangles.dtype if triangles.dtype in (np.int32, np.int64) else np.int64
+    conn = np.ascontiguousarray(triangles, dtype=dtype).reshape(-1)
+    offsets = np.arange(0, conn.size + 1, 3, dtype=dtype)
     cells = vtkCellArray()
     cells.SetData(_to_vtk(offsets, "offsets"), _to_vtk(conn, "connectivity"))
     return cells
@@ -157,6 +166,11 @@ class Surface:
         ]()
         return None if arr is None else vtk_to_numpy(arr)
 
+    def named_array(self, name):
+        """The numeric point array called ``name``, or None."""
+        arr = self.mesh.GetPointData().GetArray(name)
+        return None if arr is None else vtk_to_numpy(arr)
+
     def output(self, *, triangles=None, source=None, arrays=()):
         """Build the new PolyData.
 
@@ -168,8 +182,9 @@ class Surface:
             Source ids of the appended points. Giving it (even empty) records
             ``vtkOriginalPointIds``.
         arrays : iterable of (name, (N + S, ...) array, role)
-            New point arrays; role is None, ``"tcoords"``, ``"normals"`` or
-            ``"tangents"`` (the array becomes the active one of that role).
+            New point arrays; role is None, ``"tcoords"``, ``"normals"``,
+            ``"tangents"`` or ``"scalars"`` (the array becomes the active one
+            of that role).
 
         Returns
         -------
@@ -212,7 +227,7 @@ class Surface:
                 pd.AddArray(vtk_array)
             else:
                 {"tcoords": pd.SetTCoords, "normals": pd.SetNormals,
-                 "tangents": pd.SetTangents}[role](vtk_array)
+                 "tangents": pd.SetTangents, "scalars": pd.SetScalars}[role](vtk_array)
         return out
 
 
@@ -222,3 +237,151 @@ def copy_output(algorithm_output, result):
     output.ShallowCopy(result)
     return output
 
+
+
+# --------------------------------------------------------------------------
+# Images (textures and normal maps)
+# --------------------------------------------------------------------------
+
+IMAGE_DTYPES = (np.uint8, np.uint16, np.float32, np.float64)
+
+
+def read_image(image, *, name="image"):
+    """An image as an ``(H, W, C)`` numpy array with row 0 at the top.
+
+    Parameters
+    ----------
+    image : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
+        A file VTK's image readers know (PNG, including 16-bit PNG, JPEG, TIFF,
+        BMP, PNM), an ``(H, W)`` or ``(H, W, C)`` array of uint8, uint16 or
+        float (row 0 at the top, as PIL stores it), a ``vtkTexture`` (a
+        ``pyvista.Texture`` is one) or a 2-D ``vtkImageData`` (row 0 at the
+        bottom, as VTK stores it).
+    name : str, optional
+        What to call the image in error messages.
+
+    Returns
+    -------
+    (H, W, C) numpy.ndarray
+        C-contiguous uint8, uint16, float32 or float64 (float16 becomes
+        float32), ``1 <= C <= 4``; row 0 is the top of the picture (v = 1).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.meshdata import read_image
+    >>> read_image(np.zeros((4, 8), np.uint8)).shape
+    (4, 8, 1)
+    """
+    if isinstance(image, (str, os.PathLike)):
+        pixels = _image_data_pixels(_read_image_file(Path(image), name), name)
+    elif isinstance(image, vtkObjectBase):
+        data = image.GetInput() if image.IsA("vtkTexture") else image
+        if data is None:
+            raise ValueError(f"{name}: the vtkTexture has no input image; give it one first")
+        if not isinstance(data, vtkImageData):
+            raise TypeError(
+                f"{name} must be a vtkImageData or vtkTexture, got {type(data).__name__}"
+            )
+        pixels = _image_data_pixels(data, name)
+    elif isinstance(image, (np.ndarray, list, tuple)):
+        pixels = np.asarray(image)
+    else:
+        raise TypeError(
+            f"{name} must be an image file path, a numpy array (H, W[, C]), a "
+            f"pyvista.Texture or a vtkImageData, got {type(image).__name__}"
+        )
+    if pixels.dtype == np.float16:
+        pixels = pixels.astype(np.float32)
+    if pixels.dtype not in IMAGE_DTYPES:
+        raise TypeError(
+            f"{name} must hold uint8, uint16 or float values, got {pixels.dtype}; "
+            "convert it first (for example arr.astype(np.uint8) for values 0..255)"
+        )
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    if pixels.ndim != 3 or not 1 <= pixels.shape[2] <= 4:
+        raise ValueError(
+            f"{name} must have shape (H, W) or (H, W, C) with 1 to 4 channels, "
+            f"got {pixels.shape}"
+        )
+    if pixels.shape[0] == 0 or pixels.shape[1] == 0:
+        raise ValueError(f"{name} is empty (shape {pixels.shape}); it needs at least one pixel")
+    if pixels.dtype.kind == "f" and not np.isfinite(pixels).all():
+        raise ValueError(f"{name} has NaN or infinite pixel values; repair them first")
+    return np.ascontiguousarray(pixels)
+
+
+def _read_image_file(path, name):
+    """The vtkImageData VTK's reader for ``path`` makes."""
+    from vtkmodules.util.misc import calldata_type
+    from vtkmodules.util.vtkConstants import VTK_STRING
+    from vtkmodules.vtkIOImage import vtkImageReader2Factory
+
+    if not path.is_file():
+        raise ValueError(f"{name} file {str(path)!r} does not exist")
+    problem = _png_problem(path)
+    if problem:
+        raise ValueError(f"cannot read {name} file {str(path)!r}: {problem}")
+    reader = vtkImageReader2Factory.CreateImageReader2(str(path))
+    if reader is None:
+        raise ValueError(
+            f"cannot read {name} file {str(path)!r}: it is not an image format VTK "
+            "reads (PNG, JPEG, TIFF, BMP, PNM)"
+        )
+    errors = []
+
+    @calldata_type(VTK_STRING)
+    def on_error(_obj, _event, message):
+        errors.append(str(message).strip().splitlines()[-1])
+
+    reader.AddObserver("ErrorEvent", on_error)
+    reader.SetFileName(str(path))
+    reader.Update()
+    data = reader.GetOutput()
+    if errors or data.GetNumberOfPoints() == 0:
+        detail = errors[-1] if errors else "no pixels"
+        raise ValueError(f"cannot read {name} file {str(path)!r}: {detail}")
+    return data
+
+
+def _png_problem(path):
+    """What is broken in the PNG file ``path``, or None (also for other formats).
+
+    VTK's PNG reader crashes the process on a broken file, so the chunk
+    structure and checksums are checked before it sees one.
+    """
+    with open(path, "rb") as file:
+        data = memoryview(file.read())
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        return None
+    pos = 8
+    while pos + 12 <= len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        end = pos + 12 + length
+        if end > len(data):
+            break
+        if zlib.crc32(data[pos + 4:end - 4]) != struct.unpack(">I", data[end - 4:end])[0]:
+            return f"its {kind.decode('latin-1')} chunk is corrupt (checksum mismatch)"
+        if pos == 8 and kind != b"IHDR":
+            return "it has no PNG header (IHDR chunk)"
+        if kind == b"IEND":
+            return None
+        pos = end
+    return "the PNG file is truncated"
+
+
+def _image_data_pixels(data, name):
+    """The point scalars of a 2-D vtkImageData as (H, W, C), row 0 at the top."""
+    width, height, depth = data.GetDimensions()
+    if data.GetNumberOfPoints() == 0:
+        raise ValueError(f"{name} is empty (a vtkImageData with no points)")
+    if depth != 1:
+        raise ValueError(
+            f"{name} is a 3-D vtkImageData (dimensions {width} x {height} x {depth}); "
+            "give a 2-D image"
+        )
+    scalars = data.GetPointData().GetScalars()
+    if scalars is None:
+        raise ValueError(f"{name}: the vtkImageData has no point scalars (pixel values)")
+    return vtk_to_numpy(scalars).reshape(height, width, -1)[::-1]

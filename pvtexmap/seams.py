@@ -15,14 +15,17 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import kernels
+
 
 class Split(NamedTuple):
     """Result of a seam split.
 
     Attributes
     ----------
-    triangles : (M, 3) int64
-        Connectivity with split corners pointing at the new points.
+    triangles : (M, 3) int32 or int64
+        Connectivity with split corners pointing at the new points (int32
+        while the point count allows, as VTK's 32-bit cell storage).
     source : (S,) int64
         For each new point ``N + i``, the id of the point it was copied from.
     values : (N + S, K)
@@ -38,7 +41,9 @@ def split_points(triangles, point_values, corners, corner_values):
     """Split points at the given corners (sparse form).
 
     Corners listed in ``corners`` need a value other than their point's; all
-    listed corners of one point with the same value share one new point.
+    listed corners of one point with the same value share one new point. A
+    point whose every corner is listed is reused (by its first value, in sorted
+    order) rather than left unused.
 
     Parameters
     ----------
@@ -80,13 +85,27 @@ def split_points(triangles, point_values, corners, corner_values):
     )
     flat = triangles.reshape(-1)
     pid = flat[corners].astype(np.int64)
-    # One new point per distinct (point id, value): sort the keys row-wise.
+    # One group per distinct (point id, value): unique rows, sorted by point id.
     keys = np.column_stack([pid.astype(np.float64), corner_values.astype(np.float64)])
-    uniq, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    source = pid[first]
-    new_flat = flat.astype(np.int64, copy=True)
-    new_flat[corners] = n_points + inverse.ravel()
-    values = np.concatenate([point_values, corner_values[first]])
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    group_pid = pid[first]
+    group_values = corner_values[first]
+    # Copy the connectivity, noting which split points keep a corner of their own.
+    marked = np.zeros(n_points, bool)
+    marked[group_pid] = True
+    used = np.zeros(n_points, bool)
+    new_flat = np.empty(flat.size, np.int32 if n_points + pid.size < 2**31 else np.int64)
+    kernels.copy_ids(flat, new_flat, marked, np.sort(corners), used)
+    # A point none of whose corners keeps its value is reused by its first group.
+    first_of_point = np.r_[True, group_pid[1:] != group_pid[:-1]]
+    reuse = first_of_point & ~used[group_pid]
+    source = group_pid[~reuse]
+    group_ids = np.empty(group_pid.size, np.int64)
+    group_ids[reuse] = group_pid[reuse]
+    group_ids[~reuse] = n_points + np.arange(source.size)
+    new_flat[corners] = group_ids[inverse.ravel()]
+    values = np.concatenate([point_values, group_values[~reuse]])
+    values[group_pid[reuse]] = group_values[reuse]
     return Split(new_flat.reshape(-1, 3), source, values)
 
 

@@ -34,8 +34,15 @@ def _frame_for_up(up):
     return rot.T  # rows are the rotated x, y(=up), z axes
 
 
+def _bounds(points):
+    """Lower and upper corners of the bounding box, two (3,) float64 arrays."""
+    b = np.array(kernels.bounds(points))
+    return b[0::2], b[1::2]
+
+
 def _bbox_center(points):
-    return (points.min(axis=0).astype(np.float64) + points.max(axis=0)) / 2.0
+    lo, hi = _bounds(points)
+    return (lo + hi) / 2.0
 
 
 def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
@@ -62,8 +69,8 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
 
     Returns
     -------
-    (N, 2) float64 array
-        Texture coordinates.
+    (N, 2) float32 array
+        Texture coordinates (computed in float64).
 
     Examples
     --------
@@ -72,8 +79,8 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
     >>> import numpy as np
     >>> from pvtexmap import planar_uv
     >>> pts = np.array([[-.5, -.5, 0], [.5, -.5, 0], [.5, .5, 0], [-.5, .5, 0], [.4, -.25, 0]])
-    >>> planar_uv(pts)[-1].round(12).tolist()
-    [0.9, 0.25]
+    >>> planar_uv(pts)[-1].tolist() == np.float32([0.9, 0.25]).tolist()
+    True
     """
     points = as_points(points)
     given = [x is not None for x in (origin, point_u, point_v)]
@@ -92,12 +99,14 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
             raise ValueError("point_u and point_v must differ from origin")
         if np.linalg.norm(np.cross(axes[0], axes[1])) <= 1e-12 * lengths2.max():
             raise ValueError("origin, point_u and point_v are collinear; they must span a plane")
-        return (points - origin) @ (axes / lengths2[:, None]).T
+        return _project(points, origin, axes, np.zeros(2), 1.0 / lengths2)
 
     center = _bbox_center(points)
-    local = points - center.astype(points.dtype)
-    cov = local.T.astype(np.float64) @ local.astype(np.float64) if points.dtype == np.float64 \
-        else (local.T @ local).astype(np.float64)
+    sums = np.array(kernels.moments(points, center))
+    n = points.shape[0]
+    mean = sums[:3] / n
+    xx, xy, xz, yy, yz, zz = sums[3:] / n
+    cov = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]) - np.outer(mean, mean)
     evals, evecs = np.linalg.eigh(cov)
     if evals[1] <= 1e-12 * max(evals[2], np.finfo(float).tiny):
         raise ValueError(
@@ -106,7 +115,7 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
         )
     normal = evecs[:, 0]
     if normals is not None:
-        direction = np.asarray(normals, dtype=np.float64).mean(axis=0)
+        direction = np.array(kernels.column_sums(np.asarray(normals)))
     else:
         direction = np.where(np.arange(3) == np.argmax(np.abs(normal)), 1.0, 0.0)
     if np.dot(normal, direction) < 0.0:
@@ -115,11 +124,16 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
     lengths = np.linalg.norm(projected, axis=1)
     u_axis = projected[np.flatnonzero(lengths >= lengths.max() - 1e-9)[0]]
     u_axis /= np.linalg.norm(u_axis)
-    v_axis = np.cross(normal, u_axis)
-    st = local @ np.stack([u_axis, v_axis]).T.astype(points.dtype)
-    lo = st.min(axis=0)
-    extent = st.max(axis=0) - lo
-    return (st - lo) / extent
+    axes = np.stack([u_axis, np.cross(normal, u_axis)])
+    lo0, hi0, lo1, hi1 = kernels.project_ranges(points, center, axes)
+    return _project(points, center, axes, np.array([lo0, lo1]),
+                    1.0 / np.array([hi0 - lo0, hi1 - lo1]))
+
+
+def _project(points, origin, axes, offset, scale):
+    uv = np.empty((points.shape[0], 2), np.float32)
+    kernels.project(points, np.asarray(origin, np.float64), axes, offset, scale, uv)
+    return uv
 
 
 def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0)):
@@ -140,8 +154,8 @@ def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0)):
 
     Returns
     -------
-    uv : (N, 2) float64 array
-        Texture coordinates.
+    uv : (N, 2) float32 array
+        Texture coordinates (computed in the precision of ``points``).
     on_axis : (N,) bool array
         Points on the polar axis (the poles), whose u is undefined.
 
@@ -150,8 +164,8 @@ def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0)):
     >>> import numpy as np
     >>> from pvtexmap import spherical_uv
     >>> uv, pole = spherical_uv(np.array([[0.0, 0, -1], [0, 1, 0], [1, 0, 0]]), center=(0, 0, 0))
-    >>> uv.round(12).tolist(), pole.tolist()
-    [[0.25, 0.5], [1.0, 1.0], [1.0, 0.5]], [False, True, False]
+    >>> uv.tolist(), pole.tolist()
+    ([[0.25, 0.5], [1.0, 1.0], [1.0, 0.5]], [False, True, False])
     """
     return _around_axis(points, center, up, "up", spherical=True)
 
@@ -173,8 +187,8 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
 
     Returns
     -------
-    uv : (N, 2) float64 array
-        Texture coordinates.
+    uv : (N, 2) float32 array
+        Texture coordinates (computed in the precision of ``points``).
     on_axis : (N,) bool array
         Points on the axis, whose u is undefined.
 
@@ -199,11 +213,14 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
 
 def _around_axis(points, center, up, up_name, *, spherical):
     points = as_points(points)
-    frame = _frame_for_up(as_vector(up, up_name))
+    dtype = points.dtype
+    frame = _frame_for_up(as_vector(up, up_name)).astype(dtype)
     center = _bbox_center(points) if center is None else as_vector(center, "center", unit=False)
-    uv = np.empty((points.shape[0], 2))
+    consts = np.array([2 * np.pi, np.pi, 1.0, 1e-12], dtype)
+    uv = np.empty((points.shape[0], 2), np.float32)
     on_axis = np.empty(points.shape[0], dtype=bool)
-    at_center = kernels.around_axis(points, center, frame, spherical, uv, on_axis)
+    at_center = kernels.around_axis(points, center.astype(dtype), frame, consts, spherical, uv,
+                                    on_axis)
     if at_center:
         raise ValueError(
             f"{at_center} point(s) lie exactly at the projection centre {center.tolist()}, "
@@ -241,13 +258,13 @@ def wrap_corners(triangles, uv, on_axis):
     >>> from pvtexmap import wrap_corners
     >>> uv = np.array([[0.9, 0.5], [0.1, 0.5], [0.95, 0.6]])
     >>> corners, cuv = wrap_corners(np.array([[0, 1, 2]]), uv, np.zeros(3, bool))
-    >>> corners.tolist(), cuv.round(12).tolist()
+    >>> corners.tolist(), cuv.round(6).tolist()
     ([1], [[1.1, 0.5]])
     """
-    triangles = as_triangles(triangles, uv.shape[0])
-    flags = np.zeros(triangles.shape[0], np.uint8)
-    kernels.periodic_triangles(triangles, np.ascontiguousarray(uv[:, 0]), on_axis, flags)
-    tris = np.flatnonzero(flags)
+    triangles = as_triangles(triangles, uv.shape[0], check_range=False)
+    tris = kernels.periodic_triangles(triangles, uv, on_axis)
+    if tris is None:
+        as_triangles(triangles, uv.shape[0])  # raises with the message
     tri = triangles[tris]
     cuv = uv[tri]  # (T, 3, 2)
     u = cuv[..., 0]
@@ -309,7 +326,7 @@ def cube_uv(points, triangles, *, layout="cross", center=None, size=None):
 
     Returns
     -------
-    (M, 3, 2) float64 array
+    (M, 3, 2) float32 array
         Texture coordinates of every corner (split them with
         :func:`split_seams`).
 
@@ -320,14 +337,13 @@ def cube_uv(points, triangles, *, layout="cross", center=None, size=None):
     >>> import numpy as np
     >>> from pvtexmap import cube_uv
     >>> pts = np.array([[-1.0, -1, 1], [1, -1, 1], [1, 1, 1], [-1, -1, -1]])
-    >>> cube_uv(pts, np.array([[0, 1, 2]])).round(6).tolist()
+    >>> cube_uv(pts, np.array([[0, 1, 2]])).astype(float).round(6).tolist()
     [[[0.25, 0.333333], [0.5, 0.333333], [0.5, 0.666667]]]
     """
     points = as_points(points)
     triangles = as_triangles(triangles, points.shape[0])
     as_choice(layout, "layout", CUBE_LAYOUTS)
-    lo = points.min(axis=0).astype(np.float64)
-    hi = points.max(axis=0).astype(np.float64)
+    lo, hi = _bounds(points)
     center = (lo + hi) / 2.0 if center is None else as_vector(center, "center", unit=False)
     if size is None:
         half = float(np.max(np.maximum(hi - center, center - lo)))
@@ -342,7 +358,7 @@ def cube_uv(points, triangles, *, layout="cross", center=None, size=None):
     axis = np.argmax(np.abs(normal), axis=1)
     positive = normal[np.arange(len(axis)), axis] >= 0.0
     face = 2 * axis + (~positive)
-    uv = np.empty(corner.shape[:2] + (2,))
+    uv = np.empty(corner.shape[:2] + (2,), np.float32)
     for f, (a_axis, a_sign, b_axis, b_sign) in _CUBE_AXES.items():
         sel = face == f
         a = (a_sign * corner[sel, :, a_axis] + 1.0) / 2.0

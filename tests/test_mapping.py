@@ -1,0 +1,423 @@
+"""The UV mappings on meshes: accessor, VTK filters, seams, data carried, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import pyvista as pv
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkObject
+
+from pvtexmap import filters
+from pvtexmap.meshdata import ORIGINAL_IDS
+
+MAPPINGS = {
+    "planar": (filters.TextureMapToPlane, {}),
+    "spherical": (filters.TextureMapToSphere, {}),
+    "cylindrical": (filters.TextureMapToCylinder, {}),
+    "cube": (filters.TextureMapToCube, {}),
+    "atlas": (filters.TextureMapToAtlas, {}),
+}
+
+
+def seed_uv(points, center=(0.0, 0.0, 0.0)):
+    d = points - center
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    phi = np.arctan2(d[:, 2], d[:, 0])
+    phi = np.where(phi < 0, phi + 2 * np.pi, phi)
+    return np.column_stack([1 - phi / (2 * np.pi), 1 - np.arccos(np.clip(d[:, 1], -1, 1)) / np.pi])
+
+
+@pytest.fixture
+def sphere():
+    """A y-up UV sphere with poles at (0, +-0.5, 0), extra point and cell data."""
+    mesh = pv.Sphere(theta_resolution=24, phi_resolution=18, direction=(0, 1, 0))
+    mesh.point_data["label"] = np.arange(mesh.n_points) * 10
+    mesh.point_data["vec"] = mesh.points * 2
+    mesh.cell_data["cid"] = np.arange(mesh.n_cells)
+    return mesh
+
+
+def corner_uv(mesh):
+    return mesh.active_texture_coordinates[mesh.regular_faces]
+
+
+def snapshot(mesh):
+    return (
+        mesh.points.copy(),
+        mesh.faces.copy(),
+        {k: mesh.point_data[k].copy() for k in mesh.point_data},
+        {k: mesh.cell_data[k].copy() for k in mesh.cell_data},
+    )
+
+
+def assert_same(a, b):
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    for x, y in ((a[2], b[2]), (a[3], b[3])):
+        assert x.keys() == y.keys()
+        for k in x:
+            np.testing.assert_array_equal(x[k], y[k])
+
+
+# --- spherical --------------------------------------------------------------
+
+
+def test_spherical_seams_split(sphere):
+    out = sphere.texmap.spherical()
+    cuv = corner_uv(out)
+    assert np.ptp(cuv[..., 0], axis=1).max() < 0.5  # no triangle spans the wrap
+    ids = out.point_data[ORIGINAL_IDS]
+    np.testing.assert_array_equal(ids[: sphere.n_points], np.arange(sphere.n_points))
+    # every corner: the seed formula, modulo the +1 wrap, except at the poles
+    pts = out.points[out.regular_faces]
+    expected = seed_uv(pts.reshape(-1, 3)).reshape(-1, 3, 2)
+    pole = np.abs(pts[..., 1]) > 0.4999
+    diff = cuv - expected
+    diff[..., 0] -= np.round(diff[..., 0])
+    assert np.abs(diff[~pole]).max() < 1e-5
+    # pole corners: the mean u of the triangle's other two corners
+    t, k = np.nonzero(pole)
+    others = cuv[t][:, :, 0].sum(axis=1) - cuv[t, k, 0]
+    np.testing.assert_allclose(cuv[t, k, 0], others / 2, atol=1e-6)
+    np.testing.assert_allclose(cuv[t, k, 1], np.where(pts[t, k, 1] > 0, 1.0, 0.0), atol=1e-6)
+
+
+def test_spherical_without_split_is_per_point(sphere):
+    out = sphere.texmap.spherical(split_seams=False)
+    assert out.n_points == sphere.n_points and ORIGINAL_IDS not in out.point_data
+    np.testing.assert_allclose(out.active_texture_coordinates, seed_uv(sphere.points), atol=1e-5)
+
+
+def test_split_points_carry_point_data_and_cell_data(sphere):
+    out = sphere.texmap.spherical()
+    ids = out.point_data[ORIGINAL_IDS]
+    assert out.n_points > sphere.n_points
+    np.testing.assert_array_equal(out.points, sphere.points[ids])
+    np.testing.assert_array_equal(out.point_data["label"], sphere.point_data["label"][ids])
+    np.testing.assert_array_equal(out.point_data["vec"], sphere.point_data["vec"][ids])
+    np.testing.assert_array_equal(out.point_data["Normals"], sphere.point_data["Normals"][ids])
+    np.testing.assert_array_equal(out.cell_data["cid"], sphere.cell_data["cid"])
+    # same triangles, in the same order, on the same original points
+    np.testing.assert_array_equal(ids[out.regular_faces], sphere.regular_faces)
+    assert out.point_data.active_texture_coordinates_name == "Texture Coordinates"
+    assert out.point_data.active_normals_name == "Normals"
+
+
+@pytest.mark.parametrize("name", list(MAPPINGS))
+def test_input_unchanged(sphere, name):
+    before = snapshot(sphere)
+    out = getattr(sphere.texmap, name)()
+    assert out is not sphere
+    assert_same(before, snapshot(sphere))
+    assert sphere.active_texture_coordinates is None
+
+
+def test_spherical_up_and_center(sphere):
+    shifted = sphere.translate((1, 2, 3), inplace=False).rotate_x(90, point=(1, 2, 3))
+    a = sphere.texmap.spherical()
+    b = shifted.texmap.spherical(up=(0, 0, 1), center=(1, 2, 3))
+    assert a.n_points == b.n_points
+    np.testing.assert_allclose(b.active_texture_coordinates, a.active_texture_coordinates,
+                               atol=2e-5)
+
+
+def test_spherical_chained_split_keeps_original_ids(sphere):
+    once = sphere.texmap.spherical()
+    twice = once.texmap.spherical(up=(1, 0, 0))
+    ids = twice.point_data[ORIGINAL_IDS]
+    np.testing.assert_array_equal(twice.points, sphere.points[ids])
+
+
+# --- cylindrical --------------------------------------------------------------
+
+
+def test_cylindrical_on_cylinder():
+    mesh = pv.Cylinder(direction=(0, 1, 0), resolution=32, height=3.0, capping=False)
+    out = mesh.texmap.cylindrical().triangulate()
+    cuv = corner_uv(out)
+    assert np.ptp(cuv[..., 0], axis=1).max() < 0.5
+    pts = out.points
+    u = seed_uv(pts * [1, 0, 1] + [0, 1e-9, 0])[:, 0]
+    du = out.active_texture_coordinates[:, 0] - u
+    assert np.abs(du - np.round(du)).max() < 1e-5
+    np.testing.assert_allclose(out.active_texture_coordinates[:, 1], (pts[:, 1] + 1.5) / 3,
+                               atol=1e-6)
+
+
+def test_cylindrical_axis_points_take_mean_u():
+    # a cap: a fan of triangles around a centre point on the axis
+    n = 12
+    ring = np.column_stack([np.cos(np.arange(n) * 2 * np.pi / n), np.full(n, 0.5),
+                            np.sin(np.arange(n) * 2 * np.pi / n)])
+    bottom = ring * [1, -1, 1]
+    pts = np.vstack([[[0.0, 0.5, 0.0]], ring, bottom])
+    fan = [(0, 1 + i, 1 + (i + 1) % n) for i in range(n)]
+    side = [(1 + i, 1 + n + i, 1 + (i + 1) % n) for i in range(n)]
+    mesh = pv.PolyData(pts, faces=np.hstack([[3, *f] for f in fan + side]))
+    out = mesh.texmap.cylindrical()
+    cuv = corner_uv(out)[:n]
+    np.testing.assert_allclose(cuv[:, 0, 0], (cuv[:, 1, 0] + cuv[:, 2, 0]) / 2, atol=1e-6)
+    assert np.ptp(corner_uv(out)[..., 0], axis=1).max() < 0.5
+    assert (out.point_data[ORIGINAL_IDS] == 0).sum() == n  # one centre per triangle, none unused
+
+
+# --- cube ------------------------------------------------------------------------
+
+
+def cut_edges(mesh):
+    """Edges of the original mesh whose two triangles disagree on its uv."""
+    ids = mesh.point_data[ORIGINAL_IDS]
+    tri = mesh.regular_faces
+    uv = mesh.active_texture_coordinates
+    seen = {}
+    cuts = 0
+    for t in tri:
+        for i in range(3):
+            a, b = t[i], t[(i + 1) % 3]
+            key = tuple(sorted((ids[a], ids[b])))
+            here = {ids[a]: tuple(uv[a]), ids[b]: tuple(uv[b])}
+            if key in seen:
+                cuts += seen.pop(key) != here
+            else:
+                seen[key] = here
+    return cuts
+
+
+def test_cube_cross_has_seven_cut_edges():
+    cube = pv.Cube(x_length=2, y_length=2, z_length=2).triangulate().clean()
+    out = cube.texmap.cube()
+    assert cut_edges(out) == 7
+    assert out.n_points == 14  # the cross of an unfolded cube has 14 corners
+    uv = out.active_texture_coordinates
+    np.testing.assert_allclose([uv[:, 0].min(), uv[:, 0].max()], [0, 1])
+    np.testing.assert_allclose([uv[:, 1].min(), uv[:, 1].max()], [0, 1])
+
+
+def test_cube_faces_layout_fills_unit_square():
+    cube = pv.Cube().triangulate().clean()
+    out = cube.texmap.cube(layout="faces")
+    cuv = corner_uv(out)
+    assert cuv.min() == 0 and cuv.max() == 1
+    # every face triangle spans half the square
+    assert np.allclose(np.ptp(cuv, axis=1), 1.0)
+
+
+def test_cube_flat_mesh_is_one_face():
+    plane = pv.Plane(i_resolution=4, j_resolution=4)
+    out = plane.texmap.cube()
+    uv = out.active_texture_coordinates
+    # the +Z cell of the cross: u in [1/4, 1/2], v in [1/3, 2/3]
+    assert uv[:, 0].min() == pytest.approx(0.25) and uv[:, 0].max() == pytest.approx(0.5)
+    assert uv[:, 1].min() == pytest.approx(1 / 3) and uv[:, 1].max() == pytest.approx(2 / 3)
+
+
+# --- planar ---------------------------------------------------------------------
+
+
+def test_planar_seed_square():
+    plane = pv.Plane(i_size=1, j_size=1, i_resolution=10, j_resolution=4)
+    out = plane.texmap.planar()
+    np.testing.assert_allclose(out.active_texture_coordinates, plane.points[:, :2] + 0.5,
+                               atol=1e-7)
+    assert out.n_cells == 2 * plane.n_cells  # quads triangulated
+    assert (out.faces.reshape(-1, 4)[:, 0] == 3).all()
+
+
+def test_planar_explicit_plane():
+    plane = pv.Plane(i_size=2, j_size=2)
+    out = plane.texmap.planar(origin=(-1, -1, 0), point_u=(1, -1, 0), point_v=(-1, 1, 0))
+    np.testing.assert_allclose(out.active_texture_coordinates, (plane.points[:, :2] + 1) / 2,
+                               atol=1e-7)
+
+
+def test_planar_on_line_is_an_error():
+    line = pv.PolyData(np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0]]), faces=[3, 0, 1, 2])
+    with pytest.raises(ValueError, match="collinear"):
+        line.texmap.planar()
+
+
+# --- atlas -------------------------------------------------------------------------
+
+
+def test_atlas_charts(sphere):
+    out = sphere.texmap.atlas()
+    uv = out.active_texture_coordinates
+    assert uv.min() >= 0 and uv.max() <= 1
+    ids = out.point_data[ORIGINAL_IDS]
+    np.testing.assert_array_equal(ids[out.regular_faces], sphere.regular_faces)
+    # charts are flattened without flips: UV area has one sign per chart and
+    # the total UV area is a sizeable part of the square
+    cuv = corner_uv(out).astype(float)
+    e1, e2 = cuv[:, 1] - cuv[:, 0], cuv[:, 2] - cuv[:, 0]
+    area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    assert area.sum() > 0.3
+
+
+def test_atlas_options_passed_through(sphere):
+    coarse = sphere.texmap.atlas(padding=8, resolution=256)
+    assert coarse.active_texture_coordinates.max() <= 1
+    with pytest.raises(ValueError, match="unknown atlas option.*padding"):
+        sphere.texmap.atlas(paddding=2)
+
+
+# --- polygons, verts and lines ---------------------------------------------------------
+
+
+def test_mixed_cells_verts_lines_pass_through():
+    quad = pv.Plane(i_resolution=2, j_resolution=2)
+    extra = np.array([[0.0, 0.0, 1.0], [0.0, 0.2, 1.0]])
+    n = quad.n_points
+    mesh = pv.PolyData(
+        np.vstack([quad.points, extra]),
+        faces=quad.faces,
+        verts=[1, n],
+        lines=[2, n, n + 1],
+    )
+    mesh.cell_data["cid"] = np.arange(mesh.n_cells)
+    out = mesh.texmap.cube()
+    np.testing.assert_array_equal(out.verts, mesh.verts)
+    np.testing.assert_array_equal(out.lines, mesh.lines)
+    # verts first, lines next, then two triangles per quad (VTK's cell order)
+    np.testing.assert_array_equal(out.cell_data["cid"], [0, 1, 2, 2, 3, 3, 4, 4, 5, 5])
+    np.testing.assert_array_equal(out.points[n : n + 2], extra)
+
+
+def test_polygon_triangulated():
+    hexagon = pv.Polygon(n_sides=6)
+    out = hexagon.texmap.planar()
+    assert hexagon.n_lines == 1 and out.n_lines == 1
+    assert out.n_faces == 4 and (out.regular_faces >= 0).all()
+
+
+# --- bad input -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", list(MAPPINGS))
+def test_empty_mesh(name):
+    with pytest.raises(ValueError, match="empty"):
+        getattr(pv.PolyData().texmap, name)()
+
+
+@pytest.mark.parametrize("name", list(MAPPINGS))
+def test_nan_points(sphere, name):
+    bad = sphere.copy()
+    bad.points[3] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        getattr(bad.texmap, name)()
+
+
+@pytest.mark.parametrize("name", list(MAPPINGS))
+def test_non_polydata(name):
+    grid = pv.ImageData(dimensions=(3, 3, 3))
+    with pytest.raises(TypeError, match=r"extract_surface\(\)"):
+        getattr(grid.texmap, name)()
+
+
+@pytest.mark.parametrize("name", list(MAPPINGS))
+def test_only_verts(name):
+    cloud = pv.PolyData(np.random.default_rng(0).normal(size=(5, 3)))
+    with pytest.raises(ValueError, match="no polygons"):
+        getattr(cloud.texmap, name)()
+
+
+def test_zero_up_and_axis(sphere):
+    with pytest.raises(ValueError, match="up must be a non-zero"):
+        sphere.texmap.spherical(up=(0, 0, 0))
+    with pytest.raises(ValueError, match="axis must be a non-zero"):
+        sphere.texmap.cylindrical(axis=(0, 0, 0))
+
+
+def test_point_at_center():
+    mesh = pv.PolyData(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, -1, 0]]),
+                       faces=[3, 0, 1, 2, 3, 1, 2, 3])
+    with pytest.raises(ValueError, match="projection centre"):
+        mesh.texmap.spherical(center=(0, 0, 0))
+
+
+def test_cube_of_coincident_points():
+    mesh = pv.PolyData(np.ones((3, 3)), faces=[3, 0, 1, 2])
+    with pytest.raises(ValueError, match="coincide"):
+        mesh.texmap.cube()
+
+
+# --- VTK filters ------------------------------------------------------------------------
+
+
+FILTER_CASES = [
+    ("planar", {"origin": (-1, -1, 0), "point_u": (1, -1, 0), "point_v": (-1, 1, 0)}),
+    ("planar", {}),
+    ("spherical", {"up": (0, 0, 1), "center": (0.1, 0, 0)}),
+    ("spherical", {"split_seams": False}),
+    ("cylindrical", {"axis": (1, 0, 0)}),
+    ("cube", {"layout": "faces", "size": 3.0}),
+    ("atlas", {}),
+]
+
+
+@pytest.mark.parametrize("name, options", FILTER_CASES)
+def test_filter_equals_accessor(sphere, name, options):
+    cls, _ = MAPPINGS[name]
+    alg = cls()
+    if name == "atlas":
+        alg.SetOptions(options)
+    for key, value in options.items():
+        setter = "Set" + "".join(p.capitalize() for p in key.split("_"))
+        getattr(alg, setter)(value)
+        assert getattr(alg, "G" + setter[1:])() == (tuple(value) if isinstance(value, tuple)
+                                                     else value)
+    alg.SetInputData(sphere)
+    alg.Update()
+    got = pv.wrap(alg.GetOutput())
+    want = getattr(sphere.texmap, name)(**options)
+    assert got.n_points == want.n_points
+    np.testing.assert_array_equal(got.points, want.points)
+    np.testing.assert_array_equal(got.faces, want.faces)
+    np.testing.assert_array_equal(got.active_texture_coordinates,
+                                  want.active_texture_coordinates)
+
+
+def test_filter_in_vtk_pipeline_and_modified():
+    from vtkmodules.vtkFiltersSources import vtkSphereSource
+
+    source = vtkSphereSource()
+    source.SetThetaResolution(16)
+    alg = filters.TextureMapToSphere()
+    alg.SetInputConnection(source.GetOutputPort())
+    alg.Update()
+    first = alg.GetOutput().GetNumberOfPoints()
+    mtime = alg.GetMTime()
+    alg.SetUp(0, 0, 1)
+    assert alg.GetMTime() > mtime
+    alg.SetUp((0, 0, 1))  # the same value: no change
+    mtime = alg.GetMTime()
+    alg.SetUp(0, 0, 1)
+    assert alg.GetMTime() == mtime
+    alg.SplitSeamsOff()
+    assert alg.GetSplitSeams() is False
+    alg.Update()
+    assert alg.GetOutput().GetNumberOfPoints() == source.GetOutput().GetNumberOfPoints()
+    assert first > alg.GetOutput().GetNumberOfPoints()
+
+
+def test_filter_reports_errors_through_vtk(sphere):
+    alg = filters.TextureMapToSphere()
+    alg.SetInputData(sphere)
+    alg.SetUp(0, 0, 0)
+    messages = []
+
+    @calldata_type(VTK_STRING)
+    def on_error(obj, event, message):
+        messages.append(message)
+
+    alg.AddObserver(vtkCommand.ErrorEvent, on_error)
+
+    vtkObject.GlobalWarningDisplayOff()
+    try:
+        alg.Update()
+    finally:
+        vtkObject.GlobalWarningDisplayOn()
+    assert messages == [
+        "TextureMapToSphere: up must be a non-zero direction, got [0.0, 0.0, 0.0]"
+    ]
+    assert alg.GetOutput().GetNumberOfPoints() == 0
