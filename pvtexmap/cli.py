@@ -57,7 +57,7 @@ def _read(path):
     if not isinstance(mesh, pv.PolyData):
         print(f"pvtexmap: {path.name} holds a {type(mesh).__name__}; "
               "using its extract_surface()", file=sys.stderr)
-        mesh = mesh.extract_surface()
+        mesh = mesh.extract_surface(algorithm="dataset_surface")
     return mesh
 
 
@@ -234,8 +234,12 @@ def demo(*, out: Path = Path("pvtexmap-demo")):
 
 
 def main(argv=None):
-    """Entry point of the ``pvtexmap`` script."""
-    app(argv)
+    """Run the command line on ``argv`` (``sys.argv[1:]`` by default).
+
+    Returns normally when a command succeeds (so it can be called from Python);
+    input errors exit with status 2 and a one-line message.
+    """
+    app(argv, result_action="return_none")
 
 
 __all__ = ["app", "main"]

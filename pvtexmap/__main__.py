@@ -1,0 +1,5 @@
+"""``python -m pvtexmap``: the command line."""
+
+from .cli import main
+
+main()
