@@ -7,6 +7,8 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 """
 
 from .atlas import atlas_uv
+from .normalmap import decode_normal_map, perturb_normals
+from .sampling import sample_texture
 from .seams import Split, split_points, split_seams
 from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
 
@@ -17,7 +19,10 @@ __all__ = [
     "atlas_uv",
     "cube_uv",
     "cylindrical_uv",
+    "decode_normal_map",
+    "perturb_normals",
     "planar_uv",
+    "sample_texture",
     "spherical_uv",
     "split_points",
     "split_seams",

@@ -217,3 +217,126 @@ def copy_ids(source, out, marked, listed, used):
             k = np.searchsorted(listed, i)
             if k == listed.shape[0] or listed[k] != i:
                 used[p] = True
+
+
+# --------------------------------------------------------------------------
+# Texture sampling and normal maps
+# --------------------------------------------------------------------------
+# Filters: 0 nearest, 1 bilinear, 2 bicubic (Catmull-Rom); wraps: 0 repeat,
+# 1 clamp, 2 mirror (period 2n, like GL_MIRRORED_REPEAT). See
+# pvtexmap.sampling for the texel-centre convention.
+
+
+@nb.njit(inline="always")
+def _wrap_texel(i, n, wrap):
+    """Texel index ``i`` (any integer) folded into ``0..n-1``."""
+    if 0 <= i < n:
+        return i
+    if wrap == 0:
+        return i % n
+    if wrap == 1:
+        return min(max(i, 0), n - 1)
+    i = i % (2 * n)
+    return 2 * n - 1 - i if i >= n else i
+
+
+@nb.njit(inline="always")
+def _filter_taps(s, n, method, wrap):
+    """The four texels along one axis (wrapped) and their weights.
+
+    ``s`` is the coordinate in texels (``u * W``); texel centres sit at
+    ``s = i + 0.5``. Unused taps have weight 0.
+    """
+    if method == 0:
+        i = _wrap_texel(int(math.floor(s)), n, wrap)
+        return (i, i, i, i), (1.0, 0.0, 0.0, 0.0)
+    x = s - 0.5
+    first = math.floor(x)
+    f = x - first
+    i = int(first)
+    if method == 1:
+        i0 = _wrap_texel(i, n, wrap)
+        i1 = _wrap_texel(i + 1, n, wrap)
+        return (i0, i1, i1, i1), (1.0 - f, f, 0.0, 0.0)
+    f2 = f * f
+    f3 = f2 * f
+    return ((_wrap_texel(i - 1, n, wrap), _wrap_texel(i, n, wrap),
+             _wrap_texel(i + 1, n, wrap), _wrap_texel(i + 2, n, wrap)),
+            (-0.5 * f3 + f2 - 0.5 * f, 1.5 * f3 - 2.5 * f2 + 1.0,
+             -1.5 * f3 + 2.0 * f2 + 0.5 * f, 0.5 * f3 - 0.5 * f2))
+
+
+@nb.njit(parallel=True, **_JIT)
+def sample_image(image, uv, method, wrap, out):
+    """``out[n] =`` the filtered (H, W, C) ``image`` at ``uv[n]``, math in float64.
+
+    ``uv`` is (N, 2) float64 with v up (row 0 of ``image`` is v = 1); ``out``
+    is (N, C) float. Returns the number of rows of ``uv`` that are not finite
+    (their ``out`` rows are left at 0).
+    """
+    h, w, c = image.shape
+    bad = 0
+    for n in nb.prange(uv.shape[0]):
+        u = uv[n, 0]
+        v = uv[n, 1]
+        if not (math.isfinite(u) and math.isfinite(v)):
+            bad += 1
+            for k in range(c):
+                out[n, k] = 0.0
+            continue
+        cols, wx = _filter_taps(u * w, w, method, wrap)
+        rows, wy = _filter_taps((1.0 - v) * h, h, method, wrap)
+        if method == 0:
+            for k in range(c):
+                out[n, k] = image[rows[0], cols[0], k]
+        elif method == 1:
+            r0 = rows[0]
+            r1 = rows[1]
+            c0 = cols[0]
+            c1 = cols[1]
+            for k in range(c):
+                out[n, k] = (wy[0] * (wx[0] * image[r0, c0, k] + wx[1] * image[r0, c1, k])
+                             + wy[1] * (wx[0] * image[r1, c0, k] + wx[1] * image[r1, c1, k]))
+        else:
+            for k in range(c):
+                total = 0.0
+                for j in range(4):
+                    line = 0.0
+                    for i in range(4):
+                        line += wx[i] * image[rows[j], cols[i], k]
+                    total += wy[j] * line
+                out[n, k] = total
+    return bad
+
+
+@nb.njit(inline="always")
+def _unit(x, y, z):
+    """(x, y, z) / its length, or zeros for a zero vector."""
+    length = math.sqrt(x * x + y * y + z * z)
+    if length == 0.0:
+        return 0.0, 0.0, 0.0
+    return x / length, y / length, z / length
+
+
+@nb.njit(parallel=True, **_JIT)
+def perturb_normals(normals, tangents, bitangents, ts_normals, strength, out):
+    """``out[i] = normalize(T x + B y + N z)`` for the (N, 3) frames, float64 math.
+
+    ``(x, y, z)`` is ``ts_normals[i]`` with x and y scaled by ``strength`` and
+    renormalized; T, B and N are normalized first (zero vectors drop out).
+    Where the sum is the zero vector the unit geometric normal is kept.
+    """
+    for p in nb.prange(normals.shape[0]):
+        x, y, z = _unit(ts_normals[p, 0] * strength, ts_normals[p, 1] * strength,
+                        ts_normals[p, 2] * 1.0)
+        tx, ty, tz = _unit(tangents[p, 0] * 1.0, tangents[p, 1] * 1.0, tangents[p, 2] * 1.0)
+        bx, by, bz = _unit(bitangents[p, 0] * 1.0, bitangents[p, 1] * 1.0,
+                           bitangents[p, 2] * 1.0)
+        nx, ny, nz = _unit(normals[p, 0] * 1.0, normals[p, 1] * 1.0, normals[p, 2] * 1.0)
+        rx, ry, rz = _unit(tx * x + bx * y + nx * z, ty * x + by * y + ny * z,
+                           tz * x + bz * y + nz * z)
+        if rx == 0.0 and ry == 0.0 and rz == 0.0:
+            rx, ry, rz = nx, ny, nz
+        out[p, 0] = rx
+        out[p, 1] = ry
+        out[p, 2] = rz

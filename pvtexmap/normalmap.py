@@ -1,0 +1,145 @@
+"""Tangent-space normal maps: decoding and applying them to point normals.
+
+Conventions (see DESIGN.md): a texel ``c`` decodes to ``n = c / full * 2 - 1``
+per channel (``full`` = 255 for 8-bit, 65535 for 16-bit, 1 for float maps), so
+(128, 128, 255) is the unperturbed normal (0, 0, 1). Green is up (OpenGL) by
+default; the ``"directx"`` convention flips green. Alpha is ignored. The
+perturbed normal is ``normalize(T*n.x + B*n.y + N*n.z)`` with the point's
+tangent T, bitangent B and normal N: the seed's matrix with columns T, B, N
+taking the map's normal from tangent space to object space.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import kernels
+from ._checks import as_choice
+from .meshdata import read_image
+from .sampling import full_scale
+
+CONVENTIONS = ("opengl", "directx")
+
+
+def decode_normal_map(image, *, convention="opengl"):
+    """Decode a tangent-space normal map into vectors.
+
+    Parameters
+    ----------
+    image : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
+        An RGB or RGBA normal map (any image :func:`pvtexmap.sample_texture`
+        accepts) of uint8, uint16 or float (0..1) values; alpha is ignored.
+    convention : {"opengl", "directx"}, default: "opengl"
+        ``"opengl"``: green points along +v (the bitangent), as in glTF and
+        Blender. ``"directx"``: green points down, so it is flipped.
+
+    Returns
+    -------
+    (H, W, 3) float32 array
+        ``c / full * 2 - 1`` per channel (green negated for DirectX), row 0 at
+        the top. Not normalized: sampling and :func:`perturb_normals`
+        normalize after filtering, as a GPU does.
+
+    Raises
+    ------
+    ValueError
+        For a grayscale (one or two channel) or empty image, or an unknown
+        convention.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap import decode_normal_map
+    >>> flat = np.full((1, 1, 3), (128, 128, 255), dtype=np.uint8)
+    >>> (decode_normal_map(flat)[0, 0] * 255).round(3).tolist()  # (1, 1, 255) / 255
+    [1.0, 1.0, 255.0]
+    >>> (decode_normal_map(flat, convention="directx")[0, 0] * 255).round(3).tolist()
+    [1.0, -1.0, 255.0]
+    """
+    convention = as_choice(convention, "convention", CONVENTIONS)
+    pixels = read_image(image, name="normal map")
+    channels = pixels.shape[2]
+    if channels < 3:
+        kind = "grayscale" if channels == 1 else "grayscale with alpha"
+        raise ValueError(
+            f"the normal map has {channels} channel(s) ({kind}); a tangent-space normal "
+            "map needs RGB or RGBA. To bump with a height map, turn it into a normal map "
+            "with pvtexmap.textures.height_to_normal_map(height)"
+        )
+    scale = np.float32(2.0 / full_scale(pixels.dtype))
+    vectors = pixels[:, :, :3].astype(np.float32)
+    vectors *= scale
+    vectors -= np.float32(1.0)
+    if convention == "directx":
+        np.negative(vectors[:, :, 1], out=vectors[:, :, 1])
+    return vectors
+
+
+def _as_vectors(values, name, n):
+    arr = np.asarray(values)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be a numeric (N, 3) array, got dtype {arr.dtype}")
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"{name} must have shape (N, 3), got {arr.shape}")
+    if n is not None and arr.shape[0] != n:
+        raise ValueError(f"{name} has {arr.shape[0]} rows but normals has {n}; give one per point")
+    if not np.isfinite(arr).all():
+        bad = int(np.count_nonzero(~np.isfinite(arr).all(axis=1)))
+        raise ValueError(f"{name} has {bad} row(s) with NaN or infinite values; repair them first")
+    return np.ascontiguousarray(arr)
+
+
+def perturb_normals(normals, tangents, bitangents, ts_normals, *, strength=1.0):
+    """Move tangent-space normals to object space with each point's frame.
+
+    For every point ``n = normalize(T*x + B*y + N*z)``, where ``(x, y, z)`` is
+    the tangent-space normal with x and y scaled by ``strength`` (then
+    renormalized), and T, B, N are the point's tangent, bitangent and normal,
+    each normalized first. Where the sum vanishes the geometric normal is
+    kept, so the result never holds NaN.
+
+    Parameters
+    ----------
+    normals : (N, 3) float array
+        Geometric point normals.
+    tangents : (N, 3) float array
+        Tangents (along +u).
+    bitangents : (N, 3) float array
+        Bitangents (along +v), for example ``w * cross(N, T)``.
+    ts_normals : (N, 3) float array
+        Tangent-space normals, for example a decoded normal map sampled at the
+        points' texture coordinates.
+    strength : float, default: 1.0
+        Scale of the map's x and y: 0 leaves the normals unchanged, above 1
+        exaggerates the bumps, negative values turn them into dents.
+
+    Returns
+    -------
+    (N, 3) array
+        Unit normals, float32 when ``normals`` is float32, else float64.
+
+    Examples
+    --------
+    The seed's sphere frame at the point (0, 0, 1): T = (1, 0, 0),
+    B = (0, 1, 0); a map normal tilted towards +u tilts the normal towards +x.
+
+    >>> import numpy as np
+    >>> from pvtexmap import perturb_normals
+    >>> n = perturb_normals([[0, 0, 1.0]], [[1.0, 0, 0]], [[0, 1.0, 0]], [[0.6, 0, 0.8]])
+    >>> n.round(6).tolist()
+    [[0.6, 0.0, 0.8]]
+    >>> perturb_normals([[0, 0, 1.0]], [[1.0, 0, 0]], [[0, 1.0, 0]], [[0.6, 0, 0.8]],
+    ...                 strength=0).tolist()
+    [[0.0, 0.0, 1.0]]
+    """
+    normals = _as_vectors(normals, "normals", None)
+    n = normals.shape[0]
+    tangents = _as_vectors(tangents, "tangents", n)
+    bitangents = _as_vectors(bitangents, "bitangents", n)
+    ts_normals = _as_vectors(ts_normals, "ts_normals", n)
+    strength = float(strength)
+    if not np.isfinite(strength):
+        raise ValueError(f"strength must be a finite number, got {strength}")
+    out = np.empty((n, 3), dtype=np.float32 if normals.dtype == np.float32 else np.float64)
+    kernels.perturb_normals(normals, tangents, bitangents, ts_normals, strength, out)
+    return out
