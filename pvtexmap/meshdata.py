@@ -27,6 +27,8 @@ from vtkmodules.vtkCommonDataModel import (
 )
 from vtkmodules.vtkFiltersCore import vtkTriangleFilter
 
+from . import kernels
+
 ORIGINAL_IDS = "vtkOriginalPointIds"
 _CELL_IDS = "__pvtexmap_cell_ids"
 
@@ -57,10 +59,20 @@ def _cells(triangles):
     triangles = np.asarray(triangles)
     dtype = triangles.dtype if triangles.dtype in (np.int32, np.int64) else np.int64
     conn = np.ascontiguousarray(triangles, dtype=dtype).reshape(-1)
-    offsets = np.arange(0, conn.size + 1, 3, dtype=dtype)
+    offsets = np.empty(conn.size // 3 + 1, dtype)
+    kernels.fill_range(offsets, 3)
     cells = vtkCellArray()
     cells.SetData(_to_vtk(offsets, "offsets"), _to_vtk(conn, "connectivity"))
     return cells
+
+
+def _extend(values, rows):
+    """``concatenate([values, values[rows]])`` along the first axis, in parallel."""
+    values = np.ascontiguousarray(values)
+    flat = values.reshape(values.shape[0], -1)
+    out = np.empty((flat.shape[0] + rows.size, flat.shape[1]), values.dtype)
+    kernels.extend_rows(flat, rows, out)
+    return out.reshape((out.shape[0],) + values.shape[1:])
 
 
 def _take(attributes, rows, n_keep):
@@ -69,7 +81,9 @@ def _take(attributes, rows, n_keep):
     for i in range(attributes.GetNumberOfArrays()):
         arr = attributes.GetAbstractArray(i)
         np_arr = vtk_to_numpy(arr) if arr.IsNumeric() else None
-        if np_arr is not None:
+        if np_arr is not None and np_arr.shape[0] == n_keep:
+            new = _to_vtk(_extend(np_arr, rows), arr.GetName())
+        elif np_arr is not None:
             new = _to_vtk(np.concatenate([np_arr[:n_keep], np_arr[rows]]), arr.GetName())
         else:  # strings and other non-numeric arrays: VTK's own tuple copy
             new = arr.NewInstance()
@@ -211,13 +225,13 @@ class Surface:
         else:
             source = np.asarray(source, dtype=np.int64)
             points = vtkPoints()
-            points.SetData(
-                _to_vtk(np.concatenate([self.points, self.points[source]]), "Points")
-            )
+            points.SetData(_to_vtk(_extend(self.points, source), "Points"))
             out.SetPoints(points)
             out.GetPointData().ShallowCopy(_take(mesh.GetPointData(), source, self.n_points))
             if out.GetPointData().GetAbstractArray(ORIGINAL_IDS) is None:
-                ids = np.concatenate([np.arange(self.n_points, dtype=np.int64), source])
+                ids = np.empty(self.n_points + source.size, np.int64)
+                kernels.fill_range(ids[: self.n_points], 1)
+                ids[self.n_points :] = source
                 out.GetPointData().AddArray(_to_vtk(ids, ORIGINAL_IDS))
         out.GetFieldData().ShallowCopy(mesh.GetFieldData())
         pd = out.GetPointData()

@@ -233,8 +233,10 @@ def wrap_corners(triangles, uv, on_axis):
     """Corner fixes for a periodic u: the wrap seam and the poles.
 
     A triangle whose corners span more than half a turn gets u + 1 on its low
-    side (so u can exceed 1 a little; textures repeat). A corner on the axis
-    takes the mean u of the triangle's other corners.
+    side (so u can exceed 1 a little; textures repeat): the side below the
+    widest gap between its corners' u, so its corners take the shortest way
+    round. A corner on the axis takes the mean u of the triangle's other
+    corners.
 
     Parameters
     ----------
@@ -269,9 +271,7 @@ def wrap_corners(triangles, uv, on_axis):
     cuv = uv[tri]  # (T, 3, 2)
     u = cuv[..., 0]
     pole = on_axis[tri]
-    lo = np.where(pole, np.inf, u).min(axis=1, keepdims=True)
-    hi = np.where(pole, -np.inf, u).max(axis=1, keepdims=True)
-    u = np.where((hi - lo > 0.5) & (u < 0.5) & ~pole, u + 1.0, u)
+    u = np.where((u < _low_side_limit(u, pole)) & ~pole, u + 1, u)
     n_other = (~pole).sum(axis=1, keepdims=True)
     mean_other = np.where(pole, 0.0, u).sum(axis=1, keepdims=True) / np.maximum(n_other, 1)
     u = np.where(pole & (n_other > 0), mean_other, u)
@@ -279,6 +279,23 @@ def wrap_corners(triangles, uv, on_axis):
     corner_ids = tris[:, None] * 3 + np.arange(3)
     changed = (cuv != uv[tri]).any(axis=2)
     return corner_ids[changed], cuv[changed]
+
+
+def _low_side_limit(u, pole):
+    """Per triangle, the u below which corners get + 1 (0 where none do).
+
+    The cut goes through the widest gap between the sorted u of the corners
+    off the axis, the wrap-around gap included; ties keep the triangle as it is.
+    """
+    s = np.sort(np.where(pole, np.inf, u), axis=1)  # axis corners sort last
+    n = (~pole).sum(axis=1)
+    last = s[np.arange(len(s)), np.maximum(n - 1, 0)]
+    gaps = np.column_stack([s[:, 0] + 1 - last, s[:, 1] - s[:, 0], s[:, 2] - s[:, 1]])
+    gaps[n < 3, 2] = -np.inf
+    gaps[n < 2, 1] = -np.inf
+    widest = np.argmax(gaps, axis=1)  # 0: the wrap gap, no shift
+    upper = np.where(widest == 0, 0.0, s[np.arange(len(s)), np.maximum(widest, 1)])
+    return upper[:, None]
 
 
 # Cube map: for each face (+X, -X, +Y, -Y, +Z, -Z) the local (a, b) axes as

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import pyvista as pv
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkObject
 
@@ -421,3 +423,41 @@ def test_filter_reports_errors_through_vtk(sphere):
         "TextureMapToSphere: up must be a non-zero direction, got [0.0, 0.0, 0.0]"
     ]
     assert alg.GetOutput().GetNumberOfPoints() == 0
+
+
+# --- properties on random closed surfaces -------------------------------------------------
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(12, 80),
+       st.sampled_from([(0, 1, 0), (0, 0, 1), (1, 1, 0)]))
+def test_spherical_split_property(seed, n, up):
+    d = np.random.default_rng(seed).normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    hull = pv.PolyData(d).delaunay_3d().extract_surface(algorithm="dataset_surface")
+    hull.point_data.remove(ORIGINAL_IDS)  # left by extract_surface; ours would extend it
+    hull.point_data["tag"] = np.arange(hull.n_points)
+    before = snapshot(hull)
+    out = hull.texmap.spherical(center=(0, 0, 0), up=up)
+    assert_same(before, snapshot(hull))
+    cuv = corner_uv(out)
+    assert np.isfinite(cuv).all()
+    # every triangle off the poles takes the shortest way round: its u span is
+    # one turn less the widest circular gap between its corners' u
+    ids = out.point_data[ORIGINAL_IDS]
+    pole = (np.abs(hull.points @ (np.array(up) / np.linalg.norm(up))) > 1 - 1e-9)[
+        hull.regular_faces]
+    keep = ~pole.any(axis=1)
+    u = np.sort(cuv[keep, :, 0] % 1.0, axis=1)
+    widest = np.max(np.column_stack([u[:, 1] - u[:, 0], u[:, 2] - u[:, 1],
+                                     u[:, 0] + 1 - u[:, 2]]), axis=1)
+    np.testing.assert_allclose(np.ptp(cuv[keep, :, 0], axis=1), 1 - widest, atol=1e-6)
+    np.testing.assert_array_equal(out.point_data["tag"], ids)
+    np.testing.assert_array_equal(ids[out.regular_faces], hull.regular_faces)
+    # nothing left unused, and u is the seed's u modulo 1 (v exactly the seed's v)
+    assert np.unique(out.regular_faces).size == out.n_points
+    direct = hull.texmap.spherical(center=(0, 0, 0), up=up, split_seams=False)
+    ref = direct.active_texture_coordinates[ids]
+    np.testing.assert_allclose(out.active_texture_coordinates[:, 1], ref[:, 1], atol=1e-6)
+    du = out.active_texture_coordinates[:, 0] - ref[:, 0]
+    assert np.abs(du - np.round(du)).max() < 1e-6
