@@ -199,8 +199,25 @@ def _needs_fix(uv, on_axis, a, b, c):
 
 
 # --------------------------------------------------------------------------
-# Seam splitting
+# Seam splitting and output arrays
 # --------------------------------------------------------------------------
+
+
+@nb.njit(parallel=True, **_JIT)
+def extend_rows(source, rows, out):
+    """``out = concatenate([source, source[rows]])`` for 2-D arrays, on every core."""
+    n = source.shape[0]
+    for i in nb.prange(n):
+        out[i] = source[i]
+    for j in nb.prange(rows.shape[0]):
+        out[n + j] = source[rows[j]]
+
+
+@nb.njit(parallel=True, **_JIT)
+def fill_range(out, step):
+    """``out[i] = i * step``, on every core."""
+    for i in nb.prange(out.shape[0]):
+        out[i] = i * step
 
 
 @nb.njit(parallel=True, **_JIT)
