@@ -23,6 +23,7 @@ are imported, so the filters run in ParaView's ``pvbatch`` too.
 
 from __future__ import annotations
 
+import numpy as np
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import vtkCommand, vtkOutputWindow
 from vtkmodules.vtkCommonDataModel import vtkPolyData
@@ -30,6 +31,7 @@ from vtkmodules.vtkCommonDataModel import vtkPolyData
 from .. import ops
 
 __all__ = [
+    "SampleTexture",
     "TextureMapToAtlas",
     "TextureMapToCube",
     "TextureMapToCylinder",
@@ -44,6 +46,15 @@ def _vtk_value(args):
         value = args[0]
         return tuple(value) if isinstance(value, (list, tuple)) else value
     return tuple(args)
+
+
+def _same(old, new):
+    """Whether a Set call leaves the option as it was (arrays compare by identity)."""
+    if old is new:
+        return True
+    if isinstance(old, np.ndarray) or isinstance(new, np.ndarray):
+        return False
+    return old == new
 
 
 class PolyDataFilter(VTKPythonAlgorithmBase):
@@ -66,7 +77,7 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
     def _add_accessors(cls, key, name, boolean):
         def setter(self, *args):
             value = _vtk_value(args)
-            if self._values[key] != value:
+            if not _same(self._values[key], value):
                 self._values[key] = value
                 self.Modified()
 
@@ -164,3 +175,31 @@ class TextureMapToAtlas(PolyDataFilter):
 
     def _kwargs(self):
         return dict(self._values["options"] or {})
+
+
+class SampleTexture(PolyDataFilter):
+    """Texture colours as point data (see ``mesh.texmap.sample``).
+
+    Options: ``Texture`` (an image file path, numpy array, ``pyvista.Texture``
+    or ``vtkImageData``; call ``Modified()`` after changing an image in
+    place), ``Method``, ``Wrap``, ``Name``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import SampleTexture
+    >>> from pvtexmap.textures import checker
+    >>> alg = SampleTexture()
+    >>> alg.SetInputData(pv.Sphere().texmap.spherical())
+    >>> alg.SetTexture(checker(64, 32))
+    >>> alg.SetMethod("nearest")
+    >>> alg.Update()
+    True
+    >>> alg.GetOutput().GetPointData().GetScalars().GetName()
+    'Texture Colors'
+    """
+
+    _operation = staticmethod(ops.sample)
+    _options = {"texture": None, "method": "bilinear", "wrap": "repeat",
+                "name": "Texture Colors"}
+

@@ -219,3 +219,45 @@ class TexmapAccessor:
         True
         """
         return _run(ops.atlas, self._mesh, progress_bar, **options)
+
+    def sample(self, texture, *, method="bilinear", wrap="repeat", name="Texture Colors",
+               progress_bar=False):
+        """Texture colours at the points, as point data ready for ``plot(rgb=True)``.
+
+        The image is sampled at the active texture coordinates (texel centres
+        as a GPU puts them, see :func:`pvtexmap.sample_texture`); the colours
+        are clamped to the image's range and kept in its dtype.
+
+        Parameters
+        ----------
+        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
+            The image: a file (PNG, also 16-bit, JPEG, ...), an (H, W) or
+            (H, W, C) array of uint8, uint16 or float (row 0 at the top), a
+            ``pyvista.Texture`` or a ``vtkImageData``.
+        method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
+            Texture filter.
+        wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
+            What lies outside [0, 1].
+        name : str, default: "Texture Colors"
+            Name of the new point array.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy whose active scalars ``name`` hold the colours: (N, C) in the
+            image's dtype (uint8 for an 8-bit image), (N,) for a grayscale one.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import checker
+        >>> mesh = pv.Sphere().texmap.spherical()
+        >>> colored = mesh.texmap.sample(checker(256, 128))
+        >>> colored["Texture Colors"].shape[1], colored["Texture Colors"].dtype
+        (3, dtype('uint8'))
+        >>> colored.plot(rgb=True)  # doctest: +SKIP
+        """
+        return _run(ops.sample, self._mesh, progress_bar, texture=texture, method=method,
+                    wrap=wrap, name=name)

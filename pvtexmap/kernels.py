@@ -244,7 +244,7 @@ def copy_ids(source, out, marked, listed, used):
 # pvtexmap.sampling for the texel-centre convention.
 
 
-@nb.njit(inline="always")
+@nb.njit(**_JIT)
 def _wrap_texel(i, n, wrap):
     """Texel index ``i`` (any integer) folded into ``0..n-1``."""
     if 0 <= i < n:

@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import uv as _uv
-from .meshdata import Surface
+from .meshdata import Surface, read_image
+from .sampling import sample_texture, to_image_dtype
 from .seams import split_points, split_seams
 
 TCOORDS = "Texture Coordinates"
@@ -96,3 +97,40 @@ def atlas(mesh, *, progress=None, **options):
         surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
     )
     return _tcoords_output(surface, split)
+
+
+def _texture_coordinates(surface):
+    """The active texture coordinates as (N, 2), or a clear error."""
+    tcoords = surface.point_array("tcoords")
+    if tcoords is None:
+        raise ValueError(
+            "mesh has no texture coordinates; call mesh.texmap.spherical() (or planar, "
+            "cylindrical, cube, atlas) first"
+        )
+    if tcoords.ndim != 2 or tcoords.shape[1] < 2:
+        raise ValueError(
+            f"the active texture coordinates must have 2 components, got shape {tcoords.shape}"
+        )
+    return tcoords[:, :2]
+
+
+def sample(mesh, *, texture, method="bilinear", wrap="repeat", name="Texture Colors",
+           progress=None):
+    """Texture colours at the points (see :func:`pvtexmap.sample_texture`).
+
+    The colours are clamped to the image's range and kept in its dtype (uint8
+    for an 8-bit image), written as the active scalars ``name``: (N, C), or
+    (N,) for a one-channel image.
+    """
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"name must be a non-empty string, got {name!r}")
+    surface = Surface(mesh)
+    uv = _texture_coordinates(surface)
+    _report(progress, 0.1, "reading texture")
+    image = read_image(texture, name="texture")
+    _report(progress, 0.3, "sampling")
+    colors = to_image_dtype(sample_texture(image, uv, method=method, wrap=wrap), image.dtype)
+    _report(progress, 0.9, "writing")
+    return surface.output(arrays=[(name, colors[:, 0] if colors.shape[1] == 1 else colors,
+                                   "scalars")])
+
