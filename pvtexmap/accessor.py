@@ -220,6 +220,53 @@ class TexmapAccessor:
         """
         return _run(ops.atlas, self._mesh, progress_bar, **options)
 
+    def tangents(self, *, split=True, progress_bar=False):
+        """Tangent frames from the texture coordinates, in agreement with MikkTSpace.
+
+        Per triangle the seed formula gives the tangent from the UV deltas; per
+        point they are combined the MikkTSpace way (the basis Blender, Unity,
+        Unreal and glTF bake normal maps against): unit triangle tangents
+        projected on the point normal, weighted by the corner angle, corners of
+        opposite UV orientation (mirrored charts) kept apart, then normalized.
+        ``B = w * cross(N, T)`` with handedness ``w = +1`` (``-1`` on mirrored
+        charts). A mesh without point normals first gets smooth (angle-weighted)
+        normals. See :func:`pvtexmap.tangent_frames`.
+
+        Parameters
+        ----------
+        split : bool, default: True
+            Split the points whose corners need different frames (the mirror
+            line of a mirrored UV layout) like a UV seam, so every corner gets
+            its exact frame. With ``False`` the points are kept and such a
+            point keeps the frame of its last corner, so the triangles on the
+            other side of a mirror line interpolate a wrong frame there (and
+            a normal map shades them wrongly).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with ``"Tangents"`` (N, 3) float32 as the active tangents,
+            ``"Bitangents"`` (N, 3) float32 and ``"Tangent Handedness"`` (N,)
+            float32 (+1/-1); split points carry all point data and record
+            ``vtkOriginalPointIds``.
+
+        Examples
+        --------
+        On a sphere mapped with :meth:`spherical`, u runs around the y axis, so
+        the tangents are ``cross((0, 1, 0), N)`` and the handedness is +1.
+
+        >>> import numpy as np
+        >>> import pyvista as pv
+        >>> mesh = pv.Sphere(direction=(0, 1, 0)).texmap.spherical().texmap.tangents()
+        >>> mesh["Tangents"].shape, mesh["Tangents"].dtype
+        ((1058, 3), dtype('float32'))
+        >>> bool(np.all(mesh["Tangent Handedness"] == 1))
+        True
+        """
+        return _run(ops.tangents, self._mesh, progress_bar, split=split)
+
     def sample(self, texture, *, method="bilinear", wrap="repeat", name="Texture Colors",
                progress_bar=False):
         """Texture colours at the points, as point data ready for ``plot(rgb=True)``.

@@ -16,6 +16,7 @@ from . import uv as _uv
 from .meshdata import Surface, read_image
 from .sampling import sample_texture, to_image_dtype
 from .seams import split_points, split_seams
+from .tangents import smooth_normals, tangent_frames
 
 TCOORDS = "Texture Coordinates"
 
@@ -133,4 +134,36 @@ def sample(mesh, *, texture, method="bilinear", wrap="repeat", name="Texture Col
     _report(progress, 0.9, "writing")
     return surface.output(arrays=[(name, colors[:, 0] if colors.shape[1] == 1 else colors,
                                    "scalars")])
+
+
+def tangents(mesh, *, split=True, progress=None):
+    """MikkTSpace tangent frames per point (see :func:`pvtexmap.tangent_frames`).
+
+    Writes ``"Tangents"`` (N, 3) float32 as the active tangents,
+    ``"Bitangents"`` (N, 3) float32 (``w * cross(N, T)``) and
+    ``"Tangent Handedness"`` (N,) float32 (``w``, +1 or -1). A mesh without
+    point normals first gets angle-weighted smooth normals, written as the
+    active ``"Normals"`` (no point is split for them). With ``split`` the
+    points whose corners need different frames (mirror lines of the UV layout)
+    are split like UV seams: point data carried over, ``vtkOriginalPointIds``
+    recorded. Cells keep their order; verts and lines pass through.
+    """
+    surface = Surface(mesh)
+    uv = _texture_coordinates(surface)
+    normals = surface.point_array("normals")
+    computed = normals is None
+    if computed:
+        _report(progress, 0.05, "computing normals")
+        normals = smooth_normals(surface.points, surface.triangles).astype(np.float32)
+    _report(progress, 0.1, "computing tangent frames")
+    frames = tangent_frames(surface.points, surface.triangles, normals, uv, split=split)
+    _report(progress, 0.9, "writing")
+    arrays = [("Tangents", frames.tangents, "tangents"),
+              ("Bitangents", frames.bitangents, None),
+              ("Tangent Handedness", frames.handedness, None)]
+    if computed:
+        arrays.append(("Normals", np.concatenate([normals, normals[frames.source]]), "normals"))
+    if frames.source.size == 0:
+        return surface.output(arrays=arrays)
+    return surface.output(triangles=frames.triangles, source=frames.source, arrays=arrays)
 
