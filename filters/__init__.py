@@ -31,6 +31,7 @@ from vtkmodules.vtkCommonDataModel import vtkPolyData
 from .. import ops
 
 __all__ = [
+    "ComputeTangents",
     "SampleTexture",
     "TextureMapToAtlas",
     "TextureMapToCube",
@@ -175,6 +176,29 @@ class TextureMapToAtlas(PolyDataFilter):
 
     def _kwargs(self):
         return dict(self._values["options"] or {})
+
+
+class ComputeTangents(PolyDataFilter):
+    """MikkTSpace tangent frames from the texture coordinates (see ``mesh.texmap.tangents``).
+
+    Unlike ``vtkPolyDataTangents`` the tangents are the MikkTSpace basis that
+    normal maps are baked against: orthogonal to the normal, with a handedness,
+    and split at mirror lines. Options: ``Split`` (default on).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import ComputeTangents
+    >>> alg = ComputeTangents()
+    >>> alg.SetInputData(pv.Sphere().texmap.spherical())
+    >>> alg.Update()
+    True
+    >>> alg.GetOutput().GetPointData().GetTangents().GetName()
+    'Tangents'
+    """
+
+    _operation = staticmethod(ops.tangents)
+    _options = {"split": True}
 
 
 class SampleTexture(PolyDataFilter):

@@ -10,21 +10,33 @@ from .atlas import atlas_uv
 from .normalmap import decode_normal_map, perturb_normals
 from .sampling import sample_texture
 from .seams import Split, split_points, split_seams
+from .tangents import (
+    CornerFrames,
+    TangentFrames,
+    mikktspace_corners,
+    tangent_frames,
+    triangle_tangents,
+)
 from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CornerFrames",
     "Split",
+    "TangentFrames",
     "atlas_uv",
     "cube_uv",
     "cylindrical_uv",
     "decode_normal_map",
+    "mikktspace_corners",
     "perturb_normals",
     "planar_uv",
     "sample_texture",
     "spherical_uv",
     "split_points",
     "split_seams",
+    "tangent_frames",
+    "triangle_tangents",
     "wrap_corners",
 ]

@@ -261,7 +261,7 @@ class TexmapAccessor:
         >>> import pyvista as pv
         >>> mesh = pv.Sphere(direction=(0, 1, 0)).texmap.spherical().texmap.tangents()
         >>> mesh["Tangents"].shape, mesh["Tangents"].dtype
-        ((1058, 3), dtype('float32'))
+        ((928, 3), dtype('float32'))
         >>> bool(np.all(mesh["Tangent Handedness"] == 1))
         True
         """

@@ -213,6 +213,28 @@ def _literal(text):
 
 
 @app.command
+def tangents(input: Path, output: Path, *, split: bool = True):
+    """MikkTSpace tangent frames from the mesh's texture coordinates.
+
+    Writes "Tangents" (active), "Bitangents" and "Tangent Handedness"; a mesh
+    without normals gets smooth normals first.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (it needs texture coordinates).
+    output
+        Mesh file to write.
+    split
+        Split points at mirror lines of the UV layout, where corners need
+        different frames.
+    """
+    from . import ops
+
+    run_operation(ops.tangents, input, output, split=split)
+
+
+@app.command
 def demo(*, out: Path = Path("pvtexmap-demo")):
     """Map built-in meshes with a procedural checker texture and render PNGs offscreen.
 

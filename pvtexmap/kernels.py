@@ -357,3 +357,716 @@ def perturb_normals(normals, tangents, bitangents, ts_normals, strength, out):
         out[p, 0] = rx
         out[p, 1] = ry
         out[p, 2] = rz
+
+
+# --------------------------------------------------------------------------
+# Tangent frames (MikkTSpace), see pvtexmap.tangents
+# --------------------------------------------------------------------------
+# Triangle flags written by triangle_frames (and FRAME_PRESERVING updated by
+# resolve_any_orientation for triangles that have no tangent of their own).
+FRAME_PRESERVING = 1  # signed UV area > 0 (u, v and the normal are right-handed)
+FRAME_ANY = 2  # zero UV area or zero area: adds nothing, joins a group of either orientation
+FRAME_DEGENERATE = 4  # two corners at one position: copies a frame from a good corner
+_FLT_MIN = 1.1754943508222875e-38  # MikkTSpace's "not zero" threshold
+
+
+@nb.njit(parallel=True, **_JIT)
+def triangle_frames(points, triangles, uv, tangents, bitangents, magnitudes, flags, unit):
+    """Per-triangle tangent and bitangent from UV deltas (the seed formula).
+
+    With ``e1 = p1 - p0``, ``e2 = p2 - p0``, ``(du1, dv1) = uv1 - uv0``,
+    ``(du2, dv2) = uv2 - uv0`` and ``det = du1 dv2 - dv1 du2``:
+    ``T = (dv2 e1 - dv1 e2) / det`` and ``B = (du1 e2 - du2 e1) / det``.
+    With ``unit`` the rows are ``T/|T|``, ``B/|B|`` and ``magnitudes`` gets
+    ``(|T|, |B|)`` (MikkTSpace's vOs, vOt, fMagS, fMagT); otherwise T and B as
+    they are. Triangles flagged FRAME_ANY get zero rows. ``bitangents`` and
+    ``magnitudes`` may have 0 rows to skip them.
+    """
+    m = triangles.shape[0]
+    want_b = bitangents.shape[0] > 0
+    want_mag = magnitudes.shape[0] > 0
+    for f in nb.prange(m):
+        a = triangles[f, 0]
+        b = triangles[f, 1]
+        c = triangles[f, 2]
+        e1x = np.float64(points[b, 0]) - points[a, 0]
+        e1y = np.float64(points[b, 1]) - points[a, 1]
+        e1z = np.float64(points[b, 2]) - points[a, 2]
+        e2x = np.float64(points[c, 0]) - points[a, 0]
+        e2y = np.float64(points[c, 1]) - points[a, 1]
+        e2z = np.float64(points[c, 2]) - points[a, 2]
+        du1 = np.float64(uv[b, 0]) - uv[a, 0]
+        dv1 = np.float64(uv[b, 1]) - uv[a, 1]
+        du2 = np.float64(uv[c, 0]) - uv[a, 0]
+        dv2 = np.float64(uv[c, 1]) - uv[a, 1]
+        det = du1 * dv2 - dv1 * du2
+        flag = FRAME_PRESERVING if det > 0.0 else 0
+        same01 = e1x == 0.0 and e1y == 0.0 and e1z == 0.0
+        same02 = e2x == 0.0 and e2y == 0.0 and e2z == 0.0
+        same12 = (points[b, 0] == points[c, 0] and points[b, 1] == points[c, 1]
+                  and points[b, 2] == points[c, 2])
+        if same01 or same02 or same12:
+            flag |= FRAME_DEGENERATE
+        tx = dv2 * e1x - dv1 * e2x
+        ty = dv2 * e1y - dv1 * e2y
+        tz = dv2 * e1z - dv1 * e2z
+        bx = du1 * e2x - du2 * e1x
+        by = du1 * e2y - du2 * e1y
+        bz = du1 * e2z - du2 * e1z
+        cx = e1y * e2z - e1z * e2y
+        cy = e1z * e2x - e1x * e2z
+        cz = e1x * e2y - e1y * e2x
+        area2 = cx * cx + cy * cy + cz * cz
+        adet = abs(det)
+        lt = math.sqrt(tx * tx + ty * ty + tz * tz)
+        lb = math.sqrt(bx * bx + by * by + bz * bz)
+        usable = adet > _FLT_MIN and area2 > 0.0 and lt > _FLT_MIN * adet and lb > _FLT_MIN * adet
+        if not usable:
+            flag |= FRAME_ANY
+            st = 0.0
+            sb = 0.0
+        elif unit:
+            sign = 1.0 if det > 0.0 else -1.0
+            st = sign / lt
+            sb = sign / lb
+        else:
+            st = 1.0 / det
+            sb = st
+        tangents[f, 0] = tx * st
+        tangents[f, 1] = ty * st
+        tangents[f, 2] = tz * st
+        if want_b:
+            bitangents[f, 0] = bx * sb
+            bitangents[f, 1] = by * sb
+            bitangents[f, 2] = bz * sb
+        if want_mag:
+            magnitudes[f, 0] = lt / adet if usable else 0.0
+            magnitudes[f, 1] = lb / adet if usable else 0.0
+        flags[f] = flag
+
+
+@nb.njit(**_JIT)
+def _fallback_tangent(nx, ny, nz):
+    """A unit vector orthogonal to the unit normal n: x projected on its plane (y near x)."""
+    if abs(nx) < 0.9:
+        tx, ty, tz = 1.0 - nx * nx, -nx * ny, -nx * nz
+    else:
+        tx, ty, tz = -ny * nx, 1.0 - ny * ny, -ny * nz
+    inv = 1.0 / math.sqrt(tx * tx + ty * ty + tz * tz)
+    return tx * inv, ty * inv, tz * inv
+
+
+@nb.njit(parallel=True, **_JIT)
+def fallback_tangents(normals, rows, out):
+    """``out[i] = _fallback_tangent(normals[rows[i]])`` for every i."""
+    for i in nb.prange(rows.shape[0]):
+        r = rows[i]
+        tx, ty, tz = _fallback_tangent(normals[r, 0], normals[r, 1], normals[r, 2])
+        out[i, 0] = tx
+        out[i, 1] = ty
+        out[i, 2] = tz
+
+
+@nb.njit(parallel=True, **_JIT)
+def normal_lengths(normals, tolerance):
+    """How many rows are zero, and how many others have a length off 1 by more than tolerance."""
+    zero = 0
+    off = 0
+    for i in nb.prange(normals.shape[0]):
+        x = np.float64(normals[i, 0])
+        y = np.float64(normals[i, 1])
+        z = np.float64(normals[i, 2])
+        length = math.sqrt(x * x + y * y + z * z)
+        if length == 0.0:
+            zero += 1
+        elif abs(length - 1.0) > tolerance:
+            off += 1
+    return zero, off
+
+
+@nb.njit(parallel=True, **_JIT)
+def unit_rows(vectors, out):
+    """Normalize the rows of ``vectors`` into ``out``; returns how many are zero (left zero)."""
+    zero = 0
+    for i in nb.prange(vectors.shape[0]):
+        x = np.float64(vectors[i, 0])
+        y = np.float64(vectors[i, 1])
+        z = np.float64(vectors[i, 2])
+        length = math.sqrt(x * x + y * y + z * z)
+        if length > 0.0:
+            out[i, 0] = x / length
+            out[i, 1] = y / length
+            out[i, 2] = z / length
+        else:
+            out[i, 0] = 0.0
+            out[i, 1] = 0.0
+            out[i, 2] = 0.0
+            zero += 1
+    return zero
+
+
+@nb.njit(**_JIT)
+def _corner_angle(points, p0, p1, p2, nx, ny, nz):
+    """Angle at p1 between the edges to p0 and p2, both projected on the plane of n."""
+    ax = np.float64(points[p0, 0]) - points[p1, 0]
+    ay = np.float64(points[p0, 1]) - points[p1, 1]
+    az = np.float64(points[p0, 2]) - points[p1, 2]
+    bx = np.float64(points[p2, 0]) - points[p1, 0]
+    by = np.float64(points[p2, 1]) - points[p1, 1]
+    bz = np.float64(points[p2, 2]) - points[p1, 2]
+    d = ax * nx + ay * ny + az * nz
+    ax -= d * nx
+    ay -= d * ny
+    az -= d * nz
+    d = bx * nx + by * ny + bz * nz
+    bx -= d * nx
+    by -= d * ny
+    bz -= d * nz
+    la = ax * ax + ay * ay + az * az
+    lb = bx * bx + by * by + bz * bz
+    if la > 0.0 and lb > 0.0:
+        cos = (ax * bx + ay * by + az * bz) / math.sqrt(la * lb)
+    else:  # a zero edge counts as it does in MikkTSpace: cos 0
+        cos = 0.0
+    return math.acos(min(1.0, max(-1.0, cos)))
+
+
+@nb.njit(**_JIT)
+def smooth_normals(points, triangles, out):
+    """Angle-weighted point normals of the triangles into ``out`` (zero rows stay zero)."""
+    out[:] = 0.0
+    for f in range(triangles.shape[0]):
+        a = triangles[f, 0]
+        b = triangles[f, 1]
+        c = triangles[f, 2]
+        e1x = np.float64(points[b, 0]) - points[a, 0]
+        e1y = np.float64(points[b, 1]) - points[a, 1]
+        e1z = np.float64(points[b, 2]) - points[a, 2]
+        e2x = np.float64(points[c, 0]) - points[a, 0]
+        e2y = np.float64(points[c, 1]) - points[a, 1]
+        e2z = np.float64(points[c, 2]) - points[a, 2]
+        nx = e1y * e2z - e1z * e2y
+        ny = e1z * e2x - e1x * e2z
+        nz = e1x * e2y - e1y * e2x
+        length = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if length == 0.0:
+            continue
+        nx /= length
+        ny /= length
+        nz /= length
+        for i in range(3):
+            p1 = triangles[f, i]
+            angle = _corner_angle(points, triangles[f, (i + 2) % 3], p1, triangles[f, (i + 1) % 3],
+                                  nx, ny, nz)
+            out[p1, 0] += angle * nx
+            out[p1, 1] += angle * ny
+            out[p1, 2] += angle * nz
+    for p in range(out.shape[0]):
+        length = math.sqrt(out[p, 0] ** 2 + out[p, 1] ** 2 + out[p, 2] ** 2)
+        if length > 0.0:
+            out[p, 0] /= length
+            out[p, 1] /= length
+            out[p, 2] /= length
+
+
+@nb.njit(parallel=True, **_JIT)
+def _point_hashes(points, normals, uv, out):
+    """64-bit hash of each point's (position, normal, uv); -0.0 hashes as 0.0."""
+    n = points.shape[0]
+    for p in nb.prange(n):
+        buf = np.empty(8, np.float64)
+        buf[0] = points[p, 0]
+        buf[1] = points[p, 1]
+        buf[2] = points[p, 2]
+        buf[3] = normals[p, 0]
+        buf[4] = normals[p, 1]
+        buf[5] = normals[p, 2]
+        buf[6] = uv[p, 0]
+        buf[7] = uv[p, 1]
+        for k in range(8):
+            buf[k] += 0.0
+        bits = buf.view(np.uint64)
+        h = np.uint64(0x9E3779B97F4A7C15)
+        for k in range(8):
+            h = (h ^ bits[k]) * np.uint64(0xBF58476D1CE4E5B9)
+            h ^= h >> np.uint64(31)
+        out[p] = h
+
+
+@nb.njit(**_JIT)
+def _same_point(points, normals, uv, p, q):
+    for k in range(3):
+        if points[p, k] != points[q, k] or normals[p, k] != normals[q, k]:
+            return False
+    return uv[p, 0] == uv[q, 0] and uv[p, 1] == uv[q, 1]
+
+
+@nb.njit(parallel=True, **_JIT)
+def weld_points(points, normals, uv, rep, n_threads):
+    """``rep[p]``: the lowest id with exactly p's position, normal and uv. Returns the count of
+    points that are not their own representative (0: nothing to weld)."""
+    n = points.shape[0]
+    hashes = np.empty(n, np.uint64)
+    _point_hashes(points, normals, uv, hashes)
+    bits = 1
+    while (1 << bits) * 64 < n:
+        bits += 1
+    shift = np.uint64(64 - bits)
+    n_buckets = 1 << bits
+    start = np.zeros(n_buckets + 1, np.int64)
+    for p in range(n):
+        start[np.int64(hashes[p] >> shift) + 1] += 1
+    for b in range(n_buckets):
+        start[b + 1] += start[b]
+    fill = start[:-1].copy()
+    order = np.empty(n, np.int64)
+    for p in range(n):
+        b = np.int64(hashes[p] >> shift)
+        order[fill[b]] = p
+        fill[b] += 1
+    largest = 0
+    for b in range(n_buckets):
+        largest = max(largest, start[b + 1] - start[b])
+    size = 4
+    while size < 2 * largest:
+        size *= 2
+    n_chunks = min(n_buckets, 8 * n_threads)
+    welded = 0
+    for chunk in nb.prange(n_chunks):
+        table = np.empty(size, np.int64)
+        for b in range(chunk * n_buckets // n_chunks, (chunk + 1) * n_buckets // n_chunks):
+            lo = start[b]
+            count = start[b + 1] - lo
+            mask = 4
+            while mask < 2 * count:
+                mask *= 2
+            mask -= 1
+            table[: mask + 1] = -1
+            for e in range(lo, lo + count):
+                p = order[e]
+                slot = np.int64(hashes[p] & np.uint64(mask))
+                rep[p] = p
+                while table[slot] >= 0:
+                    q = table[slot]
+                    if hashes[q] == hashes[p] and _same_point(points, normals, uv, p, q):
+                        rep[p] = q
+                        welded += 1
+                        break
+                    slot = (slot + 1) & mask
+                if rep[p] == p:
+                    table[slot] = p
+    return welded
+
+
+@nb.njit(parallel=True, **_JIT)
+def corner_lists(triangles, vid, flags, n, offsets, corners, n_threads):
+    """Corners of the non-degenerate triangles grouped by (welded) point, in corner order.
+
+    ``offsets`` (n + 1) and ``corners`` (3 * good triangles) are filled so that
+    ``corners[offsets[v]:offsets[v + 1]]`` are the flat corner ids ``3 f + i``
+    at point v, ascending. ``vid`` maps points to welded ids (empty: identity).
+    Returns the largest count.
+    """
+    m = triangles.shape[0]
+    welded = vid.shape[0] > 0
+    n_chunks = n_threads
+    counts = np.zeros((n_chunks, n), np.int32)
+    for chunk in nb.prange(n_chunks):
+        for f in range(chunk * m // n_chunks, (chunk + 1) * m // n_chunks):
+            if flags[f] & FRAME_DEGENERATE:
+                continue
+            for i in range(3):
+                p = triangles[f, i]
+                counts[chunk, vid[p] if welded else p] += 1
+    offsets[0] = 0
+    largest = 0
+    for v in range(n):
+        total = 0
+        for chunk in range(n_chunks):
+            here = counts[chunk, v]
+            counts[chunk, v] = offsets[v] + total
+            total += here
+        offsets[v + 1] = offsets[v] + total
+        largest = max(largest, total)
+    for chunk in nb.prange(n_chunks):
+        for f in range(chunk * m // n_chunks, (chunk + 1) * m // n_chunks):
+            if flags[f] & FRAME_DEGENERATE:
+                continue
+            for i in range(3):
+                p = triangles[f, i]
+                v = vid[p] if welded else p
+                corners[counts[chunk, v]] = 3 * f + i
+                counts[chunk, v] += 1
+    return largest
+
+
+@nb.njit(**_JIT)
+def _pair_fan(v, triangles, vid, offsets, corners, nbl, nbr, keys):
+    """Neighbours across the edges at v, exactly as MikkTSpace pairs them.
+
+    For local corner j, ``nbl[j]`` is the corner across the edge to the next
+    point of its triangle and ``nbr[j]`` across the edge from the previous one
+    (-1: none). An edge pairs with the first later triangle (in triangle order)
+    that has it in the opposite direction and is still free.
+    """
+    s = offsets[v]
+    k = offsets[v + 1] - s
+    welded = vid.shape[0] > 0
+    k2 = 2 * k
+    for j in range(k):
+        c = corners[s + j]
+        f = c // 3
+        i = c - 3 * f
+        a = triangles[f, (i + 1) % 3]
+        b = triangles[f, (i + 2) % 3]
+        if welded:
+            a = vid[a]
+            b = vid[b]
+        nbl[j] = -1
+        nbr[j] = -1
+        keys[2 * j] = a * k2 + 2 * j  # edge v -> a
+        keys[2 * j + 1] = b * k2 + 2 * j + 1  # edge b -> v
+    if k2 <= 32:
+        for x in range(1, k2):  # insertion sort
+            key = keys[x]
+            y = x - 1
+            while y >= 0 and keys[y] > key:
+                keys[y + 1] = keys[y]
+                y -= 1
+            keys[y + 1] = key
+    else:
+        keys[:k2] = np.sort(keys[:k2])
+    e = 0
+    while e < k2:
+        other = keys[e] // k2
+        r = e + 1
+        while r < k2 and keys[r] // k2 == other:
+            r += 1
+        for x in range(e, r - 1):
+            jx = (keys[x] % k2) >> 1
+            dx = keys[x] & 1
+            if (nbl[jx] if dx == 0 else nbr[jx]) >= 0:
+                continue
+            for y in range(x + 1, r):
+                jy = (keys[y] % k2) >> 1
+                dy = keys[y] & 1
+                if dy == dx or (nbl[jy] if dy == 0 else nbr[jy]) >= 0:
+                    continue
+                if dx == 0:
+                    nbl[jx] = jy
+                    nbr[jy] = jx
+                else:
+                    nbr[jx] = jy
+                    nbl[jy] = jx
+                break
+        e = r
+
+
+@nb.njit(**_JIT)
+def _group_fan(v, offsets, corners, flags, nbl, nbr, grp, orient, stack):
+    """MikkTSpace's groups at v: corners joined across shared edges with one UV orientation.
+
+    Every group starts at a triangle with a tangent (in corner order);
+    ``grp[j]`` is the group of local corner j (-1: reached by none) and
+    ``orient[g]`` the orientation of group g. Returns the number of groups.
+    """
+    s = offsets[v]
+    k = offsets[v + 1] - s
+    for j in range(k):
+        grp[j] = -1
+    n_groups = 0
+    for j in range(k):
+        f = corners[s + j] // 3
+        if grp[j] >= 0 or flags[f] & FRAME_ANY:
+            continue
+        o = flags[f] & FRAME_PRESERVING
+        orient[n_groups] = o
+        stack[0] = j
+        top = 1
+        while top > 0:
+            top -= 1
+            x = stack[top]
+            if grp[x] >= 0 or (flags[corners[s + x] // 3] & FRAME_PRESERVING) != o:
+                continue
+            grp[x] = n_groups
+            if nbl[x] >= 0:
+                stack[top] = nbl[x]
+                top += 1
+            if nbr[x] >= 0:
+                stack[top] = nbr[x]
+                top += 1
+        n_groups += 1
+    return n_groups
+
+
+@nb.njit(**_JIT)
+def _fan_frames(v, n_groups, points, triangles, normals, offsets, corners, flags, tface, bface,
+                mags, grp, acc):
+    """Sum per group what MikkTSpace sums: angle-weighted, normal-projected unit tangents.
+
+    ``acc[g]`` gets (T, B, mag_s, mag_t, angle sum); B and the magnitudes only
+    when ``bface`` has rows. T and B are normalized at the end (zero stays zero).
+    """
+    s = offsets[v]
+    k = offsets[v + 1] - s
+    full = bface.shape[0] > 0
+    nx = np.float64(normals[v, 0])
+    ny = np.float64(normals[v, 1])
+    nz = np.float64(normals[v, 2])
+    acc[:n_groups] = 0.0
+    for j in range(k):
+        g = grp[j]
+        c = corners[s + j]
+        f = c // 3
+        if g < 0 or flags[f] & FRAME_ANY:
+            continue
+        i = c - 3 * f
+        angle = _corner_angle(points, triangles[f, (i + 2) % 3], triangles[f, i],
+                              triangles[f, (i + 1) % 3], nx, ny, nz)
+        tx = np.float64(tface[f, 0])
+        ty = np.float64(tface[f, 1])
+        tz = np.float64(tface[f, 2])
+        d = tx * nx + ty * ny + tz * nz
+        tx -= d * nx
+        ty -= d * ny
+        tz -= d * nz
+        length = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if length > 0.0:
+            w = angle / length
+            acc[g, 0] += w * tx
+            acc[g, 1] += w * ty
+            acc[g, 2] += w * tz
+        if full:
+            bx = np.float64(bface[f, 0])
+            by = np.float64(bface[f, 1])
+            bz = np.float64(bface[f, 2])
+            d = bx * nx + by * ny + bz * nz
+            bx -= d * nx
+            by -= d * ny
+            bz -= d * nz
+            length = math.sqrt(bx * bx + by * by + bz * bz)
+            if length > 0.0:
+                w = angle / length
+                acc[g, 3] += w * bx
+                acc[g, 4] += w * by
+                acc[g, 5] += w * bz
+            acc[g, 6] += angle * mags[f, 0]
+            acc[g, 7] += angle * mags[f, 1]
+            acc[g, 8] += angle
+    for g in range(n_groups):
+        for base in (0, 3):
+            length = math.sqrt(acc[g, base] ** 2 + acc[g, base + 1] ** 2 + acc[g, base + 2] ** 2)
+            if length > 0.0:
+                acc[g, base] /= length
+                acc[g, base + 1] /= length
+                acc[g, base + 2] /= length
+        if acc[g, 8] > 0.0:
+            acc[g, 6] /= acc[g, 8]
+            acc[g, 7] /= acc[g, 8]
+
+
+@nb.njit(**_JIT)
+def _write_frame(out_t, out_b, out_w, row, tx, ty, tz, w, nx, ny, nz):
+    """Write T, B = w cross(N, T) (normalized) and w into row ``row``; n is the unit normal.
+
+    A zero T becomes the fallback tangent, and so does a T along N (possible only
+    where the given normal was zero).
+    """
+    bx = ny * tz - nz * ty
+    by = nz * tx - nx * tz
+    bz = nx * ty - ny * tx
+    length = math.sqrt(bx * bx + by * by + bz * bz)
+    if length < 1e-6:
+        tx, ty, tz = _fallback_tangent(nx, ny, nz)
+        bx = ny * tz - nz * ty
+        by = nz * tx - nx * tz
+        bz = nx * ty - ny * tx
+        length = 1.0
+    out_t[row, 0] = tx
+    out_t[row, 1] = ty
+    out_t[row, 2] = tz
+    out_b[row, 0] = w * bx / length
+    out_b[row, 1] = w * by / length
+    out_b[row, 2] = w * bz / length
+    out_w[row] = w
+
+
+@nb.njit(parallel=True, **_JIT)
+def bitangents(unit_normals, rows, tangents, handedness, out_b):
+    """``out_b[i] = handedness[i] * cross(N, T)`` with N the unit normal of point ``rows[i]``
+    (normalized; T along N becomes the fallback tangent, in place)."""
+    for i in nb.prange(rows.shape[0]):
+        r = rows[i]
+        _write_frame(tangents, out_b, handedness, i, np.float64(tangents[i, 0]),
+                     np.float64(tangents[i, 1]), np.float64(tangents[i, 2]),
+                     np.float64(handedness[i]), np.float64(unit_normals[r, 0]),
+                     np.float64(unit_normals[r, 1]), np.float64(unit_normals[r, 2]))
+
+
+@nb.njit(parallel=True, **_JIT)
+def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, tface,
+                 largest, out_t, out_b, out_w, mixed, n_threads):
+    """Frames of every point whose corners form one MikkTSpace group.
+
+    Points with no corners get the fallback tangent and w = +1. Points whose
+    corners need more than one frame (mirror lines, separate fans, corners no
+    group reaches, welded copies) get ``mixed[v] = 1`` and are left for
+    :func:`corner_frames`. Tangents are projected on ``normals`` (as MikkTSpace
+    does, length as given); B is built from ``unit_normals``.
+    """
+    n = offsets.shape[0] - 1
+    welded = vid.shape[0] > 0
+    n_chunks = min(n, 16 * n_threads)
+    empty_b = np.empty((0, 3), np.float32)
+    empty_m = np.empty((0, 2), np.float32)
+    for chunk in nb.prange(n_chunks):
+        nbl = np.empty(largest, np.int64)
+        nbr = np.empty(largest, np.int64)
+        grp = np.empty(largest, np.int64)
+        orient = np.empty(largest, np.int64)
+        stack = np.empty(2 * largest, np.int64)
+        keys = np.empty(2 * largest, np.int64)
+        acc = np.empty((largest, 9), np.float64)
+        for v in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
+            nx = np.float64(unit_normals[v, 0])
+            ny = np.float64(unit_normals[v, 1])
+            nz = np.float64(unit_normals[v, 2])
+            s = offsets[v]
+            k = offsets[v + 1] - s
+            if k == 0:
+                _write_frame(out_t, out_b, out_w, v, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
+                continue
+            _pair_fan(v, triangles, vid, offsets, corners, nbl, nbr, keys)
+            n_groups = _group_fan(v, offsets, corners, flags, nbl, nbr, grp, orient, stack)
+            simple = n_groups == 1
+            for j in range(k):
+                if grp[j] != 0:
+                    simple = False
+                if welded:
+                    c = corners[s + j]
+                    if triangles[c // 3, c % 3] != v:
+                        simple = False
+            if not simple:
+                mixed[v] = 1
+                continue
+            _fan_frames(v, 1, points, triangles, normals, offsets, corners, flags, tface,
+                        empty_b, empty_m, grp, acc)
+            _write_frame(out_t, out_b, out_w, v, acc[0, 0], acc[0, 1], acc[0, 2],
+                         1.0 if orient[0] else -1.0, nx, ny, nz)
+
+
+@nb.njit(parallel=True, **_JIT)
+def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, tface,
+                  bface, mags, largest, verts, out_offsets, out_t, out_b, out_w, out_mb, out_mag, n_threads):
+    """Per-corner frames at the points ``verts``.
+
+    The corners of ``verts[i]`` (as listed by :func:`corner_lists`) get rows
+    ``out_offsets[i]:out_offsets[i + 1]``: T, B = w cross(N, T) and w, where a
+    zero T becomes the fallback tangent, and corners no group reaches get the
+    fallback and w = -1 (MikkTSpace leaves them at its default). With ``bface``
+    rows the output is MikkTSpace's exactly instead: T, its own bitangent
+    (``out_mb``, the averaged projected B), the magnitudes and w, zero vectors
+    kept, the default (1, 0, 0), (0, 1, 0), 1, 1, -1 where no group reaches
+    (``out_b`` is not written).
+    """
+    nv = verts.shape[0]
+    full = bface.shape[0] > 0
+    n_chunks = max(1, min(nv, 16 * n_threads))
+    for chunk in nb.prange(n_chunks):
+        nbl = np.empty(largest, np.int64)
+        nbr = np.empty(largest, np.int64)
+        grp = np.empty(largest, np.int64)
+        orient = np.empty(largest, np.int64)
+        stack = np.empty(2 * largest, np.int64)
+        keys = np.empty(2 * largest, np.int64)
+        acc = np.empty((largest, 9), np.float64)
+        for iv in range(chunk * nv // n_chunks, (chunk + 1) * nv // n_chunks):
+            v = verts[iv]
+            nx = np.float64(unit_normals[v, 0])
+            ny = np.float64(unit_normals[v, 1])
+            nz = np.float64(unit_normals[v, 2])
+            k = offsets[v + 1] - offsets[v]
+            _pair_fan(v, triangles, vid, offsets, corners, nbl, nbr, keys)
+            n_groups = _group_fan(v, offsets, corners, flags, nbl, nbr, grp, orient, stack)
+            _fan_frames(v, n_groups, points, triangles, normals, offsets, corners, flags, tface,
+                        bface, mags, grp, acc)
+            for j in range(k):
+                row = out_offsets[iv] + j
+                g = grp[j]
+                if not full:
+                    if g < 0:
+                        _write_frame(out_t, out_b, out_w, row, 0.0, 0.0, 0.0, -1.0, nx, ny, nz)
+                    else:
+                        _write_frame(out_t, out_b, out_w, row, acc[g, 0], acc[g, 1], acc[g, 2],
+                                     1.0 if orient[g] else -1.0, nx, ny, nz)
+                elif g < 0:  # MikkTSpace's default frame
+                    out_t[row, 0], out_t[row, 1], out_t[row, 2] = 1.0, 0.0, 0.0
+                    out_mb[row, 0], out_mb[row, 1], out_mb[row, 2] = 0.0, 1.0, 0.0
+                    out_mag[row, 0], out_mag[row, 1] = 1.0, 1.0
+                    out_w[row] = -1.0
+                else:
+                    out_t[row, 0], out_t[row, 1], out_t[row, 2] = acc[g, 0], acc[g, 1], acc[g, 2]
+                    out_mb[row, 0], out_mb[row, 1], out_mb[row, 2] = acc[g, 3], acc[g, 4], acc[g, 5]
+                    out_mag[row, 0], out_mag[row, 1] = acc[g, 6], acc[g, 7]
+                    out_w[row] = 1.0 if orient[g] else -1.0
+
+
+@nb.njit(**_JIT)
+def resolve_any_orientation(triangles, vid, offsets, corners, flags, largest):
+    """Give every FRAME_ANY triangle the orientation MikkTSpace gives it.
+
+    Such a triangle takes the orientation of the first group (groups start in
+    corner order) that reaches one of its corners; this is the one order
+    dependency of MikkTSpace, so it is replayed here, serially, at the points
+    that touch such triangles. Their FRAME_PRESERVING bits are updated in place.
+    """
+    m = triangles.shape[0]
+    n = offsets.shape[0] - 1
+    welded = vid.shape[0] > 0
+    touched = np.zeros(n, np.uint8)
+    for f in range(m):
+        if flags[f] & FRAME_ANY and not flags[f] & FRAME_DEGENERATE:
+            for i in range(3):
+                p = triangles[f, i]
+                touched[vid[p] if welded else p] = 1
+    assigned = np.zeros(corners.shape[0], np.uint8)
+    reached = np.zeros(m, np.uint8)
+    nbl = np.empty(largest, np.int64)
+    nbr = np.empty(largest, np.int64)
+    stack = np.empty(2 * largest, np.int64)
+    keys = np.empty(2 * largest, np.int64)
+    for f in range(m):
+        if flags[f] & (FRAME_ANY | FRAME_DEGENERATE):
+            continue
+        for i in range(3):
+            p = triangles[f, i]
+            v = vid[p] if welded else p
+            if not touched[v]:
+                continue
+            s = offsets[v]
+            k = offsets[v + 1] - s
+            j = np.searchsorted(corners[s:s + k], 3 * f + i)
+            if assigned[s + j]:
+                continue
+            _pair_fan(v, triangles, vid, offsets, corners, nbl, nbr, keys)
+            o = flags[f] & FRAME_PRESERVING
+            stack[0] = j
+            top = 1
+            while top > 0:
+                top -= 1
+                x = stack[top]
+                if assigned[s + x]:
+                    continue
+                fx = corners[s + x] // 3
+                if flags[fx] & FRAME_ANY and not reached[fx]:
+                    flags[fx] = (flags[fx] & ~FRAME_PRESERVING) | o
+                if (flags[fx] & FRAME_PRESERVING) != o:
+                    continue
+                assigned[s + x] = 1
+                reached[fx] = 1
+                if nbl[x] >= 0:
+                    stack[top] = nbl[x]
+                    top += 1
+                if nbr[x] >= 0:
+                    stack[top] = nbr[x]
+                    top += 1
