@@ -267,6 +267,65 @@ class TexmapAccessor:
         """
         return _run(ops.tangents, self._mesh, progress_bar, split=split)
 
+    def plot_uv(self, **options):
+        """Plot the UV layout: the triangles in texture space, seams in red.
+
+        A shortcut for :func:`pvtexmap.plotting.plot_uv` on this mesh.
+
+        Parameters
+        ----------
+        **options
+            Keyword options of :func:`pvtexmap.plotting.plot_uv`: ``texture``
+            (an image drawn underneath), ``seams``, ``show_edges``, ``aspect``,
+            colours and widths, ``plotter``, ``show``, ``window_size``.
+
+        Returns
+        -------
+        pyvista.Plotter
+            The plotter drawn into (shown unless ``show=False`` or a
+            ``plotter`` was given).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import checker
+        >>> mapped = pv.Sphere(direction=(0, 1, 0)).texmap.spherical()
+        >>> pl = mapped.texmap.plot_uv(texture=checker(256, 128), show=False)
+        >>> pl.close()
+        """
+        from .plotting import plot_uv
+
+        return plot_uv(self._mesh, **options)
+
+    def plot_frames(self, **options):
+        """Plot the tangent frames as arrows: T red, B green, N blue.
+
+        A shortcut for :func:`pvtexmap.plotting.plot_frames` on this mesh,
+        which needs tangents (:meth:`tangents`).
+
+        Parameters
+        ----------
+        **options
+            Keyword options of :func:`pvtexmap.plotting.plot_frames`:
+            ``n_frames`` or ``point_ids``, ``scale``, ``show_mesh``,
+            ``texture``, ``plotter``, ``show``, ``window_size``.
+
+        Returns
+        -------
+        pyvista.Plotter
+            The plotter drawn into.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> mesh = pv.Sphere(direction=(0, 1, 0)).texmap.spherical().texmap.tangents()
+        >>> pl = mesh.texmap.plot_frames(n_frames=50, show=False)
+        >>> pl.close()
+        """
+        from .plotting import plot_frames
+
+        return plot_frames(self._mesh, **options)
+
     def sample(self, texture, *, method="bilinear", wrap="repeat", name="Texture Colors",
                progress_bar=False):
         """Texture colours at the points, as point data ready for ``plot(rgb=True)``.

@@ -1,0 +1,679 @@
+"""Inspection plots: UV layouts, tangent frames, normals, GPU normal mapping.
+
+This module uses pyvista freely; the core never imports it. Every ``plot_*``
+function draws into a new :class:`pyvista.Plotter` (or into the one given as
+``plotter``), shows it when it made it (``show=None``) and returns it, so the
+same call works in a script, in a test with a fixed window size and in the
+sphinx gallery.
+
+The procedural textures of :mod:`pvtexmap.textures`
+(:func:`~pvtexmap.textures.checker`, :func:`~pvtexmap.textures.bumps_normal_map`,
+:func:`~pvtexmap.textures.bricks_normal_map`,
+:func:`~pvtexmap.textures.height_to_normal_map`) are re-exported here, so an
+inspection script needs nothing downloaded.
+
+GPU normal mapping
+------------------
+PyVista's ``add_mesh`` has no normal-texture option, and VTK's stock shader
+builds the bitangent as ``cross(N, T)``, ignoring the handedness, so mirrored
+UV charts render with green inverted. :func:`add_normal_mapped_mesh` hands the
+map to ``vtkProperty.SetNormalTexture`` with the mesh's ``"Tangents"`` and adds
+shader replacements that pass ``"Tangent Handedness"`` to the shader and use
+``B = w * cross(N, T)``, the convention :meth:`pvtexmap.accessor.TexmapAccessor.apply_normal_map`
+uses on the CPU.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+from vtkmodules.vtkCommonDataModel import vtkDataObject
+from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
+
+from ._checks import as_choice
+from .meshdata import Surface, as_polydata, read_image
+from .sampling import full_scale
+from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
+
+__all__ = [
+    "add_normal_mapped_mesh",
+    "bricks_normal_map",
+    "bumps_normal_map",
+    "checker",
+    "height_to_normal_map",
+    "plot_frames",
+    "plot_normal_map",
+    "plot_normals",
+    "plot_uv",
+    "seam_edges",
+]
+
+HANDEDNESS = "Tangent Handedness"
+BITANGENTS = "Bitangents"
+GEOMETRIC_NORMALS = "Geometric Normals"
+
+_SIZE = (600, 600)
+_PAIR_SIZE = (1000, 500)
+
+
+# ---------------------------------------------------------------------------
+# Shared plumbing
+# ---------------------------------------------------------------------------
+
+
+def _surface(mesh):
+    """``(pyvista.PolyData, Surface)`` for a mesh, with pvtexmap's input errors."""
+    poly = as_polydata(mesh)
+    return pv.wrap(poly), Surface(poly)
+
+
+def _tcoords(surface):
+    uv = surface.point_array("tcoords")
+    if uv is None:
+        raise ValueError(
+            "mesh has no texture coordinates; call mesh.texmap.spherical() "
+            "(or planar, cylindrical, cube, atlas) first"
+        )
+    return np.asarray(uv, dtype=np.float64)[:, :2]
+
+
+def _start(plotter, window_size, *, panels=1):
+    """The plotter to draw into and whether this call made it."""
+    if plotter is None:
+        shape = (1, panels)
+        size = window_size or (_SIZE if panels == 1 else _PAIR_SIZE)
+        return pv.Plotter(shape=shape, window_size=list(size)), True
+    if not isinstance(plotter, pv.Plotter):
+        raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+    if panels > 1 and plotter.shape[0] * plotter.shape[1] < panels:
+        raise ValueError(
+            f"this plot needs {panels} subplots side by side; pass "
+            f"pyvista.Plotter(shape=(1, {panels})) or no plotter"
+        )
+    return plotter, False
+
+
+def _finish(plotter, made, show):
+    if made if show is None else show:
+        plotter.show()
+    return plotter
+
+
+def _as_texture(texture, *, name="texture", flip_green=False):
+    """A repeating, interpolated ``pyvista.Texture`` from any image pvtexmap reads.
+
+    ``texture`` is what :func:`pvtexmap.meshdata.read_image` accepts (a file
+    path, an (H, W, C) array, a ``pyvista.Texture`` or a ``vtkImageData``);
+    ``flip_green`` turns a DirectX normal map into an OpenGL one.
+    """
+    pixels = read_image(texture, name=name)
+    if pixels.dtype == np.float64:
+        pixels = pixels.astype(np.float32)
+    if flip_green:
+        pixels = pixels.copy()
+        pixels[..., 1] = pixels.dtype.type(full_scale(pixels.dtype)) - pixels[..., 1]
+    tex = pv.Texture(pixels if pixels.shape[2] > 1 else pixels[..., 0])
+    tex.repeat = True
+    tex.interpolate = True
+    return tex
+
+
+# ---------------------------------------------------------------------------
+# UV layout
+# ---------------------------------------------------------------------------
+
+
+def seam_edges(mesh):
+    """The edges of a mesh's UV layout that lie on a texture seam.
+
+    A seam edge is a triangle edge whose 3D edge (points welded by position)
+    is used elsewhere with other texture coordinates: the two sides of every
+    cut appear, one per chart. Mesh borders are not seams.
+
+    Parameters
+    ----------
+    mesh : pyvista.PolyData
+        A surface with active texture coordinates.
+
+    Returns
+    -------
+    (E, 2) int64 array
+        Point ids (sorted per row, rows unique) of the seam edges.
+
+    Examples
+    --------
+    A cube in the cross layout has 7 cut edges, each seen from both sides.
+
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import seam_edges
+    >>> seam_edges(pv.Cube().triangulate().texmap.cube()).shape
+    (14, 2)
+    """
+    _, surface = _surface(mesh)
+    uv = _tcoords(surface)
+    tri = surface.triangles.astype(np.int64)
+    edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    _, where = np.unique(surface.points, axis=0, return_inverse=True)
+    where = where.ravel()
+    a, b = where[edges[:, 0]], where[edges[:, 1]]
+    keep = a != b
+    edges, a, b = edges[keep], a[keep], b[keep]
+    # Orient each edge by its welded ends so both sides of a cut line up.
+    flip = a > b
+    edges = np.where(flip[:, None], edges[:, ::-1], edges)
+    key = np.minimum(a, b) * (int(where.max()) + 1) + np.maximum(a, b)
+    sides = np.column_stack([key.astype(np.float64), uv[edges[:, 0]], uv[edges[:, 1]]])
+    distinct = np.unique(sides, axis=0)
+    keys, counts = np.unique(distinct[:, 0].astype(np.int64), return_counts=True)
+    on_seam = np.isin(key, keys[counts > 1])
+    return np.unique(np.sort(edges[on_seam], axis=1), axis=0)
+
+
+def _lines(points, pairs):
+    cells = np.column_stack([np.full(len(pairs), 2), pairs]).ravel()
+    return pv.PolyData(points, lines=cells)
+
+
+def plot_uv(mesh, *, texture=None, seams=True, show_edges=True, aspect=None,
+            edge_color="royalblue", seam_color="red", line_width=1.0, seam_width=2.0,
+            plotter=None, show=None, window_size=None):
+    """Plot the UV layout: the triangles in texture space, seams highlighted.
+
+    The picture is texture space seen from the front, u to the right and v up,
+    with the unit square outlined in gray. Coordinates outside [0, 1] (the
+    ``u + 1`` side of a wrapped seam) show the texture repeating, as a
+    renderer does.
+
+    Parameters
+    ----------
+    mesh : pyvista.PolyData
+        A surface with active texture coordinates.
+    texture : str, path, (H, W, C) array, pyvista.Texture or vtkImageData, optional
+        An image to draw underneath the layout.
+    seams : bool, default: True
+        Highlight the seam edges (see :func:`seam_edges`).
+    show_edges : bool, default: True
+        Draw every triangle edge (turn off for dense meshes).
+    aspect : float, optional
+        Width over height of the drawn unit square; the texture's aspect
+        ratio (so texels are square) or 1 by default.
+    edge_color, seam_color : ColorLike, default: "royalblue", "red"
+        Colours of the triangle edges and of the seam edges.
+    line_width, seam_width : float, default: 1.0, 2.0
+        Line widths in pixels.
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter's active renderer instead of a new one.
+    show : bool, optional
+        Call ``plotter.show()``; by default only when the plotter is new.
+    window_size : (int, int), optional
+        Size of a new plotter's window, (600, 600) by default.
+
+    Returns
+    -------
+    pyvista.Plotter
+        The plotter drawn into.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import checker, plot_uv
+    >>> sphere = pv.Sphere(theta_resolution=16, phi_resolution=8, direction=(0, 1, 0))
+    >>> pl = plot_uv(sphere.texmap.spherical(), texture=checker(256, 128), show=False)
+    >>> pl.close()
+    """
+    _, surface = _surface(mesh)
+    uv = _tcoords(surface)
+    tex = None if texture is None else _as_texture(texture)
+    if aspect is None:
+        dims = tex.to_image().dimensions if tex is not None else (1, 1)
+        aspect = dims[0] / dims[1]
+    aspect = float(aspect)
+    if not (np.isfinite(aspect) and aspect > 0):
+        raise ValueError(f"aspect must be a positive number, got {aspect}")
+    scale = np.array([aspect, 1.0, 1.0])
+    pl, made = _start(plotter, window_size)
+
+    def flat(coords, z):
+        return np.column_stack([coords, np.full(len(coords), z)]) * scale
+
+    layout = pv.PolyData.from_regular_faces(flat(uv, 0.0), surface.triangles)
+    if tex is None:
+        pl.add_mesh(layout, color="white", lighting=False)
+    else:
+        lo = np.minimum(uv.min(axis=0), 0.0)
+        hi = np.maximum(uv.max(axis=0), 1.0)
+        corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+        under = pv.PolyData(flat(corners, -2e-3), faces=[4, 0, 1, 2, 3])
+        under.active_texture_coordinates = corners.astype(np.float32)
+        pl.add_mesh(under, texture=tex, lighting=False)
+    if show_edges:
+        edges = layout.extract_all_edges()
+        edges.points[:, 2] = 1e-3
+        pl.add_mesh(edges, color=edge_color, line_width=line_width, lighting=False)
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
+    pl.add_mesh(_lines(flat(square, 1e-3), np.array([[0, 1], [1, 2], [2, 3], [3, 0]])),
+                color="gray", line_width=1.0, lighting=False)
+    if seams:
+        cut = seam_edges(mesh)
+        if len(cut):
+            pl.add_mesh(_lines(flat(uv, 2e-3), cut), color=seam_color, line_width=seam_width,
+                        lighting=False)
+    pl.view_xy()
+    pl.enable_parallel_projection()
+    pl.reset_camera()
+    return _finish(pl, made, show)
+
+
+# ---------------------------------------------------------------------------
+# Tangent frames and normals
+# ---------------------------------------------------------------------------
+
+
+def _frames(poly, surface):
+    """(T, B, N) per point, each (N, 3) float64 unit vectors."""
+    tangents = surface.point_array("tangents")
+    if tangents is None:
+        raise ValueError("mesh has no tangents; call mesh.texmap.tangents() first")
+    tangents = np.asarray(tangents, dtype=np.float64)[:, :3]
+    normals = surface.point_array("normals")
+    normals = np.asarray(poly.point_normals if normals is None else normals, dtype=np.float64)
+    pd = poly.point_data
+    if BITANGENTS in pd:
+        bitangents = np.asarray(pd[BITANGENTS], dtype=np.float64)
+    else:
+        w = np.asarray(pd[HANDEDNESS], dtype=np.float64) if HANDEDNESS in pd else 1.0
+        bitangents = np.cross(normals, tangents) * np.reshape(w, (-1, 1))
+    return tangents, bitangents, normals
+
+
+def _arrow_glyphs(points, directions, length):
+    cloud = pv.PolyData(points)
+    cloud.point_data.set_array(directions, "direction")
+    arrow = pv.Arrow(tip_length=0.3, tip_radius=0.12, shaft_radius=0.04,
+                     tip_resolution=8, shaft_resolution=8)
+    return cloud.glyph(orient="direction", scale=False, factor=length, geom=arrow)
+
+
+def plot_frames(mesh, *, n_frames=200, point_ids=None, scale=None, show_mesh=True,
+                texture=None, plotter=None, show=None, window_size=None):
+    """Plot tangent frames as arrows: T red, B green, N blue.
+
+    Parameters
+    ----------
+    mesh : pyvista.PolyData
+        A surface with active tangents (``mesh.texmap.tangents()``). The
+        bitangents are ``"Bitangents"`` if present, else
+        ``w * cross(N, T)`` with ``w`` from ``"Tangent Handedness"`` (+1 when
+        absent).
+    n_frames : int, default: 200
+        How many points get a frame, unless ``point_ids``: evenly spaced ids,
+        one per position (the copies of a split point are skipped).
+    point_ids : sequence[int], optional
+        The points to draw frames at.
+    scale : float, optional
+        Arrow length; 5 % of the mesh's bounding-box diagonal by default.
+    show_mesh : bool, default: True
+        Draw the surface under the arrows.
+    texture : texture, optional
+        Texture the surface with this image (for example
+        :func:`pvtexmap.textures.checker`), so the frames can be read against
+        the UV directions.
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter's active renderer instead of a new one.
+    show : bool, optional
+        Call ``plotter.show()``; by default only when the plotter is new.
+    window_size : (int, int), optional
+        Size of a new plotter's window, (600, 600) by default.
+
+    Returns
+    -------
+    pyvista.Plotter
+        The plotter drawn into.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import plot_frames
+    >>> sphere = pv.Sphere(theta_resolution=12, phi_resolution=12).texmap.spherical()
+    >>> pl = plot_frames(sphere.texmap.tangents(), n_frames=50, show=False)
+    >>> pl.close()
+    """
+    poly, surface = _surface(mesh)
+    tangents, bitangents, normals = _frames(poly, surface)
+    n = surface.n_points
+    if point_ids is None:
+        if int(n_frames) < 1:
+            raise ValueError(f"n_frames must be at least 1, got {n_frames}")
+        # evenly spaced ids, one per position (split copies would pile up on seams)
+        _, first = np.unique(surface.points, axis=0, return_index=True)
+        candidates = np.sort(first)
+        picks = np.linspace(0, len(candidates) - 1, min(int(n_frames), len(candidates)))
+        ids = candidates[np.unique(picks.round().astype(np.int64))]
+    else:
+        ids = np.unique(np.asarray(point_ids, dtype=np.int64).ravel())
+        if ids.size == 0 or ids.min() < 0 or ids.max() >= n:
+            raise ValueError(f"point_ids must be non-empty ids in 0..{n - 1}")
+    length = 0.05 * poly.length if scale is None else float(scale)
+    if not length > 0:
+        raise ValueError(f"scale must be positive, got {scale}")
+    pl, made = _start(plotter, window_size)
+    if show_mesh:
+        if texture is None:
+            pl.add_mesh(poly, color="lightgray", scalars=None, opacity=1.0)
+        else:
+            pl.add_mesh(poly, texture=_as_texture(texture), scalars=None)
+    points = surface.points[ids]
+    for vectors, color in ((tangents, "red"), (bitangents, "green"), (normals, "blue")):
+        pl.add_mesh(_arrow_glyphs(points, vectors[ids], length), color=color,
+                    scalars=None)
+    pl.reset_camera()
+    return _finish(pl, made, show)
+
+
+def _with_normals(poly, normals):
+    """A shallow copy whose active normals are ``normals`` (N, 3)."""
+    out = poly.copy(deep=False)
+    out.point_data.set_array(np.asarray(normals, dtype=np.float32), "Normals")
+    out.point_data.active_normals_name = "Normals"
+    return out
+
+
+def _add_shaded(pl, poly, style, color, texture):
+    if style == "rgb":
+        rgb = np.clip(np.rint((poly.point_data.active_normals * 0.5 + 0.5) * 255), 0, 255)
+        pl.add_mesh(poly, scalars=rgb.astype(np.uint8), rgb=True, lighting=False)
+    elif texture is None:
+        pl.add_mesh(poly, color=color, scalars=None, interpolation="phong")
+    else:
+        pl.add_mesh(poly, texture=texture, scalars=None, interpolation="phong")
+
+
+def plot_normals(before, after=None, *, style="shaded", labels=("before", "after"),
+                 color="white", texture=None, plotter=None, show=None, window_size=None):
+    """Two renders side by side, each lit with its own point normals.
+
+    Use it to see what :meth:`~pvtexmap.accessor.TexmapAccessor.apply_normal_map`
+    did: the geometric normals on the left, the perturbed ones on the right.
+    The cameras are linked.
+
+    Parameters
+    ----------
+    before : pyvista.PolyData
+        The mesh with the first normals. With ``after`` omitted, it must be
+        the output of ``apply_normal_map``: the left side then uses its
+        ``"Geometric Normals"``, the right its active normals.
+    after : pyvista.PolyData, optional
+        The mesh with the second normals.
+    style : {"shaded", "rgb"}, default: "shaded"
+        ``"shaded"`` lights each surface (Phong, the point normals
+        interpolated); ``"rgb"`` colours it by ``n * 0.5 + 0.5``, unlit, like a
+        world-space normal map.
+    labels : (str, str), default: ("before", "after")
+        Titles of the two views.
+    color : ColorLike, default: "white"
+        Surface colour for ``style="shaded"``.
+    texture : texture, optional
+        A colour texture for ``style="shaded"``.
+    plotter : pyvista.Plotter, optional
+        A plotter with (at least) two subplots side by side to draw into.
+    show : bool, optional
+        Call ``plotter.show()``; by default only when the plotter is new.
+    window_size : (int, int), optional
+        Size of a new plotter's window, (1000, 500) by default.
+
+    Returns
+    -------
+    pyvista.Plotter
+        The plotter drawn into.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import plot_normals
+    >>> smooth = pv.Sphere().compute_normals()
+    >>> faceted = pv.Sphere().compute_normals(feature_angle=1.0)
+    >>> pl = plot_normals(smooth, faceted, labels=("smooth", "split"), show=False)
+    >>> pl.close()
+    """
+    style = as_choice(style, "style", ("shaded", "rgb"))
+    left, left_surface = _surface(before)
+    if after is None:
+        if GEOMETRIC_NORMALS not in left.point_data:
+            raise ValueError(
+                "with one mesh, plot_normals needs its 'Geometric Normals' (the output of "
+                "mesh.texmap.apply_normal_map()); or pass the two meshes to compare"
+            )
+        right, right_surface = left, left_surface
+        left = _with_normals(left, left.point_data[GEOMETRIC_NORMALS])
+    else:
+        right, right_surface = _surface(after)
+    sides = []
+    for poly, surface in ((left, left_surface), (right, right_surface)):
+        normals = poly.point_data.active_normals
+        if normals is None:
+            raise ValueError(
+                "a mesh has no point normals; compute them first "
+                "(mesh.compute_normals() or mesh.texmap.tangents())"
+            )
+        sides.append(_with_normals(poly, normals))
+    if len(labels) != 2:
+        raise ValueError(f"labels must be two strings, got {labels!r}")
+    tex = None if texture is None else _as_texture(texture)
+    pl, made = _start(plotter, window_size, panels=2)
+    for column, (poly, label) in enumerate(zip(sides, labels)):
+        pl.subplot(0, column)
+        _add_shaded(pl, poly, style, color, tex)
+        pl.add_text(str(label), font_size=12)
+    pl.link_views()
+    pl.subplot(0, 0)
+    pl.reset_camera()
+    return _finish(pl, made, show)
+
+
+# ---------------------------------------------------------------------------
+# Normal mapping on the GPU
+# ---------------------------------------------------------------------------
+
+# The vertex shader passes the handedness on; VTK's own tags stay in place.
+_VS_DEC = "//VTK::Normal::Dec\nin float tangentHandednessMC;\nout float pvtexmapHandedness;\n"
+_VS_IMPL = "//VTK::Normal::Impl\n  pvtexmapHandedness = tangentHandednessMC;\n"
+_FS_DEC = "//VTK::Normal::Dec\nin float pvtexmapHandedness;\n"
+# Before VTK's normal code: keep the interpolated geometric normal (the input
+# varying, which VTK's code then shadows with a local of the same name).
+_FS_BEFORE = "vec3 pvtexmapNormalVC = normalize(normalVCVSOutput);\n  //VTK::Normal::Impl\n"
+# After it: rebuild the mapped normal with B = w * cross(N, T) and override
+# VTK's, which used w = +1.
+_FS_AFTER = """if (gl_FrontFacing == false) { pvtexmapNormalVC = -pvtexmapNormalVC; }
+  vec3 pvtexmapT = tangentVCVSOutput
+    - dot(tangentVCVSOutput, pvtexmapNormalVC) * pvtexmapNormalVC;
+  pvtexmapT = normalize(pvtexmapT);
+  vec3 pvtexmapB = pvtexmapHandedness * cross(pvtexmapNormalVC, pvtexmapT);
+  vec3 pvtexmapNTS = texture(normalTex, tcoordVCVSOutput).xyz * 2.0 - 1.0;
+  pvtexmapNTS = normalize(pvtexmapNTS * vec3(normalScaleUniform, normalScaleUniform, 1.0));
+  normalVCVSOutput = normalize(mat3(pvtexmapT, pvtexmapB, pvtexmapNormalVC) * pvtexmapNTS);
+  //VTK::Normal::Impl
+"""
+
+
+def _gpu_input(poly, surface):
+    """A shallow copy with float32 tangents and a float32 handedness array."""
+    if surface.point_array("tcoords") is None:
+        raise ValueError(
+            "mesh has no texture coordinates; call mesh.texmap.spherical() "
+            "(or another mapping) and then mesh.texmap.tangents() first"
+        )
+    tangents = surface.point_array("tangents")
+    if tangents is None:
+        raise ValueError("mesh has no tangents; call mesh.texmap.tangents() first")
+    if surface.point_array("normals") is None:
+        raise ValueError(
+            "mesh has no point normals; call mesh.texmap.tangents() (it writes them) first"
+        )
+    out = poly.copy(deep=False)
+    pd = out.point_data
+    name = out.GetPointData().GetTangents().GetName() or "Tangents"
+    pd.set_array(np.ascontiguousarray(tangents[:, :3], dtype=np.float32), name)
+    out.GetPointData().SetActiveTangents(name)
+    if HANDEDNESS in pd:
+        w = np.where(np.asarray(pd[HANDEDNESS]).ravel() < 0, -1.0, 1.0)
+    else:
+        w = np.ones(out.n_points)
+    pd.set_array(w.astype(np.float32), HANDEDNESS)
+    return out
+
+
+def add_normal_mapped_mesh(plotter, mesh, normal_map, *, strength=1.0, convention="opengl",
+                           color="white", texture=None, ambient=0.0, diffuse=1.0,
+                           specular=0.0, specular_power=20.0):
+    """Add a mesh rendered with a tangent-space normal map on the GPU.
+
+    The map goes to VTK's ``vtkProperty.SetNormalTexture`` with the mesh's
+    active ``"Tangents"``; shader replacements pass ``"Tangent Handedness"``
+    to the shader and build ``B = w * cross(N, T)``, so mirrored UV charts
+    render the right way (VTK alone uses ``cross(N, T)``). The result is what
+    :meth:`~pvtexmap.accessor.TexmapAccessor.apply_normal_map` computes per
+    point, evaluated per pixel.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter; the mesh goes into its active renderer.
+    mesh : pyvista.PolyData
+        A surface with texture coordinates, point normals and tangents
+        (``mesh.texmap.tangents()``). Without ``"Tangent Handedness"`` every
+        frame is taken as right-handed.
+    normal_map : str, path, (H, W, C) array, pyvista.Texture or vtkImageData
+        The tangent-space normal map, ``(128, 128, 255)`` being flat.
+    strength : float, default: 1.0
+        Scales the map's x and y before renormalizing (``normalScale``).
+    convention : {"opengl", "directx"}, default: "opengl"
+        Green up (OpenGL) or green down (DirectX, flipped on upload).
+    color : ColorLike, default: "white"
+        Surface colour.
+    texture : texture, optional
+        A colour texture (on the same texture coordinates).
+    ambient, diffuse, specular, specular_power : float, default: 0, 1, 0, 20
+        Lighting coefficients of the surface (Phong; PyVista's defaults).
+
+    Returns
+    -------
+    pyvista.Actor
+        The actor added.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import add_normal_mapped_mesh
+    >>> plane = pv.Plane(i_resolution=4, j_resolution=4).triangulate()
+    >>> plane = plane.texmap.planar().texmap.tangents()
+    >>> flat = np.full((8, 8, 3), (128, 128, 255), dtype=np.uint8)
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> actor = add_normal_mapped_mesh(pl, plane, flat)
+    >>> pl.close()
+    """
+    if not isinstance(plotter, pv.Plotter):
+        raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+    convention = as_choice(convention, "convention", ("opengl", "directx"))
+    strength = float(strength)
+    if not np.isfinite(strength) or strength < 0:
+        raise ValueError(f"strength must be a finite number >= 0, got {strength}")
+    poly, surface = _surface(mesh)
+    data = _gpu_input(poly, surface)
+    normal_texture = _as_texture(normal_map, name="normal map",
+                                 flip_green=convention == "directx")
+
+    mapper = vtkPolyDataMapper()
+    mapper.SetInputData(data)
+    mapper.ScalarVisibilityOff()
+    mapper.MapDataArrayToVertexAttribute(
+        "tangentHandednessMC", HANDEDNESS, vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
+    )
+    prop = pv.Property(color=color, ambient=ambient, diffuse=diffuse, specular=specular,
+                       specular_power=specular_power, interpolation="phong")
+    prop.SetNormalTexture(normal_texture)
+    prop.SetNormalScale(strength)
+    actor = pv.Actor(prop=prop)
+    actor.SetMapper(mapper)
+    if texture is not None:
+        actor.SetTexture(_as_texture(texture))
+    actor.add_shader_replacement("vertex", "//VTK::Normal::Dec", _VS_DEC)
+    actor.add_shader_replacement("vertex", "//VTK::Normal::Impl", _VS_IMPL)
+    actor.add_shader_replacement("fragment", "//VTK::Normal::Dec", _FS_DEC)
+    actor.add_shader_replacement("fragment", "//VTK::Normal::Impl", _FS_BEFORE)
+    actor.add_shader_replacement("fragment", "//VTK::Normal::Impl", _FS_AFTER,
+                                 replace_first=False)
+    plotter.add_actor(actor, reset_camera=False)
+    return actor
+
+
+def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", compare=True,
+                    labels=("CPU: apply_normal_map", "GPU: normal texture"), color="white",
+                    plotter=None, show=None, window_size=None):
+    """Render a normal-mapped mesh on the GPU, optionally next to the CPU result.
+
+    Parameters
+    ----------
+    mesh : pyvista.PolyData
+        A surface with texture coordinates, normals and tangents
+        (``mesh.texmap.tangents()``).
+    normal_map : str, path, (H, W, C) array, pyvista.Texture or vtkImageData
+        The tangent-space normal map.
+    strength : float, default: 1.0
+        Scales the map's x and y before renormalizing.
+    convention : {"opengl", "directx"}, default: "opengl"
+        Green up or green down.
+    compare : bool, default: True
+        Left: the mesh with ``mesh.texmap.apply_normal_map(...)`` normals
+        (per point, Phong-interpolated); right: the GPU render of
+        :func:`add_normal_mapped_mesh` (per pixel). Cameras are linked.
+        ``False`` draws the GPU render alone.
+    labels : (str, str)
+        Titles of the two views with ``compare``.
+    color : ColorLike, default: "white"
+        Surface colour.
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (with two subplots side by side for ``compare``).
+    show : bool, optional
+        Call ``plotter.show()``; by default only when the plotter is new.
+    window_size : (int, int), optional
+        Size of a new plotter's window.
+
+    Returns
+    -------
+    pyvista.Plotter
+        The plotter drawn into.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import plot_normal_map
+    >>> plane = pv.Plane(i_resolution=8, j_resolution=8).triangulate()
+    >>> plane = plane.texmap.planar().texmap.tangents()
+    >>> flat = np.full((8, 8, 3), (128, 128, 255), dtype=np.uint8)
+    >>> pl = plot_normal_map(plane, flat, show=False)
+    >>> pl.close()
+    """
+    poly, _ = _surface(mesh)
+    if not compare:
+        pl, made = _start(plotter, window_size)
+        add_normal_mapped_mesh(pl, poly, normal_map, strength=strength,
+                               convention=convention, color=color)
+        pl.reset_camera()
+        return _finish(pl, made, show)
+    if len(labels) != 2:
+        raise ValueError(f"labels must be two strings, got {labels!r}")
+    cpu = poly.texmap.apply_normal_map(normal_map, strength=strength, convention=convention)
+    pl, made = _start(plotter, window_size, panels=2)
+    pl.subplot(0, 0)
+    _add_shaded(pl, _with_normals(cpu, cpu.point_data.active_normals), "shaded", color, None)
+    pl.add_text(str(labels[0]), font_size=12)
+    pl.subplot(0, 1)
+    add_normal_mapped_mesh(pl, poly, normal_map, strength=strength, convention=convention,
+                           color=color)
+    pl.add_text(str(labels[1]), font_size=12)
+    pl.link_views()
+    pl.subplot(0, 0)
+    pl.reset_camera()
+    return _finish(pl, made, show)

@@ -1,0 +1,452 @@
+"""Plotting helpers: image regressions (pytest-pyvista), arguments, GPU normal mapping.
+
+Image regressions use fixed window sizes and procedural inputs; the cached
+images live in tests/image_cache (regenerate with
+``python -m pytest tests/test_plotting.py --reset_image_cache`` after a wanted
+change, and look at them before committing).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from pvtexmap import decode_normal_map, perturb_normals, sample_texture, split_seams
+from pvtexmap.plotting import (
+    add_normal_mapped_mesh,
+    checker,
+    plot_frames,
+    plot_normal_map,
+    plot_normals,
+    plot_uv,
+    seam_edges,
+)
+
+# ---------------------------------------------------------------------------
+# Procedural inputs
+# ---------------------------------------------------------------------------
+
+
+def mirrored_plane(n=16):
+    """A plane in z = 0, x and y in [-1, 1], whose left half has u mirrored.
+
+    u = |x|, v = (y + 1) / 2; points on x = 0 are split between the halves.
+    The frame is analytic: T = (w, 0, 0), B = (0, 1, 0), N = (0, 0, 1) with
+    handedness w = -1 on the left half, +1 on the right.
+    """
+    plane = pv.Plane(i_size=2, j_size=2, i_resolution=n, j_resolution=n).triangulate()
+    tri = plane.regular_faces
+    pts = plane.points.astype(np.float64)
+    side = np.where(pts[tri].mean(axis=1)[:, 0] < 0, -1.0, 1.0)
+    corner = np.stack(
+        [np.abs(pts[tri, 0]), (pts[tri, 1] + 1) / 2, np.repeat(side[:, None], 3, axis=1)],
+        axis=-1,
+    )
+    split = split_seams(tri, corner)
+    points = np.concatenate([pts, pts[split.source]])
+    mesh = pv.PolyData.from_regular_faces(points, split.triangles)
+    u, v, w = split.values.T
+    pd = mesh.point_data
+    pd.set_array(np.column_stack([u, v]).astype(np.float32), "Texture Coordinates")
+    pd.active_texture_coordinates_name = "Texture Coordinates"
+    pd.set_array(np.tile(np.float32([0, 0, 1]), (mesh.n_points, 1)), "Normals")
+    pd.active_normals_name = "Normals"
+    tangents = np.column_stack([w, np.zeros_like(w), np.zeros_like(w)]).astype(np.float32)
+    pd.set_array(tangents, "Tangents")
+    mesh.GetPointData().SetActiveTangents("Tangents")
+    pd.set_array(np.tile(np.float32([0, 1, 0]), (mesh.n_points, 1)), "Bitangents")
+    pd.set_array(w.astype(np.float32), "Tangent Handedness")
+    return mesh
+
+
+def plain_plane(n=16):
+    """The same plane with one unmirrored chart: u = (x + 1) / 2."""
+    mesh = mirrored_plane(n)
+    pd = mesh.point_data
+    x = mesh.points[:, 0]
+    uv = np.column_stack([(x + 1) / 2, (mesh.points[:, 1] + 1) / 2]).astype(np.float32)
+    pd.set_array(uv, "Texture Coordinates")
+    pd.active_texture_coordinates_name = "Texture Coordinates"
+    pd.set_array(np.tile(np.float32([1, 0, 0]), (mesh.n_points, 1)), "Tangents")
+    mesh.GetPointData().SetActiveTangents("Tangents")
+    pd.set_array(np.ones(mesh.n_points, np.float32), "Tangent Handedness")
+    return mesh
+
+
+def encode(normal):
+    """A 4 x 4 uint8 normal map holding one tangent-space normal."""
+    n = np.asarray(normal, dtype=np.float64)
+    n = n / np.linalg.norm(n)
+    return np.tile(np.rint((n * 0.5 + 0.5) * 255).astype(np.uint8), (4, 4, 1))
+
+
+def bumps(size=128, k=2, amplitude=0.35):
+    """A smooth tangent-space normal map of the height sin(2 pi k u) sin(2 pi k v)."""
+    t = (np.arange(size) + 0.5) / size
+    u = t[None, :]
+    v = t[::-1, None]  # row 0 at the top: v = 1
+    w = 2 * np.pi * k  # height (amplitude / w) sin(w u) sin(w v)
+    dhdu = amplitude * np.cos(w * u) * np.sin(w * v)
+    dhdv = amplitude * np.sin(w * u) * np.cos(w * v)
+    n = np.stack(np.broadcast_arrays(-dhdu, -dhdv, np.ones_like(u * v)), axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    return np.rint((n * 0.5 + 0.5) * 255).astype(np.uint8)
+
+
+def spherical_mesh():
+    sphere = pv.Sphere(theta_resolution=24, phi_resolution=12, direction=(0, 1, 0))
+    return sphere.texmap.spherical()
+
+
+def one_light_plotter(direction, window_size=(200, 200)):
+    """A plotter lit by one white directional light shining along ``direction``."""
+    pl = pv.Plotter(lighting="none", window_size=list(window_size))
+    light = pv.Light(position=-np.asarray(direction, float), focal_point=(0, 0, 0),
+                     light_type="scene light")
+    light.positional = False
+    pl.add_light(light)
+    return pl
+
+
+def render_top(pl):
+    pl.view_xy()
+    pl.enable_parallel_projection()
+    pl.reset_camera()
+    image = pl.screenshot(return_img=True)
+    pl.close()
+    return image[..., :3].astype(np.float64).mean(axis=-1)
+
+
+def halves(gray):
+    """Mean brightness of the left and right halves of the plane in a top view."""
+    h, w = gray.shape
+    rows = slice(int(0.35 * h), int(0.65 * h))
+    return gray[rows, int(0.25 * w):int(0.45 * w)].mean(), gray[rows, int(0.55 * w):int(0.75 * w)].mean()
+
+
+def gpu_halves(mesh, normal_map, light_direction, **options):
+    pl = one_light_plotter(light_direction)
+    add_normal_mapped_mesh(pl, mesh, normal_map, specular=0.0, **options)
+    return halves(render_top(pl))
+
+
+def cpu_halves(mesh, normal_map, light_direction):
+    pl = one_light_plotter(light_direction)
+    pl.add_mesh(cpu_mapped(mesh, normal_map), color="white", interpolation="phong",
+                specular=0.0)
+    return halves(render_top(pl))
+
+
+def cpu_mapped(mesh, normal_map):
+    """The mesh with its normals perturbed on the CPU by the core functions."""
+    pd = mesh.point_data
+    ts = sample_texture(decode_normal_map(normal_map), mesh.active_texture_coordinates)
+    normals = perturb_normals(pd["Normals"], pd["Tangents"], pd["Bitangents"], ts)
+    out = mesh.copy()
+    out.point_data.set_array(normals.astype(np.float32), "Normals")
+    out.point_data.active_normals_name = "Normals"
+    return out
+
+
+TILT = 0.6  # radians of the map's tilt
+LIGHT_POS_X = (-np.sin(0.9), 0.0, -np.cos(0.9))  # shining down and towards -x: lights +x slopes
+LIGHT_POS_Y = (0.0, -np.sin(0.9), -np.cos(0.9))
+
+
+# ---------------------------------------------------------------------------
+# seam_edges
+# ---------------------------------------------------------------------------
+
+
+def test_seam_edges_cube_cross_has_seven_cuts_seen_from_both_sides():
+    edges = seam_edges(pv.Cube().triangulate().texmap.cube())
+    assert edges.shape == (14, 2)
+    assert edges.dtype == np.int64
+    assert (edges[:, 0] < edges[:, 1]).all()
+
+
+def test_seam_edges_plane_has_none_and_mirror_line_is_not_a_uv_seam():
+    plane = pv.Plane(i_resolution=4, j_resolution=4).triangulate().texmap.planar()
+    assert seam_edges(plane).shape == (0, 2)
+    # The mirrored plane's u is continuous across x = 0 (both sides have u = 0).
+    assert seam_edges(mirrored_plane(4)).shape == (0, 2)
+
+
+def test_seam_edges_sphere_wrap_and_poles():
+    mapped = spherical_mesh()
+    edges = seam_edges(mapped)
+    uv = mapped.active_texture_coordinates
+    pole = np.isclose(np.abs(mapped.points[:, 1]), 0.5, atol=1e-6)
+    body = edges[~pole[edges].any(axis=1)]
+    # Away from the poles the cut runs along one meridian: 9 edges between the
+    # 10 rings, seen at u = 1/24 and at its u + 1 copy on the wrapping triangles.
+    assert len(body) == 2 * 9
+    u = uv[body][:, :, 0]
+    assert np.allclose(u[:, 0], u[:, 1])
+    assert np.unique(np.round(u, 5)).tolist() == pytest.approx([1 / 24, 1 + 1 / 24], abs=1e-5)
+    # At each pole every triangle has its own pole copy: 24 triangles x 2 sides.
+    assert len(edges) - len(body) == 2 * 2 * 24
+
+
+def test_seam_edges_needs_texture_coordinates():
+    with pytest.raises(ValueError, match="no texture coordinates"):
+        seam_edges(pv.Sphere())
+
+
+# ---------------------------------------------------------------------------
+# Image regressions
+# ---------------------------------------------------------------------------
+
+
+def test_plot_uv_sphere_checker(verify_image_cache):
+    plot_uv(spherical_mesh(), texture=checker(256, 128, squares=8), window_size=(400, 300))
+
+
+def test_plot_uv_cube_seams(verify_image_cache):
+    plot_uv(pv.Cube().triangulate().texmap.cube(), window_size=(400, 300))
+
+
+def test_plot_frames_mirrored_chart(verify_image_cache):
+    pl = plot_frames(mirrored_plane(6), n_frames=60, scale=0.25, texture=checker(128, 128),
+                     window_size=(400, 400), show=False)
+    pl.view_xy()
+    pl.show()
+
+
+def test_plot_normals_side_by_side(verify_image_cache):
+    smooth = pv.Sphere(theta_resolution=16, phi_resolution=12).compute_normals()
+    faceted = smooth.compute_normals(split_vertices=True, feature_angle=1.0)
+    plot_normals(smooth, faceted, window_size=(500, 250))
+
+
+def test_gpu_normal_map_mirrored_chart(verify_image_cache):
+    pl = one_light_plotter(LIGHT_POS_Y, window_size=(300, 300))
+    add_normal_mapped_mesh(pl, mirrored_plane(), bumps(), specular=0.0)
+    pl.view_xy()
+    pl.enable_parallel_projection()
+    pl.reset_camera()
+    pl.show()
+
+
+def test_plot_normal_map_gpu_only(verify_image_cache):
+    plot_normal_map(mirrored_plane(), bumps(), compare=False, window_size=(300, 300))
+
+
+# ---------------------------------------------------------------------------
+# Arguments
+# ---------------------------------------------------------------------------
+
+
+def test_show_false_returns_the_unshown_plotter_and_plotter_is_drawn_into():
+    mapped = spherical_mesh()
+    pl = plot_uv(mapped, show=False)
+    assert isinstance(pl, pv.Plotter)
+    assert pl.renderer.camera.parallel_projection
+    assert len(pl.renderer.actors) == 4  # faces, edges, unit square, seams
+    pl.close()
+    given = pv.Plotter(shape=(1, 2))
+    given.subplot(0, 1)
+    assert plot_uv(mapped, seams=False, plotter=given) is given
+    assert len(given.renderers[1].actors) == 3
+    assert len(given.renderers[0].actors) == 0
+    given.close()
+
+
+def test_plot_uv_options():
+    mapped = spherical_mesh()
+    pl = plot_uv(mapped, seams=False, show_edges=False, show=False)
+    assert len(pl.renderer.actors) == 2
+    pl.close()
+    pl = plot_uv(mapped, texture=checker(64, 32), show=False)  # aspect 2 from the image
+    bounds = pl.bounds
+    assert bounds.x_max - bounds.x_min == pytest.approx(2 * (bounds.y_max - bounds.y_min),
+                                                        rel=0.08)
+    pl.close()
+    with pytest.raises(ValueError, match="aspect"):
+        plot_uv(mapped, aspect=0, show=False)
+    with pytest.raises(TypeError, match="pyvista.Plotter"):
+        plot_uv(mapped, plotter="window")
+    with pytest.raises(TypeError, match="extract_surface"):
+        plot_uv(pv.ImageData(dimensions=(3, 3, 3)))
+    with pytest.raises(ValueError, match="no texture coordinates"):
+        plot_uv(pv.Sphere())
+
+
+def test_plot_frames_options():
+    mesh = mirrored_plane(4)
+    pl = plot_frames(mesh, point_ids=[0, 3, 5], show=False)
+    # surface + T, B, N glyphs, one arrow per point each
+    assert len(pl.renderer.actors) == 4
+    arrows = [a.mapper.dataset for a in pl.renderer.actors.values()][1:]
+    assert len({m.n_cells for m in arrows}) == 1
+    pl.close()
+    pl = plot_frames(mesh, n_frames=2, show_mesh=False, show=False)
+    assert len(pl.renderer.actors) == 3
+    pl.close()
+    with pytest.raises(ValueError, match="n_frames"):
+        plot_frames(mesh, n_frames=0)
+    with pytest.raises(ValueError, match="point_ids"):
+        plot_frames(mesh, point_ids=[mesh.n_points])
+    with pytest.raises(ValueError, match="scale"):
+        plot_frames(mesh, scale=-1.0)
+    with pytest.raises(ValueError, match="tangents"):
+        plot_frames(spherical_mesh())
+
+
+def test_plot_frames_bitangent_from_handedness():
+    """Without "Bitangents" the green arrows are w * cross(N, T)."""
+    mesh = mirrored_plane(4)
+    del mesh.point_data["Bitangents"]
+    ids = [int(np.argmin(mesh.points[:, 0])), int(np.argmax(mesh.points[:, 0]))]
+    pl = plot_frames(mesh, point_ids=ids, scale=1.0, show_mesh=False, show=False)
+    green = list(pl.renderer.actors.values())[1].mapper.dataset
+    # both arrows point along +y: the mirrored frame's B = -cross(N, -x) = +y
+    assert green.points[:, 1].max() > mesh.points[ids, 1].max() + 0.9
+    assert green.points[:, 1].min() > mesh.points[ids, 1].min() - 0.2
+    pl.close()
+
+
+def test_plot_normals_options():
+    smooth = pv.Sphere().compute_normals()
+    pl = plot_normals(smooth, smooth, style="rgb", labels=("a", "b"), show=False)
+    assert pl.shape == (1, 2)
+    pl.close()
+    with pytest.raises(ValueError, match="style"):
+        plot_normals(smooth, smooth, style="wire")
+    with pytest.raises(ValueError, match="labels"):
+        plot_normals(smooth, smooth, labels=("one",))
+    with pytest.raises(ValueError, match="Geometric Normals"):
+        plot_normals(smooth)
+    with pytest.raises(ValueError, match="2 subplots"):
+        plot_normals(smooth, smooth, plotter=pv.Plotter())
+    with pytest.raises(ValueError, match="no point normals"):
+        plot_normals(pv.PolyData([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]], faces=[3, 0, 1, 2]), smooth)
+
+
+def test_plot_normals_one_mesh_uses_geometric_normals():
+    mesh = pv.Sphere().compute_normals()
+    bent = mesh.point_data["Normals"] * np.float32(-1)
+    mesh.point_data.set_array(mesh.point_data["Normals"].copy(), "Geometric Normals")
+    mesh.point_data.set_array(bent, "Normals")
+    mesh.point_data.active_normals_name = "Normals"
+    pl = plot_normals(mesh, style="rgb", show=False)
+    left, right = (list(r.actors.values())[0].mapper.dataset for r in pl.renderers)
+    assert np.allclose(left.point_data.active_normals, mesh.point_data["Geometric Normals"])
+    assert np.allclose(right.point_data.active_normals, bent)
+    pl.close()
+
+
+def test_add_normal_mapped_mesh_arguments():
+    mesh = plain_plane(2)
+    flat = encode((0, 0, 1))
+    pl = pv.Plotter()
+    actor = add_normal_mapped_mesh(pl, mesh, flat, strength=0.5)
+    assert actor.prop.GetTexture("normalTex") is not None
+    assert actor.prop.GetNormalScale() == 0.5
+    assert actor.mapper.GetInput().GetPointData().GetArray("Tangent Handedness") is not None
+    with pytest.raises(TypeError, match="pyvista.Plotter"):
+        add_normal_mapped_mesh(None, mesh, flat)
+    with pytest.raises(ValueError, match="convention"):
+        add_normal_mapped_mesh(pl, mesh, flat, convention="vulkan")
+    with pytest.raises(ValueError, match="strength"):
+        add_normal_mapped_mesh(pl, mesh, flat, strength=-1)
+    with pytest.raises(ValueError, match="tangents"):
+        add_normal_mapped_mesh(pl, spherical_mesh(), flat)
+    with pytest.raises(ValueError, match="texture coordinates"):
+        add_normal_mapped_mesh(pl, pv.Sphere(), flat)
+    with pytest.raises(TypeError):
+        add_normal_mapped_mesh(pl, mesh, 42)
+    pl.close()
+    # The input is not modified (no handedness added, tangents untouched).
+    bare = plain_plane(2)
+    del bare.point_data["Tangent Handedness"]
+    pl = pv.Plotter()
+    add_normal_mapped_mesh(pl, bare, flat)
+    assert "Tangent Handedness" not in bare.point_data
+    pl.close()
+
+
+# ---------------------------------------------------------------------------
+# GPU normal mapping responds to the map, on plain and mirrored charts
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("make", [plain_plane, mirrored_plane], ids=["plain", "mirrored"])
+def test_gpu_lit_side_follows_the_v_tilt(make):
+    """A map tilted towards +v (green up) tilts the normal towards B = +y on both halves."""
+    mesh = make()
+    up = encode((0, np.sin(TILT), np.cos(TILT)))
+    down = encode((0, -np.sin(TILT), np.cos(TILT)))
+    up_left, up_right = gpu_halves(mesh, up, LIGHT_POS_Y)
+    down_left, down_right = gpu_halves(mesh, down, LIGHT_POS_Y)
+    assert up_left > down_left + 40
+    assert up_right > down_right + 40
+    assert up_left == pytest.approx(up_right, abs=2)
+
+
+def test_gpu_lit_side_follows_the_u_tilt_mirrored():
+    """Towards +u is +x on the right half and -x on the mirrored left half."""
+    mesh = mirrored_plane()
+    towards_u = encode((np.sin(TILT), 0, np.cos(TILT)))
+    left, right = gpu_halves(mesh, towards_u, LIGHT_POS_X)
+    assert right > left + 40
+    plain_left, plain_right = gpu_halves(plain_plane(), towards_u, LIGHT_POS_X)
+    assert plain_left == pytest.approx(plain_right, abs=2)
+    assert plain_right == pytest.approx(right, abs=2)
+
+
+def test_gpu_directx_flips_green_and_strength_scales():
+    mesh = mirrored_plane()
+    up = encode((0, np.sin(TILT), np.cos(TILT)))
+    down = encode((0, -np.sin(TILT), np.cos(TILT)))
+    dx_left, dx_right = gpu_halves(mesh, up, LIGHT_POS_Y, convention="directx")
+    gl_left, gl_right = gpu_halves(mesh, down, LIGHT_POS_Y)
+    assert dx_left == pytest.approx(gl_left, abs=2)
+    assert dx_right == pytest.approx(gl_right, abs=2)
+    flat_left, _ = gpu_halves(mesh, up, LIGHT_POS_Y, strength=0.0)
+    full_left, _ = gpu_halves(mesh, up, LIGHT_POS_Y)
+    assert full_left > flat_left + 20
+
+
+@pytest.mark.parametrize("make", [plain_plane, mirrored_plane], ids=["plain", "mirrored"])
+def test_gpu_agrees_with_cpu_applied_normals(make):
+    """Per-pixel GPU shading matches the CPU-perturbed point normals on a fine mesh."""
+    mesh = make(64)
+    normal_map = bumps()
+    for light in (LIGHT_POS_X, LIGHT_POS_Y):
+        gpu = one_light_plotter(light, window_size=(256, 256))
+        add_normal_mapped_mesh(gpu, mesh, normal_map, specular=0.0)
+        gpu_image = render_top(gpu)
+        cpu = one_light_plotter(light, window_size=(256, 256))
+        cpu.add_mesh(cpu_mapped(mesh, normal_map), color="white", interpolation="phong",
+                     specular=0.0)
+        cpu_image = render_top(cpu)
+        flat = one_light_plotter(light, window_size=(256, 256))
+        flat.add_mesh(mesh, color="white", interpolation="phong", specular=0.0)
+        flat_image = render_top(flat)
+        region = (slice(40, 216), slice(40, 216))
+        difference = np.abs(gpu_image[region] - cpu_image[region])
+        assert difference.mean() < 2.0
+        assert np.percentile(difference, 99) < 10.0
+        # ... and both differ clearly from the unmapped surface.
+        assert np.abs(gpu_image[region] - flat_image[region]).mean() > 10.0
+
+
+# ---------------------------------------------------------------------------
+# Accessor shortcuts
+# ---------------------------------------------------------------------------
+
+
+def test_accessor_plot_uv_and_plot_frames():
+    mapped = spherical_mesh()
+    pl = mapped.texmap.plot_uv(seams=False, show=False)
+    assert isinstance(pl, pv.Plotter)
+    assert len(pl.renderer.actors) == 3
+    pl.close()
+    mesh = mirrored_plane(4)
+    pl = mesh.texmap.plot_frames(point_ids=[0, 1], show_mesh=False, show=False)
+    assert len(pl.renderer.actors) == 3
+    pl.close()
+    with pytest.raises(ValueError, match="tangents"):
+        mapped.texmap.plot_frames()
