@@ -32,6 +32,7 @@ from .. import ops
 
 __all__ = [
     "ComputeTangents",
+    "ApplyNormalMap",
     "SampleTexture",
     "TextureMapToAtlas",
     "TextureMapToCube",
@@ -227,3 +228,16 @@ class SampleTexture(PolyDataFilter):
     _options = {"texture": None, "method": "bilinear", "wrap": "repeat",
                 "name": "Texture Colors"}
 
+
+class ApplyNormalMap(PolyDataFilter):
+    """Point normals perturbed by a tangent-space normal map (see ``mesh.texmap.apply_normal_map``).
+
+    Options: ``Texture`` (the normal map: an image file path, numpy array,
+    ``pyvista.Texture`` or ``vtkImageData``; call ``Modified()`` after
+    changing an image in place), ``Strength``, ``Convention`` ("opengl" or
+    "directx"), ``Method``, ``Wrap``.
+    """
+
+    _operation = staticmethod(ops.apply_normal_map)
+    _options = {"texture": None, "strength": 1.0, "convention": "opengl",
+                "method": "bilinear", "wrap": "repeat"}

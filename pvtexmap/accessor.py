@@ -367,3 +367,59 @@ class TexmapAccessor:
         """
         return _run(ops.sample, self._mesh, progress_bar, texture=texture, method=method,
                     wrap=wrap, name=name)
+
+    def apply_normal_map(self, texture, *, strength=1.0, convention="opengl",
+                         method="bilinear", wrap="repeat", progress_bar=False):
+        """Perturb the point normals with a tangent-space normal map.
+
+        The map is sampled at the active texture coordinates, decoded
+        (``n = c / 255 * 2 - 1`` per channel for 8 bits, likewise for 16-bit and
+        float maps; alpha ignored) and taken to object space with each point's
+        frame: ``normalize(T*n.x + B*n.y + N*n.z)`` (the seed's matrix of
+        columns T, B, N). The frame is the mesh's active tangents and
+        ``"Bitangents"`` when it has both; otherwise :meth:`tangents` computes
+        them first (which may split points on mirror lines).
+
+        Parameters
+        ----------
+        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
+            The normal map (RGB or RGBA; 8-bit, 16-bit or float in [0, 1]).
+        strength : float, default: 1.0
+            Scale of the map's x and y before renormalizing: 0 keeps the
+            geometric normals, 2 doubles the slopes, negative inverts the bumps.
+        convention : {"opengl", "directx"}, default: "opengl"
+            Green along +v (OpenGL, glTF, Blender) or along -v (DirectX: green
+            is flipped).
+        method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
+            Texture filter (see :func:`pvtexmap.sample_texture`).
+        wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
+            What lies outside [0, 1].
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy whose active ``"Normals"`` (N, 3) float32 are the perturbed
+            normals, with the normals it started from kept as
+            ``"Geometric Normals"`` (a mesh that has them already starts from
+            those, so mapping again replaces rather than compounds) and the
+            tangent frame arrays.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import bumps_normal_map
+        >>> sphere = pv.Sphere(theta_resolution=90, phi_resolution=90).texmap.spherical()
+        >>> bumpy = sphere.texmap.apply_normal_map(bumps_normal_map(512, 256, bumps=8))
+        >>> bumpy.point_data.active_normals_name, bumpy["Geometric Normals"].shape[1]
+        ('Normals', 3)
+        >>> tilt = np.degrees(np.arccos(np.clip(
+        ...     (bumpy["Normals"] * bumpy["Geometric Normals"]).sum(axis=1), -1, 1)))
+        >>> bool(tilt.max() > 10)
+        True
+        >>> bumpy.plot(smooth_shading=True)  # doctest: +SKIP
+        """
+        return _run(ops.apply_normal_map, self._mesh, progress_bar, texture=texture,
+                    strength=strength, convention=convention, method=method, wrap=wrap)

@@ -235,6 +235,40 @@ def tangents(input: Path, output: Path, *, split: bool = True):
 
 
 @app.command
+def normalmap(input: Path, map: Path, output: Path, *, strength: float = 1.0,
+              convention: Literal["opengl", "directx"] = "opengl",
+              method: Literal["bilinear", "nearest", "bicubic"] = "bilinear",
+              wrap: Literal["repeat", "clamp", "mirror"] = "repeat"):
+    """Perturb the point normals with a tangent-space normal map image.
+
+    Writes the perturbed normals as the active "Normals" and keeps the input
+    normals as "Geometric Normals"; tangents are computed first when the mesh
+    has none.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (it needs texture coordinates).
+    map
+        Normal-map image (PNG, 16-bit PNG, JPEG, ...).
+    output
+        Mesh file to write.
+    strength
+        Scale of the map's slopes (0 keeps the geometric normals).
+    convention
+        opengl: green up (glTF, Blender); directx: green down.
+    method
+        Texture filter.
+    wrap
+        What lies outside the [0, 1] texture square.
+    """
+    from . import ops
+
+    run_operation(ops.apply_normal_map, input, output, texture=map, strength=strength,
+                  convention=convention, method=method, wrap=wrap)
+
+
+@app.command
 def demo(*, out: Path = Path("pvtexmap-demo")):
     """Map built-in meshes with a procedural checker texture and render PNGs offscreen.
 

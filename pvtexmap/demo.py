@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pyvista as pv
 
-from .textures import checker
+from .textures import bumps_normal_map, checker
 
 
 def _render(mesh, texture, path, *, title):
@@ -14,6 +14,27 @@ def _render(mesh, texture, path, *, title):
     plotter.add_mesh(mesh, texture=pv.Texture(texture))
     plotter.add_text(title, font_size=12)
     plotter.camera_position = "iso"
+    plotter.screenshot(str(path))
+    plotter.close()
+    return path
+
+
+def _render_normal_map(path):
+    """A sphere with its geometric normals beside the same sphere normal-mapped."""
+    sphere = pv.Sphere(theta_resolution=400, phi_resolution=400).texmap.spherical()
+    bumpy = sphere.texmap.apply_normal_map(bumps_normal_map(1024, 512, bumps=8))
+    plotter = pv.Plotter(off_screen=True, window_size=(960, 480), shape=(1, 2))
+    for column, (mesh, title) in enumerate([
+        (sphere, "geometric normals"),
+        (bumpy, "normal map (bumps) on the point normals"),
+    ]):
+        plotter.subplot(0, column)
+        plotter.add_mesh(mesh, color="lightsteelblue", smooth_shading=True, specular=0.4,
+                         specular_power=20)
+        plotter.add_text(title, font_size=11)
+        plotter.camera_position = "xy"
+        plotter.camera.elevation = 20
+    plotter.link_views()
     plotter.screenshot(str(path))
     plotter.close()
     return path
@@ -54,8 +75,11 @@ def run(out_dir, *, progress=None):
     written = []
     for i, (name, title, make, image) in enumerate(steps):
         if progress is not None:
-            progress(i / len(steps), name)
+            progress(i / (len(steps) + 1), name)
         written.append(_render(make(), image, out_dir / name, title=title))
+    if progress is not None:
+        progress(len(steps) / (len(steps) + 1), "sphere_normal_map.png")
+    written.append(_render_normal_map(out_dir / "sphere_normal_map.png"))
     if progress is not None:
         progress(1.0, "done")
     return written

@@ -332,7 +332,8 @@ def _unit(x, y, z):
     length = math.sqrt(x * x + y * y + z * z)
     if length == 0.0:
         return 0.0, 0.0, 0.0
-    return x / length, y / length, z / length
+    inv = 1.0 / length
+    return x * inv, y * inv, z * inv
 
 
 @nb.njit(parallel=True, **_JIT)

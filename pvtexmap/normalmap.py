@@ -16,9 +16,37 @@ import numpy as np
 from . import kernels
 from ._checks import as_choice
 from .meshdata import read_image
-from .sampling import full_scale
+from .sampling import full_scale, sample_texture
 
 CONVENTIONS = ("opengl", "directx")
+
+
+def read_normal_map(image):
+    """A normal map as an (H, W, C) array with C = 3 or 4, or a clear error.
+
+    Like :func:`pvtexmap.meshdata.read_image`, but one- and two-channel
+    (grayscale) images are refused.
+    """
+    pixels = read_image(image, name="normal map")
+    channels = pixels.shape[2]
+    if channels < 3:
+        kind = "grayscale" if channels == 1 else "grayscale with alpha"
+        raise ValueError(
+            f"the normal map has {channels} channel(s) ({kind}); a tangent-space normal "
+            "map needs RGB or RGBA. To bump with a height map, turn it into a normal map "
+            "with pvtexmap.textures.height_to_normal_map(height)"
+        )
+    return pixels
+
+
+def _decode(values, dtype, convention, out_dtype):
+    """``values[..., :3] / full * 2 - 1`` (green negated for DirectX) as ``out_dtype``."""
+    vectors = values[..., :3].astype(out_dtype)
+    vectors *= out_dtype(2.0 / full_scale(dtype))
+    vectors -= out_dtype(1.0)
+    if convention == "directx":
+        np.negative(vectors[..., 1], out=vectors[..., 1])
+    return vectors
 
 
 def decode_normal_map(image, *, convention="opengl"):
@@ -37,8 +65,8 @@ def decode_normal_map(image, *, convention="opengl"):
     -------
     (H, W, 3) float32 array
         ``c / full * 2 - 1`` per channel (green negated for DirectX), row 0 at
-        the top. Not normalized: sampling and :func:`perturb_normals`
-        normalize after filtering, as a GPU does.
+        the top. Not normalized: :func:`perturb_normals` normalizes after
+        filtering, as a GPU does.
 
     Raises
     ------
@@ -57,22 +85,47 @@ def decode_normal_map(image, *, convention="opengl"):
     [1.0, -1.0, 255.0]
     """
     convention = as_choice(convention, "convention", CONVENTIONS)
-    pixels = read_image(image, name="normal map")
-    channels = pixels.shape[2]
-    if channels < 3:
-        kind = "grayscale" if channels == 1 else "grayscale with alpha"
-        raise ValueError(
-            f"the normal map has {channels} channel(s) ({kind}); a tangent-space normal "
-            "map needs RGB or RGBA. To bump with a height map, turn it into a normal map "
-            "with pvtexmap.textures.height_to_normal_map(height)"
-        )
-    scale = np.float32(2.0 / full_scale(pixels.dtype))
-    vectors = pixels[:, :, :3].astype(np.float32)
-    vectors *= scale
-    vectors -= np.float32(1.0)
-    if convention == "directx":
-        np.negative(vectors[:, :, 1], out=vectors[:, :, 1])
-    return vectors
+    pixels = read_normal_map(image)
+    return _decode(pixels, pixels.dtype, convention, np.float32)
+
+
+def sample_normal_map(image, uv, *, convention="opengl", method="bilinear", wrap="repeat"):
+    """Tangent-space normals of a normal map at texture coordinates.
+
+    The raw texels are filtered (:func:`pvtexmap.sample_texture`), then
+    decoded as :func:`decode_normal_map` does, which is what a GPU does; as
+    decoding is linear this equals filtering the decoded map.
+
+    Parameters
+    ----------
+    image : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
+        The RGB or RGBA normal map.
+    uv : (N, 2) float array
+        Texture coordinates, v up.
+    convention : {"opengl", "directx"}, default: "opengl"
+        See :func:`decode_normal_map`.
+    method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
+        Texture filter.
+    wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
+        What lies outside [0, 1].
+
+    Returns
+    -------
+    (N, 3) float64 array
+        Decoded, not normalized, tangent-space normals.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.normalmap import sample_normal_map
+    >>> image = np.array([[[255, 128, 128], [128, 128, 255]]], dtype=np.uint8)
+    >>> sample_normal_map(image, [[0.5, 0.5]]).round(3).tolist()  # halfway: (1 + 0) / 2
+    [[0.502, 0.004, 0.502]]
+    """
+    convention = as_choice(convention, "convention", CONVENTIONS)
+    pixels = read_normal_map(image)
+    values = sample_texture(pixels, uv, method=method, wrap=wrap)
+    return _decode(values, pixels.dtype, convention, np.float64)
 
 
 def _as_vectors(values, name, n):

@@ -13,12 +13,15 @@ from __future__ import annotations
 import numpy as np
 
 from . import uv as _uv
+from ._checks import as_choice
 from .meshdata import Surface, read_image
-from .sampling import sample_texture, to_image_dtype
+from .normalmap import CONVENTIONS, perturb_normals, read_normal_map, sample_normal_map
+from .sampling import METHODS, WRAPS, sample_texture, to_image_dtype
 from .seams import split_points, split_seams
 from .tangents import smooth_normals, tangent_frames
 
 TCOORDS = "Texture Coordinates"
+GEOMETRIC_NORMALS = "Geometric Normals"
 
 
 def _report(progress, fraction, stage):
@@ -167,3 +170,45 @@ def tangents(mesh, *, split=True, progress=None):
         return surface.output(arrays=arrays)
     return surface.output(triangles=frames.triangles, source=frames.source, arrays=arrays)
 
+
+def apply_normal_map(mesh, *, texture, strength=1.0, convention="opengl", method="bilinear",
+                     wrap="repeat", progress=None):
+    """Point normals perturbed by a tangent-space normal map.
+
+    The map is sampled at the texture coordinates and decoded
+    (:func:`pvtexmap.normalmap.sample_normal_map`), then moved to object space
+    with the point's tangent frame (:func:`pvtexmap.perturb_normals`). The
+    frame is the active tangents and ``"Bitangents"`` when the mesh has both,
+    else :func:`tangents` computes them first (which may split points). The
+    result is the active ``"Normals"``; the normals it started from are kept
+    as ``"Geometric Normals"``. A mesh that already has ``"Geometric Normals"``
+    starts from those, so mapping twice replaces rather than compounds.
+    """
+    surface = Surface(mesh)
+    _texture_coordinates(surface)
+    as_choice(method, "method", METHODS)
+    as_choice(wrap, "wrap", WRAPS)
+    as_choice(convention, "convention", CONVENTIONS)
+    _report(progress, 0.05, "reading normal map")
+    image = read_normal_map(texture)
+    if surface.point_array("tangents") is None or surface.named_array("Bitangents") is None:
+        surface = Surface(tangents(
+            mesh, split=True,
+            progress=None if progress is None else lambda f, stage: progress(0.1 + 0.5 * f, stage),
+        ))
+    normals = surface.named_array(GEOMETRIC_NORMALS)
+    if normals is None:
+        normals = surface.point_array("normals")
+    if normals is None:
+        raise ValueError("mesh has no point normals; call mesh.compute_normals() first")
+    _report(progress, 0.6, "sampling normal map")
+    ts_normals = sample_normal_map(image, _texture_coordinates(surface), convention=convention,
+                                   method=method, wrap=wrap)
+    _report(progress, 0.8, "perturbing normals")
+    perturbed = perturb_normals(normals, surface.point_array("tangents"),
+                                surface.named_array("Bitangents"), ts_normals,
+                                strength=strength)
+    _report(progress, 0.95, "writing")
+    return surface.output(arrays=[(GEOMETRIC_NORMALS, normals, None),
+                                  ("Normals", perturbed.astype(np.float32, copy=False),
+                                   "normals")])

@@ -270,3 +270,231 @@ def test_procedural_maps_tile_and_decode_to_unit_vectors(make):
     lengths = np.linalg.norm(vectors, axis=-1)
     assert np.abs(lengths - 1).max() < 0.02 and vectors[..., 2].min() > 0
     assert (image != (128, 128, 255)).any(axis=-1).mean() > 0.05  # not flat
+
+
+def test_sample_normal_map_equals_sampling_the_decoded_map():
+    from pvtexmap.normalmap import sample_normal_map
+
+    image = bricks_normal_map(64, 32, rows=4, columns=2)
+    uv = np.random.default_rng(9).uniform(-1, 2, (500, 2))
+    for method in ("nearest", "bilinear", "bicubic"):
+        for convention in ("opengl", "directx"):
+            np.testing.assert_allclose(
+                sample_normal_map(image, uv, convention=convention, method=method),
+                sample_texture(decode_normal_map(image, convention=convention), uv,
+                               method=method),
+                atol=1e-6)
+
+
+# --------------------------------------------------------------------------
+# mesh.texmap.apply_normal_map, the filter and the command line
+# --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("dtype", [np.uint8, np.uint16])
+def test_accessor_flat_map_moves_no_normal(sphere, dtype):
+    out = sphere.texmap.apply_normal_map(flat_map(dtype))
+    assert out.point_data.active_normals_name == "Normals"
+    assert out["Normals"].dtype == np.float32
+    np.testing.assert_array_equal(out["Geometric Normals"][: sphere.n_points],
+                                  sphere.point_normals)
+    assert angles_deg(out["Normals"], out["Geometric Normals"]).max() < 0.5
+    assert out.GetPointData().GetTangents().GetName() == "Tangents"  # computed on the way
+
+
+def test_accessor_constant_map_lands_in_the_seed_frame():
+    sphere = pv.Sphere(theta_resolution=120, phi_resolution=120).texmap.spherical()
+    ts = np.array([0.5, -0.3, 0.81])
+    ts /= np.linalg.norm(ts)
+    image = np.full((4, 4, 3), np.rint((ts + 1) / 2 * 65535), dtype=np.uint16)
+    out = sphere.texmap.apply_normal_map(image)
+    normals = out["Geometric Normals"].astype(np.float64)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    keep = np.abs(normals[:, 1]) < 0.95  # away from the poles, where the seed frame fails
+    t, b = seed_sphere_frame(normals[keep])
+    decoded = decode_normal_map(image)[0, 0].astype(np.float64)
+    expected = t * decoded[0] + b * decoded[1] + normals[keep] * decoded[2]
+    errors = angles_deg(out["Normals"][keep], expected)
+    assert keep.sum() > 0.9 * len(keep)
+    assert errors.mean() < 0.1 and np.percentile(errors, 99) < 0.5
+    # points on the u seam see the triangles of one side only, whose chords turn by
+    # half a column (1.5 degrees here), as MikkTSpace's would
+    assert errors.max() < 360 / 120 / 2 + 0.5
+    assert angles_deg(out["Normals"], out["Geometric Normals"]).min() > 30
+
+
+def test_accessor_analytic_plane_with_computed_tangents(plane):
+    amplitude = 0.08
+    out = plane.texmap.apply_normal_map(sine_normal_map(amplitude))
+    np.testing.assert_allclose(out["Tangents"], np.tile([1, 0, 0], (out.n_points, 1)),
+                               atol=1e-5)
+    ids = out.point_data.get("vtkOriginalPointIds", np.arange(out.n_points))
+    points = plane.points[ids]
+    errors = angles_deg(out["Normals"], analytic_normals(points[:, 0], points[:, 1], amplitude))
+    assert errors.mean() < 0.5
+
+
+def test_accessor_directx_is_opengl_with_green_inverted(plane):
+    image = sine_normal_map(0.08)
+    inverted = image.copy()
+    inverted[..., 1] = 255 - inverted[..., 1]
+    as_directx = plane.texmap.apply_normal_map(image, convention="directx")
+    np.testing.assert_allclose(as_directx["Normals"],
+                               plane.texmap.apply_normal_map(inverted)["Normals"], atol=1e-6)
+
+
+def test_accessor_uses_existing_frames_and_keeps_the_input():
+    mesh = pv.Plane(i_resolution=4, j_resolution=4).texmap.planar()
+    n = mesh.n_points
+    # a deliberately swapped frame: the map's x must follow the stored "Tangents"
+    mesh.point_data.set_array(np.tile([0.0, 1.0, 0.0], (n, 1)).astype(np.float32), "Tangents")
+    mesh.GetPointData().SetActiveTangents("Tangents")
+    mesh.point_data.set_array(np.tile([-1.0, 0.0, 0.0], (n, 1)).astype(np.float32),
+                              "Bitangents")
+    before = mesh.copy(deep=True)
+    tilted = np.full((2, 2, 3), (218, 128, 218), np.uint8)  # (1, 0, 1) / sqrt(2): towards T
+    out = mesh.texmap.apply_normal_map(tilted, method="nearest")
+    assert out.n_points == n
+    np.testing.assert_allclose(out["Normals"], np.tile([0, 0.7071, 0.7071], (n, 1)), atol=0.01)
+    assert mesh == before and "Geometric Normals" not in mesh.point_data
+    np.testing.assert_array_equal(out["Tangents"], mesh["Tangents"])
+
+
+def test_accessor_mapping_twice_replaces(sphere):
+    image = bumps_normal_map(128, 64, bumps=4)
+    once = sphere.texmap.apply_normal_map(image)
+    twice = once.texmap.apply_normal_map(image)
+    np.testing.assert_allclose(twice["Normals"], once["Normals"], atol=1e-6)
+    np.testing.assert_array_equal(twice["Geometric Normals"], once["Geometric Normals"])
+    np.testing.assert_allclose(  # renormalized in float64: equal up to rounding
+        once.texmap.apply_normal_map(image, strength=0.0)["Normals"],
+        once["Geometric Normals"], atol=1e-7)
+
+
+def test_accessor_mesh_without_normals_gets_smooth_ones():
+    mesh = pv.Plane(i_resolution=3, j_resolution=3).texmap.planar()
+    mesh.point_data.remove("Normals")
+    out = mesh.texmap.apply_normal_map(flat_map(np.uint8))
+    np.testing.assert_allclose(out["Geometric Normals"], np.tile([0, 0, 1], (out.n_points, 1)),
+                               atol=1e-6)
+
+
+def test_accessor_errors(sphere, tmp_path):
+    image = flat_map(np.uint8)
+    with pytest.raises(ValueError, match="no texture coordinates; call mesh.texmap.spherical"):
+        pv.Sphere().texmap.apply_normal_map(image)
+    with pytest.raises(ValueError, match="grayscale"):
+        sphere.texmap.apply_normal_map(np.zeros((4, 4), np.uint8))
+    with pytest.raises(ValueError, match="empty"):
+        sphere.texmap.apply_normal_map(np.zeros((0, 4, 3), np.uint8))
+    missing = tmp_path / "no_such_map.png"
+    with pytest.raises(ValueError, match="does not exist") as info:
+        sphere.texmap.apply_normal_map(missing)
+    assert str(missing) in str(info.value)
+    for option in ("convention", "method", "wrap"):
+        with pytest.raises(ValueError, match=f"unknown {option} 'x'; use one of"):
+            sphere.texmap.apply_normal_map(image, **{option: "x"})
+    broken = sphere.copy()
+    broken.active_texture_coordinates[5] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        broken.texmap.apply_normal_map(image)
+    with pytest.raises(TypeError, match="PolyData"):
+        pv.ImageData(dimensions=(3, 3, 3)).texmap.apply_normal_map(image)
+
+
+def test_apply_normal_map_filter_matches_accessor(sphere, tmp_path):
+    from PIL import Image
+    from vtkmodules.vtkCommonCore import vtkCommand
+
+    from pvtexmap.filters import ApplyNormalMap
+
+    image = bumps_normal_map(128, 64, bumps=4)
+    Image.fromarray(image).save(tmp_path / "bumps.png")
+    alg = ApplyNormalMap()
+    alg.SetInputData(sphere)
+    alg.SetTexture(str(tmp_path / "bumps.png"))
+    alg.SetStrength(1.5)
+    alg.SetConvention("directx")
+    alg.Update()
+    got = pv.wrap(alg.GetOutput())
+    expected = sphere.texmap.apply_normal_map(image, strength=1.5, convention="directx")
+    np.testing.assert_allclose(got["Normals"], expected["Normals"], atol=1e-6)
+    assert got.point_data.active_normals_name == "Normals"
+    alg.SetTexture(np.zeros((4, 4), np.uint8))  # grayscale: an error event, empty output
+    errors = []
+    alg.AddObserver(vtkCommand.ErrorEvent, lambda obj, event: errors.append(event))
+    alg.GetExecutive().AddObserver(vtkCommand.ErrorEvent, lambda obj, event: None)
+    alg.Update()
+    assert errors and alg.GetOutput().GetNumberOfPoints() == 0
+
+
+def test_cli_normalmap(tmp_path, capsys):
+    from PIL import Image
+
+    from pvtexmap import cli
+
+    mesh = pv.Sphere(theta_resolution=24, phi_resolution=24).texmap.spherical()
+    mesh.save(tmp_path / "in.vtp")
+    image = bumps_normal_map(128, 64, bumps=4)
+    Image.fromarray(image).save(tmp_path / "map.png")
+    cli.main(["normalmap", str(tmp_path / "in.vtp"), str(tmp_path / "map.png"),
+              str(tmp_path / "out.vtp"), "--strength", "2", "--method", "bicubic"])
+    assert "wrote" in capsys.readouterr().out
+    out = pv.read(tmp_path / "out.vtp")
+    expected = mesh.texmap.apply_normal_map(image, strength=2, method="bicubic")
+    np.testing.assert_allclose(out["Normals"], expected["Normals"], atol=1e-6)
+    assert "Geometric Normals" in out.point_data
+    with pytest.raises(SystemExit) as info:
+        cli.main(["normalmap", str(tmp_path / "in.vtp"), str(tmp_path / "nope.png"),
+                  str(tmp_path / "out2.vtp")])
+    assert info.value.code == 2
+    assert "nope.png" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------
+# Reference data: Khronos' NormalTangentMirrorTest
+# --------------------------------------------------------------------------
+
+
+def _mirror_test_meshes(refdata):
+    data = np.load(refdata / "NormalTangentMirrorTest" / "mesh.npz")
+    mesh = pv.PolyData.from_regular_faces(data["positions"], data["faces"])
+    mesh.point_data.set_array(data["normals"], "Normals")
+    mesh.point_data.active_normals_name = "Normals"
+    uv = data["texcoords_gltf"].astype(np.float64)
+    uv[:, 1] = 1.0 - uv[:, 1]  # glTF's v points down the image
+    mesh.point_data.set_array(uv.astype(np.float32), "TEXCOORD_0")
+    mesh.point_data.active_texture_coordinates_name = "TEXCOORD_0"
+    stored = mesh.copy()
+    tangents, w = data["tangents_gltf"][:, :3], data["tangents_gltf"][:, 3:]
+    stored.point_data.set_array(tangents, "Tangents")
+    stored.GetPointData().SetActiveTangents("Tangents")
+    stored.point_data.set_array((w * np.cross(data["normals"], tangents)).astype(np.float32),
+                                "Bitangents")
+    return mesh, stored
+
+
+def _agreement(ours, theirs):
+    ids = ours.point_data.get("vtkOriginalPointIds", np.arange(ours.n_points))
+    return angles_deg(ours["Normals"], theirs["Normals"][ids])
+
+
+def test_mirror_test_map_with_our_tangents_matches_gltf_tangents(refdata):
+    mesh, stored = _mirror_test_meshes(refdata)
+    image = refdata / "NormalTangentMirrorTest" / "NormalTangentTest_Normal.png"
+    theirs = stored.texmap.apply_normal_map(image)
+    ours = mesh.texmap.apply_normal_map(image)  # tangents computed by pvtexmap
+    assert "Tangents" not in mesh.point_data
+    assert angles_deg(theirs["Normals"], theirs["Geometric Normals"]).max() > 0.5
+    assert np.mean(_agreement(ours, theirs) < 0.5) >= 0.999
+
+
+def test_mirror_test_tilted_map_with_our_tangents_matches_gltf_tangents(refdata):
+    # the model's own map is nearly flat at the vertices; a strongly tilted constant
+    # map makes every frame, mirrored ones included, show in the normals
+    mesh, stored = _mirror_test_meshes(refdata)
+    image = np.full((4, 4, 3), (200, 90, 190), np.uint8)
+    theirs = stored.texmap.apply_normal_map(image)
+    ours = mesh.texmap.apply_normal_map(image)
+    assert angles_deg(theirs["Normals"], theirs["Geometric Normals"]).min() > 45
+    assert np.mean(_agreement(ours, theirs) < 0.5) >= 0.999

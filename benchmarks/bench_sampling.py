@@ -1,0 +1,119 @@
+"""Texture sampling and normal-map speed, same process.
+
+Bars (issue 4): bilinear ``pvtexmap.sample_texture`` of 2 million random UVs
+from a 2048x2048 RGB image takes at most 0.1x the time of trimesh's
+``uv_to_interpolated_color`` on the same UVs and image (given to trimesh as the
+PIL image it expects). ``mesh.texmap.apply_normal_map`` on the 2M-point sphere
+``pv.Sphere(theta_resolution=1400, phi_resolution=1400)`` is reported with its
+peak memory: once as a user calls it on a freshly mapped sphere (tangents are
+computed inside) and once on a sphere that already has tangents.
+
+Run: ``python benchmarks/bench_sampling.py [--samples 2000000] [--size 2048]
+[--resolution 1400] [--repeat 5]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+import pyvista as pv
+from PIL import Image
+from trimesh.visual.color import uv_to_interpolated_color
+
+from pvtexmap import sample_texture
+from pvtexmap.textures import bumps_normal_map
+
+
+def best_of(func, repeat):
+    """Best wall time of ``repeat`` calls (seconds) and the first call's time."""
+    times = []
+    for _ in range(repeat + 1):
+        start = time.perf_counter()
+        func()
+        times.append(time.perf_counter() - start)
+    return min(times[1:]), times[0]
+
+
+def _status_kib(field):
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1])
+    raise KeyError(field)
+
+
+def peak_memory(func):
+    """(result, peak resident-set growth in MiB, peak numpy/Python allocations in MiB).
+
+    The resident-set peak (Linux VmHWM, reset through /proc/self/clear_refs)
+    includes VTK's and numba's own allocations; tracemalloc sees numpy's.
+    """
+    Path("/proc/self/clear_refs").write_text("5")  # reset VmHWM to the current RSS
+    base = _status_kib("VmRSS")
+    tracemalloc.start()
+    result = func()
+    _, traced = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return result, (_status_kib("VmHWM") - base) / 1024, traced / 2**20
+
+
+def bench_sampling(args):
+    rng = np.random.default_rng(0)
+    image = rng.integers(0, 256, (args.size, args.size, 3), dtype=np.uint8)
+    pil = Image.fromarray(image)
+    uv = rng.random((args.samples, 2))
+    ours = sample_texture(image, uv)
+    theirs = uv_to_interpolated_color(uv, pil)
+    # trimesh maps u to (W - 1) pixels, not to texel centres: same neighbourhood, other
+    # weights; the mean difference shows the two sample the same picture the same way up
+    print(f"image {args.size}x{args.size} RGB uint8, {args.samples} random UVs in [0, 1); "
+          f"mean |ours - trimesh| = {np.abs(ours - theirs[:, :3]).mean():.1f} "
+          f"(of 255; random pixels)")
+    ours_t, ours_first = best_of(lambda: sample_texture(image, uv), args.repeat)
+    theirs_t, _ = best_of(lambda: uv_to_interpolated_color(uv, pil), args.repeat)
+    ratio = ours_t / theirs_t
+    verdict = "meets" if ratio <= 0.1 else "MISSES"
+    print(f"sample_texture bilinear   {ours_t * 1e3:8.1f} ms (first call {ours_first * 1e3:.0f} ms)"
+          f" | trimesh uv_to_interpolated_color {theirs_t * 1e3:8.1f} ms | ratio {ratio:.3f} "
+          f"({verdict} the 0.1x bar)")
+    for method in ("nearest", "bicubic"):
+        t, _ = best_of(lambda m=method: sample_texture(image, uv, method=m), args.repeat)
+        print(f"sample_texture {method:10s} {t * 1e3:8.1f} ms")
+
+
+def bench_normal_map(args):
+    sphere = pv.Sphere(theta_resolution=args.resolution, phi_resolution=args.resolution)
+    mapped = sphere.texmap.spherical()
+    normal_map = bumps_normal_map(2048, 1024, bumps=32)
+    print(f"mesh: pv.Sphere({args.resolution}, {args.resolution}).texmap.spherical(): "
+          f"{mapped.n_points} points, {mapped.n_cells} triangles; normal map 2048x1024")
+    with_tangents = mapped.texmap.tangents()
+    cases = [("apply_normal_map (computes tangents)", mapped),
+             ("apply_normal_map (tangents present)", with_tangents)]
+    for label, mesh in cases:
+        def run(m=mesh):
+            return m.texmap.apply_normal_map(normal_map)
+
+        t, first = best_of(run, max(1, args.repeat // 2))
+        result, rss, traced = peak_memory(run)
+        print(f"{label:38s} {t * 1e3:8.1f} ms (first call {first * 1e3:.0f} ms) | peak memory "
+              f"+{rss:.0f} MiB resident, {traced:.0f} MiB numpy | output {result.n_points} "
+              f"points")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=2_000_000)
+    parser.add_argument("--size", type=int, default=2048)
+    parser.add_argument("--resolution", type=int, default=1400)
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    bench_sampling(args)
+    bench_normal_map(args)
+
+
+if __name__ == "__main__":
+    main()
