@@ -1,0 +1,76 @@
+"""
+A normal map on the CPU and on the GPU
+======================================
+
+A tangent-space normal map stores, per texel, a normal in the frame (T, B, N)
+of the surface: ``(128, 128, 255)`` is the unperturbed normal. On the CPU,
+``mesh.texmap.apply_normal_map(image)`` samples it at every point and writes
+``normalize(T x + B y + N z)`` as the new point normals (keeping the old ones
+as ``"Geometric Normals"``). On the GPU, the renderer evaluates the same
+formula per pixel; :func:`pvtexmap.plotting.add_normal_mapped_mesh` hands the
+map to VTK's ``vtkProperty.SetNormalTexture`` with the mesh's tangents and
+passes the handedness to the shader, which VTK's own shader ignores.
+"""
+
+# %%
+# A procedural map: bumps from a height field, encoded as an OpenGL (green up)
+# normal map.
+import numpy as np
+import pyvista as pv
+from vtkmodules.vtkRenderingCore import vtkActor, vtkPolyDataMapper
+
+from pvtexmap.plotting import add_normal_mapped_mesh, plot_normal_map, plot_normals
+from pvtexmap.textures import height_to_normal_map
+
+size = 256
+t = (np.arange(size) + 0.5) / size
+height = 0.01 * np.sin(2 * np.pi * 8 * t)[None, :] * np.sin(2 * np.pi * 4 * t)[::-1, None]
+normal_map = height_to_normal_map(height, extent=(2.0, 1.0))
+
+sphere = pv.Sphere(theta_resolution=96, phi_resolution=48, direction=(0, 1, 0))
+mesh = sphere.texmap.spherical().texmap.tangents()
+
+# %%
+# On the CPU: the geometric normals beside the perturbed point normals.
+mapped = mesh.texmap.apply_normal_map(normal_map)
+plot_normals(mapped, labels=("geometric normals", "apply_normal_map"))
+
+# %%
+# CPU versus GPU: per point (interpolated between points) and per pixel. On a
+# mesh fine enough for the map's bumps the two agree.
+plot_normal_map(mesh, normal_map)
+
+# %%
+# Mirrored charts: the left half of this plane mirrors u. VTK's stock shader
+# builds the bitangent as ``cross(N, T)``, which points down on the mirrored
+# half, so the map's green (its v tilt) comes out inverted there.
+# ``add_normal_mapped_mesh`` uses ``B = w * cross(N, T)``. The map tilts every
+# normal towards +v, and a low light from +y should light both halves alike.
+plane = pv.Plane(i_size=2, j_size=2, i_resolution=32, j_resolution=32).texmap.planar()
+uv = plane.active_texture_coordinates.copy()
+uv[:, 0] = np.abs(2 * uv[:, 0] - 1)
+plane.active_texture_coordinates = uv
+plane = plane.texmap.tangents()
+ramp = np.tile(0.6 * (1 - ((np.arange(size) + 0.5) / size)[::-1, None]), (1, size))
+tilted = height_to_normal_map(ramp, wrap="clamp")  # n = (0, 0.5, 0.86) everywhere
+
+pl = pv.Plotter(shape=(1, 2), window_size=(1000, 500), lighting="none")
+stock = vtkActor()
+stock_mapper = vtkPolyDataMapper()
+stock_mapper.SetInputData(plane)
+stock.SetMapper(stock_mapper)
+stock.GetProperty().SetNormalTexture(pv.Texture(tilted))
+stock.GetProperty().SetInterpolationToPhong()
+light = pv.Light(position=(0, 1, 0.2), focal_point=(0, 0, 0), light_type="scene light")
+light.positional = False
+pl.add_light(light)  # a plotter's light shines in every subplot
+for column in (0, 1):
+    pl.subplot(0, column)
+    if column == 0:
+        pl.add_actor(stock)
+        pl.add_text("VTK's shader: B = cross(N, T)", font_size=10)
+    else:
+        add_normal_mapped_mesh(pl, plane, tilted)
+        pl.add_text("add_normal_mapped_mesh: B = w cross(N, T)", font_size=10)
+    pl.view_xy()
+pl.show()
