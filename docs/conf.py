@@ -73,5 +73,7 @@ sphinx_gallery_conf = {
     "abort_on_example_error": True,
     "remove_config_comments": True,
     "show_memory": False,
+    "write_computation_times": False,
+    "capture_repr": (),  # a cell ending in plot_uv(...) shows the picture, not the Plotter repr  # no sg_execution_times.rst in the source tree
     "matplotlib_animations": False,
 }

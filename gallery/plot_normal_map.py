@@ -13,20 +13,16 @@ passes the handedness to the shader, which VTK's own shader ignores.
 """
 
 # %%
-# A procedural map: bumps from a height field, encoded as an OpenGL (green up)
-# normal map.
+# A procedural map: round bumps, an OpenGL (green up) normal map made by
+# :func:`pvtexmap.textures.bumps_normal_map`, on a sphere with tangents.
 import numpy as np
 import pyvista as pv
 from vtkmodules.vtkRenderingCore import vtkActor, vtkPolyDataMapper
 
 from pvtexmap.plotting import add_normal_mapped_mesh, plot_normal_map, plot_normals
-from pvtexmap.textures import height_to_normal_map
+from pvtexmap.textures import bricks_normal_map, bumps_normal_map, height_to_normal_map
 
-size = 256
-t = (np.arange(size) + 0.5) / size
-height = 0.01 * np.sin(2 * np.pi * 8 * t)[None, :] * np.sin(2 * np.pi * 4 * t)[::-1, None]
-normal_map = height_to_normal_map(height, extent=(2.0, 1.0))
-
+normal_map = bumps_normal_map(512, 256, bumps=6, depth=0.4)
 sphere = pv.Sphere(theta_resolution=96, phi_resolution=48, direction=(0, 1, 0))
 mesh = sphere.texmap.spherical().texmap.tangents()
 
@@ -41,6 +37,17 @@ plot_normals(mapped, labels=("geometric normals", "apply_normal_map"))
 plot_normal_map(mesh, normal_map)
 
 # %%
+# Bricks on a cylinder, rendered on the GPU only (``compare=False``): the
+# per-pixel map shows the mortar lines that a coarse mesh's point normals
+# could not hold.
+can = pv.Cylinder(direction=(0, 1, 0), radius=0.5, height=1.0, resolution=48, capping=False)
+can = can.triangulate().texmap.cylindrical().texmap.tangents()
+pl = plot_normal_map(can, bricks_normal_map(1024, 512, rows=12, columns=8), compare=False,
+                     show=False)
+pl.camera_position = [(2.2, 0.8, 2.2), (0, 0, 0), (0, 1, 0)]
+pl.show()
+
+# %%
 # Mirrored charts: the left half of this plane mirrors u. VTK's stock shader
 # builds the bitangent as ``cross(N, T)``, which points down on the mirrored
 # half, so the map's green (its v tilt) comes out inverted there.
@@ -51,6 +58,7 @@ uv = plane.active_texture_coordinates.copy()
 uv[:, 0] = np.abs(2 * uv[:, 0] - 1)
 plane.active_texture_coordinates = uv
 plane = plane.texmap.tangents()
+size = 256
 ramp = np.tile(0.6 * (1 - ((np.arange(size) + 0.5) / size)[::-1, None]), (1, size))
 tilted = height_to_normal_map(ramp, wrap="clamp")  # n = (0, 0.5, 0.86) everywhere
 
