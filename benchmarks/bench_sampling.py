@@ -38,6 +38,21 @@ def best_of(func, repeat):
     return min(times[1:]), times[0]
 
 
+def interleaved(ours, theirs, repeat):
+    """Best times of ``ours`` and ``theirs`` run alternately (so both see the same
+    machine load), and the first call of ``ours``."""
+    start = time.perf_counter()
+    ours()
+    first = time.perf_counter() - start
+    best = [np.inf, np.inf]
+    for _ in range(repeat):
+        for k, func in enumerate((ours, theirs)):
+            start = time.perf_counter()
+            func()
+            best[k] = min(best[k], time.perf_counter() - start)
+    return best[0], best[1], first
+
+
 def _status_kib(field):
     for line in Path("/proc/self/status").read_text().splitlines():
         if line.startswith(field + ":"):
@@ -62,18 +77,22 @@ def peak_memory(func):
 
 def bench_sampling(args):
     rng = np.random.default_rng(0)
-    image = rng.integers(0, 256, (args.size, args.size, 3), dtype=np.uint8)
+    x = np.linspace(0.0, 8 * np.pi, args.size)
+    image = np.stack([127.5 + 127.5 * np.sin(x)[None, :] * np.cos(x)[:, None],
+                      127.5 + 127.5 * np.cos(x)[None, :] * np.ones((args.size, 1)),
+                      127.5 + 127.5 * np.sin(x)[:, None] * np.ones((1, args.size))],
+                     axis=-1).round().astype(np.uint8)  # smooth, so both samplers agree
     pil = Image.fromarray(image)
     uv = rng.random((args.samples, 2))
     ours = sample_texture(image, uv)
     theirs = uv_to_interpolated_color(uv, pil)
-    # trimesh maps u to (W - 1) pixels, not to texel centres: same neighbourhood, other
-    # weights; the mean difference shows the two sample the same picture the same way up
+    # trimesh scales u by W - 1 instead of using texel centres: the same picture the
+    # same way up, shifted by under a texel
     print(f"image {args.size}x{args.size} RGB uint8, {args.samples} random UVs in [0, 1); "
-          f"mean |ours - trimesh| = {np.abs(ours - theirs[:, :3]).mean():.1f} "
-          f"(of 255; random pixels)")
-    ours_t, ours_first = best_of(lambda: sample_texture(image, uv), args.repeat)
-    theirs_t, _ = best_of(lambda: uv_to_interpolated_color(uv, pil), args.repeat)
+          f"mean |ours - trimesh| = {np.abs(ours - theirs[:, :3]).mean():.2f} of 255")
+    ours_t, theirs_t, ours_first = interleaved(lambda: sample_texture(image, uv),
+                                               lambda: uv_to_interpolated_color(uv, pil),
+                                               args.repeat)
     ratio = ours_t / theirs_t
     verdict = "meets" if ratio <= 0.1 else "MISSES"
     print(f"sample_texture bilinear   {ours_t * 1e3:8.1f} ms (first call {ours_first * 1e3:.0f} ms)"
