@@ -15,6 +15,7 @@ import pyvista as pv
 from pvtexmap import decode_normal_map, perturb_normals, sample_texture, split_seams
 from pvtexmap.plotting import (
     add_normal_mapped_mesh,
+    bumps_normal_map,
     checker,
     plot_frames,
     plot_normal_map,
@@ -231,6 +232,12 @@ def test_gpu_normal_map_mirrored_chart(verify_image_cache):
 
 def test_plot_normal_map_gpu_only(verify_image_cache):
     plot_normal_map(mirrored_plane(), bumps(), compare=False, window_size=(300, 300))
+
+
+def test_plot_normal_map_cpu_vs_gpu(verify_image_cache):
+    sphere = pv.Sphere(theta_resolution=48, phi_resolution=24, direction=(0, 1, 0))
+    mesh = sphere.texmap.spherical().texmap.tangents()
+    plot_normal_map(mesh, bumps_normal_map(256, 128, bumps=4), window_size=(500, 250))
 
 
 # ---------------------------------------------------------------------------
