@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from pvtexmap import decode_normal_map, perturb_normals, sample_texture, split_seams
+from pvtexmap import split_seams
 from pvtexmap.plotting import (
     add_normal_mapped_mesh,
     bumps_normal_map,
@@ -132,22 +132,19 @@ def gpu_halves(mesh, normal_map, light_direction, **options):
     return halves(render_top(pl))
 
 
-def cpu_halves(mesh, normal_map, light_direction):
-    pl = one_light_plotter(light_direction)
-    pl.add_mesh(cpu_mapped(mesh, normal_map), color="white", interpolation="phong",
-                specular=0.0)
-    return halves(render_top(pl))
-
-
 def cpu_mapped(mesh, normal_map):
-    """The mesh with its normals perturbed on the CPU by the core functions."""
-    pd = mesh.point_data
-    ts = sample_texture(decode_normal_map(normal_map), mesh.active_texture_coordinates)
-    normals = perturb_normals(pd["Normals"], pd["Tangents"], pd["Bitangents"], ts)
-    out = mesh.copy()
-    out.point_data.set_array(normals.astype(np.float32), "Normals")
-    out.point_data.active_normals_name = "Normals"
-    return out
+    """The mesh with its normals perturbed on the CPU (``apply_normal_map``)."""
+    return mesh.texmap.apply_normal_map(normal_map)
+
+
+def texmap_mirrored_plane(n=16):
+    """The mirrored plane, but with frames from ``mesh.texmap.tangents()``."""
+    plane = pv.Plane(i_size=2, j_size=2, i_resolution=n, j_resolution=n).triangulate()
+    plane = plane.texmap.planar()
+    uv = plane.active_texture_coordinates.copy()
+    uv[:, 0] = np.abs(2 * uv[:, 0] - 1)
+    plane.active_texture_coordinates = uv
+    return plane.texmap.tangents()
 
 
 TILT = 0.6  # radians of the map's tilt
@@ -379,10 +376,12 @@ def test_add_normal_mapped_mesh_arguments():
 # ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("make", [plain_plane, mirrored_plane], ids=["plain", "mirrored"])
+@pytest.mark.parametrize("make", [plain_plane, mirrored_plane, texmap_mirrored_plane],
+                         ids=["plain", "mirrored", "mirrored-texmap-tangents"])
 def test_gpu_lit_side_follows_the_v_tilt(make):
     """A map tilted towards +v (green up) tilts the normal towards B = +y on both halves."""
     mesh = make()
+    assert bool((mesh.point_data["Tangent Handedness"] < 0).any()) == (make is not plain_plane)
     up = encode((0, np.sin(TILT), np.cos(TILT)))
     down = encode((0, -np.sin(TILT), np.cos(TILT)))
     up_left, up_right = gpu_halves(mesh, up, LIGHT_POS_Y)
@@ -416,7 +415,8 @@ def test_gpu_directx_flips_green_and_strength_scales():
     assert full_left > flat_left + 20
 
 
-@pytest.mark.parametrize("make", [plain_plane, mirrored_plane], ids=["plain", "mirrored"])
+@pytest.mark.parametrize("make", [plain_plane, mirrored_plane, texmap_mirrored_plane],
+                         ids=["plain", "mirrored", "mirrored-texmap-tangents"])
 def test_gpu_agrees_with_cpu_applied_normals(make):
     """Per-pixel GPU shading matches the CPU-perturbed point normals on a fine mesh."""
     mesh = make(64)
