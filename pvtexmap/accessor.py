@@ -332,7 +332,8 @@ class TexmapAccessor:
 
         The image is sampled at the active texture coordinates (texel centres
         as a GPU puts them, see :func:`pvtexmap.sample_texture`); the colours
-        are clamped to the image's range and kept in its dtype.
+        are clamped to the image's range (0..255, 0..65535, or [0, 1] for a
+        float image) and kept in its dtype.
 
         Parameters
         ----------
