@@ -39,9 +39,12 @@ def read_normal_map(image):
     return pixels
 
 
-def _decode(values, dtype, convention, out_dtype):
-    """``values[..., :3] / full * 2 - 1`` (green negated for DirectX) as ``out_dtype``."""
-    vectors = values[..., :3].astype(out_dtype)
+def _decode(values, dtype, convention, out_dtype, *, copy=True):
+    """``values[..., :3] / full * 2 - 1`` (green negated for DirectX) as ``out_dtype``.
+
+    With ``copy=False`` a ``values`` array of ``out_dtype`` is decoded in place.
+    """
+    vectors = values[..., :3].astype(out_dtype, copy=copy)
     vectors *= out_dtype(2.0 / full_scale(dtype))
     vectors -= out_dtype(1.0)
     if convention == "directx":
@@ -125,7 +128,7 @@ def sample_normal_map(image, uv, *, convention="opengl", method="bilinear", wrap
     convention = as_choice(convention, "convention", CONVENTIONS)
     pixels = read_normal_map(image)
     values = sample_texture(pixels, uv, method=method, wrap=wrap)
-    return _decode(values, pixels.dtype, convention, np.float64)
+    return _decode(values, pixels.dtype, convention, np.float64, copy=False)
 
 
 def _as_vectors(values, name, n):
