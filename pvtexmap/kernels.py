@@ -372,7 +372,7 @@ _FLT_MIN = 1.1754943508222875e-38  # MikkTSpace's "not zero" threshold
 
 
 @nb.njit(parallel=True, **_JIT)
-def triangle_frames(points, triangles, uv, tangents, bitangents, magnitudes, flags, unit):
+def triangle_frames(points, triangles, uv, faces, tangents, bitangents, magnitudes, flags, unit):
     """Per-triangle tangent and bitangent from UV deltas (the seed formula).
 
     With ``e1 = p1 - p0``, ``e2 = p2 - p0``, ``(du1, dv1) = uv1 - uv0``,
@@ -380,13 +380,14 @@ def triangle_frames(points, triangles, uv, tangents, bitangents, magnitudes, fla
     ``T = (dv2 e1 - dv1 e2) / det`` and ``B = (du1 e2 - du2 e1) / det``.
     With ``unit`` the rows are ``T/|T|``, ``B/|B|`` and ``magnitudes`` gets
     ``(|T|, |B|)`` (MikkTSpace's vOs, vOt, fMagS, fMagT); otherwise T and B as
-    they are. Triangles flagged FRAME_ANY get zero rows. ``bitangents`` and
-    ``magnitudes`` may have 0 rows to skip them.
+    they are. Triangles flagged FRAME_ANY get zero rows. Only the triangles
+    ``faces`` are computed (rows of the outputs indexed by triangle id).
+    ``bitangents`` and ``magnitudes`` may have 0 rows to skip them.
     """
-    m = triangles.shape[0]
     want_b = bitangents.shape[0] > 0
     want_mag = magnitudes.shape[0] > 0
-    for f in nb.prange(m):
+    for q in nb.prange(faces.shape[0]):
+        f = faces[q]
         a = triangles[f, 0]
         b = triangles[f, 1]
         c = triangles[f, 2]
@@ -466,23 +467,6 @@ def fallback_tangents(normals, rows, out):
         out[i, 0] = tx
         out[i, 1] = ty
         out[i, 2] = tz
-
-
-@nb.njit(parallel=True, **_JIT)
-def normal_lengths(normals, tolerance):
-    """How many rows are zero, and how many others have a length off 1 by more than tolerance."""
-    zero = 0
-    off = 0
-    for i in nb.prange(normals.shape[0]):
-        x = np.float64(normals[i, 0])
-        y = np.float64(normals[i, 1])
-        z = np.float64(normals[i, 2])
-        length = math.sqrt(x * x + y * y + z * z)
-        if length == 0.0:
-            zero += 1
-        elif abs(length - 1.0) > tolerance:
-            off += 1
-    return zero, off
 
 
 @nb.njit(parallel=True, **_JIT)
@@ -570,28 +554,14 @@ def smooth_normals(points, triangles, out):
             out[p, 2] /= length
 
 
-@nb.njit(parallel=True, **_JIT)
-def _point_hashes(points, normals, uv, out):
-    """64-bit hash of each point's (position, normal, uv); -0.0 hashes as 0.0."""
-    n = points.shape[0]
-    for p in nb.prange(n):
-        buf = np.empty(8, np.float64)
-        buf[0] = points[p, 0]
-        buf[1] = points[p, 1]
-        buf[2] = points[p, 2]
-        buf[3] = normals[p, 0]
-        buf[4] = normals[p, 1]
-        buf[5] = normals[p, 2]
-        buf[6] = uv[p, 0]
-        buf[7] = uv[p, 1]
-        for k in range(8):
-            buf[k] += 0.0
-        bits = buf.view(np.uint64)
-        h = np.uint64(0x9E3779B97F4A7C15)
-        for k in range(8):
-            h = (h ^ bits[k]) * np.uint64(0xBF58476D1CE4E5B9)
-            h ^= h >> np.uint64(31)
-        out[p] = h
+@nb.njit(inline="always")
+def _mix(h, bits):
+    """Fold the bit pattern of one value into the hash (0.0 and -0.0 alike)."""
+    b = np.uint64(bits)
+    if (b << np.uint64(1)) == 0:
+        b = np.uint64(0)
+    h = (h ^ b) * np.uint64(0xBF58476D1CE4E5B9)
+    return h ^ (h >> np.uint64(31))
 
 
 @nb.njit(**_JIT)
@@ -602,15 +572,63 @@ def _same_point(points, normals, uv, p, q):
     return uv[p, 0] == uv[q, 0] and uv[p, 1] == uv[q, 1]
 
 
+BLOCK_SHIFT = 12  # fan_sums keeps per-thread sums for blocks of 4096 point ids
+
+
 @nb.njit(parallel=True, **_JIT)
-def weld_points(points, normals, uv, rep, n_threads):
-    """``rep[p]``: the lowest id with exactly p's position, normal and uv. Returns the count of
-    points that are not their own representative (0: nothing to weld)."""
+def scan_inputs(point_bits, normal_bits, uv_bits, normals, tolerance, triangles, hashes, inexact,
+                touched):
+    """One pass over the inputs before the tangent passes.
+
+    Per point: ``hashes[p]``, a 64-bit hash of the exact position, normal and
+    uv (``*_bits``: the arrays viewed as unsigned integers; 0.0 and -0.0
+    alike) and ``inexact[p] = 1`` where the squared normal length is off 1 by
+    more than 1e-5. Per thread share of the triangles (as in fan_sums):
+    ``touched[t, b] = 1`` for the blocks b of point ids it reaches. Returns
+    the number of zero normals, of other normals whose length is off 1 by more
+    than ``tolerance``, and of inexact ones.
+    """
+    n = hashes.shape[0]
+    m = triangles.shape[0]
+    n_threads = touched.shape[0]
+    counts = np.zeros((n_threads, 3), np.int64)
+    shift = np.int64(BLOCK_SHIFT)
+    for th in nb.prange(n_threads):
+        for p in range(th * n // n_threads, (th + 1) * n // n_threads):
+            h = np.uint64(0x9E3779B97F4A7C15)
+            for k in range(3):
+                h = _mix(h, point_bits[p, k])
+                h = _mix(h, normal_bits[p, k])
+            h = _mix(h, uv_bits[p, 0])
+            hashes[p] = _mix(h, uv_bits[p, 1])
+            x = np.float64(normals[p, 0])
+            y = np.float64(normals[p, 1])
+            z = np.float64(normals[p, 2])
+            length2 = x * x + y * y + z * z
+            if length2 == 0.0:
+                counts[th, 0] += 1
+            elif abs(math.sqrt(length2) - 1.0) > tolerance:
+                counts[th, 1] += 1
+            inexact[p] = abs(length2 - 1.0) > 1e-5
+            counts[th, 2] += inexact[p]
+        for f in range(th * m // n_threads, (th + 1) * m // n_threads):
+            for k in range(3):
+                touched[th, np.int64(triangles[f, k]) >> shift] = 1
+    return counts[:, 0].sum(), counts[:, 1].sum(), counts[:, 2].sum()
+
+
+@nb.njit(parallel=True, **_JIT)
+def weld_points(points, normals, uv, hashes, rep, n_threads):
+    """``rep[p]``: the lowest id with exactly p's position, normal and uv.
+
+    Points are bucketed by their hash (see :func:`scan_inputs`) with a counting
+    sort in id order, and each bucket of about 4096 is welded with a small hash
+    table. Returns the count of points that are not their own representative
+    (0: nothing to weld).
+    """
     n = points.shape[0]
-    hashes = np.empty(n, np.uint64)
-    _point_hashes(points, normals, uv, hashes)
     bits = 1
-    while (1 << bits) * 64 < n:
+    while bits < 12 and (1 << bits) * 4096 < n:
         bits += 1
     shift = np.uint64(64 - bits)
     n_buckets = 1 << bits
@@ -620,7 +638,7 @@ def weld_points(points, normals, uv, rep, n_threads):
     for b in range(n_buckets):
         start[b + 1] += start[b]
     fill = start[:-1].copy()
-    order = np.empty(n, np.int64)
+    order = np.empty(n, np.int32)
     for p in range(n):
         b = np.int64(hashes[p] >> shift)
         order[fill[b]] = p
@@ -631,10 +649,10 @@ def weld_points(points, normals, uv, rep, n_threads):
     size = 4
     while size < 2 * largest:
         size *= 2
-    n_chunks = min(n_buckets, 8 * n_threads)
-    welded = 0
+    n_chunks = min(n_buckets, 4 * n_threads)
+    welded = np.zeros(n_chunks, np.int64)
     for chunk in nb.prange(n_chunks):
-        table = np.empty(size, np.int64)
+        table = np.empty(size, np.int32)
         for b in range(chunk * n_buckets // n_chunks, (chunk + 1) * n_buckets // n_chunks):
             lo = start[b]
             count = start[b + 1] - lo
@@ -651,53 +669,99 @@ def weld_points(points, normals, uv, rep, n_threads):
                     q = table[slot]
                     if hashes[q] == hashes[p] and _same_point(points, normals, uv, p, q):
                         rep[p] = q
-                        welded += 1
+                        welded[chunk] += 1
                         break
                     slot = (slot + 1) & mask
                 if rep[p] == p:
                     table[slot] = p
-    return welded
+    return welded.sum()
 
 
 @nb.njit(parallel=True, **_JIT)
-def corner_lists(triangles, vid, flags, n, offsets, corners, n_threads):
-    """Corners of the non-degenerate triangles grouped by (welded) point, in corner order.
-
-    ``offsets`` (n + 1) and ``corners`` (3 * good triangles) are filled so that
-    ``corners[offsets[v]:offsets[v + 1]]`` are the flat corner ids ``3 f + i``
-    at point v, ascending. ``vid`` maps points to welded ids (empty: identity).
-    Returns the largest count.
-    """
+def subset_faces(triangles, vid, mask, n_threads):
+    """Ids (ascending) of the triangles with a corner at a (welded) point marked in ``mask``."""
     m = triangles.shape[0]
     welded = vid.shape[0] > 0
-    n_chunks = n_threads
-    counts = np.zeros((n_chunks, n), np.int32)
-    for chunk in nb.prange(n_chunks):
-        for f in range(chunk * m // n_chunks, (chunk + 1) * m // n_chunks):
+    counts = np.zeros(n_threads + 1, np.int64)
+    for chunk in nb.prange(n_threads):
+        here = 0
+        for f in range(chunk * m // n_threads, (chunk + 1) * m // n_threads):
+            for i in range(3):
+                p = triangles[f, i]
+                if mask[vid[p] if welded else p]:
+                    here += 1
+                    break
+        counts[chunk + 1] = here
+    for chunk in range(n_threads):
+        counts[chunk + 1] += counts[chunk]
+    faces = np.empty(counts[n_threads], np.int64)
+    for chunk in nb.prange(n_threads):
+        at = counts[chunk]
+        for f in range(chunk * m // n_threads, (chunk + 1) * m // n_threads):
+            for i in range(3):
+                p = triangles[f, i]
+                if mask[vid[p] if welded else p]:
+                    faces[at] = f
+                    at += 1
+                    break
+    return faces
+
+
+@nb.njit(inline="always")
+def _local(verts, v):
+    """Index of the (welded) point v in the ascending ``verts`` (empty: v itself), or -1."""
+    if verts.shape[0] == 0:
+        return v
+    i = np.searchsorted(verts, v)
+    return i if i < verts.shape[0] and verts[i] == v else -1
+
+
+@nb.njit(parallel=True, **_JIT)
+def corner_lists(triangles, vid, flags, faces, verts, offsets, corners, n_threads):
+    """Corners of the non-degenerate triangles ``faces`` grouped by (welded) point.
+
+    Only the points ``verts`` (ascending; empty: every point) get their
+    corners listed, under their index l in ``verts``: ``offsets`` (len + 1) is
+    filled so that ``corners[offsets[l]:offsets[l + 1]]`` are the flat corner
+    ids ``3 f + i`` at point ``verts[l]``, ascending; ``corners`` must be large
+    enough. ``vid`` maps points to welded ids (empty: identity). Returns the
+    largest count.
+    """
+    nf = faces.shape[0]
+    n = offsets.shape[0] - 1
+    welded = vid.shape[0] > 0
+    counts = np.zeros((n_threads, n), np.int64)
+    for chunk in nb.prange(n_threads):
+        for q in range(chunk * nf // n_threads, (chunk + 1) * nf // n_threads):
+            f = faces[q]
             if flags[f] & FRAME_DEGENERATE:
                 continue
             for i in range(3):
                 p = triangles[f, i]
-                counts[chunk, vid[p] if welded else p] += 1
+                v = _local(verts, vid[p] if welded else p)
+                if v >= 0:
+                    counts[chunk, v] += 1
     offsets[0] = 0
     largest = 0
     for v in range(n):
         total = 0
-        for chunk in range(n_chunks):
+        for chunk in range(n_threads):
             here = counts[chunk, v]
             counts[chunk, v] = offsets[v] + total
             total += here
         offsets[v + 1] = offsets[v] + total
         largest = max(largest, total)
-    for chunk in nb.prange(n_chunks):
-        for f in range(chunk * m // n_chunks, (chunk + 1) * m // n_chunks):
+    for chunk in nb.prange(n_threads):
+        for q in range(chunk * nf // n_threads, (chunk + 1) * nf // n_threads):
+            f = faces[q]
             if flags[f] & FRAME_DEGENERATE:
                 continue
             for i in range(3):
                 p = triangles[f, i]
-                v = vid[p] if welded else p
-                corners[counts[chunk, v]] = 3 * f + i
-                counts[chunk, v] += 1
+                v = _local(verts, vid[p] if welded else p)
+                if v >= 0:
+                    corners[counts[chunk, v]] = 3 * f + i
+                    counts[chunk, v] += 1
     return largest
 
 
@@ -801,19 +865,19 @@ def _group_fan(v, offsets, corners, flags, nbl, nbr, grp, orient, stack):
 
 
 @nb.njit(**_JIT)
-def _fan_frames(v, n_groups, points, triangles, normals, offsets, corners, flags, tface, bface,
-                mags, grp, acc):
+def _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, flags, tface,
+                bface, mags, grp, acc):
     """Sum per group what MikkTSpace sums: angle-weighted, normal-projected unit tangents.
 
     ``acc[g]`` gets (T, B, mag_s, mag_t, angle sum); B and the magnitudes only
-    when ``bface`` has rows. T and B are normalized at the end (zero stays zero).
+    when ``bface`` has rows. v is the index of the corner list, pv the point. T and B are normalized at the end (zero stays zero).
     """
     s = offsets[v]
     k = offsets[v + 1] - s
     full = bface.shape[0] > 0
-    nx = np.float64(normals[v, 0])
-    ny = np.float64(normals[v, 1])
-    nz = np.float64(normals[v, 2])
+    nx = np.float64(normals[pv, 0])
+    ny = np.float64(normals[pv, 1])
+    nz = np.float64(normals[pv, 2])
     acc[:n_groups] = 0.0
     for j in range(k):
         g = grp[j]
@@ -906,18 +970,19 @@ def bitangents(unit_normals, rows, tangents, handedness, out_b):
 
 @nb.njit(parallel=True, **_JIT)
 def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, tface,
-                 largest, out_t, out_b, out_w, mixed, n_threads):
-    """Frames of every point whose corners form one MikkTSpace group.
+                 largest, verts, out_t, out_b, out_w, mixed, n_threads):
+    """Frames of the listed points (see corner_lists) whose corners form one MikkTSpace group.
 
-    Points with no corners get the fallback tangent and w = +1. Points whose
+    Points with no corners are skipped. Points whose
     corners need more than one frame (mirror lines, separate fans, corners no
     group reaches, welded copies) get ``mixed[v] = 1`` and are left for
-    :func:`corner_frames`. Tangents are projected on ``normals`` (as MikkTSpace
-    does, length as given); B is built from ``unit_normals``.
+    :func:`corner_frames`. ``mixed`` is indexed like the lists. Tangents are
+    projected on ``normals`` (as MikkTSpace does, length as given); B is built
+    from ``unit_normals``.
     """
-    n = offsets.shape[0] - 1
+    nv = offsets.shape[0] - 1
     welded = vid.shape[0] > 0
-    n_chunks = min(n, 16 * n_threads)
+    n_chunks = max(1, min(nv, 16 * n_threads))
     empty_b = np.empty((0, 3), np.float32)
     empty_m = np.empty((0, 2), np.float32)
     for chunk in nb.prange(n_chunks):
@@ -928,15 +993,15 @@ def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners
         stack = np.empty(2 * largest, np.int64)
         keys = np.empty(2 * largest, np.int64)
         acc = np.empty((largest, 9), np.float64)
-        for v in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
-            nx = np.float64(unit_normals[v, 0])
-            ny = np.float64(unit_normals[v, 1])
-            nz = np.float64(unit_normals[v, 2])
+        for v in range(chunk * nv // n_chunks, (chunk + 1) * nv // n_chunks):
             s = offsets[v]
             k = offsets[v + 1] - s
             if k == 0:
-                _write_frame(out_t, out_b, out_w, v, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
                 continue
+            pv = verts[v] if verts.shape[0] > 0 else v
+            nx = np.float64(unit_normals[pv, 0])
+            ny = np.float64(unit_normals[pv, 1])
+            nz = np.float64(unit_normals[pv, 2])
             _pair_fan(v, triangles, vid, offsets, corners, nbl, nbr, keys)
             n_groups = _group_fan(v, offsets, corners, flags, nbl, nbr, grp, orient, stack)
             simple = n_groups == 1
@@ -945,23 +1010,24 @@ def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners
                     simple = False
                 if welded:
                     c = corners[s + j]
-                    if triangles[c // 3, c % 3] != v:
+                    if triangles[c // 3, c % 3] != pv:
                         simple = False
             if not simple:
                 mixed[v] = 1
                 continue
-            _fan_frames(v, 1, points, triangles, normals, offsets, corners, flags, tface,
+            _fan_frames(v, pv, 1, points, triangles, normals, offsets, corners, flags, tface,
                         empty_b, empty_m, grp, acc)
-            _write_frame(out_t, out_b, out_w, v, acc[0, 0], acc[0, 1], acc[0, 2],
+            _write_frame(out_t, out_b, out_w, pv, acc[0, 0], acc[0, 1], acc[0, 2],
                          1.0 if orient[0] else -1.0, nx, ny, nz)
 
 
 @nb.njit(parallel=True, **_JIT)
 def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, tface,
-                  bface, mags, largest, verts, out_offsets, out_t, out_b, out_w, out_mb, out_mag, n_threads):
-    """Per-corner frames at the points ``verts``.
+                  bface, mags, largest, verts, lists, out_offsets, out_t, out_b, out_w, out_mb,
+                  out_mag, n_threads):
+    """Per-corner frames at the listed points ``lists`` (indices of corner_lists' lists).
 
-    The corners of ``verts[i]`` (as listed by :func:`corner_lists`) get rows
+    The corners of list ``lists[i]`` get rows
     ``out_offsets[i]:out_offsets[i + 1]``: T, B = w cross(N, T) and w, where a
     zero T becomes the fallback tangent, and corners no group reaches get the
     fallback and w = -1 (MikkTSpace leaves them at its default). With ``bface``
@@ -970,7 +1036,7 @@ def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corner
     kept, the default (1, 0, 0), (0, 1, 0), 1, 1, -1 where no group reaches
     (``out_b`` is not written).
     """
-    nv = verts.shape[0]
+    nv = lists.shape[0]
     full = bface.shape[0] > 0
     n_chunks = max(1, min(nv, 16 * n_threads))
     for chunk in nb.prange(n_chunks):
@@ -982,15 +1048,16 @@ def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corner
         keys = np.empty(2 * largest, np.int64)
         acc = np.empty((largest, 9), np.float64)
         for iv in range(chunk * nv // n_chunks, (chunk + 1) * nv // n_chunks):
-            v = verts[iv]
-            nx = np.float64(unit_normals[v, 0])
-            ny = np.float64(unit_normals[v, 1])
-            nz = np.float64(unit_normals[v, 2])
+            v = lists[iv]
+            pv = verts[v] if verts.shape[0] > 0 else v
+            nx = np.float64(unit_normals[pv, 0])
+            ny = np.float64(unit_normals[pv, 1])
+            nz = np.float64(unit_normals[pv, 2])
             k = offsets[v + 1] - offsets[v]
             _pair_fan(v, triangles, vid, offsets, corners, nbl, nbr, keys)
             n_groups = _group_fan(v, offsets, corners, flags, nbl, nbr, grp, orient, stack)
-            _fan_frames(v, n_groups, points, triangles, normals, offsets, corners, flags, tface,
-                        bface, mags, grp, acc)
+            _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, flags,
+                        tface, bface, mags, grp, acc)
             for j in range(k):
                 row = out_offsets[iv] + j
                 g = grp[j]
@@ -1013,36 +1080,38 @@ def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corner
 
 
 @nb.njit(**_JIT)
-def resolve_any_orientation(triangles, vid, offsets, corners, flags, largest):
+def resolve_any_orientation(triangles, vid, faces, verts, offsets, corners, flags, largest):
     """Give every FRAME_ANY triangle the orientation MikkTSpace gives it.
 
     Such a triangle takes the orientation of the first group (groups start in
     corner order) that reaches one of its corners; this is the one order
     dependency of MikkTSpace, so it is replayed here, serially, at the points
-    that touch such triangles. Their FRAME_PRESERVING bits are updated in place.
+    that touch such triangles (``faces`` must hold every triangle at those
+    points, ascending, and ``verts``/``offsets``/``corners`` their corner
+    lists, see corner_lists). Their FRAME_PRESERVING bits are updated in place.
     """
     m = triangles.shape[0]
     n = offsets.shape[0] - 1
     welded = vid.shape[0] > 0
     touched = np.zeros(n, np.uint8)
-    for f in range(m):
+    for f in faces:
         if flags[f] & FRAME_ANY and not flags[f] & FRAME_DEGENERATE:
             for i in range(3):
                 p = triangles[f, i]
-                touched[vid[p] if welded else p] = 1
+                touched[_local(verts, vid[p] if welded else p)] = 1
     assigned = np.zeros(corners.shape[0], np.uint8)
     reached = np.zeros(m, np.uint8)
     nbl = np.empty(largest, np.int64)
     nbr = np.empty(largest, np.int64)
     stack = np.empty(2 * largest, np.int64)
     keys = np.empty(2 * largest, np.int64)
-    for f in range(m):
+    for f in faces:
         if flags[f] & (FRAME_ANY | FRAME_DEGENERATE):
             continue
         for i in range(3):
             p = triangles[f, i]
-            v = vid[p] if welded else p
-            if not touched[v]:
+            v = _local(verts, vid[p] if welded else p)
+            if v < 0 or not touched[v]:
                 continue
             s = offsets[v]
             k = offsets[v + 1] - s
@@ -1071,3 +1140,243 @@ def resolve_any_orientation(triangles, vid, offsets, corners, flags, largest):
                 if nbr[x] >= 0:
                     stack[top] = nbr[x]
                     top += 1
+
+
+# The certified fast pass. Every triangle adds, at each corner, its unit tangent
+# projected on the point normal and weighted by the corner angle in the
+# tangent plane (what MikkTSpace sums), in blocks that the compiler vectorizes.
+# A point is certified when its corners provably form one MikkTSpace group:
+# every edge from the point is matched by the reverse edge of another corner of
+# the same UV orientation (hashes of the neighbour ids, one hash per
+# orientation, sum to zero), no triangle is without a tangent, and the
+# projected corner angles sum to 2 pi (a second closed fan would add its own
+# turn). Every other point goes to the exact per-point grouping
+# (point_frames / corner_frames). Threads add into one shared sum, except in
+# the range of point ids that several threads' triangles reach, which each
+# thread keeps to itself.
+_FAST_MATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+_BLOCK = 256
+_HASH_PRESERVING = 0x9E3779B1  # two odd multipliers 2 apart: their difference maps
+_HASH_MIRRORED = 0x9E3779B3  # distinct ids (< 2**31) to distinct values
+_DOUBTFUL = 1e6  # added to the angle sum of a corner the fast pass cannot judge
+_ANGLE_TOLERANCE = 1e-4
+
+
+@nb.njit(fastmath=_FAST_MATH, inline="always")
+def _angle(y, x):
+    """atan2(y, x) for y >= 0, in [0, pi] (polynomial, error below 1e-7)."""
+    ax = abs(x)
+    big = max(ax, y)
+    small = min(ax, y)
+    a = small / max(big, np.float32(1e-30))
+    s = a * a
+    r = a + a * s * (np.float32(-0.33331661) + s * (np.float32(0.19962731) + s * (
+        np.float32(-0.13976754) + s * (np.float32(0.09794748) + s * (
+            np.float32(-0.05778142) + s * (np.float32(0.02304605)
+                                           + s * np.float32(-0.00435716)))))))
+    r = np.float32(math.pi / 2) - r if y > ax else r
+    return np.float32(math.pi) - r if x < 0 else r
+
+
+@nb.njit(fastmath=_FAST_MATH, inline="always")
+def _corner_sum(ax, ay, az, bx, by, bz, nx, ny, nz, tx, ty, tz, cx, cy, cz):
+    """Angle-weighted unit projection of T at a corner with edges a, b and unit normal n.
+
+    The angle between a and b projected on the plane of n is
+    ``atan2(|(a x b) . n|, a . b - (a . n)(b . n))``; ``c = a x b``.
+    """
+    an = ax * nx + ay * ny + az * nz
+    bn = bx * nx + by * ny + bz * nz
+    angle = _angle(abs(cx * nx + cy * ny + cz * nz), ax * bx + ay * by + az * bz - an * bn)
+    d = tx * nx + ty * ny + tz * nz
+    w = angle / math.sqrt(max(tx * tx + ty * ty + tz * tz - d * d, np.float32(1e-30)))
+    return w * (tx - d * nx), w * (ty - d * ny), w * (tz - d * nz), angle
+
+
+@nb.njit(inline="always")
+def _fan_add(acc, key, acc_o, key_o, slot, th, p, out, base, delta):
+    s = slot[p >> BLOCK_SHIFT]
+    if s >= 0:
+        q = (np.int64(s) << BLOCK_SHIFT) | (p & ((1 << BLOCK_SHIFT) - 1))
+        acc_o[th, q, 0] += out[base, 0]
+        acc_o[th, q, 1] += out[base + 1, 0]
+        acc_o[th, q, 2] += out[base + 2, 0]
+        acc_o[th, q, 3] += out[base + 3, 0]
+        key_o[th, q] += delta
+    else:
+        acc[p, 0] += out[base, 0]
+        acc[p, 1] += out[base + 1, 0]
+        acc[p, 2] += out[base + 2, 0]
+        acc[p, 3] += out[base + 3, 0]
+        key[p] += delta
+
+
+@nb.njit(parallel=True, fastmath=_FAST_MATH, **_JIT)
+def fan_sums(points, triangles, uv, normals, special, slot, acc, key, acc_o, key_o):
+    """Sums of the certified fast pass (see the section notes).
+
+    Per point: ``acc`` (N, 4) the weighted projected tangents and the angle sum,
+    ``key`` (N,) uint64 the hash sum (high 32 bits) and the number of mirrored
+    corners (low 32 bits). Points in a block b (of 4096 ids) with
+    ``slot[b] = s >= 0``, one that several threads reach, go to thread t's
+    ``acc_o[t, q]``, ``key_o[t, q]`` instead (``q = 4096 s + p % 4096``). All
+    zeroed on entry. Points marked in ``special`` (may be empty) make their
+    triangles doubtful. The thread shares of the triangles are those of
+    scan_inputs.
+    """
+    m = triangles.shape[0]
+    n_threads = acc_o.shape[0]
+    any_special = special.shape[0] > 0
+    for th in nb.prange(n_threads):
+        lo = th * m // n_threads
+        hi = (th + 1) * m // n_threads
+        g = np.empty((19, _BLOCK), np.float32)
+        out = np.empty((12, _BLOCK), np.float32)
+        mirrored = np.empty(_BLOCK, np.uint8)
+        marked = np.zeros(_BLOCK, np.uint8)
+        for start in range(lo, hi, _BLOCK):
+            size = min(_BLOCK, hi - start)
+            for t in range(size):
+                f = start + t
+                a = triangles[f, 0]
+                b = triangles[f, 1]
+                c = triangles[f, 2]
+                x0 = np.float64(points[a, 0])
+                y0 = np.float64(points[a, 1])
+                z0 = np.float64(points[a, 2])
+                g[0, t] = points[b, 0] - x0
+                g[1, t] = points[b, 1] - y0
+                g[2, t] = points[b, 2] - z0
+                g[3, t] = points[c, 0] - x0
+                g[4, t] = points[c, 1] - y0
+                g[5, t] = points[c, 2] - z0
+                for k in range(3):
+                    g[6 + k, t] = normals[a, k]
+                    g[9 + k, t] = normals[b, k]
+                    g[12 + k, t] = normals[c, k]
+                u0 = np.float64(uv[a, 0])
+                v0 = np.float64(uv[a, 1])
+                g[15, t] = uv[b, 0] - u0
+                g[16, t] = uv[b, 1] - v0
+                g[17, t] = uv[c, 0] - u0
+                g[18, t] = uv[c, 1] - v0
+                if any_special:
+                    marked[t] = special[a] | special[b] | special[c]
+            for t in range(size):
+                e1x = g[0, t]
+                e1y = g[1, t]
+                e1z = g[2, t]
+                e2x = g[3, t]
+                e2y = g[4, t]
+                e2z = g[5, t]
+                du1 = g[15, t]
+                dv1 = g[16, t]
+                du2 = g[17, t]
+                dv2 = g[18, t]
+                det = du1 * dv2 - dv1 * du2
+                sign = np.float32(1.0) if det > 0 else np.float32(-1.0)
+                tx = sign * (dv2 * e1x - dv1 * e2x)
+                ty = sign * (dv2 * e1y - dv1 * e2y)
+                tz = sign * (dv2 * e1z - dv1 * e2z)
+                cx = e2y * e1z - e2z * e1y
+                cy = e2z * e1x - e2x * e1z
+                cz = e2x * e1y - e2y * e1x
+                fx = e2x - e1x
+                fy = e2y - e1y
+                fz = e2z - e1z
+                l1 = e1x * e1x + e1y * e1y + e1z * e1z
+                l2 = e2x * e2x + e2y * e2y + e2z * e2z
+                lf = fx * fx + fy * fy + fz * fz
+                lt = tx * tx + ty * ty + tz * tz
+                # anything near a degenerate case is left to the exact pass
+                doubtful = ((abs(det) <= np.float32(1e-5) * (abs(du1 * dv2) + abs(dv1 * du2)))
+                            | (cx * cx + cy * cy + cz * cz <= np.float32(1e-10) * l1 * l2)
+                            | (min(l1, min(l2, lf)) <= np.float32(1e-30))
+                            | (lt <= np.float32(1e-30)) | (lt >= np.float32(1e30)))
+                extra = np.float32(_DOUBTFUL) if doubtful else np.float32(0.0)
+                mirrored[t] = 0 if det > 0 else 1
+                r0, r1, r2, r3 = _corner_sum(e2x, e2y, e2z, e1x, e1y, e1z, g[6, t], g[7, t],
+                                             g[8, t], tx, ty, tz, cx, cy, cz)
+                out[0, t] = r0
+                out[1, t] = r1
+                out[2, t] = r2
+                out[3, t] = r3 + extra
+                r0, r1, r2, r3 = _corner_sum(-e1x, -e1y, -e1z, fx, fy, fz, g[9, t], g[10, t],
+                                             g[11, t], tx, ty, tz, cx, cy, cz)
+                out[4, t] = r0
+                out[5, t] = r1
+                out[6, t] = r2
+                out[7, t] = r3 + extra
+                r0, r1, r2, r3 = _corner_sum(-fx, -fy, -fz, -e2x, -e2y, -e2z, g[12, t], g[13, t],
+                                             g[14, t], tx, ty, tz, cx, cy, cz)
+                out[8, t] = r0
+                out[9, t] = r1
+                out[10, t] = r2
+                out[11, t] = r3 + extra
+            for t in range(size):
+                f = start + t
+                if any_special and marked[t]:
+                    out[3, t] += np.float32(_DOUBTFUL)
+                    out[7, t] += np.float32(_DOUBTFUL)
+                    out[11, t] += np.float32(_DOUBTFUL)
+                a = triangles[f, 0]
+                b = triangles[f, 1]
+                c = triangles[f, 2]
+                mult = np.uint32(_HASH_MIRRORED if mirrored[t] else _HASH_PRESERVING)
+                ha = np.uint64(np.uint32(a) * mult)
+                hb = np.uint64(np.uint32(b) * mult)
+                hc = np.uint64(np.uint32(c) * mult)
+                count = np.uint64(mirrored[t])
+                shift = np.uint64(32)
+                _fan_add(acc, key, acc_o, key_o, slot, th, a, out[:, t:], 0,
+                         ((hb - hc) << shift) + count)
+                _fan_add(acc, key, acc_o, key_o, slot, th, b, out[:, t:], 4,
+                         ((hc - ha) << shift) + count)
+                _fan_add(acc, key, acc_o, key_o, slot, th, c, out[:, t:], 8,
+                         ((ha - hb) << shift) + count)
+
+
+@nb.njit(parallel=True, **_JIT)
+def fan_finish(acc, key, acc_o, key_o, slot, unit_normals, out_t, out_b, out_w, exact):
+    """Frames of the certified points and of unused ones (fallback, w = +1);
+    ``exact[p] = 1`` for the others."""
+    n = unit_normals.shape[0]
+    n_threads = acc_o.shape[0]
+    for p in nb.prange(n):
+        s = slot[p >> BLOCK_SHIFT]
+        if s >= 0:
+            q = (np.int64(s) << BLOCK_SHIFT) | (p & ((1 << BLOCK_SHIFT) - 1))
+            tx = 0.0
+            ty = 0.0
+            tz = 0.0
+            angle = 0.0
+            k = np.uint64(0)
+            for th in range(n_threads):
+                tx += acc_o[th, q, 0]
+                ty += acc_o[th, q, 1]
+                tz += acc_o[th, q, 2]
+                angle += acc_o[th, q, 3]
+                k += key_o[th, q]
+        else:
+            tx = np.float64(acc[p, 0])
+            ty = np.float64(acc[p, 1])
+            tz = np.float64(acc[p, 2])
+            angle = np.float64(acc[p, 3])
+            k = key[p]
+        nx = np.float64(unit_normals[p, 0])
+        ny = np.float64(unit_normals[p, 1])
+        nz = np.float64(unit_normals[p, 2])
+        if angle == 0.0 and k == 0:  # no corners
+            _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
+            continue
+        if (k >> np.uint64(32)) != 0 or abs(angle - 2.0 * math.pi) > _ANGLE_TOLERANCE:
+            exact[p] = 1
+            continue
+        length = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if length > 0.0:
+            tx /= length
+            ty /= length
+            tz /= length
+        mirrored = (k & np.uint64(0xFFFFFFFF)) != 0
+        _write_frame(out_t, out_b, out_w, p, tx, ty, tz, -1.0 if mirrored else 1.0,
+                     nx, ny, nz)

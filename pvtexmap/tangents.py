@@ -173,8 +173,8 @@ def triangle_tangents(points, triangles, uv):
     tangents = np.empty((m, 3))
     bitangents = np.empty((m, 3))
     flags = np.empty(m, np.uint8)
-    _k.triangle_frames(points, triangles, uv, tangents, bitangents, np.empty((0, 2)), flags,
-                       False)
+    _k.triangle_frames(points, triangles, uv, np.arange(m), tangents, bitangents,
+                       np.empty((0, 2)), flags, False)
     return tangents, bitangents
 
 
@@ -209,27 +209,56 @@ def smooth_normals(points, triangles):
     return out
 
 
-class _Mesh(NamedTuple):
-    """Everything the per-point and per-corner passes share."""
-
-    points: np.ndarray
-    triangles: np.ndarray
-    normals: np.ndarray  # what the tangents are projected on (MikkTSpace's)
-    unit_normals: np.ndarray  # what B is built from
-    vid: np.ndarray  # welded ids (empty: every point is its own)
-    offsets: np.ndarray
-    corners: np.ndarray
-    flags: np.ndarray
-    tface: np.ndarray
-    bface: np.ndarray
-    mags: np.ndarray
-    largest: int
-
-
 _UNIT_TOLERANCE = 1e-3
 
 
-def _normals(points, triangles, normals):
+class _Inputs(NamedTuple):
+    """Checked inputs shared by the passes."""
+
+    points: np.ndarray
+    triangles: np.ndarray
+    uv: np.ndarray
+    normals: np.ndarray  # what the tangents are projected on (MikkTSpace's)
+    unit_normals: np.ndarray  # what B is built from
+    special: np.ndarray  # points the fast pass leaves to the exact one (empty: none)
+    vid: np.ndarray  # welded ids (empty: every point is its own)
+    threads: int
+    touched: np.ndarray  # (threads, blocks of 4096 point ids) reached by each thread
+
+
+def _inputs(points, triangles, normals, uv):
+    """Check the inputs; weld; pick the normals (see :func:`_normals`)."""
+    points = as_points(points)
+    n = points.shape[0]
+    triangles = as_triangles(triangles, n)
+    raw = _as_normals(normals, n)
+    uv = _as_uv(uv, n)
+    threads = numba.get_num_threads()
+    inexact = np.empty(n, np.uint8)
+    hashes = np.empty(n, np.uint64)
+    touched = np.zeros((threads, (n >> _k.BLOCK_SHIFT) + 1), np.uint8)
+    zero, off, loose = _k.scan_inputs(_bits(points), _bits(raw), _bits(uv), raw, _UNIT_TOLERANCE,
+                                      triangles, hashes, inexact, touched)
+    mikk, unit = _normals(points, triangles, raw, zero, off)
+    rep = np.empty(n, np.int64)
+    vid = rep if _k.weld_points(points, raw, uv, hashes, rep, threads) else np.empty(0, np.int64)
+    special = np.empty(0, np.uint8)
+    if vid.size:  # welded points and their neighbours need the exact pass
+        counts = np.bincount(vid, minlength=n)
+        inexact |= (counts[vid] > 1).astype(np.uint8)
+        loose = 1
+    if loose:
+        special = inexact
+    return _Inputs(points, triangles, uv, mikk, unit, special, vid, threads, touched)
+
+
+def _bits(arr):
+    """The array's values as unsigned integers of the same size (for exact hashing)."""
+    arr = np.ascontiguousarray(arr)
+    return arr.view(np.uint32 if arr.dtype.itemsize == 4 else np.uint64)
+
+
+def _normals(points, triangles, normals, zero, off):
     """The normals MikkTSpace projects on, and unit normals for the bitangents.
 
     MikkTSpace assumes unit normals and uses them as given, so rounded ones
@@ -239,7 +268,6 @@ def _normals(points, triangles, normals):
     are the normalized rows, with zero rows replaced by the angle-weighted
     normal of the point's triangles, or (0, 0, 1) for a point without any.
     """
-    zero, off = _k.normal_lengths(normals, _UNIT_TOLERANCE)
     if not zero and not off:
         return normals, normals
     unit = np.empty(normals.shape)
@@ -257,82 +285,117 @@ def _normals(points, triangles, normals):
     return mikk, unit
 
 
-def _prepare(points, triangles, normals, uv, *, full):
-    points = as_points(points)
-    n = points.shape[0]
-    triangles = as_triangles(triangles, n)
-    raw_normals = _as_normals(normals, n)
-    uv = _as_uv(uv, n)
-    mikk_normals, unit_normals = _normals(points, triangles, raw_normals)
-    rep = np.empty(n, np.int64)
-    threads = numba.get_num_threads()
-    vid = rep if _k.weld_points(points, raw_normals, uv, rep, threads) else np.empty(0, np.int64)
-    m = triangles.shape[0]
+class _Exact(NamedTuple):
+    """MikkTSpace's own grouping at some points: triangle data and corner lists."""
+
+    inp: _Inputs
+    verts: np.ndarray  # the (welded) points of the lists, ascending (empty: all, by id)
+    offsets: np.ndarray
+    corners: np.ndarray
+    flags: np.ndarray
+    tface: np.ndarray
+    bface: np.ndarray
+    mags: np.ndarray
+    largest: int
+    lists: np.ndarray  # the lists that have corners
+
+    def local(self, welded):
+        """List index of (welded) point ids."""
+        return welded if self.verts.size == 0 else np.searchsorted(self.verts, welded)
+
+
+def _exact(inp, mask, *, full):
+    """Set up the exact pass at the (welded) points marked in ``mask`` (None: all)."""
+    m = inp.triangles.shape[0]
+    if mask is None:
+        faces = np.arange(m)
+        verts = np.zeros(0, np.int64)
+        n_lists = inp.points.shape[0]
+    else:
+        faces = _k.subset_faces(inp.triangles, inp.vid, mask, inp.threads)
+        verts = np.flatnonzero(mask)
+        n_lists = verts.size
     tface = np.empty((m, 3), np.float32)
     bface = np.empty((m if full else 0, 3), np.float32)
     mags = np.empty((m if full else 0, 2), np.float32)
-    flags = np.empty(m, np.uint8)
-    _k.triangle_frames(points, triangles, uv, tface, bface, mags, flags, True)
-    n_good = m - int(np.count_nonzero(flags & _DEGENERATE)) if m else 0
-    offsets = np.empty(n + 1, np.int64)
-    corners = np.empty(3 * n_good, np.int32 if 3 * m < 2**31 else np.int64)
-    largest = _k.corner_lists(triangles, vid, flags, n, offsets, corners, threads)
-    if np.any(flags & _ANY):
-        _k.resolve_any_orientation(triangles, vid, offsets, corners, flags, largest)
-    return _Mesh(points, triangles, mikk_normals, unit_normals, vid, offsets, corners, flags,
-                 tface, bface, mags, max(largest, 1))
+    flags = np.zeros(m, np.uint8)
+    _k.triangle_frames(inp.points, inp.triangles, inp.uv, faces, tface, bface, mags, flags, True)
+    offsets = np.empty(n_lists + 1, np.int64)
+    corners = np.empty(3 * faces.size, np.int32 if 3 * m < 2**31 else np.int64)
+    threads = inp.threads if faces.size > 100_000 else 1
+    largest = _k.corner_lists(inp.triangles, inp.vid, flags, faces, verts, offsets, corners,
+                              threads)
+    if np.any(flags[faces] & _ANY):
+        _k.resolve_any_orientation(inp.triangles, inp.vid, faces, verts, offsets, corners, flags,
+                                   largest)
+    lists = np.flatnonzero(offsets[1:] > offsets[:-1])
+    return _Exact(inp, verts, offsets, corners, flags, tface, bface, mags, max(largest, 1),
+                  lists)
 
 
-def _corners_at(mesh, verts):
-    """Per-corner frames at the (welded) points ``verts``: flat ids and the kernel outputs."""
-    counts = mesh.offsets[verts + 1] - mesh.offsets[verts]
-    out_offsets = np.zeros(verts.size + 1, np.int64)
+def _corners_at(ex, lists):
+    """Per-corner frames of the corner lists ``lists``: flat ids and the kernel outputs."""
+    counts = ex.offsets[lists + 1] - ex.offsets[lists]
+    out_offsets = np.zeros(lists.size + 1, np.int64)
     np.cumsum(counts, out=out_offsets[1:])
     total = int(out_offsets[-1])
-    full = mesh.bface.shape[0] > 0
+    full = ex.bface.shape[0] > 0
     out_t = np.empty((total, 3), np.float32)
     out_b = np.empty((total, 3), np.float32)
     out_w = np.empty(total, np.float32)
     out_mb = np.empty((total if full else 0, 3), np.float32)
     out_mag = np.empty((total if full else 0, 2), np.float32)
-    _k.corner_frames(mesh.points, mesh.triangles, mesh.vid, mesh.normals, mesh.unit_normals,
-                     mesh.offsets,
-                     mesh.corners, mesh.flags, mesh.tface, mesh.bface, mesh.mags, mesh.largest,
-                     verts, out_offsets, out_t, out_b, out_w, out_mb, out_mag,
-                     numba.get_num_threads())
-    # flat corner ids in the same order: the concatenated corner lists of verts
-    starts = np.repeat(mesh.offsets[verts] - out_offsets[:-1], counts)
-    ids = mesh.corners[starts + np.arange(total)].astype(np.int64)
+    inp = ex.inp
+    _k.corner_frames(inp.points, inp.triangles, inp.vid, inp.normals, inp.unit_normals,
+                     ex.offsets, ex.corners, ex.flags, ex.tface, ex.bface, ex.mags, ex.largest,
+                     ex.verts, lists, out_offsets, out_t, out_b, out_w, out_mb, out_mag,
+                     inp.threads)
+    # flat corner ids in the same order: the concatenated corner lists
+    starts = np.repeat(ex.offsets[lists] - out_offsets[:-1], counts)
+    ids = ex.corners[starts + np.arange(total)].astype(np.int64)
     return ids, out_t, out_b, out_w, out_mb, out_mag
 
 
-def _degenerate_corners(mesh, ids, values):
+def _degenerate_corners(ex, lookup, default):
     """Frames of the corners of degenerate triangles, as MikkTSpace's epilogue gives them.
 
     A degenerate corner copies the frame of the first good corner at its
-    (welded) point; ``ids``/``values`` (sorted by id) are the known per-corner
-    frames, which include those corners. Corners at points without any good
-    corner get the frame nobody reached: the fallback tangent and w = -1, or
-    with MikkTSpace's full output (width 9) its default frame. Returns
-    (flat ids, values).
+    (welded) point: ``lookup(corner ids, welded ids, list indices)`` returns
+    those frames.
+    Corners at points without any good corner get the frame nobody reached,
+    ``default(point ids)``. Returns (flat ids, values).
     """
-    faces = np.flatnonzero(mesh.flags & _DEGENERATE)
+    faces = np.flatnonzero(ex.flags & _DEGENERATE)
     flat = (3 * faces[:, None] + np.arange(3)).ravel()
-    pts = mesh.triangles.reshape(-1)[flat]
-    welded = mesh.vid[pts] if mesh.vid.size else pts
-    has_good = mesh.offsets[welded + 1] > mesh.offsets[welded]
-    out = np.empty((flat.size, values.shape[1]), values.dtype)
-    first = mesh.corners[mesh.offsets[welded[has_good]]].astype(np.int64)
-    out[has_good] = values[np.searchsorted(ids, first)]
-    lone = pts[~has_good]
-    if values.shape[1] > 4:  # T, w, MikkTSpace's B, magnitudes
-        out[~has_good] = (1.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0, 1.0, 1.0)
-    else:
-        fallback = np.empty((lone.size, 3))
-        _k.fallback_tangents(mesh.unit_normals, lone, fallback)
-        out[~has_good, :3] = fallback
-        out[~has_good, 3] = -1.0
+    pts = ex.inp.triangles.reshape(-1)[flat]
+    welded = ex.inp.vid[pts] if ex.inp.vid.size else pts
+    lists = ex.local(welded)
+    has_good = ex.offsets[lists + 1] > ex.offsets[lists]
+    first = ex.corners[ex.offsets[lists[has_good]]].astype(np.int64)
+    good = lookup(first, welded[has_good], lists[has_good])
+    out = np.empty((flat.size, good.shape[1]), good.dtype)
+    out[has_good] = good
+    out[~has_good] = default(pts[~has_good])
     return flat, out
+
+
+def _with_bitangents(unit_normals, rows, tangents, handedness):
+    """(T, B) float32 for the frames (T, w) of the points ``rows``: ``B = w * cross(N, T)``."""
+    t = np.ascontiguousarray(tangents, dtype=np.float32)
+    b = np.empty_like(t)
+    _k.bitangents(unit_normals, rows, t, np.ascontiguousarray(handedness, dtype=np.float32), b)
+    return t, b
+
+
+def _fallback_default(unit_normals):
+    """The frame (T, w) of a corner no group reaches: the fallback tangent and w = -1."""
+
+    def default(pts):
+        fallback = np.empty((pts.size, 3))
+        _k.fallback_tangents(unit_normals, pts, fallback)
+        return np.column_stack([fallback, np.full(pts.size, -1.0)])
+
+    return default
 
 
 def tangent_frames(points, triangles, normals, uv, *, split=True):
@@ -390,58 +453,81 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     >>> frames.triangles.tolist()
     [[0, 4, 5], [1, 2, 3]]
     """
-    mesh = _prepare(points, triangles, normals, uv, full=False)
-    n = mesh.points.shape[0]
+    inp = _inputs(points, triangles, normals, uv)
+    n = inp.points.shape[0]
     tangents = np.empty((n, 3), np.float32)
     bitangents = np.empty((n, 3), np.float32)
     handedness = np.empty(n, np.float32)
-    mixed = np.zeros(n, np.uint8)
-    _k.point_frames(mesh.points, mesh.triangles, mesh.vid, mesh.normals, mesh.unit_normals,
-                    mesh.offsets,
-                    mesh.corners, mesh.flags, mesh.tface, mesh.largest,
-                    tangents, bitangents, handedness, mixed, numba.get_num_threads())
-    verts = np.flatnonzero(mixed)
-    has_degenerate = bool(np.any(mesh.flags & _DEGENERATE))
-    if verts.size == 0 and not has_degenerate:
-        empty = np.zeros(0, np.int64)
-        return TangentFrames(tangents, bitangents, handedness, mesh.triangles, empty, empty,
+    # blocks of point ids that several threads reach get per-thread sums
+    several = inp.touched.sum(axis=0) > 1
+    slot = np.where(several, np.cumsum(several) - 1, -1).astype(np.int32)
+    width = int(several.sum()) << _k.BLOCK_SHIFT
+    everywhere = several.all()
+    acc = np.zeros((0 if everywhere else n, 4), np.float32)
+    key = np.zeros(0 if everywhere else n, np.uint64)
+    acc_o = np.zeros((inp.threads, width, 4), np.float32)
+    key_o = np.zeros((inp.threads, width), np.uint64)
+    _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.normals, inp.special, slot, acc, key,
+                acc_o, key_o)
+    exact = np.zeros(n, np.uint8)
+    _k.fan_finish(acc, key, acc_o, key_o, slot, inp.unit_normals, tangents, bitangents,
+                  handedness, exact)
+    del acc, key, acc_o, key_o
+    empty = np.zeros(0, np.int64)
+    if not exact.any():
+        return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, empty,
                              np.zeros((0, 3), np.float32), np.zeros(0, np.float32))
-    ids, c_t, c_b, c_w, _, _ = _corners_at(mesh, verts)
-    values = np.column_stack([c_t, c_w])
-    if has_degenerate:
-        # the first good corner of every point is known: mixed points are in ids,
-        # the others have one frame, the point's own
-        good_first = mesh.corners[mesh.offsets[:-1][mesh.offsets[1:] > mesh.offsets[:-1]]]
-        simple_first = good_first[~np.isin(good_first, ids)].astype(np.int64)
-        simple_pts = mesh.triangles.reshape(-1)[simple_first]
-        known_ids = np.concatenate([ids, simple_first])
-        known = np.concatenate([values, np.column_stack([tangents[simple_pts],
-                                                         handedness[simple_pts]])])
-        order = np.argsort(known_ids)
-        d_ids, d_values = _degenerate_corners(mesh, known_ids[order], known[order])
+    if inp.vid.size:
+        exact[inp.vid[exact.astype(bool)]] = 1
+    ex = _exact(inp, exact, full=False)
+    mixed = np.zeros(ex.offsets.size - 1, np.uint8)
+    _k.point_frames(inp.points, inp.triangles, inp.vid, inp.normals, inp.unit_normals,
+                    ex.offsets, ex.corners, ex.flags, ex.tface, ex.largest, ex.verts,
+                    tangents, bitangents, handedness, mixed, inp.threads)
+    ids, c_t, _, c_w, _, _ = _corners_at(ex, np.flatnonzero(mixed))
+    values = np.column_stack([c_t, c_w]).astype(np.float64)
+    if np.any(ex.flags & _DEGENERATE):
+        order = np.argsort(ids)
+
+        def lookup(first, welded, lists):  # mixed points: from ids; others: their one frame
+            found = np.column_stack([tangents[welded], handedness[welded]]).astype(np.float64)
+            is_mixed = mixed[lists].astype(bool)
+            found[is_mixed] = values[order[np.searchsorted(ids, first[is_mixed],
+                                                           sorter=order)]]
+            return found
+
+        d_ids, d_values = _degenerate_corners(ex, lookup, _fallback_default(inp.unit_normals))
         ids = np.concatenate([ids, d_ids])
-        values = np.concatenate([values, d_values.astype(values.dtype)])
+        values = np.concatenate([values, d_values])
+    if ids.size == 0:
+        return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, empty,
+                             np.zeros((0, 3), np.float32), np.zeros(0, np.float32))
     order = np.argsort(ids)
     ids, values = ids[order], values[order]
     # every point these corners belong to takes the frame of its last corner
-    pts = mesh.triangles.reshape(-1)[ids]
+    pts = inp.triangles.reshape(-1)[ids]
     by_point = np.lexsort((ids, pts))
     last = by_point[np.r_[pts[by_point][1:] != pts[by_point][:-1], True]]
-    point_values = np.column_stack([tangents, handedness])
-    point_values[pts[last]] = values[last]
-    differ = np.flatnonzero((values != point_values[pts]).any(axis=1))
-    corners, corner_values = ids[differ], values[differ]
-    result = split_points(mesh.triangles, point_values, corners, corner_values) if split else None
-    if result is None or result.source.size == 0:
-        final_values, tri, source = point_values, mesh.triangles, np.zeros(0, np.int64)
-    else:
-        final_values, tri, source = result.values, result.triangles, result.source
-    tangents = np.ascontiguousarray(final_values[:, :3])
-    handedness = np.ascontiguousarray(final_values[:, 3])
-    bitangents = np.empty_like(tangents)
-    _k.bitangents(mesh.unit_normals, np.concatenate([np.arange(n), source]), tangents,
-                  handedness, bitangents)
-    return TangentFrames(tangents, bitangents, handedness, tri, source,
+    tangents[pts[last]] = values[last, :3]
+    handedness[pts[last]] = values[last, 3]
+    point_values = np.column_stack([tangents[pts], handedness[pts]])
+    differ = np.flatnonzero((values.astype(np.float32) != point_values).any(axis=1))
+    corners, corner_values = ids[differ], values[differ].astype(np.float32)
+    rows = np.unique(pts[last])
+    tangents[rows], bitangents[rows] = _with_bitangents(inp.unit_normals, rows, tangents[rows],
+                                                         handedness[rows])
+    if not split or corners.size == 0:
+        return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, corners,
+                             np.ascontiguousarray(corner_values[:, :3]),
+                             np.ascontiguousarray(corner_values[:, 3]))
+    result = split_points(inp.triangles, np.column_stack([tangents, handedness]), corners,
+                          corner_values)
+    new_w = result.values[n:, 3]
+    new_t, new_b = _with_bitangents(inp.unit_normals, result.source, result.values[n:, :3], new_w)
+    tangents = np.concatenate([tangents, new_t])
+    bitangents = np.concatenate([bitangents, new_b])
+    handedness = np.concatenate([handedness, new_w])
+    return TangentFrames(tangents, bitangents, handedness, result.triangles, result.source,
                          corners, np.ascontiguousarray(corner_values[:, :3]),
                          np.ascontiguousarray(corner_values[:, 3]))
 
@@ -483,17 +569,19 @@ def mikktspace_corners(points, triangles, normals, uv):
     >>> out.tangents[0, 0].tolist(), out.magnitudes[0, 0].tolist(), out.handedness[0].tolist()
     ([1.0, 0.0, 0.0], [1.0, 1.0], [1.0, 1.0, 1.0])
     """
-    mesh = _prepare(points, triangles, normals, uv, full=True)
-    verts = np.flatnonzero(mesh.offsets[1:] > mesh.offsets[:-1])
-    ids, c_t, _, c_w, c_mb, c_mag = _corners_at(mesh, verts)
+    inp = _inputs(points, triangles, normals, uv)
+    ex = _exact(inp, None, full=True)
+    ids, c_t, _, c_w, c_mb, c_mag = _corners_at(ex, ex.lists)
     values = np.column_stack([c_t, c_w, c_mb, c_mag])
     order = np.argsort(ids)
     ids, values = ids[order], values[order]
-    if np.any(mesh.flags & _DEGENERATE):
-        d_ids, d_values = _degenerate_corners(mesh, ids, values)
+    if np.any(ex.flags & _DEGENERATE):
+        d_ids, d_values = _degenerate_corners(
+            ex, lambda first, welded, lists: values[np.searchsorted(ids, first)],
+            lambda pts: np.tile(np.float32([1, 0, 0, -1, 0, 1, 0, 1, 1]), (pts.size, 1)))
         ids = np.concatenate([ids, d_ids])
-        values = np.concatenate([values, d_values.astype(values.dtype)])
-    m = mesh.triangles.shape[0]
+        values = np.concatenate([values, d_values])
+    m = inp.triangles.shape[0]
     table = np.empty((3 * m, values.shape[1]), np.float32)
     table[ids] = values
     table = table.reshape(m, 3, -1)
