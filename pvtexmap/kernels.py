@@ -604,156 +604,88 @@ def smooth_normals(points, triangles, out):
             out[p, 2] /= length
 
 
-@nb.njit(inline="always")
-def _mix(h, bits):
-    """Fold the bit pattern of one value into the hash (0.0 and -0.0 alike)."""
-    b = np.uint64(bits)
-    if (b << np.uint64(1)) == 0:
-        b = np.uint64(0)
-    h = (h ^ b) * np.uint64(0xBF58476D1CE4E5B9)
-    return h ^ (h >> np.uint64(31))
+BLOCK_SHIFT = 12  # fan_sums keeps per-thread sums for blocks of 4096 point ids
+_U = np.uint64  # hot loops index with unsigned ints: no negative-index wraparound checks
 
 
 @nb.njit(**_JIT)
-def _same_point(points, normals, uv, p, q):
-    for k in range(3):
-        if points[p, k] != points[q, k] or normals[p, k] != normals[q, k]:
-            return False
-    return uv[p, 0] == uv[q, 0] and uv[p, 1] == uv[q, 1]
+def _check_normals(normals, lo, hi, low, high, inexact):
+    zero = 0
+    off = 0
+    loose = 0
+    for i in range(lo, hi):
+        p = _U(i)
+        x = np.float64(normals[p, 0])
+        y = np.float64(normals[p, 1])
+        z = np.float64(normals[p, 2])
+        length2 = x * x + y * y + z * z
+        zero += length2 == 0.0
+        off += length2 != 0.0 and (length2 < low or length2 > high)
+        bad = abs(length2 - 1.0) > 1e-5
+        inexact[p] = bad
+        loose += bad
+    return zero, off, loose
 
 
-BLOCK_SHIFT = 12  # fan_sums keeps per-thread sums for blocks of 4096 point ids
+@nb.njit(**_JIT)
+def _touch_blocks(triangles, lo, hi, here):
+    shift = _U(BLOCK_SHIFT)
+    for i in range(lo, hi):
+        f = _U(i)
+        here[_U(triangles[f, 0]) >> shift] = 1
+        here[_U(triangles[f, 1]) >> shift] = 1
+        here[_U(triangles[f, 2]) >> shift] = 1
 
 
 @nb.njit(parallel=True, **_JIT)
-def scan_inputs(point_bits, normal_bits, uv_bits, normals, tolerance, triangles, hashes, inexact,
-                touched):
+def scan_inputs(normals, tolerance, triangles, inexact, touched):
     """One pass over the inputs before the tangent passes.
 
-    Per point: ``hashes[p]``, a 64-bit hash of the exact position, normal and
-    uv (``*_bits``: the arrays viewed as unsigned integers; 0.0 and -0.0
-    alike) and ``inexact[p] = 1`` where the squared normal length is off 1 by
+    Per point: ``inexact[p] = 1`` where the squared normal length is off 1 by
     more than 1e-5. Per thread share of the triangles (as in fan_sums):
     ``touched[t, b] = 1`` for the blocks b of point ids it reaches. Returns
     the number of zero normals, of other normals whose length is off 1 by more
     than ``tolerance``, and of inexact ones.
     """
-    n = hashes.shape[0]
+    n = normals.shape[0]
     m = triangles.shape[0]
     n_threads = touched.shape[0]
     counts = np.zeros((n_threads, 3), np.int64)
-    shift = np.int64(BLOCK_SHIFT)
+    low = (1.0 - tolerance) ** 2
+    high = (1.0 + tolerance) ** 2
     for th in nb.prange(n_threads):
-        for p in range(th * n // n_threads, (th + 1) * n // n_threads):
-            h = np.uint64(0x9E3779B97F4A7C15)
-            for k in range(3):
-                h = _mix(h, point_bits[p, k])
-                h = _mix(h, normal_bits[p, k])
-            h = _mix(h, uv_bits[p, 0])
-            hashes[p] = _mix(h, uv_bits[p, 1])
-            x = np.float64(normals[p, 0])
-            y = np.float64(normals[p, 1])
-            z = np.float64(normals[p, 2])
-            length2 = x * x + y * y + z * z
-            if length2 == 0.0:
-                counts[th, 0] += 1
-            elif abs(math.sqrt(length2) - 1.0) > tolerance:
-                counts[th, 1] += 1
-            inexact[p] = abs(length2 - 1.0) > 1e-5
-            counts[th, 2] += inexact[p]
-        for f in range(th * m // n_threads, (th + 1) * m // n_threads):
-            for k in range(3):
-                touched[th, np.int64(triangles[f, k]) >> shift] = 1
+        zero, off, loose = _check_normals(normals, th * n // n_threads,
+                                          (th + 1) * n // n_threads, low, high, inexact)
+        _touch_blocks(triangles, th * m // n_threads, (th + 1) * m // n_threads, touched[th])
+        counts[th, 0] = zero
+        counts[th, 1] = off
+        counts[th, 2] = loose
     return counts[:, 0].sum(), counts[:, 1].sum(), counts[:, 2].sum()
 
 
 @nb.njit(parallel=True, **_JIT)
-def weld_points(points, normals, uv, hashes, rep, n_threads):
-    """``rep[p]``: the lowest id with exactly p's position, normal and uv.
-
-    Points are bucketed by their hash (see :func:`scan_inputs`) with a counting
-    sort in id order, and each bucket of about 4096 is welded with a small hash
-    table. Returns the count of points that are not their own representative
-    (0: nothing to weld).
-    """
-    n = points.shape[0]
-    bits = 1
-    while bits < 12 and (1 << bits) * 4096 < n:
-        bits += 1
-    shift = np.uint64(64 - bits)
-    n_buckets = 1 << bits
-    start = np.zeros(n_buckets + 1, np.int64)
-    for p in range(n):
-        start[np.int64(hashes[p] >> shift) + 1] += 1
-    for b in range(n_buckets):
-        start[b + 1] += start[b]
-    fill = start[:-1].copy()
-    order = np.empty(n, np.int32)
-    for p in range(n):
-        b = np.int64(hashes[p] >> shift)
-        order[fill[b]] = p
-        fill[b] += 1
-    largest = 0
-    for b in range(n_buckets):
-        largest = max(largest, start[b + 1] - start[b])
-    size = 4
-    while size < 2 * largest:
-        size *= 2
-    n_chunks = min(n_buckets, 4 * n_threads)
-    welded = np.zeros(n_chunks, np.int64)
-    for chunk in nb.prange(n_chunks):
-        table = np.empty(size, np.int32)
-        for b in range(chunk * n_buckets // n_chunks, (chunk + 1) * n_buckets // n_chunks):
-            lo = start[b]
-            count = start[b + 1] - lo
-            mask = 4
-            while mask < 2 * count:
-                mask *= 2
-            mask -= 1
-            table[: mask + 1] = -1
-            for e in range(lo, lo + count):
-                p = order[e]
-                slot = np.int64(hashes[p] & np.uint64(mask))
-                rep[p] = p
-                while table[slot] >= 0:
-                    q = table[slot]
-                    if hashes[q] == hashes[p] and _same_point(points, normals, uv, p, q):
-                        rep[p] = q
-                        welded[chunk] += 1
-                        break
-                    slot = (slot + 1) & mask
-                if rep[p] == p:
-                    table[slot] = p
-    return welded.sum()
-
-
-@nb.njit(parallel=True, **_JIT)
-def subset_faces(triangles, vid, mask, n_threads):
-    """Ids (ascending) of the triangles with a corner at a (welded) point marked in ``mask``."""
+def subset_faces(triangles, mask, n_threads):
+    """Ids (ascending) of the triangles with a corner at a point marked in ``mask``."""
     m = triangles.shape[0]
-    welded = vid.shape[0] > 0
-    counts = np.zeros(n_threads + 1, np.int64)
+    found = np.empty(m, np.int32)
+    counts = np.zeros(n_threads, np.int64)
     for chunk in nb.prange(n_threads):
-        here = 0
-        for f in range(chunk * m // n_threads, (chunk + 1) * m // n_threads):
-            for i in range(3):
-                p = triangles[f, i]
-                if mask[vid[p] if welded else p]:
-                    here += 1
-                    break
-        counts[chunk + 1] = here
+        lo = chunk * m // n_threads
+        at = lo
+        for f in range(lo, (chunk + 1) * m // n_threads):
+            uf = _U(f)
+            if (mask[_U(triangles[uf, 0])] | mask[_U(triangles[uf, 1])]
+                    | mask[_U(triangles[uf, 2])]):
+                found[at] = f
+                at += 1
+        counts[chunk] = at - lo
+    total = counts.sum()
+    faces = np.empty(total, np.int64)
+    at = 0
     for chunk in range(n_threads):
-        counts[chunk + 1] += counts[chunk]
-    faces = np.empty(counts[n_threads], np.int64)
-    for chunk in nb.prange(n_threads):
-        at = counts[chunk]
-        for f in range(chunk * m // n_threads, (chunk + 1) * m // n_threads):
-            for i in range(3):
-                p = triangles[f, i]
-                if mask[vid[p] if welded else p]:
-                    faces[at] = f
-                    at += 1
-                    break
+        lo = chunk * m // n_threads
+        faces[at:at + counts[chunk]] = found[lo:lo + counts[chunk]]
+        at += counts[chunk]
     return faces
 
 
@@ -1244,32 +1176,37 @@ def _corner_sum(ax, ay, az, bx, by, bz, nx, ny, nz, tx, ty, tz, cx, cy, cz):
 
 
 @nb.njit(inline="always")
-def _fan_add(acc, key, acc_o, key_o, slot, th, p, out, base, delta):
-    s = slot[p >> BLOCK_SHIFT]
+def _fan_add(tsum, extra, extra_u, acc_o, key_o, slot, th, p, out, base, count, hashed):
+    p = _U(p)
+    s = slot[p >> _U(BLOCK_SHIFT)]
     if s >= 0:
-        q = (np.int64(s) << BLOCK_SHIFT) | (p & ((1 << BLOCK_SHIFT) - 1))
+        q = _U((np.int64(s) << BLOCK_SHIFT) | np.int64(p & _U((1 << BLOCK_SHIFT) - 1)))
         acc_o[th, q, 0] += out[base, 0]
         acc_o[th, q, 1] += out[base + 1, 0]
         acc_o[th, q, 2] += out[base + 2, 0]
         acc_o[th, q, 3] += out[base + 3, 0]
-        key_o[th, q] += delta
+        key_o[th, q, 0] += count
+        key_o[th, q, 1] += hashed
     else:
-        acc[p, 0] += out[base, 0]
-        acc[p, 1] += out[base + 1, 0]
-        acc[p, 2] += out[base + 2, 0]
-        acc[p, 3] += out[base + 3, 0]
-        key[p] += delta
+        tsum[p, 0] += out[base, 0]
+        tsum[p, 1] += out[base + 1, 0]
+        tsum[p, 2] += out[base + 2, 0]
+        extra[p, 0] += out[base + 3, 0]
+        extra_u[p, 1] += count
+        extra_u[p, 2] += hashed
 
 
 @nb.njit(parallel=True, fastmath=_FAST_MATH, **_JIT)
-def fan_sums(points, triangles, uv, normals, special, slot, acc, key, acc_o, key_o):
+def fan_sums(points, triangles, uv, normals, special, slot, tsum, extra, extra_u, acc_o, key_o):
     """Sums of the certified fast pass (see the section notes).
 
-    Per point: ``acc`` (N, 4) the weighted projected tangents and the angle sum,
-    ``key`` (N,) uint64 the hash sum (high 32 bits) and the number of mirrored
-    corners (low 32 bits). Points in a block b (of 4096 ids) with
-    ``slot[b] = s >= 0``, one that several threads reach, go to thread t's
-    ``acc_o[t, q]``, ``key_o[t, q]`` instead (``q = 4096 s + p % 4096``). All
+    Per point: ``tsum`` (N, 3) float32 the weighted projected tangents;
+    ``extra`` (N, 3) float32 the angle sum in column 0, and through its uint32
+    view ``extra_u`` the number of mirrored corners (column 1) and the hash sum
+    (column 2). (The caller passes its output arrays, so no scratch memory is
+    touched.) Points in a block b (of 4096 ids) with ``slot[b] = s >= 0``, one
+    that several threads reach, go to thread t's ``acc_o[t, q]`` (T, angle)
+    and ``key_o[t, q]`` (count, hash) instead (``q = 4096 s + p % 4096``). All
     zeroed on entry. Points marked in ``special`` (may be empty) make their
     triangles doubtful. The thread shares of the triangles are those of
     scan_inputs.
@@ -1286,11 +1223,11 @@ def fan_sums(points, triangles, uv, normals, special, slot, acc, key, acc_o, key
         marked = np.zeros(_BLOCK, np.uint8)
         for start in range(lo, hi, _BLOCK):
             size = min(_BLOCK, hi - start)
-            for t in range(size):
-                f = start + t
-                a = triangles[f, 0]
-                b = triangles[f, 1]
-                c = triangles[f, 2]
+            for t in range(size):  # unsigned indices: no negative-index checks
+                f = _U(start + t)
+                a = _U(triangles[f, 0])
+                b = _U(triangles[f, 1])
+                c = _U(triangles[f, 2])
                 x0 = np.float64(points[a, 0])
                 y0 = np.float64(points[a, 1])
                 z0 = np.float64(points[a, 2])
@@ -1300,10 +1237,15 @@ def fan_sums(points, triangles, uv, normals, special, slot, acc, key, acc_o, key
                 g[3, t] = points[c, 0] - x0
                 g[4, t] = points[c, 1] - y0
                 g[5, t] = points[c, 2] - z0
-                for k in range(3):
-                    g[6 + k, t] = normals[a, k]
-                    g[9 + k, t] = normals[b, k]
-                    g[12 + k, t] = normals[c, k]
+                g[6, t] = normals[a, 0]
+                g[7, t] = normals[a, 1]
+                g[8, t] = normals[a, 2]
+                g[9, t] = normals[b, 0]
+                g[10, t] = normals[b, 1]
+                g[11, t] = normals[b, 2]
+                g[12, t] = normals[c, 0]
+                g[13, t] = normals[c, 1]
+                g[14, t] = normals[c, 2]
                 u0 = np.float64(uv[a, 0])
                 v0 = np.float64(uv[a, 1])
                 g[15, t] = uv[b, 0] - u0
@@ -1343,28 +1285,28 @@ def fan_sums(points, triangles, uv, normals, special, slot, acc, key, acc_o, key
                             | (cx * cx + cy * cy + cz * cz <= np.float32(1e-10) * l1 * l2)
                             | (min(l1, min(l2, lf)) <= np.float32(1e-30))
                             | (lt <= np.float32(1e-30)) | (lt >= np.float32(1e30)))
-                extra = np.float32(_DOUBTFUL) if doubtful else np.float32(0.0)
+                penalty = np.float32(_DOUBTFUL) if doubtful else np.float32(0.0)
                 mirrored[t] = 0 if det > 0 else 1
                 r0, r1, r2, r3 = _corner_sum(e2x, e2y, e2z, e1x, e1y, e1z, g[6, t], g[7, t],
                                              g[8, t], tx, ty, tz, cx, cy, cz)
                 out[0, t] = r0
                 out[1, t] = r1
                 out[2, t] = r2
-                out[3, t] = r3 + extra
+                out[3, t] = r3 + penalty
                 r0, r1, r2, r3 = _corner_sum(-e1x, -e1y, -e1z, fx, fy, fz, g[9, t], g[10, t],
                                              g[11, t], tx, ty, tz, cx, cy, cz)
                 out[4, t] = r0
                 out[5, t] = r1
                 out[6, t] = r2
-                out[7, t] = r3 + extra
+                out[7, t] = r3 + penalty
                 r0, r1, r2, r3 = _corner_sum(-fx, -fy, -fz, -e2x, -e2y, -e2z, g[12, t], g[13, t],
                                              g[14, t], tx, ty, tz, cx, cy, cz)
                 out[8, t] = r0
                 out[9, t] = r1
                 out[10, t] = r2
-                out[11, t] = r3 + extra
+                out[11, t] = r3 + penalty
             for t in range(size):
-                f = start + t
+                f = _U(start + t)
                 if any_special and marked[t]:
                     out[3, t] += np.float32(_DOUBTFUL)
                     out[7, t] += np.float32(_DOUBTFUL)
@@ -1373,60 +1315,76 @@ def fan_sums(points, triangles, uv, normals, special, slot, acc, key, acc_o, key
                 b = triangles[f, 1]
                 c = triangles[f, 2]
                 mult = np.uint32(_HASH_MIRRORED if mirrored[t] else _HASH_PRESERVING)
-                ha = np.uint64(np.uint32(a) * mult)
-                hb = np.uint64(np.uint32(b) * mult)
-                hc = np.uint64(np.uint32(c) * mult)
-                count = np.uint64(mirrored[t])
-                shift = np.uint64(32)
-                _fan_add(acc, key, acc_o, key_o, slot, th, a, out[:, t:], 0,
-                         ((hb - hc) << shift) + count)
-                _fan_add(acc, key, acc_o, key_o, slot, th, b, out[:, t:], 4,
-                         ((hc - ha) << shift) + count)
-                _fan_add(acc, key, acc_o, key_o, slot, th, c, out[:, t:], 8,
-                         ((ha - hb) << shift) + count)
+                ha = np.uint32(a) * mult
+                hb = np.uint32(b) * mult
+                hc = np.uint32(c) * mult
+                count = np.uint32(mirrored[t])
+                col = out[:, t:]
+                _fan_add(tsum, extra, extra_u, acc_o, key_o, slot, th, a, col, 0, count,
+                         np.uint32(hb - hc))
+                _fan_add(tsum, extra, extra_u, acc_o, key_o, slot, th, b, col, 4, count,
+                         np.uint32(hc - ha))
+                _fan_add(tsum, extra, extra_u, acc_o, key_o, slot, th, c, col, 8, count,
+                         np.uint32(ha - hb))
 
 
-@nb.njit(parallel=True, **_JIT)
-def fan_finish(acc, key, acc_o, key_o, slot, unit_normals, out_t, out_b, out_w, exact):
-    """Frames of the certified points and of unused ones (fallback, w = +1);
-    ``exact[p] = 1`` for the others."""
-    n = unit_normals.shape[0]
+@nb.njit(**_JIT)
+def _finish_range(acc_o, key_o, slot, unit_normals, out_t, out_t_u, out_b, out_w, exact, lo, hi):
+    """fan_finish for the points lo..hi."""
     n_threads = acc_o.shape[0]
-    for p in nb.prange(n):
-        s = slot[p >> BLOCK_SHIFT]
+    for i in range(lo, hi):
+        p = _U(i)
+        s = slot[p >> _U(BLOCK_SHIFT)]
         if s >= 0:
-            q = (np.int64(s) << BLOCK_SHIFT) | (p & ((1 << BLOCK_SHIFT) - 1))
+            q = _U((np.int64(s) << BLOCK_SHIFT) | (i & ((1 << BLOCK_SHIFT) - 1)))
             tx = 0.0
             ty = 0.0
             tz = 0.0
             angle = 0.0
-            k = np.uint64(0)
+            mirrored = np.uint32(0)
+            hashed = np.uint32(0)
             for th in range(n_threads):
                 tx += acc_o[th, q, 0]
                 ty += acc_o[th, q, 1]
                 tz += acc_o[th, q, 2]
                 angle += acc_o[th, q, 3]
-                k += key_o[th, q]
+                mirrored += key_o[th, q, 0]
+                hashed += key_o[th, q, 1]
         else:
-            tx = np.float64(acc[p, 0])
-            ty = np.float64(acc[p, 1])
-            tz = np.float64(acc[p, 2])
-            angle = np.float64(acc[p, 3])
-            k = key[p]
+            tx = np.float64(out_b[p, 0])
+            ty = np.float64(out_b[p, 1])
+            tz = np.float64(out_b[p, 2])
+            angle = np.float64(out_t[p, 0])
+            mirrored = out_t_u[p, 1]
+            hashed = out_t_u[p, 2]
         nx = np.float64(unit_normals[p, 0])
         ny = np.float64(unit_normals[p, 1])
         nz = np.float64(unit_normals[p, 2])
-        if angle == 0.0 and k == 0:  # no corners
+        if angle == 0.0 and hashed == 0 and mirrored == 0:  # no corners
             _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
             continue
-        if (k >> np.uint64(32)) != 0 or abs(angle - 2.0 * math.pi) > _ANGLE_TOLERANCE:
+        if hashed != 0 or abs(angle - 2.0 * math.pi) > _ANGLE_TOLERANCE:
             exact[p] = 1
+            _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
             continue
         length = math.sqrt(tx * tx + ty * ty + tz * tz)
         if length > 0.0:
             tx /= length
             ty /= length
             tz /= length
-        mirrored = (k & np.uint64(0xFFFFFFFF)) != 0
         _write_frame(out_t, out_b, out_w, p, tx, ty, tz, -1.0 if mirrored else 1.0,
                      nx, ny, nz)
+
+
+@nb.njit(parallel=True, **_JIT)
+def fan_finish(acc_o, key_o, slot, unit_normals, out_t, out_t_u, out_b, out_w, exact, n_threads):
+    """Frames of the certified points and of unused ones (fallback, w = +1), in place.
+
+    ``out_b`` and ``out_t``/``out_t_u`` hold fan_sums' ``tsum`` and
+    ``extra``/``extra_u`` on entry. Points left to the exact pass get
+    ``exact[p] = 1`` (and the fallback frame until it replaces it).
+    """
+    n = unit_normals.shape[0]
+    for th in nb.prange(n_threads):
+        _finish_range(acc_o, key_o, slot, unit_normals, out_t, out_t_u, out_b, out_w, exact,
+                      th * n // n_threads, (th + 1) * n // n_threads)

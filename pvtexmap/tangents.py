@@ -218,16 +218,17 @@ class _Inputs(NamedTuple):
     points: np.ndarray
     triangles: np.ndarray
     uv: np.ndarray
+    raw_normals: np.ndarray  # as given (what points are welded by)
     normals: np.ndarray  # what the tangents are projected on (MikkTSpace's)
     unit_normals: np.ndarray  # what B is built from
     special: np.ndarray  # points the fast pass leaves to the exact one (empty: none)
-    vid: np.ndarray  # welded ids (empty: every point is its own)
     threads: int
     touched: np.ndarray  # (threads, blocks of 4096 point ids) reached by each thread
+    vid: np.ndarray = np.zeros(0, np.int64)  # welded ids (empty: every point is its own)
 
 
 def _inputs(points, triangles, normals, uv):
-    """Check the inputs; weld; pick the normals (see :func:`_normals`)."""
+    """Check the inputs and pick the normals (see :func:`_normals`)."""
     points = as_points(points)
     n = points.shape[0]
     triangles = as_triangles(triangles, n)
@@ -235,27 +236,31 @@ def _inputs(points, triangles, normals, uv):
     uv = _as_uv(uv, n)
     threads = numba.get_num_threads()
     inexact = np.empty(n, np.uint8)
-    hashes = np.empty(n, np.uint64)
     touched = np.zeros((threads, (n >> _k.BLOCK_SHIFT) + 1), np.uint8)
-    zero, off, loose = _k.scan_inputs(_bits(points), _bits(raw), _bits(uv), raw, _UNIT_TOLERANCE,
-                                      triangles, hashes, inexact, touched)
+    zero, off, loose = _k.scan_inputs(raw, _UNIT_TOLERANCE, triangles, inexact, touched)
     mikk, unit = _normals(points, triangles, raw, zero, off)
-    rep = np.empty(n, np.int64)
-    vid = rep if _k.weld_points(points, raw, uv, hashes, rep, threads) else np.empty(0, np.int64)
-    special = np.empty(0, np.uint8)
-    if vid.size:  # welded points and their neighbours need the exact pass
-        counts = np.bincount(vid, minlength=n)
-        inexact |= (counts[vid] > 1).astype(np.uint8)
-        loose = 1
-    if loose:
-        special = inexact
-    return _Inputs(points, triangles, uv, mikk, unit, special, vid, threads, touched)
+    special = inexact if loose else np.empty(0, np.uint8)
+    return _Inputs(points, triangles, uv, raw, mikk, unit, special, threads, touched)
 
 
-def _bits(arr):
-    """The array's values as unsigned integers of the same size (for exact hashing)."""
-    arr = np.ascontiguousarray(arr)
-    return arr.view(np.uint32 if arr.dtype.itemsize == 4 else np.uint64)
+def _weld(inp, ids):
+    """Welded ids: each of the points ``ids`` (ascending) maps to the lowest of them with
+    exactly its position, normal and uv, as MikkTSpace merges vertices (-0.0 equals 0.0).
+
+    Only the points the exact pass handles are welded: a duplicate changes
+    MikkTSpace's groups only where it joins fans, and a point whose fan
+    another point's triangles continue has an open fan of its own, so the fast
+    pass never certifies it. Returns an (N,) map, or an empty one without
+    duplicates.
+    """
+    rows = np.column_stack([inp.points[ids], inp.raw_normals[ids],
+                            inp.uv[ids]]).astype(np.float64) + 0.0
+    _, first, inverse = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+    if first.size == ids.size:
+        return np.zeros(0, np.int64)
+    vid = np.arange(inp.points.shape[0])
+    vid[ids] = ids[first][inverse.ravel()]
+    return vid
 
 
 def _normals(points, triangles, normals, zero, off):
@@ -305,15 +310,17 @@ class _Exact(NamedTuple):
 
 
 def _exact(inp, mask, *, full):
-    """Set up the exact pass at the (welded) points marked in ``mask`` (None: all)."""
+    """Set up the exact pass at the points marked in ``mask`` (None: all)."""
     m = inp.triangles.shape[0]
     if mask is None:
         faces = np.arange(m)
         verts = np.zeros(0, np.int64)
         n_lists = inp.points.shape[0]
+        inp = inp._replace(vid=_weld(inp, np.arange(n_lists)))
     else:
-        faces = _k.subset_faces(inp.triangles, inp.vid, mask, inp.threads)
         verts = np.flatnonzero(mask)
+        inp = inp._replace(vid=_weld(inp, verts))
+        faces = _k.subset_faces(inp.triangles, mask, inp.threads)
         n_lists = verts.size
     tface = np.empty((m, 3), np.float32)
     bface = np.empty((m if full else 0, 3), np.float32)
@@ -455,31 +462,29 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     """
     inp = _inputs(points, triangles, normals, uv)
     n = inp.points.shape[0]
-    tangents = np.empty((n, 3), np.float32)
-    bitangents = np.empty((n, 3), np.float32)
+    # the output arrays hold the sums first (see kernels.fan_sums)
+    tangents = np.zeros((n, 3), np.float32)
+    bitangents = np.zeros((n, 3), np.float32)
     handedness = np.empty(n, np.float32)
     # blocks of point ids that several threads reach get per-thread sums
     several = inp.touched.sum(axis=0) > 1
     slot = np.where(several, np.cumsum(several) - 1, -1).astype(np.int32)
     width = int(several.sum()) << _k.BLOCK_SHIFT
-    everywhere = several.all()
-    acc = np.zeros((0 if everywhere else n, 4), np.float32)
-    key = np.zeros(0 if everywhere else n, np.uint64)
     acc_o = np.zeros((inp.threads, width, 4), np.float32)
-    key_o = np.zeros((inp.threads, width), np.uint64)
-    _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.normals, inp.special, slot, acc, key,
-                acc_o, key_o)
+    key_o = np.zeros((inp.threads, width, 2), np.uint32)
+    tangents_u = tangents.view(np.uint32)
+    _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.normals, inp.special, slot, bitangents,
+                tangents, tangents_u, acc_o, key_o)
     exact = np.zeros(n, np.uint8)
-    _k.fan_finish(acc, key, acc_o, key_o, slot, inp.unit_normals, tangents, bitangents,
-                  handedness, exact)
-    del acc, key, acc_o, key_o
+    _k.fan_finish(acc_o, key_o, slot, inp.unit_normals, tangents, tangents_u, bitangents,
+                  handedness, exact, inp.threads)
+    del acc_o, key_o
     empty = np.zeros(0, np.int64)
     if not exact.any():
         return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, empty,
                              np.zeros((0, 3), np.float32), np.zeros(0, np.float32))
-    if inp.vid.size:
-        exact[inp.vid[exact.astype(bool)]] = 1
     ex = _exact(inp, exact, full=False)
+    inp = ex.inp
     mixed = np.zeros(ex.offsets.size - 1, np.uint8)
     _k.point_frames(inp.points, inp.triangles, inp.vid, inp.normals, inp.unit_normals,
                     ex.offsets, ex.corners, ex.flags, ex.tface, ex.largest, ex.verts,
