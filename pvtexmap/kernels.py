@@ -604,7 +604,6 @@ def smooth_normals(points, triangles, out):
             out[p, 2] /= length
 
 
-BLOCK_SHIFT = 12  # fan_sums keeps per-thread sums for blocks of 4096 point ids
 _U = np.uint64  # hot loops index with unsigned ints: no negative-index wraparound checks
 
 
@@ -627,36 +626,20 @@ def _check_normals(normals, lo, hi, low, high, inexact):
     return zero, off, loose
 
 
-@nb.njit(**_JIT)
-def _touch_blocks(triangles, lo, hi, here):
-    shift = _U(BLOCK_SHIFT)
-    for i in range(lo, hi):
-        f = _U(i)
-        here[_U(triangles[f, 0]) >> shift] = 1
-        here[_U(triangles[f, 1]) >> shift] = 1
-        here[_U(triangles[f, 2]) >> shift] = 1
-
-
 @nb.njit(parallel=True, **_JIT)
-def scan_inputs(normals, tolerance, triangles, inexact, touched):
-    """One pass over the inputs before the tangent passes.
+def scan_normals(normals, tolerance, inexact, n_threads):
+    """``inexact[p] = 1`` where the squared normal length is off 1 by more than 1e-5.
 
-    Per point: ``inexact[p] = 1`` where the squared normal length is off 1 by
-    more than 1e-5. Per thread share of the triangles (as in fan_sums):
-    ``touched[t, b] = 1`` for the blocks b of point ids it reaches. Returns
-    the number of zero normals, of other normals whose length is off 1 by more
-    than ``tolerance``, and of inexact ones.
+    Returns the number of zero normals, of other normals whose length is off 1
+    by more than ``tolerance``, and of inexact ones.
     """
     n = normals.shape[0]
-    m = triangles.shape[0]
-    n_threads = touched.shape[0]
     counts = np.zeros((n_threads, 3), np.int64)
     low = (1.0 - tolerance) ** 2
     high = (1.0 + tolerance) ** 2
     for th in nb.prange(n_threads):
         zero, off, loose = _check_normals(normals, th * n // n_threads,
                                           (th + 1) * n // n_threads, low, high, inexact)
-        _touch_blocks(triangles, th * m // n_threads, (th + 1) * m // n_threads, touched[th])
         counts[th, 0] = zero
         counts[th, 1] = off
         counts[th, 2] = loose
@@ -932,9 +915,10 @@ def _write_frame(out_t, out_b, out_w, row, tx, ty, tz, w, nx, ny, nz):
     out_t[row, 0] = tx
     out_t[row, 1] = ty
     out_t[row, 2] = tz
-    out_b[row, 0] = w * bx / length
-    out_b[row, 1] = w * by / length
-    out_b[row, 2] = w * bz / length
+    scale = w / length
+    out_b[row, 0] = bx * scale
+    out_b[row, 1] = by * scale
+    out_b[row, 2] = bz * scale
     out_w[row] = w
 
 
@@ -1133,9 +1117,7 @@ def resolve_any_orientation(triangles, vid, faces, verts, offsets, corners, flag
 # orientation, sum to zero), no triangle is without a tangent, and the
 # projected corner angles sum to 2 pi (a second closed fan would add its own
 # turn). Every other point goes to the exact per-point grouping
-# (point_frames / corner_frames). Threads add into one shared sum, except in
-# the range of point ids that several threads' triangles reach, which each
-# thread keeps to itself.
+# (point_frames / corner_frames).
 _FAST_MATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 _BLOCK = 256
 _HASH_PRESERVING = 0x9E3779B1  # two odd multipliers 2 apart: their difference maps
@@ -1176,51 +1158,56 @@ def _corner_sum(ax, ay, az, bx, by, bz, nx, ny, nz, tx, ty, tz, cx, cy, cz):
 
 
 @nb.njit(inline="always")
-def _fan_add(tsum, extra, extra_u, acc_o, key_o, slot, th, p, out, base, count, hashed):
-    p = _U(p)
-    s = slot[p >> _U(BLOCK_SHIFT)]
-    if s >= 0:
-        q = _U((np.int64(s) << BLOCK_SHIFT) | np.int64(p & _U((1 << BLOCK_SHIFT) - 1)))
-        acc_o[th, q, 0] += out[base, 0]
-        acc_o[th, q, 1] += out[base + 1, 0]
-        acc_o[th, q, 2] += out[base + 2, 0]
-        acc_o[th, q, 3] += out[base + 3, 0]
-        key_o[th, q, 0] += count
-        key_o[th, q, 1] += hashed
-    else:
+def _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, th, count, p, out, base, hashed):
+    """Add a corner's sums at p, or queue them when another thread owns p.
+
+    Returns the new queue length."""
+    if plo <= p < phi:
         tsum[p, 0] += out[base, 0]
         tsum[p, 1] += out[base + 1, 0]
         tsum[p, 2] += out[base + 2, 0]
         extra[p, 0] += out[base + 3, 0]
-        extra_u[p, 1] += count
-        extra_u[p, 2] += hashed
+        extra_u[p, 1] += hashed
+        return count
+    fidx[th, count] = p
+    fval[th, count, 0] = out[base, 0]
+    fval[th, count, 1] = out[base + 1, 0]
+    fval[th, count, 2] = out[base + 2, 0]
+    fval[th, count, 3] = out[base + 3, 0]
+    fkey[th, count] = hashed
+    return count + 1
 
 
 @nb.njit(parallel=True, fastmath=_FAST_MATH, **_JIT)
-def fan_sums(points, triangles, uv, normals, special, slot, tsum, extra, extra_u, acc_o, key_o):
+def fan_sums(points, triangles, uv, normals, special, tsum, extra, extra_u, fidx, fval, fkey,
+             fcount):
     """Sums of the certified fast pass (see the section notes).
 
     Per point: ``tsum`` (N, 3) float32 the weighted projected tangents;
-    ``extra`` (N, 3) float32 the angle sum in column 0, and through its uint32
-    view ``extra_u`` the number of mirrored corners (column 1) and the hash sum
-    (column 2). (The caller passes its output arrays, so no scratch memory is
-    touched.) Points in a block b (of 4096 ids) with ``slot[b] = s >= 0``, one
-    that several threads reach, go to thread t's ``acc_o[t, q]`` (T, angle)
-    and ``key_o[t, q]`` (count, hash) instead (``q = 4096 s + p % 4096``). All
-    zeroed on entry. Points marked in ``special`` (may be empty) make their
-    triangles doubtful. The thread shares of the triangles are those of
-    scan_inputs.
+    ``extra`` (N, 3) float32 the angle sum in column 0 (angles of mirrored
+    corners count negative), and through its uint32 view ``extra_u`` the hash
+    sum in column 1; all zeroed on entry (the caller passes its output arrays,
+    so no scratch memory is touched). Thread t takes the triangles
+    ``t M / threads ..`` and owns the points ``t N / threads ..``: corners at
+    its own points it adds, the others it queues in ``fidx[t]``, ``fval[t]``,
+    ``fkey[t]`` (``fcount[t]`` of them; room for 3 per triangle) for
+    :func:`fan_finish`, so no two threads add to one point. Points marked in
+    ``special`` (may be empty) make their triangles doubtful.
     """
     m = triangles.shape[0]
-    n_threads = acc_o.shape[0]
+    n = tsum.shape[0]
+    n_threads = fcount.shape[0]
     any_special = special.shape[0] > 0
     for th in nb.prange(n_threads):
         lo = th * m // n_threads
         hi = (th + 1) * m // n_threads
+        plo = _U(th * n // n_threads)
+        phi = _U((th + 1) * n // n_threads)
         g = np.empty((19, _BLOCK), np.float32)
         out = np.empty((12, _BLOCK), np.float32)
         mirrored = np.empty(_BLOCK, np.uint8)
         marked = np.zeros(_BLOCK, np.uint8)
+        count = 0
         for start in range(lo, hi, _BLOCK):
             size = min(_BLOCK, hi - start)
             for t in range(size):  # unsigned indices: no negative-index checks
@@ -1292,99 +1279,83 @@ def fan_sums(points, triangles, uv, normals, special, slot, tsum, extra, extra_u
                 out[0, t] = r0
                 out[1, t] = r1
                 out[2, t] = r2
-                out[3, t] = r3 + penalty
+                out[3, t] = sign * r3 + penalty
                 r0, r1, r2, r3 = _corner_sum(-e1x, -e1y, -e1z, fx, fy, fz, g[9, t], g[10, t],
                                              g[11, t], tx, ty, tz, cx, cy, cz)
                 out[4, t] = r0
                 out[5, t] = r1
                 out[6, t] = r2
-                out[7, t] = r3 + penalty
+                out[7, t] = sign * r3 + penalty
                 r0, r1, r2, r3 = _corner_sum(-fx, -fy, -fz, -e2x, -e2y, -e2z, g[12, t], g[13, t],
                                              g[14, t], tx, ty, tz, cx, cy, cz)
                 out[8, t] = r0
                 out[9, t] = r1
                 out[10, t] = r2
-                out[11, t] = r3 + penalty
+                out[11, t] = sign * r3 + penalty
             for t in range(size):
                 f = _U(start + t)
                 if any_special and marked[t]:
                     out[3, t] += np.float32(_DOUBTFUL)
                     out[7, t] += np.float32(_DOUBTFUL)
                     out[11, t] += np.float32(_DOUBTFUL)
-                a = triangles[f, 0]
-                b = triangles[f, 1]
-                c = triangles[f, 2]
+                a = _U(triangles[f, 0])
+                b = _U(triangles[f, 1])
+                c = _U(triangles[f, 2])
                 mult = np.uint32(_HASH_MIRRORED if mirrored[t] else _HASH_PRESERVING)
                 ha = np.uint32(a) * mult
                 hb = np.uint32(b) * mult
                 hc = np.uint32(c) * mult
-                count = np.uint32(mirrored[t])
                 col = out[:, t:]
-                _fan_add(tsum, extra, extra_u, acc_o, key_o, slot, th, a, col, 0, count,
-                         np.uint32(hb - hc))
-                _fan_add(tsum, extra, extra_u, acc_o, key_o, slot, th, b, col, 4, count,
-                         np.uint32(hc - ha))
-                _fan_add(tsum, extra, extra_u, acc_o, key_o, slot, th, c, col, 8, count,
-                         np.uint32(ha - hb))
+                count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, th, count, a,
+                                 col, 0, np.uint32(hb - hc))
+                count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, th, count, b,
+                                 col, 4, np.uint32(hc - ha))
+                count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, th, count, c,
+                                 col, 8, np.uint32(ha - hb))
+        fcount[th] = count
 
 
-@nb.njit(**_JIT)
-def _finish_range(acc_o, key_o, slot, unit_normals, out_t, out_t_u, out_b, out_w, exact, lo, hi):
-    """fan_finish for the points lo..hi."""
-    n_threads = acc_o.shape[0]
-    for i in range(lo, hi):
-        p = _U(i)
-        s = slot[p >> _U(BLOCK_SHIFT)]
-        if s >= 0:
-            q = _U((np.int64(s) << BLOCK_SHIFT) | (i & ((1 << BLOCK_SHIFT) - 1)))
-            tx = 0.0
-            ty = 0.0
-            tz = 0.0
-            angle = 0.0
-            mirrored = np.uint32(0)
-            hashed = np.uint32(0)
-            for th in range(n_threads):
-                tx += acc_o[th, q, 0]
-                ty += acc_o[th, q, 1]
-                tz += acc_o[th, q, 2]
-                angle += acc_o[th, q, 3]
-                mirrored += key_o[th, q, 0]
-                hashed += key_o[th, q, 1]
-        else:
+@nb.njit(parallel=True, **_JIT)
+def fan_finish(unit_normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fkey, fcount):
+    """Frames of the certified points and of unused ones (fallback, w = +1), in place.
+
+    ``out_b`` and ``out_t``/``out_t_u`` hold fan_sums' ``tsum`` and
+    ``extra``/``extra_u`` on entry; each thread first adds the queued corners
+    at its points. Points left to the exact pass get ``exact[p] = 1`` (and
+    the fallback frame until it replaces it).
+    """
+    n = unit_normals.shape[0]
+    n_threads = fcount.shape[0]
+    for th in nb.prange(n_threads):
+        plo = _U(th * n // n_threads)
+        phi = _U((th + 1) * n // n_threads)
+        for src in range(n_threads):
+            for k in range(fcount[src]):
+                p = _U(fidx[src, k])
+                if plo <= p < phi:
+                    out_b[p, 0] += fval[src, k, 0]
+                    out_b[p, 1] += fval[src, k, 1]
+                    out_b[p, 2] += fval[src, k, 2]
+                    out_t[p, 0] += fval[src, k, 3]
+                    out_t_u[p, 1] += fkey[src, k]
+        for i in range(th * n // n_threads, (th + 1) * n // n_threads):
+            p = _U(i)
             tx = np.float64(out_b[p, 0])
             ty = np.float64(out_b[p, 1])
             tz = np.float64(out_b[p, 2])
             angle = np.float64(out_t[p, 0])
-            mirrored = out_t_u[p, 1]
-            hashed = out_t_u[p, 2]
-        nx = np.float64(unit_normals[p, 0])
-        ny = np.float64(unit_normals[p, 1])
-        nz = np.float64(unit_normals[p, 2])
-        if angle == 0.0 and hashed == 0 and mirrored == 0:  # no corners
-            _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
-            continue
-        if hashed != 0 or abs(angle - 2.0 * math.pi) > _ANGLE_TOLERANCE:
-            exact[p] = 1
-            _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
-            continue
-        length = math.sqrt(tx * tx + ty * ty + tz * tz)
-        if length > 0.0:
-            tx /= length
-            ty /= length
-            tz /= length
-        _write_frame(out_t, out_b, out_w, p, tx, ty, tz, -1.0 if mirrored else 1.0,
-                     nx, ny, nz)
-
-
-@nb.njit(parallel=True, **_JIT)
-def fan_finish(acc_o, key_o, slot, unit_normals, out_t, out_t_u, out_b, out_w, exact, n_threads):
-    """Frames of the certified points and of unused ones (fallback, w = +1), in place.
-
-    ``out_b`` and ``out_t``/``out_t_u`` hold fan_sums' ``tsum`` and
-    ``extra``/``extra_u`` on entry. Points left to the exact pass get
-    ``exact[p] = 1`` (and the fallback frame until it replaces it).
-    """
-    n = unit_normals.shape[0]
-    for th in nb.prange(n_threads):
-        _finish_range(acc_o, key_o, slot, unit_normals, out_t, out_t_u, out_b, out_w, exact,
-                      th * n // n_threads, (th + 1) * n // n_threads)
+            hashed = out_t_u[p, 1]
+            nx = np.float64(unit_normals[p, 0])
+            ny = np.float64(unit_normals[p, 1])
+            nz = np.float64(unit_normals[p, 2])
+            if angle == 0.0 and hashed == 0:  # no corners
+                _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
+                continue
+            if hashed != 0 or abs(abs(angle) - 2.0 * math.pi) > _ANGLE_TOLERANCE:
+                exact[p] = 1
+                _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
+                continue
+            length = math.sqrt(tx * tx + ty * ty + tz * tz)
+            inv = 1.0 / length if length > 0.0 else 0.0
+            _write_frame(out_t, out_b, out_w, p, tx * inv, ty * inv, tz * inv,
+                         1.0 if angle > 0.0 else -1.0, nx, ny, nz)

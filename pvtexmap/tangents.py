@@ -223,7 +223,6 @@ class _Inputs(NamedTuple):
     unit_normals: np.ndarray  # what B is built from
     special: np.ndarray  # points the fast pass leaves to the exact one (empty: none)
     threads: int
-    touched: np.ndarray  # (threads, blocks of 4096 point ids) reached by each thread
     vid: np.ndarray = np.zeros(0, np.int64)  # welded ids (empty: every point is its own)
 
 
@@ -236,11 +235,10 @@ def _inputs(points, triangles, normals, uv):
     uv = _as_uv(uv, n)
     threads = numba.get_num_threads()
     inexact = np.empty(n, np.uint8)
-    touched = np.zeros((threads, (n >> _k.BLOCK_SHIFT) + 1), np.uint8)
-    zero, off, loose = _k.scan_inputs(raw, _UNIT_TOLERANCE, triangles, inexact, touched)
+    zero, off, loose = _k.scan_normals(raw, _UNIT_TOLERANCE, inexact, threads)
     mikk, unit = _normals(points, triangles, raw, zero, off)
     special = inexact if loose else np.empty(0, np.uint8)
-    return _Inputs(points, triangles, uv, raw, mikk, unit, special, threads, touched)
+    return _Inputs(points, triangles, uv, raw, mikk, unit, special, threads)
 
 
 def _weld(inp, ids):
@@ -466,19 +464,19 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     tangents = np.zeros((n, 3), np.float32)
     bitangents = np.zeros((n, 3), np.float32)
     handedness = np.empty(n, np.float32)
-    # blocks of point ids that several threads reach get per-thread sums
-    several = inp.touched.sum(axis=0) > 1
-    slot = np.where(several, np.cumsum(several) - 1, -1).astype(np.int32)
-    width = int(several.sum()) << _k.BLOCK_SHIFT
-    acc_o = np.zeros((inp.threads, width, 4), np.float32)
-    key_o = np.zeros((inp.threads, width, 2), np.uint32)
     tangents_u = tangents.view(np.uint32)
-    _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.normals, inp.special, slot, bitangents,
-                tangents, tangents_u, acc_o, key_o)
+    # corners at points of another thread wait in queues (only their used part is touched)
+    room = 3 * (-(-inp.triangles.shape[0] // inp.threads))
+    fidx = np.empty((inp.threads, room), np.int64)
+    fval = np.empty((inp.threads, room, 4), np.float32)
+    fkey = np.empty((inp.threads, room), np.uint32)
+    fcount = np.zeros(inp.threads, np.int64)
+    _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.normals, inp.special, bitangents,
+                tangents, tangents_u, fidx, fval, fkey, fcount)
     exact = np.zeros(n, np.uint8)
-    _k.fan_finish(acc_o, key_o, slot, inp.unit_normals, tangents, tangents_u, bitangents,
-                  handedness, exact, inp.threads)
-    del acc_o, key_o
+    _k.fan_finish(inp.unit_normals, tangents, tangents_u, bitangents, handedness, exact, fidx,
+                  fval, fkey, fcount)
+    del fidx, fval, fkey
     empty = np.zeros(0, np.int64)
     if not exact.any():
         return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, empty,
