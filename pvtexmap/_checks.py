@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def as_points(points, name="points"):
+def as_points(points, name="points", *, check_finite=True):
     """Return ``points`` as a finite ``(N, 3)`` float array (no copy when possible).
 
     Parameters
@@ -19,6 +19,9 @@ def as_points(points, name="points"):
         Point coordinates.
     name : str, optional
         Name used in error messages.
+    check_finite : bool, optional
+        ``False`` leaves the NaN/inf check to a kernel that checks it anyway
+        (and calls this again to raise the message).
 
     Returns
     -------
@@ -34,7 +37,7 @@ def as_points(points, name="points"):
         raise ValueError(f"{name} must have shape (N, 3), got {arr.shape}")
     if arr.shape[0] == 0:
         raise ValueError(f"{name} is empty; the mesh has no points to map")
-    if not np.isfinite(arr).all():
+    if check_finite and not np.isfinite(arr).all():
         bad = int(np.count_nonzero(~np.isfinite(arr).all(axis=1)))
         raise ValueError(
             f"{name} contains {bad} point(s) with NaN or infinite coordinates; "
