@@ -431,7 +431,8 @@ def triangle_frames(points, triangles, uv, faces, tangents, bitangents, magnitud
     With ``unit`` the rows are ``T/|T|``, ``B/|B|`` and ``magnitudes`` gets
     ``(|T|, |B|)`` (MikkTSpace's vOs, vOt, fMagS, fMagT); otherwise T and B as
     they are. Triangles flagged FRAME_ANY get zero rows. Only the triangles
-    ``faces`` are computed (rows of the outputs indexed by triangle id).
+    ``faces`` are computed: row q of the outputs is triangle ``faces[q]``
+    (``flags`` is indexed by triangle id).
     ``bitangents`` and ``magnitudes`` may have 0 rows to skip them.
     """
     want_b = bitangents.shape[0] > 0
@@ -484,16 +485,16 @@ def triangle_frames(points, triangles, uv, faces, tangents, bitangents, magnitud
         else:
             st = 1.0 / det
             sb = st
-        tangents[f, 0] = tx * st
-        tangents[f, 1] = ty * st
-        tangents[f, 2] = tz * st
+        tangents[q, 0] = tx * st
+        tangents[q, 1] = ty * st
+        tangents[q, 2] = tz * st
         if want_b:
-            bitangents[f, 0] = bx * sb
-            bitangents[f, 1] = by * sb
-            bitangents[f, 2] = bz * sb
+            bitangents[q, 0] = bx * sb
+            bitangents[q, 1] = by * sb
+            bitangents[q, 2] = bz * sb
         if want_mag:
-            magnitudes[f, 0] = lt / adet if usable else 0.0
-            magnitudes[f, 1] = lb / adet if usable else 0.0
+            magnitudes[q, 0] = lt / adet if usable else 0.0
+            magnitudes[q, 1] = lb / adet if usable else 0.0
         flags[f] = flag
 
 
@@ -605,45 +606,6 @@ def smooth_normals(points, triangles, out):
 
 
 _U = np.uint64  # hot loops index with unsigned ints: no negative-index wraparound checks
-
-
-@nb.njit(**_JIT)
-def _check_normals(normals, lo, hi, low, high, inexact):
-    zero = 0
-    off = 0
-    loose = 0
-    for i in range(lo, hi):
-        p = _U(i)
-        x = np.float64(normals[p, 0])
-        y = np.float64(normals[p, 1])
-        z = np.float64(normals[p, 2])
-        length2 = x * x + y * y + z * z
-        zero += length2 == 0.0
-        off += length2 != 0.0 and (length2 < low or length2 > high)
-        bad = abs(length2 - 1.0) > 1e-5
-        inexact[p] = bad
-        loose += bad
-    return zero, off, loose
-
-
-@nb.njit(parallel=True, **_JIT)
-def scan_normals(normals, tolerance, inexact, n_threads):
-    """``inexact[p] = 1`` where the squared normal length is off 1 by more than 1e-5.
-
-    Returns the number of zero normals, of other normals whose length is off 1
-    by more than ``tolerance``, and of inexact ones.
-    """
-    n = normals.shape[0]
-    counts = np.zeros((n_threads, 3), np.int64)
-    low = (1.0 - tolerance) ** 2
-    high = (1.0 + tolerance) ** 2
-    for th in nb.prange(n_threads):
-        zero, off, loose = _check_normals(normals, th * n // n_threads,
-                                          (th + 1) * n // n_threads, low, high, inexact)
-        counts[th, 0] = zero
-        counts[th, 1] = off
-        counts[th, 2] = loose
-    return counts[:, 0].sum(), counts[:, 1].sum(), counts[:, 2].sum()
 
 
 @nb.njit(parallel=True, **_JIT)
@@ -830,12 +792,14 @@ def _group_fan(v, offsets, corners, flags, nbl, nbr, grp, orient, stack):
 
 
 @nb.njit(**_JIT)
-def _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, flags, tface,
-                bface, mags, grp, acc):
+def _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, flags, faces,
+                tface, bface, mags, grp, acc):
     """Sum per group what MikkTSpace sums: angle-weighted, normal-projected unit tangents.
 
     ``acc[g]`` gets (T, B, mag_s, mag_t, angle sum); B and the magnitudes only
-    when ``bface`` has rows. v is the index of the corner list, pv the point. T and B are normalized at the end (zero stays zero).
+    when ``bface`` has rows. v is the index of the corner list, pv the point;
+    the triangle data rows are those of ``faces`` (ascending; empty: by id).
+    T and B are normalized at the end (zero stays zero).
     """
     s = offsets[v]
     k = offsets[v + 1] - s
@@ -853,9 +817,10 @@ def _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, f
         i = c - 3 * f
         angle = _corner_angle(points, triangles[f, (i + 2) % 3], triangles[f, i],
                               triangles[f, (i + 1) % 3], nx, ny, nz)
-        tx = np.float64(tface[f, 0])
-        ty = np.float64(tface[f, 1])
-        tz = np.float64(tface[f, 2])
+        r = _local(faces, f)
+        tx = np.float64(tface[r, 0])
+        ty = np.float64(tface[r, 1])
+        tz = np.float64(tface[r, 2])
         d = tx * nx + ty * ny + tz * nz
         tx -= d * nx
         ty -= d * ny
@@ -867,9 +832,9 @@ def _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, f
             acc[g, 1] += w * ty
             acc[g, 2] += w * tz
         if full:
-            bx = np.float64(bface[f, 0])
-            by = np.float64(bface[f, 1])
-            bz = np.float64(bface[f, 2])
+            bx = np.float64(bface[r, 0])
+            by = np.float64(bface[r, 1])
+            bz = np.float64(bface[r, 2])
             d = bx * nx + by * ny + bz * nz
             bx -= d * nx
             by -= d * ny
@@ -880,8 +845,8 @@ def _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, f
                 acc[g, 3] += w * bx
                 acc[g, 4] += w * by
                 acc[g, 5] += w * bz
-            acc[g, 6] += angle * mags[f, 0]
-            acc[g, 7] += angle * mags[f, 1]
+            acc[g, 6] += angle * mags[r, 0]
+            acc[g, 7] += angle * mags[r, 1]
             acc[g, 8] += angle
     for g in range(n_groups):
         for base in (0, 3):
@@ -935,8 +900,8 @@ def bitangents(unit_normals, rows, tangents, handedness, out_b):
 
 
 @nb.njit(parallel=True, **_JIT)
-def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, tface,
-                 largest, verts, out_t, out_b, out_w, mixed, n_threads):
+def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, faces,
+                 tface, largest, verts, out_t, out_b, out_w, mixed, n_threads):
     """Frames of the listed points (see corner_lists) whose corners form one MikkTSpace group.
 
     Points with no corners are skipped. Points whose
@@ -981,15 +946,15 @@ def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners
             if not simple:
                 mixed[v] = 1
                 continue
-            _fan_frames(v, pv, 1, points, triangles, normals, offsets, corners, flags, tface,
-                        empty_b, empty_m, grp, acc)
+            _fan_frames(v, pv, 1, points, triangles, normals, offsets, corners, flags, faces,
+                        tface, empty_b, empty_m, grp, acc)
             _write_frame(out_t, out_b, out_w, pv, acc[0, 0], acc[0, 1], acc[0, 2],
                          1.0 if orient[0] else -1.0, nx, ny, nz)
 
 
 @nb.njit(parallel=True, **_JIT)
-def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, tface,
-                  bface, mags, largest, verts, lists, out_offsets, out_t, out_b, out_w, out_mb,
+def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, faces,
+                  tface, bface, mags, largest, verts, lists, out_offsets, out_t, out_b, out_w, out_mb,
                   out_mag, n_threads):
     """Per-corner frames at the listed points ``lists`` (indices of corner_lists' lists).
 
@@ -1023,7 +988,7 @@ def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corner
             _pair_fan(v, triangles, vid, offsets, corners, nbl, nbr, keys)
             n_groups = _group_fan(v, offsets, corners, flags, nbl, nbr, grp, orient, stack)
             _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, flags,
-                        tface, bface, mags, grp, acc)
+                        faces, tface, bface, mags, grp, acc)
             for j in range(k):
                 row = out_offsets[iv] + j
                 g = grp[j]
@@ -1158,16 +1123,19 @@ def _corner_sum(ax, ay, az, bx, by, bz, nx, ny, nz, tx, ty, tz, cx, cy, cz):
 
 
 @nb.njit(inline="always")
-def _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, th, count, p, out, base, hashed):
-    """Add a corner's sums at p, or queue them when another thread owns p.
-
-    Returns the new queue length."""
+def _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, exact, th, count, p, out, base,
+             hashed):
+    """Add a corner's sums at p, or queue them when another thread owns p (or, with the
+    queue full, leave p to the exact pass). Returns the new queue length."""
     if plo <= p < phi:
         tsum[p, 0] += out[base, 0]
         tsum[p, 1] += out[base + 1, 0]
         tsum[p, 2] += out[base + 2, 0]
         extra[p, 0] += out[base + 3, 0]
         extra_u[p, 1] += hashed
+        return count
+    if count == fidx.shape[1]:
+        exact[p] = 1  # the same value from any thread
         return count
     fidx[th, count] = p
     fval[th, count, 0] = out[base, 0]
@@ -1179,25 +1147,31 @@ def _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, th, count, p, out
 
 
 @nb.njit(parallel=True, fastmath=_FAST_MATH, **_JIT)
-def fan_sums(points, triangles, uv, normals, special, tsum, extra, extra_u, fidx, fval, fkey,
-             fcount):
+def fan_sums(points, triangles, uv, normals, tsum, extra, extra_u, fidx, fval, fkey, fcount,
+             exact, status):
     """Sums of the certified fast pass (see the section notes).
 
     Per point: ``tsum`` (N, 3) float32 the weighted projected tangents;
     ``extra`` (N, 3) float32 the angle sum in column 0 (angles of mirrored
     corners count negative), and through its uint32 view ``extra_u`` the hash
-    sum in column 1; all zeroed on entry (the caller passes its output arrays,
-    so no scratch memory is touched). Thread t takes the triangles
+    sum in column 1 (the caller passes its output arrays, so no scratch memory
+    is touched; each thread zeroes its points' rows first). Thread t takes the triangles
     ``t M / threads ..`` and owns the points ``t N / threads ..``: corners at
     its own points it adds, the others it queues in ``fidx[t]``, ``fval[t]``,
-    ``fkey[t]`` (``fcount[t]`` of them; room for 3 per triangle) for
-    :func:`fan_finish`, so no two threads add to one point. Points marked in
-    ``special`` (may be empty) make their triangles doubtful.
+    ``fkey[t]`` (``fcount[t]`` of them) for :func:`fan_finish`, so no two
+    threads add to one point; past the queue's room a point gets
+    ``exact[p] = 1`` instead. Corners whose
+    normal is not unit to 1e-5 (squared) make their triangle doubtful.
+
+    The inputs are checked on the way: ``status[t]`` counts thread t's
+    triangles with a point id outside ``0..N-1`` (they are skipped, nothing
+    is read for them) and those with a NaN or infinite value (or one too
+    large for float32); both are skipped.
     """
     m = triangles.shape[0]
     n = tsum.shape[0]
     n_threads = fcount.shape[0]
-    any_special = special.shape[0] > 0
+    n_u = _U(n)
     for th in nb.prange(n_threads):
         lo = th * m // n_threads
         hi = (th + 1) * m // n_threads
@@ -1206,8 +1180,18 @@ def fan_sums(points, triangles, uv, normals, special, tsum, extra, extra_u, fidx
         g = np.empty((19, _BLOCK), np.float32)
         out = np.empty((12, _BLOCK), np.float32)
         mirrored = np.empty(_BLOCK, np.uint8)
-        marked = np.zeros(_BLOCK, np.uint8)
+        for i in range(plo, phi):  # zero this thread's sums (first touch of the pages)
+            tsum[i, 0] = 0.0
+            tsum[i, 1] = 0.0
+            tsum[i, 2] = 0.0
+            extra[i, 0] = 0.0
+            extra_u[i, 1] = 0
+        invalid = np.zeros(_BLOCK, np.uint8)
+        check = np.empty(_BLOCK, np.float32)  # NaN or inf when any input of the triangle is
+        check_bits = check.view(np.uint32)  # (read as bits: fastmath folds isfinite away)
         count = 0
+        bad_ids = 0
+        bad_values = 0
         for start in range(lo, hi, _BLOCK):
             size = min(_BLOCK, hi - start)
             for t in range(size):  # unsigned indices: no negative-index checks
@@ -1215,6 +1199,9 @@ def fan_sums(points, triangles, uv, normals, special, tsum, extra, extra_u, fidx
                 a = _U(triangles[f, 0])
                 b = _U(triangles[f, 1])
                 c = _U(triangles[f, 2])
+                invalid[t] = (a >= n_u) | (b >= n_u) | (c >= n_u)  # negative ids too
+                if invalid[t]:
+                    a = b = c = _U(0)
                 x0 = np.float64(points[a, 0])
                 y0 = np.float64(points[a, 1])
                 z0 = np.float64(points[a, 2])
@@ -1239,8 +1226,6 @@ def fan_sums(points, triangles, uv, normals, special, tsum, extra, extra_u, fidx
                 g[16, t] = uv[b, 1] - v0
                 g[17, t] = uv[c, 0] - u0
                 g[18, t] = uv[c, 1] - v0
-                if any_special:
-                    marked[t] = special[a] | special[b] | special[c]
             for t in range(size):
                 e1x = g[0, t]
                 e1y = g[1, t]
@@ -1268,10 +1253,17 @@ def fan_sums(points, triangles, uv, normals, special, tsum, extra, extra_u, fidx
                 lf = fx * fx + fy * fy + fz * fz
                 lt = tx * tx + ty * ty + tz * tz
                 # anything near a degenerate case is left to the exact pass
+                n0 = g[6, t] * g[6, t] + g[7, t] * g[7, t] + g[8, t] * g[8, t]
+                n1 = g[9, t] * g[9, t] + g[10, t] * g[10, t] + g[11, t] * g[11, t]
+                n2 = g[12, t] * g[12, t] + g[13, t] * g[13, t] + g[14, t] * g[14, t]
                 doubtful = ((abs(det) <= np.float32(1e-5) * (abs(du1 * dv2) + abs(dv1 * du2)))
                             | (cx * cx + cy * cy + cz * cz <= np.float32(1e-10) * l1 * l2)
                             | (min(l1, min(l2, lf)) <= np.float32(1e-30))
-                            | (lt <= np.float32(1e-30)) | (lt >= np.float32(1e30)))
+                            | (lt <= np.float32(1e-30)) | (lt >= np.float32(1e30))
+                            | (abs(n0 - np.float32(1.0)) > np.float32(1e-5))
+                            | (abs(n1 - np.float32(1.0)) > np.float32(1e-5))
+                            | (abs(n2 - np.float32(1.0)) > np.float32(1e-5)))
+                check[t] = det + lt + l1 + l2 + n0 + n1 + n2
                 penalty = np.float32(_DOUBTFUL) if doubtful else np.float32(0.0)
                 mirrored[t] = 0 if det > 0 else 1
                 r0, r1, r2, r3 = _corner_sum(e2x, e2y, e2z, e1x, e1y, e1z, g[6, t], g[7, t],
@@ -1294,10 +1286,12 @@ def fan_sums(points, triangles, uv, normals, special, tsum, extra, extra_u, fidx
                 out[11, t] = sign * r3 + penalty
             for t in range(size):
                 f = _U(start + t)
-                if any_special and marked[t]:
-                    out[3, t] += np.float32(_DOUBTFUL)
-                    out[7, t] += np.float32(_DOUBTFUL)
-                    out[11, t] += np.float32(_DOUBTFUL)
+                if (check_bits[t] & np.uint32(0x7F800000)) == np.uint32(0x7F800000):
+                    invalid[t] |= 2
+                if invalid[t]:
+                    bad_ids += invalid[t] & 1
+                    bad_values += invalid[t] >> 1
+                    continue
                 a = _U(triangles[f, 0])
                 b = _U(triangles[f, 1])
                 c = _U(triangles[f, 2])
@@ -1306,26 +1300,30 @@ def fan_sums(points, triangles, uv, normals, special, tsum, extra, extra_u, fidx
                 hb = np.uint32(b) * mult
                 hc = np.uint32(c) * mult
                 col = out[:, t:]
-                count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, th, count, a,
-                                 col, 0, np.uint32(hb - hc))
-                count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, th, count, b,
-                                 col, 4, np.uint32(hc - ha))
-                count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, th, count, c,
-                                 col, 8, np.uint32(ha - hb))
+                count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, exact, th,
+                                 count, a, col, 0, np.uint32(hb - hc))
+                count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, exact, th,
+                                 count, b, col, 4, np.uint32(hc - ha))
+                count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, exact, th,
+                                 count, c, col, 8, np.uint32(ha - hb))
         fcount[th] = count
+        status[th, 0] = bad_ids
+        status[th, 1] = bad_values
 
 
 @nb.njit(parallel=True, **_JIT)
-def fan_finish(unit_normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fkey, fcount):
+def fan_finish(normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fkey, fcount):
     """Frames of the certified points and of unused ones (fallback, w = +1), in place.
 
     ``out_b`` and ``out_t``/``out_t_u`` hold fan_sums' ``tsum`` and
     ``extra``/``extra_u`` on entry; each thread first adds the queued corners
-    at its points. Points left to the exact pass get ``exact[p] = 1`` (and
-    the fallback frame until it replaces it).
+    at its points. Points left to the exact pass (``exact`` may be set
+    already) get ``exact[p] = 1`` (and the fallback frame until it replaces
+    it). Returns the number of NaN or infinite normals.
     """
-    n = unit_normals.shape[0]
+    n = normals.shape[0]
     n_threads = fcount.shape[0]
+    bad = np.zeros(n_threads, np.int64)
     for th in nb.prange(n_threads):
         plo = _U(th * n // n_threads)
         phi = _U((th + 1) * n // n_threads)
@@ -1345,13 +1343,23 @@ def fan_finish(unit_normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fk
             tz = np.float64(out_b[p, 2])
             angle = np.float64(out_t[p, 0])
             hashed = out_t_u[p, 1]
-            nx = np.float64(unit_normals[p, 0])
-            ny = np.float64(unit_normals[p, 1])
-            nz = np.float64(unit_normals[p, 2])
-            if angle == 0.0 and hashed == 0:  # no corners
+            nx = np.float64(normals[p, 0])
+            ny = np.float64(normals[p, 1])
+            nz = np.float64(normals[p, 2])
+            length2 = nx * nx + ny * ny + nz * nz
+            if not math.isfinite(length2):
+                bad[th] += 1
+                nx, ny, nz, length2 = 0.0, 0.0, 1.0, 1.0
+            if abs(length2 - 1.0) > 1e-5:  # certified points have unit normals
+                if length2 > 0.0:
+                    inv = 1.0 / math.sqrt(length2)
+                    nx, ny, nz = nx * inv, ny * inv, nz * inv
+                else:
+                    nx, ny, nz = 0.0, 0.0, 1.0
+            if angle == 0.0 and hashed == 0 and not exact[p]:  # no corners
                 _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
                 continue
-            if hashed != 0 or abs(abs(angle) - 2.0 * math.pi) > _ANGLE_TOLERANCE:
+            if exact[p] or hashed != 0 or abs(abs(angle) - 2.0 * math.pi) > _ANGLE_TOLERANCE:
                 exact[p] = 1
                 _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
                 continue
@@ -1359,3 +1367,4 @@ def fan_finish(unit_normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fk
             inv = 1.0 / length if length > 0.0 else 0.0
             _write_frame(out_t, out_b, out_w, p, tx * inv, ty * inv, tz * inv,
                          1.0 if angle > 0.0 else -1.0, nx, ny, nz)
+    return bad.sum()

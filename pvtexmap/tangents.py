@@ -100,7 +100,7 @@ class CornerFrames(NamedTuple):
     handedness: np.ndarray
 
 
-def _as_uv(uv, n_points):
+def _as_uv(uv, n_points, *, check_finite=True):
     arr = np.asarray(uv)
     if arr.dtype.kind not in "fiu":
         raise TypeError(f"uv must be a numeric (N, 2) array, got dtype {arr.dtype}")
@@ -111,7 +111,7 @@ def _as_uv(uv, n_points):
             f"uv must have shape ({n_points}, 2) (one (u, v) per point), got {arr.shape}"
         )
     arr = arr[:, :2]
-    if not np.isfinite(arr).all():
+    if check_finite and not np.isfinite(arr).all():
         raise ValueError(
             "texture coordinates contain NaN or infinite values; recompute them "
             "(for example with mesh.texmap.planar())"
@@ -119,8 +119,8 @@ def _as_uv(uv, n_points):
     return arr
 
 
-def _as_normals(normals, n_points):
-    arr = as_points(normals, "normals")
+def _as_normals(normals, n_points, *, check_finite=True):
+    arr = as_points(normals, "normals", check_finite=check_finite)
     if arr.shape[0] != n_points:
         raise ValueError(
             f"normals must have one row per point ({n_points}), got {arr.shape[0]}"
@@ -210,35 +210,71 @@ def smooth_normals(points, triangles):
 
 
 _UNIT_TOLERANCE = 1e-3
+_QUEUE_ROOM = 1 << 16  # least room per thread for corners at another thread's points
 
 
 class _Inputs(NamedTuple):
-    """Checked inputs shared by the passes."""
+    """Inputs shared by the passes."""
 
+    given: tuple  # the arguments as passed (to raise the checks' messages)
     points: np.ndarray
     triangles: np.ndarray
     uv: np.ndarray
     raw_normals: np.ndarray  # as given (what points are welded by)
-    normals: np.ndarray  # what the tangents are projected on (MikkTSpace's)
-    unit_normals: np.ndarray  # what B is built from
-    special: np.ndarray  # points the fast pass leaves to the exact one (empty: none)
     threads: int
+    normals: np.ndarray  # what the exact pass projects on (MikkTSpace's), see _normals
+    unit_normals: np.ndarray  # what it builds B from
     vid: np.ndarray = np.zeros(0, np.int64)  # welded ids (empty: every point is its own)
 
 
 def _inputs(points, triangles, normals, uv):
-    """Check the inputs and pick the normals (see :func:`_normals`)."""
-    points = as_points(points)
+    """Check shapes and types; the values (NaN, ids in range) are checked by the kernels,
+    which read them anyway, and :func:`_raise_checks` gives the message."""
+    given = points, triangles, normals, uv
+    points = as_points(points, check_finite=False)
     n = points.shape[0]
-    triangles = as_triangles(triangles, n)
-    raw = _as_normals(normals, n)
-    uv = _as_uv(uv, n)
-    threads = numba.get_num_threads()
-    inexact = np.empty(n, np.uint8)
-    zero, off, loose = _k.scan_normals(raw, _UNIT_TOLERANCE, inexact, threads)
-    mikk, unit = _normals(points, triangles, raw, zero, off)
-    special = inexact if loose else np.empty(0, np.uint8)
-    return _Inputs(points, triangles, uv, raw, mikk, unit, special, threads)
+    triangles = as_triangles(triangles, n, check_range=False)
+    raw = _as_normals(normals, n, check_finite=False)
+    uv = _as_uv(uv, n, check_finite=False)
+    return _Inputs(given, points, triangles, uv, raw, numba.get_num_threads(), raw, raw)
+
+
+def _check_values(inp):
+    """The full argument checks, values included (they raise on a bad one)."""
+    points, triangles, normals, uv = inp.given
+    n = as_points(points).shape[0]
+    as_triangles(triangles, n)
+    _as_normals(normals, n)
+    _as_uv(uv, n)
+
+
+def _normals(inp, rows):
+    """The normals MikkTSpace projects on, and unit normals for the bitangents, at ``rows``.
+
+    MikkTSpace assumes unit normals and uses them as given, so rounded ones
+    (normals stored with a few decimals) are kept as they are, as a baker
+    keeps them; rows whose length is off 1 by more than 0.1% are normalized,
+    zero rows are kept (MikkTSpace then does not project). For the
+    bitangents, zero rows are replaced by the angle-weighted normal of the
+    point's triangles, or (0, 0, 1) for a point without any. Returns the
+    full arrays (the given ones when nothing needs fixing).
+    """
+    raw = inp.raw_normals
+    lengths = np.linalg.norm(raw[rows].astype(np.float64), axis=1)
+    off = rows[(lengths > 0.0) & (np.abs(lengths - 1.0) > _UNIT_TOLERANCE)]
+    zero = rows[lengths == 0.0]
+    if not off.size and not zero.size:
+        return raw, raw
+    mikk = raw.astype(np.float64)
+    mikk[off] /= np.linalg.norm(mikk[off], axis=1)[:, None]
+    unit = mikk
+    if zero.size:
+        unit = mikk.copy()
+        smooth = np.empty((inp.points.shape[0], 3))
+        _k.smooth_normals(inp.points, inp.triangles, smooth)
+        unit[zero] = smooth[zero]
+        unit[zero[~smooth[zero].any(axis=1)]] = (0.0, 0.0, 1.0)
+    return mikk, unit
 
 
 def _weld(inp, ids):
@@ -261,33 +297,6 @@ def _weld(inp, ids):
     return vid
 
 
-def _normals(points, triangles, normals, zero, off):
-    """The normals MikkTSpace projects on, and unit normals for the bitangents.
-
-    MikkTSpace assumes unit normals and uses them as given, so rounded ones
-    (normals stored with a few decimals) are kept as they are, as a baker
-    keeps them; rows whose length is off 1 by more than 0.1% are normalized,
-    zero rows are kept (MikkTSpace then does not project). The unit normals
-    are the normalized rows, with zero rows replaced by the angle-weighted
-    normal of the point's triangles, or (0, 0, 1) for a point without any.
-    """
-    if not zero and not off:
-        return normals, normals
-    unit = np.empty(normals.shape)
-    _k.unit_rows(normals, unit)
-    mikk = normals
-    if off:
-        lengths = np.linalg.norm(normals, axis=1)
-        mikk = np.where((np.abs(lengths - 1.0) > _UNIT_TOLERANCE)[:, None], unit, normals)
-    if zero:
-        rows = np.flatnonzero(~unit.any(axis=1))
-        smooth = np.empty((points.shape[0], 3))
-        _k.smooth_normals(points, triangles, smooth)
-        unit[rows] = smooth[rows]
-        unit[rows[~smooth[rows].any(axis=1)]] = (0.0, 0.0, 1.0)
-    return mikk, unit
-
-
 class _Exact(NamedTuple):
     """MikkTSpace's own grouping at some points: triangle data and corner lists."""
 
@@ -296,6 +305,7 @@ class _Exact(NamedTuple):
     offsets: np.ndarray
     corners: np.ndarray
     flags: np.ndarray
+    face_rows: np.ndarray  # the triangles of tface/bface/mags, ascending (empty: all, by id)
     tface: np.ndarray
     bface: np.ndarray
     mags: np.ndarray
@@ -314,15 +324,17 @@ def _exact(inp, mask, *, full):
         faces = np.arange(m)
         verts = np.zeros(0, np.int64)
         n_lists = inp.points.shape[0]
-        inp = inp._replace(vid=_weld(inp, np.arange(n_lists)))
+        rows = np.arange(n_lists)
+        face_rows = np.zeros(0, np.int64)  # triangle data by triangle id
     else:
-        verts = np.flatnonzero(mask)
-        inp = inp._replace(vid=_weld(inp, verts))
-        faces = _k.subset_faces(inp.triangles, mask, inp.threads)
+        verts = rows = np.flatnonzero(mask)
+        faces = face_rows = _k.subset_faces(inp.triangles, mask, inp.threads)
         n_lists = verts.size
-    tface = np.empty((m, 3), np.float32)
-    bface = np.empty((m if full else 0, 3), np.float32)
-    mags = np.empty((m if full else 0, 2), np.float32)
+    mikk, unit = _normals(inp, rows)
+    inp = inp._replace(vid=_weld(inp, rows), normals=mikk, unit_normals=unit)
+    tface = np.empty((faces.size, 3), np.float32)
+    bface = np.empty((faces.size if full else 0, 3), np.float32)
+    mags = np.empty((faces.size if full else 0, 2), np.float32)
     flags = np.zeros(m, np.uint8)
     _k.triangle_frames(inp.points, inp.triangles, inp.uv, faces, tface, bface, mags, flags, True)
     offsets = np.empty(n_lists + 1, np.int64)
@@ -334,8 +346,8 @@ def _exact(inp, mask, *, full):
         _k.resolve_any_orientation(inp.triangles, inp.vid, faces, verts, offsets, corners, flags,
                                    largest)
     lists = np.flatnonzero(offsets[1:] > offsets[:-1])
-    return _Exact(inp, verts, offsets, corners, flags, tface, bface, mags, max(largest, 1),
-                  lists)
+    return _Exact(inp, verts, offsets, corners, flags, face_rows, tface, bface, mags,
+                  max(largest, 1), lists)
 
 
 def _corners_at(ex, lists):
@@ -352,9 +364,9 @@ def _corners_at(ex, lists):
     out_mag = np.empty((total if full else 0, 2), np.float32)
     inp = ex.inp
     _k.corner_frames(inp.points, inp.triangles, inp.vid, inp.normals, inp.unit_normals,
-                     ex.offsets, ex.corners, ex.flags, ex.tface, ex.bface, ex.mags, ex.largest,
-                     ex.verts, lists, out_offsets, out_t, out_b, out_w, out_mb, out_mag,
-                     inp.threads)
+                     ex.offsets, ex.corners, ex.flags, ex.face_rows, ex.tface, ex.bface, ex.mags,
+                     ex.largest, ex.verts, lists, out_offsets, out_t, out_b, out_w, out_mb,
+                     out_mag, inp.threads)
     # flat corner ids in the same order: the concatenated corner lists
     starts = np.repeat(ex.offsets[lists] - out_offsets[:-1], counts)
     ids = ex.corners[starts + np.arange(total)].astype(np.int64)
@@ -461,21 +473,25 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     inp = _inputs(points, triangles, normals, uv)
     n = inp.points.shape[0]
     # the output arrays hold the sums first (see kernels.fan_sums)
-    tangents = np.zeros((n, 3), np.float32)
-    bitangents = np.zeros((n, 3), np.float32)
+    tangents = np.empty((n, 3), np.float32)
+    bitangents = np.empty((n, 3), np.float32)
     handedness = np.empty(n, np.float32)
     tangents_u = tangents.view(np.uint32)
-    # corners at points of another thread wait in queues (only their used part is touched)
-    room = 3 * (-(-inp.triangles.shape[0] // inp.threads))
+    # corners at points of another thread wait in queues; with coherent point and
+    # triangle orders few do, and past the room their points go to the exact pass
+    room = max(_QUEUE_ROOM, inp.triangles.shape[0] // (8 * inp.threads))
     fidx = np.empty((inp.threads, room), np.int64)
     fval = np.empty((inp.threads, room, 4), np.float32)
     fkey = np.empty((inp.threads, room), np.uint32)
     fcount = np.zeros(inp.threads, np.int64)
-    _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.normals, inp.special, bitangents,
-                tangents, tangents_u, fidx, fval, fkey, fcount)
+    status = np.zeros((inp.threads, 2), np.int64)
     exact = np.zeros(n, np.uint8)
-    _k.fan_finish(inp.unit_normals, tangents, tangents_u, bitangents, handedness, exact, fidx,
-                  fval, fkey, fcount)
+    _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.raw_normals, bitangents, tangents,
+                tangents_u, fidx, fval, fkey, fcount, exact, status)
+    if _k.fan_finish(inp.raw_normals, tangents, tangents_u, bitangents, handedness, exact, fidx,
+                     fval, fkey, fcount) or status.any():
+        _check_values(inp)  # raises for NaN, infinity or bad ids; else float32 overflowed:
+        exact[:] = 1  # leave it all to the float64 exact pass
     del fidx, fval, fkey
     empty = np.zeros(0, np.int64)
     if not exact.any():
@@ -485,8 +501,8 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     inp = ex.inp
     mixed = np.zeros(ex.offsets.size - 1, np.uint8)
     _k.point_frames(inp.points, inp.triangles, inp.vid, inp.normals, inp.unit_normals,
-                    ex.offsets, ex.corners, ex.flags, ex.tface, ex.largest, ex.verts,
-                    tangents, bitangents, handedness, mixed, inp.threads)
+                    ex.offsets, ex.corners, ex.flags, ex.face_rows, ex.tface, ex.largest,
+                    ex.verts, tangents, bitangents, handedness, mixed, inp.threads)
     ids, c_t, _, c_w, _, _ = _corners_at(ex, np.flatnonzero(mixed))
     values = np.column_stack([c_t, c_w]).astype(np.float64)
     if np.any(ex.flags & _DEGENERATE):
@@ -573,6 +589,7 @@ def mikktspace_corners(points, triangles, normals, uv):
     ([1.0, 0.0, 0.0], [1.0, 1.0], [1.0, 1.0, 1.0])
     """
     inp = _inputs(points, triangles, normals, uv)
+    _check_values(inp)
     ex = _exact(inp, None, full=True)
     ids, c_t, _, c_w, c_mb, c_mag = _corners_at(ex, ex.lists)
     values = np.column_stack([c_t, c_w, c_mb, c_mag])

@@ -165,6 +165,19 @@ def test_bevy_c_reference_per_vertex(name):
     np.testing.assert_allclose(np.linalg.norm(frames.tangents, axis=1), 1.0, atol=1e-5)
 
 
+def test_shuffled_point_order_and_a_full_queue_give_the_same_frames(monkeypatch):
+    import pvtexmap.tangents as module
+
+    points, faces, normals, uv = grid(12)
+    base = tangent_frames(points, faces, normals, uv)
+    order = np.random.default_rng(3).permutation(len(points))  # threads' points interleave
+    inverse = np.argsort(order)
+    monkeypatch.setattr(module, "_QUEUE_ROOM", 4)
+    shuffled = tangent_frames(points[order], inverse[faces], normals[order], uv[order])
+    np.testing.assert_allclose(shuffled.tangents[inverse], base.tangents, atol=1e-6)
+    np.testing.assert_array_equal(shuffled.handedness[inverse], base.handedness)
+
+
 def test_fast_pass_agrees_with_the_exact_grouping():
     mesh = pv.Sphere(theta_resolution=40, phi_resolution=40).texmap.spherical()
     points, faces = mesh.points, mesh.regular_faces
