@@ -413,6 +413,13 @@ def perturb_normals(normals, tangents, bitangents, ts_normals, strength, out):
 # --------------------------------------------------------------------------
 # Tangent frames (MikkTSpace), see pvtexmap.tangents
 # --------------------------------------------------------------------------
+# Two passes. The fast pass (fan_sums, fan_finish) adds up every corner's
+# contribution in vectorized blocks and certifies the points whose corners
+# form one MikkTSpace group. The exact pass (corner_lists, point_frames,
+# corner_frames, resolve_any_orientation) replays MikkTSpace's own grouping
+# at the points it could not certify: seams, mirror lines, boundaries,
+# degenerate triangles, welded duplicates.
+#
 # Triangle flags written by triangle_frames (and FRAME_PRESERVING updated by
 # resolve_any_orientation for triangles that have no tangent of their own).
 FRAME_PRESERVING = 1  # signed UV area > 0 (u, v and the normal are right-handed)
@@ -518,27 +525,6 @@ def fallback_tangents(normals, rows, out):
         out[i, 0] = tx
         out[i, 1] = ty
         out[i, 2] = tz
-
-
-@nb.njit(parallel=True, **_JIT)
-def unit_rows(vectors, out):
-    """Normalize the rows of ``vectors`` into ``out``; returns how many are zero (left zero)."""
-    zero = 0
-    for i in nb.prange(vectors.shape[0]):
-        x = np.float64(vectors[i, 0])
-        y = np.float64(vectors[i, 1])
-        z = np.float64(vectors[i, 2])
-        length = math.sqrt(x * x + y * y + z * z)
-        if length > 0.0:
-            out[i, 0] = x / length
-            out[i, 1] = y / length
-            out[i, 2] = z / length
-        else:
-            out[i, 0] = 0.0
-            out[i, 1] = 0.0
-            out[i, 2] = 0.0
-            zero += 1
-    return zero
 
 
 @nb.njit(**_JIT)
@@ -954,8 +940,8 @@ def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners
 
 @nb.njit(parallel=True, **_JIT)
 def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, faces,
-                  tface, bface, mags, largest, verts, lists, out_offsets, out_t, out_b, out_w, out_mb,
-                  out_mag, n_threads):
+                  tface, bface, mags, largest, verts, lists, out_offsets, out_t, out_b, out_w,
+                  out_mb, out_mag, n_threads):
     """Per-corner frames at the listed points ``lists`` (indices of corner_lists' lists).
 
     The corners of list ``lists[i]`` get rows
@@ -1004,8 +990,9 @@ def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corner
                     out_mag[row, 0], out_mag[row, 1] = 1.0, 1.0
                     out_w[row] = -1.0
                 else:
-                    out_t[row, 0], out_t[row, 1], out_t[row, 2] = acc[g, 0], acc[g, 1], acc[g, 2]
-                    out_mb[row, 0], out_mb[row, 1], out_mb[row, 2] = acc[g, 3], acc[g, 4], acc[g, 5]
+                    for k in range(3):
+                        out_t[row, k] = acc[g, k]
+                        out_mb[row, k] = acc[g, 3 + k]
                     out_mag[row, 0], out_mag[row, 1] = acc[g, 6], acc[g, 7]
                     out_w[row] = 1.0 if orient[g] else -1.0
 
@@ -1073,16 +1060,17 @@ def resolve_any_orientation(triangles, vid, faces, verts, offsets, corners, flag
                     top += 1
 
 
-# The certified fast pass. Every triangle adds, at each corner, its unit tangent
+# The fast pass. Every triangle adds, at each corner, its unit tangent
 # projected on the point normal and weighted by the corner angle in the
-# tangent plane (what MikkTSpace sums), in blocks that the compiler vectorizes.
-# A point is certified when its corners provably form one MikkTSpace group:
-# every edge from the point is matched by the reverse edge of another corner of
-# the same UV orientation (hashes of the neighbour ids, one hash per
-# orientation, sum to zero), no triangle is without a tangent, and the
-# projected corner angles sum to 2 pi (a second closed fan would add its own
-# turn). Every other point goes to the exact per-point grouping
-# (point_frames / corner_frames).
+# tangent plane (what MikkTSpace sums), in blocks that the compiler vectorizes
+# (float32, polynomial atan2). A point is certified when its corners form one
+# MikkTSpace group: every edge from the point is matched by the reverse edge of
+# another corner of the same UV orientation (per corner hash(next) -
+# hash(previous), with one hash per orientation, sums to zero: exactly so for
+# a closed fan, never for an open one or one split by a single mirror line),
+# no triangle is near degenerate, every normal is unit, and the projected
+# corner angles sum to 2 pi (a second closed fan at the point would add its
+# own turn). Every other point goes to the exact pass.
 _FAST_MATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 _BLOCK = 256
 _HASH_PRESERVING = 0x9E3779B1  # two odd multipliers 2 apart: their difference maps

@@ -18,13 +18,28 @@ tangents) is MikkTSpace. This module computes that basis from UV deltas:
    ``B = w * cross(N, T)`` as glTF defines it.
 
 Triangles with zero UV area or zero area add nothing (they join the group of a
-neighbour, as in MikkTSpace); a frame left with no tangent gets a unit vector
-orthogonal to its normal (the x axis projected on the tangent plane, or y when
-the normal is close to x), never NaN.
+neighbour, taking its orientation, as in MikkTSpace); triangles with two
+corners at one position copy the frame of the first good corner at their
+point. A frame left with no tangent gets a unit vector orthogonal to its
+normal (the x axis projected on the tangent plane, or y when the normal is
+close to x), never NaN and never a fixed (1, 0, 0). Normals are used as given
+when their length is within 0.1% of 1 (MikkTSpace assumes unit normals and a
+baker passes them as stored) and normalized otherwise; at a zero normal the
+tangent is not projected (as in MikkTSpace) and B uses the smooth normal of
+the point's triangles. The angular threshold is MikkTSpace's default, 180
+degrees, so a group is never split further.
 
 Where the corners of one point need different frames (mirror lines, fans that
 only touch at the point) the point is split like a UV seam, through
 :func:`pvtexmap.split_points`.
+
+How it runs: a parallel pass adds up every corner's contribution (float32,
+vectorized) and certifies the points whose corners form one MikkTSpace group
+(closed fan of one orientation); the other points (seams, mirror lines,
+boundaries, degenerate triangles, duplicated points) go through an exact,
+float64 replay of MikkTSpace's grouping, including its edge pairing and the
+order in which triangles without a tangent join a group. Both agree with the
+reference to float32 precision (about 1e-6 radians).
 """
 
 from __future__ import annotations
