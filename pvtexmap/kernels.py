@@ -16,10 +16,24 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 _JIT = dict(nogil=True, cache=True, error_model="numpy")
+# Fast-math rewrites that keep NaN and infinity semantics, for the float32 angle
+# arithmetic only: kernels that test finiteness are compiled without them (LLVM
+# folds those tests under reassociation) and call the fast helpers.
+_FAST = dict(_JIT, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 
 # --------------------------------------------------------------------------
-# Point-cloud reductions (bounds, moments)
+# Mesh structure and point-cloud reductions (bounds, moments)
 # --------------------------------------------------------------------------
+
+
+@nb.njit(parallel=True, **_JIT)
+def uniform_cells(offsets, size):
+    """Whether every cell of a VTK offsets array has ``size`` points."""
+    odd = 0
+    for i in nb.prange(offsets.shape[0] - 1):
+        if offsets[i + 1] - offsets[i] != size:
+            odd += 1
+    return odd == 0
 
 
 @nb.njit(parallel=True, **_JIT)
@@ -105,35 +119,73 @@ def project(points, origin, axes, offset, scale, uv):
 # --------------------------------------------------------------------------
 
 
+# atan(t) / t as a polynomial in t^2 on [0, tan(pi/8)]: a least-squares fit
+# (numpy.polynomial.polynomial.polyfit, degree 5, 200001 samples) whose
+# largest error in atan is 7e-10 rad, far below float32's resolution of u.
+_ATAN_COEFFS = (0.9999999995670633, -0.33333313406969944, 0.1999852278232527,
+                -0.14245641680735235, 0.10614145604476663, -0.06137790716506772)
+_C0, _C1, _C2, _C3, _C4, _C5 = (np.float32(c) for c in _ATAN_COEFFS)
+_F32_PI = np.float32(math.pi)
+_F32_HALF_PI = np.float32(math.pi / 2)
+_F32_QUARTER_PI = np.float32(math.pi / 4)
+_F32_TAN_PI_8 = np.float32(math.tan(math.pi / 8))
+_F32_ONE = np.float32(1.0)
+_F32_ZERO = np.float32(0.0)
+
+
+@nb.njit(**_FAST)
+def _atan2f(y, x):
+    """atan2 for float32 as branch-free polynomial arithmetic (vectorizes; ~1 ulp)."""
+    ax = abs(x)
+    ay = abs(y)
+    hi = max(ax, ay)
+    a = min(ax, ay) / hi if hi > _F32_ZERO else _F32_ZERO  # in [0, 1]
+    reduce = a > _F32_TAN_PI_8  # atan(a) = pi/4 + atan((a - 1) / (a + 1))
+    r = (a - _F32_ONE) / (a + _F32_ONE) if reduce else a
+    z = r * r
+    angle = (((((_C5 * z + _C4) * z + _C3) * z + _C2) * z + _C1) * z + _C0) * r
+    angle += _F32_QUARTER_PI if reduce else _F32_ZERO
+    angle = _F32_HALF_PI - angle if ay > ax else angle
+    angle = _F32_PI - angle if x < _F32_ZERO else angle
+    return -angle if y < _F32_ZERO else angle
+
+
 @nb.njit(parallel=True, **_JIT)
-def around_axis(points, center, frame, consts, spherical, uv, on_axis):
+def around_axis(points, center, frame, spherical, uv, on_axis):
     """Fill ``uv`` (N, 2) with u around ``frame[1]`` and the second coordinate.
 
-    The math runs in the dtype of ``points``; ``center``, ``frame`` and
-    ``consts = (2 pi, pi, 1, 1e-12)`` must have that dtype too. ``frame`` rows
-    are the local x, up and z axes. ``u = 1 - phi / 2 pi`` with
-    ``phi = atan2(z, x)`` in [0, 2 pi); the second coordinate is
-    ``1 - theta / pi`` (``spherical``) or the raw height along the axis.
-    ``on_axis[i]`` marks points whose angle is undefined. Returns the number of
-    points at the centre (spherical only; they have no direction).
+    ``center`` and ``frame`` (rows: the local x, up and z axes) have the dtype
+    of ``points``; the offsets from the centre are taken in that precision and
+    the angles in float32 (the precision of the output). ``u = 1 - phi / 2 pi``
+    with ``phi = atan2(z, x)`` in [0, 2 pi); the second coordinate is
+    ``1 - theta / pi`` (``spherical``; ``theta = acos(y / r)``, evaluated as
+    ``atan2(hypot(x, z), y)``, which stays accurate near the poles) or the raw
+    height along the axis. ``on_axis[i]`` marks points whose angle is undefined.
+    Returns the number of points at the centre (spherical only; they have no
+    direction) and the number of points with a NaN or infinite coordinate.
     """
-    two_pi = consts[0]
-    pi = consts[1]
-    one = consts[2]
-    tiny = consts[3]
+    inv_two_pi = np.float32(0.5 / math.pi)
+    inv_pi = np.float32(1.0 / math.pi)
     at_center = 0
+    non_finite = 0
     for i in nb.prange(points.shape[0]):
         px = points[i, 0] - center[0]
         py = points[i, 1] - center[1]
         pz = points[i, 2] - center[2]
+        if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(pz)):
+            non_finite += 1
+            uv[i, 0] = 0.0
+            uv[i, 1] = 0.0
+            on_axis[i] = True
+            continue
         x = frame[0, 0] * px + frame[0, 1] * py + frame[0, 2] * pz
         y = frame[1, 0] * px + frame[1, 1] * py + frame[1, 2] * pz
         z = frame[2, 0] * px + frame[2, 1] * py + frame[2, 2] * pz
         h2 = x * x + z * z
-        phi = math.atan2(z, x)
-        if phi < 0:
-            phi += two_pi
-        uv[i, 0] = one - phi / two_pi
+        phi = _atan2f(np.float32(z), np.float32(x))
+        if phi < _F32_ZERO:
+            phi += np.float32(2 * math.pi)
+        uv[i, 0] = _F32_ONE - phi * inv_two_pi
         if spherical:
             r2 = h2 + y * y
             if r2 == 0:
@@ -141,13 +193,13 @@ def around_axis(points, center, frame, consts, spherical, uv, on_axis):
                 uv[i, 1] = 0.5
                 on_axis[i] = True
             else:
-                c = min(one, max(-one, y / math.sqrt(r2)))
-                uv[i, 1] = one - math.acos(c) / pi
-                on_axis[i] = h2 <= tiny * r2
+                theta = _atan2f(np.float32(math.sqrt(h2)), np.float32(y))
+                uv[i, 1] = _F32_ONE - theta * inv_pi
+                on_axis[i] = h2 <= 1e-24 * r2
         else:
             uv[i, 1] = y
             on_axis[i] = h2 == 0
-    return at_center
+    return at_center, non_finite
 
 
 _BLOCK = 4096

@@ -128,7 +128,8 @@ class Surface:
         self.points = vtk_to_numpy(mesh.GetPoints().GetData())
         polys = mesh.GetPolys()
         self._n_other = mesh.GetNumberOfVerts() + mesh.GetNumberOfLines()
-        if mesh.GetNumberOfStrips() == 0 and polys.IsHomogeneous() in (3, 0):
+        offsets = vtk_to_numpy(polys.GetOffsetsArray())
+        if mesh.GetNumberOfStrips() == 0 and kernels.uniform_cells(offsets, 3):
             self.triangles = vtk_to_numpy(polys.GetConnectivityArray()).reshape(-1, 3)
             self._cell_rows = None
         else:
@@ -137,11 +138,6 @@ class Surface:
             raise ValueError(
                 "the mesh has no polygons to map (only verts or lines); "
                 "texture coordinates need a surface"
-            )
-        if not np.isfinite(self.points).all():
-            raise ValueError(
-                "the mesh has points with NaN or infinite coordinates; remove or repair them "
-                "first (for example with mesh.clean())"
             )
 
     def _triangulate(self, mesh):

@@ -212,15 +212,16 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
 
 
 def _around_axis(points, center, up, up_name, *, spherical):
-    points = as_points(points)
+    points = as_points(points, check_finite=False)  # the kernel counts them
     dtype = points.dtype
     frame = _frame_for_up(as_vector(up, up_name)).astype(dtype)
     center = _bbox_center(points) if center is None else as_vector(center, "center", unit=False)
-    consts = np.array([2 * np.pi, np.pi, 1.0, 1e-12], dtype)
     uv = np.empty((points.shape[0], 2), np.float32)
     on_axis = np.empty(points.shape[0], dtype=bool)
-    at_center = kernels.around_axis(points, center.astype(dtype), frame, consts, spherical, uv,
-                                    on_axis)
+    at_center, non_finite = kernels.around_axis(points, center.astype(dtype), frame, spherical,
+                                                uv, on_axis)
+    if non_finite:
+        as_points(points)  # raises with the message
     if at_center:
         raise ValueError(
             f"{at_center} point(s) lie exactly at the projection centre {center.tolist()}, "
