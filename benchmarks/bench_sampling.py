@@ -15,7 +15,6 @@ Run: ``python benchmarks/bench_sampling.py [--samples 2000000] [--size 2048]
 from __future__ import annotations
 
 import argparse
-import time
 import tracemalloc
 from pathlib import Path
 
@@ -24,33 +23,10 @@ import pyvista as pv
 from PIL import Image
 from trimesh.visual.color import uv_to_interpolated_color
 
+from _timing import best_of, interleaved
+
 from pvtexmap import sample_texture
 from pvtexmap.textures import bumps_normal_map
-
-
-def best_of(func, repeat):
-    """Best wall time of ``repeat`` calls (seconds) and the first call's time."""
-    times = []
-    for _ in range(repeat + 1):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
-    return min(times[1:]), times[0]
-
-
-def interleaved(ours, theirs, repeat):
-    """Best times of ``ours`` and ``theirs`` run alternately (so both see the same
-    machine load), and the first call of ``ours``."""
-    start = time.perf_counter()
-    ours()
-    first = time.perf_counter() - start
-    best = [np.inf, np.inf]
-    for _ in range(repeat):
-        for k, func in enumerate((ours, theirs)):
-            start = time.perf_counter()
-            func()
-            best[k] = min(best[k], time.perf_counter() - start)
-    return best[0], best[1], first
 
 
 def _status_kib(field):

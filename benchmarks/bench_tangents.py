@@ -15,24 +15,11 @@ from __future__ import annotations
 
 import argparse
 import resource
-import time
 import tracemalloc
 
 import pyvista as pv
+from _timing import best_of
 from vtkmodules.vtkFiltersCore import vtkPolyDataTangents
-
-
-def best_of(func, repeat):
-    """Best wall time of ``repeat`` calls (seconds) after a first, separately timed call."""
-    start = time.perf_counter()
-    func()
-    first = time.perf_counter() - start
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
-    return min(times), first
 
 
 def traced_peak(func):

@@ -10,20 +10,10 @@ Run: ``python benchmarks/bench_uv.py [--resolution 1400] [--repeat 5]``
 from __future__ import annotations
 
 import argparse
-import time
 
 import pyvista as pv
+from _timing import interleaved
 from vtkmodules.vtkFiltersTexture import vtkTextureMapToPlane, vtkTextureMapToSphere
-
-
-def best_of(func, repeat):
-    """Best wall time of ``repeat`` calls (seconds) and the first call's time."""
-    times = []
-    for _ in range(repeat + 1):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
-    return min(times[1:]), times[0]
 
 
 def vtk_filter(cls, mesh, **flags):
@@ -55,8 +45,7 @@ def main():
                                             AutomaticPlaneGeneration=True), 1.0),
     ]
     for ours_name, ours, peer_name, peer, bar in cases:
-        ours_t, ours_first = best_of(ours, args.repeat)
-        peer_t, _ = best_of(peer, args.repeat)
+        ours_t, peer_t, ours_first = interleaved(ours, peer, args.repeat)
         ratio = ours_t / peer_t
         verdict = "meets" if ratio <= bar else "MISSES"
         print(f"{ours_name:26s} {ours_t * 1e3:8.1f} ms (first call {ours_first * 1e3:.0f} ms)"
