@@ -65,7 +65,7 @@ def as_triangles(triangles, n_points, *, check_range=True):
 
 
 def as_vector(vector, name, *, unit=True):
-    """Return a finite, non-zero 3-vector (normalized when ``unit``)."""
+    """Return a finite 3-vector; with ``unit``, a non-zero one, normalized."""
     vec = np.asarray(vector, dtype=np.float64)
     if vec.shape != (3,):
         raise ValueError(f"{name} must be a 3-vector, got shape {vec.shape}")

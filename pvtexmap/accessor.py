@@ -10,27 +10,15 @@ from __future__ import annotations
 import pyvista as pv
 
 from . import ops
-
-
-def _progress(enabled, title):
-    """A ``progress(fraction, stage)`` callback drawing a tqdm bar, or None."""
-    if not enabled:
-        return None
-    from tqdm.auto import tqdm
-
-    bar = tqdm(total=100, desc=title, leave=False)
-
-    def update(fraction, stage):
-        bar.set_postfix_str(stage)
-        bar.update(int(fraction * 100) - bar.n)
-        if fraction >= 1.0:
-            bar.close()
-
-    return update
+from ._progress import ProgressBar
 
 
 def _run(operation, mesh, progress_bar, **kwargs):
-    return pv.wrap(operation(mesh, progress=_progress(progress_bar, operation.__name__), **kwargs))
+    """Apply an ``ops`` function (with a progress bar if asked) and wrap the result."""
+    if not progress_bar:
+        return pv.wrap(operation(mesh, **kwargs))
+    with ProgressBar(operation.__name__) as bar:
+        return pv.wrap(operation(mesh, progress=bar, **kwargs))
 
 
 @pv.register_dataset_accessor("texmap", pv.DataSet)

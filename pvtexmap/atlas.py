@@ -60,9 +60,16 @@ def atlas_uv(points, triangles, **options):
             f"unknown atlas option(s) {', '.join(unknown)}; chart options are "
             f"{', '.join(ATLAS_CHART_OPTIONS)}; pack options are {', '.join(ATLAS_PACK_OPTIONS)}"
         )
+    if triangles.shape[0] == 0:
+        raise ValueError("atlas_uv needs at least one triangle")
     chart, pack = xatlas.ChartOptions(), xatlas.PackOptions()
     for key, value in options.items():
-        setattr(chart if key in ATLAS_CHART_OPTIONS else pack, key, value)
+        target = chart if key in ATLAS_CHART_OPTIONS else pack
+        try:
+            setattr(target, key, value)
+        except TypeError:
+            kind = type(getattr(target, key)).__name__
+            raise TypeError(f"atlas option {key} must be a {kind}, got {value!r}") from None
     atlas = xatlas.Atlas()
     atlas.add_mesh(
         np.ascontiguousarray(points, dtype=np.float32),

@@ -13,28 +13,13 @@ from typing import Annotated, Literal
 
 from cyclopts import App, Parameter
 
+from ._progress import ProgressBar
+
 Vector = tuple[float, float, float]
 
 app = App(name="pvtexmap", help="Texture coordinates, tangent frames and normal maps for meshes.")
 map_app = App(name="map", help="Add texture coordinates to a mesh file: IN -> OUT.")
 app.command(map_app)
-
-
-class _Bar:
-    """A tqdm bar fed by ``progress(fraction, stage)`` callbacks."""
-
-    def __init__(self, title):
-        from tqdm import tqdm
-
-        self._bar = tqdm(total=100, desc=title, file=sys.stderr,
-                         bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix}")
-
-    def __call__(self, fraction, stage):
-        self._bar.set_postfix_str(stage)
-        self._bar.update(round(fraction * 100) - self._bar.n)
-
-    def close(self):
-        self._bar.close()
 
 
 def _fail(message):
@@ -63,17 +48,14 @@ def _read(path):
 
 def run_operation(operation, input, output, **options):
     """Read ``input``, apply an ``pvtexmap.ops`` function with a progress bar, write ``output``."""
-    mesh = _read(input)
-    bar = _Bar(operation.__name__)
-    try:
-        import pyvista as pv
+    import pyvista as pv
 
-        result = pv.wrap(operation(mesh, progress=bar, **options))
-        bar(1.0, "writing")
+    mesh = _read(input)
+    try:
+        with ProgressBar(operation.__name__) as bar:
+            result = pv.wrap(operation(mesh, progress=bar, **options))
     except (ValueError, TypeError) as error:
-        bar.close()
         _fail(str(error))
-    bar.close()
     try:
         result.save(output)
     except Exception as error:  # writers raise many types; say which file failed
@@ -282,9 +264,8 @@ def demo(*, out: Path = Path("pvtexmap-demo")):
     from .demo import run
 
     pv.OFF_SCREEN = True
-    bar = _Bar("demo")
-    written = run(out, progress=bar)
-    bar.close()
+    with ProgressBar("demo") as bar:
+        written = run(out, progress=bar)
     for path in written:
         print(f"wrote {path}")
 

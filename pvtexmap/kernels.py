@@ -19,7 +19,8 @@ _JIT = dict(nogil=True, cache=True, error_model="numpy")
 # Fast-math rewrites that keep NaN and infinity semantics, for the float32 angle
 # arithmetic only: kernels that test finiteness are compiled without them (LLVM
 # folds those tests under reassociation) and call the fast helpers.
-_FAST = dict(_JIT, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
+_FAST_MATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+_FAST = dict(_JIT, fastmath=_FAST_MATH)
 
 # --------------------------------------------------------------------------
 # Mesh structure and point-cloud reductions (bounds, moments)
@@ -181,6 +182,12 @@ def around_axis(points, center, frame, spherical, uv, on_axis):
         x = frame[0, 0] * px + frame[0, 1] * py + frame[0, 2] * pz
         y = frame[1, 0] * px + frame[1, 1] * py + frame[1, 2] * pz
         z = frame[2, 0] * px + frame[2, 1] * py + frame[2, 2] * pz
+        height = y
+        scale = max(abs(x), max(abs(y), abs(z)))
+        if scale > 0:  # angles only depend on the direction; keeps float32 in range
+            x /= scale
+            y /= scale
+            z /= scale
         h2 = x * x + z * z
         phi = _atan2f(np.float32(z), np.float32(x))
         if phi < _F32_ZERO:
@@ -197,12 +204,12 @@ def around_axis(points, center, frame, spherical, uv, on_axis):
                 uv[i, 1] = _F32_ONE - theta * inv_pi
                 on_axis[i] = h2 <= 1e-24 * r2
         else:
-            uv[i, 1] = y
+            uv[i, 1] = height
             on_axis[i] = h2 == 0
     return at_center, non_finite
 
 
-_BLOCK = 4096
+_SCAN_BLOCK = 4096
 
 
 @nb.njit(parallel=True, **_JIT)
@@ -216,12 +223,12 @@ def periodic_triangles(triangles, uv, on_axis):
     """
     n = uv.shape[0]
     m = triangles.shape[0]
-    n_blocks = (m + _BLOCK - 1) // _BLOCK
+    n_blocks = (m + _SCAN_BLOCK - 1) // _SCAN_BLOCK
     hits = np.zeros(n_blocks, np.int64)
     bad = 0
     for blk in nb.prange(n_blocks):
         count = 0
-        for t in range(blk * _BLOCK, min(m, (blk + 1) * _BLOCK)):
+        for t in range(blk * _SCAN_BLOCK, min(m, (blk + 1) * _SCAN_BLOCK)):
             a = triangles[t, 0]
             b = triangles[t, 1]
             c = triangles[t, 2]
@@ -236,7 +243,7 @@ def periodic_triangles(triangles, uv, on_axis):
     k = 0
     for blk in range(n_blocks):
         if hits[blk]:
-            for t in range(blk * _BLOCK, min(m, (blk + 1) * _BLOCK)):
+            for t in range(blk * _SCAN_BLOCK, min(m, (blk + 1) * _SCAN_BLOCK)):
                 if _needs_fix(uv, on_axis, triangles[t, 0], triangles[t, 1], triangles[t, 2]):
                     out[k] = t
                     k += 1
@@ -1123,28 +1130,11 @@ def resolve_any_orientation(triangles, vid, faces, verts, offsets, corners, flag
 # no triangle is near degenerate, every normal is unit, and the projected
 # corner angles sum to 2 pi (a second closed fan at the point would add its
 # own turn). Every other point goes to the exact pass.
-_FAST_MATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 _BLOCK = 256
 _HASH_PRESERVING = 0x9E3779B1  # two odd multipliers 2 apart: their difference maps
 _HASH_MIRRORED = 0x9E3779B3  # distinct ids (< 2**31) to distinct values
 _DOUBTFUL = 1e6  # added to the angle sum of a corner the fast pass cannot judge
 _ANGLE_TOLERANCE = 1e-4
-
-
-@nb.njit(fastmath=_FAST_MATH, inline="always")
-def _angle(y, x):
-    """atan2(y, x) for y >= 0, in [0, pi] (polynomial, error below 1e-7)."""
-    ax = abs(x)
-    big = max(ax, y)
-    small = min(ax, y)
-    a = small / max(big, np.float32(1e-30))
-    s = a * a
-    r = a + a * s * (np.float32(-0.33331661) + s * (np.float32(0.19962731) + s * (
-        np.float32(-0.13976754) + s * (np.float32(0.09794748) + s * (
-            np.float32(-0.05778142) + s * (np.float32(0.02304605)
-                                           + s * np.float32(-0.00435716)))))))
-    r = np.float32(math.pi / 2) - r if y > ax else r
-    return np.float32(math.pi) - r if x < 0 else r
 
 
 @nb.njit(fastmath=_FAST_MATH, inline="always")
@@ -1156,7 +1146,7 @@ def _corner_sum(ax, ay, az, bx, by, bz, nx, ny, nz, tx, ty, tz, cx, cy, cz):
     """
     an = ax * nx + ay * ny + az * nz
     bn = bx * nx + by * ny + bz * nz
-    angle = _angle(abs(cx * nx + cy * ny + cz * nz), ax * bx + ay * by + az * bz - an * bn)
+    angle = _atan2f(abs(cx * nx + cy * ny + cz * nz), ax * bx + ay * by + az * bz - an * bn)
     d = tx * nx + ty * ny + tz * nz
     w = angle / math.sqrt(max(tx * tx + ty * ty + tz * tz - d * d, np.float32(1e-30)))
     return w * (tx - d * nx), w * (ty - d * ny), w * (tz - d * nz), angle

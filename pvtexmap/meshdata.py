@@ -116,8 +116,9 @@ class Surface:
     ----------
     points : (N, 3) float array
         The points (a view of the input's).
-    triangles : (M, 3) int64 array
-        The polygons and strips as triangles (polygons triangulated).
+    triangles : (M, 3) int32 or int64 array
+        The polygons and strips as triangles (polygons triangulated): the
+        input's connectivity as stored, when it holds triangles only.
     """
 
     def __init__(self, mesh):
@@ -162,11 +163,6 @@ class Surface:
     @property
     def n_points(self):
         return self.points.shape[0]
-
-    def bounds_center(self):
-        """Centre of the bounding box, (3,) float64."""
-        b = self.mesh.GetBounds()
-        return np.array([(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2])
 
     def point_array(self, role):
         """The active ``"tcoords"``, ``"normals"`` or ``"tangents"`` array, or None."""
@@ -239,13 +235,6 @@ class Surface:
                 {"tcoords": pd.SetTCoords, "normals": pd.SetNormals,
                  "tangents": pd.SetTangents, "scalars": pd.SetScalars}[role](vtk_array)
         return out
-
-
-def copy_output(algorithm_output, result):
-    """Shallow-copy ``result`` into a VTK pipeline's output object."""
-    output = vtkPolyData.GetData(algorithm_output)
-    output.ShallowCopy(result)
-    return output
 
 
 

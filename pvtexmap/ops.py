@@ -35,6 +35,16 @@ def _tcoords_output(surface, split):
     return surface.output(triangles=split.triangles, source=split.source, arrays=arrays)
 
 
+def _corner_tcoords_output(surface, corner_uv, progress):
+    """Output with per-corner (M, 3, 2) texture coordinates, points split at seams."""
+    _report(progress, 0.6, "splitting seams")
+    split = split_seams(
+        surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
+    )
+    _report(progress, 0.8, "writing")
+    return _tcoords_output(surface, split)
+
+
 def planar(mesh, *, origin=None, point_u=None, point_v=None, progress=None):
     """Planar texture coordinates (see :func:`pvtexmap.planar_uv`)."""
     surface = Surface(mesh)
@@ -59,7 +69,6 @@ def _periodic(surface, uv, on_axis, split, progress):
 def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True, progress=None):
     """Spherical texture coordinates (see :func:`pvtexmap.spherical_uv`)."""
     surface = Surface(mesh)
-    center = surface.bounds_center() if center is None else center
     _report(progress, 0.1, "projecting")
     uv, on_axis = _uv.spherical_uv(surface.points, center=center, up=up)
     return _periodic(surface, uv, on_axis, split_seams, progress)
@@ -68,7 +77,6 @@ def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True, progre
 def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True, progress=None):
     """Cylindrical texture coordinates (see :func:`pvtexmap.cylindrical_uv`)."""
     surface = Surface(mesh)
-    center = surface.bounds_center() if center is None else center
     _report(progress, 0.1, "projecting")
     uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=axis)
     return _periodic(surface, uv, on_axis, split_seams, progress)
@@ -81,12 +89,7 @@ def cube(mesh, *, layout="cross", center=None, size=None, progress=None):
     corner_uv = _uv.cube_uv(
         surface.points, surface.triangles, layout=layout, center=center, size=size
     )
-    _report(progress, 0.5, "splitting seams")
-    split = split_seams(
-        surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
-    )
-    _report(progress, 0.8, "writing")
-    return _tcoords_output(surface, split)
+    return _corner_tcoords_output(surface, corner_uv, progress)
 
 
 def atlas(mesh, *, progress=None, **options):
@@ -96,11 +99,7 @@ def atlas(mesh, *, progress=None, **options):
     surface = Surface(mesh)
     _report(progress, 0.1, "computing charts")
     corner_uv = atlas_uv(surface.points, surface.triangles, **options)
-    _report(progress, 0.8, "splitting seams")
-    split = split_seams(
-        surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
-    )
-    return _tcoords_output(surface, split)
+    return _corner_tcoords_output(surface, corner_uv, progress)
 
 
 def _texture_coordinates(surface):

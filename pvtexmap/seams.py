@@ -25,7 +25,8 @@ class Split(NamedTuple):
     ----------
     triangles : (M, 3) int32 or int64
         Connectivity with split corners pointing at the new points (int32
-        while the point count allows, as VTK's 32-bit cell storage).
+        while the point count allows, as VTK's 32-bit cell storage; the input
+        array itself when nothing is split).
     source : (S,) int64
         For each new point ``N + i``, the id of the point it was copied from.
     values : (N + S, K)
@@ -80,6 +81,8 @@ def split_points(triangles, point_values, corners, corner_values):
     n_points = point_values.shape[0]
     if corners.size == 0:
         return Split(triangles, np.zeros(0, np.int64), point_values)
+    if corners.min() < 0 or corners.max() >= triangles.size:
+        raise ValueError(f"corners must be flat corner indices in 0..{triangles.size - 1}")
     corner_values = np.asarray(corner_values, dtype=point_values.dtype).reshape(
         corners.size, -1
     )
@@ -119,9 +122,8 @@ def split_seams(triangles, corner_values, *, point_values=None):
     corner_values : (M, 3, K) array
         The value every triangle corner needs.
     point_values : (N, K) array, optional
-        Values of points that no triangle uses (and the preferred value of the
-        others). By default a point keeps the value of its last corner and
-        points outside every triangle get zeros.
+        Values of the points that no triangle uses (zeros by default). A point
+        that triangles use keeps the value of its last corner.
 
     Returns
     -------
@@ -142,6 +144,11 @@ def split_seams(triangles, corner_values, *, point_values=None):
     """
     triangles = np.asarray(triangles)
     corner_values = np.asarray(corner_values)
+    if corner_values.shape[:2] != triangles.shape or corner_values.ndim != 3:
+        raise ValueError(
+            f"corner_values must have shape (M, 3, K) for {triangles.shape[0]} triangles, "
+            f"got {corner_values.shape}"
+        )
     n_corner = triangles.size
     flat_values = corner_values.reshape(n_corner, -1)
     flat = triangles.reshape(-1)

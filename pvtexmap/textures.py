@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import as_choice
+from .normalmap import CONVENTIONS
+
 
 def checker(width=512, height=512, *, squares=8, colors=((235, 235, 235), (40, 40, 40)),
             marks=True):
@@ -96,7 +99,6 @@ def height_to_normal_map(height, *, extent=(1.0, 1.0), wrap="repeat", convention
     >>> height_to_normal_map(ramp, wrap="clamp")[0, 3].tolist()
     [37, 128, 218]
     """
-    from ._checks import as_choice
 
     h = np.asarray(height, dtype=np.float64)
     if h.ndim != 2 or min(h.shape) < 2:
@@ -104,7 +106,9 @@ def height_to_normal_map(height, *, extent=(1.0, 1.0), wrap="repeat", convention
     if not np.isfinite(h).all():
         raise ValueError("height has NaN or infinite values; repair them first")
     wrap = as_choice(wrap, "wrap", ("repeat", "clamp"))
-    convention = as_choice(convention, "convention", ("opengl", "directx"))
+    convention = as_choice(convention, "convention", CONVENTIONS)
+    if len(extent) != 2 or not all(np.isfinite(e) and e > 0 for e in extent):
+        raise ValueError(f"extent must be two positive lengths (width, height), got {extent!r}")
     dtype = np.dtype(dtype)
     if dtype not in (np.uint8, np.uint16, np.float32):
         raise TypeError(f"dtype must be uint8, uint16 or float32, got {dtype}")

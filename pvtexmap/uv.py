@@ -115,7 +115,10 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
         )
     normal = evecs[:, 0]
     if normals is not None:
-        direction = np.array(kernels.column_sums(np.asarray(normals)))
+        normals = as_points(normals, "normals")
+        if normals.shape[0] != n:
+            raise ValueError(f"normals must have one row per point ({n}), got {normals.shape[0]}")
+        direction = np.array(kernels.column_sums(normals))
     else:
         direction = np.where(np.arange(3) == np.argmax(np.abs(normal)), 1.0, 0.0)
     if np.dot(normal, direction) < 0.0:
@@ -264,6 +267,12 @@ def wrap_corners(triangles, uv, on_axis):
     >>> corners.tolist(), cuv.round(6).tolist()
     ([1], [[1.1, 0.5]])
     """
+    uv = np.asarray(uv)
+    on_axis = np.asarray(on_axis, dtype=bool)
+    if uv.ndim != 2 or uv.shape[1] != 2 or on_axis.shape != uv.shape[:1]:
+        raise ValueError(
+            f"uv must have shape (N, 2) and on_axis shape (N,), got {uv.shape} and {on_axis.shape}"
+        )
     triangles = as_triangles(triangles, uv.shape[0], check_range=False)
     tris = kernels.periodic_triangles(triangles, uv, on_axis)
     if tris is None:
@@ -366,7 +375,7 @@ def cube_uv(points, triangles, *, layout="cross", center=None, size=None):
     if size is None:
         half = float(np.max(np.maximum(hi - center, center - lo)))
     else:
-        if not np.isfinite(size) or size <= 0:
+        if not isinstance(size, (int, float, np.number)) or not np.isfinite(size) or size <= 0:
             raise ValueError(f"size must be a positive edge length, got {size!r}")
         half = float(size) / 2.0
     if half <= 0.0:

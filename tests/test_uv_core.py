@@ -298,3 +298,42 @@ def test_cube_bad_input():
         cube_uv(np.eye(3), np.array([[0, 1, 2]]), size=-1)
     with pytest.raises(ValueError, match="NaN"):
         cube_uv(np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))
+
+
+# --- argument checks found in review ------------------------------------------------
+
+
+def test_spherical_huge_float64_coordinates_stay_finite():
+    uv, _ = spherical_uv(np.array([[1e300, 0, 1e300], [-1e300, 0, 0]]), center=(0, 0, 0))
+    np.testing.assert_allclose(uv, [[0.875, 0.5], [0.5, 0.5]], atol=1e-7)
+
+
+def test_planar_normals_must_match_points():
+    with pytest.raises(ValueError, match="one row per point"):
+        planar_uv(np.eye(3), normals=np.ones((2, 3)))
+    with pytest.raises(ValueError, match="normals must have shape"):
+        planar_uv(np.eye(3), normals=np.ones(3))
+
+
+def test_splitter_argument_checks():
+    tri = np.array([[0, 1, 2]])
+    with pytest.raises(ValueError, match="corner_values must have shape"):
+        split_seams(tri, np.zeros((2, 3, 2)))
+    with pytest.raises(ValueError, match="flat corner indices"):
+        split_points(tri, np.zeros((3, 1)), np.array([3]), np.zeros((1, 1)))
+    with pytest.raises(ValueError, match="on_axis shape"):
+        wrap_corners(tri, np.zeros((3, 2)), np.zeros(2, bool))
+
+
+def test_cube_size_must_be_a_number():
+    with pytest.raises(ValueError, match="size must be a positive edge length"):
+        cube_uv(np.eye(3), np.array([[0, 1, 2]]), size="abc")
+
+
+def test_atlas_option_types_named():
+    from pvtexmap import atlas_uv
+
+    with pytest.raises(TypeError, match="atlas option padding"):
+        atlas_uv(np.eye(3), np.array([[0, 1, 2]]), padding="wide")
+    with pytest.raises(ValueError, match="at least one triangle"):
+        atlas_uv(np.eye(3), np.zeros((0, 3), int))
