@@ -324,8 +324,14 @@ def _filter_taps(s, n, method, wrap):
     """The four texels along one axis (wrapped) and their weights.
 
     ``s`` is the coordinate in texels (``u * W``); texel centres sit at
-    ``s = i + 0.5``. Unused taps have weight 0.
+    ``s = i + 0.5``. Unused taps have weight 0. Coordinates far outside the
+    image are first folded by whole periods (2 n covers repeat and mirror) or
+    clamped, so the texel index always fits an integer.
     """
+    if wrap == 1:
+        s = min(max(s, -2.0), n + 2.0)
+    elif abs(s) > 1e12:
+        s = s % (2.0 * n)
     if method == 0:
         i = _wrap_texel(int(math.floor(s)), n, wrap)
         return (i, i, i, i), (1.0, 0.0, 0.0, 0.0)

@@ -142,6 +142,8 @@ def _as_vectors(values, name, n):
     if not np.isfinite(arr).all():
         bad = int(np.count_nonzero(~np.isfinite(arr).all(axis=1)))
         raise ValueError(f"{name} has {bad} row(s) with NaN or infinite values; repair them first")
+    if arr.dtype not in (np.float32, np.float64):
+        arr = arr.astype(np.float64)
     return np.ascontiguousarray(arr)
 
 

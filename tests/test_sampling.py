@@ -403,3 +403,13 @@ def test_sample_filter_reports_errors(plane):
     alg.Update()
     assert messages
     assert alg.GetOutput().GetNumberOfPoints() == 0
+
+
+@pytest.mark.parametrize("wrap", ["repeat", "clamp", "mirror"])
+@pytest.mark.parametrize("method", ["nearest", "bilinear", "bicubic"])
+def test_far_texture_coordinates_stay_in_range(method, wrap):
+    image = np.arange(48, dtype=np.uint8).reshape(4, 4, 3)
+    out = sample_texture(image, np.array([[1e19, 0.3], [-3e300, 1e200]]), method=method,
+                         wrap=wrap)
+    assert np.isfinite(out).all()
+    assert out.min() >= -0.2 * 47 and out.max() <= 1.2 * 47  # bicubic may overshoot a little
