@@ -842,6 +842,24 @@ def _group_fan(v, offsets, corners, flags, nbl, nbr, grp, orient, stack):
     return n_groups
 
 
+
+@nb.njit(inline="always", **_JIT)
+def _add_projected(acc, g, col, vectors, r, nx, ny, nz, angle):
+    """``acc[g, col:col+3] += angle * unit(v - (v . n) n)`` for ``v = vectors[r]`` (float64)."""
+    x = np.float64(vectors[r, 0])
+    y = np.float64(vectors[r, 1])
+    z = np.float64(vectors[r, 2])
+    d = x * nx + y * ny + z * nz
+    x -= d * nx
+    y -= d * ny
+    z -= d * nz
+    length = math.sqrt(x * x + y * y + z * z)
+    if length > 0.0:
+        w = angle / length
+        acc[g, col] += w * x
+        acc[g, col + 1] += w * y
+        acc[g, col + 2] += w * z
+
 @nb.njit(**_JIT)
 def _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, flags, faces,
                 tface, bface, mags, grp, acc):
@@ -869,33 +887,9 @@ def _fan_frames(v, pv, n_groups, points, triangles, normals, offsets, corners, f
         angle = _corner_angle(points, triangles[f, (i + 2) % 3], triangles[f, i],
                               triangles[f, (i + 1) % 3], nx, ny, nz)
         r = _local(faces, f)
-        tx = np.float64(tface[r, 0])
-        ty = np.float64(tface[r, 1])
-        tz = np.float64(tface[r, 2])
-        d = tx * nx + ty * ny + tz * nz
-        tx -= d * nx
-        ty -= d * ny
-        tz -= d * nz
-        length = math.sqrt(tx * tx + ty * ty + tz * tz)
-        if length > 0.0:
-            w = angle / length
-            acc[g, 0] += w * tx
-            acc[g, 1] += w * ty
-            acc[g, 2] += w * tz
+        _add_projected(acc, g, 0, tface, r, nx, ny, nz, angle)
         if full:
-            bx = np.float64(bface[r, 0])
-            by = np.float64(bface[r, 1])
-            bz = np.float64(bface[r, 2])
-            d = bx * nx + by * ny + bz * nz
-            bx -= d * nx
-            by -= d * ny
-            bz -= d * nz
-            length = math.sqrt(bx * bx + by * by + bz * bz)
-            if length > 0.0:
-                w = angle / length
-                acc[g, 3] += w * bx
-                acc[g, 4] += w * by
-                acc[g, 5] += w * bz
+            _add_projected(acc, g, 3, bface, r, nx, ny, nz, angle)
             acc[g, 6] += angle * mags[r, 0]
             acc[g, 7] += angle * mags[r, 1]
             acc[g, 8] += angle
