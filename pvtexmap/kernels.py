@@ -163,7 +163,8 @@ def around_axis(points, center, frame, spherical, uv, on_axis):
     ``atan2(hypot(x, z), y)``, which stays accurate near the poles) or the raw
     height along the axis. ``on_axis[i]`` marks points whose angle is undefined.
     Returns the number of points at the centre (spherical only; they have no
-    direction) and the number of points with a NaN or infinite coordinate.
+    direction) and the number of points with a NaN or infinite offset, or one
+    beyond 1e37 (outside float32, in which the angles are taken).
     """
     inv_two_pi = np.float32(0.5 / math.pi)
     inv_pi = np.float32(1.0 / math.pi)
@@ -173,7 +174,7 @@ def around_axis(points, center, frame, spherical, uv, on_axis):
         px = points[i, 0] - center[0]
         py = points[i, 1] - center[1]
         pz = points[i, 2] - center[2]
-        if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(pz)):
+        if not (abs(px) < 1e37 and abs(py) < 1e37 and abs(pz) < 1e37):  # NaN fails too
             non_finite += 1
             uv[i, 0] = 0.0
             uv[i, 1] = 0.0
@@ -182,12 +183,6 @@ def around_axis(points, center, frame, spherical, uv, on_axis):
         x = frame[0, 0] * px + frame[0, 1] * py + frame[0, 2] * pz
         y = frame[1, 0] * px + frame[1, 1] * py + frame[1, 2] * pz
         z = frame[2, 0] * px + frame[2, 1] * py + frame[2, 2] * pz
-        height = y
-        scale = max(abs(x), max(abs(y), abs(z)))
-        if scale > 0:  # angles only depend on the direction; keeps float32 in range
-            x /= scale
-            y /= scale
-            z /= scale
         h2 = x * x + z * z
         phi = _atan2f(np.float32(z), np.float32(x))
         if phi < _F32_ZERO:
@@ -204,12 +199,12 @@ def around_axis(points, center, frame, spherical, uv, on_axis):
                 uv[i, 1] = _F32_ONE - theta * inv_pi
                 on_axis[i] = h2 <= 1e-24 * r2
         else:
-            uv[i, 1] = height
+            uv[i, 1] = y
             on_axis[i] = h2 == 0
     return at_center, non_finite
 
 
-_SCAN_BLOCK = 4096
+_SCAN_BLOCK = 256  # small: blocks with a hit are scanned again, serially
 
 
 @nb.njit(parallel=True, **_JIT)

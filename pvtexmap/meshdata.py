@@ -164,6 +164,11 @@ class Surface:
     def n_points(self):
         return self.points.shape[0]
 
+    def bounds_center(self):
+        """Centre of the bounding box, (3,) float64 (VTK caches the bounds: no pass)."""
+        b = self.mesh.GetBounds()
+        return np.array([(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2])
+
     def point_array(self, role):
         """The active ``"tcoords"``, ``"normals"`` or ``"tangents"`` array, or None."""
         pd = self.mesh.GetPointData()

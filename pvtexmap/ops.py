@@ -69,6 +69,7 @@ def _periodic(surface, uv, on_axis, split, progress):
 def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True, progress=None):
     """Spherical texture coordinates (see :func:`pvtexmap.spherical_uv`)."""
     surface = Surface(mesh)
+    center = surface.bounds_center() if center is None else center
     _report(progress, 0.1, "projecting")
     uv, on_axis = _uv.spherical_uv(surface.points, center=center, up=up)
     return _periodic(surface, uv, on_axis, split_seams, progress)
@@ -77,6 +78,7 @@ def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True, progre
 def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True, progress=None):
     """Cylindrical texture coordinates (see :func:`pvtexmap.cylindrical_uv`)."""
     surface = Surface(mesh)
+    center = surface.bounds_center() if center is None else center
     _report(progress, 0.1, "projecting")
     uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=axis)
     return _periodic(surface, uv, on_axis, split_seams, progress)

@@ -49,10 +49,11 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
     """Project points onto a plane and return normalized texture coordinates.
 
     With no plane given, the least-squares plane through the points is used:
-    its normal is oriented along the mean of ``normals`` (or, without normals,
-    so that its largest component is positive); u follows the world axis (x,
-    then y, then z on ties) with the largest projection on the plane and
-    ``v = cross(normal, u)``; u and v are each scaled to [0, 1] over the points.
+    its normal is oriented along the mean of ``normals`` (or, without normals or
+    when their mean is zero or not finite, so that its largest component is
+    positive); u follows the world axis (x, then y, then z on ties) with the
+    largest projection on the plane and ``v = cross(normal, u)``; u and v are
+    each scaled to [0, 1] over the points.
 
     With ``origin``, ``point_u`` and ``point_v`` (VTK's origin, point1 and
     point2), ``u = (p - origin) . a / |a|^2`` with ``a = point_u - origin`` and
@@ -114,12 +115,13 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
             "give origin, point_u and point_v"
         )
     normal = evecs[:, 0]
-    if normals is not None:
-        normals = as_points(normals, "normals")
+    direction = np.zeros(3)
+    if normals is not None:  # only their mean is used (NaN rows make it unusable)
+        normals = as_points(normals, "normals", check_finite=False)
         if normals.shape[0] != n:
             raise ValueError(f"normals must have one row per point ({n}), got {normals.shape[0]}")
         direction = np.array(kernels.column_sums(normals))
-    else:
+    if not np.isfinite(direction).all() or not direction.any():
         direction = np.where(np.arange(3) == np.argmax(np.abs(normal)), 1.0, 0.0)
     if np.dot(normal, direction) < 0.0:
         normal = -normal
@@ -224,7 +226,10 @@ def _around_axis(points, center, up, up_name, *, spherical):
     at_center, non_finite = kernels.around_axis(points, center.astype(dtype), frame, spherical,
                                                 uv, on_axis)
     if non_finite:
-        as_points(points)  # raises with the message
+        as_points(points)  # raises for NaN or infinity
+        raise ValueError(
+            f"{non_finite} point(s) lie more than 1e37 from the centre; scale the mesh down"
+        )
     if at_center:
         raise ValueError(
             f"{at_center} point(s) lie exactly at the projection centre {center.tolist()}, "

@@ -303,8 +303,10 @@ def test_cube_bad_input():
 # --- argument checks found in review ------------------------------------------------
 
 
-def test_spherical_huge_float64_coordinates_stay_finite():
-    uv, _ = spherical_uv(np.array([[1e300, 0, 1e300], [-1e300, 0, 0]]), center=(0, 0, 0))
+def test_spherical_huge_float64_coordinates_are_an_error_not_nan():
+    with pytest.raises(ValueError, match="more than 1e37 from the centre"):
+        spherical_uv(np.array([[1e300, 0, 1e300], [-1e300, 0, 0]]), center=(0, 0, 0))
+    uv, _ = spherical_uv(np.array([[1e30, 0, 1e30], [-1e30, 0, 0]]), center=(0, 0, 0))
     np.testing.assert_allclose(uv, [[0.875, 0.5], [0.5, 0.5]], atol=1e-7)
 
 
@@ -337,3 +339,9 @@ def test_atlas_option_types_named():
         atlas_uv(np.eye(3), np.array([[0, 1, 2]]), padding="wide")
     with pytest.raises(ValueError, match="at least one triangle"):
         atlas_uv(np.eye(3), np.zeros((0, 3), int))
+
+
+def test_planar_unusable_normals_fall_back_to_default_orientation():
+    pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 2, 0], [0, 2, 0]])
+    nan = np.full((4, 3), np.nan)
+    np.testing.assert_array_equal(planar_uv(pts, normals=nan), planar_uv(pts))
