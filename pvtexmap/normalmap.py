@@ -195,6 +195,8 @@ def perturb_normals(normals, tangents, bitangents, ts_normals, *, strength=1.0):
     tangents = _as_vectors(tangents, "tangents", n)
     bitangents = _as_vectors(bitangents, "bitangents", n)
     ts_normals = _as_vectors(ts_normals, "ts_normals", n)
+    if isinstance(strength, bool) or not isinstance(strength, (int, float, np.number)):
+        raise TypeError(f"strength must be a number, got {strength!r}")
     strength = float(strength)
     if not np.isfinite(strength):
         raise ValueError(f"strength must be a finite number, got {strength}")

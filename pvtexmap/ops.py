@@ -127,8 +127,10 @@ def sample(mesh, *, texture, method="bilinear", wrap="repeat", name="Texture Col
     for an 8-bit image), written as the active scalars ``name``: (N, C), or
     (N,) for a one-channel image.
     """
-    if not isinstance(name, str) or not name:
-        raise ValueError(f"name must be a non-empty string, got {name!r}")
+    if not isinstance(name, str):
+        raise TypeError(f"name must be a string, got {type(name).__name__}")
+    if not name:
+        raise ValueError("name must be a non-empty string")
     surface = Surface(mesh)
     uv = _texture_coordinates(surface)
     _report(progress, 0.1, "reading texture")

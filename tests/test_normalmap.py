@@ -151,6 +151,8 @@ def test_strength():
     ({"ts_normals": np.full((3, 3), np.nan)}, ValueError, "3 row.* NaN"),
     ({"normals": np.zeros((3, 3), bool)}, TypeError, "numeric"),
     ({"strength": np.nan}, ValueError, "strength must be a finite number"),
+    ({"strength": "strong"}, TypeError, "strength must be a number"),
+    ({"strength": None}, TypeError, "strength must be a number"),
 ])
 def test_perturb_bad_input(kwargs, error, message):
     args = dict(normals=np.tile([0.0, 0.0, 1.0], (3, 1)), tangents=np.tile([1.0, 0, 0], (3, 1)),

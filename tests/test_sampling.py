@@ -376,6 +376,8 @@ def test_accessor_sample_errors(rgb):
         mesh.texmap.sample(rgb)
     with pytest.raises(ValueError, match="name must be a non-empty string"):
         mesh.texmap.sample(rgb, name="")
+    with pytest.raises(TypeError, match="name must be a string, got int"):
+        mesh.texmap.sample(rgb, name=3)
 
 
 def test_sample_filter_matches_accessor(plane, rgb):
