@@ -34,3 +34,17 @@ def interleaved(ours, theirs, repeat):
             func()
             best[k] = min(best[k], time.perf_counter() - start)
     return best[0], best[1], first
+
+
+def vtk_filter(cls, mesh, **options):
+    """A function that runs VTK filter ``cls`` on ``mesh`` with ``SetX(value)`` options."""
+
+    def run():
+        alg = cls()
+        for name, value in options.items():
+            getattr(alg, f"Set{name}")(value)
+        alg.SetInputData(mesh)
+        alg.Update()
+        return alg.GetOutput()
+
+    return run

@@ -18,7 +18,7 @@ import resource
 import tracemalloc
 
 import pyvista as pv
-from _timing import best_of
+from _timing import best_of, vtk_filter
 from vtkmodules.vtkFiltersCore import vtkPolyDataTangents
 
 
@@ -29,16 +29,6 @@ def traced_peak(func):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     return peak
-
-
-def vtk_tangents(mesh):
-    def run():
-        alg = vtkPolyDataTangents()
-        alg.SetInputData(mesh)
-        alg.Update()
-        return alg.GetOutput()
-
-    return run
 
 
 def main():
@@ -53,7 +43,7 @@ def main():
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     ours_t, ours_first = best_of(lambda: mesh.texmap.tangents(), args.repeat)
     rss_ours = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    peer_t, peer_first = best_of(vtk_tangents(mesh), args.repeat)
+    peer_t, peer_first = best_of(vtk_filter(vtkPolyDataTangents, mesh), args.repeat)
     ratio = ours_t / peer_t
     verdict = "meets" if ratio <= 0.5 else "MISSES"
     print(f"mesh.texmap.tangents()  {ours_t * 1e3:8.1f} ms (first call {ours_first * 1e3:.0f} ms)")

@@ -12,20 +12,8 @@ from __future__ import annotations
 import argparse
 
 import pyvista as pv
-from _timing import interleaved
+from _timing import interleaved, vtk_filter
 from vtkmodules.vtkFiltersTexture import vtkTextureMapToPlane, vtkTextureMapToSphere
-
-
-def vtk_filter(cls, mesh, **flags):
-    def run():
-        alg = cls()
-        for name, value in flags.items():
-            getattr(alg, f"Set{name}")(value)
-        alg.SetInputData(mesh)
-        alg.Update()
-        return alg.GetOutput()
-
-    return run
 
 
 def main():

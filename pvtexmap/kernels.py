@@ -488,6 +488,14 @@ FRAME_DEGENERATE = 4  # two corners at one position: copies a frame from a good 
 _FLT_MIN = 1.1754943508222875e-38  # MikkTSpace's "not zero" threshold
 
 
+
+@nb.njit(inline="always", **_JIT)
+def _edge_vectors(points, a, b, c):
+    """Edges p_b - p_a and p_c - p_a of a triangle, in float64."""
+    return (np.float64(points[b, 0]) - points[a, 0], np.float64(points[b, 1]) - points[a, 1],
+            np.float64(points[b, 2]) - points[a, 2], np.float64(points[c, 0]) - points[a, 0],
+            np.float64(points[c, 1]) - points[a, 1], np.float64(points[c, 2]) - points[a, 2])
+
 @nb.njit(parallel=True, **_JIT)
 def triangle_frames(points, triangles, uv, faces, tangents, bitangents, magnitudes, flags, unit):
     """Per-triangle tangent and bitangent from UV deltas (the seed formula).
@@ -509,12 +517,7 @@ def triangle_frames(points, triangles, uv, faces, tangents, bitangents, magnitud
         a = triangles[f, 0]
         b = triangles[f, 1]
         c = triangles[f, 2]
-        e1x = np.float64(points[b, 0]) - points[a, 0]
-        e1y = np.float64(points[b, 1]) - points[a, 1]
-        e1z = np.float64(points[b, 2]) - points[a, 2]
-        e2x = np.float64(points[c, 0]) - points[a, 0]
-        e2y = np.float64(points[c, 1]) - points[a, 1]
-        e2z = np.float64(points[c, 2]) - points[a, 2]
+        e1x, e1y, e1z, e2x, e2y, e2z = _edge_vectors(points, a, b, c)
         du1 = np.float64(uv[b, 0]) - uv[a, 0]
         dv1 = np.float64(uv[b, 1]) - uv[a, 1]
         du2 = np.float64(uv[c, 0]) - uv[a, 0]
@@ -621,12 +624,7 @@ def smooth_normals(points, triangles, out):
         a = triangles[f, 0]
         b = triangles[f, 1]
         c = triangles[f, 2]
-        e1x = np.float64(points[b, 0]) - points[a, 0]
-        e1y = np.float64(points[b, 1]) - points[a, 1]
-        e1z = np.float64(points[b, 2]) - points[a, 2]
-        e2x = np.float64(points[c, 0]) - points[a, 0]
-        e2y = np.float64(points[c, 1]) - points[a, 1]
-        e2z = np.float64(points[c, 2]) - points[a, 2]
+        e1x, e1y, e1z, e2x, e2y, e2z = _edge_vectors(points, a, b, c)
         nx = e1y * e2z - e1z * e2y
         ny = e1z * e2x - e1x * e2z
         nz = e1x * e2y - e1y * e2x
