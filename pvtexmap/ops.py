@@ -29,10 +29,15 @@ def _report(progress, fraction, stage):
         progress(fraction, stage)
 
 
+def _tcoords(uv):
+    """The output entry of the active float32 tcoords (no copy when uv is float32)."""
+    return TCOORDS, np.asarray(uv, np.float32), "tcoords"
+
+
 def _tcoords_output(surface, split):
-    """Output with the split applied and its values as active float32 tcoords."""
-    arrays = [(TCOORDS, split.values.astype(np.float32), "tcoords")]
-    return surface.output(triangles=split.triangles, source=split.source, arrays=arrays)
+    """Output with the split applied and its values as active tcoords."""
+    return surface.output(triangles=split.triangles, source=split.source,
+                          arrays=[_tcoords(split.values)])
 
 
 def _corner_tcoords_output(surface, corner_uv, progress):
@@ -54,12 +59,12 @@ def planar(mesh, *, origin=None, point_u=None, point_v=None, progress=None):
         normals=surface.point_array("normals"),
     )
     _report(progress, 0.9, "writing")
-    return surface.output(arrays=[(TCOORDS, uv.astype(np.float32), "tcoords")])
+    return surface.output(arrays=[_tcoords(uv)])
 
 
 def _periodic(surface, uv, on_axis, split, progress):
     if not split:
-        return surface.output(arrays=[(TCOORDS, uv.astype(np.float32), "tcoords")])
+        return surface.output(arrays=[_tcoords(uv)])
     _report(progress, 0.5, "splitting seams")
     corners, corner_uv = _uv.wrap_corners(surface.triangles, uv, on_axis)
     _report(progress, 0.7, "writing")
