@@ -7,6 +7,21 @@ import time
 import numpy as np
 
 
+def warm_memory(mib=1024):
+    """Touch and free ``mib`` MiB so the timed calls get memory the machine has backed.
+
+    On a virtual machine that hands idle guest memory back to its host, the
+    first touch of such memory costs far more than the kernel's page zeroing
+    (measured here: 48 MB first touched in 80-190 ms instead of 6 ms), and a
+    process that happens to get it runs every call that slowly, whichever
+    library it times. Call once before timing; returns the seconds it took.
+    """
+    start = time.perf_counter()
+    block = np.ones(mib * 2**20 // 8)
+    del block
+    return time.perf_counter() - start
+
+
 def best_of(func, repeat):
     """Best wall time of ``repeat`` calls (seconds) after a first, separately timed call.
 

@@ -23,7 +23,7 @@ import pyvista as pv
 from PIL import Image
 from trimesh.visual.color import uv_to_interpolated_color
 
-from _timing import best_of, interleaved
+from _timing import best_of, interleaved, warm_memory
 
 from pvtexmap import sample_texture
 from pvtexmap.textures import bumps_normal_map
@@ -106,6 +106,7 @@ def main():
     parser.add_argument("--resolution", type=int, default=1400)
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
+    print(f"memory warm-up: {warm_memory():.1f} s (see _timing.warm_memory)")
     bench_sampling(args)
     bench_normal_map(args)
 

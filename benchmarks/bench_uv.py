@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 
 import pyvista as pv
-from _timing import interleaved, vtk_filter
+from _timing import interleaved, vtk_filter, warm_memory
 from vtkmodules.vtkFiltersTexture import vtkTextureMapToPlane, vtkTextureMapToSphere
 
 
@@ -24,6 +24,7 @@ def main():
     mesh = pv.Sphere(theta_resolution=args.resolution, phi_resolution=args.resolution)
     print(f"mesh: pv.Sphere({args.resolution}, {args.resolution}): "
           f"{mesh.n_points} points, {mesh.n_cells} triangles")
+    print(f"memory warm-up: {warm_memory():.1f} s (see _timing.warm_memory)")
     cases = [
         ("spherical (split seams)", lambda: mesh.texmap.spherical(),
          "vtkTextureMapToSphere", vtk_filter(vtkTextureMapToSphere, mesh,

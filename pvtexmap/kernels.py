@@ -1353,6 +1353,13 @@ def fan_sums(points, triangles, uv, normals, tsum, extra, extra_u, fidx, fval, f
         status[th, 1] = bad_values
 
 
+# fan_finish's codes for the points its branch-free loop cannot finish
+_TO_EXACT = 1  # the exact pass decides (not certified)
+_NO_CORNERS = 2  # unused point: fallback frame, w = +1
+_ODD_NORMAL = 4  # normal not unit (or NaN): normalize it first
+_SHORT_CROSS = 8  # cross(N, T) too short for B: fallback frame
+
+
 @nb.njit(parallel=True, **_JIT)
 def fan_finish(normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fkey, fcount):
     """Frames of the certified points and of unused ones (fallback, w = +1), in place.
@@ -1362,6 +1369,10 @@ def fan_finish(normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fkey, f
     at its points. Points left to the exact pass (``exact`` may be set
     already) get ``exact[p] = 1`` (and the fallback frame until it replaces
     it). Returns the number of NaN or infinite normals.
+
+    A branch-free loop (it vectorizes) writes every point's frame and, in
+    ``exact``, a code for the few it cannot finish; a second loop finishes
+    those one by one.
     """
     n = normals.shape[0]
     n_threads = fcount.shape[0]
@@ -1378,35 +1389,89 @@ def fan_finish(normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fkey, f
                     out_b[p, 2] += fval[src, k, 2]
                     out_t[p, 0] += fval[src, k, 3]
                     out_t_u[p, 1] += fkey[src, k]
-        for i in range(th * n // n_threads, (th + 1) * n // n_threads):
-            p = _U(i)
-            tx = np.float64(out_b[p, 0])
-            ty = np.float64(out_b[p, 1])
-            tz = np.float64(out_b[p, 2])
-            angle = np.float64(out_t[p, 0])
-            hashed = out_t_u[p, 1]
+        tin = np.empty((8, _BLOCK), np.float32)  # sums and normal: copied out first,
+        hin = np.empty(_BLOCK, np.uint32)  # so the arithmetic below vectorizes (the
+        fout = np.empty((7, _BLOCK), np.float32)  # output rows alias the sums)
+        cout = np.empty(_BLOCK, np.uint8)
+        for start in range(plo, phi, _BLOCK):
+            size = min(_BLOCK, phi - start)
+            for t in range(size):
+                p = start + t
+                tin[0, t] = out_b[p, 0]
+                tin[1, t] = out_b[p, 1]
+                tin[2, t] = out_b[p, 2]
+                tin[3, t] = out_t[p, 0]
+                tin[4, t] = normals[p, 0]
+                tin[5, t] = normals[p, 1]
+                tin[6, t] = normals[p, 2]
+                tin[7, t] = exact[p]
+                hin[t] = out_t_u[p, 1]
+            for t in range(size):
+                tx = np.float64(tin[0, t])
+                ty = np.float64(tin[1, t])
+                tz = np.float64(tin[2, t])
+                angle = np.float64(tin[3, t])
+                nx = np.float64(tin[4, t])
+                ny = np.float64(tin[5, t])
+                nz = np.float64(tin[6, t])
+                queued = tin[7, t] != 0
+                none = (angle == 0.0) & (hin[t] == 0) & ~queued
+                to_exact = (queued | (hin[t] != 0)
+                            | (abs(abs(angle) - 2.0 * math.pi) > _ANGLE_TOLERANCE))
+                odd = ~(abs(nx * nx + ny * ny + nz * nz - 1.0) <= 1e-5)  # NaN too
+                length = math.sqrt(tx * tx + ty * ty + tz * tz)
+                inv = 1.0 / length if length > 0.0 else 0.0
+                tx *= inv
+                ty *= inv
+                tz *= inv
+                w = 1.0 if angle > 0.0 else -1.0
+                bx = ny * tz - nz * ty
+                by = nz * tx - nx * tz
+                bz = nx * ty - ny * tx
+                cross = math.sqrt(bx * bx + by * by + bz * bz)
+                scale = w / cross if cross > 0.0 else 0.0
+                fout[0, t] = tx
+                fout[1, t] = ty
+                fout[2, t] = tz
+                fout[3, t] = bx * scale
+                fout[4, t] = by * scale
+                fout[5, t] = bz * scale
+                fout[6, t] = w
+                cout[t] = ((_NO_CORNERS if none else (_TO_EXACT if to_exact else 0))
+                           | (_ODD_NORMAL if odd else 0) | (_SHORT_CROSS if cross < 1e-6 else 0))
+            for t in range(size):
+                p = start + t
+                out_t[p, 0] = fout[0, t]
+                out_t[p, 1] = fout[1, t]
+                out_t[p, 2] = fout[2, t]
+                out_b[p, 0] = fout[3, t]
+                out_b[p, 1] = fout[4, t]
+                out_b[p, 2] = fout[5, t]
+                out_w[p] = fout[6, t]
+                exact[p] = cout[t]
+        for p in range(plo, phi):
+            code = exact[p]
+            if code == 0:
+                continue
             nx = np.float64(normals[p, 0])
             ny = np.float64(normals[p, 1])
             nz = np.float64(normals[p, 2])
-            length2 = nx * nx + ny * ny + nz * nz
-            if not math.isfinite(length2):
-                bad[th] += 1
-                nx, ny, nz, length2 = 0.0, 0.0, 1.0, 1.0
-            if abs(length2 - 1.0) > 1e-5:  # certified points have unit normals
+            if code & _ODD_NORMAL:
+                length2 = nx * nx + ny * ny + nz * nz
+                if not math.isfinite(length2):
+                    bad[th] += 1
+                    nx, ny, nz, length2 = 0.0, 0.0, 1.0, 1.0
                 if length2 > 0.0:
                     inv = 1.0 / math.sqrt(length2)
                     nx, ny, nz = nx * inv, ny * inv, nz * inv
                 else:
                     nx, ny, nz = 0.0, 0.0, 1.0
-            if angle == 0.0 and hashed == 0 and not exact[p]:  # no corners
+            if code & (_NO_CORNERS | _TO_EXACT):
+                exact[p] = code & _TO_EXACT
                 _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
-                continue
-            if exact[p] or hashed != 0 or abs(abs(angle) - 2.0 * math.pi) > _ANGLE_TOLERANCE:
-                exact[p] = 1
-                _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
-                continue
-            length = math.sqrt(tx * tx + ty * ty + tz * tz)
-            inv = 1.0 / length if length > 0.0 else 0.0
-            _write_frame(out_t, out_b, out_w, p, tx * inv, ty * inv, tz * inv,
-                         1.0 if angle > 0.0 else -1.0, nx, ny, nz)
+            else:
+                exact[p] = 0
+                _write_frame(out_t, out_b, out_w, p, np.float64(out_t[p, 0]),
+                             np.float64(out_t[p, 1]), np.float64(out_t[p, 2]),
+                             np.float64(out_w[p]), nx, ny, nz)
     return bad.sum()
