@@ -1166,24 +1166,25 @@ def _corner_sum(ax, ay, az, bx, by, bz, nx, ny, nz, tx, ty, tz, cx, cy, cz):
 
 @nb.njit(inline="always")
 def _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, exact, th, count, p, out, base,
-             hashed):
-    """Add a corner's sums at p, or queue them when another thread owns p (or, with the
-    queue full, leave p to the exact pass). Returns the new queue length."""
+             t, hashed):
+    """Add a corner's sums (rows ``base..base + 3`` of column t of ``out``) at p, or queue
+    them when another thread owns p (or, with the queue full, leave p to the exact pass).
+    Returns the new queue length."""
     if plo <= p < phi:
-        tsum[p, 0] += out[base, 0]
-        tsum[p, 1] += out[base + 1, 0]
-        tsum[p, 2] += out[base + 2, 0]
-        extra[p, 0] += out[base + 3, 0]
+        tsum[p, 0] += out[base, t]
+        tsum[p, 1] += out[base + 1, t]
+        tsum[p, 2] += out[base + 2, t]
+        extra[p, 0] += out[base + 3, t]
         extra_u[p, 1] += hashed
         return count
     if count == fidx.shape[1]:
         exact[p] = 1  # the same value from any thread
         return count
     fidx[th, count] = p
-    fval[th, count, 0] = out[base, 0]
-    fval[th, count, 1] = out[base + 1, 0]
-    fval[th, count, 2] = out[base + 2, 0]
-    fval[th, count, 3] = out[base + 3, 0]
+    fval[th, count, 0] = out[base, t]
+    fval[th, count, 1] = out[base + 1, t]
+    fval[th, count, 2] = out[base + 2, t]
+    fval[th, count, 3] = out[base + 3, t]
     fkey[th, count] = hashed
     return count + 1
 
@@ -1341,13 +1342,12 @@ def fan_sums(points, triangles, uv, normals, tsum, extra, extra_u, fidx, fval, f
                 ha = np.uint32(a) * mult
                 hb = np.uint32(b) * mult
                 hc = np.uint32(c) * mult
-                col = out[:, t:]
                 count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, exact, th,
-                                 count, a, col, 0, np.uint32(hb - hc))
+                                 count, a, out, 0, t, np.uint32(hb - hc))
                 count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, exact, th,
-                                 count, b, col, 4, np.uint32(hc - ha))
+                                 count, b, out, 4, t, np.uint32(hc - ha))
                 count = _fan_add(tsum, extra, extra_u, plo, phi, fidx, fval, fkey, exact, th,
-                                 count, c, col, 8, np.uint32(ha - hb))
+                                 count, c, out, 8, t, np.uint32(ha - hb))
         fcount[th] = count
         status[th, 0] = bad_ids
         status[th, 1] = bad_values

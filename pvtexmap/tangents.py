@@ -397,7 +397,7 @@ def _degenerate_corners(ex, lookup, default):
     Corners at points without any good corner get the frame nobody reached,
     ``default(point ids)``. Returns (flat ids, values).
     """
-    faces = np.flatnonzero(ex.flags & _DEGENERATE)
+    faces = np.flatnonzero((ex.flags & _DEGENERATE) != 0)  # bool: nonzero is 10x faster
     flat = (3 * faces[:, None] + np.arange(3)).ravel()
     pts = ex.inp.triangles.reshape(-1)[flat]
     welded = ex.inp.vid[pts] if ex.inp.vid.size else pts
@@ -512,7 +512,7 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     if not exact.any():
         return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, empty,
                              np.zeros((0, 3), np.float32), np.zeros(0, np.float32))
-    ex = _exact(inp, exact, full=False)
+    ex = _exact(inp, exact.view(bool), full=False)  # 0 or 1: as bool, nonzero is 10x faster
     inp = ex.inp
     mixed = np.zeros(ex.offsets.size - 1, np.uint8)
     _k.point_frames(inp.points, inp.triangles, inp.vid, inp.normals, inp.unit_normals,
