@@ -64,6 +64,42 @@ def as_triangles(triangles, n_points, *, check_range=True):
     return tri
 
 
+def as_uv(uv, n_points=None, *, check_finite=True):
+    """Return ``uv`` as an ``(N, 2)`` float array of texture coordinates (no copy when possible).
+
+    Parameters
+    ----------
+    uv : (N, 2) array_like
+        One (u, v) per row.
+    n_points : int, optional
+        The number of rows required (one per point of a mesh); any by default.
+    check_finite : bool, optional
+        ``False`` leaves the NaN/inf check to a kernel that checks it anyway.
+
+    Returns
+    -------
+    (N, 2) numpy.ndarray
+        float32 or float64, whichever ``uv`` was (other types become float64).
+    """
+    arr = np.asarray(uv)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"uv must be a numeric (N, 2) array, got dtype {arr.dtype}")
+    if arr.dtype not in (np.float32, np.float64):
+        arr = arr.astype(np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"uv must have shape (N, 2), got {arr.shape}")
+    if n_points is not None and arr.shape[0] != n_points:
+        raise ValueError(
+            f"uv must have shape ({n_points}, 2), one (u, v) per point, got {arr.shape}"
+        )
+    if check_finite and not np.isfinite(arr).all():
+        raise ValueError(
+            "texture coordinates contain NaN or infinite values; recompute them "
+            "(for example with mesh.texmap.planar())"
+        )
+    return arr
+
+
 def as_vector(vector, name, *, unit=True):
     """Return a finite 3-vector; with ``unit``, a non-zero one, normalized."""
     vec = np.asarray(vector, dtype=np.float64)
@@ -77,6 +113,16 @@ def as_vector(vector, name, *, unit=True):
             raise ValueError(f"{name} must be a non-zero direction, got {vec.tolist()}")
         vec = vec / norm
     return vec
+
+
+def as_flag(value, name):
+    """Return ``value`` as a bool: True, False, or VTK's 1 and 0; anything else is an error
+    (a string such as ``"no"`` would otherwise count as True)."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)) and value in (0, 1):
+        return bool(value)
+    raise TypeError(f"{name} must be True or False, got {value!r}")
 
 
 def as_choice(value, name, choices):

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import uv as _uv
-from ._checks import as_choice
+from ._checks import as_choice, as_flag
 from .meshdata import Surface, read_image
 from .normalmap import CONVENTIONS, perturb_normals, read_normal_map, sample_normal_map
 from .sampling import METHODS, WRAPS, sample_texture, to_image_dtype
@@ -73,6 +73,7 @@ def _periodic(surface, uv, on_axis, split, progress):
 
 def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True, progress=None):
     """Spherical texture coordinates (see :func:`pvtexmap.spherical_uv`)."""
+    split_seams = as_flag(split_seams, "split_seams")
     surface = Surface(mesh)
     center = surface.bounds_center() if center is None else center
     _report(progress, 0.1, "projecting")
@@ -82,6 +83,7 @@ def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True, progre
 
 def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True, progress=None):
     """Cylindrical texture coordinates (see :func:`pvtexmap.cylindrical_uv`)."""
+    split_seams = as_flag(split_seams, "split_seams")
     surface = Surface(mesh)
     center = surface.bounds_center() if center is None else center
     _report(progress, 0.1, "projecting")

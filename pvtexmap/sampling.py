@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernels
-from ._checks import as_choice
+from ._checks import as_choice, as_uv
 from .meshdata import read_image
 
 METHODS = ("nearest", "bilinear", "bicubic")
@@ -37,15 +37,6 @@ def full_scale(dtype):
     """
     dtype = np.dtype(dtype)
     return float(np.iinfo(dtype).max) if dtype.kind == "u" else 1.0
-
-
-def _as_uv(uv):
-    arr = np.asarray(uv)
-    if arr.dtype.kind not in "fiu":
-        raise TypeError(f"uv must be a numeric (N, 2) array, got dtype {arr.dtype}")
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"uv must have shape (N, 2), got {arr.shape}")
-    return np.ascontiguousarray(arr, dtype=np.float64)
 
 
 def sample_texture(image, uv, *, method="bilinear", wrap="repeat"):
@@ -99,7 +90,7 @@ def sample_texture(image, uv, *, method="bilinear", wrap="repeat"):
     method = as_choice(method, "method", METHODS)
     wrap = as_choice(wrap, "wrap", WRAPS)
     pixels = read_image(image)
-    uv = _as_uv(uv)
+    uv = np.ascontiguousarray(as_uv(uv, check_finite=False), dtype=np.float64)  # kernel: NaN
     out = np.empty((uv.shape[0], pixels.shape[2]), dtype=np.float64)
     bad = kernels.sample_image(pixels, uv, METHODS.index(method), WRAPS.index(wrap), out)
     if bad:

@@ -50,7 +50,7 @@ import numba
 import numpy as np
 
 from . import kernels as _k
-from ._checks import as_points, as_triangles
+from ._checks import as_flag, as_points, as_triangles, as_uv
 from .seams import split_points
 
 _ANY = _k.FRAME_ANY
@@ -115,25 +115,6 @@ class CornerFrames(NamedTuple):
     handedness: np.ndarray
 
 
-def _as_uv(uv, n_points, *, check_finite=True):
-    arr = np.asarray(uv)
-    if arr.dtype.kind not in "fiu":
-        raise TypeError(f"uv must be a numeric (N, 2) array, got dtype {arr.dtype}")
-    if arr.dtype not in (np.float32, np.float64):
-        arr = arr.astype(np.float64)
-    if arr.ndim != 2 or arr.shape[1] < 2 or arr.shape[0] != n_points:
-        raise ValueError(
-            f"uv must have shape ({n_points}, 2) (one (u, v) per point), got {arr.shape}"
-        )
-    arr = arr[:, :2]
-    if check_finite and not np.isfinite(arr).all():
-        raise ValueError(
-            "texture coordinates contain NaN or infinite values; recompute them "
-            "(for example with mesh.texmap.planar())"
-        )
-    return arr
-
-
 def _as_normals(normals, n_points, *, check_finite=True):
     arr = as_points(normals, "normals", check_finite=check_finite)
     if arr.shape[0] != n_points:
@@ -183,7 +164,7 @@ def triangle_tangents(points, triangles, uv):
     """
     points = as_points(points)
     triangles = as_triangles(triangles, points.shape[0])
-    uv = _as_uv(uv, points.shape[0])
+    uv = as_uv(uv, points.shape[0])
     m = triangles.shape[0]
     tangents = np.empty((m, 3))
     bitangents = np.empty((m, 3))
@@ -250,7 +231,7 @@ def _inputs(points, triangles, normals, uv):
     n = points.shape[0]
     triangles = as_triangles(triangles, n, check_range=False)
     raw = _as_normals(normals, n, check_finite=False)
-    uv = _as_uv(uv, n, check_finite=False)
+    uv = as_uv(uv, n, check_finite=False)
     return _Inputs(given, points, triangles, uv, raw, numba.get_num_threads(), raw, raw)
 
 
@@ -260,7 +241,7 @@ def _check_values(inp):
     n = as_points(points).shape[0]
     as_triangles(triangles, n)
     _as_normals(normals, n)
-    _as_uv(uv, n)
+    as_uv(uv, n)
 
 
 def _normals(inp, rows):
@@ -485,6 +466,7 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     >>> frames.triangles.tolist()
     [[0, 4, 5], [1, 2, 3]]
     """
+    split = as_flag(split, "split")
     inp = _inputs(points, triangles, normals, uv)
     n = inp.points.shape[0]
     # the output arrays hold the sums first (see kernels.fan_sums)

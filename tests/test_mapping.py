@@ -330,6 +330,22 @@ def test_zero_up_and_axis(sphere):
         sphere.texmap.cylindrical(axis=(0, 0, 0))
 
 
+@pytest.mark.parametrize("name", ["spherical", "cylindrical"])
+def test_split_seams_must_be_a_flag(sphere, name):
+    with pytest.raises(TypeError, match="split_seams must be True or False, got 'no'"):
+        getattr(sphere.texmap, name)(split_seams="no")
+    with pytest.raises(TypeError, match="split must be True or False"):
+        sphere.texmap.spherical().texmap.tangents(split="no")
+
+
+def test_filter_takes_vtk_style_int_flags(sphere):
+    alg = filters.TextureMapToSphere()
+    alg.SetInputData(sphere)
+    alg.SetSplitSeams(0)  # as a VTK user writes it
+    alg.Update()
+    assert alg.GetOutput().GetNumberOfPoints() == sphere.n_points
+
+
 def test_point_at_center():
     mesh = pv.PolyData(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, -1, 0]]),
                        faces=[3, 0, 1, 2, 3, 1, 2, 3])

@@ -20,6 +20,7 @@ from pvtexmap import (
     split_seams,
     wrap_corners,
 )
+from pvtexmap._checks import as_flag, as_uv
 
 
 def seed_spherical(d):
@@ -345,3 +346,42 @@ def test_planar_unusable_normals_fall_back_to_default_orientation():
     pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 2, 0], [0, 2, 0]])
     nan = np.full((4, 3), np.nan)
     np.testing.assert_array_equal(planar_uv(pts, normals=nan), planar_uv(pts))
+
+
+# --- shared argument checks ------------------------------------------------------
+
+
+def test_as_uv_keeps_float_dtypes_and_converts_integers():
+    uv32 = np.zeros((2, 2), np.float32)
+    assert as_uv(uv32) is uv32  # no copy
+    assert as_uv([[0, 1], [1, 0]]).dtype == np.float64
+    assert as_uv(np.zeros((3, 2)), 3).shape == (3, 2)
+
+
+@pytest.mark.parametrize("uv, kwargs, error, match", [
+    (np.zeros((2, 3)), {}, ValueError, r"shape \(N, 2\), got \(2, 3\)"),
+    (np.zeros(4), {}, ValueError, r"shape \(N, 2\)"),
+    (np.zeros((2, 2)), {"n_points": 3}, ValueError, r"shape \(3, 2\), one \(u, v\) per point"),
+    (np.array([["a", "b"]]), {}, TypeError, "numeric"),
+    (np.array([[0.0, np.inf]]), {}, ValueError, "NaN or infinite"),
+])
+def test_as_uv_errors(uv, kwargs, error, match):
+    with pytest.raises(error, match=match):
+        as_uv(uv, **kwargs)
+
+
+def test_as_uv_can_leave_nan_to_the_kernel():
+    assert np.isnan(as_uv([[np.nan, 0.0]], check_finite=False)).any()
+
+
+@pytest.mark.parametrize("value, expected", [
+    (True, True), (False, False), (1, True), (0, False), (np.bool_(True), True), (np.int64(0), False),
+])
+def test_as_flag_accepts_bools_and_vtk_ints(value, expected):
+    assert as_flag(value, "split") is expected
+
+
+@pytest.mark.parametrize("value", ["no", None, 2, 1.0, [True]])
+def test_as_flag_rejects_everything_else(value):
+    with pytest.raises(TypeError, match="split must be True or False"):
+        as_flag(value, "split")
