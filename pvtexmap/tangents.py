@@ -482,7 +482,10 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     fkey = np.empty((inp.threads, room), np.uint32)
     fcount = np.zeros(inp.threads, np.int64)
     status = np.zeros((inp.threads, 2), np.int64)
-    exact = np.zeros(n, np.uint8)
+    # filled, not np.zeros: calloc may map fresh pages, which the kernels then fault in
+    # one 4 KiB page at a time (8 ms for these 2 MB on the VMs measured); a fill reuses
+    exact = np.empty(n, np.uint8)  # freed memory (bench_tangents: 78-86 -> 72 ms)
+    exact.fill(0)
     _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.raw_normals, bitangents, tangents,
                 tangents_u, fidx, fval, fkey, fcount, exact, status)
     if _k.fan_finish(inp.raw_normals, tangents, tangents_u, bitangents, handedness, exact, fidx,
