@@ -218,7 +218,9 @@ class TexmapAccessor:
         opposite UV orientation (mirrored charts) kept apart, then normalized.
         ``B = w * cross(N, T)`` with handedness ``w = +1`` (``-1`` on mirrored
         charts). A mesh without point normals first gets smooth (angle-weighted)
-        normals. See :func:`pvtexmap.tangent_frames`.
+        normals. Polygons are triangulated; quads are cut along the diagonal
+        MikkTSpace cuts, so a quad mesh gets the frames of a baker that received
+        the quads. See :func:`pvtexmap.tangent_frames`.
 
         Parameters
         ----------

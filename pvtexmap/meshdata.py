@@ -28,6 +28,7 @@ from vtkmodules.vtkCommonDataModel import (
 from vtkmodules.vtkFiltersCore import vtkTriangleFilter
 
 from . import kernels
+from .tangents import split_quads
 
 ORIGINAL_IDS = "vtkOriginalPointIds"
 _CELL_IDS = "__pvtexmap_cell_ids"
@@ -111,6 +112,10 @@ class Surface:
     ----------
     mesh : vtkPolyData
         The input; never modified.
+    mikktspace_quads : bool, optional
+        Cut quads along the diagonal MikkTSpace cuts (see
+        :func:`pvtexmap.tangents.split_quads`) when the mesh has texture
+        coordinates, instead of VTK's triangle filter's choice.
 
     Attributes
     ----------
@@ -121,7 +126,7 @@ class Surface:
         input's connectivity as stored, when it holds triangles only.
     """
 
-    def __init__(self, mesh):
+    def __init__(self, mesh, *, mikktspace_quads=False):
         mesh = as_polydata(mesh)
         if mesh.GetNumberOfPoints() == 0:
             raise ValueError("the mesh is empty (it has no points); there is nothing to map")
@@ -134,14 +139,14 @@ class Surface:
             self.triangles = vtk_to_numpy(polys.GetConnectivityArray()).reshape(-1, 3)
             self._cell_rows = None
         else:
-            self.triangles, self._cell_rows = self._triangulate(mesh)
+            self.triangles, self._cell_rows = self._triangulate(mesh, mikktspace_quads)
         if self.triangles.shape[0] == 0:
             raise ValueError(
                 "the mesh has no polygons to map (only verts or lines); "
                 "texture coordinates need a surface"
             )
 
-    def _triangulate(self, mesh):
+    def _triangulate(self, mesh, mikktspace_quads):
         """Triangulate polygons and strips, remembering each triangle's source cell."""
         faces = vtkPolyData()
         faces.SetPoints(mesh.GetPoints())
@@ -157,8 +162,27 @@ class Surface:
         tri.Update()
         out = tri.GetOutput()
         triangles = vtk_to_numpy(out.GetPolys().GetConnectivityArray()).reshape(-1, 3)
-        rows = vtk_to_numpy(out.GetCellData().GetArray(_CELL_IDS))
-        return triangles.astype(np.int64), rows.astype(np.int64)
+        triangles = triangles.astype(np.int64)
+        rows = vtk_to_numpy(out.GetCellData().GetArray(_CELL_IDS)).astype(np.int64)
+        uv = self.point_array("tcoords")
+        if mikktspace_quads and uv is not None and uv.ndim == 2 and uv.shape[1] >= 2:
+            self._cut_quads(mesh.GetPolys(), triangles, rows, uv[:, :2])
+        return triangles, rows
+
+    def _cut_quads(self, polys, triangles, rows, uv):
+        """Recut the two triangles of every quad (in place) along MikkTSpace's diagonal."""
+        offsets = vtk_to_numpy(polys.GetOffsetsArray())
+        quads = np.flatnonzero(np.diff(offsets) == 4)
+        if quads.size == 0:
+            return
+        is_quad = np.zeros(rows.max() + 1, bool)  # strips' rows follow the polygons
+        is_quad[self._n_other + quads] = True
+        at = np.flatnonzero(is_quad[rows])  # the triangle filter keeps cell order
+        if at.size != 2 * quads.size:  # a quad it did not cut in two: keep its cut
+            return
+        conn = vtk_to_numpy(polys.GetConnectivityArray())
+        corners = conn[offsets[quads][:, None] + np.arange(4)]
+        triangles[at] = split_quads(self.points, uv, corners).reshape(-1, 3)
 
     @property
     def n_points(self):

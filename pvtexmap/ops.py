@@ -159,9 +159,12 @@ def tangents(mesh, *, split=True, progress=None):
     active ``"Normals"`` (no point is split for them). With ``split`` the
     points whose corners need different frames (mirror lines of the UV layout)
     are split like UV seams: point data carried over, ``vtkOriginalPointIds``
-    recorded. Cells keep their order; verts and lines pass through.
+    recorded. Cells keep their order; verts and lines pass through. Polygons
+    are triangulated, quads along the diagonal MikkTSpace cuts
+    (:func:`pvtexmap.tangents.split_quads`), so a quad mesh gets the frames a
+    baker that receives the quads computes.
     """
-    surface = Surface(mesh)
+    surface = Surface(mesh, mikktspace_quads=True)
     uv = _texture_coordinates(surface)
     normals = surface.point_array("normals")
     computed = normals is None

@@ -174,6 +174,60 @@ def triangle_tangents(points, triangles, uv):
     return tangents, bitangents
 
 
+def split_quads(points, uv, quads):
+    """Two triangles per quad, cut along the diagonal MikkTSpace cuts.
+
+    MikkTSpace takes quads as they are and cuts each along its shorter
+    diagonal in texture space, on a tie the one not longer in space, the
+    0-2 diagonal when both tie (in float32, as it computes). Splitting the
+    same way before computing frames gives the frames a baker that received
+    the quads computes (VTK's triangle filter cuts along the shorter
+    diagonal in space, 1-3 on a tie).
+
+    Parameters
+    ----------
+    points : (N, 3) array_like
+        Point coordinates.
+    uv : (N, 2) array_like
+        Texture coordinates per point.
+    quads : (Q, 4) array_like of int
+        The quads' point ids in order around each quad.
+
+    Returns
+    -------
+    (Q, 2, 3) numpy.ndarray
+        ``(0, 1, 2), (0, 2, 3)`` for a 0-2 cut, ``(0, 1, 3), (1, 2, 3)`` for 1-3.
+
+    Examples
+    --------
+    A unit square whose texture is squeezed along the 1-3 diagonal: in space
+    both diagonals tie, in texture space 1-3 is shorter.
+
+    >>> import numpy as np
+    >>> from pvtexmap.tangents import split_quads
+    >>> pts = [[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    >>> split_quads(pts, [[0, 0], [0.6, 0.4], [1, 1], [0.4, 0.6]], [[0, 1, 2, 3]]).tolist()
+    [[[0, 1, 3], [1, 2, 3]]]
+    >>> split_quads(pts, [[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2, 3]]).tolist()
+    [[[0, 1, 2], [0, 2, 3]]]
+    """
+    quads = np.asarray(quads)
+    if quads.ndim != 2 or quads.shape[1] != 4:
+        raise ValueError(f"quads must have shape (Q, 4), got {quads.shape}")
+
+    def diagonals(values):
+        corners = np.asarray(values, np.float32)[quads]
+        return (((corners[:, 2] - corners[:, 0]) ** 2).sum(axis=1),
+                ((corners[:, 3] - corners[:, 1]) ** 2).sum(axis=1))
+
+    uv02, uv13 = diagonals(uv)
+    xyz02, xyz13 = diagonals(points)
+    cut02 = (uv02 < uv13) | ((uv02 == uv13) & ~(xyz13 < xyz02))
+    first = np.where(cut02[:, None], quads[:, [0, 1, 2]], quads[:, [0, 1, 3]])
+    second = np.where(cut02[:, None], quads[:, [0, 2, 3]], quads[:, [1, 2, 3]])
+    return np.stack([first, second], axis=1)
+
+
 def smooth_normals(points, triangles):
     """Angle-weighted point normals (unit; zero for points no triangle uses).
 

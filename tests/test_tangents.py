@@ -15,7 +15,7 @@ from vtkmodules.vtkCommonDataModel import vtkPolyData
 from pvtexmap import mikktspace_corners, tangent_frames, triangle_tangents
 from pvtexmap import ops
 from pvtexmap.filters import ComputeTangents
-from pvtexmap.tangents import smooth_normals
+from pvtexmap.tangents import smooth_normals, split_quads
 
 pv.OFF_SCREEN = True
 REFDATA = Path(__file__).parents[2] / "shared" / "refdata"
@@ -307,6 +307,45 @@ def test_quads_are_triangulated_and_verts_and_lines_pass_through():
     assert np.all(np.isfinite(out["Tangents"]))
     inside = np.abs(out.point_data["Normals"][:, 2]) > 0.5
     np.testing.assert_allclose(np.abs(out["Tangents"][inside, 0]), 1.0, atol=1e-5)
+
+
+def bumpy_quads(squeeze):
+    """A curved 6 x 6 quad grid with a sheared texture: cuts differ from VTK's."""
+    plane = pv.Plane(i_size=2, j_size=2, i_resolution=6, j_resolution=6)
+    x, y = plane.points[:, 0], plane.points[:, 1]
+    plane.points[:, 2] = 0.3 * np.sin(2 * x) * np.cos(3 * y)
+    plane.active_texture_coordinates = np.column_stack([x + squeeze * y, y]) / 2 + 0.5
+    return plane.compute_normals(cell_normals=False, split_vertices=False)
+
+
+@pytest.mark.parametrize("squeeze", [0.4, -0.4])
+def test_quads_are_cut_like_mikktspace(squeeze):
+    plane = bumpy_quads(squeeze)
+    quads = plane.faces.reshape(-1, 5)[:, 1:]
+    uv = plane.active_texture_coordinates
+    expected = split_quads(plane.points, uv, quads).reshape(-1, 3)
+    out = plane.texmap.tangents(split=False)
+    np.testing.assert_array_equal(out.regular_faces, expected)
+    # against VTK's cut (the shorter diagonal in space, 1-3 on a tie), which differs here
+    assert (out.regular_faces != plane.triangulate().regular_faces).any()
+    frames = tangent_frames(plane.points, expected, plane.point_data["Normals"], uv)
+    np.testing.assert_array_equal(out["Tangents"], frames.tangents)
+    np.testing.assert_array_equal(out["Tangent Handedness"], frames.handedness)
+
+
+def test_split_quads_cuts_the_shorter_texture_diagonal_then_the_shorter_spatial_one():
+    pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    square = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    quad = [[0, 1, 2, 3]]
+    assert split_quads(pts, square, quad).tolist() == [[[0, 1, 2], [0, 2, 3]]]  # all tie
+    long02 = pts + [[0, 0, 0], [0, 0, 0], [0.5, 0.5, 0], [0, 0, 0]]  # 1-3 shorter in space
+    assert split_quads(long02, square, quad).tolist() == [[[0, 1, 3], [1, 2, 3]]]
+    uv13 = np.array([[0.0, 0], [0.6, 0.4], [1, 1], [0.4, 0.6]])  # 1-3 shorter in texture
+    assert split_quads(pts, uv13, quad).tolist() == [[[0, 1, 3], [1, 2, 3]]]
+    long13 = pts + [[0, 0, 0], [0.5, -0.5, 0], [0, 0, 0], [0, 0, 0]]  # texture beats space
+    assert split_quads(long13, uv13, quad).tolist() == [[[0, 1, 3], [1, 2, 3]]]
+    with pytest.raises(ValueError, match=r"\(Q, 4\)"):
+        split_quads(pts, square, [[0, 1, 2]])
 
 
 def test_ops_work_on_plain_vtk_polydata(sphere):
