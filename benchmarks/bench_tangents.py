@@ -63,5 +63,6 @@ def main():
           f"(the three output arrays are {out_bytes / 2**20:.0f} MiB); "
           f"process peak RSS grew by {rss_growth / 2**10:.0f} MiB over the first call")
 
+
 if __name__ == "__main__":
     main()

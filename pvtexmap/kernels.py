@@ -220,6 +220,8 @@ def periodic_triangles(triangles, uv, on_axis):
     """
     n = _U(uv.shape[0])
     m = triangles.shape[0]
+    if n == 0:  # no point to read in place of a bad id
+        return None if m else np.empty(0, np.int64)
     n_blocks = (m + _SCAN_BLOCK - 1) // _SCAN_BLOCK
     hits = np.zeros(n_blocks, np.int64)
     bad = 0
@@ -1372,7 +1374,7 @@ def fan_finish(normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fkey, f
 
     A branch-free loop (it vectorizes) writes every point's frame and, in
     ``exact``, a code for the few it cannot finish; a second loop finishes
-    those one by one.
+    those one by one and leaves ``exact`` 0 or 1.
     """
     n = normals.shape[0]
     n_threads = fcount.shape[0]
@@ -1389,7 +1391,7 @@ def fan_finish(normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fkey, f
                     out_b[p, 2] += fval[src, k, 2]
                     out_t[p, 0] += fval[src, k, 3]
                     out_t_u[p, 1] += fkey[src, k]
-        tin = np.empty((8, _BLOCK), np.float32)  # sums and normal: copied out first,
+        tin = np.empty((8, _BLOCK), np.float64)  # sums and normal: copied out first,
         hin = np.empty(_BLOCK, np.uint32)  # so the arithmetic below vectorizes (the
         fout = np.empty((7, _BLOCK), np.float32)  # output rows alias the sums)
         cout = np.empty(_BLOCK, np.uint8)
@@ -1469,9 +1471,11 @@ def fan_finish(normals, out_t, out_t_u, out_b, out_w, exact, fidx, fval, fkey, f
             if code & (_NO_CORNERS | _TO_EXACT):
                 exact[p] = code & _TO_EXACT
                 _write_frame(out_t, out_b, out_w, p, 0.0, 0.0, 0.0, 1.0, nx, ny, nz)
-            else:
+            else:  # certified: B again from the normalized normal, or the fallback frame
                 exact[p] = 0
-                _write_frame(out_t, out_b, out_w, p, np.float64(out_t[p, 0]),
-                             np.float64(out_t[p, 1]), np.float64(out_t[p, 2]),
+                keep = (code & _ODD_NORMAL) != 0
+                _write_frame(out_t, out_b, out_w, p, np.float64(out_t[p, 0]) if keep else 0.0,
+                             np.float64(out_t[p, 1]) if keep else 0.0,
+                             np.float64(out_t[p, 2]) if keep else 0.0,
                              np.float64(out_w[p]), nx, ny, nz)
     return bad.sum()

@@ -538,7 +538,8 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     status = np.zeros((inp.threads, 2), np.int64)
     # filled, not np.zeros: calloc may map fresh pages, which the kernels then fault in
     # one 4 KiB page at a time (8 ms for these 2 MB on the VMs measured); a fill reuses
-    exact = np.empty(n, np.uint8)  # freed memory (bench_tangents: 78-86 -> 72 ms)
+    # freed memory (bench_tangents: 78-86 -> 72 ms)
+    exact = np.empty(n, np.uint8)
     exact.fill(0)
     _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.raw_normals, bitangents, tangents,
                 tangents_u, fidx, fval, fkey, fcount, exact, status)

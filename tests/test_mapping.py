@@ -334,7 +334,10 @@ def test_zero_up_and_axis(sphere):
 def test_split_seams_must_be_a_flag(sphere, name):
     with pytest.raises(TypeError, match="split_seams must be True or False, got 'no'"):
         getattr(sphere.texmap, name)(split_seams="no")
-    with pytest.raises(TypeError, match="split must be True or False"):
+
+
+def test_tangents_split_must_be_a_flag(sphere):
+    with pytest.raises(TypeError, match="split must be True or False, got 'no'"):
         sphere.texmap.spherical().texmap.tangents(split="no")
 
 

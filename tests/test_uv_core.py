@@ -203,6 +203,8 @@ def test_wrap_corners_pole_takes_mean_of_others():
 def test_wrap_corners_bad_ids():
     with pytest.raises(ValueError, match="outside"):
         wrap_corners(np.array([[0, 1, 7]]), np.zeros((3, 2)), np.zeros(3, bool))
+    with pytest.raises(ValueError, match="outside"):  # no point at all: nothing is read
+        wrap_corners(np.array([[0, 1, 2]]), np.zeros((0, 2)), np.zeros(0, bool))
 
 
 # --- splitter -----------------------------------------------------------------
