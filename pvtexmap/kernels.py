@@ -152,8 +152,11 @@ def _atan2f(y, x):
     return -angle if y < _F32_ZERO else angle
 
 
+_ANGLE_BLOCK = 256  # points per block of the vectorized angle loop
+
+
 @nb.njit(parallel=True, **_JIT)
-def around_axis(points, center, frame, spherical, uv, on_axis):
+def around_axis(points, center, frame, spherical, uv, on_axis, n_threads):
     """Fill ``uv`` (N, 2) with u around ``frame[1]`` and the second coordinate.
 
     ``center`` and ``frame`` (rows: the local x, up and z axes) have the dtype
@@ -166,43 +169,68 @@ def around_axis(points, center, frame, spherical, uv, on_axis):
     Returns the number of points at the centre (spherical only; they have no
     direction) and the number of points with a NaN or infinite offset, or one
     beyond 1e37 (outside float32, in which the angles are taken).
+
+    Each of ``n_threads`` chunks takes a range of points in blocks: the
+    offsets first, then the angles of the whole block (branch-free, so it
+    vectorizes), then the stores and the tests.
     """
     inv_two_pi = np.float32(0.5 / math.pi)
     inv_pi = np.float32(1.0 / math.pi)
-    at_center = 0
-    non_finite = 0
-    for i in nb.prange(points.shape[0]):
-        px = points[i, 0] - center[0]
-        py = points[i, 1] - center[1]
-        pz = points[i, 2] - center[2]
-        if not (abs(px) < 1e37 and abs(py) < 1e37 and abs(pz) < 1e37):  # NaN fails too
-            non_finite += 1
-            uv[i, 0] = 0.0
-            uv[i, 1] = 0.0
-            on_axis[i] = True
-            continue
-        x = frame[0, 0] * px + frame[0, 1] * py + frame[0, 2] * pz
-        y = frame[1, 0] * px + frame[1, 1] * py + frame[1, 2] * pz
-        z = frame[2, 0] * px + frame[2, 1] * py + frame[2, 2] * pz
-        h2 = x * x + z * z
-        phi = _atan2f(np.float32(z), np.float32(x))
-        if phi < _F32_ZERO:
-            phi += np.float32(2 * math.pi)
-        uv[i, 0] = _F32_ONE - phi * inv_two_pi
-        if spherical:
-            r2 = h2 + y * y
-            if r2 == 0:
-                at_center += 1
-                uv[i, 1] = 0.5
-                on_axis[i] = True
-            else:
-                theta = _atan2f(np.float32(math.sqrt(h2)), np.float32(y))
-                uv[i, 1] = _F32_ONE - theta * inv_pi
-                on_axis[i] = h2 <= 1e-24 * r2
-        else:
-            uv[i, 1] = y
-            on_axis[i] = h2 == 0
-    return at_center, non_finite
+    n = points.shape[0]
+    counts = np.zeros((n_threads, 2), np.int64)
+    for th in nb.prange(n_threads):
+        local = np.empty((4, _ANGLE_BLOCK), points.dtype)  # x, y, z, x^2 + z^2, as points
+        angles = np.empty((2, _ANGLE_BLOCK), np.float32)
+        finite = np.empty(_ANGLE_BLOCK, np.uint8)
+        at_center = 0
+        non_finite = 0
+        stop = (th + 1) * n // n_threads
+        for start in range(th * n // n_threads, stop, _ANGLE_BLOCK):
+            size = min(_ANGLE_BLOCK, stop - start)
+            for t in range(size):
+                px = points[start + t, 0] - center[0]
+                py = points[start + t, 1] - center[1]
+                pz = points[start + t, 2] - center[2]
+                # NaN fails too; the angles of such points are garbage, never stored
+                finite[t] = (abs(px) < 1e37) & (abs(py) < 1e37) & (abs(pz) < 1e37)
+                x = frame[0, 0] * px + frame[0, 1] * py + frame[0, 2] * pz
+                z = frame[2, 0] * px + frame[2, 1] * py + frame[2, 2] * pz
+                local[0, t] = x
+                local[1, t] = frame[1, 0] * px + frame[1, 1] * py + frame[1, 2] * pz
+                local[2, t] = z
+                local[3, t] = x * x + z * z
+            for t in range(size):
+                phi = _atan2f(np.float32(local[2, t]), np.float32(local[0, t]))
+                phi = phi + np.float32(2 * math.pi) if phi < _F32_ZERO else phi
+                angles[0, t] = _F32_ONE - phi * inv_two_pi
+                theta = _atan2f(np.float32(math.sqrt(local[3, t])), np.float32(local[1, t]))
+                angles[1, t] = _F32_ONE - theta * inv_pi
+            for t in range(size):
+                i = start + t
+                if not finite[t]:
+                    non_finite += 1
+                    uv[i, 0] = 0.0
+                    uv[i, 1] = 0.0
+                    on_axis[i] = True
+                    continue
+                uv[i, 0] = angles[0, t]
+                y = local[1, t]
+                h2 = local[3, t]
+                if spherical:
+                    r2 = h2 + y * y
+                    if r2 == 0:
+                        at_center += 1
+                        uv[i, 1] = 0.5
+                        on_axis[i] = True
+                    else:
+                        uv[i, 1] = angles[1, t]
+                        on_axis[i] = h2 <= 1e-24 * r2
+                else:
+                    uv[i, 1] = y
+                    on_axis[i] = h2 == 0
+        counts[th, 0] = at_center
+        counts[th, 1] = non_finite
+    return counts[:, 0].sum(), counts[:, 1].sum()
 
 
 _SCAN_BLOCK = 256  # small: blocks with a hit are scanned again, serially

@@ -9,6 +9,7 @@ points.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from . import kernels
@@ -224,7 +225,7 @@ def _around_axis(points, center, up, up_name, *, spherical):
     uv = np.empty((points.shape[0], 2), np.float32)
     on_axis = np.empty(points.shape[0], dtype=bool)
     at_center, non_finite = kernels.around_axis(points, center.astype(dtype), frame, spherical,
-                                                uv, on_axis)
+                                                uv, on_axis, numba.get_num_threads())
     if non_finite:
         as_points(points)  # raises for NaN or infinity
         raise ValueError(
