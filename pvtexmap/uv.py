@@ -84,9 +84,10 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
     >>> planar_uv(pts)[-1].tolist() == np.float32([0.9, 0.25]).tolist()
     True
     """
-    points = as_points(points)
+    points = as_points(points, check_finite=False)  # the sums below tell
     given = [x is not None for x in (origin, point_u, point_v)]
     if any(given):
+        points = as_points(points)
         if not all(given):
             raise ValueError(
                 "give all of origin, point_u and point_v to define the plane, "
@@ -103,8 +104,12 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
             raise ValueError("origin, point_u and point_v are collinear; they must span a plane")
         return _project(points, origin, axes, np.zeros(2), 1.0 / lengths2)
 
-    center = _bbox_center(points)
+    center = points[0].astype(np.float64)  # a point of the mesh keeps the sums well conditioned
     sums = np.array(kernels.moments(points, center))
+    if not np.isfinite(sums).all():
+        as_points(points)  # raises for NaN or infinity
+        raise ValueError("the coordinates are too large to fit a plane (their squares overflow); "
+                         "scale the mesh down")
     n = points.shape[0]
     mean = sums[:3] / n
     xx, xy, xz, yy, yz, zz = sums[3:] / n

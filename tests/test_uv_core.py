@@ -313,6 +313,15 @@ def test_spherical_huge_float64_coordinates_are_an_error_not_nan():
     np.testing.assert_allclose(uv, [[0.875, 0.5], [0.5, 0.5]], atol=1e-7)
 
 
+def test_planar_huge_coordinates_are_an_error_not_nan():
+    pts = np.array([[1e300, 0, 0], [0, 1e300, 0], [0, 0, 1.0], [1, 1, 1]])
+    with pytest.raises(ValueError, match="too large to fit a plane"):
+        planar_uv(pts)
+    pts[0, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        planar_uv(pts)
+
+
 def test_planar_normals_must_match_points():
     with pytest.raises(ValueError, match="one row per point"):
         planar_uv(np.eye(3), normals=np.ones((2, 3)))
