@@ -10,6 +10,18 @@ from __future__ import annotations
 import numpy as np
 
 
+def _float_rows(values, name, columns):
+    """``values`` as an (N, columns) float32 or float64 array (other numbers become float64)."""
+    arr = np.asarray(values)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be a numeric (N, {columns}) array, got dtype {arr.dtype}")
+    if arr.dtype not in (np.float32, np.float64):
+        arr = arr.astype(np.float64)
+    if arr.ndim != 2 or arr.shape[1] != columns:
+        raise ValueError(f"{name} must have shape (N, {columns}), got {arr.shape}")
+    return arr
+
+
 def as_points(points, name="points", *, check_finite=True):
     """Return ``points`` as a finite ``(N, 3)`` float array (no copy when possible).
 
@@ -28,13 +40,7 @@ def as_points(points, name="points", *, check_finite=True):
     (N, 3) numpy.ndarray
         float32 or float64, whichever ``points`` was (other types become float64).
     """
-    arr = np.asarray(points)
-    if arr.dtype.kind not in "fiu":
-        raise TypeError(f"{name} must be a numeric (N, 3) array, got dtype {arr.dtype}")
-    if arr.dtype not in (np.float32, np.float64):
-        arr = arr.astype(np.float64)
-    if arr.ndim != 2 or arr.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (N, 3), got {arr.shape}")
+    arr = _float_rows(points, name, 3)
     if arr.shape[0] == 0:
         raise ValueError(f"{name} is empty; the mesh has no points to map")
     if check_finite and not np.isfinite(arr).all():
@@ -81,13 +87,7 @@ def as_uv(uv, n_points=None, *, check_finite=True):
     (N, 2) numpy.ndarray
         float32 or float64, whichever ``uv`` was (other types become float64).
     """
-    arr = np.asarray(uv)
-    if arr.dtype.kind not in "fiu":
-        raise TypeError(f"uv must be a numeric (N, 2) array, got dtype {arr.dtype}")
-    if arr.dtype not in (np.float32, np.float64):
-        arr = arr.astype(np.float64)
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"uv must have shape (N, 2), got {arr.shape}")
+    arr = _float_rows(uv, "uv", 2)
     if n_points is not None and arr.shape[0] != n_points:
         raise ValueError(
             f"uv must have shape ({n_points}, 2), one (u, v) per point, got {arr.shape}"
