@@ -14,6 +14,7 @@ from .tangents import (
     CornerFrames,
     TangentFrames,
     mikktspace_corners,
+    split_quads,
     tangent_frames,
     triangle_tangents,
 )
@@ -35,6 +36,7 @@ __all__ = [
     "sample_texture",
     "spherical_uv",
     "split_points",
+    "split_quads",
     "split_seams",
     "tangent_frames",
     "triangle_tangents",

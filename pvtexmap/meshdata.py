@@ -114,7 +114,7 @@ class Surface:
         The input; never modified.
     mikktspace_quads : bool, optional
         Cut quads along the diagonal MikkTSpace cuts (see
-        :func:`pvtexmap.tangents.split_quads`) when the mesh has texture
+        :func:`pvtexmap.split_quads`) when the mesh has texture
         coordinates, instead of VTK's triangle filter's choice.
 
     Attributes

@@ -161,7 +161,7 @@ def tangents(mesh, *, split=True, progress=None):
     are split like UV seams: point data carried over, ``vtkOriginalPointIds``
     recorded. Cells keep their order; verts and lines pass through. Polygons
     are triangulated, quads along the diagonal MikkTSpace cuts
-    (:func:`pvtexmap.tangents.split_quads`), so a quad mesh gets the frames a
+    (:func:`pvtexmap.split_quads`), so a quad mesh gets the frames a
     baker that receives the quads computes.
     """
     surface = Surface(mesh, mikktspace_quads=True)

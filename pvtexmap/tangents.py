@@ -204,7 +204,7 @@ def split_quads(points, uv, quads):
     both diagonals tie, in texture space 1-3 is shorter.
 
     >>> import numpy as np
-    >>> from pvtexmap.tangents import split_quads
+    >>> from pvtexmap import split_quads
     >>> pts = [[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
     >>> split_quads(pts, [[0, 0], [0.6, 0.4], [1, 1], [0.4, 0.6]], [[0, 1, 2, 3]]).tolist()
     [[[0, 1, 3], [1, 2, 3]]]

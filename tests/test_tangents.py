@@ -12,10 +12,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from vtkmodules.vtkCommonDataModel import vtkPolyData
 
-from pvtexmap import mikktspace_corners, tangent_frames, triangle_tangents
+from pvtexmap import mikktspace_corners, split_quads, tangent_frames, triangle_tangents
 from pvtexmap import ops
 from pvtexmap.filters import ComputeTangents
-from pvtexmap.tangents import smooth_normals, split_quads
+from pvtexmap.tangents import smooth_normals
 
 pv.OFF_SCREEN = True
 REFDATA = Path(__file__).parents[2] / "shared" / "refdata"
