@@ -179,7 +179,8 @@ def around_axis(points, center, frame, spherical, uv, on_axis, n_threads):
     n = points.shape[0]
     counts = np.zeros((n_threads, 2), np.int64)
     for th in nb.prange(n_threads):
-        local = np.empty((4, _ANGLE_BLOCK), points.dtype)  # x, y, z, x^2 + z^2, as points
+        local = np.empty((4, _ANGLE_BLOCK))  # x, y, z (as points), x^2 + z^2 (float64:
+        # the float32 square overflows from 1.8e19, well inside the 1e37 accepted)
         angles = np.empty((2, _ANGLE_BLOCK), np.float32)
         finite = np.empty(_ANGLE_BLOCK, np.uint8)
         at_center = 0
@@ -198,7 +199,7 @@ def around_axis(points, center, frame, spherical, uv, on_axis, n_threads):
                 local[0, t] = x
                 local[1, t] = frame[1, 0] * px + frame[1, 1] * py + frame[1, 2] * pz
                 local[2, t] = z
-                local[3, t] = x * x + z * z
+                local[3, t] = np.float64(x) * x + np.float64(z) * z
             for t in range(size):
                 phi = _atan2f(np.float32(local[2, t]), np.float32(local[0, t]))
                 phi = phi + np.float32(2 * math.pi) if phi < _F32_ZERO else phi

@@ -172,17 +172,18 @@ class Surface:
     def _cut_quads(self, polys, triangles, rows, uv):
         """Recut the two triangles of every quad (in place) along MikkTSpace's diagonal."""
         offsets = vtk_to_numpy(polys.GetOffsetsArray())
+        # rows: the source cell of each triangle, in cell order (strips after polygons)
+        per_cell = np.bincount(rows, minlength=self._n_other + offsets.size - 1)
         quads = np.flatnonzero(np.diff(offsets) == 4)
-        if quads.size == 0:
+        quads = quads[per_cell[self._n_other + quads] == 2]  # a quad with a repeated id
+        if quads.size == 0:  # gives one triangle: it keeps it
             return
-        is_quad = np.zeros(rows.max() + 1, bool)  # strips' rows follow the polygons
+        is_quad = np.zeros(per_cell.size, bool)
         is_quad[self._n_other + quads] = True
-        at = np.flatnonzero(is_quad[rows])  # the triangle filter keeps cell order
-        if at.size != 2 * quads.size:  # a quad it did not cut in two: keep its cut
-            return
         conn = vtk_to_numpy(polys.GetConnectivityArray())
         corners = conn[offsets[quads][:, None] + np.arange(4)]
-        triangles[at] = split_quads(self.points, uv, corners).reshape(-1, 3)
+        triangles[np.flatnonzero(is_quad[rows])] = split_quads(self.points, uv,
+                                                               corners).reshape(-1, 3)
 
     @property
     def n_points(self):

@@ -222,7 +222,8 @@ def split_quads(points, uv, quads):
 
     uv02, uv13 = diagonals(uv)
     xyz02, xyz13 = diagonals(points)
-    cut02 = (uv02 < uv13) | ((uv02 == uv13) & ~(xyz13 < xyz02))
+    tie = ~(uv02 < uv13) & ~(uv13 < uv02)  # NaN too, as MikkTSpace compares
+    cut02 = (uv02 < uv13) | (tie & ~(xyz13 < xyz02))
     first = np.where(cut02[:, None], quads[:, [0, 1, 2]], quads[:, [0, 1, 3]])
     second = np.where(cut02[:, None], quads[:, [0, 2, 3]], quads[:, [1, 2, 3]])
     return np.stack([first, second], axis=1)

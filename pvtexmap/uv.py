@@ -108,8 +108,8 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
     sums = np.array(kernels.moments(points, center))
     if not np.isfinite(sums).all():
         as_points(points)  # raises for NaN or infinity
-        raise ValueError("the coordinates are too large to fit a plane (their squares overflow); "
-                         "scale the mesh down")
+        raise ValueError("the coordinates are too large to fit a plane (the sums of their "
+                         "squares overflow); scale the mesh down")
     n = points.shape[0]
     mean = sums[:3] / n
     xx, xy, xz, yy, yz, zz = sums[3:] / n

@@ -344,8 +344,24 @@ def test_split_quads_cuts_the_shorter_texture_diagonal_then_the_shorter_spatial_
     assert split_quads(pts, uv13, quad).tolist() == [[[0, 1, 3], [1, 2, 3]]]
     long13 = pts + [[0, 0, 0], [0.5, -0.5, 0], [0, 0, 0], [0, 0, 0]]  # texture beats space
     assert split_quads(long13, uv13, quad).tolist() == [[[0, 1, 3], [1, 2, 3]]]
+    nan_uv = square.copy()
+    nan_uv[0] = np.nan  # neither texture diagonal is shorter: space decides, as in MikkTSpace
+    assert split_quads(long02, nan_uv, quad).tolist() == [[[0, 1, 3], [1, 2, 3]]]
+    assert split_quads(pts, nan_uv, quad).tolist() == [[[0, 1, 2], [0, 2, 3]]]
     with pytest.raises(ValueError, match=r"\(Q, 4\)"):
         split_quads(pts, square, [[0, 1, 2]])
+
+
+def test_a_quad_with_a_repeated_id_keeps_its_one_triangle_and_the_others_are_recut():
+    plane = bumpy_quads(0.4)
+    quads = plane.faces.reshape(-1, 5)[:, 1:]
+    mesh = pv.PolyData(plane.points, faces=np.r_[plane.faces, 4, 0, 1, 1, 2])
+    mesh.point_data.update(plane.point_data)
+    mesh.active_texture_coordinates = plane.active_texture_coordinates
+    out = mesh.texmap.tangents(split=False)
+    expected = split_quads(plane.points, plane.active_texture_coordinates, quads)
+    np.testing.assert_array_equal(out.regular_faces[:-1], expected.reshape(-1, 3))
+    assert sorted(out.regular_faces[-1].tolist()) == [0, 1, 2]
 
 
 def test_ops_work_on_plain_vtk_polydata(sphere):

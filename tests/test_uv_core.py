@@ -322,6 +322,20 @@ def test_planar_huge_coordinates_are_an_error_not_nan():
         planar_uv(pts)
 
 
+def test_planar_explicit_plane_rejects_nan():
+    pts = np.array([[0.0, 0, 0], [1, 0, 0], [np.nan, 1, 0]])
+    with pytest.raises(ValueError, match="NaN"):
+        planar_uv(pts, origin=(0, 0, 0), point_u=(1, 0, 0), point_v=(0, 1, 0))
+
+
+@pytest.mark.parametrize("n", [1, 3])  # fewer points than threads, too
+def test_spherical_float32_far_points_are_not_poles(n):
+    d = np.array([[1.0, 0, 0], [0, 0, 1], [-0.6, 0.0, -0.8]])[:n]
+    uv, pole = spherical_uv((1e20 * d).astype(np.float32), center=(0, 0, 0))
+    assert not pole.any()  # x^2 + z^2 would overflow float32
+    np.testing.assert_allclose(uv, seed_spherical(d), atol=2e-5)
+
+
 def test_planar_normals_must_match_points():
     with pytest.raises(ValueError, match="one row per point"):
         planar_uv(np.eye(3), normals=np.ones((2, 3)))
