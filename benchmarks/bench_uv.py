@@ -4,7 +4,7 @@ Bars (issue 2): ``mesh.texmap.spherical()`` (seams split) at most 0.5x
 ``vtkTextureMapToSphere`` (which splits nothing); ``mesh.texmap.planar()`` at
 most 1.0x ``vtkTextureMapToPlane`` with automatic plane generation.
 
-Run: ``python benchmarks/bench_uv.py [--resolution 1400] [--repeat 5]``
+Run: ``python benchmarks/bench_uv.py [--resolution 1400] [--repeat 10]``
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from vtkmodules.vtkFiltersTexture import vtkTextureMapToPlane, vtkTextureMapToSp
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--resolution", type=int, default=1400)
-    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--repeat", type=int, default=10)
     args = parser.parse_args()
     mesh = pv.Sphere(theta_resolution=args.resolution, phi_resolution=args.resolution)
     print(f"mesh: pv.Sphere({args.resolution}, {args.resolution}): "

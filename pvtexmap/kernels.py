@@ -987,6 +987,16 @@ def bitangents(unit_normals, rows, tangents, handedness, out_b):
                      np.float64(unit_normals[r, 1]), np.float64(unit_normals[r, 2]))
 
 
+@nb.njit(inline="always")
+def _fan_scratch(largest):
+    """Scratch for the fans of up to ``largest`` corners: edge neighbours left and right,
+    group, orientation, the search stack and the edge keys, and the group sums."""
+    return (np.empty(largest, np.int64), np.empty(largest, np.int64),
+            np.empty(largest, np.int64), np.empty(largest, np.int64),
+            np.empty(2 * largest, np.int64), np.empty(2 * largest, np.int64),
+            np.empty((largest, 9), np.float64))
+
+
 @nb.njit(parallel=True, **_JIT)
 def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners, flags, faces,
                  tface, largest, verts, out_t, out_b, out_w, mixed, n_threads):
@@ -1005,13 +1015,7 @@ def point_frames(points, triangles, vid, normals, unit_normals, offsets, corners
     empty_b = np.empty((0, 3), np.float32)
     empty_m = np.empty((0, 2), np.float32)
     for chunk in nb.prange(n_chunks):
-        nbl = np.empty(largest, np.int64)
-        nbr = np.empty(largest, np.int64)
-        grp = np.empty(largest, np.int64)
-        orient = np.empty(largest, np.int64)
-        stack = np.empty(2 * largest, np.int64)
-        keys = np.empty(2 * largest, np.int64)
-        acc = np.empty((largest, 9), np.float64)
+        nbl, nbr, grp, orient, stack, keys, acc = _fan_scratch(largest)
         for v in range(chunk * nv // n_chunks, (chunk + 1) * nv // n_chunks):
             s = offsets[v]
             k = offsets[v + 1] - s
@@ -1059,13 +1063,7 @@ def corner_frames(points, triangles, vid, normals, unit_normals, offsets, corner
     full = bface.shape[0] > 0
     n_chunks = max(1, min(nv, 16 * n_threads))
     for chunk in nb.prange(n_chunks):
-        nbl = np.empty(largest, np.int64)
-        nbr = np.empty(largest, np.int64)
-        grp = np.empty(largest, np.int64)
-        orient = np.empty(largest, np.int64)
-        stack = np.empty(2 * largest, np.int64)
-        keys = np.empty(2 * largest, np.int64)
-        acc = np.empty((largest, 9), np.float64)
+        nbl, nbr, grp, orient, stack, keys, acc = _fan_scratch(largest)
         for iv in range(chunk * nv // n_chunks, (chunk + 1) * nv // n_chunks):
             v = lists[iv]
             pv = verts[v] if verts.shape[0] > 0 else v
