@@ -57,9 +57,11 @@ def bounds(points):
 
 
 @nb.njit(parallel=True, **_JIT)
-def moments(points, center):
-    """Sums of d and of d d^T for d = p - center, float64: (sx, sy, sz, xx, xy, xz, yy, yz, zz)."""
-    sx = sy = sz = xx = xy = xz = yy = yz = zz = 0.0
+def moments(points, center, normals):
+    """Sums of d and of d d^T for d = p - center, and of the rows of ``normals`` (zero when
+    it has no rows), float64: (sx, sy, sz, xx, xy, xz, yy, yz, zz, nx, ny, nz), in one pass."""
+    sx = sy = sz = xx = xy = xz = yy = yz = zz = nx = ny = nz = 0.0
+    with_normals = normals.shape[0] == points.shape[0]
     for i in nb.prange(points.shape[0]):
         x = points[i, 0] - center[0]
         y = points[i, 1] - center[1]
@@ -73,18 +75,11 @@ def moments(points, center):
         yy += y * y
         yz += y * z
         zz += z * z
-    return sx, sy, sz, xx, xy, xz, yy, yz, zz
-
-
-@nb.njit(parallel=True, **_JIT)
-def column_sums(values):
-    """Sum of the rows of an (N, 3) array, float64."""
-    a = b = c = 0.0
-    for i in nb.prange(values.shape[0]):
-        a += values[i, 0]
-        b += values[i, 1]
-        c += values[i, 2]
-    return a, b, c
+        if with_normals:
+            nx += normals[i, 0]
+            ny += normals[i, 1]
+            nz += normals[i, 2]
+    return sx, sy, sz, xx, xy, xz, yy, yz, zz, nx, ny, nz
 
 
 @nb.njit(parallel=True, **_JIT)

@@ -104,15 +104,21 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
             raise ValueError("origin, point_u and point_v are collinear; they must span a plane")
         return _project(points, origin, axes, np.zeros(2), 1.0 / lengths2)
 
+    n = points.shape[0]
+    if normals is not None:  # only their mean is used (NaN rows make it unusable)
+        normals = as_points(normals, "normals", check_finite=False)
+        if normals.shape[0] != n:
+            raise ValueError(f"normals must have one row per point ({n}), got {normals.shape[0]}")
     center = points[0].astype(np.float64)  # a point of the mesh keeps the sums well conditioned
-    sums = np.array(kernels.moments(points, center))
-    if not np.isfinite(sums).all():
+    sums = np.array(kernels.moments(points, center, np.zeros((0, 3)) if normals is None
+                                    else normals))
+    direction = sums[9:]
+    if not np.isfinite(sums[:9]).all():
         as_points(points)  # raises for NaN or infinity
         raise ValueError("the coordinates are too large to fit a plane (the sums of their "
                          "squares overflow); scale the mesh down")
-    n = points.shape[0]
     mean = sums[:3] / n
-    xx, xy, xz, yy, yz, zz = sums[3:] / n
+    xx, xy, xz, yy, yz, zz = sums[3:9] / n
     cov = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]) - np.outer(mean, mean)
     evals, evecs = np.linalg.eigh(cov)
     if evals[1] <= 1e-12 * max(evals[2], np.finfo(float).tiny):
@@ -121,12 +127,6 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
             "give origin, point_u and point_v"
         )
     normal = evecs[:, 0]
-    direction = np.zeros(3)
-    if normals is not None:  # only their mean is used (NaN rows make it unusable)
-        normals = as_points(normals, "normals", check_finite=False)
-        if normals.shape[0] != n:
-            raise ValueError(f"normals must have one row per point ({n}), got {normals.shape[0]}")
-        direction = np.array(kernels.column_sums(normals))
     if not np.isfinite(direction).all() or not direction.any():
         direction = np.where(np.arange(3) == np.argmax(np.abs(normal)), 1.0, 0.0)
     if np.dot(normal, direction) < 0.0:
