@@ -90,7 +90,8 @@ def sample_texture(image, uv, *, method="bilinear", wrap="repeat"):
     method = as_choice(method, "method", METHODS)
     wrap = as_choice(wrap, "wrap", WRAPS)
     pixels = read_image(image)
-    uv = np.ascontiguousarray(as_uv(uv, check_finite=False), dtype=np.float64)  # kernel: NaN
+    # NaN rows are counted by the kernel, which reads them anyway
+    uv = np.ascontiguousarray(as_uv(uv, check_finite=False), dtype=np.float64)
     out = np.empty((uv.shape[0], pixels.shape[2]), dtype=np.float64)
     bad = kernels.sample_image(pixels, uv, METHODS.index(method), WRAPS.index(wrap), out)
     if bad:
