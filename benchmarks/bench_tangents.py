@@ -1,13 +1,21 @@
 """Tangent-frame speed against VTK's C++ ``vtkPolyDataTangents``, same mesh, same process.
 
-Bar (issue: tangents): ``mesh.texmap.tangents()`` on the 2-million-point sphere
-with UVs (``pv.Sphere(theta_resolution=1400, phi_resolution=1400).texmap.spherical()``)
-takes at most 0.5x the time of ``vtkPolyDataTangents``. The first call (numba
-compilation or cache load) is reported separately and excluded; the times are
-the best of ``--repeat`` calls of each, alternating (so both see the same
-machine), after a memory warm-up (see ``_timing.warm_memory``). Peak memory is the largest traced numpy/Python
-allocation during one call (tracemalloc) and the growth of the process's peak
-resident set over the first call, both measured before the warm-up.
+Bars: ``mesh.texmap.tangents()`` takes at most 0.5x the time of
+``vtkPolyDataTangents`` on the 2-million-point sphere
+``pv.Sphere(theta_resolution=1400, phi_resolution=1400)`` in two cases:
+
+- with pvtexmap's spherical UVs (``mesh.texmap.spherical()``: seams split,
+  one chart, no point needs a second frame);
+- with the UVs of VTK's default ``vtkTextureMapToSphere`` (``PreventSeam``
+  on: u runs 0 -> 1 -> 0 around the sphere, so half of it is a mirrored chart
+  and the frames split along two meridians).
+
+The first call is reported separately and excluded; the times are the best of
+``--repeat`` calls of each, alternating (so both see the same machine), after
+a memory warm-up (see ``_timing.warm_memory``). Peak memory (spherical UVs) is
+the largest traced numpy/Python allocation during one call (tracemalloc) and
+the growth of the process's peak resident set over the first call, both
+measured before the warm-up.
 
 Run: ``python benchmarks/bench_tangents.py [--resolution 1400] [--repeat 10]``
 """
@@ -22,6 +30,7 @@ import tracemalloc
 import pyvista as pv
 from _timing import interleaved, vtk_filter, warm_memory
 from vtkmodules.vtkFiltersCore import vtkPolyDataTangents
+from vtkmodules.vtkFiltersTexture import vtkTextureMapToSphere
 
 
 def traced_peak(func):
@@ -38,31 +47,32 @@ def main():
     parser.add_argument("--resolution", type=int, default=1400)
     parser.add_argument("--repeat", type=int, default=10)
     args = parser.parse_args()
-    mesh = pv.Sphere(theta_resolution=args.resolution,
-                     phi_resolution=args.resolution).texmap.spherical()
-    print(f"mesh: pv.Sphere({args.resolution}, {args.resolution}).texmap.spherical(): "
-          f"{mesh.n_points} points, {mesh.n_cells} triangles")
-    ours = lambda: mesh.texmap.tangents()  # noqa: E731
+    sphere = pv.Sphere(theta_resolution=args.resolution, phi_resolution=args.resolution)
+    ours_uv = sphere.texmap.spherical()
+    vtk_uv = pv.wrap(vtk_filter(vtkTextureMapToSphere, sphere, AutomaticSphereGeneration=True)())
+    print(f"mesh: pv.Sphere({args.resolution}, {args.resolution}): {ours_uv.n_points} points "
+          f"(pvtexmap's spherical UVs) / {vtk_uv.n_points} (vtkTextureMapToSphere's), "
+          f"{ours_uv.n_cells} triangles")
     # memory first, before the warm-up below raises the process's peak
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     start = time.perf_counter()
-    ours()
-    ours_first = time.perf_counter() - start
+    ours_uv.texmap.tangents()
+    first = time.perf_counter() - start
     rss_growth = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss_before
-    ours_peak = traced_peak(ours)
-    peer = vtk_filter(vtkPolyDataTangents, mesh)
-    start = time.perf_counter()
-    peer()
-    peer_first = time.perf_counter() - start
+    peak = traced_peak(lambda: ours_uv.texmap.tangents())
+    print(f"first call in this process: {first * 1e3:.0f} ms")
     print(f"memory warm-up: {warm_memory():.1f} s (see _timing.warm_memory)")
-    ours_t, peer_t, _ = interleaved(ours, peer, args.repeat)
-    ratio = ours_t / peer_t
-    verdict = "meets" if ratio <= 0.5 else "MISSES"
-    print(f"mesh.texmap.tangents()  {ours_t * 1e3:8.1f} ms (first call {ours_first * 1e3:.0f} ms)")
-    print(f"vtkPolyDataTangents     {peer_t * 1e3:8.1f} ms (first call {peer_first * 1e3:.0f} ms)")
-    print(f"ratio {ratio:.2f} ({verdict} the 0.5x bar)")
-    out_bytes = mesh.n_points * (3 + 3 + 1) * 4
-    print(f"peak traced memory of one tangents() call: {ours_peak / 2**20:.0f} MiB "
+    for label, mesh in (("spherical UVs", ours_uv), ("vtkTextureMapToSphere UVs (mirrored)", vtk_uv)):
+        ours_t, peer_t, _ = interleaved(lambda m=mesh: m.texmap.tangents(),
+                                        vtk_filter(vtkPolyDataTangents, mesh), args.repeat)
+        ratio = ours_t / peer_t
+        verdict = "meets" if ratio <= 0.5 else "MISSES"
+        split = mesh.texmap.tangents().n_points - mesh.n_points
+        print(f"{label}: mesh.texmap.tangents() {ours_t * 1e3:6.1f} ms ({split} points split) "
+              f"| vtkPolyDataTangents {peer_t * 1e3:6.1f} ms | ratio {ratio:.2f} "
+              f"({verdict} the 0.5x bar)")
+    out_bytes = ours_uv.n_points * (3 + 3 + 1) * 4
+    print(f"peak traced memory of one tangents() call: {peak / 2**20:.0f} MiB "
           f"(the three output arrays are {out_bytes / 2**20:.0f} MiB); "
           f"process peak RSS grew by {rss_growth / 2**10:.0f} MiB over the first call")
 

@@ -19,7 +19,7 @@ def _float_rows(values, name, columns):
         arr = arr.astype(np.float64)
     if arr.ndim != 2 or arr.shape[1] != columns:
         raise ValueError(f"{name} must have shape (N, {columns}), got {arr.shape}")
-    return arr
+    return np.ascontiguousarray(arr)  # the compiled kernels read C order
 
 
 def as_points(points, name="points", *, check_finite=True):
@@ -53,16 +53,20 @@ def as_points(points, name="points", *, check_finite=True):
 
 
 def as_triangles(triangles, n_points, *, check_range=True):
-    """Return ``triangles`` as an ``(M, 3)`` integer array of point ids.
+    """Return ``triangles`` as a C-ordered ``(M, 3)`` int32 or int64 array of point ids.
 
-    ``check_range=False`` leaves the id range to a kernel that checks it anyway.
+    ``check_range=False`` (or ``n_points=None``) leaves the id range to a kernel
+    that checks it anyway.
     """
     tri = np.asarray(triangles)
     if tri.dtype.kind not in "iu":
         raise TypeError(f"triangles must be integer point ids, got dtype {tri.dtype}")
     if tri.ndim != 2 or tri.shape[1] != 3:
         raise ValueError(f"triangles must have shape (M, 3), got {tri.shape}")
-    if check_range and tri.size and (tri.min() < 0 or tri.max() >= n_points):
+    if tri.dtype not in (np.int32, np.int64):  # the kernels take these two
+        tri = tri.astype(np.int64)
+    tri = np.ascontiguousarray(tri)
+    if check_range and n_points is not None and tri.size and (tri.min() < 0 or tri.max() >= n_points):
         raise ValueError(
             f"triangles refer to point ids outside 0..{n_points - 1}; "
             "the connectivity does not match the points"
@@ -131,3 +135,56 @@ def as_choice(value, name, choices):
         valid = ", ".join(repr(c) for c in choices)
         raise ValueError(f"unknown {name} {value!r}; use one of {valid}")
     return value
+
+
+IMAGE_DTYPES = (np.uint8, np.uint16, np.float32, np.float64)
+
+
+def as_image(image, name="image"):
+    """Return ``image`` as a checked ``(H, W, C)`` array, row 0 at the top.
+
+    Parameters
+    ----------
+    image : (H, W) or (H, W, C) array_like
+        uint8, uint16 or float pixel values (float16 becomes float32), 1 to 4
+        channels.
+    name : str, optional
+        Name used in error messages.
+
+    Returns
+    -------
+    (H, W, C) numpy.ndarray
+        C-contiguous (no copy when it already is).
+    """
+    if isinstance(image, (str, bytes)) or hasattr(image, "__fspath__"):
+        raise TypeError(
+            f"{name} must be an (H, W[, C]) array, got the path {str(image)!r}; "
+            "read it first with pvtexmap.imagedata.read_image(path)"
+        )
+    if not isinstance(image, (np.ndarray, list, tuple)):
+        raise TypeError(
+            f"{name} must be an (H, W[, C]) numpy array, got {type(image).__name__}; "
+            "pvtexmap.imagedata.read_image turns files, pyvista.Texture and vtkImageData "
+            "into one"
+        )
+    pixels = np.asarray(image)
+    if pixels.dtype == np.float16:
+        pixels = pixels.astype(np.float32)
+    if pixels.dtype not in IMAGE_DTYPES:
+        raise TypeError(
+            f"{name} must hold uint8, uint16 or float values, got {pixels.dtype}; "
+            "convert it first (for example arr.astype(np.uint8) for values 0..255)"
+        )
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    if pixels.ndim != 3 or not 1 <= pixels.shape[2] <= 4:
+        raise ValueError(
+            f"{name} must have shape (H, W) or (H, W, C) with 1 to 4 channels, "
+            f"got {pixels.shape}"
+        )
+    if pixels.shape[0] == 0 or pixels.shape[1] == 0:
+        raise ValueError(f"{name} is empty (shape {pixels.shape}); it needs at least one pixel")
+    if pixels.dtype.kind == "f" and not np.isfinite(pixels).all():
+        raise ValueError(f"{name} has NaN or infinite pixel values; repair them first")
+    return np.ascontiguousarray(pixels)
+

@@ -14,6 +14,7 @@ from typing import Annotated, Literal
 from cyclopts import App, Parameter
 
 from ._progress import ProgressBar
+from .names import CONVENTIONS, CUBE_LAYOUTS, METHODS, WRAPS
 
 Vector = tuple[float, float, float]
 
@@ -134,7 +135,7 @@ def cylindrical(input: Path, output: Path, *, center: Vector | None = None,
 
 
 @map_app.command
-def cube(input: Path, output: Path, *, layout: Literal["cross", "faces"] = "cross",
+def cube(input: Path, output: Path, *, layout: Literal[CUBE_LAYOUTS] = "cross",
          center: Vector | None = None, size: float | None = None):
     """Cube mapping: a 4x3 cross, or every face over the whole image.
 
@@ -218,9 +219,9 @@ def tangents(input: Path, output: Path, *, split: bool = True):
 
 @app.command
 def normalmap(input: Path, map: Path, output: Path, *, strength: float = 1.0,
-              convention: Literal["opengl", "directx"] = "opengl",
-              method: Literal["bilinear", "nearest", "bicubic"] = "bilinear",
-              wrap: Literal["repeat", "clamp", "mirror"] = "repeat"):
+              convention: Literal[CONVENTIONS] = "opengl",
+              method: Literal[METHODS] = "bilinear",
+              wrap: Literal[WRAPS] = "repeat"):
     """Perturb the point normals with a tangent-space normal map image.
 
     Writes the perturbed normals as the active "Normals" and keeps the input

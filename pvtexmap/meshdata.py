@@ -1,36 +1,31 @@
-"""The only module that reads or writes VTK data.
+"""The data boundary for meshes: a ``vtkPolyData`` as arrays and arrays as a new one.
 
 It turns a ``vtkPolyData`` into numpy arrays (:class:`Surface`) and arrays back
 into a new ``vtkPolyData`` (:meth:`Surface.output`). When points are split it
 carries every point-data array over to the copies and records
 ``vtkOriginalPointIds``; cell data, verts and lines pass through. The input is
 never modified. Only numpy and vtkmodules are imported here (no pyvista), so
-the VTK filters work in ParaView's Python too.
+the VTK filters work in ParaView's Python too. Images have a boundary of their
+own, :mod:`pvtexmap.imagedata`.
 """
 
 from __future__ import annotations
 
-import os
-import struct
-import zlib
-from pathlib import Path
-
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkIdList, vtkObjectBase, vtkPoints
+from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
 from vtkmodules.vtkCommonDataModel import (
     vtkCellArray,
     vtkDataSet,
     vtkDataSetAttributes,
-    vtkImageData,
     vtkPolyData,
 )
 from vtkmodules.vtkFiltersCore import vtkTriangleFilter
 
-from . import kernels
-from .tangents import split_quads
+from . import _kernels
+from .names import NO_TCOORDS, ORIGINAL_IDS
+from .seams import extend_rows
 
-ORIGINAL_IDS = "vtkOriginalPointIds"
 _CELL_IDS = "__pvtexmap_cell_ids"
 
 
@@ -61,19 +56,10 @@ def _cells(triangles):
     dtype = triangles.dtype if triangles.dtype in (np.int32, np.int64) else np.int64
     conn = np.ascontiguousarray(triangles, dtype=dtype).reshape(-1)
     offsets = np.empty(conn.size // 3 + 1, dtype)
-    kernels.fill_range(offsets, 3)
+    _kernels.fill_range(offsets, 3)
     cells = vtkCellArray()
     cells.SetData(_to_vtk(offsets, "offsets"), _to_vtk(conn, "connectivity"))
     return cells
-
-
-def _extend(values, rows):
-    """``concatenate([values, values[rows]])`` along the first axis, in parallel."""
-    values = np.ascontiguousarray(values)
-    flat = values.reshape(values.shape[0], -1)
-    out = np.empty((flat.shape[0] + rows.size, flat.shape[1]), values.dtype)
-    kernels.extend_rows(flat, rows, out)
-    return out.reshape((out.shape[0],) + values.shape[1:])
 
 
 def _take(attributes, rows, n_keep):
@@ -83,7 +69,7 @@ def _take(attributes, rows, n_keep):
         arr = attributes.GetAbstractArray(i)
         np_arr = vtk_to_numpy(arr) if arr.IsNumeric() else None
         if np_arr is not None and np_arr.shape[0] == n_keep:
-            new = _to_vtk(_extend(np_arr, rows), arr.GetName())
+            new = _to_vtk(extend_rows(np_arr, rows), arr.GetName())
         elif np_arr is not None:
             new = _to_vtk(np.concatenate([np_arr[:n_keep], np_arr[rows]]), arr.GetName())
         else:  # strings and other non-numeric arrays: VTK's own tuple copy
@@ -112,21 +98,19 @@ class Surface:
     ----------
     mesh : vtkPolyData
         The input; never modified.
-    mikktspace_quads : bool, optional
-        Cut quads along the diagonal MikkTSpace cuts (see
-        :func:`pvtexmap.split_quads`) when the mesh has texture
-        coordinates, instead of VTK's triangle filter's choice.
 
     Attributes
     ----------
     points : (N, 3) float array
         The points (a view of the input's).
     triangles : (M, 3) int32 or int64 array
-        The polygons and strips as triangles (polygons triangulated): the
-        input's connectivity as stored, when it holds triangles only.
+        The polygons and strips as triangles (polygons triangulated by VTK's
+        triangle filter, quads along their shorter diagonal in space; see
+        :meth:`quads` to cut them otherwise): the input's connectivity as
+        stored, when it holds triangles only.
     """
 
-    def __init__(self, mesh, *, mikktspace_quads=False):
+    def __init__(self, mesh):
         mesh = as_polydata(mesh)
         if mesh.GetNumberOfPoints() == 0:
             raise ValueError("the mesh is empty (it has no points); there is nothing to map")
@@ -135,18 +119,18 @@ class Surface:
         polys = mesh.GetPolys()
         self._n_other = mesh.GetNumberOfVerts() + mesh.GetNumberOfLines()
         offsets = vtk_to_numpy(polys.GetOffsetsArray())
-        if mesh.GetNumberOfStrips() == 0 and kernels.uniform_cells(offsets, 3):
+        if mesh.GetNumberOfStrips() == 0 and _kernels.uniform_cells(offsets, 3):
             self.triangles = vtk_to_numpy(polys.GetConnectivityArray()).reshape(-1, 3)
             self._cell_rows = None
         else:
-            self.triangles, self._cell_rows = self._triangulate(mesh, mikktspace_quads)
+            self.triangles, self._cell_rows = self._triangulate(mesh)
         if self.triangles.shape[0] == 0:
             raise ValueError(
                 "the mesh has no polygons to map (only verts or lines); "
                 "texture coordinates need a surface"
             )
 
-    def _triangulate(self, mesh, mikktspace_quads):
+    def _triangulate(self, mesh):
         """Triangulate polygons and strips, remembering each triangle's source cell."""
         faces = vtkPolyData()
         faces.SetPoints(mesh.GetPoints())
@@ -164,26 +148,32 @@ class Surface:
         triangles = vtk_to_numpy(out.GetPolys().GetConnectivityArray()).reshape(-1, 3)
         triangles = triangles.astype(np.int64)
         rows = vtk_to_numpy(out.GetCellData().GetArray(_CELL_IDS)).astype(np.int64)
-        uv = self.point_array("tcoords")
-        if mikktspace_quads and uv is not None and uv.ndim == 2 and uv.shape[1] >= 2:
-            self._cut_quads(mesh.GetPolys(), triangles, rows, uv[:, :2])
         return triangles, rows
 
-    def _cut_quads(self, polys, triangles, rows, uv):
-        """Recut the two triangles of every quad (in place) along MikkTSpace's diagonal."""
+    def quads(self):
+        """The quads among the polygons and the rows of :attr:`triangles` they became.
+
+        Returns
+        -------
+        rows : (Q, 2) int64 array
+            The two triangles of each quad (a quad with a repeated point id
+            gives one triangle and is not listed).
+        corners : (Q, 4) int array
+            Each quad's point ids in order around it.
+        """
+        if self._cell_rows is None:  # triangles only
+            return np.zeros((0, 2), np.int64), np.zeros((0, 4), np.int64)
+        polys = self.mesh.GetPolys()
         offsets = vtk_to_numpy(polys.GetOffsetsArray())
-        # rows: the source cell of each triangle, in cell order (strips after polygons)
-        per_cell = np.bincount(rows, minlength=self._n_other + offsets.size - 1)
+        # _cell_rows: the source cell of each triangle, in cell order (strips after polygons)
+        per_cell = np.bincount(self._cell_rows, minlength=self._n_other + offsets.size - 1)
         quads = np.flatnonzero(np.diff(offsets) == 4)
-        quads = quads[per_cell[self._n_other + quads] == 2]  # a quad with a repeated id
-        if quads.size == 0:  # gives one triangle: it keeps it
-            return
+        quads = quads[per_cell[self._n_other + quads] == 2]
         is_quad = np.zeros(per_cell.size, bool)
         is_quad[self._n_other + quads] = True
         conn = vtk_to_numpy(polys.GetConnectivityArray())
         corners = conn[offsets[quads][:, None] + np.arange(4)]
-        triangles[np.flatnonzero(is_quad[rows])] = split_quads(self.points, uv,
-                                                               corners).reshape(-1, 3)
+        return np.flatnonzero(is_quad[self._cell_rows]).reshape(-1, 2), corners
 
     @property
     def n_points(self):
@@ -201,6 +191,17 @@ class Surface:
             role
         ]()
         return None if arr is None else vtk_to_numpy(arr)
+
+    def texture_coordinates(self):
+        """The active texture coordinates as (N, 2), or a ValueError saying what to call."""
+        tcoords = self.point_array("tcoords")
+        if tcoords is None:
+            raise ValueError(NO_TCOORDS)
+        if tcoords.ndim != 2 or tcoords.shape[1] < 2:
+            raise ValueError(
+                f"the active texture coordinates must have 2 components, got shape {tcoords.shape}"
+            )
+        return tcoords[:, :2]
 
     def named_array(self, name):
         """The numeric point array called ``name``, or None."""
@@ -247,12 +248,12 @@ class Surface:
         else:
             source = np.asarray(source, dtype=np.int64)
             points = vtkPoints()
-            points.SetData(_to_vtk(_extend(self.points, source), "Points"))
+            points.SetData(_to_vtk(extend_rows(self.points, source), "Points"))
             out.SetPoints(points)
             out.GetPointData().ShallowCopy(_take(mesh.GetPointData(), source, self.n_points))
             if out.GetPointData().GetAbstractArray(ORIGINAL_IDS) is None:
                 ids = np.empty(self.n_points + source.size, np.int64)
-                kernels.fill_range(ids[: self.n_points], 1)
+                _kernels.fill_range(ids[: self.n_points], 1)
                 ids[self.n_points :] = source
                 out.GetPointData().AddArray(_to_vtk(ids, ORIGINAL_IDS))
         out.GetFieldData().ShallowCopy(mesh.GetFieldData())
@@ -265,152 +266,3 @@ class Surface:
                 {"tcoords": pd.SetTCoords, "normals": pd.SetNormals,
                  "tangents": pd.SetTangents, "scalars": pd.SetScalars}[role](vtk_array)
         return out
-
-
-
-# --------------------------------------------------------------------------
-# Images (textures and normal maps)
-# --------------------------------------------------------------------------
-
-IMAGE_DTYPES = (np.uint8, np.uint16, np.float32, np.float64)
-
-
-def read_image(image, *, name="image"):
-    """An image as an ``(H, W, C)`` numpy array with row 0 at the top.
-
-    Parameters
-    ----------
-    image : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
-        A file VTK's image readers know (PNG, including 16-bit PNG, JPEG, TIFF,
-        BMP, PNM), an ``(H, W)`` or ``(H, W, C)`` array of uint8, uint16 or
-        float (row 0 at the top, as PIL stores it), a ``vtkTexture`` (a
-        ``pyvista.Texture`` is one) or a 2-D ``vtkImageData`` (row 0 at the
-        bottom, as VTK stores it).
-    name : str, optional
-        What to call the image in error messages.
-
-    Returns
-    -------
-    (H, W, C) numpy.ndarray
-        C-contiguous uint8, uint16, float32 or float64 (float16 becomes
-        float32), ``1 <= C <= 4``; row 0 is the top of the picture (v = 1).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from pvtexmap.meshdata import read_image
-    >>> read_image(np.zeros((4, 8), np.uint8)).shape
-    (4, 8, 1)
-    """
-    if isinstance(image, (str, os.PathLike)):
-        pixels = _image_data_pixels(_read_image_file(Path(image), name), name)
-    elif isinstance(image, vtkObjectBase):
-        data = image.GetInput() if image.IsA("vtkTexture") else image
-        if data is None:
-            raise ValueError(f"{name}: the vtkTexture has no input image; give it one first")
-        if not isinstance(data, vtkImageData):
-            raise TypeError(
-                f"{name} must be a vtkImageData or vtkTexture, got {type(data).__name__}"
-            )
-        pixels = _image_data_pixels(data, name)
-    elif isinstance(image, (np.ndarray, list, tuple)):
-        pixels = np.asarray(image)
-    else:
-        raise TypeError(
-            f"{name} must be an image file path, a numpy array (H, W[, C]), a "
-            f"pyvista.Texture or a vtkImageData, got {type(image).__name__}"
-        )
-    if pixels.dtype == np.float16:
-        pixels = pixels.astype(np.float32)
-    if pixels.dtype not in IMAGE_DTYPES:
-        raise TypeError(
-            f"{name} must hold uint8, uint16 or float values, got {pixels.dtype}; "
-            "convert it first (for example arr.astype(np.uint8) for values 0..255)"
-        )
-    if pixels.ndim == 2:
-        pixels = pixels[:, :, None]
-    if pixels.ndim != 3 or not 1 <= pixels.shape[2] <= 4:
-        raise ValueError(
-            f"{name} must have shape (H, W) or (H, W, C) with 1 to 4 channels, "
-            f"got {pixels.shape}"
-        )
-    if pixels.shape[0] == 0 or pixels.shape[1] == 0:
-        raise ValueError(f"{name} is empty (shape {pixels.shape}); it needs at least one pixel")
-    if pixels.dtype.kind == "f" and not np.isfinite(pixels).all():
-        raise ValueError(f"{name} has NaN or infinite pixel values; repair them first")
-    return np.ascontiguousarray(pixels)
-
-
-def _read_image_file(path, name):
-    """The vtkImageData VTK's reader for ``path`` makes."""
-    from vtkmodules.util.misc import calldata_type
-    from vtkmodules.util.vtkConstants import VTK_STRING
-    from vtkmodules.vtkIOImage import vtkImageReader2Factory
-
-    if not path.is_file():
-        raise ValueError(f"{name} file {str(path)!r} does not exist")
-    problem = _png_problem(path)
-    if problem:
-        raise ValueError(f"cannot read {name} file {str(path)!r}: {problem}")
-    reader = vtkImageReader2Factory.CreateImageReader2(str(path))
-    if reader is None:
-        raise ValueError(
-            f"cannot read {name} file {str(path)!r}: it is not an image format VTK "
-            "reads (PNG, JPEG, TIFF, BMP, PNM)"
-        )
-    errors = []
-
-    @calldata_type(VTK_STRING)
-    def on_error(_obj, _event, message):
-        errors.append(str(message).strip().splitlines()[-1])
-
-    reader.AddObserver("ErrorEvent", on_error)
-    reader.SetFileName(str(path))
-    reader.Update()
-    data = reader.GetOutput()
-    if errors or data.GetNumberOfPoints() == 0:
-        detail = errors[-1] if errors else "no pixels"
-        raise ValueError(f"cannot read {name} file {str(path)!r}: {detail}")
-    return data
-
-
-def _png_problem(path):
-    """What is broken in the PNG file ``path``, or None (also for other formats).
-
-    VTK's PNG reader crashes the process on a broken file, so the chunk
-    structure and checksums are checked before it sees one.
-    """
-    with open(path, "rb") as file:
-        data = memoryview(file.read())
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        return None
-    pos = 8
-    while pos + 12 <= len(data):
-        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        end = pos + 12 + length
-        if end > len(data):
-            break
-        if zlib.crc32(data[pos + 4:end - 4]) != struct.unpack(">I", data[end - 4:end])[0]:
-            return f"its {kind.decode('latin-1')} chunk is corrupt (checksum mismatch)"
-        if pos == 8 and kind != b"IHDR":
-            return "it has no PNG header (IHDR chunk)"
-        if kind == b"IEND":
-            return None
-        pos = end
-    return "the PNG file is truncated"
-
-
-def _image_data_pixels(data, name):
-    """The point scalars of a 2-D vtkImageData as (H, W, C), row 0 at the top."""
-    width, height, depth = data.GetDimensions()
-    if data.GetNumberOfPoints() == 0:
-        raise ValueError(f"{name} is empty (a vtkImageData with no points)")
-    if depth != 1:
-        raise ValueError(
-            f"{name} is a 3-D vtkImageData (dimensions {width} x {height} x {depth}); "
-            "give a 2-D image"
-        )
-    scalars = data.GetPointData().GetScalars()
-    if scalars is None:
-        raise ValueError(f"{name}: the vtkImageData has no point scalars (pixel values)")
-    return vtk_to_numpy(scalars).reshape(height, width, -1)[::-1]

@@ -13,21 +13,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernels
-from ._checks import as_choice
-from .meshdata import read_image
-from .sampling import full_scale, sample_texture
-
-CONVENTIONS = ("opengl", "directx")
+from . import _kernels
+from ._checks import as_choice, as_image
+from .names import CONVENTIONS
+from .sampling import filter_pixels, full_scale
 
 
-def read_normal_map(image):
-    """A normal map as an (H, W, C) array with C = 3 or 4, or a clear error.
+def as_normal_map(image):
+    """A normal map as a checked (H, W, C) array with C = 3 or 4, or a clear error.
 
-    Like :func:`pvtexmap.meshdata.read_image`, but one- and two-channel
+    Like :func:`pvtexmap._checks.as_image`, but one- and two-channel
     (grayscale) images are refused.
     """
-    pixels = read_image(image, name="normal map")
+    pixels = as_image(image, "normal map")
     channels = pixels.shape[2]
     if channels < 3:
         kind = "grayscale" if channels == 1 else "grayscale with alpha"
@@ -57,9 +55,9 @@ def decode_normal_map(image, *, convention="opengl"):
 
     Parameters
     ----------
-    image : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
-        An RGB or RGBA normal map (any image :func:`pvtexmap.sample_texture`
-        accepts) of uint8, uint16 or float (0..1) values; alpha is ignored.
+    image : (H, W, C) array
+        An RGB or RGBA normal map of uint8, uint16 or float (0..1) values, row
+        0 at the top; alpha is ignored.
     convention : {"opengl", "directx"}, default: "opengl"
         ``"opengl"``: green points along +v (the bitangent), as in glTF and
         Blender. ``"directx"``: green points down, so it is flipped.
@@ -88,7 +86,7 @@ def decode_normal_map(image, *, convention="opengl"):
     [1.0, -1.0, 255.0]
     """
     convention = as_choice(convention, "convention", CONVENTIONS)
-    pixels = read_normal_map(image)
+    pixels = as_normal_map(image)
     return _decode(pixels, pixels.dtype, convention, np.float32)
 
 
@@ -101,8 +99,8 @@ def sample_normal_map(image, uv, *, convention="opengl", method="bilinear", wrap
 
     Parameters
     ----------
-    image : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
-        The RGB or RGBA normal map.
+    image : (H, W, C) array
+        The RGB or RGBA normal map (see :func:`decode_normal_map`).
     uv : (N, 2) float array
         Texture coordinates, v up.
     convention : {"opengl", "directx"}, default: "opengl"
@@ -126,8 +124,8 @@ def sample_normal_map(image, uv, *, convention="opengl", method="bilinear", wrap
     [[0.502, 0.004, 0.502]]
     """
     convention = as_choice(convention, "convention", CONVENTIONS)
-    pixels = read_normal_map(image)
-    values = sample_texture(pixels, uv, method=method, wrap=wrap)
+    pixels = as_normal_map(image)
+    values = filter_pixels(pixels, uv, method=method, wrap=wrap)
     return _decode(values, pixels.dtype, convention, np.float64, copy=False)
 
 
@@ -201,5 +199,10 @@ def perturb_normals(normals, tangents, bitangents, ts_normals, *, strength=1.0):
     if not np.isfinite(strength):
         raise ValueError(f"strength must be a finite number, got {strength}")
     out = np.empty((n, 3), dtype=np.float32 if normals.dtype == np.float32 else np.float64)
-    kernels.perturb_normals(normals, tangents, bitangents, ts_normals, strength, out)
+    # the kernel computes in float64, so one frame dtype (float64 when they differ) and
+    # float64 tangent-space normals give the same result as each array's own dtype
+    frame = np.result_type(normals, tangents, bitangents)
+    _kernels.perturb_normals(normals.astype(frame, copy=False), tangents.astype(frame, copy=False),
+                             bitangents.astype(frame, copy=False),
+                             ts_normals.astype(np.float64, copy=False), strength, out)
     return out

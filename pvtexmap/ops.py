@@ -1,27 +1,31 @@
 """Mesh-in, mesh-out operations shared by every front end.
 
 Each function takes a ``vtkPolyData`` (a ``pyvista.PolyData`` is one), reads it
-through :class:`pvtexmap.meshdata.Surface`, calls the core and returns a new
-``vtkPolyData``. The accessor, the VTK filters and the command line are thin
-wrappers over these, so all three give the same result. No pyvista here.
+through :class:`pvtexmap.meshdata.Surface` (images through
+:func:`pvtexmap.imagedata.read_image`), calls the core once and returns a new
+``vtkPolyData``. The policies an operation needs (which diagonal a quad is cut
+along, which normals a frame starts from) live here. The accessor, the VTK
+filters and the command line are thin wrappers over these, so all three give
+the same result. No pyvista here.
 
 ``progress``, where accepted, is a callable ``progress(fraction, stage)``.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from . import uv as _uv
-from ._checks import as_choice, as_flag
-from .meshdata import Surface, read_image
-from .normalmap import CONVENTIONS, perturb_normals, read_normal_map, sample_normal_map
-from .sampling import METHODS, WRAPS, sample_texture, to_image_dtype
-from .seams import split_points, split_seams
-from .tangents import smooth_normals, tangent_frames
-
-TCOORDS = "Texture Coordinates"
-GEOMETRIC_NORMALS = "Geometric Normals"
+from ._checks import as_flag
+from .imagedata import read_image
+from .meshdata import Surface
+from .names import BITANGENTS, GEOMETRIC_NORMALS, HANDEDNESS, NORMALS, TANGENTS, TCOORDS
+from .normalmap import perturb_normals, sample_normal_map
+from .sampling import sample_texture, to_image_dtype
+from .seams import extend_rows, split_points, split_seams
+from .tangents import TangentFrames, smooth_normals, split_quads, tangent_frames
 
 
 def _report(progress, fraction, stage):
@@ -111,21 +115,6 @@ def atlas(mesh, *, progress=None, **options):
     return _corner_tcoords_output(surface, corner_uv, progress)
 
 
-def _texture_coordinates(surface):
-    """The active texture coordinates as (N, 2), or a clear error."""
-    tcoords = surface.point_array("tcoords")
-    if tcoords is None:
-        raise ValueError(
-            "mesh has no texture coordinates; call mesh.texmap.spherical() (or planar, "
-            "cylindrical, cube, atlas) first"
-        )
-    if tcoords.ndim != 2 or tcoords.shape[1] < 2:
-        raise ValueError(
-            f"the active texture coordinates must have 2 components, got shape {tcoords.shape}"
-        )
-    return tcoords[:, :2]
-
-
 def sample(mesh, *, texture, method="bilinear", wrap="repeat", name="Texture Colors",
            progress=None):
     """Texture colours at the points (see :func:`pvtexmap.sample_texture`).
@@ -139,14 +128,71 @@ def sample(mesh, *, texture, method="bilinear", wrap="repeat", name="Texture Col
     if not name:
         raise ValueError("name must be a non-empty string")
     surface = Surface(mesh)
-    uv = _texture_coordinates(surface)
+    uv = surface.texture_coordinates()
     _report(progress, 0.1, "reading texture")
     image = read_image(texture, name="texture")
     _report(progress, 0.3, "sampling")
-    colors = to_image_dtype(sample_texture(image, uv, method=method, wrap=wrap), image.dtype)
+    values = sample_texture(image, uv, method=method, wrap=wrap)
+    colors = to_image_dtype(values, np.asarray(image).dtype)
     _report(progress, 0.9, "writing")
     return surface.output(arrays=[(name, colors[:, 0] if colors.shape[1] == 1 else colors,
                                    "scalars")])
+
+
+def _mikktspace_triangles(surface, uv):
+    """The surface's triangles with its quads cut along the diagonal MikkTSpace cuts.
+
+    VTK's triangle filter cuts a quad along its shorter diagonal in space;
+    MikkTSpace, given the quad, along the shorter one in texture space
+    (:func:`pvtexmap.split_quads`), so a baker that received the quads used
+    those triangles.
+    """
+    rows, quads = surface.quads()
+    if quads.size == 0:
+        return surface.triangles
+    triangles = surface.triangles.copy()
+    triangles[rows.ravel()] = split_quads(surface.points, uv, quads).reshape(-1, 3)
+    return triangles
+
+
+class _Frames(NamedTuple):
+    """Tangent frames an operation computed, and what it computed them on."""
+
+    frames: TangentFrames
+    triangles: np.ndarray  # the triangles they were computed on (quads cut MikkTSpace's way)
+    normals: np.ndarray  # (N, 3) the normals they were computed with
+    smooth: bool  # the mesh had no normals, these are angle-weighted smooth ones
+
+    def arrays(self):
+        """The point arrays that record the frames (and the smooth normals)."""
+        arrays = [(TANGENTS, self.frames.tangents, "tangents"),
+                  (BITANGENTS, self.frames.bitangents, None),
+                  (HANDEDNESS, self.frames.handedness, None)]
+        if self.smooth:
+            arrays.append((NORMALS, extend_rows(self.normals, self.frames.source), "normals"))
+        return arrays
+
+    def output(self, surface, arrays):
+        """The new mesh, points split where the frames split them."""
+        source = self.frames.source
+        if source.size == 0 and self.triangles is surface.triangles:
+            return surface.output(arrays=arrays)
+        return surface.output(triangles=self.frames.triangles,
+                              source=source if source.size else None, arrays=arrays)
+
+
+def _frames(surface, uv, *, split, progress):
+    """MikkTSpace frames of a surface, from its active normals or, without any, from
+    angle-weighted smooth normals (no point is split for them)."""
+    triangles = _mikktspace_triangles(surface, uv)
+    normals = surface.point_array("normals")
+    smooth = normals is None
+    if smooth:
+        _report(progress, 0.05, "computing normals")
+        normals = smooth_normals(surface.points, triangles).astype(np.float32)
+    _report(progress, 0.1, "computing tangent frames")
+    frames = tangent_frames(surface.points, triangles, normals, uv, split=split)
+    return _Frames(frames, triangles, normals, smooth)
 
 
 def tangents(mesh, *, split=True, progress=None):
@@ -164,24 +210,11 @@ def tangents(mesh, *, split=True, progress=None):
     (:func:`pvtexmap.split_quads`), so a quad mesh gets the frames a
     baker that receives the quads computes.
     """
-    surface = Surface(mesh, mikktspace_quads=True)
-    uv = _texture_coordinates(surface)
-    normals = surface.point_array("normals")
-    computed = normals is None
-    if computed:
-        _report(progress, 0.05, "computing normals")
-        normals = smooth_normals(surface.points, surface.triangles).astype(np.float32)
-    _report(progress, 0.1, "computing tangent frames")
-    frames = tangent_frames(surface.points, surface.triangles, normals, uv, split=split)
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    result = _frames(surface, uv, split=as_flag(split, "split"), progress=progress)
     _report(progress, 0.9, "writing")
-    arrays = [("Tangents", frames.tangents, "tangents"),
-              ("Bitangents", frames.bitangents, None),
-              ("Tangent Handedness", frames.handedness, None)]
-    if computed:
-        arrays.append(("Normals", np.concatenate([normals, normals[frames.source]]), "normals"))
-    if frames.source.size == 0:
-        return surface.output(arrays=arrays)
-    return surface.output(triangles=frames.triangles, source=frames.source, arrays=arrays)
+    return result.output(surface, result.arrays())
 
 
 def apply_normal_map(mesh, *, texture, strength=1.0, convention="opengl", method="bilinear",
@@ -192,36 +225,38 @@ def apply_normal_map(mesh, *, texture, strength=1.0, convention="opengl", method
     (:func:`pvtexmap.normalmap.sample_normal_map`), then moved to object space
     with the point's tangent frame (:func:`pvtexmap.perturb_normals`). The
     frame is the active tangents and ``"Bitangents"`` when the mesh has both,
-    else :func:`tangents` computes them first (which may split points). The
-    result is the active ``"Normals"``; the normals it started from are kept
-    as ``"Geometric Normals"``. A mesh that already has ``"Geometric Normals"``
-    starts from those, so mapping twice replaces rather than compounds.
+    else the frames :func:`tangents` computes (which may split points; their
+    arrays are written too). The result is the active ``"Normals"``; the
+    normals it started from are kept as ``"Geometric Normals"``. A mesh that
+    already has ``"Geometric Normals"`` starts from those, so mapping twice
+    replaces rather than compounds.
     """
     surface = Surface(mesh)
-    _texture_coordinates(surface)
-    as_choice(method, "method", METHODS)
-    as_choice(wrap, "wrap", WRAPS)
-    as_choice(convention, "convention", CONVENTIONS)
+    uv = surface.texture_coordinates()
     _report(progress, 0.05, "reading normal map")
-    image = read_normal_map(texture)
-    if surface.point_array("tangents") is None or surface.named_array("Bitangents") is None:
-        surface = Surface(tangents(
-            mesh, split=True,
-            progress=None if progress is None else lambda f, stage: progress(0.1 + 0.5 * f, stage),
-        ))
+    image = read_image(texture, name="normal map")
+    _report(progress, 0.1, "sampling normal map")
+    ts_normals = sample_normal_map(image, uv, convention=convention, method=method, wrap=wrap)
     normals = surface.named_array(GEOMETRIC_NORMALS)
     if normals is None:
         normals = surface.point_array("normals")
-    if normals is None:
+    tangent, bitangent = surface.point_array("tangents"), surface.named_array(BITANGENTS)
+    computed = None
+    if tangent is None or bitangent is None:
+        computed = _frames(surface, uv, split=True, progress=None if progress is None else
+                           lambda fraction, stage: progress(0.2 + 0.5 * fraction, stage))
+        source = computed.frames.source
+        tangent, bitangent = computed.frames.tangents, computed.frames.bitangents
+        ts_normals = extend_rows(ts_normals, source)
+        normals = extend_rows(computed.normals if normals is None else normals, source)
+    elif normals is None:
         raise ValueError("mesh has no point normals; call mesh.compute_normals() first")
-    _report(progress, 0.6, "sampling normal map")
-    ts_normals = sample_normal_map(image, _texture_coordinates(surface), convention=convention,
-                                   method=method, wrap=wrap)
     _report(progress, 0.8, "perturbing normals")
-    perturbed = perturb_normals(normals, surface.point_array("tangents"),
-                                surface.named_array("Bitangents"), ts_normals,
-                                strength=strength)
+    perturbed = perturb_normals(normals, tangent, bitangent, ts_normals, strength=strength)
     _report(progress, 0.95, "writing")
-    return surface.output(arrays=[(GEOMETRIC_NORMALS, normals, None),
-                                  ("Normals", perturbed.astype(np.float32, copy=False),
-                                   "normals")])
+    arrays = [(GEOMETRIC_NORMALS, normals, None),
+              (NORMALS, perturbed.astype(np.float32, copy=False), "normals")]
+    if computed is None:
+        return surface.output(arrays=arrays)
+    frame_arrays = [entry for entry in computed.arrays() if entry[0] != NORMALS]
+    return computed.output(surface, frame_arrays + arrays)

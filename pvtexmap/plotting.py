@@ -30,8 +30,11 @@ import pyvista as pv
 from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
 
-from ._checks import as_choice
-from .meshdata import Surface, as_polydata, read_image
+from . import ops
+from ._checks import as_choice, as_image
+from .imagedata import read_image
+from .meshdata import Surface, as_polydata
+from .names import BITANGENTS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, NO_TANGENTS
 from .sampling import full_scale
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
 
@@ -48,10 +51,6 @@ __all__ = [
     "seam_edges",
 ]
 
-HANDEDNESS = "Tangent Handedness"
-BITANGENTS = "Bitangents"
-GEOMETRIC_NORMALS = "Geometric Normals"
-
 _SIZE = (600, 600)
 _PAIR_SIZE = (1000, 500)
 
@@ -65,16 +64,6 @@ def _surface(mesh):
     """``(pyvista.PolyData, Surface)`` for a mesh, with pvtexmap's input errors."""
     poly = as_polydata(mesh)
     return pv.wrap(poly), Surface(poly)
-
-
-def _tcoords(surface):
-    uv = surface.point_array("tcoords")
-    if uv is None:
-        raise ValueError(
-            "mesh has no texture coordinates; call mesh.texmap.spherical() "
-            "(or planar, cylindrical, cube, atlas) first"
-        )
-    return np.asarray(uv, dtype=np.float64)[:, :2]
 
 
 def _start(plotter, window_size, *, panels=1):
@@ -102,11 +91,11 @@ def _finish(plotter, made, show):
 def _as_texture(texture, *, name="texture", flip_green=False):
     """A repeating, interpolated ``pyvista.Texture`` from any image pvtexmap reads.
 
-    ``texture`` is what :func:`pvtexmap.meshdata.read_image` accepts (a file
+    ``texture`` is what :func:`pvtexmap.imagedata.read_image` accepts (a file
     path, an (H, W, C) array, a ``pyvista.Texture`` or a ``vtkImageData``);
     ``flip_green`` turns a DirectX normal map into an OpenGL one.
     """
-    pixels = read_image(texture, name=name)
+    pixels = as_image(read_image(texture, name=name), name)
     if pixels.dtype == np.float64:
         pixels = pixels.astype(np.float32)
     if flip_green:
@@ -150,7 +139,7 @@ def seam_edges(mesh):
     (14, 2)
     """
     _, surface = _surface(mesh)
-    uv = _tcoords(surface)
+    uv = np.asarray(surface.texture_coordinates(), dtype=np.float64)
     tri = surface.triangles.astype(np.int64)
     edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
     _, where = np.unique(surface.points, axis=0, return_inverse=True)
@@ -222,7 +211,7 @@ def plot_uv(mesh, *, texture=None, seams=True, show_edges=True, aspect=None,
     >>> pl.close()
     """
     _, surface = _surface(mesh)
-    uv = _tcoords(surface)
+    uv = np.asarray(surface.texture_coordinates(), dtype=np.float64)
     tex = None if texture is None else _as_texture(texture)
     if aspect is None:
         dims = tex.to_image().dimensions if tex is not None else (1, 1)
@@ -273,7 +262,7 @@ def _frames(poly, surface):
     """(T, B, N) per point, each (N, 3) float64 unit vectors."""
     tangents = surface.point_array("tangents")
     if tangents is None:
-        raise ValueError("mesh has no tangents; call mesh.texmap.tangents() first")
+        raise ValueError(NO_TANGENTS)
     tangents = np.asarray(tangents, dtype=np.float64)[:, :3]
     normals = surface.point_array("normals")
     normals = np.asarray(poly.point_normals if normals is None else normals, dtype=np.float64)
@@ -497,14 +486,10 @@ _FS_AFTER = """if (gl_FrontFacing == false) { pvtexmapNormalVC = -pvtexmapNormal
 
 def _gpu_input(poly, surface):
     """A shallow copy with float32 tangents and a float32 handedness array."""
-    if surface.point_array("tcoords") is None:
-        raise ValueError(
-            "mesh has no texture coordinates; call mesh.texmap.spherical() "
-            "(or another mapping) and then mesh.texmap.tangents() first"
-        )
+    surface.texture_coordinates()  # raises when there are none
     tangents = surface.point_array("tangents")
     if tangents is None:
-        raise ValueError("mesh has no tangents; call mesh.texmap.tangents() first")
+        raise ValueError(NO_TANGENTS)
     if surface.point_array("normals") is None:
         raise ValueError(
             "mesh has no point normals; call mesh.texmap.tangents() (it writes them) first"
@@ -574,7 +559,7 @@ def add_normal_mapped_mesh(plotter, mesh, normal_map, *, strength=1.0, conventio
     """
     if not isinstance(plotter, pv.Plotter):
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
-    convention = as_choice(convention, "convention", ("opengl", "directx"))
+    convention = as_choice(convention, "convention", CONVENTIONS)
     strength = float(strength)
     if not np.isfinite(strength) or strength < 0:
         raise ValueError(f"strength must be a finite number >= 0, got {strength}")
@@ -664,7 +649,8 @@ def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", comp
         return _finish(pl, made, show)
     if len(labels) != 2:
         raise ValueError(f"labels must be two strings, got {labels!r}")
-    cpu = poly.texmap.apply_normal_map(normal_map, strength=strength, convention=convention)
+    cpu = pv.wrap(ops.apply_normal_map(poly, texture=normal_map, strength=strength,
+                                       convention=convention))
     pl, made = _start(plotter, window_size, panels=2)
     pl.subplot(0, 0)
     _add_shaded(pl, _with_normals(cpu, cpu.point_data.active_normals), "shaded", color, None)

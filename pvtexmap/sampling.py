@@ -8,21 +8,18 @@ sampling picks texel ``(floor((1 - v)*H), floor(u*W))``. Texel indices outside
 the image are wrapped: ``repeat`` (modulo), ``clamp`` (edge texel) or
 ``mirror`` (reflected with period 2W, like ``GL_MIRRORED_REPEAT``).
 
-The work happens in a compiled kernel (:func:`pvtexmap.kernels.sample_image`)
-on an ``(H, W, C)`` array; files, ``pyvista.Texture`` and ``vtkImageData`` are
-turned into one by :func:`pvtexmap.meshdata.read_image`.
+The functions here take arrays: ``(H, W, C)`` pixels, row 0 at the top. Files,
+``pyvista.Texture`` and ``vtkImageData`` become such arrays at the data
+boundary, :func:`pvtexmap.imagedata.read_image`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from . import kernels
-from ._checks import as_choice, as_uv
-from .meshdata import read_image
-
-METHODS = ("nearest", "bilinear", "bicubic")
-WRAPS = ("repeat", "clamp", "mirror")
+from . import _kernels
+from ._checks import as_choice, as_image, as_uv
+from .names import METHODS, WRAPS
 
 
 def full_scale(dtype):
@@ -44,11 +41,10 @@ def sample_texture(image, uv, *, method="bilinear", wrap="repeat"):
 
     Parameters
     ----------
-    image : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
-        The texture: an image file (PNG, also 16-bit, JPEG, ...), an ``(H, W)``
-        or ``(H, W, C)`` array of uint8, uint16 or float with row 0 at the top,
-        a ``pyvista.Texture`` or a 2-D ``vtkImageData`` (see
-        :func:`pvtexmap.meshdata.read_image`).
+    image : (H, W) or (H, W, C) array
+        The texture: uint8, uint16 or float values, 1 to 4 channels, row 0 at
+        the top (:func:`pvtexmap.imagedata.read_image` reads files,
+        ``pyvista.Texture`` and ``vtkImageData`` into one).
     uv : (N, 2) float array
         Texture coordinates, v up. Values outside [0, 1] are wrapped by ``wrap``.
     method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
@@ -70,7 +66,9 @@ def sample_texture(image, uv, *, method="bilinear", wrap="repeat"):
     ------
     ValueError
         For NaN or infinite texture coordinates, an unknown ``method`` or
-        ``wrap``, or an unreadable or empty image.
+        ``wrap``, or an empty image or one with NaN pixels.
+    TypeError
+        For an image that is not an array of uint8, uint16 or float.
 
     Examples
     --------
@@ -87,13 +85,17 @@ def sample_texture(image, uv, *, method="bilinear", wrap="repeat"):
     >>> sample_texture(image, [[0.9, 0.9]], method="nearest")
     array([[100.]])
     """
+    return filter_pixels(as_image(image), uv, method=method, wrap=wrap)
+
+
+def filter_pixels(pixels, uv, *, method, wrap):
+    """:func:`sample_texture` of pixels :func:`pvtexmap._checks.as_image` has checked."""
     method = as_choice(method, "method", METHODS)
     wrap = as_choice(wrap, "wrap", WRAPS)
-    pixels = read_image(image)
     # NaN rows are counted by the kernel, which reads them anyway
     uv = np.ascontiguousarray(as_uv(uv, check_finite=False), dtype=np.float64)
     out = np.empty((uv.shape[0], pixels.shape[2]), dtype=np.float64)
-    bad = kernels.sample_image(pixels, uv, METHODS.index(method), WRAPS.index(wrap), out)
+    bad = _kernels.sample_image(pixels, uv, _kernels.Filter[method], _kernels.Wrap[wrap], out)
     if bad:
         raise ValueError(
             f"uv has {bad} row(s) with NaN or infinite texture coordinates; "

@@ -15,7 +15,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import kernels
+from . import _kernels
+from ._checks import as_triangles
 
 
 class Split(NamedTuple):
@@ -36,6 +37,134 @@ class Split(NamedTuple):
     triangles: np.ndarray
     source: np.ndarray
     values: np.ndarray
+
+
+class CornerSplit(NamedTuple):
+    """A split computed from the corners alone (see :func:`split_corners`).
+
+    Attributes
+    ----------
+    triangles : (M, 3) int32 or int64
+        Connectivity with split corners pointing at the new points.
+    source : (S,) int64
+        For each new point ``N + i``, the id of the point it was copied from.
+    new_values : (S, K)
+        The value of each new point.
+    reused : (R,) int64
+        Points none of whose corners keeps the point's value: they take
+        ``reused_values`` in place instead of a copy.
+    reused_values : (R, K)
+    """
+
+    triangles: np.ndarray
+    source: np.ndarray
+    new_values: np.ndarray
+    reused: np.ndarray
+    reused_values: np.ndarray
+
+
+def extend_rows(values, rows):
+    """``concatenate([values, values[rows]])`` along the first axis, on every core.
+
+    How every per-point array follows a split: the copies take their source's
+    row.
+
+    Parameters
+    ----------
+    values : (N, ...) array
+        Any dtype.
+    rows : (S,) int array
+        Rows of ``values`` to append (the sources of split points).
+
+    Returns
+    -------
+    (N + S, ...) array
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.seams import extend_rows
+    >>> extend_rows(np.array([[0, 1], [2, 3]]), [1]).tolist()
+    [[0, 1], [2, 3], [2, 3]]
+    """
+    values = np.ascontiguousarray(values)
+    out = np.empty((values.shape[0] + len(rows),) + values.shape[1:], values.dtype)
+    _kernels.extend_rows(values, np.asarray(rows, np.int64), out)
+    return out
+
+
+def _ids_out_of_range(n_points):
+    return ValueError(f"triangles refer to point ids outside 0..{n_points - 1}; "
+                      "the connectivity does not match the point values")
+
+
+def split_corners(triangles, n_points, corners, corner_values):
+    """The split of :func:`split_points` without assembling the point values.
+
+    For callers that keep their per-point values in several arrays (or only
+    need the new ones): apply ``extend_rows(values, split.source)``, then set
+    the new rows and the reused points.
+
+    Parameters
+    ----------
+    triangles : (M, 3) int array
+        Triangle connectivity.
+    n_points : int
+        The number of points.
+    corners : (C,) int array
+        Flat corner indices into ``triangles.ravel()`` whose value differs.
+    corner_values : (C, K) array
+        The value each listed corner needs.
+
+    Returns
+    -------
+    CornerSplit
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.seams import split_corners
+    >>> out = split_corners(np.array([[0, 1, 2], [2, 1, 3]]), 4, [3], [[9.0]])
+    >>> out.triangles.tolist(), out.source.tolist(), out.new_values.tolist()
+    ([[0, 1, 2], [4, 1, 3]], [2], [[9.0]])
+    """
+    triangles = as_triangles(triangles, None)
+    corners = np.asarray(corners, dtype=np.int64).ravel()
+    corner_values = np.asarray(corner_values)
+    if corners.size == 0:
+        empty = np.zeros(0, np.int64)
+        nothing = corner_values.reshape(0, corner_values.shape[-1] if corner_values.ndim > 1 else 1)
+        return CornerSplit(triangles, empty, nothing, empty, nothing)
+    corner_values = corner_values.reshape(corners.size, -1)
+    if corners.min() < 0 or corners.max() >= triangles.size:
+        raise ValueError(f"corners must be flat corner indices in 0..{triangles.size - 1}")
+    flat = triangles.reshape(-1)
+    pid = flat[corners].astype(np.int64)
+    # One group per distinct (point id, value): unique rows, sorted by point id.
+    keys = np.column_stack([pid.astype(np.float64), corner_values.astype(np.float64)])
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    group_pid = pid[first]
+    group_values = corner_values[first]
+    # Copy the connectivity, noting which split points keep a corner of their own; the
+    # listed ids are checked here, all of them by the kernel.
+    if pid.min() < 0 or pid.max() >= n_points:
+        raise _ids_out_of_range(n_points)
+    marked = np.zeros(n_points, bool)
+    marked[group_pid] = True
+    used = np.zeros(n_points, bool)
+    new_flat = np.empty(flat.size, np.int32 if n_points + pid.size < 2**31 else np.int64)
+    if _kernels.copy_ids(flat, new_flat, marked, np.sort(corners), used):
+        raise _ids_out_of_range(n_points)
+    # A point none of whose corners keeps its value is reused by its first group.
+    first_of_point = np.r_[True, group_pid[1:] != group_pid[:-1]]
+    reuse = first_of_point & ~used[group_pid]
+    source = group_pid[~reuse]
+    group_ids = np.empty(group_pid.size, np.int64)
+    group_ids[reuse] = group_pid[reuse]
+    group_ids[~reuse] = n_points + np.arange(source.size)
+    new_flat[corners] = group_ids[inverse.ravel()]
+    return CornerSplit(new_flat.reshape(-1, 3), source, group_values[~reuse], group_pid[reuse],
+                       group_values[reuse])
 
 
 def split_points(triangles, point_values, corners, corner_values):
@@ -75,41 +204,16 @@ def split_points(triangles, point_values, corners, corner_values):
     >>> out.triangles.tolist(), out.source.tolist(), out.values.ravel().tolist()
     ([[0, 1, 2], [4, 1, 3]], [2], [0.0, 1.0, 2.0, 3.0, 9.0])
     """
-    triangles = np.asarray(triangles)
     point_values = np.asarray(point_values)
     corners = np.asarray(corners, dtype=np.int64).ravel()
-    n_points = point_values.shape[0]
-    if corners.size == 0:
-        return Split(triangles, np.zeros(0, np.int64), point_values)
-    if corners.min() < 0 or corners.max() >= triangles.size:
-        raise ValueError(f"corners must be flat corner indices in 0..{triangles.size - 1}")
-    corner_values = np.asarray(corner_values, dtype=point_values.dtype).reshape(
-        corners.size, -1
-    )
-    flat = triangles.reshape(-1)
-    pid = flat[corners].astype(np.int64)
-    # One group per distinct (point id, value): unique rows, sorted by point id.
-    keys = np.column_stack([pid.astype(np.float64), corner_values.astype(np.float64)])
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    group_pid = pid[first]
-    group_values = corner_values[first]
-    # Copy the connectivity, noting which split points keep a corner of their own.
-    marked = np.zeros(n_points, bool)
-    marked[group_pid] = True
-    used = np.zeros(n_points, bool)
-    new_flat = np.empty(flat.size, np.int32 if n_points + pid.size < 2**31 else np.int64)
-    kernels.copy_ids(flat, new_flat, marked, np.sort(corners), used)
-    # A point none of whose corners keeps its value is reused by its first group.
-    first_of_point = np.r_[True, group_pid[1:] != group_pid[:-1]]
-    reuse = first_of_point & ~used[group_pid]
-    source = group_pid[~reuse]
-    group_ids = np.empty(group_pid.size, np.int64)
-    group_ids[reuse] = group_pid[reuse]
-    group_ids[~reuse] = n_points + np.arange(source.size)
-    new_flat[corners] = group_ids[inverse.ravel()]
-    values = np.concatenate([point_values, group_values[~reuse]])
-    values[group_pid[reuse]] = group_values[reuse]
-    return Split(new_flat.reshape(-1, 3), source, values)
+    corner_values = np.asarray(corner_values, dtype=point_values.dtype)
+    split = split_corners(triangles, point_values.shape[0], corners, corner_values)
+    if split.source.size == 0 and split.reused.size == 0:
+        return Split(split.triangles, split.source, point_values)
+    values = extend_rows(point_values, split.source)
+    values[point_values.shape[0]:] = split.new_values
+    values[split.reused] = split.reused_values
+    return Split(split.triangles, split.source, values)
 
 
 def split_seams(triangles, corner_values, *, point_values=None):

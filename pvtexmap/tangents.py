@@ -46,12 +46,11 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
-from . import kernels as _k
+from . import _kernels as _k
 from ._checks import as_flag, as_points, as_triangles, as_uv
-from .seams import split_points
+from .seams import split_corners
 
 _ANY = _k.FRAME_ANY
 _DEGENERATE = _k.FRAME_DEGENERATE
@@ -168,9 +167,9 @@ def triangle_tangents(points, triangles, uv):
     m = triangles.shape[0]
     tangents = np.empty((m, 3))
     bitangents = np.empty((m, 3))
-    flags = np.empty(m, np.uint8)
-    _k.triangle_frames(points, triangles, uv, np.arange(m), tangents, bitangents,
-                       np.empty((0, 2)), flags, False)
+    _k.triangle_frames(_k.Mesh(points=points, triangles=triangles, uv=uv), np.arange(m),
+                       _k.FaceFrames(rows=None, tangents=tangents, bitangents=bitangents),
+                       np.empty(m, np.uint8), False)
     return tangents, bitangents
 
 
@@ -262,6 +261,7 @@ def smooth_normals(points, triangles):
 
 _UNIT_TOLERANCE = 1e-3
 _QUEUE_ROOM = 1 << 16  # least room per thread for corners at another thread's points
+_SPLIT_ROOM = 1 << 12  # least room in the output frames for points a split adds
 
 
 class _Inputs(NamedTuple):
@@ -277,17 +277,31 @@ class _Inputs(NamedTuple):
     unit_normals: np.ndarray  # what it builds B from
     vid: np.ndarray = np.zeros(0, np.int64)  # welded ids (empty: every point is its own)
 
+    def fast_mesh(self):
+        """The kernels' view of the mesh for the fast pass (given normals)."""
+        return _k.Mesh(points=self.points, triangles=self.triangles, uv=self.uv,
+                       normals=self.raw_normals)
+
+    def exact_mesh(self):
+        """The kernels' view of the mesh for the exact pass (its normals, welded ids)."""
+        return _k.Mesh(points=self.points, triangles=self.triangles, uv=self.uv,
+                       normals=self.normals, unit_normals=self.unit_normals, vid=self.vid)
+
 
 def _inputs(points, triangles, normals, uv):
     """Check shapes and types; the values (NaN, ids in range) are checked by the kernels,
-    which read them anyway, and :func:`_raise_checks` gives the message."""
+    which read them anyway, and :func:`_check_values` gives the message."""
     given = points, triangles, normals, uv
     points = as_points(points, check_finite=False)
     n = points.shape[0]
     triangles = as_triangles(triangles, n, check_range=False)
     raw = _as_normals(normals, n, check_finite=False)
     uv = as_uv(uv, n, check_finite=False)
-    return _Inputs(given, points, triangles, uv, raw, numba.get_num_threads(), raw, raw)
+    # the fast pass reads normals and uv in one dtype; widening float32 to float64 is
+    # exact, and the kernels compute the differences in float64 either way
+    common = np.result_type(raw, uv)
+    raw, uv = raw.astype(common, copy=False), uv.astype(common, copy=False)
+    return _Inputs(given, points, triangles, uv, raw, _k.num_threads(), raw, raw)
 
 
 def _check_values(inp):
@@ -352,16 +366,17 @@ class _Exact(NamedTuple):
     """MikkTSpace's own grouping at some points: triangle data and corner lists."""
 
     inp: _Inputs
-    verts: np.ndarray  # the (welded) points of the lists, ascending (empty: all, by id)
+    mesh: object  # inp.exact_mesh()
+    lists: object  # _kernels.Lists: verts (the (welded) points of the lists, ascending;
+    # empty: all, by id), offsets, corners, flags, largest
+    faces: object  # _kernels.FaceFrames: rows (the triangles of the frames, ascending;
+    # empty: all, by id), tangents, bitangents, magnitudes
+    verts: np.ndarray
     offsets: np.ndarray
     corners: np.ndarray
     flags: np.ndarray
-    face_rows: np.ndarray  # the triangles of tface/bface/mags, ascending (empty: all, by id)
-    tface: np.ndarray
-    bface: np.ndarray
-    mags: np.ndarray
-    largest: int
-    lists: np.ndarray  # the lists that have corners
+    with_corners: np.ndarray  # the lists that have corners
+    full: bool  # the face frames have bitangents and magnitudes (MikkTSpace's whole output)
 
     def local(self, welded):
         """List index of (welded) point ids."""
@@ -383,22 +398,22 @@ def _exact(inp, mask, *, full):
         n_lists = verts.size
     mikk, unit = _normals(inp, rows)
     inp = inp._replace(vid=_weld(inp, rows), normals=mikk, unit_normals=unit)
-    tface = np.empty((faces.size, 3), np.float32)
-    bface = np.empty((faces.size if full else 0, 3), np.float32)
-    mags = np.empty((faces.size if full else 0, 2), np.float32)
+    mesh = inp.exact_mesh()
+    face_frames = _k.FaceFrames(rows=face_rows, tangents=np.empty((faces.size, 3), np.float32),
+                                bitangents=np.empty((faces.size if full else 0, 3), np.float32),
+                                magnitudes=np.empty((faces.size if full else 0, 2), np.float32))
     flags = np.zeros(m, np.uint8)
-    _k.triangle_frames(inp.points, inp.triangles, inp.uv, faces, tface, bface, mags, flags, True)
+    _k.triangle_frames(mesh, faces, face_frames, flags, True)
     offsets = np.empty(n_lists + 1, np.int64)
-    corners = np.empty(3 * faces.size, np.int32 if 3 * m < 2**31 else np.int64)
-    threads = inp.threads if faces.size > 100_000 else 1
-    largest = _k.corner_lists(inp.triangles, inp.vid, flags, faces, verts, offsets, corners,
-                              threads)
+    corners = np.empty(3 * faces.size, np.int64)
+    lists = _k.Lists(verts=verts, offsets=offsets, corners=corners, flags=flags)
+    lists.largest = max(1, _k.corner_lists(mesh, lists, faces,
+                                           inp.threads if faces.size > 100_000 else 1))
     if np.any(flags[faces] & _ANY):
-        _k.resolve_any_orientation(inp.triangles, inp.vid, faces, verts, offsets, corners, flags,
-                                   largest)
-    lists = np.flatnonzero(offsets[1:] > offsets[:-1])
-    return _Exact(inp, verts, offsets, corners, flags, face_rows, tface, bface, mags,
-                  max(largest, 1), lists)
+        _k.resolve_any_orientation(mesh, lists, faces)
+    with_corners = np.flatnonzero(offsets[1:] > offsets[:-1])
+    return _Exact(inp, mesh, lists, face_frames, verts, offsets, corners, flags, with_corners,
+                  full)
 
 
 def _corners_at(ex, lists):
@@ -407,17 +422,15 @@ def _corners_at(ex, lists):
     out_offsets = np.zeros(lists.size + 1, np.int64)
     np.cumsum(counts, out=out_offsets[1:])
     total = int(out_offsets[-1])
-    full = ex.bface.shape[0] > 0
+    full = ex.full
     out_t = np.empty((total, 3), np.float32)
     out_b = np.empty((total, 3), np.float32)
     out_w = np.empty(total, np.float32)
     out_mb = np.empty((total if full else 0, 3), np.float32)
     out_mag = np.empty((total if full else 0, 2), np.float32)
-    inp = ex.inp
-    _k.corner_frames(inp.points, inp.triangles, inp.vid, inp.normals, inp.unit_normals,
-                     ex.offsets, ex.corners, ex.flags, ex.face_rows, ex.tface, ex.bface, ex.mags,
-                     ex.largest, ex.verts, lists, out_offsets, out_t, out_b, out_w, out_mb,
-                     out_mag, inp.threads)
+    _k.corner_frames(ex.mesh, ex.lists, ex.faces, lists, out_offsets,
+                     _k.Frames(tangents=out_t, bitangents=out_b, handedness=out_w,
+                               mikk_bitangents=out_mb, magnitudes=out_mag), ex.inp.threads)
     # flat corner ids in the same order: the concatenated corner lists
     starts = np.repeat(ex.offsets[lists] - out_offsets[:-1], counts)
     ids = ex.corners[starts + np.arange(total)].astype(np.int64)
@@ -451,7 +464,9 @@ def _with_bitangents(unit_normals, rows, tangents, handedness):
     """(T, B) float32 for the frames (T, w) of the points ``rows``: ``B = w * cross(N, T)``."""
     t = np.ascontiguousarray(tangents, dtype=np.float32)
     b = np.empty_like(t)
-    _k.bitangents(unit_normals, rows, t, np.ascontiguousarray(handedness, dtype=np.float32), b)
+    _k.bitangents(unit_normals, np.asarray(rows, np.int64),
+                  _k.Frames(tangents=t, bitangents=b,
+                            handedness=np.ascontiguousarray(handedness, dtype=np.float32)))
     return t, b
 
 
@@ -460,10 +475,20 @@ def _fallback_default(unit_normals):
 
     def default(pts):
         fallback = np.empty((pts.size, 3))
-        _k.fallback_tangents(unit_normals, pts, fallback)
+        _k.fallback_tangents(unit_normals, np.asarray(pts, np.int64), fallback)
         return np.column_stack([fallback, np.full(pts.size, -1.0)])
 
     return default
+
+
+def _append(rows, new):
+    """``concatenate([rows, new])``, in the room behind ``rows`` when its buffer has it."""
+    base, n = rows.base, rows.shape[0]
+    if base is not None and base.shape[0] >= n + new.shape[0]:
+        out = base[:n + new.shape[0]]
+        out[n:] = new
+        return out
+    return np.concatenate([rows, new])
 
 
 def tangent_frames(points, triangles, normals, uv, *, split=True):
@@ -524,31 +549,31 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     split = as_flag(split, "split")
     inp = _inputs(points, triangles, normals, uv)
     n = inp.points.shape[0]
-    # the output arrays hold the sums first (see kernels.fan_sums)
-    tangents = np.empty((n, 3), np.float32)
-    bitangents = np.empty((n, 3), np.float32)
-    handedness = np.empty(n, np.float32)
-    tangents_u = tangents.view(np.uint32)
+    # the output arrays hold the sums first (see fan_sums in src/tangents.cpp); they
+    # have room for the points a split adds, so a split appends them without a copy
+    capacity = n + max(_SPLIT_ROOM, n // 256)
+    tangents = np.empty((capacity, 3), np.float32)[:n]
+    bitangents = np.empty((capacity, 3), np.float32)[:n]
+    handedness = np.empty(capacity, np.float32)[:n]
     # corners at points of another thread wait in queues; with coherent point and
     # triangle orders few do, and past the room their points go to the exact pass
     room = max(_QUEUE_ROOM, inp.triangles.shape[0] // (8 * inp.threads))
-    fidx = np.empty((inp.threads, room), np.int64)
-    fval = np.empty((inp.threads, room, 4), np.float32)
-    fkey = np.empty((inp.threads, room), np.uint32)
-    fcount = np.zeros(inp.threads, np.int64)
+    queues = _k.Queues(index=np.empty((inp.threads, room), np.int64),
+                       values=np.empty((inp.threads, room, 4), np.float32),
+                       keys=np.empty((inp.threads, room), np.uint32),
+                       count=np.zeros(inp.threads, np.int64))
     status = np.zeros((inp.threads, 2), np.int64)
     # filled, not np.zeros: calloc may map fresh pages, which the kernels then fault in
-    # one 4 KiB page at a time (8 ms for these 2 MB on the VMs measured); a fill reuses
-    # freed memory (bench_tangents: 78-86 -> 72 ms)
+    # one 4 KiB page at a time; a fill reuses freed memory
     exact = np.empty(n, np.uint8)
     exact.fill(0)
-    _k.fan_sums(inp.points, inp.triangles, inp.uv, inp.raw_normals, bitangents, tangents,
-                tangents_u, fidx, fval, fkey, fcount, exact, status)
-    if _k.fan_finish(inp.raw_normals, tangents, tangents_u, bitangents, handedness, exact, fidx,
-                     fval, fkey, fcount) or status.any():
+    sums = _k.Frames(tangents=tangents, bitangents=bitangents, handedness=handedness)
+    mesh = inp.fast_mesh()
+    _k.fan_sums(mesh, sums, queues, exact, status)
+    if _k.fan_finish(mesh, sums, queues, exact) or status.any():
         _check_values(inp)  # raises for NaN, infinity or bad ids; else float32 overflowed:
         exact[:] = 1  # leave it all to the float64 exact pass
-    del fidx, fval, fkey
+    del queues
     empty = np.zeros(0, np.int64)
     if not exact.any():
         return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, empty,
@@ -556,9 +581,7 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     ex = _exact(inp, exact.view(bool), full=False)  # 0 or 1: as bool, nonzero is 10x faster
     inp = ex.inp
     mixed = np.zeros(ex.offsets.size - 1, np.uint8)
-    _k.point_frames(inp.points, inp.triangles, inp.vid, inp.normals, inp.unit_normals,
-                    ex.offsets, ex.corners, ex.flags, ex.face_rows, ex.tface, ex.largest,
-                    ex.verts, tangents, bitangents, handedness, mixed, inp.threads)
+    _k.point_frames(ex.mesh, ex.lists, ex.faces, sums, mixed, inp.threads)
     ids, c_t, _, c_w, _, _ = _corners_at(ex, np.flatnonzero(mixed))
     values = np.column_stack([c_t, c_w]).astype(np.float64)
     if np.any(ex.flags & _DEGENERATE):
@@ -595,13 +618,15 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
         return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, corners,
                              np.ascontiguousarray(corner_values[:, :3]),
                              np.ascontiguousarray(corner_values[:, 3]))
-    result = split_points(inp.triangles, np.column_stack([tangents, handedness]), corners,
-                          corner_values)
-    new_w = result.values[n:, 3]
-    new_t, new_b = _with_bitangents(inp.unit_normals, result.source, result.values[n:, :3], new_w)
-    tangents = np.concatenate([tangents, new_t])
-    bitangents = np.concatenate([bitangents, new_b])
-    handedness = np.concatenate([handedness, new_w])
+    result = split_corners(inp.triangles, n, corners, corner_values)
+    # no point is reused: every point keeps the frame of its last corner, which is not listed
+    assert result.reused.size == 0
+    new_w = result.new_values[:, 3]
+    new_t, new_b = _with_bitangents(inp.unit_normals, result.source, result.new_values[:, :3],
+                                    new_w)
+    tangents, bitangents, handedness = (_append(values, new) for values, new in
+                                        ((tangents, new_t), (bitangents, new_b),
+                                         (handedness, new_w)))
     return TangentFrames(tangents, bitangents, handedness, result.triangles, result.source,
                          corners, np.ascontiguousarray(corner_values[:, :3]),
                          np.ascontiguousarray(corner_values[:, 3]))
@@ -647,7 +672,7 @@ def mikktspace_corners(points, triangles, normals, uv):
     inp = _inputs(points, triangles, normals, uv)
     _check_values(inp)
     ex = _exact(inp, None, full=True)
-    ids, c_t, _, c_w, c_mb, c_mag = _corners_at(ex, ex.lists)
+    ids, c_t, _, c_w, c_mb, c_mag = _corners_at(ex, ex.with_corners)
     values = np.column_stack([c_t, c_w, c_mb, c_mag])
     order = np.argsort(ids)
     ids, values = ids[order], values[order]

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._checks import as_choice
-from .normalmap import CONVENTIONS
+from .names import CONVENTIONS
 
 
 def checker(width=512, height=512, *, squares=8, colors=((235, 235, 235), (40, 40, 40)),

@@ -9,11 +9,11 @@ points.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
-from . import kernels
+from . import _kernels
 from ._checks import as_choice, as_points, as_triangles, as_vector
+from .names import CUBE_LAYOUTS
 
 _WORLD_AXES = np.eye(3)
 
@@ -37,7 +37,7 @@ def _frame_for_up(up):
 
 def _bounds(points):
     """Lower and upper corners of the bounding box, two (3,) float64 arrays."""
-    b = np.array(kernels.bounds(points))
+    b = np.array(_kernels.bounds(points))
     return b[0::2], b[1::2]
 
 
@@ -110,8 +110,8 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
         if normals.shape[0] != n:
             raise ValueError(f"normals must have one row per point ({n}), got {normals.shape[0]}")
     center = points[0].astype(np.float64)  # a point of the mesh keeps the sums well conditioned
-    sums = np.array(kernels.moments(points, center, np.zeros((0, 3)) if normals is None
-                                    else normals))
+    sums = np.array(_kernels.moments(points, center, np.zeros((0, 3)) if normals is None
+                                     else normals))
     direction = sums[9:]
     if not np.isfinite(sums[:9]).all():
         as_points(points)  # raises for NaN or infinity
@@ -136,14 +136,15 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
     u_axis = projected[np.flatnonzero(lengths >= lengths.max() - 1e-9)[0]]
     u_axis /= np.linalg.norm(u_axis)
     axes = np.stack([u_axis, np.cross(normal, u_axis)])
-    lo0, hi0, lo1, hi1 = kernels.project_ranges(points, center, axes)
+    lo0, hi0, lo1, hi1 = _kernels.project_ranges(points, center, axes)
     return _project(points, center, axes, np.array([lo0, lo1]),
                     1.0 / np.array([hi0 - lo0, hi1 - lo1]))
 
 
 def _project(points, origin, axes, offset, scale):
     uv = np.empty((points.shape[0], 2), np.float32)
-    kernels.project(points, np.asarray(origin, np.float64), axes, offset, scale, uv)
+    _kernels.project(points, np.asarray(origin, np.float64), np.ascontiguousarray(axes, np.float64),
+                     np.asarray(offset, np.float64), np.asarray(scale, np.float64), uv)
     return uv
 
 
@@ -225,12 +226,12 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
 def _around_axis(points, center, up, up_name, *, spherical):
     points = as_points(points, check_finite=False)  # the kernel counts them
     dtype = points.dtype
-    frame = _frame_for_up(as_vector(up, up_name)).astype(dtype)
+    frame = np.ascontiguousarray(_frame_for_up(as_vector(up, up_name)), dtype=dtype)
     center = _bbox_center(points) if center is None else as_vector(center, "center", unit=False)
     uv = np.empty((points.shape[0], 2), np.float32)
     on_axis = np.empty(points.shape[0], dtype=bool)
-    at_center, non_finite = kernels.around_axis(points, center.astype(dtype), frame, spherical,
-                                                uv, on_axis, numba.get_num_threads())
+    at_center, non_finite = _kernels.around_axis(points, center.astype(dtype), frame, spherical,
+                                                 uv, on_axis, _kernels.num_threads())
     if non_finite:
         as_points(points)  # raises for NaN or infinity
         raise ValueError(
@@ -279,13 +280,15 @@ def wrap_corners(triangles, uv, on_axis):
     ([1], [[1.1, 0.5]])
     """
     uv = np.asarray(uv)
-    on_axis = np.asarray(on_axis, dtype=bool)
+    on_axis = np.ascontiguousarray(on_axis, dtype=bool)
     if uv.ndim != 2 or uv.shape[1] != 2 or on_axis.shape != uv.shape[:1]:
         raise ValueError(
             f"uv must have shape (N, 2) and on_axis shape (N,), got {uv.shape} and {on_axis.shape}"
         )
+    uv = np.ascontiguousarray(uv, dtype=uv.dtype if uv.dtype in (np.float32, np.float64)
+                              else np.float64)
     triangles = as_triangles(triangles, uv.shape[0], check_range=False)
-    tris = kernels.periodic_triangles(triangles, uv, on_axis)
+    tris = _kernels.periodic_triangles(triangles, uv, on_axis)
     if tris is None:
         as_triangles(triangles, uv.shape[0])  # raises with the message
     tri = triangles[tris]
@@ -331,7 +334,6 @@ _CUBE_AXES = {
     5: (0, -1.0, 1, 1.0),  # -Z: u along -x
 }
 _CROSS_CELLS = {0: (2, 1), 1: (0, 1), 2: (1, 2), 3: (1, 0), 4: (1, 1), 5: (3, 1)}
-CUBE_LAYOUTS = ("cross", "faces")
 
 
 def cube_uv(points, triangles, *, layout="cross", center=None, size=None):

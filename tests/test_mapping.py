@@ -11,7 +11,7 @@ from vtkmodules.util.misc import calldata_type
 from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkObject
 
 from pvtexmap import filters
-from pvtexmap.meshdata import ORIGINAL_IDS
+from pvtexmap.names import ORIGINAL_IDS
 
 MAPPINGS = {
     "planar": (filters.TextureMapToPlane, {}),

@@ -7,6 +7,7 @@ import pytest
 import pyvista as pv
 
 from pvtexmap import decode_normal_map, perturb_normals, sample_texture
+from pvtexmap.imagedata import read_image
 from pvtexmap.textures import bricks_normal_map, bumps_normal_map, height_to_normal_map
 
 
@@ -62,9 +63,10 @@ def test_decode_reads_files(tmp_path):
 
     image = bumps_normal_map(32, 32, bumps=2)
     Image.fromarray(image).save(tmp_path / "bumps.png")
-    np.testing.assert_array_equal(decode_normal_map(tmp_path / "bumps.png"),
+    np.testing.assert_array_equal(decode_normal_map(read_image(tmp_path / "bumps.png")),
                                   decode_normal_map(image))
-    np.testing.assert_array_equal(decode_normal_map(pv.Texture(image)), decode_normal_map(image))
+    np.testing.assert_array_equal(decode_normal_map(read_image(pv.Texture(image))),
+                                  decode_normal_map(image))
 
 
 @pytest.mark.parametrize("image, message", [
@@ -83,9 +85,11 @@ def test_decode_errors_name_the_problem(tmp_path):
     with pytest.raises(ValueError, match="unknown convention 'vulkan'; use one of "
                                          "'opengl', 'directx'"):
         decode_normal_map(flat_map(np.uint8), convention="vulkan")
+    with pytest.raises(TypeError, match="read_image"):
+        decode_normal_map(tmp_path / "normals.png")
     missing = tmp_path / "missing_normals.png"
     with pytest.raises(ValueError, match="normal map file .*missing_normals.png.* does not"):
-        decode_normal_map(missing)
+        pv.Sphere().texmap.spherical().texmap.apply_normal_map(missing)
 
 
 # --------------------------------------------------------------------------

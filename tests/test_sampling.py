@@ -17,11 +17,9 @@ from vtkmodules.vtkRenderingCore import vtkTexture
 
 from pvtexmap import sample_texture
 from pvtexmap.filters import SampleTexture
-from pvtexmap.meshdata import read_image
+from pvtexmap.imagedata import read_image
+from pvtexmap.names import METHODS, WRAPS
 from pvtexmap.sampling import full_scale, to_image_dtype
-
-METHODS = ("nearest", "bilinear", "bicubic")
-WRAPS = ("repeat", "clamp", "mirror")
 
 
 # --------------------------------------------------------------------------
@@ -235,18 +233,31 @@ def test_every_input_kind_samples_alike(tmp_path, rgb):
     uv = np.random.default_rng(5).uniform(-1, 2, (200, 2))
     expected = sample_texture(rgb, uv)
     for image in (tmp_path / "a.png", str(tmp_path / "a.png"), pv.Texture(rgb),
-                  _image_data(rgb)):
-        np.testing.assert_array_equal(sample_texture(image, uv), expected)
+                  _image_data(rgb), rgb):
+        np.testing.assert_array_equal(sample_texture(read_image(image), uv), expected)
+    assert read_image(rgb) is rgb  # arrays pass the boundary as they are
+
+
+def test_core_takes_arrays_and_points_to_the_reader(tmp_path, rgb):
+    Image.fromarray(rgb).save(tmp_path / "a.png")
+    for image in (tmp_path / "a.png", str(tmp_path / "a.png")):
+        with pytest.raises(TypeError, match=r"read it first with pvtexmap.imagedata.read_image"):
+            sample_texture(image, [[0.5, 0.5]])
+    with pytest.raises(TypeError, match="read_image turns files, pyvista.Texture"):
+        sample_texture(pv.Texture(rgb), [[0.5, 0.5]])
 
 
 def test_grayscale_2d_array():
     gray = np.arange(12, dtype=np.uint8).reshape(3, 4)
-    assert read_image(gray).shape == (3, 4, 1)
-    assert sample_texture(gray, [[0.1, 0.9]], method="nearest").tolist() == [[0.0]]
+    out = sample_texture(gray, [[0.1, 0.9]], method="nearest")
+    assert out.shape == (1, 1) and out.tolist() == [[0.0]]
 
 
-def test_float16_becomes_float32():
-    assert read_image(np.zeros((2, 2, 3), np.float16)).dtype == np.float32
+def test_float16_samples_as_float32():
+    image = np.random.default_rng(9).random((3, 5, 3)).astype(np.float16)
+    uv = np.random.default_rng(10).random((50, 2))
+    np.testing.assert_array_equal(sample_texture(image, uv),
+                                  sample_texture(image.astype(np.float32), uv))
 
 
 # --------------------------------------------------------------------------
@@ -271,7 +282,7 @@ def test_unknown_method_or_wrap_lists_valid(option, value, valid):
 def test_missing_file_names_the_path(tmp_path):
     path = tmp_path / "nowhere" / "map.png"
     with pytest.raises(ValueError, match="does not exist") as info:
-        sample_texture(path, [[0.5, 0.5]])
+        read_image(path)
     assert str(path) in str(info.value)
 
 
@@ -306,13 +317,21 @@ def test_truncated_and_corrupt_png(tmp_path, rgb):
     (np.zeros(4, np.uint8), ValueError, "shape"),
     (np.zeros((4, 4, 3), np.int64), TypeError, "uint8, uint16 or float"),
     (np.full((2, 2), np.nan), ValueError, "NaN"),
-    (None, TypeError, "image file path"),
-    (vtkImageData(), ValueError, "empty"),
-    (vtkTexture(), ValueError, "no input image"),
+    (None, TypeError, "numpy array"),
 ])
 def test_bad_images(image, error, message):
     with pytest.raises(error, match=message):
         sample_texture(image, [[0.5, 0.5]])
+
+
+@pytest.mark.parametrize("image, error, message", [
+    (None, TypeError, "image file path"),
+    (vtkImageData(), ValueError, "empty"),
+    (vtkTexture(), ValueError, "no input image"),
+])
+def test_bad_images_at_the_boundary(image, error, message):
+    with pytest.raises(error, match=message):
+        read_image(image)
 
 
 def test_three_dimensional_image_data():

@@ -410,3 +410,16 @@ def test_as_flag_accepts_bools_and_vtk_ints(value, expected):
 def test_as_flag_rejects_everything_else(value):
     with pytest.raises(TypeError, match="split must be True or False"):
         as_flag(value, "split")
+
+
+def test_split_with_nothing_to_split_keeps_everything():
+    # a triangulated box whose corners all agree with their points (what a cube map of
+    # VTK's cube source gives: every face has its own points already)
+    tri = np.array([[0, 1, 2], [2, 1, 3]])
+    values = np.arange(8.0).reshape(4, 2)
+    out = split_seams(tri, values[tri])
+    assert out.source.size == 0
+    np.testing.assert_array_equal(out.triangles, tri)
+    np.testing.assert_array_equal(out.values, values)
+    out = split_points(tri, values, np.zeros(0, np.int64), np.zeros((0, 2)))
+    assert out.source.size == 0 and out.values is values

@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.18...3.31)
+project(${SKBUILD_PROJECT_NAME} LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(nanobind CONFIG REQUIRED)
+
+# One private extension, one source file per core module it serves.
+nanobind_add_module(_kernels NB_STATIC NOMINSIZE
+  src/module.cpp
+  src/uv.cpp
+  src/seams.cpp
+  src/tangents.cpp
+  src/sampling.cpp
+  src/normalmap.cpp
+  src/meshdata.cpp)
+
+# OpenMP where the compiler has it (the thread count follows OMP_NUM_THREADS); a
+# serial build otherwise, which gives the same results.
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(_kernels PRIVATE OpenMP::OpenMP_CXX)
+else()
+  message(STATUS "pvtexmap: no OpenMP, the kernels run on one thread")
+endif()
+
+# No contraction into fused multiply-adds: results are the same on every machine
+# (and bit for bit what the float64 paths computed before). No errno from sqrt.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(_kernels PRIVATE -O3 -ffp-contract=off -fno-math-errno -fno-trapping-math)
+elseif(MSVC)
+  target_compile_options(_kernels PRIVATE /O2 /fp:precise)
+endif()
+
+install(TARGETS _kernels LIBRARY DESTINATION pvtexmap)

@@ -1,0 +1,308 @@
+// Kernels of pvtexmap.uv: bounds and moments of point clouds, planar projection,
+// angles around an axis (spherical, cylindrical), and the triangles a periodic
+// u has to fix.
+#include "common.hpp"
+
+namespace pvtexmap {
+namespace {
+
+// Serves uv._bounds: (xmin, xmax, ymin, ymax, zmin, zmax) of (N, 3) points, float64.
+template <class T> std::array<double, 6> bounds(const In &points_) {
+    auto points = in<T>(points_, "points", 2, 3);
+    double x0 = INFINITY, y0 = INFINITY, z0 = INFINITY;
+    double x1 = -INFINITY, y1 = -INFINITY, z1 = -INFINITY;
+    nb::gil_scoped_release release;
+#pragma omp parallel for reduction(min : x0, y0, z0) reduction(max : x1, y1, z1)
+    for (int64_t i = 0; i < points.rows; ++i) {
+        double x = points(i, 0), y = points(i, 1), z = points(i, 2);
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+        z0 = std::min(z0, z);
+        z1 = std::max(z1, z);
+    }
+    return {x0, x1, y0, y1, z0, z1};
+}
+
+// Serves uv.planar_uv: sums of d and of d d^T for d = p - center, and of the rows of
+// ``normals`` (zero when it has no rows), float64:
+// (sx, sy, sz, xx, xy, xz, yy, yz, zz, nx, ny, nz), in one pass.
+template <class T, class N>
+std::array<double, 12> moments(const View<const T> &points, const double *center,
+                               const View<const N> &normals) {
+    double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+    double nx = 0, ny = 0, nz = 0;
+    const bool with_normals = normals.rows == points.rows;
+    nb::gil_scoped_release release;
+#pragma omp parallel for reduction(+ : sx, sy, sz, xx, xy, xz, yy, yz, zz, nx, ny, nz)
+    for (int64_t i = 0; i < points.rows; ++i) {
+        double x = points(i, 0) - center[0];
+        double y = points(i, 1) - center[1];
+        double z = points(i, 2) - center[2];
+        sx += x;
+        sy += y;
+        sz += z;
+        xx += x * x;
+        xy += x * y;
+        xz += x * z;
+        yy += y * y;
+        yz += y * z;
+        zz += z * z;
+        if (with_normals) {
+            nx += normals(i, 0);
+            ny += normals(i, 1);
+            nz += normals(i, 2);
+        }
+    }
+    return {sx, sy, sz, xx, xy, xz, yy, yz, zz, nx, ny, nz};
+}
+
+std::array<double, 12> moments_any(const In &points, const In &center_, const In &normals) {
+    auto center = in<double>(center_, "center", 1);
+    return with_float(points, "points", [&](auto p) {
+        using T = decltype(p);
+        auto pts = in<T>(points, "points", 2, 3);
+        return with_float(normals, "normals", [&](auto q) {
+            using N = decltype(q);
+            return moments<T, N>(pts, center.data, in<N>(normals, "normals", 2, 3));
+        });
+    });
+}
+
+// Serves uv.planar_uv: (min, max) of (p - origin) . axes[k] for k = 0, 1, in float64.
+template <class T>
+std::array<double, 4> project_ranges(const In &points_, const In &origin_, const In &axes_) {
+    auto points = in<T>(points_, "points", 2, 3);
+    auto o = in<double>(origin_, "origin", 1);
+    auto a = in<double>(axes_, "axes", 2, 3);
+    double lo0 = INFINITY, lo1 = INFINITY, hi0 = -INFINITY, hi1 = -INFINITY;
+    nb::gil_scoped_release release;
+#pragma omp parallel for reduction(min : lo0, lo1) reduction(max : hi0, hi1)
+    for (int64_t i = 0; i < points.rows; ++i) {
+        double x = points(i, 0) - o[0];
+        double y = points(i, 1) - o[1];
+        double z = points(i, 2) - o[2];
+        double s = x * a(0, 0) + y * a(0, 1) + z * a(0, 2);
+        double t = x * a(1, 0) + y * a(1, 1) + z * a(1, 2);
+        lo0 = std::min(lo0, s);
+        hi0 = std::max(hi0, s);
+        lo1 = std::min(lo1, t);
+        hi1 = std::max(hi1, t);
+    }
+    return {lo0, hi0, lo1, hi1};
+}
+
+// Serves uv.planar_uv: uv[i, k] = ((p_i - origin) . axes[k] - offset[k]) * scale[k],
+// math in float64.
+template <class T>
+void project(const In &points_, const In &origin_, const In &axes_, const In &offset_,
+             const In &scale_, const Out &uv_) {
+    auto points = in<T>(points_, "points", 2, 3);
+    auto o = in<double>(origin_, "origin", 1);
+    auto a = in<double>(axes_, "axes", 2, 3);
+    auto offset = in<double>(offset_, "offset", 1);
+    auto scale = in<double>(scale_, "scale", 1);
+    auto uv = out<float>(uv_, "uv", 2, 2);
+    nb::gil_scoped_release release;
+#pragma omp parallel for
+    for (int64_t i = 0; i < points.rows; ++i) {
+        double x = points(i, 0) - o[0];
+        double y = points(i, 1) - o[1];
+        double z = points(i, 2) - o[2];
+        uv(i, 0) = (float)((x * a(0, 0) + y * a(0, 1) + z * a(0, 2) - offset[0]) * scale[0]);
+        uv(i, 1) = (float)((x * a(1, 0) + y * a(1, 1) + z * a(1, 2) - offset[1]) * scale[1]);
+    }
+}
+
+constexpr int kAngleBlock = 256;  // points per block of the vectorized angle loop
+
+// Serves uv.spherical_uv and uv.cylindrical_uv: fill ``uv`` (N, 2) with u around
+// frame[1] and the second coordinate.
+//
+// ``center`` and ``frame`` (rows: the local x, up and z axes) have the dtype of the
+// points; the offsets from the centre are taken in that precision and the angles in
+// float32 (the precision of the output). u = 1 - phi / 2 pi with phi = atan2(z, x)
+// in [0, 2 pi); the second coordinate is 1 - theta / pi (spherical; theta =
+// acos(y / r), evaluated as atan2(hypot(x, z), y), which stays accurate near the
+// poles) or the raw height along the axis. on_axis[i] marks points whose angle is
+// undefined. Returns the number of points at the centre (spherical only; they have
+// no direction) and of points with a NaN or infinite offset, or one beyond 1e37
+// (outside float32, in which the angles are taken).
+//
+// Each of n_threads chunks takes a range of points in blocks: the offsets first,
+// then the angles of the whole block (branch-free, so it vectorizes), then the
+// stores and the tests.
+template <class T>
+std::pair<int64_t, int64_t> around_axis(const In &points_, const In &center_, const In &frame_,
+                                        bool spherical, const Out &uv_, const Out &on_axis_,
+                                        int n_threads) {
+    auto points = in<T>(points_, "points", 2, 3);
+    auto c = in<T>(center_, "center", 1);
+    auto f = in<T>(frame_, "frame", 2, 3);
+    auto uv = out<float>(uv_, "uv", 2, 2);
+    auto on_axis = out<bool>(on_axis_, "on_axis", 1);
+    const float inv_two_pi = (float)(0.5 / kPi);
+    const float inv_pi = (float)(1.0 / kPi);
+    const float two_pi = (float)(2 * kPi);
+    const int64_t n = points.rows;
+    int64_t at_center = 0, non_finite = 0;
+    nb::gil_scoped_release release;
+#pragma omp parallel for num_threads(n_threads) reduction(+ : at_center, non_finite)
+    for (int th = 0; th < n_threads; ++th) {
+        // x, y, z (as points), x^2 + z^2 (float64: the float32 square overflows from
+        // 1.8e19, well inside the 1e37 accepted)
+        double local[4][kAngleBlock];
+        float angles[2][kAngleBlock];
+        bool finite[kAngleBlock];
+        const int64_t stop = (th + 1) * n / n_threads;
+        for (int64_t start = th * n / n_threads; start < stop; start += kAngleBlock) {
+            const int size = (int)std::min<int64_t>(kAngleBlock, stop - start);
+            for (int t = 0; t < size; ++t) {
+                T px = points(start + t, 0) - c[0];
+                T py = points(start + t, 1) - c[1];
+                T pz = points(start + t, 2) - c[2];
+                // NaN fails too; the angles of such points are garbage, never stored
+                finite[t] = (std::fabs(px) < 1e37) & (std::fabs(py) < 1e37) &
+                            (std::fabs(pz) < 1e37);
+                T x = f(0, 0) * px + f(0, 1) * py + f(0, 2) * pz;
+                T z = f(2, 0) * px + f(2, 1) * py + f(2, 2) * pz;
+                local[0][t] = x;
+                local[1][t] = f(1, 0) * px + f(1, 1) * py + f(1, 2) * pz;
+                local[2][t] = z;
+                local[3][t] = (double)x * x + (double)z * z;
+            }
+#pragma omp simd
+            for (int t = 0; t < size; ++t) {
+                float phi = atan2f_poly((float)local[2][t], (float)local[0][t]);
+                phi = phi < 0.0f ? phi + two_pi : phi;
+                angles[0][t] = 1.0f - phi * inv_two_pi;
+                float theta = atan2f_poly((float)std::sqrt(local[3][t]), (float)local[1][t]);
+                angles[1][t] = 1.0f - theta * inv_pi;
+            }
+            for (int t = 0; t < size; ++t) {
+                const int64_t i = start + t;
+                if (!finite[t]) {
+                    ++non_finite;
+                    uv(i, 0) = 0.0f;
+                    uv(i, 1) = 0.0f;
+                    on_axis[i] = true;
+                    continue;
+                }
+                uv(i, 0) = angles[0][t];
+                double y = local[1][t];
+                double h2 = local[3][t];
+                if (spherical) {
+                    double r2 = h2 + y * y;
+                    if (r2 == 0) {
+                        ++at_center;
+                        uv(i, 1) = 0.5f;
+                        on_axis[i] = true;
+                    } else {
+                        uv(i, 1) = angles[1][t];
+                        on_axis[i] = h2 <= 1e-24 * r2;
+                    }
+                } else {
+                    uv(i, 1) = (float)y;
+                    on_axis[i] = h2 == 0;
+                }
+            }
+        }
+    }
+    return {at_center, non_finite};
+}
+
+constexpr int64_t kScanBlock = 256;  // small: blocks with a hit are scanned again, serially
+
+// Whether a triangle touches the axis or spans more than half a turn of u (no
+// short-circuit: the scan stays branch-free). Differences are taken in the uv dtype.
+template <class U>
+inline bool needs_fix(const View<const U> &uv, const View<const bool> &on_axis, uint64_t a,
+                      uint64_t b, uint64_t c) {
+    U ua = uv(a, 0), ub = uv(b, 0), uc = uv(c, 0);
+    U hi = std::max(ua, std::max(ub, uc));
+    U lo = std::min(ua, std::min(ub, uc));
+    return on_axis[a] | on_axis[b] | on_axis[c] | (hi - lo > (U)0.5);
+}
+
+// Serves uv.wrap_corners: ids of the triangles that span the u wrap or touch an axis
+// point, or None if a point id is out of range. Blocks of triangles are counted in
+// parallel, without branches (a bad id is counted and read as point 0); only blocks
+// with a hit are scanned again to collect the ids.
+template <class I, class U>
+nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_axis_) {
+    auto tri = in<I>(triangles_, "triangles", 2, 3);
+    auto uv = in<U>(uv_, "uv", 2, 2);
+    auto on_axis = in<bool>(on_axis_, "on_axis", 1);
+    const uint64_t n = (uint64_t)uv.rows;
+    const int64_t m = tri.rows;
+    if (n == 0) {  // no point to read in place of a bad id
+        if (m) return nb::none();
+        return nb::cast(to_numpy(std::vector<int64_t>{}));
+    }
+    const int64_t n_blocks = (m + kScanBlock - 1) / kScanBlock;
+    std::vector<int64_t> hits(n_blocks);
+    int64_t bad = 0;
+    std::vector<int64_t> ids;
+    {
+        nb::gil_scoped_release release;
+#pragma omp parallel for reduction(+ : bad)
+        for (int64_t blk = 0; blk < n_blocks; ++blk) {
+            int64_t count = 0;
+            const int64_t end = std::min(m, (blk + 1) * kScanBlock);
+            for (int64_t t = blk * kScanBlock; t < end; ++t) {
+                // negative ids become huge: one test for both ends
+                uint64_t a = (uint64_t)tri(t, 0), b = (uint64_t)tri(t, 1), c = (uint64_t)tri(t, 2);
+                bool ok = (a < n) & (b < n) & (c < n);
+                if (!ok) a = b = c = 0;
+                count += needs_fix(uv, on_axis, a, b, c);
+                bad += !ok;
+            }
+            hits[blk] = count;
+        }
+        if (bad == 0) {
+            int64_t total = 0;
+            for (int64_t h : hits) total += h;
+            ids.reserve(total);
+            for (int64_t blk = 0; blk < n_blocks; ++blk) {
+                if (!hits[blk]) continue;
+                const int64_t end = std::min(m, (blk + 1) * kScanBlock);
+                for (int64_t t = blk * kScanBlock; t < end; ++t)
+                    if (needs_fix(uv, on_axis, tri(t, 0), tri(t, 1), tri(t, 2))) ids.push_back(t);
+            }
+        }
+    }
+    if (bad) return nb::none();
+    return nb::cast(to_numpy(std::move(ids)));
+}
+
+}  // namespace
+
+void bind_uv(nb::module_ &m) {
+    m.def("bounds", [](const In &p) {
+        return with_float(p, "points", [&](auto t) { return bounds<decltype(t)>(p); });
+    }, "points"_a);
+    m.def("moments", &moments_any, "points"_a, "center"_a, "normals"_a);
+    m.def("project_ranges", [](const In &p, const In &o, const In &a) {
+        return with_float(p, "points", [&](auto t) { return project_ranges<decltype(t)>(p, o, a); });
+    }, "points"_a, "origin"_a, "axes"_a);
+    m.def("project", [](const In &p, const In &o, const In &a, const In &off, const In &s,
+                        const Out &uv) {
+        with_float(p, "points", [&](auto t) { project<decltype(t)>(p, o, a, off, s, uv); });
+    }, "points"_a, "origin"_a, "axes"_a, "offset"_a, "scale"_a, "uv"_a);
+    m.def("around_axis", [](const In &p, const In &c, const In &f, bool spherical, const Out &uv,
+                            const Out &on_axis, int n_threads) {
+        return with_float(p, "points", [&](auto t) {
+            return around_axis<decltype(t)>(p, c, f, spherical, uv, on_axis, n_threads);
+        });
+    }, "points"_a, "center"_a, "frame"_a, "spherical"_a, "uv"_a, "on_axis"_a, "n_threads"_a);
+    m.def("periodic_triangles", [](const In &tri, const In &uv, const In &on_axis) {
+        return with_index(tri, "triangles", [&](auto i) {
+            return with_float(uv, "uv", [&](auto u) {
+                return periodic_triangles<decltype(i), decltype(u)>(tri, uv, on_axis);
+            });
+        });
+    }, "triangles"_a, "uv"_a, "on_axis"_a);
+}
+
+}  // namespace pvtexmap
