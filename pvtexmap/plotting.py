@@ -34,7 +34,8 @@ from . import ops
 from ._checks import as_choice, as_image
 from .imagedata import read_image
 from .meshdata import Surface, as_polydata
-from .names import BITANGENTS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, NO_TANGENTS
+from .names import (BITANGENTS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, NO_TANGENTS, NORMALS,
+                    TANGENTS)
 from .sampling import full_scale
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
 
@@ -362,8 +363,8 @@ def plot_frames(mesh, *, n_frames=200, point_ids=None, scale=None, show_mesh=Tru
 def _with_normals(poly, normals):
     """A shallow copy whose active normals are ``normals`` (N, 3)."""
     out = poly.copy(deep=False)
-    out.point_data.set_array(np.asarray(normals, dtype=np.float32), "Normals")
-    out.point_data.active_normals_name = "Normals"
+    out.point_data.set_array(np.asarray(normals, dtype=np.float32), NORMALS)
+    out.point_data.active_normals_name = NORMALS
     return out
 
 
@@ -496,7 +497,7 @@ def _gpu_input(poly, surface):
         )
     out = poly.copy(deep=False)
     pd = out.point_data
-    name = out.GetPointData().GetTangents().GetName() or "Tangents"
+    name = out.GetPointData().GetTangents().GetName() or TANGENTS
     pd.set_array(np.ascontiguousarray(tangents[:, :3], dtype=np.float32), name)
     out.GetPointData().SetActiveTangents(name)
     if HANDEDNESS in pd:

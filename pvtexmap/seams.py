@@ -98,7 +98,7 @@ def _ids_out_of_range(n_points):
                       "the connectivity does not match the point values")
 
 
-def split_corners(triangles, n_points, corners, corner_values):
+def split_corners(triangles, n_points, corners, corner_values, *, keeps_a_corner=False):
     """The split of :func:`split_points` without assembling the point values.
 
     For callers that keep their per-point values in several arrays (or only
@@ -115,6 +115,10 @@ def split_corners(triangles, n_points, corners, corner_values):
         Flat corner indices into ``triangles.ravel()`` whose value differs.
     corner_values : (C, K) array
         The value each listed corner needs.
+    keeps_a_corner : bool, optional
+        The caller knows that every point keeps at least one unlisted corner,
+        so none is reused and the connectivity is copied without looking for
+        such points.
 
     Returns
     -------
@@ -150,8 +154,9 @@ def split_corners(triangles, n_points, corners, corner_values):
     if pid.min() < 0 or pid.max() >= n_points:
         raise _ids_out_of_range(n_points)
     marked = np.zeros(n_points, bool)
-    marked[group_pid] = True
-    used = np.zeros(n_points, bool)
+    if not keeps_a_corner:
+        marked[group_pid] = True
+    used = np.ones(n_points, bool) if keeps_a_corner else np.zeros(n_points, bool)
     new_flat = np.empty(flat.size, np.int32 if n_points + pid.size < 2**31 else np.int64)
     if _kernels.copy_ids(flat, new_flat, marked, np.sort(corners), used):
         raise _ids_out_of_range(n_points)

@@ -618,9 +618,8 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
         return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, corners,
                              np.ascontiguousarray(corner_values[:, :3]),
                              np.ascontiguousarray(corner_values[:, 3]))
-    result = split_corners(inp.triangles, n, corners, corner_values)
-    # no point is reused: every point keeps the frame of its last corner, which is not listed
-    assert result.reused.size == 0
+    # every point keeps the frame of its last corner, which is not listed
+    result = split_corners(inp.triangles, n, corners, corner_values, keeps_a_corner=True)
     new_w = result.new_values[:, 3]
     new_t, new_b = _with_bitangents(inp.unit_normals, result.source, result.new_values[:, :3],
                                     new_w)

@@ -33,12 +33,14 @@
 #define PVTEXMAP_PREFETCH(address) ((void)0)
 #endif
 
-// The hot loops are built twice on x86-64 with GCC: for the baseline CPU and for
-// x86-64-v3 (AVX2), the one the CPU runs picked when the module loads. Both give the
-// same results: the vector code is elementwise and nothing is fused into FMAs.
+// The hot loops are built three times on x86-64 with GCC: for the baseline CPU, for
+// x86-64-v3 (AVX2) and for x86-64-v4 (AVX-512), the one the CPU runs picked when the
+// module loads. All give the same results: the vector code is elementwise and
+// nothing is fused into FMAs.
 #if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__) && \
     __GNUC__ >= 11
-#define PVTEXMAP_HOT __attribute__((target_clones("arch=x86-64-v3", "default"), noinline))
+#define PVTEXMAP_HOT \
+    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), noinline))
 #else
 #define PVTEXMAP_HOT
 #endif
@@ -192,9 +194,12 @@ inline float atan2f_poly(float y, float x) {
     float ay = std::fabs(y);
     float hi = ax > ay ? ax : ay;
     float lo = ax < ay ? ax : ay;
-    float a = hi > 0.0f ? lo / hi : 0.0f;  // in [0, 1]
-    bool reduce = a > kTanPi8F;  // atan(a) = pi/4 + atan((a - 1) / (a + 1))
-    float r = reduce ? (a - 1.0f) / (a + 1.0f) : a;
+    // a = lo / hi in [0, 1]; past tan(pi/8), atan(a) = pi/4 + atan(r) with
+    // r = (a - 1) / (a + 1) = (lo - hi) / (lo + hi): one division either way
+    bool reduce = lo > kTanPi8F * hi;
+    float num = reduce ? lo - hi : lo;
+    float den = reduce ? lo + hi : hi;
+    float r = hi > 0.0f ? num / den : 0.0f;
     float z = r * r;
     float angle = (((((kAtanC5 * z + kAtanC4) * z + kAtanC3) * z + kAtanC2) * z + kAtanC1) * z +
                    kAtanC0) * r;

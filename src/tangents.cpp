@@ -845,6 +845,12 @@ struct FanTargets {
     int64_t room;
 };
 
+// b - a rounded to float32. Two float32 values differ by a float64 exactly (their
+// exponents are at most 29 apart) and float32 subtraction rounds that once, so they
+// subtract in float32; float64 values in float64.
+inline float difference(float b, float a) { return b - a; }
+inline float difference(double b, double a) { return (float)(b - a); }
+
 struct FanCounts {
     int64_t queued, bad_ids, bad_values;
 };
@@ -900,23 +906,18 @@ PVTEXMAP_HOT FanCounts fan_sums_thread(const P *points, const I *tri, const A *u
             invalid[t] = (a >= n) | (b >= n) | (c >= n);
             if (invalid[t]) a = b = c = 0;
             const P *pa = points + 3 * a, *pb = points + 3 * b, *pc = points + 3 * c;
-            const double x0 = pa[0], y0 = pa[1], z0 = pa[2];
-            g[0][t] = (float)(pb[0] - x0);
-            g[1][t] = (float)(pb[1] - y0);
-            g[2][t] = (float)(pb[2] - z0);
-            g[3][t] = (float)(pc[0] - x0);
-            g[4][t] = (float)(pc[1] - y0);
-            g[5][t] = (float)(pc[2] - z0);
             for (int k = 0; k < 3; ++k) {
+                g[k][t] = difference(pb[k], pa[k]);
+                g[3 + k][t] = difference(pc[k], pa[k]);
                 g[6 + k][t] = (float)normals[3 * a + k];
                 g[9 + k][t] = (float)normals[3 * b + k];
                 g[12 + k][t] = (float)normals[3 * c + k];
             }
-            const double u0 = uv[2 * a], v0 = uv[2 * a + 1];
-            g[15][t] = (float)(uv[2 * b] - u0);
-            g[16][t] = (float)(uv[2 * b + 1] - v0);
-            g[17][t] = (float)(uv[2 * c] - u0);
-            g[18][t] = (float)(uv[2 * c + 1] - v0);
+            const A *ua = uv + 2 * a, *ub = uv + 2 * b, *uc = uv + 2 * c;
+            g[15][t] = difference(ub[0], ua[0]);
+            g[16][t] = difference(ub[1], ua[1]);
+            g[17][t] = difference(uc[0], ua[0]);
+            g[18][t] = difference(uc[1], ua[1]);
         }
 #pragma omp simd
         for (int t = 0; t < size; ++t) {

@@ -117,6 +117,76 @@ void project(const In &points_, const In &origin_, const In &axes_, const In &of
 
 constexpr int kAngleBlock = 256;  // points per block of the vectorized angle loop
 
+struct AxisCounts {
+    int64_t at_center, non_finite;
+};
+
+// One thread's share of around_axis: the points lo..hi.
+template <class T>
+PVTEXMAP_HOT AxisCounts around_axis_thread(const T *points, const T *c, const T *f, bool spherical,
+                                           float *uv, bool *on_axis, int64_t lo, int64_t hi) {
+    const float inv_two_pi = (float)(0.5 / kPi);
+    const float inv_pi = (float)(1.0 / kPi);
+    const float two_pi = (float)(2 * kPi);
+    // x, y, z (as points), x^2 + z^2 (float64: the float32 square overflows from 1.8e19,
+    // well inside the 1e37 accepted)
+    double local[4][kAngleBlock];
+    float angles[2][kAngleBlock];
+    bool finite[kAngleBlock];
+    AxisCounts counts{0, 0};
+    for (int64_t start = lo; start < hi; start += kAngleBlock) {
+        const int size = (int)std::min<int64_t>(kAngleBlock, hi - start);
+        for (int t = 0; t < size; ++t) {
+            const T *p = points + 3 * (start + t);
+            T px = p[0] - c[0], py = p[1] - c[1], pz = p[2] - c[2];
+            // NaN fails too; the angles of such points are garbage, never stored
+            finite[t] = (std::fabs(px) < 1e37) & (std::fabs(py) < 1e37) & (std::fabs(pz) < 1e37);
+            T x = f[0] * px + f[1] * py + f[2] * pz;
+            T z = f[6] * px + f[7] * py + f[8] * pz;
+            local[0][t] = x;
+            local[1][t] = f[3] * px + f[4] * py + f[5] * pz;
+            local[2][t] = z;
+            local[3][t] = (double)x * x + (double)z * z;
+        }
+#pragma omp simd
+        for (int t = 0; t < size; ++t) {
+            float phi = atan2f_poly((float)local[2][t], (float)local[0][t]);
+            phi = phi < 0.0f ? phi + two_pi : phi;
+            angles[0][t] = 1.0f - phi * inv_two_pi;
+            float theta = atan2f_poly((float)std::sqrt(local[3][t]), (float)local[1][t]);
+            angles[1][t] = 1.0f - theta * inv_pi;
+        }
+        for (int t = 0; t < size; ++t) {
+            const int64_t i = start + t;
+            if (!finite[t]) {
+                ++counts.non_finite;
+                uv[2 * i] = 0.0f;
+                uv[2 * i + 1] = 0.0f;
+                on_axis[i] = true;
+                continue;
+            }
+            uv[2 * i] = angles[0][t];
+            double y = local[1][t];
+            double h2 = local[3][t];
+            if (spherical) {
+                double r2 = h2 + y * y;
+                if (r2 == 0) {
+                    ++counts.at_center;
+                    uv[2 * i + 1] = 0.5f;
+                    on_axis[i] = true;
+                } else {
+                    uv[2 * i + 1] = angles[1][t];
+                    on_axis[i] = h2 <= 1e-24 * r2;
+                }
+            } else {
+                uv[2 * i + 1] = (float)y;
+                on_axis[i] = h2 == 0;
+            }
+        }
+    }
+    return counts;
+}
+
 // Serves uv.spherical_uv and uv.cylindrical_uv: fill ``uv`` (N, 2) with u around
 // frame[1] and the second coordinate.
 //
@@ -142,72 +212,18 @@ std::pair<int64_t, int64_t> around_axis(const In &points_, const In &center_, co
     auto f = in<T>(frame_, "frame", 2, 3);
     auto uv = out<float>(uv_, "uv", 2, 2);
     auto on_axis = out<bool>(on_axis_, "on_axis", 1);
-    const float inv_two_pi = (float)(0.5 / kPi);
-    const float inv_pi = (float)(1.0 / kPi);
-    const float two_pi = (float)(2 * kPi);
     const int64_t n = points.rows;
+    if (uv.rows != n || on_axis.rows != n || c.rows != 3 || f.rows != 3)
+        throw nb::type_error("around_axis: uv and on_axis need one row per point");
     int64_t at_center = 0, non_finite = 0;
     nb::gil_scoped_release release;
 #pragma omp parallel for num_threads(n_threads) reduction(+ : at_center, non_finite)
     for (int th = 0; th < n_threads; ++th) {
-        // x, y, z (as points), x^2 + z^2 (float64: the float32 square overflows from
-        // 1.8e19, well inside the 1e37 accepted)
-        double local[4][kAngleBlock];
-        float angles[2][kAngleBlock];
-        bool finite[kAngleBlock];
-        const int64_t stop = (th + 1) * n / n_threads;
-        for (int64_t start = th * n / n_threads; start < stop; start += kAngleBlock) {
-            const int size = (int)std::min<int64_t>(kAngleBlock, stop - start);
-            for (int t = 0; t < size; ++t) {
-                T px = points(start + t, 0) - c[0];
-                T py = points(start + t, 1) - c[1];
-                T pz = points(start + t, 2) - c[2];
-                // NaN fails too; the angles of such points are garbage, never stored
-                finite[t] = (std::fabs(px) < 1e37) & (std::fabs(py) < 1e37) &
-                            (std::fabs(pz) < 1e37);
-                T x = f(0, 0) * px + f(0, 1) * py + f(0, 2) * pz;
-                T z = f(2, 0) * px + f(2, 1) * py + f(2, 2) * pz;
-                local[0][t] = x;
-                local[1][t] = f(1, 0) * px + f(1, 1) * py + f(1, 2) * pz;
-                local[2][t] = z;
-                local[3][t] = (double)x * x + (double)z * z;
-            }
-#pragma omp simd
-            for (int t = 0; t < size; ++t) {
-                float phi = atan2f_poly((float)local[2][t], (float)local[0][t]);
-                phi = phi < 0.0f ? phi + two_pi : phi;
-                angles[0][t] = 1.0f - phi * inv_two_pi;
-                float theta = atan2f_poly((float)std::sqrt(local[3][t]), (float)local[1][t]);
-                angles[1][t] = 1.0f - theta * inv_pi;
-            }
-            for (int t = 0; t < size; ++t) {
-                const int64_t i = start + t;
-                if (!finite[t]) {
-                    ++non_finite;
-                    uv(i, 0) = 0.0f;
-                    uv(i, 1) = 0.0f;
-                    on_axis[i] = true;
-                    continue;
-                }
-                uv(i, 0) = angles[0][t];
-                double y = local[1][t];
-                double h2 = local[3][t];
-                if (spherical) {
-                    double r2 = h2 + y * y;
-                    if (r2 == 0) {
-                        ++at_center;
-                        uv(i, 1) = 0.5f;
-                        on_axis[i] = true;
-                    } else {
-                        uv(i, 1) = angles[1][t];
-                        on_axis[i] = h2 <= 1e-24 * r2;
-                    }
-                } else {
-                    uv(i, 1) = (float)y;
-                    on_axis[i] = h2 == 0;
-                }
-            }
-        }
+        AxisCounts counts = around_axis_thread(points.data, c.data, f.data, spherical, uv.data,
+                                               on_axis.data, th * n / n_threads,
+                                               (th + 1) * n / n_threads);
+        at_center += counts.at_center;
+        non_finite += counts.non_finite;
     }
     return {at_center, non_finite};
 }
@@ -217,12 +233,34 @@ constexpr int64_t kScanBlock = 256;  // small: blocks with a hit are scanned aga
 // Whether a triangle touches the axis or spans more than half a turn of u (no
 // short-circuit: the scan stays branch-free). Differences are taken in the uv dtype.
 template <class U>
-inline bool needs_fix(const View<const U> &uv, const View<const bool> &on_axis, uint64_t a,
-                      uint64_t b, uint64_t c) {
-    U ua = uv(a, 0), ub = uv(b, 0), uc = uv(c, 0);
+inline bool needs_fix(const U *uv, const bool *on_axis, uint64_t a, uint64_t b, uint64_t c) {
+    U ua = uv[2 * a], ub = uv[2 * b], uc = uv[2 * c];
     U hi = std::max(ua, std::max(ub, uc));
     U lo = std::min(ua, std::min(ub, uc));
     return on_axis[a] | on_axis[b] | on_axis[c] | (hi - lo > (U)0.5);
+}
+
+// One thread's share of periodic_triangles' count: the hits per block of the blocks
+// lo..hi, and the number of triangles with an id outside 0..n-1.
+template <class I, class U>
+PVTEXMAP_HOT int64_t count_periodic(const I *tri, const U *uv, const bool *on_axis, uint64_t n,
+                                    int64_t m, int64_t lo, int64_t hi, int64_t *hits) {
+    int64_t bad = 0;
+    for (int64_t blk = lo; blk < hi; ++blk) {
+        int64_t count = 0;
+        const int64_t end = std::min(m, (blk + 1) * kScanBlock);
+        for (int64_t t = blk * kScanBlock; t < end; ++t) {
+            // negative ids become huge: one test for both ends
+            uint64_t a = (uint64_t)tri[3 * t], b = (uint64_t)tri[3 * t + 1],
+                     c = (uint64_t)tri[3 * t + 2];
+            bool ok = (a < n) & (b < n) & (c < n);
+            if (!ok) a = b = c = 0;
+            count += needs_fix(uv, on_axis, a, b, c);
+            bad += !ok;
+        }
+        hits[blk] = count;
+    }
+    return bad;
 }
 
 // Serves uv.wrap_corners: ids of the triangles that span the u wrap or touch an axis
@@ -236,6 +274,7 @@ nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_
     auto on_axis = in<bool>(on_axis_, "on_axis", 1);
     const uint64_t n = (uint64_t)uv.rows;
     const int64_t m = tri.rows;
+    if (on_axis.rows != uv.rows) throw nb::type_error("on_axis must have one entry per uv row");
     if (n == 0) {  // no point to read in place of a bad id
         if (m) return nb::none();
         return nb::cast(to_numpy(std::vector<int64_t>{}));
@@ -246,20 +285,11 @@ nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_
     std::vector<int64_t> ids;
     {
         nb::gil_scoped_release release;
-#pragma omp parallel for reduction(+ : bad)
-        for (int64_t blk = 0; blk < n_blocks; ++blk) {
-            int64_t count = 0;
-            const int64_t end = std::min(m, (blk + 1) * kScanBlock);
-            for (int64_t t = blk * kScanBlock; t < end; ++t) {
-                // negative ids become huge: one test for both ends
-                uint64_t a = (uint64_t)tri(t, 0), b = (uint64_t)tri(t, 1), c = (uint64_t)tri(t, 2);
-                bool ok = (a < n) & (b < n) & (c < n);
-                if (!ok) a = b = c = 0;
-                count += needs_fix(uv, on_axis, a, b, c);
-                bad += !ok;
-            }
-            hits[blk] = count;
-        }
+        const int n_threads = max_threads();
+#pragma omp parallel for num_threads(n_threads) reduction(+ : bad)
+        for (int th = 0; th < n_threads; ++th)
+            bad += count_periodic(tri.data, uv.data, on_axis.data, n, m, th * n_blocks / n_threads,
+                                  (th + 1) * n_blocks / n_threads, hits.data());
         if (bad == 0) {
             int64_t total = 0;
             for (int64_t h : hits) total += h;
@@ -268,7 +298,8 @@ nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_
                 if (!hits[blk]) continue;
                 const int64_t end = std::min(m, (blk + 1) * kScanBlock);
                 for (int64_t t = blk * kScanBlock; t < end; ++t)
-                    if (needs_fix(uv, on_axis, tri(t, 0), tri(t, 1), tri(t, 2))) ids.push_back(t);
+                    if (needs_fix(uv.data, on_axis.data, tri(t, 0), tri(t, 1), tri(t, 2)))
+                        ids.push_back(t);
             }
         }
     }

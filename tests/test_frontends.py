@@ -99,15 +99,3 @@ def test_cli_script_demo(tmp_path):
     for path in written:
         image = pv.read(path)
         assert np.ptp(image.point_data.active_scalars) > 0  # not a blank picture
-
-
-def test_filters_doctests():
-    # filters/ is installed as pvtexmap.filters, so pytest's --doctest-modules
-    # (which walks pvtexmap/) does not see it; run its examples here.
-    import doctest
-
-    import pvtexmap.filters
-
-    result = doctest.testmod(pvtexmap.filters, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 0
-    assert result.failed == 0

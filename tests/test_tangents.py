@@ -505,3 +505,18 @@ def test_frames_are_finite_for_degenerate_input(data, n, m):
         assert np.all(np.isfinite(arr))
     np.testing.assert_allclose(np.linalg.norm(frames.tangents, axis=1), 1.0, atol=1e-5)
     assert set(np.unique(frames.handedness)) <= {-1.0, 1.0}
+
+
+def test_split_without_room_left_gives_the_same_frames(monkeypatch):
+    # the split appends its points in the room behind the output arrays; a split that
+    # needs more room than there is copies them instead, with the same result
+    import pvtexmap.tangents as module
+
+    points, faces, normals, uv = mirrored_square()
+    roomy = tangent_frames(points, faces, normals, uv)
+    assert roomy.tangents.base is not None and roomy.tangents.base.shape[0] > 6
+    monkeypatch.setattr(module, "_SPLIT_ROOM", 0)
+    tight = tangent_frames(points, faces, normals, uv)
+    assert tight.tangents.shape == roomy.tangents.shape == (6, 3)
+    for name in ("tangents", "bitangents", "handedness", "triangles", "source"):
+        np.testing.assert_array_equal(getattr(tight, name), getattr(roomy, name))

@@ -1,0 +1,38 @@
+"""Every docstring example of the installed package runs and gives what it shows.
+
+The modules are imported by name, so this checks whichever pvtexmap is
+installed (editable or from the wheel), ``pvtexmap.filters`` included (it is
+installed from ``filters/``, outside the package folder).
+"""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+from pathlib import Path
+
+import pytest
+
+import pvtexmap
+
+SKIP = {"__init__", "__main__"}  # the package itself is listed; __main__ runs the CLI
+MODULES = sorted(["pvtexmap", "pvtexmap.filters"]
+                 + [f"pvtexmap.{path.stem}" for path in Path(pvtexmap.__file__).parent.glob("*.py")
+                    if path.stem not in SKIP])
+
+
+def test_every_module_is_collected():
+    for name in ("pvtexmap.uv", "pvtexmap.tangents", "pvtexmap.filters", "pvtexmap.imagedata",
+                 "pvtexmap.accessor", "pvtexmap.plotting"):
+        assert name in MODULES
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    module = importlib.import_module(name)
+    finder = doctest.DocTestFinder()
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    for test in finder.find(module, name, globs={}):
+        runner.run(test)
+    result = runner.summarize(verbose=False)
+    assert result.failed == 0, f"{result.failed} docstring example(s) of {name} failed (see above)"
