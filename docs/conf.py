@@ -11,13 +11,11 @@ writes its pictures.
 from __future__ import annotations
 
 import os
-import sys
 from pathlib import Path
 
 import pyvista
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))  # the checkout, even without an editable install
+ROOT = Path(__file__).resolve().parents[1]  # the gallery scripts; pvtexmap is the installed one
 
 # Render offscreen and keep every shown plotter for the scraper.
 os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
@@ -26,7 +24,7 @@ pyvista.BUILDING_GALLERY = True
 pyvista.set_plot_theme("document")
 pyvista.global_theme.window_size = [800, 600]
 
-import pvtexmap  # noqa: E402  (after the path and pyvista setup)
+import pvtexmap  # noqa: E402  (after the pyvista setup)
 
 project = "pvtexmap"
 author = "pvtexmap developers"

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 import pyvista as pv
@@ -13,7 +10,7 @@ from pvtexmap import cli
 from pvtexmap.accessor import TexmapAccessor
 
 
-def test_entry_point_without_import():
+def test_entry_point_without_import(run_python):
     code = (
         "import sys, pyvista as pv\n"
         "mesh = pv.Sphere().texmap.spherical()\n"
@@ -21,13 +18,8 @@ def test_entry_point_without_import():
         "print(mesh.active_texture_coordinates.shape[1])\n"
     )
     # the plugin module is not imported before the first access
-    probe = subprocess.run([sys.executable, "-c", "import sys, pyvista; "
-                            "print('pvtexmap' in sys.modules)"],
-                           capture_output=True, text=True, check=True)
-    assert probe.stdout.strip() == "False"
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            check=True)
-    assert result.stdout.strip() == "2"
+    assert run_python("import sys, pyvista; print('pvtexmap' in sys.modules)") == "False"
+    assert run_python(code) == "2"
 
 
 def test_accessor_registered_on_every_dataset():
@@ -90,11 +82,9 @@ def test_cli_volume_mesh_uses_surface(tmp_path, capsys):
     assert pv.read(tmp_path / "o.vtp").active_texture_coordinates is not None
 
 
-def test_cli_script_demo(tmp_path):
-    result = subprocess.run([sys.executable, "-m", "pvtexmap", "demo", "--out", str(tmp_path)],
-                            capture_output=True, text=True, check=True)
-    written = [line.split(" ", 1)[1] for line in result.stdout.splitlines()
-               if line.startswith("wrote ")]
+def test_cli_script_demo(run_python, tmp_path):
+    out = run_python("-m", "pvtexmap", "demo", "--out", str(tmp_path))
+    written = [line.split(" ", 1)[1] for line in out.splitlines() if line.startswith("wrote ")]
     assert len(written) >= 4
     for path in written:
         image = pv.read(path)

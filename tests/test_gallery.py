@@ -84,10 +84,11 @@ def test_docs_build_writes_a_picture_for_every_script(tmp_path):
     from PIL import Image
 
     out = tmp_path / "html"
+    # started outside the checkout, so the docs document the installed pvtexmap
     result = subprocess.run(
         [sys.executable, "-m", "sphinx", "-b", "html", "-q", "-E",
-         "-d", str(tmp_path / "doctrees"), "docs", str(out)],
-        cwd=ROOT, capture_output=True, text=True, timeout=900,
+         "-d", str(tmp_path / "doctrees"), str(ROOT / "docs"), str(out)],
+        cwd=tmp_path, capture_output=True, text=True, timeout=900,
     )
     assert result.returncode == 0, result.stderr[-4000:]
     assert (out / "api" / "accessor.html").is_file()

@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 import pyvista as pv
@@ -14,12 +10,7 @@ from pvtexmap import _kernels, sample_texture, spherical_uv, tangent_frames
 from pvtexmap.names import METHODS, WRAPS
 
 
-def run_python(code, **env):
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True, env={**os.environ, **env}).stdout.strip()
-
-
-def test_no_compiler_at_run_time():
+def test_no_compiler_at_run_time(run_python):
     code = ("import sys, pyvista as pv\n"
             "pv.Sphere().texmap.spherical().texmap.tangents()\n"
             "print(sorted(m for m in ('numba', 'llvmlite') if m in sys.modules))")
@@ -31,7 +22,7 @@ def test_the_sampler_enums_are_the_choice_tables():
     assert tuple(_kernels.Wrap.__members__) == WRAPS
 
 
-def test_thread_count_follows_omp_num_threads():
+def test_thread_count_follows_omp_num_threads(run_python):
     code = "from pvtexmap import _kernels; print(_kernels.num_threads(), _kernels.openmp)"
     threads, openmp = run_python(code, OMP_NUM_THREADS="1").split()
     assert threads == "1"
@@ -39,7 +30,7 @@ def test_thread_count_follows_omp_num_threads():
         assert run_python(code, OMP_NUM_THREADS="3").split()[0] == "3"
 
 
-def test_one_thread_and_several_agree(tmp_path):
+def test_one_thread_and_several_agree(run_python, tmp_path):
     # the float64 kernels give the same bits on any number of threads; the float32 fast
     # pass of the tangents sums in another order, within float32 rounding
     code = ("import numpy as np, pyvista as pv\n"

@@ -7,8 +7,6 @@ array names are spelled, and that an operation reads its inputs once.
 from __future__ import annotations
 
 import ast
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -50,15 +48,13 @@ def test_textures_import_nothing_heavier_than_numpy():
     assert imports("textures") == {"numpy", "._checks", ".names"}
 
 
-def test_importing_the_core_loads_no_vtk_and_no_pyvista():
+def test_importing_the_core_loads_no_vtk_and_no_pyvista(run_python):
     code = ("import sys, numpy as np\n"
             "import pvtexmap, pvtexmap.textures\n"
             "uv, _ = pvtexmap.spherical_uv(np.random.rand(50, 3))\n"
             "pvtexmap.sample_texture(pvtexmap.textures.checker(8, 8), uv)\n"
             "print(sorted(m for m in ('vtkmodules', 'pyvista') if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True).stdout.strip()
-    assert out == "[]"
+    assert run_python(code) == "[]"
 
 
 @pytest.mark.parametrize("module", BOUNDARY)
