@@ -25,7 +25,7 @@ def warm_memory(mib=1024):
 def best_of(func, repeat):
     """Best wall time of ``repeat`` calls (seconds) after a first, separately timed call.
 
-    Returns ``(best, first)``; the first call (numba compiles, caches warm) is
+    Returns ``(best, first)``; the first call (caches and memory warm up) is
     reported apart and excluded from the best.
     """
     times = []

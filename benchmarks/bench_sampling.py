@@ -40,7 +40,7 @@ def peak_memory(func):
     """(result, peak resident-set growth in MiB, peak numpy/Python allocations in MiB).
 
     The resident-set peak (Linux VmHWM, reset through /proc/self/clear_refs)
-    includes VTK's and numba's own allocations; tracemalloc sees numpy's.
+    includes VTK's and the kernels' own allocations; tracemalloc sees numpy's.
     """
     Path("/proc/self/clear_refs").write_text("5")  # reset VmHWM to the current RSS
     base = _status_kib("VmRSS")

@@ -45,6 +45,13 @@
 #define PVTEXMAP_HOT
 #endif
 
+// Helpers of the hot loops: inlined into each of their builds.
+#if defined(__GNUC__) || defined(__clang__)
+#define PVTEXMAP_INLINE inline __attribute__((always_inline))
+#else
+#define PVTEXMAP_INLINE inline
+#endif
+
 namespace nb = nanobind;
 
 namespace pvtexmap {
@@ -189,7 +196,7 @@ constexpr float kQuarterPiF = (float)(kPi / 4);
 constexpr float kTanPi8F = (float)0.41421356237309503;  // tan(pi / 8)
 
 // atan2 for float32 as branch-free polynomial arithmetic (vectorizes; ~1 ulp).
-inline float atan2f_poly(float y, float x) {
+PVTEXMAP_INLINE float atan2f_poly(float y, float x) {
     float ax = std::fabs(x);
     float ay = std::fabs(y);
     float hi = ax > ay ? ax : ay;

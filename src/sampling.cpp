@@ -9,7 +9,7 @@ namespace pvtexmap {
 namespace {
 
 // Python's float modulo (the sign of the divisor), which numpy and the tests assume.
-inline double floor_mod(double a, double b) {
+PVTEXMAP_INLINE double floor_mod(double a, double b) {
     double m = std::fmod(a, b);
     if (m != 0.0) {
         if ((b < 0) != (m < 0)) m += b;
@@ -20,7 +20,7 @@ inline double floor_mod(double a, double b) {
 }
 
 // Texel index i (any integer) folded into 0..n-1.
-inline int64_t wrap_texel(int64_t i, int64_t n, Wrap wrap) {
+PVTEXMAP_INLINE int64_t wrap_texel(int64_t i, int64_t n, Wrap wrap) {
     if (0 <= i && i < n) return i;
     if (wrap == Wrap::repeat) return ((i % n) + n) % n;
     if (wrap == Wrap::clamp) return std::min(std::max(i, (int64_t)0), n - 1);
@@ -36,7 +36,7 @@ struct Taps {
 // The four texels along one axis (wrapped) and their weights; unused taps have
 // weight 0. Coordinates far outside the image are first folded by whole periods (2 n
 // covers repeat and mirror) or clamped, so the texel index always fits an integer.
-inline Taps filter_taps(double s, int64_t n, Filter method, Wrap wrap) {
+PVTEXMAP_INLINE Taps filter_taps(double s, int64_t n, Filter method, Wrap wrap) {
     if (wrap == Wrap::clamp) s = std::min(std::max(s, -2.0), n + 2.0);
     else if (std::fabs(s) > 1e12) s = floor_mod(s, 2.0 * n);
     if (method == Filter::nearest) {
@@ -63,7 +63,7 @@ constexpr int64_t kPrefetchAhead = 16;  // samples
 // Texture lookups at random coordinates wait on memory; fetching the texels of a
 // later sample early overlaps those waits. Clamped; only a hint.
 template <class P>
-inline void prefetch_texels(const P *image, int64_t h, int64_t w, int64_t c, double u, double v,
+PVTEXMAP_INLINE void prefetch_texels(const P *image, int64_t h, int64_t w, int64_t c, double u, double v,
                             Filter method) {
     if (!(std::isfinite(u) && std::isfinite(v))) return;
     int64_t col = (int64_t)std::min(std::max(u * w, 0.0), w - 1.0);
@@ -75,30 +75,19 @@ inline void prefetch_texels(const P *image, int64_t h, int64_t w, int64_t c, dou
     }
 }
 
-// Serves sampling.sample_texture: out[n] = the filtered image at uv[n], math in
-// float64. uv is (N, 2) float64 with v up; out is (N, C) float64. Returns the number
-// of rows of uv that are not finite (their out rows are left at 0).
+// One thread's share of sample_image: the samples lo..hi. Returns how many are not finite.
 template <class P>
-int64_t sample_image(const In &image_, const In &uv_, Filter method, Wrap wrap, const Out &out_) {
-    check_layout(image_, "image", 3);
-    if (!is_dtype<P>(image_)) throw nb::type_error("image has an unexpected dtype");
-    const P *image = (const P *)image_.data();
-    const int64_t h = (int64_t)image_.shape(0), w = (int64_t)image_.shape(1),
-                  c = (int64_t)image_.shape(2);
-    auto uv = in<double>(uv_, "uv", 2, 2);
-    auto result = out<double>(out_, "out", 2, c);
-    if (result.rows != uv.rows) throw nb::type_error("out must have one row per uv row");
-    if (h == 0 || w == 0) throw nb::value_error("the image is empty");
-    const int64_t n_samples = uv.rows;
+PVTEXMAP_HOT int64_t sample_rows(const P *image, int64_t h, int64_t w, int64_t c, const double *uv,
+                                 Filter method, Wrap wrap, double *result, int64_t lo, int64_t hi,
+                                 int64_t n_samples) {
     int64_t bad = 0;
-    nb::gil_scoped_release release;
-#pragma omp parallel for reduction(+ : bad)
-    for (int64_t n = 0; n < n_samples; ++n) {
+    auto texel = [&](int64_t r, int64_t q, int64_t k) { return (double)image[(r * w + q) * c + k]; };
+    for (int64_t n = lo; n < hi; ++n) {
         if (n + kPrefetchAhead < n_samples)
-            prefetch_texels(image, h, w, c, uv(n + kPrefetchAhead, 0), uv(n + kPrefetchAhead, 1),
-                            method);
-        const double u = uv(n, 0), v = uv(n, 1);
-        double *o = result.row(n);
+            prefetch_texels(image, h, w, c, uv[2 * (n + kPrefetchAhead)],
+                            uv[2 * (n + kPrefetchAhead) + 1], method);
+        const double u = uv[2 * n], v = uv[2 * n + 1];
+        double *o = result + n * c;
         if (!(std::isfinite(u) && std::isfinite(v))) {
             ++bad;
             for (int64_t k = 0; k < c; ++k) o[k] = 0.0;
@@ -106,7 +95,6 @@ int64_t sample_image(const In &image_, const In &uv_, Filter method, Wrap wrap, 
         }
         const Taps cols = filter_taps(u * w, w, method, wrap);
         const Taps rows = filter_taps((1.0 - v) * h, h, method, wrap);
-        auto texel = [&](int64_t r, int64_t q, int64_t k) { return (double)image[(r * w + q) * c + k]; };
         if (method == Filter::nearest) {
             for (int64_t k = 0; k < c; ++k) o[k] = texel(rows.index[0], cols.index[0], k);
         } else if (method == Filter::bilinear) {
@@ -129,6 +117,31 @@ int64_t sample_image(const In &image_, const In &uv_, Filter method, Wrap wrap, 
             }
         }
     }
+    return bad;
+}
+
+// Serves sampling.sample_texture: out[n] = the filtered image at uv[n], math in
+// float64. uv is (N, 2) float64 with v up; out is (N, C) float64. Returns the number
+// of rows of uv that are not finite (their out rows are left at 0).
+template <class P>
+int64_t sample_image(const In &image_, const In &uv_, Filter method, Wrap wrap, const Out &out_) {
+    check_layout(image_, "image", 3);
+    if (!is_dtype<P>(image_)) throw nb::type_error("image has an unexpected dtype");
+    const P *image = (const P *)image_.data();
+    const int64_t h = (int64_t)image_.shape(0), w = (int64_t)image_.shape(1),
+                  c = (int64_t)image_.shape(2);
+    auto uv = in<double>(uv_, "uv", 2, 2);
+    auto result = out<double>(out_, "out", 2, c);
+    if (result.rows != uv.rows) throw nb::type_error("out must have one row per uv row");
+    if (h == 0 || w == 0) throw nb::value_error("the image is empty");
+    const int64_t n_samples = uv.rows;
+    const int n_threads = max_threads();
+    int64_t bad = 0;
+    nb::gil_scoped_release release;
+#pragma omp parallel for num_threads(n_threads) reduction(+ : bad)
+    for (int th = 0; th < n_threads; ++th)
+        bad += sample_rows(image, h, w, c, uv.data, method, wrap, result.data,
+                           th * n_samples / n_threads, (th + 1) * n_samples / n_threads, n_samples);
     return bad;
 }
 

@@ -233,7 +233,7 @@ constexpr int64_t kScanBlock = 256;  // small: blocks with a hit are scanned aga
 // Whether a triangle touches the axis or spans more than half a turn of u (no
 // short-circuit: the scan stays branch-free). Differences are taken in the uv dtype.
 template <class U>
-inline bool needs_fix(const U *uv, const bool *on_axis, uint64_t a, uint64_t b, uint64_t c) {
+PVTEXMAP_INLINE bool needs_fix(const U *uv, const bool *on_axis, uint64_t a, uint64_t b, uint64_t c) {
     U ua = uv[2 * a], ub = uv[2 * b], uc = uv[2 * c];
     U hi = std::max(ua, std::max(ub, uc));
     U lo = std::min(ua, std::min(ub, uc));
