@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
+from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints, vtkTypeInt32Array, vtkTypeInt64Array
 from vtkmodules.vtkCommonDataModel import (
     vtkCellArray,
     vtkDataSet,
@@ -50,15 +50,41 @@ def _to_vtk(array, name):
     return vtk_array
 
 
+# vtkCellArray's own storage types: arrays it shares rather than converts
+_CELL_STORAGE = {np.dtype(np.int32): vtkTypeInt32Array, np.dtype(np.int64): vtkTypeInt64Array}
+
+
+def _id_dtype(ids):
+    return ids.dtype if ids.dtype in _CELL_STORAGE else np.dtype(np.int64)
+
+
+def _owned_ids(size, dtype):
+    """An id array for a vtkCellArray that owns its memory, and a numpy view to fill it.
+
+    Not a numpy-backed array: VTK 9.2's ``vtkCellArray.SetData`` shares the
+    buffer of the arrays it is given but not the arrays, and numpy memory lives
+    only as long as the array wrapping it, so the cells would point at freed
+    memory (ParaView 5.11 aborts in the next vtkTriangleFilter).
+    """
+    array = _CELL_STORAGE[dtype]()
+    array.SetNumberOfValues(size)
+    return array, vtk_to_numpy(array)
+
+
 def _cells(triangles):
-    """A vtkCellArray of triangles sharing the (int32 or int64) connectivity."""
+    """A vtkCellArray of triangles (int32 or int64 ids, as given), owning its memory.
+
+    The offsets are written straight into VTK's memory; the connectivity is
+    copied once.
+    """
     triangles = np.asarray(triangles)
-    dtype = triangles.dtype if triangles.dtype in (np.int32, np.int64) else np.int64
-    conn = np.ascontiguousarray(triangles, dtype=dtype).reshape(-1)
-    offsets = np.empty(conn.size // 3 + 1, dtype)
-    _kernels.fill_range(offsets, 3)
+    dtype = _id_dtype(triangles)
+    offsets, offsets_view = _owned_ids(triangles.shape[0] + 1, dtype)
+    _kernels.fill_range(offsets_view, 3)
+    conn, conn_view = _owned_ids(triangles.size, dtype)
+    conn_view[:] = triangles.reshape(-1)
     cells = vtkCellArray()
-    cells.SetData(_to_vtk(offsets, "offsets"), _to_vtk(conn, "connectivity"))
+    cells.SetData(offsets, conn)
     return cells
 
 

@@ -106,6 +106,18 @@ def test_split_points_carry_point_data_and_cell_data(sphere):
     assert out.point_data.active_normals_name == "Normals"
 
 
+def test_output_cells_own_their_memory(sphere):
+    # VTK 9.2's vtkCellArray.SetData shares the buffer of the arrays it is given, not
+    # the arrays: cells made on numpy memory outlive it (ParaView 5.11 aborted)
+    for out in (sphere.texmap.spherical(), sphere.texmap.cube()):
+        polys = out.GetPolys()
+        for array in (polys.GetOffsetsArray(), polys.GetConnectivityArray()):
+            # where numpy_to_vtk keeps the numpy array alive (the buffer in VTK >= 9.4)
+            for holder in (array, getattr(array, "GetBuffer", lambda: None)()):
+                assert not hasattr(holder, "_numpy_reference")
+        np.testing.assert_array_equal(out.regular_faces.shape, (sphere.n_cells, 3))
+
+
 @pytest.mark.parametrize("name", list(MAPPINGS))
 def test_input_unchanged(sphere, name):
     before = snapshot(sphere)
