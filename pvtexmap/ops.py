@@ -85,13 +85,15 @@ def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True, progre
     return _periodic(surface, uv, on_axis, split_seams, progress)
 
 
-def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True, progress=None):
+def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True,
+                height_range=None, progress=None):
     """Cylindrical texture coordinates (see :func:`pvtexmap.cylindrical_uv`)."""
     split_seams = as_flag(split_seams, "split_seams")
     surface = Surface(mesh)
     center = surface.bounds_center() if center is None else center
     _report(progress, 0.1, "projecting")
-    uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=axis)
+    uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=axis,
+                                     height_range=height_range)
     return _periodic(surface, uv, on_axis, split_seams, progress)
 
 

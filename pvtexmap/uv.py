@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _kernels
-from ._checks import as_choice, as_points, as_triangles, as_vector
+from ._checks import _float_rows, as_choice, as_points, as_triangles, as_vector
 from .names import CUBE_LAYOUTS
 
 _WORLD_AXES = np.eye(3)
@@ -110,13 +110,90 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
         if normals.shape[0] != n:
             raise ValueError(f"normals must have one row per point ({n}), got {normals.shape[0]}")
     center = points[0].astype(np.float64)  # a point of the mesh keeps the sums well conditioned
-    sums = np.array(_kernels.moments(points, center, np.zeros((0, 3)) if normals is None
-                                     else normals))
-    direction = sums[9:]
+    axes = fit_plane(plane_moments(points, shift=center, normals=normals))
+    lo0, hi0, lo1, hi1 = plane_extent(points, origin=center, axes=axes)
+    return _project(points, center, axes, np.array([lo0, lo1]),
+                    1.0 / np.array([hi0 - lo0, hi1 - lo1]))
+
+
+# The fitted plane in parts, for a mesh split into pieces (the VTK filters under MPI):
+# moments and extents of the pieces add up (or take the min and max) to the whole's.
+
+
+def plane_moments(points, *, shift, normals=None):
+    """The sums :func:`planar_uv` fits its plane from, over some points.
+
+    Summed over the pieces of a mesh (with the same ``shift``) they are the
+    sums over the whole mesh, from which :func:`fit_plane` gives the plane
+    :func:`planar_uv` fits.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates; N may be 0.
+    shift : (3,) float array
+        Subtracted from the points before they are squared (a point near the
+        mesh keeps the sums well conditioned).
+    normals : (N, 3) float array, optional
+        Point normals, whose sum orients the plane.
+
+    Returns
+    -------
+    (13,) float64 array
+        N, then the sums of ``d = p - shift``, of ``d d^T`` (xx, xy, xz, yy,
+        yz, zz) and of the normals (zero without normals).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.uv import plane_moments
+    >>> plane_moments(np.array([[1.0, 0, 0], [0, 2, 0]]), shift=(0, 0, 0)).tolist()
+    [2.0, 1.0, 2.0, 0.0, 1.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    points = _float_rows(points, "points", 3)  # empty is fine: the sums are zero
+    if normals is None:
+        normals = np.zeros((0, 3))
+    shift = np.ascontiguousarray(shift, np.float64)  # NaN from a NaN point: the sums tell
+    if shift.shape != (3,):
+        raise ValueError(f"shift must be a point (3,), got shape {shift.shape}")
+    sums = np.array(_kernels.moments(points, shift, normals))
     if not np.isfinite(sums[:9]).all():
         as_points(points)  # raises for NaN or infinity
         raise ValueError("the coordinates are too large to fit a plane (the sums of their "
                          "squares overflow); scale the mesh down")
+    return np.concatenate([[points.shape[0]], sums])
+
+
+def fit_plane(moments):
+    """The u and v axes of the least-squares plane, from :func:`plane_moments`.
+
+    The normal is oriented along the sum of the normals (or, without usable
+    normals, so that its largest component is positive); u is the world axis
+    (x, then y, then z on ties) with the largest projection on the plane, and
+    ``v = cross(normal, u)``.
+
+    Parameters
+    ----------
+    moments : (13,) float array
+        :func:`plane_moments` of the points, or their sum over pieces.
+
+    Returns
+    -------
+    (2, 3) float64 array
+        The unit u and v axes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.uv import fit_plane, plane_moments
+    >>> pts = np.array([[0.0, 0, 0], [2, 0, 0], [0, 1, 0], [2, 1, 0]])
+    >>> fit_plane(plane_moments(pts, shift=(1, 0.5, 0))).round(12).tolist()
+    [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    """
+    moments = np.asarray(moments, np.float64)
+    n, sums, direction = moments[0], moments[1:10], moments[10:]
+    if n < 1:
+        raise ValueError("the mesh has no points, so no plane fits it")
     mean = sums[:3] / n
     xx, xy, xz, yy, yz, zz = sums[3:9] / n
     cov = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]) - np.outer(mean, mean)
@@ -135,10 +212,50 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
     lengths = np.linalg.norm(projected, axis=1)
     u_axis = projected[np.flatnonzero(lengths >= lengths.max() - 1e-9)[0]]
     u_axis /= np.linalg.norm(u_axis)
-    axes = np.stack([u_axis, np.cross(normal, u_axis)])
-    lo0, hi0, lo1, hi1 = _kernels.project_ranges(points, center, axes)
-    return _project(points, center, axes, np.array([lo0, lo1]),
-                    1.0 / np.array([hi0 - lo0, hi1 - lo1]))
+    return np.stack([u_axis, np.cross(normal, u_axis)])
+
+
+def plane_extent(points, *, origin, axes):
+    """Lowest and highest ``(p - origin) . axes[k]``: (lo_u, hi_u, lo_v, hi_v), float64.
+
+    An empty ``points`` gives (inf, -inf, inf, -inf), which leave a minimum and
+    a maximum over pieces unchanged.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.uv import plane_extent
+    >>> plane_extent(np.array([[1.0, 2, 3], [3, 0, 3]]), origin=(0, 0, 0),
+    ...              axes=np.eye(3)[:2]).tolist()
+    [1.0, 3.0, 0.0, 2.0]
+    """
+    points = _float_rows(points, "points", 3)
+    origin = as_vector(origin, "origin", unit=False)
+    return np.array(_kernels.project_ranges(points, origin, np.ascontiguousarray(axes, np.float64)))
+
+
+def plane_points(origin, axes, extent):
+    """The ``origin``, ``point_u`` and ``point_v`` of :func:`planar_uv` for a fitted plane.
+
+    Given them, :func:`planar_uv` maps the extent (from :func:`plane_extent`,
+    measured from ``origin`` along ``axes``) to [0, 1] exactly as its own fit
+    does: how pieces of a mesh get the coordinates of the whole.
+
+    Returns
+    -------
+    origin, point_u, point_v : (3,) float64 arrays
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.uv import plane_points
+    >>> [p.tolist() for p in plane_points((0, 0, 0), np.eye(3)[:2], (1, 3, 0, 2))]
+    [[1.0, 0.0, 0.0], [3.0, 0.0, 0.0], [1.0, 2.0, 0.0]]
+    """
+    axes = np.asarray(axes, np.float64)
+    lo_u, hi_u, lo_v, hi_v = extent
+    corner = np.asarray(origin, np.float64) + lo_u * axes[0] + lo_v * axes[1]
+    return corner, corner + (hi_u - lo_u) * axes[0], corner + (hi_v - lo_v) * axes[1]
 
 
 def _project(points, origin, axes, offset, scale):
@@ -182,11 +299,11 @@ def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0)):
     return _around_axis(points, center, up, "up", spherical=True)
 
 
-def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
+def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0), height_range=None):
     """Cylindrical texture coordinates per point.
 
     u is the spherical u around ``axis``; v is the height along ``axis``
-    scaled to [0, 1] over the points.
+    scaled to [0, 1] over the points (or over ``height_range``).
 
     Parameters
     ----------
@@ -196,6 +313,10 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
         A point on the axis; the centre of the bounding box by default.
     axis : (3,) float array, optional
         Direction of the cylinder axis, +y by default.
+    height_range : (2,) float, optional
+        The heights along the axis (from ``center``) that get v = 0 and v = 1;
+        the points' own lowest and highest by default (for a mesh split into
+        pieces, the range of :func:`axial_extent` over all of them).
 
     Returns
     -------
@@ -213,14 +334,35 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
     [[0.25, 0.0], [1.0, 1.0]]
     """
     uv, on_axis = _around_axis(points, center, axis, "axis", spherical=False)
-    lo, hi = uv[:, 1].min(), uv[:, 1].max()
-    if hi - lo <= 0.0:
+    # float32, the heights' own precision: a range taken over pieces gives the same v
+    lo, hi = (uv[:, 1].min(), uv[:, 1].max()) if height_range is None else (
+        np.float32(height_range[0]), np.float32(height_range[1]))
+    if not hi - lo > 0.0:
         raise ValueError(
             "the mesh has no extent along the cylinder axis; choose another axis "
             "or use planar mapping"
         )
     uv[:, 1] = (uv[:, 1] - lo) / (hi - lo)
     return uv, on_axis
+
+
+def axial_extent(points, *, center, axis=(0.0, 1.0, 0.0)):
+    """Lowest and highest height along ``axis`` from ``center``, as :func:`cylindrical_uv` measures.
+
+    The range of it over the pieces of a mesh is the ``height_range`` that
+    gives every piece the v of the whole; no points give (inf, -inf).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.uv import axial_extent
+    >>> axial_extent(np.array([[0.0, -1, -1], [1, 2, 0]]), center=(0, 0, 0))
+    (-1.0, 2.0)
+    """
+    if len(points) == 0:
+        return np.inf, -np.inf
+    heights = _around_axis(points, center, axis, "axis", spherical=False)[0][:, 1]
+    return float(heights.min()), float(heights.max())
 
 
 def _around_axis(points, center, up, up_name, *, spherical):
@@ -383,16 +525,7 @@ def cube_uv(points, triangles, *, layout="cross", center=None, size=None):
     points = as_points(points)
     triangles = as_triangles(triangles, points.shape[0])
     as_choice(layout, "layout", CUBE_LAYOUTS)
-    lo, hi = _bounds(points)
-    center = (lo + hi) / 2.0 if center is None else as_vector(center, "center", unit=False)
-    if size is None:
-        half = float(np.max(np.maximum(hi - center, center - lo)))
-    else:
-        if not isinstance(size, (int, float, np.number)) or not np.isfinite(size) or size <= 0:
-            raise ValueError(f"size must be a positive edge length, got {size!r}")
-        half = float(size) / 2.0
-    if half <= 0.0:
-        raise ValueError("all points coincide, so there is no cube to project on; pass size")
+    center, half = cube_box(*_bounds(points), center=center, size=size)
     corner = (points[triangles].astype(np.float64) - center) / half  # (M, 3, 3) in [-1, 1]
     normal = np.cross(corner[:, 1] - corner[:, 0], corner[:, 2] - corner[:, 0])
     axis = np.argmax(np.abs(normal), axis=1)
@@ -410,3 +543,45 @@ def cube_uv(points, triangles, *, layout="cross", center=None, size=None):
         uv[sel, :, 0] = a
         uv[sel, :, 1] = b
     return uv
+
+
+def cube_box(lo, hi, *, center=None, size=None):
+    """The cube :func:`cube_uv` projects on, for points with bounds ``lo`` .. ``hi``.
+
+    The centre is the bounding box's unless given; the half edge is half of
+    ``size``, or by default the largest distance from the centre to a side of
+    the box. Given the bounds of a whole mesh (the min and max over its
+    pieces), it is the cube of the whole.
+
+    Parameters
+    ----------
+    lo, hi : (3,) float arrays
+        Corners of the bounding box.
+    center : (3,) float array, optional
+    size : float, optional
+
+    Returns
+    -------
+    center : (3,) float64 array
+    half : float
+        Half the edge length (``size / 2`` is exactly it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.uv import cube_box
+    >>> center, half = cube_box(np.array([0.0, 0, 0]), np.array([4.0, 2, 2]))
+    >>> center.tolist(), half
+    ([2.0, 1.0, 1.0], 2.0)
+    """
+    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    center = (lo + hi) / 2.0 if center is None else as_vector(center, "center", unit=False)
+    if size is None:
+        half = float(np.max(np.maximum(hi - center, center - lo)))
+    else:
+        if not isinstance(size, (int, float, np.number)) or not np.isfinite(size) or size <= 0:
+            raise ValueError(f"size must be a positive edge length, got {size!r}")
+        half = float(size) / 2.0
+    if half <= 0.0:
+        raise ValueError("all points coincide, so there is no cube to project on; pass size")
+    return center, half
