@@ -89,10 +89,21 @@ def _cells(triangles):
 
 
 def _take(attributes, rows, n_keep):
-    """New attributes: the first ``n_keep`` rows as they are, then ``rows``."""
+    """New attributes: the first ``n_keep`` rows as they are, then ``rows``.
+
+    When that repeats a row, the active global ids are left out (VTK's rule
+    for filters that make new points or cells): a global id names one point or
+    cell, and ParaView's ghost and merge filters would weld split seams back
+    together through repeated ones.
+    """
+    rows = np.asarray(rows, np.int64)
+    repeats = rows.size > 0 and (rows.min() < n_keep or np.unique(rows).size < rows.size)
+    global_ids = attributes.GetGlobalIds() if repeats else None
     out = vtkDataSetAttributes.SafeDownCast(attributes.NewInstance())
     for i in range(attributes.GetNumberOfArrays()):
         arr = attributes.GetAbstractArray(i)
+        if global_ids is not None and arr is global_ids:
+            continue
         np_arr = vtk_to_numpy(arr) if arr.IsNumeric() else None
         if np_arr is not None and np_arr.shape[0] == n_keep:
             new = _to_vtk(extend_rows(np_arr, rows), arr.GetName())
@@ -292,3 +303,138 @@ class Surface:
                 {"tcoords": pd.SetTCoords, "normals": pd.SetNormals,
                  "tangents": pd.SetTangents, "scalars": pd.SetScalars}[role](vtk_array)
         return out
+
+
+# --- pieces of a mesh split across processes ------------------------------------------
+
+
+def _ghosts(attributes, bit):
+    """(N,) bool: the rows ``vtkGhostType`` marks with ``bit``, or None without the array."""
+    ghosts = attributes.GetArray(vtkDataSetAttributes.GhostArrayName())
+    return None if ghosts is None else (vtk_to_numpy(ghosts) & bit) != 0
+
+
+def has_ghost_array(mesh):
+    """Whether the cells of ``mesh`` carry VTK's ``vtkGhostType`` array."""
+    return _ghosts(mesh.GetCellData(), vtkDataSetAttributes.DUPLICATECELL) is not None
+
+
+def bounds(mesh):
+    """Lower and upper corners of a piece's bounding box, two (3,) float64 arrays.
+
+    VTK's bounds (cached, no pass); an empty piece gives +inf and -inf, which
+    leave a minimum and a maximum over pieces unchanged.
+    """
+    if mesh.GetNumberOfPoints() == 0:
+        return np.full(3, np.inf), np.full(3, -np.inf)
+    b = np.array(mesh.GetBounds())
+    return b[0::2], b[1::2]
+
+
+def owned_points(mesh):
+    """The points a piece contributes to sums over the whole mesh, and their normals.
+
+    A point that several pieces share is a ghost (``vtkGhostType``) on all but
+    the one that owns it, so summing the owned points of every piece counts
+    each point once. Without ghost marks every point is the piece's own.
+
+    Returns
+    -------
+    points : (K, 3) float array
+    normals : (K, 3) float array or None
+        The active point normals of those points, if any.
+    """
+    if mesh.GetNumberOfPoints() == 0:
+        return np.zeros((0, 3)), None
+    points = vtk_to_numpy(mesh.GetPoints().GetData())
+    normals = mesh.GetPointData().GetNormals()
+    normals = None if normals is None else vtk_to_numpy(normals)
+    ghost = _ghosts(mesh.GetPointData(), vtkDataSetAttributes.DUPLICATEPOINT)
+    if ghost is None or not ghost.any():
+        return points, normals
+    return points[~ghost], None if normals is None else normals[~ghost]
+
+
+def _cell_lists(mesh):
+    """Offsets and connectivity of verts, lines, polys and strips: VTK's cell order."""
+    lists = []
+    for cells in (mesh.GetVerts(), mesh.GetLines(), mesh.GetPolys(), mesh.GetStrips()):
+        offsets = vtk_to_numpy(cells.GetOffsetsArray())
+        lists.append((offsets if offsets.size else np.zeros(1, np.int64),
+                      vtk_to_numpy(cells.GetConnectivityArray())))
+    return lists
+
+
+def drop_ghost_cells(mesh, keep_levels=0):
+    """A piece without the ghost cells beyond ``keep_levels`` layers.
+
+    Ghost cells are the ones ``vtkGhostType`` marks as duplicates of another
+    piece's cells; layer k holds those that share a point with layer k - 1,
+    layer 0 being the piece's own cells (how VTK's ghost cells generator adds
+    them). Points split at seams count as the point they were split from
+    (``vtkOriginalPointIds``), so the layers are those of the unsplit piece.
+    The points only dropped cells use go too; points no cell uses stay. Point
+    and cell data follow, global ids included.
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+        A piece, never modified.
+    keep_levels : int, optional
+        How many ghost layers to keep (the ghost level the pipeline asked for).
+
+    Returns
+    -------
+    vtkPolyData
+        ``mesh`` itself when there is nothing to drop, else a new mesh.
+    """
+    ghost = _ghosts(mesh.GetCellData(), vtkDataSetAttributes.DUPLICATECELL)
+    if ghost is None or not ghost.any():
+        return mesh
+    lists = _cell_lists(mesh)
+    sizes = np.concatenate([np.diff(offsets) for offsets, _ in lists])
+    conn = np.concatenate([c for _, c in lists]).astype(np.int64, copy=False)
+    cell_of = np.repeat(np.arange(sizes.size), sizes)  # the cell of each connectivity entry
+    keep = ~ghost
+    if keep_levels > 0:
+        original = mesh.GetPointData().GetArray(ORIGINAL_IDS)
+        node = conn if original is None else vtk_to_numpy(original).astype(np.int64)[conn]
+        reached = np.zeros(node.max() + 1, bool)
+        reached[node[keep[cell_of]]] = True
+        for _ in range(keep_levels):
+            layer = ghost & ~keep & (np.bincount(cell_of, reached[node], sizes.size) > 0)
+            keep |= layer
+            reached[node[layer[cell_of]]] = True
+    if keep.all():
+        return mesh
+    n_points = mesh.GetNumberOfPoints()
+    used, kept_point = np.zeros(n_points, bool), np.zeros(n_points, bool)
+    used[conn] = True
+    kept_point[conn[keep[cell_of]]] = True
+    kept_point |= ~used
+    point_rows = np.flatnonzero(kept_point)
+    new_id = np.cumsum(kept_point) - 1
+
+    out = vtkPolyData()
+    setters = (out.SetVerts, out.SetLines, out.SetPolys, out.SetStrips)
+    first = 0
+    for set_cells, (offsets, cell_conn) in zip(setters, lists):
+        n = offsets.size - 1
+        kept = keep[first:first + n]
+        first += n
+        dtype = _id_dtype(cell_conn)
+        new_offsets, offsets_view = _owned_ids(int(kept.sum()) + 1, dtype)
+        offsets_view[0] = 0
+        np.cumsum(np.diff(offsets)[kept], out=offsets_view[1:])
+        new_conn, conn_view = _owned_ids(int(offsets_view[-1]), dtype)
+        conn_view[:] = new_id[cell_conn[np.repeat(kept, np.diff(offsets))]]
+        cells = vtkCellArray()
+        cells.SetData(new_offsets, new_conn)
+        set_cells(cells)
+    points = vtkPoints()
+    points.SetData(_to_vtk(vtk_to_numpy(mesh.GetPoints().GetData())[point_rows], "Points"))
+    out.SetPoints(points)
+    out.GetPointData().ShallowCopy(_take(mesh.GetPointData(), point_rows, 0))
+    out.GetCellData().ShallowCopy(_take(mesh.GetCellData(), np.flatnonzero(keep), 0))
+    out.GetFieldData().ShallowCopy(mesh.GetFieldData())
+    return out
