@@ -17,6 +17,40 @@ ATLAS_PACK_OPTIONS = (
 )
 
 
+def parse_atlas_options(items):
+    """xatlas options from ``NAME=VALUE`` texts (the command line's ``-o``, ParaView's ``Options``).
+
+    A value reads as an int, a float or ``true``/``false`` where it is one,
+    else it stays text; :func:`atlas_uv` checks the names and types.
+
+    Examples
+    --------
+    >>> from pvtexmap.atlas import parse_atlas_options
+    >>> parse_atlas_options(["padding=2", "max_cost=0.5", "rotate_charts=false"])
+    {'padding': 2, 'max_cost': 0.5, 'rotate_charts': False}
+    """
+    options = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"atlas option {item!r} must look like NAME=VALUE")
+        options[key] = _literal(value)
+    return options
+
+
+def _literal(text):
+    """'2' -> 2, '0.5' -> 0.5, 'true' -> True, anything else stays text."""
+    lowered = text.lower()
+    if lowered in ("true", "false"):
+        return lowered == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
 def atlas_uv(points, triangles, **options):
     """Texture coordinates per triangle corner from an automatic xatlas atlas.
 

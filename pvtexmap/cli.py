@@ -172,27 +172,13 @@ def atlas(input: Path, output: Path, *,
         xatlas option as NAME=VALUE (for example -o padding=2 -o max_cost=4).
     """
     from . import ops
+    from .atlas import parse_atlas_options
 
-    options = {}
-    for item in option or []:
-        key, sep, value = item.partition("=")
-        if not sep:
-            _fail(f"atlas option {item!r} must look like NAME=VALUE")
-        options[key] = _literal(value)
+    try:
+        options = parse_atlas_options(option or [])
+    except ValueError as error:
+        _fail(str(error))
     run_operation(ops.atlas, input, output, **options)
-
-
-def _literal(text):
-    """'2' -> 2, '0.5' -> 0.5, 'true' -> True, anything else stays text."""
-    lowered = text.lower()
-    if lowered in ("true", "false"):
-        return lowered == "true"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
 
 
 @app.command
