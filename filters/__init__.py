@@ -17,8 +17,26 @@ Every option has a VTK-style ``SetX``/``GetX`` pair (``Set`` calls
 ``Modified()`` when the value changes; booleans also get ``XOn``/``XOff``).
 They give exactly what the ``mesh.texmap`` accessor gives. A bad input or
 option is reported through VTK's error mechanism (an ``ErrorEvent`` carrying
-the accessor's message) and leaves the output empty. Only numpy and
-vtkmodules are imported, so the filters run in ParaView's ``pvbatch`` too.
+the accessor's message) and leaves the output empty; an empty input gives an
+empty output. Only numpy and vtkmodules are imported, so the filters run in
+ParaView's ``pvbatch`` too (``pvtexmap.paraview_plugin`` shows them in
+ParaView).
+
+Data split across processes (MPI): when VTK's global controller (or the one
+given to ``SetController``) has more than one process, every default that
+depends on the whole mesh is computed over all the pieces (the bounding-box
+centre of the mappings, the cylinder's height range, the fitted plane and its
+extent, the cube), so each piece gets the texture coordinates the whole mesh
+would get; a process with an empty piece takes part and outputs an empty
+piece. ``ComputeTangents`` and ``ApplyNormalMap`` ask the pipeline for one more
+ghost level than they are asked for, compute with it and drop it again
+(keeping the ghost levels asked for), so frames at points that pieces share
+see every triangle around them; ``TextureMapToPlane`` asks for one while it
+fits the plane, whose sums count a shared point once, on the piece that owns
+it. ``TextureMapToAtlas`` needs the whole surface in one process: it is an
+error when more than one process holds a piece. ``vtkOriginalPointIds``
+number the points of each piece (they index the piece's input); points split
+at seams get no point ``GlobalIds``, which name one point each.
 """
 
 from __future__ import annotations
@@ -27,8 +45,13 @@ import numpy as np
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import vtkCommand, vtkOutputWindow
 from vtkmodules.vtkCommonDataModel import vtkPolyData
+from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as _Pipeline
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 from .. import ops
+from .. import uv as _uv
+from ..meshdata import drop_ghost_cells, has_ghost_array, owned_points
+from ._parallel import Ranks, holders, whole_bounds, whole_center
 
 __all__ = [
     "ComputeTangents",
@@ -73,11 +96,21 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
         super().__init__(nInputPorts=1, inputType="vtkPolyData",
                          nOutputPorts=1, outputType="vtkPolyData")
         self._values = dict(self._options)
+        self._controller = vtkMultiProcessController.GetGlobalController()
 
     def _set(self, key, value):
         if not _same(self._values[key], value):
             self._values[key] = value
             self.Modified()
+
+    def SetController(self, controller):
+        """The processes a mesh split into pieces is reduced over (VTK's global controller)."""
+        if controller is not self._controller:
+            self._controller = controller
+            self.Modified()
+
+    def GetController(self):
+        return self._controller
 
     def SetInputData(self, data):
         """Use ``data`` (a vtkPolyData) as the input, like VTK's C++ filters."""
@@ -90,6 +123,21 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
     def _kwargs(self):
         return dict(self._values)
 
+    def _reduce(self, mesh, ranks):
+        """What this piece takes from the others, every process taking part.
+
+        Returns the options that stand for the defaults computed over every
+        piece.
+        """
+        return self._whole_mesh_options(mesh, ranks)
+
+    def _whole_mesh_options(self, mesh, ranks):
+        return {}
+
+    def _finish(self, result, mesh, info):
+        """The output for this piece, from the operation's result on it."""
+        return result
+
     def _error(self, message):
         message = f"{type(self).__name__}: {message}"
         vtkOutputWindow.GetInstance().DisplayErrorText(message)
@@ -97,15 +145,22 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
 
     def RequestData(self, request, inInfo, outInfo):
         mesh = vtkPolyData.GetData(inInfo[0])
+        output = vtkPolyData.GetData(outInfo)
+        ranks = Ranks(self._controller)
         try:
+            # every process reduces, even one with an empty piece
+            kwargs = {**self._kwargs(), **(self._reduce(mesh, ranks) if ranks.parallel else {})}
+            if mesh.GetNumberOfPoints() == 0:  # nothing to map (or another piece's turn)
+                output.ShallowCopy(mesh)
+                return 1
             result = type(self)._operation(
-                mesh, progress=lambda fraction, stage: self.UpdateProgress(fraction),
-                **self._kwargs(),
+                mesh, progress=lambda fraction, stage: self.UpdateProgress(fraction), **kwargs,
             )
+            result = self._finish(result, mesh, outInfo.GetInformationObject(0))
         except (ValueError, TypeError) as error:
             self._error(error)
             return 0
-        vtkPolyData.GetData(outInfo).ShallowCopy(result)
+        output.ShallowCopy(result)
         return 1
 
 
@@ -165,16 +220,68 @@ class _Sampling:
         return self._values["wrap"]
 
 
-class TextureMapToPlane(PolyDataFilter):
+class _GhostLevel(PolyDataFilter):
+    """A filter that, split into pieces, needs more ghost levels than it is asked for.
+
+    It asks its input for them, computes with them and drops them again
+    (keeping the levels its output is asked for). ``_ghosts_for`` says what
+    they are for.
+    """
+
+    _ghosts_for = ""
+    _alone = False  # no other process holds a piece (unknown in one process: streaming)
+
+    def _wants_ghost_level(self):
+        return True
+
+    def _input_ghost_levels(self, asked):
+        """The ghost levels to ask the input for, given those the output is asked for."""
+        return asked + 1  # the triangles around the points of the last level asked for
+
+    def _reduce(self, mesh, ranks):
+        self._alone = holders(mesh, ranks) <= 1
+        return super()._reduce(mesh, ranks)
+
+    def RequestUpdateExtent(self, request, inInfo, outInfo):
+        asked = outInfo.GetInformationObject(0)
+        if asked.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES()) > 1 and self._wants_ghost_level():
+            inInfo[0].GetInformationObject(0).Set(
+                _Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(),
+                self._input_ghost_levels(asked.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS())))
+        return 1
+
+    def _finish(self, result, mesh, info):
+        alone, self._alone = self._alone, False  # this update's, from _reduce
+        if info.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES()) <= 1 or not self._wants_ghost_level():
+            return result
+        if not has_ghost_array(mesh) and not alone:
+            message = (f"{type(self).__name__}: piece {info.Get(_Pipeline.UPDATE_PIECE_NUMBER())}"
+                       f" of {info.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES())} came without ghost "
+                       f"cells, so {self._ghosts_for}; put a ghost cells generator (ParaView's "
+                       "Ghost Cells) before this filter")
+            vtkOutputWindow.GetInstance().DisplayWarningText(message)
+            self.InvokeEvent(vtkCommand.WarningEvent, message)
+        return drop_ghost_cells(result, info.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS()))
+
+
+class TextureMapToPlane(_GhostLevel):
     """Planar texture coordinates (like ``vtkTextureMapToPlane``, see ``mesh.texmap.planar``).
 
     Options: ``Origin``, ``PointU``, ``PointV`` (all three, or None to fit the
-    plane to the points).
+    plane to the points). Fitting a mesh split into pieces, it asks for at
+    least one ghost level: the ghost marks on the points that pieces share let
+    each point count once in the fit.
     """
 
     _operation = staticmethod(ops.planar)
     _options = {"origin": None, "point_u": None, "point_v": None}
+    _ghosts_for = "the points it shares with other pieces count once per piece in the fit"
 
+    def _wants_ghost_level(self):
+        return all(self._values[key] is None for key in self._options)
+
+    def _input_ghost_levels(self, asked):
+        return max(asked, 1)  # any level brings the marks
 
     def SetOrigin(self, x, y=None, z=None):
         """The point that gets uv (0, 0), ``SetOrigin(x, y, z)``; None: fit the plane."""
@@ -197,11 +304,35 @@ class TextureMapToPlane(PolyDataFilter):
     def GetPointV(self):
         return self._values["point_v"]
 
+    def _whole_mesh_options(self, mesh, ranks):
+        if not self._wants_ghost_level():  # the plane is given
+            return {}
+        box = whole_bounds(mesh, ranks)
+        if box is None:
+            return {}
+        shift = (box[0] + box[1]) / 2.0  # one point for every piece's sums
+
+        def moments():
+            points, normals = owned_points(mesh)
+            return _uv.plane_moments(points, shift=shift, normals=normals)
+
+        axes = _uv.fit_plane(ranks.sum(moments, np.zeros(13)))
+
+        def extent():
+            points, _ = owned_points(mesh)
+            lo_u, hi_u, lo_v, hi_v = _uv.plane_extent(points, origin=shift, axes=axes)
+            return [-lo_u, hi_u, -lo_v, hi_v]
+
+        lo_u, hi_u, lo_v, hi_v = ranks.max(extent, np.full(4, -np.inf)) * [-1, 1, -1, 1]
+        origin, point_u, point_v = _uv.plane_points(shift, axes, (lo_u, hi_u, lo_v, hi_v))
+        return {"origin": origin, "point_u": point_u, "point_v": point_v}
+
 
 class TextureMapToSphere(_Center, _SplitSeams, PolyDataFilter):
     """Spherical texture coordinates with split seams (see ``mesh.texmap.spherical``).
 
-    Options: ``Center`` (None: bounding-box centre), ``Up``, ``SplitSeams``.
+    Options: ``Center`` (None: bounding-box centre, of every piece under
+    MPI), ``Up``, ``SplitSeams``.
     """
 
     _operation = staticmethod(ops.spherical)
@@ -214,11 +345,19 @@ class TextureMapToSphere(_Center, _SplitSeams, PolyDataFilter):
     def GetUp(self):
         return self._values["up"]
 
+    def _whole_mesh_options(self, mesh, ranks):
+        if self._values["center"] is not None:
+            return {}
+        center = whole_center(mesh, ranks)
+        return {} if center is None else {"center": center}
+
 
 class TextureMapToCylinder(_Center, _SplitSeams, PolyDataFilter):
     """Cylindrical texture coordinates with split seams (see ``mesh.texmap.cylindrical``).
 
     Options: ``Center`` (None: bounding-box centre), ``Axis``, ``SplitSeams``.
+    Under MPI the centre and the height range v spans are those of every
+    piece together.
     """
 
     _operation = staticmethod(ops.cylindrical)
@@ -231,12 +370,27 @@ class TextureMapToCylinder(_Center, _SplitSeams, PolyDataFilter):
     def GetAxis(self):
         return self._values["axis"]
 
+    def _whole_mesh_options(self, mesh, ranks):
+        center = self._values["center"]
+        if center is None:
+            center = whole_center(mesh, ranks)
+            if center is None:
+                return {}
+
+        def extent():
+            lo, hi = _uv.axial_extent(owned_points(mesh)[0], center=center,
+                                      axis=self._values["axis"])
+            return [-lo, hi]
+
+        lo, hi = ranks.max(extent, np.full(2, -np.inf)) * [-1, 1]
+        return {"center": center, "height_range": (lo, hi)}
+
 
 class TextureMapToCube(_Center, PolyDataFilter):
     """Cube-map texture coordinates (see ``mesh.texmap.cube``).
 
     Options: ``Layout`` ("cross" or "faces"), ``Center``, ``Size`` (None:
-    from the bounding box).
+    from the bounding box, of every piece under MPI).
     """
 
     _operation = staticmethod(ops.cube)
@@ -256,11 +410,24 @@ class TextureMapToCube(_Center, PolyDataFilter):
     def GetSize(self):
         return self._values["size"]
 
+    def _whole_mesh_options(self, mesh, ranks):
+        if self._values["center"] is not None and self._values["size"] is not None:
+            return {}
+        box = whole_bounds(mesh, ranks)
+        if box is None:
+            return {}
+        center, half = _uv.cube_box(*box, center=self._values["center"],
+                                    size=self._values["size"])
+        return {"center": center, "size": 2.0 * half}
+
 
 class TextureMapToAtlas(PolyDataFilter):
     """Automatic xatlas UV atlas (see ``mesh.texmap.atlas``).
 
-    Options: ``Options``, a dict of xatlas chart and pack options.
+    Options: ``Options``, a dict of xatlas chart and pack options. xatlas
+    cuts and packs the whole surface at once, so under MPI the mesh must be
+    in one process (the others holding empty pieces): more than one piece is
+    an error.
     """
 
     _operation = staticmethod(ops.atlas)
@@ -276,8 +443,18 @@ class TextureMapToAtlas(PolyDataFilter):
     def _kwargs(self):
         return dict(self._values["options"] or {})
 
+    def _whole_mesh_options(self, mesh, ranks):
+        held = holders(mesh, ranks)
+        if held > 1:
+            raise ValueError(
+                f"the mesh is split across {held} of {ranks.size} processes, and xatlas "
+                "charts the whole surface at once; map it in one process (pvpython, or pvbatch "
+                "without mpiexec), or give this filter a mesh that one process holds"
+            )
+        return {}
 
-class ComputeTangents(PolyDataFilter):
+
+class ComputeTangents(_GhostLevel):
     """MikkTSpace tangent frames from the texture coordinates (see ``mesh.texmap.tangents``).
 
     Unlike ``vtkPolyDataTangents`` the tangents are the MikkTSpace basis that
@@ -298,6 +475,7 @@ class ComputeTangents(PolyDataFilter):
 
     _operation = staticmethod(ops.tangents)
     _options = {"split": True}
+    _ghosts_for = "frames at the points it shares with other pieces see only its side"
 
     def SetSplit(self, split):
         """Split points whose corners need different frames (mirror lines; default on)."""
@@ -347,7 +525,7 @@ class SampleTexture(_Sampling, PolyDataFilter):
         return self._values["name"]
 
 
-class ApplyNormalMap(_Sampling, PolyDataFilter):
+class ApplyNormalMap(_Sampling, _GhostLevel):
     """Point normals perturbed by a tangent-space normal map (see ``mesh.texmap.apply_normal_map``).
 
     Options: ``Texture`` (the normal map: an image file path, numpy array,
@@ -359,6 +537,7 @@ class ApplyNormalMap(_Sampling, PolyDataFilter):
     _operation = staticmethod(ops.apply_normal_map)
     _options = {"texture": None, "strength": 1.0, "convention": "opengl",
                 "method": "bilinear", "wrap": "repeat"}
+    _ghosts_for = "frames at the points it shares with other pieces see only its side"
 
     def SetStrength(self, strength):
         """Scale of the map's slopes (default 1; 0 keeps the geometric normals)."""

@@ -1,0 +1,111 @@
+"""The processes of a data-parallel VTK pipeline, as the filters reduce over them.
+
+Under MPI (``mpiexec -n N pvbatch --symmetric``, ``pvserver``) every process
+runs the same pipeline on its own piece of the mesh, and VTK's global
+controller connects them. A default that depends on the whole mesh (a centre,
+an extent, a fitted plane) is a reduction: every process computes its part
+with the core's partial functions (:func:`pvtexmap.uv.plane_moments`,
+:func:`pvtexmap.uv.axial_extent`, ...), :class:`Ranks` combines the parts, and
+the filter passes the result to :mod:`pvtexmap.ops` as an explicit option.
+
+Every process must take part in every reduction, in the same order, or the
+pipeline hangs. So a process whose part fails (bad points, an empty piece)
+still takes part, with a neutral value and a failure flag, and then every
+process raises.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.vtkCommonCore import vtkDoubleArray
+from vtkmodules.vtkParallelCore import vtkCommunicator
+
+from ..meshdata import as_polydata, bounds
+
+
+class Ranks:
+    """The processes a filter reduces its defaults over.
+
+    Parameters
+    ----------
+    controller : vtkMultiProcessController or None
+        Usually VTK's global controller. Anything with
+        ``GetNumberOfProcesses()`` and VTK's ``AllReduce(send, receive,
+        operation)`` on ``vtkDoubleArray`` serves (the tests use threads).
+    """
+
+    def __init__(self, controller):
+        self._controller = controller
+
+    @property
+    def parallel(self):
+        """Whether the mesh is split across more than one process."""
+        return self._controller is not None and self._controller.GetNumberOfProcesses() > 1
+
+    @property
+    def size(self):
+        return self._controller.GetNumberOfProcesses() if self.parallel else 1
+
+    def max(self, part, neutral):
+        """The elementwise maximum of ``part()`` over the processes (a float64 array).
+
+        ``part`` is called here, so that a ``ValueError`` or ``TypeError`` it
+        raises is raised only after this process has taken part (with
+        ``neutral``, which changes no maximum); every other process then
+        raises too.
+        """
+        return self._reduce(part, neutral, vtkCommunicator.MAX_OP)
+
+    def sum(self, part, neutral):
+        """The elementwise sum of ``part()`` over the processes, like :meth:`max`."""
+        return self._reduce(part, neutral, vtkCommunicator.SUM_OP)
+
+    def _reduce(self, part, neutral, operation):
+        error = None
+        try:
+            values = np.asarray(part(), np.float64).ravel()
+        except (ValueError, TypeError) as raised:
+            error, values = raised, np.asarray(neutral, np.float64).ravel()
+        # the last entry counts the processes that failed: its max and sum are nonzero then
+        send = numpy_to_vtk(np.append(values, float(error is not None)), deep=True)
+        receive = vtkDoubleArray()
+        receive.SetNumberOfTuples(send.GetNumberOfTuples())
+        self._controller.AllReduce(send, receive, operation)
+        total = vtk_to_numpy(receive).copy()
+        if error is not None:
+            raise error
+        if total[-1]:
+            raise ValueError("another process failed on its piece of the mesh (its error says why)")
+        return total[:-1]
+
+
+def holders(mesh, ranks):
+    """How many processes hold a piece with points."""
+    return int(ranks.sum(lambda: [mesh.GetNumberOfPoints() > 0], [0.0])[0])
+
+
+def whole_bounds(mesh, ranks):
+    """Lower and upper corners of the bounding box of every piece together, or None.
+
+    None when no process has a point. Each piece contributes VTK's bounds of
+    itself (ghost points included: they are points of the whole mesh too).
+    """
+
+    def part():
+        lo, hi = bounds(as_polydata(mesh))
+        return np.concatenate([-lo, hi])  # the minimum as a maximum: one reduction
+
+    total = ranks.max(part, np.full(6, -np.inf))
+    lo, hi = -total[:3], total[3:]
+    return (lo, hi) if (lo <= hi).all() else None
+
+
+def whole_center(mesh, ranks):
+    """Centre of the bounding box of every piece together (None when all are empty).
+
+    The same arithmetic as :meth:`pvtexmap.meshdata.Surface.bounds_center`, so
+    one process and many get the same centre to the bit.
+    """
+    box = whole_bounds(mesh, ranks)
+    return None if box is None else (box[0] + box[1]) / 2.0

@@ -1,0 +1,223 @@
+"""Meshes cut into pieces with ghost cells, as a data-parallel VTK pipeline hands them out.
+
+Shared by the tests that run in one process (tests/test_parallel.py, with
+threads standing in for MPI ranks) and the script ParaView's ``pvbatch`` runs
+under MPI (tests/paraview_pieces.py), so it imports only numpy and vtkmodules
+and works with ParaView 5.11's numpy 1.24 and VTK 9.2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
+from vtkmodules.vtkCommonCore import vtkPoints
+from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkDataSetAttributes, vtkPolyData
+from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
+from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as Pipeline
+from vtkmodules.vtkFiltersSources import vtkSphereSource
+
+from pvtexmap.names import BITANGENTS, HANDEDNESS, NORMALS, TANGENTS, TCOORDS
+
+GHOST = vtkDataSetAttributes.GhostArrayName()
+
+# the bars: the texture coordinates and tangent frames of a piece are the whole mesh's
+UV_TOL = 1e-6
+FRAME_TOL_DEG = 1e-3
+
+
+def _array(values, name):
+    array = numpy_to_vtk(np.ascontiguousarray(values), deep=True)
+    array.SetName(name)
+    return array
+
+
+def sphere(theta=40, phi=24, scale=(1.0, 1.0, 1.0), end_phi=180.0):
+    """A triangulated (part of a) sphere with point and cell ``GlobalIds`` (their indices).
+
+    The poles are on the z axis (VTK's sphere source). ``scale`` stretches it
+    along x, y, z; ``end_phi`` < 180 leaves it open around -z (its normals
+    then sum to a direction, which orients a fitted plane).
+    """
+    source = vtkSphereSource()
+    source.SetThetaResolution(theta)
+    source.SetPhiResolution(phi)
+    source.SetEndPhi(end_phi)
+    source.Update()
+    mesh = vtkPolyData()
+    mesh.DeepCopy(source.GetOutput())
+    points = vtk_to_numpy(mesh.GetPoints().GetData()) * np.asarray(scale)
+    mesh.GetPoints().SetData(_array(points, "Points"))
+    mesh.GetPointData().SetGlobalIds(_array(np.arange(mesh.GetNumberOfPoints()), "GlobalIds"))
+    mesh.GetCellData().SetGlobalIds(_array(np.arange(mesh.GetNumberOfCells()), "GlobalIds"))
+    return mesh
+
+
+def triangles(mesh):
+    return vtk_to_numpy(mesh.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+
+
+def owners(mesh, count):
+    """The piece of each cell: slices around the y axis (the first cut on the u wrap, +x)."""
+    points = vtk_to_numpy(mesh.GetPoints().GetData())
+    centre = points[triangles(mesh)].mean(axis=1)
+    angle = np.arctan2(centre[:, 2], centre[:, 0]) % (2 * np.pi)
+    return np.minimum((angle / (2 * np.pi) * count).astype(int), count - 1)
+
+
+def cut(mesh, index, count, ghost_levels=0):
+    """Piece ``index`` of ``count``, with ``ghost_levels`` layers of ghost cells.
+
+    Layer k holds the cells that share a point with layer k - 1 (layer 0 is
+    the piece's own cells), as VTK's ghost cells generator builds them. Ghost
+    cells are marked ``DUPLICATECELL``; a point is the piece's own when the
+    lowest piece among the cells using it is this one, else it is marked
+    ``DUPLICATEPOINT``, so every point is owned exactly once. Point and cell
+    data come along (the global ids with them).
+    """
+    tri = triangles(mesh)
+    owner = owners(mesh, count)
+    level = np.where(owner == index, 0, -1)
+    for k in range(1, ghost_levels + 1):
+        reached = np.zeros(mesh.GetNumberOfPoints(), bool)
+        reached[tri[level >= 0]] = True
+        level[(level < 0) & reached[tri].any(axis=1)] = k
+    cells = np.flatnonzero(level >= 0)
+    point_owner = np.full(mesh.GetNumberOfPoints(), count)
+    np.minimum.at(point_owner, tri.ravel(), np.repeat(owner, 3))
+    points = np.unique(tri[cells])
+    new_id = np.full(mesh.GetNumberOfPoints(), -1)
+    new_id[points] = np.arange(points.size)
+
+    piece = vtkPolyData()
+    vtk_points = vtkPoints()
+    vtk_points.SetData(_array(vtk_to_numpy(mesh.GetPoints().GetData())[points], "Points"))
+    piece.SetPoints(vtk_points)
+    polys = vtkCellArray()
+    polys.SetData(_array(np.arange(0, 3 * cells.size + 1, 3), "offsets"),
+                  _array(new_id[tri[cells]].ravel(), "connectivity"))
+    piece.SetPolys(polys)
+    for source, target, rows in ((mesh.GetPointData(), piece.GetPointData(), points),
+                                 (mesh.GetCellData(), piece.GetCellData(), cells)):
+        for i in range(source.GetNumberOfArrays()):
+            array = source.GetArray(i)
+            target.AddArray(_array(vtk_to_numpy(array)[rows], array.GetName()))
+        for role in range(vtkDataSetAttributes.NUM_ATTRIBUTES):
+            active = source.GetAbstractAttribute(role)
+            if active is not None:
+                target.SetActiveAttribute(active.GetName(), role)
+    if ghost_levels:
+        piece.GetCellData().AddArray(_array(
+            np.where(level[cells] > 0, vtkDataSetAttributes.DUPLICATECELL, 0).astype(np.uint8),
+            GHOST))
+        piece.GetPointData().AddArray(_array(
+            np.where(point_owner[points] != index, vtkDataSetAttributes.DUPLICATEPOINT,
+                     0).astype(np.uint8), GHOST))
+    return piece
+
+
+class PieceSource(VTKPythonAlgorithmBase):
+    """A source that answers piece and ghost-level requests with :func:`cut` of a mesh.
+
+    ``ghosts=False`` makes one that answers piece requests only.
+    """
+
+    def __init__(self, mesh, ghosts=True):
+        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkPolyData")
+        self.mesh = mesh
+        self.ghosts = ghosts
+        self.requests = []  # (piece, pieces, ghost levels) it was asked for
+
+    def RequestInformation(self, request, inInfo, outInfo):
+        outInfo.GetInformationObject(0).Set(vtkAlgorithm.CAN_HANDLE_PIECE_REQUEST(), 1)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        info = outInfo.GetInformationObject(0)
+        asked = (info.Get(Pipeline.UPDATE_PIECE_NUMBER()),
+                 info.Get(Pipeline.UPDATE_NUMBER_OF_PIECES()),
+                 info.Get(Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS()))
+        self.requests.append(asked)
+        vtkPolyData.GetData(outInfo).ShallowCopy(cut(self.mesh, *asked[:2],
+                                                     asked[2] if self.ghosts else 0))
+        return 1
+
+
+class FirstPieceSource(VTKPythonAlgorithmBase):
+    """A serial reader: the whole mesh as piece 0, every other piece empty."""
+
+    def __init__(self, mesh):
+        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkPolyData")
+        self.mesh = mesh
+
+    def RequestData(self, request, inInfo, outInfo):
+        if outInfo.GetInformationObject(0).Get(Pipeline.UPDATE_PIECE_NUMBER()) == 0:
+            vtkPolyData.GetData(outInfo).ShallowCopy(self.mesh)
+        return 1
+
+
+# --- comparing pieces with the whole mesh -------------------------------------------------
+
+
+def corners(piece):
+    """Global cell ids of a piece's own (not ghost) triangles, and their corners' values.
+
+    Returns
+    -------
+    ids : (M,) int array
+    values : dict
+        Name -> (M, 3, ...) array of the point arrays pvtexmap writes, per corner.
+    """
+    cell_data = piece.GetCellData()
+    ids = vtk_to_numpy(cell_data.GetGlobalIds())
+    ghost = cell_data.GetArray(GHOST)
+    own = np.ones(ids.size, bool) if ghost is None else vtk_to_numpy(ghost) == 0
+    tri = triangles(piece)[own]
+    values = {}
+    for name in (TCOORDS, TANGENTS, BITANGENTS, HANDEDNESS, NORMALS):
+        array = piece.GetPointData().GetArray(name)
+        if array is not None:
+            values[name] = vtk_to_numpy(array)[tri]
+    return ids[own], values
+
+
+def angle_deg(a, b):
+    """Angles between vectors, in float64 (arccos of a float32 dot is 0.02 deg off at 0)."""
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    return np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), (a * b).sum(axis=-1)))
+
+
+def differences(parts, whole):
+    """How far the pieces' corners are from the whole mesh's, by global cell id.
+
+    ``parts`` are the :func:`corners` of every piece, ``whole`` those of the
+    whole mesh. Returns name -> the largest difference: absolute for texture
+    coordinates, in degrees for vectors, the number of corners that differ
+    for the handedness.
+    """
+    ids = np.concatenate([part[0] for part in parts])
+    order = np.argsort(whole[0])[np.searchsorted(np.sort(whole[0]), ids)]
+    assert (whole[0][order] == ids).all()
+    found = {}
+    for name, want in whole[1].items():
+        got = np.concatenate([part[1][name] for part in parts])
+        want = want[order]
+        if name == TCOORDS:
+            found[name] = float(np.abs(got.astype(np.float64) - want).max())
+        elif name == HANDEDNESS:
+            found[name] = int((got != want).sum())
+        else:
+            found[name] = float(angle_deg(got, want).max())
+    return found
+
+
+def assert_pieces_equal_whole(parts, whole, n_cells):
+    """Every cell once over the pieces, each corner as the whole mesh has it (the bars)."""
+    ids = np.concatenate([part[0] for part in parts])
+    np.testing.assert_array_equal(np.sort(ids), np.arange(n_cells))  # every cell once
+    assert all(part[1].keys() == whole[1].keys() for part in parts)
+    found = differences(parts, whole)
+    for name, difference in found.items():
+        limit = {TCOORDS: UV_TOL, HANDEDNESS: 0}.get(name, FRAME_TOL_DEG)
+        assert difference <= limit, (name, difference)
+    return found

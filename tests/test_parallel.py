@@ -1,0 +1,462 @@
+"""The filters on a mesh split into pieces, with threads standing in for MPI ranks.
+
+Each "rank" is a thread running its own pipeline on its piece
+(tests/pieces.py cuts them, ghost cells included), and a controller whose
+``AllReduce`` meets the other threads at a barrier: the reductions, ghost
+levels, empty pieces and errors of a real data-parallel run, without MPI or
+ParaView (tests/test_paraview.py runs the same under ``mpiexec pvbatch``).
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+import pyvista as pv
+from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, PieceSource,
+                    assert_pieces_equal_whole, corners, cut, differences, sphere,
+                    triangles)
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkDoubleArray, vtkObject
+from vtkmodules.vtkParallelCore import vtkCommunicator
+
+from pvtexmap import filters, meshdata, ops
+from pvtexmap.filters._parallel import Ranks
+from pvtexmap.names import BITANGENTS, HANDEDNESS, ORIGINAL_IDS, TANGENTS, TCOORDS
+from pvtexmap.textures import bumps_normal_map
+
+TIMEOUT = 60  # seconds a thread waits for the others: a missed reduction fails, never hangs
+
+
+
+class ThreadController:
+    """A controller for one of ``size`` threads: VTK's AllReduce on vtkDoubleArray."""
+
+    def __init__(self, shared, rank):
+        self._shared, self._rank = shared, rank
+
+    def GetNumberOfProcesses(self):
+        return self._shared["size"]
+
+    def GetLocalProcessId(self):
+        return self._rank
+
+    def AllReduce(self, send, receive, operation):
+        slots, barrier = self._shared["slots"], self._shared["barrier"]
+        slots[self._rank] = vtk_to_numpy(send).copy()
+        barrier.wait(TIMEOUT)
+        combine = {vtkCommunicator.MAX_OP: np.max, vtkCommunicator.SUM_OP: np.sum}[operation]
+        total = combine(np.stack(slots), axis=0)
+        barrier.wait(TIMEOUT)  # everyone has read the slots before the next round fills them
+        receive.SetNumberOfTuples(total.size)
+        vtk_to_numpy(receive)[:] = total
+        self._shared["rounds"][self._rank] += 1
+        return 1
+
+
+def run_ranks(size, work):
+    """Run ``work(rank, controller)`` in ``size`` threads; their results, in rank order."""
+    shared = {"size": size, "slots": [None] * size, "barrier": threading.Barrier(size),
+              "rounds": [0] * size}
+    results, errors = [None] * size, []
+
+    def run(rank):
+        try:
+            results[rank] = work(rank, ThreadController(shared, rank))
+        except BaseException as error:  # noqa: BLE001 (re-raised below, in the test's thread)
+            errors.append(error)
+            shared["barrier"].abort()
+
+    threads = [threading.Thread(target=run, args=(rank,)) for rank in range(size)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    if errors:
+        raise errors[0]
+    assert len(set(shared["rounds"])) == 1, f"ranks reduced unequally often: {shared['rounds']}"
+    return results
+
+
+def pipeline(source, stages, controller):
+    """``source`` -> the filters of ``stages`` ((class, {setter: value}) pairs); the last one."""
+    upstream = source
+    for cls, settings in stages:
+        alg = cls()
+        alg.SetController(controller)
+        for setter, value in settings.items():
+            getattr(alg, setter)(value)
+        alg.SetInputConnection(upstream.GetOutputPort())
+        upstream = alg
+    return upstream
+
+
+def run_split(mesh, stages, size=2, ghost_levels=0):
+    """The output pieces of ``stages`` on ``mesh`` cut in ``size`` (plus the sources)."""
+
+    def work(rank, controller):
+        source = PieceSource(mesh)
+        last = pipeline(source, stages, controller)
+        last.UpdatePiece(rank, size, ghost_levels)
+        out = last.GetOutputDataObject(0)
+        copy = type(out)()
+        copy.ShallowCopy(out)
+        return copy, source.requests
+
+    return run_ranks(size, work)
+
+
+def run_whole(mesh, stages):
+    last = pipeline(FirstPieceSource(mesh), stages, None)
+    last.Update()
+    return last.GetOutputDataObject(0)
+
+
+# --- the bars: a split mesh gets what the whole mesh gets ---------------------------------
+
+
+MAPPINGS = {
+    "spherical": (sphere(), filters.TextureMapToSphere),
+    "cylindrical": (sphere(), filters.TextureMapToCylinder),
+    # a cap flattened along its axis: the fitted normal is that axis, and the normals
+    # sum along it (on a closed surface they cancel, and rounding picks the side)
+    "planar": (sphere(end_phi=110, scale=(2.0, 1.5, 1.0)), filters.TextureMapToPlane),
+    "cube": (sphere(scale=(1.0, 1.5, 0.8)), filters.TextureMapToCube),
+}
+
+
+@pytest.mark.parametrize("size", [2, 3])
+@pytest.mark.parametrize("name", list(MAPPINGS))
+def test_pieces_get_the_mapping_and_frames_of_the_whole(name, size):
+    mesh, mapping = MAPPINGS[name]
+    stages = [(mapping, {}), (filters.ComputeTangents, {})]
+    outputs = run_split(mesh, stages, size)
+    whole = run_whole(mesh, stages)
+    assert_pieces_equal_whole([corners(out) for out, _ in outputs], corners(whole),
+                              mesh.GetNumberOfCells())
+    for rank, (out, requests) in enumerate(outputs):
+        # the tangents asked for a ghost level and dropped it again (the plane's fit
+        # needs one too, to count shared points once: the same one)
+        assert requests == [(rank, size, 1)]
+        assert not (vtk_to_numpy(out.GetCellData().GetArray("vtkGhostType")) != 0).any()
+
+
+def test_without_reductions_the_pieces_would_differ():
+    # the test above can fail: each piece's own bounding-box centre gives other coordinates
+    mesh, _ = MAPPINGS["spherical"]
+    piece = cut(mesh, 0, 2)
+    own = pv.wrap(ops.spherical(piece))
+    whole = pv.wrap(ops.spherical(mesh))
+    ids = own.point_data["GlobalIds"] if "GlobalIds" in own.point_data else None
+    assert ids is None  # split points carry no global ids
+    piece_tcoords = own.active_texture_coordinates[own.regular_faces]
+    cells = vtk_to_numpy(piece.GetCellData().GetGlobalIds())
+    whole_tcoords = whole.active_texture_coordinates[whole.regular_faces][cells]
+    assert np.abs(piece_tcoords - whole_tcoords).max() > 0.01
+
+
+def test_mapping_alone_and_normal_map(tmp_path):
+    from PIL import Image
+
+    path = tmp_path / "bumps.png"
+    Image.fromarray(bumps_normal_map(64, 32, bumps=4)).save(path)
+    mesh = sphere()
+    for stages in ([(filters.TextureMapToSphere, {})],
+                   [(filters.TextureMapToSphere, {}),
+                    (filters.ApplyNormalMap, {"SetTexture": str(path), "SetStrength": 2.0})]):
+        outputs = run_split(mesh, stages)
+        assert_pieces_equal_whole([corners(out) for out, _ in outputs],
+                                  corners(run_whole(mesh, stages)), mesh.GetNumberOfCells())
+
+
+def test_a_ghost_level_asked_for_downstream_is_kept():
+    mesh, mapping = MAPPINGS["spherical"]
+    stages = [(mapping, {}), (filters.ComputeTangents, {})]
+    outputs = run_split(mesh, stages, ghost_levels=1)
+    whole = run_whole(mesh, stages)
+    for rank, (out, requests) in enumerate(outputs):
+        assert requests == [(rank, 2, 2)]
+        expected = cut(mesh, rank, 2, ghost_levels=1)  # the cells of the piece and one layer
+        np.testing.assert_array_equal(vtk_to_numpy(out.GetCellData().GetGlobalIds()),
+                                      vtk_to_numpy(expected.GetCellData().GetGlobalIds()))
+        np.testing.assert_array_equal(
+            vtk_to_numpy(out.GetCellData().GetArray("vtkGhostType")),
+            vtk_to_numpy(expected.GetCellData().GetArray("vtkGhostType")))
+    # the kept ghost cells have the whole mesh's frames too (their points saw level 2)
+    for out, _ in outputs:
+        out.GetCellData().RemoveArray("vtkGhostType")  # so corners() takes them too
+    found = differences([corners(out) for out, _ in outputs], corners(whole))
+    assert found[TANGENTS] < FRAME_TOL_DEG and found[BITANGENTS] < FRAME_TOL_DEG
+    assert found[TCOORDS] <= UV_TOL and found[HANDEDNESS] == 0
+
+
+# --- empty pieces, errors, the atlas -----------------------------------------------------
+
+
+@pytest.mark.parametrize("name", list(MAPPINGS))
+def test_an_empty_piece_passes_through_and_still_reduces(name):
+    mesh, mapping = MAPPINGS[name]
+    stages = [(mapping, {}), (filters.ComputeTangents, {})]
+
+    def work(rank, controller):
+        last = pipeline(FirstPieceSource(mesh), stages, controller)
+        last.UpdatePiece(rank, 2, 0)
+        out = last.GetOutputDataObject(0)
+        return out.GetNumberOfPoints(), corners(out) if out.GetNumberOfPoints() else None
+
+    (n0, held), (n1, nothing) = run_ranks(2, work)
+    assert n0 > 0 and n1 == 0 and nothing is None
+    assert_pieces_equal_whole([held], corners(run_whole(mesh, stages)), mesh.GetNumberOfCells())
+
+
+def test_empty_input_in_one_process_is_an_empty_output():
+    from vtkmodules.vtkCommonDataModel import vtkPolyData
+
+    for cls in (filters.TextureMapToSphere, filters.ComputeTangents):
+        alg = cls()
+        alg.SetInputData(vtkPolyData())
+        alg.Update()
+        assert alg.GetOutput().GetNumberOfPoints() == 0
+
+
+def _errors(alg):
+    messages = []
+
+    @calldata_type(VTK_STRING)
+    def on_error(obj, event, message):
+        messages.append(message)
+
+    alg.AddObserver(vtkCommand.ErrorEvent, on_error)
+    return messages
+
+
+def test_an_error_on_one_rank_is_an_error_on_every_rank():
+    mesh = sphere()
+
+    def work(rank, controller):
+        piece = cut(mesh, rank, 2)
+        if rank == 1:
+            vtk_to_numpy(piece.GetPoints().GetData())[0] = np.nan
+        alg = filters.TextureMapToCylinder()
+        alg.SetController(controller)
+        alg.SetInputData(piece)
+        messages = _errors(alg)
+        vtkObject.GlobalWarningDisplayOff()
+        try:
+            alg.Update()
+        finally:
+            vtkObject.GlobalWarningDisplayOn()
+        return messages, alg.GetOutput().GetNumberOfPoints()
+
+    (messages0, n0), (messages1, n1) = run_ranks(2, work)
+    assert n0 == n1 == 0
+    assert messages0 == ["TextureMapToCylinder: another process failed on its piece of the mesh "
+                         "(its error says why)"]
+    assert len(messages1) == 1 and "NaN" in messages1[0]
+
+
+def test_atlas_refuses_a_split_mesh_and_maps_one_held_by_one_process():
+    mesh = sphere(theta=12, phi=8)
+
+    def work(rank, controller, source):
+        alg = pipeline(source(mesh), [(filters.TextureMapToAtlas, {})], controller)
+        messages = _errors(alg)
+        vtkObject.GlobalWarningDisplayOff()
+        try:
+            alg.UpdatePiece(rank, 2, 0)
+        finally:
+            vtkObject.GlobalWarningDisplayOn()
+        return messages, alg.GetOutputDataObject(0).GetNumberOfPoints()
+
+    split = run_ranks(2, lambda rank, c: work(rank, c, PieceSource))
+    for messages, n_points in split:
+        assert n_points == 0
+        assert len(messages) == 1 and "split across 2 of 2 processes" in messages[0]
+    held = run_ranks(2, lambda rank, c: work(rank, c, FirstPieceSource))
+    assert held[0][0] == held[1][0] == []
+    assert held[0][1] == pv.wrap(mesh).texmap.atlas().n_points and held[1][1] == 0
+
+
+def test_a_piece_without_ghost_cells_is_warned_about():
+    mapped = pv.wrap(sphere()).texmap.spherical()
+
+    def work(rank, controller, source):
+        alg = pipeline(source, [(filters.ComputeTangents, {})], controller)
+        warnings = []
+
+        @calldata_type(VTK_STRING)
+        def on_warning(obj, event, message):
+            warnings.append(message)
+
+        alg.AddObserver(vtkCommand.WarningEvent, on_warning)
+        vtkObject.GlobalWarningDisplayOff()
+        try:
+            alg.UpdatePiece(rank, 2, 0)
+        finally:
+            vtkObject.GlobalWarningDisplayOn()
+        return warnings
+
+    warned = run_ranks(2, lambda rank, c: work(rank, c, PieceSource(mapped, ghosts=False)))
+    for rank, warnings in enumerate(warned):
+        assert len(warnings) == 1 and f"piece {rank} of 2 came without ghost cells" in warnings[0]
+    # the whole mesh in one process, the other empty: nobody to share points with
+    assert run_ranks(2, lambda rank, c: work(rank, c, FirstPieceSource(mapped))) == [[], []]
+
+
+# --- the core's partial results add up to the whole's ------------------------------------
+
+
+def _halves(points):
+    return points[points[:, 0] < 0.1], points[points[:, 0] >= 0.1]
+
+
+def test_plane_moments_of_pieces_sum_to_the_whole():
+    from pvtexmap import uv
+
+    rng = np.random.default_rng(7)
+    points = rng.normal(size=(500, 3)) * [3.0, 2.0, 0.1] + [10.0, -4.0, 2.0]
+    normals = np.tile([0.0, 0.2, 1.0], (500, 1))
+    shift = points.mean(axis=0) + 0.3  # any common point
+    whole = uv.plane_moments(points, shift=shift, normals=normals)
+    low, high = points[:, 0] < 10.0, points[:, 0] >= 10.0
+    parts = [uv.plane_moments(points[m], shift=shift, normals=normals[m]) for m in (low, high)]
+    np.testing.assert_allclose(parts[0] + parts[1], whole, rtol=1e-12)
+    assert uv.plane_moments(np.zeros((0, 3)), shift=shift).tolist() == [0.0] * 13
+    axes = uv.fit_plane(parts[0] + parts[1])
+    extent = np.max([uv.plane_extent(points[m], origin=shift, axes=axes) * [-1, 1, -1, 1]
+                     for m in (low, high)], axis=0) * [-1, 1, -1, 1]
+    origin, point_u, point_v = uv.plane_points(shift, axes, extent)
+    given = uv.planar_uv(points, origin=origin, point_u=point_u, point_v=point_v)
+    np.testing.assert_allclose(given, uv.planar_uv(points, normals=normals), atol=1e-6)
+    with pytest.raises(ValueError, match="no points"):
+        uv.fit_plane(np.zeros(13))
+
+
+def test_axial_extent_of_pieces_is_the_height_range_of_the_whole():
+    from pvtexmap import uv
+
+    points = np.random.default_rng(3).normal(size=(300, 3))
+    center, axis = np.array([0.1, 0.0, -0.2]), (0.3, 1.0, 0.2)
+    los, his = zip(*(uv.axial_extent(half, center=center, axis=axis)
+                     for half in _halves(points)))
+    whole, _ = uv.cylindrical_uv(points, center=center, axis=axis)
+    split, _ = uv.cylindrical_uv(points, center=center, axis=axis,
+                                 height_range=(min(los), max(his)))
+    np.testing.assert_array_equal(split, whole)  # to the bit
+    assert uv.axial_extent(np.zeros((0, 3)), center=center) == (np.inf, -np.inf)
+    with pytest.raises(ValueError, match="no extent"):
+        uv.cylindrical_uv(points, center=center, height_range=(np.inf, -np.inf))
+
+
+def test_cube_box_of_the_whole_bounds_is_the_cube_of_the_whole():
+    from pvtexmap import uv
+
+    points = np.random.default_rng(5).normal(size=(200, 3)) * [1.0, 3.0, 0.5]
+    triangles = np.arange(198).reshape(-1, 3)
+    lows, highs = zip(*((half.min(axis=0), half.max(axis=0)) for half in _halves(points)))
+    center, half = uv.cube_box(np.min(lows, axis=0), np.max(highs, axis=0))
+    np.testing.assert_array_equal(uv.cube_uv(points, triangles, center=center, size=2 * half),
+                                  uv.cube_uv(points, triangles))
+
+
+# --- the reductions ------------------------------------------------------------------------
+
+
+def test_ranks_reduce_and_fail_together():
+    def work(rank, controller):
+        ranks = Ranks(controller)
+        assert ranks.parallel and ranks.size == 3
+        total = ranks.sum(lambda: [rank, 1.0], [0.0, 0.0])
+        top = ranks.max(lambda: [-rank, rank], [-np.inf, -np.inf])
+
+        def fails_on_rank_2():
+            if rank == 2:
+                raise TypeError("rank 2 has a bad piece")
+            return [1.0]
+
+        try:
+            ranks.max(fails_on_rank_2, [-np.inf])
+        except (TypeError, ValueError) as error:
+            return total.tolist(), top.tolist(), f"{type(error).__name__}: {error}"
+
+    results = run_ranks(3, work)
+    for total, top, error in results:
+        assert total == [3.0, 3.0] and top == [0.0, 2.0]
+    assert results[2][2] == "TypeError: rank 2 has a bad piece"
+    assert results[0][2] == results[1][2] == (
+        "ValueError: another process failed on its piece of the mesh (its error says why)")
+
+
+def test_one_process_reduces_nothing():
+    from vtkmodules.vtkParallelCore import vtkDummyController
+
+    assert not Ranks(None).parallel
+    assert not Ranks(vtkDummyController()).parallel
+
+
+def test_a_real_controller_reduces_vtk_arrays():
+    from vtkmodules.vtkParallelCore import vtkDummyController
+
+    controller = vtkDummyController()  # one process: AllReduce is a copy
+    send, receive = numpy_to_vtk(np.array([1.0, 2.0]), deep=True), vtkDoubleArray()
+    receive.SetNumberOfTuples(2)
+    controller.AllReduce(send, receive, vtkCommunicator.MAX_OP)
+    assert vtk_to_numpy(receive).tolist() == [1.0, 2.0]
+
+
+# --- ghost cells and global ids at the data boundary ----------------------------------------
+
+
+def test_drop_ghost_cells_keeps_the_levels_asked_for():
+    mesh = sphere()
+    two = cut(mesh, 1, 3, ghost_levels=2)
+    two.GetPointData().AddArray(numpy_to_vtk(np.arange(two.GetNumberOfPoints()) * 2.0))
+    for keep in (0, 1, 2):
+        got = meshdata.drop_ghost_cells(two, keep)
+        want = cut(mesh, 1, 3, ghost_levels=keep)
+        for data in ("GetCellData", "GetPointData"):
+            np.testing.assert_array_equal(
+                vtk_to_numpy(getattr(got, data)().GetGlobalIds()),
+                vtk_to_numpy(getattr(want, data)().GetGlobalIds()))
+        np.testing.assert_array_equal(vtk_to_numpy(got.GetPoints().GetData()),
+                                      vtk_to_numpy(want.GetPoints().GetData()))
+        np.testing.assert_array_equal(triangles(got), triangles(want))
+    assert meshdata.drop_ghost_cells(two, 2) is two  # nothing beyond: the piece itself
+
+
+def test_drop_ghost_cells_keeps_unused_points_verts_and_lines():
+    mesh = pv.PolyData(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [5, 5, 5]]),
+                       faces=[3, 0, 1, 2, 3, 1, 3, 2], verts=[1, 0], lines=[2, 0, 3])
+    mesh.cell_data["vtkGhostType"] = np.array([0, 1, 0, 1], np.uint8)  # a line and a face
+    mesh.point_data["x"] = np.arange(5.0)
+    out = pv.wrap(meshdata.drop_ghost_cells(mesh))
+    assert out.n_verts == 1 and out.n_lines == 0 and out.n_faces == 1
+    np.testing.assert_array_equal(out.point_data["x"], [0.0, 1.0, 2.0, 4.0])  # 3 went
+    np.testing.assert_array_equal(out.regular_faces, [[0, 1, 2]])
+    np.testing.assert_array_equal(out.cell_data["vtkGhostType"], [0, 0])
+
+
+def test_split_points_get_no_duplicate_global_ids():
+    mesh = sphere()
+    out = pv.wrap(ops.spherical(mesh))
+    assert out.n_points > mesh.GetNumberOfPoints()
+    assert out.GetPointData().GetGlobalIds() is None
+    np.testing.assert_array_equal(out.point_data[ORIGINAL_IDS][out.regular_faces],
+                                  triangles(mesh))
+    # cells keep theirs (one output cell per input cell), and unsplit points too
+    np.testing.assert_array_equal(vtk_to_numpy(out.GetCellData().GetGlobalIds()),
+                                  np.arange(mesh.GetNumberOfCells()))
+    kept = pv.wrap(ops.spherical(mesh, split_seams=False))
+    np.testing.assert_array_equal(vtk_to_numpy(kept.GetPointData().GetGlobalIds()),
+                                  np.arange(mesh.GetNumberOfPoints()))
+
+
+def test_triangulated_polygons_get_no_duplicate_cell_global_ids():
+    plane = pv.Plane(i_resolution=2, j_resolution=2)
+    plane.cell_data["GlobalIds"] = np.arange(plane.n_cells)
+    plane.GetCellData().SetActiveGlobalIds("GlobalIds")
+    out = pv.wrap(ops.planar(plane))
+    assert out.n_cells == 2 * plane.n_cells
+    assert out.GetCellData().GetGlobalIds() is None
