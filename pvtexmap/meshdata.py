@@ -2,8 +2,10 @@
 
 It turns a ``vtkPolyData`` into numpy arrays (:class:`Surface`) and arrays back
 into a new ``vtkPolyData`` (:meth:`Surface.output`). When points are split it
-carries every point-data array over to the copies and records
-``vtkOriginalPointIds``; cell data, verts and lines pass through. The input is
+carries every point-data array over to the copies (but the global ids) and
+records ``vtkOriginalPointIds``; cell data, verts and lines pass through. The
+pieces of a mesh split across processes have helpers of their own (bounds,
+owned points, dropping ghost layers). The input is
 never modified. Only numpy and vtkmodules are imported here (no pyvista), so
 the VTK filters work in ParaView's Python too. Images have a boundary of their
 own, :mod:`pvtexmap.imagedata`.
@@ -88,21 +90,20 @@ def _cells(triangles):
     return cells
 
 
-def _take(attributes, rows, n_keep):
+def _take(attributes, rows, n_keep, *, global_ids=True):
     """New attributes: the first ``n_keep`` rows as they are, then ``rows``.
 
-    When that repeats a row, the active global ids are left out (VTK's rule
-    for filters that make new points or cells): a global id names one point or
-    cell, and ParaView's ghost and merge filters would weld split seams back
-    together through repeated ones.
+    ``global_ids=False`` leaves the active global ids out, for rows that may
+    repeat (VTK's rule for filters that make new points or cells): a global id
+    names one point or cell, and ParaView's ghost and merge filters would weld
+    split seams back together through repeated ones.
     """
     rows = np.asarray(rows, np.int64)
-    repeats = rows.size > 0 and (rows.min() < n_keep or np.unique(rows).size < rows.size)
-    global_ids = attributes.GetGlobalIds() if repeats else None
+    left_out = None if global_ids else attributes.GetGlobalIds()
     out = vtkDataSetAttributes.SafeDownCast(attributes.NewInstance())
     for i in range(attributes.GetNumberOfArrays()):
         arr = attributes.GetAbstractArray(i)
-        if global_ids is not None and arr is global_ids:
+        if left_out is not None and arr is left_out:
             continue
         np_arr = vtk_to_numpy(arr) if arr.IsNumeric() else None
         if np_arr is not None and np_arr.shape[0] == n_keep:
@@ -254,7 +255,9 @@ class Surface:
             New connectivity (after a split); the surface's own by default.
         source : (S,) int array, optional
             Source ids of the appended points. Giving it (even empty) records
-            ``vtkOriginalPointIds``.
+            ``vtkOriginalPointIds`` and leaves the point ``GlobalIds`` out (a
+            global id names one point). Triangulated polygons leave the cell
+            ``GlobalIds`` out likewise.
         arrays : iterable of (name, (N + S, ...) array, role)
             New point arrays; role is None, ``"tcoords"``, ``"normals"``,
             ``"tangents"`` or ``"scalars"`` (the array becomes the active one
@@ -277,7 +280,7 @@ class Surface:
             out.GetCellData().ShallowCopy(mesh.GetCellData())
         else:
             out.GetCellData().ShallowCopy(
-                _take(mesh.GetCellData(), self._cell_rows, self._n_other)
+                _take(mesh.GetCellData(), self._cell_rows, self._n_other, global_ids=False)
             )
         if source is None:
             out.SetPoints(mesh.GetPoints())
@@ -287,7 +290,8 @@ class Surface:
             points = vtkPoints()
             points.SetData(_to_vtk(extend_rows(self.points, source), "Points"))
             out.SetPoints(points)
-            out.GetPointData().ShallowCopy(_take(mesh.GetPointData(), source, self.n_points))
+            out.GetPointData().ShallowCopy(
+                _take(mesh.GetPointData(), source, self.n_points, global_ids=False))
             if out.GetPointData().GetAbstractArray(ORIGINAL_IDS) is None:
                 ids = np.empty(self.n_points + source.size, np.int64)
                 _kernels.fill_range(ids[: self.n_points], 1)

@@ -17,7 +17,7 @@ from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as Pipeline
 from vtkmodules.vtkFiltersSources import vtkSphereSource
 
-from pvtexmap.names import BITANGENTS, HANDEDNESS, NORMALS, TANGENTS, TCOORDS
+from pvtexmap.names import BITANGENTS, HANDEDNESS, NORMALS, TANGENTS, TCOORDS, TEXTURE_COLORS
 
 GHOST = vtkDataSetAttributes.GhostArrayName()
 
@@ -51,6 +51,48 @@ def sphere(theta=40, phi=24, scale=(1.0, 1.0, 1.0), end_phi=180.0):
     mesh.GetPointData().SetGlobalIds(_array(np.arange(mesh.GetNumberOfPoints()), "GlobalIds"))
     mesh.GetCellData().SetGlobalIds(_array(np.arange(mesh.GetNumberOfCells()), "GlobalIds"))
     return mesh
+
+
+def meshes():
+    """The test meshes: a sphere, a cap (for planar mapping) and an ellipsoid (for the cube).
+
+    The cap is flattened along its axis, so the fitted plane's normal is that
+    axis, along which the normals sum (on a closed surface they cancel, and
+    rounding would pick the side). Stretched by powers of two only: VTK 9.2's
+    ghost cells generator misses most shared points of a sphere scaled by 0.8
+    or 1.5.
+    """
+    return {"sphere": sphere(), "cap": sphere(end_phi=110, scale=(2.0, 1.0, 0.5)),
+            "ellipsoid": sphere(scale=(1.0, 2.0, 0.5))}
+
+
+def cases():
+    """What the pvbatch runs check: name -> (mesh of :func:`meshes`, filters in a row).
+
+    Each filter with its defaults (a texture where it needs one).
+    """
+    from pvtexmap import filters
+
+    return {
+        "spherical": ("sphere", [filters.TextureMapToSphere, filters.ComputeTangents]),
+        "cylindrical": ("sphere", [filters.TextureMapToCylinder, filters.ComputeTangents]),
+        "planar": ("cap", [filters.TextureMapToPlane, filters.ComputeTangents]),
+        "cube": ("ellipsoid", [filters.TextureMapToCube, filters.ComputeTangents]),
+        "normal_map": ("sphere", [filters.TextureMapToSphere, filters.ApplyNormalMap]),
+        "sample": ("sphere", [filters.TextureMapToCylinder, filters.SampleTexture]),
+    }
+
+
+def run_filters(source, stages, texture):
+    """``source`` -> each filter class of ``stages`` (given ``texture`` where it takes one)."""
+    upstream = source
+    for cls in stages:
+        alg = cls()
+        if hasattr(alg, "SetTexture"):
+            alg.SetTexture(texture)
+        alg.SetInputConnection(upstream.GetOutputPort())
+        upstream = alg
+    return upstream
 
 
 def triangles(mesh):
@@ -174,7 +216,7 @@ def corners(piece):
     own = np.ones(ids.size, bool) if ghost is None else vtk_to_numpy(ghost) == 0
     tri = triangles(piece)[own]
     values = {}
-    for name in (TCOORDS, TANGENTS, BITANGENTS, HANDEDNESS, NORMALS):
+    for name in (TCOORDS, TANGENTS, BITANGENTS, HANDEDNESS, NORMALS, TEXTURE_COLORS):
         array = piece.GetPointData().GetArray(name)
         if array is not None:
             values[name] = vtk_to_numpy(array)[tri]
@@ -192,8 +234,8 @@ def differences(parts, whole):
 
     ``parts`` are the :func:`corners` of every piece, ``whole`` those of the
     whole mesh. Returns name -> the largest difference: absolute for texture
-    coordinates, in degrees for vectors, the number of corners that differ
-    for the handedness.
+    coordinates and colours, in degrees for vectors, the number of corners
+    that differ for the handedness.
     """
     ids = np.concatenate([part[0] for part in parts])
     order = np.argsort(whole[0])[np.searchsorted(np.sort(whole[0]), ids)]
@@ -202,7 +244,7 @@ def differences(parts, whole):
     for name, want in whole[1].items():
         got = np.concatenate([part[1][name] for part in parts])
         want = want[order]
-        if name == TCOORDS:
+        if name in (TCOORDS, TEXTURE_COLORS):
             found[name] = float(np.abs(got.astype(np.float64) - want).max())
         elif name == HANDEDNESS:
             found[name] = int((got != want).sum())
@@ -218,6 +260,6 @@ def assert_pieces_equal_whole(parts, whole, n_cells):
     assert all(part[1].keys() == whole[1].keys() for part in parts)
     found = differences(parts, whole)
     for name, difference in found.items():
-        limit = {TCOORDS: UV_TOL, HANDEDNESS: 0}.get(name, FRAME_TOL_DEG)
+        limit = {TCOORDS: UV_TOL, HANDEDNESS: 0, TEXTURE_COLORS: 0}.get(name, FRAME_TOL_DEG)
         assert difference <= limit, (name, difference)
     return found

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 import pyvista as pv
 from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, PieceSource,
-                    assert_pieces_equal_whole, corners, cut, differences, sphere,
-                    triangles)
+                    assert_pieces_equal_whole, corners, cut, differences, meshes,
+                    sphere, triangles)
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkDoubleArray, vtkObject
@@ -117,13 +117,12 @@ def run_whole(mesh, stages):
 # --- the bars: a split mesh gets what the whole mesh gets ---------------------------------
 
 
+MESHES = meshes()
 MAPPINGS = {
-    "spherical": (sphere(), filters.TextureMapToSphere),
-    "cylindrical": (sphere(), filters.TextureMapToCylinder),
-    # a cap flattened along its axis: the fitted normal is that axis, and the normals
-    # sum along it (on a closed surface they cancel, and rounding picks the side)
-    "planar": (sphere(end_phi=110, scale=(2.0, 1.5, 1.0)), filters.TextureMapToPlane),
-    "cube": (sphere(scale=(1.0, 1.5, 0.8)), filters.TextureMapToCube),
+    "spherical": (MESHES["sphere"], filters.TextureMapToSphere),
+    "cylindrical": (MESHES["sphere"], filters.TextureMapToCylinder),
+    "planar": (MESHES["cap"], filters.TextureMapToPlane),
+    "cube": (MESHES["ellipsoid"], filters.TextureMapToCube),
 }
 
 
@@ -451,6 +450,14 @@ def test_split_points_get_no_duplicate_global_ids():
     kept = pv.wrap(ops.spherical(mesh, split_seams=False))
     np.testing.assert_array_equal(vtk_to_numpy(kept.GetPointData().GetGlobalIds()),
                                   np.arange(mesh.GetNumberOfPoints()))
+    # a piece that splits nothing drops them too, like every other piece (its
+    # vtkOriginalPointIds say that the points are copies)
+    patch = pv.Plane(center=(0, 0, 1), i_resolution=4, j_resolution=4).triangulate()
+    patch.point_data["GlobalIds"] = np.arange(patch.n_points)
+    patch.GetPointData().SetActiveGlobalIds("GlobalIds")
+    calm = pv.wrap(ops.spherical(patch, center=(0, 0, 0)))  # no wrap, no pole on it
+    assert calm.n_points == patch.n_points
+    assert calm.GetPointData().GetGlobalIds() is None and ORIGINAL_IDS in calm.point_data
 
 
 def test_triangulated_polygons_get_no_duplicate_cell_global_ids():
