@@ -15,7 +15,9 @@ import pytest
 
 import pvtexmap
 
-SKIP = {"__init__", "__main__"}  # the package itself is listed; __main__ runs the CLI
+# the package itself is listed; __main__ runs the CLI; only ParaView imports the plugin
+# (tests/test_paraview.py loads it there)
+SKIP = {"__init__", "__main__", "paraview_plugin"}
 MODULES = sorted(["pvtexmap", "pvtexmap.filters"]
                  + [f"pvtexmap.{path.stem}" for path in Path(pvtexmap.__file__).parent.glob("*.py")
                     if path.stem not in SKIP])
