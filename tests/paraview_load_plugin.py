@@ -1,0 +1,72 @@
+"""Run by ParaView's pvbatch (tests/test_paraview.py): the plugin, loaded on every rank.
+
+``pvbatch paraview_load_plugin.py OUT IMAGE`` or ``mpiexec -n N pvbatch
+--symmetric paraview_load_plugin.py OUT IMAGE``: loads pvtexmap's ParaView
+plugin the way the README says, runs each of its filters with its default
+properties on ParaView's own sphere (with ParaView's ghost cells generator)
+and writes OUT/plugin-<rank>.npz: what each filter gave on this rank, and the
+spherical mapping's and tangents' corners keyed by cell centre.
+"""
+
+import inspect
+import sys
+from pathlib import Path
+
+import numpy as np
+from paraview.simple import GhostCellsGenerator, LoadPlugin, Sphere
+from pieces import GHOST, triangles
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
+
+import pvtexmap.paraview_plugin as plugin
+
+LoadPlugin(plugin.__file__, remote=False, ns=globals())
+
+MAPPINGS = ("TextureMapToPlane", "TextureMapToSphere", "TextureMapToCylinder",
+            "TextureMapToCube", "TextureMapToAtlas")
+ON_MAPPED = ("ComputeTangents", "SampleTexture", "ApplyNormalMap")
+
+
+def local(proxy):
+    """This rank's piece of a proxy's output."""
+    proxy.UpdatePipeline()
+    return proxy.GetClientSideObject().GetOutputDataObject(0)
+
+
+def ghost_cells(piece):
+    ghosts = piece.GetCellData().GetArray(GHOST)
+    return 0 if ghosts is None else int((vtk_to_numpy(ghosts) != 0).sum())
+
+
+def main(out, image):
+    rank = vtkMultiProcessController.GetGlobalController().GetLocalProcessId()
+    ghosts = GhostCellsGenerator(Input=Sphere(ThetaResolution=40, PhiResolution=24))
+    result = {"getargspec_left": hasattr(inspect, "getargspec"),
+              "ghost_cells_asked": ghost_cells(local(ghosts))}  # ParaView asks for one level
+    mapped = None
+    for name in MAPPINGS + ON_MAPPED:
+        make = globals()[f"pvtexmap{name}"]
+        proxy = make(Input=ghosts if name in MAPPINGS else mapped)
+        if hasattr(proxy, "Texture"):
+            proxy.Texture = image
+        piece = local(proxy)
+        result[f"{name}_points"] = piece.GetNumberOfPoints()
+        result[f"{name}_ghost_cells"] = ghost_cells(piece)
+        result[f"{name}_arrays"] = " ".join(
+            piece.GetPointData().GetArrayName(i)
+            for i in range(piece.GetPointData().GetNumberOfArrays()))
+        if name == "TextureMapToSphere":
+            mapped = proxy
+        if name == "ComputeTangents":
+            own = vtk_to_numpy(piece.GetCellData().GetArray(GHOST)) == 0
+            tri = triangles(piece)[own]
+            points = vtk_to_numpy(piece.GetPoints().GetData())
+            result["centres"] = points[tri].mean(axis=1)
+            result["tcoords"] = vtk_to_numpy(piece.GetPointData().GetTCoords())[tri]
+            result["tangents"] = vtk_to_numpy(piece.GetPointData().GetTangents())[tri]
+    np.savez(Path(out) / f"plugin-{rank}.npz", **result)
+    print(f"rank {rank}: plugin done")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:3])

@@ -1,0 +1,193 @@
+"""The filters and the ParaView plugin in ParaView's pvbatch, on one rank and on two (MPI).
+
+pvtexmap is built for ParaView's own Python into a folder of its own and put
+on ``PYTHONPATH`` (the README's "In ParaView and under MPI"), so pvbatch uses
+its own VTK and numpy (Debian's ParaView 5.11: VTK 9.2, numpy 1.24). The
+scripts it runs (paraview_pieces.py, paraview_load_plugin.py) write what every
+rank got; the tests here compare two ranks with one, and one with this
+Python's filters. Everything skips where pvbatch or mpiexec is missing
+(``apt-get install paraview python3-paraview`` provides both).
+Set ``PVTEXMAP_PARAVIEW_SITE`` to a folder already built that way to skip the
+build.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, angle_deg,
+                    assert_pieces_equal_whole, cases, corners, differences, meshes, run_filters)
+
+from pvtexmap.names import HANDEDNESS, TCOORDS, TEXTURE_COLORS
+
+TESTS = Path(__file__).resolve().parent
+ROOT = TESTS.parent  # the checkout or the unpacked sdist: what ParaView's build is made of
+PVBATCH, MPIEXEC = shutil.which("pvbatch"), shutil.which("mpiexec")
+TIMEOUT = 600
+
+pytestmark = pytest.mark.skipif(
+    PVBATCH is None or MPIEXEC is None,
+    reason="needs ParaView's pvbatch and mpiexec (apt-get install paraview python3-paraview)")
+
+CASES = tuple(cases())
+SOURCES = ("pieces", "redistributed")
+
+
+def _mpiexec(ranks):
+    command = [MPIEXEC, "-n", str(ranks)]
+    version = subprocess.run([MPIEXEC, "--version"], capture_output=True, text=True).stdout
+    if "Open MPI" in version or "OpenRTE" in version:
+        command.append("--oversubscribe")  # two ranks on a one-core runner
+        if os.geteuid() == 0:
+            command.append("--allow-run-as-root")  # CI containers run as root
+    return command
+
+
+def _run(command, env, cwd):
+    result = subprocess.run(command, capture_output=True, text=True, env=env, cwd=cwd,
+                            timeout=TIMEOUT)
+    assert result.returncode == 0, (result.stdout[-3000:], result.stderr[-5000:])
+    return result.stdout
+
+
+@pytest.fixture(scope="session")
+def paraview_env(tmp_path_factory):
+    """The environment pvbatch sees pvtexmap in (built for ParaView's Python once)."""
+    site = os.environ.get("PVTEXMAP_PARAVIEW_SITE")
+    folder = tmp_path_factory.mktemp("paraview")
+    if not site:
+        probe = folder / "probe.py"
+        probe.write_text("import sys\nprint(sys.prefix, '%d.%d' % sys.version_info[:2])\n")
+        prefix, version = _run([PVBATCH, str(probe)], dict(os.environ), folder).split()[-2:]
+        python = Path(prefix) / "bin" / f"python{version}"
+        if not python.is_file():
+            pytest.skip(f"ParaView's Python ({python}) is not there to build pvtexmap with")
+        site = folder / "site"
+        # its own build folder: the checkout's build/ holds this Python's build
+        _run([str(python), "-m", "pip", "install", "-q", "--no-deps", "--target", str(site),
+              f"--config-settings=build-dir={folder / 'build'}", str(ROOT), "xatlas"],
+             dict(os.environ), folder)
+    return {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(TESTS)]),
+            "OMP_NUM_THREADS": "1"}  # one thread per rank: the ranks share the cores
+
+
+@pytest.fixture(scope="session")
+def normal_map(tmp_path_factory):
+    from PIL import Image
+
+    from pvtexmap.textures import bumps_normal_map
+
+    path = tmp_path_factory.mktemp("image") / "bumps.png"
+    Image.fromarray(bumps_normal_map(64, 32, bumps=4)).save(path)
+    return str(path)
+
+
+def _pvbatch(script, ranks, env, *args):
+    command = [PVBATCH] if ranks == 1 else [*_mpiexec(ranks), PVBATCH, "--symmetric"]
+    return _run([*command, str(TESTS / script), *map(str, args)], env, TESTS)
+
+
+@pytest.fixture(scope="session")
+def pieces_runs(paraview_env, normal_map, tmp_path_factory):
+    """paraview_pieces.py on one rank and on two: {ranks: (folder, stdout)}."""
+    runs = {}
+    for ranks in (1, 2):
+        out = tmp_path_factory.mktemp(f"pieces-{ranks}")
+        runs[ranks] = out, _pvbatch("paraview_pieces.py", ranks, paraview_env, out, normal_map)
+    return runs
+
+
+def _load(path):
+    data = np.load(path)
+    values = {key: data[key] for key in data.files
+              if key not in ("cells", "n_cells", "size", "ghost_cells_left", "own_point_ids")}
+    return (data["cells"], values), data
+
+
+def _pieces(runs, ranks, case, source):
+    return [_load(runs[ranks][0] / f"{case}-{source}-{rank}.npz") for rank in range(ranks)]
+
+
+def test_vtk92_runs_the_pipelines_on_one_rank_and_two(pieces_runs):
+    # TextureMapToSphere -> ComputeTangents aborted ParaView 5.11 in vtkTriangleFilter
+    assert "rank 0 of 1: done" in pieces_runs[1][1]
+    assert {"rank 0 of 2: done", "rank 1 of 2: done"} <= set(pieces_runs[2][1].splitlines())
+
+
+@pytest.mark.parametrize("source", SOURCES)
+@pytest.mark.parametrize("case", CASES)
+def test_two_ranks_give_what_one_rank_gives(pieces_runs, case, source):
+    (whole, _), = _pieces(pieces_runs, 1, case, source)
+    parts = _pieces(pieces_runs, 2, case, source)
+    n_cells = int(parts[0][1]["n_cells"])
+    assert all(len(part[0][0]) for part in parts)  # the mesh really is split
+    # every cell once; texture coordinates to 1e-6, frames to 1e-3 degrees, handedness
+    found = assert_pieces_equal_whole([part for part, _ in parts], whole, n_cells)
+    assert found[TCOORDS] <= UV_TOL
+    for _, data in parts:
+        assert int(data["ghost_cells_left"]) == 0  # the downstream asked for none
+    # no global id twice among the points the ranks own (split points have none)
+    ids = np.concatenate([data["own_point_ids"] for _, data in parts])
+    assert np.unique(ids).size == ids.size
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_paraviews_vtk_and_numpy_give_what_this_python_gives(pieces_runs, normal_map, case):
+    mesh_name, stages = cases()[case]
+    last = run_filters(FirstPieceSource(meshes()[mesh_name]), stages, normal_map)
+    last.Update()
+    (there, _), = _pieces(pieces_runs, 1, case, "pieces")
+    found = differences([there], corners(last.GetOutputDataObject(0)))
+    for name, difference in found.items():
+        # a colour may round the other way where the texture coordinates differ by an ulp
+        limit = {TCOORDS: UV_TOL, HANDEDNESS: 0, TEXTURE_COLORS: 1}.get(name, FRAME_TOL_DEG)
+        assert difference <= limit, (name, difference)
+
+
+@pytest.fixture(scope="session")
+def plugin_runs(paraview_env, normal_map, tmp_path_factory):
+    runs = {}
+    for ranks in (1, 2):
+        out = tmp_path_factory.mktemp(f"plugin-{ranks}")
+        stdout = _pvbatch("paraview_load_plugin.py", ranks, paraview_env, out, normal_map)
+        runs[ranks] = stdout, [np.load(out / f"plugin-{rank}.npz") for rank in range(ranks)]
+    return runs
+
+
+def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
+    for ranks, (stdout, results) in plugin_runs.items():
+        assert {f"rank {rank}: plugin done" for rank in range(ranks)} <= set(stdout.splitlines())
+        for result in results:
+            assert not result["getargspec_left"]  # the stand-in was taken back
+            for name in ("TextureMapToPlane", "TextureMapToSphere", "TextureMapToCylinder",
+                         "TextureMapToCube", "ComputeTangents", "SampleTexture",
+                         "ApplyNormalMap"):
+                assert int(result[f"{name}_points"]) > 0, name
+                assert "Texture Coordinates" in str(result[f"{name}_arrays"]), name
+            assert "Tangents" in str(result["ComputeTangents_arrays"])
+            assert "Texture Colors" in str(result["SampleTexture_arrays"])
+            assert "Geometric Normals" in str(result["ApplyNormalMap_arrays"])
+            # the tangents keep the ghost level ParaView asks for, and only that
+            assert int(result["ComputeTangents_ghost_cells"]) == int(result["ghost_cells_asked"])
+    # xatlas charts a whole surface: one rank maps it, two refuse (and say why)
+    assert int(plugin_runs[1][1][0]["TextureMapToAtlas_points"]) > 0
+    assert all(int(result["TextureMapToAtlas_points"]) == 0 for result in plugin_runs[2][1])
+
+
+def test_the_plugin_on_two_ranks_gives_what_it_gives_on_one(plugin_runs):
+    def by_centre(results):
+        centres = np.concatenate([r["centres"] for r in results])
+        order = np.lexsort(np.round(centres, 9).T)
+        return (centres[order], *(np.concatenate([r[k] for r in results])[order]
+                                  for k in ("tcoords", "tangents")))
+
+    one, two = by_centre(plugin_runs[1][1]), by_centre(plugin_runs[2][1])
+    assert all(len(r["centres"]) for r in plugin_runs[2][1])
+    np.testing.assert_allclose(two[0], one[0], atol=1e-9)  # the same cells, once each
+    np.testing.assert_allclose(two[1], one[1], atol=UV_TOL, rtol=0)
+    assert angle_deg(two[2], one[2]).max() < FRAME_TOL_DEG
