@@ -50,6 +50,7 @@ def main(out, image):
         if hasattr(proxy, "Texture"):
             proxy.Texture = image
         piece = local(proxy)
+        result[f"{name}_properties"] = " ".join(sorted(proxy.ListProperties()))
         result[f"{name}_points"] = piece.GetNumberOfPoints()
         result[f"{name}_ghost_cells"] = ghost_cells(piece)
         result[f"{name}_arrays"] = " ".join(

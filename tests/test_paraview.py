@@ -159,11 +159,30 @@ def plugin_runs(paraview_env, normal_map, tmp_path_factory):
     return runs
 
 
+# every filter's options as ParaView properties (None-able ones with an Automatic box)
+PROPERTIES = {
+    "TextureMapToPlane": "AutomaticPlane Origin PointU PointV",
+    "TextureMapToSphere": "AutomaticCenter Center SplitSeams Up",
+    "TextureMapToCylinder": "AutomaticCenter Axis Center SplitSeams",
+    "TextureMapToCube": "AutomaticCenter AutomaticSize Center Layout Size",
+    "TextureMapToAtlas": "Options",
+    "ComputeTangents": "Split",
+    "SampleTexture": "ArrayName Method Texture Wrap",
+    "ApplyNormalMap": "Convention Method Strength Texture Wrap",
+}
+
+
 def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
+    from pvtexmap import filters
+
+    assert set(PROPERTIES) == set(filters.__all__)  # a new filter needs its ParaView face
     for ranks, (stdout, results) in plugin_runs.items():
         assert {f"rank {rank}: plugin done" for rank in range(ranks)} <= set(stdout.splitlines())
         for result in results:
             assert not result["getargspec_left"]  # the stand-in was taken back
+            for name, properties in PROPERTIES.items():
+                shown = str(result[f"{name}_properties"]).split()
+                assert shown == sorted(["Input", *properties.split()]), name
             for name in ("TextureMapToPlane", "TextureMapToSphere", "TextureMapToCylinder",
                          "TextureMapToCube", "ComputeTangents", "SampleTexture",
                          "ApplyNormalMap"):
