@@ -115,8 +115,9 @@ def _pieces(runs, ranks, case, source):
 
 def test_vtk92_runs_the_pipelines_on_one_rank_and_two(pieces_runs):
     # TextureMapToSphere -> ComputeTangents aborted ParaView 5.11 in vtkTriangleFilter
+    # (the ranks share stdout, so their lines may run together)
     assert "rank 0 of 1: done" in pieces_runs[1][1]
-    assert {"rank 0 of 2: done", "rank 1 of 2: done"} <= set(pieces_runs[2][1].splitlines())
+    assert "rank 0 of 2: done" in pieces_runs[2][1] and "rank 1 of 2: done" in pieces_runs[2][1]
 
 
 @pytest.mark.parametrize("source", SOURCES)
@@ -177,7 +178,7 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
 
     assert set(PROPERTIES) == set(filters.__all__)  # a new filter needs its ParaView face
     for ranks, (stdout, results) in plugin_runs.items():
-        assert {f"rank {rank}: plugin done" for rank in range(ranks)} <= set(stdout.splitlines())
+        assert all(f"rank {rank}: plugin done" in stdout for rank in range(ranks))
         for result in results:
             assert not result["getargspec_left"]  # the stand-in was taken back
             for name, properties in PROPERTIES.items():
@@ -210,3 +211,19 @@ def test_the_plugin_on_two_ranks_gives_what_it_gives_on_one(plugin_runs):
     np.testing.assert_allclose(two[0], one[0], atol=1e-9)  # the same cells, once each
     np.testing.assert_allclose(two[1], one[1], atol=UV_TOL, rtol=0)
     assert angle_deg(two[2], one[2]).max() < FRAME_TOL_DEG
+
+
+def test_the_docs_pvbatch_script_maps_every_cell_once(paraview_env, tmp_path):
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkIOXML import vtkXMLPPolyDataReader
+
+    stdout = _pvbatch(ROOT / "docs" / "paraview_pipeline.py", 2, paraview_env, tmp_path)
+    assert "rank 0 of 2: mapped" in stdout and "rank 1 of 2: mapped" in stdout
+    reader = vtkXMLPPolyDataReader()
+    reader.SetFileName(str(tmp_path / "bumped.pvtp"))
+    reader.Update()
+    mesh = reader.GetOutput()
+    ghosts = vtk_to_numpy(mesh.GetCellData().GetArray("vtkGhostType"))
+    assert (ghosts == 0).sum() == 128 * 61 * 2 + 2 * 128  # the sphere's cells, each once
+    for name in ("Texture Coordinates", "Tangents", "Geometric Normals", "Normals"):
+        assert mesh.GetPointData().GetArray(name) is not None, name
