@@ -229,7 +229,8 @@ class _GhostLevel(PolyDataFilter):
     """
 
     _ghosts_for = ""
-    _alone = False  # no other process holds a piece (unknown in one process: streaming)
+    # whether other pieces hold points (unknown in one process: other passes of a stream)
+    _shared = True
 
     def _wants_ghost_level(self):
         return True
@@ -239,7 +240,7 @@ class _GhostLevel(PolyDataFilter):
         return asked + 1  # the triangles around the points of the last level asked for
 
     def _reduce(self, mesh, ranks):
-        self._alone = holders(mesh, ranks) <= 1
+        self._shared = holders(mesh, ranks) > 1
         return super()._reduce(mesh, ranks)
 
     def RequestUpdateExtent(self, request, inInfo, outInfo):
@@ -251,14 +252,14 @@ class _GhostLevel(PolyDataFilter):
         return 1
 
     def _finish(self, result, mesh, info):
-        alone, self._alone = self._alone, False  # this update's, from _reduce
+        shared, self._shared = self._shared, True  # this update's, from _reduce
         if info.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES()) <= 1 or not self._wants_ghost_level():
             return result
-        if not has_ghost_array(mesh) and not alone:
+        if shared and not has_ghost_array(mesh):
             message = (f"{type(self).__name__}: piece {info.Get(_Pipeline.UPDATE_PIECE_NUMBER())}"
                        f" of {info.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES())} came without ghost "
                        f"cells, so {self._ghosts_for}; put a ghost cells generator (ParaView's "
-                       "Ghost Cells) before this filter")
+                       "GhostCellsGenerator) before this filter")
             vtkOutputWindow.GetInstance().DisplayWarningText(message)
             self.InvokeEvent(vtkCommand.WarningEvent, message)
         return drop_ghost_cells(result, info.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS()))
