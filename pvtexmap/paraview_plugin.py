@@ -16,11 +16,12 @@ name, its options as properties; an option that is None for "from the mesh"
 ``Automatic...`` checkbox. Textures are image files.
 
 ParaView 5.11's plugin loader imports ``inspect.getargspec``, which Python
-3.11 removed, so it loads no Python plugin there. Importing this module lends
-it a stand-in while ParaView's loader module is imported (and takes it back:
+3.11 removed, so that ParaView loads no Python plugin on Python 3.11, and the
+loader fails before the plugin's own code could help. Importing this module
+lends the loader a stand-in while its module is imported (and takes it back:
 ``inspect`` stays as it was), so import it before ``LoadPlugin`` on every rank;
 in the GUI, run ``import pvtexmap.paraview_plugin`` in View > Python Shell
-first. Elsewhere the import changes nothing.
+first. Where the loader does not need it, the import changes nothing.
 """
 
 import importlib.util
