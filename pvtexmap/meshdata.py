@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints, vtkTypeInt32Array, vtkTypeInt64Array
+from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
 from vtkmodules.vtkCommonDataModel import (
     vtkCellArray,
     vtkDataSet,
@@ -52,42 +52,37 @@ def _to_vtk(array, name):
     return vtk_array
 
 
-# vtkCellArray's own storage types: arrays it shares rather than converts
-_CELL_STORAGE = {np.dtype(np.int32): vtkTypeInt32Array, np.dtype(np.int64): vtkTypeInt64Array}
+def _cell_array(offsets, connectivity):
+    """A vtkCellArray on these numpy arrays (both int32 or both int64), without a copy.
+
+    VTK 9.2's ``vtkCellArray.SetData`` shares the buffers of the arrays it is
+    given but not the arrays, and ``numpy_to_vtk`` ties the numpy memory to the
+    array it made (newer VTK ties it to the buffer). So the arrays the cells
+    keep, which their shallow copies share, hold the numpy arrays themselves:
+    else the cells would point at freed memory (ParaView 5.11 aborted in the
+    next vtkTriangleFilter).
+    """
+    offsets, connectivity = np.ascontiguousarray(offsets), np.ascontiguousarray(connectivity)
+    cells = vtkCellArray()
+    cells.SetData(_to_vtk(offsets, "offsets"), _to_vtk(connectivity, "connectivity"))
+    cells.GetOffsetsArray()._numpy_reference = offsets
+    cells.GetConnectivityArray()._numpy_reference = connectivity
+    return cells
 
 
 def _id_dtype(ids):
-    return ids.dtype if ids.dtype in _CELL_STORAGE else np.dtype(np.int64)
-
-
-def _owned_ids(size, dtype):
-    """An id array for a vtkCellArray that owns its memory, and a numpy view to fill it.
-
-    Not a numpy-backed array: VTK 9.2's ``vtkCellArray.SetData`` shares the
-    buffer of the arrays it is given but not the arrays, and numpy memory lives
-    only as long as the array wrapping it, so the cells would point at freed
-    memory (ParaView 5.11 aborts in the next vtkTriangleFilter).
-    """
-    array = _CELL_STORAGE[dtype]()
-    array.SetNumberOfValues(size)
-    return array, vtk_to_numpy(array)
+    """The dtype a vtkCellArray stores ``ids`` in: theirs if int32 or int64, else int64."""
+    return ids.dtype if ids.dtype in (np.int32, np.int64) else np.dtype(np.int64)
 
 
 def _cells(triangles):
-    """A vtkCellArray of triangles (int32 or int64 ids, as given), owning its memory.
-
-    The offsets are written straight into VTK's memory; the connectivity is
-    copied once.
-    """
+    """A vtkCellArray of triangles sharing the (int32 or int64) connectivity."""
     triangles = np.asarray(triangles)
     dtype = _id_dtype(triangles)
-    offsets, offsets_view = _owned_ids(triangles.shape[0] + 1, dtype)
-    _kernels.fill_range(offsets_view, 3)
-    conn, conn_view = _owned_ids(triangles.size, dtype)
-    conn_view[:] = triangles.reshape(-1)
-    cells = vtkCellArray()
-    cells.SetData(offsets, conn)
-    return cells
+    conn = np.ascontiguousarray(triangles, dtype=dtype).reshape(-1)
+    offsets = np.empty(conn.size // 3 + 1, dtype)
+    _kernels.fill_range(offsets, 3)
+    return _cell_array(offsets, conn)
 
 
 def _take(attributes, rows, n_keep, *, global_ids=True):
@@ -427,14 +422,11 @@ def drop_ghost_cells(mesh, keep_levels=0):
         kept = keep[first:first + n]
         first += n
         dtype = _id_dtype(cell_conn)
-        new_offsets, offsets_view = _owned_ids(int(kept.sum()) + 1, dtype)
-        offsets_view[0] = 0
-        np.cumsum(np.diff(offsets)[kept], out=offsets_view[1:])
-        new_conn, conn_view = _owned_ids(int(offsets_view[-1]), dtype)
-        conn_view[:] = new_id[cell_conn[np.repeat(kept, np.diff(offsets))]]
-        cells = vtkCellArray()
-        cells.SetData(new_offsets, new_conn)
-        set_cells(cells)
+        cell_sizes = np.diff(offsets)
+        new_offsets = np.zeros(int(kept.sum()) + 1, dtype)
+        np.cumsum(cell_sizes[kept], out=new_offsets[1:])
+        set_cells(_cell_array(new_offsets,
+                              new_id[cell_conn[np.repeat(kept, cell_sizes)]].astype(dtype)))
     points = vtkPoints()
     points.SetData(_to_vtk(vtk_to_numpy(mesh.GetPoints().GetData())[point_rows], "Points"))
     out.SetPoints(points)

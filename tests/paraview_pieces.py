@@ -6,20 +6,25 @@ piece of each test mesh, coming from two sources that answer piece and ghost
 requests (tests/pieces.py's own, and a serial reader followed by VTK's
 vtkRedistributeDataSetFilter and vtkGhostCellsGenerator, as in ParaView), and
 writes OUT/<case>-<source>-<rank>.npz: the global cell ids of its own cells,
-their corners' values, and what is left of ghosts and global ids.
+their corners' values, and what is left of ghosts and global ids. First it
+checks that mapped cells outlive the numpy arrays they were made of.
 """
 
+import gc
 import sys
 from pathlib import Path
 
 import numpy as np
 from pieces import GHOST, FirstPieceSource, PieceSource, cases, corners, meshes, run_filters
 from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkCommonDataModel import vtkDataSetAttributes
+from vtkmodules.vtkCommonDataModel import vtkDataSetAttributes, vtkPolyData
+from vtkmodules.vtkFiltersCore import vtkTriangleFilter
 from vtkmodules.vtkFiltersGeometry import vtkGeometryFilter
 from vtkmodules.vtkFiltersParallelDIY2 import vtkGhostCellsGenerator, vtkRedistributeDataSetFilter
+from vtkmodules.vtkFiltersSources import vtkSphereSource
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
+from pvtexmap import ops
 
 MESHES = meshes()
 
@@ -43,7 +48,29 @@ SOURCES = {
 }
 
 
+def cells_outlive_their_arrays():
+    """Whether mapped cells survive the numpy arrays they were made of (VTK 9.2 aborted)."""
+    source = vtkSphereSource()
+    source.SetThetaResolution(200)
+    source.SetPhiResolution(100)
+    source.Update()
+    mapped = ops.spherical(source.GetOutput())
+    passed_on = vtkPolyData()
+    passed_on.ShallowCopy(mapped)  # as a pipeline hands it on
+    expected = vtk_to_numpy(mapped.GetPolys().GetConnectivityArray()).copy()
+    del mapped
+    gc.collect()
+    junk = [np.full(expected.size, -7) for _ in range(20)]  # reuses whatever was freed
+    tri = vtkTriangleFilter()
+    tri.SetInputData(passed_on)
+    tri.Update()
+    del junk
+    return np.array_equal(vtk_to_numpy(passed_on.GetPolys().GetConnectivityArray()), expected)
+
+
 def main(out, image):
+    if not cells_outlive_their_arrays():
+        raise SystemExit("the output cells lost their memory")
     controller = vtkMultiProcessController.GetGlobalController()
     rank, size = controller.GetLocalProcessId(), controller.GetNumberOfProcesses()
     for case, (mesh_name, stages) in cases().items():

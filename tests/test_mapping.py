@@ -106,15 +106,17 @@ def test_split_points_carry_point_data_and_cell_data(sphere):
     assert out.point_data.active_normals_name == "Normals"
 
 
-def test_output_cells_own_their_memory(sphere):
+def test_output_cells_hold_their_numpy_memory(sphere):
     # VTK 9.2's vtkCellArray.SetData shares the buffer of the arrays it is given, not
-    # the arrays: cells made on numpy memory outlive it (ParaView 5.11 aborted)
+    # the arrays, which alone held the numpy memory: ParaView 5.11 aborted. The arrays
+    # the cells keep (their shallow copies share them) must hold it themselves.
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
     for out in (sphere.texmap.spherical(), sphere.texmap.cube()):
         polys = out.GetPolys()
         for array in (polys.GetOffsetsArray(), polys.GetConnectivityArray()):
-            # where numpy_to_vtk keeps the numpy array alive (the buffer in VTK >= 9.4)
-            for holder in (array, getattr(array, "GetBuffer", lambda: None)()):
-                assert not hasattr(holder, "_numpy_reference")
+            held = getattr(array, "_numpy_reference", None)
+            assert held is not None and np.shares_memory(vtk_to_numpy(array), held)
         np.testing.assert_array_equal(out.regular_faces.shape, (sphere.n_cells, 3))
 
 
