@@ -36,7 +36,10 @@ extensions = [
     "sphinx.ext.viewcode",
     "numpydoc",
     "sphinx_gallery.gen_gallery",
+    "pyvista.ext.plot_directive",  # the pictures of conventions.rst, drawn at build time
 ]
+pyvista_plot_skip = False
+pyvista_plot_include_source = True
 
 templates_path = []
 exclude_patterns = ["_build", "gallery/*.ipynb", "gallery/*.py", "gallery/*.zip"]

@@ -29,6 +29,7 @@ from vtkmodules.vtkCommonCore import vtkCommand, vtkOutputWindow
 from vtkmodules.vtkCommonDataModel import vtkPolyData
 
 from .. import ops
+from ..names import TCOORDS, TEXTURE_COLORS
 
 __all__ = [
     "ComputeTangents",
@@ -129,54 +130,60 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
 class TextureMapToPlane(PolyDataFilter):
     """Planar texture coordinates (like ``vtkTextureMapToPlane``, see ``mesh.texmap.planar``).
 
-    Options: ``Origin``, ``PointU``, ``PointV`` (all three, or None to fit the plane).
+    Options: ``Origin``, ``PointU``, ``PointV`` (all three, or None to fit the plane),
+    ``Name`` (of the texture-coordinate array).
     """
 
     _operation = staticmethod(ops.planar)
-    _options = {"origin": None, "point_u": None, "point_v": None}
+    _options = {"origin": None, "point_u": None, "point_v": None, "name": TCOORDS}
 
 
 class TextureMapToSphere(PolyDataFilter):
     """Spherical texture coordinates with split seams (see ``mesh.texmap.spherical``).
 
-    Options: ``Center`` (None: bounding-box centre), ``Up``, ``SplitSeams``.
+    Options: ``Center`` (None: bounding-box centre), ``Up`` (a vector or "x", "y",
+    "z", "-x", ...), ``Seam`` (longitude in degrees where u wraps), ``SplitSeams``,
+    ``Name``.
     """
 
     _operation = staticmethod(ops.spherical)
-    _options = {"center": None, "up": (0.0, 1.0, 0.0), "split_seams": True}
+    _options = {"center": None, "up": (0.0, 1.0, 0.0), "seam": 0.0, "split_seams": True,
+                "name": TCOORDS}
 
 
 class TextureMapToCylinder(PolyDataFilter):
     """Cylindrical texture coordinates with split seams (see ``mesh.texmap.cylindrical``).
 
-    Options: ``Center``, ``Axis``, ``SplitSeams``.
+    Options: ``Center``, ``Axis`` (a vector or "x", "y", "z", "-x", ...), ``Seam``,
+    ``SplitSeams``, ``Name``.
     """
 
     _operation = staticmethod(ops.cylindrical)
-    _options = {"center": None, "axis": (0.0, 1.0, 0.0), "split_seams": True}
+    _options = {"center": None, "axis": (0.0, 1.0, 0.0), "seam": 0.0, "split_seams": True,
+                "name": TCOORDS}
 
 
 class TextureMapToCube(PolyDataFilter):
     """Cube-map texture coordinates (see ``mesh.texmap.cube``).
 
-    Options: ``Layout`` ("cross" or "faces"), ``Center``, ``Size``.
+    Options: ``Layout`` ("cross" or "faces"), ``Center``, ``Size``, ``Name``.
     """
 
     _operation = staticmethod(ops.cube)
-    _options = {"layout": "cross", "center": None, "size": None}
+    _options = {"layout": "cross", "center": None, "size": None, "name": TCOORDS}
 
 
 class TextureMapToAtlas(PolyDataFilter):
     """Automatic xatlas UV atlas (see ``mesh.texmap.atlas``).
 
-    Options: ``Options``, a dict of xatlas chart and pack options.
+    Options: ``Options``, a dict of xatlas chart and pack options, ``Name``.
     """
 
     _operation = staticmethod(ops.atlas)
-    _options = {"options": None}
+    _options = {"options": None, "name": TCOORDS}
 
     def _kwargs(self):
-        return dict(self._values["options"] or {})
+        return dict(self._values["options"] or {}, name=self._values["name"])
 
 
 class ComputeTangents(PolyDataFilter):
@@ -226,7 +233,7 @@ class SampleTexture(PolyDataFilter):
 
     _operation = staticmethod(ops.sample)
     _options = {"texture": None, "method": "bilinear", "wrap": "repeat",
-                "name": "Texture Colors"}
+                "name": TEXTURE_COLORS}
 
 
 class ApplyNormalMap(PolyDataFilter):

@@ -5,7 +5,8 @@ Cylindrical mapping
 ``mesh.texmap.cylindrical()`` takes u from the angle around the axis (as the
 spherical map does) and v from the height along it, scaled to [0, 1]. The
 seam is split like the sphere's (and points on the axis, such as the centres
-of caps, are split per triangle, like the sphere's poles).
+of caps, are split per triangle, like the sphere's poles). ``pv.Cylinder()``
+lies along x: ``axis="x"``.
 """
 
 # %%
@@ -14,14 +15,14 @@ import pyvista as pv
 
 from pvtexmap.plotting import checker, plot_uv
 
-can = pv.Cylinder(direction=(0, 1, 0), radius=0.5, height=1.5, resolution=40, capping=False)
+can = pv.Cylinder(radius=0.5, height=1.5, resolution=40, capping=False)
 can = can.triangulate().subdivide(1)
-mapped = can.texmap.cylindrical()
+mapped = can.texmap.cylindrical(axis="x")
 image = checker(1024, 512, squares=8)
 
 pl = pv.Plotter()
 pl.add_mesh(mapped, texture=pv.Texture(image))
-pl.camera_position = [(2.5, 1.2, 2.5), (0, 0, 0), (0, 1, 0)]
+pl.camera_position = [(2.5, 2.5, 1.2), (0, 0, 0), (1, 0, 0)]
 pl.show()
 
 # %%
@@ -34,8 +35,8 @@ plot_uv(mapped, texture=image)
 # centre by default).
 angle = np.radians(40)
 tilted = can.rotate_z(40)
-axis = (-np.sin(angle), np.cos(angle), 0.0)
+axis = (np.cos(angle), np.sin(angle), 0.0)
 pl = pv.Plotter()
 pl.add_mesh(tilted.texmap.cylindrical(axis=axis), texture=pv.Texture(image))
-pl.camera_position = [(2.5, 1.2, 2.5), (0, 0, 0), (0, 1, 0)]
+pl.camera_position = [(2.5, 2.5, 1.2), (0, 0, 0), (0, 0, 1)]
 pl.show()

@@ -23,8 +23,8 @@ from pvtexmap.plotting import add_normal_mapped_mesh, plot_normal_map, plot_norm
 from pvtexmap.textures import bricks_normal_map, bumps_normal_map, height_to_normal_map
 
 normal_map = bumps_normal_map(512, 256, bumps=6, depth=0.4)
-sphere = pv.Sphere(theta_resolution=96, phi_resolution=48, direction=(0, 1, 0))
-mesh = sphere.texmap.spherical().texmap.tangents()
+sphere = pv.Sphere(theta_resolution=96, phi_resolution=48)
+mesh = sphere.texmap.spherical(up="z").texmap.tangents()
 
 # %%
 # On the CPU: the geometric normals beside the perturbed point normals.
@@ -40,11 +40,11 @@ plot_normal_map(mesh, normal_map)
 # Bricks on a cylinder, rendered on the GPU only (``compare=False``): the
 # per-pixel map shows the mortar lines that a coarse mesh's point normals
 # could not hold.
-can = pv.Cylinder(direction=(0, 1, 0), radius=0.5, height=1.0, resolution=48, capping=False)
-can = can.triangulate().texmap.cylindrical().texmap.tangents()
+can = pv.Cylinder(radius=0.5, height=1.0, resolution=48, capping=False)
+can = can.triangulate().texmap.cylindrical(axis="x").texmap.tangents()
 pl = plot_normal_map(can, bricks_normal_map(1024, 512, rows=12, columns=8), compare=False,
                      show=False)
-pl.camera_position = [(2.2, 0.8, 2.2), (0, 0, 0), (0, 1, 0)]
+pl.camera_position = [(2.2, 2.2, 0.8), (0, 0, 0), (1, 0, 0)]
 pl.show()
 
 # %%

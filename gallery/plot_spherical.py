@@ -9,6 +9,9 @@ with ``PreventSeamOff``), or the texture is mirrored so u never wraps
 (``PreventSeamOn``, VTK's default). ``mesh.texmap.spherical()`` splits the
 points on the seam instead: the wrapping triangles get ``u + 1`` on their low
 side, and the pole corners take the mean u of their triangle.
+
+``pv.Sphere()`` has its poles on z, so the examples pass ``up="z"`` (the
+default polar axis is y, as in the lecture notes the formulas come from).
 """
 
 # %%
@@ -31,7 +34,7 @@ def vtk_sphere_map(mesh, prevent_seam):
 
 
 results = {
-    "pvtexmap: seam split": sphere.texmap.spherical(up=(0, 0, 1)),
+    "pvtexmap: seam split": sphere.texmap.spherical(up="z"),
     "VTK PreventSeamOn: mirrored": vtk_sphere_map(sphere, True),
     "VTK PreventSeamOff: smeared seam": vtk_sphere_map(sphere, False),
 }
@@ -57,3 +60,29 @@ plot_uv(results["pvtexmap: seam split"], texture=image)
 # PreventSeam folds u at 0.5: both halves of the sphere land on the same
 # part of the texture.
 plot_uv(results["VTK PreventSeamOn: mirrored"], texture=image, seams=False)
+
+# %%
+# An Earth picture
+# ----------------
+# An equirectangular Earth image has the prime meridian in its middle and east
+# to the right. On a z-up globe whose +x points at longitude 0 (as PyVista's
+# own globe and Earth-centred coordinates have it), that is one call: the seam
+# goes to longitude 180 degrees. Left: PyVista's globe with its own texture
+# coordinates; right: a plain sphere mapped by pvtexmap.
+from pyvista import examples
+
+earth = examples.load_globe_texture()  # shipped with PyVista
+pyvista_globe = examples.load_globe()
+radius = (pyvista_globe.bounds[1] - pyvista_globe.bounds[0]) / 2
+globe = pv.Sphere(radius=radius, center=pyvista_globe.center, theta_resolution=120,
+                  phi_resolution=60).texmap.spherical(up="z", seam=180)
+pl = pv.Plotter(shape=(1, 2), window_size=(1000, 500))
+for column, (title, mesh) in enumerate([("PyVista's globe", pyvista_globe),
+                                        ('spherical(up="z", seam=180)', globe)]):
+    pl.subplot(0, column)
+    pl.add_mesh(mesh, texture=earth, smooth_shading=True)
+    pl.add_text(title, font_size=10)
+pl.link_views()
+pl.camera_position = [(3, 1, 1), (0, 0, 0), (0, 0, 1)]
+pl.reset_camera()
+pl.show()

@@ -11,23 +11,23 @@ red, B green and N blue.
 
 # %%
 # On a sphere the frames follow the lines of latitude (T) and longitude (B),
-# like the lecture notes' analytic frame ``T = cross((0, 1, 0), N)``,
+# like the lecture notes' analytic frame ``T = cross(up, N)`` (their up is y; ``pv.Sphere``'s is z),
 # ``B = cross(N, T)``.
 import numpy as np
 import pyvista as pv
 
 from pvtexmap.plotting import checker, plot_frames
 
-sphere = pv.Sphere(theta_resolution=32, phi_resolution=16, direction=(0, 1, 0))
-framed = sphere.texmap.spherical().texmap.tangents()
+sphere = pv.Sphere(theta_resolution=32, phi_resolution=16)
+framed = sphere.texmap.spherical(up="z").texmap.tangents()
 pl = plot_frames(framed, n_frames=120, texture=checker(512, 256, squares=8), show=False)
-pl.camera_position = [(1.6, 0.9, 2.2), (0, 0, 0), (0, 1, 0)]
+pl.camera_position = [(1.6, 2.2, 0.9), (0, 0, 0), (0, 0, 1)]
 pl.show()
 
 # %%
-# Compared with the analytic frame away from the poles:
+# Compared with the analytic frame away from the poles (``cross(up, N)``):
 normals = framed.point_data["Normals"]
-analytic = np.cross([0.0, 1.0, 0.0], normals)
+analytic = np.cross([0.0, 0.0, 1.0], normals)
 keep = np.linalg.norm(analytic, axis=1) > 0.3
 analytic = analytic[keep] / np.linalg.norm(analytic[keep], axis=1, keepdims=True)
 cosine = np.einsum("ij,ij->i", framed.point_data["Tangents"][keep], analytic)

@@ -7,7 +7,7 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 """
 
 from .atlas import atlas_uv
-from .normalmap import decode_normal_map, perturb_normals
+from .normalmap import NotANormalMapWarning, decode_normal_map, perturb_normals
 from .sampling import sample_texture
 from .seams import Split, split_points, split_seams
 from .tangents import (
@@ -24,6 +24,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "CornerFrames",
+    "NotANormalMapWarning",
     "Split",
     "TangentFrames",
     "atlas_uv",

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .names import AXIS_NAMES, MAP_AGAIN
+
 
 def _float_rows(values, name, columns):
     """``values`` as an (N, columns) float32 or float64 array (other numbers become float64)."""
@@ -98,8 +100,7 @@ def as_uv(uv, n_points=None, *, check_finite=True):
         )
     if check_finite and not np.isfinite(arr).all():
         raise ValueError(
-            "texture coordinates contain NaN or infinite values; recompute them "
-            "(for example with mesh.texmap.planar())"
+            f"texture coordinates contain NaN or infinite values; {MAP_AGAIN}"
         )
     return arr
 
@@ -117,6 +118,31 @@ def as_vector(vector, name, *, unit=True):
             raise ValueError(f"{name} must be a non-zero direction, got {vec.tolist()}")
         vec = vec / norm
     return vec
+
+
+_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
+def as_direction(value, name):
+    """A unit 3-vector from a vector or an axis name ("x", "y", "z", "-x", "-y", "-z")."""
+    if isinstance(value, str):
+        key = value.strip().lower()
+        sign = -1.0 if key.startswith("-") else 1.0
+        axis = _AXES.get(key.lstrip("+-"))
+        if axis is None or key.count("-") + key.count("+") > 1:
+            raise ValueError(f"{name} must be a 3-vector or one of "
+                             f"{', '.join(repr(a) for a in AXIS_NAMES)}, got {value!r}")
+        return sign * np.array(axis)
+    return as_vector(value, name)
+
+
+def as_name(value, name):
+    """A non-empty string: the name of an array to write."""
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be a string, got {type(value).__name__}")
+    if not value:
+        raise ValueError(f"{name} must be a non-empty string")
+    return value
 
 
 def as_flag(value, name):

@@ -1,8 +1,10 @@
-"""The ``mesh.texmap`` accessor on every ``pyvista.DataSet``.
+"""The ``mesh.texmap`` accessor on every PyVista dataset and ``pyvista.MultiBlock``.
 
 Registered through the ``pyvista.accessors`` entry point, so it works after
 ``pip install pvtexmap`` without ``import pvtexmap``. Every method returns a
-new ``pyvista.PolyData`` and leaves the mesh unchanged.
+new mesh and leaves the input unchanged: a ``pyvista.PolyData`` for a
+PolyData, and for a ``pyvista.MultiBlock`` (what ``pv.read`` gives for some
+files) a new MultiBlock with the method applied to each block.
 """
 
 from __future__ import annotations
@@ -11,37 +13,91 @@ import pyvista as pv
 
 from . import ops
 from ._progress import ProgressBar
+from .names import TCOORDS, TEXTURE_COLORS
+
+
+def _blocks(multiblock):
+    """(path, key, block) of every leaf of a MultiBlock, nested ones included."""
+    for index, key in enumerate(multiblock.keys()):
+        block = multiblock[index]
+        if isinstance(block, pv.MultiBlock):
+            for path, inner_key, inner in _blocks(block):
+                yield (index, *path), inner_key, inner
+        else:
+            yield (index,), key, block
+
+
+def _map_blocks(function, multiblock):
+    """A new MultiBlock of the same shape with ``function(block)`` for each dataset."""
+    out = pv.MultiBlock()
+    for index, key in enumerate(multiblock.keys()):
+        block = multiblock[index]
+        if isinstance(block, pv.MultiBlock):
+            out.append(_map_blocks(function, block), key)
+        elif block is None:
+            out.append(None, key)
+        else:
+            try:
+                out.append(function(block), key)
+            except (TypeError, ValueError) as error:
+                raise type(error)(f"block {index} ({key!r}): {error}") from None
+    return out
 
 
 def _run(operation, mesh, progress_bar, **kwargs):
-    """Apply an ``ops`` function (with a progress bar if asked) and wrap the result."""
+    """Apply an ``ops`` function (with a progress bar if asked) and wrap the result;
+    block by block for a MultiBlock."""
+    if isinstance(mesh, pv.MultiBlock):
+        return _map_blocks(lambda block: _run(operation, block, progress_bar, **kwargs), mesh)
     if not progress_bar:
         return pv.wrap(operation(mesh, **kwargs))
     with ProgressBar(operation.__name__) as bar:
         return pv.wrap(operation(mesh, progress=bar, **kwargs))
 
 
-@pv.register_dataset_accessor("texmap", pv.DataSet)
+def _plot(function, mesh, options):
+    """Draw every block of a MultiBlock into one plotter (a dataset: just the call)."""
+    if not isinstance(mesh, pv.MultiBlock):
+        return function(mesh, **options)
+    leaves = [block for _, _, block in _blocks(mesh) if block is not None]
+    if not leaves:
+        raise ValueError("the MultiBlock has no datasets to plot")
+    show = options.pop("show", None)
+    plotter = options.pop("plotter", None)
+    made = plotter is None
+    for block in leaves:
+        plotter = function(block, plotter=plotter, show=False, **options)
+    if made if show is None else show:
+        plotter.show()
+    return plotter
+
+
+@pv.register_dataset_accessor("texmap", pv.DataObject)
 class TexmapAccessor:
     """Texture mapping, tangent frames and normal maps for a PyVista mesh.
 
     Parameters
     ----------
-    mesh : pyvista.DataSet
-        The mesh; methods need a ``pyvista.PolyData`` surface.
+    mesh : pyvista.DataSet or pyvista.MultiBlock
+        The mesh; methods need ``pyvista.PolyData`` surfaces (each block of a
+        MultiBlock is mapped on its own).
 
     Examples
     --------
     >>> import pyvista as pv
-    >>> mapped = pv.Sphere().texmap.spherical()
+    >>> mapped = pv.Sphere().texmap.spherical(up="z")
     >>> mapped.active_texture_coordinates.shape[1]
     2
+    >>> blocks = pv.MultiBlock([pv.Sphere(), pv.Cube().triangulate()]).texmap.cube()
+    >>> [block.active_texture_coordinates is not None for block in blocks]
+    [True, True]
     """
 
     def __init__(self, mesh):
         self._mesh = mesh
 
-    def planar(self, *, origin=None, point_u=None, point_v=None, progress_bar=False):
+    def planar(self, *, origin=None, point_u=None, point_v=None, name=TCOORDS,
+               progress_bar=False):
         """Planar texture coordinates.
 
         With no arguments the least-squares plane through the points is used:
@@ -54,6 +110,9 @@ class TexmapAccessor:
         ----------
         origin, point_u, point_v : sequence[float], optional
             The plane: the points that get uv (0, 0), (1, 0) and (0, 1).
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one;
+            other UV sets of the mesh are kept).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -70,27 +129,36 @@ class TexmapAccessor:
         (np.float32(0.0), np.float32(1.0))
         """
         return _run(ops.planar, self._mesh, progress_bar,
-                    origin=origin, point_u=point_u, point_v=point_v)
+                    origin=origin, point_u=point_u, point_v=point_v, name=name)
 
-    def spherical(self, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True,
-                  progress_bar=False):
-        """Spherical texture coordinates with the seam split.
+    def spherical(self, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
+                  name=TCOORDS, progress_bar=False):
+        """Spherical texture coordinates (longitude, latitude) with the seam split.
 
-        The seed's formula: for the unit direction d from ``center``,
-        ``U = 1 - atan2(d.z, d.x) / 2 pi`` and ``V = 1 - acos(d.y) / pi`` (in
-        the frame where ``up`` is +y). With ``split_seams`` no triangle spans
-        the u wrap (its low side gets u + 1) and each pole corner takes the mean
-        u of its triangle's other corners; split points carry all point data
-        and record ``vtkOriginalPointIds``.
+        For the unit direction d from ``center``, in the frame where ``up`` is
+        +y: ``U = 1 - atan2(d.z, d.x) / 2 pi`` (the longitude) and
+        ``V = 1 - acos(d.y) / pi`` (the latitude). With ``split_seams`` no
+        triangle spans the u wrap (its low side gets u + 1) and each corner at
+        a pole (or at the centre) takes the mean u of its triangle's other
+        corners; split points carry all point data and record
+        ``vtkOriginalPointIds``. See :func:`pvtexmap.spherical_uv`.
 
         Parameters
         ----------
         center : sequence[float], optional
             Centre of the projection; the centre of the bounding box by default.
-        up : sequence[float], default: (0, 1, 0)
-            The polar axis.
+        up : sequence[float] or {"x", "y", "z", "-x", "-y", "-z"}, default: (0, 1, 0)
+            The polar axis. ``pv.Sphere()`` has its poles on z: ``up="z"``.
+        seam : float, default: 0
+            Longitude in degrees (about ``up``, from the local x axis, which
+            is +x for ``up="z"``) where u wraps. For an equirectangular Earth
+            image on a z-up globe use ``seam=180``: the prime meridian (+x) at
+            the image's centre, east to the right.
         split_seams : bool, default: True
             Split points on the seam and at the poles.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one;
+            other UV sets of the mesh are kept).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -103,15 +171,22 @@ class TexmapAccessor:
         --------
         >>> import pyvista as pv
         >>> sphere = pv.Sphere()
-        >>> mapped = sphere.texmap.spherical()
+        >>> mapped = sphere.texmap.spherical(up="z")
         >>> mapped.n_points > sphere.n_points
         True
+
+        An Earth texture (equirectangular, prime meridian in the middle) on a
+        globe whose +x points at longitude 0:
+
+        >>> globe = sphere.texmap.spherical(up="z", seam=180)
+        >>> earth = pv.examples.load_globe_texture()  # doctest: +SKIP
+        >>> globe.plot(texture=earth)  # doctest: +SKIP
         """
         return _run(ops.spherical, self._mesh, progress_bar,
-                    center=center, up=up, split_seams=split_seams)
+                    center=center, up=up, seam=seam, split_seams=split_seams, name=name)
 
-    def cylindrical(self, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True,
-                    progress_bar=False):
+    def cylindrical(self, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
+                    name=TCOORDS, progress_bar=False):
         """Cylindrical texture coordinates with the seam split.
 
         u is the angle around ``axis`` as in :meth:`spherical`; v is the height
@@ -121,10 +196,14 @@ class TexmapAccessor:
         ----------
         center : sequence[float], optional
             A point on the axis; the centre of the bounding box by default.
-        axis : sequence[float], default: (0, 1, 0)
-            The cylinder axis.
+        axis : sequence[float] or {"x", "y", "z", "-x", "-y", "-z"}, default: (0, 1, 0)
+            The cylinder axis. ``pv.Cylinder()`` lies along x: ``axis="x"``.
+        seam : float, default: 0
+            Longitude in degrees where u wraps (see :meth:`spherical`).
         split_seams : bool, default: True
             Split points on the seam and on the axis.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -136,14 +215,14 @@ class TexmapAccessor:
         Examples
         --------
         >>> import pyvista as pv
-        >>> mesh = pv.Cylinder(direction=(0, 1, 0)).texmap.cylindrical()
+        >>> mesh = pv.Cylinder().texmap.cylindrical(axis="x")
         >>> float(mesh.active_texture_coordinates[:, 1].max())
         1.0
         """
         return _run(ops.cylindrical, self._mesh, progress_bar,
-                    center=center, axis=axis, split_seams=split_seams)
+                    center=center, axis=axis, seam=seam, split_seams=split_seams, name=name)
 
-    def cube(self, *, layout="cross", center=None, size=None, progress_bar=False):
+    def cube(self, *, layout="cross", center=None, size=None, name=TCOORDS, progress_bar=False):
         """Cube-map texture coordinates, one face per dominant normal axis.
 
         ``layout="cross"`` puts the faces in a 4 x 3 cross (for a 4:3 image)::
@@ -163,6 +242,8 @@ class TexmapAccessor:
             Centre of the cube; the centre of the bounding box by default.
         size : float, optional
             Edge length of the cube; the largest extent of the bounds by default.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -180,13 +261,15 @@ class TexmapAccessor:
         14
         """
         return _run(ops.cube, self._mesh, progress_bar,
-                    layout=layout, center=center, size=size)
+                    layout=layout, center=center, size=size, name=name)
 
-    def atlas(self, *, progress_bar=False, **options):
+    def atlas(self, *, name=TCOORDS, progress_bar=False, **options):
         """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1].
 
         Parameters
         ----------
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
         progress_bar : bool, default: False
             Show a progress bar.
         **options
@@ -206,12 +289,12 @@ class TexmapAccessor:
         >>> bool(mesh.active_texture_coordinates.max() <= 1.0)
         True
         """
-        return _run(ops.atlas, self._mesh, progress_bar, **options)
+        return _run(ops.atlas, self._mesh, progress_bar, name=name, **options)
 
     def tangents(self, *, split=True, progress_bar=False):
         """Tangent frames from the texture coordinates, in agreement with MikkTSpace.
 
-        Per triangle the seed formula gives the tangent from the UV deltas; per
+        Per triangle the tangent comes from the UV deltas (solving dPos = du T + dv B); per
         point they are combined the MikkTSpace way (the basis Blender, Unity,
         Unreal and glTF bake normal maps against): unit triangle tangents
         projected on the point normal, weighted by the corner angle, corners of
@@ -285,7 +368,7 @@ class TexmapAccessor:
         """
         from .plotting import plot_uv
 
-        return plot_uv(self._mesh, **options)
+        return _plot(plot_uv, self._mesh, options)
 
     def plot_frames(self, **options):
         """Plot the tangent frames as arrows: T red, B green, N blue.
@@ -314,9 +397,9 @@ class TexmapAccessor:
         """
         from .plotting import plot_frames
 
-        return plot_frames(self._mesh, **options)
+        return _plot(plot_frames, self._mesh, options)
 
-    def sample(self, texture, *, method="bilinear", wrap="repeat", name="Texture Colors",
+    def sample(self, texture, *, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
                progress_bar=False):
         """Texture colours at the points, as point data ready for ``plot(rgb=True)``.
 
@@ -366,7 +449,7 @@ class TexmapAccessor:
         The map is sampled at the active texture coordinates, decoded
         (``n = c / 255 * 2 - 1`` per channel for 8 bits, likewise for 16-bit and
         float maps; alpha ignored) and taken to object space with each point's
-        frame: ``normalize(T*n.x + B*n.y + N*n.z)`` (the seed's matrix of
+        frame: ``normalize(T*n.x + B*n.y + N*n.z)`` (the TBN matrix of
         columns T, B, N). The frame is the mesh's active tangents and
         ``"Bitangents"`` when it has both; otherwise :meth:`tangents` computes
         them first (which may split points on mirror lines).

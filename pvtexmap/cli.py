@@ -1,12 +1,16 @@
 """The ``pvtexmap`` command line (cyclopts).
 
 ``pvtexmap map {planar,spherical,cylindrical,cube,atlas} IN OUT`` maps any mesh
-file PyVista reads and writes; ``pvtexmap demo`` renders the built-in demo.
-Errors in the input print one line and exit with status 2.
+file PyVista reads and writes; ``pvtexmap tangents``, ``sample`` and
+``normalmap`` work on mapped meshes; ``pvtexmap demo`` renders the built-in
+demo. Every command shows a progress bar on stderr (``--quiet`` hides it).
+Errors print one line of advice, in command-line terms, and exit with
+status 2.
 """
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 from typing import Annotated, Literal
@@ -14,18 +18,50 @@ from typing import Annotated, Literal
 from cyclopts import App, Parameter
 
 from ._progress import ProgressBar
-from .names import CONVENTIONS, CUBE_LAYOUTS, METHODS, WRAPS
+from .names import CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, METHODS, TCOORDS, TEXTURE_COLORS, WRAPS
 
 Vector = tuple[float, float, float]
+# an axis name (x, y, z, -x, ...) or three numbers; a leading minus needs --up=-z
+Direction = Annotated[list[str], Parameter(consume_multiple=True)]
 
 app = App(name="pvtexmap", help="Texture coordinates, tangent frames and normal maps for meshes.")
 map_app = App(name="map", help="Add texture coordinates to a mesh file: IN -> OUT.")
 app.command(map_app)
 
+_settings = {"quiet": False}  # set by the --quiet flag of every command (see main)
+
 
 def _fail(message):
     print(f"pvtexmap: error: {message}", file=sys.stderr)
     sys.exit(2)
+
+
+# option names that are also plain words: only taken for options where the message
+# says something of them ("up must be", "unknown method")
+_PLAIN_WORDS = {"up", "axis", "center", "size", "name", "method", "wrap", "layout", "split"}
+
+
+def _advice(message, options):
+    """An error message of the Python API said in command-line terms.
+
+    The "call mesh.texmap.X() first" advice becomes the command to run
+    (:data:`pvtexmap.names.CLI_ADVICE`), and the command's keywords named in
+    the message become its options (``point_u`` -> ``--point-u``).
+    """
+    for python, command_line in CLI_ADVICE.items():
+        message = message.replace(python, command_line)
+
+    def option(match):
+        word = match.group(0)
+        if word not in options:
+            return word
+        said_of = re.match(r"\s+(must|is|has)\b", message[match.end():])
+        if word in _PLAIN_WORDS and not said_of and not message[:match.start()].endswith(
+                "unknown "):
+            return word
+        return "--" + word.replace("_", "-")
+
+    return re.sub(r"(?<![\w.`-])[a-z_]+\b", option, message)
 
 
 def _read(path):
@@ -53,10 +89,13 @@ def run_operation(operation, input, output, **options):
 
     mesh = _read(input)
     try:
-        with ProgressBar(operation.__name__) as bar:
-            result = pv.wrap(operation(mesh, progress=bar, **options))
+        if _settings["quiet"]:
+            result = pv.wrap(operation(mesh, **options))
+        else:
+            with ProgressBar(operation.__name__) as bar:
+                result = pv.wrap(operation(mesh, progress=bar, **options))
     except (ValueError, TypeError) as error:
-        _fail(str(error))
+        _fail(_advice(str(error), options))
     try:
         result.save(output)
     except Exception as error:  # writers raise many types; say which file failed
@@ -64,9 +103,24 @@ def run_operation(operation, input, output, **options):
     print(f"wrote {output} ({result.n_points} points, {result.n_cells} cells)")
 
 
+def _direction(tokens, option):
+    """``--up z`` or ``--up 0 0 1`` as the API takes it, or advice naming the option."""
+    if isinstance(tokens, tuple) and len(tokens) == 3:  # the default
+        return tuple(float(t) for t in tokens)
+    if len(tokens) == 1:
+        return tokens[0]
+    try:
+        if len(tokens) == 3:
+            return tuple(float(t) for t in tokens)
+    except ValueError:
+        pass
+    _fail(f"--{option} takes an axis name (x, y, z, -x, -y, -z; write --{option}=-z for a "
+          f"negative one) or three numbers, got {' '.join(tokens)!r}")
+
+
 @map_app.command
 def planar(input: Path, output: Path, *, origin: Vector | None = None,
-           point_u: Vector | None = None, point_v: Vector | None = None):
+           point_u: Vector | None = None, point_v: Vector | None = None, name: str = TCOORDS):
     """Planar mapping: fitted plane, or the plane through ORIGIN, POINT_U, POINT_V.
 
     Parameters
@@ -81,16 +135,20 @@ def planar(input: Path, output: Path, *, origin: Vector | None = None,
         Point that gets uv (1, 0).
     point_v
         Point that gets uv (0, 1).
+    name
+        Name of the texture-coordinate array (other UV sets are kept).
     """
     from . import ops
 
-    run_operation(ops.planar, input, output, origin=origin, point_u=point_u, point_v=point_v)
+    run_operation(ops.planar, input, output, origin=origin, point_u=point_u, point_v=point_v,
+                  name=name)
 
 
 @map_app.command
 def spherical(input: Path, output: Path, *, center: Vector | None = None,
-              up: Vector = (0.0, 1.0, 0.0), split_seams: bool = True):
-    """Spherical mapping (the seed formula), seams split.
+              up: Direction = ("0", "1", "0"), seam: float = 0.0, split_seams: bool = True,
+              name: str = TCOORDS):
+    """Spherical mapping (longitude, latitude), seams split.
 
     Parameters
     ----------
@@ -101,18 +159,24 @@ def spherical(input: Path, output: Path, *, center: Vector | None = None,
     center
         Projection centre (default: bounding-box centre).
     up
-        Polar axis.
+        Polar axis: x, y, z, -x, -y, -z (write --up=-z) or three numbers.
+    seam
+        Longitude in degrees where u wraps (180 for an Earth image on a z-up globe).
     split_seams
         Split points at the u wrap and the poles.
+    name
+        Name of the texture-coordinate array (other UV sets are kept).
     """
     from . import ops
 
-    run_operation(ops.spherical, input, output, center=center, up=up, split_seams=split_seams)
+    run_operation(ops.spherical, input, output, center=center, up=_direction(up, "up"),
+                  seam=seam, split_seams=split_seams, name=name)
 
 
 @map_app.command
 def cylindrical(input: Path, output: Path, *, center: Vector | None = None,
-                axis: Vector = (0.0, 1.0, 0.0), split_seams: bool = True):
+                axis: Direction = ("0", "1", "0"), seam: float = 0.0, split_seams: bool = True,
+                name: str = TCOORDS):
     """Cylindrical mapping, seams split.
 
     Parameters
@@ -124,19 +188,23 @@ def cylindrical(input: Path, output: Path, *, center: Vector | None = None,
     center
         A point on the axis (default: bounding-box centre).
     axis
-        Cylinder axis.
+        Cylinder axis: x, y, z, -x, -y, -z (write --axis=-z) or three numbers.
+    seam
+        Longitude in degrees where u wraps.
     split_seams
         Split points at the u wrap and on the axis.
+    name
+        Name of the texture-coordinate array (other UV sets are kept).
     """
     from . import ops
 
-    run_operation(ops.cylindrical, input, output, center=center, axis=axis,
-                  split_seams=split_seams)
+    run_operation(ops.cylindrical, input, output, center=center, axis=_direction(axis, "axis"),
+                  seam=seam, split_seams=split_seams, name=name)
 
 
 @map_app.command
 def cube(input: Path, output: Path, *, layout: Literal[CUBE_LAYOUTS] = "cross",
-         center: Vector | None = None, size: float | None = None):
+         center: Vector | None = None, size: float | None = None, name: str = TCOORDS):
     """Cube mapping: a 4x3 cross, or every face over the whole image.
 
     Parameters
@@ -151,15 +219,18 @@ def cube(input: Path, output: Path, *, layout: Literal[CUBE_LAYOUTS] = "cross",
         Cube centre (default: bounding-box centre).
     size
         Cube edge length (default: the largest extent).
+    name
+        Name of the texture-coordinate array (other UV sets are kept).
     """
     from . import ops
 
-    run_operation(ops.cube, input, output, layout=layout, center=center, size=size)
+    run_operation(ops.cube, input, output, layout=layout, center=center, size=size, name=name)
 
 
 @map_app.command
 def atlas(input: Path, output: Path, *,
-          option: Annotated[list[str] | None, Parameter(name=["--option", "-o"])] = None):
+          option: Annotated[list[str] | None, Parameter(name=["--option", "-o"])] = None,
+          name: str = TCOORDS):
     """Automatic xatlas atlas; pass chart/pack options as -o NAME=VALUE.
 
     Parameters
@@ -170,6 +241,8 @@ def atlas(input: Path, output: Path, *,
         Mesh file to write.
     option
         xatlas option as NAME=VALUE (for example -o padding=2 -o max_cost=4).
+    name
+        Name of the texture-coordinate array (other UV sets are kept).
     """
     from . import ops
 
@@ -177,9 +250,9 @@ def atlas(input: Path, output: Path, *,
     for item in option or []:
         key, sep, value = item.partition("=")
         if not sep:
-            _fail(f"atlas option {item!r} must look like NAME=VALUE")
+            _fail(f"--option {item!r} must look like NAME=VALUE")
         options[key] = _literal(value)
-    run_operation(ops.atlas, input, output, **options)
+    run_operation(ops.atlas, input, output, name=name, **options)
 
 
 def _literal(text):
@@ -218,6 +291,32 @@ def tangents(input: Path, output: Path, *, split: bool = True):
 
 
 @app.command
+def sample(input: Path, image: Path, output: Path, *,
+           method: Literal[METHODS] = "bilinear", wrap: Literal[WRAPS] = "repeat",
+           name: str = TEXTURE_COLORS):
+    """Texture colours at the points, written as the active point scalars.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (it needs texture coordinates).
+    image
+        Texture image (PNG, 16-bit PNG, JPEG, ...).
+    output
+        Mesh file to write.
+    method
+        Texture filter.
+    wrap
+        What lies outside the [0, 1] texture square.
+    name
+        Name of the colour array.
+    """
+    from . import ops
+
+    run_operation(ops.sample, input, output, texture=image, method=method, wrap=wrap, name=name)
+
+
+@app.command
 def normalmap(input: Path, map: Path, output: Path, *, strength: float = 1.0,
               convention: Literal[CONVENTIONS] = "opengl",
               method: Literal[METHODS] = "bilinear",
@@ -226,7 +325,8 @@ def normalmap(input: Path, map: Path, output: Path, *, strength: float = 1.0,
 
     Writes the perturbed normals as the active "Normals" and keeps the input
     normals as "Geometric Normals"; tangents are computed first when the mesh
-    has none.
+    has none. The map is sampled at the points: detail finer than the mesh
+    shows only when the mesh is subdivided first (or when rendered on the GPU).
 
     Parameters
     ----------
@@ -260,24 +360,42 @@ def demo(*, out: Path = Path("pvtexmap-demo")):
     out
         Folder for the pictures.
     """
-    import pyvista as pv
-
     from .demo import run
 
-    pv.OFF_SCREEN = True
-    with ProgressBar("demo") as bar:
-        written = run(out, progress=bar)
+    if _settings["quiet"]:
+        written = run(out)
+    else:
+        with ProgressBar("demo") as bar:
+            written = run(out, progress=bar)
     for path in written:
         print(f"wrote {path}")
+
+
+@app.meta.default
+def _launcher(*tokens: Annotated[str, Parameter(show=False, allow_leading_hyphen=True)],
+              quiet: Annotated[bool, Parameter(negative="")] = False):
+    """Texture coordinates, tangent frames and normal maps for meshes.
+
+    Parameters
+    ----------
+    quiet
+        Show no progress bar.
+    """
+    _settings["quiet"] = quiet
+    app(tokens)
 
 
 def main(argv=None):
     """Run the command line on ``argv`` (``sys.argv[1:]`` by default).
 
     Returns normally when a command succeeds (so it can be called from Python);
-    input errors exit with status 2 and a one-line message.
+    input errors exit with status 2 and a one-line message. ``--quiet``, given
+    anywhere, hides the progress bar.
     """
-    app(argv, result_action="return_none")
+    try:
+        app.meta(argv, result_action="return_none")
+    finally:
+        _settings["quiet"] = False
 
 
 __all__ = ["app", "main"]

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pyvista as pv
 
+from ._offscreen import prefer_egl_without_display
 from .textures import bumps_normal_map, checker
 
 
@@ -21,7 +22,7 @@ def _render(mesh, texture, path, *, title):
 
 def _render_normal_map(path):
     """A sphere with its geometric normals beside the same sphere normal-mapped."""
-    sphere = pv.Sphere(theta_resolution=400, phi_resolution=400).texmap.spherical()
+    sphere = pv.Sphere(theta_resolution=400, phi_resolution=400).texmap.spherical(up="z")
     bumpy = sphere.texmap.apply_normal_map(bumps_normal_map(1024, 512, bumps=8))
     plotter = pv.Plotter(off_screen=True, window_size=(960, 480), shape=(1, 2))
     for column, (mesh, title) in enumerate([
@@ -55,18 +56,18 @@ def run(out_dir, *, progress=None):
     list of pathlib.Path
         The files written.
     """
+    prefer_egl_without_display()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     steps = [
         ("sphere_spherical.png", "spherical, seam split",
-         lambda: pv.Sphere(theta_resolution=60, phi_resolution=60).texmap.spherical(),
+         lambda: pv.Sphere(theta_resolution=60, phi_resolution=60).texmap.spherical(up="z"),
          checker(1024, 512, squares=8)),
         ("box_cube_cross.png", "cube, cross layout",
          lambda: pv.Box(bounds=(-1, 1, -0.6, 0.6, -0.8, 0.8), level=4).texmap.cube(),
          checker(1024, 768, squares=12)),
         ("cylinder_cylindrical.png", "cylindrical",
-         lambda: pv.Cylinder(direction=(0, 1, 0), resolution=64, capping=False)
-         .texmap.cylindrical(),
+         lambda: pv.Cylinder(resolution=64, capping=False).texmap.cylindrical(axis="x"),
          checker(1024, 512, squares=8)),
         ("plane_planar.png", "planar (fitted plane)",
          lambda: pv.ParametricRandomHills().texmap.planar(),

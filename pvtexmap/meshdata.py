@@ -27,6 +27,8 @@ from .names import NO_TCOORDS, ORIGINAL_IDS
 from .seams import extend_rows
 
 _CELL_IDS = "__pvtexmap_cell_ids"
+_ROLES = {"tcoords": vtkDataSetAttributes.TCOORDS, "normals": vtkDataSetAttributes.NORMALS,
+          "tangents": vtkDataSetAttributes.TANGENTS, "scalars": vtkDataSetAttributes.SCALARS}
 
 
 def as_polydata(mesh):
@@ -259,10 +261,9 @@ class Surface:
         out.GetFieldData().ShallowCopy(mesh.GetFieldData())
         pd = out.GetPointData()
         for name, values, role in arrays:
-            vtk_array = _to_vtk(values, name)
-            if role is None:
-                pd.AddArray(vtk_array)
-            else:
-                {"tcoords": pd.SetTCoords, "normals": pd.SetNormals,
-                 "tangents": pd.SetTangents, "scalars": pd.SetScalars}[role](vtk_array)
+            # added, then made active: SetTCoords and the like would remove the array
+            # that had the role (another UV set, the user's scalars)
+            pd.AddArray(_to_vtk(values, name))
+            if role is not None:
+                pd.SetActiveAttribute(name, _ROLES[role])
         return out

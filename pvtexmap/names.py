@@ -21,9 +21,19 @@ WRAPS = ("repeat", "clamp", "mirror")
 CONVENTIONS = ("opengl", "directx")
 CUBE_LAYOUTS = ("cross", "faces")
 
-# What to do when something is missing
-NO_TCOORDS = (
-    "mesh has no texture coordinates; call mesh.texmap.spherical() (or planar, "
-    "cylindrical, cube, atlas) first"
-)
-NO_TANGENTS = "mesh has no tangents; call mesh.texmap.tangents() first"
+AXIS_NAMES = ("x", "y", "z", "-x", "-y", "-z")
+
+# What to do when something is missing, said in Python; CLI_ADVICE says the same on the
+# command line (the CLI rewrites error messages with it)
+CALL_A_MAPPING = ("call mesh.texmap.spherical() (or planar, cylindrical, cube, atlas) "
+                  "first")
+CALL_TANGENTS = "call mesh.texmap.tangents() first"
+MAP_AGAIN = "recompute them (for example with mesh.texmap.planar())"
+NO_TCOORDS = f"mesh has no texture coordinates; {CALL_A_MAPPING}"
+NO_TANGENTS = f"mesh has no tangents; {CALL_TANGENTS}"
+CLI_ADVICE = {
+    CALL_A_MAPPING: ("run `pvtexmap map spherical IN OUT` (or planar, cylindrical, cube, "
+                     "atlas) first"),
+    CALL_TANGENTS: "run `pvtexmap tangents IN OUT` first",
+    MAP_AGAIN: "map the mesh again (for example with `pvtexmap map planar IN OUT`)",
+}

@@ -5,11 +5,13 @@ per channel (``full`` = 255 for 8-bit, 65535 for 16-bit, 1 for float maps), so
 (128, 128, 255) is the unperturbed normal (0, 0, 1). Green is up (OpenGL) by
 default; the ``"directx"`` convention flips green. Alpha is ignored. The
 perturbed normal is ``normalize(T*n.x + B*n.y + N*n.z)`` with the point's
-tangent T, bitangent B and normal N: the seed's matrix with columns T, B, N
+tangent T, bitangent B and normal N: the TBN matrix with columns T, B, N
 taking the map's normal from tangent space to object space.
 """
 
 from __future__ import annotations
+
+import warnings
 
 import numpy as np
 
@@ -19,11 +21,40 @@ from .names import CONVENTIONS
 from .sampling import filter_pixels, full_scale
 
 
+class NotANormalMapWarning(UserWarning):
+    """An image given as a normal map does not look like one (a colour photo, say)."""
+
+
+_LOOK_SAMPLES = 1 << 16  # texels looked at to judge whether an image is a normal map
+
+
+def _looks_wrong(pixels):
+    """Why ``pixels`` (H, W, C >= 3) do not look like a tangent-space normal map, or None.
+
+    A normal map is mostly light blue-violet: its normals point out of the
+    surface (decoded z > 0, blue above half) and blue is its strongest
+    channel. Judged on an evenly spaced subset of at most ``_LOOK_SAMPLES``
+    texels.
+    """
+    step = max(1, int(np.sqrt(pixels.shape[0] * pixels.shape[1] / _LOOK_SAMPLES)))
+    rgb = pixels[::step, ::step, :3].reshape(-1, 3).astype(np.float64) / full_scale(pixels.dtype)
+    into_surface = float(np.mean(rgb[:, 2] <= 0.5))
+    means = rgb.mean(axis=0)
+    if into_surface > 0.5:
+        return f"{into_surface:.0%} of its texels decode to normals pointing into the surface"
+    if means[2] < means[:2].max():
+        return "blue is not its strongest channel"
+    return None
+
+
 def as_normal_map(image):
     """A normal map as a checked (H, W, C) array with C = 3 or 4, or a clear error.
 
     Like :func:`pvtexmap._checks.as_image`, but one- and two-channel
-    (grayscale) images are refused.
+    (grayscale) images are refused, and an image that does not look like a
+    normal map (most texels decoding to normals that point into the surface,
+    or blue not the strongest channel on average: a colour photo, say) gives a
+    :class:`NotANormalMapWarning`.
     """
     pixels = as_image(image, "normal map")
     channels = pixels.shape[2]
@@ -34,6 +65,14 @@ def as_normal_map(image):
             "map needs RGB or RGBA. To bump with a height map, turn it into a normal map "
             "with pvtexmap.textures.height_to_normal_map(height)"
         )
+    problem = _looks_wrong(pixels)
+    if problem:
+        warnings.warn(
+            f"the image given as a normal map does not look like one: {problem}. A "
+            "tangent-space normal map is mostly light blue-violet, (128, 128, 255) being a "
+            "flat surface; a colour image belongs in texture= of sample() or of a plot, and "
+            "a height map goes through pvtexmap.textures.height_to_normal_map first",
+            NotANormalMapWarning, stacklevel=3)
     return pixels
 
 

@@ -18,10 +18,11 @@ from typing import NamedTuple
 import numpy as np
 
 from . import uv as _uv
-from ._checks import as_flag
+from ._checks import as_flag, as_name
 from .imagedata import read_image
 from .meshdata import Surface
-from .names import BITANGENTS, GEOMETRIC_NORMALS, HANDEDNESS, NORMALS, TANGENTS, TCOORDS
+from .names import (BITANGENTS, GEOMETRIC_NORMALS, HANDEDNESS, NORMALS, TANGENTS, TCOORDS,
+                    TEXTURE_COLORS)
 from .normalmap import perturb_normals, sample_normal_map
 from .sampling import sample_texture, to_image_dtype
 from .seams import extend_rows, split_points, split_seams
@@ -33,29 +34,30 @@ def _report(progress, fraction, stage):
         progress(fraction, stage)
 
 
-def _tcoords(uv):
-    """The output entry of the active float32 tcoords (no copy when uv is float32)."""
-    return TCOORDS, np.asarray(uv, np.float32), "tcoords"
+def _tcoords(uv, name):
+    """The output entry of active float32 tcoords ``name`` (no copy when uv is float32)."""
+    return as_name(name, "name"), np.asarray(uv, np.float32), "tcoords"
 
 
-def _tcoords_output(surface, split):
+def _tcoords_output(surface, split, name):
     """Output with the split applied and its values as active tcoords."""
     return surface.output(triangles=split.triangles, source=split.source,
-                          arrays=[_tcoords(split.values)])
+                          arrays=[_tcoords(split.values, name)])
 
 
-def _corner_tcoords_output(surface, corner_uv, progress):
+def _corner_tcoords_output(surface, corner_uv, name, progress):
     """Output with per-corner (M, 3, 2) texture coordinates, points split at seams."""
     _report(progress, 0.6, "splitting seams")
     split = split_seams(
         surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
     )
     _report(progress, 0.8, "writing")
-    return _tcoords_output(surface, split)
+    return _tcoords_output(surface, split, name)
 
 
-def planar(mesh, *, origin=None, point_u=None, point_v=None, progress=None):
-    """Planar texture coordinates (see :func:`pvtexmap.planar_uv`)."""
+def planar(mesh, *, origin=None, point_u=None, point_v=None, name=TCOORDS, progress=None):
+    """Planar texture coordinates (see :func:`pvtexmap.planar_uv`), written as the active
+    texture coordinates ``name`` (other arrays, other UV sets among them, are kept)."""
     surface = Surface(mesh)
     _report(progress, 0.1, "fitting plane")
     uv = _uv.planar_uv(
@@ -63,59 +65,66 @@ def planar(mesh, *, origin=None, point_u=None, point_v=None, progress=None):
         normals=surface.point_array("normals"),
     )
     _report(progress, 0.9, "writing")
-    return surface.output(arrays=[_tcoords(uv)])
+    return surface.output(arrays=[_tcoords(uv, name)])
 
 
-def _periodic(surface, uv, on_axis, split, progress):
+def _periodic(surface, uv, on_axis, split, name, progress):
     if not split:
-        return surface.output(arrays=[_tcoords(uv)])
+        return surface.output(arrays=[_tcoords(uv, name)])
     _report(progress, 0.5, "splitting seams")
     corners, corner_uv = _uv.wrap_corners(surface.triangles, uv, on_axis)
     _report(progress, 0.7, "writing")
-    return _tcoords_output(surface, split_points(surface.triangles, uv, corners, corner_uv))
+    return _tcoords_output(surface, split_points(surface.triangles, uv, corners, corner_uv),
+                           name)
 
 
-def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True, progress=None):
-    """Spherical texture coordinates (see :func:`pvtexmap.spherical_uv`)."""
+def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
+              name=TCOORDS, progress=None):
+    """Spherical texture coordinates (see :func:`pvtexmap.spherical_uv`), written as the
+    active texture coordinates ``name``."""
     split_seams = as_flag(split_seams, "split_seams")
     surface = Surface(mesh)
     center = surface.bounds_center() if center is None else center
     _report(progress, 0.1, "projecting")
-    uv, on_axis = _uv.spherical_uv(surface.points, center=center, up=up)
-    return _periodic(surface, uv, on_axis, split_seams, progress)
+    uv, on_axis = _uv.spherical_uv(surface.points, center=center, up=up, seam=seam)
+    return _periodic(surface, uv, on_axis, split_seams, name, progress)
 
 
-def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True, progress=None):
-    """Cylindrical texture coordinates (see :func:`pvtexmap.cylindrical_uv`)."""
+def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
+                name=TCOORDS, progress=None):
+    """Cylindrical texture coordinates (see :func:`pvtexmap.cylindrical_uv`), written as
+    the active texture coordinates ``name``."""
     split_seams = as_flag(split_seams, "split_seams")
     surface = Surface(mesh)
     center = surface.bounds_center() if center is None else center
     _report(progress, 0.1, "projecting")
-    uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=axis)
-    return _periodic(surface, uv, on_axis, split_seams, progress)
+    uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=axis, seam=seam)
+    return _periodic(surface, uv, on_axis, split_seams, name, progress)
 
 
-def cube(mesh, *, layout="cross", center=None, size=None, progress=None):
-    """Cube-map texture coordinates (see :func:`pvtexmap.cube_uv`)."""
+def cube(mesh, *, layout="cross", center=None, size=None, name=TCOORDS, progress=None):
+    """Cube-map texture coordinates (see :func:`pvtexmap.cube_uv`), written as the active
+    texture coordinates ``name``."""
     surface = Surface(mesh)
     _report(progress, 0.1, "projecting")
     corner_uv = _uv.cube_uv(
         surface.points, surface.triangles, layout=layout, center=center, size=size
     )
-    return _corner_tcoords_output(surface, corner_uv, progress)
+    return _corner_tcoords_output(surface, corner_uv, name, progress)
 
 
-def atlas(mesh, *, progress=None, **options):
-    """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_uv`)."""
+def atlas(mesh, *, name=TCOORDS, progress=None, **options):
+    """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_uv`), written as the
+    active texture coordinates ``name``."""
     from .atlas import atlas_uv
 
     surface = Surface(mesh)
     _report(progress, 0.1, "computing charts")
     corner_uv = atlas_uv(surface.points, surface.triangles, **options)
-    return _corner_tcoords_output(surface, corner_uv, progress)
+    return _corner_tcoords_output(surface, corner_uv, name, progress)
 
 
-def sample(mesh, *, texture, method="bilinear", wrap="repeat", name="Texture Colors",
+def sample(mesh, *, texture, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
            progress=None):
     """Texture colours at the points (see :func:`pvtexmap.sample_texture`).
 
@@ -123,10 +132,7 @@ def sample(mesh, *, texture, method="bilinear", wrap="repeat", name="Texture Col
     for an 8-bit image), written as the active scalars ``name``: (N, C), or
     (N,) for a one-channel image.
     """
-    if not isinstance(name, str):
-        raise TypeError(f"name must be a string, got {type(name).__name__}")
-    if not name:
-        raise ValueError("name must be a non-empty string")
+    name = as_name(name, "name")
     surface = Surface(mesh)
     uv = surface.texture_coordinates()
     _report(progress, 0.1, "reading texture")

@@ -32,12 +32,16 @@ from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
 
 from . import ops
 from ._checks import as_choice, as_image
+from ._offscreen import prefer_egl_without_display
 from .imagedata import read_image
 from .meshdata import Surface, as_polydata
 from .names import (BITANGENTS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, NO_TANGENTS, NORMALS,
                     TANGENTS)
+from .normalmap import as_normal_map
 from .sampling import full_scale
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
+
+prefer_egl_without_display()
 
 __all__ = [
     "add_normal_mapped_mesh",
@@ -89,14 +93,19 @@ def _finish(plotter, made, show):
     return plotter
 
 
-def _as_texture(texture, *, name="texture", flip_green=False):
+def _as_texture(texture, *, normal_map=False, flip_green=False):
     """A repeating, interpolated ``pyvista.Texture`` from any image pvtexmap reads.
 
     ``texture`` is what :func:`pvtexmap.imagedata.read_image` accepts (a file
     path, an (H, W, C) array, a ``pyvista.Texture`` or a ``vtkImageData``);
-    ``flip_green`` turns a DirectX normal map into an OpenGL one.
+    ``normal_map`` checks it as one (RGB, and a warning when it does not look
+    like a normal map); ``flip_green`` turns a DirectX normal map into an
+    OpenGL one.
     """
-    pixels = as_image(read_image(texture, name=name), name)
+    if normal_map:
+        pixels = as_normal_map(read_image(texture, name="normal map"))
+    else:
+        pixels = as_image(read_image(texture, name="texture"), "texture")
     if pixels.dtype == np.float64:
         pixels = pixels.astype(np.float32)
     if flip_green:
@@ -485,16 +494,19 @@ _FS_AFTER = """if (gl_FrontFacing == false) { pvtexmapNormalVC = -pvtexmapNormal
 """
 
 
+def _with_frames(poly, surface):
+    """``(poly, surface)`` with tangent frames: :func:`pvtexmap.ops.tangents`' output when
+    the mesh has no tangents or no normals (as ``apply_normal_map`` does)."""
+    surface.texture_coordinates()  # raises when there are none
+    if surface.point_array("tangents") is None or surface.point_array("normals") is None:
+        poly = pv.wrap(ops.tangents(poly))
+        surface = Surface(poly)
+    return poly, surface
+
+
 def _gpu_input(poly, surface):
     """A shallow copy with float32 tangents and a float32 handedness array."""
-    surface.texture_coordinates()  # raises when there are none
     tangents = surface.point_array("tangents")
-    if tangents is None:
-        raise ValueError(NO_TANGENTS)
-    if surface.point_array("normals") is None:
-        raise ValueError(
-            "mesh has no point normals; call mesh.texmap.tangents() (it writes them) first"
-        )
     out = poly.copy(deep=False)
     pd = out.point_data
     name = out.GetPointData().GetTangents().GetName() or TANGENTS
@@ -525,9 +537,10 @@ def add_normal_mapped_mesh(plotter, mesh, normal_map, *, strength=1.0, conventio
     plotter : pyvista.Plotter
         The plotter; the mesh goes into its active renderer.
     mesh : pyvista.PolyData
-        A surface with texture coordinates, point normals and tangents
-        (``mesh.texmap.tangents()``). Without ``"Tangent Handedness"`` every
-        frame is taken as right-handed.
+        A surface with texture coordinates. Its tangents and point normals
+        are used when it has them (without ``"Tangent Handedness"`` every
+        frame is taken as right-handed); otherwise
+        :meth:`~pvtexmap.accessor.TexmapAccessor.tangents` computes them first.
     normal_map : str, path, (H, W, C) array, pyvista.Texture or vtkImageData
         The tangent-space normal map, ``(128, 128, 255)`` being flat.
     strength : float, default: 1.0
@@ -564,9 +577,8 @@ def add_normal_mapped_mesh(plotter, mesh, normal_map, *, strength=1.0, conventio
     strength = float(strength)
     if not np.isfinite(strength) or strength < 0:
         raise ValueError(f"strength must be a finite number >= 0, got {strength}")
-    poly, surface = _surface(mesh)
-    data = _gpu_input(poly, surface)
-    normal_texture = _as_texture(normal_map, name="normal map",
+    data = _gpu_input(*_with_frames(*_surface(mesh)))
+    normal_texture = _as_texture(normal_map, normal_map=True,
                                  flip_green=convention == "directx")
 
     mapper = vtkPolyDataMapper()
@@ -601,10 +613,11 @@ def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", comp
     Parameters
     ----------
     mesh : pyvista.PolyData
-        A surface with texture coordinates, normals and tangents
-        (``mesh.texmap.tangents()``).
+        A surface with texture coordinates; its tangent frames are computed
+        first when it has none (as ``apply_normal_map`` does).
     normal_map : str, path, (H, W, C) array, pyvista.Texture or vtkImageData
-        The tangent-space normal map.
+        The tangent-space normal map. The CPU side applies it per point, so
+        detail finer than the mesh shows only on the GPU side.
     strength : float, default: 1.0
         Scales the map's x and y before renormalizing.
     convention : {"opengl", "directx"}, default: "opengl"
@@ -641,7 +654,7 @@ def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", comp
     >>> pl = plot_normal_map(plane, flat, show=False)
     >>> pl.close()
     """
-    poly, _ = _surface(mesh)
+    poly, _ = _with_frames(*_surface(mesh))
     if not compare:
         pl, made = _start(plotter, window_size)
         add_normal_mapped_mesh(pl, poly, normal_map, strength=strength,

@@ -48,7 +48,7 @@ def sample_texture(image, uv, *, method="bilinear", wrap="repeat"):
     uv : (N, 2) float array
         Texture coordinates, v up. Values outside [0, 1] are wrapped by ``wrap``.
     method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
-        ``nearest`` takes the texel containing the point (the seed's "multiply
+        ``nearest`` takes the texel containing the point (the "multiply
         and truncate"); ``bilinear`` the weighted average of the four texels
         around it; ``bicubic`` Catmull-Rom (Keys, a = -0.5) over 4 x 4 texels,
         which can overshoot the image's values near edges.

@@ -4,7 +4,7 @@ A tangent-space normal map is baked against a tangent basis; the one bakers
 use (Blender, Substance, Unity, Unreal, and glTF when a file carries no
 tangents) is MikkTSpace. This module computes that basis from UV deltas:
 
-1. Per triangle, the seed formula (:func:`triangle_tangents`):
+1. Per triangle, the textbook formula from the UV deltas (:func:`triangle_tangents`):
    ``T = (dv2 dPos1 - dv1 dPos2) / (du1 dv2 - dv1 du2)``,
    ``B = (dPos2 - du2 T) / dv2``.
 2. Per point, as MikkTSpace does: points with identical position, normal and
@@ -124,7 +124,7 @@ def _as_normals(normals, n_points, *, check_finite=True):
 
 
 def triangle_tangents(points, triangles, uv):
-    """Tangent and bitangent of every triangle from its UV deltas (the seed formula).
+    """Tangent and bitangent of every triangle from its UV deltas.
 
     With ``dPos1 = p1 - p0``, ``dPos2 = p2 - p0``, ``dUV1 = uv1 - uv0`` and
     ``dUV2 = uv2 - uv0``, solving ``dPos = dUV.x * T + dUV.y * B`` gives::

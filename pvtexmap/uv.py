@@ -12,27 +12,47 @@ from __future__ import annotations
 import numpy as np
 
 from . import _kernels
-from ._checks import as_choice, as_points, as_triangles, as_vector
+from ._checks import as_choice, as_direction, as_points, as_triangles, as_vector
 from .names import CUBE_LAYOUTS
 
 _WORLD_AXES = np.eye(3)
 
 
-def _frame_for_up(up):
-    """Rows: local x, up, local z; the identity for up = +y (the seed's frame)."""
-    up = as_vector(up, "up")
+def _frame_for_up(up, seam):
+    """Rows: local x, up, local z; the identity for up = +y and no seam (the lecture notes' frame).
+
+    The local x and z are the world's turned by the minimal rotation taking +y
+    to ``up``, then turned about ``up`` by ``seam`` degrees, so that u wraps
+    (u = 0) along local x.
+    """
     y = np.array([0.0, 1.0, 0.0])
     if np.allclose(up, y):
-        return np.eye(3)
-    # Minimal rotation taking +y to ``up`` (Rodrigues), applied to the world x, z.
-    v = np.cross(y, up)
-    c = float(np.dot(y, up))
-    if np.linalg.norm(v) < 1e-12:  # up = -y: rotate half a turn about z
-        rot = np.diag([-1.0, -1.0, 1.0])
+        frame = np.eye(3)
     else:
-        vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-        rot = np.eye(3) + vx + vx @ vx / (1.0 + c)
-    return rot.T  # rows are the rotated x, y(=up), z axes
+        # Minimal rotation taking +y to ``up`` (Rodrigues), applied to the world x, z.
+        v = np.cross(y, up)
+        c = float(np.dot(y, up))
+        if np.linalg.norm(v) < 1e-12:  # up = -y: rotate half a turn about z
+            rot = np.diag([-1.0, -1.0, 1.0])
+        else:
+            vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+            rot = np.eye(3) + vx + vx @ vx / (1.0 + c)
+        frame = rot.T  # rows are the rotated x, y(=up), z axes
+    if seam == 0.0:
+        return frame
+    # u grows with the right-handed angle about up from local x (towards -local z):
+    # the new local x is the direction at that angle ``seam``
+    s, c = np.sin(np.radians(seam)), np.cos(np.radians(seam))
+    x, z = frame[0], frame[2]
+    return np.stack([c * x - s * z, frame[1], s * x + c * z])
+
+
+def _as_seam(seam):
+    if isinstance(seam, bool) or not isinstance(seam, (int, float, np.number)):
+        raise TypeError(f"seam must be a longitude in degrees, got {seam!r}")
+    if not np.isfinite(seam):
+        raise ValueError(f"seam must be a finite longitude in degrees, got {seam}")
+    return float(seam) % 360.0
 
 
 def _bounds(points):
@@ -148,12 +168,14 @@ def _project(points, origin, axes, offset, scale):
     return uv
 
 
-def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0)):
-    """Spherical texture coordinates per point, the seed's formula.
+def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0):
+    """Spherical texture coordinates per point: longitude and latitude around ``up``.
 
-    For the unit direction d from ``center`` (in the frame where ``up`` is +y):
-    ``phi = atan2(d.z, d.x)`` (+2 pi when negative), ``theta = acos(d.y)``,
-    ``U = 1 - phi / 2 pi``, ``V = 1 - theta / pi``.
+    For the unit direction d from ``center``, in the frame where ``up`` is +y
+    (the lecture notes' formula): ``phi = atan2(d.z, d.x)`` (+2 pi when
+    negative), ``theta = acos(d.y)``, ``U = 1 - phi / 2 pi``,
+    ``V = 1 - theta / pi``. So u is the longitude, growing with the
+    right-handed angle about ``up``, and v the latitude, 1 at the ``up`` pole.
 
     Parameters
     ----------
@@ -161,15 +183,23 @@ def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0)):
         Point coordinates.
     center : (3,) float array, optional
         Centre of the projection; the centre of the bounding box by default.
-    up : (3,) float array, optional
-        The polar axis, +y by default.
+    up : (3,) float array or {"x", "y", "z", "-x", "-y", "-z"}, optional
+        The polar axis, +y by default (PyVista's ``pv.Sphere`` has its poles
+        on z: use ``up="z"``).
+    seam : float, default: 0
+        The longitude in degrees, about ``up`` and from the local x axis,
+        where u wraps from 1 to 0. The local x axis is world +x for
+        ``up="z"`` and ``up="y"``. An equirectangular Earth image on a z-up
+        globe wants ``seam=180``: the prime meridian (+x) at u = 0.5, east
+        (+y) to the right.
 
     Returns
     -------
     uv : (N, 2) float32 array
         Texture coordinates (computed in the precision of ``points``).
     on_axis : (N,) bool array
-        Points on the polar axis (the poles), whose u is undefined.
+        Points on the polar axis (the poles, and a point at the centre),
+        whose u is undefined; a point at the centre gets v = 0.5.
 
     Examples
     --------
@@ -178,15 +208,23 @@ def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0)):
     >>> uv, pole = spherical_uv(np.array([[0.0, 0, -1], [0, 1, 0], [1, 0, 0]]), center=(0, 0, 0))
     >>> uv.tolist(), pole.tolist()
     ([[0.25, 0.5], [1.0, 1.0], [1.0, 0.5]], [False, True, False])
+
+    On a z-up globe with the seam at 180 degrees, +x is on the prime meridian
+    (u = 0.5) and +y at 90 degrees east (u = 0.75):
+
+    >>> uv, _ = spherical_uv(np.array([[1.0, 0, 0], [0, 1, 0]]), center=(0, 0, 0), up="z",
+    ...                      seam=180)
+    >>> uv[:, 0].round(6).tolist()
+    [0.5, 0.75]
     """
-    return _around_axis(points, center, up, "up", spherical=True)
+    return _around_axis(points, center, up, "up", seam, spherical=True)
 
 
-def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
+def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0):
     """Cylindrical texture coordinates per point.
 
-    u is the spherical u around ``axis``; v is the height along ``axis``
-    scaled to [0, 1] over the points.
+    u is the longitude around ``axis`` as in :func:`spherical_uv`; v is the
+    height along ``axis`` scaled to [0, 1] over the points.
 
     Parameters
     ----------
@@ -194,8 +232,10 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
         Point coordinates.
     center : (3,) float array, optional
         A point on the axis; the centre of the bounding box by default.
-    axis : (3,) float array, optional
+    axis : (3,) float array or {"x", "y", "z", "-x", "-y", "-z"}, optional
         Direction of the cylinder axis, +y by default.
+    seam : float, default: 0
+        The longitude in degrees where u wraps (see :func:`spherical_uv`).
 
     Returns
     -------
@@ -212,7 +252,7 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
     >>> uv.round(12).tolist()
     [[0.25, 0.0], [1.0, 1.0]]
     """
-    uv, on_axis = _around_axis(points, center, axis, "axis", spherical=False)
+    uv, on_axis = _around_axis(points, center, axis, "axis", seam, spherical=False)
     lo, hi = uv[:, 1].min(), uv[:, 1].max()
     if hi - lo <= 0.0:
         raise ValueError(
@@ -223,24 +263,20 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0)):
     return uv, on_axis
 
 
-def _around_axis(points, center, up, up_name, *, spherical):
+def _around_axis(points, center, up, up_name, seam, *, spherical):
     points = as_points(points, check_finite=False)  # the kernel counts them
     dtype = points.dtype
-    frame = np.ascontiguousarray(_frame_for_up(as_vector(up, up_name)), dtype=dtype)
+    frame = _frame_for_up(as_direction(up, up_name), _as_seam(seam))
+    frame = np.ascontiguousarray(frame, dtype=dtype)
     center = _bbox_center(points) if center is None else as_vector(center, "center", unit=False)
     uv = np.empty((points.shape[0], 2), np.float32)
     on_axis = np.empty(points.shape[0], dtype=bool)
-    at_center, non_finite = _kernels.around_axis(points, center.astype(dtype), frame, spherical,
-                                                 uv, on_axis, _kernels.num_threads())
+    non_finite = _kernels.around_axis(points, center.astype(dtype), frame, spherical, uv, on_axis,
+                                      _kernels.num_threads())
     if non_finite:
         as_points(points)  # raises for NaN or infinity
         raise ValueError(
             f"{non_finite} point(s) lie more than 1e37 from the centre; scale the mesh down"
-        )
-    if at_center:
-        raise ValueError(
-            f"{at_center} point(s) lie exactly at the projection centre {center.tolist()}, "
-            "where the spherical direction is undefined; pass another center"
         )
     return uv, on_axis
 
@@ -314,7 +350,9 @@ def _low_side_limit(u, pole):
     s = np.sort(np.where(pole, np.inf, u), axis=1)  # axis corners sort last
     n = (~pole).sum(axis=1)
     last = s[np.arange(len(s)), np.maximum(n - 1, 0)]
-    gaps = np.column_stack([s[:, 0] + 1 - last, s[:, 1] - s[:, 0], s[:, 2] - s[:, 1]])
+    with np.errstate(invalid="ignore"):  # inf - inf where corners lie on the axis: masked below
+        gaps = np.column_stack([s[:, 0] + 1 - last, s[:, 1] - s[:, 0], s[:, 2] - s[:, 1]])
+    gaps[n < 1, 0] = np.inf  # no corner off the axis: nothing to shift
     gaps[n < 3, 2] = -np.inf
     gaps[n < 2, 1] = -np.inf
     widest = np.argmax(gaps, axis=1)  # 0: the wrap gap, no shift

@@ -117,13 +117,9 @@ void project(const In &points_, const In &origin_, const In &axes_, const In &of
 
 constexpr int kAngleBlock = 256;  // points per block of the vectorized angle loop
 
-struct AxisCounts {
-    int64_t at_center, non_finite;
-};
-
-// One thread's share of around_axis: the points lo..hi.
+// One thread's share of around_axis: the points lo..hi. Returns the non-finite count.
 template <class T>
-PVTEXMAP_HOT AxisCounts around_axis_thread(const T *points, const T *c, const T *f, bool spherical,
+PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f, bool spherical,
                                            float *uv, bool *on_axis, int64_t lo, int64_t hi) {
     const float inv_two_pi = (float)(0.5 / kPi);
     const float inv_pi = (float)(1.0 / kPi);
@@ -133,7 +129,7 @@ PVTEXMAP_HOT AxisCounts around_axis_thread(const T *points, const T *c, const T 
     double local[4][kAngleBlock];
     float angles[2][kAngleBlock];
     bool finite[kAngleBlock];
-    AxisCounts counts{0, 0};
+    int64_t non_finite = 0;
     for (int64_t start = lo; start < hi; start += kAngleBlock) {
         const int size = (int)std::min<int64_t>(kAngleBlock, hi - start);
         for (int t = 0; t < size; ++t) {
@@ -159,7 +155,7 @@ PVTEXMAP_HOT AxisCounts around_axis_thread(const T *points, const T *c, const T 
         for (int t = 0; t < size; ++t) {
             const int64_t i = start + t;
             if (!finite[t]) {
-                ++counts.non_finite;
+                ++non_finite;
                 uv[2 * i] = 0.0f;
                 uv[2 * i + 1] = 0.0f;
                 on_axis[i] = true;
@@ -170,8 +166,7 @@ PVTEXMAP_HOT AxisCounts around_axis_thread(const T *points, const T *c, const T 
             double h2 = local[3][t];
             if (spherical) {
                 double r2 = h2 + y * y;
-                if (r2 == 0) {
-                    ++counts.at_center;
+                if (r2 == 0) {  // no direction: on the axis, on the equator
                     uv[2 * i + 1] = 0.5f;
                     on_axis[i] = true;
                 } else {
@@ -184,7 +179,7 @@ PVTEXMAP_HOT AxisCounts around_axis_thread(const T *points, const T *c, const T 
             }
         }
     }
-    return counts;
+    return non_finite;
 }
 
 // Serves uv.spherical_uv and uv.cylindrical_uv: fill ``uv`` (N, 2) with u around
@@ -196,17 +191,16 @@ PVTEXMAP_HOT AxisCounts around_axis_thread(const T *points, const T *c, const T 
 // in [0, 2 pi); the second coordinate is 1 - theta / pi (spherical; theta =
 // acos(y / r), evaluated as atan2(hypot(x, z), y), which stays accurate near the
 // poles) or the raw height along the axis. on_axis[i] marks points whose angle is
-// undefined. Returns the number of points at the centre (spherical only; they have
-// no direction) and of points with a NaN or infinite offset, or one beyond 1e37
-// (outside float32, in which the angles are taken).
+// undefined; a point at the centre (spherical; it has no direction) is on the axis,
+// with v = 0.5. Returns the number of points with a NaN or infinite offset, or one
+// beyond 1e37 (outside float32, in which the angles are taken).
 //
 // Each of n_threads chunks takes a range of points in blocks: the offsets first,
 // then the angles of the whole block (branch-free, so it vectorizes), then the
 // stores and the tests.
 template <class T>
-std::pair<int64_t, int64_t> around_axis(const In &points_, const In &center_, const In &frame_,
-                                        bool spherical, const Out &uv_, const Out &on_axis_,
-                                        int n_threads) {
+int64_t around_axis(const In &points_, const In &center_, const In &frame_, bool spherical,
+                    const Out &uv_, const Out &on_axis_, int n_threads) {
     auto points = in<T>(points_, "points", 2, 3);
     auto c = in<T>(center_, "center", 1);
     auto f = in<T>(frame_, "frame", 2, 3);
@@ -215,17 +209,13 @@ std::pair<int64_t, int64_t> around_axis(const In &points_, const In &center_, co
     const int64_t n = points.rows;
     if (uv.rows != n || on_axis.rows != n || c.rows != 3 || f.rows != 3)
         throw nb::type_error("around_axis: uv and on_axis need one row per point");
-    int64_t at_center = 0, non_finite = 0;
+    int64_t non_finite = 0;
     nb::gil_scoped_release release;
-#pragma omp parallel for num_threads(n_threads) reduction(+ : at_center, non_finite)
-    for (int th = 0; th < n_threads; ++th) {
-        AxisCounts counts = around_axis_thread(points.data, c.data, f.data, spherical, uv.data,
-                                               on_axis.data, th * n / n_threads,
-                                               (th + 1) * n / n_threads);
-        at_center += counts.at_center;
-        non_finite += counts.non_finite;
-    }
-    return {at_center, non_finite};
+#pragma omp parallel for num_threads(n_threads) reduction(+ : non_finite)
+    for (int th = 0; th < n_threads; ++th)
+        non_finite += around_axis_thread(points.data, c.data, f.data, spherical, uv.data,
+                                         on_axis.data, th * n / n_threads, (th + 1) * n / n_threads);
+    return non_finite;
 }
 
 constexpr int64_t kScanBlock = 256;  // small: blocks with a hit are scanned again, serially

@@ -22,11 +22,12 @@ def test_entry_point_without_import(run_python):
     assert run_python(code) == "2"
 
 
-def test_accessor_registered_on_every_dataset():
+def test_accessor_registered_on_every_dataset_and_multiblock():
     names = {(r.name, r.target) for r in pv.registered_accessors()}
-    assert ("texmap", pv.DataSet) in names
+    assert ("texmap", pv.DataObject) in names
     assert isinstance(pv.Sphere().texmap, TexmapAccessor)
     assert isinstance(pv.ImageData().texmap, TexmapAccessor)
+    assert isinstance(pv.MultiBlock().texmap, TexmapAccessor)
 
 
 def test_progress_bar_option(capsys):

@@ -91,7 +91,15 @@ def test_docs_build_writes_a_picture_for_every_script(tmp_path):
         cwd=tmp_path, capture_output=True, text=True, timeout=900,
     )
     assert result.returncode == 0, result.stderr[-4000:]
+    assert "WARNING" not in result.stderr, result.stderr[-4000:]
     assert (out / "api" / "accessor.html").is_file()
+    for page in ("quickstart", "cli", "conventions"):
+        assert (out / f"{page}.html").is_file(), f"no {page} page"
+    pictures = re.findall(r'src="(_images/conventions-[^"]+\.png)"',
+                          (out / "conventions.html").read_text())
+    assert len(pictures) == 5, pictures  # texture space, texel centres, sphere, cross, colours
+    for name in pictures:
+        assert non_blank(np.asarray(Image.open(out / name))), f"{name} is blank"
     for script in SCRIPTS:
         page = out / "gallery" / f"{script.stem}.html"
         assert page.is_file(), f"no gallery page for {script.name}"

@@ -40,7 +40,7 @@ def imports(module):
 @pytest.mark.parametrize("module", CORE)
 def test_core_modules_import_numpy_and_each_other_only(module):
     outside = {name for name in imports(module) if not name.startswith(".")}
-    assert outside <= {"numpy", "typing", "xatlas", "math"}, outside
+    assert outside <= {"numpy", "typing", "xatlas", "math", "warnings"}, outside
     assert not {".meshdata", ".imagedata", ".ops", ".accessor", ".plotting"} & imports(module)
 
 

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkObject
 
-from pvtexmap import filters
+from pvtexmap import cylindrical_uv, filters, spherical_uv
 from pvtexmap.names import ORIGINAL_IDS
 
 MAPPINGS = {
@@ -349,11 +349,112 @@ def test_filter_takes_vtk_style_int_flags(sphere):
     assert alg.GetOutput().GetNumberOfPoints() == sphere.n_points
 
 
-def test_point_at_center():
+def corners_and_ids(mesh):
+    """(M, 3, 2) texture coordinates of every triangle corner, and the source point ids."""
+    ids = mesh.point_data[ORIGINAL_IDS] if ORIGINAL_IDS in mesh.point_data else np.arange(
+        mesh.n_points)
+    return corner_uv(mesh), ids[mesh.regular_faces]
+
+
+def assert_pole_rule(mesh, singular):
+    """Every corner at a point of ``singular`` has the mean u of its triangle's others."""
+    uv, ids = corners_and_ids(mesh)
+    assert np.isfinite(mesh.active_texture_coordinates).all()
+    at = np.isin(ids, singular)
+    checked = 0
+    for tri in np.flatnonzero(at.any(axis=1) & ~at.all(axis=1)):
+        others = uv[tri, ~at[tri], 0]
+        for corner in np.flatnonzero(at[tri]):
+            assert uv[tri, corner, 0] == pytest.approx(others.mean(), abs=1e-6)
+            checked += 1
+    assert checked > 0
+
+
+def test_point_at_the_centre_is_a_pole():
     mesh = pv.PolyData(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, -1, 0]]),
                        faces=[3, 0, 1, 2, 3, 1, 2, 3])
-    with pytest.raises(ValueError, match="projection centre"):
-        mesh.texmap.spherical(center=(0, 0, 0))
+    out = mesh.texmap.spherical(center=(0, 0, 0), up="z")
+    assert_pole_rule(out, [0])
+    uv, ids = corners_and_ids(out)
+    assert uv[0, 0, 1] == 0.5  # no direction: on the equator
+
+
+def test_plane_maps_spherically_with_its_centre_point():
+    plane = pv.Plane(i_resolution=8, j_resolution=8)
+    centre = np.flatnonzero(np.all(plane.points == plane.center, axis=1))
+    assert centre.size == 1  # the bounds centre is a point of the mesh
+    out = plane.texmap.spherical()
+    assert_pole_rule(out, centre)
+
+
+def capped_cylinder(n=24):
+    """A closed cylinder along x whose caps are fans around a point on the axis."""
+    angle = 2 * np.pi * np.arange(n) / n
+    ring = np.column_stack([np.zeros(n), np.cos(angle), np.sin(angle)])
+    points = np.vstack([ring + (-0.5, 0, 0), ring + (0.5, 0, 0), [(-0.5, 0, 0), (0.5, 0, 0)]])
+    i, j = np.arange(n), (np.arange(n) + 1) % n
+    faces = np.vstack([np.column_stack([i, j, n + j]), np.column_stack([i, n + j, n + i]),
+                       np.column_stack([np.full(n, 2 * n), j, i]),
+                       np.column_stack([np.full(n, 2 * n + 1), n + i, n + j])])
+    return pv.PolyData.from_regular_faces(points, faces), [2 * n, 2 * n + 1]
+
+
+def test_cylinder_with_points_on_its_axis():
+    cylinder, centres = capped_cylinder()
+    out = cylinder.texmap.cylindrical(axis="x")
+    assert_pole_rule(out, centres)
+
+
+def test_axis_names_mean_the_axes():
+    sphere = pv.Sphere()
+    assert sphere.texmap.spherical(up="z") == sphere.texmap.spherical(up=(0, 0, 1))
+    assert sphere.texmap.spherical(up="-x") == sphere.texmap.spherical(up=(-1, 0, 0))
+    assert (sphere.texmap.cylindrical(axis="Y") == sphere.texmap.cylindrical(axis=(0, 1, 0)))
+    for bad in ("w", "--z", "xy"):
+        with pytest.raises(ValueError, match=r"one of 'x', 'y', 'z', '-x'"):
+            sphere.texmap.spherical(up=bad)
+
+
+def test_seam_at_180_puts_the_prime_meridian_in_the_middle():
+    # an equirectangular Earth image: longitude 0 (+x) at u = 0.5, 90 degrees east (+y) at 0.75
+    points = np.array([[1.0, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])
+    uv, _ = spherical_uv(points, center=(0, 0, 0), up="z", seam=180)
+    np.testing.assert_allclose(uv[:4, 0], [0.5, 0.75, 0.0, 0.25], atol=1e-7)
+    default, _ = spherical_uv(points, center=(0, 0, 0), up="z")
+    np.testing.assert_allclose(default[:4, 0] % 1, [0.0, 0.25, 0.5, 0.75], atol=1e-7)
+    np.testing.assert_array_equal(uv[:, 1], default[:, 1])  # latitude unchanged
+    cyl, _ = cylindrical_uv(points, center=(0, 0, 0), axis="z", seam=90)
+    np.testing.assert_allclose(cyl[:4, 0] % 1, [0.75, 0.0, 0.25, 0.5], atol=1e-7)
+    with pytest.raises(TypeError, match="seam must be a longitude"):
+        spherical_uv(points, seam="east")
+
+
+def test_a_named_uv_set_keeps_the_others():
+    sphere = pv.Sphere().texmap.spherical(up="z")
+    both = sphere.texmap.cube(name="Cube UV")
+    assert both.point_data.active_texture_coordinates_name == "Cube UV"
+    assert "Texture Coordinates" in both.point_data
+    ids = both.point_data[ORIGINAL_IDS]
+    # the first set follows the cube's split points to their copies
+    np.testing.assert_array_equal(both["Texture Coordinates"][ids < sphere.n_points][:5],
+                                  sphere.active_texture_coordinates[ids[:5]])
+    with pytest.raises(ValueError, match="name must be a non-empty string"):
+        sphere.texmap.planar(name="")
+
+
+def test_multiblock_maps_block_by_block():
+    sphere, box = pv.Sphere(), pv.Cube().triangulate()
+    blocks = pv.MultiBlock({"sphere": sphere, "box": box})
+    blocks.append(pv.MultiBlock([sphere]), "nested")
+    blocks.append(None, "empty")
+    out = blocks.texmap.spherical(up="z")
+    assert isinstance(out, pv.MultiBlock) and out.keys() == blocks.keys()
+    assert out["sphere"] == sphere.texmap.spherical(up="z")
+    assert out["box"] == box.texmap.spherical(up="z")
+    assert out["nested"][0] == out["sphere"] and out["empty"] is None
+    assert blocks["sphere"].active_texture_coordinates is None  # inputs unchanged
+    with pytest.raises(TypeError, match=r"block 1 \('grid'\).*extract_surface"):
+        pv.MultiBlock({"sphere": sphere, "grid": pv.ImageData(dimensions=(3, 3, 3))}).texmap.cube()
 
 
 def test_cube_of_coincident_points():

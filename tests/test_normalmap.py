@@ -38,6 +38,7 @@ def seed_sphere_frame(normals):
 # --------------------------------------------------------------------------
 
 
+@pytest.mark.filterwarnings("ignore::pvtexmap.NotANormalMapWarning")  # arbitrary texels
 @pytest.mark.parametrize("dtype, full", [(np.uint8, 255), (np.uint16, 65535),
                                          (np.float32, 1.0), (np.float64, 1.0)])
 def test_decode_scales_per_dtype(dtype, full):
@@ -48,6 +49,7 @@ def test_decode_scales_per_dtype(dtype, full):
                                atol=1e-6)
 
 
+@pytest.mark.filterwarnings("ignore::pvtexmap.NotANormalMapWarning")  # arbitrary texels
 def test_decode_ignores_alpha_and_flips_green_for_directx():
     rng = np.random.default_rng(0)
     rgba = rng.integers(0, 256, (5, 6, 4), dtype=np.uint8)
@@ -495,6 +497,7 @@ def test_mirror_test_map_with_our_tangents_matches_gltf_tangents(refdata):
     assert np.mean(_agreement(ours, theirs) < 0.5) >= 0.999
 
 
+@pytest.mark.filterwarnings("ignore::pvtexmap.NotANormalMapWarning")  # arbitrary texels
 def test_mirror_test_tilted_map_with_our_tangents_matches_gltf_tangents(refdata):
     # the model's own map is nearly flat at the vertices; a strongly tilted constant
     # map makes every frame, mirrored ones included, show in the normals

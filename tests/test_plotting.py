@@ -355,8 +355,8 @@ def test_add_normal_mapped_mesh_arguments():
         add_normal_mapped_mesh(pl, mesh, flat, convention="vulkan")
     with pytest.raises(ValueError, match="strength"):
         add_normal_mapped_mesh(pl, mesh, flat, strength=-1)
-    with pytest.raises(ValueError, match="tangents"):
-        add_normal_mapped_mesh(pl, spherical_mesh(), flat)
+    computed = add_normal_mapped_mesh(pl, spherical_mesh(), flat)  # no tangents: computed
+    assert computed.mapper.GetInput().GetPointData().GetTangents() is not None
     with pytest.raises(ValueError, match="texture coordinates"):
         add_normal_mapped_mesh(pl, pv.Sphere(), flat)
     with pytest.raises(TypeError):

@@ -155,9 +155,11 @@ def test_spherical_bad_up(bad):
         spherical_uv(np.eye(3), up=bad)
 
 
-def test_spherical_point_at_center():
-    with pytest.raises(ValueError, match="projection centre"):
-        spherical_uv(np.array([[0.0, 0, 0], [1, 0, 0]]), center=(0, 0, 0))
+def test_spherical_point_at_center_is_on_the_axis():
+    # no direction: like a pole its u is left to the triangles (wrap_corners), v = 0.5
+    uv, on_axis = spherical_uv(np.array([[0.0, 0, 0], [1, 0, 0]]), center=(0, 0, 0))
+    assert on_axis.tolist() == [True, False]
+    assert uv[0, 1] == 0.5 and np.isfinite(uv).all()
 
 
 def test_cylindrical_u_and_height():
