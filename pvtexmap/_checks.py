@@ -105,6 +105,48 @@ def as_uv(uv, n_points=None, *, check_finite=True):
     return arr
 
 
+_SAMPLE = 4096  # points looked at before all are counted
+_UV_RANGE = 16.0  # texture coordinates beyond this on most points are not texture coordinates
+
+
+def uv_problem(uv):
+    """Why ``uv`` cannot be a mesh's texture coordinates, or None.
+
+    A set is degenerate when more than half of its points share one (u, v)
+    (an unused set filled with a constant, as some OBJ exporters write) or
+    lie beyond +-16 (pixel units or another quantity, not texture
+    coordinates). A sample of the points is looked at first, so the check
+    costs nothing on a good set.
+
+    Parameters
+    ----------
+    uv : (N, 2) array
+
+    Returns
+    -------
+    str or None
+        What is wrong, in words.
+    """
+    uv = np.asarray(uv)
+    n = uv.shape[0]
+    sample = uv[:: max(1, n // _SAMPLE)]
+    if sample.shape[0] < 2:
+        return None
+    # more than half share a value only if it is the median in both columns
+    mode = np.median(sample, axis=0)
+    if np.count_nonzero((sample == mode).all(axis=1)) > 0.4 * sample.shape[0]:
+        share = np.count_nonzero((uv == mode.astype(uv.dtype)).all(axis=1))
+        if share > n / 2:
+            return (f"{share} of its {n} points have the same value "
+                    f"({mode[0]:g}, {mode[1]:g})")
+    if np.count_nonzero((np.abs(sample) > _UV_RANGE).any(axis=1)) > 0.4 * sample.shape[0]:
+        outside = np.count_nonzero((np.abs(uv) > _UV_RANGE).any(axis=1))
+        if outside > n / 2:
+            return (f"{outside} of its {n} points lie outside [-{_UV_RANGE:g}, "
+                    f"{_UV_RANGE:g}] (pixel units? divide by the image size)")
+    return None
+
+
 def as_vector(vector, name, *, unit=True):
     """Return a finite 3-vector; with ``unit``, a non-zero one, normalized."""
     vec = np.asarray(vector, dtype=np.float64)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.util.vtkConstants import VTK_DOUBLE, VTK_FLOAT
 from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
 from vtkmodules.vtkCommonDataModel import (
     vtkCellArray,
@@ -23,7 +24,8 @@ from vtkmodules.vtkCommonDataModel import (
 from vtkmodules.vtkFiltersCore import vtkTriangleFilter
 
 from . import _kernels
-from .names import NO_TCOORDS, ORIGINAL_IDS
+from ._checks import as_name, uv_problem
+from .names import CALL_A_MAPPING, NO_TCOORDS, ORIGINAL_IDS
 from .seams import extend_rows
 
 _CELL_IDS = "__pvtexmap_cell_ids"
@@ -194,36 +196,99 @@ class Surface:
         ]()
         return None if arr is None else vtk_to_numpy(arr)
 
-    def texture_coordinates(self):
-        """The active texture coordinates as (N, 2), or a ValueError saying what to call."""
-        tcoords = self.point_array("tcoords")
-        if tcoords is None:
-            raise ValueError(NO_TCOORDS)
+    def texture_coordinates(self, name=None):
+        """A texture-coordinate set as (N, 2), or a ValueError saying what to do.
+
+        Parameters
+        ----------
+        name : str, optional
+            The point array to use; the active texture coordinates by default.
+            A set that is degenerate (see :func:`pvtexmap._checks.uv_problem`)
+            is refused with a message naming the mesh's other sets.
+        """
+        pd = self.mesh.GetPointData()
+        if name is None:
+            arr = pd.GetTCoords()
+            if arr is None:
+                others = self.uv_sets()
+                raise ValueError(NO_TCOORDS if not others else (
+                    f"mesh has no active texture coordinates; name one of its 2-component "
+                    f"point arrays {', '.join(map(repr, others))} with tcoords=..., or "
+                    f"{CALL_A_MAPPING}"))
+            what = f"the active texture coordinates {arr.GetName()!r}"
+        else:
+            arr = pd.GetArray(as_name(name, "tcoords"))
+            if arr is None:
+                raise ValueError(f"mesh has no point array {name!r} for tcoords; "
+                                 f"{self._other_sets(name)}")
+            what = f"the texture coordinates {name!r}"
+        tcoords = vtk_to_numpy(arr)
         if tcoords.ndim != 2 or tcoords.shape[1] < 2:
-            raise ValueError(
-                f"the active texture coordinates must have 2 components, got shape {tcoords.shape}"
-            )
-        return tcoords[:, :2]
+            raise ValueError(f"{what} must have 2 components, got shape {tcoords.shape}")
+        uv = tcoords[:, :2]
+        problem = uv_problem(uv)
+        if problem:
+            raise ValueError(f"{what} are degenerate: {problem}; "
+                             f"{self._other_sets(arr.GetName())}")
+        return uv
+
+    def uv_sets(self):
+        """Names of the point arrays that can be texture coordinates: 2 float components,
+        and the active texture coordinates whatever their size."""
+        pd = self.mesh.GetPointData()
+        active = pd.GetTCoords()
+        names = []
+        for i in range(pd.GetNumberOfArrays()):
+            arr = pd.GetArray(i)
+            if arr is not None and arr.GetName() and (
+                    (active is not None and arr.GetName() == active.GetName())
+                    or (arr.GetDataType() in (VTK_FLOAT, VTK_DOUBLE)
+                                      and arr.GetNumberOfComponents() == 2)):
+                names.append(arr.GetName())
+        return names
+
+    def _other_sets(self, name):
+        others = [other for other in self.uv_sets() if other != name]
+        if not others:
+            return f"the mesh has no other texture-coordinate set: {CALL_A_MAPPING}"
+        return f"pass another set with tcoords=...: {', '.join(map(repr, others))}"
+
+    def cell_values(self, name):
+        """The cell array ``name`` per row of :attr:`triangles`, or None."""
+        arr = self.mesh.GetCellData().GetArray(name)
+        if arr is None:
+            return None
+        values = vtk_to_numpy(arr)
+        if self._cell_rows is None:
+            return values[self._n_other:]
+        return values[self._cell_rows]
 
     def named_array(self, name):
         """The numeric point array called ``name``, or None."""
         arr = self.mesh.GetPointData().GetArray(name)
         return None if arr is None else vtk_to_numpy(arr)
 
-    def output(self, *, triangles=None, source=None, arrays=()):
+    def output(self, *, triangles=None, source=None, rows=None, arrays=(), active=None):
         """Build the new PolyData.
 
         Parameters
         ----------
         triangles : (M, 3) int array, optional
-            New connectivity (after a split); the surface's own by default.
+            New connectivity (after a split or a merge); the surface's own by
+            default.
         source : (S,) int array, optional
-            Source ids of the appended points. Giving it (even empty) records
-            ``vtkOriginalPointIds``.
+            Source ids of points appended after the surface's (a split). Giving
+            it (even empty) records ``vtkOriginalPointIds``.
+        rows : (K,) int array, optional
+            Instead of ``source``: the new points are the surface's points
+            ``rows`` (a merge keeps one point per group), point data taken
+            with them and ``vtkOriginalPointIds`` recorded.
         arrays : iterable of (name, (N + S, ...) array, role)
             New point arrays; role is None, ``"tcoords"``, ``"normals"``,
             ``"tangents"`` or ``"scalars"`` (the array becomes the active one
             of that role).
+        active : dict, optional
+            ``{role: name}`` of existing arrays to make active.
 
         Returns
         -------
@@ -244,19 +309,24 @@ class Surface:
             out.GetCellData().ShallowCopy(
                 _take(mesh.GetCellData(), self._cell_rows, self._n_other)
             )
-        if source is None:
+        if source is None and rows is None:
             out.SetPoints(mesh.GetPoints())
             out.GetPointData().ShallowCopy(mesh.GetPointData())
         else:
-            source = np.asarray(source, dtype=np.int64)
+            if rows is None:
+                source = np.asarray(source, dtype=np.int64)
+                n_keep, taken = self.n_points, extend_rows(self.points, source)
+            else:
+                source = np.asarray(rows, dtype=np.int64)
+                n_keep, taken = 0, self.points[source]
             points = vtkPoints()
-            points.SetData(_to_vtk(extend_rows(self.points, source), "Points"))
+            points.SetData(_to_vtk(taken, "Points"))
             out.SetPoints(points)
-            out.GetPointData().ShallowCopy(_take(mesh.GetPointData(), source, self.n_points))
+            out.GetPointData().ShallowCopy(_take(mesh.GetPointData(), source, n_keep))
             if out.GetPointData().GetAbstractArray(ORIGINAL_IDS) is None:
-                ids = np.empty(self.n_points + source.size, np.int64)
-                _kernels.fill_range(ids[: self.n_points], 1)
-                ids[self.n_points :] = source
+                ids = np.empty(n_keep + source.size, np.int64)
+                _kernels.fill_range(ids[:n_keep], 1)
+                ids[n_keep:] = source
                 out.GetPointData().AddArray(_to_vtk(ids, ORIGINAL_IDS))
         out.GetFieldData().ShallowCopy(mesh.GetFieldData())
         pd = out.GetPointData()
@@ -266,4 +336,44 @@ class Surface:
             pd.AddArray(_to_vtk(values, name))
             if role is not None:
                 pd.SetActiveAttribute(name, _ROLES[role])
+        for role, name in (active or {}).items():
+            pd.SetActiveAttribute(name, _ROLES[role])
         return out
+
+
+def polydata(points, *, offsets, connectivity, point_arrays=(), cell_arrays=()):
+    """A new PolyData of polygons from arrays (what the textured-file readers build).
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+    offsets : (P + 1,) int array
+        Where each polygon's ids start in ``connectivity`` (VTK's cell array
+        layout), the last entry its length.
+    connectivity : (C,) int array
+        The point ids of all polygons, one after the other.
+    point_arrays : iterable of (name, (N, ...) array, role)
+        As :meth:`Surface.output`'s ``arrays``.
+    cell_arrays : iterable of (name, (P, ...) array)
+
+    Returns
+    -------
+    vtkPolyData
+    """
+    out = vtkPolyData()
+    vtk_points = vtkPoints()
+    vtk_points.SetData(_to_vtk(points, "Points"))
+    out.SetPoints(vtk_points)
+    dtype = np.int32 if len(points) < 2**31 else np.int64
+    cells = vtkCellArray()
+    cells.SetData(_to_vtk(np.asarray(offsets, dtype), "offsets"),
+                  _to_vtk(np.asarray(connectivity, dtype), "connectivity"))
+    out.SetPolys(cells)
+    pd = out.GetPointData()
+    for name, values, role in point_arrays:
+        pd.AddArray(_to_vtk(values, name))
+        if role is not None:
+            pd.SetActiveAttribute(name, _ROLES[role])
+    for name, values in cell_arrays:
+        out.GetCellData().AddArray(_to_vtk(values, name))
+    return out

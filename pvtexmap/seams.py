@@ -270,3 +270,63 @@ def split_seams(triangles, corner_values, *, point_values=None):
         point_values[flat] = flat_values
     differ = np.flatnonzero((flat_values != point_values[flat]).any(axis=1))
     return split_points(triangles, point_values, differ, flat_values[differ])
+
+
+class Merge(NamedTuple):
+    """Points that count as one (see :func:`merge_points`).
+
+    Attributes
+    ----------
+    first : (K,) int64
+        The first point of each group, in point order.
+    group : (N,) int64
+        The group of each point: ``first[group]`` are the points that stand
+        for them, ``group[triangles]`` the connectivity on the merged points.
+    """
+
+    first: np.ndarray
+    group: np.ndarray
+
+
+def merge_points(*columns):
+    """Group the points whose values agree exactly in every column: the inverse of a split.
+
+    Parameters
+    ----------
+    *columns : (N, ...) array
+        Per-point values (positions, normals, texture coordinates, ids, ...),
+        any numeric dtypes. Values are compared exactly (``-0.0`` equals ``0.0``).
+
+    Returns
+    -------
+    Merge
+        The groups numbered in order of their first point, so points that
+        merge with nothing keep their order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.seams import merge_points
+    >>> points = np.array([[0.0, 0, 0], [1, 0, 0], [0, 0, 0], [1, 0, 0]])
+    >>> uv = np.array([[0.0, 0], [1, 0], [0, 0], [0, 1]])
+    >>> merged = merge_points(points, uv)
+    >>> merged.first.tolist(), merged.group.tolist()
+    ([0, 1, 3], [0, 1, 0, 2])
+    """
+    if not columns:
+        raise TypeError("merge_points needs at least one column of per-point values")
+    n = np.asarray(columns[0]).shape[0]
+    parts = []
+    for index, column in enumerate(columns):
+        column = np.asarray(column)
+        if column.dtype.kind not in "fiub" or column.shape[:1] != (n,):
+            raise ValueError(f"column {index} must be numeric with {n} rows, got dtype "
+                             f"{column.dtype} and shape {column.shape}")
+        if column.dtype.kind == "f":
+            column = column + column.dtype.type(0)  # -0.0 becomes 0.0
+        parts.append(np.ascontiguousarray(column).reshape(n, -1).view(np.uint8))
+    rows = np.ascontiguousarray(parts[0] if len(parts) == 1 else np.hstack(parts))
+    group = np.empty(n, np.int64)
+    first = np.empty(n, np.int64)
+    n_groups = _kernels.merge_rows(rows, group, first)
+    return Merge(first[:n_groups].copy(), group)

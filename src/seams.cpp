@@ -1,5 +1,5 @@
-// Kernels of pvtexmap.seams: the connectivity copy of the seam splitter and the row
-// copies that carry per-point values to split points.
+// Kernels of pvtexmap.seams: the connectivity copy of the seam splitter, the row
+// copies that carry per-point values to split points, and the merge of equal points.
 #include "common.hpp"
 
 namespace pvtexmap {
@@ -97,6 +97,75 @@ void extend_rows(const In &source, const In &rows_, const Out &out) {
     }
 }
 
+// The 8 bytes of ``row`` from ``b`` on (zeros past ``width``): fixed-size copies the
+// compiler inlines, where a copy of a run-time size is a library call (5x slower here).
+inline uint64_t row_word(const uint8_t *row, int64_t b, int64_t width) {
+    uint64_t word = 0;
+    if (b + 8 <= width) {
+        std::memcpy(&word, row + b, 8);
+    } else {
+        for (int64_t k = b; k < width; ++k) word |= (uint64_t)row[k] << (8 * (k - b));
+    }
+    return word;
+}
+
+inline bool same_row(const uint8_t *a, const uint8_t *b, int64_t width) {
+    for (int64_t k = 0; k < width; k += 8)
+        if (row_word(a, k, width) != row_word(b, k, width)) return false;
+    return true;
+}
+
+// Serves seams.merge_points: numbers the distinct rows of a C-contiguous (N, W) uint8
+// array (rows equal byte for byte are one) in the order they first appear:
+// group[i] is the number of row i's group, first[g] the first row of group g.
+// Returns the number of groups. One pass over an open-addressing hash table.
+int64_t merge_rows(const In &rows_, const Out &group_, const Out &first_) {
+    auto rows = in<uint8_t>(rows_, "rows", 2);
+    auto group = out<int64_t>(group_, "group", 1);
+    auto first = out<int64_t>(first_, "first", 1);
+    if (group.rows != rows.rows || first.rows != rows.rows)
+        throw nb::type_error("merge_rows: group and first must have one entry per row");
+    const int64_t n = rows.rows, width = rows.cols;
+    nb::gil_scoped_release release;
+    uint64_t capacity = 16;
+    while (capacity < 2 * (uint64_t)n) capacity <<= 1;
+    const uint64_t mask = capacity - 1;
+    struct Slot {
+        uint64_t hash;
+        int64_t group;  // -1: empty
+    };
+    std::vector<Slot> slots(capacity, Slot{0, -1});  // rows are compared only on equal hashes
+    int64_t n_groups = 0;
+    for (int64_t i = 0; i < n; ++i) {
+        const uint8_t *row = rows.row(i);
+        uint64_t h = 0x243F6A8885A308D3ull ^ (uint64_t)width;
+        for (int64_t b = 0; b < width; b += 8) {
+            const uint64_t word = row_word(row, b, width);
+            h = (h ^ word) * 0x9E3779B97F4A7C15ull;
+            h ^= h >> 32;
+        }
+        h ^= h >> 33;  // murmur3's finalizer: every input bit reaches the low bits
+        h *= 0xFF51AFD7ED558CCDull;
+        h ^= h >> 33;
+        uint64_t slot = h & mask;
+        while (true) {
+            const int64_t g = slots[slot].group;
+            if (g < 0) {
+                slots[slot] = Slot{h, n_groups};
+                first[n_groups] = i;
+                group[i] = n_groups++;
+                break;
+            }
+            if (slots[slot].hash == h && same_row(rows.row(first[g]), row, width)) {
+                group[i] = g;
+                break;
+            }
+            slot = (slot + 1) & mask;
+        }
+    }
+    return n_groups;
+}
+
 }  // namespace
 
 void bind_seams(nb::module_ &m) {
@@ -109,6 +178,7 @@ void bind_seams(nb::module_ &m) {
         });
     }, "source"_a, "out"_a, "marked"_a, "listed"_a, "used"_a);
     m.def("extend_rows", &extend_rows, "source"_a, "rows"_a, "out"_a);
+    m.def("merge_rows", &merge_rows, "rows"_a, "group"_a, "first"_a);
 }
 
 }  // namespace pvtexmap
