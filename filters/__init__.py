@@ -32,8 +32,11 @@ from .. import ops
 from ..names import TCOORDS, TEXTURE_COLORS
 
 __all__ = [
+    "ComputeNormals",
     "ComputeTangents",
     "ApplyNormalMap",
+    "TexturedMeshWriter",
+    "WeldPoints",
     "SampleTexture",
     "TextureMapToAtlas",
     "TextureMapToCube",
@@ -119,12 +122,16 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
                 **self._kwargs(),
             )
         except (ValueError, TypeError) as error:
-            message = f"{type(self).__name__}: {error}"
-            vtkOutputWindow.GetInstance().DisplayErrorText(message)
-            self.InvokeEvent(vtkCommand.ErrorEvent, message)
+            self._report_error(error)
             return 0
         vtkPolyData.GetData(outInfo).ShallowCopy(result)
         return 1
+
+    def _report_error(self, error):
+        """Report an error VTK's way: the output window and an ErrorEvent."""
+        message = f"{type(self).__name__}: {error}"
+        vtkOutputWindow.GetInstance().DisplayErrorText(message)
+        self.InvokeEvent(vtkCommand.ErrorEvent, message)
 
 
 class TextureMapToPlane(PolyDataFilter):
@@ -206,7 +213,7 @@ class ComputeTangents(PolyDataFilter):
     """
 
     _operation = staticmethod(ops.tangents)
-    _options = {"split": True}
+    _options = {"split": True, "tcoords": None}
 
 
 class SampleTexture(PolyDataFilter):
@@ -214,7 +221,8 @@ class SampleTexture(PolyDataFilter):
 
     Options: ``Texture`` (an image file path, numpy array, ``pyvista.Texture``
     or ``vtkImageData``; call ``Modified()`` after changing an image in
-    place), ``Method``, ``Wrap``, ``Name``.
+    place), ``Method``, ``Wrap``, ``Name``, ``Tcoords`` (the texture-coordinate
+    set; None: the active one).
 
     Examples
     --------
@@ -233,7 +241,7 @@ class SampleTexture(PolyDataFilter):
 
     _operation = staticmethod(ops.sample)
     _options = {"texture": None, "method": "bilinear", "wrap": "repeat",
-                "name": TEXTURE_COLORS}
+                "name": TEXTURE_COLORS, "tcoords": None}
 
 
 class ApplyNormalMap(PolyDataFilter):
@@ -242,9 +250,82 @@ class ApplyNormalMap(PolyDataFilter):
     Options: ``Texture`` (the normal map: an image file path, numpy array,
     ``pyvista.Texture`` or ``vtkImageData``; call ``Modified()`` after
     changing an image in place), ``Strength``, ``Convention`` ("opengl" or
-    "directx"), ``Method``, ``Wrap``.
+    "directx"), ``Method``, ``Wrap``, ``Tcoords``.
     """
 
     _operation = staticmethod(ops.apply_normal_map)
     _options = {"texture": None, "strength": 1.0, "convention": "opengl",
-                "method": "bilinear", "wrap": "repeat"}
+                "method": "bilinear", "wrap": "repeat", "tcoords": None}
+
+
+class ComputeNormals(PolyDataFilter):
+    """Seam-aware smooth point normals (see ``mesh.texmap.normals``).
+
+    Unlike ``vtkPolyDataNormals`` on a mesh split at UV seams, the copies of a
+    split point get one normal, so the seam does not show in the shading.
+    """
+
+    _operation = staticmethod(ops.normals)
+    _options = {}
+
+
+class WeldPoints(PolyDataFilter):
+    """Merge points whose position, normal and texture coordinates agree (see
+    ``mesh.texmap.weld``)."""
+
+    _operation = staticmethod(ops.weld)
+    _options = {}
+
+
+class TexturedMeshWriter(PolyDataFilter):
+    """Write the input with its textures as glTF/GLB or OBJ + MTL (see ``mesh.texmap.save``).
+
+    A VTK-style writer: ``SetFileName``, then ``Write()`` (or ``Update()``); it
+    has no output. Options: ``FileName`` (``.glb``, ``.gltf`` or ``.obj``),
+    ``Texture``, ``NormalMap`` (images), ``Materials`` (a list of
+    ``pvtexmap.textured.Material``), ``Scalars`` with ``Cmap`` (a (K, 3|4)
+    colour table) and ``Clim``, ``Tcoords``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import TexturedMeshWriter
+    >>> from pvtexmap.textures import checker
+    >>> writer = TexturedMeshWriter()
+    >>> writer.SetInputData(pv.Sphere().texmap.spherical(up="z"))
+    >>> writer.SetFileName("globe.glb")
+    >>> writer.SetTexture(checker(64, 32))
+    >>> writer.Write()  # doctest: +SKIP
+    1
+    """
+
+    _operation = staticmethod(ops.save)
+    _options = {"file_name": None, "texture": None, "normal_map": None, "materials": None,
+                "scalars": None, "cmap": None, "clim": None, "tcoords": None}
+
+    def __init__(self):
+        VTKPythonAlgorithmBase.__init__(self, nInputPorts=1, inputType="vtkPolyData",
+                                        nOutputPorts=0)
+        self._values = dict(self._options)
+
+    def _kwargs(self):
+        options = dict(self._values)
+        path = options.pop("file_name")
+        if path is None:
+            raise ValueError("no file name: call SetFileName(path) first")
+        return {"path": path, **options}
+
+    def RequestData(self, request, inInfo, outInfo):
+        mesh = vtkPolyData.GetData(inInfo[0])
+        try:
+            ops.save(mesh, progress=lambda fraction, stage: self.UpdateProgress(fraction),
+                     **self._kwargs())
+        except (ValueError, TypeError) as error:
+            self._report_error(error)
+            return 0
+        return 1
+
+    def Write(self):
+        """Write the file (the input's pipeline is updated first); 1 on success."""
+        self.Modified()
+        return int(bool(self.Update()))

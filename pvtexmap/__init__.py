@@ -22,6 +22,69 @@ from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
 
 __version__ = "0.1.0"
 
+
+def read(path):
+    """Read a textured mesh file: OBJ (+ MTL and images), glTF or GLB.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.obj``, ``.gltf`` or ``.glb`` file.
+
+    Returns
+    -------
+    pvtexmap.textured.TexturedMesh
+        ``(mesh, materials)``: ``mesh`` a ``pyvista.PolyData`` whose points
+        are the file's vertices (split only where the file gives a vertex
+        several texture coordinates or normals, ``vtkOriginalPointIds``
+        naming the file vertex), with the file's normals, texture coordinates
+        (v up), tangents (``"Tangents"``, ``"Tangent Handedness"``) and, for
+        several materials or primitives, a ``"Material Ids"`` cell array;
+        ``materials`` the :class:`pvtexmap.textured.Material` of each id,
+        with its colour and images (arrays, row 0 at the top).
+
+    Examples
+    --------
+    >>> import pvtexmap
+    >>> mesh, materials = pvtexmap.read("model.glb")  # doctest: +SKIP
+    >>> mesh.plot(texture=materials[0].texture)  # doctest: +SKIP
+    """
+    import pyvista
+
+    from . import textured
+
+    result = textured.read(path)
+    return textured.TexturedMesh(pyvista.wrap(result.mesh), result.materials)
+
+
+def save(textured_mesh, path, *, progress=None):
+    """Write what :func:`read` returned (or any ``(mesh, materials)``) as OBJ, glTF or GLB.
+
+    See ``mesh.texmap.save`` for what each format gets; ``mesh.texmap.save``
+    also takes images and scalar colours directly.
+
+    Parameters
+    ----------
+    textured_mesh : pvtexmap.textured.TexturedMesh or (mesh, materials)
+    path : str or os.PathLike
+        ``.obj``, ``.gltf`` or ``.glb``.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, the mesh file first.
+
+    Examples
+    --------
+    >>> import pvtexmap
+    >>> pvtexmap.save(pvtexmap.read("model.obj"), "model.glb")  # doctest: +SKIP
+    """
+    from . import ops
+    from .textured import as_textured_mesh
+
+    mesh, materials = as_textured_mesh(textured_mesh)
+    return ops.save(mesh, path, materials=materials, progress=progress)
+
 __all__ = [
     "CornerFrames",
     "NotANormalMapWarning",
@@ -34,6 +97,8 @@ __all__ = [
     "mikktspace_corners",
     "perturb_normals",
     "planar_uv",
+    "read",
+    "save",
     "sample_texture",
     "spherical_uv",
     "split_points",

@@ -291,7 +291,7 @@ class TexmapAccessor:
         """
         return _run(ops.atlas, self._mesh, progress_bar, name=name, **options)
 
-    def tangents(self, *, split=True, progress_bar=False):
+    def tangents(self, *, split=True, tcoords=None, progress_bar=False):
         """Tangent frames from the texture coordinates, in agreement with MikkTSpace.
 
         Per triangle the tangent comes from the UV deltas (solving dPos = du T + dv B); per
@@ -314,6 +314,9 @@ class TexmapAccessor:
             point keeps the frame of its last corner, so the triangles on the
             other side of a mirror line interpolate a wrong frame there (and
             a normal map shades them wrongly).
+        tcoords : str, optional
+            The texture-coordinate set the frames follow (the active one by
+            default; a named set becomes the active one).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -338,7 +341,7 @@ class TexmapAccessor:
         >>> bool(np.all(mesh["Tangent Handedness"] == 1))
         True
         """
-        return _run(ops.tangents, self._mesh, progress_bar, split=split)
+        return _run(ops.tangents, self._mesh, progress_bar, split=split, tcoords=tcoords)
 
     def plot_uv(self, **options):
         """Plot the UV layout: the triangles in texture space, seams in red.
@@ -400,7 +403,7 @@ class TexmapAccessor:
         return _plot(plot_frames, self._mesh, options)
 
     def sample(self, texture, *, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
-               progress_bar=False):
+               tcoords=None, progress_bar=False):
         """Texture colours at the points, as point data ready for ``plot(rgb=True)``.
 
         The image is sampled at the active texture coordinates (texel centres
@@ -420,6 +423,8 @@ class TexmapAccessor:
             What lies outside [0, 1].
         name : str, default: "Texture Colors"
             Name of the new point array.
+        tcoords : str, optional
+            The texture-coordinate set to sample at (the active one by default).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -440,10 +445,10 @@ class TexmapAccessor:
         >>> colored.plot(rgb=True)  # doctest: +SKIP
         """
         return _run(ops.sample, self._mesh, progress_bar, texture=texture, method=method,
-                    wrap=wrap, name=name)
+                    wrap=wrap, name=name, tcoords=tcoords)
 
     def apply_normal_map(self, texture, *, strength=1.0, convention="opengl",
-                         method="bilinear", wrap="repeat", progress_bar=False):
+                         method="bilinear", wrap="repeat", tcoords=None, progress_bar=False):
         """Perturb the point normals with a tangent-space normal map.
 
         The map is sampled at the active texture coordinates, decoded
@@ -451,8 +456,10 @@ class TexmapAccessor:
         float maps; alpha ignored) and taken to object space with each point's
         frame: ``normalize(T*n.x + B*n.y + N*n.z)`` (the TBN matrix of
         columns T, B, N). The frame is the mesh's active tangents and
-        ``"Bitangents"`` when it has both; otherwise :meth:`tangents` computes
-        them first (which may split points on mirror lines).
+        ``"Bitangents"`` (or ``"Tangent Handedness"``, as a glTF file stores
+        frames) when it has them; otherwise :meth:`tangents` computes them
+        first (which may split points on mirror lines). A mesh without normals
+        starts from seam-aware smooth ones (:meth:`normals`).
 
         Parameters
         ----------
@@ -468,6 +475,9 @@ class TexmapAccessor:
             Texture filter (see :func:`pvtexmap.sample_texture`).
         wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
             What lies outside [0, 1].
+        tcoords : str, optional
+            The texture-coordinate set the map is laid out in (the active one
+            by default; a named set becomes the active one).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -496,4 +506,155 @@ class TexmapAccessor:
         >>> bumpy.plot(smooth_shading=True)  # doctest: +SKIP
         """
         return _run(ops.apply_normal_map, self._mesh, progress_bar, texture=texture,
-                    strength=strength, convention=convention, method=method, wrap=wrap)
+                    strength=strength, convention=convention, method=method, wrap=wrap,
+                    tcoords=tcoords)
+
+    def normals(self, *, progress_bar=False):
+        """Smooth point normals that show no shading seam where points are split.
+
+        ``compute_normals()`` on a mesh split at UV seams treats each side of
+        the seam as an edge of the surface, so the two sides get different
+        normals and the seam shows in the shading. These are angle-weighted
+        normals of the mesh welded by position (through
+        ``vtkOriginalPointIds`` where present): every copy of a split point
+        gets the same one. Points and cells are kept.
+
+        Parameters
+        ----------
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active ``"Normals"`` (N, 3) float32.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import pyvista as pv
+        >>> mesh = pv.Sphere().texmap.spherical(up="z")
+        >>> mesh.point_data.pop("Normals") is not None
+        True
+        >>> smooth = mesh.texmap.normals()
+        >>> ids = smooth["vtkOriginalPointIds"]
+        >>> bool(np.allclose(smooth["Normals"], smooth["Normals"][ids]))
+        True
+        """
+        return _run(ops.normals, self._mesh, progress_bar)
+
+    def weld(self, *, progress_bar=False):
+        """Merge the points whose position, normal and texture coordinates all agree.
+
+        The inverse of a seam split, for meshes whose points were split more
+        than their data needs (a file that gives every face corner its own
+        vertex, a filter that split and changed nothing): copies equal to
+        their source in all three become one point again; points that differ
+        in any (a real UV seam) stay apart. ``vtkOriginalPointIds`` is kept
+        where the mesh has it, else recorded.
+
+        Parameters
+        ----------
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with merged points; cells keep their order and data.
+
+        Examples
+        --------
+        A mesh whose every triangle corner is a point of its own (as VTK's
+        OBJ reader gives them) welds back to one point per position and
+        texture coordinate:
+
+        >>> import numpy as np
+        >>> import pyvista as pv
+        >>> mesh = pv.Sphere().texmap.spherical(up="z")
+        >>> corners = mesh.regular_faces.ravel()
+        >>> soup = pv.PolyData.from_regular_faces(mesh.points[corners],
+        ...                                       np.arange(corners.size).reshape(-1, 3))
+        >>> soup.active_texture_coordinates = mesh.active_texture_coordinates[corners]
+        >>> soup.n_points, soup.texmap.weld().n_points, mesh.n_points
+        (5040, 928, 928)
+        """
+        return _run(ops.weld, self._mesh, progress_bar)
+
+    def save(self, path, *, texture=None, normal_map=None, materials=None, scalars=None,
+             cmap=None, clim=None, tcoords=None, progress_bar=False):
+        """Write the mesh with its textures as glTF (``.glb``, ``.gltf``) or OBJ + MTL.
+
+        glTF gets POSITION, NORMAL, TEXCOORD_0 (v flipped to glTF's
+        convention), TANGENT (xyz and the handedness w; computed with
+        :meth:`tangents` when a normal map is given and the mesh has none),
+        one primitive per material id and a PBR material with the images
+        embedded as PNG (8- or 16-bit as given). OBJ gets ``v`` per distinct
+        position, ``vt`` and ``vn`` per point, ``usemtl`` per material id and
+        an MTL with ``map_Kd`` and ``norm``/``map_Bump`` beside the PNGs.
+        Every ``.glb``/``.gltf`` passes the Khronos glTF Validator with no
+        errors or warnings.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file; ``.glb``, ``.gltf`` or ``.obj``.
+        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData, optional
+            The base-colour image (float images in [0, 1] are stored 16-bit).
+        normal_map : same types as texture, optional
+            A tangent-space normal map (OpenGL convention).
+        materials : list of pvtexmap.textured.Material, optional
+            Instead of ``texture`` and ``normal_map``: one material per value
+            of the mesh's ``"Material Ids"`` cell array (what
+            :func:`pvtexmap.read` returns).
+        scalars : str, optional
+            Colour by this point array instead: the colour map becomes a small
+            texture (sampled nearest, clamped) and the scalar the texture
+            coordinate, so Blender, web viewers and game engines show exactly
+            the colours PyVista's plot shows.
+        cmap : str, matplotlib colormap, list of colours or (K, 3|4) array, optional
+            The colour map of ``scalars`` (PyVista's default, ``pv.global_theme.cmap``,
+            with 256 colours, when not given).
+        clim : (float, float), optional
+            Scalar range mapped to the colour map; the scalars' range by default.
+        tcoords : str, optional
+            The texture-coordinate set to write (the active one by default).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files written, the mesh file first.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import checker, bumps_normal_map
+        >>> globe = pv.Sphere().texmap.spherical(up="z")
+        >>> files = globe.texmap.save("globe.glb", texture=checker(256, 128),
+        ...                           normal_map=bumps_normal_map(256, 128))  # doctest: +SKIP
+        >>> hills = pv.ParametricRandomHills().elevation()
+        >>> hills.texmap.save("hills.glb", scalars="Elevation", cmap="terrain")  # doctest: +SKIP
+        """
+        if isinstance(self._mesh, pv.MultiBlock):
+            raise TypeError("save a MultiBlock block by block, or combine it first "
+                            "(blocks.combine().extract_surface())")
+        if scalars is not None:
+            cmap = _color_table(cmap)
+        options = dict(texture=texture, normal_map=normal_map, materials=materials,
+                       scalars=scalars, cmap=cmap, clim=clim, tcoords=tcoords)
+        if not progress_bar:
+            return ops.save(self._mesh, path, **options)
+        with ProgressBar("save") as bar:
+            return ops.save(self._mesh, path, progress=bar, **options)
+
+
+def _color_table(cmap):
+    """A colour map as PyVista resolves it (name, matplotlib colormap, colours), as a
+    (K, 4) uint8 table; an array passes through."""
+    import numpy as np
+
+    if isinstance(cmap, np.ndarray):
+        return cmap
+    return pv.LookupTable(cmap=pv.global_theme.cmap if cmap is None else cmap).values

@@ -1,9 +1,12 @@
 """The ``pvtexmap`` command line (cyclopts).
 
 ``pvtexmap map {planar,spherical,cylindrical,cube,atlas} IN OUT`` maps any mesh
-file PyVista reads and writes; ``pvtexmap tangents``, ``sample`` and
-``normalmap`` work on mapped meshes; ``pvtexmap demo`` renders the built-in
-demo. Every command shows a progress bar on stderr (``--quiet`` hides it).
+file PyVista reads and writes, and textured OBJ, glTF and GLB files with their
+materials; ``pvtexmap tangents``, ``sample`` and ``normalmap`` work on mapped
+meshes; ``normals`` and ``weld`` repair split meshes; ``convert`` moves meshes
+and their textures between formats and ``show`` renders one to a PNG;
+``pvtexmap demo`` renders the built-in demo. A command refuses an output
+format that cannot hold what it made. Every command shows a progress bar on stderr (``--quiet`` hides it).
 Errors print one line of advice, in command-line terms, and exit with
 status 2.
 """
@@ -18,7 +21,8 @@ from typing import Annotated, Literal
 from cyclopts import App, Parameter
 
 from ._progress import ProgressBar
-from .names import CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, METHODS, TCOORDS, TEXTURE_COLORS, WRAPS
+from .names import (CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, HANDEDNESS, MATERIAL_IDS, METHODS, NORMALS,
+                    TANGENTS, TCOORDS, TEXTURE_COLORS, WRAPS)
 
 Vector = tuple[float, float, float]
 # an axis name (x, y, z, -x, ...) or three numbers; a leading minus needs --up=-z
@@ -64,12 +68,28 @@ def _advice(message, options):
     return re.sub(r"(?<![\w.`-])[a-z_]+\b", option, message)
 
 
+# the textured formats pvtexmap writes itself, and what they keep of a mesh's products
+_TEXTURED = (".glb", ".gltf", ".obj")
+_TEXTURED_KEEPS = {".glb": {"tcoords", "normals", "tangents"},
+                   ".gltf": {"tcoords", "normals", "tangents"},
+                   ".obj": {"tcoords", "normals"}}
+
+
 def _read(path):
+    """The mesh in ``path`` and its materials (None for a file without them)."""
     import pyvista as pv
+
+    from .textured import read as read_textured
 
     path = Path(path)
     if not path.is_file():
         _fail(f"input file {str(path)!r} does not exist")
+    if path.suffix.lower() in _TEXTURED:
+        try:
+            mesh, materials = read_textured(path)
+        except (ValueError, TypeError) as error:
+            _fail(str(error))
+        return pv.wrap(mesh), materials
     try:
         mesh = pv.read(path)
     except Exception as error:  # readers raise many types; the message is what matters
@@ -80,14 +100,83 @@ def _read(path):
         print(f"pvtexmap: {path.name} holds a {type(mesh).__name__}; "
               "using its extract_surface()", file=sys.stderr)
         mesh = mesh.extract_surface(algorithm="dataset_surface")
-    return mesh
+    return mesh, None
 
 
-def run_operation(operation, input, output, **options):
-    """Read ``input``, apply an ``pvtexmap.ops`` function with a progress bar, write ``output``."""
+def _kept(mesh, product):
+    """Whether ``mesh`` (read back from a file) holds a product of a command."""
+    role, name = product
+    if role == "tcoords":
+        return mesh.active_texture_coordinates is not None
+    if role == "normals":
+        return mesh.point_data.active_normals is not None
+    return name in mesh.point_data
+
+
+def _describe(product):
+    role, name = product
+    return {"tcoords": "texture coordinates", "normals": "normals"}.get(role, repr(name))
+
+
+def _refuse(output, lost, command):
+    keep = [suffix for suffix, kept in _TEXTURED_KEEPS.items()
+            if all(role in kept for role, _ in lost)]
+    _fail(f"{output.suffix or str(output)!r} files cannot hold the "
+          f"{', '.join(map(_describe, lost))} that `pvtexmap {command}` made; write .vtp, "
+          f"which keeps every array" + (f", or {'/'.join(keep)}" if keep else ""))
+
+
+def _write(result, output, *, materials=None, products=(), command, **save_options):
+    """Write ``result``: textured formats through ops.save (with ``materials``), others
+    through PyVista, refusing a format that loses a product: (role, name) pairs, role
+    "tcoords", "normals", "tangents" or None (an array by name)."""
     import pyvista as pv
 
-    mesh = _read(input)
+    from . import ops
+
+    output = Path(output)
+    suffix = output.suffix.lower()
+    if suffix in _TEXTURED:
+        lost = [p for p in products if p[0] not in _TEXTURED_KEEPS[suffix]]
+        if lost:
+            _refuse(output, lost, command)
+        try:
+            if materials is not None and not any(save_options.values()):
+                save_options = {"materials": materials}
+            written = ops.save(result, output, **{k: v for k, v in save_options.items()
+                                                  if v is not None})
+        except (ValueError, TypeError) as error:
+            _fail(_advice(str(error), save_options))
+        extra = f" and {len(written) - 1} more file(s)" if len(written) > 1 else ""
+        print(f"wrote {output}{extra} ({result.n_points} points, {result.n_cells} cells)")
+        return
+    if any(save_options.values()):
+        _fail(f"{', '.join('--' + k.replace('_', '-') for k, v in save_options.items() if v)} "
+              f"need a textured output ({', '.join(_TEXTURED)}), not {suffix or str(output)!r}")
+    try:
+        result.save(output)
+        back = pv.read(output) if products else None
+    except Exception as error:  # writers raise many types; say which file failed
+        _fail(f"cannot write {str(output)!r}: {error}")
+    if isinstance(back, pv.MultiBlock):
+        back = back.combine()
+    lost = [p for p in products if back is not None and not _kept(back, p)]
+    if lost:
+        output.unlink()
+        _refuse(output, lost, command)
+    if materials is not None and any(m.texture is not None or m.normal_map is not None
+                                     for m in materials):
+        print(f"pvtexmap: {output.name} keeps no images; write {'/'.join(_TEXTURED)} to "
+              "keep the textures", file=sys.stderr)
+    print(f"wrote {output} ({result.n_points} points, {result.n_cells} cells)")
+
+
+def run_operation(operation, input, output, *, products=(), command=None, **options):
+    """Read ``input``, apply an ``pvtexmap.ops`` function with a progress bar, write
+    ``output`` (refusing a format that cannot hold ``products``, see :func:`_write`)."""
+    import pyvista as pv
+
+    mesh, materials = _read(input)
     try:
         if _settings["quiet"]:
             result = pv.wrap(operation(mesh, **options))
@@ -96,11 +185,8 @@ def run_operation(operation, input, output, **options):
                 result = pv.wrap(operation(mesh, progress=bar, **options))
     except (ValueError, TypeError) as error:
         _fail(_advice(str(error), options))
-    try:
-        result.save(output)
-    except Exception as error:  # writers raise many types; say which file failed
-        _fail(f"cannot write {str(output)!r}: {error}")
-    print(f"wrote {output} ({result.n_points} points, {result.n_cells} cells)")
+    _write(result, output, materials=materials, products=products,
+           command=command or operation.__name__)
 
 
 def _direction(tokens, option):
@@ -141,7 +227,7 @@ def planar(input: Path, output: Path, *, origin: Vector | None = None,
     from . import ops
 
     run_operation(ops.planar, input, output, origin=origin, point_u=point_u, point_v=point_v,
-                  name=name)
+                  name=name, **_mapped(name, "planar"))
 
 
 @map_app.command
@@ -170,7 +256,7 @@ def spherical(input: Path, output: Path, *, center: Vector | None = None,
     from . import ops
 
     run_operation(ops.spherical, input, output, center=center, up=_direction(up, "up"),
-                  seam=seam, split_seams=split_seams, name=name)
+                  seam=seam, split_seams=split_seams, name=name, **_mapped(name, "spherical"))
 
 
 @map_app.command
@@ -199,7 +285,7 @@ def cylindrical(input: Path, output: Path, *, center: Vector | None = None,
     from . import ops
 
     run_operation(ops.cylindrical, input, output, center=center, axis=_direction(axis, "axis"),
-                  seam=seam, split_seams=split_seams, name=name)
+                  seam=seam, split_seams=split_seams, name=name, **_mapped(name, "cylindrical"))
 
 
 @map_app.command
@@ -224,7 +310,8 @@ def cube(input: Path, output: Path, *, layout: Literal[CUBE_LAYOUTS] = "cross",
     """
     from . import ops
 
-    run_operation(ops.cube, input, output, layout=layout, center=center, size=size, name=name)
+    run_operation(ops.cube, input, output, layout=layout, center=center, size=size, name=name,
+                  **_mapped(name, "cube"))
 
 
 @map_app.command
@@ -252,7 +339,12 @@ def atlas(input: Path, output: Path, *,
         if not sep:
             _fail(f"--option {item!r} must look like NAME=VALUE")
         options[key] = _literal(value)
-    run_operation(ops.atlas, input, output, name=name, **options)
+    run_operation(ops.atlas, input, output, name=name, **_mapped(name, "atlas"), **options)
+
+
+def _mapped(name, mapping):
+    """What a mapping command makes: texture coordinates named ``name``."""
+    return {"products": [("tcoords", name)], "command": f"map {mapping}"}
 
 
 def _literal(text):
@@ -269,11 +361,12 @@ def _literal(text):
 
 
 @app.command
-def tangents(input: Path, output: Path, *, split: bool = True):
+def tangents(input: Path, output: Path, *, split: bool = True, tcoords: str | None = None):
     """MikkTSpace tangent frames from the mesh's texture coordinates.
 
     Writes "Tangents" (active), "Bitangents" and "Tangent Handedness"; a mesh
-    without normals gets smooth normals first.
+    without normals gets seam-aware smooth normals first. .glb/.gltf keep the
+    frames (TANGENT); .obj, .stl and .ply cannot, and are refused.
 
     Parameters
     ----------
@@ -284,16 +377,19 @@ def tangents(input: Path, output: Path, *, split: bool = True):
     split
         Split points at mirror lines of the UV layout, where corners need
         different frames.
+    tcoords
+        The texture-coordinate set to use (default: the active one).
     """
     from . import ops
 
-    run_operation(ops.tangents, input, output, split=split)
+    run_operation(ops.tangents, input, output, split=split, tcoords=tcoords,
+                  products=[("tangents", TANGENTS), ("tangents", HANDEDNESS)])
 
 
 @app.command
 def sample(input: Path, image: Path, output: Path, *,
            method: Literal[METHODS] = "bilinear", wrap: Literal[WRAPS] = "repeat",
-           name: str = TEXTURE_COLORS):
+           name: str = TEXTURE_COLORS, tcoords: str | None = None):
     """Texture colours at the points, written as the active point scalars.
 
     Parameters
@@ -310,17 +406,20 @@ def sample(input: Path, image: Path, output: Path, *,
         What lies outside the [0, 1] texture square.
     name
         Name of the colour array.
+    tcoords
+        The texture-coordinate set to sample at (default: the active one).
     """
     from . import ops
 
-    run_operation(ops.sample, input, output, texture=image, method=method, wrap=wrap, name=name)
+    run_operation(ops.sample, input, output, texture=image, method=method, wrap=wrap, name=name,
+                  tcoords=tcoords, products=[(None, name)])
 
 
 @app.command
 def normalmap(input: Path, map: Path, output: Path, *, strength: float = 1.0,
               convention: Literal[CONVENTIONS] = "opengl",
               method: Literal[METHODS] = "bilinear",
-              wrap: Literal[WRAPS] = "repeat"):
+              wrap: Literal[WRAPS] = "repeat", tcoords: str | None = None):
     """Perturb the point normals with a tangent-space normal map image.
 
     Writes the perturbed normals as the active "Normals" and keeps the input
@@ -344,11 +443,132 @@ def normalmap(input: Path, map: Path, output: Path, *, strength: float = 1.0,
         Texture filter.
     wrap
         What lies outside the [0, 1] texture square.
+    tcoords
+        The texture-coordinate set the map is laid out in (default: the active one).
     """
     from . import ops
 
     run_operation(ops.apply_normal_map, input, output, texture=map, strength=strength,
-                  convention=convention, method=method, wrap=wrap)
+                  convention=convention, method=method, wrap=wrap, tcoords=tcoords,
+                  products=[("normals", NORMALS)], command="normalmap")
+
+
+@app.command
+def normals(input: Path, output: Path):
+    """Smooth point normals with no shading seam where points are split.
+
+    Angle-weighted normals of the mesh welded by position (through
+    vtkOriginalPointIds where present), so both sides of a UV seam get one
+    normal; compute_normals() on a split mesh shades the seam.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    """
+    from . import ops
+
+    run_operation(ops.normals, input, output, products=[("normals", NORMALS)])
+
+
+@app.command
+def weld(input: Path, output: Path):
+    """Merge points whose position, normal and texture coordinates all agree.
+
+    Undoes splits that changed nothing, such as a file that gives every face
+    corner its own vertex; real UV seams stay split.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    """
+    from . import ops
+
+    run_operation(ops.weld, input, output)
+
+
+@app.command
+def convert(input: Path, output: Path, *, texture: Path | None = None,
+            normal_map: Path | None = None, scalars: str | None = None,
+            cmap: str | None = None, clim: tuple[float, float] | None = None,
+            tcoords: str | None = None):
+    """Convert between mesh formats, textures included (.glb, .gltf, .obj + .mtl).
+
+    A textured input keeps its materials and images unless --texture,
+    --normal-map or --scalars give new ones. Textured outputs are written by
+    pvtexmap (glTF with tangents, OBJ with usemtl and map_Kd/norm); others by
+    PyVista, without images.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (any format PyVista reads, or .glb/.gltf/.obj with
+        their materials).
+    output
+        File to write; .glb, .gltf or .obj keep the textures.
+    texture
+        Base-colour image for the whole mesh.
+    normal_map
+        Tangent-space normal map (tangents are computed when the mesh has none).
+    scalars
+        Colour by this point array instead: the colour map becomes a texture, so
+        every viewer shows PyVista's colours.
+    cmap
+        Colour map of --scalars (a matplotlib name; default PyVista's).
+    clim
+        Scalar range of the colour map (default: the scalars' range).
+    tcoords
+        The texture-coordinate set to write (default: the active one).
+    """
+    from .accessor import _color_table
+
+    mesh, materials = _read(input)
+    _write(mesh, output, materials=materials, command="convert", texture=texture,
+           normal_map=normal_map, scalars=scalars,
+           cmap=_color_table(cmap) if scalars is not None else None, clim=clim,
+           tcoords=tcoords)
+
+
+@app.command
+def show(input: Path, screenshot: Path, *, texture: Path | None = None,
+         normal_map: Path | None = None, window_size: tuple[int, int] = (1024, 768)):
+    """Render a (textured) mesh offscreen to a PNG, materials and normal maps included.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read; .glb/.gltf/.obj bring their materials.
+    screenshot
+        PNG file to write.
+    texture
+        Base-colour image (instead of the file's materials).
+    normal_map
+        Tangent-space normal map (rendered on the GPU).
+    window_size
+        Width and height of the picture in pixels.
+    """
+    import pyvista as pv
+
+    from .plotting import add_textured_mesh
+    from .textured import Material
+
+    mesh, materials = _read(input)
+    if texture is not None or normal_map is not None or materials is None:
+        materials = [Material("material", texture=texture, normal_map=normal_map)]
+        mesh.cell_data.pop(MATERIAL_IDS, None)
+    try:
+        plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
+        add_textured_mesh(plotter, (mesh, materials))
+        plotter.screenshot(screenshot)
+        plotter.close()
+    except (ValueError, TypeError) as error:
+        _fail(_advice(str(error), {"texture": 1, "normal_map": 1}))
+    print(f"wrote {screenshot}")
 
 
 @app.command

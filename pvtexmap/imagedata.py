@@ -72,15 +72,32 @@ def read_image(image, *, name="image"):
     return pixels
 
 
-def _read_image_file(path, name):
-    """The vtkImageData VTK's reader for ``path`` makes."""
+def _run_reader(reader, what):
+    """The vtkImageData ``reader`` makes, or a ValueError naming ``what`` with VTK's error."""
     from vtkmodules.util.misc import calldata_type
     from vtkmodules.util.vtkConstants import VTK_STRING
+
+    errors = []
+
+    @calldata_type(VTK_STRING)
+    def on_error(_obj, _event, message):
+        errors.append(str(message).strip().splitlines()[-1])
+
+    reader.AddObserver("ErrorEvent", on_error)
+    reader.Update()
+    data = reader.GetOutput()
+    if errors or data.GetNumberOfPoints() == 0:
+        raise ValueError(f"cannot read {what}: {errors[-1] if errors else 'no pixels'}")
+    return data
+
+
+def _read_image_file(path, name):
+    """The vtkImageData VTK's reader for ``path`` makes."""
     from vtkmodules.vtkIOImage import vtkImageReader2Factory
 
     if not path.is_file():
         raise ValueError(f"{name} file {str(path)!r} does not exist")
-    problem = _png_problem(path)
+    problem = _png_problem(path.read_bytes())
     if problem:
         raise ValueError(f"cannot read {name} file {str(path)!r}: {problem}")
     reader = vtkImageReader2Factory.CreateImageReader2(str(path))
@@ -89,31 +106,121 @@ def _read_image_file(path, name):
             f"cannot read {name} file {str(path)!r}: it is not an image format VTK "
             "reads (PNG, JPEG, TIFF, BMP, PNM)"
         )
-    errors = []
-
-    @calldata_type(VTK_STRING)
-    def on_error(_obj, _event, message):
-        errors.append(str(message).strip().splitlines()[-1])
-
-    reader.AddObserver("ErrorEvent", on_error)
     reader.SetFileName(str(path))
-    reader.Update()
-    data = reader.GetOutput()
-    if errors or data.GetNumberOfPoints() == 0:
-        detail = errors[-1] if errors else "no pixels"
-        raise ValueError(f"cannot read {name} file {str(path)!r}: {detail}")
-    return data
+    return _run_reader(reader, f"{name} file {str(path)!r}")
 
 
-def _png_problem(path):
-    """What is broken in the PNG file ``path``, or None (also for other formats).
+def decode_image(data, *, name="image"):
+    """The pixels of a PNG or JPEG file's bytes (an image embedded in a glTF file, say).
+
+    Parameters
+    ----------
+    data : bytes
+        The whole file.
+    name : str, optional
+        What to call the image in error messages.
+
+    Returns
+    -------
+    (H, W, C) numpy.ndarray
+        uint8, or uint16 for a 16-bit PNG; row 0 at the top.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.imagedata import decode_image, encode_png
+    >>> pixels = np.arange(24, dtype=np.uint8).reshape(2, 4, 3)
+    >>> bool((decode_image(encode_png(pixels)) == pixels).all())
+    True
+    """
+    from vtkmodules.vtkIOImage import vtkJPEGReader, vtkPNGReader
+
+    data = bytes(data)
+    if data[:8] == _PNG_SIGNATURE:
+        problem = _png_problem(data)
+        if problem:
+            raise ValueError(f"cannot read {name}: {problem}")
+        reader = vtkPNGReader()
+    elif data[:3] == b"\xff\xd8\xff":
+        reader = vtkJPEGReader()
+    else:
+        raise ValueError(f"cannot read {name}: it is neither a PNG nor a JPEG image")
+    if hasattr(reader, "SetStream"):  # VTK >= 9.3
+        from vtkmodules.vtkIOCore import vtkMemoryResourceStream
+
+        stream = vtkMemoryResourceStream()
+        stream.SetBuffer(data, len(data), True)
+        reader.SetStream(stream)
+    else:  # ParaView 5.11's VTK 9.2
+        reader.SetMemoryBuffer(data)
+        reader.SetMemoryBufferLength(len(data))
+    return _image_data_pixels(_run_reader(reader, name), name)
+
+
+PNG_COMPRESSION = 3  # zlib level: half the time of the usual 6, as small with the Up filter
+
+
+def _png_chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+def encode_png(pixels, *, name="image"):
+    """An ``(H, W[, C])`` uint8 or uint16 image (row 0 at the top) as PNG file bytes.
+
+    16-bit images stay 16-bit; 1 to 4 channels (gray, gray + alpha, RGB,
+    RGBA). Float images are refused: scale them to uint8 or uint16 first.
+    Every row is stored with PNG's Up filter (the difference to the row
+    above) and zlib level 3: the size of libpng's adaptive filters at level
+    6 for textures and normal maps, in a third of the time, and zlib lets
+    other threads run meanwhile (a writer encodes its images side by side).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.imagedata import encode_png
+    >>> encode_png(np.zeros((2, 2, 3), np.uint8))[:8]
+    b'\\x89PNG\\r\\n\\x1a\\n'
+    """
+    pixels = np.asarray(pixels)
+    if pixels.dtype not in (np.uint8, np.uint16):
+        raise TypeError(f"{name} must be uint8 or uint16 to be written as PNG, got "
+                        f"{pixels.dtype}; scale it first (for example np.uint8(x * 255))")
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    if pixels.ndim != 3 or not 1 <= pixels.shape[2] <= 4 or 0 in pixels.shape:
+        raise ValueError(f"{name} must have shape (H, W) or (H, W, C) with 1 to 4 channels, "
+                         f"got {pixels.shape}")
+    height, width, channels = pixels.shape
+    depth = pixels.dtype.itemsize * 8
+    rows = (pixels.astype(">u2") if depth == 16 else np.ascontiguousarray(pixels))
+    rows = rows.view(np.uint8).reshape(height, -1)
+    filtered = np.empty((height, rows.shape[1] + 1), np.uint8)
+    filtered[:, 0] = 2  # the Up filter: each byte minus the one above it, modulo 256
+    filtered[0, 1:] = rows[0]
+    np.subtract(rows[1:], rows[:-1], out=filtered[1:, 1:])
+    color_type = {1: 0, 2: 4, 3: 2, 4: 6}[channels]
+    header = struct.pack(">IIBBBBB", width, height, depth, color_type, 0, 0, 0)
+    return (_PNG_SIGNATURE + _png_chunk(b"IHDR", header)
+            + _png_chunk(b"IDAT", zlib.compress(filtered, PNG_COMPRESSION))
+            + _png_chunk(b"IEND", b""))
+
+
+def write_image(image, path, *, name="image"):
+    """Write an image (anything :func:`read_image` reads) as a PNG file, 8- or 16-bit."""
+    Path(path).write_bytes(encode_png(read_image(image, name=name), name=name))
+
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def _png_problem(data):
+    """What is broken in the PNG file ``data`` (bytes), or None (also for other formats).
 
     VTK's PNG reader crashes the process on a broken file, so the chunk
     structure and checksums are checked before it sees one.
     """
-    with open(path, "rb") as file:
-        data = memoryview(file.read())
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
+    data = memoryview(data)
+    if data[:8] != _PNG_SIGNATURE:
         return None
     pos = 8
     while pos + 12 <= len(data):

@@ -13,6 +13,7 @@ HANDEDNESS = "Tangent Handedness"
 GEOMETRIC_NORMALS = "Geometric Normals"
 TEXTURE_COLORS = "Texture Colors"
 ORIGINAL_IDS = "vtkOriginalPointIds"
+MATERIAL_IDS = "Material Ids"  # cell array: index into the materials of a textured mesh
 
 # Option choices: the core checks them, the CLI offers them (``Literal[...]``) and
 # the compiled sampler's enums carry the same names in the same order.

@@ -18,14 +18,14 @@ from typing import NamedTuple
 import numpy as np
 
 from . import uv as _uv
-from ._checks import as_flag, as_name
+from ._checks import as_flag, as_image, as_name
 from .imagedata import read_image
 from .meshdata import Surface
-from .names import (BITANGENTS, GEOMETRIC_NORMALS, HANDEDNESS, NORMALS, TANGENTS, TCOORDS,
-                    TEXTURE_COLORS)
+from .names import (BITANGENTS, GEOMETRIC_NORMALS, HANDEDNESS, NORMALS, ORIGINAL_IDS, TANGENTS,
+                    TCOORDS, TEXTURE_COLORS)
 from .normalmap import perturb_normals, sample_normal_map
 from .sampling import sample_texture, to_image_dtype
-from .seams import extend_rows, split_points, split_seams
+from .seams import extend_rows, merge_points, split_points, split_seams
 from .tangents import TangentFrames, smooth_normals, split_quads, tangent_frames
 
 
@@ -125,16 +125,17 @@ def atlas(mesh, *, name=TCOORDS, progress=None, **options):
 
 
 def sample(mesh, *, texture, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
-           progress=None):
+           tcoords=None, progress=None):
     """Texture colours at the points (see :func:`pvtexmap.sample_texture`).
 
     The colours are clamped to the image's range and kept in its dtype (uint8
     for an 8-bit image), written as the active scalars ``name``: (N, C), or
-    (N,) for a one-channel image.
+    (N,) for a one-channel image. ``tcoords`` names the texture-coordinate set
+    (the active one by default).
     """
     name = as_name(name, "name")
     surface = Surface(mesh)
-    uv = surface.texture_coordinates()
+    uv = surface.texture_coordinates(tcoords)
     _report(progress, 0.1, "reading texture")
     image = read_image(texture, name="texture")
     _report(progress, 0.3, "sampling")
@@ -178,37 +179,96 @@ class _Frames(NamedTuple):
             arrays.append((NORMALS, extend_rows(self.normals, self.frames.source), "normals"))
         return arrays
 
-    def output(self, surface, arrays):
+    def output(self, surface, arrays, active=None):
         """The new mesh, points split where the frames split them."""
         source = self.frames.source
         if source.size == 0 and self.triangles is surface.triangles:
-            return surface.output(arrays=arrays)
+            return surface.output(arrays=arrays, active=active)
         return surface.output(triangles=self.frames.triangles,
-                              source=source if source.size else None, arrays=arrays)
+                              source=source if source.size else None, arrays=arrays,
+                              active=active)
+
+
+def _seam_normals(surface, triangles):
+    """Angle-weighted smooth normals that a split seam does not break, (N, 3) float32.
+
+    Computed on the surface welded by position, so the copies of a split
+    point get the normal the point had before the split. Points with one
+    ``vtkOriginalPointIds`` count as one when they share the position;
+    otherwise (no ids, or ids that name other points) points with equal
+    coordinates do.
+    """
+    ids = surface.named_array(ORIGINAL_IDS)
+    merged = None
+    if ids is not None and ids.ndim == 1:
+        merged = merge_points(ids)
+        if not np.array_equal(surface.points[merged.first][merged.group], surface.points):
+            merged = None
+    if merged is None:
+        merged = merge_points(surface.points)
+    welded = smooth_normals(surface.points[merged.first], merged.group[triangles])
+    return welded.astype(np.float32)[merged.group]
 
 
 def _frames(surface, uv, *, split, progress):
     """MikkTSpace frames of a surface, from its active normals or, without any, from
-    angle-weighted smooth normals (no point is split for them)."""
+    seam-aware smooth normals (no point is split for them)."""
     triangles = _mikktspace_triangles(surface, uv)
     normals = surface.point_array("normals")
     smooth = normals is None
     if smooth:
         _report(progress, 0.05, "computing normals")
-        normals = smooth_normals(surface.points, triangles).astype(np.float32)
+        normals = _seam_normals(surface, triangles)
     _report(progress, 0.1, "computing tangent frames")
     frames = tangent_frames(surface.points, triangles, normals, uv, split=split)
     return _Frames(frames, triangles, normals, smooth)
 
 
-def tangents(mesh, *, split=True, progress=None):
+def normals(mesh, *, progress=None):
+    """Smooth point normals that show no shading seam where points are split.
+
+    Angle-weighted normals computed on the mesh welded by position (through
+    ``vtkOriginalPointIds`` where present), so every copy of a split point
+    gets one normal; written as the active ``"Normals"`` (N, 3) float32.
+    Points, cells and all other arrays are kept.
+    """
+    surface = Surface(mesh)
+    _report(progress, 0.1, "computing normals")
+    result = _seam_normals(surface, surface.triangles)
+    _report(progress, 0.9, "writing")
+    return surface.output(arrays=[(NORMALS, result, "normals")])
+
+
+def weld(mesh, *, progress=None):
+    """Merge the points whose position, normal and texture coordinates all agree.
+
+    The inverse of a seam split: copies that carry the same values as their
+    source become one point again, while points that differ in any of the
+    three (a real UV seam) stay apart. The kept point is the first of its
+    group, with its point data; ``vtkOriginalPointIds`` is kept where the mesh
+    has it, else recorded (each kept point's id in the input). Cells keep their
+    order and their data.
+    """
+    surface = Surface(mesh)
+    columns = [surface.points] + [values for values in (surface.point_array("normals"),
+                                                        surface.point_array("tcoords"))
+                                  if values is not None]
+    _report(progress, 0.1, "merging points")
+    merged = merge_points(*columns)
+    _report(progress, 0.8, "writing")
+    return surface.output(triangles=merged.group[surface.triangles], rows=merged.first)
+
+
+def tangents(mesh, *, split=True, tcoords=None, progress=None):
     """MikkTSpace tangent frames per point (see :func:`pvtexmap.tangent_frames`).
 
     Writes ``"Tangents"`` (N, 3) float32 as the active tangents,
     ``"Bitangents"`` (N, 3) float32 (``w * cross(N, T)``) and
-    ``"Tangent Handedness"`` (N,) float32 (``w``, +1 or -1). A mesh without
-    point normals first gets angle-weighted smooth normals, written as the
-    active ``"Normals"`` (no point is split for them). With ``split`` the
+    ``"Tangent Handedness"`` (N,) float32 (``w``, +1 or -1), for the
+    texture-coordinate set ``tcoords`` (the active one by default; a named set
+    becomes the active one, as the frames belong to it). A mesh without point
+    normals first gets seam-aware smooth normals (:func:`normals`), written as
+    the active ``"Normals"`` (no point is split for them). With ``split`` the
     points whose corners need different frames (mirror lines of the UV layout)
     are split like UV seams: point data carried over, ``vtkOriginalPointIds``
     recorded. Cells keep their order; verts and lines pass through. Polygons
@@ -217,28 +277,37 @@ def tangents(mesh, *, split=True, progress=None):
     baker that receives the quads computes.
     """
     surface = Surface(mesh)
-    uv = surface.texture_coordinates()
+    uv = surface.texture_coordinates(tcoords)
     result = _frames(surface, uv, split=as_flag(split, "split"), progress=progress)
     _report(progress, 0.9, "writing")
-    return result.output(surface, result.arrays())
+    return result.output(surface, result.arrays(), _active_set(tcoords))
+
+
+def _active_set(tcoords):
+    """The ``active`` argument of :meth:`Surface.output` that makes ``tcoords`` active."""
+    return None if tcoords is None else {"tcoords": tcoords}
 
 
 def apply_normal_map(mesh, *, texture, strength=1.0, convention="opengl", method="bilinear",
-                     wrap="repeat", progress=None):
+                     wrap="repeat", tcoords=None, progress=None):
     """Point normals perturbed by a tangent-space normal map.
 
     The map is sampled at the texture coordinates and decoded
     (:func:`pvtexmap.normalmap.sample_normal_map`), then moved to object space
     with the point's tangent frame (:func:`pvtexmap.perturb_normals`). The
-    frame is the active tangents and ``"Bitangents"`` when the mesh has both,
-    else the frames :func:`tangents` computes (which may split points; their
+    frame is the active tangents and ``"Bitangents"`` (or ``w * cross(N, T)``
+    from ``"Tangent Handedness"``, as a glTF file stores frames) when the mesh
+    has them, else the frames :func:`tangents` computes (which may split points; their
     arrays are written too). The result is the active ``"Normals"``; the
-    normals it started from are kept as ``"Geometric Normals"``. A mesh that
-    already has ``"Geometric Normals"`` starts from those, so mapping twice
-    replaces rather than compounds.
+    normals it started from are kept as ``"Geometric Normals"`` (a mesh
+    without normals starts from seam-aware smooth ones, :func:`normals`). A
+    mesh that already has ``"Geometric Normals"`` starts from those, so
+    mapping twice replaces rather than compounds. ``tcoords`` names the
+    texture-coordinate set (the active one by default; a named set becomes
+    the active one).
     """
     surface = Surface(mesh)
-    uv = surface.texture_coordinates()
+    uv = surface.texture_coordinates(tcoords)
     _report(progress, 0.05, "reading normal map")
     image = read_image(texture, name="normal map")
     _report(progress, 0.1, "sampling normal map")
@@ -247,6 +316,14 @@ def apply_normal_map(mesh, *, texture, strength=1.0, convention="opengl", method
     if normals is None:
         normals = surface.point_array("normals")
     tangent, bitangent = surface.point_array("tangents"), surface.named_array(BITANGENTS)
+    handedness = surface.named_array(HANDEDNESS)
+    if normals is None and tangent is not None and (bitangent is not None
+                                                    or handedness is not None):
+        normals = _seam_normals(surface, surface.triangles)
+    if tangent is not None and bitangent is None and handedness is not None:
+        # frames as a glTF file stores them: B = w cross(N, T)
+        bitangent = (np.asarray(handedness).reshape(-1, 1)
+                     * np.cross(normals, tangent[:, :3])).astype(np.float32)
     computed = None
     if tangent is None or bitangent is None:
         computed = _frames(surface, uv, split=True, progress=None if progress is None else
@@ -255,14 +332,169 @@ def apply_normal_map(mesh, *, texture, strength=1.0, convention="opengl", method
         tangent, bitangent = computed.frames.tangents, computed.frames.bitangents
         ts_normals = extend_rows(ts_normals, source)
         normals = extend_rows(computed.normals if normals is None else normals, source)
-    elif normals is None:
-        raise ValueError("mesh has no point normals; call mesh.compute_normals() first")
     _report(progress, 0.8, "perturbing normals")
     perturbed = perturb_normals(normals, tangent, bitangent, ts_normals, strength=strength)
     _report(progress, 0.95, "writing")
     arrays = [(GEOMETRIC_NORMALS, normals, None),
               (NORMALS, perturbed.astype(np.float32, copy=False), "normals")]
     if computed is None:
-        return surface.output(arrays=arrays)
+        return surface.output(arrays=arrays, active=_active_set(tcoords))
     frame_arrays = [entry for entry in computed.arrays() if entry[0] != NORMALS]
-    return computed.output(surface, frame_arrays + arrays)
+    return computed.output(surface, frame_arrays + arrays, _active_set(tcoords))
+
+
+def _colormap_texture(table):
+    """A colour table (K, 3 or 4), uint8 or float in [0, 1], as a (1, K, C) uint8 image."""
+    table = np.asarray(table)
+    if table.ndim != 2 or table.shape[1] not in (3, 4) or table.shape[0] < 1:
+        raise ValueError(f"cmap must be a colour table of shape (K, 3) or (K, 4), got "
+                         f"{table.shape}; the accessor also takes a colormap name")
+    if table.dtype.kind == "f":
+        if not np.isfinite(table).all():
+            raise ValueError("cmap has NaN or infinite colours")
+        table = np.rint(np.clip(table, 0.0, 1.0) * 255)
+    elif table.dtype.kind not in "iu":
+        raise TypeError(f"cmap must hold numbers, got dtype {table.dtype}")
+    return np.clip(table, 0, 255).astype(np.uint8)[None]
+
+
+def _scalar_coordinates(surface, scalars, clim):
+    """The scalars ``scalars`` (magnitude of a vector) as texture coordinates: u from
+    ``clim`` (the scalars' range by default) to [0, 1], v = 0.5."""
+    values = surface.named_array(as_name(scalars, "scalars"))
+    if values is None:
+        cell = surface.mesh.GetCellData().GetArray(scalars) is not None
+        raise ValueError(
+            f"mesh has no point array {scalars!r}" + ("; it is a cell array: call "
+                                                      "mesh.cell_data_to_point_data() first"
+                                                      if cell else ""))
+    values = np.asarray(values, np.float64)
+    if values.ndim == 2:
+        values = np.linalg.norm(values, axis=1)
+    if not np.isfinite(values).all():
+        raise ValueError(f"the scalars {scalars!r} have NaN or infinite values; "
+                         "replace them first")
+    low, high = (values.min(), values.max()) if clim is None else map(float, clim)
+    if not high >= low:
+        raise ValueError(f"clim must be (low, high) with low <= high, got {clim!r}")
+    u = np.clip((values - low) / (high - low), 0.0, 1.0) if high > low else np.zeros_like(values)
+    return np.stack([u, np.full_like(u, 0.5)], axis=1).astype(np.float32)
+
+
+def _file_image(image, name):
+    """An image as a textured file stores it: uint8 or uint16 (floats in [0, 1] become
+    uint16)."""
+    pixels = as_image(read_image(image, name=name), name)
+    if pixels.dtype.kind == "f":
+        pixels = np.rint(np.clip(pixels, 0.0, 1.0) * 65535).astype(np.uint16)
+    return pixels
+
+
+def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=None, cmap=None,
+         clim=None, tcoords=None, progress=None):
+    """Write a mesh with its textures as glTF (``.glb``, ``.gltf``) or OBJ + MTL (``.obj``).
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+    path : str or os.PathLike
+        The file; its suffix picks the format.
+    texture, normal_map : image, optional
+        One material's base-colour image and normal map (anything
+        :func:`pvtexmap.imagedata.read_image` reads; float images in [0, 1]
+        are stored as 16-bit PNG).
+    materials : list of pvtexmap.textured.Material, optional
+        Instead of ``texture`` and ``normal_map``: one material per value of
+        the mesh's ``"Material Ids"`` cell array (what :func:`pvtexmap.read`
+        returns).
+    scalars : str, optional
+        Instead of images: colour the mesh by this point array through the
+        colour table ``cmap`` ((K, 3) or (K, 4)), written as a K x 1 texture
+        sampled nearest and clamped, with the scalar (scaled from ``clim``,
+        the scalars' range by default) as u. Every viewer then shows the
+        colours VTK's lookup table gives, interpolated across the triangles
+        as VTK interpolates scalars before mapping.
+    tcoords : str, optional
+        The texture-coordinate set to write (the active one by default).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, the mesh file first.
+
+    Notes
+    -----
+    A glTF file gets ``TANGENT`` from the mesh's ``"Tangents"`` and
+    ``"Tangent Handedness"``; with a normal map and no such arrays they are
+    computed (:func:`tangents`, which may split points). Triangles only:
+    verts and lines are not written.
+    """
+    from pathlib import Path
+
+    from . import textured
+    from .names import MATERIAL_IDS, NO_TCOORDS
+
+    path = Path(path)
+    textured.format_module(path, "write")  # refuse an unknown format before any work
+    if scalars is not None:
+        if texture is not None or normal_map is not None or materials is not None:
+            raise ValueError("scalars colours the mesh with its own texture; leave out "
+                             "texture, normal_map and materials")
+        if cmap is None:
+            raise ValueError("scalars needs a colour table: cmap=(K, 3) colours "
+                             "(the accessor takes a colormap name)")
+        materials = [textured.Material("colormap", texture=_colormap_texture(cmap),
+                                       method="nearest", wrap="clamp")]
+    elif materials is not None:
+        if texture is not None or normal_map is not None:
+            raise ValueError("give the images either as texture and normal_map or inside "
+                             "materials, not both")
+        _, materials = textured.as_textured_mesh((mesh, materials))
+    else:
+        materials = [textured.Material("material")]
+        if texture is not None:
+            materials[0].texture = texture
+        if normal_map is not None:
+            materials[0].normal_map = normal_map
+    _report(progress, 0.05, "reading images")
+    # every image checked and stored as uint8/uint16; a new Material, so the caller's is kept
+    materials = [textured.Material(
+        m.name, m.base_color,
+        None if m.texture is None else _file_image(m.texture, f"{m.name} texture"),
+        None if m.normal_map is None else _file_image(m.normal_map, f"{m.name} normal map"),
+        m.normal_scale, m.method, m.wrap) for m in materials]
+    if any(m.normal_map is not None for m in materials) and path.suffix.lower() != ".obj":
+        surface = Surface(mesh)
+        if surface.point_array("tangents") is None or surface.named_array(HANDEDNESS) is None:
+            _report(progress, 0.1, "computing tangents")
+            mesh = tangents(mesh, tcoords=tcoords)
+    surface = Surface(mesh)
+    ids = surface.cell_values(MATERIAL_IDS)
+    if ids is not None:
+        ids = np.asarray(ids)
+        if ids.ndim != 1 or ids.dtype.kind not in "iu" or ids.min() < 0 \
+                or ids.max() >= len(materials):
+            raise ValueError(f"the {MATERIAL_IDS!r} cell array must hold integers 0.."
+                             f"{len(materials) - 1}, one per cell, to index the "
+                             f"{len(materials)} material(s)")
+    elif len(materials) > 1:
+        raise ValueError(f"{len(materials)} materials need a {MATERIAL_IDS!r} cell array "
+                         "saying which cell uses which")
+    if scalars is not None:
+        uv = _scalar_coordinates(surface, scalars, clim)
+    elif surface.point_array("tcoords") is not None or tcoords is not None:
+        uv = surface.texture_coordinates(tcoords)
+    else:
+        uv = None
+        if any(m.texture is not None or m.normal_map is not None for m in materials):
+            raise ValueError(f"images need texture coordinates: {NO_TCOORDS}")
+    frames = None
+    if path.suffix.lower() != ".obj" and surface.point_array("tangents") is not None \
+            and surface.named_array(HANDEDNESS) is not None:
+        frames = np.concatenate([surface.point_array("tangents")[:, :3],
+                                 surface.named_array(HANDEDNESS).reshape(-1, 1)], axis=1)
+    triangles = surface.triangles if uv is None else _mikktspace_triangles(surface, uv)
+    _report(progress, 0.3, "writing")
+    geometry = textured.Geometry(surface.points, triangles, surface.point_array("normals"), uv,
+                                 frames, ids)
+    return textured.write(path, geometry, materials)

@@ -45,6 +45,7 @@ prefer_egl_without_display()
 
 __all__ = [
     "add_normal_mapped_mesh",
+    "add_textured_mesh",
     "bricks_normal_map",
     "bumps_normal_map",
     "checker",
@@ -603,6 +604,79 @@ def add_normal_mapped_mesh(plotter, mesh, normal_map, *, strength=1.0, conventio
                                  replace_first=False)
     plotter.add_actor(actor, reset_camera=False)
     return actor
+
+
+def add_textured_mesh(plotter, textured_mesh, *, smooth_shading=True):
+    """Add a textured mesh (what :func:`pvtexmap.read` returns): one actor per material.
+
+    Each material's cells (its ``"Material Ids"``) are drawn with its base
+    colour and texture, sampled as the material says (nearest and clamped
+    for a colour table, as ``mesh.texmap.save(scalars=...)`` writes one);
+    a material with a normal map goes through :func:`add_normal_mapped_mesh`
+    with its ``normal_scale`` as the strength.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter; the actors go into its active renderer.
+    textured_mesh : pvtexmap.textured.TexturedMesh or (mesh, materials)
+    smooth_shading : bool, default: True
+        Interpolate the point normals (Phong) on materials without a normal map.
+
+    Returns
+    -------
+    list of pyvista.Actor
+        One per material that has cells.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import add_textured_mesh, checker
+    >>> from pvtexmap.textured import Material, TexturedMesh
+    >>> globe = pv.Sphere().texmap.spherical(up="z")
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> actors = add_textured_mesh(pl, TexturedMesh(globe, [Material(texture=checker(64, 32))]))
+    >>> len(actors)
+    1
+    >>> pl.close()
+    """
+    from .names import MATERIAL_IDS
+    from .textured import as_textured_mesh
+
+    if not isinstance(plotter, pv.Plotter):
+        raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+    mesh, materials = as_textured_mesh(textured_mesh, alone="plotter.add_mesh(mesh)")
+    mesh = pv.wrap(as_polydata(mesh))
+    ids = mesh.cell_data.get(MATERIAL_IDS)
+    if ids is None and len(materials) > 1:
+        raise ValueError(f"{len(materials)} materials need a {MATERIAL_IDS!r} cell array")
+    actors = []
+    for index, material in enumerate(materials):
+        if ids is None:
+            part = mesh
+        else:
+            rows = np.flatnonzero(np.asarray(ids) == index)
+            if rows.size == 0:
+                continue
+            part = mesh.extract_cells(rows).extract_surface(algorithm="dataset_surface")
+        texture = None
+        if material.texture is not None:
+            texture = _as_texture(material.texture)
+            texture.interpolate = material.method != "nearest"
+            texture.repeat = material.wrap != "clamp"
+        color, opacity = material.base_color[:3], material.base_color[3]
+        if material.normal_map is not None:
+            actor = add_normal_mapped_mesh(plotter, part, material.normal_map,
+                                           strength=max(material.normal_scale, 0.0),
+                                           color=color, texture=texture)
+            actor.prop.opacity = opacity
+        else:
+            actor = plotter.add_mesh(part, texture=texture, color=color, opacity=opacity,
+                                     scalars=None, smooth_shading=smooth_shading,
+                                     reset_camera=False)
+        actors.append(actor)
+    plotter.reset_camera()
+    return actors
 
 
 def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", compare=True,

@@ -38,7 +38,7 @@ def test_gallery_covers_every_capability():
     names = {script.stem for script in SCRIPTS}
     assert len(SCRIPTS) >= 8
     for topic in ("planar", "spherical", "cylindrical", "cube", "atlas", "tangent_frames",
-                  "normal_map", "vtk_pipeline"):
+                  "normal_map", "vtk_pipeline", "textured_files"):
         assert f"plot_{topic}" in names
     assert (GALLERY / "GALLERY_HEADER.rst").is_file()
 
@@ -52,8 +52,10 @@ def test_script_is_a_sphinx_gallery_example(script):
     assert len(lines) >= 2 and set(lines[1]) == {"="} and len(lines[1]) >= len(lines[0])
     assert "# %%" in source
     assert ".show()" in source or "plot_" in source
-    # procedural textures only: nothing is downloaded or read from disk
-    assert not re.search(r"download_\w+\(|\.read\(|imread\(|Texture\(\s*['\"]", source)
+    # procedural textures and PyVista's bundled examples only: nothing is downloaded or
+    # read from disk but what the script wrote (pvtexmap.read of its own files)
+    assert not re.search(r"download_\w+\(|(?<!pvtexmap)\.read\(|imread\(|Texture\(\s*['\"]",
+                         source)
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda path: path.stem)

@@ -20,7 +20,7 @@ from pvtexmap.textures import bumps_normal_map
 PACKAGE = Path(pvtexmap.__file__).parent
 CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names",
         "_checks")
-BOUNDARY = ("meshdata", "imagedata")
+BOUNDARY = ("meshdata", "imagedata", "textured", "objfile", "gltffile")
 
 
 def imports(module):

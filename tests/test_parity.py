@@ -21,7 +21,7 @@ OPERATIONS = sorted(name for name, value in vars(ops).items()
 # the mappings are `pvtexmap map NAME`; the others are top-level commands, where the
 # command's name differs from the operation's
 MAPPINGS = {"planar", "spherical", "cylindrical", "cube", "atlas"}
-COMMAND_NAMES = {"apply_normal_map": "normalmap"}
+COMMAND_NAMES = {"apply_normal_map": "normalmap", "save": "convert"}
 
 
 def command(name):
