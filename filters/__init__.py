@@ -28,15 +28,18 @@ depends on the whole mesh is computed over all the pieces (the bounding-box
 centre of the mappings, the cylinder's height range, the fitted plane and its
 extent, the cube), so each piece gets the texture coordinates the whole mesh
 would get; a process with an empty piece takes part and outputs an empty
-piece. ``ComputeTangents`` and ``ApplyNormalMap`` ask the pipeline for one more
-ghost level than they are asked for, compute with it and drop it again
-(keeping the ghost levels asked for), so frames at points that pieces share
-see every triangle around them; ``TextureMapToPlane`` asks for one while it
-fits the plane, whose sums count a shared point once, on the piece that owns
-it. ``TextureMapToAtlas`` needs the whole surface in one process: it is an
-error when more than one process holds a piece. ``vtkOriginalPointIds``
-number the points of each piece (they index the piece's input); points split
-at seams get no point ``GlobalIds``, which name one point each.
+piece. ``ComputeTangents``, ``ApplyNormalMap`` and ``ComputeNormals`` ask the
+pipeline for one more ghost level than they are asked for, compute with it and
+drop it again (keeping the ghost levels asked for), so frames and normals at
+points that pieces share see every triangle around them; ``TextureMapToPlane``
+asks for one while it fits the plane, whose sums count a shared point once, on
+the piece that owns it. ``TextureMapToAtlas`` and ``TexturedMeshWriter`` need
+the whole mesh in one process: it is an error when more than one process holds
+a piece. ``WeldPoints`` and ``SampleTexture`` need no neighbours and work piece
+by piece (a point two pieces share stays one point in each, as in any split).
+``vtkOriginalPointIds`` number the points of each piece (they index the
+piece's input); points split at seams get no point ``GlobalIds``, which name
+one point each.
 """
 
 from __future__ import annotations
@@ -50,12 +53,16 @@ from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 from .. import ops
 from .. import uv as _uv
+from ..names import TCOORDS, TEXTURE_COLORS
 from ..meshdata import drop_ghost_cells, has_ghost_array, owned_points
 from ._parallel import Ranks, holders, whole_bounds, whole_center
 
 __all__ = [
+    "ComputeNormals",
     "ComputeTangents",
     "ApplyNormalMap",
+    "TexturedMeshWriter",
+    "WeldPoints",
     "SampleTexture",
     "TextureMapToAtlas",
     "TextureMapToCube",
@@ -138,8 +145,9 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
         """The output for this piece, from the operation's result on it."""
         return result
 
-    def _error(self, message):
-        message = f"{type(self).__name__}: {message}"
+    def _report_error(self, error):
+        """Report an error VTK's way: the output window and an ErrorEvent."""
+        message = f"{type(self).__name__}: {error}"
         vtkOutputWindow.GetInstance().DisplayErrorText(message)
         self.InvokeEvent(vtkCommand.ErrorEvent, message)
 
@@ -158,7 +166,7 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
             )
             result = self._finish(result, mesh, outInfo.GetInformationObject(0))
         except (ValueError, TypeError) as error:
-            self._error(error)
+            self._report_error(error)
             return 0
         output.ShallowCopy(result)
         return 1
@@ -190,6 +198,39 @@ class _SplitSeams:
 
     def SplitSeamsOff(self):
         self.SetSplitSeams(False)
+
+
+class _Name:
+    """The ``Name`` of the texture coordinates a mapping writes."""
+
+    def SetName(self, name):
+        """Name of the texture-coordinate array (default "Texture Coordinates")."""
+        self._set("name", name)
+
+    def GetName(self):
+        return self._values["name"]
+
+
+class _Seam:
+    """The ``Seam`` of the mappings around an axis."""
+
+    def SetSeam(self, seam):
+        """The longitude in degrees where u wraps (default 0)."""
+        self._set("seam", seam)
+
+    def GetSeam(self):
+        return self._values["seam"]
+
+
+class _Tcoords:
+    """The texture-coordinate set a filter reads."""
+
+    def SetTcoords(self, tcoords):
+        """Name of the texture-coordinate array to use; None: the active one."""
+        self._set("tcoords", tcoords)
+
+    def GetTcoords(self):
+        return self._values["tcoords"]
 
 
 class _Sampling:
@@ -265,21 +306,23 @@ class _GhostLevel(PolyDataFilter):
         return drop_ghost_cells(result, info.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS()))
 
 
-class TextureMapToPlane(_GhostLevel):
+class TextureMapToPlane(_Name, _GhostLevel):
     """Planar texture coordinates (like ``vtkTextureMapToPlane``, see ``mesh.texmap.planar``).
 
     Options: ``Origin``, ``PointU``, ``PointV`` (all three, or None to fit the
-    plane to the points). Fitting a mesh split into pieces, it asks for at
-    least one ghost level: the ghost marks on the points that pieces share let
-    each point count once in the fit.
+    plane to the points), ``Name`` (of the texture-coordinate array). Fitting a
+    mesh split into pieces, it asks for at least one ghost level: the ghost
+    marks on the points that pieces share let each point count once in the
+    fit.
     """
 
     _operation = staticmethod(ops.planar)
-    _options = {"origin": None, "point_u": None, "point_v": None}
+    _options = {"origin": None, "point_u": None, "point_v": None, "name": TCOORDS}
+    _plane = ("origin", "point_u", "point_v")
     _ghosts_for = "the points it shares with other pieces count once per piece in the fit"
 
     def _wants_ghost_level(self):
-        return all(self._values[key] is None for key in self._options)
+        return all(self._values[key] is None for key in self._plane)
 
     def _input_ghost_levels(self, asked):
         return max(asked, 1)  # any level brings the marks
@@ -329,18 +372,20 @@ class TextureMapToPlane(_GhostLevel):
         return {"origin": origin, "point_u": point_u, "point_v": point_v}
 
 
-class TextureMapToSphere(_Center, _SplitSeams, PolyDataFilter):
+class TextureMapToSphere(_Center, _Seam, _SplitSeams, _Name, PolyDataFilter):
     """Spherical texture coordinates with split seams (see ``mesh.texmap.spherical``).
 
     Options: ``Center`` (None: bounding-box centre, of every piece under
-    MPI), ``Up``, ``SplitSeams``.
+    MPI), ``Up`` (a vector or "x", "y", "z", "-x", ...), ``Seam`` (longitude in
+    degrees where u wraps), ``SplitSeams``, ``Name``.
     """
 
     _operation = staticmethod(ops.spherical)
-    _options = {"center": None, "up": (0.0, 1.0, 0.0), "split_seams": True}
+    _options = {"center": None, "up": (0.0, 1.0, 0.0), "seam": 0.0, "split_seams": True,
+                "name": TCOORDS}
 
     def SetUp(self, x, y=None, z=None):
-        """The polar axis, ``SetUp(x, y, z)`` (default +y)."""
+        """The polar axis, ``SetUp(x, y, z)`` or ``SetUp("z")`` (default +y)."""
         self._set("up", _vector(x, y, z))
 
     def GetUp(self):
@@ -353,19 +398,20 @@ class TextureMapToSphere(_Center, _SplitSeams, PolyDataFilter):
         return {} if center is None else {"center": center}
 
 
-class TextureMapToCylinder(_Center, _SplitSeams, PolyDataFilter):
+class TextureMapToCylinder(_Center, _Seam, _SplitSeams, _Name, PolyDataFilter):
     """Cylindrical texture coordinates with split seams (see ``mesh.texmap.cylindrical``).
 
-    Options: ``Center`` (None: bounding-box centre), ``Axis``, ``SplitSeams``.
-    Under MPI the centre and the height range v spans are those of every
-    piece together.
+    Options: ``Center`` (None: bounding-box centre), ``Axis`` (a vector or "x",
+    "y", "z", "-x", ...), ``Seam``, ``SplitSeams``, ``Name``. Under MPI the
+    centre and the height range v spans are those of every piece together.
     """
 
     _operation = staticmethod(ops.cylindrical)
-    _options = {"center": None, "axis": (0.0, 1.0, 0.0), "split_seams": True}
+    _options = {"center": None, "axis": (0.0, 1.0, 0.0), "seam": 0.0, "split_seams": True,
+                "name": TCOORDS}
 
     def SetAxis(self, x, y=None, z=None):
-        """The cylinder axis, ``SetAxis(x, y, z)`` (default +y)."""
+        """The cylinder axis, ``SetAxis(x, y, z)`` or ``SetAxis("z")`` (default +y)."""
         self._set("axis", _vector(x, y, z))
 
     def GetAxis(self):
@@ -387,15 +433,15 @@ class TextureMapToCylinder(_Center, _SplitSeams, PolyDataFilter):
         return {"center": center, "height_range": (lo, hi)}
 
 
-class TextureMapToCube(_Center, PolyDataFilter):
+class TextureMapToCube(_Center, _Name, PolyDataFilter):
     """Cube-map texture coordinates (see ``mesh.texmap.cube``).
 
     Options: ``Layout`` ("cross" or "faces"), ``Center``, ``Size`` (None:
-    from the bounding box, of every piece under MPI).
+    from the bounding box, of every piece under MPI), ``Name``.
     """
 
     _operation = staticmethod(ops.cube)
-    _options = {"layout": "cross", "center": None, "size": None}
+    _options = {"layout": "cross", "center": None, "size": None, "name": TCOORDS}
 
     def SetLayout(self, layout):
         """Where the faces go: "cross" (4 x 3 cells, default) or "faces" (each on the whole image)."""
@@ -422,17 +468,38 @@ class TextureMapToCube(_Center, PolyDataFilter):
         return {"center": center, "size": 2.0 * half}
 
 
-class TextureMapToAtlas(PolyDataFilter):
+class _WholeMesh(PolyDataFilter):
+    """A filter that needs the whole mesh in one process (``_whole`` says why).
+
+    Under MPI it runs where one process holds the mesh and the others hold
+    empty pieces; a mesh split across processes is an error.
+    """
+
+    _whole = ""
+
+    def _whole_mesh_options(self, mesh, ranks):
+        held = holders(mesh, ranks)
+        if held > 1:
+            raise ValueError(
+                f"the mesh is split across {held} of {ranks.size} processes, and {self._whole};"
+                " run it in one process (pvpython, or pvbatch without mpiexec), or give it a "
+                "mesh that one process holds"
+            )
+        return {}
+
+
+class TextureMapToAtlas(_Name, _WholeMesh):
     """Automatic xatlas UV atlas (see ``mesh.texmap.atlas``).
 
-    Options: ``Options``, a dict of xatlas chart and pack options. xatlas
-    cuts and packs the whole surface at once, so under MPI the mesh must be
-    in one process (the others holding empty pieces): more than one piece is
-    an error.
+    Options: ``Options``, a dict of xatlas chart and pack options, ``Name``.
+    xatlas cuts and packs the whole surface at once, so under MPI the mesh
+    must be in one process (the others holding empty pieces): more than one
+    piece is an error.
     """
 
     _operation = staticmethod(ops.atlas)
-    _options = {"options": None}
+    _options = {"options": None, "name": TCOORDS}
+    _whole = "xatlas charts the whole surface at once"
 
     def SetOptions(self, options):
         """xatlas options by name, for example ``{"padding": 2, "max_cost": 4.0}``."""
@@ -441,26 +508,20 @@ class TextureMapToAtlas(PolyDataFilter):
     def GetOptions(self):
         return self._values["options"]
 
+    def _xatlas_options(self):
+        return self._values["options"] or {}
+
     def _kwargs(self):
-        return dict(self._values["options"] or {})
-
-    def _whole_mesh_options(self, mesh, ranks):
-        held = holders(mesh, ranks)
-        if held > 1:
-            raise ValueError(
-                f"the mesh is split across {held} of {ranks.size} processes, and xatlas "
-                "charts the whole surface at once; map it in one process (pvpython, or pvbatch "
-                "without mpiexec), or give this filter a mesh that one process holds"
-            )
-        return {}
+        return dict(self._xatlas_options(), name=self._values["name"])
 
 
-class ComputeTangents(_GhostLevel):
+class ComputeTangents(_Tcoords, _GhostLevel):
     """MikkTSpace tangent frames from the texture coordinates (see ``mesh.texmap.tangents``).
 
     Unlike ``vtkPolyDataTangents`` the tangents are the MikkTSpace basis that
     normal maps are baked against: orthogonal to the normal, with a handedness,
-    and split at mirror lines. Options: ``Split`` (default on).
+    and split at mirror lines. Options: ``Split`` (default on), ``Tcoords``
+    (the texture-coordinate set; None: the active one).
 
     Examples
     --------
@@ -475,7 +536,7 @@ class ComputeTangents(_GhostLevel):
     """
 
     _operation = staticmethod(ops.tangents)
-    _options = {"split": True}
+    _options = {"split": True, "tcoords": None}
     _ghosts_for = "frames at the points it shares with other pieces see only its side"
 
     def SetSplit(self, split):
@@ -492,12 +553,13 @@ class ComputeTangents(_GhostLevel):
         self.SetSplit(False)
 
 
-class SampleTexture(_Sampling, PolyDataFilter):
+class SampleTexture(_Sampling, _Tcoords, PolyDataFilter):
     """Texture colours as point data (see ``mesh.texmap.sample``).
 
     Options: ``Texture`` (an image file path, numpy array, ``pyvista.Texture``
     or ``vtkImageData``; call ``Modified()`` after changing an image in
-    place), ``Method``, ``Wrap``, ``Name``.
+    place), ``Method``, ``Wrap``, ``Name``, ``Tcoords`` (the texture-coordinate
+    set; None: the active one).
 
     Examples
     --------
@@ -516,7 +578,7 @@ class SampleTexture(_Sampling, PolyDataFilter):
 
     _operation = staticmethod(ops.sample)
     _options = {"texture": None, "method": "bilinear", "wrap": "repeat",
-                "name": "Texture Colors"}
+                "name": TEXTURE_COLORS, "tcoords": None}
 
     def SetName(self, name):
         """Name of the point array of colours (default "Texture Colors")."""
@@ -526,18 +588,18 @@ class SampleTexture(_Sampling, PolyDataFilter):
         return self._values["name"]
 
 
-class ApplyNormalMap(_Sampling, _GhostLevel):
+class ApplyNormalMap(_Sampling, _Tcoords, _GhostLevel):
     """Point normals perturbed by a tangent-space normal map (see ``mesh.texmap.apply_normal_map``).
 
     Options: ``Texture`` (the normal map: an image file path, numpy array,
     ``pyvista.Texture`` or ``vtkImageData``; call ``Modified()`` after
     changing an image in place), ``Strength``, ``Convention`` ("opengl" or
-    "directx"), ``Method``, ``Wrap``.
+    "directx"), ``Method``, ``Wrap``, ``Tcoords``.
     """
 
     _operation = staticmethod(ops.apply_normal_map)
     _options = {"texture": None, "strength": 1.0, "convention": "opengl",
-                "method": "bilinear", "wrap": "repeat"}
+                "method": "bilinear", "wrap": "repeat", "tcoords": None}
     _ghosts_for = "frames at the points it shares with other pieces see only its side"
 
     def SetStrength(self, strength):
@@ -553,3 +615,150 @@ class ApplyNormalMap(_Sampling, _GhostLevel):
 
     def GetConvention(self):
         return self._values["convention"]
+
+
+class ComputeNormals(_GhostLevel):
+    """Seam-aware smooth point normals (see ``mesh.texmap.normals``).
+
+    Unlike ``vtkPolyDataNormals`` on a mesh split at UV seams, the copies of a
+    split point get one normal, so the seam does not show in the shading.
+    """
+
+    _operation = staticmethod(ops.normals)
+    _options = {}
+    _ghosts_for = "normals at the points it shares with other pieces see only its side"
+
+
+class WeldPoints(PolyDataFilter):
+    """Merge points whose position, normal and texture coordinates agree (see
+    ``mesh.texmap.weld``).
+
+    Under MPI each piece is welded on its own: the points of one piece merge
+    as they do in the whole mesh, and a point that pieces share stays one
+    point in each of them (ghost cells and their marks pass through).
+    """
+
+    _operation = staticmethod(ops.weld)
+    _options = {}
+
+
+class TexturedMeshWriter(_Tcoords, _WholeMesh):
+    """Write the input with its textures as glTF/GLB or OBJ + MTL (see ``mesh.texmap.save``).
+
+    A VTK-style writer: ``SetFileName``, then ``Write()`` (or ``Update()``); it
+    has no output. Options: ``FileName`` (``.glb``, ``.gltf`` or ``.obj``),
+    ``Texture``, ``NormalMap`` (images), ``Materials`` (a list of
+    ``pvtexmap.textured.Material``), ``Scalars`` with ``Cmap`` (a (K, 3|4)
+    colour table) and ``Clim``, ``Tcoords``. It writes one file, so under MPI
+    the mesh must be in one process (the others hold empty pieces, and write
+    nothing).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import TexturedMeshWriter
+    >>> from pvtexmap.textures import checker
+    >>> writer = TexturedMeshWriter()
+    >>> writer.SetInputData(pv.Sphere().texmap.spherical(up="z"))
+    >>> writer.SetFileName("globe.glb")
+    >>> writer.SetTexture(checker(64, 32))
+    >>> writer.Write()  # doctest: +SKIP
+    1
+    """
+
+    _operation = staticmethod(ops.save)
+    _options = {"file_name": None, "texture": None, "normal_map": None, "materials": None,
+                "scalars": None, "cmap": None, "clim": None, "tcoords": None}
+    _whole = "the mesh goes to one file"
+
+    def __init__(self):
+        super().__init__()
+        self.SetNumberOfOutputPorts(0)
+
+    def SetFileName(self, path):
+        """The file to write: ``.glb``, ``.gltf`` or ``.obj``."""
+        self._set("file_name", path)
+
+    def GetFileName(self):
+        return self._values["file_name"]
+
+    def SetTexture(self, texture):
+        """The base-colour image (anything ``pvtexmap.imagedata.read_image`` reads)."""
+        self._set("texture", texture)
+
+    def GetTexture(self):
+        return self._values["texture"]
+
+    def SetNormalMap(self, normal_map):
+        """The tangent-space normal map image."""
+        self._set("normal_map", normal_map)
+
+    def GetNormalMap(self):
+        return self._values["normal_map"]
+
+    def SetMaterials(self, materials):
+        """Instead of the images: a ``pvtexmap.textured.Material`` per ``"Material Ids"`` value."""
+        self._set("materials", materials)
+
+    def GetMaterials(self):
+        return self._values["materials"]
+
+    def SetScalars(self, scalars):
+        """Instead of images: the point array to colour the mesh by, through ``Cmap``."""
+        self._set("scalars", scalars)
+
+    def GetScalars(self):
+        return self._values["scalars"]
+
+    def SetCmap(self, cmap):
+        """The colour table for ``Scalars``: (K, 3) or (K, 4), uint8 or float in [0, 1]."""
+        self._set("cmap", cmap)
+
+    def GetCmap(self):
+        return self._values["cmap"]
+
+    def SetClim(self, low, high=None):
+        """The scalar range the colour table spans, ``SetClim(low, high)``; None: theirs."""
+        self._set("clim", low if high is None else (low, high))
+
+    def GetClim(self):
+        return self._values["clim"]
+
+    def RequestUpdateExtent(self, request, inInfo, outInfo):
+        # a sink: under MPI each process asks for its own piece (a reader that gives the
+        # whole mesh to one of them makes it writable); in one process, the whole mesh
+        ranks = Ranks(self._controller)
+        if ranks.parallel:
+            asked = inInfo[0].GetInformationObject(0)
+            asked.Set(_Pipeline.UPDATE_PIECE_NUMBER(), self._controller.GetLocalProcessId())
+            asked.Set(_Pipeline.UPDATE_NUMBER_OF_PIECES(), ranks.size)
+            asked.Set(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(), 0)
+        return 1
+
+    def _kwargs(self):
+        options = dict(self._values)
+        path = options.pop("file_name")
+        if path is None:
+            raise ValueError("no file name: call SetFileName(path) first")
+        return {"path": path, **options}
+
+    def RequestData(self, request, inInfo, outInfo):
+        mesh = vtkPolyData.GetData(inInfo[0])
+        ranks = Ranks(self._controller)
+        try:
+            kwargs = self._kwargs()
+            if ranks.parallel:
+                self._reduce(mesh, ranks)  # refuses a mesh split across processes
+                if mesh.GetNumberOfPoints() == 0:
+                    return 1  # another process holds the mesh and writes it
+            ops.save(mesh, progress=lambda fraction, stage: self.UpdateProgress(fraction),
+                     **kwargs)
+        except (ValueError, TypeError) as error:
+            self._report_error(error)
+            return 0
+        return 1
+
+    def Write(self):
+        """Write the file (the input's pipeline is updated first); 1 on success."""
+        self.Modified()
+        return int(bool(self.Update()))

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .names import AXIS_NAMES, MAP_AGAIN
+
 
 def _float_rows(values, name, columns):
     """``values`` as an (N, columns) float32 or float64 array (other numbers become float64)."""
@@ -98,10 +100,51 @@ def as_uv(uv, n_points=None, *, check_finite=True):
         )
     if check_finite and not np.isfinite(arr).all():
         raise ValueError(
-            "texture coordinates contain NaN or infinite values; recompute them "
-            "(for example with mesh.texmap.planar())"
+            f"texture coordinates contain NaN or infinite values; {MAP_AGAIN}"
         )
     return arr
+
+
+_SAMPLE = 4096  # points looked at before all are counted
+_UV_RANGE = 16.0  # texture coordinates beyond this on most points are not texture coordinates
+
+
+def uv_problem(uv):
+    """Why ``uv`` cannot be a mesh's texture coordinates, or None.
+
+    A set is degenerate when more than half of its points share one (u, v)
+    (an unused set filled with a constant, as some OBJ exporters write) or
+    lie beyond +-16 (pixel units or another quantity, not texture
+    coordinates). A sample of the points is looked at first, so the check
+    costs nothing on a good set.
+
+    Parameters
+    ----------
+    uv : (N, 2) array
+
+    Returns
+    -------
+    str or None
+        What is wrong, in words.
+    """
+    uv = np.asarray(uv)
+    n = uv.shape[0]
+    sample = uv[:: max(1, n // _SAMPLE)]
+    if sample.shape[0] < 2:
+        return None
+    # more than half share a value only if it is the median in both columns
+    mode = np.median(sample, axis=0)
+    if np.count_nonzero((sample == mode).all(axis=1)) > 0.4 * sample.shape[0]:
+        share = np.count_nonzero((uv == mode.astype(uv.dtype)).all(axis=1))
+        if share > n / 2:
+            return (f"{share} of its {n} points have the same value "
+                    f"({mode[0]:g}, {mode[1]:g})")
+    if np.count_nonzero((np.abs(sample) > _UV_RANGE).any(axis=1)) > 0.4 * sample.shape[0]:
+        outside = np.count_nonzero((np.abs(uv) > _UV_RANGE).any(axis=1))
+        if outside > n / 2:
+            return (f"{outside} of its {n} points lie outside [-{_UV_RANGE:g}, "
+                    f"{_UV_RANGE:g}] (pixel units? divide by the image size)")
+    return None
 
 
 def as_vector(vector, name, *, unit=True):
@@ -117,6 +160,31 @@ def as_vector(vector, name, *, unit=True):
             raise ValueError(f"{name} must be a non-zero direction, got {vec.tolist()}")
         vec = vec / norm
     return vec
+
+
+_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
+def as_direction(value, name):
+    """A unit 3-vector from a vector or an axis name ("x", "y", "z", "-x", "-y", "-z")."""
+    if isinstance(value, str):
+        key = value.strip().lower()
+        sign = -1.0 if key.startswith("-") else 1.0
+        axis = _AXES.get(key.lstrip("+-"))
+        if axis is None or key.count("-") + key.count("+") > 1:
+            raise ValueError(f"{name} must be a 3-vector or one of "
+                             f"{', '.join(repr(a) for a in AXIS_NAMES)}, got {value!r}")
+        return sign * np.array(axis)
+    return as_vector(value, name)
+
+
+def as_name(value, name):
+    """A non-empty string: the name of an array to write."""
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be a string, got {type(value).__name__}")
+    if not value:
+        raise ValueError(f"{name} must be a non-empty string")
+    return value
 
 
 def as_flag(value, name):

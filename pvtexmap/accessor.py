@@ -1,8 +1,10 @@
-"""The ``mesh.texmap`` accessor on every ``pyvista.DataSet``.
+"""The ``mesh.texmap`` accessor on every PyVista dataset and ``pyvista.MultiBlock``.
 
 Registered through the ``pyvista.accessors`` entry point, so it works after
 ``pip install pvtexmap`` without ``import pvtexmap``. Every method returns a
-new ``pyvista.PolyData`` and leaves the mesh unchanged.
+new mesh and leaves the input unchanged: a ``pyvista.PolyData`` for a
+PolyData, and for a ``pyvista.MultiBlock`` (what ``pv.read`` gives for some
+files) a new MultiBlock with the method applied to each block.
 """
 
 from __future__ import annotations
@@ -11,37 +13,91 @@ import pyvista as pv
 
 from . import ops
 from ._progress import ProgressBar
+from .names import TCOORDS, TEXTURE_COLORS
+
+
+def _blocks(multiblock):
+    """(path, key, block) of every leaf of a MultiBlock, nested ones included."""
+    for index, key in enumerate(multiblock.keys()):
+        block = multiblock[index]
+        if isinstance(block, pv.MultiBlock):
+            for path, inner_key, inner in _blocks(block):
+                yield (index, *path), inner_key, inner
+        else:
+            yield (index,), key, block
+
+
+def _map_blocks(function, multiblock):
+    """A new MultiBlock of the same shape with ``function(block)`` for each dataset."""
+    out = pv.MultiBlock()
+    for index, key in enumerate(multiblock.keys()):
+        block = multiblock[index]
+        if isinstance(block, pv.MultiBlock):
+            out.append(_map_blocks(function, block), key)
+        elif block is None:
+            out.append(None, key)
+        else:
+            try:
+                out.append(function(block), key)
+            except (TypeError, ValueError) as error:
+                raise type(error)(f"block {index} ({key!r}): {error}") from None
+    return out
 
 
 def _run(operation, mesh, progress_bar, **kwargs):
-    """Apply an ``ops`` function (with a progress bar if asked) and wrap the result."""
+    """Apply an ``ops`` function (with a progress bar if asked) and wrap the result;
+    block by block for a MultiBlock."""
+    if isinstance(mesh, pv.MultiBlock):
+        return _map_blocks(lambda block: _run(operation, block, progress_bar, **kwargs), mesh)
     if not progress_bar:
         return pv.wrap(operation(mesh, **kwargs))
     with ProgressBar(operation.__name__) as bar:
         return pv.wrap(operation(mesh, progress=bar, **kwargs))
 
 
-@pv.register_dataset_accessor("texmap", pv.DataSet)
+def _plot(function, mesh, options):
+    """Draw every block of a MultiBlock into one plotter (a dataset: just the call)."""
+    if not isinstance(mesh, pv.MultiBlock):
+        return function(mesh, **options)
+    leaves = [block for _, _, block in _blocks(mesh) if block is not None]
+    if not leaves:
+        raise ValueError("the MultiBlock has no datasets to plot")
+    show = options.pop("show", None)
+    plotter = options.pop("plotter", None)
+    made = plotter is None
+    for block in leaves:
+        plotter = function(block, plotter=plotter, show=False, **options)
+    if made if show is None else show:
+        plotter.show()
+    return plotter
+
+
+@pv.register_dataset_accessor("texmap", pv.DataObject)
 class TexmapAccessor:
     """Texture mapping, tangent frames and normal maps for a PyVista mesh.
 
     Parameters
     ----------
-    mesh : pyvista.DataSet
-        The mesh; methods need a ``pyvista.PolyData`` surface.
+    mesh : pyvista.DataSet or pyvista.MultiBlock
+        The mesh; methods need ``pyvista.PolyData`` surfaces (each block of a
+        MultiBlock is mapped on its own).
 
     Examples
     --------
     >>> import pyvista as pv
-    >>> mapped = pv.Sphere().texmap.spherical()
+    >>> mapped = pv.Sphere().texmap.spherical(up="z")
     >>> mapped.active_texture_coordinates.shape[1]
     2
+    >>> blocks = pv.MultiBlock([pv.Sphere(), pv.Cube().triangulate()]).texmap.cube()
+    >>> [block.active_texture_coordinates is not None for block in blocks]
+    [True, True]
     """
 
     def __init__(self, mesh):
         self._mesh = mesh
 
-    def planar(self, *, origin=None, point_u=None, point_v=None, progress_bar=False):
+    def planar(self, *, origin=None, point_u=None, point_v=None, name=TCOORDS,
+               progress_bar=False):
         """Planar texture coordinates.
 
         With no arguments the least-squares plane through the points is used:
@@ -54,6 +110,9 @@ class TexmapAccessor:
         ----------
         origin, point_u, point_v : sequence[float], optional
             The plane: the points that get uv (0, 0), (1, 0) and (0, 1).
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one;
+            other UV sets of the mesh are kept).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -70,27 +129,36 @@ class TexmapAccessor:
         (np.float32(0.0), np.float32(1.0))
         """
         return _run(ops.planar, self._mesh, progress_bar,
-                    origin=origin, point_u=point_u, point_v=point_v)
+                    origin=origin, point_u=point_u, point_v=point_v, name=name)
 
-    def spherical(self, *, center=None, up=(0.0, 1.0, 0.0), split_seams=True,
-                  progress_bar=False):
-        """Spherical texture coordinates with the seam split.
+    def spherical(self, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
+                  name=TCOORDS, progress_bar=False):
+        """Spherical texture coordinates (longitude, latitude) with the seam split.
 
-        The seed's formula: for the unit direction d from ``center``,
-        ``U = 1 - atan2(d.z, d.x) / 2 pi`` and ``V = 1 - acos(d.y) / pi`` (in
-        the frame where ``up`` is +y). With ``split_seams`` no triangle spans
-        the u wrap (its low side gets u + 1) and each pole corner takes the mean
-        u of its triangle's other corners; split points carry all point data
-        and record ``vtkOriginalPointIds``.
+        For the unit direction d from ``center``, in the frame where ``up`` is
+        +y: ``U = 1 - atan2(d.z, d.x) / 2 pi`` (the longitude) and
+        ``V = 1 - acos(d.y) / pi`` (the latitude). With ``split_seams`` no
+        triangle spans the u wrap (its low side gets u + 1) and each corner at
+        a pole (or at the centre) takes the mean u of its triangle's other
+        corners; split points carry all point data and record
+        ``vtkOriginalPointIds``. See :func:`pvtexmap.spherical_uv`.
 
         Parameters
         ----------
         center : sequence[float], optional
             Centre of the projection; the centre of the bounding box by default.
-        up : sequence[float], default: (0, 1, 0)
-            The polar axis.
+        up : sequence[float] or {"x", "y", "z", "-x", "-y", "-z"}, default: (0, 1, 0)
+            The polar axis. ``pv.Sphere()`` has its poles on z: ``up="z"``.
+        seam : float, default: 0
+            Longitude in degrees (about ``up``, from the local x axis, which
+            is +x for ``up="z"``) where u wraps. For an equirectangular Earth
+            image on a z-up globe use ``seam=180``: the prime meridian (+x) at
+            the image's centre, east to the right.
         split_seams : bool, default: True
             Split points on the seam and at the poles.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one;
+            other UV sets of the mesh are kept).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -103,15 +171,22 @@ class TexmapAccessor:
         --------
         >>> import pyvista as pv
         >>> sphere = pv.Sphere()
-        >>> mapped = sphere.texmap.spherical()
+        >>> mapped = sphere.texmap.spherical(up="z")
         >>> mapped.n_points > sphere.n_points
         True
+
+        An Earth texture (equirectangular, prime meridian in the middle) on a
+        globe whose +x points at longitude 0:
+
+        >>> globe = sphere.texmap.spherical(up="z", seam=180)
+        >>> earth = pv.examples.load_globe_texture()  # doctest: +SKIP
+        >>> globe.plot(texture=earth)  # doctest: +SKIP
         """
         return _run(ops.spherical, self._mesh, progress_bar,
-                    center=center, up=up, split_seams=split_seams)
+                    center=center, up=up, seam=seam, split_seams=split_seams, name=name)
 
-    def cylindrical(self, *, center=None, axis=(0.0, 1.0, 0.0), split_seams=True,
-                    progress_bar=False):
+    def cylindrical(self, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
+                    name=TCOORDS, height_range=None, progress_bar=False):
         """Cylindrical texture coordinates with the seam split.
 
         u is the angle around ``axis`` as in :meth:`spherical`; v is the height
@@ -121,10 +196,18 @@ class TexmapAccessor:
         ----------
         center : sequence[float], optional
             A point on the axis; the centre of the bounding box by default.
-        axis : sequence[float], default: (0, 1, 0)
-            The cylinder axis.
+        axis : sequence[float] or {"x", "y", "z", "-x", "-y", "-z"}, default: (0, 1, 0)
+            The cylinder axis. ``pv.Cylinder()`` lies along x: ``axis="x"``.
+        seam : float, default: 0
+            Longitude in degrees where u wraps (see :meth:`spherical`).
         split_seams : bool, default: True
             Split points on the seam and on the axis.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
+        height_range : sequence[float], optional
+            The heights along the axis (from ``center``) that get v = 0 and
+            v = 1; the mesh's own range by default (give one to texture several
+            meshes alike).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -136,14 +219,15 @@ class TexmapAccessor:
         Examples
         --------
         >>> import pyvista as pv
-        >>> mesh = pv.Cylinder(direction=(0, 1, 0)).texmap.cylindrical()
+        >>> mesh = pv.Cylinder().texmap.cylindrical(axis="x")
         >>> float(mesh.active_texture_coordinates[:, 1].max())
         1.0
         """
         return _run(ops.cylindrical, self._mesh, progress_bar,
-                    center=center, axis=axis, split_seams=split_seams)
+                    center=center, axis=axis, seam=seam, split_seams=split_seams, name=name,
+                    height_range=height_range)
 
-    def cube(self, *, layout="cross", center=None, size=None, progress_bar=False):
+    def cube(self, *, layout="cross", center=None, size=None, name=TCOORDS, progress_bar=False):
         """Cube-map texture coordinates, one face per dominant normal axis.
 
         ``layout="cross"`` puts the faces in a 4 x 3 cross (for a 4:3 image)::
@@ -163,6 +247,8 @@ class TexmapAccessor:
             Centre of the cube; the centre of the bounding box by default.
         size : float, optional
             Edge length of the cube; the largest extent of the bounds by default.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -180,13 +266,15 @@ class TexmapAccessor:
         14
         """
         return _run(ops.cube, self._mesh, progress_bar,
-                    layout=layout, center=center, size=size)
+                    layout=layout, center=center, size=size, name=name)
 
-    def atlas(self, *, progress_bar=False, **options):
+    def atlas(self, *, name=TCOORDS, progress_bar=False, **options):
         """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1].
 
         Parameters
         ----------
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
         progress_bar : bool, default: False
             Show a progress bar.
         **options
@@ -206,12 +294,12 @@ class TexmapAccessor:
         >>> bool(mesh.active_texture_coordinates.max() <= 1.0)
         True
         """
-        return _run(ops.atlas, self._mesh, progress_bar, **options)
+        return _run(ops.atlas, self._mesh, progress_bar, name=name, **options)
 
-    def tangents(self, *, split=True, progress_bar=False):
+    def tangents(self, *, split=True, tcoords=None, progress_bar=False):
         """Tangent frames from the texture coordinates, in agreement with MikkTSpace.
 
-        Per triangle the seed formula gives the tangent from the UV deltas; per
+        Per triangle the tangent comes from the UV deltas (solving dPos = du T + dv B); per
         point they are combined the MikkTSpace way (the basis Blender, Unity,
         Unreal and glTF bake normal maps against): unit triangle tangents
         projected on the point normal, weighted by the corner angle, corners of
@@ -231,6 +319,9 @@ class TexmapAccessor:
             point keeps the frame of its last corner, so the triangles on the
             other side of a mirror line interpolate a wrong frame there (and
             a normal map shades them wrongly).
+        tcoords : str, optional
+            The texture-coordinate set the frames follow (the active one by
+            default; a named set becomes the active one).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -255,7 +346,7 @@ class TexmapAccessor:
         >>> bool(np.all(mesh["Tangent Handedness"] == 1))
         True
         """
-        return _run(ops.tangents, self._mesh, progress_bar, split=split)
+        return _run(ops.tangents, self._mesh, progress_bar, split=split, tcoords=tcoords)
 
     def plot_uv(self, **options):
         """Plot the UV layout: the triangles in texture space, seams in red.
@@ -285,7 +376,7 @@ class TexmapAccessor:
         """
         from .plotting import plot_uv
 
-        return plot_uv(self._mesh, **options)
+        return _plot(plot_uv, self._mesh, options)
 
     def plot_frames(self, **options):
         """Plot the tangent frames as arrows: T red, B green, N blue.
@@ -314,10 +405,10 @@ class TexmapAccessor:
         """
         from .plotting import plot_frames
 
-        return plot_frames(self._mesh, **options)
+        return _plot(plot_frames, self._mesh, options)
 
-    def sample(self, texture, *, method="bilinear", wrap="repeat", name="Texture Colors",
-               progress_bar=False):
+    def sample(self, texture, *, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
+               tcoords=None, progress_bar=False):
         """Texture colours at the points, as point data ready for ``plot(rgb=True)``.
 
         The image is sampled at the active texture coordinates (texel centres
@@ -337,6 +428,8 @@ class TexmapAccessor:
             What lies outside [0, 1].
         name : str, default: "Texture Colors"
             Name of the new point array.
+        tcoords : str, optional
+            The texture-coordinate set to sample at (the active one by default).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -357,19 +450,21 @@ class TexmapAccessor:
         >>> colored.plot(rgb=True)  # doctest: +SKIP
         """
         return _run(ops.sample, self._mesh, progress_bar, texture=texture, method=method,
-                    wrap=wrap, name=name)
+                    wrap=wrap, name=name, tcoords=tcoords)
 
     def apply_normal_map(self, texture, *, strength=1.0, convention="opengl",
-                         method="bilinear", wrap="repeat", progress_bar=False):
+                         method="bilinear", wrap="repeat", tcoords=None, progress_bar=False):
         """Perturb the point normals with a tangent-space normal map.
 
         The map is sampled at the active texture coordinates, decoded
         (``n = c / 255 * 2 - 1`` per channel for 8 bits, likewise for 16-bit and
         float maps; alpha ignored) and taken to object space with each point's
-        frame: ``normalize(T*n.x + B*n.y + N*n.z)`` (the seed's matrix of
+        frame: ``normalize(T*n.x + B*n.y + N*n.z)`` (the TBN matrix of
         columns T, B, N). The frame is the mesh's active tangents and
-        ``"Bitangents"`` when it has both; otherwise :meth:`tangents` computes
-        them first (which may split points on mirror lines).
+        ``"Bitangents"`` (or ``"Tangent Handedness"``, as a glTF file stores
+        frames) when it has them; otherwise :meth:`tangents` computes them
+        first (which may split points on mirror lines). A mesh without normals
+        starts from seam-aware smooth ones (:meth:`normals`).
 
         Parameters
         ----------
@@ -385,6 +480,9 @@ class TexmapAccessor:
             Texture filter (see :func:`pvtexmap.sample_texture`).
         wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
             What lies outside [0, 1].
+        tcoords : str, optional
+            The texture-coordinate set the map is laid out in (the active one
+            by default; a named set becomes the active one).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -413,4 +511,155 @@ class TexmapAccessor:
         >>> bumpy.plot(smooth_shading=True)  # doctest: +SKIP
         """
         return _run(ops.apply_normal_map, self._mesh, progress_bar, texture=texture,
-                    strength=strength, convention=convention, method=method, wrap=wrap)
+                    strength=strength, convention=convention, method=method, wrap=wrap,
+                    tcoords=tcoords)
+
+    def normals(self, *, progress_bar=False):
+        """Smooth point normals that show no shading seam where points are split.
+
+        ``compute_normals()`` on a mesh split at UV seams treats each side of
+        the seam as an edge of the surface, so the two sides get different
+        normals and the seam shows in the shading. These are angle-weighted
+        normals of the mesh welded by position (through
+        ``vtkOriginalPointIds`` where present): every copy of a split point
+        gets the same one. Points and cells are kept.
+
+        Parameters
+        ----------
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active ``"Normals"`` (N, 3) float32.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import pyvista as pv
+        >>> mesh = pv.Sphere().texmap.spherical(up="z")
+        >>> mesh.point_data.pop("Normals") is not None
+        True
+        >>> smooth = mesh.texmap.normals()
+        >>> ids = smooth["vtkOriginalPointIds"]
+        >>> bool(np.allclose(smooth["Normals"], smooth["Normals"][ids]))
+        True
+        """
+        return _run(ops.normals, self._mesh, progress_bar)
+
+    def weld(self, *, progress_bar=False):
+        """Merge the points whose position, normal and texture coordinates all agree.
+
+        The inverse of a seam split, for meshes whose points were split more
+        than their data needs (a file that gives every face corner its own
+        vertex, a filter that split and changed nothing): copies equal to
+        their source in all three become one point again; points that differ
+        in any (a real UV seam) stay apart. ``vtkOriginalPointIds`` is kept
+        where the mesh has it, else recorded.
+
+        Parameters
+        ----------
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with merged points; cells keep their order and data.
+
+        Examples
+        --------
+        A mesh whose every triangle corner is a point of its own (as VTK's
+        OBJ reader gives them) welds back to one point per position and
+        texture coordinate:
+
+        >>> import numpy as np
+        >>> import pyvista as pv
+        >>> mesh = pv.Sphere().texmap.spherical(up="z")
+        >>> corners = mesh.regular_faces.ravel()
+        >>> soup = pv.PolyData.from_regular_faces(mesh.points[corners],
+        ...                                       np.arange(corners.size).reshape(-1, 3))
+        >>> soup.active_texture_coordinates = mesh.active_texture_coordinates[corners]
+        >>> soup.n_points, soup.texmap.weld().n_points, mesh.n_points
+        (5040, 928, 928)
+        """
+        return _run(ops.weld, self._mesh, progress_bar)
+
+    def save(self, path, *, texture=None, normal_map=None, materials=None, scalars=None,
+             cmap=None, clim=None, tcoords=None, progress_bar=False):
+        """Write the mesh with its textures as glTF (``.glb``, ``.gltf``) or OBJ + MTL.
+
+        glTF gets POSITION, NORMAL, TEXCOORD_0 (v flipped to glTF's
+        convention), TANGENT (xyz and the handedness w; computed with
+        :meth:`tangents` when a normal map is given and the mesh has none),
+        one primitive per material id and a PBR material with the images
+        embedded as PNG (8- or 16-bit as given). OBJ gets ``v`` per distinct
+        position, ``vt`` and ``vn`` per point, ``usemtl`` per material id and
+        an MTL with ``map_Kd`` and ``norm``/``map_Bump`` beside the PNGs.
+        Every ``.glb``/``.gltf`` passes the Khronos glTF Validator with no
+        errors or warnings.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file; ``.glb``, ``.gltf`` or ``.obj``.
+        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData, optional
+            The base-colour image (float images in [0, 1] are stored 16-bit).
+        normal_map : same types as texture, optional
+            A tangent-space normal map (OpenGL convention).
+        materials : list of pvtexmap.textured.Material, optional
+            Instead of ``texture`` and ``normal_map``: one material per value
+            of the mesh's ``"Material Ids"`` cell array (what
+            :func:`pvtexmap.read` returns).
+        scalars : str, optional
+            Colour by this point array instead: the colour map becomes a small
+            texture (sampled nearest, clamped) and the scalar the texture
+            coordinate, so Blender, web viewers and game engines show exactly
+            the colours PyVista's plot shows.
+        cmap : str, matplotlib colormap, list of colours or (K, 3|4) array, optional
+            The colour map of ``scalars`` (PyVista's default, ``pv.global_theme.cmap``,
+            with 256 colours, when not given).
+        clim : (float, float), optional
+            Scalar range mapped to the colour map; the scalars' range by default.
+        tcoords : str, optional
+            The texture-coordinate set to write (the active one by default).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files written, the mesh file first.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import checker, bumps_normal_map
+        >>> globe = pv.Sphere().texmap.spherical(up="z")
+        >>> files = globe.texmap.save("globe.glb", texture=checker(256, 128),
+        ...                           normal_map=bumps_normal_map(256, 128))  # doctest: +SKIP
+        >>> hills = pv.ParametricRandomHills().elevation()
+        >>> hills.texmap.save("hills.glb", scalars="Elevation", cmap="terrain")  # doctest: +SKIP
+        """
+        if isinstance(self._mesh, pv.MultiBlock):
+            raise TypeError("save a MultiBlock block by block, or combine it first "
+                            "(blocks.combine().extract_surface())")
+        if scalars is not None:
+            cmap = _color_table(cmap)
+        options = dict(texture=texture, normal_map=normal_map, materials=materials,
+                       scalars=scalars, cmap=cmap, clim=clim, tcoords=tcoords)
+        if not progress_bar:
+            return ops.save(self._mesh, path, **options)
+        with ProgressBar("save") as bar:
+            return ops.save(self._mesh, path, progress=bar, **options)
+
+
+def _color_table(cmap):
+    """A colour map as PyVista resolves it (name, matplotlib colormap, colours), as a
+    (K, 4) uint8 table; an array passes through."""
+    import numpy as np
+
+    if isinstance(cmap, np.ndarray):
+        return cmap
+    return pv.LookupTable(cmap=pv.global_theme.cmap if cmap is None else cmap).values

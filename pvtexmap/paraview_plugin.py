@@ -11,9 +11,11 @@ the README, "In ParaView and under MPI"), in pvpython or pvbatch (run with
 
 In the GUI, load this file with Tools > Manage Plugins > Load New. Every
 filter of :mod:`pvtexmap.filters` is there, named ``pvtexmap`` + its class
-name, its options as properties; an option that is None for "from the mesh"
-(a centre, a size, the fitted plane) shows as its value and an
-``Automatic...`` checkbox. Textures are image files.
+name, its options as properties (the writer is a writer: File > Save Data,
+``.glb``, ``.gltf``, ``.obj``); an option that is None for "from the mesh"
+(a centre, a size, the fitted plane, a colour range) shows as its value and
+an ``Automatic...`` checkbox, and one that is None for "the active array"
+is an empty name. Textures are image files.
 
 ParaView 5.11's plugin loader imports ``inspect.getargspec``, which Python
 3.11 removed, so that ParaView loads no Python plugin on Python 3.11, and the
@@ -29,6 +31,8 @@ import inspect
 import os
 import sys
 from collections import namedtuple
+
+import numpy as np
 
 
 def _lend_getargspec():
@@ -73,20 +77,32 @@ def _choices(values):
     return smdomain.xml(f'<StringListDomain name="list">{strings}</StringListDomain>')
 
 
-def _image_file(func):
-    """A file property for an image (the textures and normal maps)."""
-    func = smhint.filechooser(extensions="png jpg jpeg tif tiff bmp pnm",
-                              file_description="Images")(func)
-    return smproperty.stringvector(name="Texture", default_values="")(smdomain.filelist()(func))
+def _image_file(name):
+    """A file property for an image (the textures and normal maps); "": none."""
+
+    def decorate(func):
+        func = smhint.filechooser(extensions="png jpg jpeg tif tiff bmp pnm",
+                                  file_description="Images")(func)
+        return smproperty.stringvector(name=name, default_values="")(smdomain.filelist()(func))
+
+    return decorate
+
+
+def _array_name(name, default=""):
+    """A string property naming a point array ("" for None, where None is allowed)."""
+    return smproperty.stringvector(name=name, default_values=default)
+
+
+def _one_polydata(cls):
+    cls = smdomain.datatype(dataTypes=["vtkPolyData"], composite_data_supported=False)(cls)
+    return smproperty.input(name="Input", port_index=0)(cls)
 
 
 def _filter(label):
     """A ParaView filter of one vtkPolyData, in the "pvtexmap" menu."""
 
     def decorate(cls):
-        cls = smdomain.datatype(dataTypes=["vtkPolyData"], composite_data_supported=False)(cls)
-        cls = smproperty.input(name="Input", port_index=0)(cls)
-        cls = smhint.xml('<ShowInMenu category="pvtexmap"/>')(cls)
+        cls = smhint.xml('<ShowInMenu category="pvtexmap"/>')(_one_polydata(cls))
         return smproxy.filter(name=f"pvtexmap{cls.__name__}", label=f"pvtexmap {label}",
                               support_reload=False)(cls)
 
@@ -110,6 +126,78 @@ class _Automatic:
         self._set(option, None if automatic else value)
 
 
+def _setter(name, option, *decorators, convert=None):
+    """A one-value ``Set`` method for ``option``, described to ParaView by ``decorators``.
+
+    ParaView takes a proxy's properties from its class's own methods, not from
+    its bases', so each class that shows an option needs the method in its
+    own body: this makes them all, one way.
+    """
+
+    def setter(self, value):
+        self._set(option, value if convert is None else convert(value))
+
+    setter.__name__ = setter.__qualname__ = name  # ParaView's property command
+    for decorate in reversed(decorators):
+        setter = decorate(setter)
+    return setter
+
+
+def _or_none(text):
+    """An empty text property as None (the active array, no image)."""
+    return text or None
+
+
+def _name(cls, label="Name"):
+    """The ``Name`` property: the array the filter writes."""
+    return _setter("SetName", "name", _array_name(label, cls._options["name"]))
+
+
+def _tcoords():
+    """The ``Tcoords`` property: the texture-coordinate set read; empty: the active one."""
+    return _setter("SetTcoords", "tcoords", _array_name("Tcoords"), convert=_or_none)
+
+
+def _image(label, option):
+    """An image-file property (``Texture``, ``NormalMap``); empty: none."""
+    return _setter(f"Set{label}", option, _image_file(label), convert=_or_none)
+
+
+def _seam(cls):
+    return _setter("SetSeam", "seam",
+                   smproperty.doublevector(name="Seam", default_values=cls._options["seam"]))
+
+
+def _split_seams():
+    return _setter("SetSplitSeams", "split_seams",
+                   smproperty.intvector(name="SplitSeams", default_values=1), _BOOLEAN)
+
+
+def _lookup(cls):
+    """The ``Method`` and ``Wrap`` properties of the filters that sample an image."""
+    return tuple(
+        _setter(f"Set{label}", option,
+                smproperty.stringvector(name=label, default_values=cls._options[option]),
+                _choices(values))
+        for label, option, values in (("Method", "method", METHODS), ("Wrap", "wrap", WRAPS))
+    )
+
+
+def _automatic_center():
+    """The ``AutomaticCenter`` and ``Center`` properties of the mappings around a centre."""
+
+    @smproperty.intvector(name="AutomaticCenter", default_values=1)
+    @_BOOLEAN
+    def SetAutomaticCenter(self, automatic):
+        self._show("center", automatic=automatic)
+
+    @smproperty.doublevector(name="Center", default_values=(0.0, 0.0, 0.0))
+    def SetCenter(self, x, y, z):
+        self._show("center", value=(x, y, z))
+
+    return SetAutomaticCenter, SetCenter
+
+
 @_filter("Texture Map To Plane")
 class TextureMapToPlane(_Automatic, filters.TextureMapToPlane):
     """ParaView's face of :class:`pvtexmap.filters.TextureMapToPlane`."""
@@ -117,7 +205,7 @@ class TextureMapToPlane(_Automatic, filters.TextureMapToPlane):
     @smproperty.intvector(name="AutomaticPlane", default_values=1)
     @_BOOLEAN
     def SetAutomaticPlane(self, automatic):
-        for option in ("origin", "point_u", "point_v"):
+        for option in self._plane:
             self._show(option, automatic=automatic)
 
     @smproperty.doublevector(name="Origin", default_values=(0.0, 0.0, 0.0))
@@ -132,73 +220,49 @@ class TextureMapToPlane(_Automatic, filters.TextureMapToPlane):
     def SetPointV(self, x, y, z):
         self._show("point_v", value=(x, y, z))
 
+    SetName = _name(filters.TextureMapToPlane)
+
 
 @_filter("Texture Map To Sphere")
 class TextureMapToSphere(_Automatic, filters.TextureMapToSphere):
     """ParaView's face of :class:`pvtexmap.filters.TextureMapToSphere`."""
 
-    @smproperty.intvector(name="AutomaticCenter", default_values=1)
-    @_BOOLEAN
-    def SetAutomaticCenter(self, automatic):
-        self._show("center", automatic=automatic)
-
-    @smproperty.doublevector(name="Center", default_values=(0.0, 0.0, 0.0))
-    def SetCenter(self, x, y, z):
-        self._show("center", value=(x, y, z))
+    SetAutomaticCenter, SetCenter = _automatic_center()
 
     @smproperty.doublevector(name="Up",
                              default_values=filters.TextureMapToSphere._options["up"])
     def SetUp(self, x, y, z):
         super().SetUp(x, y, z)
 
-    @smproperty.intvector(name="SplitSeams", default_values=1)
-    @_BOOLEAN
-    def SetSplitSeams(self, split):
-        super().SetSplitSeams(split)
+    SetSeam = _seam(filters.TextureMapToSphere)
+    SetSplitSeams = _split_seams()
+    SetName = _name(filters.TextureMapToSphere)
 
 
 @_filter("Texture Map To Cylinder")
 class TextureMapToCylinder(_Automatic, filters.TextureMapToCylinder):
     """ParaView's face of :class:`pvtexmap.filters.TextureMapToCylinder`."""
 
-    @smproperty.intvector(name="AutomaticCenter", default_values=1)
-    @_BOOLEAN
-    def SetAutomaticCenter(self, automatic):
-        self._show("center", automatic=automatic)
-
-    @smproperty.doublevector(name="Center", default_values=(0.0, 0.0, 0.0))
-    def SetCenter(self, x, y, z):
-        self._show("center", value=(x, y, z))
+    SetAutomaticCenter, SetCenter = _automatic_center()
 
     @smproperty.doublevector(name="Axis",
                              default_values=filters.TextureMapToCylinder._options["axis"])
     def SetAxis(self, x, y, z):
         super().SetAxis(x, y, z)
 
-    @smproperty.intvector(name="SplitSeams", default_values=1)
-    @_BOOLEAN
-    def SetSplitSeams(self, split):
-        super().SetSplitSeams(split)
+    SetSeam = _seam(filters.TextureMapToCylinder)
+    SetSplitSeams = _split_seams()
+    SetName = _name(filters.TextureMapToCylinder)
 
 
 @_filter("Texture Map To Cube")
 class TextureMapToCube(_Automatic, filters.TextureMapToCube):
     """ParaView's face of :class:`pvtexmap.filters.TextureMapToCube`."""
 
-    @smproperty.stringvector(name="Layout",
-                             default_values=filters.TextureMapToCube._options["layout"])
-    @_choices(CUBE_LAYOUTS)
-    def SetLayout(self, layout):
-        super().SetLayout(layout)
-
-    @smproperty.intvector(name="AutomaticCenter", default_values=1)
-    @_BOOLEAN
-    def SetAutomaticCenter(self, automatic):
-        self._show("center", automatic=automatic)
-
-    @smproperty.doublevector(name="Center", default_values=(0.0, 0.0, 0.0))
-    def SetCenter(self, x, y, z):
-        self._show("center", value=(x, y, z))
+    SetLayout = _setter("SetLayout", "layout", smproperty.stringvector(
+        name="Layout", default_values=filters.TextureMapToCube._options["layout"]),
+        _choices(CUBE_LAYOUTS))
+    SetAutomaticCenter, SetCenter = _automatic_center()
 
     @smproperty.intvector(name="AutomaticSize", default_values=1)
     @_BOOLEAN
@@ -209,6 +273,8 @@ class TextureMapToCube(_Automatic, filters.TextureMapToCube):
     def SetSize(self, size):
         self._show("size", value=size)
 
+    SetName = _name(filters.TextureMapToCube)
+
 
 @_filter("Texture Map To Atlas")
 class TextureMapToAtlas(filters.TextureMapToAtlas):
@@ -218,11 +284,11 @@ class TextureMapToAtlas(filters.TextureMapToAtlas):
     them: ``padding=2 max_cost=4``.
     """
 
-    @smproperty.stringvector(name="Options", default_values="")
-    def SetOptions(self, text):
-        super().SetOptions(text)
+    SetOptions = _setter("SetOptions", "options",
+                         smproperty.stringvector(name="Options", default_values=""))
+    SetName = _name(filters.TextureMapToAtlas)
 
-    def _kwargs(self):  # read when the filter runs, so a bad one is reported then
+    def _xatlas_options(self):  # read when the filter runs, so a bad one is reported then
         return parse_atlas_options((self.GetOptions() or "").split())
 
 
@@ -230,65 +296,84 @@ class TextureMapToAtlas(filters.TextureMapToAtlas):
 class ComputeTangents(filters.ComputeTangents):
     """ParaView's face of :class:`pvtexmap.filters.ComputeTangents`."""
 
-    @smproperty.intvector(name="Split", default_values=1)
-    @_BOOLEAN
-    def SetSplit(self, split):
-        super().SetSplit(split)
+    SetSplit = _setter("SetSplit", "split", smproperty.intvector(name="Split", default_values=1),
+                       _BOOLEAN)
+    SetTcoords = _tcoords()
 
 
 @_filter("Sample Texture")
 class SampleTexture(filters.SampleTexture):
     """ParaView's face of :class:`pvtexmap.filters.SampleTexture`."""
 
-    @_image_file
-    def SetTexture(self, path):
-        super().SetTexture(path or None)
-
-    @smproperty.stringvector(name="Method",
-                             default_values=filters.SampleTexture._options["method"])
-    @_choices(METHODS)
-    def SetMethod(self, method):
-        super().SetMethod(method)
-
-    @smproperty.stringvector(name="Wrap",
-                             default_values=filters.SampleTexture._options["wrap"])
-    @_choices(WRAPS)
-    def SetWrap(self, wrap):
-        super().SetWrap(wrap)
-
-    @smproperty.stringvector(name="ArrayName",
-                             default_values=filters.SampleTexture._options["name"])
-    def SetName(self, name):
-        super().SetName(name)
+    SetTexture = _image("Texture", "texture")
+    SetTcoords = _tcoords()
+    SetMethod, SetWrap = _lookup(filters.SampleTexture)
+    SetName = _name(filters.SampleTexture, "ArrayName")
 
 
 @_filter("Apply Normal Map")
 class ApplyNormalMap(filters.ApplyNormalMap):
     """ParaView's face of :class:`pvtexmap.filters.ApplyNormalMap`."""
 
-    @_image_file
-    def SetTexture(self, path):
-        super().SetTexture(path or None)
+    SetTexture = _image("Texture", "texture")
+    SetTcoords = _tcoords()
+    SetStrength = _setter("SetStrength", "strength", smproperty.doublevector(
+        name="Strength", default_values=filters.ApplyNormalMap._options["strength"]))
+    SetConvention = _setter("SetConvention", "convention", smproperty.stringvector(
+        name="Convention", default_values=filters.ApplyNormalMap._options["convention"]),
+        _choices(CONVENTIONS))
+    SetMethod, SetWrap = _lookup(filters.ApplyNormalMap)
 
-    @smproperty.doublevector(name="Strength",
-                             default_values=filters.ApplyNormalMap._options["strength"])
-    def SetStrength(self, strength):
-        super().SetStrength(strength)
 
-    @smproperty.stringvector(name="Convention",
-                             default_values=filters.ApplyNormalMap._options["convention"])
-    @_choices(CONVENTIONS)
-    def SetConvention(self, convention):
-        super().SetConvention(convention)
+@_filter("Compute Normals")
+class ComputeNormals(filters.ComputeNormals):
+    """ParaView's face of :class:`pvtexmap.filters.ComputeNormals`."""
 
-    @smproperty.stringvector(name="Method",
-                             default_values=filters.SampleTexture._options["method"])
-    @_choices(METHODS)
-    def SetMethod(self, method):
-        super().SetMethod(method)
 
-    @smproperty.stringvector(name="Wrap",
-                             default_values=filters.SampleTexture._options["wrap"])
-    @_choices(WRAPS)
-    def SetWrap(self, wrap):
-        super().SetWrap(wrap)
+@_filter("Weld Points")
+class WeldPoints(filters.WeldPoints):
+    """ParaView's face of :class:`pvtexmap.filters.WeldPoints`."""
+
+
+@smproxy.writer(name="pvtexmapTexturedMeshWriter", extensions="glb gltf obj",
+                file_description="Textured mesh (pvtexmap)", support_reload=False)
+@_one_polydata
+class TexturedMeshWriter(_Automatic, filters.TexturedMeshWriter):
+    """ParaView's face of :class:`pvtexmap.filters.TexturedMeshWriter` (File > Save Data).
+
+    ``Cmap`` is the colour table for ``Scalars``, RGB in [0, 1] one row at a
+    time. ``Materials`` (Python objects) are for Python only.
+    """
+
+    def __init__(self):
+        super().__init__()
+        self._table = []
+
+    SetFileName = _setter("SetFileName", "file_name",
+                          smproperty.stringvector(name="FileName", panel_visibility="never"),
+                          smdomain.filelist())
+    SetTexture = _image("Texture", "texture")
+    SetNormalMap = _image("NormalMap", "normal_map")
+    SetScalars = _setter("SetScalars", "scalars", _array_name("Scalars"), convert=_or_none)
+
+    @smproperty.doublevector(name="Cmap", command="AddCmapColor", clean_command="ClearCmap",
+                             repeat_command=1, number_of_elements_per_command=3,
+                             number_of_elements=6, default_values=(0, 0, 0, 1, 1, 1))
+    def AddCmapColor(self, red, green, blue):
+        self._table.append((red, green, blue))
+        self._set("cmap", np.array(self._table, np.float64))
+
+    def ClearCmap(self):
+        self._table = []
+        self._set("cmap", None)
+
+    @smproperty.intvector(name="AutomaticClim", default_values=1)
+    @_BOOLEAN
+    def SetAutomaticClim(self, automatic):
+        self._show("clim", automatic=automatic)
+
+    @smproperty.doublevector(name="Clim", default_values=(0.0, 1.0))
+    def SetClim(self, low, high):
+        self._show("clim", value=(low, high))
+
+    SetTcoords = _tcoords()

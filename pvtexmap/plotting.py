@@ -32,15 +32,20 @@ from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
 
 from . import ops
 from ._checks import as_choice, as_image
+from ._offscreen import prefer_egl_without_display
 from .imagedata import read_image
 from .meshdata import Surface, as_polydata
 from .names import (BITANGENTS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, NO_TANGENTS, NORMALS,
                     TANGENTS)
+from .normalmap import as_normal_map
 from .sampling import full_scale
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
 
+prefer_egl_without_display()
+
 __all__ = [
     "add_normal_mapped_mesh",
+    "add_textured_mesh",
     "bricks_normal_map",
     "bumps_normal_map",
     "checker",
@@ -89,14 +94,19 @@ def _finish(plotter, made, show):
     return plotter
 
 
-def _as_texture(texture, *, name="texture", flip_green=False):
+def _as_texture(texture, *, normal_map=False, flip_green=False):
     """A repeating, interpolated ``pyvista.Texture`` from any image pvtexmap reads.
 
     ``texture`` is what :func:`pvtexmap.imagedata.read_image` accepts (a file
     path, an (H, W, C) array, a ``pyvista.Texture`` or a ``vtkImageData``);
-    ``flip_green`` turns a DirectX normal map into an OpenGL one.
+    ``normal_map`` checks it as one (RGB, and a warning when it does not look
+    like a normal map); ``flip_green`` turns a DirectX normal map into an
+    OpenGL one.
     """
-    pixels = as_image(read_image(texture, name=name), name)
+    if normal_map:
+        pixels = as_normal_map(read_image(texture, name="normal map"))
+    else:
+        pixels = as_image(read_image(texture, name="texture"), "texture")
     if pixels.dtype == np.float64:
         pixels = pixels.astype(np.float32)
     if flip_green:
@@ -485,16 +495,19 @@ _FS_AFTER = """if (gl_FrontFacing == false) { pvtexmapNormalVC = -pvtexmapNormal
 """
 
 
+def _with_frames(poly, surface):
+    """``(poly, surface)`` with tangent frames: :func:`pvtexmap.ops.tangents`' output when
+    the mesh has no tangents or no normals (as ``apply_normal_map`` does)."""
+    surface.texture_coordinates()  # raises when there are none
+    if surface.point_array("tangents") is None or surface.point_array("normals") is None:
+        poly = pv.wrap(ops.tangents(poly))
+        surface = Surface(poly)
+    return poly, surface
+
+
 def _gpu_input(poly, surface):
     """A shallow copy with float32 tangents and a float32 handedness array."""
-    surface.texture_coordinates()  # raises when there are none
     tangents = surface.point_array("tangents")
-    if tangents is None:
-        raise ValueError(NO_TANGENTS)
-    if surface.point_array("normals") is None:
-        raise ValueError(
-            "mesh has no point normals; call mesh.texmap.tangents() (it writes them) first"
-        )
     out = poly.copy(deep=False)
     pd = out.point_data
     name = out.GetPointData().GetTangents().GetName() or TANGENTS
@@ -525,9 +538,10 @@ def add_normal_mapped_mesh(plotter, mesh, normal_map, *, strength=1.0, conventio
     plotter : pyvista.Plotter
         The plotter; the mesh goes into its active renderer.
     mesh : pyvista.PolyData
-        A surface with texture coordinates, point normals and tangents
-        (``mesh.texmap.tangents()``). Without ``"Tangent Handedness"`` every
-        frame is taken as right-handed.
+        A surface with texture coordinates. Its tangents and point normals
+        are used when it has them (without ``"Tangent Handedness"`` every
+        frame is taken as right-handed); otherwise
+        :meth:`~pvtexmap.accessor.TexmapAccessor.tangents` computes them first.
     normal_map : str, path, (H, W, C) array, pyvista.Texture or vtkImageData
         The tangent-space normal map, ``(128, 128, 255)`` being flat.
     strength : float, default: 1.0
@@ -564,9 +578,8 @@ def add_normal_mapped_mesh(plotter, mesh, normal_map, *, strength=1.0, conventio
     strength = float(strength)
     if not np.isfinite(strength) or strength < 0:
         raise ValueError(f"strength must be a finite number >= 0, got {strength}")
-    poly, surface = _surface(mesh)
-    data = _gpu_input(poly, surface)
-    normal_texture = _as_texture(normal_map, name="normal map",
+    data = _gpu_input(*_with_frames(*_surface(mesh)))
+    normal_texture = _as_texture(normal_map, normal_map=True,
                                  flip_green=convention == "directx")
 
     mapper = vtkPolyDataMapper()
@@ -593,6 +606,79 @@ def add_normal_mapped_mesh(plotter, mesh, normal_map, *, strength=1.0, conventio
     return actor
 
 
+def add_textured_mesh(plotter, textured_mesh, *, smooth_shading=True):
+    """Add a textured mesh (what :func:`pvtexmap.read` returns): one actor per material.
+
+    Each material's cells (its ``"Material Ids"``) are drawn with its base
+    colour and texture, sampled as the material says (nearest and clamped
+    for a colour table, as ``mesh.texmap.save(scalars=...)`` writes one);
+    a material with a normal map goes through :func:`add_normal_mapped_mesh`
+    with its ``normal_scale`` as the strength.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter; the actors go into its active renderer.
+    textured_mesh : pvtexmap.textured.TexturedMesh or (mesh, materials)
+    smooth_shading : bool, default: True
+        Interpolate the point normals (Phong) on materials without a normal map.
+
+    Returns
+    -------
+    list of pyvista.Actor
+        One per material that has cells.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import add_textured_mesh, checker
+    >>> from pvtexmap.textured import Material, TexturedMesh
+    >>> globe = pv.Sphere().texmap.spherical(up="z")
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> actors = add_textured_mesh(pl, TexturedMesh(globe, [Material(texture=checker(64, 32))]))
+    >>> len(actors)
+    1
+    >>> pl.close()
+    """
+    from .names import MATERIAL_IDS
+    from .textured import as_textured_mesh
+
+    if not isinstance(plotter, pv.Plotter):
+        raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+    mesh, materials = as_textured_mesh(textured_mesh, alone="plotter.add_mesh(mesh)")
+    mesh = pv.wrap(as_polydata(mesh))
+    ids = mesh.cell_data.get(MATERIAL_IDS)
+    if ids is None and len(materials) > 1:
+        raise ValueError(f"{len(materials)} materials need a {MATERIAL_IDS!r} cell array")
+    actors = []
+    for index, material in enumerate(materials):
+        if ids is None:
+            part = mesh
+        else:
+            rows = np.flatnonzero(np.asarray(ids) == index)
+            if rows.size == 0:
+                continue
+            part = mesh.extract_cells(rows).extract_surface(algorithm="dataset_surface")
+        texture = None
+        if material.texture is not None:
+            texture = _as_texture(material.texture)
+            texture.interpolate = material.method != "nearest"
+            texture.repeat = material.wrap != "clamp"
+        color, opacity = material.base_color[:3], material.base_color[3]
+        if material.normal_map is not None:
+            actor = add_normal_mapped_mesh(plotter, part, material.normal_map,
+                                           strength=max(material.normal_scale, 0.0),
+                                           color=color, texture=texture)
+            actor.prop.opacity = opacity
+        else:
+            actor = plotter.add_mesh(part, texture=texture, color=color, opacity=opacity,
+                                     scalars=None, smooth_shading=smooth_shading,
+                                     reset_camera=False)
+        actors.append(actor)
+    plotter.reset_camera()
+    return actors
+
+
 def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", compare=True,
                     labels=("CPU: apply_normal_map", "GPU: normal texture"), color="white",
                     plotter=None, show=None, window_size=None):
@@ -601,10 +687,11 @@ def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", comp
     Parameters
     ----------
     mesh : pyvista.PolyData
-        A surface with texture coordinates, normals and tangents
-        (``mesh.texmap.tangents()``).
+        A surface with texture coordinates; its tangent frames are computed
+        first when it has none (as ``apply_normal_map`` does).
     normal_map : str, path, (H, W, C) array, pyvista.Texture or vtkImageData
-        The tangent-space normal map.
+        The tangent-space normal map. The CPU side applies it per point, so
+        detail finer than the mesh shows only on the GPU side.
     strength : float, default: 1.0
         Scales the map's x and y before renormalizing.
     convention : {"opengl", "directx"}, default: "opengl"
@@ -641,7 +728,7 @@ def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", comp
     >>> pl = plot_normal_map(plane, flat, show=False)
     >>> pl.close()
     """
-    poly, _ = _surface(mesh)
+    poly, _ = _with_frames(*_surface(mesh))
     if not compare:
         pl, made = _start(plotter, window_size)
         add_normal_mapped_mesh(pl, poly, normal_map, strength=strength,

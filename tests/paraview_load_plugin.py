@@ -5,7 +5,8 @@
 plugin the way the README says, runs each of its filters with its default
 properties on ParaView's own sphere (with ParaView's ghost cells generator)
 and writes OUT/plugin-<rank>.npz: what each filter gave on this rank, and the
-spherical mapping's and tangents' corners keyed by cell centre.
+spherical mapping's and tangents' corners keyed by cell centre; and writes
+OUT/mapped.obj with the plugin's writer.
 """
 
 import inspect
@@ -13,6 +14,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from paraview import servermanager
 from paraview.simple import GhostCellsGenerator, LoadPlugin, Sphere
 from pieces import GHOST, triangles
 from vtkmodules.util.numpy_support import vtk_to_numpy
@@ -24,7 +26,8 @@ LoadPlugin(plugin.__file__, remote=False, ns=globals())
 
 MAPPINGS = ("TextureMapToPlane", "TextureMapToSphere", "TextureMapToCylinder",
             "TextureMapToCube", "TextureMapToAtlas")
-ON_MAPPED = ("ComputeTangents", "SampleTexture", "ApplyNormalMap")
+ON_MAPPED = ("ComputeTangents", "SampleTexture", "ApplyNormalMap", "ComputeNormals",
+             "WeldPoints")
 
 
 def local(proxy):
@@ -65,6 +68,13 @@ def main(out, image):
             result["centres"] = points[tri].mean(axis=1)
             result["tcoords"] = vtk_to_numpy(piece.GetPointData().GetTCoords())[tri]
             result["tangents"] = vtk_to_numpy(piece.GetPointData().GetTangents())[tri]
+    # the writer (File > Save Data in the GUI): one file, from the process holding the mesh
+    path = Path(out) / "mapped.obj"  # OBJ: glTF would need pygltflib in ParaView too
+    writer = servermanager.writers.pvtexmapTexturedMeshWriter(Input=mapped, FileName=str(path),
+                                                              Texture=image)
+    writer.UpdatePipeline()
+    result["TexturedMeshWriter_properties"] = " ".join(sorted(writer.ListProperties()))
+    result["TexturedMeshWriter_wrote"] = path.is_file()
     np.savez(Path(out) / f"plugin-{rank}.npz", **result)
     print(f"rank {rank}: plugin done")
 

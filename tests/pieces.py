@@ -80,6 +80,7 @@ def cases():
         "cube": ("ellipsoid", [filters.TextureMapToCube, filters.ComputeTangents]),
         "normal_map": ("sphere", [filters.TextureMapToSphere, filters.ApplyNormalMap]),
         "sample": ("sphere", [filters.TextureMapToCylinder, filters.SampleTexture]),
+        "normals": ("sphere", [filters.TextureMapToSphere, filters.ComputeNormals]),
     }
 
 

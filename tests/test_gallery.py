@@ -38,7 +38,7 @@ def test_gallery_covers_every_capability():
     names = {script.stem for script in SCRIPTS}
     assert len(SCRIPTS) >= 8
     for topic in ("planar", "spherical", "cylindrical", "cube", "atlas", "tangent_frames",
-                  "normal_map", "vtk_pipeline"):
+                  "normal_map", "vtk_pipeline", "textured_files"):
         assert f"plot_{topic}" in names
     assert (GALLERY / "GALLERY_HEADER.rst").is_file()
 
@@ -52,8 +52,10 @@ def test_script_is_a_sphinx_gallery_example(script):
     assert len(lines) >= 2 and set(lines[1]) == {"="} and len(lines[1]) >= len(lines[0])
     assert "# %%" in source
     assert ".show()" in source or "plot_" in source
-    # procedural textures only: nothing is downloaded or read from disk
-    assert not re.search(r"download_\w+\(|\.read\(|imread\(|Texture\(\s*['\"]", source)
+    # procedural textures and PyVista's bundled examples only: nothing is downloaded or
+    # read from disk but what the script wrote (pvtexmap.read of its own files)
+    assert not re.search(r"download_\w+\(|(?<!pvtexmap)\.read\(|imread\(|Texture\(\s*['\"]",
+                         source)
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda path: path.stem)
@@ -91,7 +93,15 @@ def test_docs_build_writes_a_picture_for_every_script(tmp_path):
         cwd=tmp_path, capture_output=True, text=True, timeout=900,
     )
     assert result.returncode == 0, result.stderr[-4000:]
+    assert "WARNING" not in result.stderr, result.stderr[-4000:]
     assert (out / "api" / "accessor.html").is_file()
+    for page in ("quickstart", "cli", "conventions"):
+        assert (out / f"{page}.html").is_file(), f"no {page} page"
+    pictures = re.findall(r'src="(_images/conventions-[^"]+\.png)"',
+                          (out / "conventions.html").read_text())
+    assert len(pictures) == 5, pictures  # texture space, texel centres, sphere, cross, colours
+    for name in pictures:
+        assert non_blank(np.asarray(Image.open(out / name))), f"{name} is blank"
     for script in SCRIPTS:
         page = out / "gallery" / f"{script.stem}.html"
         assert page.is_file(), f"no gallery page for {script.name}"

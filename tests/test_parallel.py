@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 import pyvista as pv
 from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, PieceSource,
-                    assert_pieces_equal_whole, corners, cut, differences, meshes,
-                    sphere, triangles)
+                    assert_pieces_equal_whole, cases, corners, cut, differences,
+                    meshes, sphere, triangles)
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkDoubleArray, vtkObject
@@ -156,18 +156,32 @@ def test_without_reductions_the_pieces_would_differ():
     assert np.abs(piece_tcoords - whole_tcoords).max() > 0.01
 
 
-def test_mapping_alone_and_normal_map(tmp_path):
+@pytest.fixture(scope="module")
+def normal_map(tmp_path_factory):
     from PIL import Image
 
-    path = tmp_path / "bumps.png"
+    path = tmp_path_factory.mktemp("image") / "bumps.png"
     Image.fromarray(bumps_normal_map(64, 32, bumps=4)).save(path)
-    mesh = sphere()
-    for stages in ([(filters.TextureMapToSphere, {})],
-                   [(filters.TextureMapToSphere, {}),
-                    (filters.ApplyNormalMap, {"SetTexture": str(path), "SetStrength": 2.0})]):
-        outputs = run_split(mesh, stages)
-        assert_pieces_equal_whole([corners(out) for out, _ in outputs],
-                                  corners(run_whole(mesh, stages)), mesh.GetNumberOfCells())
+    return str(path)
+
+
+@pytest.mark.parametrize("case", ["normal_map", "sample", "normals"])
+def test_the_other_filters_on_pieces_give_the_whole(case, normal_map):
+    mesh_name, classes = cases()[case]
+    stages = [(cls, {"SetTexture": normal_map} if hasattr(cls, "SetTexture") else {})
+              for cls in classes]
+    mesh = MESHES[mesh_name]
+    outputs = run_split(mesh, stages)
+    assert_pieces_equal_whole([corners(out) for out, _ in outputs],
+                              corners(run_whole(mesh, stages)), mesh.GetNumberOfCells())
+
+
+def test_a_mapping_alone_gives_the_whole():
+    mesh = MESHES["sphere"]
+    stages = [(filters.TextureMapToSphere, {})]
+    outputs = run_split(mesh, stages)
+    assert_pieces_equal_whole([corners(out) for out, _ in outputs],
+                              corners(run_whole(mesh, stages)), mesh.GetNumberOfCells())
 
 
 def test_a_ghost_level_asked_for_downstream_is_kept():
@@ -254,6 +268,56 @@ def test_an_error_on_one_rank_is_an_error_on_every_rank():
     assert messages0 == ["TextureMapToCylinder: another process failed on its piece of the mesh "
                          "(its error says why)"]
     assert len(messages1) == 1 and "NaN" in messages1[0]
+
+
+def test_the_writer_refuses_a_split_mesh_and_writes_one_held_by_one_process(tmp_path):
+    mapped = pv.wrap(MESHES["sphere"]).texmap.spherical()
+
+    def work(rank, controller, source, path):
+        writer = filters.TexturedMeshWriter()
+        writer.SetController(controller)
+        writer.SetInputConnection(source.GetOutputPort())
+        writer.SetFileName(str(path))
+        messages = _errors(writer)
+        vtkObject.GlobalWarningDisplayOff()
+        try:
+            writer.Write()  # a sink: it asks for this process's piece itself
+        finally:
+            vtkObject.GlobalWarningDisplayOn()
+        return messages
+
+    split = run_ranks(2, lambda rank, c: work(rank, c, PieceSource(mapped), tmp_path / "a.obj"))
+    assert all(len(m) == 1 and "the mesh goes to one file" in m[0] for m in split)
+    assert not (tmp_path / "a.obj").exists()
+    held = run_ranks(2, lambda rank, c: work(rank, c, FirstPieceSource(mapped),
+                                             tmp_path / "b.obj"))
+    assert held == [[], []] and (tmp_path / "b.obj").is_file()
+
+
+def test_weld_on_pieces_merges_each_piece_as_the_whole_mesh_merges_it():
+    # every triangle with points of its own, carrying its corners' values: weld merges them
+    mapped = pv.wrap(MESHES["sphere"]).texmap.spherical().texmap.normals()
+    tri = triangles(mapped)
+    unshared = pv.PolyData(mapped.points[tri.ravel()],
+                           faces=np.column_stack([np.full(len(tri), 3), np.arange(tri.size)
+                                                  .reshape(-1, 3)]).ravel())
+    for name, role in ((TCOORDS, "tcoords"), ("Normals", "normals")):
+        unshared.point_data.set_array(mapped.point_data[name][tri.ravel()], name)
+    unshared.point_data.active_texture_coordinates_name = TCOORDS
+    unshared.point_data.active_normals_name = "Normals"
+    unshared.cell_data.set_array(np.arange(len(tri)), "GlobalIds")
+    unshared.GetCellData().SetActiveGlobalIds("GlobalIds")
+    stages = [(filters.WeldPoints, {})]
+    outputs = run_split(unshared, stages)
+    whole = run_whole(unshared, stages)
+    assert whole.GetNumberOfPoints() == mapped.n_points  # the weld undoes the unsharing
+    assert_pieces_equal_whole([corners(out) for out, _ in outputs], corners(whole),
+                              unshared.n_cells)
+    for out, _ in outputs:  # each piece keeps one point per distinct corner, no more
+        piece = pv.wrap(out)
+        rows = np.column_stack([piece.points, piece.point_data[TCOORDS],
+                                piece.point_data["Normals"]])
+        assert 0 < piece.n_points == len(np.unique(rows, axis=0))
 
 
 def test_atlas_refuses_a_split_mesh_and_maps_one_held_by_one_process():

@@ -162,14 +162,17 @@ def plugin_runs(paraview_env, normal_map, tmp_path_factory):
 
 # every filter's options as ParaView properties (None-able ones with an Automatic box)
 PROPERTIES = {
-    "TextureMapToPlane": "AutomaticPlane Origin PointU PointV",
-    "TextureMapToSphere": "AutomaticCenter Center SplitSeams Up",
-    "TextureMapToCylinder": "AutomaticCenter Axis Center SplitSeams",
-    "TextureMapToCube": "AutomaticCenter AutomaticSize Center Layout Size",
-    "TextureMapToAtlas": "Options",
-    "ComputeTangents": "Split",
-    "SampleTexture": "ArrayName Method Texture Wrap",
-    "ApplyNormalMap": "Convention Method Strength Texture Wrap",
+    "TextureMapToPlane": "AutomaticPlane Name Origin PointU PointV",
+    "TextureMapToSphere": "AutomaticCenter Center Name Seam SplitSeams Up",
+    "TextureMapToCylinder": "AutomaticCenter Axis Center Name Seam SplitSeams",
+    "TextureMapToCube": "AutomaticCenter AutomaticSize Center Layout Name Size",
+    "TextureMapToAtlas": "Name Options",
+    "ComputeTangents": "Split Tcoords",
+    "SampleTexture": "ArrayName Method Tcoords Texture Wrap",
+    "ApplyNormalMap": "Convention Method Strength Tcoords Texture Wrap",
+    "ComputeNormals": "",
+    "WeldPoints": "",
+    "TexturedMeshWriter": "AutomaticClim Clim Cmap FileName NormalMap Scalars Tcoords Texture",
 }
 
 
@@ -186,7 +189,7 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
                 assert shown == sorted(["Input", *properties.split()]), name
             for name in ("TextureMapToPlane", "TextureMapToSphere", "TextureMapToCylinder",
                          "TextureMapToCube", "ComputeTangents", "SampleTexture",
-                         "ApplyNormalMap"):
+                         "ApplyNormalMap", "ComputeNormals", "WeldPoints"):
                 assert int(result[f"{name}_points"]) > 0, name
                 assert "Texture Coordinates" in str(result[f"{name}_arrays"]), name
             assert "Tangents" in str(result["ComputeTangents_arrays"])
@@ -194,9 +197,13 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
             assert "Geometric Normals" in str(result["ApplyNormalMap_arrays"])
             # the tangents keep the ghost level ParaView asks for, and only that
             assert int(result["ComputeTangents_ghost_cells"]) == int(result["ghost_cells_asked"])
-    # xatlas charts a whole surface: one rank maps it, two refuse (and say why)
+            assert int(result["ComputeNormals_ghost_cells"]) == int(result["ghost_cells_asked"])
+    # xatlas charts a whole surface and the writer writes one file: one rank does it, two
+    # refuse (and say why)
     assert int(plugin_runs[1][1][0]["TextureMapToAtlas_points"]) > 0
     assert all(int(result["TextureMapToAtlas_points"]) == 0 for result in plugin_runs[2][1])
+    assert bool(plugin_runs[1][1][0]["TexturedMeshWriter_wrote"])
+    assert not any(bool(result["TexturedMeshWriter_wrote"]) for result in plugin_runs[2][1])
 
 
 def test_the_plugin_on_two_ranks_gives_what_it_gives_on_one(plugin_runs):
