@@ -188,3 +188,58 @@ def as_image(image, name="image"):
         raise ValueError(f"{name} has NaN or infinite pixel values; repair them first")
     return np.ascontiguousarray(pixels)
 
+
+
+MAX_IMAGE_SIDE = 16384  # texels; a bake keeps about 40 bytes per texel while it runs
+
+
+def as_size(size, name="size"):
+    """Return an image size as ``(width, height)``: one int for a square, or two.
+
+    Examples
+    --------
+    >>> from pvtexmap._checks import as_size
+    >>> as_size(512), as_size((256, 128))
+    ((512, 512), (256, 128))
+    """
+    sides = (size, size) if isinstance(size, (int, np.integer)) else size
+    try:
+        width, height = sides
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an int or a (width, height) pair, got {size!r}") from None
+    for side in (width, height):
+        if isinstance(side, (bool, np.bool_)) or not isinstance(side, (int, np.integer)):
+            raise TypeError(f"{name} must be whole numbers of texels, got {size!r}")
+        if not 1 <= side <= MAX_IMAGE_SIDE:
+            raise ValueError(f"{name} must be between 1 and {MAX_IMAGE_SIDE} texels a side, "
+                             f"got {size!r}")
+    return int(width), int(height)
+
+
+def as_count(value, name, *, low, high):
+    """Return ``value`` as an int in ``low..high``, or say which are valid."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an int, got {value!r}")
+    if not low <= value <= high:
+        raise ValueError(f"{name} must be between {low} and {high}, got {value}")
+    return int(value)
+
+
+def as_distance(value, name):
+    """Return ``value`` as a finite float > 0, or say what is wrong."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
+        raise TypeError(f"{name} must be a number, got {value!r}")
+    value = float(value)
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value}")
+    return value
+
+
+def as_dtype(value, choices, name="dtype"):
+    """Return ``value`` (a name such as ``"uint8"`` or a numpy dtype) as one of the
+    numpy dtypes named in ``choices``, or say which are valid."""
+    try:
+        dtype = np.dtype(value)
+    except TypeError:
+        dtype = None
+    return np.dtype(as_choice(value if dtype is None else dtype.name, name, choices))

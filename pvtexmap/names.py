@@ -27,3 +27,13 @@ NO_TCOORDS = (
     "cylindrical, cube, atlas) first"
 )
 NO_TANGENTS = "mesh has no tangents; call mesh.texmap.tangents() first"
+
+# Baking: what the bakers offer, the image arrays the bake filters write, and the
+# bit flags of a bake's mask (the compiled baker's kCovered, kPadding, kMissed)
+BAKE_DTYPES = ("uint8", "uint16", "float32")
+SPACES = ("tangent", "object")
+NORMAL_MAP = "Normal Map"
+BAKE_MASK = "Bake Mask"
+TEXEL_COVERED = 1  # the texel centre lies in a triangle
+TEXEL_PADDING = 2  # filled from the nearest chart (``padding`` texels around every chart)
+TEXEL_MISSED = 4  # the bake found no surface within max_distance: it holds the fallback

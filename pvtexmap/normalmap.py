@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import _kernels
-from ._checks import as_choice, as_image
-from .names import CONVENTIONS
+from ._checks import as_choice, as_dtype, as_image
+from .names import BAKE_DTYPES, CONVENTIONS
 from .sampling import filter_pixels, full_scale
 
 
@@ -206,3 +206,52 @@ def perturb_normals(normals, tangents, bitangents, ts_normals, *, strength=1.0):
                              bitangents.astype(frame, copy=False),
                              ts_normals.astype(np.float64, copy=False), strength, out)
     return out
+
+
+def encode_normal_map(normals, *, dtype="uint8", convention="opengl"):
+    """Encode unit normals as a normal-map image: the inverse of :func:`decode_normal_map`.
+
+    Parameters
+    ----------
+    normals : (..., 3) float array
+        Unit vectors (tangent-space or object-space normals), for example an
+        (H, W, 3) image of them, row 0 at the top.
+    dtype : {"uint8", "uint16", "float32"}, default: "uint8"
+        ``c = round((n + 1) / 2 * full)`` per channel with ``full`` = 255 or
+        65535; float32 images hold ``(n + 1) / 2``, as float maps decode.
+    convention : {"opengl", "directx"}, default: "opengl"
+        ``"directx"`` negates green first.
+
+    Returns
+    -------
+    (..., 3) array of ``dtype``
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.normalmap import decode_normal_map, encode_normal_map
+    >>> image = encode_normal_map(np.array([[[0.0, 0.0, 1.0], [0.6, -0.8, 0.0]]]))
+    >>> image.tolist()
+    [[[128, 128, 255], [204, 25, 128]]]
+    >>> decode_normal_map(image).astype(float).round(2).tolist()
+    [[[0.0, 0.0, 1.0], [0.6, -0.8, 0.0]]]
+    """
+    dtype = as_dtype(dtype, BAKE_DTYPES)
+    convention = as_choice(convention, "convention", CONVENTIONS)
+    vectors = np.asarray(normals)
+    if vectors.dtype.kind != "f" or vectors.ndim < 1 or vectors.shape[-1] != 3:
+        raise ValueError(f"normals must be a float (..., 3) array of unit vectors, got "
+                         f"{vectors.dtype} {vectors.shape}")
+    if not np.isfinite(vectors).all():
+        raise ValueError("normals contain NaN or infinite values; repair them first")
+    work = vectors.astype(np.float64)  # float32 would round 16-bit codes near a half wrongly
+    np.clip(work, -1.0, 1.0, out=work)
+    if convention == "directx":
+        np.negative(work[..., 1], out=work[..., 1])
+    work += 1.0
+    if dtype.kind == "f":
+        work *= 0.5
+        return work.astype(dtype, copy=False)
+    work *= full_scale(dtype) / 2.0
+    np.rint(work, out=work)
+    return work.astype(dtype)

@@ -8,6 +8,7 @@ void bind_tangents(nb::module_ &m);
 void bind_sampling(nb::module_ &m);
 void bind_normalmap(nb::module_ &m);
 void bind_meshdata(nb::module_ &m);
+void bind_bake(nb::module_ &m);
 }  // namespace pvtexmap
 
 NB_MODULE(_kernels, m) {
@@ -25,4 +26,5 @@ NB_MODULE(_kernels, m) {
     pvtexmap::bind_sampling(m);
     pvtexmap::bind_normalmap(m);
     pvtexmap::bind_meshdata(m);
+    pvtexmap::bind_bake(m);
 }

@@ -1,0 +1,505 @@
+"""Baking into textures: a rasterizer in UV space and what is baked on it.
+
+:func:`rasterize_uv` finds, for every texel of a W x H image, the triangle
+whose texture-space image covers the texel's centre (DESIGN.md: texel
+``(row, col)`` is centred on ``u = (col + 0.5) / W``, ``v = 1 - (row + 0.5) / H``)
+and the centre's barycentric coordinates in it: the seed's barycentric
+interpolation, per texel. Texture coordinates repeat, so the part of a triangle
+past an edge of the image covers texels at the opposite edge. Around every
+chart, ``padding`` rings of texels are filled by dilation: each takes its
+nearest chart triangle and the barycentric coordinates of its own centre in it,
+extrapolated, so values continue smoothly past the chart's edge and bilinear
+lookups and mipmaps near the edge read what a larger chart would hold.
+
+On that raster, values are interpolated (:func:`texel_values`), looked up on
+another surface by ray (:func:`ray_hits`) or by closest point
+(:func:`closest_points`), both answered by a bounding-volume hierarchy in the
+compiled kernels, and normal maps are baked (:func:`bake_normals`).
+
+Every result comes with a mask of bit flags per texel: ``TEXEL_COVERED``,
+``TEXEL_PADDING`` and ``TEXEL_MISSED`` (:mod:`pvtexmap.names`).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from . import _kernels
+from ._checks import as_choice, as_count, as_distance, as_points, as_size, as_triangles, as_uv
+from .names import SPACES, TEXEL_MISSED
+
+MAX_DISTANCE_FRACTION = 0.05  # default ray length, of the bounding-box diagonal
+MAX_PADDING = 254  # the rasterizer counts padding rings in a byte
+
+
+class Raster(NamedTuple):
+    """Which triangle covers each texel (the result of :func:`rasterize_uv`).
+
+    Attributes
+    ----------
+    triangle : (H, W) int32
+        The triangle of each texel, -1 outside every chart and its padding.
+    barycentric : (H, W, 3) float64
+        The texel centre's barycentric coordinates in it (extrapolated in the
+        padding; zeros where there is no triangle).
+    mask : (H, W) uint8
+        ``TEXEL_COVERED`` where the centre lies in the triangle,
+        ``TEXEL_PADDING`` where dilation filled the texel, 0 elsewhere.
+    """
+
+    triangle: np.ndarray
+    barycentric: np.ndarray
+    mask: np.ndarray
+
+
+class Hits(NamedTuple):
+    """Points found on a triangle mesh, one row per query.
+
+    Attributes
+    ----------
+    triangle : (K,) int64
+        The triangle found, -1 where there was none within the distance.
+    barycentric : (K, 3) float64
+        The point's barycentric coordinates in it.
+    distance : (K,) float64
+        Along the ray, signed (negative behind the origin), for
+        :func:`ray_hits`; Euclidean for :func:`closest_points`.
+    """
+
+    triangle: np.ndarray
+    barycentric: np.ndarray
+    distance: np.ndarray
+
+
+class MeshArrays(NamedTuple):
+    """A triangle mesh as the bakers read it.
+
+    Attributes
+    ----------
+    points : (N, 3) float array
+    triangles : (M, 3) int array
+    normals : (N, 3) float array
+        Point normals (need not be unit: they are interpolated, then normalized).
+    tangents : (N, 3) float array, optional
+        Tangents; a tangent-space bake needs them.
+    handedness : (N,) float array, optional
+        +1 or -1 per point (``B = w * cross(N, T)``).
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    normals: np.ndarray
+    tangents: np.ndarray | None = None
+    handedness: np.ndarray | None = None
+
+
+class BakedNormals(NamedTuple):
+    """A baked normal map before encoding (the result of :func:`bake_normals`).
+
+    Attributes
+    ----------
+    normals : (H, W, 3) float32
+        Unit normals per texel, row 0 at the top: in the texel's tangent frame,
+        or in object space. (0, 0, 1) outside the charts and their padding.
+    mask : (H, W) uint8
+        The raster's mask with ``TEXEL_MISSED`` where no hit was found (those
+        texels hold the flat normal: (0, 0, 1), or the low mesh's own normal in
+        object space).
+    """
+
+    normals: np.ndarray
+    mask: np.ndarray
+
+
+def rasterize_uv(uv, triangles, size=1024, *, padding=4):
+    """The triangle covering each texel centre, its barycentric coordinates, and padding.
+
+    Parameters
+    ----------
+    uv : (N, 2) float array
+        Texture coordinates per point, v up. They repeat: a triangle may reach
+        past [0, 1] (the spherical mappings' seam triangles do), but no
+        triangle may span more than the whole texture.
+    triangles : (M, 3) int array
+        Triangle connectivity.
+    size : int or (int, int), default: 1024
+        The image: ``W = H = size``, or ``(W, H)``.
+    padding : int, default: 4
+        Rings of texels around each chart (8-connected, so corners too) that
+        take the nearest chart triangle, with the barycentric coordinates of
+        their centre extrapolated into it (the triangle's nearest point, where
+        that would reach more than one triangle height past it). 0 for none.
+
+    Returns
+    -------
+    Raster
+        ``triangle``, ``barycentric`` and ``mask`` per texel. Where charts
+        overlap in texture space, the triangle listed first wins.
+
+    Examples
+    --------
+    Two triangles making the unit square fill a 4 x 4 image; the centre of
+    texel (0, 0) is u = 0.125, v = 0.875.
+
+    >>> import numpy as np
+    >>> from pvtexmap.bake import rasterize_uv
+    >>> uv = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> raster = rasterize_uv(uv, [[0, 1, 2], [0, 2, 3]], 4)
+    >>> raster.triangle.tolist()
+    [[1, 1, 1, 0], [1, 1, 0, 0], [1, 0, 0, 0], [0, 0, 0, 0]]
+    >>> raster.barycentric[0, 0].tolist()  # 0.125 (0, 0) + 0.125 (1, 1) + 0.75 (0, 1)
+    [0.125, 0.125, 0.75]
+
+    A smaller triangle covers three texel centres; one ring of padding
+    surrounds them (wrapping around the image's edges, as texture coordinates
+    repeat): 1 is ``TEXEL_COVERED``, 2 ``TEXEL_PADDING``.
+
+    >>> small = rasterize_uv([[0.25, 0.25], [0.75, 0.25], [0.75, 0.75]], [[0, 1, 2]], 4, padding=1)
+    >>> small.mask.tolist()
+    [[0, 2, 2, 2], [2, 2, 1, 2], [2, 1, 1, 2], [2, 2, 2, 2]]
+    """
+    width, height = as_size(size)
+    padding = as_count(padding, "padding", low=0, high=MAX_PADDING)
+    uv = as_uv(uv)
+    triangles = as_triangles(triangles, uv.shape[0])
+    if triangles.shape[0] == 0:
+        raise ValueError("there are no triangles to rasterize")
+    corners = uv[triangles]
+    span = corners.max(axis=1) - corners.min(axis=1)
+    wide = int(np.count_nonzero((span > 1.0).any(axis=1)))
+    if wide:
+        raise ValueError(
+            f"{wide} triangle(s) span more than the whole texture in u or v, so they would "
+            "cover texels twice; give the mesh texture coordinates with seams split (for "
+            "example mesh.texmap.atlas() or mesh.texmap.spherical())"
+        )
+    raster = Raster(np.empty((height, width), np.int32), np.empty((height, width, 3)),
+                    np.empty((height, width), np.uint8))
+    _kernels.rasterize(uv, triangles, _kernels.Raster(*raster), padding)
+    return raster
+
+
+def texel_values(raster, triangles, values):
+    """Point values interpolated at every texel of a raster.
+
+    Parameters
+    ----------
+    raster : Raster
+        From :func:`rasterize_uv` on the same ``triangles``.
+    triangles : (M, 3) int array
+        The triangles the raster was made of.
+    values : (N,) or (N, K) array
+        One value (or row) per point.
+
+    Returns
+    -------
+    (H, W, K) float64 array
+        ``sum(b_i * values[corner_i])`` with the texel's barycentric
+        coordinates, in float64; zeros where there is no triangle.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.bake import rasterize_uv, texel_values
+    >>> uv = np.array([[0.0, 0], [1, 0], [0, 1]])
+    >>> raster = rasterize_uv(uv, [[0, 1, 2]], 2, padding=0)
+    >>> texel_values(raster, [[0, 1, 2]], uv[:, 0])[..., 0].tolist()  # u at the centres
+    [[0.25, 0.0], [0.25, 0.75]]
+    """
+    triangles = as_triangles(triangles, None)
+    values = np.asarray(values)
+    rows = values.reshape(values.shape[0], -1) if values.ndim else values.reshape(1, 1)
+    _check_raster(raster, triangles.shape[0])
+    inside = np.flatnonzero(raster.triangle.ravel() >= 0)
+    corners = triangles[raster.triangle.ravel()[inside]]
+    if corners.size and corners.max() >= rows.shape[0]:
+        raise ValueError(f"values has {rows.shape[0]} rows, but the triangles refer to point "
+                         f"{int(corners.max())}; give one value per point")
+    weights = raster.barycentric.reshape(-1, 3)[inside]
+    out = np.zeros((raster.triangle.size, rows.shape[1]))
+    part = out[inside]
+    for k in range(3):
+        part += weights[:, k, None] * rows[corners[:, k]]
+    out[inside] = part
+    return out.reshape(raster.triangle.shape + (rows.shape[1],))
+
+
+def _check_raster(raster, n_triangles):
+    if not isinstance(raster, Raster):
+        raise TypeError(f"raster must be the Raster rasterize_uv returns, got "
+                        f"{type(raster).__name__}")
+    if raster.triangle.size and int(raster.triangle.max()) >= n_triangles:
+        raise ValueError("the raster refers to triangles the mesh does not have; rasterize "
+                         "the same triangles")
+
+
+def _as_unit(directions, n):
+    arr = as_points(directions, "directions").astype(np.float64)
+    if arr.shape[0] != n:
+        raise ValueError(f"directions must have one row per origin ({n}), got {arr.shape[0]}")
+    length = np.linalg.norm(arr, axis=1)
+    if not (length > 0).all():
+        raise ValueError(f"directions has {int(np.count_nonzero(length == 0))} zero row(s); "
+                         "every ray needs a direction")
+    return arr / length[:, None]
+
+
+def _tree(points, triangles):
+    points = as_points(points)
+    triangles = as_triangles(triangles, points.shape[0])
+    if triangles.shape[0] == 0:
+        raise ValueError("the mesh has no triangles to find points on")
+    return _kernels.Bvh(points, triangles)
+
+
+def _hits(n):
+    return Hits(np.empty(n, np.int64), np.empty((n, 3)), np.empty(n))
+
+
+def ray_hits(points, triangles, origins, directions, *, max_distance):
+    """The nearest hit on a triangle mesh along each ray, in front of or behind its origin.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        The mesh's points.
+    triangles : (M, 3) int array
+        Its triangles (both faces count).
+    origins : (K, 3) float array
+        Where the rays start.
+    directions : (K, 3) float array
+        Their directions (normalized here).
+    max_distance : float
+        How far to look, either way.
+
+    Returns
+    -------
+    Hits
+        The hit with the smallest ``|t|`` on ``origin + t * direction``,
+        ``|t| <= max_distance``; on a tie, the lower triangle id.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.bake import ray_hits
+    >>> square = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    >>> hits = ray_hits(square, [[0, 1, 2], [0, 2, 3]], [[0.25, 0.5, 0.5], [0.25, 0.5, 2]],
+    ...                 [[0, 0, 1], [0, 0, 1]], max_distance=1)
+    >>> hits.triangle.tolist(), hits.distance.tolist()  # the second is 2 behind: too far
+    ([1, -1], [-0.5, 0.0])
+    >>> hits.barycentric[0].tolist()
+    [0.5, 0.25, 0.25]
+    """
+    max_distance = as_distance(max_distance, "max_distance")
+    origins = as_points(origins, "origins").astype(np.float64)
+    directions = _as_unit(directions, origins.shape[0])
+    tree = _tree(points, triangles)
+    hits = _hits(origins.shape[0])
+    _kernels.line_hits(tree, origins, directions, max_distance, _kernels.Hits(*hits))
+    return hits
+
+
+def closest_points(points, triangles, queries, *, max_distance=None):
+    """The closest point of a triangle mesh to each query point.
+
+    A mesh of points only (a point cloud) gives each query its nearest point
+    when ``triangles`` repeats it: ``[[i, i, i] for each point i]``.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        The mesh's points.
+    triangles : (M, 3) int array
+        Its triangles.
+    queries : (K, 3) float array
+        The points to look from.
+    max_distance : float, optional
+        Look no further (by default, the closest point wherever it is).
+
+    Returns
+    -------
+    Hits
+        The closest point's triangle (the lower id on a tie), barycentric
+        coordinates and distance.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.bake import closest_points
+    >>> triangle = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    >>> hits = closest_points(triangle, [[0, 1, 2]], [[0.25, 0.25, 3], [2, 0, 0]])
+    >>> hits.distance.tolist(), hits.barycentric.tolist()
+    ([3.0, 1.0], [[0.5, 0.25, 0.25], [0.0, 1.0, 0.0]])
+    """
+    limit = np.inf if max_distance is None else as_distance(max_distance, "max_distance")
+    queries = as_points(queries, "queries").astype(np.float64)
+    tree = _tree(points, triangles)
+    hits = _hits(queries.shape[0])
+    _kernels.closest_hits(tree, queries, limit, _kernels.Hits(*hits))
+    return hits
+
+
+def default_max_distance(points):
+    """The bakers' default ray length: ``MAX_DISTANCE_FRACTION`` (5%) of the diagonal of
+    the points' bounding box (or 1 for a single point).
+
+    Examples
+    --------
+    >>> from pvtexmap.bake import default_max_distance
+    >>> default_max_distance([[0.0, 0, 0], [3, 4, 0]])
+    0.25
+    """
+    points = as_points(points)
+    diagonal = float(np.linalg.norm(points.max(axis=0).astype(np.float64) - points.min(axis=0)))
+    return MAX_DISTANCE_FRACTION * diagonal if diagonal > 0 else 1.0
+
+
+def _normals_of(mesh, name):
+    points = as_points(mesh.points, f"{name} points")
+    triangles = as_triangles(mesh.triangles, points.shape[0])
+    normals = as_points(mesh.normals, f"{name} normals")
+    if normals.shape[0] != points.shape[0]:
+        raise ValueError(f"{name} normals must have one row per point ({points.shape[0]}), "
+                         f"got {normals.shape[0]}")
+    return points, triangles, normals
+
+
+def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
+    """Bake the normals of a detailed mesh into a texture of a coarse one.
+
+    For every texel of ``raster`` (made from ``low``'s texture coordinates and
+    triangles): the low mesh's position P and interpolated, unnormalized
+    normal N; the nearest hit on ``high`` of the line through P along N, in
+    front or behind, within ``max_distance``; the high mesh's interpolated
+    normal n there. In tangent space the texel holds ``c = M^-1 n``,
+    normalized, for the frame ``M = [T, B, N]`` a MikkTSpace pixel shader
+    decodes with: T and N interpolated, not normalized, ``B = w * cross(N, T)``
+    (w the sign of the interpolated handedness). ``normalize(x*T + y*B + z*N)``
+    then gives n back exactly.
+
+    Parameters
+    ----------
+    raster : Raster
+        From :func:`rasterize_uv` on ``low``'s texture coordinates and
+        triangles (padding texels are baked like the others).
+    low : MeshArrays
+        The mesh the texture is for, with tangents and handedness for
+        ``space="tangent"``.
+    high : MeshArrays
+        The detailed mesh whose normals are baked (tangents unused).
+    space : {"tangent", "object"}, default: "tangent"
+        The frame the normals are written in.
+    max_distance : float, optional
+        How far the rays look either way; :func:`default_max_distance` of the
+        high mesh's points by default.
+
+    Returns
+    -------
+    BakedNormals
+        ``normals`` (H, W, 3) float32 and the ``mask``, with ``TEXEL_MISSED``
+        where nothing was hit (those texels hold the flat normal).
+
+    Examples
+    --------
+    A plane baked from a copy tilted by 0.1 radians about y, 0.05 above it:
+    every texel holds the tilted normal in the plane's frame (T = +x, B = +y).
+
+    >>> import numpy as np
+    >>> from pvtexmap.bake import MeshArrays, bake_normals, rasterize_uv
+    >>> pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    >>> tri = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> up = np.tile([0.0, 0, 1], (4, 1))
+    >>> low = MeshArrays(pts, tri, up, np.tile([1.0, 0, 0], (4, 1)), np.ones(4))
+    >>> tilt = np.array([np.sin(0.1), 0, np.cos(0.1)])
+    >>> high_pts = pts * [1, 1, 0] + [0, 0, 0.05] - np.outer(pts[:, 0] - 0.5, [0, 0, np.tan(0.1)])
+    >>> high = MeshArrays(high_pts, tri, np.tile(tilt, (4, 1)))
+    >>> baked = bake_normals(rasterize_uv(pts[:, :2], tri, 8), low, high, max_distance=0.2)
+    >>> np.allclose(baked.normals, tilt, atol=1e-7), int(baked.mask.max())
+    (True, 1)
+    """
+    space = as_choice(space, "space", SPACES)
+    low_points, low_triangles, low_normals = _normals_of(low, "low")
+    high_points, high_triangles, high_normals = _normals_of(high, "high")
+    _check_raster(raster, low_triangles.shape[0])
+    max_distance = (default_max_distance(high_points) if max_distance is None
+                    else as_distance(max_distance, "max_distance"))
+    tangent_space = space == "tangent"
+    tangents = handedness = None
+    if tangent_space:
+        if low.tangents is None or low.handedness is None:
+            raise ValueError("a tangent-space bake needs the low mesh's tangents and "
+                             "handedness; compute them with pvtexmap.tangent_frames")
+        tangents = as_points(low.tangents, "low tangents").astype(np.float64)
+        handedness = np.ascontiguousarray(low.handedness, dtype=np.float64)
+        if tangents.shape[0] != low_points.shape[0] or handedness.shape != (low_points.shape[0],):
+            raise ValueError("the low mesh needs one tangent and one handedness per point")
+        if not np.isfinite(handedness).all():
+            raise ValueError("low handedness has NaN or infinite values; recompute the frames")
+    height, width = raster.triangle.shape
+    normals = np.empty((height, width, 3), np.float32)
+    mask = raster.mask.copy()
+    tree = _kernels.Bvh(high_points, high_triangles)
+    arrays = _kernels.NormalBake(
+        triangle=raster.triangle, barycentric=raster.barycentric,
+        points=low_points.astype(np.float64), triangles=low_triangles.astype(np.int64),
+        normals=low_normals.astype(np.float64), tangents=tangents, handedness=handedness,
+        high_triangles=high_triangles.astype(np.int64),
+        high_normals=high_normals.astype(np.float64), normals_out=normals, mask=mask)
+    _kernels.bake_normals(tree, arrays, max_distance, tangent_space)
+    return BakedNormals(normals, mask)
+
+
+def missed(mask):
+    """How many texels of a bake's mask are flagged ``TEXEL_MISSED``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.bake import missed
+    >>> missed(np.array([[1, 5], [2, 6]], np.uint8))
+    2
+    """
+    return int(np.count_nonzero(np.asarray(mask) & TEXEL_MISSED))
+
+
+def colorize(values, colors, *, clim):
+    """Scalars through a colour table, as matplotlib maps them.
+
+    Parameters
+    ----------
+    values : array
+        Scalars, any shape.
+    colors : (K, C) uint8 array
+        The table, low values first (for example 256 RGB rows of a colour map).
+    clim : (float, float)
+        The values that map to the first and the last colour (clipped beyond).
+
+    Returns
+    -------
+    (..., C) uint8 array
+        ``colors[min(floor((v - lo) / (hi - lo) * K), K - 1)]``, the first
+        colour everywhere when ``lo == hi``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.bake import colorize
+    >>> table = np.array([[0, 0, 0], [255, 255, 255]], np.uint8)
+    >>> colorize(np.array([0.0, 0.49, 0.5, 7.0]), table, clim=(0, 1))[:, 0].tolist()
+    [0, 0, 255, 255]
+    """
+    colors = np.asarray(colors)
+    if colors.dtype != np.uint8 or colors.ndim != 2 or colors.shape[0] == 0:
+        raise ValueError(f"colors must be a (K, C) uint8 table, got {colors.dtype} {colors.shape}")
+    lo, hi = (float(c) for c in clim)
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+        raise ValueError(f"clim must be two finite numbers, low <= high, got {clim!r}")
+    values = np.asarray(values, dtype=np.float64)
+    if hi == lo:
+        index = np.zeros(values.shape, np.intp)
+    else:
+        scaled = (values - lo) * (colors.shape[0] / (hi - lo))
+        index = np.clip(np.floor(scaled), 0, colors.shape[0] - 1).astype(np.intp)
+    return colors[index]
