@@ -23,14 +23,22 @@ are imported, so the filters run in ParaView's ``pvbatch`` too.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import vtkCommand, vtkOutputWindow
-from vtkmodules.vtkCommonDataModel import vtkPolyData
+from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkImageData, vtkPolyData
+from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm, vtkStreamingDemandDrivenPipeline
 
 from .. import ops
+from .._checks import as_size
+from ..imagedata import image_data
+from ..names import BAKE_MASK, NORMAL_MAP, TEXTURE
 
 __all__ = [
+    "BakeArrays",
+    "BakeNormalMap",
     "ComputeTangents",
     "ApplyNormalMap",
     "SampleTexture",
@@ -39,6 +47,7 @@ __all__ = [
     "TextureMapToCylinder",
     "TextureMapToPlane",
     "TextureMapToSphere",
+    "TransferTexture",
 ]
 
 
@@ -241,3 +250,310 @@ class ApplyNormalMap(PolyDataFilter):
     _operation = staticmethod(ops.apply_normal_map)
     _options = {"texture": None, "strength": 1.0, "convention": "opengl",
                 "method": "bilinear", "wrap": "repeat"}
+
+
+# ---------------------------------------------------------------------------
+# Bakes: PolyData in (the mesh, and a high mesh or source on port 1), vtkImageData
+# out, the image's texels placed in texture space (see pvtexmap.imagedata.image_data)
+# ---------------------------------------------------------------------------
+
+
+class _BakeFilter(VTKPythonAlgorithmBase):
+    """Base of the bake filters: one or two PolyData inputs, one vtkImageData output.
+
+    Subclasses write their setters out and implement ``_bake(mesh, other)``,
+    which returns the output image. ``BakeWarning``s of the bake become VTK
+    warnings (a ``WarningEvent``), errors VTK errors, as in the other filters.
+    """
+
+    _second_optional = False
+
+    def __init__(self):
+        super().__init__(nInputPorts=2, inputType="vtkPolyData", nOutputPorts=1,
+                         outputType="vtkImageData")
+        self._values = {"size": 1024, "padding": 4}
+
+    def FillInputPortInformation(self, port, info):
+        info.Set(vtkAlgorithm.INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData")
+        if port == 1 and self._second_optional:
+            info.Set(vtkAlgorithm.INPUT_IS_OPTIONAL(), 1)
+        return 1
+
+    def _set(self, key, value):
+        if not _same(self._values.get(key), value):
+            self._values[key] = value
+            self.Modified()
+
+    def SetInputData(self, data):
+        """Use ``data`` (a vtkPolyData with texture coordinates) as the mesh to bake for."""
+        self.SetInputDataObject(0, data)
+
+    def GetOutput(self):
+        """The output vtkImageData (after ``Update()``)."""
+        return self.GetOutputDataObject(0)
+
+    def SetSize(self, width, height=None):
+        """Set the image size: ``SetSize(1024)`` or ``SetSize(2048, 1024)``."""
+        self._set("size", width if height is None else (width, height))
+
+    def GetSize(self):
+        """Get the image size as ``(width, height)``."""
+        size = self._values["size"]
+        return (size, size) if isinstance(size, int) else tuple(size)
+
+    def SetPadding(self, padding):
+        """Set the rings of texels baked around every chart (default 4)."""
+        self._set("padding", padding)
+
+    def GetPadding(self):
+        """Get the padding in texels."""
+        return self._values["padding"]
+
+    def _report(self, kind, message):
+        message = f"{type(self).__name__}: {message}"
+        output = vtkOutputWindow.GetInstance()
+        if kind == "error":
+            output.DisplayErrorText(message)
+            self.InvokeEvent(vtkCommand.ErrorEvent, message)
+        else:
+            output.DisplayWarningText(message)
+            self.InvokeEvent(vtkCommand.WarningEvent, message)
+
+    def RequestInformation(self, request, inInfo, outInfo):
+        try:
+            width, height = as_size(self._values["size"])
+        except (ValueError, TypeError) as error:
+            self._report("error", error)
+            return 0
+        info = outInfo.GetInformationObject(0)
+        info.Set(vtkStreamingDemandDrivenPipeline.WHOLE_EXTENT(), 0, width - 1, 0, height - 1, 0, 0)
+        info.Set(vtkDataObject.SPACING(), 1.0 / width, 1.0 / height, 1.0)
+        info.Set(vtkDataObject.ORIGIN(), 0.5 / width, 0.5 / height, 0.0)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        mesh = vtkPolyData.GetData(inInfo[0])
+        other = vtkPolyData.GetData(inInfo[1]) if inInfo[1].GetNumberOfInformationObjects() else None
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", ops.BakeWarning)
+                result = self._bake(mesh, other)
+        except (ValueError, TypeError) as error:
+            self._report("error", error)
+            return 0
+        for warning in caught:
+            self._report("warning", warning.message)
+        vtkImageData.GetData(outInfo).ShallowCopy(result)
+        return 1
+
+    def _progress(self, fraction, stage):
+        self.UpdateProgress(fraction)
+
+
+class BakeNormalMap(_BakeFilter):
+    """A normal map of a detailed mesh on a coarse one's UVs (see ``mesh.texmap.bake_normal_map``).
+
+    Port 0: the coarse (low) mesh, with texture coordinates; port 1: the
+    detailed (high) mesh (``SetHighData``/``SetHighConnection``). The output
+    is a vtkImageData whose point scalars ``"Normal Map"`` hold the map (row 0
+    at the bottom, as VTK stores images) and ``"Bake Mask"`` the mask. Options:
+    ``Size``, ``Dtype`` ("uint8", "uint16", "float32"), ``Space`` ("tangent",
+    "object"), ``MaxDistance`` (None: 5% of the high mesh's diagonal),
+    ``Padding``, ``Convention``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import BakeNormalMap
+    >>> alg = BakeNormalMap()
+    >>> alg.SetInputData(pv.Sphere(theta_resolution=16, phi_resolution=16).texmap.atlas())
+    >>> alg.SetHighData(pv.Sphere(theta_resolution=64, phi_resolution=64))
+    >>> alg.SetSize(128)
+    >>> alg.Update()
+    True
+    >>> alg.GetOutput().GetDimensions(), alg.GetOutput().GetPointData().GetScalars().GetName()
+    ((128, 128, 1), 'Normal Map')
+    """
+
+    def __init__(self):
+        super().__init__()
+        self._values.update(dtype="uint8", space="tangent", max_distance=None,
+                            convention="opengl")
+
+    def SetHighData(self, data):
+        """Use ``data`` (a vtkPolyData) as the detailed mesh whose normals are baked."""
+        self.SetInputDataObject(1, data)
+
+    def SetHighConnection(self, port):
+        """Take the detailed mesh from an algorithm's output port."""
+        self.SetInputConnection(1, port)
+
+    def SetDtype(self, dtype):
+        """Set the map's dtype: "uint8", "uint16" or "float32" (the vectors themselves)."""
+        self._set("dtype", dtype)
+
+    def GetDtype(self):
+        """Get the map's dtype."""
+        return self._values["dtype"]
+
+    def SetSpace(self, space):
+        """Set "tangent" or "object" space."""
+        self._set("space", space)
+
+    def GetSpace(self):
+        """Get the space the normals are written in."""
+        return self._values["space"]
+
+    def SetMaxDistance(self, distance):
+        """Set how far the rays look either way (None: 5% of the high mesh's diagonal)."""
+        self._set("max_distance", distance)
+
+    def GetMaxDistance(self):
+        """Get the ray length (None: the default)."""
+        return self._values["max_distance"]
+
+    def SetConvention(self, convention):
+        """Set "opengl" (green up) or "directx" (green flipped)."""
+        self._set("convention", convention)
+
+    def GetConvention(self):
+        """Get the green convention."""
+        return self._values["convention"]
+
+    def _bake(self, mesh, high):
+        image, mask = ops.bake_normal_map(mesh, high=high, progress=self._progress,
+                                          **self._values)
+        return image_data(image, name=NORMAL_MAP, arrays=[(BAKE_MASK, mask)])
+
+
+class BakeArrays(_BakeFilter):
+    """Point and cell arrays baked into textures (see ``mesh.texmap.bake``).
+
+    Port 0: the mesh with texture coordinates; port 1, optional: a source mesh
+    or point cloud the values come from (``SetSourceData``/``SetSourceConnection``).
+    The output vtkImageData holds one point array per baked array (the first
+    as the scalars) and ``"Bake Mask"``. Options: ``Arrays`` (names; None: the
+    active scalars), ``Size``, ``Padding``, ``MaxDistance``, ``Cmap``, ``Clim``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import BakeArrays
+    >>> plane = pv.Plane().triangulate().texmap.planar()
+    >>> plane["x"] = plane.points[:, 0]
+    >>> alg = BakeArrays()
+    >>> alg.SetInputData(plane)
+    >>> alg.SetArrays(["x"])
+    >>> alg.SetSize(32)
+    >>> alg.Update()
+    True
+    >>> alg.GetOutput().GetPointData().GetScalars().GetName()
+    'x'
+    """
+
+    _second_optional = True
+
+    def __init__(self):
+        super().__init__()
+        self._values.update(arrays=None, max_distance=None, cmap=None, clim=None)
+
+    def SetSourceData(self, data):
+        """Take the values from ``data`` (a vtkPolyData surface or point cloud)."""
+        self.SetInputDataObject(1, data)
+
+    def SetSourceConnection(self, port):
+        """Take the values from an algorithm's output port."""
+        self.SetInputConnection(1, port)
+
+    def SetArrays(self, names):
+        """Set the names of the arrays to bake (None: the active scalars)."""
+        self._set("arrays", None if names is None else
+                  ([names] if isinstance(names, str) else list(names)))
+
+    def GetArrays(self):
+        """Get the names of the arrays to bake."""
+        return self._values["arrays"]
+
+    def SetMaxDistance(self, distance):
+        """Set how far from a texel a source value may be (None: any)."""
+        self._set("max_distance", distance)
+
+    def GetMaxDistance(self):
+        """Get the source distance limit."""
+        return self._values["max_distance"]
+
+    def SetCmap(self, cmap):
+        """Set a colour map (a matplotlib name, or None for the values themselves)."""
+        self._set("cmap", cmap)
+
+    def GetCmap(self):
+        """Get the colour map."""
+        return self._values["cmap"]
+
+    def SetClim(self, low, high):
+        """Set the values at the ends of the colour map."""
+        self._set("clim", (low, high))
+
+    def GetClim(self):
+        """Get the colour range (None: the array's range)."""
+        return self._values["clim"]
+
+    def _bake(self, mesh, source):
+        images, mask = ops.bake(mesh, source=source, progress=self._progress, **self._values)
+        (first, pixels), *others = images.items()
+        return image_data(pixels, name=first, arrays=[*others, (BAKE_MASK, mask)])
+
+
+class TransferTexture(_BakeFilter):
+    """A texture carried over to another UV layout of the same surface (see
+    ``mesh.texmap.transfer_texture``).
+
+    Port 0: the mesh with the new texture coordinates; port 1: the source mesh
+    the texture belongs to (``SetSourceData``/``SetSourceConnection``). The
+    output vtkImageData's scalars ``"Texture"`` hold the new image. Options:
+    ``Texture`` (an image file path, numpy array, ``pyvista.Texture`` or
+    ``vtkImageData``), ``Size``, ``Padding``, ``Method``, ``Wrap``.
+    """
+
+    def __init__(self):
+        super().__init__()
+        self._values.update(texture=None, method="bilinear", wrap="repeat")
+
+    def SetSourceData(self, data):
+        """Use ``data`` (a vtkPolyData with texture coordinates) as the texture's mesh."""
+        self.SetInputDataObject(1, data)
+
+    def SetSourceConnection(self, port):
+        """Take the texture's mesh from an algorithm's output port."""
+        self.SetInputConnection(1, port)
+
+    def SetTexture(self, texture):
+        """Set the source's texture (call ``Modified()`` after changing an image in place)."""
+        self._set("texture", texture)
+
+    def GetTexture(self):
+        """Get the source's texture."""
+        return self._values["texture"]
+
+    def SetMethod(self, method):
+        """Set the texture filter: "bilinear", "nearest" or "bicubic"."""
+        self._set("method", method)
+
+    def GetMethod(self):
+        """Get the texture filter."""
+        return self._values["method"]
+
+    def SetWrap(self, wrap):
+        """Set what lies outside [0, 1]: "repeat", "clamp" or "mirror"."""
+        self._set("wrap", wrap)
+
+    def GetWrap(self):
+        """Get the wrap mode."""
+        return self._values["wrap"]
+
+    def _bake(self, mesh, source):
+        if self._values["texture"] is None:
+            raise ValueError("TransferTexture has no texture; call SetTexture first")
+        image, mask = ops.transfer_texture(mesh, source=source, progress=self._progress,
+                                           **self._values)
+        return image_data(image, name=TEXTURE, arrays=[(BAKE_MASK, mask)])

@@ -414,3 +414,180 @@ class TexmapAccessor:
         """
         return _run(ops.apply_normal_map, self._mesh, progress_bar, texture=texture,
                     strength=strength, convention=convention, method=method, wrap=wrap)
+
+    def bake_normal_map(self, high, *, size=1024, dtype="uint8", space="tangent",
+                        max_distance=None, padding=4, convention="opengl", progress_bar=False):
+        """Bake the normals of a detailed mesh into a normal map on this mesh's UVs.
+
+        For every texel (centre ``u = (col + 0.5) / W``, ``v = 1 - (row + 0.5) / H``)
+        covered by a triangle of this (low) mesh, its position and interpolated,
+        unnormalized normal N and tangent T give a ray along N, cast both ways;
+        the nearest hit on ``high`` within ``max_distance`` gives the high mesh's
+        interpolated normal n there. In tangent space the texel holds the
+        (x, y, z) for which ``normalize(x*T + y*B + z*N)`` with
+        ``B = w * cross(N, T)`` (MikkTSpace's pixel shader, which
+        :meth:`apply_normal_map` and :func:`pvtexmap.plotting.add_normal_mapped_mesh`
+        decode with) gives n back. The frames are the mesh's ``"Tangents"`` and
+        ``"Tangent Handedness"`` when it has both, else those :meth:`tangents`
+        computes. ``padding`` rings of texels around each chart are baked from
+        the nearest chart triangle, extrapolated (see
+        :func:`pvtexmap.bake.rasterize_uv`). Texels whose ray misses hold the
+        flat normal; a :class:`pvtexmap.ops.BakeWarning` counts them and the
+        mask flags them.
+
+        Parameters
+        ----------
+        high : pyvista.PolyData
+            The detailed surface (its point normals, or smooth ones without).
+        size : int or (int, int), default: 1024
+            The image: ``W = H = size``, or ``(W, H)``.
+        dtype : {"uint8", "uint16", "float32"}, default: "uint8"
+            uint8 and uint16 encode ``c = round((n + 1) / 2 * max)``; float32
+            returns the unit vectors n themselves.
+        space : {"tangent", "object"}, default: "tangent"
+            Tangent-space or object-space normals.
+        max_distance : float, optional
+            How far the rays look either way; by default 5% of ``high``'s
+            bounding-box diagonal (``pvtexmap.bake.MAX_DISTANCE_FRACTION``).
+        padding : int, default: 4
+            Rings of texels baked around every chart.
+        convention : {"opengl", "directx"}, default: "opengl"
+            Green along +v, or flipped (DirectX).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedImage
+            ``image`` (H, W, 3), row 0 at the top, and ``mask`` (H, W) uint8 of
+            bit flags ``TEXEL_COVERED``, ``TEXEL_PADDING``, ``TEXEL_MISSED``
+            (:mod:`pvtexmap.names`).
+
+        Examples
+        --------
+        A coarse sphere and a finer, slightly flattened one: the map tilts the
+        coarse normals towards the fine surface's.
+
+        >>> import pyvista as pv
+        >>> low = pv.Sphere(theta_resolution=24, phi_resolution=24).texmap.atlas()
+        >>> high = pv.Sphere(theta_resolution=120, phi_resolution=120).scale((1, 0.9, 1))
+        >>> image, mask = low.texmap.bake_normal_map(high, size=256)
+        >>> image.shape, image.dtype
+        ((256, 256, 3), dtype('uint8'))
+        >>> bool((mask & 4).any())  # TEXEL_MISSED: every ray hit
+        False
+        >>> bumpy = low.texmap.tangents().texmap.apply_normal_map(image)  # doctest: +SKIP
+        """
+        return _bake_call(ops.bake_normal_map, self._mesh, progress_bar, high=high, size=size,
+                          dtype=dtype, space=space, max_distance=max_distance, padding=padding,
+                          convention=convention)
+
+    def bake(self, *, source=None, arrays=None, size=1024, padding=4, max_distance=None,
+             cmap=None, clim=None, progress_bar=False):
+        """Bake point or cell arrays into textures on this mesh's UVs.
+
+        Point arrays are interpolated barycentrically at each texel centre, cell
+        arrays are constant per triangle; ``padding`` rings of texels around each
+        chart take the nearest chart triangle's values (extrapolated for point
+        arrays). With ``source`` the values come from another mesh's nearest
+        surface point, or a point cloud's nearest point.
+
+        Parameters
+        ----------
+        source : pyvista.PolyData, optional
+            Where the values come from: a surface, or a point cloud (no
+            polygons). By default this mesh.
+        arrays : str or list of str, optional
+            The arrays to bake (point data first, then cell data); by default
+            the active scalars.
+        size : int or (int, int), default: 1024
+            The image: ``W = H = size``, or ``(W, H)``.
+        padding : int, default: 4
+            Rings of texels filled around every chart.
+        max_distance : float, optional
+            With ``source``: take no value from further away (those texels stay
+            0 and are flagged ``TEXEL_MISSED``).
+        cmap : str, matplotlib colormap or (K, 3) array, optional
+            Bake a scalar to RGB uint8 through this colour map.
+        clim : (float, float), optional
+            The values at the ends of ``cmap`` (default: the array's range).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedArrays
+            ``images``: a dict of images by array name, (H, W) for scalars and
+            (H, W, C) otherwise, float32 for float arrays, the array's dtype for
+            integer ones, uint8 RGB with ``cmap``; ``mask``: (H, W) uint8 bit
+            flags as for :meth:`bake_normal_map`.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> plane = pv.Plane(i_resolution=4, j_resolution=4).triangulate().texmap.planar()
+        >>> plane["height"] = plane.points[:, 0] + 2 * plane.points[:, 1]
+        >>> images, mask = plane.texmap.bake(arrays="height", size=64)
+        >>> images["height"].shape, images["height"].dtype
+        ((64, 64), dtype('float32'))
+        >>> colored, _ = plane.texmap.bake(arrays="height", size=64, cmap="viridis")
+        >>> colored["height"].shape
+        (64, 64, 3)
+        """
+        return _bake_call(ops.bake, self._mesh, progress_bar, source=source, arrays=arrays,
+                          size=size, padding=padding, max_distance=max_distance, cmap=cmap,
+                          clim=clim)
+
+    def transfer_texture(self, source, texture, *, size=1024, padding=4, method="bilinear",
+                         wrap="repeat", progress_bar=False):
+        """The image a texture on ``source``'s UV layout makes on this mesh's layout.
+
+        Meant for the same surface unwrapped again (for example after
+        :meth:`atlas`): each texel's surface point is found on ``source`` (its
+        closest point), the source's texture coordinates there are interpolated
+        and ``texture`` is sampled with the project's sampler
+        (:func:`pvtexmap.sample_texture`).
+
+        Parameters
+        ----------
+        source : pyvista.PolyData
+            The mesh the texture belongs to, with texture coordinates.
+        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
+            Its texture.
+        size : int or (int, int), default: 1024
+            The new image: ``W = H = size``, or ``(W, H)``.
+        padding : int, default: 4
+            Rings of texels filled around every chart.
+        method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
+            Texture filter.
+        wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
+            What lies outside [0, 1] of the source's texture.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedImage
+            ``image`` (H, W, C) in the texture's dtype and ``mask``.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import checker
+        >>> sphere = pv.Sphere(theta_resolution=32, phi_resolution=32)
+        >>> source = sphere.texmap.spherical()
+        >>> image, mask = sphere.texmap.atlas().texmap.transfer_texture(
+        ...     source, checker(256, 128), size=128)
+        >>> image.shape, image.dtype
+        ((128, 128, 3), dtype('uint8'))
+        """
+        return _bake_call(ops.transfer_texture, self._mesh, progress_bar, source=source,
+                          texture=texture, size=size, padding=padding, method=method, wrap=wrap)
+
+
+def _bake_call(operation, mesh, progress_bar, **kwargs):
+    """Apply an ``ops`` bake (with a progress bar if asked); bakes return images, not meshes."""
+    if not progress_bar:
+        return operation(mesh, **kwargs)
+    with ProgressBar(operation.__name__) as bar:
+        return operation(mesh, progress=bar, **kwargs)

@@ -113,6 +113,39 @@ class BakedNormals(NamedTuple):
     mask: np.ndarray
 
 
+class BakedImage(NamedTuple):
+    """A baked image and its mask (what ``bake_normal_map`` and ``transfer_texture`` return).
+
+    Attributes
+    ----------
+    image : (H, W, C) array
+        Row 0 at the top (v = 1).
+    mask : (H, W) uint8
+        Bit flags per texel: ``TEXEL_COVERED``, ``TEXEL_PADDING``,
+        ``TEXEL_MISSED`` (:mod:`pvtexmap.names`); 0 outside every chart and
+        its padding.
+    """
+
+    image: np.ndarray
+    mask: np.ndarray
+
+
+class BakedArrays(NamedTuple):
+    """Baked arrays and their mask (what ``bake`` returns).
+
+    Attributes
+    ----------
+    images : dict of str to array
+        One image per array name: (H, W) for a scalar, (H, W, C) for C
+        components or colours, row 0 at the top.
+    mask : (H, W) uint8
+        Bit flags per texel, as for :class:`BakedImage`.
+    """
+
+    images: dict
+    mask: np.ndarray
+
+
 def rasterize_uv(uv, triangles, size=1024, *, padding=4):
     """The triangle covering each texel centre, its barycentric coordinates, and padding.
 
@@ -503,3 +536,46 @@ def colorize(values, colors, *, clim):
         scaled = (values - lo) * (colors.shape[0] / (hi - lo))
         index = np.clip(np.floor(scaled), 0, colors.shape[0] - 1).astype(np.intp)
     return colors[index]
+
+
+def scale_to_unorm(values, dtype, *, clim=None, mask=None):
+    """Values scaled from ``clim`` to the full range of an unsigned dtype (for a PNG).
+
+    Parameters
+    ----------
+    values : array
+        A baked image (float or integer).
+    dtype : numpy.dtype
+        uint8 or uint16.
+    clim : (float, float), optional
+        The values that become 0 and the full value; by default the range of
+        ``values`` where ``mask`` is set (and not ``TEXEL_MISSED``), or of all.
+    mask : (H, W) array, optional
+        A bake's mask.
+
+    Returns
+    -------
+    array of ``dtype``
+        Rounded, clipped; 0 where ``lo == hi``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.bake import scale_to_unorm
+    >>> scale_to_unorm(np.array([[-1.0, 0.0, 1.0]]), np.uint8).tolist()
+    [[0, 128, 255]]
+    """
+    values = np.asarray(values, dtype=np.float64)
+    dtype = np.dtype(dtype)
+    if clim is None:
+        used = values
+        if mask is not None:
+            keep = (np.asarray(mask) > 0) & ((np.asarray(mask) & TEXEL_MISSED) == 0)
+            used = values[keep] if keep.any() else values
+        clim = (float(used.min()), float(used.max())) if used.size else (0.0, 1.0)
+    lo, hi = (float(c) for c in clim)
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+        raise ValueError(f"clim must be two finite numbers, low <= high, got {clim!r}")
+    full = float(np.iinfo(dtype).max)
+    scaled = np.zeros_like(values) if hi == lo else (values - lo) * (full / (hi - lo))
+    return np.rint(np.clip(scaled, 0.0, full)).astype(dtype)

@@ -14,7 +14,7 @@ from typing import Annotated, Literal
 from cyclopts import App, Parameter
 
 from ._progress import ProgressBar
-from .names import CONVENTIONS, CUBE_LAYOUTS, METHODS, WRAPS
+from .names import CONVENTIONS, CUBE_LAYOUTS, METHODS, SPACES, WRAPS
 
 Vector = tuple[float, float, float]
 
@@ -269,6 +269,153 @@ def demo(*, out: Path = Path("pvtexmap-demo")):
         written = run(out, progress=bar)
     for path in written:
         print(f"wrote {path}")
+
+
+bake_app = App(name="bake", help="Bake textures from meshes: normal maps and arrays, as PNG.")
+app.command(bake_app)
+
+
+def run_bake(operation, input, output, *, bits=8, grey_range=None, **options):
+    """Read ``input``, run an ``ops`` bake with a progress bar, write its image as a PNG."""
+    import warnings
+
+    import numpy as np
+
+    from .bake import scale_to_unorm
+    from .imagedata import write_png
+    from .ops import BakeWarning
+
+    mesh = _read(input)
+    try:
+        with ProgressBar(operation.__name__) as bar, warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", BakeWarning)
+            result = operation(mesh, progress=bar, **options)
+        image = result.image if hasattr(result, "image") else next(iter(result.images.values()))
+        if image.dtype not in (np.uint8, np.uint16):  # uint8/uint16 images are written as they are
+            image = scale_to_unorm(image, np.uint16 if bits == 16 else np.uint8,
+                                   clim=grey_range, mask=result.mask)
+    except (ValueError, TypeError) as error:
+        _fail(str(error))
+    for warning in caught:
+        print(f"pvtexmap: warning: {warning.message}", file=sys.stderr)
+    try:
+        write_png(output, image)
+    except (ValueError, TypeError) as error:
+        _fail(str(error))
+    height, width = image.shape[:2]
+    print(f"wrote {output} ({width} x {height}, {image.dtype.itemsize * 8}-bit)")
+
+
+@bake_app.command
+def normals(low: Path, high: Path, output: Path, *, size: int = 1024,
+            bits: Literal[8, 16] = 8, max_distance: float | None = None,
+            space: Literal[SPACES] = "tangent", convention: Literal[CONVENTIONS] = "opengl",
+            padding: int = 4):
+    """Bake HIGH's normals into a normal map on LOW's texture coordinates.
+
+    Parameters
+    ----------
+    low
+        Mesh file with texture coordinates (tangents are computed when it has none).
+    high
+        The detailed mesh file.
+    output
+        PNG to write.
+    size
+        Width and height of the map in texels.
+    bits
+        8- or 16-bit PNG.
+    max_distance
+        How far the rays look either way (default: 5% of HIGH's diagonal).
+    space
+        tangent or object space.
+    convention
+        opengl: green up; directx: green down.
+    padding
+        Rings of texels baked around every chart.
+    """
+    from . import ops
+
+    high_mesh = _read(high)
+    run_bake(ops.bake_normal_map, low, output, high=high_mesh, size=size,
+             dtype="uint16" if bits == 16 else "uint8", max_distance=max_distance,
+             space=space, convention=convention, padding=padding)
+
+
+@bake_app.command
+def arrays(mesh: Path, output: Path, *, array: str, cmap: str | None = None,
+           clim: tuple[float, float] | None = None, source: Path | None = None,
+           size: int = 1024, bits: Literal[8, 16] = 8, padding: int = 4,
+           max_distance: float | None = None):
+    """Bake one point or cell array of MESH (or of --source) into a PNG on MESH's UVs.
+
+    With --cmap a scalar becomes RGB; otherwise uint8/uint16 arrays (colours)
+    are written as they are and other arrays scaled from --clim (default: the
+    baked range) to the full range of --bits.
+
+    Parameters
+    ----------
+    mesh
+        Mesh file with texture coordinates.
+    output
+        PNG to write.
+    array
+        Name of the point or cell array to bake.
+    cmap
+        matplotlib colour map for a scalar (for example viridis).
+    clim
+        Values at the ends of the colour map, or of the grey range.
+    source
+        Take the values from this mesh or point cloud (its nearest points).
+    size
+        Width and height of the image in texels.
+    bits
+        8- or 16-bit PNG (without --cmap).
+    padding
+        Rings of texels filled around every chart.
+    max_distance
+        With --source: take no value from further away.
+    """
+    from . import ops
+
+    source_mesh = None if source is None else _read(source)
+    # clim is the colour map's range with --cmap, else the grey range of the PNG
+    colour_range, grey_range = (clim, None) if cmap else (None, clim)
+    run_bake(ops.bake, mesh, output, bits=bits, grey_range=grey_range, source=source_mesh,
+             arrays=[array], size=size, padding=padding, max_distance=max_distance, cmap=cmap,
+             clim=colour_range)
+
+
+@bake_app.command
+def texture(mesh: Path, source: Path, image: Path, output: Path, *, size: int = 1024,
+            padding: int = 4, method: Literal[METHODS] = "bilinear",
+            wrap: Literal[WRAPS] = "repeat"):
+    """Carry IMAGE, the texture of SOURCE, over to MESH's texture coordinates.
+
+    Parameters
+    ----------
+    mesh
+        Mesh file with the new texture coordinates.
+    source
+        Mesh file with the texture coordinates IMAGE was made for.
+    image
+        The texture (PNG, 16-bit PNG, JPEG, ...).
+    output
+        PNG to write.
+    size
+        Width and height of the new image in texels.
+    padding
+        Rings of texels filled around every chart.
+    method
+        Texture filter.
+    wrap
+        What lies outside the [0, 1] texture square.
+    """
+    from . import ops
+
+    source_mesh = _read(source)
+    run_bake(ops.transfer_texture, mesh, output, source=source_mesh, texture=image, size=size,
+             padding=padding, method=method, wrap=wrap)
 
 
 def main(argv=None):

@@ -266,3 +266,72 @@ class Surface:
                 {"tcoords": pd.SetTCoords, "normals": pd.SetNormals,
                  "tangents": pd.SetTangents, "scalars": pd.SetScalars}[role](vtk_array)
         return out
+
+
+def _cell_rows(surface):
+    """The cell each of a surface's triangles came from (VTK's cell ids: verts and lines
+    first)."""
+    if surface._cell_rows is not None:
+        return surface._cell_rows
+    return np.arange(surface._n_other, surface._n_other + surface.triangles.shape[0])
+
+
+def triangle_cell_values(surface, name):
+    """The numeric cell array ``name`` of a :class:`Surface`'s mesh, one row per triangle
+    (each takes the value of the cell it came from), or None."""
+    arr = surface.mesh.GetCellData().GetArray(name)
+    return None if arr is None else vtk_to_numpy(arr)[_cell_rows(surface)]
+
+
+def array_names(mesh):
+    """The names of a PolyData's numeric point arrays and cell arrays: ``(point, cell)``."""
+    mesh = as_polydata(mesh)
+
+    def names(data):
+        return [data.GetArrayName(i) for i in range(data.GetNumberOfArrays())
+                if data.GetArray(i) is not None and data.GetArrayName(i)]
+
+    return names(mesh.GetPointData()), names(mesh.GetCellData())
+
+
+def active_scalars_name(mesh):
+    """The name of a PolyData's active point scalars, else of its active cell scalars, or None."""
+    mesh = as_polydata(mesh)
+    for data in (mesh.GetPointData(), mesh.GetCellData()):
+        scalars = data.GetScalars()
+        if scalars is not None and scalars.GetName():
+            return scalars.GetName()
+    return None
+
+
+class PointCloud:
+    """The points and point arrays of any PolyData, with or without cells.
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+        The input; never modified.
+
+    Attributes
+    ----------
+    points : (N, 3) float array
+        The points (a view of the input's).
+    """
+
+    def __init__(self, mesh):
+        mesh = as_polydata(mesh)
+        if mesh.GetNumberOfPoints() == 0:
+            raise ValueError("the point cloud is empty (it has no points)")
+        self.mesh = mesh
+        self.points = vtk_to_numpy(mesh.GetPoints().GetData())
+
+    def named_array(self, name):
+        """The numeric point array called ``name``, or None."""
+        arr = self.mesh.GetPointData().GetArray(name)
+        return None if arr is None else vtk_to_numpy(arr)
+
+
+def has_polygons(mesh):
+    """Whether a PolyData has polygons or strips (a surface rather than a point cloud)."""
+    mesh = as_polydata(mesh)
+    return mesh.GetNumberOfPolys() + mesh.GetNumberOfStrips() > 0

@@ -33,6 +33,7 @@ NO_TANGENTS = "mesh has no tangents; call mesh.texmap.tangents() first"
 BAKE_DTYPES = ("uint8", "uint16", "float32")
 SPACES = ("tangent", "object")
 NORMAL_MAP = "Normal Map"
+TEXTURE = "Texture"
 BAKE_MASK = "Bake Mask"
 TEXEL_COVERED = 1  # the texel centre lies in a triangle
 TEXEL_PADDING = 2  # filled from the nearest chart (``padding`` texels around every chart)
