@@ -18,7 +18,7 @@ from pvtexmap import names, ops
 from pvtexmap.textures import bumps_normal_map
 
 PACKAGE = Path(pvtexmap.__file__).parent
-CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names",
+CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names", "bake",
         "_checks")
 BOUNDARY = ("meshdata", "imagedata")
 
