@@ -473,13 +473,12 @@ def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
     height, width = raster.triangle.shape
     normals = np.empty((height, width, 3), np.float32)
     mask = raster.mask.copy()
-    tree = _kernels.Bvh(high_points, high_triangles)
+    tree = _kernels.Bvh(high_points, high_triangles, high_normals.astype(np.float64))
     arrays = _kernels.NormalBake(
         triangle=raster.triangle, barycentric=raster.barycentric,
         points=low_points.astype(np.float64), triangles=low_triangles.astype(np.int64),
         normals=low_normals.astype(np.float64), tangents=tangents, handedness=handedness,
-        high_triangles=high_triangles.astype(np.int64),
-        high_normals=high_normals.astype(np.float64), normals_out=normals, mask=mask)
+        normals_out=normals, mask=mask)
     _kernels.bake_normals(tree, arrays, max_distance, tangent_space)
     return BakedNormals(normals, mask)
 

@@ -33,13 +33,12 @@ struct Raster {
 
 // The normal-map bake's inputs and outputs. The raster (triangle, barycentric) of
 // the low mesh; the low mesh's points, triangles (int64), normals, tangents and
-// handedness (float64; tangents and handedness may be empty for object space); the
-// high mesh's triangles (int64) and normals (float64), the triangles the BVH was
-// built on. Output: normals (H, W, 3) float32 and the mask, where kMissed is set.
+// handedness (float64; tangents and handedness may be empty for object space). The
+// high mesh is the BVH, built with its normals. Output: normals (H, W, 3) float32
+// and the mask, where kMissed is set.
 struct NormalBake {
     In triangle, barycentric;
     In points, triangles, normals, tangents, handedness;
-    In high_triangles, high_normals;
     Out normals_out, mask;
 };
 
@@ -307,7 +306,7 @@ void rasterize(const In &uv_, const In &tri_, const Raster &raster, int64_t padd
 // queries widen them by their own float rounding error (see QueryPad), so a box is
 // never culled that holds a triangle the float64 triangle test would accept.
 
-constexpr int kLeafSize = 4;          // triangles per leaf, at most
+constexpr int kLeafSize = 2;          // triangles per leaf, at most
 constexpr int64_t kTaskSize = 16384;  // binary subtrees built in a task of their own
 
 // A node: child c is an inner node (count[c] == 0, child[c] its index), a leaf
@@ -322,10 +321,15 @@ public:
     std::vector<Node4> nodes;   // the root is nodes[0]
     std::vector<double> prims;  // per primitive, in leaf order: v0, e1 = v1 - v0, e2 = v2 - v0
     std::vector<int64_t> ids;   // the input triangle of each primitive
-    float scale = 0.0f;         // the largest absolute coordinate (for QueryPad)
+    // per primitive, in leaf order, when built with normals: the corners' normals
+    // (next to the triangle a query just hit, rather than scattered over the mesh)
+    std::vector<double> normals;
+    float scale = 0.0f;         // the largest absolute coordinate (for query_pad)
     int depth = 0;              // levels of nodes below the root
 
     template <class P, class I> void build(const View<const P> &points, const View<const I> &tri);
+    template <class N, class I> void attach_normals(const View<const N> &point_normals,
+                                                    const View<const I> &tri);
 };
 
 namespace {
@@ -563,6 +567,19 @@ template <class P, class I> void Bvh::build(const View<const P> &points, const V
             q[6 + k] = (double)points(tri(f, 2), k) - a;
         }
     }
+}
+
+template <class N, class I>
+void Bvh::attach_normals(const View<const N> &point_normals, const View<const I> &tri) {
+    const int64_t m = (int64_t)ids.size();
+    if (tri.rows != m) throw nb::type_error("attach_normals: the triangles the BVH was built on");
+    for (int64_t i = 0; i < 3 * m; ++i)
+        if (tri.data[i] >= point_normals.rows) throw nb::value_error("one normal per point");
+    normals.resize(9 * m);
+#pragma omp parallel for
+    for (int64_t i = 0; i < m; ++i)
+        for (int c = 0; c < 3; ++c)
+            for (int k = 0; k < 3; ++k) normals[9 * i + 3 * c + k] = point_normals(tri(ids[i], c), k);
 }
 
 namespace {
@@ -903,8 +920,8 @@ void closest_hits(const Bvh &bvh, const In &queries_, double limit, const Hits &
 
 struct BakeViews {
     View<const int32_t> triangle;
-    View<const double> barycentric, points, normals, tangents, handedness, high_normals;
-    View<const int64_t> triangles, high_triangles;
+    View<const double> barycentric, points, normals, tangents, handedness;
+    View<const int64_t> triangles;
     View<float> normals_out;
     View<uint8_t> mask;
     bool tangent_space;
@@ -935,7 +952,7 @@ inline bool normalize3(double *a) {
 PVTEXMAP_HOT int64_t bake_texels(const Bvh &bvh, const BakeViews &v, double limit, int64_t lo, int64_t hi,
                                  Stack &stack) {
     int64_t bad = 0;
-    const int64_t m = v.triangles.rows, m_high = v.high_triangles.rows;
+    const int64_t m = v.triangles.rows;
     for (int64_t texel = lo; texel < hi; ++texel) {
         float *o = v.normals_out.data + 3 * texel;
         int64_t f = v.triangle[texel];
@@ -954,11 +971,12 @@ PVTEXMAP_HOT int64_t bake_texels(const Bvh &bvh, const BakeViews &v, double limi
         bool found = false;
         if (normalize3(dir)) {
             Hit hit = nearest_on_line(bvh, p, dir, limit, stack);
-            int64_t g = hit.prim >= 0 ? bvh.ids[hit.prim] : -1;
-            if (g >= 0 && g < m_high) {
+            if (hit.prim >= 0) {
                 const double hb[3] = {1.0 - hit.u - hit.v, hit.u, hit.v};
+                const double *corner = bvh.normals.data() + 9 * hit.prim;
                 double high[3];
-                lerp3(v.high_normals, v.high_triangles.row(g), hb, high);
+                for (int k = 0; k < 3; ++k)
+                    high[k] = hb[0] * corner[k] + hb[1] * corner[3 + k] + hb[2] * corner[6 + k];
                 if (!normalize3(high)) {  // zero normals: the triangle's own
                     const double *q = bvh.prims.data() + 9 * hit.prim;
                     cross(q + 3, q + 6, high);
@@ -1008,9 +1026,7 @@ int64_t bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tan
                 in<double>(a.normals, "normals", 2, 3),
                 tangent_space ? in<double>(a.tangents, "tangents", 2, 3) : View<const double>{},
                 tangent_space ? in<double>(a.handedness, "handedness", 1) : View<const double>{},
-                in<double>(a.high_normals, "high_normals", 2, 3),
                 in<int64_t>(a.triangles, "triangles", 2, 3),
-                in<int64_t>(a.high_triangles, "high_triangles", 2, 3),
                 out<float>(a.normals_out, "normals_out", 3),
                 out<uint8_t>(a.mask, "mask", 2),
                 tangent_space};
@@ -1024,11 +1040,8 @@ int64_t bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tan
     for (int64_t i = 0; i < v.triangles.rows * 3; ++i)
         if (v.triangles.data[i] < 0 || v.triangles.data[i] >= n)
             throw nb::value_error("triangles refer to point ids outside the points");
-    for (int64_t i = 0; i < v.high_triangles.rows * 3; ++i)
-        if (v.high_triangles.data[i] < 0 || v.high_triangles.data[i] >= v.high_normals.rows)
-            throw nb::value_error("high_triangles refer to point ids outside high_normals");
-    if ((int64_t)bvh.ids.size() != v.high_triangles.rows)
-        throw nb::type_error("bake_normals: the BVH was built on other triangles");
+    if (bvh.normals.size() != 9 * bvh.ids.size())
+        throw nb::type_error("bake_normals: the BVH needs the high mesh's normals");
     const int64_t n_chunks = (n_texels + kTexelChunk - 1) / kTexelChunk;
     int64_t bad = 0;
     nb::gil_scoped_release release;
@@ -1059,15 +1072,14 @@ void bind_bake(nb::module_ &m) {
         }, "triangle"_a, "barycentric"_a, "distance"_a);
     nb::class_<NormalBake>(m, "NormalBake", "The normal-map bake's arrays (see bake.cpp).")
         .def("__init__", [](NormalBake *self, In triangle, In barycentric, In points, In triangles,
-                            In normals, In tangents, In handedness, In high_triangles,
-                            In high_normals, Out normals_out, Out mask) {
+                            In normals, In tangents, In handedness, Out normals_out, Out mask) {
             new (self) NormalBake{triangle, barycentric, points, triangles, normals, tangents,
-                                  handedness, high_triangles, high_normals, normals_out, mask};
+                                  handedness, normals_out, mask};
         }, "triangle"_a, "barycentric"_a, "points"_a, "triangles"_a, "normals"_a,
            nb::arg("tangents").none() = nb::none(), nb::arg("handedness").none() = nb::none(),
-           "high_triangles"_a, "high_normals"_a, "normals_out"_a, "mask"_a);
+           "normals_out"_a, "mask"_a);
     nb::class_<Bvh>(m, "Bvh", "A bounding-volume hierarchy over triangles (see bake.cpp).")
-        .def("__init__", [](Bvh *self, const In &points, const In &triangles) {
+        .def("__init__", [](Bvh *self, const In &points, const In &triangles, const In &normals) {
             new (self) Bvh();
             with_float(points, "points", [&](auto p) {
                 with_index(triangles, "triangles", [&](auto i) {
@@ -1075,11 +1087,19 @@ void bind_bake(nb::module_ &m) {
                     using I = decltype(i);
                     auto pv = in<P>(points, "points", 2, 3);
                     auto tv = in<I>(triangles, "triangles", 2, 3);
-                    nb::gil_scoped_release release;
-                    self->build(pv, tv);
+                    if (normals.is_valid()) {
+                        auto nv = in<double>(normals, "normals", 2, 3);
+                        if (nv.rows != pv.rows) throw nb::type_error("one normal per point");
+                        nb::gil_scoped_release release;
+                        self->build(pv, tv);
+                        self->attach_normals(nv, tv);
+                    } else {
+                        nb::gil_scoped_release release;
+                        self->build(pv, tv);
+                    }
                 });
             });
-        }, "points"_a, "triangles"_a)
+        }, "points"_a, "triangles"_a, nb::arg("normals").none() = nb::none())
         .def_ro("depth", &Bvh::depth);
     m.def("rasterize", [](const In &uv, const In &triangles, const Raster &raster, int64_t padding) {
         with_float(uv, "uv", [&](auto u) {
