@@ -39,6 +39,7 @@ def detailed_sphere():
     u = high.points / np.linalg.norm(high.points, axis=1)[:, None]
     bumps = np.sin(6 * u[:, 0]) * np.sin(6 * u[:, 1]) * np.sin(6 * u[:, 2])
     high.points = u * (0.5 + 0.03 * bumps)[:, None]
+    high.clear_data()  # the sphere's own normals, which compute_normals would keep
     return high.compute_normals(split_vertices=False, auto_orient_normals=True)
 
 
