@@ -648,9 +648,35 @@ PVTEXMAP_INLINE int nearest_first(const float *dist, const bool *ok, int order[4
 // The four children's distances along the line o + t d from t = 0, within
 // |t| <= limit (ok[c] false where the line misses a child there). ``near`` and
 // ``far`` are the origin moved by the query's pad towards and away from each slab.
+// With GCC the four slab tests run as one vector (the compiler does not vectorize
+// the loop by itself); both ways give the same values.
+#if defined(__GNUC__) && !defined(__clang__)
+typedef float Float4 __attribute__((vector_size(16)));
+
+PVTEXMAP_INLINE Float4 load4(const float *p) {
+    Float4 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+PVTEXMAP_INLINE Float4 min4(Float4 a, Float4 b) { return b < a ? b : a; }  // std::min, per lane
+PVTEXMAP_INLINE Float4 max4(Float4 a, Float4 b) { return a < b ? b : a; }  // std::max, per lane
+
 PVTEXMAP_INLINE void line_boxes(const Node4 &n, const float *near, const float *far, const float *inv,
                                 float limit, float *dist, bool *ok) {
-#pragma omp simd
+    Float4 tn = {-limit, -limit, -limit, -limit}, tf = {limit, limit, limit, limit};
+    for (int k = 0; k < 3; ++k) {
+        Float4 t0 = (load4(n.lo[k]) - near[k]) * inv[k], t1 = (load4(n.hi[k]) - far[k]) * inv[k];
+        tn = max4(tn, min4(t0, t1));
+        tf = min4(tf, max4(t0, t1));
+    }
+    const Float4 zero = {0.0f, 0.0f, 0.0f, 0.0f};
+    Float4 d = tn > zero ? tn : (tf < zero ? -tf : zero);
+    std::memcpy(dist, &d, sizeof d);
+    for (int c = 0; c < 4; ++c) ok[c] = tn[c] <= tf[c] && n.count[c] >= 0;
+}
+#else
+PVTEXMAP_INLINE void line_boxes(const Node4 &n, const float *near, const float *far, const float *inv,
+                                float limit, float *dist, bool *ok) {
     for (int c = 0; c < 4; ++c) {
         float tn = -limit, tf = limit;
         for (int k = 0; k < 3; ++k) {
@@ -662,6 +688,7 @@ PVTEXMAP_INLINE void line_boxes(const Node4 &n, const float *near, const float *
         dist[c] = tn > 0.0f ? tn : (tf < 0.0f ? -tf : 0.0f);
     }
 }
+#endif
 
 // The hit nearest to o (either way) on the line o + t d with |t| <= limit.
 PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const double *d, double limit, Stack &stack) {
