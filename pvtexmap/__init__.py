@@ -7,7 +7,8 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 """
 
 from .atlas import atlas_uv
-from .normalmap import decode_normal_map, perturb_normals
+from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
+from .normalmap import decode_normal_map, encode_normal_map, perturb_normals
 from .sampling import sample_texture
 from .seams import Split, split_points, split_seams
 from .tangents import (
@@ -27,12 +28,17 @@ __all__ = [
     "Split",
     "TangentFrames",
     "atlas_uv",
+    "bake_normals",
+    "closest_points",
     "cube_uv",
     "cylindrical_uv",
     "decode_normal_map",
+    "encode_normal_map",
     "mikktspace_corners",
     "perturb_normals",
     "planar_uv",
+    "rasterize_uv",
+    "ray_hits",
     "sample_texture",
     "spherical_uv",
     "split_points",
