@@ -192,7 +192,7 @@ constexpr uint8_t kNoRing = 255;
 // One ring of padding, rows r0..r1: every texel not yet reached with a neighbour
 // (8-connected, wrapping) in ring ``ring - 1`` picks the nearest of those neighbours'
 // triangles (the lower id on a tie) and its coordinates; ``choice`` records the pick
-// (-1: none), committed after every thread is done, so a ring reads only earlier ones.
+// (-1: none), committed after the whole ring, so a ring reads only earlier ones.
 template <class U, class I>
 PVTEXMAP_HOT int64_t padding_rows(const View<const U> &uv, const View<const I> &tri, int64_t w,
                                   int64_t h, const int32_t *in_tri, const uint8_t *rings,
@@ -271,18 +271,15 @@ void rasterize(const In &uv_, const In &tri_, const Raster &raster, int64_t padd
         cover_rows(uv, tri, w, h, out_tri.data, out_bary.data, out_mask.data, band * h / n_bands,
                    (band + 1) * h / n_bands);
     if (padding == 0) return;
+    // The rings run on one thread: each needs the one before it everywhere, and on a busy
+    // machine a barrier per ring cost more than the rings themselves.
     std::vector<uint8_t> rings(n_texels);
     std::vector<int32_t> choice(n_texels);
     for (int64_t i = 0; i < n_texels; ++i) rings[i] = out_tri.data[i] >= 0 ? 0 : kNoRing;
     for (int64_t ring = 1; ring <= padding; ++ring) {
-        int64_t picked = 0;
-#pragma omp parallel for num_threads(n_threads) schedule(dynamic, 1) reduction(+ : picked)
-        for (int64_t band = 0; band < n_bands; ++band)
-            picked += padding_rows(uv, tri, w, h, out_tri.data, rings.data(), (uint8_t)ring,
-                                   choice.data(), out_bary.data, band * h / n_bands,
-                                   (band + 1) * h / n_bands);
-        if (picked == 0) break;
-#pragma omp parallel for num_threads(n_threads)
+        if (padding_rows(uv, tri, w, h, out_tri.data, rings.data(), (uint8_t)ring, choice.data(),
+                         out_bary.data, 0, h) == 0)
+            break;
         for (int64_t i = 0; i < n_texels; ++i) {
             if (choice[i] < 0) continue;
             out_tri.data[i] = choice[i];
@@ -498,10 +495,11 @@ template <class P, class I> void Bvh::build(const View<const P> &points, const V
     for (int64_t i = 0; i < 3 * m; ++i)
         if (tri.data[i] < 0 || tri.data[i] >= points.rows)
             throw nb::value_error("triangles refer to point ids outside the points");
+    // Only the tree itself is built on several threads: the passes over the triangles
+    // take a few milliseconds each, less than a parallel region costs on a busy machine.
     const int n_threads = max_threads();
     std::vector<float> boxes(6 * m), centres(3 * m);
     double largest = 0.0;
-#pragma omp parallel for num_threads(n_threads) reduction(max : largest)
     for (int64_t f = 0; f < m; ++f) {
         for (int k = 0; k < 3; ++k) {
             double a = points(tri(f, 0), k), b = points(tri(f, 1), k), c = points(tri(f, 2), k);
@@ -520,7 +518,6 @@ template <class P, class I> void Bvh::build(const View<const P> &points, const V
             ch[k] = std::max(ch[k], centres[3 * f + k]);
         }
     std::vector<uint64_t> keys(m);
-#pragma omp parallel for num_threads(n_threads)
     for (int64_t f = 0; f < m; ++f) {
         uint64_t code = 0;
         for (int k = 0; k < 3; ++k) {
@@ -555,7 +552,6 @@ template <class P, class I> void Bvh::build(const View<const P> &points, const V
     }
     prims.resize(9 * m);
     ids.resize(m);
-#pragma omp parallel for num_threads(n_threads)
     for (int64_t i = 0; i < m; ++i) {
         int64_t f = (int64_t)(keys[i] & 0xffffffffu);
         ids[i] = f;
@@ -576,7 +572,6 @@ void Bvh::attach_normals(const View<const N> &point_normals, const View<const I>
     for (int64_t i = 0; i < 3 * m; ++i)
         if (tri.data[i] >= point_normals.rows) throw nb::value_error("one normal per point");
     normals.resize(9 * m);
-#pragma omp parallel for
     for (int64_t i = 0; i < m; ++i)
         for (int c = 0; c < 3; ++c)
             for (int k = 0; k < 3; ++k) normals[9 * i + 3 * c + k] = point_normals(tri(ids[i], c), k);
