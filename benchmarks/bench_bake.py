@@ -7,8 +7,9 @@ object-space vertex normals) on the same meshes at the same size. The detailed
 sphere is ``pv.Sphere(theta_resolution=388, phi_resolution=388)`` (299,536
 triangles) with bumps pushed out along the normals, the coarse one
 ``pv.Sphere(theta_resolution=32, phi_resolution=33)`` (1,984 triangles) with an
-xatlas atlas; ours computes the coarse mesh's tangent frames inside the timed
-call, as a user's first call does. Both are timed alternately (best of
+xatlas atlas and its MikkTSpace frames (``texmap.tangents()``, which a mesh made
+for normal mapping has); a second line times a mesh without them, whose frames
+the bake computes. Both are timed alternately with PyMeshLab (best of
 ``--repeat``), and the object-space maps are compared where both wrote a texel.
 
 PyMeshLab is GPL-3 and large, so it is only an optional extra:
@@ -61,13 +62,14 @@ def main():
     args = parser.parse_args()
     print(f"memory warm-up: {warm_memory():.1f} s (see _timing.warm_memory)")
     high = detailed_sphere()
-    low = pv.Sphere(theta_resolution=32, phi_resolution=33).texmap.atlas()
+    unmapped = pv.Sphere(theta_resolution=32, phi_resolution=33).texmap.atlas()
+    low = unmapped.texmap.tangents()
     print(f"high: {high.n_cells} triangles; low: {low.n_cells} triangles, atlas UVs; "
           f"{args.size}x{args.size} texels")
 
     meshes = pymeshlab.MeshSet()
     meshes.add_mesh(meshlab_mesh(high), "high")
-    meshes.add_mesh(meshlab_mesh(low, uv=True), "low")
+    meshes.add_mesh(meshlab_mesh(unmapped, uv=True), "low")
     folder = Path(tempfile.mkdtemp())
 
     def theirs():
@@ -89,6 +91,10 @@ def main():
         args.repeat)
     print(f"bake_normal_map, object space  {object_t * 1e3:8.1f} ms"
           f" | PyMeshLab {theirs_t2 * 1e3:8.1f} ms | ratio {object_t / theirs_t2:.3f}")
+    framed_t, theirs_t3, _ = interleaved(
+        lambda: unmapped.texmap.bake_normal_map(high, size=args.size), theirs, args.repeat)
+    print(f"bake_normal_map, computing the tangents {framed_t * 1e3:8.1f} ms"
+          f" | PyMeshLab {theirs_t3 * 1e3:8.1f} ms | ratio {framed_t / theirs_t3:.3f}")
 
     # how alike the two object-space maps are (rays along the normal vs closest points)
     mine, mask = low.texmap.bake_normal_map(high, size=args.size, space="object",

@@ -189,18 +189,17 @@ inline double padding_coordinates(const TexelTriangle &T, double ps, double pt, 
 
 constexpr uint8_t kNoRing = 255;
 
-// One ring of padding, rows r0..r1: every texel not yet reached with a neighbour
+// One ring of padding: every texel not yet reached with a neighbour
 // (8-connected, wrapping) in ring ``ring - 1`` picks the nearest of those neighbours'
 // triangles (the lower id on a tie) and its coordinates; ``choice`` records the pick
 // (-1: none), committed after the whole ring, so a ring reads only earlier ones.
 template <class U, class I>
-PVTEXMAP_HOT int64_t padding_rows(const View<const U> &uv, const View<const I> &tri, int64_t w,
+PVTEXMAP_HOT int64_t padding_ring(const View<const U> &uv, const View<const I> &tri, int64_t w,
                                   int64_t h, const int32_t *in_tri, const uint8_t *rings,
-                                  uint8_t ring, int32_t *choice, double *out_bary, int64_t r0,
-                                  int64_t r1) {
+                                  uint8_t ring, int32_t *choice, double *out_bary) {
     int64_t picked = 0;
     TexelTriangle T;
-    for (int64_t row = r0; row < r1; ++row) {
+    for (int64_t row = 0; row < h; ++row) {
         for (int64_t col = 0; col < w; ++col) {
             int64_t texel = row * w + col;
             choice[texel] = -1;
@@ -277,8 +276,8 @@ void rasterize(const In &uv_, const In &tri_, const Raster &raster, int64_t padd
     std::vector<int32_t> choice(n_texels);
     for (int64_t i = 0; i < n_texels; ++i) rings[i] = out_tri.data[i] >= 0 ? 0 : kNoRing;
     for (int64_t ring = 1; ring <= padding; ++ring) {
-        if (padding_rows(uv, tri, w, h, out_tri.data, rings.data(), (uint8_t)ring, choice.data(),
-                         out_bary.data, 0, h) == 0)
+        if (padding_ring(uv, tri, w, h, out_tri.data, rings.data(), (uint8_t)ring, choice.data(),
+                         out_bary.data) == 0)
             break;
         for (int64_t i = 0; i < n_texels; ++i) {
             if (choice[i] < 0) continue;
