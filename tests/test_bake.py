@@ -513,10 +513,30 @@ def test_cli_writes_8_and_16_bit_pngs(small, tmp_path, capsys):
               "--size", "32"])
     colours = read_image(tmp_path / "y.png")
     assert colours.shape == (32, 32, 3) and colours.dtype == np.uint8 and np.ptp(colours) > 100
+    # a float array without a colour map: grey over the baked range, 16 bits
+    cli.main(["bake", "arrays", str(tmp_path / "low.vtp"), str(tmp_path / "g.png"),
+              "--array", "y", "--source", str(tmp_path / "high.vtp"), "--bits", "16",
+              "--size", "32"])
+    grey = read_image(tmp_path / "g.png")
+    assert grey.dtype == np.uint16 and grey.min() == 0 and grey.max() == 65535
     with pytest.raises(SystemExit):
         cli.main(["bake", "arrays", str(tmp_path / "low.vtp"), str(tmp_path / "x.png"),
                   "--array", "nothing"])
     assert "has no array 'nothing'" in capsys.readouterr().err
+
+
+def test_png_writer_refuses_what_a_png_cannot_hold(tmp_path):
+    from pvtexmap.imagedata import read_image, write_png
+
+    with pytest.raises(TypeError, match="uint8 or uint16"):
+        write_png(tmp_path / "f.png", np.zeros((4, 4, 3), np.float32))
+    with pytest.raises(ValueError, match="1 to 4 channels"):
+        write_png(tmp_path / "five.png", np.zeros((4, 4, 5), np.uint8))
+    with pytest.raises(ValueError, match="cannot write"):
+        write_png(tmp_path / "missing" / "dir.png", np.zeros((4, 4), np.uint8))
+    image = np.arange(24, dtype=np.uint8).reshape(2, 4, 3)
+    write_png(tmp_path / "rgb.png", image)
+    np.testing.assert_array_equal(read_image(tmp_path / "rgb.png"), image)
 
 
 @pytest.mark.parametrize("kwargs, error, match", [
@@ -597,5 +617,4 @@ def test_the_ops_front_ends_are_in_step():
         assert callable(getattr(ops, name)) and callable(getattr(TexmapAccessor, name))
     for name in ("BakeNormalMap", "BakeArrays", "TransferTexture"):
         assert name in filters.__all__
-    commands = {name for name, _ in cli.bake_app._commands.items()}
-    assert {"normals", "arrays", "texture"} <= commands
+    assert {"normals", "arrays", "texture"} <= set(cli.bake_app)
