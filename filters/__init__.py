@@ -333,7 +333,8 @@ class _BakeFilter(VTKPythonAlgorithmBase):
 
     def RequestData(self, request, inInfo, outInfo):
         mesh = vtkPolyData.GetData(inInfo[0])
-        other = vtkPolyData.GetData(inInfo[1]) if inInfo[1].GetNumberOfInformationObjects() else None
+        connected = inInfo[1].GetNumberOfInformationObjects() > 0
+        other = vtkPolyData.GetData(inInfo[1]) if connected else None
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always", ops.BakeWarning)

@@ -333,7 +333,8 @@ namespace {
 // float bounds of a float64 value: the nearest float below, or above (the next float
 // by its bits: finite values only, as the boxes and distances are)
 inline float next_float(float f, bool up) {
-    if (f == 0.0f) return up ? std::numeric_limits<float>::denorm_min() : -std::numeric_limits<float>::denorm_min();
+    const float tiny = std::numeric_limits<float>::denorm_min();
+    if (f == 0.0f) return up ? tiny : -tiny;
     uint32_t bits;
     std::memcpy(&bits, &f, 4);
     bits += (f > 0.0f) == up ? 1 : -1;
@@ -685,7 +686,8 @@ PVTEXMAP_INLINE void line_boxes(const Node4 &n, const float *near, const float *
 #endif
 
 // The hit nearest to o (either way) on the line o + t d with |t| <= limit.
-PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const double *d, double limit, Stack &stack) {
+PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const double *d, double limit,
+                                    Stack &stack) {
     Hit hit;
     const float pad = query_pad(bvh, o);
     float near[3], far[3], inv[3];
@@ -744,7 +746,9 @@ PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const doubl
 // distance.
 PVTEXMAP_INLINE double closest_on_triangle(const double *q, const double *p, double &u, double &v) {
     const double *a = q, *ab = q + 3, *ac = q + 6;
-    auto dot = [](const double *x, double y0, double y1, double y2) { return x[0] * y0 + x[1] * y1 + x[2] * y2; };
+    auto dot = [](const double *x, double y0, double y1, double y2) {
+        return x[0] * y0 + x[1] * y1 + x[2] * y2;
+    };
     double ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
     double d1 = dot(ab, ap[0], ap[1], ap[2]), d2 = dot(ac, ap[0], ap[1], ap[2]);
     double d3 = d1 - dot(ab, ab[0], ab[1], ab[2]), d4 = d2 - dot(ac, ab[0], ab[1], ab[2]);  // bp = ap - ab
@@ -820,7 +824,8 @@ PVTEXMAP_INLINE void point_boxes(const Node4 &n, const float *p, float pad, floa
 }
 
 // The closest point to p within squared distance limit2; its squared distance in ``best``.
-PVTEXMAP_INLINE Hit closest_point(const Bvh &bvh, const double *p, double limit2, Stack &stack, double &best) {
+PVTEXMAP_INLINE Hit closest_point(const Bvh &bvh, const double *p, double limit2, Stack &stack,
+                                  double &best) {
     Hit hit;
     float pf[3] = {(float)p[0], (float)p[1], (float)p[2]};
     const float pad = query_pad(bvh, p);

@@ -59,7 +59,8 @@ def surface_samples(mesh, n, seed=0):
     rng = np.random.default_rng(seed)
     tri = mesh.regular_faces
     p = np.asarray(mesh.points, np.float64)
-    area = np.linalg.norm(np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]), axis=1)
+    edges = np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]])
+    area = np.linalg.norm(edges, axis=1)
     faces = rng.choice(len(tri), n, p=area / area.sum())
     r = rng.random((n, 2))
     r[r.sum(axis=1) > 1] = 1 - r[r.sum(axis=1) > 1]
@@ -246,7 +247,8 @@ def test_rasterizer_puts_barycentrics_at_texel_centres():
     a, b, c = (uv[tri[:, k]] for k in range(3))
 
     def cross(p, q, r):
-        return (q[:, 0] - p[:, 0]) * (r[..., 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[..., 0] - p[:, 0])
+        return ((q[:, 0] - p[:, 0]) * (r[..., 1] - p[:, 1])
+                - (q[:, 1] - p[:, 1]) * (r[..., 0] - p[:, 0]))
 
     x = centres[:, None, :]
     e = np.stack([cross(b, c, x), cross(c, a, x), cross(a, b, x)])
@@ -415,9 +417,10 @@ def test_transfer_texture_from_spherical_uvs_to_an_atlas_keeps_the_colours():
     u, v = np.meshgrid((np.arange(512) + 0.5) / 512, 1 - (np.arange(256) + 0.5) / 256)
     # smooth on the sphere: periodic in u, and independent of u at the poles
     ring = np.sin(np.pi * v)
-    smooth = np.rint(np.stack([127.5 + 120 * ring * np.sin(2 * np.pi * u),
-                               127.5 + 120 * np.cos(np.pi * v),
-                               127.5 + 120 * ring * np.cos(2 * np.pi * u)], axis=-1)).astype(np.uint8)
+    smooth = np.stack([127.5 + 120 * ring * np.sin(2 * np.pi * u),
+                       127.5 + 120 * np.cos(np.pi * v),
+                       127.5 + 120 * ring * np.cos(2 * np.pi * u)], axis=-1)
+    smooth = np.rint(smooth).astype(np.uint8)
     original = spherical.texmap.sample(smooth)["Texture Colors"].astype(np.float64)
     # the same surface unwrapped again, with gutters between the charts so a bilinear
     # lookup at a chart's edge reads that chart's padding, not a neighbour's texels
