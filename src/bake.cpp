@@ -6,8 +6,9 @@
 // v = 1 - (row + 0.5) / H (DESIGN.md). The rasterizer works in texel space,
 // s = u W, t = (1 - v) H, where that centre is (col + 0.5, row + 0.5). Texture
 // coordinates repeat, so the part of a triangle past an edge of the image covers the
-// texels at the opposite edge. All geometry is float64, and no result depends on the
-// thread count or on the order threads run in.
+// texels at the opposite edge. Texel and triangle geometry is float64 (the BVH's boxes
+// are float, widened past their rounding), and no result depends on the thread count,
+// the order threads run in or the CPU build.
 #include "common.hpp"
 
 namespace pvtexmap {
@@ -488,6 +489,8 @@ int32_t merge4(const std::vector<Node2> &bin, int32_t root, std::vector<Node4> &
 
 }  // namespace
 
+// Serves bake.ray_hits, bake.closest_points and bake.bake_normals: the tree over the
+// triangles, with their float64 corners (and normals) in leaf order.
 template <class P, class I> void Bvh::build(const View<const P> &points, const View<const I> &tri) {
     const int64_t m = tri.rows;
     if (m == 0) throw nb::value_error("the BVH needs at least one triangle");
