@@ -479,8 +479,7 @@ def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
         points=low_points.astype(np.float64), triangles=low_triangles.astype(np.int64),
         normals=low_normals.astype(np.float64), tangents=tangents, handedness=handedness,
         normals_out=normals, mask=mask)
-    if _kernels.bake_normals(tree, arrays, max_distance, tangent_space):  # _check_raster's case
-        raise ValueError("the raster refers to triangles the low mesh does not have")
+    _kernels.bake_normals(tree, arrays, max_distance, tangent_space)
     return BakedNormals(normals, mask)
 
 

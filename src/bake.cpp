@@ -976,18 +976,16 @@ inline bool normalize3(double *a) {
     return true;
 }
 
-// Texels lo..hi (in row order) of bake_normals. Returns how many refer to a
-// triangle the low mesh does not have.
-PVTEXMAP_HOT int64_t bake_texels(const Bvh &bvh, const BakeViews &v, double limit, int64_t lo, int64_t hi,
+// Texels lo..hi (in row order) of bake_normals. A texel of a triangle the low mesh
+// does not have (the core checks the raster first) is left flat rather than read.
+PVTEXMAP_HOT void bake_texels(const Bvh &bvh, const BakeViews &v, double limit, int64_t lo, int64_t hi,
                                  Stack &stack) {
-    int64_t bad = 0;
     const int64_t m = v.triangles.rows;
     for (int64_t texel = lo; texel < hi; ++texel) {
         float *o = v.normals_out.data + 3 * texel;
         int64_t f = v.triangle[texel];
         double result[3] = {0.0, 0.0, 1.0};  // flat
         if (f < 0 || f >= m) {
-            bad += f >= m;
             for (int k = 0; k < 3; ++k) o[k] = (float)result[k];
             continue;
         }
@@ -1039,7 +1037,6 @@ PVTEXMAP_HOT int64_t bake_texels(const Bvh &bvh, const BakeViews &v, double limi
         }
         for (int k = 0; k < 3; ++k) o[k] = (float)result[k];
     }
-    return bad;
 }
 
 constexpr int64_t kTexelChunk = 1024;  // texels per scheduling chunk (rows vary in cost)
@@ -1048,7 +1045,7 @@ constexpr int64_t kTexelChunk = 1024;  // texels per scheduling chunk (rows vary
 // hit on the high mesh along that normal (either way, |t| <= limit), and the high
 // mesh's interpolated normal there, in tangent space (the inverse of the decoder's
 // frame) or object space. Misses keep the flat normal and get kMissed.
-int64_t bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tangent_space) {
+void bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tangent_space) {
     BakeViews v{in<int32_t>(a.triangle, "triangle", 2),
                 in<double>(a.barycentric, "barycentric", 3),
                 in<double>(a.points, "points", 2, 3),
@@ -1072,17 +1069,14 @@ int64_t bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tan
     if (bvh.normals.size() != 9 * bvh.ids.size())
         throw nb::type_error("bake_normals: the BVH needs the high mesh's normals");
     const int64_t n_chunks = (n_texels + kTexelChunk - 1) / kTexelChunk;
-    int64_t bad = 0;
     nb::gil_scoped_release release;
-#pragma omp parallel reduction(+ : bad)
+#pragma omp parallel
     {
         Stack stack(bvh);
 #pragma omp for schedule(dynamic, 1)
         for (int64_t c = 0; c < n_chunks; ++c)
-            bad += bake_texels(bvh, v, limit, c * kTexelChunk, std::min(n_texels, (c + 1) * kTexelChunk),
-                               stack);
+            bake_texels(bvh, v, limit, c * kTexelChunk, std::min(n_texels, (c + 1) * kTexelChunk), stack);
     }
-    return bad;
 }
 
 }  // namespace
