@@ -170,6 +170,19 @@ def test_the_round_trip_can_tell_wrong_decoders(baked, oracle, meshes):
     assert fails(decode_errors(image, oracle, tangents=_unit(per_face[oracle["faces"]])))
 
 
+def test_the_gpu_helpers_shader_decodes_the_map_within_the_bar(baked, oracle):
+    # plotting.add_normal_mapped_mesh normalizes N and Gram-Schmidts T per pixel (a
+    # MikkTSpace shader does neither); on this mesh that stays within the 16-bit bar
+    image = baked["uint16"].image
+    c = sample_texture(image, oracle["uv"]) / 65535 * 2 - 1
+    n = _unit(oracle["normals"])
+    t = _unit(oracle["tangents"] - (oracle["tangents"] * n).sum(axis=1)[:, None] * n)
+    b = oracle["w"][:, None] * np.cross(n, t)
+    decoded = _unit(c[:, :1] * t + c[:, 1:2] * b + c[:, 2:3] * n)
+    errors = np.degrees(np.arccos(np.clip((decoded * oracle["true"]).sum(axis=1), -1, 1)))
+    assert errors.mean() <= BARS["uint16"][0] and np.percentile(errors, 99) <= BARS["uint16"][1]
+
+
 def test_no_texel_of_a_chart_is_left_unpadded(baked):
     mask = baked["uint8"].mask
     covered = (mask & TEXEL_COVERED) > 0
