@@ -426,8 +426,9 @@ class TexmapAccessor:
         interpolated normal n there. In tangent space the texel holds the
         (x, y, z) for which ``normalize(x*T + y*B + z*N)`` with
         ``B = w * cross(N, T)`` (MikkTSpace's pixel shader, which
-        :meth:`apply_normal_map` and :func:`pvtexmap.plotting.add_normal_mapped_mesh`
-        decode with) gives n back. The frames are the mesh's ``"Tangents"`` and
+        :meth:`apply_normal_map` decodes with;
+        :func:`pvtexmap.plotting.add_normal_mapped_mesh` also normalizes N and T per
+        pixel, a difference far below 8-bit precision) gives n back. The frames are the mesh's ``"Tangents"`` and
         ``"Tangent Handedness"`` when it has both, else those :meth:`tangents`
         computes. ``padding`` rings of texels around each chart are baked from
         the nearest chart triangle, extrapolated (see
