@@ -33,6 +33,7 @@ from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm, vtkStreamingDemandD
 
 from .. import ops
 from .._checks import as_size
+from ..bake import BakeWarning
 from ..imagedata import image_data
 from ..names import BAKE_MASK, NORMAL_MAP, TEXTURE
 
@@ -337,7 +338,7 @@ class _BakeFilter(VTKPythonAlgorithmBase):
         other = vtkPolyData.GetData(inInfo[1]) if connected else None
         try:
             with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always", ops.BakeWarning)
+                warnings.simplefilter("always", BakeWarning)
                 result = self._bake(mesh, other)
         except (ValueError, TypeError) as error:
             self._report("error", error)

@@ -433,7 +433,7 @@ class TexmapAccessor:
         computes. ``padding`` rings of texels around each chart are baked from
         the nearest chart triangle, extrapolated (see
         :func:`pvtexmap.bake.rasterize_uv`). Texels whose ray misses hold the
-        flat normal; a :class:`pvtexmap.ops.BakeWarning` counts them and the
+        flat normal; a :class:`pvtexmap.bake.BakeWarning` counts them and the
         mask flags them.
 
         Parameters

@@ -34,6 +34,11 @@ MAX_DISTANCE_FRACTION = 0.05  # default ray length, of the bounding-box diagonal
 MAX_PADDING = 254  # the rasterizer counts padding rings in a byte
 
 
+class BakeWarning(UserWarning):
+    """Some texels of a bake found nothing to bake: the front ends count them in this
+    warning, and the mask flags them ``TEXEL_MISSED``."""
+
+
 class Raster(NamedTuple):
     """Which triangle covers each texel (the result of :func:`rasterize_uv`).
 

@@ -283,7 +283,7 @@ def run_bake(operation, input, output, *, bits=8, grey_range=None, **options):
 
     from .bake import scale_to_unorm
     from .imagedata import write_png
-    from .ops import BakeWarning
+    from .bake import BakeWarning
 
     mesh = _read(input)
     try:

@@ -20,8 +20,9 @@ import numpy as np
 
 from . import uv as _uv
 from ._checks import as_choice, as_distance, as_dtype, as_flag, as_image
-from .bake import (BakedArrays, BakedImage, MeshArrays, bake_normals, closest_points, colorize,
-                   default_max_distance, missed, rasterize_uv, texel_values)
+from .bake import (BakedArrays, BakedImage, BakeWarning, MeshArrays, bake_normals,
+                   closest_points, colorize, default_max_distance, missed, rasterize_uv,
+                   texel_values)
 from .imagedata import read_image
 from .meshdata import (PointCloud, Surface, active_scalars_name, array_names, has_polygons,
                        triangle_cell_values)
@@ -309,10 +310,6 @@ def _warn_missed(mask, max_distance, what):
             "the meshes overlap", BakeWarning, stacklevel=3)
 
 
-class BakeWarning(UserWarning):
-    """Some texels of a bake found nothing to bake (the mask says which)."""
-
-
 def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", max_distance=None,
                     padding=4, convention="opengl", progress=None):
     """A normal map of ``high`` on this mesh's texture coordinates (see
@@ -320,7 +317,7 @@ def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", ma
     :func:`pvtexmap.normalmap.encode_normal_map` (float32: the unit vectors
     themselves). ``max_distance`` defaults to 5% of ``high``'s bounding-box
     diagonal. Texels whose ray misses ``high`` hold the flat normal and are
-    counted in a :class:`BakeWarning`. Returns a
+    counted in a :class:`pvtexmap.bake.BakeWarning`. Returns a
     :class:`pvtexmap.bake.BakedImage`."""
     dtype = as_dtype(dtype, BAKE_DTYPES)
     space = as_choice(space, "space", SPACES)

@@ -8,10 +8,9 @@ import pytest
 import pyvista as pv
 
 from pvtexmap import ops, sample_texture, triangle_tangents
-from pvtexmap.bake import (MAX_DISTANCE_FRACTION, closest_points, default_max_distance,
-                           rasterize_uv, ray_hits, texel_values)
+from pvtexmap.bake import (MAX_DISTANCE_FRACTION, BakeWarning, closest_points,
+                           default_max_distance, rasterize_uv, ray_hits, texel_values)
 from pvtexmap.names import TEXEL_COVERED, TEXEL_MISSED, TEXEL_PADDING
-from pvtexmap.ops import BakeWarning
 from pvtexmap.textures import checker
 
 # ---------------------------------------------------------------------------
