@@ -96,6 +96,21 @@ def main():
     print(f"bake_normal_map, computing the tangents {framed_t * 1e3:8.1f} ms"
           f" | PyMeshLab {theirs_t3 * 1e3:8.1f} ms | ratio {framed_t / theirs_t3:.3f}")
 
+    # PyMeshLab's closest-point search is several times faster on a plain sphere, whose
+    # points all lie where the coarse mesh's rays start; ours costs about the same
+    plain = pv.Sphere(theta_resolution=388, phi_resolution=388)
+    plain_set = pymeshlab.MeshSet()
+    plain_set.add_mesh(meshlab_mesh(plain), "high")
+    plain_set.add_mesh(meshlab_mesh(unmapped, uv=True), "low")
+    plain_t, plain_theirs, _ = interleaved(
+        lambda: low.texmap.bake_normal_map(plain, size=args.size),
+        lambda: plain_set.transfer_attributes_to_texture_per_vertex(
+            sourcemesh=0, targetmesh=1, attributeenum="Vertex Normal",
+            textname=str(folder / "plain.png"), textw=args.size, texth=args.size), args.repeat)
+    print(f"plain {plain.n_cells}-triangle sphere (no bumps): bake_normal_map "
+          f"{plain_t * 1e3:8.1f} ms | PyMeshLab {plain_theirs * 1e3:8.1f} ms | ratio "
+          f"{plain_t / plain_theirs:.3f}")
+
     # how alike the two object-space maps are (rays along the normal vs closest points)
     mine, mask = low.texmap.bake_normal_map(high, size=args.size, space="object",
                                             dtype="float32")
