@@ -377,3 +377,57 @@ def polydata(points, *, offsets, connectivity, point_arrays=(), cell_arrays=()):
     for name, values in cell_arrays:
         out.GetCellData().AddArray(_to_vtk(values, name))
     return out
+
+
+def array_names(mesh):
+    """The names of a PolyData's numeric point arrays and cell arrays: ``(point, cell)``."""
+    mesh = as_polydata(mesh)
+
+    def names(data):
+        return [data.GetArrayName(i) for i in range(data.GetNumberOfArrays())
+                if data.GetArray(i) is not None and data.GetArrayName(i)]
+
+    return names(mesh.GetPointData()), names(mesh.GetCellData())
+
+
+def active_scalars_name(mesh):
+    """The name of a PolyData's active point scalars, else of its active cell scalars, or None."""
+    mesh = as_polydata(mesh)
+    for data in (mesh.GetPointData(), mesh.GetCellData()):
+        scalars = data.GetScalars()
+        if scalars is not None and scalars.GetName():
+            return scalars.GetName()
+    return None
+
+
+class PointCloud:
+    """The points and point arrays of any PolyData, with or without cells.
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+        The input; never modified.
+
+    Attributes
+    ----------
+    points : (N, 3) float array
+        The points (a view of the input's).
+    """
+
+    def __init__(self, mesh):
+        mesh = as_polydata(mesh)
+        if mesh.GetNumberOfPoints() == 0:
+            raise ValueError("the point cloud is empty (it has no points)")
+        self.mesh = mesh
+        self.points = vtk_to_numpy(mesh.GetPoints().GetData())
+
+    def named_array(self, name):
+        """The numeric point array called ``name``, or None."""
+        arr = self.mesh.GetPointData().GetArray(name)
+        return None if arr is None else vtk_to_numpy(arr)
+
+
+def has_polygons(mesh):
+    """Whether a PolyData has polygons or strips (a surface rather than a point cloud)."""
+    mesh = as_polydata(mesh)
+    return mesh.GetNumberOfPolys() + mesh.GetNumberOfStrips() > 0

@@ -38,3 +38,14 @@ CLI_ADVICE = {
     CALL_TANGENTS: "run `pvtexmap tangents IN OUT` first",
     MAP_AGAIN: "map the mesh again (for example with `pvtexmap map planar IN OUT`)",
 }
+
+# Baking: what the bakers offer, the image arrays the bake filters write, and the
+# bit flags of a bake's mask (the compiled baker's kCovered, kPadding, kMissed)
+BAKE_DTYPES = ("uint8", "uint16", "float32")
+SPACES = ("tangent", "object")
+NORMAL_MAP = "Normal Map"
+TEXTURE = "Texture"
+BAKE_MASK = "Bake Mask"
+TEXEL_COVERED = 1  # the texel centre lies in a triangle
+TEXEL_PADDING = 2  # filled from the nearest chart (``padding`` texels around every chart)
+TEXEL_MISSED = 4  # the bake found no surface within max_distance: it holds the fallback

@@ -38,7 +38,8 @@ def test_gallery_covers_every_capability():
     names = {script.stem for script in SCRIPTS}
     assert len(SCRIPTS) >= 8
     for topic in ("planar", "spherical", "cylindrical", "cube", "atlas", "tangent_frames",
-                  "normal_map", "vtk_pipeline", "textured_files"):
+                  "normal_map", "vtk_pipeline", "textured_files",
+                  "bake_normal_map", "bake_scalar"):
         assert f"plot_{topic}" in names
     assert (GALLERY / "GALLERY_HEADER.rst").is_file()
 

@@ -22,11 +22,15 @@ OPERATIONS = sorted(name for name, value in vars(ops).items()
 # command's name differs from the operation's
 MAPPINGS = {"planar", "spherical", "cylindrical", "cube", "atlas"}
 COMMAND_NAMES = {"apply_normal_map": "normalmap", "save": "convert"}
+# the bakes are `pvtexmap bake NAME`
+BAKES = {"bake_normal_map": "normals", "bake": "arrays", "transfer_texture": "texture"}
 
 
 def command(name):
     if name in MAPPINGS:
         return cli.map_app, name, f"pvtexmap map {name}"
+    if name in BAKES:
+        return cli.bake_app, BAKES[name], f"pvtexmap bake {BAKES[name]}"
     command_name = COMMAND_NAMES.get(name, name)
     return cli.app, command_name, f"pvtexmap {command_name}"
 
