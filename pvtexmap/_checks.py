@@ -293,13 +293,13 @@ def as_count(value, name, *, low, high):
     return int(value)
 
 
-def as_distance(value, name):
-    """Return ``value`` as a finite float > 0, or say what is wrong."""
+def as_distance(value, name, *, zero=False):
+    """Return ``value`` as a finite float > 0 (>= 0 with ``zero``), or say what is wrong."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
         raise TypeError(f"{name} must be a number, got {value!r}")
     value = float(value)
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value}")
+    if not (np.isfinite(value) and (value >= 0 if zero else value > 0)):
+        raise ValueError(f"{name} must be a finite number {'>=' if zero else '>'} 0, got {value}")
     return value
 
 

@@ -296,7 +296,7 @@ def _hits(n):
     return Hits(np.empty(n, np.int64), np.empty((n, 3)), np.empty(n))
 
 
-def ray_hits(points, triangles, origins, directions, *, max_distance):
+def ray_hits(points, triangles, origins, directions, *, max_distance, min_distance=None):
     """The nearest hit on a triangle mesh along each ray, in front of or behind its origin.
 
     Parameters
@@ -311,12 +311,17 @@ def ray_hits(points, triangles, origins, directions, *, max_distance):
         Their directions (normalized here).
     max_distance : float
         How far to look, either way.
+    min_distance : float, optional
+        Look one way only: the hits with ``min_distance <= t <= max_distance``
+        (a shadow or occlusion ray: a small ``min_distance`` skips the
+        surface the ray starts on).
 
     Returns
     -------
     Hits
         The hit with the smallest ``|t|`` on ``origin + t * direction``,
-        ``|t| <= max_distance``; on a tie, the lower triangle id.
+        ``|t| <= max_distance`` (or ``min_distance <= t <= max_distance``); on
+        a tie, the lower triangle id.
 
     Examples
     --------
@@ -329,13 +334,22 @@ def ray_hits(points, triangles, origins, directions, *, max_distance):
     ([1, -1], [-0.5, 0.0])
     >>> hits.barycentric[0].tolist()
     [0.5, 0.25, 0.25]
+    >>> ray_hits(square, [[0, 1, 2], [0, 2, 3]], [[0.25, 0.5, 0.5]], [[0, 0, 1]],
+    ...          max_distance=1, min_distance=0).triangle.tolist()  # the square is behind
+    [-1]
     """
     max_distance = as_distance(max_distance, "max_distance")
+    low = -max_distance
+    if min_distance is not None:
+        low = as_distance(min_distance, "min_distance", zero=True)
+        if low > max_distance:
+            raise ValueError(f"min_distance ({low:g}) must not exceed max_distance "
+                             f"({max_distance:g})")
     origins = as_points(origins, "origins").astype(np.float64)
     directions = _as_unit(directions, origins.shape[0])
     tree = _tree(points, triangles)
     hits = _hits(origins.shape[0])
-    _kernels.line_hits(tree, origins, directions, max_distance, _kernels.Hits(*hits))
+    _kernels.line_hits(tree, origins, directions, low, max_distance, _kernels.Hits(*hits))
     return hits
 
 

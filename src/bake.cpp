@@ -643,8 +643,8 @@ PVTEXMAP_INLINE int nearest_first(const float *dist, const bool *ok, int order[4
     return n;
 }
 
-// The four children's distances along the line o + t d from t = 0, within
-// |t| <= limit (ok[c] false where the line misses a child there). ``near`` and
+// The four children's distances |t| along the line o + t d from t = 0, within
+// lo <= t <= hi (ok[c] false where the line misses a child there). ``near`` and
 // ``far`` are the origin moved by the query's pad towards and away from each slab.
 // With GCC the four slab tests run as one vector (the compiler does not vectorize
 // the loop by itself); both ways give the same values.
@@ -660,8 +660,8 @@ PVTEXMAP_INLINE Float4 min4(Float4 a, Float4 b) { return b < a ? b : a; }  // st
 PVTEXMAP_INLINE Float4 max4(Float4 a, Float4 b) { return a < b ? b : a; }  // std::max, per lane
 
 PVTEXMAP_INLINE void line_boxes(const Node4 &n, const float *near, const float *far, const float *inv,
-                                float limit, float *dist, bool *ok) {
-    Float4 tn = {-limit, -limit, -limit, -limit}, tf = {limit, limit, limit, limit};
+                                float lo, float hi, float *dist, bool *ok) {
+    Float4 tn = {lo, lo, lo, lo}, tf = {hi, hi, hi, hi};
     for (int k = 0; k < 3; ++k) {
         Float4 t0 = (load4(n.lo[k]) - near[k]) * inv[k], t1 = (load4(n.hi[k]) - far[k]) * inv[k];
         tn = max4(tn, min4(t0, t1));
@@ -674,9 +674,9 @@ PVTEXMAP_INLINE void line_boxes(const Node4 &n, const float *near, const float *
 }
 #else
 PVTEXMAP_INLINE void line_boxes(const Node4 &n, const float *near, const float *far, const float *inv,
-                                float limit, float *dist, bool *ok) {
+                                float lo, float hi, float *dist, bool *ok) {
     for (int c = 0; c < 4; ++c) {
-        float tn = -limit, tf = limit;
+        float tn = lo, tf = hi;
         for (int k = 0; k < 3; ++k) {
             float t0 = (n.lo[k][c] - near[k]) * inv[k], t1 = (n.hi[k][c] - far[k]) * inv[k];
             tn = std::max(tn, std::min(t0, t1));
@@ -688,9 +688,9 @@ PVTEXMAP_INLINE void line_boxes(const Node4 &n, const float *near, const float *
 }
 #endif
 
-// The hit nearest to o (either way) on the line o + t d with |t| <= limit.
-PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const double *d, double limit,
-                                    Stack &stack) {
+// The hit nearest to o on the segment o + t d, lo <= t <= hi (lo = -hi: either way).
+PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const double *d, double lo,
+                                    double hi, Stack &stack) {
     Hit hit;
     const float pad = query_pad(bvh, o);
     float near[3], far[3], inv[3];
@@ -700,8 +700,9 @@ PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const doubl
         float dk = (float)d[k];
         inv[k] = 1.0f / (std::fabs(dk) < 1e-30f ? std::copysign(1e-30f, dk) : dk);
     }
-    double best = limit;
+    double best = std::max(std::fabs(lo), std::fabs(hi));
     float best_f = float_up(best);
+    const float lo_f = float_down(lo), hi_f = float_up(hi);
     int64_t best_id = -1;
     int top = 0;
     stack.nodes[top] = 0;
@@ -712,7 +713,7 @@ PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const doubl
         const Node4 &n = bvh.nodes[stack.nodes[top]];
         float dist[4];
         bool ok[4];
-        line_boxes(n, near, far, inv, best_f, dist, ok);
+        line_boxes(n, near, far, inv, std::max(lo_f, -best_f), std::min(hi_f, best_f), dist, ok);
         int order[4];
         int n_ok = nearest_first(dist, ok, order);
         for (int j = n_ok - 1; j >= 0; --j) {  // the nearest pushed last, popped first
@@ -728,7 +729,7 @@ PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const doubl
                 double t, u, v;
                 if (!line_triangle(bvh.prims.data() + 9 * (int64_t)p, o, d, t, u, v)) continue;
                 int64_t id = bvh.ids[p];
-                if (std::fabs(t) <= limit && better(std::fabs(t), id, best, best_id)) {
+                if (t >= lo && t <= hi && better(std::fabs(t), id, best, best_id)) {
                     best = std::fabs(t);
                     best_f = float_up(best);
                     best_id = id;
@@ -903,9 +904,10 @@ inline void write_hit(const HitViews &out, const Bvh &bvh, int64_t i, const Hit 
 
 constexpr int64_t kQueryChunk = 256;  // queries per scheduling chunk
 
-// Serves bake.ray_hits: the nearest hit (either way) on each line origin + t
-// direction, |t| <= limit; directions are unit vectors.
-void line_hits(const Bvh &bvh, const In &origins_, const In &directions_, double limit, const Hits &hits) {
+// Serves bake.ray_hits: the hit nearest to each origin on the segment origin + t
+// direction, lo <= t <= hi; directions are unit vectors.
+void line_hits(const Bvh &bvh, const In &origins_, const In &directions_, double lo, double hi,
+               const Hits &hits) {
     auto origins = in<double>(origins_, "origins", 2, 3);
     auto directions = in<double>(directions_, "directions", 2, 3);
     if (directions.rows != origins.rows) throw nb::type_error("one direction per origin");
@@ -917,7 +919,7 @@ void line_hits(const Bvh &bvh, const In &origins_, const In &directions_, double
         Stack stack(bvh);
 #pragma omp for schedule(dynamic, kQueryChunk)
         for (int64_t i = 0; i < n; ++i) {
-            Hit hit = nearest_on_line(bvh, origins.row(i), directions.row(i), limit, stack);
+            Hit hit = nearest_on_line(bvh, origins.row(i), directions.row(i), lo, hi, stack);
             write_hit(out_hits, bvh, i, hit, hit.t);
         }
     }
@@ -997,7 +999,7 @@ PVTEXMAP_HOT void bake_texels(const Bvh &bvh, const BakeViews &v, double limit, 
         for (int k = 0; k < 3; ++k) dir[k] = n[k];
         bool found = false;
         if (normalize3(dir)) {
-            Hit hit = nearest_on_line(bvh, p, dir, limit, stack);
+            Hit hit = nearest_on_line(bvh, p, dir, -limit, limit, stack);
             if (hit.prim >= 0) {
                 const double hb[3] = {1.0 - hit.u - hit.v, hit.u, hit.v};
                 const double *corner = bvh.normals.data() + 9 * hit.prim;
@@ -1131,7 +1133,7 @@ void bind_bake(nb::module_ &m) {
             });
         });
     }, "uv"_a, "triangles"_a, "raster"_a, "padding"_a);
-    m.def("line_hits", &line_hits, "bvh"_a, "origins"_a, "directions"_a, "limit"_a, "hits"_a);
+    m.def("line_hits", &line_hits, "bvh"_a, "origins"_a, "directions"_a, "lo"_a, "hi"_a, "hits"_a);
     m.def("closest_hits", &closest_hits, "bvh"_a, "queries"_a, "limit"_a, "hits"_a);
     m.def("bake_normals", &bake_normals, "bvh"_a, "arrays"_a, "limit"_a, "tangent_space"_a);
 }

@@ -292,7 +292,8 @@ def test_padding_extrapolates_point_values_linearly():
     np.testing.assert_allclose(values[padded], centres[padded] @ [2, -1], atol=1e-12)
 
 
-def _brute_line_hits(points, tri, origins, dirs, limit):
+def _brute_line_hits(points, tri, origins, dirs, limit, low=None):
+    """Nearest |t| with |t| <= limit, or with low <= t <= limit."""
     best = np.full(len(origins), np.inf)
     best_tri = np.full(len(origins), -1)
     for f, (a, b, c) in enumerate(points[tri]):
@@ -305,7 +306,8 @@ def _brute_line_hits(points, tri, origins, dirs, limit):
             q = np.cross(s, e1)
             v = (dirs * q).sum(axis=1) / det
             t = q @ e2 / det
-        ok = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (np.abs(t) <= limit)
+        within = np.abs(t) <= limit if low is None else (t >= low) & (t <= limit)
+        ok = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & within
         better = ok & (np.abs(t) < best)
         best[better], best_tri[better] = np.abs(t[better]), f
     return best_tri, best
@@ -326,6 +328,14 @@ def test_ray_hits_and_closest_points_match_brute_force():
     at = (hits.barycentric[found][:, :, None] * points[tri[hits.triangle[found]]]).sum(axis=1)
     np.testing.assert_allclose(at, origins[found] + hits.distance[found, None] * dirs[found],
                                atol=1e-12)
+    # one way only (occlusion rays): the nearest hit with 0.05 <= t <= 0.5
+    ahead = ray_hits(points, tri, origins, dirs, max_distance=0.5, min_distance=0.05)
+    want_tri, want_t = _brute_line_hits(points, tri, origins, dirs, 0.5, low=0.05)
+    np.testing.assert_array_equal(ahead.triangle >= 0, want_tri >= 0)
+    found = want_tri >= 0
+    assert found.sum() > 50 and (ahead.distance[found] >= 0.05).all()
+    np.testing.assert_allclose(ahead.distance[found], want_t[found], atol=1e-12)
+    assert ((hits.triangle >= 0) & ~found).sum() > 20  # hits behind or too near are left out
     # closest points: against a dense sampling of every triangle
     queries = rng.normal(size=(60, 3))
     close = closest_points(points, tri, queries)
