@@ -18,7 +18,10 @@ nanobind_add_module(_kernels NB_STATIC NOMINSIZE
   src/tangents.cpp
   src/sampling.cpp
   src/normalmap.cpp
-  src/meshdata.cpp)
+  src/meshdata.cpp
+  src/topology.cpp
+  src/quality.cpp
+  src/atlas.cpp)
 
 # OpenMP where the compiler has it (the thread count follows OMP_NUM_THREADS); a
 # serial build otherwise, which gives the same results.

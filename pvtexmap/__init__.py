@@ -6,8 +6,10 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 :mod:`pvtexmap.filters` and the ``pvtexmap`` command line.
 """
 
-from .atlas import atlas_uv
+from .atlas import Atlas, atlas_charts, atlas_uv
+from .meshlab import Decimated, decimate_textured, flatten_uv
 from .normalmap import NotANormalMapWarning, decode_normal_map, perturb_normals
+from .quality import UVDistortion, UVQuality, uv_distortion, uv_quality
 from .sampling import sample_texture
 from .seams import Split, split_points, split_seams
 from .tangents import (
@@ -23,14 +25,21 @@ from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
 __version__ = "0.1.0"
 
 __all__ = [
+    "Atlas",
     "CornerFrames",
+    "Decimated",
     "NotANormalMapWarning",
     "Split",
     "TangentFrames",
+    "UVDistortion",
+    "UVQuality",
+    "atlas_charts",
     "atlas_uv",
     "cube_uv",
     "cylindrical_uv",
+    "decimate_textured",
     "decode_normal_map",
+    "flatten_uv",
     "mikktspace_corners",
     "perturb_normals",
     "planar_uv",
@@ -41,5 +50,7 @@ __all__ = [
     "split_seams",
     "tangent_frames",
     "triangle_tangents",
+    "uv_distortion",
+    "uv_quality",
     "wrap_corners",
 ]

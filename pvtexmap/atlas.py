@@ -1,10 +1,25 @@
-"""Automatic UV atlas (charts cut and packed by xatlas)."""
+"""Automatic UV atlas (charts cut and packed by xatlas), with no mirrored chart.
+
+xatlas's packer "rotates" a chart by swapping u and v, which mirrors it: its
+tangent frames flip, and a shader that ignores the handedness renders it
+wrong. :func:`atlas_charts` flips every chart that comes out mirrored within
+its own bounding box (about either middle, whichever stays clear of the
+neighbours), so the packing is kept; a chart that fits neither way is moved,
+turned by quarter turns, into free space of the atlas (a compiled kernel
+searches the texel grid xatlas packed on), and only when none is left does
+the atlas grow.
+"""
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
-from ._checks import as_points, as_triangles
+from . import _kernels
+from ._checks import as_flag, as_points, as_triangles
+from .seams import extend_rows
+from .topology import split_non_manifold
 
 ATLAS_CHART_OPTIONS = (
     "fix_winding", "max_boundary_length", "max_chart_area", "max_cost", "max_iterations",
@@ -17,8 +32,63 @@ ATLAS_PACK_OPTIONS = (
 )
 
 
-def atlas_uv(points, triangles, **options):
-    """Texture coordinates per triangle corner from an automatic xatlas atlas.
+class Atlas(NamedTuple):
+    """A UV atlas (the result of :func:`atlas_charts`).
+
+    Attributes
+    ----------
+    uv : (M, 3, 2) float64
+        Texture coordinates of every triangle corner, in [0, 1].
+    charts : (M,) int32
+        The chart of every triangle (0, 1, ...).
+    """
+
+    uv: np.ndarray
+    charts: np.ndarray
+
+
+def _options(options):
+    """xatlas's chart and pack options with the given values set."""
+    import xatlas
+
+    unknown = sorted(set(options) - set(ATLAS_CHART_OPTIONS) - set(ATLAS_PACK_OPTIONS))
+    if unknown:
+        raise ValueError(
+            f"unknown atlas option(s) {', '.join(unknown)}; chart options are "
+            f"{', '.join(ATLAS_CHART_OPTIONS)}; pack options are {', '.join(ATLAS_PACK_OPTIONS)}"
+        )
+    chart, pack = xatlas.ChartOptions(), xatlas.PackOptions()
+    for key, value in options.items():
+        target = chart if key in ATLAS_CHART_OPTIONS else pack
+        try:
+            setattr(target, key, value)
+        except TypeError:
+            kind = type(getattr(target, key)).__name__
+            raise TypeError(f"atlas option {key} must be a {kind}, got {value!r}") from None
+    return chart, pack
+
+
+def _unmirror(corner_uv, charts, atlases, width, height, gap):
+    """Flip (or move) the mirrored charts of every atlas; corner_uv is changed in place."""
+    u, v = corner_uv[..., 0], corner_uv[..., 1]
+    signed = (u[:, 1] - u[:, 0]) * (v[:, 2] - v[:, 0]) - (v[:, 1] - v[:, 0]) * (u[:, 2] - u[:, 0])
+    n_charts = int(charts.max()) + 1
+    mirrored = np.bincount(charts, weights=signed, minlength=n_charts) < 0
+    for index in np.unique(atlases):
+        in_atlas = atlases == index
+        if not mirrored[np.unique(charts[in_atlas])].any():
+            continue
+        order = np.flatnonzero(in_atlas)
+        order = order[np.argsort(charts[order], kind="stable")]
+        starts = np.searchsorted(charts[order], np.arange(n_charts + 1))
+        texels = corner_uv * (width, height)
+        new_width, new_height = _kernels.unmirror_charts(texels, order, starts, mirrored,
+                                                         width, height, gap)
+        corner_uv[order] = texels[order] / (new_width, new_height)
+
+
+def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
+    """An automatic xatlas atlas: texture coordinates per corner and the chart of each triangle.
 
     xatlas cuts the surface into charts of low distortion and packs them into
     the unit square.
@@ -29,11 +99,75 @@ def atlas_uv(points, triangles, **options):
         Point coordinates.
     triangles : (M, 3) int array
         Triangle connectivity.
+    unmirror : bool, default: True
+        Flip every chart the packer mirrored (see the module notes); with
+        ``False`` the layout is xatlas's own.
+    repair : bool, default: False
+        Cut the mesh at its non-manifold edges and give each fan of a
+        non-manifold point its own point before unwrapping
+        (:func:`pvtexmap.topology.split_non_manifold`), so xatlas sees a
+        manifold surface. The triangles and their order stay the same.
     **options
         xatlas chart options (``max_chart_area``, ``max_cost``,
         ``normal_deviation_weight``, ...) and pack options (``padding``,
         ``resolution``, ``texels_per_unit``, ``rotate_charts``, ...), passed
         through by name.
+
+    Returns
+    -------
+    Atlas
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap import atlas_charts, uv_distortion
+    >>> sphere = pv.Sphere(theta_resolution=12, phi_resolution=12)
+    >>> atlas = atlas_charts(sphere.points, sphere.regular_faces)
+    >>> atlas.uv.shape, int(atlas.charts.max()) + 1 > 1
+    ((240, 3, 2), True)
+    >>> bool(uv_distortion(sphere.points, sphere.regular_faces, atlas.uv).mirrored.any())
+    False
+    """
+    import xatlas
+
+    points = as_points(points)
+    triangles = as_triangles(triangles, points.shape[0])
+    unmirror, repair = as_flag(unmirror, "unmirror"), as_flag(repair, "repair")
+    chart_options, pack_options = _options(options)
+    if triangles.shape[0] == 0:
+        raise ValueError("atlas_uv needs at least one triangle")
+    if repair:
+        split = split_non_manifold(triangles, points.shape[0])
+        points, triangles = extend_rows(points, split.source), split.triangles
+    atlas = xatlas.Atlas()
+    atlas.add_mesh(
+        np.ascontiguousarray(points, dtype=np.float32),
+        np.ascontiguousarray(triangles, dtype=np.uint32),
+    )
+    atlas.generate(chart_options, pack_options)
+    _, indices, uvs = atlas[0]
+    if indices.shape != triangles.shape:
+        raise ValueError(
+            "xatlas dropped degenerate triangles; remove zero-area faces first "
+            "(for example with mesh.clean())"
+        )
+    atlases, chart_of_vertex = atlas.get_mesh_vertex_assignment(0)
+    corner_uv = uvs.astype(np.float64)[indices]
+    charts = chart_of_vertex[indices[:, 0]].astype(np.int32)
+    if unmirror:
+        # the packer keeps charts this many texels apart (padding, plus one for bilinear)
+        gap = int(pack_options.padding) + int(bool(pack_options.bilinear))
+        _unmirror(corner_uv, charts, atlases[indices[:, 0]], atlas.width, atlas.height, gap)
+    return Atlas(corner_uv, charts)
+
+
+def atlas_uv(points, triangles, *, unmirror=True, repair=False, **options):
+    """Texture coordinates per triangle corner from an automatic xatlas atlas.
+
+    The ``uv`` of :func:`atlas_charts` (see there for the parameters): xatlas
+    cuts the surface into charts of low distortion and packs them into the
+    unit square; no chart is mirrored unless ``unmirror=False``.
 
     Returns
     -------
@@ -50,36 +184,4 @@ def atlas_uv(points, triangles, **options):
     >>> uv.shape, bool(uv.min() >= 0 and uv.max() <= 1)
     ((2, 3, 2), True)
     """
-    import xatlas
-
-    points = as_points(points)
-    triangles = as_triangles(triangles, points.shape[0])
-    unknown = sorted(set(options) - set(ATLAS_CHART_OPTIONS) - set(ATLAS_PACK_OPTIONS))
-    if unknown:
-        raise ValueError(
-            f"unknown atlas option(s) {', '.join(unknown)}; chart options are "
-            f"{', '.join(ATLAS_CHART_OPTIONS)}; pack options are {', '.join(ATLAS_PACK_OPTIONS)}"
-        )
-    if triangles.shape[0] == 0:
-        raise ValueError("atlas_uv needs at least one triangle")
-    chart, pack = xatlas.ChartOptions(), xatlas.PackOptions()
-    for key, value in options.items():
-        target = chart if key in ATLAS_CHART_OPTIONS else pack
-        try:
-            setattr(target, key, value)
-        except TypeError:
-            kind = type(getattr(target, key)).__name__
-            raise TypeError(f"atlas option {key} must be a {kind}, got {value!r}") from None
-    atlas = xatlas.Atlas()
-    atlas.add_mesh(
-        np.ascontiguousarray(points, dtype=np.float32),
-        np.ascontiguousarray(triangles, dtype=np.uint32),
-    )
-    atlas.generate(chart, pack)
-    _, indices, uvs = atlas[0]
-    if indices.shape != triangles.shape:
-        raise ValueError(
-            "xatlas dropped degenerate triangles; remove zero-area faces first "
-            "(for example with mesh.clean())"
-        )
-    return uvs.astype(np.float64)[indices]
+    return atlas_charts(points, triangles, unmirror=unmirror, repair=repair, **options).uv

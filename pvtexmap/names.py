@@ -14,6 +14,14 @@ GEOMETRIC_NORMALS = "Geometric Normals"
 TEXTURE_COLORS = "Texture Colors"
 ORIGINAL_IDS = "vtkOriginalPointIds"
 
+# Cell-data arrays of the unwrapping operations (atlas, distortion)
+CHART_IDS = "Chart Ids"
+ANGLE_DISTORTION = "UV Angle Distortion"
+AREA_DISTORTION = "UV Area Distortion"
+MIRRORED = "UV Mirrored"
+TEXEL_DENSITY = "Texel Density"
+DISTORTION_ARRAYS = (ANGLE_DISTORTION, AREA_DISTORTION, MIRRORED, TEXEL_DENSITY)
+
 # Option choices: the core checks them, the CLI offers them (``Literal[...]``) and
 # the compiled sampler's enums carry the same names in the same order.
 METHODS = ("nearest", "bilinear", "bicubic")
@@ -22,6 +30,7 @@ CONVENTIONS = ("opengl", "directx")
 CUBE_LAYOUTS = ("cross", "faces")
 
 AXIS_NAMES = ("x", "y", "z", "-x", "-y", "-z")
+FLATTEN_METHODS = ("lscm", "harmonic")
 
 # What to do when something is missing, said in Python; CLI_ADVICE says the same on the
 # command line (the CLI rewrites error messages with it)
@@ -31,9 +40,14 @@ CALL_TANGENTS = "call mesh.texmap.tangents() first"
 MAP_AGAIN = "recompute them (for example with mesh.texmap.planar())"
 NO_TCOORDS = f"mesh has no texture coordinates; {CALL_A_MAPPING}"
 NO_TANGENTS = f"mesh has no tangents; {CALL_TANGENTS}"
+USE_ATLAS = "use mesh.texmap.atlas() instead, which cuts any surface into charts"
+REPAIR_FIRST = "pass repair=True to mesh.texmap.atlas(), or repair the mesh first"
+INSTALL_MESHLAB = "install it with pip install 'pvtexmap[meshlab]'"
 CLI_ADVICE = {
     CALL_A_MAPPING: ("run `pvtexmap map spherical IN OUT` (or planar, cylindrical, cube, "
                      "atlas) first"),
     CALL_TANGENTS: "run `pvtexmap tangents IN OUT` first",
     MAP_AGAIN: "map the mesh again (for example with `pvtexmap map planar IN OUT`)",
+    USE_ATLAS: "use `pvtexmap map atlas IN OUT` instead, which cuts any surface into charts",
+    REPAIR_FIRST: "pass --repair to `pvtexmap map atlas`, or repair the mesh first",
 }

@@ -93,6 +93,35 @@ def extend_rows(values, rows):
     return out
 
 
+def blend_rows(values, rows, weights):
+    """Rows mixed with weights: ``out[j] = sum_k weights[j, k] * values[rows[j, k]]``.
+
+    How float per-point arrays follow points that are not copies (a point
+    placed inside a triangle takes its corners' values by barycentric weights).
+
+    Parameters
+    ----------
+    values : (N, ...) float array
+    rows : (R, K) int array
+    weights : (R, K) float array
+
+    Returns
+    -------
+    (R, ...) array of ``values``' dtype, mixed in float64.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.seams import blend_rows
+    >>> blend_rows(np.array([[0.0, 2.0], [4.0, 6.0]]), [[0, 1]], [[0.75, 0.25]]).tolist()
+    [[1.0, 3.0]]
+    """
+    values = np.asarray(values)
+    mixed = np.einsum("jk,jk...->j...", np.asarray(weights, np.float64),
+                      values[np.asarray(rows)].astype(np.float64))
+    return mixed.astype(values.dtype, copy=False)
+
+
 def _ids_out_of_range(n_points):
     return ValueError(f"triangles refer to point ids outside 0..{n_points - 1}; "
                       "the connectivity does not match the point values")

@@ -8,6 +8,9 @@ void bind_tangents(nb::module_ &m);
 void bind_sampling(nb::module_ &m);
 void bind_normalmap(nb::module_ &m);
 void bind_meshdata(nb::module_ &m);
+void bind_topology(nb::module_ &m);
+void bind_quality(nb::module_ &m);
+void bind_atlas(nb::module_ &m);
 }  // namespace pvtexmap
 
 NB_MODULE(_kernels, m) {
@@ -25,4 +28,7 @@ NB_MODULE(_kernels, m) {
     pvtexmap::bind_sampling(m);
     pvtexmap::bind_normalmap(m);
     pvtexmap::bind_meshdata(m);
+    pvtexmap::bind_topology(m);
+    pvtexmap::bind_quality(m);
+    pvtexmap::bind_atlas(m);
 }

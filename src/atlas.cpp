@@ -1,0 +1,557 @@
+// Kernels of pvtexmap.atlas: unmirroring the charts of a packed xatlas atlas.
+//
+// xatlas's packer "rotates" a chart by swapping u and v, which mirrors it. A mirrored
+// chart is flipped back within its own bounding box (about its vertical, else its
+// horizontal middle), which keeps the packing where the flipped chart stays clear of
+// its neighbours. A chart that would hit a neighbour either way is moved, turned by a
+// multiple of 90 degrees, into free space of the atlas, found on a texel grid; only when
+// none is left does the atlas grow. All of it works in texel units, where texels are
+// square.
+#include "common.hpp"
+
+#include <functional>
+#include <queue>
+#include <tuple>
+
+namespace pvtexmap {
+namespace {
+
+// The texels a chart covers, on the atlas grid: bits[r * w + c] for texel (x0 + c, y0 + r).
+struct Image {
+    int64_t x0 = 0, y0 = 0, w = 0, h = 0;
+    std::vector<uint8_t> bits;
+    struct Span {
+        int64_t row, a, b;  // texels a..b-1 of the row, relative to x0
+    };
+    std::vector<Span> spans;
+    Span widest{0, 0, 0};
+
+    void make_spans() {
+        spans.clear();
+        widest = {0, 0, 0};
+        for (int64_t r = 0; r < h; ++r) {
+            int64_t c = 0;
+            while (c < w) {
+                while (c < w && !bits[r * w + c]) ++c;
+                const int64_t a = c;
+                while (c < w && bits[r * w + c]) ++c;
+                if (c > a) spans.push_back({r, a, c});
+                if (c - a > widest.b - widest.a) widest = {r, a, c};
+            }
+        }
+    }
+};
+
+PVTEXMAP_INLINE double orient(double px, double py, double qx, double qy, double rx, double ry) {
+    return (qx - px) * (ry - py) - (qy - py) * (rx - px);
+}
+
+// The texels whose square [i, i+1] x [j, j+1] meets one of the triangles (xy holds
+// ``n`` triangles as 6 numbers each), dilated by ``pad`` texels.
+Image raster(const std::vector<double> &xy, int64_t pad) {
+    const int64_t n = (int64_t)xy.size() / 6;
+    double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
+    for (int64_t k = 0; k < 3 * n; ++k) {
+        lx = std::min(lx, xy[2 * k]);
+        hx = std::max(hx, xy[2 * k]);
+        ly = std::min(ly, xy[2 * k + 1]);
+        hy = std::max(hy, xy[2 * k + 1]);
+    }
+    Image img;
+    img.x0 = (int64_t)std::floor(lx) - pad;
+    img.y0 = (int64_t)std::floor(ly) - pad;
+    img.w = std::max<int64_t>(1, (int64_t)std::ceil(hx) - (int64_t)std::floor(lx)) + 2 * pad;
+    img.h = std::max<int64_t>(1, (int64_t)std::ceil(hy) - (int64_t)std::floor(ly)) + 2 * pad;
+    img.bits.assign(img.w * img.h, 0);
+    for (int64_t t = 0; t < n; ++t) {
+        const double *c = &xy[6 * t];
+        double x[3] = {c[0], c[2], c[4]}, y[3] = {c[1], c[3], c[5]};
+        const double area2 = orient(x[0], y[0], x[1], y[1], x[2], y[2]);
+        if (area2 < 0) {
+            std::swap(x[1], x[2]);
+            std::swap(y[1], y[2]);
+        }
+        const double tlx = std::min({x[0], x[1], x[2]}), thx = std::max({x[0], x[1], x[2]});
+        const double tly = std::min({y[0], y[1], y[2]}), thy = std::max({y[0], y[1], y[2]});
+        const int64_t i0 = (int64_t)std::floor(tlx);
+        const int64_t i1 = std::max(i0, (int64_t)std::ceil(thx) - 1);
+        const int64_t j0 = (int64_t)std::floor(tly);
+        const int64_t j1 = std::max(j0, (int64_t)std::ceil(thy) - 1);
+        for (int64_t j = j0; j <= j1; ++j)
+            for (int64_t i = i0; i <= i1; ++i) {
+                bool meets = true;  // a segment (no area) marks its bounding box
+                for (int k = 0; k < 3 && meets && area2 != 0.0; ++k) {
+                    const int l = (k + 1) % 3;
+                    // the square is outside edge k when its four corners all are
+                    bool outside = true;
+                    for (int q = 0; q < 4 && outside; ++q)
+                        outside = orient(x[k], y[k], x[l], y[l], (double)(i + (q & 1)),
+                                         (double)(j + (q >> 1))) < 0;
+                    meets = !outside;
+                }
+                if (meets) img.bits[(j - img.y0) * img.w + (i - img.x0)] = 1;
+            }
+    }
+    if (pad > 0) {  // dilate by a (2 pad + 1)^2 square: rows, then columns
+        std::vector<uint8_t> tmp(img.bits.size(), 0);
+        for (int64_t r = 0; r < img.h; ++r)
+            for (int64_t c = 0; c < img.w; ++c)
+                if (img.bits[r * img.w + c])
+                    for (int64_t d = std::max<int64_t>(0, c - pad); d <= std::min(img.w - 1, c + pad); ++d)
+                        tmp[r * img.w + d] = 1;
+        std::fill(img.bits.begin(), img.bits.end(), 0);
+        for (int64_t r = 0; r < img.h; ++r)
+            for (int64_t c = 0; c < img.w; ++c)
+                if (tmp[r * img.w + c])
+                    for (int64_t d = std::max<int64_t>(0, r - pad); d <= std::min(img.h - 1, r + pad); ++d)
+                        img.bits[d * img.w + c] = 1;
+    }
+    img.make_spans();
+    return img;
+}
+
+// The atlas's texels and the chart each belongs to (-1: free), with per-row prefix
+// counts of the taken ones for span queries.
+struct Grid {
+    int64_t w, h;
+    std::vector<int32_t> owner;
+    std::vector<int32_t> prefix;  // h rows of w + 1
+    std::vector<int64_t> longest_free;  // per row: the longest run of free texels
+
+    Grid(int64_t w_, int64_t h_)
+        : w(w_), h(h_), owner(w_ * h_, -1), prefix(h_ * (w_ + 1), 0), longest_free(h_, w_) {}
+
+    void update_row(int64_t y) {
+        int32_t *p = &prefix[y * (w + 1)];
+        p[0] = 0;
+        int64_t run = 0, longest = 0;
+        for (int64_t x = 0; x < w; ++x) {
+            const bool taken = owner[y * w + x] >= 0;
+            p[x + 1] = p[x] + taken;
+            run = taken ? 0 : run + 1;
+            longest = std::max(longest, run);
+        }
+        longest_free[y] = longest;
+    }
+    // taken texels in row y, columns a..b-1 (clipped to the grid)
+    int64_t count(int64_t y, int64_t a, int64_t b) const {
+        if (y < 0 || y >= h) return 0;
+        a = std::max<int64_t>(a, 0);
+        b = std::min(b, w);
+        if (a >= b) return 0;
+        return prefix[y * (w + 1) + b] - prefix[y * (w + 1) + a];
+    }
+    bool inside(const Image &core) const {
+        return core.x0 >= 0 && core.y0 >= 0 && core.x0 + core.w <= w && core.y0 + core.h <= h;
+    }
+    // 0 when ``halo`` shifted by (dx, dy) meets no taken texel; otherwise how far right
+    // the next position worth trying is
+    int64_t blocked(const Image &halo, int64_t dx, int64_t dy) const {
+        for (const Image::Span &s : halo.spans) {
+            const int64_t y = halo.y0 + dy + s.row;
+            const int64_t a = halo.x0 + dx + s.a, b = halo.x0 + dx + s.b;
+            if (!count(y, a, b)) continue;
+            int64_t last = std::min(b, w) - 1;  // past the last taken texel of the span
+            while (owner[y * w + last] < 0) --last;
+            return last - a + 1;
+        }
+        return 0;
+    }
+    // the charts ``halo`` shifted by (dx, dy) meets, sorted
+    std::vector<int32_t> owners(const Image &halo, int64_t dx, int64_t dy) const {
+        std::vector<int32_t> found;
+        for (const Image::Span &s : halo.spans) {
+            const int64_t y = halo.y0 + dy + s.row;
+            const int64_t a = std::max<int64_t>(0, halo.x0 + dx + s.a);
+            const int64_t b = std::min(w, halo.x0 + dx + s.b);
+            if (!count(y, a, b)) continue;
+            for (int64_t x = a; x < b; ++x)
+                if (owner[y * w + x] >= 0) found.push_back(owner[y * w + x]);
+        }
+        std::sort(found.begin(), found.end());
+        found.erase(std::unique(found.begin(), found.end()), found.end());
+        return found;
+    }
+    // give the texels of ``core`` shifted by (dx, dy) to chart ``id`` (-1: free those of id)
+    void stamp(const Image &core, int64_t dx, int64_t dy, int32_t id, bool release = false) {
+        for (int64_t r = 0; r < core.h; ++r) {
+            const int64_t y = core.y0 + dy + r;
+            if (y < 0 || y >= h) continue;
+            for (int64_t c = 0; c < core.w; ++c) {
+                const int64_t x = core.x0 + dx + c;
+                if (!core.bits[r * core.w + c] || x < 0 || x >= w) continue;
+                int32_t &o = owner[y * w + x];
+                if (!release) o = id;
+                else if (o == id) o = -1;
+            }
+            update_row(y);
+        }
+    }
+    void grow(int64_t new_w, int64_t new_h) {
+        std::vector<int32_t> bigger(new_w * new_h, -1);
+        for (int64_t y = 0; y < h; ++y)
+            std::copy(owner.begin() + y * w, owner.begin() + (y + 1) * w, bigger.begin() + y * new_w);
+        owner.swap(bigger);
+        w = new_w;
+        h = new_h;
+        prefix.assign(h * (w + 1), 0);
+        longest_free.assign(h, w);
+        for (int64_t y = 0; y < h; ++y) update_row(y);
+    }
+};
+
+struct Chart {
+    std::vector<int64_t> tris;  // triangle ids
+    std::vector<double> xy;     // their corners, 6 numbers per triangle
+    double area = 0;            // twice the UV area, in texels
+};
+
+void bounds(const std::vector<double> &xy, double &lx, double &ly, double &hx, double &hy) {
+    lx = ly = INFINITY;
+    hx = hy = -INFINITY;
+    for (size_t k = 0; k < xy.size(); k += 2) {
+        lx = std::min(lx, xy[k]);
+        hx = std::max(hx, xy[k]);
+        ly = std::min(ly, xy[k + 1]);
+        hy = std::max(hy, xy[k + 1]);
+    }
+}
+
+// Mirrored about the middle of its bounding box, x0 + x1 - u (axis 0) or y0 + y1 - v
+// (axis 1), with x0 + x1 rounded to a whole texel (to the side that keeps the chart
+// within 0..limit) so that texel centres map to texel centres and the chart covers as
+// many as before.
+std::vector<double> flipped(const std::vector<double> &xy, int axis, int64_t limit) {
+    double lx, ly, hx, hy;
+    bounds(xy, lx, ly, hx, hy);
+    const double lo = axis == 0 ? lx : ly, hi = axis == 0 ? hx : hy;
+    double sum = std::floor(lo + hi);
+    if (sum - hi < 0) sum += 1;
+    if (sum - lo > (double)limit) sum = lo + hi;  // no whole texel keeps it inside
+    std::vector<double> out(xy);
+    for (size_t k = axis; k < out.size(); k += 2) out[k] = sum - out[k];
+    return out;
+}
+
+// Turned by quarter turns counter-clockwise about the origin and moved by whole texels
+// until its bounding box starts in texel (0, 0) (so whole-texel moves keep its raster).
+std::vector<double> turned(const std::vector<double> &xy, int quarters) {
+    std::vector<double> out(xy.size());
+    for (size_t k = 0; k < xy.size(); k += 2) {
+        double x = xy[k], y = xy[k + 1];
+        for (int q = 0; q < quarters; ++q) {
+            const double t = x;
+            x = -y;
+            y = t;
+        }
+        out[k] = x;
+        out[k + 1] = y;
+    }
+    double lx, ly, hx, hy;
+    bounds(out, lx, ly, hx, hy);
+    lx = std::floor(lx);
+    ly = std::floor(ly);
+    for (size_t k = 0; k < out.size(); k += 2) {
+        out[k] -= lx;
+        out[k + 1] -= ly;
+    }
+    return out;
+}
+
+// How many positions, fewest texels of smaller charts first, are tried exactly when a
+// chart has to push smaller ones out of their place.
+constexpr size_t kCrowdedCandidates = 64;
+
+// The charts of one atlas on its texel grid, being laid out again.
+struct Layout {
+    std::vector<Chart> charts;
+    std::vector<Image> placed;  // the texels each chart holds now
+    Grid grid;
+    int64_t gap;
+    // homeless charts, largest first (smaller ones pushed out of the way join it)
+    std::priority_queue<std::pair<double, int64_t>> homeless;
+    std::vector<bool> flip;  // homeless and still mirrored
+    bool crowd;  // may push smaller charts out of free-less places, and grow the atlas
+    bool failed = false;  // without ``crowd``: a chart found no free place
+
+    Layout(std::vector<Chart> charts_, int64_t w, int64_t h, int64_t gap_, bool crowd_)
+        : charts(std::move(charts_)), placed(charts.size()), grid(w, h), gap(gap_),
+          flip(charts.size(), false), crowd(crowd_) {}
+
+    void put(int64_t c) {
+        placed[c] = raster(charts[c].xy, 0);
+        grid.stamp(placed[c], 0, 0, (int32_t)c);
+    }
+    void evict(int32_t c) {
+        grid.stamp(placed[c], 0, 0, c, true);
+        homeless.push({charts[c].area, c});
+    }
+    void move(int64_t c, const std::vector<double> &xy, double dx, double dy) {
+        Chart &chart = charts[c];
+        for (size_t k = 0; k < xy.size(); ++k) chart.xy[k] = xy[k] + (k % 2 ? dy : dx);
+        put(c);
+    }
+    void write(const View<double> &corners) const {
+        for (const Chart &chart : charts)
+            for (size_t t = 0; t < chart.tris.size(); ++t)
+                std::copy(&chart.xy[6 * t], &chart.xy[6 * t + 6], corners.row(chart.tris[t]));
+    }
+    // Total area of the charts ``hit`` names, infinite if one is not smaller than c.
+    double cost(int64_t c, const std::vector<int32_t> &hit) const {
+        double total = 0;
+        for (int32_t o : hit) total += charts[o].area < charts[c].area ? charts[o].area : INFINITY;
+        return total;
+    }
+
+    // Flip mirrored chart c within its bounding box, about the middle that pushes out the
+    // least (never a chart as large as c); false if both would.
+    bool flip_in_place(int64_t c) {
+        int best_axis = -1;
+        double best_cost = INFINITY;
+        std::vector<int32_t> best_hit;
+        for (int axis = 0; axis < 2; ++axis) {
+            const std::vector<double> xy = flipped(charts[c].xy, axis, axis ? grid.h : grid.w);
+            if (!grid.inside(raster(xy, 0))) continue;
+            std::vector<int32_t> hit = grid.owners(raster(xy, gap), 0, 0);
+            const double total = cost(c, hit);
+            if (total < best_cost) {
+                best_cost = total;
+                best_axis = axis;
+                best_hit = hit;
+            }
+        }
+        if (best_axis < 0) return false;
+        for (int32_t o : best_hit) evict(o);
+        move(c, flipped(charts[c].xy, best_axis, best_axis ? grid.h : grid.w), 0, 0);
+        return true;
+    }
+
+    // A free position for any of the quarter turns of ``shape``: the nearest to where its
+    // bounding box's centre was, (cx, cy), with ``home``, else the lowest row, then
+    // column. False if there is none.
+    bool free_spot(const std::vector<double> &shape, bool home, double cx, double cy,
+                   std::vector<double> &best_xy, int64_t &bx, int64_t &by) const {
+        double best = INFINITY;
+        for (int q = 0; q < 4; ++q) {
+            std::vector<double> xy = turned(shape, q);
+            Image core = raster(xy, 0), halo = raster(xy, gap);
+            const double half_w = 0.5 * (double)core.w, half_h = 0.5 * (double)core.h;
+            for (int64_t y = 0; y + core.h <= grid.h; ++y) {
+                const double dy = (double)y + half_h - cy;
+                if (home ? dy * dy >= best : (double)y * (double)(grid.w + 1) >= best) {
+                    if (home && dy > 0) break;  // the rows above are further away still
+                    continue;
+                }
+                if (grid.longest_free[core.y0 + y + core.widest.row] <
+                    core.widest.b - core.widest.a)
+                    continue;  // the chart's widest span fits nowhere in that row
+                for (int64_t x = 0; x + core.w <= grid.w;) {
+                    const int64_t skip = grid.blocked(halo, x, y);
+                    if (skip) {
+                        x += skip;
+                        continue;
+                    }
+                    const double dx = (double)x + half_w - cx;
+                    const double score = home ? dx * dx + dy * dy
+                                              : (double)y * (double)(grid.w + 1) + (double)x;
+                    if (score < best) {
+                        best = score;
+                        bx = x;
+                        by = y;
+                        best_xy = xy;
+                    }
+                    if (!home || dx >= 0) break;  // further right is worse
+                    ++x;
+                }
+            }
+        }
+        return best < INFINITY;
+    }
+
+    // A position for chart c whose halo meets only smaller charts, of least total area:
+    // positions whose bounding box holds no texel of a chart as large as c, fewest texels
+    // of smaller ones first, tried exactly. False if there is none.
+    bool crowded_spot(int64_t c, const std::vector<double> &shape, std::vector<double> &best_xy,
+                      int64_t &bx, int64_t &by, std::vector<int32_t> &best_hit) const {
+        const int64_t w = grid.w, h = grid.h;
+        std::vector<int32_t> big((w + 1) * (h + 1), 0), small((w + 1) * (h + 1), 0);
+        for (int64_t y = 0; y < h; ++y)
+            for (int64_t x = 0; x < w; ++x) {
+                const int32_t o = grid.owner[y * w + x];
+                const int64_t at = (y + 1) * (w + 1) + x + 1;
+                const bool is_big = o >= 0 && charts[o].area >= charts[c].area;
+                const bool is_small = o >= 0 && !is_big;
+                big[at] = is_big + big[at - 1] + big[at - w - 1] - big[at - w - 2];
+                small[at] = is_small + small[at - 1] + small[at - w - 1] - small[at - w - 2];
+            }
+        auto box = [&](const std::vector<int32_t> &sums, int64_t x0, int64_t y0, int64_t x1,
+                       int64_t y1) {
+            x0 = std::max<int64_t>(0, x0), y0 = std::max<int64_t>(0, y0);
+            x1 = std::min(w, x1), y1 = std::min(h, y1);
+            return sums[y1 * (w + 1) + x1] - sums[y0 * (w + 1) + x1] - sums[y1 * (w + 1) + x0] +
+                   sums[y0 * (w + 1) + x0];
+        };
+        double best = INFINITY;
+        for (int q = 0; q < 4; ++q) {
+            std::vector<double> xy = turned(shape, q);
+            Image core = raster(xy, 0), halo = raster(xy, gap);
+            std::priority_queue<std::tuple<int32_t, int64_t, int64_t>> fewest;  // a max-heap
+            for (int64_t y = 0; y + core.h <= h; ++y)
+                for (int64_t x = 0; x + core.w <= w; ++x) {
+                    const int64_t x0 = halo.x0 + x, y0 = halo.y0 + y;
+                    if (box(big, x0, y0, x0 + halo.w, y0 + halo.h)) continue;
+                    fewest.push({box(small, x0, y0, x0 + halo.w, y0 + halo.h), x, y});
+                    if (fewest.size() > kCrowdedCandidates) fewest.pop();
+                }
+            for (; !fewest.empty(); fewest.pop()) {
+                const auto [count, x, y] = fewest.top();
+                std::vector<int32_t> hit = grid.owners(halo, x, y);
+                const double total = cost(c, hit);
+                if (total < best) {
+                    best = total;
+                    bx = x;
+                    by = y;
+                    best_xy = xy;
+                    best_hit = hit;
+                }
+            }
+        }
+        return best < INFINITY;
+    }
+
+    // Find chart c a place, as near as it can be to where it was (``home``) or else as
+    // low and far left as it can be: free space, else the place of smaller charts (pushed out in turn), else a
+    // strip added to the shorter side of the atlas.
+    void relocate(int64_t c, bool home) {
+        const std::vector<double> shape = flip[c] ? flipped(charts[c].xy, 0, grid.w) : charts[c].xy;
+        flip[c] = false;
+        double lx, ly, hx, hy;
+        bounds(shape, lx, ly, hx, hy);
+        const double cx = home ? 0.5 * (lx + hx) : 0.0, cy = home ? 0.5 * (ly + hy) : 0.0;
+        std::vector<double> xy;
+        int64_t x = 0, y = 0;
+        std::vector<int32_t> hit;
+        if (free_spot(shape, home, cx, cy, xy, x, y)) {
+            move(c, xy, (double)x, (double)y);
+            return;
+        }
+        if (!crowd) {
+            failed = true;
+            return;
+        }
+        if (crowded_spot(c, shape, xy, x, y, hit)) {
+            for (int32_t o : hit) evict(o);
+            move(c, xy, (double)x, (double)y);
+            return;
+        }
+        xy = turned(shape, 0);
+        Image core = raster(xy, 0);
+        if (grid.w <= grid.h) {
+            x = grid.w + gap;
+            grid.grow(x + core.w, std::max(grid.h, core.h));
+        } else {
+            y = grid.h + gap;
+            grid.grow(std::max(grid.w, core.w), y + core.h);
+        }
+        move(c, xy, (double)x, (double)y);
+    }
+    void relocate_homeless(bool home) {
+        while (!homeless.empty() && !failed) {
+            const int64_t c = homeless.top().second;
+            homeless.pop();
+            relocate(c, home);
+        }
+    }
+    int64_t size() const { return grid.w * grid.h; }
+};
+
+// The charts flipped within their bounding boxes where they stay clear of the others
+// (pushing smaller charts out of their way), the rest moved near where they were.
+Layout fix_in_place(const std::vector<Chart> &charts, const View<const bool> &mirrored,
+                    int64_t width, int64_t height, int64_t gap, bool crowd) {
+    Layout layout(charts, width, height, gap, crowd);
+    std::vector<std::pair<double, int64_t>> flips;
+    for (int64_t c = 0; c < (int64_t)charts.size(); ++c) {
+        if (charts[c].tris.empty()) continue;
+        if (mirrored[c]) flips.push_back({charts[c].area, c});
+        else layout.put(c);
+    }
+    std::sort(flips.begin(), flips.end(), std::greater<>());  // largest first
+    for (const auto &[area, c] : flips)
+        if (!layout.flip_in_place(c)) {
+            layout.flip[c] = true;
+            layout.homeless.push({area, c});
+        }
+    layout.relocate_homeless(true);
+    return layout;
+}
+
+// Every chart packed anew from the origin, largest first, mirrored ones flipped.
+Layout pack_anew(const std::vector<Chart> &charts, const View<const bool> &mirrored, int64_t width,
+                 int64_t height, int64_t gap) {
+    Layout layout(charts, width, height, gap, true);
+    for (int64_t c = 0; c < (int64_t)charts.size(); ++c) {
+        if (charts[c].tris.empty()) continue;
+        layout.flip[c] = mirrored[c];
+        layout.homeless.push({charts[c].area, c});
+    }
+    layout.relocate_homeless(false);
+    return layout;
+}
+
+// Serves atlas.atlas_charts: flips (and where it must, moves) the charts flagged in
+// ``mirrored`` of the (M, 3, 2) float64 ``corners``, given in texel units of a
+// width x height atlas, so that none is mirrored and no chart comes within ``gap``
+// texels of a chart it did not touch before. Chart c holds the triangles
+// order[starts[c]:starts[c + 1]]. Writes the moved corners in place and returns the
+// atlas size, larger than given only when the charts fitted no other way.
+std::pair<int64_t, int64_t> unmirror_charts(const Out &corners_, const In &order_,
+                                            const In &starts_, const In &mirrored_,
+                                            int64_t width, int64_t height, int64_t gap) {
+    auto corners = out<double>(corners_, "corners", 3, 6);
+    auto order = in<int64_t>(order_, "order", 1);
+    auto starts = in<int64_t>(starts_, "starts", 1);
+    auto mirrored = in<bool>(mirrored_, "mirrored", 1);
+    const int64_t n_charts = mirrored.rows;
+    if (starts.rows != n_charts + 1)
+        throw nb::type_error("unmirror_charts: starts must have one entry per chart and one more");
+    for (int64_t c = 0; c < n_charts; ++c)
+        if (starts[c] < 0 || starts[c] > starts[c + 1] || starts[c + 1] > order.rows)
+            throw nb::type_error("unmirror_charts: starts must rise within order");
+    for (int64_t i = 0; i < order.rows; ++i)
+        if ((uint64_t)order[i] >= (uint64_t)corners.rows)
+            throw nb::type_error("unmirror_charts: order names a triangle that does not exist");
+    if (width <= 0 || height <= 0 || gap < 0)
+        throw nb::type_error("unmirror_charts: width and height must be positive, gap not negative");
+    nb::gil_scoped_release release;
+    std::vector<Chart> charts(n_charts);
+    for (int64_t c = 0; c < n_charts; ++c)
+        for (int64_t p = starts[c]; p < starts[c + 1]; ++p) {
+            const double *t = corners.row(order[p]);
+            charts[c].tris.push_back(order[p]);
+            charts[c].xy.insert(charts[c].xy.end(), t, t + 6);
+            charts[c].area += std::fabs(orient(t[0], t[1], t[2], t[3], t[4], t[5]));
+        }
+    // xatlas's packing with the mirrored charts flipped, where the charts that cannot be
+    // flipped in place find free room; else every chart packed anew; where that needs a
+    // larger atlas, the in-place flips again with crowding allowed, and the smaller wins
+    Layout layout = fix_in_place(charts, mirrored, width, height, gap, false);
+    if (layout.failed) {
+        layout = pack_anew(charts, mirrored, width, height, gap);
+        if (layout.size() > width * height) {
+            Layout crowded = fix_in_place(charts, mirrored, width, height, gap, true);
+            if (crowded.size() < layout.size()) layout = std::move(crowded);
+        }
+    }
+    layout.write(corners);
+    return {layout.grid.w, layout.grid.h};
+}
+
+}  // namespace
+
+void bind_atlas(nb::module_ &m) {
+    m.def("unmirror_charts", &unmirror_charts, "corners"_a, "order"_a, "starts"_a, "mirrored"_a,
+          "width"_a, "height"_a, "gap"_a);
+}
+
+}  // namespace pvtexmap
