@@ -13,18 +13,19 @@ from __future__ import annotations
 
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
+from vtkmodules.vtkCommonCore import reference, vtkIdList, vtkPoints
 from vtkmodules.vtkCommonDataModel import (
     vtkCellArray,
     vtkDataSet,
     vtkDataSetAttributes,
     vtkPolyData,
+    vtkStaticCellLocator,
 )
 from vtkmodules.vtkFiltersCore import vtkTriangleFilter
 
 from . import _kernels
 from .names import NO_TCOORDS, ORIGINAL_IDS
-from .seams import extend_rows
+from .seams import blend_rows, extend_rows
 
 _CELL_IDS = "__pvtexmap_cell_ids"
 _ROLES = {"tcoords": vtkDataSetAttributes.TCOORDS, "normals": vtkDataSetAttributes.NORMALS,
@@ -52,6 +53,16 @@ def _to_vtk(array, name):
     return vtk_array
 
 
+def _take_rows(arr, np_arr, rows, n_keep):
+    """``arr``'s first ``n_keep`` rows, then ``rows`` (``np_arr``: its numpy view, or None)."""
+    if np_arr is not None and np_arr.shape[0] == n_keep:
+        return _to_vtk(extend_rows(np_arr, rows), arr.GetName())
+    if np_arr is not None:
+        return _to_vtk(np.concatenate([np_arr[:n_keep], np_arr[rows]]), arr.GetName())
+    # strings and other non-numeric arrays
+    return _copy_tuples(arr, np.concatenate([np.arange(n_keep), rows]))
+
+
 def _cells(triangles):
     """A vtkCellArray of triangles sharing the (int32 or int64) connectivity."""
     triangles = np.asarray(triangles)
@@ -64,27 +75,41 @@ def _cells(triangles):
     return cells
 
 
-def _take(attributes, rows, n_keep):
-    """New attributes: the first ``n_keep`` rows as they are, then ``rows``."""
+def _copy_tuples(arr, ids):
+    """A new array of ``arr``'s tuples ``ids``, by VTK's own copy (any array type)."""
+    new = arr.NewInstance()
+    new.SetName(arr.GetName())
+    new.SetNumberOfComponents(arr.GetNumberOfComponents())
+    src = vtkIdList()
+    dst = vtkIdList()
+    for j, k in enumerate(np.asarray(ids).tolist()):
+        src.InsertNextId(k)
+        dst.InsertNextId(j)
+    new.InsertTuples(dst, src, arr)
+    return new
+
+
+def _take(attributes, rows, n_keep, weights=None):
+    """New attributes: the first ``n_keep`` rows as they are, then ``rows``.
+
+    With ``weights`` (R, K) and ``rows`` (R, K), row ``j`` is instead
+    ``sum_k weights[j, k] * value[rows[j, k]]`` for float arrays, and the row of
+    the largest weight for the others (ids, labels, strings).
+    """
     out = vtkDataSetAttributes.SafeDownCast(attributes.NewInstance())
+    nearest = None
+    if weights is not None:
+        nearest = rows[np.arange(rows.shape[0]), np.argmax(weights, axis=1)]
     for i in range(attributes.GetNumberOfArrays()):
         arr = attributes.GetAbstractArray(i)
         np_arr = vtk_to_numpy(arr) if arr.IsNumeric() else None
-        if np_arr is not None and np_arr.shape[0] == n_keep:
-            new = _to_vtk(extend_rows(np_arr, rows), arr.GetName())
-        elif np_arr is not None:
-            new = _to_vtk(np.concatenate([np_arr[:n_keep], np_arr[rows]]), arr.GetName())
-        else:  # strings and other non-numeric arrays: VTK's own tuple copy
-            new = arr.NewInstance()
-            new.SetName(arr.GetName())
-            new.SetNumberOfComponents(arr.GetNumberOfComponents())
-            ids = np.concatenate([np.arange(n_keep), rows])
-            src = vtkIdList()
-            dst = vtkIdList()
-            for j, k in enumerate(ids.tolist()):
-                src.InsertNextId(k)
-                dst.InsertNextId(j)
-            new.InsertTuples(dst, src, arr)
+        if weights is not None and np_arr is not None and np_arr.dtype.kind == "f":
+            new = _to_vtk(np.concatenate([np_arr[:n_keep], blend_rows(np_arr, rows, weights)]),
+                          arr.GetName())
+        elif weights is not None:
+            new = _take_rows(arr, np_arr, nearest, n_keep)
+        else:
+            new = _take_rows(arr, np_arr, rows, n_keep)
         out.AddArray(new)
     for role in range(vtkDataSetAttributes.NUM_ATTRIBUTES):
         active = attributes.GetAbstractAttribute(role)
@@ -205,12 +230,18 @@ class Surface:
             )
         return tcoords[:, :2]
 
+    def active_name(self, role):
+        """The name of the active ``"tcoords"`` or ``"normals"`` array, or None."""
+        pd = self.mesh.GetPointData()
+        arr = {"tcoords": pd.GetTCoords, "normals": pd.GetNormals}[role]()
+        return None if arr is None else arr.GetName()
+
     def named_array(self, name):
         """The numeric point array called ``name``, or None."""
         arr = self.mesh.GetPointData().GetArray(name)
         return None if arr is None else vtk_to_numpy(arr)
 
-    def output(self, *, triangles=None, source=None, arrays=()):
+    def output(self, *, triangles=None, source=None, arrays=(), cell_arrays=()):
         """Build the new PolyData.
 
         Parameters
@@ -224,6 +255,10 @@ class Surface:
             New point arrays; role is None, ``"tcoords"``, ``"normals"``,
             ``"tangents"`` or ``"scalars"`` (the array becomes the active one
             of that role).
+        cell_arrays : iterable of (name, (M, ...) array, fill)
+            New cell arrays, one row per triangle (of :attr:`triangles`, in
+            their order); the verts and lines, which come first among the
+            cells, get ``fill``.
 
         Returns
         -------
@@ -259,6 +294,16 @@ class Surface:
                 ids[self.n_points :] = source
                 out.GetPointData().AddArray(_to_vtk(ids, ORIGINAL_IDS))
         out.GetFieldData().ShallowCopy(mesh.GetFieldData())
+        self._add_arrays(out, arrays)
+        cd = out.GetCellData()
+        for name, values, fill in cell_arrays:
+            values = np.asarray(values)
+            head = np.full((self._n_other,) + values.shape[1:], fill, values.dtype)
+            cd.AddArray(_to_vtk(np.concatenate([head, values]), name))
+        return out
+
+    @staticmethod
+    def _add_arrays(out, arrays):
         pd = out.GetPointData()
         for name, values, role in arrays:
             # added, then made active: SetTCoords and the like would remove the array
@@ -266,4 +311,72 @@ class Surface:
             pd.AddArray(_to_vtk(values, name))
             if role is not None:
                 pd.SetActiveAttribute(name, _ROLES[role])
+
+    def cell_of_triangle(self, rows):
+        """The input cell each of the triangles ``rows`` comes from (verts and lines count)."""
+        rows = np.asarray(rows, np.int64)
+        return rows + self._n_other if self._cell_rows is None else self._cell_rows[rows]
+
+    def closest_triangles(self, query):
+        """The triangle of the surface nearest to each query point, and the nearest point on it.
+
+        Parameters
+        ----------
+        query : (Q, 3) float array
+
+        Returns
+        -------
+        rows : (Q,) int64
+            Rows of :attr:`triangles`.
+        closest : (Q, 3) float64
+        """
+        faces = vtkPolyData()
+        faces.SetPoints(self.mesh.GetPoints())
+        faces.SetPolys(_cells(self.triangles))
+        locator = vtkStaticCellLocator()
+        locator.SetDataSet(faces)
+        locator.BuildLocator()
+        query = np.asarray(query, np.float64)
+        rows = np.empty(query.shape[0], np.int64)
+        closest = np.empty((query.shape[0], 3))
+        point, cell, sub, dist2 = [0.0, 0.0, 0.0], reference(0), reference(0), reference(0.0)
+        for i, x in enumerate(query.tolist()):
+            locator.FindClosestPoint(x, point, cell, sub, dist2)
+            rows[i] = cell.get()
+            closest[i] = point
+        return rows, closest
+
+    def resampled(self, *, points, triangles, rows, weights, cell_rows, arrays=()):
+        """A new PolyData on new points whose data come from the input's.
+
+        Parameters
+        ----------
+        points : (P, 3) float array
+            The new points.
+        triangles : (F, 3) int array
+            The new triangles (the only cells: verts and lines, whose points
+            may be gone, are left out).
+        rows, weights : (P, K) int and float arrays
+            Point ``i`` takes ``sum_k weights[i, k] * value[rows[i, k]]`` of
+            every float point array of the input, and the value at the row of
+            the largest weight of the others.
+        cell_rows : (F,) int array
+            The input cell each new triangle takes its cell data from.
+        arrays : iterable of (name, (P, ...) array, role)
+            Point arrays to add or replace, as in :meth:`output`.
+
+        Returns
+        -------
+        vtkPolyData
+        """
+        out = vtkPolyData()
+        vtk_points = vtkPoints()
+        vtk_points.SetData(_to_vtk(np.asarray(points), "Points"))
+        out.SetPoints(vtk_points)
+        out.SetPolys(_cells(triangles))
+        out.GetPointData().ShallowCopy(_take(self.mesh.GetPointData(), np.asarray(rows), 0,
+                                             np.asarray(weights, np.float64)))
+        out.GetCellData().ShallowCopy(_take(self.mesh.GetCellData(), np.asarray(cell_rows), 0))
+        out.GetFieldData().ShallowCopy(self.mesh.GetFieldData())
+        self._add_arrays(out, arrays)
         return out

@@ -21,11 +21,12 @@ from . import uv as _uv
 from ._checks import as_flag, as_name
 from .imagedata import read_image
 from .meshdata import Surface
-from .names import (BITANGENTS, GEOMETRIC_NORMALS, HANDEDNESS, NORMALS, TANGENTS, TCOORDS,
+from .names import (ANGLE_DISTORTION, AREA_DISTORTION, BITANGENTS, CHART_IDS, GEOMETRIC_NORMALS,
+                    HANDEDNESS, MIRRORED, NORMALS, ORIGINAL_IDS, TANGENTS, TCOORDS, TEXEL_DENSITY,
                     TEXTURE_COLORS)
 from .normalmap import perturb_normals, sample_normal_map
 from .sampling import sample_texture, to_image_dtype
-from .seams import extend_rows, split_points, split_seams
+from .seams import blend_rows, extend_rows, split_points, split_seams
 from .tangents import TangentFrames, smooth_normals, split_quads, tangent_frames
 
 
@@ -39,20 +40,20 @@ def _tcoords(uv, name):
     return as_name(name, "name"), np.asarray(uv, np.float32), "tcoords"
 
 
-def _tcoords_output(surface, split, name):
+def _tcoords_output(surface, split, name, cell_arrays=()):
     """Output with the split applied and its values as active tcoords."""
     return surface.output(triangles=split.triangles, source=split.source,
-                          arrays=[_tcoords(split.values, name)])
+                          arrays=[_tcoords(split.values, name)], cell_arrays=cell_arrays)
 
 
-def _corner_tcoords_output(surface, corner_uv, name, progress):
+def _corner_tcoords_output(surface, corner_uv, name, progress, cell_arrays=()):
     """Output with per-corner (M, 3, 2) texture coordinates, points split at seams."""
     _report(progress, 0.6, "splitting seams")
     split = split_seams(
         surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
     )
     _report(progress, 0.8, "writing")
-    return _tcoords_output(surface, split, name)
+    return _tcoords_output(surface, split, name, cell_arrays)
 
 
 def planar(mesh, *, origin=None, point_u=None, point_v=None, name=TCOORDS, progress=None):
@@ -113,15 +114,142 @@ def cube(mesh, *, layout="cross", center=None, size=None, name=TCOORDS, progress
     return _corner_tcoords_output(surface, corner_uv, name, progress)
 
 
-def atlas(mesh, *, name=TCOORDS, progress=None, **options):
-    """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_uv`), written as the
-    active texture coordinates ``name``."""
-    from .atlas import atlas_uv
+def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **options):
+    """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_charts`), written as the
+    active texture coordinates ``name``, with the chart of every triangle as the cell
+    array ``"Chart Ids"`` (int32; -1 on verts and lines). No chart is mirrored unless
+    ``unmirror=False``; ``repair`` cuts non-manifold edges and vertices apart for xatlas
+    (the output keeps every cell)."""
+    from .atlas import atlas_charts
 
     surface = Surface(mesh)
     _report(progress, 0.1, "computing charts")
-    corner_uv = atlas_uv(surface.points, surface.triangles, **options)
-    return _corner_tcoords_output(surface, corner_uv, name, progress)
+    result = atlas_charts(surface.points, surface.triangles, repair=repair, unmirror=unmirror,
+                          **options)
+    return _corner_tcoords_output(surface, result.uv, name, progress,
+                                  cell_arrays=[(CHART_IDS, result.charts, -1)])
+
+
+def flatten(mesh, *, method="lscm", name=TCOORDS, progress=None):
+    """One chart for a disc-like surface by PyMeshLab (see :func:`pvtexmap.flatten_uv`):
+    no seam, so no point is split; written as the active texture coordinates ``name``."""
+    from .meshlab import flatten_uv
+
+    surface = Surface(mesh)
+    _report(progress, 0.1, "flattening")
+    uv = flatten_uv(surface.points, surface.triangles, method=method)
+    _report(progress, 0.9, "writing")
+    return surface.output(arrays=[_tcoords(uv, name)])
+
+
+def distortion(mesh, *, size=None, progress=None):
+    """The UV layout judged per triangle (see :func:`pvtexmap.uv_distortion`), written as
+    cell arrays: ``"UV Angle Distortion"`` and ``"UV Area Distortion"`` (float32),
+    ``"UV Mirrored"`` (uint8, 1 where mirrored) and, with ``size=(W, H)``,
+    ``"Texel Density"`` (float32, texels per unit length). Verts and lines get 1, 1, 0
+    and 0. Polygons are triangulated (one row per triangle)."""
+    from .quality import uv_distortion
+
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    _report(progress, 0.1, "measuring")
+    d = uv_distortion(surface.points, surface.triangles, uv, size=size)
+    cell_arrays = [(ANGLE_DISTORTION, d.angle.astype(np.float32), 1),
+                   (AREA_DISTORTION, d.area.astype(np.float32), 1),
+                   (MIRRORED, d.mirrored.astype(np.uint8), 0)]
+    if d.texel_density is not None:
+        cell_arrays.append((TEXEL_DENSITY, d.texel_density.astype(np.float32), 0))
+    _report(progress, 0.9, "writing")
+    return surface.output(cell_arrays=cell_arrays)
+
+
+def _barycentric(corners, points):
+    """(Q, 3) barycentric weights of points on their (Q, 3, 3) triangles (clipped to it)."""
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    v0, v1, v2 = b - a, c - a, points - a
+    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
+    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
+    denom = d00 * d11 - d01 * d01
+    safe = np.where(denom > 0, denom, 1.0)
+    w1 = np.where(denom > 0, (d11 * d20 - d01 * d21) / safe, 0.0)
+    w2 = np.where(denom > 0, (d00 * d21 - d01 * d20) / safe, 0.0)
+    weights = np.clip(np.column_stack([1.0 - w1 - w2, w1, w2]), 0.0, None)
+    return weights / weights.sum(axis=1, keepdims=True)
+
+
+def _unmoved(surface, uv, points, point_uv):
+    """For each new point, the input point it is (same position; of the copies split at a
+    seam the one nearest in texture space), or -1 where it moved."""
+    n = surface.n_points
+    _, group = np.unique(np.concatenate([surface.points.astype(np.float64), points]), axis=0,
+                         return_inverse=True)
+    group = group.reshape(-1)
+    order = np.argsort(group[:n], kind="stable")
+    lo = np.searchsorted(group[:n][order], group[n:], side="left")
+    hi = np.searchsorted(group[:n][order], group[n:], side="right")
+    best = np.full(points.shape[0], -1, np.int64)
+    best_distance = np.full(points.shape[0], np.inf)
+    for k in range(int((hi - lo).max(initial=0))):
+        has = lo + k < hi
+        candidate = order[np.minimum(lo + k, n - 1)]
+        distance = ((uv[candidate] - point_uv) ** 2).sum(axis=1)
+        better = has & (distance < best_distance)
+        best[better], best_distance[better] = candidate[better], distance[better]
+    return best
+
+
+def decimate(mesh, *, target_reduction, quality_threshold=0.3, texture_weight=1.0,
+             preserve_boundary=False, boundary_weight=1.0, optimal_placement=True,
+             preserve_normal=False, planar_quadric=False, progress=None):
+    """Texture-aware decimation by PyMeshLab (see :func:`pvtexmap.decimate_textured`).
+
+    The texture coordinates and their seams are kept (points split again at the
+    seams). A point that did not move keeps its input point's data and id in
+    ``vtkOriginalPointIds``; a point the collapse moved gets its data interpolated
+    at the nearest place on the input surface (barycentric weights; integer and
+    string arrays take the nearest corner's) and -1 as its id. The active normals
+    are renormalized; tangents are not recomputed. Each triangle takes the cell
+    data of the input cell it is what remains of. Verts and lines are left out.
+    """
+    from .meshlab import decimate_textured
+
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    _report(progress, 0.1, "decimating")
+    result = decimate_textured(
+        surface.points, surface.triangles, uv, target_reduction,
+        quality_threshold=quality_threshold, texture_weight=texture_weight,
+        preserve_boundary=preserve_boundary, boundary_weight=boundary_weight,
+        optimal_placement=optimal_placement, preserve_normal=preserve_normal,
+        planar_quadric=planar_quadric)
+    _report(progress, 0.7, "splitting seams")
+    split = split_seams(result.triangles, result.uv)
+    points = extend_rows(result.points, split.source)
+    _report(progress, 0.8, "carrying point data")
+    same = _unmoved(surface, uv, points, split.values)
+    rows = np.repeat(np.maximum(same, 0)[:, None], 3, axis=1)
+    weights = np.zeros(rows.shape)
+    weights[:, 0] = 1.0
+    moved = np.flatnonzero(same < 0)
+    if moved.size:
+        nearest, closest = surface.closest_triangles(points[moved])
+        rows[moved] = surface.triangles[nearest]
+        weights[moved] = _barycentric(surface.points[surface.triangles[nearest]].astype(np.float64),
+                                      closest)
+    input_ids = surface.named_array(ORIGINAL_IDS)
+    ids = np.where(same < 0, -1, same if input_ids is None else input_ids[np.maximum(same, 0)])
+    arrays = [(surface.active_name("tcoords"), split.values.astype(np.float32), "tcoords"),
+              (ORIGINAL_IDS, ids.astype(np.int64), None)]
+    normals = surface.point_array("normals")
+    if normals is not None:
+        mixed = blend_rows(normals.astype(np.float64), rows, weights)
+        length = np.linalg.norm(mixed, axis=1, keepdims=True)
+        mixed = np.divide(mixed, length, out=np.zeros_like(mixed), where=length > 0)
+        arrays.append((surface.active_name("normals"), mixed.astype(normals.dtype), "normals"))
+    _report(progress, 0.9, "writing")
+    return surface.resampled(points=points, triangles=split.triangles, rows=rows,
+                             weights=weights, cell_rows=surface.cell_of_triangle(result.source),
+                             arrays=arrays)
 
 
 def sample(mesh, *, texture, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
