@@ -34,12 +34,15 @@ from ..names import TCOORDS, TEXTURE_COLORS
 __all__ = [
     "ComputeTangents",
     "ApplyNormalMap",
+    "DecimateTextured",
+    "Flatten",
     "SampleTexture",
     "TextureMapToAtlas",
     "TextureMapToCube",
     "TextureMapToCylinder",
     "TextureMapToPlane",
     "TextureMapToSphere",
+    "TextureQuality",
 ]
 
 
@@ -118,7 +121,7 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
                 mesh, progress=lambda fraction, stage: self.UpdateProgress(fraction),
                 **self._kwargs(),
             )
-        except (ValueError, TypeError) as error:
+        except (ValueError, TypeError, ImportError) as error:
             message = f"{type(self).__name__}: {error}"
             vtkOutputWindow.GetInstance().DisplayErrorText(message)
             self.InvokeEvent(vtkCommand.ErrorEvent, message)
@@ -174,16 +177,19 @@ class TextureMapToCube(PolyDataFilter):
 
 
 class TextureMapToAtlas(PolyDataFilter):
-    """Automatic xatlas UV atlas (see ``mesh.texmap.atlas``).
+    """Automatic xatlas UV atlas, no chart mirrored (see ``mesh.texmap.atlas``).
 
-    Options: ``Options``, a dict of xatlas chart and pack options, ``Name``.
+    Options: ``Options``, a dict of xatlas chart and pack options, ``Repair``
+    (cut non-manifold edges and vertices apart first), ``Unmirror`` (default
+    on), ``Name``. The output has the cell array ``"Chart Ids"``.
     """
 
     _operation = staticmethod(ops.atlas)
-    _options = {"options": None, "name": TCOORDS}
+    _options = {"options": None, "repair": False, "unmirror": True, "name": TCOORDS}
 
     def _kwargs(self):
-        return dict(self._values["options"] or {}, name=self._values["name"])
+        values = dict(self._values)
+        return dict(values.pop("options") or {}, **values)
 
 
 class ComputeTangents(PolyDataFilter):
@@ -248,3 +254,58 @@ class ApplyNormalMap(PolyDataFilter):
     _operation = staticmethod(ops.apply_normal_map)
     _options = {"texture": None, "strength": 1.0, "convention": "opengl",
                 "method": "bilinear", "wrap": "repeat"}
+
+
+class Flatten(PolyDataFilter):
+    """One chart for a disc-like surface, by PyMeshLab (see ``mesh.texmap.flatten``).
+
+    Options: ``Method`` ("lscm" or "harmonic"), ``Name``. Needs PyMeshLab
+    (``pip install 'pvtexmap[meshlab]'``); a closed mesh, or one with holes,
+    is reported as an error that points to ``TextureMapToAtlas``.
+    """
+
+    _operation = staticmethod(ops.flatten)
+    _options = {"method": "lscm", "name": TCOORDS}
+
+
+class TextureQuality(PolyDataFilter):
+    """The UV layout's distortion per cell (see ``mesh.texmap.distortion``).
+
+    Adds the cell arrays ``"UV Angle Distortion"``, ``"UV Area Distortion"``,
+    ``"UV Mirrored"`` and, with ``Size`` (texture width and height),
+    ``"Texel Density"``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import TextureQuality
+    >>> alg = TextureQuality()
+    >>> alg.SetInputData(pv.Plane().triangulate().texmap.planar())
+    >>> alg.SetSize(256, 256)
+    >>> alg.Update()
+    True
+    >>> out = alg.GetOutput().GetCellData()
+    >>> [round(v, 4) for v in out.GetArray("UV Angle Distortion").GetRange()]
+    [1.0, 1.0]
+    >>> [round(v, 2) for v in out.GetArray("Texel Density").GetRange()]
+    [256.0, 256.0]
+    """
+
+    _operation = staticmethod(ops.distortion)
+    _options = {"size": None}
+
+
+class DecimateTextured(PolyDataFilter):
+    """Decimation that keeps texture coordinates and seams, by PyMeshLab (see
+    ``mesh.texmap.decimate``).
+
+    Options: ``TargetReduction`` (share of triangles to remove, default 0.9),
+    ``QualityThreshold``, ``TextureWeight``, ``PreserveBoundary``,
+    ``BoundaryWeight``, ``OptimalPlacement``, ``PreserveNormal``,
+    ``PlanarQuadric``. Needs PyMeshLab (``pip install 'pvtexmap[meshlab]'``).
+    """
+
+    _operation = staticmethod(ops.decimate)
+    _options = {"target_reduction": 0.9, "quality_threshold": 0.3, "texture_weight": 1.0,
+                "preserve_boundary": False, "boundary_weight": 1.0, "optimal_placement": True,
+                "preserve_normal": False, "planar_quadric": False}

@@ -14,6 +14,8 @@ import pyvista as pv
 from . import ops
 from ._progress import ProgressBar
 from .names import TCOORDS, TEXTURE_COLORS
+from .quality import uv_quality
+from .meshdata import Surface
 
 
 def _blocks(multiblock):
@@ -263,11 +265,22 @@ class TexmapAccessor:
         return _run(ops.cube, self._mesh, progress_bar,
                     layout=layout, center=center, size=size, name=name)
 
-    def atlas(self, *, name=TCOORDS, progress_bar=False, **options):
-        """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1].
+    def atlas(self, *, repair=False, unmirror=True, name=TCOORDS, progress_bar=False,
+              **options):
+        """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1], none mirrored.
+
+        xatlas's packer mirrors the charts it "rotates" (it swaps u and v); each
+        such chart is flipped back within its own bounding box, so the packing
+        and the coverage stay xatlas's (see :mod:`pvtexmap.atlas`).
 
         Parameters
         ----------
+        repair : bool, default: False
+            Cut the mesh apart at non-manifold edges and vertices before
+            unwrapping, so xatlas sees a manifold surface (every cell is kept;
+            points split where the charts part).
+        unmirror : bool, default: True
+            Flip the charts xatlas mirrored; ``False`` keeps its layout as is.
         name : str, default: "Texture Coordinates"
             Name of the texture-coordinate array (it becomes the active one).
         progress_bar : bool, default: False
@@ -275,12 +288,13 @@ class TexmapAccessor:
         **options
             xatlas chart and pack options by name (``max_chart_area``,
             ``max_cost``, ``padding``, ``resolution``, ...); see
-            :func:`pvtexmap.atlas_uv`.
+            :func:`pvtexmap.atlas_charts`.
 
         Returns
         -------
         pyvista.PolyData
-            A copy with active ``"Texture Coordinates"``, split at chart seams.
+            A copy with active ``"Texture Coordinates"``, split at chart seams,
+            and the chart of every triangle as the cell array ``"Chart Ids"``.
 
         Examples
         --------
@@ -288,8 +302,11 @@ class TexmapAccessor:
         >>> mesh = pv.Sphere(theta_resolution=12, phi_resolution=12).texmap.atlas()
         >>> bool(mesh.active_texture_coordinates.max() <= 1.0)
         True
+        >>> int(mesh.texmap.distortion()["UV Mirrored"].sum()), int(mesh["Chart Ids"].max()) > 0
+        (0, True)
         """
-        return _run(ops.atlas, self._mesh, progress_bar, name=name, **options)
+        return _run(ops.atlas, self._mesh, progress_bar, repair=repair, unmirror=unmirror,
+                    name=name, **options)
 
     def tangents(self, *, split=True, progress_bar=False):
         """Tangent frames from the texture coordinates, in agreement with MikkTSpace.
@@ -497,3 +514,158 @@ class TexmapAccessor:
         """
         return _run(ops.apply_normal_map, self._mesh, progress_bar, texture=texture,
                     strength=strength, convention=convention, method=method, wrap=wrap)
+
+    def flatten(self, *, method="lscm", name=TCOORDS, progress_bar=False):
+        """Flatten a disc-like surface into one chart: no seams, aspect kept, never mirrored.
+
+        For a surface with one boundary loop (terrain, a scanned patch, a
+        hemisphere): PyMeshLab's least squares conformal map (``"lscm"``,
+        angles kept as well as a free boundary allows) or harmonic map
+        (``"harmonic"``, boundary on a circle), scaled uniformly into
+        [0, 1]^2 and turned to follow :meth:`planar`'s axes. A closed mesh,
+        one with holes or several pieces gets a ValueError that says so and
+        points to :meth:`atlas`. Needs PyMeshLab:
+        ``pip install 'pvtexmap[meshlab]'``. See :func:`pvtexmap.flatten_uv`.
+
+        Parameters
+        ----------
+        method : {"lscm", "harmonic"}, default: "lscm"
+            The flattening.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active ``"Texture Coordinates"`` (no point is split).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> hills = pv.ParametricRandomHills().clean()
+        >>> flat = hills.texmap.flatten()  # doctest: +SKIP
+        >>> q = flat.texmap.uv_quality()  # doctest: +SKIP
+        >>> q.mirrored, q.overlapping, q.angle_p95 < 1.1  # doctest: +SKIP
+        (0, 0, True)
+        """
+        return _run(ops.flatten, self._mesh, progress_bar, method=method, name=name)
+
+    def distortion(self, *, size=None, progress_bar=False):
+        """How the texture is stretched on every triangle, as cell arrays to colour by.
+
+        ``"UV Angle Distortion"``: ratio of the singular values of the map from
+        the surface to texture space (1 = conformal, angles kept);
+        ``"UV Area Distortion"``: area stretch relative to the mesh's mean UV
+        scale (1 = uniform); ``"UV Mirrored"``: 1 where the map reverses
+        orientation; with ``size``, ``"Texel Density"``: texels per unit
+        length. See :mod:`pvtexmap.quality`; :meth:`uv_quality` sums them up.
+
+        Parameters
+        ----------
+        size : (int, int), optional
+            Texture width and height in texels, for ``"Texel Density"``.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with the cell arrays (polygons triangulated).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> sphere = pv.Sphere(theta_resolution=60, phi_resolution=60, direction=(0, 1, 0))
+        >>> judged = sphere.texmap.spherical().texmap.distortion(size=(1024, 512))
+        >>> equator = abs(judged.cell_centers().points[:, 1]) < 0.02
+        >>> round(float(judged["UV Angle Distortion"][equator].mean()), 2)  # 2 on the equator
+        2.0
+        >>> judged.plot(scalars="UV Angle Distortion", clim=[1, 3])  # doctest: +SKIP
+        """
+        return _run(ops.distortion, self._mesh, progress_bar, size=size)
+
+    def uv_quality(self, *, size=None):
+        """The UV layout judged in numbers: distortion, mirrored and overlapping triangles,
+        coverage of the unit square (see :func:`pvtexmap.uv_quality`; print it for a
+        summary). A MultiBlock gives a list, one per dataset.
+
+        Parameters
+        ----------
+        size : (int, int), optional
+            Texture width and height: adds the texel density and measures the
+            coverage on the texture's texels.
+
+        Returns
+        -------
+        pvtexmap.quality.UVQuality
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> q = pv.Sphere().texmap.atlas().texmap.uv_quality()
+        >>> q.mirrored, q.overlapping
+        (0, 0)
+        """
+        if isinstance(self._mesh, pv.MultiBlock):
+            return [block.texmap.uv_quality(size=size) for _, _, block in _blocks(self._mesh)
+                    if block is not None]
+        surface = Surface(self._mesh)
+        return uv_quality(surface.points, surface.triangles, surface.texture_coordinates(),
+                          size=size)
+
+    def decimate(self, target_reduction, *, quality_threshold=0.3, texture_weight=1.0,
+                 preserve_boundary=False, boundary_weight=1.0, optimal_placement=True,
+                 preserve_normal=False, planar_quadric=False, progress_bar=False):
+        """Decimate and keep the texture: PyMeshLab's texture-aware quadric edge collapse.
+
+        Texture coordinates and their seams survive (``pyvista``'s
+        ``decimate`` loses them). Points that did not move keep their point
+        data and their id in ``vtkOriginalPointIds``; moved points get their
+        data interpolated on the input surface and -1 as id. Needs PyMeshLab:
+        ``pip install 'pvtexmap[meshlab]'``; a mesh with edges shared by three
+        or more triangles gets a ValueError (PyMeshLab runs in a process of
+        its own, so even a crash in it leaves yours running). See
+        :func:`pvtexmap.ops.decimate` and :func:`pvtexmap.decimate_textured`.
+
+        Parameters
+        ----------
+        target_reduction : float
+            Share of the triangles to remove, in [0, 1) (0.9 keeps a tenth).
+        quality_threshold : float, default: 0.3
+            Penalty on collapses that make thin triangles (0..1).
+        texture_weight : float, default: 1.0
+            Weight of the texture-coordinate error against the geometric one.
+        preserve_boundary : bool, default: False
+            Keep boundary edges in place.
+        boundary_weight : float, default: 1.0
+            How strongly the boundary is kept.
+        optimal_placement : bool, default: True
+            Move points where the error is least; ``False`` keeps every
+            remaining point an unmoved input point (all data copied exactly).
+        preserve_normal : bool, default: False
+            Refuse collapses that flip a face.
+        planar_quadric : bool, default: False
+            Keep flat regions well shaped.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            The decimated copy with its active texture coordinates.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> mapped = pv.Sphere(theta_resolution=60, phi_resolution=60).texmap.atlas()
+        >>> small = mapped.texmap.decimate(0.9)  # doctest: +SKIP
+        >>> small.n_cells < mapped.n_cells / 9, small.active_texture_coordinates is not None  # doctest: +SKIP
+        (True, True)
+        """
+        return _run(ops.decimate, self._mesh, progress_bar, target_reduction=target_reduction,
+                    quality_threshold=quality_threshold, texture_weight=texture_weight,
+                    preserve_boundary=preserve_boundary, boundary_weight=boundary_weight,
+                    optimal_placement=optimal_placement, preserve_normal=preserve_normal,
+                    planar_quadric=planar_quadric)

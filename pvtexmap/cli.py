@@ -1,9 +1,9 @@
 """The ``pvtexmap`` command line (cyclopts).
 
-``pvtexmap map {planar,spherical,cylindrical,cube,atlas} IN OUT`` maps any mesh
-file PyVista reads and writes; ``pvtexmap tangents``, ``sample`` and
-``normalmap`` work on mapped meshes; ``pvtexmap demo`` renders the built-in
-demo. Every command shows a progress bar on stderr (``--quiet`` hides it).
+``pvtexmap map {planar,spherical,cylindrical,cube,atlas,flatten} IN OUT`` maps
+any mesh file PyVista reads and writes; ``pvtexmap tangents``, ``sample``,
+``normalmap``, ``quality`` and ``decimate`` work on mapped meshes; ``pvtexmap
+demo`` renders the built-in demo. Every command shows a progress bar on stderr (``--quiet`` hides it).
 Errors print one line of advice, in command-line terms, and exit with
 status 2.
 """
@@ -18,7 +18,8 @@ from typing import Annotated, Literal
 from cyclopts import App, Parameter
 
 from ._progress import ProgressBar
-from .names import CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, METHODS, TCOORDS, TEXTURE_COLORS, WRAPS
+from .names import (CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, FLATTEN_METHODS, METHODS, TCOORDS,
+                    TEXTURE_COLORS, WRAPS)
 
 Vector = tuple[float, float, float]
 # an axis name (x, y, z, -x, ...) or three numbers; a leading minus needs --up=-z
@@ -85,16 +86,20 @@ def _read(path):
 
 def run_operation(operation, input, output, **options):
     """Read ``input``, apply an ``pvtexmap.ops`` function with a progress bar, write ``output``."""
+    _apply(operation, _read(input), output, **options)
+
+
+def _apply(operation, mesh, output, **options):
+    """Apply an ``pvtexmap.ops`` function to a mesh read with a progress bar, write ``output``."""
     import pyvista as pv
 
-    mesh = _read(input)
     try:
         if _settings["quiet"]:
             result = pv.wrap(operation(mesh, **options))
         else:
             with ProgressBar(operation.__name__) as bar:
                 result = pv.wrap(operation(mesh, progress=bar, **options))
-    except (ValueError, TypeError) as error:
+    except (ValueError, TypeError, ImportError) as error:
         _fail(_advice(str(error), options))
     try:
         result.save(output)
@@ -230,8 +235,10 @@ def cube(input: Path, output: Path, *, layout: Literal[CUBE_LAYOUTS] = "cross",
 @map_app.command
 def atlas(input: Path, output: Path, *,
           option: Annotated[list[str] | None, Parameter(name=["--option", "-o"])] = None,
-          name: str = TCOORDS):
-    """Automatic xatlas atlas; pass chart/pack options as -o NAME=VALUE.
+          repair: bool = False, unmirror: bool = True, name: str = TCOORDS):
+    """Automatic xatlas atlas, no chart mirrored; pass chart/pack options as -o NAME=VALUE.
+
+    Writes the chart of every cell as "Chart Ids".
 
     Parameters
     ----------
@@ -241,6 +248,10 @@ def atlas(input: Path, output: Path, *,
         Mesh file to write.
     option
         xatlas option as NAME=VALUE (for example -o padding=2 -o max_cost=4).
+    repair
+        Cut non-manifold edges and vertices apart before unwrapping.
+    unmirror
+        Flip the charts xatlas's packer mirrored (--no-unmirror keeps its layout).
     name
         Name of the texture-coordinate array (other UV sets are kept).
     """
@@ -252,7 +263,31 @@ def atlas(input: Path, output: Path, *,
         if not sep:
             _fail(f"--option {item!r} must look like NAME=VALUE")
         options[key] = _literal(value)
-    run_operation(ops.atlas, input, output, name=name, **options)
+    run_operation(ops.atlas, input, output, repair=repair, unmirror=unmirror, name=name,
+                  **options)
+
+
+@map_app.command
+def flatten(input: Path, output: Path, *, method: Literal[FLATTEN_METHODS] = "lscm",
+            name: str = TCOORDS):
+    """One chart for a disc-like surface (one boundary loop), by PyMeshLab: no seams.
+
+    Needs PyMeshLab: pip install 'pvtexmap[meshlab]'.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    method
+        lscm keeps angles best; harmonic pins the boundary to a circle.
+    name
+        Name of the texture-coordinate array (other UV sets are kept).
+    """
+    from . import ops
+
+    run_operation(ops.flatten, input, output, method=method, name=name)
 
 
 def _literal(text):
@@ -349,6 +384,67 @@ def normalmap(input: Path, map: Path, output: Path, *, strength: float = 1.0,
 
     run_operation(ops.apply_normal_map, input, output, texture=map, strength=strength,
                   convention=convention, method=method, wrap=wrap)
+
+
+@app.command
+def quality(input: Path, output: Path | None = None, *, size: tuple[int, int] | None = None):
+    """Judge the UV layout: print distortion, mirrored and overlapping triangles, coverage.
+
+    With OUTPUT, also write the mesh with the per-cell arrays "UV Angle
+    Distortion", "UV Area Distortion", "UV Mirrored" (and "Texel Density").
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (it needs texture coordinates).
+    output
+        Mesh file to write the per-cell arrays to.
+    size
+        Texture width and height in texels, for the texel density.
+    """
+    from . import ops
+
+    mesh = _read(input)
+    try:
+        summary = mesh.texmap.uv_quality(size=size)
+    except (ValueError, TypeError) as error:
+        _fail(_advice(str(error), {"size": size}))
+    print(summary)
+    if output is not None:
+        _apply(ops.distortion, mesh, output, size=size)
+
+
+@app.command
+def decimate(input: Path, output: Path, *, target_reduction: float = 0.9,
+             quality_threshold: float = 0.3, texture_weight: float = 1.0,
+             preserve_boundary: bool = False, optimal_placement: bool = True):
+    """Decimate and keep the texture coordinates and seams (PyMeshLab's texture-aware
+    quadric edge collapse).
+
+    Needs PyMeshLab: pip install 'pvtexmap[meshlab]'.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (it needs texture coordinates).
+    output
+        Mesh file to write.
+    target_reduction
+        Share of the triangles to remove (0.9 keeps a tenth).
+    quality_threshold
+        Penalty on collapses that make thin triangles (0..1).
+    texture_weight
+        Weight of the texture-coordinate error against the geometric one.
+    preserve_boundary
+        Keep the boundary edges in place.
+    optimal_placement
+        Move points where the error is least (--no-optimal-placement keeps input points).
+    """
+    from . import ops
+
+    run_operation(ops.decimate, input, output, target_reduction=target_reduction,
+                  quality_threshold=quality_threshold, texture_weight=texture_weight,
+                  preserve_boundary=preserve_boundary, optimal_placement=optimal_placement)
 
 
 @app.command

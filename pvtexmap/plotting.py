@@ -35,8 +35,8 @@ from ._checks import as_choice, as_image
 from ._offscreen import prefer_egl_without_display
 from .imagedata import read_image
 from .meshdata import Surface, as_polydata
-from .names import (BITANGENTS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, NO_TANGENTS, NORMALS,
-                    TANGENTS)
+from .names import (BITANGENTS, CONVENTIONS, DISTORTION_ARRAYS, GEOMETRIC_NORMALS, HANDEDNESS,
+                    NO_TANGENTS, NORMALS, TANGENTS, TEXEL_DENSITY)
 from .normalmap import as_normal_map
 from .sampling import full_scale
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
@@ -168,6 +168,30 @@ def seam_edges(mesh):
     return np.unique(np.sort(edges[on_seam], axis=1), axis=0)
 
 
+def _cell_scalars(mesh, surface, name, texture):
+    """(M,) values of cell array ``name`` per triangle of ``surface``, computed if it is a
+    distortion array the mesh lacks; infinite values become the largest finite one."""
+    poly = as_polydata(mesh)
+    if not isinstance(name, str):
+        raise TypeError(f"scalars must be the name of a cell array, got {name!r}")
+    if poly.GetCellData().GetArray(name) is None and name in DISTORTION_ARRAYS:
+        size = None
+        if name == TEXEL_DENSITY:
+            if texture is None:
+                raise ValueError(f"{name!r} needs a texture size: pass texture=, or call "
+                                 "mesh.texmap.distortion(size=(width, height)) first")
+            size = tuple(texture.to_image().dimensions[:2])
+        return _cell_scalars(ops.distortion(poly, size=size), surface, name, None)
+    array = poly.GetCellData().GetArray(name)
+    if array is None:
+        raise ValueError(f"mesh has no cell array {name!r}; its cell arrays are "
+                         f"{sorted(pv.wrap(poly).cell_data.keys())}")
+    values = np.asarray(pv.convert_array(array), dtype=np.float64)
+    values = values[surface.cell_of_triangle(np.arange(surface.triangles.shape[0]))]
+    finite = np.isfinite(values)
+    return np.where(finite, values, values[finite].max() if finite.any() else 0.0)
+
+
 def _lines(points, pairs):
     cells = np.column_stack([np.full(len(pairs), 2), pairs]).ravel()
     return pv.PolyData(points, lines=cells)
@@ -175,13 +199,15 @@ def _lines(points, pairs):
 
 def plot_uv(mesh, *, texture=None, seams=True, show_edges=True, aspect=None,
             edge_color="royalblue", seam_color="red", line_width=1.0, seam_width=2.0,
-            plotter=None, show=None, window_size=None):
+            plotter=None, show=None, window_size=None, scalars=None, cmap="viridis",
+            clim=None):
     """Plot the UV layout: the triangles in texture space, seams highlighted.
 
     The picture is texture space seen from the front, u to the right and v up,
     with the unit square outlined in gray. Coordinates outside [0, 1] (the
     ``u + 1`` side of a wrapped seam) show the texture repeating, as a
-    renderer does.
+    renderer does. With ``scalars`` the triangles are coloured by a cell
+    array, such as the distortion of :meth:`~pvtexmap.accessor.TexmapAccessor.distortion`.
 
     Parameters
     ----------
@@ -206,6 +232,16 @@ def plot_uv(mesh, *, texture=None, seams=True, show_edges=True, aspect=None,
         Call ``plotter.show()``; by default only when the plotter is new.
     window_size : (int, int), optional
         Size of a new plotter's window, (600, 600) by default.
+    scalars : str, optional
+        A cell array to colour the triangles by: ``"UV Angle Distortion"``,
+        ``"UV Area Distortion"``, ``"UV Mirrored"`` and ``"Texel Density"``
+        are computed when the mesh lacks them (the texel density for the
+        ``texture``'s size), any other must be on the mesh (``"Chart Ids"``,
+        ...). Infinite values are drawn as the largest finite one.
+    cmap : str, default: "viridis"
+        Colour map of ``scalars``.
+    clim : (float, float), optional
+        Colour range of ``scalars``; their range by default.
 
     Returns
     -------
@@ -219,10 +255,14 @@ def plot_uv(mesh, *, texture=None, seams=True, show_edges=True, aspect=None,
     >>> sphere = pv.Sphere(theta_resolution=16, phi_resolution=8, direction=(0, 1, 0))
     >>> pl = plot_uv(sphere.texmap.spherical(), texture=checker(256, 128), show=False)
     >>> pl.close()
+    >>> pl = plot_uv(sphere.texmap.spherical(), scalars="UV Angle Distortion", clim=(1, 3),
+    ...              show=False)
+    >>> pl.close()
     """
     _, surface = _surface(mesh)
     uv = np.asarray(surface.texture_coordinates(), dtype=np.float64)
     tex = None if texture is None else _as_texture(texture)
+    colors = None if scalars is None else _cell_scalars(mesh, surface, scalars, tex)
     if aspect is None:
         dims = tex.to_image().dimensions if tex is not None else (1, 1)
         aspect = dims[0] / dims[1]
@@ -236,9 +276,13 @@ def plot_uv(mesh, *, texture=None, seams=True, show_edges=True, aspect=None,
         return np.column_stack([coords, np.full(len(coords), z)]) * scale
 
     layout = pv.PolyData.from_regular_faces(flat(uv, 0.0), surface.triangles)
-    if tex is None:
+    if colors is not None:
+        layout.cell_data[scalars] = colors
+        pl.add_mesh(layout, scalars=scalars, cmap=cmap, clim=clim, lighting=False,
+                    scalar_bar_args={"title": scalars})
+    elif tex is None:
         pl.add_mesh(layout, color="white", lighting=False)
-    else:
+    if tex is not None:
         lo = np.minimum(uv.min(axis=0), 0.0)
         hi = np.maximum(uv.max(axis=0), 1.0)
         corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])

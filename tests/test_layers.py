@@ -19,7 +19,7 @@ from pvtexmap.textures import bumps_normal_map
 
 PACKAGE = Path(pvtexmap.__file__).parent
 CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names",
-        "_checks")
+        "_checks", "topology", "quality")
 BOUNDARY = ("meshdata", "imagedata")
 
 
@@ -85,7 +85,8 @@ def _string_constants(module):
 
 def test_array_names_are_spelled_in_one_place():
     spelled = {names.TCOORDS, names.NORMALS, names.TANGENTS, names.BITANGENTS,
-               names.HANDEDNESS, names.GEOMETRIC_NORMALS, names.ORIGINAL_IDS}
+               names.HANDEDNESS, names.GEOMETRIC_NORMALS, names.ORIGINAL_IDS, names.CHART_IDS,
+               *names.DISTORTION_ARRAYS}
     for path in sorted(PACKAGE.glob("*.py")) + [PACKAGE.parent / "filters" / "__init__.py"]:
         if path.stem == "names" or not path.is_file():
             continue

@@ -20,8 +20,8 @@ OPERATIONS = sorted(name for name, value in vars(ops).items()
                     and not name.startswith("_"))
 # the mappings are `pvtexmap map NAME`; the others are top-level commands, where the
 # command's name differs from the operation's
-MAPPINGS = {"planar", "spherical", "cylindrical", "cube", "atlas"}
-COMMAND_NAMES = {"apply_normal_map": "normalmap"}
+MAPPINGS = {"planar", "spherical", "cylindrical", "cube", "atlas", "flatten"}
+COMMAND_NAMES = {"apply_normal_map": "normalmap", "distortion": "quality"}
 
 
 def command(name):
