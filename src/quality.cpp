@@ -13,6 +13,10 @@ constexpr double kOverlapTolerance = 1e-6;
 // before the grid is made coarser (triangles as large as the layout fill every cell).
 constexpr int64_t kMaxGrid = 2048;
 constexpr int64_t kMaxEntries = int64_t(1) << 26;
+// A texel centre this close to a UV triangle (in texels) counts as covered: float32 texture
+// coordinates are rounded by up to 6e-8 of their value, about 1e-4 texel on a 2048-texel
+// side, which must not decide whether a centre on an edge is in or out.
+constexpr double kCoverageTolerance = 1e-3;
 
 struct Tri {
     double x[3], y[3];
@@ -137,8 +141,8 @@ int64_t overlapping(const In &corners_, const Out &flags_) {
 }
 
 // Serves quality.uv_quality: how many of the width x height texel centres
-// ((i + 0.5) / width, (j + 0.5) / height) lie in at least one UV triangle (closed) of
-// the (M, 3, 2) float64 ``corners`` (finite).
+// ((i + 0.5) / width, (j + 0.5) / height) lie in at least one UV triangle (closed, within
+// kCoverageTolerance) of the (M, 3, 2) float64 ``corners`` (finite).
 int64_t covered_texels(const In &corners_, int64_t width, int64_t height) {
     auto corners = in<double>(corners_, "corners", 3, 6);
     if (width <= 0 || height <= 0) throw nb::type_error("width and height must be positive");
@@ -154,8 +158,12 @@ int64_t covered_texels(const In &corners_, int64_t width, int64_t height) {
         const double area2 = orient(x[0], y[0], x[1], y[1], x[2], y[2]);
         if (!(area2 != 0.0)) continue;
         const double sign = area2 > 0 ? 1.0 : -1.0;
-        const double lx = std::min({x[0], x[1], x[2]}), hx = std::max({x[0], x[1], x[2]});
-        const double ly = std::min({y[0], y[1], y[2]}), hy = std::max({y[0], y[1], y[2]});
+        double limit[3];  // -tolerance times each edge's length: orient is length * distance
+        for (int k = 0; k < 3; ++k)
+            limit[k] = -kCoverageTolerance * std::hypot(x[(k + 1) % 3] - x[k], y[(k + 1) % 3] - y[k]);
+        const double tol = kCoverageTolerance;
+        const double lx = std::min({x[0], x[1], x[2]}) - tol, hx = std::max({x[0], x[1], x[2]}) + tol;
+        const double ly = std::min({y[0], y[1], y[2]}) - tol, hy = std::max({y[0], y[1], y[2]}) + tol;
         if (hx < 0 || hy < 0 || lx > (double)(width - 1) || ly > (double)(height - 1)) continue;
         const int64_t i0 = std::max<int64_t>(0, (int64_t)std::ceil(lx));
         const int64_t i1 = std::min<int64_t>(width - 1, (int64_t)std::floor(hx));
@@ -164,9 +172,9 @@ int64_t covered_texels(const In &corners_, int64_t width, int64_t height) {
         for (int64_t j = j0; j <= j1; ++j)
             for (int64_t i = i0; i <= i1; ++i) {
                 const double px = (double)i, py = (double)j;
-                if (sign * orient(x[0], y[0], x[1], y[1], px, py) >= 0 &&
-                    sign * orient(x[1], y[1], x[2], y[2], px, py) >= 0 &&
-                    sign * orient(x[2], y[2], x[0], y[0], px, py) >= 0)
+                if (sign * orient(x[0], y[0], x[1], y[1], px, py) >= limit[0] &&
+                    sign * orient(x[1], y[1], x[2], y[2], px, py) >= limit[1] &&
+                    sign * orient(x[2], y[2], x[0], y[0], px, py) >= limit[2])
                     mask[j * width + i] = 1;
             }
     }

@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import pyvista as pv
 
@@ -41,3 +42,62 @@ def run_python(tmp_path_factory):
         return result.stdout.strip()
 
     return run
+
+
+@pytest.fixture
+def meshlab():
+    """PyMeshLab is installed (the optional extra); skips the test otherwise."""
+    from pvtexmap.meshlab import available
+
+    if not available():
+        pytest.skip("PyMeshLab is not installed: pip install 'pvtexmap[meshlab]'")
+
+
+@pytest.fixture
+def unchanged():
+    """``with unchanged(mesh): ...`` fails if the block changes the mesh's points, cells or
+    point, cell or field data."""
+    from contextlib import contextmanager
+
+    def state(mesh):
+        return (mesh.points.copy(), mesh.faces.copy(),
+                {key: mesh.point_data[key].copy() for key in mesh.point_data},
+                {key: mesh.cell_data[key].copy() for key in mesh.cell_data},
+                sorted(mesh.field_data.keys()),
+                mesh.point_data.active_texture_coordinates_name)
+
+    @contextmanager
+    def check(mesh):
+        before = state(mesh)
+        yield
+        after = state(mesh)
+        for old, new in zip(before[:2], after[:2]):
+            np.testing.assert_array_equal(old, new)
+        for old, new in zip(before[2:4], after[2:4]):
+            assert old.keys() == new.keys()
+            for key in old:
+                np.testing.assert_array_equal(old[key], new[key])
+        assert before[4:] == after[4:]
+
+    return check
+
+
+@pytest.fixture
+def hemisphere():
+    """The upper half of a sphere of radius 0.5, z up: a disc with one boundary loop."""
+    return pv.Sphere(theta_resolution=60, phi_resolution=60, end_phi=90).clean()
+
+
+@pytest.fixture
+def hills():
+    """``pv.ParametricRandomHills()``: a terrain patch, 10000 points, one boundary loop."""
+    return pv.ParametricRandomHills()
+
+
+@pytest.fixture
+def touching_spheres():
+    """Stand-in for the VTK cow (not shipped with pip's VTK): a closed genus-0 surface
+    with one non-manifold vertex, two spheres of different sizes that share a pole."""
+    big = pv.Sphere(radius=1.0, theta_resolution=40, phi_resolution=30)
+    small = pv.Sphere(radius=0.5, theta_resolution=30, phi_resolution=20).translate((0, 0, 1.5))
+    return (big + small).clean()
