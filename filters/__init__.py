@@ -181,7 +181,8 @@ class TextureMapToAtlas(PolyDataFilter):
 
     Options: ``Options``, a dict of xatlas chart and pack options, ``Repair``
     (cut non-manifold edges and vertices apart first), ``Unmirror`` (default
-    on), ``Name``. The output has the cell array ``"Chart Ids"``.
+    on), ``Name``. The output has the cell array ``"Chart Ids"`` and the field data
+    ``"Atlas Size"``.
     """
 
     _operation = staticmethod(ops.atlas)
@@ -273,7 +274,7 @@ class TextureQuality(PolyDataFilter):
 
     Adds the cell arrays ``"UV Angle Distortion"``, ``"UV Area Distortion"``,
     ``"UV Mirrored"`` and, with ``Size`` (texture width and height),
-    ``"Texel Density"``.
+    ``"Texel Density"`` (and the angle distortion measured in its texels).
 
     Examples
     --------

@@ -271,7 +271,10 @@ class TexmapAccessor:
 
         xatlas's packer mirrors the charts it "rotates" (it swaps u and v); each
         such chart is flipped back within its own bounding box, so the packing
-        and the coverage stay xatlas's (see :mod:`pvtexmap.atlas`).
+        and the coverage stay xatlas's (see :mod:`pvtexmap.atlas`). xatlas packs
+        for a texture of its own shape, written as the field data
+        ``"Atlas Size"`` (width, height): on such a texture texels are square
+        (pass it as ``size`` to :meth:`distortion`).
 
         Parameters
         ----------
@@ -294,16 +297,21 @@ class TexmapAccessor:
         -------
         pyvista.PolyData
             A copy with active ``"Texture Coordinates"``, split at chart seams,
-            and the chart of every triangle as the cell array ``"Chart Ids"``.
+            the chart of every triangle as the cell array ``"Chart Ids"`` and
+            the field data ``"Atlas Size"``.
 
         Examples
         --------
+        >>> import numpy as np
         >>> import pyvista as pv
-        >>> mesh = pv.Sphere(theta_resolution=12, phi_resolution=12).texmap.atlas()
+        >>> mesh = pv.Sphere(theta_resolution=24, phi_resolution=24).texmap.atlas()
         >>> bool(mesh.active_texture_coordinates.max() <= 1.0)
         True
-        >>> int(mesh.texmap.distortion()["UV Mirrored"].sum()), int(mesh["Chart Ids"].max()) > 0
+        >>> judged = mesh.texmap.distortion(size=mesh.field_data["Atlas Size"])
+        >>> int(judged["UV Mirrored"].sum()), int(mesh["Chart Ids"].max()) > 0
         (0, True)
+        >>> bool(np.median(judged["UV Angle Distortion"]) < 1.05)
+        True
         """
         return _run(ops.atlas, self._mesh, progress_bar, repair=repair, unmirror=unmirror,
                     name=name, **options)
@@ -565,7 +573,9 @@ class TexmapAccessor:
         Parameters
         ----------
         size : (int, int), optional
-            Texture width and height in texels, for ``"Texel Density"``.
+            Texture width and height in texels: adds ``"Texel Density"``, and
+            the angle distortion is measured in texels, as that texture shows
+            it (without, the texture is taken to be square).
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -578,10 +588,14 @@ class TexmapAccessor:
         --------
         >>> import pyvista as pv
         >>> sphere = pv.Sphere(theta_resolution=60, phi_resolution=60, direction=(0, 1, 0))
-        >>> judged = sphere.texmap.spherical().texmap.distortion(size=(1024, 512))
-        >>> equator = abs(judged.cell_centers().points[:, 1]) < 0.02
-        >>> round(float(judged["UV Angle Distortion"][equator].mean()), 2)  # 2 on the equator
+        >>> mapped = sphere.texmap.spherical()
+        >>> equator = abs(mapped.cell_centers().points[:, 1]) < 0.02
+        >>> square = mapped.texmap.distortion()  # u runs twice as far as v on the equator
+        >>> round(float(square["UV Angle Distortion"][equator].mean()), 2)
         2.0
+        >>> earth = mapped.texmap.distortion(size=(1024, 512))  # a 2:1 image: square there
+        >>> round(float(earth["UV Angle Distortion"][equator].mean()), 2)
+        1.0
         >>> judged.plot(scalars="UV Angle Distortion", clim=[1, 3])  # doctest: +SKIP
         """
         return _run(ops.distortion, self._mesh, progress_bar, size=size)
@@ -627,7 +641,7 @@ class TexmapAccessor:
         ``pip install 'pvtexmap[meshlab]'``; a mesh with edges shared by three
         or more triangles gets a ValueError (PyMeshLab runs in a process of
         its own, so even a crash in it leaves yours running). See
-        :func:`pvtexmap.ops.decimate` and :func:`pvtexmap.decimate_textured`.
+        :func:`pvtexmap.decimate_textured`.
 
         Parameters
         ----------

@@ -41,10 +41,16 @@ class Atlas(NamedTuple):
         Texture coordinates of every triangle corner, in [0, 1].
     charts : (M,) int32
         The chart of every triangle (0, 1, ...).
+    size : (int, int)
+        The texture width and height, in texels, the charts were packed for
+        (xatlas's atlas, or the largest when it made several): on a texture
+        of that shape texels are square and the charts keep xatlas's low
+        distortion; the unit square stretches them by its aspect ratio.
     """
 
     uv: np.ndarray
     charts: np.ndarray
+    size: tuple
 
 
 def _options(options):
@@ -69,11 +75,13 @@ def _options(options):
 
 
 def _unmirror(corner_uv, charts, atlases, width, height, gap):
-    """Flip (or move) the mirrored charts of every atlas; corner_uv is changed in place."""
+    """Flip (or move) the mirrored charts of every atlas; corner_uv is changed in place.
+    Returns the atlas size, the largest when one had to grow."""
     u, v = corner_uv[..., 0], corner_uv[..., 1]
     signed = (u[:, 1] - u[:, 0]) * (v[:, 2] - v[:, 0]) - (v[:, 1] - v[:, 0]) * (u[:, 2] - u[:, 0])
     n_charts = int(charts.max()) + 1
     mirrored = np.bincount(charts, weights=signed, minlength=n_charts) < 0
+    size = (width, height)
     for index in np.unique(atlases):
         in_atlas = atlases == index
         if not mirrored[np.unique(charts[in_atlas])].any():
@@ -85,6 +93,8 @@ def _unmirror(corner_uv, charts, atlases, width, height, gap):
         new_width, new_height = _kernels.unmirror_charts(texels, order, starts, mirrored,
                                                          width, height, gap)
         corner_uv[order] = texels[order] / (new_width, new_height)
+        size = max(size, (new_width, new_height), key=lambda wh: wh[0] * wh[1])
+    return size
 
 
 def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
@@ -122,12 +132,13 @@ def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
     >>> import numpy as np
     >>> import pyvista as pv
     >>> from pvtexmap import atlas_charts, uv_distortion
-    >>> sphere = pv.Sphere(theta_resolution=12, phi_resolution=12)
+    >>> sphere = pv.Sphere(theta_resolution=24, phi_resolution=24)
     >>> atlas = atlas_charts(sphere.points, sphere.regular_faces)
     >>> atlas.uv.shape, int(atlas.charts.max()) + 1 > 1
-    ((240, 3, 2), True)
-    >>> bool(uv_distortion(sphere.points, sphere.regular_faces, atlas.uv).mirrored.any())
-    False
+    ((1056, 3, 2), True)
+    >>> d = uv_distortion(sphere.points, sphere.regular_faces, atlas.uv, size=atlas.size)
+    >>> bool(d.mirrored.any()), bool(np.median(d.angle) < 1.05)
+    (False, True)
     """
     import xatlas
 
@@ -155,11 +166,12 @@ def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
     atlases, chart_of_vertex = atlas.get_mesh_vertex_assignment(0)
     corner_uv = uvs.astype(np.float64)[indices]
     charts = chart_of_vertex[indices[:, 0]].astype(np.int32)
+    size = (int(atlas.width), int(atlas.height))
     if unmirror:
         # the packer keeps charts this many texels apart (padding, plus one for bilinear)
         gap = int(pack_options.padding) + int(bool(pack_options.bilinear))
-        _unmirror(corner_uv, charts, atlases[indices[:, 0]], atlas.width, atlas.height, gap)
-    return Atlas(corner_uv, charts)
+        size = _unmirror(corner_uv, charts, atlases[indices[:, 0]], *size, gap)
+    return Atlas(corner_uv, charts, (int(size[0]), int(size[1])))
 
 
 def atlas_uv(points, triangles, *, unmirror=True, repair=False, **options):

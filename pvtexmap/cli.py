@@ -238,7 +238,8 @@ def atlas(input: Path, output: Path, *,
           repair: bool = False, unmirror: bool = True, name: str = TCOORDS):
     """Automatic xatlas atlas, no chart mirrored; pass chart/pack options as -o NAME=VALUE.
 
-    Writes the chart of every cell as "Chart Ids".
+    Writes the chart of every cell as "Chart Ids" and the texture size the charts
+    were packed for (square texels) as the field data "Atlas Size".
 
     Parameters
     ----------
@@ -400,7 +401,8 @@ def quality(input: Path, output: Path | None = None, *, size: tuple[int, int] | 
     output
         Mesh file to write the per-cell arrays to.
     size
-        Texture width and height in texels, for the texel density.
+        Texture width and height in texels: adds the texel density and measures
+        the angle distortion in texels.
     """
     from . import ops
 

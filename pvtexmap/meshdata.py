@@ -241,7 +241,7 @@ class Surface:
         arr = self.mesh.GetPointData().GetArray(name)
         return None if arr is None else vtk_to_numpy(arr)
 
-    def output(self, *, triangles=None, source=None, arrays=(), cell_arrays=()):
+    def output(self, *, triangles=None, source=None, arrays=(), cell_arrays=(), field_arrays=()):
         """Build the new PolyData.
 
         Parameters
@@ -259,6 +259,8 @@ class Surface:
             New cell arrays, one row per triangle (of :attr:`triangles`, in
             their order); the verts and lines, which come first among the
             cells, get ``fill``.
+        field_arrays : iterable of (name, array)
+            New field-data arrays (the input's are kept).
 
         Returns
         -------
@@ -300,6 +302,8 @@ class Surface:
             values = np.asarray(values)
             head = np.full((self._n_other,) + values.shape[1:], fill, values.dtype)
             cd.AddArray(_to_vtk(np.concatenate([head, values]), name))
+        for name, values in field_arrays:
+            out.GetFieldData().AddArray(_to_vtk(np.asarray(values), name))
         return out
 
     @staticmethod

@@ -21,6 +21,8 @@ AREA_DISTORTION = "UV Area Distortion"
 MIRRORED = "UV Mirrored"
 TEXEL_DENSITY = "Texel Density"
 DISTORTION_ARRAYS = (ANGLE_DISTORTION, AREA_DISTORTION, MIRRORED, TEXEL_DENSITY)
+# Field data of an atlas: the texture size (width, height) its charts were packed for
+ATLAS_SIZE = "Atlas Size"
 
 # Option choices: the core checks them, the CLI offers them (``Literal[...]``) and
 # the compiled sampler's enums carry the same names in the same order.

@@ -21,9 +21,9 @@ from . import uv as _uv
 from ._checks import as_flag, as_name
 from .imagedata import read_image
 from .meshdata import Surface
-from .names import (ANGLE_DISTORTION, AREA_DISTORTION, BITANGENTS, CHART_IDS, GEOMETRIC_NORMALS,
-                    HANDEDNESS, MIRRORED, NORMALS, ORIGINAL_IDS, TANGENTS, TCOORDS, TEXEL_DENSITY,
-                    TEXTURE_COLORS)
+from .names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, BITANGENTS, CHART_IDS,
+                    GEOMETRIC_NORMALS, HANDEDNESS, MIRRORED, NORMALS, ORIGINAL_IDS, TANGENTS,
+                    TCOORDS, TEXEL_DENSITY, TEXTURE_COLORS)
 from .normalmap import perturb_normals, sample_normal_map
 from .sampling import sample_texture, to_image_dtype
 from .seams import blend_rows, extend_rows, split_points, split_seams
@@ -40,20 +40,21 @@ def _tcoords(uv, name):
     return as_name(name, "name"), np.asarray(uv, np.float32), "tcoords"
 
 
-def _tcoords_output(surface, split, name, cell_arrays=()):
+def _tcoords_output(surface, split, name, cell_arrays=(), field_arrays=()):
     """Output with the split applied and its values as active tcoords."""
     return surface.output(triangles=split.triangles, source=split.source,
-                          arrays=[_tcoords(split.values, name)], cell_arrays=cell_arrays)
+                          arrays=[_tcoords(split.values, name)], cell_arrays=cell_arrays,
+                          field_arrays=field_arrays)
 
 
-def _corner_tcoords_output(surface, corner_uv, name, progress, cell_arrays=()):
+def _corner_tcoords_output(surface, corner_uv, name, progress, cell_arrays=(), field_arrays=()):
     """Output with per-corner (M, 3, 2) texture coordinates, points split at seams."""
     _report(progress, 0.6, "splitting seams")
     split = split_seams(
         surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
     )
     _report(progress, 0.8, "writing")
-    return _tcoords_output(surface, split, name, cell_arrays)
+    return _tcoords_output(surface, split, name, cell_arrays, field_arrays)
 
 
 def planar(mesh, *, origin=None, point_u=None, point_v=None, name=TCOORDS, progress=None):
@@ -117,9 +118,10 @@ def cube(mesh, *, layout="cross", center=None, size=None, name=TCOORDS, progress
 def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **options):
     """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_charts`), written as the
     active texture coordinates ``name``, with the chart of every triangle as the cell
-    array ``"Chart Ids"`` (int32; -1 on verts and lines). No chart is mirrored unless
-    ``unmirror=False``; ``repair`` cuts non-manifold edges and vertices apart for xatlas
-    (the output keeps every cell)."""
+    array ``"Chart Ids"`` (int32; -1 on verts and lines) and the texture size the charts
+    were packed for as the field data ``"Atlas Size"`` (width, height: on such a texture
+    texels are square). No chart is mirrored unless ``unmirror=False``; ``repair`` cuts
+    non-manifold edges and vertices apart for xatlas (the output keeps every cell)."""
     from .atlas import atlas_charts
 
     surface = Surface(mesh)
@@ -127,7 +129,8 @@ def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **o
     result = atlas_charts(surface.points, surface.triangles, repair=repair, unmirror=unmirror,
                           **options)
     return _corner_tcoords_output(surface, result.uv, name, progress,
-                                  cell_arrays=[(CHART_IDS, result.charts, -1)])
+                                  cell_arrays=[(CHART_IDS, result.charts, -1)],
+                                  field_arrays=[(ATLAS_SIZE, np.array(result.size, np.int64))])
 
 
 def flatten(mesh, *, method="lscm", name=TCOORDS, progress=None):
@@ -146,8 +149,9 @@ def distortion(mesh, *, size=None, progress=None):
     """The UV layout judged per triangle (see :func:`pvtexmap.uv_distortion`), written as
     cell arrays: ``"UV Angle Distortion"`` and ``"UV Area Distortion"`` (float32),
     ``"UV Mirrored"`` (uint8, 1 where mirrored) and, with ``size=(W, H)``,
-    ``"Texel Density"`` (float32, texels per unit length). Verts and lines get 1, 1, 0
-    and 0. Polygons are triangulated (one row per triangle)."""
+    ``"Texel Density"`` (float32, texels per unit length; the angle distortion is then
+    measured in texels). Verts and lines get 1, 1, 0 and 0. Polygons are triangulated
+    (one row per triangle)."""
     from .quality import uv_distortion
 
     surface = Surface(mesh)

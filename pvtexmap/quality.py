@@ -6,7 +6,10 @@ singular values ``s1 >= s2``:
 
 - angle distortion ``s1 / s2``: 1 where the map is conformal (keeps angles),
   larger where it stretches one way more than the other, infinite where the
-  UV triangle collapses to a segment;
+  UV triangle collapses to a segment. It is measured on the texture: in the
+  unit square (a square texture), or, given the texture's size W x H, in
+  texels (``(u W, v H)``), so that a 2:1 equirectangular image on a spherical
+  map is undistorted at the equator;
 - area distortion ``(|A_uv| / A_3d) / (sum |A_uv| / sum A_3d)``: the area
   stretch relative to the mesh's mean UV scale, 1 where the texture is spread
   as evenly as on average, 0 on a collapsed UV triangle;
@@ -97,8 +100,9 @@ def _per_triangle(corner_points, corner_uv, size):
     safe = np.where(flat, length1, 1.0)
     x2 = np.einsum("ij,ij->i", e1, e2) / safe
     y2 = double_area / safe
-    d1 = corner_uv[:, 1] - corner_uv[:, 0]
-    d2 = corner_uv[:, 2] - corner_uv[:, 0]
+    texels = corner_uv if size is None else corner_uv * size  # angles as the texture shows them
+    d1 = texels[:, 1] - texels[:, 0]
+    d2 = texels[:, 2] - texels[:, 0]
     # J * 2A = T adj(P) with T = [d1 d2], P = [[|e1|, x2], [0, y2]]: the ratio of singular
     # values needs no division by the area, so slivers keep their precision
     a = d1[:, 0] * y2
@@ -110,7 +114,8 @@ def _per_triangle(corner_points, corner_uv, size):
     r = np.hypot(a - d, c + b)
     with np.errstate(divide="ignore", invalid="ignore"):
         angle = np.where(q != r, (q + r) / np.abs(q - r), np.inf)
-    uv_area = 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+    uv_edge1, uv_edge2 = corner_uv[:, 1] - corner_uv[:, 0], corner_uv[:, 2] - corner_uv[:, 0]
+    uv_area = 0.5 * (uv_edge1[:, 0] * uv_edge2[:, 1] - uv_edge1[:, 1] * uv_edge2[:, 0])
     area_3d = 0.5 * double_area
     scale = np.abs(uv_area[flat]).sum() / area_3d[flat].sum() if flat.any() else 0.0
     ratio = np.abs(uv_area) / np.where(flat, area_3d, 1.0)
@@ -138,7 +143,8 @@ def uv_distortion(points, triangles, uv, *, size=None):
         Texture coordinates per point, or per triangle corner (what
         :func:`pvtexmap.atlas_uv` returns).
     size : (int, int), optional
-        Texture width and height in texels, for the texel density.
+        Texture width and height in texels: adds the texel density, and the
+        angle distortion is measured in texels (see the module notes).
 
     Returns
     -------
@@ -154,6 +160,11 @@ def uv_distortion(points, triangles, uv, *, size=None):
     >>> d = uv_distortion(pts, [[0, 1, 2]], [[0, 0], [1, 0], [0, 0.5]], size=(64, 64))
     >>> float(d.angle[0]), float(d.area[0]), bool(d.mirrored[0]), float(d.texel_density[0])
     (2.0, 1.0, False, 45.254833995939045)
+
+    On a 64 x 128 texture the same map is conformal: its texels are twice as tall.
+
+    >>> float(uv_distortion(pts, [[0, 1, 2]], [[0, 0], [1, 0], [0, 0.5]], size=(64, 128)).angle[0])
+    1.0
     """
     corner_points, corner_uv = _corners(points, triangles, uv)
     return _per_triangle(corner_points, corner_uv, as_size(size))
@@ -306,8 +317,9 @@ def uv_quality(points, triangles, uv, *, size=None):
     uv : (N, 2) or (M, 3, 2) float array
         Texture coordinates per point, or per triangle corner.
     size : (int, int), optional
-        Texture width and height: adds the texel density and measures the
-        coverage on the texture's own texels (a 1024 x 1024 grid otherwise).
+        Texture width and height: adds the texel density, measures the angle
+        distortion in texels and the coverage on the texture's own texels (a
+        1024 x 1024 grid otherwise).
 
     Returns
     -------

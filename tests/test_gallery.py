@@ -38,7 +38,7 @@ def test_gallery_covers_every_capability():
     names = {script.stem for script in SCRIPTS}
     assert len(SCRIPTS) >= 8
     for topic in ("planar", "spherical", "cylindrical", "cube", "atlas", "tangent_frames",
-                  "normal_map", "vtk_pipeline"):
+                  "normal_map", "vtk_pipeline", "unwrap_distortion"):
         assert f"plot_{topic}" in names
     assert (GALLERY / "GALLERY_HEADER.rst").is_file()
 
