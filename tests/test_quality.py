@@ -51,11 +51,17 @@ def test_planar_map_of_a_flat_plane_is_exactly_undistorted(unchanged):
                      j_resolution=PLANE_RESOLUTION).triangulate()
     mapped = plane.texmap.planar()
     with unchanged(mapped):
-        judged = mapped.texmap.distortion(size=(512, 256))
+        judged = mapped.texmap.distortion(size=(512, 512))
     np.testing.assert_allclose(judged[ANGLE_DISTORTION], 1.0, rtol=WITHIN_FLOAT32)
     np.testing.assert_allclose(judged[AREA_DISTORTION], 1.0, rtol=WITHIN_FLOAT32)
     assert not judged[MIRRORED].any()
-    np.testing.assert_allclose(judged[TEXEL_DENSITY], np.sqrt(512 * 256), rtol=WITHIN_FLOAT32)
+    np.testing.assert_allclose(judged[TEXEL_DENSITY], 512, rtol=WITHIN_FLOAT32)
+    np.testing.assert_allclose(mapped.texmap.distortion()[ANGLE_DISTORTION], 1.0,
+                               rtol=WITHIN_FLOAT32)
+    # a 2:1 texture on the square plane: texels half as tall as wide, density sqrt(W H)
+    wide = mapped.texmap.distortion(size=(512, 256))
+    np.testing.assert_allclose(wide[ANGLE_DISTORTION], 2.0, rtol=WITHIN_FLOAT32)
+    np.testing.assert_allclose(wide[TEXEL_DENSITY], np.sqrt(512 * 256), rtol=WITHIN_FLOAT32)
     # the same map in float64 is 1 to float64's precision: the float32 storage is all
     exact = uv_distortion(plane.points, plane.regular_faces,
                           plane.points[:, :2].astype(np.float64) + 0.5)
@@ -97,6 +103,19 @@ def test_spherical_map_follows_the_analytic_distortion_at_each_latitude(fine_sph
     np.testing.assert_allclose(judged[AREA_DISTORTION][away], 2 / (np.pi * np.sin(theta[away])),
                                rtol=0.03)
     assert not judged[MIRRORED].any()
+
+
+def test_with_a_texture_size_angles_are_measured_in_its_texels(fine_sphere):
+    # on a 2:1 image U's texels are as wide around the equator as V's are tall: the
+    # distortion in texels is 1 / sin t, 1 on the equator
+    judged = fine_sphere.texmap.distortion(size=(2048, 1024))
+    theta = colatitude(fine_sphere)
+    away = np.abs(np.degrees(theta) - 90) < 75
+    np.testing.assert_allclose(judged[ANGLE_DISTORTION][away], 1 / np.sin(theta[away]),
+                               rtol=0.03)
+    # the area distortion and the mirroring do not depend on the texture's shape
+    square = fine_sphere.texmap.distortion()
+    np.testing.assert_allclose(judged[AREA_DISTORTION], square[AREA_DISTORTION], rtol=1e-6)
 
 
 def pymeshlab_distortion(mesh, metric):
@@ -149,7 +168,7 @@ def test_angle_distortion_bounds_pymeshlabs_texture_angle_distortion(fine_sphere
 
 
 def test_uv_quality_summarises_with_area_weights(fine_sphere):
-    q = fine_sphere.texmap.uv_quality(size=(2048, 1024))
+    q = fine_sphere.texmap.uv_quality()
     d = uv_distortion(fine_sphere.points, fine_sphere.regular_faces,
                       fine_sphere.active_texture_coordinates)
     order = np.argsort(d.angle)
@@ -168,8 +187,12 @@ def test_uv_quality_summarises_with_area_weights(fine_sphere):
     # all but the column across the seam (its u + 1 side lies past u = 1; the texture
     # repeats there) and the saw teeth of the pole rows
     assert 1 - 3 / 200 < q.coverage < 1 - 1 / 200
-    # texels per unit length sqrt(W H / (2 pi^2 r^2 sin t)); its median where sin t =
-    # sqrt(3) / 2 (half the area lies at |z| < 1/2)
+    assert q.density_median is None and "texel density" not in str(q)
+    # on a 2:1 texture K = 1 / sin t, whose area-weighted median is where sin t =
+    # sqrt(3) / 2 (half the area lies at |z| < 1/2); so is the texel density's,
+    # sqrt(W H / (2 pi^2 r^2 sin t))
+    q = fine_sphere.texmap.uv_quality(size=(2048, 1024))
+    assert q.angle_median == pytest.approx(2 / np.sqrt(3), rel=0.005)
     radius = 0.5
     assert q.density_median == pytest.approx(
         np.sqrt(2048 * 1024 / (2 * np.pi**2 * radius**2 * np.sqrt(3) / 2)), rel=0.01)

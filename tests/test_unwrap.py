@@ -19,7 +19,7 @@ from pyvista import examples
 import pvtexmap
 import pvtexmap.atlas as atlas_module
 from pvtexmap import cli, filters, meshlab, sample_texture, uv_distortion, uv_quality
-from pvtexmap.names import CHART_IDS, ORIGINAL_IDS
+from pvtexmap.names import ATLAS_SIZE, CHART_IDS, ORIGINAL_IDS
 from pvtexmap.plotting import seam_edges
 from pvtexmap.quality import uv_coverage
 from pvtexmap.textures import checker
@@ -259,7 +259,7 @@ def spy_atlas(monkeypatch):
 
     def spy(corner_uv, charts, atlases, width, height, gap):
         seen.update(raw=corner_uv.copy(), size=(width, height))
-        real(corner_uv, charts, atlases, width, height, gap)
+        return real(corner_uv, charts, atlases, width, height, gap)
 
     monkeypatch.setattr(atlas_module, "_unmirror", spy)
 
@@ -289,6 +289,9 @@ def test_atlas_bars_no_mirrored_chart_and_xatlas_coverage(surface, request, spy_
     assert uv_coverage(raw) - 2e-3 <= uv_coverage(out.active_texture_coordinates[out.regular_faces])
     uv = out.active_texture_coordinates
     assert uv.min() >= 0 and uv.max() <= 1
+    assert tuple(out.field_data[ATLAS_SIZE]) == size  # nothing had to grow
+    # on a texture of that shape xatlas's charts are close to conformal
+    assert judge(out, uv[out.regular_faces], size).angle_median < 1.05
     # flipping changes no chart's shape: per-triangle distortion is xatlas's
     mapped = uv_distortion(out.points, out.regular_faces, out.active_texture_coordinates)
     np.testing.assert_allclose(mapped.angle, uv_distortion(mesh.points, mesh.regular_faces,
