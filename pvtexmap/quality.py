@@ -350,16 +350,13 @@ def uv_quality(points, triangles, uv, *, size=None):
     area_median, area_p95 = _weighted_quantiles(d.area, weights, (0.5, 0.95))
     density = (None, None) if d.texel_density is None else \
         _weighted_quantiles(d.texel_density, weights, (0.5, 0.95))
-    flags = np.empty(corner_uv.shape[0], bool)
-    overlapping = _kernels.overlapping(np.ascontiguousarray(corner_uv), flags)
-    width, height = size or COVERAGE_GRID
-    coverage = _kernels.covered_texels(np.ascontiguousarray(corner_uv), width, height)
     return UVQuality(
         angle_median=angle_median, angle_p95=angle_p95,
         area_median=area_median, area_p95=area_p95,
         mirrored=int(np.count_nonzero(d.mirrored)),
         mirrored_share=float(weights[d.mirrored].sum() / total) if total > 0 else 0.0,
-        overlapping=int(overlapping), coverage=coverage / (width * height),
+        overlapping=int(np.count_nonzero(overlapping_triangles(corner_uv))),
+        coverage=uv_coverage(corner_uv, size or COVERAGE_GRID),
         density_median=density[0], density_p95=density[1],
         triangles=int(corner_uv.shape[0]),
     )
