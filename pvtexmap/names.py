@@ -13,6 +13,7 @@ HANDEDNESS = "Tangent Handedness"
 GEOMETRIC_NORMALS = "Geometric Normals"
 TEXTURE_COLORS = "Texture Colors"
 ORIGINAL_IDS = "vtkOriginalPointIds"
+MATERIAL_IDS = "Material Ids"  # cell array: index into the materials of a textured mesh
 
 # Cell-data arrays of the unwrapping operations (atlas, distortion)
 CHART_IDS = "Chart Ids"

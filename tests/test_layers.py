@@ -20,7 +20,7 @@ from pvtexmap.textures import bumps_normal_map
 PACKAGE = Path(pvtexmap.__file__).parent
 CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names",
         "_checks", "topology", "quality")
-BOUNDARY = ("meshdata", "imagedata")
+BOUNDARY = ("meshdata", "imagedata", "textured", "objfile", "gltffile")
 
 
 def imports(module):
@@ -86,7 +86,7 @@ def _string_constants(module):
 def test_array_names_are_spelled_in_one_place():
     spelled = {names.TCOORDS, names.NORMALS, names.TANGENTS, names.BITANGENTS,
                names.HANDEDNESS, names.GEOMETRIC_NORMALS, names.ORIGINAL_IDS, names.CHART_IDS,
-               *names.DISTORTION_ARRAYS}
+               names.ATLAS_SIZE, *names.DISTORTION_ARRAYS}
     for path in sorted(PACKAGE.glob("*.py")) + [PACKAGE.parent / "filters" / "__init__.py"]:
         if path.stem == "names" or not path.is_file():
             continue

@@ -309,3 +309,38 @@ def test_plot_uv_colours_the_layout_by_distortion(fine_sphere):
         plot_uv(mapped, scalars=TEXEL_DENSITY, show=False)
     with pytest.raises(ValueError, match="no cell array 'Stretch'"):
         plot_uv(mapped, scalars="Stretch", show=False)
+
+
+def test_a_named_uv_set_is_judged(fine_sphere):
+    both = fine_sphere.texmap.planar(name="Planar")  # active; the spherical set is kept
+    named = both.texmap.distortion(tcoords="Texture Coordinates", size=(1024, 512))
+    expected = fine_sphere.texmap.distortion(size=(1024, 512))
+    for name in (ANGLE_DISTORTION, AREA_DISTORTION, MIRRORED, TEXEL_DENSITY):
+        np.testing.assert_array_equal(named.cell_data[name], expected.cell_data[name])
+    spherical = fine_sphere.texmap.uv_quality()
+    assert both.texmap.uv_quality(tcoords="Texture Coordinates") == spherical
+    assert both.texmap.uv_quality().overlapping > 0  # the planar set folds the sphere over
+    with pytest.raises(ValueError, match="no point array 'nope'.*'Planar'"):
+        both.texmap.distortion(tcoords="nope")
+
+
+def test_cli_quality_refuses_a_format_without_cell_arrays(tmp_path, capsys):
+    mesh = pv.Sphere().texmap.spherical(up="z").texmap.planar(name="Planar")
+    mesh.save(tmp_path / "mapped.vtp")
+    for output in ("judged.obj", "judged.glb"):
+        with pytest.raises(SystemExit) as stop:
+            cli.main(["--quiet", "quality", str(tmp_path / "mapped.vtp"), str(tmp_path / output)])
+        assert stop.value.code == 2
+        message = capsys.readouterr().err
+        assert "cannot hold" in message and f"'{ANGLE_DISTORTION}'" in message, message
+        assert "write .vtp" in message
+        assert not (tmp_path / output).exists()
+    cli.main(["--quiet", "quality", str(tmp_path / "mapped.vtp"), str(tmp_path / "judged.vtp"),
+              "--tcoords", "Texture Coordinates"])
+    printed = capsys.readouterr().out
+    assert str(mesh.texmap.uv_quality(tcoords="Texture Coordinates")) in printed
+    judged = pv.read(tmp_path / "judged.vtp")
+    expected = mesh.texmap.distortion(tcoords="Texture Coordinates")
+    np.testing.assert_array_equal(judged.cell_data[ANGLE_DISTORTION],
+                                  expected.cell_data[ANGLE_DISTORTION])
+    assert TEXEL_DENSITY not in judged.cell_data

@@ -19,7 +19,7 @@ from pyvista import examples
 import pvtexmap
 import pvtexmap.atlas as atlas_module
 from pvtexmap import cli, filters, meshlab, sample_texture, uv_distortion, uv_quality
-from pvtexmap.names import ATLAS_SIZE, CHART_IDS, ORIGINAL_IDS
+from pvtexmap.names import ATLAS_SIZE, CHART_IDS, ORIGINAL_IDS, TCOORDS
 from pvtexmap.plotting import seam_edges
 from pvtexmap.quality import uv_coverage
 from pvtexmap.textures import checker
@@ -487,3 +487,27 @@ def test_decimate_cli_and_filter(tmp_path, meshlab):
     alg.SetTargetReduction(0.75)
     alg.Update()
     assert alg.GetOutput().GetNumberOfCells() == pytest.approx(mapped.n_cells / 4, rel=0.05)
+
+
+def test_decimate_keeps_a_named_uv_set_and_the_cli_refuses_a_format_without_uvs(
+        tmp_path, capsys, meshlab):
+    mapped = pv.Sphere().texmap.atlas()
+    both = mapped.texmap.planar(name="Planar")  # active; the atlas kept by name
+    named = both.texmap.decimate(0.5, optimal_placement=False, tcoords=TCOORDS)
+    expected = mapped.texmap.decimate(0.5, optimal_placement=False)
+    assert named.point_data.active_texture_coordinates_name == TCOORDS
+    np.testing.assert_array_equal(named.active_texture_coordinates,
+                                  expected.active_texture_coordinates)
+    both.save(tmp_path / "both.vtp")
+    cli.main(["--quiet", "decimate", str(tmp_path / "both.vtp"), str(tmp_path / "out.glb"),
+              "--target-reduction", "0.5", "--no-optimal-placement", "--tcoords", TCOORDS])
+    back, _ = pvtexmap.read(tmp_path / "out.glb")
+    assert back.n_cells == expected.n_cells
+    pv.ParametricRandomHills(u_res=30, v_res=30).save(tmp_path / "hills.vtp")
+    for command in (["decimate", str(tmp_path / "both.vtp")],
+                    ["map", "flatten", str(tmp_path / "hills.vtp")]):
+        with pytest.raises(SystemExit) as stop:
+            cli.main(["--quiet", *command, str(tmp_path / "out.stl")])
+        assert stop.value.code == 2
+        assert "cannot hold the texture coordinates" in capsys.readouterr().err
+        assert not (tmp_path / "out.stl").exists()
