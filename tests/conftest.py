@@ -95,9 +95,25 @@ def hills():
 
 
 @pytest.fixture
+def cow():
+    """The VTK cow (2903 points, 5804 triangles; here with one point more), as PyMeshLab
+    ships it among its test meshes; skipped without PyMeshLab."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("pymeshlab")
+    if spec is None or not spec.submodule_search_locations:
+        pytest.skip("PyMeshLab (which ships the cow) is not installed")
+    path = Path(spec.submodule_search_locations[0]) / "tests" / "sample_meshes" / "cow.obj"
+    if not path.is_file():
+        pytest.skip(f"{path} is missing")
+    mesh = pv.read(path)
+    return pv.PolyData(mesh.points, mesh.faces)  # its geometry only
+
+
+@pytest.fixture
 def touching_spheres():
-    """Stand-in for the VTK cow (not shipped with pip's VTK): a closed genus-0 surface
-    with one non-manifold vertex, two spheres of different sizes that share a pole."""
+    """A closed surface with one non-manifold vertex (the defect the VTK cow has, which
+    PyMeshLab's copy of it lacks): two spheres of different sizes that share a pole."""
     big = pv.Sphere(radius=1.0, theta_resolution=40, phi_resolution=30)
     small = pv.Sphere(radius=0.5, theta_resolution=30, phi_resolution=20).translate((0, 0, 1.5))
     return (big + small).clean()

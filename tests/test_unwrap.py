@@ -274,7 +274,7 @@ def judge(mesh, corner_uv, size):
     return uv_quality(mesh.points, mesh.regular_faces, corner_uv, size=size)
 
 
-@pytest.mark.parametrize("surface", ["touching_spheres", "hills"])
+@pytest.mark.parametrize("surface", ["touching_spheres", "cow", "hills"])
 def test_atlas_bars_no_mirrored_chart_and_xatlas_coverage(surface, request, spy_atlas,
                                                           unchanged):
     mesh = request.getfixturevalue(surface)
@@ -283,7 +283,10 @@ def test_atlas_bars_no_mirrored_chart_and_xatlas_coverage(surface, request, spy_
     ours = judge(out, out.active_texture_coordinates[out.regular_faces], size)
     theirs = judge(mesh, raw, size)
     assert theirs.mirrored > 0  # xatlas mirrors charts of this mesh: the test means something
-    assert ours.mirrored == 0 and ours.overlapping == 0
+    assert ours.mirrored == 0
+    # flipping adds no overlap (xatlas's own layout of the cow has 9 overlapping triangles)
+    assert ours.overlapping <= theirs.overlapping
+    assert ours.overlapping == 0 or surface == "cow"
     # on xatlas's own texel grid the flipped charts cover exactly the texels they did
     assert ours.coverage >= theirs.coverage
     assert uv_coverage(raw) - 2e-3 <= uv_coverage(out.active_texture_coordinates[out.regular_faces])
@@ -292,10 +295,12 @@ def test_atlas_bars_no_mirrored_chart_and_xatlas_coverage(surface, request, spy_
     assert tuple(out.field_data[ATLAS_SIZE]) == size  # nothing had to grow
     # on a texture of that shape xatlas's charts are close to conformal
     assert judge(out, uv[out.regular_faces], size).angle_median < 1.05
-    # flipping changes no chart's shape: per-triangle distortion is xatlas's
-    mapped = uv_distortion(out.points, out.regular_faces, out.active_texture_coordinates)
+    # flipping changes no chart's shape in texels (it transposes charts on a W x H atlas,
+    # so in the unit square it would): per-triangle distortion there is xatlas's
+    mapped = uv_distortion(out.points, out.regular_faces, out.active_texture_coordinates,
+                           size=size)
     np.testing.assert_allclose(mapped.angle, uv_distortion(mesh.points, mesh.regular_faces,
-                                                           raw).angle, rtol=1e-4)
+                                                           raw, size=size).angle, rtol=1e-4)
 
 
 def test_atlas_moves_charts_that_cannot_flip_in_place(spy_atlas):
