@@ -6,9 +6,11 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 :mod:`pvtexmap.filters` and the ``pvtexmap`` command line.
 """
 
-from .atlas import atlas_uv
+from .atlas import Atlas, atlas_charts, atlas_uv
 from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
+from .meshlab import Decimated, decimate_textured, flatten_uv
 from .normalmap import NotANormalMapWarning, decode_normal_map, encode_normal_map, perturb_normals
+from .quality import UVDistortion, UVQuality, uv_distortion, uv_quality
 from .sampling import sample_texture
 from .seams import Split, split_points, split_seams
 from .tangents import (
@@ -87,17 +89,24 @@ def save(textured_mesh, path, *, progress=None):
     return ops.save(mesh, path, materials=materials, progress=progress)
 
 __all__ = [
+    "Atlas",
     "CornerFrames",
+    "Decimated",
     "NotANormalMapWarning",
     "Split",
     "TangentFrames",
+    "UVDistortion",
+    "UVQuality",
+    "atlas_charts",
     "atlas_uv",
     "bake_normals",
     "closest_points",
     "cube_uv",
     "cylindrical_uv",
+    "decimate_textured",
     "decode_normal_map",
     "encode_normal_map",
+    "flatten_uv",
     "mikktspace_corners",
     "perturb_normals",
     "planar_uv",
@@ -112,5 +121,7 @@ __all__ = [
     "split_seams",
     "tangent_frames",
     "triangle_tangents",
+    "uv_distortion",
+    "uv_quality",
     "wrap_corners",
 ]

@@ -1,12 +1,13 @@
 """The ``pvtexmap`` command line (cyclopts).
 
-``pvtexmap map {planar,spherical,cylindrical,cube,atlas} IN OUT`` maps any mesh
-file PyVista reads and writes, and textured OBJ, glTF and GLB files with their
-materials; ``pvtexmap tangents``, ``sample`` and ``normalmap`` work on mapped
-meshes; ``normals`` and ``weld`` repair split meshes; ``convert`` moves meshes
-and their textures between formats and ``show`` renders one to a PNG;
-``pvtexmap demo`` renders the built-in demo. A command refuses an output
-format that cannot hold what it made. Every command shows a progress bar on stderr (``--quiet`` hides it).
+``pvtexmap map {planar,spherical,cylindrical,cube,atlas,flatten} IN OUT`` maps
+any mesh file PyVista reads and writes, and textured OBJ, glTF and GLB files with
+their materials; ``pvtexmap tangents``, ``sample``, ``normalmap``, ``quality``
+and ``decimate`` work on mapped meshes; ``normals`` and ``weld`` repair split
+meshes; ``convert`` moves meshes and their textures between formats and ``show``
+renders one to a PNG; ``pvtexmap demo`` renders the built-in demo. A command
+refuses an output format that cannot hold what it made. Every command shows a
+progress bar on stderr (``--quiet`` hides it).
 Errors print one line of advice, in command-line terms, and exit with
 status 2.
 """
@@ -21,8 +22,9 @@ from typing import Annotated, Literal
 from cyclopts import App, Parameter
 
 from ._progress import ProgressBar
-from .names import (CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, HANDEDNESS, MATERIAL_IDS, METHODS, NORMALS,
-                    SPACES, TANGENTS, TCOORDS, TEXTURE_COLORS, WRAPS)
+from .names import (CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, DISTORTION_ARRAYS, FLATTEN_METHODS,
+                    HANDEDNESS, MATERIAL_IDS, METHODS, NORMALS, SPACES, TANGENTS, TCOORDS,
+                    TEXTURE_COLORS, WRAPS)
 
 Vector = tuple[float, float, float]
 # an axis name (x, y, z, -x, ...) or three numbers; a leading minus needs --up=-z
@@ -110,6 +112,8 @@ def _kept(mesh, product):
         return mesh.active_texture_coordinates is not None
     if role == "normals":
         return mesh.point_data.active_normals is not None
+    if role == "cells":
+        return name in mesh.cell_data
     return name in mesh.point_data
 
 
@@ -129,7 +133,8 @@ def _refuse(output, lost, command):
 def _write(result, output, *, materials=None, products=(), command, **save_options):
     """Write ``result``: textured formats through ops.save (with ``materials``), others
     through PyVista, refusing a format that loses a product: (role, name) pairs, role
-    "tcoords", "normals", "tangents" or None (an array by name)."""
+    "tcoords", "normals", "tangents", "cells" (a cell array by name) or None (a point
+    array by name)."""
     import pyvista as pv
 
     from . import ops
@@ -174,16 +179,23 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
 def run_operation(operation, input, output, *, products=(), command=None, **options):
     """Read ``input``, apply an ``pvtexmap.ops`` function with a progress bar, write
     ``output`` (refusing a format that cannot hold ``products``, see :func:`_write`)."""
+    mesh, materials = _read(input)
+    _apply(operation, mesh, output, materials=materials, products=products, command=command,
+           **options)
+
+
+def _apply(operation, mesh, output, *, materials=None, products=(), command=None, **options):
+    """Apply an ``pvtexmap.ops`` function to a mesh read (with its ``materials``) with a
+    progress bar, write ``output`` as :func:`run_operation` does."""
     import pyvista as pv
 
-    mesh, materials = _read(input)
     try:
         if _settings["quiet"]:
             result = pv.wrap(operation(mesh, **options))
         else:
             with ProgressBar(operation.__name__) as bar:
                 result = pv.wrap(operation(mesh, progress=bar, **options))
-    except (ValueError, TypeError) as error:
+    except (ValueError, TypeError, ImportError) as error:
         _fail(_advice(str(error), options))
     _write(result, output, materials=materials, products=products,
            command=command or operation.__name__)
@@ -317,8 +329,11 @@ def cube(input: Path, output: Path, *, layout: Literal[CUBE_LAYOUTS] = "cross",
 @map_app.command
 def atlas(input: Path, output: Path, *,
           option: Annotated[list[str] | None, Parameter(name=["--option", "-o"])] = None,
-          name: str = TCOORDS):
-    """Automatic xatlas atlas; pass chart/pack options as -o NAME=VALUE.
+          repair: bool = False, unmirror: bool = True, name: str = TCOORDS):
+    """Automatic xatlas atlas, no chart mirrored; pass chart/pack options as -o NAME=VALUE.
+
+    Writes the chart of every cell as "Chart Ids" and the texture size the charts
+    were packed for (square texels) as the field data "Atlas Size".
 
     Parameters
     ----------
@@ -328,6 +343,10 @@ def atlas(input: Path, output: Path, *,
         Mesh file to write.
     option
         xatlas option as NAME=VALUE (for example -o padding=2 -o max_cost=4).
+    repair
+        Cut non-manifold edges and vertices apart before unwrapping.
+    unmirror
+        Flip the charts xatlas's packer mirrored (--no-unmirror keeps its layout).
     name
         Name of the texture-coordinate array (other UV sets are kept).
     """
@@ -339,12 +358,37 @@ def atlas(input: Path, output: Path, *,
         if not sep:
             _fail(f"--option {item!r} must look like NAME=VALUE")
         options[key] = _literal(value)
-    run_operation(ops.atlas, input, output, name=name, **_mapped(name, "atlas"), **options)
+    run_operation(ops.atlas, input, output, repair=repair, unmirror=unmirror, name=name,
+                  **_mapped(name, "atlas"), **options)
 
 
 def _mapped(name, mapping):
     """What a mapping command makes: texture coordinates named ``name``."""
     return {"products": [("tcoords", name)], "command": f"map {mapping}"}
+
+
+@map_app.command
+def flatten(input: Path, output: Path, *, method: Literal[FLATTEN_METHODS] = "lscm",
+            name: str = TCOORDS):
+    """One chart for a disc-like surface (one boundary loop), by PyMeshLab: no seams.
+
+    Needs PyMeshLab: pip install 'pvtexmap[meshlab]'.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    method
+        lscm keeps angles best; harmonic pins the boundary to a circle.
+    name
+        Name of the texture-coordinate array (other UV sets are kept).
+    """
+    from . import ops
+
+    run_operation(ops.flatten, input, output, method=method, name=name,
+                  **_mapped(name, "flatten"))
 
 
 def _literal(text):
@@ -569,6 +613,77 @@ def show(input: Path, screenshot: Path, *, texture: Path | None = None,
     except (ValueError, TypeError) as error:
         _fail(_advice(str(error), {"texture": 1, "normal_map": 1}))
     print(f"wrote {screenshot}")
+
+
+@app.command
+def quality(input: Path, output: Path | None = None, *, size: tuple[int, int] | None = None,
+            tcoords: str | None = None):
+    """Judge the UV layout: print distortion, mirrored and overlapping triangles, coverage.
+
+    With OUTPUT, also write the mesh with the per-cell arrays "UV Angle
+    Distortion", "UV Area Distortion", "UV Mirrored" (and "Texel Density").
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (it needs texture coordinates).
+    output
+        Mesh file to write the per-cell arrays to.
+    size
+        Texture width and height in texels: adds the texel density and measures
+        the angle distortion in texels.
+    tcoords
+        The texture-coordinate set to judge (default: the active one).
+    """
+    from . import ops
+
+    mesh, materials = _read(input)
+    try:
+        summary = mesh.texmap.uv_quality(size=size, tcoords=tcoords)
+    except (ValueError, TypeError) as error:
+        _fail(_advice(str(error), {"size": size, "tcoords": tcoords}))
+    print(summary)
+    if output is not None:
+        made = DISTORTION_ARRAYS if size is not None else DISTORTION_ARRAYS[:-1]
+        _apply(ops.distortion, mesh, output, materials=materials, size=size, tcoords=tcoords,
+               products=[("cells", name) for name in made], command="quality")
+
+
+@app.command
+def decimate(input: Path, output: Path, *, target_reduction: float = 0.9,
+             quality_threshold: float = 0.3, texture_weight: float = 1.0,
+             preserve_boundary: bool = False, optimal_placement: bool = True,
+             tcoords: str | None = None):
+    """Decimate and keep the texture coordinates and seams (PyMeshLab's texture-aware
+    quadric edge collapse).
+
+    Needs PyMeshLab: pip install 'pvtexmap[meshlab]'.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (it needs texture coordinates).
+    output
+        Mesh file to write.
+    target_reduction
+        Share of the triangles to remove (0.9 keeps a tenth).
+    quality_threshold
+        Penalty on collapses that make thin triangles (0..1).
+    texture_weight
+        Weight of the texture-coordinate error against the geometric one.
+    preserve_boundary
+        Keep the boundary edges in place.
+    optimal_placement
+        Move points where the error is least (--no-optimal-placement keeps input points).
+    tcoords
+        The texture-coordinate set to keep (default: the active one).
+    """
+    from . import ops
+
+    run_operation(ops.decimate, input, output, target_reduction=target_reduction,
+                  quality_threshold=quality_threshold, texture_weight=texture_weight,
+                  preserve_boundary=preserve_boundary, optimal_placement=optimal_placement,
+                  tcoords=tcoords, products=[("tcoords", tcoords or TCOORDS)])
 
 
 @app.command

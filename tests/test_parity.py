@@ -20,8 +20,8 @@ OPERATIONS = sorted(name for name, value in vars(ops).items()
                     and not name.startswith("_"))
 # the mappings are `pvtexmap map NAME`; the others are top-level commands, where the
 # command's name differs from the operation's
-MAPPINGS = {"planar", "spherical", "cylindrical", "cube", "atlas"}
-COMMAND_NAMES = {"apply_normal_map": "normalmap", "save": "convert"}
+MAPPINGS = {"planar", "spherical", "cylindrical", "cube", "atlas", "flatten"}
+COMMAND_NAMES = {"apply_normal_map": "normalmap", "distortion": "quality", "save": "convert"}
 # the bakes are `pvtexmap bake NAME`
 BAKES = {"bake_normal_map": "normals", "bake": "arrays", "transfer_texture": "texture"}
 
