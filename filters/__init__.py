@@ -41,12 +41,14 @@ __all__ = [
     "ApplyNormalMap",
     "BakeArrays",
     "BakeNormalMap",
+    "BakeViews",
     "ComputeNormals",
     "ComputeTangents",
     "DecimateTextured",
     "Flatten",
     "SampleTexture",
     "TextureMapToAtlas",
+    "TextureMapToCamera",
     "TextureMapToCube",
     "TextureMapToCylinder",
     "TextureMapToPlane",
@@ -403,6 +405,37 @@ class TexturedMeshWriter(PolyDataFilter):
         return int(bool(self.Update()))
 
 
+class TextureMapToCamera(PolyDataFilter):
+    """Texture coordinates from a calibrated camera (see ``mesh.texmap.project``).
+
+    Options: ``Camera`` (a ``vtkCamera``, such as a renderer's active camera;
+    OpenCV's ``(K, R, t[, distortion])`` or a dict of them; a JSON/YAML camera
+    file), ``ImageSize`` (``(W, H)`` of the photo), ``Name``, ``Occlusion``.
+    The output also has the point array ``"Visible"``. Call ``Modified()``
+    after moving the camera: the filter does not watch it.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vtkmodules.vtkRenderingCore import vtkCamera
+    >>> from pvtexmap.filters import TextureMapToCamera
+    >>> camera = vtkCamera()
+    >>> camera.SetPosition(0, 0, 4)
+    >>> alg = TextureMapToCamera()
+    >>> alg.SetInputData(pv.Sphere())
+    >>> alg.SetCamera(camera)
+    >>> alg.SetImageSize(640, 480)
+    >>> alg.Update()
+    True
+    >>> out = pv.wrap(alg.GetOutput())
+    >>> out.active_texture_coordinates.shape, out["Visible"].dtype
+    ((842, 2), dtype('uint8'))
+    """
+
+    _operation = staticmethod(ops.project)
+    _options = {"camera": None, "image_size": None, "name": TCOORDS, "occlusion": True}
+
+
 # ---------------------------------------------------------------------------
 # Bakes: PolyData in (the mesh, and a high mesh or source on port 1), vtkImageData
 # out, the image's texels placed in texture space (see pvtexmap.imagedata.image_data)
@@ -418,10 +451,11 @@ class _BakeFilter(VTKPythonAlgorithmBase):
     """
 
     _second_optional = False
+    _input_ports = 2  # the mesh, and the high mesh or source
 
     def __init__(self):
-        super().__init__(nInputPorts=2, inputType="vtkPolyData", nOutputPorts=1,
-                         outputType="vtkImageData")
+        super().__init__(nInputPorts=self._input_ports, inputType="vtkPolyData",
+                         nOutputPorts=1, outputType="vtkImageData")
         self._values = {"size": 1024, "padding": 4}
 
     def FillInputPortInformation(self, port, info):
@@ -484,7 +518,7 @@ class _BakeFilter(VTKPythonAlgorithmBase):
 
     def RequestData(self, request, inInfo, outInfo):
         mesh = vtkPolyData.GetData(inInfo[0])
-        connected = inInfo[1].GetNumberOfInformationObjects() > 0
+        connected = len(inInfo) > 1 and inInfo[1].GetNumberOfInformationObjects() > 0
         other = vtkPolyData.GetData(inInfo[1]) if connected else None
         try:
             with warnings.catch_warnings(record=True) as caught:
@@ -658,6 +692,63 @@ class BakeArrays(_BakeFilter):
         images, mask = self._operation(mesh, source=source, progress=self._progress, **self._values)
         (first, pixels), *others = images.items()
         return image_data(pixels, name=first, arrays=[*others, (BAKE_MASK, mask)])
+
+
+class BakeViews(_BakeFilter):
+    """Photos from calibrated cameras baked into a texture (see ``mesh.texmap.bake_views``).
+
+    Port 0: the mesh with texture coordinates. The output vtkImageData's
+    scalars ``"Texture"`` hold the texture, ``"Bake Mask"`` the mask. Options:
+    ``Views`` (a list of ``(image, camera)`` pairs, cameras as
+    ``TextureMapToCamera`` takes them), ``Size``, ``Padding``, ``Blend``
+    ("angle" or "best"), ``Occlusion``.
+    """
+
+    _operation = staticmethod(ops.bake_views)
+    _input_ports = 1
+
+    def __init__(self):
+        super().__init__()
+        self._values.update(size=2048, views=None, blend="angle", occlusion=True)
+
+    def SetViews(self, views):
+        """Set the ``(image, camera)`` pairs (call ``Modified()`` after changing one in place)."""
+        self._set("views", None if views is None else list(views))
+
+    def GetViews(self):
+        """Get the views."""
+        return self._values["views"]
+
+    def SetBlend(self, blend):
+        """Set how views seeing one texel combine: "angle" (weighted) or "best"."""
+        self._set("blend", blend)
+
+    def GetBlend(self):
+        """Get the blend."""
+        return self._values["blend"]
+
+    def SetOcclusion(self, occlusion):
+        """Set whether the mesh can hide parts of itself from a camera."""
+        self._set("occlusion", bool(occlusion))
+
+    def GetOcclusion(self):
+        """Get whether occlusion is tested."""
+        return self._values["occlusion"]
+
+    def OcclusionOn(self):
+        """Test occlusion (the default)."""
+        self.SetOcclusion(True)
+
+    def OcclusionOff(self):
+        """Do not test occlusion."""
+        self.SetOcclusion(False)
+
+    def _bake(self, mesh, _):
+        if self._values["views"] is None:
+            raise ValueError("BakeViews has no views; call SetViews([(image, camera), ...]) "
+                             "first")
+        image, mask = self._operation(mesh, progress=self._progress, **self._values)
+        return image_data(image, name=TEXTURE, arrays=[(BAKE_MASK, mask)])
 
 
 class TransferTexture(_BakeFilter):

@@ -838,6 +838,125 @@ class TexmapAccessor:
         return _call(ops.transfer_texture, self._mesh, progress_bar, source=source,
                      texture=texture, size=size, padding=padding, method=method, wrap=wrap)
 
+    def project(self, camera, *, image_size=None, name=TCOORDS, occlusion=True,
+                progress_bar=False):
+        """Texture coordinates from a calibrated camera: the photo it took becomes the texture.
+
+        Each point gets the coordinates of the pixel it lands on, ``u = (x + 0.5) / W``,
+        ``v = 1 - (y + 0.5) / H`` (row 0 at the top), so :meth:`sample` and the
+        GPU read the photo's own pixels. ``"Visible"`` says where that is true:
+        the point lies in front of the camera, inside the image, faces the
+        camera and, with ``occlusion``, no other part of the mesh hides it (a
+        ray from the point to the camera through the baking issue's ray engine,
+        :func:`pvtexmap.camera.visibility`). Unlike :meth:`planar` (an
+        orthographic projection) this is a pinhole projection with lens
+        distortion, and it does not paint the photo through the mesh.
+
+        Parameters
+        ----------
+        camera : pyvista.Camera, pyvista.Plotter, tuple, dict, str or pvtexmap.camera.Camera
+            A PyVista or VTK camera (with ``image_size``, the render's size), a
+            plotter (its camera and window size), OpenCV's ``(K, R, t)`` or
+            ``(K, R, t, distortion)`` (``R`` a matrix or a Rodrigues vector,
+            ``X_cam = R @ X + t``, distortion ``(k1, k2, p1, p2[, k3])``), a
+            dict of those, or a JSON/YAML camera file
+            (:func:`pvtexmap.camerafile.read_camera`).
+        image_size : (int, int), optional
+            ``(W, H)`` of the photo; needed unless the camera says it.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
+        occlusion : bool, default: True
+            Whether the mesh can hide parts of itself.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active texture coordinates ``name`` (N, 2) float32 and
+            ``"Visible"`` (N,) uint8. The coordinates of points that are not
+            visible point at pixels showing something else, or at none.
+
+        Examples
+        --------
+        A camera on +x sees the half of the sphere that faces it:
+
+        >>> import pyvista as pv
+        >>> sphere = pv.Sphere()
+        >>> camera = pv.Camera()
+        >>> camera.position, camera.focal_point = (3, 0, 0), (0, 0, 0)
+        >>> seen = sphere.texmap.project(camera, image_size=(640, 480))
+        >>> bool(seen["Visible"][sphere.points[:, 0] < -0.01].any())
+        False
+        >>> bool(seen["Visible"][sphere.points[:, 0] > 0.2].all())
+        True
+        """
+        return _run(ops.project, self._mesh, progress_bar, camera=camera,
+                    image_size=image_size, name=name, occlusion=occlusion)
+
+    def bake_views(self, views, *, size=2048, padding=4, blend="angle", occlusion=True,
+                   progress_bar=False):
+        """Photos from calibrated cameras baked into one texture for this mesh's UVs.
+
+        For every texel of the mesh's own layout (from :meth:`atlas`,
+        :meth:`spherical`, ...), its surface point is projected into every
+        view; the views that see it (:meth:`project`'s ``"Visible"`` test, per
+        texel) give their photo's colour there (bilinear), weighted by how
+        squarely each camera sees the surface (``blend="angle"``: the cosine
+        between the normal and the direction to the camera) or taken from the
+        single best view (``blend="best"``, no blur between views).
+
+        Parameters
+        ----------
+        views : sequence of (image, camera)
+            Each photo (a path, array, ``pyvista.Texture`` or ``vtkImageData``)
+            and the camera that took it, as :meth:`project` takes cameras (the
+            image size is the photo's).
+        size : int or (int, int), default: 2048
+            The texture: ``W = H = size``, or ``(W, H)``.
+        padding : int, default: 4
+            Rings of texels filled around every chart (with the chart edge's
+            colours).
+        blend : {"angle", "best"}, default: "angle"
+            How views that see one texel are combined.
+        occlusion : bool, default: True
+            Whether the mesh can hide parts of itself from a camera.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedImage
+            ``image`` (H, W, C) in the first photo's dtype, black where no view
+            sees the texel, and ``mask`` (H, W) uint8 with ``TEXEL_MISSED``
+            there (also counted in a :class:`pvtexmap.bake.BakeWarning`).
+
+        Examples
+        --------
+        Render a textured globe from two sides, then bake the renders back onto
+        the bare globe's own coordinates:
+
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import checker
+        >>> pv.OFF_SCREEN = True
+        >>> globe = pv.Sphere().texmap.spherical(up="z")
+        >>> views = []
+        >>> for position in [(3, 0, 0), (-3, 0, 0)]:
+        ...     plotter = pv.Plotter(window_size=(320, 240))
+        ...     _ = plotter.add_mesh(globe, texture=pv.Texture(checker(256, 128)), lighting=False)
+        ...     plotter.camera_position = [position, (0, 0, 0), (0, 0, 1)]
+        ...     views.append((plotter.screenshot(), plotter.camera.copy()))
+        ...     plotter.close()
+        >>> import warnings
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore")  # the poles are seen by neither camera
+        ...     image, mask = globe.texmap.bake_views(views, size=(256, 128))
+        >>> image.shape, image.dtype
+        ((128, 256, 3), dtype('uint8'))
+        """
+        return _call(ops.bake_views, self._mesh, progress_bar, views=views, size=size,
+                     padding=padding, blend=blend, occlusion=occlusion)
+
     def flatten(self, *, method="lscm", name=TCOORDS, progress_bar=False):
         """Flatten a disc-like surface into one chart: no seams, aspect kept, never mirrored.
 

@@ -22,9 +22,9 @@ from typing import Annotated, Literal
 from cyclopts import App, Parameter
 
 from ._progress import ProgressBar
-from .names import (CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, DISTORTION_ARRAYS, FLATTEN_METHODS,
-                    HANDEDNESS, MATERIAL_IDS, METHODS, NORMALS, SPACES, TANGENTS, TCOORDS,
-                    TEXTURE_COLORS, WRAPS)
+from .names import (BLENDS, CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, DISTORTION_ARRAYS,
+                    FLATTEN_METHODS, HANDEDNESS, MATERIAL_IDS, METHODS, NORMALS, SPACES, TANGENTS, TCOORDS,
+                    TEXTURE_COLORS, VISIBLE, WRAPS)
 
 Vector = tuple[float, float, float]
 # an axis name (x, y, z, -x, ...) or three numbers; a leading minus needs --up=-z
@@ -176,15 +176,18 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
     print(f"wrote {output} ({result.n_points} points, {result.n_cells} cells)")
 
 
-def run_operation(operation, input, output, *, products=(), command=None, **options):
+def run_operation(operation, input, output, *, products=(), command=None, save_options=None,
+                  **options):
     """Read ``input``, apply an ``pvtexmap.ops`` function with a progress bar, write
-    ``output`` (refusing a format that cannot hold ``products``, see :func:`_write`)."""
+    ``output`` (refusing a format that cannot hold ``products``, see :func:`_write`;
+    ``save_options`` go to a textured output's writer)."""
     mesh, materials = _read(input)
     _apply(operation, mesh, output, materials=materials, products=products, command=command,
-           **options)
+           save_options=save_options, **options)
 
 
-def _apply(operation, mesh, output, *, materials=None, products=(), command=None, **options):
+def _apply(operation, mesh, output, *, materials=None, products=(), command=None,
+           save_options=None, **options):
     """Apply an ``pvtexmap.ops`` function to a mesh read (with its ``materials``) with a
     progress bar, write ``output`` as :func:`run_operation` does."""
     import pyvista as pv
@@ -198,7 +201,7 @@ def _apply(operation, mesh, output, *, materials=None, products=(), command=None
     except (ValueError, TypeError, ImportError) as error:
         _fail(_advice(str(error), options))
     _write(result, output, materials=materials, products=products,
-           command=command or operation.__name__)
+           command=command or operation.__name__, **(save_options or {}))
 
 
 def _direction(tokens, option):
@@ -866,6 +869,125 @@ def texture(mesh: Path, source: Path, image: Path, output: Path, *, size: int = 
     source_mesh, _ = _read(source)
     run_bake(ops.transfer_texture, mesh, output, source=source_mesh, texture=image, size=size,
              padding=padding, method=method, wrap=wrap)
+
+
+Numbers = Annotated[list[float] | None, Parameter(consume_multiple=True)]
+
+
+def _cli_camera(camera, K, R, t, distortion):
+    """The camera of `pvtexmap project`: a camera file, or --K --R --t [--distortion]."""
+    import numpy as np
+
+    given = {"--K": K, "--R": R, "--t": t}
+    if camera is not None:
+        named = [flag for flag, value in {**given, "--distortion": distortion}.items() if value]
+        if named:
+            _fail(f"give the camera either as --camera FILE or as --K --R --t, not both "
+                  f"({', '.join(named)})")
+        return camera
+    missing = [flag for flag, value in given.items() if not value]
+    if missing:
+        _fail(f"no camera: give --camera FILE (JSON or YAML, OpenCV's K, R, t) or --K (9 "
+              f"numbers), --R (9, or a Rodrigues vector of 3) and --t (3); missing "
+              f"{', '.join(missing)}")
+    if len(K) != 9 or len(R) not in (3, 9) or len(t) != 3:
+        _fail(f"--K takes 9 numbers (row by row), --R 9 or 3, --t 3; got {len(K)}, {len(R)} "
+              f"and {len(t)}")
+    return (np.reshape(K, (3, 3)), np.reshape(R, (3, 3)) if len(R) == 9 else np.array(R),
+            np.array(t)) + ((np.array(distortion),) if distortion else ())
+
+
+@app.command
+def project(mesh: Path, image: Path, output: Path, *, camera: Path | None = None,
+            K: Annotated[Numbers, Parameter(name="--K")] = None,
+            R: Annotated[Numbers, Parameter(name="--R")] = None,
+            t: Annotated[Numbers, Parameter(name="--t")] = None,
+            distortion: Numbers = None, name: str = TCOORDS, occlusion: bool = True):
+    """Texture coordinates from the calibrated camera that took IMAGE.
+
+    Writes OUTPUT with the texture coordinates of the pixel each point lands
+    on and a "Visible" point array (in front of the camera, in the image,
+    facing it, not hidden); a .glb, .gltf or .obj OUTPUT carries IMAGE as its
+    texture. OpenCV's conventions: X_cam = R X + t, x right, y down, z forward.
+
+    Parameters
+    ----------
+    mesh
+        Mesh file.
+    image
+        The photo (its size is the camera's image size).
+    output
+        File to write.
+    camera
+        JSON or YAML camera file (K, R or rvec, t, optional distortion and
+        image_size; what cv2.FileStorage writes is read too).
+    K
+        Camera matrix, 9 numbers row by row.
+    R
+        World-to-camera rotation, 9 numbers row by row, or a Rodrigues vector (3).
+    t
+        World-to-camera translation (3 numbers).
+    distortion
+        OpenCV's k1 k2 p1 p2 [k3].
+    name
+        Name of the texture-coordinate array.
+    occlusion
+        Whether the mesh can hide parts of itself (--no-occlusion: it cannot).
+    """
+    from . import ops
+    from .imagedata import read_image
+
+    chosen = _cli_camera(camera, K, R, t, distortion)
+    try:
+        height, width = read_image(image, name="image").shape[:2]
+    except (ValueError, TypeError) as error:
+        _fail(str(error))
+    textured = Path(output).suffix.lower() in _TEXTURED
+    products = [("tcoords", name)] + ([] if textured else [(None, VISIBLE)])
+    run_operation(ops.project, mesh, output, products=products,
+                  save_options={"texture": image} if textured else None, camera=chosen,
+                  image_size=(width, height), name=name, occlusion=occlusion)
+
+
+@bake_app.command
+def views(mesh: Path, output: Path, *,
+          image: Annotated[list[Path], Parameter(consume_multiple=False)],
+          camera: Annotated[list[Path], Parameter(consume_multiple=False)],
+          size: int = 2048, padding: int = 4, blend: Literal[BLENDS] = "angle",
+          occlusion: bool = True, bits: Literal[8, 16] = 8):
+    """Bake photos from calibrated cameras into a PNG texture on MESH's texture coordinates.
+
+    Give each photo with its camera file, in order: --image a.png --camera a.json
+    --image b.png --camera b.json.
+
+    Parameters
+    ----------
+    mesh
+        Mesh file with texture coordinates.
+    output
+        PNG to write.
+    image
+        A photo (repeat for each view).
+    camera
+        Its camera file (JSON or YAML, as for `pvtexmap project`).
+    size
+        Width and height of the texture in texels.
+    padding
+        Rings of texels filled around every chart.
+    blend
+        angle: views weighted by how squarely they see the surface; best: the best one.
+    occlusion
+        Whether the mesh can hide parts of itself.
+    bits
+        8- or 16-bit PNG (for float photos).
+    """
+    from . import ops
+
+    if len(image) != len(camera):
+        _fail(f"give one --camera per --image (got {len(image)} images and {len(camera)} "
+              "cameras)")
+    run_bake(ops.bake_views, mesh, output, bits=bits, views=list(zip(image, camera)),
+             size=size, padding=padding, blend=blend, occlusion=occlusion)
 
 
 def main(argv=None):

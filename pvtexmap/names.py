@@ -14,6 +14,7 @@ GEOMETRIC_NORMALS = "Geometric Normals"
 TEXTURE_COLORS = "Texture Colors"
 ORIGINAL_IDS = "vtkOriginalPointIds"
 MATERIAL_IDS = "Material Ids"  # cell array: index into the materials of a textured mesh
+VISIBLE = "Visible"  # 1 where a camera sees the point (mesh.texmap.project)
 
 # Cell-data arrays of the unwrapping operations (atlas, distortion)
 CHART_IDS = "Chart Ids"
@@ -31,6 +32,7 @@ METHODS = ("nearest", "bilinear", "bicubic")
 WRAPS = ("repeat", "clamp", "mirror")
 CONVENTIONS = ("opengl", "directx")
 CUBE_LAYOUTS = ("cross", "faces")
+BLENDS = ("angle", "best")  # how bake_views combines the views that see a texel
 
 AXIS_NAMES = ("x", "y", "z", "-x", "-y", "-z")
 FLATTEN_METHODS = ("lscm", "harmonic")

@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import uv as _uv
-from ._checks import as_choice, as_distance, as_dtype, as_flag, as_image, as_name
+from ._checks import as_choice, as_distance, as_dtype, as_flag, as_image, as_name, as_size
 from .bake import (BakedArrays, BakedImage, BakeWarning, MeshArrays, bake_normals,
                    closest_points, colorize, default_max_distance, missed, rasterize_uv,
                    texel_values)
@@ -28,7 +28,7 @@ from .meshdata import PointCloud, Surface, active_scalars_name, array_names, has
 from .names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, BAKE_DTYPES, BITANGENTS,
                     CHART_IDS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, MIRRORED, NORMALS,
                     ORIGINAL_IDS, SPACES, TANGENTS, TCOORDS, TEXEL_DENSITY, TEXEL_MISSED,
-                    TEXTURE_COLORS)
+                    TEXTURE_COLORS, VISIBLE)
 from .normalmap import encode_normal_map, perturb_normals, sample_normal_map
 from .sampling import filter_pixels, sample_texture, to_image_dtype
 from .seams import blend_rows, extend_rows, merge_points, split_points, split_seams
@@ -900,3 +900,131 @@ def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bil
     image = np.zeros((raster.triangle.size, pixels.shape[2]), pixels.dtype)
     image[inside] = colours
     return BakedImage(image.reshape(raster.triangle.shape + (pixels.shape[2],)), raster.mask)
+
+
+# ---------------------------------------------------------------------------
+# Photos from calibrated cameras (see pvtexmap.camera)
+# ---------------------------------------------------------------------------
+
+
+def _camera(camera, image_size=None):
+    """A :class:`pvtexmap.camera.Camera` from what the front ends take: a Camera, a
+    camera file (.json/.yaml), OpenCV's ``(K, R, t[, distortion])`` or a mapping of
+    them, a VTK/PyVista camera, or a plotter (its camera and window size)."""
+    import os
+
+    from .camera import Camera, as_camera, camera_from_view
+    from .camerafile import read_camera
+
+    if image_size is not None:
+        image_size = as_size(image_size, "image_size")
+    if isinstance(camera, Camera):
+        if image_size is not None and tuple(image_size) != tuple(camera.image_size):
+            raise ValueError(f"the camera is for a {camera.image_size[0]} x "
+                             f"{camera.image_size[1]} image, not {image_size[0]} x "
+                             f"{image_size[1]}")
+        return camera
+    if isinstance(camera, (str, os.PathLike)):
+        return read_camera(camera, image_size=image_size)
+    if hasattr(camera, "camera") and hasattr(camera, "window_size"):  # a plotter
+        return _camera(camera.camera, image_size or tuple(camera.window_size))
+    if hasattr(camera, "GetFocalPoint"):  # a vtkCamera, pyvista.Camera among them
+        if camera.GetParallelProjection():
+            raise ValueError("the camera uses a parallel projection; project with a "
+                             "perspective camera, or use planar() for a parallel one")
+        if image_size is None:
+            raise ValueError("a VTK or PyVista camera needs image_size=(W, H): the size of "
+                             "the render it made")
+        return camera_from_view(camera.GetPosition(), camera.GetFocalPoint(),
+                                camera.GetViewUp(), camera.GetViewAngle(), image_size,
+                                window_center=camera.GetWindowCenter(),
+                                horizontal_angle=bool(camera.GetUseHorizontalViewAngle()))
+    if isinstance(camera, dict):
+        unknown = set(camera) - {"K", "R", "t", "distortion", "image_size"}
+        if unknown:
+            raise ValueError(f"a camera mapping has K, R, t and optionally distortion and "
+                             f"image_size, not {sorted(unknown)}")
+        given = dict(camera)
+        size = given.pop("image_size", None)
+        if size is not None and image_size is not None and tuple(size) != tuple(image_size):
+            raise ValueError(f"the camera says image_size {tuple(size)}, not {image_size}")
+        size = size if size is not None else image_size
+        if size is None or not {"K", "R", "t"} <= set(given):
+            raise ValueError("a camera mapping needs K, R, t and image_size (here or as "
+                             "image_size=)")
+        return as_camera(given["K"], given["R"], given["t"], image_size=size,
+                         distortion=given.get("distortion"))
+    if isinstance(camera, (tuple, list)) and len(camera) in (3, 4):
+        if image_size is None:
+            raise ValueError("a camera given as (K, R, t) needs image_size=(W, H)")
+        return as_camera(*camera[:3], image_size=image_size,
+                         distortion=camera[3] if len(camera) == 4 else None)
+    raise TypeError("camera must be a pyvista.Camera (with image_size), a plotter, "
+                    "(K, R, t[, distortion]) as OpenCV gives them, a mapping of those, a "
+                    f"camera file or a pvtexmap.camera.Camera, got {type(camera).__name__}")
+
+
+def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, progress=None):
+    """Texture coordinates from a calibrated camera (see :func:`pvtexmap.camera.visibility`).
+
+    Each point gets the texture coordinates of the pixel it lands on (DESIGN.md's
+    convention: ``u = (x + 0.5) / W``, ``v = 1 - (y + 0.5) / H``, so the photo
+    itself is the texture), written as the active texture coordinates ``name``,
+    and the uint8 point array ``"Visible"``: 1 where the point lies in front of
+    the camera, inside the image, faces the camera (its normal; smooth normals
+    when the mesh has none) and, with ``occlusion``, is hidden by no other part
+    of the mesh (a ray from it to the camera's centre). Coordinates where
+    ``"Visible"`` is 0 point at pixels that show something else, or at none.
+    """
+    from .camera import pixels_to_uv, visibility
+
+    occlusion = as_flag(occlusion, "occlusion")
+    camera = _camera(camera, image_size)
+    surface = Surface(mesh)
+    _report(progress, 0.1, "projecting")
+    occluders = MeshArrays(surface.points, surface.triangles, None) if occlusion else None
+    seen = visibility(surface.points, _surface_normals(surface), camera, occluders=occluders)
+    _report(progress, 0.9, "writing")
+    uv = pixels_to_uv(seen.pixels, camera.image_size)
+    return surface.output(arrays=[_tcoords(uv, name),
+                                  (VISIBLE, seen.visible.astype(np.uint8), None)])
+
+
+def _view(view):
+    """One (image, Camera) of bake_views: the camera's image size is the photo's."""
+    try:
+        image, camera = view
+    except (TypeError, ValueError):
+        raise TypeError("each view must be an (image, camera) pair") from None
+    pixels = as_image(read_image(image, name="a view's image"), "a view's image")
+    return pixels, _camera(camera, (pixels.shape[1], pixels.shape[0]))
+
+
+def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=True,
+               progress=None):
+    """Photos from calibrated cameras baked into a texture for this mesh's UVs (see
+    :func:`pvtexmap.camera.bake_views`). ``views`` are ``(image, camera)`` pairs,
+    each camera as :func:`project` takes it (its image size is the photo's).
+    The result keeps the first photo's dtype; texels no view sees are black
+    and counted in a :class:`pvtexmap.bake.BakeWarning`. Returns a
+    :class:`pvtexmap.bake.BakedImage`."""
+    from .camera import bake_views as bake_camera_views
+
+    if isinstance(views, (str, bytes)) or not hasattr(views, "__len__"):
+        raise TypeError("views must be a list of (image, camera) pairs")
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    _report(progress, 0.05, "reading views")
+    views = [_view(view) for view in views]
+    _report(progress, 0.1, "rasterizing")
+    raster = rasterize_uv(uv, surface.triangles, size, padding=padding)
+    _report(progress, 0.2, "looking through the cameras")
+    colours, mask = bake_camera_views(
+        raster, MeshArrays(surface.points, surface.triangles, _surface_normals(surface)),
+        views, blend=blend, occlusion=as_flag(occlusion, "occlusion"))
+    count = missed(mask)
+    if count:
+        warnings.warn(f"{count} texel(s) are seen by no view and stay black (their mask has "
+                      "TEXEL_MISSED); add views that see them", BakeWarning, stacklevel=2)
+    image = to_image_dtype(colours.reshape(-1, colours.shape[2]), views[0][0].dtype)
+    return BakedImage(image.reshape(colours.shape), mask)

@@ -19,8 +19,8 @@ from pvtexmap.textures import bumps_normal_map
 
 PACKAGE = Path(pvtexmap.__file__).parent
 CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names", "bake",
-        "_checks", "topology", "quality")
-BOUNDARY = ("meshdata", "imagedata", "textured", "objfile", "gltffile")
+        "_checks", "topology", "quality", "camera")
+BOUNDARY = ("meshdata", "imagedata", "textured", "objfile", "gltffile", "camerafile")
 
 
 def imports(module):

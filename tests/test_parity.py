@@ -23,7 +23,8 @@ OPERATIONS = sorted(name for name, value in vars(ops).items()
 MAPPINGS = {"planar", "spherical", "cylindrical", "cube", "atlas", "flatten"}
 COMMAND_NAMES = {"apply_normal_map": "normalmap", "distortion": "quality", "save": "convert"}
 # the bakes are `pvtexmap bake NAME`
-BAKES = {"bake_normal_map": "normals", "bake": "arrays", "transfer_texture": "texture"}
+BAKES = {"bake_normal_map": "normals", "bake": "arrays", "transfer_texture": "texture",
+         "bake_views": "views"}
 
 
 def command(name):

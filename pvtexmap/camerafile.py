@@ -1,0 +1,114 @@
+"""Camera files: a calibrated camera in OpenCV's conventions, as JSON or YAML.
+
+A file holds a mapping with the intrinsics ``K`` (3 x 3, or OpenCV's name
+``camera_matrix``), the world-to-camera rotation ``R`` (3 x 3, or a Rodrigues
+vector ``rvec``), the translation ``t`` (``tvec``), optionally the distortion
+coefficients ``distortion`` (``dist_coeffs``: k1, k2, p1, p2[, k3]) and the
+image size ``image_size`` (``[W, H]``, or ``width`` and ``height``). Matrices
+are nested lists, flat lists, or what ``cv2.FileStorage`` writes (mappings
+with ``rows``, ``cols`` and ``data``; its YAML header and ``!!opencv-matrix``
+tags are understood).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+
+from .camera import as_camera
+
+# the keys of a camera file, and OpenCV's names for the same
+_KEYS = {"K": ("K", "camera_matrix"), "R": ("R", "rvec"), "t": ("t", "tvec"),
+         "distortion": ("distortion", "dist_coeffs")}
+
+
+def _matrix(value):
+    """A nested or flat list, or cv2.FileStorage's {rows, cols, data} mapping, as an array."""
+    if isinstance(value, dict):
+        try:
+            data = np.asarray(value["data"], dtype=np.float64)
+            return data.reshape(int(value["rows"]), int(value["cols"]))
+        except (KeyError, ValueError, TypeError):
+            raise ValueError("a matrix in a camera file needs rows, cols and data "
+                             f"(as cv2.FileStorage writes it), got keys {sorted(value)}") from None
+    return np.asarray(value, dtype=np.float64)
+
+
+def _load(path):
+    text = path.read_text()
+    if path.suffix.lower() == ".json":
+        return json.loads(text)
+    try:
+        import yaml
+    except ImportError:  # pragma: no cover - pyyaml is a dependency
+        raise ValueError(f"reading {path.name} needs pyyaml (pip install pyyaml)") from None
+    text = re.sub(r"^%YAML[:\s]\S*\s*\n", "", text)  # OpenCV's "%YAML:1.0" header
+    text = text.replace("!!opencv-matrix", "")
+    return yaml.safe_load(text)
+
+
+def read_camera(path, *, image_size=None):
+    """Read a camera file (``.json``, ``.yaml`` or ``.yml``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    image_size : (int, int), optional
+        ``(W, H)`` when the file does not say (a file that does must agree).
+
+    Returns
+    -------
+    pvtexmap.camera.Camera
+
+    Examples
+    --------
+    >>> import json, os, tempfile
+    >>> from pvtexmap.camerafile import read_camera
+    >>> path = os.path.join(tempfile.mkdtemp(), "cam.json")
+    >>> with open(path, "w") as f:
+    ...     json.dump({"K": [[500, 0, 319.5], [0, 500, 239.5], [0, 0, 1]],
+    ...                "rvec": [0, 0, 0], "t": [0, 0, 5], "image_size": [640, 480]}, f)
+    >>> read_camera(path).center.tolist()
+    [0.0, 0.0, -5.0]
+    """
+    path = Path(path)
+    if path.suffix.lower() not in (".json", ".yaml", ".yml"):
+        raise ValueError(f"camera files are .json, .yaml or .yml, got {path.name!r}")
+    try:
+        data = _load(path)
+    except OSError as error:
+        raise ValueError(f"cannot read {str(path)!r}: {error.strerror or error}") from None
+    except ValueError as error:  # json's and yaml's errors say where the file is broken
+        raise ValueError(f"{path.name} is not a camera file: {error}") from None
+    except Exception as error:  # yaml raises its own error types
+        raise ValueError(f"{path.name} is not a camera file: {error}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path.name} must hold a mapping with K, R and t")
+    found = {}
+    for key, names in _KEYS.items():
+        given = [name for name in names if name in data]
+        if len(given) > 1:
+            raise ValueError(f"{path.name} gives both {given[0]} and {given[1]}; keep one")
+        if given:
+            found[key] = _matrix(data[given[0]])
+        elif key != "distortion":
+            raise ValueError(f"{path.name} has no {' or '.join(names)}")
+    size = data.get("image_size")
+    if size is None and "width" in data and "height" in data:
+        size = (data["width"], data["height"])
+    if size is not None and image_size is not None and tuple(size) != tuple(image_size):
+        raise ValueError(f"{path.name} is for a {size[0]} x {size[1]} image, not "
+                         f"{image_size[0]} x {image_size[1]}")
+    size = size if size is not None else image_size
+    if size is None:
+        raise ValueError(f"{path.name} gives no image_size (or width and height); give it")
+    if "K" in found and found["K"].shape == (9,):
+        found["K"] = found["K"].reshape(3, 3)
+    if found["R"].shape == (9,):
+        found["R"] = found["R"].reshape(3, 3)
+    return as_camera(found["K"], found["R"].reshape(-1) if found["R"].size == 3 else found["R"],
+                     found["t"].reshape(-1), image_size=size,
+                     distortion=found.get("distortion"))

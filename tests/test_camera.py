@@ -1,0 +1,442 @@
+"""Pinhole cameras: OpenCV's model, VTK's cameras, pixels to texture space (pvtexmap.camera)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from pvtexmap import sample_texture
+from pvtexmap.bake import BakeWarning
+from pvtexmap.camera import as_camera, camera_from_view, pixels_to_uv, project_points
+from pvtexmap.names import TEXEL_COVERED, TEXEL_MISSED
+from pvtexmap.textures import checker
+
+pv.OFF_SCREEN = True
+
+
+def vtk_display(plotter, points):
+    """VTK's own display coordinates of world points (origin bottom left, pixel edges)."""
+    out = []
+    for point in points:
+        plotter.renderer.SetWorldPoint(*point, 1.0)
+        plotter.renderer.WorldToDisplay()
+        out.append(plotter.renderer.GetDisplayPoint()[:2])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("window_center, horizontal", [((0, 0), False), ((0.2, -0.1), False),
+                                                       ((0, 0), True)])
+def test_a_vtk_camera_projects_where_vtk_draws(window_center, horizontal):
+    plotter = pv.Plotter(window_size=(640, 480))
+    plotter.add_mesh(pv.Sphere())
+    camera = plotter.camera
+    camera.position, camera.focal_point, camera.up = (3, 1, 2), (0, 0.1, 0), (0, 0, 1)
+    camera.view_angle = 40
+    camera.SetWindowCenter(*window_center)
+    camera.SetUseHorizontalViewAngle(horizontal)
+    plotter.render()
+    points = np.random.default_rng(1).random((20, 3)) - 0.5
+    expected = vtk_display(plotter, points)
+    plotter.close()
+    ours = camera_from_view(camera.position, camera.focal_point, camera.up, camera.view_angle,
+                            (640, 480), window_center=window_center,
+                            horizontal_angle=horizontal)
+    pixels = project_points(points, ours).pixels
+    # OpenCV's pixel centres are at integers, VTK's display coordinates at half-integers,
+    # and VTK counts rows from the bottom
+    assert np.allclose(pixels[:, 0] + 0.5, expected[:, 0], atol=1e-6)
+    assert np.allclose(480 - (pixels[:, 1] + 0.5), expected[:, 1], atol=1e-6)
+
+
+def test_distortion_moves_points_as_opencv_does():
+    cv2 = pytest.importorskip("cv2")
+    rng = np.random.default_rng(2)
+    rvec, tvec = np.array([0.3, -0.2, 0.1]), np.array([0.1, -0.2, 4.0])
+    K = np.array([[800.0, 0.0, 330.0], [0.0, 780.0, 250.0], [0.0, 0.0, 1.0]])  # OpenCV: no skew
+    distortion = np.array([0.12, -0.07, 0.002, -0.003, 0.02])
+    points = rng.random((50, 3)) - 0.5
+    camera = as_camera(K, rvec, tvec, image_size=(640, 480), distortion=distortion)
+    expected, _ = cv2.projectPoints(points, rvec, tvec, K, distortion)
+    assert np.allclose(project_points(points, camera).pixels, expected[:, 0], atol=1e-9)
+    assert np.allclose(camera.R, cv2.Rodrigues(rvec)[0], atol=1e-12)
+
+
+def test_rodrigues_and_matrix_give_one_camera():
+    angle = np.radians(30)
+    R = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0],
+                  [0, 0, 1]])
+    K = [[100, 0, 50], [0, 100, 40], [0, 0, 1]]
+    a = as_camera(K, R, [0, 0, 3], image_size=(100, 80))
+    b = as_camera(K, [0, 0, angle], [0, 0, 3], image_size=(100, 80))
+    assert np.allclose(a.R, b.R, atol=1e-15)
+    assert np.allclose(a.center, [0, 0, -3]) and np.allclose(b.center, [0, 0, -3])
+
+
+def test_pixel_centres_map_to_texel_centres():
+    # the top-left pixel's centre is texel (row 0, column 0)'s centre in DESIGN.md's terms
+    uv = pixels_to_uv([[0.0, 0.0], [639.0, 479.0], [319.5, 239.5]], (640, 480))
+    assert np.allclose(uv, [[0.5 / 640, 1 - 0.5 / 480], [1 - 0.5 / 640, 0.5 / 480], [0.5, 0.5]],
+                       rtol=0, atol=1e-15)
+
+
+def test_points_behind_the_camera_have_negative_depth_and_no_nan():
+    camera = camera_from_view((0, 0, 5), (0, 0, 0), (0, 1, 0), 30, (64, 48))
+    projected = project_points([[0, 0, 6.0], [0, 0, 5.0], [0, 0, 0.0]], camera)
+    assert projected.depth.tolist() == [-1.0, 0.0, 5.0]
+    assert np.isfinite(projected.pixels).all()
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(K=np.eye(2)), "3 x 3 camera matrix"),
+    (dict(K=[[-1, 0, 0], [0, 1, 0], [0, 0, 1]]), "fx, fy > 0"),
+    (dict(R=np.diag([1.0, 1, -1])), "rotation"),
+    (dict(R=np.ones(4)), "Rodrigues"),
+    (dict(distortion=[1, 2, 3]), "k1, k2, p1, p2"),
+    (dict(image_size=(0, 10)), "positive"),
+    (dict(t=[0, 0, np.nan]), "finite"),
+])
+def test_bad_cameras_are_refused(kwargs, match):
+    args = dict(K=np.eye(3) * [100, 100, 1] + [[0, 0, 50], [0, 0, 40], [0, 0, 0]], R=np.eye(3),
+                t=[0, 0, 1], image_size=(100, 80))
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        as_camera(args.pop("K"), args.pop("R"), args.pop("t"), **args)
+
+
+def test_view_up_along_the_view_is_refused():
+    with pytest.raises(ValueError, match="parallel"):
+        camera_from_view((0, 0, 5), (0, 0, 0), (0, 0, 1), 30, (64, 48))
+
+
+# ---------------------------------------------------------------------------
+# project(): round trip through a render, OpenCV's conventions
+# ---------------------------------------------------------------------------
+
+WINDOW = (480, 360)
+
+
+def _render(mesh, texture, camera_position, *, interpolate=False):
+    """An unlit render of a textured mesh: the image (H, W, 3), its depth along the
+    view (H, W; inf where nothing is drawn) and the plotter's camera."""
+    plotter = pv.Plotter(window_size=WINDOW)
+    plotter.disable_anti_aliasing()
+    tex = pv.Texture(texture)
+    tex.interpolate = interpolate
+    plotter.add_mesh(mesh, texture=tex, lighting=False)
+    plotter.camera_position = camera_position
+    plotter.camera.view_angle = 35
+    plotter.render()
+    image = plotter.screenshot(return_img=True)[..., :3]
+    camera = plotter.camera.copy()
+    depth = -np.asarray(plotter.get_image_depth(fill_value=-np.inf))  # row 0 at the top
+    plotter.close()
+    return image, depth, camera
+
+
+def _window(values, pixels, radius=1):
+    """(N, (2r+1)^2, ...) values of the pixels within ``radius`` of each (x, y)."""
+    height, width = values.shape[:2]
+    cols = np.rint(pixels[:, 0]).astype(int)
+    rows = np.rint(pixels[:, 1]).astype(int)
+    offsets = np.arange(-radius, radius + 1)
+    r = np.clip(rows[:, None, None] + offsets[None, :, None], 0, height - 1)
+    c = np.clip(cols[:, None, None] + offsets[None, None, :], 0, width - 1)
+    return values[r, c].reshape(len(pixels), (2 * radius + 1) ** 2, *values.shape[2:])
+
+
+@pytest.fixture(scope="module")
+def airplane():
+    """PyVista's bundled airplane (its wings and tail hide parts of it from most views),
+    planar-mapped with a checker."""
+    mesh = pv.examples.load_airplane().triangulate().compute_normals(split_vertices=False)
+    return mesh.texmap.planar(), checker(64, 48, squares=8)
+
+
+VIEWS = [[(-500, -700, 1600), (900, 680, 130), (0, 0, 1)],
+         [(2300, 2100, -1200), (900, 680, 130), (0, 0, 1)]]
+
+
+@pytest.mark.parametrize("view", VIEWS, ids=["above", "below"])
+def test_projected_points_read_the_colour_the_render_shows(airplane, view):
+    mesh, texture = airplane
+    image, depth, camera = _render(mesh, texture, view)
+    projected = mesh.texmap.project(camera, image_size=WINDOW, name="Photo")
+    visible = projected["Visible"].astype(bool)
+    assert 0.3 < visible.mean() < 0.7  # the view hides a good part of the plane
+    from pvtexmap.camera import camera_from_view, project_points
+
+    cam = camera_from_view(camera.position, camera.focal_point, camera.up, camera.view_angle,
+                           WINDOW)
+    where = project_points(mesh.points, cam)
+    front = _window(depth, where.pixels)
+    # a silhouette point: the render shows background within one pixel of it (thin
+    # wing edges there cover no pixel centre near the point)
+    silhouette = ~np.isfinite(front).all(axis=1)
+    expected = sample_texture(texture, mesh.active_texture_coordinates, method="nearest")
+    # every visible point: the render shows its colour within one pixel of where it lands
+    shown = _window(image.astype(int), where.pixels)
+    close = (np.abs(shown - expected[:, None, :]).max(axis=2) <= 2).any(axis=1)
+    assert close[visible & ~silhouette].all()
+    assert close[visible].mean() > 0.99
+    # and sampling the render at the projected coordinates reads a pixel of that window
+    sampled = sample_texture(image, projected["Photo"], method="nearest")
+    assert (np.abs(shown - sampled[:, None, :]).max(axis=2) == 0).any(axis=1)[visible].all()
+    # the render's own depth: visible points are the front surface there, and points
+    # behind a nearer surface (in all nine pixels) are not visible
+    tolerance = 0.005 * mesh.length
+    at_surface = np.abs(front - where.depth[:, None]).min(axis=1) < tolerance
+    assert at_surface[visible & ~silhouette].all()
+    hidden = (front < where.depth[:, None] - tolerance).all(axis=1)
+    assert hidden.sum() > 100 and not visible[hidden].any()
+
+
+def test_k_r_t_and_the_pyvista_camera_give_the_same_coordinates(airplane):
+    mesh, _ = airplane
+    plotter = pv.Plotter(window_size=WINDOW)
+    plotter.add_mesh(mesh)
+    plotter.camera_position = VIEWS[0]
+    plotter.render()
+    camera = plotter.camera
+    # OpenCV's camera from VTK's own view matrix (x right, y up, looking down -z)
+    view = np.array([[camera.GetViewTransformMatrix().GetElement(i, j) for j in range(4)]
+                     for i in range(4)])
+    flip = np.diag([1.0, -1.0, -1.0])  # to OpenCV's y down, z forward
+    width, height = WINDOW
+    focal = height / 2 / np.tan(np.radians(camera.view_angle) / 2)
+    K = [[focal, 0, width / 2 - 0.5], [0, focal, height / 2 - 0.5], [0, 0, 1]]
+    by_matrices = mesh.texmap.project((K, flip @ view[:3, :3], flip @ view[:3, 3]),
+                                      image_size=WINDOW)
+    by_camera = mesh.texmap.project(camera, image_size=WINDOW)
+    by_plotter = mesh.texmap.project(plotter)
+    plotter.close()
+    np.testing.assert_allclose(by_matrices.active_texture_coordinates,
+                               by_camera.active_texture_coordinates, atol=1e-6)
+    np.testing.assert_array_equal(by_camera.active_texture_coordinates,
+                                  by_plotter.active_texture_coordinates)
+    np.testing.assert_array_equal(by_matrices["Visible"], by_camera["Visible"])
+
+
+def test_camera_files_in_opencv_conventions(tmp_path):
+    import json
+
+    K = np.array([[800.0, 0, 320], [0, 810, 240], [0, 0, 1]])
+    rvec, t, dist = [0.1, -0.2, 0.05], [0.1, 0.2, 4.0], [0.1, -0.05, 0.001, 0.002, 0.01]
+    (tmp_path / "cam.json").write_text(json.dumps(
+        {"camera_matrix": K.tolist(), "rvec": rvec, "tvec": t, "dist_coeffs": dist,
+         "width": 640, "height": 480}))
+    # what cv2.FileStorage writes as YAML
+    (tmp_path / "cam.yml").write_text(
+        "%YAML:1.0\n---\nK: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+        f"   data: {K.ravel().tolist()}\nR: {rvec}\nt: {t}\ndistortion: {dist}\n"
+        "image_size: [640, 480]\n")
+    from pvtexmap.camerafile import read_camera
+
+    one, two = read_camera(tmp_path / "cam.json"), read_camera(tmp_path / "cam.yml")
+    for a, b in zip(one[:4], two[:4]):
+        np.testing.assert_array_equal(a, b)
+    assert one.image_size == two.image_size == (640, 480)
+    mesh = pv.Sphere()
+    direct = mesh.texmap.project(dict(K=K, R=rvec, t=t, distortion=dist), image_size=(640, 480))
+    from_file = mesh.texmap.project(str(tmp_path / "cam.yml"))
+    np.testing.assert_array_equal(direct.active_texture_coordinates,
+                                  from_file.active_texture_coordinates)
+    (tmp_path / "bad.json").write_text(json.dumps({"K": K.tolist(), "t": t}))
+    with pytest.raises(ValueError, match="no R or rvec"):
+        read_camera(tmp_path / "bad.json", image_size=(640, 480))
+    with pytest.raises(ValueError, match="not 100 x 100"):
+        read_camera(tmp_path / "cam.json", image_size=(100, 100))
+
+
+@pytest.mark.parametrize("camera, kwargs, error, match", [
+    (pv.Camera(), {}, ValueError, "needs image_size"),
+    ("cam.txt", {}, ValueError, ".json, .yaml or .yml"),
+    (([[1, 0, 0], [0, 1, 0], [0, 0, 1]], np.eye(3), [0, 0, 1]), {}, ValueError,
+     "needs image_size"),
+    (42, {}, TypeError, "camera must be"),
+    ({"K": np.eye(3)}, {"image_size": (4, 4)}, ValueError, "needs K, R, t"),
+])
+def test_bad_cameras_for_project_say_what_to_do(camera, kwargs, error, match):
+    mesh = pv.Sphere()
+    before = mesh.copy()
+    with pytest.raises(error, match=match):
+        mesh.texmap.project(camera, **kwargs)
+    assert mesh == before
+
+
+def test_a_parallel_projection_is_refused():
+    camera = pv.Camera()
+    camera.enable_parallel_projection()
+    with pytest.raises(ValueError, match="planar"):
+        pv.Sphere().texmap.project(camera, image_size=(10, 10))
+
+
+# ---------------------------------------------------------------------------
+# bake_views(): photos back onto the mesh's own layout
+# ---------------------------------------------------------------------------
+
+
+def test_two_opposite_renders_bake_back_into_the_texture():
+    globe = pv.Sphere(theta_resolution=60, phi_resolution=60).texmap.spherical(up="z")
+    # smooth colours, so the renders' filtering changes them little
+    u, v = np.meshgrid((np.arange(256) + 0.5) / 256, 1 - (np.arange(128) + 0.5) / 128)
+    original = np.stack([127.5 + 100 * np.cos(2 * np.pi * u), 60 + 150 * v,
+                         127.5 + 100 * np.sin(2 * np.pi * u)], axis=2).round().astype(np.uint8)
+    views = [_render(globe, original, [(3, 0.4, 0.5), (0, 0, 0), (0, 0, 1)], interpolate=True),
+             _render(globe, original, [(-3, -0.4, -0.5), (0, 0, 0), (0, 0, 1)],
+                     interpolate=True)]
+    with pytest.warns(BakeWarning, match="seen by no view"):
+        baked, mask = globe.texmap.bake_views([(image, camera) for image, _, camera in views],
+                                              size=(256, 128))
+    assert baked.shape == (128, 256, 3) and baked.dtype == np.uint8
+    # every texel either render shows (its surface within one pixel, away from the
+    # silhouette) is baked
+    from pvtexmap.bake import rasterize_uv, texel_values
+    from pvtexmap.camera import camera_from_view, project_points
+    from pvtexmap.meshdata import Surface
+
+    surface = Surface(globe)
+    raster = rasterize_uv(surface.texture_coordinates(), surface.triangles, (256, 128),
+                          padding=4)
+    covered = (raster.mask & TEXEL_COVERED) > 0
+    positions = texel_values(raster, surface.triangles, surface.points)[covered]
+    seen_by_render = np.zeros(len(positions), bool)
+    for _, depth, camera in views:
+        cam = camera_from_view(camera.position, camera.focal_point, camera.up,
+                               camera.view_angle, WINDOW)
+        where = project_points(positions, cam)
+        front = _window(depth, where.pixels)
+        seen_by_render |= (np.isfinite(front).all(axis=1)
+                           & (np.abs(front - where.depth[:, None]).min(axis=1) < 0.01))
+    assert seen_by_render.mean() > 0.5
+    assert not (mask[covered][seen_by_render] & TEXEL_MISSED).any()
+    assert (mask[covered] & TEXEL_MISSED).any()  # the poles face neither camera squarely
+    # the baked texture at the points a camera sees squarely (within 75 degrees, so the
+    # bilinear lookups read no texel beyond the seen region): the original's colours,
+    # within the renders' filtering (a bilinear lookup at the render, one at the bake)
+    from pvtexmap.camera import visibility
+
+    squarely = np.zeros(globe.n_points, bool)
+    for _, _, camera in views:
+        cam = camera_from_view(camera.position, camera.focal_point, camera.up,
+                               camera.view_angle, WINDOW)
+        seen = visibility(globe.points, globe.point_data["Normals"], cam)
+        squarely |= seen.visible & (seen.facing > 0.25)
+    assert squarely.mean() > 0.4  # points crowd at the poles, which neither camera sees
+    uv = globe.active_texture_coordinates[squarely]
+    for blend in ("angle", "best"):
+        with pytest.warns(BakeWarning):
+            image, _ = globe.texmap.bake_views([(im, camera) for im, _, camera in views],
+                                               size=(256, 128), blend=blend)
+        error = np.abs(sample_texture(image, uv) - sample_texture(original, uv))
+        assert error.max() <= 3, blend
+
+
+def test_bake_views_refuses_what_it_cannot_use():
+    globe = pv.Sphere().texmap.spherical()
+    camera = pv.Camera()
+    with pytest.raises(ValueError, match="at least one"):
+        globe.texmap.bake_views([])
+    with pytest.raises(TypeError, match="pairs"):
+        globe.texmap.bake_views("photo.png")
+    with pytest.raises(ValueError, match="blend"):
+        globe.texmap.bake_views([(np.zeros((4, 4, 3), np.uint8), camera)], blend="mean")
+    with pytest.raises(ValueError, match="same channels"):
+        globe.texmap.bake_views([(np.zeros((4, 4, 3), np.uint8), camera),
+                                 (np.zeros((4, 4, 4), np.uint8), camera)], size=8)
+
+
+# ---------------------------------------------------------------------------
+# Front ends: the filters and the commands
+# ---------------------------------------------------------------------------
+
+K = [[400.0, 0, 159.5], [0, 400, 119.5], [0, 0, 1]]
+RVEC, TVEC = [0.0, 0.0, 0.0], [0.0, 0.0, 4.0]  # 4 in front of the camera, looking along +z
+
+
+def test_texture_map_to_camera_and_bake_views_filters_match_the_accessor(unchanged):
+    from vtkmodules.vtkRenderingCore import vtkCamera
+
+    from pvtexmap.filters import BakeViews, TextureMapToCamera
+
+    sphere = pv.Sphere().texmap.spherical()
+    camera = vtkCamera()
+    camera.SetPosition(0, 0, 4)
+    alg = TextureMapToCamera()
+    alg.SetInputData(sphere)
+    alg.SetCamera(camera)
+    alg.SetImageSize(320, 240)
+    alg.OcclusionOff()
+    with unchanged(sphere):
+        alg.Update()
+    ours = sphere.texmap.project(camera, image_size=(320, 240), occlusion=False)
+    out = pv.wrap(alg.GetOutput())
+    np.testing.assert_array_equal(out.active_texture_coordinates,
+                                  ours.active_texture_coordinates)
+    np.testing.assert_array_equal(out["Visible"], ours["Visible"])
+    photo = checker(320, 240)
+    bake = BakeViews()
+    bake.SetInputData(sphere)
+    bake.SetViews([(photo, (K, RVEC, TVEC))])
+    bake.SetSize(64)
+    bake.Update()
+    with pytest.warns(BakeWarning):
+        want, mask = sphere.texmap.bake_views([(photo, (K, RVEC, TVEC))], size=64)
+    from pvtexmap.imagedata import read_image
+
+    np.testing.assert_array_equal(read_image(bake.GetOutput()), want)
+
+
+def test_cli_project_and_bake_views(tmp_path, capsys):
+    import json
+
+    from pvtexmap import cli
+    from pvtexmap.imagedata import read_image, write_image
+
+    sphere = pv.Sphere().texmap.spherical()
+    sphere.save(tmp_path / "sphere.vtp")
+    write_image(checker(320, 240), tmp_path / "photo.png")
+    (tmp_path / "cam.json").write_text(json.dumps({"K": K, "rvec": RVEC, "t": TVEC}))
+    cli.main(["project", str(tmp_path / "sphere.vtp"), str(tmp_path / "photo.png"),
+              str(tmp_path / "out.vtp"), "--camera", str(tmp_path / "cam.json"), "--quiet"])
+    want = sphere.texmap.project((K, RVEC, TVEC), image_size=(320, 240))
+    out = pv.read(tmp_path / "out.vtp")
+    np.testing.assert_array_equal(out.active_texture_coordinates,
+                                  want.active_texture_coordinates)
+    np.testing.assert_array_equal(out["Visible"], want["Visible"])
+    # the same camera on the command line; a textured output carries the photo
+    flat = [str(v) for row in K for v in row]
+    cli.main(["project", str(tmp_path / "sphere.vtp"), str(tmp_path / "photo.png"),
+              str(tmp_path / "out.glb"), "--K", *flat, "--R", *map(str, RVEC), "--t",
+              *map(str, TVEC), "--quiet"])
+    import pvtexmap
+
+    back, (material,) = pvtexmap.read(tmp_path / "out.glb")
+    np.testing.assert_array_equal(material.texture, checker(320, 240))
+    # the camera files name the views of a bake
+    cli.main(["bake", "views", str(tmp_path / "sphere.vtp"), str(tmp_path / "baked.png"),
+              "--image", str(tmp_path / "photo.png"), "--camera", str(tmp_path / "cam.json"),
+              "--size", "64", "--quiet"])
+    assert "seen by no view" in capsys.readouterr().err
+    with pytest.warns(BakeWarning):
+        expected, _ = sphere.texmap.bake_views([(checker(320, 240), (K, RVEC, TVEC))], size=64)
+    np.testing.assert_array_equal(read_image(tmp_path / "baked.png"), expected)
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--K", "1", "2"], "--camera FILE"),
+    (["--K", *["1"] * 8, "--R", "0", "0", "0", "--t", "0", "0", "4"], "--K takes 9 numbers"),
+    (["--camera", "cam.json", "--t", "0", "0", "1"], "not both"),
+])
+def test_cli_project_says_what_camera_it_needs(tmp_path, capsys, args, match):
+    from pvtexmap import cli
+    from pvtexmap.imagedata import write_image
+
+    pv.Sphere().save(tmp_path / "s.vtp")
+    write_image(checker(32, 32), tmp_path / "p.png")
+    with pytest.raises(SystemExit) as exit_code:
+        cli.main(["project", str(tmp_path / "s.vtp"), str(tmp_path / "p.png"),
+                  str(tmp_path / "o.vtp"), *args])
+    assert exit_code.value.code == 2
+    assert match in capsys.readouterr().err
+    assert not (tmp_path / "o.vtp").exists()
