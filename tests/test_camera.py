@@ -155,11 +155,23 @@ def airplane():
 
 VIEWS = [[(-500, -700, 1600), (900, 680, 130), (0, 0, 1)],
          [(2300, 2100, -1200), (900, 680, 130), (0, 0, 1)]]
+# the VTK cow (PyMeshLab ships it), y up: from the front left and from behind, below
+COW_VIEWS = [[(1.6, 0.9, 1.3), (0, -0.08, 0), (0, 1, 0)],
+             [(-1.4, -0.7, -1.6), (0, -0.08, 0), (0, 1, 0)]]
 
 
-@pytest.mark.parametrize("view", VIEWS, ids=["above", "below"])
-def test_projected_points_read_the_colour_the_render_shows(airplane, view):
-    mesh, texture = airplane
+@pytest.fixture
+def cow_textured(cow):
+    mesh = cow.compute_normals(split_vertices=False)
+    return mesh.texmap.planar(), checker(64, 48, squares=8)
+
+
+@pytest.mark.parametrize("subject, view", [("airplane", VIEWS[0]), ("airplane", VIEWS[1]),
+                                           ("cow_textured", COW_VIEWS[0]),
+                                           ("cow_textured", COW_VIEWS[1])],
+                         ids=["airplane-above", "airplane-below", "cow-front", "cow-behind"])
+def test_projected_points_read_the_colour_the_render_shows(request, subject, view):
+    mesh, texture = request.getfixturevalue(subject)
     image, depth, camera = _render(mesh, texture, view)
     projected = mesh.texmap.project(camera, image_size=WINDOW, name="Photo")
     visible = projected["Visible"].astype(bool)
@@ -176,16 +188,20 @@ def test_projected_points_read_the_colour_the_render_shows(airplane, view):
     expected = sample_texture(texture, mesh.active_texture_coordinates, method="nearest")
     # every visible point: the render shows its colour within one pixel of where it lands
     shown = _window(image.astype(int), where.pixels)
-    close = (np.abs(shown - expected[:, None, :]).max(axis=2) <= 2).any(axis=1)
+    # (the checker's marks ramp its colours: a texel or two off differs by a few levels,
+    # its two squares by 195)
+    close = (np.abs(shown - expected[:, None, :]).max(axis=2) <= 12).any(axis=1)
     assert close[visible & ~silhouette].all()
     assert close[visible].mean() > 0.99
     # and sampling the render at the projected coordinates reads a pixel of that window
     sampled = sample_texture(image, projected["Photo"], method="nearest")
     assert (np.abs(shown - sampled[:, None, :]).max(axis=2) == 0).any(axis=1)[visible].all()
-    # the render's own depth: visible points are the front surface there, and points
-    # behind a nearer surface (in all nine pixels) are not visible
+    # the render's own depth: visible points are the front surface there (their depth
+    # within the depths the nine pixels show), and points behind a nearer surface (in
+    # all nine pixels) are not visible
     tolerance = 0.005 * mesh.length
-    at_surface = np.abs(front - where.depth[:, None]).min(axis=1) < tolerance
+    at_surface = ((where.depth >= front.min(axis=1) - tolerance)
+                  & (where.depth <= front.max(axis=1) + tolerance))
     assert at_surface[visible & ~silhouette].all()
     hidden = (front < where.depth[:, None] - tolerance).all(axis=1)
     assert hidden.sum() > 100 and not visible[hidden].any()
