@@ -1,6 +1,6 @@
 """VTK pipeline algorithms for pvtexmap (``pvtexmap.filters``).
 
-Each is a ``VTKPythonAlgorithmBase`` with one ``vtkPolyData`` input and one
+Each is a ``VTKPythonAlgorithmBase`` with a ``vtkPolyData`` input and one
 output, used like VTK's own C++ filters::
 
     from vtkmodules.vtkFiltersSources import vtkSphereSource
@@ -18,9 +18,11 @@ Every option has a VTK-style ``SetX``/``GetX`` pair (``Set`` calls
 They give exactly what the ``mesh.texmap`` accessor gives. A bad input or
 option is reported through VTK's error mechanism (an ``ErrorEvent`` carrying
 the accessor's message) and leaves the output empty; an empty input gives an
-empty output. Only numpy and vtkmodules are imported, so the filters run in
-ParaView's ``pvbatch`` too (``pvtexmap.paraview_plugin`` shows them in
-ParaView).
+empty output. The bakes (``BakeNormalMap``, ``BakeArrays``,
+``TransferTexture``, ``BakeViews``) output a ``vtkImageData``, the writer
+nothing; the others a ``vtkPolyData``. Only numpy and vtkmodules are imported,
+so the filters run in ParaView's ``pvbatch`` too (``pvtexmap.paraview_plugin``
+shows them in ParaView).
 
 Data split across processes (MPI): when VTK's global controller (or the one
 given to ``SetController``) has more than one process, every default that
@@ -33,43 +35,73 @@ pipeline for one more ghost level than they are asked for, compute with it and
 drop it again (keeping the ghost levels asked for), so frames and normals at
 points that pieces share see every triangle around them; ``TextureMapToPlane``
 asks for one while it fits the plane, whose sums count a shared point once, on
-the piece that owns it. ``TextureMapToAtlas`` and ``TexturedMeshWriter`` need
-the whole mesh in one process: it is an error when more than one process holds
-a piece. ``WeldPoints`` and ``SampleTexture`` need no neighbours and work piece
-by piece (a point two pieces share stays one point in each, as in any split).
+the piece that owns it. The filters that need the whole mesh in one process
+refuse, with an error on every process, when more than one process holds a
+piece (the others hold empty pieces and output empty ones):
+
+- ``TextureMapToAtlas`` and ``Flatten`` chart the whole surface at once;
+- ``DecimateTextured`` collapses edges anywhere on the surface;
+- ``TextureQuality``: its area distortion is relative to the whole mesh's mean
+  UV scale;
+- ``TextureMapToCamera``: with occlusion, any part of the mesh, on any piece,
+  may hide a point;
+- ``TexturedMeshWriter`` writes one file;
+- the bakes fill one image from every triangle of the mesh (and look up the
+  high or source mesh anywhere: that input too must be in the process that
+  holds the mesh).
+
+``WeldPoints`` and ``SampleTexture`` need no neighbours and work piece by
+piece (a point two pieces share stays one point in each, as in any split).
 ``vtkOriginalPointIds`` number the points of each piece (they index the
-piece's input); points split at seams get no point ``GlobalIds``, which name
-one point each.
+piece's input); points split at seams, and the points and cells of a
+decimated mesh, get no ``GlobalIds``, which name one point or cell each.
 """
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import vtkCommand, vtkOutputWindow
-from vtkmodules.vtkCommonDataModel import vtkPolyData
+from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkImageData, vtkPolyData
+from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as _Pipeline
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 from .. import ops
 from .. import uv as _uv
-from ..names import TCOORDS, TEXTURE_COLORS
+from .._checks import as_size
+from ..bake import BakeWarning
+from ..imagedata import image_data
 from ..meshdata import drop_ghost_cells, has_ghost_array, owned_points
-from ._parallel import Ranks, holders, whole_bounds, whole_center
+from ..names import BAKE_MASK, NORMAL_MAP, TCOORDS, TEXTURE, TEXTURE_COLORS
+from ._parallel import Ranks, holders, one_holder, whole_bounds, whole_center
 
 __all__ = [
+    "ApplyNormalMap",
+    "BakeArrays",
+    "BakeNormalMap",
+    "BakeViews",
     "ComputeNormals",
     "ComputeTangents",
-    "ApplyNormalMap",
-    "TexturedMeshWriter",
-    "WeldPoints",
+    "DecimateTextured",
+    "Flatten",
     "SampleTexture",
     "TextureMapToAtlas",
+    "TextureMapToCamera",
     "TextureMapToCube",
     "TextureMapToCylinder",
     "TextureMapToPlane",
     "TextureMapToSphere",
+    "TextureQuality",
+    "TexturedMeshWriter",
+    "TransferTexture",
+    "WeldPoints",
 ]
+
+# what the reports of an operation may be: its own checks, and a missing optional extra
+_REPORTED = (ValueError, TypeError, ImportError)
 
 
 def _vector(x, y, z):
@@ -77,6 +109,13 @@ def _vector(x, y, z):
     if y is None and z is None:
         return tuple(x) if isinstance(x, (list, tuple)) else x
     return (x, y, z)
+
+
+def _pair(width, height):
+    """``SetX(256, 128)``, ``SetX((256, 128))``, ``SetX(256)`` and ``SetX(None)`` as the value."""
+    if height is None:
+        return tuple(width) if isinstance(width, (list, tuple)) else width
+    return (width, height)
 
 
 def _same(old, new):
@@ -88,20 +127,19 @@ def _same(old, new):
     return old == new
 
 
-class PolyDataFilter(VTKPythonAlgorithmBase):
-    """Base of the pvtexmap filters: PolyData in, PolyData out, options as Set/Get.
+class _Algorithm(VTKPythonAlgorithmBase):
+    """What every pvtexmap algorithm shares.
 
-    Subclasses name the operation (a function of :mod:`pvtexmap.ops`), its
-    options with their defaults (``_options``, the operation's keywords) and
-    write out a ``SetX``/``GetX`` per option.
+    The options with their defaults (``_options``, the operation's keywords),
+    set and got by the ``SetX``/``GetX`` each class writes out; the processes a
+    mesh split into pieces spans; VTK's error and warning reports.
     """
 
-    _operation = None
     _options: dict = {}
 
-    def __init__(self):
-        super().__init__(nInputPorts=1, inputType="vtkPolyData",
-                         nOutputPorts=1, outputType="vtkPolyData")
+    def __init__(self, inputs=1, output="vtkPolyData"):
+        super().__init__(nInputPorts=inputs, inputType="vtkPolyData",
+                         nOutputPorts=1, outputType=output)
         self._values = dict(self._options)
         self._controller = vtkMultiProcessController.GetGlobalController()
 
@@ -124,8 +162,34 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
         self.SetInputDataObject(0, data)
 
     def GetOutput(self):
-        """The output vtkPolyData (after ``Update()``)."""
+        """The output (after ``Update()``): a vtkPolyData, or a bake's vtkImageData."""
         return self.GetOutputDataObject(0)
+
+    def _report_error(self, error):
+        """Report an error VTK's way: the output window and an ErrorEvent."""
+        message = f"{type(self).__name__}: {error}"
+        vtkOutputWindow.GetInstance().DisplayErrorText(message)
+        self.InvokeEvent(vtkCommand.ErrorEvent, message)
+
+    def _report_warning(self, warning):
+        """Report a warning VTK's way: the output window and a WarningEvent."""
+        message = f"{type(self).__name__}: {warning}"
+        vtkOutputWindow.GetInstance().DisplayWarningText(message)
+        self.InvokeEvent(vtkCommand.WarningEvent, message)
+
+    def _progress(self, fraction, stage):
+        self.UpdateProgress(fraction)
+
+
+class PolyDataFilter(_Algorithm):
+    """Base of the mesh filters: PolyData in, PolyData out, options as Set/Get.
+
+    Subclasses name the operation (a function of :mod:`pvtexmap.ops`), its
+    options with their defaults (``_options``, the operation's keywords) and
+    write out a ``SetX``/``GetX`` per option.
+    """
+
+    _operation = None
 
     def _kwargs(self):
         return dict(self._values)
@@ -145,12 +209,6 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
         """The output for this piece, from the operation's result on it."""
         return result
 
-    def _report_error(self, error):
-        """Report an error VTK's way: the output window and an ErrorEvent."""
-        message = f"{type(self).__name__}: {error}"
-        vtkOutputWindow.GetInstance().DisplayErrorText(message)
-        self.InvokeEvent(vtkCommand.ErrorEvent, message)
-
     def RequestData(self, request, inInfo, outInfo):
         mesh = vtkPolyData.GetData(inInfo[0])
         output = vtkPolyData.GetData(outInfo)
@@ -161,11 +219,9 @@ class PolyDataFilter(VTKPythonAlgorithmBase):
             if mesh.GetNumberOfPoints() == 0:  # nothing to map (or another piece's turn)
                 output.ShallowCopy(mesh)
                 return 1
-            result = type(self)._operation(
-                mesh, progress=lambda fraction, stage: self.UpdateProgress(fraction), **kwargs,
-            )
+            result = type(self)._operation(mesh, progress=self._progress, **kwargs)
             result = self._finish(result, mesh, outInfo.GetInformationObject(0))
-        except (ValueError, TypeError) as error:
+        except _REPORTED as error:
             self._report_error(error)
             return 0
         output.ShallowCopy(result)
@@ -261,6 +317,23 @@ class _Sampling:
         return self._values["wrap"]
 
 
+class _Occlusion:
+    """The ``Occlusion`` of the filters that look at the mesh through a camera."""
+
+    def SetOcclusion(self, occlusion):
+        """Whether the mesh can hide parts of itself from a camera (default on)."""
+        self._set("occlusion", occlusion)
+
+    def GetOcclusion(self):
+        return self._values["occlusion"]
+
+    def OcclusionOn(self):
+        self.SetOcclusion(True)
+
+    def OcclusionOff(self):
+        self.SetOcclusion(False)
+
+
 class _GhostLevel(PolyDataFilter):
     """A filter that, split into pieces, needs more ghost levels than it is asked for.
 
@@ -297,12 +370,11 @@ class _GhostLevel(PolyDataFilter):
         if info.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES()) <= 1 or not self._wants_ghost_level():
             return result
         if shared and not has_ghost_array(mesh):
-            message = (f"{type(self).__name__}: piece {info.Get(_Pipeline.UPDATE_PIECE_NUMBER())}"
-                       f" of {info.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES())} came without ghost "
-                       f"cells, so {self._ghosts_for}; put a ghost cells generator (ParaView's "
-                       "GhostCellsGenerator) before this filter")
-            vtkOutputWindow.GetInstance().DisplayWarningText(message)
-            self.InvokeEvent(vtkCommand.WarningEvent, message)
+            self._report_warning(
+                f"piece {info.Get(_Pipeline.UPDATE_PIECE_NUMBER())} of "
+                f"{info.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES())} came without ghost cells, so "
+                f"{self._ghosts_for}; put a ghost cells generator (ParaView's "
+                "GhostCellsGenerator) before this filter")
         return drop_ghost_cells(result, info.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS()))
 
 
@@ -478,27 +550,23 @@ class _WholeMesh(PolyDataFilter):
     _whole = ""
 
     def _whole_mesh_options(self, mesh, ranks):
-        held = holders(mesh, ranks)
-        if held > 1:
-            raise ValueError(
-                f"the mesh is split across {held} of {ranks.size} processes, and {self._whole};"
-                " run it in one process (pvpython, or pvbatch without mpiexec), or give it a "
-                "mesh that one process holds"
-            )
+        one_holder(ranks, self._whole, ("the mesh", mesh))
         return {}
 
 
 class TextureMapToAtlas(_Name, _WholeMesh):
-    """Automatic xatlas UV atlas (see ``mesh.texmap.atlas``).
+    """Automatic xatlas UV atlas, no chart mirrored (see ``mesh.texmap.atlas``).
 
-    Options: ``Options``, a dict of xatlas chart and pack options, ``Name``.
-    xatlas cuts and packs the whole surface at once, so under MPI the mesh
-    must be in one process (the others holding empty pieces): more than one
-    piece is an error.
+    Options: ``Options``, a dict of xatlas chart and pack options, ``Repair``
+    (cut non-manifold edges and vertices apart first), ``Unmirror`` (default
+    on), ``Name``. The output has the cell array ``"Chart Ids"`` and the field
+    data ``"Atlas Size"``. xatlas cuts and packs the whole surface at once, so
+    under MPI the mesh must be in one process (the others holding empty
+    pieces): more than one piece is an error.
     """
 
     _operation = staticmethod(ops.atlas)
-    _options = {"options": None, "name": TCOORDS}
+    _options = {"options": None, "repair": False, "unmirror": True, "name": TCOORDS}
     _whole = "xatlas charts the whole surface at once"
 
     def SetOptions(self, options):
@@ -508,11 +576,39 @@ class TextureMapToAtlas(_Name, _WholeMesh):
     def GetOptions(self):
         return self._values["options"]
 
+    def SetRepair(self, repair):
+        """Cut non-manifold edges and vertices apart before unwrapping (default off)."""
+        self._set("repair", repair)
+
+    def GetRepair(self):
+        return self._values["repair"]
+
+    def RepairOn(self):
+        self.SetRepair(True)
+
+    def RepairOff(self):
+        self.SetRepair(False)
+
+    def SetUnmirror(self, unmirror):
+        """Flip the charts xatlas's packer mirrored (default on; off: xatlas's own layout)."""
+        self._set("unmirror", unmirror)
+
+    def GetUnmirror(self):
+        return self._values["unmirror"]
+
+    def UnmirrorOn(self):
+        self.SetUnmirror(True)
+
+    def UnmirrorOff(self):
+        self.SetUnmirror(False)
+
     def _xatlas_options(self):
         return self._values["options"] or {}
 
     def _kwargs(self):
-        return dict(self._xatlas_options(), name=self._values["name"])
+        values = dict(self._values)
+        del values["options"]
+        return dict(self._xatlas_options(), **values)
 
 
 class ComputeTangents(_Tcoords, _GhostLevel):
@@ -615,6 +711,165 @@ class ApplyNormalMap(_Sampling, _Tcoords, _GhostLevel):
 
     def GetConvention(self):
         return self._values["convention"]
+
+
+class Flatten(_Name, _WholeMesh):
+    """One chart for a disc-like surface, by PyMeshLab (see ``mesh.texmap.flatten``).
+
+    Options: ``Method`` ("lscm" or "harmonic"), ``Name``. Needs PyMeshLab
+    (``pip install 'pvtexmap[meshlab]'``); a closed mesh, or one with holes,
+    is reported as an error that points to ``TextureMapToAtlas``. The chart
+    spans the whole surface, so under MPI the mesh must be in one process.
+    """
+
+    _operation = staticmethod(ops.flatten)
+    _options = {"method": "lscm", "name": TCOORDS}
+    _whole = "it flattens the whole surface into one chart"
+
+    def SetMethod(self, method):
+        """"lscm" (angles kept best, default) or "harmonic" (the boundary on a circle)."""
+        self._set("method", method)
+
+    def GetMethod(self):
+        return self._values["method"]
+
+
+class TextureQuality(_Tcoords, _WholeMesh):
+    """The UV layout's distortion per cell (see ``mesh.texmap.distortion``).
+
+    Adds the cell arrays ``"UV Angle Distortion"``, ``"UV Area Distortion"``,
+    ``"UV Mirrored"`` and, with ``Size`` (texture width and height),
+    ``"Texel Density"`` (and the angle distortion measured in its texels);
+    ``Tcoords`` names the texture-coordinate set (the active one by default).
+    The area distortion is relative to the whole mesh's mean UV scale, so
+    under MPI the mesh must be in one process.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import TextureQuality
+    >>> alg = TextureQuality()
+    >>> alg.SetInputData(pv.Plane().triangulate().texmap.planar())
+    >>> alg.SetSize(256, 256)
+    >>> alg.Update()
+    True
+    >>> out = alg.GetOutput().GetCellData()
+    >>> [round(v, 4) for v in out.GetArray("UV Angle Distortion").GetRange()]
+    [1.0, 1.0]
+    >>> [round(v, 2) for v in out.GetArray("Texel Density").GetRange()]
+    [256.0, 256.0]
+    """
+
+    _operation = staticmethod(ops.distortion)
+    _options = {"size": None, "tcoords": None}
+    _whole = "its area distortion is relative to the whole mesh's mean UV scale"
+
+    def SetSize(self, width, height=None):
+        """The texture's size, ``SetSize(width, height)``; None: no texel density."""
+        self._set("size", _pair(width, height))
+
+    def GetSize(self):
+        return self._values["size"]
+
+
+class DecimateTextured(_Tcoords, _WholeMesh):
+    """Decimation that keeps texture coordinates and seams, by PyMeshLab (see
+    ``mesh.texmap.decimate``).
+
+    Options: ``TargetReduction`` (share of triangles to remove, default 0.9),
+    ``QualityThreshold``, ``TextureWeight``, ``PreserveBoundary``,
+    ``BoundaryWeight``, ``OptimalPlacement``, ``PreserveNormal``,
+    ``PlanarQuadric``, ``Tcoords``. Needs PyMeshLab (``pip install
+    'pvtexmap[meshlab]'``). Edges collapse anywhere on the surface, so under
+    MPI the mesh must be in one process. The new points and cells get no
+    ``GlobalIds``.
+    """
+
+    _operation = staticmethod(ops.decimate)
+    _options = {"target_reduction": 0.9, "quality_threshold": 0.3, "texture_weight": 1.0,
+                "preserve_boundary": False, "boundary_weight": 1.0, "optimal_placement": True,
+                "preserve_normal": False, "planar_quadric": False, "tcoords": None}
+    _whole = "it collapses edges anywhere on the surface"
+
+    def SetTargetReduction(self, reduction):
+        """The share of the triangles to remove, in [0, 1) (default 0.9 keeps a tenth)."""
+        self._set("target_reduction", reduction)
+
+    def GetTargetReduction(self):
+        return self._values["target_reduction"]
+
+    def SetQualityThreshold(self, threshold):
+        """Penalty on collapses that make thin triangles, 0..1 (default 0.3)."""
+        self._set("quality_threshold", threshold)
+
+    def GetQualityThreshold(self):
+        return self._values["quality_threshold"]
+
+    def SetTextureWeight(self, weight):
+        """Weight of the texture-coordinate error against the geometric one (default 1)."""
+        self._set("texture_weight", weight)
+
+    def GetTextureWeight(self):
+        return self._values["texture_weight"]
+
+    def SetPreserveBoundary(self, preserve):
+        """Keep boundary edges in place (default off)."""
+        self._set("preserve_boundary", preserve)
+
+    def GetPreserveBoundary(self):
+        return self._values["preserve_boundary"]
+
+    def PreserveBoundaryOn(self):
+        self.SetPreserveBoundary(True)
+
+    def PreserveBoundaryOff(self):
+        self.SetPreserveBoundary(False)
+
+    def SetBoundaryWeight(self, weight):
+        """How strongly the boundary is kept, with ``PreserveBoundary`` (default 1)."""
+        self._set("boundary_weight", weight)
+
+    def GetBoundaryWeight(self):
+        return self._values["boundary_weight"]
+
+    def SetOptimalPlacement(self, optimal):
+        """Move points where the error is least (default on); off keeps input points."""
+        self._set("optimal_placement", optimal)
+
+    def GetOptimalPlacement(self):
+        return self._values["optimal_placement"]
+
+    def OptimalPlacementOn(self):
+        self.SetOptimalPlacement(True)
+
+    def OptimalPlacementOff(self):
+        self.SetOptimalPlacement(False)
+
+    def SetPreserveNormal(self, preserve):
+        """Refuse collapses that flip a face (default off)."""
+        self._set("preserve_normal", preserve)
+
+    def GetPreserveNormal(self):
+        return self._values["preserve_normal"]
+
+    def PreserveNormalOn(self):
+        self.SetPreserveNormal(True)
+
+    def PreserveNormalOff(self):
+        self.SetPreserveNormal(False)
+
+    def SetPlanarQuadric(self, planar):
+        """Keep flat regions well shaped (default off)."""
+        self._set("planar_quadric", planar)
+
+    def GetPlanarQuadric(self):
+        return self._values["planar_quadric"]
+
+    def PlanarQuadricOn(self):
+        self.SetPlanarQuadric(True)
+
+    def PlanarQuadricOff(self):
+        self.SetPlanarQuadric(False)
 
 
 class ComputeNormals(_GhostLevel):
@@ -751,9 +1006,8 @@ class TexturedMeshWriter(_Tcoords, _WholeMesh):
                 self._reduce(mesh, ranks)  # refuses a mesh split across processes
                 if mesh.GetNumberOfPoints() == 0:
                     return 1  # another process holds the mesh and writes it
-            ops.save(mesh, progress=lambda fraction, stage: self.UpdateProgress(fraction),
-                     **kwargs)
-        except (ValueError, TypeError) as error:
+            ops.save(mesh, progress=self._progress, **kwargs)
+        except _REPORTED as error:
             self._report_error(error)
             return 0
         return 1
@@ -762,3 +1016,375 @@ class TexturedMeshWriter(_Tcoords, _WholeMesh):
         """Write the file (the input's pipeline is updated first); 1 on success."""
         self.Modified()
         return int(bool(self.Update()))
+
+
+class TextureMapToCamera(_Name, _Occlusion, _WholeMesh):
+    """Texture coordinates from a calibrated camera (see ``mesh.texmap.project``).
+
+    Options: ``Camera`` (a ``vtkCamera``, such as a renderer's active camera;
+    OpenCV's ``(K, R, t[, distortion])`` or a dict of them; a JSON/YAML camera
+    file), ``ImageSize`` (``(W, H)`` of the photo), ``Name``, ``Occlusion``.
+    The output also has the point array ``"Visible"``. Call ``Modified()``
+    after moving the camera: the filter does not watch it. With occlusion any
+    part of the mesh may hide a point, so under MPI the mesh must be in one
+    process.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vtkmodules.vtkRenderingCore import vtkCamera
+    >>> from pvtexmap.filters import TextureMapToCamera
+    >>> camera = vtkCamera()
+    >>> camera.SetPosition(0, 0, 4)
+    >>> alg = TextureMapToCamera()
+    >>> alg.SetInputData(pv.Sphere())
+    >>> alg.SetCamera(camera)
+    >>> alg.SetImageSize(640, 480)
+    >>> alg.Update()
+    True
+    >>> out = pv.wrap(alg.GetOutput())
+    >>> out.active_texture_coordinates.shape, out["Visible"].dtype
+    ((842, 2), dtype('uint8'))
+    """
+
+    _operation = staticmethod(ops.project)
+    _options = {"camera": None, "image_size": None, "name": TCOORDS, "occlusion": True}
+    _whole = "other pieces may hide a point from the camera"
+
+    def SetCamera(self, camera):
+        """The camera: a ``vtkCamera``, ``(K, R, t[, distortion])``, a dict, or a camera file."""
+        self._set("camera", camera)
+
+    def GetCamera(self):
+        return self._values["camera"]
+
+    def SetImageSize(self, width, height=None):
+        """The photo's size, ``SetImageSize(W, H)``; None: the camera's own (a camera file's)."""
+        self._set("image_size", _pair(width, height))
+
+    def GetImageSize(self):
+        return self._values["image_size"]
+
+    def _kwargs(self):
+        if self._values["camera"] is None:
+            raise ValueError("no camera: call SetCamera(camera) first")
+        return dict(self._values)
+
+
+# ---------------------------------------------------------------------------
+# Bakes: PolyData in (the mesh, and a high mesh or source on port 1), vtkImageData
+# out, the image's texels placed in texture space (see pvtexmap.imagedata.image_data)
+# ---------------------------------------------------------------------------
+
+
+class _BakeFilter(_Algorithm):
+    """Base of the bake filters: one or two PolyData inputs, one vtkImageData output.
+
+    Subclasses write their setters out and implement ``_bake(mesh, other)``,
+    which returns the output image. ``BakeWarning``s of the bake become VTK
+    warnings (a ``WarningEvent``), errors VTK errors, as in the other filters.
+    A bake fills one image from the whole mesh (``_whole`` says what else it
+    needs), so under MPI one process must hold the mesh and the input on port
+    1 (``_second`` names it) and the others empty pieces, which give empty
+    images; an empty mesh gives an empty image.
+    """
+
+    _options = {"size": 1024, "padding": 4}
+    _second_optional = False
+    _input_ports = 2  # the mesh, and the high mesh or source
+    _second = "the source mesh"
+    _whole = ""
+
+    def __init__(self):
+        super().__init__(self._input_ports, "vtkImageData")
+
+    def FillInputPortInformation(self, port, info):
+        info.Set(vtkAlgorithm.INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData")
+        if port == 1 and self._second_optional:
+            info.Set(vtkAlgorithm.INPUT_IS_OPTIONAL(), 1)
+        return 1
+
+    def SetInputData(self, data):
+        """Use ``data`` (a vtkPolyData with texture coordinates) as the mesh to bake for."""
+        self.SetInputDataObject(0, data)
+
+    def SetSize(self, width, height=None):
+        """Set the image size: ``SetSize(1024)`` or ``SetSize(2048, 1024)``."""
+        self._set("size", _pair(width, height))
+
+    def GetSize(self):
+        """Get the image size as ``(width, height)``."""
+        size = self._values["size"]
+        return (size, size) if isinstance(size, int) else tuple(size)
+
+    def SetPadding(self, padding):
+        """Set the rings of texels baked around every chart (default 4)."""
+        self._set("padding", padding)
+
+    def GetPadding(self):
+        """Get the padding in texels."""
+        return self._values["padding"]
+
+    def RequestInformation(self, request, inInfo, outInfo):
+        try:
+            width, height = as_size(self._values["size"])
+        except (ValueError, TypeError) as error:
+            self._report_error(error)
+            return 0
+        info = outInfo.GetInformationObject(0)
+        info.Set(_Pipeline.WHOLE_EXTENT(), 0, width - 1, 0, height - 1, 0, 0)
+        info.Set(vtkDataObject.SPACING(), 1.0 / width, 1.0 / height, 1.0)
+        info.Set(vtkDataObject.ORIGIN(), 0.5 / width, 0.5 / height, 0.0)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        mesh = vtkPolyData.GetData(inInfo[0])
+        connected = len(inInfo) > 1 and inInfo[1].GetNumberOfInformationObjects() > 0
+        other = vtkPolyData.GetData(inInfo[1]) if connected else None
+        output = vtkImageData.GetData(outInfo)
+        ranks = Ranks(self._controller)
+        try:
+            if ranks.parallel:  # every process takes part, even one with an empty piece
+                inputs = [("the mesh", mesh)] + ([(self._second, other)]
+                                                 if self._input_ports > 1 else [])
+                one_holder(ranks, self._whole, *inputs)
+            if mesh.GetNumberOfPoints() == 0:  # nothing to bake (or another process's turn)
+                output.Initialize()
+                return 1
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", BakeWarning)
+                result = self._bake(mesh, other)
+        except _REPORTED as error:
+            self._report_error(error)
+            return 0
+        for warning in caught:
+            self._report_warning(warning.message)
+        output.ShallowCopy(result)
+        return 1
+
+
+class BakeNormalMap(_BakeFilter):
+    """A normal map of a detailed mesh on a coarse one's UVs (see ``mesh.texmap.bake_normal_map``).
+
+    Port 0: the coarse (low) mesh, with texture coordinates; port 1: the
+    detailed (high) mesh (``SetHighData``/``SetHighConnection``). The output
+    is a vtkImageData whose point scalars ``"Normal Map"`` hold the map (row 0
+    at the bottom, as VTK stores images) and ``"Bake Mask"`` the mask. Options:
+    ``Size``, ``Dtype`` ("uint8", "uint16", "float32"), ``Space`` ("tangent",
+    "object"), ``MaxDistance`` (None: 5% of the high mesh's diagonal),
+    ``Padding``, ``Convention``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import BakeNormalMap
+    >>> alg = BakeNormalMap()
+    >>> alg.SetInputData(pv.Sphere(theta_resolution=16, phi_resolution=16).texmap.atlas())
+    >>> alg.SetHighData(pv.Sphere(theta_resolution=64, phi_resolution=64))
+    >>> alg.SetSize(128)
+    >>> alg.Update()
+    True
+    >>> alg.GetOutput().GetDimensions(), alg.GetOutput().GetPointData().GetScalars().GetName()
+    ((128, 128, 1), 'Normal Map')
+    """
+
+    _operation = staticmethod(ops.bake_normal_map)
+    _options = {**_BakeFilter._options, "dtype": "uint8", "space": "tangent",
+                "max_distance": None, "convention": "opengl"}
+    _second = "the high mesh"
+    _whole = "it bakes one image from the whole mesh, with rays that may hit any of the high mesh"
+
+    def SetHighData(self, data):
+        """Use ``data`` (a vtkPolyData) as the detailed mesh whose normals are baked."""
+        self.SetInputDataObject(1, data)
+
+    def SetHighConnection(self, port):
+        """Take the detailed mesh from an algorithm's output port."""
+        self.SetInputConnection(1, port)
+
+    def SetDtype(self, dtype):
+        """Set the map's dtype: "uint8", "uint16" or "float32" (the vectors themselves)."""
+        self._set("dtype", dtype)
+
+    def GetDtype(self):
+        """Get the map's dtype."""
+        return self._values["dtype"]
+
+    def SetSpace(self, space):
+        """Set "tangent" or "object" space."""
+        self._set("space", space)
+
+    def GetSpace(self):
+        """Get the space the normals are written in."""
+        return self._values["space"]
+
+    def SetMaxDistance(self, distance):
+        """Set how far the rays look either way (None: 5% of the high mesh's diagonal)."""
+        self._set("max_distance", distance)
+
+    def GetMaxDistance(self):
+        """Get the ray length (None: the default)."""
+        return self._values["max_distance"]
+
+    def SetConvention(self, convention):
+        """Set "opengl" (green up) or "directx" (green flipped)."""
+        self._set("convention", convention)
+
+    def GetConvention(self):
+        """Get the green convention."""
+        return self._values["convention"]
+
+    def _bake(self, mesh, high):
+        image, mask = self._operation(mesh, high=high, progress=self._progress, **self._values)
+        return image_data(image, name=NORMAL_MAP, arrays=[(BAKE_MASK, mask)])
+
+
+class BakeArrays(_BakeFilter):
+    """Point and cell arrays baked into textures (see ``mesh.texmap.bake``).
+
+    Port 0: the mesh with texture coordinates; port 1, optional: a source mesh
+    or point cloud the values come from (``SetSourceData``/``SetSourceConnection``).
+    The output vtkImageData holds one point array per baked array (the first
+    as the scalars) and ``"Bake Mask"``. Options: ``Arrays`` (names; None: the
+    active scalars), ``Size``, ``Padding``, ``MaxDistance``, ``Cmap``, ``Clim``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.filters import BakeArrays
+    >>> plane = pv.Plane().triangulate().texmap.planar()
+    >>> plane["x"] = plane.points[:, 0]
+    >>> alg = BakeArrays()
+    >>> alg.SetInputData(plane)
+    >>> alg.SetArrays(["x"])
+    >>> alg.SetSize(32)
+    >>> alg.Update()
+    True
+    >>> alg.GetOutput().GetPointData().GetScalars().GetName()
+    'x'
+    """
+
+    _second_optional = True
+    _operation = staticmethod(ops.bake)
+    _options = {**_BakeFilter._options, "arrays": None, "max_distance": None, "cmap": None,
+                "clim": None}
+    _second = "the source"
+    _whole = "it bakes one image from the whole mesh, with source values from anywhere"
+
+    def SetSourceData(self, data):
+        """Take the values from ``data`` (a vtkPolyData surface or point cloud)."""
+        self.SetInputDataObject(1, data)
+
+    def SetSourceConnection(self, port):
+        """Take the values from an algorithm's output port."""
+        self.SetInputConnection(1, port)
+
+    def SetArrays(self, names):
+        """Set the names of the arrays to bake (None: the active scalars)."""
+        self._set("arrays", None if names is None else
+                  ([names] if isinstance(names, str) else list(names)))
+
+    def GetArrays(self):
+        """Get the names of the arrays to bake."""
+        return self._values["arrays"]
+
+    def SetMaxDistance(self, distance):
+        """Set how far from a texel a source value may be (None: any)."""
+        self._set("max_distance", distance)
+
+    def GetMaxDistance(self):
+        """Get the source distance limit."""
+        return self._values["max_distance"]
+
+    def SetCmap(self, cmap):
+        """Set a colour map: a matplotlib name or a (K, 3|4) table (None: the values)."""
+        self._set("cmap", cmap)
+
+    def GetCmap(self):
+        """Get the colour map."""
+        return self._values["cmap"]
+
+    def SetClim(self, low, high=None):
+        """Set the values at the ends of the colour map, ``SetClim(low, high)``; None: theirs."""
+        self._set("clim", _pair(low, high))
+
+    def GetClim(self):
+        """Get the colour range (None: the array's range)."""
+        return self._values["clim"]
+
+    def _bake(self, mesh, source):
+        images, mask = self._operation(mesh, source=source, progress=self._progress,
+                                       **self._values)
+        (first, pixels), *others = images.items()
+        return image_data(pixels, name=first, arrays=[*others, (BAKE_MASK, mask)])
+
+
+class BakeViews(_Occlusion, _BakeFilter):
+    """Photos from calibrated cameras baked into a texture (see ``mesh.texmap.bake_views``).
+
+    Port 0: the mesh with texture coordinates. The output vtkImageData's
+    scalars ``"Texture"`` hold the texture, ``"Bake Mask"`` the mask. Options:
+    ``Views`` (a list of ``(image, camera)`` pairs, cameras as
+    ``TextureMapToCamera`` takes them), ``Size``, ``Padding``, ``Blend``
+    ("angle" or "best"), ``Occlusion``.
+    """
+
+    _operation = staticmethod(ops.bake_views)
+    _input_ports = 1
+    _options = {**_BakeFilter._options, "size": 2048, "views": None, "blend": "angle",
+                "occlusion": True}
+    _whole = "it bakes one image from the whole mesh, any part of which may hide a texel"
+
+    def SetViews(self, views):
+        """Set the ``(image, camera)`` pairs (call ``Modified()`` after changing one in place)."""
+        self._set("views", None if views is None else list(views))
+
+    def GetViews(self):
+        """Get the views."""
+        return self._values["views"]
+
+    def SetBlend(self, blend):
+        """Set how views seeing one texel combine: "angle" (weighted) or "best"."""
+        self._set("blend", blend)
+
+    def GetBlend(self):
+        """Get the blend."""
+        return self._values["blend"]
+
+    def _bake(self, mesh, _):
+        if self._values["views"] is None:
+            raise ValueError("BakeViews has no views; call SetViews([(image, camera), ...]) "
+                             "first")
+        image, mask = self._operation(mesh, progress=self._progress, **self._values)
+        return image_data(image, name=TEXTURE, arrays=[(BAKE_MASK, mask)])
+
+
+class TransferTexture(_Sampling, _BakeFilter):
+    """A texture carried over to another UV layout of the same surface (see
+    ``mesh.texmap.transfer_texture``).
+
+    Port 0: the mesh with the new texture coordinates; port 1: the source mesh
+    the texture belongs to (``SetSourceData``/``SetSourceConnection``). The
+    output vtkImageData's scalars ``"Texture"`` hold the new image. Options:
+    ``Texture`` (an image file path, numpy array, ``pyvista.Texture`` or
+    ``vtkImageData``), ``Size``, ``Padding``, ``Method``, ``Wrap``.
+    """
+
+    _operation = staticmethod(ops.transfer_texture)
+    _options = {**_BakeFilter._options, "texture": None, "method": "bilinear", "wrap": "repeat"}
+    _whole = "it bakes one image from the whole mesh, looking anywhere on the source mesh"
+
+    def SetSourceData(self, data):
+        """Use ``data`` (a vtkPolyData with texture coordinates) as the texture's mesh."""
+        self.SetInputDataObject(1, data)
+
+    def SetSourceConnection(self, port):
+        """Take the texture's mesh from an algorithm's output port."""
+        self.SetInputConnection(1, port)
+
+    def _bake(self, mesh, source):
+        if self._values["texture"] is None:
+            raise ValueError("TransferTexture has no texture; call SetTexture first")
+        image, mask = self._operation(mesh, source=source, progress=self._progress,
+                                      **self._values)
+        return image_data(image, name=TEXTURE, arrays=[(BAKE_MASK, mask)])

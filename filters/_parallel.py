@@ -85,6 +85,34 @@ def holders(mesh, ranks):
     return int(ranks.sum(lambda: [mesh.GetNumberOfPoints() > 0], [0.0])[0])
 
 
+def one_holder(ranks, why, *inputs):
+    """Raise unless one process holds every one of ``inputs`` (the others empty pieces).
+
+    For the filters that need a whole mesh in one process (``why`` says
+    why). ``inputs`` are ``(what, mesh)`` pairs, ``what`` naming the mesh in
+    the message ("the mesh", "the high mesh"); a mesh that is None (an
+    optional input left out) holds nothing. Every process takes part in one
+    reduction and every process raises.
+    """
+
+    def part():
+        held = [mesh is not None and mesh.GetNumberOfPoints() > 0 for _, mesh in inputs]
+        return [*held, all(held)]
+
+    counts = ranks.sum(part, np.zeros(len(inputs) + 1))
+    for (what, _), count in zip(inputs, counts):
+        if count > 1:
+            raise ValueError(
+                f"{what} is split across {int(count)} of {ranks.size} processes, and {why}; "
+                "run it in one process (pvpython, or pvbatch without mpiexec), or give it a "
+                "mesh that one process holds"
+            )
+    if len(inputs) > 1 and (counts[:-1] == 1).all() and counts[-1] == 0:
+        names = " and ".join(what for what, _ in inputs)
+        raise ValueError(f"{names} are held by different processes, and {why}; give them "
+                         "to one process")
+
+
 def whole_bounds(mesh, ranks):
     """Lower and upper corners of the bounding box of every piece together, or None.
 

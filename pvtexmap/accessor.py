@@ -14,6 +14,8 @@ import pyvista as pv
 from . import ops
 from ._progress import ProgressBar
 from .names import TCOORDS, TEXTURE_COLORS
+from .quality import uv_quality
+from .meshdata import Surface
 
 
 def _blocks(multiblock):
@@ -268,11 +270,25 @@ class TexmapAccessor:
         return _run(ops.cube, self._mesh, progress_bar,
                     layout=layout, center=center, size=size, name=name)
 
-    def atlas(self, *, name=TCOORDS, progress_bar=False, **options):
-        """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1].
+    def atlas(self, *, repair=False, unmirror=True, name=TCOORDS, progress_bar=False,
+              **options):
+        """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1], none mirrored.
+
+        xatlas's packer mirrors the charts it "rotates" (it swaps u and v); each
+        such chart is flipped back within its own bounding box, so the packing
+        and the coverage stay xatlas's (see :mod:`pvtexmap.atlas`). xatlas packs
+        for a texture of its own shape, written as the field data
+        ``"Atlas Size"`` (width, height): on such a texture texels are square
+        (pass it as ``size`` to :meth:`distortion`).
 
         Parameters
         ----------
+        repair : bool, default: False
+            Cut the mesh apart at non-manifold edges and vertices before
+            unwrapping, so xatlas sees a manifold surface (every cell is kept;
+            points split where the charts part).
+        unmirror : bool, default: True
+            Flip the charts xatlas mirrored; ``False`` keeps its layout as is.
         name : str, default: "Texture Coordinates"
             Name of the texture-coordinate array (it becomes the active one).
         progress_bar : bool, default: False
@@ -280,21 +296,30 @@ class TexmapAccessor:
         **options
             xatlas chart and pack options by name (``max_chart_area``,
             ``max_cost``, ``padding``, ``resolution``, ...); see
-            :func:`pvtexmap.atlas_uv`.
+            :func:`pvtexmap.atlas_charts`.
 
         Returns
         -------
         pyvista.PolyData
-            A copy with active ``"Texture Coordinates"``, split at chart seams.
+            A copy with active ``"Texture Coordinates"``, split at chart seams,
+            the chart of every triangle as the cell array ``"Chart Ids"`` and
+            the field data ``"Atlas Size"``.
 
         Examples
         --------
+        >>> import numpy as np
         >>> import pyvista as pv
-        >>> mesh = pv.Sphere(theta_resolution=12, phi_resolution=12).texmap.atlas()
+        >>> mesh = pv.Sphere(theta_resolution=24, phi_resolution=24).texmap.atlas()
         >>> bool(mesh.active_texture_coordinates.max() <= 1.0)
         True
+        >>> judged = mesh.texmap.distortion(size=mesh.field_data["Atlas Size"])
+        >>> int(judged["UV Mirrored"].sum()), int(mesh["Chart Ids"].max()) > 0
+        (0, True)
+        >>> bool(np.median(judged["UV Angle Distortion"]) < 1.05)
+        True
         """
-        return _run(ops.atlas, self._mesh, progress_bar, name=name, **options)
+        return _run(ops.atlas, self._mesh, progress_bar, repair=repair, unmirror=unmirror,
+                    name=name, **options)
 
     def tangents(self, *, split=True, tcoords=None, progress_bar=False):
         """Tangent frames from the texture coordinates, in agreement with MikkTSpace.
@@ -642,24 +667,478 @@ class TexmapAccessor:
         >>> hills = pv.ParametricRandomHills().elevation()
         >>> hills.texmap.save("hills.glb", scalars="Elevation", cmap="terrain")  # doctest: +SKIP
         """
+        if scalars is not None and cmap is None:
+            cmap = pv.global_theme.cmap
+        return _call(ops.save, self._mesh, progress_bar, path, texture=texture,
+                     normal_map=normal_map, materials=materials, scalars=scalars, cmap=cmap,
+                     clim=clim, tcoords=tcoords)
+
+    def bake_normal_map(self, high, *, size=1024, dtype="uint8", space="tangent",
+                        max_distance=None, padding=4, convention="opengl", progress_bar=False):
+        """Bake the normals of a detailed mesh into a normal map on this mesh's UVs.
+
+        For every texel (centre ``u = (col + 0.5) / W``, ``v = 1 - (row + 0.5) / H``)
+        covered by a triangle of this (low) mesh, its position and interpolated,
+        unnormalized normal N and tangent T give a ray along N, cast both ways;
+        the nearest hit on ``high`` within ``max_distance`` gives the high mesh's
+        interpolated normal n there. In tangent space the texel holds the
+        (x, y, z) for which ``normalize(x*T + y*B + z*N)`` with
+        ``B = w * cross(N, T)`` (MikkTSpace's pixel shader, which
+        :meth:`apply_normal_map` decodes with;
+        :func:`pvtexmap.plotting.add_normal_mapped_mesh` also normalizes N and T per
+        pixel, a difference far below 8-bit precision) gives n back. The frames are the mesh's ``"Tangents"`` and
+        ``"Tangent Handedness"`` when it has both, else those :meth:`tangents`
+        computes. ``padding`` rings of texels around each chart are baked from
+        the nearest chart triangle, extrapolated (see
+        :func:`pvtexmap.bake.rasterize_uv`). Texels whose ray misses hold the
+        flat normal; a :class:`pvtexmap.bake.BakeWarning` counts them and the
+        mask flags them.
+
+        Parameters
+        ----------
+        high : pyvista.PolyData
+            The detailed surface (its point normals, or smooth ones without).
+        size : int or (int, int), default: 1024
+            The image: ``W = H = size``, or ``(W, H)``.
+        dtype : {"uint8", "uint16", "float32"}, default: "uint8"
+            uint8 and uint16 encode ``c = round((n + 1) / 2 * max)``; float32
+            returns the unit vectors n themselves.
+        space : {"tangent", "object"}, default: "tangent"
+            Tangent-space or object-space normals.
+        max_distance : float, optional
+            How far the rays look either way; by default 5% of ``high``'s
+            bounding-box diagonal (``pvtexmap.bake.MAX_DISTANCE_FRACTION``).
+        padding : int, default: 4
+            Rings of texels baked around every chart.
+        convention : {"opengl", "directx"}, default: "opengl"
+            Green along +v, or flipped (DirectX).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedImage
+            ``image`` (H, W, 3), row 0 at the top, and ``mask`` (H, W) uint8 of
+            bit flags ``TEXEL_COVERED``, ``TEXEL_PADDING``, ``TEXEL_MISSED``
+            (:mod:`pvtexmap.names`).
+
+        Examples
+        --------
+        A coarse sphere and a finer, slightly flattened one: the map tilts the
+        coarse normals towards the fine surface's.
+
+        >>> import pyvista as pv
+        >>> low = pv.Sphere(theta_resolution=24, phi_resolution=24).texmap.atlas()
+        >>> high = pv.Sphere(theta_resolution=120, phi_resolution=120).scale((1, 0.9, 1))
+        >>> image, mask = low.texmap.bake_normal_map(high, size=256)
+        >>> image.shape, image.dtype
+        ((256, 256, 3), dtype('uint8'))
+        >>> bool((mask & 4).any())  # TEXEL_MISSED: every ray hit
+        False
+        >>> bumpy = low.texmap.tangents().texmap.apply_normal_map(image)  # doctest: +SKIP
+        """
+        return _call(ops.bake_normal_map, self._mesh, progress_bar, high=high, size=size,
+                     dtype=dtype, space=space, max_distance=max_distance, padding=padding,
+                     convention=convention)
+
+    def bake(self, *, source=None, arrays=None, size=1024, padding=4, max_distance=None,
+             cmap=None, clim=None, progress_bar=False):
+        """Bake point or cell arrays into textures on this mesh's UVs.
+
+        Point arrays are interpolated barycentrically at each texel centre, cell
+        arrays are constant per triangle; ``padding`` rings of texels around each
+        chart take the nearest chart triangle's values (extrapolated for point
+        arrays). With ``source`` the values come from another mesh's nearest
+        surface point, or a point cloud's nearest point.
+
+        Parameters
+        ----------
+        source : pyvista.PolyData, optional
+            Where the values come from: a surface, or a point cloud (no
+            polygons). By default this mesh.
+        arrays : str or list of str, optional
+            The arrays to bake (point data first, then cell data); by default
+            the active scalars.
+        size : int or (int, int), default: 1024
+            The image: ``W = H = size``, or ``(W, H)``.
+        padding : int, default: 4
+            Rings of texels filled around every chart.
+        max_distance : float, optional
+            With ``source``: take no value from further away (those texels stay
+            0 and are flagged ``TEXEL_MISSED``).
+        cmap : str, matplotlib colormap or (K, 3) array, optional
+            Bake a scalar to RGB uint8 through this colour map.
+        clim : (float, float), optional
+            The values at the ends of ``cmap`` (default: the array's range).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedArrays
+            ``images``: a dict of images by array name, (H, W) for scalars and
+            (H, W, C) otherwise, float32 for float arrays, the array's dtype for
+            integer ones, uint8 RGB with ``cmap``; ``mask``: (H, W) uint8 bit
+            flags as for :meth:`bake_normal_map`.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> plane = pv.Plane(i_resolution=4, j_resolution=4).triangulate().texmap.planar()
+        >>> plane["height"] = plane.points[:, 0] + 2 * plane.points[:, 1]
+        >>> images, mask = plane.texmap.bake(arrays="height", size=64)
+        >>> images["height"].shape, images["height"].dtype
+        ((64, 64), dtype('float32'))
+        >>> colored, _ = plane.texmap.bake(arrays="height", size=64, cmap="viridis")
+        >>> colored["height"].shape
+        (64, 64, 3)
+        """
+        return _call(ops.bake, self._mesh, progress_bar, source=source, arrays=arrays,
+                     size=size, padding=padding, max_distance=max_distance, cmap=cmap,
+                     clim=clim)
+
+    def transfer_texture(self, source, texture, *, size=1024, padding=4, method="bilinear",
+                         wrap="repeat", progress_bar=False):
+        """The image a texture on ``source``'s UV layout makes on this mesh's layout.
+
+        Meant for the same surface unwrapped again (for example after
+        :meth:`atlas`): each texel's surface point is found on ``source`` (its
+        closest point), the source's texture coordinates there are interpolated
+        and ``texture`` is sampled with the project's sampler
+        (:func:`pvtexmap.sample_texture`).
+
+        Parameters
+        ----------
+        source : pyvista.PolyData
+            The mesh the texture belongs to, with texture coordinates.
+        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
+            Its texture.
+        size : int or (int, int), default: 1024
+            The new image: ``W = H = size``, or ``(W, H)``.
+        padding : int, default: 4
+            Rings of texels filled around every chart.
+        method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
+            Texture filter.
+        wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
+            What lies outside [0, 1] of the source's texture.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedImage
+            ``image`` (H, W, C) in the texture's dtype and ``mask``.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import checker
+        >>> sphere = pv.Sphere(theta_resolution=32, phi_resolution=32)
+        >>> source = sphere.texmap.spherical()
+        >>> image, mask = sphere.texmap.atlas().texmap.transfer_texture(
+        ...     source, checker(256, 128), size=128)
+        >>> image.shape, image.dtype
+        ((128, 128, 3), dtype('uint8'))
+        """
+        return _call(ops.transfer_texture, self._mesh, progress_bar, source=source,
+                     texture=texture, size=size, padding=padding, method=method, wrap=wrap)
+
+    def project(self, camera, *, image_size=None, name=TCOORDS, occlusion=True,
+                progress_bar=False):
+        """Texture coordinates from a calibrated camera: the photo it took becomes the texture.
+
+        Each point gets the coordinates of the pixel it lands on, ``u = (x + 0.5) / W``,
+        ``v = 1 - (y + 0.5) / H`` (row 0 at the top), so :meth:`sample` and the
+        GPU read the photo's own pixels. ``"Visible"`` says where that is true:
+        the point lies in front of the camera, inside the image, faces the
+        camera and, with ``occlusion``, no other part of the mesh hides it (a
+        ray from the point to the camera through the baking issue's ray engine,
+        :func:`pvtexmap.camera.visibility`). Unlike :meth:`planar` (an
+        orthographic projection) this is a pinhole projection with lens
+        distortion, and it does not paint the photo through the mesh.
+
+        Parameters
+        ----------
+        camera : pyvista.Camera, pyvista.Plotter, tuple, dict, str or pvtexmap.camera.Camera
+            A PyVista or VTK camera (with ``image_size``, the render's size), a
+            plotter (its camera and window size), OpenCV's ``(K, R, t)`` or
+            ``(K, R, t, distortion)`` (``R`` a matrix or a Rodrigues vector,
+            ``X_cam = R @ X + t``, distortion ``(k1, k2, p1, p2[, k3])``), a
+            dict of those, or a JSON/YAML camera file
+            (:func:`pvtexmap.camerafile.read_camera`).
+        image_size : (int, int), optional
+            ``(W, H)`` of the photo; needed unless the camera says it.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
+        occlusion : bool, default: True
+            Whether the mesh can hide parts of itself.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active texture coordinates ``name`` (N, 2) float32 and
+            ``"Visible"`` (N,) uint8. The coordinates of points that are not
+            visible point at pixels showing something else, or at none.
+
+        Examples
+        --------
+        A camera on +x sees the half of the sphere that faces it:
+
+        >>> import pyvista as pv
+        >>> sphere = pv.Sphere()
+        >>> camera = pv.Camera()
+        >>> camera.position, camera.focal_point = (3, 0, 0), (0, 0, 0)
+        >>> seen = sphere.texmap.project(camera, image_size=(640, 480))
+        >>> bool(seen["Visible"][sphere.points[:, 0] < -0.01].any())
+        False
+        >>> bool(seen["Visible"][sphere.points[:, 0] > 0.2].all())
+        True
+        """
+        return _run(ops.project, self._mesh, progress_bar, camera=camera,
+                    image_size=image_size, name=name, occlusion=occlusion)
+
+    def bake_views(self, views, *, size=2048, padding=4, blend="angle", occlusion=True,
+                   progress_bar=False):
+        """Photos from calibrated cameras baked into one texture for this mesh's UVs.
+
+        For every texel of the mesh's own layout (from :meth:`atlas`,
+        :meth:`spherical`, ...), its surface point is projected into every
+        view; the views that see it (:meth:`project`'s ``"Visible"`` test, per
+        texel) give their photo's colour there (bilinear), weighted by how
+        squarely each camera sees the surface (``blend="angle"``: the cosine
+        between the normal and the direction to the camera) or taken from the
+        single best view (``blend="best"``, no blur between views).
+
+        Parameters
+        ----------
+        views : sequence of (image, camera)
+            Each photo (a path, array, ``pyvista.Texture`` or ``vtkImageData``)
+            and the camera that took it, as :meth:`project` takes cameras (the
+            image size is the photo's).
+        size : int or (int, int), default: 2048
+            The texture: ``W = H = size``, or ``(W, H)``.
+        padding : int, default: 4
+            Rings of texels filled around every chart (with the chart edge's
+            colours).
+        blend : {"angle", "best"}, default: "angle"
+            How views that see one texel are combined.
+        occlusion : bool, default: True
+            Whether the mesh can hide parts of itself from a camera.
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedImage
+            ``image`` (H, W, C) in the first photo's dtype, black where no view
+            sees the texel, and ``mask`` (H, W) uint8 with ``TEXEL_MISSED``
+            there (also counted in a :class:`pvtexmap.bake.BakeWarning`).
+
+        Examples
+        --------
+        Render a textured globe from two sides, then bake the renders back onto
+        the bare globe's own coordinates:
+
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import checker
+        >>> pv.OFF_SCREEN = True
+        >>> globe = pv.Sphere().texmap.spherical(up="z")
+        >>> views = []
+        >>> for position in [(3, 0, 0), (-3, 0, 0)]:
+        ...     plotter = pv.Plotter(window_size=(320, 240))
+        ...     _ = plotter.add_mesh(globe, texture=pv.Texture(checker(256, 128)), lighting=False)
+        ...     plotter.camera_position = [position, (0, 0, 0), (0, 0, 1)]
+        ...     views.append((plotter.screenshot(), plotter.camera.copy()))
+        ...     plotter.close()
+        >>> import warnings
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore")  # the poles are seen by neither camera
+        ...     image, mask = globe.texmap.bake_views(views, size=(256, 128))
+        >>> image.shape, image.dtype
+        ((128, 256, 3), dtype('uint8'))
+        """
+        return _call(ops.bake_views, self._mesh, progress_bar, views=views, size=size,
+                     padding=padding, blend=blend, occlusion=occlusion)
+
+    def flatten(self, *, method="lscm", name=TCOORDS, progress_bar=False):
+        """Flatten a disc-like surface into one chart: no seams, aspect kept, never mirrored.
+
+        For a surface with one boundary loop (terrain, a scanned patch, a
+        hemisphere): PyMeshLab's least squares conformal map (``"lscm"``,
+        angles kept as well as a free boundary allows) or harmonic map
+        (``"harmonic"``, boundary on a circle), scaled uniformly into
+        [0, 1]^2 and turned to follow :meth:`planar`'s axes. A closed mesh,
+        one with holes or several pieces gets a ValueError that says so and
+        points to :meth:`atlas`. Needs PyMeshLab:
+        ``pip install 'pvtexmap[meshlab]'``. See :func:`pvtexmap.flatten_uv`.
+
+        Parameters
+        ----------
+        method : {"lscm", "harmonic"}, default: "lscm"
+            The flattening.
+        name : str, default: "Texture Coordinates"
+            Name of the texture-coordinate array (it becomes the active one).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active ``"Texture Coordinates"`` (no point is split).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> hills = pv.ParametricRandomHills().clean()
+        >>> flat = hills.texmap.flatten()  # doctest: +SKIP
+        >>> q = flat.texmap.uv_quality()  # doctest: +SKIP
+        >>> q.mirrored, q.overlapping, q.angle_p95 < 1.1  # doctest: +SKIP
+        (0, 0, True)
+        """
+        return _run(ops.flatten, self._mesh, progress_bar, method=method, name=name)
+
+    def distortion(self, *, size=None, tcoords=None, progress_bar=False):
+        """How the texture is stretched on every triangle, as cell arrays to colour by.
+
+        ``"UV Angle Distortion"``: ratio of the singular values of the map from
+        the surface to texture space (1 = conformal, angles kept);
+        ``"UV Area Distortion"``: area stretch relative to the mesh's mean UV
+        scale (1 = uniform); ``"UV Mirrored"``: 1 where the map reverses
+        orientation; with ``size``, ``"Texel Density"``: texels per unit
+        length. See :mod:`pvtexmap.quality`; :meth:`uv_quality` sums them up.
+
+        Parameters
+        ----------
+        size : (int, int), optional
+            Texture width and height in texels: adds ``"Texel Density"``, and
+            the angle distortion is measured in texels, as that texture shows
+            it (without, the texture is taken to be square).
+        tcoords : str, optional
+            The texture-coordinate set to judge (the active one by default).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with the cell arrays (polygons triangulated).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> sphere = pv.Sphere(theta_resolution=60, phi_resolution=60, direction=(0, 1, 0))
+        >>> mapped = sphere.texmap.spherical()
+        >>> equator = abs(mapped.cell_centers().points[:, 1]) < 0.02
+        >>> square = mapped.texmap.distortion()  # u runs twice as far as v on the equator
+        >>> round(float(square["UV Angle Distortion"][equator].mean()), 2)
+        2.0
+        >>> earth = mapped.texmap.distortion(size=(1024, 512))  # a 2:1 image: square there
+        >>> round(float(earth["UV Angle Distortion"][equator].mean()), 2)
+        1.0
+        >>> earth.plot(scalars="UV Angle Distortion", clim=[1, 3])  # doctest: +SKIP
+        """
+        return _run(ops.distortion, self._mesh, progress_bar, size=size, tcoords=tcoords)
+
+    def uv_quality(self, *, size=None, tcoords=None):
+        """The UV layout judged in numbers: distortion, mirrored and overlapping triangles,
+        coverage of the unit square (see :func:`pvtexmap.uv_quality`; print it for a
+        summary). A MultiBlock gives a list, one per dataset.
+
+        Parameters
+        ----------
+        size : (int, int), optional
+            Texture width and height: adds the texel density and measures the
+            coverage on the texture's texels.
+        tcoords : str, optional
+            The texture-coordinate set to judge (the active one by default).
+
+        Returns
+        -------
+        pvtexmap.quality.UVQuality
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> q = pv.Sphere().texmap.atlas().texmap.uv_quality()
+        >>> q.mirrored, q.overlapping
+        (0, 0)
+        """
         if isinstance(self._mesh, pv.MultiBlock):
-            raise TypeError("save a MultiBlock block by block, or combine it first "
-                            "(blocks.combine().extract_surface())")
-        if scalars is not None:
-            cmap = _color_table(cmap)
-        options = dict(texture=texture, normal_map=normal_map, materials=materials,
-                       scalars=scalars, cmap=cmap, clim=clim, tcoords=tcoords)
-        if not progress_bar:
-            return ops.save(self._mesh, path, **options)
-        with ProgressBar("save") as bar:
-            return ops.save(self._mesh, path, progress=bar, **options)
+            return [block.texmap.uv_quality(size=size, tcoords=tcoords)
+                    for _, _, block in _blocks(self._mesh) if block is not None]
+        surface = Surface(self._mesh)
+        return uv_quality(surface.points, surface.triangles,
+                          surface.texture_coordinates(tcoords), size=size)
+
+    def decimate(self, target_reduction, *, quality_threshold=0.3, texture_weight=1.0,
+                 preserve_boundary=False, boundary_weight=1.0, optimal_placement=True,
+                 preserve_normal=False, planar_quadric=False, tcoords=None, progress_bar=False):
+        """Decimate and keep the texture: PyMeshLab's texture-aware quadric edge collapse.
+
+        Texture coordinates and their seams survive (``pyvista``'s
+        ``decimate`` loses them). Points that did not move keep their point
+        data and their id in ``vtkOriginalPointIds``; moved points get their
+        data interpolated on the input surface and -1 as id. Needs PyMeshLab:
+        ``pip install 'pvtexmap[meshlab]'``; a mesh with edges shared by three
+        or more triangles gets a ValueError (PyMeshLab runs in a process of
+        its own, so even a crash in it leaves yours running). See
+        :func:`pvtexmap.decimate_textured`.
+
+        Parameters
+        ----------
+        target_reduction : float
+            Share of the triangles to remove, in [0, 1) (0.9 keeps a tenth).
+        quality_threshold : float, default: 0.3
+            Penalty on collapses that make thin triangles (0..1).
+        texture_weight : float, default: 1.0
+            Weight of the texture-coordinate error against the geometric one.
+        preserve_boundary : bool, default: False
+            Keep boundary edges in place.
+        boundary_weight : float, default: 1.0
+            How strongly the boundary is kept.
+        optimal_placement : bool, default: True
+            Move points where the error is least; ``False`` keeps every
+            remaining point an unmoved input point (all data copied exactly).
+        preserve_normal : bool, default: False
+            Refuse collapses that flip a face.
+        planar_quadric : bool, default: False
+            Keep flat regions well shaped.
+        tcoords : str, optional
+            The texture-coordinate set to keep (the active one by default; a
+            named set becomes the active one).
+        progress_bar : bool, default: False
+            Show a progress bar.
+
+        Returns
+        -------
+        pyvista.PolyData
+            The decimated copy with its active texture coordinates.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> mapped = pv.Sphere(theta_resolution=60, phi_resolution=60).texmap.atlas()
+        >>> small = mapped.texmap.decimate(0.9)  # doctest: +SKIP
+        >>> small.n_cells < mapped.n_cells / 9, small.active_texture_coordinates is not None  # doctest: +SKIP
+        (True, True)
+        """
+        return _run(ops.decimate, self._mesh, progress_bar, target_reduction=target_reduction,
+                    quality_threshold=quality_threshold, texture_weight=texture_weight,
+                    preserve_boundary=preserve_boundary, boundary_weight=boundary_weight,
+                    optimal_placement=optimal_placement, preserve_normal=preserve_normal,
+                    planar_quadric=planar_quadric, tcoords=tcoords)
 
 
-def _color_table(cmap):
-    """A colour map as PyVista resolves it (name, matplotlib colormap, colours), as a
-    (K, 4) uint8 table; an array passes through."""
-    import numpy as np
-
-    if isinstance(cmap, np.ndarray):
-        return cmap
-    return pv.LookupTable(cmap=pv.global_theme.cmap if cmap is None else cmap).values
+def _call(operation, mesh, progress_bar, *args, **kwargs):
+    """Apply an ``ops`` function that returns no mesh (a bake's images, a save's files),
+    with a progress bar if asked; a MultiBlock is refused (its blocks would overwrite
+    one another's result)."""
+    if isinstance(mesh, pv.MultiBlock):
+        raise TypeError(f"{operation.__name__}() takes one mesh, not a MultiBlock: call it block by block, or "
+                        "combine the blocks first (blocks.combine().extract_surface())")
+    if not progress_bar:
+        return operation(mesh, *args, **kwargs)
+    with ProgressBar(operation.__name__) as bar:
+        return operation(mesh, *args, progress=bar, **kwargs)

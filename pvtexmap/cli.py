@@ -1,12 +1,13 @@
 """The ``pvtexmap`` command line (cyclopts).
 
-``pvtexmap map {planar,spherical,cylindrical,cube,atlas} IN OUT`` maps any mesh
-file PyVista reads and writes, and textured OBJ, glTF and GLB files with their
-materials; ``pvtexmap tangents``, ``sample`` and ``normalmap`` work on mapped
-meshes; ``normals`` and ``weld`` repair split meshes; ``convert`` moves meshes
-and their textures between formats and ``show`` renders one to a PNG;
-``pvtexmap demo`` renders the built-in demo. A command refuses an output
-format that cannot hold what it made. Every command shows a progress bar on stderr (``--quiet`` hides it).
+``pvtexmap map {planar,spherical,cylindrical,cube,atlas,flatten} IN OUT`` maps
+any mesh file PyVista reads and writes, and textured OBJ, glTF and GLB files with
+their materials; ``pvtexmap tangents``, ``sample``, ``normalmap``, ``quality``
+and ``decimate`` work on mapped meshes; ``normals`` and ``weld`` repair split
+meshes; ``convert`` moves meshes and their textures between formats and ``show``
+renders one to a PNG; ``pvtexmap demo`` renders the built-in demo. A command
+refuses an output format that cannot hold what it made. Every command shows a
+progress bar on stderr (``--quiet`` hides it).
 Errors print one line of advice, in command-line terms, and exit with
 status 2.
 """
@@ -21,8 +22,9 @@ from typing import Annotated, Literal
 from cyclopts import App, Parameter
 
 from ._progress import ProgressBar
-from .names import (CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, HANDEDNESS, MATERIAL_IDS, METHODS, NORMALS,
-                    TANGENTS, TCOORDS, TEXTURE_COLORS, WRAPS)
+from .names import (BLENDS, CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, DISTORTION_ARRAYS,
+                    FLATTEN_METHODS, HANDEDNESS, MATERIAL_IDS, METHODS, NORMALS, SPACES, TANGENTS, TCOORDS,
+                    TEXTURE_COLORS, VISIBLE, WRAPS)
 
 Vector = tuple[float, float, float]
 # an axis name (x, y, z, -x, ...) or three numbers; a leading minus needs --up=-z
@@ -110,6 +112,8 @@ def _kept(mesh, product):
         return mesh.active_texture_coordinates is not None
     if role == "normals":
         return mesh.point_data.active_normals is not None
+    if role == "cells":
+        return name in mesh.cell_data
     return name in mesh.point_data
 
 
@@ -129,7 +133,8 @@ def _refuse(output, lost, command):
 def _write(result, output, *, materials=None, products=(), command, **save_options):
     """Write ``result``: textured formats through ops.save (with ``materials``), others
     through PyVista, refusing a format that loses a product: (role, name) pairs, role
-    "tcoords", "normals", "tangents" or None (an array by name)."""
+    "tcoords", "normals", "tangents", "cells" (a cell array by name) or None (a point
+    array by name)."""
     import pyvista as pv
 
     from . import ops
@@ -171,22 +176,32 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
     print(f"wrote {output} ({result.n_points} points, {result.n_cells} cells)")
 
 
-def run_operation(operation, input, output, *, products=(), command=None, **options):
+def run_operation(operation, input, output, *, products=(), command=None, save_options=None,
+                  **options):
     """Read ``input``, apply an ``pvtexmap.ops`` function with a progress bar, write
-    ``output`` (refusing a format that cannot hold ``products``, see :func:`_write`)."""
+    ``output`` (refusing a format that cannot hold ``products``, see :func:`_write`;
+    ``save_options`` go to a textured output's writer)."""
+    mesh, materials = _read(input)
+    _apply(operation, mesh, output, materials=materials, products=products, command=command,
+           save_options=save_options, **options)
+
+
+def _apply(operation, mesh, output, *, materials=None, products=(), command=None,
+           save_options=None, **options):
+    """Apply an ``pvtexmap.ops`` function to a mesh read (with its ``materials``) with a
+    progress bar, write ``output`` as :func:`run_operation` does."""
     import pyvista as pv
 
-    mesh, materials = _read(input)
     try:
         if _settings["quiet"]:
             result = pv.wrap(operation(mesh, **options))
         else:
             with ProgressBar(operation.__name__) as bar:
                 result = pv.wrap(operation(mesh, progress=bar, **options))
-    except (ValueError, TypeError) as error:
+    except (ValueError, TypeError, ImportError) as error:
         _fail(_advice(str(error), options))
     _write(result, output, materials=materials, products=products,
-           command=command or operation.__name__)
+           command=command or operation.__name__, **(save_options or {}))
 
 
 def _direction(tokens, option):
@@ -317,8 +332,11 @@ def cube(input: Path, output: Path, *, layout: Literal[CUBE_LAYOUTS] = "cross",
 @map_app.command
 def atlas(input: Path, output: Path, *,
           option: Annotated[list[str] | None, Parameter(name=["--option", "-o"])] = None,
-          name: str = TCOORDS):
-    """Automatic xatlas atlas; pass chart/pack options as -o NAME=VALUE.
+          repair: bool = False, unmirror: bool = True, name: str = TCOORDS):
+    """Automatic xatlas atlas, no chart mirrored; pass chart/pack options as -o NAME=VALUE.
+
+    Writes the chart of every cell as "Chart Ids" and the texture size the charts
+    were packed for (square texels) as the field data "Atlas Size".
 
     Parameters
     ----------
@@ -328,6 +346,10 @@ def atlas(input: Path, output: Path, *,
         Mesh file to write.
     option
         xatlas option as NAME=VALUE (for example -o padding=2 -o max_cost=4).
+    repair
+        Cut non-manifold edges and vertices apart before unwrapping.
+    unmirror
+        Flip the charts xatlas's packer mirrored (--no-unmirror keeps its layout).
     name
         Name of the texture-coordinate array (other UV sets are kept).
     """
@@ -338,12 +360,37 @@ def atlas(input: Path, output: Path, *,
         options = parse_atlas_options(option or [])
     except ValueError as error:
         _fail(str(error))
-    run_operation(ops.atlas, input, output, name=name, **_mapped(name, "atlas"), **options)
+    run_operation(ops.atlas, input, output, repair=repair, unmirror=unmirror, name=name,
+                  **_mapped(name, "atlas"), **options)
 
 
 def _mapped(name, mapping):
     """What a mapping command makes: texture coordinates named ``name``."""
     return {"products": [("tcoords", name)], "command": f"map {mapping}"}
+
+
+@map_app.command
+def flatten(input: Path, output: Path, *, method: Literal[FLATTEN_METHODS] = "lscm",
+            name: str = TCOORDS):
+    """One chart for a disc-like surface (one boundary loop), by PyMeshLab: no seams.
+
+    Needs PyMeshLab: pip install 'pvtexmap[meshlab]'.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read.
+    output
+        Mesh file to write.
+    method
+        lscm keeps angles best; harmonic pins the boundary to a circle.
+    name
+        Name of the texture-coordinate array (other UV sets are kept).
+    """
+    from . import ops
+
+    run_operation(ops.flatten, input, output, method=method, name=name,
+                  **_mapped(name, "flatten"))
 
 
 @app.command
@@ -511,12 +558,12 @@ def convert(input: Path, output: Path, *, texture: Path | None = None,
     tcoords
         The texture-coordinate set to write (default: the active one).
     """
-    from .accessor import _color_table
+    import pyvista as pv
 
     mesh, materials = _read(input)
     _write(mesh, output, materials=materials, command="convert", texture=texture,
            normal_map=normal_map, scalars=scalars,
-           cmap=_color_table(cmap) if scalars is not None else None, clim=clim,
+           cmap=(cmap or pv.global_theme.cmap) if scalars is not None else None, clim=clim,
            tcoords=tcoords)
 
 
@@ -558,6 +605,77 @@ def show(input: Path, screenshot: Path, *, texture: Path | None = None,
 
 
 @app.command
+def quality(input: Path, output: Path | None = None, *, size: tuple[int, int] | None = None,
+            tcoords: str | None = None):
+    """Judge the UV layout: print distortion, mirrored and overlapping triangles, coverage.
+
+    With OUTPUT, also write the mesh with the per-cell arrays "UV Angle
+    Distortion", "UV Area Distortion", "UV Mirrored" (and "Texel Density").
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (it needs texture coordinates).
+    output
+        Mesh file to write the per-cell arrays to.
+    size
+        Texture width and height in texels: adds the texel density and measures
+        the angle distortion in texels.
+    tcoords
+        The texture-coordinate set to judge (default: the active one).
+    """
+    from . import ops
+
+    mesh, materials = _read(input)
+    try:
+        summary = mesh.texmap.uv_quality(size=size, tcoords=tcoords)
+    except (ValueError, TypeError) as error:
+        _fail(_advice(str(error), {"size": size, "tcoords": tcoords}))
+    print(summary)
+    if output is not None:
+        made = DISTORTION_ARRAYS if size is not None else DISTORTION_ARRAYS[:-1]
+        _apply(ops.distortion, mesh, output, materials=materials, size=size, tcoords=tcoords,
+               products=[("cells", name) for name in made], command="quality")
+
+
+@app.command
+def decimate(input: Path, output: Path, *, target_reduction: float = 0.9,
+             quality_threshold: float = 0.3, texture_weight: float = 1.0,
+             preserve_boundary: bool = False, optimal_placement: bool = True,
+             tcoords: str | None = None):
+    """Decimate and keep the texture coordinates and seams (PyMeshLab's texture-aware
+    quadric edge collapse).
+
+    Needs PyMeshLab: pip install 'pvtexmap[meshlab]'.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read (it needs texture coordinates).
+    output
+        Mesh file to write.
+    target_reduction
+        Share of the triangles to remove (0.9 keeps a tenth).
+    quality_threshold
+        Penalty on collapses that make thin triangles (0..1).
+    texture_weight
+        Weight of the texture-coordinate error against the geometric one.
+    preserve_boundary
+        Keep the boundary edges in place.
+    optimal_placement
+        Move points where the error is least (--no-optimal-placement keeps input points).
+    tcoords
+        The texture-coordinate set to keep (default: the active one).
+    """
+    from . import ops
+
+    run_operation(ops.decimate, input, output, target_reduction=target_reduction,
+                  quality_threshold=quality_threshold, texture_weight=texture_weight,
+                  preserve_boundary=preserve_boundary, optimal_placement=optimal_placement,
+                  tcoords=tcoords, products=[("tcoords", tcoords or TCOORDS)])
+
+
+@app.command
 def demo(*, out: Path = Path("pvtexmap-demo")):
     """Map built-in meshes with a procedural checker texture and render PNGs offscreen.
 
@@ -589,6 +707,273 @@ def _launcher(*tokens: Annotated[str, Parameter(show=False, allow_leading_hyphen
     """
     _settings["quiet"] = quiet
     app(tokens)
+
+
+bake_app = App(name="bake", help="Bake textures from meshes: normal maps and arrays, as PNG.")
+app.command(bake_app)
+
+
+def run_bake(operation, input, output, *, bits=8, grey_range=None, **options):
+    """Read ``input``, run an ``ops`` bake with a progress bar, write its image as a PNG
+    (8- or 16-bit; float images scaled from ``grey_range``, default their range)."""
+    import warnings
+
+    import numpy as np
+
+    from .bake import BakeWarning, scale_to_unorm
+    from .imagedata import write_image
+
+    mesh, _ = _read(input)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", BakeWarning)
+            if _settings["quiet"]:
+                result = operation(mesh, **options)
+            else:
+                with ProgressBar(operation.__name__) as bar:
+                    result = operation(mesh, progress=bar, **options)
+        image = result.image if hasattr(result, "image") else next(iter(result.images.values()))
+        if image.dtype not in (np.uint8, np.uint16):  # uint8/uint16 images are written as they are
+            image = scale_to_unorm(image, np.uint16 if bits == 16 else np.uint8,
+                                   clim=grey_range, mask=result.mask)
+        write_image(image, output)
+    except (ValueError, TypeError) as error:
+        _fail(_advice(str(error), options))
+    for warning in caught:
+        print(f"pvtexmap: warning: {warning.message}", file=sys.stderr)
+    height, width = image.shape[:2]
+    print(f"wrote {output} ({width} x {height}, {image.dtype.itemsize * 8}-bit)")
+
+
+@bake_app.command
+def normals(low: Path, high: Path, output: Path, *, size: int = 1024,
+            bits: Literal[8, 16] = 8, max_distance: float | None = None,
+            space: Literal[SPACES] = "tangent", convention: Literal[CONVENTIONS] = "opengl",
+            padding: int = 4):
+    """Bake HIGH's normals into a normal map on LOW's texture coordinates.
+
+    Parameters
+    ----------
+    low
+        Mesh file with texture coordinates (tangents are computed when it has none).
+    high
+        The detailed mesh file.
+    output
+        PNG to write.
+    size
+        Width and height of the map in texels.
+    bits
+        8- or 16-bit PNG.
+    max_distance
+        How far the rays look either way (default: 5% of HIGH's diagonal).
+    space
+        tangent or object space.
+    convention
+        opengl: green up; directx: green down.
+    padding
+        Rings of texels baked around every chart.
+    """
+    from . import ops
+
+    high_mesh, _ = _read(high)
+    run_bake(ops.bake_normal_map, low, output, high=high_mesh, size=size,
+             dtype="uint16" if bits == 16 else "uint8", max_distance=max_distance,
+             space=space, convention=convention, padding=padding)
+
+
+@bake_app.command
+def arrays(mesh: Path, output: Path, *, array: str, cmap: str | None = None,
+           clim: tuple[float, float] | None = None, source: Path | None = None,
+           size: int = 1024, bits: Literal[8, 16] = 8, padding: int = 4,
+           max_distance: float | None = None):
+    """Bake one point or cell array of MESH (or of --source) into a PNG on MESH's UVs.
+
+    With --cmap a scalar becomes RGB; otherwise uint8/uint16 arrays (colours)
+    are written as they are and other arrays scaled from --clim (default: the
+    baked range) to the full range of --bits.
+
+    Parameters
+    ----------
+    mesh
+        Mesh file with texture coordinates.
+    output
+        PNG to write.
+    array
+        Name of the point or cell array to bake.
+    cmap
+        matplotlib colour map for a scalar (for example viridis).
+    clim
+        Values at the ends of the colour map, or of the grey range.
+    source
+        Take the values from this mesh or point cloud (its nearest points).
+    size
+        Width and height of the image in texels.
+    bits
+        8- or 16-bit PNG (without --cmap).
+    padding
+        Rings of texels filled around every chart.
+    max_distance
+        With --source: take no value from further away.
+    """
+    from . import ops
+
+    source_mesh = None if source is None else _read(source)[0]
+    # clim is the colour map's range with --cmap, else the grey range of the PNG
+    colour_range, grey_range = (clim, None) if cmap else (None, clim)
+    run_bake(ops.bake, mesh, output, bits=bits, grey_range=grey_range, source=source_mesh,
+             arrays=[array], size=size, padding=padding, max_distance=max_distance, cmap=cmap,
+             clim=colour_range)
+
+
+@bake_app.command
+def texture(mesh: Path, source: Path, image: Path, output: Path, *, size: int = 1024,
+            padding: int = 4, method: Literal[METHODS] = "bilinear",
+            wrap: Literal[WRAPS] = "repeat"):
+    """Carry IMAGE, the texture of SOURCE, over to MESH's texture coordinates.
+
+    Parameters
+    ----------
+    mesh
+        Mesh file with the new texture coordinates.
+    source
+        Mesh file with the texture coordinates IMAGE was made for.
+    image
+        The texture (PNG, 16-bit PNG, JPEG, ...).
+    output
+        PNG to write.
+    size
+        Width and height of the new image in texels.
+    padding
+        Rings of texels filled around every chart.
+    method
+        Texture filter.
+    wrap
+        What lies outside the [0, 1] texture square.
+    """
+    from . import ops
+
+    source_mesh, _ = _read(source)
+    run_bake(ops.transfer_texture, mesh, output, source=source_mesh, texture=image, size=size,
+             padding=padding, method=method, wrap=wrap)
+
+
+Numbers = Annotated[list[float] | None, Parameter(consume_multiple=True)]
+
+
+def _cli_camera(camera, K, R, t, distortion):
+    """The camera of `pvtexmap project`: a camera file, or --K --R --t [--distortion]."""
+    import numpy as np
+
+    given = {"--K": K, "--R": R, "--t": t}
+    if camera is not None:
+        named = [flag for flag, value in {**given, "--distortion": distortion}.items() if value]
+        if named:
+            _fail(f"give the camera either as --camera FILE or as --K --R --t, not both "
+                  f"({', '.join(named)})")
+        return camera
+    missing = [flag for flag, value in given.items() if not value]
+    if missing:
+        _fail(f"no camera: give --camera FILE (JSON or YAML, OpenCV's K, R, t) or --K (9 "
+              f"numbers), --R (9, or a Rodrigues vector of 3) and --t (3); missing "
+              f"{', '.join(missing)}")
+    if len(K) != 9 or len(R) not in (3, 9) or len(t) != 3:
+        _fail(f"--K takes 9 numbers (row by row), --R 9 or 3, --t 3; got {len(K)}, {len(R)} "
+              f"and {len(t)}")
+    return (np.reshape(K, (3, 3)), np.reshape(R, (3, 3)) if len(R) == 9 else np.array(R),
+            np.array(t)) + ((np.array(distortion),) if distortion else ())
+
+
+@app.command
+def project(mesh: Path, image: Path, output: Path, *, camera: Path | None = None,
+            K: Annotated[Numbers, Parameter(name="--K")] = None,
+            R: Annotated[Numbers, Parameter(name="--R")] = None,
+            t: Annotated[Numbers, Parameter(name="--t")] = None,
+            distortion: Numbers = None, name: str = TCOORDS, occlusion: bool = True):
+    """Texture coordinates from the calibrated camera that took IMAGE.
+
+    Writes OUTPUT with the texture coordinates of the pixel each point lands
+    on and a "Visible" point array (in front of the camera, in the image,
+    facing it, not hidden); a .glb, .gltf or .obj OUTPUT carries IMAGE as its
+    texture. OpenCV's conventions: X_cam = R X + t, x right, y down, z forward.
+
+    Parameters
+    ----------
+    mesh
+        Mesh file.
+    image
+        The photo (its size is the camera's image size).
+    output
+        File to write.
+    camera
+        JSON or YAML camera file (K, R or rvec, t, optional distortion and
+        image_size; what cv2.FileStorage writes is read too).
+    K
+        Camera matrix, 9 numbers row by row.
+    R
+        World-to-camera rotation, 9 numbers row by row, or a Rodrigues vector (3).
+    t
+        World-to-camera translation (3 numbers).
+    distortion
+        OpenCV's k1 k2 p1 p2 [k3].
+    name
+        Name of the texture-coordinate array.
+    occlusion
+        Whether the mesh can hide parts of itself (--no-occlusion: it cannot).
+    """
+    from . import ops
+    from .imagedata import read_image
+
+    chosen = _cli_camera(camera, K, R, t, distortion)
+    try:
+        height, width = read_image(image, name="image").shape[:2]
+    except (ValueError, TypeError) as error:
+        _fail(str(error))
+    textured = Path(output).suffix.lower() in _TEXTURED
+    products = [("tcoords", name)] + ([] if textured else [(None, VISIBLE)])
+    run_operation(ops.project, mesh, output, products=products,
+                  save_options={"texture": image} if textured else None, camera=chosen,
+                  image_size=(width, height), name=name, occlusion=occlusion)
+
+
+@bake_app.command
+def views(mesh: Path, output: Path, *,
+          image: Annotated[list[Path], Parameter(consume_multiple=False)],
+          camera: Annotated[list[Path], Parameter(consume_multiple=False)],
+          size: int = 2048, padding: int = 4, blend: Literal[BLENDS] = "angle",
+          occlusion: bool = True, bits: Literal[8, 16] = 8):
+    """Bake photos from calibrated cameras into a PNG texture on MESH's texture coordinates.
+
+    Give each photo with its camera file, in order: --image a.png --camera a.json
+    --image b.png --camera b.json.
+
+    Parameters
+    ----------
+    mesh
+        Mesh file with texture coordinates.
+    output
+        PNG to write.
+    image
+        A photo (repeat for each view).
+    camera
+        Its camera file (JSON or YAML, as for `pvtexmap project`).
+    size
+        Width and height of the texture in texels.
+    padding
+        Rings of texels filled around every chart.
+    blend
+        angle: views weighted by how squarely they see the surface; best: the best one.
+    occlusion
+        Whether the mesh can hide parts of itself.
+    bits
+        8- or 16-bit PNG (for float photos).
+    """
+    from . import ops
+
+    if len(image) != len(camera):
+        _fail(f"give one --camera per --image (got {len(image)} images and {len(camera)} "
+              "cameras)")
+    run_bake(ops.bake_views, mesh, output, bits=bits, views=list(zip(image, camera)),
+             size=size, padding=padding, blend=blend, occlusion=occlusion)
 
 
 def main(argv=None):

@@ -13,19 +13,25 @@ the same result. No pyvista here.
 
 from __future__ import annotations
 
+import warnings
 from typing import NamedTuple
 
 import numpy as np
 
 from . import uv as _uv
-from ._checks import as_flag, as_image, as_name
+from ._checks import as_choice, as_distance, as_dtype, as_flag, as_image, as_name, as_size
+from .bake import (BakedArrays, BakedImage, BakeWarning, MeshArrays, bake_normals,
+                   closest_points, colorize, default_max_distance, missed, rasterize_uv,
+                   texel_values)
 from .imagedata import read_image
-from .meshdata import Surface
-from .names import (BITANGENTS, GEOMETRIC_NORMALS, HANDEDNESS, NORMALS, ORIGINAL_IDS, TANGENTS,
-                    TCOORDS, TEXTURE_COLORS)
-from .normalmap import perturb_normals, sample_normal_map
-from .sampling import sample_texture, to_image_dtype
-from .seams import extend_rows, merge_points, split_points, split_seams
+from .meshdata import PointCloud, Surface, active_scalars_name, array_names, has_polygons
+from .names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, BAKE_DTYPES, BITANGENTS,
+                    CHART_IDS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, MIRRORED, NORMALS,
+                    ORIGINAL_IDS, SPACES, TANGENTS, TCOORDS, TEXEL_DENSITY, TEXEL_MISSED,
+                    TEXTURE_COLORS, VISIBLE)
+from .normalmap import encode_normal_map, perturb_normals, sample_normal_map
+from .sampling import filter_pixels, sample_texture, to_image_dtype
+from .seams import blend_rows, extend_rows, merge_points, split_points, split_seams
 from .tangents import TangentFrames, smooth_normals, split_quads, tangent_frames
 
 
@@ -39,20 +45,21 @@ def _tcoords(uv, name):
     return as_name(name, "name"), np.asarray(uv, np.float32), "tcoords"
 
 
-def _tcoords_output(surface, split, name):
+def _tcoords_output(surface, split, name, cell_arrays=(), field_arrays=()):
     """Output with the split applied and its values as active tcoords."""
     return surface.output(triangles=split.triangles, source=split.source,
-                          arrays=[_tcoords(split.values, name)])
+                          arrays=[_tcoords(split.values, name)], cell_arrays=cell_arrays,
+                          field_arrays=field_arrays)
 
 
-def _corner_tcoords_output(surface, corner_uv, name, progress):
+def _corner_tcoords_output(surface, corner_uv, name, progress, cell_arrays=(), field_arrays=()):
     """Output with per-corner (M, 3, 2) texture coordinates, points split at seams."""
     _report(progress, 0.6, "splitting seams")
     split = split_seams(
         surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
     )
     _report(progress, 0.8, "writing")
-    return _tcoords_output(surface, split, name)
+    return _tcoords_output(surface, split, name, cell_arrays, field_arrays)
 
 
 def planar(mesh, *, origin=None, point_u=None, point_v=None, name=TCOORDS, progress=None):
@@ -114,15 +121,147 @@ def cube(mesh, *, layout="cross", center=None, size=None, name=TCOORDS, progress
     return _corner_tcoords_output(surface, corner_uv, name, progress)
 
 
-def atlas(mesh, *, name=TCOORDS, progress=None, **options):
-    """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_uv`), written as the
-    active texture coordinates ``name``."""
-    from .atlas import atlas_uv
+def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **options):
+    """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_charts`), written as the
+    active texture coordinates ``name``, with the chart of every triangle as the cell
+    array ``"Chart Ids"`` (int32; -1 on verts and lines) and the texture size the charts
+    were packed for as the field data ``"Atlas Size"`` (width, height: on such a texture
+    texels are square). No chart is mirrored unless ``unmirror=False``; ``repair`` cuts
+    non-manifold edges and vertices apart for xatlas (the output keeps every cell)."""
+    from .atlas import atlas_charts
 
     surface = Surface(mesh)
     _report(progress, 0.1, "computing charts")
-    corner_uv = atlas_uv(surface.points, surface.triangles, **options)
-    return _corner_tcoords_output(surface, corner_uv, name, progress)
+    result = atlas_charts(surface.points, surface.triangles, repair=repair, unmirror=unmirror,
+                          **options)
+    return _corner_tcoords_output(surface, result.uv, name, progress,
+                                  cell_arrays=[(CHART_IDS, result.charts, -1)],
+                                  field_arrays=[(ATLAS_SIZE, np.array(result.size, np.int64))])
+
+
+def flatten(mesh, *, method="lscm", name=TCOORDS, progress=None):
+    """One chart for a disc-like surface by PyMeshLab (see :func:`pvtexmap.flatten_uv`):
+    no seam, so no point is split; written as the active texture coordinates ``name``."""
+    from .meshlab import flatten_uv
+
+    surface = Surface(mesh)
+    _report(progress, 0.1, "flattening")
+    uv = flatten_uv(surface.points, surface.triangles, method=method)
+    _report(progress, 0.9, "writing")
+    return surface.output(arrays=[_tcoords(uv, name)])
+
+
+def distortion(mesh, *, size=None, tcoords=None, progress=None):
+    """The UV layout judged per triangle (see :func:`pvtexmap.uv_distortion`), written as
+    cell arrays: ``"UV Angle Distortion"`` and ``"UV Area Distortion"`` (float32),
+    ``"UV Mirrored"`` (uint8, 1 where mirrored) and, with ``size=(W, H)``,
+    ``"Texel Density"`` (float32, texels per unit length; the angle distortion is then
+    measured in texels). Verts and lines get 1, 1, 0 and 0. Polygons are triangulated
+    (one row per triangle). ``tcoords`` names the texture-coordinate set judged (the
+    active one by default)."""
+    from .quality import uv_distortion
+
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates(tcoords)
+    _report(progress, 0.1, "measuring")
+    d = uv_distortion(surface.points, surface.triangles, uv, size=size)
+    cell_arrays = [(ANGLE_DISTORTION, d.angle.astype(np.float32), 1),
+                   (AREA_DISTORTION, d.area.astype(np.float32), 1),
+                   (MIRRORED, d.mirrored.astype(np.uint8), 0)]
+    if d.texel_density is not None:
+        cell_arrays.append((TEXEL_DENSITY, d.texel_density.astype(np.float32), 0))
+    _report(progress, 0.9, "writing")
+    return surface.output(cell_arrays=cell_arrays)
+
+
+def _barycentric(corners, points):
+    """(Q, 3) barycentric weights of points on their (Q, 3, 3) triangles (clipped to it)."""
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    v0, v1, v2 = b - a, c - a, points - a
+    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
+    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
+    denom = d00 * d11 - d01 * d01
+    safe = np.where(denom > 0, denom, 1.0)
+    w1 = np.where(denom > 0, (d11 * d20 - d01 * d21) / safe, 0.0)
+    w2 = np.where(denom > 0, (d00 * d21 - d01 * d20) / safe, 0.0)
+    weights = np.clip(np.column_stack([1.0 - w1 - w2, w1, w2]), 0.0, None)
+    return weights / weights.sum(axis=1, keepdims=True)
+
+
+def _unmoved(surface, uv, points, point_uv):
+    """For each new point, the input point it is (same position; of the copies split at a
+    seam the one nearest in texture space), or -1 where it moved."""
+    n = surface.n_points
+    group = merge_points(np.concatenate([surface.points.astype(np.float64), points])).group
+    order = np.argsort(group[:n], kind="stable")
+    lo = np.searchsorted(group[:n][order], group[n:], side="left")
+    hi = np.searchsorted(group[:n][order], group[n:], side="right")
+    best = np.full(points.shape[0], -1, np.int64)
+    best_distance = np.full(points.shape[0], np.inf)
+    for k in range(int((hi - lo).max(initial=0))):
+        has = lo + k < hi
+        candidate = order[np.minimum(lo + k, n - 1)]
+        distance = ((uv[candidate] - point_uv) ** 2).sum(axis=1)
+        better = has & (distance < best_distance)
+        best[better], best_distance[better] = candidate[better], distance[better]
+    return best
+
+
+def decimate(mesh, *, target_reduction, quality_threshold=0.3, texture_weight=1.0,
+             preserve_boundary=False, boundary_weight=1.0, optimal_placement=True,
+             preserve_normal=False, planar_quadric=False, tcoords=None, progress=None):
+    """Texture-aware decimation by PyMeshLab (see :func:`pvtexmap.decimate_textured`).
+
+    The texture coordinates and their seams are kept (points split again at the
+    seams). A point that did not move keeps its input point's data and id in
+    ``vtkOriginalPointIds``; a point the collapse moved gets its data interpolated
+    at the nearest place on the input surface (barycentric weights; integer and
+    string arrays take the nearest corner's) and -1 as its id. The active normals
+    are renormalized; tangents are not recomputed. Each triangle takes the cell
+    data of the input cell it is what remains of. Verts and lines are left out.
+    ``tcoords`` names the texture-coordinate set to keep (the active one by default;
+    a named set becomes the active one; other sets are carried like any point array).
+    """
+    from .meshlab import decimate_textured
+
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates(tcoords)
+    _report(progress, 0.1, "decimating")
+    result = decimate_textured(
+        surface.points, surface.triangles, uv, target_reduction,
+        quality_threshold=quality_threshold, texture_weight=texture_weight,
+        preserve_boundary=preserve_boundary, boundary_weight=boundary_weight,
+        optimal_placement=optimal_placement, preserve_normal=preserve_normal,
+        planar_quadric=planar_quadric)
+    _report(progress, 0.7, "splitting seams")
+    split = split_seams(result.triangles, result.uv)
+    points = extend_rows(result.points, split.source)
+    _report(progress, 0.8, "carrying point data")
+    same = _unmoved(surface, uv, points, split.values)
+    rows = np.repeat(np.maximum(same, 0)[:, None], 3, axis=1)
+    weights = np.zeros(rows.shape)
+    weights[:, 0] = 1.0
+    moved = np.flatnonzero(same < 0)
+    if moved.size:
+        nearest, closest = surface.closest_triangles(points[moved])
+        rows[moved] = surface.triangles[nearest]
+        weights[moved] = _barycentric(surface.points[surface.triangles[nearest]].astype(np.float64),
+                                      closest)
+    input_ids = surface.named_array(ORIGINAL_IDS)
+    ids = np.where(same < 0, -1, same if input_ids is None else input_ids[np.maximum(same, 0)])
+    arrays = [(tcoords or surface.active_name("tcoords"), split.values.astype(np.float32),
+               "tcoords"),
+              (ORIGINAL_IDS, ids.astype(np.int64), None)]
+    normals = surface.point_array("normals")
+    if normals is not None:
+        mixed = blend_rows(normals.astype(np.float64), rows, weights)
+        length = np.linalg.norm(mixed, axis=1, keepdims=True)
+        mixed = np.divide(mixed, length, out=np.zeros_like(mixed), where=length > 0)
+        arrays.append((surface.active_name("normals"), mixed.astype(normals.dtype), "normals"))
+    _report(progress, 0.9, "writing")
+    return surface.resampled(points=points, triangles=split.triangles, rows=rows,
+                             weights=weights, cell_rows=surface.cell_of_triangle(result.source),
+                             arrays=arrays)
 
 
 def sample(mesh, *, texture, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
@@ -344,21 +483,6 @@ def apply_normal_map(mesh, *, texture, strength=1.0, convention="opengl", method
     return computed.output(surface, frame_arrays + arrays, _active_set(tcoords))
 
 
-def _colormap_texture(table):
-    """A colour table (K, 3 or 4), uint8 or float in [0, 1], as a (1, K, C) uint8 image."""
-    table = np.asarray(table)
-    if table.ndim != 2 or table.shape[1] not in (3, 4) or table.shape[0] < 1:
-        raise ValueError(f"cmap must be a colour table of shape (K, 3) or (K, 4), got "
-                         f"{table.shape}; the accessor also takes a colormap name")
-    if table.dtype.kind == "f":
-        if not np.isfinite(table).all():
-            raise ValueError("cmap has NaN or infinite colours")
-        table = np.rint(np.clip(table, 0.0, 1.0) * 255)
-    elif table.dtype.kind not in "iu":
-        raise TypeError(f"cmap must hold numbers, got dtype {table.dtype}")
-    return np.clip(table, 0, 255).astype(np.uint8)[None]
-
-
 def _scalar_coordinates(surface, scalars, clim):
     """The scalars ``scalars`` (magnitude of a vector) as texture coordinates: u from
     ``clim`` (the scalars' range by default) to [0, 1], v = 0.5."""
@@ -442,9 +566,9 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
             raise ValueError("scalars colours the mesh with its own texture; leave out "
                              "texture, normal_map and materials")
         if cmap is None:
-            raise ValueError("scalars needs a colour table: cmap=(K, 3) colours "
-                             "(the accessor takes a colormap name)")
-        materials = [textured.Material("colormap", texture=_colormap_texture(cmap),
+            raise ValueError("scalars needs a colour map: cmap='viridis' (a matplotlib "
+                             "name) or a (K, 3) table of colours")
+        materials = [textured.Material("colormap", texture=_color_table(cmap)[None],
                                        method="nearest", wrap="clamp")]
     elif materials is not None:
         if texture is not None or normal_map is not None:
@@ -499,3 +623,409 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
     geometry = textured.Geometry(surface.points, triangles, surface.point_array("normals"), uv,
                                  frames, ids)
     return textured.write(path, geometry, materials)
+
+
+# ---------------------------------------------------------------------------
+# Baking into textures (see pvtexmap.bake): mesh in, images out
+# ---------------------------------------------------------------------------
+
+
+def _bake_frames(surface, uv, *, tangent, progress):
+    """The low mesh of a bake: its points, uv, triangles, normals and (for ``tangent``)
+    the MikkTSpace frames: the mesh's ``"Tangents"`` and ``"Tangent Handedness"``
+    when it has both, else those :func:`tangents` computes (whose split points get
+    copies of the points, uv and normals)."""
+    triangles = _mikktspace_triangles(surface, uv)
+    normals = surface.point_array("normals")
+    given_t, given_w = surface.point_array("tangents"), surface.named_array(HANDEDNESS)
+    if not tangent or (given_t is not None and given_w is not None):
+        if normals is None and tangent:
+            raise ValueError("mesh has no point normals; call mesh.texmap.tangents() (it "
+                             "writes them) first")
+        if normals is None:
+            normals = smooth_normals(surface.points, triangles)
+        return uv, MeshArrays(surface.points, triangles, normals,
+                              given_t[:, :3] if tangent else None, given_w if tangent else None)
+    computed = _frames(surface, uv, split=True, progress=progress)
+    frames, source = computed.frames, computed.frames.source
+    return extend_rows(uv, source), MeshArrays(
+        extend_rows(surface.points, source), frames.triangles,
+        extend_rows(computed.normals, source), frames.tangents, frames.handedness)
+
+
+def _surface_normals(surface):
+    normals = surface.point_array("normals")
+    return smooth_normals(surface.points, surface.triangles) if normals is None else normals
+
+
+def _warn_missed(mask, max_distance, what):
+    count = missed(mask)
+    if count:
+        warnings.warn(
+            f"{count} texel(s) found no {what} within max_distance={max_distance:g} and hold "
+            "the fallback (their mask has TEXEL_MISSED); raise max_distance or check that "
+            "the meshes overlap", BakeWarning, stacklevel=3)
+
+
+def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", max_distance=None,
+                    padding=4, convention="opengl", progress=None):
+    """A normal map of ``high`` on this mesh's texture coordinates (see
+    :func:`pvtexmap.bake.bake_normals`), encoded by
+    :func:`pvtexmap.normalmap.encode_normal_map` (float32: the unit vectors
+    themselves). ``max_distance`` defaults to 5% of ``high``'s bounding-box
+    diagonal. Texels whose ray misses ``high`` hold the flat normal and are
+    counted in a :class:`pvtexmap.bake.BakeWarning`. Returns a
+    :class:`pvtexmap.bake.BakedImage`."""
+    dtype = as_dtype(dtype, BAKE_DTYPES)
+    space = as_choice(space, "space", SPACES)
+    convention = as_choice(convention, "convention", CONVENTIONS)
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    high_surface = Surface(high)
+    if max_distance is None:
+        max_distance = default_max_distance(high_surface.points)
+    uv, low = _bake_frames(surface, uv, tangent=space == "tangent", progress=None if progress
+                           is None else lambda fraction, stage: progress(0.1 * fraction, stage))
+    _report(progress, 0.1, "rasterizing")
+    raster = rasterize_uv(uv, low.triangles, size, padding=padding)
+    _report(progress, 0.2, "casting rays")
+    high_arrays = MeshArrays(high_surface.points, high_surface.triangles,
+                             _surface_normals(high_surface))
+    baked = bake_normals(raster, low, high_arrays, space=space, max_distance=max_distance)
+    _warn_missed(baked.mask, max_distance, "surface of the high mesh")
+    _report(progress, 0.9, "encoding")
+    if dtype == np.float32:  # the vectors themselves, green flipped for DirectX
+        image = baked.normals
+        if convention == "directx":
+            np.negative(image[..., 1], out=image[..., 1])
+    else:
+        image = encode_normal_map(baked.normals, dtype=dtype, convention=convention)
+    return BakedImage(image, baked.mask)
+
+
+def _array_kind(reader, name, what):
+    """("point" or "cell", values) of the array ``name`` of a Surface or PointCloud."""
+    if not isinstance(name, str):
+        raise TypeError(f"array names must be strings, got {name!r}")
+    values = reader.named_array(name)
+    kind = "point"
+    if values is None and isinstance(reader, Surface):
+        values, kind = reader.cell_values(name), "cell"
+    if values is None:
+        points, cells = array_names(reader.mesh)
+        raise ValueError(f"the {what} has no array {name!r}; its point arrays are {points}, "
+                         f"its cell arrays {cells}")
+    if values.dtype.kind not in "fiub":
+        raise TypeError(f"array {name!r} holds {values.dtype} values; only numeric arrays bake")
+    if values.dtype.kind == "f" and not np.isfinite(values).all():
+        raise ValueError(f"array {name!r} has NaN or infinite values; fill them first")
+    return kind, values
+
+
+def _image_of(values, dtype, shape):
+    """Baked float64 values as the image of an array of ``dtype``: float32 for float
+    arrays, rounded and clamped for integers (uint8 colours stay uint8)."""
+    if dtype.kind == "f":
+        out = values.astype(np.float32)
+    else:
+        dtype = np.dtype(np.uint8) if dtype.kind == "b" else dtype
+        info = np.iinfo(dtype)
+        out = np.clip(np.rint(values), info.min, info.max).astype(dtype)
+    return out.reshape(shape + (() if out.shape[-1] == 1 else (out.shape[-1],)))
+
+
+def _color_table(cmap):
+    """A colour map as a (K, 3) or (K, 4) uint8 table: a matplotlib name or colormap
+    (256 colours, as VTK's and PyVista's lookup tables take them), or a table of
+    colours (uint8, or floats in [0, 1])."""
+    if isinstance(cmap, (np.ndarray, list, tuple)):
+        table = np.asarray(cmap)
+        if table.ndim != 2 or table.shape[1] not in (3, 4) or table.shape[0] == 0:
+            raise ValueError(f"cmap must be a colour table of shape (K, 3) or (K, 4), got "
+                             f"{table.shape}, or a colour-map name such as 'viridis'")
+        if table.dtype.kind == "f":
+            if not np.isfinite(table).all():
+                raise ValueError("cmap has NaN or infinite colours")
+            table = np.rint(np.clip(table, 0.0, 1.0) * 255.0)
+        elif table.dtype.kind not in "iu":
+            raise TypeError(f"cmap must hold numbers, got dtype {table.dtype}")
+        return np.ascontiguousarray(np.clip(table, 0, 255), dtype=np.uint8)
+    try:
+        from matplotlib import colormaps
+    except ImportError:  # pragma: no cover - matplotlib comes with pyvista
+        raise ValueError("colour-map names need matplotlib; pass a (K, 3) table of colours "
+                         "instead") from None
+    try:
+        colormap = cmap if callable(cmap) else colormaps[cmap]
+    except KeyError:
+        raise ValueError(f"unknown colour map {cmap!r}; use a matplotlib name such as "
+                         "'viridis'") from None
+    return np.rint(np.asarray(colormap(np.linspace(0.0, 1.0, 256)))[:, :3] * 255).astype(np.uint8)
+
+
+def _source_values(surface, raster, source, names, max_distance):
+    """Per texel, the values of ``names`` at the source's nearest surface point (a point
+    cloud: nearest point); the mask gets TEXEL_MISSED past ``max_distance``."""
+    inside = raster.triangle.ravel() >= 0
+    positions = texel_values(raster, surface.triangles, surface.points).reshape(-1, 3)[inside]
+    if has_polygons(source):
+        reader = Surface(source)
+        triangles = reader.triangles
+    else:
+        reader = PointCloud(source)
+        triangles = np.repeat(np.arange(reader.points.shape[0])[:, None], 3, axis=1)
+    hits = closest_points(reader.points, triangles, positions, max_distance=max_distance)
+    found = hits.triangle >= 0
+    mask = raster.mask.copy()
+    mask.reshape(-1)[np.flatnonzero(inside)[~found]] |= TEXEL_MISSED
+    results = {}
+    for name in names:
+        kind, values = _array_kind(reader, name, "source")
+        rows = values.reshape(values.shape[0], -1).astype(np.float64)
+        per_texel = np.zeros((hits.triangle.size, rows.shape[1]))
+        tri = hits.triangle[found]
+        if kind == "cell" or not isinstance(reader, Surface):
+            per_texel[found] = rows[tri]
+        else:
+            corners = triangles[tri]
+            weights = hits.barycentric[found]
+            per_texel[found] = sum(weights[:, k, None] * rows[corners[:, k]] for k in range(3))
+        full = np.zeros((raster.triangle.size, rows.shape[1]))
+        full[inside] = per_texel
+        results[name] = (full, values)
+    return results, mask
+
+
+def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=None, cmap=None,
+         clim=None, progress=None):
+    """Arrays baked into textures on this mesh's texture coordinates.
+
+    Point arrays are interpolated at each texel (:func:`pvtexmap.bake.texel_values`),
+    cell arrays are constant per triangle. With ``source`` (another PolyData:
+    a surface, or a point cloud without polygons) the values come from its
+    nearest surface point (:func:`pvtexmap.bake.closest_points`; a point cloud
+    gives its nearest point's), within ``max_distance`` if given. ``arrays``
+    defaults to the active scalars. With ``cmap`` a scalar bakes to RGB uint8
+    through the colour map (:func:`pvtexmap.bake.colorize`) over ``clim``
+    (default: the array's range). Returns a :class:`pvtexmap.bake.BakedArrays`.
+    """
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    what = "mesh" if source is None else "source"
+    if arrays is None:
+        name = active_scalars_name(mesh if source is None else source)
+        if name is None:
+            raise ValueError(f"the {what} has no active scalars; name the arrays to bake "
+                             "with arrays=[...]")
+        arrays = [name]
+    elif isinstance(arrays, str):
+        arrays = [arrays]
+    arrays = list(arrays)
+    if not arrays:
+        raise ValueError("arrays is empty; name at least one array to bake")
+    if source is None and max_distance is not None:
+        raise ValueError("max_distance limits the search on a source; give source= too")
+    if max_distance is not None:
+        max_distance = as_distance(max_distance, "max_distance")
+    table = None if cmap is None else _color_table(cmap)
+    _report(progress, 0.1, "rasterizing")
+    raster = rasterize_uv(uv, surface.triangles, size, padding=padding)
+    shape = raster.triangle.shape
+    _report(progress, 0.3, "looking up values")
+    if source is None:
+        mask, results = raster.mask, {}
+        for name in arrays:
+            kind, values = _array_kind(surface, name, "mesh")
+            rows = values.reshape(values.shape[0], -1)
+            if kind == "point":
+                baked = texel_values(raster, surface.triangles, rows).reshape(-1, rows.shape[1])
+            else:
+                baked = np.zeros((raster.triangle.size, rows.shape[1]))
+                inside = raster.triangle.ravel() >= 0
+                baked[inside] = rows[raster.triangle.ravel()[inside]]
+            results[name] = (baked, values)
+    else:
+        results, mask = _source_values(surface, raster, source, arrays, max_distance)
+        _warn_missed(mask, max_distance or np.inf, "source point")
+    _report(progress, 0.8, "writing images")
+    images = {}
+    for name, (baked, values) in results.items():
+        if table is None:
+            images[name] = _image_of(baked, values.dtype, shape)
+            continue
+        if baked.shape[1] != 1:
+            raise ValueError(f"cmap colours a scalar array, but {name!r} has {baked.shape[1]} "
+                             "components; bake it without cmap")
+        limits = (float(values.min()), float(values.max())) if clim is None else clim
+        try:
+            lo, hi = (float(c) for c in limits)
+        except (TypeError, ValueError):
+            raise ValueError(f"clim must be two numbers (low, high), got {clim!r}") from None
+        rgb = colorize(baked[:, 0], table, clim=(lo, hi))
+        rgb[~(mask.ravel() > 0) | ((mask.ravel() & TEXEL_MISSED) > 0)] = 0
+        images[name] = rgb.reshape(shape + (3,))
+    return BakedArrays(images, mask)
+
+
+def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bilinear",
+                     wrap="repeat", progress=None):
+    """The image a texture on ``source``'s texture coordinates makes on this mesh's.
+
+    For each texel of this mesh, its surface point is looked up on ``source``
+    (the closest point: the two are meant to be the same surface, unwrapped
+    differently, as after ``atlas()``), the source's texture coordinates there
+    are interpolated and the texture is sampled with the project's sampler
+    (:func:`pvtexmap.sample_texture`). The result keeps the texture's dtype and
+    channels. Returns a :class:`pvtexmap.bake.BakedImage`.
+    """
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    source_surface = Surface(source)
+    try:
+        source_uv = source_surface.texture_coordinates()
+    except ValueError as error:
+        raise ValueError(f"source: {error}") from None
+    _report(progress, 0.05, "reading texture")
+    pixels = as_image(read_image(texture, name="texture"), "texture")
+    _report(progress, 0.1, "rasterizing")
+    raster = rasterize_uv(uv, surface.triangles, size, padding=padding)
+    inside = raster.triangle.ravel() >= 0
+    positions = texel_values(raster, surface.triangles, surface.points).reshape(-1, 3)[inside]
+    _report(progress, 0.3, "finding the source's points")
+    hits = closest_points(source_surface.points, source_surface.triangles, positions)
+    corners = source_surface.triangles[hits.triangle]
+    lookup = sum(hits.barycentric[:, k, None] * source_uv[corners[:, k]].astype(np.float64)
+                 for k in range(3))
+    _report(progress, 0.7, "sampling")
+    colours = to_image_dtype(filter_pixels(pixels, lookup, method=method, wrap=wrap), pixels.dtype)
+    image = np.zeros((raster.triangle.size, pixels.shape[2]), pixels.dtype)
+    image[inside] = colours
+    return BakedImage(image.reshape(raster.triangle.shape + (pixels.shape[2],)), raster.mask)
+
+
+# ---------------------------------------------------------------------------
+# Photos from calibrated cameras (see pvtexmap.camera)
+# ---------------------------------------------------------------------------
+
+
+def _camera(camera, image_size=None):
+    """A :class:`pvtexmap.camera.Camera` from what the front ends take: a Camera, a
+    camera file (.json/.yaml), OpenCV's ``(K, R, t[, distortion])`` or a mapping of
+    them, a VTK/PyVista camera, or a plotter (its camera and window size)."""
+    import os
+
+    from .camera import Camera, as_camera, camera_from_view
+    from .camerafile import read_camera
+
+    if image_size is not None:
+        image_size = as_size(image_size, "image_size")
+    if isinstance(camera, Camera):
+        if image_size is not None and tuple(image_size) != tuple(camera.image_size):
+            raise ValueError(f"the camera is for a {camera.image_size[0]} x "
+                             f"{camera.image_size[1]} image, not {image_size[0]} x "
+                             f"{image_size[1]}")
+        return camera
+    if isinstance(camera, (str, os.PathLike)):
+        return read_camera(camera, image_size=image_size)
+    if hasattr(camera, "camera") and hasattr(camera, "window_size"):  # a plotter
+        return _camera(camera.camera, image_size or tuple(camera.window_size))
+    if hasattr(camera, "GetFocalPoint"):  # a vtkCamera, pyvista.Camera among them
+        if camera.GetParallelProjection():
+            raise ValueError("the camera uses a parallel projection; project with a "
+                             "perspective camera, or use planar() for a parallel one")
+        if image_size is None:
+            raise ValueError("a VTK or PyVista camera needs image_size=(W, H): the size of "
+                             "the render it made")
+        return camera_from_view(camera.GetPosition(), camera.GetFocalPoint(),
+                                camera.GetViewUp(), camera.GetViewAngle(), image_size,
+                                window_center=camera.GetWindowCenter(),
+                                horizontal_angle=bool(camera.GetUseHorizontalViewAngle()))
+    if isinstance(camera, dict):
+        unknown = set(camera) - {"K", "R", "t", "distortion", "image_size"}
+        if unknown:
+            raise ValueError(f"a camera mapping has K, R, t and optionally distortion and "
+                             f"image_size, not {sorted(unknown)}")
+        given = dict(camera)
+        size = given.pop("image_size", None)
+        if size is not None and image_size is not None and tuple(size) != tuple(image_size):
+            raise ValueError(f"the camera says image_size {tuple(size)}, not {image_size}")
+        size = size if size is not None else image_size
+        if size is None or not {"K", "R", "t"} <= set(given):
+            raise ValueError("a camera mapping needs K, R, t and image_size (here or as "
+                             "image_size=)")
+        return as_camera(given["K"], given["R"], given["t"], image_size=size,
+                         distortion=given.get("distortion"))
+    if isinstance(camera, (tuple, list)) and len(camera) in (3, 4):
+        if image_size is None:
+            raise ValueError("a camera given as (K, R, t) needs image_size=(W, H)")
+        return as_camera(*camera[:3], image_size=image_size,
+                         distortion=camera[3] if len(camera) == 4 else None)
+    raise TypeError("camera must be a pyvista.Camera (with image_size), a plotter, "
+                    "(K, R, t[, distortion]) as OpenCV gives them, a mapping of those, a "
+                    f"camera file or a pvtexmap.camera.Camera, got {type(camera).__name__}")
+
+
+def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, progress=None):
+    """Texture coordinates from a calibrated camera (see :func:`pvtexmap.camera.visibility`).
+
+    Each point gets the texture coordinates of the pixel it lands on (DESIGN.md's
+    convention: ``u = (x + 0.5) / W``, ``v = 1 - (y + 0.5) / H``, so the photo
+    itself is the texture), written as the active texture coordinates ``name``,
+    and the uint8 point array ``"Visible"``: 1 where the point lies in front of
+    the camera, inside the image, faces the camera (its normal; smooth normals
+    when the mesh has none) and, with ``occlusion``, is hidden by no other part
+    of the mesh (a ray from it to the camera's centre). Coordinates where
+    ``"Visible"`` is 0 point at pixels that show something else, or at none.
+    """
+    from .camera import pixels_to_uv, visibility
+
+    occlusion = as_flag(occlusion, "occlusion")
+    camera = _camera(camera, image_size)
+    surface = Surface(mesh)
+    _report(progress, 0.1, "projecting")
+    occluders = MeshArrays(surface.points, surface.triangles, None) if occlusion else None
+    seen = visibility(surface.points, _surface_normals(surface), camera, occluders=occluders)
+    _report(progress, 0.9, "writing")
+    uv = pixels_to_uv(seen.pixels, camera.image_size)
+    return surface.output(arrays=[_tcoords(uv, name),
+                                  (VISIBLE, seen.visible.astype(np.uint8), None)])
+
+
+def _view(view):
+    """One (image, Camera) of bake_views: the camera's image size is the photo's."""
+    try:
+        image, camera = view
+    except (TypeError, ValueError):
+        raise TypeError("each view must be an (image, camera) pair") from None
+    pixels = as_image(read_image(image, name="a view's image"), "a view's image")
+    return pixels, _camera(camera, (pixels.shape[1], pixels.shape[0]))
+
+
+def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=True,
+               progress=None):
+    """Photos from calibrated cameras baked into a texture for this mesh's UVs (see
+    :func:`pvtexmap.camera.bake_views`). ``views`` are ``(image, camera)`` pairs,
+    each camera as :func:`project` takes it (its image size is the photo's).
+    The result keeps the first photo's dtype; texels no view sees are black
+    and counted in a :class:`pvtexmap.bake.BakeWarning`. Returns a
+    :class:`pvtexmap.bake.BakedImage`."""
+    from .camera import bake_views as bake_camera_views
+
+    if isinstance(views, (str, bytes)) or not hasattr(views, "__len__"):
+        raise TypeError("views must be a list of (image, camera) pairs")
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    _report(progress, 0.05, "reading views")
+    views = [_view(view) for view in views]
+    _report(progress, 0.1, "rasterizing")
+    raster = rasterize_uv(uv, surface.triangles, size, padding=padding)
+    _report(progress, 0.2, "looking through the cameras")
+    colours, mask = bake_camera_views(
+        raster, MeshArrays(surface.points, surface.triangles, _surface_normals(surface)),
+        views, blend=blend, occlusion=as_flag(occlusion, "occlusion"))
+    count = missed(mask)
+    if count:
+        warnings.warn(f"{count} texel(s) are seen by no view and stay black (their mask has "
+                      "TEXEL_MISSED); add views that see them", BakeWarning, stacklevel=2)
+    image = to_image_dtype(colours.reshape(-1, colours.shape[2]), views[0][0].dtype)
+    return BakedImage(image.reshape(colours.shape), mask)

@@ -12,10 +12,13 @@ the README, "In ParaView and under MPI"), in pvpython or pvbatch (run with
 In the GUI, load this file with Tools > Manage Plugins > Load New. Every
 filter of :mod:`pvtexmap.filters` is there, named ``pvtexmap`` + its class
 name, its options as properties (the writer is a writer: File > Save Data,
-``.glb``, ``.gltf``, ``.obj``); an option that is None for "from the mesh"
-(a centre, a size, the fitted plane, a colour range) shows as its value and
-an ``Automatic...`` checkbox, and one that is None for "the active array"
-is an empty name. Textures are image files.
+``.glb``, ``.gltf``, ``.obj``; the bakes output images); an option that is
+None for "from the mesh" (a centre, a size, the fitted plane, a colour range,
+a ray length) shows as its value and an ``Automatic...`` checkbox, and one
+that is None for "the active array" is an empty name. Textures are image
+files; cameras (``TextureMapToCamera``, ``BakeViews``) are camera files
+(JSON, or YAML where PyYAML is installed), since a property cannot hold a
+``vtkCamera`` or OpenCV's matrices.
 
 ParaView 5.11's plugin loader imports ``inspect.getargspec``, which Python
 3.11 removed, so that ParaView loads no Python plugin on Python 3.11, and the
@@ -63,7 +66,16 @@ if importlib.util.find_spec("pvtexmap") is None:
 
 from pvtexmap import __version__, filters  # noqa: E402
 from pvtexmap.atlas import parse_atlas_options  # noqa: E402
-from pvtexmap.names import CONVENTIONS, CUBE_LAYOUTS, METHODS, WRAPS  # noqa: E402
+from pvtexmap.names import (  # noqa: E402
+    BAKE_DTYPES,
+    BLENDS,
+    CONVENTIONS,
+    CUBE_LAYOUTS,
+    FLATTEN_METHODS,
+    METHODS,
+    SPACES,
+    WRAPS,
+)
 
 paraview_plugin_name = "pvtexmap"
 paraview_plugin_version = __version__
@@ -93,16 +105,33 @@ def _array_name(name, default=""):
     return smproperty.stringvector(name=name, default_values=default)
 
 
-def _one_polydata(cls):
-    cls = smdomain.datatype(dataTypes=["vtkPolyData"], composite_data_supported=False)(cls)
-    return smproperty.input(name="Input", port_index=0)(cls)
-
-
-def _filter(label):
-    """A ParaView filter of one vtkPolyData, in the "pvtexmap" menu."""
+def _polydata_input(name="Input", port=0, optional=False):
+    """An input port of vtkPolyData (``optional``: it may be left unconnected)."""
 
     def decorate(cls):
-        cls = smhint.xml('<ShowInMenu category="pvtexmap"/>')(_one_polydata(cls))
+        if optional:
+            cls = smhint.xml("<Optional/>")(cls)
+        cls = smdomain.datatype(dataTypes=["vtkPolyData"], composite_data_supported=False)(cls)
+        return smproperty.input(name=name, port_index=port)(cls)
+
+    return decorate
+
+
+_one_polydata = _polydata_input()
+
+
+def _filter(label, second=None, optional=False):
+    """A ParaView filter of a vtkPolyData, in the "pvtexmap" menu.
+
+    ``second`` names the input on port 1 of the filters that take two meshes
+    (the bakes' high mesh or source).
+    """
+
+    def decorate(cls):
+        cls = _one_polydata(cls)
+        if second is not None:
+            cls = _polydata_input(second, 1, optional)(cls)
+        cls = smhint.xml('<ShowInMenu category="pvtexmap"/>')(cls)
         return smproxy.filter(name=f"pvtexmap{cls.__name__}", label=f"pvtexmap {label}",
                               support_reload=False)(cls)
 
@@ -163,24 +192,36 @@ def _image(label, option):
     return _setter(f"Set{label}", option, _image_file(label), convert=_or_none)
 
 
+def _flag(cls, label, option):
+    """A checkbox property for the boolean ``option``."""
+    return _setter(f"Set{label}", option, smproperty.intvector(
+        name=label, default_values=int(cls._options[option])), _BOOLEAN)
+
+
+def _number(cls, label, option, kind=None):
+    """A property for the number ``option`` (a double, or ``smproperty.intvector``)."""
+    kind = kind or smproperty.doublevector
+    return _setter(f"Set{label}", option,
+                   kind(name=label, default_values=cls._options[option]))
+
+
+def _choice(cls, label, option, values):
+    """A drop-down property for ``option``, one of ``values``."""
+    return _setter(f"Set{label}", option, smproperty.stringvector(
+        name=label, default_values=cls._options[option]), _choices(values))
+
+
 def _seam(cls):
-    return _setter("SetSeam", "seam",
-                   smproperty.doublevector(name="Seam", default_values=cls._options["seam"]))
+    return _number(cls, "Seam", "seam")
 
 
-def _split_seams():
-    return _setter("SetSplitSeams", "split_seams",
-                   smproperty.intvector(name="SplitSeams", default_values=1), _BOOLEAN)
+def _split_seams(cls):
+    return _flag(cls, "SplitSeams", "split_seams")
 
 
 def _lookup(cls):
     """The ``Method`` and ``Wrap`` properties of the filters that sample an image."""
-    return tuple(
-        _setter(f"Set{label}", option,
-                smproperty.stringvector(name=label, default_values=cls._options[option]),
-                _choices(values))
-        for label, option, values in (("Method", "method", METHODS), ("Wrap", "wrap", WRAPS))
-    )
+    return _choice(cls, "Method", "method", METHODS), _choice(cls, "Wrap", "wrap", WRAPS)
 
 
 def _automatic_center():
@@ -196,6 +237,78 @@ def _automatic_center():
         self._show("center", value=(x, y, z))
 
     return SetAutomaticCenter, SetCenter
+
+
+def _automatic_clim():
+    """The ``AutomaticClim`` and ``Clim`` properties: the colour table's scalar range."""
+
+    @smproperty.intvector(name="AutomaticClim", default_values=1)
+    @_BOOLEAN
+    def SetAutomaticClim(self, automatic):
+        self._show("clim", automatic=automatic)
+
+    @smproperty.doublevector(name="Clim", default_values=(0.0, 1.0))
+    def SetClim(self, low, high):
+        self._show("clim", value=(low, high))
+
+    return SetAutomaticClim, SetClim
+
+
+def _cmap_table(keep):
+    """The ``Cmap`` property: a colour table, RGB in [0, 1], one row at a time.
+
+    ParaView clears it and adds the rows again at every change; ``keep(self,
+    table)`` stores the table so far ((K, 3) float64, or None once cleared).
+    """
+
+    @smproperty.doublevector(name="Cmap", command="AddCmapColor", clean_command="ClearCmap",
+                             repeat_command=1, number_of_elements_per_command=3,
+                             number_of_elements=6, default_values=(0, 0, 0, 1, 1, 1))
+    def AddCmapColor(self, red, green, blue):
+        table = vars(self).setdefault("_table", [])
+        table.append((red, green, blue))
+        keep(self, np.array(table, np.float64))
+
+    def ClearCmap(self):
+        self._table = []
+        keep(self, None)
+
+    return AddCmapColor, ClearCmap
+
+
+def _automatic_max_distance():
+    """The ``AutomaticMaxDistance`` and ``MaxDistance`` properties of the bakes' searches."""
+
+    @smproperty.intvector(name="AutomaticMaxDistance", default_values=1)
+    @_BOOLEAN
+    def SetAutomaticMaxDistance(self, automatic):
+        self._show("max_distance", automatic=automatic)
+
+    @smproperty.doublevector(name="MaxDistance", default_values=1.0)
+    def SetMaxDistance(self, distance):
+        self._show("max_distance", value=distance)
+
+    return SetAutomaticMaxDistance, SetMaxDistance
+
+
+def _bake_image(cls):
+    """The ``Size`` (width and height in texels) and ``Padding`` properties of a bake."""
+    size = cls._options["size"]
+    width, height = (size, size) if isinstance(size, int) else size
+
+    @smproperty.intvector(name="Size", default_values=(width, height))
+    def SetSize(self, width, height):
+        self._set("size", (width, height))
+
+    return SetSize, _number(cls, "Padding", "padding", smproperty.intvector)
+
+
+def _string_list(label, add, clear, per_entry=1):
+    """A property holding a list of texts, ``per_entry`` at a time (none by default)."""
+    return smproperty.xml(
+        f'<StringVectorProperty name="{label}" command="{add}" clean_command="{clear}" '
+        f'repeat_command="1" number_of_elements_per_command="{per_entry}" '
+        'number_of_elements="0"/>')
 
 
 @_filter("Texture Map To Plane")
@@ -235,7 +348,7 @@ class TextureMapToSphere(_Automatic, filters.TextureMapToSphere):
         super().SetUp(x, y, z)
 
     SetSeam = _seam(filters.TextureMapToSphere)
-    SetSplitSeams = _split_seams()
+    SetSplitSeams = _split_seams(filters.TextureMapToSphere)
     SetName = _name(filters.TextureMapToSphere)
 
 
@@ -251,7 +364,7 @@ class TextureMapToCylinder(_Automatic, filters.TextureMapToCylinder):
         super().SetAxis(x, y, z)
 
     SetSeam = _seam(filters.TextureMapToCylinder)
-    SetSplitSeams = _split_seams()
+    SetSplitSeams = _split_seams(filters.TextureMapToCylinder)
     SetName = _name(filters.TextureMapToCylinder)
 
 
@@ -259,9 +372,7 @@ class TextureMapToCylinder(_Automatic, filters.TextureMapToCylinder):
 class TextureMapToCube(_Automatic, filters.TextureMapToCube):
     """ParaView's face of :class:`pvtexmap.filters.TextureMapToCube`."""
 
-    SetLayout = _setter("SetLayout", "layout", smproperty.stringvector(
-        name="Layout", default_values=filters.TextureMapToCube._options["layout"]),
-        _choices(CUBE_LAYOUTS))
+    SetLayout = _choice(filters.TextureMapToCube, "Layout", "layout", CUBE_LAYOUTS)
     SetAutomaticCenter, SetCenter = _automatic_center()
 
     @smproperty.intvector(name="AutomaticSize", default_values=1)
@@ -286,6 +397,8 @@ class TextureMapToAtlas(filters.TextureMapToAtlas):
 
     SetOptions = _setter("SetOptions", "options",
                          smproperty.stringvector(name="Options", default_values=""))
+    SetRepair = _flag(filters.TextureMapToAtlas, "Repair", "repair")
+    SetUnmirror = _flag(filters.TextureMapToAtlas, "Unmirror", "unmirror")
     SetName = _name(filters.TextureMapToAtlas)
 
     def _xatlas_options(self):  # read when the filter runs, so a bad one is reported then
@@ -296,8 +409,7 @@ class TextureMapToAtlas(filters.TextureMapToAtlas):
 class ComputeTangents(filters.ComputeTangents):
     """ParaView's face of :class:`pvtexmap.filters.ComputeTangents`."""
 
-    SetSplit = _setter("SetSplit", "split", smproperty.intvector(name="Split", default_values=1),
-                       _BOOLEAN)
+    SetSplit = _flag(filters.ComputeTangents, "Split", "split")
     SetTcoords = _tcoords()
 
 
@@ -317,12 +429,54 @@ class ApplyNormalMap(filters.ApplyNormalMap):
 
     SetTexture = _image("Texture", "texture")
     SetTcoords = _tcoords()
-    SetStrength = _setter("SetStrength", "strength", smproperty.doublevector(
-        name="Strength", default_values=filters.ApplyNormalMap._options["strength"]))
-    SetConvention = _setter("SetConvention", "convention", smproperty.stringvector(
-        name="Convention", default_values=filters.ApplyNormalMap._options["convention"]),
-        _choices(CONVENTIONS))
+    SetStrength = _number(filters.ApplyNormalMap, "Strength", "strength")
+    SetConvention = _choice(filters.ApplyNormalMap, "Convention", "convention", CONVENTIONS)
     SetMethod, SetWrap = _lookup(filters.ApplyNormalMap)
+
+
+@_filter("Flatten")
+class Flatten(filters.Flatten):
+    """ParaView's face of :class:`pvtexmap.filters.Flatten` (needs PyMeshLab in ParaView's
+    Python)."""
+
+    SetMethod = _choice(filters.Flatten, "Method", "method", FLATTEN_METHODS)
+    SetName = _name(filters.Flatten)
+
+
+@_filter("Texture Quality")
+class TextureQuality(_Automatic, filters.TextureQuality):
+    """ParaView's face of :class:`pvtexmap.filters.TextureQuality`.
+
+    ``TexelDensity`` off leaves the size out (no ``"Texel Density"``).
+    """
+
+    @smproperty.intvector(name="TexelDensity", default_values=0)
+    @_BOOLEAN
+    def SetTexelDensity(self, texel_density):
+        self._show("size", automatic=not texel_density)
+
+    @smproperty.intvector(name="Size", default_values=(1024, 1024))
+    def SetSize(self, width, height):
+        self._show("size", value=(width, height))
+
+    SetTcoords = _tcoords()
+
+
+@_filter("Decimate Textured")
+class DecimateTextured(filters.DecimateTextured):
+    """ParaView's face of :class:`pvtexmap.filters.DecimateTextured` (needs PyMeshLab in
+    ParaView's Python)."""
+
+    SetTargetReduction = _number(filters.DecimateTextured, "TargetReduction", "target_reduction")
+    SetQualityThreshold = _number(filters.DecimateTextured, "QualityThreshold",
+                                  "quality_threshold")
+    SetTextureWeight = _number(filters.DecimateTextured, "TextureWeight", "texture_weight")
+    SetPreserveBoundary = _flag(filters.DecimateTextured, "PreserveBoundary", "preserve_boundary")
+    SetBoundaryWeight = _number(filters.DecimateTextured, "BoundaryWeight", "boundary_weight")
+    SetOptimalPlacement = _flag(filters.DecimateTextured, "OptimalPlacement", "optimal_placement")
+    SetPreserveNormal = _flag(filters.DecimateTextured, "PreserveNormal", "preserve_normal")
+    SetPlanarQuadric = _flag(filters.DecimateTextured, "PlanarQuadric", "planar_quadric")
+    SetTcoords = _tcoords()
 
 
 @_filter("Compute Normals")
@@ -345,10 +499,6 @@ class TexturedMeshWriter(_Automatic, filters.TexturedMeshWriter):
     time. ``Materials`` (Python objects) are for Python only.
     """
 
-    def __init__(self):
-        super().__init__()
-        self._table = []
-
     SetFileName = _setter("SetFileName", "file_name",
                           smproperty.stringvector(name="FileName", panel_visibility="never"),
                           smdomain.filelist())
@@ -356,24 +506,114 @@ class TexturedMeshWriter(_Automatic, filters.TexturedMeshWriter):
     SetNormalMap = _image("NormalMap", "normal_map")
     SetScalars = _setter("SetScalars", "scalars", _array_name("Scalars"), convert=_or_none)
 
-    @smproperty.doublevector(name="Cmap", command="AddCmapColor", clean_command="ClearCmap",
-                             repeat_command=1, number_of_elements_per_command=3,
-                             number_of_elements=6, default_values=(0, 0, 0, 1, 1, 1))
-    def AddCmapColor(self, red, green, blue):
-        self._table.append((red, green, blue))
-        self._set("cmap", np.array(self._table, np.float64))
-
-    def ClearCmap(self):
-        self._table = []
-        self._set("cmap", None)
-
-    @smproperty.intvector(name="AutomaticClim", default_values=1)
-    @_BOOLEAN
-    def SetAutomaticClim(self, automatic):
-        self._show("clim", automatic=automatic)
-
-    @smproperty.doublevector(name="Clim", default_values=(0.0, 1.0))
-    def SetClim(self, low, high):
-        self._show("clim", value=(low, high))
-
+    AddCmapColor, ClearCmap = _cmap_table(lambda self, table: self._set("cmap", table))
+    SetAutomaticClim, SetClim = _automatic_clim()
     SetTcoords = _tcoords()
+
+
+def _camera_file(name):
+    """A file property for a camera file (JSON or YAML); "": none."""
+
+    def decorate(func):
+        func = smhint.filechooser(extensions="json yaml yml", file_description="Camera files")(
+            func)
+        return smproperty.stringvector(name=name, default_values="")(smdomain.filelist()(func))
+
+    return decorate
+
+
+@_filter("Texture Map To Camera")
+class TextureMapToCamera(_Automatic, filters.TextureMapToCamera):
+    """ParaView's face of :class:`pvtexmap.filters.TextureMapToCamera`.
+
+    ``Camera`` is a camera file (:mod:`pvtexmap.camerafile`); ``ImageSize``
+    is the photo's, automatic when the file says it.
+    """
+
+    SetCamera = _setter("SetCamera", "camera", _camera_file("Camera"), convert=_or_none)
+
+    @smproperty.intvector(name="AutomaticImageSize", default_values=1)
+    @_BOOLEAN
+    def SetAutomaticImageSize(self, automatic):
+        self._show("image_size", automatic=automatic)
+
+    @smproperty.intvector(name="ImageSize", default_values=(1920, 1080))
+    def SetImageSize(self, width, height):
+        self._show("image_size", value=(width, height))
+
+    SetOcclusion = _flag(filters.TextureMapToCamera, "Occlusion", "occlusion")
+    SetName = _name(filters.TextureMapToCamera)
+
+
+@_filter("Bake Normal Map", second="High")
+class BakeNormalMap(_Automatic, filters.BakeNormalMap):
+    """ParaView's face of :class:`pvtexmap.filters.BakeNormalMap`: ``Input`` the coarse mesh
+    with texture coordinates, ``High`` the detailed one; the output is the image."""
+
+    SetSize, SetPadding = _bake_image(filters.BakeNormalMap)
+    SetDtype = _choice(filters.BakeNormalMap, "Dtype", "dtype", BAKE_DTYPES)
+    SetSpace = _choice(filters.BakeNormalMap, "Space", "space", SPACES)
+    SetAutomaticMaxDistance, SetMaxDistance = _automatic_max_distance()
+    SetConvention = _choice(filters.BakeNormalMap, "Convention", "convention", CONVENTIONS)
+
+
+@_filter("Bake Arrays", second="Source", optional=True)
+class BakeArrays(_Automatic, filters.BakeArrays):
+    """ParaView's face of :class:`pvtexmap.filters.BakeArrays`: ``Input`` the mesh, ``Source``
+    (optional) the mesh or points the values come from; the output is the image.
+
+    ``Arrays`` lists the names to bake (none: the active scalars); ``Colorize``
+    bakes a scalar to RGB through ``Cmap`` (RGB in [0, 1], one row at a time)
+    over ``Clim``.
+    """
+
+    SetSize, SetPadding = _bake_image(filters.BakeArrays)
+
+    @_string_list("Arrays", "AddArray", "ClearArrays")
+    def AddArray(self, name):
+        self.SetArrays([*(self.GetArrays() or []), name])
+
+    def ClearArrays(self):
+        self.SetArrays(None)
+
+    SetAutomaticMaxDistance, SetMaxDistance = _automatic_max_distance()
+
+    @smproperty.intvector(name="Colorize", default_values=0)
+    @_BOOLEAN
+    def SetColorize(self, colorize):
+        self._show("cmap", automatic=not colorize)
+
+    AddCmapColor, ClearCmap = _cmap_table(lambda self, table: self._show("cmap", value=table))
+    SetAutomaticClim, SetClim = _automatic_clim()
+
+
+@_filter("Transfer Texture", second="Source")
+class TransferTexture(filters.TransferTexture):
+    """ParaView's face of :class:`pvtexmap.filters.TransferTexture`: ``Input`` the mesh with the
+    new texture coordinates, ``Source`` the mesh ``Texture`` belongs to; the output is the
+    image."""
+
+    SetSize, SetPadding = _bake_image(filters.TransferTexture)
+    SetTexture = _image("Texture", "texture")
+    SetMethod, SetWrap = _lookup(filters.TransferTexture)
+
+
+@_filter("Bake Views")
+class BakeViews(filters.BakeViews):
+    """ParaView's face of :class:`pvtexmap.filters.BakeViews`; the output is the image.
+
+    ``Views`` lists a photo (an image file) and its camera file for each view,
+    one pair after the other.
+    """
+
+    SetSize, SetPadding = _bake_image(filters.BakeViews)
+
+    @_string_list("Views", "AddView", "ClearViews", per_entry=2)
+    def AddView(self, image, camera):
+        self.SetViews([*(self.GetViews() or []), (image, camera)])
+
+    def ClearViews(self):
+        self.SetViews(None)
+
+    SetBlend = _choice(filters.BakeViews, "Blend", "blend", BLENDS)
+    SetOcclusion = _flag(filters.BakeViews, "Occlusion", "occlusion")

@@ -166,7 +166,17 @@ PROPERTIES = {
     "TextureMapToSphere": "AutomaticCenter Center Name Seam SplitSeams Up",
     "TextureMapToCylinder": "AutomaticCenter Axis Center Name Seam SplitSeams",
     "TextureMapToCube": "AutomaticCenter AutomaticSize Center Layout Name Size",
-    "TextureMapToAtlas": "Name Options",
+    "TextureMapToAtlas": "Name Options Repair Unmirror",
+    "Flatten": "Method Name",
+    "TextureQuality": "Size Tcoords TexelDensity",
+    "DecimateTextured": "BoundaryWeight OptimalPlacement PlanarQuadric PreserveBoundary "
+                        "PreserveNormal QualityThreshold Tcoords TargetReduction TextureWeight",
+    "TextureMapToCamera": "AutomaticImageSize Camera ImageSize Name Occlusion",
+    "BakeNormalMap": "AutomaticMaxDistance Convention Dtype High MaxDistance Padding Size Space",
+    "BakeArrays": "Arrays AutomaticClim AutomaticMaxDistance Clim Cmap Colorize MaxDistance "
+                  "Padding Size Source",
+    "TransferTexture": "Method Padding Size Source Texture Wrap",
+    "BakeViews": "Blend Occlusion Padding Size Views",
     "ComputeTangents": "Split Tcoords",
     "SampleTexture": "ArrayName Method Tcoords Texture Wrap",
     "ApplyNormalMap": "Convention Method Strength Tcoords Texture Wrap",
