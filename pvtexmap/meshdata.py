@@ -488,9 +488,11 @@ class Surface:
         vtk_points.SetData(_to_vtk(np.asarray(points), "Points"))
         out.SetPoints(vtk_points)
         out.SetPolys(_cells(triangles))
-        out.GetPointData().ShallowCopy(_take(self.mesh.GetPointData(), np.asarray(rows), 0,
-                                             np.asarray(weights, np.float64)))
-        out.GetCellData().ShallowCopy(_take(self.mesh.GetCellData(), np.asarray(cell_rows), 0))
+        # new points and cells: rows repeat, so no global ids (each names one point or cell)
+        out.GetPointData().ShallowCopy(_take(self.mesh.GetPointData(), rows, 0,
+                                             np.asarray(weights, np.float64), global_ids=False))
+        out.GetCellData().ShallowCopy(_take(self.mesh.GetCellData(), cell_rows, 0,
+                                            global_ids=False))
         out.GetFieldData().ShallowCopy(self.mesh.GetFieldData())
         _add_point_arrays(out, arrays)
         return out
