@@ -10,6 +10,7 @@ ParaView (tests/test_paraview.py runs the same under ``mpiexec pvbatch``).
 from __future__ import annotations
 
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,12 +21,16 @@ from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, PieceSource,
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkDoubleArray, vtkObject
+from vtkmodules.vtkCommonDataModel import vtkPolyData
+from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
+from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as _Pipeline
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
 from pvtexmap import filters, meshdata, ops
 from pvtexmap.filters._parallel import Ranks
+from pvtexmap.imagedata import read_image
 from pvtexmap.names import BITANGENTS, HANDEDNESS, ORIGINAL_IDS, TANGENTS, TCOORDS
-from pvtexmap.textures import bumps_normal_map
+from pvtexmap.textures import bumps_normal_map, checker
 
 TIMEOUT = 60  # seconds a thread waits for the others: a missed reduction fails, never hangs
 
@@ -340,6 +345,156 @@ def test_atlas_refuses_a_split_mesh_and_maps_one_held_by_one_process():
     held = run_ranks(2, lambda rank, c: work(rank, c, FirstPieceSource))
     assert held[0][0] == held[1][0] == []
     assert held[0][1] == pv.wrap(mesh).texmap.atlas().n_points and held[1][1] == 0
+
+
+# the filters that need the whole mesh in one process, each with what it needs to run
+CAMERA = {"K": [[100.0, 0, 31.5], [0, 100, 23.5], [0, 0, 1]], "R": np.eye(3).tolist(),
+          "t": [0.0, 0.0, 4.0], "image_size": (64, 48)}
+WHOLE_MESH = {
+    "TextureQuality": {"SetSize": (64, 32)},
+    "TextureMapToCamera": {"SetCamera": CAMERA},
+    "Flatten": {},
+    "DecimateTextured": {},
+    "TextureMapToAtlas": {},
+}
+# the bakes, and what their port 1 holds (None: no port 1 used here)
+BAKES = {"BakeNormalMap": "the high mesh", "BakeArrays": None,
+         "TransferTexture": "the source mesh", "BakeViews": None}
+
+
+def _quiet_update(alg, rank):
+    """Update piece ``rank`` of 2 without printing VTK's reports; the errors reported."""
+    messages = _errors(alg)
+    vtkObject.GlobalWarningDisplayOff()
+    try:
+        alg.UpdatePiece(rank, 2, 0)
+    finally:
+        vtkObject.GlobalWarningDisplayOn()
+    return messages
+
+
+@pytest.mark.parametrize("name", list(WHOLE_MESH))
+def test_whole_mesh_filters_refuse_a_split_mesh_on_every_rank(name):
+    mapped = pv.wrap(sphere(theta=16, phi=12)).texmap.spherical()
+    stages = [(getattr(filters, name), WHOLE_MESH[name])]
+
+    def work(rank, controller, source):
+        alg = pipeline(source(mapped), stages, controller)
+        return _quiet_update(alg, rank), alg.GetOutputDataObject(0).GetNumberOfPoints()
+
+    for messages, n_points in run_ranks(2, lambda rank, c: work(rank, c, PieceSource)):
+        assert n_points == 0
+        assert len(messages) == 1 and "the mesh is split across 2 of 2 processes" in messages[0]
+    if name in ("Flatten", "DecimateTextured"):
+        return  # PyMeshLab's filters: held by one process, they run as in one process
+    (held, n_held), (nothing, n_nothing) = run_ranks(
+        2, lambda rank, c: work(rank, c, FirstPieceSource))
+    assert held == nothing == [] and n_nothing == 0
+    assert n_held == run_whole(mapped, stages).GetNumberOfPoints() > 0
+
+
+def test_the_whole_mesh_filters_are_the_ones_documented():
+    # every filter works on pieces (reduced, or with ghosts) or refuses a split mesh;
+    # the module docstring and docs/paraview.rst say which
+    whole = {name for name in filters.__all__
+             if issubclass(getattr(filters, name), (filters._WholeMesh, filters._BakeFilter))}
+    assert whole == {*WHOLE_MESH, "TexturedMeshWriter", *BAKES}
+    text = filters.__doc__ + (Path(__file__).parents[1] / "docs" / "paraview.rst").read_text()
+    for name in whole:
+        assert f"``{name}``" in text, name
+
+
+def _baked(name):
+    """A bake filter of ``name`` with what it needs and a small image."""
+    alg = getattr(filters, name)()
+    alg.SetSize(32)
+    if name == "BakeArrays":
+        alg.SetArrays(["Normals"])
+    elif name == "TransferTexture":
+        alg.SetTexture(checker(16, 16))
+    elif name == "BakeViews":
+        alg.SetViews([(checker(64, 48), CAMERA)])
+    return alg
+
+
+def _bake_ranks(name, low_source, high_source):
+    """Bake ``name`` on 2 ranks, the mesh from ``low_source``, port 1 from ``high_source``."""
+    mapped = pv.wrap(sphere(theta=16, phi=12)).texmap.spherical()
+    high = pv.wrap(sphere(theta=32, phi=24)).texmap.spherical()
+
+    def work(rank, controller):
+        alg = _baked(name)
+        alg.SetController(controller)
+        sources = [low_source(mapped), high_source(high)]  # alive while the pipeline runs
+        alg.SetInputConnection(0, sources[0].GetOutputPort())
+        if BAKES[name] is not None:
+            alg.SetInputConnection(1, sources[1].GetOutputPort())
+        messages = _quiet_update(alg, rank)  # BakeWarnings (texels missed) too
+        out = alg.GetOutput()
+        image = read_image(out) if out.GetNumberOfPoints() else None
+        return messages, out.GetNumberOfPoints(), image
+
+    return run_ranks(2, work), mapped, high
+
+
+@pytest.mark.parametrize("name", list(BAKES))
+def test_bakes_refuse_a_split_mesh_on_every_rank(name):
+    outputs, _, _ = _bake_ranks(name, PieceSource, FirstPieceSource)
+    for messages, n_points, _ in outputs:
+        assert n_points == 0
+        assert len(messages) == 1 and "the mesh is split across 2 of 2 processes" in messages[0]
+        assert "it bakes one image from the whole mesh" in messages[0]
+
+
+class LastPieceSource(FirstPieceSource):
+    """A serial reader on the other rank: the whole mesh as piece 1 of 2."""
+
+    def RequestInformation(self, request, inInfo, outInfo):
+        outInfo.GetInformationObject(0).Set(vtkAlgorithm.CAN_HANDLE_PIECE_REQUEST(), 1)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        if outInfo.GetInformationObject(0).Get(_Pipeline.UPDATE_PIECE_NUMBER()) == 1:
+            vtkPolyData.GetData(outInfo).ShallowCopy(self.mesh)
+        return 1
+
+
+@pytest.mark.parametrize("name", [name for name, second in BAKES.items() if second])
+def test_bakes_refuse_a_split_second_input_or_inputs_on_different_ranks(name):
+    outputs, _, _ = _bake_ranks(name, FirstPieceSource, PieceSource)
+    for messages, n_points, _ in outputs:
+        assert n_points == 0
+        assert len(messages) == 1
+        assert f"{BAKES[name]} is split across 2 of 2 processes" in messages[0]
+    outputs, _, _ = _bake_ranks(name, FirstPieceSource, LastPieceSource)
+    for messages, n_points, _ in outputs:
+        assert n_points == 0
+        assert len(messages) == 1 and "are held by different processes" in messages[0]
+
+
+@pytest.mark.parametrize("name", list(BAKES))
+def test_a_bake_of_a_mesh_one_rank_holds_is_the_whole_bake_and_empty_elsewhere(name):
+    outputs, mapped, high = _bake_ranks(name, FirstPieceSource, FirstPieceSource)
+    (held, n_held, image), (nothing, n_nothing, _) = outputs
+    assert held == nothing == [] and n_nothing == 0 and n_held == 32 * 32
+    alone = _baked(name)
+    alone.SetInputData(mapped)
+    if BAKES[name] is not None:
+        alone.SetInputDataObject(1, high)
+    vtkObject.GlobalWarningDisplayOff()
+    try:
+        alone.Update()
+    finally:
+        vtkObject.GlobalWarningDisplayOn()
+    np.testing.assert_array_equal(image, read_image(alone.GetOutput()))
+
+
+def test_a_bake_of_an_empty_mesh_in_one_process_is_an_empty_image():
+    alg = filters.BakeArrays()
+    alg.SetInputData(vtkPolyData())
+    messages = _errors(alg)
+    alg.Update()
+    assert messages == [] and alg.GetOutput().GetNumberOfPoints() == 0
 
 
 def test_a_piece_without_ghost_cells_is_warned_about():
