@@ -5,11 +5,13 @@
 plugin the way the README says, runs each of its filters with its default
 properties on ParaView's own sphere (with ParaView's ghost cells generator)
 and writes OUT/plugin-<rank>.npz: what each filter gave on this rank, and the
-spherical mapping's and tangents' corners keyed by cell centre; and writes
-OUT/mapped.obj with the plugin's writer.
+spherical mapping's and tangents' corners keyed by cell centre; runs the
+filters that need the whole mesh and the bakes on the mapped sphere; and
+writes OUT/mapped.obj with the plugin's writer.
 """
 
 import inspect
+import json
 import sys
 from pathlib import Path
 
@@ -68,6 +70,26 @@ def main(out, image):
             result["centres"] = points[tri].mean(axis=1)
             result["tcoords"] = vtk_to_numpy(piece.GetPointData().GetTCoords())[tri]
             result["tangents"] = vtk_to_numpy(piece.GetPointData().GetTangents())[tri]
+    # the filters that need the whole mesh (they refuse a split one), and the bakes
+    camera = Path(out) / "camera.json"  # for the 64 x 32 image, 4 in front of the sphere
+    camera.write_text(json.dumps({"K": [[60, 0, 31.5], [0, 60, 15.5], [0, 0, 1]],
+                                  "rvec": [0, 0, 0], "t": [0, 0, 4], "image_size": [64, 32]}))
+    settings = {
+        "TextureQuality": {}, "Flatten": {}, "DecimateTextured": {},
+        "TextureMapToCamera": {"Camera": str(camera)},
+        "BakeNormalMap": {"High": ghosts, "Size": [16, 16]},
+        "BakeArrays": {"Arrays": ["Normals"], "Size": [16, 16]},
+        "TransferTexture": {"Source": mapped, "Texture": image, "Size": [16, 16]},
+        "BakeViews": {"Views": [image, str(camera)], "Size": [16, 16]},
+    }
+    for name, properties in settings.items():
+        proxy = globals()[f"pvtexmap{name}"](Input=mapped, **properties)
+        piece = local(proxy)
+        result[f"{name}_properties"] = " ".join(sorted(proxy.ListProperties()))
+        result[f"{name}_points"] = piece.GetNumberOfPoints()
+        result[f"{name}_arrays"] = " ".join(
+            data.GetArrayName(i) for data in (piece.GetPointData(), piece.GetCellData())
+            for i in range(data.GetNumberOfArrays()))
     # the writer (File > Save Data in the GUI): one file, from the process holding the mesh
     path = Path(out) / "mapped.obj"  # OBJ: glTF would need pygltflib in ParaView too
     writer = servermanager.writers.pvtexmapTexturedMeshWriter(Input=mapped, FileName=str(path),

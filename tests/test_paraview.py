@@ -212,6 +212,20 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
     # refuse (and say why)
     assert int(plugin_runs[1][1][0]["TextureMapToAtlas_points"]) > 0
     assert all(int(result["TextureMapToAtlas_points"]) == 0 for result in plugin_runs[2][1])
+    # so do the others that need the whole mesh, the bakes among them; on one rank they run
+    # (PyMeshLab's filters report its absence, as in ParaView's Python here)
+    one, = plugin_runs[1][1]
+    assert int(one["TextureQuality_points"]) > 0
+    assert "UV Area Distortion" in str(one["TextureQuality_arrays"])
+    assert int(one["TextureMapToCamera_points"]) > 0
+    assert "Visible" in str(one["TextureMapToCamera_arrays"])
+    for name, array in (("BakeNormalMap", "Normal Map"), ("BakeArrays", "Normals"),
+                        ("TransferTexture", "Texture"), ("BakeViews", "Texture")):
+        assert int(one[f"{name}_points"]) == 16 * 16, name  # the image's texels
+        assert array in str(one[f"{name}_arrays"]) and "Bake Mask" in str(one[f"{name}_arrays"])
+    for name in ("TextureQuality", "TextureMapToCamera", "Flatten", "DecimateTextured",
+                 "BakeNormalMap", "BakeArrays", "TransferTexture", "BakeViews"):
+        assert all(int(result[f"{name}_points"]) == 0 for result in plugin_runs[2][1]), name
     assert bool(plugin_runs[1][1][0]["TexturedMeshWriter_wrote"])
     assert not any(bool(result["TexturedMeshWriter_wrote"]) for result in plugin_runs[2][1])
 
