@@ -571,10 +571,7 @@ class PointCloud:
         self.mesh = mesh
         self.points = vtk_to_numpy(mesh.GetPoints().GetData())
 
-    def named_array(self, name):
-        """The numeric point array called ``name``, or None."""
-        arr = self.mesh.GetPointData().GetArray(name)
-        return None if arr is None else vtk_to_numpy(arr)
+    named_array = Surface.named_array
 
 
 def has_polygons(mesh):
