@@ -7,9 +7,6 @@ rest of the file runs either way.
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 import pyvista as pv
@@ -235,16 +232,16 @@ def test_a_filter_that_refuses_the_mesh_says_why(worker, hemisphere):
         hemisphere.texmap.flatten()
 
 
-def test_the_worker_imports_only_numpy_and_pymeshlab():
+def test_the_worker_imports_only_numpy_and_pymeshlab(run_python):
     source = (meshlab._WORKER).read_text()
     imports = {line.split()[1].split(".")[0] for line in source.splitlines()
                if line.strip().startswith(("import ", "from "))}
     assert imports == {"io", "sys", "numpy", "pymeshlab"}
-    # and pvtexmap.meshlab itself loads neither pyvista nor VTK nor PyMeshLab
+    # and pvtexmap.meshlab itself loads neither pyvista nor VTK nor PyMeshLab (in a fresh
+    # process away from the sources, so the installed package is what is imported)
     code = ("import sys, pvtexmap.meshlab\n"
             "print(sorted(m for m in ('vtkmodules', 'pyvista', 'pymeshlab') if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert out.stdout.strip() == "[]", out.stderr
+    assert run_python(code) == "[]"
 
 
 # --- atlas ----------------------------------------------------------------------------
