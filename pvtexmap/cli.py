@@ -894,7 +894,9 @@ def project(mesh: Path, image: Path, output: Path, *, camera: Path | None = None
     Writes OUTPUT with the texture coordinates of the pixel each point lands
     on and a "Visible" point array (in front of the camera, in the image,
     facing it, not hidden); a .glb, .gltf or .obj OUTPUT carries IMAGE as its
-    texture. OpenCV's conventions: X_cam = R X + t, x right, y down, z forward.
+    texture instead of "Visible" (which those formats cannot hold), other
+    formats must keep both. OpenCV's conventions: X_cam = R X + t, x right,
+    y down, z forward.
 
     Parameters
     ----------
