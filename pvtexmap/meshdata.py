@@ -16,13 +16,12 @@ from __future__ import annotations
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.util.vtkConstants import VTK_DOUBLE, VTK_FLOAT
-from vtkmodules.vtkCommonCore import reference, vtkIdList, vtkPoints
+from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
 from vtkmodules.vtkCommonDataModel import (
     vtkCellArray,
     vtkDataSet,
     vtkDataSetAttributes,
     vtkPolyData,
-    vtkStaticCellLocator,
 )
 from vtkmodules.vtkFiltersCore import vtkTriangleFilter
 
@@ -430,35 +429,6 @@ class Surface:
         """The input cell each of the triangles ``rows`` comes from (verts and lines count)."""
         rows = np.asarray(rows, np.int64)
         return rows + self._n_other if self._cell_rows is None else self._cell_rows[rows]
-
-    def closest_triangles(self, query):
-        """The triangle of the surface nearest to each query point, and the nearest point on it.
-
-        Parameters
-        ----------
-        query : (Q, 3) float array
-
-        Returns
-        -------
-        rows : (Q,) int64
-            Rows of :attr:`triangles`.
-        closest : (Q, 3) float64
-        """
-        faces = vtkPolyData()
-        faces.SetPoints(self.mesh.GetPoints())
-        faces.SetPolys(_cells(self.triangles))
-        locator = vtkStaticCellLocator()
-        locator.SetDataSet(faces)
-        locator.BuildLocator()
-        query = np.asarray(query, np.float64)
-        rows = np.empty(query.shape[0], np.int64)
-        closest = np.empty((query.shape[0], 3))
-        point, cell, sub, dist2 = [0.0, 0.0, 0.0], reference(0), reference(0), reference(0.0)
-        for i, x in enumerate(query.tolist()):
-            locator.FindClosestPoint(x, point, cell, sub, dist2)
-            rows[i] = cell.get()
-            closest[i] = point
-        return rows, closest
 
     def resampled(self, *, points, triangles, rows, weights, cell_rows, arrays=()):
         """A new PolyData on new points whose data come from the input's.

@@ -174,20 +174,6 @@ def distortion(mesh, *, size=None, tcoords=None, progress=None):
     return surface.output(cell_arrays=cell_arrays)
 
 
-def _barycentric(corners, points):
-    """(Q, 3) barycentric weights of points on their (Q, 3, 3) triangles (clipped to it)."""
-    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
-    v0, v1, v2 = b - a, c - a, points - a
-    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
-    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
-    denom = d00 * d11 - d01 * d01
-    safe = np.where(denom > 0, denom, 1.0)
-    w1 = np.where(denom > 0, (d11 * d20 - d01 * d21) / safe, 0.0)
-    w2 = np.where(denom > 0, (d00 * d21 - d01 * d20) / safe, 0.0)
-    weights = np.clip(np.column_stack([1.0 - w1 - w2, w1, w2]), 0.0, None)
-    return weights / weights.sum(axis=1, keepdims=True)
-
-
 def _unmoved(surface, uv, points, point_uv):
     """For each new point, the input point it is (same position; of the copies split at a
     seam the one nearest in texture space), or -1 where it moved."""
@@ -243,10 +229,9 @@ def decimate(mesh, *, target_reduction, quality_threshold=0.3, texture_weight=1.
     weights[:, 0] = 1.0
     moved = np.flatnonzero(same < 0)
     if moved.size:
-        nearest, closest = surface.closest_triangles(points[moved])
-        rows[moved] = surface.triangles[nearest]
-        weights[moved] = _barycentric(surface.points[surface.triangles[nearest]].astype(np.float64),
-                                      closest)
+        nearest = closest_points(surface.points, surface.triangles, points[moved])
+        rows[moved] = surface.triangles[nearest.triangle]
+        weights[moved] = nearest.barycentric
     input_ids = surface.named_array(ORIGINAL_IDS)
     ids = np.where(same < 0, -1, same if input_ids is None else input_ids[np.maximum(same, 0)])
     arrays = [(tcoords or surface.active_name("tcoords"), split.values.astype(np.float32),
