@@ -627,8 +627,7 @@ def _bake_frames(surface, uv, *, tangent, progress):
         if normals is None and tangent:
             raise ValueError("mesh has no point normals; call mesh.texmap.tangents() (it "
                              "writes them) first")
-        if normals is None:
-            normals = smooth_normals(surface.points, triangles)
+        normals = _surface_normals(surface, triangles)
         return uv, MeshArrays(surface.points, triangles, normals,
                               given_t[:, :3] if tangent else None, given_w if tangent else None)
     computed = _frames(surface, uv, split=True, progress=progress)
@@ -638,9 +637,13 @@ def _bake_frames(surface, uv, *, tangent, progress):
         extend_rows(computed.normals, source), frames.tangents, frames.handedness)
 
 
-def _surface_normals(surface):
+def _surface_normals(surface, triangles=None):
+    """The surface's point normals, or (without any) the seam-aware smooth ones that
+    :func:`normals` writes, on ``triangles`` (the surface's by default)."""
     normals = surface.point_array("normals")
-    return smooth_normals(surface.points, surface.triangles) if normals is None else normals
+    if normals is not None:
+        return normals
+    return _seam_normals(surface, surface.triangles if triangles is None else triangles)
 
 
 def _warn_missed(mask, max_distance, what):
