@@ -327,26 +327,40 @@ def visibility(points, normals, camera, *, occluders=None, tolerance=None):
     normals = np.asarray(normals, dtype=np.float64)
     if normals.shape != points.shape:
         raise ValueError(f"normals must be (N, 3) like the points, got {normals.shape}")
+    seen = _in_view(points, normals, camera)
+    if occluders is not None and seen.visible.any():
+        rows = np.flatnonzero(seen.visible)
+        seen.visible[rows[_hidden(points[rows], camera.center, occluders, tolerance)]] = False
+    return seen
+
+
+def _in_view(points, normals, camera):
+    """:class:`Visibility` without occlusion: in front of the camera, inside its image,
+    facing it."""
     projection = project_points(points, camera)
     to_camera = camera.center - points
-    distance = np.linalg.norm(to_camera, axis=1)
-    length = np.linalg.norm(normals, axis=1) * distance
+    length = np.linalg.norm(normals, axis=1) * np.linalg.norm(to_camera, axis=1)
     facing = np.divide(np.einsum("ij,ij->i", normals, to_camera), length,
                        out=np.zeros(len(points)), where=length > 0)
     width, height = camera.image_size
     x, y = projection.pixels.T
     visible = ((projection.depth > 0) & (facing > 0) & (x >= -0.5) & (x < width - 0.5)
                & (y >= -0.5) & (y < height - 0.5))
-    if occluders is not None and visible.any():
-        rows = np.flatnonzero(visible)
-        occluder_points = np.asarray(occluders.points, dtype=np.float64)
-        if tolerance is None:
-            tolerance = 1e-6 * float(np.linalg.norm(np.ptp(occluder_points, axis=0)))
-        hits = ray_hits(occluder_points, occluders.triangles, points[rows], to_camera[rows],
-                        max_distance=float(distance[rows].max()), min_distance=tolerance)
-        hidden = (hits.triangle >= 0) & (hits.distance < distance[rows] - tolerance)
-        visible[rows[hidden]] = False
     return Visibility(projection.pixels, facing, visible)
+
+
+def _hidden(points, centers, occluders, tolerance):
+    """Whether the segment from each point to its camera's centre (``centers``: (3,) or
+    one row per point) hits a triangle of ``occluders`` further than ``tolerance`` from
+    the point; one ray query for all of them."""
+    occluder_points = np.asarray(occluders.points, dtype=np.float64)
+    if tolerance is None:
+        tolerance = 1e-6 * float(np.linalg.norm(np.ptp(occluder_points, axis=0)))
+    to_camera = centers - points
+    distance = np.linalg.norm(to_camera, axis=1)
+    hits = ray_hits(occluder_points, occluders.triangles, points, to_camera,
+                    max_distance=float(distance.max()), min_distance=tolerance)
+    return (hits.triangle >= 0) & (hits.distance < distance - tolerance)
 
 
 def bake_views(raster, mesh, views, *, blend="angle", occlusion=True):
@@ -404,11 +418,21 @@ def bake_views(raster, mesh, views, *, blend="angle", occlusion=True):
         if tuple(np.shape(image)[1::-1]) != tuple(camera.image_size):
             raise ValueError(f"a view's image is {np.shape(image)[1]} x {np.shape(image)[0]} "
                              f"but its camera's image_size is {camera.image_size}")
-        seen = visibility(points, normals, camera, occluders=mesh if occlusion else None)
-        rows = np.flatnonzero(seen.visible)
-        colours = sample_texture(image, pixels_to_uv(seen.pixels[rows], camera.image_size),
+    seen = [_in_view(points, normals, camera) for _, camera in views]
+    if occlusion:  # every view's rays in one query: one tree over the mesh
+        rows = [np.flatnonzero(view.visible) for view in seen]
+        centers = np.concatenate([np.broadcast_to(camera.center, (r.size, 3))
+                                  for r, (_, camera) in zip(rows, views)])
+        if centers.size:
+            hidden = _hidden(points[np.concatenate(rows)], centers, mesh, None)
+            ends = np.cumsum([r.size for r in rows])[:-1]
+            for view, r, h in zip(seen, rows, np.split(hidden, ends)):
+                view.visible[r[h]] = False
+    for (image, camera), view in zip(views, seen):
+        rows = np.flatnonzero(view.visible)
+        colours = sample_texture(image, pixels_to_uv(view.pixels[rows], camera.image_size),
                                  method="bilinear", wrap="clamp")
-        weight = seen.facing[rows]
+        weight = view.facing[rows]
         if blend == "angle":
             total[rows] += weight[:, None] * colours
             best[rows] += weight
