@@ -141,22 +141,23 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
 
     output = Path(output)
     suffix = output.suffix.lower()
+    given = [k for k, v in save_options.items() if v is not None]  # values may be images
     if suffix in _TEXTURED:
         lost = [p for p in products if p[0] not in _TEXTURED_KEEPS[suffix]]
         if lost:
             _refuse(output, lost, command)
         try:
-            if materials is not None and not any(save_options.values()):
-                save_options = {"materials": materials}
-            written = ops.save(result, output, **{k: v for k, v in save_options.items()
-                                                  if v is not None})
+            # the file's own materials unless new images or colours are given
+            options = ({k: save_options[k] for k in given} if given or materials is None
+                       else {"materials": materials})
+            written = ops.save(result, output, **options)
         except (ValueError, TypeError) as error:
             _fail(_advice(str(error), save_options))
         extra = f" and {len(written) - 1} more file(s)" if len(written) > 1 else ""
         print(f"wrote {output}{extra} ({result.n_points} points, {result.n_cells} cells)")
         return
-    if any(save_options.values()):
-        _fail(f"{', '.join('--' + k.replace('_', '-') for k, v in save_options.items() if v)} "
+    if given:
+        _fail(f"{', '.join('--' + k.replace('_', '-') for k in given)} "
               f"need a textured output ({', '.join(_TEXTURED)}), not {suffix or str(output)!r}")
     try:
         result.save(output)
@@ -927,13 +928,14 @@ def project(mesh: Path, image: Path, output: Path, *, camera: Path | None = None
 
     chosen = _cli_camera(camera, K, R, t, distortion)
     try:
-        height, width = read_image(image, name="image").shape[:2]
+        photo = read_image(image, name="image")
     except (ValueError, TypeError) as error:
         _fail(str(error))
+    height, width = photo.shape[:2]
     textured = Path(output).suffix.lower() in _TEXTURED
     products = [("tcoords", name)] + ([] if textured else [(None, VISIBLE)])
     run_operation(ops.project, mesh, output, products=products,
-                  save_options={"texture": image} if textured else None, camera=chosen,
+                  save_options={"texture": photo} if textured else None, camera=chosen,
                   image_size=(width, height), name=name, occlusion=occlusion)
 
 
