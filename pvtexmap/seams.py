@@ -127,7 +127,8 @@ def _ids_out_of_range(n_points):
                       "the connectivity does not match the point values")
 
 
-def split_corners(triangles, n_points, corners, corner_values, *, keeps_a_corner=False):
+def split_corners(triangles, n_points, corners, corner_values, *, keeps_a_corner=False,
+                  copied=None):
     """The split of :func:`split_points` without assembling the point values.
 
     For callers that keep their per-point values in several arrays (or only
@@ -148,6 +149,11 @@ def split_corners(triangles, n_points, corners, corner_values, *, keeps_a_corner
         The caller knows that every point keeps at least one unlisted corner,
         so none is reused and the connectivity is copied without looking for
         such points.
+    copied : (M, 3) int32 or int64 array, optional
+        With ``keeps_a_corner``: a copy of ``triangles`` the caller made in a
+        pass that read them anyway (and whose ids it checked). It becomes the
+        new connectivity, patched in place, so the connectivity is not read
+        again.
 
     Returns
     -------
@@ -178,20 +184,32 @@ def split_corners(triangles, n_points, corners, corner_values, *, keeps_a_corner
     _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     group_pid = pid[first]
     group_values = corner_values[first]
-    # Copy the connectivity, noting which split points keep a corner of their own; the
-    # listed ids are checked here, all of them by the kernel.
+    # Copy the connectivity (unless the caller has), noting which split points keep a
+    # corner of their own; the listed ids are checked here, all of them by the kernel.
     if pid.min() < 0 or pid.max() >= n_points:
         raise _ids_out_of_range(n_points)
-    marked = np.zeros(n_points, bool)
-    if not keeps_a_corner:
-        marked[group_pid] = True
-    used = np.ones(n_points, bool) if keeps_a_corner else np.zeros(n_points, bool)
-    new_flat = np.empty(flat.size, np.int32 if n_points + pid.size < 2**31 else np.int64)
-    if _kernels.copy_ids(flat, new_flat, marked, np.sort(corners), used):
-        raise _ids_out_of_range(n_points)
+    if copied is not None:
+        if not keeps_a_corner:
+            raise ValueError("split_corners: copied= needs keeps_a_corner=True")
+        new_flat = copied.reshape(-1)
+        if (new_flat.size != flat.size or not np.issubdtype(new_flat.dtype, np.integer)
+                or np.iinfo(new_flat.dtype).max < n_points + pid.size):
+            raise ValueError("split_corners: copied must be a copy of triangles whose dtype "
+                             "holds the new ids")
+    else:
+        marked = np.zeros(n_points, bool)
+        if not keeps_a_corner:
+            marked[group_pid] = True
+        used = np.zeros(n_points, bool)
+        new_flat = np.empty(flat.size, np.int32 if n_points + pid.size < 2**31 else np.int64)
+        if _kernels.copy_ids(flat, new_flat, marked, np.sort(corners), used):
+            raise _ids_out_of_range(n_points)
     # A point none of whose corners keeps its value is reused by its first group.
-    first_of_point = np.r_[True, group_pid[1:] != group_pid[:-1]]
-    reuse = first_of_point & ~used[group_pid]
+    if keeps_a_corner:
+        reuse = np.zeros(group_pid.size, bool)
+    else:
+        first_of_point = np.r_[True, group_pid[1:] != group_pid[:-1]]
+        reuse = first_of_point & ~used[group_pid]
     source = group_pid[~reuse]
     group_ids = np.empty(group_pid.size, np.int64)
     group_ids[reuse] = group_pid[reuse]

@@ -262,6 +262,7 @@ def smooth_normals(points, triangles):
 _UNIT_TOLERANCE = 1e-3
 _QUEUE_ROOM = 1 << 16  # least room per thread for corners at another thread's points
 _SPLIT_ROOM = 1 << 12  # least room in the output frames for points a split adds
+_NO_COPY = np.zeros(0, np.int32)  # subset_faces: no copy of the connectivity
 
 
 class _Inputs(NamedTuple):
@@ -374,7 +375,7 @@ class _Exact(NamedTuple):
     verts: np.ndarray
     offsets: np.ndarray
     corners: np.ndarray
-    flags: np.ndarray
+    degenerate: np.ndarray  # the degenerate triangles among the faces, ascending
     with_corners: np.ndarray  # the lists that have corners
     full: bool  # the face frames have bitangents and magnitudes (MikkTSpace's whole output)
 
@@ -383,8 +384,10 @@ class _Exact(NamedTuple):
         return welded if self.verts.size == 0 else np.searchsorted(self.verts, welded)
 
 
-def _exact(inp, mask, *, full):
-    """Set up the exact pass at the points marked in ``mask`` (None: all)."""
+def _exact(inp, mask, *, full, copy=_NO_COPY):
+    """Set up the exact pass at the points marked in ``mask`` (None: all); with a
+    ``mask`` and a ``copy`` (3 M ints), the scan for the triangles at ``mask`` also
+    copies the connectivity into ``copy``."""
     m = inp.triangles.shape[0]
     if mask is None:
         faces = np.arange(m)
@@ -394,7 +397,7 @@ def _exact(inp, mask, *, full):
         face_rows = np.zeros(0, np.int64)  # triangle data by triangle id
     else:
         verts = rows = np.flatnonzero(mask)
-        faces = face_rows = _k.subset_faces(inp.triangles, mask, inp.threads)
+        faces = face_rows = _k.subset_faces(inp.triangles, mask, copy, inp.threads)
         n_lists = verts.size
     mikk, unit = _normals(inp, rows)
     inp = inp._replace(vid=_weld(inp, rows), normals=mikk, unit_normals=unit)
@@ -409,11 +412,15 @@ def _exact(inp, mask, *, full):
     lists = _k.Lists(verts=verts, offsets=offsets, corners=corners, flags=flags)
     lists.largest = max(1, _k.corner_lists(mesh, lists, faces,
                                            inp.threads if faces.size > 100_000 else 1))
-    if np.any(flags[faces] & _ANY):
+    ours = flags if mask is None else flags[faces]
+    if np.any(ours & _ANY):
         _k.resolve_any_orientation(mesh, lists, faces)
+    degenerate = np.flatnonzero((ours & _DEGENERATE) != 0)  # bool: nonzero is 10x faster
+    if mask is not None:
+        degenerate = faces[degenerate]
     with_corners = np.flatnonzero(offsets[1:] > offsets[:-1])
-    return _Exact(inp, mesh, lists, face_frames, verts, offsets, corners, flags, with_corners,
-                  full)
+    return _Exact(inp, mesh, lists, face_frames, verts, offsets, corners, degenerate,
+                  with_corners, full)
 
 
 def _corners_at(ex, lists):
@@ -446,8 +453,7 @@ def _degenerate_corners(ex, lookup, default):
     Corners at points without any good corner get the frame nobody reached,
     ``default(point ids)``. Returns (flat ids, values).
     """
-    faces = np.flatnonzero((ex.flags & _DEGENERATE) != 0)  # bool: nonzero is 10x faster
-    flat = (3 * faces[:, None] + np.arange(3)).ravel()
+    flat = (3 * ex.degenerate[:, None] + np.arange(3)).ravel()
     pts = ex.inp.triangles.reshape(-1)[flat]
     welded = ex.inp.vid[pts] if ex.inp.vid.size else pts
     lists = ex.local(welded)
@@ -562,7 +568,7 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
                        values=np.empty((inp.threads, room, 4), np.float32),
                        keys=np.empty((inp.threads, room), np.uint32),
                        count=np.zeros(inp.threads, np.int64))
-    status = np.zeros((inp.threads, 2), np.int64)
+    status = np.zeros((inp.threads, 3), np.int64)
     # filled, not np.zeros: calloc may map fresh pages, which the kernels then fault in
     # one 4 KiB page at a time; a fill reuses freed memory
     exact = np.empty(n, np.uint8)
@@ -570,7 +576,7 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     sums = _k.Frames(tangents=tangents, bitangents=bitangents, handedness=handedness)
     mesh = inp.fast_mesh()
     _k.fan_sums(mesh, sums, queues, exact, status)
-    if _k.fan_finish(mesh, sums, queues, exact) or status.any():
+    if _k.fan_finish(mesh, sums, queues, exact) or status[:, :2].any():
         _check_values(inp)  # raises for NaN, infinity or bad ids; else float32 overflowed:
         exact[:] = 1  # leave it all to the float64 exact pass
     del queues
@@ -578,13 +584,19 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     if not exact.any():
         return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, empty,
                              np.zeros((0, 3), np.float32), np.zeros(0, np.float32))
-    ex = _exact(inp, exact.view(bool), full=False)  # 0 or 1: as bool, nonzero is 10x faster
+    # Where both UV orientations occur (a mirrored chart), mirror lines likely split
+    # points: the exact pass's scan of the connectivity then copies it for the split
+    m = inp.triangles.shape[0]
+    copy = _NO_COPY
+    if split and 0 < status[:, 2].sum() < m:
+        copy = np.empty(3 * m, np.int32 if n + 3 * m < 2**31 else np.int64)
+    ex = _exact(inp, exact.view(bool), full=False, copy=copy)  # as bool: nonzero is 10x faster
     inp = ex.inp
     mixed = np.zeros(ex.offsets.size - 1, np.uint8)
     _k.point_frames(ex.mesh, ex.lists, ex.faces, sums, mixed, inp.threads)
     ids, c_t, _, c_w, _, _ = _corners_at(ex, np.flatnonzero(mixed))
     values = np.column_stack([c_t, c_w]).astype(np.float64)
-    if np.any(ex.flags & _DEGENERATE):
+    if ex.degenerate.size:
         order = np.argsort(ids)
 
         def lookup(first, welded, lists):  # mixed points: from ids; others: their one frame
@@ -619,7 +631,8 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
                              np.ascontiguousarray(corner_values[:, :3]),
                              np.ascontiguousarray(corner_values[:, 3]))
     # every point keeps the frame of its last corner, which is not listed
-    result = split_corners(inp.triangles, n, corners, corner_values, keeps_a_corner=True)
+    result = split_corners(inp.triangles, n, corners, corner_values, keeps_a_corner=True,
+                           copied=copy.reshape(-1, 3) if copy.size else None)
     new_w = result.new_values[:, 3]
     new_t, new_b = _with_bitangents(inp.unit_normals, result.source, result.new_values[:, :3],
                                     new_w)
@@ -675,7 +688,7 @@ def mikktspace_corners(points, triangles, normals, uv):
     values = np.column_stack([c_t, c_w, c_mb, c_mag])
     order = np.argsort(ids)
     ids, values = ids[order], values[order]
-    if np.any(ex.flags & _DEGENERATE):
+    if ex.degenerate.size:
         d_ids, d_values = _degenerate_corners(
             ex, lambda first, welded, lists: values[np.searchsorted(ids, first)],
             lambda pts: np.tile(np.float32([1, 0, 0, -1, 0, 1, 0, 1, 1]), (pts.size, 1)))

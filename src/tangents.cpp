@@ -516,10 +516,12 @@ template <class N> void bitangents(const In &unit_normals_, const In &rows_, con
 
 // Serves tangents._exact: ids (ascending) of the triangles with a corner at a point
 // marked in ``mask``. Each thread lists its range of triangles into scratch of the
-// smallest id type that holds them.
-template <class I, class S> std::vector<int64_t> subset_faces(const View<const I> &tri,
-                                                              const View<const bool> &mask,
-                                                              int n_threads) {
+// smallest id type that holds them. With kCopy it also writes the connectivity, cast
+// to D, into ``copy`` (3 M ids): the copy a split patches, made in this pass, which
+// reads every id anyway.
+template <class I, class S, class D, bool kCopy>
+std::vector<int64_t> subset_faces(const View<const I> &tri, const View<const bool> &mask, D *copy,
+                                  int n_threads) {
     const int64_t m = tri.rows;
     std::unique_ptr<S[]> found(new S[m]);  // not zeroed: every thread fills its own range
     std::vector<int64_t> counts(n_threads, 0);
@@ -528,8 +530,13 @@ template <class I, class S> std::vector<int64_t> subset_faces(const View<const I
         const int64_t lo = chunk * m / n_threads, hi = (chunk + 1) * m / n_threads;
         int64_t at = lo;
         for (int64_t f = lo; f < hi; ++f) {
-            if (mask[(uint64_t)tri(f, 0)] | mask[(uint64_t)tri(f, 1)] | mask[(uint64_t)tri(f, 2)])
-                found[at++] = (S)f;
+            const I a = tri(f, 0), b = tri(f, 1), c = tri(f, 2);
+            if constexpr (kCopy) {
+                copy[3 * f] = (D)a;
+                copy[3 * f + 1] = (D)b;
+                copy[3 * f + 2] = (D)c;
+            }
+            if (mask[(uint64_t)a] | mask[(uint64_t)b] | mask[(uint64_t)c]) found[at++] = (S)f;
         }
         counts[chunk] = at - lo;
     }
@@ -544,15 +551,31 @@ template <class I, class S> std::vector<int64_t> subset_faces(const View<const I
     return faces;
 }
 
-template <class I> nb::object subset_faces(const In &triangles_, const In &mask_, int n_threads) {
+// ``copy``: int32 or int64 with 3 M entries, or empty for no copy.
+template <class I> nb::object subset_faces(const In &triangles_, const In &mask_, const Out &copy_,
+                                           int n_threads) {
     auto tri = in<I>(triangles_, "triangles", 2, 3);
     auto mask = in<bool>(mask_, "mask", 1);
+    const bool copying = has_rows(copy_);
+    if (copying && (copy_.ndim() != 1 || (int64_t)copy_.shape(0) != 3 * tri.rows))
+        throw nb::type_error("subset_faces: copy must be empty or hold 3 ids per triangle");
     std::vector<int64_t> faces;
-    {
-        nb::gil_scoped_release release;
-        faces = tri.rows < INT32_MAX ? subset_faces<I, int32_t>(tri, mask, n_threads)
-                                     : subset_faces<I, int64_t>(tri, mask, n_threads);
-    }
+    auto run = [&](auto s) {
+        using S = decltype(s);
+        if (!copying) {
+            nb::gil_scoped_release release;
+            faces = subset_faces<I, S, int32_t, false>(tri, mask, nullptr, n_threads);
+            return;
+        }
+        with_index(copy_, "copy", [&](auto d) {
+            using D = decltype(d);
+            D *copy = out<D>(copy_, "copy", 1).data;
+            nb::gil_scoped_release release;
+            faces = subset_faces<I, S, D, true>(tri, mask, copy, n_threads);
+        });
+    };
+    if (tri.rows < INT32_MAX) run(int32_t{});
+    else run(int64_t{});
     return nb::cast(to_numpy(std::move(faces)));
 }
 
@@ -852,7 +875,7 @@ inline float difference(float b, float a) { return b - a; }
 inline float difference(double b, double a) { return (float)(b - a); }
 
 struct FanCounts {
-    int64_t queued, bad_ids, bad_values;
+    int64_t queued, bad_ids, bad_values, mirrored;
 };
 
 // Add a corner's sums (column t of rows base..base + 3 of ``out``) at p, or queue them
@@ -896,7 +919,7 @@ PVTEXMAP_HOT FanCounts fan_sums_thread(const P *points, const I *tri, const A *u
         s.extra[3 * i] = 0.0f;
         store_bits(s.extra + 3 * i + 1, 0u);
     }
-    FanCounts counts{0, 0, 0};
+    FanCounts counts{0, 0, 0, 0};
     for (int64_t start = lo; start < hi; start += kBlock) {
         const int size = (int)std::min<int64_t>(kBlock, hi - start);
         for (int t = 0; t < size; ++t) {
@@ -978,6 +1001,7 @@ PVTEXMAP_HOT FanCounts fan_sums_thread(const P *points, const I *tri, const A *u
             }
             const I *f = tri + 3 * (start + t);
             const uint64_t a = (uint64_t)f[0], b = (uint64_t)f[1], c = (uint64_t)f[2];
+            counts.mirrored += mirrored[t];
             const uint32_t mult = mirrored[t] ? kHashMirrored : kHashPreserving;
             const uint32_t ha = (uint32_t)a * mult, hb = (uint32_t)b * mult, hc = (uint32_t)c * mult;
             counts.queued = fan_add(s, plo, phi, th, counts.queued, a, out_, 0, t, hb - hc);
@@ -1000,7 +1024,8 @@ PVTEXMAP_HOT FanCounts fan_sums_thread(const P *points, const I *tri, const A *u
 //
 // The inputs are checked on the way: status[t] counts thread t's triangles with a
 // point id outside 0..N-1 (they are skipped, nothing is read for them) and those with
-// a NaN or infinite value (or one too large for float32); both are skipped.
+// a NaN or infinite value (or one too large for float32); both are skipped. status[t, 2]
+// counts its valid triangles of mirrored UV orientation (det <= 0).
 template <class P, class A, class I>
 void fan_sums(const Mesh &m, const Frames &frames, const Queues &queues, const Out &exact_,
               const Out &status_) {
@@ -1013,7 +1038,7 @@ void fan_sums(const Mesh &m, const Frames &frames, const Queues &queues, const O
     auto count = out<int64_t>(queues.count, "count", 1);
     auto index = out<int64_t>(queues.index, "index", 2);
     auto exact = out<uint8_t>(exact_, "exact", 1);
-    auto status = out<int64_t>(status_, "status", 2, 2);
+    auto status = out<int64_t>(status_, "status", 2, 3);
     const int n_threads = (int)count.rows;
     const int64_t n = tsum.rows, m_tri = tri.rows;
     if (points.rows != n || uv.rows != n || normals.rows != n || extra.rows != n ||
@@ -1033,6 +1058,7 @@ void fan_sums(const Mesh &m, const Frames &frames, const Queues &queues, const O
         count[th] = c.queued;
         status(th, 0) = c.bad_ids;
         status(th, 1) = c.bad_values;
+        status(th, 2) = c.mirrored;
     }
 }
 
@@ -1246,11 +1272,11 @@ void bind_tangents(nb::module_ &m) {
     m.def("bitangents", [](const In &unit_normals, const In &rows, const Frames &frames) {
         with_float(unit_normals, "unit_normals", [&](auto n) { bitangents<decltype(n)>(unit_normals, rows, frames); });
     }, "unit_normals"_a, "rows"_a, "frames"_a);
-    m.def("subset_faces", [](const In &triangles, const In &mask, int n_threads) {
+    m.def("subset_faces", [](const In &triangles, const In &mask, const Out &copy, int n_threads) {
         return with_index(triangles, "triangles", [&](auto i) {
-            return subset_faces<decltype(i)>(triangles, mask, n_threads);
+            return subset_faces<decltype(i)>(triangles, mask, copy, n_threads);
         });
-    }, "triangles"_a, "mask"_a, "n_threads"_a);
+    }, "triangles"_a, "mask"_a, "copy"_a, "n_threads"_a);
     m.def("corner_lists", [](const Mesh &mesh, const Lists &lists, const In &faces, int n_threads) {
         return with_index(mesh.triangles, "triangles", [&](auto i) {
             return corner_lists<decltype(i)>(mesh, lists, faces, n_threads);

@@ -91,6 +91,19 @@ def test_kernels_refuse_arrays_they_cannot_read_or_write():
         _kernels.smooth_normals(np.zeros((3, 3)), np.array([[0, 1, 2]]), np.zeros((2, 3)))
 
 
+@pytest.mark.parametrize("dtype", [np.int32, np.int64])
+def test_subset_faces_copies_the_connectivity_in_its_scan(dtype):
+    tri = np.array([[0, 1, 2], [2, 1, 3], [3, 4, 5]], np.int64)
+    mask = np.array([0, 0, 0, 1, 0, 0], bool)
+    copy = np.full(9, -1, dtype)
+    faces = _kernels.subset_faces(tri, mask, copy, 2)
+    assert faces.tolist() == [1, 2]
+    assert copy.tolist() == tri.ravel().tolist()
+    assert _kernels.subset_faces(tri, mask, np.zeros(0, np.int32), 2).tolist() == [1, 2]
+    with pytest.raises(TypeError, match="3 ids per triangle"):
+        _kernels.subset_faces(tri, mask, np.zeros(8, dtype), 2)
+
+
 def test_sampler_results_do_not_depend_on_the_cpu_build():
     # one bilinear sample worked by hand: the kernels compute in float64 without fused
     # multiply-adds, so every CPU (baseline, AVX2 or AVX-512 build) gives these bits

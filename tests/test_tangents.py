@@ -218,6 +218,20 @@ def test_split_false_keeps_the_points_and_reports_the_corners():
     assert frames.corner_handedness.tolist() == [1.0, 1.0]
 
 
+def test_a_mirrored_chart_apart_from_the_other_splits_nothing():
+    # both UV orientations occur, but no point has corners of both: the connectivity
+    # the split would have patched comes back unchanged, and nothing is split
+    square = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    points = np.concatenate([square, square + [2.0, 0, 0]])
+    faces = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    uv = np.concatenate([square[:, :2], square[:, :2] * [-1, 1] + [1, 0]])  # u along -x
+    frames = tangent_frames(points, faces, np.tile([0.0, 0, 1], (8, 1)), uv)
+    assert frames.source.size == 0 and frames.corners.size == 0
+    np.testing.assert_array_equal(frames.triangles, faces)
+    assert frames.handedness.tolist() == [1.0] * 4 + [-1.0] * 4
+    np.testing.assert_allclose(frames.tangents, [[1, 0, 0]] * 4 + [[-1, 0, 0]] * 4, atol=1e-7)
+
+
 def test_mesh_split_carries_point_data_and_records_original_ids():
     points, faces, normals, uv = mirrored_square()
     mesh = pv.PolyData(points, np.hstack([np.full((2, 1), 3), faces]).ravel())

@@ -21,6 +21,7 @@ from pvtexmap import (
     wrap_corners,
 )
 from pvtexmap._checks import as_flag, as_uv
+from pvtexmap.seams import split_corners
 
 
 def seed_spherical(d):
@@ -220,6 +221,24 @@ def test_split_points_shares_one_copy_per_value():
     assert out.triangles.tolist() == [[0, 1, 2], [0, 2, 3], [4, 3, 1]]
     assert out.source.tolist() == [0]
     assert out.values.ravel().tolist() == [5, 1, 2, 3, 6]
+
+
+def test_split_corners_patches_a_copy_it_is_given():
+    tri = np.array([[0, 1, 2], [2, 1, 3]])
+    args = (tri, 4, [3, 4], [[9.0], [9.0]])
+    made = split_corners(*args, keeps_a_corner=True)
+    copied = tri.astype(np.int32)
+    given = split_corners(*args, keeps_a_corner=True, copied=copied)
+    assert np.shares_memory(given.triangles, copied)
+    assert copied.tolist() == [[0, 1, 2], [5, 4, 3]]
+    np.testing.assert_array_equal(given.triangles, made.triangles)
+    assert given.source.tolist() == made.source.tolist() == [1, 2]
+    assert tri.tolist() == [[0, 1, 2], [2, 1, 3]]  # the input is never patched
+    with pytest.raises(ValueError, match="needs keeps_a_corner"):
+        split_corners(*args, copied=tri.copy())
+    with pytest.raises(ValueError, match="holds the new ids"):
+        split_corners(np.zeros((1, 3), int), 127, [0], [[1.0]], keeps_a_corner=True,
+                      copied=np.zeros((1, 3), np.int8))
 
 
 def test_split_points_nothing_to_split():
