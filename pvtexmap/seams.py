@@ -127,6 +127,39 @@ def _ids_out_of_range(n_points):
                       "the connectivity does not match the point values")
 
 
+def unique_rows(rows):
+    """The distinct rows in sorted order: ``first`` and ``inverse`` as
+    ``np.unique(rows, axis=0, return_index=True, return_inverse=True)`` give
+    them, for rows without NaN, in less than half its time.
+
+    Parameters
+    ----------
+    rows : (R, K) array
+
+    Returns
+    -------
+    first : (G,) int64
+        The first row of each distinct row, in lexicographic order of the rows.
+    inverse : (R,) int64
+        The group of each row.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.seams import unique_rows
+    >>> first, inverse = unique_rows(np.array([[2.0, 0], [1, 5], [2, 0], [1, -1]]))
+    >>> first.tolist(), inverse.tolist()
+    ([3, 1, 0], [2, 1, 2, 0])
+    """
+    rows = np.asarray(rows)
+    order = np.lexsort(rows.T[::-1])  # stable: equal rows keep their order
+    ordered = rows[order]
+    starts = np.r_[True, (ordered[1:] != ordered[:-1]).any(axis=1)]
+    inverse = np.empty(rows.shape[0], np.int64)
+    inverse[order] = np.cumsum(starts) - 1
+    return order[starts], inverse
+
+
 def split_corners(triangles, n_points, corners, corner_values, *, keeps_a_corner=False,
                   copied=None):
     """The split of :func:`split_points` without assembling the point values.
@@ -181,7 +214,7 @@ def split_corners(triangles, n_points, corners, corner_values, *, keeps_a_corner
     pid = flat[corners].astype(np.int64)
     # One group per distinct (point id, value): unique rows, sorted by point id.
     keys = np.column_stack([pid.astype(np.float64), corner_values.astype(np.float64)])
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    first, inverse = unique_rows(keys)
     group_pid = pid[first]
     group_values = corner_values[first]
     # Copy the connectivity (unless the caller has), noting which split points keep a
@@ -214,7 +247,7 @@ def split_corners(triangles, n_points, corners, corner_values, *, keeps_a_corner
     group_ids = np.empty(group_pid.size, np.int64)
     group_ids[reuse] = group_pid[reuse]
     group_ids[~reuse] = n_points + np.arange(source.size)
-    new_flat[corners] = group_ids[inverse.ravel()]
+    new_flat[corners] = group_ids[inverse]
     return CornerSplit(new_flat.reshape(-1, 3), source, group_values[~reuse], group_pid[reuse],
                        group_values[reuse])
 

@@ -50,7 +50,7 @@ import numpy as np
 
 from . import _kernels as _k
 from ._checks import as_flag, as_points, as_triangles, as_uv
-from .seams import split_corners
+from .seams import split_corners, unique_rows
 
 _ANY = _k.FRAME_ANY
 _DEGENERATE = _k.FRAME_DEGENERATE
@@ -355,11 +355,11 @@ def _weld(inp, ids):
     """
     rows = np.column_stack([inp.points[ids], inp.raw_normals[ids],
                             inp.uv[ids]]).astype(np.float64) + 0.0
-    _, first, inverse = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+    first, inverse = unique_rows(rows)
     if first.size == ids.size:
         return np.zeros(0, np.int64)
     vid = np.arange(inp.points.shape[0])
-    vid[ids] = ids[first][inverse.ravel()]
+    vid[ids] = ids[first][inverse]
     return vid
 
 

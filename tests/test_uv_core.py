@@ -21,7 +21,7 @@ from pvtexmap import (
     wrap_corners,
 )
 from pvtexmap._checks import as_flag, as_uv
-from pvtexmap.seams import split_corners
+from pvtexmap.seams import split_corners, unique_rows
 
 
 def seed_spherical(d):
@@ -221,6 +221,16 @@ def test_split_points_shares_one_copy_per_value():
     assert out.triangles.tolist() == [[0, 1, 2], [0, 2, 3], [4, 3, 1]]
     assert out.source.tolist() == [0]
     assert out.values.ravel().tolist() == [5, 1, 2, 3, 6]
+
+
+@given(st.lists(st.lists(st.sampled_from([-1.0, -0.0, 0.0, 2.5]), min_size=3, max_size=3),
+                min_size=1, max_size=40))
+def test_unique_rows_is_numpys_unique(rows):
+    rows = np.array(rows)
+    _, first, inverse = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+    ours = unique_rows(rows)
+    np.testing.assert_array_equal(ours[0], first)
+    np.testing.assert_array_equal(ours[1], inverse.ravel())
 
 
 def test_split_corners_patches_a_copy_it_is_given():
