@@ -39,7 +39,10 @@ vectorized) and certifies the points whose corners form one MikkTSpace group
 boundaries, degenerate triangles, duplicated points) go through an exact,
 float64 replay of MikkTSpace's grouping, including its edge pairing and the
 order in which triangles without a tangent join a group. Both agree with the
-reference to float32 precision (about 1e-6 radians).
+reference to float32 precision (about 1e-6 radians). When the fast pass has seen
+triangles of both UV orientations (a mirrored chart, so mirror lines are likely),
+the exact pass's scan of the connectivity also copies it, and the split patches
+that copy rather than reading every id again.
 """
 
 from __future__ import annotations
