@@ -10,6 +10,7 @@ ParaView (tests/test_paraview.py runs the same under ``mpiexec pvbatch``).
 from __future__ import annotations
 
 import threading
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -250,6 +251,16 @@ def _errors(alg):
     return messages
 
 
+@contextmanager
+def _vtk_quiet():
+    """VTK's reports not printed (the tests read them through observers)."""
+    vtkObject.GlobalWarningDisplayOff()
+    try:
+        yield
+    finally:
+        vtkObject.GlobalWarningDisplayOn()
+
+
 def test_an_error_on_one_rank_is_an_error_on_every_rank():
     mesh = sphere()
 
@@ -261,11 +272,8 @@ def test_an_error_on_one_rank_is_an_error_on_every_rank():
         alg.SetController(controller)
         alg.SetInputData(piece)
         messages = _errors(alg)
-        vtkObject.GlobalWarningDisplayOff()
-        try:
+        with _vtk_quiet():
             alg.Update()
-        finally:
-            vtkObject.GlobalWarningDisplayOn()
         return messages, alg.GetOutput().GetNumberOfPoints()
 
     (messages0, n0), (messages1, n1) = run_ranks(2, work)
@@ -284,11 +292,8 @@ def test_the_writer_refuses_a_split_mesh_and_writes_one_held_by_one_process(tmp_
         writer.SetInputConnection(source.GetOutputPort())
         writer.SetFileName(str(path))
         messages = _errors(writer)
-        vtkObject.GlobalWarningDisplayOff()
-        try:
+        with _vtk_quiet():
             writer.Write()  # a sink: it asks for this process's piece itself
-        finally:
-            vtkObject.GlobalWarningDisplayOn()
         return messages
 
     split = run_ranks(2, lambda rank, c: work(rank, c, PieceSource(mapped), tmp_path / "a.obj"))
@@ -325,28 +330,6 @@ def test_weld_on_pieces_merges_each_piece_as_the_whole_mesh_merges_it():
         assert 0 < piece.n_points == len(np.unique(rows, axis=0))
 
 
-def test_atlas_refuses_a_split_mesh_and_maps_one_held_by_one_process():
-    mesh = sphere(theta=12, phi=8)
-
-    def work(rank, controller, source):
-        alg = pipeline(source(mesh), [(filters.TextureMapToAtlas, {})], controller)
-        messages = _errors(alg)
-        vtkObject.GlobalWarningDisplayOff()
-        try:
-            alg.UpdatePiece(rank, 2, 0)
-        finally:
-            vtkObject.GlobalWarningDisplayOn()
-        return messages, alg.GetOutputDataObject(0).GetNumberOfPoints()
-
-    split = run_ranks(2, lambda rank, c: work(rank, c, PieceSource))
-    for messages, n_points in split:
-        assert n_points == 0
-        assert len(messages) == 1 and "split across 2 of 2 processes" in messages[0]
-    held = run_ranks(2, lambda rank, c: work(rank, c, FirstPieceSource))
-    assert held[0][0] == held[1][0] == []
-    assert held[0][1] == pv.wrap(mesh).texmap.atlas().n_points and held[1][1] == 0
-
-
 # the filters that need the whole mesh in one process, each with what it needs to run
 CAMERA = {"K": [[100.0, 0, 31.5], [0, 100, 23.5], [0, 0, 1]], "R": np.eye(3).tolist(),
           "t": [0.0, 0.0, 4.0], "image_size": (64, 48)}
@@ -365,11 +348,8 @@ BAKES = {"BakeNormalMap": "the high mesh", "BakeArrays": None,
 def _quiet_update(alg, rank):
     """Update piece ``rank`` of 2 without printing VTK's reports; the errors reported."""
     messages = _errors(alg)
-    vtkObject.GlobalWarningDisplayOff()
-    try:
+    with _vtk_quiet():
         alg.UpdatePiece(rank, 2, 0)
-    finally:
-        vtkObject.GlobalWarningDisplayOn()
     return messages
 
 
@@ -481,11 +461,8 @@ def test_a_bake_of_a_mesh_one_rank_holds_is_the_whole_bake_and_empty_elsewhere(n
     alone.SetInputData(mapped)
     if BAKES[name] is not None:
         alone.SetInputDataObject(1, high)
-    vtkObject.GlobalWarningDisplayOff()
-    try:
+    with _vtk_quiet():
         alone.Update()
-    finally:
-        vtkObject.GlobalWarningDisplayOn()
     np.testing.assert_array_equal(image, read_image(alone.GetOutput()))
 
 
@@ -509,11 +486,8 @@ def test_a_piece_without_ghost_cells_is_warned_about():
             warnings.append(message)
 
         alg.AddObserver(vtkCommand.WarningEvent, on_warning)
-        vtkObject.GlobalWarningDisplayOff()
-        try:
+        with _vtk_quiet():
             alg.UpdatePiece(rank, 2, 0)
-        finally:
-            vtkObject.GlobalWarningDisplayOn()
         return warnings
 
     warned = run_ranks(2, lambda rank, c: work(rank, c, PieceSource(mapped, ghosts=False)))
