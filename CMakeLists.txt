@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18...3.31)
-project(${SKBUILD_PROJECT_NAME} LANGUAGES CXX)
+project(${SKBUILD_PROJECT_NAME} LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -22,7 +22,9 @@ nanobind_add_module(_kernels NB_STATIC NOMINSIZE
   src/bake.cpp
   src/topology.cpp
   src/quality.cpp
-  src/atlas.cpp)
+  src/atlas.cpp
+  src/memory.cpp
+  src/trace.c)
 
 # OpenMP where the compiler has it (the thread count follows OMP_NUM_THREADS); a
 # serial build otherwise, which gives the same results.

@@ -8,6 +8,7 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 
 from .atlas import Atlas, atlas_charts, atlas_uv
 from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
+from .memory import MemoryCache, memory_cache
 from .meshlab import Decimated, decimate_textured, flatten_uv
 from .normalmap import NotANormalMapWarning, decode_normal_map, encode_normal_map, perturb_normals
 from .quality import UVDistortion, UVQuality, uv_distortion, uv_quality
@@ -92,6 +93,7 @@ __all__ = [
     "Atlas",
     "CornerFrames",
     "Decimated",
+    "MemoryCache",
     "NotANormalMapWarning",
     "Split",
     "TangentFrames",
@@ -107,6 +109,7 @@ __all__ = [
     "decode_normal_map",
     "encode_normal_map",
     "flatten_uv",
+    "memory_cache",
     "mikktspace_corners",
     "perturb_normals",
     "planar_uv",

@@ -27,6 +27,7 @@ from vtkmodules.vtkFiltersCore import vtkTriangleFilter
 
 from . import _kernels
 from ._checks import as_name, uv_problem
+from .memory import empty
 from .names import CALL_A_MAPPING, NO_TCOORDS, ORIGINAL_IDS
 from .seams import blend_rows, extend_rows
 
@@ -84,7 +85,7 @@ def _cells(triangles):
     triangles = np.asarray(triangles)
     dtype = _id_dtype(triangles)
     conn = np.ascontiguousarray(triangles, dtype=dtype).reshape(-1)
-    offsets = np.empty(conn.size // 3 + 1, dtype)
+    offsets = empty(conn.size // 3 + 1, dtype)
     _kernels.fill_range(offsets, 3)
     return _cell_array(offsets, conn)
 
@@ -408,7 +409,7 @@ class Surface:
             out.GetPointData().ShallowCopy(
                 _take(mesh.GetPointData(), source, n_keep, global_ids=rows is not None))
             if out.GetPointData().GetAbstractArray(ORIGINAL_IDS) is None:
-                ids = np.empty(n_keep + source.size, np.int64)
+                ids = empty(n_keep + source.size, np.int64)
                 _kernels.fill_range(ids[:n_keep], 1)
                 ids[n_keep:] = source
                 out.GetPointData().AddArray(_to_vtk(ids, ORIGINAL_IDS))

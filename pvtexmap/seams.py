@@ -17,6 +17,7 @@ import numpy as np
 
 from . import _kernels
 from ._checks import as_triangles
+from .memory import empty
 
 
 class Split(NamedTuple):
@@ -88,7 +89,7 @@ def extend_rows(values, rows):
     [[0, 1], [2, 3], [2, 3]]
     """
     values = np.ascontiguousarray(values)
-    out = np.empty((values.shape[0] + len(rows),) + values.shape[1:], values.dtype)
+    out = empty((values.shape[0] + len(rows),) + values.shape[1:], values.dtype)
     _kernels.extend_rows(values, np.asarray(rows, np.int64), out)
     return out
 

@@ -53,6 +53,7 @@ import numpy as np
 
 from . import _kernels as _k
 from ._checks import as_flag, as_points, as_triangles, as_uv
+from .memory import empty
 from .seams import split_corners, unique_rows
 
 _ANY = _k.FRAME_ANY
@@ -490,14 +491,13 @@ def _fallback_default(unit_normals):
     return default
 
 
-def _append(rows, new):
-    """``concatenate([rows, new])``, in the room behind ``rows`` when its buffer has it."""
-    base, n = rows.base, rows.shape[0]
-    if base is not None and base.shape[0] >= n + new.shape[0]:
-        out = base[:n + new.shape[0]]
-        out[n:] = new
-        return out
-    return np.concatenate([rows, new])
+def _append(buffer, n, new):
+    """``concatenate([buffer[:n], new])``, in ``buffer`` when it has the room."""
+    if buffer.shape[0] < n + new.shape[0]:
+        return np.concatenate([buffer[:n], new])
+    out = buffer[:n + new.shape[0]]
+    out[n:] = new
+    return out
 
 
 def tangent_frames(points, triangles, normals, uv, *, split=True):
@@ -561,9 +561,9 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     # the output arrays hold the sums first (see fan_sums in src/tangents.cpp); they
     # have room for the points a split adds, so a split appends them without a copy
     capacity = n + max(_SPLIT_ROOM, n // 256)
-    tangents = np.empty((capacity, 3), np.float32)[:n]
-    bitangents = np.empty((capacity, 3), np.float32)[:n]
-    handedness = np.empty(capacity, np.float32)[:n]
+    buffers = (empty((capacity, 3), np.float32), empty((capacity, 3), np.float32),
+               empty(capacity, np.float32))
+    tangents, bitangents, handedness = (buffer[:n] for buffer in buffers)
     # corners at points of another thread wait in queues; with coherent point and
     # triangle orders few do, and past the room their points go to the exact pass
     room = max(_QUEUE_ROOM, inp.triangles.shape[0] // (8 * inp.threads))
@@ -583,16 +583,16 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
         _check_values(inp)  # raises for NaN, infinity or bad ids; else float32 overflowed:
         exact[:] = 1  # leave it all to the float64 exact pass
     del queues
-    empty = np.zeros(0, np.int64)
+    no_ids = np.zeros(0, np.int64)
     if not exact.any():
-        return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, empty,
+        return TangentFrames(tangents, bitangents, handedness, inp.triangles, no_ids, no_ids,
                              np.zeros((0, 3), np.float32), np.zeros(0, np.float32))
     # Where both UV orientations occur (a mirrored chart), mirror lines likely split
     # points: the exact pass's scan of the connectivity then copies it for the split
     m = inp.triangles.shape[0]
     copy = _NO_COPY
     if split and 0 < status[:, 2].sum() < m:
-        copy = np.empty(3 * m, np.int32 if n + 3 * m < 2**31 else np.int64)
+        copy = empty(3 * m, np.int32 if n + 3 * m < 2**31 else np.int64)
     ex = _exact(inp, exact.view(bool), full=False, copy=copy)  # as bool: nonzero is 10x faster
     inp = ex.inp
     mixed = np.zeros(ex.offsets.size - 1, np.uint8)
@@ -613,7 +613,7 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
         ids = np.concatenate([ids, d_ids])
         values = np.concatenate([values, d_values])
     if ids.size == 0:
-        return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, empty,
+        return TangentFrames(tangents, bitangents, handedness, inp.triangles, no_ids, no_ids,
                              np.zeros((0, 3), np.float32), np.zeros(0, np.float32))
     order = np.argsort(ids)
     ids, values = ids[order], values[order]
@@ -630,7 +630,7 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     tangents[rows], bitangents[rows] = _with_bitangents(inp.unit_normals, rows, tangents[rows],
                                                          handedness[rows])
     if not split or corners.size == 0:
-        return TangentFrames(tangents, bitangents, handedness, inp.triangles, empty, corners,
+        return TangentFrames(tangents, bitangents, handedness, inp.triangles, no_ids, corners,
                              np.ascontiguousarray(corner_values[:, :3]),
                              np.ascontiguousarray(corner_values[:, 3]))
     # every point keeps the frame of its last corner, which is not listed
@@ -639,9 +639,8 @@ def tangent_frames(points, triangles, normals, uv, *, split=True):
     new_w = result.new_values[:, 3]
     new_t, new_b = _with_bitangents(inp.unit_normals, result.source, result.new_values[:, :3],
                                     new_w)
-    tangents, bitangents, handedness = (_append(values, new) for values, new in
-                                        ((tangents, new_t), (bitangents, new_b),
-                                         (handedness, new_w)))
+    tangents, bitangents, handedness = (_append(buffer, n, new) for buffer, new in
+                                        zip(buffers, (new_t, new_b, new_w)))
     return TangentFrames(tangents, bitangents, handedness, result.triangles, result.source,
                          corners, np.ascontiguousarray(corner_values[:, :3]),
                          np.ascontiguousarray(corner_values[:, 3]))

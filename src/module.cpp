@@ -12,6 +12,7 @@ void bind_bake(nb::module_ &m);
 void bind_topology(nb::module_ &m);
 void bind_quality(nb::module_ &m);
 void bind_atlas(nb::module_ &m);
+void bind_memory(nb::module_ &m);
 }  // namespace pvtexmap
 
 NB_MODULE(_kernels, m) {
@@ -33,4 +34,5 @@ NB_MODULE(_kernels, m) {
     pvtexmap::bind_topology(m);
     pvtexmap::bind_quality(m);
     pvtexmap::bind_atlas(m);
+    pvtexmap::bind_memory(m);
 }

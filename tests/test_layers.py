@@ -19,7 +19,7 @@ from pvtexmap.textures import bumps_normal_map
 
 PACKAGE = Path(pvtexmap.__file__).parent
 CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names", "bake",
-        "_checks", "topology", "quality", "camera")
+        "_checks", "topology", "quality", "camera", "memory")
 BOUNDARY = ("meshdata", "imagedata", "textured", "objfile", "gltffile", "camerafile")
 
 
@@ -40,7 +40,7 @@ def imports(module):
 @pytest.mark.parametrize("module", CORE)
 def test_core_modules_import_numpy_and_each_other_only(module):
     outside = {name for name in imports(module) if not name.startswith(".")}
-    assert outside <= {"numpy", "typing", "xatlas", "math", "warnings"}, outside
+    assert outside <= {"numpy", "typing", "xatlas", "math", "warnings", "os"}, outside
     assert not {".meshdata", ".imagedata", ".ops", ".accessor", ".plotting"} & imports(module)
 
 
