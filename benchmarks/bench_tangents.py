@@ -12,7 +12,11 @@ Bars: ``mesh.texmap.tangents()`` takes at most 0.5x the time of
 
 The first call is reported separately and excluded; the times are the best of
 ``--repeat`` calls of each, alternating (so both see the same machine), after
-a memory warm-up (see ``_timing.warm_memory``). Peak memory (spherical UVs) is
+a memory warm-up (see ``_timing.warm_memory``). pvtexmap's memory cache
+(:mod:`pvtexmap.memory`) is on, as it is by default, so each call reuses the
+blocks the outputs of the one before freed; the mirrored case is then timed
+again with the cache off (``pvtexmap.memory_cache(0)``), and the cache's
+state is printed. Peak memory (spherical UVs) is
 the largest traced numpy/Python allocation during one call (tracemalloc) and
 the growth of the process's peak resident set over the first call, both
 measured before the warm-up.
@@ -31,6 +35,8 @@ import pyvista as pv
 from _timing import interleaved, vtk_filter, warm_memory
 from vtkmodules.vtkFiltersCore import vtkPolyDataTangents
 from vtkmodules.vtkFiltersTexture import vtkTextureMapToSphere
+
+import pvtexmap
 
 
 def traced_peak(func):
@@ -71,6 +77,15 @@ def main():
         print(f"{label}: mesh.texmap.tangents() {ours_t * 1e3:6.1f} ms ({split} points split) "
               f"| vtkPolyDataTangents {peer_t * 1e3:6.1f} ms | ratio {ratio:.2f} "
               f"({verdict} the 0.5x bar)")
+    cache = pvtexmap.memory_cache()
+    print(f"memory cache: {cache.held / 2**20:.0f} MiB of freed blocks held "
+          f"(limit {cache.limit / 2**20:.0f} MiB)")
+    limit = pvtexmap.memory_cache(0).limit
+    ours_t, peer_t, _ = interleaved(lambda: vtk_uv.texmap.tangents(),
+                                    vtk_filter(vtkPolyDataTangents, vtk_uv), args.repeat)
+    pvtexmap.memory_cache(limit)
+    print(f"mirrored UVs with the memory cache off: mesh.texmap.tangents() {ours_t * 1e3:6.1f} ms "
+          f"| vtkPolyDataTangents {peer_t * 1e3:6.1f} ms | ratio {ours_t / peer_t:.2f}")
     out_bytes = ours_uv.n_points * (3 + 3 + 1) * 4
     print(f"peak traced memory of one tangents() call: {peak / 2**20:.0f} MiB "
           f"(the three output arrays are {out_bytes / 2**20:.0f} MiB); "
