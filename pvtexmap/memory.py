@@ -5,17 +5,22 @@ array, ``vtkOriginalPointIds``) and often its connectivity: about 220 MB for a
 2-million-point sphere whose tangent frames split along a mirror line. Memory
 the process frees goes back to the system, and the next call faults every
 page of its new arrays in again; on a virtual machine that hands freed memory
-back to its host this costs more than the computation (a 2-million-point
-``tangents()`` varied from 104 ms to 144 ms with it, and took 85 ms without it).
+back to its host this costs more than the work (the 2-million-point mirrored
+``tangents()`` of ``benchmarks/bench_tangents.py`` took 97-144 ms so, and
+81-101 ms with the cache below).
 
-So arrays of 4 MiB or more that pvtexmap returns or works in live on blocks
-from a cache: when the last array on a block dies, the block is held for the
-next request of about its size (at most a quarter larger) instead of being
-freed. Up to :func:`memory_cache`'s limit of freed blocks is held, 512 MiB by
-default or the ``PVTEXMAP_MEMORY_CACHE`` environment variable (MiB) read at
-import; the oldest are freed first. A limit of 0 frees every block as its
-arrays die, as numpy's own arrays are. Nothing else changes: the arrays are
-plain numpy arrays, and the VTK arrays made from them share them as before.
+So the large arrays (4 MiB or more) that make up a new mesh live on blocks
+from a cache: every point array a split extends (``seams.extend_rows``), the
+tangent frames and the connectivity copy of :func:`pvtexmap.tangent_frames`,
+and the cell offsets and ``vtkOriginalPointIds`` of an output mesh. When the last array on a block
+dies, the block is held for the next request of about its size (at most a
+quarter larger) instead of being freed. Up to :func:`memory_cache`'s limit of
+freed blocks is held, 512 MiB by default or the ``PVTEXMAP_MEMORY_CACHE``
+environment variable (MiB) read at import; the oldest are freed first. A
+limit of 0 frees every block as its arrays die, as numpy's own arrays are.
+Nothing else changes: the arrays are plain numpy arrays (``tracemalloc``
+traces them as it traces numpy's), and the VTK arrays made from them share
+their memory as they share numpy's.
 """
 
 from __future__ import annotations
