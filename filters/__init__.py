@@ -60,10 +60,11 @@ decimated mesh, get no ``GlobalIds``, which name one point or cell each.
 from __future__ import annotations
 
 import warnings
+import weakref
 
 import numpy as np
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
-from vtkmodules.vtkCommonCore import vtkCommand, vtkOutputWindow
+from vtkmodules.vtkCommonCore import vtkCommand, vtkObject, vtkOutputWindow
 from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkImageData, vtkPolyData
 from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as _Pipeline
@@ -1024,10 +1025,11 @@ class TextureMapToCamera(_Name, _Occlusion, _WholeMesh):
     Options: ``Camera`` (a ``vtkCamera``, such as a renderer's active camera;
     OpenCV's ``(K, R, t[, distortion])`` or a dict of them; a JSON/YAML camera
     file), ``ImageSize`` (``(W, H)`` of the photo), ``Name``, ``Occlusion``.
-    The output also has the point array ``"Visible"``. Call ``Modified()``
-    after moving the camera: the filter does not watch it. With occlusion any
-    part of the mesh may hide a point, so under MPI the mesh must be in one
-    process.
+    The output also has the point array ``"Visible"``. The filter watches a
+    ``vtkCamera`` it is given: moving or zooming it makes the next
+    ``Update()`` map again, as a VTK filter re-runs when an object it holds
+    changes. With occlusion any part of the mesh may hide a point, so under
+    MPI the mesh must be in one process.
 
     Examples
     --------
@@ -1053,7 +1055,20 @@ class TextureMapToCamera(_Name, _Occlusion, _WholeMesh):
 
     def SetCamera(self, camera):
         """The camera: a ``vtkCamera``, ``(K, R, t[, distortion])``, a dict, or a camera file."""
+        old = self._values["camera"]
+        if camera is old:
+            return
+        if isinstance(old, vtkObject):
+            old.RemoveObserver(self._watch)
         self._set("camera", camera)
+        if isinstance(camera, vtkObject):  # its ModifiedEvent marks the filter modified
+            algorithm = weakref.ref(self)  # the camera does not keep the filter alive
+
+            def moved(_camera, _event):
+                if algorithm() is not None:
+                    algorithm().Modified()
+
+            self._watch = camera.AddObserver(vtkCommand.ModifiedEvent, moved)
 
     def GetCamera(self):
         return self._values["camera"]

@@ -403,6 +403,43 @@ def test_texture_map_to_camera_and_bake_views_filters_match_the_accessor(unchang
     np.testing.assert_array_equal(read_image(bake.GetOutput()), want)
 
 
+def test_texture_map_to_camera_maps_again_when_its_vtk_camera_moves():
+    import gc
+    import weakref
+
+    from vtkmodules.vtkRenderingCore import vtkCamera
+
+    from pvtexmap.filters import TextureMapToCamera
+
+    sphere = pv.Sphere()
+    camera, other = vtkCamera(), vtkCamera()
+    camera.SetPosition(0, 0, 4)
+    alg = TextureMapToCamera()
+    alg.SetInputData(sphere)
+    alg.SetCamera(camera)
+    alg.SetImageSize(320, 240)
+    alg.Update()
+    before = pv.wrap(alg.GetOutput()).active_texture_coordinates.copy()
+    camera.SetPosition(0.5, 0, 4)
+    alg.Update()
+    moved = pv.wrap(alg.GetOutput()).active_texture_coordinates
+    want = sphere.texmap.project(camera, image_size=(320, 240)).active_texture_coordinates
+    np.testing.assert_array_equal(moved, want)
+    assert np.abs(moved - before).max() > 0.01
+    # a camera it no longer holds is not watched, and no camera keeps the filter alive
+    alg.SetCamera(other)
+    mtime = alg.GetMTime()
+    camera.SetPosition(1, 0, 4)
+    assert alg.GetMTime() == mtime
+    other.SetPosition(0, 0, 5)
+    assert alg.GetMTime() > mtime
+    held = weakref.ref(alg)
+    del alg
+    gc.collect()
+    assert held() is None
+    other.SetPosition(0, 0, 6)  # the watch of a filter that is gone does nothing
+
+
 def test_cli_project_and_bake_views(tmp_path, capsys):
     import json
 
