@@ -3,10 +3,10 @@
 No maintained OBJ reader keeps what a textured mesh needs: VTK's
 ``vtkOBJReader`` gives every face corner its own point (the file's vertices
 are lost, so smooth normals come out faceted), and trimesh's loader merges
-or splits without saying which file vertex a point was. This one parses the
-file with numpy (the text of all ``v``, ``vt``, ``vn`` and ``f`` lines at
-once): a file vertex is split only where its corners carry different texture
-coordinates or normals, and ``vtkOriginalPointIds`` names the file vertex of
+or splits without saying which file vertex a point was. This one reads the
+file in one compiled pass (``scan_obj`` in ``src/objfile.cpp``) and welds and
+splits with numpy: a file vertex is split only where its corners carry
+different texture coordinates or normals, and ``vtkOriginalPointIds`` names the file vertex of
 every point. Used through :mod:`pvtexmap.textured`.
 """
 
@@ -18,93 +18,42 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _kernels
 from .imagedata import read_image, write_image
 from .names import NORMALS, ORIGINAL_IDS, TCOORDS
 from .seams import merge_points
 from .textured import Material, Parsed
 
 # map options and how many values each takes (-o, -s, -t: up to 3)
+_BLOCK = 1 << 20  # rows of numbers formatted at a time
 _MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1,
                 "-imfchan": 1, "-mm": 2, "-o": 3, "-s": 3, "-t": 3, "-texres": 1, "-type": 1}
 
 
-def _numbers(text, dtype):
-    """The whitespace-separated numbers of ``text``, or None if one is not a number."""
-    try:
-        return np.fromstring(text, dtype=dtype, sep=" ")
-    except ValueError:
-        return None
+_BAD = {1: "v", 2: "vt", 3: "vn"}  # scan_obj's kinds of a bad line (4: a face corner)
 
 
-def _rows(lines, columns, what, path):
-    """Numbers of ``lines`` as (len(lines), columns) float64; missing trailing ones are 0."""
-    if not lines:
-        return np.zeros((0, columns))
-    width = len(lines[0].split())
-    values = _numbers(b" ".join(lines), np.float64)
-    if width >= columns and values is not None and values.size == width * len(lines):
-        return values.reshape(-1, width)[:, :columns]
-    rows = np.zeros((len(lines), columns))  # lines of different lengths: one at a time
-    for i, line in enumerate(lines):
-        try:
-            numbers = [float(token) for token in line.split()[:columns]]
-        except ValueError:
-            raise ValueError(f"cannot read {str(path)!r}: the {what} line "
-                             f"{line.decode(errors='replace')!r} is not numbers") from None
-        rows[i, :len(numbers)] = numbers
-    return rows
-
-
-def _corners(lines, path):
-    """The (C, 3) int64 (v, vt, vn) of every corner (0-based, -1: not given) and the
-    number of corners of each face line."""
-    blob = b" ".join(lines)
-    if b"#" in blob:  # comments after the corners
-        lines = [line.split(b"#", 1)[0] for line in lines]
-        blob = b" ".join(lines)
-    counts = np.fromiter(map(len, map(bytes.split, lines)), np.int64, len(lines))
-    n = int(counts.sum())
-    slashes = blob.count(b"/")
-    width = {0: 1, n: 2, 2 * n: 3}.get(slashes) if n else 1
-    values = None
-    if width is not None:
-        values = _numbers(blob.replace(b"//", b"/0/").replace(b"/", b" "), np.int64)
-        if values is not None and values.size != n * width:
-            values = None
-    if values is None:  # corners written in several forms: one at a time
-        rows = []
-        for token in blob.split():
-            parts = token.split(b"/")
-            try:
-                rows.append([int(p) if p else 0 for p in parts[:3]] + [0] * (3 - len(parts)))
-            except ValueError:
-                raise ValueError(f"cannot read {str(path)!r}: the face corner "
-                                 f"{token.decode(errors='replace')!r} is not v[/vt][/vn] "
-                                 "indices") from None
-        values, width = np.array(rows, np.int64).reshape(-1), 3
-    corners = np.zeros((n, 3), np.int64)
-    corners[:, :width] = values.reshape(n, width)
-    return corners - 1, counts
-
-
-def _absolute(text):
-    """``text`` with relative (negative) face indices made absolute, line by line."""
-    out, seen = [], {b"v": 0, b"vt": 0, b"vn": 0}
-    for line in text.split(b"\n"):
-        key = line.split(None, 1)[0] if line.strip() else b""
-        if key in seen:
-            seen[key] += 1
-        elif key == b"f":
-            corners = []
-            for token in line.split()[1:]:
-                parts = token.split(b"/")
-                for k, name in enumerate((b"v", b"vt", b"vn")[:len(parts)]):
-                    if parts[k].startswith(b"-"):
-                        parts[k] = b"%d" % (seen[name] + 1 + int(parts[k]))
-                corners.append(b"/".join(parts))
-            line = b"f " + b" ".join(corners)
-        out.append(line)
-    return b"\n".join(out)
+def _scan(text, path):
+    """scan_obj's results (see src/objfile.cpp): the v, vt, vn rows, the (C, 3) int64
+    corners (0-based, -1: not given), the corner count of every f line, the ``mtllib``
+    names and ``(faces before, name)`` of every ``usemtl``."""
+    v, vt, vn, corners, counts, statements, (kind, start, end) = _kernels.scan_obj(text)
+    if kind:
+        bad = text[start:end].strip().decode(errors="replace")
+        if kind in _BAD:
+            raise ValueError(f"cannot read {str(path)!r}: the {_BAD[kind]} line {bad!r} is not "
+                             "numbers")
+        raise ValueError(f"cannot read {str(path)!r}: the face corner {bad!r} is not "
+                         "v[/vt][/vn] indices")
+    libraries, uses = [], []
+    for kind, faces, start, end in statements.reshape(-1, 4).tolist():
+        words = text[start:end].decode(errors="replace")
+        if kind == 1 and words:  # "usemtl" alone names nothing
+            uses.append((faces, words))
+        else:
+            libraries += words.split()
+    return (v.reshape(-1, 3), vt.reshape(-1, 2), vn.reshape(-1, 3), corners.reshape(-1, 3) - 1,
+            counts, libraries, uses)
 
 
 def _value_ids(indices, values):
@@ -123,71 +72,28 @@ def _check_range(indices, count, what, path):
                          f"file has {count} {what} lines")
 
 
-def _statements(text):
-    """One pass over the lines: what follows ``v``, ``vt``, ``vn`` and ``f``, the
-    ``mtllib`` names, and ``(face number, name)`` of every ``usemtl``."""
-    found = {b"v": [], b"vt": [], b"vn": [], b"f": []}
-    v, vt, vn, f = found.values()
-    libraries, uses = [], []
-    for line in text.split(b"\n"):
-        head = line[:2]
-        if head == b"v ":
-            v.append(line[2:])
-        elif head == b"f ":
-            f.append(line[2:])
-        elif head == b"vt":
-            vt.append(line[2:])
-        elif head == b"vn":
-            vn.append(line[2:])
-        else:  # other statements, tabs, leading blanks: word by word
-            words = line.split(b"#", 1)[0].split(None, 1)
-            if len(words) < 2:
-                continue
-            key, rest = words
-            if key in found:
-                found[key].append(rest)
-            elif key == b"usemtl":
-                uses.append((len(f), rest.decode(errors="replace").strip()))
-            elif key == b"mtllib":
-                libraries += rest.decode(errors="replace").split()
-    return v, vt, vn, f, libraries, uses
-
-
 def read(path):
     """Parse an OBJ file and its MTL (see the module docstring); a :class:`Parsed`."""
     path = Path(path)
-    text = path.read_bytes().replace(b"\r\n", b"\n").replace(b"\\\n", b" ")
-    v, vt, vn, f, libraries, uses = _statements(text)
-    faces = b" ".join(f)
-    if b"-" in faces and re.search(rb"(^|[ \t/])-\d", faces):  # relative indices
-        v, vt, vn, f, libraries, uses = _statements(_absolute(text))
-    positions = _rows(v, 3, "v", path)
-    texcoords = _rows(vt, 2, "vt", path)
-    normals = _rows(vn, 3, "vn", path)
+    positions, texcoords, normals, corners, counts, libraries, uses = _scan(path.read_bytes(),
+                                                                            path)
     by_name = {}  # in the order the libraries define them
     for name in libraries:
         for material in _read_mtl(path.parent / name.replace("\\", "/")):
             by_name.setdefault(material.name, material)
-    starts = [0] + [start for start, _ in uses] + [len(f)]
-    names = [None] + [name for _, name in uses]
-    chunk_corners, chunk_counts, chunk_names = [], [], []
-    for name, start, end in zip(names, starts[:-1], starts[1:]):
-        if end == start:
-            continue
-        corners, counts = _corners(f[start:end], path)
+    starts = [0] + [start for start, _ in uses] + [counts.size]
+    chunks = [(name, end - start) for name, start, end in
+              zip([None] + [name for _, name in uses], starts[:-1], starts[1:]) if end > start]
+    if not chunks:
+        raise ValueError(f"cannot read {str(path)!r}: it has no faces (f lines)")
+    for name, _ in chunks:
         if name not in by_name:  # used, not defined: a material without colour or images
             by_name[name] = Material(name or "default")
-        chunk_corners.append(corners)
-        chunk_counts.append(counts)
-        chunk_names.append(name)
-    if not chunk_corners:
-        raise ValueError(f"cannot read {str(path)!r}: it has no faces (f lines)")
+    chunk_names = [name for name, _ in chunks]
     used = [name for name in by_name if name in chunk_names]  # in the libraries' order
     materials = [by_name[name] for name in used]
-    corners = np.concatenate(chunk_corners)
-    counts = np.concatenate(chunk_counts)
     material_ids = np.repeat(np.array([used.index(n) for n in chunk_names], np.int32),
-                             [c.size for c in chunk_counts])
+                             [size for _, size in chunks])
     keep = counts >= 3  # a face needs three corners
     if not keep.all():
         corners = corners[np.repeat(keep, counts)]
@@ -313,12 +219,13 @@ def _file_name(text):
     return re.sub(r"[^\w.-]+", "_", text).strip("_") or "material"
 
 
-def _format(template, values):
-    """``values`` (rows) as text lines made from ``template`` (one line per row)."""
+def _write_rows(file, parts, values, precision=9):
+    """Write the rows of ``values`` (R, K) to the binary ``file`` as lines ``parts[0]
+    values[r, 0] parts[1] ... parts[K]``, floats as ``"%.{precision}g"``."""
     values = np.asarray(values)
-    if values.shape[0] == 0:
-        return ""
-    return (template * values.shape[0]) % tuple(values.ravel().tolist())
+    values = np.ascontiguousarray(values, np.int64 if values.dtype.kind in "iu" else None)
+    for start in range(0, values.shape[0], _BLOCK):
+        file.write(_kernels.format_rows(values[start:start + _BLOCK], parts, precision))
 
 
 def write(path, geometry, materials):
@@ -330,7 +237,6 @@ def write(path, geometry, materials):
     ``norm`` + ``map_Bump -bm`` for the normal map.
     """
     points, triangles = np.asarray(geometry.points), np.asarray(geometry.triangles)
-    real = "%.17g" if points.dtype == np.float64 else "%.9g"
     vertices = merge_points(points)
     names, seen = [], set()
     for material in materials:
@@ -366,24 +272,24 @@ def write(path, geometry, materials):
     mtl_path.write_text("# written by pvtexmap\n" + "\n".join(lines))
 
     has_uv, has_normals = geometry.uv is not None, geometry.normals is not None
-    corner = ("%d" + ("/%d" if has_uv else "") + ("//%d" if has_normals and not has_uv else "")
-              + ("/%d" if has_normals and has_uv else ""))
+    after = ["/"] * has_uv + (["/" if has_uv else "//"] if has_normals else [])  # v[/vt][/vn]
     ids = [vertices.group[triangles] + 1]
     ids += [triangles + 1] * (has_uv + has_normals)
     corners = np.stack(ids, axis=2).reshape(triangles.shape[0], -1)
-    face = "f " + " ".join([corner] * 3) + "\n"
+    face = ["f ", *after, " ", *after, " ", *after, "\n"]
     material_ids = (np.zeros(triangles.shape[0], np.int64) if geometry.material_ids is None
                     else np.asarray(geometry.material_ids))
     starts = np.flatnonzero(np.diff(material_ids, prepend=-1))
     ends = np.append(starts[1:], material_ids.size)
-    with open(path, "w") as f:
-        f.write(f"# written by pvtexmap\nmtllib {mtl_path.name}\n")
-        f.write(_format(f"v {real} {real} {real}\n", points[vertices.first]))
+    with open(path, "wb") as f:
+        f.write(f"# written by pvtexmap\nmtllib {mtl_path.name}\n".encode())
+        _write_rows(f, ["v ", " ", " ", "\n"], points[vertices.first],
+                    17 if points.dtype == np.float64 else 9)
         if has_uv:
-            f.write(_format("vt %.9g %.9g\n", geometry.uv))
+            _write_rows(f, ["vt ", " ", "\n"], geometry.uv)
         if has_normals:
-            f.write(_format("vn %.9g %.9g %.9g\n", geometry.normals))
+            _write_rows(f, ["vn ", " ", " ", "\n"], geometry.normals)
         for start, end in zip(starts, ends):
-            f.write(f"usemtl {names[material_ids[start]]}\n")
-            f.write(_format(face, corners[start:end]))
+            f.write(f"usemtl {names[material_ids[start]]}\n".encode())
+            _write_rows(f, face, corners[start:end])
     return written

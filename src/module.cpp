@@ -13,6 +13,7 @@ void bind_topology(nb::module_ &m);
 void bind_quality(nb::module_ &m);
 void bind_atlas(nb::module_ &m);
 void bind_memory(nb::module_ &m);
+void bind_objfile(nb::module_ &m);
 }  // namespace pvtexmap
 
 NB_MODULE(_kernels, m) {
@@ -35,4 +36,5 @@ NB_MODULE(_kernels, m) {
     pvtexmap::bind_quality(m);
     pvtexmap::bind_atlas(m);
     pvtexmap::bind_memory(m);
+    pvtexmap::bind_objfile(m);
 }

@@ -577,6 +577,53 @@ def test_obj_reader_on_polygons_relative_indices_and_mtl_options(tmp_path):
     assert np.array_equal(right.normal_map, bumps_normal_map(8, 8))
 
 
+def test_obj_reader_takes_the_statements_other_writers_write(tmp_path):
+    # CRLF, tabs and leading blanks, comments after numbers and corners, a backslash
+    # continuing a line, vertex colours (ignored), a 3-value vt, a missing v value,
+    # mixed corner forms, "usemtl" alone, unknown statements, a face of two corners
+    text = ("# header\r\n"
+            "o thing\r\n"
+            "v 0 0 0 1 0 0\r\n"
+            "\tv 1 0 0 # a comment\r\n"
+            "  v 1 1\r\n"
+            "v +0 1 -0.0\r\n"
+            "vt 0 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+            "vn 0 0 1\n"
+            "g group\ns 1\nusemtl\n"
+            "f 1/1/1 2/2/1 \\\n 3/3/1 # the first quad, continued\n"
+            "f 1 3 4\n"
+            "f 1//1 2//1\n"
+            "l 1 2\n")
+    (tmp_path / "odd.obj").write_bytes(text.encode())
+    mesh, materials = pvtexmap.read(tmp_path / "odd.obj")
+    # vertices 1 and 3 are used with a vt and without one: split
+    assert mesh["vtkOriginalPointIds"].tolist() == [0, 1, 2, 3, 0, 2]
+    assert mesh.points.tolist() == [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 0],
+                                    [1, 1, 0]]
+    assert mesh.regular_faces.tolist() == [[0, 1, 2], [4, 5, 3]]  # the 2-corner face is dropped
+    assert mesh.active_texture_coordinates.tolist() == [[0, 0], [1, 0], [1, 1], [0, 0], [0, 0],
+                                                        [0, 0]]
+    assert "Normals" not in mesh.point_data  # not every corner has one
+    assert [m.name for m in materials] == ["default"]
+
+
+def test_obj_writer_writes_numbers_as_python_formats_them():
+    from pvtexmap import _kernels
+
+    rng = np.random.default_rng(5)
+    values = np.concatenate([rng.normal(0, 10.0 ** rng.integers(-30, 30, (40, 1)), (40, 3)),
+                             [[-0.0, np.nan, np.inf], [-np.inf, 1e-320, 123456789012]]])
+    for dtype, precision in ((np.float64, 17), (np.float32, 9), (np.float64, 9)):
+        rows = values.astype(dtype)
+        want = ("v %.{0}g %.{0}g %.{0}g\n".format(precision) * len(rows)) % tuple(
+            rows.ravel().tolist())
+        got = _kernels.format_rows(rows, ["v ", " ", " ", "\n"], precision)
+        assert got.decode() == want
+    ids = rng.integers(-2**40, 2**40, (30, 2))
+    assert _kernels.format_rows(ids, ["f ", "//", "\n"], 0).decode() == (
+        "f %d//%d\n" * 30) % tuple(ids.ravel().tolist())
+
+
 def test_obj_reader_warns_of_missing_images_and_reads_the_geometry(tmp_path):
     (tmp_path / "quads.obj").write_text(QUAD_OBJ)
     (tmp_path / "quads.mtl").write_text(QUAD_MTL)
