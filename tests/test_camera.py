@@ -370,18 +370,26 @@ K = [[400.0, 0, 159.5], [0, 400, 119.5], [0, 0, 1]]
 RVEC, TVEC = [0.0, 0.0, 0.0], [0.0, 0.0, 4.0]  # 4 in front of the camera, looking along +z
 
 
-def test_texture_map_to_camera_and_bake_views_filters_match_the_accessor(unchanged):
+def _camera_filter(mesh):
+    """A TextureMapToCamera on ``mesh`` with a vtkCamera 4 in front of it; both."""
     from vtkmodules.vtkRenderingCore import vtkCamera
 
-    from pvtexmap.filters import BakeViews, TextureMapToCamera
+    from pvtexmap.filters import TextureMapToCamera
 
-    sphere = pv.Sphere().texmap.spherical()
     camera = vtkCamera()
     camera.SetPosition(0, 0, 4)
     alg = TextureMapToCamera()
-    alg.SetInputData(sphere)
+    alg.SetInputData(mesh)
     alg.SetCamera(camera)
     alg.SetImageSize(320, 240)
+    return alg, camera
+
+
+def test_texture_map_to_camera_and_bake_views_filters_match_the_accessor(unchanged):
+    from pvtexmap.filters import BakeViews
+
+    sphere = pv.Sphere().texmap.spherical()
+    alg, camera = _camera_filter(sphere)
     alg.OcclusionOff()
     with unchanged(sphere):
         alg.Update()
@@ -409,15 +417,9 @@ def test_texture_map_to_camera_maps_again_when_its_vtk_camera_moves():
 
     from vtkmodules.vtkRenderingCore import vtkCamera
 
-    from pvtexmap.filters import TextureMapToCamera
-
     sphere = pv.Sphere()
-    camera, other = vtkCamera(), vtkCamera()
-    camera.SetPosition(0, 0, 4)
-    alg = TextureMapToCamera()
-    alg.SetInputData(sphere)
-    alg.SetCamera(camera)
-    alg.SetImageSize(320, 240)
+    alg, camera = _camera_filter(sphere)
+    other = vtkCamera()
     alg.Update()
     before = pv.wrap(alg.GetOutput()).active_texture_coordinates.copy()
     camera.SetPosition(0.5, 0, 4)
