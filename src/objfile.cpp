@@ -24,12 +24,17 @@ struct Scan {
     std::array<int64_t, 3> error{0, 0, 0};  // kind, start, end of the first bad text
 };
 
-// The text [s, e) of one line: whitespace-separated words, '#' ends it.
+// The text [at, end) of one line: words between blanks, '#' ends it.
 struct Line {
     const char *text;
     size_t at, end;
 
-    static bool blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f' || c == '\\'; }
+    // Whitespace, and a backslash (between numbers it can only continue a line; the
+    // names rest() gives keep theirs but at their ends).
+    static bool blank(char c) {
+        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f' ||
+               c == '\\';
+    }
     // The next word [start, stop), or false at the end (or a comment).
     bool word(size_t &start, size_t &stop) {
         while (at < end && blank(text[at])) ++at;
