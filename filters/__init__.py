@@ -41,8 +41,6 @@ piece (the others hold empty pieces and output empty ones):
 
 - ``TextureMapToAtlas`` and ``Flatten`` chart the whole surface at once;
 - ``DecimateTextured`` collapses edges anywhere on the surface;
-- ``TextureQuality``: its area distortion is relative to the whole mesh's mean
-  UV scale;
 - ``TextureMapToCamera``: with occlusion, any part of the mesh, on any piece,
   may hide a point;
 - ``TexturedMeshWriter`` writes one file;
@@ -51,7 +49,9 @@ piece (the others hold empty pieces and output empty ones):
   holds the mesh).
 
 ``WeldPoints`` and ``SampleTexture`` need no neighbours and work piece by
-piece (a point two pieces share stays one point in each, as in any split).
+piece (a point two pieces share stays one point in each, as in any split);
+so does ``TextureQuality``, its area distortion measured against the whole
+mesh's UV scale, which the pieces add up from the cells each owns.
 ``vtkOriginalPointIds`` number the points of each piece (they index the
 piece's input); points split at seams, and the points and cells of a
 decimated mesh, get no ``GlobalIds``, which name one point or cell each.
@@ -735,15 +735,16 @@ class Flatten(_Name, _WholeMesh):
         return self._values["method"]
 
 
-class TextureQuality(_Tcoords, _WholeMesh):
+class TextureQuality(_Tcoords, PolyDataFilter):
     """The UV layout's distortion per cell (see ``mesh.texmap.distortion``).
 
     Adds the cell arrays ``"UV Angle Distortion"``, ``"UV Area Distortion"``,
     ``"UV Mirrored"`` and, with ``Size`` (texture width and height),
     ``"Texel Density"`` (and the angle distortion measured in its texels);
     ``Tcoords`` names the texture-coordinate set (the active one by default).
-    The area distortion is relative to the whole mesh's mean UV scale, so
-    under MPI the mesh must be in one process.
+    The area distortion is relative to the whole mesh's mean UV scale: under
+    MPI the pieces add up their own cells' UV and surface areas (ghost cells
+    left out), so every piece gets the values of the whole mesh.
 
     Examples
     --------
@@ -763,7 +764,13 @@ class TextureQuality(_Tcoords, _WholeMesh):
 
     _operation = staticmethod(ops.distortion)
     _options = {"size": None, "tcoords": None}
-    _whole = "its area distortion is relative to the whole mesh's mean UV scale"
+
+    def _reduce(self, mesh, ranks):
+        def part():  # each cell counted by the piece that owns it
+            return ops._uv_area_totals(drop_ghost_cells(mesh), tcoords=self._values["tcoords"])
+
+        uv_total, surface_total = ranks.sum(part, [0.0, 0.0])
+        return {"scale": uv_total / surface_total if surface_total > 0 else 0.0}
 
     def SetSize(self, width, height=None):
         """The texture's size, ``SetSize(width, height)``; None: no texel density."""

@@ -999,7 +999,7 @@ class TexmapAccessor:
         """
         return _run(ops.flatten, self._mesh, progress_bar, method=method, name=name)
 
-    def distortion(self, *, size=None, tcoords=None, progress_bar=False):
+    def distortion(self, *, size=None, scale=None, tcoords=None, progress_bar=False):
         """How the texture is stretched on every triangle, as cell arrays to colour by.
 
         ``"UV Angle Distortion"``: ratio of the singular values of the map from
@@ -1015,6 +1015,10 @@ class TexmapAccessor:
             Texture width and height in texels: adds ``"Texel Density"``, and
             the angle distortion is measured in texels, as that texture shows
             it (without, the texture is taken to be square).
+        scale : float, optional
+            The UV scale (texture area per unit of surface area) the area
+            distortion is relative to; the mesh's own mean by default. Give
+            one to compare meshes on a common scale.
         tcoords : str, optional
             The texture-coordinate set to judge (the active one by default).
         progress_bar : bool, default: False
@@ -1039,7 +1043,8 @@ class TexmapAccessor:
         1.0
         >>> earth.plot(scalars="UV Angle Distortion", clim=[1, 3])  # doctest: +SKIP
         """
-        return _run(ops.distortion, self._mesh, progress_bar, size=size, tcoords=tcoords)
+        return _run(ops.distortion, self._mesh, progress_bar, size=size, scale=scale,
+                    tcoords=tcoords)
 
     def uv_quality(self, *, size=None, tcoords=None):
         """The UV layout judged in numbers: distortion, mirrored and overlapping triangles,

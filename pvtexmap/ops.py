@@ -151,20 +151,21 @@ def flatten(mesh, *, method="lscm", name=TCOORDS, progress=None):
     return surface.output(arrays=[_tcoords(uv, name)])
 
 
-def distortion(mesh, *, size=None, tcoords=None, progress=None):
+def distortion(mesh, *, size=None, scale=None, tcoords=None, progress=None):
     """The UV layout judged per triangle (see :func:`pvtexmap.uv_distortion`), written as
     cell arrays: ``"UV Angle Distortion"`` and ``"UV Area Distortion"`` (float32),
     ``"UV Mirrored"`` (uint8, 1 where mirrored) and, with ``size=(W, H)``,
     ``"Texel Density"`` (float32, texels per unit length; the angle distortion is then
     measured in texels). Verts and lines get 1, 1, 0 and 0. Polygons are triangulated
-    (one row per triangle). ``tcoords`` names the texture-coordinate set judged (the
-    active one by default)."""
+    (one row per triangle). ``scale`` is the UV scale the area distortion is relative
+    to (the mesh's own mean by default). ``tcoords`` names the texture-coordinate set
+    judged (the active one by default)."""
     from .quality import uv_distortion
 
     surface = Surface(mesh)
     uv = surface.texture_coordinates(tcoords)
     _report(progress, 0.1, "measuring")
-    d = uv_distortion(surface.points, surface.triangles, uv, size=size)
+    d = uv_distortion(surface.points, surface.triangles, uv, size=size, scale=scale)
     cell_arrays = [(ANGLE_DISTORTION, d.angle.astype(np.float32), 1),
                    (AREA_DISTORTION, d.area.astype(np.float32), 1),
                    (MIRRORED, d.mirrored.astype(np.uint8), 0)]
@@ -172,6 +173,18 @@ def distortion(mesh, *, size=None, tcoords=None, progress=None):
         cell_arrays.append((TEXEL_DENSITY, d.texel_density.astype(np.float32), 0))
     _report(progress, 0.9, "writing")
     return surface.output(cell_arrays=cell_arrays)
+
+
+def _uv_area_totals(mesh, *, tcoords=None):
+    """``(sum |A_uv|, sum A_3d)`` of the mesh's triangles (see
+    :func:`pvtexmap.quality.uv_area_totals`): what the pieces of a split mesh add up
+    to find the whole mesh's UV scale. A mesh without polygons gives ``(0.0, 0.0)``."""
+    from .quality import uv_area_totals as totals
+
+    if mesh.GetNumberOfPolys() + mesh.GetNumberOfStrips() == 0:
+        return 0.0, 0.0
+    surface = Surface(mesh)
+    return totals(surface.points, surface.triangles, surface.texture_coordinates(tcoords))
 
 
 def _unmoved(surface, uv, points, point_uv):

@@ -11,8 +11,9 @@ singular values ``s1 >= s2``:
   texels (``(u W, v H)``), so that a 2:1 equirectangular image on a spherical
   map is undistorted at the equator;
 - area distortion ``(|A_uv| / A_3d) / (sum |A_uv| / sum A_3d)``: the area
-  stretch relative to the mesh's mean UV scale, 1 where the texture is spread
-  as evenly as on average, 0 on a collapsed UV triangle;
+  stretch relative to the mesh's mean UV scale (or a scale given), 1 where
+  the texture is spread as evenly as on average, 0 on a collapsed UV
+  triangle;
 - mirrored: the UV triangle winds clockwise, seen from the side its winding
   faces (a mirrored chart: tangent frames flip there, and a shader that
   ignores the handedness renders it wrong);
@@ -31,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._checks import as_points, as_triangles, as_uv
+from ._checks import as_distance, as_points, as_triangles, as_uv
 
 COVERAGE_GRID = (1024, 1024)  # texel centres that measure coverage without a texture size
 
@@ -90,16 +91,31 @@ def _corners(points, triangles, uv):
     return points[triangles].astype(np.float64), corner_uv.astype(np.float64)
 
 
-def _per_triangle(corner_points, corner_uv, size):
+def _areas(corner_points, corner_uv):
+    """(M,) signed UV areas and surface areas of the triangles."""
+    uv_edge1, uv_edge2 = corner_uv[:, 1] - corner_uv[:, 0], corner_uv[:, 2] - corner_uv[:, 0]
+    uv_area = 0.5 * (uv_edge1[:, 0] * uv_edge2[:, 1] - uv_edge1[:, 1] * uv_edge2[:, 0])
+    cross = np.cross(corner_points[:, 1] - corner_points[:, 0],
+                     corner_points[:, 2] - corner_points[:, 0])
+    return uv_area, 0.5 * np.linalg.norm(cross, axis=1)
+
+
+def _totals(uv_area, area_3d):
+    """``(sum |A_uv|, sum A_3d)`` over the triangles of non-zero surface area."""
+    flat = area_3d > 0
+    return float(np.abs(uv_area[flat]).sum()), float(area_3d[flat].sum())
+
+
+def _per_triangle(corner_points, corner_uv, size, scale=None):
     e1 = corner_points[:, 1] - corner_points[:, 0]
     e2 = corner_points[:, 2] - corner_points[:, 0]
     length1 = np.linalg.norm(e1, axis=1)
-    double_area = np.linalg.norm(np.cross(e1, e2), axis=1)
-    flat = double_area > 0
+    uv_area, area_3d = _areas(corner_points, corner_uv)
+    flat = area_3d > 0
     # e2 in the frame (e1 / |e1|, its in-plane normal): (x2, y2), and e1 is (|e1|, 0)
     safe = np.where(flat, length1, 1.0)
     x2 = np.einsum("ij,ij->i", e1, e2) / safe
-    y2 = double_area / safe
+    y2 = 2.0 * area_3d / safe
     texels = corner_uv if size is None else corner_uv * size  # angles as the texture shows them
     d1 = texels[:, 1] - texels[:, 0]
     d2 = texels[:, 2] - texels[:, 0]
@@ -114,10 +130,9 @@ def _per_triangle(corner_points, corner_uv, size):
     r = np.hypot(a - d, c + b)
     with np.errstate(divide="ignore", invalid="ignore"):
         angle = np.where(q != r, (q + r) / np.abs(q - r), np.inf)
-    uv_edge1, uv_edge2 = corner_uv[:, 1] - corner_uv[:, 0], corner_uv[:, 2] - corner_uv[:, 0]
-    uv_area = 0.5 * (uv_edge1[:, 0] * uv_edge2[:, 1] - uv_edge1[:, 1] * uv_edge2[:, 0])
-    area_3d = 0.5 * double_area
-    scale = np.abs(uv_area[flat]).sum() / area_3d[flat].sum() if flat.any() else 0.0
+    if scale is None:
+        uv_total, surface_total = _totals(uv_area, area_3d)
+        scale = uv_total / surface_total if surface_total > 0 else 0.0
     ratio = np.abs(uv_area) / np.where(flat, area_3d, 1.0)
     area = ratio / scale if scale > 0 else np.zeros_like(ratio)
     density = None
@@ -128,7 +143,7 @@ def _per_triangle(corner_points, corner_uv, size):
                         mirrored=flat & (uv_area < 0), texel_density=density, area_3d=area_3d)
 
 
-def uv_distortion(points, triangles, uv, *, size=None):
+def uv_distortion(points, triangles, uv, *, size=None, scale=None):
     """Angle and area distortion, mirroring and texel density of every triangle.
 
     See the module notes for the definitions.
@@ -145,6 +160,11 @@ def uv_distortion(points, triangles, uv, *, size=None):
     size : (int, int), optional
         Texture width and height in texels: adds the texel density, and the
         angle distortion is measured in texels (see the module notes).
+    scale : float, optional
+        The UV scale (texture area per unit of surface area) the area
+        distortion is relative to; the mesh's own mean, ``sum |A_uv| / sum
+        A_3d``, by default. Give another to compare meshes on one scale, or a
+        piece of a mesh on its whole mesh's (:func:`uv_area_totals`).
 
     Returns
     -------
@@ -165,9 +185,44 @@ def uv_distortion(points, triangles, uv, *, size=None):
 
     >>> float(uv_distortion(pts, [[0, 1, 2]], [[0, 0], [1, 0], [0, 0.5]], size=(64, 128)).angle[0])
     1.0
+
+    Against a UV scale of 1 (a texture area equal to the surface's), its UV
+    area of 0.25 on a surface area of 0.5 is half:
+
+    >>> float(uv_distortion(pts, [[0, 1, 2]], [[0, 0], [1, 0], [0, 0.5]], scale=1.0).area[0])
+    0.5
     """
+    if scale is not None:
+        scale = as_distance(scale, "scale", zero=True)
     corner_points, corner_uv = _corners(points, triangles, uv)
-    return _per_triangle(corner_points, corner_uv, as_size(size))
+    return _per_triangle(corner_points, corner_uv, as_size(size), scale)
+
+
+def uv_area_totals(points, triangles, uv):
+    """``(sum |A_uv|, sum A_3d)`` over the triangles of non-zero surface area.
+
+    Their ratio is the mean UV scale :func:`uv_distortion` measures the area
+    distortion against; totals add up over the pieces of a mesh split into
+    several (the cells of each piece counted once).
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+    triangles : (M, 3) int array
+    uv : (N, 2) or (M, 3, 2) float array
+
+    Returns
+    -------
+    (float, float)
+        Texture area and surface area.
+
+    Examples
+    --------
+    >>> from pvtexmap.quality import uv_area_totals
+    >>> uv_area_totals([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], [[0, 0], [1, 0], [0, 0.5]])
+    (0.25, 0.5)
+    """
+    return _totals(*_areas(*_corners(points, triangles, uv)))
 
 
 def overlapping_triangles(corner_uv):

@@ -5,9 +5,10 @@
 plugin the way the README says, runs each of its filters with its default
 properties on ParaView's own sphere (with ParaView's ghost cells generator)
 and writes OUT/plugin-<rank>.npz: what each filter gave on this rank, and the
-spherical mapping's and tangents' corners keyed by cell centre; runs the
-filters that need the whole mesh and the bakes on the mapped sphere; and
-writes OUT/mapped.obj with the plugin's writer.
+spherical mapping's and tangents' corners and the texture quality's area
+distortion keyed by cell centre; runs the filters that need the whole mesh
+and the bakes on the mapped sphere; and writes OUT/mapped.obj with the
+plugin's writer.
 """
 
 import inspect
@@ -70,7 +71,8 @@ def main(out, image):
             result["centres"] = points[tri].mean(axis=1)
             result["tcoords"] = vtk_to_numpy(piece.GetPointData().GetTCoords())[tri]
             result["tangents"] = vtk_to_numpy(piece.GetPointData().GetTangents())[tri]
-    # the filters that need the whole mesh (they refuse a split one), and the bakes
+    # the texture quality, the filters that need the whole mesh (they refuse a split one)
+    # and the bakes
     camera = Path(out) / "camera.json"  # for the 64 x 32 image, 4 in front of the sphere
     camera.write_text(json.dumps({"K": [[60, 0, 31.5], [0, 60, 15.5], [0, 0, 1]],
                                   "rvec": [0, 0, 0], "t": [0, 0, 4], "image_size": [64, 32]}))
@@ -90,6 +92,12 @@ def main(out, image):
         result[f"{name}_arrays"] = " ".join(
             data.GetArrayName(i) for data in (piece.GetPointData(), piece.GetCellData())
             for i in range(data.GetNumberOfArrays()))
+        if name == "TextureQuality":  # judged per piece against the whole mesh's UV scale
+            own = vtk_to_numpy(piece.GetCellData().GetArray(GHOST)) == 0
+            points = vtk_to_numpy(piece.GetPoints().GetData())
+            result["quality_centres"] = points[triangles(piece)[own]].mean(axis=1)
+            result["quality_area"] = vtk_to_numpy(
+                piece.GetCellData().GetArray("UV Area Distortion"))[own]
     # the writer (File > Save Data in the GUI): one file, from the process holding the mesh
     path = Path(out) / "mapped.obj"  # OBJ: glTF would need pygltflib in ParaView too
     writer = servermanager.writers.pvtexmapTexturedMeshWriter(Input=mapped, FileName=str(path),

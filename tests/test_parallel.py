@@ -182,6 +182,33 @@ def test_the_other_filters_on_pieces_give_the_whole(case, normal_map):
                               corners(run_whole(mesh, stages)), mesh.GetNumberOfCells())
 
 
+@pytest.mark.parametrize("size, ghost_levels", [(2, 0), (3, 0), (2, 1)])
+def test_texture_quality_on_pieces_gives_every_cell_its_whole_mesh_value(size, ghost_levels):
+    # the area distortion is relative to the whole mesh's UV scale, which the pieces add up
+    # from the cells they own (a ghost cell is another piece's)
+    mesh = pv.wrap(MESHES["ellipsoid"]).texmap.cube()
+    points = mesh.points.copy()
+    points[points[:, 2] > 0, 2] *= 2  # the first piece (z > 0) gets a smaller UV scale
+    mesh.points = points
+    stages = [(filters.TextureQuality, {"SetSize": (64, 32)})]
+    whole = run_whole(mesh, stages)
+    names = ("UV Area Distortion", "UV Angle Distortion", "Texel Density", "UV Mirrored")
+    want = {name: vtk_to_numpy(whole.GetCellData().GetArray(name)) for name in names}
+    ids = vtk_to_numpy(whole.GetCellData().GetGlobalIds())
+    seen = np.zeros(mesh.n_cells, bool)
+    for out, _ in run_split(mesh, stages, size, ghost_levels):
+        cells = out.GetCellData()
+        rows = np.searchsorted(ids, vtk_to_numpy(cells.GetGlobalIds()))
+        for name in names:
+            np.testing.assert_array_equal(vtk_to_numpy(cells.GetArray(name)), want[name][rows])
+        seen[rows] = True
+    assert seen.all()
+    piece = cut(mesh, 0, size)  # on its own scale, the first piece would differ
+    own = pv.wrap(piece).texmap.distortion()["UV Area Distortion"]
+    rows = np.searchsorted(ids, vtk_to_numpy(piece.GetCellData().GetGlobalIds()))
+    assert np.abs(own / want["UV Area Distortion"][rows] - 1).min() > 0.05
+
+
 def test_a_mapping_alone_gives_the_whole():
     mesh = MESHES["sphere"]
     stages = [(filters.TextureMapToSphere, {})]
@@ -334,7 +361,6 @@ def test_weld_on_pieces_merges_each_piece_as_the_whole_mesh_merges_it():
 CAMERA = {"K": [[100.0, 0, 31.5], [0, 100, 23.5], [0, 0, 1]], "R": np.eye(3).tolist(),
           "t": [0.0, 0.0, 4.0], "image_size": (64, 48)}
 WHOLE_MESH = {
-    "TextureQuality": {"SetSize": (64, 32)},
     "TextureMapToCamera": {"SetCamera": CAMERA},
     "Flatten": {},
     "DecimateTextured": {},

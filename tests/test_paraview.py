@@ -223,7 +223,7 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
                         ("TransferTexture", "Texture"), ("BakeViews", "Texture")):
         assert int(one[f"{name}_points"]) == 16 * 16, name  # the image's texels
         assert array in str(one[f"{name}_arrays"]) and "Bake Mask" in str(one[f"{name}_arrays"])
-    for name in ("TextureQuality", "TextureMapToCamera", "Flatten", "DecimateTextured",
+    for name in ("TextureMapToCamera", "Flatten", "DecimateTextured",
                  "BakeNormalMap", "BakeArrays", "TransferTexture", "BakeViews"):
         assert all(int(result[f"{name}_points"]) == 0 for result in plugin_runs[2][1]), name
     assert bool(plugin_runs[1][1][0]["TexturedMeshWriter_wrote"])
@@ -242,6 +242,15 @@ def test_the_plugin_on_two_ranks_gives_what_it_gives_on_one(plugin_runs):
     np.testing.assert_allclose(two[0], one[0], atol=1e-9)  # the same cells, once each
     np.testing.assert_allclose(two[1], one[1], atol=UV_TOL, rtol=0)
     assert angle_deg(two[2], one[2]).max() < FRAME_TOL_DEG
+    # the texture quality of each piece is measured against the whole mesh's UV scale
+    quality = []
+    for results in (plugin_runs[1][1], plugin_runs[2][1]):
+        centres = np.concatenate([r["quality_centres"] for r in results])
+        order = np.lexsort(np.round(centres, 9).T)
+        quality.append((centres[order], np.concatenate([r["quality_area"] for r in results])[order]))
+    assert all(len(r["quality_area"]) for r in plugin_runs[2][1])
+    np.testing.assert_allclose(quality[1][0], quality[0][0], atol=1e-9)
+    np.testing.assert_allclose(quality[1][1], quality[0][1], rtol=1e-6)
 
 
 def test_the_docs_pvbatch_script_maps_every_cell_once(paraview_env, tmp_path):

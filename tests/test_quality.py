@@ -10,7 +10,7 @@ import pyvista as pv
 from pvtexmap import cli, filters, uv_distortion, uv_quality
 from pvtexmap.names import ANGLE_DISTORTION, AREA_DISTORTION, MIRRORED, TEXEL_DENSITY
 from pvtexmap.plotting import checker, plot_uv
-from pvtexmap.quality import overlapping_triangles, uv_coverage
+from pvtexmap.quality import overlapping_triangles, uv_area_totals, uv_coverage
 
 FLOAT32 = float(np.finfo(np.float32).eps)
 
@@ -81,6 +81,11 @@ def test_a_stretched_plane_is_distorted_by_its_stretch():
     # seen from behind (the plane through the points in the other order) it is mirrored
     back = plane.texmap.planar(origin=(1, -0.5, 0), point_u=(-1, -0.5, 0), point_v=(1, 0.5, 0))
     assert back.texmap.distortion()[MIRRORED].all()
+    # the unit square on 2 units of surface: half the texture per unit area of scale 1
+    assert uv_area_totals(plane.points, plane.regular_faces,
+                          plane.texmap.planar().active_texture_coordinates) == pytest.approx((1, 2))
+    np.testing.assert_allclose(plane.texmap.planar().texmap.distortion(scale=1.0)[AREA_DISTORTION],
+                               0.5, rtol=WITHIN_FLOAT32)
 
 
 def test_spherical_map_each_cell_is_its_own_jacobian(fine_sphere):
@@ -251,6 +256,10 @@ def test_bad_input_says_what_to_do():
         mesh.texmap.distortion(size=(512, 0))
     with pytest.raises(TypeError, match=r"texture size \(width, height\)"):
         mesh.texmap.distortion(size=512)
+    with pytest.raises(ValueError, match="scale must be a finite number >= 0"):
+        mesh.texmap.distortion(scale=-1.0)
+    with pytest.raises(TypeError, match="scale must be a number"):
+        mesh.texmap.distortion(scale="1")
     with pytest.raises(ValueError, match=r"per-corner uv must have shape \(2, 3, 2\)"):
         uv_quality(mesh.points, mesh.triangulate().regular_faces[:2], np.zeros((3, 3, 2)))
     with pytest.raises(ValueError, match="NaN"):
