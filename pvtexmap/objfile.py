@@ -6,8 +6,8 @@ are lost, so smooth normals come out faceted), and trimesh's loader merges
 or splits without saying which file vertex a point was. This one reads the
 file in one compiled pass (``scan_obj`` in ``src/objfile.cpp``) and welds and
 splits with numpy: a file vertex is split only where its corners carry
-different texture coordinates or normals, and ``vtkOriginalPointIds`` names the file vertex of
-every point. Used through :mod:`pvtexmap.textured`.
+different texture coordinates or normals, and ``vtkOriginalPointIds`` names
+the file vertex of every point. Used through :mod:`pvtexmap.textured`.
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from .names import NORMALS, ORIGINAL_IDS, TCOORDS
 from .seams import merge_points
 from .textured import Material, Parsed
 
-# map options and how many values each takes (-o, -s, -t: up to 3)
 _BLOCK = 1 << 20  # rows of numbers formatted at a time
+# map options and how many values each takes (-o, -s, -t: up to 3)
 _MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1,
                 "-imfchan": 1, "-mm": 2, "-o": 3, "-s": 3, "-t": 3, "-texres": 1, "-type": 1}
 
@@ -48,10 +48,10 @@ def _scan(text, path):
     libraries, uses = [], []
     for kind, faces, start, end in statements.reshape(-1, 4).tolist():
         words = text[start:end].decode(errors="replace")
-        if kind == 1 and words:  # "usemtl" alone names nothing
-            uses.append((faces, words))
-        else:
+        if kind == 2:  # mtllib
             libraries += words.split()
+        elif words:  # usemtl ("usemtl" alone names nothing)
+            uses.append((faces, words))
     return (v.reshape(-1, 3), vt.reshape(-1, 2), vn.reshape(-1, 3), corners.reshape(-1, 3) - 1,
             counts, libraries, uses)
 
@@ -223,7 +223,9 @@ def _write_rows(file, parts, values, precision=9):
     """Write the rows of ``values`` (R, K) to the binary ``file`` as lines ``parts[0]
     values[r, 0] parts[1] ... parts[K]``, floats as ``"%.{precision}g"``."""
     values = np.asarray(values)
-    values = np.ascontiguousarray(values, np.int64 if values.dtype.kind in "iu" else None)
+    dtype = (np.int64 if values.dtype.kind in "biu" else
+             values.dtype if values.dtype in (np.float32, np.float64) else np.float64)
+    values = np.ascontiguousarray(values, dtype)
     for start in range(0, values.shape[0], _BLOCK):
         file.write(_kernels.format_rows(values[start:start + _BLOCK], parts, precision))
 
