@@ -120,12 +120,16 @@ def _pair(width, height):
 
 
 def _same(old, new):
-    """Whether a Set call leaves the option as it was (arrays compare by identity)."""
+    """Whether a Set call leaves the option as it was: arrays and VTK objects (a camera
+    one moves stays equal to itself) by identity, other values by equality."""
     if old is new:
         return True
-    if isinstance(old, np.ndarray) or isinstance(new, np.ndarray):
+    if any(isinstance(value, (np.ndarray, vtkObject)) for value in (old, new)):
         return False
-    return old == new
+    try:
+        return bool(old == new)
+    except (TypeError, ValueError):  # values holding arrays: (K, R, t) cameras
+        return False
 
 
 class _Algorithm(VTKPythonAlgorithmBase):
@@ -770,7 +774,9 @@ class TextureQuality(_Tcoords, PolyDataFilter):
             return ops._uv_area_totals(drop_ghost_cells(mesh), tcoords=self._values["tcoords"])
 
         uv_total, surface_total = ranks.sum(part, [0.0, 0.0])
-        return {"scale": uv_total / surface_total if surface_total > 0 else 0.0}
+        if uv_total > 0 and surface_total > 0:
+            return {"scale": uv_total / surface_total}
+        return {}  # no UV area anywhere: each piece's own scale is 0 too
 
     def SetSize(self, width, height=None):
         """The texture's size, ``SetSize(width, height)``; None: no texel density."""
@@ -1060,14 +1066,17 @@ class TextureMapToCamera(_Name, _Occlusion, _WholeMesh):
     _options = {"camera": None, "image_size": None, "name": TCOORDS, "occlusion": True}
     _whole = "other pieces may hide a point from the camera"
 
+    _watching = None  # (the vtkCamera watched, the finalizer that stops watching it)
+
     def SetCamera(self, camera):
         """The camera: a ``vtkCamera``, ``(K, R, t[, distortion])``, a dict, or a camera file."""
-        old = self._values["camera"]
-        if camera is old:
-            return
-        if isinstance(old, vtkObject):
-            old.RemoveObserver(self._watch)
         self._set("camera", camera)
+        camera = self._values["camera"]
+        if self._watching is not None and self._watching[0] is camera:
+            return
+        if self._watching is not None:
+            self._watching[1]()  # removes the observer from the camera it was added to
+            self._watching = None
         if isinstance(camera, vtkObject):  # its ModifiedEvent marks the filter modified
             algorithm = weakref.ref(self)  # the camera does not keep the filter alive
 
@@ -1075,7 +1084,10 @@ class TextureMapToCamera(_Name, _Occlusion, _WholeMesh):
                 if algorithm() is not None:
                     algorithm().Modified()
 
-            self._watch = camera.AddObserver(vtkCommand.ModifiedEvent, moved)
+            tag = camera.AddObserver(vtkCommand.ModifiedEvent, moved)
+            stop = weakref.finalize(self, camera.RemoveObserver, tag)  # also when the filter goes
+            stop.atexit = False
+            self._watching = (camera, stop)
 
     def GetCamera(self):
         return self._values["camera"]

@@ -127,8 +127,8 @@ def _limit_from_environment():
         mib = float(text)
     except ValueError:
         mib = -1.0
-    if not mib >= 0:
-        warnings.warn(f"{_ENVIRONMENT}={text!r} is not a size in MiB (0 or more); "
+    if not 0 <= mib < 2**40:  # NaN and inf too
+        warnings.warn(f"{_ENVIRONMENT}={text!r} is not a size in MiB (0 up to 2**40); "
                       f"the memory cache holds {_DEFAULT_LIMIT // 2**20} MiB", stacklevel=2)
         return _DEFAULT_LIMIT
     return int(mib * 2**20)

@@ -47,7 +47,8 @@ def _scan(text, path):
                          "v[/vt][/vn] indices")
     libraries, uses = [], []
     for kind, faces, start, end in statements.reshape(-1, 4).tolist():
-        words = text[start:end].decode(errors="replace")
+        words = text[start:end].replace(b"\\\r\n", b" ").replace(b"\\\n", b" ")  # continued
+        words = words.decode(errors="replace")
         if kind == 2:  # mtllib
             libraries += words.split()
         elif words:  # usemtl ("usemtl" alone names nothing)
@@ -223,7 +224,7 @@ def _write_rows(file, parts, values, precision=9):
     """Write the rows of ``values`` (R, K) to the binary ``file`` as lines ``parts[0]
     values[r, 0] parts[1] ... parts[K]``, floats as ``"%.{precision}g"``."""
     values = np.asarray(values)
-    dtype = (np.int64 if values.dtype.kind in "biu" else
+    dtype = (np.int64 if values.dtype.kind in "bi" else np.uint64 if values.dtype.kind == "u" else
              values.dtype if values.dtype in (np.float32, np.float64) else np.float64)
     values = np.ascontiguousarray(values, dtype)
     for start in range(0, values.shape[0], _BLOCK):

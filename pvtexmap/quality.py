@@ -193,7 +193,7 @@ def uv_distortion(points, triangles, uv, *, size=None, scale=None):
     0.5
     """
     if scale is not None:
-        scale = as_distance(scale, "scale", zero=True)
+        scale = as_distance(scale, "scale")
     corner_points, corner_uv = _corners(points, triangles, uv)
     return _per_triangle(corner_points, corner_uv, as_size(size), scale)
 

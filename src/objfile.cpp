@@ -6,8 +6,9 @@
 #include <nanobind/stl/vector.h>
 
 #include <charconv>
-#include <cstdio>
-#include <cstdlib>
+#include <iomanip>
+#include <locale>
+#include <sstream>
 #include <system_error>
 
 namespace pvtexmap {
@@ -29,18 +30,19 @@ struct Line {
     const char *text;
     size_t at, end;
 
-    // Whitespace, and a backslash (between numbers it can only continue a line; the
-    // names rest() gives keep theirs but at their ends).
-    static bool blank(char c) {
-        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f' ||
-               c == '\\';
+    // Whitespace at text[i], or a backslash that continues the line (before its newline).
+    bool blank(size_t i) const {
+        const char c = text[i];
+        if (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f') return true;
+        return c == '\\' && ((i + 1 < end && text[i + 1] == '\n') ||
+                             (i + 2 < end && text[i + 1] == '\r' && text[i + 2] == '\n'));
     }
     // The next word [start, stop), or false at the end (or a comment).
     bool word(size_t &start, size_t &stop) {
-        while (at < end && blank(text[at])) ++at;
+        while (at < end && blank(at)) ++at;
         if (at >= end || text[at] == '#') return false;
         start = at;
-        while (at < end && !blank(text[at]) && text[at] != '#') ++at;
+        while (at < end && !blank(at) && text[at] != '#') ++at;
         stop = at;
         return true;
     }
@@ -48,8 +50,8 @@ struct Line {
     std::pair<size_t, size_t> rest() {
         size_t s = at, e = at;
         while (e < end && text[e] != '#') ++e;
-        while (s < e && blank(text[s])) ++s;
-        while (e > s && blank(text[e - 1])) --e;
+        while (s < e && blank(s)) ++s;
+        while (e > s && blank(e - 1)) --e;
         return {s, e};
     }
 };
@@ -59,25 +61,56 @@ bool same(const char *text, size_t start, size_t stop, const char *key) {
     return stop - start == length && std::memcmp(text + start, key, length) == 0;
 }
 
+// Past one leading '+' (from_chars takes only '-'); nullptr where nothing is left or
+// another sign follows it.
+const char *unsigned_start(const char *first, const char *last) {
+    const bool plus = first < last && *first == '+';
+    first += plus;
+    if (first >= last || (plus && (*first == '-' || *first == '+'))) return nullptr;
+    return first;
+}
+
+// What a decimal too large or too small for a double stands for, as Python's float()
+// reads it: +-inf, or +-0.0. Its decimal exponent decides: that of its first nonzero
+// digit plus the one written after 'e'.
+double out_of_range(const char *first, const char *last) {
+    const bool negative = *first == '-';
+    const char *mark = std::find_if(first, last, [](char c) { return c == 'e' || c == 'E'; });
+    int64_t written = 0;  // clamped to +-2**31: far beyond any double either way
+    if (mark < last) {
+        const char *e = mark + 1 + (mark + 1 < last && mark[1] == '+');
+        if (std::from_chars(e, last, written).ec == std::errc::result_out_of_range)
+            written = *e == '-' ? INT32_MIN : INT32_MAX;
+        written = std::clamp<int64_t>(written, INT32_MIN, INT32_MAX);
+    }
+    const char *point = std::find(first, mark, '.');
+    const char *digit = std::find_if(first, mark, [](char c) { return c >= '1' && c <= '9'; });
+    const int64_t order = digit < point ? point - digit - 1 : -(digit - point);
+    const double value = order + written > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+    return negative ? -value : value;
+}
+
 // text[start, stop) as a number (a leading '+' allowed), or false.
 bool parse(const char *text, size_t start, size_t stop, double &value) {
-    if (start < stop && text[start] == '+') ++start;
-    if (start >= stop) return false;
+    const char *first = unsigned_start(text + start, text + stop), *last = text + stop;
+    if (first == nullptr) return false;
 #if defined(__cpp_lib_to_chars) && __cpp_lib_to_chars >= 201611L
-    auto [end, ec] = std::from_chars(text + start, text + stop, value);
-    return ec == std::errc() && end == text + stop;
+    auto [end, ec] = std::from_chars(first, last, value);
+    if (ec == std::errc::result_out_of_range && end == last) value = out_of_range(first, last);
+    return (ec == std::errc() || ec == std::errc::result_out_of_range) && end == last;
 #else
-    std::string word(text + start, stop - start);  // strtod: Python keeps LC_NUMERIC "C"
-    char *end = nullptr;
-    value = std::strtod(word.c_str(), &end);
-    return end == word.c_str() + word.size();
+    std::istringstream in(std::string(first, last));  // the "C" locale, whatever the process's
+    in.imbue(std::locale::classic());
+    in >> value;
+    return !in.fail() && in.peek() == std::char_traits<char>::eof();
 #endif
 }
 
 bool parse(const char *text, size_t start, size_t stop, int64_t &value) {
-    if (start < stop && text[start] == '+') ++start;
-    auto [end, ec] = std::from_chars(text + start, text + stop, value);
-    return start < stop && ec == std::errc() && end == text + stop;
+    const char *first = unsigned_start(text + start, text + stop), *last = text + stop;
+    if (first == nullptr) return false;
+    auto [end, ec] = std::from_chars(first, last, value);
+    return ec == std::errc() && end == last;
 }
 
 // The first ``columns`` numbers of the line into ``out`` (missing ones 0, more ignored).
@@ -158,7 +191,7 @@ Scan scan_obj(const char *text, size_t n) {
 
 
 // ``value`` as printf's "%.{precision}g" writes it (and "nan" for any NaN, as Python
-// does); at most 32 characters.
+// does), precision 1 to 17; at most 32 characters.
 char *write_number(char *at, double value, int precision) {
     if (std::isnan(value)) {
         std::memcpy(at, "nan", 3);
@@ -167,11 +200,19 @@ char *write_number(char *at, double value, int precision) {
 #if defined(__cpp_lib_to_chars) && __cpp_lib_to_chars >= 201611L
     return std::to_chars(at, at + 32, value, std::chars_format::general, precision).ptr;
 #else
-    return at + std::snprintf(at, 32, "%.*g", precision, value);  // LC_NUMERIC is "C"
+    std::ostringstream out;  // the "C" locale, whatever the process's
+    out.imbue(std::locale::classic());
+    out << std::setprecision(precision) << value;
+    const std::string text = out.str();
+    std::memcpy(at, text.data(), text.size());
+    return at + text.size();
 #endif
 }
 
-char *write_number(char *at, int64_t value, int) { return std::to_chars(at, at + 32, value).ptr; }
+template <class T, std::enable_if_t<std::is_integral_v<T>, int> = 0>
+char *write_number(char *at, T value, int) {
+    return std::to_chars(at, at + 32, value).ptr;
+}
 
 // Serves objfile.write: the rows of ``values`` (R, K) as text, row r being
 // parts[0] values[r, 0] parts[1] ... values[r, K - 1] parts[K]; floats as "%.{precision}g".
@@ -180,6 +221,7 @@ nb::bytes format_rows(const In &values_, const std::vector<std::string> &parts, 
     auto values = in<T>(values_, "values", 2);
     if ((int64_t)parts.size() != values.cols + 1)
         throw nb::type_error("format_rows: one part more than values per row");
+    if (precision < 1 || precision > 17) throw nb::value_error("format_rows: precision is 1 to 17");
     size_t fixed = 0;
     for (const std::string &part : parts) fixed += part.size();
     const int64_t rows = values.rows, cols = values.cols;
@@ -228,6 +270,7 @@ void bind_objfile(nb::module_ &m) {
     }, "text"_a, "Serves objfile.read: (v, vt, vn, corners, counts, statements, error), flat.");
     m.def("format_rows", [](const In &values, const std::vector<std::string> &parts, int precision) {
         if (is_dtype<int64_t>(values)) return format_rows<int64_t>(values, parts, precision);
+        if (is_dtype<uint64_t>(values)) return format_rows<uint64_t>(values, parts, precision);
         return with_float(values, "values", [&](auto f) {
             return format_rows<decltype(f)>(values, parts, precision);
         });

@@ -428,18 +428,33 @@ def test_texture_map_to_camera_maps_again_when_its_vtk_camera_moves():
     want = sphere.texmap.project(camera, image_size=(320, 240)).active_texture_coordinates
     np.testing.assert_array_equal(moved, want)
     assert np.abs(moved - before).max() > 0.01
-    # a camera it no longer holds is not watched, and no camera keeps the filter alive
+    # a camera it no longer holds is not watched, and its other observers are left alone
+    mine = []
+    camera.AddObserver("ModifiedEvent", lambda *_: mine.append(1))
     alg.SetCamera(other)
     mtime = alg.GetMTime()
     camera.SetPosition(1, 0, 4)
-    assert alg.GetMTime() == mtime
+    assert alg.GetMTime() == mtime and mine == [1]
     other.SetPosition(0, 0, 5)
     assert alg.GetMTime() > mtime
+    # a camera equal to the one held (pyvista compares cameras by their settings) is
+    # another camera: the filter takes it and watches it
+    twin = pv.Camera()
+    twin.DeepCopy(other)
+    alg.SetCamera(twin)
+    assert alg.GetCamera() is twin
+    mtime = alg.GetMTime()
+    twin.SetPosition(0, 0, 7)
+    assert alg.GetMTime() > mtime
+    # no camera keeps the filter alive, and a filter that is gone stops watching
     held = weakref.ref(alg)
     del alg
     gc.collect()
     assert held() is None
-    other.SetPosition(0, 0, 6)  # the watch of a filter that is gone does nothing
+    assert not twin.HasObserver("ModifiedEvent")
+    fresh = _camera_filter(sphere)[0]
+    fresh.SetCamera(pv.Plotter(off_screen=True).camera)  # a renderer's active camera
+    assert isinstance(fresh.GetCamera(), pv.Camera)
 
 
 def test_cli_project_and_bake_views(tmp_path, capsys):

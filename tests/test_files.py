@@ -589,7 +589,7 @@ def test_obj_reader_takes_the_statements_other_writers_write(tmp_path):
             "v +0 1 -0.0\r\n"
             "vt 0 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
             "vn 0 0 1\n"
-            "g group\ns 1\nusemtl\n"
+            "g group\ns 1\nusemtl\nusemtl long\\\r\nname\n"
             "f 1/1/1 2/2/1 \\\n 3/3/1 # the first quad, continued\n"
             "f 1 3 4\n"
             "f 1//1 2//1\n"
@@ -604,7 +604,24 @@ def test_obj_reader_takes_the_statements_other_writers_write(tmp_path):
     assert mesh.active_texture_coordinates.tolist() == [[0, 0], [1, 0], [1, 1], [0, 0], [0, 0],
                                                         [0, 0]]
     assert "Normals" not in mesh.point_data  # not every corner has one
-    assert [m.name for m in materials] == ["default"]
+    assert [m.name for m in materials] == ["long name"]
+
+
+def test_obj_numbers_read_as_pythons_float_reads_them():
+    from pvtexmap import _kernels
+
+    text = " ".join(["1e400", "-1e-400", "+2", "-0", "1000e306", "0.00e-999", "nan", "-inf", "5"])
+    v = _kernels.scan_obj(f"v {text}\n".encode())[0]  # the first 3 numbers of each v line
+    expected = [float(word) for word in text.split()[:3]]
+    assert v.tolist() == expected and np.signbit(v[1])
+    for line in text.split():
+        assert _kernels.scan_obj(f"v {line} 0 0\n".encode())[0][0] == pytest.approx(
+            float(line), nan_ok=True), line
+    for bad in ("+-1", "1\\0", "--1", "1e", "0x10"):  # never a number for float() either
+        kind, _, _ = _kernels.scan_obj(f"v {bad} 0 0\n".encode())[6]
+        assert kind == 1, bad
+        with pytest.raises(ValueError):
+            float(bad)
 
 
 def test_obj_writer_writes_numbers_as_python_formats_them():
@@ -620,7 +637,7 @@ def test_obj_writer_writes_numbers_as_python_formats_them():
         got = _kernels.format_rows(rows, ["v ", " ", " ", "\n"], precision)
         assert got.decode() == want
     ids = rng.integers(-2**40, 2**40, (30, 2))
-    assert _kernels.format_rows(ids, ["f ", "//", "\n"], 0).decode() == (
+    assert _kernels.format_rows(ids, ["f ", "//", "\n"], 1).decode() == (
         "f %d//%d\n" * 30) % tuple(ids.ravel().tolist())
 
 

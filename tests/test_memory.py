@@ -110,7 +110,8 @@ def test_a_bad_environment_value_warns_and_keeps_the_default(run_python):
     assert "PVTEXMAP_MEMORY_CACHE='lots' is not a size in MiB" in run_python(
         code, PVTEXMAP_MEMORY_CACHE="lots")
     code = "import pvtexmap; print(pvtexmap.memory_cache().limit)"
-    assert run_python(code, PVTEXMAP_MEMORY_CACHE="-3") == str(512 * MIB)
+    for value in ("-3", "inf", "nan", "1e13"):
+        assert run_python(code, PVTEXMAP_MEMORY_CACHE=value) == str(512 * MIB), value
 
 
 @settings(max_examples=30, deadline=None)

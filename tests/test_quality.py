@@ -256,8 +256,9 @@ def test_bad_input_says_what_to_do():
         mesh.texmap.distortion(size=(512, 0))
     with pytest.raises(TypeError, match=r"texture size \(width, height\)"):
         mesh.texmap.distortion(size=512)
-    with pytest.raises(ValueError, match="scale must be a finite number >= 0"):
-        mesh.texmap.distortion(scale=-1.0)
+    for scale in (-1.0, 0.0, np.inf):
+        with pytest.raises(ValueError, match="scale must be a finite number > 0"):
+            mesh.texmap.distortion(scale=scale)
     with pytest.raises(TypeError, match="scale must be a number"):
         mesh.texmap.distortion(scale="1")
     with pytest.raises(ValueError, match=r"per-corner uv must have shape \(2, 3, 2\)"):
