@@ -6,8 +6,8 @@ array, ``vtkOriginalPointIds``) and often its connectivity: about 220 MB for a
 the process frees goes back to the system, and the next call faults every
 page of its new arrays in again; on a virtual machine that hands freed memory
 back to its host this costs more than the work (the 2-million-point mirrored
-``tangents()`` of ``benchmarks/bench_tangents.py`` took 97-144 ms so, and
-81-101 ms with the cache below).
+``tangents()`` of ``benchmarks/bench_tangents.py`` took 93-144 ms so, and
+80-101 ms with the cache below).
 
 So the large arrays (4 MiB or more) that make up a new mesh live on blocks
 from a cache: every point array a split extends (``seams.extend_rows``), the
