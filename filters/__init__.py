@@ -769,7 +769,7 @@ class TextureQuality(_Tcoords, PolyDataFilter):
     _operation = staticmethod(ops.distortion)
     _options = {"size": None, "tcoords": None}
 
-    def _reduce(self, mesh, ranks):
+    def _whole_mesh_options(self, mesh, ranks):
         def part():  # each cell counted by the piece that owns it
             return ops._uv_area_totals(drop_ghost_cells(mesh), tcoords=self._values["tcoords"])
 
