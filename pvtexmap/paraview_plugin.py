@@ -215,6 +215,19 @@ def _seam(cls):
     return _number(cls, "Seam", "seam")
 
 
+def _direction(cls, label):
+    """A three-number property for the direction ``label`` (``Up``, ``Axis``): the
+    filter's own ``Set`` method, shown to ParaView."""
+    base = getattr(cls, f"Set{label}")
+
+    def setter(self, x, y, z):
+        base(self, x, y, z)
+
+    setter.__name__ = setter.__qualname__ = f"Set{label}"  # ParaView's property command
+    return smproperty.doublevector(name=label,
+                                   default_values=cls._options[label.lower()])(setter)
+
+
 def _split_seams(cls):
     return _flag(cls, "SplitSeams", "split_seams")
 
@@ -342,11 +355,7 @@ class TextureMapToSphere(_Automatic, filters.TextureMapToSphere):
 
     SetAutomaticCenter, SetCenter = _automatic_center()
 
-    @smproperty.doublevector(name="Up",
-                             default_values=filters.TextureMapToSphere._options["up"])
-    def SetUp(self, x, y, z):
-        super().SetUp(x, y, z)
-
+    SetUp = _direction(filters.TextureMapToSphere, "Up")
     SetSeam = _seam(filters.TextureMapToSphere)
     SetSplitSeams = _split_seams(filters.TextureMapToSphere)
     SetName = _name(filters.TextureMapToSphere)
@@ -358,11 +367,7 @@ class TextureMapToCylinder(_Automatic, filters.TextureMapToCylinder):
 
     SetAutomaticCenter, SetCenter = _automatic_center()
 
-    @smproperty.doublevector(name="Axis",
-                             default_values=filters.TextureMapToCylinder._options["axis"])
-    def SetAxis(self, x, y, z):
-        super().SetAxis(x, y, z)
-
+    SetAxis = _direction(filters.TextureMapToCylinder, "Axis")
     SetSeam = _seam(filters.TextureMapToCylinder)
     SetSplitSeams = _split_seams(filters.TextureMapToCylinder)
     SetName = _name(filters.TextureMapToCylinder)
