@@ -8,6 +8,7 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 
 from .atlas import Atlas, atlas_charts, atlas_uv
 from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
+from .fileaccess import FileFormatError
 from .memory import MemoryCache, memory_cache
 from .meshlab import Decimated, decimate_textured, flatten_uv
 from .normalmap import NotANormalMapWarning, decode_normal_map, encode_normal_map, perturb_normals
@@ -93,6 +94,7 @@ __all__ = [
     "Atlas",
     "CornerFrames",
     "Decimated",
+    "FileFormatError",
     "MemoryCache",
     "NotANormalMapWarning",
     "Split",

@@ -1,0 +1,237 @@
+"""What a model file may open, the error a bad file raises, and writes that leave no half file.
+
+Every file a user opens may come from someone else, so a model is believed
+only after it is checked:
+
+- :class:`ModelFolder` resolves the files a model names (glTF buffers and
+  images, OBJ material libraries, MTL images). A reference is opened only
+  when its resolved path (percent-decoded for URIs, symlinks followed) is a
+  regular file inside the model's folder or one of the caller's search
+  paths. Anything else (an absolute path, ``..`` out of the folder, a drive
+  letter, a UNC path, ``file://`` or any other URL scheme) is looked up by
+  its file name in those folders, as Blender's importers do for paths from
+  the artist's machine, and otherwise not opened at all.
+- :class:`FileFormatError` (a ``ValueError``) names the file, the element at
+  fault (``accessor 3``, ``node 7``, ``line 1204``) and what is wrong.
+- :func:`replacing` writes a file under a temporary name and renames it over
+  the target only once it is complete.
+
+Only the standard library is imported here.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import stat
+import tempfile
+import urllib.parse
+import warnings
+from pathlib import Path, PurePosixPath, PureWindowsPath
+
+#: The largest file a model may name (buffers, images, material libraries), in bytes.
+MAX_FILE_BYTES = 1 << 32
+
+
+class FileFormatError(ValueError):
+    """A file that cannot be read as what it claims to be.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file at fault.
+    problem : str
+        What is wrong, and where the format says what is right.
+    element : str, optional
+        The part of the file at fault: ``"accessor 3"``, ``"node 7"``,
+        ``"line 1204"``.
+
+    Examples
+    --------
+    >>> from pvtexmap import FileFormatError
+    >>> error = FileFormatError("model.gltf", "its count 5 is past the buffer view",
+    ...                         element="accessor 3")
+    >>> str(error)
+    "cannot read 'model.gltf': accessor 3: its count 5 is past the buffer view"
+    >>> isinstance(error, ValueError), error.element
+    (True, 'accessor 3')
+    """
+
+    def __init__(self, path, problem, *, element=None):
+        self.path, self.problem, self.element = str(path), problem, element
+        where = f"{element}: " if element else ""
+        super().__init__(f"cannot read {self.path!r}: {where}{problem}")
+
+
+class OutsideReferenceWarning(UserWarning):
+    """A model names a file that is not inside its folder (or a search path): not opened."""
+
+
+_SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]+:")  # two letters or more: C: is a drive
+
+
+class ModelFolder:
+    """The folders a model's references may resolve into, and the checked reads from them.
+
+    Parameters
+    ----------
+    model : str or os.PathLike
+        The model file; its folder is the first root.
+    search_paths : sequence of str or os.PathLike, optional
+        More folders whose files the model may name (a shared texture
+        library, say).
+    allow_outside : bool, default: False
+        Trust the model: open what it names wherever it is (URL schemes
+        other than plain paths are still refused; nothing is ever fetched
+        from a network).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pvtexmap.fileaccess import ModelFolder
+    >>> folder = tempfile.mkdtemp()
+    >>> with open(os.path.join(folder, "tex.png"), "wb") as f:
+    ...     _ = f.write(b"...")
+    >>> model = ModelFolder(os.path.join(folder, "model.obj"))
+    >>> model.resolve("tex.png").name
+    'tex.png'
+    >>> model.resolve(r"C:\\Users\\artist\\tex.png").name  # the artist's path, by its name
+    'tex.png'
+    >>> model.resolve("../../etc/passwd", warn=False) is None
+    True
+    """
+
+    def __init__(self, model, *, search_paths=(), allow_outside=False):
+        if isinstance(search_paths, (str, os.PathLike)):
+            search_paths = [search_paths]
+        self.model = Path(model)
+        self.roots = [self.model.parent.resolve()]
+        for folder in search_paths:
+            folder = Path(folder).resolve()
+            if not folder.is_dir():
+                raise ValueError(f"search path {str(folder)!r} is not a folder")
+            self.roots.append(folder)
+        self.allow_outside = bool(allow_outside)
+
+    def _inside(self, path):
+        return self.allow_outside or any(path.is_relative_to(root) for root in self.roots)
+
+    def resolve(self, reference, *, uri=False, what="file", warn=True):
+        """The regular file inside the roots that ``reference`` names, or None.
+
+        Parameters
+        ----------
+        reference : str
+            As the model writes it: a relative path, an absolute one from the
+            artist's machine, or (``uri=True``) a percent-encoded URI.
+        uri : bool, default: False
+            Percent-decode ``reference`` first (glTF's URIs); a ``file:``
+            URI is refused like any other scheme.
+        what : str, optional
+            What to call the reference in the warning.
+        warn : bool, default: True
+            Warn (:class:`OutsideReferenceWarning`) when nothing is opened.
+
+        Returns
+        -------
+        pathlib.Path or None
+            The resolved path (symlinks followed) of a regular file inside
+            the roots, or None when there is none.
+        """
+        text = urllib.parse.unquote(reference) if uri else reference
+        found = self._find(text) if "\0" not in text and not _SCHEME.match(text) else None
+        if found is None and warn:
+            warnings.warn(f"{str(self.model)!r}: its {what} {reference!r} is not a file inside "
+                          f"{' or '.join(repr(str(r)) for r in self.roots)}; it is not opened "
+                          "(pass search_paths= for another folder, or allow_outside=True for "
+                          "a file you trust)", OutsideReferenceWarning, stacklevel=3)
+        return found
+
+    def _find(self, text):
+        windows = PureWindowsPath(text)
+        named_elsewhere = bool(windows.drive) or text.startswith(("/", "\\"))
+        relative = PurePosixPath(text.replace("\\", "/"))
+        if not named_elsewhere:
+            for root in self.roots:
+                found = self._regular(root / relative)
+                if found is not None:
+                    return found
+        elif self.allow_outside and not windows.drive:
+            found = self._regular(Path(text))
+            if found is not None:
+                return found
+        name = windows.name  # the file name, whichever separator the artist's system used
+        if name in ("", ".", ".."):
+            return None
+        for root in self.roots:
+            found = self._regular(root / name)
+            if found is not None:
+                return found
+        return None
+
+    def _regular(self, path):
+        try:
+            resolved = path.resolve(strict=True)
+            mode = resolved.stat().st_mode
+        except (OSError, RuntimeError, ValueError):  # missing, a symlink loop, a bad name
+            return None
+        if not stat.S_ISREG(mode) or not self._inside(resolved):
+            return None
+        return resolved
+
+    def read_bytes(self, path, *, limit=MAX_FILE_BYTES, element=None):
+        """The bytes of a file :meth:`resolve` gave, refused past ``limit`` bytes.
+
+        Raises
+        ------
+        FileFormatError
+            The file is larger than ``limit`` or cannot be read.
+        """
+        try:
+            with open(path, "rb") as file:
+                size = os.fstat(file.fileno()).st_size
+                if size > limit:
+                    raise FileFormatError(self.model, f"{str(path)!r} is {size} bytes, more "
+                                          f"than the {limit} this reader takes",
+                                          element=element)
+                return file.read(limit + 1)[:limit]
+        except OSError as error:
+            raise FileFormatError(self.model, f"cannot open {str(path)!r}: "
+                                  f"{error.strerror or error}", element=element) from None
+
+
+@contextlib.contextmanager
+def replacing(path):
+    """Open ``path`` for writing (binary) under a temporary name beside it; rename it over
+    ``path`` only when the block ends without an error, so a failed write leaves no half
+    file and an existing one as it was.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pvtexmap.fileaccess import replacing
+    >>> path = os.path.join(tempfile.mkdtemp(), "out.txt")
+    >>> with replacing(path) as file:
+    ...     _ = file.write(b"whole")
+    >>> open(path, "rb").read()
+    b'whole'
+    """
+    path = Path(path)
+    descriptor, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part",
+                                             dir=path.parent)
+    try:
+        with os.fdopen(descriptor, "wb") as file:
+            yield file
+        os.chmod(temporary, 0o666 & ~_umask())
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
