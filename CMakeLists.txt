@@ -25,6 +25,7 @@ nanobind_add_module(_kernels NB_STATIC NOMINSIZE
   src/atlas.cpp
   src/memory.cpp
   src/objfile.cpp
+  src/imagedata.cpp
   src/trace.c)
 
 # OpenMP where the compiler has it (the thread count follows OMP_NUM_THREADS); a

@@ -4,23 +4,43 @@
 into the ``(H, W, C)`` array, row 0 at the top, that the core functions
 (:func:`pvtexmap.sample_texture`, :func:`pvtexmap.decode_normal_map`) take;
 :func:`image_data`, :func:`encode_png` and :func:`write_image` go the other way.
-Only numpy and vtkmodules are imported here (no pyvista).
+
+Image files may come from anyone, so they are decoded by Pillow, which
+raises on corrupt data where VTK's image readers crash the process, and
+only after the size its header declares is checked against ``max_pixels``.
+The format is decided by the file's content, never its name, and only
+texture formats are read (PNG, JPEG, BMP, TIFF, PNM): nothing that names
+other files, as a MetaImage header does. Pillow reads 16-bit colour PNGs as
+8-bit, so 16-bit PNGs are decoded here (chunks checked, IDAT inflated no
+further than the header's size, rows unfiltered by ``unfilter_png`` in
+``src/imagedata.cpp``). Only numpy, vtkmodules and (when a file is decoded)
+Pillow are imported here (no pyvista).
 """
 
 from __future__ import annotations
 
+import io
 import os
+import re
 import struct
 import zlib
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkObjectBase
 from vtkmodules.vtkCommonDataModel import vtkImageData
 
+from . import _kernels
+from .fileaccess import FileFormatError, replacing
 
-def read_image(image, *, name="image"):
+#: The most pixels (width x height) an image file may declare before it is refused:
+#: far above any real texture (16384 x 16384 is 2**28), far below what exhausts memory.
+MAX_PIXELS = 2**28
+
+
+def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
     """The pixels of an image file, ``pyvista.Texture`` or ``vtkImageData`` as an array.
 
     This is the data boundary for images: it reads and converts, and the core
@@ -30,19 +50,30 @@ def read_image(image, *, name="image"):
     Parameters
     ----------
     image : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
-        A file VTK's image readers know (PNG, including 16-bit PNG, JPEG, TIFF,
-        BMP, PNM), an ``(H, W)`` or ``(H, W, C)`` array (returned as it is), a
-        ``vtkTexture`` (a ``pyvista.Texture`` is one) or a 2-D ``vtkImageData``
-        (row 0 at the bottom, as VTK stores it).
+        An image file (PNG, including 16-bit PNG, JPEG, BMP, TIFF or PNM,
+        recognized by its content), an ``(H, W)`` or ``(H, W, C)`` array
+        (returned as it is), a ``vtkTexture`` (a ``pyvista.Texture`` is one)
+        or a 2-D ``vtkImageData`` (row 0 at the bottom, as VTK stores it).
     name : str, optional
         What to call the image in error messages.
+    max_pixels : int, optional
+        A file whose header declares more pixels (width x height) is refused
+        before anything is decoded; the default is :data:`MAX_PIXELS`.
 
     Returns
     -------
     numpy.ndarray
-        ``(H, W, C)`` pixels in the file's or image's dtype (a view where
-        possible), row 0 at the top of the picture (v = 1); an array passes
-        through unchanged.
+        ``(H, W, C)`` pixels, row 0 at the top of the picture (v = 1): for a
+        file uint8 (uint16 for a 16-bit PNG, PGM or TIFF), 1 channel for
+        grey, 2 for grey + alpha, 3 for RGB (a CMYK JPEG too), 4 for RGBA (a
+        palette with transparency too); for a VTK image its dtype (a view
+        where possible); an array passes through unchanged.
+
+    Raises
+    ------
+    FileFormatError
+        The file is corrupt, truncated, larger than ``max_pixels`` or not a
+        texture image; the message names the file and what is wrong.
 
     Examples
     --------
@@ -53,8 +84,20 @@ def read_image(image, *, name="image"):
     True
     """
     if isinstance(image, (str, os.PathLike)):
-        pixels = _image_data_pixels(_read_image_file(Path(image), name), name)
-    elif isinstance(image, vtkObjectBase):
+        max_pixels = _as_max_pixels(max_pixels)
+        path = Path(image)
+        if not path.is_file():
+            raise ValueError(f"{name} file {str(path)!r} does not exist")
+        try:
+            data = path.read_bytes()
+        except OSError as error:
+            raise FileFormatError(path, f"cannot open it: {error.strerror or error}",
+                                  element=name) from None
+        try:
+            return _decode(data, max_pixels)
+        except _Refused as refused:
+            raise FileFormatError(path, str(refused), element=name) from None
+    if isinstance(image, vtkObjectBase):
         data = image.GetInput() if image.IsA("vtkTexture") else image
         if data is None:
             raise ValueError(f"{name}: the vtkTexture has no input image; give it one first")
@@ -62,69 +105,38 @@ def read_image(image, *, name="image"):
             raise TypeError(
                 f"{name} must be a vtkImageData or vtkTexture, got {type(data).__name__}"
             )
-        pixels = _image_data_pixels(data, name)
-    elif isinstance(image, (np.ndarray, list, tuple)):
+        return _image_data_pixels(data, name)
+    if isinstance(image, (np.ndarray, list, tuple)):
         return image
-    else:
-        raise TypeError(
-            f"{name} must be an image file path, a numpy array (H, W[, C]), a "
-            f"pyvista.Texture or a vtkImageData, got {type(image).__name__}"
-        )
-    return pixels
+    raise TypeError(
+        f"{name} must be an image file path, a numpy array (H, W[, C]), a "
+        f"pyvista.Texture or a vtkImageData, got {type(image).__name__}"
+    )
 
 
-def _run_reader(reader, what):
-    """The vtkImageData ``reader`` makes, or a ValueError naming ``what`` with VTK's error."""
-    from vtkmodules.util.misc import calldata_type
-    from vtkmodules.util.vtkConstants import VTK_STRING
-
-    errors = []
-
-    @calldata_type(VTK_STRING)
-    def on_error(_obj, _event, message):
-        errors.append(str(message).strip().splitlines()[-1])
-
-    reader.AddObserver("ErrorEvent", on_error)
-    reader.Update()
-    data = reader.GetOutput()
-    if errors or data.GetNumberOfPoints() == 0:
-        raise ValueError(f"cannot read {what}: {errors[-1] if errors else 'no pixels'}")
-    return data
-
-
-def _read_image_file(path, name):
-    """The vtkImageData VTK's reader for ``path`` makes."""
-    from vtkmodules.vtkIOImage import vtkImageReader2Factory
-
-    if not path.is_file():
-        raise ValueError(f"{name} file {str(path)!r} does not exist")
-    problem = _png_problem(path.read_bytes())
-    if problem:
-        raise ValueError(f"cannot read {name} file {str(path)!r}: {problem}")
-    reader = vtkImageReader2Factory.CreateImageReader2(str(path))
-    if reader is None:
-        raise ValueError(
-            f"cannot read {name} file {str(path)!r}: it is not an image format VTK "
-            "reads (PNG, JPEG, TIFF, BMP, PNM)"
-        )
-    reader.SetFileName(str(path))
-    return _run_reader(reader, f"{name} file {str(path)!r}")
-
-
-def decode_image(data, *, name="image"):
-    """The pixels of a PNG or JPEG file's bytes (an image embedded in a glTF file, say).
+def decode_image(data, *, name="image", max_pixels=MAX_PIXELS):
+    """The pixels of an image file's bytes (an image embedded in a glTF file, say).
 
     Parameters
     ----------
     data : bytes
-        The whole file.
+        The whole file: PNG, JPEG, BMP, TIFF or PNM, recognized by its content.
     name : str, optional
         What to call the image in error messages.
+    max_pixels : int, optional
+        Refuse an image whose header declares more pixels, before decoding it.
 
     Returns
     -------
     (H, W, C) numpy.ndarray
-        uint8, or uint16 for a 16-bit PNG; row 0 at the top.
+        As :func:`read_image` gives for a file: uint8, or uint16 for a 16-bit
+        PNG; row 0 at the top.
+
+    Raises
+    ------
+    ValueError
+        ``"cannot read <name>: ..."``: the data is corrupt, truncated, larger
+        than ``max_pixels`` or not a texture image.
 
     Examples
     --------
@@ -134,28 +146,228 @@ def decode_image(data, *, name="image"):
     >>> bool((decode_image(encode_png(pixels)) == pixels).all())
     True
     """
-    from vtkmodules.vtkIOImage import vtkJPEGReader, vtkPNGReader
+    max_pixels = _as_max_pixels(max_pixels)
+    try:
+        return _decode(bytes(data), max_pixels)
+    except _Refused as refused:
+        raise ValueError(f"cannot read {name}: {refused}") from None
 
-    data = bytes(data)
-    if data[:8] == _PNG_SIGNATURE:
-        problem = _png_problem(data)
-        if problem:
-            raise ValueError(f"cannot read {name}: {problem}")
-        reader = vtkPNGReader()
-    elif data[:3] == b"\xff\xd8\xff":
-        reader = vtkJPEGReader()
-    else:
-        raise ValueError(f"cannot read {name}: it is neither a PNG nor a JPEG image")
-    if hasattr(reader, "SetStream"):  # VTK >= 9.3
-        from vtkmodules.vtkIOCore import vtkMemoryResourceStream
 
-        stream = vtkMemoryResourceStream()
-        stream.SetBuffer(data, len(data), True)
-        reader.SetStream(stream)
-    else:  # ParaView 5.11's VTK 9.2
-        reader.SetMemoryBuffer(data)
-        reader.SetMemoryBufferLength(len(data))
-    return _image_data_pixels(_run_reader(reader, name), name)
+class _Refused(ValueError):
+    """What is wrong with an image file's bytes (the callers name the file)."""
+
+
+def _as_max_pixels(value):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"max_pixels must be an int, got {type(value).__name__}")
+    if value < 1:
+        raise ValueError(f"max_pixels must be at least 1, got {value}")
+    return int(value)
+
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+_MAGIC = ((_PNG_SIGNATURE, "PNG"), (b"\xff\xd8\xff", "JPEG"), (b"BM", "BMP"),
+          (b"II*\0", "TIFF"), (b"MM\0*", "TIFF"))
+_PNM = re.compile(rb"P[1-6]\s")  # PBM, PGM, PPM: plain or raw
+
+
+def _kind(data):
+    """The texture format of a file's bytes, from its first bytes (its magic number)."""
+    for magic, kind in _MAGIC:
+        if data.startswith(magic):
+            return kind
+    if _PNM.match(data):
+        return "PNM"
+    raise _Refused("it is not an image format pvtexmap reads as a texture: PNG, JPEG, BMP, "
+                   "TIFF and PNM files are recognized by their content (not their name); "
+                   "formats that name other files, as a MetaImage header does, are never read")
+
+
+def _decode(data, max_pixels):
+    kind = _kind(data)
+    if kind == "PNG":
+        header, idat = _png_structure(data, max_pixels)
+        if header.depth == 16 and header.color_type in _PNG_CHANNELS:
+            return _png16_pixels(header, idat)
+    return _pillow_pixels(data, kind, max_pixels)
+
+
+def _check_size(width, height, max_pixels):
+    """Refuse a header's size that is empty or over ``max_pixels`` (Python ints: no overflow)."""
+    if width < 1 or height < 1:
+        raise _Refused(f"its header declares {width} x {height} pixels; an image has at least "
+                       "one")
+    if width * height > max_pixels:
+        raise _Refused(f"its header declares {width} x {height} = {width * height:,} pixels, "
+                       f"more than max_pixels={max_pixels:,}; pass a larger max_pixels= for an "
+                       "image you trust")
+
+
+def _pillow_pixels(data, kind, max_pixels):
+    """Pillow's decode of ``data`` (a ``kind`` file), its size checked from the header first.
+
+    The format's own plugin class parses the header only, and is used instead of
+    ``Image.open`` so that no other format is tried and Pillow's global pixel limit
+    stays as the user set it: ``max_pixels`` is checked here. A truncated file is an
+    error (``ImageFile.LOAD_TRUNCATED_IMAGES`` is left False).
+    """
+    from PIL import BmpImagePlugin, JpegImagePlugin, PngImagePlugin, PpmImagePlugin, TiffImagePlugin
+
+    opener = {"PNG": PngImagePlugin.PngImageFile, "JPEG": JpegImagePlugin.JpegImageFile,
+              "BMP": BmpImagePlugin.BmpImageFile, "TIFF": TiffImagePlugin.TiffImageFile,
+              "PNM": PpmImagePlugin.PpmImageFile}[kind]
+    try:
+        with opener(io.BytesIO(data)) as image:
+            _check_size(*image.size, max_pixels)
+            image.load()
+            return _pillow_array(image)
+    except _Refused:
+        raise
+    except Exception as error:  # noqa: BLE001 - whatever a corrupt file makes the decoder raise
+        # (OSError, SyntaxError, struct.error, DecompressionBombError, ...) is its problem
+        raise _Refused(f"it is not a valid {kind} file ({type(error).__name__}: "
+                       f"{error})") from None
+
+
+_PILLOW_KEPT = {"L", "LA", "RGB", "RGBA", "I;16", "I;16L", "I;16B", "F"}
+
+
+def _pillow_array(image):
+    """A loaded Pillow image as (H, W, C): 1-bit as uint8 0/255, a palette as RGB (RGBA
+    with transparency), CMYK and YCbCr as RGB; grey, grey + alpha, RGB(A), 16-bit grey
+    and float kept."""
+    mode = image.mode
+    if mode == "1":
+        image = image.convert("L")
+    elif mode in ("P", "PA"):
+        image = image.convert("RGBA" if mode == "PA" or "transparency" in image.info else "RGB")
+    elif mode == "I":
+        raise _Refused("its pixels are 32-bit integers, which no texture has; save it with 8 or "
+                       "16 bits per channel")
+    elif mode not in _PILLOW_KEPT:
+        image = image.convert("RGBA" if "A" in mode.upper() else "RGB")
+    pixels = np.asarray(image)
+    if pixels.dtype.byteorder not in "=|":
+        pixels = pixels.astype(pixels.dtype.newbyteorder("="))
+    return pixels.reshape(pixels.shape[0], pixels.shape[1], -1)
+
+
+class _PngHeader(NamedTuple):
+    width: int
+    height: int
+    depth: int
+    color_type: int
+    channels: int  # of the pixels as stored (a palette index is one)
+    interlace: int
+
+
+_IHDR = struct.Struct(">IIBBBBB")
+# colour type: allowed bit depths (PNG specification, table 11.1)
+_PNG_DEPTHS = {0: (1, 2, 4, 8, 16), 2: (8, 16), 3: (1, 2, 4, 8), 4: (8, 16), 6: (8, 16)}
+_PNG_CHANNELS = {0: 1, 2: 3, 4: 2, 6: 4}  # the colour types that have 16-bit pixels
+_PNG_CRITICAL = {b"IHDR", b"PLTE", b"IDAT", b"IEND"}
+# Deflate's largest ratio: a 258-byte match coded in 2 bits. IDAT data shorter than
+# its image's pixel bytes over this cannot hold them, so nothing is allocated for them.
+_DEFLATE_RATIO = 1032
+
+
+def _png_structure(data, max_pixels):
+    """The IHDR fields and IDAT chunks of a PNG file, its structure checked.
+
+    Every chunk's length and checksum, IHDR first (13 bytes, valid fields),
+    the size against ``max_pixels``, consecutive IDAT chunks holding enough
+    data for the declared size, no unknown critical chunk, IEND at the end.
+    """
+    data = memoryview(data)
+    chunks, pos = [], len(_PNG_SIGNATURE)
+    while True:
+        if pos + 12 > len(data):
+            raise _Refused("the PNG file is truncated (it ends before its IEND chunk)")
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        name = kind.decode("latin-1")
+        if length > 2**31 - 1:
+            raise _Refused(f"its {name!r} chunk at byte {pos} declares {length} bytes, more "
+                           "than PNG's 2**31 - 1")
+        if not kind.isalpha():
+            raise _Refused(f"the chunk at byte {pos} has the type {kind!r}; PNG chunk types are "
+                           "four letters")
+        end = pos + 12 + length
+        if end > len(data):
+            raise _Refused(f"the PNG file is truncated (its {name} chunk ends past the end of "
+                           "the file)")
+        if zlib.crc32(data[pos + 4:end - 4]) != struct.unpack(">I", data[end - 4:end])[0]:
+            raise _Refused(f"its {name} chunk is corrupt (checksum mismatch)")
+        if (not chunks) != (kind == b"IHDR"):
+            raise _Refused("it has no PNG header (IHDR chunk) first" if not chunks
+                           else "it has a second IHDR chunk")
+        if kind[0:1].isupper() and kind not in _PNG_CRITICAL:
+            raise _Refused(f"it has a critical chunk {name} that PNG does not define")
+        chunks.append((kind, data[pos + 8:end - 4]))
+        if kind == b"IEND":
+            break
+        pos = end
+    header = _png_header(chunks[0][1], max_pixels)
+    idat_at = [i for i, (kind, _) in enumerate(chunks) if kind == b"IDAT"]
+    if not idat_at:
+        raise _Refused("it has no IDAT chunk (no pixel data)")
+    if idat_at[-1] - idat_at[0] + 1 != len(idat_at):
+        raise _Refused("its IDAT chunks are not consecutive (PNG specification, section 5.6)")
+    idat = [chunks[i][1] for i in idat_at]
+    compressed = sum(len(chunk) for chunk in idat)
+    pixel_bytes = header.height * ((header.width * header.channels * header.depth + 7) // 8)
+    if compressed * _DEFLATE_RATIO < pixel_bytes:
+        raise _Refused(f"its IDAT data ({compressed} bytes) is too short for "
+                       f"{header.width} x {header.height} pixels")
+    return header, idat
+
+
+def _png_header(ihdr, max_pixels):
+    if len(ihdr) != _IHDR.size:
+        raise _Refused(f"its IHDR chunk holds {len(ihdr)} bytes; PNG's holds 13")
+    width, height, depth, color_type, compression, filtering, interlace = _IHDR.unpack(ihdr)
+    if width > 2**31 - 1 or height > 2**31 - 1:
+        raise _Refused(f"its IHDR declares {width} x {height} pixels; PNG allows up to "
+                       "2**31 - 1 each way")
+    _check_size(width, height, max_pixels)
+    if color_type not in _PNG_DEPTHS:
+        raise _Refused(f"its IHDR declares colour type {color_type}; PNG's are 0, 2, 3, 4 and 6")
+    if depth not in _PNG_DEPTHS[color_type]:
+        raise _Refused(f"its IHDR declares bit depth {depth} for colour type {color_type}; "
+                       f"PNG allows {_PNG_DEPTHS[color_type]}")
+    if compression != 0 or filtering != 0 or interlace not in (0, 1):
+        raise _Refused(f"its IHDR declares compression {compression}, filter method "
+                       f"{filtering} and interlace {interlace}; PNG defines 0, 0 and 0 or 1")
+    return _PngHeader(width, height, depth, color_type, _PNG_CHANNELS.get(color_type, 1),
+                     interlace)
+
+
+def _png16_pixels(header, idat):
+    """The pixels of a checked 16-bit PNG (not a palette): IDAT inflated into no more than
+    the header's rows, unfiltered, big-endian samples to uint16."""
+    if header.interlace:
+        raise _Refused("it is an Adam7-interlaced 16-bit PNG, which pvtexmap does not decode; "
+                       "save it without interlacing")
+    row_bytes = header.width * header.channels * 2
+    expected = header.height * (1 + row_bytes)
+    inflater, parts, got = zlib.decompressobj(), [], 0
+    try:
+        for chunk in idat:
+            if got == expected:
+                break  # data past the last row is ignored, as libpng does
+            parts.append(inflater.decompress(chunk, expected - got))
+            got += len(parts[-1])
+    except zlib.error as error:
+        raise _Refused(f"its IDAT data is corrupt (zlib: {error})") from None
+    if got < expected:
+        raise _Refused(f"its IDAT data holds {got // (1 + row_bytes)} of the {header.height} rows "
+                       "its IHDR declares")
+    filtered = np.frombuffer(b"".join(parts), np.uint8).reshape(header.height, 1 + row_bytes)
+    del parts
+    rows = np.empty((header.height, row_bytes), np.uint8)
+    bad = _kernels.unfilter_png(filtered, header.channels * 2, rows)
+    if bad >= 0:
+        raise _Refused(f"its row {bad} has filter type {filtered[bad, 0]}; PNG's are 0 to 4")
+    return rows.view(">u2").reshape(header.height, header.width, header.channels).astype(np.uint16)
 
 
 PNG_COMPRESSION = 3  # zlib level: half the time of the usual 6, as small with the Up filter
@@ -209,6 +421,9 @@ def encode_png(pixels, *, name="image"):
 def write_image(image, path, *, name="image"):
     """Write an image (anything :func:`read_image` reads) as a PNG file, 8- or 16-bit.
 
+    The file is written under a temporary name and renamed over ``path`` once it is
+    complete, so a failed write leaves no half file (and an old file as it was).
+
     Examples
     --------
     >>> import numpy as np, tempfile, os
@@ -221,37 +436,10 @@ def write_image(image, path, *, name="image"):
     """
     data = encode_png(read_image(image, name=name), name=name)
     try:
-        Path(path).write_bytes(data)
+        with replacing(path) as file:
+            file.write(data)
     except OSError as error:
         raise ValueError(f"cannot write {str(path)!r}: {error.strerror or error}") from None
-
-
-_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def _png_problem(data):
-    """What is broken in the PNG file ``data`` (bytes), or None (also for other formats).
-
-    VTK's PNG reader crashes the process on a broken file, so the chunk
-    structure and checksums are checked before it sees one.
-    """
-    data = memoryview(data)
-    if data[:8] != _PNG_SIGNATURE:
-        return None
-    pos = 8
-    while pos + 12 <= len(data):
-        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        end = pos + 12 + length
-        if end > len(data):
-            break
-        if zlib.crc32(data[pos + 4:end - 4]) != struct.unpack(">I", data[end - 4:end])[0]:
-            return f"its {kind.decode('latin-1')} chunk is corrupt (checksum mismatch)"
-        if pos == 8 and kind != b"IHDR":
-            return "it has no PNG header (IHDR chunk)"
-        if kind == b"IEND":
-            return None
-        pos = end
-    return "the PNG file is truncated"
 
 
 def _image_data_pixels(data, name):

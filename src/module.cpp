@@ -14,6 +14,7 @@ void bind_quality(nb::module_ &m);
 void bind_atlas(nb::module_ &m);
 void bind_memory(nb::module_ &m);
 void bind_objfile(nb::module_ &m);
+void bind_imagedata(nb::module_ &m);
 }  // namespace pvtexmap
 
 NB_MODULE(_kernels, m) {
@@ -37,4 +38,5 @@ NB_MODULE(_kernels, m) {
     pvtexmap::bind_atlas(m);
     pvtexmap::bind_memory(m);
     pvtexmap::bind_objfile(m);
+    pvtexmap::bind_imagedata(m);
 }
