@@ -788,13 +788,14 @@ class TextureQuality(_Tcoords, PolyDataFilter):
 
 class DecimateTextured(_Tcoords, _WholeMesh):
     """Decimation that keeps texture coordinates and seams, by PyMeshLab (see
-    ``mesh.texmap.decimate``).
+    ``mesh.texmap.decimate``); a mesh without texture coordinates gets VTK's
+    quadric decimation (``TargetReduction`` only).
 
     Options: ``TargetReduction`` (share of triangles to remove, default 0.9),
     ``QualityThreshold``, ``TextureWeight``, ``PreserveBoundary``,
     ``BoundaryWeight``, ``OptimalPlacement``, ``PreserveNormal``,
-    ``PlanarQuadric``, ``Tcoords``. Needs PyMeshLab (``pip install
-    'pvtexmap[meshlab]'``). Edges collapse anywhere on the surface, so under
+    ``PlanarQuadric``, ``Tcoords``. With texture coordinates it needs PyMeshLab
+    (``pip install 'pvtexmap[meshlab]'``). Edges collapse anywhere on the surface, so under
     MPI the mesh must be in one process. The new points and cells get no
     ``GlobalIds``.
     """

@@ -1080,16 +1080,22 @@ class TexmapAccessor:
     def decimate(self, target_reduction, *, quality_threshold=0.3, texture_weight=1.0,
                  preserve_boundary=False, boundary_weight=1.0, optimal_placement=True,
                  preserve_normal=False, planar_quadric=False, tcoords=None, progress_bar=False):
-        """Decimate and keep the texture: PyMeshLab's texture-aware quadric edge collapse.
+        """Decimate by quadric edge collapse, keeping the texture if the mesh has one.
 
-        Texture coordinates and their seams survive (``pyvista``'s
-        ``decimate`` loses them). Points that did not move keep their point
-        data and their id in ``vtkOriginalPointIds``; moved points get their
-        data interpolated on the input surface and -1 as id. Needs PyMeshLab:
-        ``pip install 'pvtexmap[meshlab]'``; a mesh with edges shared by three
-        or more triangles gets a ValueError (PyMeshLab runs in a process of
-        its own, so even a crash in it leaves yours running). See
-        :func:`pvtexmap.decimate_textured`.
+        With texture coordinates this is PyMeshLab's texture-aware quadric
+        edge collapse: the coordinates and their seams survive (``pyvista``'s
+        ``decimate`` loses them). It needs PyMeshLab: ``pip install
+        'pvtexmap[meshlab]'``; a mesh with edges shared by three or more
+        triangles gets a ValueError (PyMeshLab runs in a process of its own,
+        so even a crash in it leaves yours running). See
+        :func:`pvtexmap.decimate_textured`. A mesh without texture coordinates
+        (the detailed mesh whose low copy a bake needs) gets VTK's quadric
+        decimation instead, with no PyMeshLab: then the options after
+        ``target_reduction`` do not apply and must keep their defaults.
+        Points that did not move keep their point data and their id in
+        ``vtkOriginalPointIds``; moved points get their data interpolated on
+        the input surface and -1 as id. The normals (``"Normals"`` if the mesh
+        has none) are recomputed smooth on the decimated surface.
 
         Parameters
         ----------
@@ -1119,11 +1125,14 @@ class TexmapAccessor:
         Returns
         -------
         pyvista.PolyData
-            The decimated copy with its active texture coordinates.
+            The decimated copy (with its active texture coordinates, if any).
 
         Examples
         --------
         >>> import pyvista as pv
+        >>> low = pv.Sphere(theta_resolution=60, phi_resolution=60).texmap.decimate(0.9)
+        >>> low.n_cells, low.point_data.active_normals_name
+        (696, 'Normals')
         >>> mapped = pv.Sphere(theta_resolution=60, phi_resolution=60).texmap.atlas()
         >>> small = mapped.texmap.decimate(0.9)  # doctest: +SKIP
         >>> small.n_cells < mapped.n_cells / 9, small.active_texture_coordinates is not None  # doctest: +SKIP

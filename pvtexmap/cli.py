@@ -644,15 +644,17 @@ def decimate(input: Path, output: Path, *, target_reduction: float = 0.9,
              quality_threshold: float = 0.3, texture_weight: float = 1.0,
              preserve_boundary: bool = False, optimal_placement: bool = True,
              tcoords: str | None = None):
-    """Decimate and keep the texture coordinates and seams (PyMeshLab's texture-aware
-    quadric edge collapse).
+    """Decimate by quadric edge collapse, keeping the texture coordinates and seams
+    (PyMeshLab's texture-aware collapse) when INPUT has them.
 
-    Needs PyMeshLab: pip install 'pvtexmap[meshlab]'.
+    Texture-aware decimation needs PyMeshLab: pip install 'pvtexmap[meshlab]'. A mesh
+    without texture coordinates gets VTK's quadric decimation (the low mesh of a bake:
+    decimate, then map atlas), which takes --target-reduction only.
 
     Parameters
     ----------
     input
-        Mesh file to read (it needs texture coordinates).
+        Mesh file to read.
     output
         Mesh file to write.
     target_reduction
@@ -670,10 +672,12 @@ def decimate(input: Path, output: Path, *, target_reduction: float = 0.9,
     """
     from . import ops
 
-    run_operation(ops.decimate, input, output, target_reduction=target_reduction,
-                  quality_threshold=quality_threshold, texture_weight=texture_weight,
-                  preserve_boundary=preserve_boundary, optimal_placement=optimal_placement,
-                  tcoords=tcoords, products=[("tcoords", tcoords or TCOORDS)])
+    mesh, materials = _read(input)
+    textured = tcoords is not None or mesh.active_texture_coordinates is not None
+    _apply(ops.decimate, mesh, output, materials=materials, target_reduction=target_reduction,
+           quality_threshold=quality_threshold, texture_weight=texture_weight,
+           preserve_boundary=preserve_boundary, optimal_placement=optimal_placement,
+           tcoords=tcoords, products=[("tcoords", tcoords or TCOORDS)] if textured else [])
 
 
 @app.command

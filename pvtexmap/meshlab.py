@@ -191,6 +191,15 @@ def _fraction(value, name):
     return float(value)
 
 
+def as_reduction(target_reduction):
+    """``target_reduction`` checked: the share of triangles a decimation removes, in [0, 1)."""
+    target_reduction = _fraction(target_reduction, "target_reduction")
+    if not 0.0 <= target_reduction < 1.0:
+        raise ValueError(f"target_reduction is the share of triangles to remove, in [0, 1), "
+                         f"got {target_reduction}")
+    return target_reduction
+
+
 def decimate_textured(points, triangles, uv, target_reduction, *, quality_threshold=0.3,
                       texture_weight=1.0, preserve_boundary=False, boundary_weight=1.0,
                       optimal_placement=True, preserve_normal=False, planar_quadric=False):
@@ -245,10 +254,7 @@ def decimate_textured(points, triangles, uv, target_reduction, *, quality_thresh
     points = as_points(points)
     triangles = as_triangles(triangles, points.shape[0])
     uv = as_uv(uv, points.shape[0])
-    target_reduction = _fraction(target_reduction, "target_reduction")
-    if not 0.0 <= target_reduction < 1.0:
-        raise ValueError(f"target_reduction is the share of triangles to remove, in [0, 1), "
-                         f"got {target_reduction}")
+    target_reduction = as_reduction(target_reduction)
     numbers = {name: _fraction(value, name) for name, value in
                (("quality_threshold", quality_threshold), ("texture_weight", texture_weight),
                 ("boundary_weight", boundary_weight))}

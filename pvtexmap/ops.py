@@ -24,7 +24,8 @@ from .bake import (BakedArrays, BakedImage, BakeWarning, MeshArrays, bake_normal
                    closest_points, colorize, default_max_distance, missed, rasterize_uv,
                    texel_values)
 from .imagedata import read_image
-from .meshdata import PointCloud, Surface, active_scalars_name, array_names, has_polygons
+from .meshdata import (PointCloud, Surface, active_scalars_name, array_names, has_polygons,
+                       polydata)
 from .names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, BAKE_DTYPES, BITANGENTS,
                     CHART_IDS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, MIRRORED, NORMALS,
                     ORIGINAL_IDS, SPACES, TANGENTS, TCOORDS, TEXEL_DENSITY, TEXEL_MISSED,
@@ -189,7 +190,7 @@ def _uv_area_totals(mesh, *, tcoords=None):
 
 def _unmoved(surface, uv, points, point_uv):
     """For each new point, the input point it is (same position; of the copies split at a
-    seam the one nearest in texture space), or -1 where it moved."""
+    seam the one nearest in texture space, the first without ``uv``), or -1 where it moved."""
     n = surface.n_points
     group = merge_points(np.concatenate([surface.points.astype(np.float64), points])).group
     order = np.argsort(group[:n], kind="stable")
@@ -200,43 +201,105 @@ def _unmoved(surface, uv, points, point_uv):
     for k in range(int((hi - lo).max(initial=0))):
         has = lo + k < hi
         candidate = order[np.minimum(lo + k, n - 1)]
-        distance = ((uv[candidate] - point_uv) ** 2).sum(axis=1)
+        distance = (np.zeros(candidate.shape) if uv is None
+                    else ((uv[candidate] - point_uv) ** 2).sum(axis=1))
         better = has & (distance < best_distance)
         best[better], best_distance[better] = candidate[better], distance[better]
     return best
 
 
+# the options of the texture-aware collapse and their defaults: a mesh without texture
+# coordinates is decimated by VTK's quadric decimation, which has none of them
+_MESHLAB_OPTIONS = {"quality_threshold": 0.3, "texture_weight": 1.0, "preserve_boundary": False,
+                    "boundary_weight": 1.0, "optimal_placement": True, "preserve_normal": False,
+                    "planar_quadric": False}
+
+
+def _quadric_decimation(surface, target_reduction):
+    """VTK's quadric decimation of the surface welded by position (so points split at a
+    seam do not open it): the remaining points and their triangles."""
+    from vtkmodules.vtkFiltersCore import vtkQuadricDecimation
+
+    welded = merge_points(surface.points)
+    triangles = welded.group[surface.triangles]
+    bare = polydata(surface.points[welded.first],
+                    offsets=np.arange(0, 3 * triangles.shape[0] + 1, 3),
+                    connectivity=triangles.ravel())
+    algorithm = vtkQuadricDecimation()
+    algorithm.SetInputData(bare)
+    algorithm.SetTargetReduction(target_reduction)
+    algorithm.Update()
+    out = algorithm.GetOutput()
+    if out.GetNumberOfPolys() == 0:
+        raise ValueError(f"decimating {surface.triangles.shape[0]} triangle(s) by "
+                         f"{target_reduction:g} leaves none; decimate less (a smaller "
+                         "target_reduction)")
+    result = Surface(out)
+    return np.array(result.points, np.float64), np.array(result.triangles, np.int64)
+
+
 def decimate(mesh, *, target_reduction, quality_threshold=0.3, texture_weight=1.0,
              preserve_boundary=False, boundary_weight=1.0, optimal_placement=True,
              preserve_normal=False, planar_quadric=False, tcoords=None, progress=None):
-    """Texture-aware decimation by PyMeshLab (see :func:`pvtexmap.decimate_textured`).
+    """Quadric edge-collapse decimation; texture-aware by PyMeshLab when the mesh has
+    texture coordinates (see :func:`pvtexmap.decimate_textured`).
 
-    The texture coordinates and their seams are kept (points split again at the
-    seams). A point that did not move keeps its input point's data and id in
-    ``vtkOriginalPointIds``; a point the collapse moved gets its data interpolated
-    at the nearest place on the input surface (barycentric weights; integer and
-    string arrays take the nearest corner's) and -1 as its id. The active normals
-    are renormalized; tangents are not recomputed. Each triangle takes the cell
-    data of the input cell it is what remains of. Verts and lines are left out.
-    ``tcoords`` names the texture-coordinate set to keep (the active one by default;
-    a named set becomes the active one; other sets are carried like any point array).
+    With texture coordinates (the active ones, or the set ``tcoords`` names, which
+    becomes the active one; other sets are carried like any point array) they and
+    their seams are kept (points split again at the seams). Without any, the mesh
+    gets VTK's quadric decimation (``vtkQuadricDecimation``: in this process, with
+    no PyMeshLab needed), which has none of the options after ``target_reduction``:
+    giving one another value than its default is an error. A point that did not
+    move keeps its input point's data and id in ``vtkOriginalPointIds``; a point
+    the collapse moved gets its data interpolated at the nearest place on the input
+    surface (barycentric weights; integer and string arrays take the nearest
+    corner's) and -1 as its id. Each triangle takes the cell data of the input
+    cell it is what remains of (without texture coordinates: the input cell
+    nearest its centre). The active normals (``"Normals"`` if the input has none)
+    are recomputed smooth on the decimated surface (angle-weighted, across seams),
+    as the input's follow detail that is gone; tangents are not recomputed. Verts
+    and lines are left out.
     """
-    from .meshlab import decimate_textured
+    from .meshlab import as_reduction, decimate_textured
 
     surface = Surface(mesh)
-    uv = surface.texture_coordinates(tcoords)
+    textured = tcoords is not None or surface.point_array("tcoords") is not None
     _report(progress, 0.1, "decimating")
-    result = decimate_textured(
-        surface.points, surface.triangles, uv, target_reduction,
-        quality_threshold=quality_threshold, texture_weight=texture_weight,
-        preserve_boundary=preserve_boundary, boundary_weight=boundary_weight,
-        optimal_placement=optimal_placement, preserve_normal=preserve_normal,
-        planar_quadric=planar_quadric)
-    _report(progress, 0.7, "splitting seams")
-    split = split_seams(result.triangles, result.uv)
-    points = extend_rows(result.points, split.source)
+    if textured:
+        uv = surface.texture_coordinates(tcoords)
+        result = decimate_textured(
+            surface.points, surface.triangles, uv, target_reduction,
+            quality_threshold=quality_threshold, texture_weight=texture_weight,
+            preserve_boundary=preserve_boundary, boundary_weight=boundary_weight,
+            optimal_placement=optimal_placement, preserve_normal=preserve_normal,
+            planar_quadric=planar_quadric)
+        _report(progress, 0.7, "splitting seams")
+        welded, welded_triangles = result.points, result.triangles
+        split = split_seams(result.triangles, result.uv)
+        point_source, triangles, point_uv = split.source, split.triangles, split.values
+        cell_source = result.source
+    else:
+        given = {"quality_threshold": quality_threshold, "texture_weight": texture_weight,
+                 "preserve_boundary": preserve_boundary, "boundary_weight": boundary_weight,
+                 "optimal_placement": optimal_placement, "preserve_normal": preserve_normal,
+                 "planar_quadric": planar_quadric}
+        changed = sorted(name for name, value in given.items()
+                         if value != _MESHLAB_OPTIONS[name])
+        if changed:
+            raise ValueError(
+                f"{', '.join(changed)} tune the texture-aware decimation, but the mesh has no "
+                "texture coordinates, so it gets VTK's quadric decimation, which takes "
+                "target_reduction only; leave them out, or map the mesh first")
+        welded, welded_triangles = _quadric_decimation(surface, as_reduction(target_reduction))
+        uv = point_uv = point_source = None
+        triangles = welded_triangles
+        centres = welded[welded_triangles].mean(axis=1)
+        cell_source = closest_points(surface.points, surface.triangles, centres).triangle
+    points = welded if point_source is None else extend_rows(welded, point_source)
+    normals = smooth_normals(welded, welded_triangles).astype(np.float32)
+    normals = normals if point_source is None else extend_rows(normals, point_source)
     _report(progress, 0.8, "carrying point data")
-    same = _unmoved(surface, uv, points, split.values)
+    same = _unmoved(surface, uv, points, point_uv)
     rows = np.repeat(np.maximum(same, 0)[:, None], 3, axis=1)
     weights = np.zeros(rows.shape)
     weights[:, 0] = 1.0
@@ -247,19 +310,14 @@ def decimate(mesh, *, target_reduction, quality_threshold=0.3, texture_weight=1.
         weights[moved] = nearest.barycentric
     input_ids = surface.named_array(ORIGINAL_IDS)
     ids = np.where(same < 0, -1, same if input_ids is None else input_ids[np.maximum(same, 0)])
-    arrays = [(tcoords or surface.active_name("tcoords"), split.values.astype(np.float32),
-               "tcoords"),
-              (ORIGINAL_IDS, ids.astype(np.int64), None)]
-    normals = surface.point_array("normals")
-    if normals is not None:
-        mixed = blend_rows(normals.astype(np.float64), rows, weights)
-        length = np.linalg.norm(mixed, axis=1, keepdims=True)
-        mixed = np.divide(mixed, length, out=np.zeros_like(mixed), where=length > 0)
-        arrays.append((surface.active_name("normals"), mixed.astype(normals.dtype), "normals"))
+    arrays = [(ORIGINAL_IDS, ids.astype(np.int64), None),
+              (surface.active_name("normals") or NORMALS, normals, "normals")]
+    if textured:
+        arrays.append((tcoords or surface.active_name("tcoords"),
+                       point_uv.astype(np.float32), "tcoords"))
     _report(progress, 0.9, "writing")
-    return surface.resampled(points=points, triangles=split.triangles, rows=rows,
-                             weights=weights, cell_rows=surface.cell_of_triangle(result.source),
-                             arrays=arrays)
+    return surface.resampled(points=points, triangles=triangles, rows=rows, weights=weights,
+                             cell_rows=surface.cell_of_triangle(cell_source), arrays=arrays)
 
 
 def sample(mesh, *, texture, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,

@@ -469,8 +469,9 @@ class TextureQuality(_Automatic, filters.TextureQuality):
 
 @_filter("Decimate Textured")
 class DecimateTextured(filters.DecimateTextured):
-    """ParaView's face of :class:`pvtexmap.filters.DecimateTextured` (needs PyMeshLab in
-    ParaView's Python)."""
+    """ParaView's face of :class:`pvtexmap.filters.DecimateTextured` (a textured mesh needs
+    PyMeshLab in ParaView's Python; one without texture coordinates gets VTK's quadric
+    decimation)."""
 
     SetTargetReduction = _number(filters.DecimateTextured, "TargetReduction", "target_reduction")
     SetQualityThreshold = _number(filters.DecimateTextured, "QualityThreshold",

@@ -464,8 +464,8 @@ def test_decimate_carries_point_and_cell_data(atlas_sphere, meshlab):
 
 
 def test_decimate_refuses_bad_input(atlas_sphere, unchanged):
-    with pytest.raises(ValueError, match="no texture coordinates"):
-        pv.Sphere().texmap.decimate(0.5)
+    with pytest.raises(ValueError, match="no point array 'UV' for tcoords"):
+        pv.Sphere().texmap.decimate(0.5, tcoords="UV")
     with unchanged(atlas_sphere):
         with pytest.raises(ValueError, match=r"in \[0, 1\)"):
             atlas_sphere.texmap.decimate(1.5)
