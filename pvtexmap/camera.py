@@ -5,10 +5,12 @@ translation ``t`` taking world points into the camera's frame
 (``X_cam = R @ X + t``: x right, y down, z forward), the distortion
 coefficients ``(k1, k2, p1, p2, k3)`` and the image size. A pixel ``(x, y)``
 has row 0 at the top and its centre at integer coordinates, as
-``cv2.projectPoints`` gives it; DESIGN.md maps it to texture space as
+``cv2.projectPoints`` gives it. Its texture coordinates are those of the
+texel centre it is (:doc:`/conventions`, "Texel centres"):
 ``u = (x + 0.5) / W``, ``v = 1 - (y + 0.5) / H``, so sampling the photo at
 those coordinates reads the pixel the camera recorded there.
-:func:`camera_from_view` makes one from what a VTK or PyVista camera holds.
+:func:`camera_from_view` makes one from what a VTK or PyVista camera holds, and
+:func:`render_camera` from the camera or plotter of a render.
 """
 
 from __future__ import annotations
@@ -175,6 +177,60 @@ def camera_from_view(position, focal_point, view_up, view_angle, image_size, *,
                   [0.0, focal, height / 2 - 0.5 + shift_y * height / 2],
                   [0.0, 0.0, 1.0]])
     return as_camera(K, R, -R @ position, image_size=(width, height))
+
+
+def render_camera(camera, image_size=None):
+    """The :class:`Camera` that sees what a PyVista or VTK render shows.
+
+    Parameters
+    ----------
+    camera : pyvista.Plotter, pyvista.Camera, vtkCamera or Camera
+        A plotter gives its active camera and its window size; a PyVista or
+        VTK camera needs ``image_size`` and a perspective projection (a
+        parallel one is no pinhole camera); a :class:`Camera` is returned as
+        it is.
+    image_size : (int, int), optional
+        ``(W, H)`` of the render: a plotter's window size by default; a
+        :class:`Camera`'s own must agree.
+
+    Returns
+    -------
+    Camera
+        As :func:`camera_from_view` makes it from the camera's settings.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.camera import render_camera
+    >>> pl = pv.Plotter(off_screen=True, window_size=(640, 480))
+    >>> pl.camera_position = [(0, 0, 5), (0, 0, 0), (0, 1, 0)]
+    >>> cam = render_camera(pl)
+    >>> cam.image_size, cam.center.tolist()
+    ((640, 480), [0.0, 0.0, 5.0])
+    >>> pl.close()
+    """
+    if isinstance(camera, Camera):
+        if image_size is not None and tuple(image_size) != tuple(camera.image_size):
+            raise ValueError(f"the camera is for a {camera.image_size[0]} x "
+                             f"{camera.image_size[1]} image, not {image_size[0]} x "
+                             f"{image_size[1]}")
+        return camera
+    if hasattr(camera, "camera") and hasattr(camera, "window_size"):  # a plotter
+        return render_camera(camera.camera, image_size or tuple(camera.window_size))
+    if not hasattr(camera, "GetFocalPoint"):  # a vtkCamera, pyvista.Camera among them
+        raise TypeError("camera must be a pyvista.Plotter, a pyvista.Camera or vtkCamera "
+                        f"(with image_size) or a pvtexmap.camera.Camera, got "
+                        f"{type(camera).__name__}")
+    if camera.GetParallelProjection():
+        raise ValueError("the camera uses a parallel projection; project with a "
+                         "perspective camera, or use planar() for a parallel one")
+    if image_size is None:
+        raise ValueError("a VTK or PyVista camera needs image_size=(W, H): the size of "
+                         "the render it made")
+    return camera_from_view(camera.GetPosition(), camera.GetFocalPoint(), camera.GetViewUp(),
+                            camera.GetViewAngle(), image_size,
+                            window_center=camera.GetWindowCenter(),
+                            horizontal_angle=bool(camera.GetUseHorizontalViewAngle()))
 
 
 _BEHIND = 1e6  # normalized image coordinate of points at or behind a camera: off every image

@@ -7,7 +7,8 @@ coefficients ``distortion`` (``dist_coeffs``: k1, k2, p1, p2[, k3]) and the
 image size ``image_size`` (``[W, H]``, or ``width`` and ``height``). Matrices
 are nested lists, flat lists, or what ``cv2.FileStorage`` writes (mappings
 with ``rows``, ``cols`` and ``data``; its YAML header and ``!!opencv-matrix``
-tags are understood).
+tags are understood). :func:`save_camera` writes the same files: JSON, or
+YAML as ``cv2.FileStorage`` writes it (so OpenCV reads it back too).
 """
 
 from __future__ import annotations
@@ -18,8 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .camera import as_camera
+from ._checks import as_size
+from .camera import as_camera, render_camera
+from .fileaccess import replacing
 
+_SUFFIXES = (".json", ".yaml", ".yml")
 # the keys of a camera file, and OpenCV's names for the same
 _KEYS = {"K": ("K", "camera_matrix"), "R": ("R", "rvec"), "t": ("t", "tvec"),
          "distortion": ("distortion", "dist_coeffs")}
@@ -35,6 +39,11 @@ def _matrix(value):
             raise ValueError("a matrix in a camera file needs rows, cols and data "
                              f"(as cv2.FileStorage writes it), got keys {sorted(value)}") from None
     return np.asarray(value, dtype=np.float64)
+
+
+def _check_suffix(path):
+    if path.suffix.lower() not in _SUFFIXES:
+        raise ValueError(f"camera files are .json, .yaml or .yml, got {path.name!r}")
 
 
 def _load(path):
@@ -75,8 +84,7 @@ def read_camera(path, *, image_size=None):
     [0.0, 0.0, -5.0]
     """
     path = Path(path)
-    if path.suffix.lower() not in (".json", ".yaml", ".yml"):
-        raise ValueError(f"camera files are .json, .yaml or .yml, got {path.name!r}")
+    _check_suffix(path)
     try:
         data = _load(path)
     except OSError as error:
@@ -112,3 +120,77 @@ def read_camera(path, *, image_size=None):
     return as_camera(found["K"], found["R"].reshape(-1) if found["R"].size == 3 else found["R"],
                      found["t"].reshape(-1), image_size=size,
                      distortion=found.get("distortion"))
+
+
+def save_camera(path, camera, *, image_size=None):
+    """Write a camera file (``.json``, ``.yaml`` or ``.yml``) that :func:`read_camera` reads.
+
+    The file holds ``K``, ``R`` (the 3 x 3 matrix), ``t``, ``distortion`` and
+    ``image_size``, every number written so that it reads back exactly. JSON
+    holds nested lists; YAML is OpenCV's (``%YAML:1.0`` with ``!!opencv-matrix``
+    nodes), so ``cv2.FileStorage`` reads it too. Pass the camera of a render,
+    then ``mesh.texmap.project(path)`` or ``pvtexmap project --camera path``
+    maps the mesh the way the render shows it.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Written under a temporary name and renamed when complete.
+    camera : pyvista.Plotter, pyvista.Camera, vtkCamera or pvtexmap.camera.Camera
+        A plotter gives its camera and its window size; a PyVista or VTK
+        camera needs ``image_size`` (see
+        :func:`pvtexmap.camera.render_camera`).
+    image_size : (int, int), optional
+        ``(W, H)`` of the render the camera made (a plotter's window size by
+        default).
+
+    Returns
+    -------
+    pvtexmap.camera.Camera
+        The camera written.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import pyvista as pv
+    >>> from pvtexmap.camerafile import read_camera, save_camera
+    >>> pl = pv.Plotter(off_screen=True, window_size=(640, 480))
+    >>> _ = pl.add_mesh(pv.Sphere())
+    >>> path = os.path.join(tempfile.mkdtemp(), "view.yaml")
+    >>> saved = save_camera(path, pl)
+    >>> pl.close()
+    >>> back = read_camera(path)
+    >>> back.image_size, bool((back.K == saved.K).all() and (back.R == saved.R).all())
+    ((640, 480), True)
+    """
+    path = Path(path)
+    _check_suffix(path)
+    camera = render_camera(camera, None if image_size is None else as_size(image_size,
+                                                                           "image_size"))
+    entries = {"K": camera.K, "R": camera.R, "t": camera.t, "distortion": camera.distortion}
+    if path.suffix.lower() == ".json":
+        data = {key: value.tolist() for key, value in entries.items()}
+        text = json.dumps({**data, "image_size": list(camera.image_size)}, indent=2) + "\n"
+    else:
+        text = "%YAML:1.0\n---\n" + "".join(
+            _opencv_matrix(key, value.reshape(-1, 1) if value.ndim == 1 else value)
+            for key, value in entries.items())
+        text += f"image_size: [ {camera.image_size[0]}, {camera.image_size[1]} ]\n"
+    with replacing(path) as file:
+        file.write(text.encode())
+    return camera
+
+
+def _opencv_matrix(key, matrix):
+    """A matrix as cv2.FileStorage writes it in YAML (``rows``, ``cols``, ``dt``, ``data``)."""
+    data = ", ".join(_yaml_number(value) for value in matrix.ravel())
+    return (f"{key}: !!opencv-matrix\n   rows: {matrix.shape[0]}\n   cols: {matrix.shape[1]}\n"
+            f"   dt: d\n   data: [ {data} ]\n")
+
+
+def _yaml_number(value):
+    """``repr`` of a float, which reads back exactly, in a form YAML 1.1 reads as a float:
+    PyYAML takes ``1e-05`` for a string, ``1.0e-05`` for the number."""
+    text = repr(float(value))
+    mantissa, e, exponent = text.partition("e")
+    return f"{mantissa}.0e{exponent}" if e and "." not in mantissa else text

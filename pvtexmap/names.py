@@ -4,7 +4,8 @@ Pure Python (no imports), so the core, the data boundary, the front ends and
 the tests all spell them the same way.
 """
 
-# Point-data arrays (see DESIGN.md, "Point-data arrays")
+# Point-data arrays the operations write, each set with its role (active texture
+# coordinates, normals, tangents) where VTK has one
 TCOORDS = "Texture Coordinates"
 NORMALS = "Normals"
 TANGENTS = "Tangents"

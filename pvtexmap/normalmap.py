@@ -1,7 +1,8 @@
 """Tangent-space normal maps: decoding and applying them to point normals.
 
-Conventions (see DESIGN.md): a texel ``c`` decodes to ``n = c / full * 2 - 1``
-per channel (``full`` = 255 for 8-bit, 65535 for 16-bit, 1 for float maps), so
+Conventions (:doc:`/conventions`, "Normal-map colours"): a texel ``c``
+decodes to ``n = c / full * 2 - 1`` per channel (``full`` = 255 for 8-bit,
+65535 for 16-bit, 1 for float maps), so
 (128, 128, 255) is the unperturbed normal (0, 0, 1). Green is up (OpenGL) by
 default; the ``"directx"`` convention flips green. Alpha is ignored. The
 perturbed normal is ``normalize(T*n.x + B*n.y + N*n.z)`` with the point's
@@ -215,8 +216,9 @@ def perturb_normals(normals, tangents, bitangents, ts_normals, *, strength=1.0):
 
     Examples
     --------
-    The seed's sphere frame at the point (0, 0, 1): T = (1, 0, 0),
-    B = (0, 1, 0); a map normal tilted towards +u tilts the normal towards +x.
+    The analytic sphere frame at the point N = (0, 0, 1),
+    T = cross((0, 1, 0), N) = (1, 0, 0) and B = cross(N, T) = (0, 1, 0); a map
+    normal tilted towards +u tilts the normal towards +x.
 
     >>> import numpy as np
     >>> from pvtexmap import perturb_normals

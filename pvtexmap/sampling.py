@@ -1,7 +1,7 @@
 """Texture sampling: an image looked up at texture coordinates.
 
-Conventions (see DESIGN.md): texture space is normalized with v up and image
-row 0 at the top. Texel centres sit where a GPU puts them: the continuous
+Conventions (:doc:`/conventions`): texture space is normalized with v up and
+image row 0 at the top. Texel centres sit where a GPU puts them: the continuous
 pixel coordinates of ``(u, v)`` are ``x = u*W - 0.5``, ``y = (1 - v)*H - 0.5``
 (texel ``(row, col)`` is centred on ``x = col``, ``y = row``), and nearest
 sampling picks texel ``(floor((1 - v)*H), floor(u*W))``. Texel indices outside
