@@ -973,32 +973,13 @@ def _camera(camera, image_size=None):
     them, a VTK/PyVista camera, or a plotter (its camera and window size)."""
     import os
 
-    from .camera import Camera, as_camera, camera_from_view
+    from .camera import as_camera, render_camera
     from .camerafile import read_camera
 
     if image_size is not None:
         image_size = as_size(image_size, "image_size")
-    if isinstance(camera, Camera):
-        if image_size is not None and tuple(image_size) != tuple(camera.image_size):
-            raise ValueError(f"the camera is for a {camera.image_size[0]} x "
-                             f"{camera.image_size[1]} image, not {image_size[0]} x "
-                             f"{image_size[1]}")
-        return camera
     if isinstance(camera, (str, os.PathLike)):
         return read_camera(camera, image_size=image_size)
-    if hasattr(camera, "camera") and hasattr(camera, "window_size"):  # a plotter
-        return _camera(camera.camera, image_size or tuple(camera.window_size))
-    if hasattr(camera, "GetFocalPoint"):  # a vtkCamera, pyvista.Camera among them
-        if camera.GetParallelProjection():
-            raise ValueError("the camera uses a parallel projection; project with a "
-                             "perspective camera, or use planar() for a parallel one")
-        if image_size is None:
-            raise ValueError("a VTK or PyVista camera needs image_size=(W, H): the size of "
-                             "the render it made")
-        return camera_from_view(camera.GetPosition(), camera.GetFocalPoint(),
-                                camera.GetViewUp(), camera.GetViewAngle(), image_size,
-                                window_center=camera.GetWindowCenter(),
-                                horizontal_angle=bool(camera.GetUseHorizontalViewAngle()))
     if isinstance(camera, dict):
         unknown = set(camera) - {"K", "R", "t", "distortion", "image_size"}
         if unknown:
@@ -1019,16 +1000,20 @@ def _camera(camera, image_size=None):
             raise ValueError("a camera given as (K, R, t) needs image_size=(W, H)")
         return as_camera(*camera[:3], image_size=image_size,
                          distortion=camera[3] if len(camera) == 4 else None)
-    raise TypeError("camera must be a pyvista.Camera (with image_size), a plotter, "
-                    "(K, R, t[, distortion]) as OpenCV gives them, a mapping of those, a "
-                    f"camera file or a pvtexmap.camera.Camera, got {type(camera).__name__}")
+    try:  # a Camera, a plotter or a VTK/PyVista camera (image_size is checked above)
+        return render_camera(camera, image_size)
+    except TypeError:
+        raise TypeError("camera must be a pyvista.Camera (with image_size), a plotter, "
+                        "(K, R, t[, distortion]) as OpenCV gives them, a mapping of those, a "
+                        f"camera file or a pvtexmap.camera.Camera, got "
+                        f"{type(camera).__name__}") from None
 
 
 def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, progress=None):
     """Texture coordinates from a calibrated camera (see :func:`pvtexmap.camera.visibility`).
 
-    Each point gets the texture coordinates of the pixel it lands on (DESIGN.md's
-    convention: ``u = (x + 0.5) / W``, ``v = 1 - (y + 0.5) / H``, so the photo
+    Each point gets the texture coordinates of the pixel it lands on (the centre of
+    that texel: ``u = (x + 0.5) / W``, ``v = 1 - (y + 0.5) / H``, so the photo
     itself is the texture), written as the active texture coordinates ``name``,
     and the uint8 point array ``"Visible"``: 1 where the point lies in front of
     the camera, inside the image, faces the camera (its normal; smooth normals
