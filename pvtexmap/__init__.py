@@ -8,6 +8,7 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 
 from .atlas import Atlas, atlas_charts, atlas_uv
 from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
+from .camerafile import save_camera
 from .fileaccess import FileFormatError
 from .memory import MemoryCache, memory_cache
 from .meshlab import Decimated, decimate_textured, flatten_uv
@@ -120,6 +121,7 @@ __all__ = [
     "rasterize_uv",
     "ray_hits",
     "sample_texture",
+    "save_camera",
     "spherical_uv",
     "split_points",
     "split_quads",
