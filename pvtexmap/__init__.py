@@ -10,6 +10,7 @@ from .atlas import Atlas, atlas_charts, atlas_uv
 from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
 from .camerafile import save_camera
 from .fileaccess import FileFormatError
+from .imagedata import MAX_PIXELS as _MAX_PIXELS
 from .memory import MemoryCache, memory_cache
 from .meshlab import Decimated, decimate_textured, flatten_uv
 from .normalmap import NotANormalMapWarning, decode_normal_map, encode_normal_map, perturb_normals
@@ -29,13 +30,31 @@ from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
 __version__ = "0.1.0"
 
 
-def read(path):
+def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
+         drop_nonfinite=False):
     """Read a textured mesh file: OBJ (+ MTL and images), glTF or GLB.
+
+    Files from anyone are safe to read: what the file names (buffers,
+    images, material libraries) is opened only inside its folder and
+    ``search_paths``, never from a network; images are decoded only after
+    their declared size is checked; a malformed file raises a
+    :class:`FileFormatError` naming the file and the element at fault (see
+    the "Files from strangers" section of the file formats page).
 
     Parameters
     ----------
     path : str or os.PathLike
         A ``.obj``, ``.gltf`` or ``.glb`` file.
+    search_paths : sequence of str or os.PathLike, optional
+        More folders the file may take images and buffers from.
+    allow_outside : bool, default: False
+        Trust the file: open what it names wherever it lies.
+    max_pixels : int, default: 2**28
+        Refuse an image whose header declares more pixels (width x height).
+    drop_nonfinite : bool, default: False
+        Drop the faces that use a vertex with a NaN or infinite position,
+        normal or texture coordinate (with a warning that counts them)
+        instead of refusing the file.
 
     Returns
     -------
@@ -49,17 +68,24 @@ def read(path):
         ``materials`` the :class:`pvtexmap.textured.Material` of each id,
         with its colour and images (arrays, row 0 at the top).
 
+    Raises
+    ------
+    FileFormatError
+        The file is malformed (a ``ValueError``).
+
     Examples
     --------
     >>> import pvtexmap
     >>> mesh, materials = pvtexmap.read("model.glb")  # doctest: +SKIP
     >>> mesh.plot(texture=materials[0].texture)  # doctest: +SKIP
+    >>> pvtexmap.read("upload.gltf", search_paths=["textures"])  # doctest: +SKIP
     """
     import pyvista
 
     from . import textured
 
-    result = textured.read(path)
+    result = textured.read(path, search_paths=search_paths, allow_outside=allow_outside,
+                           max_pixels=max_pixels, drop_nonfinite=drop_nonfinite)
     return textured.TexturedMesh(pyvista.wrap(result.mesh), result.materials)
 
 
