@@ -8,10 +8,28 @@ neighbours), so the packing is kept; a chart that fits neither way is moved,
 turned by quarter turns, into free space of the atlas (a compiled kernel
 searches the texel grid xatlas packed on), and only when none is left does
 the atlas grow.
+
+xatlas works in float32 with fixed tolerances (a triangle of area below
+``FLT_EPSILON`` or an edge shorter than ``1.2e-7`` has no area for it), so a
+mesh is centred on its bounding box and scaled by a power of two that brings
+its median edge length to [1, 2) before xatlas sees it: coordinates of 1e9 or
+1e-9 units neither overflow nor vanish, and the mesh scaled by any power of two
+gets exactly the same atlas (such a scale is exact in float32; other scales
+round the coordinates differently, so the charts may differ a little). The options
+measured in surface units (``texels_per_unit``, ``max_chart_area``,
+``max_boundary_length``) are scaled with it.
+
+The triangles xatlas leaves out (no area at that scale: zero-area triangles,
+slivers, repeated point ids) are collapsed onto a point of a neighbouring
+chart: all three corners get the texture coordinates one of their points has
+in a chart triangle it shares, found through other left-out triangles where
+need be (else the first chart corner of the mesh), and its chart. They cover no
+texels and overlap nothing; an :class:`AtlasWarning` counts them.
 """
 
 from __future__ import annotations
 
+import warnings
 from typing import NamedTuple
 
 import numpy as np
@@ -30,6 +48,19 @@ ATLAS_PACK_OPTIONS = (
     "bilinear", "blockAlign", "bruteForce", "max_chart_size", "padding", "resolution",
     "rotate_charts", "rotate_charts_to_axis", "texels_per_unit",
 )
+# The options in surface units, with the power of the length each is measured in:
+# they follow the scale the mesh is unwrapped at (see the module notes)
+_LENGTH_OPTIONS = {"texels_per_unit": -1, "max_boundary_length": 1, "max_chart_area": 2}
+# The largest atlas side, in texels, an option may ask for: xatlas allocates its
+# bitmaps unchecked (a resolution of 1e6 would ask for 125 GB)
+MAX_ATLAS_SIDE = 16384
+# xatlas's "no atlas, no chart" for a vertex of a triangle it left out
+_UNASSIGNED = np.iinfo(np.uint32).max
+
+
+class AtlasWarning(UserWarning):
+    """Triangles of an atlas the caller should know about: left out by xatlas, or
+    overlapping others in texture space."""
 
 
 def parse_atlas_options(items):
@@ -87,8 +118,9 @@ class Atlas(NamedTuple):
     size: tuple
 
 
-def _options(options):
-    """xatlas's chart and pack options with the given values set."""
+def _options(options, scale=1.0):
+    """xatlas's chart and pack options with the given values set, those in surface units
+    for a mesh scaled by ``scale``."""
     import xatlas
 
     unknown = sorted(set(options) - set(ATLAS_CHART_OPTIONS) - set(ATLAS_PACK_OPTIONS))
@@ -105,7 +137,61 @@ def _options(options):
         except TypeError:
             kind = type(getattr(target, key)).__name__
             raise TypeError(f"atlas option {key} must be a {kind}, got {value!r}") from None
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and \
+                not 0 <= value < np.inf:
+            raise ValueError(f"atlas option {key} must be a finite number, not negative, "
+                             f"got {value!r}")
+        if key in _LENGTH_OPTIONS:
+            setattr(target, key, value * scale ** _LENGTH_OPTIONS[key])
+    if pack.resolution > MAX_ATLAS_SIDE:
+        raise ValueError(f"atlas option resolution={pack.resolution} is more than "
+                         f"{MAX_ATLAS_SIDE} texels a side; ask for a smaller atlas")
     return chart, pack
+
+
+def _normalized(points, triangles):
+    """The points centred on their bounding box and scaled by a power of two that brings
+    the median edge length to [1, 2) (see the module notes), as float32, and the scale."""
+    corners = points[triangles].astype(np.float64)
+    edges = np.linalg.norm(corners - corners[:, [1, 2, 0]], axis=2)
+    edges = edges[edges > 0]
+    if edges.size == 0:
+        raise ValueError("every triangle of the mesh has zero area (all its corners "
+                         "coincide); there is no surface to unwrap")
+    scale = 2.0 ** -np.floor(np.log2(np.median(edges)))
+    low, high = points.min(axis=0), points.max(axis=0)
+    centred = (points - (0.5 * low + 0.5 * high)) * scale
+    return np.ascontiguousarray(centred, dtype=np.float32), scale
+
+
+def _collapse(corner_uv, charts, triangles, left_out):
+    """Give the triangles xatlas left out the texture coordinates and chart of a point
+    of a neighbouring chart (see the module notes); corner_uv and charts change in place."""
+    n_points = int(triangles.max()) + 1
+    source = np.full(n_points, -1, np.int64)  # a charted corner (row * 3 + k) of each point
+    todo = left_out.copy()
+
+    def take(rows):
+        corners = (rows[:, None] * 3 + np.arange(3)).ravel()
+        ids = triangles.ravel()[corners]
+        fresh = source[ids] < 0
+        ids, at = np.unique(ids[fresh], return_index=True)
+        source[ids] = corners[fresh][at]
+
+    take(np.flatnonzero(~left_out))
+    while todo.any():
+        rows = np.flatnonzero(todo)
+        found = source[triangles[rows]]  # (R, 3)
+        has = found >= 0
+        rows, found = rows[has.any(axis=1)], found[has.any(axis=1)]
+        if rows.size == 0:  # no chart reaches them: onto the mesh's first chart corner
+            rows = np.flatnonzero(todo)
+            found = np.full((rows.size, 1), source[source >= 0].min())
+        first = found[np.arange(rows.size), np.argmax(found >= 0, axis=1)]
+        corner_uv[rows] = corner_uv.reshape(-1, 2)[first][:, None, :]
+        charts[rows] = charts[first // 3]
+        todo[rows] = False
+        take(rows)
 
 
 def _unmirror(corner_uv, charts, atlases, width, height, gap):
@@ -179,33 +265,60 @@ def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
     points = as_points(points)
     triangles = as_triangles(triangles, points.shape[0])
     unmirror, repair = as_flag(unmirror, "unmirror"), as_flag(repair, "repair")
-    chart_options, pack_options = _options(options)
+    _options(options)  # names and types first, before any work
     if triangles.shape[0] == 0:
         raise ValueError("atlas_uv needs at least one triangle")
     if repair:
         split = split_non_manifold(triangles, points.shape[0])
         points, triangles = extend_rows(points, split.source), split.triangles
+    normalized, scale = _normalized(points, triangles)
+    chart_options, pack_options = _options(options, scale)
+    _check_texels(normalized, triangles, pack_options)
     atlas = xatlas.Atlas()
-    atlas.add_mesh(
-        np.ascontiguousarray(points, dtype=np.float32),
-        np.ascontiguousarray(triangles, dtype=np.uint32),
-    )
+    atlas.add_mesh(normalized, np.ascontiguousarray(triangles, dtype=np.uint32))
     atlas.generate(chart_options, pack_options)
     _, indices, uvs = atlas[0]
     if indices.shape != triangles.shape:
-        raise ValueError(
-            "xatlas dropped degenerate triangles; remove zero-area faces first "
-            "(for example with mesh.clean())"
-        )
+        raise ValueError(f"xatlas returned {indices.shape[0]} triangles for "
+                         f"{triangles.shape[0]}; remove zero-area faces first "
+                         "(for example with mesh.clean())")
     atlases, chart_of_vertex = atlas.get_mesh_vertex_assignment(0)
+    left_out = (chart_of_vertex[indices] == _UNASSIGNED).any(axis=1)
+    if left_out.all():
+        raise ValueError("xatlas found no triangle with an area to unwrap (all are "
+                         "slivers or repeat a point); repair the mesh first")
     corner_uv = uvs.astype(np.float64)[indices]
-    charts = chart_of_vertex[indices[:, 0]].astype(np.int32)
+    charts = np.where(left_out, 0, chart_of_vertex[indices[:, 0]]).astype(np.int32)
     size = (int(atlas.width), int(atlas.height))
     if unmirror:
         # the packer keeps charts this many texels apart (padding, plus one for bilinear)
         gap = int(pack_options.padding) + int(bool(pack_options.bilinear))
-        size = _unmirror(corner_uv, charts, atlases[indices[:, 0]], *size, gap)
+        charted = np.flatnonzero(~left_out)  # the left-out ones have no chart to flip
+        flipped = corner_uv[charted]
+        size = _unmirror(flipped, charts[charted], atlases[indices[charted, 0]], *size, gap)
+        corner_uv[charted] = flipped
+    if left_out.any():
+        _collapse(corner_uv, charts, triangles, left_out)
+        warnings.warn(f"{int(left_out.sum())} triangle(s) have no area xatlas can unwrap "
+                      "(zero-area triangles, slivers or repeated points): each is collapsed "
+                      "onto a point of a neighbouring chart (no texels, no overlap)",
+                      AtlasWarning, stacklevel=2)
     return Atlas(corner_uv, charts, (int(size[0]), int(size[1])))
+
+
+def _check_texels(normalized, triangles, pack):
+    """Refuse a ``texels_per_unit`` that would ask xatlas for an atlas larger than
+    MAX_ATLAS_SIDE a side (its area, packed without gaps, is the charts' area)."""
+    if pack.texels_per_unit <= 0:
+        return  # xatlas chooses one that fits its resolution
+    corners = normalized[triangles].astype(np.float64)
+    area = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0],
+                                         corners[:, 2] - corners[:, 0]), axis=1).sum()
+    side = pack.texels_per_unit * np.sqrt(area)
+    if side > MAX_ATLAS_SIDE:
+        raise ValueError(f"texels_per_unit asks for an atlas of about {side:.3g} texels a "
+                         f"side, more than {MAX_ATLAS_SIDE}; give a smaller texels_per_unit "
+                         "(or a resolution)")
 
 
 def atlas_uv(points, triangles, *, unmirror=True, repair=False, **options):

@@ -314,9 +314,14 @@ def test_atlas_moves_charts_that_cannot_flip_in_place(spy_atlas):
 
 def test_unmirror_off_keeps_xatlas_layout(touching_spheres):
     out = touching_spheres.texmap.atlas(unmirror=False)
+    # xatlas sees the mesh centred and scaled by the power of two that brings the median
+    # edge length to [1, 2)
+    points, tri = touching_spheres.points.astype(np.float64), touching_spheres.regular_faces
+    edges = np.linalg.norm(points[tri] - points[tri[:, [1, 2, 0]]], axis=2)
+    scale = 2.0 ** -np.floor(np.log2(np.median(edges)))
     a = xatlas.Atlas()
-    a.add_mesh(touching_spheres.points.astype(np.float32),
-               touching_spheres.regular_faces.astype(np.uint32))
+    a.add_mesh(((points - (points.min(0) + points.max(0)) / 2) * scale).astype(np.float32),
+               tri.astype(np.uint32))
     a.generate()
     _, indices, uvs = a[0]
     np.testing.assert_allclose(out.active_texture_coordinates[out.regular_faces], uvs[indices],
