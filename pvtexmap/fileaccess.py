@@ -195,7 +195,7 @@ class ModelFolder:
                     raise FileFormatError(self.model, f"{str(path)!r} is {size} bytes, more "
                                           f"than the {limit} this reader takes",
                                           element=element)
-                return file.read(limit + 1)[:limit]
+                return file.read(size)  # no more: a buffer of ``limit`` would be allocated
         except OSError as error:
             raise FileFormatError(self.model, f"cannot open {str(path)!r}: "
                                   f"{error.strerror or error}", element=element) from None
