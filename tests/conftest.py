@@ -10,8 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import pyvista as pv
+from hypothesis import settings
 
 pv.OFF_SCREEN = True
+
+# HYPOTHESIS_PROFILE=fuzz (the fuzzing step of .ci/run): many more examples, no deadline
+settings.register_profile("fuzz", max_examples=1000, deadline=None, print_blob=True)
+if os.environ.get("HYPOTHESIS_PROFILE"):
+    settings.load_profile(os.environ["HYPOTHESIS_PROFILE"])
 
 REFDATA = Path(__file__).resolve().parents[2] / "shared" / "refdata"
 
