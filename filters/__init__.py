@@ -1116,7 +1116,9 @@ class _BakeFilter(_Algorithm):
     """Base of the bake filters: one or two PolyData inputs, one vtkImageData output.
 
     Subclasses write their setters out and implement ``_bake(mesh, other)``,
-    which returns the output image. ``BakeWarning``s of the bake become VTK
+    which returns the output image. Every bake has ``Size``, ``Padding`` and
+    ``CheckMemory`` (refuse a bake that would need more memory than is
+    available; on by default). ``BakeWarning``s of the bake become VTK
     warnings (a ``WarningEvent``), errors VTK errors, as in the other filters.
     A bake fills one image from the whole mesh (``_whole`` says what else it
     needs), so under MPI one process must hold the mesh and the input on port
@@ -1124,7 +1126,7 @@ class _BakeFilter(_Algorithm):
     images; an empty mesh gives an empty image.
     """
 
-    _options = {"size": 1024, "padding": 4}
+    _options = {"size": 1024, "padding": 4, "check_memory": True}
     _second_optional = False
     _input_ports = 2  # the mesh, and the high mesh or source
     _second = "the source mesh"
@@ -1159,6 +1161,15 @@ class _BakeFilter(_Algorithm):
     def GetPadding(self):
         """Get the padding in texels."""
         return self._values["padding"]
+
+    def SetCheckMemory(self, check):
+        """Refuse a bake whose estimated peak memory exceeds the memory available (default
+        on; see ``pvtexmap.bake.bake_memory``); off goes ahead anyway."""
+        self._set("check_memory", check)
+
+    def GetCheckMemory(self):
+        """Get whether the bake's memory is checked first."""
+        return self._values["check_memory"]
 
     def RequestInformation(self, request, inInfo, outInfo):
         try:

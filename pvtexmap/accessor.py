@@ -674,7 +674,8 @@ class TexmapAccessor:
                      clim=clim, tcoords=tcoords)
 
     def bake_normal_map(self, high, *, size=1024, dtype="uint8", space="tangent",
-                        max_distance=None, padding=4, convention="opengl", progress_bar=False):
+                        max_distance=None, padding=4, convention="opengl", check_memory=True,
+                        progress_bar=False):
         """Bake the normals of a detailed mesh into a normal map on this mesh's UVs.
 
         For every texel (centre ``u = (col + 0.5) / W``, ``v = 1 - (row + 0.5) / H``)
@@ -712,6 +713,11 @@ class TexmapAccessor:
             Rings of texels baked around every chart.
         convention : {"opengl", "directx"}, default: "opengl"
             Green along +v, or flipped (DirectX).
+        check_memory : bool, default: True
+            Refuse with a ValueError a bake whose estimated peak memory
+            exceeds the memory available (:func:`pvtexmap.bake.bake_memory`:
+            70 bytes per texel, 46 for float32, and 240 per triangle of
+            the two meshes: 1.2 GB for 4096 x 4096); False goes ahead anyway.
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -739,10 +745,10 @@ class TexmapAccessor:
         """
         return _call(ops.bake_normal_map, self._mesh, progress_bar, high=high, size=size,
                      dtype=dtype, space=space, max_distance=max_distance, padding=padding,
-                     convention=convention)
+                     convention=convention, check_memory=check_memory)
 
     def bake(self, *, source=None, arrays=None, size=1024, padding=4, max_distance=None,
-             cmap=None, clim=None, progress_bar=False):
+             cmap=None, clim=None, check_memory=True, progress_bar=False):
         """Bake point or cell arrays into textures on this mesh's UVs.
 
         Point arrays are interpolated barycentrically at each texel centre, cell
@@ -770,6 +776,11 @@ class TexmapAccessor:
             Bake a scalar to RGB uint8 through this colour map.
         clim : (float, float), optional
             The values at the ends of ``cmap`` (default: the array's range).
+        check_memory : bool, default: True
+            Refuse with a ValueError a bake whose estimated peak memory
+            exceeds the memory available (:func:`pvtexmap.bake.bake_memory`:
+            85 bytes per texel, 20 more per baked component, 80 more
+            with ``source``, and 240 per triangle); False goes ahead anyway.
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -795,10 +806,10 @@ class TexmapAccessor:
         """
         return _call(ops.bake, self._mesh, progress_bar, source=source, arrays=arrays,
                      size=size, padding=padding, max_distance=max_distance, cmap=cmap,
-                     clim=clim)
+                     clim=clim, check_memory=check_memory)
 
     def transfer_texture(self, source, texture, *, size=1024, padding=4, method="bilinear",
-                         wrap="repeat", progress_bar=False):
+                         wrap="repeat", check_memory=True, progress_bar=False):
         """The image a texture on ``source``'s UV layout makes on this mesh's layout.
 
         Meant for the same surface unwrapped again (for example after
@@ -821,6 +832,11 @@ class TexmapAccessor:
             Texture filter.
         wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
             What lies outside [0, 1] of the source's texture.
+        check_memory : bool, default: True
+            Refuse with a ValueError a bake whose estimated peak memory
+            exceeds the memory available (:func:`pvtexmap.bake.bake_memory`:
+            185 bytes per texel and 240 per
+            triangle of the two meshes); False goes ahead anyway.
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -841,7 +857,8 @@ class TexmapAccessor:
         ((128, 128, 3), dtype('uint8'))
         """
         return _call(ops.transfer_texture, self._mesh, progress_bar, source=source,
-                     texture=texture, size=size, padding=padding, method=method, wrap=wrap)
+                     texture=texture, size=size, padding=padding, method=method, wrap=wrap,
+                     check_memory=check_memory)
 
     def project(self, camera, *, image_size=None, name=TCOORDS, occlusion=True,
                 progress_bar=False):
@@ -900,7 +917,7 @@ class TexmapAccessor:
                     image_size=image_size, name=name, occlusion=occlusion)
 
     def bake_views(self, views, *, size=2048, padding=4, blend="angle", occlusion=True,
-                   progress_bar=False):
+                   check_memory=True, progress_bar=False):
         """Photos from calibrated cameras baked into one texture for this mesh's UVs.
 
         For every texel of the mesh's own layout (from :meth:`atlas`,
@@ -926,6 +943,11 @@ class TexmapAccessor:
             How views that see one texel are combined.
         occlusion : bool, default: True
             Whether the mesh can hide parts of itself from a camera.
+        check_memory : bool, default: True
+            Refuse with a ValueError a bake whose estimated peak memory
+            exceeds the memory available (:func:`pvtexmap.bake.bake_memory`:
+            125 bytes per texel, 200 more per view, and 240 per
+            triangle); False goes ahead anyway.
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -960,7 +982,8 @@ class TexmapAccessor:
         ((128, 256, 3), dtype('uint8'))
         """
         return _call(ops.bake_views, self._mesh, progress_bar, views=views, size=size,
-                     padding=padding, blend=blend, occlusion=occlusion)
+                     padding=padding, blend=blend, occlusion=occlusion,
+                     check_memory=check_memory)
 
     def flatten(self, *, method="lscm", name=TCOORDS, progress_bar=False):
         """Flatten a disc-like surface into one chart: no seams, aspect kept, never mirrored.

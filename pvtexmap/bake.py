@@ -1,10 +1,11 @@
 """Baking into textures: a rasterizer in UV space and what is baked on it.
 
 :func:`rasterize_uv` finds, for every texel of a W x H image, the triangle
-whose texture-space image covers the texel's centre (DESIGN.md: texel
-``(row, col)`` is centred on ``u = (col + 0.5) / W``, ``v = 1 - (row + 0.5) / H``)
-and the centre's barycentric coordinates in it: the seed's barycentric
-interpolation, per texel. Texture coordinates repeat, so the part of a triangle
+whose texture-space image covers the texel's centre (texel ``(row, col)`` is
+centred on ``u = (col + 0.5) / W``, ``v = 1 - (row + 0.5) / H``, as a GPU samples;
+see :doc:`/conventions`) and the centre's barycentric coordinates in it, so values
+are interpolated per texel as a renderer interpolates them per fragment.
+Texture coordinates repeat, so the part of a triangle
 past an edge of the image covers texels at the opposite edge. Around every
 chart, ``padding`` rings of texels are filled by dilation: each takes its
 nearest chart triangle and the barycentric coordinates of its own centre in it,
@@ -18,20 +19,55 @@ compiled kernels, and normal maps are baked (:func:`bake_normals`).
 
 Every result comes with a mask of bit flags per texel: ``TEXEL_COVERED``,
 ``TEXEL_PADDING`` and ``TEXEL_MISSED`` (:mod:`pvtexmap.names`).
+
+A bake's memory grows with its texels: :func:`bake_memory` estimates the peak
+from the size and the meshes (the bytes per texel of each bake, measured on
+fully covered textures by ``benchmarks/bench_bake_memory.py``, and
+``TRIANGLE_BYTES`` per triangle of every mesh searched), and the bakes of
+:mod:`pvtexmap.ops` refuse with a ``ValueError`` one that needs more than
+:func:`available_memory` unless ``check_memory=False``:
+
+========================================  ==================================
+bake                                      peak bytes per texel
+========================================  ==================================
+``bake_normal_map``                       70 (46 with ``dtype="float32"``)
+``bake``                                  85 + 20 per baked component
+                                          (+ 80 with ``source``)
+``transfer_texture``                      185
+``bake_views``                            125 + 200 per view
+========================================  ==================================
+
+A 4096 x 4096 normal map (16.8 million texels) so needs about 1.2 GB, a
+16384 x 16384 one about 19 GB.
 """
 
 from __future__ import annotations
 
+import os
 from typing import NamedTuple
 
 import numpy as np
 
 from . import _kernels
 from ._checks import as_choice, as_count, as_distance, as_points, as_size, as_triangles, as_uv
-from .names import SPACES, TEXEL_MISSED
+from .names import MEMORY_GO_AHEAD, SPACES, TEXEL_MISSED
 
 MAX_DISTANCE_FRACTION = 0.05  # default ray length, of the bounding-box diagonal
 MAX_PADDING = 254  # the rasterizer counts padding rings in a byte
+
+# Peak memory of the bakes of pvtexmap.ops above what the process held before, in bytes,
+# measured at 2048^2 and 4096^2 texels with every texel in a chart (fewer texels in charts
+# need less), rounded up. The raster alone is 29 bytes a texel (triangle id, barycentric
+# coordinates, mask), and the rasterizer's dilation 5 more while it runs.
+NORMAL_MAP_TEXEL_BYTES = 70  # raster, hits, float normals, the encoder's float copy
+FLOAT_NORMAL_MAP_TEXEL_BYTES = 46  # dtype="float32": no encoding
+ARRAYS_TEXEL_BYTES = 85  # bake(): raster and the covered texels' corners and weights
+COMPONENT_TEXEL_BYTES = 20  # bake(): each baked component's float64 values and image
+SOURCE_TEXEL_BYTES = 80  # bake() from a source: the texels' positions and closest points
+TRANSFER_TEXEL_BYTES = 185  # transfer_texture(): positions, closest points, lookups, image
+VIEWS_TEXEL_BYTES = 125  # bake_views(): raster, positions, normals, blend weights
+VIEW_TEXEL_BYTES = 200  # bake_views(): each view's pixel positions, depths and colours
+TRIANGLE_BYTES = 240  # each triangle of a searched mesh: its bounding-volume hierarchy
 
 
 class BakeWarning(UserWarning):
@@ -597,3 +633,92 @@ def scale_to_unorm(values, dtype, *, clim=None, mask=None):
     full = float(np.iinfo(dtype).max)
     scaled = np.zeros_like(values) if hi == lo else (values - lo) * (full / (hi - lo))
     return np.rint(np.clip(scaled, 0.0, full)).astype(dtype)
+
+
+def bake_memory(size, texel_bytes, *, triangles=0):
+    """The estimated peak memory of a bake, in bytes.
+
+    Parameters
+    ----------
+    size : int or (int, int)
+        The image: ``W = H = size``, or ``(W, H)``.
+    texel_bytes : int
+        The bake's bytes per texel (``NORMAL_MAP_TEXEL_BYTES`` and the others
+        of this module; see its table).
+    triangles : int, default: 0
+        The triangles of the meshes the bake searches and reads.
+
+    Returns
+    -------
+    int
+        ``W * H * texel_bytes + triangles * TRIANGLE_BYTES``.
+
+    Examples
+    --------
+    >>> from pvtexmap.bake import NORMAL_MAP_TEXEL_BYTES, bake_memory
+    >>> bake_memory(4096, NORMAL_MAP_TEXEL_BYTES, triangles=100_000) / 1e9
+    1.19840512
+    """
+    width, height = as_size(size)
+    return width * height * int(texel_bytes) + int(triangles) * TRIANGLE_BYTES
+
+
+def available_memory():
+    """The memory a new allocation can have without swapping, in bytes, or None if unknown.
+
+    Linux's estimate (``MemAvailable`` in ``/proc/meminfo``: free memory and
+    the caches it can drop), else the free pages ``os.sysconf`` counts
+    (``SC_AVPHYS_PAGES``, without the caches), else None.
+
+    Examples
+    --------
+    >>> from pvtexmap.bake import available_memory
+    >>> available = available_memory()
+    >>> available is None or available > 0
+    True
+    """
+    try:
+        with open("/proc/meminfo", encoding="ascii") as info:
+            for line in info:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024  # the figure is in KiB
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return None
+
+
+def require_memory(needed, what):
+    """Refuse a bake that needs more memory than is available.
+
+    Parameters
+    ----------
+    needed : int
+        Its estimated peak in bytes (:func:`bake_memory`).
+    what : str
+        The bake, for the message (``"a 16384 x 16384 normal map"``).
+
+    Raises
+    ------
+    ValueError
+        ``needed`` exceeds :func:`available_memory` (nothing is checked when
+        that is unknown). The message says how much each needs and what to do.
+
+    Examples
+    --------
+    >>> from pvtexmap.bake import require_memory
+    >>> require_memory(1, "a 1 x 1 image")  # one byte is always there
+    """
+    available = available_memory()
+    if available is not None and needed > available:
+        raise ValueError(
+            f"{what} needs about {_in_units(needed)} of memory at its peak, but "
+            f"{_in_units(available)} is available; bake a smaller size (half the width "
+            f"and height needs a quarter of the memory), free memory, or {MEMORY_GO_AHEAD}")
+
+
+def _in_units(count):
+    return f"{count / 1e9:.1f} GB" if count >= 1e9 else f"{count / 1e6:.1f} MB"
+

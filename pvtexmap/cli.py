@@ -754,7 +754,7 @@ def run_bake(operation, input, output, *, bits=8, grey_range=None, **options):
 def normals(low: Path, high: Path, output: Path, *, size: int = 1024,
             bits: Literal[8, 16] = 8, max_distance: float | None = None,
             space: Literal[SPACES] = "tangent", convention: Literal[CONVENTIONS] = "opengl",
-            padding: int = 4):
+            padding: int = 4, check_memory: bool = True):
     """Bake HIGH's normals into a normal map on LOW's texture coordinates.
 
     Parameters
@@ -777,20 +777,23 @@ def normals(low: Path, high: Path, output: Path, *, size: int = 1024,
         opengl: green up; directx: green down.
     padding
         Rings of texels baked around every chart.
+    check_memory
+        Refuse a bake whose estimated peak memory exceeds the memory available
+        (--no-check-memory goes ahead anyway).
     """
     from . import ops
 
     high_mesh, _ = _read(high)
     run_bake(ops.bake_normal_map, low, output, high=high_mesh, size=size,
              dtype="uint16" if bits == 16 else "uint8", max_distance=max_distance,
-             space=space, convention=convention, padding=padding)
+             space=space, convention=convention, padding=padding, check_memory=check_memory)
 
 
 @bake_app.command
 def arrays(mesh: Path, output: Path, *, array: str, cmap: str | None = None,
            clim: tuple[float, float] | None = None, source: Path | None = None,
            size: int = 1024, bits: Literal[8, 16] = 8, padding: int = 4,
-           max_distance: float | None = None):
+           max_distance: float | None = None, check_memory: bool = True):
     """Bake one point or cell array of MESH (or of --source) into a PNG on MESH's UVs.
 
     With --cmap a scalar becomes RGB; otherwise uint8/uint16 arrays (colours)
@@ -819,6 +822,9 @@ def arrays(mesh: Path, output: Path, *, array: str, cmap: str | None = None,
         Rings of texels filled around every chart.
     max_distance
         With --source: take no value from further away.
+    check_memory
+        Refuse a bake whose estimated peak memory exceeds the memory available
+        (--no-check-memory goes ahead anyway).
     """
     from . import ops
 
@@ -827,13 +833,13 @@ def arrays(mesh: Path, output: Path, *, array: str, cmap: str | None = None,
     colour_range, grey_range = (clim, None) if cmap else (None, clim)
     run_bake(ops.bake, mesh, output, bits=bits, grey_range=grey_range, source=source_mesh,
              arrays=[array], size=size, padding=padding, max_distance=max_distance, cmap=cmap,
-             clim=colour_range)
+             clim=colour_range, check_memory=check_memory)
 
 
 @bake_app.command
 def texture(mesh: Path, source: Path, image: Path, output: Path, *, size: int = 1024,
             padding: int = 4, method: Literal[METHODS] = "bilinear",
-            wrap: Literal[WRAPS] = "repeat"):
+            wrap: Literal[WRAPS] = "repeat", check_memory: bool = True):
     """Carry IMAGE, the texture of SOURCE, over to MESH's texture coordinates.
 
     Parameters
@@ -854,12 +860,15 @@ def texture(mesh: Path, source: Path, image: Path, output: Path, *, size: int = 
         Texture filter.
     wrap
         What lies outside the [0, 1] texture square.
+    check_memory
+        Refuse a bake whose estimated peak memory exceeds the memory available
+        (--no-check-memory goes ahead anyway).
     """
     from . import ops
 
     source_mesh, _ = _read(source)
     run_bake(ops.transfer_texture, mesh, output, source=source_mesh, texture=image, size=size,
-             padding=padding, method=method, wrap=wrap)
+             padding=padding, method=method, wrap=wrap, check_memory=check_memory)
 
 
 Numbers = Annotated[list[float] | None, Parameter(consume_multiple=True)]
@@ -948,7 +957,7 @@ def views(mesh: Path, output: Path, *,
           image: Annotated[list[Path], Parameter(consume_multiple=False)],
           camera: Annotated[list[Path], Parameter(consume_multiple=False)],
           size: int = 2048, padding: int = 4, blend: Literal[BLENDS] = "angle",
-          occlusion: bool = True, bits: Literal[8, 16] = 8):
+          occlusion: bool = True, bits: Literal[8, 16] = 8, check_memory: bool = True):
     """Bake photos from calibrated cameras into a PNG texture on MESH's texture coordinates.
 
     Give each photo with its camera file, in order: --image a.png --camera a.json
@@ -974,6 +983,9 @@ def views(mesh: Path, output: Path, *,
         Whether the mesh can hide parts of itself.
     bits
         8- or 16-bit PNG (for float photos).
+    check_memory
+        Refuse a bake whose estimated peak memory exceeds the memory available
+        (--no-check-memory goes ahead anyway).
     """
     from . import ops
 
@@ -981,7 +993,8 @@ def views(mesh: Path, output: Path, *,
         _fail(f"give one --camera per --image (got {len(image)} images and {len(camera)} "
               "cameras)")
     run_bake(ops.bake_views, mesh, output, bits=bits, views=list(zip(image, camera)),
-             size=size, padding=padding, blend=blend, occlusion=occlusion)
+             size=size, padding=padding, blend=blend, occlusion=occlusion,
+             check_memory=check_memory)
 
 
 def main(argv=None):

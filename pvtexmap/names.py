@@ -49,6 +49,7 @@ NO_TANGENTS = f"mesh has no tangents; {CALL_TANGENTS}"
 USE_ATLAS = "use mesh.texmap.atlas() instead, which cuts any surface into charts"
 REPAIR_FIRST = "pass repair=True to mesh.texmap.atlas(), or repair the mesh first"
 INSTALL_MESHLAB = "install it with pip install 'pvtexmap[meshlab]'"
+MEMORY_GO_AHEAD = "pass check_memory=False to go ahead anyway"
 CLI_ADVICE = {
     CALL_A_MAPPING: ("run `pvtexmap map spherical IN OUT` (or planar, cylindrical, cube, "
                      "atlas) first"),
@@ -56,6 +57,7 @@ CLI_ADVICE = {
     MAP_AGAIN: "map the mesh again (for example with `pvtexmap map planar IN OUT`)",
     USE_ATLAS: "use `pvtexmap map atlas IN OUT` instead, which cuts any surface into charts",
     REPAIR_FIRST: "pass --repair to `pvtexmap map atlas`, or repair the mesh first",
+    MEMORY_GO_AHEAD: "pass --no-check-memory to go ahead anyway",
 }
 
 # Baking: what the bakers offer, the image arrays the bake filters write, and the

@@ -20,6 +20,7 @@ import numpy as np
 
 from . import uv as _uv
 from ._checks import as_choice, as_distance, as_dtype, as_flag, as_image, as_name, as_size
+from . import bake as _bake
 from .bake import (BakedArrays, BakedImage, BakeWarning, MeshArrays, bake_normals,
                    closest_points, colorize, default_max_distance, missed, rasterize_uv,
                    texel_values)
@@ -717,6 +718,19 @@ def _surface_normals(surface, triangles=None):
     return _seam_normals(surface, surface.triangles if triangles is None else triangles)
 
 
+def _require_memory(check_memory, what, size, texel_bytes, *meshes):
+    """Refuse (unless ``check_memory`` is False) a bake of ``size`` whose estimated peak,
+    ``texel_bytes`` per texel and :data:`pvtexmap.bake.TRIANGLE_BYTES` per triangle of
+    ``meshes`` (Surfaces and PointClouds, whose points count), exceeds the memory
+    available."""
+    if not as_flag(check_memory, "check_memory"):
+        return
+    width, height = as_size(size)
+    triangles = sum(getattr(mesh, "triangles", mesh.points).shape[0] for mesh in meshes)
+    _bake.require_memory(_bake.bake_memory((width, height), texel_bytes, triangles=triangles),
+                         f"a {width} x {height} {what}")
+
+
 def _warn_missed(mask, max_distance, what):
     count = missed(mask)
     if count:
@@ -727,13 +741,16 @@ def _warn_missed(mask, max_distance, what):
 
 
 def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", max_distance=None,
-                    padding=4, convention="opengl", progress=None):
+                    padding=4, convention="opengl", check_memory=True, progress=None):
     """A normal map of ``high`` on this mesh's texture coordinates (see
     :func:`pvtexmap.bake.bake_normals`), encoded by
     :func:`pvtexmap.normalmap.encode_normal_map` (float32: the unit vectors
     themselves). ``max_distance`` defaults to 5% of ``high``'s bounding-box
     diagonal. Texels whose ray misses ``high`` hold the flat normal and are
-    counted in a :class:`pvtexmap.bake.BakeWarning`. Returns a
+    counted in a :class:`pvtexmap.bake.BakeWarning`. A bake whose estimated peak
+    memory (:func:`pvtexmap.bake.bake_memory`: 70 bytes per texel, 46 for float32,
+    and 240 per triangle of the two meshes) exceeds the memory available is refused
+    with a ValueError unless ``check_memory`` is False. Returns a
     :class:`pvtexmap.bake.BakedImage`."""
     dtype = as_dtype(dtype, BAKE_DTYPES)
     space = as_choice(space, "space", SPACES)
@@ -741,6 +758,9 @@ def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", ma
     surface = Surface(mesh)
     uv = surface.texture_coordinates()
     high_surface = Surface(high)
+    _require_memory(check_memory, "normal map", size, _bake.FLOAT_NORMAL_MAP_TEXEL_BYTES
+                    if dtype == np.float32 else _bake.NORMAL_MAP_TEXEL_BYTES, surface,
+                    high_surface)
     if max_distance is None:
         max_distance = default_max_distance(high_surface.points)
     uv, low = _bake_frames(surface, uv, tangent=space == "tangent", progress=None if progress
@@ -822,24 +842,22 @@ def _color_table(cmap):
     return np.rint(np.asarray(colormap(np.linspace(0.0, 1.0, 256)))[:, :3] * 255).astype(np.uint8)
 
 
-def _source_values(surface, raster, source, names, max_distance):
-    """Per texel, the values of ``names`` at the source's nearest surface point (a point
-    cloud: nearest point); the mask gets TEXEL_MISSED past ``max_distance``."""
+def _source_values(surface, raster, reader, arrays, max_distance):
+    """Per texel, the values of ``arrays`` (name: (kind, values) of ``reader``, the
+    source) at the source's nearest surface point (a point cloud: nearest point); the
+    mask gets TEXEL_MISSED past ``max_distance``."""
     inside = raster.triangle.ravel() >= 0
     positions = texel_values(raster, surface.triangles, surface.points).reshape(-1, 3)[inside]
-    if has_polygons(source):
-        reader = Surface(source)
+    if isinstance(reader, Surface):
         triangles = reader.triangles
     else:
-        reader = PointCloud(source)
         triangles = np.repeat(np.arange(reader.points.shape[0])[:, None], 3, axis=1)
     hits = closest_points(reader.points, triangles, positions, max_distance=max_distance)
     found = hits.triangle >= 0
     mask = raster.mask.copy()
     mask.reshape(-1)[np.flatnonzero(inside)[~found]] |= TEXEL_MISSED
     results = {}
-    for name in names:
-        kind, values = _array_kind(reader, name, "source")
+    for name, (kind, values) in arrays.items():
         rows = values.reshape(values.shape[0], -1).astype(np.float64)
         per_texel = np.zeros((hits.triangle.size, rows.shape[1]))
         tri = hits.triangle[found]
@@ -856,7 +874,7 @@ def _source_values(surface, raster, source, names, max_distance):
 
 
 def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=None, cmap=None,
-         clim=None, progress=None):
+         clim=None, check_memory=True, progress=None):
     """Arrays baked into textures on this mesh's texture coordinates.
 
     Point arrays are interpolated at each texel (:func:`pvtexmap.bake.texel_values`),
@@ -866,7 +884,11 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     gives its nearest point's), within ``max_distance`` if given. ``arrays``
     defaults to the active scalars. With ``cmap`` a scalar bakes to RGB uint8
     through the colour map (:func:`pvtexmap.bake.colorize`) over ``clim``
-    (default: the array's range). Returns a :class:`pvtexmap.bake.BakedArrays`.
+    (default: the array's range). A bake whose estimated peak memory
+    (:func:`pvtexmap.bake.bake_memory`: 85 bytes per texel, 20 more per baked
+    component, 80 more with ``source``, and 240 per triangle of the meshes) exceeds
+    the memory available is refused with a ValueError unless ``check_memory`` is
+    False. Returns a :class:`pvtexmap.bake.BakedArrays`.
     """
     surface = Surface(mesh)
     uv = surface.texture_coordinates()
@@ -887,14 +909,22 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     if max_distance is not None:
         max_distance = as_distance(max_distance, "max_distance")
     table = None if cmap is None else _color_table(cmap)
+    reader = surface
+    if source is not None:
+        reader = Surface(source) if has_polygons(source) else PointCloud(source)
+    values_of = {name: _array_kind(reader, name, what) for name in arrays}
+    components = sum(int(np.prod(values.shape[1:])) for _, values in values_of.values())
+    texel_bytes = (_bake.ARRAYS_TEXEL_BYTES + _bake.COMPONENT_TEXEL_BYTES * components
+                   + (0 if source is None else _bake.SOURCE_TEXEL_BYTES))
+    _require_memory(check_memory, "bake", size, texel_bytes, surface,
+                    *(() if source is None else (reader,)))
     _report(progress, 0.1, "rasterizing")
     raster = rasterize_uv(uv, surface.triangles, size, padding=padding)
     shape = raster.triangle.shape
     _report(progress, 0.3, "looking up values")
     if source is None:
         mask, results = raster.mask, {}
-        for name in arrays:
-            kind, values = _array_kind(surface, name, "mesh")
+        for name, (kind, values) in values_of.items():
             rows = values.reshape(values.shape[0], -1)
             if kind == "point":
                 baked = texel_values(raster, surface.triangles, rows).reshape(-1, rows.shape[1])
@@ -904,7 +934,7 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
                 baked[inside] = rows[raster.triangle.ravel()[inside]]
             results[name] = (baked, values)
     else:
-        results, mask = _source_values(surface, raster, source, arrays, max_distance)
+        results, mask = _source_values(surface, raster, reader, values_of, max_distance)
         _warn_missed(mask, max_distance or np.inf, "source point")
     _report(progress, 0.8, "writing images")
     images = {}
@@ -927,7 +957,7 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
 
 
 def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bilinear",
-                     wrap="repeat", progress=None):
+                     wrap="repeat", check_memory=True, progress=None):
     """The image a texture on ``source``'s texture coordinates makes on this mesh's.
 
     For each texel of this mesh, its surface point is looked up on ``source``
@@ -935,7 +965,10 @@ def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bil
     differently, as after ``atlas()``), the source's texture coordinates there
     are interpolated and the texture is sampled with the project's sampler
     (:func:`pvtexmap.sample_texture`). The result keeps the texture's dtype and
-    channels. Returns a :class:`pvtexmap.bake.BakedImage`.
+    channels. A bake whose estimated peak memory (:func:`pvtexmap.bake.bake_memory`:
+    185 bytes per texel and 240 per triangle of the two meshes) exceeds the memory
+    available is refused with a ValueError unless ``check_memory`` is False. Returns
+    a :class:`pvtexmap.bake.BakedImage`.
     """
     surface = Surface(mesh)
     uv = surface.texture_coordinates()
@@ -944,6 +977,8 @@ def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bil
         source_uv = source_surface.texture_coordinates()
     except ValueError as error:
         raise ValueError(f"source: {error}") from None
+    _require_memory(check_memory, "texture transfer", size, _bake.TRANSFER_TEXEL_BYTES,
+                    surface, source_surface)
     _report(progress, 0.05, "reading texture")
     pixels = as_image(read_image(texture, name="texture"), "texture")
     _report(progress, 0.1, "rasterizing")
@@ -1046,19 +1081,23 @@ def _view(view):
 
 
 def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=True,
-               progress=None):
+               check_memory=True, progress=None):
     """Photos from calibrated cameras baked into a texture for this mesh's UVs (see
     :func:`pvtexmap.camera.bake_views`). ``views`` are ``(image, camera)`` pairs,
     each camera as :func:`project` takes it (its image size is the photo's).
     The result keeps the first photo's dtype; texels no view sees are black
-    and counted in a :class:`pvtexmap.bake.BakeWarning`. Returns a
-    :class:`pvtexmap.bake.BakedImage`."""
+    and counted in a :class:`pvtexmap.bake.BakeWarning`. A bake whose estimated peak
+    memory (:func:`pvtexmap.bake.bake_memory`: 125 bytes per texel, 200 more per view,
+    and 240 per triangle) exceeds the memory available is refused with a ValueError
+    unless ``check_memory`` is False. Returns a :class:`pvtexmap.bake.BakedImage`."""
     from .camera import bake_views as bake_camera_views
 
     if isinstance(views, (str, bytes)) or not hasattr(views, "__len__"):
         raise TypeError("views must be a list of (image, camera) pairs")
     surface = Surface(mesh)
     uv = surface.texture_coordinates()
+    _require_memory(check_memory, "bake of views", size,
+                    _bake.VIEWS_TEXEL_BYTES + _bake.VIEW_TEXEL_BYTES * len(views), surface)
     _report(progress, 0.05, "reading views")
     views = [_view(view) for view in views]
     _report(progress, 0.1, "rasterizing")

@@ -305,7 +305,8 @@ def _automatic_max_distance():
 
 
 def _bake_image(cls):
-    """The ``Size`` (width and height in texels) and ``Padding`` properties of a bake."""
+    """The ``Size`` (width and height in texels), ``Padding`` and ``CheckMemory``
+    properties of a bake."""
     size = cls._options["size"]
     width, height = (size, size) if isinstance(size, int) else size
 
@@ -313,7 +314,8 @@ def _bake_image(cls):
     def SetSize(self, width, height):
         self._set("size", (width, height))
 
-    return SetSize, _number(cls, "Padding", "padding", smproperty.intvector)
+    return (SetSize, _number(cls, "Padding", "padding", smproperty.intvector),
+            _flag(cls, "CheckMemory", "check_memory"))
 
 
 def _string_list(label, add, clear, per_entry=1):
@@ -556,7 +558,7 @@ class BakeNormalMap(_Automatic, filters.BakeNormalMap):
     """ParaView's face of :class:`pvtexmap.filters.BakeNormalMap`: ``Input`` the coarse mesh
     with texture coordinates, ``High`` the detailed one; the output is the image."""
 
-    SetSize, SetPadding = _bake_image(filters.BakeNormalMap)
+    SetSize, SetPadding, SetCheckMemory = _bake_image(filters.BakeNormalMap)
     SetDtype = _choice(filters.BakeNormalMap, "Dtype", "dtype", BAKE_DTYPES)
     SetSpace = _choice(filters.BakeNormalMap, "Space", "space", SPACES)
     SetAutomaticMaxDistance, SetMaxDistance = _automatic_max_distance()
@@ -573,7 +575,7 @@ class BakeArrays(_Automatic, filters.BakeArrays):
     over ``Clim``.
     """
 
-    SetSize, SetPadding = _bake_image(filters.BakeArrays)
+    SetSize, SetPadding, SetCheckMemory = _bake_image(filters.BakeArrays)
 
     @_string_list("Arrays", "AddArray", "ClearArrays")
     def AddArray(self, name):
@@ -599,7 +601,7 @@ class TransferTexture(filters.TransferTexture):
     new texture coordinates, ``Source`` the mesh ``Texture`` belongs to; the output is the
     image."""
 
-    SetSize, SetPadding = _bake_image(filters.TransferTexture)
+    SetSize, SetPadding, SetCheckMemory = _bake_image(filters.TransferTexture)
     SetTexture = _image("Texture", "texture")
     SetMethod, SetWrap = _lookup(filters.TransferTexture)
 
@@ -612,7 +614,7 @@ class BakeViews(filters.BakeViews):
     one pair after the other.
     """
 
-    SetSize, SetPadding = _bake_image(filters.BakeViews)
+    SetSize, SetPadding, SetCheckMemory = _bake_image(filters.BakeViews)
 
     @_string_list("Views", "AddView", "ClearViews", per_entry=2)
     def AddView(self, image, camera):
