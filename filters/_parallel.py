@@ -21,7 +21,8 @@ from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkDoubleArray
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
-from ..meshdata import as_polydata, bounds
+from ..meshdata import Surface, as_polydata, bounds, drop_ghost_cells, owned_points
+from ..uv import centroid, centroid_sums
 
 
 class Ranks:
@@ -130,10 +131,23 @@ def whole_bounds(mesh, ranks):
 
 
 def whole_center(mesh, ranks):
-    """Centre of the bounding box of every piece together (None when all are empty).
+    """The default centre of the mappings around an axis, of every piece together.
 
-    The same arithmetic as :meth:`pvtexmap.meshdata.Surface.bounds_center`, so
-    one process and many get the same centre to the bit.
+    :meth:`pvtexmap.meshdata.Surface.centroid` of the whole mesh (None when
+    no process has a point): each piece adds the :func:`pvtexmap.uv.centroid_sums`
+    of the cells it owns (ghost cells are another piece's) and of the points it
+    owns, so one process and many get the same centre up to the order of the
+    sums.
     """
-    box = whole_bounds(mesh, ranks)
-    return None if box is None else (box[0] + box[1]) / 2.0
+
+    def part():
+        owned = drop_ghost_cells(mesh)
+        area = np.zeros(4)
+        if owned.GetNumberOfPolys() + owned.GetNumberOfStrips():
+            surface = Surface(owned)
+            area = centroid_sums(surface.points, surface.triangles)[:4]
+        points = centroid_sums(owned_points(mesh)[0], np.zeros((0, 3), np.int64))[4:]
+        return np.concatenate([area, points])
+
+    total = ranks.sum(part, np.zeros(8))
+    return None if total[7] == 0 else centroid(total)

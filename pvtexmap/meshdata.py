@@ -30,6 +30,7 @@ from ._checks import as_name, uv_problem
 from .memory import empty
 from .names import CALL_A_MAPPING, NO_TCOORDS, ORIGINAL_IDS
 from .seams import blend_rows, extend_rows
+from .uv import centroid, centroid_sums
 
 _CELL_IDS = "__pvtexmap_cell_ids"
 _ROLES = {"tcoords": vtkDataSetAttributes.TCOORDS, "normals": vtkDataSetAttributes.NORMALS,
@@ -252,10 +253,10 @@ class Surface:
     def n_points(self):
         return self.points.shape[0]
 
-    def bounds_center(self):
-        """Centre of the bounding box, (3,) float64 (VTK caches the bounds: no pass)."""
-        b = self.mesh.GetBounds()
-        return np.array([(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2])
+    def centroid(self):
+        """The default centre of the mappings around an axis, (3,) float64: the
+        area-weighted centroid of the triangles (see :func:`pvtexmap.uv.centroid`)."""
+        return centroid(centroid_sums(self.points, self.triangles))
 
     def point_array(self, role):
         """The active ``"tcoords"``, ``"normals"`` or ``"tangents"`` array, or None."""

@@ -29,7 +29,7 @@ from .meshdata import (PointCloud, Surface, active_scalars_name, array_names, ha
                        polydata)
 from .names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, BAKE_DTYPES, BITANGENTS,
                     CHART_IDS, CONVENTIONS, GEOMETRIC_NORMALS, HANDEDNESS, MIRRORED, NORMALS,
-                    ORIGINAL_IDS, SPACES, TANGENTS, TCOORDS, TEXEL_DENSITY, TEXEL_MISSED,
+                    ORIGINAL_IDS, OVERLAP, SPACES, TANGENTS, TCOORDS, TEXEL_DENSITY, TEXEL_MISSED,
                     TEXTURE_COLORS, VISIBLE)
 from .normalmap import encode_normal_map, perturb_normals, sample_normal_map
 from .sampling import filter_pixels, sample_texture, to_image_dtype
@@ -93,7 +93,7 @@ def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0, split_seams=Tr
     active texture coordinates ``name``."""
     split_seams = as_flag(split_seams, "split_seams")
     surface = Surface(mesh)
-    center = surface.bounds_center() if center is None else center
+    center = surface.centroid() if center is None else center
     _report(progress, 0.1, "projecting")
     uv, on_axis = _uv.spherical_uv(surface.points, center=center, up=up, seam=seam)
     return _periodic(surface, uv, on_axis, split_seams, name, progress)
@@ -105,7 +105,7 @@ def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, split_seam
     the active texture coordinates ``name``."""
     split_seams = as_flag(split_seams, "split_seams")
     surface = Surface(mesh)
-    center = surface.bounds_center() if center is None else center
+    center = surface.centroid() if center is None else center
     _report(progress, 0.1, "projecting")
     uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=axis, seam=seam,
                                      height_range=height_range)
@@ -156,21 +156,26 @@ def flatten(mesh, *, method="lscm", name=TCOORDS, progress=None):
 def distortion(mesh, *, size=None, scale=None, tcoords=None, progress=None):
     """The UV layout judged per triangle (see :func:`pvtexmap.uv_distortion`), written as
     cell arrays: ``"UV Angle Distortion"`` and ``"UV Area Distortion"`` (float32),
-    ``"UV Mirrored"`` (uint8, 1 where mirrored) and, with ``size=(W, H)``,
-    ``"Texel Density"`` (float32, texels per unit length; the angle distortion is then
-    measured in texels). Verts and lines get 1, 1, 0 and 0. Polygons are triangulated
+    ``"UV Mirrored"`` (uint8, 1 where mirrored), ``"UV Overlap"`` (int32, how many
+    other triangles each overlaps on the texels of a ``size`` texture, 1024 x 1024
+    without one: see :func:`pvtexmap.quality.uv_overlaps`; under MPI, among the
+    triangles of its own piece) and, with ``size=(W, H)``, ``"Texel Density"``
+    (float32, texels per unit length; the angle distortion is then measured in
+    texels). Verts and lines get 1, 1, 0, 0 and 0. Polygons are triangulated
     (one row per triangle). ``scale`` is the UV scale the area distortion is relative
     to (the mesh's own mean by default). ``tcoords`` names the texture-coordinate set
     judged (the active one by default)."""
-    from .quality import uv_distortion
+    from .quality import COVERAGE_GRID, uv_distortion, uv_overlaps
 
     surface = Surface(mesh)
     uv = surface.texture_coordinates(tcoords)
     _report(progress, 0.1, "measuring")
     d = uv_distortion(surface.points, surface.triangles, uv, size=size, scale=scale)
+    overlaps = uv_overlaps(np.asarray(uv)[surface.triangles], size or COVERAGE_GRID)
     cell_arrays = [(ANGLE_DISTORTION, d.angle.astype(np.float32), 1),
                    (AREA_DISTORTION, d.area.astype(np.float32), 1),
-                   (MIRRORED, d.mirrored.astype(np.uint8), 0)]
+                   (MIRRORED, d.mirrored.astype(np.uint8), 0),
+                   (OVERLAP, overlaps, 0)]
     if d.texel_density is not None:
         cell_arrays.append((TEXEL_DENSITY, d.texel_density.astype(np.float32), 0))
     _report(progress, 0.9, "writing")

@@ -1,10 +1,11 @@
 """Texture-coordinate projections (pure numpy; arrays in, arrays out).
 
-Conventions (see DESIGN.md): texture space is normalized, (u, v) in [0, 1]
-with v up. Per-point projections return ``(N, 2)`` arrays; where corners of one
-point need different coordinates the projection returns per-corner values or
-a sparse list of corner fixes, which :mod:`pvtexmap.seams` turns into split
-points.
+Texture space is normalized, (u, v) in [0, 1] with v up (the conventions,
+the centre of the mappings around an axis and the pole rule are written out in
+the documentation's Conventions page). Per-point projections return ``(N, 2)``
+arrays; where corners of one point need different coordinates the projection
+returns per-corner values or a sparse list of corner fixes, which
+:mod:`pvtexmap.seams` turns into split points.
 """
 
 from __future__ import annotations
@@ -16,6 +17,18 @@ from ._checks import _float_rows, as_choice, as_direction, as_points, as_triangl
 from .names import CUBE_LAYOUTS
 
 _WORLD_AXES = np.eye(3)
+
+# The axis of the spherical and cylindrical mappings, where u is undefined.
+# A point is on it within AXIS_TOLERANCE of its distance from the centre (an angle
+# in radians) plus AXIS_ROUNDING float epsilons of its and the centre's largest
+# coordinate (what rounding the offset from the centre can leave over).
+AXIS_TOLERANCE = 1e-6
+AXIS_ROUNDING = 8
+# A triangle the axis passes through (or misses by less than this many turns, as
+# its corners see it: about 3e-5 of their distance from the axis) leaves no gap
+# between its corners' u wider than half a turn plus this. About a hundred float32
+# ulps of u; so a triangle that must be checked spans more than half a turn minus it.
+PIERCE_TOLERANCE = 1e-5
 
 
 def _frame_for_up(up, seam):
@@ -59,11 +72,6 @@ def _bounds(points):
     """Lower and upper corners of the bounding box, two (3,) float64 arrays."""
     b = np.array(_kernels.bounds(points))
     return b[0::2], b[1::2]
-
-
-def _bbox_center(points):
-    lo, hi = _bounds(points)
-    return (lo + hi) / 2.0
 
 
 def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
@@ -299,7 +307,9 @@ def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0):
     points : (N, 3) float array
         Point coordinates.
     center : (3,) float array, optional
-        Centre of the projection; the centre of the bounding box by default.
+        Centre of the projection; the mean of the points by default (the
+        mappings of a mesh, ``mesh.texmap.spherical()`` and the others, take
+        the area-weighted centroid of its surface: :func:`centroid`).
     up : (3,) float array or {"x", "y", "z", "-x", "-y", "-z"}, optional
         The polar axis, +y by default (PyVista's ``pv.Sphere`` has its poles
         on z: use ``up="z"``).
@@ -316,7 +326,9 @@ def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0):
         Texture coordinates (computed in the precision of ``points``).
     on_axis : (N,) bool array
         Points on the polar axis (the poles, and a point at the centre),
-        whose u is undefined; a point at the centre gets v = 0.5.
+        whose u is undefined: within :data:`AXIS_TOLERANCE` radians of it as
+        seen from the centre, or within rounding of it. A point at the centre
+        gets v = 0.5.
 
     Examples
     --------
@@ -349,7 +361,8 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, heigh
     points : (N, 3) float array
         Point coordinates.
     center : (3,) float array, optional
-        A point on the axis; the centre of the bounding box by default.
+        A point on the axis; the mean of the points by default (see
+        :func:`spherical_uv`).
     axis : (3,) float array or {"x", "y", "z", "-x", "-y", "-z"}, optional
         Direction of the cylinder axis, +y by default.
     seam : float, default: 0
@@ -364,7 +377,8 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, heigh
     uv : (N, 2) float32 array
         Texture coordinates (computed in the precision of ``points``).
     on_axis : (N,) bool array
-        Points on the axis, whose u is undefined.
+        Points on the axis, whose u is undefined (within the tolerance of
+        :func:`spherical_uv`, the distance measured from ``center``).
 
     Examples
     --------
@@ -407,16 +421,100 @@ def axial_extent(points, *, center, axis=(0.0, 1.0, 0.0)):
     return float(heights.min()), float(heights.max())
 
 
+def centroid_sums(points, triangles):
+    """The sums :func:`centroid` finds the centre of a surface from.
+
+    Summed over the pieces of a mesh (each triangle and each point counted
+    on one piece) they are the sums over the whole mesh.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates; N may be 0.
+    triangles : (M, 3) int array
+        Triangle connectivity; M may be 0.
+
+    Returns
+    -------
+    (8,) float64 array
+        The sum over the triangles of their area A times the mean of their
+        corners (x, y, z), the sum of A, then the sum of the points (x, y,
+        z) and their number.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.uv import centroid_sums
+    >>> pts = np.array([[0.0, 0, 0], [3, 0, 0], [0, 2, 0]])
+    >>> centroid_sums(pts, np.array([[0, 1, 2]])).tolist()
+    [3.0, 2.0, 0.0, 3.0, 3.0, 2.0, 0.0, 3.0]
+    """
+    points = _float_rows(points, "points", 3)  # empty is fine: the sums are zero
+    triangles = as_triangles(triangles, points.shape[0], check_range=False)
+    *area_sums, bad = _kernels.area_moments(points, triangles)
+    if bad:
+        as_triangles(triangles, points.shape[0])  # raises with the message
+    point_sums = _kernels.moments(points, np.zeros(3), np.zeros((0, 3)))[:3]
+    sums = np.array([*area_sums, *point_sums, points.shape[0]])
+    if not np.isfinite(sums).all():
+        as_points(points)  # raises for NaN or infinity
+        raise ValueError("the coordinates are too large to find the centre of the surface "
+                         "(its sums overflow); scale the mesh down")
+    return sums
+
+
+def centroid(sums):
+    """The default centre of the mappings around an axis, from :func:`centroid_sums`.
+
+    The area-weighted centroid of the triangles (the centre of mass of the
+    surface as a thin shell): on the axis of any mesh that is symmetric
+    about one, however its points are spaced. A surface without area (no
+    triangles, or only degenerate ones) gets the mean of its points.
+
+    Parameters
+    ----------
+    sums : (8,) float array
+        :func:`centroid_sums` of a mesh, or their sum over its pieces.
+
+    Returns
+    -------
+    (3,) float64 array
+
+    Examples
+    --------
+    A square with a fan of small triangles crowded into one corner: the
+    centroid is still the square's centre.
+
+    >>> import numpy as np
+    >>> from pvtexmap.uv import centroid, centroid_sums
+    >>> pts = np.array([[0.0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0], [0.1, 0.1, 0],
+    ...                 [0.2, 0.1, 0]])
+    >>> tri = np.array([[0, 5, 4], [0, 1, 5], [1, 2, 5], [2, 3, 4], [2, 4, 5], [3, 0, 4]])
+    >>> centroid(centroid_sums(pts, tri)).round(12).tolist()
+    [1.0, 1.0, 0.0]
+    """
+    sums = np.asarray(sums, np.float64)
+    if sums[3] > 0.0:
+        return sums[:3] / sums[3]
+    if sums[7] < 1:
+        raise ValueError("the mesh has no points, so it has no centre")
+    return sums[4:7] / sums[7]
+
+
 def _around_axis(points, center, up, up_name, seam, *, spherical):
     points = as_points(points, check_finite=False)  # the kernel counts them
     dtype = points.dtype
     frame = _frame_for_up(as_direction(up, up_name), _as_seam(seam))
     frame = np.ascontiguousarray(frame, dtype=dtype)
-    center = _bbox_center(points) if center is None else as_vector(center, "center", unit=False)
+    if center is None:
+        center = centroid(centroid_sums(points, np.zeros((0, 3), np.int64)))
+    else:
+        center = as_vector(center, "center", unit=False)
     uv = np.empty((points.shape[0], 2), np.float32)
     on_axis = np.empty(points.shape[0], dtype=bool)
-    non_finite = _kernels.around_axis(points, center.astype(dtype), frame, spherical, uv, on_axis,
-                                      _kernels.num_threads())
+    non_finite = _kernels.around_axis(points, center.astype(dtype), frame, spherical,
+                                      AXIS_TOLERANCE, AXIS_ROUNDING * np.finfo(dtype).eps, uv,
+                                      on_axis, _kernels.num_threads())
     if non_finite:
         as_points(points)  # raises for NaN or infinity
         raise ValueError(
@@ -432,7 +530,12 @@ def wrap_corners(triangles, uv, on_axis):
     side (so u can exceed 1 a little; textures repeat): the side below the
     widest gap between its corners' u, so its corners take the shortest way
     round. A corner on the axis takes the mean u of the triangle's other
-    corners.
+    corners. So does one corner of a triangle the axis passes through
+    between its corners (no gap between their u is wider than half a turn,
+    give or take :data:`PIERCE_TOLERANCE`): the corner opposite the
+    narrowest gap, the one whose u leaves the triangle the narrowest span
+    (at most a third of a turn; it is the corner nearest the axis when the
+    axis passes near one).
 
     Parameters
     ----------
@@ -468,13 +571,14 @@ def wrap_corners(triangles, uv, on_axis):
     uv = np.ascontiguousarray(uv, dtype=uv.dtype if uv.dtype in (np.float32, np.float64)
                               else np.float64)
     triangles = as_triangles(triangles, uv.shape[0], check_range=False)
-    tris = _kernels.periodic_triangles(triangles, uv, on_axis)
+    tris = _kernels.periodic_triangles(triangles, uv, on_axis, 0.5 - PIERCE_TOLERANCE)
     if tris is None:
         as_triangles(triangles, uv.shape[0])  # raises with the message
     tri = triangles[tris]
     cuv = uv[tri]  # (T, 3, 2)
     u = cuv[..., 0]
     pole = on_axis[tri]
+    pole |= _pierced_corner(u, pole)
     u = np.where((u < _low_side_limit(u, pole)) & ~pole, u + 1, u)
     n_other = (~pole).sum(axis=1, keepdims=True)
     mean_other = np.where(pole, 0.0, u).sum(axis=1, keepdims=True) / np.maximum(n_other, 1)
@@ -483,6 +587,25 @@ def wrap_corners(triangles, uv, on_axis):
     corner_ids = tris[:, None] * 3 + np.arange(3)
     changed = (cuv != uv[tri]).any(axis=2)
     return corner_ids[changed], cuv[changed]
+
+
+def _pierced_corner(u, pole):
+    """(T, 3) bool: the corner each triangle the axis passes through gives up its u for.
+
+    A triangle with no corner on the axis contains the axis when its
+    corners' u leave no gap (the wrap-around gap included) wider than half a
+    turn; the corner opposite the narrowest gap is marked.
+    """
+    order = np.argsort(u, axis=1, kind="stable")
+    s = np.take_along_axis(u, order, axis=1)
+    gaps = np.column_stack([s[:, 0] + 1 - s[:, 2], s[:, 1] - s[:, 0], s[:, 2] - s[:, 1]])
+    pierced = (gaps.max(axis=1) <= 0.5 + PIERCE_TOLERANCE) & ~pole.any(axis=1)
+    # gap k lies between sorted corners k - 1 and k: sorted corner (k + 1) % 3 faces it
+    facing = (np.argmin(gaps, axis=1) + 1) % 3
+    rows = np.arange(len(u))
+    marked = np.zeros(u.shape, bool)
+    marked[rows[pierced], order[rows, facing][pierced]] = True
+    return marked
 
 
 def _low_side_limit(u, pole):

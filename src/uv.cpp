@@ -1,6 +1,6 @@
-// Kernels of pvtexmap.uv: bounds and moments of point clouds, planar projection,
-// angles around an axis (spherical, cylindrical), and the triangles a periodic
-// u has to fix.
+// Kernels of pvtexmap.uv: bounds and moments of point clouds, the area moments of a
+// surface (its centroid), planar projection, angles around an axis (spherical,
+// cylindrical), and the triangles a periodic u has to fix.
 #include "common.hpp"
 
 namespace pvtexmap {
@@ -70,6 +70,39 @@ std::array<double, 12> moments_any(const In &points, const In &center_, const In
     });
 }
 
+// Serves uv.centroid_sums: the sums over the triangles of A and of A times the mean of
+// its corners (A the triangle's area), float64: (ax, ay, az, a), and the number of
+// triangles with an id outside 0..n-1 (read as point 0: no branch in the loop).
+template <class T, class I>
+std::array<double, 5> area_moments(const View<const T> &points, const View<const I> &tri) {
+    const uint64_t n = (uint64_t)points.rows;
+    double ax = 0, ay = 0, az = 0, area = 0, bad = 0;
+    if (n == 0) return {0, 0, 0, 0, (double)tri.rows};
+    nb::gil_scoped_release release;
+#pragma omp parallel for reduction(+ : ax, ay, az, area, bad)
+    for (int64_t t = 0; t < tri.rows; ++t) {
+        // negative ids become huge: one test for both ends
+        uint64_t a = (uint64_t)tri(t, 0), b = (uint64_t)tri(t, 1), c = (uint64_t)tri(t, 2);
+        const bool ok = (a < n) & (b < n) & (c < n);
+        if (!ok) a = b = c = 0;
+        bad += !ok;
+        const int64_t ia = (int64_t)a, ib = (int64_t)b, ic = (int64_t)c;
+        const double x0 = points(ia, 0), y0 = points(ia, 1), z0 = points(ia, 2);
+        const double x1 = points(ib, 0), y1 = points(ib, 1), z1 = points(ib, 2);
+        const double x2 = points(ic, 0), y2 = points(ic, 1), z2 = points(ic, 2);
+        const double ux = x1 - x0, uy = y1 - y0, uz = z1 - z0;
+        const double vx = x2 - x0, vy = y2 - y0, vz = z2 - z0;
+        const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+        const double w = std::sqrt(nx * nx + ny * ny + nz * nz);  // twice the area
+        // three times the mean of the corners: the halves and thirds once, at the end
+        ax += w * (x0 + x1 + x2);
+        ay += w * (y0 + y1 + y2);
+        az += w * (z0 + z1 + z2);
+        area += w;
+    }
+    return {ax / 6.0, ay / 6.0, az / 6.0, area / 2.0, bad};
+}
+
 // Serves uv.planar_uv: (min, max) of (p - origin) . axes[k] for k = 0, 1, in float64.
 template <class T>
 std::array<double, 4> project_ranges(const In &points_, const In &origin_, const In &axes_) {
@@ -120,13 +153,16 @@ constexpr int kAngleBlock = 256;  // points per block of the vectorized angle lo
 // One thread's share of around_axis: the points lo..hi. Returns the non-finite count.
 template <class T>
 PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f, bool spherical,
-                                           float *uv, bool *on_axis, int64_t lo, int64_t hi) {
+                                        double tolerance, double rounding, float *uv,
+                                        bool *on_axis, int64_t lo, int64_t hi) {
     const float inv_two_pi = (float)(0.5 / kPi);
     const float inv_pi = (float)(1.0 / kPi);
     const float two_pi = (float)(2 * kPi);
     // x, y, z (as points), x^2 + z^2 (float64: the float32 square overflows from 1.8e19,
-    // well inside the 1e37 accepted)
-    double local[4][kAngleBlock];
+    // well inside the 1e37 accepted), the rounding of the offset
+    double local[5][kAngleBlock];
+    const double c_size = std::max(std::fabs((double)c[0]),
+                                   std::max(std::fabs((double)c[1]), std::fabs((double)c[2])));
     float angles[2][kAngleBlock];
     bool finite[kAngleBlock];
     int64_t non_finite = 0;
@@ -143,6 +179,9 @@ PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f,
             local[1][t] = f[3] * px + f[4] * py + f[5] * pz;
             local[2][t] = z;
             local[3][t] = (double)x * x + (double)z * z;
+            const double p_size = std::max(std::fabs((double)p[0]),
+                                           std::max(std::fabs((double)p[1]), std::fabs((double)p[2])));
+            local[4][t] = rounding * (p_size + c_size);
         }
 #pragma omp simd
         for (int t = 0; t < size; ++t) {
@@ -161,22 +200,17 @@ PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f,
                 on_axis[i] = true;
                 continue;
             }
-            uv[2 * i] = angles[0][t];
             double y = local[1][t];
             double h2 = local[3][t];
-            if (spherical) {
-                double r2 = h2 + y * y;
-                if (r2 == 0) {  // no direction: on the axis, on the equator
-                    uv[2 * i + 1] = 0.5f;
-                    on_axis[i] = true;
-                } else {
-                    uv[2 * i + 1] = angles[1][t];
-                    on_axis[i] = h2 <= 1e-24 * r2;
-                }
-            } else {
+            double r2 = h2 + y * y;
+            double near = tolerance * std::sqrt(r2) + local[4][t];
+            const bool axis = h2 <= near * near;
+            on_axis[i] = axis;
+            uv[2 * i] = axis ? 1.0f : angles[0][t];  // the u of phi = atan2(0, 0) = 0
+            if (spherical)  // a point at the centre has no direction: on the equator
+                uv[2 * i + 1] = r2 == 0 ? 0.5f : angles[1][t];
+            else
                 uv[2 * i + 1] = (float)y;
-                on_axis[i] = h2 == 0;
-            }
         }
     }
     return non_finite;
@@ -191,8 +225,10 @@ PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f,
 // in [0, 2 pi); the second coordinate is 1 - theta / pi (spherical; theta =
 // acos(y / r), evaluated as atan2(hypot(x, z), y), which stays accurate near the
 // poles) or the raw height along the axis. on_axis[i] marks points whose angle is
-// undefined; a point at the centre (spherical; it has no direction) is on the axis,
-// with v = 0.5. Returns the number of points with a NaN or infinite offset, or one
+// undefined (their u is 1, as on the axis itself): within ``tolerance`` times their distance from the centre of the axis,
+// plus ``rounding`` times the largest coordinate of the point and of the centre (the
+// error of the offset itself); a point at the centre (spherical: it has no
+// direction) is on the axis, with v = 0.5. Returns the number of points with a NaN or infinite offset, or one
 // beyond 1e37 (outside float32, in which the angles are taken).
 //
 // Each of n_threads chunks takes a range of points in blocks: the offsets first,
@@ -200,7 +236,8 @@ PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f,
 // stores and the tests.
 template <class T>
 int64_t around_axis(const In &points_, const In &center_, const In &frame_, bool spherical,
-                    const Out &uv_, const Out &on_axis_, int n_threads) {
+                    double tolerance, double rounding, const Out &uv_, const Out &on_axis_,
+                    int n_threads) {
     auto points = in<T>(points_, "points", 2, 3);
     auto c = in<T>(center_, "center", 1);
     auto f = in<T>(frame_, "frame", 2, 3);
@@ -213,28 +250,30 @@ int64_t around_axis(const In &points_, const In &center_, const In &frame_, bool
     nb::gil_scoped_release release;
 #pragma omp parallel for num_threads(n_threads) reduction(+ : non_finite)
     for (int th = 0; th < n_threads; ++th)
-        non_finite += around_axis_thread(points.data, c.data, f.data, spherical, uv.data,
-                                         on_axis.data, th * n / n_threads, (th + 1) * n / n_threads);
+        non_finite += around_axis_thread(points.data, c.data, f.data, spherical, tolerance,
+                                         rounding, uv.data, on_axis.data, th * n / n_threads,
+                                         (th + 1) * n / n_threads);
     return non_finite;
 }
 
 constexpr int64_t kScanBlock = 256;  // small: blocks with a hit are scanned again, serially
 
-// Whether a triangle touches the axis or spans more than half a turn of u (no
+// Whether a triangle touches the axis or its u spans more than ``span`` (no
 // short-circuit: the scan stays branch-free). Differences are taken in the uv dtype.
 template <class U>
-PVTEXMAP_INLINE bool needs_fix(const U *uv, const bool *on_axis, uint64_t a, uint64_t b, uint64_t c) {
+PVTEXMAP_INLINE bool needs_fix(const U *uv, const bool *on_axis, U span, uint64_t a, uint64_t b,
+                               uint64_t c) {
     U ua = uv[2 * a], ub = uv[2 * b], uc = uv[2 * c];
     U hi = std::max(ua, std::max(ub, uc));
     U lo = std::min(ua, std::min(ub, uc));
-    return on_axis[a] | on_axis[b] | on_axis[c] | (hi - lo > (U)0.5);
+    return on_axis[a] | on_axis[b] | on_axis[c] | (hi - lo > span);
 }
 
 // One thread's share of periodic_triangles' count: the hits per block of the blocks
 // lo..hi, and the number of triangles with an id outside 0..n-1.
 template <class I, class U>
-PVTEXMAP_HOT int64_t count_periodic(const I *tri, const U *uv, const bool *on_axis, uint64_t n,
-                                    int64_t m, int64_t lo, int64_t hi, int64_t *hits) {
+PVTEXMAP_HOT int64_t count_periodic(const I *tri, const U *uv, const bool *on_axis, U span,
+                                    uint64_t n, int64_t m, int64_t lo, int64_t hi, int64_t *hits) {
     int64_t bad = 0;
     for (int64_t blk = lo; blk < hi; ++blk) {
         int64_t count = 0;
@@ -245,7 +284,7 @@ PVTEXMAP_HOT int64_t count_periodic(const I *tri, const U *uv, const bool *on_ax
                      c = (uint64_t)tri[3 * t + 2];
             bool ok = (a < n) & (b < n) & (c < n);
             if (!ok) a = b = c = 0;
-            count += needs_fix(uv, on_axis, a, b, c);
+            count += needs_fix(uv, on_axis, span, a, b, c);
             bad += !ok;
         }
         hits[blk] = count;
@@ -253,17 +292,19 @@ PVTEXMAP_HOT int64_t count_periodic(const I *tri, const U *uv, const bool *on_ax
     return bad;
 }
 
-// Serves uv.wrap_corners: ids of the triangles that span the u wrap or touch an axis
-// point, or None if a point id is out of range. Blocks of triangles are counted in
+// Serves uv.wrap_corners: ids of the triangles whose u spans more than ``span`` (the
+// u wrap, or the axis through them) or that touch an axis point, or None if a point
+// id is out of range. Blocks of triangles are counted in
 // parallel, without branches (a bad id is counted and read as point 0); only blocks
 // with a hit are scanned again to collect the ids.
 template <class I, class U>
-nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_axis_) {
+nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_axis_, double span_) {
     auto tri = in<I>(triangles_, "triangles", 2, 3);
     auto uv = in<U>(uv_, "uv", 2, 2);
     auto on_axis = in<bool>(on_axis_, "on_axis", 1);
     const uint64_t n = (uint64_t)uv.rows;
     const int64_t m = tri.rows;
+    const U span = (U)span_;
     if (on_axis.rows != uv.rows) throw nb::type_error("on_axis must have one entry per uv row");
     if (n == 0) {  // no point to read in place of a bad id
         if (m) return nb::none();
@@ -278,8 +319,9 @@ nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_
         const int n_threads = max_threads();
 #pragma omp parallel for num_threads(n_threads) reduction(+ : bad)
         for (int th = 0; th < n_threads; ++th)
-            bad += count_periodic(tri.data, uv.data, on_axis.data, n, m, th * n_blocks / n_threads,
-                                  (th + 1) * n_blocks / n_threads, hits.data());
+            bad += count_periodic(tri.data, uv.data, on_axis.data, span, n, m,
+                                  th * n_blocks / n_threads, (th + 1) * n_blocks / n_threads,
+                                  hits.data());
         if (bad == 0) {
             int64_t total = 0;
             for (int64_t h : hits) total += h;
@@ -288,7 +330,7 @@ nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_
                 if (!hits[blk]) continue;
                 const int64_t end = std::min(m, (blk + 1) * kScanBlock);
                 for (int64_t t = blk * kScanBlock; t < end; ++t)
-                    if (needs_fix(uv.data, on_axis.data, tri(t, 0), tri(t, 1), tri(t, 2)))
+                    if (needs_fix(uv.data, on_axis.data, span, tri(t, 0), tri(t, 1), tri(t, 2)))
                         ids.push_back(t);
             }
         }
@@ -304,6 +346,15 @@ void bind_uv(nb::module_ &m) {
         return with_float(p, "points", [&](auto t) { return bounds<decltype(t)>(p); });
     }, "points"_a);
     m.def("moments", &moments_any, "points"_a, "center"_a, "normals"_a);
+    m.def("area_moments", [](const In &p, const In &tri) {
+        return with_float(p, "points", [&](auto t) {
+            using T = decltype(t);
+            return with_index(tri, "triangles", [&](auto i) {
+                using I = decltype(i);
+                return area_moments<T, I>(in<T>(p, "points", 2, 3), in<I>(tri, "triangles", 2, 3));
+            });
+        });
+    }, "points"_a, "triangles"_a);
     m.def("project_ranges", [](const In &p, const In &o, const In &a) {
         return with_float(p, "points", [&](auto t) { return project_ranges<decltype(t)>(p, o, a); });
     }, "points"_a, "origin"_a, "axes"_a);
@@ -311,19 +362,22 @@ void bind_uv(nb::module_ &m) {
                         const Out &uv) {
         with_float(p, "points", [&](auto t) { project<decltype(t)>(p, o, a, off, s, uv); });
     }, "points"_a, "origin"_a, "axes"_a, "offset"_a, "scale"_a, "uv"_a);
-    m.def("around_axis", [](const In &p, const In &c, const In &f, bool spherical, const Out &uv,
-                            const Out &on_axis, int n_threads) {
+    m.def("around_axis", [](const In &p, const In &c, const In &f, bool spherical,
+                            double tolerance, double rounding, const Out &uv, const Out &on_axis,
+                            int n_threads) {
         return with_float(p, "points", [&](auto t) {
-            return around_axis<decltype(t)>(p, c, f, spherical, uv, on_axis, n_threads);
+            return around_axis<decltype(t)>(p, c, f, spherical, tolerance, rounding, uv, on_axis,
+                                            n_threads);
         });
-    }, "points"_a, "center"_a, "frame"_a, "spherical"_a, "uv"_a, "on_axis"_a, "n_threads"_a);
-    m.def("periodic_triangles", [](const In &tri, const In &uv, const In &on_axis) {
+    }, "points"_a, "center"_a, "frame"_a, "spherical"_a, "tolerance"_a, "rounding"_a, "uv"_a,
+       "on_axis"_a, "n_threads"_a);
+    m.def("periodic_triangles", [](const In &tri, const In &uv, const In &on_axis, double span) {
         return with_index(tri, "triangles", [&](auto i) {
             return with_float(uv, "uv", [&](auto u) {
-                return periodic_triangles<decltype(i), decltype(u)>(tri, uv, on_axis);
+                return periodic_triangles<decltype(i), decltype(u)>(tri, uv, on_axis, span);
             });
         });
-    }, "triangles"_a, "uv"_a, "on_axis"_a);
+    }, "triangles"_a, "uv"_a, "on_axis"_a, "span"_a);
 }
 
 }  // namespace pvtexmap

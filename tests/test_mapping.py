@@ -577,21 +577,33 @@ def test_spherical_split_property(seed, n, up):
     cuv = corner_uv(out)
     assert np.isfinite(cuv).all()
     # every triangle off the poles takes the shortest way round: its u span is
-    # one turn less the widest circular gap between its corners' u
+    # one turn less the widest circular gap between its corners' u; one the axis
+    # passes through (no gap over half a turn) spans its narrowest gap, the corner
+    # facing it moved
     ids = out.point_data[ORIGINAL_IDS]
     pole = (np.abs(hull.points @ (np.array(up) / np.linalg.norm(up))) > 1 - 1e-9)[
         hull.regular_faces]
     keep = ~pole.any(axis=1)
-    u = np.sort(cuv[keep, :, 0] % 1.0, axis=1)
-    widest = np.max(np.column_stack([u[:, 1] - u[:, 0], u[:, 2] - u[:, 1],
-                                     u[:, 0] + 1 - u[:, 2]]), axis=1)
-    np.testing.assert_allclose(np.ptp(cuv[keep, :, 0], axis=1), 1 - widest, atol=1e-6)
+    direct = hull.texmap.spherical(center=(0, 0, 0), up=up, split_seams=False)
+    seed_u = direct.active_texture_coordinates[hull.regular_faces][..., 0]
+    order = np.argsort(seed_u, axis=1)
+    u = np.take_along_axis(seed_u, order, axis=1)
+    gaps = np.column_stack([u[:, 0] + 1 - u[:, 2], u[:, 1] - u[:, 0], u[:, 2] - u[:, 1]])
+    pierced = keep & (gaps.max(axis=1) < 0.5)
+    assert pierced.sum() == 2 or pole.any()  # a hull around the centre: once through each side
+    span = np.ptp(cuv[:, :, 0], axis=1)
+    np.testing.assert_allclose(span[keep & ~pierced], 1 - gaps.max(axis=1)[keep & ~pierced],
+                               atol=1e-6)
+    np.testing.assert_allclose(span[pierced], gaps.min(axis=1)[pierced], atol=1e-6)
+    moved = np.zeros(seed_u.shape, bool)
+    facing = order[np.arange(len(u)), (np.argmin(gaps, axis=1) + 1) % 3]
+    moved[np.flatnonzero(pierced), facing[pierced]] = True
     np.testing.assert_array_equal(out.point_data["tag"], ids)
     np.testing.assert_array_equal(ids[out.regular_faces], hull.regular_faces)
-    # nothing left unused, and u is the seed's u modulo 1 (v exactly the seed's v)
+    # nothing left unused, u is the seed's u modulo 1 but at the poles and moved
+    # corners (v exactly the seed's v)
     assert np.unique(out.regular_faces).size == out.n_points
-    direct = hull.texmap.spherical(center=(0, 0, 0), up=up, split_seams=False)
     ref = direct.active_texture_coordinates[ids]
     np.testing.assert_allclose(out.active_texture_coordinates[:, 1], ref[:, 1], atol=1e-6)
-    du = out.active_texture_coordinates[:, 0] - ref[:, 0]
+    du = (cuv[..., 0] - seed_u)[~pole & ~moved]
     assert np.abs(du - np.round(du)).max() < 1e-6

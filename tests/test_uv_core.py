@@ -143,11 +143,15 @@ def test_spherical_up_rotates_frame():
     assert top[0, 1] == 1.0 and pole[0]
 
 
-def test_spherical_default_center_is_bbox_center():
+def test_spherical_default_center_is_the_mean_of_the_points():
+    # points alone have no area to weigh them by (a mesh's mappings take its centroid)
     d = random_directions(300, seed=5)
     pts = np.vstack([d, [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]]])
+    mean = pts.mean(axis=0)
+    assert np.abs(mean).max() > 0.01  # not the bounding box's centre: the test can fail
     uv, _ = spherical_uv(pts + 10.0)
-    np.testing.assert_allclose(uv, seed_spherical(pts), atol=2e-6)
+    d = (pts - mean) / np.linalg.norm(pts - mean, axis=1, keepdims=True)
+    np.testing.assert_allclose(uv, seed_spherical(d), atol=2e-6)
 
 
 @pytest.mark.parametrize("bad", [(0, 0, 0), (np.nan, 1, 0)])
