@@ -246,7 +246,7 @@ def _pillow_array(image):
                        "16 bits per channel")
     elif mode not in _PILLOW_KEPT:
         image = image.convert("RGBA" if "A" in mode.upper() else "RGB")
-    pixels = np.asarray(image)
+    pixels = np.array(image)  # a copy of Pillow's bytes: writable, as the VTK images' are
     if pixels.dtype.byteorder not in "=|":
         pixels = pixels.astype(pixels.dtype.newbyteorder("="))
     return pixels.reshape(pixels.shape[0], pixels.shape[1], -1)

@@ -17,6 +17,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ._checks import as_choice
+from .fileaccess import ModelFolder
+from .imagedata import MAX_PIXELS
 from .meshdata import polydata
 from .names import MATERIAL_IDS, METHODS, WRAPS
 
@@ -168,25 +170,63 @@ def format_module(path, verb):
     return module
 
 
-def read(path):
+def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
+         drop_nonfinite=False):
     """Read a textured OBJ (+ MTL), glTF or GLB file.
+
+    The file may come from anyone: the files it names (buffers, images,
+    material libraries) are opened only inside its folder and
+    ``search_paths`` (see :class:`pvtexmap.fileaccess.ModelFolder`), every
+    image is size-checked before it is decoded, and whatever is wrong with
+    the file raises a :class:`pvtexmap.FileFormatError` naming the element.
 
     Parameters
     ----------
     path : str or os.PathLike
         ``.obj`` (its ``mtllib`` and images beside it), ``.gltf`` (with its
         ``.bin`` and images, or embedded) or ``.glb``.
+    search_paths : sequence of str or os.PathLike, optional
+        More folders the file's references may name (a shared texture folder).
+    allow_outside : bool, default: False
+        Trust the file: open what it names wherever it lies (never a URL).
+    max_pixels : int, optional
+        Refuse an image whose header declares more pixels (default
+        :data:`pvtexmap.imagedata.MAX_PIXELS`, 2**28).
+    drop_nonfinite : bool, default: False
+        Drop, with a warning that counts them, the faces that use a vertex
+        with a NaN or infinite position, normal or texture coordinate,
+        instead of refusing the file.
 
     Returns
     -------
     TexturedMesh
         ``mesh`` a vtkPolyData.
+
+    Raises
+    ------
+    FileFormatError
+        The file (or a buffer it needs) is malformed; the message names the
+        file and the element at fault.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> from pvtexmap import textured
+    >>> path = os.path.join(tempfile.mkdtemp(), "one.obj")
+    >>> _ = textured.write(path, textured.Geometry(np.eye(3), np.array([[0, 1, 2]])),
+    ...                    [textured.Material("grey")])
+    >>> mesh, materials = textured.read(path)
+    >>> mesh.GetNumberOfPoints(), materials[0].name
+    (3, 'grey')
     """
     path = Path(path)
     module = format_module(path, "read")
     if not path.is_file():
         raise ValueError(f"textured file {str(path)!r} does not exist")
-    parsed = module.read(path)
+    folder = ModelFolder(path, search_paths=search_paths, allow_outside=allow_outside)
+    parsed = module.read(path, folder=folder, max_pixels=max_pixels,
+                         drop_nonfinite=bool(drop_nonfinite))
     cell_arrays = []
     if parsed.material_ids is not None:
         cell_arrays.append((MATERIAL_IDS, np.asarray(parsed.material_ids, np.int32)))
@@ -197,6 +237,13 @@ def read(path):
 
 def write(path, geometry, materials):
     """Write a mesh's arrays and materials as OBJ + MTL + images, glTF or GLB.
+
+    What would be written is checked before any file is made: NaN or
+    infinite points, normals, texture coordinates or tangents, and triangles
+    whose point ids are negative or past the points, are refused. Every file
+    is written under a temporary name and renamed when complete
+    (:func:`pvtexmap.fileaccess.replacing`), so a failed write leaves no half
+    file, and saving over the file a mesh was read from works.
 
     Parameters
     ----------
@@ -209,5 +256,51 @@ def write(path, geometry, materials):
     -------
     list of pathlib.Path
         The files written (the mesh file first).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> from pvtexmap import textured
+    >>> path = os.path.join(tempfile.mkdtemp(), "one.glb")
+    >>> points = np.array([[0, 0, 0], [1, 0, 0], [np.nan, 1, 0]])
+    >>> textured.write(path, textured.Geometry(points, np.array([[0, 1, 2]])),
+    ...                [textured.Material()])
+    Traceback (most recent call last):
+    ...
+    ValueError: cannot write '...one.glb': 1 of the 3 points rows hold NaN or inf; ...
+    >>> os.path.exists(path)
+    False
     """
-    return format_module(path, "write").write(Path(path), geometry, list(materials))
+    module = format_module(path, "write")
+    _check_written(path, geometry)
+    return module.write(Path(path), geometry, list(materials))
+
+
+def _check_written(path, geometry):
+    """Refuse what would make a file that reads back as nonsense: non-finite values, point
+    arrays that do not match the points, triangles past the points."""
+    count = np.shape(geometry.points)[0]
+    for name in ("points", "normals", "uv", "tangents"):
+        values = getattr(geometry, name)
+        if values is None:
+            continue
+        values = np.asarray(values)
+        if values.ndim != 2 or values.shape[0] != count:
+            raise ValueError(f"cannot write {str(path)!r}: {name} has shape {values.shape}; "
+                             f"it needs one row per point ({count})")
+        bad = int(np.count_nonzero(~np.isfinite(values).all(axis=1)))
+        if bad:
+            raise ValueError(f"cannot write {str(path)!r}: {bad} of the {count} {name} rows "
+                             "hold NaN or inf; remove those points (mesh.remove_points) or "
+                             "repair their values before saving")
+    triangles = np.asarray(geometry.triangles)
+    if triangles.ndim != 2 or triangles.shape[1] != 3 or triangles.dtype.kind not in "iu":
+        raise ValueError(f"cannot write {str(path)!r}: triangles must be an (M, 3) integer "
+                         f"array, got shape {triangles.shape} of {triangles.dtype}")
+    bad = int(np.count_nonzero(((triangles < 0) | (triangles >= count)).any(axis=1)))
+    if bad:
+        raise ValueError(f"cannot write {str(path)!r}: {bad} of the {len(triangles)} "
+                         f"triangles refer to point ids outside 0..{count - 1}; the "
+                         "connectivity does not match the points (remove or repair those "
+                         "cells before saving)")
