@@ -22,6 +22,8 @@ from typing import Annotated, Literal
 from cyclopts import App, Parameter
 
 from ._progress import ProgressBar
+from .fileaccess import FileFormatError
+from .imagedata import MAX_PIXELS
 from .names import (BLENDS, CLI_ADVICE, CONVENTIONS, CUBE_LAYOUTS, DISTORTION_ARRAYS,
                     FLATTEN_METHODS, HANDEDNESS, MATERIAL_IDS, METHODS, NORMALS, SPACES, TANGENTS, TCOORDS,
                     TEXTURE_COLORS, VISIBLE, WRAPS)
@@ -34,11 +36,19 @@ app = App(name="pvtexmap", help="Texture coordinates, tangent frames and normal 
 map_app = App(name="map", help="Add texture coordinates to a mesh file: IN -> OUT.")
 app.command(map_app)
 
-_settings = {"quiet": False}  # set by the --quiet flag of every command (see main)
+# set by the options every command takes (see _launcher), reset by main: --quiet, and how
+# a textured file is read (--search-path, --allow-outside, --max-pixels)
+_settings = {"quiet": False, "read": {}}
 
 
 def _fail(message):
-    print(f"pvtexmap: error: {message}", file=sys.stderr)
+    """Print ``message`` (a string or an exception) as one line on stderr, exit with status 2.
+
+    A :class:`pvtexmap.FileFormatError` is the whole line: it names the file
+    and the element at fault ("cannot read 'x.glb': accessor 3: ...").
+    """
+    line = message if isinstance(message, FileFormatError) else f"error: {message}"
+    print(f"pvtexmap: {line}", file=sys.stderr)
     sys.exit(2)
 
 
@@ -47,13 +57,18 @@ def _fail(message):
 _PLAIN_WORDS = {"up", "axis", "center", "size", "name", "method", "wrap", "layout", "split"}
 
 
-def _advice(message, options):
-    """An error message of the Python API said in command-line terms.
+def _advice(error, options):
+    """An error of the Python API said in command-line terms.
 
     The "call mesh.texmap.X() first" advice becomes the command to run
     (:data:`pvtexmap.names.CLI_ADVICE`), and the command's keywords named in
-    the message become its options (``point_u`` -> ``--point-u``).
+    the message become its options (``point_u`` -> ``--point-u``). A
+    :class:`pvtexmap.FileFormatError` speaks of a file, not of options: it is
+    kept as it is.
     """
+    if isinstance(error, FileFormatError):
+        return error
+    message = str(error)
     for python, command_line in CLI_ADVICE.items():
         message = message.replace(python, command_line)
 
@@ -88,9 +103,9 @@ def _read(path):
         _fail(f"input file {str(path)!r} does not exist")
     if path.suffix.lower() in _TEXTURED:
         try:
-            mesh, materials = read_textured(path)
+            mesh, materials = read_textured(path, **_settings["read"])
         except (ValueError, TypeError) as error:
-            _fail(str(error))
+            _fail(_advice(error, _settings["read"]))
         return pv.wrap(mesh), materials
     try:
         mesh = pv.read(path)
@@ -152,7 +167,7 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
                        else {"materials": materials})
             written = ops.save(result, output, **options)
         except (ValueError, TypeError) as error:
-            _fail(_advice(str(error), save_options))
+            _fail(_advice(error, save_options))
         extra = f" and {len(written) - 1} more file(s)" if len(written) > 1 else ""
         print(f"wrote {output}{extra} ({result.n_points} points, {result.n_cells} cells)")
         return
@@ -200,7 +215,7 @@ def _apply(operation, mesh, output, *, materials=None, products=(), command=None
             with ProgressBar(operation.__name__) as bar:
                 result = pv.wrap(operation(mesh, progress=bar, **options))
     except (ValueError, TypeError, ImportError) as error:
-        _fail(_advice(str(error), options))
+        _fail(_advice(error, options))
     _write(result, output, materials=materials, products=products,
            command=command or operation.__name__, **(save_options or {}))
 
@@ -360,7 +375,7 @@ def atlas(input: Path, output: Path, *,
     try:
         options = parse_atlas_options(option or [])
     except ValueError as error:
-        _fail(str(error))
+        _fail(error)
     run_operation(ops.atlas, input, output, repair=repair, unmirror=unmirror, name=name,
                   **_mapped(name, "atlas"), **options)
 
@@ -568,10 +583,49 @@ def convert(input: Path, output: Path, *, texture: Path | None = None,
            tcoords=tcoords)
 
 
+# the views of `pvtexmap show`: the direction from the mesh to the camera, and the up
+# PyVista's view_isometric, view_xy, view_xz and view_yz give it
+_VIEWS = {"iso": ((1.0, 1.0, 1.0), (0.0, 0.0, 1.0)), "xy": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
+          "xz": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)), "yz": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0))}
+VIEWS = (*_VIEWS, *(f"-{view}" for view in _VIEWS))
+# the up of a file: glTF's is +y by its specification, and OBJ exporters (Blender's,
+# Maya's) write +y up too; other formats say nothing, and PyVista shows +z up
+_FILE_UP = {".glb": "y", ".gltf": "y", ".obj": "y"}
+
+
+def _shown_scalars(mesh, scalars, cmap):
+    """The array `pvtexmap show` colours the mesh by (--scalars, else the active scalars of
+    a mesh without materials) and whether it holds RGB(A) colours, or (None, False)."""
+    from .meshdata import active_scalars_name, array_names
+
+    name = scalars or active_scalars_name(mesh)
+    if name is None:
+        if cmap is not None:
+            _fail("--cmap colours the --scalars array; name it with --scalars NAME")
+        return None, False
+    point, cell = array_names(mesh)
+    if name not in point + cell:
+        _fail(f"the mesh has no point or cell array {name!r}; it has "
+              f"{', '.join(map(repr, point + cell)) or 'none'}")
+    values = mesh.point_data[name] if name in point else mesh.cell_data[name]
+    rgb = values.dtype == "uint8" and values.ndim == 2 and values.shape[1] in (3, 4)
+    if rgb and cmap is not None:
+        _fail(f"{name!r} holds RGB colours, shown as they are; --cmap colours a scalar array")
+    return name, rgb
+
+
 @app.command
 def show(input: Path, screenshot: Path, *, texture: Path | None = None,
-         normal_map: Path | None = None, window_size: tuple[int, int] = (1024, 768)):
+         normal_map: Path | None = None, scalars: str | None = None, cmap: str | None = None,
+         view: Annotated[Literal[VIEWS], Parameter(allow_leading_hyphen=True)] = "iso",
+         up: Annotated[list[str] | None, Parameter(consume_multiple=True, negative="")] = None,
+         zoom: float = 1.0, background: str | None = None,
+         window_size: tuple[int, int] = (1024, 768), save_camera: Path | None = None):
     """Render a (textured) mesh offscreen to a PNG, materials and normal maps included.
+
+    A mesh without materials is coloured by --scalars, or by its active
+    scalars (the colours `pvtexmap sample` writes, for one); uint8 RGB(A)
+    arrays are shown as they are, other arrays through --cmap.
 
     Parameters
     ----------
@@ -583,26 +637,81 @@ def show(input: Path, screenshot: Path, *, texture: Path | None = None,
         Base-colour image (instead of the file's materials).
     normal_map
         Tangent-space normal map (rendered on the GPU).
+    scalars
+        Colour by this point or cell array instead of the materials.
+    cmap
+        Colour map of the scalars (a matplotlib name; default PyVista's).
+    view
+        Where the camera looks from: iso, or the plane seen (xy from +z, xz from -y,
+        yz from +x, as PyVista's view_xy, view_xz and view_yz); -iso, -xy, -xz and
+        -yz look from the other side.
+    up
+        The direction that points up in the picture: x, y, z, -x, -y, -z (write
+        --up=-z) or three numbers. Default: the file's own, +y for glTF and OBJ,
+        +z for other files (a view along it keeps PyVista's up for that view).
+    zoom
+        Magnify the view (2 shows the middle half, as PyVista's camera.zoom).
+    background
+        Background colour: a name (white) or hex (#336699); default PyVista's.
     window_size
         Width and height of the picture in pixels.
+    save_camera
+        Also write the camera of the picture as a camera file (.json, .yaml or .yml,
+        with the picture's size): `pvtexmap project MESH PICTURE OUT --camera FILE`
+        then maps the mesh the way the picture shows it.
     """
+    import numpy as np
     import pyvista as pv
 
+    from ._checks import as_direction
+    from .camerafile import save_camera as write_camera
     from .plotting import add_textured_mesh
     from .textured import Material
 
+    if not (np.isfinite(zoom) and zoom > 0):
+        _fail(f"--zoom must be a positive number, got {zoom}")
+    try:
+        colour = None if background is None else pv.Color(background)
+    except ValueError:
+        _fail(f"--background takes a colour name (white) or hex (#336699), got {background!r}")
     mesh, materials = _read(input)
+    if scalars is not None and (texture is not None or normal_map is not None):
+        _fail("--scalars colours the mesh by an array; leave out --texture and --normal-map")
+    name, rgb = (_shown_scalars(mesh, scalars, cmap)
+                 if scalars is not None or (materials is None and texture is None
+                                            and normal_map is None) else (None, False))
     if texture is not None or normal_map is not None or materials is None:
         materials = [Material("material", texture=texture, normal_map=normal_map)]
         mesh.cell_data.pop(MATERIAL_IDS, None)
+    direction, view_up = (np.array(v) for v in _VIEWS[view.lstrip("-")])
+    direction = -direction if view.startswith("-") else direction
+    try:
+        chosen = as_direction(_FILE_UP.get(input.suffix.lower(), "z") if up is None
+                              else _direction(up, "up"), "up")
+    except ValueError as error:
+        _fail(_advice(error, {"up": up}))
+    if np.linalg.norm(np.cross(chosen, direction / np.linalg.norm(direction))) < 1e-6:
+        if up is not None:
+            _fail(f"--up {' '.join(up)} is the direction --view {view} looks along; choose "
+                  "another --up")
+        chosen = view_up
     try:
         plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
-        add_textured_mesh(plotter, (mesh, materials))
+        if colour is not None:
+            plotter.set_background(colour)
+        if name is not None:
+            plotter.add_mesh(mesh, scalars=name, rgb=rgb, cmap=cmap, smooth_shading=True)
+        else:
+            add_textured_mesh(plotter, (mesh, materials))
+        plotter.view_vector(direction, viewup=chosen)
+        plotter.camera.zoom(zoom)
+        if save_camera is not None:
+            write_camera(save_camera, plotter)
         plotter.screenshot(screenshot)
         plotter.close()
     except (ValueError, TypeError) as error:
-        _fail(_advice(str(error), {"texture": 1, "normal_map": 1}))
-    print(f"wrote {screenshot}")
+        _fail(_advice(error, {"texture": 1, "normal_map": 1, "cmap": cmap}))
+    print(f"wrote {screenshot}" + (f" and {save_camera}" if save_camera is not None else ""))
 
 
 @app.command
@@ -631,7 +740,7 @@ def quality(input: Path, output: Path | None = None, *, size: tuple[int, int] | 
     try:
         summary = mesh.texmap.uv_quality(size=size, tcoords=tcoords)
     except (ValueError, TypeError) as error:
-        _fail(_advice(str(error), {"size": size, "tcoords": tcoords}))
+        _fail(_advice(error, {"size": size, "tcoords": tcoords}))
     print(summary)
     if output is not None:
         made = DISTORTION_ARRAYS if size is not None else DISTORTION_ARRAYS[:-1]
@@ -702,15 +811,30 @@ def demo(*, out: Path = Path("pvtexmap-demo")):
 
 @app.meta.default
 def _launcher(*tokens: Annotated[str, Parameter(show=False, allow_leading_hyphen=True)],
-              quiet: Annotated[bool, Parameter(negative="")] = False):
+              quiet: Annotated[bool, Parameter(negative="")] = False,
+              search_path: Annotated[list[Path] | None,
+                                     Parameter(consume_multiple=False, negative="")] = None,
+              allow_outside: Annotated[bool, Parameter(negative="")] = False,
+              max_pixels: int = MAX_PIXELS):
     """Texture coordinates, tangent frames and normal maps for meshes.
 
     Parameters
     ----------
     quiet
         Show no progress bar.
+    search_path
+        Another folder the images and buffers an .obj, .gltf or .glb names may
+        come from, besides its own (repeat for more).
+    allow_outside
+        Trust the .obj, .gltf or .glb files read: open the files they name
+        wherever those lie.
+    max_pixels
+        Refuse an image of an .obj, .gltf or .glb whose header declares more
+        pixels (width x height).
     """
-    _settings["quiet"] = quiet
+    _settings.update(quiet=quiet, read={"search_paths": tuple(search_path or ()),
+                                        "allow_outside": allow_outside,
+                                        "max_pixels": max_pixels})
     app(tokens)
 
 
@@ -743,7 +867,7 @@ def run_bake(operation, input, output, *, bits=8, grey_range=None, **options):
                                    clim=grey_range, mask=result.mask)
         write_image(image, output)
     except (ValueError, TypeError) as error:
-        _fail(_advice(str(error), options))
+        _fail(_advice(error, options))
     for warning in caught:
         print(f"pvtexmap: warning: {warning.message}", file=sys.stderr)
     height, width = image.shape[:2]
@@ -943,7 +1067,7 @@ def project(mesh: Path, image: Path, output: Path, *, camera: Path | None = None
     try:
         photo = read_image(image, name="image")
     except (ValueError, TypeError) as error:
-        _fail(str(error))
+        _fail(error)
     height, width = photo.shape[:2]
     textured = Path(output).suffix.lower() in _TEXTURED
     products = [("tcoords", name)] + ([] if textured else [(None, VISIBLE)])
@@ -1001,13 +1125,16 @@ def main(argv=None):
     """Run the command line on ``argv`` (``sys.argv[1:]`` by default).
 
     Returns normally when a command succeeds (so it can be called from Python);
-    input errors exit with status 2 and a one-line message. ``--quiet``, given
-    anywhere, hides the progress bar.
+    input errors exit with status 2 and a one-line message, a file that cannot be
+    read among them, whichever command meets it. ``--quiet``, given anywhere,
+    hides the progress bar.
     """
     try:
         app.meta(argv, result_action="return_none")
+    except FileFormatError as error:  # a file met outside the commands' own checks
+        _fail(error)
     finally:
-        _settings["quiet"] = False
+        _settings.update(quiet=False, read={})
 
 
 __all__ = ["app", "main"]
