@@ -869,7 +869,7 @@ class TexmapAccessor:
         GPU read the photo's own pixels. ``"Visible"`` says where that is true:
         the point lies in front of the camera, inside the image, faces the
         camera and, with ``occlusion``, no other part of the mesh hides it (a
-        ray from the point to the camera through the baking issue's ray engine,
+        ray from the point to the camera, cast by the ray engine the bakes use:
         :func:`pvtexmap.camera.visibility`). Unlike :meth:`planar` (an
         orthographic projection) this is a pinhole projection with lens
         distortion, and it does not paint the photo through the mesh.

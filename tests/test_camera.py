@@ -510,3 +510,96 @@ def test_cli_project_says_what_camera_it_needs(tmp_path, capsys, args, match):
     assert exit_code.value.code == 2
     assert match in capsys.readouterr().err
     assert not (tmp_path / "o.vtp").exists()
+
+
+# ---------------------------------------------------------------------------
+# save_camera(): the camera of a render as a file read_camera reads back exactly
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", [".json", ".yaml", ".yml"])
+def test_a_saved_camera_reads_back_exactly(tmp_path, suffix):
+    from pvtexmap import save_camera
+    from pvtexmap.camerafile import read_camera
+
+    # numbers whose shortest forms YAML 1.1 would read as strings (1e-05) or round
+    camera = as_camera([[812.3456789012345, 0.1, 320.25], [0, 810.00001, 240.5], [0, 0, 1]],
+                       [0.1, -0.2, 0.3], [1e-5, -2.5e-7, 4.0], image_size=(640, 480),
+                       distortion=[1e-5, -0.05, 1e-20, 0.002, 1 / 3])
+    path = tmp_path / f"camera{suffix}"
+    assert save_camera(path, camera) is camera
+    back = read_camera(path)
+    for name in ("K", "R", "t", "distortion"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(camera, name), err_msg=name)
+    assert back.image_size == (640, 480)
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]  # no temporary file left
+
+
+def test_opencv_reads_a_saved_yaml_camera(tmp_path):
+    cv2 = pytest.importorskip("cv2")
+    from pvtexmap import save_camera
+
+    camera = as_camera([[800.0, 0, 320], [0, 810, 240], [0, 0, 1]], [0.1, -0.2, 0.05],
+                       [0.1, 0.2, 4.0], image_size=(640, 480),
+                       distortion=[0.1, -0.05, 0.001, 0.002, 0.01])
+    save_camera(tmp_path / "camera.yaml", camera)
+    storage = cv2.FileStorage(str(tmp_path / "camera.yaml"), cv2.FILE_STORAGE_READ)
+    np.testing.assert_array_equal(storage.getNode("K").mat(), camera.K)
+    np.testing.assert_array_equal(storage.getNode("R").mat(), camera.R)
+    np.testing.assert_array_equal(storage.getNode("t").mat().ravel(), camera.t)
+    np.testing.assert_array_equal(storage.getNode("distortion").mat().ravel(),
+                                  camera.distortion)
+    size = storage.getNode("image_size")
+    assert (size.at(0).real(), size.at(1).real()) == (640, 480)
+    storage.release()
+
+
+@pytest.mark.parametrize("window_center, horizontal", [((0, 0), False), ((0.2, -0.1), True)])
+def test_a_saved_plotter_camera_projects_where_vtk_draws(tmp_path, window_center, horizontal):
+    from pvtexmap import save_camera
+    from pvtexmap.camerafile import read_camera
+
+    plotter = pv.Plotter(window_size=(320, 200))
+    plotter.add_mesh(pv.Sphere())
+    camera = plotter.camera
+    camera.position, camera.focal_point, camera.up = (3, 1, 2), (0, 0.1, 0), (0, 0, 1)
+    camera.view_angle = 40
+    camera.SetWindowCenter(*window_center)
+    camera.SetUseHorizontalViewAngle(horizontal)
+    plotter.render()
+    points = np.random.default_rng(3).random((20, 3)) - 0.5
+    expected = vtk_display(plotter, points)
+    save_camera(tmp_path / "plotter.json", plotter)
+    save_camera(tmp_path / "camera.yaml", camera, image_size=(320, 200))
+    with pytest.raises(ValueError, match="needs image_size"):
+        save_camera(tmp_path / "bare.json", camera)
+    plotter.close()
+    for name in ("plotter.json", "camera.yaml"):
+        saved = read_camera(tmp_path / name)
+        assert saved.image_size == (320, 200)
+        pixels = project_points(points, saved).pixels
+        assert np.allclose(pixels[:, 0] + 0.5, expected[:, 0], atol=1e-6), name
+        assert np.allclose(200 - (pixels[:, 1] + 0.5), expected[:, 1], atol=1e-6), name
+    assert not (tmp_path / "bare.json").exists()
+
+
+def _parallel_camera():
+    camera = pv.Camera()
+    camera.enable_parallel_projection()
+    return camera
+
+
+@pytest.mark.parametrize("camera, path, size, error, match", [
+    (lambda: camera_from_view((0, 0, 5), (0, 0, 0), (0, 1, 0), 30, (64, 48)), "camera.txt",
+     None, ValueError, ".json, .yaml or .yml"),
+    (lambda: camera_from_view((0, 0, 5), (0, 0, 0), (0, 1, 0), 30, (64, 48)), "camera.json",
+     (64, 64), ValueError, "not 64 x 64"),
+    (_parallel_camera, "camera.json", (64, 48), ValueError, "parallel projection"),
+    (lambda: 42, "camera.json", None, TypeError, "camera must be a pyvista.Plotter"),
+], ids=["suffix", "size", "parallel", "type"])
+def test_save_camera_refuses_what_it_cannot_write(tmp_path, camera, path, size, error, match):
+    from pvtexmap import save_camera
+
+    with pytest.raises(error, match=match):
+        save_camera(tmp_path / path, camera(), image_size=size)
+    assert list(tmp_path.iterdir()) == []
