@@ -1,6 +1,9 @@
 """pvtexmap in ParaView, on as many MPI ranks as you like.
 
-    mpiexec -n 4 pvbatch --symmetric paraview_pipeline.py OUT
+    mpiexec -n 2 pvbatch --symmetric paraview_pipeline.py OUT
+
+(with more ranks than cores, Open MPI needs --oversubscribe; as root,
+--allow-run-as-root).
 
 Every rank runs this script and maps its piece of ParaView's sphere: texture
 coordinates around the whole sphere's centre, then a normal map through the
