@@ -11,7 +11,7 @@ points on the seam instead: the wrapping triangles get ``u + 1`` on their low
 side, and the pole corners take the mean u of their triangle.
 
 ``pv.Sphere()`` has its poles on z, so the examples pass ``up="z"`` (the
-default polar axis is y, as in the lecture notes the formulas come from).
+default polar axis is y, the up of glTF and of most modelling tools).
 """
 
 # %%

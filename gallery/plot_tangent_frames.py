@@ -11,8 +11,8 @@ red, B green and N blue.
 
 # %%
 # On a sphere the frames follow the lines of latitude (T) and longitude (B),
-# like the lecture notes' analytic frame ``T = cross(up, N)`` (their up is y; ``pv.Sphere``'s is z),
-# ``B = cross(N, T)``.
+# like a sphere's analytic frame ``T = cross(up, N)``, ``B = cross(N, T)`` (``up`` the polar
+# axis: z for ``pv.Sphere``).
 import numpy as np
 import pyvista as pv
 
