@@ -107,7 +107,7 @@ class CornerFrames(NamedTuple):
         per-triangle B (``vOt``); orthogonal to N, not always to T.
     magnitudes : (M, 3, 2) float32
         MikkTSpace's ``fMagS`` and ``fMagT``: the angle-weighted lengths of the
-        unnormalized seed T and B (world units per unit of u and of v).
+        unnormalized per-triangle T and B (world units per unit of u and of v).
     handedness : (M, 3) float32
         +1 where the UV orientation is preserved, else -1 (glTF's ``w``).
     """
