@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _kernels
+from .fileaccess import FileFormatError, ModelFolder, replacing
 from .imagedata import read_image, write_image
 from .names import NORMALS, ORIGINAL_IDS, TCOORDS
 from .seams import merge_points
@@ -30,31 +31,67 @@ _MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-c
                 "-imfchan": 1, "-mm": 2, "-o": 3, "-s": 3, "-t": 3, "-texres": 1, "-type": 1}
 
 
-_BAD = {1: "v", 2: "vt", 3: "vn"}  # scan_obj's kinds of a bad line (4: a face corner)
+_LINES = ("v", "vt", "vn")  # scan_obj's kinds 1, 2, 3 of a line, and a corner's columns
+_WHAT = ("vertex", "texture coordinate", "normal")  # what each column of a corner indexes
+_QUOTED = 80  # characters of a bad line or corner an error quotes
+_NEWLINE = b"\n"
 
 
-def _scan(text, path):
-    """scan_obj's results (see src/objfile.cpp): the v, vt, vn rows, the (C, 3) int64
-    corners (0-based, -1: not given), the corner count of every f line, the ``mtllib``
-    names and ``(faces before, name)`` of every ``usemtl``."""
-    v, vt, vn, corners, counts, statements, (kind, start, end) = _kernels.scan_obj(text)
-    if kind:
-        bad = text[start:end].strip().decode(errors="replace")
-        if kind in _BAD:
-            raise ValueError(f"cannot read {str(path)!r}: the {_BAD[kind]} line {bad!r} is not "
-                             "numbers")
-        raise ValueError(f"cannot read {str(path)!r}: the face corner {bad!r} is not "
-                         "v[/vt][/vn] indices")
-    libraries, uses = [], []
-    for kind, faces, start, end in statements.reshape(-1, 4).tolist():
-        words = text[start:end].replace(b"\\\r\n", b" ").replace(b"\\\n", b" ")  # continued
-        words = words.decode(errors="replace")
-        if kind == 2:  # mtllib
-            libraries += words.split()
-        elif words:  # usemtl ("usemtl" alone names nothing)
-            uses.append((faces, words))
+def _line(text, offset):
+    """The element of a FileFormatError at byte ``offset`` of ``text``: ``"line 12"``."""
+    return f"line {text.count(_NEWLINE, 0, offset) + 1}"
+
+
+def _quote(text, start, end):
+    words = text[start:min(end, start + 4 * _QUOTED)].decode(errors="replace").strip()
+    return repr(words if len(words) <= _QUOTED else words[:_QUOTED] + "...")
+
+
+def _scan_error(text, path, kind, begin, start, end, column, written, available):
+    """The FileFormatError for scan_obj's ``error`` (see src/objfile.cpp)."""
+    quoted, what, lines = _quote(text, start, end), _WHAT[column], _LINES[column]
+    problem = {
+        1: f"the v line {quoted} is not numbers", 2: f"the vt line {quoted} is not numbers",
+        3: f"the vn line {quoted} is not numbers",
+        4: f"the face corner {quoted} is not v[/vt][/vn] indices",
+        5: f"the face corner {quoted} has no vertex index (v[/vt][/vn])",
+        6: f"the face corner {quoted} has the {what} index 0; OBJ indices count from 1 "
+           "(or back from -1)",
+        7: f"the face corner {quoted} refers to {what} {written}, but only {available} "
+           f"{lines} lines come before it",
+        8: f"the face corner {quoted} refers to {what} {written}, but the file has "
+           f"{available} {lines} lines",
+    }[kind]
+    return FileFormatError(path, problem, element=_line(text, begin))
+
+
+def _statement(text, start, end):
+    """The text of a statement, its continued lines joined."""
+    joined = text[start:end].replace(b"\\\r\n", b" ").replace(b"\\\n", b" ")
+    return joined.decode(errors="replace")
+
+
+def _scan(text, path, drop_nonfinite):
+    """scan_obj's results (see src/objfile.cpp), checked: the v, vt, vn rows, the (C, 3)
+    int64 corners (0-based, -1: not given), the corner count of every f line, the
+    ``mtllib`` names, ``(faces before, name number)`` of every ``usemtl`` (U, 2) and the
+    names."""
+    v, vt, vn, corners, counts, libraries, uses, names, error, nonfinite = _kernels.scan_obj(
+        text)
+    if error[0]:
+        raise _scan_error(text, path, *error)
+    kind, begin, start, end = nonfinite
+    if kind and not drop_nonfinite:
+        raise FileFormatError(path, f"the {_LINES[kind - 1]} line {_quote(text, start, end)} "
+                              "has a number that is NaN, infinite or too large to store "
+                              "(vt and vn: float32); pass drop_nonfinite=True to drop the "
+                              "faces that use it",
+                              element=_line(text, begin))
+    libraries = [name for start, end in libraries.reshape(-1, 2).tolist()
+                 for name in _statement(text, start, end).split()]
+    names = [_statement(text, start, end) for start, end in names.reshape(-1, 2).tolist()]
     return (v.reshape(-1, 3), vt.reshape(-1, 2), vn.reshape(-1, 3), corners.reshape(-1, 3) - 1,
-            counts, libraries, uses)
+            counts, libraries, uses.reshape(-1, 2), names)
 
 
 def _value_ids(indices, values):
@@ -66,44 +103,129 @@ def _value_ids(indices, values):
     return np.where(indices >= 0, group[np.clip(indices, 0, None)], -1)
 
 
-def _check_range(indices, count, what, path):
-    if indices.size and (indices.max() >= count or indices.min() < -1):
-        bad = int(indices.max() + 1 if indices.max() >= count else indices.min() + 1)
-        raise ValueError(f"cannot read {str(path)!r}: a face refers to {what} {bad}, but the "
-                         f"file has {count} {what} lines")
+def _finite_rows(values, dtype):
+    """Whether each row of ``values`` is finite and in ``dtype``'s range (as scan_obj
+    judges them)."""
+    return (np.abs(values) <= np.finfo(dtype).max).all(axis=1)
 
 
-def read(path):
-    """Parse an OBJ file and its MTL (see the module docstring); a :class:`Parsed`."""
+def _nonfinite_faces(corners, counts, columns):
+    """The faces (bool per face) with a corner whose v, vt or vn row is not finite as it
+    is stored (v float64, vt and vn float32)."""
+    bad = np.zeros(corners.shape[0], bool)
+    for column, values in enumerate(columns):
+        rows = ~_finite_rows(values, np.float32 if column else np.float64)
+        if rows.any():
+            given = corners[:, column]
+            bad |= (given >= 0) & rows[np.clip(given, 0, None)]
+    faces = np.zeros(counts.size, bool)
+    faces[np.repeat(np.arange(counts.size), counts)[bad]] = True
+    return faces
+
+
+def _default_material(name, _default=Material()):
+    """A material without colour or images: the checked default's values under another
+    name (Material() checks them again, 40 times slower, and a file may use 10^5)."""
+    material = object.__new__(Material)
+    material.__dict__.update(_default.__dict__, name=name)
+    return material
+
+
+def read(path, *, folder, max_pixels, drop_nonfinite=False):
+    """Parse an OBJ file and the MTL libraries it names (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.obj`` file.
+    folder : pvtexmap.fileaccess.ModelFolder
+        Where its ``mtllib`` files, and their images, may be (anything else is
+        warned about and not opened).
+    max_pixels : int
+        Passed to :func:`pvtexmap.imagedata.read_image` for every image.
+    drop_nonfinite : bool, default: False
+        Drop, with a warning, the faces that use a ``v``, ``vt`` or ``vn`` with a
+        NaN or infinity, instead of refusing the file.
+
+    Returns
+    -------
+    pvtexmap.textured.Parsed
+
+    Raises
+    ------
+    FileFormatError
+        The file is not an OBJ mesh: ``element`` names its line.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pvtexmap import objfile
+    >>> from pvtexmap.fileaccess import ModelFolder
+    >>> path = os.path.join(tempfile.mkdtemp(), "tri.obj")
+    >>> with open(path, "w") as f:
+    ...     _ = f.write("v 0 0 0\\nv 1 0 0\\nv 0 1 0\\nf 1 2 -1\\n")
+    >>> objfile.read(path, folder=ModelFolder(path), max_pixels=2**28).connectivity.tolist()
+    [0, 1, 2]
+    >>> with open(path, "w") as f:
+    ...     _ = f.write("v 0 0 0\\nv 1 0 0\\nv 0 1 0\\nf 1 2 0\\n")
+    >>> objfile.read(path, folder=ModelFolder(path), max_pixels=2**28)
+    Traceback (most recent call last):
+    ...
+    pvtexmap.fileaccess.FileFormatError: cannot read '...tri.obj': line 4: the face corner '0' \
+has the vertex index 0; OBJ indices count from 1 (or back from -1)
+    """
     path = Path(path)
-    positions, texcoords, normals, corners, counts, libraries, uses = _scan(path.read_bytes(),
-                                                                            path)
+    try:
+        text = path.read_bytes()
+    except OSError as error:
+        raise FileFormatError(path, f"cannot open it: {error.strerror or error}") from None
+    try:
+        return _parse(text, path, folder, max_pixels, drop_nonfinite)
+    except MemoryError:  # a file of many small faces takes ~20 bytes per byte
+        raise FileFormatError(path, f"it is too large ({len(text)} bytes) for the memory "
+                              "available") from None
+
+
+def _parse(text, path, folder, max_pixels, drop_nonfinite):
+    """:func:`read` of the file's bytes ``text``."""
+    positions, texcoords, normals, corners, counts, libraries, uses, names = _scan(
+        text, path, drop_nonfinite)
     by_name = {}  # in the order the libraries define them
-    for name in libraries:
-        for material in _read_mtl(path.parent / name.replace("\\", "/")):
+    for name in dict.fromkeys(libraries):  # each library once
+        for material in _read_mtl(name, folder, max_pixels):
             by_name.setdefault(material.name, material)
-    starts = [0] + [start for start, _ in uses] + [counts.size]
-    chunks = [(name, end - start) for name, start, end in
-              zip([None] + [name for _, name in uses], starts[:-1], starts[1:]) if end > start]
-    if not chunks:
-        raise ValueError(f"cannot read {str(path)!r}: it has no faces (f lines)")
-    for name, _ in chunks:
+    # the runs of faces between usemtl statements (-1: before the first), empty ones dropped
+    starts = np.concatenate([[0], uses[:, 0]])
+    sizes = np.diff(np.append(starts, counts.size))
+    chunks = np.concatenate([[-1], uses[:, 1]])[sizes > 0]
+    sizes = sizes[sizes > 0]
+    if not chunks.size:
+        raise FileFormatError(path, "it has no faces (f lines)")
+    numbers, first = np.unique(chunks, return_index=True)
+    chunk_names = [names[i] if i >= 0 else None for i in numbers[np.argsort(first)].tolist()]
+    for name in chunk_names:  # in the order of their first faces
         if name not in by_name:  # used, not defined: a material without colour or images
-            by_name[name] = Material(name or "default")
-    chunk_names = [name for name, _ in chunks]
-    used = [name for name in by_name if name in chunk_names]  # in the libraries' order
-    materials = [by_name[name] for name in used]
-    material_ids = np.repeat(np.array([used.index(n) for n in chunk_names], np.int32),
-                             [size for _, size in chunks])
+            by_name[name] = _default_material(name or "default")
+    chunk_names = set(chunk_names)
+    used = {name: i for i, name in enumerate(n for n in by_name if n in chunk_names)}
+    materials = [by_name[name] for name in used]  # in the libraries' order
+    id_of_number = np.array([used[names[i] if i >= 0 else None] for i in numbers.tolist()],
+                            np.int32)
+    material_ids = np.repeat(id_of_number[np.searchsorted(numbers, chunks)], sizes)
     keep = counts >= 3  # a face needs three corners
+    columns = (positions, texcoords, normals)
+    if drop_nonfinite:
+        nonfinite = _nonfinite_faces(corners, counts, columns) & keep
+        if nonfinite.any():
+            warnings.warn(f"{str(path)!r}: dropped {int(nonfinite.sum())} of {int(keep.sum())} "
+                          "faces, which use a v, vt or vn with a NaN or infinity "
+                          "(drop_nonfinite=True)", stacklevel=4)
+            keep &= ~nonfinite
+        if not keep.any():
+            raise FileFormatError(path, "it has no faces left without a NaN or infinity")
     if not keep.all():
         corners = corners[np.repeat(keep, counts)]
         counts, material_ids = counts[keep], material_ids[keep]
-    for column, count, what in ((0, len(positions), "vertex"), (1, len(texcoords), "texture "
-                                "coordinate"), (2, len(normals), "normal")):
-        _check_range(corners[:, column], count, what, path)
-    if (corners[:, 0] < 0).any():
-        raise ValueError(f"cannot read {str(path)!r}: a face corner has no vertex index")
 
     # one point per distinct (vertex, texture coordinate, normal); the first keeps the
     # vertex's id, the others are appended in the order they first appear
@@ -130,9 +252,17 @@ def read(path):
         out = np.zeros((n_points, values.shape[1]), np.float32)
         out[point_of_group] = np.where(given[:, None] >= 0, values[np.clip(given, 0, None)], 0)
         point_arrays.append((name, out, role))
+    connectivity = point_of_group[merged.group]
+    finite = _finite_rows(positions, np.float64) if drop_nonfinite else None
+    if finite is not None and not finite.all():
+        # the vertices no face uses now: left out, their points' numbers closed up
+        kept = np.ones(n_points, bool)
+        kept[:n_vertices] = finite
+        connectivity = (np.cumsum(kept) - 1)[connectivity]
+        points = points[kept]
+        point_arrays = [(name, values[kept], role) for name, values, role in point_arrays]
     offsets = np.zeros(counts.size + 1, np.int64)
     np.cumsum(counts, out=offsets[1:])
-    connectivity = point_of_group[merged.group]
     ids = material_ids if len(materials) > 1 else None
     return Parsed(points, offsets, connectivity, point_arrays, ids, materials)
 
@@ -153,65 +283,85 @@ def _map_file(tokens):
     return " ".join(tokens[i:]), options
 
 
-def _read_mtl(path):
-    """The materials of an MTL file (a missing file or image is warned about, not fatal)."""
-    if not path.is_file():
-        warnings.warn(f"the material library {str(path)!r} does not exist; materials "
-                      "without colours or images", stacklevel=4)
+def _read_mtl(name, folder, max_pixels):
+    """The materials of the MTL file ``mtllib`` names (one that is outside ``folder``,
+    missing or unreadable, and a bad line or image in it, are warned about, not fatal)."""
+    path = folder.resolve(name, what="material library")
+    if path is None:
         return []
+    try:
+        text = folder.read_bytes(path, element=f"material library {name!r}")
+    except FileFormatError as error:
+        warnings.warn(f"{error}; materials without colours or images", stacklevel=5)
+        return []
+    # its images: beside it first, inside the same folders
+    images = ModelFolder(path, search_paths=[root for root in folder.roots if root != path.parent],
+                         allow_outside=folder.allow_outside)
     materials, seen_d = [], set()  # d wins over Tr
-    for raw in path.read_text(errors="replace").splitlines():
+    for raw in text.decode(errors="replace").splitlines():
         tokens = raw.split("#", 1)[0].split()
         if not tokens:
             continue
         key, args = tokens[0], tokens[1:]
         if key == "newmtl":
-            materials.append(Material(" ".join(args) or f"material_{len(materials)}"))
+            materials.append(_default_material(" ".join(args) or f"material_{len(materials)}"))
             continue
         if not materials:
             continue
         material = materials[-1]
         try:
             if key == "Kd" and len(args) >= 3:
-                material.base_color = tuple(map(float, args[:3])) + material.base_color[3:]
+                material.base_color = _finite(args[:3]) + material.base_color[3:]
             elif key == "d" and args and args[0] != "-halo":
-                material.base_color = material.base_color[:3] + (min(max(float(args[0]), 0.0),
-                                                                     1.0),)
+                alpha = min(max(_finite(args[:1])[0], 0.0), 1.0)
+                material.base_color = material.base_color[:3] + (alpha,)
                 seen_d.add(id(material))
             elif key == "Tr" and args and id(material) not in seen_d:
                 # transparency, 1 - d; but VTK's OBJ exporter (and others) write the
                 # opacity here, so "Tr 1" (an invisible material) is read as opaque
-                transparency = min(max(float(args[0]), 0.0), 1.0)
+                transparency = min(max(_finite(args[:1])[0], 0.0), 1.0)
                 alpha = 1.0 if transparency == 1.0 else 1.0 - transparency
                 material.base_color = material.base_color[:3] + (alpha,)
+            elif key in ("map_Kd", "norm", "map_Bump", "map_bump", "bump"):
+                file_name, options = _map_file(args)
+                if key != "map_Kd" and options.get("-bm"):
+                    material.normal_scale = _finite(options["-bm"][:1])[0]
+                if key not in ("map_Kd", "norm") and material.normal_map is not None:
+                    continue  # the image of norm wins over map_Bump's
+                image = _read_map(file_name, images, path, max_pixels)
+                if image is None:
+                    continue
+                if key == "map_Kd":
+                    material.texture = image
+                    if options.get("-clamp") == ["on"]:
+                        material.wrap = "clamp"
+                else:
+                    material.normal_map = image
         except ValueError:
-            warnings.warn(f"{str(path)!r}: cannot read {raw.strip()!r}", stacklevel=4)
-        if key in ("map_Kd", "norm", "map_Bump", "map_bump", "bump"):
-            name, options = _map_file(args)
-            if key != "map_Kd" and options.get("-bm"):
-                material.normal_scale = float(options["-bm"][0])
-            if key not in ("map_Kd", "norm") and material.normal_map is not None:
-                continue  # the image of norm wins over map_Bump's
-            image = _read_map(path.parent / name.replace("\\", "/"), path)
-            if image is None:
-                continue
-            if key == "map_Kd":
-                material.texture = image
-                if options.get("-clamp") == ["on"]:
-                    material.wrap = "clamp"
-            else:
-                material.normal_map = image
+            warnings.warn(f"{str(path)!r}: cannot read {raw.strip()[:_QUOTED]!r}", stacklevel=5)
     for material in materials:
         material.__post_init__()  # the checks, on the values read
     return materials
 
 
-def _read_map(image_path, mtl_path):
+def _finite(words):
+    """The words as finite floats, or a ValueError."""
+    values = tuple(float(word) for word in words)
+    if not np.isfinite(values).all():
+        raise ValueError("not finite")
+    return values
+
+
+def _read_map(name, images, mtl_path, max_pixels):
+    """The pixels of the image an MTL map statement names, or None (warned about)."""
+    image_path = images.resolve(name, what="texture")
+    if image_path is None:
+        return None
     try:
-        return np.asarray(read_image(image_path, name="texture"))
+        return np.asarray(read_image(image_path, name="texture", max_pixels=max_pixels))
     except (ValueError, TypeError) as error:
         warnings.warn(f"{str(mtl_path)!r}: {error}; the material goes without it",
-                      stacklevel=5)
+                      stacklevel=6)
         return None
 
 
@@ -272,7 +422,8 @@ def write(path, geometry, materials):
             else:
                 lines[i] += (f"norm {file_name}\n"
                              f"map_Bump -bm {material.normal_scale:.9g} {file_name}\n")
-    mtl_path.write_text("# written by pvtexmap\n" + "\n".join(lines))
+    with replacing(mtl_path) as f:
+        f.write(("# written by pvtexmap\n" + "\n".join(lines)).encode())
 
     has_uv, has_normals = geometry.uv is not None, geometry.normals is not None
     after = ["/"] * has_uv + (["/" if has_uv else "//"] if has_normals else [])  # v[/vt][/vn]
@@ -284,7 +435,7 @@ def write(path, geometry, materials):
                     else np.asarray(geometry.material_ids))
     starts = np.flatnonzero(np.diff(material_ids, prepend=-1))
     ends = np.append(starts[1:], material_ids.size)
-    with open(path, "wb") as f:
+    with replacing(path) as f:
         f.write(f"# written by pvtexmap\nmtllib {mtl_path.name}\n".encode())
         _write_rows(f, ["v ", " ", " ", "\n"], points[vertices.first],
                     17 if points.dtype == np.float64 else 9)

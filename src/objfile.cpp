@@ -9,20 +9,34 @@
 #include <iomanip>
 #include <locale>
 #include <sstream>
+#include <string_view>
 #include <system_error>
+#include <unordered_map>
 
 namespace pvtexmap {
 namespace {
 
-// Statement kinds the scan reports, and the kinds of a bad line.
-constexpr int64_t kUseMaterial = 1, kMaterialLibrary = 2;
-constexpr int64_t kBadV = 1, kBadVt = 2, kBadVn = 3, kBadCorner = 4;
+// The kinds of a bad line or corner.
+constexpr int64_t kBadV = 1, kBadVt = 2, kBadVn = 3, kBadCorner = 4, kNoVertex = 5,
+                  kZeroIndex = 6, kBeforeStart = 7, kPastEnd = 8;
 
 // What scan_obj found (see there).
 struct Scan {
     std::vector<double> v, vt, vn;
-    std::vector<int64_t> corners, counts, statements;
-    std::array<int64_t, 3> error{0, 0, 0};  // kind, start, end of the first bad text
+    std::vector<int64_t> corners, counts;
+    // (start, end) of every mtllib statement's text; (faces before, name) of every usemtl
+    // that names one, its name numbered in order of first use, and (start, end) of the
+    // first text of each name: a file may switch materials 10^5 times, so each name is
+    // made a string once
+    std::vector<int64_t> libraries, uses, names;
+    std::unordered_map<std::string_view, int64_t> name_ids;
+    // The first bad text: kind, start of its line, start and end of the text, and for an
+    // index: its column (0 v, 1 vt, 2 vn), the index as written and the lines it may refer to.
+    std::array<int64_t, 7> error{0, 0, 0, 0, 0, 0, 0};
+    // The first v, vt or vn line with a NaN or infinity: kind (kBadV...), start of the
+    // line, start and end of its numbers.
+    std::array<int64_t, 4> nonfinite{0, 0, 0, 0};
+    std::array<int64_t, 3> largest{0, 0, 0};  // the largest positive v, vt, vn index
 };
 
 // The text [at, end) of one line: words between blanks, '#' ends it.
@@ -113,29 +127,34 @@ bool parse(const char *text, size_t start, size_t stop, int64_t &value) {
     return ec == std::errc() && end == last;
 }
 
-// The first ``columns`` numbers of the line into ``out`` (missing ones 0, more ignored).
-bool numbers(Line &line, int columns, std::vector<double> &out) {
+// The first ``columns`` numbers of the line into ``out`` (missing ones 0, more ignored);
+// ``finite`` is cleared by a NaN or an infinity, or (``single``) a number past a
+// float's range (objfile stores vt and vn as float32).
+bool numbers(Line &line, int columns, bool single, std::vector<double> &out, bool &finite) {
     size_t start, stop;
     for (int k = 0; k < columns; ++k) {
         double value = 0.0;
         if (line.word(start, stop) && !parse(line.text, start, stop, value)) return false;
+        finite = finite && std::fabs(value) <= (single ? std::numeric_limits<float>::max()
+                                                       : std::numeric_limits<double>::max());
         out.push_back(value);
     }
     return true;
 }
 
 // Serves objfile.read: every v, vt and vn line's numbers (3, 2 and 3 of them, missing
-// ones 0), every f line's corners (v, vt, vn as written, 1-based, 0 where not given;
-// negative ones, relative to the lines before, made absolute) and its corner count,
-// and (kind, faces before, start, end) of every usemtl and mtllib statement's text.
-// Lines end at a newline not preceded by a backslash; '#' starts a comment; other
-// statements are skipped. Stops at the first text that is not a number (error:
-// kind, start, end of the line's text or of the corner).
-Scan scan_obj(const char *text, size_t n) {
+// ones 0), every f line's corners (v, vt, vn, 1-based, 0 where not given; negative ones,
+// relative to the lines before, made absolute) and its corner count, and the mtllib and
+// usemtl statements (see Scan). Lines end at a newline not preceded by a backslash; '#'
+// starts a comment; other statements are skipped. Stops at the first text that is not a number, a corner without a vertex, an index 0,
+// one before the first line or (positive) past ``limits`` (see Scan::error); notes the
+// first line with a number that is not finite.
+Scan scan_obj(const char *text, size_t n, const std::array<int64_t, 3> &limits) {
     Scan s;
     int64_t seen[3] = {0, 0, 0};  // v, vt, vn lines so far
     size_t at = 0;
     while (at < n) {
+        const size_t begin = at;
         size_t end = at;
         while (end < n) {
             if (text[end] == '\n') {
@@ -153,11 +172,15 @@ Scan scan_obj(const char *text, size_t n) {
         if (same(text, start, stop, "v") || same(text, start, stop, "vt") ||
             same(text, start, stop, "vn")) {
             const bool is_v = stop - start == 1, is_vt = !is_v && text[start + 1] == 't';
-            if (!numbers(line, is_vt ? 2 : 3, is_v ? s.v : (is_vt ? s.vt : s.vn))) {
-                s.error = {is_v ? kBadV : (is_vt ? kBadVt : kBadVn), (int64_t)body, (int64_t)end};
+            const int64_t kind = is_v ? kBadV : (is_vt ? kBadVt : kBadVn);
+            bool finite = true;
+            if (!numbers(line, is_vt ? 2 : 3, !is_v, is_v ? s.v : (is_vt ? s.vt : s.vn), finite)) {
+                s.error = {kind, (int64_t)begin, (int64_t)body, (int64_t)end, 0, 0, 0};
                 return s;
             }
-            ++seen[is_v ? 0 : (is_vt ? 1 : 2)];
+            if (!finite && s.nonfinite[0] == 0)
+                s.nonfinite = {kind, (int64_t)begin, (int64_t)body, (int64_t)end};
+            ++seen[kind - kBadV];
         } else if (same(text, start, stop, "f")) {
             int64_t count = 0;
             while (line.word(start, stop)) {
@@ -167,25 +190,61 @@ Scan scan_obj(const char *text, size_t n) {
                     size_t slash = part;
                     while (slash < stop && text[slash] != '/') ++slash;
                     if (k < 3 && slash > part) {
-                        if (!parse(text, part, slash, ids[k])) {
-                            s.error = {kBadCorner, (int64_t)start, (int64_t)stop};
+                        int64_t written = 0, problem = 0;
+                        if (!parse(text, part, slash, written)) {
+                            problem = kBadCorner;
+                        } else if (written == 0) {
+                            problem = kZeroIndex;
+                        } else if (written < 0) {
+                            ids[k] = written + seen[k] + 1;  // -1: the line just before
+                            if (ids[k] <= 0) problem = kBeforeStart;
+                        } else {
+                            ids[k] = written;
+                            s.largest[k] = std::max(s.largest[k], written);
+                            if (written > limits[k]) problem = kPastEnd;
+                        }
+                        if (problem) {
+                            s.error = {problem, (int64_t)begin, (int64_t)start, (int64_t)stop, k,
+                                       written, problem == kPastEnd ? limits[k] : seen[k]};
                             return s;
                         }
-                        if (ids[k] < 0) ids[k] += seen[k] + 1;
                     }
                     part = slash + 1;
+                }
+                if (ids[0] == 0) {
+                    s.error = {kNoVertex, (int64_t)begin, (int64_t)start, (int64_t)stop, 0, 0, 0};
+                    return s;
                 }
                 s.corners.insert(s.corners.end(), ids, ids + 3);
                 ++count;
             }
             s.counts.push_back(count);
-        } else if (same(text, start, stop, "usemtl") || same(text, start, stop, "mtllib")) {
-            const int64_t kind = text[start] == 'u' ? kUseMaterial : kMaterialLibrary;
+        } else if (same(text, start, stop, "mtllib")) {
             auto [a, b] = line.rest();
-            s.statements.insert(s.statements.end(),
-                                {kind, (int64_t)s.counts.size(), (int64_t)a, (int64_t)b});
+            s.libraries.insert(s.libraries.end(), {(int64_t)a, (int64_t)b});
+        } else if (same(text, start, stop, "usemtl")) {
+            auto [a, b] = line.rest();
+            if (a == b) continue;  // "usemtl" alone names nothing
+            auto [it, added] = s.name_ids.try_emplace(std::string_view(text + a, b - a),
+                                                      (int64_t)s.name_ids.size());
+            if (added) s.names.insert(s.names.end(), {(int64_t)a, (int64_t)b});
+            s.uses.insert(s.uses.end(), {(int64_t)s.counts.size(), it->second});
         }
     }
+    return s;
+}
+
+// scan_obj over the whole text; a positive index may refer to a line further on, so
+// indices past the final counts are looked for (by a second scan) only when the largest
+// of them says one is there.
+Scan scan_obj(const char *text, size_t n) {
+    constexpr int64_t kAny = std::numeric_limits<int64_t>::max();
+    Scan s = scan_obj(text, n, {kAny, kAny, kAny});
+    if (s.error[0]) return s;
+    const std::array<int64_t, 3> counts{(int64_t)s.v.size() / 3, (int64_t)s.vt.size() / 2,
+                                        (int64_t)s.vn.size() / 3};
+    for (int k = 0; k < 3; ++k)
+        if (s.largest[k] > counts[k]) return scan_obj(text, n, counts);
     return s;
 }
 
@@ -265,9 +324,12 @@ void bind_objfile(nb::module_ &m) {
         }
         return nb::make_tuple(to_numpy(std::move(s.v)), to_numpy(std::move(s.vt)),
                               to_numpy(std::move(s.vn)), to_numpy(std::move(s.corners)),
-                              to_numpy(std::move(s.counts)), to_numpy(std::move(s.statements)),
-                              s.error);
-    }, "text"_a, "Serves objfile.read: (v, vt, vn, corners, counts, statements, error), flat.");
+                              to_numpy(std::move(s.counts)), to_numpy(std::move(s.libraries)),
+                              to_numpy(std::move(s.uses)), to_numpy(std::move(s.names)),
+                              s.error, s.nonfinite);
+    }, "text"_a,
+    "Serves objfile.read: (v, vt, vn, corners, counts, libraries, uses, names, error, "
+    "nonfinite), flat.");
     m.def("format_rows", [](const In &values, const std::vector<std::string> &parts, int precision) {
         if (is_dtype<int64_t>(values)) return format_rows<int64_t>(values, parts, precision);
         if (is_dtype<uint64_t>(values)) return format_rows<uint64_t>(values, parts, precision);

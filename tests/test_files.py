@@ -618,7 +618,7 @@ def test_obj_numbers_read_as_pythons_float_reads_them():
         assert _kernels.scan_obj(f"v {line} 0 0\n".encode())[0][0] == pytest.approx(
             float(line), nan_ok=True), line
     for bad in ("+-1", "1\\0", "--1", "1e", "0x10"):  # never a number for float() either
-        kind, _, _ = _kernels.scan_obj(f"v {bad} 0 0\n".encode())[6]
+        kind = _kernels.scan_obj(f"v {bad} 0 0\n".encode())[8][0]  # error: (kind, ...)
         assert kind == 1, bad
         with pytest.raises(ValueError):
             float(bad)
@@ -644,7 +644,7 @@ def test_obj_writer_writes_numbers_as_python_formats_them():
 def test_obj_reader_warns_of_missing_images_and_reads_the_geometry(tmp_path):
     (tmp_path / "quads.obj").write_text(QUAD_OBJ)
     (tmp_path / "quads.mtl").write_text(QUAD_MTL)
-    with pytest.warns(UserWarning, match="does not exist"):
+    with pytest.warns(UserWarning, match="texture 'left texture.png' is not a file"):
         mesh, materials = pvtexmap.read(tmp_path / "quads.obj")
     assert mesh.n_cells == 2 and materials[0].texture is None
 
