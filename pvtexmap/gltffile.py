@@ -1,16 +1,36 @@
-"""glTF 2.0 (``.gltf`` + ``.bin`` + images, or one ``.glb``) in and out, with pygltflib.
+"""glTF 2.0 (``.gltf`` + ``.bin`` + images, or one ``.glb``) in and out.
 
-pygltflib reads and writes the JSON and the GLB container; the accessors
-(the vertex and index arrays) are decoded and encoded here with numpy, and
-images go through :mod:`pvtexmap.imagedata`. Conventions (DESIGN.md): glTF's
-v points down the image, so ``v = 1 - v_gltf`` both ways; ``TANGENT`` is
-``(x, y, z, w)``, xyz to ``"Tangents"``, w to ``"Tangent Handedness"``; node
-transforms are applied on read. Used through :mod:`pvtexmap.textured`.
+A file may come from anyone, so the reader believes nothing in it before it
+is checked: the GLB container is parsed here (header, chunk lengths, types,
+order and alignment), the JSON by the standard library with NaN and infinity
+refused, and every property the reader uses is taken through
+:class:`_Document`, which checks its JSON type and every index against the
+array it indexes. Accessors are checked against their buffer views and
+buffers (offsets, strides, alignment and lengths, in Python's unbounded
+integers, before anything is allocated) and decoded with numpy; index values
+are checked against the vertex count and float data for NaN and infinity;
+the node hierarchy must be a set of trees. Buffers and images that the file
+names are opened only through the caller's
+:class:`~pvtexmap.fileaccess.ModelFolder` (inside the model's folder or a
+search path, never a network); data URIs are decoded in memory. A refusal is
+a :class:`~pvtexmap.fileaccess.FileFormatError` naming the file, the element
+and the rule: the section of the glTF 2.0 specification, or the Khronos glTF
+Validator's code for it.
+
+pygltflib builds the JSON the writer writes; the accessors are encoded with
+numpy and every file goes through :func:`pvtexmap.fileaccess.replacing`.
+Conventions (docs/conventions.rst): glTF's v points down the image, so
+``v = 1 - v_gltf`` both ways; ``TANGENT`` is ``(x, y, z, w)``, xyz to
+``"Tangents"``, w to ``"Tangent Handedness"``; node transforms are applied on
+read. Used through :mod:`pvtexmap.textured`.
 """
 
 from __future__ import annotations
 
 import base64
+import binascii
+import json
+import math
 import struct
 import urllib.parse
 import warnings
@@ -19,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .fileaccess import MAX_FILE_BYTES, FileFormatError, replacing
 from .imagedata import decode_image, encode_png
 from .names import HANDEDNESS, NORMALS, TANGENTS, TCOORDS
 from .textured import Material, Parsed
@@ -30,110 +51,512 @@ _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
 _NEAREST, _LINEAR, _LINEAR_MIPMAP_LINEAR = 9728, 9729, 9987
 _WRAP_CODES = {"repeat": 10497, "clamp": 33071, "mirror": 33648}
 _TRIANGLES, _STRIP, _FAN = 4, 5, 6
+_MODES = range(7)  # points, lines, line loop, line strip, triangles, strip, fan
 # extensions whose data this reader does not decode: a file that requires one is refused
 _KNOWN_EXTENSIONS = {"KHR_materials_emissive_strength", "KHR_materials_unlit",
                      "KHR_mesh_quantization"}
+_GLB_MAGIC, _JSON_CHUNK, _BIN_CHUNK = b"glTF", b"JSON", b"BIN\0"
+# The numbers the accessors of one file may decode to, every instance of a mesh counted:
+# 2 GiB of float32, far above a real model (the 2-million-point sphere of
+# benchmarks/bench_files.py decodes 36 million), so that a file cannot ask for memory its
+# bytes do not hold (accessors without a bufferView are zeros; one mesh can be instanced by
+# every node)
+_MAX_VALUES = 1 << 29
+
+# What each accessor the reader decodes may hold, (componentType, normalized): glTF 2.0,
+# 3.7.2.1 'Overview' of meshes, and the wider table of KHR_mesh_quantization
+_FLOAT = {(5126, False)}
+_SMALL_INTEGERS = {(c, n) for c in (5120, 5121, 5122, 5123) for n in (False, True)}
+_FORMATS = {  # role: (type, core formats, formats KHR_mesh_quantization adds)
+    "POSITION": ("VEC3", _FLOAT, _SMALL_INTEGERS),
+    "NORMAL": ("VEC3", _FLOAT, {(5120, True), (5122, True)}),
+    "TANGENT": ("VEC4", _FLOAT, {(5120, True), (5122, True)}),
+    "TEXCOORD_0": ("VEC2", _FLOAT | {(5121, True), (5123, True)}, _SMALL_INTEGERS),
+    "indices": ("SCALAR", {(5121, False), (5123, False), (5125, False)}, set()),
+}
+# the element a top-level array's entries are called in messages
+_ELEMENTS = {"accessors": "accessor", "bufferViews": "bufferView", "buffers": "buffer",
+             "images": "image", "materials": "material", "meshes": "mesh", "nodes": "node",
+             "samplers": "sampler", "scenes": "scene", "textures": "texture"}
+_REQUIRED = object()
 
 
-def _load(path):
-    import pygltflib
+def _container(path, data):
+    """The JSON text and the binary chunk (a memoryview, or None) of a file's bytes: the
+    chunks of a GLB, checked (glTF 2.0, 4.4 'Binary glTF Layout'), or the whole file."""
+    if data[:4] != _GLB_MAGIC:
+        return data, None
+
+    def refuse(problem, rule):
+        raise FileFormatError(path, f"not a glTF 2.0 file: {problem} (glTF 2.0, {rule})")
+
+    if len(data) < 12:
+        refuse(f"its GLB header is {len(data)} bytes, not 12",
+               "4.4.2 'Header'; validator: GLB_UNEXPECTED_END_OF_HEADER")
+    _, version, length = struct.unpack_from("<4sII", data)
+    if version != 2:
+        refuse(f"it is a GLB of version {version}; pvtexmap reads version 2 (convert an older "
+               "file first, for example with gltf-pipeline)",
+               "4.4.2 'Header'; validator: GLB_INVALID_VERSION")
+    if length != len(data):
+        refuse(f"its header gives a length of {length} bytes, but the file has {len(data)}",
+               "4.4.2 'Header'; validator: GLB_LENGTH_MISMATCH")
+    text = binary = None
+    offset, number = 12, 0
+    while offset < length:
+        if offset + 8 > length:
+            refuse(f"chunk {number}'s header at byte {offset} runs past the end",
+                   "4.4.3.1 'Overview' of chunks; validator: GLB_UNEXPECTED_END_OF_CHUNK_HEADER")
+        size, kind = struct.unpack_from("<I4s", data, offset)
+        start = offset + 8
+        if size % 4:
+            refuse(f"chunk {number}'s length {size} is not a multiple of 4",
+                   "4.4.3.1 'Overview' of chunks; validator: GLB_CHUNK_LENGTH_UNALIGNED")
+        if start + size > length:
+            refuse(f"chunk {number} ({size} bytes from byte {start}) runs past the file's "
+                   f"{length} bytes", "4.4.3.1 'Overview' of chunks; validator: GLB_CHUNK_TOO_BIG")
+        if (kind == _JSON_CHUNK) != (number == 0):
+            refuse(f"chunk {number} is of type {kind!r}; the JSON chunk comes first, once",
+                   "4.4.3.2 'Structured JSON Content'; validator: GLB_UNEXPECTED_FIRST_CHUNK")
+        if kind == _BIN_CHUNK and number != 1:
+            refuse(f"chunk {number} is a BIN chunk; the one BIN chunk comes second",
+                   "4.4.3.3 'Binary buffer'; validator: GLB_UNEXPECTED_BIN_CHUNK")
+        if kind in (_JSON_CHUNK, _BIN_CHUNK):
+            if size == 0:
+                refuse(f"its {kind.rstrip(bytes(1)).decode()} chunk is empty",
+                       "4.4.3.1 'Overview' of chunks; validator: GLB_EMPTY_CHUNK")
+            chunk = memoryview(data)[start:start + size]
+            if kind == _JSON_CHUNK:
+                text = chunk
+            else:
+                binary = chunk
+        # chunks of other types belong to extensions: ignored, as the format says
+        offset, number = start + size, number + 1
+    if text is None:
+        refuse("it has no chunks", "4.4.3.2 'Structured JSON Content'")
+    return text, binary
+
+
+def _parse_json(path, text):
+    """The JSON object of a glTF file; NaN, infinity, numbers past double range and
+    malformed JSON refused."""
+    nonfinite = []
+
+    def number(literal):
+        value = float(literal)
+        if not math.isfinite(value):
+            nonfinite.append(literal)
+        return value
+
+    def integer(literal):
+        value = int(literal)
+        if abs(value) >= 2 ** 1024:  # no double holds it: float() would overflow
+            nonfinite.append(literal if len(literal) < 20 else f"{literal[:16]}...")
+            return math.inf
+        return value
+
+    def constant(literal):
+        nonfinite.append(literal)
+        return math.nan
 
     try:
-        return pygltflib.GLTF2().load(str(path))
-    except Exception as error:  # pygltflib raises many types on a broken file
-        raise ValueError(f"cannot read {str(path)!r}: not a glTF 2.0 file ({error})") from None
+        document = json.loads(bytes(text).decode("utf-8-sig"), parse_float=number,
+                              parse_int=integer, parse_constant=constant)
+    except (ValueError, RecursionError) as error:  # UnicodeDecodeError is a ValueError
+        raise FileFormatError(path, f"not a glTF 2.0 file: its JSON is not valid ({error}) "
+                              "(glTF 2.0, 2.7 'JSON Encoding')") from None
+    if not isinstance(document, dict):
+        raise FileFormatError(path, "not a glTF 2.0 file: its JSON is not an object "
+                              "(glTF 2.0, 2.7 'JSON Encoding')")
+    if nonfinite:
+        element, where = _first_nonfinite(document)
+        raise FileFormatError(path, f"its {where} is {nonfinite[0]}, a number JSON does not "
+                              "have (JSON numbers are finite doubles: glTF 2.0, 2.7 'JSON "
+                              "Encoding')", element=element)
+    return document
 
 
-class _Buffers:
-    """The bytes of each buffer: the GLB's binary chunk, a data URI or a file beside it."""
+def _first_nonfinite(document):
+    """(element, property) naming the first NaN or infinite number in a parsed JSON
+    document, depth first in the file's order (a loop, not recursion: JSON may nest deep)."""
+    stack = [((), document)]
+    while stack:
+        where, value = stack.pop()
+        if isinstance(value, float) and not math.isfinite(value):
+            break
+        if isinstance(value, dict):
+            stack.extend(((*where, key), item) for key, item in reversed(value.items()))
+        elif isinstance(value, list):
+            stack.extend(((*where, i), item) for i, item in reversed(list(enumerate(value))))
+    element = None
+    if len(where) >= 2 and where[0] in _ELEMENTS and isinstance(where[1], int):
+        element, where = f"{_ELEMENTS[where[0]]} {where[1]}", where[2:]
+    text = "".join(f"[{part}]" if isinstance(part, int) else f".{part}" for part in where)
+    return element, (text.lstrip(".") or "value")
 
-    def __init__(self, gltf, path):
-        self._gltf, self._path, self._cache = gltf, path, {}
 
-    def __getitem__(self, index):
-        if index not in self._cache:
-            self._cache[index] = self._bytes(self._gltf.buffers[index].uri, f"buffer {index}")
-        return self._cache[index]
+def _is_integer(value):
+    # glTF 2.0, 2.7: an integer property may be written 100, 100.0 or 1e2
+    return (isinstance(value, int) and not isinstance(value, bool)
+            or isinstance(value, float) and value.is_integer())
 
-    def _bytes(self, uri, what):
-        if uri is None:
-            blob = self._gltf.binary_blob()
-            if blob is None:
-                raise ValueError(f"cannot read {str(self._path)!r}: {what} has no data")
-            return blob
+
+def _is_number(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _shown(value):
+    text = json.dumps(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+class _Document:
+    """A glTF file's JSON and binary chunk, read through checks.
+
+    Every property the reader uses is taken with a method here, which refuses
+    (:class:`FileFormatError` naming the element) a missing required property,
+    a value of the wrong JSON type and an index past the array it indexes;
+    buffers, buffer views and accessors are checked against each other before
+    their bytes are used.
+    """
+
+    def __init__(self, path, folder, document, binary):
+        self.path, self.folder, self.json, self.binary = path, folder, document, binary
+        self._arrays, self._buffers, self.decoded = {}, {}, 0
+        self.quantized = "KHR_mesh_quantization" in self.strings(document, "extensionsUsed",
+                                                                  None)
+
+    @classmethod
+    def load(cls, path, folder):
+        text, binary = _container(path, folder.read_bytes(path))
+        return cls(path, folder, _parse_json(path, text), binary)
+
+    def fail(self, element, problem):
+        raise FileFormatError(self.path, problem, element=element)
+
+    # -- properties ------------------------------------------------------------------
+
+    def get(self, owner, key, element, check, what, default=_REQUIRED):
+        """``owner[key]`` when ``check`` accepts it, ``default`` when it is absent."""
+        if key not in owner:
+            if default is _REQUIRED:
+                self.fail(element, f"has no {key!r}, which glTF 2.0 requires (validator: "
+                          "UNDEFINED_PROPERTY)")
+            return default
+        value = owner[key]
+        if not check(value):
+            self.fail(element, f"its {key!r} is {_shown(value)}, not {what} (the glTF 2.0 "
+                      "schema; validator: TYPE_MISMATCH)")
+        return value
+
+    def integer(self, owner, key, element, *, minimum=0, default=_REQUIRED):
+        value = self.get(owner, key, element, _is_integer, "an integer", default)
+        if key not in owner:
+            return value
+        value = int(value)
+        if value < minimum:
+            self.fail(element, f"its {key!r} is {value}, less than {minimum} (the glTF 2.0 "
+                      "schema; validator: VALUE_NOT_IN_RANGE)")
+        return value
+
+    def index(self, owner, key, element, array, *, required=False):
+        """The index ``owner[key]`` into the top-level ``array``, or None when it is
+        optional and absent."""
+        value = self.integer(owner, key, element, default=_REQUIRED if required else None)
+        if value is not None:
+            self.check_index(value, element, array, key)
+        return value
+
+    def check_index(self, value, element, array, key):
+        count = len(self.array(array))
+        if value >= count:
+            self.fail(element, f"its {key!r} {value} is past the {count} {array} of the file "
+                      "(glTF 2.0, 3.3 'Indices and Names'; validator: UNRESOLVED_REFERENCE)")
+
+    def indices(self, owner, key, element, array):
+        """The list of distinct indices ``owner[key]`` into ``array`` ([] when absent)."""
+        values = self.get(owner, key, element, lambda v: isinstance(v, list)
+                          and all(map(_is_integer, v)), "an array of integers", [])
+        values = [int(v) for v in values]
+        for value in values:
+            if value < 0:
+                self.fail(element, f"its {key!r} holds {value}, not an index (validator: "
+                          "INVALID_INDEX)")
+            self.check_index(value, element, array, key)
+        if len(set(values)) < len(values):
+            self.fail(element, f"its {key!r} lists an index twice (the glTF 2.0 schema; "
+                      "validator: DUPLICATE_ELEMENTS)")
+        return values
+
+    def numbers(self, owner, key, element, length):
+        """``owner[key]``, an array of ``length`` numbers, as floats; None when absent."""
+        values = self.get(owner, key, element, lambda v: isinstance(v, list)
+                          and len(v) == length and all(map(_is_number, v)),
+                          f"an array of {length} numbers", None)
+        return None if values is None else [float(v) for v in values]
+
+    def string(self, owner, key, element, default=_REQUIRED):
+        return self.get(owner, key, element, lambda v: isinstance(v, str), "a string", default)
+
+    def strings(self, owner, key, element):
+        return self.get(owner, key, element, lambda v: isinstance(v, list)
+                        and all(isinstance(s, str) for s in v), "an array of strings", [])
+
+    def object(self, owner, key, element, default=_REQUIRED):
+        return self.get(owner, key, element, lambda v: isinstance(v, dict), "a JSON object",
+                        default)
+
+    def objects(self, owner, key, element, default=_REQUIRED):
+        return self.get(owner, key, element, lambda v: isinstance(v, list)
+                        and all(isinstance(item, dict) for item in v),
+                        "an array of JSON objects", default)
+
+    def array(self, name):
+        """The top-level array ``name`` ([] when absent)."""
+        if name not in self._arrays:
+            self._arrays[name] = self.objects(self.json, name, None, [])
+        return self._arrays[name]
+
+    # -- binary data -----------------------------------------------------------------
+
+    def resource(self, uri, element, *, optional=False):
+        """The bytes of a buffer's or image's ``uri``: a base64 data URI decoded, or a file
+        through the ModelFolder; None for an optional one (an image) that is not opened."""
         if uri.startswith("data:"):
-            return base64.b64decode(uri.split(",", 1)[1])
-        file = self._path.parent / urllib.parse.unquote(uri)
-        if not file.is_file():
-            raise ValueError(f"cannot read {str(self._path)!r}: its {what} file "
-                             f"{str(file)!r} does not exist")
-        return file.read_bytes()
+            header, comma, payload = uri.partition(",")
+            if not comma or not header.endswith(";base64"):
+                self.fail(element, "its data URI is not base64 (data:<type>;base64,<data>: "
+                          "glTF 2.0, 2.8 'URIs')")
+            if len(payload) // 4 * 3 > MAX_FILE_BYTES:
+                self.fail(element, f"its data URI holds more than the {MAX_FILE_BYTES} bytes "
+                          "this reader takes")
+            try:
+                return base64.b64decode(payload, validate=True)
+            except (binascii.Error, ValueError) as error:
+                self.fail(element, f"its data URI is not valid base64 ({error})")
+        path = self.folder.resolve(uri, uri=True, what=element, warn=optional)
+        if path is None and not optional:
+            folders = " or ".join(repr(str(root)) for root in self.folder.roots)
+            self.fail(element, f"its uri {uri!r} names no file inside {folders}, and the mesh "
+                      "cannot be read without it (pass search_paths= for another folder, or "
+                      "allow_outside=True for a file you trust)")
+        return None if path is None else self.folder.read_bytes(path, element=element)
+
+    def buffer(self, index):
+        """The bytes of buffer ``index`` (its ``byteLength`` of them), read once."""
+        if index not in self._buffers:
+            element = f"buffer {index}"
+            buffer = self.array("buffers")[index]
+            length = self.integer(buffer, "byteLength", element, minimum=1)
+            uri = self.string(buffer, "uri", element, None)
+            if uri is not None:
+                data = self.resource(uri, element)
+            elif index == 0 and self.binary is not None:
+                data = self.binary
+            else:
+                self.fail(element, "has no uri, and only buffer 0 of a GLB file with a BIN "
+                          "chunk may go without (glTF 2.0, 3.6.1.2 'GLB-stored Buffer'; "
+                          "validator: BUFFER_MISSING_GLB_DATA)")
+            if len(data) < length:
+                self.fail(element, f"holds {len(data)} bytes, fewer than its byteLength "
+                          f"{length} (glTF 2.0, 3.6.1.1 'Overview' of buffers; validator: "
+                          "BUFFER_BYTE_LENGTH_MISMATCH)")
+            self._buffers[index] = memoryview(data)[:length]
+        return self._buffers[index]
 
     def view(self, index):
-        view = self._gltf.bufferViews[index]
-        data = self[view.buffer]
-        start = view.byteOffset or 0
-        return memoryview(data)[start:start + view.byteLength], view.byteStride
+        """(bytes, byteOffset in its buffer, byteStride or None) of bufferView ``index``."""
+        element = f"bufferView {index}"
+        view = self.array("bufferViews")[index]
+        buffer = self.index(view, "buffer", element, "buffers", required=True)
+        offset = self.integer(view, "byteOffset", element, default=0)
+        length = self.integer(view, "byteLength", element, minimum=1)
+        stride = self.integer(view, "byteStride", element, minimum=4, default=None)
+        if stride is not None and (stride > 252 or stride % 4):
+            self.fail(element, f"its byteStride {stride} is not a multiple of 4 from 4 to 252 "
+                      "(the glTF 2.0 schema; validator: VALUE_MULTIPLE_OF)")
+        data = self.buffer(buffer)
+        if offset + length > len(data):
+            self.fail(element, f"byteOffset {offset} + byteLength {length} runs past buffer "
+                      f"{buffer}'s {len(data)} bytes (validator: BUFFER_VIEW_TOO_LONG)")
+        return data[offset:offset + length], offset, stride
+
+    def rows(self, owner, element, dtype, width, count, *, strided):
+        """``count`` rows of ``width`` values at ``owner``'s bufferView and byteOffset, a
+        copy (the view's byteStride apart when ``strided``, else packed)."""
+        view = self.index(owner, "bufferView", element, "bufferViews", required=True)
+        offset = self.integer(owner, "byteOffset", element, default=0)
+        data, start, stride = self.view(view)
+        size = dtype.itemsize * width
+        stride = stride if strided and stride is not None else size
+        if offset % dtype.itemsize or (start + offset) % dtype.itemsize:
+            self.fail(element, f"its byteOffset {offset} (byte {start + offset} of its buffer) "
+                      f"is not a multiple of its component size {dtype.itemsize} (glTF 2.0, "
+                      "3.6.2.4 'Data Alignment'; validator: ACCESSOR_OFFSET_ALIGNMENT)")
+        if stride < size:  # a byteStride is a multiple of 4, so of every component size
+            self.fail(element, f"bufferView {view}'s byteStride {stride} is less than its rows' "
+                      f"{size} bytes (glTF 2.0, 3.6.2.4 'Data Alignment'; validator: "
+                      "ACCESSOR_SMALL_BYTESTRIDE)")
+        if offset + stride * (count - 1) + size > len(data):
+            apart = f" {stride} bytes apart" if stride != size else ""
+            self.fail(element, f"byteOffset {offset} + {count} rows of {size} bytes{apart} "
+                      f"runs past bufferView {view}'s {len(data)} bytes (glTF 2.0, 3.6.2.4 "
+                      "'Data Alignment'; validator: ACCESSOR_TOO_LONG)")
+        return np.ndarray((count, width), dtype, buffer=data, offset=offset,
+                          strides=(stride, dtype.itemsize)).copy()
+
+    def accessor(self, index, role, element):
+        """The values of accessor ``index``, read as the ``role`` (an attribute's name, or
+        ``"indices"``) of ``element``: (count, components), float32 for normalized ints."""
+        name = f"accessor {index}"
+        accessor = self.array("accessors")[index]
+        component = self.integer(accessor, "componentType", name)
+        kind = self.string(accessor, "type", name)
+        normalized = self.get(accessor, "normalized", name, lambda v: isinstance(v, bool),
+                              "true or false", False)
+        count = self.integer(accessor, "count", name, minimum=1)
+        shape, formats, quantized = _FORMATS[role]
+        if self.quantized:
+            formats = formats | quantized
+        if kind != shape or (component, normalized) not in formats:
+            allowed = ", ".join(f"{c}{' normalized' if n else ''}" for c, n in sorted(formats))
+            self.fail(name, f"it is the {role} of {element}, which must be a {shape} of "
+                      f"componentType {allowed}, not a {_shown(kind)} of {component}"
+                      f"{' normalized' if normalized else ''} (glTF 2.0, 3.7.2.1 'Overview' "
+                      "of meshes; validator: MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT)")
+        dtype, width = np.dtype(_COMPONENTS[component]), _SIZES[kind]
+        self.decoded += count * width
+        if self.decoded > _MAX_VALUES:
+            self.fail(name, f"its {count} rows take the numbers this file decodes past "
+                      f"{_MAX_VALUES}, more than a real model needs (a mesh instanced by "
+                      "very many nodes, or accessors of zeros?)")
+        if "bufferView" in accessor:
+            values = self.rows(accessor, name, dtype, width, count, strided=True)
+        else:  # zeros, then the sparse values (glTF 2.0, 3.6.2.3 'Sparse Accessors')
+            values = np.zeros((count, width), dtype)
+        sparse = self.object(accessor, "sparse", name, None)
+        if sparse is not None:
+            self._sparse(values, sparse, f"{name} sparse", dtype, width)
+        if normalized:
+            scale = float(np.iinfo(dtype).max)
+            values = np.maximum(values / scale, -1.0).astype(np.float32)
+        return values
+
+    def _sparse(self, values, sparse, element, dtype, width):
+        """Write a sparse accessor's values over ``values``, its indices checked."""
+        count = self.integer(sparse, "count", element, minimum=1)
+        if count > len(values):
+            self.fail(element, f"its count {count} is more than the accessor's {len(values)} "
+                      "rows (glTF 2.0, 3.6.2.3 'Sparse Accessors'; validator: "
+                      "ACCESSOR_SPARSE_COUNT_OUT_OF_RANGE)")
+        indices = self.object(sparse, "indices", element)
+        component = self.integer(indices, "componentType", f"{element} indices")
+        if component not in (5121, 5123, 5125):
+            self.fail(f"{element} indices", f"its componentType {component} is not 5121, 5123 "
+                      "or 5125 (the glTF 2.0 schema; validator: VALUE_NOT_IN_LIST)")
+        rows = self.rows(indices, f"{element} indices", np.dtype(_COMPONENTS[component]), 1,
+                         count, strided=False).ravel().astype(np.int64)
+        wrong = np.flatnonzero(rows[1:] <= rows[:-1])
+        if wrong.size:
+            self.fail(f"{element} indices", f"row {wrong[0] + 1} is {rows[wrong[0] + 1]}, not "
+                      f"more than the row before ({rows[wrong[0]]}): sparse indices increase "
+                      "strictly (glTF 2.0, 3.6.2.3 'Sparse Accessors'; validator: "
+                      "ACCESSOR_SPARSE_INDICES_NON_INCREASING)")
+        if rows[-1] >= len(values):
+            self.fail(f"{element} indices", f"row {count - 1} is {rows[-1]}, past the "
+                      f"accessor's {len(values)} rows (glTF 2.0, 3.6.2.3 'Sparse Accessors'; "
+                      "validator: ACCESSOR_SPARSE_INDEX_OOB)")
+        values[rows] = self.rows(self.object(sparse, "values", element), f"{element} values",
+                                 dtype, width, count, strided=False)
 
 
-def _accessor(gltf, buffers, index):
-    """The values of accessor ``index`` as (count, components) (float for normalized ints)."""
-    acc = gltf.accessors[index]
-    dtype = np.dtype(_COMPONENTS[acc.componentType])
-    width = _SIZES[acc.type]
-    if acc.bufferView is None:
-        values = np.zeros((acc.count, width), dtype)
-    else:
-        data, stride = buffers.view(acc.bufferView)
-        stride = stride or dtype.itemsize * width
-        values = np.ndarray((acc.count, width), dtype, buffer=data, offset=acc.byteOffset or 0,
-                            strides=(stride, dtype.itemsize)).copy()
-    if acc.sparse is not None and acc.sparse.count:
-        values = values.copy()
-        indices_type = np.dtype(_COMPONENTS[acc.sparse.indices.componentType])
-        data, _ = buffers.view(acc.sparse.indices.bufferView)
-        rows = np.frombuffer(data, indices_type, acc.sparse.count,
-                             acc.sparse.indices.byteOffset or 0)
-        data, _ = buffers.view(acc.sparse.values.bufferView)
-        values[rows] = np.frombuffer(data, dtype, acc.sparse.count * width,
-                                     acc.sparse.values.byteOffset or 0).reshape(-1, width)
-    if acc.normalized and dtype.kind in "iu":
-        scale = float(np.iinfo(dtype).max)
-        values = np.maximum(values / scale, -1.0).astype(np.float32)
-    return values
-
-
-def _node_matrix(node):
-    """The 4 x 4 local transform of a node (its matrix, or T * R * S)."""
-    if node.matrix is not None:
-        return np.array(node.matrix, float).reshape(4, 4).T  # stored column by column
+def _node_matrix(doc, node, element):
+    """The 4 x 4 local transform of a node (its matrix, or T * R * S), checked."""
+    matrix = doc.numbers(node, "matrix", element, 16)
+    translation, rotation, scale = (doc.numbers(node, key, element, length) for key, length
+                                    in (("translation", 3), ("rotation", 4), ("scale", 3)))
+    if matrix is not None:
+        if (translation, rotation, scale) != (None, None, None):
+            doc.fail(element, "has a matrix and translation, rotation or scale: one or the "
+                     "other (glTF 2.0, 3.5.3 'Transformations'; validator: NODE_MATRIX_TRS)")
+        matrix = np.array(matrix).reshape(4, 4).T  # stored column by column
+        if not np.array_equal(matrix[3], (0.0, 0.0, 0.0, 1.0)):
+            doc.fail(element, f"its matrix's last row is {matrix[3].tolist()}, not [0, 0, 0, 1], "
+                     "so it is no translation, rotation and scale (glTF 2.0, 3.5.3 "
+                     "'Transformations'; validator: NODE_MATRIX_NON_TRS)")
+        return matrix
     matrix = np.eye(4)
-    x, y, z, w = node.rotation if node.rotation is not None else (0.0, 0.0, 0.0, 1.0)
+    x, y, z, w = rotation if rotation is not None else (0.0, 0.0, 0.0, 1.0)
     rotation = np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    scale = node.scale if node.scale is not None else (1.0, 1.0, 1.0)
-    matrix[:3, :3] = rotation * np.asarray(scale, float)
-    matrix[:3, 3] = node.translation if node.translation is not None else (0.0, 0.0, 0.0)
+    matrix[:3, :3] = rotation * np.asarray(scale if scale is not None else (1.0, 1.0, 1.0))
+    matrix[:3, 3] = translation if translation is not None else (0.0, 0.0, 0.0)
     return matrix
 
 
-def _mesh_instances(gltf):
-    """(mesh index, world matrix) of every node with a mesh in the default scene."""
-    if gltf.scenes:
-        roots = gltf.scenes[gltf.scene or 0].nodes or []
-    else:  # no scene: every node that is nobody's child
-        children = {c for node in gltf.nodes for c in (node.children or [])}
-        roots = [i for i in range(len(gltf.nodes)) if i not in children]
+def _mesh_instances(doc):
+    """(node, mesh index, world matrix) of every node with a mesh in the default scene.
+
+    The hierarchy is checked first (glTF 2.0, 3.5.2 'Nodes and Hierarchy': disjoint
+    strict trees), so the walk visits every node once and ends.
+    """
+    nodes = doc.array("nodes")
+    children = [doc.indices(node, "children", f"node {i}", "nodes") for i, node in enumerate(nodes)]
+    parent = {}
+    for index, kids in enumerate(children):
+        for child in kids:
+            if child in parent:
+                doc.fail(f"node {child}", f"is a child of node {parent[child]} and of node "
+                         f"{index}; a node has one parent at most (glTF 2.0, 3.5.2 'Nodes and "
+                         "Hierarchy'; validator: NODE_PARENT_OVERRIDE)")
+            parent[child] = index
+    roots = [i for i in range(len(nodes)) if i not in parent]
+    reached = _descendants(roots, children)
+    if len(reached) < len(nodes):  # one parent each, so the nodes no root reaches hang on a loop
+        node, seen = min(set(range(len(nodes))) - reached), set()
+        while node not in seen:
+            seen.add(node)
+            node = parent[node]
+        loop = [node]
+        while parent[loop[-1]] != node:
+            loop.append(parent[loop[-1]])
+        doc.fail(f"node {node}", "is its own ancestor (child to parent: "
+                 f"{' -> '.join(map(str, loop + [node]))}); the node hierarchy must be trees "
+                 "(glTF 2.0, 3.5.2 'Nodes and Hierarchy'; validator: NODE_LOOP)")
+    scenes = doc.array("scenes")
+    scene = doc.index(doc.json, "scene", None, "scenes")
+    if scenes:
+        scene = 0 if scene is None else scene
+        roots = doc.indices(scenes[scene], "nodes", f"scene {scene}", "nodes")
+        for root in roots:
+            if root in parent:
+                doc.fail(f"scene {scene}", f"lists node {root}, a child of node "
+                         f"{parent[root]}; a scene lists root nodes (glTF 2.0, 3.5.2 'Nodes "
+                         "and Hierarchy'; validator: SCENE_NON_ROOT_NODE)")
     stack = [(i, np.eye(4)) for i in reversed(roots)]
     while stack:
-        index, parent = stack.pop()
-        node = gltf.nodes[index]
-        matrix = parent @ _node_matrix(node)
-        if node.mesh is not None:
-            yield node.mesh, matrix
-        stack.extend((c, matrix) for c in reversed(node.children or []))
+        index, above = stack.pop()
+        element = f"node {index}"
+        with np.errstate(over="ignore", invalid="ignore"):  # refused just below
+            matrix = above @ _node_matrix(doc, nodes[index], element)
+        if not np.isfinite(matrix).all():
+            doc.fail(element, "its world transform (its own times its ancestors') overflows "
+                     "double precision")
+        mesh = doc.index(nodes[index], "mesh", element, "meshes")
+        if mesh is not None:
+            yield index, mesh, matrix
+        stack.extend((child, matrix) for child in reversed(children[index]))
+
+
+def _descendants(roots, children):
+    found, stack = set(), list(roots)
+    while stack:
+        node = stack.pop()
+        found.add(node)
+        stack.extend(children[node])
+    return found
 
 
 def _triangles(mode, indices, count):
@@ -158,129 +581,298 @@ def _unit(vectors):
 class _Images:
     """Decoded images and materials, each once however many primitives use them."""
 
-    def __init__(self, gltf, buffers, path):
-        self._gltf, self._buffers, self._path = gltf, buffers, path
+    def __init__(self, doc, max_pixels):
+        self._doc, self._max_pixels = doc, max_pixels
         self._images, self._materials = {}, {}
 
-    def texture(self, info, what):
-        """(pixels, sampler) of a textureInfo, or (None, None)."""
-        if info is None or info.index is None:
+    def image(self, index):
+        """The pixels of image ``index``, or None when the file it names is not opened."""
+        if index not in self._images:
+            doc, element = self._doc, f"image {index}"
+            image = doc.array("images")[index]
+            uri = doc.string(image, "uri", element, None)
+            if ("bufferView" in image) == (uri is not None):
+                doc.fail(element, "has both a uri and a bufferView, or neither: one of the two "
+                         "(glTF 2.0, 3.8.3 'Images'; validator: ONE_OF_MISMATCH)")
+            if uri is None:
+                data = doc.view(doc.index(image, "bufferView", element, "bufferViews"))[0]
+            else:  # a file that is not opened leaves the material without it, with a warning
+                data = doc.resource(uri, element, optional=True)
+            pixels = None
+            if data is not None:
+                try:
+                    pixels = decode_image(data, name=element, max_pixels=self._max_pixels)
+                except ValueError as error:
+                    doc.fail(element, str(error).removeprefix(f"cannot read {element}: "))
+            self._images[index] = pixels
+        return self._images[index]
+
+    def texture(self, owner, key, element):
+        """(pixels, sampler index) of the textureInfo ``owner[key]``, or (None, None)."""
+        doc = self._doc
+        info = doc.object(owner, key, element, None)
+        if info is None:
             return None, None
-        gltf = self._gltf
-        texture = gltf.textures[info.index]
-        if (info.texCoord or 0) != 0:
-            warnings.warn(f"{str(self._path)!r}: the {what} uses TEXCOORD_{info.texCoord}; "
-                          "read as if it used TEXCOORD_0", stacklevel=5)
-        if "KHR_texture_transform" in (info.extensions or {}):
-            warnings.warn(f"{str(self._path)!r}: the {what}'s KHR_texture_transform is not "
-                          "applied to the texture coordinates", stacklevel=5)
-        if texture.source is None:
-            return None, None
-        if texture.source not in self._images:
-            image = gltf.images[texture.source]
-            if image.bufferView is not None:
-                data = bytes(self._buffers.view(image.bufferView)[0])
-            else:
-                data = self._buffers._bytes(image.uri, f"image {texture.source}")
-            self._images[texture.source] = decode_image(
-                data, name=f"image {texture.source} of {str(self._path)!r}")
-        sampler = gltf.samplers[texture.sampler] if texture.sampler is not None else None
-        return self._images[texture.source], sampler
+        where = f"{element} {key}"
+        index = doc.index(info, "index", where, "textures", required=True)
+        texcoord = doc.integer(info, "texCoord", where, default=0)
+        if texcoord:
+            warnings.warn(f"{str(doc.path)!r}: the {key} of {element} uses "
+                          f"TEXCOORD_{texcoord}; read as if it used TEXCOORD_0", stacklevel=5)
+        if "KHR_texture_transform" in doc.object(info, "extensions", where, {}):
+            warnings.warn(f"{str(doc.path)!r}: the KHR_texture_transform of {element}'s {key} "
+                          "is not applied to the texture coordinates", stacklevel=5)
+        texture = doc.array("textures")[index]
+        source = doc.index(texture, "source", f"texture {index}", "images")
+        sampler = doc.index(texture, "sampler", f"texture {index}", "samplers")
+        pixels = None if source is None else self.image(source)
+        return (None, None) if pixels is None else (pixels, sampler)
 
     def material(self, index):
-        if index in self._materials:
-            return self._materials[index]
-        if index is None:
-            material = Material("default")
-        else:
-            gm = self._gltf.materials[index]
-            pbr = gm.pbrMetallicRoughness
-            texture, sampler = self.texture(pbr.baseColorTexture if pbr else None,
-                                            "base colour texture")
-            normal_map, normal_sampler = self.texture(gm.normalTexture, "normal texture")
-            sampler = sampler or normal_sampler
-            wraps = {code: name for name, code in _WRAP_CODES.items()}
-            material = Material(
-                gm.name or f"material_{index}",
-                base_color=tuple(pbr.baseColorFactor) if pbr and pbr.baseColorFactor
-                else (1.0, 1.0, 1.0, 1.0),
-                texture=texture, normal_map=normal_map,
-                normal_scale=float(gm.normalTexture.scale)
-                if gm.normalTexture is not None and gm.normalTexture.scale is not None else 1.0,
-                method="nearest" if sampler is not None and sampler.magFilter == _NEAREST
-                else "bilinear",
-                wrap=wraps.get(sampler.wrapS, "repeat") if sampler is not None else "repeat",
-            )
-        self._materials[index] = material
-        return material
+        if index not in self._materials:
+            self._materials[index] = (Material("default") if index is None
+                                      else self._material(index))
+        return self._materials[index]
+
+    def _material(self, index):
+        doc, element = self._doc, f"material {index}"
+        material = doc.array("materials")[index]
+        pbr = doc.object(material, "pbrMetallicRoughness", element, {})
+        texture, sampler = self.texture(pbr, "baseColorTexture", element)
+        normal_map, normal_sampler = self.texture(material, "normalTexture", element)
+        sampler = sampler if sampler is not None else normal_sampler
+        scale = doc.get(doc.object(material, "normalTexture", element, {}), "scale",
+                        f"{element} normalTexture", _is_number, "a number", 1.0)
+        color = doc.numbers(pbr, "baseColorFactor", f"{element} pbrMetallicRoughness", 4)
+        magnify = wrap = None
+        if sampler is not None:  # values outside glTF's lists read as the defaults
+            entry = doc.array("samplers")[sampler]
+            magnify = doc.integer(entry, "magFilter", f"sampler {sampler}", default=None)
+            wrap = doc.integer(entry, "wrapS", f"sampler {sampler}", default=None)
+        wraps = {code: name for name, code in _WRAP_CODES.items()}
+        return Material(
+            doc.string(material, "name", element, "") or f"material_{index}",
+            base_color=tuple(color) if color is not None else (1.0, 1.0, 1.0, 1.0),
+            texture=texture, normal_map=normal_map, normal_scale=float(scale),
+            method="nearest" if magnify == _NEAREST else "bilinear",
+            wrap=wraps.get(wrap, "repeat"))
 
 
-def _vertices(gltf, buffers, attributes, matrix):
-    """The vertex arrays of a primitive's attributes in world space (a dict)."""
+_VERTEX_ROLES = ("POSITION", "NORMAL", "TEXCOORD_0", "TANGENT")
+
+
+def _attributes(doc, primitive, element):
+    """A primitive's attributes (name: accessor index), every index checked and every count
+    the same."""
+    attributes = doc.object(primitive, "attributes", element)
+    found = {name: doc.index(attributes, name, f"{element} attributes", "accessors",
+                             required=True) for name in attributes}
+    accessors = doc.array("accessors")
+    counts = {name: doc.integer(accessors[i], "count", f"accessor {i}", minimum=1)
+              for name, i in found.items()}
+    if len(set(counts.values())) > 1:
+        doc.fail(element, "its attributes have different counts ("
+                 + ", ".join(f"{name} {count}" for name, count in counts.items())
+                 + "); all have one (glTF 2.0, 3.7.2.1 'Overview' of meshes; validator: "
+                 "MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT)")
+    return found
+
+
+def _indices(doc, index, vertices, element):
+    """The values of index accessor ``index`` (flat), each checked against ``vertices``."""
+    values = doc.accessor(index, "indices", element).reshape(-1)
+    restart = np.iinfo(values.dtype).max
+    top = int(values.max())
+    if top >= vertices or top == restart:
+        row = int(np.argmax((values >= vertices) | (values == restart)))
+        problem = (f"past the {vertices} vertices of its POSITION (validator: "
+                   "ACCESSOR_INDEX_OOB)" if values[row] >= vertices else
+                   "the primitive restart value, which glTF indices do not hold (validator: "
+                   "ACCESSOR_INDEX_PRIMITIVE_RESTART)")
+        doc.fail(f"accessor {index}", f"row {row} of the indices of {element} is "
+                 f"{values[row]}, {problem}")
+    return values
+
+
+def _nonfinite(values):
+    """The mask of the rows holding NaN or infinity, or None when every value is finite."""
+    if values.dtype.kind != "f" or np.isfinite(values).all():
+        return None
+    return ~np.isfinite(values).all(axis=1)
+
+
+@np.errstate(over="ignore", invalid="ignore")  # what overflows is refused below, by its row
+def _vertices(doc, attributes, node, matrix, element, drop_nonfinite):
+    """The vertex arrays of a primitive's attributes in world space (a dict), and the mask of
+    the vertices holding NaN or infinity (None when none does)."""
     moved = not np.array_equal(matrix, np.eye(4))
     linear = matrix[:3, :3]
     flip = np.linalg.det(linear) < 0
-    positions = _accessor(gltf, buffers, attributes.POSITION).astype(np.float32, copy=False)
+    decoded = {role: doc.accessor(attributes[role], role, element)
+               for role in _VERTEX_ROLES if role in attributes}
+    checks = [(role, values, "") for role, values in decoded.items()]
+    positions = decoded["POSITION"].astype(np.float32, copy=False)
     block = {"points": (positions @ linear.T + matrix[:3, 3]).astype(np.float32)
              if moved else positions}
-    if attributes.NORMAL is not None:
-        normals = _accessor(gltf, buffers, attributes.NORMAL).astype(np.float32, copy=False)
-        block["normals"] = (_unit(normals @ np.linalg.inv(linear)).astype(np.float32)
-                            if moved else normals)
-    if attributes.TEXCOORD_0 is not None:
-        uv = _accessor(gltf, buffers, attributes.TEXCOORD_0).astype(np.float32, copy=False)
+    if "NORMAL" in decoded:
+        normals = decoded["NORMAL"].astype(np.float32, copy=False)
+        if moved:
+            try:
+                inverse = np.linalg.inv(linear)
+            except np.linalg.LinAlgError:
+                inverse = np.full((3, 3), np.nan)
+            if not np.isfinite(inverse).all():
+                doc.fail(f"node {node}", f"its world matrix is singular (it flattens space), "
+                         f"so the normals of {element} cannot be carried through it (glTF 2.0, "
+                         "3.5.3 'Transformations')")
+            normals = _unit(normals @ inverse).astype(np.float32)
+        block["normals"] = normals
+    if "TEXCOORD_0" in decoded:
+        uv = decoded["TEXCOORD_0"].astype(np.float32, copy=False)
         uv[:, 1] = 1 - uv[:, 1]
         block["uv"] = uv
-    if attributes.TANGENT is not None:
-        tangent = _accessor(gltf, buffers, attributes.TANGENT)
+    if "TANGENT" in decoded:
+        tangent = decoded["TANGENT"]
         block["tangents"] = (_unit(tangent[:, :3] @ linear.T).astype(np.float32)
                              if moved else tangent[:, :3].astype(np.float32))
         # a mirroring transform flips cross(N, T) against the transformed bitangent
         w = np.where(tangent[:, 3] < 0, -1.0, 1.0) * (-1.0 if flip else 1.0)
         block["handedness"] = w.astype(np.float32)
-    return block
+    if moved:  # a finite value can overflow float32 on its way to world space
+        applied = f" once node {node}'s world transform is applied"
+        checks += [(role, block[key], applied) for role, key in
+                   (("POSITION", "points"), ("NORMAL", "normals"), ("TANGENT", "tangents"))
+                   if key in block]
+    bad = None
+    for role, values, applied in checks:
+        rows = _nonfinite(values)
+        if rows is None:
+            continue
+        if not drop_nonfinite:
+            row = int(np.argmax(rows))
+            doc.fail(f"accessor {attributes[role]}", f"row {row} of the {role} of {element} is "
+                     f"{values[row].tolist()}{applied}: NaN or infinity, which glTF does not "
+                     "allow (glTF 2.0, 3.6.2.2 'Accessor Data Types'; validator: "
+                     "ACCESSOR_INVALID_FLOAT); pass drop_nonfinite=True to leave out the faces "
+                     "that use such vertices")
+        bad = rows if bad is None else bad | rows
+    return block, bad
 
 
-def read(path):
+def read(path, *, folder, max_pixels, drop_nonfinite=False):
     """Read every triangle primitive of the default scene into one :class:`Parsed`.
 
     Primitives of one node that share their vertex attributes (as pvtexmap
     writes them, one per material) share their points.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The ``.gltf`` or ``.glb`` file.
+    folder : pvtexmap.fileaccess.ModelFolder
+        Where the buffers and images the file names may be opened.
+    max_pixels : int
+        The largest image decoded, in pixels (checked from its header).
+    drop_nonfinite : bool, default: False
+        Leave out (with a warning that counts them) the faces that use a
+        vertex whose position, normal, texture coordinates or tangent holds
+        NaN or infinity, instead of refusing the file.
+
+    Raises
+    ------
+    FileFormatError
+        Whatever in the file breaks a rule of glTF 2.0 that the reader
+        relies on, naming the element (``accessor 3``, ``node 7``).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> from pvtexmap import FileFormatError, gltffile, textured
+    >>> from pvtexmap.fileaccess import ModelFolder
+    >>> path = os.path.join(tempfile.mkdtemp(), "one.glb")
+    >>> _ = textured.write(path, textured.Geometry(np.eye(3), np.array([[0, 1, 2]])),
+    ...                    [textured.Material()])
+    >>> parsed = gltffile.read(path, folder=ModelFolder(path), max_pixels=2**20)
+    >>> parsed.points.shape, parsed.connectivity.tolist()
+    ((3, 3), [0, 1, 2])
+    >>> data = bytearray(open(path, "rb").read())
+    >>> data[8:12] = (len(data) + 4).to_bytes(4, "little")  # a length past the end
+    >>> _ = open(path, "wb").write(data)
+    >>> try:
+    ...     gltffile.read(path, folder=ModelFolder(path), max_pixels=2**20)
+    ... except FileFormatError as error:
+    ...     print(error.problem)
+    not a glTF 2.0 file: its header gives a length of ... bytes, but the file has ... (glTF 2.0, 4.4.2 'Header'; validator: GLB_LENGTH_MISMATCH)
     """
     path = Path(path)
-    gltf = _load(path)
-    unknown = set(gltf.extensionsRequired or []) - _KNOWN_EXTENSIONS
+    doc = _Document.load(path, folder)
+    version = doc.string(doc.object(doc.json, "asset", None), "version", "asset")
+    if version.partition(".")[0] != "2":
+        doc.fail("asset", f"its version is {version!r}; pvtexmap reads glTF 2.0 (convert an "
+                 "older file first, for example with gltf-pipeline) (glTF 2.0, 3.2 'Asset'; "
+                 "validator: UNKNOWN_ASSET_MAJOR_VERSION)")
+    unknown = set(doc.strings(doc.json, "extensionsRequired", None)) - _KNOWN_EXTENSIONS
     if unknown:
-        raise ValueError(f"cannot read {str(path)!r}: it requires {', '.join(sorted(unknown))}, "
-                         "which pvtexmap does not decode; convert the file first (for "
-                         "example with gltf-transform)")
-    buffers = _Buffers(gltf, path)
-    images = _Images(gltf, buffers, path)
-    blocks, primitives, skipped = {}, [], set()
-    for instance, (mesh_index, matrix) in enumerate(_mesh_instances(gltf)):
+        doc.fail(None, f"it requires {', '.join(sorted(unknown))}, which pvtexmap does not "
+                 "decode; convert the file first (for example with gltf-transform)")
+    images, meshes = _Images(doc, max_pixels), doc.array("meshes")
+    blocks, bad, primitives, skipped = {}, {}, [], set()
+    for instance, (node, mesh, matrix) in enumerate(_mesh_instances(doc)):
         flip = np.linalg.det(matrix[:3, :3]) < 0
-        for primitive in gltf.meshes[mesh_index].primitives:
-            mode = _TRIANGLES if primitive.mode is None else primitive.mode
-            attributes = primitive.attributes
-            if mode not in (_TRIANGLES, _STRIP, _FAN) or attributes.POSITION is None:
+        for number, primitive in enumerate(doc.objects(meshes[mesh], "primitives",
+                                                       f"mesh {mesh}")):
+            element = f"mesh {mesh} primitive {number}"
+            mode = doc.integer(primitive, "mode", element, default=_TRIANGLES)
+            if mode not in _MODES:
+                doc.fail(element, f"its mode {mode} is not one of glTF's modes 0 to 6 (the glTF "
+                         "2.0 schema; validator: VALUE_NOT_IN_LIST)")
+            attributes = _attributes(doc, primitive, element)
+            if mode not in (_TRIANGLES, _STRIP, _FAN) or "POSITION" not in attributes:
                 skipped.add(mode)
                 continue
-            key = (instance, attributes.POSITION, attributes.NORMAL, attributes.TEXCOORD_0,
-                   attributes.TANGENT)
+            key = (instance, *(attributes.get(role) for role in _VERTEX_ROLES))
             if key not in blocks:
-                blocks[key] = _vertices(gltf, buffers, attributes, matrix)
-            indices = (None if primitive.indices is None
-                       else _accessor(gltf, buffers, primitive.indices))
-            triangles = _triangles(mode, indices, blocks[key]["points"].shape[0])
+                blocks[key], bad[key] = _vertices(doc, attributes, node, matrix, element,
+                                                  drop_nonfinite)
+            count = blocks[key]["points"].shape[0]
+            index = doc.index(primitive, "indices", element, "accessors")
+            triangles = _triangles(mode, None if index is None else
+                                   _indices(doc, index, count, element), count)
             if flip:  # a mirroring transform turns the faces inside out: wind them back
                 triangles = triangles[:, [0, 2, 1]]
-            primitives.append((key, triangles, images.material(primitive.material)))
+            material = doc.index(primitive, "material", element, "materials")
+            primitives.append((key, triangles, images.material(material)))
     if skipped:
         warnings.warn(f"{str(path)!r}: primitives of mode {sorted(skipped)} (points or lines) "
                       "were skipped", stacklevel=3)
     if not primitives:
-        raise ValueError(f"cannot read {str(path)!r}: it has no triangle primitives")
+        doc.fail(None, "it has no triangle primitives")
+    bad = {key: rows for key, rows in bad.items() if rows is not None}
+    if bad:
+        primitives = _drop_nonfinite(path, blocks, bad, primitives)
     return _assemble(blocks, primitives)
+
+
+def _drop_nonfinite(path, blocks, bad, primitives):
+    """The primitives without the faces that use a vertex of ``bad`` (renumbered), those
+    vertices taken out of ``blocks``, with a warning that counts them."""
+    keep = {key: ~rows for key, rows in bad.items()}
+    renumber = {key: np.cumsum(kept) - 1 for key, kept in keep.items()}
+    dropped, kept_primitives = 0, []
+    for key, triangles, material in primitives:
+        if key in keep:
+            whole = keep[key][triangles].all(axis=1)
+            dropped += int(whole.size - np.count_nonzero(whole))
+            triangles = renumber[key][triangles[whole]]
+        kept_primitives.append((key, triangles, material))
+    for key, kept in keep.items():
+        blocks[key] = {name: values[kept] for name, values in blocks[key].items()}
+    vertices = sum(int(np.count_nonzero(rows)) for rows in bad.values())
+    warnings.warn(f"{str(path)!r}: {vertices} vertices hold NaN or infinity (in a position, "
+                  f"normal, texture coordinate or tangent); the {dropped} faces that use them "
+                  "are left out (drop_nonfinite=True)", stacklevel=3)
+    return kept_primitives
 
 
 def _assemble(blocks, primitives):
@@ -421,7 +1013,8 @@ class _Textures:
                 else:
                     index = len(self.files)
                     file = self.path.with_name(f"{self.path.stem}_{index}.png")
-                    file.write_bytes(data)
+                    with replacing(file) as out:
+                        out.write(data)
                     self.files.append(file)
                     image.uri = urllib.parse.quote(file.name)
         finally:
@@ -498,11 +1091,12 @@ def write(path, geometry, materials):
         _write_glb(path, gltf, blob)
     else:
         bin_path = path.with_suffix(".bin")
-        with open(bin_path, "wb") as file:
+        with replacing(bin_path) as file:
             blob.write_to(file)
         gltf.buffers = [pygltflib.Buffer(byteLength=blob.size,
                                          uri=urllib.parse.quote(bin_path.name))]
-        gltf.save_json(str(path))
+        with replacing(path) as file:
+            file.write(gltf.gltf_to_json().encode())
         written += [bin_path] + textures.files
     return written
 
@@ -512,7 +1106,7 @@ def _write_glb(path, gltf, blob):
     binary parts streamed to the file (pygltflib's own GLB writer copies them twice)."""
     text = gltf.gltf_to_json(separators=(",", ":"), indent=None).encode()
     text += b" " * (-len(text) % 4)  # chunks are 4-byte aligned; JSON pads with spaces
-    with open(path, "wb") as file:
+    with replacing(path) as file:
         file.write(struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + 8 + blob.size))
         file.write(struct.pack("<I4s", len(text), b"JSON") + text)
         file.write(struct.pack("<I4s", blob.size, b"BIN\0"))
