@@ -26,8 +26,8 @@ shows them in ParaView).
 
 Data split across processes (MPI): when VTK's global controller (or the one
 given to ``SetController``) has more than one process, every default that
-depends on the whole mesh is computed over all the pieces (the bounding-box
-centre of the mappings, the cylinder's height range, the fitted plane and its
+depends on the whole mesh is computed over all the pieces (the centre of the
+mappings, the cylinder's height range, the fitted plane and its
 extent, the cube), so each piece gets the texture coordinates the whole mesh
 would get; a process with an empty piece takes part and outputs an empty
 piece. ``ComputeTangents``, ``ApplyNormalMap`` and ``ComputeNormals`` ask the
@@ -237,7 +237,7 @@ class _Center:
     """The ``Center`` option of the mappings around a centre."""
 
     def SetCenter(self, x, y=None, z=None):
-        """The centre, ``SetCenter(x, y, z)``; None: the centre of the bounding box."""
+        """The centre, ``SetCenter(x, y, z)``; None: the mesh's own (see the filter)."""
         self._set("center", _vector(x, y, z))
 
     def GetCenter(self):
@@ -452,8 +452,8 @@ class TextureMapToPlane(_Name, _GhostLevel):
 class TextureMapToSphere(_Center, _Seam, _SplitSeams, _Name, PolyDataFilter):
     """Spherical texture coordinates with split seams (see ``mesh.texmap.spherical``).
 
-    Options: ``Center`` (None: bounding-box centre, of every piece under
-    MPI), ``Up`` (a vector or "x", "y", "z", "-x", ...), ``Seam`` (longitude in
+    Options: ``Center`` (None: the area-weighted centroid of the surface, of
+    every piece together under MPI), ``Up`` (a vector or "x", "y", "z", "-x", ...), ``Seam`` (longitude in
     degrees where u wraps), ``SplitSeams``, ``Name``.
     """
 
@@ -478,7 +478,7 @@ class TextureMapToSphere(_Center, _Seam, _SplitSeams, _Name, PolyDataFilter):
 class TextureMapToCylinder(_Center, _Seam, _SplitSeams, _Name, PolyDataFilter):
     """Cylindrical texture coordinates with split seams (see ``mesh.texmap.cylindrical``).
 
-    Options: ``Center`` (None: bounding-box centre), ``Axis`` (a vector or "x",
+    Options: ``Center`` (None: the area-weighted centroid), ``Axis`` (a vector or "x",
     "y", "z", "-x", ...), ``Seam``, ``SplitSeams``, ``Name``. Under MPI the
     centre and the height range v spans are those of every piece together.
     """
@@ -514,7 +514,8 @@ class TextureMapToCube(_Center, _Name, PolyDataFilter):
     """Cube-map texture coordinates (see ``mesh.texmap.cube``).
 
     Options: ``Layout`` ("cross" or "faces"), ``Center``, ``Size`` (None:
-    from the bounding box, of every piece under MPI), ``Name``.
+    from the bounding box, its centre and largest half-extent, of every
+    piece under MPI), ``Name``.
     """
 
     _operation = staticmethod(ops.cube)

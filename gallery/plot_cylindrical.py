@@ -31,8 +31,8 @@ pl.show()
 plot_uv(mapped, texture=image)
 
 # %%
-# A tilted axis: the mapping follows ``axis`` (and ``center``, the bounding-box
-# centre by default).
+# A tilted axis: the mapping follows ``axis`` (and ``center``, the surface's
+# area-weighted centroid by default).
 angle = np.radians(40)
 tilted = can.rotate_z(40)
 axis = (np.cos(angle), np.sin(angle), 0.0)

@@ -142,13 +142,15 @@ class TexmapAccessor:
         ``V = 1 - acos(d.y) / pi`` (the latitude). With ``split_seams`` no
         triangle spans the u wrap (its low side gets u + 1) and each corner at
         a pole (or at the centre) takes the mean u of its triangle's other
-        corners; split points carry all point data and record
-        ``vtkOriginalPointIds``. See :func:`pvtexmap.spherical_uv`.
+        corners, as does one corner of a triangle the axis passes through;
+        split points carry all point data and record ``vtkOriginalPointIds``.
+        See :func:`pvtexmap.spherical_uv` and the Conventions page.
 
         Parameters
         ----------
         center : sequence[float], optional
-            Centre of the projection; the centre of the bounding box by default.
+            Centre of the projection; by default the area-weighted centroid of
+            the surface, on the axis of any mesh symmetric about one.
         up : sequence[float] or {"x", "y", "z", "-x", "-y", "-z"}, default: (0, 1, 0)
             The polar axis. ``pv.Sphere()`` has its poles on z: ``up="z"``.
         seam : float, default: 0
@@ -197,7 +199,8 @@ class TexmapAccessor:
         Parameters
         ----------
         center : sequence[float], optional
-            A point on the axis; the centre of the bounding box by default.
+            A point on the axis; the area-weighted centroid of the surface by
+            default.
         axis : sequence[float] or {"x", "y", "z", "-x", "-y", "-z"}, default: (0, 1, 0)
             The cylinder axis. ``pv.Cylinder()`` lies along x: ``axis="x"``.
         seam : float, default: 0

@@ -351,9 +351,10 @@ def visibility(points, normals, camera, *, occluders=None, tolerance=None):
         The surface's normals there (any length; the outside of the surface).
     camera : Camera
     occluders : pvtexmap.bake.MeshArrays, optional
-        A triangle mesh (its normals are not used) that may hide the points (usually their own surface):
-        a point is hidden when the segment from it to the camera's centre
-        hits a triangle further than ``tolerance`` from it.
+        A triangle mesh (its normals are not used) that may hide the points
+        (usually their own surface): a point is hidden when the segment from
+        it to the camera's centre hits a triangle further than ``tolerance``
+        from it.
     tolerance : float, optional
         How far from its point a hit starts to count; default 1e-6 of the
         occluders' bounding-box diagonal (the surface the point lies on is

@@ -274,7 +274,7 @@ def spherical(input: Path, output: Path, *, center: Vector | None = None,
     output
         Mesh file to write.
     center
-        Projection centre (default: bounding-box centre).
+        Projection centre (default: the surface's area-weighted centroid).
     up
         Polar axis: x, y, z, -x, -y, -z (write --up=-z) or three numbers.
     seam
@@ -303,7 +303,7 @@ def cylindrical(input: Path, output: Path, *, center: Vector | None = None,
     output
         Mesh file to write.
     center
-        A point on the axis (default: bounding-box centre).
+        A point on the axis (default: the surface's area-weighted centroid).
     axis
         Cylinder axis: x, y, z, -x, -y, -z (write --axis=-z) or three numbers.
     seam
@@ -593,12 +593,12 @@ VIEWS = (*_VIEWS, *(f"-{view}" for view in _VIEWS))
 _FILE_UP = {".glb": "y", ".gltf": "y", ".obj": "y"}
 
 
-def _shown_scalars(mesh, scalars, cmap):
-    """The array `pvtexmap show` colours the mesh by (--scalars, else the active scalars of
-    a mesh without materials) and whether it holds RGB(A) colours, or (None, False)."""
+def _shown_scalars(mesh, scalars, cmap, *, active):
+    """The array `pvtexmap show` colours the mesh by (--scalars, else with ``active`` its
+    active scalars) and whether it holds RGB(A) colours, or (None, False)."""
     from .meshdata import active_scalars_name, array_names
 
-    name = scalars or active_scalars_name(mesh)
+    name = scalars or (active_scalars_name(mesh) if active else None)
     if name is None:
         if cmap is not None:
             _fail("--cmap colours the --scalars array; name it with --scalars NAME")
@@ -677,9 +677,9 @@ def show(input: Path, screenshot: Path, *, texture: Path | None = None,
     mesh, materials = _read(input)
     if scalars is not None and (texture is not None or normal_map is not None):
         _fail("--scalars colours the mesh by an array; leave out --texture and --normal-map")
-    name, rgb = (_shown_scalars(mesh, scalars, cmap)
-                 if scalars is not None or (materials is None and texture is None
-                                            and normal_map is None) else (None, False))
+    # a mesh without materials shows its active scalars, as PyVista's plot() does
+    name, rgb = _shown_scalars(mesh, scalars, cmap, active=materials is None and texture is None
+                               and normal_map is None)
     if texture is not None or normal_map is not None or materials is None:
         materials = [Material("material", texture=texture, normal_map=normal_map)]
         mesh.cell_data.pop(MATERIAL_IDS, None)

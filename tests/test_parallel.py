@@ -568,6 +568,41 @@ def test_axial_extent_of_pieces_is_the_height_range_of_the_whole():
         uv.cylindrical_uv(points, center=center, height_range=(np.inf, -np.inf))
 
 
+def test_centroid_sums_of_pieces_add_up_to_the_whole():
+    from pvtexmap import uv
+
+    rng = np.random.default_rng(11)
+    points = rng.normal(size=(200, 3)) * [1.0, 3.0, 0.5] + [5.0, 0.0, -1.0]
+    triangles = rng.integers(0, 200, (300, 3))
+    none = np.zeros((0, 3), np.int64)
+    parts = (uv.centroid_sums(points, triangles[:120])[:4]
+             + uv.centroid_sums(points, triangles[120:])[:4],
+             uv.centroid_sums(points[:80], none)[4:] + uv.centroid_sums(points[80:], none)[4:])
+    np.testing.assert_allclose(np.concatenate(parts), uv.centroid_sums(points, triangles),
+                               rtol=1e-12)
+    assert uv.centroid_sums(points[:0], none).tolist() == [0.0] * 8  # an empty piece adds 0
+
+
+@pytest.mark.parametrize("size, ghost_levels", [(2, 0), (3, 0), (2, 1), (3, 1), (3, 2)])
+def test_the_default_centre_of_pieces_is_the_centroid_of_the_whole(size, ghost_levels):
+    # each piece adds up the cells it owns: counting its ghost cells too would move the
+    # centre towards the cuts (three pieces: two cut the sphere symmetrically)
+    from pvtexmap.filters._parallel import whole_center
+    from pvtexmap.uv import centroid_sums
+
+    mesh = sphere(theta=25, phi=15, scale=(1.0, 2.0, 0.5))
+    whole = meshdata.Surface(mesh).centroid()
+    pieces = [cut(mesh, rank, size, ghost_levels) for rank in range(size)]
+    centres = run_ranks(size, lambda rank, controller: whole_center(pieces[rank],
+                                                                    Ranks(controller)))
+    for centre in centres:
+        np.testing.assert_allclose(centre, whole, atol=1e-12)
+    if ghost_levels and size == 3:
+        surfaces = [meshdata.Surface(piece) for piece in pieces]
+        sums = sum(centroid_sums(s.points, s.triangles) for s in surfaces)
+        assert np.abs(sums[:3] / sums[3] - whole).max() > 1e-5
+
+
 def test_cube_box_of_the_whole_bounds_is_the_cube_of_the_whole():
     from pvtexmap import uv
 
