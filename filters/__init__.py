@@ -453,8 +453,9 @@ class TextureMapToSphere(_Center, _Seam, _SplitSeams, _Name, PolyDataFilter):
     """Spherical texture coordinates with split seams (see ``mesh.texmap.spherical``).
 
     Options: ``Center`` (None: the area-weighted centroid of the surface, of
-    every piece together under MPI), ``Up`` (a vector or "x", "y", "z", "-x", ...), ``Seam`` (longitude in
-    degrees where u wraps), ``SplitSeams``, ``Name``.
+    every piece together under MPI), ``Up`` (a vector or "x", "y", "z", "-x",
+    ...), ``Seam`` (longitude in degrees where u wraps), ``SplitSeams``,
+    ``Name``.
     """
 
     _operation = staticmethod(ops.spherical)
