@@ -745,12 +745,15 @@ class TextureQuality(_Tcoords, PolyDataFilter):
     """The UV layout's distortion per cell (see ``mesh.texmap.distortion``).
 
     Adds the cell arrays ``"UV Angle Distortion"``, ``"UV Area Distortion"``,
-    ``"UV Mirrored"`` and, with ``Size`` (texture width and height),
-    ``"Texel Density"`` (and the angle distortion measured in its texels);
-    ``Tcoords`` names the texture-coordinate set (the active one by default).
-    The area distortion is relative to the whole mesh's mean UV scale: under
-    MPI the pieces add up their own cells' UV and surface areas (ghost cells
-    left out), so every piece gets the values of the whole mesh.
+    ``"UV Mirrored"``, ``"UV Overlap"`` (how many other triangles each
+    overlaps on the texels of a ``Size`` texture, 1024 x 1024 without one)
+    and, with ``Size`` (texture width and height), ``"Texel Density"`` (and
+    the angle distortion measured in its texels); ``Tcoords`` names the
+    texture-coordinate set (the active one by default). The area distortion
+    is relative to the whole mesh's mean UV scale: under MPI the pieces add up
+    their own cells' UV and surface areas (ghost cells left out), so every
+    piece gets the values of the whole mesh; overlaps are counted among the
+    triangles of each piece.
 
     Examples
     --------

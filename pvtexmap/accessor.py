@@ -1032,15 +1032,20 @@ class TexmapAccessor:
         the surface to texture space (1 = conformal, angles kept);
         ``"UV Area Distortion"``: area stretch relative to the mesh's mean UV
         scale (1 = uniform); ``"UV Mirrored"``: 1 where the map reverses
-        orientation; with ``size``, ``"Texel Density"``: texels per unit
-        length. See :mod:`pvtexmap.quality`; :meth:`uv_quality` sums them up.
+        orientation; ``"UV Overlap"``: how many other triangles each one
+        overlaps on the texels of the texture (a texel centre in both; see
+        :func:`pvtexmap.quality.uv_overlaps`); with ``size``, ``"Texel
+        Density"``: texels per unit length. See :mod:`pvtexmap.quality`;
+        :meth:`uv_quality` sums them up.
 
         Parameters
         ----------
         size : (int, int), optional
-            Texture width and height in texels: adds ``"Texel Density"``, and
-            the angle distortion is measured in texels, as that texture shows
-            it (without, the texture is taken to be square).
+            Texture width and height in texels: adds ``"Texel Density"``, the
+            angle distortion is measured in texels, as that texture shows it
+            (without, the texture is taken to be square), and the overlaps on
+            its texels (on 1024 x 1024 without; an atlas's own size is its
+            field data ``"Atlas Size"``).
         scale : float, optional
             The UV scale (texture area per unit of surface area) the area
             distortion is relative to; the mesh's own mean by default. Give

@@ -24,7 +24,9 @@ slivers, repeated point ids) are collapsed onto a point of a neighbouring
 chart: all three corners get the texture coordinates one of their points has
 in a chart triangle it shares, found through other left-out triangles where
 need be (else the first chart corner of the mesh), and its chart. They cover no
-texels and overlap nothing; an :class:`AtlasWarning` counts them.
+texels and overlap nothing; an :class:`AtlasWarning` counts them. Another
+counts the triangles of xatlas's charts that overlap others on the atlas's
+texels (see :func:`pvtexmap.quality.uv_overlaps`).
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ import numpy as np
 
 from . import _kernels
 from ._checks import as_flag, as_points, as_triangles
+from .quality import uv_overlaps
 from .seams import extend_rows
 from .topology import split_non_manifold
 
@@ -303,7 +306,13 @@ def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
                       "(zero-area triangles, slivers or repeated points): each is collapsed "
                       "onto a point of a neighbouring chart (no texels, no overlap)",
                       AtlasWarning, stacklevel=2)
-    return Atlas(corner_uv, charts, (int(size[0]), int(size[1])))
+    size = (int(size[0]), int(size[1]))
+    overlapping = int(np.count_nonzero(uv_overlaps(corner_uv, size)))
+    if overlapping:
+        warnings.warn(f"{overlapping} triangle(s) of xatlas's charts overlap others on the "
+                      "atlas's texels; the cell array \"UV Overlap\" of "
+                      "mesh.texmap.distortion(size=...) marks them", AtlasWarning, stacklevel=2)
+    return Atlas(corner_uv, charts, size)
 
 
 def _check_texels(normalized, triangles, pack):

@@ -22,8 +22,9 @@ CHART_IDS = "Chart Ids"
 ANGLE_DISTORTION = "UV Angle Distortion"
 AREA_DISTORTION = "UV Area Distortion"
 MIRRORED = "UV Mirrored"
-TEXEL_DENSITY = "Texel Density"
-DISTORTION_ARRAYS = (ANGLE_DISTORTION, AREA_DISTORTION, MIRRORED, TEXEL_DENSITY)
+OVERLAP = "UV Overlap"  # how many other triangles each one overlaps on the texels
+TEXEL_DENSITY = "Texel Density"  # only with a texture size: last, the CLI relies on it
+DISTORTION_ARRAYS = (ANGLE_DISTORTION, AREA_DISTORTION, MIRRORED, OVERLAP, TEXEL_DENSITY)
 # Field data of an atlas: the texture size (width, height) its charts were packed for
 ATLAS_SIZE = "Atlas Size"
 

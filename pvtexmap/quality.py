@@ -225,17 +225,60 @@ def uv_area_totals(points, triangles, uv):
     return _totals(*_areas(*_corners(points, triangles, uv)))
 
 
-def overlapping_triangles(corner_uv):
-    """Which UV triangles overlap another's interior.
+def uv_overlaps(corner_uv, size=COVERAGE_GRID):
+    """For every UV triangle, how many other triangles it overlaps on a texel grid.
 
-    Triangles that only share edges or corners do not overlap; nor do UV
-    triangles of zero area. Overlaps thinner than a millionth of the layout's
-    extent are float32 rounding and do not count.
+    Two triangles overlap when a texel centre ``((i + 0.5) / W, (j + 0.5) / H)``
+    lies in both (for any whole i and j: the texture is not repeated, so a
+    triangle past [0, 1] overlaps only what lies there too): what a bake at
+    that size would write twice. A centre on an edge is the triangle's above
+    the edge (left of it, where the edge is upright), the rule GPUs rasterize
+    by, so every centre of a layout without folds is at most one triangle's:
+    triangles that only share edges or corners overlap nothing, nor does a UV
+    triangle of zero area, nor one too small to hold a texel centre.
 
     Parameters
     ----------
     corner_uv : (M, 3, 2) float array
         Texture coordinates of every triangle corner.
+    size : (int, int), default: (1024, 1024)
+        The texture's width and height in texels.
+
+    Returns
+    -------
+    (M,) int32
+        The number of other triangles each overlaps (the cell array ``"UV
+        Overlap"`` of :func:`pvtexmap.ops.distortion`).
+
+    Examples
+    --------
+    A unit square of two triangles, and a triangle over its lower-right half on
+    a 4 x 4 texture: the third overlaps the first, whose texel centres it
+    shares; the two halves of the square share an edge and nothing else.
+
+    >>> import numpy as np
+    >>> from pvtexmap.quality import uv_overlaps
+    >>> uv = np.array([[[0, 0], [1, 0], [1, 1]], [[0, 0], [1, 1], [0, 1]],
+    ...                [[0.25, 0], [1, 0], [1, 0.75]]], float)
+    >>> uv_overlaps(uv, (4, 4)).tolist()
+    [1, 0, 1]
+    """
+    width, height = as_size(size)
+    corner_uv = _finite_corners(corner_uv)
+    counts = np.empty(corner_uv.shape[0], np.int32)
+    _kernels.overlap_counts(corner_uv, width, height, counts)
+    return counts
+
+
+def overlapping_triangles(corner_uv, size=COVERAGE_GRID):
+    """Which UV triangles overlap another on a texel grid (see :func:`uv_overlaps`).
+
+    Parameters
+    ----------
+    corner_uv : (M, 3, 2) float array
+        Texture coordinates of every triangle corner.
+    size : (int, int), default: (1024, 1024)
+        The texture's width and height in texels.
 
     Returns
     -------
@@ -250,10 +293,7 @@ def overlapping_triangles(corner_uv):
     >>> overlapping_triangles(uv).tolist()
     [True, False, True]
     """
-    corner_uv = _finite_corners(corner_uv)
-    flags = np.empty(corner_uv.shape[0], bool)
-    _kernels.overlapping(corner_uv, flags)
-    return flags
+    return uv_overlaps(corner_uv, size) > 0
 
 
 def _finite_corners(corner_uv):
@@ -321,7 +361,10 @@ class UVQuality(NamedTuple):
     mirrored_share : float
         Their share of the surface area.
     overlapping : int
-        Triangles whose UV triangle overlaps another's.
+        Triangles that overlap another on the texture's texels (see
+        :func:`uv_overlaps`).
+    overlap_pairs : int
+        Pairs of triangles that overlap (half the sum of ``"UV Overlap"``).
     coverage : float
         Share of the unit square the layout covers.
     density_median, density_p95 : float or None
@@ -337,6 +380,7 @@ class UVQuality(NamedTuple):
     mirrored: int
     mirrored_share: float
     overlapping: int
+    overlap_pairs: int
     coverage: float
     density_median: float | None
     density_p95: float | None
@@ -351,7 +395,7 @@ class UVQuality(NamedTuple):
             "  (1 = uniform)",
             f"mirrored:         {self.mirrored} triangle(s), {100 * self.mirrored_share:.3g}% "
             "of the area",
-            f"overlapping:      {self.overlapping} triangle(s)",
+            f"overlapping:      {self.overlapping} triangle(s), {self.overlap_pairs} pair(s)",
             f"coverage:         {100 * self.coverage:.3g}% of the unit square",
         ]
         if self.density_median is not None:
@@ -373,8 +417,8 @@ def uv_quality(points, triangles, uv, *, size=None):
         Texture coordinates per point, or per triangle corner.
     size : (int, int), optional
         Texture width and height: adds the texel density, measures the angle
-        distortion in texels and the coverage on the texture's own texels (a
-        1024 x 1024 grid otherwise).
+        distortion in texels, and the overlaps and the coverage on the
+        texture's own texels (a 1024 x 1024 grid otherwise).
 
     Returns
     -------
@@ -393,7 +437,7 @@ def uv_quality(points, triangles, uv, *, size=None):
     angle distortion: median 1, p95 1  (1 = conformal)
     area distortion:  median 1, p95 1  (1 = uniform)
     mirrored:         0 triangle(s), 0% of the area
-    overlapping:      0 triangle(s)
+    overlapping:      0 triangle(s), 0 pair(s)
     coverage:         100% of the unit square
     """
     size = as_size(size)
@@ -405,13 +449,15 @@ def uv_quality(points, triangles, uv, *, size=None):
     area_median, area_p95 = _weighted_quantiles(d.area, weights, (0.5, 0.95))
     density = (None, None) if d.texel_density is None else \
         _weighted_quantiles(d.texel_density, weights, (0.5, 0.95))
+    grid = size or COVERAGE_GRID
+    overlaps = uv_overlaps(corner_uv, grid)
     return UVQuality(
         angle_median=angle_median, angle_p95=angle_p95,
         area_median=area_median, area_p95=area_p95,
         mirrored=int(np.count_nonzero(d.mirrored)),
         mirrored_share=float(weights[d.mirrored].sum() / total) if total > 0 else 0.0,
-        overlapping=int(np.count_nonzero(overlapping_triangles(corner_uv))),
-        coverage=uv_coverage(corner_uv, size or COVERAGE_GRID),
+        overlapping=int(np.count_nonzero(overlaps)), overlap_pairs=int(overlaps.sum()) // 2,
+        coverage=uv_coverage(corner_uv, grid),
         density_median=density[0], density_p95=density[1],
         triangles=int(corner_uv.shape[0]),
     )

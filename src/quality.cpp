@@ -1,14 +1,10 @@
-// Kernels of pvtexmap.quality: which UV triangles overlap another, and how many
-// texel centres of the unit square the UV triangles cover.
+// Kernels of pvtexmap.quality: how many other UV triangles each one overlaps on a texel
+// grid, and how many texel centres of the unit square the UV triangles cover.
 #include "common.hpp"
 
 namespace pvtexmap {
 namespace {
 
-// Triangles that overlap by less than this share of the layout's extent (its larger
-// side) do not count as overlapping: texture coordinates are float32, whose rounding
-// (6e-8 of the value) lets the edges of neighbouring triangles cross by a hair.
-constexpr double kOverlapTolerance = 1e-6;
 // Grid cells of the overlap search at most (per side), and pair candidates at most
 // before the grid is made coarser (triangles as large as the layout fill every cell).
 constexpr int64_t kMaxGrid = 2048;
@@ -18,60 +14,93 @@ constexpr int64_t kMaxEntries = int64_t(1) << 26;
 // side, which must not decide whether a centre on an edge is in or out.
 constexpr double kCoverageTolerance = 1e-3;
 
-struct Tri {
-    double x[3], y[3];
-    double lo_x, lo_y, hi_x, hi_y;
-};
-
 PVTEXMAP_INLINE double orient(double px, double py, double qx, double qy, double rx, double ry) {
     return (qx - px) * (ry - py) - (qy - py) * (rx - px);
 }
 
-// Whether an edge of ``a`` (counter-clockwise) has every corner of ``b`` on its outer
-// side, within ``tol`` (a distance).
-PVTEXMAP_INLINE bool separates(const Tri &a, const Tri &b, double tol) {
+// A UV triangle in texel units (texel centres at whole numbers) as the overlap test sees
+// it: for each edge, its endpoint that sorts first (x, then y) and the way to the other,
+// so two triangles sharing an edge evaluate it with the same numbers; and whether the
+// triangle owns the centres on the edge (it lies on the edge's left, seen from that first
+// endpoint: above a slanted or level edge, left of an upright one).
+struct Tri {
+    double x[3], y[3], dx[3], dy[3];
+    bool owns[3];
+    double lo_x, lo_y, hi_x, hi_y;
+};
+
+Tri make_tri(const double *c, int64_t width, int64_t height, bool &has_area) {
+    Tri tri;
+    double px[3], py[3];
+    for (int k = 0; k < 3; ++k) {
+        px[k] = c[2 * k] * (double)width - 0.5;
+        py[k] = c[2 * k + 1] * (double)height - 0.5;
+    }
+    const double area2 = orient(px[0], py[0], px[1], py[1], px[2], py[2]);
+    has_area = area2 != 0.0;
     for (int k = 0; k < 3; ++k) {
         const int l = (k + 1) % 3;
-        const double ex = a.x[l] - a.x[k], ey = a.y[l] - a.y[k];
-        const double limit = tol * std::sqrt(ex * ex + ey * ey);
-        bool outside = true;
-        for (int r = 0; r < 3 && outside; ++r)
-            outside = orient(a.x[k], a.y[k], a.x[l], a.y[l], b.x[r], b.y[r]) <= limit;
-        if (outside) return true;
+        const bool flip = px[l] < px[k] || (px[l] == px[k] && py[l] < py[k]);
+        const int a = flip ? l : k, b = flip ? k : l;
+        tri.x[k] = px[a];
+        tri.y[k] = py[a];
+        tri.dx[k] = px[b] - px[a];
+        tri.dy[k] = py[b] - py[a];
+        tri.owns[k] = (area2 > 0) != flip;  // the triangle is left of the sorted edge
     }
+    tri.lo_x = std::min({px[0], px[1], px[2]});
+    tri.hi_x = std::max({px[0], px[1], px[2]});
+    tri.lo_y = std::min({py[0], py[1], py[2]});
+    tri.hi_y = std::max({py[0], py[1], py[2]});
+    return tri;
+}
+
+// Whether the texel centre (px, py) is the triangle's: inside it, or on an edge it owns.
+// On a partition of the plane into triangles every centre is exactly one triangle's (the
+// one a tiny step up, and a tinier one left, lands in), so triangles that only share
+// edges or corners share no centre.
+PVTEXMAP_INLINE bool holds(const Tri &t, double px, double py) {
+    for (int k = 0; k < 3; ++k) {
+        const double e = t.dx[k] * (py - t.y[k]) - t.dy[k] * (px - t.x[k]);  // > 0: left
+        if (t.owns[k] ? e < 0.0 : e >= 0.0) return false;
+    }
+    return true;
+}
+
+// Whether a texel centre inside both bounding boxes is both triangles'.
+PVTEXMAP_INLINE bool share_a_centre(const Tri &a, const Tri &b) {
+    const double x0 = std::ceil(std::max(a.lo_x, b.lo_x)), x1 = std::min(a.hi_x, b.hi_x);
+    const double y0 = std::ceil(std::max(a.lo_y, b.lo_y)), y1 = std::min(a.hi_y, b.hi_y);
+    for (double y = y0; y <= y1; y += 1.0)
+        for (double x = x0; x <= x1; x += 1.0)
+            if (holds(a, x, y) && holds(b, x, y)) return true;
     return false;
 }
 
-// Serves quality.overlapping_triangles: flags[t] = true where the interior of UV triangle
-// t (of the (M, 3, 2) float64 ``corners``, finite) overlaps another's; returns their
-// number. Triangles of zero UV area have no interior and never overlap. Candidates come
-// from a uniform grid over the layout; each pair is tested once, in the cell that holds
-// the lower-left corner of the two bounding boxes' intersection, with the separating
-// axis test on the six edges.
-int64_t overlapping(const In &corners_, const Out &flags_) {
+// Serves quality.uv_overlaps: counts[t] = how many other UV triangles of the (M, 3, 2)
+// float64 ``corners`` (finite) share a texel centre ((i + 0.5) / width, (j + 0.5) / height)
+// with triangle t, for any whole i and j (the texture is not repeated), each centre being
+// a triangle's as ``holds`` says; returns the number of such pairs. Triangles of zero UV
+// area hold no centre. Candidates come from a uniform grid over the layout; each pair is
+// tested once, in the cell that holds the lower-left corner of the two bounding boxes'
+// intersection, on the texel centres in that intersection.
+int64_t overlap_counts(const In &corners_, int64_t width, int64_t height, const Out &counts_) {
     auto corners = in<double>(corners_, "corners", 3, 6);
-    auto flags = out<bool>(flags_, "flags", 1);
-    if (flags.rows != corners.rows) throw nb::type_error("flags must have one entry per triangle");
+    auto counts = out<int32_t>(counts_, "counts", 1);
+    if (counts.rows != corners.rows) throw nb::type_error("counts must have one entry per triangle");
+    if (width <= 0 || height <= 0) throw nb::type_error("width and height must be positive");
     const int64_t m = corners.rows;
     nb::gil_scoped_release release;
-    std::fill(flags.data, flags.data + m, false);
+    std::fill(counts.data, counts.data + m, 0);
     std::vector<Tri> tris;
     std::vector<int64_t> ids;
     double lo_x = INFINITY, lo_y = INFINITY, hi_x = -INFINITY, hi_y = -INFINITY;
     for (int64_t t = 0; t < m; ++t) {
-        const double *c = corners.row(t);
-        const double area2 = orient(c[0], c[1], c[2], c[3], c[4], c[5]);
-        if (!(area2 != 0.0)) continue;
-        Tri tri;
-        const int order[3] = {0, area2 > 0 ? 1 : 2, area2 > 0 ? 2 : 1};  // counter-clockwise
-        for (int k = 0; k < 3; ++k) {
-            tri.x[k] = c[2 * order[k]];
-            tri.y[k] = c[2 * order[k] + 1];
-        }
-        tri.lo_x = std::min({tri.x[0], tri.x[1], tri.x[2]});
-        tri.hi_x = std::max({tri.x[0], tri.x[1], tri.x[2]});
-        tri.lo_y = std::min({tri.y[0], tri.y[1], tri.y[2]});
-        tri.hi_y = std::max({tri.y[0], tri.y[1], tri.y[2]});
+        bool has_area;
+        Tri tri = make_tri(corners.row(t), width, height, has_area);
+        // no area, or no texel centre in its bounding box: it holds no centre
+        if (!has_area || std::ceil(tri.lo_x) > tri.hi_x || std::ceil(tri.lo_y) > tri.hi_y)
+            continue;
         lo_x = std::min(lo_x, tri.lo_x);
         lo_y = std::min(lo_y, tri.lo_y);
         hi_x = std::max(hi_x, tri.hi_x);
@@ -81,8 +110,7 @@ int64_t overlapping(const In &corners_, const Out &flags_) {
     }
     const int64_t n = (int64_t)tris.size();
     if (n < 2) return 0;
-    const double extent = std::max(hi_x - lo_x, hi_y - lo_y);
-    const double tol = kOverlapTolerance * extent;
+    const double extent = std::max({hi_x - lo_x, hi_y - lo_y, 1.0});
     int64_t g = std::min(kMaxGrid, std::max<int64_t>(1, (int64_t)std::ceil(std::sqrt((double)n))));
     double cell = extent / (double)g;
     auto cell_of = [&](double v, double lo) {
@@ -113,8 +141,9 @@ int64_t overlapping(const In &corners_, const Out &flags_) {
         for (int64_t y = y0; y <= y1; ++y)
             for (int64_t x = x0; x <= x1; ++x) entries[fill[y * g + x]++] = i;
     }
-    std::vector<uint8_t> hit(n, 0);
-#pragma omp parallel for schedule(dynamic, 64)
+    std::vector<int32_t> hits(n, 0);
+    int64_t pairs = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : pairs)
     for (int64_t c = 0; c < g * g; ++c) {
         const int64_t cx = c % g, cy = c / g;
         for (int64_t p = start[c]; p < start[c + 1]; ++p) {
@@ -122,22 +151,19 @@ int64_t overlapping(const In &corners_, const Out &flags_) {
             for (int64_t q = p + 1; q < start[c + 1]; ++q) {
                 const Tri &b = tris[entries[q]];
                 const double ix = std::max(a.lo_x, b.lo_x), iy = std::max(a.lo_y, b.lo_y);
-                if (ix >= std::min(a.hi_x, b.hi_x) || iy >= std::min(a.hi_y, b.hi_y)) continue;
+                if (ix > std::min(a.hi_x, b.hi_x) || iy > std::min(a.hi_y, b.hi_y)) continue;
                 if (cell_of(ix, lo_x) != cx || cell_of(iy, lo_y) != cy) continue;  // tested there
-                if (separates(a, b, tol) || separates(b, a, tol)) continue;
-#pragma omp atomic write
-                hit[entries[p]] = 1;
-#pragma omp atomic write
-                hit[entries[q]] = 1;
+                if (!share_a_centre(a, b)) continue;
+#pragma omp atomic
+                ++hits[entries[p]];
+#pragma omp atomic
+                ++hits[entries[q]];
+                ++pairs;
             }
         }
     }
-    int64_t count = 0;
-    for (int64_t i = 0; i < n; ++i) {
-        flags[ids[i]] = hit[i] != 0;
-        count += hit[i];
-    }
-    return count;
+    for (int64_t i = 0; i < n; ++i) counts[ids[i]] = hits[i];
+    return pairs;
 }
 
 // Serves quality.uv_quality: how many of the width x height texel centres
@@ -186,7 +212,7 @@ int64_t covered_texels(const In &corners_, int64_t width, int64_t height) {
 }  // namespace
 
 void bind_quality(nb::module_ &m) {
-    m.def("overlapping", &overlapping, "corners"_a, "flags"_a);
+    m.def("overlap_counts", &overlap_counts, "corners"_a, "width"_a, "height"_a, "counts"_a);
     m.def("covered_texels", &covered_texels, "corners"_a, "width"_a, "height"_a);
 }
 

@@ -1,0 +1,291 @@
+"""atlas() on what users pass: huge and tiny coordinates, zero-area triangles, duplicate
+points, non-manifold edges; and the texel-exact "UV Overlap" that counts what overlaps.
+
+Every atlas of an awkward mesh runs in a process of its own: a crash there (xatlas
+segfaulted on the globe) fails the test instead of taking pytest down."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from pvtexmap import uv_quality
+from pvtexmap.atlas import AtlasWarning
+from pvtexmap.names import OVERLAP
+from pvtexmap.quality import overlapping_triangles, uv_overlaps
+
+# The child process: atlas(**options) of the mesh ``make()`` returns, judged; prints JSON.
+CHILD = '''
+import json, warnings
+import numpy as np, pyvista as pv
+from pyvista import examples
+from pvtexmap.names import ATLAS_SIZE, CHART_IDS
+
+def globe(scale=1.0):
+    g = examples.load_globe()
+    return pv.PolyData(np.asarray(g.points) * scale, g.faces)
+
+def fin():  # a box with a sheet along one of its edges: two non-manifold edges
+    box = pv.Cube().triangulate().subdivide(2)
+    sheet = pv.Plane(center=(0.5, 0, 1.0), direction=(0, 1, 0), i_size=1, j_size=1,
+                     i_resolution=4, j_resolution=4).triangulate()
+    return (box + sheet).clean()
+
+def with_degenerate():  # a sphere with a repeated-point, a collinear and a point triangle
+    s = pv.Sphere(theta_resolution=16, phi_resolution=16)
+    points, faces = np.asarray(s.points), s.regular_faces
+    a, b = faces[0, 0], faces[0, 1]
+    points = np.vstack([points, (points[a] + points[b]) / 2])
+    extra = [[a, a, b], [a, b, len(points) - 1], [b, b, b]]
+    return pv.PolyData.from_regular_faces(points, np.vstack([faces, extra]))
+
+def soup():  # a point per corner, as VTK's OBJ reader gives them
+    s = pv.Sphere(theta_resolution=10, phi_resolution=10)
+    corners = np.asarray(s.points)[s.regular_faces].reshape(-1, 3)
+    return pv.PolyData.from_regular_faces(corners, np.arange(len(corners)).reshape(-1, 3))
+
+def report(mesh, **options):
+    before = mesh.copy(deep=True)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            out = mesh.texmap.atlas(**options)
+        except (ValueError, TypeError) as error:
+            print(json.dumps({"error": f"{type(error).__name__}: {error}"}))
+            return
+    assert mesh == before  # the input is never changed
+    uv = out.active_texture_coordinates
+    corner_uv = uv[out.regular_faces].astype(np.float64)
+    e1, e2 = corner_uv[:, 1] - corner_uv[:, 0], corner_uv[:, 2] - corner_uv[:, 0]
+    size = tuple(int(v) for v in out.field_data[ATLAS_SIZE])
+    q = out.texmap.uv_quality(size=size)
+    print(json.dumps({
+        "cells": out.n_cells, "input_cells": mesh.n_cells,
+        "finite": bool(np.isfinite(uv).all()), "inside": bool(uv.min() >= 0 and uv.max() <= 1),
+        "same_corners": bool(np.array_equal(out.points[out.regular_faces],
+                                            mesh.points[mesh.regular_faces])),
+        "charted": bool((out.cell_data[CHART_IDS] >= 0).all()),
+        "no_uv_area": int(np.count_nonzero(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] == 0)),
+        "mirrored": q.mirrored, "overlapping": q.overlapping,
+        "warnings": [str(w.message) for w in caught]}))
+'''
+
+
+@pytest.fixture
+def atlas_of(run_python):
+    def run(make, **options):
+        code = CHILD + f"report({make}, **json.loads({json.dumps(options)!r}))"
+        return json.loads(run_python(code).splitlines()[-1])
+
+    return run
+
+
+def left_out(result):
+    """The count the left-out-triangles warning gives, 0 without one."""
+    for text in result["warnings"]:
+        if "have no area xatlas can unwrap" in text:
+            return int(text.split(" ")[0])
+    return 0
+
+
+def assert_valid(result, *, collapsed):
+    assert "error" not in result, result
+    assert result["cells"] == result["input_cells"]  # every cell kept
+    assert result["same_corners"] and result["charted"]
+    assert result["finite"] and result["inside"] and result["mirrored"] == 0
+    assert left_out(result) == collapsed
+    # the collapsed triangles have no UV area (and no xatlas triangle has none)
+    assert result["no_uv_area"] == collapsed
+    # no overlapping triangle unless a warning counts it
+    overlap = [w for w in result["warnings"] if "overlap others" in w]
+    if result["overlapping"]:
+        assert overlap and overlap[0].startswith(f"{result['overlapping']} triangle(s)")
+    else:
+        assert not overlap
+
+
+# the globe's 9 zero-area triangles and 61 slivers at its poles, whose pole points 1e-7
+# apart at 6.4e9 units coincide in float32: xatlas leaves out 70
+@pytest.mark.parametrize("make", ["globe()", "globe(1e-9)", "globe(1e9)", "globe().clean()"])
+def test_the_globe_at_any_scale_gets_an_atlas(atlas_of, make):
+    assert_valid(atlas_of(make), collapsed=70)
+
+
+def test_the_globe_repaired_and_scaled_by_a_power_of_two_gets_the_same_atlas(run_python):
+    code = CHILD + '''
+import warnings
+from pvtexmap import atlas_charts
+warnings.simplefilter("ignore")
+g = globe()
+a = atlas_charts(g.points, g.regular_faces, repair=True)
+b = atlas_charts(g.points * 2.0**-40, g.regular_faces, repair=True)
+# moved far off the origin: centred before float32 rounds it, so still an atlas
+c = atlas_charts(g.points + 3e10, g.regular_faces, repair=True)
+print(json.dumps([np.array_equal(a.uv, b.uv), np.array_equal(a.charts, b.charts),
+                  a.size == b.size, bool(0 <= c.uv.min() and c.uv.max() <= 1),
+                  int(c.charts.min()), int(c.charts.max())]))
+'''
+    same_uv, same_charts, same_size, inside, low, high = json.loads(
+        run_python(code).splitlines()[-1])
+    assert same_uv and same_charts and same_size
+    assert inside and low == 0 and high > 3
+
+
+@pytest.mark.parametrize("make, collapsed", [
+    ("with_degenerate()", 3),  # a repeated point, three collinear points, one point thrice
+    ("soup()", 0),  # duplicate points: every triangle its own piece
+    ("pv.Cube().triangulate()", 0),  # duplicate points at the corners
+    ("fin()", 0),  # non-manifold edges
+])
+def test_awkward_meshes_get_an_atlas(atlas_of, make, collapsed):
+    assert_valid(atlas_of(make), collapsed=collapsed)
+
+
+def test_non_manifold_edges_repaired(atlas_of):
+    assert_valid(atlas_of("fin()", repair=True), collapsed=0)
+
+
+@pytest.mark.parametrize("make, options, words", [
+    ("pv.PolyData.from_regular_faces([[0.0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 1, 2]])", {},
+     "ValueError: xatlas found no triangle with an area"),
+    ("pv.PolyData.from_regular_faces([[0.0, 0, 0], [0, 0, 0], [0, 0, 0]], [[0, 1, 2]])", {},
+     "ValueError: every triangle of the mesh has zero area"),
+    ("pv.PolyData.from_regular_faces([[0.0, 0, 0], [1, 0, 0], [np.nan, 1, 0]], [[0, 1, 2]])",
+     {}, "ValueError: points contains 1 point(s) with NaN"),
+    ("globe()", {"resolution": 10**6}, "ValueError: atlas option resolution=1000000 is more"),
+    ("globe()", {"texels_per_unit": 1e-3}, "ValueError: texels_per_unit asks for an atlas"),
+    ("globe()", {"padding": -1}, "atlas option padding must be"),
+    ("globe()", {"max_cost": float("nan")}, "ValueError: atlas option max_cost must be a "
+                                            "finite number"),
+])
+def test_what_cannot_be_unwrapped_is_a_clear_error(atlas_of, make, options, words):
+    result = atlas_of(make, **options)
+    assert words in result.get("error", ""), result
+
+
+def test_options_in_surface_units_follow_the_scale(run_python):
+    # texels_per_unit means texels per unit of the caller's mesh, whatever xatlas sees
+    code = CHILD + '''
+import warnings
+from pvtexmap import atlas_charts
+warnings.simplefilter("ignore")
+s = pv.Sphere(radius=1.0, theta_resolution=24, phi_resolution=24)
+sizes = [atlas_charts(s.points * k, s.regular_faces, texels_per_unit=64 / k).size
+         for k in (1.0, 2.0**-20, 2.0**20)]
+print(json.dumps(sizes))
+'''
+    sizes = json.loads(run_python(code).splitlines()[-1])
+    assert sizes[0] == sizes[1] == sizes[2]
+    # the sphere's area is about 4 pi: 64**2 texels per unit area hold 51,000 texels, and
+    # the packing leaves gaps between the charts
+    assert 51_000 < sizes[0][0] * sizes[0][1] < 4 * 51_000
+
+
+def test_pvtexmap_map_atlas_on_the_globe(run_python, tmp_path):
+    from pyvista import examples
+
+    examples.load_globe().save(tmp_path / "globe.vtp")
+    run_python("-m", "pvtexmap", "--quiet", "map", "atlas", str(tmp_path / "globe.vtp"),
+               str(tmp_path / "out.vtp"))
+    out = pv.read(tmp_path / "out.vtp")
+    assert out.n_cells == 980 and np.isfinite(out.active_texture_coordinates).all()
+
+
+# --- UV Overlap: exact tiny cases on a 4 x 4 texture (texel centres at odd eighths) ----
+
+SQUARE = [[[0, 0], [1, 0], [1, 1]], [[0, 0], [1, 1], [0, 1]]]
+
+
+@pytest.mark.parametrize("uv, expected", [
+    (SQUARE, [0, 0]),  # sharing the diagonal, which holds four texel centres
+    # sharing an edge that holds texel centres, x = 0.625 (upright) and y = 0.375 (level)
+    ([[[0, 0], [0.625, 0], [0.625, 1]], [[0.625, 0], [1, 1], [0.625, 1]]], [0, 0]),
+    ([[[0, 0], [1, 0.375], [0, 0.375]], [[0, 0.375], [1, 0.375], [1, 1]]], [0, 0]),
+    # a slanted shared edge through centres (0.125, 0.125) ... (0.875, 0.875)
+    ([[[0, 0], [1, 0], [1, 1]], [[0, 0], [1, 1], [0, 1]], [[0, 0], [1, 1], [1, 0]]],
+     [1, 0, 1]),
+    # a fan around the centre (0.625, 0.375): six triangles meet at it, no overlap
+    ([[[0.625, 0.375], [1, 0.375], [1, 1]], [[0.625, 0.375], [1, 1], [0.625, 1]],
+      [[0.625, 0.375], [0.625, 1], [0, 0.375]], [[0.625, 0.375], [0, 0.375], [0, 0]],
+      [[0.625, 0.375], [0, 0], [0.625, 0]], [[0.625, 0.375], [0.625, 0], [1, 0.375]]],
+     [0] * 6),
+    # nested: a small triangle inside one half of the square
+    (SQUARE + [[[0.5, 0.1], [0.95, 0.1], [0.95, 0.55]]], [1, 0, 1]),
+    # disjoint, and a copy stacked on the first
+    ([[[0, 0], [0.5, 0], [0, 0.5]], [[0.6, 0.6], [1, 0.6], [1, 1]], [[0, 0], [0.5, 0], [0, 0.5]]],
+     [1, 0, 1]),
+    # overlapping, but only where no texel centre is: no texel is written twice
+    ([[[0, 0], [0.3, 0], [0, 0.3]], [[0.2, 0], [0.3, 0], [0.3, 0.1]]], [0, 0]),
+    # one triangle over three: it counts each, each counts it; zero UV area counts nothing
+    (SQUARE + [[[0.5, 0.5], [0.5, 0.5], [0.5, 0.5]], [[0, 0], [1, 0], [0.5, 1]]],
+     [1, 1, 0, 2]),
+])
+def test_uv_overlap_counts_exactly(uv, expected):
+    uv = np.array(uv, float)
+    assert uv_overlaps(uv, (4, 4)).tolist() == expected
+    # mirrored (clockwise) triangles are counted alike
+    assert uv_overlaps(uv[:, ::-1], (4, 4)).tolist() == expected
+    assert overlapping_triangles(uv, (4, 4)).tolist() == [n > 0 for n in expected]
+
+
+def test_uv_overlap_depends_on_the_texels():
+    # two triangles sharing the sliver 0.2 < u < 0.3 near v = 0: no centre of a 4 x 4
+    # texture there, one of a 64 x 64 texture
+    uv = np.array([[[0, 0], [0.3, 0], [0, 0.3]], [[0.2, 0], [0.3, 0], [0.3, 0.1]]])
+    assert uv_overlaps(uv, (4, 4)).tolist() == [0, 0]
+    assert uv_overlaps(uv, (64, 64)).tolist() == [1, 1]
+    with pytest.raises(ValueError, match="size must be two positive whole numbers"):
+        uv_overlaps(uv, (0, 4))
+    with pytest.raises(ValueError, match=r"corner_uv must have shape \(M, 3, 2\)"):
+        uv_overlaps(uv[:, :2], (4, 4))
+
+
+def test_uv_overlap_agrees_with_a_brute_force_raster():
+    # random triangles on a 16 x 16 texture against every centre tested in numpy (no
+    # centre lies on an edge of these triangles, so the edge rule does not matter)
+    rng = np.random.default_rng(7)
+    uv = rng.uniform(0, 1, (60, 3, 2))
+    centres = (np.stack(np.meshgrid(np.arange(16), np.arange(16)), -1).reshape(-1, 2) + 0.5) / 16
+
+    def inside(tri):
+        a, b, c = tri
+        d = [(q[0] - p[0]) * (centres[:, 1] - p[1]) - (q[1] - p[1]) * (centres[:, 0] - p[0])
+             for p, q in ((a, b), (b, c), (c, a))]
+        return np.all(np.array(d) > 0, 0) | np.all(np.array(d) < 0, 0)
+
+    held = np.array([inside(t) for t in uv])  # (60, 256)
+    shared = (held[:, None, :] & held[None, :, :]).any(-1)
+    np.fill_diagonal(shared, False)
+    np.testing.assert_array_equal(uv_overlaps(uv, (16, 16)), shared.sum(1))
+
+
+def test_uv_quality_counts_the_overlaps():
+    pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    tri = [[0, 1, 2], [0, 2, 3], [0, 1, 2]]  # the first triangle twice
+    uv = np.array(SQUARE + [[[0, 0], [1, 0], [1, 1]]], float)
+    q = uv_quality(pts, tri, uv, size=(4, 4))
+    assert (q.overlapping, q.overlap_pairs) == (2, 1)
+    assert "overlapping:      2 triangle(s), 1 pair(s)" in str(q)
+    q = uv_quality(pts, tri[:2], uv[:2])
+    assert (q.overlapping, q.overlap_pairs) == (0, 0)
+
+
+def test_distortion_writes_uv_overlap_per_cell(cow):
+    with pytest.warns(AtlasWarning, match="8 triangle.s. of xatlas's charts overlap"):
+        out = cow.texmap.atlas()
+    size = tuple(int(v) for v in out.field_data["Atlas Size"])
+    judged = out.texmap.distortion(size=size)
+    overlap = judged.cell_data[OVERLAP]
+    assert overlap.dtype == np.int32
+    np.testing.assert_array_equal(overlap, uv_overlaps(
+        out.active_texture_coordinates[out.regular_faces], size))
+    # xatlas folds a few of the cow's triangles over others: counted, a handful
+    assert 0 < np.count_nonzero(overlap) < 20
+    assert out.texmap.uv_quality(size=size).overlapping == np.count_nonzero(overlap)
+    # verts and lines get 0
+    mixed = pv.Plane().triangulate().texmap.planar()
+    mixed.verts = np.array([1, 0])
+    assert mixed.texmap.distortion(size=(4, 4)).cell_data[OVERLAP].tolist() == [0] * 201
