@@ -14,8 +14,10 @@ status 2.
 
 from __future__ import annotations
 
+import contextlib
 import re
 import sys
+import warnings
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -57,18 +59,33 @@ def _fail(message):
 _PLAIN_WORDS = {"up", "axis", "center", "size", "name", "method", "wrap", "layout", "split"}
 
 
+# the keywords a reader's advice names (pvtexmap.read's), as the command line spells them
+_READ_ADVICE = {r"\bsearch_paths=": "--search-path DIR", r"\ballow_outside=True": "--allow-outside",
+                r"\bmax_pixels=(\d[\d,]*)": lambda n: f"--max-pixels {n[1].replace(',', '')}",
+                r"\bmax_pixels=": "--max-pixels"}
+
+
+def _read_advice(message):
+    """A reader's message with the keywords of reading said as the options every command
+    takes (``max_pixels=1,000`` -> ``--max-pixels 1000``)."""
+    for python, command_line in _READ_ADVICE.items():
+        message = re.sub(python, command_line, message)
+    return message
+
+
 def _advice(error, options):
     """An error of the Python API said in command-line terms.
 
     The "call mesh.texmap.X() first" advice becomes the command to run
     (:data:`pvtexmap.names.CLI_ADVICE`), and the command's keywords named in
-    the message become its options (``point_u`` -> ``--point-u``). A
-    :class:`pvtexmap.FileFormatError` speaks of a file, not of options: it is
-    kept as it is.
+    the message become its options (``point_u`` -> ``--point-u``), the
+    keywords of reading a file too (:func:`_read_advice`). A
+    :class:`pvtexmap.FileFormatError` speaks of a file, not of the command's
+    options: only the reading keywords in it change.
     """
     if isinstance(error, FileFormatError):
-        return error
-    message = str(error)
+        return FileFormatError(error.path, _read_advice(error.problem), element=error.element)
+    message = _read_advice(str(error))
     for python, command_line in CLI_ADVICE.items():
         message = message.replace(python, command_line)
 
@@ -103,9 +120,10 @@ def _read(path):
         _fail(f"input file {str(path)!r} does not exist")
     if path.suffix.lower() in _TEXTURED:
         try:
-            mesh, materials = read_textured(path, **_settings["read"])
+            with _warnings_printed():
+                mesh, materials = read_textured(path, **_settings["read"])
         except (ValueError, TypeError) as error:
-            _fail(_advice(error, _settings["read"]))
+            _fail(_advice(error, {}))
         return pv.wrap(mesh), materials
     try:
         mesh = pv.read(path)
@@ -118,6 +136,17 @@ def _read(path):
               "using its extract_surface()", file=sys.stderr)
         mesh = mesh.extract_surface(algorithm="dataset_surface")
     return mesh, None
+
+
+@contextlib.contextmanager
+def _warnings_printed(category=UserWarning):
+    """Print the warnings the block gives (``category`` ones even when Python's filters
+    would show them once) as one line each on stderr, when it has run without an error."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", category)
+        yield
+    for warning in caught:
+        print(f"pvtexmap: warning: {_read_advice(str(warning.message))}", file=sys.stderr)
 
 
 def _kept(mesh, product):
@@ -845,8 +874,6 @@ app.command(bake_app)
 def run_bake(operation, input, output, *, bits=8, grey_range=None, **options):
     """Read ``input``, run an ``ops`` bake with a progress bar, write its image as a PNG
     (8- or 16-bit; float images scaled from ``grey_range``, default their range)."""
-    import warnings
-
     import numpy as np
 
     from .bake import BakeWarning, scale_to_unorm
@@ -854,8 +881,7 @@ def run_bake(operation, input, output, *, bits=8, grey_range=None, **options):
 
     mesh, _ = _read(input)
     try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", BakeWarning)
+        with _warnings_printed(BakeWarning):
             if _settings["quiet"]:
                 result = operation(mesh, **options)
             else:
@@ -868,8 +894,6 @@ def run_bake(operation, input, output, *, bits=8, grey_range=None, **options):
         write_image(image, output)
     except (ValueError, TypeError) as error:
         _fail(_advice(error, options))
-    for warning in caught:
-        print(f"pvtexmap: warning: {warning.message}", file=sys.stderr)
     height, width = image.shape[:2]
     print(f"wrote {output} ({width} x {height}, {image.dtype.itemsize * 8}-bit)")
 
@@ -1132,7 +1156,7 @@ def main(argv=None):
     try:
         app.meta(argv, result_action="return_none")
     except FileFormatError as error:  # a file met outside the commands' own checks
-        _fail(error)
+        _fail(_advice(error, {}))
     finally:
         _settings.update(quiet=False, read={})
 

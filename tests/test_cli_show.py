@@ -288,6 +288,42 @@ def test_a_broken_model_from_the_shell_prints_one_line_and_no_traceback(tmp_path
     assert not (tmp_path / "out.vtp").exists()
 
 
+def test_search_path_and_allow_outside_open_an_obj_texture_elsewhere(tmp_path, capsys):
+    texture = two_colour_checker(2, 8)
+    (tmp_path / "model").mkdir()
+    (tmp_path / "textures").mkdir()
+    write_image(texture, tmp_path / "textures" / "tex.png")
+    sphere = pv.Sphere().texmap.spherical()
+    pvtexmap.save((sphere, [Material(texture=texture)]), tmp_path / "model" / "m.obj")
+    mtl = tmp_path / "model" / "m.mtl"
+    model, out = str(tmp_path / "model" / "m.obj"), str(tmp_path / "out.glb")
+
+    def convert(reference, *options):
+        mtl.write_text(f"newmtl material\nKd 1 1 1\nmap_Kd {reference}\n")
+        capsys.readouterr()
+        main(["--quiet", "convert", model, out, *options])
+        (material,) = pvtexmap.read(out).materials
+        return material.texture, capsys.readouterr().err
+
+    image, said = convert("../textures/tex.png")
+    assert image is None
+    assert said.count("\n") == 1 and said.startswith("pvtexmap: warning: ")
+    assert ("its texture '../textures/tex.png' is not a file inside" in said
+            and "(pass --search-path DIR for another folder, or --allow-outside for a file you "
+                "trust)" in said), said
+    image, said = convert("../textures/tex.png", "--allow-outside")
+    np.testing.assert_array_equal(image, texture)
+    assert said == ""
+    image, said = convert("tex.png", "--search-path", str(tmp_path / "textures"))
+    np.testing.assert_array_equal(image, texture)
+    assert said == ""
+    image, said = convert("tex.png", "--search-path", str(tmp_path / "textures"),
+                          "--max-pixels", "255")
+    assert image is None
+    assert said.count("\n") == 1 and "more than --max-pixels 255; pass a larger --max-pixels" \
+        in said, said
+
+
 def test_max_pixels_refuses_a_larger_texture(tmp_path, capsys):
     sphere = pv.Sphere().texmap.spherical()
     pvtexmap.save((sphere, [Material(texture=two_colour_checker(4, 8))]), tmp_path / "s.glb")
@@ -299,4 +335,5 @@ def test_max_pixels_refuses_a_larger_texture(tmp_path, capsys):
     assert exit_code.value.code == 2
     message = capsys.readouterr().err
     assert message.startswith("pvtexmap: cannot read") and message.count("\n") == 1
+    assert "--max-pixels 1023" in message and "max_pixels=" not in message, message
     assert not (tmp_path / "no.glb").exists()
