@@ -142,12 +142,13 @@ def whole_center(mesh, ranks):
 
     def part():
         owned = drop_ghost_cells(mesh)
-        area = np.zeros(4)
+        sums = np.zeros(8)
         if owned.GetNumberOfPolys() + owned.GetNumberOfStrips():
             surface = Surface(owned)
-            area = centroid_sums(surface.points, surface.triangles)[:4]
-        points = centroid_sums(owned_points(mesh)[0], np.zeros((0, 3), np.int64))[4:]
-        return np.concatenate([area, points])
+            sums[:4] = centroid_sums(surface.points, surface.triangles)[:4]
+        if sums[3] == 0.0:  # no area here (nor, if centroid needs them, anywhere)
+            sums[4:] = centroid_sums(owned_points(mesh)[0], np.zeros((0, 3), np.int64))[4:]
+        return sums
 
     total = ranks.sum(part, np.zeros(8))
-    return None if total[7] == 0 else centroid(total)
+    return None if total[3] == 0 and total[7] == 0 else centroid(total)

@@ -425,7 +425,9 @@ def centroid_sums(points, triangles):
     """The sums :func:`centroid` finds the centre of a surface from.
 
     Summed over the pieces of a mesh (each triangle and each point counted
-    on one piece) they are the sums over the whole mesh.
+    on one piece) they are the sums over the whole mesh. The points are only
+    counted when the triangles have no area, the only case :func:`centroid`
+    needs them (and then no piece has any).
 
     Parameters
     ----------
@@ -439,7 +441,7 @@ def centroid_sums(points, triangles):
     (8,) float64 array
         The sum over the triangles of their area A times the mean of their
         corners (x, y, z), the sum of A, then the sum of the points (x, y,
-        z) and their number.
+        z) and their number (zeros when the sum of A is not 0).
 
     Examples
     --------
@@ -447,15 +449,20 @@ def centroid_sums(points, triangles):
     >>> from pvtexmap.uv import centroid_sums
     >>> pts = np.array([[0.0, 0, 0], [3, 0, 0], [0, 2, 0]])
     >>> centroid_sums(pts, np.array([[0, 1, 2]])).tolist()
-    [3.0, 2.0, 0.0, 3.0, 3.0, 2.0, 0.0, 3.0]
+    [3.0, 2.0, 0.0, 3.0, 0.0, 0.0, 0.0, 0.0]
+    >>> centroid_sums(pts, np.array([[0, 1, 1]])).tolist()
+    [0.0, 0.0, 0.0, 0.0, 3.0, 2.0, 0.0, 3.0]
     """
     points = _float_rows(points, "points", 3)  # empty is fine: the sums are zero
     triangles = as_triangles(triangles, points.shape[0], check_range=False)
     *area_sums, bad = _kernels.area_moments(points, triangles)
     if bad:
         as_triangles(triangles, points.shape[0])  # raises with the message
-    point_sums = _kernels.moments(points, np.zeros(3), np.zeros((0, 3)))[:3]
-    sums = np.array([*area_sums, *point_sums, points.shape[0]])
+    sums = np.zeros(8)
+    sums[:4] = area_sums
+    if sums[3] == 0.0:  # the fallback's sums: a pass over the points only when needed
+        sums[4:7] = _kernels.moments(points, np.zeros(3), np.zeros((0, 3)))[:3]
+        sums[7] = points.shape[0]
     if not np.isfinite(sums).all():
         as_points(points)  # raises for NaN or infinity
         raise ValueError("the coordinates are too large to find the centre of the surface "

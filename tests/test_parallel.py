@@ -575,11 +575,11 @@ def test_centroid_sums_of_pieces_add_up_to_the_whole():
     points = rng.normal(size=(200, 3)) * [1.0, 3.0, 0.5] + [5.0, 0.0, -1.0]
     triangles = rng.integers(0, 200, (300, 3))
     none = np.zeros((0, 3), np.int64)
-    parts = (uv.centroid_sums(points, triangles[:120])[:4]
-             + uv.centroid_sums(points, triangles[120:])[:4],
-             uv.centroid_sums(points[:80], none)[4:] + uv.centroid_sums(points[80:], none)[4:])
-    np.testing.assert_allclose(np.concatenate(parts), uv.centroid_sums(points, triangles),
-                               rtol=1e-12)
+    parts = uv.centroid_sums(points, triangles[:120]) + uv.centroid_sums(points, triangles[120:])
+    np.testing.assert_allclose(parts, uv.centroid_sums(points, triangles), rtol=1e-12)
+    # without area, the points count (then no piece has area)
+    parts = uv.centroid_sums(points[:80], none) + uv.centroid_sums(points[80:], none)
+    np.testing.assert_allclose(parts, uv.centroid_sums(points, none), rtol=1e-12)
     assert uv.centroid_sums(points[:0], none).tolist() == [0.0] * 8  # an empty piece adds 0
 
 
