@@ -54,11 +54,6 @@ def _fail(message):
     sys.exit(2)
 
 
-# option names that are also plain words: only taken for options where the message
-# says something of them ("up must be", "unknown method")
-_PLAIN_WORDS = {"up", "axis", "center", "size", "name", "method", "wrap", "layout", "split"}
-
-
 # the keywords a reader's advice names (pvtexmap.read's), as the command line spells them
 _READ_ADVICE = {r"\bsearch_paths=": "--search-path DIR", r"\ballow_outside=True": "--allow-outside",
                 r"\bmax_pixels=(\d[\d,]*)": lambda n: f"--max-pixels {n[1].replace(',', '')}",
@@ -71,6 +66,11 @@ def _read_advice(message):
     for python, command_line in _READ_ADVICE.items():
         message = re.sub(python, command_line, message)
     return message
+
+
+# option names that are also plain words: only taken for options where the message
+# says something of them ("up must be", "unknown method")
+_PLAIN_WORDS = {"up", "axis", "center", "size", "name", "method", "wrap", "layout", "split"}
 
 
 def _advice(error, options):
