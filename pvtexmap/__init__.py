@@ -6,7 +6,7 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 :mod:`pvtexmap.filters` and the ``pvtexmap`` command line.
 """
 
-from .atlas import Atlas, atlas_charts, atlas_uv
+from .atlas import Atlas, AtlasWarning, atlas_charts, atlas_uv
 from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
 from .camerafile import save_camera
 from .fileaccess import FileFormatError
@@ -119,6 +119,7 @@ def save(textured_mesh, path, *, progress=None):
 
 __all__ = [
     "Atlas",
+    "AtlasWarning",
     "CornerFrames",
     "Decimated",
     "FileFormatError",

@@ -250,6 +250,19 @@ def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
     -------
     Atlas
 
+    Warns
+    -----
+    AtlasWarning
+        With the number of triangles xatlas left out (collapsed onto a
+        neighbouring chart, see the module notes), and with the number of
+        triangles that overlap others on the atlas's texels.
+
+    Raises
+    ------
+    ValueError
+        When no triangle has an area to unwrap, or an option asks for an atlas
+        of more than ``MAX_ATLAS_SIDE`` (16384) texels a side.
+
     Examples
     --------
     >>> import numpy as np

@@ -129,7 +129,10 @@ def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **o
     array ``"Chart Ids"`` (int32; -1 on verts and lines) and the texture size the charts
     were packed for as the field data ``"Atlas Size"`` (width, height: on such a texture
     texels are square). No chart is mirrored unless ``unmirror=False``; ``repair`` cuts
-    non-manifold edges and vertices apart for xatlas (the output keeps every cell)."""
+    non-manifold edges and vertices apart for xatlas (the output keeps every cell). The
+    triangles xatlas leaves out (zero-area ones, slivers) are collapsed onto a point of a
+    neighbouring chart, and an :class:`pvtexmap.atlas.AtlasWarning` counts them and any
+    triangles that overlap on the atlas's texels."""
     from .atlas import atlas_charts
 
     surface = Surface(mesh)
@@ -171,7 +174,8 @@ def distortion(mesh, *, size=None, scale=None, tcoords=None, progress=None):
     uv = surface.texture_coordinates(tcoords)
     _report(progress, 0.1, "measuring")
     d = uv_distortion(surface.points, surface.triangles, uv, size=size, scale=scale)
-    overlaps = uv_overlaps(np.asarray(uv)[surface.triangles], size or COVERAGE_GRID)
+    overlaps = uv_overlaps(np.asarray(uv)[surface.triangles],
+                           COVERAGE_GRID if size is None else size)
     cell_arrays = [(ANGLE_DISTORTION, d.angle.astype(np.float32), 1),
                    (AREA_DISTORTION, d.area.astype(np.float32), 1),
                    (MIRRORED, d.mirrored.astype(np.uint8), 0),

@@ -277,7 +277,7 @@ def test_distortion_writes_uv_overlap_per_cell(cow):
     with pytest.warns(AtlasWarning, match="8 triangle.s. of xatlas's charts overlap"):
         out = cow.texmap.atlas()
     size = tuple(int(v) for v in out.field_data["Atlas Size"])
-    judged = out.texmap.distortion(size=size)
+    judged = out.texmap.distortion(size=out.field_data["Atlas Size"])  # an array will do
     overlap = judged.cell_data[OVERLAP]
     assert overlap.dtype == np.int32
     np.testing.assert_array_equal(overlap, uv_overlaps(
