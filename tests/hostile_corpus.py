@@ -6,7 +6,7 @@ symlinks and named pipes, how to read it and what must come of it.
 files carry :data:`MARKER`; no case may open those files or put their bytes in
 what it reads or writes. ``python hostile_corpus.py ROOT NAME...`` runs cases in
 this process (tests/test_hostile_files.py starts it in subprocesses) under a
-4 GiB address-space limit and a per-case alarm, with an audit hook recording
+4 GiB address-space limit and a per-case watchdog, with an audit hook recording
 every file opened or listed outside the case's folder, and prints one JSON
 line per case.
 
@@ -749,10 +749,6 @@ def case_folder(root, case):
 # ---------------------------------------------------------------------------
 
 
-class _Timeout(BaseException):
-    """A case ran past TIMEOUT seconds (BaseException: no reader's except catches it)."""
-
-
 def _contents(path):
     with open(path, "rb") as file:
         return file.read()
@@ -797,7 +793,10 @@ def run_case(root, case, state):
                           secret_in_result=_secret_in(arrays + images),
                           finite=bool(np.isfinite(mesh.points).all()))
             if mesh.n_cells:
-                pyvista.wrap(mesh).compute_normals()  # a bad connectivity crashes VTK here
+                # a bad connectivity crashes VTK here (no consistency pass: the same triangle
+                # 200000 times makes that quadratic)
+                pyvista.wrap(mesh).compute_normals(consistent_normals=False,
+                                                   non_manifold_traversal=False)
             try:
                 written = pvtexmap.save((mesh, materials), os.path.join(out, "converted.glb"))
             except ValueError as error:
@@ -842,8 +841,11 @@ def _audit(state):
 
 
 def main(root, names):
+    """Run the cases ``names``, printing a JSON line for each as it finishes. A case that
+    runs past TIMEOUT seconds ends the process (faulthandler's watchdog thread, which also
+    stops a loop in compiled code) with "Timeout (" on stderr."""
+    import faulthandler
     import resource
-    import signal
     import time
 
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
@@ -859,22 +861,15 @@ def main(root, names):
 
     state = {"allowed": None}
     _audit(state)
-
-    def on_alarm(signum, frame):
-        raise _Timeout
-
-    signal.signal(signal.SIGALRM, on_alarm)
     for name in names:
         start = time.perf_counter()
-        signal.alarm(TIMEOUT)
+        faulthandler.dump_traceback_later(TIMEOUT, exit=True)
         try:
             result = run_case(root, BY_NAME[name], state)
-        except _Timeout:
-            result = {"name": name, "outcome": "hang"}
         except MemoryError:
             result = {"name": name, "outcome": "memory"}
         finally:
-            signal.alarm(0)
+            faulthandler.cancel_dump_traceback_later()
             state["allowed"] = None
         result["seconds"] = round(time.perf_counter() - start, 3)
         sys.stdout.write(json.dumps(result) + "\n")

@@ -1,9 +1,10 @@
 """Hostile and malformed model files (tests/hostile_corpus.py): contained, clear, never a crash.
 
 Every case runs in a subprocess with a 4 GiB address-space limit and a 20 s
-alarm, several cases per interpreter (imports cost about a second); a batch
-that dies is re-run one case per interpreter, so a crash or a hang is pinned
-on its case. An audit hook in the subprocess records every file opened or
+watchdog, several cases per interpreter (imports cost about a second); the
+interpreter reports each case as it finishes, so when one dies (a crash, or
+the watchdog ending a hang) the case it was running is known, and the cases
+after it go on in a new interpreter. An audit hook in the subprocess records every file opened or
 folder listed outside the case's folder (the interpreter's own files aside)
 and every socket; the secret files beside the cases carry a marker that must
 not appear in what a case reads, nor in the GLB it is converted to.
@@ -51,16 +52,21 @@ def _run(root, names, timeout):
 
 
 def _run_batch(root, names):
-    results, code, stderr = _run(root, names, TIMEOUT * len(names) + STARTUP)
-    if code == 0:
-        return results
-    for name in names:  # the batch died: each unfinished case alone
-        if name not in results:
-            alone, code, stderr = _run(root, [name], TIMEOUT + STARTUP)
-            results[name] = alone.get(name) or {
-                "name": name, "outcome": "timeout" if code == "timeout" else "crash",
-                "detail": (f"killed by {signal.Signals(-code).name}" if isinstance(code, int)
-                           and code < 0 else f"exit {code}") + f"; stderr: {stderr}"}
+    """The results of ``names``: when the interpreter dies, the case it was running gets
+    the crash or the timeout, and the cases after it run in a new interpreter."""
+    results = {}
+    while names:
+        done, code, stderr = _run(root, names, TIMEOUT * len(names) + STARTUP)
+        results.update(done)
+        left = [name for name in names if name not in done]
+        if code == 0 or not left:
+            break
+        culprit, names = left[0], left[1:]
+        hang = code == "timeout" or "Timeout (" in stderr
+        results[culprit] = {
+            "name": culprit, "outcome": "hang" if hang else "crash",
+            "detail": (f"killed by {signal.Signals(-code).name}; " if isinstance(code, int)
+                       and code < 0 else f"exit {code}; ") + f"stderr: {stderr}"}
     return results
 
 
