@@ -187,9 +187,14 @@ Scan scan_obj(const char *text, size_t n, const std::array<int64_t, 3> &limits) 
                 int64_t ids[3] = {0, 0, 0};
                 size_t part = start;
                 for (int k = 0; part <= stop; ++k) {
+                    if (k == 3) {  // a third '/'
+                        s.error = {kBadCorner, (int64_t)begin, (int64_t)start, (int64_t)stop,
+                                   0, 0, 0};
+                        return s;
+                    }
                     size_t slash = part;
                     while (slash < stop && text[slash] != '/') ++slash;
-                    if (k < 3 && slash > part) {
+                    if (slash > part) {
                         int64_t written = 0, problem = 0;
                         if (!parse(text, part, slash, written)) {
                             problem = kBadCorner;
