@@ -803,7 +803,7 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
     ...     gltffile.read(path, folder=ModelFolder(path), max_pixels=2**20)
     ... except FileFormatError as error:
     ...     print(error.problem)
-    not a glTF 2.0 file: its header gives a length of ... bytes, but the file has ... (glTF 2.0, 4.4.2 'Header'; validator: GLB_LENGTH_MISMATCH)
+    not a glTF 2.0 file: its header gives a length of ... bytes, but the file has ...
     """
     path = Path(path)
     doc = _Document.load(path, folder)

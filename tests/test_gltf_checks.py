@@ -312,12 +312,14 @@ BROKEN = {  # id: (mutation, element named, what the problem says)
                                                      {"scale": [1e300, 1, 1], "mesh": 0}]),
                                     "node 1", "world transform .* overflows double precision"),
     "overflow in world space": (_set(["nodes", 0, "scale"], [1e39, 1, 1]), "accessor 0",
-                                r"row 1 of the POSITION .* \[inf, 0.0, 0.0\] once node 0's world transform"),
+                                r"row 1 of the POSITION .* \[inf, 0.0, 0.0\] once node 0's "
+                                "world transform"),
     "sparse count past the rows": (_set(["accessors", 0, "sparse"], {**SPARSE, "count": 5}),
                                    "accessor 0 sparse", "count 5 is more than the accessor's 4"),
     "sparse index past the rows": (_both(_set(["accessors", 0, "sparse"], SPARSE),
                                          _rows("sparse rows", [1, 4], np.uint16)),
-                                   "accessor 0 sparse indices", "row 1 is 4, past the accessor's 4"),
+                                   "accessor 0 sparse indices",
+                                   "row 1 is 4, past the accessor's 4"),
     "sparse indices not increasing": (_both(_set(["accessors", 0, "sparse"], SPARSE),
                                             _rows("sparse rows", [2, 2], np.uint16)),
                                       "accessor 0 sparse indices", "row 1 is 2, not more than"),
@@ -457,9 +459,14 @@ def test_quantized_positions_need_the_extension(tmp_path):
 # ---------------------------------------------------------------------------
 
 
-def test_drop_nonfinite_leaves_out_the_faces_of_bad_vertices(tmp_path):
+@pytest.mark.parametrize("part, rows", [
+    ("positions", [[0, 0, 0], [np.nan, 0, 0]]),
+    ("normals", [[0, 0, 1], [0, -np.inf, 1]]),
+    ("uv", [[0, 1], [1, np.nan]]),
+])
+def test_drop_nonfinite_leaves_out_the_faces_of_bad_vertices(tmp_path, part, rows):
     document, blob = valid()
-    _rows("positions", [[0, 0, 0], [np.nan, 0, 0]], np.float32)(document, blob)
+    _rows(part, rows, np.float32)(document, blob)
     (tmp_path / "m.glb").write_bytes(glb(document, blob))
     with pytest.warns(UserWarning, match="1 vertices hold NaN .* the 1 faces that use them"):
         parsed = read(tmp_path / "m.glb", drop_nonfinite=True)
@@ -535,13 +542,15 @@ def test_a_broken_container_is_refused(tmp_path, case):
 
 
 @pytest.mark.parametrize("uri", ["missing.bin", "../outside.bin", "%2e%2e/outside.bin",
-                                 "/etc/passwd", "file:///etc/passwd", "http://example.com/b.bin",
+                                 "link.bin", "/etc/passwd", "file:///etc/passwd",
+                                 "http://example.com/b.bin",
                                  "data:application/octet-stream;base64,AAA=A",
                                  "data:application/octet-stream,AAAA"])
 def test_a_buffer_that_cannot_be_opened_is_refused(tmp_path, uri):
     (tmp_path / "outside.bin").write_bytes(bytes(valid()[1]))
     folder = tmp_path / "model"
     folder.mkdir()
+    (folder / "link.bin").symlink_to(tmp_path / "outside.bin")
     document, blob = valid()
     path = write_gltf(folder, document, blob)
     document["buffers"][0]["uri"] = uri
@@ -578,3 +587,28 @@ def test_an_image_outside_the_folder_is_left_out_with_a_warning(tmp_path):
 def test_an_image_over_max_pixels_is_refused_naming_it(tmp_path):
     (tmp_path / "m.glb").write_bytes(glb(*valid()))
     refused(tmp_path / "m.glb", "image 0", "max_pixels", max_pixels=3)
+
+
+# ---------------------------------------------------------------------------
+# writing
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", [".glb", ".gltf"])
+def test_a_failed_write_leaves_the_old_files_whole(tmp_path, monkeypatch, suffix):
+    from pvtexmap import textured
+
+    geometry = textured.Geometry(POSITIONS, TRIANGLES.astype(np.int64), uv=UV)
+    materials = [textured.Material("red", texture=IMAGE)]
+    path = tmp_path / f"m{suffix}"
+    written = textured.write(path, geometry, materials)
+    before = {file: file.read_bytes() for file in written}
+
+    def fail(self, file):
+        file.write(b"half")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(gltffile._Blob, "write_to", fail)
+    with pytest.raises(OSError, match="disk full"):
+        textured.write(path, geometry._replace(points=POSITIONS * 2), materials)
+    assert {file: file.read_bytes() for file in tmp_path.iterdir()} == before
