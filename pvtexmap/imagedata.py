@@ -246,7 +246,9 @@ def _pillow_array(image):
                        "16 bits per channel")
     elif mode not in _PILLOW_KEPT:
         image = image.convert("RGBA" if "A" in mode.upper() else "RGB")
-    pixels = np.array(image)  # a copy of Pillow's bytes: writable, as the VTK images' are
+    # a copy of the bytes Pillow gives (read-only), writable as VTK's images are; np.array
+    # of the image would take several times longer
+    pixels = np.asarray(image).copy()
     if pixels.dtype.byteorder not in "=|":
         pixels = pixels.astype(pixels.dtype.newbyteorder("="))
     return pixels.reshape(pixels.shape[0], pixels.shape[1], -1)
