@@ -18,6 +18,8 @@ coarse mesh like the detailed one.
 import numpy as np
 import pyvista as pv
 
+from pvtexmap.bake import missed
+from pvtexmap.names import TEXEL_COVERED, TEXEL_PADDING
 from pvtexmap.plotting import add_normal_mapped_mesh
 
 detailed = pv.Sphere(theta_resolution=300, phi_resolution=300)
@@ -31,12 +33,13 @@ coarse = pv.Sphere(theta_resolution=24, phi_resolution=24).texmap.atlas().texmap
 print(f"detailed: {detailed.n_cells} triangles, coarse: {coarse.n_cells} triangles")
 
 # %%
-# Bake. The mask tells which texels lie in a chart (1), in the padding around the
-# charts (2, baked from the nearest chart triangle so bilinear lookups and
-# mipmaps at chart edges read sensible values) and which rays missed (4).
+# Bake. The mask holds bit flags per texel: ``TEXEL_COVERED`` (1) in a chart,
+# ``TEXEL_PADDING`` (2) in the padding around the charts (baked from the nearest
+# chart triangle so bilinear lookups and mipmaps at chart edges read sensible
+# values), and ``TEXEL_MISSED`` (4) on top of either where the ray found nothing.
 image, mask = coarse.texmap.bake_normal_map(detailed, size=1024)
-print(f"{(mask == 1).sum()} texels in charts, {(mask == 2).sum()} padding, "
-      f"{(mask & 4).sum()} missed")
+print(f"{np.count_nonzero(mask & TEXEL_COVERED)} texels in charts, "
+      f"{np.count_nonzero(mask & TEXEL_PADDING)} padding, {missed(mask)} missed")
 coarse.texmap.plot_uv(texture=image, show_edges=False)
 
 # %%

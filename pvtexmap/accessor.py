@@ -718,9 +718,8 @@ class TexmapAccessor:
             Green along +v, or flipped (DirectX).
         check_memory : bool, default: True
             Refuse with a ValueError a bake whose estimated peak memory
-            exceeds the memory available (:func:`pvtexmap.bake.bake_memory`:
-            70 bytes per texel, 46 for float32, and 240 per triangle of
-            the two meshes: 1.2 GB for 4096 x 4096); False goes ahead anyway.
+            exceeds the memory available (the bytes per texel of each bake
+            are listed in :mod:`pvtexmap.bake`); False goes ahead anyway.
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -781,9 +780,8 @@ class TexmapAccessor:
             The values at the ends of ``cmap`` (default: the array's range).
         check_memory : bool, default: True
             Refuse with a ValueError a bake whose estimated peak memory
-            exceeds the memory available (:func:`pvtexmap.bake.bake_memory`:
-            85 bytes per texel, 20 more per baked component, 80 more
-            with ``source``, and 240 per triangle); False goes ahead anyway.
+            exceeds the memory available (the bytes per texel of each bake
+            are listed in :mod:`pvtexmap.bake`); False goes ahead anyway.
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -837,9 +835,8 @@ class TexmapAccessor:
             What lies outside [0, 1] of the source's texture.
         check_memory : bool, default: True
             Refuse with a ValueError a bake whose estimated peak memory
-            exceeds the memory available (:func:`pvtexmap.bake.bake_memory`:
-            185 bytes per texel and 240 per
-            triangle of the two meshes); False goes ahead anyway.
+            exceeds the memory available (the bytes per texel of each bake
+            are listed in :mod:`pvtexmap.bake`); False goes ahead anyway.
         progress_bar : bool, default: False
             Show a progress bar.
 
@@ -948,9 +945,8 @@ class TexmapAccessor:
             Whether the mesh can hide parts of itself from a camera.
         check_memory : bool, default: True
             Refuse with a ValueError a bake whose estimated peak memory
-            exceeds the memory available (:func:`pvtexmap.bake.bake_memory`:
-            125 bytes per texel, 200 more per view, and 240 per
-            triangle); False goes ahead anyway.
+            exceeds the memory available (the bytes per texel of each bake
+            are listed in :mod:`pvtexmap.bake`); False goes ahead anyway.
         progress_bar : bool, default: False
             Show a progress bar.
 

@@ -23,19 +23,19 @@ Every result comes with a mask of bit flags per texel: ``TEXEL_COVERED``,
 A bake's memory grows with its texels: :func:`bake_memory` estimates the peak
 from the size and the meshes (the bytes per texel of each bake, measured on
 fully covered textures by ``benchmarks/bench_bake_memory.py``, and
-``TRIANGLE_BYTES`` per triangle of every mesh searched), and the bakes of
-:mod:`pvtexmap.ops` refuse with a ``ValueError`` one that needs more than
-:func:`available_memory` unless ``check_memory=False``:
+``TRIANGLE_BYTES``, 240, per triangle of every mesh the bake reads), and the
+bakes (``mesh.texmap.bake_normal_map`` and the others, on every front end)
+refuse with a ``ValueError`` one that needs more than :func:`available_memory`
+unless ``check_memory=False``:
 
-========================================  ==================================
-bake                                      peak bytes per texel
-========================================  ==================================
-``bake_normal_map``                       70 (46 with ``dtype="float32"``)
-``bake``                                  85 + 20 per baked component
-                                          (+ 80 with ``source``)
-``transfer_texture``                      185
-``bake_views``                            125 + 200 per view
-========================================  ==================================
+======================  ====================================================
+bake                    peak bytes per texel
+======================  ====================================================
+``bake_normal_map``     72 (46 with ``dtype="float32"``)
+``bake``                85 + 30 per baked component (+ 80 with ``source``)
+``transfer_texture``    190
+``bake_views``          160 + 205 per view
+======================  ====================================================
 
 A 4096 x 4096 normal map (16.8 million texels) so needs about 1.2 GB, a
 16384 x 16384 one about 19 GB.
@@ -55,18 +55,19 @@ from .names import MEMORY_GO_AHEAD, SPACES, TEXEL_MISSED
 MAX_DISTANCE_FRACTION = 0.05  # default ray length, of the bounding-box diagonal
 MAX_PADDING = 254  # the rasterizer counts padding rings in a byte
 
-# Peak memory of the bakes of pvtexmap.ops above what the process held before, in bytes,
-# measured at 2048^2 and 4096^2 texels with every texel in a chart (fewer texels in charts
-# need less), rounded up. The raster alone is 29 bytes a texel (triangle id, barycentric
+# Peak memory of the bakes of pvtexmap.ops above what the process held before, in bytes:
+# the larger of the growth of the resident memory (at 2048^2 and 4096^2 texels) and of
+# tracemalloc's peak (at 1024^2), with every texel in a chart (fewer texels in charts need
+# less), rounded up. The raster alone is 29 bytes a texel (triangle id, barycentric
 # coordinates, mask), and the rasterizer's dilation 5 more while it runs.
-NORMAL_MAP_TEXEL_BYTES = 70  # raster, hits, float normals, the encoder's float copy
+NORMAL_MAP_TEXEL_BYTES = 72  # raster, hits, float normals, the encoder's float copy
 FLOAT_NORMAL_MAP_TEXEL_BYTES = 46  # dtype="float32": no encoding
 ARRAYS_TEXEL_BYTES = 85  # bake(): raster and the covered texels' corners and weights
-COMPONENT_TEXEL_BYTES = 20  # bake(): each baked component's float64 values and image
+COMPONENT_TEXEL_BYTES = 30  # bake(): each baked component's float64 values and image
 SOURCE_TEXEL_BYTES = 80  # bake() from a source: the texels' positions and closest points
-TRANSFER_TEXEL_BYTES = 185  # transfer_texture(): positions, closest points, lookups, image
-VIEWS_TEXEL_BYTES = 125  # bake_views(): raster, positions, normals, blend weights
-VIEW_TEXEL_BYTES = 200  # bake_views(): each view's pixel positions, depths and colours
+TRANSFER_TEXEL_BYTES = 190  # transfer_texture(): positions, closest points, lookups, image
+VIEWS_TEXEL_BYTES = 160  # bake_views(): raster, positions, normals, blend weights
+VIEW_TEXEL_BYTES = 205  # bake_views(): each view's pixel positions, depths and colours
 TRIANGLE_BYTES = 240  # each triangle of a searched mesh: its bounding-volume hierarchy
 
 
@@ -657,7 +658,7 @@ def bake_memory(size, texel_bytes, *, triangles=0):
     --------
     >>> from pvtexmap.bake import NORMAL_MAP_TEXEL_BYTES, bake_memory
     >>> bake_memory(4096, NORMAL_MAP_TEXEL_BYTES, triangles=100_000) / 1e9
-    1.19840512
+    1.231959552
     """
     width, height = as_size(size)
     return width * height * int(texel_bytes) + int(triangles) * TRIANGLE_BYTES

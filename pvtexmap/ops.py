@@ -757,9 +757,8 @@ def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", ma
     themselves). ``max_distance`` defaults to 5% of ``high``'s bounding-box
     diagonal. Texels whose ray misses ``high`` hold the flat normal and are
     counted in a :class:`pvtexmap.bake.BakeWarning`. A bake whose estimated peak
-    memory (:func:`pvtexmap.bake.bake_memory`: 70 bytes per texel, 46 for float32,
-    and 240 per triangle of the two meshes) exceeds the memory available is refused
-    with a ValueError unless ``check_memory`` is False. Returns a
+    memory (:func:`pvtexmap.bake.bake_memory`) exceeds the memory available is
+    refused with a ValueError unless ``check_memory`` is False. Returns a
     :class:`pvtexmap.bake.BakedImage`."""
     dtype = as_dtype(dtype, BAKE_DTYPES)
     space = as_choice(space, "space", SPACES)
@@ -894,10 +893,9 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     defaults to the active scalars. With ``cmap`` a scalar bakes to RGB uint8
     through the colour map (:func:`pvtexmap.bake.colorize`) over ``clim``
     (default: the array's range). A bake whose estimated peak memory
-    (:func:`pvtexmap.bake.bake_memory`: 85 bytes per texel, 20 more per baked
-    component, 80 more with ``source``, and 240 per triangle of the meshes) exceeds
-    the memory available is refused with a ValueError unless ``check_memory`` is
-    False. Returns a :class:`pvtexmap.bake.BakedArrays`.
+    (:func:`pvtexmap.bake.bake_memory`) exceeds the memory available is refused
+    with a ValueError unless ``check_memory`` is False. Returns a
+    :class:`pvtexmap.bake.BakedArrays`.
     """
     surface = Surface(mesh)
     uv = surface.texture_coordinates()
@@ -974,10 +972,9 @@ def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bil
     differently, as after ``atlas()``), the source's texture coordinates there
     are interpolated and the texture is sampled with the project's sampler
     (:func:`pvtexmap.sample_texture`). The result keeps the texture's dtype and
-    channels. A bake whose estimated peak memory (:func:`pvtexmap.bake.bake_memory`:
-    185 bytes per texel and 240 per triangle of the two meshes) exceeds the memory
-    available is refused with a ValueError unless ``check_memory`` is False. Returns
-    a :class:`pvtexmap.bake.BakedImage`.
+    channels. A bake whose estimated peak memory (:func:`pvtexmap.bake.bake_memory`)
+    exceeds the memory available is refused with a ValueError unless
+    ``check_memory`` is False. Returns a :class:`pvtexmap.bake.BakedImage`.
     """
     surface = Surface(mesh)
     uv = surface.texture_coordinates()
@@ -1096,9 +1093,9 @@ def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=Tr
     each camera as :func:`project` takes it (its image size is the photo's).
     The result keeps the first photo's dtype; texels no view sees are black
     and counted in a :class:`pvtexmap.bake.BakeWarning`. A bake whose estimated peak
-    memory (:func:`pvtexmap.bake.bake_memory`: 125 bytes per texel, 200 more per view,
-    and 240 per triangle) exceeds the memory available is refused with a ValueError
-    unless ``check_memory`` is False. Returns a :class:`pvtexmap.bake.BakedImage`."""
+    memory (:func:`pvtexmap.bake.bake_memory`) exceeds the memory available is
+    refused with a ValueError unless ``check_memory`` is False. Returns a
+    :class:`pvtexmap.bake.BakedImage`."""
     from .camera import bake_views as bake_camera_views
 
     if isinstance(views, (str, bytes)) or not hasattr(views, "__len__"):
