@@ -9,8 +9,8 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 from .atlas import Atlas, AtlasWarning, atlas_charts, atlas_uv
 from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
 from .camerafile import save_camera
+from .fileaccess import MAX_PIXELS as _MAX_PIXELS
 from .fileaccess import FileFormatError
-from .imagedata import MAX_PIXELS as _MAX_PIXELS
 from .memory import MemoryCache, memory_cache
 from .meshlab import Decimated, decimate_textured, flatten_uv
 from .normalmap import NotANormalMapWarning, decode_normal_map, encode_normal_map, perturb_normals

@@ -32,6 +32,9 @@ from pathlib import Path, PurePosixPath, PureWindowsPath
 
 #: The largest file a model may name (buffers, images, material libraries), in bytes.
 MAX_FILE_BYTES = 1 << 32
+#: The most pixels (width x height) an image file may declare before it is refused:
+#: far above any real texture (16384 x 16384 is 2**28), far below what exhausts memory.
+MAX_PIXELS = 2**28
 
 
 class FileFormatError(ValueError):

@@ -33,11 +33,7 @@ from vtkmodules.vtkCommonCore import vtkObjectBase
 from vtkmodules.vtkCommonDataModel import vtkImageData
 
 from . import _kernels
-from .fileaccess import FileFormatError, replacing
-
-#: The most pixels (width x height) an image file may declare before it is refused:
-#: far above any real texture (16384 x 16384 is 2**28), far below what exhausts memory.
-MAX_PIXELS = 2**28
+from .fileaccess import MAX_PIXELS, FileFormatError, replacing
 
 
 def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
@@ -58,7 +54,8 @@ def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
         What to call the image in error messages.
     max_pixels : int, optional
         A file whose header declares more pixels (width x height) is refused
-        before anything is decoded; the default is :data:`MAX_PIXELS`.
+        before anything is decoded; the default is
+        :data:`pvtexmap.fileaccess.MAX_PIXELS` (2**28).
 
     Returns
     -------

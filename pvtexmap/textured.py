@@ -17,8 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._checks import as_choice
-from .fileaccess import ModelFolder
-from .imagedata import MAX_PIXELS
+from .fileaccess import MAX_PIXELS, ModelFolder
 from .meshdata import polydata
 from .names import MATERIAL_IDS, METHODS, WRAPS
 
@@ -191,7 +190,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
         Trust the file: open what it names wherever it lies (never a URL).
     max_pixels : int, optional
         Refuse an image whose header declares more pixels (default
-        :data:`pvtexmap.imagedata.MAX_PIXELS`, 2**28).
+        :data:`pvtexmap.fileaccess.MAX_PIXELS`, 2**28).
     drop_nonfinite : bool, default: False
         Drop, with a warning that counts them, the faces that use a vertex
         with a NaN or infinite position, normal or texture coordinate,
