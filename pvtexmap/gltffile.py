@@ -98,9 +98,12 @@ def _container(path, data):
         refuse(f"it is a GLB of version {version}; pvtexmap reads version 2 (convert an older "
                "file first, for example with gltf-pipeline)",
                "4.4.2 'Header'; validator: GLB_INVALID_VERSION")
-    if length != len(data):
+    if length > len(data):
         refuse(f"its header gives a length of {length} bytes, but the file has {len(data)}",
                "4.4.2 'Header'; validator: GLB_LENGTH_MISMATCH")
+    if length < len(data):  # the validator's GLB_EXTRA_DATA, a warning
+        warnings.warn(f"{str(path)!r}: the {len(data) - length} bytes after the {length} its GLB "
+                      "header gives are ignored", stacklevel=4)
     text = binary = None
     offset, number = 12, 0
     while offset < length:

@@ -156,6 +156,13 @@ def test_integers_written_as_decimals_are_integers(tmp_path):
     assert np.array_equal(corners(read(tmp_path / "m.glb")), TRIANGLES)
 
 
+def test_bytes_after_the_length_the_header_gives_are_ignored_with_a_warning(tmp_path):
+    data = glb(*valid())
+    (tmp_path / "m.glb").write_bytes(data + b"\0" * 8)
+    with pytest.warns(UserWarning, match="the 8 bytes after the .* GLB header gives are ignored"):
+        assert np.array_equal(read(tmp_path / "m.glb").points, POSITIONS)
+
+
 def test_unknown_chunks_after_the_bin_chunk_are_ignored(tmp_path):
     data = bytearray(glb(*valid()))
     data += struct.pack("<I4s", 4, b"XTRA") + b"abcd"
@@ -503,8 +510,8 @@ CONTAINERS = {  # id: (the file from the valid GLB's bytes, what the problem say
     "version 1": (lambda d: _header(d, version=1), "GLB of version 1.*GLB_INVALID_VERSION"),
     "length past the file": (lambda d: _header(d, length=len(d) + 4),
                              "length of .* but the file has.*GLB_LENGTH_MISMATCH"),
-    "length short of the file": (lambda d: _header(d + b"\0" * 8, length=len(d)),
-                                 "GLB_LENGTH_MISMATCH"),
+    "length short of the chunks": (lambda d: _header(d, length=len(d) - 8),
+                                   "chunk 1 .* runs past the file's"),
     "no chunks": (lambda d: _header(d[:12]), "no chunks"),
     "cut chunk header": (lambda d: _header(d[:16]), "chunk 0's header at byte 12 runs past"),
     "JSON length unaligned": (lambda d: _chunk_edit(d, 12, struct.pack("<I", _json_length(d) - 1)),
@@ -533,7 +540,9 @@ def test_a_broken_container_is_refused(tmp_path, case):
     make, match = CONTAINERS[case]
     path = tmp_path / "broken.glb"
     path.write_bytes(make(glb(*valid())))
-    refused(path, None, "^not a glTF 2.0 file: .*" + match)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # of bytes past a length cut short
+        refused(path, None, "^not a glTF 2.0 file: .*" + match)
 
 
 # ---------------------------------------------------------------------------
