@@ -5,9 +5,10 @@ Each bake runs in a fresh process on a plane whose texture is fully covered
 process's peak resident memory across the one call (``ru_maxrss``: numpy's
 arrays, the compiled kernels' buffers and VTK's alike) is divided by the
 texels. The constants of :mod:`pvtexmap.bake` (``NORMAL_MAP_TEXEL_BYTES`` and
-the others) are these figures at 2048^2 and 4096^2 texels, rounded up;
-the script prints each measured figure, the estimate and their ratio (at most
-1 where the estimate holds). The meshes are small (1,800 and 180,000
+the others) are the larger of these figures at 2048^2 and 4096^2 texels and of
+tracemalloc's peak (which also counts pages numpy asked for but never touched),
+rounded up; the script prints each measured figure, the estimate and their
+ratio (at most 1 where the estimate holds). The meshes are small (1,800 and 180,000
 triangles), so the texels dominate. Mind the machine's memory: at 4096^2 the
 three-view bake takes 12 GB.
 
