@@ -221,8 +221,9 @@ def _parse(text, path, folder, max_pixels, drop_nonfinite):
                           "faces, which use a v, vt or vn with a NaN or infinity "
                           "(drop_nonfinite=True)", stacklevel=4)
             keep &= ~nonfinite
-        if not keep.any():
-            raise FileFormatError(path, "it has no faces left without a NaN or infinity")
+    if not keep.any():
+        raise FileFormatError(path, "it has no faces of 3 corners or more" + (
+            " without a NaN or infinity" if drop_nonfinite else ""))
     if not keep.all():
         corners = corners[np.repeat(keep, counts)]
         counts, material_ids = counts[keep], material_ids[keep]
