@@ -3,9 +3,9 @@
 A file may come from anyone, so the reader believes nothing in it before it
 is checked: the GLB container is parsed here (header, chunk lengths, types,
 order and alignment), the JSON by the standard library with NaN and infinity
-refused, and every property the reader uses is taken through
-:class:`_Document`, which checks its JSON type and every index against the
-array it indexes. Accessors are checked against their buffer views and
+refused, and every property the reader uses is taken through one set of
+getters that check its JSON type and every index against the array it
+indexes. Accessors are checked against their buffer views and
 buffers (offsets, strides, alignment and lengths, in Python's unbounded
 integers, before anything is allocated) and decoded with numpy; index values
 are checked against the vertex count and float data for NaN and infinity;
@@ -19,7 +19,7 @@ Validator's code for it.
 
 pygltflib builds the JSON the writer writes; the accessors are encoded with
 numpy and every file goes through :func:`pvtexmap.fileaccess.replacing`.
-Conventions (docs/conventions.rst): glTF's v points down the image, so
+Conventions (:doc:`/conventions`): glTF's v points down the image, so
 ``v = 1 - v_gltf`` both ways; ``TANGENT`` is ``(x, y, z, w)``, xyz to
 ``"Tangents"``, w to ``"Tangent Handedness"``; node transforms are applied on
 read. Used through :mod:`pvtexmap.textured`.
@@ -191,6 +191,8 @@ def _first_nonfinite(document):
             stack.extend(((*where, key), item) for key, item in reversed(value.items()))
         elif isinstance(value, list):
             stack.extend(((*where, i), item) for i, item in reversed(list(enumerate(value))))
+    else:  # the number was a repeated key's, which the later value replaced
+        where = ()
     element = None
     if len(where) >= 2 and where[0] in _ELEMENTS and isinstance(where[1], int):
         element, where = f"{_ELEMENTS[where[0]]} {where[1]}", where[2:]
