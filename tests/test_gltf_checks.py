@@ -439,6 +439,13 @@ def test_json_without_finite_numbers_is_refused_naming_the_property(tmp_path, li
     assert "2.7 'JSON Encoding'" in error.problem
 
 
+def test_a_non_finite_number_a_repeated_key_replaced_is_still_refused(tmp_path):
+    document, blob = valid()
+    text = json.dumps(document).replace('"name": "quad"', '"name": NaN, "name": "quad"')
+    (tmp_path / "m.glb").write_bytes(glb(None, blob, text=text))
+    refused(tmp_path / "m.glb", None, "its value is NaN, a number JSON does not have")
+
+
 def test_a_singular_matrix_without_normals_flattens_the_points(tmp_path):
     document, blob = valid()
     del document["meshes"][0]["primitives"][0]["attributes"]["NORMAL"]
