@@ -26,6 +26,7 @@ PVTEXMAP_INLINE double orient(double px, double py, double qx, double qy, double
 struct Tri {
     double x[3], y[3], dx[3], dy[3];
     bool owns[3];
+    double cx[3], cy[3];  // the corners
     double lo_x, lo_y, hi_x, hi_y;
 };
 
@@ -47,6 +48,8 @@ Tri make_tri(const double *c, int64_t width, int64_t height, bool &has_area) {
         tri.dx[k] = px[b] - px[a];
         tri.dy[k] = py[b] - py[a];
         tri.owns[k] = (area2 > 0) != flip;  // the triangle is left of the sorted edge
+        tri.cx[k] = px[k];
+        tri.cy[k] = py[k];
     }
     tri.lo_x = std::min({px[0], px[1], px[2]});
     tri.hi_x = std::max({px[0], px[1], px[2]});
@@ -65,6 +68,22 @@ PVTEXMAP_INLINE bool holds(const Tri &t, double px, double py) {
         if (t.owns[k] ? e < 0.0 : e >= 0.0) return false;
     }
     return true;
+}
+
+// Whether an edge line of ``a`` has every corner of ``b`` on it or outside: then no centre
+// is both triangles' (their interiors lie on either side of the line, and a centre on it
+// is the one side's). Cheaper than the centres, and it rules out every pair of neighbours,
+// whose shared corners lie on the line exactly.
+PVTEXMAP_INLINE bool separates(const Tri &a, const Tri &b) {
+    for (int k = 0; k < 3; ++k) {
+        bool outside = true;
+        for (int r = 0; r < 3 && outside; ++r) {
+            const double e = a.dx[k] * (b.cy[r] - a.y[k]) - a.dy[k] * (b.cx[r] - a.x[k]);
+            outside = a.owns[k] ? e <= 0.0 : e >= 0.0;
+        }
+        if (outside) return true;
+    }
+    return false;
 }
 
 // Whether a texel centre inside both bounding boxes is both triangles'.
@@ -87,7 +106,8 @@ PVTEXMAP_INLINE bool share_a_centre(const Tri &a, const Tri &b) {
 int64_t overlap_counts(const In &corners_, int64_t width, int64_t height, const Out &counts_) {
     auto corners = in<double>(corners_, "corners", 3, 6);
     auto counts = out<int32_t>(counts_, "counts", 1);
-    if (counts.rows != corners.rows) throw nb::type_error("counts must have one entry per triangle");
+    if (counts.rows != corners.rows)
+        throw nb::type_error("counts must have one entry per triangle");
     if (width <= 0 || height <= 0) throw nb::type_error("width and height must be positive");
     const int64_t m = corners.rows;
     nb::gil_scoped_release release;
@@ -153,7 +173,7 @@ int64_t overlap_counts(const In &corners_, int64_t width, int64_t height, const 
                 const double ix = std::max(a.lo_x, b.lo_x), iy = std::max(a.lo_y, b.lo_y);
                 if (ix > std::min(a.hi_x, b.hi_x) || iy > std::min(a.hi_y, b.hi_y)) continue;
                 if (cell_of(ix, lo_x) != cx || cell_of(iy, lo_y) != cy) continue;  // tested there
-                if (!share_a_centre(a, b)) continue;
+                if (separates(a, b) || separates(b, a) || !share_a_centre(a, b)) continue;
 #pragma omp atomic
                 ++hits[entries[p]];
 #pragma omp atomic
