@@ -340,9 +340,12 @@ def _png_header(ihdr, max_pixels):
                      interlace)
 
 
+_INFLATE_STEP = 1 << 26  # bytes inflated at a time: memory follows the data, not its claims
+
+
 def _png16_pixels(header, idat):
-    """The pixels of a checked 16-bit PNG (not a palette): IDAT inflated into no more than
-    the header's rows, unfiltered, big-endian samples to uint16."""
+    """The pixels of a checked 16-bit PNG (not a palette): IDAT inflated into the header's
+    rows and no further, unfiltered in place, big-endian samples to uint16."""
     if header.interlace:
         raise _Refused("it is an Adam7-interlaced 16-bit PNG, which pvtexmap does not decode; "
                        "save it without interlacing")
@@ -350,23 +353,28 @@ def _png16_pixels(header, idat):
     expected = header.height * (1 + row_bytes)
     inflater, parts, got = zlib.decompressobj(), [], 0
     try:
-        for chunk in idat:
-            if got == expected:
-                break  # data past the last row is ignored, as libpng does
-            parts.append(inflater.decompress(chunk, expected - got))
-            got += len(parts[-1])
+        for data in idat:
+            while data and got < expected:  # data past the last row is ignored, as by libpng
+                parts.append(inflater.decompress(data, min(expected - got, _INFLATE_STEP)))
+                got += len(parts[-1])
+                data = inflater.unconsumed_tail
     except zlib.error as error:
         raise _Refused(f"its IDAT data is corrupt (zlib: {error})") from None
     if got < expected:
         raise _Refused(f"its IDAT data holds {got // (1 + row_bytes)} of the {header.height} rows "
                        "its IHDR declares")
-    filtered = np.frombuffer(b"".join(parts), np.uint8).reshape(header.height, 1 + row_bytes)
-    del parts
-    rows = np.empty((header.height, row_bytes), np.uint8)
-    bad = _kernels.unfilter_png(filtered, header.channels * 2, rows)
+    rows, at = np.empty(expected, np.uint8), 0
+    parts.reverse()
+    while parts:  # each part freed once copied: the inflated data is held about once
+        part = parts.pop()
+        rows[at:at + len(part)] = np.frombuffer(part, np.uint8)
+        at += len(part)
+    rows = rows.reshape(header.height, 1 + row_bytes)
+    bad = _kernels.unfilter_png(rows, header.channels * 2)
     if bad >= 0:
-        raise _Refused(f"its row {bad} has filter type {filtered[bad, 0]}; PNG's are 0 to 4")
-    return rows.view(">u2").reshape(header.height, header.width, header.channels).astype(np.uint16)
+        raise _Refused(f"its row {bad} has filter type {rows[bad, 0]}; PNG's are 0 to 4")
+    samples = rows[:, 1:].view(">u2").reshape(header.height, header.width, header.channels)
+    return samples.astype(np.uint16)
 
 
 PNG_COMPRESSION = 3  # zlib level: half the time of the usual 6, as small with the Up filter

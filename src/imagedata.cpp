@@ -14,43 +14,38 @@ PVTEXMAP_INLINE uint8_t paeth(int a, int b, int c) {
     return (uint8_t)(pb <= pc ? b : c);
 }
 
-// Serves imagedata's 16-bit PNG path: ``filtered`` (H, 1 + R) uint8 is the inflated
-// IDAT data (each row its filter byte and R bytes), ``out`` (H, R) uint8 receives the
-// unfiltered rows; ``bpp`` is the bytes per pixel (the distance of the "left" byte).
-// Returns the first row whose filter byte is not one of PNG's five, or -1. Rows depend
-// on the row above, so this runs on one thread.
-int64_t unfilter_png(const In &filtered_, int64_t bpp, const Out &out_) {
-    auto filtered = in<uint8_t>(filtered_, "filtered", 2);
-    auto result = out<uint8_t>(out_, "out", 2);
-    const int64_t height = filtered.rows, width = filtered.cols - 1;
-    if (result.rows != height || result.cols != width || width < 1)
-        throw nb::type_error("unfilter_png: out must be (H, R) for filtered (H, 1 + R)");
-    if (bpp < 1 || bpp > width)
-        throw nb::type_error("unfilter_png: bpp must be in 1..R");
+// Serves imagedata's 16-bit PNG path: ``rows`` (H, 1 + R) uint8 is the inflated IDAT data
+// (each row its filter byte and R bytes), unfiltered in place: bytes 1..R of every row
+// become the row's pixel bytes (each byte only depends on bytes before it in its row and
+// on the row above, both unfiltered by then). ``bpp`` is the bytes per pixel (the
+// distance of the "left" byte). Returns the first row whose filter byte is not one of
+// PNG's five, or -1. Rows depend on the row above, so this runs on one thread.
+int64_t unfilter_png(const Out &rows_, int64_t bpp) {
+    auto rows = out<uint8_t>(rows_, "rows", 2);
+    const int64_t height = rows.rows, width = rows.cols - 1;
+    if (width < 1 || bpp < 1 || bpp > width)
+        throw nb::type_error("unfilter_png: rows must be (H, 1 + R) with bpp in 1..R");
     nb::gil_scoped_release release;
     std::vector<uint8_t> zeros((size_t)width, 0);
     for (int64_t r = 0; r < height; ++r) {
-        const uint8_t *raw = filtered.row(r) + 1;
-        const uint8_t *above = r ? result.row(r - 1) : zeros.data();
-        uint8_t *row = result.row(r);
-        switch ((RowFilter)filtered(r, 0)) {
+        uint8_t *row = rows.row(r) + 1;
+        const uint8_t *above = r ? rows.row(r - 1) + 1 : zeros.data();
+        switch ((RowFilter)rows(r, 0)) {
         case RowFilter::none:
-            std::memcpy(row, raw, (size_t)width);
             break;
         case RowFilter::sub:
-            for (int64_t i = 0; i < width; ++i)
-                row[i] = (uint8_t)(raw[i] + (i >= bpp ? row[i - bpp] : 0));
+            for (int64_t i = bpp; i < width; ++i) row[i] = (uint8_t)(row[i] + row[i - bpp]);
             break;
         case RowFilter::up:
-            for (int64_t i = 0; i < width; ++i) row[i] = (uint8_t)(raw[i] + above[i]);
+            for (int64_t i = 0; i < width; ++i) row[i] = (uint8_t)(row[i] + above[i]);
             break;
         case RowFilter::average:
             for (int64_t i = 0; i < width; ++i)
-                row[i] = (uint8_t)(raw[i] + (((i >= bpp ? row[i - bpp] : 0) + above[i]) >> 1));
+                row[i] = (uint8_t)(row[i] + (((i >= bpp ? row[i - bpp] : 0) + above[i]) >> 1));
             break;
         case RowFilter::paeth:
             for (int64_t i = 0; i < width; ++i)
-                row[i] = (uint8_t)(raw[i] + (i >= bpp ? paeth(row[i - bpp], above[i],
+                row[i] = (uint8_t)(row[i] + (i >= bpp ? paeth(row[i - bpp], above[i],
                                                               above[i - bpp])
                                                       : above[i]));
             break;
@@ -64,7 +59,7 @@ int64_t unfilter_png(const In &filtered_, int64_t bpp, const Out &out_) {
 }  // namespace
 
 void bind_imagedata(nb::module_ &m) {
-    m.def("unfilter_png", &unfilter_png, "filtered"_a, "bpp"_a, "out"_a);
+    m.def("unfilter_png", &unfilter_png, "rows"_a, "bpp"_a);
 }
 
 }  // namespace pvtexmap
