@@ -133,8 +133,8 @@ def whole_bounds(mesh, ranks):
 def whole_center(mesh, ranks):
     """The default centre of the mappings around an axis, of every piece together.
 
-    :meth:`pvtexmap.meshdata.Surface.centroid` of the whole mesh (None when
-    no process has a point): each piece adds the :func:`pvtexmap.uv.centroid_sums`
+    The area-weighted centroid of the whole mesh, as the mappings take it
+    (None when no process has a point): each piece adds the :func:`pvtexmap.uv.centroid_sums`
     of the cells it owns (ghost cells are another piece's) and of the points it
     owns, so one process and many get the same centre up to the order of the
     sums.

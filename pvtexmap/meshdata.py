@@ -30,7 +30,6 @@ from ._checks import as_name, uv_problem
 from .memory import empty
 from .names import CALL_A_MAPPING, NO_TCOORDS, ORIGINAL_IDS
 from .seams import blend_rows, extend_rows
-from .uv import centroid, centroid_sums
 
 _CELL_IDS = "__pvtexmap_cell_ids"
 _ROLES = {"tcoords": vtkDataSetAttributes.TCOORDS, "normals": vtkDataSetAttributes.NORMALS,
@@ -252,11 +251,6 @@ class Surface:
     @property
     def n_points(self):
         return self.points.shape[0]
-
-    def centroid(self):
-        """The default centre of the mappings around an axis, (3,) float64: the
-        area-weighted centroid of the triangles (see :func:`pvtexmap.uv.centroid`)."""
-        return centroid(centroid_sums(self.points, self.triangles))
 
     def point_array(self, role):
         """The active ``"tcoords"``, ``"normals"`` or ``"tangents"`` array, or None."""

@@ -87,13 +87,19 @@ def _periodic(surface, uv, on_axis, split, name, progress):
                            name)
 
 
+def _centroid(surface):
+    """The default centre of the mappings around an axis: the area-weighted centroid of
+    the triangles (see :func:`pvtexmap.uv.centroid`)."""
+    return _uv.centroid(_uv.centroid_sums(surface.points, surface.triangles))
+
+
 def spherical(mesh, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
               name=TCOORDS, progress=None):
     """Spherical texture coordinates (see :func:`pvtexmap.spherical_uv`), written as the
     active texture coordinates ``name``."""
     split_seams = as_flag(split_seams, "split_seams")
     surface = Surface(mesh)
-    center = surface.centroid() if center is None else center
+    center = _centroid(surface) if center is None else center
     _report(progress, 0.1, "projecting")
     uv, on_axis = _uv.spherical_uv(surface.points, center=center, up=up, seam=seam)
     return _periodic(surface, uv, on_axis, split_seams, name, progress)
@@ -105,7 +111,7 @@ def cylindrical(mesh, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, split_seam
     the active texture coordinates ``name``."""
     split_seams = as_flag(split_seams, "split_seams")
     surface = Surface(mesh)
-    center = surface.centroid() if center is None else center
+    center = _centroid(surface) if center is None else center
     _report(progress, 0.1, "projecting")
     uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=axis, seam=seam,
                                      height_range=height_range)

@@ -70,37 +70,81 @@ std::array<double, 12> moments_any(const In &points, const In &center_, const In
     });
 }
 
+constexpr int kAreaBlock = 256;  // triangles per block of the vectorized area loop
+
+// One thread's share of area_moments: the triangles lo..hi, into sums[0..4].
+// Each block gathers its corners (a bad id reads point 0 and is counted), then takes
+// the areas in the points' precision (the differences of near points are exact, the
+// rest a relative rounding of the weight) and adds them up in float64, branch-free.
+template <class T, class I>
+PVTEXMAP_HOT void area_moments_thread(const T *points, const I *tri, uint64_t n, int64_t lo,
+                                      int64_t hi, double *sums) {
+    T corner[9][kAreaBlock];
+    T twice_area[kAreaBlock];
+    double ax = 0, ay = 0, az = 0, area = 0;
+    int64_t bad = 0;
+    for (int64_t start = lo; start < hi; start += kAreaBlock) {
+        const int size = (int)std::min<int64_t>(kAreaBlock, hi - start);
+        for (int k = 0; k < size; ++k) {
+            const I *t = tri + 3 * (start + k);
+            // negative ids become huge: one test for both ends
+            const uint64_t ids[3] = {(uint64_t)t[0], (uint64_t)t[1], (uint64_t)t[2]};
+            const bool ok = (ids[0] < n) & (ids[1] < n) & (ids[2] < n);
+            bad += !ok;
+            for (int c = 0; c < 3; ++c) {
+                const T *p = points + 3 * (ok ? ids[c] : 0);
+                corner[3 * c][k] = p[0];
+                corner[3 * c + 1][k] = p[1];
+                corner[3 * c + 2][k] = p[2];
+            }
+        }
+#pragma omp simd
+        for (int k = 0; k < size; ++k) {
+            const T ux = corner[3][k] - corner[0][k], uy = corner[4][k] - corner[1][k],
+                    uz = corner[5][k] - corner[2][k];
+            const T vx = corner[6][k] - corner[0][k], vy = corner[7][k] - corner[1][k],
+                    vz = corner[8][k] - corner[2][k];
+            const T nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+            twice_area[k] = std::sqrt(nx * nx + ny * ny + nz * nz);
+        }
+        // three times the mean of the corners: the halves and thirds once, at the end
+#pragma omp simd reduction(+ : ax, ay, az, area)
+        for (int k = 0; k < size; ++k) {
+            const double w = twice_area[k];
+            ax += w * ((double)corner[0][k] + (double)corner[3][k] + (double)corner[6][k]);
+            ay += w * ((double)corner[1][k] + (double)corner[4][k] + (double)corner[7][k]);
+            az += w * ((double)corner[2][k] + (double)corner[5][k] + (double)corner[8][k]);
+            area += w;
+        }
+    }
+    sums[0] = ax / 6.0;
+    sums[1] = ay / 6.0;
+    sums[2] = az / 6.0;
+    sums[3] = area / 2.0;
+    sums[4] = (double)bad;
+}
+
 // Serves uv.centroid_sums: the sums over the triangles of A and of A times the mean of
 // its corners (A the triangle's area), float64: (ax, ay, az, a), and the number of
-// triangles with an id outside 0..n-1 (read as point 0: no branch in the loop).
+// triangles with an id outside 0..n-1.
 template <class T, class I>
 std::array<double, 5> area_moments(const View<const T> &points, const View<const I> &tri) {
     const uint64_t n = (uint64_t)points.rows;
-    double ax = 0, ay = 0, az = 0, area = 0, bad = 0;
-    if (n == 0) return {0, 0, 0, 0, (double)tri.rows};
-    nb::gil_scoped_release release;
-#pragma omp parallel for reduction(+ : ax, ay, az, area, bad)
-    for (int64_t t = 0; t < tri.rows; ++t) {
-        // negative ids become huge: one test for both ends
-        uint64_t a = (uint64_t)tri(t, 0), b = (uint64_t)tri(t, 1), c = (uint64_t)tri(t, 2);
-        const bool ok = (a < n) & (b < n) & (c < n);
-        if (!ok) a = b = c = 0;
-        bad += !ok;
-        const int64_t ia = (int64_t)a, ib = (int64_t)b, ic = (int64_t)c;
-        const double x0 = points(ia, 0), y0 = points(ia, 1), z0 = points(ia, 2);
-        const double x1 = points(ib, 0), y1 = points(ib, 1), z1 = points(ib, 2);
-        const double x2 = points(ic, 0), y2 = points(ic, 1), z2 = points(ic, 2);
-        const double ux = x1 - x0, uy = y1 - y0, uz = z1 - z0;
-        const double vx = x2 - x0, vy = y2 - y0, vz = z2 - z0;
-        const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-        const double w = std::sqrt(nx * nx + ny * ny + nz * nz);  // twice the area
-        // three times the mean of the corners: the halves and thirds once, at the end
-        ax += w * (x0 + x1 + x2);
-        ay += w * (y0 + y1 + y2);
-        az += w * (z0 + z1 + z2);
-        area += w;
+    const int64_t m = tri.rows;
+    if (n == 0) return {0, 0, 0, 0, (double)m};
+    const int n_threads = max_threads();
+    std::vector<std::array<double, 5>> parts(n_threads);
+    {
+        nb::gil_scoped_release release;
+#pragma omp parallel for num_threads(n_threads)
+        for (int th = 0; th < n_threads; ++th)
+            area_moments_thread(points.data, tri.data, n, th * m / n_threads,
+                                (th + 1) * m / n_threads, parts[th].data());
     }
-    return {ax / 6.0, ay / 6.0, az / 6.0, area / 2.0, bad};
+    std::array<double, 5> total{0, 0, 0, 0, 0};
+    for (const auto &part : parts)
+        for (int k = 0; k < 5; ++k) total[k] += part[k];
+    return total;
 }
 
 // Serves uv.planar_uv: (min, max) of (p - origin) . axes[k] for k = 0, 1, in float64.

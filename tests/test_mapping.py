@@ -88,7 +88,11 @@ def test_spherical_seams_split(sphere):
 def test_spherical_without_split_is_per_point(sphere):
     out = sphere.texmap.spherical(split_seams=False)
     assert out.n_points == sphere.n_points and ORIGINAL_IDS not in out.point_data
-    np.testing.assert_allclose(out.active_texture_coordinates, seed_uv(sphere.points), atol=1e-5)
+    uv, seed = out.active_texture_coordinates, seed_uv(sphere.points)
+    np.testing.assert_allclose(uv[:, 1], seed[:, 1], atol=1e-5)
+    # points on the seam plane get u = 0 or 1 as the centroid's rounding puts them
+    du = uv[:, 0] - seed[:, 0]
+    assert np.abs(du - np.round(du)).max() < 1e-5
 
 
 def test_split_points_carry_point_data_and_cell_data(sphere):
@@ -131,7 +135,7 @@ def test_input_unchanged(sphere, name):
 
 def test_spherical_up_and_center(sphere):
     shifted = sphere.translate((1, 2, 3), inplace=False).rotate_x(90, point=(1, 2, 3))
-    a = sphere.texmap.spherical()
+    a = sphere.texmap.spherical(center=(0, 0, 0))
     b = shifted.texmap.spherical(up=(0, 0, 1), center=(1, 2, 3))
     assert a.n_points == b.n_points
     np.testing.assert_allclose(b.active_texture_coordinates, a.active_texture_coordinates,

@@ -591,7 +591,7 @@ def test_the_default_centre_of_pieces_is_the_centroid_of_the_whole(size, ghost_l
     from pvtexmap.uv import centroid_sums
 
     mesh = sphere(theta=25, phi=15, scale=(1.0, 2.0, 0.5))
-    whole = meshdata.Surface(mesh).centroid()
+    whole = ops._centroid(meshdata.Surface(mesh))
     pieces = [cut(mesh, rank, size, ghost_levels) for rank in range(size)]
     centres = run_ranks(size, lambda rank, controller: whole_center(pieces[rank],
                                                                     Ranks(controller)))

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from pvtexmap import spherical_uv, uv
+from pvtexmap import ops, spherical_uv, uv
 from pvtexmap.meshdata import Surface
 from pvtexmap.names import ORIGINAL_IDS
 
@@ -115,7 +115,7 @@ def test_the_odd_sphere_of_the_report():
     mesh = pv.Sphere(theta_resolution=25)
     lo, hi = np.array(mesh.bounds).reshape(3, 2).T
     assert np.linalg.norm((lo + hi)[:2] / 2) > 1e-3  # the test can fail
-    np.testing.assert_allclose(Surface(mesh).centroid(), 0, atol=1e-8)
+    np.testing.assert_allclose(ops._centroid(Surface(mesh)), 0, atol=1e-8)
     out = mesh.texmap.spherical(up="z")
     assert u_spans(mesh, out).max() <= 1 / 25 + FLOAT_SLACK
 
@@ -272,7 +272,7 @@ def test_the_centroid_weighs_by_area_not_by_points():
     # a hemisphere's points crowd at the pole of vtkSphereSource; its centroid is the
     # shell's centre of mass, r/2 along the axis
     cap = pv.Sphere(radius=1.0, theta_resolution=200, phi_resolution=200, end_phi=90)
-    center = Surface(cap).centroid()
+    center = ops._centroid(Surface(cap))
     np.testing.assert_allclose(center, [0, 0, 0.5], atol=2e-4)
     assert abs(cap.points[:, 2].mean() - 0.5) > 0.05  # the mean of the points is not it
 
@@ -295,7 +295,7 @@ def test_the_centroid_is_the_default_of_every_mapping_around_an_axis():
     points = mesh.points.copy()
     points[points[:, 2] > 3.2] *= [1.0, 1.0, 1.3]  # lopsided: no centre is the obvious one
     mesh.points = points
-    center = tuple(Surface(mesh).centroid())
+    center = tuple(ops._centroid(Surface(mesh)))
     for name, call in MAPPINGS.items():
         default = call(mesh, up="z").active_texture_coordinates
         given = call(mesh, up="z", center=center).active_texture_coordinates
