@@ -34,12 +34,12 @@ _MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-c
 _LINES = ("v", "vt", "vn")  # scan_obj's kinds 1, 2, 3 of a line, and a corner's columns
 _WHAT = ("vertex", "texture coordinate", "normal")  # what each column of a corner indexes
 _QUOTED = 80  # characters of a bad line or corner an error quotes
-_NEWLINE = b"\n"
 
 
 def _line(text, offset):
     """The element of a FileFormatError at byte ``offset`` of ``text``: ``"line 12"``."""
-    return f"line {text.count(_NEWLINE, 0, offset) + 1}"
+    number = text.count(b"\n", 0, offset) + 1
+    return f"line {number}"
 
 
 def _quote(text, start, end):
@@ -50,9 +50,7 @@ def _quote(text, start, end):
 def _scan_error(text, path, kind, begin, start, end, column, written, available):
     """The FileFormatError for scan_obj's ``error`` (see src/objfile.cpp)."""
     quoted, what, lines = _quote(text, start, end), _WHAT[column], _LINES[column]
-    problem = {
-        1: f"the v line {quoted} is not numbers", 2: f"the vt line {quoted} is not numbers",
-        3: f"the vn line {quoted} is not numbers",
+    problem = f"the {_LINES[kind - 1]} line {quoted} is not numbers" if kind <= 3 else {
         4: f"the face corner {quoted} is not v[/vt][/vn] indices",
         5: f"the face corner {quoted} has no vertex index (v[/vt][/vn])",
         6: f"the face corner {quoted} has the {what} index 0; OBJ indices count from 1 "
@@ -125,7 +123,7 @@ def _nonfinite_faces(corners, counts, columns):
 
 def _default_material(name, _default=Material()):
     """A material without colour or images: the checked default's values under another
-    name (Material() checks them again, 40 times slower, and a file may use 10^5)."""
+    name (Material() would check them again, for each of the 10^5 names a file may use)."""
     material = object.__new__(Material)
     material.__dict__.update(_default.__dict__, name=name)
     return material
