@@ -300,3 +300,28 @@ def test_the_centroid_is_the_default_of_every_mapping_around_an_axis():
         default = call(mesh, up="z").active_texture_coordinates
         given = call(mesh, up="z", center=center).active_texture_coordinates
         np.testing.assert_array_equal(default, given, err_msg=name)
+
+
+@pytest.mark.parametrize("mapping, filter_name", [("spherical", "TextureMapToSphere"),
+                                                  ("cylindrical", "TextureMapToCylinder")])
+def test_every_front_end_takes_the_centroid(mapping, filter_name, tmp_path, capsys):
+    # the odd sphere, whose bounding box's centre is off the axis: the filter and the
+    # command line give what the accessor gives, clean poles
+    from pvtexmap import cli, filters
+
+    mesh = pv.Sphere(theta_resolution=25, phi_resolution=12)
+    want = MAPPINGS[mapping](mesh, up="z")
+    assert u_spans(mesh, want).max() <= 1 / 25 + FLOAT_SLACK
+    vtk_filter = getattr(filters, filter_name)()
+    vtk_filter.SetInputData(mesh)
+    getattr(vtk_filter, "SetUp" if mapping == "spherical" else "SetAxis")("z")
+    vtk_filter.Update()
+    path, out = tmp_path / "in.vtp", tmp_path / "out.vtp"
+    mesh.save(path)
+    cli.main(["map", mapping, str(path), str(out), "--up" if mapping == "spherical" else "--axis",
+              "z"])
+    capsys.readouterr()
+    for got in (pv.wrap(vtk_filter.GetOutput()), pv.read(out)):
+        np.testing.assert_array_equal(got.faces, want.faces)
+        np.testing.assert_array_equal(got.active_texture_coordinates,
+                                      want.active_texture_coordinates)
