@@ -189,8 +189,11 @@ def _parse(text, path, folder, max_pixels, drop_nonfinite):
     positions, texcoords, normals, corners, counts, libraries, uses, names = _scan(
         text, path, drop_nonfinite)
     by_name = {}  # in the order the libraries define them
-    for name in dict.fromkeys(libraries):  # each library once
-        for material in _read_mtl(name, folder, max_pixels):
+    found = [folder.resolve(name, what="material library") for name in dict.fromkeys(libraries)]
+    for mtl_path in dict.fromkeys(found):  # each file once, however many names lead to it
+        if mtl_path is None:
+            continue
+        for material in _read_mtl(mtl_path, folder, max_pixels):
             by_name.setdefault(material.name, material)
     # the runs of faces between usemtl statements (-1: before the first), empty ones dropped
     starts = np.concatenate([[0], uses[:, 0]])
@@ -282,14 +285,11 @@ def _map_file(tokens):
     return " ".join(tokens[i:]), options
 
 
-def _read_mtl(name, folder, max_pixels):
-    """The materials of the MTL file ``mtllib`` names (one that is outside ``folder``,
-    missing or unreadable, and a bad line or image in it, are warned about, not fatal)."""
-    path = folder.resolve(name, what="material library")
-    if path is None:
-        return []
+def _read_mtl(path, folder, max_pixels):
+    """The materials of the MTL file ``path`` (that ``folder`` resolved); an unreadable
+    file, and a bad line or image in it, are warned about, not fatal."""
     try:
-        text = folder.read_bytes(path, element=f"material library {name!r}")
+        text = folder.read_bytes(path, element="material library")
     except FileFormatError as error:
         warnings.warn(f"{error}; materials without colours or images", stacklevel=5)
         return []

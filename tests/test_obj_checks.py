@@ -200,6 +200,16 @@ def test_an_absolute_mtllib_is_found_by_its_name_in_the_folder(tmp_path, referen
     assert material.base_color == RED
 
 
+def test_a_library_named_many_ways_is_read_once(tmp_path, monkeypatch):
+    names = "m.mtl ./m.mtl sub/../m.mtl /elsewhere/m.mtl C:\\artist\\m.mtl"
+    path = write_model(tmp_path, f"{names}\nmtllib m.mtl", mtl_folder=tmp_path)
+    (tmp_path / "sub").mkdir()
+    read = []
+    monkeypatch.setattr(objfile, "_read_mtl", lambda *args: read.append(args[0]) or [])
+    pvtexmap.read(path)
+    assert read == [tmp_path.resolve() / "m.mtl"]
+
+
 def test_an_mtllib_outside_the_folder_is_refused_with_a_warning(tmp_path):
     path = write_model(tmp_path / "model", "../m.mtl", mtl_folder=tmp_path)
     with pytest.warns(OutsideReferenceWarning, match=r"material library '\.\./m\.mtl'"):
