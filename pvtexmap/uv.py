@@ -32,7 +32,7 @@ PIERCE_TOLERANCE = 1e-5
 
 
 def _frame_for_up(up, seam):
-    """Rows: local x, up, local z; the identity for up = +y and no seam (the lecture notes' frame).
+    """Rows: local x, up, local z; the identity for up = +y and no seam (the formulas' frame).
 
     The local x and z are the world's turned by the minimal rotation taking +y
     to ``up``, then turned about ``up`` by ``seam`` degrees, so that u wraps
@@ -104,7 +104,7 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
 
     Examples
     --------
-    The seed's unit square: (0.4, -0.25) maps to (0.9, 0.25).
+    On the unit square around the origin, (0.4, -0.25) maps to (0.9, 0.25).
 
     >>> import numpy as np
     >>> from pvtexmap import planar_uv
@@ -296,11 +296,13 @@ def _project(points, origin, axes, offset, scale):
 def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0):
     """Spherical texture coordinates per point: longitude and latitude around ``up``.
 
-    For the unit direction d from ``center``, in the frame where ``up`` is +y
-    (the lecture notes' formula): ``phi = atan2(d.z, d.x)`` (+2 pi when
-    negative), ``theta = acos(d.y)``, ``U = 1 - phi / 2 pi``,
-    ``V = 1 - theta / pi``. So u is the longitude, growing with the
-    right-handed angle about ``up``, and v the latitude, 1 at the ``up`` pole.
+    For the unit direction d from ``center``, in the frame where ``up`` is +y:
+    ``phi = atan2(d.z, d.x)`` (+2 pi when negative), ``theta = acos(d.y)``,
+    ``U = 1 - phi / 2 pi``, ``V = 1 - theta / pi``. So u is the longitude,
+    growing with the right-handed angle about ``up``, and v the latitude, 1
+    at the ``up`` pole. Where u is undefined (on the axis) or a triangle
+    would smear it round the axis, :func:`wrap_corners` gives the corners
+    their values (see the Conventions page).
 
     Parameters
     ----------
