@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import struct
+import time
 import tracemalloc
 import zlib
 
@@ -311,10 +312,18 @@ def forged_headers(width, height):
 
 
 @pytest.mark.parametrize("kind", ["PNG", "PNG 16-bit", "JPEG", "BMP", "PGM", "TIFF"])
-def test_huge_header_refused_before_allocating(kind):
+def test_huge_header_refused_before_allocating(kind, monkeypatch):
+    from PIL import ImageFile
+
+    def no_decoding(self):
+        raise AssertionError("the pixels were decoded")
+
+    monkeypatch.setattr(ImageFile.ImageFile, "load", no_decoding)  # Pillow allocates there
+    monkeypatch.setattr(zlib, "decompressobj", no_decoding)  # the 16-bit path inflates here
     width, height = (60000, 60000) if kind == "JPEG" else (100000, 100000)
     data = forged_headers(width, height)[kind]
     tracemalloc.start()
+    start = time.perf_counter()
     try:
         with pytest.raises(ValueError, match=f"{width} x {height} = .* pixels, more than "
                                              f"max_pixels={MAX_PIXELS:,}"):
@@ -322,6 +331,7 @@ def test_huge_header_refused_before_allocating(kind):
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
+    assert time.perf_counter() - start < 1.0  # a header's parse: microseconds, not a decode
     assert peak < 4 << 20  # a few MB of Python at most, never the image's gigabytes
 
 
