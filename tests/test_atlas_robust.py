@@ -144,6 +144,33 @@ def test_awkward_meshes_get_an_atlas(atlas_of, make, collapsed):
     assert_valid(atlas_of(make), collapsed=collapsed)
 
 
+def test_a_left_out_triangle_takes_a_point_of_its_neighbours_chart():
+    from pvtexmap import atlas_charts
+
+    sphere = pv.Sphere(theta_resolution=16, phi_resolution=16)
+    points, faces = np.asarray(sphere.points), sphere.regular_faces
+    a, b, c = faces[5]
+    # a copy of c that no charted triangle uses, and a point far from everything
+    points = np.vstack([points, points[c], [5.0, 5, 5]])
+    copy, alone = len(points) - 2, len(points) - 1
+    # a repeated point; a sliver at the copy and b; the copy three times, which only the
+    # sliver before it reaches; and a triangle no chart reaches
+    extra = np.array([[a, b, b], [copy, copy, b], [copy, copy, copy], [alone] * 3])
+    with pytest.warns(AtlasWarning, match="^4 triangle.s. have no area"):
+        atlas = atlas_charts(points, np.vstack([faces, extra]))
+    n = faces.shape[0]
+
+    def first_corner(point):  # (row, corner) of the first charted corner at the point
+        return divmod(int(np.flatnonzero(faces == point)[0]), 3)
+
+    # each collapsed onto the first of its points a charted triangle has (a, then b)
+    # (the last onto the first corner of the mesh)
+    for t, point in ((n, a), (n + 1, b), (n + 2, b), (n + 3, faces[0, 0])):
+        row, corner = first_corner(point)
+        np.testing.assert_array_equal(atlas.uv[t], np.repeat(atlas.uv[row, corner][None], 3, 0))
+        assert atlas.charts[t] == atlas.charts[row]
+
+
 def test_non_manifold_edges_repaired(atlas_of):
     assert_valid(atlas_of("fin()", repair=True), collapsed=0)
 
