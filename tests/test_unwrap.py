@@ -281,7 +281,7 @@ def test_atlas_bars_no_mirrored_chart_and_xatlas_coverage(surface, request, spy_
     theirs = judge(mesh, raw, size)
     assert theirs.mirrored > 0  # xatlas mirrors charts of this mesh: the test means something
     assert ours.mirrored == 0
-    # flipping adds no overlap (xatlas's own layout of the cow has 9 overlapping triangles)
+    # flipping adds no overlap (xatlas's own layout of the cow has 8 overlapping triangles)
     assert ours.overlapping <= theirs.overlapping
     assert ours.overlapping == 0 or surface == "cow"
     # on xatlas's own texel grid the flipped charts cover exactly the texels they did
