@@ -23,9 +23,8 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-import hostile_corpus  # noqa: E402
-from hostile_corpus import CANARIES, CASES, TIMEOUT  # noqa: E402
+import hostile_corpus
+from hostile_corpus import CANARIES, CASES, TIMEOUT
 
 RUNNER = Path(hostile_corpus.__file__)
 BATCH = 16  # cases per interpreter
