@@ -172,11 +172,12 @@ PROPERTIES = {
     "DecimateTextured": "BoundaryWeight OptimalPlacement PlanarQuadric PreserveBoundary "
                         "PreserveNormal QualityThreshold Tcoords TargetReduction TextureWeight",
     "TextureMapToCamera": "AutomaticImageSize Camera ImageSize Name Occlusion",
-    "BakeNormalMap": "AutomaticMaxDistance Convention Dtype High MaxDistance Padding Size Space",
-    "BakeArrays": "Arrays AutomaticClim AutomaticMaxDistance Clim Cmap Colorize MaxDistance "
-                  "Padding Size Source",
-    "TransferTexture": "Method Padding Size Source Texture Wrap",
-    "BakeViews": "Blend Occlusion Padding Size Views",
+    "BakeNormalMap": "AutomaticMaxDistance CheckMemory Convention Dtype High MaxDistance Padding "
+                     "Size Space",
+    "BakeArrays": "Arrays AutomaticClim AutomaticMaxDistance CheckMemory Clim Cmap Colorize "
+                  "MaxDistance Padding Size Source",
+    "TransferTexture": "CheckMemory Method Padding Size Source Texture Wrap",
+    "BakeViews": "Blend CheckMemory Occlusion Padding Size Views",
     "ComputeTangents": "Split Tcoords",
     "SampleTexture": "ArrayName Method Tcoords Texture Wrap",
     "ApplyNormalMap": "Convention Method Strength Tcoords Texture Wrap",
