@@ -3,7 +3,7 @@
 // normal-map baker that runs both per texel.
 //
 // Texel (row, col) of a W x H image is centred on u = (col + 0.5) / W,
-// v = 1 - (row + 0.5) / H (DESIGN.md). The rasterizer works in texel space,
+// v = 1 - (row + 0.5) / H (docs/conventions.rst). The rasterizer works in texel space,
 // s = u W, t = (1 - v) H, where that centre is (col + 0.5, row + 0.5). Texture
 // coordinates repeat, so the part of a triangle past an edge of the image covers the
 // texels at the opposite edge. Texel and triangle geometry is float64 (the BVH's boxes
