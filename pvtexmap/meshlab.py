@@ -11,7 +11,9 @@ caller's process carries on.
 - :func:`flatten_uv`: one chart for a disc-like surface, by libigl's least
   squares conformal map (LSCM) or harmonic map, as MeshLab wraps them.
 - :func:`decimate_textured`: MeshLab's quadric edge collapse that keeps
-  texture coordinates and seams.
+  texture coordinates and seams. A mesh without texture coordinates needs no
+  PyMeshLab to be decimated: ``mesh.texmap.decimate`` gives it VTK's quadric
+  decimation (``vtkQuadricDecimation``), in the caller's process.
 """
 
 from __future__ import annotations
