@@ -24,11 +24,11 @@ BAR = 10.0  # seconds, the whole chain
 
 
 def detailed_mesh():
-    """The docs' detailed mesh: 100,000 triangles, bumps of 4% of the radius, no UVs."""
+    """The docs' detailed mesh: 100,000 triangles, bumps of 2% of the radius, no UVs."""
     detailed = pv.Sphere(theta_resolution=250, phi_resolution=202)
     direction = detailed.points / np.linalg.norm(detailed.points, axis=1)[:, None]
-    bumps = np.sin(9 * direction[:, 0]) * np.sin(9 * direction[:, 1]) * np.sin(9 * direction[:, 2])
-    detailed.points = direction * (0.5 + 0.02 * bumps)[:, None]
+    bumps = np.prod(np.sin(30 * direction), axis=1)
+    detailed.points = direction * (0.5 + 0.01 * bumps)[:, None]
     detailed.clear_data()  # the sphere's normals no longer fit its points
     return detailed
 
@@ -57,8 +57,8 @@ def main():
     for step, seconds in times.items():
         print(f"  {step:<22} {seconds:6.2f} s")
     total = sum(times.values())
-    print(f"  {'total':<22} {total:6.2f} s   (bar {BAR:g} s: {'met' if total < BAR else 'MISSED'}, "
-          f"{total / BAR:.2f} of it)")
+    verdict = "met" if total < BAR else "MISSED"
+    print(f"  {'total':<22} {total:6.2f} s   (bar {BAR:g} s: {verdict}, {total / BAR:.2f} of it)")
 
 
 if __name__ == "__main__":

@@ -16,13 +16,15 @@ takes to a light model a glTF viewer shows with its detail:
 4. ``low.texmap.bake_normal_map(detailed)``: the detailed normals in those frames.
 5. ``low.texmap.save("low.glb", normal_map=image)``.
 
-On the 100,000-triangle mesh below the chain takes about 5 s on two cores
-(``benchmarks/bench_chain.py`` times each step).
+On the 100,000-triangle mesh below the chain takes 1.6-4.5 s on two cores
+(``benchmarks/bench_chain.py`` times each step). The bumps are finer than the
+5,000 triangles can hold: their shape is gone from the low mesh, and the normal
+map brings their shading back.
 """
 
 # %%
-# The detailed mesh: 100,000 triangles with bumps pushed out along the normals,
-# and no texture coordinates.
+# The detailed mesh: 100,000 triangles with fine bumps pushed out along the
+# normals, and no texture coordinates.
 import numpy as np
 import pyvista as pv
 
@@ -32,8 +34,8 @@ from pvtexmap.plotting import add_normal_mapped_mesh
 
 detailed = pv.Sphere(theta_resolution=250, phi_resolution=202)
 direction = detailed.points / np.linalg.norm(detailed.points, axis=1)[:, None]
-bumps = np.sin(9 * direction[:, 0]) * np.sin(9 * direction[:, 1]) * np.sin(9 * direction[:, 2])
-detailed.points = direction * (0.5 + 0.02 * bumps)[:, None]
+bumps = np.prod(np.sin(30 * direction), axis=1)
+detailed.points = direction * (0.5 + 0.01 * bumps)[:, None]
 detailed.clear_data()  # the sphere's normals no longer fit its points
 
 # %%
