@@ -193,7 +193,15 @@ def test_a_bake_too_large_for_the_memory_is_refused_unless_told(little_memory, m
                                "check_memory=False"):
                 run()
         assert run(check_memory=False).mask.shape == (1024, 1024)
-    # a smaller bake fits: 256 x 256 normal maps need 4.6 MB
+    from pvtexmap.camera import camera_from_view
+
+    camera = camera_from_view((0, 0, 3), (0, 0, 0), (0, 1, 0), 30, (64, 48))
+    views = [(np.zeros((48, 64, 3), np.uint8), camera)] * 2
+    with pytest.raises(ValueError, match=r"a 512 x 256 bake of views needs about 74\.7 MB"):
+        low.texmap.bake_views(views, size=(512, 256))
+    image, _ = low.texmap.bake_views(views, size=(512, 256), check_memory=False)
+    assert image.shape == (256, 512, 3)
+    # a smaller bake fits: a 256 x 256 normal map needs 4.8 MB
     assert low.texmap.bake_normal_map(high, size=256).mask.shape == (256, 256)
     with pytest.raises(TypeError, match="check_memory must be True or False"):
         low.texmap.bake_normal_map(high, size=256, check_memory="no")
