@@ -19,7 +19,8 @@ from typing import NamedTuple
 import numpy as np
 
 from . import uv as _uv
-from ._checks import as_choice, as_distance, as_dtype, as_flag, as_image, as_name, as_size
+from ._checks import (as_choice, as_distance, as_dtype, as_flag, as_image, as_name, as_points,
+                      as_size)
 from . import bake as _bake
 from .bake import (BakedArrays, BakedImage, BakeWarning, MeshArrays, bake_normals,
                    closest_points, colorize, default_max_distance, missed, rasterize_uv,
@@ -236,9 +237,10 @@ def _quadric_decimation(surface, target_reduction):
     seam do not open it): the remaining points and their triangles."""
     from vtkmodules.vtkFiltersCore import vtkQuadricDecimation
 
-    welded = merge_points(surface.points)
+    points = as_points(surface.points)  # no NaN into VTK
+    welded = merge_points(points)
     triangles = welded.group[surface.triangles]
-    bare = polydata(surface.points[welded.first],
+    bare = polydata(points[welded.first],
                     offsets=np.arange(0, 3 * triangles.shape[0] + 1, 3),
                     connectivity=triangles.ravel())
     algorithm = vtkQuadricDecimation()

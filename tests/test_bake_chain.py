@@ -89,6 +89,10 @@ def test_decimate_without_uvs_refuses_the_texture_options():
         detailed.texmap.decimate(1.0)
     with pytest.raises(TypeError, match="target_reduction must be a number"):
         detailed.texmap.decimate("half")
+    broken = detailed.copy()
+    broken.points[5] = np.nan
+    with pytest.raises(ValueError, match="1 point.* with NaN or infinite coordinates"):
+        broken.texmap.decimate(0.5)
     one = pv.PolyData(np.eye(3), [3, 0, 1, 2])
     with pytest.raises(ValueError, match="leaves none; decimate less"):
         one.texmap.decimate(0.9)
