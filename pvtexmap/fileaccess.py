@@ -134,7 +134,10 @@ class ModelFolder:
         what : str, optional
             What to call the reference in the warning.
         warn : bool, default: True
-            Warn (:class:`OutsideReferenceWarning`) when nothing is opened.
+            Warn when nothing is opened: a ``UserWarning`` for a relative
+            path that names nothing inside the roots (a file left out of the
+            model), an :class:`OutsideReferenceWarning` for anything else (a
+            path out of the roots, a URL, a link out, a folder, a device).
 
         Returns
         -------
@@ -143,13 +146,31 @@ class ModelFolder:
             the roots, or None when there is none.
         """
         text = urllib.parse.unquote(reference) if uri else reference
-        found = self._find(text) if "\0" not in text and not _SCHEME.match(text) else None
+        plain = "\0" not in text and not _SCHEME.match(text)
+        found = self._find(text) if plain else None
         if found is None and warn:
-            warnings.warn(f"{str(self.model)!r}: its {what} {reference!r} is not a file inside "
-                          f"{' or '.join(repr(str(r)) for r in self.roots)}; it is not opened "
-                          "(pass search_paths= for another folder, or allow_outside=True for "
-                          "a file you trust)", OutsideReferenceWarning, stacklevel=3)
+            roots = " or ".join(repr(str(r)) for r in self.roots)
+            if plain and self._missing(text):
+                warnings.warn(f"{str(self.model)!r}: its {what} {reference!r} does not exist in "
+                              f"{roots}; it is left out", UserWarning, stacklevel=3)
+            else:
+                warnings.warn(f"{str(self.model)!r}: its {what} {reference!r} is not a file "
+                              f"inside {roots}; it is not opened (pass search_paths= for "
+                              "another folder, or allow_outside=True for a file you trust)",
+                              OutsideReferenceWarning, stacklevel=3)
         return found
+
+    def _missing(self, text):
+        """Whether the relative path ``text`` stays inside every root and names nothing
+        there (not even a link or a folder): a file left out of the model, not one outside."""
+        if PureWindowsPath(text).drive or text.startswith(("/", "\\")):
+            return False
+        relative = text.replace("\\", "/")
+        for root in self.roots:
+            candidate = os.path.normpath(os.path.join(root, relative))
+            if not candidate.startswith(os.path.join(str(root), "")) or os.path.lexists(candidate):
+                return False
+        return True
 
     def _find(self, text):
         windows = PureWindowsPath(text)

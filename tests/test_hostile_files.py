@@ -24,6 +24,7 @@ from pathlib import Path
 import pytest
 
 import hostile_corpus
+from pvtexmap.fileaccess import ModelFolder, OutsideReferenceWarning
 from hostile_corpus import CANARIES, CASES, TIMEOUT
 
 RUNNER = Path(hostile_corpus.__file__)
@@ -139,3 +140,24 @@ def test_hostile_file(outcomes, case):
         assert result["textures"] == case.textures
     if case.warns:
         assert case.warns in result["warnings"], result["warnings"]
+
+
+def test_a_missing_file_is_told_from_one_outside(tmp_path):
+    """A name that is simply not there warns as missing; one that leads out, as outside."""
+    import warnings
+
+    model = tmp_path / "model"
+    (model / "sub").mkdir(parents=True)
+    (tmp_path / "outside.png").write_bytes(b"x")
+    (model / "link.png").symlink_to(tmp_path / "outside.png")
+    folder = ModelFolder(model / "m.gltf")
+    for reference in ["gone.png", "sub/gone.png", "sub/../gone.png"]:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            assert folder.resolve(reference, what="image 0") is None
+        assert [type(w.message) for w in caught] == [UserWarning], reference
+        assert "image 0 '" + reference + "' does not exist" in str(caught[0].message)
+    for reference in ["../outside.png", "link.png", "sub", "/etc/passwd", "http://x/gone.png",
+                      "C:\\gone.png", "../model/../../outside.png"]:
+        with pytest.warns(OutsideReferenceWarning, match="is not a file inside"):
+            assert folder.resolve(reference, what="image 0") is None
