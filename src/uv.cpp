@@ -223,8 +223,8 @@ PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f,
             local[1][t] = f[3] * px + f[4] * py + f[5] * pz;
             local[2][t] = z;
             local[3][t] = (double)x * x + (double)z * z;
-            const double p_size = std::max(std::fabs((double)p[0]),
-                                           std::max(std::fabs((double)p[1]), std::fabs((double)p[2])));
+            const double p_size = std::max(
+                std::fabs((double)p[0]), std::max(std::fabs((double)p[1]), std::fabs((double)p[2])));
             local[4][t] = rounding * (p_size + c_size);
         }
 #pragma omp simd
@@ -269,11 +269,12 @@ PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f,
 // in [0, 2 pi); the second coordinate is 1 - theta / pi (spherical; theta =
 // acos(y / r), evaluated as atan2(hypot(x, z), y), which stays accurate near the
 // poles) or the raw height along the axis. on_axis[i] marks points whose angle is
-// undefined (their u is 1, as on the axis itself): within ``tolerance`` times their distance from the centre of the axis,
-// plus ``rounding`` times the largest coordinate of the point and of the centre (the
-// error of the offset itself); a point at the centre (spherical: it has no
-// direction) is on the axis, with v = 0.5. Returns the number of points with a NaN or infinite offset, or one
-// beyond 1e37 (outside float32, in which the angles are taken).
+// undefined (their u is 1, as on the axis itself): within ``tolerance`` times their
+// distance from the centre of the axis, plus ``rounding`` times the largest
+// coordinate of the point and of the centre (the error of the offset itself); a
+// point at the centre (spherical: it has no direction) is on the axis, with v = 0.5.
+// Returns the number of points with a NaN or infinite offset, or one beyond 1e37
+// (outside float32, in which the angles are taken).
 //
 // Each of n_threads chunks takes a range of points in blocks: the offsets first,
 // then the angles of the whole block (branch-free, so it vectorizes), then the
@@ -342,7 +343,8 @@ PVTEXMAP_HOT int64_t count_periodic(const I *tri, const U *uv, const bool *on_ax
 // parallel, without branches (a bad id is counted and read as point 0); only blocks
 // with a hit are scanned again to collect the ids.
 template <class I, class U>
-nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_axis_, double span_) {
+nb::object periodic_triangles(const In &triangles_, const In &uv_, const In &on_axis_,
+                              double span_) {
     auto tri = in<I>(triangles_, "triangles", 2, 3);
     auto uv = in<U>(uv_, "uv", 2, 2);
     auto on_axis = in<bool>(on_axis_, "on_axis", 1);
