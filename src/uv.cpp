@@ -223,8 +223,9 @@ PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f,
             local[1][t] = f[3] * px + f[4] * py + f[5] * pz;
             local[2][t] = z;
             local[3][t] = (double)x * x + (double)z * z;
-            const double p_size = std::max(
-                std::fabs((double)p[0]), std::max(std::fabs((double)p[1]), std::fabs((double)p[2])));
+            const double p_size = std::max(std::fabs((double)p[0]),
+                                           std::max(std::fabs((double)p[1]),
+                                                    std::fabs((double)p[2])));
             local[4][t] = rounding * (p_size + c_size);
         }
 #pragma omp simd
