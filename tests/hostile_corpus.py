@@ -324,17 +324,17 @@ def _reference_cases(root_hint="{root}"):  # build() puts the root folder in its
         cases.append(gltf_case(f"gltf-image-{form}", _set(("images", 0, "uri"),
                                                          ref("secret.png")),
                                extra=extra, expect="ok", points=3, cells=1, textures=[None],
-                               warns="UserWarning", **kw))
+                               warns="OutsideReferenceWarning", **kw))
         if percent:  # percent-encoding means nothing in OBJ and MTL: names as written
             continue
         cases.append(obj_case(f"obj-mtllib-{form}",
                               OBJ.replace(b"mtllib model.mtl", b"mtllib " + ref("secret.mtl")
                                           .encode("utf-8", "surrogateescape")),
                               extra=extra, expect="ok", points=3, cells=1, textures=[None],
-                              warns="UserWarning", **kw))
+                              warns="OutsideReferenceWarning", **kw))
         cases.append(obj_case(f"mtl-map-{form}", mtl=MTL.replace(
             b"tex.png", ref("secret.png").encode("utf-8", "surrogateescape")),
-            extra=extra, expect="ok", points=3, cells=1, textures=[None], warns="UserWarning",
+            extra=extra, expect="ok", points=3, cells=1, textures=[None], warns="OutsideReferenceWarning",
             **kw))
     return cases
 
