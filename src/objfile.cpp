@@ -151,7 +151,8 @@ bool numbers(Line &line, int columns, bool single, std::vector<double> &out, boo
 // first line with a number that is not finite.
 Scan scan_obj(const char *text, size_t n, const std::array<int64_t, 3> &limits) {
     Scan s;
-    int64_t seen[3] = {0, 0, 0};  // v, vt, vn lines so far
+    int64_t seen[3] = {0, 0, 0};     // v, vt, vn lines so far
+    int64_t largest[3] = {0, 0, 0};  // Scan::largest, kept here (in registers) until the end
     size_t at = 0;
     while (at < n) {
         const size_t begin = at;
@@ -205,7 +206,7 @@ Scan scan_obj(const char *text, size_t n, const std::array<int64_t, 3> &limits) 
                             if (ids[k] <= 0) problem = kBeforeStart;
                         } else {
                             ids[k] = written;
-                            s.largest[k] = std::max(s.largest[k], written);
+                            largest[k] = std::max(largest[k], written);
                             if (written > limits[k]) problem = kPastEnd;
                         }
                         if (problem) {
@@ -236,6 +237,7 @@ Scan scan_obj(const char *text, size_t n, const std::array<int64_t, 3> &limits) 
             s.uses.insert(s.uses.end(), {(int64_t)s.counts.size(), it->second});
         }
     }
+    s.largest = {largest[0], largest[1], largest[2]};
     return s;
 }
 

@@ -644,7 +644,7 @@ def test_obj_writer_writes_numbers_as_python_formats_them():
 def test_obj_reader_warns_of_missing_images_and_reads_the_geometry(tmp_path):
     (tmp_path / "quads.obj").write_text(QUAD_OBJ)
     (tmp_path / "quads.mtl").write_text(QUAD_MTL)
-    with pytest.warns(UserWarning, match="texture 'left texture.png' is not a file"):
+    with pytest.warns(UserWarning, match=r"texture 'left texture\.png'.*does not exist"):
         mesh, materials = pvtexmap.read(tmp_path / "quads.obj")
     assert mesh.n_cells == 2 and materials[0].texture is None
 
