@@ -156,8 +156,8 @@ def test_a_missing_file_is_told_from_one_outside(tmp_path):
             warnings.simplefilter("always")
             assert folder.resolve(reference, what="image 0") is None
         assert [type(w.message) for w in caught] == [UserWarning], reference
-        assert "image 0 '" + reference + "' does not exist" in str(caught[0].message)
+        assert f"image 0 {reference!r} does not exist in" in str(caught[0].message)
     for reference in ["../outside.png", "link.png", "sub", "/etc/passwd", "http://x/gone.png",
                       "C:\\gone.png", "../model/../../outside.png"]:
-        with pytest.warns(OutsideReferenceWarning, match="is not a file inside"):
+        with pytest.warns(OutsideReferenceWarning, match="it is not opened"):
             assert folder.resolve(reference, what="image 0") is None
