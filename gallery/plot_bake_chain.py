@@ -25,6 +25,9 @@ map brings their shading back.
 # %%
 # The detailed mesh: 100,000 triangles with fine bumps pushed out along the
 # normals, and no texture coordinates.
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pyvista as pv
 
@@ -39,18 +42,20 @@ detailed.points = direction * (0.5 + 0.01 * bumps)[:, None]
 detailed.clear_data()  # the sphere's normals no longer fit its points
 
 # %%
-# Decimate to 5,000 triangles, unwrap, compute the frames, bake, save.
+# Decimate to 5,000 triangles, unwrap, compute the frames, bake, save (into a
+# scratch folder here).
 low = detailed.texmap.decimate(0.95)
 low = low.texmap.atlas().texmap.tangents()
 image, mask = low.texmap.bake_normal_map(detailed, size=1024)
-low.texmap.save("low.glb", normal_map=image)
+glb = Path(tempfile.mkdtemp()) / "low.glb"
+low.texmap.save(glb, normal_map=image)
 print(f"detailed: {detailed.n_cells} triangles; low: {low.n_cells} triangles, "
       f"{missed(mask)} texels missed")
 
 # %%
 # The GLB read back: the low mesh with its normal map, beside the low mesh
 # without it and the detailed mesh. The light shows the same bumps on the last two.
-back, materials = pvtexmap.read("low.glb")
+back, materials = pvtexmap.read(glb)
 pl = pv.Plotter(shape=(1, 3), window_size=(1200, 420))
 pl.subplot(0, 0)
 pl.add_mesh(back, color="white", smooth_shading=True)
