@@ -179,7 +179,7 @@ has the vertex index 0; OBJ indices count from 1 (or back from -1)
         raise FileFormatError(path, f"cannot open it: {error.strerror or error}") from None
     try:
         return _parse(text, path, folder, max_pixels, drop_nonfinite)
-    except MemoryError:  # a file of many small faces takes ~20 bytes per byte
+    except MemoryError:  # the corners of "f 1 2 3" lines take ten times the text's size
         raise FileFormatError(path, f"it is too large ({len(text)} bytes) for the memory "
                               "available") from None
 
@@ -214,9 +214,8 @@ def _parse(text, path, folder, max_pixels, drop_nonfinite):
                             np.int32)
     material_ids = np.repeat(id_of_number[np.searchsorted(numbers, chunks)], sizes)
     keep = counts >= 3  # a face needs three corners
-    columns = (positions, texcoords, normals)
     if drop_nonfinite:
-        nonfinite = _nonfinite_faces(corners, counts, columns) & keep
+        nonfinite = _nonfinite_faces(corners, counts, (positions, texcoords, normals)) & keep
         if nonfinite.any():
             warnings.warn(f"{str(path)!r}: dropped {int(nonfinite.sum())} of {int(keep.sum())} "
                           "faces, which use a v, vt or vn with a NaN or infinity "

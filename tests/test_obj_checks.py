@@ -301,3 +301,12 @@ def test_writing_over_the_file_just_read_works(tmp_path):
     mesh, (material,) = pvtexmap.read(path)
     assert mesh.points.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
     assert material.base_color == RED and (tmp_path / "model.mtl").is_file()
+
+
+def test_running_out_of_memory_is_a_file_format_error(tmp_path, monkeypatch):
+    def exhausted(text):
+        raise MemoryError
+
+    monkeypatch.setattr(objfile._kernels, "scan_obj", exhausted)
+    error = refusal(tmp_path, TRIANGLE + "f 1 2 3\n")
+    assert error.problem == "it is too large (24 bytes) for the memory available"
