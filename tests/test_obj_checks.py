@@ -309,4 +309,4 @@ def test_running_out_of_memory_is_a_file_format_error(tmp_path, monkeypatch):
 
     monkeypatch.setattr(objfile._kernels, "scan_obj", exhausted)
     error = refusal(tmp_path, TRIANGLE + "f 1 2 3\n")
-    assert error.problem == "it is too large (24 bytes) for the memory available"
+    assert error.problem == "it is too large (32 bytes) for the memory available"
