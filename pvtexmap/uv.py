@@ -20,8 +20,8 @@ _WORLD_AXES = np.eye(3)
 
 # The axis of the spherical and cylindrical mappings, where u is undefined.
 # A point is on it within AXIS_TOLERANCE of its distance from the centre (an angle
-# in radians) plus AXIS_ROUNDING float epsilons of its and the centre's largest
-# coordinate (what rounding the offset from the centre can leave over).
+# in radians), or within AXIS_ROUNDING float epsilons of its and the centre's
+# largest coordinates (what rounding the offset from the centre can leave over).
 AXIS_TOLERANCE = 1e-6
 AXIS_ROUNDING = 8
 # A triangle the axis passes through (or misses by less than this many turns, as

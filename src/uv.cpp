@@ -248,8 +248,8 @@ PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f,
             double y = local[1][t];
             double h2 = local[3][t];
             double r2 = h2 + y * y;
-            double near = tolerance * std::sqrt(r2) + local[4][t];
-            const bool axis = h2 <= near * near;
+            const double rounded = local[4][t];  // squares: no root per point
+            const bool axis = (h2 <= tolerance * tolerance * r2) | (h2 <= rounded * rounded);
             on_axis[i] = axis;
             uv[2 * i] = axis ? 1.0f : angles[0][t];  // the u of phi = atan2(0, 0) = 0
             if (spherical)  // a point at the centre has no direction: on the equator
@@ -271,7 +271,7 @@ PVTEXMAP_HOT int64_t around_axis_thread(const T *points, const T *c, const T *f,
 // acos(y / r), evaluated as atan2(hypot(x, z), y), which stays accurate near the
 // poles) or the raw height along the axis. on_axis[i] marks points whose angle is
 // undefined (their u is 1, as on the axis itself): within ``tolerance`` times their
-// distance from the centre of the axis, plus ``rounding`` times the largest
+// distance from the centre of the axis, or within ``rounding`` times the largest
 // coordinate of the point and of the centre (the error of the offset itself); a
 // point at the centre (spherical: it has no direction) is on the axis, with v = 0.5.
 // Returns the number of points with a NaN or infinite offset, or one beyond 1e37
