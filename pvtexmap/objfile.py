@@ -88,7 +88,7 @@ def _scan(text, path, drop_nonfinite):
     libraries = [name for start, end in libraries.reshape(-1, 2).tolist()
                  for name in _statement(text, start, end).split()]
     names = [_statement(text, start, end) for start, end in names.reshape(-1, 2).tolist()]
-    return (v.reshape(-1, 3), vt.reshape(-1, 2), vn.reshape(-1, 3), corners.reshape(-1, 3) - 1,
+    return (v.reshape(-1, 3), vt.reshape(-1, 2), vn.reshape(-1, 3), corners.reshape(-1, 3),
             counts, libraries, uses.reshape(-1, 2), names)
 
 

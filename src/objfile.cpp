@@ -143,7 +143,7 @@ bool numbers(Line &line, int columns, bool single, std::vector<double> &out, boo
 }
 
 // Serves objfile.read: every v, vt and vn line's numbers (3, 2 and 3 of them, missing
-// ones 0), every f line's corners (v, vt, vn, 1-based, 0 where not given; negative ones,
+// ones 0), every f line's corners (v, vt, vn, 0-based, -1 where not given; negative ones,
 // relative to the lines before, made absolute) and its corner count, and the mtllib and
 // usemtl statements (see Scan). Lines end at a newline not preceded by a backslash; '#'
 // starts a comment; other statements are skipped. Stops at the first text that is not a number, a corner without a vertex, an index 0,
@@ -221,7 +221,8 @@ Scan scan_obj(const char *text, size_t n, const std::array<int64_t, 3> &limits) 
                     s.error = {kNoVertex, (int64_t)begin, (int64_t)start, (int64_t)stop, 0, 0, 0};
                     return s;
                 }
-                s.corners.insert(s.corners.end(), ids, ids + 3);
+                // 0-based from here (-1: not given), as objfile indexes with them
+                s.corners.insert(s.corners.end(), {ids[0] - 1, ids[1] - 1, ids[2] - 1});
                 ++count;
             }
             s.counts.push_back(count);
