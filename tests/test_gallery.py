@@ -100,7 +100,8 @@ def test_docs_build_writes_a_picture_for_every_script(tmp_path):
         assert (out / f"{page}.html").is_file(), f"no {page} page"
     pictures = re.findall(r'src="(_images/conventions-[^"]+\.png)"',
                           (out / "conventions.html").read_text())
-    assert len(pictures) == 5, pictures  # texture space, texel centres, sphere, cross, colours
+    # texture space, texel centres, an odd sphere's pole, sphere, cross, colours
+    assert len(pictures) == 6, pictures
     for name in pictures:
         assert non_blank(np.asarray(Image.open(out / name))), f"{name} is blank"
     for script in SCRIPTS:
