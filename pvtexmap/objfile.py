@@ -34,6 +34,9 @@ _MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-c
 _LINES = ("v", "vt", "vn")  # scan_obj's kinds 1, 2, 3 of a line, and a corner's columns
 _WHAT = ("vertex", "texture coordinate", "normal")  # what each column of a corner indexes
 _QUOTED = 80  # characters of a bad line or corner an error quotes
+# material libraries a file may name (real files name one or two); each costs a checked
+# look-up in the folders, so 10^5 names would take minutes
+MAX_LIBRARIES = 256
 
 
 def _line(text, offset):
@@ -189,11 +192,16 @@ def _parse(text, path, folder, max_pixels, drop_nonfinite):
     positions, texcoords, normals, corners, counts, libraries, uses, names = _scan(
         text, path, drop_nonfinite)
     by_name = {}  # in the order the libraries define them
-    found = [folder.resolve(name, what="material library") for name in dict.fromkeys(libraries)]
+    libraries = list(dict.fromkeys(libraries))
+    if len(libraries) > MAX_LIBRARIES:
+        warnings.warn(f"{str(path)!r} names {len(libraries)} material libraries; only the first "
+                      f"{MAX_LIBRARIES} are read", stacklevel=4)
+    found = [folder.resolve(name, what="material library") for name in libraries[:MAX_LIBRARIES]]
+    decoded = {}  # the pixels of each image file, read once for all materials naming it
     for mtl_path in dict.fromkeys(found):  # each file once, however many names lead to it
         if mtl_path is None:
             continue
-        for material in _read_mtl(mtl_path, folder, max_pixels):
+        for material in _read_mtl(mtl_path, folder, max_pixels, decoded):
             by_name.setdefault(material.name, material)
     # the runs of faces between usemtl statements (-1: before the first), empty ones dropped
     starts = np.concatenate([[0], uses[:, 0]])
@@ -284,9 +292,10 @@ def _map_file(tokens):
     return " ".join(tokens[i:]), options
 
 
-def _read_mtl(path, folder, max_pixels):
-    """The materials of the MTL file ``path`` (that ``folder`` resolved); an unreadable
-    file, and a bad line or image in it, are warned about, not fatal."""
+def _read_mtl(path, folder, max_pixels, decoded):
+    """The materials of the MTL file ``path`` (that ``folder`` resolved), its images
+    through ``decoded`` (see :func:`_read_map`); an unreadable file, and a bad line or
+    image in it, are warned about, not fatal."""
     try:
         text = folder.read_bytes(path, element="material library")
     except FileFormatError as error:
@@ -326,7 +335,7 @@ def _read_mtl(path, folder, max_pixels):
                     material.normal_scale = _finite(options["-bm"][:1])[0]
                 if key not in ("map_Kd", "norm") and material.normal_map is not None:
                     continue  # the image of norm wins over map_Bump's
-                image = _read_map(file_name, images, path, max_pixels)
+                image = _read_map(file_name, images, path, max_pixels, decoded)
                 if image is None:
                     continue
                 if key == "map_Kd":
@@ -350,17 +359,21 @@ def _finite(words):
     return values
 
 
-def _read_map(name, images, mtl_path, max_pixels):
-    """The pixels of the image an MTL map statement names, or None (warned about)."""
+def _read_map(name, images, mtl_path, max_pixels, decoded):
+    """The pixels of the image an MTL map statement names, or None (warned about);
+    ``decoded`` holds them by file, so materials naming one image share one array."""
     image_path = images.resolve(name, what="texture")
     if image_path is None:
         return None
-    try:
-        return np.asarray(read_image(image_path, name="texture", max_pixels=max_pixels))
-    except (ValueError, TypeError) as error:
-        warnings.warn(f"{str(mtl_path)!r}: {error}; the material goes without it",
-                      stacklevel=6)
-        return None
+    if image_path not in decoded:
+        try:
+            decoded[image_path] = np.asarray(read_image(image_path, name="texture",
+                                                        max_pixels=max_pixels))
+        except (ValueError, TypeError) as error:
+            warnings.warn(f"{str(mtl_path)!r}: {error}; the material goes without it",
+                          stacklevel=6)
+            decoded[image_path] = None
+    return decoded[image_path]
 
 
 def _file_name(text):

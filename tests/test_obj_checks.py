@@ -310,3 +310,30 @@ def test_running_out_of_memory_is_a_file_format_error(tmp_path, monkeypatch):
     monkeypatch.setattr(objfile._kernels, "scan_obj", exhausted)
     error = refusal(tmp_path, TRIANGLE + "f 1 2 3\n")
     assert error.problem == "it is too large (32 bytes) for the memory available"
+
+
+def test_an_image_many_materials_name_is_decoded_once(tmp_path, monkeypatch):
+    mtl = "".join(f"newmtl m{i}\nmap_Kd tex.png\nnorm ./tex.png\n" for i in range(50))
+    path = write_model(tmp_path, "m.mtl", mtl_folder=tmp_path, mtl=mtl)
+    path.write_text(path.read_text() + "".join(f"usemtl m{i}\nf 1 2 3\n" for i in range(50)))
+    write_image(PIXELS, tmp_path / "tex.png")
+    decodes = []
+    monkeypatch.setattr(objfile, "read_image", lambda *a, **k: decodes.append(a) or PIXELS)
+    _, materials = pvtexmap.read(path)
+    assert len(decodes) == 1 and len(materials) == 51  # m and m0 ... m49
+    assert all(m.texture is PIXELS and m.normal_map is PIXELS for m in materials[:50])
+
+
+def test_a_file_naming_too_many_libraries_reads_the_first(tmp_path, monkeypatch):
+    monkeypatch.setattr(objfile, "MAX_LIBRARIES", 2)
+    path = write_model(tmp_path, "x.mtl m.mtl\nmtllib m.mtl y.mtl", mtl_folder=tmp_path)
+    (tmp_path / "y.mtl").write_text("newmtl m\nKd 0 1 0\n")
+    read = []
+    monkeypatch.setattr(objfile, "_read_mtl", lambda *args: read.append(args[0]) or [])
+    with pytest.warns(UserWarning) as caught:
+        pvtexmap.read(path)
+    assert read == [tmp_path.resolve() / "m.mtl"]
+    messages = [str(w.message) for w in caught]
+    assert any(m.endswith("names 3 material libraries; only the first 2 are read")
+               for m in messages)
+    assert any("'x.mtl'" in m for m in messages) and not any("y.mtl" in m for m in messages)
