@@ -17,8 +17,10 @@ a :class:`~pvtexmap.fileaccess.FileFormatError` naming the file, the element
 and the rule: the section of the glTF 2.0 specification, or the Khronos glTF
 Validator's code for it.
 
-pygltflib builds the JSON the writer writes; the accessors are encoded with
-numpy and every file goes through :func:`pvtexmap.fileaccess.replacing`.
+The writer builds the JSON as plain dictionaries for the standard library's
+encoder (linear in the size of the document, NaN refused), the accessors are
+encoded with numpy and every file goes through
+:func:`pvtexmap.fileaccess.replacing`.
 Conventions (:doc:`/conventions`): glTF's v points down the image, so
 ``v = 1 - v_gltf`` both ways; ``TANGENT`` is ``(x, y, z, w)``, xyz to
 ``"Tangents"``, w to ``"Tangent Handedness"``; node transforms are applied on
@@ -931,11 +933,11 @@ class _Blob:
         self.parts, self.size, self.views = [], 0, []
 
     def add(self, data, target=None):
-        import pygltflib
-
         data = memoryview(data).cast("B")
-        self.views.append(pygltflib.BufferView(buffer=0, byteOffset=self.size,
-                                               byteLength=data.nbytes, target=target))
+        view = {"buffer": 0, "byteOffset": self.size, "byteLength": data.nbytes}
+        if target is not None:
+            view["target"] = target
+        self.views.append(view)
         self.parts.append(data)
         self.size += data.nbytes
         pad = -self.size % 4
@@ -950,16 +952,14 @@ class _Blob:
 
 
 def _add_accessor(blob, accessors, values, kind, *, target, bounds=False):
-    import pygltflib
-
     values = np.ascontiguousarray(values)
     component = {np.dtype(np.float32): 5126, np.dtype(np.uint16): 5123,
                  np.dtype(np.uint32): 5125}[values.dtype]
-    accessor = pygltflib.Accessor(bufferView=blob.add(values, target), componentType=component,
-                                  count=values.shape[0], type=kind)
+    accessor = {"bufferView": blob.add(values, target), "componentType": component,
+                "count": values.shape[0], "type": kind}
     if bounds:
-        accessor.min = values.min(axis=0).tolist()
-        accessor.max = values.max(axis=0).tolist()
+        accessor["min"] = values.min(axis=0).tolist()
+        accessor["max"] = values.max(axis=0).tolist()
     accessors.append(accessor)
     return len(accessors) - 1
 
@@ -979,49 +979,50 @@ class _Textures:
     """The images, samplers and textures being written: each image encoded once, all of
     them side by side in threads (zlib lets them run), stored by :meth:`finish`."""
 
-    def __init__(self, gltf, blob, path):
-        self.gltf, self.blob, self.path = gltf, blob, path
+    def __init__(self, blob, path):
+        self.blob, self.path = blob, path
         self.binary = path.suffix.lower() == ".glb"
-        self.images, self.textures, self.files, self._encoding = {}, {}, [], []
+        self.images, self.samplers, self.textures = [], [], []
+        self._image_ids, self._sampler_ids, self._texture_ids = {}, {}, {}
+        self.files, self._encoding = [], []
         self._pool = ThreadPoolExecutor(max_workers=4)
 
     def add(self, image, material, role):
         """The texture index of ``image`` sampled as ``material`` says."""
-        import pygltflib
-
-        gltf = self.gltf
-        if id(image) not in self.images:
+        if id(image) not in self._image_ids:
             self._encoding.append(self._pool.submit(
                 encode_png, image, name=f"material {material.name!r} {role}"))
-            gltf.images.append(pygltflib.Image(name=f"{material.name} {role}"))
-            self.images[id(image)] = len(gltf.images) - 1
-        key = (id(image), material.method, material.wrap)
-        if key not in self.textures:
+            self.images.append({"name": f"{material.name} {role}"})
+            self._image_ids[id(image)] = len(self.images) - 1
+        sampling = (material.method, material.wrap)
+        if sampling not in self._sampler_ids:
             nearest = material.method == "nearest"
-            gltf.samplers.append(pygltflib.Sampler(
-                magFilter=_NEAREST if nearest else _LINEAR,
-                minFilter=_NEAREST if nearest else _LINEAR_MIPMAP_LINEAR,
-                wrapS=_WRAP_CODES[material.wrap], wrapT=_WRAP_CODES[material.wrap]))
-            gltf.textures.append(pygltflib.Texture(source=self.images[id(image)],
-                                                   sampler=len(gltf.samplers) - 1))
-            self.textures[key] = len(gltf.textures) - 1
-        return self.textures[key]
+            self.samplers.append({"magFilter": _NEAREST if nearest else _LINEAR,
+                                  "minFilter": _NEAREST if nearest else _LINEAR_MIPMAP_LINEAR,
+                                  "wrapS": _WRAP_CODES[material.wrap],
+                                  "wrapT": _WRAP_CODES[material.wrap]})
+            self._sampler_ids[sampling] = len(self.samplers) - 1
+        key = (self._image_ids[id(image)], self._sampler_ids[sampling])
+        if key not in self._texture_ids:
+            self.textures.append({"source": key[0], "sampler": key[1]})
+            self._texture_ids[key] = len(self.textures) - 1
+        return self._texture_ids[key]
 
     def finish(self):
         """Store the encoded images: in the binary buffer of a GLB, as PNG files beside a
         .gltf."""
         try:
-            for image, encoding in zip(self.gltf.images, self._encoding):
+            for image, encoding in zip(self.images, self._encoding):
                 data = encoding.result()
                 if self.binary:
-                    image.bufferView, image.mimeType = self.blob.add(data), "image/png"
+                    image.update(bufferView=self.blob.add(data), mimeType="image/png")
                 else:
                     index = len(self.files)
                     file = self.path.with_name(f"{self.path.stem}_{index}.png")
                     with replacing(file) as out:
                         out.write(data)
                     self.files.append(file)
-                    image.uri = urllib.parse.quote(file.name)
+                    image["uri"] = urllib.parse.quote(file.name)
         finally:
             self._pool.shutdown(cancel_futures=True)
 
@@ -1035,81 +1036,81 @@ def write(path, geometry, materials):
     (what VTK's default lighting looks like), double sided, its images
     embedded as PNG (8- or 16-bit as given). Returns the paths written.
     """
-    import pygltflib
-
     from . import __version__
 
     blob, accessors = _Blob(), []
     points = np.asarray(geometry.points, np.float32)
-    attributes = pygltflib.Attributes(POSITION=_add_accessor(
-        blob, accessors, points, "VEC3", target=_ARRAY_BUFFER, bounds=True))
+    attributes = {"POSITION": _add_accessor(blob, accessors, points, "VEC3",
+                                            target=_ARRAY_BUFFER, bounds=True)}
     if geometry.normals is not None:
-        attributes.NORMAL = _add_accessor(blob, accessors, _unit_or(geometry.normals, (0, 0, 1)),
-                                          "VEC3", target=_ARRAY_BUFFER)
+        attributes["NORMAL"] = _add_accessor(
+            blob, accessors, _unit_or(geometry.normals, (0, 0, 1)), "VEC3", target=_ARRAY_BUFFER)
     if geometry.tangents is not None:
         tangents = np.empty((points.shape[0], 4), np.float32)
         tangents[:, :3] = _unit_or(geometry.tangents[:, :3], (1, 0, 0))
         tangents[:, 3] = np.where(geometry.tangents[:, 3] < 0, -1.0, 1.0)
-        attributes.TANGENT = _add_accessor(blob, accessors, tangents, "VEC4",
-                                           target=_ARRAY_BUFFER)
+        attributes["TANGENT"] = _add_accessor(blob, accessors, tangents, "VEC4",
+                                              target=_ARRAY_BUFFER)
     if geometry.uv is not None:
         uv = np.array(geometry.uv, np.float32)
         uv[:, 1] = 1 - uv[:, 1]
-        attributes.TEXCOORD_0 = _add_accessor(blob, accessors, uv, "VEC2", target=_ARRAY_BUFFER)
+        attributes["TEXCOORD_0"] = _add_accessor(blob, accessors, uv, "VEC2",
+                                                 target=_ARRAY_BUFFER)
     triangles = np.asarray(geometry.triangles)
     index_type = np.uint16 if points.shape[0] < 65535 else np.uint32  # 65535 restarts strips
     material_ids = (np.zeros(triangles.shape[0], np.int64) if geometry.material_ids is None
                     else np.asarray(geometry.material_ids))
-    gltf = pygltflib.GLTF2(asset=pygltflib.Asset(version="2.0",
-                                                 generator=f"pvtexmap {__version__}"),
-                           scene=0, scenes=[pygltflib.Scene(nodes=[0])],
-                           nodes=[pygltflib.Node(mesh=0, name=path.stem)])
-    textures, primitives, material_index = _Textures(gltf, blob, path), [], {}
-    for mid in np.flatnonzero(np.bincount(material_ids)):
+    textures, primitives, entries, material_index = _Textures(blob, path), [], [], {}
+    counts = np.bincount(material_ids)
+    by_material = triangles[np.argsort(material_ids, kind="stable")]  # each material's in order
+    ends = np.cumsum(counts)
+    for mid in np.flatnonzero(counts):
         material = materials[mid]
         if id(material) not in material_index:
-            pbr = pygltflib.PbrMetallicRoughness(baseColorFactor=list(material.base_color),
-                                                 metallicFactor=0.0, roughnessFactor=1.0)
-            entry = pygltflib.Material(name=material.name, pbrMetallicRoughness=pbr,
-                                       doubleSided=True, emissiveFactor=None)
+            pbr = {"baseColorFactor": list(material.base_color), "metallicFactor": 0.0,
+                   "roughnessFactor": 1.0}
+            entry = {"name": material.name, "pbrMetallicRoughness": pbr, "doubleSided": True}
             if material.texture is not None:
-                pbr.baseColorTexture = pygltflib.TextureInfo(
-                    index=textures.add(material.texture, material, "color"))
+                pbr["baseColorTexture"] = {
+                    "index": textures.add(material.texture, material, "color")}
             if material.normal_map is not None:
-                entry.normalTexture = pygltflib.NormalMaterialTexture(
-                    index=textures.add(material.normal_map, material, "normal"),
-                    scale=float(material.normal_scale))
-            gltf.materials.append(entry)
-            material_index[id(material)] = len(gltf.materials) - 1
-        rows = triangles[material_ids == mid] if material_ids.size else triangles
+                entry["normalTexture"] = {
+                    "index": textures.add(material.normal_map, material, "normal"),
+                    "scale": float(material.normal_scale)}
+            entries.append(entry)
+            material_index[id(material)] = len(entries) - 1
+        rows = by_material[ends[mid] - counts[mid]:ends[mid]]
         indices = _add_accessor(blob, accessors, rows.reshape(-1, 1).astype(index_type),
                                 "SCALAR", target=_ELEMENT_ARRAY_BUFFER)
-        primitives.append(pygltflib.Primitive(attributes=attributes, indices=indices,
-                                              material=material_index[id(material)],
-                                              mode=_TRIANGLES))
-    gltf.meshes = [pygltflib.Mesh(primitives=primitives, name=path.stem)]
+        primitives.append({"attributes": attributes, "indices": indices,
+                           "material": material_index[id(material)], "mode": _TRIANGLES})
     textures.finish()
-    gltf.accessors, gltf.bufferViews = accessors, blob.views
+    document = {"asset": {"version": "2.0", "generator": f"pvtexmap {__version__}"},
+                "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0, "name": path.stem}],
+                "meshes": [{"primitives": primitives, "name": path.stem}],
+                "materials": entries, "accessors": accessors, "bufferViews": blob.views,
+                "buffers": [{"byteLength": blob.size}]}
+    document.update((key, value) for key, value in (("images", textures.images),
+                                                    ("samplers", textures.samplers),
+                                                    ("textures", textures.textures)) if value)
     written = [path]
     if textures.binary:
-        gltf.buffers = [pygltflib.Buffer(byteLength=blob.size)]
-        _write_glb(path, gltf, blob)
+        _write_glb(path, document, blob)
     else:
         bin_path = path.with_suffix(".bin")
         with replacing(bin_path) as file:
             blob.write_to(file)
-        gltf.buffers = [pygltflib.Buffer(byteLength=blob.size,
-                                         uri=urllib.parse.quote(bin_path.name))]
+        document["buffers"][0]["uri"] = urllib.parse.quote(bin_path.name)
         with replacing(path) as file:
-            file.write(gltf.gltf_to_json().encode())
+            file.write(json.dumps(document, indent=2, allow_nan=False).encode())
         written += [bin_path] + textures.files
     return written
 
 
-def _write_glb(path, gltf, blob):
-    """The GLB container (header, JSON chunk, BIN chunk) around pygltflib's JSON, the
-    binary parts streamed to the file (pygltflib's own GLB writer copies them twice)."""
-    text = gltf.gltf_to_json(separators=(",", ":"), indent=None).encode()
+def _write_glb(path, document, blob):
+    """The GLB container (header, JSON chunk, BIN chunk), the binary parts streamed to the
+    file."""
+    text = json.dumps(document, separators=(",", ":"), allow_nan=False).encode()
     text += b" " * (-len(text) % 4)  # chunks are 4-byte aligned; JSON pads with spaces
     with replacing(path) as file:
         file.write(struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + 8 + blob.size))

@@ -5,7 +5,7 @@ of :class:`Material` its ``"Material Ids"`` cell array indexes. :func:`write`
 takes the arrays of a mesh (:class:`Geometry`) and its materials. The
 formats themselves live in :mod:`pvtexmap.objfile` and
 :mod:`pvtexmap.gltffile`; images go through :mod:`pvtexmap.imagedata`. Only
-numpy, vtkmodules and pygltflib are imported (no pyvista).
+numpy and vtkmodules are imported (no pyvista).
 """
 
 from __future__ import annotations

@@ -850,7 +850,6 @@ def main(root, names):
 
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
     import numpy  # noqa: F401 - imported before the hook: the interpreter's own files
-    import pygltflib  # noqa: F401
     import pyvista  # noqa: F401
     from PIL import (BmpImagePlugin, JpegImagePlugin, PngImagePlugin,  # noqa: F401
                      PpmImagePlugin, TiffImagePlugin)

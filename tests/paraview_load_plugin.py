@@ -99,7 +99,7 @@ def main(out, image):
             result["quality_area"] = vtk_to_numpy(
                 piece.GetCellData().GetArray("UV Area Distortion"))[own]
     # the writer (File > Save Data in the GUI): one file, from the process holding the mesh
-    path = Path(out) / "mapped.obj"  # OBJ: glTF would need pygltflib in ParaView too
+    path = Path(out) / "mapped.obj"
     writer = servermanager.writers.pvtexmapTexturedMeshWriter(Input=mapped, FileName=str(path),
                                                               Texture=image)
     writer.UpdatePipeline()

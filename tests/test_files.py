@@ -444,14 +444,11 @@ def test_multi_primitive_file_from_vtk_gives_one_material_id_per_primitive(tmp_p
 
 
 def test_node_transforms_are_applied_and_a_mirror_flips_winding_and_handedness(tmp_path):
-    import pygltflib
-
     mesh = mirrored_plane()
     mesh.texmap.save(tmp_path / "m.gltf")
-    gltf = pygltflib.GLTF2().load(str(tmp_path / "m.gltf"))
-    gltf.nodes[0].scale = [-2.0, 1.0, 1.0]
-    gltf.nodes[0].translation = [0.0, 0.0, 3.0]
-    gltf.save(str(tmp_path / "mirrored.gltf"))
+    gltf = json.loads((tmp_path / "m.gltf").read_text())
+    gltf["nodes"][0].update(scale=[-2.0, 1.0, 1.0], translation=[0.0, 0.0, 3.0])
+    (tmp_path / "mirrored.gltf").write_text(json.dumps(gltf))
     back, _ = pvtexmap.read(tmp_path / "mirrored.gltf")
     assert np.allclose(back.points, mesh.points * [-2, 1, 1] + [0, 0, 3])
     assert np.array_equal(back.regular_faces, mesh.regular_faces[:, [0, 2, 1]])
@@ -466,12 +463,10 @@ def test_node_transforms_are_applied_and_a_mirror_flips_winding_and_handedness(t
 
 
 def test_file_requiring_an_unknown_extension_is_refused(tmp_path):
-    import pygltflib
-
     sphere().texmap.save(tmp_path / "m.gltf")
-    gltf = pygltflib.GLTF2().load(str(tmp_path / "m.gltf"))
-    gltf.extensionsUsed = gltf.extensionsRequired = ["KHR_draco_mesh_compression"]
-    gltf.save(str(tmp_path / "draco.gltf"))
+    gltf = json.loads((tmp_path / "m.gltf").read_text())
+    gltf["extensionsUsed"] = gltf["extensionsRequired"] = ["KHR_draco_mesh_compression"]
+    (tmp_path / "draco.gltf").write_text(json.dumps(gltf))
     with pytest.raises(ValueError, match="KHR_draco_mesh_compression.*gltf-transform"):
         pvtexmap.read(tmp_path / "draco.gltf")
 
