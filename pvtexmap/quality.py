@@ -270,32 +270,6 @@ def uv_overlaps(corner_uv, size=COVERAGE_GRID):
     return counts
 
 
-def overlapping_triangles(corner_uv, size=COVERAGE_GRID):
-    """Which UV triangles overlap another on a texel grid (see :func:`uv_overlaps`).
-
-    Parameters
-    ----------
-    corner_uv : (M, 3, 2) float array
-        Texture coordinates of every triangle corner.
-    size : (int, int), default: (1024, 1024)
-        The texture's width and height in texels.
-
-    Returns
-    -------
-    (M,) bool
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from pvtexmap.quality import overlapping_triangles
-    >>> uv = np.array([[[0, 0], [1, 0], [0, 1]], [[1, 0], [1, 1], [0, 1]],
-    ...                [[0.2, 0.2], [0.6, 0.2], [0.2, 0.6]]], float)
-    >>> overlapping_triangles(uv).tolist()
-    [True, False, True]
-    """
-    return uv_overlaps(corner_uv, size) > 0
-
-
 def _finite_corners(corner_uv):
     corner_uv = np.asarray(corner_uv)
     if corner_uv.ndim != 3 or corner_uv.shape[1:] != (3, 2):

@@ -15,7 +15,7 @@ import pyvista as pv
 from pvtexmap import uv_quality
 from pvtexmap.atlas import AtlasWarning
 from pvtexmap.names import OVERLAP
-from pvtexmap.quality import overlapping_triangles, uv_overlaps
+from pvtexmap.quality import uv_overlaps
 
 # The child process: atlas(**options) of the mesh ``make()`` returns, judged; prints JSON.
 CHILD = '''
@@ -255,7 +255,6 @@ def test_uv_overlap_counts_exactly(uv, expected):
     assert uv_overlaps(uv, (4, 4)).tolist() == expected
     # mirrored (clockwise) triangles are counted alike
     assert uv_overlaps(uv[:, ::-1], (4, 4)).tolist() == expected
-    assert overlapping_triangles(uv, (4, 4)).tolist() == [n > 0 for n in expected]
 
 
 def test_uv_overlap_depends_on_the_texels():

@@ -25,10 +25,9 @@ def vtk_display(plotter, points):
     return np.array(out)
 
 
-@pytest.mark.parametrize("window_center, horizontal", [((0, 0), False), ((0.2, -0.1), False),
-                                                       ((0, 0), True)])
-def test_a_vtk_camera_projects_where_vtk_draws(window_center, horizontal):
-    plotter = pv.Plotter(window_size=(640, 480))
+def _posed_plotter(window_size, window_center, horizontal):
+    """A rendered plotter of a sphere whose camera is posed off its defaults."""
+    plotter = pv.Plotter(window_size=window_size)
     plotter.add_mesh(pv.Sphere())
     camera = plotter.camera
     camera.position, camera.focal_point, camera.up = (3, 1, 2), (0, 0.1, 0), (0, 0, 1)
@@ -36,6 +35,14 @@ def test_a_vtk_camera_projects_where_vtk_draws(window_center, horizontal):
     camera.SetWindowCenter(*window_center)
     camera.SetUseHorizontalViewAngle(horizontal)
     plotter.render()
+    return plotter
+
+
+@pytest.mark.parametrize("window_center, horizontal", [((0, 0), False), ((0.2, -0.1), False),
+                                                       ((0, 0), True)])
+def test_a_vtk_camera_projects_where_vtk_draws(window_center, horizontal):
+    plotter = _posed_plotter((640, 480), window_center, horizontal)
+    camera = plotter.camera
     points = np.random.default_rng(1).random((20, 3)) - 0.5
     expected = vtk_display(plotter, points)
     plotter.close()
@@ -559,14 +566,8 @@ def test_a_saved_plotter_camera_projects_where_vtk_draws(tmp_path, window_center
     from pvtexmap import save_camera
     from pvtexmap.camerafile import read_camera
 
-    plotter = pv.Plotter(window_size=(320, 200))
-    plotter.add_mesh(pv.Sphere())
+    plotter = _posed_plotter((320, 200), window_center, horizontal)
     camera = plotter.camera
-    camera.position, camera.focal_point, camera.up = (3, 1, 2), (0, 0.1, 0), (0, 0, 1)
-    camera.view_angle = 40
-    camera.SetWindowCenter(*window_center)
-    camera.SetUseHorizontalViewAngle(horizontal)
-    plotter.render()
     points = np.random.default_rng(3).random((20, 3)) - 0.5
     expected = vtk_display(plotter, points)
     save_camera(tmp_path / "plotter.json", plotter)

@@ -10,7 +10,7 @@ import pyvista as pv
 from pvtexmap import cli, filters, uv_distortion, uv_quality
 from pvtexmap.names import ANGLE_DISTORTION, AREA_DISTORTION, MIRRORED, TEXEL_DENSITY
 from pvtexmap.plotting import checker, plot_uv
-from pvtexmap.quality import overlapping_triangles, uv_area_totals, uv_coverage
+from pvtexmap.quality import uv_area_totals, uv_coverage, uv_overlaps
 
 FLOAT32 = float(np.finfo(np.float32).eps)
 
@@ -208,15 +208,15 @@ def test_uv_quality_summarises_with_area_weights(fine_sphere):
 def test_overlaps_and_coverage_count_what_they_should():
     square = np.array([[[0, 0], [1, 0], [1, 1]], [[0, 0], [1, 1], [0, 1]]], float)
     assert uv_coverage(square) == 1.0
-    assert not overlapping_triangles(square).any()  # sharing an edge is no overlap
+    assert not uv_overlaps(square).any()  # sharing an edge is no overlap
     half = square * 0.5 + 0.25
     stacked = np.concatenate([square, half])
-    assert overlapping_triangles(stacked).all()
+    assert uv_overlaps(stacked).all()
     assert uv_coverage(half) == pytest.approx(0.25, abs=1e-3)
     touching = np.concatenate([square * 0.5, square * 0.5 + [0.5, 0]])  # side by side
-    assert not overlapping_triangles(touching).any()
+    assert not uv_overlaps(touching).any()
     sliver = np.array([[[0, 0], [1, 0], [1, 1e-9]]], float)  # no area, no interior
-    assert not overlapping_triangles(np.concatenate([square, sliver])).any()
+    assert not uv_overlaps(np.concatenate([square, sliver])).any()
 
 
 def test_a_planar_map_of_a_closed_surface_overlaps_itself():
