@@ -70,7 +70,8 @@ def _read_advice(message):
 
 # option names that are also plain words: only taken for options where the message
 # says something of them ("up must be", "unknown method")
-_PLAIN_WORDS = {"up", "axis", "center", "size", "name", "method", "wrap", "layout", "split"}
+_PLAIN_WORDS = {"up", "axis", "center", "size", "name", "method", "wrap", "layout", "split",
+                "texture", "image", "scalars", "normals"}
 
 
 def _advice(error, options):

@@ -116,6 +116,12 @@ def test_errors_give_command_line_advice(mesh_file, tmp_path, capsys):
     assert "give all of --origin, --point-u and --point-v" in capsys.readouterr().err
 
 
+def test_advice_leaves_plain_words_that_name_options_alone():
+    said = cli._advice(ValueError("images need texture coordinates; texture must be an image"),
+                       {"texture": None, "image": None})
+    assert said == "images need texture coordinates; --texture must be an image"
+
+
 def test_axis_names_seam_and_name_on_the_command_line(mesh_file, tmp_path):
     out = tmp_path / "o.vtp"
     cli.main(["--quiet", "map", "spherical", str(mesh_file), str(out), "--up=-z", "--seam", "90",
