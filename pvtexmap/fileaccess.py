@@ -32,6 +32,9 @@ from pathlib import Path, PurePosixPath, PureWindowsPath
 
 #: The largest file a model may name (buffers, images, material libraries), in bytes.
 MAX_FILE_BYTES = 1 << 32
+#: The largest image file a model may name, in bytes: a 2**28-pixel 16-bit RGBA PNG
+#: stored without compression is 2 GiB, a real texture file far less.
+MAX_IMAGE_BYTES = 1 << 31
 #: The most pixels (width x height) an image file may declare before it is refused:
 #: far above any real texture (16384 x 16384 is 2**28), far below what exhausts memory.
 MAX_PIXELS = 2**28
@@ -204,22 +207,31 @@ class ModelFolder:
             return None
         return resolved
 
-    def read_bytes(self, path, *, limit=MAX_FILE_BYTES, element=None):
+    def read_bytes(self, path, *, limit=MAX_FILE_BYTES, length=None, element=None):
         """The bytes of a file :meth:`resolve` gave, refused past ``limit`` bytes.
+
+        ``length`` reads no more than the first ``length`` bytes (a glTF
+        buffer's ``byteLength``), however long the file is; ``limit`` then
+        applies to those.
 
         Raises
         ------
         FileFormatError
-            The file is larger than ``limit`` or cannot be read.
+            The file is larger than ``limit``, or cannot be read.
         """
         try:
             with open(path, "rb") as file:
                 size = os.fstat(file.fileno()).st_size
+                if length is not None:
+                    size = min(size, length)
                 if size > limit:
                     raise FileFormatError(self.model, f"{str(path)!r} is {size} bytes, more "
                                           f"than the {limit} this reader takes",
                                           element=element)
                 return file.read(size)  # no more: a buffer of ``limit`` would be allocated
+        except MemoryError:
+            raise FileFormatError(self.model, f"{str(path)!r} is {size} bytes, more than this "
+                                  "process can hold", element=element) from None
         except OSError as error:
             raise FileFormatError(self.model, f"cannot open {str(path)!r}: "
                                   f"{error.strerror or error}", element=element) from None

@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fileaccess import MAX_FILE_BYTES, FileFormatError, replacing
+from .fileaccess import MAX_FILE_BYTES, MAX_IMAGE_BYTES, FileFormatError, replacing
 from .imagedata import decode_image, encode_png
 from .names import HANDEDNESS, NORMALS, TANGENTS, TCOORDS
 from .textured import Material, Parsed
@@ -59,11 +59,15 @@ _KNOWN_EXTENSIONS = {"KHR_materials_emissive_strength", "KHR_materials_unlit",
                      "KHR_mesh_quantization"}
 _GLB_MAGIC, _JSON_CHUNK, _BIN_CHUNK = b"glTF", b"JSON", b"BIN\0"
 # The numbers the accessors of one file may decode to, every instance of a mesh counted:
-# 2 GiB of float32, far above a real model (the 2-million-point sphere of
+# 1 GiB of float32, far above a real model (the 2-million-point sphere of
 # benchmarks/bench_files.py decodes 36 million), so that a file cannot ask for memory its
 # bytes do not hold (accessors without a bufferView are zeros; one mesh can be instanced by
 # every node)
-_MAX_VALUES = 1 << 29
+_MAX_VALUES = 1 << 28
+# The nodes a file may have, and the mesh instances (nodes with a mesh) of its scene: each
+# costs tens of microseconds in Python, so a few megabytes of JSON could otherwise keep the
+# reader busy for minutes; real scenes have far fewer
+_MAX_NODES, _MAX_INSTANCES = 1 << 17, 1 << 15
 
 # What each accessor the reader decodes may hold, (componentType, normalized): glTF 2.0,
 # 3.7.2.1 'Overview' of meshes, and the wider table of KHR_mesh_quantization
@@ -229,7 +233,7 @@ class _Document:
 
     def __init__(self, path, folder, document, binary):
         self.path, self.folder, self.json, self.binary = path, folder, document, binary
-        self._arrays, self._buffers, self.decoded = {}, {}, 0
+        self._arrays, self._buffers, self._decoded, self.decoded = {}, {}, {}, 0
         self.quantized = "KHR_mesh_quantization" in self.strings(document, "extensionsUsed",
                                                                   None)
 
@@ -326,17 +330,18 @@ class _Document:
 
     # -- binary data -----------------------------------------------------------------
 
-    def resource(self, uri, element, *, optional=False):
+    def resource(self, uri, element, *, optional=False, limit=MAX_FILE_BYTES, length=None):
         """The bytes of a buffer's or image's ``uri``: a base64 data URI decoded, or a file
-        through the ModelFolder; None for an optional one (an image) that is not opened."""
+        through the ModelFolder (no more than its first ``length`` bytes, refused past
+        ``limit``); None for an optional one (an image) that is not opened."""
         if uri.startswith("data:"):
             header, comma, payload = uri.partition(",")
             if not comma or not header.endswith(";base64"):
                 self.fail(element, "its data URI is not base64 (data:<type>;base64,<data>: "
                           "glTF 2.0, 2.8 'URIs')")
-            if len(payload) // 4 * 3 > MAX_FILE_BYTES:
-                self.fail(element, f"its data URI holds more than the {MAX_FILE_BYTES} bytes "
-                          "this reader takes")
+            if len(payload) // 4 * 3 > limit:
+                self.fail(element, f"its data URI holds more than the {limit} bytes this "
+                          "reader takes")
             try:
                 return base64.b64decode(payload, validate=True)
             except (binascii.Error, ValueError) as error:
@@ -347,7 +352,9 @@ class _Document:
             self.fail(element, f"its uri {uri!r} names no file inside {folders}, and the mesh "
                       "cannot be read without it (pass search_paths= for another folder, or "
                       "allow_outside=True for a file you trust)")
-        return None if path is None else self.folder.read_bytes(path, element=element)
+        if path is None:
+            return None
+        return self.folder.read_bytes(path, limit=limit, length=length, element=element)
 
     def buffer(self, index):
         """The bytes of buffer ``index`` (its ``byteLength`` of them), read once."""
@@ -357,7 +364,7 @@ class _Document:
             length = self.integer(buffer, "byteLength", element, minimum=1)
             uri = self.string(buffer, "uri", element, None)
             if uri is not None:
-                data = self.resource(uri, element)
+                data = self.resource(uri, element, length=length)
             elif index == 0 and self.binary is not None:
                 data = self.binary
             else:
@@ -414,7 +421,27 @@ class _Document:
 
     def accessor(self, index, role, element):
         """The values of accessor ``index``, read as the ``role`` (an attribute's name, or
-        ``"indices"``) of ``element``: (count, components), float32 for normalized ints."""
+        ``"indices"``) of ``element``: (count, components), float32 for normalized ints.
+
+        Each (accessor, role) is checked and decoded once; every read counts towards the
+        numbers the file decodes (a mesh instanced by many nodes, each instance), and gets
+        its own copy."""
+        if (index, role) in self._decoded:
+            values = self._decoded[index, role]
+            self._count(values.size, f"accessor {index}")
+            return values.copy()
+        values = self._accessor(index, role, element)
+        self._decoded[index, role] = values
+        return values.copy()
+
+    def _count(self, numbers, name):
+        self.decoded += numbers
+        if self.decoded > _MAX_VALUES:
+            self.fail(name, f"its {numbers} numbers take those this file decodes past "
+                      f"{_MAX_VALUES}, more than a real model needs (a mesh instanced by "
+                      "very many nodes, or accessors of zeros?)")
+
+    def _accessor(self, index, role, element):
         name = f"accessor {index}"
         accessor = self.array("accessors")[index]
         component = self.integer(accessor, "componentType", name)
@@ -432,11 +459,7 @@ class _Document:
                       f"{' normalized' if normalized else ''} (glTF 2.0, 3.7.2.1 'Overview' "
                       "of meshes; validator: MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT)")
         dtype, width = np.dtype(_COMPONENTS[component]), _SIZES[kind]
-        self.decoded += count * width
-        if self.decoded > _MAX_VALUES:
-            self.fail(name, f"its {count} rows take the numbers this file decodes past "
-                      f"{_MAX_VALUES}, more than a real model needs (a mesh instanced by "
-                      "very many nodes, or accessors of zeros?)")
+        self._count(count * width, name)
         if "bufferView" in accessor:
             values = self.rows(accessor, name, dtype, width, count, strided=True)
         else:  # zeros, then the sparse values (glTF 2.0, 3.6.2.3 'Sparse Accessors')
@@ -510,6 +533,10 @@ def _mesh_instances(doc):
     strict trees), so the walk visits every node once and ends.
     """
     nodes = doc.array("nodes")
+    if len(nodes) > _MAX_NODES:
+        doc.fail(None, f"it has {len(nodes)} nodes; pvtexmap reads files of at most "
+                 f"{_MAX_NODES} (merge the scene's nodes first, for example with "
+                 "gltf-transform flatten and join)")
     children = [doc.indices(node, "children", f"node {i}", "nodes") for i, node in enumerate(nodes)]
     parent = {}
     for index, kids in enumerate(children):
@@ -604,7 +631,7 @@ class _Images:
             if uri is None:
                 data = doc.view(doc.index(image, "bufferView", element, "bufferViews"))[0]
             else:  # a file that is not opened leaves the material without it, with a warning
-                data = doc.resource(uri, element, optional=True)
+                data = doc.resource(uri, element, optional=True, limit=MAX_IMAGE_BYTES)
             pixels = None
             if data is not None:
                 try:
@@ -826,6 +853,10 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
     images, meshes = _Images(doc, max_pixels), doc.array("meshes")
     blocks, bad, primitives, skipped = {}, {}, [], set()
     for instance, (node, mesh, matrix) in enumerate(_mesh_instances(doc)):
+        if instance == _MAX_INSTANCES:
+            doc.fail(f"node {node}", f"it is the scene's mesh instance number "
+                     f"{_MAX_INSTANCES + 1}; pvtexmap reads scenes of at most {_MAX_INSTANCES} "
+                     "(instance the mesh in the viewer, or join the instances first)")
         flip = np.linalg.det(matrix[:3, :3]) < 0
         for number, primitive in enumerate(doc.objects(meshes[mesh], "primitives",
                                                        f"mesh {mesh}")):

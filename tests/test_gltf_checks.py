@@ -338,7 +338,7 @@ BROKEN = {  # id: (mutation, element named, what the problem says)
     "zeros beyond any model": (_both(*(_set(["accessors", i, "count"], 2 ** 40) for i in range(3)),
                                      *(_set(["accessors", i, "bufferView"], DELETE)
                                        for i in range(3))),
-                               "accessor 0", "past 536870912"),
+                               "accessor 0", "past 268435456"),
     "texture out of range": (_set(["materials", 0, "pbrMetallicRoughness", "baseColorTexture",
                                    "index"], 1),
                              "material 0 baseColorTexture", "'index' 1 is past the 1 textures"),
@@ -603,6 +603,50 @@ def test_an_image_outside_the_folder_is_left_out_with_a_warning(tmp_path):
 def test_an_image_over_max_pixels_is_refused_naming_it(tmp_path):
     (tmp_path / "m.glb").write_bytes(glb(*valid()))
     refused(tmp_path / "m.glb", "image 0", "max_pixels", max_pixels=3)
+
+
+def test_a_buffer_file_is_read_no_further_than_its_byte_length(tmp_path):
+    document, blob = valid()
+    path = write_gltf(tmp_path, document, blob)
+    with open(tmp_path / "model.bin", "r+b") as file:  # 8 GB more, sparse: never read
+        file.truncate(len(blob) + 8 * 10**9)
+    assert np.array_equal(read(path).points, POSITIONS)
+
+
+def test_an_image_file_over_the_byte_limit_is_refused_before_it_is_read(tmp_path, monkeypatch):
+    document, blob = valid()
+    (tmp_path / "tex.png").write_bytes(encode_png(IMAGE))
+    document["images"] = [{"uri": "tex.png"}]
+    path = write_gltf(tmp_path, document, blob)
+    monkeypatch.setattr(gltffile, "MAX_IMAGE_BYTES", len(encode_png(IMAGE)) - 1)
+    refused(path, "image 0", "bytes, more than the")
+
+
+def test_more_nodes_or_mesh_instances_than_the_limits_are_refused(tmp_path, monkeypatch):
+    document, blob = valid()
+    document["nodes"] = [{"mesh": 0, "translation": [i, 0, 0]} for i in range(3)]
+    document["scenes"] = [{"nodes": [0, 1, 2]}]
+    (tmp_path / "m.glb").write_bytes(glb(document, blob))
+    assert read(tmp_path / "m.glb").points.shape == (12, 3)  # every instance
+    monkeypatch.setattr(gltffile, "_MAX_INSTANCES", 2)
+    refused(tmp_path / "m.glb", "node 2", "mesh instance number 3; pvtexmap reads scenes of "
+            "at most 2")
+    monkeypatch.setattr(gltffile, "_MAX_NODES", 2)
+    refused(tmp_path / "m.glb", None, "it has 3 nodes; pvtexmap reads files of at most 2")
+
+
+def test_an_instanced_accessor_is_decoded_once_and_counted_per_instance(tmp_path, monkeypatch):
+    document, blob = valid()
+    document["nodes"] = [{"mesh": 0, "translation": [i, 0, 0]} for i in range(2)]
+    document["scenes"] = [{"nodes": [0, 1]}]
+    (tmp_path / "m.glb").write_bytes(glb(document, blob))
+    parsed = read(tmp_path / "m.glb")
+    assert np.array_equal(parsed.points[4:], POSITIONS + [1, 0, 0])  # copies, moved apart
+    assert np.array_equal(parsed.points[:4], POSITIONS)
+    # one instance decodes 4 x (3 + 3 + 2) + 6 = 38 numbers; the second instance's
+    # positions (12 more) go past a limit of 45 although they were decoded once
+    monkeypatch.setattr(gltffile, "_MAX_VALUES", 45)
+    refused(tmp_path / "m.glb", "accessor 0", "past 45")
 
 
 # ---------------------------------------------------------------------------
