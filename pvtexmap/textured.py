@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._checks import as_choice
-from .fileaccess import MAX_PIXELS, ModelFolder
+from .fileaccess import MAX_PIXELS, FileFormatError, ModelFolder
 from .meshdata import polydata
 from .names import MATERIAL_IDS, METHODS, WRAPS
 
@@ -223,14 +223,22 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
     module = format_module(path, "read")
     if not path.is_file():
         raise ValueError(f"textured file {str(path)!r} does not exist")
+    real = path.resolve()
+    if not allow_outside and not real.is_relative_to(path.parent.resolve()):
+        raise FileFormatError(path, f"it is a link to {str(real)!r}, outside its folder; pass "
+                              "allow_outside=True to read a link you trust")
     folder = ModelFolder(path, search_paths=search_paths, allow_outside=allow_outside)
-    parsed = module.read(path, folder=folder, max_pixels=max_pixels,
-                         drop_nonfinite=bool(drop_nonfinite))
-    cell_arrays = []
-    if parsed.material_ids is not None:
-        cell_arrays.append((MATERIAL_IDS, np.asarray(parsed.material_ids, np.int32)))
-    mesh = polydata(parsed.points, offsets=parsed.offsets, connectivity=parsed.connectivity,
-                    point_arrays=parsed.point_arrays, cell_arrays=cell_arrays)
+    try:
+        parsed = module.read(path, folder=folder, max_pixels=max_pixels,
+                             drop_nonfinite=bool(drop_nonfinite))
+        cell_arrays = []
+        if parsed.material_ids is not None:
+            cell_arrays.append((MATERIAL_IDS, np.asarray(parsed.material_ids, np.int32)))
+        mesh = polydata(parsed.points, offsets=parsed.offsets, connectivity=parsed.connectivity,
+                        point_arrays=parsed.point_arrays, cell_arrays=cell_arrays)
+    except MemoryError:
+        raise FileFormatError(path, "its mesh needs more memory than this process can have "
+                              "(a file that asks for more than it holds?)") from None
     return TexturedMesh(mesh, parsed.materials)
 
 

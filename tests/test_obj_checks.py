@@ -337,3 +337,29 @@ def test_a_file_naming_too_many_libraries_reads_the_first(tmp_path, monkeypatch)
     assert any(m.endswith("names 3 material libraries; only the first 2 are read")
                for m in messages)
     assert any("'x.mtl'" in m for m in messages) and not any("y.mtl" in m for m in messages)
+
+
+def test_a_model_that_links_out_of_its_folder_is_refused(tmp_path):
+    (tmp_path / "outside").mkdir()
+    (tmp_path / "outside" / "real.obj").write_text(TRIANGLE + "f 1 2 3\n")
+    (tmp_path / "model").mkdir()
+    link = tmp_path / "model" / "model.obj"
+    os.symlink(tmp_path / "outside" / "real.obj", link)
+    with pytest.raises(FileFormatError, match="it is a link to .*real.obj', outside its folder"):
+        pvtexmap.read(link)
+    assert pvtexmap.read(link, allow_outside=True).mesh.n_cells == 1
+    (tmp_path / "model" / "inside.obj").write_text(TRIANGLE + "f 1 2 3\n")
+    os.symlink("inside.obj", tmp_path / "model" / "alias.obj")  # a link inside the folder reads
+    assert pvtexmap.read(tmp_path / "model" / "alias.obj").mesh.n_cells == 1
+
+
+def test_a_file_that_needs_more_memory_than_there_is_is_refused(tmp_path, monkeypatch):
+    path = tmp_path / "m.obj"
+    path.write_text(TRIANGLE + "f 1 2 3\n")
+
+    def exhausted(*args, **kwargs):
+        raise MemoryError
+
+    monkeypatch.setattr(objfile, "read", exhausted)
+    with pytest.raises(FileFormatError, match="needs more memory than this process can have"):
+        pvtexmap.read(path)
