@@ -317,6 +317,11 @@ def _png_structure(data, max_pixels):
         raise _Refused("it has no IDAT chunk (no pixel data)")
     if idat_at[-1] - idat_at[0] + 1 != len(idat_at):
         raise _Refused("its IDAT chunks are not consecutive (PNG specification, section 5.6)")
+    palettes = [chunk for kind, chunk in chunks[:idat_at[0]] if kind == b"PLTE"]
+    if header.color_type == 3 and (len(palettes) != 1 or not 3 <= len(palettes[0]) <= 768
+                                   or len(palettes[0]) % 3):
+        raise _Refused("its colour type 3 (palette) needs one PLTE chunk of 1 to 256 RGB "
+                       "entries before the IDAT data (PNG specification, section 11.2.3)")
     idat = [chunks[i][1] for i in idat_at]
     compressed = sum(len(chunk) for chunk in idat)
     pixel_bytes = header.height * ((header.width * header.channels * header.depth + 7) // 8)

@@ -259,6 +259,21 @@ def test_corrupt_png_structure(tmp_path, data, message, depth):
     assert str(path) in str(info.value)
 
 
+PALETTE_IDAT = chunk(b"IDAT", zlib.compress(b"\x00\x00\x01"))  # one row: entries 0 and 1
+
+
+@pytest.mark.parametrize("palette", [None, b"\xff\x00\x00\x00", bytes(771)])
+def test_a_palette_image_needs_its_palette(tmp_path, palette):
+    chunks = [ihdr(2, 1, 8, 3)] + ([] if palette is None else [chunk(b"PLTE", palette)])
+    path = tmp_path / "palette.png"
+    path.write_bytes(png(*chunks, PALETTE_IDAT, IEND))
+    with pytest.raises(FileFormatError, match="needs one PLTE chunk of 1 to 256 RGB entries"):
+        read_image(path)
+    path.write_bytes(png(ihdr(2, 1, 8, 3), chunk(b"PLTE", b"\xff\x00\x00\x00\xff\x00"),
+                         PALETTE_IDAT, IEND))
+    assert read_image(path).tolist() == [[[255, 0, 0], [0, 255, 0]]]
+
+
 @pytest.mark.parametrize("depth, row", [(8, 7), (16, 13)])
 def test_corrupt_png_data(depth, row):
     header = ihdr(2, 1, depth)
