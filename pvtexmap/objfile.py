@@ -88,8 +88,7 @@ def _scan(text, path, drop_nonfinite):
                               "(vt and vn: float32); pass drop_nonfinite=True to drop the "
                               "faces that use it",
                               element=_line(text, begin))
-    libraries = [name for start, end in libraries.reshape(-1, 2).tolist()
-                 for name in _statement(text, start, end).split()]
+    libraries = [_statement(text, start, end) for start, end in libraries.reshape(-1, 2).tolist()]
     names = [_statement(text, start, end) for start, end in names.reshape(-1, 2).tolist()]
     return (v.reshape(-1, 3), vt.reshape(-1, 2), vn.reshape(-1, 3), corners.reshape(-1, 3),
             counts, libraries, uses.reshape(-1, 2), names)
@@ -187,12 +186,25 @@ has the vertex index 0; OBJ indices count from 1 (or back from -1)
                               "available") from None
 
 
+def _library_names(statement, folder):
+    """The file names of an ``mtllib`` statement: its whole text when that names a file (a
+    name with spaces, as Blender reads it), else each of its words."""
+    whole = statement.strip()
+    if " " in whole and folder.resolve(whole, warn=False) is not None:
+        return [whole]
+    return whole.split()
+
+
 def _parse(text, path, folder, max_pixels, drop_nonfinite):
     """:func:`read` of the file's bytes ``text``."""
     positions, texcoords, normals, corners, counts, libraries, uses, names = _scan(
         text, path, drop_nonfinite)
     by_name = {}  # in the order the libraries define them
-    libraries = list(dict.fromkeys(libraries))
+    statements = list(dict.fromkeys(libraries))  # each distinct one once; past the limit
+    libraries = list(dict.fromkeys(  # only counted, so not looked up
+        [name for statement in statements[:MAX_LIBRARIES]
+         for name in _library_names(statement, folder)]
+        + [name for statement in statements[MAX_LIBRARIES:] for name in statement.split()]))
     if len(libraries) > MAX_LIBRARIES:
         warnings.warn(f"{str(path)!r} names {len(libraries)} material libraries; only the first "
                       f"{MAX_LIBRARIES} are read", stacklevel=4)

@@ -363,3 +363,17 @@ def test_a_file_that_needs_more_memory_than_there_is_is_refused(tmp_path, monkey
     monkeypatch.setattr(objfile, "read", exhausted)
     with pytest.raises(FileFormatError, match="needs more memory than this process can have"):
         pvtexmap.read(path)
+
+
+def test_an_mtllib_name_with_spaces_is_read_whole_when_it_names_a_file(tmp_path):
+    path = write_model(tmp_path, "my materials.mtl")
+    (tmp_path / "my materials.mtl").write_text("newmtl m\nKd 1 0 0\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _, (material,) = pvtexmap.read(path)
+    assert material.base_color == RED
+    # without such a file, the words are two libraries
+    (tmp_path / "my materials.mtl").rename(tmp_path / "materials.mtl")
+    (tmp_path / "my").write_text("newmtl m\nKd 0 1 0\n")
+    _, (material,) = pvtexmap.read(path)
+    assert material.base_color == (0.0, 1.0, 0.0, 1.0)  # the first library's m wins
