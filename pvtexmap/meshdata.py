@@ -198,6 +198,11 @@ class Surface:
         else:
             self.triangles, self._cell_rows = self._triangulate(mesh)
         if self.triangles.shape[0] == 0:
+            if mesh.GetNumberOfPolys() + mesh.GetNumberOfStrips():
+                raise ValueError(
+                    f"none of the mesh's {mesh.GetNumberOfPolys() + mesh.GetNumberOfStrips()} "
+                    "polygons could be cut into triangles (each is degenerate, or too large "
+                    "for VTK's triangulation); triangulate or repair the mesh first")
             raise ValueError(
                 "the mesh has no polygons to map (only verts or lines); "
                 "texture coordinates need a surface"

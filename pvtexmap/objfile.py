@@ -37,6 +37,9 @@ _QUOTED = 80  # characters of a bad line or corner an error quotes
 # material libraries a file may name (real files name one or two); each costs a checked
 # look-up in the folders, so 10^5 names would take minutes
 MAX_LIBRARIES = 256
+# corners one face may have: far above a real polygon (a disc's cap), below what VTK's
+# polygon triangulation (quadratic in the corners) can cut in time
+MAX_FACE_CORNERS = 1 << 14
 
 
 def _line(text, offset):
@@ -233,6 +236,11 @@ def _parse(text, path, folder, max_pixels, drop_nonfinite):
     id_of_number = np.array([used[names[i] if i >= 0 else None] for i in numbers.tolist()],
                             np.int32)
     material_ids = np.repeat(id_of_number[np.searchsorted(numbers, chunks)], sizes)
+    if counts.size and counts.max() > MAX_FACE_CORNERS:
+        face = int(np.argmax(counts > MAX_FACE_CORNERS))
+        raise FileFormatError(path, f"it has {int(counts[face])} corners; pvtexmap reads faces of "
+                              f"at most {MAX_FACE_CORNERS} (triangulate the file first)",
+                              element=f"f statement {face + 1}")
     keep = counts >= 3  # a face needs three corners
     if drop_nonfinite:
         nonfinite = _nonfinite_faces(corners, counts, (positions, texcoords, normals)) & keep

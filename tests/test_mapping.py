@@ -341,6 +341,15 @@ def test_only_verts(name):
         getattr(cloud.texmap, name)()
 
 
+def test_polygons_that_cannot_be_cut_say_so():
+    n = 65536  # more corners than VTK's polygon triangulation cuts
+    angle = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    disc = pv.PolyData(np.c_[np.cos(angle), np.sin(angle), 0 * angle], faces=np.r_[n, np.arange(n)])
+    with pytest.raises(ValueError, match="none of the mesh's 1 polygons could be cut into "
+                       "triangles"):
+        disc.texmap.planar()
+
+
 def test_zero_up_and_axis(sphere):
     with pytest.raises(ValueError, match="up must be a non-zero"):
         sphere.texmap.spherical(up=(0, 0, 0))

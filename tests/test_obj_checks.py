@@ -377,3 +377,14 @@ def test_an_mtllib_name_with_spaces_is_read_whole_when_it_names_a_file(tmp_path)
     (tmp_path / "my").write_text("newmtl m\nKd 0 1 0\n")
     _, (material,) = pvtexmap.read(path)
     assert material.base_color == (0.0, 1.0, 0.0, 1.0)  # the first library's m wins
+
+
+def test_a_face_of_more_corners_than_the_limit_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setattr(objfile, "MAX_FACE_CORNERS", 4)
+    path = tmp_path / "m.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 2 0\nf 1 2 3 4\nf 1 2 3 4 5\n")
+    with pytest.raises(FileFormatError, match="f statement 2: it has 5 corners; pvtexmap reads "
+                       r"faces of at most 4 \(triangulate the file first\)"):
+        pvtexmap.read(path)
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")
+    assert pvtexmap.read(path).mesh.n_cells == 1
