@@ -135,12 +135,16 @@ def test_garbage_is_a_file_format_error(tmp_path, text):
     assert len(str(error)) < 400  # a huge line is quoted in part
 
 
-def test_a_face_with_a_million_corners_reads(tmp_path):
+def test_a_face_of_as_many_corners_as_the_limit_reads_and_one_more_is_refused(tmp_path):
     path = tmp_path / "fan.obj"
-    path.write_text(TRIANGLE + "f " + "1 2 3 " * 333_334 + "\n")
+    corners = objfile.MAX_FACE_CORNERS
+    path.write_text(TRIANGLE + "f " + "1 2 3 " * (corners // 3) + "1 " * (corners % 3) + "\n")
     mesh, _ = pvtexmap.read(path)
-    assert mesh.n_cells == 1 and mesh.faces[0] == 1_000_002
+    assert mesh.n_cells == 1 and mesh.faces[0] == corners
     assert mesh.faces[1:7].tolist() == [0, 1, 2, 0, 1, 2]
+    path.write_text(TRIANGLE + "f " + "1 2 3 " * 333_334 + "\n")  # a million corners
+    with pytest.raises(FileFormatError, match="it has 1000002 corners"):
+        pvtexmap.read(path)
 
 
 def test_many_usemtl_switches_keep_the_order_of_first_use(tmp_path):
