@@ -458,9 +458,14 @@ def write(path, geometry, materials):
 
     has_uv, has_normals = geometry.uv is not None, geometry.normals is not None
     after = ["/"] * has_uv + (["/" if has_uv else "//"] if has_normals else [])  # v[/vt][/vn]
-    ids = [vertices.group[triangles] + 1]
-    ids += [triangles + 1] * (has_uv + has_normals)
-    corners = np.stack(ids, axis=2).reshape(triangles.shape[0], -1)
+    copies = has_uv + has_normals  # the vt and vn ids are the point ids
+
+    def corners(first, last):
+        """The 1-based v[/vt][/vn] ids of triangles first..last-1, (rows, 3 * (1 + copies))."""
+        rows = triangles[first:last]
+        return np.stack([vertices.group[rows] + 1] + [rows + 1] * copies,
+                        axis=2).reshape(rows.shape[0], -1)
+
     face = ["f ", *after, " ", *after, " ", *after, "\n"]
     material_ids = (np.zeros(triangles.shape[0], np.int64) if geometry.material_ids is None
                     else np.asarray(geometry.material_ids))
@@ -476,5 +481,6 @@ def write(path, geometry, materials):
             _write_rows(f, ["vn ", " ", " ", "\n"], geometry.normals)
         for start, end in zip(starts, ends):
             f.write(f"usemtl {names[material_ids[start]]}\n".encode())
-            _write_rows(f, face, corners[start:end])
+            for first in range(start, end, _BLOCK):  # a block at a time: the ids of 50M
+                _write_rows(f, face, corners(first, min(first + _BLOCK, end)))  # faces: 3.6 GB
     return written

@@ -281,7 +281,11 @@ def write(path, geometry, materials):
     """
     module = format_module(path, "write")
     _check_written(path, geometry)
-    return module.write(Path(path), geometry, list(materials))
+    try:
+        return module.write(Path(path), geometry, list(materials))
+    except MemoryError:
+        raise ValueError(f"cannot write {str(path)!r}: the mesh needs more memory to write than "
+                         "this process can have") from None
 
 
 def _check_written(path, geometry):

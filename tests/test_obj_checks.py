@@ -392,3 +392,17 @@ def test_a_face_of_more_corners_than_the_limit_is_refused(tmp_path, monkeypatch)
         pvtexmap.read(path)
     path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")
     assert pvtexmap.read(path).mesh.n_cells == 1
+
+
+def test_a_save_that_runs_out_of_memory_says_so_and_leaves_nothing(tmp_path, monkeypatch):
+    mesh, materials = pvtexmap.read(write_model(tmp_path, "m.mtl", mtl_folder=tmp_path))
+
+    def exhausted(*args, **kwargs):
+        raise MemoryError
+
+    monkeypatch.setattr(objfile, "_write_rows", exhausted)
+    with pytest.raises(ValueError, match="needs more memory to write than this process can "
+                       "have"):
+        pvtexmap.save((mesh, materials), tmp_path / "out.obj")
+    assert not (tmp_path / "out.obj").exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".part")]
