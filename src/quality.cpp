@@ -86,13 +86,46 @@ PVTEXMAP_INLINE bool separates(const Tri &a, const Tri &b) {
     return false;
 }
 
-// Whether a texel centre inside both bounding boxes is both triangles'.
+// The x range [lo, hi] where the line at height y crosses the (closed) triangle; lo > hi
+// when it misses it.
+PVTEXMAP_INLINE void row_span(const Tri &t, double y, double &lo, double &hi) {
+    lo = INFINITY;
+    hi = -INFINITY;
+    for (int k = 0; k < 3; ++k) {
+        const int l = (k + 1) % 3;
+        const double xa = t.cx[k], ya = t.cy[k], xb = t.cx[l], yb = t.cy[l];
+        if ((y < ya && y < yb) || (y > ya && y > yb)) continue;
+        const double x0 = ya == yb ? std::min(xa, xb) : xa + (xb - xa) * ((y - ya) / (yb - ya));
+        const double x1 = ya == yb ? std::max(xa, xb) : x0;
+        lo = std::min(lo, x0);
+        hi = std::max(hi, x1);
+    }
+}
+
+// Whether a texel centre inside both bounding boxes is both triangles'. Row by row: the
+// centres of a row that lie in both triangles' spans, widened by a rounding margin, are
+// the candidates; ``holds`` decides the two at each end and one between them. Every
+// centre strictly between the ends lies inside both spans by nearly a texel, so it is
+// inside both triangles, or on an edge along the row shared by all of them: one of them
+// tells for all. Work per pair: one step per row, not per texel of the boxes' overlap
+// (two long crossing slivers hold no centre, and a box of millions of texels).
 PVTEXMAP_INLINE bool share_a_centre(const Tri &a, const Tri &b) {
-    const double x0 = std::ceil(std::max(a.lo_x, b.lo_x)), x1 = std::min(a.hi_x, b.hi_x);
+    const double x0 = std::ceil(std::max(a.lo_x, b.lo_x)), x1 = std::floor(std::min(a.hi_x, b.hi_x));
     const double y0 = std::ceil(std::max(a.lo_y, b.lo_y)), y1 = std::min(a.hi_y, b.hi_y);
-    for (double y = y0; y <= y1; y += 1.0)
-        for (double x = x0; x <= x1; x += 1.0)
-            if (holds(a, x, y) && holds(b, x, y)) return true;
+    for (double y = y0; y <= y1; y += 1.0) {
+        double la, ha, lb, hb;
+        row_span(a, y, la, ha);
+        row_span(b, y, lb, hb);
+        const double lo = std::max(la, lb), hi = std::min(ha, hb);
+        if (!(lo <= hi + 1e-6 * (1.0 + std::fabs(hi)))) continue;
+        const double margin = 1e-6 * (1.0 + std::max(std::fabs(lo), std::fabs(hi)));
+        const double first = std::max(x0, std::ceil(lo - margin));
+        const double last = std::min(x1, std::floor(hi + margin));
+        if (first > last) continue;
+        const double middle = std::floor(0.5 * (first + last));
+        for (double x : {first, first + 1.0, middle, last - 1.0, last})
+            if (x >= first && x <= last && holds(a, x, y) && holds(b, x, y)) return true;
+    }
     return false;
 }
 

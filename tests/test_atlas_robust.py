@@ -288,6 +288,43 @@ def test_uv_overlap_agrees_with_a_brute_force_raster():
     np.testing.assert_array_equal(uv_overlaps(uv, (16, 16)), shared.sum(1))
 
 
+def _area2(tri):
+    (ax, ay), (bx, by) = tri[1] - tri[0], tri[2] - tri[0]
+    return ax * by - ay * bx
+
+
+def _holds_by_the_edge_rule(tri, px, py):
+    """Which points (px, py) (texel units, centres at whole numbers) the triangle holds: in
+    it, or on an edge it owns (the triangle lies left of the edge taken from its lower-left
+    end), as uv_overlaps' docstring says; numpy, every point tested."""
+    area = _area2(tri)
+    held = np.ones(px.shape, bool)
+    for k in range(3):
+        p, q = tri[k], tri[(k + 1) % 3]
+        flip = q[0] < p[0] or (q[0] == p[0] and q[1] < p[1])
+        a, b = (q, p) if flip else (p, q)
+        e = (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
+        held &= (e >= 0) if (area > 0) != flip else (e < 0)
+    return held
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_uv_overlap_follows_the_edge_rule_on_every_centre(seed):
+    # corners on texel centres and half-texels of an 8 x 8 texture, so that many centres
+    # lie on edges and corners, and long thin triangles across many rows
+    rng = np.random.default_rng(seed)
+    uv = (rng.integers(0, 17, (40, 3, 2)) / 2 + 0.5) / 8
+    uv[:5, 1] = uv[:5, 0] + [1 / 64, 0]  # slivers
+    grid = np.arange(-2, 12)
+    px, py = (a.ravel() for a in np.meshgrid(grid, grid))
+    texels = uv * 8 - 0.5  # texel units: centres at whole numbers
+    held = np.array([_holds_by_the_edge_rule(t, px, py) if _area2(t)
+                     else np.zeros(px.shape, bool) for t in texels])
+    shared = (held[:, None, :] & held[None, :, :]).any(-1)
+    np.fill_diagonal(shared, False)
+    np.testing.assert_array_equal(uv_overlaps(uv, (8, 8)), shared.sum(1))
+
+
 def test_uv_quality_counts_the_overlaps():
     pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
     tri = [[0, 1, 2], [0, 2, 3], [0, 1, 2]]  # the first triangle twice
