@@ -259,7 +259,7 @@ def replacing(path):
     try:
         with os.fdopen(descriptor, "wb") as file:
             yield file
-        os.chmod(temporary, 0o666 & ~_umask())
+        os.chmod(temporary, 0o666 & ~_UMASK)
         os.replace(temporary, path)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -268,6 +268,11 @@ def replacing(path):
 
 
 def _umask():
+    """The process's umask, read once at import (setting and restoring it later would race
+    other threads' new files)."""
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+_UMASK = _umask()

@@ -617,7 +617,7 @@ class _Images:
 
     def __init__(self, doc, max_pixels):
         self._doc, self._max_pixels = doc, max_pixels
-        self._images, self._materials = {}, {}
+        self._images, self._sources, self._materials = {}, {}, {}
 
     def image(self, index):
         """The pixels of image ``index``, or None when the file it names is not opened."""
@@ -628,17 +628,23 @@ class _Images:
             if ("bufferView" in image) == (uri is not None):
                 doc.fail(element, "has both a uri and a bufferView, or neither: one of the two "
                          "(glTF 2.0, 3.8.3 'Images'; validator: ONE_OF_MISMATCH)")
-            if uri is None:
-                data = doc.view(doc.index(image, "bufferView", element, "bufferViews"))[0]
-            else:  # a file that is not opened leaves the material without it, with a warning
-                data = doc.resource(uri, element, optional=True, limit=MAX_IMAGE_BYTES)
-            pixels = None
-            if data is not None:
-                try:
-                    pixels = decode_image(data, name=element, max_pixels=self._max_pixels)
-                except ValueError as error:
-                    doc.fail(element, str(error).removeprefix(f"cannot read {element}: "))
-            self._images[index] = pixels
+            # one decode per source, however many images name it (a few bytes of JSON
+            # could otherwise have one large picture decoded many times)
+            source = (("view", doc.index(image, "bufferView", element, "bufferViews"))
+                      if uri is None else ("uri", uri))
+            if source not in self._sources:
+                if uri is None:
+                    data = doc.view(source[1])[0]
+                else:  # a file that is not opened leaves the material without it, with a warning
+                    data = doc.resource(uri, element, optional=True, limit=MAX_IMAGE_BYTES)
+                pixels = None
+                if data is not None:
+                    try:
+                        pixels = decode_image(data, name=element, max_pixels=self._max_pixels)
+                    except ValueError as error:
+                        doc.fail(element, str(error).removeprefix(f"cannot read {element}: "))
+                self._sources[source] = pixels
+            self._images[index] = self._sources[source]
         return self._images[index]
 
     def texture(self, owner, key, element):

@@ -178,10 +178,7 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
 has the vertex index 0; OBJ indices count from 1 (or back from -1)
     """
     path = Path(path)
-    try:
-        text = path.read_bytes()
-    except OSError as error:
-        raise FileFormatError(path, f"cannot open it: {error.strerror or error}") from None
+    text = folder.read_bytes(path)  # refused past MAX_FILE_BYTES, as glTF files are
     try:
         return _parse(text, path, folder, max_pixels, drop_nonfinite)
     except MemoryError:  # the corners of "f 1 2 3" lines take ten times the text's size

@@ -21,7 +21,7 @@ import pytest
 
 from pvtexmap import FileFormatError, gltffile
 from pvtexmap.fileaccess import ModelFolder, OutsideReferenceWarning
-from pvtexmap.imagedata import MAX_PIXELS, encode_png
+from pvtexmap.imagedata import MAX_PIXELS, decode_image, encode_png
 
 # a unit quad of two triangles, with normals, texture coordinates (glTF's v down) and a
 # 2 x 2 texture; a sparse accessor's data rides along for the cases that use it
@@ -620,6 +620,27 @@ def test_an_image_file_over_the_byte_limit_is_refused_before_it_is_read(tmp_path
     path = write_gltf(tmp_path, document, blob)
     monkeypatch.setattr(gltffile, "MAX_IMAGE_BYTES", len(encode_png(IMAGE)) - 1)
     refused(path, "image 0", "bytes, more than the")
+
+
+def test_images_that_name_one_source_are_decoded_once(tmp_path, monkeypatch):
+    document, blob = valid()
+    document["images"] = [{"bufferView": 6, "mimeType": "image/png"}] * 50
+    document["textures"] = [{"source": i} for i in range(50)]
+    document["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": i}}}
+                             for i in range(50)]
+    document["meshes"][0]["primitives"] = [
+        {**document["meshes"][0]["primitives"][0], "material": i} for i in range(50)]
+    (tmp_path / "m.glb").write_bytes(glb(document, blob))
+    decoded = []
+
+    def decode(data, **keywords):
+        decoded.append(len(data))
+        return decode_image(data, **keywords)
+
+    monkeypatch.setattr(gltffile, "decode_image", decode)
+    parsed = read(tmp_path / "m.glb")
+    assert len(decoded) == 1 and len(parsed.materials) == 50
+    assert all(np.array_equal(m.texture, IMAGE) for m in parsed.materials)
 
 
 def test_more_nodes_or_mesh_instances_than_the_limits_are_refused(tmp_path, monkeypatch):
