@@ -575,6 +575,15 @@ def test_filter_reports_errors_through_vtk(sphere):
 # --- properties on random closed surfaces -------------------------------------------------
 
 
+def _crossed_by_the_axis(mesh, up):
+    """Which triangles the line through the origin along ``up`` passes through (either way),
+    by the sign of the line's side of each edge."""
+    corners = mesh.points[mesh.regular_faces]
+    sides = np.stack([np.einsum("ij,j->i", np.cross(corners[:, k], corners[:, (k + 1) % 3]), up)
+                      for k in range(3)], axis=1)
+    return (sides > 0).all(axis=1) | (sides < 0).all(axis=1)
+
+
 @settings(max_examples=25, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(12, 80),
        st.sampled_from([(0, 1, 0), (0, 0, 1), (1, 1, 0)]))
@@ -603,7 +612,8 @@ def test_spherical_split_property(seed, n, up):
     u = np.take_along_axis(seed_u, order, axis=1)
     gaps = np.column_stack([u[:, 0] + 1 - u[:, 2], u[:, 1] - u[:, 0], u[:, 2] - u[:, 1]])
     pierced = keep & (gaps.max(axis=1) < 0.5)
-    assert pierced.sum() == 2 or pole.any()  # a hull around the centre: once through each side
+    # the triangles the axis line crosses (a random hull need not hold the centre)
+    assert pierced.sum() == _crossed_by_the_axis(hull, np.array(up, float)).sum() or pole.any()
     span = np.ptp(cuv[:, :, 0], axis=1)
     np.testing.assert_allclose(span[keep & ~pierced], 1 - gaps.max(axis=1)[keep & ~pierced],
                                atol=1e-6)
