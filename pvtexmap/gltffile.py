@@ -68,6 +68,10 @@ _MAX_VALUES = 1 << 28
 # costs tens of microseconds in Python, so a few megabytes of JSON could otherwise keep the
 # reader busy for minutes; real scenes have far fewer
 _MAX_NODES, _MAX_INSTANCES = 1 << 17, 1 << 15
+# The numbers of accessors without a bufferView (zeros, the base of sparse values, as morph
+# targets use them) a file may ask for: a few bytes of JSON could otherwise make a mesh of
+# tens of millions of points
+_MAX_ZEROS = 1 << 24
 
 # What each accessor the reader decodes may hold, (componentType, normalized): glTF 2.0,
 # 3.7.2.1 'Overview' of meshes, and the wider table of KHR_mesh_quantization
@@ -234,6 +238,7 @@ class _Document:
     def __init__(self, path, folder, document, binary):
         self.path, self.folder, self.json, self.binary = path, folder, document, binary
         self._arrays, self._buffers, self._decoded, self.decoded = {}, {}, {}, 0
+        self._zeros = 0  # the numbers of accessors without a bufferView
         self.quantized = "KHR_mesh_quantization" in self.strings(document, "extensionsUsed",
                                                                   None)
 
@@ -463,6 +468,11 @@ class _Document:
         if "bufferView" in accessor:
             values = self.rows(accessor, name, dtype, width, count, strided=True)
         else:  # zeros, then the sparse values (glTF 2.0, 3.6.2.3 'Sparse Accessors')
+            self._zeros += count * width
+            if self._zeros > _MAX_ZEROS:
+                self.fail(name, f"it has no bufferView, so its {count} rows are zeros the file "
+                          f"does not hold; with the others like it, more than the {_MAX_ZEROS} "
+                          "numbers pvtexmap makes up (a real model stores its vertices)")
             values = np.zeros((count, width), dtype)
         sparse = self.object(accessor, "sparse", name, None)
         if sparse is not None:

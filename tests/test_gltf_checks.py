@@ -622,6 +622,17 @@ def test_an_image_file_over_the_byte_limit_is_refused_before_it_is_read(tmp_path
     refused(path, "image 0", "bytes, more than the")
 
 
+def test_accessors_without_a_buffer_view_make_up_a_bounded_number_of_zeros(tmp_path,
+                                                                            monkeypatch):
+    document, blob = valid()
+    document["accessors"][2] = {"componentType": 5126, "count": 4, "type": "VEC2"}  # zero uv
+    (tmp_path / "m.glb").write_bytes(glb(document, blob))
+    assert read(tmp_path / "m.glb").point_arrays[1][1].tolist() == [[0, 1]] * 4  # v flipped
+    monkeypatch.setattr(gltffile, "_MAX_ZEROS", 7)
+    refused(tmp_path / "m.glb", "accessor 2", "no bufferView, so its 4 rows are zeros the file "
+            "does not hold; with the others like it, more than the 7 numbers")
+
+
 def test_images_that_name_one_source_are_decoded_once(tmp_path, monkeypatch):
     document, blob = valid()
     document["images"] = [{"bufferView": 6, "mimeType": "image/png"}] * 50
