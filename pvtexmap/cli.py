@@ -105,6 +105,10 @@ def _advice(error, options):
 
 # the textured formats pvtexmap writes itself, and what they keep of a mesh's products
 _TEXTURED = (".glb", ".gltf", ".obj")
+# formats whose file names other files anywhere on the machine (VTK's readers open them
+# unchecked): read only with --allow-outside
+_NAMING_OTHERS = (".vtm", ".vtmb", ".pvd", ".vtpd", ".series")
+
 _TEXTURED_KEEPS = {".glb": {"tcoords", "normals", "tangents"},
                    ".gltf": {"tcoords", "normals", "tangents"},
                    ".obj": {"tcoords", "normals"}}
@@ -126,6 +130,10 @@ def _read(path):
         except (ValueError, TypeError) as error:
             _fail(_advice(error, {}))
         return pv.wrap(mesh), materials
+    if path.suffix.lower() in _NAMING_OTHERS and not _settings["read"].get("allow_outside"):
+        _fail(f"cannot read {str(path)!r}: a {path.suffix} file names other files, which "
+              "may lie anywhere; pass --allow-outside to read one you trust, or convert it to "
+              "a single file first")
     try:
         mesh = pv.read(path)
     except Exception as error:  # readers raise many types; the message is what matters

@@ -337,3 +337,18 @@ def test_max_pixels_refuses_a_larger_texture(tmp_path, capsys):
     assert message.startswith("pvtexmap: cannot read") and message.count("\n") == 1
     assert "--max-pixels 1023" in message and "max_pixels=" not in message, message
     assert not (tmp_path / "no.glb").exists()
+
+
+def test_a_multiblock_file_that_names_others_needs_allow_outside(tmp_path, capsys):
+    (tmp_path / "pieces").mkdir()
+    blocks = pv.MultiBlock([pv.Sphere()])
+    blocks.save(tmp_path / "pieces" / "scene.vtm")
+    with pytest.raises(SystemExit) as info:
+        main(["convert", str(tmp_path / "pieces" / "scene.vtm"), str(tmp_path / "out.vtp")])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "a .vtm file names other files, which may lie anywhere; pass --allow-outside" in err
+    assert not (tmp_path / "out.vtp").exists()
+    main(["--quiet", "convert", str(tmp_path / "pieces" / "scene.vtm"),
+          str(tmp_path / "out.vtp"), "--allow-outside"])
+    assert pv.read(tmp_path / "out.vtp").n_cells == pv.Sphere().n_cells
