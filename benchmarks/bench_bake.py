@@ -1,6 +1,6 @@
 """Normal-map baking speed against PyMeshLab, same process.
 
-Bar (issue 12): ``mesh.texmap.bake_normal_map(high, size=1024)`` from a
+Bar: ``mesh.texmap.bake_normal_map(high, size=1024)`` from a
 300k-triangle detailed sphere onto a 2k-triangle one takes at most 0.2x the time
 of PyMeshLab's ``transfer_attributes_to_texture_per_vertex`` (closest point,
 object-space vertex normals) on the same meshes at the same size. The detailed

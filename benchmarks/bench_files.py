@@ -1,6 +1,6 @@
 """Textured-file speed: GLB save and read against trimesh, same process.
 
-Bars (issue 11): ``mesh.texmap.save`` of the 2-million-point sphere
+Bars: ``mesh.texmap.save`` of the 2-million-point sphere
 (``pv.Sphere(theta_resolution=1415, phi_resolution=1415)``, mapped, with
 tangents) with a 2048x2048 texture and a 2048x2048 normal map to ``.glb``
 takes at most the time trimesh takes to export the same mesh and texture to

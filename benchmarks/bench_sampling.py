@@ -1,6 +1,6 @@
 """Texture sampling and normal-map speed, same process.
 
-Bars (issue 4): bilinear ``pvtexmap.sample_texture`` of 2 million random UVs
+Bars: bilinear ``pvtexmap.sample_texture`` of 2 million random UVs
 from a 2048x2048 RGB image takes at most 0.1x the time of trimesh's
 ``uv_to_interpolated_color`` on the same UVs and image (given to trimesh as the
 PIL image it expects). ``mesh.texmap.apply_normal_map`` on the 2M-point sphere

@@ -1,6 +1,6 @@
 """Flattening a terrain patch against the automatic atlas, same mesh, same process.
 
-Bar (issue 13): ``mesh.texmap.flatten()`` at least 10x faster than
+Bar: ``mesh.texmap.flatten()`` at least 10x faster than
 ``mesh.texmap.atlas()`` on ``pv.ParametricRandomHills()``. flatten runs PyMeshLab
 in a process of its own, so its time includes starting that process and
 importing PyMeshLab there; atlas's includes laying xatlas's mirrored charts out

@@ -1,6 +1,6 @@
 """UV mapping speed against VTK's C++ filters on the same mesh, same process.
 
-Bars (issue 2): ``mesh.texmap.spherical()`` (seams split) at most 0.5x
+Bars: ``mesh.texmap.spherical()`` (seams split) at most 0.5x
 ``vtkTextureMapToSphere`` (which splits nothing); ``mesh.texmap.planar()`` at
 most 1.0x ``vtkTextureMapToPlane`` with automatic plane generation.
 

@@ -361,8 +361,8 @@ struct FrameViews {
 // ----------------------------------------------------------------------------
 
 // Serves tangents.triangle_tangents and the exact pass: per-triangle tangent and
-// bitangent from UV deltas (the seed formula). With e1 = p1 - p0, e2 = p2 - p0,
-// (du1, dv1) = uv1 - uv0, (du2, dv2) = uv2 - uv0 and det = du1 dv2 - dv1 du2:
+// bitangent from UV deltas. With e1 = p1 - p0, e2 = p2 - p0, (du1, dv1) = uv1 - uv0,
+// (du2, dv2) = uv2 - uv0 and det = du1 dv2 - dv1 du2:
 // T = (dv2 e1 - dv1 e2) / det and B = (du1 e2 - du2 e1) / det. With ``unit`` the rows
 // are T/|T|, B/|B| and the magnitudes (|T|, |B|) (MikkTSpace's vOs, vOt, fMagS,
 // fMagT); otherwise T and B as they are. Triangles flagged kAny get zero rows. Only
