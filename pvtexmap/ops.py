@@ -13,6 +13,7 @@ the same result. No pyvista here.
 
 from __future__ import annotations
 
+import inspect
 import warnings
 from typing import NamedTuple
 
@@ -227,11 +228,6 @@ def _unmoved(surface, uv, points, point_uv):
 
 # the options of the texture-aware collapse and their defaults: a mesh without texture
 # coordinates is decimated by VTK's quadric decimation, which has none of them
-_MESHLAB_OPTIONS = {"quality_threshold": 0.3, "texture_weight": 1.0, "preserve_boundary": False,
-                    "boundary_weight": 1.0, "optimal_placement": True, "preserve_normal": False,
-                    "planar_quadric": False}
-
-
 def _quadric_decimation(surface, target_reduction):
     """VTK's quadric decimation of the surface welded by position (so points split at a
     seam do not open it): the remaining points and their triangles."""
@@ -282,27 +278,24 @@ def decimate(mesh, *, target_reduction, quality_threshold=0.3, texture_weight=1.
 
     surface = Surface(mesh)
     textured = tcoords is not None or surface.point_array("tcoords") is not None
+    tuning = {"quality_threshold": quality_threshold, "texture_weight": texture_weight,
+              "preserve_boundary": preserve_boundary, "boundary_weight": boundary_weight,
+              "optimal_placement": optimal_placement, "preserve_normal": preserve_normal,
+              "planar_quadric": planar_quadric}  # PyMeshLab's options
     _report(progress, 0.1, "decimating")
     if textured:
         uv = surface.texture_coordinates(tcoords)
-        result = decimate_textured(
-            surface.points, surface.triangles, uv, target_reduction,
-            quality_threshold=quality_threshold, texture_weight=texture_weight,
-            preserve_boundary=preserve_boundary, boundary_weight=boundary_weight,
-            optimal_placement=optimal_placement, preserve_normal=preserve_normal,
-            planar_quadric=planar_quadric)
+        result = decimate_textured(surface.points, surface.triangles, uv, target_reduction,
+                                   **tuning)
         _report(progress, 0.7, "splitting seams")
         welded, welded_triangles = result.points, result.triangles
         split = split_seams(result.triangles, result.uv)
         point_source, triangles, point_uv = split.source, split.triangles, split.values
         cell_source = result.source
     else:
-        given = {"quality_threshold": quality_threshold, "texture_weight": texture_weight,
-                 "preserve_boundary": preserve_boundary, "boundary_weight": boundary_weight,
-                 "optimal_placement": optimal_placement, "preserve_normal": preserve_normal,
-                 "planar_quadric": planar_quadric}
-        changed = sorted(name for name, value in given.items()
-                         if value != _MESHLAB_OPTIONS[name])
+        defaults = inspect.signature(decimate).parameters
+        changed = sorted(name for name, value in tuning.items()
+                         if value != defaults[name].default)
         if changed:
             raise ValueError(
                 f"{', '.join(changed)} tune the texture-aware decimation, but the mesh has no "
