@@ -120,7 +120,8 @@ class ModelFolder:
             self.roots.append(folder)
         self.allow_outside = bool(allow_outside)
 
-    def _inside(self, path):
+    def contains(self, path):
+        """Whether the resolved ``path`` lies inside the roots (always, with allow_outside)."""
         return self.allow_outside or any(path.is_relative_to(root) for root in self.roots)
 
     def resolve(self, reference, *, uri=False, what="file", warn=True):
@@ -203,38 +204,44 @@ class ModelFolder:
             mode = resolved.stat().st_mode
         except (OSError, RuntimeError, ValueError):  # missing, a symlink loop, a bad name
             return None
-        if not stat.S_ISREG(mode) or not self._inside(resolved):
+        if not stat.S_ISREG(mode) or not self.contains(resolved):
             return None
         return resolved
 
     def read_bytes(self, path, *, limit=MAX_FILE_BYTES, length=None, element=None):
-        """The bytes of a file :meth:`resolve` gave, refused past ``limit`` bytes.
+        """The bytes of a file :meth:`resolve` gave (see :func:`read_bytes`), a refusal
+        naming the model."""
+        return read_bytes(path, limit=limit, length=length, model=self.model, element=element)
 
-        ``length`` reads no more than the first ``length`` bytes (a glTF
-        buffer's ``byteLength``), however long the file is; ``limit`` then
-        applies to those.
 
-        Raises
-        ------
-        FileFormatError
-            The file is larger than ``limit``, or cannot be read.
-        """
-        try:
-            with open(path, "rb") as file:
-                size = os.fstat(file.fileno()).st_size
-                if length is not None:
-                    size = min(size, length)
-                if size > limit:
-                    raise FileFormatError(self.model, f"{str(path)!r} is {size} bytes, more "
-                                          f"than the {limit} this reader takes",
-                                          element=element)
-                return file.read(size)  # no more: a buffer of ``limit`` would be allocated
-        except MemoryError:
-            raise FileFormatError(self.model, f"{str(path)!r} is {size} bytes, more than this "
-                                  "process can hold", element=element) from None
-        except OSError as error:
-            raise FileFormatError(self.model, f"cannot open {str(path)!r}: "
-                                  f"{error.strerror or error}", element=element) from None
+def read_bytes(path, *, limit=MAX_FILE_BYTES, length=None, model=None, element=None):
+    """The bytes of the file ``path``, refused past ``limit`` bytes.
+
+    ``length`` reads no more than the first ``length`` bytes (a glTF buffer's
+    ``byteLength``), however long the file is; ``limit`` then applies to those.
+
+    Raises
+    ------
+    FileFormatError
+        Naming ``model`` (default: ``path`` itself) and ``element``: the file is
+        larger than ``limit``, more than the process can hold, or cannot be read.
+    """
+    model = path if model is None else model
+    try:
+        with open(path, "rb") as file:
+            size = os.fstat(file.fileno()).st_size
+            if length is not None:
+                size = min(size, length)
+            if size > limit:
+                raise FileFormatError(model, f"{str(path)!r} is {size} bytes, more than the "
+                                      f"{limit} this reader takes", element=element)
+            return file.read(size)  # no more: a buffer of ``limit`` would be allocated
+    except MemoryError:
+        raise FileFormatError(model, f"{str(path)!r} is {size} bytes, more than this process "
+                              "can hold", element=element) from None
+    except OSError as error:
+        raise FileFormatError(model, f"cannot open {str(path)!r}: {error.strerror or error}",
+                              element=element) from None
 
 
 @contextlib.contextmanager

@@ -33,7 +33,7 @@ from vtkmodules.vtkCommonCore import vtkObjectBase
 from vtkmodules.vtkCommonDataModel import vtkImageData
 
 from . import _kernels
-from .fileaccess import MAX_IMAGE_BYTES, MAX_PIXELS, FileFormatError, replacing
+from .fileaccess import MAX_IMAGE_BYTES, MAX_PIXELS, FileFormatError, read_bytes, replacing
 
 
 def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
@@ -85,17 +85,7 @@ def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
         path = Path(image)
         if not path.is_file():
             raise ValueError(f"{name} file {str(path)!r} does not exist")
-        try:
-            if path.stat().st_size > MAX_IMAGE_BYTES:
-                raise FileFormatError(path, f"it is {path.stat().st_size} bytes, more than the "
-                                      f"{MAX_IMAGE_BYTES} an image file may be", element=name)
-            data = path.read_bytes()
-        except MemoryError:
-            raise FileFormatError(path, "it holds more bytes than this process can hold",
-                                  element=name) from None
-        except OSError as error:
-            raise FileFormatError(path, f"cannot open it: {error.strerror or error}",
-                                  element=name) from None
+        data = read_bytes(path, limit=MAX_IMAGE_BYTES, element=name)
         try:
             return _decode(data, max_pixels)
         except _Refused as refused:

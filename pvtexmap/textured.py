@@ -223,11 +223,10 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
     module = format_module(path, "read")
     if not path.is_file():
         raise ValueError(f"textured file {str(path)!r} does not exist")
-    real = path.resolve()
-    if not allow_outside and not real.is_relative_to(path.parent.resolve()):
-        raise FileFormatError(path, f"it is a link to {str(real)!r}, outside its folder; pass "
-                              "allow_outside=True to read a link you trust")
     folder = ModelFolder(path, search_paths=search_paths, allow_outside=allow_outside)
+    if not folder.contains(path.resolve()):
+        raise FileFormatError(path, f"it is a link to {str(path.resolve())!r}, outside its "
+                              "folder; pass allow_outside=True to read a link you trust")
     try:
         parsed = module.read(path, folder=folder, max_pixels=max_pixels,
                              drop_nonfinite=bool(drop_nonfinite))
