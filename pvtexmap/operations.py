@@ -1,0 +1,569 @@
+"""The operation table: every operation of pvtexmap, declared once.
+
+An entry names the :mod:`pvtexmap.ops` function, its options (each with its
+kind, default, one-line doc and what None means), what it makes, its name on
+each front end and how it runs on a mesh split across MPI processes. The VTK
+filters' ``SetX``/``GetX`` methods, the ParaView properties, the command
+line's parameters and help, and the Parameters sections of the accessor's and
+the filters' docstrings are made from it, and ``tests/test_parity.py`` holds
+every front end to it. Plain Python: no numpy, VTK or PyVista here, so the
+command line can build its help without loading them.
+
+Kinds of option (:data:`KINDS`), and what each front end makes of one:
+
+- ``vector``: three numbers (a point); ``SetX(x, y, z)``, ``--x X Y Z``;
+- ``direction``: three numbers or an axis name ("x", "-z", ...);
+- ``number``, ``count``: a float, an int; ``flag``: True or False
+  (``XOn``/``XOff``, ``--x/--no-x``); ``choice``: one of ``choices``;
+- ``name``: the name of an array the operation writes; ``array``: of one it
+  reads (None: the active one); ``arrays``: several;
+- ``size``: an int or a (width, height) pair of texels; ``pair``: two numbers;
+- ``image``: an image file, array, ``pyvista.Texture`` or ``vtkImageData``;
+- ``mesh``: a second mesh (the filters' input port 1); ``camera``; ``views``:
+  (image, camera) pairs; ``materials``; ``cmap``: a colour map name or table;
+  ``path``: a file to write; ``mapping``: options passed through by name.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field, replace
+
+from .names import (ATLAS_SIZE, AXIS_NAMES, BAKE_DTYPES, BAKE_MASK, BITANGENTS, BLENDS,
+                    CHART_IDS, CONVENTIONS, CUBE_LAYOUTS, DISTORTION_ARRAYS, FLATTEN_METHODS,
+                    GEOMETRIC_NORMALS, HANDEDNESS, METHODS, NORMAL_MAP, NORMALS, SPACES,
+                    TANGENTS, TCOORDS, TEXTURE, TEXTURE_COLORS, VISIBLE, WRAPS)
+
+KINDS = ("vector", "direction", "number", "count", "flag", "choice", "name", "array", "arrays",
+         "size", "pair", "image", "mesh", "camera", "views", "materials", "cmap", "path",
+         "mapping")
+FRONT_ENDS = ("python", "vtk", "paraview", "cli")
+
+
+class _Required:
+    """The default of an option that has none: the caller must give it."""
+
+    def __repr__(self):
+        return "REQUIRED"
+
+
+REQUIRED = _Required()
+
+# the numpydoc type of each kind (a choice's is made from its choices)
+_TYPES = {
+    "vector": "sequence[float]",
+    "direction": "sequence[float] or {" + ", ".join(f'"{a}"' for a in AXIS_NAMES) + "}",
+    "number": "float", "count": "int", "flag": "bool", "name": "str", "array": "str",
+    "arrays": "str or list of str", "size": "int or (int, int)", "pair": "(float, float)",
+    "image": "str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData",
+    "mesh": "pyvista.PolyData", "views": "sequence of (image, camera)",
+    "camera": "pyvista.Camera, pyvista.Plotter, tuple, dict, str or pvtexmap.camera.Camera",
+    "materials": "list of pvtexmap.textured.Material",
+    "cmap": "str, matplotlib colormap or (K, 3|4) array", "path": "str or os.PathLike",
+    "mapping": "dict",
+}
+
+
+@dataclass(frozen=True)
+class Option:
+    """One option of an operation.
+
+    ``none`` says what None means ("the bounding-box centre") where None is
+    accepted; an option whose default is :data:`REQUIRED` must be given.
+    ``front_ends`` lists where it is offered (a Python object such as a list of
+    materials has no command-line or ParaView form). ``positional``: the
+    accessor takes it as its first argument(s) after the mesh.
+    """
+
+    name: str
+    kind: str
+    default: object = None
+    doc: str = ""
+    none: str | None = None
+    choices: tuple = ()
+    front_ends: tuple = FRONT_ENDS
+    positional: bool = False
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"option {self.name}: unknown kind {self.kind!r}")
+        if (self.kind == "choice") != bool(self.choices):
+            raise ValueError(f"option {self.name}: choices go with kind 'choice' only")
+        if self.default is None and self.none is None:
+            raise ValueError(f"option {self.name}: say what None means (none=...)")
+        if self.choices and self.default not in (*self.choices, None, REQUIRED):
+            raise ValueError(f"option {self.name}: default {self.default!r} not a choice")
+
+    @property
+    def required(self):
+        return self.default is REQUIRED
+
+    @property
+    def camel(self):
+        """The VTK/ParaView spelling: ``split_seams`` -> ``SplitSeams``."""
+        return "".join(part.capitalize() for part in self.name.split("_"))
+
+    @property
+    def flag(self):
+        """The command line's spelling: ``split_seams`` -> ``--split-seams``."""
+        return "--" + self.name.replace("_", "-")
+
+    @property
+    def type(self):
+        """The numpydoc type of the option."""
+        if self.kind == "choice":
+            return "{" + ", ".join(f'"{c}"' if isinstance(c, str) else str(c)
+                                   for c in self.choices) + "}"
+        return _TYPES[self.kind]
+
+    @property
+    def description(self):
+        """The doc with what None means: the text every front end shows."""
+        if self.none is None:
+            return self.doc
+        return f"{self.doc} None: {self.none}."
+
+    def numpydoc(self):
+        """The option's entry in a numpydoc Parameters section (two lines)."""
+        if self.required:
+            head = f"{self.name} : {self.type}"
+        elif self.default is None:
+            head = f"{self.name} : {self.type}, optional"
+        else:
+            head = f"{self.name} : {self.type}, default: {_shown(self.default)}"
+        return f"{head}\n    {self.description}"
+
+
+def _shown(value):
+    """A default as the docs show it: strings quoted, numbers in tuples plain."""
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, tuple):
+        return "(" + ", ".join(f"{v:g}" if isinstance(v, float) else repr(v)
+                               for v in value) + ")"
+    return repr(value)
+
+
+@dataclass(frozen=True)
+class Product:
+    """Something an operation makes: ``role`` is "tcoords", "normals", "tangents",
+    "points" (a point array), "cells" (a cell array), "field" (field data),
+    "image" (an image array of a bake's output) or "file"; ``name`` the array's
+    name, or the option that names it (``option=True``)."""
+
+    role: str
+    name: str
+    option: bool = False
+
+
+@dataclass(frozen=True)
+class Parallel:
+    """How an operation runs on a mesh split across MPI processes.
+
+    ``policy``:
+
+    - "local": each piece on its own;
+    - "reduced": the defaults that depend on the whole mesh (``reduce`` names
+      the filters' hook that computes them over every piece);
+    - "ghosts": with one more ghost level than asked for, dropped again
+      (``why`` says what the piece would get wrong without);
+    - "whole": the mesh must be in one process (``why`` says why).
+
+    ``ghosts`` with a "reduced" policy: it also asks for a ghost level while
+    the defaults are computed (the fitted plane counts a shared point once).
+    """
+
+    policy: str = "local"
+    why: str = ""
+    reduce: str | None = None
+    ghosts: bool = False
+
+    def __post_init__(self):
+        if self.policy not in ("local", "reduced", "ghosts", "whole"):
+            raise ValueError(f"unknown MPI policy {self.policy!r}")
+        if (self.policy == "reduced") != (self.reduce is not None):
+            raise ValueError("a 'reduced' policy names its reduce hook, others none")
+
+
+LOCAL = Parallel()
+
+
+@dataclass(frozen=True)
+class Operation:
+    """One operation: its ops function and how every front end shows it.
+
+    ``function`` is the name of the function in :mod:`pvtexmap.ops` (loaded
+    when first used). ``output`` is "mesh", "image" (a bake: an image and its
+    mask) or "file". Names: ``accessor`` (the ``mesh.texmap`` method),
+    ``vtk`` (the class in :mod:`pvtexmap.filters`, VTK's CamelCase; the
+    ParaView proxy is ``pvtexmap`` + it), ``cli`` (the command's words),
+    ``label`` (ParaView's menu entry). ``topic`` is the submodule of ops and
+    of :mod:`pvtexmap.filters` that holds it.
+    """
+
+    name: str
+    summary: str
+    topic: str
+    options: tuple = ()
+    products: tuple = ()
+    output: str = "mesh"
+    vtk: str = ""
+    cli: tuple = ()
+    label: str = ""
+    parallel: Parallel = LOCAL
+    accessor: str = ""
+    function: str = ""
+
+    def __post_init__(self):
+        for key in ("accessor", "function"):
+            if not getattr(self, key):
+                object.__setattr__(self, key, self.name)
+        if not self.cli:
+            object.__setattr__(self, "cli", (self.name.replace("_", "-"),))
+        if not self.label:
+            object.__setattr__(self, "label", _words(self.vtk))
+        names = [option.name for option in self.options]
+        if len(set(names)) != len(names):
+            raise ValueError(f"operation {self.name}: an option is declared twice")
+
+    @property
+    def ops_function(self):
+        """The :mod:`pvtexmap.ops` function (importing ops on first use)."""
+        return getattr(importlib.import_module("pvtexmap.ops"), self.function)
+
+    def option(self, name):
+        for option in self.options:
+            if option.name == name:
+                return option
+        raise KeyError(f"{self.name} has no option {name!r}")
+
+    def offered(self, front_end):
+        """The options ``front_end`` (one of :data:`FRONT_ENDS`) offers."""
+        return tuple(option for option in self.options if front_end in option.front_ends)
+
+    def defaults(self, front_end="python"):
+        """``{name: default}`` of the options ``front_end`` offers (required ones left out)."""
+        return {o.name: o.default for o in self.offered(front_end) if not o.required}
+
+    def parameters(self, front_end="python"):
+        """The numpydoc Parameters section of the options ``front_end`` offers."""
+        return "\n".join(option.numpydoc() for option in self.offered(front_end))
+
+
+def _words(camel):
+    """``TextureMapToSphere`` -> ``Texture Map To Sphere`` (ParaView's menu label)."""
+    out = ""
+    for i, char in enumerate(camel):
+        if char.isupper() and i and not camel[i - 1].isupper():
+            out += " "
+        out += char
+    return out
+
+
+# ---------------------------------------------------------------------------
+# Options several operations share, declared once
+# ---------------------------------------------------------------------------
+
+CENTER = Option("center", "vector", None, "Centre of the projection.",
+                none="the area-weighted centroid of the surface (on the axis of any mesh "
+                     "symmetric about one)")
+UP = Option("up", "direction", (0.0, 1.0, 0.0),
+            "The polar axis: a vector or an axis name (``pv.Sphere()`` has its poles on z: "
+            '``up="z"``).')
+SEAM = Option("seam", "number", 0.0,
+              "Longitude in degrees (about ``up``, from its local x axis) where u wraps; 180 "
+              "puts the prime meridian of an Earth image on +x of a z-up globe.")
+SPLIT_SEAMS = Option("split_seams", "flag", True, "Split points on the seam and at the poles.")
+NAME = Option("name", "name", TCOORDS,
+              "Name of the texture-coordinate array written (it becomes the active one; other "
+              "UV sets are kept).")
+TCOORDS_READ = Option("tcoords", "array", None, "The texture-coordinate set to use.",
+                      none="the active one")
+TEXTURE_IN = Option("texture", "image", REQUIRED,
+                    "The image: a file (PNG, also 16-bit, JPEG, ...), an (H, W[, C]) array of "
+                    "uint8, uint16 or float (row 0 at the top), a pyvista.Texture or a "
+                    "vtkImageData.", positional=True)
+METHOD = Option("method", "choice", "bilinear", "Texture filter.", choices=METHODS)
+WRAP = Option("wrap", "choice", "repeat", "What lies outside [0, 1] of the texture.",
+              choices=WRAPS)
+CONVENTION = Option("convention", "choice", "opengl",
+                    'Green channel: "opengl" along +v (glTF, Blender), "directx" along -v.',
+                    choices=CONVENTIONS)
+OCCLUSION = Option("occlusion", "flag", True, "Whether the mesh can hide parts of itself.")
+SIZE = Option("size", "size", 1024, "The image: W = H = size, or (W, H) texels.")
+PADDING = Option("padding", "count", 4, "Rings of texels filled around every chart.")
+CHECK_MEMORY = Option("check_memory", "flag", True,
+                      "Refuse a bake whose estimated peak memory exceeds the memory available "
+                      "(see pvtexmap.bake.bake_memory); False goes ahead anyway.")
+CMAP = Option("cmap", "cmap", None, "A colour map for a scalar: a matplotlib name or a (K, 3|4) "
+              "table of colours.", none="no colour map")
+CLIM = Option("clim", "pair", None, "The scalar values at the ends of the colour map.",
+              none="the scalars' range")
+PROGRESS = ("progress_bar : bool, default: False\n    Show a progress bar.")
+
+_WRITES_TCOORDS = (Product("tcoords", "name", option=True),)
+_BAKE_OPTIONS = (SIZE, PADDING, CHECK_MEMORY)
+
+
+def _whole(why):
+    return Parallel("whole", why)
+
+
+def _ghosts(why):
+    return Parallel("ghosts", why)
+
+
+# ---------------------------------------------------------------------------
+# The table
+# ---------------------------------------------------------------------------
+
+OPERATIONS = (
+    Operation(
+        "planar", "Planar texture coordinates: the fitted plane, or the plane through "
+        "origin, point_u and point_v.", "mapping",
+        options=(
+            Option("origin", "vector", None, "The point that gets uv (0, 0).",
+                   none="fit the plane to the points"),
+            Option("point_u", "vector", None, "The point that gets uv (1, 0).",
+                   none="fit the plane to the points"),
+            Option("point_v", "vector", None, "The point that gets uv (0, 1).",
+                   none="fit the plane to the points"),
+            NAME),
+        products=_WRITES_TCOORDS, vtk="TextureMapToPlane", cli=("map", "planar"),
+        parallel=Parallel("reduced", "the points it shares with other pieces count once "
+                          "per piece in the fit", reduce="plane", ghosts=True)),
+    Operation(
+        "spherical", "Spherical texture coordinates (longitude, latitude), seams split.",
+        "mapping", options=(CENTER, UP, SEAM, SPLIT_SEAMS, NAME),
+        products=_WRITES_TCOORDS, vtk="TextureMapToSphere", cli=("map", "spherical"),
+        parallel=Parallel("reduced", reduce="center")),
+    Operation(
+        "cylindrical", "Cylindrical texture coordinates, seams split.", "mapping",
+        options=(replace(CENTER, doc="A point on the axis.",
+                         none="the area-weighted centroid of the surface"),
+                 replace(UP, doc="The cylinder's axis: a vector or an axis name "
+                                 '(``pv.Cylinder()`` lies along x: ``up="x"``).'),
+                 SEAM, replace(SPLIT_SEAMS, doc="Split points on the seam and on the axis."),
+                 Option("height_range", "pair", None,
+                        "The heights along the axis (from the centre) that get v = 0 and "
+                        "v = 1 (give one to texture several meshes alike).",
+                        none="the mesh's own range"),
+                 NAME),
+        products=_WRITES_TCOORDS, vtk="TextureMapToCylinder", cli=("map", "cylindrical"),
+        parallel=Parallel("reduced", reduce="cylinder")),
+    Operation(
+        "cube", "Cube-map texture coordinates: a 4 x 3 cross, or every face over the whole "
+        "image.", "mapping",
+        options=(Option("layout", "choice", "cross", "Where the faces go in texture space.",
+                        choices=CUBE_LAYOUTS),
+                 replace(CENTER, doc="Centre of the cube.", none="the bounding-box centre"),
+                 Option("size", "number", None, "Edge length of the cube.",
+                        none="twice the largest half-extent of the bounds"),
+                 NAME),
+        products=_WRITES_TCOORDS, vtk="TextureMapToCube", cli=("map", "cube"),
+        parallel=Parallel("reduced", reduce="cube")),
+    Operation(
+        "atlas", "Automatic UV atlas from xatlas, no chart mirrored.", "unwrap",
+        options=(Option("repair", "flag", False,
+                        "Cut non-manifold edges and vertices apart before unwrapping (every "
+                        "cell is kept)."),
+                 Option("unmirror", "flag", True,
+                        "Flip the charts xatlas's packer mirrored; False keeps its layout."),
+                 NAME,
+                 Option("options", "mapping", None,
+                        "xatlas chart and pack options by name (max_chart_area, max_cost, "
+                        "padding, resolution, ...; see pvtexmap.atlas_charts).",
+                        none="xatlas's defaults")),
+        products=(*_WRITES_TCOORDS, Product("cells", CHART_IDS), Product("field", ATLAS_SIZE)),
+        vtk="TextureMapToAtlas", cli=("map", "atlas"),
+        parallel=_whole("xatlas charts the whole surface at once")),
+    Operation(
+        "flatten", "One chart for a disc-like surface (one boundary loop), by PyMeshLab: no "
+        "seams.", "unwrap",
+        options=(Option("method", "choice", "lscm",
+                        '"lscm" keeps angles best; "harmonic" pins the boundary to a circle.',
+                        choices=FLATTEN_METHODS),
+                 NAME),
+        products=_WRITES_TCOORDS, vtk="Flatten", cli=("map", "flatten"),
+        parallel=_whole("it flattens the whole surface into one chart")),
+    Operation(
+        "distortion", "The UV layout judged per triangle: angle and area distortion, "
+        "mirrored and overlapping triangles, texel density.", "unwrap",
+        options=(Option("size", "size", None,
+                        "Texture width and height in texels: adds \"Texel Density\", measures "
+                        "the angle distortion in texels and the overlaps on its texels.",
+                        none="no texel density; overlaps on 1024 x 1024 texels"),
+                 Option("scale", "number", None,
+                        "The UV scale (texture area per unit of surface area) the area "
+                        "distortion is relative to; give one to compare meshes.",
+                        none="the mesh's own mean (of every piece together under MPI)"),
+                 TCOORDS_READ),
+        products=tuple(Product("cells", name) for name in DISTORTION_ARRAYS),
+        vtk="UVDistortion", parallel=Parallel("reduced", reduce="uv_scale")),
+    Operation(
+        "decimate", "Quadric edge-collapse decimation that keeps texture coordinates and "
+        "seams (PyMeshLab); VTK's quadric decimation for a mesh without texture "
+        "coordinates.", "unwrap",
+        options=(Option("target_reduction", "number", 0.9,
+                        "Share of the triangles to remove, in [0, 1) (0.9 keeps a tenth).",
+                        positional=True),
+                 Option("quality_threshold", "number", 0.3,
+                        "Penalty on collapses that make thin triangles (0..1)."),
+                 Option("texture_weight", "number", 1.0,
+                        "Weight of the texture-coordinate error against the geometric one."),
+                 Option("preserve_boundary", "flag", False, "Keep boundary edges in place."),
+                 Option("boundary_weight", "number", 1.0,
+                        "How strongly the boundary is kept, with preserve_boundary."),
+                 Option("optimal_placement", "flag", True,
+                        "Move points where the error is least; False keeps every point an "
+                        "unmoved input point."),
+                 Option("preserve_normal", "flag", False, "Refuse collapses that flip a face."),
+                 Option("planar_quadric", "flag", False, "Keep flat regions well shaped."),
+                 replace(TCOORDS_READ, doc="The texture-coordinate set to keep.")),
+        products=(Product("tcoords", "tcoords", option=True), Product("normals", NORMALS)),
+        vtk="DecimateTextured",
+        parallel=_whole("it collapses edges anywhere on the surface")),
+    Operation(
+        "tangents", "MikkTSpace tangent frames from the texture coordinates.", "frames",
+        options=(Option("split", "flag", True,
+                        "Split points whose corners need different frames (mirror lines of "
+                        "the UV layout), as at a UV seam."),
+                 replace(TCOORDS_READ, doc="The texture-coordinate set the frames follow.")),
+        products=(Product("tangents", TANGENTS), Product("points", BITANGENTS),
+                  Product("tangents", HANDEDNESS)),
+        vtk="ComputeTangents",
+        parallel=_ghosts("frames at the points it shares with other pieces see only its side")),
+    Operation(
+        "normals", "Smooth point normals with no shading seam where points are split.",
+        "frames", products=(Product("normals", NORMALS),), vtk="ComputeNormals",
+        parallel=_ghosts("normals at the points it shares with other pieces see only its side")),
+    Operation(
+        "weld", "Merge points whose position, normal and texture coordinates agree.",
+        "frames", vtk="WeldPoints"),
+    Operation(
+        "sample", "Texture colours at the points, as the active point scalars.", "frames",
+        options=(TEXTURE_IN, METHOD, WRAP,
+                 replace(NAME, default=TEXTURE_COLORS, doc="Name of the point array of colours."),
+                 replace(TCOORDS_READ, doc="The texture-coordinate set to sample at.")),
+        products=(Product("points", "name", option=True),), vtk="SampleTexture"),
+    Operation(
+        "apply_normal_map", "Point normals perturbed by a tangent-space normal map.", "frames",
+        options=(replace(TEXTURE_IN, doc="The normal map (RGB or RGBA; 8-bit, 16-bit or float "
+                                         "in [0, 1]), as any texture."),
+                 Option("strength", "number", 1.0,
+                        "Scale of the map's slopes: 0 keeps the geometric normals, negative "
+                        "inverts the bumps."),
+                 CONVENTION, METHOD, WRAP,
+                 replace(TCOORDS_READ, doc="The texture-coordinate set the map is laid out "
+                                           "in.")),
+        products=(Product("normals", NORMALS), Product("points", GEOMETRIC_NORMALS)),
+        vtk="ApplyNormalMap",
+        parallel=_ghosts("frames at the points it shares with other pieces see only its side")),
+    Operation(
+        "save", "Write the mesh with its textures as glTF/GLB or OBJ + MTL.", "files",
+        options=(Option("path", "path", REQUIRED, "The file: .glb, .gltf or .obj.",
+                        positional=True),
+                 Option("texture", "image", None, "The base-colour image (float images in "
+                        "[0, 1] are stored 16-bit).", none="no image"),
+                 Option("normal_map", "image", None, "A tangent-space normal map (OpenGL "
+                        "convention; tangents are computed when the mesh has none).",
+                        none="no normal map"),
+                 Option("materials", "materials", None,
+                        "Instead of the images: a material per value of the \"Material Ids\" "
+                        "cell array (what pvtexmap.read returns).", none="no materials",
+                        front_ends=("python", "vtk")),
+                 Option("scalars", "array", None,
+                        "Instead of images: colour the mesh by this point array, through "
+                        "cmap, as a texture every viewer shows alike.", none="no colouring"),
+                 replace(CMAP, doc="The colour map of scalars."), CLIM,
+                 replace(TCOORDS_READ, doc="The texture-coordinate set to write.")),
+        products=(Product("file", "path", option=True),), output="file",
+        vtk="TexturedMeshWriter", cli=("convert",), label="Textured Mesh Writer",
+        parallel=_whole("the mesh goes to one file")),
+    Operation(
+        "bake_normal_map", "A normal map of a detailed mesh baked on a coarse one's texture "
+        "coordinates.", "bake",
+        options=(Option("high", "mesh", REQUIRED,
+                        "The detailed surface (its point normals, or smooth ones without).",
+                        positional=True),
+                 SIZE,
+                 Option("dtype", "choice", "uint8",
+                        "uint8 and uint16 encode c = round((n + 1) / 2 * max); float32 holds "
+                        "the unit vectors.", choices=BAKE_DTYPES),
+                 Option("space", "choice", "tangent", "Tangent-space or object-space normals.",
+                        choices=SPACES),
+                 Option("max_distance", "number", None, "How far the rays look either way.",
+                        none="5% of the high mesh's bounding-box diagonal"),
+                 PADDING, CONVENTION, CHECK_MEMORY),
+        products=(Product("image", NORMAL_MAP), Product("image", BAKE_MASK)), output="image",
+        vtk="BakeNormalMap", cli=("bake", "normal-map"),
+        parallel=_whole("it bakes one image from the whole mesh, with rays that may hit any "
+                        "of the high mesh")),
+    Operation(
+        "bake", "Point and cell arrays baked into textures on the mesh's texture "
+        "coordinates.", "bake",
+        options=(Option("source", "mesh", None, "Where the values come from: a surface or a "
+                        "point cloud.", none="this mesh"),
+                 Option("arrays", "arrays", None, "The arrays to bake (point data first, then "
+                        "cell data).", none="the active scalars"),
+                 SIZE, PADDING,
+                 Option("max_distance", "number", None, "With a source: take no value from "
+                        "further away.", none="any distance"),
+                 replace(CMAP, none="the values themselves"),
+                 replace(CLIM, none="the baked range"), CHECK_MEMORY),
+        products=(Product("image", "arrays", option=True), Product("image", BAKE_MASK)),
+        output="image", vtk="BakeArrays", cli=("bake", "arrays"),
+        parallel=_whole("it bakes one image from the whole mesh, with source values from "
+                        "anywhere")),
+    Operation(
+        "transfer_texture", "A texture carried over to another UV layout of the same "
+        "surface.", "bake",
+        options=(Option("source", "mesh", REQUIRED, "The mesh the texture belongs to, with "
+                        "texture coordinates.", positional=True),
+                 replace(TEXTURE_IN, doc="Its texture, as any texture."),
+                 SIZE, PADDING, METHOD, WRAP, CHECK_MEMORY),
+        products=(Product("image", TEXTURE), Product("image", BAKE_MASK)), output="image",
+        vtk="TransferTexture", cli=("bake", "transfer-texture"),
+        parallel=_whole("it bakes one image from the whole mesh, looking anywhere on the "
+                        "source mesh")),
+    Operation(
+        "project", "Texture coordinates from the calibrated camera that took a photo.",
+        "camera",
+        options=(Option("camera", "camera", REQUIRED,
+                        "A PyVista or VTK camera, a plotter, OpenCV's (K, R, t[, distortion]), "
+                        "a dict of those, or a JSON/YAML camera file.", positional=True),
+                 Option("image_size", "size", None, "(W, H) of the photo.",
+                        none="the camera's own (a camera file's, a plotter's window)"),
+                 NAME, OCCLUSION),
+        products=(*_WRITES_TCOORDS, Product("points", VISIBLE)), vtk="TextureMapToCamera",
+        parallel=_whole("other pieces may hide a point from the camera")),
+    Operation(
+        "bake_views", "Photos from calibrated cameras baked into a texture on the mesh's "
+        "texture coordinates.", "camera",
+        options=(Option("views", "views", REQUIRED, "Each photo and the camera that took it "
+                        "(cameras as project takes them).", positional=True),
+                 replace(SIZE, default=2048), PADDING,
+                 Option("blend", "choice", "angle", '"angle": views weighted by how squarely '
+                        'they see the surface; "best": the best one.', choices=BLENDS),
+                 OCCLUSION, CHECK_MEMORY),
+        products=(Product("image", TEXTURE), Product("image", BAKE_MASK)), output="image",
+        vtk="BakeViews", cli=("bake", "views"),
+        parallel=_whole("it bakes one image from the whole mesh, any part of which may hide "
+                        "a texel")),
+)
+
+BY_NAME = {operation.name: operation for operation in OPERATIONS}
+TOPICS = ("mapping", "unwrap", "frames", "files", "bake", "camera")
+
+
+def operation(name):
+    """The entry of the operation ``name`` (an ops function's name)."""
+    try:
+        return BY_NAME[name]
+    except KeyError:
+        raise KeyError(f"no operation {name!r}; the operations are {sorted(BY_NAME)}") from None
+
+
+def by_topic(topic):
+    """The operations of one topic, in table order."""
+    return tuple(op for op in OPERATIONS if op.topic == topic)
