@@ -9,10 +9,12 @@ files) a new MultiBlock with the method applied to each block.
 
 from __future__ import annotations
 
+import inspect
+
 import pyvista as pv
 
-from . import ops
 from ._progress import ProgressBar
+from .operations import PROGRESS, operation
 from .names import TCOORDS, TEXTURE_COLORS
 from .quality import uv_quality
 from .meshdata import Surface
@@ -46,15 +48,35 @@ def _map_blocks(function, multiblock):
     return out
 
 
-def _run(operation, mesh, progress_bar, **kwargs):
-    """Apply an ``ops`` function (with a progress bar if asked) and wrap the result;
-    block by block for a MultiBlock."""
+def _run(entry, mesh, progress_bar, kwargs):
+    """Apply the ops function of a table entry (with a progress bar if asked); a mesh
+    result is wrapped, block by block for a MultiBlock. An operation that makes no mesh
+    (a bake's images, a save's files) refuses a MultiBlock, whose blocks would overwrite
+    one another's result."""
     if isinstance(mesh, pv.MultiBlock):
-        return _map_blocks(lambda block: _run(operation, block, progress_bar, **kwargs), mesh)
-    if not progress_bar:
-        return pv.wrap(operation(mesh, **kwargs))
-    with ProgressBar(operation.__name__) as bar:
-        return pv.wrap(operation(mesh, progress=bar, **kwargs))
+        if entry.output != "mesh":
+            raise TypeError(f"{entry.accessor}() takes one mesh, not a MultiBlock: call it "
+                            "block by block, or combine the blocks first "
+                            "(blocks.combine().extract_surface())")
+        return _map_blocks(lambda block: _run(entry, block, progress_bar, kwargs), mesh)
+    function = entry.ops_function
+    if progress_bar:
+        with ProgressBar(entry.name) as bar:
+            result = function(mesh, progress=bar, **kwargs)
+    else:
+        result = function(mesh, **kwargs)
+    return pv.wrap(result) if entry.output == "mesh" else result
+
+
+def _operation(method):
+    """Make an accessor method the face of the table entry of its name: its Parameters
+    section is the table's (:meth:`pvtexmap.operations.Operation.parameters`), put
+    before the method's own Returns."""
+    entry = operation(method.__name__)
+    head, returns, tail = inspect.cleandoc(method.__doc__).partition("\nReturns\n")
+    method.__doc__ = (f"{head}\nParameters\n----------\n{entry.parameters('python')}\n"
+                      f"{PROGRESS}\n{returns}{tail}")
+    return method
 
 
 def _plot(function, mesh, options):
@@ -98,6 +120,18 @@ class TexmapAccessor:
     def __init__(self, mesh):
         self._mesh = mesh
 
+    def _apply(self, name, arguments):
+        """Run the operation ``name`` with a method's ``locals()``: its options (the
+        passed-through keywords of a "mapping" option spread), and ``progress_bar``."""
+        entry = operation(name)
+        kwargs = {key: value for key, value in arguments.items()
+                  if key not in ("self", "progress_bar")}
+        for option in entry.options:
+            if option.kind == "mapping":
+                kwargs.update(kwargs.pop(option.name) or {})
+        return _run(entry, self._mesh, arguments["progress_bar"], kwargs)
+
+    @_operation
     def planar(self, *, origin=None, point_u=None, point_v=None, name=TCOORDS,
                progress_bar=False):
         """Planar texture coordinates.
@@ -107,16 +141,6 @@ class TexmapAccessor:
         ``v = cross(normal, u)``, both scaled to [0, 1] over the mesh. With
         ``origin``, ``point_u`` and ``point_v`` they mean what VTK's origin,
         point1 and point2 mean. See :func:`pvtexmap.planar_uv`.
-
-        Parameters
-        ----------
-        origin, point_u, point_v : sequence[float], optional
-            The plane: the points that get uv (0, 0), (1, 0) and (0, 1).
-        name : str, default: "Texture Coordinates"
-            Name of the texture-coordinate array (it becomes the active one;
-            other UV sets of the mesh are kept).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -130,9 +154,9 @@ class TexmapAccessor:
         >>> plane.active_texture_coordinates.min(), plane.active_texture_coordinates.max()
         (np.float32(0.0), np.float32(1.0))
         """
-        return _run(ops.planar, self._mesh, progress_bar,
-                    origin=origin, point_u=point_u, point_v=point_v, name=name)
+        return self._apply('planar', locals())
 
+    @_operation
     def spherical(self, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
                   name=TCOORDS, progress_bar=False):
         """Spherical texture coordinates (longitude, latitude) with the seam split.
@@ -145,26 +169,6 @@ class TexmapAccessor:
         corners, as does one corner of a triangle the axis passes through;
         split points carry all point data and record ``vtkOriginalPointIds``.
         See :func:`pvtexmap.spherical_uv` and the Conventions page.
-
-        Parameters
-        ----------
-        center : sequence[float], optional
-            Centre of the projection; by default the area-weighted centroid of
-            the surface, on the axis of any mesh symmetric about one.
-        up : sequence[float] or {"x", "y", "z", "-x", "-y", "-z"}, default: (0, 1, 0)
-            The polar axis. ``pv.Sphere()`` has its poles on z: ``up="z"``.
-        seam : float, default: 0
-            Longitude in degrees (about ``up``, from the local x axis, which
-            is +x for ``up="z"``) where u wraps. For an equirectangular Earth
-            image on a z-up globe use ``seam=180``: the prime meridian (+x) at
-            the image's centre, east to the right.
-        split_seams : bool, default: True
-            Split points on the seam and at the poles.
-        name : str, default: "Texture Coordinates"
-            Name of the texture-coordinate array (it becomes the active one;
-            other UV sets of the mesh are kept).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -186,35 +190,15 @@ class TexmapAccessor:
         >>> earth = pv.examples.load_globe_texture()  # doctest: +SKIP
         >>> globe.plot(texture=earth)  # doctest: +SKIP
         """
-        return _run(ops.spherical, self._mesh, progress_bar,
-                    center=center, up=up, seam=seam, split_seams=split_seams, name=name)
+        return self._apply('spherical', locals())
 
-    def cylindrical(self, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
-                    name=TCOORDS, height_range=None, progress_bar=False):
+    @_operation
+    def cylindrical(self, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0, split_seams=True,
+                    height_range=None, name=TCOORDS, progress_bar=False):
         """Cylindrical texture coordinates with the seam split.
 
-        u is the angle around ``axis`` as in :meth:`spherical`; v is the height
+        u is the angle around ``up`` as in :meth:`spherical`; v is the height
         along the axis, scaled to [0, 1] over the mesh.
-
-        Parameters
-        ----------
-        center : sequence[float], optional
-            A point on the axis; the area-weighted centroid of the surface by
-            default.
-        axis : sequence[float] or {"x", "y", "z", "-x", "-y", "-z"}, default: (0, 1, 0)
-            The cylinder axis. ``pv.Cylinder()`` lies along x: ``axis="x"``.
-        seam : float, default: 0
-            Longitude in degrees where u wraps (see :meth:`spherical`).
-        split_seams : bool, default: True
-            Split points on the seam and on the axis.
-        name : str, default: "Texture Coordinates"
-            Name of the texture-coordinate array (it becomes the active one).
-        height_range : sequence[float], optional
-            The heights along the axis (from ``center``) that get v = 0 and
-            v = 1; the mesh's own range by default (give one to texture several
-            meshes alike).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -224,14 +208,13 @@ class TexmapAccessor:
         Examples
         --------
         >>> import pyvista as pv
-        >>> mesh = pv.Cylinder().texmap.cylindrical(axis="x")
+        >>> mesh = pv.Cylinder().texmap.cylindrical(up="x")
         >>> float(mesh.active_texture_coordinates[:, 1].max())
         1.0
         """
-        return _run(ops.cylindrical, self._mesh, progress_bar,
-                    center=center, axis=axis, seam=seam, split_seams=split_seams, name=name,
-                    height_range=height_range)
+        return self._apply('cylindrical', locals())
 
+    @_operation
     def cube(self, *, layout="cross", center=None, size=None, name=TCOORDS, progress_bar=False):
         """Cube-map texture coordinates, one face per dominant normal axis.
 
@@ -243,19 +226,6 @@ class TexmapAccessor:
 
         ``layout="faces"`` gives each face all of [0, 1]^2. On a cube the cross
         has exactly 7 cut edges. See :func:`pvtexmap.cube_uv`.
-
-        Parameters
-        ----------
-        layout : {"cross", "faces"}, default: "cross"
-            Where the faces go in texture space.
-        center : sequence[float], optional
-            Centre of the cube; the centre of the bounding box by default.
-        size : float, optional
-            Edge length of the cube; the largest extent of the bounds by default.
-        name : str, default: "Texture Coordinates"
-            Name of the texture-coordinate array (it becomes the active one).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -270,9 +240,9 @@ class TexmapAccessor:
         >>> box.n_points
         14
         """
-        return _run(ops.cube, self._mesh, progress_bar,
-                    layout=layout, center=center, size=size, name=name)
+        return self._apply('cube', locals())
 
+    @_operation
     def atlas(self, *, repair=False, unmirror=True, name=TCOORDS, progress_bar=False,
               **options):
         """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1], none mirrored.
@@ -283,23 +253,6 @@ class TexmapAccessor:
         for a texture of its own shape, written as the field data
         ``"Atlas Size"`` (width, height): on such a texture texels are square
         (pass it as ``size`` to :meth:`distortion`).
-
-        Parameters
-        ----------
-        repair : bool, default: False
-            Cut the mesh apart at non-manifold edges and vertices before
-            unwrapping, so xatlas sees a manifold surface (every cell is kept;
-            points split where the charts part).
-        unmirror : bool, default: True
-            Flip the charts xatlas mirrored; ``False`` keeps its layout as is.
-        name : str, default: "Texture Coordinates"
-            Name of the texture-coordinate array (it becomes the active one).
-        progress_bar : bool, default: False
-            Show a progress bar.
-        **options
-            xatlas chart and pack options by name (``max_chart_area``,
-            ``max_cost``, ``padding``, ``resolution``, ...); see
-            :func:`pvtexmap.atlas_charts`.
 
         Returns
         -------
@@ -321,9 +274,9 @@ class TexmapAccessor:
         >>> bool(np.median(judged["UV Angle Distortion"]) < 1.05)
         True
         """
-        return _run(ops.atlas, self._mesh, progress_bar, repair=repair, unmirror=unmirror,
-                    name=name, **options)
+        return self._apply('atlas', locals())
 
+    @_operation
     def tangents(self, *, split=True, tcoords=None, progress_bar=False):
         """Tangent frames from the texture coordinates, in agreement with MikkTSpace.
 
@@ -337,21 +290,6 @@ class TexmapAccessor:
         normals. Polygons are triangulated; quads are cut along the diagonal
         MikkTSpace cuts, so a quad mesh gets the frames of a baker that received
         the quads. See :func:`pvtexmap.tangent_frames`.
-
-        Parameters
-        ----------
-        split : bool, default: True
-            Split the points whose corners need different frames (the mirror
-            line of a mirrored UV layout) like a UV seam, so every corner gets
-            its exact frame. With ``False`` the points are kept and such a
-            point keeps the frame of its last corner, so the triangles on the
-            other side of a mirror line interpolate a wrong frame there (and
-            a normal map shades them wrongly).
-        tcoords : str, optional
-            The texture-coordinate set the frames follow (the active one by
-            default; a named set becomes the active one).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -374,7 +312,7 @@ class TexmapAccessor:
         >>> bool(np.all(mesh["Tangent Handedness"] == 1))
         True
         """
-        return _run(ops.tangents, self._mesh, progress_bar, split=split, tcoords=tcoords)
+        return self._apply('tangents', locals())
 
     def plot_uv(self, **options):
         """Plot the UV layout: the triangles in texture space, seams in red.
@@ -435,6 +373,7 @@ class TexmapAccessor:
 
         return _plot(plot_frames, self._mesh, options)
 
+    @_operation
     def sample(self, texture, *, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
                tcoords=None, progress_bar=False):
         """Texture colours at the points, as point data ready for ``plot(rgb=True)``.
@@ -443,23 +382,6 @@ class TexmapAccessor:
         as a GPU puts them, see :func:`pvtexmap.sample_texture`); the colours
         are clamped to the image's range (0..255, 0..65535, or [0, 1] for a
         float image) and kept in its dtype.
-
-        Parameters
-        ----------
-        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
-            The image: a file (PNG, also 16-bit, JPEG, ...), an (H, W) or
-            (H, W, C) array of uint8, uint16 or float (row 0 at the top), a
-            ``pyvista.Texture`` or a ``vtkImageData``.
-        method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
-            Texture filter.
-        wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
-            What lies outside [0, 1].
-        name : str, default: "Texture Colors"
-            Name of the new point array.
-        tcoords : str, optional
-            The texture-coordinate set to sample at (the active one by default).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -477,9 +399,9 @@ class TexmapAccessor:
         (3, dtype('uint8'))
         >>> colored.plot(rgb=True)  # doctest: +SKIP
         """
-        return _run(ops.sample, self._mesh, progress_bar, texture=texture, method=method,
-                    wrap=wrap, name=name, tcoords=tcoords)
+        return self._apply('sample', locals())
 
+    @_operation
     def apply_normal_map(self, texture, *, strength=1.0, convention="opengl",
                          method="bilinear", wrap="repeat", tcoords=None, progress_bar=False):
         """Perturb the point normals with a tangent-space normal map.
@@ -493,26 +415,6 @@ class TexmapAccessor:
         frames) when it has them; otherwise :meth:`tangents` computes them
         first (which may split points on mirror lines). A mesh without normals
         starts from seam-aware smooth ones (:meth:`normals`).
-
-        Parameters
-        ----------
-        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
-            The normal map (RGB or RGBA; 8-bit, 16-bit or float in [0, 1]).
-        strength : float, default: 1.0
-            Scale of the map's x and y before renormalizing: 0 keeps the
-            geometric normals, 2 doubles the slopes, negative inverts the bumps.
-        convention : {"opengl", "directx"}, default: "opengl"
-            Green along +v (OpenGL, glTF, Blender) or along -v (DirectX: green
-            is flipped).
-        method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
-            Texture filter (see :func:`pvtexmap.sample_texture`).
-        wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
-            What lies outside [0, 1].
-        tcoords : str, optional
-            The texture-coordinate set the map is laid out in (the active one
-            by default; a named set becomes the active one).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -538,10 +440,9 @@ class TexmapAccessor:
         True
         >>> bumpy.plot(smooth_shading=True)  # doctest: +SKIP
         """
-        return _run(ops.apply_normal_map, self._mesh, progress_bar, texture=texture,
-                    strength=strength, convention=convention, method=method, wrap=wrap,
-                    tcoords=tcoords)
+        return self._apply('apply_normal_map', locals())
 
+    @_operation
     def normals(self, *, progress_bar=False):
         """Smooth point normals that show no shading seam where points are split.
 
@@ -551,11 +452,6 @@ class TexmapAccessor:
         normals of the mesh welded by position (through
         ``vtkOriginalPointIds`` where present): every copy of a split point
         gets the same one. Points and cells are kept.
-
-        Parameters
-        ----------
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -574,8 +470,9 @@ class TexmapAccessor:
         >>> bool(np.allclose(smooth["Normals"], smooth["Normals"][ids]))
         True
         """
-        return _run(ops.normals, self._mesh, progress_bar)
+        return self._apply('normals', locals())
 
+    @_operation
     def weld(self, *, progress_bar=False):
         """Merge the points whose position, normal and texture coordinates all agree.
 
@@ -585,11 +482,6 @@ class TexmapAccessor:
         their source in all three become one point again; points that differ
         in any (a real UV seam) stay apart. ``vtkOriginalPointIds`` is kept
         where the mesh has it, else recorded.
-
-        Parameters
-        ----------
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -612,8 +504,9 @@ class TexmapAccessor:
         >>> soup.n_points, soup.texmap.weld().n_points, mesh.n_points
         (5040, 928, 928)
         """
-        return _run(ops.weld, self._mesh, progress_bar)
+        return self._apply('weld', locals())
 
+    @_operation
     def save(self, path, *, texture=None, normal_map=None, materials=None, scalars=None,
              cmap=None, clim=None, tcoords=None, progress_bar=False):
         """Write the mesh with its textures as glTF (``.glb``, ``.gltf``) or OBJ + MTL.
@@ -627,33 +520,6 @@ class TexmapAccessor:
         an MTL with ``map_Kd`` and ``norm``/``map_Bump`` beside the PNGs.
         Every ``.glb``/``.gltf`` passes the Khronos glTF Validator with no
         errors or warnings.
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-            The file; ``.glb``, ``.gltf`` or ``.obj``.
-        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData, optional
-            The base-colour image (float images in [0, 1] are stored 16-bit).
-        normal_map : same types as texture, optional
-            A tangent-space normal map (OpenGL convention).
-        materials : list of pvtexmap.textured.Material, optional
-            Instead of ``texture`` and ``normal_map``: one material per value
-            of the mesh's ``"Material Ids"`` cell array (what
-            :func:`pvtexmap.read` returns).
-        scalars : str, optional
-            Colour by this point array instead: the colour map becomes a small
-            texture (sampled nearest, clamped) and the scalar the texture
-            coordinate, so Blender, web viewers and game engines show exactly
-            the colours PyVista's plot shows.
-        cmap : str, matplotlib colormap, list of colours or (K, 3|4) array, optional
-            The colour map of ``scalars`` (PyVista's default, ``pv.global_theme.cmap``,
-            with 256 colours, when not given).
-        clim : (float, float), optional
-            Scalar range mapped to the colour map; the scalars' range by default.
-        tcoords : str, optional
-            The texture-coordinate set to write (the active one by default).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -670,12 +536,9 @@ class TexmapAccessor:
         >>> hills = pv.ParametricRandomHills().elevation()
         >>> hills.texmap.save("hills.glb", scalars="Elevation", cmap="terrain")  # doctest: +SKIP
         """
-        if scalars is not None and cmap is None:
-            cmap = pv.global_theme.cmap
-        return _call(ops.save, self._mesh, progress_bar, path, texture=texture,
-                     normal_map=normal_map, materials=materials, scalars=scalars, cmap=cmap,
-                     clim=clim, tcoords=tcoords)
+        return self._apply('save', locals())
 
+    @_operation
     def bake_normal_map(self, high, *, size=1024, dtype="uint8", space="tangent",
                         max_distance=None, padding=4, convention="opengl", check_memory=True,
                         progress_bar=False):
@@ -697,31 +560,6 @@ class TexmapAccessor:
         :func:`pvtexmap.bake.rasterize_uv`). Texels whose ray misses hold the
         flat normal; a :class:`pvtexmap.bake.BakeWarning` counts them and the
         mask flags them.
-
-        Parameters
-        ----------
-        high : pyvista.PolyData
-            The detailed surface (its point normals, or smooth ones without).
-        size : int or (int, int), default: 1024
-            The image: ``W = H = size``, or ``(W, H)``.
-        dtype : {"uint8", "uint16", "float32"}, default: "uint8"
-            uint8 and uint16 encode ``c = round((n + 1) / 2 * max)``; float32
-            returns the unit vectors n themselves.
-        space : {"tangent", "object"}, default: "tangent"
-            Tangent-space or object-space normals.
-        max_distance : float, optional
-            How far the rays look either way; by default 5% of ``high``'s
-            bounding-box diagonal (``pvtexmap.bake.MAX_DISTANCE_FRACTION``).
-        padding : int, default: 4
-            Rings of texels baked around every chart.
-        convention : {"opengl", "directx"}, default: "opengl"
-            Green along +v, or flipped (DirectX).
-        check_memory : bool, default: True
-            Refuse with a ValueError a bake whose estimated peak memory
-            exceeds the memory available (the bytes per texel of each bake
-            are listed in :mod:`pvtexmap.bake`); False goes ahead anyway.
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -745,10 +583,9 @@ class TexmapAccessor:
         False
         >>> bumpy = low.texmap.tangents().texmap.apply_normal_map(image)  # doctest: +SKIP
         """
-        return _call(ops.bake_normal_map, self._mesh, progress_bar, high=high, size=size,
-                     dtype=dtype, space=space, max_distance=max_distance, padding=padding,
-                     convention=convention, check_memory=check_memory)
+        return self._apply('bake_normal_map', locals())
 
+    @_operation
     def bake(self, *, source=None, arrays=None, size=1024, padding=4, max_distance=None,
              cmap=None, clim=None, check_memory=True, progress_bar=False):
         """Bake point or cell arrays into textures on this mesh's UVs.
@@ -758,32 +595,6 @@ class TexmapAccessor:
         chart take the nearest chart triangle's values (extrapolated for point
         arrays). With ``source`` the values come from another mesh's nearest
         surface point, or a point cloud's nearest point.
-
-        Parameters
-        ----------
-        source : pyvista.PolyData, optional
-            Where the values come from: a surface, or a point cloud (no
-            polygons). By default this mesh.
-        arrays : str or list of str, optional
-            The arrays to bake (point data first, then cell data); by default
-            the active scalars.
-        size : int or (int, int), default: 1024
-            The image: ``W = H = size``, or ``(W, H)``.
-        padding : int, default: 4
-            Rings of texels filled around every chart.
-        max_distance : float, optional
-            With ``source``: take no value from further away (those texels stay
-            0 and are flagged ``TEXEL_MISSED``).
-        cmap : str, matplotlib colormap or (K, 3) array, optional
-            Bake a scalar to RGB uint8 through this colour map.
-        clim : (float, float), optional
-            The values at the ends of ``cmap`` (default: the array's range).
-        check_memory : bool, default: True
-            Refuse with a ValueError a bake whose estimated peak memory
-            exceeds the memory available (the bytes per texel of each bake
-            are listed in :mod:`pvtexmap.bake`); False goes ahead anyway.
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -805,10 +616,9 @@ class TexmapAccessor:
         >>> colored["height"].shape
         (64, 64, 3)
         """
-        return _call(ops.bake, self._mesh, progress_bar, source=source, arrays=arrays,
-                     size=size, padding=padding, max_distance=max_distance, cmap=cmap,
-                     clim=clim, check_memory=check_memory)
+        return self._apply('bake', locals())
 
+    @_operation
     def transfer_texture(self, source, texture, *, size=1024, padding=4, method="bilinear",
                          wrap="repeat", check_memory=True, progress_bar=False):
         """The image a texture on ``source``'s UV layout makes on this mesh's layout.
@@ -818,27 +628,6 @@ class TexmapAccessor:
         closest point), the source's texture coordinates there are interpolated
         and ``texture`` is sampled with the project's sampler
         (:func:`pvtexmap.sample_texture`).
-
-        Parameters
-        ----------
-        source : pyvista.PolyData
-            The mesh the texture belongs to, with texture coordinates.
-        texture : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
-            Its texture.
-        size : int or (int, int), default: 1024
-            The new image: ``W = H = size``, or ``(W, H)``.
-        padding : int, default: 4
-            Rings of texels filled around every chart.
-        method : {"bilinear", "nearest", "bicubic"}, default: "bilinear"
-            Texture filter.
-        wrap : {"repeat", "clamp", "mirror"}, default: "repeat"
-            What lies outside [0, 1] of the source's texture.
-        check_memory : bool, default: True
-            Refuse with a ValueError a bake whose estimated peak memory
-            exceeds the memory available (the bytes per texel of each bake
-            are listed in :mod:`pvtexmap.bake`); False goes ahead anyway.
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -856,10 +645,9 @@ class TexmapAccessor:
         >>> image.shape, image.dtype
         ((128, 128, 3), dtype('uint8'))
         """
-        return _call(ops.transfer_texture, self._mesh, progress_bar, source=source,
-                     texture=texture, size=size, padding=padding, method=method, wrap=wrap,
-                     check_memory=check_memory)
+        return self._apply('transfer_texture', locals())
 
+    @_operation
     def project(self, camera, *, image_size=None, name=TCOORDS, occlusion=True,
                 progress_bar=False):
         """Texture coordinates from a calibrated camera: the photo it took becomes the texture.
@@ -873,24 +661,6 @@ class TexmapAccessor:
         :func:`pvtexmap.camera.visibility`). Unlike :meth:`planar` (an
         orthographic projection) this is a pinhole projection with lens
         distortion, and it does not paint the photo through the mesh.
-
-        Parameters
-        ----------
-        camera : pyvista.Camera, pyvista.Plotter, tuple, dict, str or pvtexmap.camera.Camera
-            A PyVista or VTK camera (with ``image_size``, the render's size), a
-            plotter (its camera and window size), OpenCV's ``(K, R, t)`` or
-            ``(K, R, t, distortion)`` (``R`` a matrix or a Rodrigues vector,
-            ``X_cam = R @ X + t``, distortion ``(k1, k2, p1, p2[, k3])``), a
-            dict of those, or a JSON/YAML camera file
-            (:func:`pvtexmap.camerafile.read_camera`).
-        image_size : (int, int), optional
-            ``(W, H)`` of the photo; needed unless the camera says it.
-        name : str, default: "Texture Coordinates"
-            Name of the texture-coordinate array (it becomes the active one).
-        occlusion : bool, default: True
-            Whether the mesh can hide parts of itself.
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -913,9 +683,9 @@ class TexmapAccessor:
         >>> bool(seen["Visible"][sphere.points[:, 0] > 0.2].all())
         True
         """
-        return _run(ops.project, self._mesh, progress_bar, camera=camera,
-                    image_size=image_size, name=name, occlusion=occlusion)
+        return self._apply('project', locals())
 
+    @_operation
     def bake_views(self, views, *, size=2048, padding=4, blend="angle", occlusion=True,
                    check_memory=True, progress_bar=False):
         """Photos from calibrated cameras baked into one texture for this mesh's UVs.
@@ -927,28 +697,6 @@ class TexmapAccessor:
         squarely each camera sees the surface (``blend="angle"``: the cosine
         between the normal and the direction to the camera) or taken from the
         single best view (``blend="best"``, no blur between views).
-
-        Parameters
-        ----------
-        views : sequence of (image, camera)
-            Each photo (a path, array, ``pyvista.Texture`` or ``vtkImageData``)
-            and the camera that took it, as :meth:`project` takes cameras (the
-            image size is the photo's).
-        size : int or (int, int), default: 2048
-            The texture: ``W = H = size``, or ``(W, H)``.
-        padding : int, default: 4
-            Rings of texels filled around every chart (with the chart edge's
-            colours).
-        blend : {"angle", "best"}, default: "angle"
-            How views that see one texel are combined.
-        occlusion : bool, default: True
-            Whether the mesh can hide parts of itself from a camera.
-        check_memory : bool, default: True
-            Refuse with a ValueError a bake whose estimated peak memory
-            exceeds the memory available (the bytes per texel of each bake
-            are listed in :mod:`pvtexmap.bake`); False goes ahead anyway.
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -980,10 +728,9 @@ class TexmapAccessor:
         >>> image.shape, image.dtype
         ((128, 256, 3), dtype('uint8'))
         """
-        return _call(ops.bake_views, self._mesh, progress_bar, views=views, size=size,
-                     padding=padding, blend=blend, occlusion=occlusion,
-                     check_memory=check_memory)
+        return self._apply('bake_views', locals())
 
+    @_operation
     def flatten(self, *, method="lscm", name=TCOORDS, progress_bar=False):
         """Flatten a disc-like surface into one chart: no seams, aspect kept, never mirrored.
 
@@ -995,15 +742,6 @@ class TexmapAccessor:
         one with holes or several pieces gets a ValueError that says so and
         points to :meth:`atlas`. Needs PyMeshLab:
         ``pip install 'pvtexmap[meshlab]'``. See :func:`pvtexmap.flatten_uv`.
-
-        Parameters
-        ----------
-        method : {"lscm", "harmonic"}, default: "lscm"
-            The flattening.
-        name : str, default: "Texture Coordinates"
-            Name of the texture-coordinate array (it becomes the active one).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -1019,8 +757,9 @@ class TexmapAccessor:
         >>> q.mirrored, q.overlapping, q.angle_p95 < 1.1  # doctest: +SKIP
         (0, 0, True)
         """
-        return _run(ops.flatten, self._mesh, progress_bar, method=method, name=name)
+        return self._apply('flatten', locals())
 
+    @_operation
     def distortion(self, *, size=None, scale=None, tcoords=None, progress_bar=False):
         """How the texture is stretched on every triangle, as cell arrays to colour by.
 
@@ -1033,23 +772,6 @@ class TexmapAccessor:
         :func:`pvtexmap.quality.uv_overlaps`); with ``size``, ``"Texel
         Density"``: texels per unit length. See :mod:`pvtexmap.quality`;
         :meth:`uv_quality` sums them up.
-
-        Parameters
-        ----------
-        size : (int, int), optional
-            Texture width and height in texels: adds ``"Texel Density"``, the
-            angle distortion is measured in texels, as that texture shows it
-            (without, the texture is taken to be square), and the overlaps on
-            its texels (on 1024 x 1024 without; an atlas's own size is its
-            field data ``"Atlas Size"``).
-        scale : float, optional
-            The UV scale (texture area per unit of surface area) the area
-            distortion is relative to; the mesh's own mean by default. Give
-            one to compare meshes on a common scale.
-        tcoords : str, optional
-            The texture-coordinate set to judge (the active one by default).
-        progress_bar : bool, default: False
-            Show a progress bar.
 
         Returns
         -------
@@ -1070,8 +792,7 @@ class TexmapAccessor:
         1.0
         >>> earth.plot(scalars="UV Angle Distortion", clim=[1, 3])  # doctest: +SKIP
         """
-        return _run(ops.distortion, self._mesh, progress_bar, size=size, scale=scale,
-                    tcoords=tcoords)
+        return self._apply('distortion', locals())
 
     def uv_quality(self, *, size=None, tcoords=None):
         """The UV layout judged in numbers: distortion, mirrored and overlapping triangles,
@@ -1104,7 +825,8 @@ class TexmapAccessor:
         return uv_quality(surface.points, surface.triangles,
                           surface.texture_coordinates(tcoords), size=size)
 
-    def decimate(self, target_reduction, *, quality_threshold=0.3, texture_weight=1.0,
+    @_operation
+    def decimate(self, target_reduction=0.9, *, quality_threshold=0.3, texture_weight=1.0,
                  preserve_boundary=False, boundary_weight=1.0, optimal_placement=True,
                  preserve_normal=False, planar_quadric=False, tcoords=None, progress_bar=False):
         """Decimate by quadric edge collapse, keeping the texture if the mesh has one.
@@ -1124,31 +846,6 @@ class TexmapAccessor:
         the input surface and -1 as id. The normals (``"Normals"`` if the mesh
         has none) are recomputed smooth on the decimated surface.
 
-        Parameters
-        ----------
-        target_reduction : float
-            Share of the triangles to remove, in [0, 1) (0.9 keeps a tenth).
-        quality_threshold : float, default: 0.3
-            Penalty on collapses that make thin triangles (0..1).
-        texture_weight : float, default: 1.0
-            Weight of the texture-coordinate error against the geometric one.
-        preserve_boundary : bool, default: False
-            Keep boundary edges in place.
-        boundary_weight : float, default: 1.0
-            How strongly the boundary is kept.
-        optimal_placement : bool, default: True
-            Move points where the error is least; ``False`` keeps every
-            remaining point an unmoved input point (all data copied exactly).
-        preserve_normal : bool, default: False
-            Refuse collapses that flip a face.
-        planar_quadric : bool, default: False
-            Keep flat regions well shaped.
-        tcoords : str, optional
-            The texture-coordinate set to keep (the active one by default; a
-            named set becomes the active one).
-        progress_bar : bool, default: False
-            Show a progress bar.
-
         Returns
         -------
         pyvista.PolyData
@@ -1165,21 +862,4 @@ class TexmapAccessor:
         >>> small.n_cells < mapped.n_cells / 9, small.active_texture_coordinates is not None  # doctest: +SKIP
         (True, True)
         """
-        return _run(ops.decimate, self._mesh, progress_bar, target_reduction=target_reduction,
-                    quality_threshold=quality_threshold, texture_weight=texture_weight,
-                    preserve_boundary=preserve_boundary, boundary_weight=boundary_weight,
-                    optimal_placement=optimal_placement, preserve_normal=preserve_normal,
-                    planar_quadric=planar_quadric, tcoords=tcoords)
-
-
-def _call(operation, mesh, progress_bar, *args, **kwargs):
-    """Apply an ``ops`` function that returns no mesh (a bake's images, a save's files),
-    with a progress bar if asked; a MultiBlock is refused (its blocks would overwrite
-    one another's result)."""
-    if isinstance(mesh, pv.MultiBlock):
-        raise TypeError(f"{operation.__name__}() takes one mesh, not a MultiBlock: call it block by block, or "
-                        "combine the blocks first (blocks.combine().extract_surface())")
-    if not progress_bar:
-        return operation(mesh, *args, **kwargs)
-    with ProgressBar(operation.__name__) as bar:
-        return operation(mesh, *args, progress=bar, **kwargs)
+        return self._apply('decimate', locals())

@@ -27,6 +27,7 @@ Kinds of option (:data:`KINDS`), and what each front end makes of one:
 from __future__ import annotations
 
 import importlib
+import textwrap
 from dataclasses import dataclass, field, replace
 
 from .names import (ATLAS_SIZE, AXIS_NAMES, BAKE_DTYPES, BAKE_MASK, BITANGENTS, BLENDS,
@@ -131,7 +132,8 @@ class Option:
             head = f"{self.name} : {self.type}, optional"
         else:
             head = f"{self.name} : {self.type}, default: {_shown(self.default)}"
-        return f"{head}\n    {self.description}"
+        return f"{head}\n" + textwrap.fill(self.description, 88, initial_indent="    ",
+                                           subsequent_indent="    ", break_on_hyphens=False)
 
 
 def _shown(value):
@@ -299,7 +301,7 @@ CMAP = Option("cmap", "cmap", None, "A colour map for a scalar: a matplotlib nam
               "table of colours.", none="no colour map")
 CLIM = Option("clim", "pair", None, "The scalar values at the ends of the colour map.",
               none="the scalars' range")
-PROGRESS = ("progress_bar : bool, default: False\n    Show a progress bar.")
+PROGRESS = "progress_bar : bool, default: False\n    Show a progress bar."
 
 _WRITES_TCOORDS = (Product("tcoords", "name", option=True),)
 _BAKE_OPTIONS = (SIZE, PADDING, CHECK_MEMORY)
