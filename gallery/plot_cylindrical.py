@@ -6,7 +6,7 @@ Cylindrical mapping
 spherical map does) and v from the height along it, scaled to [0, 1]. The
 seam is split like the sphere's (and points on the axis, such as the centres
 of caps, are split per triangle, like the sphere's poles). ``pv.Cylinder()``
-lies along x: ``axis="x"``.
+lies along x: ``up="x"``.
 """
 
 # %%
@@ -17,7 +17,7 @@ from pvtexmap.plotting import checker, plot_uv
 
 can = pv.Cylinder(radius=0.5, height=1.5, resolution=40, capping=False)
 can = can.triangulate().subdivide(1)
-mapped = can.texmap.cylindrical(axis="x")
+mapped = can.texmap.cylindrical(up="x")
 image = checker(1024, 512, squares=8)
 
 pl = pv.Plotter()
@@ -31,12 +31,12 @@ pl.show()
 plot_uv(mapped, texture=image)
 
 # %%
-# A tilted axis: the mapping follows ``axis`` (and ``center``, the surface's
+# A tilted axis: the mapping follows ``up`` (and ``center``, the surface's
 # area-weighted centroid by default).
 angle = np.radians(40)
 tilted = can.rotate_z(40)
-axis = (np.cos(angle), np.sin(angle), 0.0)
+up = (np.cos(angle), np.sin(angle), 0.0)
 pl = pv.Plotter()
-pl.add_mesh(tilted.texmap.cylindrical(axis=axis), texture=pv.Texture(image))
+pl.add_mesh(tilted.texmap.cylindrical(up=up), texture=pv.Texture(image))
 pl.camera_position = [(2.5, 2.5, 1.2), (0, 0, 0), (0, 0, 1)]
 pl.show()

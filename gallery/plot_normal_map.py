@@ -41,7 +41,7 @@ plot_normal_map(mesh, normal_map)
 # per-pixel map shows the mortar lines that a coarse mesh's point normals
 # could not hold.
 can = pv.Cylinder(radius=0.5, height=1.0, resolution=48, capping=False)
-can = can.triangulate().texmap.cylindrical(axis="x").texmap.tangents()
+can = can.triangulate().texmap.cylindrical(up="x").texmap.tangents()
 pl = plot_normal_map(can, bricks_normal_map(1024, 512, rows=12, columns=8), compare=False,
                      show=False)
 pl.camera_position = [(2.2, 2.2, 0.8), (0, 0, 0), (1, 0, 0)]

@@ -5,10 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import pyvista as pv
-from hypothesis import given, settings
+from helpers import spherical_formula, vtk_messages, vtk_quiet
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from vtkmodules.util.misc import calldata_type
-from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkObject
 
 from pvtexmap import cylindrical_uv, filters, spherical_uv
 from pvtexmap.names import ORIGINAL_IDS
@@ -20,14 +19,6 @@ MAPPINGS = {
     "cube": (filters.TextureMapToCube, {}),
     "atlas": (filters.TextureMapToAtlas, {}),
 }
-
-
-def seed_uv(points, center=(0.0, 0.0, 0.0)):
-    d = points - center
-    d = d / np.linalg.norm(d, axis=1, keepdims=True)
-    phi = np.arctan2(d[:, 2], d[:, 0])
-    phi = np.where(phi < 0, phi + 2 * np.pi, phi)
-    return np.column_stack([1 - phi / (2 * np.pi), 1 - np.arccos(np.clip(d[:, 1], -1, 1)) / np.pi])
 
 
 @pytest.fixture
@@ -44,24 +35,6 @@ def corner_uv(mesh):
     return mesh.active_texture_coordinates[mesh.regular_faces]
 
 
-def snapshot(mesh):
-    return (
-        mesh.points.copy(),
-        mesh.faces.copy(),
-        {k: mesh.point_data[k].copy() for k in mesh.point_data},
-        {k: mesh.cell_data[k].copy() for k in mesh.cell_data},
-    )
-
-
-def assert_same(a, b):
-    np.testing.assert_array_equal(a[0], b[0])
-    np.testing.assert_array_equal(a[1], b[1])
-    for x, y in ((a[2], b[2]), (a[3], b[3])):
-        assert x.keys() == y.keys()
-        for k in x:
-            np.testing.assert_array_equal(x[k], y[k])
-
-
 # --- spherical --------------------------------------------------------------
 
 
@@ -73,7 +46,7 @@ def test_spherical_seams_split(sphere):
     np.testing.assert_array_equal(ids[: sphere.n_points], np.arange(sphere.n_points))
     # every corner: the seed formula, modulo the +1 wrap, except at the poles
     pts = out.points[out.regular_faces]
-    expected = seed_uv(pts.reshape(-1, 3)).reshape(-1, 3, 2)
+    expected = spherical_formula(pts.reshape(-1, 3)).reshape(-1, 3, 2)
     pole = np.abs(pts[..., 1]) > 0.4999
     diff = cuv - expected
     diff[..., 0] -= np.round(diff[..., 0])
@@ -88,7 +61,7 @@ def test_spherical_seams_split(sphere):
 def test_spherical_without_split_is_per_point(sphere):
     out = sphere.texmap.spherical(split_seams=False)
     assert out.n_points == sphere.n_points and ORIGINAL_IDS not in out.point_data
-    uv, seed = out.active_texture_coordinates, seed_uv(sphere.points)
+    uv, seed = out.active_texture_coordinates, spherical_formula(sphere.points)
     np.testing.assert_allclose(uv[:, 1], seed[:, 1], atol=1e-5)
     # points on the seam plane get u = 0 or 1 as the centroid's rounding puts them
     du = uv[:, 0] - seed[:, 0]
@@ -125,11 +98,10 @@ def test_output_cells_hold_their_numpy_memory(sphere):
 
 
 @pytest.mark.parametrize("name", list(MAPPINGS))
-def test_input_unchanged(sphere, name):
-    before = snapshot(sphere)
-    out = getattr(sphere.texmap, name)()
+def test_input_unchanged(sphere, name, unchanged):
+    with unchanged(sphere):
+        out = getattr(sphere.texmap, name)()
     assert out is not sphere
-    assert_same(before, snapshot(sphere))
     assert sphere.active_texture_coordinates is None
 
 
@@ -158,7 +130,7 @@ def test_cylindrical_on_cylinder():
     cuv = corner_uv(out)
     assert np.ptp(cuv[..., 0], axis=1).max() < 0.5
     pts = out.points
-    u = seed_uv(pts * [1, 0, 1] + [0, 1e-9, 0])[:, 0]
+    u = spherical_formula(pts * [1, 0, 1] + [0, 1e-9, 0])[:, 0]
     du = out.active_texture_coordinates[:, 0] - u
     assert np.abs(du - np.round(du)).max() < 1e-5
     np.testing.assert_allclose(out.active_texture_coordinates[:, 1], (pts[:, 1] + 1.5) / 3,
@@ -353,8 +325,8 @@ def test_polygons_that_cannot_be_cut_say_so():
 def test_zero_up_and_axis(sphere):
     with pytest.raises(ValueError, match="up must be a non-zero"):
         sphere.texmap.spherical(up=(0, 0, 0))
-    with pytest.raises(ValueError, match="axis must be a non-zero"):
-        sphere.texmap.cylindrical(axis=(0, 0, 0))
+    with pytest.raises(ValueError, match="up must be a non-zero"):
+        sphere.texmap.cylindrical(up=(0, 0, 0))
 
 
 @pytest.mark.parametrize("name", ["spherical", "cylindrical"])
@@ -428,7 +400,7 @@ def capped_cylinder(n=24):
 
 def test_cylinder_with_points_on_its_axis():
     cylinder, centres = capped_cylinder()
-    out = cylinder.texmap.cylindrical(axis="x")
+    out = cylinder.texmap.cylindrical(up="x")
     assert_pole_rule(out, centres)
 
 
@@ -436,7 +408,7 @@ def test_axis_names_mean_the_axes():
     sphere = pv.Sphere()
     assert sphere.texmap.spherical(up="z") == sphere.texmap.spherical(up=(0, 0, 1))
     assert sphere.texmap.spherical(up="-x") == sphere.texmap.spherical(up=(-1, 0, 0))
-    assert (sphere.texmap.cylindrical(axis="Y") == sphere.texmap.cylindrical(axis=(0, 1, 0)))
+    assert (sphere.texmap.cylindrical(up="Y") == sphere.texmap.cylindrical(up=(0, 1, 0)))
     for bad in ("w", "--z", "xy"):
         with pytest.raises(ValueError, match=r"one of 'x', 'y', 'z', '-x'"):
             sphere.texmap.spherical(up=bad)
@@ -553,19 +525,9 @@ def test_filter_reports_errors_through_vtk(sphere):
     alg = filters.TextureMapToSphere()
     alg.SetInputData(sphere)
     alg.SetUp(0, 0, 0)
-    messages = []
-
-    @calldata_type(VTK_STRING)
-    def on_error(obj, event, message):
-        messages.append(message)
-
-    alg.AddObserver(vtkCommand.ErrorEvent, on_error)
-
-    vtkObject.GlobalWarningDisplayOff()
-    try:
+    messages = vtk_messages(alg)
+    with vtk_quiet():
         alg.Update()
-    finally:
-        vtkObject.GlobalWarningDisplayOn()
     assert messages == [
         "TextureMapToSphere: up must be a non-zero direction, got [0.0, 0.0, 0.0]"
     ]
@@ -584,18 +546,19 @@ def _crossed_by_the_axis(mesh, up):
     return (sides > 0).all(axis=1) | (sides < 0).all(axis=1)
 
 
-@settings(max_examples=25, deadline=None)
+# unchanged only hands out a checker, so sharing it between examples is safe
+@settings(max_examples=25, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.integers(0, 2**32 - 1), st.integers(12, 80),
        st.sampled_from([(0, 1, 0), (0, 0, 1), (1, 1, 0)]))
-def test_spherical_split_property(seed, n, up):
+def test_spherical_split_property(unchanged, seed, n, up):
     d = np.random.default_rng(seed).normal(size=(n, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     hull = pv.PolyData(d).delaunay_3d().extract_surface(algorithm="dataset_surface")
     hull.point_data.remove(ORIGINAL_IDS)  # left by extract_surface; ours would extend it
     hull.point_data["tag"] = np.arange(hull.n_points)
-    before = snapshot(hull)
-    out = hull.texmap.spherical(center=(0, 0, 0), up=up)
-    assert_same(before, snapshot(hull))
+    with unchanged(hull):
+        out = hull.texmap.spherical(center=(0, 0, 0), up=up)
     cuv = corner_uv(out)
     assert np.isfinite(cuv).all()
     # every triangle off the poles takes the shortest way round: its u span is

@@ -588,10 +588,11 @@ def test_the_default_centre_of_pieces_is_the_centroid_of_the_whole(size, ghost_l
     # each piece adds up the cells it owns: counting its ghost cells too would move the
     # centre towards the cuts (three pieces: two cut the sphere symmetrically)
     from pvtexmap.filters._parallel import whole_center
-    from pvtexmap.uv import centroid_sums
+    from pvtexmap.uv import centroid, centroid_sums
 
     mesh = sphere(theta=25, phi=15, scale=(1.0, 2.0, 0.5))
-    whole = ops._centroid(meshdata.Surface(mesh))
+    surface = meshdata.Surface(mesh)
+    whole = centroid(centroid_sums(surface.points, surface.triangles))
     pieces = [cut(mesh, rank, size, ghost_levels) for rank in range(size)]
     centres = run_ranks(size, lambda rank, controller: whole_center(pieces[rank],
                                                                     Ranks(controller)))

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from pvtexmap import ops, spherical_uv, uv
+from pvtexmap import spherical_uv, uv
 from pvtexmap.meshdata import Surface
 from pvtexmap.names import ORIGINAL_IDS
 
@@ -90,9 +90,15 @@ def assert_no_smear(mesh, out, *, center, up):
 
 
 MAPPINGS = {
-    "spherical": lambda mesh, **kw: mesh.texmap.spherical(up=kw.pop("up"), **kw),
-    "cylindrical": lambda mesh, **kw: mesh.texmap.cylindrical(axis=kw.pop("up"), **kw),
+    "spherical": lambda mesh, **kw: mesh.texmap.spherical(**kw),
+    "cylindrical": lambda mesh, **kw: mesh.texmap.cylindrical(**kw),
 }
+
+
+def centroid(mesh):
+    """The default centre of both mappings: the surface's area-weighted centroid."""
+    surface = Surface(mesh)
+    return uv.centroid(uv.centroid_sums(surface.points, surface.triangles))
 
 
 # --- the default centre: on the axis of the meshes users have -------------------------------
@@ -115,7 +121,7 @@ def test_the_odd_sphere_of_the_report():
     mesh = pv.Sphere(theta_resolution=25)
     lo, hi = np.array(mesh.bounds).reshape(3, 2).T
     assert np.linalg.norm((lo + hi)[:2] / 2) > 1e-3  # the test can fail
-    np.testing.assert_allclose(ops._centroid(Surface(mesh)), 0, atol=1e-8)
+    np.testing.assert_allclose(centroid(mesh), 0, atol=1e-8)
     out = mesh.texmap.spherical(up="z")
     assert u_spans(mesh, out).max() <= 1 / 25 + FLOAT_SLACK
 
@@ -186,7 +192,7 @@ def test_cylinder_caps():
     for resolution in (3, 4, 7, 8, 25, 64):
         cylinder = pv.Cylinder(resolution=resolution, direction=(0, 0, 1), capping=True)
         mesh = cylinder.triangulate()
-        out = mesh.texmap.cylindrical(axis="z")
+        out = mesh.texmap.cylindrical(up="z")
         pierced = assert_no_smear(mesh, out, center=(0, 0, 0), up=(0, 0, 1))
         assert 1 <= pierced.sum() <= 4, resolution  # through each cap (two where a diagonal)
 
@@ -272,7 +278,7 @@ def test_the_centroid_weighs_by_area_not_by_points():
     # a hemisphere's points crowd at the pole of vtkSphereSource; its centroid is the
     # shell's centre of mass, r/2 along the axis
     cap = pv.Sphere(radius=1.0, theta_resolution=200, phi_resolution=200, end_phi=90)
-    center = ops._centroid(Surface(cap))
+    center = centroid(cap)
     np.testing.assert_allclose(center, [0, 0, 0.5], atol=2e-4)
     assert abs(cap.points[:, 2].mean() - 0.5) > 0.05  # the mean of the points is not it
 
@@ -295,7 +301,7 @@ def test_the_centroid_is_the_default_of_every_mapping_around_an_axis():
     points = mesh.points.copy()
     points[points[:, 2] > 3.2] *= [1.0, 1.0, 1.3]  # lopsided: no centre is the obvious one
     mesh.points = points
-    center = tuple(ops._centroid(Surface(mesh)))
+    center = tuple(centroid(mesh))
     for name, call in MAPPINGS.items():
         default = call(mesh, up="z").active_texture_coordinates
         given = call(mesh, up="z", center=center).active_texture_coordinates
@@ -314,12 +320,11 @@ def test_every_front_end_takes_the_centroid(mapping, filter_name, tmp_path, caps
     assert u_spans(mesh, want).max() <= 1 / 25 + FLOAT_SLACK
     vtk_filter = getattr(filters, filter_name)()
     vtk_filter.SetInputData(mesh)
-    getattr(vtk_filter, "SetUp" if mapping == "spherical" else "SetAxis")("z")
+    vtk_filter.SetUp("z")
     vtk_filter.Update()
     path, out = tmp_path / "in.vtp", tmp_path / "out.vtp"
     mesh.save(path)
-    cli.main(["map", mapping, str(path), str(out), "--up" if mapping == "spherical" else "--axis",
-              "z"])
+    cli.main(["map", mapping, str(path), str(out), "--up", "z"])
     capsys.readouterr()
     for got in (pv.wrap(vtk_filter.GetOutput()), pv.read(out)):
         np.testing.assert_array_equal(got.faces, want.faces)

@@ -1,0 +1,176 @@
+"""What several topics of :mod:`pvtexmap.ops` share: progress reports, the
+texture-coordinate output, MikkTSpace's triangles and frames, seam-aware normals
+and the memory check of a bake."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .. import bake as _bake
+from .._checks import as_flag, as_name, as_size
+from ..names import BITANGENTS, HANDEDNESS, NORMALS, ORIGINAL_IDS, TANGENTS
+from ..seams import extend_rows, merge_points, split_seams
+from ..tangents import TangentFrames, smooth_normals, split_quads, tangent_frames
+
+
+def _report(progress, fraction, stage):
+    if progress is not None:
+        progress(fraction, stage)
+
+
+def _tcoords(uv, name):
+    """The output entry of active float32 tcoords ``name`` (no copy when uv is float32)."""
+    return as_name(name, "name"), np.asarray(uv, np.float32), "tcoords"
+
+
+def _tcoords_output(surface, split, name, cell_arrays=(), field_arrays=()):
+    """Output with the split applied and its values as active tcoords."""
+    return surface.output(triangles=split.triangles, source=split.source,
+                          arrays=[_tcoords(split.values, name)], cell_arrays=cell_arrays,
+                          field_arrays=field_arrays)
+
+
+def _corner_tcoords_output(surface, corner_uv, name, progress, cell_arrays=(), field_arrays=()):
+    """Output with per-corner (M, 3, 2) texture coordinates, points split at seams."""
+    _report(progress, 0.6, "splitting seams")
+    split = split_seams(
+        surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
+    )
+    _report(progress, 0.8, "writing")
+    return _tcoords_output(surface, split, name, cell_arrays, field_arrays)
+
+
+def _mikktspace_triangles(surface, uv):
+    """The surface's triangles with its quads cut along the diagonal MikkTSpace cuts.
+
+    VTK's triangle filter cuts a quad along its shorter diagonal in space;
+    MikkTSpace, given the quad, along the shorter one in texture space
+    (:func:`pvtexmap.split_quads`), so a baker that received the quads used
+    those triangles.
+    """
+    rows, quads = surface.quads()
+    if quads.size == 0:
+        return surface.triangles
+    triangles = surface.triangles.copy()
+    triangles[rows.ravel()] = split_quads(surface.points, uv, quads).reshape(-1, 3)
+    return triangles
+
+
+class _Frames(NamedTuple):
+    """Tangent frames an operation computed, and what it computed them on."""
+
+    frames: TangentFrames
+    triangles: np.ndarray  # the triangles they were computed on (quads cut MikkTSpace's way)
+    normals: np.ndarray  # (N, 3) the normals they were computed with
+    smooth: bool  # the mesh had no normals, these are angle-weighted smooth ones
+
+    def arrays(self):
+        """The point arrays that record the frames (and the smooth normals)."""
+        arrays = [(TANGENTS, self.frames.tangents, "tangents"),
+                  (BITANGENTS, self.frames.bitangents, None),
+                  (HANDEDNESS, self.frames.handedness, None)]
+        if self.smooth:
+            arrays.append((NORMALS, extend_rows(self.normals, self.frames.source), "normals"))
+        return arrays
+
+    def output(self, surface, arrays, active=None):
+        """The new mesh, points split where the frames split them."""
+        source = self.frames.source
+        if source.size == 0 and self.triangles is surface.triangles:
+            return surface.output(arrays=arrays, active=active)
+        return surface.output(triangles=self.frames.triangles,
+                              source=source if source.size else None, arrays=arrays,
+                              active=active)
+
+
+def _seam_normals(surface, triangles):
+    """Angle-weighted smooth normals that a split seam does not break, (N, 3) float32.
+
+    Computed on the surface welded by position, so the copies of a split
+    point get the normal the point had before the split. Points with one
+    ``vtkOriginalPointIds`` count as one when they share the position;
+    otherwise (no ids, or ids that name other points) points with equal
+    coordinates do.
+    """
+    ids = surface.named_array(ORIGINAL_IDS)
+    merged = None
+    if ids is not None and ids.ndim == 1:
+        merged = merge_points(ids)
+        if not np.array_equal(surface.points[merged.first][merged.group], surface.points):
+            merged = None
+    if merged is None:
+        merged = merge_points(surface.points)
+    welded = smooth_normals(surface.points[merged.first], merged.group[triangles])
+    return welded.astype(np.float32)[merged.group]
+
+
+def _frames(surface, uv, *, split, progress):
+    """MikkTSpace frames of a surface, from its active normals or, without any, from
+    seam-aware smooth normals (no point is split for them)."""
+    triangles = _mikktspace_triangles(surface, uv)
+    normals = surface.point_array("normals")
+    smooth = normals is None
+    if smooth:
+        _report(progress, 0.05, "computing normals")
+        normals = _seam_normals(surface, triangles)
+    _report(progress, 0.1, "computing tangent frames")
+    frames = tangent_frames(surface.points, triangles, normals, uv, split=split)
+    return _Frames(frames, triangles, normals, smooth)
+
+
+def _active_set(tcoords):
+    """The ``active`` argument of :meth:`Surface.output` that makes ``tcoords`` active."""
+    return None if tcoords is None else {"tcoords": tcoords}
+
+
+def _surface_normals(surface, triangles=None):
+    """The surface's point normals, or (without any) the seam-aware smooth ones that
+    :func:`normals` writes, on ``triangles`` (the surface's by default)."""
+    normals = surface.point_array("normals")
+    if normals is not None:
+        return normals
+    return _seam_normals(surface, surface.triangles if triangles is None else triangles)
+
+
+def _require_memory(check_memory, what, size, texel_bytes, *meshes):
+    """Refuse (unless ``check_memory`` is False) a bake of ``size`` whose estimated peak,
+    ``texel_bytes`` per texel and :data:`pvtexmap.bake.TRIANGLE_BYTES` per triangle of
+    ``meshes`` (Surfaces and PointClouds, whose points count), exceeds the memory
+    available."""
+    if not as_flag(check_memory, "check_memory"):
+        return
+    width, height = as_size(size)
+    triangles = sum(getattr(mesh, "triangles", mesh.points).shape[0] for mesh in meshes)
+    _bake.require_memory(_bake.bake_memory((width, height), texel_bytes, triangles=triangles),
+                         f"a {width} x {height} {what}")
+
+
+def _color_table(cmap):
+    """A colour map as a (K, 3) or (K, 4) uint8 table: a matplotlib name or colormap
+    (256 colours, as VTK's and PyVista's lookup tables take them), or a table of
+    colours (uint8, or floats in [0, 1])."""
+    if isinstance(cmap, (np.ndarray, list, tuple)):
+        table = np.asarray(cmap)
+        if table.ndim != 2 or table.shape[1] not in (3, 4) or table.shape[0] == 0:
+            raise ValueError(f"cmap must be a colour table of shape (K, 3) or (K, 4), got "
+                             f"{table.shape}, or a colour-map name such as 'viridis'")
+        if table.dtype.kind == "f":
+            if not np.isfinite(table).all():
+                raise ValueError("cmap has NaN or infinite colours")
+            table = np.rint(np.clip(table, 0.0, 1.0) * 255.0)
+        elif table.dtype.kind not in "iu":
+            raise TypeError(f"cmap must hold numbers, got dtype {table.dtype}")
+        return np.ascontiguousarray(np.clip(table, 0, 255), dtype=np.uint8)
+    try:
+        from matplotlib import colormaps
+    except ImportError:  # pragma: no cover - matplotlib comes with pyvista
+        raise ValueError("colour-map names need matplotlib; pass a (K, 3) table of colours "
+                         "instead") from None
+    try:
+        colormap = cmap if callable(cmap) else colormaps[cmap]
+    except KeyError:
+        raise ValueError(f"unknown colour map {cmap!r}; use a matplotlib name such as "
+                         "'viridis'") from None
+    return np.rint(np.asarray(colormap(np.linspace(0.0, 1.0, 256)))[:, :3] * 255).astype(np.uint8)

@@ -1,0 +1,127 @@
+"""Photos from calibrated cameras (see :mod:`pvtexmap.camera`): texture coordinates
+from a camera, and photos baked into a texture."""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+
+from .. import bake as _bake
+from .._checks import as_flag, as_image, as_size
+from ..bake import BakedImage, BakeWarning, MeshArrays, missed, rasterize_uv
+from ..camera import as_camera, bake_views as bake_camera_views, pixels_to_uv, render_camera
+from ..camera import visibility
+from ..camerafile import read_camera
+from ..imagedata import read_image
+from ..meshdata import Surface
+from ..names import TCOORDS, VISIBLE
+from ..sampling import to_image_dtype
+from ._common import _report, _require_memory, _surface_normals, _tcoords
+
+
+def _camera(camera, image_size=None):
+    """A :class:`pvtexmap.camera.Camera` from what the front ends take: a Camera, a
+    camera file (.json/.yaml), OpenCV's ``(K, R, t[, distortion])`` or a mapping of
+    them, a VTK/PyVista camera, or a plotter (its camera and window size)."""
+
+    if image_size is not None:
+        image_size = as_size(image_size, "image_size")
+    if isinstance(camera, (str, os.PathLike)):
+        return read_camera(camera, image_size=image_size)
+    if isinstance(camera, dict):
+        unknown = set(camera) - {"K", "R", "t", "distortion", "image_size"}
+        if unknown:
+            raise ValueError(f"a camera mapping has K, R, t and optionally distortion and "
+                             f"image_size, not {sorted(unknown)}")
+        given = dict(camera)
+        size = given.pop("image_size", None)
+        if size is not None and image_size is not None and tuple(size) != tuple(image_size):
+            raise ValueError(f"the camera says image_size {tuple(size)}, not {image_size}")
+        size = size if size is not None else image_size
+        if size is None or not {"K", "R", "t"} <= set(given):
+            raise ValueError("a camera mapping needs K, R, t and image_size (here or as "
+                             "image_size=)")
+        return as_camera(given["K"], given["R"], given["t"], image_size=size,
+                         distortion=given.get("distortion"))
+    if isinstance(camera, (tuple, list)) and len(camera) in (3, 4):
+        if image_size is None:
+            raise ValueError("a camera given as (K, R, t) needs image_size=(W, H)")
+        return as_camera(*camera[:3], image_size=image_size,
+                         distortion=camera[3] if len(camera) == 4 else None)
+    try:  # a Camera, a plotter or a VTK/PyVista camera (image_size is checked above)
+        return render_camera(camera, image_size)
+    except TypeError:
+        raise TypeError("camera must be a pyvista.Camera (with image_size), a plotter, "
+                        "(K, R, t[, distortion]) as OpenCV gives them, a mapping of those, a "
+                        f"camera file or a pvtexmap.camera.Camera, got "
+                        f"{type(camera).__name__}") from None
+
+
+def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, progress=None):
+    """Texture coordinates from a calibrated camera (see :func:`pvtexmap.camera.visibility`).
+
+    Each point gets the texture coordinates of the pixel it lands on (the centre of
+    that texel: ``u = (x + 0.5) / W``, ``v = 1 - (y + 0.5) / H``, so the photo
+    itself is the texture), written as the active texture coordinates ``name``,
+    and the uint8 point array ``"Visible"``: 1 where the point lies in front of
+    the camera, inside the image, faces the camera (its normal; smooth normals
+    when the mesh has none) and, with ``occlusion``, is hidden by no other part
+    of the mesh (a ray from it to the camera's centre). Coordinates where
+    ``"Visible"`` is 0 point at pixels that show something else, or at none.
+    """
+
+    occlusion = as_flag(occlusion, "occlusion")
+    camera = _camera(camera, image_size)
+    surface = Surface(mesh)
+    _report(progress, 0.1, "projecting")
+    occluders = MeshArrays(surface.points, surface.triangles, None) if occlusion else None
+    seen = visibility(surface.points, _surface_normals(surface), camera, occluders=occluders)
+    _report(progress, 0.9, "writing")
+    uv = pixels_to_uv(seen.pixels, camera.image_size)
+    return surface.output(arrays=[_tcoords(uv, name),
+                                  (VISIBLE, seen.visible.astype(np.uint8), None)])
+
+
+def _view(view):
+    """One (image, Camera) of bake_views: the camera's image size is the photo's."""
+    try:
+        image, camera = view
+    except (TypeError, ValueError):
+        raise TypeError("each view must be an (image, camera) pair") from None
+    pixels = as_image(read_image(image, name="a view's image"), "a view's image")
+    return pixels, _camera(camera, (pixels.shape[1], pixels.shape[0]))
+
+
+def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=True,
+               check_memory=True, progress=None):
+    """Photos from calibrated cameras baked into a texture for this mesh's UVs (see
+    :func:`pvtexmap.camera.bake_views`). ``views`` are ``(image, camera)`` pairs,
+    each camera as :func:`project` takes it (its image size is the photo's).
+    The result keeps the first photo's dtype; texels no view sees are black
+    and counted in a :class:`pvtexmap.bake.BakeWarning`. A bake whose estimated peak
+    memory (:func:`pvtexmap.bake.bake_memory`) exceeds the memory available is
+    refused with a ValueError unless ``check_memory`` is False. Returns a
+    :class:`pvtexmap.bake.BakedImage`."""
+
+    if isinstance(views, (str, bytes)) or not hasattr(views, "__len__"):
+        raise TypeError("views must be a list of (image, camera) pairs")
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    _require_memory(check_memory, "bake of views", size,
+                    _bake.VIEWS_TEXEL_BYTES + _bake.VIEW_TEXEL_BYTES * len(views), surface)
+    _report(progress, 0.05, "reading views")
+    views = [_view(view) for view in views]
+    _report(progress, 0.1, "rasterizing")
+    raster = rasterize_uv(uv, surface.triangles, size, padding=padding)
+    _report(progress, 0.2, "looking through the cameras")
+    colours, mask = bake_camera_views(
+        raster, MeshArrays(surface.points, surface.triangles, _surface_normals(surface)),
+        views, blend=blend, occlusion=as_flag(occlusion, "occlusion"))
+    count = missed(mask)
+    if count:
+        warnings.warn(f"{count} texel(s) are seen by no view and stay black (their mask has "
+                      "TEXEL_MISSED); add views that see them", BakeWarning, stacklevel=2)
+    image = to_image_dtype(colours.reshape(-1, colours.shape[2]), views[0][0].dtype)
+    return BakedImage(image.reshape(colours.shape), mask)
