@@ -1,4 +1,8 @@
-"""Shared test fixtures: offscreen rendering, the reference-data folder, fresh processes."""
+"""Shared test fixtures: offscreen rendering, the reference data, meshes, fresh processes.
+
+Plain helper functions are in tests/helpers.py (``from helpers import ...``: pytest puts
+this folder on ``sys.path``, as it holds this conftest).
+"""
 
 from __future__ import annotations
 
@@ -22,12 +26,23 @@ if os.environ.get("HYPOTHESIS_PROFILE"):
 REFDATA = Path(__file__).resolve().parents[2] / "shared" / "refdata"
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def refdata():
     """The third-party reference data next to the checkout; skips when absent."""
     if not REFDATA.is_dir():
         pytest.skip(f"reference data not found at {REFDATA}")
     return REFDATA
+
+
+@pytest.fixture(scope="session")
+def mirror_test(refdata):
+    """Khronos' NormalTangentMirrorTest model: points, triangles, normals, texture
+    coordinates (float64, v up as VTK has it; glTF's v points down the image) and the
+    glTF file's (N, 4) tangents, the handedness last."""
+    data = np.load(refdata / "NormalTangentMirrorTest" / "mesh.npz")
+    uv = data["texcoords_gltf"].astype(np.float64)
+    uv[:, 1] = 1.0 - uv[:, 1]
+    return data["positions"], data["faces"], data["normals"], uv, data["tangents_gltf"]
 
 
 @pytest.fixture
@@ -46,6 +61,23 @@ def run_python(tmp_path_factory):
                                 cwd=folder, env={**os.environ, **env})
         assert result.returncode == 0, result.stderr[-3000:]
         return result.stdout.strip()
+
+    return run
+
+
+@pytest.fixture
+def on_one_and_two_threads(run_python, tmp_path):
+    """``run(code)``: ``code`` in a fresh process with OMP_NUM_THREADS=1, then =2; the two
+    ``.npz`` files it saved, loaded. The code saves with ``np.savez(OUT, ...)``: ``OUT``
+    is defined for it."""
+
+    def run(code):
+        loaded = []
+        for threads in ("1", "2"):
+            out = tmp_path / f"threads-{threads}.npz"
+            run_python(f"OUT = {str(out)!r}\n{code}", OMP_NUM_THREADS=threads)
+            loaded.append(np.load(out))
+        return loaded
 
     return run
 
@@ -86,6 +118,26 @@ def unchanged():
         assert before[4:] == after[4:]
 
     return check
+
+
+@pytest.fixture
+def mesh_file(tmp_path):
+    """A small sphere (16 x 12, no texture coordinates) saved as a .vtp file: its path."""
+    path = tmp_path / "sphere.vtp"
+    pv.Sphere(theta_resolution=16, phi_resolution=12).save(path)
+    return path
+
+
+@pytest.fixture(scope="session")
+def normal_map(tmp_path_factory):
+    """A 64 x 32 normal map of bumps saved as a PNG file: its path, a string."""
+    from PIL import Image
+
+    from pvtexmap.textures import bumps_normal_map
+
+    path = tmp_path_factory.mktemp("image") / "bumps.png"
+    Image.fromarray(bumps_normal_map(64, 32, bumps=4)).save(path)
+    return str(path)
 
 
 @pytest.fixture

@@ -30,22 +30,19 @@ def test_thread_count_follows_omp_num_threads(run_python):
         assert run_python(code, OMP_NUM_THREADS="3").split()[0] == "3"
 
 
-def test_one_thread_and_several_agree(run_python, tmp_path):
+def test_one_thread_and_several_agree(on_one_and_two_threads):
     # the float64 kernels give the same bits on any number of threads; the float32 fast
     # pass of the tangents sums in another order, within float32 rounding
-    code = ("import numpy as np, pyvista as pv\n"
-            "from pvtexmap import sample_texture, tangent_frames\n"
-            "m = pv.Sphere(theta_resolution=80, phi_resolution=60).texmap.spherical()\n"
-            "f = tangent_frames(m.points, m.regular_faces, m.point_data['Normals'],\n"
-            "                   m.active_texture_coordinates)\n"
-            "img = np.random.default_rng(0).random((33, 47, 3))\n"
-            "s = sample_texture(img, np.random.default_rng(1).uniform(-2, 3, (5000, 2)),\n"
-            "                   method='bicubic')\n"
-            f"np.savez({str(tmp_path / 'out')!r} + __import__('os').environ['OMP_NUM_THREADS'],\n"
-            "         t=f.tangents, w=f.handedness, s=s, uv=m.active_texture_coordinates)\n")
-    run_python(code, OMP_NUM_THREADS="1")
-    run_python(code, OMP_NUM_THREADS="2")
-    one, two = np.load(tmp_path / "out1.npz"), np.load(tmp_path / "out2.npz")
+    one, two = on_one_and_two_threads(
+        "import numpy as np, pyvista as pv\n"
+        "from pvtexmap import sample_texture, tangent_frames\n"
+        "m = pv.Sphere(theta_resolution=80, phi_resolution=60).texmap.spherical()\n"
+        "f = tangent_frames(m.points, m.regular_faces, m.point_data['Normals'],\n"
+        "                   m.active_texture_coordinates)\n"
+        "img = np.random.default_rng(0).random((33, 47, 3))\n"
+        "s = sample_texture(img, np.random.default_rng(1).uniform(-2, 3, (5000, 2)),\n"
+        "                   method='bicubic')\n"
+        "np.savez(OUT, t=f.tangents, w=f.handedness, s=s, uv=m.active_texture_coordinates)\n")
     np.testing.assert_array_equal(one["s"], two["s"])
     np.testing.assert_array_equal(one["uv"], two["uv"])
     np.testing.assert_array_equal(one["w"], two["w"])

@@ -5,17 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import pyvista as pv
+from helpers import angle_deg, vtk_messages, vtk_quiet
 
 from pvtexmap import decode_normal_map, perturb_normals, sample_texture
 from pvtexmap.imagedata import read_image
 from pvtexmap.textures import bricks_normal_map, bumps_normal_map, height_to_normal_map
-
-
-def angles_deg(a, b):
-    a = np.asarray(a, dtype=np.float64)
-    b = np.asarray(b, dtype=np.float64)
-    cos = (a * b).sum(axis=1) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
-    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
 def flat_map(dtype, size=(8, 8)):
@@ -116,7 +110,7 @@ def test_flat_map_leaves_normals(sphere, dtype):
     normals, tangents, bitangents, uv = _sphere_frame(sphere)
     ts = sample_texture(decode_normal_map(flat_map(dtype)), uv)
     out = perturb_normals(normals, tangents, bitangents, ts)
-    assert angles_deg(out, normals).max() < 0.5
+    assert angle_deg(out, normals).max() < 0.5
 
 
 def test_constant_map_follows_the_seed_frame(sphere):
@@ -218,8 +212,8 @@ def test_height_field_reproduces_analytic_normals(plane, dtype, method):
     ts = sample_texture(decode_normal_map(sine_normal_map(amplitude, dtype)), uv, method=method)
     out = perturb_normals(*_plane_frame(plane), ts)
     expected = analytic_normals(plane.points[:, 0], plane.points[:, 1], amplitude)
-    errors = angles_deg(out, expected)
-    assert angles_deg(expected, [[0, 0, 1]]).max() > 20  # the bumps are real
+    errors = angle_deg(out, expected)
+    assert angle_deg(expected, [[0, 0, 1]]).max() > 20  # the bumps are real
     assert errors.mean() < 0.5 and errors.max() < 2.0
 
 
@@ -228,7 +222,7 @@ def test_strength_scales_the_height_field(plane):
     ts = sample_texture(decode_normal_map(sine_normal_map(0.04, np.uint16)), uv)
     out = perturb_normals(*_plane_frame(plane), ts, strength=2.0)
     expected = analytic_normals(plane.points[:, 0], plane.points[:, 1], 0.08)
-    assert angles_deg(out, expected).mean() < 0.5
+    assert angle_deg(out, expected).mean() < 0.5
 
 
 def test_directx_is_opengl_with_green_inverted(plane):
@@ -306,7 +300,7 @@ def test_accessor_flat_map_moves_no_normal(sphere, dtype):
     assert out["Normals"].dtype == np.float32
     np.testing.assert_array_equal(out["Geometric Normals"][: sphere.n_points],
                                   sphere.point_normals)
-    assert angles_deg(out["Normals"], out["Geometric Normals"]).max() < 0.5
+    assert angle_deg(out["Normals"], out["Geometric Normals"]).max() < 0.5
     assert out.GetPointData().GetTangents().GetName() == "Tangents"  # computed on the way
 
 
@@ -322,13 +316,13 @@ def test_accessor_constant_map_lands_in_the_seed_frame():
     t, b = seed_sphere_frame(normals[keep])
     decoded = decode_normal_map(image)[0, 0].astype(np.float64)
     expected = t * decoded[0] + b * decoded[1] + normals[keep] * decoded[2]
-    errors = angles_deg(out["Normals"][keep], expected)
+    errors = angle_deg(out["Normals"][keep], expected)
     assert keep.sum() > 0.9 * len(keep)
     assert errors.mean() < 0.1 and np.percentile(errors, 99) < 0.5
     # points on the u seam see the triangles of one side only, whose chords turn by
     # half a column (1.5 degrees here), as MikkTSpace's would
     assert errors.max() < 360 / 120 / 2 + 0.5
-    assert angles_deg(out["Normals"], out["Geometric Normals"]).min() > 30
+    assert angle_deg(out["Normals"], out["Geometric Normals"]).min() > 30
 
 
 def test_accessor_analytic_plane_with_computed_tangents(plane):
@@ -338,7 +332,7 @@ def test_accessor_analytic_plane_with_computed_tangents(plane):
                                atol=1e-5)
     ids = out.point_data.get("vtkOriginalPointIds", np.arange(out.n_points))
     points = plane.points[ids]
-    errors = angles_deg(out["Normals"], analytic_normals(points[:, 0], points[:, 1], amplitude))
+    errors = angle_deg(out["Normals"], analytic_normals(points[:, 0], points[:, 1], amplitude))
     assert errors.mean() < 0.5
 
 
@@ -412,7 +406,6 @@ def test_accessor_errors(sphere, tmp_path):
 
 def test_apply_normal_map_filter_matches_accessor(sphere, tmp_path):
     from PIL import Image
-    from vtkmodules.vtkCommonCore import vtkCommand
 
     from pvtexmap.filters import ApplyNormalMap
 
@@ -429,10 +422,9 @@ def test_apply_normal_map_filter_matches_accessor(sphere, tmp_path):
     np.testing.assert_allclose(got["Normals"], expected["Normals"], atol=1e-6)
     assert got.point_data.active_normals_name == "Normals"
     alg.SetTexture(np.zeros((4, 4), np.uint8))  # grayscale: an error event, empty output
-    errors = []
-    alg.AddObserver(vtkCommand.ErrorEvent, lambda obj, event: errors.append(event))
-    alg.GetExecutive().AddObserver(vtkCommand.ErrorEvent, lambda obj, event: None)
-    alg.Update()
+    errors = vtk_messages(alg)
+    with vtk_quiet():
+        alg.Update()
     assert errors and alg.GetOutput().GetNumberOfPoints() == 0
 
 
@@ -464,46 +456,44 @@ def test_cli_normalmap(tmp_path, capsys):
 # --------------------------------------------------------------------------
 
 
-def _mirror_test_meshes(refdata):
-    data = np.load(refdata / "NormalTangentMirrorTest" / "mesh.npz")
-    mesh = pv.PolyData.from_regular_faces(data["positions"], data["faces"])
-    mesh.point_data.set_array(data["normals"], "Normals")
+def _mirror_test_meshes(mirror_test):
+    points, faces, normals, uv, gltf_tangents = mirror_test
+    mesh = pv.PolyData.from_regular_faces(points, faces)
+    mesh.point_data.set_array(normals, "Normals")
     mesh.point_data.active_normals_name = "Normals"
-    uv = data["texcoords_gltf"].astype(np.float64)
-    uv[:, 1] = 1.0 - uv[:, 1]  # glTF's v points down the image
     mesh.point_data.set_array(uv.astype(np.float32), "TEXCOORD_0")
     mesh.point_data.active_texture_coordinates_name = "TEXCOORD_0"
     stored = mesh.copy()
-    tangents, w = data["tangents_gltf"][:, :3], data["tangents_gltf"][:, 3:]
+    tangents, w = gltf_tangents[:, :3], gltf_tangents[:, 3:]
     stored.point_data.set_array(tangents, "Tangents")
     stored.GetPointData().SetActiveTangents("Tangents")
-    stored.point_data.set_array((w * np.cross(data["normals"], tangents)).astype(np.float32),
+    stored.point_data.set_array((w * np.cross(normals, tangents)).astype(np.float32),
                                 "Bitangents")
     return mesh, stored
 
 
 def _agreement(ours, theirs):
     ids = ours.point_data.get("vtkOriginalPointIds", np.arange(ours.n_points))
-    return angles_deg(ours["Normals"], theirs["Normals"][ids])
+    return angle_deg(ours["Normals"], theirs["Normals"][ids])
 
 
-def test_mirror_test_map_with_our_tangents_matches_gltf_tangents(refdata):
-    mesh, stored = _mirror_test_meshes(refdata)
+def test_mirror_test_map_with_our_tangents_matches_gltf_tangents(refdata, mirror_test):
+    mesh, stored = _mirror_test_meshes(mirror_test)
     image = refdata / "NormalTangentMirrorTest" / "NormalTangentTest_Normal.png"
     theirs = stored.texmap.apply_normal_map(image)
     ours = mesh.texmap.apply_normal_map(image)  # tangents computed by pvtexmap
     assert "Tangents" not in mesh.point_data
-    assert angles_deg(theirs["Normals"], theirs["Geometric Normals"]).max() > 0.5
+    assert angle_deg(theirs["Normals"], theirs["Geometric Normals"]).max() > 0.5
     assert np.mean(_agreement(ours, theirs) < 0.5) >= 0.999
 
 
 @pytest.mark.filterwarnings("ignore::pvtexmap.NotANormalMapWarning")  # arbitrary texels
-def test_mirror_test_tilted_map_with_our_tangents_matches_gltf_tangents(refdata):
+def test_mirror_test_tilted_map_with_our_tangents_matches_gltf_tangents(mirror_test):
     # the model's own map is nearly flat at the vertices; a strongly tilted constant
     # map makes every frame, mirrored ones included, show in the normals
-    mesh, stored = _mirror_test_meshes(refdata)
+    mesh, stored = _mirror_test_meshes(mirror_test)
     image = np.full((4, 4, 3), (200, 90, 190), np.uint8)
     theirs = stored.texmap.apply_normal_map(image)
     ours = mesh.texmap.apply_normal_map(image)
-    assert angles_deg(theirs["Normals"], theirs["Geometric Normals"]).min() > 45
+    assert angle_deg(theirs["Normals"], theirs["Geometric Normals"]).min() > 45
     assert np.mean(_agreement(ours, theirs) < 0.5) >= 0.999

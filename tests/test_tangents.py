@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 import pyvista as pv
+from helpers import angle_deg, vtk_messages
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from vtkmodules.vtkCommonDataModel import vtkPolyData
@@ -17,28 +17,11 @@ from pvtexmap import ops
 from pvtexmap.filters import ComputeTangents
 from pvtexmap.tangents import smooth_normals
 
-pv.OFF_SCREEN = True
-REFDATA = Path(__file__).parents[2] / "shared" / "refdata"
-
-
-def angle_deg(a, b):
-    """Angle between row vectors, robust near 0 (float64)."""
-    a = np.asarray(a, np.float64)
-    b = np.asarray(b, np.float64)
-    return np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), (a * b).sum(-1)))
-
 
 def per_corner(frames):
     """(M, 3, 3) tangents and (M, 3) handedness of every triangle corner."""
     tri = frames.triangles
     return frames.tangents[tri], frames.handedness[tri]
-
-
-def refdata(*parts):
-    path = REFDATA.joinpath(*parts)
-    if not path.exists():
-        pytest.skip(f"reference data {path} is not available")
-    return path
 
 
 def grid(n=8, height=0.3, seed=0):
@@ -98,14 +81,6 @@ def test_fine_sphere_matches_the_analytic_frame():
 # ------------------------------------------------------------ MikkTSpace refdata
 
 
-@pytest.fixture(scope="module")
-def mirror_test():
-    data = np.load(refdata("NormalTangentMirrorTest", "mesh.npz"))
-    uv = data["texcoords_gltf"].astype(np.float64)
-    uv[:, 1] = 1.0 - uv[:, 1]
-    return data["positions"], data["faces"], data["normals"], uv, data["tangents_gltf"]
-
-
 def test_mirror_test_model_agrees_per_corner(mirror_test):
     points, faces, normals, uv, gltf = mirror_test
     expected = gltf[faces]
@@ -129,8 +104,8 @@ def test_unwelded_copy_of_the_mirror_test_gives_the_same_frames(mirror_test):
     assert np.all(handedness == gltf[faces][..., 3])
 
 
-def test_gltf_rs_cube_regression_vectors():
-    case = json.loads(refdata("mikktspace", "cube_regression.json").read_text())
+def test_gltf_rs_cube_regression_vectors(refdata):
+    case = json.loads((refdata / "mikktspace" / "cube_regression.json").read_text())
     corners = mikktspace_corners(np.array(case["positions"]), np.array(case["faces"]),
                                  np.array(case["normals"]), np.array(case["texcoords"]))
     for item in case["expected"]:
@@ -144,8 +119,8 @@ def test_gltf_rs_cube_regression_vectors():
 
 @pytest.mark.parametrize("name", ["cube_bevy", "suzanne_smooth_tris", "suzanne_flat_tris",
                                   "suzanne_bad"])
-def test_bevy_c_reference_per_vertex(name):
-    data = np.load(refdata("mikktspace", f"{name}.npz"))
+def test_bevy_c_reference_per_vertex(name, refdata):
+    data = np.load(refdata / "mikktspace" / f"{name}.npz")
     points, normals, uv, faces = (data["positions"], data["normals"], data["texcoords"],
                                   data["faces"])
     reference = data["tangents_c_reference"]
@@ -290,8 +265,7 @@ def test_filter_cli_and_accessor_agree(sphere, tmp_path):
 def test_filter_reports_bad_input_through_vtk():
     alg = ComputeTangents()
     alg.SetInputData(pv.Sphere())  # no texture coordinates
-    messages = []
-    alg.AddObserver("ErrorEvent", lambda obj, event: messages.append(event))
+    messages = vtk_messages(alg)
     alg.Update()
     assert messages and alg.GetOutput().GetNumberOfPoints() == 0
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import spherical_formula
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
@@ -22,14 +23,6 @@ from pvtexmap import (
 )
 from pvtexmap._checks import as_flag, as_uv
 from pvtexmap.seams import split_corners, unique_rows
-
-
-def seed_spherical(d):
-    """The seed's formula, written out literally for unit directions d (N, 3)."""
-    phi = np.arctan2(d[:, 2], d[:, 0])
-    phi = np.where(phi < 0, phi + 2 * np.pi, phi)
-    theta = np.arccos(np.clip(d[:, 1], -1, 1))
-    return np.column_stack([1 - phi / (2 * np.pi), 1 - theta / np.pi])
 
 
 def random_directions(n, seed=0):
@@ -129,7 +122,7 @@ def test_spherical_is_seed_formula(dtype):
     pts = (3.0 * d + [1.0, -2.0, 0.5]).astype(dtype)
     uv, pole = spherical_uv(pts, center=(1.0, -2.0, 0.5))
     tol = 1e-6 if dtype == np.float64 else 2e-5
-    np.testing.assert_allclose(uv, seed_spherical(d), atol=tol)
+    np.testing.assert_allclose(uv, spherical_formula(d), atol=tol)
     assert not pole.any()
 
 
@@ -138,7 +131,7 @@ def test_spherical_up_rotates_frame():
     # up = +z: the frame whose up axis is z; a rotation about x by -90 deg maps z to y.
     rot = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])  # rows: x, up=z, z'=-y
     uv, _ = spherical_uv(d, center=(0, 0, 0), up=(0, 0, 1))
-    np.testing.assert_allclose(uv, seed_spherical(d @ rot.T), atol=1e-6)
+    np.testing.assert_allclose(uv, spherical_formula(d @ rot.T), atol=1e-6)
     top, pole = spherical_uv(np.array([[0.0, 0, 5]]), center=(0, 0, 0), up=(0, 0, 2))
     assert top[0, 1] == 1.0 and pole[0]
 
@@ -151,7 +144,7 @@ def test_spherical_default_center_is_the_mean_of_the_points():
     assert np.abs(mean).max() > 0.01  # not the bounding box's centre: the test can fail
     uv, _ = spherical_uv(pts + 10.0)
     d = (pts - mean) / np.linalg.norm(pts - mean, axis=1, keepdims=True)
-    np.testing.assert_allclose(uv, seed_spherical(d), atol=2e-6)
+    np.testing.assert_allclose(uv, spherical_formula(d), atol=2e-6)
 
 
 @pytest.mark.parametrize("bad", [(0, 0, 0), (np.nan, 1, 0)])
@@ -171,7 +164,7 @@ def test_cylindrical_u_and_height():
     d = random_directions(400, seed=6)
     pts = d * [2.0, 1.0, 2.0]
     uv, _ = cylindrical_uv(pts, center=(0, 0, 0))
-    np.testing.assert_allclose(uv[:, 0], seed_spherical(d)[:, 0], atol=1e-6)
+    np.testing.assert_allclose(uv[:, 0], spherical_formula(d)[:, 0], atol=1e-6)
     h = pts[:, 1]
     np.testing.assert_allclose(uv[:, 1], (h - h.min()) / np.ptp(h), atol=1e-6)
 
@@ -368,7 +361,7 @@ def test_spherical_float32_far_points_are_not_poles(n):
     d = np.array([[1.0, 0, 0], [0, 0, 1], [-0.6, 0.0, -0.8]])[:n]
     uv, pole = spherical_uv((1e20 * d).astype(np.float32), center=(0, 0, 0))
     assert not pole.any()  # x^2 + z^2 would overflow float32
-    np.testing.assert_allclose(uv, seed_spherical(d), atol=2e-5)
+    np.testing.assert_allclose(uv, spherical_formula(d), atol=2e-5)
 
 
 def test_planar_normals_must_match_points():

@@ -1,0 +1,68 @@
+"""Plain helper functions the test files share (the fixtures are in conftest.py).
+
+Imports only numpy, vtkmodules and the standard library, so the scripts ParaView's
+``pvbatch`` runs (through tests/pieces.py) can use it too, with ParaView 5.11's
+numpy 1.24 and VTK 9.2.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+
+import numpy as np
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.vtkCommonCore import VTK_STRING, vtkObject
+
+
+def angle_deg(a, b):
+    """Angles between vectors (the last axis), in degrees, in float64.
+
+    By arctan2 of the cross and dot products, so vectors need not be unit and an
+    angle near 0 keeps its digits (arccos of a float32 dot is 0.02 deg off at 0).
+    """
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    return np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), (a * b).sum(axis=-1)))
+
+
+def spherical_formula(directions):
+    """The spherical mapping written out literally, for directions (N, 3) from the centre,
+    y up.
+
+    u = 1 - phi / 2 pi with phi = atan2(z, x) in [0, 2 pi), v = 1 - theta / pi with
+    theta = arccos(y) of the unit direction: the oracle the mapping tests hold the core
+    and the front ends to.
+    """
+    d = np.asarray(directions, np.float64)
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    phi = np.arctan2(d[:, 2], d[:, 0])
+    phi = np.where(phi < 0, phi + 2 * np.pi, phi)
+    theta = np.arccos(np.clip(d[:, 1], -1, 1))
+    return np.column_stack([1 - phi / (2 * np.pi), 1 - theta / np.pi])
+
+
+def vtk_messages(alg, event="ErrorEvent"):
+    """The messages ``alg`` reports as ``event`` ("ErrorEvent" or "WarningEvent").
+
+    Returns a list that fills as ``alg`` runs; wrap the run in :func:`vtk_quiet` to
+    keep VTK from also printing them.
+    """
+    messages = []
+
+    @calldata_type(VTK_STRING)
+    def on_event(obj, name, message):
+        messages.append(message)
+
+    alg.AddObserver(event, on_event)
+    return messages
+
+
+@contextmanager
+def vtk_quiet():
+    """VTK's errors and warnings not printed inside the block (tests read them through
+    :func:`vtk_messages`); the setting before it comes back after."""
+    previous = vtkObject.GetGlobalWarningDisplay()
+    vtkObject.GlobalWarningDisplayOff()
+    try:
+        yield
+    finally:
+        vtkObject.SetGlobalWarningDisplay(previous)
