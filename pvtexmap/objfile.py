@@ -7,7 +7,9 @@ or splits without saying which file vertex a point was. This one reads the
 file in one compiled pass (``scan_obj`` in ``src/objfile.cpp``) and welds and
 splits with numpy: a file vertex is split only where its corners carry
 different texture coordinates or normals, and ``vtkOriginalPointIds`` names
-the file vertex of every point. Used through :mod:`pvtexmap.textured`.
+the file vertex of every point. Used through :mod:`pvtexmap.textured`, which
+picks a format by the file's suffix; the types come from
+:mod:`pvtexmap.texturedtypes`.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from .fileaccess import FileFormatError, ModelFolder, replacing
 from .imagedata import read_image, write_image
 from .names import NORMALS, ORIGINAL_IDS, TCOORDS
 from .seams import merge_points
-from .textured import Material, Parsed
+from .texturedtypes import Material, Parsed
 
 _BLOCK = 1 << 20  # rows of numbers formatted at a time
 # map options and how many values each takes (-o, -s, -t: up to 3)
@@ -152,7 +154,7 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
 
     Returns
     -------
-    pvtexmap.textured.Parsed
+    pvtexmap.texturedtypes.Parsed
 
     Raises
     ------
