@@ -6,6 +6,7 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 :mod:`pvtexmap.filters` and the ``pvtexmap`` command line.
 """
 
+from ._version import __version__
 from .atlas import Atlas, AtlasWarning, atlas_charts, atlas_uv
 from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
 from .camerafile import save_camera
@@ -26,8 +27,6 @@ from .tangents import (
     triangle_tangents,
 )
 from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
-
-__version__ = "0.1.0"
 
 
 def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,

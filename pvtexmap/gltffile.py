@@ -24,7 +24,8 @@ encoded with numpy and every file goes through
 Conventions (:doc:`/conventions`): glTF's v points down the image, so
 ``v = 1 - v_gltf`` both ways; ``TANGENT`` is ``(x, y, z, w)``, xyz to
 ``"Tangents"``, w to ``"Tangent Handedness"``; node transforms are applied on
-read. Used through :mod:`pvtexmap.textured`.
+read. Used through :mod:`pvtexmap.textured`, which picks a format by
+the file's suffix; the types come from :mod:`pvtexmap.texturedtypes`.
 """
 
 from __future__ import annotations
@@ -41,10 +42,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ._version import __version__
 from .fileaccess import MAX_FILE_BYTES, MAX_IMAGE_BYTES, FileFormatError, replacing
 from .imagedata import decode_image, encode_png
 from .names import HANDEDNESS, NORMALS, TANGENTS, TCOORDS
-from .textured import Material, Parsed
+from .texturedtypes import Material, Parsed
 
 _COMPONENTS = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16,
                5125: np.uint32, 5126: np.float32}
@@ -1083,8 +1085,6 @@ def write(path, geometry, materials):
     (what VTK's default lighting looks like), double sided, its images
     embedded as PNG (8- or 16-bit as given). Returns the paths written.
     """
-    from . import __version__
-
     blob, accessors = _Blob(), []
     points = np.asarray(geometry.points, np.float32)
     attributes = {"POSITION": _add_accessor(blob, accessors, points, "VEC3",
