@@ -19,6 +19,7 @@ nanobind_add_module(_kernels NB_STATIC NOMINSIZE
   src/sampling.cpp
   src/normalmap.cpp
   src/meshdata.cpp
+  src/bvh.cpp
   src/bake.cpp
   src/topology.cpp
   src/quality.cpp
@@ -40,7 +41,8 @@ endif()
 # No contraction into fused multiply-adds: results are the same on every machine
 # (and bit for bit what the float64 paths computed before). No errno from sqrt.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(_kernels PRIVATE -O3 -ffp-contract=off -fno-math-errno -fno-trapping-math)
+  target_compile_options(_kernels PRIVATE -O3 -ffp-contract=off -fno-math-errno -fno-trapping-math
+                         -Wall -Wextra)
 elseif(MSVC)
   target_compile_options(_kernels PRIVATE /O2 /fp:precise)
 endif()

@@ -8,6 +8,7 @@ void bind_tangents(nb::module_ &m);
 void bind_sampling(nb::module_ &m);
 void bind_normalmap(nb::module_ &m);
 void bind_meshdata(nb::module_ &m);
+void bind_bvh(nb::module_ &m);
 void bind_bake(nb::module_ &m);
 void bind_topology(nb::module_ &m);
 void bind_quality(nb::module_ &m);
@@ -32,6 +33,7 @@ NB_MODULE(_kernels, m) {
     pvtexmap::bind_sampling(m);
     pvtexmap::bind_normalmap(m);
     pvtexmap::bind_meshdata(m);
+    pvtexmap::bind_bvh(m);  // before bind_bake, whose baker takes a Bvh
     pvtexmap::bind_bake(m);
     pvtexmap::bind_topology(m);
     pvtexmap::bind_quality(m);

@@ -1,0 +1,353 @@
+// Kernels of pvtexmap.bvh: building the BVH (bvh.hpp) and the batched queries.
+#include "bvh.hpp"
+
+namespace pvtexmap {
+
+// Query results, one row per query: triangle (K,) int64 (-1: none found),
+// barycentric (K, 3) float64, distance (K,) float64 (signed along the line for line
+// queries, Euclidean for closest points).
+struct Hits {
+    Out triangle, barycentric, distance;
+};
+
+constexpr int kLeafSize = 2;          // triangles per leaf, at most
+constexpr int64_t kTaskSize = 16384;  // binary subtrees built in a task of their own
+
+namespace {
+
+// 10 bits of x spread to every third bit (the Morton code of one axis)
+inline uint64_t spread_bits(uint32_t x) {
+    uint64_t v = x & 0x3ff;
+    v = (v | (v << 16)) & 0x30000ffULL;
+    v = (v | (v << 8)) & 0x300f00fULL;
+    v = (v | (v << 4)) & 0x30c30c3ULL;
+    v = (v | (v << 2)) & 0x9249249ULL;
+    return v;
+}
+
+// Sorts 64-bit keys (a Morton code above a primitive id, so equal codes keep the
+// id order): least significant byte first, skipping bytes every key shares.
+void radix_sort(std::vector<uint64_t> &keys) {
+    std::vector<uint64_t> scratch(keys.size());
+    for (int shift = 0; shift < 64; shift += 8) {
+        size_t counts[257] = {0};
+        for (uint64_t k : keys) ++counts[((k >> shift) & 0xff) + 1];
+        if (counts[((keys[0] >> shift) & 0xff) + 1] == keys.size()) continue;
+        for (int b = 0; b < 256; ++b) counts[b + 1] += counts[b];
+        for (uint64_t k : keys) scratch[counts[(k >> shift) & 0xff]++] = k;
+        keys.swap(scratch);
+    }
+}
+
+// The binary tree the 4-wide one is merged from: a node's primitives are the range
+// first .. first + count - 1 of the sorted order; inner nodes (children >= 0) have
+// their children at left and right.
+struct Node2 {
+    float lo[3], hi[3];
+    int32_t first, count, left, right;
+};
+
+struct Builder2 {
+    const std::vector<uint64_t> &keys;  // sorted: code << 32 | primitive
+    const std::vector<float> &boxes;    // per primitive: lo[3], hi[3]
+    std::vector<Node2> &nodes;
+
+    // The subtree of sorted primitives begin .. end - 1 at ``node``; a subtree of n
+    // primitives owns the 2n - 1 node slots from ``node`` on, its left child's subtree
+    // the first 2 n_left - 1 after it, so the layout is the same on any thread count.
+    void build(int64_t node, int64_t begin, int64_t end) {
+        Node2 &n = nodes[node];
+        n.first = (int32_t)begin;
+        n.count = (int32_t)(end - begin);
+        n.left = n.right = -1;
+        if (end - begin <= kLeafSize) {
+            for (int k = 0; k < 3; ++k) {
+                n.lo[k] = INFINITY;
+                n.hi[k] = -INFINITY;
+            }
+            for (int64_t i = begin; i < end; ++i) {
+                const float *b = boxes.data() + 6 * (keys[i] & 0xffffffffu);
+                for (int k = 0; k < 3; ++k) {
+                    n.lo[k] = std::min(n.lo[k], b[k]);
+                    n.hi[k] = std::max(n.hi[k], b[3 + k]);
+                }
+            }
+            return;
+        }
+        uint64_t a = keys[begin] >> 32, b = keys[end - 1] >> 32;
+        int64_t at = begin + (end - begin) / 2;  // equal codes: the middle
+        if (a != b) {  // the first key with the highest differing bit set
+            int bit = 63 - __builtin_clzll(a ^ b);
+            at = std::partition_point(keys.begin() + begin, keys.begin() + end, [&](uint64_t k) {
+                     return (((k >> 32) >> bit) & 1) == 0;
+                 }) - keys.begin();
+        }
+        int64_t left = node + 1, right = node + 2 * (at - begin);
+        n.left = (int32_t)left;
+        n.right = (int32_t)right;
+        if (end - begin > kTaskSize) {
+#pragma omp task default(shared) firstprivate(left, begin, at)
+            build(left, begin, at);
+            build(right, at, end);
+#pragma omp taskwait
+        } else {
+            build(left, begin, at);
+            build(right, at, end);
+        }
+        Node2 &done = nodes[node];
+        for (int k = 0; k < 3; ++k) {
+            done.lo[k] = std::min(nodes[left].lo[k], nodes[right].lo[k]);
+            done.hi[k] = std::max(nodes[left].hi[k], nodes[right].hi[k]);
+        }
+    }
+};
+
+inline double half_area(const Node2 &n) {
+    double dx = (double)n.hi[0] - n.lo[0], dy = (double)n.hi[1] - n.lo[1], dz = (double)n.hi[2] - n.lo[2];
+    return dx * dy + dy * dz + dz * dx;
+}
+
+// Merge the binary tree into 4-wide nodes: a node takes the children of a binary node
+// and keeps opening the largest inner one among them until it has four.
+int32_t merge4(const std::vector<Node2> &bin, int32_t root, std::vector<Node4> &out, int level, int &depth) {
+    depth = std::max(depth, level);
+    int32_t picked[4] = {bin[root].left, bin[root].right, -1, -1};
+    int n = 2;
+    while (n < 4) {
+        int open = -1;
+        double largest = -1.0;
+        for (int c = 0; c < n; ++c) {
+            const Node2 &k = bin[picked[c]];
+            if (k.left >= 0 && half_area(k) > largest) {
+                largest = half_area(k);
+                open = c;
+            }
+        }
+        if (open < 0) break;
+        int32_t opened = picked[open];
+        picked[open] = bin[opened].left;
+        picked[n++] = bin[opened].right;
+    }
+    int32_t index = (int32_t)out.size();
+    out.emplace_back();
+    for (int c = 0; c < 4; ++c) {
+        bool used = c < n;
+        int32_t child = 0, count = -1;
+        if (used && bin[picked[c]].left < 0) {
+            child = bin[picked[c]].first;
+            count = bin[picked[c]].count;
+        } else if (used) {
+            child = merge4(bin, picked[c], out, level + 1, depth);
+            count = 0;
+        }
+        Node4 &node = out[index];  // merge4 may have moved it
+        node.child[c] = child;
+        node.count[c] = count;
+        for (int k = 0; k < 3; ++k) {
+            node.lo[k][c] = used ? bin[picked[c]].lo[k] : INFINITY;
+            node.hi[k][c] = used ? bin[picked[c]].hi[k] : -INFINITY;
+        }
+    }
+    return index;
+}
+
+}  // namespace
+
+// Serves bvh.Bvh (and through it the queries and bake.bake_normals): the tree over
+// the triangles, with their float64 corners (and normals) in leaf order.
+template <class P, class I> void Bvh::build(const View<const P> &points, const View<const I> &tri) {
+    const int64_t m = tri.rows;
+    if (m == 0) throw nb::value_error("the BVH needs at least one triangle");
+    if (m >= (int64_t)1 << 30) throw nb::value_error("too many triangles for the BVH (at most 2**30)");
+    for (int64_t i = 0; i < 3 * m; ++i)
+        if (tri.data[i] < 0 || tri.data[i] >= points.rows)
+            throw nb::value_error("triangles refer to point ids outside the points");
+    // Only the tree itself is built on several threads: the passes over the triangles
+    // take a few milliseconds each, less than a parallel region costs on a busy machine.
+    const int n_threads = max_threads();
+    std::vector<float> boxes(6 * m), centres(3 * m);
+    double largest = 0.0;
+    for (int64_t f = 0; f < m; ++f) {
+        for (int k = 0; k < 3; ++k) {
+            double a = points(tri(f, 0), k), b = points(tri(f, 1), k), c = points(tri(f, 2), k);
+            double lo = std::min(a, std::min(b, c)), hi = std::max(a, std::max(b, c));
+            boxes[6 * f + k] = float_down(lo);
+            boxes[6 * f + 3 + k] = float_up(hi);
+            centres[3 * f + k] = (float)((lo + hi) * 0.5);
+            largest = std::max(largest, std::max(std::fabs(lo), std::fabs(hi)));
+        }
+    }
+    scale = float_up(largest);
+    float cl[3] = {INFINITY, INFINITY, INFINITY}, ch[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int64_t f = 0; f < m; ++f)
+        for (int k = 0; k < 3; ++k) {
+            cl[k] = std::min(cl[k], centres[3 * f + k]);
+            ch[k] = std::max(ch[k], centres[3 * f + k]);
+        }
+    std::vector<uint64_t> keys(m);
+    for (int64_t f = 0; f < m; ++f) {
+        uint64_t code = 0;
+        for (int k = 0; k < 3; ++k) {
+            double extent = (double)ch[k] - cl[k];
+            double x = extent > 0.0 ? ((double)centres[3 * f + k] - cl[k]) / extent : 0.0;
+            code |= spread_bits((uint32_t)std::min(1023.0, x * 1024.0)) << k;
+        }
+        keys[f] = code << 32 | (uint64_t)f;
+    }
+    radix_sort(keys);
+    std::vector<Node2> bin(2 * m - 1);
+    Builder2 builder{keys, boxes, bin};
+#pragma omp parallel num_threads(n_threads)
+#pragma omp single
+    builder.build(0, 0, m);
+    nodes.clear();
+    nodes.reserve(m / 2 + 2);
+    depth = 0;
+    if (bin[0].left < 0) {  // a single leaf: a root with one child
+        nodes.emplace_back();
+        Node4 &root = nodes[0];
+        for (int c = 0; c < 4; ++c) {
+            root.child[c] = 0;
+            root.count[c] = c == 0 ? bin[0].count : -1;
+            for (int k = 0; k < 3; ++k) {
+                root.lo[k][c] = c == 0 ? bin[0].lo[k] : INFINITY;
+                root.hi[k][c] = c == 0 ? bin[0].hi[k] : -INFINITY;
+            }
+        }
+    } else {
+        merge4(bin, 0, nodes, 0, depth);
+    }
+    prims.resize(9 * m);
+    ids.resize(m);
+    for (int64_t i = 0; i < m; ++i) {
+        int64_t f = (int64_t)(keys[i] & 0xffffffffu);
+        ids[i] = f;
+        double *q = prims.data() + 9 * i;
+        for (int k = 0; k < 3; ++k) {
+            double a = points(tri(f, 0), k);
+            q[k] = a;
+            q[3 + k] = (double)points(tri(f, 1), k) - a;
+            q[6 + k] = (double)points(tri(f, 2), k) - a;
+        }
+    }
+}
+
+template <class N, class I>
+void Bvh::attach_normals(const View<const N> &point_normals, const View<const I> &tri) {
+    const int64_t m = (int64_t)ids.size();
+    if (tri.rows != m) throw nb::type_error("attach_normals: the triangles the BVH was built on");
+    for (int64_t i = 0; i < 3 * m; ++i)
+        if (tri.data[i] >= point_normals.rows) throw nb::value_error("one normal per point");
+    normals.resize(9 * m);
+    for (int64_t i = 0; i < m; ++i)
+        for (int c = 0; c < 3; ++c)
+            for (int k = 0; k < 3; ++k) normals[9 * i + 3 * c + k] = point_normals(tri(ids[i], c), k);
+}
+
+namespace {
+
+struct HitViews {
+    View<int64_t> triangle;
+    View<double> barycentric, distance;
+};
+
+HitViews hit_views(const Hits &hits, int64_t n) {
+    HitViews v{out<int64_t>(hits.triangle, "triangle", 1), out<double>(hits.barycentric, "barycentric", 2, 3),
+               out<double>(hits.distance, "distance", 1)};
+    if (v.triangle.rows != n || v.barycentric.rows != n || v.distance.rows != n)
+        throw nb::type_error("hits: one row per query");
+    return v;
+}
+
+inline void write_hit(const HitViews &out, const Bvh &bvh, int64_t i, const Hit &hit, double distance) {
+    if (hit.prim < 0) {
+        out.triangle[i] = -1;
+        out.barycentric(i, 0) = out.barycentric(i, 1) = out.barycentric(i, 2) = 0.0;
+        out.distance[i] = 0.0;
+        return;
+    }
+    out.triangle[i] = bvh.ids[hit.prim];
+    out.barycentric(i, 0) = 1.0 - hit.u - hit.v;
+    out.barycentric(i, 1) = hit.u;
+    out.barycentric(i, 2) = hit.v;
+    out.distance[i] = distance;
+}
+
+constexpr int64_t kQueryChunk = 256;  // queries per scheduling chunk
+
+// Serves bvh.Bvh.ray_hits: the hit nearest to each origin on the segment origin + t
+// direction, lo <= t <= hi; directions are unit vectors.
+void line_hits(const Bvh &bvh, const In &origins_, const In &directions_, double lo, double hi,
+               const Hits &hits) {
+    auto origins = in<double>(origins_, "origins", 2, 3);
+    auto directions = in<double>(directions_, "directions", 2, 3);
+    if (directions.rows != origins.rows) throw nb::type_error("one direction per origin");
+    auto out_hits = hit_views(hits, origins.rows);
+    const int64_t n = origins.rows;
+    nb::gil_scoped_release release;
+#pragma omp parallel
+    {
+        Stack stack(bvh);
+#pragma omp for schedule(dynamic, kQueryChunk)
+        for (int64_t i = 0; i < n; ++i) {
+            Hit hit = nearest_on_line(bvh, origins.row(i), directions.row(i), lo, hi, stack);
+            write_hit(out_hits, bvh, i, hit, hit.t);
+        }
+    }
+}
+
+// Serves bvh.Bvh.closest_points: the closest point of the triangles to each query within
+// ``limit`` (infinity: any).
+void closest_hits(const Bvh &bvh, const In &queries_, double limit, const Hits &hits) {
+    auto queries = in<double>(queries_, "queries", 2, 3);
+    auto out_hits = hit_views(hits, queries.rows);
+    const int64_t n = queries.rows;
+    const double limit2 = limit * limit;
+    nb::gil_scoped_release release;
+#pragma omp parallel
+    {
+        Stack stack(bvh);
+#pragma omp for schedule(dynamic, kQueryChunk)
+        for (int64_t i = 0; i < n; ++i) {
+            double d2;
+            Hit hit = closest_point(bvh, queries.row(i), limit2, stack, d2);
+            write_hit(out_hits, bvh, i, hit, std::sqrt(d2));
+        }
+    }
+}
+
+}  // namespace
+
+void bind_bvh(nb::module_ &m) {
+    nb::class_<Hits>(m, "Hits", "Query results, one row per query (see bvh.cpp).")
+        .def("__init__", [](Hits *self, Out triangle, Out barycentric, Out distance) {
+            new (self) Hits{triangle, barycentric, distance};
+        }, "triangle"_a, "barycentric"_a, "distance"_a);
+    nb::class_<Bvh>(m, "Bvh", "A bounding-volume hierarchy over triangles (see bvh.hpp).")
+        .def("__init__", [](Bvh *self, const In &points, const In &triangles, const In &normals) {
+            new (self) Bvh();
+            with_float(points, "points", [&](auto p) {
+                with_index(triangles, "triangles", [&](auto i) {
+                    using P = decltype(p);
+                    using I = decltype(i);
+                    auto pv = in<P>(points, "points", 2, 3);
+                    auto tv = in<I>(triangles, "triangles", 2, 3);
+                    if (normals.is_valid()) {
+                        auto nv = in<double>(normals, "normals", 2, 3);
+                        if (nv.rows != pv.rows) throw nb::type_error("one normal per point");
+                        nb::gil_scoped_release release;
+                        self->build(pv, tv);
+                        self->attach_normals(nv, tv);
+                    } else {
+                        nb::gil_scoped_release release;
+                        self->build(pv, tv);
+                    }
+                });
+            });
+        }, "points"_a, "triangles"_a, nb::arg("normals").none() = nb::none())
+        .def_ro("depth", &Bvh::depth);
+    m.def("line_hits", &line_hits, "bvh"_a, "origins"_a, "directions"_a, "lo"_a, "hi"_a, "hits"_a);
+    m.def("closest_hits", &closest_hits, "bvh"_a, "queries"_a, "limit"_a, "hits"_a);
+}
+
+}  // namespace pvtexmap
