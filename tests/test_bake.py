@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import pyvista as pv
+from helpers import angle_deg, vtk_messages, vtk_quiet
 
 from pvtexmap import ops, sample_texture, triangle_tangents
 from pvtexmap.bake import (MAX_DISTANCE_FRACTION, BakeWarning, closest_points,
@@ -116,8 +117,7 @@ def decode_errors(image, oracle, *, tangents=None, flip_green=False, flip_rows=F
     t = oracle["tangents"] if tangents is None else tangents
     n = oracle["normals"]
     b = oracle["w"][:, None] * np.cross(n, t)
-    decoded = _unit(c[:, :1] * t + c[:, 1:2] * b + c[:, 2:3] * n)
-    return np.degrees(np.arccos(np.clip((decoded * oracle["true"]).sum(axis=1), -1, 1)))
+    return angle_deg(c[:, :1] * t + c[:, 1:2] * b + c[:, 2:3] * n, oracle["true"])
 
 
 BARS = {"uint8": (0.15, 0.35), "uint16": (0.02, 0.06), "float32": (0.02, 0.06)}
@@ -136,8 +136,7 @@ def test_round_trip_meets_the_bar(baked, oracle, dtype):
 
 def test_the_surface_really_tilts_the_normals(oracle):
     # without real tilts a flipped green would pass too
-    tilt = np.degrees(np.arccos(np.clip((_unit(oracle["normals"]) * oracle["true"]).sum(axis=1),
-                                        -1, 1)))
+    tilt = angle_deg(oracle["normals"], oracle["true"])
     assert tilt.mean() > 3 and tilt.max() > 7
 
 
@@ -177,8 +176,7 @@ def test_the_gpu_helpers_shader_decodes_the_map_within_the_bar(baked, oracle):
     n = _unit(oracle["normals"])
     t = _unit(oracle["tangents"] - (oracle["tangents"] * n).sum(axis=1)[:, None] * n)
     b = oracle["w"][:, None] * np.cross(n, t)
-    decoded = _unit(c[:, :1] * t + c[:, 1:2] * b + c[:, 2:3] * n)
-    errors = np.degrees(np.arccos(np.clip((decoded * oracle["true"]).sum(axis=1), -1, 1)))
+    errors = angle_deg(c[:, :1] * t + c[:, 1:2] * b + c[:, 2:3] * n, oracle["true"])
     assert errors.mean() <= BARS["uint16"][0] and np.percentile(errors, 99) <= BARS["uint16"][1]
 
 
@@ -210,8 +208,7 @@ def test_directx_flips_green_and_object_space_holds_the_high_normals(meshes, bak
     flipped, _ = low.texmap.bake_normal_map(high, size=1024, dtype="float32", convention="directx")
     np.testing.assert_array_equal(flipped * [1, -1, 1], vectors)
     world, _ = low.texmap.bake_normal_map(high, size=1024, dtype="float32", space="object")
-    decoded = _unit(sample_texture(world, oracle["uv"]))
-    errors = np.degrees(np.arccos(np.clip((decoded * oracle["true"]).sum(axis=1), -1, 1)))
+    errors = angle_deg(sample_texture(world, oracle["uv"]), oracle["true"])
     assert errors.mean() < 0.02
 
 
@@ -350,19 +347,16 @@ def test_ray_hits_and_closest_points_match_brute_force():
     np.testing.assert_array_equal(limited.triangle >= 0, close.distance <= 0.5)
 
 
-def test_bakes_are_the_same_on_one_and_two_threads(run_python, tmp_path):
+def test_bakes_are_the_same_on_one_and_two_threads(on_one_and_two_threads, tmp_path):
     # the tangents' float32 fast pass sums in thread order, so both bake one mesh's frames
     low = pv.Sphere(theta_resolution=20, phi_resolution=20).texmap.atlas().texmap.tangents()
     low.save(tmp_path / "low.vtp")
-    code = ("import numpy as np, os, pyvista as pv\n"
-            f"low = pv.read({str(tmp_path / 'low.vtp')!r})\n"
-            "high = pv.Sphere(theta_resolution=90, phi_resolution=90).scale((1, 0.9, 1))\n"
-            "img, mask = low.texmap.bake_normal_map(high, size=200, dtype='float32')\n"
-            f"np.savez({str(tmp_path / 'bake')!r} + os.environ['OMP_NUM_THREADS'], img=img, "
-            "mask=mask)\n")
-    run_python(code, OMP_NUM_THREADS="1")
-    run_python(code, OMP_NUM_THREADS="2")
-    one, two = np.load(tmp_path / "bake1.npz"), np.load(tmp_path / "bake2.npz")
+    one, two = on_one_and_two_threads(
+        "import numpy as np, pyvista as pv\n"
+        f"low = pv.read({str(tmp_path / 'low.vtp')!r})\n"
+        "high = pv.Sphere(theta_resolution=90, phi_resolution=90).scale((1, 0.9, 1))\n"
+        "img, mask = low.texmap.bake_normal_map(high, size=200, dtype='float32')\n"
+        "np.savez(OUT, img=img, mask=mask)\n")
     np.testing.assert_array_equal(one["img"], two["img"])
     np.testing.assert_array_equal(one["mask"], two["mask"])
 
@@ -498,24 +492,22 @@ def test_filters_give_what_the_accessor_gives(small):
 
 
 def test_filter_errors_and_warnings_go_through_vtk(small):
-    from vtkmodules.vtkCommonCore import vtkCommand
-
     from pvtexmap.filters import BakeNormalMap
 
     low, high = small
-    messages = []
     alg = BakeNormalMap()
-    for event in (vtkCommand.ErrorEvent, vtkCommand.WarningEvent):
-        alg.AddObserver(event, lambda obj, name: messages.append(name))
+    errors, warnings = vtk_messages(alg, "ErrorEvent"), vtk_messages(alg, "WarningEvent")
     alg.SetInputData(pv.Sphere())  # no texture coordinates
     alg.SetHighData(high)
-    alg.Update()
+    with vtk_quiet():
+        alg.Update()
+    assert (len(errors), len(warnings)) == (1, 0)
     alg.SetInputData(low)
     alg.SetMaxDistance(1e-6)
     alg.SetSize(16)
     alg.Update()
     assert alg.GetOutput().GetDimensions() == (16, 16, 1)
-    assert messages == ["ErrorEvent", "WarningEvent"]
+    assert (len(errors), len(warnings)) == (1, 1)
 
 
 def test_cli_writes_8_and_16_bit_pngs(small, tmp_path, capsys):

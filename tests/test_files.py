@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import pyvista as pv
+from helpers import angle_deg, vtk_messages
 
 import pvtexmap
 import pvtexmap.plotting
@@ -381,8 +382,7 @@ def test_khronos_model_frames_are_what_tangents_computes(refdata):
     computed = mesh.copy()
     del computed.point_data["Tangents"]
     computed = computed.texmap.tangents(split=False)
-    cosine = np.einsum("ij,ij->i", stored, computed["Tangents"][:mesh.n_points])
-    assert np.degrees(np.arccos(np.clip(cosine, -1, 1))).max() < 0.05
+    assert angle_deg(stored, computed["Tangents"][:mesh.n_points]).max() < 0.05
     assert np.array_equal(computed["Tangent Handedness"], mesh["Tangent Handedness"])
 
 
@@ -507,8 +507,7 @@ def test_real_obj_gets_smooth_normals_with_no_seam():
     first[ids[::-1]] = np.arange(ids.size)[::-1]
     assert np.array_equal(smooth["Normals"], smooth["Normals"][first[ids]])  # copies agree
     split_seam = mesh.compute_normals(split_vertices=False).point_data["Normals"]
-    gap = np.degrees(np.arccos(np.clip(np.einsum(
-        "ij,ij->i", split_seam, split_seam[first[ids]]), -1, 1)))
+    gap = angle_deg(split_seam, split_seam[first[ids]])
     assert gap.max() > 20  # compute_normals on the split mesh: a shading seam
 
 
@@ -925,10 +924,9 @@ def test_vtk_pipeline_filters(tmp_path):
     assert np.array_equal(mesh["Tangents"], expected["Tangents"])
     assert material.normal_map.shape == (32, 64, 3)
     check_gltf_rules(tmp_path / "pipeline.glb")
-    errors = []
     failing = TexturedMeshWriter()
     failing.SetInputConnection(source.GetOutputPort())
-    failing.AddObserver("ErrorEvent", lambda *args: errors.append(args))
+    errors = vtk_messages(failing)
     assert failing.Write() == 0 and errors  # no file name
 
 
