@@ -5,8 +5,8 @@
 plugin the way the README says, runs each of its filters with its default
 properties on ParaView's own sphere (with ParaView's ghost cells generator)
 and writes OUT/plugin-<rank>.npz: what each filter gave on this rank, and the
-spherical mapping's and tangents' corners and the texture quality's area
-distortion keyed by cell centre; runs the filters that need the whole mesh
+spherical mapping's and tangents' corners and the area distortion keyed by
+cell centre; runs the filters that need the whole mesh
 and the bakes on the mapped sphere; and writes OUT/mapped.obj with the
 plugin's writer.
 """
@@ -71,13 +71,13 @@ def main(out, image):
             result["centres"] = points[tri].mean(axis=1)
             result["tcoords"] = vtk_to_numpy(piece.GetPointData().GetTCoords())[tri]
             result["tangents"] = vtk_to_numpy(piece.GetPointData().GetTangents())[tri]
-    # the texture quality, the filters that need the whole mesh (they refuse a split one)
+    # the UV distortion, the filters that need the whole mesh (they refuse a split one)
     # and the bakes
     camera = Path(out) / "camera.json"  # for the 64 x 32 image, 4 in front of the sphere
     camera.write_text(json.dumps({"K": [[60, 0, 31.5], [0, 60, 15.5], [0, 0, 1]],
                                   "rvec": [0, 0, 0], "t": [0, 0, 4], "image_size": [64, 32]}))
     settings = {
-        "TextureQuality": {}, "Flatten": {}, "DecimateTextured": {},
+        "UVDistortion": {}, "Flatten": {}, "DecimateTextured": {},
         "TextureMapToCamera": {"Camera": str(camera)},
         "BakeNormalMap": {"High": ghosts, "Size": [16, 16]},
         "BakeArrays": {"Arrays": ["Normals"], "Size": [16, 16]},
@@ -92,7 +92,7 @@ def main(out, image):
         result[f"{name}_arrays"] = " ".join(
             data.GetArrayName(i) for data in (piece.GetPointData(), piece.GetCellData())
             for i in range(data.GetNumberOfArrays()))
-        if name == "TextureQuality":  # judged per piece against the whole mesh's UV scale
+        if name == "UVDistortion":  # judged per piece against the whole mesh's UV scale
             own = vtk_to_numpy(piece.GetCellData().GetArray(GHOST)) == 0
             points = vtk_to_numpy(piece.GetPoints().GetData())
             result["quality_centres"] = points[triangles(piece)[own]].mean(axis=1)

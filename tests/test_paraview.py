@@ -13,6 +13,7 @@ build.
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -24,6 +25,7 @@ from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, angle_deg,
                     assert_pieces_equal_whole, cases, corners, differences, meshes, run_filters)
 
 from pvtexmap.names import HANDEDNESS, TCOORDS, TEXTURE_COLORS
+from pvtexmap.operations import OPERATIONS, REQUIRED
 
 TESTS = Path(__file__).resolve().parent
 ROOT = TESTS.parent  # the checkout or the unpacked sdist: what ParaView's build is made of
@@ -160,44 +162,43 @@ def plugin_runs(paraview_env, normal_map, tmp_path_factory):
     return runs
 
 
-# every filter's options as ParaView properties (None-able ones with an Automatic box)
-PROPERTIES = {
-    "TextureMapToPlane": "AutomaticPlane Name Origin PointU PointV",
-    "TextureMapToSphere": "AutomaticCenter Center Name Seam SplitSeams Up",
-    "TextureMapToCylinder": "AutomaticCenter Axis Center Name Seam SplitSeams",
-    "TextureMapToCube": "AutomaticCenter AutomaticSize Center Layout Name Size",
-    "TextureMapToAtlas": "Name Options Repair Unmirror",
-    "Flatten": "Method Name",
-    "TextureQuality": "Size Tcoords TexelDensity",
-    "DecimateTextured": "BoundaryWeight OptimalPlacement PlanarQuadric PreserveBoundary "
-                        "PreserveNormal QualityThreshold Tcoords TargetReduction TextureWeight",
-    "TextureMapToCamera": "AutomaticImageSize Camera ImageSize Name Occlusion",
-    "BakeNormalMap": "AutomaticMaxDistance CheckMemory Convention Dtype High MaxDistance Padding "
-                     "Size Space",
-    "BakeArrays": "Arrays AutomaticClim AutomaticMaxDistance CheckMemory Clim Cmap Colorize "
-                  "MaxDistance Padding Size Source",
-    "TransferTexture": "CheckMemory Method Padding Size Source Texture Wrap",
-    "BakeViews": "Blend CheckMemory Occlusion Padding Size Views",
-    "ComputeTangents": "Split Tcoords",
-    "SampleTexture": "ArrayName Method Tcoords Texture Wrap",
-    "ApplyNormalMap": "Convention Method Strength Tcoords Texture Wrap",
-    "ComputeNormals": "",
-    "WeldPoints": "",
-    "TexturedMeshWriter": "AutomaticClim Clim Cmap FileName NormalMap Scalars Tcoords Texture",
-}
+# the kinds of option that are None for "from the mesh" with an Automatic box beside them,
+# and how many values each holds
+AUTOMATIC = {"vector": 3, "direction": 3, "number": 1, "count": 1, "size": 2, "pair": 2}
+LISTS = ("arrays", "views", "cmap")  # lists, empty by default
+
+
+def shown(entry):
+    """The properties ParaView shows of an operation: {name: (default, doc)}; where the value
+    is only a stand-in beside an Automatic box, the default is how many values it holds."""
+    properties = {"Input": ([], "The surface.")}
+    for option in entry.offered("paraview"):
+        default, kind = option.default, option.kind
+        name = "FileName" if kind == "path" else option.camel  # ParaView's writers' name
+        if kind in ("mesh", *LISTS):
+            default = []
+        elif default is None and kind in AUTOMATIC:
+            properties[f"Automatic{name}"] = ([1], f"Ticked: {option.none}.")
+            default = AUTOMATIC[kind]
+        elif default is None or default is REQUIRED:
+            default = [""]
+        elif kind == "size" and isinstance(default, int):
+            default = [default, default]
+        else:
+            default = list(default) if isinstance(default, tuple) else [
+                int(default) if kind == "flag" else default]
+        properties[name] = default, option.description
+    return properties
 
 
 def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
-    from pvtexmap import filters
-
-    assert set(PROPERTIES) == set(filters.__all__)  # a new filter needs its ParaView face
     for ranks, (stdout, results) in plugin_runs.items():
         assert all(f"rank {rank}: plugin done" in stdout for rank in range(ranks))
         for result in results:
             assert not result["getargspec_left"]  # the stand-in was taken back
-            for name, properties in PROPERTIES.items():
-                shown = str(result[f"{name}_properties"]).split()
-                assert shown == sorted(["Input", *properties.split()]), name
+            for entry in OPERATIONS:  # every filter ran, with the table's properties
+                listed = str(result[f"{entry.vtk}_properties"]).split()
+                assert listed == sorted(shown(entry)), entry.vtk
             for name in ("TextureMapToPlane", "TextureMapToSphere", "TextureMapToCylinder",
                          "TextureMapToCube", "ComputeTangents", "SampleTexture",
                          "ApplyNormalMap", "ComputeNormals", "WeldPoints"):
@@ -216,8 +217,8 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
     # so do the others that need the whole mesh, the bakes among them; on one rank they run
     # (PyMeshLab's filters report its absence, as in ParaView's Python here)
     one, = plugin_runs[1][1]
-    assert int(one["TextureQuality_points"]) > 0
-    assert "UV Area Distortion" in str(one["TextureQuality_arrays"])
+    assert int(one["UVDistortion_points"]) > 0
+    assert "UV Area Distortion" in str(one["UVDistortion_arrays"])
     assert int(one["TextureMapToCamera_points"]) > 0
     assert "Visible" in str(one["TextureMapToCamera_arrays"])
     for name, array in (("BakeNormalMap", "Normal Map"), ("BakeArrays", "Normals"),
@@ -243,15 +244,33 @@ def test_the_plugin_on_two_ranks_gives_what_it_gives_on_one(plugin_runs):
     np.testing.assert_allclose(two[0], one[0], atol=1e-9)  # the same cells, once each
     np.testing.assert_allclose(two[1], one[1], atol=UV_TOL, rtol=0)
     assert angle_deg(two[2], one[2]).max() < FRAME_TOL_DEG
-    # the texture quality of each piece is measured against the whole mesh's UV scale
+    # the area distortion of each piece is measured against the whole mesh's UV scale
     quality = []
     for results in (plugin_runs[1][1], plugin_runs[2][1]):
         centres = np.concatenate([r["quality_centres"] for r in results])
         order = np.lexsort(np.round(centres, 9).T)
-        quality.append((centres[order], np.concatenate([r["quality_area"] for r in results])[order]))
+        area = np.concatenate([r["quality_area"] for r in results])
+        quality.append((centres[order], area[order]))
     assert all(len(r["quality_area"]) for r in plugin_runs[2][1])
     np.testing.assert_allclose(quality[1][0], quality[0][0], atol=1e-9)
     np.testing.assert_allclose(quality[1][1], quality[0][1], rtol=1e-6)
+
+
+def test_the_plugins_properties_are_the_tables(paraview_env):
+    # every operation a proxy, every option offered a property (a second mesh an input
+    # port) with the table's default and description as its documentation
+    found = json.loads(_pvbatch("paraview_properties.py", 1, paraview_env).splitlines()[-1])
+    assert sorted(found) == sorted(f"pvtexmap{entry.vtk}" for entry in OPERATIONS)
+    for entry in OPERATIONS:
+        properties = found[f"pvtexmap{entry.vtk}"]
+        expected = shown(entry)
+        assert sorted(properties) == sorted(expected), entry.vtk
+        for name, (default, doc) in expected.items():
+            if isinstance(default, int):  # the value an Automatic box stands beside
+                assert len(properties[name]["default"]) == default, (entry.vtk, name)
+                default = properties[name]["default"]
+            assert properties[name] == {"default": default, "doc": " ".join(doc.split())}, (
+                entry.vtk, name)
 
 
 def test_the_docs_pvbatch_script_maps_every_cell_once(paraview_env, tmp_path):
