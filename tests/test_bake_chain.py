@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import pyvista as pv
+from helpers import vtk_quiet
 
 import pvtexmap
 from pvtexmap import bake, cli, filters, meshlab, ops
@@ -267,13 +268,8 @@ def test_the_filters_and_the_cli_check_the_memory_too(little_memory, meshes, tmp
     alg.SetHighData(high)
     alg.SetSize(1024)
     assert alg.GetCheckMemory() is True
-    from vtkmodules.vtkCommonCore import vtkObject
-    previous = vtkObject.GetGlobalWarningDisplay()
-    vtkObject.GlobalWarningDisplayOff()
-    try:
+    with vtk_quiet():
         assert not alg.Update()
-    finally:
-        vtkObject.SetGlobalWarningDisplay(previous)
     alg.SetCheckMemory(False)
     assert alg.Update()
     assert alg.GetOutput().GetDimensions() == (1024, 1024, 1)

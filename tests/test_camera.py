@@ -12,8 +12,6 @@ from pvtexmap.camera import as_camera, camera_from_view, pixels_to_uv, project_p
 from pvtexmap.names import TEXEL_COVERED, TEXEL_MISSED
 from pvtexmap.textures import checker
 
-pv.OFF_SCREEN = True
-
 
 def vtk_display(plotter, points):
     """VTK's own display coordinates of world points (origin bottom left, pixel edges)."""

@@ -14,8 +14,6 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-pv.OFF_SCREEN = True
-
 TILT = np.array([0.0, 0.6, 0.8])  # tangent space: toward +v
 
 

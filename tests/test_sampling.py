@@ -9,9 +9,9 @@ import zlib
 import numpy as np
 import pytest
 import pyvista as pv
+from helpers import vtk_messages, vtk_quiet
 from PIL import Image
 from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonCore import vtkCommand
 from vtkmodules.vtkCommonDataModel import vtkImageData
 from vtkmodules.vtkRenderingCore import vtkTexture
 
@@ -418,10 +418,9 @@ def test_sample_filter_matches_accessor(plane, rgb):
 def test_sample_filter_reports_errors(plane):
     alg = SampleTexture()
     alg.SetInputData(plane)
-    messages = []
-    alg.AddObserver(vtkCommand.ErrorEvent, lambda obj, event: messages.append(event))
-    alg.GetExecutive().AddObserver(vtkCommand.ErrorEvent, lambda obj, event: None)
-    alg.Update()
+    messages = vtk_messages(alg)
+    with vtk_quiet():
+        alg.Update()
     assert messages
     assert alg.GetOutput().GetNumberOfPoints() == 0
 

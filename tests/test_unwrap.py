@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 import xatlas
+from helpers import vtk_messages
 from pyvista import examples
 
 import pvtexmap
@@ -195,11 +196,8 @@ def test_cli_flatten_and_its_advice(tmp_path, capsys, meshlab):
 
 
 def test_flatten_filter_reports_a_closed_mesh_as_a_vtk_error():
-    from vtkmodules.vtkCommonCore import vtkCommand
-
     alg = filters.Flatten()
-    messages = []
-    alg.AddObserver(vtkCommand.ErrorEvent, lambda *args: messages.append(args))
+    messages = vtk_messages(alg)
     alg.SetInputData(pv.Sphere())
     alg.Update()
     assert messages and alg.GetOutput().GetNumberOfPoints() == 0
