@@ -14,6 +14,7 @@ YAML as ``cv2.FileStorage`` writes it (so OpenCV reads it back too).
 from __future__ import annotations
 
 import json
+import os
 import re
 from pathlib import Path
 
@@ -120,6 +121,79 @@ def read_camera(path, *, image_size=None):
     return as_camera(found["K"], found["R"].reshape(-1) if found["R"].size == 3 else found["R"],
                      found["t"].reshape(-1), image_size=size,
                      distortion=found.get("distortion"))
+
+
+def to_camera(camera, *, image_size=None):
+    """A :class:`pvtexmap.camera.Camera` from any of the forms a camera is given in.
+
+    Parameters
+    ----------
+    camera : str, os.PathLike, tuple, dict, pyvista.Plotter, pyvista.Camera, vtkCamera or Camera
+        A camera file (``.json``, ``.yaml``, ``.yml``: :func:`read_camera`);
+        OpenCV's ``(K, R, t)`` or ``(K, R, t, distortion)`` (``R`` a 3 x 3
+        matrix or a Rodrigues vector); a dict of those with ``K``, ``R``,
+        ``t`` and optionally ``distortion`` and ``image_size``; a plotter
+        (its active camera and window size); a PyVista or VTK camera
+        (perspective, with ``image_size``); or a Camera, returned as it is.
+    image_size : int or (int, int), optional
+        ``(W, H)`` of the image, where the camera does not say (a camera that
+        does must agree).
+
+    Returns
+    -------
+    pvtexmap.camera.Camera
+
+    Raises
+    ------
+    TypeError
+        For anything else.
+    ValueError
+        For a camera without the image size it needs, or one that disagrees
+        with ``image_size``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.camerafile import to_camera
+    >>> K = [[500, 0, 319.5], [0, 500, 239.5], [0, 0, 1]]
+    >>> cam = to_camera((K, np.eye(3), [0, 0, 5]), image_size=(640, 480))
+    >>> cam.image_size, cam.center.tolist()
+    ((640, 480), [0.0, 0.0, -5.0])
+    >>> given = {"K": K, "R": [0, 0, 0], "t": [0, 0, 5], "image_size": [640, 480]}
+    >>> to_camera(given).center.tolist() == cam.center.tolist()
+    True
+    """
+    if image_size is not None:
+        image_size = as_size(image_size, "image_size")
+    if isinstance(camera, (str, os.PathLike)):
+        return read_camera(camera, image_size=image_size)
+    if isinstance(camera, dict):
+        unknown = set(camera) - {"K", "R", "t", "distortion", "image_size"}
+        if unknown:
+            raise ValueError(f"a camera mapping has K, R, t and optionally distortion and "
+                             f"image_size, not {sorted(unknown)}")
+        given = dict(camera)
+        size = given.pop("image_size", None)
+        if size is not None and image_size is not None and tuple(size) != tuple(image_size):
+            raise ValueError(f"the camera says image_size {tuple(size)}, not {image_size}")
+        size = size if size is not None else image_size
+        if size is None or not {"K", "R", "t"} <= set(given):
+            raise ValueError("a camera mapping needs K, R, t and image_size (here or as "
+                             "image_size=)")
+        return as_camera(given["K"], given["R"], given["t"], image_size=size,
+                         distortion=given.get("distortion"))
+    if isinstance(camera, (tuple, list)) and len(camera) in (3, 4):
+        if image_size is None:
+            raise ValueError("a camera given as (K, R, t) needs image_size=(W, H)")
+        return as_camera(*camera[:3], image_size=image_size,
+                         distortion=camera[3] if len(camera) == 4 else None)
+    try:  # a Camera, a plotter or a VTK/PyVista camera (image_size is checked above)
+        return render_camera(camera, image_size)
+    except TypeError:
+        raise TypeError("camera must be a pyvista.Camera (with image_size), a plotter, "
+                        "(K, R, t[, distortion]) as OpenCV gives them, a mapping of those, a "
+                        f"camera file or a pvtexmap.camera.Camera, got "
+                        f"{type(camera).__name__}") from None
 
 
 def save_camera(path, camera, *, image_size=None):

@@ -3,7 +3,9 @@
 :func:`read_image` turns whatever a user passes as a texture or normal map
 into the ``(H, W, C)`` array, row 0 at the top, that the core functions
 (:func:`pvtexmap.sample_texture`, :func:`pvtexmap.decode_normal_map`) take;
-:func:`image_data`, :func:`encode_png` and :func:`write_image` go the other way.
+:func:`image_data`, :func:`encode_png` and :func:`write_image` go the other way,
+:func:`stored_image` gives an image the dtype a file stores, and
+:func:`color_table` turns a colour map into the table of colours a texture holds.
 
 Image files may come from anyone, so they are decoded by Pillow, which
 raises on corrupt data where VTK's image readers crash the process, and
@@ -33,6 +35,7 @@ from vtkmodules.vtkCommonCore import vtkObjectBase
 from vtkmodules.vtkCommonDataModel import vtkImageData
 
 from . import _kernels
+from ._checks import as_image
 from .fileaccess import MAX_IMAGE_BYTES, MAX_PIXELS, FileFormatError, read_bytes, replacing
 
 
@@ -448,6 +451,92 @@ def write_image(image, path, *, name="image"):
             file.write(data)
     except OSError as error:
         raise ValueError(f"cannot write {str(path)!r}: {error.strerror or error}") from None
+
+
+def stored_image(image, *, name="image"):
+    """An image (anything :func:`read_image` reads) as a file stores it: uint8 or uint16.
+
+    uint8 and uint16 images are kept as they are; float images (in [0, 1],
+    as :func:`pvtexmap.sample_texture` reads them) become uint16, rounded,
+    with values outside [0, 1] clipped, so no precision of a float image is
+    lost to 8 bits.
+
+    Parameters
+    ----------
+    image : str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData
+    name : str, default: "image"
+        What the image is, for error messages.
+
+    Returns
+    -------
+    (H, W, C) uint8 or uint16 array
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.imagedata import stored_image
+    >>> stored_image(np.array([[[0.0, 0.5, 1.0, 2.0]]], np.float32)).tolist()
+    [[[0, 32768, 65535, 65535]]]
+    """
+    pixels = as_image(read_image(image, name=name), name)
+    if pixels.dtype.kind == "f":
+        pixels = np.rint(np.clip(pixels, 0.0, 1.0) * 65535).astype(np.uint16)
+    return pixels
+
+
+def color_table(cmap):
+    """A colour map as the (K, 3) or (K, 4) uint8 table of colours a texture holds.
+
+    Parameters
+    ----------
+    cmap : str, matplotlib colormap or (K, 3|4) array
+        A matplotlib colour-map name or colormap (256 colours, as VTK's and
+        PyVista's lookup tables take them; needs matplotlib), or a table of
+        colours: uint8 values, or floats in [0, 1] (clipped, rounded to
+        uint8). Alpha is kept where the table has it.
+
+    Returns
+    -------
+    (K, 3) or (K, 4) uint8 array
+
+    Raises
+    ------
+    ValueError
+        For a table of another shape, non-finite colours or an unknown name.
+    TypeError
+        For a table that does not hold numbers.
+
+    Examples
+    --------
+    >>> from pvtexmap.imagedata import color_table
+    >>> color_table([[0.0, 0.5, 1.0], [1.0, 1.0, 1.0]]).tolist()
+    [[0, 128, 255], [255, 255, 255]]
+    >>> color_table("viridis")[[0, -1]].tolist()
+    [[68, 1, 84], [253, 231, 37]]
+    """
+    if isinstance(cmap, (np.ndarray, list, tuple)):
+        table = np.asarray(cmap)
+        if table.ndim != 2 or table.shape[1] not in (3, 4) or table.shape[0] == 0:
+            raise ValueError(f"cmap must be a colour table of shape (K, 3) or (K, 4), got "
+                             f"{table.shape}, or a colour-map name such as 'viridis'")
+        if table.dtype.kind == "f":
+            if not np.isfinite(table).all():
+                raise ValueError("cmap has NaN or infinite colours")
+            table = np.rint(np.clip(table, 0.0, 1.0) * 255.0)
+        elif table.dtype.kind not in "iu":
+            raise TypeError(f"cmap must hold numbers, got dtype {table.dtype}")
+        return np.ascontiguousarray(np.clip(table, 0, 255), dtype=np.uint8)
+    try:  # matplotlib is optional here and slow to import: only for a name or colormap
+        from matplotlib import colormaps
+    except ImportError:  # pragma: no cover - matplotlib comes with pyvista
+        raise ValueError("colour-map names need matplotlib; pass a (K, 3) table of colours "
+                         "instead") from None
+    try:
+        colormap = cmap if callable(cmap) else colormaps[cmap]
+    except KeyError:
+        raise ValueError(f"unknown colour map {cmap!r}; use a matplotlib name such as "
+                         "'viridis'") from None
+    return np.rint(np.asarray(colormap(np.linspace(0.0, 1.0, 256)))[:, :3] * 255).astype(np.uint8)
 
 
 def _image_data_pixels(data, name):

@@ -23,7 +23,7 @@ from vtkmodules.vtkCommonDataModel import (
     vtkDataSetAttributes,
     vtkPolyData,
 )
-from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+from vtkmodules.vtkFiltersCore import vtkQuadricDecimation, vtkTriangleFilter
 
 from . import _kernels
 from ._checks import as_name, uv_problem
@@ -498,6 +498,53 @@ def polydata(points, *, offsets, connectivity, point_arrays=(), cell_arrays=()):
     for name, values in cell_arrays:
         out.GetCellData().AddArray(_to_vtk(values, name))
     return out
+
+
+def quadric_decimation(points, triangles, target_reduction):
+    """VTK's quadric decimation (``vtkQuadricDecimation``) of a triangle surface, as arrays.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Finite point coordinates.
+    triangles : (M, 3) int array
+    target_reduction : float
+        The share of the triangles to remove, in [0, 1).
+
+    Returns
+    -------
+    points : (N', 3) float64 array
+    triangles : (M', 3) int64 array
+        The remaining surface (at least one triangle).
+
+    Raises
+    ------
+    ValueError
+        When the decimation leaves no triangle.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap.meshdata import quadric_decimation
+    >>> sphere = pv.Sphere()
+    >>> points, triangles = quadric_decimation(sphere.points, sphere.regular_faces, 0.5)
+    >>> bool(triangles.shape[0] <= sphere.n_cells // 2 + 1)
+    True
+    """
+    triangles = np.asarray(triangles)
+    algorithm = vtkQuadricDecimation()
+    algorithm.SetInputData(polydata(points, offsets=np.arange(0, 3 * triangles.shape[0] + 1, 3),
+                                    connectivity=triangles.ravel()))
+    algorithm.SetTargetReduction(target_reduction)
+    algorithm.Update()
+    out = algorithm.GetOutput()
+    if out.GetNumberOfPolys() == 0:
+        raise ValueError(f"decimating {triangles.shape[0]} triangle(s) by "
+                         f"{target_reduction:g} leaves none; decimate less (a smaller "
+                         "target_reduction)")
+    result = Surface(out)
+    return np.array(result.points, np.float64), np.array(result.triangles, np.int64)
 
 
 def array_names(mesh):

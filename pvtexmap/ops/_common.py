@@ -145,32 +145,3 @@ def _require_memory(check_memory, what, size, texel_bytes, *meshes):
     triangles = sum(getattr(mesh, "triangles", mesh.points).shape[0] for mesh in meshes)
     _bake.require_memory(_bake.bake_memory((width, height), texel_bytes, triangles=triangles),
                          f"a {width} x {height} {what}")
-
-
-def _color_table(cmap):
-    """A colour map as a (K, 3) or (K, 4) uint8 table: a matplotlib name or colormap
-    (256 colours, as VTK's and PyVista's lookup tables take them), or a table of
-    colours (uint8, or floats in [0, 1])."""
-    if isinstance(cmap, (np.ndarray, list, tuple)):
-        table = np.asarray(cmap)
-        if table.ndim != 2 or table.shape[1] not in (3, 4) or table.shape[0] == 0:
-            raise ValueError(f"cmap must be a colour table of shape (K, 3) or (K, 4), got "
-                             f"{table.shape}, or a colour-map name such as 'viridis'")
-        if table.dtype.kind == "f":
-            if not np.isfinite(table).all():
-                raise ValueError("cmap has NaN or infinite colours")
-            table = np.rint(np.clip(table, 0.0, 1.0) * 255.0)
-        elif table.dtype.kind not in "iu":
-            raise TypeError(f"cmap must hold numbers, got dtype {table.dtype}")
-        return np.ascontiguousarray(np.clip(table, 0, 255), dtype=np.uint8)
-    try:
-        from matplotlib import colormaps
-    except ImportError:  # pragma: no cover - matplotlib comes with pyvista
-        raise ValueError("colour-map names need matplotlib; pass a (K, 3) table of colours "
-                         "instead") from None
-    try:
-        colormap = cmap if callable(cmap) else colormaps[cmap]
-    except KeyError:
-        raise ValueError(f"unknown colour map {cmap!r}; use a matplotlib name such as "
-                         "'viridis'") from None
-    return np.rint(np.asarray(colormap(np.linspace(0.0, 1.0, 256)))[:, :3] * 255).astype(np.uint8)

@@ -11,14 +11,13 @@ from .._checks import as_choice, as_distance, as_dtype, as_image
 from ..bake import (BakedArrays, BakedImage, BakeWarning, MeshArrays, bake_normals,
                     closest_points, colorize, default_max_distance, missed, rasterize_uv,
                     texel_values)
-from ..imagedata import read_image
+from ..imagedata import color_table, read_image
 from ..meshdata import PointCloud, Surface, active_scalars_name, array_names, has_polygons
 from ..names import BAKE_DTYPES, CONVENTIONS, HANDEDNESS, SPACES, TEXEL_MISSED
 from ..normalmap import encode_normal_map
 from ..sampling import filter_pixels, to_image_dtype
 from ..seams import extend_rows
-from ._common import (_color_table, _frames, _mikktspace_triangles, _report, _require_memory,
-                      _surface_normals)
+from ._common import _frames, _mikktspace_triangles, _report, _require_memory, _surface_normals
 
 
 def _bake_frames(surface, uv, *, tangent, progress):
@@ -189,7 +188,7 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
         raise ValueError("max_distance limits the search on a source; give source= too")
     if max_distance is not None:
         max_distance = as_distance(max_distance, "max_distance")
-    table = None if cmap is None else _color_table(cmap)
+    table = None if cmap is None else color_table(cmap)
     reader = surface
     if source is not None:
         reader = Surface(source) if has_polygons(source) else PointCloud(source)

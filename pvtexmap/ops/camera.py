@@ -3,60 +3,20 @@ from a camera, and photos baked into a texture."""
 
 from __future__ import annotations
 
-import os
 import warnings
 
 import numpy as np
 
 from .. import bake as _bake
-from .._checks import as_flag, as_image, as_size
+from .._checks import as_flag, as_image
 from ..bake import BakedImage, BakeWarning, MeshArrays, missed, rasterize_uv
-from ..camera import as_camera, bake_views as bake_camera_views, pixels_to_uv, render_camera
-from ..camera import visibility
-from ..camerafile import read_camera
+from ..camera import bake_views as bake_camera_views, pixels_to_uv, visibility
+from ..camerafile import to_camera
 from ..imagedata import read_image
 from ..meshdata import Surface
 from ..names import TCOORDS, VISIBLE
 from ..sampling import to_image_dtype
 from ._common import _report, _require_memory, _surface_normals, _tcoords
-
-
-def _camera(camera, image_size=None):
-    """A :class:`pvtexmap.camera.Camera` from what the front ends take: a Camera, a
-    camera file (.json/.yaml), OpenCV's ``(K, R, t[, distortion])`` or a mapping of
-    them, a VTK/PyVista camera, or a plotter (its camera and window size)."""
-
-    if image_size is not None:
-        image_size = as_size(image_size, "image_size")
-    if isinstance(camera, (str, os.PathLike)):
-        return read_camera(camera, image_size=image_size)
-    if isinstance(camera, dict):
-        unknown = set(camera) - {"K", "R", "t", "distortion", "image_size"}
-        if unknown:
-            raise ValueError(f"a camera mapping has K, R, t and optionally distortion and "
-                             f"image_size, not {sorted(unknown)}")
-        given = dict(camera)
-        size = given.pop("image_size", None)
-        if size is not None and image_size is not None and tuple(size) != tuple(image_size):
-            raise ValueError(f"the camera says image_size {tuple(size)}, not {image_size}")
-        size = size if size is not None else image_size
-        if size is None or not {"K", "R", "t"} <= set(given):
-            raise ValueError("a camera mapping needs K, R, t and image_size (here or as "
-                             "image_size=)")
-        return as_camera(given["K"], given["R"], given["t"], image_size=size,
-                         distortion=given.get("distortion"))
-    if isinstance(camera, (tuple, list)) and len(camera) in (3, 4):
-        if image_size is None:
-            raise ValueError("a camera given as (K, R, t) needs image_size=(W, H)")
-        return as_camera(*camera[:3], image_size=image_size,
-                         distortion=camera[3] if len(camera) == 4 else None)
-    try:  # a Camera, a plotter or a VTK/PyVista camera (image_size is checked above)
-        return render_camera(camera, image_size)
-    except TypeError:
-        raise TypeError("camera must be a pyvista.Camera (with image_size), a plotter, "
-                        "(K, R, t[, distortion]) as OpenCV gives them, a mapping of those, a "
-                        f"camera file or a pvtexmap.camera.Camera, got "
-                        f"{type(camera).__name__}") from None
 
 
 def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, progress=None):
@@ -70,10 +30,10 @@ def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, prog
     when the mesh has none) and, with ``occlusion``, is hidden by no other part
     of the mesh (a ray from it to the camera's centre). Coordinates where
     ``"Visible"`` is 0 point at pixels that show something else, or at none.
+    ``camera`` is any form :func:`pvtexmap.camerafile.to_camera` takes.
     """
-
     occlusion = as_flag(occlusion, "occlusion")
-    camera = _camera(camera, image_size)
+    camera = to_camera(camera, image_size=image_size)
     surface = Surface(mesh)
     _report(progress, 0.1, "projecting")
     occluders = MeshArrays(surface.points, surface.triangles, None) if occlusion else None
@@ -91,7 +51,7 @@ def _view(view):
     except (TypeError, ValueError):
         raise TypeError("each view must be an (image, camera) pair") from None
     pixels = as_image(read_image(image, name="a view's image"), "a view's image")
-    return pixels, _camera(camera, (pixels.shape[1], pixels.shape[0]))
+    return pixels, to_camera(camera, image_size=(pixels.shape[1], pixels.shape[0]))
 
 
 def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=True,
@@ -104,7 +64,6 @@ def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=Tr
     memory (:func:`pvtexmap.bake.bake_memory`) exceeds the memory available is
     refused with a ValueError unless ``check_memory`` is False. Returns a
     :class:`pvtexmap.bake.BakedImage`."""
-
     if isinstance(views, (str, bytes)) or not hasattr(views, "__len__"):
         raise TypeError("views must be a list of (image, camera) pairs")
     surface = Surface(mesh)

@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 
 from .. import textured
-from .._checks import OptionError, as_image, as_name
-from ..imagedata import read_image
+from .._checks import OptionError, as_name
+from ..imagedata import color_table, stored_image
 from ..meshdata import Surface
 from ..names import HANDEDNESS, MATERIAL_IDS
-from ._common import _color_table, _mikktspace_triangles, _report
+from ._common import _mikktspace_triangles, _report
 from .frames import tangents
 
 
@@ -20,7 +20,7 @@ def _scalar_coordinates(surface, scalars, clim):
     ``clim`` (the scalars' range by default) to [0, 1], v = 0.5."""
     values = surface.named_array(as_name(scalars, "scalars"))
     if values is None:
-        cell = surface.mesh.GetCellData().GetArray(scalars) is not None
+        cell = surface.cell_values(scalars) is not None
         raise ValueError(
             f"mesh has no point array {scalars!r}" + ("; it is a cell array: call "
                                                       "mesh.cell_data_to_point_data() first"
@@ -36,15 +36,6 @@ def _scalar_coordinates(surface, scalars, clim):
         raise ValueError(f"clim must be (low, high) with low <= high, got {clim!r}")
     u = np.clip((values - low) / (high - low), 0.0, 1.0) if high > low else np.zeros_like(values)
     return np.stack([u, np.full_like(u, 0.5)], axis=1).astype(np.float32)
-
-
-def _file_image(image, name):
-    """An image as a textured file stores it: uint8 or uint16 (floats in [0, 1] become
-    uint16)."""
-    pixels = as_image(read_image(image, name=name), name)
-    if pixels.dtype.kind == "f":
-        pixels = np.rint(np.clip(pixels, 0.0, 1.0) * 65535).astype(np.uint16)
-    return pixels
 
 
 def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=None, cmap=None,
@@ -86,7 +77,6 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
     computed (:func:`tangents`, which may split points). Triangles only:
     verts and lines are not written.
     """
-
     path = Path(path)
     textured.format_module(path, "write")  # refuse an unknown format before any work
     if scalars is not None:
@@ -96,7 +86,7 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
         if cmap is None:
             raise ValueError("scalars needs a colour map: cmap='viridis' (a matplotlib "
                              "name) or a (K, 3) table of colours")
-        materials = [textured.Material("colormap", texture=_color_table(cmap)[None],
+        materials = [textured.Material("colormap", texture=color_table(cmap)[None],
                                        method="nearest", wrap="clamp")]
     elif materials is not None:
         if texture is not None or normal_map is not None:
@@ -113,8 +103,9 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
     # every image checked and stored as uint8/uint16; a new Material, so the caller's is kept
     materials = [textured.Material(
         m.name, m.base_color,
-        None if m.texture is None else _file_image(m.texture, f"{m.name} texture"),
-        None if m.normal_map is None else _file_image(m.normal_map, f"{m.name} normal map"),
+        None if m.texture is None else stored_image(m.texture, name=f"{m.name} texture"),
+        None if m.normal_map is None
+        else stored_image(m.normal_map, name=f"{m.name} normal map"),
         m.normal_scale, m.method, m.wrap) for m in materials]
     if any(m.normal_map is not None for m in materials) and path.suffix.lower() != ".obj":
         surface = Surface(mesh)

@@ -10,7 +10,7 @@ import numpy as np
 from .._checks import as_points
 from ..atlas import atlas_charts
 from ..bake import closest_points
-from ..meshdata import Surface, polydata
+from ..meshdata import Surface, has_polygons, quadric_decimation
 from ..meshlab import as_reduction, decimate_textured, flatten_uv
 from ..names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, CHART_IDS, MIRRORED, NORMALS,
                      ORIGINAL_IDS, OVERLAP, TCOORDS, TEXEL_DENSITY)
@@ -30,7 +30,6 @@ def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **o
     triangles xatlas leaves out (zero-area ones, slivers) are collapsed onto a point of a
     neighbouring chart, and an :class:`pvtexmap.atlas.AtlasWarning` counts them and any
     triangles that overlap on the atlas's texels."""
-
     surface = Surface(mesh)
     _report(progress, 0.1, "computing charts")
     result = atlas_charts(surface.points, surface.triangles, repair=repair, unmirror=unmirror,
@@ -43,7 +42,6 @@ def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **o
 def flatten(mesh, *, method="lscm", name=TCOORDS, progress=None):
     """One chart for a disc-like surface by PyMeshLab (see :func:`pvtexmap.flatten_uv`):
     no seam, so no point is split; written as the active texture coordinates ``name``."""
-
     surface = Surface(mesh)
     _report(progress, 0.1, "flattening")
     uv = flatten_uv(surface.points, surface.triangles, method=method)
@@ -63,7 +61,6 @@ def distortion(mesh, *, size=None, scale=None, tcoords=None, progress=None):
     (one row per triangle). ``scale`` is the UV scale the area distortion is relative
     to (the mesh's own mean by default). ``tcoords`` names the texture-coordinate set
     judged (the active one by default)."""
-
     surface = Surface(mesh)
     uv = surface.texture_coordinates(tcoords)
     _report(progress, 0.1, "measuring")
@@ -112,8 +109,7 @@ def uv_area_totals(mesh, *, tcoords=None):
     >>> [round(float(total), 6) for total in ops.uv_area_totals(plane)]
     [1.0, 2.0]
     """
-
-    if mesh.GetNumberOfPolys() + mesh.GetNumberOfStrips() == 0:
+    if not has_polygons(mesh):
         return 0.0, 0.0
     surface = Surface(mesh)
     return _area_totals(surface.points, surface.triangles, surface.texture_coordinates(tcoords))
@@ -139,32 +135,6 @@ def _unmoved(surface, uv, points, point_uv):
     return best
 
 
-# the options of the texture-aware collapse and their defaults: a mesh without texture
-# coordinates is decimated by VTK's quadric decimation, which has none of them
-def _quadric_decimation(surface, target_reduction):
-    """VTK's quadric decimation of the surface welded by position (so points split at a
-    seam do not open it): the remaining points and their triangles."""
-    from vtkmodules.vtkFiltersCore import vtkQuadricDecimation
-
-    points = as_points(surface.points)  # no NaN into VTK
-    welded = merge_points(points)
-    triangles = welded.group[surface.triangles]
-    bare = polydata(points[welded.first],
-                    offsets=np.arange(0, 3 * triangles.shape[0] + 1, 3),
-                    connectivity=triangles.ravel())
-    algorithm = vtkQuadricDecimation()
-    algorithm.SetInputData(bare)
-    algorithm.SetTargetReduction(target_reduction)
-    algorithm.Update()
-    out = algorithm.GetOutput()
-    if out.GetNumberOfPolys() == 0:
-        raise ValueError(f"decimating {surface.triangles.shape[0]} triangle(s) by "
-                         f"{target_reduction:g} leaves none; decimate less (a smaller "
-                         "target_reduction)")
-    result = Surface(out)
-    return np.array(result.points, np.float64), np.array(result.triangles, np.int64)
-
-
 def decimate(mesh, *, target_reduction=0.9, quality_threshold=0.3, texture_weight=1.0,
              preserve_boundary=False, boundary_weight=1.0, optimal_placement=True,
              preserve_normal=False, planar_quadric=False, tcoords=None, progress=None):
@@ -187,7 +157,6 @@ def decimate(mesh, *, target_reduction=0.9, quality_threshold=0.3, texture_weigh
     as the input's follow detail that is gone; tangents are not recomputed. Verts
     and lines are left out.
     """
-
     surface = Surface(mesh)
     textured = tcoords is not None or surface.point_array("tcoords") is not None
     tuning = {"quality_threshold": quality_threshold, "texture_weight": texture_weight,
@@ -213,7 +182,11 @@ def decimate(mesh, *, target_reduction=0.9, quality_threshold=0.3, texture_weigh
                 f"{', '.join(changed)} tune the texture-aware decimation, but the mesh has no "
                 "texture coordinates, so it gets VTK's quadric decimation, which takes "
                 "target_reduction only; leave them out, or map the mesh first")
-        welded, welded_triangles = _quadric_decimation(surface, as_reduction(target_reduction))
+        # welded by position first, so points split at a seam do not open it
+        finite = as_points(surface.points)  # no NaN into VTK
+        merged = merge_points(finite)
+        welded, welded_triangles = quadric_decimation(
+            finite[merged.first], merged.group[surface.triangles], as_reduction(target_reduction))
         uv = point_uv = point_source = None
         triangles = welded_triangles
         centres = welded[welded_triangles].mean(axis=1)
