@@ -373,7 +373,7 @@ OPERATIONS = (
                         "Flip the charts xatlas's packer mirrored; False keeps its layout."),
                  NAME,
                  Option("options", "mapping", None,
-                        "xatlas chart and pack options by name (max_chart_area, max_cost, "
+                        "Options of xatlas's charting and packing by name (max_chart_area, max_cost, "
                         "padding, resolution, ...; see pvtexmap.atlas_charts).",
                         none="xatlas's defaults")),
         products=(*_WRITES_TCOORDS, Product("cells", CHART_IDS), Product("field", ATLAS_SIZE)),
@@ -490,7 +490,7 @@ OPERATIONS = (
                         positional=True),
                  SIZE,
                  Option("dtype", "choice", "uint8",
-                        "uint8 and uint16 encode c = round((n + 1) / 2 * max); float32 holds "
+                        "The pixel type: uint8 and uint16 encode c = round((n + 1) / 2 * max); float32 holds "
                         "the unit vectors.", choices=BAKE_DTYPES),
                  Option("space", "choice", "tangent", "Tangent-space or object-space normals.",
                         choices=SPACES),
@@ -534,7 +534,7 @@ OPERATIONS = (
         options=(Option("camera", "camera", REQUIRED,
                         "A PyVista or VTK camera, a plotter, OpenCV's (K, R, t[, distortion]), "
                         "a dict of those, or a JSON/YAML camera file.", positional=True),
-                 Option("image_size", "size", None, "(W, H) of the photo.",
+                 Option("image_size", "size", None, "The photo's size, (W, H).",
                         none="the camera's own (a camera file's, a plotter's window)"),
                  NAME, OCCLUSION),
         products=(*_WRITES_TCOORDS, Product("points", VISIBLE)), vtk="TextureMapToCamera",

@@ -1,73 +1,363 @@
-"""Every operation of pvtexmap.ops has its accessor method, VTK filter and command.
+"""Every front end offers every operation of the table with the table's options.
 
-A new operation cannot be forgotten in one of the front ends: this lists ops
-and looks for each in the others, and for each command in docs/cli.rst.
+pvtexmap.operations declares each operation once: its options (kind, default,
+doc), its names on each front end. The accessor, the VTK filters and the
+command line are held to it here: the same options (none added, none dropped),
+the same defaults (what each front end passes to the ops function when nothing
+is set, seen by a recorder put in place of that function) and the same docs.
+The ParaView plugin is held to it in test_paraview.py (it needs pvpython).
 """
 
 from __future__ import annotations
 
 import inspect
+import re
 from pathlib import Path
 
+import numpy as np
 import pytest
+import pyvista as pv
 
 from pvtexmap import cli, filters, ops
 from pvtexmap.accessor import TexmapAccessor
+from pvtexmap.operations import OPERATIONS, PROGRESS, REQUIRED, Option, Operation, operation
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
-OPERATIONS = sorted(name for name, value in vars(ops).items()
-                    if inspect.isfunction(value) and value.__module__ == ops.__name__
-                    and not name.startswith("_"))
-# the mappings are `pvtexmap map NAME`; the others are top-level commands, where the
-# command's name differs from the operation's
-MAPPINGS = {"planar", "spherical", "cylindrical", "cube", "atlas", "flatten"}
-COMMAND_NAMES = {"apply_normal_map": "normalmap", "distortion": "quality", "save": "convert"}
-# the bakes are `pvtexmap bake NAME`
-BAKES = {"bake_normal_map": "normals", "bake": "arrays", "transfer_texture": "texture",
-         "bake_views": "views"}
+NAMES = [entry.name for entry in OPERATIONS]
 
 
-def command(name):
-    if name in MAPPINGS:
-        return cli.map_app, name, f"pvtexmap map {name}"
-    if name in BAKES:
-        return cli.bake_app, BAKES[name], f"pvtexmap bake {BAKES[name]}"
-    command_name = COMMAND_NAMES.get(name, name)
-    return cli.app, command_name, f"pvtexmap {command_name}"
+class Recorded(Exception):
+    """What a recorder raises once it has seen the call (so nothing runs after it)."""
 
 
-def test_the_operations_are_found():
-    assert {"planar", "spherical", "tangents", "sample", "apply_normal_map"} <= set(OPERATIONS)
+@pytest.fixture
+def recorder(monkeypatch):
+    """``record(name)`` puts a recorder in place of ``pvtexmap.ops.<name>``; ``calls``
+    holds the keyword arguments of every call it saw."""
+    calls = []
+
+    def record(name):
+        def recording(mesh, *args, **kwargs):
+            calls.append(kwargs)
+            raise ValueError("recorded")
+
+        monkeypatch.setattr(ops, operation(name).function, recording)
+        return calls
+
+    return record
 
 
-@pytest.mark.parametrize("name", OPERATIONS)
-def test_every_operation_has_an_accessor_method(name):
-    method = getattr(TexmapAccessor, name, None)
-    assert method is not None, f"mesh.texmap.{name} is missing"
-    assert inspect.getdoc(method), f"mesh.texmap.{name} has no docstring"
+def same(a, b):
+    """Values equal as the front ends pass them (a tuple and a list of the same numbers
+    are the same option value)."""
+    if isinstance(a, (tuple, list)) and isinstance(b, (tuple, list)):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    return a == b
 
 
-@pytest.mark.parametrize("name", OPERATIONS)
-def test_every_operation_has_a_filter(name):
-    classes = [getattr(filters, cls) for cls in filters.__all__]
-    wrapping = [cls for cls in classes if getattr(cls, "_operation", None) is getattr(ops, name)]
-    assert wrapping, f"no pvtexmap.filters class runs ops.{name}"
+def words(text):
+    return " ".join(text.split())
 
 
-@pytest.mark.parametrize("name", OPERATIONS)
+# ---------------------------------------------------------------------------
+# The table itself
+# ---------------------------------------------------------------------------
+
+def test_the_table_holds_every_operation_of_ops():
+    public = {name for name in ops.__all__} if hasattr(ops, "__all__") else set(dir(ops))
+    functions = {name for name in public
+                 if inspect.isfunction(getattr(ops, name, None)) and not name.startswith("_")}
+    listed = {entry.function for entry in OPERATIONS}
+    # the helpers that are not operations of their own: MPI reductions' sums
+    helpers = {"uv_area_totals"}
+    assert functions - helpers <= listed, f"not in the table: {sorted(functions - listed)}"
+    assert listed <= functions
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_table_says_what_the_ops_function_takes(name):
+    entry = operation(name)
+    parameters = inspect.signature(entry.ops_function).parameters
+    declared = {option.name: option for option in entry.options}
+    takes = {key: p for key, p in parameters.items()
+             if key not in ("mesh", "progress") and p.kind is not p.VAR_KEYWORD}
+    mapping = [o.name for o in entry.options if o.kind == "mapping"]
+    assert set(takes) == set(declared) - set(mapping)
+    if mapping:  # passed through as keywords
+        assert any(p.kind is p.VAR_KEYWORD for p in parameters.values())
+    for key, parameter in takes.items():
+        default = REQUIRED if parameter.default is parameter.empty else parameter.default
+        assert same(default, declared[key].default), (key, default, declared[key].default)
+    assert "progress" in parameters
+
+
+def test_options_say_what_none_means_and_docs_are_sentences():
+    for entry in OPERATIONS:
+        assert entry.summary.endswith("."), entry.name
+        for option in entry.options:
+            assert option.doc[0].isupper() or option.doc[0] in "\"`", (entry.name, option.name)
+            assert option.doc.endswith("."), \
+                (entry.name, option.name, option.doc)
+            if option.default is None:
+                assert option.none, (entry.name, option.name)
+
+
+def test_one_name_per_operation():
+    for key in ("accessor", "vtk", "cli", "label"):
+        values = [getattr(entry, key) for entry in OPERATIONS]
+        assert len(set(values)) == len(values), key
+    # the stem is the operation's on every front end that does not follow VTK's
+    # naming (TextureMapTo..., Compute..., a writer) or group its commands
+    for entry in OPERATIONS:
+        assert entry.accessor == entry.name
+        assert entry.cli[-1].replace("-", "_") in (entry.name, entry.name.removeprefix("bake_"),
+                                                   "arrays", "convert"), entry.cli
+
+
+def test_an_option_rejects_a_bad_declaration():
+    with pytest.raises(ValueError, match="what None means"):
+        Option("x", "number", None, "An x.")
+    with pytest.raises(ValueError, match="unknown kind"):
+        Option("x", "numbr", 1.0, "An x.")
+    with pytest.raises(ValueError, match="not a choice"):
+        Option("x", "choice", "c", "An x.", choices=("a", "b"))
+    with pytest.raises(ValueError, match="declared twice"):
+        Operation("op", "An op.", "mapping", options=(Option("x", "number", 1.0, "An x."),) * 2,
+                  vtk="Op")
+
+
+def test_numpydoc_entries():
+    option = operation("spherical").option("up")
+    assert option.numpydoc().startswith(
+        'up : sequence[float] or {"x", "y", "z", "-x", "-y", "-z"}, default: (0, 1, 0)\n    ')
+    assert operation("planar").option("origin").numpydoc().startswith(
+        "origin : sequence[float], optional\n    The point that gets uv (0, 0). None: fit")
+    assert operation("sample").option("texture").numpydoc().startswith("texture : str, ")
+
+
+# ---------------------------------------------------------------------------
+# The accessor
+# ---------------------------------------------------------------------------
+
+def required_values(entry, tmp_path):
+    """A value for each required option, as Python takes it."""
+    values = {"texture": np.full((4, 4, 3), 128, np.uint8), "high": pv.Sphere(),
+              "source": pv.Sphere(), "path": str(tmp_path / "out.glb"),
+              "camera": str(tmp_path / "camera.json"), "views": [], }
+    return {o.name: values[o.name] for o in entry.options if o.required}
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_accessor_has_the_tables_signature(name):
+    entry = operation(name)
+    parameters = list(inspect.signature(getattr(TexmapAccessor, entry.accessor)).parameters
+                      .values())[1:]  # self
+    assert parameters[-1].name in ("progress_bar", "options")
+    expected = [o for o in entry.options if o.positional] + \
+               [o for o in entry.options if not o.positional and o.kind != "mapping"]
+    plain = [p for p in parameters if p.kind is not p.VAR_KEYWORD and p.name != "progress_bar"]
+    assert [p.name for p in plain] == [o.name for o in expected]
+    for parameter, option in zip(plain, expected):
+        keyword_only = parameter.kind is parameter.KEYWORD_ONLY
+        assert keyword_only != option.positional, option.name
+        default = REQUIRED if parameter.default is parameter.empty else parameter.default
+        assert same(default, option.default), option.name
+    if any(o.kind == "mapping" for o in entry.options):
+        assert parameters[-1].kind is parameters[-1].VAR_KEYWORD
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_accessors_docs_are_the_tables(name):
+    entry = operation(name)
+    doc = inspect.getdoc(getattr(TexmapAccessor, entry.accessor))
+    assert f"Parameters\n----------\n{entry.parameters('python')}\n{PROGRESS}\n" in doc
+    assert "\nReturns\n-------\n" in doc and "\nExamples\n--------\n" in doc
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_accessor_passes_the_tables_defaults(name, recorder, tmp_path):
+    entry = operation(name)
+    calls = recorder(name)
+    given = required_values(entry, tmp_path)
+    positional = [given.pop(o.name) for o in entry.options if o.positional and o.required]
+    with pytest.raises(ValueError, match="recorded"):
+        getattr(pv.Sphere().texmap, entry.accessor)(*positional, **given)
+    (kwargs,) = calls
+    for key, default in entry.defaults("python").items():
+        if entry.option(key).kind != "mapping":
+            assert same(kwargs.pop(key), default), key
+    assert set(kwargs) <= {o.name for o in entry.options if o.required}
+
+
+# ---------------------------------------------------------------------------
+# The VTK filters
+# ---------------------------------------------------------------------------
+
+def filter_class(entry):
+    cls = getattr(filters, entry.vtk, None)
+    assert cls is not None, f"pvtexmap.filters.{entry.vtk} is missing"
+    assert cls._entry is entry
+    return cls
+
+
+def test_the_filters_are_the_tables():
+    assert sorted(filters.__all__) == sorted(entry.vtk for entry in OPERATIONS)
+
+
+# the methods of a filter that are not an option's: VTK's and the hand-written hooks
+FILTER_METHODS = {"SetController", "SetInputData", "Write", "SetInputConnection",
+                  "SetInputDataObject"}
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_filter_has_a_setter_per_option(name):
+    entry = operation(name)
+    cls = filter_class(entry)
+    offered = entry.offered("vtk")
+    expected = set()
+    for option in offered:
+        if option.kind == "mesh":
+            expected |= {f"Set{option.camel}Data", f"Set{option.camel}Connection"}
+            continue
+        expected |= {f"Set{option.camel}", f"Get{option.camel}"}
+        setter = getattr(cls, f"Set{option.camel}")
+        assert words(setter.__doc__).startswith(words(option.description)), option.name
+        arguments = list(inspect.signature(setter).parameters)[1:]
+        arity = {"vector": 3, "direction": 3, "size": 2, "pair": 2}.get(option.kind, 1)
+        assert len(arguments) == arity, (option.name, arguments)
+        if option.kind == "flag":
+            expected |= {f"{option.camel}On", f"{option.camel}Off"}
+    assert expected <= set(dir(cls)), sorted(expected - set(dir(cls)))
+    # nothing the table does not declare
+    own = {m for k in cls.__mro__ if k.__module__.startswith("pvtexmap")
+           for m in vars(k) if re.match(r"(Set|Get)[A-Z]|\w+(On|Off)$", m)}
+    extra = own - expected - FILTER_METHODS - {"GetController", "GetOutput"}
+    assert not extra, f"{entry.vtk} has setters the table lacks: {sorted(extra)}"
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_new_filter_holds_the_tables_defaults(name):
+    entry = operation(name)
+    alg = filter_class(entry)()
+    for option in entry.offered("vtk"):
+        if option.kind != "mesh":
+            got = getattr(alg, f"Get{option.camel}")()
+            assert same(got, None if option.required else option.default), option.name
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_filter_passes_the_tables_defaults(name, recorder, tmp_path):
+    entry = operation(name)
+    mesh = pv.Sphere().texmap.spherical()  # before the recorder takes spherical's place
+    calls = recorder(name)
+    alg = filter_class(entry)()
+    alg.SetInputData(mesh)
+    for option in entry.offered("vtk"):
+        if option.required and option.kind == "mesh":
+            getattr(alg, f"Set{option.camel}Data")(mesh)
+        elif option.required:
+            getattr(alg, f"Set{option.camel}")(required_values(entry, tmp_path)[option.name])
+    errors = []
+    alg.AddObserver("ErrorEvent", lambda _o, _e: errors.append(1))
+    alg.Update()
+    (kwargs,) = calls
+    for key, default in entry.defaults("vtk").items():
+        if entry.option(key).kind not in ("mapping", "mesh"):
+            assert same(kwargs.pop(key), default), key
+
+
+# ---------------------------------------------------------------------------
+# The command line
+# ---------------------------------------------------------------------------
+
+def command(entry):
+    app = cli.app
+    for word in entry.cli:
+        assert word in app, f"`pvtexmap {' '.join(entry.cli)}` is missing"
+        app = app[word]
+    return app
+
+
+def help_text(entry, capsys):
+    try:
+        cli.main([*entry.cli, "--help"])
+    except SystemExit as exit:
+        assert exit.code in (0, None)
+    return capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", NAMES)
 def test_every_operation_has_a_documented_command(name):
-    app, command_name, usage = command(name)
-    assert command_name in app, f"`{usage}` is missing"
+    entry = operation(name)
+    command(entry)
+    usage = f"pvtexmap {' '.join(entry.cli)}"
     assert usage in (DOCS / "cli.rst").read_text(), f"docs/cli.rst has no example of {usage}"
 
 
-@pytest.mark.parametrize("name", OPERATIONS)
-def test_front_ends_offer_the_operations_options(name):
-    # every keyword of the operation (but progress, given by each front end) is an
-    # argument of the accessor method
-    keywords = {p.name for p in inspect.signature(getattr(ops, name)).parameters.values()
-                if p.kind is p.KEYWORD_ONLY} - {"progress"}
-    method = inspect.signature(getattr(TexmapAccessor, name)).parameters
-    accepts_any = any(p.kind is p.VAR_KEYWORD for p in method.values())
-    missing = {k for k in keywords if k not in method and not accepts_any}
-    assert not missing, f"mesh.texmap.{name} lacks {sorted(missing)}"
+@pytest.mark.parametrize("name", NAMES)
+def test_a_commands_help_is_the_tables(name, capsys):
+    entry = operation(name)
+    shown = words(help_text(entry, capsys).replace("│", " "))
+    assert words(entry.summary) in shown
+    for option in entry.offered("cli"):
+        if not (option.positional and option.required):
+            assert option.flag in shown, option.flag
+        for piece in re.split(r"(?<=[.;:])\s", option.description):
+            assert words(piece) in shown, (option.name, piece)
+    assert "('" not in shown and "--empty-" not in shown
+
+
+@pytest.fixture
+def files(tmp_path):
+    """The files a command needs: a mesh with texture coordinates, an image, a camera."""
+    from pvtexmap import save_camera
+    from pvtexmap.camera import as_camera
+    from pvtexmap.imagedata import write_image
+
+    mesh = tmp_path / "mesh.vtp"
+    pv.Sphere().texmap.spherical().save(mesh)
+    image = tmp_path / "image.png"
+    write_image(np.full((8, 8, 3), 128, np.uint8), image)
+    camera = tmp_path / "camera.json"
+    K = [[8.0, 0.0, 4.0], [0.0, 8.0, 4.0], [0.0, 0.0, 1.0]]
+    save_camera(camera, as_camera(K, np.eye(3), [0.0, 0.0, 4.0], image_size=(8, 8)))
+    return {"mesh": str(mesh), "image": str(image), "camera": str(camera),
+            "out": str(tmp_path / "out.vtp"), "png": str(tmp_path / "out.png"),
+            "glb": str(tmp_path / "out.glb")}
+
+
+# the words of each command after its name, where they are not IN [required...] OUT
+COMMAND_LINES = {
+    "save": lambda f: [f["mesh"], f["glb"]],
+    "project": lambda f: [f["mesh"], f["image"], f["out"], "--camera", f["camera"]],
+    "bake_views": lambda f: [f["mesh"], f["png"], "--image", f["image"], "--camera",
+                             f["camera"]],
+    "bake": lambda f: [f["mesh"], f["png"]],
+}
+# what a command sets itself, not from an option: the photo's size
+COMMAND_SETS = {"project": {"image_size"}}
+
+
+def command_line(entry, f):
+    if entry.name in COMMAND_LINES:
+        return COMMAND_LINES[entry.name](f)
+    given = {"image": f["image"], "mesh": f["mesh"]}
+    required = [given[o.kind] for o in entry.offered("cli") if o.positional and o.required]
+    out = f["png"] if entry.output == "image" else f["out"]
+    return [f["mesh"], *required, out]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_command_passes_the_tables_defaults(name, recorder, files):
+    entry = operation(name)
+    calls = recorder(name)
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", *entry.cli, *command_line(entry, files)])
+    (kwargs,) = calls
+    for key, default in entry.defaults("cli").items():
+        if entry.option(key).kind == "mapping" or key in COMMAND_SETS.get(name, ()):
+            continue
+        # a command may leave an option it was not given out (convert does)
+        assert same(kwargs.pop(key, default), default), key
+    unknown = set(kwargs) - {o.name for o in entry.options} - {"progress"}
+    assert not unknown, unknown
