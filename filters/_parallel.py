@@ -7,6 +7,8 @@ an extent, a fitted plane) is a reduction: every process computes its part
 with the core's partial functions (:func:`pvtexmap.uv.plane_moments`,
 :func:`pvtexmap.uv.axial_extent`, ...), :class:`Ranks` combines the parts, and
 the filter passes the result to :mod:`pvtexmap.ops` as an explicit option.
+:data:`REDUCE` holds these reductions, one per name the operation table's
+``Parallel.reduce`` gives.
 
 Every process must take part in every reduction, in the same order, or the
 pipeline hangs. So a process whose part fails (bad points, an empty piece)
@@ -22,7 +24,9 @@ from vtkmodules.vtkCommonCore import vtkDoubleArray
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
 from ..meshdata import Surface, as_polydata, bounds, drop_ghost_cells, owned_points
-from ..uv import centroid, centroid_sums
+from ..ops import uv_area_totals
+from ..uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, plane_extent,
+                  plane_moments, plane_points)
 
 
 class Ranks:
@@ -152,3 +156,84 @@ def whole_center(mesh, ranks):
 
     total = ranks.sum(part, np.zeros(8))
     return None if total[3] == 0 and total[7] == 0 else centroid(total)
+
+
+# ---------------------------------------------------------------------------
+# The defaults of the whole mesh, by the table's Parallel.reduce: each takes the
+# filter's option values, its piece and the ranks, and returns the options that
+# stand for the defaults left None (every process taking part in the same order)
+# ---------------------------------------------------------------------------
+
+
+def _fitting(values):
+    """Whether the plane is fitted to the points (none of its three points given)."""
+    return all(values[key] is None for key in ("origin", "point_u", "point_v"))
+
+
+def _plane(values, mesh, ranks):
+    """The fitted plane and its extent: each point counted once, by the piece that owns it."""
+    box = whole_bounds(mesh, ranks) if _fitting(values) else None
+    if box is None:
+        return {}
+    shift = (box[0] + box[1]) / 2.0  # one point for every piece's sums
+
+    def moments():
+        points, normals = owned_points(mesh)
+        return plane_moments(points, shift=shift, normals=normals)
+
+    axes = fit_plane(ranks.sum(moments, np.zeros(13)))
+
+    def extent():
+        lo_u, hi_u, lo_v, hi_v = plane_extent(owned_points(mesh)[0], origin=shift, axes=axes)
+        return [-lo_u, hi_u, -lo_v, hi_v]
+
+    extent = ranks.max(extent, np.full(4, -np.inf)) * [-1, 1, -1, 1]
+    origin, point_u, point_v = plane_points(shift, axes, extent)
+    return {"origin": origin, "point_u": point_u, "point_v": point_v}
+
+
+def _center(values, mesh, ranks):
+    center = whole_center(mesh, ranks) if values["center"] is None else None
+    return {} if center is None else {"center": center}
+
+
+def _cylinder(values, mesh, ranks):
+    """The centre, and the height range v spans from it along ``up``."""
+    center = whole_center(mesh, ranks) if values["center"] is None else values["center"]
+    if center is None or values["height_range"] is not None:
+        return {} if center is None else {"center": center}
+
+    def extent():
+        lo, hi = axial_extent(owned_points(mesh)[0], center=center, axis=values["up"])
+        return [-lo, hi]
+
+    lo, hi = ranks.max(extent, np.full(2, -np.inf)) * [-1, 1]
+    return {"center": center, "height_range": (lo, hi)}
+
+
+def _cube(values, mesh, ranks):
+    """The cube of the whole bounding box (its centre and largest half-extent)."""
+    if values["center"] is not None and values["size"] is not None:
+        return {}
+    box = whole_bounds(mesh, ranks)
+    if box is None:
+        return {}
+    center, half = cube_box(*box, center=values["center"], size=values["size"])
+    return {"center": center, "size": 2.0 * half}
+
+
+def _uv_scale(values, mesh, ranks):
+    """The whole mesh's UV scale: texture over surface area, each cell counted by its owner."""
+    if values["scale"] is not None:
+        return {}
+    uv_total, surface_total = ranks.sum(
+        lambda: uv_area_totals(drop_ghost_cells(mesh), tcoords=values["tcoords"]), [0.0, 0.0])
+    if uv_total > 0 and surface_total > 0:
+        return {"scale": uv_total / surface_total}
+    return {}  # no UV area anywhere: each piece's own scale is 0 too
+
+
+REDUCE = {"plane": _plane, "center": _center, "cylinder": _cylinder, "cube": _cube,
+          "uv_scale": _uv_scale}
+# when a reduction that asks for a ghost level (Parallel.ghosts) needs it: while it computes
+GHOSTS_WHILE = {"plane": _fitting}

@@ -14,18 +14,20 @@ from pathlib import Path
 import pytest
 
 import pvtexmap
+from pvtexmap import filters, ops
 
-# the package itself is listed; __main__ runs the CLI; only ParaView imports the plugin
-# (tests/test_paraview.py loads it there)
+# the packages themselves are listed; __main__ runs the CLI; only ParaView imports the
+# plugin (tests/test_paraview.py loads it there)
 SKIP = {"__init__", "__main__", "paraview_plugin"}
-MODULES = sorted(["pvtexmap", "pvtexmap.filters"]
-                 + [f"pvtexmap.{path.stem}" for path in Path(pvtexmap.__file__).parent.glob("*.py")
-                    if path.stem not in SKIP])
+PACKAGES = {package.__name__: Path(package.__file__).parent for package in (pvtexmap, filters, ops)}
+MODULES = sorted([*PACKAGES] + [f"{name}.{path.stem}" for name, folder in PACKAGES.items()
+                                for path in folder.glob("*.py") if path.stem not in SKIP])
 
 
 def test_every_module_is_collected():
     for name in ("pvtexmap.uv", "pvtexmap.tangents", "pvtexmap.filters", "pvtexmap.imagedata",
-                 "pvtexmap.accessor", "pvtexmap.plotting"):
+                 "pvtexmap.accessor", "pvtexmap.plotting", "pvtexmap.filters.mapping",
+                 "pvtexmap.ops.mapping"):
         assert name in MODULES
 
 

@@ -470,7 +470,8 @@ FILTER_CASES = [
     ("planar", {}),
     ("spherical", {"up": (0, 0, 1), "center": (0.1, 0, 0)}),
     ("spherical", {"split_seams": False}),
-    ("cylindrical", {"axis": (1, 0, 0)}),
+    ("cylindrical", {"up": (1, 0, 0)}),
+    ("cylindrical", {"up": "z", "height_range": (-0.4, 0.6)}),
     ("cube", {"layout": "faces", "size": 3.0}),
     ("atlas", {}),
 ]

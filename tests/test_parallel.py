@@ -10,18 +10,17 @@ ParaView (tests/test_paraview.py runs the same under ``mpiexec pvbatch``).
 from __future__ import annotations
 
 import threading
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import pytest
 import pyvista as pv
+from helpers import vtk_messages, vtk_quiet
 from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, PieceSource,
                     assert_pieces_equal_whole, cases, corners, cut, differences,
                     meshes, sphere, triangles)
-from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkDoubleArray, vtkObject
+from vtkmodules.vtkCommonCore import vtkDoubleArray
 from vtkmodules.vtkCommonDataModel import vtkPolyData
 from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as _Pipeline
@@ -31,7 +30,7 @@ from pvtexmap import filters, meshdata, ops
 from pvtexmap.filters._parallel import Ranks
 from pvtexmap.imagedata import read_image
 from pvtexmap.names import BITANGENTS, HANDEDNESS, ORIGINAL_IDS, TANGENTS, TCOORDS
-from pvtexmap.textures import bumps_normal_map, checker
+from pvtexmap.textures import checker
 
 TIMEOUT = 60  # seconds a thread waits for the others: a missed reduction fails, never hangs
 
@@ -162,15 +161,6 @@ def test_without_reductions_the_pieces_would_differ():
     assert np.abs(piece_tcoords - whole_tcoords).max() > 0.01
 
 
-@pytest.fixture(scope="module")
-def normal_map(tmp_path_factory):
-    from PIL import Image
-
-    path = tmp_path_factory.mktemp("image") / "bumps.png"
-    Image.fromarray(bumps_normal_map(64, 32, bumps=4)).save(path)
-    return str(path)
-
-
 @pytest.mark.parametrize("case", ["normal_map", "sample", "normals"])
 def test_the_other_filters_on_pieces_give_the_whole(case, normal_map):
     mesh_name, classes = cases()[case]
@@ -183,14 +173,14 @@ def test_the_other_filters_on_pieces_give_the_whole(case, normal_map):
 
 
 @pytest.mark.parametrize("size, ghost_levels", [(2, 0), (3, 0), (2, 1)])
-def test_texture_quality_on_pieces_gives_every_cell_its_whole_mesh_value(size, ghost_levels):
+def test_uv_distortion_on_pieces_gives_every_cell_its_whole_mesh_value(size, ghost_levels):
     # the area distortion is relative to the whole mesh's UV scale, which the pieces add up
     # from the cells they own (a ghost cell is another piece's)
     mesh = pv.wrap(MESHES["ellipsoid"]).texmap.cube()
     points = mesh.points.copy()
     points[points[:, 2] > 0, 2] *= 2  # the first piece (z > 0) gets a smaller UV scale
     mesh.points = points
-    stages = [(filters.TextureQuality, {"SetSize": (64, 32)})]
+    stages = [(filters.UVDistortion, {"SetSize": (64, 32)})]
     whole = run_whole(mesh, stages)
     names = ("UV Area Distortion", "UV Angle Distortion", "Texel Density", "UV Mirrored")
     want = {name: vtk_to_numpy(whole.GetCellData().GetArray(name)) for name in names}
@@ -267,27 +257,6 @@ def test_empty_input_in_one_process_is_an_empty_output():
         assert alg.GetOutput().GetNumberOfPoints() == 0
 
 
-def _errors(alg):
-    messages = []
-
-    @calldata_type(VTK_STRING)
-    def on_error(obj, event, message):
-        messages.append(message)
-
-    alg.AddObserver(vtkCommand.ErrorEvent, on_error)
-    return messages
-
-
-@contextmanager
-def _vtk_quiet():
-    """VTK's reports not printed (the tests read them through observers)."""
-    vtkObject.GlobalWarningDisplayOff()
-    try:
-        yield
-    finally:
-        vtkObject.GlobalWarningDisplayOn()
-
-
 def test_an_error_on_one_rank_is_an_error_on_every_rank():
     mesh = sphere()
 
@@ -298,8 +267,8 @@ def test_an_error_on_one_rank_is_an_error_on_every_rank():
         alg = filters.TextureMapToCylinder()
         alg.SetController(controller)
         alg.SetInputData(piece)
-        messages = _errors(alg)
-        with _vtk_quiet():
+        messages = vtk_messages(alg)
+        with vtk_quiet():
             alg.Update()
         return messages, alg.GetOutput().GetNumberOfPoints()
 
@@ -317,9 +286,9 @@ def test_the_writer_refuses_a_split_mesh_and_writes_one_held_by_one_process(tmp_
         writer = filters.TexturedMeshWriter()
         writer.SetController(controller)
         writer.SetInputConnection(source.GetOutputPort())
-        writer.SetFileName(str(path))
-        messages = _errors(writer)
-        with _vtk_quiet():
+        writer.SetPath(str(path))
+        messages = vtk_messages(writer)
+        with vtk_quiet():
             writer.Write()  # a sink: it asks for this process's piece itself
         return messages
 
@@ -373,8 +342,8 @@ BAKES = {"BakeNormalMap": "the high mesh", "BakeArrays": None,
 
 def _quiet_update(alg, rank):
     """Update piece ``rank`` of 2 without printing VTK's reports; the errors reported."""
-    messages = _errors(alg)
-    with _vtk_quiet():
+    messages = vtk_messages(alg)
+    with vtk_quiet():
         alg.UpdatePiece(rank, 2, 0)
     return messages
 
@@ -403,7 +372,7 @@ def test_the_whole_mesh_filters_are_the_ones_documented():
     # every filter works on pieces (reduced, or with ghosts) or refuses a split mesh;
     # the module docstring and docs/paraview.rst say which
     whole = {name for name in filters.__all__
-             if issubclass(getattr(filters, name), (filters._WholeMesh, filters._BakeFilter))}
+             if getattr(filters, name)._entry.parallel.policy == "whole"}
     assert whole == {*WHOLE_MESH, "TexturedMeshWriter", *BAKES}
     text = filters.__doc__ + (Path(__file__).parents[1] / "docs" / "paraview.rst").read_text()
     for name in whole:
@@ -487,7 +456,7 @@ def test_a_bake_of_a_mesh_one_rank_holds_is_the_whole_bake_and_empty_elsewhere(n
     alone.SetInputData(mapped)
     if BAKES[name] is not None:
         alone.SetInputDataObject(1, high)
-    with _vtk_quiet():
+    with vtk_quiet():
         alone.Update()
     np.testing.assert_array_equal(image, read_image(alone.GetOutput()))
 
@@ -495,7 +464,7 @@ def test_a_bake_of_a_mesh_one_rank_holds_is_the_whole_bake_and_empty_elsewhere(n
 def test_a_bake_of_an_empty_mesh_in_one_process_is_an_empty_image():
     alg = filters.BakeArrays()
     alg.SetInputData(vtkPolyData())
-    messages = _errors(alg)
+    messages = vtk_messages(alg)
     alg.Update()
     assert messages == [] and alg.GetOutput().GetNumberOfPoints() == 0
 
@@ -505,14 +474,8 @@ def test_a_piece_without_ghost_cells_is_warned_about():
 
     def work(rank, controller, source):
         alg = pipeline(source, [(filters.ComputeTangents, {})], controller)
-        warnings = []
-
-        @calldata_type(VTK_STRING)
-        def on_warning(obj, event, message):
-            warnings.append(message)
-
-        alg.AddObserver(vtkCommand.WarningEvent, on_warning)
-        with _vtk_quiet():
+        warnings = vtk_messages(alg, "WarningEvent")
+        with vtk_quiet():
             alg.UpdatePiece(rank, 2, 0)
         return warnings
 

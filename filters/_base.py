@@ -1,0 +1,295 @@
+"""What every pvtexmap filter is made of: its operation's entry in the table.
+
+A filter class names its operation (``class ComputeTangents(Algorithm,
+entry="tangents")``) and :class:`Algorithm` makes the rest from the entry
+(:mod:`pvtexmap.operations`): the ``SetX``/``GetX`` methods (``XOn``/``XOff``
+for a flag, ``SetXData``/``SetXConnection`` for a second mesh on input port 1),
+their docs, the class docstring's options, the output (a ``vtkPolyData``, a
+bake's ``vtkImageData``, none for a writer) and the MPI policy. A class body
+holds only what is genuinely its own (the camera it watches, the writer's
+``Write``). The operation is looked up when the filter runs, through the
+entry, and called with exactly the options its setters hold.
+"""
+
+from __future__ import annotations
+
+import inspect
+import textwrap
+import warnings
+
+import numpy as np
+from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
+from vtkmodules.vtkCommonCore import vtkCommand, vtkObject, vtkOutputWindow
+from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkPolyData
+from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
+from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as _Pipeline
+from vtkmodules.vtkParallelCore import vtkMultiProcessController
+
+from .._checks import as_size
+from ..imagedata import image_data
+from ..meshdata import drop_ghost_cells, has_ghost_array
+from ..operations import operation
+from ._parallel import GHOSTS_WHILE, REDUCE, Ranks, holders, one_holder
+
+# what the reports of an operation may be: its own checks, and a missing optional extra
+_REPORTED = (ValueError, TypeError, ImportError)
+_OUTPUT_TYPES = {"mesh": "vtkPolyData", "image": "vtkImageData", "file": None}
+# the class docstring's sentence on each MPI policy
+_MPI = {
+    "local": "Split across MPI processes, each piece runs on its own.",
+    "reduced": "Split across MPI processes, the defaults that depend on the whole mesh are "
+               "computed over every piece, so each piece gets what the whole mesh would get.",
+    "ghosts": "Split across MPI processes, it asks for one more ghost level than it is asked "
+              "for and drops it again; without ghost cells, {why}.",
+    "whole": "Under MPI the mesh must be in one process (the others holding empty pieces): "
+             "{why}.",
+}
+
+
+def _value(first, *rest):
+    """``SetX(1, 2, 3)``, ``SetX((1, 2, 3))``, ``SetX("z")``, ``SetX(256)``, ``SetX(None)``: the
+    value meant."""
+    if any(value is not None for value in rest):
+        return (first, *rest)
+    return tuple(first) if isinstance(first, (list, tuple)) else first
+
+
+def _same(old, new):
+    """Whether a Set call leaves the option as it was: arrays and VTK objects (a camera
+    one moves stays equal to itself) by identity, other values by equality."""
+    if old is new:
+        return True
+    if any(isinstance(value, (np.ndarray, vtkObject)) for value in (old, new)):
+        return False
+    try:
+        return bool(old == new)
+    except (TypeError, ValueError):  # values holding arrays: (K, R, t) cameras
+        return False
+
+
+def _methods(option, port):
+    """The methods of one option, by name; ``port``: a mesh option's input port."""
+    camel, name = option.camel, option.name
+    if option.kind == "mesh":
+        def set_data(self, data):
+            self.SetInputDataObject(port, data)
+
+        def set_connection(self, output_port):
+            self.SetInputConnection(port, output_port)
+
+        return {f"Set{camel}Data": set_data, f"Set{camel}Connection": set_connection}
+    if option.kind in ("vector", "direction"):
+        def setter(self, x, y=None, z=None):
+            self._set(name, _value(x, y, z))
+    elif option.kind in ("size", "pair"):
+        def setter(self, first, second=None):
+            self._set(name, _value(first, second))
+    else:
+        def setter(self, value):
+            self._set(name, value)
+
+    def getter(self):
+        return self._values[name]
+
+    methods = {f"Set{camel}": setter, f"Get{camel}": getter}
+    if option.kind == "flag":
+        methods[f"{camel}On"] = lambda self: self._set(name, True)
+        methods[f"{camel}Off"] = lambda self: self._set(name, False)
+    return methods
+
+
+def _docstring(cls, entry):
+    """The class docstring: the entry's summary and options, then the class's own text."""
+    parallel = entry.parallel
+    mpi = _MPI[parallel.policy].format(why=parallel.why)
+    if parallel.ghosts:
+        mpi += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
+    lines = [entry.summary, "", textwrap.fill(
+        f"The filter of ``mesh.texmap.{entry.accessor}``: every option has a ``SetX``/``GetX`` "
+        "pair (``XOn``/``XOff`` for a flag; a mesh goes to input port 1, 2, ... with "
+        f"``SetXData``/``SetXConnection``). {mpi}", 79), "", "Parameters", "----------",
+        *(option.camel + option.numpydoc()[len(option.name):] for option in entry.offered("vtk"))]
+    own = inspect.cleandoc(cls.__doc__ or "")
+    return "\n".join(lines) + (f"\n\n{own}" if own else "")
+
+
+class Algorithm(VTKPythonAlgorithmBase):
+    """The base of every pvtexmap filter: its operation's entry made into a VTK algorithm.
+
+    ``class X(Algorithm, entry="name")`` makes ``X`` the filter of the table's
+    operation ``name`` (``X._entry``); a subclass without ``entry`` keeps its
+    base's. The options' values are in ``_values``, set by ``_set``.
+    """
+
+    _entry = None
+    _ports = ()  # the mesh options: input ports 1, 2, ...
+
+    def __init_subclass__(cls, entry=None, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if entry is None:
+            return
+        cls._entry = entry = operation(entry)
+        cls._ports = tuple(option for option in entry.offered("vtk") if option.kind == "mesh")
+        for option in entry.offered("vtk"):
+            port = cls._ports.index(option) + 1 if option.kind == "mesh" else None
+            for key, method in _methods(option, port).items():
+                method.__name__, method.__qualname__ = key, f"{cls.__name__}.{key}"
+                method.__module__, method.__doc__ = cls.__module__, option.description
+                setattr(cls, key, method)
+        cls.__doc__ = _docstring(cls, entry)
+
+    def __init__(self):
+        output = _OUTPUT_TYPES[self._entry.output]
+        super().__init__(nInputPorts=1 + len(self._ports), inputType="vtkPolyData",
+                         nOutputPorts=int(output is not None), outputType=output)
+        self._values = {option.name: None if option.required else option.default
+                        for option in self._entry.offered("vtk") if option.kind != "mesh"}
+        self._controller = vtkMultiProcessController.GetGlobalController()
+
+    def _set(self, name, value):
+        if not _same(self._values[name], value):
+            self._values[name] = value
+            self.Modified()
+
+    def SetController(self, controller):
+        """The processes a mesh split into pieces is reduced over (VTK's global controller)."""
+        if controller is not self._controller:
+            self._controller = controller
+            self.Modified()
+
+    def GetController(self):
+        return self._controller
+
+    def SetInputData(self, data):
+        """Use ``data`` (a vtkPolyData) as the input, like VTK's C++ filters."""
+        self.SetInputDataObject(0, data)
+
+    def GetOutput(self):
+        """The output (after ``Update()``): a vtkPolyData, or a bake's vtkImageData."""
+        return self.GetOutputDataObject(0)
+
+    def FillInputPortInformation(self, port, info):
+        info.Set(vtkAlgorithm.INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData")
+        if port and not self._ports[port - 1].required:
+            info.Set(vtkAlgorithm.INPUT_IS_OPTIONAL(), 1)
+        return 1
+
+    def _report(self, text, event=vtkCommand.ErrorEvent):
+        """Report an error (or a WarningEvent) VTK's way: the output window and the event."""
+        message = f"{type(self).__name__}: {text}"
+        window = vtkOutputWindow.GetInstance()
+        (window.DisplayErrorText if event == vtkCommand.ErrorEvent else
+         window.DisplayWarningText)(message)
+        self.InvokeEvent(event, message)
+
+    def _progress(self, fraction, stage):
+        self.UpdateProgress(fraction)
+
+    def _mapping(self, option):
+        """The keywords a "mapping" option passes through (ParaView's face parses a string)."""
+        return self._values[option.name] or {}
+
+    def _kwargs(self, inInfo):
+        """The operation's keywords: the options set, the meshes on ports 1, 2, ..."""
+        kwargs = {}
+        for option in self._entry.offered("vtk"):
+            if option.kind == "mesh":
+                port = inInfo[1 + self._ports.index(option)]
+                kwargs[option.name] = (vtkPolyData.GetData(port)
+                                       if port.GetNumberOfInformationObjects() else None)
+            elif option.kind == "mapping":
+                kwargs.update(self._mapping(option))
+            elif option.required and self._values[option.name] is None:
+                raise ValueError(f"no {option.name}: call Set{option.camel}({option.name}) first")
+            else:
+                kwargs[option.name] = self._values[option.name]
+        return kwargs
+
+    def _wants_ghost_level(self):
+        parallel = self._entry.parallel
+        return parallel.policy == "ghosts" or (
+            parallel.ghosts and GHOSTS_WHILE[parallel.reduce](self._values))
+
+    def _reduce(self, mesh, kwargs, ranks):
+        """What this piece takes from the others, every process taking part (even one with an
+        empty piece): the defaults of the whole mesh go into ``kwargs``. Returns whether
+        other processes hold points too (for the ghost level's warning)."""
+        parallel = self._entry.parallel
+        if parallel.policy == "whole":
+            one_holder(ranks, parallel.why, ("the mesh", mesh),
+                       *((f"the {option.name} mesh", kwargs[option.name])
+                         for option in self._ports))
+        elif parallel.policy == "reduced":
+            kwargs.update(REDUCE[parallel.reduce](self._values, mesh, ranks))
+        return holders(mesh, ranks) > 1 if self._wants_ghost_level() else True
+
+    def RequestUpdateExtent(self, request, inInfo, outInfo):
+        asked = outInfo.GetInformationObject(0)
+        if asked.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES()) > 1 and self._wants_ghost_level():
+            levels = asked.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS())
+            # the triangles around the points of the last level asked for; the fitted
+            # plane's reduction needs only the ghost marks that any level brings
+            inInfo[0].GetInformationObject(0).Set(
+                _Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(),
+                levels + 1 if self._entry.parallel.policy == "ghosts" else max(levels, 1))
+        return 1
+
+    def RequestInformation(self, request, inInfo, outInfo):
+        if self._entry.output != "image":
+            return 1
+        try:
+            width, height = as_size(self._values["size"])
+        except (ValueError, TypeError) as error:
+            self._report(error)
+            return 0
+        info = outInfo.GetInformationObject(0)  # texel centres in (u, v), as image_data puts them
+        info.Set(_Pipeline.WHOLE_EXTENT(), 0, width - 1, 0, height - 1, 0, 0)
+        info.Set(vtkDataObject.SPACING(), 1.0 / width, 1.0 / height, 1.0)
+        info.Set(vtkDataObject.ORIGIN(), 0.5 / width, 0.5 / height, 0.0)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        mesh = vtkPolyData.GetData(inInfo[0])
+        ranks = Ranks(self._controller)
+        try:
+            kwargs = self._kwargs(inInfo)
+            shared = self._reduce(mesh, kwargs, ranks) if ranks.parallel else True
+            # nothing to map (or another process's turn); a writer in one process is told
+            if mesh.GetNumberOfPoints() == 0 and (ranks.parallel or self.GetNumberOfOutputPorts()):
+                self._output(None, mesh, outInfo, shared)
+                return 1
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                result = self._entry.ops_function(mesh, progress=self._progress, **kwargs)
+            self._output(result, mesh, outInfo, shared)
+        except _REPORTED as error:
+            self._report(error)
+            return 0
+        for warning in caught:
+            self._report(warning.message, vtkCommand.WarningEvent)
+        return 1
+
+    def _output(self, result, mesh, outInfo, shared):
+        """The output from the operation's result (None: of an empty mesh): a mesh without
+        the ghost level it asked for, or a bake's images (named by its products) and mask."""
+        if self._entry.output == "file":
+            return
+        output = vtkDataObject.GetData(outInfo)
+        if result is None:
+            return output.ShallowCopy(mesh) if self._entry.output == "mesh" else output.Initialize()
+        if self._entry.output == "image":
+            images, mask = result
+            first, last = self._entry.products[0], self._entry.products[-1]
+            (name, pixels), *others = (images if first.option else {first.name: images}).items()
+            result = image_data(pixels, name=name, arrays=[*others, (last.name, mask)])
+        info = outInfo.GetInformationObject(0)
+        pieces = info.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES())
+        if self._entry.output == "mesh" and pieces > 1 and self._wants_ghost_level():
+            if shared and not has_ghost_array(mesh):
+                self._report(
+                    f"piece {info.Get(_Pipeline.UPDATE_PIECE_NUMBER())} of {pieces} came "
+                    f"without ghost cells, so {self._entry.parallel.why}; put a ghost cells "
+                    "generator (ParaView's GhostCellsGenerator) before this filter",
+                    vtkCommand.WarningEvent)
+            result = drop_ghost_cells(result, info.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS()))
+        output.ShallowCopy(result)
