@@ -72,13 +72,6 @@ def test_multiblock_plots_every_block():
     single.close()
 
 
-@pytest.fixture
-def mesh_file(tmp_path):
-    path = tmp_path / "sphere.vtp"
-    pv.Sphere(theta_resolution=16, phi_resolution=12).save(path)
-    return path
-
-
 def test_progress_bar_ends_at_100_percent_without_stray_commas(mesh_file, tmp_path, capsys):
     cli.main(["map", "spherical", str(mesh_file), str(tmp_path / "o.vtp"), "--up", "z"])
     err = capsys.readouterr().err

@@ -36,13 +36,6 @@ def test_progress_bar_option(capsys):
     assert "spherical" in capsys.readouterr().err
 
 
-@pytest.fixture
-def mesh_file(tmp_path):
-    path = tmp_path / "sphere.vtp"
-    pv.Sphere(theta_resolution=16, phi_resolution=12).save(path)
-    return path
-
-
 @pytest.mark.parametrize(
     "args, method, kwargs",
     [
