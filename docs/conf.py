@@ -63,6 +63,25 @@ def _reset_pyvista(gallery_conf, fname):
     pyvista.global_theme.window_size = [800, 600]
 
 
+def _operations_table():
+    """docs/api/generated/operations_table.rst: every operation's name on each front end,
+    from the operation table itself."""
+    from pvtexmap.operations import OPERATIONS
+
+    rows = [f"   * - ``{op.name}``\n     - {op.summary}\n     - ``mesh.texmap.{op.accessor}``\n"
+            f"     - :class:`~pvtexmap.filters.{op.vtk}`\n     - ``pvtexmap {' '.join(op.cli)}``\n"
+            f"     - pvtexmap {op.label}\n     - {op.parallel.policy}" for op in OPERATIONS]
+    table = ("The operations\n--------------\n\n.. list-table::\n   :header-rows: 1\n\n"
+             "   * - operation\n     - what it does\n     - accessor\n     - VTK filter\n"
+             "     - command\n     - ParaView\n     - under MPI\n" + "\n".join(rows) + "\n")
+    out = Path(__file__).parent / "api" / "generated" / "operations_table.rst"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if not out.is_file() or out.read_text() != table:
+        out.write_text(table)
+
+
+_operations_table()
+
 sphinx_gallery_conf = {
     "examples_dirs": [str(ROOT / "gallery")],
     "gallery_dirs": ["gallery"],
@@ -74,7 +93,7 @@ sphinx_gallery_conf = {
     "abort_on_example_error": True,
     "remove_config_comments": True,
     "show_memory": False,
-    "write_computation_times": False,
-    "capture_repr": (),  # a cell ending in plot_uv(...) shows the picture, not the Plotter repr  # no sg_execution_times.rst in the source tree
+    "write_computation_times": False,  # no sg_execution_times.rst in the source tree
+    "capture_repr": (),  # a cell ending in plot_uv(...) shows the picture, not the Plotter repr
     "matplotlib_animations": False,
 }
