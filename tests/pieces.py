@@ -3,12 +3,14 @@
 Shared by the tests that run in one process (tests/test_parallel.py, with
 threads standing in for MPI ranks) and the script ParaView's ``pvbatch`` runs
 under MPI (tests/paraview_pieces.py), so it imports only numpy and vtkmodules
-and works with ParaView 5.11's numpy 1.24 and VTK 9.2.
+(tests/helpers.py too, which does the same) and works with ParaView 5.11's
+numpy 1.24 and VTK 9.2.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from helpers import angle_deg
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import vtkPoints
@@ -222,12 +224,6 @@ def corners(piece):
         if array is not None:
             values[name] = vtk_to_numpy(array)[tri]
     return ids[own], values
-
-
-def angle_deg(a, b):
-    """Angles between vectors, in float64 (arccos of a float32 dot is 0.02 deg off at 0)."""
-    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
-    return np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), (a * b).sum(axis=-1)))
 
 
 def differences(parts, whole):

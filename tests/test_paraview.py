@@ -21,8 +21,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, angle_deg,
-                    assert_pieces_equal_whole, cases, corners, differences, meshes, run_filters)
+from helpers import angle_deg
+from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, assert_pieces_equal_whole, cases,
+                    corners, differences, meshes, run_filters)
 
 from pvtexmap.names import HANDEDNESS, TCOORDS, TEXTURE_COLORS
 from pvtexmap.operations import OPERATIONS, REQUIRED
@@ -76,17 +77,6 @@ def paraview_env(tmp_path_factory):
              dict(os.environ), folder)
     return {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(TESTS)]),
             "OMP_NUM_THREADS": "1"}  # one thread per rank: the ranks share the cores
-
-
-@pytest.fixture(scope="session")
-def normal_map(tmp_path_factory):
-    from PIL import Image
-
-    from pvtexmap.textures import bumps_normal_map
-
-    path = tmp_path_factory.mktemp("image") / "bumps.png"
-    Image.fromarray(bumps_normal_map(64, 32, bumps=4)).save(path)
-    return str(path)
 
 
 def _pvbatch(script, ranks, env, *args):
