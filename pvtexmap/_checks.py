@@ -9,18 +9,85 @@ from __future__ import annotations
 
 import numpy as np
 
-from .names import AXIS_NAMES, MAP_AGAIN
+from .names import ADVICE, AXIS_NAMES
+
+OPTION = "{option}"  # where the text of an Advised error names its option
+
+
+class Advised(Exception):
+    """An error whose text names an option or ends with advice, which each front end
+    says in its own terms: ``padding must be ...`` in Python, ``--padding must be ...``
+    on the command line.
+
+    Raise it as :class:`OptionError` (a ``ValueError``), :class:`OptionTypeError` (a
+    ``TypeError``) or :class:`AdvisedImportError`; ``str(error)`` is the Python
+    message.
+
+    Parameters
+    ----------
+    text : str
+        The message, with :data:`OPTION` where the option's name goes.
+    option : str or tuple of str, optional
+        The option (the keyword of the Python API) the message is about, or several,
+        said as "a, b and c".
+    advice : str, optional
+        What to do, as a key of :data:`pvtexmap.names.ADVICE`.
+
+    Examples
+    --------
+    >>> from pvtexmap._checks import OptionError
+    >>> error = OptionError("{option} must be an int, got 2.5", "padding", advice="memory")
+    >>> str(error)
+    'padding must be an int, got 2.5; pass check_memory=False to go ahead anyway'
+    >>> error.said(lambda name: "--" + name, "cli")
+    '--padding must be an int, got 2.5; pass --no-check-memory to go ahead anyway'
+    """
+
+    def __init__(self, text, option=None, *, advice=None):
+        self.text, self.option, self.advice = text, option, advice
+        super().__init__(self.said())
+
+    def said(self, spell=str, front_end="python"):
+        """The message with the option spelled ``spell(option)`` and the advice of
+        ``front_end`` (a key of each :data:`pvtexmap.names.ADVICE` entry)."""
+        text = self.text
+        if self.option is not None:
+            names = [spell(name) for name in ((self.option,) if isinstance(self.option, str)
+                                              else self.option)]
+            text = text.replace(OPTION, " and ".join(filter(None, (", ".join(names[:-1]),
+                                                                   names[-1]))))
+        return text if self.advice is None else f"{text}; {ADVICE[self.advice][front_end]}"
+
+    def __reduce__(self):  # pickled with its parts, not its message (multiprocessing, MPI)
+        return _rebuilt, (type(self), self.text, self.option, self.advice)
+
+
+def _rebuilt(kind, text, option, advice):
+    return kind(text, option, advice=advice)
+
+
+class OptionError(Advised, ValueError):
+    """A bad value of an option: a ``ValueError`` each front end words (see :class:`Advised`)."""
+
+
+class OptionTypeError(Advised, TypeError):
+    """An option of the wrong type: a ``TypeError`` each front end words (see :class:`Advised`)."""
+
+
+class AdvisedImportError(Advised, ImportError):
+    """A missing optional dependency, with the advice to install it (see :class:`Advised`)."""
 
 
 def _float_rows(values, name, columns):
     """``values`` as an (N, columns) float32 or float64 array (other numbers become float64)."""
     arr = np.asarray(values)
     if arr.dtype.kind not in "fiu":
-        raise TypeError(f"{name} must be a numeric (N, {columns}) array, got dtype {arr.dtype}")
+        raise OptionTypeError(f"{OPTION} must be a numeric (N, {columns}) array, got dtype "
+                              f"{arr.dtype}", name)
     if arr.dtype not in (np.float32, np.float64):
         arr = arr.astype(np.float64)
     if arr.ndim != 2 or arr.shape[1] != columns:
-        raise ValueError(f"{name} must have shape (N, {columns}), got {arr.shape}")
+        raise OptionError(f"{OPTION} must have shape (N, {columns}), got {arr.shape}", name)
     return np.ascontiguousarray(arr)  # the compiled kernels read C order
 
 
@@ -99,9 +166,8 @@ def as_uv(uv, n_points=None, *, check_finite=True):
             f"uv must have shape ({n_points}, 2), one (u, v) per point, got {arr.shape}"
         )
     if check_finite and not np.isfinite(arr).all():
-        raise ValueError(
-            f"texture coordinates contain NaN or infinite values; {MAP_AGAIN}"
-        )
+        raise OptionError("texture coordinates contain NaN or infinite values",
+                          advice="map_again")
     return arr
 
 
@@ -151,13 +217,13 @@ def as_vector(vector, name, *, unit=True):
     """Return a finite 3-vector; with ``unit``, a non-zero one, normalized."""
     vec = np.asarray(vector, dtype=np.float64)
     if vec.shape != (3,):
-        raise ValueError(f"{name} must be a 3-vector, got shape {vec.shape}")
+        raise OptionError(f"{OPTION} must be a 3-vector, got shape {vec.shape}", name)
     if not np.isfinite(vec).all():
-        raise ValueError(f"{name} must be finite, got {vec.tolist()}")
+        raise OptionError(f"{OPTION} must be finite, got {vec.tolist()}", name)
     norm = float(np.linalg.norm(vec))
     if unit:
         if norm == 0.0:
-            raise ValueError(f"{name} must be a non-zero direction, got {vec.tolist()}")
+            raise OptionError(f"{OPTION} must be a non-zero direction, got {vec.tolist()}", name)
         vec = vec / norm
     return vec
 
@@ -172,8 +238,8 @@ def as_direction(value, name):
         sign = -1.0 if key.startswith("-") else 1.0
         axis = _AXES.get(key.lstrip("+-"))
         if axis is None or key.count("-") + key.count("+") > 1:
-            raise ValueError(f"{name} must be a 3-vector or one of "
-                             f"{', '.join(repr(a) for a in AXIS_NAMES)}, got {value!r}")
+            raise OptionError(f"{OPTION} must be a 3-vector or one of "
+                              f"{', '.join(repr(a) for a in AXIS_NAMES)}, got {value!r}", name)
         return sign * np.array(axis)
     return as_vector(value, name)
 
@@ -181,9 +247,9 @@ def as_direction(value, name):
 def as_name(value, name):
     """A non-empty string: the name of an array to write."""
     if not isinstance(value, str):
-        raise TypeError(f"{name} must be a string, got {type(value).__name__}")
+        raise OptionTypeError(f"{OPTION} must be a string, got {type(value).__name__}", name)
     if not value:
-        raise ValueError(f"{name} must be a non-empty string")
+        raise OptionError(f"{OPTION} must be a non-empty string", name)
     return value
 
 
@@ -194,14 +260,14 @@ def as_flag(value, name):
         return bool(value)
     if isinstance(value, (int, np.integer)) and value in (0, 1):
         return bool(value)
-    raise TypeError(f"{name} must be True or False, got {value!r}")
+    raise OptionTypeError(f"{OPTION} must be True or False, got {value!r}", name)
 
 
 def as_choice(value, name, choices):
     """Return ``value`` if it is one of ``choices``, else say which are valid."""
     if value not in choices:
         valid = ", ".join(repr(c) for c in choices)
-        raise ValueError(f"unknown {name} {value!r}; use one of {valid}")
+        raise OptionError(f"unknown {OPTION} {value!r}; use one of {valid}", name)
     return value
 
 
@@ -246,14 +312,14 @@ def as_image(image, name="image"):
     if pixels.ndim == 2:
         pixels = pixels[:, :, None]
     if pixels.ndim != 3 or not 1 <= pixels.shape[2] <= 4:
-        raise ValueError(
-            f"{name} must have shape (H, W) or (H, W, C) with 1 to 4 channels, "
-            f"got {pixels.shape}"
-        )
+        raise OptionError(
+            f"{OPTION} must have shape (H, W) or (H, W, C) with 1 to 4 channels, "
+            f"got {pixels.shape}", name)
     if pixels.shape[0] == 0 or pixels.shape[1] == 0:
-        raise ValueError(f"{name} is empty (shape {pixels.shape}); it needs at least one pixel")
+        raise OptionError(f"{OPTION} is empty (shape {pixels.shape}); it needs at least one "
+                          "pixel", name)
     if pixels.dtype.kind == "f" and not np.isfinite(pixels).all():
-        raise ValueError(f"{name} has NaN or infinite pixel values; repair them first")
+        raise OptionError(f"{OPTION} has NaN or infinite pixel values; repair them first", name)
     return np.ascontiguousarray(pixels)
 
 
@@ -274,32 +340,34 @@ def as_size(size, name="size"):
     try:
         width, height = sides
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be an int or a (width, height) pair, got {size!r}") from None
+        raise OptionTypeError(f"{OPTION} must be an int or a (width, height) pair, got {size!r}",
+                              name) from None
     for side in (width, height):
         if isinstance(side, (bool, np.bool_)) or not isinstance(side, (int, np.integer)):
-            raise TypeError(f"{name} must be whole numbers of texels, got {size!r}")
+            raise OptionTypeError(f"{OPTION} must be whole numbers of texels, got {size!r}", name)
         if not 1 <= side <= MAX_IMAGE_SIDE:
-            raise ValueError(f"{name} must be between 1 and {MAX_IMAGE_SIDE} texels a side, "
-                             f"got {size!r}")
+            raise OptionError(f"{OPTION} must be between 1 and {MAX_IMAGE_SIDE} texels a side, "
+                              f"got {size!r}", name)
     return int(width), int(height)
 
 
 def as_count(value, name, *, low, high):
     """Return ``value`` as an int in ``low..high``, or say which are valid."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {value!r}")
+        raise OptionTypeError(f"{OPTION} must be an int, got {value!r}", name)
     if not low <= value <= high:
-        raise ValueError(f"{name} must be between {low} and {high}, got {value}")
+        raise OptionError(f"{OPTION} must be between {low} and {high}, got {value}", name)
     return int(value)
 
 
 def as_distance(value, name, *, zero=False):
     """Return ``value`` as a finite float > 0 (>= 0 with ``zero``), or say what is wrong."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
-        raise TypeError(f"{name} must be a number, got {value!r}")
+        raise OptionTypeError(f"{OPTION} must be a number, got {value!r}", name)
     value = float(value)
     if not (np.isfinite(value) and (value >= 0 if zero else value > 0)):
-        raise ValueError(f"{name} must be a finite number {'>=' if zero else '>'} 0, got {value}")
+        raise OptionError(f"{OPTION} must be a finite number {'>=' if zero else '>'} 0, "
+                          f"got {value}", name)
     return value
 
 

@@ -38,19 +38,13 @@ import numpy as np
 
 from . import _kernels
 from ._checks import as_flag, as_points, as_triangles
+from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS
 from .quality import uv_overlaps
 from .seams import extend_rows
 from .topology import split_non_manifold
 
-ATLAS_CHART_OPTIONS = (
-    "fix_winding", "max_boundary_length", "max_chart_area", "max_cost", "max_iterations",
-    "normal_deviation_weight", "normal_seam_weight", "roundness_weight",
-    "straightness_weight", "texture_seam_weight",
-)
-ATLAS_PACK_OPTIONS = (
-    "bilinear", "blockAlign", "bruteForce", "max_chart_size", "padding", "resolution",
-    "rotate_charts", "rotate_charts_to_axis", "texels_per_unit",
-)
+# what an option's type is called in a message ("must be an int")
+_KINDS = {"int": "an int", "float": "a number", "bool": "true or false"}
 # The options in surface units, with the power of the length each is measured in:
 # they follow the scale the mesh is unwrapped at (see the module notes)
 _LENGTH_OPTIONS = {"texels_per_unit": -1, "max_boundary_length": 1, "max_chart_area": 2}
@@ -139,7 +133,8 @@ def _options(options, scale=1.0):
             setattr(target, key, value)
         except TypeError:
             kind = type(getattr(target, key)).__name__
-            raise TypeError(f"atlas option {key} must be a {kind}, got {value!r}") from None
+            raise TypeError(f"atlas option {key} must be {_KINDS.get(kind, kind)}, "
+                            f"got {value!r}") from None
         if isinstance(value, (int, float)) and not isinstance(value, bool) and \
                 not 0 <= value < np.inf:
             raise ValueError(f"atlas option {key} must be a finite number, not negative, "

@@ -13,9 +13,8 @@ extrapolated, so values continue smoothly past the chart's edge and bilinear
 lookups and mipmaps near the edge read what a larger chart would hold.
 
 On that raster, values are interpolated (:func:`texel_values`), looked up on
-another surface by ray (:func:`ray_hits`) or by closest point
-(:func:`closest_points`), both answered by a bounding-volume hierarchy in the
-compiled kernels, and normal maps are baked (:func:`bake_normals`).
+another surface by ray or by closest point (:mod:`pvtexmap.bvh`), and normal
+maps are baked (:func:`bake_normals`).
 
 Every result comes with a mask of bit flags per texel: ``TEXEL_COVERED``,
 ``TEXEL_PADDING`` and ``TEXEL_MISSED`` (:mod:`pvtexmap.names`).
@@ -49,8 +48,10 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._checks import as_choice, as_count, as_distance, as_points, as_size, as_triangles, as_uv
-from .names import MEMORY_GO_AHEAD, SPACES, TEXEL_MISSED
+from ._checks import (OPTION, OptionError, as_choice, as_count, as_distance, as_points,
+                      as_size, as_triangles, as_uv)
+from .bvh import Bvh
+from .names import SPACES, TEXEL_MISSED
 
 MAX_DISTANCE_FRACTION = 0.05  # default ray length, of the bounding-box diagonal
 MAX_PADDING = 254  # the rasterizer counts padding rings in a byte
@@ -94,47 +95,6 @@ class Raster(NamedTuple):
     triangle: np.ndarray
     barycentric: np.ndarray
     mask: np.ndarray
-
-
-class Hits(NamedTuple):
-    """Points found on a triangle mesh, one row per query.
-
-    Attributes
-    ----------
-    triangle : (K,) int64
-        The triangle found, -1 where there was none within the distance.
-    barycentric : (K, 3) float64
-        The point's barycentric coordinates in it.
-    distance : (K,) float64
-        Along the ray, signed (negative behind the origin), for
-        :func:`ray_hits`; Euclidean for :func:`closest_points`.
-    """
-
-    triangle: np.ndarray
-    barycentric: np.ndarray
-    distance: np.ndarray
-
-
-class MeshArrays(NamedTuple):
-    """A triangle mesh as the bakers read it.
-
-    Attributes
-    ----------
-    points : (N, 3) float array
-    triangles : (M, 3) int array
-    normals : (N, 3) float array
-        Point normals (need not be unit: they are interpolated, then normalized).
-    tangents : (N, 3) float array, optional
-        Tangents; a tangent-space bake needs them.
-    handedness : (N,) float array, optional
-        +1 or -1 per point (``B = w * cross(N, T)``).
-    """
-
-    points: np.ndarray
-    triangles: np.ndarray
-    normals: np.ndarray
-    tangents: np.ndarray | None = None
-    handedness: np.ndarray | None = None
 
 
 class BakedNormals(NamedTuple):
@@ -310,126 +270,6 @@ def _check_raster(raster, n_triangles):
                          "the same triangles")
 
 
-def _as_unit(directions, n):
-    arr = as_points(directions, "directions").astype(np.float64)
-    if arr.shape[0] != n:
-        raise ValueError(f"directions must have one row per origin ({n}), got {arr.shape[0]}")
-    length = np.linalg.norm(arr, axis=1)
-    if not (length > 0).all():
-        raise ValueError(f"directions has {int(np.count_nonzero(length == 0))} zero row(s); "
-                         "every ray needs a direction")
-    return arr / length[:, None]
-
-
-def _tree(points, triangles):
-    points = as_points(points)
-    triangles = as_triangles(triangles, points.shape[0])
-    if triangles.shape[0] == 0:
-        raise ValueError("the mesh has no triangles to find points on")
-    return _kernels.Bvh(points, triangles)
-
-
-def _hits(n):
-    return Hits(np.empty(n, np.int64), np.empty((n, 3)), np.empty(n))
-
-
-def ray_hits(points, triangles, origins, directions, *, max_distance, min_distance=None):
-    """The nearest hit on a triangle mesh along each ray, in front of or behind its origin.
-
-    Parameters
-    ----------
-    points : (N, 3) float array
-        The mesh's points.
-    triangles : (M, 3) int array
-        Its triangles (both faces count).
-    origins : (K, 3) float array
-        Where the rays start.
-    directions : (K, 3) float array
-        Their directions (normalized here).
-    max_distance : float
-        How far to look, either way.
-    min_distance : float, optional
-        Look one way only: the hits with ``min_distance <= t <= max_distance``
-        (a shadow or occlusion ray: a small ``min_distance`` skips the
-        surface the ray starts on).
-
-    Returns
-    -------
-    Hits
-        The hit with the smallest ``|t|`` on ``origin + t * direction``,
-        ``|t| <= max_distance`` (or ``min_distance <= t <= max_distance``); on
-        a tie, the lower triangle id.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from pvtexmap.bake import ray_hits
-    >>> square = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
-    >>> hits = ray_hits(square, [[0, 1, 2], [0, 2, 3]], [[0.25, 0.5, 0.5], [0.25, 0.5, 2]],
-    ...                 [[0, 0, 1], [0, 0, 1]], max_distance=1)
-    >>> hits.triangle.tolist(), hits.distance.tolist()  # the second is 2 behind: too far
-    ([1, -1], [-0.5, 0.0])
-    >>> hits.barycentric[0].tolist()
-    [0.5, 0.25, 0.25]
-    >>> ray_hits(square, [[0, 1, 2], [0, 2, 3]], [[0.25, 0.5, 0.5]], [[0, 0, 1]],
-    ...          max_distance=1, min_distance=0).triangle.tolist()  # the square is behind
-    [-1]
-    """
-    max_distance = as_distance(max_distance, "max_distance")
-    low = -max_distance
-    if min_distance is not None:
-        low = as_distance(min_distance, "min_distance", zero=True)
-        if low > max_distance:
-            raise ValueError(f"min_distance ({low:g}) must not exceed max_distance "
-                             f"({max_distance:g})")
-    origins = as_points(origins, "origins").astype(np.float64)
-    directions = _as_unit(directions, origins.shape[0])
-    tree = _tree(points, triangles)
-    hits = _hits(origins.shape[0])
-    _kernels.line_hits(tree, origins, directions, low, max_distance, _kernels.Hits(*hits))
-    return hits
-
-
-def closest_points(points, triangles, queries, *, max_distance=None):
-    """The closest point of a triangle mesh to each query point.
-
-    A mesh of points only (a point cloud) gives each query its nearest point
-    when ``triangles`` repeats it: ``[[i, i, i] for each point i]``.
-
-    Parameters
-    ----------
-    points : (N, 3) float array
-        The mesh's points.
-    triangles : (M, 3) int array
-        Its triangles.
-    queries : (K, 3) float array
-        The points to look from.
-    max_distance : float, optional
-        Look no further (by default, the closest point wherever it is).
-
-    Returns
-    -------
-    Hits
-        The closest point's triangle (the lower id on a tie), barycentric
-        coordinates and distance.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from pvtexmap.bake import closest_points
-    >>> triangle = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
-    >>> hits = closest_points(triangle, [[0, 1, 2]], [[0.25, 0.25, 3], [2, 0, 0]])
-    >>> hits.distance.tolist(), hits.barycentric.tolist()
-    ([3.0, 1.0], [[0.5, 0.25, 0.25], [0.0, 1.0, 0.0]])
-    """
-    limit = np.inf if max_distance is None else as_distance(max_distance, "max_distance")
-    queries = as_points(queries, "queries").astype(np.float64)
-    tree = _tree(points, triangles)
-    hits = _hits(queries.shape[0])
-    _kernels.closest_hits(tree, queries, limit, _kernels.Hits(*hits))
-    return hits
-
-
 def default_max_distance(points):
     """The bakers' default ray length: ``MAX_DISTANCE_FRACTION`` (5%) of the diagonal of
     the points' bounding box (or 1 for a single point).
@@ -473,10 +313,10 @@ def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
     raster : Raster
         From :func:`rasterize_uv` on ``low``'s texture coordinates and
         triangles (padding texels are baked like the others).
-    low : MeshArrays
+    low : pvtexmap.bvh.MeshArrays
         The mesh the texture is for, with tangents and handedness for
         ``space="tangent"``.
-    high : MeshArrays
+    high : pvtexmap.bvh.MeshArrays
         The detailed mesh whose normals are baked (tangents unused).
     space : {"tangent", "object"}, default: "tangent"
         The frame the normals are written in.
@@ -496,7 +336,8 @@ def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
     every texel holds the tilted normal in the plane's frame (T = +x, B = +y).
 
     >>> import numpy as np
-    >>> from pvtexmap.bake import MeshArrays, bake_normals, rasterize_uv
+    >>> from pvtexmap.bake import bake_normals, rasterize_uv
+    >>> from pvtexmap.bvh import MeshArrays
     >>> pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
     >>> tri = np.array([[0, 1, 2], [0, 2, 3]])
     >>> up = np.tile([0.0, 0, 1], (4, 1))
@@ -529,13 +370,13 @@ def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
     height, width = raster.triangle.shape
     normals = np.empty((height, width, 3), np.float32)
     mask = raster.mask.copy()
-    tree = _kernels.Bvh(high_points, high_triangles, high_normals.astype(np.float64))
+    tree = Bvh(high_points, high_triangles, normals=high_normals)
     arrays = _kernels.NormalBake(
         triangle=raster.triangle, barycentric=raster.barycentric,
         points=low_points.astype(np.float64), triangles=low_triangles.astype(np.int64),
         normals=low_normals.astype(np.float64), tangents=tangents, handedness=handedness,
         normals_out=normals, mask=mask)
-    _kernels.bake_normals(tree, arrays, max_distance, tangent_space)
+    _kernels.bake_normals(tree.kernel, arrays, max_distance, tangent_space)
     return BakedNormals(normals, mask)
 
 
@@ -583,7 +424,8 @@ def colorize(values, colors, *, clim):
         raise ValueError(f"colors must be a (K, C) uint8 table, got {colors.dtype} {colors.shape}")
     lo, hi = (float(c) for c in clim)
     if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
-        raise ValueError(f"clim must be two finite numbers, low <= high, got {clim!r}")
+        raise OptionError(f"{OPTION} must be two finite numbers, low <= high, got {clim!r}",
+                          "clim")
     values = np.asarray(values, dtype=np.float64)
     if hi == lo:
         index = np.zeros(values.shape, np.intp)
@@ -630,7 +472,8 @@ def scale_to_unorm(values, dtype, *, clim=None, mask=None):
         clim = (float(used.min()), float(used.max())) if used.size else (0.0, 1.0)
     lo, hi = (float(c) for c in clim)
     if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
-        raise ValueError(f"clim must be two finite numbers, low <= high, got {clim!r}")
+        raise OptionError(f"{OPTION} must be two finite numbers, low <= high, got {clim!r}",
+                          "clim")
     full = float(np.iinfo(dtype).max)
     scaled = np.zeros_like(values) if hi == lo else (values - lo) * (full / (hi - lo))
     return np.rint(np.clip(scaled, 0.0, full)).astype(dtype)
@@ -714,10 +557,10 @@ def require_memory(needed, what):
     """
     available = available_memory()
     if available is not None and needed > available:
-        raise ValueError(
+        raise OptionError(
             f"{what} needs about {_in_units(needed)} of memory at its peak, but "
             f"{_in_units(available)} is available; bake a smaller size (half the width "
-            f"and height needs a quarter of the memory), free memory, or {MEMORY_GO_AHEAD}")
+            f"and height needs a quarter of the memory) or free memory", advice="memory")
 
 
 def _in_units(count):

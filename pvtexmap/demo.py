@@ -67,7 +67,7 @@ def run(out_dir, *, progress=None):
          lambda: pv.Box(bounds=(-1, 1, -0.6, 0.6, -0.8, 0.8), level=4).texmap.cube(),
          checker(1024, 768, squares=12)),
         ("cylinder_cylindrical.png", "cylindrical",
-         lambda: pv.Cylinder(resolution=64, capping=False).texmap.cylindrical(axis="x"),
+         lambda: pv.Cylinder(resolution=64, capping=False).texmap.cylindrical(up="x"),
          checker(1024, 512, squares=8)),
         ("plane_planar.png", "planar (fitted plane)",
          lambda: pv.ParametricRandomHills().texmap.planar(),

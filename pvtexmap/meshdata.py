@@ -26,9 +26,9 @@ from vtkmodules.vtkCommonDataModel import (
 from vtkmodules.vtkFiltersCore import vtkQuadricDecimation, vtkTriangleFilter
 
 from . import _kernels
-from ._checks import as_name, uv_problem
+from ._checks import OPTION, OptionError, OptionTypeError, as_name, uv_problem
 from .memory import empty
-from .names import CALL_A_MAPPING, NO_TCOORDS, ORIGINAL_IDS
+from .names import ORIGINAL_IDS
 from .seams import blend_rows, extend_rows
 
 _CELL_IDS = "__pvtexmap_cell_ids"
@@ -41,10 +41,9 @@ def as_polydata(mesh):
     if isinstance(mesh, vtkPolyData):
         return mesh
     if isinstance(mesh, vtkDataSet):
-        raise TypeError(
-            f"pvtexmap works on surface meshes (PolyData), got {type(mesh).__name__}; "
-            "call mesh.extract_surface() first"
-        )
+        raise OptionTypeError(
+            f"pvtexmap works on surface meshes (PolyData), got {type(mesh).__name__}",
+            advice="surface")
     raise TypeError(
         f"expected a pyvista.PolyData or vtkPolyData, got {type(mesh).__name__}"
     )
@@ -280,16 +279,15 @@ class Surface:
             arr = pd.GetTCoords()
             if arr is None:
                 others = self.uv_sets()
-                raise ValueError(NO_TCOORDS if not others else (
+                raise OptionError("mesh has no texture coordinates" if not others else (
                     f"mesh has no active texture coordinates; name one of its 2-component "
-                    f"point arrays {', '.join(map(repr, others))} with tcoords=..., or "
-                    f"{CALL_A_MAPPING}"))
+                    f"point arrays {', '.join(map(repr, others))} as {OPTION}, or map it"),
+                    "tcoords", advice="map")
             what = f"the active texture coordinates {arr.GetName()!r}"
         else:
             arr = pd.GetArray(as_name(name, "tcoords"))
             if arr is None:
-                raise ValueError(f"mesh has no point array {name!r} for tcoords; "
-                                 f"{self._other_sets(name)}")
+                raise self._other_sets(name, f"mesh has no point array {name!r} for {OPTION}")
             what = f"the texture coordinates {name!r}"
         tcoords = vtk_to_numpy(arr)
         if tcoords.ndim != 2 or tcoords.shape[1] < 2:
@@ -297,8 +295,7 @@ class Surface:
         uv = tcoords[:, :2]
         problem = uv_problem(uv)
         if problem:
-            raise ValueError(f"{what} are degenerate: {problem}; "
-                             f"{self._other_sets(arr.GetName())}")
+            raise self._other_sets(arr.GetName(), f"{what} are degenerate: {problem}")
         return uv
 
     def uv_sets(self):
@@ -316,11 +313,14 @@ class Surface:
                 names.append(arr.GetName())
         return names
 
-    def _other_sets(self, name):
+    def _other_sets(self, name, problem):
+        """The error saying ``problem`` of the set ``name`` and what to do: name another."""
         others = [other for other in self.uv_sets() if other != name]
         if not others:
-            return f"the mesh has no other texture-coordinate set: {CALL_A_MAPPING}"
-        return f"pass another set with tcoords=...: {', '.join(map(repr, others))}"
+            return OptionError(f"{problem}; the mesh has no other texture-coordinate set",
+                               "tcoords", advice="map")
+        return OptionError(f"{problem}; pass another set as {OPTION}: "
+                           f"{', '.join(map(repr, others))}", "tcoords")
 
     def cell_values(self, name):
         """The cell array ``name`` per row of :attr:`triangles`, or None."""

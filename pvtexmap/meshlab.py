@@ -28,8 +28,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._checks import as_choice, as_flag, as_points, as_triangles, as_uv
-from .names import FLATTEN_METHODS, INSTALL_MESHLAB
+from ._checks import AdvisedImportError, as_choice, as_flag, as_points, as_triangles, as_uv
+from .names import FLATTEN_METHODS
 from .topology import describe, require_disc
 from .uv import planar_uv
 
@@ -44,9 +44,9 @@ def available():
 
 def _require(what):
     if not available():
-        raise ImportError(
-            f"{what} needs PyMeshLab, which is not installed; {INSTALL_MESHLAB} (an optional "
-            "extra: PyMeshLab is GPL-3 and large)")
+        raise AdvisedImportError(
+            f"{what} needs PyMeshLab, an optional extra (GPL-3 and large), which is not "
+            "installed", advice="meshlab")
 
 
 def _run(task, what, **arrays):
@@ -62,7 +62,7 @@ def _run(task, what, **arrays):
     if result.returncode == _FILTER_REFUSED:
         raise ValueError(f"PyMeshLab refused the mesh for {what}: {last}")
     if result.returncode == _NO_PYMESHLAB:
-        raise ImportError(f"PyMeshLab cannot be imported ({last}); {INSTALL_MESHLAB}")
+        raise AdvisedImportError(f"PyMeshLab cannot be imported ({last})", advice="meshlab")
     if result.returncode != 0:
         how = (f"was killed by {signal.Signals(-result.returncode).name}"
                if result.returncode < 0 else f"stopped with status {result.returncode}")

@@ -27,6 +27,17 @@ TEXEL_DENSITY = "Texel Density"  # only with a texture size: last, the CLI relie
 DISTORTION_ARRAYS = (ANGLE_DISTORTION, AREA_DISTORTION, MIRRORED, OVERLAP, TEXEL_DENSITY)
 # Field data of an atlas: the texture size (width, height) its charts were packed for
 ATLAS_SIZE = "Atlas Size"
+# xatlas's chart and pack options by name (pvtexmap.atlas_charts's ``options``, the
+# command line's ``-o NAME=VALUE``)
+ATLAS_CHART_OPTIONS = (
+    "fix_winding", "max_boundary_length", "max_chart_area", "max_cost", "max_iterations",
+    "normal_deviation_weight", "normal_seam_weight", "roundness_weight",
+    "straightness_weight", "texture_seam_weight",
+)
+ATLAS_PACK_OPTIONS = (
+    "bilinear", "blockAlign", "bruteForce", "max_chart_size", "padding", "resolution",
+    "rotate_charts", "rotate_charts_to_axis", "texels_per_unit",
+)
 
 # Option choices: the core checks them, the CLI offers them (``Literal[...]``) and
 # the compiled sampler's enums carry the same names in the same order.
@@ -39,26 +50,30 @@ BLENDS = ("angle", "best")  # how bake_views combines the views that see a texel
 AXIS_NAMES = ("x", "y", "z", "-x", "-y", "-z")
 FLATTEN_METHODS = ("lscm", "harmonic")
 
-# What to do when something is missing, said in Python; CLI_ADVICE says the same on the
-# command line (the CLI rewrites error messages with it)
-CALL_A_MAPPING = ("call mesh.texmap.spherical() (or planar, cylindrical, cube, atlas) "
-                  "first")
-CALL_TANGENTS = "call mesh.texmap.tangents() first"
-MAP_AGAIN = "recompute them (for example with mesh.texmap.planar())"
-NO_TCOORDS = f"mesh has no texture coordinates; {CALL_A_MAPPING}"
-NO_TANGENTS = f"mesh has no tangents; {CALL_TANGENTS}"
-USE_ATLAS = "use mesh.texmap.atlas() instead, which cuts any surface into charts"
-REPAIR_FIRST = "pass repair=True to mesh.texmap.atlas(), or repair the mesh first"
-INSTALL_MESHLAB = "install it with pip install 'pvtexmap[meshlab]'"
-MEMORY_GO_AHEAD = "pass check_memory=False to go ahead anyway"
-CLI_ADVICE = {
-    CALL_A_MAPPING: ("run `pvtexmap map spherical IN OUT` (or planar, cylindrical, cube, "
-                     "atlas) first"),
-    CALL_TANGENTS: "run `pvtexmap tangents IN OUT` first",
-    MAP_AGAIN: "map the mesh again (for example with `pvtexmap map planar IN OUT`)",
-    USE_ATLAS: "use `pvtexmap map atlas IN OUT` instead, which cuts any surface into charts",
-    REPAIR_FIRST: "pass --repair to `pvtexmap map atlas`, or repair the mesh first",
-    MEMORY_GO_AHEAD: "pass --no-check-memory to go ahead anyway",
+# What to do when something is missing or refused: the key an error carries
+# (pvtexmap._checks.Advised), said by each front end in its own terms
+ADVICE = {
+    "map": {"python": "call mesh.texmap.spherical() (or planar, cylindrical, cube, atlas) first",
+            "cli": "run `pvtexmap map spherical IN OUT` (or planar, cylindrical, cube, atlas) "
+                   "first"},
+    "tangents": {"python": "call mesh.texmap.tangents() first",
+                 "cli": "run `pvtexmap tangents IN OUT` first"},
+    "map_again": {"python": "recompute them (for example with mesh.texmap.planar())",
+                  "cli": "map the mesh again (for example with `pvtexmap map planar IN OUT`)"},
+    "atlas": {"python": "use mesh.texmap.atlas() instead, which cuts any surface into charts",
+              "cli": "use `pvtexmap map atlas IN OUT` instead, which cuts any surface into "
+                     "charts"},
+    "atlas_repair": {"python": "use mesh.texmap.atlas(repair=True) instead, which cuts any "
+                              "surface into charts",
+                     "cli": "use `pvtexmap map atlas IN OUT --repair` instead, which cuts any "
+                            "surface into charts"},
+    "meshlab": {"python": "install it with pip install 'pvtexmap[meshlab]'",
+                "cli": "install it with pip install 'pvtexmap[meshlab]'"},
+    "memory": {"python": "pass check_memory=False to go ahead anyway",
+               "cli": "pass --no-check-memory to go ahead anyway"},
+    "surface": {"python": "call mesh.extract_surface() first",
+                "cli": "save its surface to a .vtp file first (PyVista: "
+                       "mesh.extract_surface().save('surface.vtp'))"},
 }
 
 # Baking: what the bakers offer, the image arrays the bake filters write, and the

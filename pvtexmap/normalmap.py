@@ -17,7 +17,7 @@ import warnings
 import numpy as np
 
 from . import _kernels
-from ._checks import as_choice, as_dtype, as_image
+from ._checks import OPTION, OptionError, OptionTypeError, as_choice, as_dtype, as_image
 from .names import BAKE_DTYPES, CONVENTIONS
 from .sampling import filter_pixels, full_scale
 
@@ -235,10 +235,10 @@ def perturb_normals(normals, tangents, bitangents, ts_normals, *, strength=1.0):
     bitangents = _as_vectors(bitangents, "bitangents", n)
     ts_normals = _as_vectors(ts_normals, "ts_normals", n)
     if isinstance(strength, bool) or not isinstance(strength, (int, float, np.number)):
-        raise TypeError(f"strength must be a number, got {strength!r}")
+        raise OptionTypeError(f"{OPTION} must be a number, got {strength!r}", "strength")
     strength = float(strength)
     if not np.isfinite(strength):
-        raise ValueError(f"strength must be a finite number, got {strength}")
+        raise OptionError(f"{OPTION} must be a finite number, got {strength}", "strength")
     out = np.empty((n, 3), dtype=np.float32 if normals.dtype == np.float32 else np.float64)
     # the kernel computes in float64, so one frame dtype (float64 when they differ) and
     # float64 tangent-space normals give the same result as each array's own dtype

@@ -31,12 +31,12 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
 
 from . import ops
-from ._checks import as_choice, as_image
+from ._checks import OptionError, as_choice, as_image
 from ._offscreen import prefer_egl_without_display
 from .imagedata import read_image
 from .meshdata import Surface, as_polydata
 from .names import (BITANGENTS, CONVENTIONS, DISTORTION_ARRAYS, GEOMETRIC_NORMALS, HANDEDNESS,
-                    NO_TANGENTS, NORMALS, TANGENTS, TEXEL_DENSITY)
+                    NORMALS, TANGENTS, TEXEL_DENSITY)
 from .normalmap import as_normal_map
 from .sampling import full_scale
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
@@ -317,7 +317,7 @@ def _frames(poly, surface):
     """(T, B, N) per point, each (N, 3) float64 unit vectors."""
     tangents = surface.point_array("tangents")
     if tangents is None:
-        raise ValueError(NO_TANGENTS)
+        raise OptionError("mesh has no tangents", advice="tangents")
     tangents = np.asarray(tangents, dtype=np.float64)[:, :3]
     normals = surface.point_array("normals")
     normals = np.asarray(poly.point_normals if normals is None else normals, dtype=np.float64)

@@ -32,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._checks import as_distance, as_points, as_triangles, as_uv
+from ._checks import as_distance, as_points, as_size, as_triangles, as_uv
 
 COVERAGE_GRID = (1024, 1024)  # texel centres that measure coverage without a texture size
 
@@ -60,20 +60,6 @@ class UVDistortion(NamedTuple):
     mirrored: np.ndarray
     texel_density: np.ndarray | None
     area_3d: np.ndarray
-
-
-def as_size(size):
-    """``size`` as a (width, height) pair of positive ints, or None."""
-    if size is None:
-        return None
-    try:
-        width, height = size
-    except (TypeError, ValueError):
-        raise TypeError(f"size must be a texture size (width, height), got {size!r}") from None
-    for value in (width, height):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value <= 0:
-            raise ValueError(f"size must be two positive whole numbers of texels, got {size!r}")
-    return int(width), int(height)
 
 
 def _corners(points, triangles, uv):
@@ -195,7 +181,8 @@ def uv_distortion(points, triangles, uv, *, size=None, scale=None):
     if scale is not None:
         scale = as_distance(scale, "scale")
     corner_points, corner_uv = _corners(points, triangles, uv)
-    return _per_triangle(corner_points, corner_uv, as_size(size), scale)
+    return _per_triangle(corner_points, corner_uv, None if size is None else as_size(size),
+                         scale)
 
 
 def uv_area_totals(points, triangles, uv):
@@ -414,7 +401,7 @@ def uv_quality(points, triangles, uv, *, size=None):
     overlapping:      0 triangle(s), 0 pair(s)
     coverage:         100% of the unit square
     """
-    size = as_size(size)
+    size = None if size is None else as_size(size)
     corner_points, corner_uv = _corners(points, triangles, uv)
     d = _per_triangle(corner_points, corner_uv, size)
     weights = d.area_3d

@@ -20,8 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._checks import as_triangles
-from .names import USE_ATLAS
+from ._checks import OptionError, as_triangles
 
 
 def components(n, a, b):
@@ -220,23 +219,23 @@ def require_disc(topology, operation):
         raise ValueError(f"{t.degenerate} triangle(s) repeat a point id; remove them first "
                          "(for example with mesh.clean())")
     if t.non_manifold_edges or t.non_manifold_vertices:
-        raise ValueError(
+        raise OptionError(
             f"{operation} needs a manifold disc, but the mesh has {t.non_manifold_edges} "
-            f"non-manifold edge(s) and {t.non_manifold_vertices} non-manifold vertex(es); "
-            f"{USE_ATLAS} (with repair=True)")
+            f"non-manifold edge(s) and {t.non_manifold_vertices} non-manifold vertex(es)",
+            advice="atlas_repair")
     if t.pieces != 1:
-        raise ValueError(f"{operation} maps one piece, but the mesh has {t.pieces}; flatten "
-                         f"each (mesh.split_bodies()) or {USE_ATLAS}")
+        raise OptionError(f"{operation} maps one piece, but the mesh has {t.pieces}; flatten "
+                          "each on its own (mesh.split_bodies())", advice="atlas")
     if t.boundary_loops == 0:
-        raise ValueError(f"{operation} maps a surface with one boundary loop (a disc), but "
-                         f"the mesh is closed; {USE_ATLAS}")
+        raise OptionError(f"{operation} maps a surface with one boundary loop (a disc), but "
+                          "the mesh is closed", advice="atlas")
     if t.boundary_loops > 1:
-        raise ValueError(f"{operation} maps a surface with one boundary loop (a disc), but "
-                         f"the mesh has {t.boundary_loops} (holes); {USE_ATLAS}")
+        raise OptionError(f"{operation} maps a surface with one boundary loop (a disc), but "
+                          f"the mesh has {t.boundary_loops} (holes)", advice="atlas")
     if t.genus:
-        raise ValueError(f"{operation} maps a disc, but the mesh has {t.genus} handle(s) "
-                         f"(its boundary is one loop, its Euler characteristic {t.euler}); "
-                         f"{USE_ATLAS}")
+        raise OptionError(f"{operation} maps a disc, but the mesh has {t.genus} handle(s) "
+                          f"(its boundary is one loop, its Euler characteristic {t.euler})",
+                          advice="atlas")
     if t.misoriented_edges:
         raise ValueError(
             f"{t.misoriented_edges} edge(s) join triangles wound in opposite directions; "

@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import _kernels
-from ._checks import _float_rows, as_choice, as_direction, as_points, as_triangles, as_vector
+from ._checks import (OPTION, OptionError, OptionTypeError, _float_rows, as_choice,
+                      as_direction, as_points, as_triangles, as_vector)
 from .names import CUBE_LAYOUTS
 
 _WORLD_AXES = np.eye(3)
@@ -62,9 +63,10 @@ def _frame_for_up(up, seam):
 
 def _as_seam(seam):
     if isinstance(seam, bool) or not isinstance(seam, (int, float, np.number)):
-        raise TypeError(f"seam must be a longitude in degrees, got {seam!r}")
+        raise OptionTypeError(f"{OPTION} must be a longitude in degrees, got {seam!r}",
+                              "seam")
     if not np.isfinite(seam):
-        raise ValueError(f"seam must be a finite longitude in degrees, got {seam}")
+        raise OptionError(f"{OPTION} must be a finite longitude in degrees, got {seam}", "seam")
     return float(seam) % 360.0
 
 
@@ -117,10 +119,8 @@ def planar_uv(points, *, origin=None, point_u=None, point_v=None, normals=None):
     if any(given):
         points = as_points(points)
         if not all(given):
-            raise ValueError(
-                "give all of origin, point_u and point_v to define the plane, "
-                "or none of them to fit it to the points"
-            )
+            raise OptionError(f"give all of {OPTION} to define the plane, or none of them to "
+                              "fit it to the points", ("origin", "point_u", "point_v"))
         origin = as_vector(origin, "origin", unit=False)
         axes = np.stack(
             [as_vector(point_u, "point_u", unit=False), as_vector(point_v, "point_v", unit=False)]
@@ -752,7 +752,8 @@ def cube_box(lo, hi, *, center=None, size=None):
         half = float(np.max(np.maximum(hi - center, center - lo)))
     else:
         if not isinstance(size, (int, float, np.number)) or not np.isfinite(size) or size <= 0:
-            raise ValueError(f"size must be a positive edge length, got {size!r}")
+            raise OptionError(f"{OPTION} must be a positive edge length, got {size!r}",
+                              "size")
         half = float(size) / 2.0
     if half <= 0.0:
         raise ValueError("all points coincide, so there is no cube to project on; pass size")

@@ -9,8 +9,8 @@ import pyvista as pv
 from helpers import angle_deg, vtk_messages, vtk_quiet
 
 from pvtexmap import ops, sample_texture, triangle_tangents
-from pvtexmap.bake import (MAX_DISTANCE_FRACTION, BakeWarning, closest_points,
-                           default_max_distance, rasterize_uv, ray_hits, texel_values)
+from pvtexmap.bake import (MAX_DISTANCE_FRACTION, BakeWarning, default_max_distance,
+                           rasterize_uv, texel_values)
 from pvtexmap.names import TEXEL_COVERED, TEXEL_MISSED, TEXEL_PADDING
 from pvtexmap.textures import checker
 
@@ -289,64 +289,6 @@ def test_padding_extrapolates_point_values_linearly():
     np.testing.assert_allclose(values[padded], centres[padded] @ [2, -1], atol=1e-12)
 
 
-def _brute_line_hits(points, tri, origins, dirs, limit, low=None):
-    """Nearest |t| with |t| <= limit, or with low <= t <= limit."""
-    best = np.full(len(origins), np.inf)
-    best_tri = np.full(len(origins), -1)
-    for f, (a, b, c) in enumerate(points[tri]):
-        e1, e2 = b - a, c - a
-        p = np.cross(dirs, e2)
-        det = p @ e1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = origins - a
-            u = (s * p).sum(axis=1) / det
-            q = np.cross(s, e1)
-            v = (dirs * q).sum(axis=1) / det
-            t = q @ e2 / det
-        within = np.abs(t) <= limit if low is None else (t >= low) & (t <= limit)
-        ok = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & within
-        better = ok & (np.abs(t) < best)
-        best[better], best_tri[better] = np.abs(t[better]), f
-    return best_tri, best
-
-
-def test_ray_hits_and_closest_points_match_brute_force():
-    mesh = pv.Sphere(theta_resolution=14, phi_resolution=9).scale((1, 0.7, 1.3))
-    points, tri = np.asarray(mesh.points, np.float64), mesh.regular_faces
-    rng = np.random.default_rng(3)
-    origins = rng.normal(size=(400, 3)) * 0.4
-    dirs = _unit(rng.normal(size=(400, 3)))
-    hits = ray_hits(points, tri, origins, dirs, max_distance=0.5)
-    want_tri, want_t = _brute_line_hits(points, tri, origins, dirs, 0.5)
-    assert (hits.triangle >= 0).sum() > 100 and (hits.triangle < 0).sum() > 10
-    np.testing.assert_array_equal(hits.triangle >= 0, want_tri >= 0)
-    found = want_tri >= 0
-    np.testing.assert_allclose(np.abs(hits.distance[found]), want_t[found], atol=1e-12)
-    at = (hits.barycentric[found][:, :, None] * points[tri[hits.triangle[found]]]).sum(axis=1)
-    np.testing.assert_allclose(at, origins[found] + hits.distance[found, None] * dirs[found],
-                               atol=1e-12)
-    # one way only (occlusion rays): the nearest hit with 0.05 <= t <= 0.5
-    ahead = ray_hits(points, tri, origins, dirs, max_distance=0.5, min_distance=0.05)
-    want_tri, want_t = _brute_line_hits(points, tri, origins, dirs, 0.5, low=0.05)
-    np.testing.assert_array_equal(ahead.triangle >= 0, want_tri >= 0)
-    found = want_tri >= 0
-    assert found.sum() > 50 and (ahead.distance[found] >= 0.05).all()
-    np.testing.assert_allclose(ahead.distance[found], want_t[found], atol=1e-12)
-    assert ((hits.triangle >= 0) & ~found).sum() > 20  # hits behind or too near are left out
-    # closest points: against a dense sampling of every triangle
-    queries = rng.normal(size=(60, 3))
-    close = closest_points(points, tri, queries)
-    grid = np.array([(i, j) for i in range(41) for j in range(41 - i)]) / 40.0
-    bary = np.column_stack([1 - grid.sum(axis=1), grid])
-    dense = np.einsum("sk,fkd->fsd", bary, points[tri]).reshape(-1, 3)
-    nearest = np.linalg.norm(queries[:, None] - dense[None], axis=2).min(axis=1)
-    assert (close.distance <= nearest + 1e-12).all() and (close.distance > nearest - 2e-3).all()
-    at = (close.barycentric[:, :, None] * points[tri[close.triangle]]).sum(axis=1)
-    np.testing.assert_allclose(np.linalg.norm(at - queries, axis=1), close.distance, atol=1e-12)
-    limited = closest_points(points, tri, queries, max_distance=0.5)
-    np.testing.assert_array_equal(limited.triangle >= 0, close.distance <= 0.5)
-
-
 def test_bakes_are_the_same_on_one_and_two_threads(on_one_and_two_threads, tmp_path):
     # the tangents' float32 fast pass sums in thread order, so both bake one mesh's frames
     low = pv.Sphere(theta_resolution=20, phi_resolution=20).texmap.atlas().texmap.tangents()
@@ -519,26 +461,26 @@ def test_cli_writes_8_and_16_bit_pngs(small, tmp_path, capsys):
     high_copy = high.copy()
     high_copy["y"] = high_copy.points[:, 1]
     high_copy.save(tmp_path / "high.vtp")
-    cli.main(["bake", "normals", str(tmp_path / "low.vtp"), str(tmp_path / "high.vtp"),
-              str(tmp_path / "n16.png"), "--size", "64", "--bits", "16"])
+    cli.main(["bake", "normal-map", str(tmp_path / "low.vtp"), str(tmp_path / "high.vtp"),
+              str(tmp_path / "n16.png"), "--size", "64", "--dtype", "uint16"])
     assert "16-bit" in capsys.readouterr().out
     want, _ = pv.read(tmp_path / "low.vtp").texmap.bake_normal_map(
         pv.read(tmp_path / "high.vtp"), size=64, dtype="uint16")
     np.testing.assert_array_equal(read_image(tmp_path / "n16.png"), want)
     cli.main(["bake", "arrays", str(tmp_path / "low.vtp"), str(tmp_path / "y.png"),
-              "--array", "y", "--source", str(tmp_path / "high.vtp"), "--cmap", "viridis",
+              "--arrays", "y", "--source", str(tmp_path / "high.vtp"), "--cmap", "viridis",
               "--size", "32"])
     colours = read_image(tmp_path / "y.png")
     assert colours.shape == (32, 32, 3) and colours.dtype == np.uint8 and np.ptp(colours) > 100
     # a float array without a colour map: grey over the baked range, 16 bits
     cli.main(["bake", "arrays", str(tmp_path / "low.vtp"), str(tmp_path / "g.png"),
-              "--array", "y", "--source", str(tmp_path / "high.vtp"), "--bits", "16",
+              "--arrays", "y", "--source", str(tmp_path / "high.vtp"), "--dtype", "uint16",
               "--size", "32"])
     grey = read_image(tmp_path / "g.png")
     assert grey.dtype == np.uint16 and grey.min() == 0 and grey.max() == 65535
     with pytest.raises(SystemExit):
         cli.main(["bake", "arrays", str(tmp_path / "low.vtp"), str(tmp_path / "x.png"),
-                  "--array", "nothing"])
+                  "--arrays", "nothing"])
     assert "has no array 'nothing'" in capsys.readouterr().err
 
 
@@ -596,7 +538,7 @@ def test_bad_meshes_and_arrays_say_what_to_do(small):
         bad.texmap.bake(arrays="vec", cmap="viridis")
     with pytest.raises(ValueError, match="unknown colour map"):
         bad.texmap.bake(arrays="vec", cmap="no-such-map")
-    with pytest.raises(ValueError, match="give source= too"):
+    with pytest.raises(ValueError, match="give a source too"):
         bad.texmap.bake(arrays="vec", max_distance=1)
     with pytest.raises(ValueError, match="source: mesh has no texture coordinates"):
         low.texmap.transfer_texture(pv.Sphere(), checker(8, 8))

@@ -209,8 +209,8 @@ def test_the_saved_camera_maps_the_mesh_the_way_the_picture_shows_it(tmp_path, s
 
 COMMANDS = [["map", "planar", "{model}", "{out}/out.vtp"], ["tangents", "{model}", "{out}/t.vtp"],
             ["convert", "{model}", "{out}/c.glb"], ["show", "{model}", "{out}/s.png"],
-            ["quality", "{model}"], ["sample", "{model}", "{out}/c.png", "{out}/s.vtp"],
-            ["bake", "arrays", "{model}", "{out}/b.png", "--array", "x"],
+            ["distortion", "{model}"], ["sample", "{model}", "{out}/c.png", "{out}/s.vtp"],
+            ["bake", "arrays", "{model}", "{out}/b.png", "--arrays", "x"],
             ["project", "{model}", "{out}/c.png", "{out}/p.vtp", "--camera", "{out}/c.json"]]
 
 

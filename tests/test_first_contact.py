@@ -101,18 +101,12 @@ def test_errors_give_command_line_advice(mesh_file, tmp_path, capsys):
     assert "error: --up must be a 3-vector or one of 'x'" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         cli.main(["map", "cylindrical", str(mesh_file), str(tmp_path / "o.vtp"),
-                  "--axis", "1", "2"])
-    assert "--axis takes an axis name" in capsys.readouterr().err
+                  "--up", "1", "2"])
+    assert "--up takes an axis name" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         cli.main(["map", "planar", str(mesh_file), str(tmp_path / "o.vtp"),
                   "--origin", "0", "0", "0"])
     assert "give all of --origin, --point-u and --point-v" in capsys.readouterr().err
-
-
-def test_advice_leaves_plain_words_that_name_options_alone():
-    said = cli._advice(ValueError("images need texture coordinates; texture must be an image"),
-                       {"texture": None, "image": None})
-    assert said == "images need texture coordinates; --texture must be an image"
 
 
 def test_axis_names_seam_and_name_on_the_command_line(mesh_file, tmp_path):

@@ -437,7 +437,7 @@ def test_cli_normalmap(tmp_path, capsys):
     mesh.save(tmp_path / "in.vtp")
     image = bumps_normal_map(128, 64, bumps=4)
     Image.fromarray(image).save(tmp_path / "map.png")
-    cli.main(["normalmap", str(tmp_path / "in.vtp"), str(tmp_path / "map.png"),
+    cli.main(["apply-normal-map", str(tmp_path / "in.vtp"), str(tmp_path / "map.png"),
               str(tmp_path / "out.vtp"), "--strength", "2", "--method", "bicubic"])
     assert "wrote" in capsys.readouterr().out
     out = pv.read(tmp_path / "out.vtp")
@@ -445,7 +445,7 @@ def test_cli_normalmap(tmp_path, capsys):
     np.testing.assert_allclose(out["Normals"], expected["Normals"], atol=1e-6)
     assert "Geometric Normals" in out.point_data
     with pytest.raises(SystemExit) as info:
-        cli.main(["normalmap", str(tmp_path / "in.vtp"), str(tmp_path / "nope.png"),
+        cli.main(["apply-normal-map", str(tmp_path / "in.vtp"), str(tmp_path / "nope.png"),
                   str(tmp_path / "out2.vtp")])
     assert info.value.code == 2
     assert "nope.png" in capsys.readouterr().err

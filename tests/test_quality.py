@@ -252,10 +252,10 @@ def test_bad_input_says_what_to_do():
     with pytest.raises(ValueError, match="no texture coordinates"):
         pv.Sphere().texmap.distortion()
     mesh = pv.Plane().texmap.planar()
-    with pytest.raises(ValueError, match="two positive whole numbers"):
+    with pytest.raises(ValueError, match="between 1 and 16384 texels"):
         mesh.texmap.distortion(size=(512, 0))
-    with pytest.raises(TypeError, match=r"texture size \(width, height\)"):
-        mesh.texmap.distortion(size=512)
+    with pytest.raises(TypeError, match="whole numbers of texels"):
+        mesh.texmap.distortion(size=(512.5, 512))
     for scale in (-1.0, 0.0, np.inf):
         with pytest.raises(ValueError, match="scale must be a finite number > 0"):
             mesh.texmap.distortion(scale=scale)
@@ -271,8 +271,8 @@ def test_bad_input_says_what_to_do():
 # --- front ends ---------------------------------------------------------------------------
 
 
-def test_texture_quality_filter_matches_the_accessor(fine_sphere):
-    alg = filters.TextureQuality()
+def test_uv_distortion_filter_matches_the_accessor(fine_sphere):
+    alg = filters.UVDistortion()
     alg.SetInputData(fine_sphere)
     alg.SetSize((1024, 512))
     alg.Update()
@@ -284,11 +284,11 @@ def test_texture_quality_filter_matches_the_accessor(fine_sphere):
 
 def test_cli_quality_prints_the_summary_and_writes_the_arrays(tmp_path, capsys):
     pv.Sphere().texmap.spherical(up="z").save(tmp_path / "mapped.vtp")
-    cli.main(["--quiet", "quality", str(tmp_path / "mapped.vtp")])
+    cli.main(["--quiet", "distortion", str(tmp_path / "mapped.vtp")])
     printed = capsys.readouterr().out
     assert "angle distortion: median" in printed and "coverage:" in printed
     assert "texel density" not in printed
-    cli.main(["--quiet", "quality", str(tmp_path / "mapped.vtp"), str(tmp_path / "judged.vtp"),
+    cli.main(["--quiet", "distortion", str(tmp_path / "mapped.vtp"), str(tmp_path / "judged.vtp"),
               "--size", "256", "128"])
     printed = capsys.readouterr().out
     assert "texel density:    median" in printed and "wrote" in printed
@@ -296,7 +296,7 @@ def test_cli_quality_prints_the_summary_and_writes_the_arrays(tmp_path, capsys):
     assert {ANGLE_DISTORTION, AREA_DISTORTION, MIRRORED, TEXEL_DENSITY} <= set(judged.cell_data)
     pv.Sphere().save(tmp_path / "bare.vtp")
     with pytest.raises(SystemExit):
-        cli.main(["--quiet", "quality", str(tmp_path / "bare.vtp")])
+        cli.main(["--quiet", "distortion", str(tmp_path / "bare.vtp")])
     assert "run `pvtexmap map spherical IN OUT`" in capsys.readouterr().err
 
 
@@ -339,13 +339,13 @@ def test_cli_quality_refuses_a_format_without_cell_arrays(tmp_path, capsys):
     mesh.save(tmp_path / "mapped.vtp")
     for output in ("judged.obj", "judged.glb"):
         with pytest.raises(SystemExit) as stop:
-            cli.main(["--quiet", "quality", str(tmp_path / "mapped.vtp"), str(tmp_path / output)])
+            cli.main(["--quiet", "distortion", str(tmp_path / "mapped.vtp"), str(tmp_path / output)])
         assert stop.value.code == 2
         message = capsys.readouterr().err
         assert "cannot hold" in message and f"'{ANGLE_DISTORTION}'" in message, message
         assert "write .vtp" in message
         assert not (tmp_path / output).exists()
-    cli.main(["--quiet", "quality", str(tmp_path / "mapped.vtp"), str(tmp_path / "judged.vtp"),
+    cli.main(["--quiet", "distortion", str(tmp_path / "mapped.vtp"), str(tmp_path / "judged.vtp"),
               "--tcoords", "Texture Coordinates"])
     printed = capsys.readouterr().out
     assert str(mesh.texmap.uv_quality(tcoords="Texture Coordinates")) in printed

@@ -7,10 +7,10 @@ import warnings
 import numpy as np
 
 from .. import bake as _bake
-from .._checks import as_choice, as_distance, as_dtype, as_image
-from ..bake import (BakedArrays, BakedImage, BakeWarning, MeshArrays, bake_normals,
-                    closest_points, colorize, default_max_distance, missed, rasterize_uv,
-                    texel_values)
+from .._checks import OPTION, OptionError, as_choice, as_distance, as_dtype, as_image
+from ..bake import (BakedArrays, BakedImage, BakeWarning, bake_normals, colorize,
+                    default_max_distance, missed, rasterize_uv, texel_values)
+from ..bvh import MeshArrays, closest_points
 from ..imagedata import color_table, read_image
 from ..meshdata import PointCloud, Surface, active_scalars_name, array_names, has_polygons
 from ..names import BAKE_DTYPES, CONVENTIONS, HANDEDNESS, SPACES, TEXEL_MISSED
@@ -161,7 +161,7 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     Point arrays are interpolated at each texel (:func:`pvtexmap.bake.texel_values`),
     cell arrays are constant per triangle. With ``source`` (another PolyData:
     a surface, or a point cloud without polygons) the values come from its
-    nearest surface point (:func:`pvtexmap.bake.closest_points`; a point cloud
+    nearest surface point (:func:`pvtexmap.bvh.closest_points`; a point cloud
     gives its nearest point's), within ``max_distance`` if given. ``arrays``
     defaults to the active scalars. With ``cmap`` a scalar bakes to RGB uint8
     through the colour map (:func:`pvtexmap.bake.colorize`) over ``clim``
@@ -183,9 +183,10 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
         arrays = [arrays]
     arrays = list(arrays)
     if not arrays:
-        raise ValueError("arrays is empty; name at least one array to bake")
+        raise OptionError(f"{OPTION} is empty; name at least one array to bake", "arrays")
     if source is None and max_distance is not None:
-        raise ValueError("max_distance limits the search on a source; give source= too")
+        raise OptionError(f"{OPTION} limits the search on a source; give a source too",
+                          "max_distance")
     if max_distance is not None:
         max_distance = as_distance(max_distance, "max_distance")
     table = None if cmap is None else color_table(cmap)
@@ -229,7 +230,8 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
         try:
             lo, hi = (float(c) for c in limits)
         except (TypeError, ValueError):
-            raise ValueError(f"clim must be two numbers (low, high), got {clim!r}") from None
+            raise OptionError(f"{OPTION} must be two numbers (low, high), got {clim!r}",
+                              "clim") from None
         rgb = colorize(baked[:, 0], table, clim=(lo, hi))
         rgb[~(mask.ravel() > 0) | ((mask.ravel() & TEXEL_MISSED) > 0)] = 0
         images[name] = rgb.reshape(shape + (3,))

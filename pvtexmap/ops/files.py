@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import textured
-from .._checks import OptionError, as_name
+from .._checks import OPTION, OptionError, as_name
 from ..imagedata import color_table, stored_image
 from ..meshdata import Surface
 from ..names import HANDEDNESS, MATERIAL_IDS
@@ -33,7 +33,8 @@ def _scalar_coordinates(surface, scalars, clim):
                          "replace them first")
     low, high = (values.min(), values.max()) if clim is None else map(float, clim)
     if not high >= low:
-        raise ValueError(f"clim must be (low, high) with low <= high, got {clim!r}")
+        raise OptionError(f"{OPTION} must be (low, high) with low <= high, got {clim!r}",
+                          "clim")
     u = np.clip((values - low) / (high - low), 0.0, 1.0) if high > low else np.zeros_like(values)
     return np.stack([u, np.full_like(u, 0.5)], axis=1).astype(np.float32)
 
