@@ -44,6 +44,26 @@ def ghost_cells(piece):
     return 0 if ghosts is None else int((vtk_to_numpy(ghosts) != 0).sum())
 
 
+def what_the_filters_get(ghosts, mapped):
+    """What properties set the filters' options to (as text): an Automatic box unticked and
+    ticked again, a colour table's rows, the atlas's options (read when it runs: a bad one
+    is the filter's error)."""
+    sphere = globals()["pvtexmapTextureMapToSphere"](Input=ghosts, AutomaticCenter=0,
+                                                     Center=[1, 2, 3])
+    got = {"center": repr(sphere.GetClientSideObject().GetCenter())}
+    sphere.AutomaticCenter = 1
+    got["center_ticked"] = repr(sphere.GetClientSideObject().GetCenter())
+    bake = globals()["pvtexmapBakeArrays"](Input=mapped, Cmap=[0, 0, 0, 1, 0.5, 0])
+    got["cmap"] = repr(bake.GetClientSideObject().GetCmap().tolist())
+    bake.Cmap = []
+    got["cmap_cleared"] = repr(bake.GetClientSideObject().GetCmap())
+    for name, text in (("atlas", "padding=2 max_cost=4"), ("bad_atlas", "padding")):
+        atlas = globals()["pvtexmapTextureMapToAtlas"](Input=mapped, Options=text)
+        got[f"{name}_points"] = local(atlas).GetNumberOfPoints()
+    got["atlas_options"] = repr(atlas.GetClientSideObject().GetOptions())
+    return got
+
+
 def main(out, image):
     rank = vtkMultiProcessController.GetGlobalController().GetLocalProcessId()
     ghosts = GhostCellsGenerator(Input=Sphere(ThetaResolution=40, PhiResolution=24))
@@ -105,6 +125,7 @@ def main(out, image):
     writer.UpdatePipeline()
     result["TexturedMeshWriter_properties"] = " ".join(sorted(writer.ListProperties()))
     result["TexturedMeshWriter_wrote"] = path.is_file()
+    result.update(what_the_filters_get(ghosts, mapped))
     np.savez(Path(out) / f"plugin-{rank}.npz", **result)
     print(f"rank {rank}: plugin done")
 

@@ -222,6 +222,16 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
     assert not any(bool(result["TexturedMeshWriter_wrote"]) for result in plugin_runs[2][1])
 
 
+def test_the_plugins_properties_set_the_filters_options(plugin_runs):
+    one, = plugin_runs[1][1]
+    assert str(one["center"]) == "(1.0, 2.0, 3.0)" and str(one["center_ticked"]) == "None"
+    assert str(one["cmap"]) == "[[0.0, 0.0, 0.0], [1.0, 0.5, 0.0]]"
+    assert str(one["cmap_cleared"]) == "None"  # no rows: no colour map
+    # the atlas's options are text, parsed when it runs: a bad one is its error
+    assert str(one["atlas_options"]) == "'padding'"
+    assert int(one["atlas_points"]) > 0 and int(one["bad_atlas_points"]) == 0
+
+
 def test_the_plugin_on_two_ranks_gives_what_it_gives_on_one(plugin_runs):
     def by_centre(results):
         centres = np.concatenate([r["centres"] for r in results])
