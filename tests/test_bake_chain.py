@@ -99,6 +99,25 @@ def test_decimate_without_uvs_refuses_the_texture_options():
         one.texmap.decimate(0.9)
 
 
+def test_quadric_decimation_takes_and_gives_arrays():
+    from pvtexmap.meshdata import quadric_decimation
+
+    def corners(points, triangles):  # each triangle as its corners' coordinates, any order
+        return sorted(tuple(sorted(map(tuple, points[tri].tolist()))) for tri in triangles)
+
+    grid = pv.Plane(i_resolution=20, j_resolution=20).triangulate()  # 800 triangles
+    points, triangles = quadric_decimation(grid.points, grid.regular_faces, 0.5)
+    assert points.dtype == np.float64 and triangles.dtype == np.int64
+    assert triangles.shape == (400, 3) and 0 <= triangles.min() and triangles.max() < len(points)
+    assert (points[:, 2] == 0).all()  # a flat surface stays flat
+    np.testing.assert_array_equal(points.min(axis=0), [-0.5, -0.5, 0])  # and keeps its corners
+    np.testing.assert_array_equal(points.max(axis=0), [0.5, 0.5, 0])
+    kept = quadric_decimation(grid.points, grid.regular_faces, 0.0)  # renumbered, not changed
+    assert corners(*kept) == corners(np.asarray(grid.points, np.float64), grid.regular_faces)
+    with pytest.raises(ValueError, match=r"decimating 1 triangle\(s\) by 0.9 leaves none"):
+        quadric_decimation(np.eye(3), np.array([[0, 1, 2]]), 0.9)
+
+
 def test_decimate_without_uvs_on_the_cli_and_the_filter(tmp_path):
     detailed = bumpy()
     detailed.save(tmp_path / "detailed.vtp")

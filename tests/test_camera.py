@@ -293,6 +293,99 @@ def test_a_parallel_projection_is_refused():
 
 
 # ---------------------------------------------------------------------------
+# camerafile.to_camera(): every form a front end takes, as one Camera
+# ---------------------------------------------------------------------------
+
+TO_K = np.array([[800.0, 0, 320], [0, 810, 240], [0, 0, 1]])
+TO_RVEC, TO_T = np.array([0.1, -0.2, 0.05]), np.array([0.1, 0.2, 4.0])
+TO_DIST = np.array([0.1, -0.05, 0.001, 0.002, 0.01])
+
+
+def assert_same_camera(got, want):
+    assert got.image_size == want.image_size
+    for name in ("K", "R", "t", "distortion"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(want, name), err_msg=name)
+
+
+@pytest.mark.parametrize("form", ["tuple", "list", "dict", "dict and keyword", "json", "yaml",
+                                  "path", "camera"])
+def test_to_camera_reads_every_form_as_one_camera(form, tmp_path):
+    from pathlib import Path
+
+    from pvtexmap.camerafile import save_camera, to_camera
+
+    want = as_camera(TO_K, TO_RVEC, TO_T, image_size=(640, 480), distortion=TO_DIST)
+    save_camera(tmp_path / "cam.json", want)
+    save_camera(tmp_path / "cam.yml", want)
+    given, keywords = {
+        "tuple": ((TO_K, TO_RVEC, TO_T, TO_DIST), {"image_size": (640, 480)}),
+        "list": ([TO_K.tolist(), TO_RVEC.tolist(), TO_T.tolist(), TO_DIST.tolist()],
+                 {"image_size": [640, 480]}),
+        "dict": ({"K": TO_K, "R": TO_RVEC, "t": TO_T, "distortion": TO_DIST,
+                  "image_size": (640, 480)}, {}),
+        "dict and keyword": ({"K": TO_K, "R": TO_RVEC, "t": TO_T, "distortion": TO_DIST},
+                             {"image_size": (640, 480)}),
+        "json": (str(tmp_path / "cam.json"), {}),
+        "yaml": (str(tmp_path / "cam.yml"), {"image_size": (640, 480)}),  # agreeing: fine
+        "path": (Path(tmp_path / "cam.json"), {}),
+        "camera": (want, {}),
+    }[form]
+    got = to_camera(given, **keywords)
+    assert_same_camera(got, want)
+    if form == "camera":
+        assert got is want
+
+
+def test_to_camera_without_distortion_has_none():
+    from pvtexmap.camerafile import to_camera
+
+    got = to_camera((TO_K, np.eye(3), TO_T), image_size=64)  # one int: a square image
+    assert got.image_size == (64, 64)
+    np.testing.assert_array_equal(got.distortion, np.zeros(5))
+    np.testing.assert_array_equal(got.R, np.eye(3))
+    np.testing.assert_array_equal(got.center, -TO_T)
+
+
+def test_to_camera_of_a_plotter_and_of_its_camera():
+    from pvtexmap.camera import render_camera
+    from pvtexmap.camerafile import to_camera
+
+    plotter = _posed_plotter((320, 240), (0.0, 0.0), False)
+    want = render_camera(plotter.camera, (320, 240))
+    assert_same_camera(to_camera(plotter), want)  # the window size is the plotter's
+    assert_same_camera(to_camera(plotter.camera, image_size=(320, 240)), want)
+    assert_same_camera(to_camera(plotter.camera, image_size=(160, 120)),
+                       render_camera(plotter.camera, (160, 120)))
+    plotter.close()
+
+
+@pytest.mark.parametrize("camera, kwargs, error, match", [
+    ({"K": TO_K, "R": TO_RVEC, "t": TO_T, "fov": 30}, {"image_size": (4, 4)}, ValueError,
+     r"not \['fov'\]"),
+    ({"K": TO_K, "R": TO_RVEC, "t": TO_T, "image_size": (640, 480)}, {"image_size": (64, 48)},
+     ValueError, r"says image_size \(640, 480\), not \(64, 48\)"),
+    ({"K": TO_K, "R": TO_RVEC, "t": TO_T}, {}, ValueError, "needs K, R, t and image_size"),
+    ((TO_K, TO_RVEC, TO_T), {}, ValueError, r"\(K, R, t\) needs image_size"),
+    ((TO_K, TO_RVEC), {"image_size": (4, 4)}, TypeError, "camera must be"),
+    (42, {}, TypeError, "got int"),
+    ((TO_K, TO_RVEC, TO_T), {"image_size": (0, 4)}, ValueError, "image_size"),
+])
+def test_to_camera_refusals_say_what_to_give(camera, kwargs, error, match):
+    from pvtexmap.camerafile import to_camera
+
+    with pytest.raises(error, match=match):
+        to_camera(camera, **kwargs)
+
+
+def test_to_camera_refuses_a_camera_for_another_image():
+    from pvtexmap.camerafile import to_camera
+
+    camera = as_camera(TO_K, TO_RVEC, TO_T, image_size=(640, 480))
+    with pytest.raises(ValueError, match="640 x 480 image, not 64 x 48"):
+        to_camera(camera, image_size=(64, 48))
+
+
+# ---------------------------------------------------------------------------
 # bake_views(): photos back onto the mesh's own layout
 # ---------------------------------------------------------------------------
 

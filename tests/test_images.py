@@ -445,3 +445,80 @@ def test_failed_save_keeps_the_existing_file(tmp_path, monkeypatch):
                                                                                 np.uint8))])
     assert path.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["model.glb"]
+
+
+# --- what a file stores: the dtype of an image, a colour map as a table of colours ----------
+
+
+@pytest.mark.parametrize("dtype", [np.uint8, np.uint16])
+def test_stored_image_keeps_integer_images(dtype):
+    from pvtexmap.imagedata import stored_image
+
+    pixels = np.arange(12, dtype=dtype).reshape(2, 2, 3) * 7
+    got = stored_image(pixels)
+    assert got.dtype == dtype
+    np.testing.assert_array_equal(got, pixels)
+
+
+def test_stored_image_makes_floats_16_bit():
+    from pvtexmap.imagedata import stored_image
+
+    pixels = np.array([[[0.0, 0.25, 0.5, 1.0]], [[-0.5, 2.0, 1 / 65535, 0.75]]], np.float32)
+    got = stored_image(pixels)
+    assert got.dtype == np.uint16
+    # x * 65535 rounded (32767.5 to the even 32768), outside [0, 1] clipped
+    assert got.tolist() == [[[0, 16384, 32768, 65535]], [[0, 65535, 1, 49151]]]
+    assert stored_image(np.full((2, 3), 1.0)).shape == (2, 3, 1)  # grey gets its channel
+
+
+def test_stored_image_reads_files_and_refuses_what_is_no_image(tmp_path):
+    from pvtexmap.imagedata import stored_image
+
+    pixels = np.random.default_rng(4).integers(0, 65536, (3, 5, 3)).astype(np.uint16)
+    write_image(pixels, tmp_path / "deep.png")
+    np.testing.assert_array_equal(stored_image(tmp_path / "deep.png"), pixels)
+    with pytest.raises(ValueError, match="normal map"):
+        stored_image(np.full((2, 2, 3), np.nan, np.float32), name="normal map")
+    with pytest.raises(TypeError, match="texture"):
+        stored_image(np.zeros((2, 2, 3), np.int64), name="texture")
+
+
+def test_color_table_of_tables():
+    from pvtexmap.imagedata import color_table
+
+    floats = color_table(np.array([[0.0, 0.5, 1.0], [-1.0, 2.0, 0.2]]))
+    assert floats.dtype == np.uint8
+    assert floats.tolist() == [[0, 128, 255], [0, 255, 51]]  # clipped to [0, 1], rounded
+    assert color_table([[0, 300, -5, 17]]).tolist() == [[0, 255, 0, 17]]  # alpha kept
+    table = np.arange(30, dtype=np.uint8).reshape(10, 3)
+    np.testing.assert_array_equal(color_table(table), table)
+    assert color_table(table).flags.c_contiguous and color_table(table[:, ::-1]).flags.c_contiguous
+
+
+def test_color_table_of_matplotlib_maps():
+    from matplotlib import colormaps
+
+    from pvtexmap.imagedata import color_table
+
+    viridis = color_table("viridis")
+    assert viridis.shape == (256, 3) and viridis.dtype == np.uint8
+    # matplotlib's first and last viridis colours, 8-bit
+    assert viridis[0].tolist() == [68, 1, 84] and viridis[-1].tolist() == [253, 231, 37]
+    np.testing.assert_array_equal(color_table(colormaps["viridis"]), viridis)
+    assert color_table("gray")[[0, 128, 255]].tolist() == [[0, 0, 0], [128, 128, 128],
+                                                           [255, 255, 255]]
+
+
+@pytest.mark.parametrize("cmap, error, match", [
+    (np.zeros((4, 2)), ValueError, r"shape \(K, 3\) or \(K, 4\), got \(4, 2\)"),
+    (np.zeros((0, 3)), ValueError, r"got \(0, 3\)"),
+    (np.zeros(3), ValueError, r"got \(3,\)"),
+    ([[0.0, np.nan, 1.0]], ValueError, "NaN or infinite"),
+    (np.array([["a", "b", "c"]]), TypeError, "must hold numbers"),
+    ("no-such-map", ValueError, "unknown colour map 'no-such-map'"),
+])
+def test_color_table_refusals(cmap, error, match):
+    from pvtexmap.imagedata import color_table
+
+    with pytest.raises(error, match=match):
+        color_table(cmap)

@@ -88,6 +88,22 @@ def test_a_stretched_plane_is_distorted_by_its_stretch():
                                0.5, rtol=WITHIN_FLOAT32)
 
 
+def test_ops_uv_area_totals_of_a_mesh():
+    from pvtexmap import ops
+
+    # a 2 x 1 plane of quads mapped onto the unit square: texture area 1 on 2 of surface
+    plane = pv.Plane(i_size=2, j_size=1, i_resolution=4, j_resolution=2).texmap.planar()
+    assert ops.uv_area_totals(plane) == pytest.approx((1.0, 2.0), rel=WITHIN_FLOAT32)
+    # a named set, not the active one: the square's quarter
+    plane.point_data.set_array(plane.active_texture_coordinates * 0.5, "half")
+    assert ops.uv_area_totals(plane, tcoords="half") == pytest.approx((0.25, 2.0),
+                                                                      rel=WITHIN_FLOAT32)
+    # no polygons (a piece of a split mesh may hold none): nothing to add
+    assert ops.uv_area_totals(pv.PolyData(np.eye(3))) == (0.0, 0.0)
+    with pytest.raises(ValueError, match="texture coordinates"):
+        ops.uv_area_totals(pv.Sphere())
+
+
 def test_spherical_map_each_cell_is_its_own_jacobian(fine_sphere):
     judged = fine_sphere.texmap.distortion()
     oracle = jacobian_ratio(fine_sphere.points, fine_sphere.regular_faces,
