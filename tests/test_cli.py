@@ -1,0 +1,217 @@
+"""The command line made from the operation table: its help, its values, its messages,
+its warnings and its progress bar, as a new user meets them."""
+
+from __future__ import annotations
+
+import io
+import sys
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from pvtexmap import cli
+from pvtexmap._checks import OptionError, as_count
+from pvtexmap._progress import ProgressBar, say
+from pvtexmap.operations import OPERATIONS
+
+
+def help_text(capsys, *words):
+    cli.main([*words, "--help"])
+    return capsys.readouterr().out
+
+
+@pytest.fixture
+def sphere_file(tmp_path):
+    path = tmp_path / "sphere.vtp"
+    pv.Sphere(theta_resolution=16, phi_resolution=12).save(path)
+    return path
+
+
+@pytest.mark.parametrize("entry", OPERATIONS, ids=[e.name for e in OPERATIONS])
+def test_every_operation_is_a_command_with_its_options_and_no_noise(capsys, monkeypatch,
+                                                                    entry):
+    monkeypatch.setenv("COLUMNS", "400")  # one line per option: the help is not wrapped
+    text = help_text(capsys, *entry.cli)
+    assert entry.summary in text
+    usage = text.splitlines()[0]
+    assert usage.startswith(f"Usage: pvtexmap {' '.join(entry.cli)} [OPTIONS] INPUT")
+    assert "[ARGS]" not in usage and "--empty" not in text and "('" not in text
+    for option in entry.offered("cli"):
+        if option.kind in ("camera", "views"):
+            continue  # the project and bake views hooks take them as files
+        shown = option.name.upper() if option.positional and option.required else option.flag
+        line = next(line for line in text.splitlines() if line.startswith("│")
+                    and f" {shown} " in line)
+        assert option.description.replace("``", "")[:40] in line, (shown, line)
+        if option.kind == "flag":
+            assert f"--no-{option.flag[2:]}" in line
+
+
+def test_defaults_show_as_typed_and_bake_names_its_subcommands(capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "400")
+    spherical = help_text(capsys, "map", "spherical")
+    assert "[default: 0 1 0]" in spherical and "--up AXIS|X Y Z" in spherical
+    assert "--size W [H]" in help_text(capsys, "bake", "arrays")
+    bake = help_text(capsys, "bake")
+    assert "normal-map, arrays, transfer-texture, views" in bake
+    atlas = help_text(capsys, "map", "atlas")
+    assert "-o NAME=VALUE" in atlas and "max_chart_area" in atlas and "rotate_charts" in atlas
+    assert "Usage: pvtexmap distortion [OPTIONS] INPUT [OUTPUT]" in help_text(capsys,
+                                                                              "distortion")
+
+
+def test_help_imports_no_vtk(run_python):
+    result = run_python("import sys\nfrom pvtexmap.cli import main\nmain(['--help'])\n"
+                        "main(['map', 'spherical', '--help'])\n"
+                        "print(sorted(m for m in sys.modules if m.startswith(('vtk', 'pyvista'))))")
+    result = result.splitlines()[-1]
+    assert result.strip() == "[]", result
+
+
+def test_up_minus_z_negative_numbers_and_size_w_h(sphere_file, tmp_path, monkeypatch):
+    from pvtexmap import ops
+
+    calls = []
+    real = ops.cylindrical
+
+    def recorder(mesh, **keywords):
+        calls.append(keywords)
+        return real(mesh, **keywords)
+
+    monkeypatch.setattr(ops, "cylindrical", recorder)
+    cli.main(["--quiet", "map", "cylindrical", str(sphere_file), str(tmp_path / "a.vtp"),
+              "--up", "-z", "--seam", "-90", "--center", "-0.1", "0", "0",
+              "--height-range", "-1", "1"])
+    cli.main(["--quiet", "map", "cylindrical", str(sphere_file), str(tmp_path / "b.vtp"),
+              "--up", "0", "0", "-1"])
+    assert calls[0]["up"] == "-z" and calls[0]["seam"] == -90.0
+    assert calls[0]["center"] == (-0.1, 0.0, 0.0) and calls[0]["height_range"] == (-1.0, 1.0)
+    assert calls[1]["up"] == (0.0, 0.0, -1.0)
+    np.testing.assert_array_equal(pv.read(tmp_path / "b.vtp").active_texture_coordinates,
+                                  pv.read(sphere_file).texmap.cylindrical(
+                                      up=(0, 0, -1)).active_texture_coordinates)
+    sizes = []
+    monkeypatch.setattr(ops, "distortion", lambda mesh, **k: sizes.append(k["size"]) or mesh)
+    for words, want in ((["--size", "64"], 64), (["--size", "64", "32"], (64, 32))):
+        mapped = tmp_path / "m.vtp"
+        pv.read(sphere_file).texmap.spherical().save(mapped)
+        cli.main(["--quiet", "distortion", str(mapped), *words])
+    assert sizes == [64, (64, 32)]
+
+
+def test_called_with_no_options_the_table_defaults_are_passed(sphere_file, tmp_path,
+                                                              monkeypatch):
+    from pvtexmap import ops
+
+    for name in ("spherical", "cube", "planar", "tangents"):
+        entry = next(e for e in OPERATIONS if e.name == name)
+        seen = []
+        monkeypatch.setattr(ops, name, lambda mesh, **k: seen.append(k) or mesh)
+        cli.main(["--quiet", *entry.cli, str(sphere_file), str(tmp_path / "o.vtp")])
+        assert seen == [{**entry.defaults("cli"), "progress": None}], name
+
+
+def test_messages_name_options_as_the_command_takes_them(sphere_file, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "tangents", str(sphere_file), str(tmp_path / "o.vtp")])
+    err = capsys.readouterr().err
+    assert err == ("pvtexmap: error: mesh has no texture coordinates; run `pvtexmap map "
+                   "spherical IN OUT` (or planar, cylindrical, cube, atlas) first\n")
+    mapped = tmp_path / "m.vtp"
+    pv.read(sphere_file).texmap.spherical().save(mapped)
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "bake", "arrays", str(mapped), str(tmp_path / "x.png"),
+                  "--arrays", "Normals", "--padding", "999999"])
+    err = capsys.readouterr().err
+    assert "error: --padding must be between" in err and "option" not in err
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "map", "planar", str(sphere_file), str(tmp_path / "o.vtp"),
+                  "--origin", "0", "0", "0"])
+    assert "give all of --origin, --point-u and --point-v" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "map", "atlas", str(sphere_file), str(tmp_path / "o.vtp"),
+                  "-o", "padding=2.5"])
+    assert "atlas option padding must be an int, got 2.5" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "map", "spherical", str(sphere_file), str(tmp_path / "o.vtp"),
+                  "--up", "1", "2"])
+    assert "--up takes an axis name (x, y, z, -x, -y, -z) or three numbers, got '1 2'" in \
+        capsys.readouterr().err
+
+
+def test_the_same_error_in_python_terms():
+    with pytest.raises(TypeError) as info:
+        as_count(2.5, "padding", low=0, high=4)
+    assert str(info.value) == "padding must be an int, got 2.5"
+    assert info.value.said(lambda name: "--" + name, "cli") == "--padding must be an int, got 2.5"
+    error = OptionError("{option} is too big", "max_distance", advice="memory")
+    assert str(error) == "max_distance is too big; pass check_memory=False to go ahead anyway"
+    assert error.said(lambda name: "--max-distance", "cli") == (
+        "--max-distance is too big; pass --no-check-memory to go ahead anyway")
+
+
+def test_a_volume_mesh_is_refused_as_in_python(tmp_path, capsys):
+    grid = pv.Sphere().cast_to_unstructured_grid()
+    grid.save(tmp_path / "grid.vtu")
+    with pytest.raises(TypeError, match="surface meshes.*extract_surface"):
+        grid.texmap.spherical()
+    with pytest.raises(SystemExit) as info:
+        cli.main(["--quiet", "map", "spherical", str(tmp_path / "grid.vtu"),
+                  str(tmp_path / "o.vtp")])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "got UnstructuredGrid; save its surface to a .vtp file first" in err
+    assert not (tmp_path / "o.vtp").exists()
+
+
+def test_a_warning_is_one_line_without_a_source_path(tmp_path, capsys):
+    from pyvista import examples
+
+    from pvtexmap.imagedata import read_image, write_image
+
+    globe = pv.Sphere(theta_resolution=30, phi_resolution=20).texmap.spherical(up="z")
+    globe.save(tmp_path / "globe.vtp")
+    write_image(read_image(examples.load_globe_texture()), tmp_path / "photo.png")
+    cli.main(["apply-normal-map", str(tmp_path / "globe.vtp"), str(tmp_path / "photo.png"),
+              str(tmp_path / "o.vtp")])
+    err = capsys.readouterr().err
+    lines = [line for line in err.replace("\r", "\n").splitlines() if "warning" in line]
+    assert len(lines) == 1 and lines[0].startswith("pvtexmap: warning: "), err
+    assert "NotANormalMapWarning" not in err and ".py:" not in err
+
+
+class FakeClock:
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        return self.now
+
+
+def test_the_progress_bar_shows_the_seconds_moving_and_lines_above_it(monkeypatch):
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    clock = FakeClock()
+    with ProgressBar("atlas", interval=0.01, clock=clock) as bar:
+        bar(0.0, "computing charts")
+        clock.now += 14.0
+        for _ in range(200):  # the timer thread redraws with no report from the work
+            if "14 s" in stream.getvalue():
+                break
+            import time
+            time.sleep(0.01)
+        say("pvtexmap: warning: something")
+    drawn = stream.getvalue().replace("\r", "\n")
+    assert "atlas: computing charts   0%" in drawn and "| 0 s" in drawn and "| 14 s" in drawn
+    assert "\npvtexmap: warning: something\n" in drawn
+    assert drawn.rstrip().splitlines()[-1].startswith("atlas: done 100%|")
+
+
+def test_a_failed_stage_clears_the_bar_so_the_error_has_its_own_line(monkeypatch):
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    with pytest.raises(ValueError):
+        with ProgressBar("bake", interval=10):
+            raise ValueError("no")
+    assert stream.getvalue().endswith("\r")  # cleared, the cursor at the line's start
