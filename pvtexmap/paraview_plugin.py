@@ -98,9 +98,12 @@ _KINDS = {
 }
 _LISTS = {"arrays": lambda rows: [name for name, in rows], "views": lambda rows: rows,
           "cmap": lambda rows: np.array(rows, np.float64)}
-# what an option that is None for "from the mesh" shows while its Automatic box is ticked
+# what an option that is None for "from the mesh" shows while its Automatic box is ticked,
+# greyed out (it is used once the box is unticked)
 _SHOWN = {"vector": (0.0, 0.0, 0.0), "direction": (0.0, 0.0, 1.0), "number": (1.0,),
           "count": (1,), "size": (1024, 1024), "pair": (0.0, 1.0)}
+_ENABLED_UNTICKED = ('<Hints><PropertyWidgetDecorator type="GenericDecorator" '
+                     'mode="enabled_state" property="Automatic{}" value="0"/></Hints>')
 
 
 def _defaults(option):
@@ -116,7 +119,7 @@ def _defaults(option):
         "" if default in (None, REQUIRED) else default,)
 
 
-def _property(option, name, command, defaults, doc, **attributes):
+def _property(option, name, command, defaults, doc, hints="", **attributes):
     """``smproperty.xml`` of a property showing ``option`` (``defaults``: None for a list)."""
     xml_type, per_command, domain = _KINDS[option.kind]
     if defaults is None:
@@ -130,7 +133,7 @@ def _property(option, name, command, defaults, doc, **attributes):
         domain = f'<StringListDomain name="list">{domain}</StringListDomain>'
     attributes = " ".join(f"{key}={quoteattr(str(value))}"
                           for key, value in dict(name=name, command=command, **attributes).items())
-    return smproperty.xml(f"<{xml_type}VectorProperty {attributes}>{domain}"
+    return smproperty.xml(f"<{xml_type}VectorProperty {attributes}>{domain}{hints}"
                           f"<Documentation>{escape(doc)}</Documentation></{xml_type}VectorProperty>")
 
 
@@ -188,7 +191,8 @@ def _methods(base, option):
                         f"Ticked: {option.none}.")),
                 f"Set{camel}": _method(
                     f"Set{camel}", lambda self, *values: _show(self, option, setter, value=values),
-                    xml=_property(option, camel, f"Set{camel}", _SHOWN[option.kind], doc))}
+                    xml=_property(option, camel, f"Set{camel}", _SHOWN[option.kind], doc,
+                                  hints=_ENABLED_UNTICKED.format(camel)))}
     # a writer's file is ParaView's FileName, set by File > Save Data
     name, hidden = ("FileName", {"panel_visibility": "never"}) if option.kind == "path" else (
         camel, {})
