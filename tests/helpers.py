@@ -7,6 +7,8 @@ numpy 1.24 and VTK 9.2.
 
 from __future__ import annotations
 
+import struct
+import zlib
 from contextlib import contextmanager
 
 import numpy as np
@@ -38,6 +40,25 @@ def spherical_formula(directions):
     phi = np.where(phi < 0, phi + 2 * np.pi, phi)
     theta = np.arccos(np.clip(d[:, 1], -1, 1))
     return np.column_stack([1 - phi / (2 * np.pi), 1 - theta / np.pi])
+
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def png_chunk(kind, data):
+    """One PNG chunk, written by hand: length, ``kind`` (4 bytes), ``data``, CRC."""
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+def png_ihdr(width, height, depth=8, color_type=2, interlace=0):
+    """The IHDR chunk of a PNG of ``width`` x ``height`` pixels."""
+    return png_chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, depth, color_type, 0, 0,
+                                          interlace))
+
+
+def png(*chunks):
+    """A PNG file's bytes: the signature and ``chunks`` (any, in any order: tests forge them)."""
+    return PNG_SIGNATURE + b"".join(chunks)
 
 
 def vtk_messages(alg, event="ErrorEvent"):

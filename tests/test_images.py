@@ -18,28 +18,13 @@ import zlib
 
 import numpy as np
 import pytest
+from helpers import PNG_SIGNATURE, png, png_chunk, png_ihdr
 from PIL import Image
 
 import pvtexmap
 from pvtexmap import FileFormatError
 from pvtexmap.imagedata import MAX_PIXELS, decode_image, encode_png, read_image, write_image
 from pvtexmap.textured import Geometry, Material, write
-
-SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def chunk(kind, data):
-    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
-
-
-def ihdr(width, height, depth=8, color_type=2, interlace=0):
-    return chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, depth, color_type, 0, 0,
-                                      interlace))
-
-
-def png(*chunks):
-    return SIGNATURE + b"".join(chunks)
-
 
 def paeth(a, b, c):
     p = a + b - c
@@ -74,9 +59,9 @@ def png16(pixels, filters=(0, 1, 2, 3, 4), *, split=1):
     height, width, channels = pixels.shape
     data = zlib.compress(filtered_rows(pixels, filters))
     step = -(-len(data) // split)
-    return png(ihdr(width, height, 16, COLOR_TYPES[channels]),
-               *[chunk(b"IDAT", data[i:i + step]) for i in range(0, len(data), step)],
-               chunk(b"IEND", b""))
+    return png(png_ihdr(width, height, 16, COLOR_TYPES[channels]),
+               *[png_chunk(b"IDAT", data[i:i + step]) for i in range(0, len(data), step)],
+               png_chunk(b"IEND", b""))
 
 
 def random16(shape, seed=0):
@@ -129,8 +114,8 @@ def test_16bit_grey_kept_uint16(tmp_path):
 
 
 def test_16bit_interlaced_is_refused():
-    data = png(ihdr(2, 2, 16, 2, interlace=1), chunk(b"IDAT", zlib.compress(bytes(60))),
-               chunk(b"IEND", b""))
+    data = png(png_ihdr(2, 2, 16, 2, interlace=1), png_chunk(b"IDAT", zlib.compress(bytes(60))),
+               png_chunk(b"IEND", b""))
     with pytest.raises(ValueError, match="Adam7-interlaced 16-bit"):
         decode_image(data)
 
@@ -221,8 +206,8 @@ def test_not_a_texture_is_refused(tmp_path, content):
 # Corrupt and truncated files: an error, never a crash
 # ---------------------------------------------------------------------------
 
-GOOD_IDAT = chunk(b"IDAT", zlib.compress(b"\x00" + bytes(6)))  # one row of 2 RGB pixels
-IEND = chunk(b"IEND", b"")
+GOOD_IDAT = png_chunk(b"IDAT", zlib.compress(b"\x00" + bytes(6)))  # one row of 2 RGB pixels
+IEND = png_chunk(b"IEND", b"")
 
 
 def bad_crc(data):
@@ -231,27 +216,28 @@ def bad_crc(data):
 
 @pytest.mark.parametrize("depth", [8, 16])
 @pytest.mark.parametrize("data, message", [
-    (SIGNATURE, "truncated"),
-    (png(ihdr(2, 1))[:-3], "truncated"),
-    (png(bad_crc(ihdr(2, 1)), GOOD_IDAT, IEND), "IHDR chunk is corrupt"),
+    (PNG_SIGNATURE, "truncated"),
+    (png(png_ihdr(2, 1))[:-3], "truncated"),
+    (png(bad_crc(png_ihdr(2, 1)), GOOD_IDAT, IEND), "IHDR chunk is corrupt"),
     (png(GOOD_IDAT, IEND), "no PNG header"),
-    (png(ihdr(2, 1), ihdr(2, 1), GOOD_IDAT, IEND), "second IHDR"),
-    (png(chunk(b"IHDR", bytes(12)), GOOD_IDAT, IEND), "holds 12 bytes"),
-    (png(ihdr(0, 1), GOOD_IDAT, IEND), "0 x 1 pixels"),
-    (png(ihdr(2**31, 1), GOOD_IDAT, IEND), "2\\*\\*31 - 1"),
-    (png(ihdr(2, 1, 16, 5), GOOD_IDAT, IEND), "colour type 5"),
-    (png(ihdr(2, 1, 7, 2), GOOD_IDAT, IEND), "bit depth 7"),
-    (png(ihdr(2, 1), IEND), "no IDAT"),
-    (png(ihdr(2, 1), GOOD_IDAT, chunk(b"tEXt", b"a\0b"), GOOD_IDAT, IEND), "not consecutive"),
-    (png(ihdr(2, 1), chunk(b"ABCD", b""), GOOD_IDAT, IEND), "critical chunk ABCD"),
-    (png(ihdr(2, 1), chunk(b"ID\0T", b""), GOOD_IDAT, IEND), "four letters"),
-    (png(ihdr(2, 1), GOOD_IDAT), "truncated"),
-    (png(ihdr(4000, 4000), GOOD_IDAT, IEND), "too short for 4000 x 4000"),
-    (SIGNATURE + struct.pack(">I", 2**31) + b"IHDR" + bytes(20), "more than PNG's"),
+    (png(png_ihdr(2, 1), png_ihdr(2, 1), GOOD_IDAT, IEND), "second IHDR"),
+    (png(png_chunk(b"IHDR", bytes(12)), GOOD_IDAT, IEND), "holds 12 bytes"),
+    (png(png_ihdr(0, 1), GOOD_IDAT, IEND), "0 x 1 pixels"),
+    (png(png_ihdr(2**31, 1), GOOD_IDAT, IEND), "2\\*\\*31 - 1"),
+    (png(png_ihdr(2, 1, 16, 5), GOOD_IDAT, IEND), "colour type 5"),
+    (png(png_ihdr(2, 1, 7, 2), GOOD_IDAT, IEND), "bit depth 7"),
+    (png(png_ihdr(2, 1), IEND), "no IDAT"),
+    (png(png_ihdr(2, 1), GOOD_IDAT, png_chunk(b"tEXt", b"a\0b"), GOOD_IDAT, IEND),
+     "not consecutive"),
+    (png(png_ihdr(2, 1), png_chunk(b"ABCD", b""), GOOD_IDAT, IEND), "critical chunk ABCD"),
+    (png(png_ihdr(2, 1), png_chunk(b"ID\0T", b""), GOOD_IDAT, IEND), "four letters"),
+    (png(png_ihdr(2, 1), GOOD_IDAT), "truncated"),
+    (png(png_ihdr(4000, 4000), GOOD_IDAT, IEND), "too short for 4000 x 4000"),
+    (PNG_SIGNATURE + struct.pack(">I", 2**31) + b"IHDR" + bytes(20), "more than PNG's"),
 ])
 def test_corrupt_png_structure(tmp_path, data, message, depth):
     if depth == 16:  # the same file declaring 16 bits takes the other decoder
-        data = data.replace(ihdr(2, 1), ihdr(2, 1, 16))
+        data = data.replace(png_ihdr(2, 1), png_ihdr(2, 1, 16))
     path = tmp_path / "bad.png"
     path.write_bytes(data)
     with pytest.raises(FileFormatError, match=message) as info:
@@ -259,29 +245,30 @@ def test_corrupt_png_structure(tmp_path, data, message, depth):
     assert str(path) in str(info.value)
 
 
-PALETTE_IDAT = chunk(b"IDAT", zlib.compress(b"\x00\x00\x01"))  # one row: entries 0 and 1
+PALETTE_IDAT = png_chunk(b"IDAT", zlib.compress(b"\x00\x00\x01"))  # one row: entries 0 and 1
 
 
 @pytest.mark.parametrize("palette", [None, b"\xff\x00\x00\x00", bytes(771)])
 def test_a_palette_image_needs_its_palette(tmp_path, palette):
-    chunks = [ihdr(2, 1, 8, 3)] + ([] if palette is None else [chunk(b"PLTE", palette)])
+    chunks = [png_ihdr(2, 1, 8, 3)] + ([] if palette is None else [png_chunk(b"PLTE", palette)])
     path = tmp_path / "palette.png"
     path.write_bytes(png(*chunks, PALETTE_IDAT, IEND))
     with pytest.raises(FileFormatError, match="needs one PLTE chunk of 1 to 256 RGB entries"):
         read_image(path)
-    path.write_bytes(png(ihdr(2, 1, 8, 3), chunk(b"PLTE", b"\xff\x00\x00\x00\xff\x00"),
+    path.write_bytes(png(png_ihdr(2, 1, 8, 3), png_chunk(b"PLTE", b"\xff\x00\x00\x00\xff\x00"),
                          PALETTE_IDAT, IEND))
     assert read_image(path).tolist() == [[[255, 0, 0], [0, 255, 0]]]
 
 
 @pytest.mark.parametrize("depth, row", [(8, 7), (16, 13)])
 def test_corrupt_png_data(depth, row):
-    header = ihdr(2, 1, depth)
+    header = png_ihdr(2, 1, depth)
     pixel_row = b"\x00" + bytes(row - 1)
     cases = {
-        "corrupt zlib": png(header, chunk(b"IDAT", b"\x78\x9c\xff\xff\xff\xff"), IEND),
-        "short": png(header, chunk(b"IDAT", zlib.compress(pixel_row[:3])), IEND),
-        "bad filter": png(header, chunk(b"IDAT", zlib.compress(b"\x09" + pixel_row[1:])), IEND),
+        "corrupt zlib": png(header, png_chunk(b"IDAT", b"\x78\x9c\xff\xff\xff\xff"), IEND),
+        "short": png(header, png_chunk(b"IDAT", zlib.compress(pixel_row[:3])), IEND),
+        "bad filter": png(header, png_chunk(b"IDAT", zlib.compress(b"\x09" + pixel_row[1:])),
+                          IEND),
     }
     for name, data in cases.items():
         with pytest.raises(ValueError, match="cannot read the texture: ") as info:
@@ -315,8 +302,8 @@ def forged_headers(width, height):
     bmp = (b"BM" + struct.pack("<IHHI", 54, 0, 0, 54)
            + struct.pack("<IiiHHIIiiII", 40, width, height, 1, 24, 0, 0, 2835, 2835, 0, 0))
     return {
-        "PNG": png(ihdr(width, height), chunk(b"IDAT", zlib.compress(bytes(100))), IEND),
-        "PNG 16-bit": png(ihdr(width, height, 16, 6), chunk(b"IDAT", b"x"), IEND),
+        "PNG": png(png_ihdr(width, height), png_chunk(b"IDAT", zlib.compress(bytes(100))), IEND),
+        "PNG 16-bit": png(png_ihdr(width, height, 16, 6), png_chunk(b"IDAT", b"x"), IEND),
         "JPEG": jpeg,
         "BMP": bmp,
         "PGM": f"P5 {width} {height} 255\n".encode() + bytes(16),

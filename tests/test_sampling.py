@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import math
-import struct
 import zlib
 
 import numpy as np
 import pytest
 import pyvista as pv
-from helpers import vtk_messages, vtk_quiet
+from helpers import png, png_chunk, png_ihdr, vtk_messages, vtk_quiet
 from PIL import Image
 from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonDataModel import vtkImageData
@@ -160,14 +159,8 @@ def _write_png16(path, pixels):
     """A 16-bit RGB PNG written by hand (PIL cannot), row 0 at the top."""
     rows, cols, _ = pixels.shape
     raw = b"".join(b"\x00" + pixels[r].astype(">u2").tobytes() for r in range(rows))
-
-    def chunk(kind, data):
-        return (struct.pack(">I", len(data)) + kind + data
-                + struct.pack(">I", zlib.crc32(kind + data)))
-
-    header = struct.pack(">IIBBBBB", cols, rows, 16, 2, 0, 0, 0)
-    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
-                     + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+    path.write_bytes(png(png_ihdr(cols, rows, 16, 2), png_chunk(b"IDAT", zlib.compress(raw)),
+                         png_chunk(b"IEND", b"")))
 
 
 def _image_data(pixels):
