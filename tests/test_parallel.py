@@ -199,6 +199,45 @@ def test_uv_distortion_on_pieces_gives_every_cell_its_whole_mesh_value(size, gho
     assert np.abs(own / want["UV Area Distortion"][rows] - 1).min() > 0.05
 
 
+def test_the_plane_asks_for_a_ghost_level_only_while_it_fits():
+    mesh = MESHES["cap"]
+    given = {"SetOrigin": (-1, -1, 0), "SetPointU": (1, -1, 0), "SetPointV": (-1, 1, 0)}
+    for settings, level in (({}, 1), (given, 0)):
+        stages = [(filters.TextureMapToPlane, settings)]
+        outputs = run_split(mesh, stages)
+        assert [requests for _, requests in outputs] == [[(0, 2, level)], [(1, 2, level)]]
+        assert_pieces_equal_whole([corners(out) for out, _ in outputs],
+                                  corners(run_whole(mesh, stages)), mesh.GetNumberOfCells())
+
+
+def test_options_given_are_every_pieces_and_not_reduced():
+    # a height range, a cube, a UV scale given: each piece maps with them, as the whole does
+    mesh = MESHES["ellipsoid"]
+    mapped = pv.wrap(mesh).texmap.cube()
+    for source, stages, want in (
+            (mesh, [(filters.TextureMapToCylinder, {"SetHeightRange": (-4.0, 4.0)})],
+             ops.cylindrical(mesh, height_range=(-4.0, 4.0))),
+            (mesh, [(filters.TextureMapToCube, {"SetCenter": (0, 1, 0), "SetSize": 8.0})],
+             ops.cube(mesh, center=(0, 1, 0), size=8.0)),
+            (mapped, [(filters.UVDistortion, {"SetScale": 0.01})],
+             ops.distortion(mapped, scale=0.01))):
+        whole_ids, whole = corners(want)
+        for out, _ in run_split(source, stages, 3):
+            ids, values = corners(out)
+            rows = np.searchsorted(whole_ids, ids)
+            if TCOORDS in whole:
+                np.testing.assert_array_equal(values[TCOORDS], whole[TCOORDS][rows])
+            else:
+                np.testing.assert_array_equal(
+                    vtk_to_numpy(out.GetCellData().GetArray("UV Area Distortion")),
+                    pv.wrap(want).cell_data["UV Area Distortion"][rows])
+    # the range given is the one v spans (a quarter of it, the mesh being 2 high), not the
+    # mesh's own (all of it), so a piece that reduced it anyway would differ
+    for height_range, span in ((None, 1.0), ((-4.0, 4.0), 0.9976687 / 4)):
+        uv = pv.wrap(ops.cylindrical(mesh, height_range=height_range)).active_texture_coordinates
+        assert np.ptp(uv[:, 1]) == pytest.approx(span, abs=1e-6)
+
+
 def test_a_mapping_alone_gives_the_whole():
     mesh = MESHES["sphere"]
     stages = [(filters.TextureMapToSphere, {})]
