@@ -36,9 +36,10 @@ from ._offscreen import prefer_egl_without_display
 from .imagedata import read_image
 from .meshdata import Surface, as_polydata
 from .names import (BITANGENTS, CONVENTIONS, DISTORTION_ARRAYS, GEOMETRIC_NORMALS, HANDEDNESS,
-                    NORMALS, TANGENTS, TEXEL_DENSITY)
+                    MATERIAL_IDS, NORMALS, TANGENTS, TEXEL_DENSITY)
 from .normalmap import as_normal_map
 from .sampling import full_scale
+from .textured import as_textured_mesh
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
 
 prefer_egl_without_display()
@@ -684,9 +685,6 @@ def add_textured_mesh(plotter, textured_mesh, *, smooth_shading=True):
     1
     >>> pl.close()
     """
-    from .names import MATERIAL_IDS
-    from .textured import as_textured_mesh
-
     if not isinstance(plotter, pv.Plotter):
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
     mesh, materials = as_textured_mesh(textured_mesh, alone="plotter.add_mesh(mesh)")
