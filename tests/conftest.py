@@ -140,6 +140,17 @@ def normal_map(tmp_path_factory):
     return str(path)
 
 
+@pytest.fixture(scope="session")
+def globe():
+    """PyVista's packaged globe (980 triangles, 6.4e9-unit coordinates, slivers at its
+    poles); skipped where its file is absent, as ``load_globe()`` would download it."""
+    from pyvista import examples
+
+    if not (Path(examples.__file__).parent / "globe.vtk").exists():
+        pytest.skip("pyvista's packaged globe.vtk is absent")
+    return examples.load_globe()
+
+
 @pytest.fixture
 def hemisphere():
     """The upper half of a sphere of radius 0.5, z up: a disc with one boundary loop."""

@@ -211,10 +211,8 @@ print(json.dumps(sizes))
     assert 51_000 < sizes[0][0] * sizes[0][1] < 4 * 51_000
 
 
-def test_pvtexmap_map_atlas_on_the_globe(run_python, tmp_path):
-    from pyvista import examples
-
-    examples.load_globe().save(tmp_path / "globe.vtp")
+def test_pvtexmap_map_atlas_on_the_globe(run_python, tmp_path, globe):
+    globe.save(tmp_path / "globe.vtp")
     run_python("-m", "pvtexmap", "--quiet", "map", "atlas", str(tmp_path / "globe.vtp"),
                str(tmp_path / "out.vtp"))
     out = pv.read(tmp_path / "out.vtp")

@@ -11,8 +11,6 @@ pole-fan allowance: one corner gives up its u for the mean of the other two).
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import pyvista as pv
@@ -126,18 +124,10 @@ def test_the_odd_sphere_of_the_report():
     assert u_spans(mesh, out).max() <= 1 / 25 + FLOAT_SLACK
 
 
-def _globe():
-    path = Path(pv.examples.__file__).parent / "globe.vtk"
-    if not path.exists():  # load_globe() would download it
-        pytest.skip("pyvista's packaged globe.vtk is absent")
-    return pv.examples.load_globe()
-
-
 @pytest.mark.parametrize("mapping", list(MAPPINGS))
-def test_the_globe(mapping):
+def test_the_globe(mapping, globe):
     # 6.4e9-unit coordinates, its poles 36 points within 4e-7 of the axis, its
     # bounding box's centre 1.3e7 off the axis
-    globe = _globe()
     out = MAPPINGS[mapping](globe, up="z")
     span = u_spans(globe, out)
     assert span.max() <= 1 / 35 + FLOAT_SLACK
