@@ -8,7 +8,8 @@ the ``pyvista.accessors`` entry point), the VTK algorithms in
 
 from ._version import __version__
 from .atlas import Atlas, AtlasWarning, atlas_charts, atlas_uv
-from .bake import bake_normals, closest_points, rasterize_uv, ray_hits
+from .bake import bake_normals, rasterize_uv
+from .bvh import closest_points, ray_hits
 from .camerafile import save_camera
 from .fileaccess import MAX_PIXELS as _MAX_PIXELS
 from .fileaccess import FileFormatError

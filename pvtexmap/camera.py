@@ -20,7 +20,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ._checks import as_choice, as_points, as_vector
-from .bake import Raster, ray_hits, texel_values
+from .bake import Raster, texel_values
+from .bvh import ray_hits
 from .names import BLENDS, TEXEL_MISSED
 from .sampling import sample_texture
 
@@ -350,7 +351,7 @@ def visibility(points, normals, camera, *, occluders=None, tolerance=None):
     normals : (N, 3) array_like
         The surface's normals there (any length; the outside of the surface).
     camera : Camera
-    occluders : pvtexmap.bake.MeshArrays, optional
+    occluders : pvtexmap.bvh.MeshArrays, optional
         A triangle mesh (its normals are not used) that may hide the points
         (usually their own surface): a point is hidden when the segment from
         it to the camera's centre hits a triangle further than ``tolerance``
@@ -371,7 +372,7 @@ def visibility(points, normals, camera, *, occluders=None, tolerance=None):
     Two points of a floor seen from above, one of them under a roof:
 
     >>> import numpy as np
-    >>> from pvtexmap.bake import MeshArrays
+    >>> from pvtexmap.bvh import MeshArrays
     >>> from pvtexmap.camera import camera_from_view, visibility
     >>> cam = camera_from_view((0, 0, 10), (0, 0, 0), (0, 1, 0), 40, (64, 64))
     >>> roof = MeshArrays(np.array([[0.1, -1, 1], [2, -1, 1], [0.1, 1, 1.0]]), [[0, 1, 2]], None)
@@ -428,7 +429,7 @@ def bake_views(raster, mesh, views, *, blend="angle", occlusion=True):
     raster : Raster
         From :func:`pvtexmap.bake.rasterize_uv` on the mesh's texture
         coordinates and ``mesh.triangles``.
-    mesh : pvtexmap.bake.MeshArrays
+    mesh : pvtexmap.bvh.MeshArrays
         The mesh's points, triangles and point normals.
     views : sequence of (image, Camera)
         The photos ((H, W) or (H, W, C) arrays, row 0 at the top, all with

@@ -232,7 +232,9 @@ PVTEXMAP_INLINE Hit nearest_on_line(const Bvh &bvh, const double *o, const doubl
 
 // The point of triangle (a, a + e1, a + e2) closest to p, as barycentric (1 - u - v,
 // u, v): the Voronoi-region walk of Ericson's "Real-Time Collision Detection", 5.1.5,
-// with the edges tried one by one for a degenerate triangle. Returns the squared
+// with the edges tried one by one for a degenerate triangle. An edge region is taken
+// only where its edge has a length (its denominator, the edge's squared length, is
+// positive): at a zero edge Ericson's test holds for 0 / 0. Returns the squared
 // distance.
 PVTEXMAP_INLINE double closest_on_triangle(const double *q, const double *p, double &u, double &v) {
     const double *a = q, *ab = q + 3, *ac = q + 6;
@@ -249,16 +251,16 @@ PVTEXMAP_INLINE double closest_on_triangle(const double *q, const double *p, dou
     } else if (d3 >= 0.0 && d4 <= d3) {
         u = 1.0;
         v = 0.0;
-    } else if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    } else if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 && d1 > d3) {
         u = d1 / (d1 - d3);
         v = 0.0;
     } else if (d6 >= 0.0 && d5 <= d6) {
         u = 0.0;
         v = 1.0;
-    } else if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    } else if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 && d2 > d6) {
         u = 0.0;
         v = d2 / (d2 - d6);
-    } else if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0) {
+    } else if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 && (d4 - d3) + (d5 - d6) > 0.0) {
         v = (d4 - d3) / ((d4 - d3) + (d5 - d6));
         u = 1.0 - v;
     } else if (va + vb + vc > 0.0) {

@@ -88,6 +88,20 @@ def test_kernels_refuse_arrays_they_cannot_read_or_write():
         _kernels.smooth_normals(np.zeros((3, 3)), np.array([[0, 1, 2]]), np.zeros((2, 3)))
 
 
+def test_the_bvh_kernels_check_ids_and_output_rows():
+    points = np.eye(3)
+    with pytest.raises(ValueError, match="outside the points"):
+        _kernels.Bvh(points, np.array([[0, 1, 3]]))
+    with pytest.raises(TypeError, match="one normal per point"):
+        _kernels.Bvh(points, np.array([[0, 1, 2]]), np.zeros((2, 3)))
+    tree = _kernels.Bvh(points, np.array([[0, 1, 2]]))
+    short = _kernels.Hits(np.empty(1, np.int64), np.empty((1, 3)), np.empty(1))
+    with pytest.raises(TypeError, match="one row per query"):
+        _kernels.closest_hits(tree, np.zeros((2, 3)), np.inf, short)
+    with pytest.raises(TypeError, match="one direction per origin"):
+        _kernels.line_hits(tree, np.zeros((1, 3)), np.ones((2, 3)), -1.0, 1.0, short)
+
+
 @pytest.mark.parametrize("dtype", [np.int32, np.int64])
 def test_subset_faces_copies_the_connectivity_in_its_scan(dtype):
     tri = np.array([[0, 1, 2], [2, 1, 3], [3, 4, 5]], np.int64)

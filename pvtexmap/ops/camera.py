@@ -9,7 +9,8 @@ import numpy as np
 
 from .. import bake as _bake
 from .._checks import as_flag, as_image
-from ..bake import BakedImage, BakeWarning, MeshArrays, missed, rasterize_uv
+from ..bake import BakedImage, BakeWarning, missed, rasterize_uv
+from ..bvh import MeshArrays
 from ..camera import bake_views as bake_camera_views, pixels_to_uv, visibility
 from ..camerafile import to_camera
 from ..imagedata import read_image

@@ -9,7 +9,7 @@ import numpy as np
 
 from .._checks import as_points
 from ..atlas import atlas_charts
-from ..bake import closest_points
+from ..bvh import closest_points
 from ..meshdata import Surface, has_polygons, quadric_decimation
 from ..meshlab import as_reduction, decimate_textured, flatten_uv
 from ..names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, CHART_IDS, MIRRORED, NORMALS,
