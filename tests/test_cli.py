@@ -21,13 +21,6 @@ def help_text(capsys, *words):
     return capsys.readouterr().out
 
 
-@pytest.fixture
-def sphere_file(tmp_path):
-    path = tmp_path / "sphere.vtp"
-    pv.Sphere(theta_resolution=16, phi_resolution=12).save(path)
-    return path
-
-
 @pytest.mark.parametrize("entry", OPERATIONS, ids=[e.name for e in OPERATIONS])
 def test_every_operation_is_a_command_with_its_options_and_no_noise(capsys, monkeypatch,
                                                                     entry):
@@ -69,7 +62,7 @@ def test_help_imports_no_vtk(run_python):
     assert result.strip() == "[]", result
 
 
-def test_up_minus_z_negative_numbers_and_size_w_h(sphere_file, tmp_path, monkeypatch):
+def test_up_minus_z_negative_numbers_and_size_w_h(mesh_file, tmp_path, monkeypatch):
     from pvtexmap import ops
 
     calls = []
@@ -80,27 +73,27 @@ def test_up_minus_z_negative_numbers_and_size_w_h(sphere_file, tmp_path, monkeyp
         return real(mesh, **keywords)
 
     monkeypatch.setattr(ops, "cylindrical", recorder)
-    cli.main(["--quiet", "map", "cylindrical", str(sphere_file), str(tmp_path / "a.vtp"),
+    cli.main(["--quiet", "map", "cylindrical", str(mesh_file), str(tmp_path / "a.vtp"),
               "--up", "-z", "--seam", "-90", "--center", "-0.1", "0", "0",
               "--height-range", "-1", "1"])
-    cli.main(["--quiet", "map", "cylindrical", str(sphere_file), str(tmp_path / "b.vtp"),
+    cli.main(["--quiet", "map", "cylindrical", str(mesh_file), str(tmp_path / "b.vtp"),
               "--up", "0", "0", "-1"])
     assert calls[0]["up"] == "-z" and calls[0]["seam"] == -90.0
     assert calls[0]["center"] == (-0.1, 0.0, 0.0) and calls[0]["height_range"] == (-1.0, 1.0)
     assert calls[1]["up"] == (0.0, 0.0, -1.0)
     np.testing.assert_array_equal(pv.read(tmp_path / "b.vtp").active_texture_coordinates,
-                                  pv.read(sphere_file).texmap.cylindrical(
+                                  pv.read(mesh_file).texmap.cylindrical(
                                       up=(0, 0, -1)).active_texture_coordinates)
     sizes = []
     monkeypatch.setattr(ops, "distortion", lambda mesh, **k: sizes.append(k["size"]) or mesh)
     for words, want in ((["--size", "64"], 64), (["--size", "64", "32"], (64, 32))):
         mapped = tmp_path / "m.vtp"
-        pv.read(sphere_file).texmap.spherical().save(mapped)
+        pv.read(mesh_file).texmap.spherical().save(mapped)
         cli.main(["--quiet", "distortion", str(mapped), *words])
     assert sizes == [64, (64, 32)]
 
 
-def test_called_with_no_options_the_table_defaults_are_passed(sphere_file, tmp_path,
+def test_called_with_no_options_the_table_defaults_are_passed(mesh_file, tmp_path,
                                                               monkeypatch):
     from pvtexmap import ops
 
@@ -108,33 +101,33 @@ def test_called_with_no_options_the_table_defaults_are_passed(sphere_file, tmp_p
         entry = next(e for e in OPERATIONS if e.name == name)
         seen = []
         monkeypatch.setattr(ops, name, lambda mesh, **k: seen.append(k) or mesh)
-        cli.main(["--quiet", *entry.cli, str(sphere_file), str(tmp_path / "o.vtp")])
+        cli.main(["--quiet", *entry.cli, str(mesh_file), str(tmp_path / "o.vtp")])
         assert seen == [{**entry.defaults("cli"), "progress": None}], name
 
 
-def test_messages_name_options_as_the_command_takes_them(sphere_file, tmp_path, capsys):
+def test_messages_name_options_as_the_command_takes_them(mesh_file, tmp_path, capsys):
     with pytest.raises(SystemExit):
-        cli.main(["--quiet", "tangents", str(sphere_file), str(tmp_path / "o.vtp")])
+        cli.main(["--quiet", "tangents", str(mesh_file), str(tmp_path / "o.vtp")])
     err = capsys.readouterr().err
     assert err == ("pvtexmap: error: mesh has no texture coordinates; run `pvtexmap map "
                    "spherical IN OUT` (or planar, cylindrical, cube, atlas) first\n")
     mapped = tmp_path / "m.vtp"
-    pv.read(sphere_file).texmap.spherical().save(mapped)
+    pv.read(mesh_file).texmap.spherical().save(mapped)
     with pytest.raises(SystemExit):
         cli.main(["--quiet", "bake", "arrays", str(mapped), str(tmp_path / "x.png"),
                   "--arrays", "Normals", "--padding", "999999"])
     err = capsys.readouterr().err
     assert "error: --padding must be between" in err and "option" not in err
     with pytest.raises(SystemExit):
-        cli.main(["--quiet", "map", "planar", str(sphere_file), str(tmp_path / "o.vtp"),
+        cli.main(["--quiet", "map", "planar", str(mesh_file), str(tmp_path / "o.vtp"),
                   "--origin", "0", "0", "0"])
     assert "give all of --origin, --point-u and --point-v" in capsys.readouterr().err
     with pytest.raises(SystemExit):
-        cli.main(["--quiet", "map", "atlas", str(sphere_file), str(tmp_path / "o.vtp"),
+        cli.main(["--quiet", "map", "atlas", str(mesh_file), str(tmp_path / "o.vtp"),
                   "-o", "padding=2.5"])
     assert "atlas option padding must be an int, got 2.5" in capsys.readouterr().err
     with pytest.raises(SystemExit):
-        cli.main(["--quiet", "map", "spherical", str(sphere_file), str(tmp_path / "o.vtp"),
+        cli.main(["--quiet", "map", "spherical", str(mesh_file), str(tmp_path / "o.vtp"),
                   "--up", "1", "2"])
     assert "--up takes an axis name (x, y, z, -x, -y, -z) or three numbers, got '1 2'" in \
         capsys.readouterr().err
