@@ -263,6 +263,12 @@ def smooth_normals(points, triangles):
     return out
 
 
+# Normals whose length is within this of 1 are used as given (MikkTSpace does not
+# normalize; rounded normals stay as a baker stores them), the others are normalized
+# first. The kernels' fast pass certifies only normals far closer to unit (kUnitNormal2
+# in src/tangents.cpp: squared length within 1e-5 of 1) and leaves the rest to the
+# exact pass, which takes them from here: between the two tolerances a normal is used
+# as given, by the exact pass.
 _UNIT_TOLERANCE = 1e-3
 _QUEUE_ROOM = 1 << 16  # least room per thread for corners at another thread's points
 _SPLIT_ROOM = 1 << 12  # least room in the output frames for points a split adds

@@ -18,7 +18,34 @@ namespace pvtexmap {
 constexpr uint8_t kPreserving = 1;  // signed UV area > 0 (u, v and the normal right-handed)
 constexpr uint8_t kAny = 2;  // zero UV area or zero area: adds nothing, joins either orientation
 constexpr uint8_t kDegenerate = 4;  // two corners at one position: copies a good corner's frame
-constexpr double kFltMin = 1.1754943508222875e-38;  // MikkTSpace's "not zero" threshold
+
+// ----------------------------------------------------------------------------
+// Tolerances
+// ----------------------------------------------------------------------------
+// The frames themselves follow MikkTSpace's own thresholds (kFltMin) and two of this
+// file's (kMinCross, kFallbackAxis), shared by both passes. The fast pass's
+// kDoubt* tolerances and kAngleTolerance (further down) only pick the points it may
+// certify: a point they send to the exact pass gets the same frame there (to float32
+// rounding), so a tolerance too strict costs time, never a different frame.
+// pvtexmap.tangents uses normals as given within 0.1% of unit length
+// (_UNIT_TOLERANCE) and normalizes the others before they reach the exact pass; the
+// fast pass certifies only normals far closer to unit (kUnitNormal2).
+
+// MikkTSpace's "not zero" threshold (FLT_MIN): a triangle has a frame of its own
+// (else it is kAny) when its UV determinant, and its tangent's and bitangent's
+// lengths relative to it, exceed this.
+constexpr double kFltMin = 1.1754943508222875e-38;
+
+// A unit T with |cross(N, T)| below this (N unit) lies along N, so B = w cross(N, T)
+// would be rounding noise and the point gets the fallback frame instead: about eight
+// float32 ulps of a unit vector (epsilon 1.2e-7), the precision frames are written in.
+// write_frame (both passes) and fan_finish's kShortCross test the same bound.
+constexpr double kMinCross = 1e-6;
+
+// The fallback tangent is the x axis projected on the tangent plane, or y's once
+// |n.x| reaches this: then |n.y| <= sqrt(1 - 0.9^2) = 0.44, so whichever axis is
+// projected keeps a length of at least 0.44 and normalizes without loss.
+constexpr double kFallbackAxis = 0.9;
 
 // The triangle mesh the kernels read. points (N, 3), triangles (M, 3) int32/int64,
 // uv (N, 2), normals (N, 3): what the fast pass reads and the exact pass projects
@@ -72,7 +99,7 @@ inline void edge_vectors(const View<const P> &points, int64_t a, int64_t b, int6
 // A unit vector orthogonal to the unit normal n: x projected on its plane (y near x).
 inline Vec3 fallback_tangent(double nx, double ny, double nz) {
     double tx, ty, tz;
-    if (std::fabs(nx) < 0.9) {
+    if (std::fabs(nx) < kFallbackAxis) {
         tx = 1.0 - nx * nx;
         ty = -nx * ny;
         tz = -nx * nz;
@@ -120,7 +147,7 @@ inline void write_frame(const View<float> &out_t, const View<float> &out_b,
     double by = nz * tx - nx * tz;
     double bz = nx * ty - ny * tx;
     double length = std::sqrt(bx * bx + by * by + bz * bz);
-    if (length < 1e-6) {
+    if (length < kMinCross) {
         Vec3 t = fallback_tangent(nx, ny, nz);
         tx = t.x;
         ty = t.y;
@@ -817,11 +844,38 @@ void corner_frames(const Mesh &m, const Lists &lists_, const FaceFrames &faces_,
 // is unit, and the projected corner angles sum to 2 pi (a second closed fan at the
 // point would add its own turn). Every other point goes to the exact pass.
 
+// Triangles (or points) per vectorized block: a block's scratch rows (31 floats per
+// triangle, 32 KB) stay in a core's L1 data cache.
 constexpr int kBlock = 256;
 constexpr uint32_t kHashPreserving = 0x9E3779B1u;  // two odd multipliers 2 apart: their
 constexpr uint32_t kHashMirrored = 0x9E3779B3u;  // difference maps distinct ids (< 2**31) apart
 constexpr float kDoubtful = 1e6f;  // added to the angle sum of a corner the pass cannot judge
+// A certified point's corner angles sum to 2 pi within this: far above the float32
+// rounding of the sum (atan2f_poly errs by about 1e-7 per corner, so a fan of a
+// hundred corners by 1e-5 at most), far below the whole turn a second closed fan at
+// the point adds, and below kDoubtful, so one doubtful corner always fails it.
 constexpr double kAngleTolerance = 1e-4;
+
+// Which triangles the fast pass doubts (float32 arithmetic, epsilon 6e-8 per rounding):
+// - kDoubtUvDet: a UV determinant du1 dv2 - dv1 du2 within this fraction of its terms'
+//   magnitudes, so its sign (the UV orientation, all the pass takes from it) could be
+//   a rounding error's; 1e-5 leaves a margin of more than a hundred roundings.
+// - kDoubtSliver: |e1 x e2|^2 <= this |e1|^2 |e2|^2, i.e. the sine of the corner angle
+//   at the first corner below 1e-5, the same relative bound as kDoubtUvDet, squared.
+// - kTinyLength2F, kHugeLength2F: squared lengths (edges, the UV tangent) at or below
+//   the first count as zero (lengths of 1e-15 and less), a UV tangent at or above the
+//   second as overflowing: the corner sums square and multiply them again, and
+//   float32 runs out at 1.2e-38 and 3.4e38. corner_sum floors the squared length of
+//   the projected tangent at kTinyLength2F, so its division stays finite.
+// - kUnitNormal2: a normal counts as unit when its squared length is within this of 1
+//   (its length within 5e-6: float32-stored unit normals pass, normals rounded to a
+//   few decimals do not and go to the exact pass, which uses them as given).
+constexpr float kDoubtUvDet = 1e-5f;
+constexpr float kDoubtSliver = 1e-10f;
+constexpr float kTinyLength2F = 1e-30f;
+constexpr float kHugeLength2F = 1e30f;
+constexpr double kUnitNormal2 = 1e-5;
+constexpr float kUnitNormal2F = (float)kUnitNormal2;
 
 // fan_finish's codes for the points its branch-free loop cannot finish
 constexpr uint8_t kToExact = 1;  // the exact pass decides (not certified)
@@ -852,7 +906,7 @@ inline Corner corner_sum(float ax, float ay, float az, float bx, float by, float
     float bn = bx * nx + by * ny + bz * nz;
     float angle = atan2f_poly(std::fabs(cx * nx + cy * ny + cz * nz), ax * bx + ay * by + az * bz - an * bn);
     float d = tx * nx + ty * ny + tz * nz;
-    float w = angle / std::sqrt(std::max(tx * tx + ty * ty + tz * tz - d * d, 1e-30f));
+    float w = angle / std::sqrt(std::max(tx * tx + ty * ty + tz * tz - d * d, kTinyLength2F));
     return {w * (tx - d * nx), w * (ty - d * ny), w * (tz - d * nz), angle};
 }
 
@@ -965,11 +1019,11 @@ PVTEXMAP_HOT FanCounts fan_sums_thread(const P *points, const I *tri, const A *u
             const float n1 = g[9][t] * g[9][t] + g[10][t] * g[10][t] + g[11][t] * g[11][t];
             const float n2 = g[12][t] * g[12][t] + g[13][t] * g[13][t] + g[14][t] * g[14][t];
             const bool doubtful =
-                (std::fabs(det) <= 1e-5f * (std::fabs(du1 * dv2) + std::fabs(dv1 * du2))) |
-                (cx * cx + cy * cy + cz * cz <= 1e-10f * l1 * l2) |
-                (std::min(l1, std::min(l2, lf)) <= 1e-30f) | (lt <= 1e-30f) | (lt >= 1e30f) |
-                (std::fabs(n0 - 1.0f) > 1e-5f) | (std::fabs(n1 - 1.0f) > 1e-5f) |
-                (std::fabs(n2 - 1.0f) > 1e-5f);
+                (std::fabs(det) <= kDoubtUvDet * (std::fabs(du1 * dv2) + std::fabs(dv1 * du2))) |
+                (cx * cx + cy * cy + cz * cz <= kDoubtSliver * l1 * l2) |
+                (std::min(l1, std::min(l2, lf)) <= kTinyLength2F) | (lt <= kTinyLength2F) |
+                (lt >= kHugeLength2F) | (std::fabs(n0 - 1.0f) > kUnitNormal2F) |
+                (std::fabs(n1 - 1.0f) > kUnitNormal2F) | (std::fabs(n2 - 1.0f) > kUnitNormal2F);
             check[t] = det + lt + l1 + l2 + n0 + n1 + n2;
             const float penalty = doubtful ? kDoubtful : 0.0f;
             mirrored[t] = det > 0 ? 0 : 1;
@@ -1020,7 +1074,7 @@ PVTEXMAP_HOT FanCounts fan_sums_thread(const P *points, const I *tri, const A *u
 // t takes the triangles t M / threads .. and owns the points t N / threads ..: corners
 // at its own points it adds, the others it queues for fan_finish, so no two threads
 // add to one point; past the queue's room a point gets exact[p] = 1 instead. Corners
-// whose normal is not unit to 1e-5 (squared) make their triangle doubtful.
+// whose normal is not unit to kUnitNormal2 (squared) make their triangle doubtful.
 //
 // The inputs are checked on the way: status[t] counts thread t's triangles with a
 // point id outside 0..N-1 (they are skipped, nothing is read for them) and those with
@@ -1111,7 +1165,7 @@ PVTEXMAP_HOT int64_t fan_finish_thread(const A *normals, float *out_t, float *ou
             const bool none = (angle == 0.0) & (hin[t] == 0) & !queued;
             const bool to_exact = queued | (hin[t] != 0) |
                                   (std::fabs(std::fabs(angle) - 2.0 * kPi) > kAngleTolerance);
-            const bool odd = !(std::fabs(nx * nx + ny * ny + nz * nz - 1.0) <= 1e-5);  // NaN too
+            const bool odd = !(std::fabs(nx * nx + ny * ny + nz * nz - 1.0) <= kUnitNormal2);  // NaN too
             const double length = std::sqrt(tx * tx + ty * ty + tz * tz);
             const double inv = length > 0.0 ? 1.0 / length : 0.0;
             tx *= inv;
@@ -1129,7 +1183,7 @@ PVTEXMAP_HOT int64_t fan_finish_thread(const A *normals, float *out_t, float *ou
             fout[5][t] = (float)(bz * scale);
             fout[6][t] = (float)w;
             cout[t] = (uint8_t)((none ? kNoCorners : (to_exact ? kToExact : 0)) |
-                                (odd ? kOddNormal : 0) | (cross < 1e-6 ? kShortCross : 0));
+                                (odd ? kOddNormal : 0) | (cross < kMinCross ? kShortCross : 0));
         }
         for (int t = 0; t < size; ++t) {
             const uint64_t p = start + t;
