@@ -73,12 +73,12 @@ def main(out, image):
         raise SystemExit("the output cells lost their memory")
     controller = vtkMultiProcessController.GetGlobalController()
     rank, size = controller.GetLocalProcessId(), controller.GetNumberOfProcesses()
-    for case, (mesh_name, stages) in cases().items():
+    for case, (mesh_name, stages) in cases(image).items():
         for source_name, make_source in SOURCES.items():
             mesh = type(MESHES[mesh_name])()
             mesh.DeepCopy(MESHES[mesh_name])
             source, keep_alive = make_source(mesh)  # and the Python algorithms before it
-            last = run_filters(source, stages, image)
+            last = run_filters(source, stages)
             last.UpdatePiece(rank, size, 0)
             piece = last.GetOutputDataObject(0)
             ids, values = corners(piece)

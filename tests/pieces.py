@@ -68,14 +68,15 @@ def meshes():
             "ellipsoid": sphere(scale=(1.0, 2.0, 0.5))}
 
 
-def cases():
-    """What the pvbatch runs check: name -> (mesh of :func:`meshes`, filters in a row).
+def cases(texture=None):
+    """What the pvbatch runs check: name -> (mesh of :func:`meshes`, stages for
+    :func:`run_filters`).
 
-    Each filter with its defaults (a texture where it needs one).
+    Each filter with its defaults, and ``texture`` where it takes one.
     """
     from pvtexmap import filters
 
-    return {
+    chains = {
         "spherical": ("sphere", [filters.TextureMapToSphere, filters.ComputeTangents]),
         "cylindrical": ("sphere", [filters.TextureMapToCylinder, filters.ComputeTangents]),
         "planar": ("cap", [filters.TextureMapToPlane, filters.ComputeTangents]),
@@ -84,15 +85,24 @@ def cases():
         "sample": ("sphere", [filters.TextureMapToCylinder, filters.SampleTexture]),
         "normals": ("sphere", [filters.TextureMapToSphere, filters.ComputeNormals]),
     }
+    return {name: (mesh, [(cls, {"SetTexture": texture} if hasattr(cls, "SetTexture") else {})
+                          for cls in classes])
+            for name, (mesh, classes) in chains.items()}
 
 
-def run_filters(source, stages, texture):
-    """``source`` -> each filter class of ``stages`` (given ``texture`` where it takes one)."""
+def run_filters(source, stages, controller=None):
+    """``source`` -> the filters of ``stages`` ((class, {setter: value}) pairs); the last one.
+
+    Each filter gets ``controller`` when one is given (else the global one, MPI's
+    under pvbatch).
+    """
     upstream = source
-    for cls in stages:
+    for cls, settings in stages:
         alg = cls()
-        if hasattr(alg, "SetTexture"):
-            alg.SetTexture(texture)
+        if controller is not None:
+            alg.SetController(controller)
+        for setter, value in settings.items():
+            getattr(alg, setter)(value)
         alg.SetInputConnection(upstream.GetOutputPort())
         upstream = alg
     return upstream

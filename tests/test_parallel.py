@@ -18,7 +18,7 @@ import pyvista as pv
 from helpers import vtk_messages, vtk_quiet
 from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, PieceSource,
                     assert_pieces_equal_whole, cases, corners, cut, differences,
-                    meshes, sphere, triangles)
+                    meshes, run_filters, sphere, triangles)
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkDoubleArray
 from vtkmodules.vtkCommonDataModel import vtkPolyData
@@ -85,25 +85,12 @@ def run_ranks(size, work):
     return results
 
 
-def pipeline(source, stages, controller):
-    """``source`` -> the filters of ``stages`` ((class, {setter: value}) pairs); the last one."""
-    upstream = source
-    for cls, settings in stages:
-        alg = cls()
-        alg.SetController(controller)
-        for setter, value in settings.items():
-            getattr(alg, setter)(value)
-        alg.SetInputConnection(upstream.GetOutputPort())
-        upstream = alg
-    return upstream
-
-
 def run_split(mesh, stages, size=2, ghost_levels=0):
     """The output pieces of ``stages`` on ``mesh`` cut in ``size`` (plus the sources)."""
 
     def work(rank, controller):
         source = PieceSource(mesh)
-        last = pipeline(source, stages, controller)
+        last = run_filters(source, stages, controller)
         last.UpdatePiece(rank, size, ghost_levels)
         out = last.GetOutputDataObject(0)
         copy = type(out)()
@@ -114,7 +101,7 @@ def run_split(mesh, stages, size=2, ghost_levels=0):
 
 
 def run_whole(mesh, stages):
-    last = pipeline(FirstPieceSource(mesh), stages, None)
+    last = run_filters(FirstPieceSource(mesh), stages)
     last.Update()
     return last.GetOutputDataObject(0)
 
@@ -163,9 +150,7 @@ def test_without_reductions_the_pieces_would_differ():
 
 @pytest.mark.parametrize("case", ["normal_map", "sample", "normals"])
 def test_the_other_filters_on_pieces_give_the_whole(case, normal_map):
-    mesh_name, classes = cases()[case]
-    stages = [(cls, {"SetTexture": normal_map} if hasattr(cls, "SetTexture") else {})
-              for cls in classes]
+    mesh_name, stages = cases(normal_map)[case]
     mesh = MESHES[mesh_name]
     outputs = run_split(mesh, stages)
     assert_pieces_equal_whole([corners(out) for out, _ in outputs],
@@ -276,7 +261,7 @@ def test_an_empty_piece_passes_through_and_still_reduces(name):
     stages = [(mapping, {}), (filters.ComputeTangents, {})]
 
     def work(rank, controller):
-        last = pipeline(FirstPieceSource(mesh), stages, controller)
+        last = run_filters(FirstPieceSource(mesh), stages, controller)
         last.UpdatePiece(rank, 2, 0)
         out = last.GetOutputDataObject(0)
         return out.GetNumberOfPoints(), corners(out) if out.GetNumberOfPoints() else None
@@ -393,7 +378,7 @@ def test_whole_mesh_filters_refuse_a_split_mesh_on_every_rank(name):
     stages = [(getattr(filters, name), WHOLE_MESH[name])]
 
     def work(rank, controller, source):
-        alg = pipeline(source(mapped), stages, controller)
+        alg = run_filters(source(mapped), stages, controller)
         return _quiet_update(alg, rank), alg.GetOutputDataObject(0).GetNumberOfPoints()
 
     for messages, n_points in run_ranks(2, lambda rank, c: work(rank, c, PieceSource)):
@@ -512,7 +497,7 @@ def test_a_piece_without_ghost_cells_is_warned_about():
     mapped = pv.wrap(sphere()).texmap.spherical()
 
     def work(rank, controller, source):
-        alg = pipeline(source, [(filters.ComputeTangents, {})], controller)
+        alg = run_filters(source, [(filters.ComputeTangents, {})], controller)
         warnings = vtk_messages(alg, "WarningEvent")
         with vtk_quiet():
             alg.UpdatePiece(rank, 2, 0)

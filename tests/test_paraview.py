@@ -131,8 +131,8 @@ def test_two_ranks_give_what_one_rank_gives(pieces_runs, case, source):
 
 @pytest.mark.parametrize("case", CASES)
 def test_paraviews_vtk_and_numpy_give_what_this_python_gives(pieces_runs, normal_map, case):
-    mesh_name, stages = cases()[case]
-    last = run_filters(FirstPieceSource(meshes()[mesh_name]), stages, normal_map)
+    mesh_name, stages = cases(normal_map)[case]
+    last = run_filters(FirstPieceSource(meshes()[mesh_name]), stages)
     last.Update()
     (there, _), = _pieces(pieces_runs, 1, case, "pieces")
     found = differences([there], corners(last.GetOutputDataObject(0)))
