@@ -30,7 +30,8 @@ from .fileaccess import MAX_PIXELS, FileFormatError
 from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS, AXIS_NAMES, MATERIAL_IDS
 from .operations import OPERATIONS, UP, operation
 
-app = App(name="pvtexmap", help="Texture coordinates, tangent frames and normal maps for meshes.")
+app = App(name="pvtexmap", help="Texture coordinates, tangent frames and normal maps for meshes.",
+          help_format="plaintext")  # the table's descriptions as they are written
 _GROUPS = {"map": "Add texture coordinates to a mesh file: INPUT -> OUTPUT.",
            "bake": "Bake textures from meshes into PNG images: "}
 
@@ -449,14 +450,16 @@ def _convert(entry, mesh, output, materials, given):
            **{k: v for k, v in given.items() if k != "path"})
 
 
+_CAMERA, _VIEWS = operation("project").option("camera"), operation("bake_views").option("views")
 _HOOKS = {
     "project": _Hook(
         before=(inspect.Parameter("image", inspect.Parameter.POSITIONAL_ONLY, annotation=Annotated[
             Path, Parameter(help="The photo (a textured OUTPUT carries it as its texture).",
                             metavar="IMAGE")]),),
-        keywords=(_keyword("camera", Path | None, None, "JSON or YAML camera file (K, R or "
-                           "rvec, t, optional distortion and image_size; what cv2.FileStorage "
-                           "writes is read too)."),
+        keywords=(_keyword("camera", Path | None, None, f"{_CAMERA.description} Here: a JSON "
+                           "or YAML camera file (K, R or rvec, t, optional distortion and "
+                           "image_size; what cv2.FileStorage writes is read too), or --K --R "
+                           "--t."),
                   _keyword("K", Numbers, None, "Camera matrix, 9 numbers row by row.",
                            name="--K"),
                   _keyword("R", Numbers, None, "World-to-camera rotation, 9 numbers row by "
@@ -466,7 +469,8 @@ _HOOKS = {
                   _keyword("distortion", Numbers, None, "OpenCV's k1 k2 p1 p2 [k3].")),
         options=_project_camera, finish=_project_write),
     "bake_views": _Hook(
-        keywords=(_keyword("image", list[Path] | None, None, "A photo (repeat for each view).",
+        keywords=(_keyword("image", list[Path] | None, None, f"{_VIEWS.description} Here: "
+                           "each photo as --image PHOTO --camera FILE, in order.",
                            consume_multiple=False, negative=""),
                   _keyword("camera", list[Path] | None, None, "Its camera file (JSON or YAML, "
                            "as for `pvtexmap project`).", consume_multiple=False, negative="")),

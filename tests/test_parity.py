@@ -278,7 +278,8 @@ def command(entry):
     return app
 
 
-def help_text(entry, capsys):
+def help_text(entry, capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "1000")  # unwrapped: a flag's --no- form would split a text
     try:
         cli.main([*entry.cli, "--help"])
     except SystemExit as exit:
@@ -295,9 +296,9 @@ def test_every_operation_has_a_documented_command(name):
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_a_commands_help_is_the_tables(name, capsys):
+def test_a_commands_help_is_the_tables(name, capsys, monkeypatch):
     entry = operation(name)
-    shown = words(help_text(entry, capsys).replace("│", " "))
+    shown = words(help_text(entry, capsys, monkeypatch).replace("│", " "))
     assert words(entry.summary) in shown
     for option in entry.offered("cli"):
         if not (option.positional and option.required):
