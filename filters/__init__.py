@@ -62,15 +62,14 @@ decimated mesh, get no ``GlobalIds``, which name one point or cell each.
 """
 
 
-from .bake import BakeArrays, BakeNormalMap, TransferTexture
-from .camera import BakeViews, TextureMapToCamera
-from .files import TexturedMeshWriter
-from .frames import ApplyNormalMap, ComputeNormals, ComputeTangents, SampleTexture, WeldPoints
-from .mapping import TextureMapToCube, TextureMapToCylinder, TextureMapToPlane, TextureMapToSphere
-from .unwrap import DecimateTextured, Flatten, TextureMapToAtlas, UVDistortion
+from ..operations import OPERATIONS
 
-__all__ = ["ApplyNormalMap", "BakeArrays", "BakeNormalMap", "BakeViews", "ComputeNormals",
-           "ComputeTangents", "DecimateTextured", "Flatten", "SampleTexture",
-           "TextureMapToAtlas", "TextureMapToCamera", "TextureMapToCube", "TextureMapToCylinder",
-           "TextureMapToPlane", "TextureMapToSphere", "TexturedMeshWriter", "TransferTexture",
-           "UVDistortion", "WeldPoints"]
+# each topic module makes the filters of the table's operations of its topic (its __all__)
+from .bake import *  # noqa: F403
+from .camera import *  # noqa: F403
+from .files import *  # noqa: F403
+from .frames import *  # noqa: F403
+from .mapping import *  # noqa: F403
+from .unwrap import *  # noqa: F403
+
+__all__ = sorted(entry.vtk for entry in OPERATIONS)

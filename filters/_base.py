@@ -5,16 +5,18 @@ entry="tangents")``) and :class:`Algorithm` makes the rest from the entry
 (:mod:`pvtexmap.operations`): the ``SetX``/``GetX`` methods (``XOn``/``XOff``
 for a flag, ``SetXData``/``SetXConnection`` for a second mesh on input port 1),
 their docs, the class docstring's options, the output (a ``vtkPolyData``, a
-bake's ``vtkImageData``, none for a writer) and the MPI policy. A class body
-holds only what is genuinely its own (the camera it watches, the writer's
-``Write``). The operation is looked up when the filter runs, through the
-entry, and called with exactly the options its setters hold.
+bake's ``vtkImageData``, none for a writer) and the MPI policy. Each topic
+module writes out only the classes with something of their own to say or do
+(an example, the camera it watches, the writer's ``Write``); :func:`made`
+makes the others of its topic, so a new operation of the table is a filter
+without a line here. The operation is looked up when the filter runs,
+through the entry, and called with exactly the options its setters hold.
 """
 
 from __future__ import annotations
 
 import inspect
-import textwrap
+import types
 import warnings
 
 import numpy as np
@@ -28,7 +30,7 @@ from vtkmodules.vtkParallelCore import vtkMultiProcessController
 from .._checks import as_size
 from ..imagedata import image_data
 from ..meshdata import drop_ghost_cells, has_ghost_array
-from ..operations import operation
+from ..operations import by_topic, operation
 from ._parallel import GHOSTS_WHILE, REDUCE, Ranks, holders, one_holder
 
 # what the reports of an operation may be: its own checks, and a missing optional extra
@@ -101,16 +103,35 @@ def _methods(option, port):
 def _docstring(cls, entry):
     """The class docstring: the entry's summary and options, then the class's own text."""
     parallel = entry.parallel
-    mpi = _MPI[parallel.policy].format(why=parallel.why)
+    text = f"The filter of ``mesh.texmap.{entry.accessor}``. " + (
+        "Every option has a ``SetX``/``GetX`` pair (``XOn``/``XOff`` for a flag; a mesh goes "
+        "to input port 1, 2, ... with ``SetXData``/``SetXConnection``). " if entry.offered("vtk")
+        else "") + _MPI[parallel.policy].format(why=parallel.why)
     if parallel.ghosts:
-        mpi += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
-    lines = [entry.summary, "", textwrap.fill(
-        f"The filter of ``mesh.texmap.{entry.accessor}``: every option has a ``SetX``/``GetX`` "
-        "pair (``XOn``/``XOff`` for a flag; a mesh goes to input port 1, 2, ... with "
-        f"``SetXData``/``SetXConnection``). {mpi}", 79), "", "Parameters", "----------",
-        *(option.camel + option.numpydoc()[len(option.name):] for option in entry.offered("vtk"))]
+        text += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
+    if entry.output == "image":  # the image, then the mask (see Algorithm._output)
+        first, last = entry.products[0], entry.products[-1]
+        text += (f" The output's point arrays are ``{first.name}``'s (the first the scalars)"
+                 if first.option else f' The output\'s point scalars are ``"{first.name}"``')
+        text += f', row 0 at the bottom as VTK stores images, beside ``"{last.name}"``.'
+    options = "\n".join(option.camel + option.numpydoc()[len(option.name):]
+                        for option in entry.offered("vtk"))
     own = inspect.cleandoc(cls.__doc__ or "")
-    return "\n".join(lines) + (f"\n\n{own}" if own else "")
+    return "\n\n".join(part for part in (entry.summary, text, options and
+                                         f"Parameters\n----------\n{options}", own) if part)
+
+
+def made(namespace):
+    """The names of the filters of a topic module's operations (its ``__all__``), making
+    in ``namespace`` (the module's globals) those it does not write out itself."""
+    module = namespace["__name__"]
+    topic = by_topic(module.rsplit(".", 1)[1])
+    for entry in topic:
+        if entry.vtk not in namespace:
+            namespace[entry.vtk] = types.new_class(
+                entry.vtk, (Algorithm,), {"entry": entry.name},
+                lambda body: body.update(__module__=module))
+    return [entry.vtk for entry in topic]
 
 
 class Algorithm(VTKPythonAlgorithmBase):
@@ -134,7 +155,9 @@ class Algorithm(VTKPythonAlgorithmBase):
             port = cls._ports.index(option) + 1 if option.kind == "mesh" else None
             for key, method in _methods(option, port).items():
                 method.__name__, method.__qualname__ = key, f"{cls.__name__}.{key}"
-                method.__module__, method.__doc__ = cls.__module__, option.description
+                method.__module__, method.__doc__ = cls.__module__, option.description + (
+                    " Call ``Modified()`` after changing it in place." if option.kind in
+                    ("image", "views") else "")
                 setattr(cls, key, method)
         cls.__doc__ = _docstring(cls, entry)
 

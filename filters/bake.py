@@ -8,13 +8,11 @@ row 0 at the bottom as VTK stores images, and ``"Bake Mask"`` the mask.
 
 from __future__ import annotations
 
-from ._base import Algorithm
+from ._base import Algorithm, made
 
 
 class BakeNormalMap(Algorithm, entry="bake_normal_map"):
-    """The output's scalars are ``"Normal Map"``.
-
-    Examples
+    """Examples
     --------
     >>> import pyvista as pv
     >>> from pvtexmap.filters import BakeNormalMap
@@ -30,9 +28,7 @@ class BakeNormalMap(Algorithm, entry="bake_normal_map"):
 
 
 class BakeArrays(Algorithm, entry="bake"):
-    """The output holds one point array per baked array (the first as the scalars).
-
-    Examples
+    """Examples
     --------
     >>> import pyvista as pv
     >>> from pvtexmap.filters import BakeArrays
@@ -49,5 +45,4 @@ class BakeArrays(Algorithm, entry="bake"):
     """
 
 
-class TransferTexture(Algorithm, entry="transfer_texture"):
-    """The output's scalars are ``"Texture"``."""
+__all__ = made(globals())  # and TransferTexture

@@ -6,7 +6,7 @@ import weakref
 
 from vtkmodules.vtkCommonCore import vtkCommand, vtkObject
 
-from ._base import Algorithm
+from ._base import Algorithm, made
 
 
 class TextureMapToCamera(Algorithm, entry="project"):
@@ -56,6 +56,4 @@ class TextureMapToCamera(Algorithm, entry="project"):
             self._watching = (camera, stop)
 
 
-class BakeViews(Algorithm, entry="bake_views"):
-    """The output's scalars ``"Texture"`` hold the texture, ``"Bake Mask"`` the mask.
-    Call ``Modified()`` after changing a view's image in place."""
+__all__ = made(globals())  # and BakeViews

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as _Pipeline
 
-from ._base import Algorithm
+from ._base import Algorithm, made
 from ._parallel import Ranks
 
 
@@ -40,3 +40,6 @@ class TexturedMeshWriter(Algorithm, entry="save"):
         """Write the file (the input's pipeline is updated first); 1 on success."""
         self.Modified()
         return int(bool(self.Update()))
+
+
+__all__ = made(globals())

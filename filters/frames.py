@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ._base import Algorithm
+from ._base import Algorithm, made
 
 
 class ComputeTangents(Algorithm, entry="tangents"):
@@ -28,15 +28,8 @@ class ComputeNormals(Algorithm, entry="normals"):
     point get one normal, so the seam does not show in the shading."""
 
 
-class WeldPoints(Algorithm, entry="weld"):
-    """Under MPI a point that pieces share stays one point in each of them (ghost cells
-    and their marks pass through)."""
-
-
 class SampleTexture(Algorithm, entry="sample"):
-    """Call ``Modified()`` after changing an image in place.
-
-    Examples
+    """Examples
     --------
     >>> import pyvista as pv
     >>> from pvtexmap.filters import SampleTexture
@@ -52,5 +45,4 @@ class SampleTexture(Algorithm, entry="sample"):
     """
 
 
-class ApplyNormalMap(Algorithm, entry="apply_normal_map"):
-    """Call ``Modified()`` after changing an image in place."""
+__all__ = made(globals())  # and WeldPoints, ApplyNormalMap

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ._base import Algorithm
+from ._base import Algorithm, made
 
 
 class TextureMapToPlane(Algorithm, entry="planar"):
@@ -41,10 +41,4 @@ class TextureMapToSphere(Algorithm, entry="spherical"):
     """
 
 
-class TextureMapToCylinder(Algorithm, entry="cylindrical"):
-    """``SetUp`` takes a vector or an axis name; under MPI the centre and the height range
-    are those of every piece together."""
-
-
-class TextureMapToCube(Algorithm, entry="cube"):
-    """Under MPI the cube is that of the bounding box of every piece together."""
+__all__ = made(globals())  # and TextureMapToCylinder, TextureMapToCube

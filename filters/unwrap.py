@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ._base import Algorithm
+from ._base import Algorithm, made
 
 
 class TextureMapToAtlas(Algorithm, entry="atlas"):
@@ -53,3 +53,6 @@ class UVDistortion(Algorithm, entry="distortion"):
 class DecimateTextured(Algorithm, entry="decimate"):
     """With texture coordinates it needs PyMeshLab (``pip install 'pvtexmap[meshlab]'``).
     The new points and cells get no ``GlobalIds``."""
+
+
+__all__ = made(globals())

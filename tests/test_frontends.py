@@ -256,9 +256,36 @@ def test_a_filters_docstring_is_its_entrys(entry):
     doc = getattr(filters, entry.vtk).__doc__
     assert doc.startswith(entry.summary + "\n")
     assert f"``mesh.texmap.{entry.accessor}``" in doc
-    section = doc.split("\nParameters\n----------\n")[1]
+    section = doc.split("\nParameters\n----------\n")[-1]
+    assert (section != doc) == bool(entry.offered("vtk"))  # a section when there are options
     for option in entry.offered("vtk"):
         head, text = option.numpydoc().split("\n", 1)
         assert f"{option.camel}{head[len(option.name):]}\n{text}" in section
     if entry.parallel.why:
         assert " ".join(entry.parallel.why.split()) in " ".join(doc.split())
+
+
+def test_a_new_operation_of_the_table_is_a_filter_without_a_line_in_filters(monkeypatch):
+    from pvtexmap import operations
+    from pvtexmap.filters._base import made
+
+    entry = operations.Operation(
+        "uv_bounds", "The bounds of the texture coordinates.", "unwrap", vtk="UVBounds",
+        options=(operations.Option("margin", "number", 0.0, "Added on every side."),
+                 operations.TCOORDS_READ))
+    monkeypatch.setattr(operations, "OPERATIONS", (*operations.OPERATIONS, entry))
+    monkeypatch.setitem(operations.BY_NAME, entry.name, entry)
+    calls = []
+    monkeypatch.setattr(ops, "uv_bounds", lambda mesh, **kwargs: calls.append(kwargs) or mesh,
+                        raising=False)
+    namespace = {"__name__": "pvtexmap.filters.unwrap"}  # the topic module, made again
+    assert "UVBounds" in made(namespace)
+    alg = namespace["UVBounds"]()
+    assert alg._entry is entry and alg.GetMargin() == 0.0
+    assert namespace["UVBounds"].SetMargin.__doc__ == "Added on every side."
+    alg.SetMargin(0.5)
+    alg.SetInputData(pv.Sphere())
+    alg.Update()
+    assert [{k: v for k, v in call.items() if k != "progress"} for call in calls] == [
+        {"margin": 0.5, "tcoords": None}]
+    assert alg.GetOutput().GetNumberOfPoints() == pv.Sphere().n_points
