@@ -128,11 +128,14 @@ def _nonfinite_faces(corners, counts, columns):
     return faces
 
 
-def _default_material(name, _default=Material()):
+_DEFAULT_MATERIAL = Material()
+
+
+def _default_material(name):
     """A material without colour or images: the checked default's values under another
     name (Material() would check them again, for each of the 10^5 names a file may use)."""
     material = object.__new__(Material)
-    material.__dict__.update(_default.__dict__, name=name)
+    material.__dict__.update(_DEFAULT_MATERIAL.__dict__, name=name)
     return material
 
 

@@ -485,7 +485,7 @@ def test_one_version(shipped):
                      if re.search(rf"(?<![\w.]){re.escape(__version__)}(?![\w.])", text))
     assert spelled == ["pvtexmap/_version.py"]
     assigned = sorted(name for name, text in shipped.items()
-                      if re.search(r"^\s*(__version__|version|release)\s*=\s*['\"]", text, re.M))
+                      if re.search(r"^\s*(__version__|version|release)\s*=\s*['\"]", text, re.MULTILINE))
     assert assigned == ["pvtexmap/_version.py"]
 
 
@@ -509,7 +509,7 @@ OUTSIDE = {
 
 
 def _outside_references(text):
-    return [what for what, pattern in OUTSIDE.items() if re.search(pattern, text, re.I)]
+    return [what for what, pattern in OUTSIDE.items() if re.search(pattern, text, re.IGNORECASE)]
 
 
 def test_the_reference_check_can_fail():
@@ -517,8 +517,8 @@ def test_the_reference_check_can_fail():
     assert _outside_references("the formula from the seed") == ["the seed"]
     assert _outside_references("fixed in issue 12") == ["an issue number"]
     assert _outside_references("see #23 for why") == ["an issue number"]
-    assert _outside_references("refdata in ../shared/refdata") == ["a path outside the "
-                                                                   "repository"]
+    outside = "a path outside the repository"
+    assert _outside_references("refdata in ../shared/refdata") == [outside]
     assert _outside_references("colour #336699, #1f77b4; #include <vector>") == []
 
 
