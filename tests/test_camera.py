@@ -551,7 +551,7 @@ def test_texture_map_to_camera_maps_again_when_its_vtk_camera_moves():
     assert held() is None
     assert not twin.HasObserver("ModifiedEvent")
     fresh = _camera_filter(sphere)[0]
-    fresh.SetCamera(pv.Plotter(off_screen=True).camera)  # a renderer's active camera
+    fresh.SetCamera(pv.Plotter().camera)  # a renderer's active camera
     assert isinstance(fresh.GetCamera(), pv.Camera)
 
 

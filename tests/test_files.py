@@ -425,7 +425,7 @@ def test_trimesh_glb_reads_with_its_geometry(tmp_path):
 def test_multi_primitive_file_from_vtk_gives_one_material_id_per_primitive(tmp_path):
     from vtkmodules.vtkIOExport import vtkGLTFExporter
 
-    plotter = pv.Plotter(off_screen=True)
+    plotter = pv.Plotter()
     plotter.add_mesh(sphere(), texture=pv.Texture(checker(32, 16)))
     plotter.add_mesh(pv.Cube(center=(2, 0, 0)).triangulate(), color="red")
     exporter = vtkGLTFExporter()

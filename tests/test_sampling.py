@@ -373,7 +373,7 @@ def test_accessor_sample_dtypes_and_name(plane):
 
 def test_accessor_sample_renders(plane, rgb):
     out = plane.texmap.sample(rgb)
-    plotter = pv.Plotter(off_screen=True, window_size=(64, 64))
+    plotter = pv.Plotter(window_size=(64, 64))
     plotter.add_mesh(out, rgb=True)
     assert plotter.screenshot().shape == (64, 64, 3)
     plotter.close()
