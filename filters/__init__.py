@@ -21,19 +21,22 @@ second mesh (the bakes' high or source mesh) goes to input port 1
 (``SetHighData``/``SetHighConnection``, ``SetSourceData``/...). They give
 exactly what the ``mesh.texmap`` accessor gives. A bad input or
 option is reported through VTK's error mechanism (an ``ErrorEvent`` carrying
-the accessor's message) and leaves the output empty; an empty input gives an
-empty output. The bakes (``BakeNormalMap``, ``BakeArrays``,
-``TransferTexture``, ``BakeViews``) output a ``vtkImageData``, the writer
-nothing; the others a ``vtkPolyData``. Only numpy and vtkmodules are imported,
-so the filters run in ParaView's ``pvbatch`` too (``pvtexmap.paraview_plugin``
-shows them in ParaView).
+the accessor's message) and leaves the output empty, as does a required option
+left unset (the texture of ``SampleTexture``, the camera of
+``TextureMapToCamera``, the ``Path`` of ``TexturedMeshWriter``: the message
+names its setter). The operation's warnings become VTK warnings (a
+``WarningEvent``). An empty input gives an empty output. The bakes
+(``BakeNormalMap``, ``BakeArrays``, ``TransferTexture``, ``BakeViews``)
+output a ``vtkImageData``, the writer nothing; the others a ``vtkPolyData``.
+Only numpy and vtkmodules are imported, so the filters run in ParaView's
+``pvbatch`` too (``pvtexmap.paraview_plugin`` shows them in ParaView).
 
 Data split across processes (MPI): when VTK's global controller (or the one
 given to ``SetController``) has more than one process, every default that
 depends on the whole mesh is computed over all the pieces (the centre of the
-mappings, the cylinder's height range, the fitted plane and its
-extent, the cube, the UV scale of ``UVDistortion``), so each piece gets the texture coordinates the whole mesh
-would get; a process with an empty piece takes part and outputs an empty
+mappings, the cylinder's height range, the fitted plane and its extent, the
+cube, the UV scale of ``UVDistortion``), so each piece gets what the whole
+mesh would get; a process with an empty piece takes part and outputs an empty
 piece. ``ComputeTangents``, ``ApplyNormalMap`` and ``ComputeNormals`` ask the
 pipeline for one more ghost level than they are asked for, compute with it and
 drop it again (keeping the ghost levels asked for), so frames and normals at

@@ -38,13 +38,11 @@ _REPORTED = (ValueError, TypeError, ImportError)
 _OUTPUT_TYPES = {"mesh": "vtkPolyData", "image": "vtkImageData", "file": None}
 # the class docstring's sentence on each MPI policy
 _MPI = {
-    "local": "Split across MPI processes, each piece runs on its own.",
-    "reduced": "Split across MPI processes, the defaults that depend on the whole mesh are "
-               "computed over every piece, so each piece gets what the whole mesh would get.",
-    "ghosts": "Split across MPI processes, it asks for one more ghost level than it is asked "
-              "for and drops it again; without ghost cells, {why}.",
-    "whole": "Under MPI the mesh must be in one process (the others holding empty pieces): "
-             "{why}.",
+    "local": "Under MPI each piece runs on its own.",
+    "reduced": "Under MPI its defaults are the whole mesh's, reduced over every piece.",
+    "ghosts": "Under MPI it asks for one more ghost level and drops it again (without one, "
+              "{why}).",
+    "whole": "Under MPI the mesh must be in one process (the others empty): {why}.",
 }
 
 
@@ -109,11 +107,11 @@ def _docstring(cls, entry):
         else "") + _MPI[parallel.policy].format(why=parallel.why)
     if parallel.ghosts:
         text += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
-    if entry.output == "image":  # the image, then the mask (see Algorithm._output)
+    if entry.output == "image":  # the image(s), then the mask (see Algorithm._output)
         first, last = entry.products[0], entry.products[-1]
-        text += (f" The output's point arrays are ``{first.name}``'s (the first the scalars)"
-                 if first.option else f' The output\'s point scalars are ``"{first.name}"``')
-        text += f', row 0 at the bottom as VTK stores images, beside ``"{last.name}"``.'
+        images = (f"the ``{entry.option(first.name).camel}`` baked" if first.option else
+                  f'``"{first.name}"``')
+        text += f' Output point arrays: {images} and ``"{last.name}"`` (row 0 at the bottom).'
     options = "\n".join(option.camel + option.numpydoc()[len(option.name):]
                         for option in entry.offered("vtk"))
     own = inspect.cleandoc(cls.__doc__ or "")
