@@ -261,7 +261,7 @@ def test_uv_overlap_depends_on_the_texels():
     uv = np.array([[[0, 0], [0.3, 0], [0, 0.3]], [[0.2, 0], [0.3, 0], [0.3, 0.1]]])
     assert uv_overlaps(uv, (4, 4)).tolist() == [0, 0]
     assert uv_overlaps(uv, (64, 64)).tolist() == [1, 1]
-    with pytest.raises(ValueError, match="size must be two positive whole numbers"):
+    with pytest.raises(ValueError, match="size must be between 1 and 16384 texels a side"):
         uv_overlaps(uv, (0, 4))
     with pytest.raises(ValueError, match=r"corner_uv must have shape \(M, 3, 2\)"):
         uv_overlaps(uv[:, :2], (4, 4))

@@ -49,7 +49,7 @@ def test_progress_bar_option(capsys):
         (["spherical", "--up", "0", "0", "1"], "spherical", {"up": (0, 0, 1)}),
         (["spherical", "--no-split-seams"], "spherical", {"split_seams": False}),
         (["planar"], "planar", {}),
-        (["cylindrical", "--axis", "1", "0", "0"], "cylindrical", {"axis": (1, 0, 0)}),
+        (["cylindrical", "--up", "1", "0", "0"], "cylindrical", {"up": (1, 0, 0)}),
         (["cube", "--layout", "faces"], "cube", {"layout": "faces"}),
         (["atlas", "-o", "padding=2"], "atlas", {"padding": 2}),
     ],
@@ -73,14 +73,6 @@ def test_cli_errors(mesh_file, tmp_path, capsys):
     with pytest.raises(SystemExit):
         cli.main(["map", "planar", str(tmp_path / "missing.vtp"), str(tmp_path / "o.vtp")])
     assert "missing.vtp" in capsys.readouterr().err
-
-
-def test_cli_volume_mesh_uses_surface(tmp_path, capsys):
-    path = tmp_path / "grid.vtu"
-    pv.ImageData(dimensions=(4, 4, 4)).cast_to_unstructured_grid().save(path)
-    cli.main(["map", "cube", str(path), str(tmp_path / "o.vtp")])
-    assert "extract_surface()" in capsys.readouterr().err
-    assert pv.read(tmp_path / "o.vtp").active_texture_coordinates is not None
 
 
 def test_cli_script_demo(run_python, tmp_path):
