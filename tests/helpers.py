@@ -7,6 +7,7 @@ numpy 1.24 and VTK 9.2.
 
 from __future__ import annotations
 
+import io
 import struct
 import zlib
 from contextlib import contextmanager
@@ -59,6 +60,13 @@ def png_ihdr(width, height, depth=8, color_type=2, interlace=0):
 def png(*chunks):
     """A PNG file's bytes: the signature and ``chunks`` (any, in any order: tests forge them)."""
     return PNG_SIGNATURE + b"".join(chunks)
+
+
+def pillow_bytes(image, fmt="PNG", **options):
+    """The bytes Pillow writes of the PIL ``image`` as ``fmt``, with its save ``options``."""
+    buffer = io.BytesIO()
+    image.save(buffer, fmt, **options)
+    return buffer.getvalue()
 
 
 def vtk_messages(alg, event="ErrorEvent"):

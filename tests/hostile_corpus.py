@@ -31,6 +31,8 @@ import sys
 import zlib
 from dataclasses import dataclass, field
 
+from helpers import PNG_SIGNATURE, pillow_bytes, png_chunk
+
 MARKER = b"PVTEXMAP-SECRET-7f3a9c51"
 SECRET = "secret"  # the folder of secret files, beside the cases' folders
 TIMEOUT = 20  # seconds a case may take
@@ -59,10 +61,6 @@ class Case:
 # ---------------------------------------------------------------------------
 
 
-def chunk(kind, data):
-    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
-
-
 def png(width, height, rows=None, *, depth=8, color_type=2, idat=None, ihdr=None):
     """A PNG file; ``rows`` the raw pixel bytes (unfiltered), zeros by default."""
     channels = {0: 1, 2: 3, 4: 2, 6: 4}[color_type]
@@ -71,9 +69,9 @@ def png(width, height, rows=None, *, depth=8, color_type=2, idat=None, ihdr=None
     filtered = b"".join(b"\0" + raw[r * row:(r + 1) * row] for r in range(height))
     header = ihdr if ihdr is not None else struct.pack(">IIBBBBB", width, height, depth,
                                                        color_type, 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
-            + chunk(b"IDAT", zlib.compress(filtered) if idat is None else idat)
-            + chunk(b"IEND", b""))
+    return (PNG_SIGNATURE + png_chunk(b"IHDR", header)
+            + png_chunk(b"IDAT", zlib.compress(filtered) if idat is None else idat)
+            + png_chunk(b"IEND", b""))
 
 
 TEXTURE = png(2, 2, bytes(range(12)))
@@ -82,18 +80,10 @@ SECRET_PNG = png(len(MARKER), 3, MARKER * 9)
 SECRET_BIN = MARKER * 64
 
 
-def pillow(image, fmt, **options):
-    import io
-
-    buffer = io.BytesIO()
-    image.save(buffer, fmt, **options)
-    return buffer.getvalue()
-
-
 def cmyk_jpeg():
     from PIL import Image
 
-    return pillow(Image.new("CMYK", (8, 8), (255, 0, 0, 0)), "JPEG", quality=100)
+    return pillow_bytes(Image.new("CMYK", (8, 8), (255, 0, 0, 0)), "JPEG", quality=100)
 
 
 def huge_headers():
@@ -122,7 +112,7 @@ def corrupt_pngs():
         "ihdr-depth": png(2, 2, ihdr=struct.pack(">IIBBBBB", 2, 2, 3, 2, 0, 0, 0)),
         "ihdr-zero": png(2, 2, ihdr=struct.pack(">IIBBBBB", 0, 2, 8, 2, 0, 0, 0)),
         "ihdr-type": png(2, 2, ihdr=struct.pack(">IIBBBBB", 2, 2, 8, 7, 0, 0, 0)),
-        "no-idat": good[:idat_at] + chunk(b"IEND", b""),
+        "no-idat": good[:idat_at] + png_chunk(b"IEND", b""),
         "short-idat": png(2, 2, idat=zlib.compress(b"\0\1\2")),
         "truncated": good[:len(good) // 2],
         "signature-only": good[:8],

@@ -10,7 +10,6 @@ makes before it creates any file.
 
 from __future__ import annotations
 
-import io
 import struct
 import time
 import tracemalloc
@@ -18,7 +17,7 @@ import zlib
 
 import numpy as np
 import pytest
-from helpers import PNG_SIGNATURE, png, png_chunk, png_ihdr
+from helpers import PNG_SIGNATURE, pillow_bytes, png, png_chunk, png_ihdr
 from PIL import Image
 
 import pvtexmap
@@ -125,17 +124,11 @@ def test_16bit_interlaced_is_refused():
 # ---------------------------------------------------------------------------
 
 
-def saved(image, fmt="PNG", **options):
-    buffer = io.BytesIO()
-    image.save(buffer, fmt, **options)
-    return buffer.getvalue()
-
-
 def test_palette_with_transparency_is_rgba():
     image = Image.new("P", (3, 1))
     image.putpalette([255, 0, 0, 0, 255, 0, 0, 0, 255])
     image.putdata([0, 1, 2])
-    got = decode_image(saved(image, transparency=bytes([0, 128, 255])))
+    got = decode_image(pillow_bytes(image, transparency=bytes([0, 128, 255])))
     assert got.dtype == np.uint8
     assert got.tolist() == [[[255, 0, 0, 0], [0, 255, 0, 128], [0, 0, 255, 255]]]
 
@@ -144,13 +137,13 @@ def test_palette_without_transparency_is_rgb():
     image = Image.new("P", (2, 1))
     image.putpalette([10, 20, 30, 40, 50, 60])
     image.putdata([1, 0])
-    assert decode_image(saved(image)).tolist() == [[[40, 50, 60], [10, 20, 30]]]
+    assert decode_image(pillow_bytes(image)).tolist() == [[[40, 50, 60], [10, 20, 30]]]
 
 
 def test_one_bit_is_uint8():
     image = Image.new("1", (3, 2))
     image.putdata([1, 0, 1, 0, 0, 1])
-    got = decode_image(saved(image))
+    got = decode_image(pillow_bytes(image))
     assert got.dtype == np.uint8
     assert got[..., 0].tolist() == [[255, 0, 255], [0, 0, 255]]
 
@@ -158,7 +151,7 @@ def test_one_bit_is_uint8():
 @pytest.mark.parametrize("mode, channels", [("L", 1), ("LA", 2)])
 def test_grey_and_grey_alpha_keep_their_channels(mode, channels):
     pixels = np.random.default_rng(4).integers(0, 256, (3, 4, channels), dtype=np.uint8)
-    got = decode_image(saved(Image.fromarray(pixels.squeeze(2) if channels == 1 else pixels,
+    got = decode_image(pillow_bytes(Image.fromarray(pixels.squeeze(2) if channels == 1 else pixels,
                                              mode)))
     np.testing.assert_array_equal(got, pixels)
 
@@ -168,7 +161,7 @@ def test_cmyk_jpeg_is_rgb():
     image = Image.new("CMYK", (32, 8))
     for block, ink in enumerate([(255, 0, 0, 0), (0, 255, 0, 0), (0, 0, 255, 0), (0, 0, 0, 255)]):
         image.paste(ink, (block * 8, 0, block * 8 + 8, 8))
-    got = decode_image(saved(image, "JPEG", quality=100))
+    got = decode_image(pillow_bytes(image, "JPEG", quality=100))
     assert got.shape == (8, 32, 3) and got.dtype == np.uint8
     centres = got[4, 4::8].astype(int)
     np.testing.assert_allclose(centres, [[0, 255, 255], [255, 0, 255], [255, 255, 0], [0, 0, 0]],
@@ -178,7 +171,7 @@ def test_cmyk_jpeg_is_rgb():
 @pytest.mark.parametrize("fmt", ["BMP", "TIFF", "PPM"])
 def test_other_texture_formats(fmt):
     pixels = np.random.default_rng(8).integers(0, 256, (5, 6, 3), dtype=np.uint8)
-    np.testing.assert_array_equal(decode_image(saved(Image.fromarray(pixels), fmt)), pixels)
+    np.testing.assert_array_equal(decode_image(pillow_bytes(Image.fromarray(pixels), fmt)), pixels)
 
 
 def test_format_by_content_not_name(tmp_path):
@@ -281,7 +274,7 @@ def test_corrupt_png_data(depth, row):
 def test_truncated_files_of_every_format():
     pixels = np.random.default_rng(1).integers(0, 256, (16, 16, 3), dtype=np.uint8)
     for fmt in ["PNG", "JPEG", "BMP", "TIFF", "PPM"]:
-        data = saved(Image.fromarray(pixels), fmt)
+        data = pillow_bytes(Image.fromarray(pixels), fmt)
         for cut in (len(data) // 2, len(data) - 5, 20):
             with pytest.raises(ValueError, match="cannot read image"):
                 decode_image(data[:cut])
@@ -307,7 +300,7 @@ def forged_headers(width, height):
         "JPEG": jpeg,
         "BMP": bmp,
         "PGM": f"P5 {width} {height} 255\n".encode() + bytes(16),
-        "TIFF": saved(Image.new("L", (1, 1)), "TIFF").replace(  # ImageWidth, ImageLength
+        "TIFF": pillow_bytes(Image.new("L", (1, 1)), "TIFF").replace(  # ImageWidth, ImageLength
             struct.pack("<HHII", 256, 4, 1, 1), struct.pack("<HHII", 256, 4, 1, width)).replace(
             struct.pack("<HHII", 257, 4, 1, 1), struct.pack("<HHII", 257, 4, 1, height)),
     }
@@ -340,7 +333,7 @@ def test_huge_header_refused_before_allocating(kind, monkeypatch):
 def test_max_pixels_is_exact():
     pixels = np.zeros((3, 4, 3), np.uint8)
     for data in (encode_png(pixels), encode_png(pixels.astype(np.uint16)),
-                 saved(Image.fromarray(pixels), "BMP")):
+                 pillow_bytes(Image.fromarray(pixels), "BMP")):
         assert decode_image(data, max_pixels=12).shape == (3, 4, 3)
         with pytest.raises(ValueError, match="4 x 3 = 12 pixels, more than max_pixels=11"):
             decode_image(data, max_pixels=11)
