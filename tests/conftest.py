@@ -46,8 +46,9 @@ def mirror_test(refdata):
 
 
 @pytest.fixture
-def run_python(tmp_path_factory):
-    """Run Python code (``-c code`` or ``-m module ...``) in a fresh process; its stdout.
+def python_process(tmp_path_factory):
+    """Run Python code (``-c code`` or ``-m module ...``) in a fresh process; the finished
+    process (``returncode``, ``stdout``, ``stderr``).
 
     The process starts in an empty folder, so it imports the installed pvtexmap
     (editable or wheel), never a source tree that happens to be the current
@@ -57,8 +58,18 @@ def run_python(tmp_path_factory):
 
     def run(*args, **env):
         argv = ["-c", *args] if not args[0].startswith("-") else list(args)
-        result = subprocess.run([sys.executable, *argv], capture_output=True, text=True,
-                                cwd=folder, env={**os.environ, **env})
+        return subprocess.run([sys.executable, *argv], capture_output=True, text=True,
+                              cwd=folder, env={**os.environ, **env})
+
+    return run
+
+
+@pytest.fixture
+def run_python(python_process):
+    """:func:`python_process` that must exit with 0: its stdout."""
+
+    def run(*args, **env):
+        result = python_process(*args, **env)
         assert result.returncode == 0, result.stderr[-3000:]
         return result.stdout.strip()
 

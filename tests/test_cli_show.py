@@ -3,8 +3,6 @@ the way the picture shows it, and a file that cannot be read is one line on ever
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -275,13 +273,13 @@ def test_a_file_format_error_anywhere_in_a_command_is_one_line(capsys, monkeypat
                                        "12 bytes, not 13\n")
 
 
-def test_a_broken_model_from_the_shell_prints_one_line_and_no_traceback(tmp_path):
+def test_a_broken_model_from_the_shell_prints_one_line_and_no_traceback(tmp_path,
+                                                                        python_process):
     # a GLB whose JSON chunk is cut short
     (tmp_path / "broken.glb").write_bytes(b"glTF\x02\x00\x00\x00\x20\x00\x00\x00"
                                           b"\x08\x00\x00\x00JSON{\"a\":")
-    result = subprocess.run([sys.executable, "-m", "pvtexmap", "--quiet", "convert",
-                             str(tmp_path / "broken.glb"), str(tmp_path / "out.vtp")],
-                            capture_output=True, text=True, cwd=tmp_path)
+    result = python_process("-m", "pvtexmap", "--quiet", "convert", str(tmp_path / "broken.glb"),
+                            str(tmp_path / "out.vtp"))
     assert result.returncode == 2
     assert result.stderr.startswith(f"pvtexmap: cannot read {str(tmp_path / 'broken.glb')!r}")
     assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
