@@ -2,7 +2,8 @@
 
 Imports only numpy, vtkmodules and the standard library, so the scripts ParaView's
 ``pvbatch`` runs (through tests/pieces.py) can use it too, with ParaView 5.11's
-numpy 1.24 and VTK 9.2.
+numpy 1.24 and VTK 9.2 and no PyVista; the meshes the tests share are conftest's
+fixtures.
 """
 
 from __future__ import annotations
