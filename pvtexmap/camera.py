@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._checks import as_choice, as_points, as_vector
+from ._checks import OPTION, OptionError, OptionTypeError, as_choice, as_points, as_vector
 from .bake import Raster, texel_values
 from .bvh import ray_hits
 from .names import BLENDS, TEXEL_MISSED
@@ -104,9 +104,10 @@ def as_camera(K, R, t, *, image_size, distortion=None):
     try:
         width, height = (int(v) for v in image_size)
     except (TypeError, ValueError):
-        raise TypeError(f"image_size must be (W, H), got {image_size!r}") from None
+        raise OptionTypeError(f"{OPTION} must be (W, H), got {image_size!r}",
+                              "image_size") from None
     if width < 1 or height < 1:
-        raise ValueError(f"image_size must be positive, got {(width, height)}")
+        raise OptionError(f"{OPTION} must be positive, got {(width, height)}", "image_size")
     coefficients = np.zeros(5)
     if distortion is not None:
         given = np.asarray(distortion, dtype=np.float64).ravel()

@@ -28,7 +28,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._checks import AdvisedImportError, as_choice, as_flag, as_points, as_triangles, as_uv
+from ._checks import (OPTION, AdvisedImportError, OptionError, OptionTypeError, as_choice, as_flag,
+                      as_points, as_triangles, as_uv)
 from .names import FLATTEN_METHODS
 from .topology import describe, require_disc
 from .uv import planar_uv
@@ -189,7 +190,7 @@ class Decimated(NamedTuple):
 
 def _fraction(value, name):
     if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
-        raise TypeError(f"{name} must be a number, got {value!r}")
+        raise OptionTypeError(f"{OPTION} must be a number, got {value!r}", name)
     return float(value)
 
 
@@ -197,8 +198,8 @@ def as_reduction(target_reduction):
     """``target_reduction`` checked: the share of triangles a decimation removes, in [0, 1)."""
     target_reduction = _fraction(target_reduction, "target_reduction")
     if not 0.0 <= target_reduction < 1.0:
-        raise ValueError(f"target_reduction is the share of triangles to remove, in [0, 1), "
-                         f"got {target_reduction}")
+        raise OptionError(f"{OPTION} is the share of triangles to remove, in [0, 1), "
+                          f"got {target_reduction}", "target_reduction")
     return target_reduction
 
 

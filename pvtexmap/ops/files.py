@@ -82,8 +82,8 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
     textured.format_module(path, "write")  # refuse an unknown format before any work
     if scalars is not None:
         if texture is not None or normal_map is not None or materials is not None:
-            raise ValueError("scalars colours the mesh with its own texture; leave out "
-                             "texture, normal_map and materials")
+            raise OptionError(f"{OPTION} colours the mesh with its own texture; leave out the "
+                              "images and materials", "scalars")
         if cmap is None:
             raise ValueError("scalars needs a colour map: cmap='viridis' (a matplotlib "
                              "name) or a (K, 3) table of colours")
