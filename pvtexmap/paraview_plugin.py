@@ -137,15 +137,6 @@ def _property(option, name, command, defaults, doc, hints="", **attributes):
                           f"<Documentation>{escape(doc)}</Documentation></{xml_type}VectorProperty>")
 
 
-def _converted(option, values):
-    """A property's values as the filter's ``Set`` method takes them."""
-    if option.kind == "flag":
-        return (bool(values[0]),)
-    if _KINDS[option.kind][0] == "String" and option.default in (None, REQUIRED):
-        return (values[0] or None,)  # "": none, or the active array
-    return values
-
-
 def _show(self, option, setter, automatic=None, value=None):
     """An option that is None for "from the mesh": its box ticked, None; else its value."""
     shown = vars(self).setdefault("_shown", {})
@@ -196,9 +187,10 @@ def _methods(base, option):
     # a writer's file is ParaView's FileName, set by File > Save Data
     name, hidden = ("FileName", {"panel_visibility": "never"}) if option.kind == "path" else (
         camel, {})
-    return {f"Set{camel}": _method(
-        f"Set{camel}", lambda self, *values: setter(self, *_converted(option, values)),
-        xml=_property(option, name, f"Set{camel}", _defaults(option), doc, **hidden))}
+    # the values as ParaView gives them: a checkbox's 1 or 0 (which the options take as
+    # True or False), an empty text as None (no image, the active array)
+    return {f"Set{camel}": _method(f"Set{camel}", setter, xml=_property(
+        option, name, f"Set{camel}", _defaults(option), doc, **hidden))}
 
 
 def _input(name, port, doc, optional=False):

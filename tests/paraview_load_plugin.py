@@ -24,6 +24,7 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 import pvtexmap.paraview_plugin as plugin
+from pvtexmap.operations import OPERATIONS
 
 LoadPlugin(plugin.__file__, remote=False, ns=globals())
 
@@ -46,8 +47,8 @@ def ghost_cells(piece):
 
 def what_the_filters_get(ghosts, mapped):
     """What properties set the filters' options to (as text): an Automatic box unticked and
-    ticked again, a colour table's rows, the atlas's options (read when it runs: a bad one
-    is the filter's error)."""
+    ticked again, a colour table's rows, an array's name emptied, the atlas's options (read
+    when it runs: a bad one is the filter's error), every option of a new proxy."""
     sphere = globals()["pvtexmapTextureMapToSphere"](Input=ghosts, AutomaticCenter=0,
                                                      Center=[1, 2, 3])
     got = {"center": repr(sphere.GetClientSideObject().GetCenter())}
@@ -57,10 +58,17 @@ def what_the_filters_get(ghosts, mapped):
     got["cmap"] = repr(bake.GetClientSideObject().GetCmap().tolist())
     bake.Cmap = []
     got["cmap_cleared"] = repr(bake.GetClientSideObject().GetCmap())
+    tangents = globals()["pvtexmapComputeTangents"](Input=mapped, Tcoords="UV")
+    tangents.Tcoords = ""
+    got["tcoords_emptied"] = repr(tangents.GetClientSideObject().GetTcoords())
     for name, text in (("atlas", "padding=2 max_cost=4"), ("bad_atlas", "padding")):
         atlas = globals()["pvtexmapTextureMapToAtlas"](Input=mapped, Options=text)
         got[f"{name}_points"] = local(atlas).GetNumberOfPoints()
     got["atlas_options"] = repr(atlas.GetClientSideObject().GetOptions())
+    for entry in OPERATIONS:  # what a new proxy's properties set the options to
+        group = servermanager.writers if entry.output == "file" else servermanager.filters
+        proxy = getattr(group, f"pvtexmap{entry.vtk}")()
+        got[f"{entry.vtk}_values"] = json.dumps(proxy.GetClientSideObject()._values)
     return got
 
 

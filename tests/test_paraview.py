@@ -227,9 +227,22 @@ def test_the_plugins_properties_set_the_filters_options(plugin_runs):
     assert str(one["center"]) == "(1.0, 2.0, 3.0)" and str(one["center_ticked"]) == "None"
     assert str(one["cmap"]) == "[[0.0, 0.0, 0.0], [1.0, 0.5, 0.0]]"
     assert str(one["cmap_cleared"]) == "None"  # no rows: no colour map
+    # ParaView gives an empty text as None: no name, the active texture coordinates
+    assert str(one["tcoords_emptied"]) == "None"
     # the atlas's options are text, parsed when it runs: a bad one is its error
     assert str(one["atlas_options"]) == "'padding'"
     assert int(one["atlas_points"]) > 0 and int(one["bad_atlas_points"]) == 0
+    # a new proxy gives its filter the table's defaults (a size of W = H as (W, H))
+    for entry in OPERATIONS:
+        values = json.loads(str(one[f"{entry.vtk}_values"]))
+        expected = {option.name: None if option.required else option.default
+                    for option in entry.offered("paraview") if option.kind != "mesh"}
+        for option in entry.offered("paraview"):
+            if option.kind == "size" and isinstance(option.default, int):
+                expected[option.name] = [option.default] * 2
+        # as JSON text: a flag's True is not 1, a float's 1.0 not 1
+        assert json.dumps({key: values[key] for key in expected}, sort_keys=True) == \
+            json.dumps(expected, sort_keys=True), entry.vtk
 
 
 def test_the_plugin_on_two_ranks_gives_what_it_gives_on_one(plugin_runs):
