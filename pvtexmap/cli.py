@@ -135,10 +135,8 @@ def _products(entry, result, options):
     array name) pairs of the first role the table lists (what the command is for: texture
     coordinates, tangents, ...); those made beside them (chart ids, bitangents, visibility,
     a decimation's normals) are by-products a format may drop."""
-    roles = [p.role for p in entry.products]
-    return [(p.role, options[p.name] if p.option else p.name) for p in entry.products
-            if p.role == roles[0] and _kept(result, (p.role, options[p.name] if p.option
-                                                     else p.name))]
+    made = [(p.role, options[p.name] if p.option else p.name) for p in entry.products]
+    return [p for p in made if p[0] == made[0][0] and _kept(result, p)]
 
 
 def _kept(mesh, product):
@@ -321,9 +319,9 @@ class _Hook:
     ``finish(entry, result, output, mesh, materials, options, hooked)`` writing the result
     (by default: the mesh, or a bake's PNG)."""
 
-    def __init__(self, before=(), keywords=(), options=None, finish=None, usage=None):
-        self.before, self.keywords, self.usage = before, keywords, usage
-        self.options = options or (lambda given, hooked: {})
+    def __init__(self, before=(), keywords=(), options=None, finish=None):
+        self.before, self.keywords = before, keywords
+        self.options = options or (lambda options, hooked: {})
         self.finish = finish
 
 
@@ -355,14 +353,9 @@ def _write_png(entry, result, output, options, hooked):
     print(f"wrote {output} ({width} x {height}, {image.dtype.itemsize * 8}-bit)")
 
 
+# the PNG's dtype of a bake without a dtype of its own (a float image is scaled to it)
 _PNG_DTYPE = _keyword("dtype", Literal["uint8", "uint16"], "uint8",
                       "The PNG's values for a float image (scaled from --clim, or its range).")
-
-
-def _png_dtype(given, hooked):
-    if given.get("dtype") == "float32":
-        _fail("a PNG holds uint8 or uint16 values; --dtype float32 is for the Python API")
-    return {}
 
 
 Numbers = Annotated[list[float] | None, Parameter(consume_multiple=True, negative="")]
@@ -450,7 +443,7 @@ def _convert(entry, mesh, output, materials, given):
            **{k: v for k, v in given.items() if k != "path"})
 
 
-_CAMERA, _VIEWS = operation("project").option("camera"), operation("bake_views").option("views")
+_CAMERA, _PHOTOS = operation("project").option("camera"), operation("bake_views").option("views")
 _HOOKS = {
     "project": _Hook(
         before=(inspect.Parameter("image", inspect.Parameter.POSITIONAL_ONLY, annotation=Annotated[
@@ -469,7 +462,7 @@ _HOOKS = {
                   _keyword("distortion", Numbers, None, "OpenCV's k1 k2 p1 p2 [k3].")),
         options=_project_camera, finish=_project_write),
     "bake_views": _Hook(
-        keywords=(_keyword("image", list[Path] | None, None, f"{_VIEWS.description} Here: "
+        keywords=(_keyword("image", list[Path] | None, None, f"{_PHOTOS.description} Here: "
                            "each photo as --image PHOTO --camera FILE, in order.",
                            consume_multiple=False, negative=""),
                   _keyword("camera", list[Path] | None, None, "Its camera file (JSON or YAML, "
@@ -486,21 +479,20 @@ def _command(entry):
     positional = [_parameter(o) for o in offered if o.positional and o.required]
     keywords = [_parameter(o) for o in offered if not (o.positional and o.required)]
     image = entry.output == "image"
-    if image and "dtype" not in {o.name for o in offered}:
-        keywords.append(_PNG_DTYPE)
+    png_dtype = [_PNG_DTYPE] if image and "dtype" not in {o.name for o in offered} else []
     outputs = {"mesh": [_out("Mesh file to write.", entry.name == "distortion")],
                "image": [_out("PNG file to write.")], "file": []}[entry.output]
-    parameters = [_IN, *positional, *hook.before, *outputs, *keywords, *hook.keywords]
+    parameters = [_IN, *positional, *hook.before, *outputs, *keywords, *png_dtype,
+                  *hook.keywords]
     names = [p.name for p in parameters]
     by_name = {o.name: o for o in offered}
 
     def command(*arguments, **keywords_given):
         given = {p.name: p.default for p in parameters if p.default is not p.empty}
         given.update(zip(names, arguments), **keywords_given)
-        hooked = {p.name: given.pop(p.name) for p in (*hook.before, *hook.keywords)}
-        if image:
-            hooked["dtype"] = given.pop("dtype") if "dtype" not in by_name else None
-            _png_dtype(given, hooked)
+        hooked = {p.name: given.pop(p.name) for p in (*hook.before, *png_dtype, *hook.keywords)}
+        if image and given.get("dtype") == "float32":
+            _fail("a PNG holds uint8 or uint16 values; --dtype float32 is for the Python API")
         mesh, materials = _read(given.pop("input"))
         output = given.pop("output", None)
         if entry.output == "file":

@@ -36,7 +36,7 @@ def test_every_operation_is_a_command_with_its_options_and_no_noise(capsys, monk
         shown = option.name.upper() if option.positional and option.required else option.flag
         line = next(line for line in text.splitlines() if line.startswith("│")
                     and f" {shown} " in line)
-        assert option.description.replace("``", "")[:40] in line, (shown, line)
+        assert option.description[:40] in line, (shown, line)
         if option.kind == "flag":
             assert f"--no-{option.flag[2:]}" in line
 
