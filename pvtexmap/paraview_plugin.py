@@ -224,13 +224,12 @@ def _proxy(entry):
     cls = _input("Input", 0, "The surface.")(type(entry.vtk, (base,), namespace))
     for port, option in enumerate(meshes, 1):
         cls = _input(option.camel, port, option.description, not option.required)(cls)
+    names = {"name": f"pvtexmap{entry.vtk}", "label": f"pvtexmap {entry.label}",
+             "support_reload": False}
     if entry.output == "file":
-        return smproxy.writer(name=f"pvtexmap{entry.vtk}", extensions="glb gltf obj",
-                              file_description="Textured mesh (pvtexmap)",
-                              support_reload=False)(cls)
-    cls = smhint.xml('<ShowInMenu category="pvtexmap"/>')(cls)
-    return smproxy.filter(name=f"pvtexmap{entry.vtk}", label=f"pvtexmap {entry.label}",
-                          support_reload=False)(cls)
+        return smproxy.writer(extensions="glb gltf obj", **names,
+                              file_description="Textured mesh (pvtexmap)")(cls)
+    return smproxy.filter(**names)(smhint.xml('<ShowInMenu category="pvtexmap"/>')(cls))
 
 
 globals().update((entry.vtk, _proxy(entry)) for entry in OPERATIONS)

@@ -48,7 +48,8 @@ def ghost_cells(piece):
 def what_the_filters_get(ghosts, mapped):
     """What properties set the filters' options to (as text): an Automatic box unticked and
     ticked again, a colour table's rows, an array's name emptied, the atlas's options (read
-    when it runs: a bad one is the filter's error), every option of a new proxy."""
+    when it runs: a bad one is the filter's error), every option and the label of a new
+    proxy."""
     sphere = globals()["pvtexmapTextureMapToSphere"](Input=ghosts, AutomaticCenter=0,
                                                      Center=[1, 2, 3])
     got = {"center": repr(sphere.GetClientSideObject().GetCenter())}
@@ -69,6 +70,7 @@ def what_the_filters_get(ghosts, mapped):
         group = servermanager.writers if entry.output == "file" else servermanager.filters
         proxy = getattr(group, f"pvtexmap{entry.vtk}")()
         got[f"{entry.vtk}_values"] = json.dumps(proxy.GetClientSideObject()._values)
+        got[f"{entry.vtk}_label"] = proxy.SMProxy.GetXMLLabel()
     return got
 
 

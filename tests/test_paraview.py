@@ -234,6 +234,7 @@ def test_the_plugins_properties_set_the_filters_options(plugin_runs):
     assert int(one["atlas_points"]) > 0 and int(one["bad_atlas_points"]) == 0
     # a new proxy gives its filter the table's defaults (a size of W = H as (W, H))
     for entry in OPERATIONS:
+        assert str(one[f"{entry.vtk}_label"]) == f"pvtexmap {entry.label}"  # in the menu
         values = json.loads(str(one[f"{entry.vtk}_values"]))
         expected = {option.name: None if option.required else option.default
                     for option in entry.offered("paraview") if option.kind != "mesh"}
