@@ -16,6 +16,7 @@ through the entry, and called with exactly the options its setters hold.
 from __future__ import annotations
 
 import inspect
+import threading
 import types
 import warnings
 
@@ -36,6 +37,10 @@ from ._parallel import GHOSTS_WHILE, REDUCE, Ranks, holders, one_holder
 # what the reports of an operation may be: its own checks, and a missing optional extra
 _REPORTED = (ValueError, TypeError, ImportError)
 _OUTPUT_TYPES = {"mesh": "vtkPolyData", "image": "vtkImageData", "file": None}
+# catch_warnings swaps the process's warning filters and printer: filters running in
+# threads (a pipeline per thread) record an operation's warnings one at a time, or one
+# would restore the state another had replaced
+_RECORDING = threading.RLock()
 # the class docstring's sentence on each MPI policy
 _MPI = {
     "local": "Under MPI each piece runs on its own.",
@@ -279,7 +284,7 @@ class Algorithm(VTKPythonAlgorithmBase):
             if mesh.GetNumberOfPoints() == 0 and (ranks.parallel or self.GetNumberOfOutputPorts()):
                 self._output(None, mesh, outInfo, shared)
                 return 1
-            with warnings.catch_warnings(record=True) as caught:
+            with _RECORDING, warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 result = self._entry.ops_function(mesh, progress=self._progress, **kwargs)
             self._output(result, mesh, outInfo, shared)

@@ -3,6 +3,8 @@ ports, outputs, reports and docs, as the operation table makes them."""
 
 from __future__ import annotations
 
+import threading
+import time
 import warnings
 
 import numpy as np
@@ -281,3 +283,30 @@ def test_a_new_operation_of_the_table_is_a_filter_without_a_line_in_filters(monk
     assert [{k: v for k, v in call.items() if k != "progress"} for call in calls] == [
         {"margin": 0.5, "tcoords": None}]
     assert alg.GetOutput().GetNumberOfPoints() == pv.Sphere().n_points
+
+
+def test_filters_in_threads_each_report_their_own_warnings(monkeypatch):
+    # recording warnings swaps process-wide state: two at once would mix them up
+    def slowly_warning(mesh, **kwargs):
+        time.sleep(0.2)  # the other thread's filter runs meanwhile
+        warnings.warn(f"{mesh.GetNumberOfPoints()} points", UserWarning)
+        return mesh
+
+    monkeypatch.setattr(ops, "normals", slowly_warning)
+    before = list(warnings.filters)
+    warned = {}
+
+    def run(resolution):
+        alg = filters.ComputeNormals()
+        alg.SetInputData(pv.Sphere(theta_resolution=resolution))
+        warned[resolution] = vtk_messages(alg, "WarningEvent")
+        alg.Update()
+
+    threads = [threading.Thread(target=run, args=(resolution,)) for resolution in (8, 10)]
+    with vtk_quiet():
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    assert warned == {8: ["ComputeNormals: 226 points"], 10: ["ComputeNormals: 282 points"]}
+    assert warnings.filters == before
