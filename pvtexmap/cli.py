@@ -358,7 +358,7 @@ _PNG_DTYPE = _keyword("dtype", Literal["uint8", "uint16"], "uint8",
                       "The PNG's values for a float image (scaled from --clim, or its range).")
 
 
-Numbers = Annotated[list[float] | None, Parameter(consume_multiple=True, negative="")]
+_NUMBERS = Annotated[list[float] | None, Parameter(consume_multiple=True, negative="")]
 
 
 def _project_camera(options, hooked):
@@ -453,13 +453,13 @@ _HOOKS = {
                            "or YAML camera file (K, R or rvec, t, optional distortion and "
                            "image_size; what cv2.FileStorage writes is read too), or --K --R "
                            "--t."),
-                  _keyword("K", Numbers, None, "Camera matrix, 9 numbers row by row.",
+                  _keyword("K", _NUMBERS, None, "Camera matrix, 9 numbers row by row.",
                            name="--K"),
-                  _keyword("R", Numbers, None, "World-to-camera rotation, 9 numbers row by "
+                  _keyword("R", _NUMBERS, None, "World-to-camera rotation, 9 numbers row by "
                            "row, or a Rodrigues vector (3).", name="--R"),
-                  _keyword("t", Numbers, None, "World-to-camera translation (3 numbers).",
+                  _keyword("t", _NUMBERS, None, "World-to-camera translation (3 numbers).",
                            name="--t"),
-                  _keyword("distortion", Numbers, None, "OpenCV's k1 k2 p1 p2 [k3].")),
+                  _keyword("distortion", _NUMBERS, None, "OpenCV's k1 k2 p1 p2 [k3].")),
         options=_project_camera, finish=_project_write),
     "bake_views": _Hook(
         keywords=(_keyword("image", list[Path] | None, None, f"{_PHOTOS.description} Here: "
