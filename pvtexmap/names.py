@@ -46,6 +46,7 @@ WRAPS = ("repeat", "clamp", "mirror")
 CONVENTIONS = ("opengl", "directx")
 CUBE_LAYOUTS = ("cross", "faces")
 BLENDS = ("angle", "best")  # how bake_views combines the views that see a texel
+DEFAULT_CMAP = "viridis"  # PyVista's default colour map: a save's scalars without a cmap
 
 AXIS_NAMES = ("x", "y", "z", "-x", "-y", "-z")
 FLATTEN_METHODS = ("lscm", "harmonic")

@@ -30,7 +30,7 @@ import importlib
 import textwrap
 from dataclasses import dataclass, field, replace
 
-from .names import (ATLAS_SIZE, AXIS_NAMES, BAKE_DTYPES, BAKE_MASK, BITANGENTS, BLENDS,
+from .names import (ATLAS_SIZE, DEFAULT_CMAP, AXIS_NAMES, BAKE_DTYPES, BAKE_MASK, BITANGENTS, BLENDS,
                     CHART_IDS, CONVENTIONS, CUBE_LAYOUTS, DISTORTION_ARRAYS, FLATTEN_METHODS,
                     GEOMETRIC_NORMALS, HANDEDNESS, METHODS, NORMAL_MAP, NORMALS, SPACES,
                     TANGENTS, TCOORDS, TEXTURE, TEXTURE_COLORS, VISIBLE, WRAPS)
@@ -477,7 +477,8 @@ OPERATIONS = (
                  Option("scalars", "array", None,
                         "Instead of images: colour the mesh by this point array, through "
                         "cmap, as a texture every viewer shows alike.", none="no colouring"),
-                 replace(CMAP, doc="The colour map of scalars."), CLIM,
+                 replace(CMAP, doc="The colour map of scalars.",
+                         none=f"{DEFAULT_CMAP!r}, PyVista's default"), CLIM,
                  replace(TCOORDS_READ, doc="The texture-coordinate set to write.")),
         products=(Product("file", "path", option=True),), output="file",
         vtk="TexturedMeshWriter", cli=("convert",), label="Textured Mesh Writer",

@@ -10,7 +10,7 @@ from .. import textured
 from .._checks import OPTION, OptionError, as_name
 from ..imagedata import color_table, stored_image
 from ..meshdata import Surface
-from ..names import HANDEDNESS, MATERIAL_IDS
+from ..names import DEFAULT_CMAP, HANDEDNESS, MATERIAL_IDS
 from ._common import _mikktspace_triangles, _report
 from .frames import tangents
 
@@ -84,10 +84,8 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
         if texture is not None or normal_map is not None or materials is not None:
             raise OptionError(f"{OPTION} colours the mesh with its own texture; leave out the "
                               "images and materials", "scalars")
-        if cmap is None:
-            raise ValueError("scalars needs a colour map: cmap='viridis' (a matplotlib "
-                             "name) or a (K, 3) table of colours")
-        materials = [textured.Material("colormap", texture=color_table(cmap)[None],
+        materials = [textured.Material("colormap",
+                                       texture=color_table(cmap or DEFAULT_CMAP)[None],
                                        method="nearest", wrap="clamp")]
     elif materials is not None:
         if texture is not None or normal_map is not None:
