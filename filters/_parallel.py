@@ -183,11 +183,9 @@ def _plane(values, mesh, ranks):
 
     axes = fit_plane(ranks.sum(moments, np.zeros(13)))
 
-    def extent():
-        lo_u, hi_u, lo_v, hi_v = plane_extent(owned_points(mesh)[0], origin=shift, axes=axes)
-        return [-lo_u, hi_u, -lo_v, hi_v]
-
-    extent = ranks.max(extent, np.full(4, -np.inf)) * [-1, 1, -1, 1]
+    low = np.array([-1.0, 1.0, -1.0, 1.0])  # the lower ends' minima as maxima: one reduction
+    extent = low * ranks.max(lambda: low * plane_extent(owned_points(mesh)[0], origin=shift,
+                                                        axes=axes), np.full(4, -np.inf))
     origin, point_u, point_v = plane_points(shift, axes, extent)
     return {"origin": origin, "point_u": point_u, "point_v": point_v}
 
@@ -203,11 +201,9 @@ def _cylinder(values, mesh, ranks):
     if center is None or values["height_range"] is not None:
         return {} if center is None else {"center": center}
 
-    def extent():
-        lo, hi = axial_extent(owned_points(mesh)[0], center=center, axis=values["up"])
-        return [-lo, hi]
-
-    lo, hi = ranks.max(extent, np.full(2, -np.inf)) * [-1, 1]
+    low = np.array([-1.0, 1.0])  # the lowest height's minimum as a maximum
+    lo, hi = low * ranks.max(lambda: low * axial_extent(owned_points(mesh)[0], center=center,
+                                                        axis=values["up"]), np.full(2, -np.inf))
     return {"center": center, "height_range": (lo, hi)}
 
 
