@@ -356,6 +356,19 @@ def test_what_the_filters_load_loads_no_pyvista():
     assert "pvtexmap.ops" in reached and "pvtexmap.meshdata" in reached
 
 
+def test_the_filters_run_where_pyvista_cannot_be_imported(run_python):
+    """As in a ParaView whose Python has no pyvista: importing it fails, the filters map."""
+    code = ("import sys\n"
+            "sys.modules['pyvista'] = None  # import pyvista raises ImportError\n"
+            "from vtkmodules.vtkFiltersSources import vtkSphereSource\n"
+            "from pvtexmap.filters import TextureMapToSphere\n"
+            "sphere, mapper = vtkSphereSource(), TextureMapToSphere()\n"
+            "mapper.SetInputConnection(sphere.GetOutputPort())\n"
+            "mapper.Update()\n"
+            "print(mapper.GetOutput().GetPointData().GetTCoords().GetNumberOfTuples())")
+    assert int(run_python(code)) > 50  # the 50 points of VTK's sphere, and its seam's copies
+
+
 def test_plotting_calls_ops_not_the_accessor():
     tree = ast.parse((PACKAGE / "plotting.py").read_text())
     accessor_calls = [node.lineno for node in ast.walk(tree)
