@@ -453,8 +453,8 @@ def test_the_core_refuses_what_the_boundary_reads():
 # The project speaks for itself: one version, no documents from outside
 
 # what ships: the package, the filters, the kernels, the docs (not what a build makes of
-# them), the gallery, the benchmarks and the build files
-SHIPPED = ("pvtexmap", "filters", "src", "docs", "gallery", "benchmarks", "README.md",
+# them), the gallery, the benchmarks, the build and CI files
+SHIPPED = ("pvtexmap", "filters", "src", "docs", "gallery", "benchmarks", ".ci", "README.md",
            "CMakeLists.txt", "pyproject.toml")
 
 
