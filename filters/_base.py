@@ -104,7 +104,7 @@ def _methods(option, port):
 
 
 def _docstring(cls, entry):
-    """The class docstring: the entry's summary and options, then the class's own text."""
+    """The class docstring: the entry's summary, the class's own text, the options."""
     parallel = entry.parallel
     text = f"The filter of ``mesh.texmap.{entry.accessor}``. " + (
         "Every option has a ``SetX``/``GetX`` pair (``XOn``/``XOff`` for a flag; a mesh goes "
@@ -119,9 +119,12 @@ def _docstring(cls, entry):
         text += f' Output point arrays: {images} and ``"{last.name}"`` (row 0 at the bottom).'
     options = "\n".join(option.camel + option.numpydoc()[len(option.name):]
                         for option in entry.offered("vtk"))
-    own = inspect.cleandoc(cls.__doc__ or "")
-    return "\n\n".join(part for part in (entry.summary, text, options and
-                                         f"Parameters\n----------\n{options}", own) if part)
+    # the class's own text goes on the summary, its examples after the options
+    own, _, examples = inspect.cleandoc(cls.__doc__ or "").partition("Examples\n--------\n")
+    return "\n\n".join(part for part in (
+        entry.summary, own.strip(), text,
+        options and f"Parameters\n----------\n{options}",
+        examples and f"Examples\n--------\n{examples}") if part)
 
 
 def made(namespace):

@@ -257,6 +257,10 @@ def test_a_filters_docstring_is_its_entrys(entry):
         assert f"{option.camel}{head[len(option.name):]}\n{text}" in section
     if entry.parallel.why:
         assert " ".join(entry.parallel.why.split()) in " ".join(doc.split())
+    # as numpydoc (the docs) reads it: the options and nothing else as parameters
+    docscrape = pytest.importorskip("numpydoc.docscrape")
+    parsed = docscrape.NumpyDocString(doc)["Parameters"]
+    assert [p.name for p in parsed] == [option.camel for option in entry.offered("vtk")]
 
 
 def test_a_new_operation_of_the_table_is_a_filter_without_a_line_in_filters(monkeypatch):
