@@ -576,4 +576,4 @@ def test_the_ops_front_ends_are_in_step():
         assert callable(getattr(ops, name)) and callable(getattr(TexmapAccessor, name))
     for name in ("BakeNormalMap", "BakeArrays", "TransferTexture"):
         assert name in filters.__all__
-    assert {"normals", "arrays", "texture"} <= set(cli.bake_app)
+    assert {"normal-map", "arrays", "transfer-texture"} <= set(cli.app["bake"])
