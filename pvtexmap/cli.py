@@ -205,13 +205,18 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
     print(f"wrote {output} ({result.n_points} points, {result.n_cells} cells)")
 
 
+def _progressed(title, function, *args, **options):
+    """``function(*args, **options)`` reporting to a progress bar (none with --quiet)."""
+    if _settings["quiet"]:
+        return function(*args, **options, progress=None)
+    with ProgressBar(title) as bar:
+        return function(*args, **options, progress=bar)
+
+
 def _run(entry, mesh, options):
-    """``entry``'s ops function on ``mesh`` with a progress bar (unless --quiet)."""
+    """``entry``'s ops function on ``mesh``, an error said in command-line terms."""
     try:
-        if _settings["quiet"]:
-            return entry.ops_function(mesh, **options, progress=None)
-        with ProgressBar(entry.name) as bar:
-            return entry.ops_function(mesh, **options, progress=bar)
+        return _progressed(entry.name, entry.ops_function, mesh, **options)
     except (ValueError, TypeError, ImportError) as error:
         _fail(_said(error, entry))
 
@@ -253,8 +258,7 @@ def _parameter(option):
     if option.kind == "mapping":
         extra["name"] = [option.flag, "-o"]
     if option.positional and option.required:
-        return inspect.Parameter(option.name, inspect.Parameter.POSITIONAL_ONLY, annotation=(
-            Annotated[kind, Parameter(help=option.description, metavar=option.name.upper())]))
+        return _positional(option.name, kind, option.description)
     if option.kind in _METAVARS:
         extra["metavar"] = _METAVARS[option.kind]
     return inspect.Parameter(
@@ -292,16 +296,11 @@ def _value(option, value):
     return value
 
 
-_IN = inspect.Parameter("input", inspect.Parameter.POSITIONAL_ONLY,
-                        annotation=Annotated[Path, Parameter(help="Mesh file to read.",
-                                                             metavar="INPUT")])
-
-
-def _out(help, optional=False):
-    return inspect.Parameter(
-        "output", inspect.Parameter.POSITIONAL_ONLY, default=None if optional else
-        inspect.Parameter.empty, annotation=Annotated[Path | None if optional else Path,
-                                                      Parameter(help=help, metavar="OUTPUT")])
+def _positional(name, annotation, help, default=inspect.Parameter.empty):
+    """A positional parameter, shown as ``NAME`` (``[NAME]`` when it has a default)."""
+    return inspect.Parameter(name, inspect.Parameter.POSITIONAL_ONLY, default=default,
+                             annotation=Annotated[annotation, Parameter(help=help,
+                                                                        metavar=name.upper())])
 
 
 def _keyword(keyword, annotation, default, help, **extra):
@@ -315,12 +314,12 @@ def _keyword(keyword, annotation, default, help, **extra):
 
 class _Hook:
     """What a command adds to its generated parameters: ``before`` the output and
-    ``keywords``, ``options(options, hooked)`` turning them into ops keywords,
-    ``finish(entry, result, output, mesh, materials, options, hooked)`` writing the result
-    (by default: the mesh, or a bake's PNG)."""
+    ``keywords``, another ``output``, ``options(options, hooked)`` turning them into ops
+    keywords, ``finish(entry, result, output, materials, options, hooked)`` writing the
+    result (by default: the mesh, or a bake's PNG)."""
 
-    def __init__(self, before=(), keywords=(), options=None, finish=None):
-        self.before, self.keywords = before, keywords
+    def __init__(self, before=(), keywords=(), output=(), options=None, finish=None):
+        self.before, self.keywords, self.output = before, keywords, list(output)
         self.options = options or (lambda options, hooked: {})
         self.finish = finish
 
@@ -446,9 +445,8 @@ def _convert(entry, mesh, output, materials, given):
 _CAMERA, _PHOTOS = operation("project").option("camera"), operation("bake_views").option("views")
 _HOOKS = {
     "project": _Hook(
-        before=(inspect.Parameter("image", inspect.Parameter.POSITIONAL_ONLY, annotation=Annotated[
-            Path, Parameter(help="The photo (a textured OUTPUT carries it as its texture).",
-                            metavar="IMAGE")]),),
+        before=(_positional("image", Path, "The photo (a textured OUTPUT carries it as its "
+                            "texture)."),),
         keywords=(_keyword("camera", Path | None, None, f"{_CAMERA.description} Here: a JSON "
                            "or YAML camera file (K, R or rvec, t, optional distortion and "
                            "image_size; what cv2.FileStorage writes is read too), or --K --R "
@@ -468,7 +466,9 @@ _HOOKS = {
                   _keyword("camera", list[Path] | None, None, "Its camera file (JSON or YAML, "
                            "as for `pvtexmap project`).", consume_multiple=False, negative="")),
         options=_views),
-    "distortion": _Hook(finish=_distortion_write),
+    "distortion": _Hook(output=[_positional("output", Path | None, "Mesh file to write the "
+                                            "per-cell arrays to (the summary is printed "
+                                            "anyway).", None)], finish=_distortion_write),
 }
 
 
@@ -480,9 +480,10 @@ def _command(entry):
     keywords = [_parameter(o) for o in offered if not (o.positional and o.required)]
     image = entry.output == "image"
     png_dtype = [_PNG_DTYPE] if image and "dtype" not in {o.name for o in offered} else []
-    outputs = {"mesh": [_out("Mesh file to write.", entry.name == "distortion")],
-               "image": [_out("PNG file to write.")], "file": []}[entry.output]
-    parameters = [_IN, *positional, *hook.before, *outputs, *keywords, *png_dtype,
+    outputs = hook.output or {"mesh": [_positional("output", Path, "Mesh file to write.")],
+                              "image": [_positional("output", Path, "PNG file to write.")],
+                              "file": []}[entry.output]
+    parameters = [_positional("input", Path, "Mesh file to read."), *positional, *hook.before, *outputs, *keywords, *png_dtype,
                   *hook.keywords]
     names = [p.name for p in parameters]
     by_name = {o.name: o for o in offered}
@@ -690,12 +691,7 @@ def demo(*, out: Path = Path("pvtexmap-demo")):
     """
     from .demo import run
 
-    if _settings["quiet"]:
-        written = run(out)
-    else:
-        with ProgressBar("demo") as bar:
-            written = run(out, progress=bar)
-    for path in written:
+    for path in _progressed("demo", run, out):
         print(f"wrote {path}")
 
 
@@ -741,8 +737,6 @@ def _joined(argv):
         else:
             out.append(word)
     return out
-
-
 
 
 def main(argv=None):
