@@ -581,12 +581,15 @@ _SHOWN = operation("save")
 
 
 @app.command
-def show(input: Path, screenshot: Path, *, texture: Path | None = None,
+def show(input: Path, screenshot: Path, /, *, texture: Path | None = None,
          normal_map: Path | None = None, scalars: str | None = None, cmap: str | None = None,
          view: Annotated[Literal[VIEWS], Parameter(allow_leading_hyphen=True)] = "iso",
-         up: Annotated[list[str] | None, Parameter(consume_multiple=(1, 3), negative="")] = None,
+         up: Annotated[list[str] | None, Parameter(consume_multiple=(1, 3), negative="",
+                                                   metavar=_METAVARS["direction"])] = None,
          zoom: float = 1.0, background: str | None = None,
-         window_size: tuple[int, int] = (1024, 768), save_camera: Path | None = None):
+         window_size: Annotated[tuple[int, int], Parameter(show_default=_typed,
+                                                           metavar="W H")] = (1024, 768),
+         save_camera: Path | None = None):
     """Render a (textured) mesh offscreen to a PNG, materials and normal maps included.
 
     A mesh without materials is coloured by --scalars, or by its active
@@ -612,8 +615,8 @@ def show(input: Path, screenshot: Path, *, texture: Path | None = None,
         yz from +x, as PyVista's view_xy, view_xz and view_yz); -iso, -xy, -xz and
         -yz look from the other side.
     up
-        The direction that points up in the picture: x, y, z, -x, -y, -z (write
-        --up -z) or three numbers. Default: the file's own, +y for glTF and OBJ,
+        The direction that points up in the picture: x, y, z, -x, -y, -z or
+        three numbers. Default: the file's own, +y for glTF and OBJ,
         +z for other files (a view along it keeps PyVista's up for that view).
     zoom
         Magnify the view (2 shows the middle half, as PyVista's camera.zoom).

@@ -52,6 +52,8 @@ def test_defaults_show_as_typed_and_bake_names_its_subcommands(capsys, monkeypat
     assert "-o NAME=VALUE" in atlas and "max_chart_area" in atlas and "rotate_charts" in atlas
     assert "Usage: pvtexmap distortion [OPTIONS] INPUT [OUTPUT]" in help_text(capsys,
                                                                               "distortion")
+    show = help_text(capsys, "show")  # hand-written, and as clean
+    assert "--input" not in show and "[default: 1024 768]" in show and "--up AXIS|X Y Z" in show
 
 
 def test_help_imports_no_vtk(run_python):
