@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 import threading
 import time
+from typing import ClassVar
 
 
 class ProgressBar:
@@ -34,7 +35,7 @@ class ProgressBar:
     ...     bar(0.5, "mapping")
     """
 
-    _open = []  # the bars on screen, for say()
+    _open: ClassVar[list] = []  # the bars on screen, for say()
 
     def __init__(self, title, *, interval=0.5, clock=time.monotonic):
         from tqdm.auto import tqdm

@@ -117,7 +117,7 @@ def _read(path):
               "a single file first")
     try:
         mesh = pv.read(path)
-    except Exception as error:  # readers raise many types; the message is what matters
+    except Exception as error:  # noqa: BLE001 - readers raise many types; the message tells
         _fail(f"cannot read {str(path)!r}: {error}")
     if isinstance(mesh, pv.MultiBlock):
         blocks = [block for block in mesh.recursive_iterator() if block is not None]
@@ -190,7 +190,7 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
     try:
         result.save(output)
         back = pv.read(output) if products else None
-    except Exception as error:  # writers raise many types; say which file failed
+    except Exception as error:  # noqa: BLE001 - writers raise many types; say which file
         _fail(f"cannot write {str(output)!r}: {error}")
     if isinstance(back, pv.MultiBlock):
         back = back.combine()

@@ -102,7 +102,7 @@ def test_called_with_no_options_the_table_defaults_are_passed(mesh_file, tmp_pat
     for name in ("spherical", "cube", "planar", "tangents"):
         entry = next(e for e in OPERATIONS if e.name == name)
         seen = []
-        monkeypatch.setattr(ops, name, lambda mesh, **k: seen.append(k) or mesh)
+        monkeypatch.setattr(ops, name, lambda mesh, seen=seen, **k: seen.append(k) or mesh)
         cli.main(["--quiet", *entry.cli, str(mesh_file), str(tmp_path / "o.vtp")])
         assert seen == [{**entry.defaults("cli"), "progress": None}], name
 
@@ -206,7 +206,6 @@ def test_the_progress_bar_shows_the_seconds_moving_and_lines_above_it(monkeypatc
 def test_a_failed_stage_clears_the_bar_so_the_error_has_its_own_line(monkeypatch):
     stream = io.StringIO()
     monkeypatch.setattr(sys, "stderr", stream)
-    with pytest.raises(ValueError):
-        with ProgressBar("bake", interval=10):
-            raise ValueError("no")
+    with pytest.raises(ValueError), ProgressBar("bake", interval=10):
+        raise ValueError("no")
     assert stream.getvalue().endswith("\r")  # cleared, the cursor at the line's start

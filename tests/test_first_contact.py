@@ -146,6 +146,6 @@ def test_headless_runs_print_no_vtk_warning(run_python, mesh_file, tmp_path, com
     import sys
 
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            cwd=tmp_path, env=env)
+                            cwd=tmp_path, env=env, check=False)
     assert result.returncode == 0, result.stderr[-2000:]
     assert "WARN" not in result.stderr and "X server" not in result.stderr
