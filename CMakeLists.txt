@@ -40,9 +40,13 @@ endif()
 
 # No contraction into fused multiply-adds: results are the same on every machine
 # (and bit for bit what the float64 paths computed before). No errno from sqrt.
+# The kernels build without a warning of -Wall -Wextra; CI turns them into errors
+# (-C cmake.define.PVTEXMAP_WERROR=ON) so none comes back, while an install never
+# fails on a warning a newer compiler adds.
+option(PVTEXMAP_WERROR "Treat the kernels' compiler warnings as errors" OFF)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(_kernels PRIVATE -O3 -ffp-contract=off -fno-math-errno -fno-trapping-math
-                         -Wall -Wextra)
+                         -Wall -Wextra $<$<BOOL:${PVTEXMAP_WERROR}>:-Werror>)
 elseif(MSVC)
   target_compile_options(_kernels PRIVATE /O2 /fp:precise)
 endif()
