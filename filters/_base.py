@@ -106,10 +106,8 @@ def _methods(option, port):
 def _docstring(cls, entry):
     """The class docstring: the entry's summary, the class's own text, the options."""
     parallel = entry.parallel
-    text = f"The filter of ``mesh.texmap.{entry.accessor}``. " + (
-        "Every option has a ``SetX``/``GetX`` pair (``XOn``/``XOff`` for a flag; a mesh goes "
-        "to input port 1, 2, ... with ``SetXData``/``SetXConnection``). " if entry.offered("vtk")
-        else "") + _MPI[parallel.policy].format(why=parallel.why)
+    text = (f"The filter of ``mesh.texmap.{entry.accessor}`` (:mod:`pvtexmap.filters` says how "
+            f"options are set). {_MPI[parallel.policy].format(why=parallel.why)}")
     if parallel.ghosts:
         text += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
     if entry.output == "image":  # the image(s), then the mask (see Algorithm._output)
