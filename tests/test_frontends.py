@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 import pyvista as pv
 from helpers import vtk_messages, vtk_quiet
-from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm, vtkTrivialProducer
+from vtkmodules.vtkCommonDataModel import vtkDataObject
+from vtkmodules.vtkCommonExecutionModel import (vtkAlgorithm, vtkStreamingDemandDrivenPipeline,
+                                                 vtkTrivialProducer)
 
 from pvtexmap import cli, filters, ops
 from pvtexmap.accessor import TexmapAccessor
@@ -230,6 +232,16 @@ def test_a_bakes_images_are_named_by_its_products(recorded):
         np.testing.assert_array_equal(stored, mask)
         np.testing.assert_array_equal(read_image(out)[..., 0],
                                       images["x"] if names == ["x", "y"] else 128)
+        # the image's texels in texture space before it is made, as VTK's image sources say
+        info = alg.GetOutputInformation(0)
+        assert info.Get(vtkStreamingDemandDrivenPipeline.WHOLE_EXTENT()) == (0, 2, 0, 1, 0, 0)
+        assert info.Get(vtkDataObject.SPACING()) == (1 / 3, 0.5, 1.0)
+        assert info.Get(vtkDataObject.ORIGIN()) == (0.5 / 3, 0.25, 0.0)
+    errors = vtk_messages(alg)
+    alg.SetSize(0)
+    with vtk_quiet():
+        alg.Update()
+    assert len(errors) == 1 and "size must be between 1 and" in errors[0]
 
 
 def test_an_operations_warnings_are_vtk_warnings(recorded):

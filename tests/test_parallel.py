@@ -187,9 +187,10 @@ def test_uv_distortion_on_pieces_gives_every_cell_its_whole_mesh_value(size, gho
 def test_the_plane_asks_for_a_ghost_level_only_while_it_fits():
     mesh = MESHES["cap"]
     given = {"SetOrigin": (-1, -1, 0), "SetPointU": (1, -1, 0), "SetPointV": (-1, 1, 0)}
-    for settings, level in (({}, 1), (given, 0)):
+    # fitting, it asks for at least one level (any brings the ghost marks), never one more
+    for settings, asked, level in (({}, 0, 1), ({}, 1, 1), (given, 0, 0), (given, 1, 1)):
         stages = [(filters.TextureMapToPlane, settings)]
-        outputs = run_split(mesh, stages)
+        outputs = run_split(mesh, stages, ghost_levels=asked)
         assert [requests for _, requests in outputs] == [[(0, 2, level)], [(1, 2, level)]]
         assert_pieces_equal_whole([corners(out) for out, _ in outputs],
                                   corners(run_whole(mesh, stages)), mesh.GetNumberOfCells())
