@@ -9,7 +9,7 @@ from ._parallel import Ranks
 
 
 class TexturedMeshWriter(Algorithm, entry="save"):
-    """A VTK-style writer: ``SetPath``, then ``Write()`` (or ``Update()``); it has no
+    """A VTK-style writer: ``SetFileName``, then ``Write()`` (or ``Update()``); it has no
     output. Under MPI the others hold empty pieces and write nothing.
 
     Examples
@@ -19,7 +19,7 @@ class TexturedMeshWriter(Algorithm, entry="save"):
     >>> from pvtexmap.textures import checker
     >>> writer = TexturedMeshWriter()
     >>> writer.SetInputData(pv.Sphere().texmap.spherical(up="z"))
-    >>> writer.SetPath("globe.glb")
+    >>> writer.SetFileName("globe.glb")
     >>> writer.SetTexture(checker(64, 32))
     >>> writer.Write()  # doctest: +SKIP
     1

@@ -73,7 +73,9 @@ class Option:
     accepted; an option whose default is :data:`REQUIRED` must be given.
     ``front_ends`` lists where it is offered (a Python object such as a list of
     materials has no command-line or ParaView form). ``positional``: the
-    accessor takes it as its first argument(s) after the mesh.
+    accessor takes it as its first argument(s) after the mesh. ``vtk_name``: the
+    VTK/ParaView spelling where VTK's convention names the idea otherwise (a writer's
+    ``FileName``).
     """
 
     name: str
@@ -84,6 +86,7 @@ class Option:
     choices: tuple = ()
     front_ends: tuple = FRONT_ENDS
     positional: bool = False
+    vtk_name: str = ""
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -102,7 +105,7 @@ class Option:
     @property
     def camel(self):
         """The VTK/ParaView spelling: ``split_seams`` -> ``SplitSeams``."""
-        return "".join(part.capitalize() for part in self.name.split("_"))
+        return self.vtk_name or "".join(part.capitalize() for part in self.name.split("_"))
 
     @property
     def flag(self):
@@ -464,7 +467,7 @@ OPERATIONS = (
     Operation(
         "save", "Write the mesh with its textures as glTF/GLB or OBJ + MTL.", "files",
         options=(Option("path", "path", REQUIRED, "The file: .glb, .gltf or .obj.",
-                        positional=True),
+                        positional=True, vtk_name="FileName"),
                  Option("texture", "image", None, "The base-colour image (float images in "
                         "[0, 1] are stored 16-bit).", none="no image"),
                  Option("normal_map", "image", None, "A tangent-space normal map (OpenGL "

@@ -184,13 +184,12 @@ def _methods(base, option):
                     f"Set{camel}", lambda self, *values: _show(self, option, setter, value=values),
                     xml=_property(option, camel, f"Set{camel}", _SHOWN[option.kind], doc,
                                   hints=_ENABLED_UNTICKED.format(camel)))}
-    # a writer's file is ParaView's FileName, set by File > Save Data
-    name, hidden = ("FileName", {"panel_visibility": "never"}) if option.kind == "path" else (
-        camel, {})
+    # a writer's FileName is set by File > Save Data, not in the panel
+    hidden = {"panel_visibility": "never"} if option.kind == "path" else {}
     # the values as ParaView gives them: a checkbox's 1 or 0 (which the options take as
     # True or False), an empty text as None (no image, the active array)
     return {f"Set{camel}": _method(f"Set{camel}", setter, xml=_property(
-        option, name, f"Set{camel}", _defaults(option), doc, **hidden))}
+        option, camel, f"Set{camel}", _defaults(option), doc, **hidden))}
 
 
 def _input(name, port, doc, optional=False):

@@ -915,7 +915,7 @@ def test_vtk_pipeline_filters(tmp_path):
     framer.SetTcoords("Texture Coordinates")
     writer = TexturedMeshWriter()
     writer.SetInputConnection(framer.GetOutputPort())
-    writer.SetPath(str(tmp_path / "pipeline.glb"))
+    writer.SetFileName(str(tmp_path / "pipeline.glb"))
     writer.SetNormalMap(bumps_normal_map(64, 32))
     assert writer.Write() == 1
     mesh, (material,) = pvtexmap.read(tmp_path / "pipeline.glb")

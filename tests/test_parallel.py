@@ -311,7 +311,7 @@ def test_the_writer_refuses_a_split_mesh_and_writes_one_held_by_one_process(tmp_
         writer = filters.TexturedMeshWriter()
         writer.SetController(controller)
         writer.SetInputConnection(source.GetOutputPort())
-        writer.SetPath(str(path))
+        writer.SetFileName(str(path))
         messages = vtk_messages(writer)
         with vtk_quiet():
             writer.Write()  # a sink: it asks for this process's piece itself

@@ -164,7 +164,7 @@ def shown(entry):
     properties = {"Input": ([], "The surface.")}
     for option in entry.offered("paraview"):
         default, kind = option.default, option.kind
-        name = "FileName" if kind == "path" else option.camel  # ParaView's writers' name
+        name = option.camel
         if kind in ("mesh", *LISTS):
             default = []
         elif default is None and kind in AUTOMATIC:
