@@ -362,3 +362,61 @@ def test_a_command_passes_the_tables_defaults(name, recorder, files):
         assert same(kwargs.pop(key, default), default), key
     unknown = set(kwargs) - {o.name for o in entry.options} - {"progress"}
     assert not unknown, unknown
+
+
+# ---------------------------------------------------------------------------
+# A new operation: declared in the table and written in ops, it is a filter and a
+# command with no line of either; the accessor's method is the one thing to write
+# ---------------------------------------------------------------------------
+
+NEW_OPERATION = '''
+import io, json, contextlib
+import numpy as np
+import pyvista as pv
+from pvtexmap import operations, ops
+from pvtexmap.operations import Operation, Option, TCOORDS_READ
+
+def uv_bounds(mesh, *, margin=0.0, tcoords=None, progress=None):
+    calls.append({"margin": margin, "tcoords": tcoords})
+    return mesh
+
+calls = []
+ops.uv_bounds = uv_bounds
+entry = Operation("uv_bounds", "The bounds of the texture coordinates.", "unwrap",
+                  options=(Option("margin", "number", 0.0, "Added on every side."),
+                           TCOORDS_READ), vtk="UVBounds")
+operations.OPERATIONS += (entry,)
+operations.BY_NAME[entry.name] = entry
+
+from pvtexmap import cli, filters  # made from the table as it now is
+
+alg = filters.UVBounds()
+alg.SetInputData(pv.Sphere())
+alg.SetMargin(0.25)
+alg.Update()
+help_text = io.StringIO()
+with contextlib.redirect_stdout(help_text):
+    try:
+        cli.main(["uv-bounds", "--help"])
+    except SystemExit:
+        pass
+pv.Sphere().save(OUT + "/in.vtp")
+cli.main(["--quiet", "uv-bounds", OUT + "/in.vtp", OUT + "/out.vtp", "--margin", "0.5"])
+print(json.dumps({"calls": calls, "help": help_text.getvalue(),
+                  "filter_doc": filters.UVBounds.SetMargin.__doc__,
+                  "accessor": hasattr(pv.Sphere().texmap, "uv_bounds")}))
+'''
+
+
+def test_a_new_operation_is_a_filter_and_a_command_from_the_table(run_python, tmp_path):
+    import json
+
+    out = json.loads(run_python(f"OUT = {str(tmp_path)!r}\n{NEW_OPERATION}").splitlines()[-1])
+    assert out["calls"] == [{"margin": 0.25, "tcoords": None}, {"margin": 0.5, "tcoords": None}]
+    assert out["filter_doc"].startswith("Added on every side.")
+    shown = words(out["help"])
+    assert "The bounds of the texture coordinates." in shown and "--margin" in shown
+    assert "Added on every side." in shown and "--tcoords" in shown
+    # the accessor is the documented API, written by hand: without its method the
+    # parity tests above fail for the new entry
+    assert out["accessor"] is False
