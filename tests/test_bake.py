@@ -1,4 +1,4 @@
-"""Baking into textures (issue 12): the UV rasterizer, the ray engine, normal maps,
+"""Baking into textures: the UV rasterizer, the ray engine, normal maps,
 arrays and texture transfer, and their front ends."""
 
 from __future__ import annotations
@@ -163,7 +163,7 @@ def test_the_round_trip_can_tell_wrong_decoders(baked, oracle, meshes):
     alg.Update()
     vtk_tangents = oracle["lerp"](vtk_to_numpy(alg.GetOutput().GetPointData().GetTangents()))
     assert fails(decode_errors(image, oracle, tangents=vtk_tangents))
-    # ... and the seed formula's per-triangle tangents, not averaged over the points
+    # ... and the UV-delta formula's per-triangle tangents, not averaged over the points
     per_face, _ = triangle_tangents(low.points, low.regular_faces, low.active_texture_coordinates)
     assert fails(decode_errors(image, oracle, tangents=_unit(per_face[oracle["faces"]])))
 

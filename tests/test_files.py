@@ -1,7 +1,7 @@
 """Textured files in and out: OBJ + MTL, glTF and GLB (pvtexmap.read, mesh.texmap.save).
 
 Round trips are exact where the format stores float32; files written elsewhere
-(the Khronos sample model in ../shared/refdata, trimesh's and VTK's exporters,
+(the Khronos sample model of the reference data, trimesh's and VTK's exporters,
 a 3ds Max OBJ that PyMeshLab ships) read with the values they store; every
 written glTF passes the Khronos glTF Validator (npm ``gltf-validator``,
 installed on first use where node is present) and the same rules checked here

@@ -454,8 +454,8 @@ def test_the_core_refuses_what_the_boundary_reads():
 
 # what ships: the package, the filters, the kernels, the docs (not what a build makes of
 # them), the gallery, the benchmarks, the build and CI files
-SHIPPED = ("pvtexmap", "filters", "src", "docs", "gallery", "benchmarks", ".ci", "README.md",
-           "CMakeLists.txt", "pyproject.toml")
+SHIPPED = ("pvtexmap", "filters", "src", "docs", "gallery", "benchmarks", ".ci", "tests",
+           "README.md", "CMakeLists.txt", "pyproject.toml")
 
 
 def _shipped_files():
@@ -463,8 +463,8 @@ def _shipped_files():
         top = ROOT / name
         for path in sorted(top.rglob("*")) if top.is_dir() else [top]:
             relative = path.relative_to(ROOT).as_posix()
-            if not path.is_file() or any(part in ("_build", "__pycache__")
-                                         for part in path.parts):
+            if not path.is_file() or any(part in ("_build", "__pycache__", ".hypothesis",
+                                                  "_failed_images") for part in path.parts):
                 continue
             if relative.startswith("docs/gallery/"):  # sphinx-gallery's copies of gallery/
                 continue
@@ -538,6 +538,8 @@ def test_the_reference_check_can_fail():
 def test_no_shipped_file_cites_documents_outside_the_repository(shipped):
     found = []
     for name, text in shipped.items():
+        if name == "tests/test_layers.py":  # the patterns themselves
+            continue
         for number, line in enumerate(text.splitlines(), 1):
             found.extend(f"{name}:{number}: {what}: {line.strip()}"
                          for what in _outside_references(line))

@@ -44,7 +44,7 @@ def test_spherical_seams_split(sphere):
     assert np.ptp(cuv[..., 0], axis=1).max() < 0.5  # no triangle spans the wrap
     ids = out.point_data[ORIGINAL_IDS]
     np.testing.assert_array_equal(ids[: sphere.n_points], np.arange(sphere.n_points))
-    # every corner: the seed formula, modulo the +1 wrap, except at the poles
+    # every corner: the spherical formula, modulo the +1 wrap, except at the poles
     pts = out.points[out.regular_faces]
     expected = spherical_formula(pts.reshape(-1, 3)).reshape(-1, 3, 2)
     pole = np.abs(pts[..., 1]) > 0.4999
@@ -587,8 +587,8 @@ def test_spherical_split_property(unchanged, seed, n, up):
     moved[np.flatnonzero(pierced), facing[pierced]] = True
     np.testing.assert_array_equal(out.point_data["tag"], ids)
     np.testing.assert_array_equal(ids[out.regular_faces], hull.regular_faces)
-    # nothing left unused, u is the seed's u modulo 1 but at the poles and moved
-    # corners (v exactly the seed's v)
+    # nothing left unused, u is the formula's u modulo 1 but at the poles and moved
+    # corners (v exactly the formula's v)
     assert np.unique(out.regular_faces).size == out.n_points
     ref = direct.active_texture_coordinates[ids]
     np.testing.assert_allclose(out.active_texture_coordinates[:, 1], ref[:, 1], atol=1e-6)

@@ -21,7 +21,7 @@ def flat_map(dtype, size=(8, 8)):
 
 
 def seed_sphere_frame(normals):
-    """The seed's analytic frame: T = cross((0, 1, 0), N), B = cross(N, T)."""
+    """The analytic sphere frame (docs/conventions.rst): T = cross((0, 1, 0), N), B = cross(N, T)."""
     t = np.cross([0.0, 1.0, 0.0], normals)
     t /= np.linalg.norm(t, axis=1, keepdims=True)
     return t, np.cross(normals, t)
@@ -100,7 +100,7 @@ def sphere():
 
 def _sphere_frame(sphere):
     normals = sphere.point_normals.astype(np.float64)
-    keep = np.abs(normals[:, 1]) < 0.99  # the seed's frame is undefined at the poles
+    keep = np.abs(normals[:, 1]) < 0.99  # the analytic frame is undefined at the poles
     tangents, bitangents = seed_sphere_frame(normals[keep])
     return normals[keep], tangents, bitangents, sphere.active_texture_coordinates[keep]
 
@@ -312,7 +312,7 @@ def test_accessor_constant_map_lands_in_the_seed_frame():
     out = sphere.texmap.apply_normal_map(image)
     normals = out["Geometric Normals"].astype(np.float64)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    keep = np.abs(normals[:, 1]) < 0.95  # away from the poles, where the seed frame fails
+    keep = np.abs(normals[:, 1]) < 0.95  # away from the poles, where the analytic frame fails
     t, b = seed_sphere_frame(normals[keep])
     decoded = decode_normal_map(image)[0, 0].astype(np.float64)
     expected = t * decoded[0] + b * decoded[1] + normals[keep] * decoded[2]

@@ -1,4 +1,4 @@
-"""Judging UV layouts (issue 13): per-cell distortion, uv_quality, plot_uv(scalars=...),
+"""Judging UV layouts: per-cell distortion, uv_quality, plot_uv(scalars=...),
 ``pvtexmap quality``, and agreement with PyMeshLab's own texture-distortion measures."""
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ FLOAT32 = float(np.finfo(np.float32).eps)
 
 @pytest.fixture(scope="module")
 def fine_sphere():
-    """The spherical map of a fine y-up sphere (the seed notes' frame)."""
+    """The spherical map of a fine y-up sphere (the conventions' frame)."""
     sphere = pv.Sphere(theta_resolution=200, phi_resolution=200, direction=(0, 1, 0))
     return sphere.texmap.spherical()
 

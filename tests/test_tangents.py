@@ -1,4 +1,4 @@
-"""Tangent frames: the seed formula, agreement with MikkTSpace, the front ends, bad input."""
+"""Tangent frames: the UV-delta formula, agreement with MikkTSpace, the front ends, bad input."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Unwrapping (issue 13): topology checks, flatten, atlases without mirrored charts,
+"""Unwrapping: topology checks, flatten, atlases without mirrored charts,
 texture-aware decimation, and PyMeshLab kept out of the caller's process.
 
 Tests that run PyMeshLab take the ``meshlab`` fixture and skip without it; the
