@@ -41,6 +41,11 @@ public:
                                                     const View<const I> &tri);
 };
 
+// The queries and their helpers have internal linkage (one copy per source file that
+// includes them, as when the BVH and the baker shared a file): GCC inlines such
+// functions more readily, and the baker's loop compiles to the code it had then.
+namespace {
+
 // float bounds of a float64 value: the nearest float below, or above (the next float
 // by its bits: finite values only, as the boxes and distances are)
 inline float next_float(float f, bool up) {
@@ -363,5 +368,7 @@ PVTEXMAP_INLINE Hit closest_point(const Bvh &bvh, const double *p, double limit2
     }
     return hit;
 }
+
+}  // namespace
 
 }  // namespace pvtexmap
