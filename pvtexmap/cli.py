@@ -27,7 +27,7 @@ from cyclopts import App, Parameter
 
 from ._progress import ProgressBar, say
 from .fileaccess import MAX_PIXELS, FileFormatError
-from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS, AXIS_NAMES, MATERIAL_IDS
+from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS, AXIS_NAMES, VIEWS
 from .operations import OPERATIONS, UP, operation
 
 app = App(name="pvtexmap", help="Texture coordinates, tangent frames and normal maps for meshes.",
@@ -62,22 +62,23 @@ def _read_advice(message):
     return message
 
 
-def _said(error, entry=None):
+def _said(error, entry=None, spell=None):
     """An error said in command-line terms: an option it names spelled as the command
-    takes it (``--padding``, ``TEXTURE``), its advice the command line's."""
+    takes it (``--padding``, ``TEXTURE``; by ``spell(name)`` when given), its advice the
+    command line's."""
     if isinstance(error, FileFormatError):
         return FileFormatError(error.path, _read_advice(error.problem), element=error.element)
     if not hasattr(error, "said"):
         return _read_advice(str(error))
     options = {} if entry is None else {o.name: o for o in entry.offered("cli")}
 
-    def spell(name):
+    def spelled(name):
         option = options.get(name)
         if option is None:
             return name
         return name.upper() if option.positional and option.required else option.flag
 
-    return error.said(spell, "cli")
+    return error.said(spell or spelled, "cli")
 
 
 def _warned(message, category, filename, lineno, file=None, line=None):
@@ -543,41 +544,16 @@ for _entry in OPERATIONS:
 app["bake"].help += ", ".join(e.cli[-1] for e in OPERATIONS if e.cli[0] == "bake") + "."
 
 
-# the views of `pvtexmap show`: the direction from the mesh to the camera, and the up
-# PyVista's view_isometric, view_xy, view_xz and view_yz give it
-_VIEWS = {"iso": ((1.0, 1.0, 1.0), (0.0, 0.0, 1.0)), "xy": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
-          "xz": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)), "yz": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0))}
-VIEWS = (*_VIEWS, *(f"-{view}" for view in _VIEWS))
 # the up of a file: glTF's is +y by its specification, and OBJ exporters (Blender's,
 # Maya's) write +y up too; other formats say nothing, and PyVista shows +z up
 _FILE_UP = {".glb": "y", ".gltf": "y", ".obj": "y"}
-
-
-def _shown_scalars(mesh, scalars, cmap, *, active):
-    """The array `pvtexmap show` colours the mesh by (--scalars, else with ``active`` its
-    active scalars) and whether it holds RGB(A) colours, or (None, False)."""
-    from .meshdata import active_scalars_name, array_names
-
-    name = scalars or (active_scalars_name(mesh) if active else None)
-    if name is None:
-        if cmap is not None:
-            _fail("--cmap colours the --scalars array; name it with --scalars NAME")
-        return None, False
-    point, cell = array_names(mesh)
-    if name not in point + cell:
-        _fail(f"the mesh has no point or cell array {name!r}; it has "
-              f"{', '.join(map(repr, point + cell)) or 'none'}")
-    values = mesh.point_data[name] if name in point else mesh.cell_data[name]
-    rgb = values.dtype == "uint8" and values.ndim == 2 and values.shape[1] in (3, 4)
-    if rgb and cmap is not None:
-        _fail(f"{name!r} holds RGB colours, shown as they are; --cmap colours a scalar array")
-    return name, rgb
-
-
-# show's --up is a direction as the operations' are; its --texture and --normal-map are
-# save's, so the errors about them are said alike
+# show's --up is a direction as the operations' are
 _SHOW_UP = replace(UP, default=None, none="the file's own")
-_SHOWN = operation("save")
+
+
+def _flag(name):
+    """A keyword of the Python API as a flag of the command line: ``--save-camera``."""
+    return "--" + name.replace("_", "-")
 
 
 @app.command
@@ -629,57 +605,16 @@ def show(input: Path, screenshot: Path, /, *, texture: Path | None = None,
         with the picture's size): `pvtexmap project MESH PICTURE OUT --camera FILE`
         then maps the mesh the way the picture shows it.
     """
-    import numpy as np
-    import pyvista as pv
+    from .plotting import render
 
-    from ._checks import as_direction
-    from .camerafile import save_camera as write_camera
-    from .plotting import add_textured_mesh
-    from .textured import Material
-
-    if not (np.isfinite(zoom) and zoom > 0):
-        _fail(f"--zoom must be a positive number, got {zoom}")
-    try:
-        colour = None if background is None else pv.Color(background)
-    except ValueError:
-        _fail(f"--background takes a colour name (white) or hex (#336699), got {background!r}")
     mesh, materials = _read(input)
-    if scalars is not None and (texture is not None or normal_map is not None):
-        _fail("--scalars colours the mesh by an array; leave out --texture and --normal-map")
-    # a mesh without materials shows its active scalars, as PyVista's plot() does
-    name, rgb = _shown_scalars(mesh, scalars, cmap, active=materials is None and texture is None
-                               and normal_map is None)
-    if texture is not None or normal_map is not None or materials is None:
-        materials = [Material("material", texture=texture, normal_map=normal_map)]
-        mesh.cell_data.pop(MATERIAL_IDS, None)
-    direction, view_up = (np.array(v) for v in _VIEWS[view.lstrip("-")])
-    direction = -direction if view.startswith("-") else direction
     try:
-        chosen = as_direction(_FILE_UP.get(input.suffix.lower(), "z") if up is None
-                              else _value(_SHOW_UP, up), "up")
-    except ValueError as error:
-        _fail(error.said(lambda name: "--" + name, "cli"))
-    if np.linalg.norm(np.cross(chosen, direction / np.linalg.norm(direction))) < 1e-6:
-        if up is not None:
-            _fail(f"--up {' '.join(up)} is the direction --view {view} looks along; choose "
-                  "another --up")
-        chosen = view_up
-    try:
-        plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
-        if colour is not None:
-            plotter.set_background(colour)
-        if name is not None:
-            plotter.add_mesh(mesh, scalars=name, rgb=rgb, cmap=cmap, smooth_shading=True)
-        else:
-            add_textured_mesh(plotter, (mesh, materials))
-        plotter.view_vector(direction, viewup=chosen)
-        plotter.camera.zoom(zoom)
-        if save_camera is not None:
-            write_camera(save_camera, plotter)
-        plotter.screenshot(screenshot)
-        plotter.close()
+        render(mesh, screenshot, materials=materials, texture=texture, normal_map=normal_map,
+               scalars=scalars, cmap=cmap, view=view, up=_value(_SHOW_UP, up),
+               model_up=_FILE_UP.get(input.suffix.lower(), "z"), zoom=zoom,
+               background=background, window_size=window_size, save_camera=save_camera)
     except (ValueError, TypeError) as error:
-        _fail(_said(error, _SHOWN))
+        _fail(_said(error, spell=_flag))
     print(f"wrote {screenshot}" + (f" and {save_camera}" if save_camera is not None else ""))
 
 

@@ -49,6 +49,9 @@ BLENDS = ("angle", "best")  # how bake_views combines the views that see a texel
 DEFAULT_CMAP = "viridis"  # PyVista's default colour map: a save's scalars without a cmap
 
 AXIS_NAMES = ("x", "y", "z", "-x", "-y", "-z")
+# the views of a picture (pvtexmap.plotting.render): the plane seen, or iso; a leading "-"
+# looks from the other side
+VIEWS = ("iso", "xy", "xz", "yz", "-iso", "-xy", "-xz", "-yz")
 FLATTEN_METHODS = ("lscm", "harmonic")
 
 # What to do when something is missing or refused: the key an error carries

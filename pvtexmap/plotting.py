@@ -30,16 +30,35 @@ import pyvista as pv
 from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
 
-from . import ops
-from ._checks import OptionError, as_choice, as_image
+from . import camerafile, ops
+from ._checks import (
+    OPTION,
+    OptionError,
+    as_choice,
+    as_direction,
+    as_distance,
+    as_image,
+    as_size,
+)
 from ._offscreen import prefer_egl_without_display
+from .camera import render_camera
 from .imagedata import read_image
-from .meshdata import Surface, as_polydata
-from .names import (BITANGENTS, CONVENTIONS, DISTORTION_ARRAYS, GEOMETRIC_NORMALS, HANDEDNESS,
-                    MATERIAL_IDS, NORMALS, TANGENTS, TEXEL_DENSITY)
+from .meshdata import Surface, active_scalars_name, array_names, as_polydata
+from .names import (
+    BITANGENTS,
+    CONVENTIONS,
+    DISTORTION_ARRAYS,
+    GEOMETRIC_NORMALS,
+    HANDEDNESS,
+    MATERIAL_IDS,
+    NORMALS,
+    TANGENTS,
+    TEXEL_DENSITY,
+    VIEWS,
+)
 from .normalmap import as_normal_map
 from .sampling import full_scale
-from .textured import as_textured_mesh
+from .textured import Material, as_textured_mesh
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
 
 prefer_egl_without_display()
@@ -55,6 +74,7 @@ __all__ = [
     "plot_normal_map",
     "plot_normals",
     "plot_uv",
+    "render",
     "seam_edges",
 ]
 
@@ -793,3 +813,163 @@ def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", comp
     pl.subplot(0, 0)
     pl.reset_camera()
     return _finish(pl, made, show)
+
+
+# ---------------------------------------------------------------------------
+# A picture of a mesh
+# ---------------------------------------------------------------------------
+
+# the direction from the mesh to the camera of each view, and the up PyVista's
+# view_isometric, view_xy, view_xz and view_yz give it
+_VIEWS = {"iso": ((1.0, 1.0, 1.0), (0.0, 0.0, 1.0)), "xy": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
+          "xz": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)), "yz": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0))}
+
+
+def _view(view, up, model_up):
+    """The direction from the mesh to the camera and the up of the picture."""
+    direction, view_up = (np.array(v) for v in _VIEWS[view.lstrip("-")])
+    direction = -direction if view.startswith("-") else direction
+    chosen = as_direction(model_up if up is None else up, "model_up" if up is None else "up")
+    if np.linalg.norm(np.cross(chosen, direction / np.linalg.norm(direction))) > 1e-6:
+        return direction, chosen
+    if up is not None:
+        said = up if isinstance(up, str) else " ".join(f"{float(v):g}" for v in up)
+        raise OptionError(f"{OPTION} {said} is the direction the view {view} looks along; "
+                          f"choose another {OPTION}", "up")
+    return direction, view_up
+
+
+def _shown_scalars(mesh, scalars, cmap, *, active):
+    """The array a picture colours ``mesh`` by (``scalars``, else with ``active`` its active
+    scalars) and whether it holds RGB(A) colours, or (None, False)."""
+    name = scalars or (active_scalars_name(mesh) if active else None)
+    if name is None:
+        if cmap is not None:
+            raise OptionError(f"give {OPTION} together: the colour map needs an array to "
+                              "colour", ("scalars", "cmap"))
+        return None, False
+    point, cell = array_names(mesh)
+    if name not in point + cell:
+        raise OptionError(f"the mesh has no point or cell array {name!r}; it has "
+                          f"{', '.join(map(repr, point + cell)) or 'none'}", "scalars")
+    values = mesh.point_data[name] if name in point else mesh.cell_data[name]
+    rgb = values.dtype == np.uint8 and values.ndim == 2 and values.shape[1] in (3, 4)
+    if rgb and cmap is not None:
+        raise OptionError(f"{name!r} holds RGB colours, shown as they are; {OPTION} colours a "
+                          "scalar array", "cmap")
+    return name, rgb
+
+
+def render(mesh, path, *, materials=None, texture=None, normal_map=None, scalars=None,
+           cmap=None, view="iso", up=None, model_up="z", zoom=1.0, background=None,
+           window_size=(1024, 768), save_camera=None):
+    """Render a mesh offscreen to an image file, materials and normal maps included.
+
+    What ``pvtexmap show`` draws. A mesh with ``materials`` is drawn as
+    :func:`add_textured_mesh` draws it; ``texture`` and ``normal_map`` give
+    it one material instead; a mesh with neither is coloured by ``scalars``,
+    else by its active scalars (the colours
+    :meth:`~pvtexmap.accessor.TexmapAccessor.sample` writes, for one), uint8
+    RGB(A) arrays as they are, other arrays through ``cmap``. The camera
+    looks at the whole mesh from ``view``, as PyVista's ``view_xy`` and so
+    on place it, then zooms.
+
+    Parameters
+    ----------
+    mesh : pyvista.PolyData
+        A surface (a volume mesh is refused: call ``extract_surface()``
+        first). It is not changed.
+    path : str or os.PathLike
+        The picture to write (``.png``, or another format PyVista's
+        ``screenshot`` writes).
+    materials : list of pvtexmap.textured.Material, optional
+        The mesh's materials, as :func:`pvtexmap.read` returns them beside
+        it (their ``"Material Ids"`` cell array says which cells each
+        colours).
+    texture : str, path, (H, W, C) array, pyvista.Texture or vtkImageData, optional
+        Base-colour image, instead of ``materials``.
+    normal_map : str, path, (H, W, C) array, pyvista.Texture or vtkImageData, optional
+        Tangent-space normal map (rendered on the GPU by
+        :func:`add_normal_mapped_mesh`), instead of ``materials``.
+    scalars : str, optional
+        Colour by this point or cell array instead of the materials.
+    cmap : str, optional
+        Colour map of the scalars (a matplotlib name); PyVista's by default.
+    view : {"iso", "xy", "xz", "yz", "-iso", "-xy", "-xz", "-yz"}, default: "iso"
+        Where the camera looks from: iso, or the plane seen (xy from +z, xz
+        from -y, yz from +x, as PyVista's ``view_xy``, ``view_xz`` and
+        ``view_yz``); a leading ``-`` looks from the other side.
+    up : str or (3,) array_like, optional
+        The direction that points up in the picture: ``"x"``, ``"y"``,
+        ``"z"``, ``"-x"``, ``"-y"``, ``"-z"`` or a vector; it must not be
+        the direction the view looks along. None: ``model_up``.
+    model_up : str or (3,) array_like, default: "z"
+        The mesh's own up, kept up in the picture unless the view looks
+        along it (then the up PyVista gives that view): +z as PyVista
+        shows a mesh, +y for a glTF or OBJ model.
+    zoom : float, default: 1.0
+        Magnify the view (2 shows the middle half, as PyVista's
+        ``camera.zoom``).
+    background : ColorLike, optional
+        Background colour: a name (``"white"``) or hex (``"#336699"``);
+        PyVista's theme by default.
+    window_size : int or (int, int), default: (1024, 768)
+        Width and height of the picture in pixels.
+    save_camera : str or os.PathLike, optional
+        Also write the camera of the picture as a camera file (``.json``,
+        ``.yaml`` or ``.yml``, see :func:`pvtexmap.camerafile.save_camera`):
+        ``mesh.texmap.project(save_camera)`` then maps the mesh the way the
+        picture shows it.
+
+    Returns
+    -------
+    pvtexmap.camera.Camera
+        The camera of the picture, in OpenCV's conventions, with its size.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import checker, render
+    >>> globe = pv.Sphere().texmap.spherical()
+    >>> path = os.path.join(tempfile.mkdtemp(), "globe.png")
+    >>> camera = render(globe, path, texture=checker(64, 32), view="xy", window_size=(320, 240))
+    >>> camera.image_size, os.path.isfile(path)
+    ((320, 240), True)
+    """
+    view = as_choice(view, "view", VIEWS)
+    zoom = as_distance(zoom, "zoom")
+    width, height = as_size(window_size, "window_size")
+    try:
+        colour = None if background is None else pv.Color(background)
+    except (ValueError, TypeError):
+        raise OptionError(f"{OPTION} takes a colour name (white) or hex (#336699), got "
+                          f"{background!r}", "background") from None
+    direction, picture_up = _view(view, up, model_up)
+    poly = pv.wrap(as_polydata(mesh))
+    images = texture is not None or normal_map is not None
+    if scalars is not None and images:
+        raise OptionError(f"{OPTION} colours the mesh by an array; leave out the images",
+                          "scalars")
+    # a mesh without materials shows its active scalars, as PyVista's plot() does
+    name, rgb = _shown_scalars(poly, scalars, cmap, active=materials is None and not images)
+    if images or materials is None:
+        materials = [Material("material", texture=texture, normal_map=normal_map)]
+        poly = poly.copy(deep=False)  # the one material colours every cell
+        poly.cell_data.pop(MATERIAL_IDS, None)
+    plotter = pv.Plotter(off_screen=True, window_size=[width, height])
+    try:
+        if colour is not None:
+            plotter.set_background(colour)
+        if name is not None:
+            plotter.add_mesh(poly, scalars=name, rgb=rgb, cmap=cmap, smooth_shading=True)
+        else:
+            add_textured_mesh(plotter, (poly, materials))
+        plotter.view_vector(direction, viewup=picture_up)
+        plotter.camera.zoom(zoom)
+        camera = (render_camera(plotter) if save_camera is None
+                  else camerafile.save_camera(save_camera, plotter))
+        plotter.screenshot(path)
+    finally:
+        plotter.close()
+    return camera

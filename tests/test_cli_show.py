@@ -143,11 +143,13 @@ def test_zoom_magnifies_the_view(tmp_path, sphere_file):
 
 
 @pytest.mark.parametrize("args, match", [
-    (["--zoom", "0"], "--zoom must be a positive number"),
+    (["--zoom", "0"], "--zoom must be a finite number > 0, got 0.0"),
     (["--background", "nocolour"], "--background takes a colour"),
     (["--scalars", "Pressure"], "no point or cell array 'Pressure'; it has 'Normals'"),
-    (["--cmap", "viridis"], "--cmap colours the --scalars array"),
-    (["--view", "xy", "--up", "z"], "--up z is the direction --view xy looks along"),
+    (["--cmap", "viridis"], "give --scalars and --cmap together"),
+    (["--view", "xy", "--up", "z"], "--up z is the direction the view xy looks along; "
+                                   "choose another --up"),
+    (["--window-size", "0", "10"], "--window-size must be between 1 and"),
     (["--up", "w"], "--up must be"),
     (["--save-camera", "camera.txt"], ".json, .yaml or .yml"),
 ])

@@ -21,6 +21,7 @@ from pvtexmap.plotting import (
     plot_normal_map,
     plot_normals,
     plot_uv,
+    render,
     seam_edges,
 )
 
@@ -438,6 +439,111 @@ def test_gpu_agrees_with_cpu_applied_normals(make):
         assert np.percentile(difference, 99) < 10.0
         # ... and both differ clearly from the unmapped surface.
         assert np.abs(gpu_image[region] - flat_image[region]).mean() > 10.0
+
+
+# ---------------------------------------------------------------------------
+# render(): a picture of a mesh, and the camera that took it
+# ---------------------------------------------------------------------------
+
+MAGENTA = (255, 0, 255)  # the background of the pictures below: no mesh pixel has it
+
+
+def rendered(tmp_path, mesh, **options):
+    """The foreground mask of ``render(mesh, ...)`` on magenta, and the camera returned."""
+    from pvtexmap.imagedata import read_image
+
+    path = tmp_path / "picture.png"
+    camera = render(mesh, path, background="#ff00ff", **options)
+    picture = read_image(path)[..., :3].astype(int)
+    return np.abs(picture - MAGENTA).max(axis=2) > 0, camera
+
+
+@pytest.mark.parametrize("options", [{"view": "xy"}, {"view": "iso", "zoom": 0.8, "up": "y"},
+                                     {"view": "-yz", "up": (0, 1, 1)}], ids=str)
+def test_render_saves_the_camera_of_the_picture(tmp_path, options):
+    from pvtexmap.camera import project_points
+    from pvtexmap.camerafile import read_camera
+
+    # an L-shaped slab: no view of it is symmetric, so a camera turned, mirrored or
+    # zoomed wrongly puts its points outside the picture's silhouette
+    ell = pv.PolyData(np.array([[0, 0, 0], [3, 0, 0], [3, 1, 0], [1, 1, 0], [1, 2, 0],
+                                [0, 2, 0.0]]), faces=[6, 0, 1, 2, 3, 4, 5])
+    ell = ell.extrude((0, 0, 0.5), capping=True).triangulate().subdivide(3)
+    mask, camera = rendered(tmp_path, ell, window_size=(240, 180),
+                            save_camera=tmp_path / "camera.json", **options)
+    assert mask.shape == (180, 240) and camera.image_size == (240, 180)
+    saved = read_camera(tmp_path / "camera.json")
+    for name in ("K", "R", "t", "distortion"):
+        np.testing.assert_array_equal(getattr(saved, name), getattr(camera, name))
+    # every point lands on the mesh in the picture, and the points span its silhouette
+    pixels = project_points(ell.points, saved).pixels
+    where = np.rint(pixels).astype(int)
+    assert ((where >= 0) & (where < (240, 180))).all()
+    grown = mask.copy()  # one pixel of slack at the silhouette's antialiased edge
+    grown[1:] |= mask[:-1]
+    grown[:-1] |= mask[1:]
+    grown[:, 1:] |= grown[:, :-1].copy()
+    grown[:, :-1] |= grown[:, 1:].copy()
+    assert grown[where[:, 1], where[:, 0]].all()
+    rows, cols = np.nonzero(mask)
+    np.testing.assert_allclose([cols.min(), cols.max(), rows.min(), rows.max()],
+                               [*np.percentile(pixels[:, 0], [0, 100]),
+                                *np.percentile(pixels[:, 1], [0, 100])], atol=1.5)
+
+
+def test_render_colours_by_scalars_and_keeps_the_input(tmp_path, unchanged):
+    from pvtexmap.textured import Material
+
+    sphere = pv.Sphere().texmap.spherical()
+    sphere.cell_data["Material Ids"] = np.zeros(sphere.n_cells, np.int32)
+    sphere.point_data.set_array(np.tile(np.uint8([0, 0, 255]), (sphere.n_points, 1)), "Blue")
+    with unchanged(sphere):
+        mask, _ = rendered(tmp_path, sphere, materials=[Material(), Material()],
+                           texture=checker(16, 8), window_size=64)
+    assert mask.shape == (64, 64) and mask.sum() > 500
+    # RGB colours shown as they are, not through a colour map: blue, shaded by the lights
+    from pvtexmap.imagedata import read_image
+
+    render(sphere, tmp_path / "blue.png", scalars="Blue", window_size=64,
+           background="#ff00ff")
+    seen = read_image(tmp_path / "blue.png")[..., :3].astype(int)[mask]
+    median = np.median(seen, axis=0)
+    assert median[0] == median[1] == 0 and median[2] > 150
+    assert (seen[:, 2] >= seen[:, :2].max(axis=1)).all()
+
+
+@pytest.mark.parametrize("options, option, match", [
+    ({"zoom": 0}, "zoom", "zoom must be a finite number > 0, got 0.0"),
+    ({"zoom": float("nan")}, "zoom", "zoom must be a finite number > 0"),
+    ({"view": "top"}, "view", "unknown view 'top'; use one of 'iso'"),
+    ({"view": "xz", "up": "-y"}, "up", "up -y is the direction the view xz looks along"),
+    ({"up": (0, 0, 0)}, "up", "up must be a non-zero direction"),
+    ({"background": "nocolour"}, "background", "background takes a colour name"),
+    ({"window_size": (0, 10)}, "window_size", "window_size must be between 1 and"),
+    ({"cmap": "gray"}, ("scalars", "cmap"), "give scalars and cmap together"),
+    ({"scalars": "Pressure"}, "scalars", "no point or cell array 'Pressure'; it has 'Normals'"),
+    ({"scalars": "Normals", "texture": checker(4, 4)}, "scalars", "leave out the images"),
+])
+def test_render_names_the_option_that_is_wrong_and_writes_nothing(tmp_path, options, option,
+                                                                  match):
+    from pvtexmap._checks import OptionError
+
+    with pytest.raises(OptionError, match=match) as info:
+        render(pv.Sphere(), tmp_path / "picture.png", **options)
+    assert info.value.option == option
+    assert not (tmp_path / "picture.png").exists()
+
+
+def test_render_a_view_along_the_models_up_keeps_the_views_own(tmp_path):
+    # a stick along y: with +y as the model's up it stands, unless the view looks along y
+    stick = pv.Box(bounds=(-0.2, 0.2, -1, 1, -0.2, 0.2)).triangulate()
+    rows, cols = np.nonzero(rendered(tmp_path, stick, model_up="y", window_size=120)[0])
+    assert np.ptp(rows) > 1.5 * np.ptp(cols)
+    rows, cols = np.nonzero(rendered(tmp_path, stick, window_size=120)[0])  # +z up: it lies
+    assert np.ptp(cols) > 1.3 * np.ptp(rows)
+    along, _ = rendered(tmp_path, stick, view="xz", model_up="y", window_size=120)
+    np.testing.assert_array_equal(along, rendered(tmp_path, stick, view="xz", up="z",
+                                                  window_size=120)[0])
 
 
 # ---------------------------------------------------------------------------
