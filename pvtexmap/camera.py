@@ -60,9 +60,9 @@ def as_camera(K, R, t, *, image_size, distortion=None):
 
     Parameters
     ----------
-    K : (3, 3) array_like
+    K : (3, 3) array_like, or its 9 numbers row by row
         Camera matrix (positive focal lengths, last row ``(0, 0, 1)``).
-    R : (3, 3) array_like or (3,) array_like
+    R : (3, 3) array_like, its 9 numbers row by row, or (3,) array_like
         World-to-camera rotation matrix, or a Rodrigues vector as OpenCV's
         ``rvec`` (axis times angle in radians).
     t : (3,) array_like
@@ -85,21 +85,22 @@ def as_camera(K, R, t, *, image_size, distortion=None):
     >>> cam.center.tolist()
     [0.0, 0.0, -5.0]
     """
-    K = np.asarray(K, dtype=np.float64)
+    K = _matrix(K, "K")
     if K.shape != (3, 3) or not np.isfinite(K).all():
-        raise ValueError(f"K must be a finite 3 x 3 camera matrix, got shape {K.shape}")
+        raise OptionError(f"{OPTION} must be a finite 3 x 3 camera matrix (or its 9 numbers, "
+                          f"row by row), got shape {K.shape}", "K")
     if not (K[0, 0] > 0 and K[1, 1] > 0) or not np.allclose(K[2], (0, 0, 1)) or K[1, 0] != 0:
-        raise ValueError("K must be [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0, "
-                         f"got {K.tolist()}")
-    R = np.asarray(R, dtype=np.float64)
+        raise OptionError(f"{OPTION} must be [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, "
+                          f"fy > 0, got {K.tolist()}", "K")
+    R = _matrix(R, "R")
     if R.shape == (3,):
         R = _rodrigues(R)
     if R.shape != (3, 3) or not np.isfinite(R).all():
-        raise ValueError(f"R must be a 3 x 3 rotation matrix or a Rodrigues vector (3,), "
-                         f"got shape {R.shape}")
+        raise OptionError(f"{OPTION} must be a 3 x 3 rotation matrix (or its 9 numbers, row by "
+                          f"row) or a Rodrigues vector (3,), got shape {R.shape}", "R")
     if not np.allclose(R @ R.T, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
-        raise ValueError("R must be a rotation (orthonormal, determinant +1); "
-                         "give OpenCV's world-to-camera rotation")
+        raise OptionError(f"{OPTION} must be a rotation (orthonormal, determinant +1); "
+                          "give OpenCV's world-to-camera rotation", "R")
     t = as_vector(t, "t", unit=False)
     try:
         width, height = (int(v) for v in image_size)
@@ -112,10 +113,20 @@ def as_camera(K, R, t, *, image_size, distortion=None):
     if distortion is not None:
         given = np.asarray(distortion, dtype=np.float64).ravel()
         if given.size not in (4, 5) or not np.isfinite(given).all():
-            raise ValueError("distortion must be OpenCV's (k1, k2, p1, p2[, k3]), got "
-                             f"{given.tolist()}")
+            raise OptionError(f"{OPTION} must be OpenCV's (k1, k2, p1, p2[, k3]), got "
+                              f"{given.tolist()}", "distortion")
         coefficients[:given.size] = given
     return Camera(K, R, t, coefficients, (width, height))
+
+
+def _matrix(value, name):
+    """``value`` as a float64 array, 9 numbers as the 3 x 3 matrix they are row by row (as
+    a flat list or a command line gives them)."""
+    try:
+        matrix = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):  # ragged lists, text
+        raise OptionTypeError(f"{OPTION} must be numbers, got {value!r}", name) from None
+    return matrix.reshape(3, 3) if matrix.shape == (9,) else matrix
 
 
 def _rodrigues(vector):

@@ -114,10 +114,6 @@ def read_camera(path, *, image_size=None):
     size = size if size is not None else image_size
     if size is None:
         raise ValueError(f"{path.name} gives no image_size (or width and height); give it")
-    if "K" in found and found["K"].shape == (9,):
-        found["K"] = found["K"].reshape(3, 3)
-    if found["R"].shape == (9,):
-        found["R"] = found["R"].reshape(3, 3)
     return as_camera(found["K"], found["R"].reshape(-1) if found["R"].size == 3 else found["R"],
                      found["t"].reshape(-1), image_size=size,
                      distortion=found.get("distortion"))

@@ -62,6 +62,11 @@ def _read_advice(message):
     return message
 
 
+def _flag(name):
+    """A keyword of the Python API as a flag of the command line: ``--save-camera``."""
+    return "--" + name.replace("_", "-")
+
+
 def _said(error, entry=None, spell=None):
     """An error said in command-line terms: an option it names spelled as the command
     takes it (``--padding``, ``TEXTURE``; by ``spell(name)`` when given), its advice the
@@ -362,44 +367,30 @@ _NUMBERS = Annotated[list[float] | None, Parameter(consume_multiple=True, negati
 
 
 def _project_camera(options, hooked):
-    """`pvtexmap project`'s camera: a camera file, or --K --R --t [--distortion], and the
-    photo IMAGE's size."""
-    import numpy as np
-
+    """`pvtexmap project`'s camera: a camera file, or --K --R --t [--distortion], for the
+    photo IMAGE's size unless --image-size says another."""
+    from .camerafile import to_camera
     from .imagedata import read_image
 
-    K, R, t, distortion = (hooked[k] for k in ("K", "R", "t", "distortion"))
-    flags = {"--K": K, "--R": R, "--t": t}
     try:
         photo = read_image(hooked["image"], name="image")
     except (ValueError, TypeError) as error:
         _fail(_said(error))
     hooked["photo"] = photo
-    height, width = photo.shape[:2]
-    if hooked["camera"] is not None:
-        from .camerafile import read_camera
-
-        named = [flag for flag, value in {**flags, "--distortion": distortion}.items() if value]
-        if named:
-            _fail(f"give the camera either as --camera FILE or as --K --R --t, not both "
-                  f"({', '.join(named)})")
-        try:  # the file's camera, for the photo's size unless --image-size says another
-            return {"camera": read_camera(hooked["camera"], image_size=options["image_size"]
-                                          or (width, height))}
-        except (ValueError, TypeError) as error:
-            _fail(_said(error))
-    missing = [flag for flag, value in flags.items() if not value]
-    if missing:
+    flags = {name: hooked[name] for name in ("K", "R", "t", "distortion") if hooked[name]}
+    if hooked["camera"] is not None and flags:
+        _fail(f"give the camera either as --camera FILE or as --K --R --t, not both "
+              f"({', '.join(map(_flag, flags))})")
+    missing = [_flag(name) for name in ("K", "R", "t") if name not in flags]
+    if hooked["camera"] is None and missing:
         _fail(f"no camera: give --camera FILE (JSON or YAML, OpenCV's K, R, t) or --K (9 "
               f"numbers), --R (9, or a Rodrigues vector of 3) and --t (3); missing "
               f"{', '.join(missing)}")
-    if len(K) != 9 or len(R) not in (3, 9) or len(t) != 3:
-        _fail(f"--K takes 9 numbers (row by row), --R 9 or 3, --t 3; got {len(K)}, {len(R)} "
-              f"and {len(t)}")
-    return {"camera": {"K": np.reshape(K, (3, 3)), "R": np.reshape(R, (3, 3) if len(R) == 9
-                                                                   else 3),
-                       "t": np.array(t), "image_size": (width, height),
-                       **({"distortion": np.array(distortion)} if distortion else {})}}
+    try:
+        return {"camera": to_camera(hooked["camera"] or flags, image_size=options["image_size"]
+                                    or photo.shape[1::-1])}
+    except (ValueError, TypeError) as error:
+        _fail(_said(error, spell=None if hooked["camera"] else _flag))
 
 
 def _project_write(entry, result, output, materials, options, hooked):
@@ -549,11 +540,6 @@ app["bake"].help += ", ".join(e.cli[-1] for e in OPERATIONS if e.cli[0] == "bake
 _FILE_UP = {".glb": "y", ".gltf": "y", ".obj": "y"}
 # show's --up is a direction as the operations' are
 _SHOW_UP = replace(UP, default=None, none="the file's own")
-
-
-def _flag(name):
-    """A keyword of the Python API as a flag of the command line: ``--save-camera``."""
-    return "--" + name.replace("_", "-")
 
 
 @app.command

@@ -7,6 +7,7 @@ import pytest
 import pyvista as pv
 
 from pvtexmap import sample_texture
+from pvtexmap._checks import OptionError
 from pvtexmap.bake import BakeWarning
 from pvtexmap.camera import as_camera, camera_from_view, pixels_to_uv, project_points
 from pvtexmap.names import TEXEL_COVERED, TEXEL_MISSED
@@ -107,6 +108,18 @@ def test_bad_cameras_are_refused(kwargs, match):
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         as_camera(args.pop("K"), args.pop("R"), args.pop("t"), **args)
+
+
+def test_a_matrix_may_be_its_nine_numbers_row_by_row():
+    K = [[812.5, 0.25, 320.0], [0, 810.0, 240.5], [0, 0, 1]]
+    nested = as_camera(K, [0.1, -0.2, 0.3], [1.0, 2.0, 3.0], image_size=(640, 480))
+    flat = as_camera(np.ravel(K).tolist(), nested.R.ravel(), [1.0, 2.0, 3.0],
+                     image_size=(640, 480))
+    np.testing.assert_array_equal(flat.K, nested.K)
+    np.testing.assert_array_equal(flat.R, nested.R)
+    with pytest.raises(OptionError, match="R must be a 3 x 3 rotation matrix") as info:
+        as_camera(K, np.ones(8), [1.0, 2.0, 3.0], image_size=(640, 480))
+    assert info.value.option == "R"
 
 
 def test_view_up_along_the_view_is_refused():
@@ -593,7 +606,12 @@ def test_cli_project_and_bake_views(tmp_path, capsys):
 
 @pytest.mark.parametrize("args, match", [
     (["--K", "1", "2"], "--camera FILE"),
-    (["--K", *["1"] * 8, "--R", "0", "0", "0", "--t", "0", "0", "4"], "--K takes 9 numbers"),
+    (["--K", *["1"] * 8, "--R", "0", "0", "0", "--t", "0", "0", "4"],
+     "--K must be a finite 3 x 3 camera matrix (or its 9 numbers, row by row), got shape (8,)"),
+    (["--K", *"4 0 1.5 0 4 1.5 0 0 1".split(), "--R", "0", "0", "0", "--t", "0", "0"],
+     "--t must be a 3-vector"),
+    (["--K", *"4 0 1.5 0 4 1.5 0 0 1".split(), "--R", "0", "0", "0", "--t", "0", "0", "4",
+      "--distortion", "0.1"], "--distortion must be OpenCV's (k1, k2, p1, p2"),
     (["--camera", "cam.json", "--t", "0", "0", "1"], "not both"),
 ])
 def test_cli_project_says_what_camera_it_needs(tmp_path, capsys, args, match):
