@@ -906,7 +906,9 @@ inline Corner corner_sum(float ax, float ay, float az, float bx, float by, float
     float bn = bx * nx + by * ny + bz * nz;
     float angle = atan2f_poly(std::fabs(cx * nx + cy * ny + cz * nz), ax * bx + ay * by + az * bz - an * bn);
     float d = tx * nx + ty * ny + tz * nz;
-    float w = angle / std::sqrt(std::max(tx * tx + ty * ty + tz * tz - d * d, kTinyLength2F));
+    // the floor as a value: std::max binding the constant itself by reference makes GCC
+    // compile the vectorized loop differently (the same results, other registers)
+    float w = angle / std::sqrt(std::max(tx * tx + ty * ty + tz * tz - d * d, float{kTinyLength2F}));
     return {w * (tx - d * nx), w * (ty - d * ny), w * (tz - d * nz), angle};
 }
 
