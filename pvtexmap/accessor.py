@@ -13,11 +13,10 @@ import inspect
 
 import pyvista as pv
 
+from . import ops
 from ._progress import ProgressBar
 from .operations import PROGRESS, operation
 from .names import TCOORDS, TEXTURE_COLORS
-from .quality import uv_quality
-from .meshdata import Surface
 
 
 def _blocks(multiblock):
@@ -821,9 +820,7 @@ class TexmapAccessor:
         if isinstance(self._mesh, pv.MultiBlock):
             return [block.texmap.uv_quality(size=size, tcoords=tcoords)
                     for _, _, block in _blocks(self._mesh) if block is not None]
-        surface = Surface(self._mesh)
-        return uv_quality(surface.points, surface.triangles,
-                          surface.texture_coordinates(tcoords), size=size)
+        return ops.uv_quality(self._mesh, size=size, tcoords=tcoords)
 
     @_operation
     def decimate(self, target_reduction=0.9, *, quality_threshold=0.3, texture_weight=1.0,

@@ -410,13 +410,10 @@ def _views(options, hooked):
 
 def _distortion_write(entry, result, output, materials, options, hooked):
     """Print the layout's summary; with OUTPUT, write the per-cell arrays too."""
-    from .meshdata import Surface
-    from .quality import uv_quality
+    from .ops import uv_quality
 
     try:
-        surface = Surface(hooked["mesh"])
-        print(uv_quality(surface.points, surface.triangles,
-                         surface.texture_coordinates(options["tcoords"]), size=options["size"]))
+        print(uv_quality(hooked["mesh"], size=options["size"], tcoords=options["tcoords"]))
     except (ValueError, TypeError) as error:
         _fail(_said(error, entry))
     if output is not None:
@@ -424,12 +421,8 @@ def _distortion_write(entry, result, output, materials, options, hooked):
 
 
 def _convert(entry, mesh, output, materials, given):
-    """`pvtexmap convert`: the file's own materials unless new images or colours are given;
-    --scalars without --cmap takes PyVista's colour map."""
-    import pyvista as pv
-
-    if given["scalars"] is not None and given["cmap"] is None:
-        given["cmap"] = pv.global_theme.cmap
+    """`pvtexmap convert`: the file's own materials unless new images or colours are given
+    (--scalars without --cmap take the colour map save gives them)."""
     _write(mesh, output, materials=materials, command="convert",
            **{k: v for k, v in given.items() if k != "path"})
 

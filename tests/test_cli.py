@@ -209,3 +209,21 @@ def test_a_failed_stage_clears_the_bar_so_the_error_has_its_own_line(monkeypatch
     with pytest.raises(ValueError), ProgressBar("bake", interval=10):
         raise ValueError("no")
     assert stream.getvalue().endswith("\r")  # cleared, the cursor at the line's start
+
+
+def test_convert_scalars_without_a_cmap_are_coloured_as_python_colours_them(tmp_path,
+                                                                           monkeypatch):
+    import pvtexmap
+
+    # viridis on every front end, whatever PyVista's theme says
+    monkeypatch.setattr(pv.global_theme, "cmap", "gray")
+    hills = pv.Plane(i_resolution=8, j_resolution=8).triangulate().elevation()
+    hills.save(tmp_path / "hills.vtp")
+    cli.main(["--quiet", "convert", str(tmp_path / "hills.vtp"), str(tmp_path / "cli.glb"),
+              "--scalars", "Elevation"])
+    hills.texmap.save(tmp_path / "python.glb", scalars="Elevation")
+    (shown,), (wanted,) = (pvtexmap.read(tmp_path / name).materials
+                           for name in ("cli.glb", "python.glb"))
+    np.testing.assert_array_equal(shown.texture, wanted.texture)
+    viridis = pvtexmap.imagedata.color_table("viridis")
+    np.testing.assert_array_equal(shown.texture[0, :, :3], viridis[:, :3])

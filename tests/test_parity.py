@@ -68,8 +68,8 @@ def test_the_table_holds_every_operation_of_ops():
     functions = {name for name in public
                  if inspect.isfunction(getattr(ops, name, None)) and not name.startswith("_")}
     listed = {entry.function for entry in OPERATIONS}
-    # the helpers that are not operations of their own: MPI reductions' sums
-    helpers = {"uv_area_totals"}
+    # the helpers that are not operations of their own: MPI reductions' sums, the summary
+    helpers = {"uv_area_totals", "uv_quality"}
     assert functions - helpers <= listed, f"not in the table: {sorted(functions - listed)}"
     assert listed <= functions
 

@@ -104,6 +104,24 @@ def test_ops_uv_area_totals_of_a_mesh():
         ops.uv_area_totals(pv.Sphere())
 
 
+def test_ops_uv_quality_of_a_mesh_judges_its_triangles():
+    from pvtexmap import ops
+
+    # the 2 x 1 plane of 16 triangles on the unit square; its named quarter-size set covers
+    # a quarter of it: half of 64 x 32 texels over 2 x 1 units, 16 texels a unit
+    plane = pv.Plane(i_size=2, j_size=1, i_resolution=4, j_resolution=2).texmap.planar()
+    plane.point_data.set_array(plane.active_texture_coordinates * 0.5, "half")
+    whole = ops.uv_quality(plane)
+    assert whole.triangles == 16 and whole.mirrored == whole.overlapping == 0
+    assert whole.coverage == pytest.approx(1.0) and whole.density_median is None
+    half = ops.uv_quality(plane, size=(64, 32), tcoords="half")
+    assert half.coverage == pytest.approx(0.25)
+    assert half.density_median == pytest.approx(16.0, rel=WITHIN_FLOAT32)
+    triangulated = plane.triangulate()
+    assert half == uv_quality(triangulated.points, triangulated.regular_faces,
+                              triangulated["half"], size=(64, 32))
+
+
 def test_spherical_map_each_cell_is_its_own_jacobian(fine_sphere):
     judged = fine_sphere.texmap.distortion()
     oracle = jacobian_ratio(fine_sphere.points, fine_sphere.regular_faces,

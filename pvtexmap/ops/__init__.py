@@ -21,9 +21,9 @@ from .camera import bake_views, project
 from .files import save
 from .frames import apply_normal_map, normals, sample, tangents, weld
 from .mapping import cube, cylindrical, planar, spherical
-from .unwrap import atlas, decimate, distortion, flatten, uv_area_totals
+from .unwrap import atlas, decimate, distortion, flatten, uv_area_totals, uv_quality
 
 __all__ = ["apply_normal_map", "atlas", "bake", "bake_normal_map", "bake_views", "cube",
            "cylindrical", "decimate", "distortion", "flatten", "normals", "planar", "project",
            "sample", "save", "spherical", "tangents", "transfer_texture", "uv_area_totals",
-           "weld"]
+           "uv_quality", "weld"]

@@ -15,6 +15,7 @@ from ..meshlab import as_reduction, decimate_textured, flatten_uv
 from ..names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, CHART_IDS, MIRRORED, NORMALS,
                      ORIGINAL_IDS, OVERLAP, TCOORDS, TEXEL_DENSITY)
 from ..quality import COVERAGE_GRID, uv_area_totals as _area_totals, uv_distortion, uv_overlaps
+from ..quality import uv_quality as _uv_quality
 from ..seams import extend_rows, merge_points, split_seams
 from ..tangents import smooth_normals
 from ._common import _corner_tcoords_output, _report, _tcoords
@@ -113,6 +114,39 @@ def uv_area_totals(mesh, *, tcoords=None):
         return 0.0, 0.0
     surface = Surface(mesh)
     return _area_totals(surface.points, surface.triangles, surface.texture_coordinates(tcoords))
+
+
+def uv_quality(mesh, *, size=None, tcoords=None):
+    """A mesh's UV layout judged in numbers: :func:`pvtexmap.uv_quality` on its triangles.
+
+    What the accessor's ``uv_quality`` returns and ``pvtexmap distortion``
+    prints beside the per-cell arrays of :func:`distortion`.
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+        A surface with texture coordinates (polygons are triangulated).
+    size : (int, int), optional
+        Texture width and height: adds the texel density and measures the
+        coverage on the texture's texels.
+    tcoords : str, optional
+        The texture-coordinate set to judge (the active one by default).
+
+    Returns
+    -------
+    pvtexmap.quality.UVQuality
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap import ops
+    >>> quality = ops.uv_quality(pv.Plane().triangulate().texmap.planar())
+    >>> quality.mirrored, quality.overlapping, round(quality.coverage, 6)
+    (0, 0, 1.0)
+    """
+    surface = Surface(mesh)
+    return _uv_quality(surface.points, surface.triangles, surface.texture_coordinates(tcoords),
+                       size=size)
 
 
 def _unmoved(surface, uv, points, point_uv):
