@@ -172,8 +172,6 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
     loses one of ``products`` is refused."""
     import pyvista as pv
 
-    from .operations import operation
-
     output = Path(output)
     suffix = output.suffix.lower()
     given = {k: v for k, v in save_options.items() if v is not None}
@@ -191,7 +189,7 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
         print(f"wrote {output}{extra} ({result.n_points} points, {result.n_cells} cells)")
         return
     if given:
-        _fail(f"{', '.join('--' + k.replace('_', '-') for k in given)} need a textured "
+        _fail(f"{', '.join(map(_flag, given))} need a textured "
               f"output ({', '.join(_TEXTURED_KEEPS)}), not {suffix or str(output)!r}")
     try:
         result.save(output)
