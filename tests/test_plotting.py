@@ -504,8 +504,9 @@ def test_render_colours_by_scalars_and_keeps_the_input(tmp_path, unchanged):
     # RGB colours shown as they are, not through a colour map: blue, shaded by the lights
     from pvtexmap.imagedata import read_image
 
-    render(sphere, tmp_path / "blue.png", scalars="Blue", window_size=64,
-           background="#ff00ff")
+    with unchanged(sphere):
+        render(sphere, tmp_path / "blue.png", scalars="Blue", window_size=64,
+               background="#ff00ff")
     seen = read_image(tmp_path / "blue.png")[..., :3].astype(int)[mask]
     median = np.median(seen, axis=0)
     assert median[0] == median[1] == 0 and median[2] > 150
