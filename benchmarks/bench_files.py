@@ -55,8 +55,9 @@ def main():
 
     ours, theirs, first = interleaved(save, export, args.repeat)
     ratio = ours / theirs
-    print(f"save .glb  {ours:6.3f} s (first call {first:.3f} s, {ours_glb.stat().st_size / 2**20:.0f}"
-          f" MiB, with TANGENT and the normal map) | trimesh export {theirs:6.3f} s "
+    print(f"save .glb  {ours:6.3f} s (first call {first:.3f} s, "
+          f"{ours_glb.stat().st_size / 2**20:.0f} MiB, with TANGENT and the normal map) | "
+          f"trimesh export {theirs:6.3f} s "
           f"({theirs_glb.stat().st_size / 2**20:.0f} MiB) | ratio {ratio:.2f} "
           f"({'meets' if ratio <= 1 else 'MISSES'} the 1.0x bar)")
     ours, theirs, first = interleaved(lambda: pvtexmap.read(ours_glb),

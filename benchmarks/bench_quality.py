@@ -35,8 +35,9 @@ def main():
         corner_uv = np.asarray(mesh.active_texture_coordinates, np.float64)[tri]
         for size in ((1024, 1024), (4096, 4096)):
             ours, theirs, first = interleaved(
-                lambda: uv_overlaps(corner_uv, size),
-                lambda: uv_distortion(mesh.points, tri, corner_uv, size=size), args.repeat)
+                lambda corner_uv=corner_uv, size=size: uv_overlaps(corner_uv, size),
+                lambda mesh=mesh, tri=tri, corner_uv=corner_uv, size=size: uv_distortion(
+                    mesh.points, tri, corner_uv, size=size), args.repeat)
             pairs = int(uv_overlaps(corner_uv, size).sum()) // 2
             print(f"{label} ({tri.shape[0]} triangles, {size[0]} x {size[1]}): "
                   f"uv_overlaps {1e3 * ours:7.1f} ms (first {1e3 * first:.1f} ms, {pairs} "

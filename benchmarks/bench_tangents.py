@@ -68,7 +68,8 @@ def main():
     peak = traced_peak(lambda: ours_uv.texmap.tangents())
     print(f"first call in this process: {first * 1e3:.0f} ms")
     print(f"memory warm-up: {warm_memory():.1f} s (see _timing.warm_memory)")
-    for label, mesh in (("spherical UVs", ours_uv), ("vtkTextureMapToSphere UVs (mirrored)", vtk_uv)):
+    for label, mesh in (("spherical UVs", ours_uv),
+                        ("vtkTextureMapToSphere UVs (mirrored)", vtk_uv)):
         ours_t, peer_t, _ = interleaved(lambda m=mesh: m.texmap.tangents(),
                                         vtk_filter(vtkPolyDataTangents, mesh), args.repeat)
         ratio = ours_t / peer_t

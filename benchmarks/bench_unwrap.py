@@ -25,7 +25,7 @@ def main():
     print(f"mesh: pv.ParametricRandomHills(): {hills.n_points} points, {hills.n_cells} triangles")
     print(f"memory warm-up: {warm_memory():.1f} s (see _timing.warm_memory)")
     for method in ("lscm", "harmonic"):
-        ours, theirs, first = interleaved(lambda: hills.texmap.flatten(method=method),
+        ours, theirs, first = interleaved(lambda method=method: hills.texmap.flatten(method=method),
                                           lambda: hills.texmap.atlas(), args.repeat)
         ratio = theirs / ours
         verdict = "meets" if ratio >= 10 else "MISSES"

@@ -33,7 +33,8 @@ def write_png(pixels, path):
     """An (H, W, 3) uint8 image, row 0 at the top, as a PNG file."""
     image = vtkImageData()
     image.SetDimensions(pixels.shape[1], pixels.shape[0], 1)
-    rows_up = np.ascontiguousarray(pixels[::-1]).reshape(-1, pixels.shape[2])  # VTK: row 0 at the bottom
+    # VTK: row 0 at the bottom
+    rows_up = np.ascontiguousarray(pixels[::-1]).reshape(-1, pixels.shape[2])
     image.GetPointData().SetScalars(numpy_to_vtk(rows_up, deep=True))
     writer = vtkPNGWriter()
     writer.SetInputData(image)

@@ -135,7 +135,8 @@ def as_triangles(triangles, n_points, *, check_range=True):
     if tri.dtype not in (np.int32, np.int64):  # the kernels take these two
         tri = tri.astype(np.int64)
     tri = np.ascontiguousarray(tri)
-    if check_range and n_points is not None and tri.size and (tri.min() < 0 or tri.max() >= n_points):
+    if (check_range and n_points is not None and tri.size
+            and (tri.min() < 0 or tri.max() >= n_points)):
         raise ValueError(
             f"triangles refer to point ids outside 0..{n_points - 1}; "
             "the connectivity does not match the points"
@@ -238,8 +239,8 @@ def as_direction(value, name):
         sign = -1.0 if key.startswith("-") else 1.0
         axis = _AXES.get(key.lstrip("+-"))
         if axis is None or key.count("-") + key.count("+") > 1:
-            raise OptionError(f"{OPTION} must be a 3-vector or one of "
-                              f"{', '.join(repr(a) for a in AXIS_NAMES)}, got {value!r}", name)
+            raise OptionError(f"{OPTION} takes an axis name ({', '.join(AXIS_NAMES)}) or three "
+                              f"numbers, got {value!r}", name)
         return sign * np.array(axis)
     return as_vector(value, name)
 

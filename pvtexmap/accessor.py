@@ -552,7 +552,8 @@ class TexmapAccessor:
         ``B = w * cross(N, T)`` (MikkTSpace's pixel shader, which
         :meth:`apply_normal_map` decodes with;
         :func:`pvtexmap.plotting.add_normal_mapped_mesh` also normalizes N and T per
-        pixel, a difference far below 8-bit precision) gives n back. The frames are the mesh's ``"Tangents"`` and
+        pixel, a difference far below 8-bit precision) gives n back. The frames are
+        the mesh's ``"Tangents"`` and
         ``"Tangent Handedness"`` when it has both, else those :meth:`tangents`
         computes. ``padding`` rings of texels around each chart are baked from
         the nearest chart triangle, extrapolated (see
@@ -856,7 +857,8 @@ class TexmapAccessor:
         (696, 'Normals')
         >>> mapped = pv.Sphere(theta_resolution=60, phi_resolution=60).texmap.atlas()
         >>> small = mapped.texmap.decimate(0.9)  # doctest: +SKIP
-        >>> small.n_cells < mapped.n_cells / 9, small.active_texture_coordinates is not None  # doctest: +SKIP
+        >>> has_uv = small.active_texture_coordinates is not None  # doctest: +SKIP
+        >>> small.n_cells < mapped.n_cells / 9, has_uv  # doctest: +SKIP
         (True, True)
         """
         return self._apply('decimate', locals())

@@ -23,7 +23,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Literal
 
-from cyclopts import App, Parameter
+from cyclopts import App, CycloptsError, Parameter
 
 from ._progress import ProgressBar, say
 from .fileaccess import MAX_PIXELS, FileFormatError
@@ -31,7 +31,8 @@ from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS, AXIS_NAMES, VIEWS
 from .operations import OPERATIONS, UP, operation
 
 app = App(name="pvtexmap", help="Texture coordinates, tangent frames and normal maps for meshes.",
-          help_format="plaintext")  # the table's descriptions as they are written
+          help_format="plaintext",  # the table's descriptions as they are written
+          print_error=False, exit_on_error=False)  # main says a parsing error as one line
 _GROUPS = {"map": "Add texture coordinates to a mesh file: INPUT -> OUTPUT.",
            "bake": "Bake textures from meshes into PNG images: "}
 
@@ -246,9 +247,10 @@ _TYPES = {"vector": tuple[float, float, float], "pair": tuple[float, float], "nu
 
 
 def _help(option):
+    """An option's help: its description, None said as what leaving it out does."""
     if option.kind != "mapping":
-        return option.description
-    return (f"{option.description} Give each as -o NAME=VALUE; chart options: "
+        return option.described("Default")
+    return (f"{option.described('Default')} Give each as -o NAME=VALUE; chart options: "
             f"{', '.join(ATLAS_CHART_OPTIONS)}; pack options: {', '.join(ATLAS_PACK_OPTIONS)}.")
 
 
@@ -276,16 +278,11 @@ def _value(option, value):
     """A parameter's value as the ops function takes it."""
     if value is None or value == option.default:
         return value
-    if option.kind == "direction":
-        if len(value) == 1:
-            return value[0]
+    if option.kind == "direction":  # words that are not three numbers: the ops refuse them
         try:
-            if len(value) == 3:
-                return tuple(float(word) for word in value)
+            return tuple(float(word) for word in value) if len(value) == 3 else " ".join(value)
         except ValueError:
-            pass
-        _fail(f"{option.flag} takes an axis name ({', '.join(AXIS_NAMES)}) or three numbers, "
-              f"got {' '.join(value)!r}")
+            return " ".join(value)
     if option.kind == "size":
         return value[0] if len(value) == 1 else tuple(value)
     if option.kind == "mesh":
@@ -466,8 +463,8 @@ def _command(entry):
     outputs = hook.output or {"mesh": [_positional("output", Path, "Mesh file to write.")],
                               "image": [_positional("output", Path, "PNG file to write.")],
                               "file": []}[entry.output]
-    parameters = [_positional("input", Path, "Mesh file to read."), *positional, *hook.before, *outputs, *keywords, *png_dtype,
-                  *hook.keywords]
+    parameters = [_positional("input", Path, "Mesh file to read."), *positional, *hook.before,
+                  *outputs, *keywords, *png_dtype, *hook.keywords]
     names = [p.name for p in parameters]
     by_name = {o.name: o for o in offered}
 
@@ -647,7 +644,7 @@ def _joined(argv):
     """``--up -z`` as ``--up=-z``: cyclopts would read ``-z`` as an option."""
     out = []
     for word in argv:
-        if out and out[-1] in _DIRECTIONS and word in AXIS_NAMES and word.startswith("-"):
+        if out and out[-1] in _DIRECTIONS and word.lower() in AXIS_NAMES and word.startswith("-"):
             out[-1] = f"{out[-1]}={word}"
         else:
             out.append(word)
@@ -670,6 +667,8 @@ def main(argv=None):
                      result_action="return_none")
     except FileFormatError as error:  # a file met outside the commands' own checks
         _fail(_said(error))
+    except CycloptsError as error:  # an unknown option, a value that is not a number, ...
+        _fail(error)
     finally:
         _settings.update(quiet=False, read={})
 

@@ -28,12 +28,12 @@ from __future__ import annotations
 
 import importlib
 import textwrap
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
-from .names import (ATLAS_SIZE, DEFAULT_CMAP, AXIS_NAMES, BAKE_DTYPES, BAKE_MASK, BITANGENTS, BLENDS,
-                    CHART_IDS, CONVENTIONS, CUBE_LAYOUTS, DISTORTION_ARRAYS, FLATTEN_METHODS,
-                    GEOMETRIC_NORMALS, HANDEDNESS, METHODS, NORMAL_MAP, NORMALS, SPACES,
-                    TANGENTS, TCOORDS, TEXTURE, TEXTURE_COLORS, VISIBLE, WRAPS)
+from .names import (ATLAS_SIZE, AXIS_NAMES, BAKE_DTYPES, BAKE_MASK, BITANGENTS, BLENDS,
+                    CHART_IDS, CONVENTIONS, CUBE_LAYOUTS, DEFAULT_CMAP, DISTORTION_ARRAYS,
+                    FLATTEN_METHODS, GEOMETRIC_NORMALS, HANDEDNESS, METHODS, NORMAL_MAP, NORMALS,
+                    SPACES, TANGENTS, TCOORDS, TEXTURE, TEXTURE_COLORS, VISIBLE, WRAPS)
 
 KINDS = ("vector", "direction", "number", "count", "flag", "choice", "name", "array", "arrays",
          "size", "pair", "image", "mesh", "camera", "views", "materials", "cmap", "path",
@@ -123,9 +123,14 @@ class Option:
     @property
     def description(self):
         """The doc with what None means: the text every front end shows."""
+        return self.described()
+
+    def described(self, unset="None"):
+        """The doc with what None means said after ``unset``: "Default" on the command
+        line, where an option left out is None."""
         if self.none is None:
             return self.doc
-        return f"{self.doc} None: {self.none}."
+        return f"{self.doc} {unset}: {self.none}."
 
     def numpydoc(self):
         """The option's entry in a numpydoc Parameters section (two lines)."""
@@ -376,8 +381,8 @@ OPERATIONS = (
                         "Flip the charts xatlas's packer mirrored; False keeps its layout."),
                  NAME,
                  Option("options", "mapping", None,
-                        "Options of xatlas's charting and packing by name (max_chart_area, max_cost, "
-                        "padding, resolution, ...; see pvtexmap.atlas_charts).",
+                        "Options of xatlas's charting and packing by name (max_chart_area, "
+                        "max_cost, padding, resolution, ...; see pvtexmap.atlas_charts).",
                         none="xatlas's defaults")),
         products=(*_WRITES_TCOORDS, Product("cells", CHART_IDS), Product("field", ATLAS_SIZE)),
         vtk="TextureMapToAtlas", cli=("map", "atlas"),
@@ -494,8 +499,8 @@ OPERATIONS = (
                         positional=True),
                  SIZE,
                  Option("dtype", "choice", "uint8",
-                        "The pixel type: uint8 and uint16 encode c = round((n + 1) / 2 * max); float32 holds "
-                        "the unit vectors.", choices=BAKE_DTYPES),
+                        "The pixel type: uint8 and uint16 encode c = round((n + 1) / 2 * max); "
+                        "float32 holds the unit vectors.", choices=BAKE_DTYPES),
                  Option("space", "choice", "tangent", "Tangent-space or object-space normals.",
                         choices=SPACES),
                  Option("max_distance", "number", None, "How far the rays look either way.",

@@ -501,19 +501,19 @@ def plot_normals(before, after=None, *, style="shaded", labels=("before", "after
     >>> pl.close()
     """
     style = as_choice(style, "style", ("shaded", "rgb"))
-    left, left_surface = _surface(before)
+    left, _ = _surface(before)  # its checks
     if after is None:
         if GEOMETRIC_NORMALS not in left.point_data:
             raise ValueError(
                 "with one mesh, plot_normals needs its 'Geometric Normals' (the output of "
                 "mesh.texmap.apply_normal_map()); or pass the two meshes to compare"
             )
-        right, right_surface = left, left_surface
+        right = left
         left = _with_normals(left, left.point_data[GEOMETRIC_NORMALS])
     else:
-        right, right_surface = _surface(after)
+        right, _ = _surface(after)
     sides = []
-    for poly, surface in ((left, left_surface), (right, right_surface)):
+    for poly in (left, right):
         normals = poly.point_data.active_normals
         if normals is None:
             raise ValueError(

@@ -71,7 +71,9 @@ class Material:
 
     def __repr__(self):
         def image(pixels):
-            return None if pixels is None else f"<{'x'.join(map(str, np.shape(pixels)))} {np.asarray(pixels).dtype}>"
+            if pixels is None:
+                return None
+            return f"<{'x'.join(map(str, np.shape(pixels)))} {np.asarray(pixels).dtype}>"
 
         return (f"Material(name={self.name!r}, base_color={self.base_color}, "
                 f"texture={image(self.texture)}, normal_map={image(self.normal_map)}, "
@@ -79,7 +81,8 @@ class Material:
 
 
 class TexturedMesh(NamedTuple):
-    """What :func:`pvtexmap.textured.read` returns: a mesh and the materials its ``"Material Ids"`` index.
+    """What :func:`pvtexmap.textured.read` returns: a mesh and the materials its
+    ``"Material Ids"`` index.
 
     Attributes
     ----------

@@ -194,7 +194,8 @@ def describe(triangles, n_points):
         boundary_loops=int(np.unique(loop_labels[on_boundary]).size),
         non_manifold_edges=int(np.count_nonzero(edges.counts > 2)),
         non_manifold_vertices=int(np.count_nonzero(fans_per_point > 1)),
-        misoriented_edges=int(np.count_nonzero(edges.start[pairs[:, 0]] == edges.start[pairs[:, 1]])),
+        misoriented_edges=int(np.count_nonzero(
+            edges.start[pairs[:, 0]] == edges.start[pairs[:, 1]])),
         degenerate=int(np.count_nonzero(~edges.good)),
         euler=int(np.count_nonzero(used)) - int(edges.counts.size) + int(tri.shape[0]),
     )

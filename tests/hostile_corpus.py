@@ -324,8 +324,8 @@ def _reference_cases(root_hint="{root}"):  # build() puts the root folder in its
                               warns="OutsideReferenceWarning", **kw))
         cases.append(obj_case(f"mtl-map-{form}", mtl=MTL.replace(
             b"tex.png", ref("secret.png").encode("utf-8", "surrogateescape")),
-            extra=extra, expect="ok", points=3, cells=1, textures=[None], warns="OutsideReferenceWarning",
-            **kw))
+            extra=extra, expect="ok", points=3, cells=1, textures=[None],
+            warns="OutsideReferenceWarning", **kw))
     return cases
 
 

@@ -294,8 +294,8 @@ def test_the_filters_and_the_cli_check_the_memory_too(little_memory, meshes, tmp
     assert alg.GetOutput().GetDimensions() == (1024, 1024, 1)
     low.save(tmp_path / "low.vtp")
     high.save(tmp_path / "high.vtp")
-    command = ["--quiet", "bake", "normal-map", str(tmp_path / "low.vtp"), str(tmp_path / "high.vtp"),
-               str(tmp_path / "map.png"), "--size", "1024"]
+    command = ["--quiet", "bake", "normal-map", str(tmp_path / "low.vtp"),
+               str(tmp_path / "high.vtp"), str(tmp_path / "map.png"), "--size", "1024"]
     with pytest.raises(SystemExit) as stop:
         cli.main(command)
     assert stop.value.code == 2

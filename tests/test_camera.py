@@ -80,7 +80,7 @@ def test_rodrigues_and_matrix_give_one_camera():
 
 
 def test_pixel_centres_map_to_texel_centres():
-    # the top-left pixel's centre is texel (row 0, column 0)'s centre in docs/conventions.rst's terms
+    # the top-left pixel's centre is texel (row 0, column 0)'s centre (docs/conventions.rst)
     uv = pixels_to_uv([[0.0, 0.0], [639.0, 479.0], [319.5, 239.5]], (640, 480))
     assert np.allclose(uv, [[0.5 / 640, 1 - 0.5 / 480], [1 - 0.5 / 640, 0.5 / 480], [0.5, 0.5]],
                        rtol=0, atol=1e-15)

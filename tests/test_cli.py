@@ -36,7 +36,7 @@ def test_every_operation_is_a_command_with_its_options_and_no_noise(capsys, monk
         shown = option.name.upper() if option.positional and option.required else option.flag
         line = next(line for line in text.splitlines() if line.startswith("│")
                     and f" {shown} " in line)
-        assert option.description[:40] in line, (shown, line)
+        assert option.described("Default")[:40] in line, (shown, line)
         if option.kind == "flag":
             assert f"--no-{option.flag[2:]}" in line
 
@@ -88,7 +88,7 @@ def test_up_minus_z_negative_numbers_and_size_w_h(mesh_file, tmp_path, monkeypat
                                       up=(0, 0, -1)).active_texture_coordinates)
     sizes = []
     monkeypatch.setattr(ops, "distortion", lambda mesh, **k: sizes.append(k["size"]) or mesh)
-    for words, want in ((["--size", "64"], 64), (["--size", "64", "32"], (64, 32))):
+    for words in (["--size", "64"], ["--size", "64", "32"]):
         mapped = tmp_path / "m.vtp"
         pv.read(mesh_file).texmap.spherical().save(mapped)
         cli.main(["--quiet", "distortion", str(mapped), *words])

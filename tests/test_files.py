@@ -190,8 +190,8 @@ def gltf_validator():
 
     def validate(path):
         result = subprocess.run([node, str(VALIDATOR_SCRIPT), str(path)], capture_output=True,
-                                text=True, timeout=300, env={**os.environ,
-                                                             "NODE_PATH": str(folder / "node_modules")})
+                                text=True, timeout=300,
+                                env={**os.environ, "NODE_PATH": str(folder / "node_modules")})
         assert result.returncode == 0, result.stderr[-2000:]
         return json.loads(result.stdout)
 
@@ -626,7 +626,7 @@ def test_obj_writer_writes_numbers_as_python_formats_them():
                              [[-0.0, np.nan, np.inf], [-np.inf, 1e-320, 123456789012]]])
     for dtype, precision in ((np.float64, 17), (np.float32, 9), (np.float64, 9)):
         rows = values.astype(dtype)
-        want = ("v %.{0}g %.{0}g %.{0}g\n".format(precision) * len(rows)) % tuple(
+        want = (f"v %.{precision}g %.{precision}g %.{precision}g\n" * len(rows)) % tuple(
             rows.ravel().tolist())
         got = _kernels.format_rows(rows, ["v ", " ", " ", "\n"], precision)
         assert got.decode() == want

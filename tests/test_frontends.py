@@ -101,7 +101,7 @@ def recorded(monkeypatch):
         def recording(mesh, **kwargs):
             calls.append(kwargs)
             if warn is not None:
-                warnings.warn(warn, UserWarning)
+                warnings.warn(warn, UserWarning, stacklevel=2)
             return mesh if result is None else result
 
         monkeypatch.setattr(ops, name, recording)
@@ -305,7 +305,7 @@ def test_filters_in_threads_each_report_their_own_warnings(monkeypatch):
     # recording warnings swaps process-wide state: two at once would mix them up
     def slowly_warning(mesh, **kwargs):
         time.sleep(0.2)  # the other thread's filter runs meanwhile
-        warnings.warn(f"{mesh.GetNumberOfPoints()} points", UserWarning)
+        warnings.warn(f"{mesh.GetNumberOfPoints()} points", UserWarning, stacklevel=2)
         return mesh
 
     monkeypatch.setattr(ops, "normals", slowly_warning)

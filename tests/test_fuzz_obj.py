@@ -143,7 +143,7 @@ def faces(draw):
                               min_size=3, max_size=12, unique=True))
     lines, polygons, seen = [], [], 0
     for position in positions:
-        lines.append("v %r %r %r" % position)
+        lines.append("v {!r} {!r} {!r}".format(*position))
         seen += 1
         if seen >= 3 and draw(st.booleans()):
             corners = draw(st.lists(st.integers(0, len(positions) - 1), min_size=3,

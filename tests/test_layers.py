@@ -140,8 +140,8 @@ def _top(target):
 
 def imports(module, *, lazy=None):
     """The targets ``pvtexmap.<module>`` imports (other packages by their top name)."""
-    return {_internal(record.target) or _top(record.target) for record in IMPORTS if record.module == f"pvtexmap.{module}"
-            and (lazy is None or record.lazy == lazy)}
+    return {_internal(record.target) or _top(record.target) for record in IMPORTS
+            if record.module == f"pvtexmap.{module}" and (lazy is None or record.lazy == lazy)}
 
 
 def _cycles(graph):
@@ -498,7 +498,8 @@ def test_one_version(shipped):
                      if re.search(rf"(?<![\w.]){re.escape(__version__)}(?![\w.])", text))
     assert spelled == ["pvtexmap/_version.py"]
     assigned = sorted(name for name, text in shipped.items()
-                      if re.search(r"^\s*(__version__|version|release)\s*=\s*['\"]", text, re.MULTILINE))
+                      if re.search(r"^\s*(__version__|version|release)\s*=\s*['\"]", text,
+                                   re.MULTILINE))
     assert assigned == ["pvtexmap/_version.py"]
 
 

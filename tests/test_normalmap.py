@@ -21,7 +21,8 @@ def flat_map(dtype, size=(8, 8)):
 
 
 def seed_sphere_frame(normals):
-    """The analytic sphere frame (docs/conventions.rst): T = cross((0, 1, 0), N), B = cross(N, T)."""
+    """The analytic sphere frame (docs/conventions.rst): T = cross((0, 1, 0), N),
+    B = cross(N, T)."""
     t = np.cross([0.0, 1.0, 0.0], normals)
     t /= np.linalg.norm(t, axis=1, keepdims=True)
     return t, np.cross(normals, t)

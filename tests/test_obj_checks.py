@@ -16,7 +16,7 @@ import pytest
 
 import pvtexmap
 from pvtexmap import FileFormatError, objfile
-from pvtexmap.fileaccess import ModelFolder, OutsideReferenceWarning
+from pvtexmap.fileaccess import OutsideReferenceWarning
 from pvtexmap.imagedata import write_image
 
 TRIANGLE = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"

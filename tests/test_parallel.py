@@ -332,7 +332,7 @@ def test_weld_on_pieces_merges_each_piece_as_the_whole_mesh_merges_it():
     unshared = pv.PolyData(mapped.points[tri.ravel()],
                            faces=np.column_stack([np.full(len(tri), 3), np.arange(tri.size)
                                                   .reshape(-1, 3)]).ravel())
-    for name, role in ((TCOORDS, "tcoords"), ("Normals", "normals")):
+    for name in (TCOORDS, "Normals"):
         unshared.point_data.set_array(mapped.point_data[name][tri.ravel()], name)
     unshared.point_data.active_texture_coordinates_name = TCOORDS
     unshared.point_data.active_normals_name = "Normals"
@@ -624,7 +624,7 @@ def test_ranks_reduce_and_fail_together():
             return total.tolist(), top.tolist(), f"{type(error).__name__}: {error}"
 
     results = run_ranks(3, work)
-    for total, top, error in results:
+    for total, top, _ in results:
         assert total == [3.0, 3.0] and top == [0.0, 2.0]
     assert results[2][2] == "TypeError: rank 2 has a bad piece"
     assert results[0][2] == results[1][2] == (

@@ -303,7 +303,7 @@ def test_a_commands_help_is_the_tables(name, capsys, monkeypatch):
     for option in entry.offered("cli"):
         if not (option.positional and option.required):
             assert option.flag in shown, option.flag
-        for piece in re.split(r"(?<=[.;:])\s", option.description):
+        for piece in re.split(r"(?<=[.;:])\s", option.described("Default")):
             assert words(piece) in shown, (option.name, piece)
     assert "('" not in shown and "--empty-" not in shown
 

@@ -124,7 +124,8 @@ def halves(gray):
     """Mean brightness of the left and right halves of the plane in a top view."""
     h, w = gray.shape
     rows = slice(int(0.35 * h), int(0.65 * h))
-    return gray[rows, int(0.25 * w):int(0.45 * w)].mean(), gray[rows, int(0.55 * w):int(0.75 * w)].mean()
+    left, right = slice(int(0.25 * w), int(0.45 * w)), slice(int(0.55 * w), int(0.75 * w))
+    return gray[rows, left].mean(), gray[rows, right].mean()
 
 
 def gpu_halves(mesh, normal_map, light_direction, **options):

@@ -373,7 +373,8 @@ def test_cli_quality_refuses_a_format_without_cell_arrays(tmp_path, capsys):
     mesh.save(tmp_path / "mapped.vtp")
     for output in ("judged.obj", "judged.glb"):
         with pytest.raises(SystemExit) as stop:
-            cli.main(["--quiet", "distortion", str(tmp_path / "mapped.vtp"), str(tmp_path / output)])
+            cli.main(["--quiet", "distortion", str(tmp_path / "mapped.vtp"),
+                      str(tmp_path / output)])
         assert stop.value.code == 2
         message = capsys.readouterr().err
         assert "cannot hold" in message and f"'{ANGLE_DISTORTION}'" in message, message

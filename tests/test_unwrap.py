@@ -53,7 +53,8 @@ def test_components_number_sets_by_their_smallest_member():
 
 
 @pytest.mark.parametrize("name, make, expected", [
-    ("hemisphere", lambda: pv.Sphere(end_phi=90).clean(), dict(pieces=1, boundary_loops=1, euler=1)),
+    ("hemisphere", lambda: pv.Sphere(end_phi=90).clean(),
+     dict(pieces=1, boundary_loops=1, euler=1)),
     ("sphere", lambda: pv.Sphere(), dict(pieces=1, boundary_loops=0, euler=2)),
     ("torus", lambda: pv.ParametricTorus().clean(), dict(pieces=1, boundary_loops=0, euler=0)),
     ("annulus", annulus, dict(pieces=1, boundary_loops=2, euler=0)),
@@ -85,7 +86,8 @@ def test_split_non_manifold_gives_each_fan_a_point(touching_spheres):
         assert after.manifold and after.non_manifold_edges == 0
         # same triangles at the same places, only re-pointed at copies
         points = np.concatenate([surface.points, surface.points[split.source]])
-        np.testing.assert_array_equal(points[split.triangles], surface.points[surface.regular_faces])
+        np.testing.assert_array_equal(points[split.triangles],
+                                      surface.points[surface.regular_faces])
     split = split_non_manifold(touching_spheres.regular_faces, touching_spheres.n_points)
     assert split.source.size == 1  # one copy of the touching point, nothing else
 
@@ -190,7 +192,8 @@ def test_cli_flatten_and_its_advice(tmp_path, capsys, meshlab):
     out = pv.read(tmp_path / "out.vtp")
     assert out.active_texture_coordinates.max() <= 1.0
     with pytest.raises(SystemExit) as stop:
-        cli.main(["--quiet", "map", "flatten", str(tmp_path / "closed.vtp"), str(tmp_path / "x.vtp")])
+        cli.main(["--quiet", "map", "flatten", str(tmp_path / "closed.vtp"),
+                  str(tmp_path / "x.vtp")])
     assert stop.value.code == 2
     assert "use `pvtexmap map atlas IN OUT` instead" in capsys.readouterr().err
 
@@ -449,7 +452,8 @@ def test_decimate_carries_point_and_cell_data(atlas_sphere, meshlab):
     kept = atlas_sphere.texmap.decimate(0.8, optimal_placement=False)
     rows = kept.point_data["label"]  # the input point each one is, copied with its data
     np.testing.assert_array_equal(kept.points, atlas_sphere.points[rows])
-    np.testing.assert_array_equal(kept.point_data["height"], atlas_sphere.point_data["height"][rows])
+    np.testing.assert_array_equal(kept.point_data["height"],
+                                  atlas_sphere.point_data["height"][rows])
     # no point moved: every one records an input point, through the input's own ids (the
     # sphere before the atlas split it), as every split does
     np.testing.assert_array_equal(kept.point_data[ORIGINAL_IDS],

@@ -428,7 +428,8 @@ def test_as_uv_can_leave_nan_to_the_kernel():
 
 
 @pytest.mark.parametrize("value, expected", [
-    (True, True), (False, False), (1, True), (0, False), (np.bool_(True), True), (np.int64(0), False),
+    (True, True), (False, False), (1, True), (0, False), (np.bool_(True), True),
+    (np.int64(0), False),
 ])
 def test_as_flag_accepts_bools_and_vtk_ints(value, expected):
     assert as_flag(value, "split") is expected

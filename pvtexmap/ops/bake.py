@@ -176,8 +176,8 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     if arrays is None:
         name = active_scalars_name(mesh if source is None else source)
         if name is None:
-            raise ValueError(f"the {what} has no active scalars; name the arrays to bake "
-                             "with arrays=[...]")
+            raise OptionError(f"the {what} has no active scalars; name the arrays to bake "
+                              f"with {OPTION}", "arrays")
         arrays = [name]
     elif isinstance(arrays, str):
         arrays = [arrays]
