@@ -181,9 +181,10 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
         if lost:
             _refuse(output, lost, command)
         save = operation("save")
+        images = [k for k in given if k != "tcoords"]  # another UV set keeps the materials
         try:
             written = save.ops_function(result, output, **(
-                given if given or materials is None else {"materials": materials}))
+                given if images or materials is None else {**given, "materials": materials}))
         except (ValueError, TypeError) as error:
             _fail(_said(error, save))
         extra = f" and {len(written) - 1} more file(s)" if len(written) > 1 else ""
@@ -415,6 +416,15 @@ def _distortion_write(entry, result, output, materials, options, hooked):
         _write_mesh(entry, result, output, materials, options)
 
 
+def _one_array(options, hooked):
+    """`pvtexmap bake arrays` writes one PNG, so it bakes one array."""
+    arrays = options["arrays"]
+    if arrays is not None and len(arrays) > 1:
+        _fail(f"a PNG holds one image: give one --arrays (got {', '.join(arrays)}), and run "
+              "the command once per array")
+    return {}
+
+
 def _convert(entry, mesh, output, materials, given):
     """`pvtexmap convert`: the file's own materials unless new images or colours are given
     (--scalars without --cmap take the colour map save gives them)."""
@@ -446,6 +456,7 @@ _HOOKS = {
                   _keyword("camera", list[Path] | None, None, "Its camera file (JSON or YAML, "
                            "as for `pvtexmap project`).", consume_multiple=False, negative="")),
         options=_views),
+    "bake": _Hook(options=_one_array),
     "distortion": _Hook(output=[_positional("output", Path | None, "Mesh file to write the "
                                             "per-cell arrays to (the summary is printed "
                                             "anyway).", None)], finish=_distortion_write),

@@ -227,3 +227,30 @@ def test_convert_scalars_without_a_cmap_are_coloured_as_python_colours_them(tmp_
     np.testing.assert_array_equal(shown.texture, wanted.texture)
     viridis = pvtexmap.imagedata.color_table("viridis")
     np.testing.assert_array_equal(shown.texture[0, :, :3], viridis[:, :3])
+
+
+def test_bake_arrays_refuses_a_second_array_rather_than_drop_it(mesh_file, tmp_path, capsys):
+    mapped = tmp_path / "m.vtp"
+    mesh = pv.read(mesh_file).texmap.spherical()
+    mesh["x"], mesh["y"] = mesh.points[:, 0], mesh.points[:, 1]
+    mesh.save(mapped)
+    with pytest.raises(SystemExit) as info:
+        cli.main(["--quiet", "bake", "arrays", str(mapped), str(tmp_path / "x.png"),
+                  "--arrays", "x", "--arrays", "y", "--size", "16"])
+    assert info.value.code == 2 and not (tmp_path / "x.png").exists()
+    assert capsys.readouterr().err == ("pvtexmap: error: a PNG holds one image: give one "
+                                       "--arrays (got x, y), and run the command once per "
+                                       "array\n")
+
+
+def test_convert_with_another_uv_set_keeps_the_files_textures(tmp_path):
+    import pvtexmap
+    from pvtexmap.textures import checker
+
+    image = checker(16, 8)
+    mesh = pv.Sphere(theta_resolution=8, phi_resolution=6).texmap.spherical()
+    mesh.texmap.save(tmp_path / "in.glb", texture=image)
+    cli.main(["--quiet", "convert", str(tmp_path / "in.glb"), str(tmp_path / "out.glb"),
+              "--tcoords", "Texture Coordinates"])
+    (material,) = pvtexmap.read(tmp_path / "out.glb").materials
+    np.testing.assert_array_equal(material.texture, image)
