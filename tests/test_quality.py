@@ -1,5 +1,5 @@
 """Judging UV layouts: per-cell distortion, uv_quality, plot_uv(scalars=...),
-``pvtexmap quality``, and agreement with PyMeshLab's own texture-distortion measures."""
+``pvtexmap distortion``, and agreement with PyMeshLab's own texture-distortion measures."""
 
 from __future__ import annotations
 
