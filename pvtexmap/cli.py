@@ -21,9 +21,10 @@ import sys
 import warnings
 from dataclasses import replace
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Literal, get_origin
 
-from cyclopts import App, CycloptsError, Parameter
+from cyclopts import App, CycloptsError, Group, Parameter
+from cyclopts.exceptions import CoercionError
 
 from ._progress import ProgressBar, say
 from .fileaccess import MAX_PIXELS, FileFormatError
@@ -238,6 +239,17 @@ def _typed(value):
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
+def _whole(annotation, tokens):
+    """Whole numbers from their words (``512``, ``-3``): a word such as ``2.5`` or ``6e1``
+    is refused, where cyclopts would round it."""
+    for token in tokens:
+        if not token.value.lstrip("+-").isdigit():
+            raise CoercionError(token=token, target_type=int)
+    numbers = [int(token.value) for token in tokens]
+    origin = get_origin(annotation)
+    return numbers if origin is list else tuple(numbers) if origin is tuple else numbers[0]
+
+
 _NUMBER_OF = {"direction": (1, 3), "size": (1, 2)}  # how many words a kind takes
 _METAVARS = {"direction": "AXIS|X Y Z", "size": "W [H]", "vector": "X Y Z", "pair": "A B",
              "mapping": "NAME=VALUE"}
@@ -262,17 +274,21 @@ def _parameter(option):
     extra = {"negative": ""} if option.kind in ("direction", "size", "arrays", "mapping") else {}
     if option.kind in _NUMBER_OF:
         extra["consume_multiple"] = _NUMBER_OF[option.kind]
+    if option.kind in ("count", "size"):
+        extra["converter"] = _whole
     if option.kind == "mapping":
         extra["name"] = [option.flag, "-o"]
     if option.positional and option.required:
         return _positional(option.name, kind, option.description)
     if option.kind in _METAVARS:
         extra["metavar"] = _METAVARS[option.kind]
+    typed = (lambda on: option.flag if on else f"--no-{option.flag[2:]}"
+             ) if option.kind == "flag" else _typed  # a flag's default as the flag typed
     return inspect.Parameter(
         option.name, inspect.Parameter.KEYWORD_ONLY, default=option.default,
         annotation=Annotated[kind if option.default is not None else kind | None,
                              Parameter(help=_help(option), **extra,
-                                       show_default=option.default is not None and _typed)])
+                                       show_default=option.default is not None and typed)])
 
 
 def _value(option, value):
@@ -534,6 +550,21 @@ for _entry in OPERATIONS:
 app["bake"].help += ", ".join(e.cli[-1] for e in OPERATIONS if e.cli[0] == "bake") + "."
 
 
+def _unwrapped(function):
+    """``function`` with each paragraph of its docstring on one line: the plain-text help
+    keeps the source's line breaks, which would break it mid-sentence on any terminal."""
+    lines = []
+    for line in function.__doc__.split("\n"):
+        before = lines[-1] if lines else ""
+        if (line.strip() and before.strip() and line.strip("- ") and before.strip("- ")
+                and len(line) - len(line.lstrip()) == len(before) - len(before.lstrip())):
+            lines[-1] = f"{before} {line.strip()}"
+        else:
+            lines.append(line)
+    function.__doc__ = "\n".join(lines)
+    return function
+
+
 # the up of a file: glTF's is +y by its specification, and OBJ exporters (Blender's,
 # Maya's) write +y up too; other formats say nothing, and PyVista shows +z up
 _FILE_UP = {".glb": "y", ".gltf": "y", ".obj": "y"}
@@ -542,14 +573,15 @@ _SHOW_UP = replace(UP, default=None, none="the file's own")
 
 
 @app.command
+@_unwrapped
 def show(input: Path, screenshot: Path, /, *, texture: Path | None = None,
          normal_map: Path | None = None, scalars: str | None = None, cmap: str | None = None,
          view: Annotated[Literal[VIEWS], Parameter(allow_leading_hyphen=True)] = "iso",
          up: Annotated[list[str] | None, Parameter(consume_multiple=(1, 3), negative="",
                                                    metavar=_METAVARS["direction"])] = None,
          zoom: float = 1.0, background: str | None = None,
-         window_size: Annotated[tuple[int, int], Parameter(show_default=_typed,
-                                                           metavar="W H")] = (1024, 768),
+         window_size: Annotated[tuple[int, int], Parameter(show_default=_typed, metavar="W H",
+                                                           converter=_whole)] = (1024, 768),
          save_camera: Path | None = None):
     """Render a (textured) mesh offscreen to a PNG, materials and normal maps included.
 
@@ -604,6 +636,7 @@ def show(input: Path, screenshot: Path, /, *, texture: Path | None = None,
 
 
 @app.command
+@_unwrapped
 def demo(*, out: Path = Path("pvtexmap-demo")):
     """Map built-in meshes with a procedural checker texture and render PNGs offscreen.
 
@@ -618,13 +651,21 @@ def demo(*, out: Path = Path("pvtexmap-demo")):
         print(f"wrote {path}")
 
 
+# the options every command takes, shown after a command's own
+_EVERY = Group("Options of every command", sort_key=1)
+
+
 @app.meta.default
+@_unwrapped
 def _launcher(*tokens: Annotated[str, Parameter(show=False, allow_leading_hyphen=True)],
-              quiet: Annotated[bool, Parameter(negative="")] = False,
+              quiet: Annotated[bool, Parameter(negative="", show_default=False,
+                                               group=_EVERY)] = False,
               search_path: Annotated[list[Path] | None,
-                                     Parameter(consume_multiple=False, negative="")] = None,
-              allow_outside: Annotated[bool, Parameter(negative="")] = False,
-              max_pixels: int = MAX_PIXELS):
+                                     Parameter(consume_multiple=False, negative="",
+                                               group=_EVERY)] = None,
+              allow_outside: Annotated[bool, Parameter(negative="", show_default=False,
+                                                       group=_EVERY)] = False,
+              max_pixels: Annotated[int, Parameter(group=_EVERY, converter=_whole)] = MAX_PIXELS):
     """Texture coordinates, tangent frames and normal maps for meshes.
 
     Parameters

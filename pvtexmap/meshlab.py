@@ -137,7 +137,7 @@ def flatten_uv(points, triangles, *, method="lscm"):
     points = as_points(points)
     triangles = as_triangles(triangles, points.shape[0])
     method = as_choice(method, "method", FLATTEN_METHODS)
-    require_disc(describe(triangles, points.shape[0]), "flatten()")
+    require_disc(describe(triangles, points.shape[0]), "flatten")
     corners = points[triangles].astype(np.float64)
     flat = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
                           axis=1) == 0

@@ -71,8 +71,8 @@ def as_normal_map(image):
         warnings.warn(
             f"the image given as a normal map does not look like one: {problem}. A "
             "tangent-space normal map is mostly light blue-violet, (128, 128, 255) being a "
-            "flat surface; a colour image belongs in texture= of sample() or of a plot, and "
-            "a height map goes through pvtexmap.textures.height_to_normal_map first",
+            "flat surface; a colour image is a texture (to sample or to show), and a height "
+            "map becomes a normal map through pvtexmap.textures.height_to_normal_map first",
             NotANormalMapWarning, stacklevel=3)
     return pixels
 

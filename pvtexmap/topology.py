@@ -213,7 +213,7 @@ def require_disc(topology, operation):
     topology : Topology
         The mesh's :func:`describe`.
     operation : str
-        What needs the disc, for the message (``"flatten()"``).
+        What needs the disc, for the message (``"flatten"``).
     """
     t = topology
     if t.degenerate:

@@ -254,3 +254,95 @@ def test_convert_with_another_uv_set_keeps_the_files_textures(tmp_path):
               "--tcoords", "Texture Coordinates"])
     (material,) = pvtexmap.read(tmp_path / "out.glb").materials
     np.testing.assert_array_equal(material.texture, image)
+
+
+def test_a_parsing_mistake_is_one_line_in_command_line_terms(mesh_file, tmp_path, capsys):
+    out = str(tmp_path / "o.vtp")
+    for words, said in (
+            (["map", "spherical", str(mesh_file), out, "--seem", "10"],
+             "Unknown option: --seem. Did you mean --seam?"),
+            (["map", "spherical", str(mesh_file), out, "--seam", "abc"],
+             'Invalid value for --seam: unable to convert "abc" into float.'),
+            (["map", "cube", str(mesh_file), out, "--layout", "bogus"],
+             'Invalid value "bogus" for --layout. Choose from: "cross", "faces".'),
+            (["map", "spherical", str(mesh_file)],
+             'Command "map spherical" parameter OUTPUT requires an argument.')):
+        with pytest.raises(SystemExit) as info:
+            cli.main(["--quiet", *words])
+        assert info.value.code == 2
+        assert capsys.readouterr().err == f"pvtexmap: error: {said}\n", words
+
+
+def test_a_count_or_size_that_is_not_whole_is_refused_not_rounded(mesh_file, tmp_path,
+                                                                   capsys):
+    mapped = tmp_path / "m.vtp"
+    pv.read(mesh_file).texmap.spherical().save(mapped)
+    bake = ["--quiet", "bake", "arrays", str(mapped), str(tmp_path / "x.png"),
+            "--arrays", "Normals"]
+    for words, said in ((["--size", "64.5"], '--size: unable to convert "64.5" into int.'),
+                        (["--size", "64", "6e1"], '--size: unable to convert "6e1" into int.'),
+                        (["--padding", "2.5"], '--padding: unable to convert "2.5" into int.')):
+        with pytest.raises(SystemExit):
+            cli.main([*bake, *words])
+        assert capsys.readouterr().err == f"pvtexmap: error: Invalid value for {said}\n"
+    cli.main([*bake, "--size", "8", "+4", "--padding", "0"])
+    assert "(8 x 4, 8-bit)" in capsys.readouterr().out
+
+
+def test_a_direction_is_refused_in_one_wording_and_any_case(mesh_file, tmp_path, capsys,
+                                                            monkeypatch):
+    from pvtexmap import ops
+
+    for words in (["w"], ["1", "0"], ["1", "0", "a"]):
+        with pytest.raises(SystemExit):
+            cli.main(["--quiet", "map", "spherical", str(mesh_file), str(tmp_path / "o.vtp"),
+                      "--up", *words])
+        assert capsys.readouterr().err == (
+            "pvtexmap: error: --up takes an axis name (x, y, z, -x, -y, -z) or three numbers, "
+            f"got {' '.join(words)!r}\n")
+    seen = []
+    monkeypatch.setattr(ops, "spherical", lambda mesh, **k: seen.append(k["up"]) or mesh)
+    cli.main(["--quiet", "map", "spherical", str(mesh_file), str(tmp_path / "o.vtp"),
+              "--up", "-Y"])
+    assert seen == ["-Y"]
+
+
+def test_messages_of_ops_name_the_flags(mesh_file, tmp_path, capsys):
+    mapped = tmp_path / "m.vtp"
+    pv.read(mesh_file).texmap.spherical().save(mapped)
+    bake = ["--quiet", "bake", "arrays", str(mapped), str(tmp_path / "x.png"), "--size", "8"]
+    with pytest.raises(SystemExit):
+        cli.main(bake)
+    assert capsys.readouterr().err == ("pvtexmap: error: the mesh has no active scalars; name "
+                                       "the arrays to bake with --arrays\n")
+    with pytest.raises(SystemExit):
+        cli.main([*bake, "--arrays", "Normals", "--cmap", "viridis"])
+    assert capsys.readouterr().err == ("pvtexmap: error: --cmap colours a scalar array, but "
+                                       "'Normals' has 3 components; bake it without --cmap\n")
+
+
+def test_help_says_defaults_as_a_command_line_user_gives_them(capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "400")
+    for entry in OPERATIONS:
+        text = help_text(capsys, *entry.cli)
+        assert "None:" not in text and "[default: True]" not in text, entry.cli
+        assert "[default: False]" not in text, entry.cli
+    cube = help_text(capsys, "map", "cube")
+    assert "Centre of the cube. Default: the bounding-box centre." in cube
+    atlas = help_text(capsys, "map", "atlas")
+    assert "[default: --no-repair]" in atlas and "[default: --unmirror]" in atlas
+    own, every = atlas.split("Options of every command")
+    assert "--repair" in own and "--quiet" not in own
+    assert "--quiet" in every and "--repair" not in every
+
+
+def test_hand_written_help_breaks_lines_only_at_the_terminals_width(capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "400")
+    show = help_text(capsys, "show")
+    line = next(line for line in show.splitlines() if "--view" in line)
+    assert "(xy from +z, xz from -y, yz from +x, as PyVista's view_xy" in line
+    assert "-iso, -xy, -xz and -yz look from the other side." in line
+    assert ("Another folder the images and buffers an .obj, .gltf or .glb names may come from, "
+            "besides its own (repeat for more).") in show
+    assert ("A mesh without materials is coloured by --scalars, or by its active scalars (the "
+            "colours") in show

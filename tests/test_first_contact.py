@@ -98,7 +98,8 @@ def test_errors_give_command_line_advice(mesh_file, tmp_path, capsys):
     assert "run `pvtexmap map spherical IN OUT`" in err and "mesh.texmap" not in err
     with pytest.raises(SystemExit):
         cli.main(["map", "spherical", str(mesh_file), str(tmp_path / "o.vtp"), "--up", "w"])
-    assert "error: --up must be a 3-vector or one of 'x'" in capsys.readouterr().err
+    assert "error: --up takes an axis name (x, y, z, -x, -y, -z) or three numbers, got 'w'" \
+        in capsys.readouterr().err
     with pytest.raises(SystemExit):
         cli.main(["map", "cylindrical", str(mesh_file), str(tmp_path / "o.vtp"),
                   "--up", "1", "2"])

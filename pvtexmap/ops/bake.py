@@ -224,8 +224,8 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
             images[name] = _image_of(baked, values.dtype, shape)
             continue
         if baked.shape[1] != 1:
-            raise ValueError(f"cmap colours a scalar array, but {name!r} has {baked.shape[1]} "
-                             "components; bake it without cmap")
+            raise OptionError(f"{OPTION} colours a scalar array, but {name!r} has "
+                              f"{baked.shape[1]} components; bake it without {OPTION}", "cmap")
         limits = (float(values.min()), float(values.max())) if clim is None else clim
         try:
             lo, hi = (float(c) for c in limits)
