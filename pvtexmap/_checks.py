@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .names import ADVICE, AXIS_NAMES
+from .names import AXIS_NAMES, advised
 
 OPTION = "{option}"  # where the text of an Advised error names its option
 
@@ -56,7 +56,7 @@ class Advised(Exception):
                                               else self.option)]
             text = text.replace(OPTION, " and ".join(filter(None, (", ".join(names[:-1]),
                                                                    names[-1]))))
-        return text if self.advice is None else f"{text}; {ADVICE[self.advice][front_end]}"
+        return advised(text, self.advice, front_end)
 
     def __reduce__(self):  # pickled with its parts, not its message (multiprocessing, MPI)
         return _rebuilt, (type(self), self.text, self.option, self.advice)

@@ -16,7 +16,6 @@ exit status 2.
 from __future__ import annotations
 
 import inspect
-import re
 import sys
 import warnings
 from dataclasses import replace
@@ -42,26 +41,16 @@ _GROUPS = {"map": "Add texture coordinates to a mesh file: INPUT -> OUTPUT.",
 _settings = {"quiet": False, "read": {}}
 
 
+class _NamesItsFile(str):
+    """A :class:`pvtexmap.FileFormatError` said on the command line: the whole line, as it
+    names the file ("cannot read 'x.glb': accessor 3: ...")."""
+
+
 def _fail(message):
-    """Print ``message`` as one line on stderr and exit with status 2 (a
-    :class:`pvtexmap.FileFormatError` is the whole line: it names the file)."""
-    say(f"pvtexmap: {message}" if isinstance(message, FileFormatError)
+    """Print ``message`` as one line on stderr and exit with status 2."""
+    say(f"pvtexmap: {message}" if isinstance(message, _NamesItsFile)
         else f"pvtexmap: error: {message}")
     sys.exit(2)
-
-
-# the keywords of reading that a reader's advice names, as the command line spells them
-_READ_ADVICE = {r"\bsearch_paths=": "--search-path DIR", r"\ballow_outside=True": "--allow-outside",
-                r"\bmax_pixels=(\d[\d,]*)": lambda n: f"--max-pixels {n[1].replace(',', '')}",
-                r"\bmax_pixels=": "--max-pixels"}
-
-
-def _read_advice(message):
-    """A reader's message with the keywords of reading said as the options every command
-    takes (``max_pixels=1,000`` -> ``--max-pixels 1000``)."""
-    for python, command_line in _READ_ADVICE.items():
-        message = re.sub(python, command_line, message)
-    return message
 
 
 def _flag(name):
@@ -74,9 +63,9 @@ def _said(error, entry=None, spell=None):
     takes it (``--padding``, ``TEXTURE``; by ``spell(name)`` when given), its advice the
     command line's."""
     if isinstance(error, FileFormatError):
-        return FileFormatError(error.path, _read_advice(error.problem), element=error.element)
+        return _NamesItsFile(error.said(front_end="cli"))
     if not hasattr(error, "said"):
-        return _read_advice(str(error))
+        return str(error)
     options = {} if entry is None else {o.name: o for o in entry.offered("cli")}
 
     def spelled(name):
@@ -90,7 +79,7 @@ def _said(error, entry=None, spell=None):
 
 def _warned(message, category, filename, lineno, file=None, line=None):
     """Every warning as one line ``pvtexmap: warning: ...``, above the progress bar."""
-    say(f"pvtexmap: warning: {_read_advice(str(message))}")
+    say(f"pvtexmap: warning: {_said(message)}")
 
 
 # the textured formats pvtexmap writes itself, and which products of a command they keep

@@ -16,7 +16,7 @@ only after it is checked:
 - :func:`replacing` writes a file under a temporary name and renames it over
   the target only once it is complete.
 
-Only the standard library is imported here.
+Only the standard library (and the advice texts of :mod:`pvtexmap.names`) is imported here.
 """
 
 from __future__ import annotations
@@ -29,6 +29,8 @@ import tempfile
 import urllib.parse
 import warnings
 from pathlib import Path, PurePosixPath, PureWindowsPath
+
+from .names import advised
 
 #: The largest file a model may name (buffers, images, material libraries), in bytes.
 MAX_FILE_BYTES = 1 << 32
@@ -52,6 +54,9 @@ class FileFormatError(ValueError):
     element : str, optional
         The part of the file at fault: ``"accessor 3"``, ``"node 7"``,
         ``"line 1204"``.
+    advice : str, optional
+        What to do, a key of :data:`pvtexmap.names.ADVICE` (each front end says it
+        in its own terms: :meth:`said`).
 
     Examples
     --------
@@ -64,14 +69,47 @@ class FileFormatError(ValueError):
     (True, 'accessor 3')
     """
 
-    def __init__(self, path, problem, *, element=None):
-        self.path, self.problem, self.element = str(path), problem, element
-        where = f"{element}: " if element else ""
-        super().__init__(f"cannot read {self.path!r}: {where}{problem}")
+    def __init__(self, path, problem, *, element=None, advice=None):
+        self.path, self.problem, self.element, self.advice = str(path), problem, element, advice
+        super().__init__(self.said())
+
+    @property
+    def text(self):
+        """The message without the advice."""
+        return f"cannot read {self.path!r}: {self.element + ': ' if self.element else ''}" \
+               f"{self.problem}"
+
+    def said(self, spell=str, front_end="python"):
+        """The message with the advice as ``front_end`` says it (``spell``, the option
+        names of other errors, is not needed: a file's fault names no option)."""
+        return advised(self.text, self.advice, front_end)
+
+    def __reduce__(self):  # pickled with its parts (multiprocessing, MPI)
+        return _file_format_error, (self.path, self.problem, self.element, self.advice)
 
 
-class OutsideReferenceWarning(UserWarning):
+def _file_format_error(path, problem, element, advice):
+    return FileFormatError(path, problem, element=element, advice=advice)
+
+
+class AdvisedWarning(UserWarning):
+    """A warning about a file that ends with advice (a key of
+    :data:`pvtexmap.names.ADVICE`, or None): ``str()`` says it as the Python API does,
+    :meth:`said` as another front end does."""
+
+    def __init__(self, text, advice=None):
+        self.text, self.advice = text, advice
+        super().__init__(self.said())
+
+    def said(self, spell=str, front_end="python"):
+        return advised(self.text, self.advice, front_end)
+
+
+class OutsideReferenceWarning(AdvisedWarning):
     """A model names a file that is not inside its folder (or a search path): not opened."""
+
+    def __init__(self, text):
+        super().__init__(text, "outside")
 
 
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]+:")  # two letters or more: C: is a drive
@@ -158,10 +196,9 @@ class ModelFolder:
                 warnings.warn(f"{str(self.model)!r}: its {what} {reference!r} does not exist in "
                               f"{roots}; it is left out", UserWarning, stacklevel=3)
             else:
-                warnings.warn(f"{str(self.model)!r}: its {what} {reference!r} is not a file "
-                              f"inside {roots}; it is not opened (pass search_paths= for "
-                              "another folder, or allow_outside=True for a file you trust)",
-                              OutsideReferenceWarning, stacklevel=3)
+                warnings.warn(OutsideReferenceWarning(
+                    f"{str(self.model)!r}: its {what} {reference!r} is not a file inside "
+                    f"{roots}; it is not opened"), stacklevel=3)
         return found
 
     def _missing(self, text):

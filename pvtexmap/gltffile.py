@@ -249,8 +249,8 @@ class _Document:
         text, binary = _container(path, folder.read_bytes(path))
         return cls(path, folder, _parse_json(path, text), binary)
 
-    def fail(self, element, problem):
-        raise FileFormatError(self.path, problem, element=element)
+    def fail(self, element, problem, advice=None):
+        raise FileFormatError(self.path, problem, element=element, advice=advice)
 
     # -- properties ------------------------------------------------------------------
 
@@ -357,8 +357,7 @@ class _Document:
         if path is None and not optional:
             folders = " or ".join(repr(str(root)) for root in self.folder.roots)
             self.fail(element, f"its uri {uri!r} names no file inside {folders}, and the mesh "
-                      "cannot be read without it (pass search_paths= for another folder, or "
-                      "allow_outside=True for a file you trust)")
+                      "cannot be read without it", advice="outside")
         if path is None:
             return None
         return self.folder.read_bytes(path, limit=limit, length=length, element=element)
@@ -653,8 +652,9 @@ class _Images:
                 if data is not None:
                     try:
                         pixels = decode_image(data, name=element, max_pixels=self._max_pixels)
-                    except ValueError as error:
-                        doc.fail(element, str(error).removeprefix(f"cannot read {element}: "))
+                    except ValueError as error:  # the image's fault, and what to do
+                        doc.fail(element, getattr(error, "text", str(error)).removeprefix(
+                            f"cannot read {element}: "), getattr(error, "advice", None))
                 self._sources[source] = pixels
             self._images[index] = self._sources[source]
         return self._images[index]

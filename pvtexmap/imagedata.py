@@ -35,7 +35,7 @@ from vtkmodules.vtkCommonCore import vtkObjectBase
 from vtkmodules.vtkCommonDataModel import vtkImageData
 
 from . import _kernels
-from ._checks import as_image
+from ._checks import OptionError, as_image
 from .fileaccess import MAX_IMAGE_BYTES, MAX_PIXELS, FileFormatError, read_bytes, replacing
 
 
@@ -92,7 +92,8 @@ def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
         try:
             return _decode(data, max_pixels)
         except _Refused as refused:
-            raise FileFormatError(path, str(refused), element=name) from None
+            raise FileFormatError(path, str(refused), element=name,
+                                  advice=refused.advice) from None
     if isinstance(image, vtkObjectBase):
         data = image.GetInput() if image.IsA("vtkTexture") else image
         if data is None:
@@ -146,11 +147,16 @@ def decode_image(data, *, name="image", max_pixels=MAX_PIXELS):
     try:
         return _decode(bytes(data), max_pixels)
     except _Refused as refused:
-        raise ValueError(f"cannot read {name}: {refused}") from None
+        raise OptionError(f"cannot read {name}: {refused}", advice=refused.advice) from None
 
 
 class _Refused(ValueError):
-    """What is wrong with an image file's bytes (the callers name the file)."""
+    """What is wrong with an image file's bytes (the callers name the file), and what to
+    do: a key of :data:`pvtexmap.names.ADVICE`, or None."""
+
+    def __init__(self, problem, advice=None):
+        super().__init__(problem)
+        self.advice = advice
 
 
 def _as_max_pixels(value):
@@ -195,8 +201,7 @@ def _check_size(width, height, max_pixels):
                        "one")
     if width * height > max_pixels:
         raise _Refused(f"its header declares {width} x {height} = {width * height:,} pixels, "
-                       f"more than max_pixels={max_pixels:,}; pass a larger max_pixels= for an "
-                       "image you trust")
+                       f"more than the limit of {max_pixels:,}", advice="max_pixels")
 
 
 def _pillow_pixels(data, kind, max_pixels):

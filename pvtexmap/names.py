@@ -75,10 +75,24 @@ ADVICE = {
                 "cli": "install it with pip install 'pvtexmap[meshlab]'"},
     "memory": {"python": "pass check_memory=False to go ahead anyway",
                "cli": "pass --no-check-memory to go ahead anyway"},
+    "outside": {"python": "pass search_paths= for another folder, or allow_outside=True for a "
+                          "file you trust",
+                "cli": "pass --search-path DIR for another folder, or --allow-outside for a "
+                       "file you trust"},
+    "trust_link": {"python": "pass allow_outside=True to read a link you trust",
+                   "cli": "pass --allow-outside to read a link you trust"},
+    "max_pixels": {"python": "pass a larger max_pixels= for an image you trust",
+                   "cli": "pass a larger --max-pixels for an image you trust"},
     "surface": {"python": "call mesh.extract_surface() first",
                 "cli": "save its surface to a .vtp file first (PyVista: "
                        "mesh.extract_surface().save('surface.vtp'))"},
 }
+
+
+def advised(text, advice, front_end="python"):
+    """``text`` and, after a semicolon, the :data:`ADVICE` ``advice`` (a key, or None for
+    none) as ``front_end`` ("python" or "cli") says it."""
+    return text if advice is None else f"{text}; {ADVICE[advice][front_end]}"
 
 # Baking: what the bakers offer, the image arrays the bake filters write, and the
 # bit flags of a bake's mask (the compiled baker's kCovered, kPadding, kMissed)

@@ -115,7 +115,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
     folder = ModelFolder(path, search_paths=search_paths, allow_outside=allow_outside)
     if not folder.contains(path.resolve()):
         raise FileFormatError(path, f"it is a link to {str(path.resolve())!r}, outside its "
-                              "folder; pass allow_outside=True to read a link you trust")
+                              "folder", advice="trust_link")
     try:
         parsed = module.read(path, folder=folder, max_pixels=max_pixels,
                              drop_nonfinite=bool(drop_nonfinite))

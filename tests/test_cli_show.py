@@ -309,8 +309,8 @@ def test_search_path_and_allow_outside_open_an_obj_texture_elsewhere(tmp_path, c
     assert image is None
     assert said.count("\n") == 1 and said.startswith("pvtexmap: warning: ")
     assert ("its texture '../textures/tex.png' is not a file inside" in said
-            and "(pass --search-path DIR for another folder, or --allow-outside for a file you "
-                "trust)" in said), said
+            and "; pass --search-path DIR for another folder, or --allow-outside for a file you "
+                "trust" in said), said
     image, said = convert("../textures/tex.png", "--allow-outside")
     np.testing.assert_array_equal(image, texture)
     assert said == ""
@@ -320,8 +320,8 @@ def test_search_path_and_allow_outside_open_an_obj_texture_elsewhere(tmp_path, c
     image, said = convert("tex.png", "--search-path", str(tmp_path / "textures"),
                           "--max-pixels", "255")
     assert image is None
-    assert said.count("\n") == 1 and "more than --max-pixels 255; pass a larger --max-pixels" \
-        in said, said
+    assert said.count("\n") == 1 and "more than the limit of 255; the material goes without " \
+        "it; pass a larger --max-pixels" in said, said
 
 
 def test_max_pixels_refuses_a_larger_texture(tmp_path, capsys):
@@ -335,7 +335,8 @@ def test_max_pixels_refuses_a_larger_texture(tmp_path, capsys):
     assert exit_code.value.code == 2
     message = capsys.readouterr().err
     assert message.startswith("pvtexmap: cannot read") and message.count("\n") == 1
-    assert "--max-pixels 1023" in message and "max_pixels=" not in message, message
+    assert "more than the limit of 1,023; pass a larger --max-pixels for an image you trust" \
+        in message and "max_pixels=" not in message, message
     assert not (tmp_path / "no.glb").exists()
 
 

@@ -602,7 +602,10 @@ def test_an_image_outside_the_folder_is_left_out_with_a_warning(tmp_path):
 
 def test_an_image_over_max_pixels_is_refused_naming_it(tmp_path):
     (tmp_path / "m.glb").write_bytes(glb(*valid()))
-    refused(tmp_path / "m.glb", "image 0", "max_pixels", max_pixels=3)
+    error = refused(tmp_path / "m.glb", "image 0", "more than the limit of 3", max_pixels=3)
+    assert str(error).endswith("; pass a larger max_pixels= for an image you trust")
+    assert error.said(front_end="cli").endswith("; pass a larger --max-pixels for an image you "
+                                                "trust")
 
 
 def test_a_buffer_file_is_read_no_further_than_its_byte_length(tmp_path):

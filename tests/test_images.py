@@ -320,8 +320,8 @@ def test_huge_header_refused_before_allocating(kind, monkeypatch):
     tracemalloc.start()
     start = time.perf_counter()
     try:
-        with pytest.raises(ValueError, match=f"{width} x {height} = .* pixels, more than "
-                                             f"max_pixels={MAX_PIXELS:,}"):
+        with pytest.raises(ValueError, match=f"{width} x {height} = .* pixels, more than the "
+                                             f"limit of {MAX_PIXELS:,}; pass a larger max_pixels="):
             decode_image(data)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
@@ -335,7 +335,7 @@ def test_max_pixels_is_exact():
     for data in (encode_png(pixels), encode_png(pixels.astype(np.uint16)),
                  pillow_bytes(Image.fromarray(pixels), "BMP")):
         assert decode_image(data, max_pixels=12).shape == (3, 4, 3)
-        with pytest.raises(ValueError, match="4 x 3 = 12 pixels, more than max_pixels=11"):
+        with pytest.raises(ValueError, match="4 x 3 = 12 pixels, more than the limit of 11"):
             decode_image(data, max_pixels=11)
 
 
