@@ -150,7 +150,7 @@ def test_zoom_magnifies_the_view(tmp_path, sphere_file):
     (["--view", "xy", "--up", "z"], "--up z is the direction the view xy looks along; "
                                    "choose another --up"),
     (["--window-size", "0", "10"], "--window-size must be between 1 and"),
-    (["--up", "w"], "--up must be"),
+    (["--up", "w"], "--up takes an axis name"),
     (["--save-camera", "camera.txt"], ".json, .yaml or .yml"),
 ])
 def test_show_says_what_is_wrong_and_writes_nothing(tmp_path, sphere_file, capsys, args,
