@@ -410,7 +410,8 @@ def test_axis_names_mean_the_axes():
     assert sphere.texmap.spherical(up="-x") == sphere.texmap.spherical(up=(-1, 0, 0))
     assert (sphere.texmap.cylindrical(up="Y") == sphere.texmap.cylindrical(up=(0, 1, 0)))
     for bad in ("w", "--z", "xy"):
-        with pytest.raises(ValueError, match=r"one of 'x', 'y', 'z', '-x'"):
+        with pytest.raises(ValueError, match=r"up takes an axis name \(x, y, z, -x, -y, -z\) "
+                                             r"or three numbers, got '"):
             sphere.texmap.spherical(up=bad)
 
 
