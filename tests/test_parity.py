@@ -257,8 +257,6 @@ def test_a_filter_passes_the_tables_defaults(name, recorder, tmp_path):
             getattr(alg, f"Set{option.camel}Data")(mesh)
         elif option.required:
             getattr(alg, f"Set{option.camel}")(required_values(entry, tmp_path)[option.name])
-    errors = []
-    alg.AddObserver("ErrorEvent", lambda _o, _e: errors.append(1))
     alg.Update()
     (kwargs,) = calls
     for key, default in entry.defaults("vtk").items():
