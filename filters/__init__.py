@@ -23,7 +23,7 @@ exactly what the ``mesh.texmap`` accessor gives. A bad input or
 option is reported through VTK's error mechanism (an ``ErrorEvent`` carrying
 the accessor's message) and leaves the output empty, as does a required option
 left unset (the texture of ``SampleTexture``, the camera of
-``TextureMapToCamera``, the ``Path`` of ``TexturedMeshWriter``: the message
+``TextureMapToCamera``, the ``FileName`` of ``TexturedMeshWriter``: the message
 names its setter). The operation's warnings become VTK warnings (a
 ``WarningEvent``). An empty input gives an empty output. The bakes
 (``BakeNormalMap``, ``BakeArrays``, ``TransferTexture``, ``BakeViews``)
