@@ -9,7 +9,7 @@ import numpy as np
 
 from .._checks import as_points
 from ..atlas import atlas_charts
-from ..bvh import closest_points
+from ..bvh import Bvh
 from ..meshdata import Surface, has_polygons, quadric_decimation
 from ..meshlab import as_reduction, decimate_textured, flatten_uv
 from ..names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, CHART_IDS, MIRRORED, NORMALS,
@@ -198,6 +198,7 @@ def decimate(mesh, *, target_reduction=0.9, quality_threshold=0.3, texture_weigh
               "optimal_placement": optimal_placement, "preserve_normal": preserve_normal,
               "planar_quadric": planar_quadric}  # PyMeshLab's options
     _report(progress, 0.1, "decimating")
+    tree = None  # the input surface's, built once for the nearest-point queries below
     if textured:
         uv = surface.texture_coordinates(tcoords)
         result = decimate_textured(surface.points, surface.triangles, uv, target_reduction,
@@ -224,7 +225,8 @@ def decimate(mesh, *, target_reduction=0.9, quality_threshold=0.3, texture_weigh
         uv = point_uv = point_source = None
         triangles = welded_triangles
         centres = welded[welded_triangles].mean(axis=1)
-        cell_source = closest_points(surface.points, surface.triangles, centres).triangle
+        tree = Bvh(surface.points, surface.triangles)
+        cell_source = tree.closest_points(centres).triangle
     points = welded if point_source is None else extend_rows(welded, point_source)
     normals = smooth_normals(welded, welded_triangles).astype(np.float32)
     normals = normals if point_source is None else extend_rows(normals, point_source)
@@ -235,7 +237,8 @@ def decimate(mesh, *, target_reduction=0.9, quality_threshold=0.3, texture_weigh
     weights[:, 0] = 1.0
     moved = np.flatnonzero(same < 0)
     if moved.size:
-        nearest = closest_points(surface.points, surface.triangles, points[moved])
+        tree = Bvh(surface.points, surface.triangles) if tree is None else tree
+        nearest = tree.closest_points(points[moved])
         rows[moved] = surface.triangles[nearest.triangle]
         weights[moved] = nearest.barycentric
     input_ids = surface.named_array(ORIGINAL_IDS)
