@@ -16,8 +16,10 @@ exit status 2.
 from __future__ import annotations
 
 import inspect
+import logging
 import sys
 import warnings
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Literal, get_origin
@@ -48,9 +50,30 @@ class _NamesItsFile(str):
 
 def _fail(message):
     """Print ``message`` as one line on stderr and exit with status 2."""
-    say(f"pvtexmap: {message}" if isinstance(message, _NamesItsFile)
-        else f"pvtexmap: error: {message}")
+    line = " ".join(str(message).split())  # a reader's or writer's message may span lines
+    say(f"pvtexmap: {line}" if isinstance(message, _NamesItsFile) else f"pvtexmap: error: {line}")
     sys.exit(2)
+
+
+@contextmanager
+def _vtk_held():
+    """VTK's own error output held back while a file is read or written (the command says
+    one line instead): yields the list of VTK's messages."""
+    import pyvista as pv
+    from pyvista.core.utilities.observers import VtkErrorCatcher
+
+    logging.disable(logging.ERROR)  # PyVista's readers log VTK's errors too
+    try:
+        with pv.vtk_verbosity("off"), warnings.catch_warnings(record=True) as warned, \
+                VtkErrorCatcher(raise_errors=False, send_to_logging=False) as caught:
+            warnings.simplefilter("always")
+            messages = []
+            yield messages
+            messages.extend(event.alert for event in caught.events)
+            if warned and not messages:  # pv.read's reader took VTK's error itself
+                messages.append("VTK's reader failed on it (a damaged or truncated file?)")
+    finally:
+        logging.disable(logging.NOTSET)
 
 
 def _flag(name):
@@ -113,9 +136,12 @@ def _read(path):
               "may lie anywhere; pass --allow-outside to read one you trust, or convert it to "
               "a single file first")
     try:
-        mesh = pv.read(path)
+        with _vtk_held() as vtk_said:
+            mesh = pv.read(path)
     except Exception as error:  # noqa: BLE001 - readers raise many types; the message tells
         _fail(f"cannot read {str(path)!r}: {error}")
+    if vtk_said and isinstance(mesh, pv.DataSet) and not mesh.n_points:
+        _fail(f"cannot read {str(path)!r}: {vtk_said[0]}")
     if isinstance(mesh, pv.MultiBlock):
         blocks = [block for block in mesh.recursive_iterator() if block is not None]
         mesh = (blocks[0].append_polydata(*blocks[1:])
@@ -125,6 +151,13 @@ def _read(path):
     except TypeError as error:
         _fail(f"{path.name}: {_said(error)}")
     return mesh, None
+
+
+def _folder_of(output):
+    """Refuse an ``output`` whose folder does not exist before any work is done on the
+    mesh (an atlas can take a minute)."""
+    if output is not None and not Path(output).parent.is_dir():
+        _fail(f"cannot write {str(output)!r}: there is no folder {str(Path(output).parent)!r}")
 
 
 def _products(entry, result, options):
@@ -184,8 +217,9 @@ def _write(result, output, *, materials=None, products=(), command, **save_optio
         _fail(f"{', '.join(map(_flag, given))} need a textured "
               f"output ({', '.join(_TEXTURED_KEEPS)}), not {suffix or str(output)!r}")
     try:
-        result.save(output)
-        back = pv.read(output) if products else None
+        with _vtk_held():
+            result.save(output)
+            back = pv.read(output) if products else None
     except Exception as error:  # noqa: BLE001 - writers raise many types; say which file
         _fail(f"cannot write {str(output)!r}: {error}")
     if isinstance(back, pv.MultiBlock):
@@ -490,8 +524,9 @@ def _command(entry):
         hooked = {p.name: given.pop(p.name) for p in (*hook.before, *png_dtype, *hook.keywords)}
         if image and given.get("dtype") == "float32":
             _fail("a PNG holds uint8 or uint16 values; --dtype float32 is for the Python API")
-        mesh, materials = _read(given.pop("input"))
         output = given.pop("output", None)
+        _folder_of(output if entry.output != "file" else given["path"])
+        mesh, materials = _read(given.pop("input"))
         if entry.output == "file":
             return _convert(entry, mesh, given["path"], materials, given)
         options = {name: _value(by_name[name], value) for name, value in given.items()}
@@ -613,6 +648,7 @@ def show(input: Path, screenshot: Path, /, *, texture: Path | None = None,
     """
     from .plotting import render
 
+    _folder_of(screenshot)
     mesh, materials = _read(input)
     try:
         render(mesh, screenshot, materials=materials, texture=texture, normal_map=normal_map,

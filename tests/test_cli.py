@@ -346,3 +346,41 @@ def test_hand_written_help_breaks_lines_only_at_the_terminals_width(capsys, monk
             "besides its own (repeat for more).") in show
     assert ("A mesh without materials is coloured by --scalars, or by its active scalars (the "
             "colours") in show
+
+
+def test_a_file_vtk_cannot_read_or_write_is_one_line_without_vtks_log(mesh_file, tmp_path,
+                                                                      capfd):
+    broken = tmp_path / "broken.vtp"
+    broken.write_text("not xml")
+    truncated = tmp_path / "truncated.stl"
+    truncated.write_text("solid x")
+    for words, said in (
+            (["map", "spherical", str(broken), str(tmp_path / "o.vtp")],
+             f"cannot read {str(broken)!r}: Error parsing XML in stream at line 1, column 0, "
+             "byte index 0: syntax error"),
+            (["map", "spherical", str(truncated), str(tmp_path / "o.vtp")],
+             f"cannot read {str(truncated)!r}: VTK's reader failed on it (a damaged or "
+             "truncated file?)"),
+            (["map", "spherical", str(mesh_file), str(tmp_path / "o.xyz")],
+             f"cannot write {str(tmp_path / 'o.xyz')!r}: Invalid file extension '.xyz' for "
+             "data type <class 'pyvista.core.pointset.PolyData'>. Must be one of: ['.ply', ")):
+        with pytest.raises(SystemExit):
+            cli.main(["--quiet", *words])
+        err = capfd.readouterr().err  # PyVista's list of extensions, on the same line
+        assert err.startswith(f"pvtexmap: error: {said}") and err.count("\n") == 1, words
+
+
+def test_an_output_in_no_folder_is_refused_before_the_work(mesh_file, tmp_path, capsys,
+                                                           monkeypatch):
+    from pvtexmap import ops
+
+    monkeypatch.setattr(ops, "spherical", lambda mesh, **k: pytest.fail("ran"))
+    missing = tmp_path / "nowhere"
+    for words in (["map", "spherical", str(mesh_file), str(missing / "o.vtp")],
+                  ["convert", str(mesh_file), str(missing / "o.glb")],
+                  ["show", str(mesh_file), str(missing / "o.png")]):
+        with pytest.raises(SystemExit):
+            cli.main(["--quiet", *words])
+        out = words[-1]
+        assert capsys.readouterr().err == (f"pvtexmap: error: cannot write {out!r}: there is "
+                                           f"no folder {str(missing)!r}\n")
