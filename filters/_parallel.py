@@ -203,7 +203,7 @@ def _cylinder(values, mesh, ranks):
 
     low = np.array([-1.0, 1.0])  # the lowest height's minimum as a maximum
     lo, hi = low * ranks.max(lambda: low * axial_extent(owned_points(mesh)[0], center=center,
-                                                        axis=values["up"]), np.full(2, -np.inf))
+                                                        up=values["up"]), np.full(2, -np.inf))
     return {"center": center, "height_range": (lo, hi)}
 
 

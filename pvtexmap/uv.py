@@ -351,11 +351,11 @@ def spherical_uv(points, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0):
     return _around_axis(points, center, up, "up", seam, spherical=True)
 
 
-def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, height_range=None):
+def cylindrical_uv(points, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0, height_range=None):
     """Cylindrical texture coordinates per point.
 
-    u is the longitude around ``axis`` as in :func:`spherical_uv`; v is the
-    height along ``axis`` scaled to [0, 1] over the points (or over
+    u is the longitude around the axis ``up`` as in :func:`spherical_uv`; v is
+    the height along it scaled to [0, 1] over the points (or over
     ``height_range``).
 
     Parameters
@@ -365,8 +365,8 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, heigh
     center : (3,) float array, optional
         A point on the axis; the mean of the points by default (see
         :func:`spherical_uv`).
-    axis : (3,) float array or {"x", "y", "z", "-x", "-y", "-z"}, optional
-        Direction of the cylinder axis, +y by default.
+    up : (3,) float array or {"x", "y", "z", "-x", "-y", "-z"}, optional
+        Direction of the cylinder axis (as spherical's polar axis), +y by default.
     seam : float, default: 0
         The longitude in degrees where u wraps (see :func:`spherical_uv`).
     height_range : (2,) float, optional
@@ -390,21 +390,20 @@ def cylindrical_uv(points, *, center=None, axis=(0.0, 1.0, 0.0), seam=0.0, heigh
     >>> uv.round(12).tolist()
     [[0.25, 0.0], [1.0, 1.0]]
     """
-    uv, on_axis = _around_axis(points, center, axis, "axis", seam, spherical=False)
+    uv, on_axis = _around_axis(points, center, up, "up", seam, spherical=False)
     # float32, the heights' own precision: a range taken over pieces gives the same v
     lo, hi = (uv[:, 1].min(), uv[:, 1].max()) if height_range is None else (
         np.float32(height_range[0]), np.float32(height_range[1]))
     if not hi - lo > 0.0:
-        raise ValueError(
-            "the mesh has no extent along the cylinder axis; choose another axis "
-            "or use planar mapping"
-        )
+        raise OptionError(f"the mesh has no extent along the cylinder axis; choose another "
+                          f"{OPTION} or use planar mapping", "up")
     uv[:, 1] = (uv[:, 1] - lo) / (hi - lo)
     return uv, on_axis
 
 
-def axial_extent(points, *, center, axis=(0.0, 1.0, 0.0)):
-    """Lowest and highest height along ``axis`` from ``center``, as :func:`cylindrical_uv` measures.
+def axial_extent(points, *, center, up=(0.0, 1.0, 0.0)):
+    """Lowest and highest height along the axis ``up`` from ``center``, as
+    :func:`cylindrical_uv` measures.
 
     The range of it over the pieces of a mesh is the ``height_range`` that
     gives every piece the v of the whole; no points give (inf, -inf).
@@ -419,7 +418,7 @@ def axial_extent(points, *, center, axis=(0.0, 1.0, 0.0)):
     if len(points) == 0:
         return np.inf, -np.inf
     # the seam turns the frame about the axis: the heights are the same for any
-    heights = _around_axis(points, center, axis, "axis", 0.0, spherical=False)[0][:, 1]
+    heights = _around_axis(points, center, up, "up", 0.0, spherical=False)[0][:, 1]
     return float(heights.min()), float(heights.max())
 
 

@@ -423,7 +423,7 @@ def test_seam_at_180_puts_the_prime_meridian_in_the_middle():
     default, _ = spherical_uv(points, center=(0, 0, 0), up="z")
     np.testing.assert_allclose(default[:4, 0] % 1, [0.0, 0.25, 0.5, 0.75], atol=1e-7)
     np.testing.assert_array_equal(uv[:, 1], default[:, 1])  # latitude unchanged
-    cyl, _ = cylindrical_uv(points, center=(0, 0, 0), axis="z", seam=90)
+    cyl, _ = cylindrical_uv(points, center=(0, 0, 0), up="z", seam=90)
     np.testing.assert_allclose(cyl[:4, 0] % 1, [0.75, 0.0, 0.25, 0.5], atol=1e-7)
     with pytest.raises(TypeError, match="seam must be a longitude"):
         spherical_uv(points, seam="east")

@@ -545,10 +545,10 @@ def test_axial_extent_of_pieces_is_the_height_range_of_the_whole():
 
     points = np.random.default_rng(3).normal(size=(300, 3))
     center, axis = np.array([0.1, 0.0, -0.2]), (0.3, 1.0, 0.2)
-    los, his = zip(*(uv.axial_extent(half, center=center, axis=axis)
+    los, his = zip(*(uv.axial_extent(half, center=center, up=axis)
                      for half in _halves(points)))
-    whole, _ = uv.cylindrical_uv(points, center=center, axis=axis)
-    split, _ = uv.cylindrical_uv(points, center=center, axis=axis,
+    whole, _ = uv.cylindrical_uv(points, center=center, up=axis)
+    split, _ = uv.cylindrical_uv(points, center=center, up=axis,
                                  height_range=(min(los), max(his)))
     np.testing.assert_array_equal(split, whole)  # to the bit
     assert uv.axial_extent(np.zeros((0, 3)), center=center) == (np.inf, -np.inf)

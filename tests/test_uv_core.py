@@ -169,15 +169,15 @@ def test_cylindrical_u_and_height():
     np.testing.assert_allclose(uv[:, 1], (h - h.min()) / np.ptp(h), atol=1e-6)
 
 
-def test_cylindrical_axis_argument():
+def test_cylindrical_up_argument():
     pts = np.array([[1.0, 0, -1], [0, 1, 1], [-1, 0, 0]])
-    uv, on_axis = cylindrical_uv(pts, center=(0, 0, 0), axis=(0, 0, 3))
+    uv, on_axis = cylindrical_uv(pts, center=(0, 0, 0), up=(0, 0, 3))
     np.testing.assert_allclose(uv[:, 1], [0.0, 1.0, 0.5])
     assert not on_axis.any()
-    with pytest.raises(ValueError, match="no extent along the cylinder axis"):
-        cylindrical_uv(np.array([[1.0, 0, 0], [0, 0, 1.0]]), axis=(0, 1, 0))
-    with pytest.raises(ValueError, match="axis"):
-        cylindrical_uv(pts, axis=(0, 0, 0))
+    with pytest.raises(ValueError, match="no extent along the cylinder axis; choose another up"):
+        cylindrical_uv(np.array([[1.0, 0, 0], [0, 0, 1.0]]), up=(0, 1, 0))
+    with pytest.raises(ValueError, match="up"):
+        cylindrical_uv(pts, up=(0, 0, 0))
 
 
 # --- wrap corners -----------------------------------------------------------

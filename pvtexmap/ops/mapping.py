@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .. import uv as _uv
-from .._checks import as_direction, as_flag
+from .._checks import as_flag
 from ..meshdata import Surface
 from ..names import TCOORDS
 from ..seams import split_points
@@ -60,8 +60,8 @@ def cylindrical(mesh, *, center=None, up=(0.0, 1.0, 0.0), seam=0.0, split_seams=
     surface = Surface(mesh)
     center = _centroid(surface) if center is None else center
     _report(progress, 0.1, "projecting")
-    uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, axis=as_direction(up, "up"),
-                                     seam=seam, height_range=height_range)
+    uv, on_axis = _uv.cylindrical_uv(surface.points, center=center, up=up, seam=seam,
+                                     height_range=height_range)
     return _periodic(surface, uv, on_axis, split_seams, name, progress)
 
 
