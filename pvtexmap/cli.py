@@ -246,7 +246,7 @@ def _progressed(title, function, *args, **options):
 def _run(entry, mesh, options):
     """``entry``'s ops function on ``mesh``, an error said in command-line terms."""
     try:
-        return _progressed(entry.name, entry.ops_function, mesh, **options)
+        return _progressed(" ".join(entry.cli), entry.ops_function, mesh, **options)
     except (ValueError, TypeError, ImportError) as error:
         _fail(_said(error, entry))
 

@@ -384,3 +384,15 @@ def test_an_output_in_no_folder_is_refused_before_the_work(mesh_file, tmp_path, 
         out = words[-1]
         assert capsys.readouterr().err == (f"pvtexmap: error: cannot write {out!r}: there is "
                                            f"no folder {str(missing)!r}\n")
+
+
+def test_the_progress_bar_is_titled_with_the_command(mesh_file, tmp_path, capsys):
+    mapped = tmp_path / "m.vtp"
+    pv.read(mesh_file).texmap.spherical().save(mapped)
+    cli.main(["bake", "arrays", str(mapped), str(tmp_path / "x.png"), "--arrays", "Normals",
+              "--size", "8"])
+    drawn = capsys.readouterr().err.replace("\r", "\n")
+    assert "\nbake arrays: done 100%|" in drawn and "bake_arrays" not in drawn
+    cli.main(["apply-normal-map", str(mapped), str(tmp_path / "x.png"), str(tmp_path / "o.vtp")])
+    drawn = capsys.readouterr().err.replace("\r", "\n")
+    assert "\napply-normal-map: done 100%|" in drawn and "apply_normal_map" not in drawn
