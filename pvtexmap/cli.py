@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Annotated, Literal, get_origin
 
 from cyclopts import App, CycloptsError, Group, Parameter
-from cyclopts.exceptions import CoercionError
+from cyclopts.exceptions import CoercionError, UnusedCliTokensError
 
 from ._progress import ProgressBar, say
 from .fileaccess import MAX_PIXELS, FileFormatError
@@ -744,6 +744,10 @@ def main(argv=None):
                      result_action="return_none")
     except FileFormatError as error:  # a file met outside the commands' own checks
         _fail(_said(error))
+    except UnusedCliTokensError as error:  # a word too many, a value given to a flag
+        _fail(f"unexpected {', '.join(map(repr, error.unused_tokens))}; "
+              f"`{' '.join(['pvtexmap', *(error.command_chain or ()), '--help'])}` says what "
+              "it takes")
     except CycloptsError as error:  # an unknown option, a value that is not a number, ...
         _fail(error)
     finally:

@@ -396,3 +396,14 @@ def test_the_progress_bar_is_titled_with_the_command(mesh_file, tmp_path, capsys
     cli.main(["apply-normal-map", str(mapped), str(tmp_path / "x.png"), str(tmp_path / "o.vtp")])
     drawn = capsys.readouterr().err.replace("\r", "\n")
     assert "\napply-normal-map: done 100%|" in drawn and "apply_normal_map" not in drawn
+
+
+def test_a_word_too_many_points_to_the_commands_help(mesh_file, tmp_path, capsys):
+    for words, said in ((["map", "spherical", str(mesh_file), str(tmp_path / "o.vtp"),
+                          "--split-seams", "false"],
+                         "unexpected 'false'; `pvtexmap map spherical --help` says what it takes"),
+                        (["demo", "a", "b"],
+                         "unexpected 'a', 'b'; `pvtexmap demo --help` says what it takes")):
+        with pytest.raises(SystemExit):
+            cli.main(["--quiet", *words])
+        assert capsys.readouterr().err == f"pvtexmap: error: {said}\n"
