@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import inspect
 import logging
+import os
 import sys
 import warnings
 from contextlib import contextmanager
@@ -750,6 +751,9 @@ def main(argv=None):
               "it takes")
     except CycloptsError as error:  # an unknown option, a value that is not a number, ...
         _fail(error)
+    except BrokenPipeError:  # `pvtexmap ... | head` stopped reading: the rest goes nowhere
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(1)
     finally:
         _settings.update(quiet=False, read={})
 

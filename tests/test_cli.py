@@ -407,3 +407,16 @@ def test_a_word_too_many_points_to_the_commands_help(mesh_file, tmp_path, capsys
         with pytest.raises(SystemExit):
             cli.main(["--quiet", *words])
         assert capsys.readouterr().err == f"pvtexmap: error: {said}\n"
+
+
+def test_a_reader_that_stops_reading_gets_no_traceback(mesh_file, tmp_path):
+    import subprocess
+
+    mapped = tmp_path / "m.vtp"
+    pv.read(mesh_file).texmap.spherical().save(mapped)
+    process = subprocess.Popen(  # `pvtexmap distortion m.vtp | true`: nobody reads stdout
+        [sys.executable, "-c", "from pvtexmap.cli import main; main()", "--quiet",
+         "distortion", str(mapped)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()
+    err = process.stderr.read().decode()
+    assert process.wait() == 1 and err == ""
