@@ -96,6 +96,14 @@ def test_docs_build_writes_a_picture_for_every_script(tmp_path):
     assert result.returncode == 0, result.stderr[-4000:]
     assert "WARNING" not in result.stderr, result.stderr[-4000:]
     assert (out / "api" / "accessor.html").is_file()
+    # the operation table's page lists every operation with its name on each front end
+    from pvtexmap.operations import OPERATIONS
+
+    table = " ".join(re.sub(r"<[^>]+>", " ", (out / "api" / "operations.html").read_text())
+                     .split())
+    for entry in OPERATIONS:
+        assert f"mesh.texmap.{entry.accessor}" in table and entry.vtk in table, entry.name
+        assert f"pvtexmap {' '.join(entry.cli)}" in table, entry.name
     for page in ("quickstart", "cli", "conventions"):
         assert (out / f"{page}.html").is_file(), f"no {page} page"
     pictures = re.findall(r'src="(_images/conventions-[^"]+\.png)"',
