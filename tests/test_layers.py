@@ -61,16 +61,28 @@ SOURCES = _sources()
 
 
 def _bound_names(package):
-    """The names a package's ``__init__`` binds itself (defines, assigns or imports)."""
+    """The names a package's ``__init__`` binds itself (defines, assigns or imports; a
+    ``from .x import *`` the names of x's ``__all__``)."""
     names_ = set()
     for node in ast.parse(SOURCES[package].read_text()).body:
         if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
             names_.add(node.name)
         elif isinstance(node, ast.Assign):
             names_.update(t.id for t in node.targets if isinstance(t, ast.Name))
+        elif isinstance(node, ast.ImportFrom) and node.names[0].name == "*":
+            names_.update(_all_of(f"{package}.{node.module}"))
         elif isinstance(node, (ast.Import, ast.ImportFrom)):
             names_.update((a.asname or a.name).split(".")[0] for a in node.names)
     return names_
+
+
+def _all_of(module):
+    """The names in a module's literal ``__all__``."""
+    for node in ast.parse(SOURCES[module].read_text()).body:
+        if (isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name)
+                and node.targets[0].id == "__all__"):
+            return ast.literal_eval(node.value)
+    return []
 
 
 def _is_package(module):

@@ -44,6 +44,15 @@ def test_the_package_only_re_exports():
     assert {entry.function for entry in OPERATIONS} | helpers == set(ops.__all__)
 
 
+@pytest.mark.parametrize("topic", TOPICS)
+def test_a_topic_module_lists_its_public_functions(topic):
+    # its __all__ is what the package re-exports: a new operation written there is in ops
+    module = sys.modules[f"pvtexmap.ops.{topic}"]
+    public = {name for name, value in vars(module).items() if inspect.isfunction(value)
+              and value.__module__ == module.__name__ and not name.startswith("_")}
+    assert set(module.__all__) == public
+
+
 def test_ops_bake_is_the_operation_and_its_module_is_importable():
     # the submodule and the function share a name: the function is bound after the module
     assert inspect.isfunction(ops.bake) and ops.bake.__name__ == "bake"

@@ -15,15 +15,19 @@ package only re-exports their operations. ``progress``, where accepted, is a
 callable ``progress(fraction, stage)``.
 """
 
-# the function bake is bound after its submodule, so ops.bake is the operation
-from .bake import bake, bake_normal_map, transfer_texture
-from .camera import bake_views, project
-from .files import save
-from .frames import apply_normal_map, normals, sample, tangents, weld
-from .mapping import cube, cylindrical, planar, spherical
-from .unwrap import atlas, decimate, distortion, flatten, uv_area_totals, uv_quality
+# each topic's operations (its __all__); the function bake is bound after its submodule,
+# so ops.bake is the operation
+from .bake import *  # noqa: F403
+from .bake import __all__ as _bake
+from .camera import *  # noqa: F403
+from .camera import __all__ as _camera
+from .files import *  # noqa: F403
+from .files import __all__ as _files
+from .frames import *  # noqa: F403
+from .frames import __all__ as _frames
+from .mapping import *  # noqa: F403
+from .mapping import __all__ as _mapping
+from .unwrap import *  # noqa: F403
+from .unwrap import __all__ as _unwrap
 
-__all__ = ["apply_normal_map", "atlas", "bake", "bake_normal_map", "bake_views", "cube",
-           "cylindrical", "decimate", "distortion", "flatten", "normals", "planar", "project",
-           "sample", "save", "spherical", "tangents", "transfer_texture", "uv_area_totals",
-           "uv_quality", "weld"]
+__all__ = sorted([*_bake, *_camera, *_files, *_frames, *_mapping, *_unwrap])

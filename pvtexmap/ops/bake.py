@@ -19,6 +19,8 @@ from ..sampling import filter_pixels, to_image_dtype
 from ..seams import extend_rows
 from ._common import _frames, _mikktspace_triangles, _report, _require_memory, _surface_normals
 
+__all__ = ["bake", "bake_normal_map", "transfer_texture"]
+
 
 def _bake_frames(surface, uv, *, tangent, progress):
     """The low mesh of a bake: its points, uv, triangles, normals and (for ``tangent``)

@@ -19,6 +19,8 @@ from ..names import TCOORDS, VISIBLE
 from ..sampling import to_image_dtype
 from ._common import _report, _require_memory, _surface_normals, _tcoords
 
+__all__ = ["bake_views", "project"]
+
 
 def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, progress=None):
     """Texture coordinates from a calibrated camera (see :func:`pvtexmap.camera.visibility`).

@@ -14,6 +14,8 @@ from ..names import DEFAULT_CMAP, HANDEDNESS, MATERIAL_IDS
 from ._common import _mikktspace_triangles, _report
 from .frames import tangents
 
+__all__ = ["save"]
+
 
 def _scalar_coordinates(surface, scalars, clim):
     """The scalars ``scalars`` (magnitude of a vector) as texture coordinates: u from

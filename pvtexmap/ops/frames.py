@@ -14,6 +14,8 @@ from ..sampling import sample_texture, to_image_dtype
 from ..seams import extend_rows, merge_points
 from ._common import _active_set, _frames, _report, _seam_normals
 
+__all__ = ["apply_normal_map", "normals", "sample", "tangents", "weld"]
+
 
 def sample(mesh, *, texture, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
            tcoords=None, progress=None):

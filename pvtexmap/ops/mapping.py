@@ -9,6 +9,8 @@ from ..names import TCOORDS
 from ..seams import split_points
 from ._common import _corner_tcoords_output, _report, _tcoords, _tcoords_output
 
+__all__ = ["cube", "cylindrical", "planar", "spherical"]
+
 
 def planar(mesh, *, origin=None, point_u=None, point_v=None, name=TCOORDS, progress=None):
     """Planar texture coordinates (see :func:`pvtexmap.planar_uv`), written as the active

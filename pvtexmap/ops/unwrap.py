@@ -20,6 +20,8 @@ from ..seams import extend_rows, merge_points, split_seams
 from ..tangents import smooth_normals
 from ._common import _corner_tcoords_output, _report, _tcoords
 
+__all__ = ["atlas", "decimate", "distortion", "flatten", "uv_area_totals", "uv_quality"]
+
 
 def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **options):
     """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_charts`), written as the
