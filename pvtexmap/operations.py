@@ -278,10 +278,10 @@ CENTER = Option("center", "vector", None, "Centre of the projection.",
                 none="the area-weighted centroid of the surface (on the axis of any mesh "
                      "symmetric about one)")
 UP = Option("up", "direction", (0.0, 1.0, 0.0),
-            "The polar axis: a vector or an axis name (``pv.Sphere()`` has its poles on z: "
-            '``up="z"``).')
+            "The polar axis: an axis name (x, y, z, -x, -y, -z) or three numbers; "
+            "pv.Sphere() has its poles on z.")
 SEAM = Option("seam", "number", 0.0,
-              "Longitude in degrees (about ``up``, from its local x axis) where u wraps; 180 "
+              "Longitude in degrees (about the up axis, from its local x axis) where u wraps; 180 "
               "puts the prime meridian of an Earth image on +x of a z-up globe.")
 SPLIT_SEAMS = Option("split_seams", "flag", True, "Split points on the seam and at the poles.")
 NAME = Option("name", "name", TCOORDS,
@@ -300,11 +300,12 @@ CONVENTION = Option("convention", "choice", "opengl",
                     'Green channel: "opengl" along +v (glTF, Blender), "directx" along -v.',
                     choices=CONVENTIONS)
 OCCLUSION = Option("occlusion", "flag", True, "Whether the mesh can hide parts of itself.")
-SIZE = Option("size", "size", 1024, "The image: W = H = size, or (W, H) texels.")
+SIZE = Option("size", "size", 1024,
+              "The image's width and height in texels; one number for a square image.")
 PADDING = Option("padding", "count", 4, "Rings of texels filled around every chart.")
 CHECK_MEMORY = Option("check_memory", "flag", True,
                       "Refuse a bake whose estimated peak memory exceeds the memory available "
-                      "(see pvtexmap.bake.bake_memory); False goes ahead anyway.")
+                      "(as pvtexmap.bake.bake_memory estimates it); off, it goes ahead anyway.")
 CMAP = Option("cmap", "cmap", None, "A colour map for a scalar: a matplotlib name or a (K, 3|4) "
               "table of colours.", none="no colour map")
 CLIM = Option("clim", "pair", None, "The scalar values at the ends of the colour map.",
@@ -351,8 +352,8 @@ OPERATIONS = (
         "cylindrical", "Cylindrical texture coordinates, seams split.", "mapping",
         options=(replace(CENTER, doc="A point on the axis.",
                          none="the area-weighted centroid of the surface"),
-                 replace(UP, doc="The cylinder's axis: a vector or an axis name "
-                                 '(``pv.Cylinder()`` lies along x: ``up="x"``).'),
+                 replace(UP, doc="The cylinder's axis: an axis name (x, y, z, -x, -y, -z) or "
+                                 "three numbers; pv.Cylinder() lies along x."),
                  SEAM, replace(SPLIT_SEAMS, doc="Split points on the seam and on the axis."),
                  Option("height_range", "pair", None,
                         "The heights along the axis (from the centre) that get v = 0 and "
@@ -378,7 +379,7 @@ OPERATIONS = (
                         "Cut non-manifold edges and vertices apart before unwrapping (every "
                         "cell is kept)."),
                  Option("unmirror", "flag", True,
-                        "Flip the charts xatlas's packer mirrored; False keeps its layout."),
+                        "Flip the charts xatlas's packer mirrored; off, its layout is kept."),
                  NAME,
                  Option("options", "mapping", None,
                         "Options of xatlas's charting and packing by name (max_chart_area, "
@@ -423,9 +424,9 @@ OPERATIONS = (
                         "Weight of the texture-coordinate error against the geometric one."),
                  Option("preserve_boundary", "flag", False, "Keep boundary edges in place."),
                  Option("boundary_weight", "number", 1.0,
-                        "How strongly the boundary is kept, with preserve_boundary."),
+                        "How strongly the boundary is kept, when it is preserved."),
                  Option("optimal_placement", "flag", True,
-                        "Move points where the error is least; False keeps every point an "
+                        "Move points where the error is least; off, every point stays an "
                         "unmoved input point."),
                  Option("preserve_normal", "flag", False, "Refuse collapses that flip a face."),
                  Option("planar_quadric", "flag", False, "Keep flat regions well shaped."),
@@ -483,9 +484,9 @@ OPERATIONS = (
                         "cell array (what pvtexmap.read returns).", none="no materials",
                         front_ends=("python", "vtk")),
                  Option("scalars", "array", None,
-                        "Instead of images: colour the mesh by this point array, through "
-                        "cmap, as a texture every viewer shows alike.", none="no colouring"),
-                 replace(CMAP, doc="The colour map of scalars.",
+                        "Instead of images: colour the mesh by this point array, through the "
+                        "colour map, as a texture every viewer shows alike.", none="no colouring"),
+                 replace(CMAP, doc="The colour map of the scalars.",
                          none=f"{DEFAULT_CMAP!r}, PyVista's default"), CLIM,
                  replace(TCOORDS_READ, doc="The texture-coordinate set to write.")),
         products=(Product("file", "path", option=True),), output="file",
@@ -543,7 +544,7 @@ OPERATIONS = (
         options=(Option("camera", "camera", REQUIRED,
                         "A PyVista or VTK camera, a plotter, OpenCV's (K, R, t[, distortion]), "
                         "a dict of those, or a JSON/YAML camera file.", positional=True),
-                 Option("image_size", "size", None, "The photo's size, (W, H).",
+                 Option("image_size", "size", None, "The photo's width and height in pixels.",
                         none="the camera's own (a camera file's, a plotter's window)"),
                  NAME, OCCLUSION),
         products=(*_WRITES_TCOORDS, Product("points", VISIBLE)), vtk="TextureMapToCamera",
