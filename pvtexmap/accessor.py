@@ -794,7 +794,7 @@ class TexmapAccessor:
         """
         return self._apply('distortion', locals())
 
-    def uv_quality(self, *, size=None, tcoords=None):
+    def uv_quality(self, *, size=None, scale=None, tcoords=None):
         """The UV layout judged in numbers: distortion, mirrored and overlapping triangles,
         coverage of the unit square (see :func:`pvtexmap.uv_quality`; print it for a
         summary). A MultiBlock gives a list, one per dataset.
@@ -804,6 +804,9 @@ class TexmapAccessor:
         size : (int, int), optional
             Texture width and height: adds the texel density and measures the
             coverage on the texture's texels.
+        scale : float, optional
+            The UV scale the area distortion is relative to (the mesh's own mean by
+            default), as for :meth:`distortion`.
         tcoords : str, optional
             The texture-coordinate set to judge (the active one by default).
 
@@ -819,9 +822,9 @@ class TexmapAccessor:
         (0, 0)
         """
         if isinstance(self._mesh, pv.MultiBlock):
-            return [block.texmap.uv_quality(size=size, tcoords=tcoords)
+            return [block.texmap.uv_quality(size=size, scale=scale, tcoords=tcoords)
                     for _, _, block in _blocks(self._mesh) if block is not None]
-        return ops.uv_quality(self._mesh, size=size, tcoords=tcoords)
+        return ops.uv_quality(self._mesh, size=size, scale=scale, tcoords=tcoords)
 
     @_operation
     def decimate(self, target_reduction=0.9, *, quality_threshold=0.3, texture_weight=1.0,

@@ -449,7 +449,8 @@ def _distortion_write(entry, result, output, materials, options, hooked):
     from .ops import uv_quality
 
     try:
-        print(uv_quality(hooked["mesh"], size=options["size"], tcoords=options["tcoords"]))
+        print(uv_quality(hooked["mesh"], size=options["size"], scale=options["scale"],
+                         tcoords=options["tcoords"]))
     except (ValueError, TypeError) as error:
         _fail(_said(error, entry))
     if output is not None:

@@ -93,6 +93,8 @@ def _totals(uv_area, area_3d):
 
 
 def _per_triangle(corner_points, corner_uv, size, scale=None):
+    if scale is not None:
+        scale = as_distance(scale, "scale")
     e1 = corner_points[:, 1] - corner_points[:, 0]
     e2 = corner_points[:, 2] - corner_points[:, 0]
     length1 = np.linalg.norm(e1, axis=1)
@@ -178,8 +180,6 @@ def uv_distortion(points, triangles, uv, *, size=None, scale=None):
     >>> float(uv_distortion(pts, [[0, 1, 2]], [[0, 0], [1, 0], [0, 0.5]], scale=1.0).area[0])
     0.5
     """
-    if scale is not None:
-        scale = as_distance(scale, "scale")
     corner_points, corner_uv = _corners(points, triangles, uv)
     return _per_triangle(corner_points, corner_uv, None if size is None else as_size(size),
                          scale)
@@ -365,7 +365,7 @@ class UVQuality(NamedTuple):
         return "\n".join(lines)
 
 
-def uv_quality(points, triangles, uv, *, size=None):
+def uv_quality(points, triangles, uv, *, size=None, scale=None):
     """Judge a UV layout: distortion, mirrored and overlapping triangles, coverage.
 
     Parameters
@@ -380,6 +380,9 @@ def uv_quality(points, triangles, uv, *, size=None):
         Texture width and height: adds the texel density, measures the angle
         distortion in texels, and the overlaps and the coverage on the
         texture's own texels (a 1024 x 1024 grid otherwise).
+    scale : float, optional
+        The UV scale the area distortion is relative to (see
+        :func:`uv_distortion`); the mesh's own mean by default.
 
     Returns
     -------
@@ -403,7 +406,7 @@ def uv_quality(points, triangles, uv, *, size=None):
     """
     size = None if size is None else as_size(size)
     corner_points, corner_uv = _corners(points, triangles, uv)
-    d = _per_triangle(corner_points, corner_uv, size)
+    d = _per_triangle(corner_points, corner_uv, size, scale)
     weights = d.area_3d
     total = weights.sum()
     angle_median, angle_p95 = _weighted_quantiles(d.angle, weights, (0.5, 0.95))

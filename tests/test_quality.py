@@ -389,3 +389,19 @@ def test_cli_quality_refuses_a_format_without_cell_arrays(tmp_path, capsys):
     np.testing.assert_array_equal(judged.cell_data[ANGLE_DISTORTION],
                                   expected.cell_data[ANGLE_DISTORTION])
     assert TEXEL_DENSITY not in judged.cell_data
+
+
+def test_uv_quality_takes_the_scale_of_distortion(tmp_path, capsys):
+    # a plane mapped to the unit square: its UV scale is 1 / its area; against twice that
+    # scale every triangle's area distortion is exactly 0.5, on every front end
+    plane = pv.Plane(i_size=2, j_size=2, i_resolution=3, j_resolution=3).triangulate()
+    mapped = plane.texmap.planar()
+    own = mapped.texmap.uv_quality()
+    halved = mapped.texmap.uv_quality(scale=0.5)  # UV area 1 on surface area 4: 0.25 own
+    assert own.area_median == pytest.approx(1.0) and halved.area_median == pytest.approx(0.5)
+    assert halved.area_p95 == pytest.approx(0.5)
+    cells = mapped.texmap.distortion(scale=0.5).cell_data[AREA_DISTORTION]
+    np.testing.assert_allclose(cells, 0.5, rtol=1e-6)
+    mapped.save(tmp_path / "plane.vtp")
+    cli.main(["--quiet", "distortion", str(tmp_path / "plane.vtp"), "--scale", "0.5"])
+    assert "area distortion:  median 0.5, p95 0.5" in capsys.readouterr().out

@@ -118,7 +118,7 @@ def uv_area_totals(mesh, *, tcoords=None):
     return _area_totals(surface.points, surface.triangles, surface.texture_coordinates(tcoords))
 
 
-def uv_quality(mesh, *, size=None, tcoords=None):
+def uv_quality(mesh, *, size=None, scale=None, tcoords=None):
     """A mesh's UV layout judged in numbers: :func:`pvtexmap.uv_quality` on its triangles.
 
     What the accessor's ``uv_quality`` returns and ``pvtexmap distortion``
@@ -131,6 +131,9 @@ def uv_quality(mesh, *, size=None, tcoords=None):
     size : (int, int), optional
         Texture width and height: adds the texel density and measures the
         coverage on the texture's texels.
+    scale : float, optional
+        The UV scale the area distortion is relative to (the mesh's own mean by
+        default), as for :func:`distortion`.
     tcoords : str, optional
         The texture-coordinate set to judge (the active one by default).
 
@@ -148,7 +151,7 @@ def uv_quality(mesh, *, size=None, tcoords=None):
     """
     surface = Surface(mesh)
     return _uv_quality(surface.points, surface.triangles, surface.texture_coordinates(tcoords),
-                       size=size)
+                       size=size, scale=scale)
 
 
 def _unmoved(surface, uv, points, point_uv):
