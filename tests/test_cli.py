@@ -420,3 +420,17 @@ def test_a_reader_that_stops_reading_gets_no_traceback(mesh_file, tmp_path):
     process.stdout.close()
     err = process.stderr.read().decode()
     assert process.wait() == 1 and err == ""
+
+
+def test_help_has_no_python_spellings(capsys, monkeypatch):
+    import re
+
+    monkeypatch.setenv("COLUMNS", "400")
+    for entry in OPERATIONS:
+        text = help_text(capsys, *entry.cli)
+        python = re.findall(r"``|\bFalse\b|\bTrue\b|\bNone\b|\(W, H\)|\w+=\"", text)
+        assert python == [], (entry.cli, python)
+    up = next(line for line in help_text(capsys, "map", "spherical").splitlines()
+              if "--up AXIS|X Y Z" in line)
+    assert ("The polar axis: an axis name (x, y, z, -x, -y, -z) or three numbers; pv.Sphere() "
+            "has its poles on z. [default: 0 1 0]") in up
