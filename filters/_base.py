@@ -225,12 +225,12 @@ class Algorithm(VTKPythonAlgorithmBase):
                 kwargs[option.name] = (vtkPolyData.GetData(port)
                                        if port.GetNumberOfInformationObjects() else None)
             elif option.kind == "mapping":
-                kwargs.update(self._mapping(option))
+                kwargs[option.name] = self._mapping(option)
             elif option.required and self._values[option.name] is None:
                 raise ValueError(f"no {option.name}: call Set{option.camel}({option.name}) first")
             else:
                 kwargs[option.name] = self._values[option.name]
-        return kwargs
+        return self._entry.keywords(kwargs)
 
     def _wants_ghost_level(self):
         parallel = self._entry.parallel

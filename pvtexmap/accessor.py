@@ -123,11 +123,8 @@ class TexmapAccessor:
         """Run the operation ``name`` with a method's ``locals()``: its options (the
         passed-through keywords of a "mapping" option spread), and ``progress_bar``."""
         entry = operation(name)
-        kwargs = {key: value for key, value in arguments.items()
-                  if key not in ("self", "progress_bar")}
-        for option in entry.options:
-            if option.kind == "mapping":
-                kwargs.update(kwargs.pop(option.name) or {})
+        kwargs = entry.keywords({key: value for key, value in arguments.items()
+                                 if key not in ("self", "progress_bar")})
         return _run(entry, self._mesh, arguments["progress_bar"], kwargs)
 
     @_operation

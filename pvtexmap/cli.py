@@ -32,6 +32,7 @@ from ._progress import ProgressBar, say
 from .fileaccess import MAX_PIXELS, FileFormatError
 from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS, AXIS_NAMES, VIEWS
 from .operations import OPERATIONS, UP, operation
+from .operations import flag as _flag
 
 app = App(name="pvtexmap", help="Texture coordinates, tangent frames and normal maps for meshes.",
           help_format="plaintext",  # the table's descriptions as they are written
@@ -77,11 +78,6 @@ def _vtk_held():
         logging.disable(logging.NOTSET)
 
 
-def _flag(name):
-    """A keyword of the Python API as a flag of the command line: ``--save-camera``."""
-    return "--" + name.replace("_", "-")
-
-
 def _said(error, entry=None, spell=None):
     """An error said in command-line terms: an option it names spelled as the command
     takes it (``--padding``, ``TEXTURE``; by ``spell(name)`` when given), its advice the
@@ -103,7 +99,7 @@ def _said(error, entry=None, spell=None):
 
 def _warned(message, category, filename, lineno, file=None, line=None):
     """Every warning as one line ``pvtexmap: warning: ...``, above the progress bar."""
-    say(f"pvtexmap: warning: {_said(message)}")
+    say(f"pvtexmap: warning: {_said(message, spell=_flag)}")  # its option as a flag
 
 
 # the textured formats pvtexmap writes itself, and which products of a command they keep
@@ -531,9 +527,8 @@ def _command(entry):
         mesh, materials = _read(given.pop("input"))
         if entry.output == "file":
             return _convert(entry, mesh, given["path"], materials, given)
-        options = {name: _value(by_name[name], value) for name, value in given.items()}
-        for mapping in [name for name in options if by_name[name].kind == "mapping"]:
-            options.update(options.pop(mapping) or {})  # passed through by name
+        options = entry.keywords({name: _value(by_name[name], value)
+                                  for name, value in given.items()})
         options.update(hook.options(options, hooked))
         hooked["mesh"] = mesh
         result = _run(entry, mesh, options)

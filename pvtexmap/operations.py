@@ -110,7 +110,7 @@ class Option:
     @property
     def flag(self):
         """The command line's spelling: ``split_seams`` -> ``--split-seams``."""
-        return "--" + self.name.replace("_", "-")
+        return flag(self.name)
 
     @property
     def type(self):
@@ -142,6 +142,11 @@ class Option:
             head = f"{self.name} : {self.type}, default: {_shown(self.default)}"
         return f"{head}\n" + textwrap.fill(self.description, 88, initial_indent="    ",
                                            subsequent_indent="    ", break_on_hyphens=False)
+
+
+def flag(name):
+    """A keyword as the command line spells it: ``save_camera`` -> ``--save-camera``."""
+    return "--" + name.replace("_", "-")
 
 
 def _shown(value):
@@ -251,6 +256,15 @@ class Operation:
         """The options ``front_end`` (one of :data:`FRONT_ENDS`) offers."""
         return tuple(option for option in self.options if front_end in option.front_ends)
 
+    def keywords(self, values):
+        """The ops function's keywords from the options' ``values`` (by name): those of a
+        "mapping" option are passed through by name, its own keywords."""
+        keywords = dict(values)
+        for option in self.options:
+            if option.kind == "mapping":
+                keywords.update(keywords.pop(option.name, None) or {})
+        return keywords
+
     def defaults(self, front_end="python"):
         """``{name: default}`` of the options ``front_end`` offers (required ones left out)."""
         return {o.name: o.default for o in self.offered(front_end) if not o.required}
@@ -313,7 +327,6 @@ CLIM = Option("clim", "pair", None, "The scalar values at the ends of the colour
 PROGRESS = "progress_bar : bool, default: False\n    Show a progress bar."
 
 _WRITES_TCOORDS = (Product("tcoords", "name", option=True),)
-_BAKE_OPTIONS = (SIZE, PADDING, CHECK_MEMORY)
 
 
 def _whole(why):

@@ -418,3 +418,11 @@ def test_a_new_operation_is_a_filter_and_a_command_from_the_table(run_python, tm
     # the accessor is the documented API, written by hand: without its method the
     # parity tests above fail for the new entry
     assert out["accessor"] is False
+
+
+def test_a_mapping_options_keywords_are_passed_through_by_name():
+    atlas = operation("atlas")
+    assert atlas.keywords({"repair": True, "options": {"padding": 2}}) == {"repair": True,
+                                                                             "padding": 2}
+    assert atlas.keywords({"repair": False, "options": None}) == {"repair": False}
+    assert operation("cube").keywords({"size": None}) == {"size": None}
