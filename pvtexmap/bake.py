@@ -48,7 +48,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._checks import (OPTION, OptionError, as_choice, as_count, as_distance, as_points,
+from ._checks import (OPTION, Advised, OptionError, as_choice, as_count, as_distance, as_points,
                       as_size, as_triangles, as_uv)
 from .bvh import Bvh
 from .names import SPACES, TEXEL_MISSED
@@ -72,9 +72,10 @@ VIEW_TEXEL_BYTES = 205  # bake_views(): each view's pixel positions, depths and 
 TRIANGLE_BYTES = 240  # each triangle of a searched mesh: its bounding-volume hierarchy
 
 
-class BakeWarning(UserWarning):
+class BakeWarning(Advised, UserWarning):
     """Some texels of a bake found nothing to bake: the front ends count them in this
-    warning, and the mask flags them ``TEXEL_MISSED``."""
+    warning, and the mask flags them ``TEXEL_MISSED``. It names its option as an
+    :class:`pvtexmap._checks.Advised` error does, so each front end spells it its way."""
 
 
 class Raster(NamedTuple):

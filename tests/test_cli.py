@@ -434,3 +434,16 @@ def test_help_has_no_python_spellings(capsys, monkeypatch):
               if "--up AXIS|X Y Z" in line)
     assert ("The polar axis: an axis name (x, y, z, -x, -y, -z) or three numbers; pv.Sphere() "
             "has its poles on z. [default: 0 1 0]") in up
+
+
+def test_a_warning_names_its_option_as_the_command_takes_it(tmp_path, capsys):
+    low, high = tmp_path / "low.vtp", tmp_path / "high.vtp"
+    pv.Sphere().texmap.spherical(up="z").save(low)
+    pv.Sphere(radius=0.3).save(high)  # 0.2 inside: out of reach of --max-distance 0.01
+    cli.main(["--quiet", "bake", "normal-map", str(low), str(high), str(tmp_path / "n.png"),
+              "--size", "16", "--max-distance", "0.01"])
+    err = capsys.readouterr().err
+    assert err.startswith("pvtexmap: warning: ") and err.count("\n") == 1
+    assert ("texel(s) found no surface of the high mesh within --max-distance 0.01 and hold "
+            "the fallback (their mask has TEXEL_MISSED); raise --max-distance or check that "
+            "the meshes overlap\n") in err

@@ -47,10 +47,10 @@ def _bake_frames(surface, uv, *, tangent, progress):
 def _warn_missed(mask, max_distance, what):
     count = missed(mask)
     if count:
-        warnings.warn(
-            f"{count} texel(s) found no {what} within max_distance={max_distance:g} and hold "
-            "the fallback (their mask has TEXEL_MISSED); raise max_distance or check that "
-            "the meshes overlap", BakeWarning, stacklevel=3)
+        warnings.warn(BakeWarning(
+            f"{count} texel(s) found no {what} within {OPTION} {max_distance:g} and hold the "
+            f"fallback (their mask has TEXEL_MISSED); raise {OPTION} or check that the meshes "
+            "overlap", "max_distance"), stacklevel=3)
 
 
 def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", max_distance=None,
