@@ -31,6 +31,8 @@ texels (see :func:`pvtexmap.quality.uv_overlaps`).
 
 from __future__ import annotations
 
+import io
+import os
 import warnings
 from typing import NamedTuple
 
@@ -219,7 +221,10 @@ def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
     """An automatic xatlas atlas: texture coordinates per corner and the chart of each triangle.
 
     xatlas cuts the surface into charts of low distortion and packs them into
-    the unit square.
+    the unit square. It runs in a forked child process where the system has
+    fork (not in an MPI rank): xatlas holds Python's lock while it works, so a
+    progress bar's clock would stand still in this process, and a crash of
+    xatlas becomes a ValueError here.
 
     Parameters
     ----------
@@ -271,8 +276,6 @@ def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
     >>> bool(d.mirrored.any()), bool(np.median(d.angle) < 1.05)
     (False, True)
     """
-    import xatlas
-
     points = as_points(points)
     triangles = as_triangles(triangles, points.shape[0])
     unmirror, repair = as_flag(unmirror, "unmirror"), as_flag(repair, "repair")
@@ -285,22 +288,20 @@ def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
     normalized, scale = _normalized(points, triangles)
     chart_options, pack_options = _options(options, scale)
     _check_texels(normalized, triangles, pack_options)
-    atlas = xatlas.Atlas()
-    atlas.add_mesh(normalized, np.ascontiguousarray(triangles, dtype=np.uint32))
-    atlas.generate(chart_options, pack_options)
-    _, indices, uvs = atlas[0]
+    indices, uvs, atlases, chart_of_vertex, (width, height) = _apart(
+        _generate, normalized, np.ascontiguousarray(triangles, dtype=np.uint32), chart_options,
+        pack_options)
     if indices.shape != triangles.shape:
         raise ValueError(f"xatlas returned {indices.shape[0]} triangles for "
                          f"{triangles.shape[0]}; remove zero-area faces first "
                          "(for example with mesh.clean())")
-    atlases, chart_of_vertex = atlas.get_mesh_vertex_assignment(0)
     left_out = (chart_of_vertex[indices] == _UNASSIGNED).any(axis=1)
     if left_out.all():
         raise ValueError("xatlas found no triangle with an area to unwrap (all are "
                          "slivers or repeat a point); repair the mesh first")
     corner_uv = uvs.astype(np.float64)[indices]
     charts = np.where(left_out, 0, chart_of_vertex[indices[:, 0]]).astype(np.int32)
-    size = (int(atlas.width), int(atlas.height))
+    size = (int(width), int(height))
     if unmirror:
         # the packer keeps charts this many texels apart (padding, plus one for bilinear)
         gap = int(pack_options.padding) + int(bool(pack_options.bilinear))
@@ -321,6 +322,63 @@ def atlas_charts(points, triangles, *, unmirror=True, repair=False, **options):
                       "atlas's texels; the cell array \"UV Overlap\" of "
                       "mesh.texmap.distortion(size=...) marks them", AtlasWarning, stacklevel=2)
     return Atlas(corner_uv, charts, size)
+
+
+def _generate(points, triangles, chart_options, pack_options):
+    """xatlas's charts and packing of one mesh: its corner indices, uvs, the atlas and the
+    chart of every vertex, and the atlas's (width, height)."""
+    import xatlas
+
+    atlas = xatlas.Atlas()
+    atlas.add_mesh(points, triangles)
+    atlas.generate(chart_options, pack_options)
+    _, indices, uvs = atlas[0]
+    return (indices, uvs, *atlas.get_mesh_vertex_assignment(0),
+            np.array([atlas.width, atlas.height]))
+
+
+# launchers of MPI jobs (Open MPI, MPICH, PMIx): a rank must not fork
+_MPI_ENVIRONMENT = ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK")
+
+
+def _apart(function, *args):
+    """``function(*args)`` (which returns arrays) in a forked child process.
+
+    xatlas holds Python's lock for the whole of its work, so no other thread of
+    this process (a progress bar's clock) runs meanwhile; in a child this one
+    waits on a pipe, which lets them run, and a crash of xatlas is an error
+    here, not the end of the process. Where there is no fork, or in an MPI rank
+    (which must not fork), it runs here.
+    """
+    if not hasattr(os, "fork") or any(name in os.environ for name in _MPI_ENVIRONMENT):
+        return function(*args)
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: the arrays down the pipe, then out without cleaning up
+        code = 1
+        try:
+            os.close(read)
+            arrays = io.BytesIO()
+            for array in function(*args):
+                np.save(arrays, np.asarray(array), allow_pickle=False)
+            with os.fdopen(write, "wb") as pipe:
+                pipe.write(arrays.getvalue())
+            code = 0
+        finally:
+            os._exit(code)
+    os.close(write)
+    with os.fdopen(read, "rb") as pipe:
+        data = pipe.read()  # waits with the lock released
+    status = os.waitpid(pid, 0)[1]
+    if not (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0):
+        how = (f"signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status)
+               else f"exit status {os.WEXITSTATUS(status)}")
+        raise ValueError(f"xatlas stopped without an atlas ({how}); repair the mesh "
+                         "(repair=True, or mesh.clean()) or decimate it first")
+    stream, arrays = io.BytesIO(data), []
+    while stream.tell() < len(data):
+        arrays.append(np.load(stream, allow_pickle=False))
+    return arrays
 
 
 def _check_texels(normalized, triangles, pack):

@@ -350,3 +350,25 @@ def test_distortion_writes_uv_overlap_per_cell(cow):
     mixed = pv.Plane().triangulate().texmap.planar()
     mixed.verts = np.array([1, 0])
     assert mixed.texmap.distortion(size=(4, 4)).cell_data[OVERLAP].tolist() == [0] * 201
+
+
+def test_xatlas_runs_in_a_child_so_other_threads_run_and_a_crash_is_an_error(monkeypatch):
+    import os
+    import signal
+
+    from pvtexmap import atlas
+
+    # apart: another process (xatlas holds Python's lock; a bar's clock runs meanwhile)
+    (pid,) = atlas._apart(lambda: [np.array([os.getpid()])])
+    assert int(pid[0]) != os.getpid()
+    first, second = atlas._apart(lambda: [np.arange(5.0), np.array([[1, 2], [3, 4]], np.uint32)])
+    np.testing.assert_array_equal(first, np.arange(5.0))
+    assert second.dtype == np.uint32 and second.tolist() == [[1, 2], [3, 4]]
+    with pytest.raises(ValueError, match=r"xatlas stopped without an atlas \(signal 11\)"):
+        atlas._apart(lambda: os.kill(os.getpid(), signal.SIGSEGV))
+    with pytest.raises(ValueError, match=r"xatlas stopped without an atlas \(exit status 1\)"):
+        atlas._apart(lambda: 1 / 0)
+    # an MPI rank does not fork: here
+    monkeypatch.setenv("OMPI_COMM_WORLD_SIZE", "2")
+    (pid,) = atlas._apart(lambda: [np.array([os.getpid()])])
+    assert int(pid[0]) == os.getpid()

@@ -290,7 +290,7 @@ def test_every_lazy_import_has_its_reason():
 def test_core_modules_import_numpy_and_each_other_only(module):
     outside = {name for name in imports(module) if not name.startswith("pvtexmap")}
     assert outside <= {"numpy", "typing", "xatlas", "math", "warnings", "os", "dataclasses",
-                       "functools", "threading"}, outside
+                       "functools", "threading", "io"}, outside
     inside = {_internal(name) for name in imports(module) if name.startswith("pvtexmap")}
     assert not {"pvtexmap.meshdata", "pvtexmap.imagedata", *FRONT_ENDS} & inside
     assert not {name for name in inside if name and name.startswith(("pvtexmap.ops",
