@@ -390,8 +390,9 @@ def _write_png(entry, result, output, options, hooked):
     print(f"wrote {output} ({width} x {height}, {image.dtype.itemsize * 8}-bit)")
 
 
-# the PNG's dtype of a bake without a dtype of its own (a float image is scaled to it)
-_PNG_DTYPE = _keyword("dtype", Literal["uint8", "uint16"], "uint8",
+# what a PNG holds; the dtype of a bake without one of its own (a float image is scaled)
+_PNG_DTYPES = ("uint8", "uint16")
+_PNG_DTYPE = _keyword("dtype", Literal[_PNG_DTYPES], "uint8",
                       "The PNG's values for a float image (scaled from --clim, or its range).")
 
 
@@ -503,10 +504,12 @@ _HOOKS = {
 def _command(entry):
     """The command function of ``entry``, its signature made from the table."""
     hook = _HOOKS.get(entry.name, _Hook())
-    offered = [o for o in entry.offered("cli") if o.kind not in ("camera", "views")]
+    image = entry.output == "image"
+    offered = [replace(o, choices=tuple(c for c in o.choices if c in _PNG_DTYPES))
+               if image and o.name == "dtype" else o  # a bake's PNG: no float32
+               for o in entry.offered("cli") if o.kind not in ("camera", "views")]
     positional = [_parameter(o) for o in offered if o.positional and o.required]
     keywords = [_parameter(o) for o in offered if not (o.positional and o.required)]
-    image = entry.output == "image"
     png_dtype = [_PNG_DTYPE] if image and "dtype" not in {o.name for o in offered} else []
     outputs = hook.output or {"mesh": [_positional("output", Path, "Mesh file to write.")],
                               "image": [_positional("output", Path, "PNG file to write.")],
@@ -520,8 +523,6 @@ def _command(entry):
         given = {p.name: p.default for p in parameters if p.default is not p.empty}
         given.update(zip(names, arguments), **keywords_given)
         hooked = {p.name: given.pop(p.name) for p in (*hook.before, *png_dtype, *hook.keywords)}
-        if image and given.get("dtype") == "float32":
-            _fail("a PNG holds uint8 or uint16 values; --dtype float32 is for the Python API")
         output = given.pop("output", None)
         _folder_of(output if entry.output != "file" else given["path"])
         mesh, materials = _read(given.pop("input"))

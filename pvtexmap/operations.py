@@ -514,7 +514,8 @@ OPERATIONS = (
                  SIZE,
                  Option("dtype", "choice", "uint8",
                         "The pixel type: uint8 and uint16 encode c = round((n + 1) / 2 * max); "
-                        "float32 holds the unit vectors.", choices=BAKE_DTYPES),
+                        "float32 (an array, not a PNG) holds the unit vectors.",
+                        choices=BAKE_DTYPES),
                  Option("space", "choice", "tangent", "Tangent-space or object-space normals.",
                         choices=SPACES),
                  Option("max_distance", "number", None, "How far the rays look either way.",

@@ -447,3 +447,14 @@ def test_a_warning_names_its_option_as_the_command_takes_it(tmp_path, capsys):
     assert ("texel(s) found no surface of the high mesh within --max-distance 0.01 and hold "
             "the fallback (their mask has TEXEL_MISSED); raise --max-distance or check that "
             "the meshes overlap\n") in err
+
+
+def test_a_bakes_png_offers_the_dtypes_a_png_holds(capsys, tmp_path):
+    shown = " ".join(help_text(capsys, "bake", "normal-map").split())
+    assert "[choices: uint8, uint16]" in shown
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["--quiet", "bake", "normal-map", str(tmp_path / "a.vtp"),
+                  str(tmp_path / "b.vtp"), str(tmp_path / "c.png"), "--dtype", "float32"])
+    assert stop.value.code == 2
+    assert capsys.readouterr().err == ('pvtexmap: error: Invalid value "float32" for --dtype. '
+                                       'Choose from: "uint8", "uint16".\n')
