@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Annotated, Literal, get_origin
 
 from cyclopts import App, CycloptsError, Group, Parameter
-from cyclopts.exceptions import CoercionError, UnusedCliTokensError
+from cyclopts.exceptions import CoercionError, UnknownOptionError, UnusedCliTokensError
 
 from ._progress import ProgressBar, say
 from .fileaccess import MAX_PIXELS, FileFormatError
@@ -726,6 +726,10 @@ def _joined(argv):
     return out
 
 
+# options that an earlier pvtexmap spelled otherwise
+_RENAMED = {"--axis": "--up", "--bits": "--dtype"}
+
+
 def main(argv=None):
     """Run the command line on ``argv`` (``sys.argv[1:]`` by default).
 
@@ -746,7 +750,11 @@ def main(argv=None):
         _fail(f"unexpected {', '.join(map(repr, error.unused_tokens))}; "
               f"`{' '.join(['pvtexmap', *(error.command_chain or ()), '--help'])}` says what "
               "it takes")
-    except CycloptsError as error:  # an unknown option, a value that is not a number, ...
+    except UnknownOptionError as error:  # an option of an older pvtexmap says its new name
+        option = error.token.keyword if error.token is not None else None
+        _fail(f"{str(error).rstrip('.')}; it is now {_RENAMED[option]}" if option in _RENAMED
+              else error)
+    except CycloptsError as error:  # a value that is not a number, a missing argument, ...
         _fail(error)
     except BrokenPipeError:  # `pvtexmap ... | head` stopped reading: the rest goes nowhere
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -458,3 +458,15 @@ def test_a_bakes_png_offers_the_dtypes_a_png_holds(capsys, tmp_path):
     assert stop.value.code == 2
     assert capsys.readouterr().err == ('pvtexmap: error: Invalid value "float32" for --dtype. '
                                        'Choose from: "uint8", "uint16".\n')
+
+
+def test_an_option_of_an_earlier_pvtexmap_says_its_new_name(mesh_file, tmp_path, capsys):
+    out = str(tmp_path / "out")
+    for argv, said in ((["map", "cylindrical", mesh_file, out + ".vtp", "--axis", "z"],
+                        "--axis; it is now --up"),
+                       (["bake", "normal-map", mesh_file, mesh_file, out + ".png", "--bits", "16"],
+                        "--bits; it is now --dtype")):
+        with pytest.raises(SystemExit) as stop:
+            cli.main(["--quiet", *argv])
+        assert stop.value.code == 2
+        assert capsys.readouterr().err == f"pvtexmap: error: Unknown option: {said}\n"
