@@ -461,7 +461,7 @@ def test_a_bakes_png_offers_the_dtypes_a_png_holds(capsys, tmp_path):
 
 
 def test_an_option_of_an_earlier_pvtexmap_says_its_new_name(mesh_file, tmp_path, capsys):
-    out = str(tmp_path / "out")
+    out, mesh_file = str(tmp_path / "out"), str(mesh_file)
     for argv, said in ((["map", "cylindrical", mesh_file, out + ".vtp", "--axis", "z"],
                         "--axis; it is now --up"),
                        (["bake", "normal-map", mesh_file, mesh_file, out + ".png", "--bits", "16"],
