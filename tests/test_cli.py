@@ -416,7 +416,8 @@ def test_a_reader_that_stops_reading_gets_no_traceback(mesh_file, tmp_path):
     pv.read(mesh_file).texmap.spherical().save(mapped)
     process = subprocess.Popen(  # `pvtexmap distortion m.vtp | true`: nobody reads stdout
         [sys.executable, "-c", "from pvtexmap.cli import main; main()", "--quiet",
-         "distortion", str(mapped)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+         "distortion", str(mapped)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        cwd=tmp_path)  # not the checkout: the installed pvtexmap (a wheel's, in .ci/test-wheel)
     process.stdout.close()
     err = process.stderr.read().decode()
     assert process.wait() == 1 and err == ""
