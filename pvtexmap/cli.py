@@ -532,7 +532,8 @@ def _command(entry):
                                   for name, value in given.items()})
         options.update(hook.options(options, hooked))
         hooked["mesh"] = mesh
-        result = _run(entry, mesh, options)
+        # an OUTPUT that may be left out (distortion's): nothing made that goes nowhere
+        result = None if output is None else _run(entry, mesh, options)
         if hook.finish is not None:
             hook.finish(entry, result, output, materials, options, hooked)
         elif image:

@@ -92,6 +92,12 @@ def _file_format_error(path, problem, element, advice):
     return FileFormatError(path, problem, element=element, advice=advice)
 
 
+def fault(error):
+    """``(text, advice)`` of an error: its message without the advice and the advice's key
+    (of :data:`pvtexmap.names.ADVICE`), or its message and None for an error without."""
+    return getattr(error, "text", str(error)), getattr(error, "advice", None)
+
+
 class AdvisedWarning(UserWarning):
     """A warning about a file that ends with advice (a key of
     :data:`pvtexmap.names.ADVICE`, or None): ``str()`` says it as the Python API does,

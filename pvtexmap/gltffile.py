@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
-from .fileaccess import MAX_FILE_BYTES, MAX_IMAGE_BYTES, FileFormatError, replacing
+from .fileaccess import MAX_FILE_BYTES, MAX_IMAGE_BYTES, FileFormatError, fault, replacing
 from .imagedata import decode_image, encode_png
 from .names import HANDEDNESS, NORMALS, TANGENTS, TCOORDS
 from .texturedtypes import Material, Parsed
@@ -653,8 +653,8 @@ class _Images:
                     try:
                         pixels = decode_image(data, name=element, max_pixels=self._max_pixels)
                     except ValueError as error:  # the image's fault, and what to do
-                        doc.fail(element, getattr(error, "text", str(error)).removeprefix(
-                            f"cannot read {element}: "), getattr(error, "advice", None))
+                        text, advice = fault(error)
+                        doc.fail(element, text.removeprefix(f"cannot read {element}: "), advice)
                 self._sources[source] = pixels
             self._images[index] = self._sources[source]
         return self._images[index]

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _kernels
-from .fileaccess import AdvisedWarning, FileFormatError, ModelFolder, replacing
+from .fileaccess import AdvisedWarning, FileFormatError, ModelFolder, fault, replacing
 from .imagedata import read_image, write_image
 from .names import NORMALS, ORIGINAL_IDS, TCOORDS
 from .seams import merge_points
@@ -392,9 +392,9 @@ def _read_map(name, images, mtl_path, max_pixels, decoded):
             decoded[image_path] = np.asarray(read_image(image_path, name="texture",
                                                         max_pixels=max_pixels))
         except (ValueError, TypeError) as error:
-            warnings.warn(AdvisedWarning(  # the image's fault, and what to do
-                f"{str(mtl_path)!r}: {getattr(error, 'text', error)}; the material goes "
-                "without it", getattr(error, "advice", None)), stacklevel=6)
+            text, advice = fault(error)  # the image's fault, and what to do
+            warnings.warn(AdvisedWarning(f"{str(mtl_path)!r}: {text}; the material goes "
+                                         "without it", advice), stacklevel=6)
             decoded[image_path] = None
     return decoded[image_path]
 

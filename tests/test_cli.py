@@ -91,7 +91,7 @@ def test_up_minus_z_negative_numbers_and_size_w_h(mesh_file, tmp_path, monkeypat
     for words in (["--size", "64"], ["--size", "64", "32"]):
         mapped = tmp_path / "m.vtp"
         pv.read(mesh_file).texmap.spherical().save(mapped)
-        cli.main(["--quiet", "distortion", str(mapped), *words])
+        cli.main(["--quiet", "distortion", str(mapped), str(tmp_path / "d.vtp"), *words])
     assert sizes == [64, (64, 32)]
 
 
@@ -471,3 +471,15 @@ def test_an_option_of_an_earlier_pvtexmap_says_its_new_name(mesh_file, tmp_path,
             cli.main(["--quiet", *argv])
         assert stop.value.code == 2
         assert capsys.readouterr().err == f"pvtexmap: error: Unknown option: {said}\n"
+
+
+def test_distortion_without_output_only_prints_the_summary(mesh_file, tmp_path, capsys,
+                                                           monkeypatch):
+    from pvtexmap import ops
+
+    mapped = tmp_path / "m.vtp"
+    pv.read(mesh_file).texmap.spherical().save(mapped)
+    calls = []
+    monkeypatch.setattr(ops, "distortion", lambda mesh, **k: calls.append(k) or mesh)
+    cli.main(["--quiet", "distortion", str(mapped)])
+    assert calls == [] and capsys.readouterr().out.startswith("triangles:")
