@@ -287,6 +287,17 @@ def _help(option):
             f"{', '.join(ATLAS_CHART_OPTIONS)}; pack options: {', '.join(ATLAS_PACK_OPTIONS)}.")
 
 
+def _default(option):
+    """An option's default as its parameter's type holds it (where pydantic is loaded,
+    cyclopts checks the default against it): a direction as its words, a size as a list."""
+    value = option.default
+    if option.kind == "direction" and isinstance(value, tuple):
+        return list(map(_typed, value))
+    if option.kind == "size" and value is not None:
+        return [value] if isinstance(value, int) else list(value)
+    return value
+
+
 def _parameter(option):
     """The inspect.Parameter of an option: positional when the table says so and it is
     required, else ``--flag`` (``--x/--no-x`` for a flag, ``-o`` too for a mapping)."""
@@ -305,7 +316,7 @@ def _parameter(option):
     typed = (lambda on: option.flag if on else f"--no-{option.flag[2:]}"
              ) if option.kind == "flag" else _typed  # a flag's default as the flag typed
     return inspect.Parameter(
-        option.name, inspect.Parameter.KEYWORD_ONLY, default=option.default,
+        option.name, inspect.Parameter.KEYWORD_ONLY, default=_default(option),
         annotation=Annotated[kind if option.default is not None else kind | None,
                              Parameter(help=_help(option), **extra,
                                        show_default=option.default is not None and typed)])
