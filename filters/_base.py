@@ -32,7 +32,7 @@ from .._checks import as_size
 from ..imagedata import image_data
 from ..meshdata import drop_ghost_cells, has_ghost_array
 from ..operations import by_topic, operation
-from ._parallel import GHOSTS_WHILE, REDUCE, Ranks, holders, one_holder
+from ..parallel import Ranks, take_part, wants_ghost_level
 
 # what the reports of an operation may be: its own checks, and a missing optional extra
 _REPORTED = (ValueError, TypeError, ImportError)
@@ -233,22 +233,7 @@ class Algorithm(VTKPythonAlgorithmBase):
         return self._entry.keywords(kwargs)
 
     def _wants_ghost_level(self):
-        parallel = self._entry.parallel
-        return parallel.policy == "ghosts" or (
-            parallel.ghosts and GHOSTS_WHILE[parallel.reduce](self._values))
-
-    def _reduce(self, mesh, kwargs, ranks):
-        """What this piece takes from the others, every process taking part (even one with an
-        empty piece): the defaults of the whole mesh go into ``kwargs``. Returns whether
-        other processes hold points too (for the ghost level's warning)."""
-        parallel = self._entry.parallel
-        if parallel.policy == "whole":
-            one_holder(ranks, parallel.why, ("the mesh", mesh),
-                       *((f"the {option.name} mesh", kwargs[option.name])
-                         for option in self._ports))
-        elif parallel.policy == "reduced":
-            kwargs.update(REDUCE[parallel.reduce](self._values, mesh, ranks))
-        return holders(mesh, ranks) > 1 if self._wants_ghost_level() else True
+        return wants_ghost_level(self._entry.parallel, self._values)
 
     def RequestUpdateExtent(self, request, inInfo, outInfo):
         asked = outInfo.GetInformationObject(0)
@@ -280,7 +265,12 @@ class Algorithm(VTKPythonAlgorithmBase):
         ranks = Ranks(self._controller)
         try:
             kwargs = self._kwargs(inInfo)
-            shared = self._reduce(mesh, kwargs, ranks) if ranks.parallel else True
+            shared = True
+            if ranks.parallel:
+                found, shared = take_part(self._entry.parallel, self._values, mesh, [
+                    (f"the {option.name} mesh", kwargs[option.name]) for option in self._ports
+                ], ranks)
+                kwargs.update(found)
             # nothing to map (or another process's turn); a writer in one process is told
             if mesh.GetNumberOfPoints() == 0 and (ranks.parallel or self.GetNumberOfOutputPorts()):
                 self._output(None, mesh, outInfo, shared)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as _Pipeline
 
+from ..parallel import Ranks
 from ._base import Algorithm, made
-from ._parallel import Ranks
 
 
 class TexturedMeshWriter(Algorithm, entry="save"):

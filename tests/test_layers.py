@@ -191,7 +191,7 @@ def test_the_import_graph_sees_every_kind_of_import():
               "import numpy as np\n"
               "from .. import uv, read\n"
               "from ..names import TCOORDS\n"
-              "from . import _parallel\n"
+              "from .mapping import Flatten\n"
               "from pvtexmap import _kernels, __version__\n"
               "class Filter:\n"
               "    from vtkmodules.vtkCommonCore import vtkObject\n"
@@ -204,7 +204,7 @@ def test_the_import_graph_sees_every_kind_of_import():
     assert found == [
         ("os.path", 1, False), ("numpy", 2, False), ("pvtexmap.uv", 3, False),
         ("pvtexmap", 3, False), ("pvtexmap.names", 4, False),
-        ("pvtexmap.filters._parallel", 5, False), ("pvtexmap._kernels", 6, False),
+        ("pvtexmap.filters.mapping", 5, False), ("pvtexmap._kernels", 6, False),
         ("pvtexmap", 6, False), ("vtkmodules.vtkCommonCore", 8, False),
         ("pyvista", 10, True), ("pvtexmap.ops.frames", 13, True)]
     # the whole tree is read
@@ -350,6 +350,25 @@ def test_filters_import_numpy_vtk_and_the_layers_below_them(module):
         else:
             assert inside not in {"pvtexmap", *FRONT_ENDS}, \
                 f"{record.where} imports {record.target}"
+
+
+def test_the_processes_sit_between_the_filters_and_ops():
+    """pvtexmap.parallel (rank communication, the whole mesh's defaults, gathering) runs
+    in ParaView's Python: numpy, vtkmodules, the standard library and the layers below
+    the filters; no front end and no filter imports it back."""
+    for record in (r for r in IMPORTS if r.module == "pvtexmap.parallel"):
+        inside = _internal(record.target)
+        if inside is None:
+            assert _top(record.target) in {"numpy", "vtkmodules", *sys.stdlib_module_names}, \
+                f"{record.where} imports {record.target}"
+        else:
+            assert inside not in {"pvtexmap", "pvtexmap.operations", *FRONT_ENDS}, record.where
+            assert not inside.startswith("pvtexmap.filters"), record.where
+    assert "pvtexmap.parallel" in {_internal(r.target) for r in IMPORTS
+                                   if r.module == "pvtexmap.filters._base"}
+    assert not [r.where for r in IMPORTS if r.target == "pvtexmap.parallel"
+                and not r.module.startswith(("pvtexmap.filters", "pvtexmap.parallel"))
+                and r.module != "pvtexmap.paraview_plugin"]
 
 
 def test_what_the_filters_load_loads_no_pyvista():

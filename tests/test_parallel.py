@@ -27,7 +27,7 @@ from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline 
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
 from pvtexmap import filters, meshdata, ops
-from pvtexmap.filters._parallel import Ranks
+from pvtexmap.parallel import Ranks
 from pvtexmap.imagedata import read_image
 from pvtexmap.names import BITANGENTS, HANDEDNESS, ORIGINAL_IDS, TANGENTS, TCOORDS
 from pvtexmap.textures import checker
@@ -575,7 +575,7 @@ def test_centroid_sums_of_pieces_add_up_to_the_whole():
 def test_the_default_centre_of_pieces_is_the_centroid_of_the_whole(size, ghost_levels):
     # each piece adds up the cells it owns: counting its ghost cells too would move the
     # centre towards the cuts (three pieces: two cut the sphere symmetrically)
-    from pvtexmap.filters._parallel import whole_center
+    from pvtexmap.parallel import whole_center
     from pvtexmap.uv import centroid, centroid_sums
 
     mesh = sphere(theta=25, phi=15, scale=(1.0, 2.0, 0.5))

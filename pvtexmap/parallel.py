@@ -13,7 +13,9 @@ the filter passes the result to :mod:`pvtexmap.ops` as an explicit option.
 Every process must take part in every reduction, in the same order, or the
 pipeline hangs. So a process whose part fails (bad points, an empty piece)
 still takes part, with a neutral value and a failure flag, and then every
-process raises.
+process raises. Only numpy and vtkmodules are imported (no pyvista), so this
+runs in ParaView's Python too; with no controller, or one process, nothing is
+exchanged.
 """
 
 from __future__ import annotations
@@ -23,9 +25,9 @@ from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkDoubleArray
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
-from ..meshdata import Surface, as_polydata, bounds, drop_ghost_cells, owned_points
-from ..ops import uv_area_totals
-from ..uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, plane_extent,
+from .meshdata import Surface, as_polydata, bounds, drop_ghost_cells, owned_points
+from .ops import uv_area_totals
+from .uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, plane_extent,
                   plane_moments, plane_points)
 
 
@@ -232,4 +234,29 @@ def _uv_scale(values, mesh, ranks):
 REDUCE = {"plane": _plane, "center": _center, "cylinder": _cylinder, "cube": _cube,
           "uv_scale": _uv_scale}
 # when a reduction that asks for a ghost level (Parallel.ghosts) needs it: while it computes
-GHOSTS_WHILE = {"plane": _fitting}
+_GHOSTS_WHILE = {"plane": _fitting}
+
+
+def wants_ghost_level(parallel, values):
+    """Whether an operation of MPI policy ``parallel`` (a :class:`pvtexmap.operations.Parallel`)
+    asks for a ghost level, given its option ``values``."""
+    return parallel.policy == "ghosts" or (
+        parallel.ghosts and _GHOSTS_WHILE[parallel.reduce](values))
+
+
+def take_part(parallel, values, mesh, meshes, ranks):
+    """What a piece takes from the others under the MPI policy ``parallel``, every process
+    taking part (even one with an empty piece).
+
+    Returns the options that stand for the defaults of the whole mesh (none unless
+    the policy is "reduced"), and whether other processes hold points too (for the
+    warning about a missing ghost level). ``meshes`` are the operation's other
+    meshes, as ``(what, mesh)`` pairs ("the high mesh"), which a "whole" policy
+    needs in the process that holds the mesh.
+    """
+    found = {}
+    if parallel.policy == "whole":
+        one_holder(ranks, parallel.why, ("the mesh", mesh), *meshes)
+    elif parallel.policy == "reduced":
+        found = REDUCE[parallel.reduce](values, mesh, ranks)
+    return found, holders(mesh, ranks) > 1 if wants_ghost_level(parallel, values) else True
