@@ -503,15 +503,18 @@ class TexmapAccessor:
         return self._apply('weld', locals())
 
     @_operation
-    def save(self, path, *, texture=None, normal_map=None, materials=None, scalars=None,
-             cmap=None, clim=None, tcoords=None, progress_bar=False):
+    def save(self, path, *, texture=None, normal_map=None, occlusion=None,
+             metallic_roughness=None, emissive=None, materials=None, scalars=None, cmap=None,
+             clim=None, tcoords=None, progress_bar=False):
         """Write the mesh with its textures as glTF (``.glb``, ``.gltf``) or OBJ + MTL.
 
         glTF gets POSITION, NORMAL, TEXCOORD_0 (v flipped to glTF's
         convention), TANGENT (xyz and the handedness w; computed with
         :meth:`tangents` when a normal map is given and the mesh has none),
         one primitive per material id and a PBR material with the images
-        embedded as PNG (8- or 16-bit as given). OBJ gets ``v`` per distinct
+        (base colour, normal, occlusion, metallic-roughness, emissive) embedded
+        as PNG (8- or 16-bit as given; images read from a file as the file's
+        PNG or JPEG bytes while unchanged). OBJ gets ``v`` per distinct
         position, ``vt`` and ``vn`` per point, ``usemtl`` per material id and
         an MTL with ``map_Kd`` and ``norm``/``map_Bump`` beside the PNGs.
         Every ``.glb``/``.gltf`` passes the Khronos glTF Validator with no

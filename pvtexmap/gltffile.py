@@ -38,6 +38,7 @@ import struct
 import urllib.parse
 import warnings
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import fields as dataclass_fields
 from pathlib import Path
 
 import numpy as np
@@ -46,7 +47,8 @@ from ._version import __version__
 from .fileaccess import MAX_FILE_BYTES, MAX_IMAGE_BYTES, FileFormatError, fault, replacing
 from .imagedata import decode_image, encode_png
 from .names import HANDEDNESS, NORMALS, TANGENTS, TCOORDS
-from .texturedtypes import Material, Parsed
+from .texturedtypes import (Material, MaterialWarning, Parsed, dropped_fields, encoding_of,
+                           image_key, image_kind, keep_encoding, used_materials)
 
 _COMPONENTS = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16,
                5125: np.uint32, 5126: np.float32}
@@ -58,7 +60,7 @@ _TRIANGLES, _STRIP, _FAN = 4, 5, 6
 _MODES = range(7)  # points, lines, line loop, line strip, triangles, strip, fan
 # extensions whose data this reader does not decode: a file that requires one is refused
 _KNOWN_EXTENSIONS = {"KHR_materials_emissive_strength", "KHR_materials_unlit",
-                     "KHR_mesh_quantization"}
+                     "KHR_mesh_quantization", "KHR_texture_transform"}
 _GLB_MAGIC, _JSON_CHUNK, _BIN_CHUNK = b"glTF", b"JSON", b"BIN\0"
 # The numbers the accessors of one file may decode to, every instance of a mesh counted:
 # 1 GiB of float32, far above a real model (the 2-million-point sphere of
@@ -629,6 +631,7 @@ class _Images:
     def __init__(self, doc, max_pixels):
         self._doc, self._max_pixels = doc, max_pixels
         self._images, self._sources, self._materials = {}, {}, {}
+        self.transformed = []  # the textures with a KHR_texture_transform
 
     def image(self, index):
         """The pixels of image ``index``, or None when the file it names is not opened."""
@@ -655,30 +658,49 @@ class _Images:
                     except ValueError as error:  # the image's fault, and what to do
                         text, advice = fault(error)
                         doc.fail(element, text.removeprefix(f"cannot read {element}: "), advice)
+                    if image_kind(data):  # written again as these bytes while unchanged
+                        keep_encoding(pixels, data)
                 self._sources[source] = pixels
             self._images[index] = self._sources[source]
         return self._images[index]
 
     def texture(self, owner, key, element):
-        """(pixels, sampler index) of the textureInfo ``owner[key]``, or (None, None)."""
+        """(pixels, sampler index, KHR_texture_transform) of the textureInfo ``owner[key]``,
+        or (None, None, None)."""
         doc = self._doc
         info = doc.object(owner, key, element, None)
         if info is None:
-            return None, None
+            return None, None, None
         where = f"{element} {key}"
         index = doc.index(info, "index", where, "textures", required=True)
         texcoord = doc.integer(info, "texCoord", where, default=0)
+        transform = doc.object(doc.object(info, "extensions", where, {}), "KHR_texture_transform",
+                               f"{where} KHR_texture_transform", None)
+        if transform is not None:
+            transform, texcoord = self._transform(transform, f"{where} KHR_texture_transform",
+                                                  texcoord)
+            self.transformed.append(f"{element}'s {key}")
         if texcoord:
             warnings.warn(f"{str(doc.path)!r}: the {key} of {element} uses "
                           f"TEXCOORD_{texcoord}; read as if it used TEXCOORD_0", stacklevel=5)
-        if "KHR_texture_transform" in doc.object(info, "extensions", where, {}):
-            warnings.warn(f"{str(doc.path)!r}: the KHR_texture_transform of {element}'s {key} "
-                          "is not applied to the texture coordinates", stacklevel=5)
         texture = doc.array("textures")[index]
         source = doc.index(texture, "source", f"texture {index}", "images")
         sampler = doc.index(texture, "sampler", f"texture {index}", "samplers")
         pixels = None if source is None else self.image(source)
-        return (None, None) if pixels is None else (pixels, sampler)
+        return (None, None, None) if pixels is None else (pixels, sampler, transform)
+
+    def _transform(self, transform, where, texcoord):
+        """A KHR_texture_transform as a :attr:`Material.transforms` entry (the parts it
+        gives), and the texCoord it overrides ``texcoord`` with."""
+        doc, kept = self._doc, {}
+        for name, length in (("offset", 2), ("scale", 2)):
+            values = doc.numbers(transform, name, where, length)
+            if values is not None:
+                kept[name] = tuple(values)
+        rotation = doc.get(transform, "rotation", where, _is_number, "a number", None)
+        if rotation is not None:
+            kept["rotation"] = float(rotation)
+        return kept, doc.integer(transform, "texCoord", where, default=texcoord)
 
     def material(self, index):
         if index not in self._materials:
@@ -690,24 +712,63 @@ class _Images:
         doc, element = self._doc, f"material {index}"
         material = doc.array("materials")[index]
         pbr = doc.object(material, "pbrMetallicRoughness", element, {})
-        texture, sampler = self.texture(pbr, "baseColorTexture", element)
-        normal_map, normal_sampler = self.texture(material, "normalTexture", element)
-        sampler = sampler if sampler is not None else normal_sampler
-        scale = doc.get(doc.object(material, "normalTexture", element, {}), "scale",
-                        f"{element} normalTexture", _is_number, "a number", 1.0)
-        color = doc.numbers(pbr, "baseColorFactor", f"{element} pbrMetallicRoughness", 4)
+        fields, transforms, samplers = {}, {}, []
+        for field, (owner, key) in _TEXTURE_SLOTS.items():
+            owner = pbr if owner == "pbr" else material
+            pixels, sampler, transform = self.texture(owner, key, element)
+            fields[field] = pixels
+            if sampler is not None:
+                samplers.append(sampler)
+            if transform:
+                transforms[field] = transform
+        for key, name, field in (("normalTexture", "scale", "normal_scale"),
+                                 ("occlusionTexture", "strength", "occlusion_strength")):
+            value = doc.get(doc.object(material, key, element, {}), name, f"{element} {key}",
+                            _is_number, "a number", None)
+            if value is not None:
+                fields[field] = float(value)
+        where = f"{element} pbrMetallicRoughness"
+        for key, field in (("metallicFactor", "metallic"), ("roughnessFactor", "roughness")):
+            fields[field] = float(doc.get(pbr, key, where, _is_number, "a number", 1.0))
+        color = doc.numbers(pbr, "baseColorFactor", where, 4)
+        emissive = doc.numbers(material, "emissiveFactor", element, 3)
+        strength = doc.object(doc.object(material, "extensions", element, {}),
+                              "KHR_materials_emissive_strength", element, {})
+        mode = doc.get(material, "alphaMode", element, lambda v: v in _ALPHA_MODES,
+                       f"one of {', '.join(_ALPHA_MODES)}", "OPAQUE")
         magnify = wrap = None
-        if sampler is not None:  # values outside glTF's lists read as the defaults
-            entry = doc.array("samplers")[sampler]
-            magnify = doc.integer(entry, "magFilter", f"sampler {sampler}", default=None)
-            wrap = doc.integer(entry, "wrapS", f"sampler {sampler}", default=None)
+        if samplers:  # values outside glTF's lists read as the defaults
+            entry = doc.array("samplers")[samplers[0]]
+            magnify = doc.integer(entry, "magFilter", f"sampler {samplers[0]}", default=None)
+            wrap = doc.integer(entry, "wrapS", f"sampler {samplers[0]}", default=None)
         wraps = {code: name for name, code in _WRAP_CODES.items()}
         return Material(
             doc.string(material, "name", element, "") or f"material_{index}",
             base_color=tuple(color) if color is not None else (1.0, 1.0, 1.0, 1.0),
-            texture=texture, normal_map=normal_map, normal_scale=float(scale),
             method="nearest" if magnify == _NEAREST else "bilinear",
-            wrap=wraps.get(wrap, "repeat"))
+            wrap=wraps.get(wrap, "repeat"),
+            emissive_color=tuple(emissive) if emissive is not None else (0.0, 0.0, 0.0),
+            emissive_strength=float(doc.get(strength, "emissiveStrength",
+                                            f"{element} KHR_materials_emissive_strength",
+                                            _is_number, "a number", 1.0)),
+            alpha_mode=mode.lower(),
+            alpha_cutoff=float(doc.get(material, "alphaCutoff", element, _is_number,
+                                       "a number", 0.5)),
+            double_sided=doc.get(material, "doubleSided", element,
+                                 lambda v: isinstance(v, bool), "true or false", False),
+            transforms=transforms, **fields)
+
+
+# where each image field of a Material lies in a glTF material: (in pbrMetallicRoughness or
+# the material itself, the textureInfo's name)
+_TEXTURE_SLOTS = {"texture": ("pbr", "baseColorTexture"),
+                  "metallic_roughness": ("pbr", "metallicRoughnessTexture"),
+                  "normal_map": ("material", "normalTexture"),
+                  "occlusion": ("material", "occlusionTexture"),
+                  "emissive": ("material", "emissiveTexture")}
+_ALPHA_MODES = ("OPAQUE", "MASK", "BLEND")
+# the fields of a Material a glTF file holds (OBJ's specular and shininess maps it has not)
+_KEPT = {f.name for f in dataclass_fields(Material)} - {"specular", "shininess"}
 
 
 _VERTEX_ROLES = ("POSITION", "NORMAL", "TEXCOORD_0", "TANGENT")
@@ -902,6 +963,11 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
     if skipped:
         warnings.warn(f"{str(path)!r}: primitives of mode {sorted(skipped)} (points or lines) "
                       "were skipped", stacklevel=3)
+    if images.transformed:
+        warnings.warn(MaterialWarning(
+            f"{str(path)!r}: the KHR_texture_transform of {', '.join(images.transformed)} is "
+            "kept in Material.transforms (and written back), not applied to the texture "
+            "coordinates"), stacklevel=3)
     if not primitives:
         doc.fail(None, "it has no triangle primitives")
     bad = {key: rows for key, rows in bad.items() if rows is not None}
@@ -1025,24 +1091,32 @@ def _unit_or(vectors, fallback):
 
 
 class _Textures:
-    """The images, samplers and textures being written: each image encoded once, all of
-    them side by side in threads (zlib lets them run), stored by :meth:`finish`."""
+    """The images, samplers and textures being written: each distinct image once (by its
+    pixels), stored as the bytes it was read from while they are unchanged, the others
+    encoded as PNG side by side in threads (zlib lets them run), stored by :meth:`finish`."""
 
     def __init__(self, blob, path):
         self.blob, self.path = blob, path
         self.binary = path.suffix.lower() == ".glb"
         self.images, self.samplers, self.textures = [], [], []
-        self._image_ids, self._sampler_ids, self._texture_ids = {}, {}, {}
-        self.files, self._encoding = [], []
+        self._image_ids, self._sampler_ids, self._texture_ids, self._keys = {}, {}, {}, {}
+        self.files, self._encoding, self.used = [], [], set()
         self._pool = ThreadPoolExecutor(max_workers=4)
 
-    def add(self, image, material, role):
-        """The texture index of ``image`` sampled as ``material`` says."""
-        if id(image) not in self._image_ids:
-            self._encoding.append(self._pool.submit(
-                encode_png, image, name=f"material {material.name!r} {role}"))
-            self.images.append({"name": f"{material.name} {role}"})
-            self._image_ids[id(image)] = len(self.images) - 1
+    def add(self, image, material, field):
+        """The textureInfo of ``image`` sampled as ``material`` says, with the material's
+        KHR_texture_transform of ``field``."""
+        if id(image) not in self._keys:  # the pixels' digest, once per array
+            self._keys[id(image)] = image_key(image)
+        key = self._keys[id(image)]
+        if key not in self._image_ids:
+            data = encoding_of(key)
+            if data is None:
+                data = self._pool.submit(encode_png, image,
+                                         name=f"material {material.name!r} {field}")
+            self._encoding.append(data)
+            self.images.append({"name": f"{material.name} {field}"})
+            self._image_ids[key] = len(self.images) - 1
         sampling = (material.method, material.wrap)
         if sampling not in self._sampler_ids:
             nearest = material.method == "nearest"
@@ -1051,23 +1125,31 @@ class _Textures:
                                   "wrapS": _WRAP_CODES[material.wrap],
                                   "wrapT": _WRAP_CODES[material.wrap]})
             self._sampler_ids[sampling] = len(self.samplers) - 1
-        key = (self._image_ids[id(image)], self._sampler_ids[sampling])
-        if key not in self._texture_ids:
-            self.textures.append({"source": key[0], "sampler": key[1]})
-            self._texture_ids[key] = len(self.textures) - 1
-        return self._texture_ids[key]
+        texture = (self._image_ids[key], self._sampler_ids[sampling])
+        if texture not in self._texture_ids:
+            self.textures.append({"source": texture[0], "sampler": texture[1]})
+            self._texture_ids[texture] = len(self.textures) - 1
+        info = {"index": self._texture_ids[texture]}
+        transform = material.transforms.get(field)
+        if transform:
+            info["extensions"] = {"KHR_texture_transform": {
+                name: list(value) if isinstance(value, tuple) else value
+                for name, value in transform.items()}}
+            self.used.add("KHR_texture_transform")
+        return info
 
     def finish(self):
-        """Store the encoded images: in the binary buffer of a GLB, as PNG files beside a
-        .gltf."""
+        """Store the images: in the binary buffer of a GLB, as files beside a .gltf."""
         try:
             for image, encoding in zip(self.images, self._encoding):
-                data = encoding.result()
+                data = encoding if isinstance(encoding, bytes) else encoding.result()
+                kind = image_kind(data)
                 if self.binary:
-                    image.update(bufferView=self.blob.add(data), mimeType="image/png")
+                    image.update(bufferView=self.blob.add(data), mimeType=f"image/{kind}")
                 else:
                     index = len(self.files)
-                    file = self.path.with_name(f"{self.path.stem}_{index}.png")
+                    file = self.path.with_name(
+                        f"{self.path.stem}_{index}.{'jpg' if kind == 'jpeg' else 'png'}")
                     with replacing(file) as out:
                         out.write(data)
                     self.files.append(file)
@@ -1076,15 +1158,48 @@ class _Textures:
             self._pool.shutdown(cancel_futures=True)
 
 
+def _material_entry(material, textures):
+    """The glTF material of a :class:`Material`, its images added to ``textures``."""
+    pbr = {"baseColorFactor": list(material.base_color), "metallicFactor": material.metallic,
+           "roughnessFactor": material.roughness}
+    entry = {"name": material.name, "pbrMetallicRoughness": pbr}
+    for field, (owner, key) in _TEXTURE_SLOTS.items():
+        image = getattr(material, field)
+        if image is not None:
+            (pbr if owner == "pbr" else entry)[key] = textures.add(image, material, field)
+    if "normalTexture" in entry:
+        entry["normalTexture"]["scale"] = material.normal_scale
+    if "occlusionTexture" in entry:
+        entry["occlusionTexture"]["strength"] = material.occlusion_strength
+    if any(material.emissive_color):
+        entry["emissiveFactor"] = list(material.emissive_color)
+    if material.emissive_strength != 1.0:
+        entry["extensions"] = {"KHR_materials_emissive_strength": {
+            "emissiveStrength": material.emissive_strength}}
+        textures.used.add("KHR_materials_emissive_strength")
+    if material.alpha_mode != "opaque":
+        entry["alphaMode"] = material.alpha_mode.upper()
+        if material.alpha_mode == "mask":
+            entry["alphaCutoff"] = material.alpha_cutoff
+    if material.double_sided:
+        entry["doubleSided"] = True
+    return entry
+
+
 def write(path, geometry, materials):
-    """Write a ``.glb`` (everything in one file) or ``.gltf`` (+ ``.bin`` + PNGs).
+    """Write a ``.glb`` (everything in one file) or ``.gltf`` (+ ``.bin`` + images).
 
     The vertex attributes are shared by one primitive per material id
     (POSITION with its bounds, unit NORMAL, TANGENT with w = +-1, TEXCOORD_0
-    with v flipped); every material is PBR with metallic 0 and roughness 1
-    (what VTK's default lighting looks like), double sided, its images
-    embedded as PNG (8- or 16-bit as given). Returns the paths written.
+    with v flipped); every :class:`Material` is a glTF material with all its
+    fields (``KHR_materials_emissive_strength`` and ``KHR_texture_transform``
+    where they are set; OBJ's specular and shininess maps are left out with a
+    :class:`~pvtexmap.texturedtypes.MaterialWarning`), and primitives of one
+    material share one glTF material. Each distinct image is stored once: as
+    the PNG or JPEG bytes it was read from while its pixels are unchanged,
+    else as PNG (8- or 16-bit as given). Returns the paths written.
     """
+    dropped_fields(path, used_materials(geometry, materials), _KEPT, "glTF")
     blob, accessors = _Blob(), []
     points = np.asarray(geometry.points, np.float32)
     attributes = {"POSITION": _add_accessor(blob, accessors, points, "VEC3",
@@ -1114,17 +1229,7 @@ def write(path, geometry, materials):
     for mid in np.flatnonzero(counts):
         material = materials[mid]
         if id(material) not in material_index:
-            pbr = {"baseColorFactor": list(material.base_color), "metallicFactor": 0.0,
-                   "roughnessFactor": 1.0}
-            entry = {"name": material.name, "pbrMetallicRoughness": pbr, "doubleSided": True}
-            if material.texture is not None:
-                pbr["baseColorTexture"] = {
-                    "index": textures.add(material.texture, material, "color")}
-            if material.normal_map is not None:
-                entry["normalTexture"] = {
-                    "index": textures.add(material.normal_map, material, "normal"),
-                    "scale": float(material.normal_scale)}
-            entries.append(entry)
+            entries.append(_material_entry(material, textures))
             material_index[id(material)] = len(entries) - 1
         rows = by_material[ends[mid] - counts[mid]:ends[mid]]
         indices = _add_accessor(blob, accessors, rows.reshape(-1, 1).astype(index_type),
@@ -1139,7 +1244,9 @@ def write(path, geometry, materials):
                 "buffers": [{"byteLength": blob.size}]}
     document.update((key, value) for key, value in (("images", textures.images),
                                                     ("samplers", textures.samplers),
-                                                    ("textures", textures.textures)) if value)
+                                                    ("textures", textures.textures),
+                                                    ("extensionsUsed", sorted(textures.used)))
+                    if value)
     written = [path]
     if textures.binary:
         _write_glb(path, document, blob)

@@ -492,6 +492,12 @@ OPERATIONS = (
                  Option("normal_map", "image", None, "A tangent-space normal map (OpenGL "
                         "convention; tangents are computed when the mesh has none).",
                         none="no normal map"),
+                 Option("occlusion", "image", None, "Ambient occlusion in the red channel (a "
+                        "bake's grey image works).", none="no occlusion"),
+                 Option("metallic_roughness", "image", None, "Roughness in the green channel, "
+                        "metallic in the blue; one packed ORM image given as this and as the "
+                        "occlusion is stored once.", none="no metallic-roughness image"),
+                 Option("emissive", "image", None, "The emitted colour.", none="no emission"),
                  Option("materials", "materials", None,
                         "Instead of the images: a material per value of the \"Material Ids\" "
                         "cell array (what pvtexmap.read returns).", none="no materials",

@@ -25,10 +25,15 @@ uses on the CPU.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pyvista as pv
-from vtkmodules.vtkCommonDataModel import vtkDataObject
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.vtkCommonCore import VTK_FLOAT, VTK_OBJECT, VTK_UNSIGNED_CHAR, vtkCommand
+from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkImageData
 from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
+from vtkmodules.vtkRenderingOpenGL2 import vtkTextureObject
 
 from . import camerafile, ops
 from ._checks import (
@@ -42,7 +47,7 @@ from ._checks import (
 )
 from ._offscreen import prefer_egl_without_display
 from .camera import render_camera
-from .imagedata import read_image
+from .imagedata import color_table, read_image
 from .meshdata import Surface, active_scalars_name, array_names, as_polydata
 from .names import (
     BITANGENTS,
@@ -55,6 +60,7 @@ from .names import (
     TANGENTS,
     TEXEL_DENSITY,
     VIEWS,
+    WRAPS,
 )
 from .normalmap import as_normal_map
 from .sampling import full_scale
@@ -64,6 +70,10 @@ from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_no
 prefer_egl_without_display()
 
 __all__ = [
+    "GPU_METHODS",
+    "MAX_3D_SIDE",
+    "add_1d_textured_mesh",
+    "add_3d_textured_mesh",
     "add_normal_mapped_mesh",
     "add_textured_mesh",
     "bricks_normal_map",
@@ -678,7 +688,11 @@ def add_textured_mesh(plotter, textured_mesh, *, smooth_shading=True):
     colour and texture, sampled as the material says (nearest and clamped
     for a colour table, as ``mesh.texmap.save(scalars=...)`` writes one);
     a material with a normal map goes through :func:`add_normal_mapped_mesh`
-    with its ``normal_scale`` as the strength.
+    with its ``normal_scale`` as the strength. The alpha mode is drawn
+    (:meth:`pvtexmap.textured.Material.appearance`): ``"opaque"`` ignores
+    alpha, ``"mask"`` shows what reaches the cutoff and hides the rest,
+    ``"blend"`` blends; a material that is not double sided has its back
+    faces culled.
 
     Parameters
     ----------
@@ -691,7 +705,7 @@ def add_textured_mesh(plotter, textured_mesh, *, smooth_shading=True):
     Returns
     -------
     list of pyvista.Actor
-        One per material that has cells.
+        One per material that has cells (and is not masked away whole).
 
     Examples
     --------
@@ -721,12 +735,15 @@ def add_textured_mesh(plotter, textured_mesh, *, smooth_shading=True):
             if rows.size == 0:
                 continue
             part = mesh.extract_cells(rows).extract_surface(algorithm="dataset_surface")
+        image, opacity = material.appearance()  # its alpha mode, drawn by blending
+        if opacity == 0.0:
+            continue  # masked away whole
         texture = None
-        if material.texture is not None:
-            texture = _as_texture(material.texture)
+        if image is not None:
+            texture = _as_texture(image)
             texture.interpolate = material.method != "nearest"
             texture.repeat = material.wrap != "clamp"
-        color, opacity = material.base_color[:3], material.base_color[3]
+        color = material.base_color[:3]
         if material.normal_map is not None:
             actor = add_normal_mapped_mesh(plotter, part, material.normal_map,
                                            strength=max(material.normal_scale, 0.0),
@@ -736,6 +753,7 @@ def add_textured_mesh(plotter, textured_mesh, *, smooth_shading=True):
             actor = plotter.add_mesh(part, texture=texture, color=color, opacity=opacity,
                                      scalars=None, smooth_shading=smooth_shading,
                                      reset_camera=False)
+        actor.prop.backface_culling = not material.double_sided
         actors.append(actor)
     plotter.reset_camera()
     return actors
@@ -813,6 +831,370 @@ def plot_normal_map(mesh, normal_map, *, strength=1.0, convention="opengl", comp
     pl.subplot(0, 0)
     pl.reset_camera()
     return _finish(pl, made, show)
+
+
+# ---------------------------------------------------------------------------
+# 1-D and 3-D textures, sampled per pixel on the GPU
+# ---------------------------------------------------------------------------
+
+GPU_METHODS = ("nearest", "linear")  # what a GPU's texture unit filters (no cubic)
+# the largest 3-D texture side taken: what desktop GPUs of the last decade hold (OpenGL
+# itself promises 256); a larger volume is refused before anything is uploaded
+MAX_3D_SIDE = 2048
+# vtkTexture and vtkTextureObject number their wraps alike
+_WRAP_MODES = {"clamp": vtkTextureObject.ClampToEdge, "repeat": vtkTextureObject.Repeat,
+               "mirror": vtkTextureObject.MirroredRepeat}
+_UVW = "pvtexmap volume coordinates"  # the GPU input's (N, 3) attribute: not a user array
+
+# The vertex shader passes the (u, v, w) attribute on; the fragment shader looks the
+# volume up and makes it the surface colour before VTK's lighting uses it.
+_VS_UVW_DEC = "//VTK::TCoord::Dec\nin vec3 pvtexmapUVWMC;\nout vec3 pvtexmapUVW;\n"
+_VS_UVW_IMPL = "//VTK::TCoord::Impl\n  pvtexmapUVW = pvtexmapUVWMC;\n"
+_FS_UVW_DEC = "//VTK::TCoord::Dec\nin vec3 pvtexmapUVW;\nuniform sampler3D pvtexmapVolume;\n"
+_FS_UVW_COLOR = """vec4 pvtexmapTexel = texture(pvtexmapVolume, pvtexmapUVW);
+  ambientColor = ambientIntensity * pvtexmapTexel.rgb;
+  diffuseColor = diffuseIntensity * pvtexmapTexel.rgb;
+  opacity = opacity * pvtexmapTexel.a;
+  //VTK::Light::Impl
+"""
+
+
+def _check_plotter(plotter):
+    if not isinstance(plotter, pv.Plotter):
+        raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+
+
+def _coordinates(poly, components, fix):
+    """The active texture coordinates of ``poly``, checked to have ``components``
+    components and finite values, as (N, components) float32; ``fix`` says what to do."""
+    array = poly.GetPointData().GetTCoords()
+    if array is None:
+        raise ValueError(f"mesh has no texture coordinates; {fix}")
+    found = array.GetNumberOfComponents()
+    if found != components:
+        raise ValueError(f"the mesh's texture coordinates {array.GetName()!r} have {found} "
+                         f"component(s), a {components}-D texture needs {components}; {fix}")
+    coords = np.asarray(pv.convert_array(array), dtype=np.float32).reshape(-1, components)
+    if not np.isfinite(coords).all():
+        raise ValueError(f"the mesh's texture coordinates {array.GetName()!r} hold NaN or "
+                         f"infinite values; {fix}")
+    return coords
+
+
+def _texture_1d(texture):
+    """The (1, N, C) pixels of a 1-D texture (see :func:`add_1d_textured_mesh`)."""
+    if isinstance(texture, pv.LookupTable):
+        return texture.values[None]
+    if callable(texture) or (isinstance(texture, str) and not os.path.isfile(texture)):
+        return color_table(texture)[None]
+    if isinstance(texture, (np.ndarray, list, tuple)):
+        pixels = np.asarray(texture)
+        pixels = pixels[None, :, None] if pixels.ndim == 1 else pixels
+        pixels = pixels[None] if pixels.ndim == 2 else pixels
+    else:
+        pixels = read_image(texture, name="texture")
+    pixels = as_image(pixels, "texture")
+    if pixels.shape[0] != 1:
+        raise ValueError(f"a 1-D texture is one row of texels, got an image of {pixels.shape[0]} "
+                         "rows; pass one row of it (image[i:i + 1])")
+    return pixels
+
+
+def add_1d_textured_mesh(plotter, mesh, texture, *, method="nearest", wrap="clamp",
+                         **options):
+    """Add a mesh coloured by a 1-D texture, looked up per pixel on the GPU.
+
+    The mesh's 1-component texture coordinate u is interpolated across each
+    triangle and the texture sampled at every pixel (VTK's "interpolate
+    scalars before mapping", for any texture): iso-bands and contour lines
+    keep sharp edges exactly where the field says, which colours
+    interpolated between points cannot draw. Texel ``i`` of ``N`` covers
+    ``i/N <= u < (i + 1)/N``, its centre at ``(i + 0.5)/N``.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter; the mesh goes into its active renderer.
+    mesh : pyvista.PolyData
+        A surface whose active texture coordinates have one component (u),
+        as :meth:`~pvtexmap.accessor.TexmapAccessor.scalar_coordinates` makes
+        them.
+    texture : array, str, path, matplotlib colormap or pyvista.LookupTable
+        An (N,), (N, C) or (1, N, C) array of uint8, uint16 or float texels
+        (1 to 4 channels), a matplotlib colour-map name or colormap (256
+        colours), a ``pyvista.LookupTable``, or an image of height 1 (a file,
+        ``pyvista.Texture`` or ``vtkImageData``).
+    method : {"nearest", "linear"}, default: "nearest"
+        ``"nearest"`` draws each texel as a band with sharp edges;
+        ``"linear"`` blends neighbouring texels, a smooth colour map.
+    wrap : {"clamp", "repeat", "mirror"}, default: "clamp"
+        How u outside [0, 1] is drawn: the end texels extend, the texture
+        tiles, or it is mirrored every other tile.
+    **options
+        Passed on to :meth:`pyvista.Plotter.add_mesh` (``lighting``,
+        ``smooth_shading``, ``opacity``, ...).
+
+    Returns
+    -------
+    pyvista.Actor
+        The actor added.
+
+    Examples
+    --------
+    Four bands along x on a plane:
+
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import add_1d_textured_mesh
+    >>> plane = pv.Plane(i_resolution=2, j_resolution=2).triangulate()
+    >>> plane.point_data.set_array(plane.points[:, 0] + 0.5, "u")
+    >>> plane.point_data.active_texture_coordinates_name = "u"
+    >>> bands = np.array([[230, 230, 230], [40, 40, 40]] * 2, dtype=np.uint8)
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> actor = add_1d_textured_mesh(pl, plane, bands, lighting=False)
+    >>> actor.texture.interpolate
+    False
+    >>> pl.close()
+    """
+    _check_plotter(plotter)
+    method = as_choice(method, "method", GPU_METHODS)
+    wrap = as_choice(wrap, "wrap", WRAPS)
+    poly = pv.wrap(as_polydata(mesh))
+    _coordinates(poly, 1, "call mesh.texmap.scalar_coordinates() first")
+    texture = _as_texture(_texture_1d(texture))
+    texture.interpolate = method == "linear"
+    texture.SetWrap(_WRAP_MODES[wrap])
+    return plotter.add_mesh(poly, texture=texture, scalars=None, **options)
+
+
+def _world_coordinates(volume, points):
+    """The point or cell scalars of a ``vtkImageData`` as (D, H, W, C), the first row of
+    each slice at the lowest y index, and the texture coordinates of world ``points``
+    in that volume (its origin, spacing and direction honoured)."""
+    dims = np.array(volume.GetDimensions())
+    if volume.GetNumberOfPoints() == 0:
+        raise ValueError("volume is empty (an image data with no points); give it "
+                         "dimensions and scalars")
+    scalars, on_points = volume.GetPointData().GetScalars(), True
+    if scalars is None:
+        scalars, on_points = volume.GetCellData().GetScalars(), False
+    if scalars is None:
+        raise ValueError("volume has no active point or cell scalars to paint; make one "
+                         "active (volume.set_active_scalars(name))")
+    shape = dims if on_points else np.maximum(dims - 1, 1)
+    values = pv.convert_array(scalars).reshape(shape[2], shape[1], shape[0], -1)
+    matrix = volume.GetDirectionMatrix()
+    direction = np.array([[matrix.GetElement(i, j) for j in range(3)] for i in range(3)])
+    offset = np.asarray(points, dtype=np.float64) - np.array(volume.GetOrigin())
+    index = np.linalg.solve(direction, offset.T).T / np.array(volume.GetSpacing())
+    # a point scalar sits on a grid point (a texel centre), a cell scalar fills its cell
+    uvw = (index + 0.5) / shape if on_points else index / shape
+    return values, uvw.astype(np.float32)
+
+
+def _volume_texels(values, cmap, clim):
+    """(D, H, W, 4) RGBA texels to upload, uint8 or float32 in [0, 1], from (D, H, W, C)
+    values: through ``cmap`` (one component), else as image values."""
+    depth, height, width = values.shape[:3]
+    if max(depth, height, width) > MAX_3D_SIDE:
+        raise ValueError(f"the volume is {width} x {height} x {depth} texels; the GPU takes "
+                         f"at most {MAX_3D_SIDE} a side: resample it first")
+    if cmap is not None:
+        if values.shape[3] != 1:
+            raise ValueError(f"cmap colours a volume of one component, this one has "
+                             f"{values.shape[3]}; leave out cmap to show its colours")
+        scalar = np.asarray(values[..., 0], dtype=np.float64)
+        if scalar.size == 0 or not np.isfinite(scalar).all():
+            raise ValueError("volume is empty or holds NaN or infinite values; repair it first")
+        low, high = (scalar.min(), scalar.max()) if clim is None else map(float, clim)
+        table = color_table(cmap)
+        where = np.clip((scalar - low) / ((high - low) or 1.0), 0.0, 1.0) * (len(table) - 1)
+        values = table[np.rint(where).astype(np.int64)]
+    else:
+        values = as_image(values.reshape(depth * height, width, -1), "volume")
+        if values.dtype != np.uint8:
+            values = (values / full_scale(values.dtype)).astype(np.float32)
+        values = values.reshape(depth, height, width, -1)
+    full = values.dtype.type(full_scale(values.dtype))
+    gray = values.shape[3] <= 2
+    rgba = np.empty((depth, height, width, 4), dtype=values.dtype)
+    rgba[..., :3] = values[..., :1] if gray else values[..., :3]
+    rgba[..., 3] = values[..., -1] if values.shape[3] in (2, 4) else full
+    return rgba
+
+
+class _VolumeTexture:
+    """The 3-D texture an actor is drawn with: uploaded in the plotter's render window
+    when the actor is first drawn (or after :meth:`update`), bound at every draw."""
+
+    def __init__(self, plotter, texels, method, wrap):
+        self.plotter, self.method, self.wrap = plotter, method, wrap
+        self.texture = vtkTextureObject()
+        self.update(texels)
+
+        @calldata_type(VTK_OBJECT)
+        def bind(mapper, event, program):
+            self._bind(program)
+
+        self.bind = bind  # kept alive with the observer
+
+    def update(self, texels):
+        """Draw with these (D, H, W, 4) texels from the next render on."""
+        self.texels = np.ascontiguousarray(texels)
+        self.window = None
+
+    def _bind(self, program):
+        window = self.plotter.render_window
+        if self.window is not window:
+            depth, height, width = self.texels.shape[:3]
+            kind = VTK_UNSIGNED_CHAR if self.texels.dtype == np.uint8 else VTK_FLOAT
+            self.texture.SetContext(window)
+            self.texture.Create3DFromRaw(width, height, depth, 4, kind, self.texels)
+            filtering = (vtkTextureObject.Linear if self.method == "linear"
+                         else vtkTextureObject.Nearest)
+            self.texture.SetMinificationFilter(filtering)
+            self.texture.SetMagnificationFilter(filtering)
+            for axis in ("S", "T", "R"):
+                getattr(self.texture, f"SetWrap{axis}")(_WRAP_MODES[self.wrap])
+            self.window = window
+        self.texture.Activate()
+        program.SetUniformi("pvtexmapVolume", self.texture.GetTextureUnit())
+
+
+def _volume_actor(plotter, poly, texels, uvw, *, method, wrap, lighting):
+    """An actor drawing ``poly`` with (D, H, W, 4) ``texels`` at the (N, 3) ``uvw`` and
+    the :class:`_VolumeTexture` it binds."""
+    data = poly.copy(deep=False)
+    data.point_data.set_array(uvw, _UVW)
+    mapper = vtkPolyDataMapper()
+    mapper.SetInputData(data)
+    mapper.ScalarVisibilityOff()
+    mapper.MapDataArrayToVertexAttribute("pvtexmapUVWMC", _UVW,
+                                         vtkDataObject.FIELD_ASSOCIATION_POINTS, -1)
+    volume = _VolumeTexture(plotter, texels, method, wrap)
+    mapper.AddObserver(vtkCommand.UpdateShaderEvent, volume.bind)
+    actor = pv.Actor(prop=pv.Property(**lighting))
+    actor.SetMapper(mapper)
+    actor.add_shader_replacement("vertex", "//VTK::TCoord::Dec", _VS_UVW_DEC)
+    actor.add_shader_replacement("vertex", "//VTK::TCoord::Impl", _VS_UVW_IMPL)
+    actor.add_shader_replacement("fragment", "//VTK::TCoord::Dec", _FS_UVW_DEC)
+    actor.add_shader_replacement("fragment", "//VTK::Light::Impl", _FS_UVW_COLOR)
+    plotter.add_actor(actor, reset_camera=False)
+    return actor, volume
+
+
+def _volume_input(mesh, volume, smooth_shading):
+    """``(poly, values, uvw)``: the mesh to draw (with point normals for smooth shading),
+    the volume's (D, H, W, C) values (first row of a slice lowest, as OpenGL stores
+    it) and the texture coordinates of the mesh's points in it."""
+    poly = pv.wrap(as_polydata(mesh))
+    if smooth_shading and poly.point_data.active_normals is None:
+        poly = poly.compute_normals(cell_normals=False, split_vertices=False)
+    if isinstance(volume, vtkImageData):
+        values, uvw = _world_coordinates(volume, poly.points)
+        return poly, values, uvw
+    uvw = _coordinates(poly, 3, "call mesh.texmap.solid() first, or pass the volume as a "
+                                "pyvista.ImageData to sample it at the points' positions")
+    values = np.asarray(volume)
+    if values.ndim == 3:
+        values = values[..., None]
+    if values.ndim != 4 or 0 in values.shape:
+        raise ValueError(f"volume must be a non-empty (D, H, W) or (D, H, W, C) array, got "
+                         f"shape {values.shape}")
+    return poly, values[:, ::-1], uvw  # row 0 of each slice is its top (v = 1)
+
+
+def add_3d_textured_mesh(plotter, mesh, volume, *, method="linear", wrap="clamp", cmap=None,
+                         clim=None, smooth_shading=True, ambient=0.0, diffuse=1.0,
+                         specular=0.0, specular_power=20.0, lighting=True):
+    """Add a mesh coloured by a 3-D texture (a volume), looked up per pixel on the GPU.
+
+    The volume becomes an OpenGL 3-D texture and a shader looks it up at
+    every pixel's (u, v, w), interpolated across the triangle: a solid
+    texture (wood, marble) or a scan painted onto a surface shows the
+    volume's own detail, not colours blurred between the mesh's points.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter; the mesh goes into its active renderer.
+    mesh : pyvista.PolyData
+        The surface. With a volume array its active texture coordinates must
+        have three components (u, v, w), as
+        :meth:`~pvtexmap.accessor.TexmapAccessor.solid` makes them.
+    volume : (D, H, W) or (D, H, W, C) array, or pyvista.ImageData / vtkImageData
+        An array: D slices of H x W texels (uint8, uint16 or float in
+        [0, 1], 1 to 4 channels), each slice an image with row 0 at its top
+        (v = 1); w = 0 at the first slice, 1 at the last, texel centres at
+        ``(k + 0.5)/D``. An image data is sampled at the points' world
+        positions instead (its origin, spacing and direction matrix
+        honoured: its active point scalars on its grid points, or its
+        active cell scalars filling its cells); the mesh needs no texture
+        coordinates then.
+    method : {"linear", "nearest"}, default: "linear"
+        Trilinear interpolation between texels, or the texel containing the
+        point.
+    wrap : {"clamp", "repeat", "mirror"}, default: "clamp"
+        How coordinates outside [0, 1] (points outside an image data) are
+        drawn: the edge texels extend, the volume tiles, or it mirrors.
+    cmap : str or matplotlib colormap, optional
+        Colour a volume of one component through this colour map (over
+        ``clim``). The colours are computed per texel and interpolated by
+        the GPU. Without it the volume's values are its colours (grey for
+        one or two components, alpha last for two or four).
+    clim : (float, float), optional
+        The values at the ends of ``cmap``; the volume's range by default.
+    smooth_shading : bool, default: True
+        Light with interpolated point normals (computed when the mesh has
+        none); ``False``: per-triangle normals.
+    ambient, diffuse, specular, specular_power : float, default: 0, 1, 0, 20
+        Lighting coefficients of the surface (PyVista's defaults).
+    lighting : bool, default: True
+        ``False`` shows the texture's colours unlit.
+
+    Returns
+    -------
+    pyvista.Actor
+        The actor added.
+
+    Examples
+    --------
+    A volume of 4 coloured slices on a plane whose w runs along x:
+
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import add_3d_textured_mesh
+    >>> plane = pv.Plane(i_resolution=2, j_resolution=2).triangulate()
+    >>> uvw = np.column_stack([plane.points[:, 1], plane.points[:, 1], plane.points[:, 0]])
+    >>> plane.point_data.set_array(uvw + 0.5, "uvw")
+    >>> plane.point_data.active_texture_coordinates_name = "uvw"
+    >>> volume = np.zeros((4, 2, 2, 3), dtype=np.uint8)
+    >>> volume[:, :, :, 0] = np.array([0, 80, 160, 240])[:, None, None]
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> actor = add_3d_textured_mesh(pl, plane, volume, method="nearest")
+    >>> pl.close()
+
+    A volume in world space, painted onto one of its own isosurfaces:
+
+    >>> grid = pv.ImageData(dimensions=(20, 20, 20), spacing=(0.1, 0.1, 0.1))
+    >>> grid["r"] = np.linalg.norm(grid.points - 0.95, axis=1)
+    >>> shell = grid.contour([0.6], scalars="r")
+    >>> grid["x"] = grid.points[:, 0]  # now the active scalars: the values painted
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> actor = add_3d_textured_mesh(pl, shell, grid, cmap="viridis")
+    >>> pl.close()
+    """
+    _check_plotter(plotter)
+    method = as_choice(method, "method", GPU_METHODS)
+    wrap = as_choice(wrap, "wrap", WRAPS)
+    poly, values, uvw = _volume_input(mesh, volume, smooth_shading)
+    texels = _volume_texels(values, cmap, clim)
+    lighting = {"ambient": ambient, "diffuse": diffuse, "specular": specular,
+                "specular_power": specular_power, "lighting": lighting,
+                "interpolation": "phong" if smooth_shading else "flat"}
+    actor, _ = _volume_actor(plotter, poly, texels, uvw, method=method, wrap=wrap,
+                             lighting=lighting)
+    return actor
 
 
 # ---------------------------------------------------------------------------

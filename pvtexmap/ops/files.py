@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -41,8 +42,9 @@ def _scalar_coordinates(surface, scalars, clim):
     return np.stack([u, np.full_like(u, 0.5)], axis=1).astype(np.float32)
 
 
-def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=None, cmap=None,
-         clim=None, tcoords=None, progress=None):
+def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_roughness=None,
+         emissive=None, materials=None, scalars=None, cmap=None, clim=None, tcoords=None,
+         progress=None):
     """Write a mesh with its textures as glTF (``.glb``, ``.gltf``) or OBJ + MTL (``.obj``).
 
     Parameters
@@ -54,8 +56,14 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
         One material's base-colour image and normal map (anything
         :func:`pvtexmap.imagedata.read_image` reads; float images in [0, 1]
         are stored as 16-bit PNG).
+    occlusion, metallic_roughness, emissive : image, optional
+        The material's ambient occlusion (red channel; a bake's grey image
+        works), metallic-roughness (roughness green, metallic blue) and
+        emitted colour. One packed ORM image given as both ``occlusion`` and
+        ``metallic_roughness`` is stored once. Fields of
+        :class:`pvtexmap.textured.Material`.
     materials : list of pvtexmap.textured.Material, optional
-        Instead of ``texture`` and ``normal_map``: one material per value of
+        Instead of the images: one material per value of
         the mesh's ``"Material Ids"`` cell array (what :func:`pvtexmap.read`
         returns).
     scalars : str, optional
@@ -82,32 +90,34 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
     """
     path = Path(path)
     textured.format_module(path, "write")  # refuse an unknown format before any work
+    images = {name: image for name, image in (
+        ("texture", texture), ("normal_map", normal_map), ("occlusion", occlusion),
+        ("metallic_roughness", metallic_roughness), ("emissive", emissive)) if image is not None}
     if scalars is not None:
-        if texture is not None or normal_map is not None or materials is not None:
+        if images or materials is not None:
             raise OptionError(f"{OPTION} colours the mesh with its own texture; leave out the "
                               "images and materials", "scalars")
         materials = [textured.Material("colormap",
                                        texture=color_table(cmap or DEFAULT_CMAP)[None],
                                        method="nearest", wrap="clamp")]
     elif materials is not None:
-        if texture is not None or normal_map is not None:
-            raise ValueError("give the images either as texture and normal_map or inside "
+        if images:
+            raise ValueError(f"give the images either as {', '.join(images)} or inside "
                              "materials, not both")
         _, materials = textured.as_textured_mesh((mesh, materials))
     else:
         materials = [textured.Material("material")]
-        if texture is not None:
-            materials[0].texture = texture
-        if normal_map is not None:
-            materials[0].normal_map = normal_map
+        vars(materials[0]).update(images)
     _report(progress, 0.05, "reading images")
-    # every image checked and stored as uint8/uint16; a new Material, so the caller's is kept
-    materials = [textured.Material(
-        m.name, m.base_color,
-        None if m.texture is None else stored_image(m.texture, name=f"{m.name} texture"),
-        None if m.normal_map is None
-        else stored_image(m.normal_map, name=f"{m.name} normal map"),
-        m.normal_scale, m.method, m.wrap) for m in materials]
+    # every image checked and stored as uint8/uint16; a new Material, so the caller's is
+    # kept; materials listed more than once (primitives sharing one) stay one
+    stored = {}
+    for m in materials:
+        if id(m) not in stored:
+            stored[id(m)] = dataclasses.replace(m, **{
+                field: stored_image(image, name=f"{m.name} {field.replace('_', ' ')}")
+                for field, image in m.images()})
+    materials = [stored[id(m)] for m in materials]
     if any(m.normal_map is not None for m in materials) and path.suffix.lower() != ".obj":
         surface = Surface(mesh)
         if surface.point_array("tangents") is None or surface.named_array(HANDEDNESS) is None:
@@ -131,7 +141,7 @@ def save(mesh, path, *, texture=None, normal_map=None, materials=None, scalars=N
         uv = surface.texture_coordinates(tcoords)
     else:
         uv = None
-        if any(m.texture is not None or m.normal_map is not None for m in materials):
+        if any(m.images() for m in materials):
             raise OptionError("images need texture coordinates, and the mesh has none",
                               advice="map")
     frames = None
