@@ -4,8 +4,9 @@
 into the ``(H, W, C)`` array, row 0 at the top, that the core functions
 (:func:`pvtexmap.sample_texture`, :func:`pvtexmap.decode_normal_map`) take;
 :func:`image_data`, :func:`encode_png` and :func:`write_image` go the other way,
-:func:`stored_image` gives an image the dtype a file stores, and
-:func:`color_table` turns a colour map into the table of colours a texture holds.
+:func:`stored_image` gives an image the dtype a file stores,
+:func:`color_table` turns a colour map into the table of colours a texture holds
+and :func:`read_texture_1d` reads a 1-D texture (colour map, lookup table, row).
 
 Image files may come from anyone, so they are decoded by Pillow, which
 raises on corrupt data where VTK's image readers crash the process, and
@@ -494,11 +495,12 @@ def color_table(cmap):
 
     Parameters
     ----------
-    cmap : str, matplotlib colormap or (K, 3|4) array
+    cmap : str, matplotlib colormap, vtkLookupTable or (K, 3|4) array
         A matplotlib colour-map name or colormap (256 colours, as VTK's and
-        PyVista's lookup tables take them; needs matplotlib), or a table of
-        colours: uint8 values, or floats in [0, 1] (clipped, rounded to
-        uint8). Alpha is kept where the table has it.
+        PyVista's lookup tables take them; needs matplotlib), a
+        ``vtkLookupTable`` (a ``pyvista.LookupTable``: its K colours with
+        alpha), or a table of colours: uint8 values, or floats in [0, 1]
+        (clipped, rounded to uint8). Alpha is kept where the table has it.
 
     Returns
     -------
@@ -519,6 +521,9 @@ def color_table(cmap):
     >>> color_table("viridis")[[0, -1]].tolist()
     [[68, 1, 84], [253, 231, 37]]
     """
+    if isinstance(cmap, vtkObjectBase) and cmap.IsA("vtkLookupTable"):
+        cmap.Build()  # a table made from its ranges when none is set
+        return vtk_to_numpy(cmap.GetTable()).astype(np.uint8).reshape(-1, 4)
     if isinstance(cmap, (np.ndarray, list, tuple)):
         table = np.asarray(cmap)
         if table.ndim != 2 or table.shape[1] not in (3, 4) or table.shape[0] == 0:
@@ -542,6 +547,41 @@ def color_table(cmap):
         raise ValueError(f"unknown colour map {cmap!r}; use a matplotlib name such as "
                          "'viridis'") from None
     return np.rint(np.asarray(colormap(np.linspace(0.0, 1.0, 256)))[:, :3] * 255).astype(np.uint8)
+
+
+def read_texture_1d(texture, *, name="texture"):
+    """A 1-D texture (a colour map, a lookup table, a row of texels) as an array.
+
+    Parameters
+    ----------
+    texture : array, str, os.PathLike, matplotlib colormap or vtkLookupTable
+        An ``(N,)``, ``(N, C)`` or ``(1, N, C)`` array (returned as it is), an image
+        file of height 1, a matplotlib colour-map name or colormap (256 colours), or a
+        ``vtkLookupTable`` (a ``pyvista.LookupTable`` is one: its table of colours).
+    name : str, optional
+        What to call the texture in error messages.
+
+    Returns
+    -------
+    numpy.ndarray
+        The texels, for :func:`pvtexmap.sampling.as_texture` with 1-component
+        coordinates to check: a colour map or table as (K, 3) or (K, 4) uint8, a file as
+        :func:`read_image` reads it.
+
+    Examples
+    --------
+    >>> from pvtexmap.imagedata import read_texture_1d
+    >>> read_texture_1d("viridis").shape
+    (256, 3)
+    >>> read_texture_1d([0.0, 0.5, 1.0])
+    [0.0, 0.5, 1.0]
+    """
+    if isinstance(texture, (np.ndarray, list, tuple)):
+        return texture
+    if isinstance(texture, os.PathLike) or (isinstance(texture, str) and (
+            Path(texture).suffix or os.sep in texture)):
+        return read_image(texture, name=name)
+    return color_table(texture)
 
 
 def _image_data_pixels(data, name):

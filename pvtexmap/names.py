@@ -16,6 +16,16 @@ TEXTURE_COLORS = "Texture Colors"
 ORIGINAL_IDS = "vtkOriginalPointIds"
 MATERIAL_IDS = "Material Ids"  # cell array: index into the materials of a textured mesh
 VISIBLE = "Visible"  # 1 where a camera sees the point (mesh.texmap.project)
+# Point arrays of the probe (mesh.texmap.locate and surface_points), one row per query
+CELL_IDS = "Cell Ids"  # the input cell found, -1 for none
+CORNER_IDS = "Corner Ids"  # the point ids of the triangle found (its cut, for a polygon)
+BARYCENTRIC = "Barycentric Weights"  # on those corners: the area ratios S1/S, S2/S, S3/S
+CLOSEST_POINTS = "Closest Points"
+DISTANCE = "Distance"
+SURFACE_HITS = "Surface Hits"  # distinct surface points at a (u, v): > 1 where charts overlap
+QUERY_IDS = "Query Ids"  # the query a row answers, when every hit has its own row
+VALID_MASK = "vtkValidPointMask"  # 1 where something was found (vtkProbeFilter's name)
+PROBE_ARRAYS = (CELL_IDS, CORNER_IDS, BARYCENTRIC, VALID_MASK)  # what both probes write
 
 # Cell-data arrays of the unwrapping operations (atlas, distortion)
 CHART_IDS = "Chart Ids"
@@ -42,6 +52,11 @@ ATLAS_PACK_OPTIONS = (
 # Option choices: the core checks them, the CLI offers them (``Literal[...]``) and
 # the compiled sampler's enums carry the same names in the same order.
 METHODS = ("nearest", "bilinear", "bicubic")
+# other names of the filters, for the textures they suit: 1-D (linear, cubic), 3-D
+# (trilinear, tricubic)
+METHOD_ALIASES = {"linear": "bilinear", "trilinear": "bilinear", "cubic": "bicubic",
+                  "tricubic": "bicubic"}
+UNITS = ("normalized", "pixels")  # texture space: [0, 1], or texels (u * width, ...)
 WRAPS = ("repeat", "clamp", "mirror")
 CONVENTIONS = ("opengl", "directx")
 CUBE_LAYOUTS = ("cross", "faces")
@@ -52,7 +67,7 @@ AXIS_NAMES = ("x", "y", "z", "-x", "-y", "-z")
 # the views of a picture (pvtexmap.plotting.render): the plane seen, or iso; a leading "-"
 # looks from the other side
 VIEWS = ("iso", "xy", "xz", "yz", "-iso", "-xy", "-xz", "-yz")
-FLATTEN_METHODS = ("lscm", "harmonic")
+FLATTEN_METHODS = ("lscm", "arap", "harmonic")  # the order of src/flatten.cpp's Flattening
 
 # What to do when something is missing or refused: the key an error carries
 # (pvtexmap._checks.Advised), said by each front end in its own terms
@@ -81,6 +96,10 @@ ADVICE = {
                        "file you trust"},
     "trust_link": {"python": "pass allow_outside=True to read a link you trust",
                    "cli": "pass --allow-outside to read a link you trust"},
+    "names_others": {"python": "pass allow_outside=True to read one you trust, or convert "
+                               "it to a single file first",
+                     "cli": "pass --allow-outside to read one you trust, or convert it to a "
+                            "single file first"},
     "max_pixels": {"python": "pass a larger max_pixels= for an image you trust",
                    "cli": "pass a larger --max-pixels for an image you trust"},
     "surface": {"python": "call mesh.extract_surface() first",

@@ -1,8 +1,9 @@
-// Kernels of pvtexmap.sampling: an (H, W, C) image filtered at texture coordinates.
+// Kernels of pvtexmap.sampling: a 1-D, 2-D or 3-D texture, (D, H, W, C) texels, filtered
+// at texture coordinates of 1, 2 or 3 components.
 //
 // Texel centres sit where a GPU puts them (see pvtexmap.sampling): the coordinate in
-// texels along u is s = u * W, texel i is centred on s = i + 0.5, and row 0 of the
-// image is v = 1.
+// texels along u is s = u * W, texel i is centred on s = i + 0.5; row 0 of each slice
+// is v = 1, slice 0 is w = 0 (its centre at w = 0.5 / D).
 #include "common.hpp"
 
 namespace pvtexmap {
@@ -60,89 +61,127 @@ PVTEXMAP_INLINE Taps filter_taps(double s, int64_t n, Filter method, Wrap wrap) 
 
 constexpr int64_t kPrefetchAhead = 16;  // samples
 
+// Taps per axis of each filter.
+template <Filter M> constexpr int kTaps = M == Filter::nearest ? 1 : M == Filter::bilinear ? 2 : 4;
+
+// The one texel of an axis the coordinates do not reach (v of a 1-D texture, w of a
+// 2-D one): index 0, weight 1 (a product with it is exact, so a 2-D image gives the
+// same bits as a 2-D filter would).
+constexpr Taps kOnly = {{0, 0, 0, 0}, {1.0, 0.0, 0.0, 0.0}};
+
+// The texels of one texture: depth (slices), height (rows), width, channels.
+template <class P> struct Texels {
+    const P *data;
+    int64_t d, h, w, c;
+    PVTEXMAP_INLINE double operator()(int64_t z, int64_t y, int64_t x, int64_t k) const {
+        return (double)data[((z * h + y) * w + x) * c + k];
+    }
+};
+
 // Texture lookups at random coordinates wait on memory; fetching the texels of a
 // later sample early overlaps those waits. Clamped; only a hint.
-template <class P>
-PVTEXMAP_INLINE void prefetch_texels(const P *image, int64_t h, int64_t w, int64_t c, double u, double v,
-                            Filter method) {
-    if (!(std::isfinite(u) && std::isfinite(v))) return;
-    int64_t col = (int64_t)std::min(std::max(u * w, 0.0), w - 1.0);
-    int64_t row = (int64_t)std::min(std::max((1.0 - v) * h, 0.0), h - 1.0);
-    PVTEXMAP_PREFETCH(image + (row * w + col) * c);
-    if (method != Filter::nearest) {  // the filters reach a row up and down
-        PVTEXMAP_PREFETCH(image + (std::max<int64_t>(row - 1, 0) * w + col) * c);
-        PVTEXMAP_PREFETCH(image + (std::min<int64_t>(row + 1, h - 1) * w + col) * c);
+template <int K, class P>
+PVTEXMAP_INLINE void prefetch_texels(const Texels<P> &t, const double *coords, Filter method) {
+    for (int a = 0; a < K; ++a)
+        if (!std::isfinite(coords[a])) return;
+    int64_t col = (int64_t)std::min(std::max(coords[0] * t.w, 0.0), t.w - 1.0);
+    int64_t row = K < 2 ? 0 : (int64_t)std::min(std::max((1.0 - coords[1]) * t.h, 0.0), t.h - 1.0);
+    int64_t slice = K < 3 ? 0 : (int64_t)std::min(std::max(coords[2] * t.d, 0.0), t.d - 1.0);
+    const P *base = t.data + (slice * t.h * t.w + col) * t.c;
+    PVTEXMAP_PREFETCH(base + row * t.w * t.c);
+    if (K >= 2 && method != Filter::nearest) {  // the filters reach a row up and down
+        PVTEXMAP_PREFETCH(base + std::max<int64_t>(row - 1, 0) * t.w * t.c);
+        PVTEXMAP_PREFETCH(base + std::min<int64_t>(row + 1, t.h - 1) * t.w * t.c);
     }
 }
 
-// One thread's share of sample_image: the samples lo..hi. Returns how many are not finite.
-template <class P>
-PVTEXMAP_HOT int64_t sample_rows(const P *image, int64_t h, int64_t w, int64_t c, const double *uv,
-                                 Filter method, Wrap wrap, double *result, int64_t lo, int64_t hi,
-                                 int64_t n_samples) {
+// One thread's share of sample_texels: the samples lo..hi of K-component coordinates,
+// filtered by M. Returns how many are not finite.
+template <int K, Filter M, class P>
+PVTEXMAP_HOT int64_t sample_rows(Texels<P> t, const double *coords, Wrap wrap, double *result,
+                                 int64_t lo, int64_t hi, int64_t n_samples) {
+    constexpr int tx = kTaps<M>, ty = K >= 2 ? tx : 1, tz = K >= 3 ? tx : 1;
     int64_t bad = 0;
-    auto texel = [&](int64_t r, int64_t q, int64_t k) { return (double)image[(r * w + q) * c + k]; };
     for (int64_t n = lo; n < hi; ++n) {
         if (n + kPrefetchAhead < n_samples)
-            prefetch_texels(image, h, w, c, uv[2 * (n + kPrefetchAhead)],
-                            uv[2 * (n + kPrefetchAhead) + 1], method);
-        const double u = uv[2 * n], v = uv[2 * n + 1];
-        double *o = result + n * c;
-        if (!(std::isfinite(u) && std::isfinite(v))) {
+            prefetch_texels<K>(t, coords + K * (n + kPrefetchAhead), M);
+        const double *at = coords + K * n;
+        double *o = result + n * t.c;
+        bool finite = true;
+        for (int a = 0; a < K; ++a) finite = finite && std::isfinite(at[a]);
+        if (!finite) {
             ++bad;
-            for (int64_t k = 0; k < c; ++k) o[k] = 0.0;
+            for (int64_t k = 0; k < t.c; ++k) o[k] = 0.0;
             continue;
         }
-        const Taps cols = filter_taps(u * w, w, method, wrap);
-        const Taps rows = filter_taps((1.0 - v) * h, h, method, wrap);
-        if (method == Filter::nearest) {
-            for (int64_t k = 0; k < c; ++k) o[k] = texel(rows.index[0], cols.index[0], k);
-        } else if (method == Filter::bilinear) {
-            const int64_t r0 = rows.index[0], r1 = rows.index[1], c0 = cols.index[0],
-                          c1 = cols.index[1];
-            const double *wx = cols.weight, *wy = rows.weight;
-            for (int64_t k = 0; k < c; ++k)
-                o[k] = wy[0] * (wx[0] * texel(r0, c0, k) + wx[1] * texel(r0, c1, k)) +
-                       wy[1] * (wx[0] * texel(r1, c0, k) + wx[1] * texel(r1, c1, k));
-        } else {
-            for (int64_t k = 0; k < c; ++k) {
-                double total = 0.0;
-                for (int j = 0; j < 4; ++j) {
+        const Taps x = filter_taps(at[0] * t.w, t.w, M, wrap);
+        const Taps y = K >= 2 ? filter_taps((1.0 - at[1]) * t.h, t.h, M, wrap) : kOnly;
+        const Taps z = K >= 3 ? filter_taps(at[2] * t.d, t.d, M, wrap) : kOnly;
+        for (int64_t k = 0; k < t.c; ++k) {
+            double total = 0.0;
+            for (int l = 0; l < tz; ++l) {
+                double plane = 0.0;
+                for (int j = 0; j < ty; ++j) {
                     double line = 0.0;
-                    for (int i = 0; i < 4; ++i)
-                        line += cols.weight[i] * texel(rows.index[j], cols.index[i], k);
-                    total += rows.weight[j] * line;
+                    for (int i = 0; i < tx; ++i) line += x.weight[i] * t(z.index[l], y.index[j], x.index[i], k);
+                    plane += y.weight[j] * line;
                 }
-                o[k] = total;
+                total += z.weight[l] * plane;
             }
+            o[k] = total;
         }
     }
     return bad;
 }
 
-// Serves sampling.sample_texture: out[n] = the filtered image at uv[n], math in
-// float64. uv is (N, 2) float64 with v up; out is (N, C) float64. Returns the number
-// of rows of uv that are not finite (their out rows are left at 0).
-template <class P>
-int64_t sample_image(const In &image_, const In &uv_, Filter method, Wrap wrap, const Out &out_) {
-    check_layout(image_, "image", 3);
-    if (!is_dtype<P>(image_)) throw nb::type_error("image has an unexpected dtype");
-    const P *image = (const P *)image_.data();
-    const int64_t h = (int64_t)image_.shape(0), w = (int64_t)image_.shape(1),
-                  c = (int64_t)image_.shape(2);
-    auto uv = in<double>(uv_, "uv", 2, 2);
-    auto result = out<double>(out_, "out", 2, c);
-    if (result.rows != uv.rows) throw nb::type_error("out must have one row per uv row");
-    if (h == 0 || w == 0) throw nb::value_error("the image is empty");
-    const int64_t n_samples = uv.rows;
+template <int K, Filter M, class P>
+int64_t sample_threads(const Texels<P> &t, const double *coords, Wrap wrap, double *result,
+                       int64_t n_samples) {
     const int n_threads = max_threads();
     int64_t bad = 0;
-    nb::gil_scoped_release release;
 #pragma omp parallel for num_threads(n_threads) reduction(+ : bad)
     for (int th = 0; th < n_threads; ++th)
-        bad += sample_rows(image, h, w, c, uv.data, method, wrap, result.data,
-                           th * n_samples / n_threads, (th + 1) * n_samples / n_threads, n_samples);
+        bad += sample_rows<K, M>(t, coords, wrap, result, th * n_samples / n_threads,
+                                 (th + 1) * n_samples / n_threads, n_samples);
     return bad;
+}
+
+template <int K, class P>
+int64_t sample_filtered(const Texels<P> &t, const double *coords, Filter method, Wrap wrap,
+                        double *result, int64_t n_samples) {
+    if (method == Filter::nearest)
+        return sample_threads<K, Filter::nearest>(t, coords, wrap, result, n_samples);
+    if (method == Filter::bilinear)
+        return sample_threads<K, Filter::bilinear>(t, coords, wrap, result, n_samples);
+    return sample_threads<K, Filter::bicubic>(t, coords, wrap, result, n_samples);
+}
+
+// Serves sampling.sample_texture: out[n] = the (D, H, W, C) texels filtered at coords[n],
+// math in float64. coords is (N, K) float64, K = 1 (u), 2 (u, v up) or 3 (u, v, w
+// along the slices); a 1-D texture has D = H = 1, a 2-D one D = 1. out is (N, C)
+// float64. Returns the number of rows of coords that are not finite (their out rows are
+// left at 0).
+template <class P>
+int64_t sample_texels(const In &texels_, const In &coords_, Filter method, Wrap wrap,
+                      const Out &out_) {
+    check_layout(texels_, "texels", 4);
+    if (!is_dtype<P>(texels_)) throw nb::type_error("texels have an unexpected dtype");
+    const Texels<P> t{(const P *)texels_.data(), (int64_t)texels_.shape(0),
+                      (int64_t)texels_.shape(1), (int64_t)texels_.shape(2),
+                      (int64_t)texels_.shape(3)};
+    check_layout(coords_, "coords", 2);
+    const int64_t k = (int64_t)coords_.shape(1);
+    if (k < 1 || k > 3) throw nb::type_error("coords must have 1, 2 or 3 columns");
+    auto coords = in<double>(coords_, "coords", 2, k);
+    auto result = out<double>(out_, "out", 2, t.c);
+    if (result.rows != coords.rows) throw nb::type_error("out must have one row per coords row");
+    if (t.d == 0 || t.h == 0 || t.w == 0) throw nb::value_error("the texture is empty");
+    if ((k < 3 && t.d != 1) || (k < 2 && t.h != 1))
+        throw nb::value_error("the texture has more dimensions than the coordinates");
+    nb::gil_scoped_release release;
+    if (k == 1) return sample_filtered<1>(t, coords.data, method, wrap, result.data, coords.rows);
+    if (k == 2) return sample_filtered<2>(t, coords.data, method, wrap, result.data, coords.rows);
+    return sample_filtered<3>(t, coords.data, method, wrap, result.data, coords.rows);
 }
 
 }  // namespace
@@ -156,13 +195,14 @@ void bind_sampling(nb::module_ &m) {
         .value("repeat", Wrap::repeat)
         .value("clamp", Wrap::clamp)
         .value("mirror", Wrap::mirror);
-    m.def("sample_image", [](const In &image, const In &uv, Filter method, Wrap wrap, const Out &out) {
-        if (is_dtype<uint8_t>(image)) return sample_image<uint8_t>(image, uv, method, wrap, out);
-        if (is_dtype<uint16_t>(image)) return sample_image<uint16_t>(image, uv, method, wrap, out);
-        if (is_dtype<float>(image)) return sample_image<float>(image, uv, method, wrap, out);
-        if (is_dtype<double>(image)) return sample_image<double>(image, uv, method, wrap, out);
-        throw nb::type_error("image must be uint8, uint16, float32 or float64");
-    }, "image"_a, "uv"_a, "method"_a, "wrap"_a, "out"_a);
+    m.def("sample_texels", [](const In &texels, const In &coords, Filter method, Wrap wrap,
+                              const Out &out) {
+        if (is_dtype<uint8_t>(texels)) return sample_texels<uint8_t>(texels, coords, method, wrap, out);
+        if (is_dtype<uint16_t>(texels)) return sample_texels<uint16_t>(texels, coords, method, wrap, out);
+        if (is_dtype<float>(texels)) return sample_texels<float>(texels, coords, method, wrap, out);
+        if (is_dtype<double>(texels)) return sample_texels<double>(texels, coords, method, wrap, out);
+        throw nb::type_error("texels must be uint8, uint16, float32 or float64");
+    }, "texels"_a, "coords"_a, "method"_a, "wrap"_a, "out"_a);
 }
 
 }  // namespace pvtexmap

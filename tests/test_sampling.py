@@ -265,7 +265,7 @@ def test_nan_uv_raises():
 
 
 @pytest.mark.parametrize("option, value, valid",
-                         [("method", "cubic", "'nearest', 'bilinear', 'bicubic'"),
+                         [("method", "quadratic", "'nearest', 'bilinear', 'bicubic'"),
                           ("wrap", "wrap_around", "'repeat', 'clamp', 'mirror'")])
 def test_unknown_method_or_wrap_lists_valid(option, value, valid):
     with pytest.raises(ValueError, match=f"unknown {option} '{value}'; use one of {valid}"):
@@ -336,8 +336,12 @@ def test_three_dimensional_image_data():
 
 
 def test_bad_uv_shape():
-    with pytest.raises(ValueError, match=r"shape \(N, 2\)"):
-        sample_texture(np.zeros((2, 2), np.uint8), [0.5, 0.5])
+    with pytest.raises(ValueError, match=r"shape \(N, 1\), \(N, 2\) or \(N, 3\).*got shape "
+                                         r"\(1, 4\)"):
+        sample_texture(np.zeros((2, 2), np.uint8), [[0.5, 0.5, 0.5, 0.5]])
+    with pytest.raises(ValueError, match=r"is a 2-D image, but the texture coordinates are "
+                                         r"1-component"):
+        sample_texture(np.zeros((2, 2, 3), np.uint8), [0.5, 0.5])
 
 
 # --------------------------------------------------------------------------
