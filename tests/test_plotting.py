@@ -14,6 +14,8 @@ import pyvista as pv
 
 from pvtexmap import split_seams
 from pvtexmap.plotting import (
+    add_1d_textured_mesh,
+    add_3d_textured_mesh,
     add_normal_mapped_mesh,
     bumps_normal_map,
     checker,
@@ -565,3 +567,260 @@ def test_accessor_plot_uv_and_plot_frames():
     pl.close()
     with pytest.raises(ValueError, match="tangents"):
         mapped.texmap.plot_frames()
+
+
+# ---------------------------------------------------------------------------
+# 1-D and 3-D textures looked up per pixel on the GPU
+# ---------------------------------------------------------------------------
+
+BAND_COUNT = 6
+BANDS = np.array([[255, 255, 255], [0, 0, 0]] * (BAND_COUNT // 2), dtype=np.uint8)
+
+
+def field_plane(n):
+    """A plane in z = 0, x and y in [-1, 1], with u = (f + 1.5) / 3 of the linear field
+    f = x + y / 2 as its 1-component texture coordinates."""
+    plane = pv.Plane(i_size=2, j_size=2, i_resolution=n, j_resolution=n).triangulate()
+    field = plane.points[:, 0] + 0.5 * plane.points[:, 1]
+    plane.point_data.set_array(((field + 1.5) / 3).astype(np.float32), "u")
+    plane.point_data.active_texture_coordinates_name = "u"
+    return plane
+
+
+def top_view(pl):
+    """The picture of a top view and the display position (x right, y up, pixel i
+    covering [i, i + 1)) of world points."""
+    pl.view_xy()
+    pl.enable_parallel_projection()
+    pl.reset_camera()
+    image = pl.screenshot(return_img=True)[..., :3].astype(np.float64)
+    renderer = pl.renderer
+
+    def shown(point):
+        renderer.SetWorldPoint(*point, 1.0)
+        renderer.WorldToDisplay()
+        return np.array(renderer.GetDisplayPoint()[:2])
+
+    # a parallel projection is affine: kept as its matrix, for after the plotter closes
+    origin = shown((0.0, 0.0, 0.0))
+    axes = np.column_stack([shown(axis) - origin for axis in np.eye(3)])
+    pl.close()
+
+    def display(x, y, z=0.0):
+        return origin + axes @ np.array([x, y, z])
+
+    return image, display
+
+
+def band_edge_misses(image, display):
+    """For every image row across the plane and every analytic iso-line f = -1.5 + 3k/6
+    (a band edge) crossing it: the distance in pixels from the iso-line to the nearest
+    place where the picture turns from light to dark or back."""
+    gray = image.mean(axis=-1)
+    height = gray.shape[0]
+    (x0, y0), (x1, y1) = display(-1, -1), display(1, 1)
+    misses = []
+    for row in range(int(height - y1) + 3, int(height - y0) - 3):
+        y = -1 + 2 * (height - row - 0.5 - y0) / (y1 - y0)  # the world y of the row's centre
+        turns = np.flatnonzero(np.diff(gray[row] > 127.5)) + 1.0  # boundaries between pixels
+        for k in range(1, BAND_COUNT):
+            x = -1.5 + 3 * k / BAND_COUNT - 0.5 * y
+            if -0.98 < x < 0.98:
+                edge = x0 + (x + 1) * (x1 - x0) / 2
+                misses.append(np.abs(turns - edge).min() if len(turns) else np.inf)
+    return np.array(misses)
+
+
+def test_1d_bands_land_on_the_iso_lines_per_pixel_and_not_per_point():
+    """On a coarse plane (3 x 3 cells for 6 bands) the GPU's band edges sit within a
+    pixel of the analytic iso-lines; colours interpolated between the points miss them
+    by many pixels."""
+    plane = field_plane(3)
+    pl = pv.Plotter(window_size=[300, 300])
+    add_1d_textured_mesh(pl, plane, BANDS, lighting=False)
+    gpu = band_edge_misses(*top_view(pl))
+    assert len(gpu) > 500
+    assert gpu.max() < 1.0
+    band = np.minimum((plane["u"] * BAND_COUNT).astype(int), BAND_COUNT - 1)
+    pl = pv.Plotter(window_size=[300, 300])
+    pl.add_mesh(plane, scalars=BANDS[band], rgb=True, lighting=False)
+    per_point = band_edge_misses(*top_view(pl))
+    assert np.median(per_point) > 8.0
+    assert per_point.max() > 50.0
+
+
+def test_1d_texture_forms_and_the_linear_filter():
+    """An (N,) gray ramp, an (N, C) table, a colour-map name and a LookupTable draw the
+    same texels; ``linear`` blends between texel centres."""
+    plane = field_plane(1)
+    ramp = np.array([0, 255], dtype=np.uint8)
+
+    def middle_row(texture, **options):
+        pl = pv.Plotter(window_size=[200, 200])
+        add_1d_textured_mesh(pl, plane, texture, lighting=False, **options)
+        image, display = top_view(pl)
+        return image, display
+
+    image, display = middle_row(ramp)
+    # u < 1/2 (f < 0) dark, u > 1/2 light: left of the iso-line x = 0 at y = 0
+    x = display(-0.4, 0.0).astype(int)
+    assert image[image.shape[0] - x[1], x[0]].tolist() == [0, 0, 0]
+    x = display(0.4, 0.0).astype(int)
+    assert image[image.shape[0] - x[1], x[0]].tolist() == [255, 255, 255]
+    image, display = middle_row(ramp, method="linear")
+    # linear between the centres u = 1/4 (f = -0.75) and u = 3/4 (f = 0.75): at f = 0.3
+    # the gray is 255 * (0.3 + 0.75) / 1.5
+    x = display(0.3, 0.0).astype(int)
+    assert image[image.shape[0] - x[1], x[0]][0] == pytest.approx(255 * 1.05 / 1.5, abs=3)
+    viridis = middle_row("viridis")[0]
+    table = middle_row(pv.LookupTable("viridis"))[0]
+    np.testing.assert_allclose(viridis, table, atol=2)
+    from pvtexmap.imagedata import color_table
+
+    np.testing.assert_array_equal(viridis, middle_row(color_table("viridis"))[0])
+
+
+def test_1d_textured_mesh_refuses_what_it_cannot_draw(unchanged):
+    plane = field_plane(2)
+    pl = pv.Plotter()
+    with pytest.raises(ValueError, match="1-D texture is one row"):
+        add_1d_textured_mesh(pl, plane, np.zeros((2, 4, 3), np.uint8))
+    with pytest.raises(ValueError, match="2 component.*scalar_coordinates"):
+        add_1d_textured_mesh(pl, plain_plane(2), BANDS)
+    with pytest.raises(ValueError, match="no texture coordinates.*scalar_coordinates"):
+        add_1d_textured_mesh(pl, pv.Sphere(), BANDS)
+    with pytest.raises(ValueError, match="method"):
+        add_1d_textured_mesh(pl, plane, BANDS, method="cubic")
+    with pytest.raises(ValueError, match="wrap"):
+        add_1d_textured_mesh(pl, plane, BANDS, wrap="border")
+    with pytest.raises(ValueError, match="unknown colour map"):
+        add_1d_textured_mesh(pl, plane, "no-such-map")
+    bad = plane.copy()
+    bad["u"][0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        add_1d_textured_mesh(pl, bad, BANDS)
+    with unchanged(plane):
+        add_1d_textured_mesh(pl, plane, BANDS, wrap="repeat")
+    pl.close()
+
+
+def rotated_grid():
+    """An image data with spacing, origin and a direction matrix (a turn about z) whose
+    point scalar is linear in the grid index: g = 0.1 i + 0.15 j + 0.1 k, in [0, 1]."""
+    grid = pv.ImageData(dimensions=(5, 4, 3), spacing=(0.5, 0.25, 1.0), origin=(0.3, -0.2, 0.1))
+    c, s = np.cos(0.5), np.sin(0.5)
+    grid.direction_matrix = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    i, j, k = np.meshgrid(np.arange(5), np.arange(4), np.arange(3), indexing="ij")
+    grid.point_data["g"] = (0.1 * i + 0.15 * j + 0.1 * k).ravel(order="F").astype(np.float32)
+    return grid
+
+
+def grid_world(grid, index):
+    """World positions of continuous grid indices (M, 3)."""
+    return (np.asarray(index) * grid.spacing) @ np.asarray(grid.direction_matrix).T + grid.origin
+
+
+def test_3d_world_volume_is_trilinear_in_the_grid_per_pixel():
+    """A volume in world space (spacing, origin, a direction matrix) painted onto a plane
+    slicing it between its slices: trilinear interpolation reproduces the linear field at
+    every pixel, which the four corner points alone could not (they span 3 x 2 cells)."""
+    grid = rotated_grid()
+    corners = grid_world(grid, [[0.2, 0.2, 1.4], [3.8, 0.2, 1.4], [3.8, 2.8, 1.4],
+                                [0.2, 2.8, 1.4]])
+    plane = pv.PolyData(corners, faces=[4, 0, 1, 2, 3]).triangulate()
+    pl = pv.Plotter(window_size=[240, 240])
+    add_3d_textured_mesh(pl, plane, grid, lighting=False, smooth_shading=False)
+    z = corners[0, 2]
+    image, display = top_view(pl)
+    rng = np.random.default_rng(7)
+    index = np.column_stack([rng.uniform(0.4, 3.6, 60), rng.uniform(0.4, 2.6, 60),
+                             np.full(60, 1.4)])
+    seen = []
+    for point in grid_world(grid, index):
+        x, y = display(point[0], point[1], z).astype(int)
+        seen.append(image[image.shape[0] - 1 - y, x, 0])
+    expected = 255 * (0.1 * index[:, 0] + 0.15 * index[:, 1] + 0.1 * index[:, 2])
+    np.testing.assert_allclose(seen, expected, atol=2.0)
+    assert np.ptp(expected) > 100
+
+
+def solid_plane(w=0.25):
+    """A 2-triangle plane, x and y in [-1, 1], with (u, v, w) = ((x + 1)/2, (y + 1)/2, w)."""
+    plane = pv.Plane(i_size=2, j_size=2, i_resolution=1, j_resolution=1).triangulate()
+    uvw = np.column_stack([(plane.points[:, :2] + 1) / 2, np.full(plane.n_points, w)])
+    plane.point_data.set_array(uvw.astype(np.float32), "uvw")
+    plane.point_data.active_texture_coordinates_name = "uvw"
+    return plane
+
+
+def test_3d_volume_array_nearest_texels_have_sharp_edges_per_pixel():
+    """A (D, H, W, 3) checker volume on a 2-triangle plane, w = 0.25 (the first of two
+    slices): each texel is drawn in its own colour with row 0 at the top, and nothing
+    in between (the 4 points alone hold no checker at all); w = 0.75 the second."""
+    volume = np.zeros((2, 4, 4, 3), dtype=np.uint8)
+    k, row, col = np.indices((2, 4, 4))
+    volume[(k + row + col) % 2 == 1] = 255
+    pl = pv.Plotter(window_size=[200, 200])
+    pl.set_background("red")
+    add_3d_textured_mesh(pl, solid_plane(), volume, method="nearest", lighting=False)
+    image, display = top_view(pl)
+    for r in range(4):
+        for c in range(4):
+            x, y = display(-0.75 + 0.5 * c, 0.75 - 0.5 * r).astype(int)
+            assert image[image.shape[0] - 1 - y, x].tolist() == [255 * ((r + c) % 2)] * 3
+    on_plane = image[image[..., 1] == image[..., 0]]  # not the red background
+    assert set(np.unique(on_plane)) == {0, 255}
+    pl = pv.Plotter(window_size=[200, 200])
+    add_3d_textured_mesh(pl, solid_plane(0.75), volume, method="nearest", lighting=False)  # k = 1
+    image, display = top_view(pl)
+    x, y = display(-0.75, 0.75).astype(int)
+    assert image[image.shape[0] - 1 - y, x].tolist() == [255, 255, 255]
+
+
+def test_3d_scalar_volume_through_a_colour_map_and_cell_scalars():
+    """A one-component volume goes through cmap over clim; cell scalars fill their cells."""
+    from pvtexmap.imagedata import color_table
+
+    grid = pv.ImageData(dimensions=(3, 3, 2), spacing=(1, 1, 1), origin=(-1.5, -1.5, -0.5))
+    grid.cell_data["c"] = np.array([0.0, 1.0, 2.0, 3.0])  # 2 x 2 x 1 cells
+    plane = pv.Plane(i_size=2.8, j_size=2.8, i_resolution=1, j_resolution=1).triangulate()
+    pl = pv.Plotter(window_size=[200, 200])
+    add_3d_textured_mesh(pl, plane, grid, method="nearest", cmap="viridis", clim=(0, 3),
+                         lighting=False)
+    image, display = top_view(pl)
+    table = color_table("viridis")
+    for (x, y), value in zip([(-0.7, -0.7), (0.7, -0.7), (-0.7, 0.7), (0.7, 0.7)], range(4)):
+        col, row = display(x, y).astype(int)
+        expected = table[int(round(value / 3 * 255))]
+        np.testing.assert_allclose(image[image.shape[0] - 1 - row, col], expected, atol=1)
+
+
+def test_3d_textured_mesh_refuses_what_it_cannot_draw(unchanged):
+    plane = plain_plane(2)  # 2-component texture coordinates
+    volume = np.zeros((2, 2, 2, 3), np.uint8)
+    pl = pv.Plotter()
+    with pytest.raises(ValueError, match="2 component.*solid\\(\\)"):
+        add_3d_textured_mesh(pl, plane, volume)
+    with pytest.raises(ValueError, match="non-empty"):
+        add_3d_textured_mesh(pl, solid_plane(), np.zeros((0, 2, 2)))
+    with pytest.raises(ValueError, match="1 component"):
+        add_3d_textured_mesh(pl, field_plane(2), volume)
+    with pytest.raises(ValueError, match="no points"):
+        add_3d_textured_mesh(pl, plane, pv.ImageData())
+    with pytest.raises(ValueError, match="no active point or cell scalars"):
+        add_3d_textured_mesh(pl, plane, pv.ImageData(dimensions=(2, 2, 2)))
+    grid = rotated_grid()
+    solid = solid_plane()
+    with pytest.raises(ValueError, match="at most 2048 a side: resample"):
+        add_3d_textured_mesh(pl, solid, np.zeros((1, 1, 2049), np.uint8))
+    with pytest.raises(ValueError, match="cmap colours a volume of one component"):
+        add_3d_textured_mesh(pl, solid, volume, cmap="gray")
+    with pytest.raises(ValueError, match="NaN"):
+        add_3d_textured_mesh(pl, solid, np.full((2, 2, 2), np.nan, np.float32))
+    with pytest.raises(TypeError, match="uint8, uint16 or float"):
+        add_3d_textured_mesh(pl, solid, np.zeros((2, 2, 2), np.int32))
+    with pytest.raises(ValueError, match="method"):
+        add_3d_textured_mesh(pl, plane, grid, method="cubic")
+    with unchanged(plane):
+        add_3d_textured_mesh(pl, plane, grid)
+    pl.close()
