@@ -25,7 +25,6 @@ uses on the CPU.
 
 from __future__ import annotations
 
-import os
 
 import numpy as np
 import pyvista as pv
@@ -47,7 +46,7 @@ from ._checks import (
 )
 from ._offscreen import prefer_egl_without_display
 from .camera import render_camera
-from .imagedata import color_table, read_image
+from .imagedata import color_table, read_image, read_texture_1d
 from .meshdata import Surface, active_scalars_name, array_names, as_polydata
 from .names import (
     BITANGENTS,
@@ -56,6 +55,7 @@ from .names import (
     GEOMETRIC_NORMALS,
     HANDEDNESS,
     MATERIAL_IDS,
+    METHOD_ALIASES,
     NORMALS,
     TANGENTS,
     TEXEL_DENSITY,
@@ -63,9 +63,10 @@ from .names import (
     WRAPS,
 )
 from .normalmap import as_normal_map
-from .sampling import full_scale
+from .sampling import as_texture, full_scale, world_coordinates
 from .textured import Material, as_textured_mesh
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
+from .volume import read_volume
 
 prefer_egl_without_display()
 
@@ -859,6 +860,14 @@ _FS_UVW_COLOR = """vec4 pvtexmapTexel = texture(pvtexmapVolume, pvtexmapUVW);
 """
 
 
+def _gpu_method(method):
+    """``"nearest"`` or ``"linear"``; the sampler's names of linear filtering
+    (``"bilinear"``, ``"trilinear"``) are accepted."""
+    if isinstance(method, str) and METHOD_ALIASES.get(method, method) == "bilinear":
+        return "linear"
+    return as_choice(method, "method", GPU_METHODS)
+
+
 def _check_plotter(plotter):
     if not isinstance(plotter, pv.Plotter):
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
@@ -879,25 +888,6 @@ def _coordinates(poly, components, fix):
         raise ValueError(f"the mesh's texture coordinates {array.GetName()!r} hold NaN or "
                          f"infinite values; {fix}")
     return coords
-
-
-def _texture_1d(texture):
-    """The (1, N, C) pixels of a 1-D texture (see :func:`add_1d_textured_mesh`)."""
-    if isinstance(texture, pv.LookupTable):
-        return texture.values[None]
-    if callable(texture) or (isinstance(texture, str) and not os.path.isfile(texture)):
-        return color_table(texture)[None]
-    if isinstance(texture, (np.ndarray, list, tuple)):
-        pixels = np.asarray(texture)
-        pixels = pixels[None, :, None] if pixels.ndim == 1 else pixels
-        pixels = pixels[None] if pixels.ndim == 2 else pixels
-    else:
-        pixels = read_image(texture, name="texture")
-    pixels = as_image(pixels, "texture")
-    if pixels.shape[0] != 1:
-        raise ValueError(f"a 1-D texture is one row of texels, got an image of {pixels.shape[0]} "
-                         "rows; pass one row of it (image[i:i + 1])")
-    return pixels
 
 
 def add_1d_textured_mesh(plotter, mesh, texture, *, method="nearest", wrap="clamp",
@@ -921,12 +911,15 @@ def add_1d_textured_mesh(plotter, mesh, texture, *, method="nearest", wrap="clam
         them.
     texture : array, str, path, matplotlib colormap or pyvista.LookupTable
         An (N,), (N, C) or (1, N, C) array of uint8, uint16 or float texels
-        (1 to 4 channels), a matplotlib colour-map name or colormap (256
-        colours), a ``pyvista.LookupTable``, or an image of height 1 (a file,
-        ``pyvista.Texture`` or ``vtkImageData``).
+        (1 to 4 channels), such as :func:`pvtexmap.textures.bands` makes; a
+        matplotlib colour-map name or colormap (256 colours); a
+        ``pyvista.LookupTable`` (its colours); or an image file of height 1
+        (see :func:`pvtexmap.imagedata.read_texture_1d`).
     method : {"nearest", "linear"}, default: "nearest"
         ``"nearest"`` draws each texel as a band with sharp edges;
-        ``"linear"`` blends neighbouring texels, a smooth colour map.
+        ``"linear"`` (or the sampler's ``"bilinear"``) blends neighbouring
+        texels, a smooth colour map. GPUs filter no other way: sample on the
+        CPU for cubic.
     wrap : {"clamp", "repeat", "mirror"}, default: "clamp"
         How u outside [0, 1] is drawn: the end texels extend, the texture
         tiles, or it is mirrored every other tile.
@@ -957,44 +950,20 @@ def add_1d_textured_mesh(plotter, mesh, texture, *, method="nearest", wrap="clam
     >>> pl.close()
     """
     _check_plotter(plotter)
-    method = as_choice(method, "method", GPU_METHODS)
+    method = _gpu_method(method)
     wrap = as_choice(wrap, "wrap", WRAPS)
     poly = pv.wrap(as_polydata(mesh))
     _coordinates(poly, 1, "call mesh.texmap.scalar_coordinates() first")
-    texture = _as_texture(_texture_1d(texture))
+    texture = _as_texture(as_texture(read_texture_1d(texture), 1)[0])
     texture.interpolate = method == "linear"
     texture.SetWrap(_WRAP_MODES[wrap])
     return plotter.add_mesh(poly, texture=texture, scalars=None, **options)
 
 
-def _world_coordinates(volume, points):
-    """The point or cell scalars of a ``vtkImageData`` as (D, H, W, C), the first row of
-    each slice at the lowest y index, and the texture coordinates of world ``points``
-    in that volume (its origin, spacing and direction honoured)."""
-    dims = np.array(volume.GetDimensions())
-    if volume.GetNumberOfPoints() == 0:
-        raise ValueError("volume is empty (an image data with no points); give it "
-                         "dimensions and scalars")
-    scalars, on_points = volume.GetPointData().GetScalars(), True
-    if scalars is None:
-        scalars, on_points = volume.GetCellData().GetScalars(), False
-    if scalars is None:
-        raise ValueError("volume has no active point or cell scalars to paint; make one "
-                         "active (volume.set_active_scalars(name))")
-    shape = dims if on_points else np.maximum(dims - 1, 1)
-    values = pv.convert_array(scalars).reshape(shape[2], shape[1], shape[0], -1)
-    matrix = volume.GetDirectionMatrix()
-    direction = np.array([[matrix.GetElement(i, j) for j in range(3)] for i in range(3)])
-    offset = np.asarray(points, dtype=np.float64) - np.array(volume.GetOrigin())
-    index = np.linalg.solve(direction, offset.T).T / np.array(volume.GetSpacing())
-    # a point scalar sits on a grid point (a texel centre), a cell scalar fills its cell
-    uvw = (index + 0.5) / shape if on_points else index / shape
-    return values, uvw.astype(np.float32)
-
-
 def _volume_texels(values, cmap, clim):
-    """(D, H, W, 4) RGBA texels to upload, uint8 or float32 in [0, 1], from (D, H, W, C)
-    values: through ``cmap`` (one component), else as image values."""
+    """(D, H, W, 4) RGBA texels as OpenGL stores them (the first row of a slice at v = 0),
+    uint8 or float32 in [0, 1], from checked (D, H, W, C) values (row 0 of a slice on
+    top): through ``cmap`` (one component), else as image values."""
     depth, height, width = values.shape[:3]
     if max(depth, height, width) > MAX_3D_SIDE:
         raise ValueError(f"the volume is {width} x {height} x {depth} texels; the GPU takes "
@@ -1003,24 +972,19 @@ def _volume_texels(values, cmap, clim):
         if values.shape[3] != 1:
             raise ValueError(f"cmap colours a volume of one component, this one has "
                              f"{values.shape[3]}; leave out cmap to show its colours")
-        scalar = np.asarray(values[..., 0], dtype=np.float64)
-        if scalar.size == 0 or not np.isfinite(scalar).all():
-            raise ValueError("volume is empty or holds NaN or infinite values; repair it first")
+        scalar = values[..., 0].astype(np.float64)
         low, high = (scalar.min(), scalar.max()) if clim is None else map(float, clim)
         table = color_table(cmap)
         where = np.clip((scalar - low) / ((high - low) or 1.0), 0.0, 1.0) * (len(table) - 1)
         values = table[np.rint(where).astype(np.int64)]
-    else:
-        values = as_image(values.reshape(depth * height, width, -1), "volume")
-        if values.dtype != np.uint8:
-            values = (values / full_scale(values.dtype)).astype(np.float32)
-        values = values.reshape(depth, height, width, -1)
+    elif values.dtype != np.uint8:
+        values = (values / full_scale(values.dtype)).astype(np.float32)
     full = values.dtype.type(full_scale(values.dtype))
     gray = values.shape[3] <= 2
     rgba = np.empty((depth, height, width, 4), dtype=values.dtype)
     rgba[..., :3] = values[..., :1] if gray else values[..., :3]
     rgba[..., 3] = values[..., -1] if values.shape[3] in (2, 4) else full
-    return rgba
+    return rgba[:, ::-1]
 
 
 class _VolumeTexture:
@@ -1085,23 +1049,21 @@ def _volume_actor(plotter, poly, texels, uvw, *, method, wrap, lighting):
 
 def _volume_input(mesh, volume, smooth_shading):
     """``(poly, values, uvw)``: the mesh to draw (with point normals for smooth shading),
-    the volume's (D, H, W, C) values (first row of a slice lowest, as OpenGL stores
-    it) and the texture coordinates of the mesh's points in it."""
+    the volume's checked (D, H, W, C) values (row 0 of each slice on top) and the
+    (N, 3) float32 texture coordinates of the mesh's points in them."""
     poly = pv.wrap(as_polydata(mesh))
     if smooth_shading and poly.point_data.active_normals is None:
         poly = poly.compute_normals(cell_normals=False, split_vertices=False)
     if isinstance(volume, vtkImageData):
-        values, uvw = _world_coordinates(volume, poly.points)
-        return poly, values, uvw
-    uvw = _coordinates(poly, 3, "call mesh.texmap.solid() first, or pass the volume as a "
-                                "pyvista.ImageData to sample it at the points' positions")
-    values = np.asarray(volume)
-    if values.ndim == 3:
-        values = values[..., None]
-    if values.ndim != 4 or 0 in values.shape:
-        raise ValueError(f"volume must be a non-empty (D, H, W) or (D, H, W, C) array, got "
-                         f"shape {values.shape}")
-    return poly, values[:, ::-1], uvw  # row 0 of each slice is its top (v = 1)
+        placed = read_volume(volume)
+        values = placed.values
+        uvw, _ = world_coordinates(poly.points, values.shape[:3], **placed.placement())
+        uvw = uvw.astype(np.float32)
+    else:
+        uvw = _coordinates(poly, 3, "call mesh.texmap.solid() first, or pass the volume as "
+                                    "a pyvista.ImageData to sample it at the points' positions")
+        values = volume
+    return poly, as_texture(values, 3, "volume"), uvw
 
 
 def add_3d_textured_mesh(plotter, mesh, volume, *, method="linear", wrap="clamp", cmap=None,
@@ -1132,8 +1094,8 @@ def add_3d_textured_mesh(plotter, mesh, volume, *, method="linear", wrap="clamp"
         active cell scalars filling its cells); the mesh needs no texture
         coordinates then.
     method : {"linear", "nearest"}, default: "linear"
-        Trilinear interpolation between texels, or the texel containing the
-        point.
+        Trilinear interpolation between texels (``"trilinear"`` is accepted
+        too), or the texel containing the point.
     wrap : {"clamp", "repeat", "mirror"}, default: "clamp"
         How coordinates outside [0, 1] (points outside an image data) are
         drawn: the edge texels extend, the volume tiles, or it mirrors.
@@ -1185,7 +1147,7 @@ def add_3d_textured_mesh(plotter, mesh, volume, *, method="linear", wrap="clamp"
     >>> pl.close()
     """
     _check_plotter(plotter)
-    method = as_choice(method, "method", GPU_METHODS)
+    method = _gpu_method(method)
     wrap = as_choice(wrap, "wrap", WRAPS)
     poly, values, uvw = _volume_input(mesh, volume, smooth_shading)
     texels = _volume_texels(values, cmap, clim)

@@ -683,7 +683,7 @@ def test_1d_texture_forms_and_the_linear_filter():
 def test_1d_textured_mesh_refuses_what_it_cannot_draw(unchanged):
     plane = field_plane(2)
     pl = pv.Plotter()
-    with pytest.raises(ValueError, match="1-D texture is one row"):
+    with pytest.raises(ValueError, match="is a 2-D image, but the texture coordinates are 1-comp"):
         add_1d_textured_mesh(pl, plane, np.zeros((2, 4, 3), np.uint8))
     with pytest.raises(ValueError, match="2 component.*scalar_coordinates"):
         add_1d_textured_mesh(pl, plain_plane(2), BANDS)
@@ -801,13 +801,13 @@ def test_3d_textured_mesh_refuses_what_it_cannot_draw(unchanged):
     pl = pv.Plotter()
     with pytest.raises(ValueError, match="2 component.*solid\\(\\)"):
         add_3d_textured_mesh(pl, plane, volume)
-    with pytest.raises(ValueError, match="non-empty"):
+    with pytest.raises(ValueError, match="volume is empty"):
         add_3d_textured_mesh(pl, solid_plane(), np.zeros((0, 2, 2)))
     with pytest.raises(ValueError, match="1 component"):
         add_3d_textured_mesh(pl, field_plane(2), volume)
-    with pytest.raises(ValueError, match="no points"):
+    with pytest.raises(ValueError, match="volume is empty"):
         add_3d_textured_mesh(pl, plane, pv.ImageData())
-    with pytest.raises(ValueError, match="no active point or cell scalars"):
+    with pytest.raises(ValueError, match="no active point or cell scalars; name"):
         add_3d_textured_mesh(pl, plane, pv.ImageData(dimensions=(2, 2, 2)))
     grid = rotated_grid()
     solid = solid_plane()
