@@ -9,6 +9,14 @@ endif()
 
 find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(nanobind CONFIG REQUIRED)
+# Eigen (header-only, MPL-2) for the sparse solvers of src/flatten.cpp: the cmeel-eigen
+# build requirement puts it under <site-packages>/cmeel.prefix; an Eigen found elsewhere
+# (CMAKE_PREFIX_PATH, a system package) is used as it is.
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -c
+    "import os, sys; print(next((p for p in (os.path.join(s, 'cmeel.prefix') for s in sys.path) if os.path.isdir(os.path.join(p, 'share', 'eigen3'))), ''))"
+  OUTPUT_VARIABLE PVTEXMAP_CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE)
+find_package(Eigen3 3.3 CONFIG REQUIRED HINTS "${PVTEXMAP_CMEEL_PREFIX}")
 
 # One private extension, one source file per core module it serves.
 nanobind_add_module(_kernels NB_STATIC NOMINSIZE
@@ -24,10 +32,14 @@ nanobind_add_module(_kernels NB_STATIC NOMINSIZE
   src/topology.cpp
   src/quality.cpp
   src/atlas.cpp
+  src/flatten.cpp
   src/memory.cpp
   src/objfile.cpp
   src/imagedata.cpp
   src/trace.c)
+
+# imported, so its headers are system headers: -Wall -Wextra judge pvtexmap's code only
+target_link_libraries(_kernels PRIVATE Eigen3::Eigen)
 
 # OpenMP where the compiler has it (the thread count follows OMP_NUM_THREADS); a
 # serial build otherwise, which gives the same results.

@@ -13,6 +13,7 @@ void bind_bake(nb::module_ &m);
 void bind_topology(nb::module_ &m);
 void bind_quality(nb::module_ &m);
 void bind_atlas(nb::module_ &m);
+void bind_flatten(nb::module_ &m);
 void bind_memory(nb::module_ &m);
 void bind_objfile(nb::module_ &m);
 void bind_imagedata(nb::module_ &m);
@@ -38,6 +39,7 @@ NB_MODULE(_kernels, m) {
     pvtexmap::bind_topology(m);
     pvtexmap::bind_quality(m);
     pvtexmap::bind_atlas(m);
+    pvtexmap::bind_flatten(m);
     pvtexmap::bind_memory(m);
     pvtexmap::bind_objfile(m);
     pvtexmap::bind_imagedata(m);
