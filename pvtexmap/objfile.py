@@ -21,11 +21,14 @@ from pathlib import Path
 import numpy as np
 
 from . import _kernels
-from .fileaccess import AdvisedWarning, FileFormatError, ModelFolder, fault, replacing
-from .imagedata import read_image, write_image
+from .fileaccess import (MAX_IMAGE_BYTES, AdvisedWarning, FileFormatError, ModelFolder, fault,
+                         replacing)
+from .imagedata import decode_image, encode_png
 from .names import NORMALS, ORIGINAL_IDS, TCOORDS
+from .normalmap import _looks_wrong
 from .seams import merge_points
-from .texturedtypes import Material, Parsed
+from .texturedtypes import (Material, MaterialWarning, Parsed, dropped_fields, encoding_of,
+                           image_key, image_kind, keep_encoding, used_materials)
 
 _BLOCK = 1 << 20  # rows of numbers formatted at a time
 # map options and how many values each takes (-o, -s, -t: up to 3)
@@ -135,7 +138,7 @@ def _default_material(name):
     """A material without colour or images: the checked default's values under another
     name (Material() would check them again, for each of the 10^5 names a file may use)."""
     material = object.__new__(Material)
-    material.__dict__.update(_DEFAULT_MATERIAL.__dict__, name=name)
+    material.__dict__.update(_DEFAULT_MATERIAL.__dict__, name=name, transforms={})
     return material
 
 
@@ -314,10 +317,26 @@ def _map_file(tokens):
     return " ".join(tokens[i:]), options
 
 
+# MTL map statements (lower case, as tools spell them variously) and their canonical names
+_MAPS = {name.lower(): name for name in (
+    "map_Kd", "map_Ke", "map_Ks", "map_Ns", "map_d", "map_Pr", "map_Pm", "norm",
+    "map_Bump", "bump", "map_Disp", "disp")}
+# the maps that are the image of a Material field as they are
+_IMAGE_MAPS = {"map_Kd": "texture", "map_Ke": "emissive", "map_Ks": "specular",
+               "map_Ns": "shininess"}
+# maps that are a normal map when their image is one by content (else a height map)
+_BUMP_MAPS = ("map_Bump", "bump", "map_Disp", "disp")
+# the Phong model's statements, which have no place in metallic-roughness: read past
+_PHONG = {"Ka", "Ks", "Ns", "Ni", "illum", "Tf", "sharpness"}
+# -imfchan's channels of an (H, W, C) image: r, g, b; m (matte) the alpha; l the luminance
+_CHANNELS = {"r": 0, "g": 1, "b": 2}
+
+
 def _read_mtl(path, folder, max_pixels, decoded):
     """The materials of the MTL file ``path`` (that ``folder`` resolved), its images
     through ``decoded`` (see :func:`_read_map`); an unreadable file, and a bad line or
-    image in it, are warned about, not fatal."""
+    image in it, are warned about, not fatal, and so (once for the file) are the
+    statements it has that no Material field holds."""
     try:
         text = folder.read_bytes(path, element="material library")
     except FileFormatError as error:
@@ -326,51 +345,158 @@ def _read_mtl(path, folder, max_pixels, decoded):
     # its images: beside it first, inside the same folders
     images = ModelFolder(path, search_paths=[root for root in folder.roots if root != path.parent],
                          allow_outside=folder.allow_outside)
-    materials, seen_d = [], set()  # d wins over Tr
-    for raw in text.decode(errors="replace").splitlines():
+    blocks, unused = [], {}  # (name, [(key, args, raw, line)]) per newmtl; unused: key: lines
+    for number, raw in enumerate(text.decode(errors="replace").splitlines(), 1):
         tokens = raw.split("#", 1)[0].split()
         if not tokens:
             continue
         key, args = tokens[0], tokens[1:]
         if key == "newmtl":
-            materials.append(_default_material(" ".join(args) or f"material_{len(materials)}"))
+            blocks.append((" ".join(args) or f"material_{len(blocks)}", []))
+        elif key in _PHONG:
             continue
-        if not materials:
-            continue
-        material = materials[-1]
+        elif blocks and (key in ("Kd", "d", "Tr", "Pr", "Pm", "Ke") or key.lower() in _MAPS):
+            blocks[-1][1].append((_MAPS.get(key.lower(), key), args, raw, number))
+        else:
+            unused.setdefault(key[:_QUOTED], []).append(number)
+    materials = [_mtl_material(name, statements, path, images, max_pixels, decoded, unused)
+                 for name, statements in blocks]
+    if unused:
+        said = "; ".join(f"{key} (line{'s' if len(lines) > 1 else ''} "
+                         f"{', '.join(map(str, lines[:3]))}{', ...' if len(lines) > 3 else ''})"
+                         for key, lines in unused.items())
+        warnings.warn(MaterialWarning(f"{str(path)!r}: statements no material field holds, "
+                                      f"left out: {said}"), stacklevel=5)
+    return materials
+
+
+def _mtl_material(name, statements, path, images, max_pixels, decoded, unused):
+    """The Material of one ``newmtl``'s statements; what it cannot use goes to ``unused``."""
+    material = _default_material(name)
+    maps, seen_d = {}, False  # map name: (pixels, options, file, line); d wins over Tr
+    for key, args, raw, number in statements:
         try:
             if key == "Kd" and len(args) >= 3:
                 material.base_color = _finite(args[:3]) + material.base_color[3:]
             elif key == "d" and args and args[0] != "-halo":
                 alpha = min(max(_finite(args[:1])[0], 0.0), 1.0)
                 material.base_color = material.base_color[:3] + (alpha,)
-                seen_d.add(id(material))
-            elif key == "Tr" and args and id(material) not in seen_d:
+                seen_d = True
+            elif key == "Tr" and args and not seen_d:
                 # transparency, 1 - d; but VTK's OBJ exporter (and others) write the
                 # opacity here, so "Tr 1" (an invisible material) is read as opaque
                 transparency = min(max(_finite(args[:1])[0], 0.0), 1.0)
                 alpha = 1.0 if transparency == 1.0 else 1.0 - transparency
                 material.base_color = material.base_color[:3] + (alpha,)
-            elif key in ("map_Kd", "norm", "map_Bump", "map_bump", "bump"):
+            elif key in ("Pr", "Pm") and args:
+                setattr(material, "roughness" if key == "Pr" else "metallic",
+                        min(max(_finite(args[:1])[0], 0.0), 1.0))
+            elif key == "Ke" and len(args) >= 3:
+                emitted = np.maximum(_finite(args[:3]), 0.0)
+                top = float(emitted.max())  # Ke past 1 is emission of strength Ke's largest
+                material.emissive_color = tuple((emitted / top if top > 1 else emitted).tolist())
+                material.emissive_strength = max(top, 1.0)
+            elif key in _MAPS.values() and key not in maps:
                 file_name, options = _map_file(args)
-                if key != "map_Kd" and options.get("-bm"):
-                    material.normal_scale = _finite(options["-bm"][:1])[0]
-                if key not in ("map_Kd", "norm") and material.normal_map is not None:
-                    continue  # the image of norm wins over map_Bump's
-                image = _read_map(file_name, images, path, max_pixels, decoded)
-                if image is None:
-                    continue
-                if key == "map_Kd":
-                    material.texture = image
-                    if options.get("-clamp") == ["on"]:
-                        material.wrap = "clamp"
-                else:
-                    material.normal_map = image
+                if options.get("-bm"):
+                    options["-bm"] = _finite(options["-bm"][:1])
+                image, file = _read_map(file_name, images, path, max_pixels, decoded)
+                if image is not None:
+                    maps[key] = (image, options, file, number)
         except ValueError:
-            warnings.warn(f"{str(path)!r}: cannot read {raw.strip()[:_QUOTED]!r}", stacklevel=5)
-    for material in materials:
-        material.__post_init__()  # the checks, on the values read
-    return materials
+            warnings.warn(f"{str(path)!r}: cannot read {raw.strip()[:_QUOTED]!r}", stacklevel=6)
+    for key, field in _IMAGE_MAPS.items():
+        if key in maps:
+            setattr(material, field, maps[key][0])
+    if "map_Kd" in maps and maps["map_Kd"][1].get("-clamp") == ["on"]:
+        material.wrap = "clamp"
+    normal = ["norm"] if "norm" in maps else [key for key in _BUMP_MAPS if key in maps]
+    for key in normal:
+        image, _, _, number = maps[key]
+        if key != "norm" and (np.ndim(image) != 3 or image.shape[2] < 3 or _looks_wrong(image)):
+            unused.setdefault(f"{key} of a height map, not a normal map (make one with "
+                              "pvtexmap.textures.height_to_normal_map)", []).append(number)
+            continue
+        material.normal_map = image
+        scales = [maps[other][1]["-bm"][0] for other in ("norm", *_BUMP_MAPS)
+                  if other in maps and "-bm" in maps[other][1]]
+        if scales:  # the bump statement beside a norm carries the scale, as pvtexmap writes
+            material.normal_scale = scales[0]
+        break
+    if "map_Pr" in maps or "map_Pm" in maps:
+        material.metallic_roughness = _metallic_roughness(maps.get("map_Pr"),
+                                                          maps.get("map_Pm"))
+    if "map_d" in maps:
+        material.texture = _with_alpha(maps.get("map_Kd"), maps["map_d"])
+    if "map_d" in maps or material.base_color[3] < 1:
+        material.alpha_mode = "blend"
+    material.__post_init__()  # the checks, on the values read
+    return material
+
+
+def _channel(image, options, default):
+    """One channel (H, W) of an image, as ``-imfchan`` names it (``default`` without)."""
+    image = image if image.ndim == 3 else image[:, :, None]
+    chosen = (options.get("-imfchan") or [default])[0]
+    if chosen == "m":
+        return image[:, :, -1] if image.shape[2] in (2, 4) else image[:, :, 0]
+    if chosen == "l" and image.shape[2] >= 3:
+        rgb = image[:, :, :3].astype(np.float64) @ [0.2126, 0.7152, 0.0722]
+        return np.rint(rgb).astype(image.dtype)
+    return image[:, :, min(_CHANNELS.get(chosen, 0), image.shape[2] - 1)]
+
+
+def _resized(channel, shape):
+    """A (H, W) channel at another (H, W) shape, nearest texel."""
+    if channel.shape == shape:
+        return channel
+    rows = (np.arange(shape[0]) * channel.shape[0]) // shape[0]
+    columns = (np.arange(shape[1]) * channel.shape[1]) // shape[1]
+    return channel[rows[:, None], columns]
+
+
+def _as_dtype(channel, dtype):
+    """A uint8 or uint16 channel in ``dtype`` (8-bit values times 257 up, divided down)."""
+    if channel.dtype == dtype:
+        return channel
+    if dtype == np.uint16:
+        return channel.astype(np.uint16) * 257
+    return np.rint(channel / 257).astype(np.uint8)
+
+
+def _metallic_roughness(roughness, metallic):
+    """glTF's metallic-roughness image (roughness green, metallic blue, red full) of the
+    ``map_Pr`` and ``map_Pm`` entries (either None): the one file they both name as
+    its green and blue channels as it is, else the channels packed."""
+    given = [entry for entry in (roughness, metallic) if entry is not None]
+    if (len(given) == 2 and roughness[2] == metallic[2]
+            and (roughness[1].get("-imfchan"), metallic[1].get("-imfchan")) == (["g"], ["b"])):
+        return roughness[0]
+    shape = max((entry[0].shape[:2] for entry in given), key=lambda s: s[0] * s[1])
+    dtype = np.uint16 if any(entry[0].dtype == np.uint16 for entry in given) else np.uint8
+    packed = np.full((*shape, 3), np.iinfo(dtype).max, dtype)
+    for column, entry in ((1, roughness), (2, metallic)):
+        if entry is not None:
+            packed[:, :, column] = _as_dtype(_resized(_channel(entry[0], entry[1], "r"), shape),
+                                             dtype)
+    return packed
+
+
+def _with_alpha(color, alpha):
+    """The base-colour image of the ``map_Kd`` entry (or white) with the ``map_d`` entry's
+    channel as its alpha: the map_Kd image as it is when map_d names its alpha."""
+    if color is not None and color[2] == alpha[2] and color[0].ndim == 3 \
+            and color[0].shape[2] in (2, 4) and alpha[1].get("-imfchan", ["m"]) == ["m"]:
+        return color[0]
+    image = alpha[0] if alpha[0].ndim == 3 else alpha[0][:, :, None]
+    channel = _channel(image, alpha[1], "m" if image.shape[2] in (2, 4) else "r")
+    if color is None:
+        rgb = np.full((*channel.shape, 3), np.iinfo(channel.dtype).max, channel.dtype)
+    else:
+        rgb = color[0] if color[0].ndim == 3 else color[0][:, :, None]
+        rgb = rgb[:, :, :3] if rgb.shape[2] >= 3 else np.repeat(rgb[:, :, :1], 3, axis=2)
+        channel = _as_dtype(_resized(channel, rgb.shape[:2]), rgb.dtype)
+    return np.concatenate([rgb, channel[:, :, None]], axis=2)
 
 
 def _finite(words):
@@ -382,21 +508,24 @@ def _finite(words):
 
 
 def _read_map(name, images, mtl_path, max_pixels, decoded):
-    """The pixels of the image an MTL map statement names, or None (warned about);
-    ``decoded`` holds them by file, so materials naming one image share one array."""
+    """``(pixels, file)`` of the image an MTL map statement names, or (None, None) (warned
+    about); ``decoded`` holds them by file, so materials naming one image share one array,
+    and each array remembers the bytes it was decoded from (written again while unchanged)."""
     image_path = images.resolve(name, what="texture")
     if image_path is None:
-        return None
+        return None, None
     if image_path not in decoded:
         try:
-            decoded[image_path] = np.asarray(read_image(image_path, name="texture",
-                                                        max_pixels=max_pixels))
+            data = images.read_bytes(image_path, limit=MAX_IMAGE_BYTES, element="texture")
+            pixels = np.asarray(decode_image(data, name=f"texture {image_path.name!r}",
+                                             max_pixels=max_pixels))
+            decoded[image_path] = keep_encoding(pixels, data) if image_kind(data) else pixels
         except (ValueError, TypeError) as error:
             text, advice = fault(error)  # the image's fault, and what to do
             warnings.warn(AdvisedWarning(f"{str(mtl_path)!r}: {text}; the material goes "
-                                         "without it", advice), stacklevel=6)
+                                         "without it", advice), stacklevel=7)
             decoded[image_path] = None
-    return decoded[image_path]
+    return decoded[image_path], image_path
 
 
 def _file_name(text):
@@ -415,47 +544,113 @@ def _write_rows(file, parts, values, precision=9):
         file.write(_kernels.format_rows(values[start:start + _BLOCK], parts, precision))
 
 
+# the fields of a Material an MTL holds (some of them not at every value: _unheld)
+_KEPT = {"base_color", "texture", "normal_map", "normal_scale", "wrap", "metallic", "roughness",
+         "metallic_roughness", "emissive", "emissive_color", "emissive_strength", "alpha_mode",
+         "specular", "shininess"}
+
+
+def _unheld(material):
+    """The fields of ``material`` whose values an MTL has no statement for."""
+    return (["wrap"] * (material.wrap == "mirror")
+            + ["alpha_mode"] * (material.alpha_mode == "mask" or material.alpha_mode == "blend"
+                                and material.base_color[3] == 1 and not _has_alpha(material)))
+
+
+def _has_alpha(material):
+    return material.texture is not None and np.ndim(material.texture) == 3 \
+        and np.shape(material.texture)[2] in (2, 4)
+
+
+class _ImageFiles:
+    """The image files beside an OBJ: each distinct image once, as the PNG or JPEG bytes it
+    was read from while unchanged, else as PNG."""
+
+    def __init__(self, path):
+        self.path, self.names, self.written = path, {}, []
+
+    def name(self, image, stem, what):
+        """The file name of ``image`` (written as ``<obj stem>_<stem>.png`` the first time)."""
+        key = image_key(image)
+        if key not in self.names:
+            data = encoding_of(key)
+            if data is None:
+                data = encode_png(image, name=what)
+            suffix = ".jpg" if image_kind(data) == "jpeg" else ".png"
+            file = self.path.with_name(f"{self.path.stem}_{stem}{suffix}")
+            with replacing(file) as out:
+                out.write(data)
+            self.names[key] = file.name
+            self.written.append(file)
+        return self.names[key]
+
+
+def _mtl_lines(material, name, files):
+    """The statements of one material in an MTL, its images written through ``files``."""
+    r, g, b, alpha = material.base_color
+    lines = [f"newmtl {name}", f"Kd {r:.9g} {g:.9g} {b:.9g}", "Ks 0 0 0"]
+    if alpha < 1:
+        lines.append(f"d {alpha:.9g}")
+    if material.metallic or material.roughness != 1 or material.metallic_roughness is not None:
+        lines += [f"Pr {material.roughness:.9g}", f"Pm {material.metallic:.9g}"]
+    emitted = np.asarray(material.emissive_color) * material.emissive_strength
+    if emitted.any():
+        lines.append("Ke " + " ".join(f"{c:.9g}" for c in emitted))
+
+    def image(pixels, stem):
+        return files.name(pixels, f"{name}_{stem}", f"material {material.name!r} {stem}")
+
+    if material.texture is not None:
+        clamp = "-clamp on " if material.wrap == "clamp" else ""
+        lines.append(f"map_Kd {clamp}{image(material.texture, 'color')}")
+        if material.alpha_mode == "blend" and _has_alpha(material):
+            lines.append(f"map_d -imfchan m {image(material.texture, 'color')}")
+    if material.normal_map is not None:
+        file = image(material.normal_map, "normal")
+        lines += [f"norm {file}", f"map_Bump -bm {material.normal_scale:.9g} {file}"]
+    if material.metallic_roughness is not None:  # one grey image each, as tools read them
+        packed = np.asarray(material.metallic_roughness)
+        packed = packed if packed.ndim == 3 else packed[:, :, None]
+        for key, column, stem in (("map_Pr", 1, "roughness"), ("map_Pm", 2, "metallic")):
+            lines.append(f"{key} {image(packed[:, :, min(column, packed.shape[2] - 1)], stem)}")
+    for key, field, stem in (("map_Ke", "emissive", "emissive"), ("map_Ks", "specular", "specular"),
+                             ("map_Ns", "shininess", "shininess")):
+        if getattr(material, field) is not None:
+            lines.append(f"{key} {image(getattr(material, field), stem)}")
+    return "".join(line + "\n" for line in lines)
+
+
 def write(path, geometry, materials):
-    """Write OBJ + MTL + PNG images; returns the paths written (the OBJ first).
+    """Write OBJ + MTL + images; returns the paths written (the OBJ first).
 
     One ``v`` per distinct position (so other tools see one connected
     surface), ``vt`` and ``vn`` per point, ``usemtl`` wherever the material
-    id changes (faces keep their order), ``map_Kd`` for the base colour and
-    ``norm`` + ``map_Bump -bm`` for the normal map.
+    id changes (faces keep their order). The MTL has ``Kd``, ``d``, the PBR
+    extension's ``Pr``, ``Pm``, ``Ke`` (the emissive colour times its
+    strength), ``map_Kd`` (and ``map_d -imfchan m`` on it when its alpha is
+    blended), ``norm`` + ``map_Bump -bm`` for the normal map, ``map_Pr`` and
+    ``map_Pm`` (grey images of the metallic-roughness image's green and blue),
+    ``map_Ke``, ``map_Ks`` and ``map_Ns``. Each distinct image is one file: the
+    PNG or JPEG it was read from while unchanged, else a PNG. Fields MTL has no
+    statement for (occlusion, alpha mask, single-sidedness, texture transforms,
+    nearest sampling, mirrored wrap) are left out with a
+    :class:`~pvtexmap.texturedtypes.MaterialWarning` naming them.
     """
+    dropped_fields(path, used_materials(geometry, materials), _KEPT, "OBJ + MTL", _unheld)
     points, triangles = np.asarray(geometry.points), np.asarray(geometry.triangles)
     vertices = merge_points(points)
-    names, seen = [], set()
-    for material in materials:
+    own, seen = {}, set()  # one newmtl per distinct material, however often it is listed
+    for material in dict.fromkeys(materials):
         name = _file_name(material.name)
         while name in seen:
             name += "_"
         seen.add(name)
-        names.append(name)
+        own[material] = name
+    names = [own[material] for material in materials]
     mtl_path = path.with_suffix(".mtl")
-    written = [path, mtl_path]
-    lines = [f"newmtl {name}\n" for name in names]
-    images = {}
-    for i, (material, name) in enumerate(zip(materials, names)):
-        r, g, b, alpha = material.base_color
-        lines[i] += f"Kd {r:.9g} {g:.9g} {b:.9g}\nKs 0 0 0\n"
-        if alpha < 1:
-            lines[i] += f"d {alpha:.9g}\n"
-        for image, role in ((material.texture, "color"), (material.normal_map, "normal")):
-            if image is None:
-                continue
-            if id(image) not in images:
-                image_path = path.with_name(f"{path.stem}_{name}_{role}.png")
-                write_image(image, image_path, name=f"material {material.name!r} {role}")
-                images[id(image)] = image_path.name
-                written.append(image_path)
-            file_name = images[id(image)]
-            if role == "color":
-                clamp = "-clamp on " if material.wrap == "clamp" else ""
-                lines[i] += f"map_Kd {clamp}{file_name}\n"
-            else:
-                lines[i] += (f"norm {file_name}\n"
-                             f"map_Bump -bm {material.normal_scale:.9g} {file_name}\n")
+    files = _ImageFiles(path)
+    lines = [_mtl_lines(material, name, files) for material, name in own.items()]
+    written = [path, mtl_path, *files.written]
     with replacing(mtl_path) as f:
         f.write(("# written by pvtexmap\n" + "\n".join(lines)).encode())
 

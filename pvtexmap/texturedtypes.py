@@ -259,12 +259,15 @@ def used_materials(geometry, materials):
     return list(dict.fromkeys(materials[i] for i in np.unique(geometry.material_ids)))
 
 
-def dropped_fields(path, materials, kept, format_name):
+def dropped_fields(path, materials, kept, format_name, values=None):
     """Warn (:class:`MaterialWarning`, once for the file) naming, per material, the fields
-    set on it that ``format_name`` cannot hold (those not in ``kept``)."""
+    set on it that ``format_name`` cannot hold: those not in ``kept``, and those of the
+    material's values it cannot hold, ``values(material)``."""
     lost = []
     for material in dict.fromkeys(materials):  # each material once, however often listed
-        names = [name for name in material.changed() if name not in kept]
+        names = {name for name in material.changed() if name not in kept}
+        names.update(values(material) if values else ())
+        names = [item.name for item in fields(Material) if item.name in names]
         if names:
             lost.append(f"{material.name!r}: {', '.join(names)}")
     if lost:

@@ -322,7 +322,7 @@ def test_an_image_many_materials_name_is_decoded_once(tmp_path, monkeypatch):
     path.write_text(path.read_text() + "".join(f"usemtl m{i}\nf 1 2 3\n" for i in range(50)))
     write_image(PIXELS, tmp_path / "tex.png")
     decodes = []
-    monkeypatch.setattr(objfile, "read_image", lambda *a, **k: decodes.append(a) or PIXELS)
+    monkeypatch.setattr(objfile, "decode_image", lambda *a, **k: decodes.append(a) or PIXELS)
     _, materials = pvtexmap.read(path)
     assert len(decodes) == 1 and len(materials) == 51  # m and m0 ... m49
     assert all(m.texture is PIXELS and m.normal_map is PIXELS for m in materials[:50])
