@@ -5,8 +5,9 @@ into the ``(H, W, C)`` array, row 0 at the top, that the core functions
 (:func:`pvtexmap.sample_texture`, :func:`pvtexmap.decode_normal_map`) take;
 :func:`image_data`, :func:`encode_png` and :func:`write_image` go the other way,
 :func:`stored_image` gives an image the dtype a file stores,
-:func:`color_table` turns a colour map into the table of colours a texture holds
-and :func:`read_texture_1d` reads a 1-D texture (colour map, lookup table, row).
+:func:`color_table` turns a colour map into the table of colours a texture holds,
+:func:`read_texture_1d` reads a 1-D texture (colour map, lookup table, row) and
+:func:`read_series` the frames of an animated texture.
 
 Image files may come from anyone, so they are decoded by Pillow, which
 raises on corrupt data where VTK's image readers crash the process, and
@@ -22,6 +23,7 @@ Pillow are imported here (no pyvista).
 
 from __future__ import annotations
 
+import glob
 import io
 import os
 import re
@@ -38,6 +40,7 @@ from vtkmodules.vtkCommonDataModel import vtkImageData
 from . import _kernels
 from ._checks import OptionError, as_image
 from .fileaccess import MAX_IMAGE_BYTES, MAX_PIXELS, FileFormatError, read_bytes, replacing
+from .series import TextureSeries
 
 
 def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
@@ -582,6 +585,58 @@ def read_texture_1d(texture, *, name="texture"):
             Path(texture).suffix or os.sep in texture)):
         return read_image(texture, name=name)
     return color_table(texture)
+
+
+def read_series(frames, times=None, *, method="linear", max_pixels=MAX_PIXELS):
+    """An animated texture from image files: a :class:`pvtexmap.textures.TextureSeries`.
+
+    Parameters
+    ----------
+    frames : str, os.PathLike or sequence
+        A file pattern (``"frames/wave_*.png"``, as :mod:`glob` matches it),
+        whose files are taken in the order of their names with numbers
+        compared as numbers (``frame_2`` before ``frame_10``); or a sequence of
+        what :func:`read_image` reads (files, arrays, ``pyvista.Texture``,
+        2-D ``vtkImageData``), one per frame.
+    times : (T,) array_like of float, optional
+        The time of each frame, strictly increasing; ``0, 1, ...`` by default.
+    method : {"linear", "nearest"}, default: "linear"
+        How the series is read between two frames.
+    max_pixels : int, optional
+        Refuse a file whose header declares more pixels (see :func:`read_image`).
+
+    Returns
+    -------
+    pvtexmap.textures.TextureSeries
+
+    Raises
+    ------
+    ValueError
+        A pattern no file matches, or frames of different sizes.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> from pvtexmap.imagedata import read_series, write_image
+    >>> folder = tempfile.mkdtemp()
+    >>> for i in (1, 2, 10):
+    ...     write_image(np.full((2, 3), 20 * i, np.uint8), os.path.join(folder, f"f_{i}.png"))
+    >>> series = read_series(os.path.join(folder, "f_*.png"), times=[0.0, 1.0, 3.0])
+    >>> len(series), series.at(2.0)[0, 0].tolist()
+    (3, [120])
+    """
+    if isinstance(frames, (str, os.PathLike)):
+        pattern = os.fspath(frames)
+        paths = sorted(glob.glob(pattern), key=lambda path: [
+            int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path)])
+        if not paths:
+            raise OptionError(f"no file matches the frames' pattern {pattern!r}; give a pattern "
+                              "such as 'frames/frame_*.png', or a list of the frames", "frames")
+        frames = paths
+    pixels = [read_image(frame, name=f"frame {index}", max_pixels=max_pixels)
+              for index, frame in enumerate(frames)]
+    return TextureSeries(pixels, times, method=method)
 
 
 def _image_data_pixels(data, name):

@@ -58,6 +58,7 @@ METHOD_ALIASES = {"linear": "bilinear", "trilinear": "bilinear", "cubic": "bicub
                   "tricubic": "bicubic"}
 UNITS = ("normalized", "pixels")  # texture space: [0, 1], or texels (u * width, ...)
 WRAPS = ("repeat", "clamp", "mirror")
+TIME_METHODS = ("linear", "nearest")  # an animated texture between two frames
 CONVENTIONS = ("opengl", "directx")
 CUBE_LAYOUTS = ("cross", "faces")
 BLENDS = ("angle", "best")  # how bake_views combines the views that see a texel

@@ -1,7 +1,8 @@
 """Procedural textures (pure numpy), so nothing needs a download.
 
 Images follow the project's convention: ``(H, W, C)`` uint8, row 0 is the top
-row of the picture, texture v runs up.
+row of the picture, texture v runs up. :class:`TextureSeries`, the animated
+texture (frames at increasing times), is here too.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import numpy as np
 
 from ._checks import as_choice
 from .names import CONVENTIONS
+from .series import TextureSeries  # noqa: F401 (the animated texture, shown here)
 
 
 def checker(width=512, height=512, *, squares=8, colors=((235, 235, 235), (40, 40, 40)),

@@ -32,7 +32,7 @@ FILTERS = PACKAGE / "filters" if (PACKAGE / "filters").is_dir() else PACKAGE.par
 ROOT = Path(__file__).resolve().parents[1]  # the checkout (or unpacked sdist) the tests are in
 
 CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names", "bake",
-        "_checks", "topology", "quality", "camera", "memory", "bvh")
+        "_checks", "topology", "quality", "camera", "memory", "bvh", "series")
 BOUNDARY = ("meshdata", "imagedata", "textured", "texturedtypes", "objfile", "gltffile",
             "camerafile", "fileaccess")
 FRONT_ENDS = ("pvtexmap.accessor", "pvtexmap.cli", "pvtexmap.plotting",
@@ -298,7 +298,9 @@ def test_core_modules_import_numpy_and_each_other_only(module):
 
 
 def test_textures_import_nothing_heavier_than_numpy():
-    assert imports("textures") == {"numpy", "pvtexmap._checks", "pvtexmap.names"}
+    assert imports("textures") == {"numpy", "pvtexmap._checks", "pvtexmap.names",
+                                   "pvtexmap.series"}
+    assert imports("series") == {"numpy", "pvtexmap._checks", "pvtexmap.names"}
 
 
 def test_importing_the_core_loads_no_vtk_and_no_pyvista(run_python):
