@@ -89,6 +89,9 @@ def _methods(option, port):
     elif option.kind in ("size", "pair"):
         def setter(self, first, second=None):
             self._set(name, _value(first, second))
+    elif option.kind == "bounds":
+        def setter(self, xmin, xmax=None, ymin=None, ymax=None, zmin=None, zmax=None):
+            self._set(name, _value(xmin, xmax, ymin, ymax, zmin, zmax))
     else:
         def setter(self, value):
             self._set(name, value)
@@ -295,7 +298,7 @@ class Algorithm(VTKPythonAlgorithmBase):
         if result is None:
             return output.ShallowCopy(mesh) if self._entry.output == "mesh" else output.Initialize()
         if self._entry.output == "image":
-            images, mask = result
+            images, mask = result[:2]  # a map bake also says the range its pixels span
             first, last = self._entry.products[0], self._entry.products[-1]
             (name, pixels), *others = (images if first.option else {first.name: images}).items()
             result = image_data(pixels, name=name, arrays=[*others, (last.name, mask)])

@@ -239,6 +239,69 @@ class TexmapAccessor:
         return self._apply('cube', locals())
 
     @_operation
+    def scalar_coordinates(self, scalars=None, *, component=None, clim=None, log=False,
+                           name=TCOORDS, progress_bar=False):
+        """1-component texture coordinates from a scalar, for a 1-D texture.
+
+        u runs from 0 at ``clim``'s low end to 1 at its high end (values beyond are
+        clamped), so a 1-D texture (a colour map, :func:`pvtexmap.textures.bands`)
+        sampled or drawn at u colours the mesh by the scalar, per pixel rather than by
+        colours interpolated between points. A vector array gives its magnitude, or
+        one ``component``; a cell array splits the points so each cell is one u. See
+        :func:`pvtexmap.sampling.scalar_coordinates`.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active texture coordinates ``name`` of shape (N, 1).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import bands
+        >>> plane = pv.Plane(i_resolution=8, j_resolution=8)
+        >>> plane["height"] = plane.points[:, 0]
+        >>> mapped = plane.texmap.scalar_coordinates("height")
+        >>> u = mapped.active_texture_coordinates
+        >>> u.shape, float(u.min()), float(u.max())
+        ((81, 1), 0.0, 1.0)
+        >>> colored = mapped.texmap.sample(bands(5), method="nearest")
+        >>> colored["Texture Colors"].shape
+        (81, 3)
+        """
+        return self._apply('scalar_coordinates', locals())
+
+    @_operation
+    def solid(self, bounds=None, *, origin=None, point_u=None, point_v=None, point_w=None,
+              name=TCOORDS, progress_bar=False):
+        """3-component texture coordinates (u, v, w), for a 3-D texture.
+
+        The mesh's bounding box (or ``bounds``) maps into [0, 1]^3, its min corner
+        to (0, 0, 0) and its max corner to (1, 1, 1); with ``origin`` and
+        ``point_u``, ``point_v``, ``point_w`` (the points that get (1, 0, 0),
+        (0, 1, 0), (0, 0, 1)) any box does. A (D, H, W[, C]) volume (a procedural
+        :func:`pvtexmap.textures.wood`, say) is then sampled at the coordinates
+        (``sample``, ``bake``). See :func:`pvtexmap.sampling.solid_coordinates`.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with active texture coordinates ``name`` of shape (N, 3).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import wood
+        >>> cube = pv.Cube().triangulate()
+        >>> mapped = cube.texmap.solid()
+        >>> mapped.active_texture_coordinates[[0, 6]].tolist()
+        [[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]
+        >>> mapped.texmap.sample(wood(32, seed=1))["Texture Colors"].shape
+        (8, 3)
+        """
+        return self._apply('solid', locals())
+
+    @_operation
     def atlas(self, *, repair=False, unmirror=True, name=TCOORDS, progress_bar=False,
               **options):
         """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1], none mirrored.
@@ -370,14 +433,21 @@ class TexmapAccessor:
         return _plot(plot_frames, self._mesh, options)
 
     @_operation
-    def sample(self, texture, *, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
-               tcoords=None, progress_bar=False):
+    def sample(self, texture, *, method="bilinear", wrap=None, units="normalized", fill=None,
+               name=TEXTURE_COLORS, tcoords=None, progress_bar=False):
         """Texture colours at the points, as point data ready for ``plot(rgb=True)``.
 
-        The image is sampled at the active texture coordinates (texel centres
-        as a GPU puts them, see :func:`pvtexmap.sample_texture`); the colours
-        are clamped to the image's range (0..255, 0..65535, or [0, 1] for a
-        float image) and kept in its dtype.
+        The texture is sampled at the active texture coordinates (texel centres
+        as a GPU puts them, see :func:`pvtexmap.sample_texture`): an image at
+        (u, v), a 1-D texture (a colour map, :func:`pvtexmap.textures.bands`) at
+        u (:meth:`scalar_coordinates`), a (D, H, W[, C]) volume at (u, v, w)
+        (:meth:`solid`). A ``pyvista.ImageData`` volume needs no coordinates: it
+        is sampled at the points' world positions, its origin, spacing and
+        direction matrix honoured, as ``vtkProbeFilter`` probes it (points
+        outside get the edge values or ``fill``, and a warning counts them). The
+        colours are clamped to the texture's range (0..255, 0..65535, or [0, 1]
+        for a float image) and kept in its dtype; a float volume's values are
+        kept as they are.
 
         Returns
         -------
@@ -394,6 +464,16 @@ class TexmapAccessor:
         >>> colored["Texture Colors"].shape[1], colored["Texture Colors"].dtype
         (3, dtype('uint8'))
         >>> colored.plot(rgb=True)  # doctest: +SKIP
+
+        A CT-like volume sampled at a sphere's points:
+
+        >>> import numpy as np
+        >>> volume = pv.ImageData(dimensions=(20, 20, 20), spacing=(0.1, 0.1, 0.1),
+        ...                       origin=(-1, -1, -1))
+        >>> volume["density"] = np.linalg.norm(volume.points, axis=1)
+        >>> probed = pv.Sphere(radius=0.5).texmap.sample(volume)
+        >>> bool(np.allclose(probed["Texture Colors"], 0.5, atol=0.02))
+        True
         """
         return self._apply('sample', locals())
 
@@ -648,6 +728,154 @@ class TexmapAccessor:
         return self._apply('transfer_texture', locals())
 
     @_operation
+    def bake_ao(self, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
+                bent_normals=False, dtype="uint8", search_distance=None, padding=4,
+                check_memory=True, progress_bar=False):
+        """Bake ambient occlusion (or bent normals) into a map on this mesh's UVs.
+
+        Each texel's point is found on ``high`` (this mesh when None) by the ray
+        along this mesh's interpolated normal, as :meth:`bake_normal_map` finds it;
+        from there ``samples`` cosine-weighted rays about ``high``'s normal
+        (stratified, the same for one ``seed`` on any number of threads; see
+        :func:`pvtexmap.bake.ambient_occlusion`) count the fraction that meets
+        nothing within ``max_distance``: 1 is open, 0 fully occluded.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedMap
+            ``image`` (H, W) of the unoccluded fraction, or (H, W, 3) bent normals
+            (object space, encoded as a normal map; float32: unit vectors), the
+            ``mask`` and the ``range`` the pixels stand for.
+
+        Examples
+        --------
+        The inside of a sphere of radius 1 with rays of length 1: a ray at
+        ``theta`` from the normal meets the far side after ``2 cos(theta)``, beyond
+        1 within 60 degrees, where ``sin^2(60) = 3/4`` of a cosine-weighted
+        hemisphere lies: three quarters escape.
+
+        >>> import numpy as np
+        >>> import pyvista as pv
+        >>> inside = pv.Sphere(radius=1, theta_resolution=60, phi_resolution=60).texmap.atlas()
+        >>> inside["Normals"] = -inside.points  # facing in
+        >>> inside.point_data.active_normals_name = "Normals"
+        >>> image, mask, _ = inside.texmap.bake_ao(size=64, samples=256, max_distance=1,
+        ...                                        dtype="float32")
+        >>> round(float(image[mask > 0].mean()), 3)
+        0.75
+        """
+        return self._apply('bake_ao', locals())
+
+    @_operation
+    def bake_thickness(self, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
+                       dtype="uint16", search_distance=None, padding=4, check_memory=True,
+                       progress_bar=False):
+        """Bake the thickness of a closed mesh behind each texel into a map on this mesh's UVs.
+
+        Each texel's point on ``high`` (this mesh when None) is found as for
+        :meth:`bake_ao`; the rays about the inverted normal find the far side, and
+        the thickness (:func:`pvtexmap.bake.thickness`) is a sphere's diameter and
+        a slab's width at every texel.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedMap
+            ``image`` (H, W), ``mask`` and the ``range`` (0 to ``max_distance``) the
+            pixels stand for (None for float32, which holds world units).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> ball = pv.Sphere(radius=0.5, theta_resolution=120, phi_resolution=120)
+        >>> image, mask, _ = ball.texmap.atlas().texmap.bake_thickness(size=64,
+        ...                                                            dtype="float32")
+        >>> round(float(image[mask > 0].mean()), 3)  # its diameter
+        1.0
+        """
+        return self._apply('bake_thickness', locals())
+
+    @_operation
+    def bake_height(self, high, *, size=1024, dtype="uint16", search_distance=None, padding=4,
+                    check_memory=True, progress_bar=False):
+        """Bake a height (displacement) map of a detailed mesh on this mesh's UVs.
+
+        Each texel holds the signed distance along this mesh's unit normal from
+        its point to ``high`` (the nearest hit either way within
+        ``search_distance``): positive outside. :func:`pvtexmap.normal_map_from_height`
+        turns it into a normal map.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedMap
+            ``image`` (H, W), ``mask`` and, for uint8/uint16, the ``range`` of
+            heights the pixels span (``height = lo + pixel / full * (hi - lo)``:
+            glTF's and engines' displacement scale and offset).
+
+        Examples
+        --------
+        A sphere of radius 1 baked from one of radius 1.02 is 0.02 high everywhere
+        (up to the facets of both):
+
+        >>> import pyvista as pv
+        >>> low = pv.Sphere(radius=1, theta_resolution=60, phi_resolution=60).texmap.atlas()
+        >>> high = pv.Sphere(radius=1.02, theta_resolution=60, phi_resolution=60)
+        >>> image, mask, _ = low.texmap.bake_height(high, size=128, dtype="float32")
+        >>> round(float(image[mask > 0].mean()), 2)
+        0.02
+        """
+        return self._apply('bake_height', locals())
+
+    @_operation
+    def bake_position(self, *, high=None, size=1024, dtype="uint16", search_distance=None,
+                      padding=4, check_memory=True, progress_bar=False):
+        """Bake a position map (the object-space point of each texel) on this mesh's UVs.
+
+        The points are those :meth:`bake_height` finds on ``high`` (this mesh's
+        own when None), (H, W, 3).
+
+        Returns
+        -------
+        pvtexmap.bake.BakedMap
+            ``image`` (H, W, 3), ``mask`` and, for uint8/uint16, the one ``range``
+            of coordinates the pixels span on every axis.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> plane = pv.Plane(i_resolution=2, j_resolution=2).triangulate().texmap.planar()
+        >>> image, mask, _ = plane.texmap.bake_position(size=4, dtype="float32")
+        >>> image[0, 0].round(3).tolist()  # texel (0, 0): u = v' = 1/8 from the corner
+        [-0.375, 0.375, 0.0]
+        """
+        return self._apply('bake_position', locals())
+
+    @_operation
+    def bake_ids(self, *, high=None, array=None, size=1024, search_distance=None, padding=4,
+                 check_memory=True, progress_bar=False):
+        """Bake a material or ID map: a colour per value of a cell array, on this mesh's UVs.
+
+        Each texel takes the value of the integer cell array ``array`` of ``high``
+        (this mesh when None) on the triangle its ray finds, as an RGB colour the
+        same for one value in every bake (hues a golden-ratio step apart).
+
+        Returns
+        -------
+        pvtexmap.bake.BakedMap
+            ``image`` (H, W, 3) uint8, ``mask`` and ``range`` None.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import pyvista as pv
+        >>> plane = pv.Plane(i_resolution=2, j_resolution=1).triangulate().texmap.planar()
+        >>> plane.cell_data["Material Ids"] = np.array([0, 0, 1, 1])
+        >>> image, mask, _ = plane.texmap.bake_ids(size=8)
+        >>> len(np.unique(image.reshape(-1, 3), axis=0))  # two materials, two colours
+        2
+        """
+        return self._apply('bake_ids', locals())
+
+    @_operation
     def project(self, camera, *, image_size=None, name=TCOORDS, occlusion=True,
                 progress_bar=False):
         """Texture coordinates from a calibrated camera: the photo it took becomes the texture.
@@ -732,16 +960,17 @@ class TexmapAccessor:
 
     @_operation
     def flatten(self, *, method="lscm", name=TCOORDS, progress_bar=False):
-        """Flatten a disc-like surface into one chart: no seams, aspect kept, never mirrored.
+        """Flatten an open surface into one chart per piece: no seams, aspect kept, never mirrored.
 
-        For a surface with one boundary loop (terrain, a scanned patch, a
-        hemisphere): PyMeshLab's least squares conformal map (``"lscm"``,
-        angles kept as well as a free boundary allows) or harmonic map
+        For open surfaces (terrain, a scanned patch, a hemisphere; holes are
+        fine), in this process: the least squares conformal map (``"lscm"``,
+        angles kept as well as a free boundary allows), as-rigid-as-possible
+        from it (``"arap"``, areas kept much better) or the harmonic map
         (``"harmonic"``, boundary on a circle), scaled uniformly into
-        [0, 1]^2 and turned to follow :meth:`planar`'s axes. A closed mesh,
-        one with holes or several pieces gets a ValueError that says so and
-        points to :meth:`atlas`. Needs PyMeshLab:
-        ``pip install 'pvtexmap[meshlab]'``. See :func:`pvtexmap.flatten_uv`.
+        [0, 1]^2 and turned to follow :meth:`planar`'s axes; several pieces
+        are laid out side by side. A closed piece, one with handles or a
+        non-manifold mesh gets a ValueError that says so and points to
+        :meth:`atlas`. See :func:`pvtexmap.flatten_uv`.
 
         Returns
         -------
@@ -752,12 +981,52 @@ class TexmapAccessor:
         --------
         >>> import pyvista as pv
         >>> hills = pv.ParametricRandomHills().clean()
-        >>> flat = hills.texmap.flatten()  # doctest: +SKIP
-        >>> q = flat.texmap.uv_quality()  # doctest: +SKIP
-        >>> q.mirrored, q.overlapping, q.angle_p95 < 1.1  # doctest: +SKIP
+        >>> flat = hills.texmap.flatten()
+        >>> q = flat.texmap.uv_quality()
+        >>> q.mirrored, q.overlapping, q.angle_p95 < 1.1
         (0, 0, True)
         """
         return self._apply('flatten', locals())
+
+    @_operation
+    def repack(self, *, size=1024, padding=2, texel_density=None, rotate=True, udim=False,
+               tcoords=None, name=TCOORDS, progress_bar=False):
+        """Pack the mesh's own UV charts anew: one texel density, no overlap, none mirrored.
+
+        The charts are the islands of the texture coordinates (triangles joined
+        where they share an edge and its texture coordinates). Each is scaled to
+        the same texel density, turned by a quarter turn where that packs it
+        tighter, and moved by whole texels into free space, so that no texel
+        one chart covers lies within ``padding`` texels of another's on an
+        image of ``size``; with ``udim`` the charts are spread over UDIM tiles.
+        See :func:`pvtexmap.atlas.pack_charts`.
+
+        Returns
+        -------
+        pyvista.PolyData
+            A copy with the new texture coordinates active (points split where
+            charts that shared them moved apart), the chart of every triangle
+            as the cell array ``"Chart Ids"`` and the image size as the field
+            data ``"Atlas Size"``.
+
+        Examples
+        --------
+        Two copies of a textured plane (merged, so their texture coordinates
+        are no longer the active ones: named as ``tcoords``), their charts
+        stacked on one another, repacked side by side:
+
+        >>> import pyvista as pv
+        >>> plane = pv.Plane().triangulate().texmap.planar()
+        >>> both = plane + plane.translate((2, 0, 0))
+        >>> both.texmap.uv_quality(tcoords="Texture Coordinates").overlapping
+        400
+        >>> packed = both.texmap.repack(size=256, tcoords="Texture Coordinates")
+        >>> int(packed["Chart Ids"].max()) + 1
+        2
+        >>> packed.texmap.uv_quality(size=256).overlapping
+        0
+        """
+        return self._apply('repack', locals())
 
     @_operation
     def distortion(self, *, size=None, scale=None, tcoords=None, progress_bar=False):
@@ -865,3 +1134,75 @@ class TexmapAccessor:
         (True, True)
         """
         return self._apply('decimate', locals())
+
+    @_operation
+    def locate(self, points, *, max_distance=None, tcoords=None, progress_bar=False):
+        """The closest point on this surface of each of ``points``, and what lies there.
+
+        The barycentric probe: each point's closest surface point, the cell it
+        lies on and its barycentric weights there (the area ratios ``S1/S,
+        S2/S, S3/S`` on the triangle's corners), the distance, and the texture
+        coordinates (1, 2 or 3 components) interpolated with those weights.
+        Like ``vtkProbeFilter`` the result is the points themselves, carrying
+        the mesh's point arrays interpolated at their closest points. See
+        :func:`pvtexmap.probe.locate`; :meth:`surface_points` goes back.
+
+        Returns
+        -------
+        pyvista.PolyData
+            One vertex per point, with the point arrays ``"Closest Points"``,
+            ``"Distance"``, ``"Cell Ids"`` (-1: nothing within
+            ``max_distance``), ``"Corner Ids"`` (the triangle's point ids; for
+            a polygon, of the triangle it was cut into), ``"Barycentric
+            Weights"``, ``"vtkValidPointMask"`` (1 where found), the active
+            texture coordinates (float64) and the mesh's point arrays (zeros
+            where nothing was found).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> plane = pv.Plane(i_size=2, j_size=2).triangulate()
+        >>> found = plane.texmap.locate([[0.5, 0.5, 1.0], [3.0, 0.0, 0.0]])
+        >>> found["Distance"].tolist(), found["Closest Points"][1].tolist()
+        ([1.0, 2.0], [1.0, 0.0, 0.0])
+        >>> found.active_texture_coordinates.round(6).tolist()  # the plane's are float32
+        [[0.75, 0.75], [1.0, 0.5]]
+        >>> plane.texmap.locate([[3.0, 0.0, 0.0]], max_distance=1)["Cell Ids"].tolist()
+        [-1]
+        """
+        return self._apply('locate', locals())
+
+    @_operation
+    def surface_points(self, uv, *, every=False, tcoords=None, progress_bar=False):
+        """The surface points at texture coordinates ``uv``: the inverse of :meth:`locate`.
+
+        Each (u, v) is looked up among the triangles' texture coordinates: the
+        triangle covering it, its barycentric weights there (the same area
+        ratios, in texture space) and the 3-D point they give. Where charts
+        overlap in texture space one (u, v) lies on several surface points:
+        ``"Surface Hits"`` counts them (0 where no triangle covers it), and
+        ``every=True`` gives each its own point. See
+        :func:`pvtexmap.probe.surface_points`.
+
+        Returns
+        -------
+        pyvista.PolyData
+            One vertex per query at its surface point (at the origin where
+            none covers it), or with ``every`` per surface point found, with the
+            queries as active texture coordinates, ``"Surface Hits"``, ``"Cell
+            Ids"`` (-1: none), ``"Corner Ids"``, ``"Barycentric Weights"``,
+            ``"vtkValidPointMask"`` (``every``: ``"Query Ids"``) and the mesh's
+            point arrays interpolated there.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> plane = pv.Plane(i_size=2, j_size=2).triangulate()
+        >>> found = plane.texmap.surface_points([[0.75, 0.25], [1.5, 0.5]])
+        >>> found.points.round(6).tolist(), found["Surface Hits"].tolist()
+        ([[0.5, -0.5, 0.0], [0.0, 0.0, 0.0]], [1, 0])
+        >>> back = plane.texmap.surface_points(plane.texmap.locate([[0.2, 0.4, 1.0]]))
+        >>> back.points.round(12).tolist()
+        [[0.2, 0.4, 0.0]]
+        """
+        return self._apply('surface_points', locals())

@@ -16,11 +16,9 @@ exit status 2.
 from __future__ import annotations
 
 import inspect
-import logging
 import os
 import sys
 import warnings
-from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Literal, get_origin
@@ -57,27 +55,6 @@ def _fail(message):
     sys.exit(2)
 
 
-@contextmanager
-def _vtk_held():
-    """VTK's own error output held back while a file is read or written (the command says
-    one line instead): yields the list of VTK's messages."""
-    import pyvista as pv
-    from pyvista.core.utilities.observers import VtkErrorCatcher
-
-    logging.disable(logging.ERROR)  # PyVista's readers log VTK's errors too
-    try:
-        with pv.vtk_verbosity("off"), warnings.catch_warnings(record=True) as warned, \
-                VtkErrorCatcher(raise_errors=False, send_to_logging=False) as caught:
-            warnings.simplefilter("always")
-            messages = []
-            yield messages
-            messages.extend(event.alert for event in caught.events)
-            if warned and not messages:  # pv.read's reader took VTK's error itself
-                messages.append("VTK's reader failed on it (a damaged or truncated file?)")
-    finally:
-        logging.disable(logging.NOTSET)
-
-
 def _said(error, entry=None, spell=None):
     """An error said in command-line terms: an option it names spelled as the command
     takes it (``--padding``, ``TEXTURE``; by ``spell(name)`` when given), its advice the
@@ -102,52 +79,15 @@ def _warned(message, category, filename, lineno, file=None, line=None):
     say(f"pvtexmap: warning: {_said(message, spell=_flag)}")  # its option as a flag
 
 
-# the textured formats pvtexmap writes itself, and which products of a command they keep
-_TEXTURED_KEEPS = {".glb": {"tcoords", "normals", "tangents"},
-                   ".gltf": {"tcoords", "normals", "tangents"},
-                   ".obj": {"tcoords", "normals"}}
-# formats whose file names other files anywhere on the machine (VTK's readers open them
-# unchecked): read only with --allow-outside
-_NAMING_OTHERS = (".vtm", ".vtmb", ".pvd", ".vtpd", ".series")
-
-
 def _read(path):
-    """The surface mesh in ``path`` and its materials (None for a file without them);
-    a volume mesh is refused as the Python API refuses it."""
-    import pyvista as pv
+    """The mesh in ``path`` and its materials (:func:`pvtexmap.meshfile.read_mesh`), read
+    as the options of every command say."""
+    from .meshfile import read_mesh
 
-    from .meshdata import as_polydata
-    from .textured import read as read_textured
-
-    path = Path(path)
-    if not path.is_file():
-        _fail(f"input file {str(path)!r} does not exist")
-    if path.suffix.lower() in _TEXTURED_KEEPS:
-        try:
-            mesh, materials = read_textured(path, **_settings["read"])
-        except (ValueError, TypeError) as error:
-            _fail(_said(error))
-        return pv.wrap(mesh), materials
-    if path.suffix.lower() in _NAMING_OTHERS and not _settings["read"].get("allow_outside"):
-        _fail(f"cannot read {str(path)!r}: a {path.suffix} file names other files, which "
-              "may lie anywhere; pass --allow-outside to read one you trust, or convert it to "
-              "a single file first")
     try:
-        with _vtk_held() as vtk_said:
-            mesh = pv.read(path)
-    except Exception as error:  # noqa: BLE001 - readers raise many types; the message tells
-        _fail(f"cannot read {str(path)!r}: {error}")
-    if vtk_said and isinstance(mesh, pv.DataSet) and not mesh.n_points:
-        _fail(f"cannot read {str(path)!r}: {vtk_said[0]}")
-    if isinstance(mesh, pv.MultiBlock):
-        blocks = [block for block in mesh.recursive_iterator() if block is not None]
-        mesh = (blocks[0].append_polydata(*blocks[1:])
-                if blocks and all(isinstance(b, pv.PolyData) for b in blocks) else mesh.combine())
-    try:
-        as_polydata(mesh)
-    except TypeError as error:
-        _fail(f"{path.name}: {_said(error)}")
-    return mesh, None
+        return read_mesh(path, **_settings["read"])
+    except (ValueError, TypeError) as error:
+        _fail(_said(error))
 
 
 def _folder_of(output):
@@ -162,74 +102,22 @@ def _products(entry, result, options):
     array name) pairs of the first role the table lists (what the command is for: texture
     coordinates, tangents, ...); those made beside them (chart ids, bitangents, visibility,
     a decimation's normals) are by-products a format may drop."""
+    from .meshfile import holds
+
     made = [(p.role, options[p.name] if p.option else p.name) for p in entry.products]
-    return [p for p in made if p[0] == made[0][0] and _kept(result, p)]
+    return [p for p in made if p[0] == made[0][0] and holds(result, *p)]
 
 
-def _kept(mesh, product):
-    """Whether ``mesh`` holds a product."""
-    role, name = product
-    if role == "tcoords":
-        return mesh.active_texture_coordinates is not None
-    if role == "normals":
-        return mesh.point_data.active_normals is not None
-    data = {"cells": mesh.cell_data, "field": mesh.field_data}.get(role, mesh.point_data)
-    return name in data
+def _write(result, output, *, materials=None, products=(), **save_options):
+    """Write ``result`` (:func:`pvtexmap.meshfile.write_mesh`) and say what was written."""
+    from .meshfile import write_mesh
 
-
-def _refuse(output, lost, command):
-    keep = [suffix for suffix, kept in _TEXTURED_KEEPS.items()
-            if all(role in kept for role, _ in lost)]
-    said = ", ".join({"tcoords": "texture coordinates", "normals": "normals"}.get(r, repr(n))
-                     for r, n in lost)
-    _fail(f"{output.suffix or str(output)!r} files cannot hold the {said} that `pvtexmap "
-          f"{command}` made; write .vtp, which keeps every array"
-          + (f", or {'/'.join(keep)}" if keep else ""))
-
-
-def _write(result, output, *, materials=None, products=(), command, **save_options):
-    """Write ``result``: textured formats through ops.save (with ``materials`` unless
-    ``save_options`` give new images or colours), others through PyVista; a format that
-    loses one of ``products`` is refused."""
-    import pyvista as pv
-
-    output = Path(output)
-    suffix = output.suffix.lower()
-    given = {k: v for k, v in save_options.items() if v is not None}
-    if suffix in _TEXTURED_KEEPS:
-        lost = [p for p in products if p[0] not in _TEXTURED_KEEPS[suffix]]
-        if lost:
-            _refuse(output, lost, command)
-        save = operation("save")
-        images = [k for k in given if k != "tcoords"]  # another UV set keeps the materials
-        try:
-            written = save.ops_function(result, output, **(
-                given if images or materials is None else {**given, "materials": materials}))
-        except (ValueError, TypeError) as error:
-            _fail(_said(error, save))
-        extra = f" and {len(written) - 1} more file(s)" if len(written) > 1 else ""
-        print(f"wrote {output}{extra} ({result.n_points} points, {result.n_cells} cells)")
-        return
-    if given:
-        _fail(f"{', '.join(map(_flag, given))} need a textured "
-              f"output ({', '.join(_TEXTURED_KEEPS)}), not {suffix or str(output)!r}")
     try:
-        with _vtk_held():
-            result.save(output)
-            back = pv.read(output) if products else None
-    except Exception as error:  # noqa: BLE001 - writers raise many types; say which file
-        _fail(f"cannot write {str(output)!r}: {error}")
-    if isinstance(back, pv.MultiBlock):
-        back = back.combine()
-    lost = [p for p in products if back is not None and not _kept(back, p)]
-    if lost:
-        output.unlink()
-        _refuse(output, lost, command)
-    if materials is not None and any(m.texture is not None or m.normal_map is not None
-                                     for m in materials):
-        say(f"pvtexmap: warning: {output.name} keeps no images; write "
-            f"{'/'.join(_TEXTURED_KEEPS)} to keep the textures")
-    print(f"wrote {output} ({result.n_points} points, {result.n_cells} cells)")
+        written = write_mesh(result, output, materials=materials, keep=products, **save_options)
+    except (ValueError, TypeError) as error:
+        _fail(_said(error, operation("save")))
+    extra = f" and {len(written) - 1} more file(s)" if len(written) > 1 else ""
+    print(f"wrote {output}{extra} ({result.n_points} points, {result.n_cells} cells)")
 
 
 def _progressed(title, function, *args, **options):
@@ -272,8 +160,9 @@ def _whole(annotation, tokens):
 
 _NUMBER_OF = {"direction": (1, 3), "size": (1, 2)}  # how many words a kind takes
 _METAVARS = {"direction": "AXIS|X Y Z", "size": "W [H]", "vector": "X Y Z", "pair": "A B",
-             "mapping": "NAME=VALUE"}
-_TYPES = {"vector": tuple[float, float, float], "pair": tuple[float, float], "number": float,
+             "bounds": "XMIN XMAX YMIN YMAX ZMIN ZMAX", "mapping": "NAME=VALUE"}
+_TYPES = {"vector": tuple[float, float, float], "pair": tuple[float, float],
+          "bounds": tuple[float, float, float, float, float, float], "number": float,
           "count": int, "flag": bool, "name": str, "array": str, "cmap": str, "arrays": list[str],
           "direction": list[str], "size": list[int], "image": Path, "mesh": Path, "path": Path,
           "mapping": list[str]}
@@ -378,7 +267,7 @@ def _write_mesh(entry, result, output, materials, options, save_options=None):
 
     result = pv.wrap(result)
     _write(result, output, materials=materials, products=_products(entry, result, options),
-           command=" ".join(entry.cli), **(save_options or {}))
+           **(save_options or {}))
 
 
 def _write_png(entry, result, output, options, hooked):
@@ -398,7 +287,10 @@ def _write_png(entry, result, output, options, hooked):
     except (ValueError, TypeError) as error:
         _fail(_said(error, entry))
     height, width = image.shape[:2]
-    print(f"wrote {output} ({width} x {height}, {image.dtype.itemsize * 8}-bit)")
+    scale = getattr(result, "range", None)  # what the pixels stand for (a height map's)
+    values = ("" if scale is None else
+              f", 0..{np.iinfo(image.dtype).max} = {scale[0]:g}..{scale[1]:g}")
+    print(f"wrote {output} ({width} x {height}, {image.dtype.itemsize * 8}-bit{values})")
 
 
 # what a PNG holds; the dtype of a bake without one of its own (a float image is scaled)
@@ -439,7 +331,9 @@ def _project_camera(options, hooked):
 
 def _project_write(entry, result, output, materials, options, hooked):
     """A textured OUTPUT carries the photo as its texture (it cannot hold "Visible")."""
-    textured = Path(output).suffix.lower() in _TEXTURED_KEEPS
+    from .textured import HOLDS
+
+    textured = Path(output).suffix.lower() in HOLDS
     _write_mesh(entry, result, output, None, options,
                 {"texture": hooked["photo"]} if textured else None)
 
@@ -477,7 +371,7 @@ def _one_array(options, hooked):
 def _convert(entry, mesh, output, materials, given):
     """`pvtexmap convert`: the file's own materials unless new images or colours are given
     (--scalars without --cmap take the colour map save gives them)."""
-    _write(mesh, output, materials=materials, command="convert",
+    _write(mesh, output, materials=materials,
            **{k: v for k, v in given.items() if k != "path"})
 
 

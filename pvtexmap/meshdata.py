@@ -264,7 +264,7 @@ class Surface:
         ]()
         return None if arr is None else vtk_to_numpy(arr)
 
-    def texture_coordinates(self, name=None):
+    def texture_coordinates(self, name=None, *, components=2):
         """A texture-coordinate set as (N, 2), or a ValueError saying what to do.
 
         Parameters
@@ -273,6 +273,9 @@ class Surface:
             The point array to use; the active texture coordinates by default.
             A set that is degenerate (see :func:`pvtexmap._checks.uv_problem`)
             is refused with a message naming the mesh's other sets.
+        components : {2, None}, optional
+            2: (u, v), the first two of a set of more; None: the set as stored,
+            (N, 1), (N, 2) or (N, 3) (u; u, v; u, v, w), refusing 4 or more.
         """
         pd = self.mesh.GetPointData()
         if name is None:
@@ -290,7 +293,16 @@ class Surface:
                 raise self._other_sets(name, f"mesh has no point array {name!r} for {OPTION}")
             what = f"the texture coordinates {name!r}"
         tcoords = vtk_to_numpy(arr)
-        if tcoords.ndim != 2 or tcoords.shape[1] < 2:
+        if tcoords.ndim == 1:
+            tcoords = tcoords[:, None]
+        if components is None:
+            if tcoords.shape[1] > 3:
+                raise ValueError(f"{what} have {tcoords.shape[1]} components; texture "
+                                 "coordinates have 1 (u), 2 (u, v) or 3 (u, v, w): map the mesh "
+                                 "again")
+            if tcoords.shape[1] != 2:
+                return tcoords  # u, or u, v, w: any values are coordinates
+        elif tcoords.shape[1] < 2:
             raise ValueError(f"{what} must have 2 components, got shape {tcoords.shape}")
         uv = tcoords[:, :2]
         problem = uv_problem(uv)
@@ -467,6 +479,61 @@ class Surface:
         out.GetFieldData().ShallowCopy(self.mesh.GetFieldData())
         _add_point_arrays(out, arrays)
         return out
+
+
+    def probed(self, *, points, corners, weights, arrays=()):
+        """A new PolyData of points, one vertex each, carrying the input's point data at
+        the surface points a probe found (as ``vtkProbeFilter`` outputs).
+
+        Parameters
+        ----------
+        points : (K, 3) float array
+            The new points (copied).
+        corners, weights : (K, 3) int and float arrays
+            Point ``i`` takes ``sum_k weights[i, k] * value[corners[i, k]]`` of
+            every float point array of the input, the value at the corner of the
+            largest weight of the others, and zeros where ``corners[i]`` is -1
+            (nothing found).
+        arrays : iterable of (name, (K, ...) array, role)
+            Point arrays to add or replace, as in :meth:`output`.
+
+        Returns
+        -------
+        vtkPolyData
+        """
+        corners = np.asarray(corners, np.int64)
+        missing = corners[:, 0] < 0
+        out = vtkPolyData()
+        vtk_points = vtkPoints()
+        vtk_points.SetData(_to_vtk(np.array(points), "Points"))
+        out.SetPoints(vtk_points)
+        ids = np.arange(corners.shape[0] + 1, dtype=np.int64)
+        out.SetVerts(_cell_array(ids, ids[:-1]))
+        data = _take(self.mesh.GetPointData(), np.where(missing[:, None], 0, corners), 0,
+                     np.asarray(weights, np.float64), global_ids=False)
+        for i in range(data.GetNumberOfArrays()) if missing.any() else ():
+            if data.GetArray(i) is not None:  # numeric: zeros where nothing was found
+                vtk_to_numpy(data.GetArray(i))[missing] = 0
+        out.GetPointData().ShallowCopy(data)
+        _add_point_arrays(out, arrays)
+        return out
+
+
+def query_array(value, name, *, tcoords=False):
+    """What a probe looks up: the points of a ``vtkDataSet`` (with ``tcoords``: its
+    active texture coordinates), or ``value`` itself (an array, checked by the core)."""
+    if not isinstance(value, vtkDataSet):
+        return value
+    if value.GetNumberOfPoints() == 0:
+        raise ValueError(f"the {name} mesh has no points; give at least one to look up")
+    if not tcoords:
+        return vtk_to_numpy(value.GetPoints().GetData())
+    arr = value.GetPointData().GetTCoords()
+    if arr is None:
+        raise ValueError(f"the {name} mesh has no active texture coordinates to look up; "
+                         "make a point array its active texture coordinates, or pass a "
+                         "(K, 2) array")
+    return vtk_to_numpy(arr)
 
 
 def polydata(points, *, offsets, connectivity, point_arrays=(), cell_arrays=()):

@@ -18,6 +18,7 @@ Kinds of option (:data:`KINDS`), and what each front end makes of one:
 - ``name``: the name of an array the operation writes; ``array``: of one it
   reads (None: the active one); ``arrays``: several;
 - ``size``: an int or a (width, height) pair of texels; ``pair``: two numbers;
+  ``bounds``: six, a box as VTK's bounds (xmin, xmax, ymin, ymax, zmin, zmax);
 - ``image``: an image file, array, ``pyvista.Texture`` or ``vtkImageData``;
 - ``mesh``: a second mesh (the filters' input port 1); ``camera``; ``views``:
   (image, camera) pairs; ``materials``; ``cmap``: a colour map name or table;
@@ -30,13 +31,15 @@ import importlib
 import textwrap
 from dataclasses import dataclass, replace
 
-from .names import (ATLAS_SIZE, AXIS_NAMES, BAKE_DTYPES, BAKE_MASK, BITANGENTS, BLENDS,
-                    CHART_IDS, CONVENTIONS, CUBE_LAYOUTS, DEFAULT_CMAP, DISTORTION_ARRAYS,
-                    FLATTEN_METHODS, GEOMETRIC_NORMALS, HANDEDNESS, METHODS, NORMAL_MAP, NORMALS,
-                    SPACES, TANGENTS, TCOORDS, TEXTURE, TEXTURE_COLORS, VISIBLE, WRAPS)
+from .names import (AMBIENT_OCCLUSION, ATLAS_SIZE, AXIS_NAMES, BAKE_DTYPES, BAKE_MASK, BITANGENTS,
+                    BLENDS, CHART_IDS, CLOSEST_POINTS, CONVENTIONS, CUBE_LAYOUTS, DEFAULT_CMAP,
+                    DISTANCE, DISTORTION_ARRAYS, FLATTEN_METHODS, GEOMETRIC_NORMALS, HANDEDNESS,
+                    HEIGHT, ID_MAP, METHODS, NORMALS, NORMAL_MAP, POSITION, PROBE_ARRAYS, SPACES,
+                    SURFACE_HITS, TANGENTS, TCOORDS, TEXTURE, TEXTURE_COLORS, THICKNESS, UNITS,
+                    VISIBLE, WRAPS)
 
 KINDS = ("vector", "direction", "number", "count", "flag", "choice", "name", "array", "arrays",
-         "size", "pair", "image", "mesh", "camera", "views", "materials", "cmap", "path",
+         "size", "pair", "bounds", "image", "mesh", "camera", "views", "materials", "cmap", "path",
          "mapping")
 FRONT_ENDS = ("python", "vtk", "paraview", "cli")
 
@@ -56,6 +59,7 @@ _TYPES = {
     "direction": "sequence[float] or {" + ", ".join(f'"{a}"' for a in AXIS_NAMES) + "}",
     "number": "float", "count": "int", "flag": "bool", "name": "str", "array": "str",
     "arrays": "str or list of str", "size": "int or (int, int)", "pair": "(float, float)",
+    "bounds": "(float, float, float, float, float, float)",
     "image": "str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData",
     "mesh": "pyvista.PolyData", "views": "sequence of (image, camera)",
     "camera": "pyvista.Camera, pyvista.Plotter, tuple, dict, str or pvtexmap.camera.Camera",
@@ -325,6 +329,19 @@ CMAP = Option("cmap", "cmap", None, "A colour map for a scalar: a matplotlib nam
 CLIM = Option("clim", "pair", None, "The scalar values at the ends of the colour map.",
               none="the scalars' range")
 PROGRESS = "progress_bar : bool, default: False\n    Show a progress bar."
+# the map bakes' (occlusion, thickness, height, position, ids)
+_HIGH_OR_SELF = Option("high", "mesh", None, "The detailed surface baked from.",
+                       none="this mesh itself")
+_SAMPLES = Option("samples", "count", 64, "Rays per texel, stratified over the hemisphere.")
+_SEED = Option("seed", "count", 0, "Seed of the rays' shift per texel: one seed, one image, on "
+               "any number of threads.")
+_MAP_DTYPE = Option("dtype", "choice", "uint16",
+                    "The pixel type: uint8 and uint16 scale the thickness from 0 to the rays' "
+                    "length; float32 (an array, not a PNG) holds it in world units.",
+                    choices=BAKE_DTYPES)
+_SEARCH_DISTANCE = Option("search_distance", "number", None,
+                          "How far the rays along this mesh's normals look for the high mesh, "
+                          "either way.", none="5% of the high mesh's bounding-box diagonal")
 
 _WRITES_TCOORDS = (Product("tcoords", "name", option=True),)
 
@@ -387,6 +404,37 @@ OPERATIONS = (
         products=_WRITES_TCOORDS, vtk="TextureMapToCube", cli=("map", "cube"),
         parallel=Parallel("reduced", reduce="cube")),
     Operation(
+        "scalar_coordinates", "1-component texture coordinates (u in [0, 1]) from a point or "
+        "cell array, for a 1-D texture: a colour map or bands drawn per pixel.", "mapping",
+        options=(Option("scalars", "array", None, "The point or cell array (a vector's "
+                        "magnitude, or one component).", none="the active scalars",
+                        positional=True),
+                 Option("component", "count", None, "The component of a vector array to use.",
+                        none="its magnitude"),
+                 replace(CLIM, doc="The values that get u = 0 and u = 1 (values beyond are "
+                                   "clamped)."),
+                 Option("log", "flag", False, "Scale logarithmically (positive values only)."),
+                 NAME),
+        products=_WRITES_TCOORDS, vtk="TextureMapToScalars", cli=("map", "scalars"),
+        parallel=Parallel("reduced", reduce="clim")),
+    Operation(
+        "solid", "3-component texture coordinates (u, v, w) for a 3-D texture: a box into "
+        "[0, 1]^3, its min corner to (0, 0, 0) and max corner to (1, 1, 1).", "mapping",
+        options=(Option("bounds", "bounds", None, "The box.",
+                        none="the mesh's bounding box (unless origin and the points are given)",
+                        positional=True),
+                 Option("origin", "vector", None, "Instead of bounds: the point that gets "
+                        "(0, 0, 0).", none="from the bounds"),
+                 Option("point_u", "vector", None, "The point that gets (1, 0, 0).",
+                        none="from the bounds"),
+                 Option("point_v", "vector", None, "The point that gets (0, 1, 0).",
+                        none="from the bounds"),
+                 Option("point_w", "vector", None, "The point that gets (0, 0, 1).",
+                        none="from the bounds"),
+                 NAME),
+        products=_WRITES_TCOORDS, vtk="TextureMapToBox", cli=("map", "solid"),
+        parallel=Parallel("reduced", reduce="bounds")),
+    Operation(
         "atlas", "Automatic UV atlas from xatlas, no chart mirrored.", "unwrap",
         options=(Option("repair", "flag", False,
                         "Cut non-manifold edges and vertices apart before unwrapping (every "
@@ -402,14 +450,36 @@ OPERATIONS = (
         vtk="TextureMapToAtlas", cli=("map", "atlas"),
         parallel=_whole("xatlas charts the whole surface at once")),
     Operation(
-        "flatten", "One chart for a disc-like surface (one boundary loop), by PyMeshLab: no "
-        "seams.", "unwrap",
+        "flatten", "One chart for each piece of an open surface (terrain, a scan, a "
+        "hemisphere): no seams.", "unwrap",
         options=(Option("method", "choice", "lscm",
-                        '"lscm" keeps angles best; "harmonic" pins the boundary to a circle.',
+                        '"lscm" keeps angles best; "arap" keeps areas much better for a little '
+                        'more angle distortion; "harmonic" pins the boundary to a circle.',
                         choices=FLATTEN_METHODS),
                  NAME),
         products=_WRITES_TCOORDS, vtk="Flatten", cli=("map", "flatten"),
         parallel=_whole("it flattens the whole surface into one chart")),
+    Operation(
+        "repack", "The mesh's own UV charts packed anew at one texel density: none "
+        "overlapping, none mirrored, on one image or on UDIM tiles.", "unwrap",
+        options=(replace(SIZE, doc="The image's (each tile's) width and height in texels; one "
+                                   "number for a square image."),
+                 Option("padding", "count", 2, "Free texels kept between any two charts."),
+                 Option("texel_density", "number", None,
+                        "Texels per unit of surface length, the same on every chart.",
+                        none="the largest at which every chart fits one image"),
+                 Option("rotate", "flag", True,
+                        "Let charts turn by quarter turns where they pack tighter so; off, "
+                        "each keeps its orientation."),
+                 Option("udim", "flag", False,
+                        "Spread the charts over UDIM tiles (tile 1001 at u in [0, 1), then "
+                        "upward along u, ten a row) at the texel density given."),
+                 replace(TCOORDS_READ, doc="The texture-coordinate set whose charts are "
+                                           "packed."),
+                 NAME),
+        products=(*_WRITES_TCOORDS, Product("cells", CHART_IDS), Product("field", ATLAS_SIZE)),
+        vtk="RepackUV", cli=("map", "repack"),
+        parallel=_whole("it packs every chart of the mesh into one image")),
     Operation(
         "distortion", "The UV layout judged per triangle: angle and area distortion, "
         "mirrored and overlapping triangles, texel density.", "unwrap",
@@ -466,7 +536,19 @@ OPERATIONS = (
         "frames", vtk="WeldPoints"),
     Operation(
         "sample", "Texture colours at the points, as the active point scalars.", "frames",
-        options=(TEXTURE_IN, METHOD, WRAP,
+        options=(replace(TEXTURE_IN, doc="The texture: an image (a file, an (H, W[, C]) "
+                         "array, a pyvista.Texture), a 1-D texture for 1-component texture "
+                         "coordinates (an (N[, C]) array, a colour-map name, a "
+                         "pyvista.LookupTable), a (D, H, W[, C]) volume for 3-component ones, "
+                         "or a pyvista.ImageData volume, sampled at the points' positions."),
+                 replace(METHOD, doc="Texture filter (linear along a 1-D texture, trilinear in "
+                                     "a volume; bicubic: Catmull-Rom per axis)."),
+                 replace(WRAP, default=None, none="repeat; clamp for a pyvista.ImageData "
+                                                  "volume"),
+                 Option("units", "choice", "normalized", "Texture coordinates in [0, 1], or in "
+                        "texels (u times the texture's width, ...).", choices=UNITS),
+                 Option("fill", "number", None, "The value of points outside a "
+                        "pyvista.ImageData volume.", none="the wrap's (clamp: the edge values)"),
                  replace(NAME, default=TEXTURE_COLORS, doc="Name of the point array of colours."),
                  replace(TCOORDS_READ, doc="The texture-coordinate set to sample at.")),
         products=(Product("points", "name", option=True),), vtk="SampleTexture"),
@@ -559,6 +641,70 @@ OPERATIONS = (
         parallel=_whole("it bakes one image from the whole mesh, looking anywhere on the "
                         "source mesh")),
     Operation(
+        "bake_ao", "Ambient occlusion (or bent normals) of a detailed mesh, or of the mesh "
+        "itself, baked on the mesh's texture coordinates.", "bake",
+        options=(_HIGH_OR_SELF, SIZE, _SAMPLES,
+                 Option("max_distance", "number", None, "How far an occluder counts.",
+                        none="the high mesh's bounding-box diagonal (all of it occludes)"),
+                 _SEED,
+                 Option("bent_normals", "flag", False,
+                        "Bake the bent normals instead (the mean unoccluded direction, in "
+                        "object space, encoded as a normal map)."),
+                 replace(_MAP_DTYPE, default="uint8", doc="The pixel type: uint8 and uint16 "
+                         "scale the unoccluded fraction from 0 to 1; float32 (an array, not a "
+                         "PNG) holds it."),
+                 _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+        products=(Product("image", AMBIENT_OCCLUSION), Product("image", BAKE_MASK)),
+        output="image", vtk="BakeAmbientOcclusion", cli=("bake", "ao"),
+        parallel=_whole("its rays may meet any part of the mesh")),
+    Operation(
+        "bake_thickness", "The thickness of a closed detailed mesh, or of the mesh itself, "
+        "behind each texel, baked on the mesh's texture coordinates.", "bake",
+        options=(_HIGH_OR_SELF, SIZE, _SAMPLES,
+                 Option("max_distance", "number", None,
+                        "How far the rays look for the far side; uint8 and uint16 scale the "
+                        "thickness from 0 to it.",
+                        none="the high mesh's bounding-box diagonal"),
+                 _SEED, _MAP_DTYPE, _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+        products=(Product("image", THICKNESS), Product("image", BAKE_MASK)), output="image",
+        vtk="BakeThickness", cli=("bake", "thickness"),
+        parallel=_whole("its rays cross the whole mesh")),
+    Operation(
+        "bake_height", "A height (displacement) map: the signed distance along the mesh's "
+        "normals to a detailed mesh.", "bake",
+        options=(Option("high", "mesh", REQUIRED, "The detailed surface.", positional=True),
+                 SIZE, replace(_MAP_DTYPE, doc="The pixel type: uint8 and uint16 scale the "
+                               "heights from their range (returned with the image); float32 "
+                               "(an array, not a PNG) holds them in world units."),
+                 _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+        products=(Product("image", HEIGHT), Product("image", BAKE_MASK)), output="image",
+        vtk="BakeHeight", cli=("bake", "height"),
+        parallel=_whole("it bakes one image from the whole mesh, with rays that may hit any "
+                        "of the high mesh")),
+    Operation(
+        "bake_position", "A position map: the object-space point of a detailed mesh, or of "
+        "the mesh itself, at each texel.", "bake",
+        options=(_HIGH_OR_SELF, SIZE,
+                 replace(_MAP_DTYPE, doc="The pixel type: uint8 and uint16 scale the "
+                         "coordinates from one range for x, y and z (returned with the "
+                         "image); float32 (an array, not a PNG) holds them."),
+                 _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+        products=(Product("image", POSITION), Product("image", BAKE_MASK)), output="image",
+        vtk="BakePosition", cli=("bake", "position"),
+        parallel=_whole("it bakes one image from the whole mesh, with rays that may hit any "
+                        "of the high mesh")),
+    Operation(
+        "bake_ids", "A material or ID map: a cell array of a detailed mesh, or of the mesh "
+        "itself, as a colour per value.", "bake",
+        options=(_HIGH_OR_SELF,
+                 Option("array", "array", None, "The integer cell array whose values get the "
+                        "colours.", none='"Material Ids", or the cell index without it'),
+                 SIZE, _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+        products=(Product("image", ID_MAP), Product("image", BAKE_MASK)), output="image",
+        vtk="BakeIds", cli=("bake", "ids"),
+        parallel=_whole("it bakes one image from the whole mesh, with rays that may hit any "
+                        "of the high mesh")),
+    Operation(
         "project", "Texture coordinates from the calibrated camera that took a photo.",
         "camera",
         options=(Option("camera", "camera", REQUIRED,
@@ -582,10 +728,42 @@ OPERATIONS = (
         vtk="BakeViews", cli=("bake", "views"),
         parallel=_whole("it bakes one image from the whole mesh, any part of which may hide "
                         "a texel")),
+    Operation(
+        "locate", "For each point, its closest point on the mesh: the cell, the barycentric "
+        "weights, the distance and the texture coordinates there.", "probe",
+        options=(Option("points", "mesh", REQUIRED,
+                        "The points to locate: those of a mesh or point cloud (in Python also "
+                        "a (K, 3) array).", positional=True),
+                 Option("max_distance", "number", None, "Look no further from each point.",
+                        none="the closest point wherever it is"),
+                 replace(TCOORDS_READ, doc="The texture-coordinate set (1, 2 or 3 components) "
+                                           "interpolated at the closest points.",
+                         none="the active one, if any")),
+        products=(*(Product("points", name) for name in PROBE_ARRAYS),
+                  Product("points", CLOSEST_POINTS), Product("points", DISTANCE),
+                  Product("tcoords", "tcoords", option=True)),
+        vtk="LocatePoints",
+        parallel=_whole("the closest point may lie on any piece of the mesh")),
+    Operation(
+        "surface_points", "The surface points at texture coordinates: the cell covering each, "
+        "its barycentric weights and 3-D point, and how many charts overlap there.", "probe",
+        options=(Option("uv", "mesh", REQUIRED,
+                        "The texture coordinates to find: the active ones of a mesh (as "
+                        "locate writes them; in Python also a (K, 2) array).", positional=True,
+                        vtk_name="Queries"),
+                 Option("every", "flag", False,
+                        "One point per distinct surface point found (several where charts "
+                        "overlap, none where no cell covers a query), with \"Query Ids\"; "
+                        "off, one point per query."),
+                 replace(TCOORDS_READ, doc="The texture-coordinate set (u, v) to look in.")),
+        products=(*(Product("points", name) for name in PROBE_ARRAYS),
+                  Product("points", SURFACE_HITS), Product("tcoords", TCOORDS)),
+        vtk="SurfacePointsFromUV",
+        parallel=_whole("any piece of the mesh may cover a texture coordinate")),
 )
 
 BY_NAME = {operation.name: operation for operation in OPERATIONS}
-TOPICS = ("mapping", "unwrap", "frames", "files", "bake", "camera")
+TOPICS = ("mapping", "unwrap", "frames", "files", "bake", "camera", "probe")
 
 
 def operation(name):

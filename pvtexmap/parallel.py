@@ -27,6 +27,7 @@ from vtkmodules.vtkParallelCore import vtkCommunicator
 
 from .meshdata import Surface, as_polydata, bounds, drop_ghost_cells, owned_points
 from .ops import uv_area_totals
+from .ops.mapping import scalar_range
 from .uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, plane_extent,
                   plane_moments, plane_points)
 
@@ -231,8 +232,31 @@ def _uv_scale(values, mesh, ranks):
     return {}  # no UV area anywhere: each piece's own scale is 0 too
 
 
+def _bounds(values, mesh, ranks):
+    """The whole bounding box: the box solid() maps into [0, 1]^3 by default."""
+    if values["bounds"] is not None or values["origin"] is not None:
+        return {}
+    box = whole_bounds(mesh, ranks)
+    return {} if box is None else {"bounds": tuple(np.column_stack(box).ravel().tolist())}
+
+
+def _clim(values, mesh, ranks):
+    """The whole range of the scalars scalar_coordinates scales by default."""
+    if values["clim"] is not None:
+        return {}
+
+    def part():
+        if as_polydata(mesh).GetNumberOfPoints() == 0:
+            return np.full(2, -np.inf)
+        low, high = scalar_range(mesh, scalars=values["scalars"], component=values["component"])
+        return np.array([-low, high])  # the minimum as a maximum: one reduction
+
+    total = ranks.max(part, np.full(2, -np.inf))
+    return {"clim": (-total[0], total[1])} if -total[0] <= total[1] else {}
+
+
 REDUCE = {"plane": _plane, "center": _center, "cylinder": _cylinder, "cube": _cube,
-          "uv_scale": _uv_scale}
+          "uv_scale": _uv_scale, "bounds": _bounds, "clim": _clim}
 # when a reduction that asks for a ghost level (Parallel.ghosts) needs it: while it computes
 _GHOSTS_WHILE = {"plane": _fitting}
 

@@ -88,6 +88,7 @@ def _chooser(extensions, description):
 # colour table) repeats its command, once per entry
 _KINDS = {
     "vector": ("Double", 3, ""), "direction": ("Double", 3, ""), "pair": ("Double", 2, ""),
+    "bounds": ("Double", 6, ""),
     "number": ("Double", 1, ""), "count": ("Int", 1, ""), "size": ("Int", 2, ""),
     "flag": ("Int", 1, '<BooleanDomain name="bool"/>'), "choice": ("String", 1, ""),
     "name": ("String", 1, ""), "array": ("String", 1, ""), "mapping": ("String", 1, ""),
@@ -101,7 +102,8 @@ _LISTS = {"arrays": lambda rows: [name for name, in rows], "views": lambda rows:
 # what an option that is None for "from the mesh" shows while its Automatic box is ticked,
 # greyed out (it is used once the box is unticked)
 _SHOWN = {"vector": (0.0, 0.0, 0.0), "direction": (0.0, 0.0, 1.0), "number": (1.0,),
-          "count": (1,), "size": (1024, 1024), "pair": (0.0, 1.0)}
+          "count": (1,), "size": (1024, 1024), "pair": (0.0, 1.0),
+          "bounds": (0.0, 1.0, 0.0, 1.0, 0.0, 1.0)}
 _ENABLED_UNTICKED = ('<Hints><PropertyWidgetDecorator type="GenericDecorator" '
                      'mode="enabled_state" property="Automatic{}" value="0"/></Hints>')
 

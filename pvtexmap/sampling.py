@@ -407,13 +407,58 @@ def sample_volume(volume, points, *, origin=(0.0, 0.0, 0.0), spacing=(1.0, 1.0, 
     return values
 
 
+def scalar_values(values, *, component=None):
+    """Scalars as one float64 value per row: a vector's magnitude, or its ``component``.
+
+    Parameters
+    ----------
+    values : (N,) or (N, K) array
+    component : int, optional
+        The component of a vector to use; its magnitude by default.
+
+    Returns
+    -------
+    (N,) float64 array, finite
+
+    Examples
+    --------
+    >>> from pvtexmap.sampling import scalar_values
+    >>> scalar_values([[3.0, 4.0]]).tolist(), scalar_values([[3.0, 4.0]], component=1).tolist()
+    ([5.0], [4.0])
+    """
+    values = np.asarray(values)
+    if values.dtype.kind not in "fiub":
+        raise OptionTypeError(f"the scalars must be numbers, got dtype {values.dtype}")
+    values = values.astype(np.float64)
+    if values.ndim == 2 and values.shape[1] == 1:
+        values = values[:, 0]
+    if values.ndim == 2:
+        if component is None:
+            values = np.linalg.norm(values, axis=1)
+        else:
+            if not isinstance(component, (int, np.integer)) or not \
+                    0 <= component < values.shape[1]:
+                raise OptionError(f"{OPTION} must be an int in 0..{values.shape[1] - 1}, one "
+                                  f"of the vector's components, got {component!r}", "component")
+            values = values[:, component]
+    elif component not in (None, 0):
+        raise OptionError(f"{OPTION} picks a vector's component, but the scalars have one; "
+                          "leave it out", "component")
+    if values.ndim != 1:
+        raise OptionError(f"the scalars must have shape (N,) or (N, K), got {values.shape}")
+    if not np.isfinite(values).all():
+        raise OptionError("the scalars have NaN or infinite values; replace them first")
+    return values
+
+
 def scalar_coordinates(values, *, clim=None, log=False, component=None):
     """A scalar as 1-D texture coordinates: u in [0, 1] from ``clim``'s low to high end.
 
     Parameters
     ----------
     values : (N,) or (N, K) float array
-        The scalars, or vectors (their magnitude, or one ``component``).
+        The scalars, or vectors (their magnitude, or one ``component``: see
+        :func:`scalar_values`).
     clim : (float, float), optional
         The values that get u = 0 and u = 1 (values beyond are clamped); the values'
         range by default.
@@ -438,28 +483,7 @@ def scalar_coordinates(values, *, clim=None, log=False, component=None):
     >>> scalar_coordinates([[3.0, 4.0], [0.0, 0.0]], clim=(0, 10)).tolist()
     [0.5, 0.0]
     """
-    values = np.asarray(values)
-    if values.dtype.kind not in "fiub":
-        raise OptionTypeError(f"the scalars must be numbers, got dtype {values.dtype}")
-    values = values.astype(np.float64)
-    if values.ndim == 2 and values.shape[1] == 1:
-        values = values[:, 0]
-    if values.ndim == 2:
-        if component is None:
-            values = np.linalg.norm(values, axis=1)
-        else:
-            if not isinstance(component, (int, np.integer)) or not \
-                    -values.shape[1] <= component < values.shape[1]:
-                raise OptionError(f"{OPTION} must be an int in 0..{values.shape[1] - 1}, one "
-                                  f"of the vector's components, got {component!r}", "component")
-            values = values[:, component]
-    elif component not in (None, 0):
-        raise OptionError(f"{OPTION} picks a vector's component, but the scalars have one; "
-                          "leave it out", "component")
-    if values.ndim != 1:
-        raise OptionError(f"the scalars must have shape (N,) or (N, K), got {values.shape}")
-    if not np.isfinite(values).all():
-        raise OptionError("the scalars have NaN or infinite values; replace them first")
+    values = scalar_values(values, component=component)
     if clim is None:
         low, high = (values.min(), values.max()) if values.size else (0.0, 1.0)
     else:

@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]  # the checkout (or unpacked sdist) t
 CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names", "bake",
         "_checks", "topology", "quality", "camera", "memory", "bvh", "series")
 BOUNDARY = ("meshdata", "imagedata", "textured", "texturedtypes", "objfile", "gltffile",
-            "camerafile", "fileaccess")
+            "camerafile", "fileaccess", "volume")
 FRONT_ENDS = ("pvtexmap.accessor", "pvtexmap.cli", "pvtexmap.plotting",
               "pvtexmap.paraview_plugin", "pvtexmap.__main__")
 

@@ -143,7 +143,8 @@ def required_values(entry, tmp_path):
     """A value for each required option, as Python takes it."""
     values = {"texture": np.full((4, 4, 3), 128, np.uint8), "high": pv.Sphere(),
               "source": pv.Sphere(), "path": str(tmp_path / "out.glb"),
-              "camera": str(tmp_path / "camera.json"), "views": [], }
+              "camera": str(tmp_path / "camera.json"), "views": [],
+              "points": np.zeros((1, 3)), "uv": np.full((1, 2), 0.5)}
     return {o.name: values[o.name] for o in entry.options if o.required}
 
 
@@ -223,7 +224,8 @@ def test_a_filter_has_a_setter_per_option(name):
         setter = getattr(cls, f"Set{option.camel}")
         assert words(setter.__doc__).startswith(words(option.description)), option.name
         arguments = list(inspect.signature(setter).parameters)[1:]
-        arity = {"vector": 3, "direction": 3, "size": 2, "pair": 2}.get(option.kind, 1)
+        arity = {"vector": 3, "direction": 3, "size": 2, "pair": 2, "bounds": 6}.get(option.kind,
+                                                                                     1)
         assert len(arguments) == arity, (option.name, arguments)
         if option.kind == "flag":
             expected |= {f"{option.camel}On", f"{option.camel}Off"}

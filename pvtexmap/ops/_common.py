@@ -33,10 +33,11 @@ def _tcoords_output(surface, split, name, cell_arrays=(), field_arrays=()):
 
 
 def _corner_tcoords_output(surface, corner_uv, name, progress, cell_arrays=(), field_arrays=()):
-    """Output with per-corner (M, 3, 2) texture coordinates, points split at seams."""
+    """Output with per-corner (M, 3, K) texture coordinates, points split at seams."""
     _report(progress, 0.6, "splitting seams")
     split = split_seams(
-        surface.triangles, corner_uv, point_values=np.zeros((surface.n_points, 2))
+        surface.triangles, corner_uv,
+        point_values=np.zeros((surface.n_points, corner_uv.shape[2]))
     )
     _report(progress, 0.8, "writing")
     return _tcoords_output(surface, split, name, cell_arrays, field_arrays)

@@ -5,35 +5,75 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import as_flag, as_name
-from ..imagedata import read_image
+from .._checks import OPTION, OptionError, as_flag, as_name
+from ..imagedata import read_image, read_texture_1d
 from ..meshdata import Surface
 from ..names import BITANGENTS, GEOMETRIC_NORMALS, HANDEDNESS, NORMALS, TEXTURE_COLORS
 from ..normalmap import perturb_normals, sample_normal_map
-from ..sampling import sample_texture, to_image_dtype
+from ..sampling import as_texture, filter_texels, sample_volume, to_image_dtype
 from ..seams import extend_rows, merge_points
+from ..volume import is_volume, read_volume
 from ._common import _active_set, _frames, _report, _seam_normals
 
 __all__ = ["apply_normal_map", "normals", "sample", "tangents", "weld"]
 
 
-def sample(mesh, *, texture, method="bilinear", wrap="repeat", name=TEXTURE_COLORS,
-           tcoords=None, progress=None):
+def _texture_at(texture, coords):
+    """The (D, H, W, C) texels of ``texture`` for ``coords`` (read as a 1-D texture, an
+    image or a volume as the coordinates have 1, 2 or 3 components) and the coordinates
+    to sample them at: 3 components whose w is one value everywhere (as VTK writes 2-D
+    coordinates) are u, v unless the texture is a (D, H, W, C) volume."""
+    dims = coords.shape[1]
+    if dims == 3 and np.ndim(texture) != 4 and (coords[:, 2] == coords[0, 2]).all():
+        dims, coords = 2, coords[:, :2]
+    if dims == 3 and not isinstance(texture, (np.ndarray, list, tuple)):
+        raise OptionError("the texture coordinates have 3 components (u, v, w) and the "
+                          f"{OPTION} is an image; give a (D, H, W[, C]) volume array or a "
+                          "pyvista.ImageData, or name a 2-component set as tcoords", "texture")
+    pixels = read_texture_1d(texture) if dims == 1 else texture if dims == 3 else \
+        read_image(texture, name="texture")
+    return as_texture(pixels, dims), coords
+
+
+def sample(mesh, *, texture, method="bilinear", wrap=None, units="normalized", fill=None,
+           name=TEXTURE_COLORS, tcoords=None, progress=None):
     """Texture colours at the points (see :func:`pvtexmap.sample_texture`).
 
-    The colours are clamped to the image's range and kept in its dtype (uint8
-    for an 8-bit image), written as the active scalars ``name``: (N, C), or
-    (N,) for a one-channel image. ``tcoords`` names the texture-coordinate set
-    (the active one by default).
+    The texture coordinates ``tcoords`` (the active ones by default) have 1, 2
+    or 3 components, and ``texture`` is a 1-D texture, an image or a volume to
+    match. A 3-D ``vtkImageData`` (a ``pyvista.ImageData``) is sampled at the
+    points' world positions instead (see :func:`pvtexmap.sampling.sample_volume`:
+    its origin, spacing and direction; points outside it get the edge values,
+    ``wrap="clamp"``, the default there, or ``fill``, and are counted in a
+    :class:`pvtexmap.sampling.SamplingWarning`). Colours are clamped to the
+    texture's range and kept in its dtype (uint8 for an 8-bit image); a float
+    or signed-integer volume's values are kept as floats, unclamped. They are
+    written as the active scalars ``name``: (N, C), or (N,) for one channel.
     """
     name = as_name(name, "name")
     surface = Surface(mesh)
-    uv = surface.texture_coordinates(tcoords)
     _report(progress, 0.1, "reading texture")
-    image = read_image(texture, name="texture")
-    _report(progress, 0.3, "sampling")
-    values = sample_texture(image, uv, method=method, wrap=wrap)
-    colors = to_image_dtype(values, np.asarray(image).dtype)
+    if is_volume(texture):
+        if fill is not None and wrap not in (None, "clamp"):
+            raise OptionError(f"{OPTION} is for points outside the volume, which wrap "
+                              f"{wrap!r} tiles; leave one out", "fill")
+        volume = read_volume(texture, name="texture")
+        _report(progress, 0.3, "sampling")
+        values = sample_volume(volume.values, surface.points, method=method,
+                               wrap=wrap or "clamp", fill=fill, **volume.placement())
+        dtype = volume.values.dtype
+    else:
+        if fill is not None:
+            raise OptionError(f"{OPTION} is for points outside a world-space volume (a "
+                              "pyvista.ImageData); use wrap for a texture", "fill")
+        texels, coords = _texture_at(texture, surface.texture_coordinates(tcoords,
+                                                                           components=None))
+        _report(progress, 0.3, "sampling")
+        values = filter_texels(texels, coords, method=method, wrap=wrap or "repeat",
+                               units=units)
+        dtype = texels.dtype
+    colors = values.astype(dtype) if dtype.kind == "f" and is_volume(texture) else \
+        to_image_dtype(values, dtype)
     _report(progress, 0.9, "writing")
     return surface.output(arrays=[(name, colors[:, 0] if colors.shape[1] == 1 else colors,
                                    "scalars")])
