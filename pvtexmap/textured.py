@@ -24,12 +24,15 @@ from .meshdata import polydata
 from .names import MATERIAL_IDS
 from .texturedtypes import Geometry, Material, TexturedMesh
 
-__all__ = ["FORMATS", "Geometry", "Material", "TexturedMesh", "as_textured_mesh",
+__all__ = ["FORMATS", "HOLDS", "Geometry", "Material", "TexturedMesh", "as_textured_mesh",
            "format_module", "read", "write"]
 
 # the module that reads and writes each suffix
 _FORMATS = {".obj": objfile, ".gltf": gltffile, ".glb": gltffile}
 FORMATS = tuple(_FORMATS)
+# what each format keeps of a mesh's point data: the roles it writes
+HOLDS = {".glb": ("tcoords", "normals", "tangents"), ".gltf": ("tcoords", "normals", "tangents"),
+         ".obj": ("tcoords", "normals")}
 
 
 def as_textured_mesh(value, *, alone="mesh.texmap.save(path, texture=...)"):
