@@ -32,36 +32,12 @@ Only numpy and vtkmodules are imported, so the filters run in ParaView's
 ``pvbatch`` too (``pvtexmap.paraview_plugin`` shows them in ParaView).
 
 Data split across processes (MPI): when VTK's global controller (or the one
-given to ``SetController``) has more than one process, every default that
-depends on the whole mesh is computed over all the pieces (the centre of the
-mappings, the cylinder's height range, the fitted plane and its extent, the
-cube, the UV scale of ``UVDistortion``), so each piece gets what the whole
-mesh would get; a process with an empty piece takes part and outputs an empty
-piece. ``ComputeTangents``, ``ApplyNormalMap`` and ``ComputeNormals`` ask the
-pipeline for one more ghost level than they are asked for, compute with it and
-drop it again (keeping the ghost levels asked for), so frames and normals at
-points that pieces share see every triangle around them; ``TextureMapToPlane``
-asks for one while it fits the plane, whose sums count a shared point once, on
-the piece that owns it. The filters that need the whole mesh in one process
-refuse, with an error on every process, when more than one process holds a
-piece (the others hold empty pieces and output empty ones):
-
-- ``TextureMapToAtlas`` and ``Flatten`` chart the whole surface at once;
-- ``DecimateTextured`` collapses edges anywhere on the surface;
-- ``TextureMapToCamera``: with occlusion, any part of the mesh, on any piece,
-  may hide a point;
-- ``TexturedMeshWriter`` writes one file;
-- the bakes fill one image from every triangle of the mesh (and look up the
-  high or source mesh anywhere: that input too must be in the process that
-  holds the mesh).
-
-``WeldPoints`` and ``SampleTexture`` need no neighbours and work piece by
-piece (a point two pieces share stays one point in each, as in any split);
-so does ``UVDistortion``, its area distortion measured against the whole
-mesh's UV scale, which the pieces add up from the cells each owns.
-``vtkOriginalPointIds`` number the points of each piece (they index the
-piece's input); points split at seams, and the points and cells of a
-decimated mesh, get no ``GlobalIds``, which name one point or cell each.
+given to ``SetController``) has more than one process, each filter does with
+its piece what its docstring says (its operation's MPI policy): the defaults
+of the whole mesh reduced over every piece, a ghost level asked for and
+dropped, or the whole mesh needed. The "In ParaView and under MPI" page of the
+documentation says it for every filter; :mod:`pvtexmap.parallel` holds the
+communication.
 """
 
 
@@ -73,6 +49,7 @@ from .camera import *  # noqa: F403
 from .files import *  # noqa: F403
 from .frames import *  # noqa: F403
 from .mapping import *  # noqa: F403
+from .probe import *  # noqa: F403
 from .unwrap import *  # noqa: F403
 
 __all__ = sorted(entry.vtk for entry in OPERATIONS)

@@ -10,7 +10,7 @@ line are thin wrappers over these, so all of them give the same result. No
 pyvista here.
 
 One submodule per topic of the operation table (:mod:`pvtexmap.operations`):
-``mapping``, ``unwrap``, ``frames``, ``files``, ``bake`` and ``camera``; this
+``mapping``, ``unwrap``, ``frames``, ``files``, ``bake``, ``camera`` and ``probe``; this
 package only re-exports their operations. ``progress``, where accepted, is a
 callable ``progress(fraction, stage)``.
 """
@@ -27,7 +27,9 @@ from .frames import *  # noqa: F403
 from .frames import __all__ as _frames
 from .mapping import *  # noqa: F403
 from .mapping import __all__ as _mapping
+from .probe import *  # noqa: F403
+from .probe import __all__ as _probe
 from .unwrap import *  # noqa: F403
 from .unwrap import __all__ as _unwrap
 
-__all__ = sorted([*_bake, *_camera, *_files, *_frames, *_mapping, *_unwrap])
+__all__ = sorted([*_bake, *_camera, *_files, *_frames, *_mapping, *_probe, *_unwrap])

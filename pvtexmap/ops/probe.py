@@ -1,0 +1,90 @@
+"""The barycentric probe (see :mod:`pvtexmap.probe`): query points or texture
+coordinates in, a PolyData of one point per query out."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import probe as _probe
+from .._checks import as_flag
+from ..meshdata import Surface, query_array
+from ..names import (BARYCENTRIC, CELL_IDS, CLOSEST_POINTS, CORNER_IDS, DISTANCE, QUERY_IDS,
+                     SURFACE_HITS, TCOORDS, VALID_MASK)
+from ._common import _report
+
+__all__ = ["locate", "surface_points"]
+
+
+def _found_arrays(surface, triangle, weights, corners):
+    """The point arrays every probe writes: the input cell, the corners, their weights and
+    the mask of what was found."""
+    found = triangle >= 0
+    cells = np.full(triangle.shape, -1, np.int64)
+    cells[found] = surface.cell_of_triangle(triangle[found])
+    corners = np.where(found[:, None], corners, -1)
+    return corners, [(CELL_IDS, cells, None), (CORNER_IDS, corners, None),
+                     (BARYCENTRIC, weights, None), (VALID_MASK, found.astype(np.uint8), None)]
+
+
+def _tcoords_of(surface, tcoords):
+    """The active texture coordinates (or the set ``tcoords``), any number of components,
+    as the core checks them; None for a mesh without (only with ``tcoords=None``)."""
+    if tcoords is None:
+        return surface.point_array("tcoords")
+    values = surface.named_array(tcoords)
+    if values is None:
+        surface.texture_coordinates(tcoords)  # raises, naming the mesh's sets
+    return values
+
+
+def locate(mesh, *, points, max_distance=None, tcoords=None, progress=None):
+    """For each of ``points`` its closest point on this mesh (see
+    :func:`pvtexmap.probe.locate`), as a new PolyData of those points (one vertex
+    each) with the input's point arrays interpolated there (zeros where nothing lies
+    within ``max_distance``), and "Closest Points", "Distance", "Cell Ids", "Corner
+    Ids", "Barycentric Weights" and "vtkValidPointMask"; the texture coordinates there,
+    float64, are its active texture coordinates."""
+    surface = Surface(mesh)
+    uv = _tcoords_of(surface, tcoords)
+    queries = query_array(points, "points")
+    _report(progress, 0.1, "locating")
+    found = _probe.locate(surface.points, surface.triangles, queries, tcoords=uv,
+                          max_distance=max_distance)
+    _report(progress, 0.8, "writing")
+    corners, arrays = _found_arrays(surface, found.triangle, found.weights,
+                                    surface.triangles[np.maximum(found.triangle, 0)])
+    arrays += [(CLOSEST_POINTS, found.point, None), (DISTANCE, found.distance, None)]
+    if found.tcoords is not None:
+        name = TCOORDS if tcoords is None else tcoords
+        arrays.append((name, found.tcoords, "tcoords"))
+    return surface.probed(points=queries, corners=corners, weights=found.weights, arrays=arrays)
+
+
+def surface_points(mesh, *, uv, every=False, tcoords=None, progress=None):
+    """The surface points of this mesh at the texture coordinates ``uv`` (see
+    :func:`pvtexmap.probe.surface_points`), as a new PolyData of one vertex per query
+    at its 3-D point (the origin where no triangle covers it), with the input's point
+    arrays interpolated there, the queries as active "Texture Coordinates", "Surface
+    Hits", "Cell Ids", "Corner Ids", "Barycentric Weights" and "vtkValidPointMask";
+    with ``every``, one vertex per distinct surface point found, and "Query Ids"."""
+    every = as_flag(every, "every")
+    surface = Surface(mesh)
+    given = _tcoords_of(surface, tcoords)
+    if given is None:
+        surface.texture_coordinates()  # raises: none, and what to do
+    if given.ndim != 2 or given.shape[1] != 2:
+        raise ValueError(f"surface_points needs 2-component texture coordinates (u, v); the "
+                         f"mesh's have shape {given.shape}")
+    queries = query_array(uv, "uv", tcoords=True)
+    _report(progress, 0.1, "finding the triangles")
+    covered = _probe.surface_points(surface.points, surface.triangles, given, queries,
+                                    every=every)
+    _report(progress, 0.8, "writing")
+    corners, arrays = _found_arrays(surface, covered.triangle, covered.weights,
+                                    surface.triangles[np.maximum(covered.triangle, 0)])
+    query_uv = np.asarray(queries, np.float64)[covered.query]
+    arrays += [(SURFACE_HITS, covered.hits, None), (TCOORDS, query_uv, "tcoords")]
+    if every:
+        arrays.append((QUERY_IDS, covered.query, None))
+    return surface.probed(points=covered.point, corners=corners, weights=covered.weights,
+                          arrays=arrays)
