@@ -26,6 +26,8 @@ uses on the CPU.
 from __future__ import annotations
 
 
+from contextlib import nullcontext
+
 import numpy as np
 import pyvista as pv
 from vtkmodules.util.misc import calldata_type
@@ -45,8 +47,9 @@ from ._checks import (
     as_size,
 )
 from ._offscreen import prefer_egl_without_display
+from ._progress import ProgressBar
 from .camera import render_camera
-from .imagedata import color_table, read_image, read_texture_1d
+from .imagedata import color_table, read_image, read_series, read_texture_1d
 from .meshdata import Surface, active_scalars_name, array_names, as_polydata
 from .names import (
     BITANGENTS,
@@ -65,6 +68,7 @@ from .names import (
 from .normalmap import as_normal_map
 from .sampling import as_texture, full_scale, world_coordinates
 from .textured import Material, as_textured_mesh
+from .series import TextureSeries
 from .textures import bricks_normal_map, bumps_normal_map, checker, height_to_normal_map
 from .volume import read_volume
 
@@ -77,6 +81,7 @@ __all__ = [
     "add_3d_textured_mesh",
     "add_normal_mapped_mesh",
     "add_textured_mesh",
+    "animate",
     "bricks_normal_map",
     "bumps_normal_map",
     "checker",
@@ -954,10 +959,16 @@ def add_1d_textured_mesh(plotter, mesh, texture, *, method="nearest", wrap="clam
     wrap = as_choice(wrap, "wrap", WRAPS)
     poly = pv.wrap(as_polydata(mesh))
     _coordinates(poly, 1, "call mesh.texmap.scalar_coordinates() first")
-    texture = _as_texture(as_texture(read_texture_1d(texture), 1)[0])
+    texture = _gpu_texture(as_texture(read_texture_1d(texture), 1)[0], method, wrap)
+    return plotter.add_mesh(poly, texture=texture, scalars=None, **options)
+
+
+def _gpu_texture(pixels, method, wrap):
+    """A ``pyvista.Texture`` of checked (H, W, C) pixels, filtered and wrapped so."""
+    texture = _as_texture(pixels)
     texture.interpolate = method == "linear"
     texture.SetWrap(_WRAP_MODES[wrap])
-    return plotter.add_mesh(poly, texture=texture, scalars=None, **options)
+    return texture
 
 
 def _volume_texels(values, cmap, clim):
@@ -1157,6 +1168,154 @@ def add_3d_textured_mesh(plotter, mesh, volume, *, method="linear", wrap="clamp"
     actor, _ = _volume_actor(plotter, poly, texels, uvw, method=method, wrap=wrap,
                              lighting=lighting)
     return actor
+
+
+# ---------------------------------------------------------------------------
+# Animated textures
+# ---------------------------------------------------------------------------
+
+
+def animate(mesh, series, path, *, times=None, fps=10, method="linear", wrap=None, cmap=None,
+            clim=None, plotter=None, window_size=(480, 480), progress=True, **options):
+    """Write an animation (GIF or MP4) of a mesh wearing an animated texture.
+
+    One picture per time, the texture of each the series' frame at that
+    time (:meth:`pvtexmap.textures.TextureSeries.at`, blended between two
+    frames as the series says), drawn per pixel on the GPU: a 1-D texture
+    on 1-component texture coordinates (as :func:`add_1d_textured_mesh`),
+    an image on 2-component ones, a volume on 3-component ones (as
+    :func:`add_3d_textured_mesh`). PyVista's movie writers write the file
+    (imageio: ``pip install imageio``, and ``imageio-ffmpeg`` for MP4).
+
+    Parameters
+    ----------
+    mesh : pyvista.PolyData
+        A surface with active texture coordinates of 1, 2 or 3 components.
+    series : pvtexmap.textures.TextureSeries, str or sequence
+        The animated texture, or what :func:`pvtexmap.imagedata.read_series`
+        reads into one (a file pattern, a list of images).
+    path : str or os.PathLike
+        The file to write: ``.gif``, else a movie (``.mp4``, ...).
+    times : (F,) array_like of float, optional
+        The time of each picture, each within the series; the series' own
+        times (one picture per frame) by default.
+    fps : float, default: 10
+        Pictures per second.
+    method : {"linear", "nearest"}, default: "linear"
+        How the GPU filters the texture between texels.
+    wrap : {"clamp", "repeat", "mirror"}, optional
+        Coordinates outside [0, 1]: ``"repeat"`` for an image, ``"clamp"``
+        for a 1-D texture or a volume by default, as the ``add_*`` helpers.
+    cmap : str or matplotlib colormap, optional
+        Colour a one-component volume through this colour map.
+    clim : (float, float), optional
+        The values at the ends of ``cmap``: the range of all the frames by
+        default, so colours mean the same in every picture.
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (its camera, lights and other actors as they
+        are; it stays open). By default a new offscreen plotter looking at
+        the mesh from the side of +x, +y, +z, closed at the end.
+    window_size : (int, int), default: (480, 480)
+        Size of a new plotter's pictures.
+    progress : bool, default: True
+        Show a progress bar on stderr.
+    **options
+        Passed on to :meth:`pyvista.Plotter.add_mesh` (``lighting``,
+        ``smooth_shading``, ...) for 1-D textures and images.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ValueError
+        A time outside the series, frames that do not fit the texture
+        coordinates (a volume on 2-component ones, ...).
+    ImportError
+        imageio (or imageio-ffmpeg, for a movie) is not installed.
+
+    Examples
+    --------
+    A checker scrolling across a plane, eight pictures:
+
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import animate, checker
+    >>> from pvtexmap.textures import TextureSeries
+    >>> plane = pv.Plane(i_resolution=2, j_resolution=2).triangulate().texmap.planar()
+    >>> board = checker(32, 32, squares=4)
+    >>> series = TextureSeries([board, np.roll(board, 8, axis=1)], times=[0.0, 1.0])
+    >>> path = os.path.join(tempfile.mkdtemp(), "scroll.gif")
+    >>> animate(plane, series, path, times=np.linspace(0, 1, 8), progress=False).name
+    'scroll.gif'
+    """
+    import importlib.util
+    from pathlib import Path
+
+    if not isinstance(series, TextureSeries):
+        series = read_series(series)
+    times = series.times if times is None else np.asarray(times, dtype=np.float64).ravel()
+    frames = [series.at(t) for t in times]  # every time checked before anything is drawn
+    if not frames:
+        raise ValueError("times is empty; give at least one time")
+    fps = as_distance(fps, "fps")
+    path = Path(path)
+    movie = path.suffix.lower() != ".gif"
+    for needed in ("imageio",) + (("imageio_ffmpeg",) if movie else ()):
+        if importlib.util.find_spec(needed) is None:
+            raise ImportError(f"writing {path.name} needs {needed.replace('_', '-')}: pip "
+                              f"install {needed.replace('_', '-')}")
+    method = _gpu_method(method)
+    poly = pv.wrap(as_polydata(mesh))
+    tcoords = poly.GetPointData().GetTCoords()
+    dims = 2 if tcoords is None else tcoords.GetNumberOfComponents()
+    wrap = as_choice(("repeat" if dims == 2 else "clamp") if wrap is None else wrap, "wrap",
+                     WRAPS)
+    if dims == 3:
+        if cmap is not None and clim is None:
+            clim = (float(series.frames.min()), float(series.frames.max()))
+        poly, _, uvw = _volume_input(poly, frames[0], options.pop("smooth_shading", True))
+        draw = [_volume_texels(as_texture(frame, 3, "volume"), cmap, clim) for frame in frames]
+    else:
+        _coordinates(poly, dims, "map the mesh first (mesh.texmap.planar() for an image, "
+                                 "mesh.texmap.scalar_coordinates() for a 1-D texture)")
+        draw = [_gpu_texture(as_texture(frame, dims)[0], method, wrap) for frame in frames]
+    made = plotter is None
+    if made:
+        pl = pv.Plotter(off_screen=True, window_size=list(as_size(window_size, "window_size")))
+    else:
+        _check_plotter(plotter)
+        pl = plotter
+    try:
+        if dims == 3:
+            lighting = {"lighting": options.get("lighting", True), "interpolation": "phong"}
+            actor, volume = _volume_actor(pl, poly, draw[0], uvw, method=method, wrap=wrap,
+                                          lighting=lighting)
+            show = volume.update
+        else:
+            actor = pl.add_mesh(poly, texture=draw[0], scalars=None, **options)
+            show = actor.SetTexture
+        if made:
+            pl.view_isometric()
+            pl.reset_camera()
+        if movie:
+            pl.open_movie(str(path), framerate=fps)
+        else:
+            pl.open_gif(str(path), fps=fps)
+        with ProgressBar("animate") if progress else nullcontext() as bar:
+            for number, frame in enumerate(draw, 1):
+                show(frame)
+                pl.write_frame()
+                if bar is not None:
+                    bar(number / len(draw), f"picture {number} of {len(draw)}")
+        pl.mwriter.close()
+    finally:
+        if made:
+            pl.close()
+    return path
 
 
 # ---------------------------------------------------------------------------

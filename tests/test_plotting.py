@@ -17,6 +17,7 @@ from pvtexmap.plotting import (
     add_1d_textured_mesh,
     add_3d_textured_mesh,
     add_normal_mapped_mesh,
+    animate,
     bumps_normal_map,
     checker,
     plot_frames,
@@ -824,3 +825,85 @@ def test_3d_textured_mesh_refuses_what_it_cannot_draw(unchanged):
     with unchanged(plane):
         add_3d_textured_mesh(pl, plane, grid)
     pl.close()
+
+
+# ---------------------------------------------------------------------------
+# Animated textures
+# ---------------------------------------------------------------------------
+
+
+def gif_frames(path):
+    from PIL import Image, ImageSequence
+
+    with Image.open(path) as gif:
+        return [np.asarray(frame.convert("RGB")).astype(np.float64)
+                for frame in ImageSequence.Iterator(gif)]
+
+
+def flat_colours(*colours, shape=(4, 4)):
+    return [np.tile(np.uint8(colour), shape + (1,)) for colour in colours]
+
+
+def test_animate_writes_one_picture_per_time_blending_the_frames(tmp_path, capsys):
+    from pvtexmap.textures import TextureSeries
+
+    pytest.importorskip("imageio")
+    series = TextureSeries(flat_colours((255, 0, 0), (0, 0, 255)), times=[0.0, 2.0])
+    plane = plain_plane(2)
+    path = animate(plane, series, tmp_path / "fade.gif", times=[0.0, 1.0, 2.0],
+                   window_size=(64, 64), lighting=False)
+    assert path == tmp_path / "fade.gif"
+    pictures = gif_frames(path)
+    assert len(pictures) == 3
+    middle = [picture[32, 32] for picture in pictures]  # the plane fills the middle
+    np.testing.assert_allclose(middle, [[255, 0, 0], [128, 0, 128], [0, 0, 255]], atol=6)
+    assert "animate" in capsys.readouterr().err  # the progress bar
+    nearest = TextureSeries(series.frames, times=[0.0, 2.0], method="nearest")
+    animate(plane, nearest, tmp_path / "cut.gif", times=[0.9, 1.1], window_size=(64, 64),
+            lighting=False, progress=False)
+    assert capsys.readouterr().err == ""
+    cut = [picture[32, 32] for picture in gif_frames(tmp_path / "cut.gif")]
+    np.testing.assert_allclose(cut, [[255, 0, 0], [0, 0, 255]], atol=6)
+
+
+def test_animate_volumes_and_1d_textures_and_a_given_plotter(tmp_path):
+    from pvtexmap.textures import TextureSeries
+
+    pytest.importorskip("imageio")
+    # two one-component volumes through a colour map over both frames' range
+    volumes = TextureSeries([np.zeros((2, 2, 2), np.float32), np.ones((2, 2, 2), np.float32)])
+    pl = pv.Plotter(off_screen=True, window_size=[64, 64])
+    pl.view_xy()
+    path = animate(solid_plane(), volumes, tmp_path / "volume.gif", times=[0.0, 1.0],
+                   cmap="gray", plotter=pl, progress=False, lighting=False)
+    pl.close()
+    pictures = gif_frames(path)
+    assert len(pictures) == 2
+    assert pictures[0][32, 32].max() < 10 and pictures[1][32, 32].min() > 245
+    bands = TextureSeries([BANDS, BANDS[::-1]])
+    pictures = gif_frames(animate(field_plane(3), bands, tmp_path / "bands.gif",
+                                  window_size=(64, 64), progress=False, lighting=False))
+    assert len(pictures) == 2
+    assert np.abs(pictures[0] - pictures[1]).max() > 200  # the bands swapped colours
+
+
+def test_animate_refuses_before_writing(tmp_path):
+    from pvtexmap.textures import TextureSeries
+
+    series = TextureSeries(flat_colours((255, 0, 0), (0, 0, 255)))
+    with pytest.raises(ValueError, match="time 3 is outside the series"):
+        animate(plain_plane(2), series, tmp_path / "a.gif", times=[0.0, 3.0])
+    volumes = TextureSeries(np.zeros((2, 2, 2, 2, 3), np.uint8))
+    with pytest.raises(ValueError, match="is a 3-D texture \\(volume\\), but the texture "
+                                         "coordinates are 2-component"):
+        animate(plain_plane(2), volumes, tmp_path / "a.gif")
+    with pytest.raises(ValueError, match="no file matches"):
+        animate(plain_plane(2), str(tmp_path / "missing_*.png"), tmp_path / "a.gif")
+    with pytest.raises(ValueError, match="fps"):
+        animate(plain_plane(2), series, tmp_path / "a.gif", fps=0)
+    assert not (tmp_path / "a.gif").exists()
+    import importlib.util
+
+    if importlib.util.find_spec("imageio_ffmpeg") is None:
+        with pytest.raises(ImportError, match="pip install imageio-ffmpeg"):
+            animate(plain_plane(2), series, tmp_path / "a.mp4")
