@@ -579,13 +579,11 @@ BANDS = np.array([[255, 255, 255], [0, 0, 0]] * (BAND_COUNT // 2), dtype=np.uint
 
 
 def field_plane(n):
-    """A plane in z = 0, x and y in [-1, 1], with u = (f + 1.5) / 3 of the linear field
-    f = x + y / 2 as its 1-component texture coordinates."""
+    """A plane in z = 0, x and y in [-1, 1], with the linear field f = x + y / 2 as its
+    1-component texture coordinates (``scalar_coordinates``: u = (f + 1.5) / 3)."""
     plane = pv.Plane(i_size=2, j_size=2, i_resolution=n, j_resolution=n).triangulate()
-    field = plane.points[:, 0] + 0.5 * plane.points[:, 1]
-    plane.point_data.set_array(((field + 1.5) / 3).astype(np.float32), "u")
-    plane.point_data.active_texture_coordinates_name = "u"
-    return plane
+    plane["f"] = plane.points[:, 0] + 0.5 * plane.points[:, 1]
+    return plane.texmap.scalar_coordinates("f")
 
 
 def top_view(pl):
@@ -636,13 +634,17 @@ def test_1d_bands_land_on_the_iso_lines_per_pixel_and_not_per_point():
     """On a coarse plane (3 x 3 cells for 6 bands) the GPU's band edges sit within a
     pixel of the analytic iso-lines; colours interpolated between the points miss them
     by many pixels."""
+    from pvtexmap.textures import bands
+
     plane = field_plane(3)
     pl = pv.Plotter(window_size=[300, 300])
-    add_1d_textured_mesh(pl, plane, BANDS, lighting=False)
+    add_1d_textured_mesh(pl, plane, bands(BAND_COUNT, colors=BANDS), lighting=False)
     gpu = band_edge_misses(*top_view(pl))
     assert len(gpu) > 500
     assert gpu.max() < 1.0
-    band = np.minimum((plane["u"] * BAND_COUNT).astype(int), BAND_COUNT - 1)
+    u = plane.active_texture_coordinates.ravel()
+    np.testing.assert_allclose(u, (plane["f"] + 1.5) / 3, atol=1e-6)
+    band = np.minimum((u * BAND_COUNT).astype(int), BAND_COUNT - 1)
     pl = pv.Plotter(window_size=[300, 300])
     pl.add_mesh(plane, scalars=BANDS[band], rgb=True, lighting=False)
     per_point = band_edge_misses(*top_view(pl))
@@ -697,7 +699,7 @@ def test_1d_textured_mesh_refuses_what_it_cannot_draw(unchanged):
     with pytest.raises(ValueError, match="unknown colour map"):
         add_1d_textured_mesh(pl, plane, "no-such-map")
     bad = plane.copy()
-    bad["u"][0] = np.nan
+    bad.active_texture_coordinates[0] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         add_1d_textured_mesh(pl, bad, BANDS)
     with unchanged(plane):
