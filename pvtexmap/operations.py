@@ -186,6 +186,9 @@ class Parallel:
       the filters' hook that computes them over every piece);
     - "ghosts": with one more ghost level than asked for, dropped again
       (``why`` says what the piece would get wrong without);
+    - "gathered": the pieces are gathered into one process, which runs it on the
+      whole mesh and sends each piece its cells of the result (``why`` says why
+      it needs the whole mesh);
     - "whole": the mesh must be in one process (``why`` says why).
 
     ``ghosts`` with a "reduced" policy: it also asks for a ghost level while
@@ -198,7 +201,7 @@ class Parallel:
     ghosts: bool = False
 
     def __post_init__(self):
-        if self.policy not in ("local", "reduced", "ghosts", "whole"):
+        if self.policy not in ("local", "reduced", "ghosts", "gathered", "whole"):
             raise ValueError(f"unknown MPI policy {self.policy!r}")
         if (self.policy == "reduced") != (self.reduce is not None):
             raise ValueError("a 'reduced' policy names its reduce hook, others none")
@@ -350,6 +353,10 @@ def _whole(why):
     return Parallel("whole", why)
 
 
+def _gathered(why):
+    return Parallel("gathered", why)
+
+
 def _ghosts(why):
     return Parallel("ghosts", why)
 
@@ -448,7 +455,7 @@ OPERATIONS = (
                         none="xatlas's defaults")),
         products=(*_WRITES_TCOORDS, Product("cells", CHART_IDS), Product("field", ATLAS_SIZE)),
         vtk="TextureMapToAtlas", cli=("map", "atlas"),
-        parallel=_whole("xatlas charts the whole surface at once")),
+        parallel=_gathered("xatlas charts the whole surface at once")),
     Operation(
         "flatten", "One chart for each piece of an open surface (terrain, a scan, a "
         "hemisphere): no seams.", "unwrap",
@@ -458,7 +465,7 @@ OPERATIONS = (
                         choices=FLATTEN_METHODS),
                  NAME),
         products=_WRITES_TCOORDS, vtk="Flatten", cli=("map", "flatten"),
-        parallel=_whole("it flattens the whole surface into one chart")),
+        parallel=_gathered("it flattens the whole surface into one chart")),
     Operation(
         "repack", "The mesh's own UV charts packed anew at one texel density: none "
         "overlapping, none mirrored, on one image or on UDIM tiles.", "unwrap",
@@ -516,7 +523,7 @@ OPERATIONS = (
                  replace(TCOORDS_READ, doc="The texture-coordinate set to keep.")),
         products=(Product("tcoords", "tcoords", option=True), Product("normals", NORMALS)),
         vtk="DecimateTextured",
-        parallel=_whole("it collapses edges anywhere on the surface")),
+        parallel=_gathered("it collapses edges anywhere on the surface")),
     Operation(
         "tangents", "MikkTSpace tangent frames from the texture coordinates.", "frames",
         options=(Option("split", "flag", True,
@@ -543,8 +550,8 @@ OPERATIONS = (
                          "or a pyvista.ImageData volume, sampled at the points' positions."),
                  replace(METHOD, doc="Texture filter (linear along a 1-D texture, trilinear in "
                                      "a volume; bicubic: Catmull-Rom per axis)."),
-                 replace(WRAP, default=None, none="repeat; clamp for a pyvista.ImageData "
-                                                  "volume"),
+                 replace(WRAP, default=None, none="repeat; clamp for a 1-D texture and a "
+                                                  "pyvista.ImageData volume"),
                  Option("units", "choice", "normalized", "Texture coordinates in [0, 1], or in "
                         "texels (u times the texture's width, ...).", choices=UNITS),
                  Option("fill", "number", None, "The value of points outside a "
@@ -592,7 +599,7 @@ OPERATIONS = (
                  replace(TCOORDS_READ, doc="The texture-coordinate set to write.")),
         products=(Product("file", "path", option=True),), output="file",
         vtk="TexturedMeshWriter", cli=("convert",), label="Textured Mesh Writer",
-        parallel=_whole("the mesh goes to one file")),
+        parallel=_gathered("the mesh goes to one file")),
     Operation(
         "bake_normal_map", "A normal map of a detailed mesh baked on a coarse one's texture "
         "coordinates.", "bake",

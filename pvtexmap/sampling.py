@@ -124,7 +124,7 @@ def as_texture(texture, dims, name="texture"):
                  2: arr.ndim in (2, 3), 3: arr.ndim in (3, 4)}[dims]
         if not given:
             kind = ("3-D texture (volume)" if arr.ndim == 4 else
-                    "2-D image" if arr.ndim == 3 else "1-D texture")
+                    "1-D texture" if arr.ndim == 1 else "2-D image")
             coords = {1: "1-component (u)", 2: "2-component (u, v)", 3: "3-component (u, v, w)"}
             fix = {1: "give a 1-D texture: (N,), (N, C) or an image of height 1",
                    2: "give an (H, W[, C]) image, or texture coordinates that fit the texture",

@@ -45,7 +45,9 @@ def sample(mesh, *, texture, method="bilinear", wrap=None, units="normalized", f
     points' world positions instead (see :func:`pvtexmap.sampling.sample_volume`:
     its origin, spacing and direction; points outside it get the edge values,
     ``wrap="clamp"``, the default there, or ``fill``, and are counted in a
-    :class:`pvtexmap.sampling.SamplingWarning`). Colours are clamped to the
+    :class:`pvtexmap.sampling.SamplingWarning`). ``wrap`` defaults to
+    "repeat", and to "clamp" for a 1-D texture (a colour map's end colours
+    extend). Colours are clamped to the
     texture's range and kept in its dtype (uint8 for an 8-bit image); a float
     or signed-integer volume's values are kept as floats, unclamped. They are
     written as the active scalars ``name``: (N, C), or (N,) for one channel.
@@ -69,8 +71,8 @@ def sample(mesh, *, texture, method="bilinear", wrap=None, units="normalized", f
         texels, coords = _texture_at(texture, surface.texture_coordinates(tcoords,
                                                                            components=None))
         _report(progress, 0.3, "sampling")
-        values = filter_texels(texels, coords, method=method, wrap=wrap or "repeat",
-                               units=units)
+        values = filter_texels(texels, coords, method=method, units=units,
+                               wrap=wrap or ("clamp" if coords.shape[1] == 1 else "repeat"))
         dtype = texels.dtype
     colors = values.astype(dtype) if dtype.kind == "f" and is_volume(texture) else \
         to_image_dtype(values, dtype)
