@@ -14,7 +14,8 @@ from .camerafile import save_camera
 from .fileaccess import MAX_PIXELS as _MAX_PIXELS
 from .fileaccess import FileFormatError
 from .memory import MemoryCache, memory_cache
-from .meshlab import Decimated, decimate_textured, flatten_uv
+from .flatten import FlattenWarning, flatten_uv
+from .meshlab import Decimated, decimate_textured
 from .normalmap import NotANormalMapWarning, decode_normal_map, encode_normal_map, perturb_normals
 from .quality import UVDistortion, UVQuality, uv_distortion, uv_quality
 from .sampling import sample_texture
@@ -27,6 +28,7 @@ from .tangents import (
     tangent_frames,
     triangle_tangents,
 )
+from .textures import normal_map_from_height
 from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
 
 
@@ -123,6 +125,7 @@ __all__ = [
     "CornerFrames",
     "Decimated",
     "FileFormatError",
+    "FlattenWarning",
     "MemoryCache",
     "NotANormalMapWarning",
     "Split",
@@ -142,6 +145,7 @@ __all__ = [
     "flatten_uv",
     "memory_cache",
     "mikktspace_corners",
+    "normal_map_from_height",
     "perturb_normals",
     "planar_uv",
     "rasterize_uv",

@@ -48,13 +48,18 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._checks import (OPTION, Advised, OptionError, as_choice, as_count, as_distance, as_points,
-                      as_size, as_triangles, as_uv)
+from ._checks import (OPTION, Advised, OptionError, as_choice, as_count, as_distance, as_flag,
+                      as_points, as_size, as_triangles, as_uv)
 from .bvh import Bvh
 from .names import SPACES, TEXEL_MISSED
 
 MAX_DISTANCE_FRACTION = 0.05  # default ray length, of the bounding-box diagonal
 MAX_PADDING = 254  # the rasterizer counts padding rings in a byte
+SAMPLES = 64  # rays per texel of the hemisphere bakes (occlusion, thickness)
+MAX_SAMPLES = 65536
+# Hemisphere rays start this fraction of their length from their point, so they skip
+# the surface they start on (whose hit is at t = 0 up to float64 rounding, ~1e-16).
+RAY_OFFSET = 1e-6
 
 # Peak memory of the bakes of pvtexmap.ops above what the process held before, in bytes:
 # the larger of the growth of the resident memory (at 2048^2 and 4096^2 texels) and of
@@ -70,6 +75,9 @@ TRANSFER_TEXEL_BYTES = 190  # transfer_texture(): positions, closest points, loo
 VIEWS_TEXEL_BYTES = 160  # bake_views(): raster, positions, normals, blend weights
 VIEW_TEXEL_BYTES = 205  # bake_views(): each view's pixel positions, depths and colours
 TRIANGLE_BYTES = 240  # each triangle of a searched mesh: its bounding-volume hierarchy
+# the map bakes (occlusion, thickness, height, position, ids): the raster, the texels'
+# low and high points and normals, the ray hits, the float64 image and its encoding
+MAP_TEXEL_BYTES = 300
 
 
 class BakeWarning(Advised, UserWarning):
@@ -96,6 +104,22 @@ class Raster(NamedTuple):
     triangle: np.ndarray
     barycentric: np.ndarray
     mask: np.ndarray
+
+
+class Occlusion(NamedTuple):
+    """Ambient occlusion per point (the result of :func:`ambient_occlusion`).
+
+    Attributes
+    ----------
+    visible : (K,) float64
+        The fraction of the cosine-weighted rays that escape, in [0, 1].
+    bent : (K, 3) float64 or None
+        The mean direction of those rays, normalized (the normal where none
+        escapes); None unless asked for.
+    """
+
+    visible: np.ndarray
+    bent: np.ndarray | None
 
 
 class BakedNormals(NamedTuple):
@@ -281,9 +305,22 @@ def default_max_distance(points):
     >>> default_max_distance([[0.0, 0, 0], [3, 4, 0]])
     0.25
     """
+    length = diagonal(points)
+    return MAX_DISTANCE_FRACTION * length if length > 0 else 1.0
+
+
+def diagonal(points):
+    """The length of the diagonal of the points' bounding box (the hemisphere bakes'
+    default ray length: every part of the mesh occludes).
+
+    Examples
+    --------
+    >>> from pvtexmap.bake import diagonal
+    >>> diagonal([[0.0, 0, 0], [3, 4, 0]])
+    5.0
+    """
     points = as_points(points)
-    diagonal = float(np.linalg.norm(points.max(axis=0).astype(np.float64) - points.min(axis=0)))
-    return MAX_DISTANCE_FRACTION * diagonal if diagonal > 0 else 1.0
+    return float(np.linalg.norm(points.max(axis=0).astype(np.float64) - points.min(axis=0)))
 
 
 def _normals_of(mesh, name):
@@ -567,3 +604,168 @@ def require_memory(needed, what):
 def _in_units(count):
     return f"{count / 1e9:.1f} GB" if count >= 1e9 else f"{count / 1e6:.1f} MB"
 
+
+class BakedMap(NamedTuple):
+    """A baked map, its mask and the values its integer pixels stand for (what
+    ``bake_ao``, ``bake_thickness``, ``bake_height`` and the other map bakes return).
+
+    Attributes
+    ----------
+    image : (H, W) or (H, W, C) array
+        Row 0 at the top (v = 1): float32 values, or uint8/uint16 pixels.
+    mask : (H, W) uint8
+        Bit flags per texel, as for :class:`BakedImage`.
+    range : (float, float) or None
+        For uint8/uint16 pixels: the values that 0 and the full pixel value
+        stand for (``value = lo + pixel / full * (hi - lo)``; glTF and game
+        engines take a displacement's scale and offset from it); None where
+        the pixels are the values themselves (float32, and colours).
+    """
+
+    image: np.ndarray
+    mask: np.ndarray
+    range: tuple | None
+
+
+def _fan_arrays(points, normals, mesh, samples, max_distance, seed, *, need_normals):
+    """The checked arguments of the hemisphere bakes: the origins, unit normals, tree
+    and settings."""
+    samples = as_count(samples, "samples", low=1, high=MAX_SAMPLES)
+    max_distance = as_distance(max_distance, "max_distance")
+    seed = as_count(seed, "seed", low=0, high=2**63 - 1)
+    points = as_points(points).astype(np.float64)
+    normals = as_points(normals, "normals").astype(np.float64)
+    if normals.shape != points.shape:
+        raise ValueError(f"normals must have one row per point ({points.shape[0]}), got "
+                         f"{normals.shape[0]}")
+    length = np.linalg.norm(normals, axis=1)
+    if not (length > 0).all():
+        raise ValueError(f"normals has {int(np.count_nonzero(length == 0))} zero row(s); "
+                         "every point needs a direction to look in")
+    if isinstance(mesh, Bvh):
+        tree = mesh
+    else:
+        mesh_points = as_points(mesh.points, "mesh points")
+        if need_normals and mesh.normals is None:
+            raise ValueError("a thickness bake needs the mesh's point normals (the far side's "
+                             "orientation)")
+        tree = Bvh(mesh_points, mesh.triangles,
+                   normals=mesh.normals if need_normals else None)
+    return points, normals / length[:, None], tree, samples, max_distance, seed
+
+
+def ambient_occlusion(points, normals, mesh, *, samples=SAMPLES, max_distance, seed=0,
+                      bent_normals=False):
+    """The fraction of a cosine-weighted hemisphere of rays that escapes a mesh.
+
+    From every point, ``samples`` rays leave about its normal, cosine-weighted
+    (so the fraction is the irradiance a uniform sky gives, relative to an open
+    surface's): ray ``s`` takes the lattice point
+    ``(x1, x2) = ((s + 1/2) / S + a, s g + b) mod 1`` (``g`` the golden
+    ratio's fraction, ``(a, b)`` a shift per point drawn from ``seed`` and the
+    point's index), ``sin^2(theta) = x1``, ``phi = 2 pi x2``: ``S`` strata of
+    equal weight, spread in ``phi``. A ray that meets a triangle between
+    ``RAY_OFFSET * max_distance`` (which skips the surface the ray starts on)
+    and ``max_distance`` is occluded. The result depends on ``seed``, the points
+    and the mesh only: the same bit for bit on any number of threads.
+
+    Parameters
+    ----------
+    points : (K, 3) float array
+        Where the rays start (points on ``mesh``, or anywhere).
+    normals : (K, 3) float array
+        The hemisphere's axis per point (normalized here; none zero).
+    mesh : pvtexmap.bvh.MeshArrays or pvtexmap.bvh.Bvh
+        What occludes (normals unused).
+    samples : int, default: 64
+        Rays per point (1 to ``MAX_SAMPLES``).
+    max_distance : float
+        How far an occluder counts.
+    seed : int, default: 0
+        The lattice shifts' seed (0 or more).
+    bent_normals : bool, default: False
+        Also return the mean direction of the rays that escape (normalized;
+        the normal where none does).
+
+    Returns
+    -------
+    Occlusion
+        ``visible`` (K,) float64 in [0, 1] and ``bent`` (K, 3) float64 (None
+        without ``bent_normals``).
+
+    Examples
+    --------
+    A point at the centre of a unit square's face, half a unit below a
+    mirror-image square: with rays of length 1, those within 63.4 degrees of
+    the normal meet it (``tan = 1 / 0.5 = 2``), 80% of a cosine-weighted
+    hemisphere (``sin^2``), so 20% escape.
+
+    >>> import numpy as np
+    >>> from pvtexmap.bake import ambient_occlusion
+    >>> from pvtexmap.bvh import MeshArrays
+    >>> big = np.array([[-50.0, -50, 0.5], [50, -50, 0.5], [50, 50, 0.5], [-50, 50, 0.5]])
+    >>> roof = MeshArrays(big, np.array([[0, 1, 2], [0, 2, 3]]), None)
+    >>> occlusion = ambient_occlusion([[0.0, 0, 0]], [[0, 0, 1]], roof, samples=1000,
+    ...                               max_distance=0.5 * np.sqrt(5))
+    >>> float(occlusion.visible[0])
+    0.2
+    """
+    points, normals, tree, samples, max_distance, seed = _fan_arrays(
+        points, normals, mesh, samples, max_distance, seed, need_normals=False)
+    visible = np.empty(points.shape[0])
+    bent = np.empty((points.shape[0] if as_flag(bent_normals, "bent_normals") else 0, 3))
+    _kernels.hemisphere(tree.kernel, _kernels.RayFan(points, normals, visible, bent), samples,
+                        RAY_OFFSET * max_distance, max_distance, seed, False)
+    return Occlusion(visible, bent if bent.shape[0] else None)
+
+
+def thickness(points, normals, mesh, *, samples=SAMPLES, max_distance, seed=0):
+    """How thick a closed mesh is behind each of its points.
+
+    The rays of :func:`ambient_occlusion` about the inverted normal find the
+    far side: per ray its hit's tangent plane (the mesh's interpolated normal
+    ``m`` there), at distance ``d = (q - p) . m`` from the point ``p``. The
+    thickness is ``2 sum(d) / sum(1 - n . m)`` over the rays that hit within
+    ``max_distance`` (``n`` the outward normal at ``p``): across two parallel
+    walls (``1 - n . m = 2``) their separation, on a sphere (a chord at angle
+    ``gamma`` from the centre: ``d = r (1 - cos gamma)``) its diameter, the
+    same for every ray; elsewhere a mean over the rays that weighs those
+    crossing the mesh squarely most. ``max_distance`` where no ray hits, and
+    at most that.
+
+    Parameters
+    ----------
+    points : (K, 3) float array
+        Points on ``mesh``.
+    normals : (K, 3) float array
+        Their outward normals (normalized here; none zero).
+    mesh : pvtexmap.bvh.MeshArrays or pvtexmap.bvh.Bvh
+        A closed mesh with outward point normals (a Bvh built with them).
+    samples, max_distance, seed
+        As for :func:`ambient_occlusion`.
+
+    Returns
+    -------
+    (K,) float64 array
+        The thickness per point, in ``[0, max_distance]``.
+
+    Examples
+    --------
+    A sphere of radius 0.5 is 1 thick everywhere:
+
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap.bake import thickness
+    >>> from pvtexmap.bvh import MeshArrays
+    >>> ball = pv.Sphere(radius=0.5, theta_resolution=200, phi_resolution=200)
+    >>> mesh = MeshArrays(ball.points, ball.regular_faces, ball.points)
+    >>> p = ball.points[[0, 5000]]  # two of its points
+    >>> thickness(p, p, mesh, max_distance=2).round(3).tolist()
+    [1.0, 1.0]
+    """
+    points, normals, tree, samples, max_distance, seed = _fan_arrays(
+        points, normals, mesh, samples, max_distance, seed, need_normals=True)
+    values = np.empty(points.shape[0])
+    _kernels.hemisphere(tree.kernel, _kernels.RayFan(points, normals, values, np.empty((0, 3))),
+                        samples, RAY_OFFSET * max_distance, max_distance, seed, True)
+    return values

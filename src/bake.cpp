@@ -43,6 +43,15 @@ struct NormalBake {
     Out normals_out, mask;
 };
 
+// The hemisphere bakes' arrays: per point (a texel's point on the detailed mesh) its
+// position and normal (float64, the normal need not be unit); out: the value
+// (float64: the unoccluded fraction, or the thickness) and, for occlusion, the bent
+// normal (float64, object space; may be empty).
+struct RayFan {
+    In origins, normals;
+    Out values, bent;
+};
+
 namespace {
 
 // i folded into 0..n-1; the rasterizer's indices are at most one period off
@@ -418,6 +427,165 @@ void bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tangen
     }
 }
 
+// ----------------------------------------------------------------------------
+// Hemisphere bakes: ambient occlusion and thickness
+// ----------------------------------------------------------------------------
+
+// Whether the segment o + t d, lo <= t <= hi, meets any triangle: the traversal of
+// nearest_on_line (bvh.hpp) that stops at the first hit, whichever it is (the answer
+// does not depend on which).
+PVTEXMAP_INLINE bool any_hit(const Bvh &bvh, const double *o, const double *d, double lo, double hi,
+                             Stack &stack) {
+    const float pad = query_pad(bvh, o);
+    float near[3], far[3], inv[3];
+    for (int k = 0; k < 3; ++k) {
+        near[k] = (float)o[k] + pad;
+        far[k] = (float)o[k] - pad;
+        float dk = (float)d[k];
+        inv[k] = 1.0f / (std::fabs(dk) < kTinyDirection ? std::copysign(kTinyDirection, dk) : dk);
+    }
+    const float lo_f = float_down(lo), hi_f = float_up(hi);
+    int top = 0;
+    stack.nodes[top++] = 0;
+    while (top > 0) {
+        const Node4 &n = bvh.nodes[stack.nodes[--top]];
+        float dist[4];
+        bool ok[4];
+        line_boxes(n, near, far, inv, lo_f, hi_f, dist, ok);
+        for (int c = 0; c < 4; ++c) {
+            if (!ok[c]) continue;
+            if (n.count[c] == 0) {
+                stack.nodes[top++] = n.child[c];
+                continue;
+            }
+            for (int32_t p = n.child[c]; p < n.child[c] + n.count[c]; ++p) {
+                double t, u, v;
+                if (line_triangle(bvh.prims.data() + 9 * (int64_t)p, o, d, t, u, v) && t >= lo &&
+                    t <= hi)
+                    return true;
+            }
+        }
+    }
+    return false;
+}
+
+// SplitMix64: the per-point random shift of the sample lattice, from ``seed`` and the
+// point's index alone (so no result depends on which thread runs the point).
+inline uint64_t splitmix64(uint64_t x) {
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+}
+inline double unit_interval(uint64_t x) { return (double)(x >> 11) * 0x1p-53; }
+
+constexpr double kGoldenFraction = 0.6180339887498949;  // the Fibonacci lattice's step
+
+// The hemisphere bake's settings (see bake.hemisphere).
+struct FanSettings {
+    int64_t samples;
+    double min_distance, max_distance;
+    uint64_t seed;
+    bool thickness;
+};
+
+// Points lo..hi of hemisphere(). Ray s of point i leaves along the cosine-weighted
+// direction of the lattice point (x1, x2) = ((s + 1/2) / S + a, s g + b) mod 1, with
+// sin^2(theta) = x1 and phi = 2 pi x2 about the normal (about its inverse for thickness),
+// (a, b) the point's random shift: S strata of equal weight in x1, spread in phi.
+PVTEXMAP_HOT void fan_points(const Bvh &bvh, const View<const double> &origins,
+                             const View<const double> &normals, const View<double> &values,
+                             const View<double> &bent, const FanSettings &f, int64_t lo, int64_t hi,
+                             Stack &stack) {
+    for (int64_t i = lo; i < hi; ++i) {
+        const double *o = origins.row(i);
+        double n[3] = {normals(i, 0), normals(i, 1), normals(i, 2)};
+        if (!normalize3(n)) n[0] = 0.0, n[1] = 0.0, n[2] = 1.0;  // the core refuses zero normals
+        if (f.thickness)
+            for (int k = 0; k < 3; ++k) n[k] = -n[k];
+        // an orthonormal frame about n (Duff et al. 2017, "Building an orthonormal basis,
+        // revisited")
+        double sign = std::copysign(1.0, n[2]), a = -1.0 / (sign + n[2]), b = n[0] * n[1] * a;
+        const double t[3] = {1.0 + sign * n[0] * n[0] * a, sign * b, -sign * n[0]};
+        const double s2[3] = {b, sign + n[1] * n[1] * a, -n[1]};
+        uint64_t h = splitmix64(f.seed ^ splitmix64((uint64_t)i));
+        const double shift1 = unit_interval(h), shift2 = unit_interval(splitmix64(h));
+        int64_t open = 0;
+        double sum_bent[3] = {0.0, 0.0, 0.0}, far_distance = 0.0, far_weight = 0.0;
+        for (int64_t s = 0; s < f.samples; ++s) {
+            double x1 = ((double)s + 0.5) / (double)f.samples + shift1;
+            x1 -= std::floor(x1);
+            double x2 = (double)s * kGoldenFraction + shift2;
+            x2 -= std::floor(x2);
+            double r = std::sqrt(x1), z = std::sqrt(1.0 - x1), phi = 2.0 * kPi * x2;
+            double cx = r * std::cos(phi), cy = r * std::sin(phi), d[3];
+            for (int k = 0; k < 3; ++k) d[k] = cx * t[k] + cy * s2[k] + z * n[k];
+            if (!f.thickness) {
+                if (any_hit(bvh, o, d, f.min_distance, f.max_distance, stack)) continue;
+                ++open;
+                for (int k = 0; k < 3; ++k) sum_bent[k] += d[k];
+                continue;
+            }
+            Hit hit = nearest_on_line(bvh, o, d, f.min_distance, f.max_distance, stack);
+            if (hit.prim < 0) continue;
+            // the far side's tangent plane at the hit: its distance from o, and 1 - n.m for the
+            // outward normals n here and m there (across a slab: its width and 2; on a sphere's
+            // chord at angle gamma: r (1 - cos gamma) and 1 - cos gamma)
+            const double hb[3] = {1.0 - hit.u - hit.v, hit.u, hit.v};
+            const double *corner = bvh.normals.data() + 9 * hit.prim;
+            double m[3], q[3];
+            for (int k = 0; k < 3; ++k)
+                m[k] = hb[0] * corner[k] + hb[1] * corner[3 + k] + hb[2] * corner[6 + k];
+            if (!normalize3(m)) continue;
+            for (int k = 0; k < 3; ++k) q[k] = hit.t * d[k];
+            far_distance += dot3(q, m);
+            far_weight += 1.0 + dot3(n, m);  // n is the inward normal here: 1 - (-n).m
+        }
+        if (f.thickness) {
+            double thickness = far_weight > 0.0 ? 2.0 * far_distance / far_weight : f.max_distance;
+            values[i] = std::min(f.max_distance, std::max(0.0, thickness));
+            continue;
+        }
+        values[i] = (double)open / (double)f.samples;
+        if (bent.data == nullptr) continue;
+        if (!normalize3(sum_bent)) for (int k = 0; k < 3; ++k) sum_bent[k] = n[k];
+        for (int k = 0; k < 3; ++k) bent(i, k) = sum_bent[k];
+    }
+}
+
+constexpr int64_t kPointChunk = 64;  // points per scheduling chunk (each casts S rays)
+
+// Serves bake.hemisphere: per point, ``samples`` cosine-weighted rays about its normal
+// (ambient occlusion: the fraction that meets nothing between min_distance and
+// max_distance, and the mean of their directions) or about the inverted normal
+// (thickness: twice the rays' summed distance to the far side's tangent plane over
+// their summed 1 - n.m, so a sphere's is its diameter and a slab's its width).
+void hemisphere(const Bvh &bvh, const RayFan &a, int64_t samples, double min_distance,
+                double max_distance, uint64_t seed, bool thickness) {
+    auto origins = in<double>(a.origins, "origins", 2, 3);
+    auto normals = in<double>(a.normals, "normals", 2, 3);
+    auto values = out<double>(a.values, "values", 1);
+    View<double> bent;
+    if (a.bent.is_valid() && a.bent.ndim() > 0 && a.bent.shape(0) > 0) bent = out<double>(a.bent, "bent", 2, 3);
+    const int64_t n = origins.rows;
+    if (normals.rows != n || values.rows != n || (bent.data && bent.rows != n))
+        throw nb::type_error("hemisphere: one normal, value and bent normal per origin");
+    if (samples < 1) throw nb::value_error("samples must be at least 1");
+    if (thickness && bvh.normals.size() != 9 * bvh.ids.size())
+        throw nb::type_error("hemisphere: a thickness bake needs the BVH's normals");
+    const FanSettings f{samples, min_distance, max_distance, seed, thickness};
+    const int64_t n_chunks = (n + kPointChunk - 1) / kPointChunk;
+    nb::gil_scoped_release release;
+#pragma omp parallel
+    {
+        Stack stack(bvh);
+#pragma omp for schedule(dynamic, 1)
+        for (int64_t c = 0; c < n_chunks; ++c)
+            fan_points(bvh, origins, normals, values, bent, f, c * kPointChunk,
+                       std::min(n, (c + 1) * kPointChunk), stack);
+    }
+}
+
 }  // namespace
 
 void bind_bake(nb::module_ &m) {
@@ -444,6 +612,12 @@ void bind_bake(nb::module_ &m) {
         });
     }, "uv"_a, "triangles"_a, "raster"_a, "padding"_a);
     m.def("bake_normals", &bake_normals, "bvh"_a, "arrays"_a, "limit"_a, "tangent_space"_a);
+    nb::class_<RayFan>(m, "RayFan", "The hemisphere bakes' arrays (see bake.cpp).")
+        .def("__init__", [](RayFan *self, In origins, In normals, Out values, Out bent) {
+            new (self) RayFan{origins, normals, values, bent};
+        }, "origins"_a, "normals"_a, "values"_a, "bent"_a);
+    m.def("hemisphere", &hemisphere, "bvh"_a, "arrays"_a, "samples"_a, "min_distance"_a,
+          "max_distance"_a, "seed"_a, "thickness"_a);
 }
 
 }  // namespace pvtexmap

@@ -3,23 +3,28 @@
 from __future__ import annotations
 
 import warnings
+from typing import NamedTuple
 
 import numpy as np
 
 from .. import bake as _bake
-from .._checks import OPTION, OptionError, as_choice, as_distance, as_dtype, as_image
-from ..bake import (BakedArrays, BakedImage, BakeWarning, bake_normals, colorize,
-                    default_max_distance, missed, rasterize_uv, texel_values)
-from ..bvh import MeshArrays, closest_points
+from .._checks import OPTION, OptionError, as_choice, as_count, as_distance, as_dtype, as_image
+from ..bake import (BakedArrays, BakedImage, BakedMap, BakeWarning, ambient_occlusion,
+                    bake_normals, colorize, default_max_distance, diagonal, missed, rasterize_uv,
+                    texel_values, thickness)
+from ..bvh import Bvh, MeshArrays, closest_points
 from ..imagedata import color_table, read_image
 from ..meshdata import PointCloud, Surface, active_scalars_name, array_names, has_polygons
-from ..names import BAKE_DTYPES, CONVENTIONS, HANDEDNESS, SPACES, TEXEL_MISSED
+from ..names import (BAKE_DTYPES, CONVENTIONS, HANDEDNESS, MATERIAL_IDS, SPACES, TEXEL_COVERED,
+                     TEXEL_MISSED)
 from ..normalmap import encode_normal_map
 from ..sampling import filter_pixels, to_image_dtype
 from ..seams import extend_rows
+from ..textures import fill
 from ._common import _frames, _mikktspace_triangles, _report, _require_memory, _surface_normals
 
-__all__ = ["bake", "bake_normal_map", "transfer_texture"]
+__all__ = ["bake", "bake_ao", "bake_height", "bake_ids", "bake_normal_map", "bake_position",
+           "bake_thickness", "transfer_texture"]
 
 
 def _bake_frames(surface, uv, *, tangent, progress):
@@ -44,13 +49,34 @@ def _bake_frames(surface, uv, *, tangent, progress):
         extend_rows(computed.normals, source), frames.tangents, frames.handedness)
 
 
-def _warn_missed(mask, max_distance, what):
+def _warn_missed(mask, max_distance, what, option="max_distance", stacklevel=3):
     count = missed(mask)
     if count:
         warnings.warn(BakeWarning(
             f"{count} texel(s) found no {what} within {OPTION} {max_distance:g} and hold the "
             f"fallback (their mask has TEXEL_MISSED); raise {OPTION} or check that the meshes "
-            "overlap", "max_distance"), stacklevel=3)
+            "overlap", option), stacklevel=stacklevel)
+
+
+FILL = "fill"  # padding="fill": every texel outside the charts filled (pvtexmap.textures.fill)
+
+
+def _rings(padding):
+    """The rasterizer's rings of ``padding`` and whether every other texel is filled."""
+    if isinstance(padding, str) and padding == FILL:
+        return 0, True
+    if isinstance(padding, str):
+        raise OptionError(f"{OPTION} must be a number of rings or \"fill\", got {padding!r}",
+                          "padding")
+    return as_count(padding, "padding", low=0, high=_bake.MAX_PADDING), False
+
+
+def _filled(image, mask, fill_rest):
+    """``image`` with every texel outside the charts (and every missed one) filled from
+    the others when ``fill_rest``."""
+    if not fill_rest:
+        return image
+    return fill(image, ((mask & TEXEL_COVERED) > 0) & ((mask & TEXEL_MISSED) == 0))
 
 
 def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", max_distance=None,
@@ -77,20 +103,25 @@ def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", ma
         max_distance = default_max_distance(high_surface.points)
     uv, low = _bake_frames(surface, uv, tangent=space == "tangent", progress=None if progress
                            is None else lambda fraction, stage: progress(0.1 * fraction, stage))
+    rings, fill_rest = _rings(padding)
     _report(progress, 0.1, "rasterizing")
-    raster = rasterize_uv(uv, low.triangles, size, padding=padding)
+    raster = rasterize_uv(uv, low.triangles, size, padding=rings)
     _report(progress, 0.2, "casting rays")
     high_arrays = MeshArrays(high_surface.points, high_surface.triangles,
                              _surface_normals(high_surface))
     baked = bake_normals(raster, low, high_arrays, space=space, max_distance=max_distance)
     _warn_missed(baked.mask, max_distance, "surface of the high mesh")
     _report(progress, 0.9, "encoding")
+    normals = baked.normals
+    if fill_rest:  # the means of unit vectors, made unit again
+        normals = _filled(normals, baked.mask, True)
+        normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
     if dtype == np.float32:  # the vectors themselves, green flipped for DirectX
-        image = baked.normals
+        image = normals
         if convention == "directx":
             np.negative(image[..., 1], out=image[..., 1])
     else:
-        image = encode_normal_map(baked.normals, dtype=dtype, convention=convention)
+        image = encode_normal_map(normals, dtype=dtype, convention=convention)
     return BakedImage(image, baked.mask)
 
 
@@ -201,8 +232,9 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
                    + (0 if source is None else _bake.SOURCE_TEXEL_BYTES))
     _require_memory(check_memory, "bake", size, texel_bytes, surface,
                     *(() if source is None else (reader,)))
+    rings, fill_rest = _rings(padding)
     _report(progress, 0.1, "rasterizing")
-    raster = rasterize_uv(uv, surface.triangles, size, padding=padding)
+    raster = rasterize_uv(uv, surface.triangles, size, padding=rings)
     shape = raster.triangle.shape
     _report(progress, 0.3, "looking up values")
     if source is None:
@@ -222,6 +254,7 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     _report(progress, 0.8, "writing images")
     images = {}
     for name, (baked, values) in results.items():
+        baked = _filled(baked.reshape(shape + (-1,)), mask, fill_rest).reshape(baked.shape)
         if table is None:
             images[name] = _image_of(baked, values.dtype, shape)
             continue
@@ -235,7 +268,8 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
             raise OptionError(f"{OPTION} must be two numbers (low, high), got {clim!r}",
                               "clim") from None
         rgb = colorize(baked[:, 0], table, clim=(lo, hi))
-        rgb[~(mask.ravel() > 0) | ((mask.ravel() & TEXEL_MISSED) > 0)] = 0
+        if not fill_rest:
+            rgb[~(mask.ravel() > 0) | ((mask.ravel() & TEXEL_MISSED) > 0)] = 0
         images[name] = rgb.reshape(shape + (3,))
     return BakedArrays(images, mask)
 
@@ -264,8 +298,9 @@ def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bil
                     surface, source_surface)
     _report(progress, 0.05, "reading texture")
     pixels = as_image(read_image(texture, name="texture"), "texture")
+    rings, fill_rest = _rings(padding)
     _report(progress, 0.1, "rasterizing")
-    raster = rasterize_uv(uv, surface.triangles, size, padding=padding)
+    raster = rasterize_uv(uv, surface.triangles, size, padding=rings)
     inside = raster.triangle.ravel() >= 0
     positions = texel_values(raster, surface.triangles, surface.points).reshape(-1, 3)[inside]
     _report(progress, 0.3, "finding the source's points")
@@ -277,4 +312,238 @@ def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bil
     colours = to_image_dtype(filter_pixels(pixels, lookup, method=method, wrap=wrap), pixels.dtype)
     image = np.zeros((raster.triangle.size, pixels.shape[2]), pixels.dtype)
     image[inside] = colours
-    return BakedImage(image.reshape(raster.triangle.shape + (pixels.shape[2],)), raster.mask)
+    image = _filled(image.reshape(raster.triangle.shape + (pixels.shape[2],)), raster.mask,
+                    fill_rest)
+    return BakedImage(image, raster.mask)
+
+
+# ---------------------------------------------------------------------------
+# Maps baked from the surface a texel's ray finds: occlusion, thickness, height,
+# position, ids
+# ---------------------------------------------------------------------------
+
+class _Texels(NamedTuple):
+    """The texels of a map bake: which are in a chart (``inside``, flat indices), the
+    low surface's point and unit normal there, and what the ray along that normal found
+    on the detailed mesh: its point, unit normal, triangle (-1: none) and the signed
+    distance along the ray; the points and normals fall back to the low ones where it
+    found nothing (flagged TEXEL_MISSED in ``mask``)."""
+
+    shape: tuple
+    inside: np.ndarray
+    mask: np.ndarray
+    low_points: np.ndarray
+    low_normals: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    triangle: np.ndarray
+    distance: np.ndarray
+    high: Surface
+    tree: Bvh
+    fill: bool
+
+
+def _unit_rows(vectors):
+    length = np.linalg.norm(vectors, axis=1)
+    return vectors / np.where(length > 0, length, 1.0)[:, None]
+
+
+def _texels(mesh, high, size, padding, search_distance, check_memory, progress, what):
+    """Rasterize ``mesh`` and find each texel's point on ``high`` (the mesh itself when
+    None) along its normal, both ways within ``search_distance``."""
+    rings, fill_rest = _rings(padding)
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    high_surface = surface if high is None else Surface(high)
+    _require_memory(check_memory, what, size, _bake.MAP_TEXEL_BYTES, surface,
+                    *(() if high is None else (high_surface,)))
+    if search_distance is None:
+        search_distance = default_max_distance(high_surface.points)
+    search_distance = as_distance(search_distance, "search_distance")
+    _report(progress, 0.05, "rasterizing")
+    raster = rasterize_uv(uv, surface.triangles, size, padding=rings)
+    inside = np.flatnonzero(raster.triangle.ravel() >= 0)
+    normals = _surface_normals(surface)
+    low_points = texel_values(raster, surface.triangles, surface.points).reshape(-1, 3)[inside]
+    low_normals = texel_values(raster, surface.triangles, normals).reshape(-1, 3)[inside]
+    if not (np.linalg.norm(low_normals, axis=1) > 0).all():
+        raise ValueError("some texels have a zero normal (the mesh's normals cancel there); "
+                         "recompute them with mesh.texmap.normals()")
+    low_normals = _unit_rows(low_normals)
+    _report(progress, 0.1, "finding the surface")
+    high_normals = _surface_normals(high_surface).astype(np.float64)
+    tree = Bvh(high_surface.points, high_surface.triangles, normals=high_normals)
+    hits = tree.ray_hits(low_points, low_normals, max_distance=search_distance)
+    found = hits.triangle >= 0
+    mask = raster.mask.copy()
+    mask.reshape(-1)[inside[~found]] |= TEXEL_MISSED
+    if high is not None:
+        _warn_missed(mask, search_distance, "surface of the high mesh", "search_distance", 4)
+    distance = np.where(found, hits.distance, 0.0)
+    points = low_points + distance[:, None] * low_normals
+    corners = high_surface.triangles[np.where(found, hits.triangle, 0)]
+    at_hit = sum(hits.barycentric[:, k, None] * high_normals[corners[:, k]] for k in range(3))
+    at_hit = np.where(found[:, None], at_hit, low_normals)
+    zero = ~(np.linalg.norm(at_hit, axis=1) > 0)
+    at_hit[zero] = low_normals[zero]
+    return _Texels(raster.triangle.shape, inside, mask, low_points, low_normals, points,
+                   _unit_rows(at_hit), hits.triangle, distance, high_surface, tree, fill_rest)
+
+
+def _image(texels, values, fallback=0.0):
+    """Per-texel values (K,) or (K, C) of the texels in charts as an (H, W[, C]) float64
+    image (``fallback`` elsewhere), filled when the bake's padding says so."""
+    values = np.asarray(values, np.float64)
+    rows = values.reshape(values.shape[0], -1)
+    image = np.full((texels.shape[0] * texels.shape[1], rows.shape[1]), fallback)
+    image[texels.inside] = rows
+    image = image.reshape(texels.shape + ((rows.shape[1],) if values.ndim > 1 else ()))
+    return _filled(image, texels.mask, texels.fill)
+
+
+def _encoded(image, dtype, value_range):
+    """A float image as the bake's ``dtype``: float32 as it is (range None), uint8/uint16
+    scaled from ``value_range``, which is returned."""
+    if dtype == np.float32:
+        return image.astype(np.float32), None
+    lo, hi = (float(v) for v in value_range)
+    scaled = np.zeros_like(image) if hi <= lo else (image - lo) / (hi - lo)
+    full = np.iinfo(dtype).max
+    return np.rint(np.clip(scaled, 0.0, 1.0) * full).astype(dtype), (lo, hi)
+
+
+def _checked_dtype(dtype):
+    return as_dtype(dtype, BAKE_DTYPES)
+
+
+def bake_ao(mesh, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
+            bent_normals=False, dtype="uint8", search_distance=None, padding=4,
+            check_memory=True, progress=None):
+    """Ambient occlusion (or bent normals) of ``high`` (this mesh when None) on this mesh's
+    texture coordinates: per texel, the point its ray along this mesh's normal finds
+    on ``high`` (within ``search_distance``, 5% of ``high``'s bounding-box
+    diagonal by default), and :func:`pvtexmap.bake.ambient_occlusion` there about
+    ``high``'s interpolated normal, with rays of ``max_distance`` (by default the
+    diagonal: every part of ``high`` occludes). The image is the unoccluded fraction
+    (1: open), uint8/uint16 scaled from [0, 1]; with ``bent_normals`` the object-space
+    mean unoccluded direction, encoded as a normal map. Returns a
+    :class:`pvtexmap.bake.BakedMap`."""
+    dtype = _checked_dtype(dtype)
+    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+                     "occlusion map")
+    if max_distance is None:
+        max_distance = diagonal(texels.high.points)
+    _report(progress, 0.15, "casting occlusion rays")
+    occlusion = ambient_occlusion(texels.points, texels.normals, texels.tree, samples=samples,
+                                  max_distance=max_distance, seed=seed,
+                                  bent_normals=bent_normals)
+    _report(progress, 0.95, "writing the image")
+    if not bent_normals:
+        image, value_range = _encoded(_image(texels, occlusion.visible), dtype, (0.0, 1.0))
+        return BakedMap(image, texels.mask, value_range)
+    bent = _image(texels, occlusion.bent)
+    bent = _unit_rows(bent.reshape(-1, 3)).reshape(bent.shape)
+    if dtype == np.float32:
+        return BakedMap(bent.astype(np.float32), texels.mask, None)
+    return BakedMap(encode_normal_map(bent, dtype=dtype), texels.mask, (-1.0, 1.0))
+
+
+def bake_thickness(mesh, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
+                   dtype="uint16", search_distance=None, padding=4, check_memory=True,
+                   progress=None):
+    """The thickness of ``high`` (this mesh when None) behind each texel's point on it
+    (:func:`pvtexmap.bake.thickness`: a sphere's diameter, a slab's width), found as
+    for :func:`bake_ao`. float32 in world units; uint8/uint16 scaled from
+    [0, ``max_distance``] (by default the bounding-box diagonal of ``high``).
+    Returns a :class:`pvtexmap.bake.BakedMap`."""
+    dtype = _checked_dtype(dtype)
+    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+                     "thickness map")
+    if max_distance is None:
+        max_distance = diagonal(texels.high.points)
+    _report(progress, 0.15, "casting rays inwards")
+    values = thickness(texels.points, texels.normals, texels.tree, samples=samples,
+                       max_distance=max_distance, seed=seed)
+    _report(progress, 0.95, "writing the image")
+    image, value_range = _encoded(_image(texels, values), dtype,
+                                  (0.0, as_distance(max_distance, "max_distance")))
+    return BakedMap(image, texels.mask, value_range)
+
+
+def bake_height(mesh, *, high, size=1024, dtype="uint16", search_distance=None, padding=4,
+                check_memory=True, progress=None):
+    """A height (displacement) map: per texel, the signed distance along this mesh's
+    unit normal from its point to ``high`` (the nearest hit either way within
+    ``search_distance``; 0 and TEXEL_MISSED where none). float32 in world units, or
+    uint8/uint16 scaled from the baked heights' range, returned in the result's
+    ``range`` (``height = lo + pixel / full * (hi - lo)``).
+    :func:`pvtexmap.normal_map_from_height` turns it into a normal map. Returns a
+    :class:`pvtexmap.bake.BakedMap`."""
+    dtype = _checked_dtype(dtype)
+    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+                     "height map")
+    _report(progress, 0.9, "writing the image")
+    image = _image(texels, texels.distance)
+    found = texels.triangle >= 0
+    heights = texels.distance[found] if found.any() else np.zeros(1)
+    image, value_range = _encoded(image, dtype, (heights.min(), heights.max()))
+    return BakedMap(image, texels.mask, value_range)
+
+
+def bake_position(mesh, *, high=None, size=1024, dtype="uint16", search_distance=None,
+                  padding=4, check_memory=True, progress=None):
+    """A position map: per texel, the object-space point its ray finds on ``high`` (as
+    for :func:`bake_height`; this mesh's own point when None or where it finds none),
+    (H, W, 3). float32 in world units, or uint8/uint16 scaled from one range for all
+    three axes (the smallest and largest coordinate of the points baked), returned in
+    the result's ``range``. Returns a :class:`pvtexmap.bake.BakedMap`."""
+    dtype = _checked_dtype(dtype)
+    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+                     "position map")
+    _report(progress, 0.9, "writing the image")
+    coordinates = texels.points if texels.points.size else np.zeros(1)
+    image, value_range = _encoded(_image(texels, texels.points), dtype,
+                                  (coordinates.min(), coordinates.max()))
+    return BakedMap(image, texels.mask, value_range)
+
+
+def _id_colors(ids):
+    """A colour per id, the same for an id in every bake: hues a golden-ratio step
+    apart (neighbouring ids far apart in hue), full saturation and value, as uint8 RGB."""
+    hue = np.mod(np.asarray(ids, np.float64) * 0.6180339887498949, 1.0) * 6.0
+    sector = np.floor(hue).astype(np.int64) % 6
+    rising = hue - np.floor(hue)
+    one, zero = np.ones_like(hue), np.zeros_like(hue)
+    table = [(one, rising, zero), (1 - rising, one, zero), (zero, one, rising),
+             (zero, 1 - rising, one), (rising, zero, one), (one, zero, 1 - rising)]
+    rgb = np.zeros(hue.shape + (3,))
+    for k, channels in enumerate(table):
+        rgb[sector == k] = np.stack(channels, axis=-1)[sector == k]
+    return np.rint(rgb * 255).astype(np.uint8)
+
+
+def bake_ids(mesh, *, high=None, array=None, size=1024, search_distance=None, padding=4,
+             check_memory=True, progress=None):
+    """A material or ID map: per texel, the cell array ``array`` of ``high`` (this mesh
+    when None) at the triangle its ray finds, as colours (an id's colour is the same
+    in every bake: hues a golden-ratio step apart), uint8 RGB; black where nothing was
+    found. ``array`` defaults to ``"Material Ids"``, and without that array to the
+    cell index. Returns a :class:`pvtexmap.bake.BakedMap` (range None)."""
+    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+                     "ID map")
+    name = array
+    if name is None and texels.high.cell_values(MATERIAL_IDS) is not None:
+        name = MATERIAL_IDS
+    found = texels.triangle >= 0
+    if name is None:
+        ids = np.where(found, texels.triangle, 0)
+    else:
+        kind, values = _array_kind(texels.high, name, "mesh" if high is None else "high mesh")
+        if kind != "cell" or values.ndim != 1 or values.dtype.kind not in "iub":
+            raise OptionError(f"{OPTION} must name an integer cell array with one value per "
+                              f"cell; {name!r} is not one", "array")
+        ids = values[np.where(found, texels.triangle, 0)]
+    colours = np.where(found[:, None], _id_colors(ids), 0)
+    _report(progress, 0.9, "writing the image")
+    image = _image(texels, colours)
+    return BakedMap(np.rint(image).astype(np.uint8), texels.mask, None)
