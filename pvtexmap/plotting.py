@@ -89,6 +89,7 @@ __all__ = [
     "plot_frames",
     "plot_normal_map",
     "plot_normals",
+    "plot_texture",
     "plot_uv",
     "render",
     "seam_edges",
@@ -1168,6 +1169,116 @@ def add_3d_textured_mesh(plotter, mesh, volume, *, method="linear", wrap="clamp"
     actor, _ = _volume_actor(plotter, poly, texels, uvw, method=method, wrap=wrap,
                              lighting=lighting)
     return actor
+
+
+def plot_texture(mesh, texture, *, compare=True, method=None, wrap=None, cmap=None, clim=None,
+                 labels=("per point", "per pixel (GPU)"), lighting=True, plotter=None,
+                 show=None, window_size=None):
+    """Draw a mesh with a 1-D or 3-D texture per pixel, optionally beside per-point colours.
+
+    Right (or alone): the GPU render of :func:`add_1d_textured_mesh` (a
+    mesh with 1-component texture coordinates) or :func:`add_3d_textured_mesh`
+    (3-component coordinates, or a volume in world space). Left, with
+    ``compare``: the same texture sampled at the points
+    (:meth:`~pvtexmap.accessor.TexmapAccessor.sample`) and interpolated
+    between them, which is all per-point colours can show. Cameras are
+    linked.
+
+    Parameters
+    ----------
+    mesh : pyvista.PolyData
+        A surface with 1- or 3-component texture coordinates (none needed
+        for a ``pyvista.ImageData`` volume).
+    texture : array, str, matplotlib colormap, pyvista.LookupTable or pyvista.ImageData
+        A 1-D texture (see :func:`add_1d_textured_mesh`) or a volume (see
+        :func:`add_3d_textured_mesh`).
+    compare : bool, default: True
+        Draw the per-point colours beside the per-pixel ones.
+    method : {"nearest", "linear"}, optional
+        The filter, on both sides: ``"nearest"`` for a 1-D texture (bands),
+        ``"linear"`` for a volume by default.
+    wrap : {"clamp", "repeat", "mirror"}, default: "clamp"
+        Coordinates outside [0, 1].
+    cmap : str or matplotlib colormap, optional
+        Colour a one-component volume (see :func:`add_3d_textured_mesh`).
+    clim : (float, float), optional
+        The values at the ends of ``cmap``; the volume's range by default.
+    labels : (str, str)
+        Titles of the two views with ``compare``.
+    lighting : bool, default: True
+        ``False`` shows the colours unlit.
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (with two subplots side by side for ``compare``).
+    show : bool, optional
+        Call ``plotter.show()``; by default only when the plotter is new.
+    window_size : (int, int), optional
+        Size of a new plotter's window.
+
+    Returns
+    -------
+    pyvista.Plotter
+        The plotter drawn into.
+
+    Examples
+    --------
+    Ten bands of a field on a coarse plane: blurred between the points on the
+    left, sharp on the right.
+
+    >>> import pyvista as pv
+    >>> from pvtexmap.plotting import plot_texture
+    >>> from pvtexmap.textures import bands
+    >>> plane = pv.Plane(i_resolution=6, j_resolution=6)
+    >>> plane["f"] = plane.points[:, 0] ** 2 + plane.points[:, 1]
+    >>> pl = plot_texture(plane.texmap.scalar_coordinates("f"), bands(10), show=False)
+    >>> pl.close()
+    """
+    if len(labels) != 2:
+        raise ValueError(f"labels must be two strings, got {labels!r}")
+    poly = pv.wrap(as_polydata(mesh))
+    tcoords = poly.GetPointData().GetTCoords()
+    solid = isinstance(texture, vtkImageData) or (
+        tcoords is not None and tcoords.GetNumberOfComponents() == 3)
+    if not solid:
+        _coordinates(poly, 1, "call mesh.texmap.scalar_coordinates() for a 1-D texture or "
+                              "mesh.texmap.solid() for a volume first")
+    method = _gpu_method(("linear" if solid else "nearest") if method is None else method)
+    wrap = as_choice("clamp" if wrap is None else wrap, "wrap", WRAPS)
+    if solid and cmap is not None and clim is None:  # one range for both sides
+        values = (read_volume(texture).values if isinstance(texture, vtkImageData)
+                  else as_texture(texture, 3, "volume"))
+        clim = (float(values.min()), float(values.max()))
+
+    def per_pixel(pl):
+        if solid:
+            add_3d_textured_mesh(pl, poly, texture, method=method, wrap=wrap, cmap=cmap,
+                                 clim=clim, lighting=lighting)
+        else:
+            add_1d_textured_mesh(pl, poly, texture, method=method, wrap=wrap, lighting=lighting,
+                                 smooth_shading=True)
+
+    if not compare:
+        pl, made = _start(plotter, window_size)
+        per_pixel(pl)
+        pl.reset_camera()
+        return _finish(pl, made, show)
+    sampled = pv.wrap(ops.sample(poly, texture=read_texture_1d(texture) if not solid
+                                 else texture, method=method, wrap=wrap))
+    name = sampled.point_data.active_scalars_name
+    colors = sampled.point_data[name]
+    rgb = colors.dtype == np.uint8 and colors.ndim == 2
+    pl, made = _start(plotter, window_size, panels=2)
+    pl.subplot(0, 0)
+    pl.add_mesh(sampled, scalars=name, rgb=rgb, cmap=None if rgb else cmap,
+                clim=None if rgb else clim, lighting=lighting, smooth_shading=True,
+                show_scalar_bar=False)
+    pl.add_text(str(labels[0]), font_size=12)
+    pl.subplot(0, 1)
+    per_pixel(pl)
+    pl.add_text(str(labels[1]), font_size=12)
+    pl.link_views()
+    pl.subplot(0, 0)
+    pl.reset_camera()
+    return _finish(pl, made, show)
 
 
 # ---------------------------------------------------------------------------

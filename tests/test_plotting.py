@@ -23,6 +23,7 @@ from pvtexmap.plotting import (
     plot_frames,
     plot_normal_map,
     plot_normals,
+    plot_texture,
     plot_uv,
     render,
     seam_edges,
@@ -909,3 +910,23 @@ def test_animate_refuses_before_writing(tmp_path):
     if importlib.util.find_spec("imageio_ffmpeg") is None:
         with pytest.raises(ImportError, match="pip install imageio-ffmpeg"):
             animate(plain_plane(2), series, tmp_path / "a.mp4")
+
+
+def test_plot_texture_puts_per_point_colours_beside_the_gpu_render():
+    from pvtexmap.textures import bands
+
+    plane = field_plane(3)
+    pl = plot_texture(plane, bands(4), show=False, window_size=(300, 150))
+    left, right = (list(r.actors.values()) for r in pl.renderers)
+    assert left[0].mapper.dataset.point_data.active_scalars.shape == (plane.n_points, 3)
+    assert right[0].texture is not None and not right[0].texture.interpolate
+    pl.close()
+    grid = rotated_grid()
+    pl = plot_texture(pv.Plane(center=(0.5, 0.5, 1.5)).triangulate(), grid, cmap="gray",
+                      compare=False, show=False)
+    assert len(pl.renderer.actors) == 1
+    pl.close()
+    with pytest.raises(ValueError, match="2 component.*scalar_coordinates.*solid"):
+        plot_texture(plain_plane(2), bands(4))
+    with pytest.raises(ValueError, match="labels"):
+        plot_texture(plane, bands(4), labels=("one",))
