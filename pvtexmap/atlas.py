@@ -39,11 +39,11 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._checks import as_flag, as_points, as_triangles
+from ._checks import as_count, as_distance, as_flag, as_points, as_size, as_triangles, as_uv
 from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS
 from .quality import uv_overlaps
-from .seams import extend_rows
-from .topology import split_non_manifold
+from .seams import extend_rows, merge_points
+from .topology import components, split_non_manifold
 
 # what an option's type is called in a message ("must be an int")
 _KINDS = {"int": "an int", "float": "a number", "bool": "true or false"}
@@ -419,3 +419,309 @@ def atlas_uv(points, triangles, *, unmirror=True, repair=False, **options):
     ((2, 3, 2), True)
     """
     return atlas_charts(points, triangles, unmirror=unmirror, repair=repair, **options).uv
+
+
+# ---------------------------------------------------------------------------
+# Packing charts anew: repack, atlas_many, UDIM tiles
+# ---------------------------------------------------------------------------
+
+# UDIM tiles lie ten to a row of u: tile t covers u in [t % 10, t % 10 + 1) and v in
+# [t // 10, t // 10 + 1), and is numbered 1001 + t
+UDIM_FIRST, UDIM_COLUMNS = 1001, 10
+# The most tiles a packing may spread over (1001..1100)
+MAX_UDIM_TILES = 100
+# How close the texel density chosen to fill one image comes to the largest that fits
+# (relative): the search halves its bracket until then
+_DENSITY_TOLERANCE = 2e-3
+# How many densities, a tolerance apart, are tried above the one the search found
+_DENSITY_PROBES = 4
+
+
+class Packing(NamedTuple):
+    """Charts packed anew (the result of :func:`pack_charts`).
+
+    Attributes
+    ----------
+    uv : (M, 3, 2) float64
+        Texture coordinates of every triangle corner; each chart is its input
+        moved, turned by a quarter turn or none, and scaled (never mirrored).
+        On tile ``t`` (UDIM ``1001 + t``) u lies in ``[t % 10, t % 10 + 1)``
+        and v in ``[t // 10, t // 10 + 1)``; without tiles, in [0, 1].
+    charts : (M,) int32
+        The chart of every triangle (0, 1, ...).
+    tiles : (C,) int64
+        The tile of every chart (0 without tiles; UDIM number ``1001 + tile``).
+    size : (int, int)
+        The width and height in texels of the image (of every tile) the
+        charts were packed for.
+    texel_density : float
+        Texels per unit of surface length, the same on every chart.
+    """
+
+    uv: np.ndarray
+    charts: np.ndarray
+    tiles: np.ndarray
+    size: tuple
+    texel_density: float
+
+
+def uv_islands(points, triangles, corner_uv):
+    """The charts of a UV layout: triangles joined across the edges whose two ends have
+    the same texture coordinates on both sides.
+
+    Points with the same coordinates count as one, so a triangle soup (every
+    triangle its own points) gets the same charts as the welded mesh. An edge of
+    three or more triangles joins those that follow one another along it.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates.
+    triangles : (M, 3) int array
+        Triangle connectivity.
+    corner_uv : (M, 3, 2) float array
+        Texture coordinates of every triangle corner.
+
+    Returns
+    -------
+    (M,) int32
+        The chart of every triangle, numbered 0.. in the order of each chart's
+        first triangle.
+
+    Examples
+    --------
+    A unit square in two triangles, once with one set of texture coordinates
+    and once cut along its diagonal:
+
+    >>> import numpy as np
+    >>> from pvtexmap.atlas import uv_islands
+    >>> pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    >>> tri = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> uv = pts[tri][..., :2]
+    >>> uv_islands(pts, tri, uv).tolist()
+    [0, 0]
+    >>> uv[1] += 2.0
+    >>> uv_islands(pts, tri, uv).tolist()
+    [0, 1]
+    """
+    points = as_points(points)
+    triangles = as_triangles(triangles, points.shape[0])
+    corner_uv = _corner_uv(corner_uv, triangles.shape[0])
+    ids = merge_points(points).group[triangles]  # (M, 3) welded by position
+    start, end = ids.ravel(), ids[:, [1, 2, 0]].ravel()
+    uv_start = corner_uv.reshape(-1, 2)
+    uv_end = corner_uv[:, [1, 2, 0]].reshape(-1, 2)
+    # each half-edge from its lower point to its higher, with the uvs in that order
+    swap = start > end
+    low, high = np.where(swap, end, start), np.where(swap, start, end)
+    uv_low = np.where(swap[:, None], uv_end, uv_start)
+    uv_high = np.where(swap[:, None], uv_start, uv_end)
+    order = np.lexsort((high, low))
+    same_edge = (low[order][1:] == low[order][:-1]) & (high[order][1:] == high[order][:-1])
+    same_uv = ((uv_low[order][1:] == uv_low[order][:-1]).all(axis=1) &
+               (uv_high[order][1:] == uv_high[order][:-1]).all(axis=1))
+    joined = np.flatnonzero(same_edge & same_uv & (low[order][1:] != high[order][1:]))
+    labels, _ = components(triangles.shape[0], order[joined] // 3, order[joined + 1] // 3)
+    return labels.astype(np.int32)
+
+
+def _corner_uv(corner_uv, n_triangles):
+    """(M, 3, 2) finite float64 corner texture coordinates, or a clear error."""
+    corner_uv = np.asarray(corner_uv)
+    if corner_uv.shape != (n_triangles, 3, 2):
+        raise ValueError(f"corner_uv must have shape ({n_triangles}, 3, 2), got "
+                         f"{corner_uv.shape}")
+    return as_uv(corner_uv.reshape(-1, 2)).reshape(-1, 3, 2).astype(np.float64)
+
+
+def _chart_scales(corner_points, corner_uv, charts, n_charts):
+    """Per chart: the factor from its texture coordinates to surface lengths (the square
+    root of its surface area over its UV area), and its surface area."""
+    e1, e2 = corner_uv[:, 1] - corner_uv[:, 0], corner_uv[:, 2] - corner_uv[:, 0]
+    uv_area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    area = 0.5 * np.linalg.norm(np.cross(corner_points[:, 1] - corner_points[:, 0],
+                                         corner_points[:, 2] - corner_points[:, 0]), axis=1)
+    uv_total = np.bincount(charts, weights=uv_area, minlength=n_charts)
+    total = np.bincount(charts, weights=area, minlength=n_charts)
+    flat = (uv_total == 0) & (total > 0)
+    if flat.any():
+        raise ValueError(f"{int(flat.sum())} chart(s) have surface area but none in texture "
+                         "space (their texture coordinates collapse them to a line or a "
+                         "point), so no texel density can be given to them; unwrap the mesh "
+                         "anew (mesh.texmap.atlas()) instead of repacking it")
+    scale = np.sqrt(np.divide(total, uv_total, out=np.zeros(n_charts), where=uv_total > 0))
+    return scale, total
+
+
+def _pack(texels, order, starts, rank, width, height, gap, rotate, max_tiles):
+    """The kernel's packing of charts given in texels, highest ``rank`` first: the packed
+    corners and the tile of each chart, or None when they need more than ``max_tiles``
+    tiles."""
+    packed = np.ascontiguousarray(texels, dtype=np.float64).copy()
+    tiles = np.empty(starts.size - 1, np.int64)
+    if not _kernels.pack_charts(packed, order, starts, rank, tiles, width, height, gap, rotate,
+                                max_tiles):
+        return None
+    return packed, tiles
+
+
+def _ranks(surface, charts, n_charts, chart_area):
+    """The orders the packer tries the charts in (a packing that starts with the largest
+    areas leaves other gaps than one that starts with the longest): each chart's area,
+    the longest side of its bounding box, the box's area."""
+    corners = surface.reshape(-1, 2)
+    of = np.repeat(charts, 3)
+    low = np.full((n_charts, 2), np.inf)
+    high = np.full((n_charts, 2), -np.inf)
+    np.minimum.at(low, of, corners)
+    np.maximum.at(high, of, corners)
+    sides = np.where(np.isfinite(low), high - low, 0.0)
+    return chart_area.astype(np.float64), sides.max(axis=1), sides.prod(axis=1)
+
+
+def pack_charts(points, triangles, corner_uv, *, charts=None, size=1024, padding=2,
+                texel_density=None, rotate=True, udim=False):
+    """Charts packed anew into one image (or onto UDIM tiles) at one texel density.
+
+    Each chart (a UV island: see :func:`uv_islands`) is scaled to the same
+    texel density (texels per unit of surface length), turned by a quarter
+    turn where that packs it lower (with ``rotate``), never mirrored, and moved
+    by whole texels into free space, largest chart first, at the lowest free row
+    (then column) it fits. The texels a chart covers (every texel its triangles
+    meet) stay ``padding`` texels clear of every other chart's, so no two charts
+    overlap on a texture of ``size``. Deterministic: the same input gives the
+    same layout.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates.
+    triangles : (M, 3) int array
+        Triangle connectivity.
+    corner_uv : (M, 3, 2) float array
+        The texture coordinates of every corner, whose charts are kept.
+    charts : (M,) int array, optional
+        The chart of every triangle; by default the UV islands.
+    size : int or (int, int), default: 1024
+        Width and height of the image (of every tile) in texels.
+    padding : int, default: 2
+        Free texels between any two charts.
+    texel_density : float, optional
+        Texels per unit of surface length; by default the largest at which every
+        chart fits one image (within 0.2%).
+    rotate : bool, default: True
+        Let charts turn by quarter turns.
+    udim : bool, default: False
+        Spread the charts over UDIM tiles (needs a ``texel_density`` to spread
+        them at, else all fit the first tile): a chart goes on the first tile
+        with room, tile ``t`` at u in ``[t % 10, t % 10 + 1)``, v in
+        ``[t // 10, t // 10 + 1)`` (UDIM ``1001 + t``).
+
+    Returns
+    -------
+    Packing
+
+    Raises
+    ------
+    ValueError
+        When a chart has surface area and none in texture space, when the
+        charts do not fit at the ``texel_density`` given (one image without
+        ``udim``, ``MAX_UDIM_TILES`` tiles with), or when a chart is larger
+        than an image.
+
+    Examples
+    --------
+    Two unit squares laid over one another in texture space, packed side by
+    side into a 64 x 32 image:
+
+    >>> import numpy as np
+    >>> from pvtexmap.atlas import pack_charts
+    >>> pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    >>> pts = np.vstack([pts, pts + [2, 0, 0]])
+    >>> tri = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    >>> uv = pts[tri - 4 * (tri >= 4)][..., :2]
+    >>> packed = pack_charts(pts, tri, uv, size=(64, 32), padding=2)
+    >>> packed.charts.tolist(), bool(30.9 < packed.texel_density <= 31)
+    ([0, 0, 1, 1], True)
+    >>> (packed.uv[2:] * (64, 32)).min(axis=(0, 1)).tolist()  # 31 texels and a gap of 2
+    [33.0, 0.0]
+    """
+    points = as_points(points)
+    triangles = as_triangles(triangles, points.shape[0])
+    corner_uv = _corner_uv(corner_uv, triangles.shape[0])
+    if triangles.shape[0] == 0:
+        raise ValueError("there are no triangles to pack")
+    width, height = as_size(size)
+    gap = as_count(padding, "padding", low=0, high=min(width, height))
+    rotate, udim = as_flag(rotate, "rotate"), as_flag(udim, "udim")
+    if charts is None:
+        charts = uv_islands(points, triangles, corner_uv)
+    else:
+        charts = np.asarray(charts)
+        if charts.shape != (triangles.shape[0],) or not np.issubdtype(charts.dtype, np.integer) \
+                or charts.min() < 0:
+            raise ValueError(f"charts must be ({triangles.shape[0]},) ints >= 0, one per "
+                             "triangle")
+    n_charts = int(charts.max()) + 1
+    scale, chart_area = _chart_scales(points[triangles].astype(np.float64), corner_uv, charts,
+                                      n_charts)
+    order = np.argsort(charts, kind="stable").astype(np.int64)
+    starts = np.searchsorted(charts[order], np.arange(n_charts + 1)).astype(np.int64)
+    surface = corner_uv * scale[charts][:, None, None]  # in surface lengths
+    ranks = _ranks(surface, charts, n_charts, chart_area)
+
+    def packer(rank):
+        return lambda density, max_tiles: _pack(surface * density, order, starts, rank, width,
+                                                height, gap, rotate, max_tiles)
+
+    if texel_density is not None:
+        density = as_distance(texel_density, "texel_density")
+        packed = None
+        for rank in ranks:  # the first order in which they fit
+            packed = packer(rank)(density, MAX_UDIM_TILES if udim else 1)
+            if packed is not None:
+                break
+        if packed is None:
+            where = f"{MAX_UDIM_TILES} tiles" if udim else "one image (udim=True spreads them)"
+            raise ValueError(f"at texel_density {density:g} the charts need more than {where} "
+                             f"of {width} x {height} texels, or one is larger than an image; "
+                             "give a smaller texel_density or a larger size")
+    else:
+        # the densest of the orders (the first of equals)
+        fills = [_fill(packer(rank), width * height, chart_area.sum()) for rank in ranks]
+        density, packed = max(fills, key=lambda fill: fill[0])
+    texels, tiles = packed
+    uv = texels / (width, height)
+    tile_of = tiles[charts]
+    uv[..., 0] += (tile_of % UDIM_COLUMNS)[:, None]
+    uv[..., 1] += (tile_of // UDIM_COLUMNS)[:, None]
+    return Packing(uv, charts.astype(np.int32), np.maximum(tiles, 0), (width, height),
+                   float(density))
+
+
+
+def _fill(pack, image_area, chart_area):
+    """The largest texel density (within ``_DENSITY_TOLERANCE``) at which ``pack(density,
+    1)`` fits the charts on one image, and that packing."""
+    # charts of this surface area cover at most the whole image: an upper bound
+    high = np.sqrt(image_area / chart_area) if chart_area > 0 else 1.0
+    low, packed = high, None
+    while packed is None:  # down until they fit (a chart of no area always does)
+        low *= 0.8
+        packed = pack(low, 1)
+        if low < high * 1e-6:
+            raise ValueError("the charts fit one image at no texel density; give a larger size")
+    while high - low > _DENSITY_TOLERANCE * low:
+        middle = 0.5 * (low + high)
+        attempt = pack(middle, 1)
+        if attempt is None:
+            high = middle
+        else:
+            low, packed = middle, attempt
+    # a packing is no monotonic function of the density (a larger one may leave other
+    # gaps, where everything fits): a few steps above the bisection's answer too
+    for step in range(1, _DENSITY_PROBES + 1):
+        attempt = pack(high * (1 + step * _DENSITY_TOLERANCE), 1)
+        if attempt is not None:
+            low, packed = high * (1 + step * _DENSITY_TOLERANCE), attempt
+    return low, packed

@@ -1,4 +1,5 @@
-// Kernels of pvtexmap.atlas: unmirroring the charts of a packed xatlas atlas.
+// Kernels of pvtexmap.atlas: unmirroring the charts of a packed xatlas atlas, and packing
+// charts anew (pack_charts, at the end).
 //
 // xatlas's packer "rotates" a chart by swapping u and v, which mirrors it. A mirrored
 // chart is flipped back within its own bounding box (about its vertical, else its
@@ -145,15 +146,25 @@ struct Grid {
         return core.x0 >= 0 && core.y0 >= 0 && core.x0 + core.w <= w && core.y0 + core.h <= h;
     }
     // 0 when ``halo`` shifted by (dx, dy) meets no taken texel; otherwise how far right
-    // the next position worth trying is
-    int64_t blocked(const Image &halo, int64_t dx, int64_t dy) const {
-        for (const Image::Span &s : halo.spans) {
+    // the next position worth trying is (where the span that meets one meets none). The span ``hint`` is tried first, and set to the
+    // one that blocks (neighbouring positions tend to be blocked by the same span).
+    int64_t blocked(const Image &halo, int64_t dx, int64_t dy, size_t &hint) const {
+        const size_t n = halo.spans.size();
+        for (size_t i = 0; i < n; ++i) {
+            const size_t k = (hint + i) % n;
+            const Image::Span &s = halo.spans[k];
             const int64_t y = halo.y0 + dy + s.row;
             const int64_t a = halo.x0 + dx + s.a, b = halo.x0 + dx + s.b;
             if (!count(y, a, b)) continue;
-            int64_t last = std::min(b, w) - 1;  // past the last taken texel of the span
-            while (owner[y * w + last] < 0) --last;
-            return last - a + 1;
+            hint = k;
+            // the span moved right, past the last taken texel it meets, until it meets none
+            int64_t start = a;
+            do {
+                int64_t last = std::min(start + (b - a), w) - 1;
+                while (owner[y * w + last] < 0) --last;
+                start = last + 1;
+            } while (start + (b - a) <= w && count(y, start, start + (b - a)));
+            return start - a;
         }
         return 0;
     }
@@ -258,6 +269,80 @@ std::vector<double> turned(const std::vector<double> &xy, int quarters) {
     return out;
 }
 
+// ``img`` turned a quarter turn counter-clockwise about the corner (x0, y0) of its box,
+// as the raster of a chart turned by ``turned`` (whose box starts at a whole texel) is
+// the turned raster of the chart: texel (column c, row r) goes to (h - 1 - r, c).
+Image quarter(const Image &img) {
+    Image out;
+    out.x0 = img.x0;
+    out.y0 = img.y0;
+    out.w = img.h;
+    out.h = img.w;
+    out.bits.assign(img.bits.size(), 0);
+    for (int64_t r = 0; r < img.h; ++r)
+        for (int64_t c = 0; c < img.w; ++c)
+            out.bits[c * out.w + (img.h - 1 - r)] = img.bits[r * img.w + c];
+    out.make_spans();
+    return out;
+}
+
+// A free position on ``grid`` for ``shape`` turned by any of the first ``turns`` quarter
+// turns, its halo of ``gap`` texels clear of every taken texel: the nearest to where its
+// bounding box's centre was, (cx, cy), with ``home``, else the lowest row, then
+// column. False if there is none.
+bool free_spot(const Grid &grid, int64_t gap, const std::vector<double> &shape, int turns,
+               bool home, double cx, double cy, std::vector<double> &best_xy, int64_t &bx,
+               int64_t &by, Image *best_core = nullptr) {
+    double best = INFINITY;
+    std::vector<double> xy = turned(shape, 0);
+    Image core = raster(xy, 0), halo = raster(xy, gap);
+    // a quarter turn maps the texel grid onto itself, so the rasters turn with the chart,
+    // unless it has no extent along an axis (its raster is then one texel wider than it)
+    double lx, ly, hx, hy;
+    bounds(xy, lx, ly, hx, hy);
+    const bool exact = std::ceil(hx) > std::floor(lx) && std::ceil(hy) > std::floor(ly);
+    for (int q = 0; q < turns; ++q) {
+        if (q > 0) {
+            xy = turned(shape, q);
+            core = exact ? quarter(core) : raster(xy, 0);
+            halo = exact ? quarter(halo) : raster(xy, gap);
+        }
+        const double half_w = 0.5 * (double)core.w, half_h = 0.5 * (double)core.h;
+        for (int64_t y = 0; y + core.h <= grid.h; ++y) {
+            const double dy = (double)y + half_h - cy;
+            if (home ? dy * dy >= best : (double)y * (double)(grid.w + 1) >= best) {
+                if (!home || dy > 0) break;  // the rows above are further away (or later) still
+                continue;
+            }
+            if (grid.longest_free[core.y0 + y + core.widest.row] <
+                core.widest.b - core.widest.a)
+                continue;  // the chart's widest span fits nowhere in that row
+            size_t hint = 0;
+            for (int64_t x = 0; x + core.w <= grid.w;) {
+                const int64_t skip = grid.blocked(halo, x, y, hint);
+                if (skip) {
+                    x += skip;
+                    continue;
+                }
+                const double dx = (double)x + half_w - cx;
+                const double score = home ? dx * dx + dy * dy
+                                          : (double)y * (double)(grid.w + 1) + (double)x;
+                if (score < best) {
+                    best = score;
+                    bx = x;
+                    by = y;
+                    best_xy = xy;
+                    if (best_core) *best_core = core;
+                }
+                if (!home || dx >= 0) break;  // further right is worse
+                ++x;
+            }
+        }
+    }
+    return best < INFINITY;
+}
+
+
 // How many positions, fewest texels of smaller charts first, are tried exactly when a
 // chart has to push smaller ones out of their place.
 constexpr size_t kCrowdedCandidates = 64;
@@ -326,46 +411,9 @@ struct Layout {
         return true;
     }
 
-    // A free position for any of the quarter turns of ``shape``: the nearest to where its
-    // bounding box's centre was, (cx, cy), with ``home``, else the lowest row, then
-    // column. False if there is none.
     bool free_spot(const std::vector<double> &shape, bool home, double cx, double cy,
                    std::vector<double> &best_xy, int64_t &bx, int64_t &by) const {
-        double best = INFINITY;
-        for (int q = 0; q < 4; ++q) {
-            std::vector<double> xy = turned(shape, q);
-            Image core = raster(xy, 0), halo = raster(xy, gap);
-            const double half_w = 0.5 * (double)core.w, half_h = 0.5 * (double)core.h;
-            for (int64_t y = 0; y + core.h <= grid.h; ++y) {
-                const double dy = (double)y + half_h - cy;
-                if (home ? dy * dy >= best : (double)y * (double)(grid.w + 1) >= best) {
-                    if (home && dy > 0) break;  // the rows above are further away still
-                    continue;
-                }
-                if (grid.longest_free[core.y0 + y + core.widest.row] <
-                    core.widest.b - core.widest.a)
-                    continue;  // the chart's widest span fits nowhere in that row
-                for (int64_t x = 0; x + core.w <= grid.w;) {
-                    const int64_t skip = grid.blocked(halo, x, y);
-                    if (skip) {
-                        x += skip;
-                        continue;
-                    }
-                    const double dx = (double)x + half_w - cx;
-                    const double score = home ? dx * dx + dy * dy
-                                              : (double)y * (double)(grid.w + 1) + (double)x;
-                    if (score < best) {
-                        best = score;
-                        bx = x;
-                        by = y;
-                        best_xy = xy;
-                    }
-                    if (!home || dx >= 0) break;  // further right is worse
-                    ++x;
-                }
-            }
-        }
-        return best < INFINITY;
+        return pvtexmap::free_spot(grid, gap, shape, 4, home, cx, cy, best_xy, bx, by);
     }
 
     // A position for chart c whose halo meets only smaller charts, of least total area:
@@ -499,6 +547,36 @@ Layout pack_anew(const std::vector<Chart> &charts, const View<const bool> &mirro
     return layout;
 }
 
+// The charts of the (M, 3, 2) ``corners``: chart c holds the triangles
+// order[starts[c]:starts[c + 1]]. ``kernel`` names the caller in the errors about its
+// arguments.
+std::vector<Chart> gather_charts(const char *kernel, const View<double> &corners,
+                                 const In &order_, const In &starts_, int64_t n_charts,
+                                 int64_t width, int64_t height, int64_t gap) {
+    auto order = in<int64_t>(order_, "order", 1);
+    auto starts = in<int64_t>(starts_, "starts", 1);
+    const std::string name(kernel);
+    if (starts.rows != n_charts + 1)
+        throw nb::type_error((name + ": starts must have one entry per chart and one more").c_str());
+    for (int64_t c = 0; c < n_charts; ++c)
+        if (starts[c] < 0 || starts[c] > starts[c + 1] || starts[c + 1] > order.rows)
+            throw nb::type_error((name + ": starts must rise within order").c_str());
+    for (int64_t i = 0; i < order.rows; ++i)
+        if ((uint64_t)order[i] >= (uint64_t)corners.rows)
+            throw nb::type_error((name + ": order names a triangle that does not exist").c_str());
+    if (width <= 0 || height <= 0 || gap < 0)
+        throw nb::type_error((name + ": width and height must be positive, gap not negative").c_str());
+    std::vector<Chart> charts(n_charts);
+    for (int64_t c = 0; c < n_charts; ++c)
+        for (int64_t p = starts[c]; p < starts[c + 1]; ++p) {
+            const double *t = corners.row(order[p]);
+            charts[c].tris.push_back(order[p]);
+            charts[c].xy.insert(charts[c].xy.end(), t, t + 6);
+            charts[c].area += std::fabs(orient(t[0], t[1], t[2], t[3], t[4], t[5]));
+        }
+    return charts;
+}
+
 // Serves atlas.atlas_charts: flips (and where it must, moves) the charts flagged in
 // ``mirrored`` of the (M, 3, 2) float64 ``corners``, given in texel units of a
 // width x height atlas, so that none is mirrored and no chart comes within ``gap``
@@ -509,29 +587,10 @@ std::pair<int64_t, int64_t> unmirror_charts(const Out &corners_, const In &order
                                             const In &starts_, const In &mirrored_,
                                             int64_t width, int64_t height, int64_t gap) {
     auto corners = out<double>(corners_, "corners", 3, 6);
-    auto order = in<int64_t>(order_, "order", 1);
-    auto starts = in<int64_t>(starts_, "starts", 1);
     auto mirrored = in<bool>(mirrored_, "mirrored", 1);
-    const int64_t n_charts = mirrored.rows;
-    if (starts.rows != n_charts + 1)
-        throw nb::type_error("unmirror_charts: starts must have one entry per chart and one more");
-    for (int64_t c = 0; c < n_charts; ++c)
-        if (starts[c] < 0 || starts[c] > starts[c + 1] || starts[c + 1] > order.rows)
-            throw nb::type_error("unmirror_charts: starts must rise within order");
-    for (int64_t i = 0; i < order.rows; ++i)
-        if ((uint64_t)order[i] >= (uint64_t)corners.rows)
-            throw nb::type_error("unmirror_charts: order names a triangle that does not exist");
-    if (width <= 0 || height <= 0 || gap < 0)
-        throw nb::type_error("unmirror_charts: width and height must be positive, gap not negative");
+    std::vector<Chart> charts =
+        gather_charts("unmirror_charts", corners, order_, starts_, mirrored.rows, width, height, gap);
     nb::gil_scoped_release release;
-    std::vector<Chart> charts(n_charts);
-    for (int64_t c = 0; c < n_charts; ++c)
-        for (int64_t p = starts[c]; p < starts[c + 1]; ++p) {
-            const double *t = corners.row(order[p]);
-            charts[c].tris.push_back(order[p]);
-            charts[c].xy.insert(charts[c].xy.end(), t, t + 6);
-            charts[c].area += std::fabs(orient(t[0], t[1], t[2], t[3], t[4], t[5]));
-        }
     // xatlas's packing with the mirrored charts flipped, where the charts that cannot be
     // flipped in place find free room; else every chart packed anew; where that needs a
     // larger atlas, the in-place flips again with crowding allowed, and the smaller wins
@@ -547,11 +606,72 @@ std::pair<int64_t, int64_t> unmirror_charts(const Out &corners_, const In &order
     return {layout.grid.w, layout.grid.h};
 }
 
+
+// Serves atlas.pack_charts: packs the charts of the (M, 3, 2) float64 ``corners``, given
+// in texels, on tiles of width x height texels, highest ``rank`` first, each at the
+// lowest free row (then column) of the first tile it fits on, turned by the quarter
+// turn that puts it lowest (with ``rotate``; else as it is) and moved by whole texels,
+// so that its texels (every texel a triangle meets) stay ``gap`` texels clear of every
+// other chart's. Chart c holds the triangles order[starts[c]:starts[c + 1]]. Writes the
+// packed corners in place (texel units of their tile) and each chart's tile (-1 for a
+// chart without triangles) into ``tiles``; returns false, with nothing written, when a
+// chart fits on none of ``max_tiles`` tiles.
+bool pack_charts(const Out &corners_, const In &order_, const In &starts_, const In &rank_,
+                 const Out &tiles_, int64_t width, int64_t height, int64_t gap, bool rotate,
+                 int64_t max_tiles) {
+    auto corners = out<double>(corners_, "corners", 3, 6);
+    auto tiles = out<int64_t>(tiles_, "tiles", 1);
+    auto rank = in<double>(rank_, "rank", 1);
+    std::vector<Chart> charts =
+        gather_charts("pack_charts", corners, order_, starts_, tiles.rows, width, height, gap);
+    if (rank.rows != tiles.rows) throw nb::type_error("pack_charts: rank must have one per chart");
+    if (max_tiles < 1) throw nb::type_error("pack_charts: max_tiles must be positive");
+    nb::gil_scoped_release release;
+    std::vector<std::pair<double, int64_t>> largest;
+    for (int64_t c = 0; c < (int64_t)charts.size(); ++c)
+        if (!charts[c].tris.empty()) largest.push_back({-rank[c], c});
+    std::sort(largest.begin(), largest.end());  // highest rank first, then by index
+    std::vector<Grid> grids;
+    std::vector<int64_t> tile(charts.size(), -1);
+    for (const auto &[minus_area, c] : largest) {
+        double lx, ly, hx, hy;
+        bounds(charts[c].xy, lx, ly, hx, hy);
+        const double side = (double)std::max(width, height);
+        if (std::ceil(hx) - std::floor(lx) > side || std::ceil(hy) - std::floor(ly) > side)
+            return false;  // larger than a tile either way (and not rasterized)
+        std::vector<double> xy;
+        Image core;
+        int64_t x = 0, y = 0, t = 0;
+        const int turns = rotate ? 4 : 1;
+        for (; t < (int64_t)grids.size(); ++t)
+            if (free_spot(grids[t], gap, charts[c].xy, turns, false, 0, 0, xy, x, y, &core))
+                break;
+        if (t == (int64_t)grids.size()) {
+            if (t == max_tiles) return false;
+            grids.emplace_back(width, height);
+            if (!free_spot(grids[t], gap, charts[c].xy, turns, false, 0, 0, xy, x, y, &core))
+                return false;  // larger than a tile
+        }
+        for (size_t k = 0; k < xy.size(); ++k) xy[k] += k % 2 ? (double)y : (double)x;
+        grids[t].stamp(core, x, y, (int32_t)c);
+        charts[c].xy = std::move(xy);
+        tile[c] = t;
+    }
+    for (size_t c = 0; c < charts.size(); ++c) {
+        tiles[c] = tile[c];
+        for (size_t k = 0; k < charts[c].tris.size(); ++k)
+            std::copy(&charts[c].xy[6 * k], &charts[c].xy[6 * k + 6], corners.row(charts[c].tris[k]));
+    }
+    return true;
+}
+
 }  // namespace
 
 void bind_atlas(nb::module_ &m) {
     m.def("unmirror_charts", &unmirror_charts, "corners"_a, "order"_a, "starts"_a, "mirrored"_a,
           "width"_a, "height"_a, "gap"_a);
+    m.def("pack_charts", &pack_charts, "corners"_a, "order"_a, "starts"_a, "rank"_a, "tiles"_a,
+          "width"_a, "height"_a, "gap"_a, "rotate"_a, "max_tiles"_a);
 }
 
 }  // namespace pvtexmap

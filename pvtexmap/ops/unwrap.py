@@ -1,5 +1,5 @@
-"""Texture coordinates by unwrapping (xatlas, PyMeshLab), their distortion, and
-decimation that keeps them."""
+"""Texture coordinates by unwrapping (xatlas, flattening), their distortion, and
+decimation that keeps them (PyMeshLab)."""
 
 from __future__ import annotations
 
@@ -8,10 +8,11 @@ import inspect
 import numpy as np
 
 from .._checks import as_points
-from ..atlas import atlas_charts
+from ..atlas import atlas_charts, pack_charts
 from ..bvh import Bvh
 from ..meshdata import Surface, has_polygons, quadric_decimation
-from ..meshlab import as_reduction, decimate_textured, flatten_uv
+from ..flatten import flatten_uv
+from ..meshlab import as_reduction, decimate_textured
 from ..names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, CHART_IDS, MIRRORED, NORMALS,
                      ORIGINAL_IDS, OVERLAP, TCOORDS, TEXEL_DENSITY)
 from ..quality import COVERAGE_GRID, uv_area_totals as _area_totals, uv_distortion, uv_overlaps
@@ -20,7 +21,8 @@ from ..seams import extend_rows, merge_points, split_seams
 from ..tangents import smooth_normals
 from ._common import _corner_tcoords_output, _report, _tcoords
 
-__all__ = ["atlas", "decimate", "distortion", "flatten", "uv_area_totals", "uv_quality"]
+__all__ = ["atlas", "decimate", "distortion", "flatten", "repack", "uv_area_totals",
+           "uv_quality"]
 
 
 def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **options):
@@ -43,14 +45,32 @@ def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **o
 
 
 def flatten(mesh, *, method="lscm", name=TCOORDS, progress=None):
-    """One chart for a disc-like surface by PyMeshLab (see :func:`pvtexmap.flatten_uv`):
-    no seam, so no point is split; written as the active texture coordinates ``name``."""
+    """Every piece of an open surface flattened into one chart, in this process (see
+    :func:`pvtexmap.flatten_uv`): no seam, so no point is split; written as the active
+    texture coordinates ``name``."""
     surface = Surface(mesh)
     _report(progress, 0.1, "flattening")
     uv = flatten_uv(surface.points, surface.triangles, method=method)
     _report(progress, 0.9, "writing")
     return surface.output(arrays=[_tcoords(uv, name)])
 
+
+def repack(mesh, *, size=1024, padding=2, texel_density=None, rotate=True, udim=False,
+           tcoords=None, name=TCOORDS, progress=None):
+    """The mesh's own charts (the islands of its texture coordinates ``tcoords``, the
+    active ones by default) packed anew at one texel density by
+    :func:`pvtexmap.atlas.pack_charts`, written as the active texture coordinates
+    ``name``, with the chart of every triangle as the cell array ``"Chart Ids"`` (int32;
+    -1 on verts and lines) and the image (tile) size as the field data ``"Atlas
+    Size"``. Points are split where charts that shared them move apart."""
+    surface = Surface(mesh)
+    corner_uv = np.asarray(surface.texture_coordinates(tcoords))[surface.triangles]
+    _report(progress, 0.1, "packing charts")
+    packed = pack_charts(surface.points, surface.triangles, corner_uv, size=size,
+                         padding=padding, texel_density=texel_density, rotate=rotate, udim=udim)
+    return _corner_tcoords_output(surface, packed.uv, name, progress,
+                                  cell_arrays=[(CHART_IDS, packed.charts, -1)],
+                                  field_arrays=[(ATLAS_SIZE, np.array(packed.size, np.int64))])
 
 def distortion(mesh, *, size=None, scale=None, tcoords=None, progress=None):
     """The UV layout judged per triangle (see :func:`pvtexmap.uv_distortion`), written as
