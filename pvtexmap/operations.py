@@ -64,7 +64,8 @@ _TYPES = {
     "mesh": "pyvista.PolyData", "views": "sequence of (image, camera)",
     "camera": "pyvista.Camera, pyvista.Plotter, tuple, dict, str or pvtexmap.camera.Camera",
     "materials": "list of pvtexmap.textured.Material",
-    "cmap": "str, matplotlib colormap or (K, 3|4) array", "path": "str or os.PathLike",
+    "cmap": "str, matplotlib colormap, pyvista.LookupTable or (K, 3|4) array",
+    "path": "str or os.PathLike",
     "mapping": "dict",
 }
 
@@ -592,9 +593,11 @@ OPERATIONS = (
                         "cell array (what pvtexmap.read returns).", none="no materials",
                         front_ends=("python", "vtk")),
                  Option("scalars", "array", None,
-                        "Instead of images: colour the mesh by this point array, through the "
-                        "colour map, as a texture every viewer shows alike.", none="no colouring"),
-                 replace(CMAP, doc="The colour map of the scalars.",
+                        "Instead of images: colour the mesh by this point or cell array, through "
+                        "the colour map, as a texture every viewer shows alike.",
+                        none="no colouring"),
+                 replace(CMAP, doc="The colour map of the scalars: any 1-D texture (a matplotlib "
+                                   "name, a lookup table, a (K, 3|4) table, bands).",
                          none=f"{DEFAULT_CMAP!r}, PyVista's default"), CLIM,
                  replace(TCOORDS_READ, doc="The texture-coordinate set to write.")),
         products=(Product("file", "path", option=True),), output="file",

@@ -17,6 +17,7 @@ import re
 import shutil
 import struct
 import subprocess
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -702,10 +703,8 @@ def test_save_options_errors(tmp_path):
         bad.texmap.save(tmp_path / "m.glb", materials=materials_pair())
     with pytest.raises(ValueError, match="not both"):
         mesh.texmap.save(tmp_path / "m.glb", texture=checker(8, 8), materials=materials_pair())
-    with pytest.raises(ValueError, match="cell_data_to_point_data"):
-        hills = pv.ParametricRandomHills(u_res=10, v_res=10).elevation().point_data_to_cell_data()
-        hills.point_data.clear()
-        hills.texmap.save(tmp_path / "h.glb", scalars="Elevation")
+    with pytest.raises(ValueError, match="no array 'nope' for scalars"):
+        pv.Sphere().texmap.save(tmp_path / "h.glb", scalars="nope")
     with pytest.raises(ValueError, match="texture coordinates"):
         pv.Sphere().texmap.save(tmp_path / "s.glb", texture=checker(8, 8))
     with pytest.raises(TypeError, match="MultiBlock"):
@@ -944,3 +943,140 @@ def test_png_encoder_round_trips_every_layout():
 
     rgb = rng.integers(0, 256, (7, 9, 3), dtype=np.uint8)
     assert np.array_equal(np.asarray(Image.open(io.BytesIO(encode_png(rgb)))), rgb)
+
+
+# ---------------------------------------------------------------------------
+# PLY with a texture (MeshLab, OpenMVS)
+# ---------------------------------------------------------------------------
+
+# a unit square of two triangles, its four vertices shared, the right triangle's texture
+# coordinates on another part of the image (a seam along the diagonal)
+PLY_HEADER = """ply
+format ascii 1.0
+comment TextureFile {texture}
+element vertex 4
+property float x
+property float y
+property float z
+element face 2
+property list uchar int vertex_indices
+property list uchar float texcoord
+end_header
+"""
+PLY_FACES = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 6 0 0 0.5 0 0.5 0.5\n3 0 2 3 6 0.5 0 1 1 0.5 1\n"
+
+
+def test_ply_round_trip_is_exact_with_its_texture(tmp_path):
+    mesh = two_materials(sphere())
+    image = checker(32, 16)
+    written = mesh.texmap.save(tmp_path / "m.ply", materials=[
+        Material("lower", texture=image), Material("upper", texture=checker(8, 8))])
+    assert [p.name for p in written] == ["m.ply", "m_lower.png", "m_upper.png"]
+    header = written[0].read_bytes().split(b"end_header")[0].decode()
+    assert "comment TextureFile m_lower.png\ncomment TextureFile m_upper.png" in header
+    back, materials = pvtexmap.read(written[0])
+    assert np.array_equal(back.points, mesh.points) and back.n_cells == mesh.n_cells
+    for name in ("Texture Coordinates", "Normals"):
+        assert np.array_equal(corners(back, name), corners(mesh, name)), name
+    assert np.array_equal(back.cell_data["Material Ids"], mesh.cell_data["Material Ids"])
+    assert [m.name for m in materials] == ["lower", "upper"]
+    assert np.array_equal(materials[0].texture, image) and materials[1].texture.shape == (8, 8, 3)
+    # the same written twice reads as the same (no half file, no leftovers)
+    mesh.texmap.save(tmp_path / "m.ply", materials=materials)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [p.name for p in written]
+
+
+def test_ply_from_meshlab_splits_vertices_at_texture_seams(tmp_path):
+    Image = pytest.importorskip("PIL.Image")
+    Image.fromarray(checker(8, 8)).save(tmp_path / "tex.png")
+    path = tmp_path / "square.ply"
+    path.write_text(PLY_HEADER.format(texture="tex.png") + PLY_FACES)
+    mesh, (material,) = pvtexmap.read(path)
+    assert mesh.n_points == 6  # vertices 0 and 2 on both sides of the seam
+    assert mesh["vtkOriginalPointIds"].tolist() == [0, 1, 2, 3, 0, 2]
+    uv = corners(mesh, "Texture Coordinates").reshape(-1, 2)
+    assert np.allclose(uv, [[0, 0], [0.5, 0], [0.5, 0.5], [0.5, 0], [1, 1], [0.5, 1]])
+    assert material.name == "tex" and np.array_equal(material.texture, checker(8, 8))
+    # the same as binary, big endian, with per-vertex s/t instead
+    vertices = np.array([(0, 0, 0, 0, 0), (1, 0, 0, 1, 0), (1, 1, 0, 1, 1), (0, 1, 0, 0, 1)],
+                        [(n, ">f4") for n in ("x", "y", "z", "s", "t")])
+    faces = np.array([(3, (0, 1, 2)), (3, (0, 2, 3))], [("n", "u1"), ("v", ">i4", (3,))])
+    header = ("ply\nformat binary_big_endian 1.0\nelement vertex 4\n"
+              + "".join(f"property float {n}\n" for n in "xyzst")
+              + "element face 2\nproperty list uchar int vertex_indices\nend_header\n")
+    path.write_bytes(header.encode() + vertices.tobytes() + faces.tobytes())
+    mesh, _ = pvtexmap.read(path)
+    assert mesh.n_points == 4 and mesh.regular_faces.tolist() == [[0, 1, 2], [0, 2, 3]]
+    assert mesh.active_texture_coordinates.tolist() == [[0, 0], [1, 0], [1, 1], [0, 1]]
+
+
+def test_ply_with_polygons_of_several_sizes_and_other_elements(tmp_path):
+    path = tmp_path / "mixed.ply"
+    path.write_text("ply\nformat ascii 1.0\nelement vertex 5\nproperty double x\n"
+                    "property double y\nproperty double z\nproperty uchar red\n"
+                    "element face 2\nproperty list uchar int vertex_indices\n"
+                    "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n"
+                    "0 0 0 9\n1 0 0 9\n1 1 0 9\n0 1 0 9\n2 0.5 0 9\n4 0 1 2 3\n3 1 4 2\n0 1\n")
+    with pytest.warns(UserWarning, match="left out: the vertex properties red; element 'edge'"):
+        mesh, (material,) = pvtexmap.read(path)
+    assert mesh.n_cells == 2 and mesh.points.dtype == np.float64
+    assert mesh.get_cell(0).point_ids == [0, 1, 2, 3] and mesh.get_cell(1).point_ids == [1, 4, 2]
+    assert material.texture is None and material.name == "mixed"
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda t: t.replace("3 0 2 3 6 0.5 0 1 1 0.5 1", "3 0 2 3 4 0.5 0 1 1"),
+     r"face 1: its texcoord list has 4 numbers; a face of 3 corners needs 6"),
+    (lambda t: t.replace("3 0 2 3 6", "3 0 2 7 6"),
+     r"face 1: it refers to vertex 7, but the file has 4 vertices"),
+    (lambda t: t.replace("element vertex 4", "element vertex 4000000000"),
+     r"element 'vertex': its 4000000000 rows need at least 12000000000 numbers"),
+    (lambda t: t.replace("1 1 0\n", "1 nan 0\n"), r"vertex 2 holds a NaN or infinity"),
+    (lambda t: t.replace("end_header\n", ""), r"no 'end_header' line"),
+    (lambda t: t.replace("ply\n", "plz\n", 1), r"not a PLY file"),
+    (lambda t: t.replace("format ascii 1.0", "format ascii 2.0"), r"line 2: its format line"),
+    (lambda t: t.replace("0.5 0.5\n", "0.5 x\n"), r"a word that is not a number"),
+    (lambda t: t.replace("property float z", "property float z\nproperty float z"),
+     r"has two properties 'z'"),
+])
+def test_ply_reader_refuses_broken_files(tmp_path, change, match):
+    path = tmp_path / "bad.ply"
+    path.write_text(change(PLY_HEADER.format(texture="none.png") + PLY_FACES))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the texture is missing
+        with pytest.raises(pvtexmap.FileFormatError, match=match):
+            pvtexmap.read(path)
+
+
+def test_ply_binary_counts_past_the_file_are_refused_before_reading(tmp_path):
+    path = tmp_path / "big.ply"
+    path.write_bytes(b"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\n"
+                     b"property float x\nproperty float y\nproperty float z\nelement face 1\n"
+                     b"property list uchar int vertex_indices\nend_header\n" + bytes(64))
+    with pytest.raises(pvtexmap.FileFormatError, match="need at least 12000000000 bytes, and "
+                                                       "the file has 64 left"):
+        pvtexmap.read(path)
+
+
+def test_ply_drop_nonfinite_and_a_texture_outside_the_folder(tmp_path):
+    model = tmp_path / "model"
+    model.mkdir()
+    write_image(checker(4, 4), tmp_path / "outside.png")
+    path = model / "m.ply"
+    path.write_text(PLY_HEADER.format(texture="../outside.png")
+                    + PLY_FACES.replace("0 1 0\n", "0 inf 0\n"))
+    with pytest.warns(UserWarning) as caught:
+        mesh, (material,) = pvtexmap.read(path, drop_nonfinite=True)
+    said = " ".join(str(w.message) for w in caught)
+    assert "dropped 1 of 2 faces" in said and "'../outside.png'" in said
+    assert mesh.n_cells == 1 and np.isfinite(mesh.points).all() and material.texture is None
+    assert mesh.n_points == 3
+
+
+def test_ply_written_reads_in_trimesh(tmp_path):
+    trimesh = pytest.importorskip("trimesh")
+    mesh = sphere()
+    path = mesh.texmap.save(tmp_path / "m.ply", texture=checker(16, 16))[0]
+    loaded = trimesh.load(path, process=False)
+    assert np.allclose(loaded.vertices, mesh.points)
+    assert np.allclose(loaded.visual.uv, mesh.active_texture_coordinates)

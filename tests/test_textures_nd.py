@@ -604,3 +604,48 @@ def test_sampling_leaves_the_input_unchanged():
     sphere.texmap.sample(grid)
     np.testing.assert_array_equal(grid["field"], before)
     np.testing.assert_array_equal(sphere.points, points)
+
+
+# --------------------------------------------------------------------------
+# Files: a 1-D texture written as an image of height 1
+# --------------------------------------------------------------------------
+
+
+def test_save_writes_any_1d_texture_for_scalars(tmp_path):
+    import pvtexmap
+
+    hills = pv.ParametricRandomHills(u_res=12, v_res=12).elevation()
+    texture = bands(5, width=0.1, colors=color_table("viridis"))
+    hills.texmap.save(tmp_path / "h.glb", scalars="Elevation", cmap=texture)
+    back, (material,) = pvtexmap.read(tmp_path / "h.glb")
+    np.testing.assert_array_equal(material.texture, texture)
+    assert (material.method, material.wrap) == ("nearest", "clamp")
+    uv = back.active_texture_coordinates
+    np.testing.assert_allclose(uv[:, 1], 0.5)
+    u = scalar_coordinates(hills["Elevation"])
+    np.testing.assert_allclose(np.sort(uv[:, 0]), np.sort(u), atol=1e-6)
+    lut = pv.LookupTable("coolwarm", n_values=6)
+    hills.texmap.save(tmp_path / "l.glb", scalars="Elevation", cmap=lut)
+    assert pvtexmap.read(tmp_path / "l.glb")[1][0].texture.shape == (1, 6, 4)
+
+
+def test_save_colours_cell_scalars_flat(tmp_path):
+    import pvtexmap
+
+    hills = pv.ParametricRandomHills(u_res=8, v_res=8).elevation().point_data_to_cell_data()
+    hills.point_data.clear()
+    hills.texmap.save(tmp_path / "c.glb", scalars="Elevation", cmap="viridis")
+    back, _ = pvtexmap.read(tmp_path / "c.glb")
+    u = back.active_texture_coordinates[:, 0][back.regular_faces]
+    np.testing.assert_array_equal(u, u[:, :1].repeat(3, axis=1))  # one u per triangle
+
+
+def test_save_a_mesh_with_1d_coordinates(tmp_path):
+    import pvtexmap
+
+    plane = _plane().texmap.scalar_coordinates("x")
+    plane.texmap.save(tmp_path / "p.obj", texture="viridis")
+    back, (material,) = pvtexmap.read(tmp_path / "p.obj")
+    np.testing.assert_array_equal(material.texture[0], color_table("viridis"))
+    assert material.wrap == "clamp"
+    np.testing.assert_allclose(back.active_texture_coordinates[:, 1], 0.5)

@@ -9,43 +9,35 @@ import numpy as np
 
 from .. import textured
 from .._checks import OPTION, OptionError, as_name
-from ..imagedata import color_table, stored_image
+from ..imagedata import read_texture_1d, stored_image
 from ..meshdata import Surface
 from ..names import DEFAULT_CMAP, HANDEDNESS, MATERIAL_IDS
+from ..sampling import as_texture
 from ._common import _mikktspace_triangles, _report
+from .mapping import scalar_coordinates
 from .frames import tangents
 
 __all__ = ["save"]
 
 
-def _scalar_coordinates(surface, scalars, clim):
-    """The scalars ``scalars`` (magnitude of a vector) as texture coordinates: u from
-    ``clim`` (the scalars' range by default) to [0, 1], v = 0.5."""
-    values = surface.named_array(as_name(scalars, "scalars"))
-    if values is None:
-        cell = surface.cell_values(scalars) is not None
-        raise ValueError(
-            f"mesh has no point array {scalars!r}" + ("; it is a cell array: call "
-                                                      "mesh.cell_data_to_point_data() first"
-                                                      if cell else ""))
-    values = np.asarray(values, np.float64)
-    if values.ndim == 2:
-        values = np.linalg.norm(values, axis=1)
-    if not np.isfinite(values).all():
-        raise ValueError(f"the scalars {scalars!r} have NaN or infinite values; "
-                         "replace them first")
-    low, high = (values.min(), values.max()) if clim is None else map(float, clim)
-    if not high >= low:
-        raise OptionError(f"{OPTION} must be (low, high) with low <= high, got {clim!r}",
-                          "clim")
-    u = np.clip((values - low) / (high - low), 0.0, 1.0) if high > low else np.zeros_like(values)
-    return np.stack([u, np.full_like(u, 0.5)], axis=1).astype(np.float32)
+def _one_dimensional(mesh, tcoords):
+    """Whether the texture coordinates to write are 1-component (u of a 1-D texture)."""
+    surface = Surface(mesh)
+    if surface.point_array("tcoords") is None and tcoords is None:
+        return False
+    return surface.texture_coordinates(tcoords, components=None).shape[1] == 1
+
+
+def _texture_1d(texture, name):
+    """A 1-D texture (anything :func:`pvtexmap.imagedata.read_texture_1d` reads) as the
+    (1, N, C) image of height 1 a file stores."""
+    return as_texture(read_texture_1d(texture, name=name), 1, name)[0]
 
 
 def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_roughness=None,
          emissive=None, materials=None, scalars=None, cmap=None, clim=None, tcoords=None,
          progress=None):
-    """Write a mesh with its textures as glTF (``.glb``, ``.gltf``) or OBJ + MTL (``.obj``).
+    """Write a mesh with its textures as glTF (``.glb``, ``.gltf``), OBJ + MTL (``.obj``) or PLY.
 
     Parameters
     ----------
@@ -67,12 +59,17 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
         the mesh's ``"Material Ids"`` cell array (what :func:`pvtexmap.read`
         returns).
     scalars : str, optional
-        Instead of images: colour the mesh by this point array through the
-        colour table ``cmap`` ((K, 3) or (K, 4)), written as a K x 1 texture
-        sampled nearest and clamped, with the scalar (scaled from ``clim``,
-        the scalars' range by default) as u. Every viewer then shows the
-        colours VTK's lookup table gives, interpolated across the triangles
-        as VTK interpolates scalars before mapping.
+        Instead of images: colour the mesh by this point or cell array through
+        the 1-D texture ``cmap`` (a colour-map name, a ``pyvista.LookupTable``,
+        a (K, 3|4) table, :func:`pvtexmap.textures.bands`: anything
+        :func:`pvtexmap.imagedata.read_texture_1d` reads), written as a K x 1
+        texture sampled nearest and clamped, with the scalar as u
+        (:func:`scalar_coordinates` over ``clim``, the scalars' range by
+        default; a cell array colours each cell flat). Every viewer then shows
+        the colours VTK's lookup table gives, interpolated across the
+        triangles as VTK interpolates scalars before mapping. A mesh whose
+        texture coordinates are 1-component (u) is written the same way with
+        ``texture`` as its 1-D texture.
     tcoords : str, optional
         The texture-coordinate set to write (the active one by default).
 
@@ -97,8 +94,11 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
         if images or materials is not None:
             raise OptionError(f"{OPTION} colours the mesh with its own texture; leave out the "
                               "images and materials", "scalars")
+        mesh = scalar_coordinates(mesh, scalars=as_name(scalars, "scalars"), clim=clim)
+        tcoords = None
         materials = [textured.Material("colormap",
-                                       texture=color_table(cmap or DEFAULT_CMAP)[None],
+                                       texture=_texture_1d(DEFAULT_CMAP if cmap is None else cmap,
+                                                           "cmap"),
                                        method="nearest", wrap="clamp")]
     elif materials is not None:
         if images:
@@ -107,6 +107,9 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
         _, materials = textured.as_textured_mesh((mesh, materials))
     else:
         materials = [textured.Material("material")]
+        if "texture" in images and _one_dimensional(mesh, tcoords):
+            images["texture"] = _texture_1d(images["texture"], "texture")
+            materials[0].wrap = "clamp"  # a colour map's ends extend
         vars(materials[0]).update(images)
     _report(progress, 0.05, "reading images")
     # every image checked and stored as uint8/uint16; a new Material, so the caller's is
@@ -118,7 +121,8 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
                 field: stored_image(image, name=f"{m.name} {field.replace('_', ' ')}")
                 for field, image in m.images()})
     materials = [stored[id(m)] for m in materials]
-    if any(m.normal_map is not None for m in materials) and path.suffix.lower() != ".obj":
+    keeps_tangents = "tangents" in textured.HOLDS.get(path.suffix.lower(), ())
+    if any(m.normal_map is not None for m in materials) and keeps_tangents:
         surface = Surface(mesh)
         if surface.point_array("tangents") is None or surface.named_array(HANDEDNESS) is None:
             _report(progress, 0.1, "computing tangents")
@@ -135,17 +139,19 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
     elif len(materials) > 1:
         raise ValueError(f"{len(materials)} materials need a {MATERIAL_IDS!r} cell array "
                          "saying which cell uses which")
-    if scalars is not None:
-        uv = _scalar_coordinates(surface, scalars, clim)
-    elif surface.point_array("tcoords") is not None or tcoords is not None:
-        uv = surface.texture_coordinates(tcoords)
+    if surface.point_array("tcoords") is not None or tcoords is not None:
+        uv = surface.texture_coordinates(tcoords, components=None)
+        if uv.shape[1] == 1:  # u of a 1-D texture, stored as an image of height 1
+            uv = np.column_stack([uv[:, 0], np.full(uv.shape[0], 0.5, uv.dtype)])
+        elif uv.shape[1] == 3:
+            uv = surface.texture_coordinates(tcoords)
     else:
         uv = None
         if any(m.images() for m in materials):
             raise OptionError("images need texture coordinates, and the mesh has none",
                               advice="map")
     frames = None
-    if path.suffix.lower() != ".obj" and surface.point_array("tangents") is not None \
+    if keeps_tangents and surface.point_array("tangents") is not None \
             and surface.named_array(HANDEDNESS) is not None:
         frames = np.concatenate([surface.point_array("tangents")[:, :3],
                                  surface.named_array(HANDEDNESS).reshape(-1, 1)], axis=1)
