@@ -1,4 +1,4 @@
-"""The PyMeshLab filters pvtexmap uses, run in a process of their own.
+"""The PyMeshLab filter pvtexmap uses (texture-aware decimation), run in a process of its own.
 
 :mod:`pvtexmap.meshlab` starts this file as a script (``python _meshlab_worker.py``),
 writes one task and its arrays to its stdin as an ``.npz`` archive and reads the
@@ -24,17 +24,6 @@ def _mesh_set(pymeshlab, mesh):
     mesh_set = pymeshlab.MeshSet(verbose=False)
     mesh_set.add_mesh(mesh)
     return mesh_set
-
-
-def flatten(pymeshlab, points, triangles, method):
-    """Per-point texture coordinates of a disc by libigl's LSCM or harmonic map."""
-    mesh_set = _mesh_set(pymeshlab, pymeshlab.Mesh(vertex_matrix=points, face_matrix=triangles))
-    if method == "lscm":
-        mesh_set.compute_texcoord_parametrization_least_squares_conformal_maps()
-    else:
-        mesh_set.compute_texcoord_parametrization_harmonic()
-    # the mesh refers into the mesh set, so it is read while the set is alive
-    return {"uv": np.array(mesh_set.current_mesh().vertex_tex_coord_matrix())}
 
 
 def decimate(pymeshlab, points, triangles, uv, target_faces, quality_threshold, texture_weight,
@@ -73,7 +62,7 @@ def main():
     task = str(args.pop("task"))
     args = {key: value.item() if value.ndim == 0 else value for key, value in args.items()}
     try:
-        result = {"flatten": flatten, "decimate": decimate}[task](pymeshlab, **args)
+        result = {"decimate": decimate}[task](pymeshlab, **args)
     except pymeshlab.PyMeshLabException as error:
         print(str(error).strip(), file=sys.stderr)
         return FILTER_REFUSED

@@ -1,4 +1,4 @@
-"""Flattening and texture-aware decimation by PyMeshLab, arrays in and arrays out.
+"""Texture-aware decimation by PyMeshLab, arrays in and arrays out.
 
 PyMeshLab (GPL-3, a few hundred MB) is an optional extra:
 ``pip install 'pvtexmap[meshlab]'``. Its filters run in a separate Python
@@ -8,12 +8,11 @@ first (:mod:`pvtexmap.topology`), so such input gets a clear error instead, and
 whatever still goes wrong in PyMeshLab becomes a ``ValueError`` here while the
 caller's process carries on.
 
-- :func:`flatten_uv`: one chart for a disc-like surface, by libigl's least
-  squares conformal map (LSCM) or harmonic map, as MeshLab wraps them.
-- :func:`decimate_textured`: MeshLab's quadric edge collapse that keeps
-  texture coordinates and seams. A mesh without texture coordinates needs no
-  PyMeshLab to be decimated: ``mesh.texmap.decimate`` gives it VTK's quadric
-  decimation (``vtkQuadricDecimation``), in the caller's process.
+:func:`decimate_textured` is MeshLab's quadric edge collapse that keeps
+texture coordinates and seams. A mesh without texture coordinates needs no
+PyMeshLab to be decimated: ``mesh.texmap.decimate`` gives it VTK's quadric
+decimation (``vtkQuadricDecimation``), in the caller's process. Flattening needs
+no PyMeshLab either (:mod:`pvtexmap.flatten`).
 """
 
 from __future__ import annotations
@@ -28,11 +27,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._checks import (OPTION, AdvisedImportError, OptionError, OptionTypeError, as_choice, as_flag,
+from ._checks import (OPTION, AdvisedImportError, OptionError, OptionTypeError, as_flag,
                       as_points, as_triangles, as_uv)
-from .names import FLATTEN_METHODS
-from .topology import describe, require_disc
-from .uv import planar_uv
+from .topology import describe
 
 _WORKER = Path(__file__).with_name("_meshlab_worker.py")
 _FILTER_REFUSED, _NO_PYMESHLAB = 3, 4  # the worker's exit statuses
@@ -72,98 +69,6 @@ def _run(task, what, **arrays):
             f"{': ' + last if last else ''}; clean the mesh (mesh.clean()) and try again")
     with np.load(io.BytesIO(result.stdout)) as archive:
         return {key: archive[key] for key in archive.files}
-
-
-def _signed_areas(uv, triangles):
-    a, b, c = uv[triangles[:, 0]], uv[triangles[:, 1]], uv[triangles[:, 2]]
-    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-
-
-def _aligned(uv, target):
-    """``uv`` turned (never mirrored) about its centre to match ``target`` best (Kabsch)."""
-    a, b = uv - uv.mean(axis=0), target - target.mean(axis=0)
-    u, _, vt = np.linalg.svd(a.T @ b)
-    d = np.sign(np.linalg.det(u @ vt)) or 1.0
-    return a @ (u @ np.diag([1.0, d]) @ vt)
-
-
-def flatten_uv(points, triangles, *, method="lscm"):
-    """Texture coordinates of a disc-like surface in one chart, without seams.
-
-    The surface must be a disc: one manifold piece with one boundary loop and
-    no handle (a terrain patch, a scanned face, a hemisphere). It is flattened
-    by libigl's least squares conformal map (``"lscm"``: angles kept as well as
-    a free boundary allows) or harmonic map (``"harmonic"``: the boundary
-    pinned to a circle), as PyMeshLab runs them. The layout is then turned
-    (never mirrored) to line up with :func:`pvtexmap.planar_uv`'s axes, its
-    orientation made to follow the triangles' winding (the map is never
-    mirrored), and scaled uniformly into [0, 1]^2, centred along its shorter
-    side.
-
-    Parameters
-    ----------
-    points : (N, 3) float array
-        Point coordinates.
-    triangles : (M, 3) int array
-        Triangle connectivity: a disc.
-    method : {"lscm", "harmonic"}, default: "lscm"
-        The flattening.
-
-    Returns
-    -------
-    (N, 2) float64 array
-        Texture coordinates in [0, 1]; points no triangle uses get (0, 0).
-
-    Raises
-    ------
-    ValueError
-        The mesh is not a disc (closed, several boundary loops or pieces,
-        handles, non-manifold, inconsistent winding, zero-area triangles): the
-        message says which, and points to :func:`pvtexmap.atlas_uv`.
-    ImportError
-        PyMeshLab is not installed (``pip install 'pvtexmap[meshlab]'``).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import pyvista as pv
-    >>> from pvtexmap import flatten_uv, uv_quality
-    >>> hills = pv.ParametricRandomHills().triangulate().clean()
-    >>> uv = flatten_uv(hills.points, hills.regular_faces)  # doctest: +SKIP
-    >>> q = uv_quality(hills.points, hills.regular_faces, uv)  # doctest: +SKIP
-    >>> q.mirrored, q.angle_p95 < 1.1  # doctest: +SKIP
-    (0, True)
-    """
-    points = as_points(points)
-    triangles = as_triangles(triangles, points.shape[0])
-    method = as_choice(method, "method", FLATTEN_METHODS)
-    require_disc(describe(triangles, points.shape[0]), "flatten")
-    corners = points[triangles].astype(np.float64)
-    flat = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
-                          axis=1) == 0
-    if flat.any():
-        raise ValueError(f"{int(flat.sum())} triangle(s) have zero area, which a flattening "
-                         "cannot place; remove them first")
-    used, local = np.unique(triangles, return_inverse=True)
-    local = local.reshape(-1, 3).astype(np.int32)
-    result = _run("flatten", "flatten()", points=points[used].astype(np.float64),
-                  triangles=local, method=np.array(method))
-    uv = np.asarray(result["uv"], np.float64)
-    if uv.shape != (used.size, 2) or not np.isfinite(uv).all():
-        raise ValueError(f"PyMeshLab's {method} flattening gave no usable texture coordinates "
-                         "for this mesh; try the other method")
-    if _signed_areas(uv, local).sum() < 0:  # the map must keep the triangles' winding
-        uv[:, 0] = -uv[:, 0]
-    target = planar_uv(points[used])
-    if _signed_areas(target, local).sum() < 0:
-        target[:, 0] = -target[:, 0]
-    uv = _aligned(uv, target)
-    lo, hi = uv.min(axis=0), uv.max(axis=0)
-    extent = float((hi - lo).max())
-    uv = (uv - lo) / extent + (1.0 - (hi - lo) / extent) / 2.0
-    out = np.zeros((points.shape[0], 2))
-    out[used] = np.clip(uv, 0.0, 1.0)  # rounding must not step outside the square
-    return out
 
 
 class Decimated(NamedTuple):

@@ -1,9 +1,9 @@
 """Mesh topology from triangle connectivity: boundary loops, pieces, manifoldness.
 
 What an unwrapper needs to know before it runs: :func:`flatten_uv
-<pvtexmap.flatten_uv>` maps a disc (one piece, one boundary loop, no
-handles) and refuses anything else with a message that says what the mesh is;
-the texture-aware decimation needs every edge shared by at most two
+<pvtexmap.flatten_uv>` maps manifold surfaces wound consistently and refuses
+anything else with a message that says what the mesh is; the texture-aware
+decimation needs every edge shared by at most two
 triangles; :func:`split_non_manifold` cuts a mesh at its non-manifold edges and
 vertices so that an atlas sees a manifold surface.
 
@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._checks import OptionError, as_triangles
+from ._checks import as_triangles
 
 
 def components(n, a, b):
@@ -199,49 +199,6 @@ def describe(triangles, n_points):
         degenerate=int(np.count_nonzero(~edges.good)),
         euler=int(np.count_nonzero(used)) - int(edges.counts.size) + int(tri.shape[0]),
     )
-
-
-def require_disc(topology, operation):
-    """Raise a ValueError that says what the mesh is unless it is a disc.
-
-    A disc is one manifold piece with one boundary loop and no handle, its
-    triangles wound consistently: what a single-chart flattening maps
-    without cutting.
-
-    Parameters
-    ----------
-    topology : Topology
-        The mesh's :func:`describe`.
-    operation : str
-        What needs the disc, for the message (``"flatten"``).
-    """
-    t = topology
-    if t.degenerate:
-        raise ValueError(f"{t.degenerate} triangle(s) repeat a point id; remove them first "
-                         "(for example with mesh.clean())")
-    if t.non_manifold_edges or t.non_manifold_vertices:
-        raise OptionError(
-            f"{operation} needs a manifold disc, but the mesh has {t.non_manifold_edges} "
-            f"non-manifold edge(s) and {t.non_manifold_vertices} non-manifold vertex(es)",
-            advice="atlas_repair")
-    if t.pieces != 1:
-        raise OptionError(f"{operation} maps one piece, but the mesh has {t.pieces}; flatten "
-                          "each on its own (mesh.split_bodies())", advice="atlas")
-    if t.boundary_loops == 0:
-        raise OptionError(f"{operation} maps a surface with one boundary loop (a disc), but "
-                          "the mesh is closed", advice="atlas")
-    if t.boundary_loops > 1:
-        raise OptionError(f"{operation} maps a surface with one boundary loop (a disc), but "
-                          f"the mesh has {t.boundary_loops} (holes)", advice="atlas")
-    if t.genus:
-        raise OptionError(f"{operation} maps a disc, but the mesh has {t.genus} handle(s) "
-                          f"(its boundary is one loop, its Euler characteristic {t.euler})",
-                          advice="atlas")
-    if t.misoriented_edges:
-        raise ValueError(
-            f"{t.misoriented_edges} edge(s) join triangles wound in opposite directions; "
-            "orient them consistently first (for example with "
-            "mesh.compute_normals(consistent_normals=True))")
 
 
 class ManifoldSplit(NamedTuple):

@@ -1,5 +1,6 @@
-"""Unwrapping: topology checks, flatten, atlases without mirrored charts,
-texture-aware decimation, and PyMeshLab kept out of the caller's process.
+"""Unwrapping: topology checks, atlases without mirrored charts, texture-aware
+decimation, and PyMeshLab kept out of the caller's process (flattening:
+test_flatten.py).
 
 Tests that run PyMeshLab take the ``meshlab`` fixture and skip without it; the
 rest of the file runs either way.
@@ -11,14 +12,12 @@ import numpy as np
 import pytest
 import pyvista as pv
 import xatlas
-from helpers import vtk_messages
 from pyvista import examples
 
 import pvtexmap
 import pvtexmap.atlas as atlas_module
 from pvtexmap import cli, filters, meshlab, sample_texture, uv_distortion, uv_quality
 from pvtexmap.names import ATLAS_SIZE, CHART_IDS, ORIGINAL_IDS, TCOORDS
-from pvtexmap.plotting import seam_edges
 from pvtexmap.quality import uv_coverage
 from pvtexmap.textures import checker
 from pvtexmap.topology import components, describe, split_non_manifold
@@ -92,120 +91,6 @@ def test_split_non_manifold_gives_each_fan_a_point(touching_spheres):
     assert split.source.size == 1  # one copy of the touching point, nothing else
 
 
-# --- flatten --------------------------------------------------------------------------
-
-
-def signed_uv_areas(mesh):
-    uv = mesh.active_texture_coordinates[mesh.regular_faces].astype(np.float64)
-    return ((uv[:, 1, 0] - uv[:, 0, 0]) * (uv[:, 2, 1] - uv[:, 0, 1])
-            - (uv[:, 1, 1] - uv[:, 0, 1]) * (uv[:, 2, 0] - uv[:, 0, 0]))
-
-
-@pytest.mark.parametrize("surface", ["hemisphere", "hills"])
-def test_flatten_bars(surface, request, meshlab, unchanged):
-    mesh = request.getfixturevalue(surface)
-    with unchanged(mesh):
-        flat = mesh.texmap.flatten()
-    uv = flat.active_texture_coordinates
-    assert flat.n_points == mesh.n_points  # one chart: no seam, nothing split
-    assert uv.min() >= 0.0 and uv.max() <= 1.0
-    # scaled uniformly: the longer side spans [0, 1] exactly, the shorter one is centred
-    extent = uv.max(axis=0) - uv.min(axis=0)
-    assert extent.max() == pytest.approx(1.0, abs=1e-6)
-    np.testing.assert_allclose(uv.min(axis=0) + uv.max(axis=0), 1.0, atol=1e-6)
-    assert (signed_uv_areas(flat) > 0).all()  # no flipped triangle, orientation kept
-    q = flat.texmap.uv_quality()
-    assert q.mirrored == 0 and q.overlapping == 0
-    assert q.angle_p95 <= 1.10
-    assert len(seam_edges(flat)) == 0
-
-
-def test_flatten_keeps_the_aspect_of_a_flat_rectangle(meshlab):
-    plane = pv.Plane(i_size=2, j_size=1, i_resolution=20, j_resolution=10).triangulate()
-    flat = plane.texmap.flatten()
-    uv = flat.active_texture_coordinates.astype(np.float64)
-    np.testing.assert_allclose(uv.min(axis=0), [0.0, 0.25], atol=1e-6)
-    np.testing.assert_allclose(uv.max(axis=0), [1.0, 0.75], atol=1e-6)
-    d = uv_distortion(flat.points, flat.regular_faces, uv)
-    np.testing.assert_allclose(d.angle, 1.0, rtol=1e-5)
-    np.testing.assert_allclose(d.area, 1.0, rtol=1e-5)
-    # and u runs along x as planar() would have it: the layout is the plane itself
-    np.testing.assert_allclose(uv[:, 0], (plane.points[:, 0] + 1) / 2, atol=1e-5)
-
-
-def test_flatten_harmonic_maps_the_boundary_to_a_circle(hemisphere, meshlab):
-    flat = hemisphere.texmap.flatten(method="harmonic")
-    uv = flat.active_texture_coordinates.astype(np.float64)
-    assert (signed_uv_areas(flat) > 0).all()
-    boundary = np.abs(hemisphere.points[:, 2]) < 1e-6
-    radius = np.linalg.norm(uv[boundary] - 0.5, axis=1)
-    np.testing.assert_allclose(radius, 0.5, atol=1e-4)
-
-
-def test_flatten_never_mirrors_a_reversed_mesh(hemisphere, meshlab):
-    reversed_mesh = hemisphere.copy()
-    reversed_mesh.faces = np.column_stack([np.full(hemisphere.n_cells, 3),
-                                           hemisphere.regular_faces[:, ::-1]]).ravel()
-    for method in ("lscm", "harmonic"):
-        assert (signed_uv_areas(reversed_mesh.texmap.flatten(method=method)) > 0).all()
-
-
-@pytest.mark.parametrize("make, words", [
-    (pv.Sphere, ["closed", "atlas()"]),
-    (annulus, ["2 (holes)", "atlas()"]),
-    (lambda: pv.Plane().triangulate() + pv.Plane(center=(3, 0, 0)).triangulate(),
-     ["has 2", "split_bodies"]),
-    (torus_with_hole, ["1 handle", "atlas()"]),
-    (fin, ["non-manifold", "repair=True"]),
-])
-def test_flatten_refuses_what_is_not_a_disc(make, words, unchanged):
-    mesh = make()
-    with unchanged(mesh), pytest.raises(ValueError) as error:
-        mesh.texmap.flatten()  # checked before PyMeshLab is needed
-    for word in words:
-        assert word in str(error.value)
-
-
-def test_flatten_refuses_inconsistent_winding_and_bad_options(hemisphere):
-    mixed = hemisphere.copy()
-    faces = hemisphere.regular_faces.copy()
-    faces[::2] = faces[::2, ::-1]
-    mixed.faces = np.column_stack([np.full(len(faces), 3), faces]).ravel()
-    with pytest.raises(ValueError, match="wound in opposite directions"):
-        mixed.texmap.flatten()
-    with pytest.raises(ValueError, match="unknown method 'conformal'"):
-        hemisphere.texmap.flatten(method="conformal")
-
-
-def test_without_pymeshlab_the_error_names_the_extra(hemisphere, monkeypatch):
-    monkeypatch.setattr(meshlab, "available", lambda: False)
-    with pytest.raises(ImportError, match=r"pip install 'pvtexmap\[meshlab\]'"):
-        hemisphere.texmap.flatten()
-    with pytest.raises(ImportError, match=r"pvtexmap\[meshlab\]"):
-        hemisphere.texmap.planar().texmap.decimate(0.5)
-
-
-def test_cli_flatten_and_its_advice(tmp_path, capsys, meshlab):
-    pv.Sphere().save(tmp_path / "closed.vtp")
-    pv.ParametricRandomHills(u_res=30, v_res=30).save(tmp_path / "hills.vtp")
-    cli.main(["--quiet", "map", "flatten", str(tmp_path / "hills.vtp"), str(tmp_path / "out.vtp")])
-    out = pv.read(tmp_path / "out.vtp")
-    assert out.active_texture_coordinates.max() <= 1.0
-    with pytest.raises(SystemExit) as stop:
-        cli.main(["--quiet", "map", "flatten", str(tmp_path / "closed.vtp"),
-                  str(tmp_path / "x.vtp")])
-    assert stop.value.code == 2
-    assert "use `pvtexmap map atlas IN OUT` instead" in capsys.readouterr().err
-
-
-def test_flatten_filter_reports_a_closed_mesh_as_a_vtk_error():
-    alg = filters.Flatten()
-    messages = vtk_messages(alg)
-    alg.SetInputData(pv.Sphere())
-    alg.Update()
-    assert messages and alg.GetOutput().GetNumberOfPoints() == 0
-
-
 # --- PyMeshLab in a process of its own ------------------------------------------------
 
 
@@ -220,17 +105,23 @@ def worker(tmp_path, monkeypatch):
     return use
 
 
+def test_without_pymeshlab_the_error_names_the_extra(hemisphere, monkeypatch):
+    monkeypatch.setattr(meshlab, "available", lambda: False)
+    with pytest.raises(ImportError, match=r"pip install 'pvtexmap\[meshlab\]'"):
+        hemisphere.texmap.planar().texmap.decimate(0.5)
+
+
 def test_a_crash_in_the_worker_is_an_error_not_a_crash(worker, hemisphere):
     worker("import os, sys\nsys.stdin.buffer.read()\nos.abort()\n")
-    with pytest.raises(ValueError, match="killed by SIGABRT during flatten.*yours is unaffected"):
-        hemisphere.texmap.flatten()
+    with pytest.raises(ValueError, match="killed by SIGABRT during decimate.*yours is unaffected"):
+        hemisphere.texmap.planar().texmap.decimate(0.5)
 
 
 def test_a_filter_that_refuses_the_mesh_says_why(worker, hemisphere):
     worker("import sys\nsys.stdin.buffer.read()\n"
            "print('Failed to apply filter: no texture', file=sys.stderr)\nsys.exit(3)\n")
-    with pytest.raises(ValueError, match="PyMeshLab refused the mesh for flatten.*no texture"):
-        hemisphere.texmap.flatten()
+    with pytest.raises(ValueError, match="PyMeshLab refused the mesh for decimate.*no texture"):
+        hemisphere.texmap.planar().texmap.decimate(0.5)
 
 
 def test_the_worker_imports_only_numpy_and_pymeshlab(run_python):
