@@ -214,6 +214,29 @@ def uv_problem(uv):
     return None
 
 
+_LOOK_SAMPLES = 1 << 16  # texels looked at to judge whether an image is a normal map
+
+
+def normal_map_problem(pixels):
+    """Why ``pixels`` (H, W, C >= 3) do not look like a tangent-space normal map, or None.
+
+    A normal map is mostly light blue-violet: its normals point out of the
+    surface (decoded z > 0, blue above half) and blue is its strongest
+    channel. Judged on an evenly spaced subset of at most ``_LOOK_SAMPLES``
+    texels.
+    """
+    step = max(1, int(np.sqrt(pixels.shape[0] * pixels.shape[1] / _LOOK_SAMPLES)))
+    full = float(np.iinfo(pixels.dtype).max) if pixels.dtype.kind == "u" else 1.0
+    rgb = pixels[::step, ::step, :3].reshape(-1, 3).astype(np.float64) / full
+    into_surface = float(np.mean(rgb[:, 2] <= 0.5))
+    means = rgb.mean(axis=0)
+    if into_surface > 0.5:
+        return f"{into_surface:.0%} of its texels decode to normals pointing into the surface"
+    if means[2] < means[:2].max():
+        return "blue is not its strongest channel"
+    return None
+
+
 def as_vector(vector, name, *, unit=True):
     """Return a finite 3-vector; with ``unit``, a non-zero one, normalized."""
     vec = np.asarray(vector, dtype=np.float64)

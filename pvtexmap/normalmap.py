@@ -17,35 +17,14 @@ import warnings
 import numpy as np
 
 from . import _kernels
-from ._checks import OPTION, OptionError, OptionTypeError, as_choice, as_dtype, as_image
+from ._checks import (OPTION, OptionError, OptionTypeError, as_choice, as_dtype, as_image,
+                      normal_map_problem)
 from .names import BAKE_DTYPES, CONVENTIONS
 from .sampling import filter_pixels, full_scale
 
 
 class NotANormalMapWarning(UserWarning):
     """An image given as a normal map does not look like one (a colour photo, say)."""
-
-
-_LOOK_SAMPLES = 1 << 16  # texels looked at to judge whether an image is a normal map
-
-
-def _looks_wrong(pixels):
-    """Why ``pixels`` (H, W, C >= 3) do not look like a tangent-space normal map, or None.
-
-    A normal map is mostly light blue-violet: its normals point out of the
-    surface (decoded z > 0, blue above half) and blue is its strongest
-    channel. Judged on an evenly spaced subset of at most ``_LOOK_SAMPLES``
-    texels.
-    """
-    step = max(1, int(np.sqrt(pixels.shape[0] * pixels.shape[1] / _LOOK_SAMPLES)))
-    rgb = pixels[::step, ::step, :3].reshape(-1, 3).astype(np.float64) / full_scale(pixels.dtype)
-    into_surface = float(np.mean(rgb[:, 2] <= 0.5))
-    means = rgb.mean(axis=0)
-    if into_surface > 0.5:
-        return f"{into_surface:.0%} of its texels decode to normals pointing into the surface"
-    if means[2] < means[:2].max():
-        return "blue is not its strongest channel"
-    return None
 
 
 def as_normal_map(image):
@@ -66,7 +45,7 @@ def as_normal_map(image):
             "map needs RGB or RGBA. To bump with a height map, turn it into a normal map "
             "with pvtexmap.textures.height_to_normal_map(height)"
         )
-    problem = _looks_wrong(pixels)
+    problem = normal_map_problem(pixels)
     if problem:
         warnings.warn(
             f"the image given as a normal map does not look like one: {problem}. A "

@@ -21,11 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from . import _kernels
+from ._checks import normal_map_problem
 from .fileaccess import (MAX_IMAGE_BYTES, AdvisedWarning, FileFormatError, ModelFolder, fault,
                          replacing)
 from .imagedata import decode_image, encode_png
 from .names import NORMALS, ORIGINAL_IDS, TCOORDS
-from .normalmap import _looks_wrong
 from .seams import merge_points
 from .texturedtypes import (Material, MaterialWarning, Parsed, dropped_fields, encoding_of,
                            image_key, image_kind, keep_encoding, used_materials)
@@ -261,10 +261,52 @@ def _parse(text, path, folder, max_pixels, drop_nonfinite):
         corners = corners[np.repeat(keep, counts)]
         counts, material_ids = counts[keep], material_ids[keep]
 
-    # one point per distinct (vertex, texture coordinate, normal); the first keeps the
-    # vertex's id, the others are appended in the order they first appear
-    keys = np.stack([corners[:, 0], _value_ids(corners[:, 1], texcoords),
-                     _value_ids(corners[:, 2], normals)], axis=1)
+    points, point_arrays, connectivity = corner_points(
+        positions, corners[:, [0, 2, 1]], ((normals, NORMALS, "normals"),
+                                           (texcoords, TCOORDS, "tcoords")))
+    n_points, n_vertices = points.shape[0], positions.shape[0]
+    finite = _finite_rows(positions, np.float64) if drop_nonfinite else None
+    if finite is not None and not finite.all():
+        # the vertices no face uses now: left out, their points' numbers closed up
+        kept = np.ones(n_points, bool)
+        kept[:n_vertices] = finite
+        connectivity = (np.cumsum(kept) - 1)[connectivity]
+        points = points[kept]
+        point_arrays = [(name, values[kept], role) for name, values, role in point_arrays]
+    offsets = np.zeros(counts.size + 1, np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    ids = material_ids if len(materials) > 1 else None
+    return Parsed(points, offsets, connectivity, point_arrays, ids, materials)
+
+
+def corner_points(positions, corners, columns):
+    """The points of faces whose corners each name a vertex and a row of some values.
+
+    One point per distinct (vertex, values) of the corners: a vertex is split
+    only where its corners carry different values (equal values written twice
+    count as one); the first point of a vertex keeps the vertex's id, the
+    others are appended in the order they first appear.
+
+    Parameters
+    ----------
+    positions : (V, 3) float array
+    corners : (C, 1 + K) int64 array
+        The vertex of each corner, then its row in each of the K ``columns``
+        (-1: none given).
+    columns : sequence of K (values, name, role)
+        The values (R, D) and the point array they become (normals only
+        when every corner has one; missing texture coordinates are 0).
+
+    Returns
+    -------
+    points : (N, 3) array
+    point_arrays : list of (name, values, role)
+        ``vtkOriginalPointIds`` (the vertex of each point) first.
+    connectivity : (C,) int64 array
+        The point of each corner.
+    """
+    keys = np.stack([corners[:, 0]] + [_value_ids(corners[:, k + 1], values)
+                                       for k, (values, _, _) in enumerate(columns)], axis=1)
     merged = merge_points(keys)
     vertex = corners[merged.first, 0]
     order = np.argsort(vertex, kind="stable")
@@ -278,27 +320,14 @@ def _parse(text, path, folder, max_pixels, drop_nonfinite):
     n_points = n_vertices + source.size
     points = np.concatenate([positions, positions[source]])
     point_arrays = [(ORIGINAL_IDS, np.concatenate([np.arange(n_vertices), source]), None)]
-    for column, values, name, role in ((2, normals, NORMALS, "normals"),
-                                       (1, texcoords, TCOORDS, "tcoords")):
+    for column, (values, name, role) in enumerate(columns, 1):
         given = corners[merged.first, column]
         if (given < 0).all() or (role == "normals" and (given < 0).any()):
             continue  # normals only when every corner has one
         out = np.zeros((n_points, values.shape[1]), np.float32)
         out[point_of_group] = np.where(given[:, None] >= 0, values[np.clip(given, 0, None)], 0)
         point_arrays.append((name, out, role))
-    connectivity = point_of_group[merged.group]
-    finite = _finite_rows(positions, np.float64) if drop_nonfinite else None
-    if finite is not None and not finite.all():
-        # the vertices no face uses now: left out, their points' numbers closed up
-        kept = np.ones(n_points, bool)
-        kept[:n_vertices] = finite
-        connectivity = (np.cumsum(kept) - 1)[connectivity]
-        points = points[kept]
-        point_arrays = [(name, values[kept], role) for name, values, role in point_arrays]
-    offsets = np.zeros(counts.size + 1, np.int64)
-    np.cumsum(counts, out=offsets[1:])
-    ids = material_ids if len(materials) > 1 else None
-    return Parsed(points, offsets, connectivity, point_arrays, ids, materials)
+    return points, point_arrays, point_of_group[merged.group]
 
 
 def _map_file(tokens):
@@ -413,7 +442,8 @@ def _mtl_material(name, statements, path, images, max_pixels, decoded, unused):
     normal = ["norm"] if "norm" in maps else [key for key in _BUMP_MAPS if key in maps]
     for key in normal:
         image, _, _, number = maps[key]
-        if key != "norm" and (np.ndim(image) != 3 or image.shape[2] < 3 or _looks_wrong(image)):
+        if key != "norm" and (np.ndim(image) != 3 or image.shape[2] < 3
+                              or normal_map_problem(image)):
             unused.setdefault(f"{key} of a height map, not a normal map (make one with "
                               "pvtexmap.textures.height_to_normal_map)", []).append(number)
             continue

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import gltffile, objfile
+from . import gltffile, objfile, plyfile
 from .fileaccess import MAX_PIXELS, FileFormatError, ModelFolder
 from .meshdata import polydata
 from .names import MATERIAL_IDS
@@ -28,7 +28,7 @@ __all__ = ["FORMATS", "HOLDS", "Geometry", "Material", "TexturedMesh", "as_textu
            "format_module", "read", "write"]
 
 # the module that reads and writes each suffix
-_FORMATS = {".obj": objfile, ".gltf": gltffile, ".glb": gltffile}
+_FORMATS = {".obj": objfile, ".gltf": gltffile, ".glb": gltffile, ".ply": plyfile}
 FORMATS = tuple(_FORMATS)
 # what each format keeps of a mesh's point data: the roles it writes
 HOLDS = {".glb": ("tcoords", "normals", "tangents"), ".gltf": ("tcoords", "normals", "tangents"),

@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]  # the checkout (or unpacked sdist) t
 CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names", "bake",
         "_checks", "topology", "quality", "camera", "memory", "bvh", "series")
 BOUNDARY = ("meshdata", "imagedata", "textured", "texturedtypes", "objfile", "gltffile",
-            "camerafile", "fileaccess", "volume")
+            "plyfile", "camerafile", "fileaccess", "volume")
 FRONT_ENDS = ("pvtexmap.accessor", "pvtexmap.cli", "pvtexmap.plotting",
               "pvtexmap.paraview_plugin", "pvtexmap.__main__")
 
@@ -324,12 +324,12 @@ def test_the_boundary_imports_no_pyvista_and_no_policy(module):
 def test_the_formats_take_the_types_and_the_table_takes_the_formats():
     """One way, as trimesh's exchange/: each format imports the material types, the table
     of formats imports each format, and no format imports the table."""
-    for fmt in ("objfile", "gltffile"):
+    for fmt in ("objfile", "gltffile", "plyfile"):
         assert "pvtexmap.texturedtypes" in imports(fmt)
         assert "pvtexmap.textured" not in imports(fmt)
         assert f"pvtexmap.{fmt}" in imports("textured", lazy=False)
-    assert imports("texturedtypes") <= {"numpy", "dataclasses", "typing", "pvtexmap._checks",
-                                        "pvtexmap.names"}
+    assert imports("texturedtypes") - set(sys.stdlib_module_names) <= {
+        "numpy", "pvtexmap._checks", "pvtexmap.names"}
     from pvtexmap import gltffile, objfile, textured, texturedtypes
 
     assert textured.Material is texturedtypes.Material  # the documented path, re-exported
