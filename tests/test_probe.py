@@ -73,7 +73,7 @@ def test_locate_beside_a_triangle_and_beyond_max_distance():
 
 
 # ---------------------------------------------------------------------------
-# locate: the seed's bars on a real mesh
+# locate on a real mesh: weights that give the points back, VTK's locators agree
 # ---------------------------------------------------------------------------
 
 def test_weights_reproduce_points_on_the_surface_to_1e_12():
