@@ -16,6 +16,7 @@ from .fileaccess import FileFormatError
 from .memory import MemoryCache, memory_cache
 from .flatten import FlattenWarning, flatten_uv
 from .meshlab import Decimated, decimate_textured
+from .names import TCOORDS
 from .normalmap import NotANormalMapWarning, decode_normal_map, encode_normal_map, perturb_normals
 from .quality import UVDistortion, UVQuality, uv_distortion, uv_quality
 from .sampling import sample_texture
@@ -119,6 +120,97 @@ def save(textured_mesh, path, *, progress=None):
     mesh, materials = as_textured_mesh(textured_mesh)
     return ops.save(mesh, path, materials=materials, progress=progress)
 
+
+def atlas_many(meshes, *, size=1024, padding=2, texel_density=None, rotate=True, udim=False,
+               unwrap=True, tcoords=None, name=TCOORDS):
+    """One UV atlas shared by several meshes: every mesh's charts in one image.
+
+    Each mesh gets its own charts (cut by xatlas, or with ``unwrap=False`` the
+    islands of its own texture coordinates), and all of them are packed
+    together at one texel density (texels per unit of surface length, equal on
+    every chart of every mesh) by :func:`pvtexmap.atlas.pack_charts`: no two
+    charts overlap, none is mirrored, so a scene bakes into one image and
+    exports as one material.
+
+    Parameters
+    ----------
+    meshes : sequence of pyvista.PolyData (or vtkPolyData), or pyvista.MultiBlock
+        The surfaces (a MultiBlock's blocks, nested ones included).
+    size : int or (int, int), default: 1024
+        Width and height of the image (of every UDIM tile) in texels.
+    padding : int, default: 2
+        Free texels kept between any two charts.
+    texel_density : float, optional
+        Texels per unit of surface length; by default the largest at which
+        every chart fits one image.
+    rotate : bool, default: True
+        Let charts turn by quarter turns where they pack tighter so.
+    udim : bool, default: False
+        Spread the charts over UDIM tiles at ``texel_density``.
+    unwrap : bool, default: True
+        Cut every mesh into charts anew (xatlas); off, keep each mesh's own
+        charts (the islands of its texture coordinates ``tcoords``).
+    tcoords : str, optional
+        With ``unwrap=False``: the texture-coordinate set whose charts are
+        packed (the active one by default).
+    name : str, default: "Texture Coordinates"
+        Name of the texture-coordinate array written, the active one.
+
+    Returns
+    -------
+    list of pyvista.PolyData, or pyvista.MultiBlock
+        A new mesh per input (a MultiBlock of the same shape for a
+        MultiBlock; without PyVista, a list of ``vtkPolyData``), each with the shared atlas's texture coordinates, the
+        chart of every triangle as ``"Chart Ids"`` (numbered across all the
+        meshes) and the image size as the field data ``"Atlas Size"``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import pvtexmap
+    >>> small, large = pv.Sphere(radius=0.5), pv.Cube().triangulate()
+    >>> mapped = pvtexmap.atlas_many([small, large], size=256)
+    >>> [int(m.field_data["Atlas Size"][0]) for m in mapped]
+    [256, 256]
+    >>> charts = [set(m["Chart Ids"].tolist()) for m in mapped]
+    >>> charts[0].isdisjoint(charts[1])
+    True
+    """
+    from . import ops
+
+    multiblock = hasattr(meshes, "GetNumberOfBlocks")
+    leaves = _leaves(meshes) if multiblock else [((k,), mesh) for k, mesh in enumerate(meshes)]
+    result = ops.unwrap.atlas_many([mesh for _, mesh in leaves], size=size, padding=padding,
+                                   texel_density=texel_density, rotate=rotate, udim=udim,
+                                   unwrap=unwrap, tcoords=tcoords, name=name)
+    try:
+        import pyvista
+    except ImportError:  # in ParaView's Python: a list of vtkPolyData
+        return result
+    if not multiblock:
+        return [pyvista.wrap(mesh) for mesh in result]
+    out = pyvista.wrap(meshes).copy()  # the MultiBlock's shape, each leaf replaced
+    for (path, _), mesh in zip(leaves, result):
+        parent = out
+        for index in path[:-1]:
+            parent = parent[index]
+        parent.replace(path[-1], pyvista.wrap(mesh))  # keeps the block's name
+    return out
+
+
+def _leaves(multiblock, path=()):
+    """(path, block) of every dataset of a multiblock, nested ones included."""
+    found = []
+    for index in range(multiblock.GetNumberOfBlocks()):
+        block = multiblock.GetBlock(index)
+        if block is None:
+            continue
+        if hasattr(block, "GetNumberOfBlocks"):
+            found.extend(_leaves(block, (*path, index)))
+        else:
+            found.append(((*path, index), block))
+    return found
+
 __all__ = [
     "Atlas",
     "AtlasWarning",
@@ -134,6 +226,7 @@ __all__ = [
     "UVQuality",
     "__version__",
     "atlas_charts",
+    "atlas_many",
     "atlas_uv",
     "bake_normals",
     "closest_points",

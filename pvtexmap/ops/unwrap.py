@@ -8,7 +8,7 @@ import inspect
 import numpy as np
 
 from .._checks import as_points
-from ..atlas import atlas_charts, pack_charts
+from ..atlas import atlas_charts, pack_charts, uv_islands
 from ..bvh import Bvh
 from ..meshdata import Surface, has_polygons, quadric_decimation
 from ..flatten import flatten_uv
@@ -71,6 +71,43 @@ def repack(mesh, *, size=1024, padding=2, texel_density=None, rotate=True, udim=
     return _corner_tcoords_output(surface, packed.uv, name, progress,
                                   cell_arrays=[(CHART_IDS, packed.charts, -1)],
                                   field_arrays=[(ATLAS_SIZE, np.array(packed.size, np.int64))])
+
+def atlas_many(meshes, *, size=1024, padding=2, texel_density=None, rotate=True, udim=False,
+               unwrap=True, tcoords=None, name=TCOORDS, progress=None):
+    """One atlas shared by several meshes (``vtkPolyData``), the layer under
+    :func:`pvtexmap.atlas_many` (see there): each mesh's charts (xatlas's with
+    ``unwrap``, else the islands of its texture coordinates ``tcoords``) packed together
+    by :func:`pvtexmap.atlas.pack_charts`; a new ``vtkPolyData`` per mesh, with chart ids
+    numbered across all of them. Not in the operation table: it takes several meshes."""
+    surfaces = [Surface(mesh) for mesh in meshes]
+    if not surfaces:
+        raise ValueError("atlas_many needs at least one mesh")
+    points, triangles, corner_uv, charts, offset, first_chart = [], [], [], [], 0, 0
+    for k, surface in enumerate(surfaces):
+        _report(progress, 0.5 * k / len(surfaces), f"charts of mesh {k}")
+        if unwrap:
+            result = atlas_charts(surface.points, surface.triangles)
+            uv, own = result.uv, result.charts
+        else:
+            uv = np.asarray(surface.texture_coordinates(tcoords))[surface.triangles]
+            own = uv_islands(surface.points, surface.triangles, uv)
+        points.append(surface.points.astype(np.float64))
+        triangles.append(surface.triangles + offset)
+        corner_uv.append(uv)
+        charts.append(own.astype(np.int64) + first_chart)
+        offset += surface.n_points
+        first_chart = int(charts[-1].max(initial=first_chart - 1)) + 1
+    _report(progress, 0.5, "packing charts")
+    packed = pack_charts(np.concatenate(points), np.concatenate(triangles),
+                         np.concatenate(corner_uv), charts=np.concatenate(charts), size=size,
+                         padding=padding, texel_density=texel_density, rotate=rotate, udim=udim)
+    ends = np.cumsum([surface.triangles.shape[0] for surface in surfaces])
+    size_field = (ATLAS_SIZE, np.array(packed.size, np.int64))
+    return [_corner_tcoords_output(surface, uv, name, None,
+                                   cell_arrays=[(CHART_IDS, chart_ids, -1)],
+                                   field_arrays=[size_field])
+            for surface, uv, chart_ids in zip(surfaces, np.split(packed.uv, ends[:-1]),
+                                              np.split(packed.charts, ends[:-1]))]
 
 def distortion(mesh, *, size=None, scale=None, tcoords=None, progress=None):
     """The UV layout judged per triangle (see :func:`pvtexmap.uv_distortion`), written as

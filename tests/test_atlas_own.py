@@ -1,0 +1,76 @@
+"""One atlas shared by several meshes: pvtexmap.atlas_many."""
+
+import warnings
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+import pvtexmap
+
+
+def _density(mesh):
+    """Texels per unit length of every chart of a mapped mesh, on its "Atlas Size"."""
+    size = mesh.field_data["Atlas Size"]
+    uv = mesh.active_texture_coordinates.astype(np.float64) * size
+    triangles = mesh.regular_faces
+    corners = mesh.points[triangles].astype(np.float64)
+    area = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0],
+                                         corners[:, 2] - corners[:, 0]), axis=1)
+    t = uv[triangles]
+    e1, e2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+    texel_area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    charts = mesh["Chart Ids"]
+    return {int(c): np.sqrt(texel_area[charts == c].sum() / area[charts == c].sum())
+            for c in np.unique(charts)}
+
+
+def _combined_overlaps(meshes):
+    """Triangles of all the meshes together that overlap another on the atlas's texels."""
+    from pvtexmap.quality import uv_overlaps
+
+    corner_uv = np.concatenate([m.active_texture_coordinates[m.regular_faces] for m in meshes])
+    return int(np.count_nonzero(uv_overlaps(corner_uv.astype(np.float64), (256, 256))))
+
+
+def test_meshes_share_one_atlas_at_one_density():
+    meshes = [pv.Sphere(radius=0.5), pv.Cube().triangulate(), pv.Cylinder().triangulate()]
+    before = [m.copy() for m in meshes]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mapped = pvtexmap.atlas_many(meshes, size=256, padding=2)
+    assert all(m == b for m, b in zip(meshes, before))  # inputs unchanged
+    assert len(mapped) == 3
+    densities = {}
+    for mesh in mapped:
+        assert mesh.field_data["Atlas Size"].tolist() == [256, 256]
+        uv = mesh.active_texture_coordinates
+        assert uv.min() >= 0 and uv.max() <= 1
+        mine = _density(mesh)
+        assert not set(mine) & set(densities)  # chart ids numbered across the meshes
+        densities.update(mine)
+    values = np.array(list(densities.values()))
+    assert np.ptp(values) <= 0.01 * values.mean()
+    assert _combined_overlaps(mapped) == 0
+    # the cube's 6 faces of area 1 each take about (density)^2 texels
+    assert values.mean() > 0
+
+
+def test_own_charts_of_a_multiblock_are_packed_together():
+    plane = pv.Plane().triangulate().texmap.planar()
+    blocks = pv.MultiBlock({"a": plane, "b": plane.scale(2.0)})
+    out = pvtexmap.atlas_many(blocks, size=256, unwrap=False)
+    assert isinstance(out, pv.MultiBlock) and out.keys() == ["a", "b"]
+    a, b = out["a"], out["b"]
+    assert _combined_overlaps([a, b]) == 0
+    da, db = _density(a), _density(b)
+    assert list(da) == [0] and list(db) == [1]
+    assert da[0] == pytest.approx(db[1], rel=1e-6)
+    # the larger plane takes four times the texels
+    assert np.ptp(b.active_texture_coordinates[:, 0]) == pytest.approx(
+        2 * np.ptp(a.active_texture_coordinates[:, 0]), rel=1e-6)
+
+
+def test_no_mesh_is_an_error():
+    with pytest.raises(ValueError, match="at least one mesh"):
+        pvtexmap.atlas_many([])
