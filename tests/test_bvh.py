@@ -141,6 +141,28 @@ def test_queries_give_the_same_bits_on_one_and_two_threads(on_one_and_two_thread
         np.testing.assert_array_equal(one[name], two[name])
 
 
+def test_closest_points_answer_each_query_whatever_the_order():
+    # the kernel walks the queries along a Morton curve through the tree's box (those
+    # outside it clamped to its faces): each answer must still land in its query's row
+    mesh = pv.Sphere(theta_resolution=40, phi_resolution=40)
+    points, tri = np.asarray(mesh.points, np.float64), mesh.regular_faces
+    rng = np.random.default_rng(8)
+    queries = np.vstack([rng.normal(size=(3000, 3)) * 0.3, rng.normal(size=(50, 3)) * 50,
+                         [[1e6, -1e6, 0.0], [0.0, 0.0, 0.0]]])
+    tree = Bvh(points, tri)
+    want = tree.closest_points(queries)
+    order = rng.permutation(len(queries))
+    shuffled = tree.closest_points(queries[order])
+    for got, expected in zip(shuffled, want):
+        np.testing.assert_array_equal(got, expected[order])
+    for row in (0, 1234, 3049):  # one at a time, as a query of its own
+        alone = tree.closest_points(queries[row:row + 1])
+        assert alone.triangle[0] == want.triangle[row]
+        assert alone.distance[0] == want.distance[row]
+    np.testing.assert_allclose(np.linalg.norm(_on_mesh(points, tri, want) - queries, axis=1),
+                               want.distance, rtol=1e-12)
+
+
 def test_far_from_the_origin_nothing_is_culled_by_float_boxes():
     # at 1e7 float32 has a step of 1 (float64 one of 2e-9): the float boxes around the
     # millimetre triangle must still let the float64 tests find it
