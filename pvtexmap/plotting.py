@@ -1,4 +1,5 @@
-"""Inspection plots: UV layouts, tangent frames, normals, GPU normal mapping.
+"""Inspection plots: UV layouts, tangent frames, normals, GPU normal mapping, 1-D, 3-D
+and animated textures drawn per pixel.
 
 This module uses pyvista freely; the core never imports it. Every ``plot_*``
 function draws into a new :class:`pyvista.Plotter` (or into the one given as
@@ -21,6 +22,18 @@ map to ``vtkProperty.SetNormalTexture`` with the mesh's ``"Tangents"`` and adds
 shader replacements that pass ``"Tangent Handedness"`` to the shader and use
 ``B = w * cross(N, T)``, the convention :meth:`pvtexmap.accessor.TexmapAccessor.apply_normal_map`
 uses on the CPU.
+
+1-D and 3-D textures on the GPU
+-------------------------------
+:func:`add_1d_textured_mesh` draws a 1-D texture at 1-component texture
+coordinates as VTK draws a colour map with "interpolate scalars before
+mapping": a texture of height 1, looked up per pixel. :func:`add_3d_textured_mesh`
+uploads a volume as an OpenGL 3-D texture (a ``vtkTextureObject`` bound when
+the mapper updates its shader) and adds shader replacements that pass the
+mesh's (u, v, w) to the fragment shader, which makes the texel there the
+surface colour before VTK's lighting. :func:`plot_texture` shows either beside
+per-point colours, and :func:`animate` writes a
+:class:`~pvtexmap.textures.TextureSeries` as a GIF or movie.
 """
 
 from __future__ import annotations
@@ -1325,7 +1338,9 @@ def animate(mesh, series, path, *, times=None, fps=10, method="linear", wrap=Non
     plotter : pyvista.Plotter, optional
         Draw into this plotter (its camera, lights and other actors as they
         are; it stays open). By default a new offscreen plotter looking at
-        the mesh from the side of +x, +y, +z, closed at the end.
+        the mesh from the side of +x, +y, +z, closed at the end (kept open
+        in a sphinx-gallery build, ``pyvista.BUILDING_GALLERY``, so that
+        PyVista's scraper shows the GIF on the example's page).
     window_size : (int, int), default: (480, 480)
         Size of a new plotter's pictures.
     progress : bool, default: True
@@ -1424,7 +1439,8 @@ def animate(mesh, series, path, *, times=None, fps=10, method="linear", wrap=Non
                     bar(number / len(draw), f"picture {number} of {len(draw)}")
         pl.mwriter.close()
     finally:
-        if made:
+        # a sphinx-gallery build keeps it for PyVista's scraper, which puts the GIF on the page
+        if made and not pv.BUILDING_GALLERY:
             pl.close()
     return path
 

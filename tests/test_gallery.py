@@ -39,7 +39,8 @@ def test_gallery_covers_every_capability():
     assert len(SCRIPTS) >= 8
     for topic in ("planar", "spherical", "cylindrical", "cube", "atlas", "tangent_frames",
                   "normal_map", "vtk_pipeline", "textured_files", "unwrap_distortion",
-                  "bake_normal_map", "bake_scalar"):
+                  "bake_normal_map", "bake_scalar", "bands", "volume_texture", "solid_wood",
+                  "animated_texture"):
         assert f"plot_{topic}" in names
     assert (GALLERY / "GALLERY_HEADER.rst").is_file()
 
