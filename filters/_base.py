@@ -32,7 +32,7 @@ from .._checks import as_size
 from ..imagedata import image_data
 from ..meshdata import drop_ghost_cells, has_ghost_array
 from ..operations import by_topic, operation
-from ..parallel import Ranks, take_part, wants_ghost_level
+from ..parallel import Ranks, gathered, take_part, wants_ghost_level
 
 # what the reports of an operation may be: its own checks, and a missing optional extra
 _REPORTED = (ValueError, TypeError, ImportError)
@@ -47,6 +47,9 @@ _MPI = {
     "reduced": "Under MPI its defaults are the whole mesh's, reduced over every piece.",
     "ghosts": "Under MPI it asks for one more ghost level and drops it again (without one, "
               "{why}).",
+    "gathered": "Under MPI the cells each piece owns are gathered into process 0 and joined "
+                "at their point GlobalIds ({why}); it runs there on the whole mesh, and each "
+                "piece gets its own cells of the result, without ghost cells.",
     "whole": "Under MPI the mesh must be in one process (the others empty): {why}.",
 }
 
@@ -199,7 +202,9 @@ class Algorithm(VTKPythonAlgorithmBase):
         return self.GetOutputDataObject(0)
 
     def FillInputPortInformation(self, port, info):
-        info.Set(vtkAlgorithm.INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData")
+        # a second input may be a volume (a bake's source): the operation checks its type
+        info.Set(vtkAlgorithm.INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject" if port else
+                 "vtkPolyData")
         if port and not self._ports[port - 1].required:
             info.Set(vtkAlgorithm.INPUT_IS_OPTIONAL(), 1)
         return 1
@@ -225,7 +230,7 @@ class Algorithm(VTKPythonAlgorithmBase):
         for option in self._entry.offered("vtk"):
             if option.kind == "mesh":
                 port = inInfo[1 + self._ports.index(option)]
-                kwargs[option.name] = (vtkPolyData.GetData(port)
+                kwargs[option.name] = (vtkDataObject.GetData(port)
                                        if port.GetNumberOfInformationObjects() else None)
             elif option.kind == "mapping":
                 kwargs[option.name] = self._mapping(option)
@@ -250,8 +255,8 @@ class Algorithm(VTKPythonAlgorithmBase):
         return 1
 
     def RequestInformation(self, request, inInfo, outInfo):
-        if self._entry.output != "image":
-            return 1
+        if self._entry.output != "image" or "size" not in self._values:
+            return 1  # an image of its input image's size (normal_map_from_height's)
         try:
             width, height = as_size(self._values["size"])
         except (ValueError, TypeError) as error:
@@ -274,20 +279,31 @@ class Algorithm(VTKPythonAlgorithmBase):
                     (f"the {option.name} mesh", kwargs[option.name]) for option in self._ports
                 ], ranks)
                 kwargs.update(found)
+            caught = []
+            if ranks.parallel and self._entry.parallel.policy == "gathered":
+                result = gathered(lambda whole: self._run(whole, kwargs, caught), mesh, ranks,
+                                  self._entry.parallel.why, scatter=self._entry.output == "mesh")
+                self._output(vtkPolyData() if result is None else result, mesh, outInfo, shared)
             # nothing to map (or another process's turn); a writer in one process is told
-            if mesh.GetNumberOfPoints() == 0 and (ranks.parallel or self.GetNumberOfOutputPorts()):
+            elif mesh.GetNumberOfPoints() == 0 and (ranks.parallel
+                                                   or self.GetNumberOfOutputPorts()):
                 self._output(None, mesh, outInfo, shared)
-                return 1
-            with _RECORDING, warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                result = self._entry.ops_function(mesh, progress=self._progress, **kwargs)
-            self._output(result, mesh, outInfo, shared)
+            else:
+                self._output(self._run(mesh, kwargs, caught), mesh, outInfo, shared)
         except _REPORTED as error:
             self._report(error)
             return 0
         for warning in caught:
             self._report(warning.message, vtkCommand.WarningEvent)
         return 1
+
+    def _run(self, mesh, kwargs, caught):
+        """The operation on ``mesh``, its warnings added to ``caught``."""
+        with _RECORDING, warnings.catch_warnings(record=True) as recorded:
+            warnings.simplefilter("always")
+            result = self._entry.ops_function(mesh, progress=self._progress, **kwargs)
+        caught.extend(recorded)
+        return result
 
     def _output(self, result, mesh, outInfo, shared):
         """The output from the operation's result (None: of an empty mesh): a mesh without

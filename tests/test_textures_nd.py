@@ -649,3 +649,93 @@ def test_save_a_mesh_with_1d_coordinates(tmp_path):
     np.testing.assert_array_equal(material.texture[0], color_table("viridis"))
     assert material.wrap == "clamp"
     np.testing.assert_allclose(back.active_texture_coordinates[:, 1], 0.5)
+
+
+# --------------------------------------------------------------------------
+# Volume bake: the volume at every texel's surface point
+# --------------------------------------------------------------------------
+
+GRADIENT = float(np.sqrt(20**2 + 17**2 + 1))  # the largest gradient of the field below
+
+
+@pytest.fixture(scope="module")
+def fine_field():
+    """A field with detail finer than the sphere's points, on a 96^3 volume."""
+    volume = pv.ImageData(dimensions=(96, 96, 96), spacing=(2 / 95,) * 3, origin=(-1, -1, -1))
+    p = volume.points
+    volume["f"] = np.sin(20 * p[:, 0]) * np.cos(17 * p[:, 1]) + p[:, 2]
+    return volume
+
+
+def _surface_points(mesh, n, seed):
+    """Random points on the mesh's triangles: (triangle corners, barycentric weights)."""
+    rng = np.random.default_rng(seed)
+    corners = mesh.regular_faces[rng.integers(0, mesh.n_cells, n)]
+    return corners, rng.dirichlet([1, 1, 1], n)
+
+
+def test_volume_bake_samples_back_within_a_texel(fine_field):
+    size = 512
+    sphere = pv.Sphere(radius=0.8, theta_resolution=32, phi_resolution=32).texmap.atlas()
+    images, mask = sphere.texmap.bake(source=fine_field, arrays="f", size=size)
+    assert images["f"].shape == (size, size) and images["f"].dtype == np.float32
+    corners, weights = _surface_points(sphere, 4000, 1)
+    points = np.einsum("nk,nkd->nd", weights, sphere.points[corners])
+    uv = np.einsum("nk,nkd->nd", weights,
+                   sphere.active_texture_coordinates[corners].astype(np.float64))
+    volume = read_volume(fine_field)
+    direct = sample_volume(volume.values, points, **volume.placement())[:, 0]
+    error = np.abs(sample_texture(images["f"], uv)[:, 0] - direct)
+    # the documented bound: a texel's world size on the surface times the gradient
+    p, t = sphere.points[corners], sphere.active_texture_coordinates[corners].astype(float)
+    jacobian = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], axis=2) @ np.linalg.inv(
+        np.stack([t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]], axis=2))
+    texel = np.linalg.norm(jacobian, axis=1).sum(axis=1) / size
+    assert (error <= GRADIENT * texel).all()
+    # per-point probing (values at the mesh's points, interpolated) misses the detail
+    at_points = sample_volume(volume.values, sphere.points, **volume.placement())[:, 0]
+    per_point = np.abs(np.einsum("nk,nk->n", weights, at_points[corners]) - direct)
+    assert per_point.mean() > 20 * error.mean()
+
+
+def test_volume_bake_arrays_and_colours(fine_field):
+    plane = pv.Plane(i_size=1.5, j_size=1.5).triangulate().texmap.planar()
+    grid = fine_field.copy()
+    grid["g"] = np.column_stack([grid.points[:, 0], grid["f"]])
+    images, _ = plane.texmap.bake(source=grid, arrays=["f", "g"], size=32, padding=0)
+    assert images["g"].shape == (32, 32, 2)
+    np.testing.assert_allclose(images["g"][..., 1], images["f"])
+    # the plane's texel centres: x = u * 1.5 - 0.75 at z = 0
+    x = ((np.arange(32) + 0.5) / 32) * 1.5 - 0.75
+    np.testing.assert_allclose(images["g"][0, :, 0], x, atol=1e-6)
+    coloured, _ = plane.texmap.bake(source=grid, arrays="f", size=32, cmap="viridis")
+    assert coloured["f"].shape == (32, 32, 3) and coloured["f"].dtype == np.uint8
+    grid.set_active_scalars("f")
+    default, _ = plane.texmap.bake(source=grid, size=32, padding=0)
+    np.testing.assert_array_equal(default["f"], images["f"])
+
+
+def test_volume_bake_bad_input(fine_field):
+    plane = pv.Plane().triangulate().texmap.planar()
+    with pytest.raises(ValueError, match="no point or cell array 'nope'"):
+        plane.texmap.bake(source=fine_field, arrays="nope", size=8)
+    with pytest.raises(ValueError, match="a volume is sampled where each texel is; leave "
+                                         "max_distance out"):
+        plane.texmap.bake(source=fine_field, arrays="f", size=8, max_distance=0.1)
+    with pytest.warns(SamplingWarning, match="outside the volume"):
+        plane.translate((5, 0, 0)).texmap.bake(source=fine_field, arrays="f", size=8)
+
+
+def test_volume_bake_filter_matches_accessor(fine_field):
+    from pvtexmap.filters import BakeArrays
+
+    plane = pv.Plane().triangulate().texmap.planar()
+    alg = BakeArrays()
+    alg.SetInputData(plane)
+    alg.SetSourceData(fine_field)
+    alg.SetArrays(["f"])
+    alg.SetSize(16)
+    alg.Update()
+    image = np.asarray(pv.wrap(alg.GetOutput())["f"]).reshape(16, 16)[::-1]  # row 0 on top
+    np.testing.assert_array_equal(image, plane.texmap.bake(source=fine_field, arrays="f",
+                                                           size=16).images["f"])

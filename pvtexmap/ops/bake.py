@@ -10,21 +10,22 @@ import numpy as np
 from .. import bake as _bake
 from .._checks import OPTION, OptionError, as_choice, as_count, as_distance, as_dtype, as_image
 from ..bake import (BakedArrays, BakedImage, BakedMap, BakeWarning, ambient_occlusion,
-                    bake_normals, colorize, default_max_distance, diagonal, missed, rasterize_uv,
-                    texel_values, thickness)
+                    bake_normals, colorize, default_max_distance, diagonal, height_normals,
+                    missed, rasterize_uv, texel_values, thickness)
 from ..bvh import Bvh, MeshArrays, closest_points
 from ..imagedata import color_table, read_image
 from ..meshdata import PointCloud, Surface, active_scalars_name, array_names, has_polygons
 from ..names import (BAKE_DTYPES, CONVENTIONS, HANDEDNESS, MATERIAL_IDS, SPACES, TEXEL_COVERED,
                      TEXEL_MISSED)
 from ..normalmap import encode_normal_map
-from ..sampling import filter_pixels, to_image_dtype
+from ..sampling import filter_pixels, sample_volume, to_image_dtype
 from ..seams import extend_rows
+from ..volume import is_volume, read_volume
 from ..textures import fill
 from ._common import _frames, _mikktspace_triangles, _report, _require_memory, _surface_normals
 
 __all__ = ["bake", "bake_ao", "bake_height", "bake_ids", "bake_normal_map", "bake_position",
-           "bake_thickness", "transfer_texture"]
+           "bake_thickness", "normal_map_from_height", "transfer_texture"]
 
 
 def _bake_frames(surface, uv, *, tangent, progress):
@@ -112,17 +113,64 @@ def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", ma
     baked = bake_normals(raster, low, high_arrays, space=space, max_distance=max_distance)
     _warn_missed(baked.mask, max_distance, "surface of the high mesh")
     _report(progress, 0.9, "encoding")
-    normals = baked.normals
+    return BakedImage(_normal_image(baked.normals, baked.mask, fill_rest, dtype, convention),
+                      baked.mask)
+
+
+def _normal_image(normals, mask, fill_rest, dtype, convention):
+    """Unit normals per texel as a normal map's image (float32: the vectors themselves,
+    green flipped for DirectX), filled first when ``fill_rest``."""
     if fill_rest:  # the means of unit vectors, made unit again
-        normals = _filled(normals, baked.mask, True)
+        normals = _filled(normals, mask, True)
         normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
-    if dtype == np.float32:  # the vectors themselves, green flipped for DirectX
-        image = normals
-        if convention == "directx":
-            np.negative(image[..., 1], out=image[..., 1])
+    if dtype != np.float32:
+        return encode_normal_map(normals, dtype=dtype, convention=convention)
+    if convention == "directx":
+        np.negative(normals[..., 1], out=normals[..., 1])
+    return normals
+
+
+def normal_map_from_height(mesh, *, height, value_range=None, strength=1.0, dtype="uint8",
+                           convention="opengl", padding=4, check_memory=True, progress=None):
+    """A tangent-space normal map of this mesh displaced by a height map on its texture
+    coordinates, in the frames :func:`bake_normal_map` writes in (see
+    :func:`pvtexmap.bake.height_normals`): the normal map of the surface
+    :func:`bake_height` measured. ``height`` is a float image of world units, or
+    8/16-bit pixels with ``value_range`` the heights 0 and the full value stand for
+    (what ``bake_height`` returns). Returns a :class:`pvtexmap.bake.BakedImage`."""
+    dtype = as_dtype(dtype, BAKE_DTYPES)
+    convention = as_choice(convention, "convention", CONVENTIONS)
+    surface = Surface(mesh)
+    uv = surface.texture_coordinates()
+    pixels = as_image(read_image(height, name="height"), "height")
+    if pixels.shape[2] != 1:
+        raise OptionError(f"{OPTION} must be a one-channel image (a height map), got "
+                          f"{pixels.shape[2]} channels", "height")
+    pixels = pixels[..., 0]
+    if pixels.dtype.kind == "f":
+        if value_range is not None:
+            raise OptionError(f"{OPTION} scales integer pixels; a float height map holds "
+                              "the heights themselves", "value_range")
+        heights = pixels.astype(np.float64)
     else:
-        image = encode_normal_map(normals, dtype=dtype, convention=convention)
-    return BakedImage(image, baked.mask)
+        if value_range is None:
+            raise OptionError(f"{OPTION} must say which heights the {pixels.dtype} pixels 0 "
+                              f"and {np.iinfo(pixels.dtype).max} stand for (the range "
+                              "bake_height returns)", "value_range")
+        lo, hi = (float(v) for v in value_range)
+        heights = lo + pixels / float(np.iinfo(pixels.dtype).max) * (hi - lo)
+    rows, cols = heights.shape
+    _require_memory(check_memory, "normal map", (cols, rows), _bake.MAP_TEXEL_BYTES, surface)
+    rings, fill_rest = _rings(padding)
+    uv, low = _bake_frames(surface, uv, tangent=True, progress=None if progress is None
+                           else lambda fraction, stage: progress(0.2 * fraction, stage))
+    _report(progress, 0.2, "rasterizing")
+    raster = rasterize_uv(uv, low.triangles, (cols, rows), padding=rings)
+    _report(progress, 0.4, "differentiating")
+    normals = height_normals(raster, uv, low, heights, strength=strength)
+    _report(progress, 0.9, "encoding")
+    return BakedImage(_normal_image(normals, raster.mask, fill_rest, dtype, convention),
+                      raster.mask)
 
 
 def _array_kind(reader, name, what):
@@ -187,6 +235,21 @@ def _source_values(surface, raster, reader, arrays, max_distance):
     return results, mask
 
 
+def _volume_values(surface, raster, volumes):
+    """Per texel, the values of ``volumes`` (name: :class:`pvtexmap.volume.Volume`)
+    sampled trilinearly at the texel's surface point (padding texels: its extrapolation
+    from the nearest chart's triangle), as ``(values, the volume's values)``."""
+    inside = raster.triangle.ravel() >= 0
+    positions = texel_values(raster, surface.triangles, surface.points).reshape(-1, 3)[inside]
+    results = {}
+    for name, grid in volumes.items():
+        sampled = sample_volume(grid.values, positions, **grid.placement())
+        full = np.zeros((raster.triangle.size, sampled.shape[1]))
+        full[inside] = sampled
+        results[name] = (full, grid.values)
+    return results
+
+
 def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=None, cmap=None,
          clim=None, check_memory=True, progress=None):
     """Arrays baked into textures on this mesh's texture coordinates.
@@ -195,8 +258,13 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     cell arrays are constant per triangle. With ``source`` (another PolyData:
     a surface, or a point cloud without polygons) the values come from its
     nearest surface point (:func:`pvtexmap.bvh.closest_points`; a point cloud
-    gives its nearest point's), within ``max_distance`` if given. ``arrays``
-    defaults to the active scalars. With ``cmap`` a scalar bakes to RGB uint8
+    gives its nearest point's), within ``max_distance`` if given. A 3-D
+    ``vtkImageData`` source (a ``pyvista.ImageData`` volume) is sampled
+    trilinearly at every texel's surface point, in world space
+    (:func:`pvtexmap.sampling.sample_volume`; texels outside it take its edge
+    values, counted in a :class:`pvtexmap.sampling.SamplingWarning`), so detail
+    finer than the mesh's points survives. ``arrays`` defaults to the active
+    scalars (of the volume: its active point, else cell, scalars). With ``cmap`` a scalar bakes to RGB uint8
     through the colour map (:func:`pvtexmap.bake.colorize`) over ``clim``
     (default: the array's range). A bake whose estimated peak memory
     (:func:`pvtexmap.bake.bake_memory`) exceeds the memory available is refused
@@ -206,8 +274,10 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     surface = Surface(mesh)
     uv = surface.texture_coordinates()
     what = "mesh" if source is None else "source"
+    volume = is_volume(source)
     if arrays is None:
-        name = active_scalars_name(mesh if source is None else source)
+        name = (read_volume(source, name="source").name if volume else
+                active_scalars_name(mesh if source is None else source))
         if name is None:
             raise OptionError(f"the {what} has no active scalars; name the arrays to bake "
                               f"with {OPTION}", "arrays")
@@ -220,18 +290,28 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     if source is None and max_distance is not None:
         raise OptionError(f"{OPTION} limits the search on a source; give a source too",
                           "max_distance")
+    if volume and max_distance is not None:
+        raise OptionError(f"{OPTION} limits the search on a source mesh, and a volume is "
+                          f"sampled where each texel is; leave {OPTION} out", "max_distance")
     if max_distance is not None:
         max_distance = as_distance(max_distance, "max_distance")
     table = None if cmap is None else color_table(cmap)
     reader = surface
-    if source is not None:
+    if volume:
+        if not all(isinstance(name, str) for name in arrays):
+            raise TypeError(f"array names must be strings, got {arrays!r}")
+        reader = {name: read_volume(source, array=name, name="source") for name in arrays}
+        values_of = {name: ("volume", grid.values) for name, grid in reader.items()}
+    elif source is not None:
         reader = Surface(source) if has_polygons(source) else PointCloud(source)
-    values_of = {name: _array_kind(reader, name, what) for name in arrays}
-    components = sum(int(np.prod(values.shape[1:])) for _, values in values_of.values())
+    if not volume:
+        values_of = {name: _array_kind(reader, name, what) for name in arrays}
+    components = sum(values.shape[-1] if kind == "volume" else int(np.prod(values.shape[1:]))
+                     for kind, values in values_of.values())
     texel_bytes = (_bake.ARRAYS_TEXEL_BYTES + _bake.COMPONENT_TEXEL_BYTES * components
                    + (0 if source is None else _bake.SOURCE_TEXEL_BYTES))
     _require_memory(check_memory, "bake", size, texel_bytes, surface,
-                    *(() if source is None else (reader,)))
+                    *(() if source is None or volume else (reader,)))
     rings, fill_rest = _rings(padding)
     _report(progress, 0.1, "rasterizing")
     raster = rasterize_uv(uv, surface.triangles, size, padding=rings)
@@ -248,6 +328,8 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
                 inside = raster.triangle.ravel() >= 0
                 baked[inside] = rows[raster.triangle.ravel()[inside]]
             results[name] = (baked, values)
+    elif volume:
+        mask, results = raster.mask, _volume_values(surface, raster, reader)
     else:
         results, mask = _source_values(surface, raster, reader, values_of, max_distance)
         _warn_missed(mask, max_distance or np.inf, "source point")
