@@ -392,6 +392,13 @@ struct UvGrid {
 
     template <class P, class U, class I>
     void build(const View<const P> &points, const View<const U> &uv, const View<const I> &tri);
+
+    // the cell of (u, v) p, clamped to the grid
+    int64_t cell(const double *p) const {
+        double x = std::floor((p[0] - lo[0]) * inv[0]), y = std::floor((p[1] - lo[1]) * inv[1]);
+        return (int64_t)std::min((double)(ny - 1), std::max(0.0, y)) * nx +
+               (int64_t)std::min((double)(nx - 1), std::max(0.0, x));
+    }
 };
 
 template <class P, class U, class I>
@@ -489,9 +496,7 @@ void UvGrid::build(const View<const P> &points, const View<const U> &uv, const V
 template <class F>
 PVTEXMAP_INLINE int64_t cover(const UvGrid &g, const double *p, std::vector<double> &kept, F &&found) {
     if (g.covering == 0) return 0;
-    int64_t cx = (int64_t)std::min((double)(g.nx - 1), std::max(0.0, std::floor((p[0] - g.lo[0]) * g.inv[0])));
-    int64_t cy = (int64_t)std::min((double)(g.ny - 1), std::max(0.0, std::floor((p[1] - g.lo[1]) * g.inv[1])));
-    const int64_t c = cy * g.nx + cx;
+    const int64_t c = g.cell(p);
     kept.clear();
     int64_t count = 0;
     for (int64_t e = g.start[c]; e < g.start[c + 1]; ++e) {
@@ -553,18 +558,33 @@ CoverViews cover_views(const Covers &c, int64_t n) {
     return v;
 }
 
+// The queries by grid cell (as query_order does for the tree): queries of one cell read
+// its triangles' corners while they are in cache. Only the order of work changes.
+std::vector<uint32_t> cell_order(const UvGrid &grid, const View<const double> &queries) {
+    const int64_t n = queries.rows;
+    std::vector<uint64_t> keys(n);
+    for (int64_t i = 0; i < n; ++i) keys[i] = (uint64_t)grid.cell(queries.row(i)) << 32 | (uint64_t)i;
+    if (n > 0) radix_sort(keys);
+    std::vector<uint32_t> order(n);
+    for (int64_t i = 0; i < n; ++i) order[i] = (uint32_t)(keys[i] & 0xffffffffu);
+    return order;
+}
+
 // Serves probe.UvGrid.surface_points: per query, the lowest triangle covering it (its
 // weights and 3-D position) and how many distinct surface points cover it (0: none).
 void uv_first_hits(const UvGrid &grid, const In &queries_, const Covers &covers) {
     auto queries = in<double>(queries_, "queries", 2, 2);
     auto out_c = cover_views(covers, queries.rows);
     const int64_t n = queries.rows;
+    if (n >= ((int64_t)1 << 32)) throw nb::value_error("too many queries at once (at most 2**32)");
     nb::gil_scoped_release release;
+    const std::vector<uint32_t> order = cell_order(grid, queries);
 #pragma omp parallel
     {
         std::vector<double> kept;
 #pragma omp for schedule(dynamic, kQueryChunk)
-        for (int64_t i = 0; i < n; ++i) {
+        for (int64_t j = 0; j < n; ++j) {
+            const int64_t i = order[j];
             out_c.triangle[i] = -1;
             for (int k = 0; k < 3; ++k) out_c.barycentric(i, k) = out_c.position(i, k) = 0.0;
             out_c.count[i] = cover(grid, queries.row(i), kept, [&](int64_t f, const double *w, const double *x) {
@@ -588,12 +608,15 @@ void uv_all_hits(const UvGrid &grid, const In &queries_, const In &offsets_, con
     if (offsets.rows != queries.rows + 1) throw nb::type_error("offsets: one per query, and the total");
     auto out_c = cover_views(covers, offsets[queries.rows]);
     const int64_t n = queries.rows;
+    if (n >= ((int64_t)1 << 32)) throw nb::value_error("too many queries at once (at most 2**32)");
     nb::gil_scoped_release release;
+    const std::vector<uint32_t> order = cell_order(grid, queries);
 #pragma omp parallel
     {
         std::vector<double> kept;
 #pragma omp for schedule(dynamic, kQueryChunk)
-        for (int64_t i = 0; i < n; ++i) {
+        for (int64_t j = 0; j < n; ++j) {
+            const int64_t i = order[j];
             int64_t row = offsets[i];
             const int64_t end = offsets[i + 1];
             cover(grid, queries.row(i), kept, [&](int64_t f, const double *w, const double *x) {
