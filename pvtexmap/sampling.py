@@ -30,6 +30,7 @@ import numpy as np
 from . import _kernels
 from ._checks import OPTION, OptionError, OptionTypeError, as_choice, as_image, as_uv
 from .names import METHOD_ALIASES, METHODS, UNITS, WRAPS
+from .series import TextureSeries
 
 TEXTURE_KINDS = {1: "1-D texture", 2: "2-D image", 3: "3-D texture (volume)"}
 # how far (in texels) a point may lie outside a world-space volume and still count as
@@ -156,8 +157,9 @@ def _method(method):
                      "method", METHODS)
 
 
-def sample_texture(texture, uv, *, method="bilinear", wrap="repeat", units="normalized"):
-    """Look a 1-D, 2-D or 3-D texture up at texture coordinates.
+def sample_texture(texture, uv, *, method="bilinear", wrap="repeat", units="normalized",
+                   time=None):
+    """Look a 1-D, 2-D or 3-D texture (or an animated one) up at texture coordinates.
 
     Parameters
     ----------
@@ -169,7 +171,8 @@ def sample_texture(texture, uv, *, method="bilinear", wrap="repeat", units="norm
         ``(N, C)`` or ``(1, N, C)`` (:func:`pvtexmap.imagedata.read_texture_1d` makes
         one of a colour map or lookup table); for 3-component ``uv`` a
         ``(D, H, W[, C])`` volume, a stack of D images, slice 0 at w = 0. uint8,
-        uint16 or float values, 1 to 4 channels.
+        uint16 or float values, 1 to 4 channels. Or a
+        :class:`pvtexmap.textures.TextureSeries` of such textures, with ``time``.
     uv : (N, 2), (N, 1), (N,) or (N, 3) float array
         Texture coordinates (u, v up, w along the slices). Values outside [0, 1] are
         wrapped by ``wrap``.
@@ -187,6 +190,11 @@ def sample_texture(texture, uv, *, method="bilinear", wrap="repeat", units="norm
     units : {"normalized", "pixels"}, default: "normalized"
         ``uv`` in [0, 1] over the texture, or in texels (``u * W``, ``v * H``,
         ``w * D``: texel ``(row, col)`` is centred on ``(col + 0.5, H - row - 0.5)``).
+    time : float, optional
+        For an animated texture: the time to sample it at, within its frames'
+        times. The samples of the frames around it are blended with the
+        series' weights (:meth:`~pvtexmap.textures.TextureSeries.weights`),
+        which equals sampling the blended frame, unrounded.
 
     Returns
     -------
@@ -233,6 +241,16 @@ def sample_texture(texture, uv, *, method="bilinear", wrap="repeat", units="norm
     array([[3.5]])
     """
     coords = as_coordinates(uv)
+    if isinstance(texture, TextureSeries):
+        if time is None:
+            raise OptionError(f"an animated texture (a TextureSeries) needs {OPTION}, the time "
+                              "to sample it at", "time")
+        return sum(weight * filter_texels(as_texture(texture.frames[frame], coords.shape[1]),
+                                          coords, method=method, wrap=wrap, units=units)
+                   for frame, weight in texture.weights(time))
+    if time is not None:
+        raise OptionError(f"{OPTION} is for an animated texture (a "
+                          "pvtexmap.textures.TextureSeries); this texture has no frames", "time")
     return filter_texels(as_texture(texture, coords.shape[1]), coords, method=method,
                          wrap=wrap, units=units)
 
@@ -325,16 +343,21 @@ def world_coordinates(points, shape, *, origin=(0.0, 0.0, 0.0), spacing=(1.0, 1.
                           "(for example with mesh.clean())")
     origin, spacing, direction = as_grid(origin, spacing, direction)
     counts = np.array(shape[::-1], np.float64)  # values along x, y, z
-    # index space: p = origin + direction @ (index * spacing)
-    index = np.linalg.solve(direction, (points - origin).T).T / spacing
-    if cells:  # cell (i, j, k) is centred half a spacing in, where the axis has cells
-        index -= 0.5 * (counts > 1)
-        low, high = -0.5 * (counts > 1), counts - 1 + 0.5 * (counts > 1)
-    else:
-        low, high = np.zeros(3), counts - 1
-    inside = ((index >= low - INSIDE_TOLERANCE) & (index <= high + INSIDE_TOLERANCE)).all(axis=1)
-    coords = (index + 0.5) / counts
-    coords[:, 1] = 1.0 - coords[:, 1]
+    # p = origin + direction @ (index * spacing), and (u, v, w) = (index + shift + 0.5) /
+    # counts with v turned (row j = 0 on top): one affine map, index -> coords
+    shift = -0.5 * (counts > 1) if cells else np.zeros(3)  # a cell's centre: half a spacing in
+    turn = np.array([1.0, -1.0, 1.0])
+    linear = np.linalg.inv(direction).T / (spacing * counts) * turn
+    offset = (shift + 0.5) / counts * turn + [0.0, 1.0, 0.0]
+    coords = (points - origin) @ linear + offset
+    # inside: index + shift in [low, high], mapped the same way (and tolerated by a
+    # fraction of a texel)
+    low = -0.5 * (counts > 1) if cells else np.zeros(3)
+    high = counts - 1 - low
+    ends = np.sort(np.stack([(low + 0.5) / counts, (high + 0.5) / counts]) * turn
+                   + [0.0, 1.0, 0.0], axis=0)
+    slack = INSIDE_TOLERANCE / counts
+    inside = ((coords >= ends[0] - slack) & (coords <= ends[1] + slack)).all(axis=1)
     return coords, inside
 
 

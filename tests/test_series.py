@@ -145,3 +145,26 @@ def test_read_series_takes_files_in_numeric_order(tmp_path):
     write_image(np.zeros((4, 4, 3), np.uint8), tmp_path / "wave_99.png")
     with pytest.raises(OptionError, match="one shape and dtype"):
         read_series(tmp_path / "wave_*.png")
+
+
+def test_sample_texture_takes_a_series_and_a_time():
+    """sample_texture(series, uv, time=t) blends the frames' samples: equal to sampling
+    the blend itself; 1-D, 2-D and 3-D frames alike."""
+    rng = np.random.default_rng(11)
+    for shape, components in (((1, 8, 2), 1), ((4, 5, 3), 2), ((3, 4, 5, 1), 3)):
+        frames = [rng.uniform(0, 1, shape) for _ in range(3)]
+        series = TextureSeries(frames, times=[0.0, 1.0, 4.0])
+        uv = rng.uniform(0, 1, (40, components))
+        for t in (0.0, 0.7, 2.5, 4.0):
+            np.testing.assert_allclose(sample_texture(series, uv, time=t),
+                                       sample_texture(series.at(t), uv), atol=1e-12)
+        # the series' own method decides between frames, the filter within one
+        cut = TextureSeries(frames, times=[0.0, 1.0, 4.0], method="nearest")
+        np.testing.assert_array_equal(sample_texture(cut, uv, time=2.4, method="nearest"),
+                                      sample_texture(frames[1], uv, method="nearest"))
+    with pytest.raises(OptionError, match="needs time, the time to sample it at"):
+        sample_texture(series, uv)
+    with pytest.raises(OptionError, match="time 9 is outside the series"):
+        sample_texture(series, uv, time=9)
+    with pytest.raises(OptionError, match="time is for an animated texture"):
+        sample_texture(frames[0], uv, time=1.0)
