@@ -586,17 +586,20 @@ class TexmapAccessor:
     def save(self, path, *, texture=None, normal_map=None, occlusion=None,
              metallic_roughness=None, emissive=None, materials=None, scalars=None, cmap=None,
              clim=None, tcoords=None, progress_bar=False):
-        """Write the mesh with its textures as glTF (``.glb``, ``.gltf``) or OBJ + MTL.
+        """Write the mesh with its textures as glTF (``.glb``, ``.gltf``), OBJ + MTL or PLY.
 
         glTF gets POSITION, NORMAL, TEXCOORD_0 (v flipped to glTF's
         convention), TANGENT (xyz and the handedness w; computed with
         :meth:`tangents` when a normal map is given and the mesh has none),
         one primitive per material id and a PBR material with the images
-        (base colour, normal, occlusion, metallic-roughness, emissive) embedded
-        as PNG (8- or 16-bit as given; images read from a file as the file's
-        PNG or JPEG bytes while unchanged). OBJ gets ``v`` per distinct
-        position, ``vt`` and ``vn`` per point, ``usemtl`` per material id and
-        an MTL with ``map_Kd`` and ``norm``/``map_Bump`` beside the PNGs.
+        (base colour, normal, occlusion, metallic-roughness, emissive), each
+        distinct image once: as PNG (8- or 16-bit as given), or as the PNG or
+        JPEG bytes it was read from while unchanged. OBJ gets ``v`` per
+        distinct position, ``vt`` and ``vn`` per point, ``usemtl`` per
+        material id and an MTL (``Kd``, ``Pr``, ``Pm``, ``Ke``, ``map_Kd``,
+        ``norm``/``map_Bump``, ``map_Pr``, ``map_Pm``, ``map_Ke``) beside the
+        images; PLY its texture (``comment TextureFile``) and ``texcoord``
+        lists. Material fields a format cannot hold are named in a warning.
         Every ``.glb``/``.gltf`` passes the Khronos glTF Validator with no
         errors or warnings.
 
