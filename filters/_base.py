@@ -47,9 +47,8 @@ _MPI = {
     "reduced": "Under MPI its defaults are the whole mesh's, reduced over every piece.",
     "ghosts": "Under MPI it asks for one more ghost level and drops it again (without one, "
               "{why}).",
-    "gathered": "Under MPI the cells each piece owns are gathered into process 0 and joined "
-                "at their point GlobalIds ({why}); it runs there on the whole mesh, and each "
-                "piece gets its own cells of the result, without ghost cells.",
+    "gathered": "Under MPI the cells each piece owns are gathered into process 0 ({why}), "
+                "which runs it on the whole mesh.",
     "whole": "Under MPI the mesh must be in one process (the others empty): {why}.",
 }
 
@@ -116,6 +115,8 @@ def _docstring(cls, entry):
             f"options are set). {_MPI[parallel.policy].format(why=parallel.why)}")
     if parallel.ghosts:
         text += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
+    if parallel.policy == "gathered" and entry.output == "mesh":
+        text += " Each piece's output is its own cells of the result, without ghost cells."
     if entry.output == "image":  # the image(s), then the mask (see Algorithm._output)
         first, last = entry.products[0], entry.products[-1]
         images = (f"the ``{entry.option(first.name).camel}`` baked" if first.option else

@@ -10,7 +10,7 @@ from ._base import Algorithm, made
 
 class TexturedMeshWriter(Algorithm, entry="save"):
     """A VTK-style writer: ``SetFileName``, then ``Write()`` (or ``Update()``); it has no
-    output. Under MPI the others hold empty pieces and write nothing.
+    output.
 
     Examples
     --------

@@ -767,11 +767,39 @@ def drop_ghost_cells(mesh, keep_levels=0):
             reached[node[layer[cell_of]]] = True
     if keep.all():
         return mesh
+    return _subset(mesh, keep, lists, conn, cell_of, unused=True)
+
+
+def cells_of(mesh, keep):
+    """A new mesh of the cells ``keep`` of ``mesh`` and the points they use.
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+        Never modified.
+    keep : (C,) bool array
+        One per cell, in VTK's order (verts, lines, polys, strips).
+
+    Returns
+    -------
+    vtkPolyData
+        Point and cell data follow, global ids included.
+    """
+    lists = _cell_lists(mesh)
+    sizes = np.concatenate([np.diff(offsets) for offsets, _ in lists])
+    conn = np.concatenate([c for _, c in lists]).astype(np.int64, copy=False)
+    return _subset(mesh, np.asarray(keep, bool), lists, conn,
+                   np.repeat(np.arange(sizes.size), sizes), unused=False)
+
+
+def _subset(mesh, keep, lists, conn, cell_of, *, unused):
+    """The cells ``keep`` and the points they use (and, ``unused``, those no cell uses)."""
     n_points = mesh.GetNumberOfPoints()
     used, kept_point = np.zeros(n_points, bool), np.zeros(n_points, bool)
     used[conn] = True
     kept_point[conn[keep[cell_of]]] = True
-    kept_point |= ~used
+    if unused:
+        kept_point |= ~used
     point_rows = np.flatnonzero(kept_point)
     new_id = np.cumsum(kept_point) - 1
 
@@ -793,5 +821,53 @@ def drop_ghost_cells(mesh, keep_levels=0):
     out.SetPoints(points)
     out.GetPointData().ShallowCopy(_take(mesh.GetPointData(), point_rows, 0))
     out.GetCellData().ShallowCopy(_take(mesh.GetCellData(), np.flatnonzero(keep), 0))
+    out.GetFieldData().ShallowCopy(mesh.GetFieldData())
+    return out
+
+
+def merged_points(mesh, keys):
+    """The mesh with every set of points whose ``keys`` rows are equal made one point.
+
+    What the pieces of a split mesh, appended one after the other, become to be
+    the whole mesh again: the points in the order of their keys (each with the
+    values of its first copy), and the cells, within verts, lines, polys and
+    strips, in the order of their cell GlobalIds when they have them (else as
+    they come).
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+        Never modified.
+    keys : (N, K) float array
+        One row per point.
+
+    Returns
+    -------
+    vtkPolyData
+    """
+    _, first, inverse = np.unique(np.asarray(keys, np.float64), axis=0, return_index=True,
+                                  return_inverse=True)
+    cell_ids = mesh.GetCellData().GetGlobalIds()
+    cell_ids = None if cell_ids is None else vtk_to_numpy(cell_ids)
+    out = vtkPolyData()
+    cell_rows, start = [], 0
+    setters = (out.SetVerts, out.SetLines, out.SetPolys, out.SetStrips)
+    for set_cells, (offsets, cell_conn) in zip(setters, _cell_lists(mesh)):
+        n = offsets.size - 1
+        order = (np.arange(n) if cell_ids is None else
+                 np.argsort(cell_ids[start:start + n], kind="stable"))
+        cell_rows.append(start + order)
+        start += n
+        sizes = np.diff(offsets)[order]
+        new_offsets = np.zeros(n + 1, np.int64)
+        np.cumsum(sizes, out=new_offsets[1:])
+        entries = np.repeat(offsets[:-1][order] - new_offsets[:-1], sizes) + np.arange(
+            new_offsets[-1])
+        set_cells(_cell_array(new_offsets, inverse.ravel()[cell_conn[entries]].astype(np.int64)))
+    points = vtkPoints()
+    points.SetData(_to_vtk(vtk_to_numpy(mesh.GetPoints().GetData())[first], "Points"))
+    out.SetPoints(points)
+    out.GetPointData().ShallowCopy(_take(mesh.GetPointData(), first, 0))
+    out.GetCellData().ShallowCopy(_take(mesh.GetCellData(), np.concatenate(cell_rows), 0))
     out.GetFieldData().ShallowCopy(mesh.GetFieldData())
     return out

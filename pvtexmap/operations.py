@@ -487,7 +487,7 @@ OPERATIONS = (
                  NAME),
         products=(*_WRITES_TCOORDS, Product("cells", CHART_IDS), Product("field", ATLAS_SIZE)),
         vtk="RepackUV", cli=("map", "repack"),
-        parallel=_whole("it packs every chart of the mesh into one image")),
+        parallel=_gathered("it packs every chart of the mesh into one image")),
     Operation(
         "distortion", "The UV layout judged per triangle: angle and area distortion, "
         "mirrored and overlapping triangles, texel density.", "unwrap",

@@ -23,13 +23,24 @@ from __future__ import annotations
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkDoubleArray
+from vtkmodules.vtkCommonDataModel import vtkDataSetAttributes, vtkPolyData
+from vtkmodules.vtkFiltersCore import vtkAppendPolyData
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
-from .meshdata import Surface, as_polydata, bounds, drop_ghost_cells, owned_points
+from .meshdata import (Surface, as_polydata, bounds, cells_of, drop_ghost_cells,
+                       merged_points, owned_points)
+from .names import HANDEDNESS, ORIGINAL_IDS
 from .ops import uv_area_totals
 from .ops.mapping import scalar_range
 from .uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, plane_extent,
                   plane_moments, plane_points)
+
+
+_TAG = 2804  # of the meshes pvtexmap's filters send each other
+# what a process's failure may be (an operation's own checks, a missing optional extra):
+# every process raises after taking part
+_SHARED = (ValueError, TypeError, ImportError)
+_OWNER = "pvtexmap owner"  # a gathered cell's process, carried through the operation
 
 
 class Ranks:
@@ -55,11 +66,24 @@ class Ranks:
     def size(self):
         return self._controller.GetNumberOfProcesses() if self.parallel else 1
 
+    @property
+    def rank(self):
+        """This process's number, 0 to ``size - 1``."""
+        return self._controller.GetLocalProcessId() if self.parallel else 0
+
+    def send(self, mesh, to):
+        """Send a vtkPolyData to process ``to`` (which calls :meth:`receive`)."""
+        self._controller.Send(mesh, int(to), _TAG)
+
+    def receive(self, source):
+        """The vtkPolyData process ``source`` sends (with :meth:`send`)."""
+        return self._controller.ReceiveDataObject(int(source), _TAG)
+
     def max(self, part, neutral):
         """The elementwise maximum of ``part()`` over the processes (a float64 array).
 
-        ``part`` is called here, so that a ``ValueError`` or ``TypeError`` it
-        raises is raised only after this process has taken part (with
+        ``part`` is called here, so that a ``ValueError``, ``TypeError`` or
+        ``ImportError`` it raises is raised only after this process has taken part (with
         ``neutral``, which changes no maximum); every other process then
         raises too.
         """
@@ -73,7 +97,7 @@ class Ranks:
         error = None
         try:
             values = np.asarray(part(), np.float64).ravel()
-        except (ValueError, TypeError) as raised:
+        except _SHARED as raised:
             error, values = raised, np.asarray(neutral, np.float64).ravel()
         # the last entry counts the processes that failed: its max and sum are nonzero then
         send = numpy_to_vtk(np.append(values, float(error is not None)), deep=True)
@@ -159,6 +183,190 @@ def whole_center(mesh, ranks):
 
     total = ranks.sum(part, np.zeros(8))
     return None if total[3] == 0 and total[7] == 0 else centroid(total)
+
+
+def gathered(run, mesh, ranks, why, *, scatter=True):
+    """``run(whole)`` on the whole mesh in one process, and this process's cells of it.
+
+    For the operations that need the whole connected surface. Every process
+    takes part. The cells each piece owns (its ghost cells left out) go to
+    process 0, which joins them into one mesh: a point that pieces share is
+    one point where the copies' point GlobalIds (without GlobalIds on every
+    piece: their positions), texture coordinates and tangent handedness agree,
+    so that the copies a seam split stay apart. Points and cells come in the
+    order of their GlobalIds, so a mesh cut into pieces is gathered as the
+    mesh it was cut from. Process 0 runs ``run`` on it and sends every process
+    the cells of the result that came from (or, for new cells, were made
+    from) its own cells, with the points they use; their
+    ``vtkOriginalPointIds`` index that process's input. A mesh that one
+    process holds (the others empty) is run there as it is. Process 0 holds
+    the whole mesh and the whole result at once: the memory of one process
+    running the operation on the whole mesh, plus the pieces it receives.
+
+    Parameters
+    ----------
+    run : callable
+        ``run(mesh)`` -> vtkPolyData (or anything, with ``scatter=False``).
+    mesh : vtkPolyData
+        This process's piece (may be empty).
+    ranks : Ranks
+    why : str
+        Why the operation needs the whole mesh, for the error below.
+    scatter : bool, default: True
+        False for an operation without an output mesh (a writer): then
+        ``run``'s result is returned where it ran, None elsewhere.
+
+    Returns
+    -------
+    vtkPolyData or None
+        This process's cells of the result; None where it holds none.
+
+    Raises
+    ------
+    ValueError
+        On every process: without point GlobalIds, a piece has points that
+        its positions and texture coordinates do not tell apart (GlobalIds
+        are needed); or ``run`` failed (its own error where it ran).
+    """
+    has_points = mesh.GetNumberOfPoints() > 0
+    lacking = has_points and mesh.GetPointData().GetGlobalIds() is None
+
+    def part():  # who holds points, who has no GlobalIds, whose points need them
+        keys = _keys(drop_ghost_cells(mesh), by_ids=False) if has_points else np.zeros((0, 1))
+        return [*((np.arange(ranks.size) == ranks.rank) * has_points), lacking,
+                np.unique(keys, axis=0).shape[0] < keys.shape[0]]
+
+    held = ranks.sum(part, np.zeros(ranks.size + 2))
+    holders = np.flatnonzero(held[:-2])
+    by_ids = not held[-2]
+    if holders.size > 1 and not by_ids and held[-1]:
+        raise ValueError(
+            f"the mesh is split across {holders.size} of {ranks.size} processes, and {why}, "
+            "so its pieces are joined at the points they share, which without point "
+            "GlobalIds are told apart by their positions and texture coordinates, and here "
+            "some are not; put ParaView's GenerateGlobalIds filter (vtkGenerateGlobalIds) "
+            "before this filter")
+    if holders.size == 0:
+        return None
+    root = holders[0] if holders.size == 1 else 0
+    if holders.size > 1:
+        piece = _owned(mesh, ranks.rank, by_ids=by_ids)
+        if ranks.rank == root:
+            pieces = [piece if rank == root else ranks.receive(rank) for rank in holders]
+        elif has_points:
+            ranks.send(piece, root)
+    made = {}
+
+    def part():  # on process 0, where a failure is every process's
+        if ranks.rank == root:
+            made["whole"] = mesh if holders.size == 1 else _joined(pieces, by_ids=by_ids)
+            made["result"] = run(made["whole"])
+        return [0.0]
+
+    ranks.sum(part, [0.0])
+    if not scatter or holders.size == 1:
+        return made.get("result")
+    mine = None
+    if ranks.rank == root:
+        result = made["result"]
+        owner = vtk_to_numpy(result.GetCellData().GetArray(_OWNER))
+        keys = _keys(made["whole"], by_ids=by_ids)
+        for rank in holders:
+            share = _share(cells_of(result, owner == rank), keys)
+            if rank == root:
+                mine = share
+            else:
+                ranks.send(share, rank)
+    elif has_points:
+        mine = ranks.receive(root)
+    return None if mine is None else _localized(mine, _keys(mesh, by_ids=by_ids))
+
+
+def _keys(mesh, *, by_ids):
+    """(N, K) float64: what tells a point from another across the pieces (its GlobalId or its
+    position, its texture coordinates and its tangent handedness)."""
+    data = mesh.GetPointData()
+    columns = [vtk_to_numpy(data.GetGlobalIds()).reshape(-1, 1) if by_ids
+               else vtk_to_numpy(mesh.GetPoints().GetData())]
+    for array in (data.GetTCoords(), data.GetArray(HANDEDNESS)):
+        if array is not None:
+            columns.append(vtk_to_numpy(array).reshape(mesh.GetNumberOfPoints(), -1))
+    return np.concatenate([np.asarray(c, np.float64) for c in columns], axis=1)
+
+
+def _owned(mesh, rank, *, by_ids):
+    """A piece's own cells, marked with its process ``rank``, to be gathered."""
+    piece = vtkPolyData()
+    piece.ShallowCopy(drop_ghost_cells(mesh))
+    owner = numpy_to_vtk(np.full(piece.GetNumberOfCells(), rank, np.int32), deep=True)
+    owner.SetName(_OWNER)
+    piece.GetCellData().AddArray(owner)
+    ids = piece.GetPointData().GetGlobalIds()
+    if not by_ids and ids is not None:  # another piece has none: positions join them all
+        piece.GetPointData().RemoveArray(ids.GetName())
+    return piece
+
+
+def _joined(pieces, *, by_ids):
+    """The pieces appended, their shared points made one, without the marks of pieces
+    (ghost arrays) and without the ids that index each piece's own input."""
+    append = vtkAppendPolyData()
+    for piece in pieces:
+        append.AddInputData(piece)
+    append.Update()
+    appended = append.GetOutput()
+    whole = merged_points(appended, _keys(appended, by_ids=by_ids))
+    for data in (whole.GetPointData(), whole.GetCellData()):
+        data.RemoveArray(vtkDataSetAttributes.GhostArrayName())
+    whole.GetPointData().RemoveArray(ORIGINAL_IDS)
+    return whole
+
+
+def _share(piece, keys):
+    """A process's cells of the result, its ``vtkOriginalPointIds`` (indices into the
+    gathered mesh) made rows of ``keys``, the gathered points' keys (a process finds its
+    own points by them: :func:`_localized`)."""
+    piece.GetCellData().RemoveArray(_OWNER)
+    original = piece.GetPointData().GetArray(ORIGINAL_IDS)
+    if original is not None:
+        ids = vtk_to_numpy(original)
+        rows = np.full((ids.size, keys.shape[1]), np.nan)
+        rows[ids >= 0] = keys[ids[ids >= 0]]
+        piece.GetFieldData().AddArray(_named(rows, _OWNER))
+    return piece
+
+
+def _localized(piece, keys):
+    """``piece`` with its ``vtkOriginalPointIds`` as indices into this process's input,
+    whose points' keys are ``keys``."""
+    sent = piece.GetFieldData().GetArray(_OWNER)
+    if sent is None:
+        return piece
+    piece.GetFieldData().RemoveArray(_OWNER)
+    ids = vtk_to_numpy(piece.GetPointData().GetArray(ORIGINAL_IDS))
+    rows = vtk_to_numpy(sent).reshape(ids.size, -1)
+    if rows.shape[1] != keys.shape[1]:  # pieces with other arrays: no input point is known
+        ids[:] = -1
+        return piece
+    known, index = np.unique(keys, axis=0, return_index=True)
+    found = np.flatnonzero(~np.isnan(rows).any(axis=1))
+    at = np.minimum(_rows_in(known, rows[found]), len(known) - 1)
+    same = (known[at] == rows[found]).all(axis=1)
+    ids[found] = np.where(same, index[at], -1)
+    return piece
+
+
+def _rows_in(sorted_rows, rows):
+    """The index in ``sorted_rows`` (unique, lexicographically sorted) of each of ``rows``."""
+    view = np.dtype([(f"c{i}", np.float64) for i in range(sorted_rows.shape[1])])
+    table = np.ascontiguousarray(sorted_rows).view(view).ravel()
+    return np.searchsorted(table, np.ascontiguousarray(rows).view(view).ravel())
+
+
+def _named(values, name):
+    array = numpy_to_vtk(np.ascontiguousarray(values), deep=True)
+    array.SetName(name)
+    return array
 
 
 # ---------------------------------------------------------------------------

@@ -9,6 +9,7 @@ ParaView (tests/test_paraview.py runs the same under ``mpiexec pvbatch``).
 
 from __future__ import annotations
 
+import queue
 import threading
 from pathlib import Path
 
@@ -26,7 +27,7 @@ from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as _Pipeline
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
-from pvtexmap import filters, meshdata, ops
+from pvtexmap import filters, meshdata, ops, textured
 from pvtexmap.parallel import Ranks
 from pvtexmap.imagedata import read_image
 from pvtexmap.names import BITANGENTS, HANDEDNESS, ORIGINAL_IDS, TANGENTS, TCOORDS
@@ -37,7 +38,8 @@ TIMEOUT = 60  # seconds a thread waits for the others: a missed reduction fails,
 
 
 class ThreadController:
-    """A controller for one of ``size`` threads: VTK's AllReduce on vtkDoubleArray."""
+    """A controller for one of ``size`` threads: VTK's AllReduce on vtkDoubleArray, and
+    Send and ReceiveDataObject of data objects (copies, as MPI sends them)."""
 
     def __init__(self, shared, rank):
         self._shared, self._rank = shared, rank
@@ -60,11 +62,23 @@ class ThreadController:
         self._shared["rounds"][self._rank] += 1
         return 1
 
+    def Send(self, data, remote, tag):
+        copy = type(data)()
+        copy.DeepCopy(data)  # as MPI sends it: the receiver's own
+        self._mailbox(self._rank, remote, tag).put(copy)
+        return 1
+
+    def ReceiveDataObject(self, remote, tag):
+        return self._mailbox(remote, self._rank, tag).get(timeout=TIMEOUT)
+
+    def _mailbox(self, sender, receiver, tag):
+        return self._shared["mail"].setdefault((sender, receiver, tag), queue.Queue())
+
 
 def run_ranks(size, work):
     """Run ``work(rank, controller)`` in ``size`` threads; their results, in rank order."""
     shared = {"size": size, "slots": [None] * size, "barrier": threading.Barrier(size),
-              "rounds": [0] * size}
+              "rounds": [0] * size, "mail": {}}
     results, errors = [None] * size, []
 
     def run(rank):
@@ -304,7 +318,7 @@ def test_an_error_on_one_rank_is_an_error_on_every_rank():
     assert len(messages1) == 1 and "NaN" in messages1[0]
 
 
-def test_the_writer_refuses_a_split_mesh_and_writes_one_held_by_one_process(tmp_path):
+def test_the_writer_writes_a_split_mesh_as_one_process_writes_the_whole(tmp_path):
     mapped = pv.wrap(MESHES["sphere"]).texmap.spherical()
 
     def work(rank, controller, source, path):
@@ -317,12 +331,31 @@ def test_the_writer_refuses_a_split_mesh_and_writes_one_held_by_one_process(tmp_
             writer.Write()  # a sink: it asks for this process's piece itself
         return messages
 
-    split = run_ranks(2, lambda rank, c: work(rank, c, PieceSource(mapped), tmp_path / "a.obj"))
-    assert all(len(m) == 1 and "the mesh goes to one file" in m[0] for m in split)
-    assert not (tmp_path / "a.obj").exists()
-    held = run_ranks(2, lambda rank, c: work(rank, c, FirstPieceSource(mapped),
-                                             tmp_path / "b.obj"))
-    assert held == [[], []] and (tmp_path / "b.obj").is_file()
+    def read_corners(path):  # the triangles' corners in the file, cell by cell
+        mesh, _ = textured.read(path)
+        mesh = pv.wrap(mesh)
+        tri = triangles(mesh)
+        return mesh.n_points, mesh.points[tri], mesh.active_texture_coordinates[tri]
+
+    for folder in ("alone", "2-PieceSource", "3-PieceSource", "2-FirstPieceSource",
+                   "2-LastPieceSource"):
+        (tmp_path / folder).mkdir()
+    alone = tmp_path / "alone" / "mesh.glb"  # the name is in the file
+    ops.save(mapped, alone)
+    n_points, points, uv = read_corners(alone)
+    for size, source in ((2, PieceSource), (3, PieceSource), (2, FirstPieceSource),
+                         (2, LastPieceSource)):
+        path = tmp_path / f"{size}-{source.__name__}" / "mesh.glb"
+        written = run_ranks(size, lambda rank, c, source=source, path=path:
+                            work(rank, c, source(mapped), path))
+        assert written == [[]] * size
+        if source is PieceSource:  # the mapped points have no GlobalIds: joined by position
+            found = read_corners(path)
+            assert found[0] == n_points  # the seams' copies kept apart, shared points one
+            np.testing.assert_array_equal(found[1], points)  # in the order of the cells
+            np.testing.assert_array_equal(found[2], uv)
+        else:  # held by one process: written by it as one process writes it
+            assert path.read_bytes() == alone.read_bytes(), (size, source)
 
 
 def test_weld_on_pieces_merges_each_piece_as_the_whole_mesh_merges_it():
@@ -354,22 +387,22 @@ def test_weld_on_pieces_merges_each_piece_as_the_whole_mesh_merges_it():
 # the filters that need the whole mesh in one process, each with what it needs to run
 CAMERA = {"K": [[100.0, 0, 31.5], [0, 100, 23.5], [0, 0, 1]], "R": np.eye(3).tolist(),
           "t": [0.0, 0.0, 4.0], "image_size": (64, 48)}
-WHOLE_MESH = {
-    "TextureMapToCamera": {"SetCamera": CAMERA},
-    "Flatten": {},
-    "DecimateTextured": {},
-    "TextureMapToAtlas": {},
-}
+WHOLE_MESH = {"TextureMapToCamera": {"SetCamera": CAMERA}}
+# the filters that gather the pieces into one process, and the mesh each is tried on
+GATHERED = {"TextureMapToAtlas": MESHES["sphere"], "Flatten": MESHES["cap"],
+            "DecimateTextured": MESHES["sphere"],
+            # charts without point GlobalIds (the atlas split its points): joined by position
+            "RepackUV": pv.wrap(sphere(theta=24, phi=16)).texmap.atlas()}
 # the bakes, and what their port 1 holds (None: no port 1 used here)
 BAKES = {"BakeNormalMap": "the high mesh", "BakeArrays": None,
          "TransferTexture": "the source mesh", "BakeViews": None}
 
 
-def _quiet_update(alg, rank):
-    """Update piece ``rank`` of 2 without printing VTK's reports; the errors reported."""
+def _quiet_update(alg, rank, size=2):
+    """Update piece ``rank`` of ``size`` without printing VTK's reports; the errors reported."""
     messages = vtk_messages(alg)
     with vtk_quiet():
-        alg.UpdatePiece(rank, 2, 0)
+        alg.UpdatePiece(rank, size, 0)
     return messages
 
 
@@ -385,23 +418,157 @@ def test_whole_mesh_filters_refuse_a_split_mesh_on_every_rank(name):
     for messages, n_points in run_ranks(2, lambda rank, c: work(rank, c, PieceSource)):
         assert n_points == 0
         assert len(messages) == 1 and "the mesh is split across 2 of 2 processes" in messages[0]
-    if name in ("Flatten", "DecimateTextured"):
-        return  # PyMeshLab's filters: held by one process, they run as in one process
     (held, n_held), (nothing, n_nothing) = run_ranks(
         2, lambda rank, c: work(rank, c, FirstPieceSource))
     assert held == nothing == [] and n_nothing == 0
     assert n_held == run_whole(mapped, stages).GetNumberOfPoints() > 0
 
 
-def test_the_whole_mesh_filters_are_the_ones_documented():
-    # every filter works on pieces (reduced, or with ghosts) or refuses a split mesh;
-    # the module docstring and docs/paraview.rst say which
-    whole = {name for name in filters.__all__
-             if getattr(filters, name)._entry.parallel.policy == "whole"}
-    assert whole == {*WHOLE_MESH, "TexturedMeshWriter", *BAKES}
-    text = filters.__doc__ + (Path(__file__).parents[1] / "docs" / "paraview.rst").read_text()
-    for name in whole:
+class SomePiecesSource(PieceSource):
+    """``count`` pieces of a mesh on the first ``count`` ranks, empty pieces on the others."""
+
+    def __init__(self, mesh, count):
+        super().__init__(mesh)
+        self.count = count
+
+    def RequestData(self, request, inInfo, outInfo):
+        info = outInfo.GetInformationObject(0)
+        piece = info.Get(_Pipeline.UPDATE_PIECE_NUMBER())
+        if piece < self.count:
+            vtkPolyData.GetData(outInfo).ShallowCopy(cut(
+                self.mesh, piece, self.count, info.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS())))
+        return 1
+
+
+def _gathered_ranks(name, mesh, size, source, ghost_levels=0):
+    """Filter ``name`` on ``size`` ranks: each rank's (messages, input piece, output)."""
+
+    def work(rank, controller):
+        alg = run_filters(source(mesh), [(getattr(filters, name), {})], controller)
+        messages = _quiet_update(alg, rank, size) if ghost_levels == 0 else []
+        if ghost_levels:
+            alg.UpdatePiece(rank, size, ghost_levels)
+        out, given = vtkPolyData(), vtkPolyData()
+        out.ShallowCopy(alg.GetOutputDataObject(0))
+        given.ShallowCopy(alg.GetInputDataObject(0, 0))
+        return messages, given, out
+
+    return run_ranks(size, work)
+
+
+def _own_cell_ids(piece):
+    ids = vtk_to_numpy(piece.GetCellData().GetGlobalIds())
+    ghost = piece.GetCellData().GetArray("vtkGhostType")
+    return ids if ghost is None else ids[vtk_to_numpy(ghost) == 0]
+
+
+@pytest.mark.parametrize("ghost_levels", [0, 1])
+@pytest.mark.parametrize("size", [2, 3])
+@pytest.mark.parametrize("name", list(GATHERED))
+def test_gathered_filters_give_each_piece_its_cells_of_the_whole_result(name, size,
+                                                                         ghost_levels):
+    mesh = GATHERED[name]
+    whole = run_whole(mesh, [(getattr(filters, name), {})])
+    outputs = _gathered_ranks(name, mesh, size, PieceSource, ghost_levels)
+    assert all(messages == [] for messages, _, _ in outputs)
+    if name == "DecimateTextured":  # new cells, no global ids: the same triangles, once each
+        def rows(out):
+            points = vtk_to_numpy(out.GetPoints().GetData())
+            return np.sort(points[triangles(out)].reshape(-1, 9), axis=0)
+
+        parts = np.concatenate([rows(out) for _, _, out in outputs])
+        np.testing.assert_array_equal(np.sort(parts, axis=0), rows(whole))
+        assert all(out.GetNumberOfCells() for _, _, out in outputs)
+        return
+    found = assert_pieces_equal_whole([corners(out) for _, _, out in outputs], corners(whole),
+                                      mesh.GetNumberOfCells())
+    assert found[TCOORDS] == 0  # the very coordinates of one process
+    for _, given, out in outputs:
+        # its own cells (by global id), no ghost cells, its points split at the seams
+        np.testing.assert_array_equal(vtk_to_numpy(out.GetCellData().GetGlobalIds()),
+                                      np.sort(_own_cell_ids(given)))
+        assert out.GetCellData().GetArray("vtkGhostType") is None
+        original = out.GetPointData().GetArray(ORIGINAL_IDS)
+        if original is not None:  # made by the operation: they index the piece's input
+            np.testing.assert_array_equal(
+                vtk_to_numpy(out.GetPoints().GetData()),
+                vtk_to_numpy(given.GetPoints().GetData())[vtk_to_numpy(original)])
+        if whole.GetPointData().GetGlobalIds() is None:
+            assert out.GetPointData().GetGlobalIds() is None  # split points name no one point
+
+
+@pytest.mark.parametrize("name", list(GATHERED))
+def test_gathered_filters_pass_empty_pieces_on_empty(name):
+    mesh = GATHERED[name]
+    whole = run_whole(mesh, [(getattr(filters, name), {})])
+    for count in (1, 2):  # one rank holds the mesh (no global ids needed), or two do
+        given = pv.wrap(mesh).copy()
+        if count == 1 and "GlobalIds" in given.point_data:
+            given.point_data.remove("GlobalIds")
+        outputs = _gathered_ranks(name, given, 3,
+                                  lambda m, count=count: SomePiecesSource(m, count))
+        assert all(messages == [] for messages, _, _ in outputs)
+        n_cells = [out.GetNumberOfCells() for _, _, out in outputs]
+        assert sum(n_cells) == whole.GetNumberOfCells() and n_cells[count:] == [0] * (3 - count)
+
+
+@pytest.mark.parametrize("name", [*GATHERED, "TexturedMeshWriter"])
+def test_a_split_mesh_without_point_global_ids_names_generate_global_ids(name, tmp_path):
+    # every triangle with points of its own: only GlobalIds tell a piece's points apart
+    whole = pv.wrap(MESHES["sphere"])
+    tri = triangles(whole)
+    given = pv.PolyData(whole.points[tri.ravel()], faces=np.column_stack(
+        [np.full(len(tri), 3), np.arange(tri.size).reshape(-1, 3)]).ravel())
+    given.cell_data.set_array(np.arange(len(tri)), "GlobalIds")
+    given.GetCellData().SetActiveGlobalIds("GlobalIds")
+
+    def work(rank, controller):
+        alg = getattr(filters, name)()
+        alg.SetController(controller)
+        source = PieceSource(given)
+        alg.SetInputConnection(source.GetOutputPort())
+        if name != "TexturedMeshWriter":
+            return _quiet_update(alg, rank)
+        alg.SetFileName(str(tmp_path / "x.glb"))
+        messages = vtk_messages(alg)
+        with vtk_quiet():
+            alg.Write()  # a sink: it asks for this process's piece itself
+        return messages
+
+    for messages in run_ranks(2, work):
+        assert len(messages) == 1, messages
+        assert "the mesh is split across 2 of 2 processes" in messages[0]
+        assert "put ParaView's GenerateGlobalIds filter (vtkGenerateGlobalIds)" in messages[0]
+    assert not (tmp_path / "x.glb").exists()
+
+
+def test_a_gathered_filters_error_is_every_ranks():
+    def work(rank, controller):  # a point cloud: xatlas needs polygons
+        alg = filters.TextureMapToAtlas()
+        alg.SetController(controller)
+        cloud = pv.wrap(MESHES["sphere"]).copy()
+        cloud.point_data.set_array(np.arange(cloud.n_points), "GlobalIds")
+        source = FirstPieceSource(pv.PolyData(cloud.points))
+        alg.SetInputConnection(source.GetOutputPort())
+        return _quiet_update(alg, rank)
+
+    messages = run_ranks(2, work)
+    assert all(len(m) == 1 for m in messages), messages
+
+
+def test_the_mpi_policies_are_the_ones_documented():
+    # every filter works on pieces (reduced, or with ghosts), gathers them into one
+    # process, or refuses a split mesh; the docstrings and docs/paraview.rst say which
+    by_policy = {}
+    for name in filters.__all__:
+        by_policy.setdefault(getattr(filters, name)._entry.parallel.policy, set()).add(name)
+    assert by_policy["gathered"] == {*GATHERED, "TexturedMeshWriter"}
+    assert {*WHOLE_MESH, *BAKES} <= by_policy["whole"]
+    text = (Path(__file__).parents[1] / "docs" / "paraview.rst").read_text()
+    for name in by_policy["gathered"] | by_policy["whole"]:
         assert f"``{name}``" in text, name
+    for name in by_policy["gathered"]:
+        assert "gathered into process 0" in getattr(filters, name).__doc__, name
 
 
 def _baked(name):
