@@ -742,8 +742,8 @@ class _Images:
             magnify = doc.integer(entry, "magFilter", f"sampler {samplers[0]}", default=None)
             wrap = doc.integer(entry, "wrapS", f"sampler {samplers[0]}", default=None)
         wraps = {code: name for name, code in _WRAP_CODES.items()}
-        return Material(
-            doc.string(material, "name", element, "") or f"material_{index}",
+        fields.update(
+            name=doc.string(material, "name", element, "") or f"material_{index}",
             base_color=tuple(color) if color is not None else (1.0, 1.0, 1.0, 1.0),
             method="nearest" if magnify == _NEAREST else "bilinear",
             wrap=wraps.get(wrap, "repeat"),
@@ -756,7 +756,11 @@ class _Images:
                                        "a number", 0.5)),
             double_sided=doc.get(material, "doubleSided", element,
                                  lambda v: isinstance(v, bool), "true or false", False),
-            transforms=transforms, **fields)
+            transforms=transforms)
+        try:
+            return Material(**fields)
+        except ValueError as error:  # a factor out of its range (validator: VALUE_NOT_IN_RANGE)
+            doc.fail(element, str(error).removeprefix(f"material {fields['name']!r}: "))
 
 
 # where each image field of a Material lies in a glTF material: (in pbrMetallicRoughness or

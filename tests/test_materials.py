@@ -262,6 +262,10 @@ def test_gltf_refuses_bad_material_values(tmp_path):
         path.write_text(json.dumps(broken))
         with pytest.raises(FileFormatError, match=f"material 0: its '{match}'"):
             pvtexmap.read(path)
+    doc["materials"][0]["alphaCutoff"] = -1
+    path.write_text(json.dumps(doc))
+    with pytest.raises(FileFormatError, match="material 0: alpha_cutoff must be at least 0"):
+        pvtexmap.read(path)
 
 
 def test_gltf_warns_naming_obj_only_maps_it_cannot_hold(tmp_path):
