@@ -1080,3 +1080,52 @@ def test_ply_written_reads_in_trimesh(tmp_path):
     loaded = trimesh.load(path, process=False)
     assert np.allclose(loaded.vertices, mesh.points)
     assert np.allclose(loaded.visual.uv, mesh.active_texture_coordinates)
+
+
+def _ply_outcome(path, data):
+    """Read ``data`` as a PLY: the mesh (checked: finite points, faces that index them) or
+    the ValueError raised; anything else fails the test."""
+    path.write_bytes(data)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            mesh, _ = pvtexmap.read(path)
+        except ValueError as error:
+            return error
+    assert np.isfinite(mesh.points).all()
+    faces = mesh.faces
+    assert mesh.n_cells and (faces.size == 0 or faces.max() < mesh.n_points)
+    return mesh
+
+
+@pytest.mark.parametrize("binary", [False, True])
+def test_ply_reader_fuzzed_refuses_or_reads_a_valid_mesh(tmp_path, binary):
+    hypothesis = pytest.importorskip("hypothesis")
+    st = hypothesis.strategies
+    write_image(checker(4, 4), tmp_path / "tex.png")
+    if binary:
+        source = sphere(6).texmap.save(tmp_path / "source.ply", texture=checker(4, 4))[0]
+        valid = source.read_bytes().replace(b"source_material.png", b"tex.png")
+    else:
+        valid = (PLY_HEADER.format(texture="tex.png") + PLY_FACES).encode()
+    path = tmp_path / "fuzzed.ply"
+    assert not isinstance(_ply_outcome(path, valid), ValueError)
+
+    @hypothesis.settings(max_examples=150, deadline=None, database=None,
+                         suppress_health_check=list(hypothesis.HealthCheck))
+    @hypothesis.given(st.lists(st.tuples(st.integers(0, len(valid) - 1), st.integers(0, 2),
+                                         st.binary(min_size=1, max_size=4)),
+                               min_size=1, max_size=4))
+    def check(edits):
+        data = bytearray(valid)
+        for at, kind, value in edits:
+            at = min(at, len(data) - 1)
+            if kind == 0:
+                data[at:at + len(value)] = value  # changed
+            elif kind == 1:
+                data[at:at] = value  # inserted
+            else:
+                del data[at:at + len(value)]  # cut
+        _ply_outcome(path, bytes(data))
+
+    check()
