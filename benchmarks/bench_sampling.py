@@ -6,10 +6,13 @@ from a 2048x2048 RGB image takes at most 0.1x the time of trimesh's
 PIL image it expects). ``mesh.texmap.apply_normal_map`` on the 2M-point sphere
 ``pv.Sphere(theta_resolution=1400, phi_resolution=1400)`` is reported with its
 peak memory: once as a user calls it on a freshly mapped sphere (tangents are
-computed inside) and once on a sphere that already has tangents.
+computed inside) and once on a sphere that already has tangents. Trilinear
+``pvtexmap.sampling.sample_volume`` of a rotated, anisotropically spaced
+128^3 volume at a million points inside it is timed against
+``vtkProbeFilter`` on the same points (both and the ratio printed).
 
 Run: ``python benchmarks/bench_sampling.py [--samples 2000000] [--size 2048]
-[--resolution 1400] [--repeat 5]``
+[--resolution 1400] [--volume 128] [--points 1000000] [--repeat 5]``
 """
 
 from __future__ import annotations
@@ -22,11 +25,15 @@ import numpy as np
 import pyvista as pv
 from PIL import Image
 from trimesh.visual.color import uv_to_interpolated_color
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkFiltersCore import vtkProbeFilter
 
 from _timing import best_of, interleaved, warm_memory
 
 from pvtexmap import sample_texture
+from pvtexmap.sampling import sample_volume
 from pvtexmap.textures import bumps_normal_map
+from pvtexmap.volume import read_volume
 
 
 def _status_kib(field):
@@ -79,6 +86,40 @@ def bench_sampling(args):
         print(f"sample_texture {method:10s} {t * 1e3:8.1f} ms")
 
 
+def bench_volume(args):
+    """Trilinear sampling of a world-space volume (rotated, spaced) at random points inside
+    it: pvtexmap.sampling.sample_volume against vtkProbeFilter on the same points."""
+    grid = pv.ImageData(dimensions=(args.volume,) * 3, spacing=(0.01, 0.02, 0.015),
+                        origin=(0.3, -0.2, 0.1))
+    angle = 0.4
+    grid.direction_matrix = np.array([[np.cos(angle), -np.sin(angle), 0.0],
+                                      [np.sin(angle), np.cos(angle), 0.0], [0.0, 0.0, 1.0]])
+    grid["field"] = np.random.default_rng(1).random(grid.n_points, dtype=np.float32)
+    index = np.random.default_rng(2).uniform(0, args.volume - 1, (args.points, 3))
+    points = np.asarray(grid.origin) + (index * grid.spacing) @ np.asarray(
+        grid.direction_matrix).T
+    cloud = pv.PolyData(points)
+    volume = read_volume(grid)
+
+    def ours():
+        return sample_volume(volume.values, points, **volume.placement())
+
+    def theirs():
+        probe = vtkProbeFilter()
+        probe.SetInputData(cloud)
+        probe.SetSourceData(grid)
+        probe.Update()
+        return probe.GetOutput()
+
+    expected = vtk_to_numpy(theirs().GetPointData().GetArray("field"))
+    difference = np.abs(ours()[:, 0] - expected).max()
+    ours_t, theirs_t, ours_first = interleaved(ours, theirs, args.repeat)
+    print(f"volume {args.volume}^3 float32 (rotated, anisotropic spacing), {args.points} "
+          f"points inside; max |ours - vtkProbeFilter| = {difference:.1e}")
+    print(f"sample_volume trilinear   {ours_t * 1e3:8.1f} ms (first call {ours_first * 1e3:.0f} "
+          f"ms) | vtkProbeFilter {theirs_t * 1e3:8.1f} ms | ratio {ours_t / theirs_t:.3f}")
+
+
 def bench_normal_map(args):
     sphere = pv.Sphere(theta_resolution=args.resolution, phi_resolution=args.resolution)
     mapped = sphere.texmap.spherical()
@@ -104,10 +145,13 @@ def main():
     parser.add_argument("--samples", type=int, default=2_000_000)
     parser.add_argument("--size", type=int, default=2048)
     parser.add_argument("--resolution", type=int, default=1400)
+    parser.add_argument("--volume", type=int, default=128, help="volume side in points")
+    parser.add_argument("--points", type=int, default=1_000_000, help="volume samples")
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     print(f"memory warm-up: {warm_memory():.1f} s (see _timing.warm_memory)")
     bench_sampling(args)
+    bench_volume(args)
     bench_normal_map(args)
 
 

@@ -677,7 +677,9 @@ class TexmapAccessor:
         arrays are constant per triangle; ``padding`` rings of texels around each
         chart take the nearest chart triangle's values (extrapolated for point
         arrays). With ``source`` the values come from another mesh's nearest
-        surface point, or a point cloud's nearest point.
+        surface point, or a point cloud's nearest point; a ``pyvista.ImageData``
+        volume (a CT scan, a simulation field) is sampled trilinearly at every
+        texel's surface point, so detail finer than the mesh's points survives.
 
         Returns
         -------
@@ -877,6 +879,38 @@ class TexmapAccessor:
         2
         """
         return self._apply('bake_ids', locals())
+
+    @_operation
+    def normal_map_from_height(self, height, *, value_range=None, strength=1.0, dtype="uint8",
+                               convention="opengl", padding=4, check_memory=True,
+                               progress_bar=False):
+        """A tangent-space normal map from a height map on this mesh's UVs.
+
+        The normals of this surface displaced by ``height`` along its normals
+        (:func:`pvtexmap.bake.height_normals`: the map's slopes through each
+        triangle's texture mapping, so any UV scale, shear or aspect is right,
+        and the facets' tilt against the smooth normals too), written in the
+        frames :meth:`bake_normal_map` writes in: a height map :meth:`bake_height`
+        baked turns into the normal map of the same detail.
+        For an image alone, with no mesh, see :func:`pvtexmap.normal_map_from_height`.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedImage
+            ``image`` (H, W, 3) of the height map's size and ``mask``.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> low = pv.Sphere(radius=1, theta_resolution=40, phi_resolution=40).texmap.atlas()
+        >>> high = pv.Sphere(radius=1, theta_resolution=120, phi_resolution=120).scale(
+        ...     (1, 1, 0.9))
+        >>> height, mask, value_range = low.texmap.bake_height(high, size=128)
+        >>> image, mask = low.texmap.normal_map_from_height(height, value_range=value_range)
+        >>> image.shape, image.dtype
+        ((128, 128, 3), dtype('uint8'))
+        """
+        return self._apply('normal_map_from_height', locals())
 
     @_operation
     def project(self, camera, *, image_size=None, name=TCOORDS, occlusion=True,
@@ -1139,7 +1173,7 @@ class TexmapAccessor:
         return self._apply('decimate', locals())
 
     @_operation
-    def locate(self, points, *, max_distance=None, tcoords=None, progress_bar=False):
+    def locate(self, points, *, max_distance=None, tcoords=None, size=None, progress_bar=False):
         """The closest point on this surface of each of ``points``, and what lies there.
 
         The barycentric probe: each point's closest surface point, the cell it
@@ -1172,11 +1206,15 @@ class TexmapAccessor:
         [[0.75, 0.75], [1.0, 0.5]]
         >>> plane.texmap.locate([[3.0, 0.0, 0.0]], max_distance=1)["Cell Ids"].tolist()
         [-1]
+        >>> texels = plane.texmap.locate([[0.5, 0.5, 1.0]], size=(512, 256))
+        >>> texels.active_texture_coordinates.round(3).tolist()  # in texels of that image
+        [[384.0, 192.0]]
         """
         return self._apply('locate', locals())
 
     @_operation
-    def surface_points(self, uv, *, every=False, tcoords=None, progress_bar=False):
+    def surface_points(self, uv, *, every=False, tcoords=None, size=None,
+                       progress_bar=False):
         """The surface points at texture coordinates ``uv``: the inverse of :meth:`locate`.
 
         Each (u, v) is looked up among the triangles' texture coordinates: the

@@ -332,6 +332,10 @@ CMAP = Option("cmap", "cmap", None, "A colour map for a scalar: a matplotlib nam
               "table of colours.", none="no colour map")
 CLIM = Option("clim", "pair", None, "The scalar values at the ends of the colour map.",
               none="the scalars' range")
+TEXELS = Option("size", "size", None,
+                "Texture coordinates in texels of an image of this width and height (u times "
+                "the width, v times the height; texel centres at half-integers), as sampling "
+                "takes pixel units.", none="normalized texture coordinates, 0 to 1")
 PROGRESS = "progress_bar : bool, default: False\n    Show a progress bar."
 # the map bakes' (occlusion, thickness, height, position, ids)
 _HIGH_OR_SELF = Option("high", "mesh", None, "The detailed surface baked from.",
@@ -626,8 +630,9 @@ OPERATIONS = (
     Operation(
         "bake", "Point and cell arrays baked into textures on the mesh's texture "
         "coordinates.", "bake",
-        options=(Option("source", "mesh", None, "Where the values come from: a surface or a "
-                        "point cloud.", none="this mesh"),
+        options=(Option("source", "mesh", None, "Where the values come from: a surface, a "
+                        "point cloud, or a volume (an image data set, sampled at each "
+                        "texel's surface point).", none="this mesh"),
                  Option("arrays", "arrays", None, "The arrays to bake (point data first, then "
                         "cell data).", none="the active scalars"),
                  SIZE, PADDING,
@@ -715,6 +720,26 @@ OPERATIONS = (
         parallel=_whole("it bakes one image from the whole mesh, with rays that may hit any "
                         "of the high mesh")),
     Operation(
+        "normal_map_from_height", "A tangent-space normal map from a height map on the mesh's "
+        "texture coordinates, in the frames a normal-map bake uses.", "bake",
+        options=(Option("height", "image", REQUIRED,
+                        "The height map: float heights in world units along the normals, or "
+                        "8- or 16-bit pixels with the heights they span.", positional=True),
+                 Option("value_range", "pair", None,
+                        "The heights that a pixel of 0 and of the full value stand for (what "
+                        "a height bake returns).", none="the image's own values (a float image)"),
+                 Option("strength", "number", 1.0,
+                        "Scale of the heights: 0 gives the mesh's flat facets, negative "
+                        "inverts the bumps."),
+                 Option("dtype", "choice", "uint8",
+                        "The pixel type: uint8 and uint16 encode c = round((n + 1) / 2 * max); "
+                        "float32 (an array, not a PNG) holds the unit vectors.",
+                        choices=BAKE_DTYPES),
+                 CONVENTION, PADDING, CHECK_MEMORY),
+        products=(Product("image", NORMAL_MAP), Product("image", BAKE_MASK)), output="image",
+        vtk="NormalMapFromHeight", cli=("bake", "normal-map-from-height"),
+        parallel=_whole("it makes one image from the whole mesh")),
+    Operation(
         "project", "Texture coordinates from the calibrated camera that took a photo.",
         "camera",
         options=(Option("camera", "camera", REQUIRED,
@@ -748,7 +773,8 @@ OPERATIONS = (
                         none="the closest point wherever it is"),
                  replace(TCOORDS_READ, doc="The texture-coordinate set (1, 2 or 3 components) "
                                            "interpolated at the closest points.",
-                         none="the active one, if any")),
+                         none="the active one, if any"),
+                 TEXELS),
         products=(*(Product("points", name) for name in PROBE_ARRAYS),
                   Product("points", CLOSEST_POINTS), Product("points", DISTANCE),
                   Product("tcoords", "tcoords", option=True)),
@@ -765,7 +791,8 @@ OPERATIONS = (
                         "One point per distinct surface point found (several where charts "
                         "overlap, none where no cell covers a query), with \"Query Ids\"; "
                         "off, one point per query."),
-                 replace(TCOORDS_READ, doc="The texture-coordinate set (u, v) to look in.")),
+                 replace(TCOORDS_READ, doc="The texture-coordinate set (u, v) to look in."),
+                 TEXELS),
         products=(*(Product("points", name) for name in PROBE_ARRAYS),
                   Product("points", SURFACE_HITS), Product("tcoords", TCOORDS)),
         vtk="SurfacePointsFromUV",

@@ -63,7 +63,10 @@ def sample(mesh, *, texture, method="bilinear", wrap=None, units="normalized", f
         _report(progress, 0.3, "sampling")
         values = sample_volume(volume.values, surface.points, method=method,
                                wrap=wrap or "clamp", fill=fill, **volume.placement())
-        dtype = volume.values.dtype
+        if volume.values.dtype.kind == "f":  # a field's values, not colours
+            colors = values.astype(volume.values.dtype)
+        else:
+            colors = to_image_dtype(values, volume.values.dtype)
     else:
         if fill is not None:
             raise OptionError(f"{OPTION} is for points outside a world-space volume (a "
@@ -73,9 +76,7 @@ def sample(mesh, *, texture, method="bilinear", wrap=None, units="normalized", f
         _report(progress, 0.3, "sampling")
         values = filter_texels(texels, coords, method=method, units=units,
                                wrap=wrap or ("clamp" if coords.shape[1] == 1 else "repeat"))
-        dtype = texels.dtype
-    colors = values.astype(dtype) if dtype.kind == "f" and is_volume(texture) else \
-        to_image_dtype(values, dtype)
+        colors = to_image_dtype(values, texels.dtype)
     _report(progress, 0.9, "writing")
     return surface.output(arrays=[(name, colors[:, 0] if colors.shape[1] == 1 else colors,
                                    "scalars")])
