@@ -282,9 +282,17 @@ def test_written_material_files_pass_the_khronos_validator(tmp_path, gltf_valida
                                            occlusion=orm, metallic_roughness=orm)]
     mesh = globe()
     mesh.cell_data["Material Ids"] = np.arange(mesh.n_cells) % 2
+    pixels = gradient(32, 64, seed=19)
+    (tmp_path / "photo.jpg").write_bytes(jpeg_bytes(pixels))
+    source = globe().texmap.save(tmp_path / "source.gltf", texture=pixels)[0]
+    doc = json.loads(source.read_text())
+    doc["images"][0]["uri"] = "photo.jpg"
+    source.write_text(json.dumps(doc))
+    read = pvtexmap.read(source)  # its JPEG passes through
     for suffix in (".glb", ".gltf"):
         path = mesh.texmap.save(tmp_path / f"m{suffix}", materials=materials)[0]
         assert_valid(gltf_validator, path)
+        assert_valid(gltf_validator, pvtexmap.save(read, tmp_path / f"jpeg{suffix}")[0])
 
 
 def test_save_puts_bakes_into_their_slots(tmp_path):
