@@ -11,9 +11,7 @@ them up with the mirrored and overlapping triangles and the share of the
 texture used.
 
 The mesh is a hemisphere: a disc with one boundary loop, which
-``mesh.texmap.flatten()`` maps in one chart without a seam (it needs
-PyMeshLab, ``pip install 'pvtexmap[meshlab]'``; without it the flatten column
-is left out).
+``mesh.texmap.flatten()`` maps in one chart without a seam.
 """
 
 # %%
@@ -24,7 +22,6 @@ is left out).
 # ``"Atlas Size"``.
 import pyvista as pv
 
-from pvtexmap import meshlab
 from pvtexmap.plotting import checker, plot_uv, seam_edges
 
 dome = pv.Sphere(theta_resolution=48, phi_resolution=48, end_phi=90).clean()
@@ -33,9 +30,8 @@ mappings = {
     "spherical": (dome.texmap.spherical(up="z", center=(0, 0, 0)), (1024, 512)),
     "cube": (dome.texmap.cube(), (1024, 768)),
     "atlas": (atlas, tuple(atlas.field_data["Atlas Size"])),
+    "flatten": (dome.texmap.flatten(), (512, 512)),
 }
-if meshlab.available():
-    mappings["flatten"] = (dome.texmap.flatten(), (512, 512))
 
 # %%
 # The numbers: the spherical map squeezes the texture towards the pole (its
@@ -76,9 +72,8 @@ for column, (name, (mapped, _)) in enumerate(mappings.items()):
 pl.show()
 
 # %%
-# And on the surface itself, the area distortion of the flattening (or of the
-# atlas without PyMeshLab): 1 where the texture is as dense as on average,
-# above 1 where it is denser.
-judged = mappings.get("flatten", mappings["atlas"])[0].texmap.distortion()
+# And on the surface itself, the area distortion of the flattening: 1 where the
+# texture is as dense as on average, above 1 where it is denser.
+judged = mappings["flatten"][0].texmap.distortion()
 judged.plot(scalars="UV Area Distortion", cmap="coolwarm", clim=(0.5, 1.5),
             cpos=[(1.2, -1.2, 1.4), (0, 0, 0.15), (0, 0, 1)])
