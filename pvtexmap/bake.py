@@ -388,12 +388,25 @@ def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
     (True, 1)
     """
     space = as_choice(space, "space", SPACES)
-    low_points, low_triangles, low_normals = _normals_of(low, "low")
+    low_triangles = _normals_of(low, "low")[1]
     high_points, high_triangles, high_normals = _normals_of(high, "high")
     _check_raster(raster, low_triangles.shape[0])
     max_distance = (default_max_distance(high_points) if max_distance is None
                     else as_distance(max_distance, "max_distance"))
     tangent_space = space == "tangent"
+    height, width = raster.triangle.shape
+    normals = np.empty((height, width, 3), np.float32)
+    mask = raster.mask.copy()
+    tree = Bvh(high_points, high_triangles, normals=high_normals)
+    arrays = _normal_bake(raster, low, normals, mask, tangent_space)
+    _kernels.bake_normals(tree.kernel, arrays, max_distance, tangent_space)
+    return BakedNormals(normals, mask)
+
+
+def _normal_bake(raster, low, out, mask, tangent_space):
+    """The kernels' arrays of a normal-map bake on ``raster`` of ``low`` (with its
+    frames for ``tangent_space``), writing ``out``."""
+    low_points, low_triangles, low_normals = _normals_of(low, "low")
     tangents = handedness = None
     if tangent_space:
         if low.tangents is None or low.handedness is None:
@@ -405,17 +418,165 @@ def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
             raise ValueError("the low mesh needs one tangent and one handedness per point")
         if not np.isfinite(handedness).all():
             raise ValueError("low handedness has NaN or infinite values; recompute the frames")
-    height, width = raster.triangle.shape
-    normals = np.empty((height, width, 3), np.float32)
-    mask = raster.mask.copy()
-    tree = Bvh(high_points, high_triangles, normals=high_normals)
-    arrays = _kernels.NormalBake(
+    return _kernels.NormalBake(
         triangle=raster.triangle, barycentric=raster.barycentric,
         points=low_points.astype(np.float64), triangles=low_triangles.astype(np.int64),
         normals=low_normals.astype(np.float64), tangents=tangents, handedness=handedness,
-        normals_out=normals, mask=mask)
-    _kernels.bake_normals(tree.kernel, arrays, max_distance, tangent_space)
-    return BakedNormals(normals, mask)
+        normals_out=out, mask=mask)
+
+
+def tangent_space(raster, low, vectors):
+    """Object-space vectors per texel written in the low mesh's tangent frames.
+
+    The inverse of the decoder's frame, as :func:`bake_normals` writes its hits:
+    ``c = M^-1 v``, normalized, for ``M = [T, B, N]`` with T and N
+    interpolated (not normalized) and ``B = w * cross(N, T)``.
+
+    Parameters
+    ----------
+    raster : Raster
+        From :func:`rasterize_uv` on ``low``'s texture coordinates and triangles.
+    low : pvtexmap.bvh.MeshArrays
+        The mesh with its tangents and handedness.
+    vectors : (H, W, 3) float array
+        Object-space directions per texel (normalized here).
+
+    Returns
+    -------
+    (H, W, 3) float32 array
+        Unit vectors in each texel's frame; texels of no triangle keep theirs
+        (normalized).
+
+    Examples
+    --------
+    A plane whose frame is (x, y, z): object and tangent space agree.
+
+    >>> import numpy as np
+    >>> from pvtexmap.bake import rasterize_uv, tangent_space
+    >>> from pvtexmap.bvh import MeshArrays
+    >>> pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    >>> tri = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> low = MeshArrays(pts, tri, np.tile([0.0, 0, 1], (4, 1)), np.tile([1.0, 0, 0], (4, 1)),
+    ...                  np.ones(4))
+    >>> up = np.broadcast_to([0.6, 0.0, 0.8], (4, 4, 3))
+    >>> tilted = tangent_space(rasterize_uv(pts[:, :2], tri, 4), low, up)[1, 2]
+    >>> tilted.astype(float).round(6).tolist()
+    [0.6, 0.0, 0.8]
+    """
+    _check_raster(raster, as_triangles(low.triangles, None).shape[0])
+    vectors = np.asarray(vectors, np.float64)
+    if vectors.shape != raster.triangle.shape + (3,) or not np.isfinite(vectors).all():
+        raise ValueError(f"vectors must be a finite {raster.triangle.shape + (3,)} array, got "
+                         f"{vectors.shape}")
+    length = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    out = (vectors / np.where(length > 0, length, 1.0)).astype(np.float32)
+    _kernels.tangent_space(_normal_bake(raster, low, out, raster.mask.copy(), True))
+    return out
+
+
+def height_normals(raster, uv, low, height, *, strength=1.0, wrap="repeat"):
+    """The tangent-space normals of a mesh displaced by a height map, per texel.
+
+    The surface ``S = P + s h n`` (``n`` the interpolated unit normal, ``s``
+    the strength) has the tangents ``dS/du = dP/du + s dh/du n`` and
+    ``dS/dv`` alike, to first order in ``h``; its normal is their cross
+    product, on ``n``'s side. ``dP/du`` and ``dP/dv`` are the texel's triangle's
+    (its edges through the inverse of its uv edges) and ``dh/du``, ``dh/dv``
+    the map's central differences per unit of u and v, so any UV scale, shear
+    or aspect is right, and so is the tilt of ``n`` against a flat triangle: a
+    height map measured from a coarse mesh's facets (as :func:`bake_normals`'
+    rays measure it) gives back the detailed surface's normals, and a constant
+    one the facets' own. The normals are then written in the mesh's own
+    tangent frames (:func:`tangent_space`), as :func:`bake_normals` writes the
+    normals of the detailed surface.
+
+    Parameters
+    ----------
+    raster : Raster
+        From :func:`rasterize_uv` on ``uv`` and ``low``'s triangles, of the
+        height map's size.
+    uv : (N, 2) float array
+        ``low``'s texture coordinates.
+    low : pvtexmap.bvh.MeshArrays
+        The mesh, with its tangents and handedness.
+    height : (H, W) float array
+        Heights in world units along the normals, row 0 at the top.
+    strength : float, default: 1.0
+        Scale of the heights.
+    wrap : {"repeat", "clamp"}, default: "repeat"
+        How the differences treat the image's borders.
+
+    Returns
+    -------
+    (H, W, 3) float32 array
+        Unit tangent-space normals, (0, 0, 1) outside the raster's triangles.
+
+    Examples
+    --------
+    A plane 2 wide and 1 high mapped onto the whole (square) texture, with
+    heights rising 0.5 per unit of x: every normal tilts to (-0.5, 0, 1).
+
+    >>> import numpy as np
+    >>> from pvtexmap.bake import height_normals, rasterize_uv
+    >>> from pvtexmap.bvh import MeshArrays
+    >>> pts = np.array([[0.0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0]])
+    >>> tri = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> uv = pts[:, :2] / [2, 1]
+    >>> low = MeshArrays(pts, tri, np.tile([0.0, 0, 1], (4, 1)), np.tile([1.0, 0, 0], (4, 1)),
+    ...                  np.ones(4))
+    >>> x = (np.arange(8) + 0.5) / 8 * 2
+    >>> normals = height_normals(rasterize_uv(uv, tri, 8), uv, low, np.tile(0.5 * x, (8, 1)),
+    ...                          wrap="clamp")
+    >>> (normals[3, 4] * np.sqrt(1.25)).round(6).tolist()
+    [-0.5, 0.0, 1.0]
+    """
+    from .textures import slopes
+
+    uv = as_uv(uv).astype(np.float64)
+    low_points, low_triangles, low_normals = _normals_of(low, "low")
+    if uv.shape[0] != low_points.shape[0]:
+        raise ValueError(f"uv must have one row per point ({low_points.shape[0]}), got "
+                         f"{uv.shape[0]}")
+    _check_raster(raster, low_triangles.shape[0])
+    h = np.asarray(height, np.float64)
+    rows, cols = raster.triangle.shape
+    if h.shape != (rows, cols):
+        raise ValueError(f"height must be (H, W) = {(rows, cols)}, the raster's size, got "
+                         f"{h.shape}")
+    if not np.isfinite(h).all():
+        raise ValueError("height has NaN or infinite values; fill them first "
+                         "(pvtexmap.textures.fill with the bake's mask)")
+    wrap = as_choice(wrap, "wrap", ("repeat", "clamp"))
+    d_col, d_row = slopes(h, wrap=wrap)
+    # per triangle, dP/du and dP/dv: its edges through the inverse of its uv edges
+    corners = low_points.astype(np.float64)[low_triangles]
+    e1, e2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+    t1, t2 = uv[low_triangles[:, 1]] - uv[low_triangles[:, 0]], \
+        uv[low_triangles[:, 2]] - uv[low_triangles[:, 0]]
+    det = t1[:, 0] * t2[:, 1] - t1[:, 1] * t2[:, 0]
+    inv = np.where(det != 0, 1.0 / np.where(det != 0, det, 1.0), 0.0)[:, None]
+    dp_du = (e1 * t2[:, 1, None] - e2 * t1[:, 1, None]) * inv
+    dp_dv = (e2 * t1[:, 0, None] - e1 * t2[:, 0, None]) * inv
+    inside = np.flatnonzero(raster.triangle.ravel() >= 0)
+    f = raster.triangle.ravel()[inside]
+    pu, pv = dp_du[f], dp_dv[f]
+    strength = float(strength)
+    h_u = strength * d_col.ravel()[inside] * cols  # per unit of u; v runs up, rows down
+    h_v = -strength * d_row.ravel()[inside] * rows
+    weights = raster.barycentric.reshape(-1, 3)[inside]
+    n = sum(weights[:, k, None] * low_normals.astype(np.float64)[low_triangles[f, k]]
+            for k in range(3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    # the displaced surface's tangents, dS/du = dP/du + dh/du n (and for v; the change of n
+    # along the surface times h is second order), and its normal on n's side
+    displaced = np.cross(pu + h_u[:, None] * n, pv + h_v[:, None] * n)
+    side = np.where((np.cross(pu, pv) * n).sum(axis=1) < 0, -1.0, 1.0)
+    normals = np.zeros((rows * cols, 3))
+    normals[:, 2] = 1.0
+    flat = ~(np.linalg.norm(displaced, axis=1) > 0)  # a triangle with no area in uv
+    displaced[flat] = n[flat]
+    normals[inside] = displaced * side[:, None]
+    return tangent_space(raster, low, normals.reshape(rows, cols, 3))
 
 
 def missed(mask):

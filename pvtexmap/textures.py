@@ -194,11 +194,7 @@ def normal_map_from_height(height, *, strength=1.0, texel_size=1.0, convention="
     if size is None or not (np.isfinite(size).all() and (size > 0).all()):
         raise ValueError(f"texel_size must be one or two positive lengths (along u, v), got "
                          f"{texel_size!r}")
-    if wrap == "repeat":
-        d_col = (np.roll(h, -1, axis=1) - np.roll(h, 1, axis=1)) / 2.0
-        d_row = (np.roll(h, -1, axis=0) - np.roll(h, 1, axis=0)) / 2.0
-    else:
-        d_row, d_col = np.gradient(h)
+    d_col, d_row = slopes(h, wrap=wrap)
     # x grows with the column, y shrinks with the row (row 0 is v = 1)
     normal = np.stack([-strength * d_col / size[0], strength * d_row / size[1],
                        np.ones_like(h)], axis=-1)
@@ -209,6 +205,38 @@ def normal_map_from_height(height, *, strength=1.0, texel_size=1.0, convention="
         return normal.astype(np.float32)
     full = np.iinfo(dtype).max
     return np.rint((normal + 1.0) / 2.0 * full).astype(dtype)
+
+
+def slopes(height, *, wrap="repeat"):
+    """A height map's change per column and per row: central differences.
+
+    Parameters
+    ----------
+    height : (H, W) float array
+        Checked by the caller (finite, at least 2 x 2).
+    wrap : {"repeat", "clamp"}, default: "repeat"
+        ``"repeat"``: the differences wrap around; ``"clamp"``: one-sided at
+        the borders.
+
+    Returns
+    -------
+    (H, W) float64 array, (H, W) float64 array
+        ``dh/dcol`` and ``dh/drow`` per texel (rows run down, v up).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.textures import slopes
+    >>> d_col, d_row = slopes(np.array([[0.0, 1, 2], [3, 4, 5]]), wrap="clamp")
+    >>> d_col.tolist(), d_row.tolist()
+    ([[1.0, 1.0, 1.0], [1.0, 1.0, 1.0]], [[3.0, 3.0, 3.0], [3.0, 3.0, 3.0]])
+    """
+    h = np.asarray(height, dtype=np.float64)
+    if wrap == "repeat":
+        return ((np.roll(h, -1, axis=1) - np.roll(h, 1, axis=1)) / 2.0,
+                (np.roll(h, -1, axis=0) - np.roll(h, 1, axis=0)) / 2.0)
+    d_row, d_col = np.gradient(h)
+    return d_col, d_row
 
 
 def bumps_normal_map(width=512, height=512, *, bumps=8, depth=0.3, convention="opengl",

@@ -324,6 +324,27 @@ inline bool normalize3(double *a) {
     return true;
 }
 
+// (x, y, z) with normalize(x T + y B + z N) = unit vector ``world``, for the decoder's T
+// and N (interpolated at barycentric ``b`` of the triangle with corners ``ids``, not
+// normalized; ``n`` is N) and B = w cross(N, T): the inverse of [T B N] by cross
+// products, times det = w |N x T|^2, whose sign is w's. Flat where that has no length.
+inline void tangent_coordinates(const BakeViews &v, const int64_t *ids, const double *b,
+                                const double *n, const double *world, double *result) {
+    double t[3], bt[3], r[3];
+    lerp3(v.tangents, ids, b, t);
+    double w = b[0] * v.handedness[ids[0]] + b[1] * v.handedness[ids[1]] +
+               b[2] * v.handedness[ids[2]] < 0.0 ? -1.0 : 1.0;
+    cross(n, t, bt);
+    for (int k = 0; k < 3; ++k) bt[k] *= w;
+    cross(bt, n, r);
+    result[0] = w * dot3(r, world);
+    cross(n, t, r);
+    result[1] = w * dot3(r, world);
+    cross(t, bt, r);
+    result[2] = w * dot3(r, world);
+    if (!normalize3(result)) result[0] = 0.0, result[1] = 0.0, result[2] = 1.0;
+}
+
 // Texels lo..hi (in row order) of bake_normals. A texel of a triangle the low mesh
 // does not have (the core checks the raster first) is left flat rather than read.
 PVTEXMAP_HOT void bake_texels(const Bvh &bvh, const BakeViews &v, double limit, int64_t lo, int64_t hi,
@@ -360,22 +381,7 @@ PVTEXMAP_HOT void bake_texels(const Bvh &bvh, const BakeViews &v, double limit, 
                 if (found && !v.tangent_space) {
                     for (int k = 0; k < 3; ++k) result[k] = high[k];
                 } else if (found) {
-                    // (x, y, z) with normalize(x T + y B + z N) = high, for the decoder's T and
-                    // N (interpolated, not normalized) and B = w cross(N, T): the inverse of
-                    // [T B N] by cross products, times det = w |N x T|^2, whose sign is w's
-                    double t[3], bt[3], r[3];
-                    lerp3(v.tangents, ids, b, t);
-                    double w = b[0] * v.handedness[ids[0]] + b[1] * v.handedness[ids[1]] +
-                               b[2] * v.handedness[ids[2]] < 0.0 ? -1.0 : 1.0;
-                    cross(n, t, bt);
-                    for (int k = 0; k < 3; ++k) bt[k] *= w;
-                    cross(bt, n, r);
-                    result[0] = w * dot3(r, high);
-                    cross(n, t, r);
-                    result[1] = w * dot3(r, high);
-                    cross(t, bt, r);
-                    result[2] = w * dot3(r, high);
-                    if (!normalize3(result)) result[0] = 0.0, result[1] = 0.0, result[2] = 1.0;
+                    tangent_coordinates(v, ids, b, n, high, result);
                 }
             }
         }
@@ -393,7 +399,7 @@ constexpr int64_t kTexelChunk = 1024;  // texels per scheduling chunk (rows vary
 // hit on the high mesh along that normal (either way, |t| <= limit), and the high
 // mesh's interpolated normal there, in tangent space (the inverse of the decoder's
 // frame) or object space. Misses keep the flat normal and get kMissed.
-void bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tangent_space) {
+BakeViews normal_bake_views(const NormalBake &a, bool tangent_space) {
     BakeViews v{in<int32_t>(a.triangle, "triangle", 2),
                 in<double>(a.barycentric, "barycentric", 3),
                 in<double>(a.points, "points", 2, 3),
@@ -414,6 +420,12 @@ void bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tangen
     for (int64_t i = 0; i < v.triangles.rows * 3; ++i)
         if (v.triangles.data[i] < 0 || v.triangles.data[i] >= n)
             throw nb::value_error("triangles refer to point ids outside the points");
+    return v;
+}
+
+void bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tangent_space) {
+    const BakeViews v = normal_bake_views(a, tangent_space);
+    const int64_t n_texels = v.triangle.rows * v.triangle.cols;
     if (bvh.normals.size() != 9 * bvh.ids.size())
         throw nb::type_error("bake_normals: the BVH needs the high mesh's normals");
     const int64_t n_chunks = (n_texels + kTexelChunk - 1) / kTexelChunk;
@@ -424,6 +436,28 @@ void bake_normals(const Bvh &bvh, const NormalBake &a, double limit, bool tangen
 #pragma omp for schedule(dynamic, 1)
         for (int64_t c = 0; c < n_chunks; ++c)
             bake_texels(bvh, v, limit, c * kTexelChunk, std::min(n_texels, (c + 1) * kTexelChunk), stack);
+    }
+}
+
+// Serves bake.tangent_space: the object-space unit vectors in ``normals_out`` (per texel
+// of the raster) rewritten in the texel's tangent frame, as bake_normals writes its
+// hits; texels of no triangle are left as they are.
+void tangent_space(const NormalBake &a) {
+    const BakeViews v = normal_bake_views(a, true);
+    const int64_t n_texels = v.triangle.rows * v.triangle.cols, m = v.triangles.rows;
+    nb::gil_scoped_release release;
+#pragma omp parallel for schedule(static)
+    for (int64_t texel = 0; texel < n_texels; ++texel) {
+        int64_t f = v.triangle[texel];
+        if (f < 0 || f >= m) continue;
+        const int64_t *ids = v.triangles.row(f);
+        const double *b = v.barycentric.data + 3 * texel;
+        float *o = v.normals_out.data + 3 * texel;
+        double n[3], world[3] = {o[0], o[1], o[2]}, result[3];
+        lerp3(v.normals, ids, b, n);
+        if (!normalize3(world)) continue;
+        tangent_coordinates(v, ids, b, n, world, result);
+        for (int k = 0; k < 3; ++k) o[k] = (float)result[k];
     }
 }
 
@@ -612,6 +646,7 @@ void bind_bake(nb::module_ &m) {
         });
     }, "uv"_a, "triangles"_a, "raster"_a, "padding"_a);
     m.def("bake_normals", &bake_normals, "bvh"_a, "arrays"_a, "limit"_a, "tangent_space"_a);
+    m.def("tangent_space", &tangent_space, "arrays"_a);
     nb::class_<RayFan>(m, "RayFan", "The hemisphere bakes' arrays (see bake.cpp).")
         .def("__init__", [](RayFan *self, In origins, In normals, Out values, Out bent) {
             new (self) RayFan{origins, normals, values, bent};

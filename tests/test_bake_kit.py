@@ -327,6 +327,49 @@ def test_height_lands_on_the_analytic_bumpy_surface(bumpy):
     assert np.abs(decoded - image).max() <= (hi - lo) / 65535 / 2 + 1e-6
 
 
+def test_a_height_bake_turned_into_a_normal_map_agrees_with_the_normal_bake(bumpy):
+    low, high = bumpy
+    heights, mask, value_range = low.texmap.bake_height(high, size=512)
+    converted, _ = low.texmap.normal_map_from_height(heights, value_range=value_range,
+                                                     dtype="float32")
+    baked, _ = low.texmap.bake_normal_map(high, size=512, dtype="float32")
+    covered = (mask & TEXEL_COVERED) > 0
+    angles = np.degrees(np.arccos(np.clip((converted[covered] * baked[covered]).sum(-1), -1, 1)))
+    assert angles.mean() <= 1.0, angles.mean()
+    # the image-only conversion, blind to the facets' tilt and the charts' shear, is not
+    texel = np.sqrt(4 * np.pi / covered.sum())  # the sphere's area over its texels
+    plain = normal_map_from_height(value_range[0] + heights / 65535 * np.ptp(value_range),
+                                   texel_size=texel, dtype="float32")
+    worse = np.degrees(np.arccos(np.clip((plain[covered] * baked[covered]).sum(-1), -1, 1)))
+    assert worse.mean() > 2 * angles.mean()
+
+
+def test_height_normals_undo_any_affine_texture_mapping():
+    """On a plane the displaced surface z = h(x, y) has the normal (-h_x, -h_y, 1), whatever
+    the uv map's scale, shear and aspect: h = 0.3 x - 0.2 y under a sheared map."""
+    points = np.array([[0.0, 0, 0], [3, 0, 0], [3, 2, 0], [0, 2, 0]])
+    triangles = np.array([[0, 1, 2], [0, 2, 3]])
+    shear = np.array([[0.25, 0.1], [0.05, 0.4]])  # uv = shear @ (x, y) + offset
+    uv = points[:, :2] @ shear.T + [0.02, 0.03]
+    low = MeshArrays(points, triangles, np.tile([0.0, 0, 1], (4, 1)),
+                     np.tile([1.0, 0, 0], (4, 1)), np.ones(4))
+    rows, cols = 96, 128
+    raster = rasterize_uv(uv, triangles, (cols, rows), padding=2)
+    xy = texel_values(raster, triangles, points)[..., :2]
+    height = 0.3 * xy[..., 0] - 0.2 * xy[..., 1]
+    from pvtexmap.bake import height_normals
+    normals = height_normals(raster, uv, low, height, wrap="clamp")
+    # tangent space: T along +u, B = N x T; in world terms the frame is (x, y, z) here
+    expect = np.array([-0.3, 0.2, 1.0]) / np.linalg.norm([-0.3, 0.2, 1.0])
+    covered = (raster.mask & TEXEL_COVERED) > 0
+    inner = covered.copy()  # texels whose four neighbours are in the chart too
+    for axis in (0, 1):
+        inner &= np.roll(covered, 1, axis=axis) & np.roll(covered, -1, axis=axis)
+    assert inner.sum() > 5000
+    np.testing.assert_allclose(normals[inner], np.broadcast_to(expect, normals[inner].shape),
+                               atol=1e-5)
+
+
 def test_position_and_ids_are_the_texels_own():
     plane = pv.Plane(i_size=2, j_size=1, i_resolution=4, j_resolution=2).triangulate()
     plane = plane.texmap.planar()

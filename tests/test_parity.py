@@ -144,7 +144,8 @@ def required_values(entry, tmp_path):
     values = {"texture": np.full((4, 4, 3), 128, np.uint8), "high": pv.Sphere(),
               "source": pv.Sphere(), "path": str(tmp_path / "out.glb"),
               "camera": str(tmp_path / "camera.json"), "views": [],
-              "points": np.zeros((1, 3)), "uv": np.full((1, 2), 0.5)}
+              "points": np.zeros((1, 3)), "uv": np.full((1, 2), 0.5),
+              "height": np.zeros((4, 4), np.float32)}
     return {o.name: values[o.name] for o in entry.options if o.required}
 
 

@@ -264,8 +264,8 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     (:func:`pvtexmap.sampling.sample_volume`; texels outside it take its edge
     values, counted in a :class:`pvtexmap.sampling.SamplingWarning`), so detail
     finer than the mesh's points survives. ``arrays`` defaults to the active
-    scalars (of the volume: its active point, else cell, scalars). With ``cmap`` a scalar bakes to RGB uint8
-    through the colour map (:func:`pvtexmap.bake.colorize`) over ``clim``
+    scalars (of the volume: its active point, else cell, scalars). With ``cmap`` a
+    scalar bakes to RGB uint8 through the colour map (:func:`pvtexmap.bake.colorize`) over ``clim``
     (default: the array's range). A bake whose estimated peak memory
     (:func:`pvtexmap.bake.bake_memory`) exceeds the memory available is refused
     with a ValueError unless ``check_memory`` is False. Returns a
