@@ -148,6 +148,26 @@ def test_pieces_get_the_mapping_and_frames_of_the_whole(name, size):
         assert not (vtk_to_numpy(out.GetCellData().GetArray("vtkGhostType")) != 0).any()
 
 
+@pytest.mark.parametrize("stage", [(filters.TextureMapToBox, {}),
+                                   (filters.TextureMapToScalars, {"SetScalars": "height"})])
+def test_pieces_get_the_solid_and_scalar_coordinates_of_the_whole(stage):
+    # solid()'s box and scalar_coordinates()'s range are the whole mesh's
+    mesh = pv.wrap(MESHES["ellipsoid"]).copy()
+    mesh.point_data.set_array(mesh.points[:, 2], "height")  # the pieces split along z
+    outputs = run_split(mesh, [stage], 2)
+    whole = run_whole(mesh, [stage])
+    assert_pieces_equal_whole([corners(out) for out, _ in outputs], corners(whole),
+                              mesh.GetNumberOfCells())
+    # and each piece's own would differ: the test can fail
+    piece = cut(mesh, 0, 2)
+    own = pv.wrap(ops.solid(piece) if stage[0] is filters.TextureMapToBox
+                  else ops.scalar_coordinates(piece, scalars="height"))
+    cells = vtk_to_numpy(piece.GetCellData().GetGlobalIds())
+    whole_tcoords = pv.wrap(whole).active_texture_coordinates[pv.wrap(whole).regular_faces]
+    assert np.abs(own.active_texture_coordinates[own.regular_faces]
+                  - whole_tcoords[cells]).max() > 0.01
+
+
 def test_without_reductions_the_pieces_would_differ():
     # the test above can fail: each piece's own bounding-box centre gives other coordinates
     mesh, _ = MAPPINGS["spherical"]
