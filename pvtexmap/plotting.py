@@ -28,10 +28,11 @@ uses on the CPU.
 :func:`add_1d_textured_mesh` draws a 1-D texture at 1-component texture
 coordinates as VTK draws a colour map with "interpolate scalars before
 mapping": a texture of height 1, looked up per pixel. :func:`add_3d_textured_mesh`
-uploads a volume as an OpenGL 3-D texture (a ``vtkTextureObject`` bound when
-the mapper updates its shader) and adds shader replacements that pass the
-mesh's (u, v, w) to the fragment shader, which makes the texel there the
-surface colour before VTK's lighting. :func:`plot_texture` shows either beside
+uploads a volume as an OpenGL 3-D texture (a ``vtkTextureObject`` that a
+``vtkOpenGLTexture`` in the actor's property binds as VTK binds its own
+textures) and adds shader replacements that declare it 3-D and pass the mesh's
+(u, v, w) to the fragment shader, which makes the texel there the surface
+colour before VTK's lighting. :func:`plot_texture` shows either beside
 per-point colours, and :func:`animate` writes a
 :class:`~pvtexmap.textures.TextureSeries` as a GIF or movie.
 """
@@ -43,11 +44,10 @@ from contextlib import nullcontext
 
 import numpy as np
 import pyvista as pv
-from vtkmodules.util.misc import calldata_type
-from vtkmodules.vtkCommonCore import VTK_FLOAT, VTK_OBJECT, VTK_UNSIGNED_CHAR, vtkCommand
-from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkImageData
+from vtkmodules.vtkCommonCore import VTK_FLOAT, VTK_UNSIGNED_CHAR, vtkCommand
+from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkDataSetAttributes, vtkImageData
 from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
-from vtkmodules.vtkRenderingOpenGL2 import vtkTextureObject
+from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLTexture, vtkTextureObject
 
 from . import camerafile, ops
 from ._checks import (
@@ -870,8 +870,9 @@ _UVW = "pvtexmap volume coordinates"  # the GPU input's (N, 3) attribute: not a 
 # volume up and makes it the surface colour before VTK's lighting uses it.
 _VS_UVW_DEC = "//VTK::TCoord::Dec\nin vec3 pvtexmapUVWMC;\nout vec3 pvtexmapUVW;\n"
 _VS_UVW_IMPL = "//VTK::TCoord::Impl\n  pvtexmapUVW = pvtexmapUVWMC;\n"
-_FS_UVW_DEC = "//VTK::TCoord::Dec\nin vec3 pvtexmapUVW;\nuniform sampler3D pvtexmapVolume;\n"
-_FS_UVW_COLOR = """vec4 pvtexmapTexel = texture(pvtexmapVolume, pvtexmapUVW);
+_SAMPLER = "pvtexmapVolume"  # VTK declares a property's textures 2-D: made 3-D after it
+_FS_UVW_DEC = "//VTK::TCoord::Dec\nin vec3 pvtexmapUVW;\n"
+_FS_UVW_COLOR = f"""vec4 pvtexmapTexel = texture({_SAMPLER}, pvtexmapUVW);
   ambientColor = ambientIntensity * pvtexmapTexel.rgb;
   diffuseColor = diffuseIntensity * pvtexmapTexel.rgb;
   opacity = opacity * pvtexmapTexel.a;
@@ -1013,41 +1014,41 @@ def _volume_texels(values, cmap, clim):
 
 
 class _VolumeTexture:
-    """The 3-D texture an actor is drawn with: uploaded in the plotter's render window
-    when the actor is first drawn (or after :meth:`update`), bound at every draw."""
+    """The 3-D texture an actor is drawn with: a ``vtkTextureObject`` uploaded in the
+    plotter's render window when a render starts after it was given texels, and held by
+    a ``vtkOpenGLTexture`` that the actor's property binds around each draw and lets go
+    of after it, as VTK does its own textures (so any number of them can be drawn)."""
 
     def __init__(self, plotter, texels, method, wrap):
-        self.plotter, self.method, self.wrap = plotter, method, wrap
+        self.plotter = plotter
         self.texture = vtkTextureObject()
+        self.filtering = vtkTextureObject.Linear if method == "linear" else vtkTextureObject.Nearest
+        self.wrap = _WRAP_MODES[wrap]
+        self.holder = vtkOpenGLTexture()
+        self.holder.SetTextureObject(self.texture)
+        self.holder.SetInterpolate(method == "linear")
+        self.holder.SetWrap(self.wrap)
         self.update(texels)
-
-        @calldata_type(VTK_OBJECT)
-        def bind(mapper, event, program):
-            self._bind(program)
-
-        self.bind = bind  # kept alive with the observer
+        plotter.renderer.AddObserver(vtkCommand.StartEvent, lambda *_: self._upload())
 
     def update(self, texels):
         """Draw with these (D, H, W, 4) texels from the next render on."""
         self.texels = np.ascontiguousarray(texels)
         self.window = None
 
-    def _bind(self, program):
+    def _upload(self):
         window = self.plotter.render_window
-        if self.window is not window:
-            depth, height, width = self.texels.shape[:3]
-            kind = VTK_UNSIGNED_CHAR if self.texels.dtype == np.uint8 else VTK_FLOAT
-            self.texture.SetContext(window)
-            self.texture.Create3DFromRaw(width, height, depth, 4, kind, self.texels)
-            filtering = (vtkTextureObject.Linear if self.method == "linear"
-                         else vtkTextureObject.Nearest)
-            self.texture.SetMinificationFilter(filtering)
-            self.texture.SetMagnificationFilter(filtering)
-            for axis in ("S", "T", "R"):
-                getattr(self.texture, f"SetWrap{axis}")(_WRAP_MODES[self.wrap])
-            self.window = window
-        self.texture.Activate()
-        program.SetUniformi("pvtexmapVolume", self.texture.GetTextureUnit())
+        if self.window is window:
+            return
+        depth, height, width = self.texels.shape[:3]
+        kind = VTK_UNSIGNED_CHAR if self.texels.dtype == np.uint8 else VTK_FLOAT
+        self.texture.SetContext(window)
+        self.texture.Create3DFromRaw(width, height, depth, 4, kind, self.texels)
+        self.texture.SetMinificationFilter(self.filtering)
+        self.texture.SetMagnificationFilter(self.filtering)
+        for axis in ("S", "T", "R"):
+            getattr(self.texture, f"SetWrap{axis}")(self.wrap)
+        self.window = window
 
 
 def _volume_actor(plotter, poly, texels, uvw, *, method, wrap, lighting):
@@ -1055,18 +1056,23 @@ def _volume_actor(plotter, poly, texels, uvw, *, method, wrap, lighting):
     the :class:`_VolumeTexture` it binds."""
     data = poly.copy(deep=False)
     data.point_data.set_array(uvw, _UVW)
+    # no 2-D coordinates: VTK would look the (3-D) texture up at them itself
+    data.GetPointData().SetActiveAttribute(-1, vtkDataSetAttributes.TCOORDS)
     mapper = vtkPolyDataMapper()
     mapper.SetInputData(data)
     mapper.ScalarVisibilityOff()
     mapper.MapDataArrayToVertexAttribute("pvtexmapUVWMC", _UVW,
                                          vtkDataObject.FIELD_ASSOCIATION_POINTS, -1)
     volume = _VolumeTexture(plotter, texels, method, wrap)
-    mapper.AddObserver(vtkCommand.UpdateShaderEvent, volume.bind)
-    actor = pv.Actor(prop=pv.Property(**lighting))
+    prop = pv.Property(**lighting)
+    prop.SetTexture(_SAMPLER, volume.holder)  # VTK binds it and sets the sampler's unit
+    actor = pv.Actor(prop=prop)
     actor.SetMapper(mapper)
     actor.add_shader_replacement("vertex", "//VTK::TCoord::Dec", _VS_UVW_DEC)
     actor.add_shader_replacement("vertex", "//VTK::TCoord::Impl", _VS_UVW_IMPL)
     actor.add_shader_replacement("fragment", "//VTK::TCoord::Dec", _FS_UVW_DEC)
+    actor.add_shader_replacement("fragment", f"uniform sampler2D {_SAMPLER};",
+                                 f"uniform sampler3D {_SAMPLER};", replace_first=False)
     actor.add_shader_replacement("fragment", "//VTK::Light::Impl", _FS_UVW_COLOR)
     plotter.add_actor(actor, reset_camera=False)
     return actor, volume

@@ -930,3 +930,23 @@ def test_plot_texture_puts_per_point_colours_beside_the_gpu_render():
         plot_texture(plain_plane(2), bands(4))
     with pytest.raises(ValueError, match="labels"):
         plot_texture(plane, bands(4), labels=("one",))
+
+
+def test_3d_textures_bind_per_actor_so_any_number_draw():
+    """Forty volume-textured planes in one picture, each its own colour: each binds its
+    texture only while it is drawn (a GPU has 16 to 32 texture units), and draws again
+    in the next picture."""
+    pl = pv.Plotter(window_size=[320, 200])
+    colours = []
+    for i in range(40):
+        plane = solid_plane()
+        plane.translate((2.2 * (i % 8), 2.2 * (i // 8), 0), inplace=True)
+        colour = (6 * i, 255 - 6 * i, 100)
+        add_3d_textured_mesh(pl, plane, np.full((1, 1, 1, 3), colour, np.uint8),
+                             lighting=False)
+        colours.append(colour)
+    pl.screenshot(return_img=True)  # a first picture, then the one looked at
+    image, display = top_view(pl)
+    for i, colour in enumerate(colours):
+        x, y = display(2.2 * (i % 8), 2.2 * (i // 8)).astype(int)
+        assert image[image.shape[0] - 1 - y, x].tolist() == list(colour), i
