@@ -113,6 +113,7 @@ def main(out, image):
         "BakeArrays": {"Arrays": ["Normals"], "Size": [16, 16]},
         "TransferTexture": {"Source": mapped, "Texture": image, "Size": [16, 16]},
         "BakeViews": {"Views": [image, str(camera)], "Size": [16, 16]},
+        "LocatePoints": {"Points": ghosts}, "SurfacePointsFromUV": {"Queries": mapped},
     }
     for name, properties in settings.items():
         proxy = globals()[f"pvtexmap{name}"](Input=mapped, **properties)
@@ -128,7 +129,7 @@ def main(out, image):
             result["quality_centres"] = points[triangles(piece)[own]].mean(axis=1)
             result["quality_area"] = vtk_to_numpy(
                 piece.GetCellData().GetArray("UV Area Distortion"))[own]
-    # the writer (File > Save Data in the GUI): one file, from the process holding the mesh
+    # the writer (File > Save Data in the GUI): one file, from process 0
     path = Path(out) / "mapped.obj"
     writer = servermanager.writers.pvtexmapTexturedMeshWriter(Input=mapped, FileName=str(path),
                                                               Texture=image)

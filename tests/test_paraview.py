@@ -23,7 +23,9 @@ import numpy as np
 import pytest
 from helpers import angle_deg
 from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, assert_pieces_equal_whole, cases,
-                    corners, differences, meshes, run_filters)
+                    corners, differences, meshes, run_filters, triangles)
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
 
 from pvtexmap.names import HANDEDNESS, TCOORDS, TEXTURE_COLORS
 from pvtexmap.operations import OPERATIONS, REQUIRED
@@ -129,6 +131,72 @@ def test_two_ranks_give_what_one_rank_gives(pieces_runs, case, source):
     assert np.unique(ids).size == ids.size
 
 
+def _gathered(runs, ranks, case, source):
+    """Each rank's (input piece, output piece) of a filter that gathers the pieces."""
+    found = []
+    for rank in range(ranks):
+        pair = []
+        for end in ("in", "out"):
+            reader = vtkXMLPolyDataReader()
+            reader.SetFileName(str(runs[ranks][0] / f"gathered-{case}-{source}-{rank}-{end}.vtp"))
+            reader.Update()
+            pair.append(reader.GetOutput())
+        found.append(pair)
+    return found
+
+
+def _triangle_rows(meshes):
+    """The corners of every triangle of ``meshes``, one sorted row of 9 per triangle."""
+    rows = [vtk_to_numpy(m.GetPoints().GetData())[triangles(m)].reshape(-1, 9) for m in meshes]
+    return np.sort(np.concatenate(rows), axis=0)
+
+
+@pytest.mark.parametrize("source", SOURCES)
+def test_the_atlas_on_two_ranks_is_one_process_on_the_gathered_mesh(pieces_runs, source):
+    from pvtexmap import ops
+    from pvtexmap.parallel import joined
+
+    parts = _gathered(pieces_runs, 2, "atlas", source)
+    assert all(given.GetNumberOfCells() for given, _ in parts)  # the mesh really is split
+    whole = joined([given for given, _ in parts])  # as rank 0 gathered it, in this Python
+    expected = ops.atlas(whole)
+    found = assert_pieces_equal_whole([corners(out) for _, out in parts], corners(expected),
+                                      whole.GetNumberOfCells())
+    assert found[TCOORDS] <= UV_TOL
+    for given, out in parts:  # each rank its own cells, by global id, and no ghost cells
+        own = vtk_to_numpy(given.GetCellData().GetGlobalIds())
+        ghost = given.GetCellData().GetArray("vtkGhostType")
+        own = own if ghost is None else own[vtk_to_numpy(ghost) == 0]
+        assert sorted(vtk_to_numpy(out.GetCellData().GetGlobalIds())) == sorted(own)
+        assert out.GetCellData().GetArray("vtkGhostType") is None
+    if source == "pieces":  # cut from the mesh in the order of its global ids: one rank's
+        (_, one), = _gathered(pieces_runs, 1, "atlas", source)
+        found = differences([corners(out) for _, out in parts], corners(one))
+        assert found[TCOORDS] == 0
+
+
+@pytest.mark.parametrize("source", SOURCES)
+def test_decimation_on_two_ranks_keeps_every_cell_it_makes_once(pieces_runs, source):
+    parts = _gathered(pieces_runs, 2, "decimate", source)
+    assert all(out.GetNumberOfCells() for _, out in parts)  # each rank its share
+    if source == "pieces":  # the gathered mesh is the one mesh: one rank's triangles
+        (_, one), = _gathered(pieces_runs, 1, "decimate", source)
+        np.testing.assert_array_equal(_triangle_rows([out for _, out in parts]),
+                                      _triangle_rows([one]))
+
+
+@pytest.mark.parametrize("source", SOURCES)
+def test_the_writer_on_two_ranks_writes_one_file_as_one_rank(pieces_runs, source):
+    from pvtexmap import textured
+
+    files = [pieces_runs[ranks][0] / source / "mesh.glb" for ranks in (1, 2)]
+    if source == "pieces":  # the same mesh gathered: the same bytes
+        assert files[1].read_bytes() == files[0].read_bytes()
+    meshes = [textured.read(path)[0] for path in files]
+    assert meshes[1].GetNumberOfPoints() == meshes[0].GetNumberOfPoints()
+    np.testing.assert_array_equal(_triangle_rows(meshes[1:]), _triangle_rows(meshes[:1]))
+
+
 @pytest.mark.parametrize("case", CASES)
 def test_paraviews_vtk_and_numpy_give_what_this_python_gives(pieces_runs, normal_map, case):
     mesh_name, stages = cases(normal_map)[case]
@@ -200,12 +268,13 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
             # the tangents keep the ghost level ParaView asks for, and only that
             assert int(result["ComputeTangents_ghost_cells"]) == int(result["ghost_cells_asked"])
             assert int(result["ComputeNormals_ghost_cells"]) == int(result["ghost_cells_asked"])
-    # xatlas charts a whole surface and the writer writes one file: one rank does it, two
-    # refuse (and say why)
+    # xatlas charts a whole surface and the writer writes one file: on two ranks the pieces
+    # are gathered into rank 0, and each rank gets its cells of the atlas back
     assert int(plugin_runs[1][1][0]["TextureMapToAtlas_points"]) > 0
-    assert all(int(result["TextureMapToAtlas_points"]) == 0 for result in plugin_runs[2][1])
-    # so do the others that need the whole mesh, the bakes among them; on one rank they run
-    # (PyMeshLab's filters report its absence, as in ParaView's Python here)
+    assert all(int(result["TextureMapToAtlas_points"]) > 0 for result in plugin_runs[2][1])
+    # the others that need the whole mesh, the bakes among them, refuse a split one; on one
+    # rank they run (PyMeshLab's filters, which gather, report its absence, as in ParaView's
+    # Python here)
     one, = plugin_runs[1][1]
     assert int(one["UVDistortion_points"]) > 0
     assert "UV Area Distortion" in str(one["UVDistortion_arrays"])
@@ -215,11 +284,15 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
                         ("TransferTexture", "Texture"), ("BakeViews", "Texture")):
         assert int(one[f"{name}_points"]) == 16 * 16, name  # the image's texels
         assert array in str(one[f"{name}_arrays"]) and "Bake Mask" in str(one[f"{name}_arrays"])
-    for name in ("TextureMapToCamera", "Flatten", "DecimateTextured",
-                 "BakeNormalMap", "BakeArrays", "TransferTexture", "BakeViews"):
+    for name in ("LocatePoints", "SurfacePointsFromUV"):  # a vertex per query
+        assert int(one[f"{name}_points"]) > 0, name
+        assert "Barycentric Weights" in str(one[f"{name}_arrays"]), name
+    for name in ("TextureMapToCamera", "Flatten", "DecimateTextured", "LocatePoints",
+                 "SurfacePointsFromUV", "BakeNormalMap", "BakeArrays", "TransferTexture",
+                 "BakeViews"):
         assert all(int(result[f"{name}_points"]) == 0 for result in plugin_runs[2][1]), name
     assert bool(plugin_runs[1][1][0]["TexturedMeshWriter_wrote"])
-    assert not any(bool(result["TexturedMeshWriter_wrote"]) for result in plugin_runs[2][1])
+    assert all(bool(result["TexturedMeshWriter_wrote"]) for result in plugin_runs[2][1])
 
 
 def test_the_plugins_properties_set_the_filters_options(plugin_runs):

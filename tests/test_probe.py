@@ -342,6 +342,25 @@ def test_surface_points_every_hit_and_the_query_ids():
     np.testing.assert_allclose(every.points, [[0.25, 0.5, 0], [0.25, 0.5, 1]], atol=1e-15)
 
 
+def test_texture_coordinates_in_texels_of_an_image():
+    plane = pv.Plane(i_size=2, j_size=2).triangulate()  # u = (x + 1) / 2, v = (y + 1) / 2
+    found = plane.texmap.locate([[0.5, -0.5, 1.0]], size=(512, 256))
+    np.testing.assert_allclose(found.active_texture_coordinates, [[384.0, 64.0]], atol=1e-4)
+    back = plane.texmap.surface_points([[384.0, 64.0], [600.0, 64.0]], size=(512, 256))
+    np.testing.assert_allclose(back.points, [[0.5, -0.5, 0], [0, 0, 0]], atol=1e-6)
+    assert back[VALID_MASK].tolist() == [1, 0]  # 600 is beyond the image's 512 texels
+    np.testing.assert_array_equal(back.active_texture_coordinates, [[384, 64], [600, 64]])
+    square = plane.texmap.surface_points([[256.0, 256.0]], size=512)  # one number: a square
+    np.testing.assert_allclose(square.points, [[0, 0, 0]], atol=1e-6)
+    solid = plane.copy()
+    solid.point_data.set_array(np.zeros((solid.n_points, 3)), "uvw")
+    solid.point_data.active_texture_coordinates_name = "uvw"
+    with pytest.raises(ValueError, match="1 or 2 components"):
+        solid.texmap.locate([[0.0, 0, 0]], size=64)
+    with pytest.raises(TypeError, match="whole numbers"):
+        plane.texmap.locate([[0.0, 0, 0]], size=(2.5, 4))
+
+
 def test_the_filters_give_what_the_accessor_gives():
     mesh = _bumpy_sphere(20)
     queries = pv.PolyData(np.random.default_rng(6).normal(size=(50, 3)))

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import probe as _probe
-from .._checks import as_flag
+from .._checks import OPTION, OptionError, as_flag, as_size, as_uv
 from ..meshdata import Surface, query_array
 from ..names import (BARYCENTRIC, CELL_IDS, CLOSEST_POINTS, CORNER_IDS, DISTANCE, QUERY_IDS,
                      SURFACE_HITS, TCOORDS, VALID_MASK)
@@ -37,13 +37,25 @@ def _tcoords_of(surface, tcoords):
     return values
 
 
-def locate(mesh, *, points, max_distance=None, tcoords=None, progress=None):
+def _texels(size, components):
+    """What texture coordinates in texels of an image of ``size`` are divided by to be
+    normalized (``u = s / W``, ``v = t / H``); None without a size."""
+    if size is None:
+        return None
+    if components > 2:
+        raise OptionError(f"{OPTION} gives texels of an image (width and height): it takes "
+                          f"texture coordinates of 1 or 2 components, not {components}", "size")
+    return np.array(as_size(size)[:components], np.float64)
+
+
+def locate(mesh, *, points, max_distance=None, tcoords=None, size=None, progress=None):
     """For each of ``points`` its closest point on this mesh (see
     :func:`pvtexmap.probe.locate`), as a new PolyData of those points (one vertex
     each) with the input's point arrays interpolated there (zeros where nothing lies
     within ``max_distance``), and "Closest Points", "Distance", "Cell Ids", "Corner
     Ids", "Barycentric Weights" and "vtkValidPointMask"; the texture coordinates there,
-    float64, are its active texture coordinates."""
+    float64 (in texels of a ``size`` image if given), are its active texture
+    coordinates."""
     surface = Surface(mesh)
     uv = _tcoords_of(surface, tcoords)
     queries = query_array(points, "points")
@@ -56,33 +68,38 @@ def locate(mesh, *, points, max_distance=None, tcoords=None, progress=None):
     arrays += [(CLOSEST_POINTS, found.point, None), (DISTANCE, found.distance, None)]
     if found.tcoords is not None:
         name = TCOORDS if tcoords is None else tcoords
-        arrays.append((name, found.tcoords, "tcoords"))
+        scale = _texels(size, found.tcoords.shape[1])
+        arrays.append((name, found.tcoords if scale is None else found.tcoords * scale,
+                       "tcoords"))
     return surface.probed(points=queries, corners=corners, weights=found.weights, arrays=arrays)
 
 
-def surface_points(mesh, *, uv, every=False, tcoords=None, progress=None):
+def surface_points(mesh, *, uv, every=False, tcoords=None, size=None, progress=None):
     """The surface points of this mesh at the texture coordinates ``uv`` (see
     :func:`pvtexmap.probe.surface_points`), as a new PolyData of one vertex per query
     at its 3-D point (the origin where no triangle covers it), with the input's point
     arrays interpolated there, the queries as active "Texture Coordinates", "Surface
     Hits", "Cell Ids", "Corner Ids", "Barycentric Weights" and "vtkValidPointMask";
-    with ``every``, one vertex per distinct surface point found, and "Query Ids"."""
+    with ``every``, one vertex per distinct surface point found, and "Query Ids". With
+    ``size``, ``uv`` is in texels of an image of that size."""
     every = as_flag(every, "every")
     surface = Surface(mesh)
-    given = _tcoords_of(surface, tcoords)
-    if given is None:
+    mesh_uv = _tcoords_of(surface, tcoords)
+    if mesh_uv is None:
         surface.texture_coordinates()  # raises: none, and what to do
-    if given.ndim != 2 or given.shape[1] != 2:
+    if mesh_uv.ndim != 2 or mesh_uv.shape[1] != 2:
         raise ValueError(f"surface_points needs 2-component texture coordinates (u, v); the "
-                         f"mesh's have shape {given.shape}")
-    queries = query_array(uv, "uv", tcoords=True)
+                         f"mesh's have shape {mesh_uv.shape}")
+    given_uv = query_array(uv, "uv", tcoords=True)
+    scale = _texels(size, 2)
+    queries = given_uv if scale is None else as_uv(given_uv, check_finite=False) / scale
     _report(progress, 0.1, "finding the triangles")
-    covered = _probe.surface_points(surface.points, surface.triangles, given, queries,
+    covered = _probe.surface_points(surface.points, surface.triangles, mesh_uv, queries,
                                     every=every)
     _report(progress, 0.8, "writing")
     corners, arrays = _found_arrays(surface, covered.triangle, covered.weights,
                                     surface.triangles[np.maximum(covered.triangle, 0)])
-    query_uv = np.asarray(queries, np.float64)[covered.query]
+    query_uv = np.asarray(given_uv, np.float64)[covered.query]
     arrays += [(SURFACE_HITS, covered.hits, None), (TCOORDS, query_uv, "tcoords")]
     if every:
         arrays.append((QUERY_IDS, covered.query, None))
