@@ -285,7 +285,7 @@ def image_key(pixels):
     """A key equal for images of the same shape, dtype and pixels (a digest of them)."""
     pixels = np.ascontiguousarray(pixels)
     return (pixels.shape, pixels.dtype.str,
-            hashlib.blake2b(pixels.reshape(-1).view(np.uint8), digest_size=20).digest())
+            hashlib.sha256(pixels.reshape(-1).view(np.uint8)).digest())
 
 
 def keep_encoding(pixels, data):
