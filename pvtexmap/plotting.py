@@ -1285,6 +1285,8 @@ def plot_texture(mesh, texture, *, compare=True, method=None, wrap=None, cmap=No
     name = sampled.point_data.active_scalars_name
     colors = sampled.point_data[name]
     rgb = colors.dtype == np.uint8 and colors.ndim == 2
+    if not rgb and cmap is None:  # one channel shown as the GPU shows it: gray
+        cmap, clim = "gray", (0.0, full_scale(colors.dtype))
     pl, made = _start(plotter, window_size, panels=2)
     pl.subplot(0, 0)
     pl.add_mesh(sampled, scalars=name, rgb=rgb, cmap=None if rgb else cmap,
