@@ -14,7 +14,10 @@ lookups and mipmaps near the edge read what a larger chart would hold.
 
 On that raster, values are interpolated (:func:`texel_values`), looked up on
 another surface by ray or by closest point (:mod:`pvtexmap.bvh`), and normal
-maps are baked (:func:`bake_normals`).
+maps are baked (:func:`bake_normals`, or from a height map:
+:func:`height_normals`); from the points found, hemispheres of rays measure
+ambient occlusion (:func:`ambient_occlusion`) and thickness
+(:func:`thickness`).
 
 Every result comes with a mask of bit flags per texel: ``TEXEL_COVERED``,
 ``TEXEL_PADDING`` and ``TEXEL_MISSED`` (:mod:`pvtexmap.names`).
@@ -34,6 +37,9 @@ bake                    peak bytes per texel
 ``bake``                85 + 30 per baked component (+ 80 with ``source``)
 ``transfer_texture``    190
 ``bake_views``          160 + 205 per view
+``bake_ao`` and others  300 (occlusion, thickness, height, position, ids,
+                        ``normal_map_from_height``: counted from their
+                        arrays, not measured)
 ======================  ====================================================
 
 A 4096 x 4096 normal map (16.8 million texels) so needs about 1.2 GB, a

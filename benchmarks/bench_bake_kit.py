@@ -1,0 +1,107 @@
+"""Ambient-occlusion baking speed against libigl's Embree ambient occlusion, same process.
+
+Bar: an occlusion bake at 1024 x 1024 with 64 rays per texel from a 300k-triangle
+detailed mesh takes at most the time of libigl's Embree ``ambient_occlusion`` on
+the texel points (the same points, normals and number of rays). The detailed mesh
+is the bumpy sphere of ``bench_bake.py`` (299,536 triangles), the low one its
+2k-triangle atlas-mapped copy. Three lines are printed:
+
+- ``rays``: :func:`pvtexmap.bake.ambient_occlusion` on the covered texels' points
+  on the detailed mesh (the tree built once beforehand, as libigl's
+  ``EmbreeIntersector`` overload would be) against
+  ``igl.embree.ambient_occlusion(V, F, P, N, 64)`` (which builds its scene per
+  call: its build is timed in, and so is ours on a second line);
+- ``bake``: the whole ``mesh.texmap.bake_ao(high=..., size=1024, samples=64)``
+  (rasterizing, finding each texel's point, the rays, the image) against the
+  same libigl call.
+
+libigl samples its own directions (uniform over the hemisphere) and counts every
+hit at any distance; the bake's rays are cosine-weighted and reach the whole
+bounding-box diagonal, so the two cast the same number of rays per texel and
+their means differ by the weighting only (printed). Both are timed alternately
+(best of ``--repeat``). libigl is an optional extra: ``pip install -e ".[bench]"``.
+
+Run: ``python benchmarks/bench_bake_kit.py [--size 1024] [--samples 64] [--repeat 3]``
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import igl
+import igl.embree
+import numpy as np
+import pyvista as pv
+
+from _timing import interleaved, warm_memory
+from bench_bake import detailed_sphere
+
+from pvtexmap.bake import ambient_occlusion, default_max_distance, diagonal, rasterize_uv, \
+    texel_values
+from pvtexmap.bvh import Bvh
+from pvtexmap.names import TEXEL_COVERED
+
+
+def texel_points(low, high, size):
+    """The covered texels' points on ``high`` and its unit normals there, as the bake
+    finds them (the ray along the low mesh's normal)."""
+    raster = rasterize_uv(low.active_texture_coordinates, low.regular_faces, size, padding=0)
+    covered = ((raster.mask & TEXEL_COVERED) > 0).ravel()
+    origins = texel_values(raster, low.regular_faces, low.points).reshape(-1, 3)[covered]
+    normals = texel_values(raster, low.regular_faces, low.point_normals).reshape(-1, 3)[covered]
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    tree = Bvh(high.points, high.regular_faces, normals=high.point_normals)
+    hits = tree.ray_hits(origins, normals, max_distance=default_max_distance(high.points))
+    assert (hits.triangle >= 0).all()
+    points = origins + hits.distance[:, None] * normals
+    corners = high.regular_faces[hits.triangle]
+    at = sum(hits.barycentric[:, k, None] * np.asarray(high.point_normals, np.float64)[
+        corners[:, k]] for k in range(3))
+    return points, at / np.linalg.norm(at, axis=1)[:, None]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", type=int, default=1024)
+    parser.add_argument("--samples", type=int, default=64)
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    warm_memory()
+    high = detailed_sphere()
+    low = pv.Sphere(theta_resolution=32, phi_resolution=33).texmap.atlas()
+    points, normals = texel_points(low, high, args.size)
+    vertices = np.asarray(high.points, np.float64)
+    faces = np.asarray(high.regular_faces, np.int64)
+    reach = diagonal(vertices)
+    print(f"{high.n_cells} triangles, {len(points)} texels at {args.size}^2, {args.samples} "
+          f"rays each ({len(points) * args.samples / 1e6:.1f} M rays)")
+
+    def theirs():
+        return igl.embree.ambient_occlusion(vertices, faces, points, normals, args.samples)
+
+    tree = Bvh(vertices, faces)
+
+    def rays():
+        return ambient_occlusion(points, normals, tree, samples=args.samples,
+                                 max_distance=reach)
+
+    def rays_and_tree():
+        return ambient_occlusion(points, normals, Bvh(vertices, faces), samples=args.samples,
+                                 max_distance=reach)
+
+    def bake():
+        return low.texmap.bake_ao(high=high, size=args.size, samples=args.samples)
+
+    ours_mean = float(rays().visible.mean())
+    their_mean = float(1 - theirs().mean())  # libigl gives the occluded fraction
+    print(f"mean unoccluded fraction: pvtexmap {ours_mean:.4f} (cosine-weighted), libigl "
+          f"{their_mean:.4f} (uniform)")
+    for label, ours in (("rays", rays), ("rays + tree", rays_and_tree), ("bake", bake)):
+        ours_time, their_time, first = interleaved(ours, theirs, args.repeat)
+        print(f"{label:12s} pvtexmap {ours_time:7.3f} s (first {first:.3f} s)   "
+              f"libigl embree {their_time:7.3f} s   ratio {ours_time / their_time:.2f}x "
+              f"(bar: <= 1x)")
+
+
+if __name__ == "__main__":
+    main()
