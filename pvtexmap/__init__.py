@@ -29,6 +29,7 @@ from .tangents import (
     tangent_frames,
     triangle_tangents,
 )
+from .texturedtypes import MaterialWarning
 from .textures import normal_map_from_height
 from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
 
@@ -218,6 +219,7 @@ __all__ = [
     "Decimated",
     "FileFormatError",
     "FlattenWarning",
+    "MaterialWarning",
     "MemoryCache",
     "NotANormalMapWarning",
     "Split",
