@@ -253,7 +253,7 @@ class TexmapAccessor:
         Returns
         -------
         pyvista.PolyData
-            A copy with active texture coordinates ``name`` of shape (N, 1).
+            A copy with active texture coordinates ``name`` of one component.
 
         Examples
         --------
@@ -262,9 +262,9 @@ class TexmapAccessor:
         >>> plane = pv.Plane(i_resolution=8, j_resolution=8)
         >>> plane["height"] = plane.points[:, 0]
         >>> mapped = plane.texmap.scalar_coordinates("height")
-        >>> u = mapped.active_texture_coordinates
+        >>> u = mapped.active_texture_coordinates  # one component: PyVista shows (N,)
         >>> u.shape, float(u.min()), float(u.max())
-        ((81, 1), 0.0, 1.0)
+        ((81,), 0.0, 1.0)
         >>> colored = mapped.texmap.sample(bands(5), method="nearest")
         >>> colored["Texture Colors"].shape
         (81, 3)

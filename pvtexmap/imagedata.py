@@ -557,10 +557,11 @@ def read_texture_1d(texture, *, name="texture"):
 
     Parameters
     ----------
-    texture : array, str, os.PathLike, matplotlib colormap or vtkLookupTable
+    texture : array, str, os.PathLike, matplotlib colormap, vtkLookupTable or vtkTexture
         An ``(N,)``, ``(N, C)`` or ``(1, N, C)`` array (returned as it is), an image
-        file of height 1, a matplotlib colour-map name or colormap (256 colours), or a
-        ``vtkLookupTable`` (a ``pyvista.LookupTable`` is one: its table of colours).
+        file, ``pyvista.Texture`` or ``vtkImageData`` of height 1, a matplotlib
+        colour-map name or colormap (256 colours), or a ``vtkLookupTable`` (a
+        ``pyvista.LookupTable`` is one: its table of colours).
     name : str, optional
         What to call the texture in error messages.
 
@@ -582,8 +583,9 @@ def read_texture_1d(texture, *, name="texture"):
     if isinstance(texture, (np.ndarray, list, tuple)):
         return texture
     if isinstance(texture, os.PathLike) or (isinstance(texture, str) and (
-            Path(texture).suffix or os.sep in texture)):
-        return read_image(texture, name=name)
+            Path(texture).suffix or os.sep in texture)) or (
+            isinstance(texture, vtkObjectBase) and not texture.IsA("vtkLookupTable")):
+        return read_image(texture, name=name)  # a file, a pyvista.Texture, a vtkImageData
     return color_table(texture)
 
 

@@ -739,3 +739,11 @@ def test_volume_bake_filter_matches_accessor(fine_field):
     image = np.asarray(pv.wrap(alg.GetOutput())["f"]).reshape(16, 16)[::-1]  # row 0 on top
     np.testing.assert_array_equal(image, plane.texmap.bake(source=fine_field, arrays="f",
                                                            size=16).images["f"])
+
+
+def test_a_pyvista_texture_of_height_1_is_a_1d_texture():
+    plane = _plane().texmap.scalar_coordinates("x")
+    row = color_table("magma")[None]
+    np.testing.assert_array_equal(
+        plane.texmap.sample(pv.Texture(row), method="nearest")["Texture Colors"],
+        plane.texmap.sample(row, method="nearest")["Texture Colors"])
