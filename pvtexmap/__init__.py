@@ -36,7 +36,7 @@ from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
 
 def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
          drop_nonfinite=False):
-    """Read a textured mesh file: OBJ (+ MTL and images), glTF or GLB.
+    """Read a textured mesh file: OBJ (+ MTL and images), glTF, GLB or PLY (+ its textures).
 
     Files from anyone are safe to read: what the file names (buffers,
     images, material libraries) is opened only inside its folder and
@@ -48,7 +48,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
     Parameters
     ----------
     path : str or os.PathLike
-        A ``.obj``, ``.gltf`` or ``.glb`` file.
+        A ``.obj``, ``.gltf``, ``.glb`` or ``.ply`` file.
     search_paths : sequence of str or os.PathLike, optional
         More folders the file may take images and buffers from.
     allow_outside : bool, default: False
@@ -94,7 +94,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
 
 
 def save(textured_mesh, path, *, progress=None):
-    """Write what :func:`read` returned (or any ``(mesh, materials)``) as OBJ, glTF or GLB.
+    """Write what :func:`read` returned (or any ``(mesh, materials)``) as OBJ, glTF, GLB or PLY.
 
     See ``mesh.texmap.save`` for what each format gets; ``mesh.texmap.save``
     also takes images and scalar colours directly.
@@ -103,7 +103,7 @@ def save(textured_mesh, path, *, progress=None):
     ----------
     textured_mesh : pvtexmap.textured.TexturedMesh or (mesh, materials)
     path : str or os.PathLike
-        ``.obj``, ``.gltf`` or ``.glb``.
+        ``.obj``, ``.gltf``, ``.glb`` or ``.ply``.
 
     Returns
     -------

@@ -1,10 +1,10 @@
-"""The data boundary for textured files: OBJ + MTL and glTF / GLB in and out.
+"""The data boundary for textured files: OBJ + MTL, glTF / GLB and PLY in and out.
 
 :func:`read` gives a :class:`TexturedMesh`: one ``vtkPolyData`` and the list
 of :class:`Material` its ``"Material Ids"`` cell array indexes. :func:`write`
 takes the arrays of a mesh (:class:`Geometry`) and its materials. This module
-is the table of formats: it picks :mod:`pvtexmap.objfile` or
-:mod:`pvtexmap.gltffile` by the file's suffix. The formats know nothing of
+is the table of formats: it picks :mod:`pvtexmap.objfile`,
+:mod:`pvtexmap.gltffile` or :mod:`pvtexmap.plyfile` by the file's suffix. The formats know nothing of
 it; they and this module take the types from :mod:`pvtexmap.texturedtypes`
 (``Material``, ``Geometry`` and ``TexturedMesh`` are documented here, as
 ``pvtexmap.textured.Material`` and so on). Images go through
@@ -63,7 +63,7 @@ def format_module(path, verb):
 
 def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
          drop_nonfinite=False):
-    """Read a textured OBJ (+ MTL), glTF or GLB file.
+    """Read a textured OBJ (+ MTL), glTF, GLB or PLY file.
 
     The file may come from anyone: the files it names (buffers, images,
     material libraries) are opened only inside its folder and
@@ -75,7 +75,8 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
     ----------
     path : str or os.PathLike
         ``.obj`` (its ``mtllib`` and images beside it), ``.gltf`` (with its
-        ``.bin`` and images, or embedded) or ``.glb``.
+        ``.bin`` and images, or embedded), ``.glb`` or ``.ply`` (its
+        ``TextureFile`` images beside it).
     search_paths : sequence of str or os.PathLike, optional
         More folders the file's references may name (a shared texture folder).
     allow_outside : bool, default: False
@@ -134,7 +135,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
 
 
 def write(path, geometry, materials):
-    """Write a mesh's arrays and materials as OBJ + MTL + images, glTF or GLB.
+    """Write a mesh's arrays and materials as OBJ + MTL + images, glTF, GLB or PLY.
 
     What would be written is checked before any file is made: NaN or
     infinite points, normals, texture coordinates or tangents, and triangles
