@@ -131,10 +131,18 @@ def flatten_charts(points, triangles, charts, *, method="lscm"):
     uv = np.zeros((triangles.shape[0], 3, 2))
     status = np.zeros(count, np.int32)
     flipped = np.zeros(count, np.int64)
+    # centred and scaled by a power of two (exact) to an extent in [0.5, 1): coordinates
+    # of 1e200 or 1e-200 neither overflow nor vanish in the kernel's squares
+    scale = 1.0
+    if points.size:
+        low, high = points.min(axis=0), points.max(axis=0)
+        half = float((0.5 * high - 0.5 * low).max())
+        scale = 2.0 ** -(np.floor(np.log2(half)) + 2) if half > 0 else 1.0
+        points = (points - (0.5 * low + 0.5 * high)) * scale
     _kernels.flatten_charts(np.ascontiguousarray(points), np.ascontiguousarray(triangles),
                             charts, FLATTEN_METHODS.index(method), ARAP_ITERATIONS, RIGIDITY,
                             uv, status, flipped)
-    return Flattened(uv, status, flipped)
+    return Flattened(uv / scale, status, flipped)
 
 
 def _refusal(status, count, operation):
@@ -308,8 +316,9 @@ def flatten_uv(points, triangles, *, method="lscm"):
             "orient them consistently first (for example with "
             "mesh.compute_normals(consistent_normals=True))")
     corners = points[triangles].astype(np.float64)
-    flat = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
-                          axis=1) == 0
+    with np.errstate(over="ignore", invalid="ignore"):  # huge coordinates: not zero
+        flat = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0],
+                                       corners[:, 2] - corners[:, 0]), axis=1) == 0
     if flat.any():
         raise ValueError(f"{int(flat.sum())} triangle(s) have zero area, which a flattening "
                          "cannot place; remove them first")

@@ -92,6 +92,15 @@ def test_any_planar_triangulation_flattens_to_a_similarity_of_itself(seed, tilt)
         assert residual < 1e-8 and scale == pytest.approx(1.0, abs=1e-8)
 
 
+@pytest.mark.parametrize("scale", [1e-200, 1e-9, 1e9, 1e200])
+def test_the_layout_scales_with_the_mesh(hemisphere, scale):
+    points = hemisphere.points.astype(np.float64)
+    base = flatten_chart(points, hemisphere.regular_faces, method="arap")
+    scaled = flatten_chart(points * scale, hemisphere.regular_faces, method="arap")
+    assert np.isfinite(scaled).all()
+    np.testing.assert_allclose(scaled / scale, base, atol=1e-12)
+
+
 def test_harmonic_puts_the_boundary_on_a_circle_by_arc_length(hemisphere):
     uv = flatten_chart(hemisphere.points, hemisphere.regular_faces, method="harmonic")
     rim = np.flatnonzero(np.abs(hemisphere.points[:, 2]) < 1e-9)
@@ -228,6 +237,21 @@ def test_flatten_charts_reports_each_chart():
     texture = ((uv[:, 1, 0] - uv[:, 0, 0]) * (uv[:, 2, 1] - uv[:, 0, 1])
                - (uv[:, 1, 1] - uv[:, 0, 1]) * (uv[:, 2, 0] - uv[:, 0, 0])).sum() / 2
     assert texture == pytest.approx(surface, rel=1e-12)
+
+
+def test_the_threads_do_not_change_the_result(run_python):
+    # many charts of one curved mesh (bands of whole columns of its quads, each cut in two
+    # triangles), on one thread and on two
+    code = ("import hashlib, numpy as np, pyvista as pv\n"
+            "from pvtexmap.flatten import flatten_charts\n"
+            "m = pv.Plane(i_resolution=60, j_resolution=30).triangulate()\n"
+            "m.points[:, 2] = np.sin(3 * m.points[:, 0]) * np.cos(2 * m.points[:, 1])\n"
+            "charts = np.arange(m.n_cells) // 2 % 60 // 6\n"
+            "r = flatten_charts(m.points, m.regular_faces, charts, method='arap')\n"
+            "print(r.status.tolist(), r.flipped.sum(), hashlib.sha1(r.uv.tobytes()).hexdigest())\n")
+    one = run_python(code, OMP_NUM_THREADS="1")
+    two = run_python(code, OMP_NUM_THREADS="2")
+    assert one == two and one.startswith(str([0] * 10) + " 0 ")
 
 
 def test_charts_sharing_points_get_their_own_coordinates():
