@@ -35,7 +35,8 @@ Data split across processes (MPI): when VTK's global controller (or the one
 given to ``SetController``) has more than one process, each filter does with
 its piece what its docstring says (its operation's MPI policy): the defaults
 of the whole mesh reduced over every piece, a ghost level asked for and
-dropped, or the whole mesh needed. The "In ParaView and under MPI" page of the
+dropped, the pieces gathered into one process, or the whole mesh needed in
+one process. The "In ParaView and under MPI" page of the
 documentation says it for every filter; :mod:`pvtexmap.parallel` holds the
 communication.
 """

@@ -116,7 +116,8 @@ def _docstring(cls, entry):
     if parallel.ghosts:
         text += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
     if parallel.policy == "gathered" and entry.output == "mesh":
-        text += " Each piece's output is its own cells of the result, without ghost cells."
+        text += (" Each piece's output is its own cells of the result, and the ghost levels "
+                 "asked for (made from the result).")
     if entry.output == "image":  # the image(s), then the mask (see Algorithm._output)
         first, last = entry.products[0], entry.products[-1]
         images = (f"the ``{entry.option(first.name).camel}`` baked" if first.option else
@@ -253,6 +254,8 @@ class Algorithm(VTKPythonAlgorithmBase):
             inInfo[0].GetInformationObject(0).Set(
                 _Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(),
                 levels + 1 if self._entry.parallel.policy == "ghosts" else max(levels, 1))
+        elif self._entry.parallel.policy == "gathered":  # it makes the ghost cells it gives
+            inInfo[0].GetInformationObject(0).Set(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(), 0)
         return 1
 
     def RequestInformation(self, request, inInfo, outInfo):
@@ -283,7 +286,8 @@ class Algorithm(VTKPythonAlgorithmBase):
             caught = []
             if ranks.parallel and self._entry.parallel.policy == "gathered":
                 result = gathered(lambda whole: self._run(whole, kwargs, caught), mesh, ranks,
-                                  self._entry.parallel.why, scatter=self._entry.output == "mesh")
+                                  self._entry.parallel.why, scatter=self._entry.output == "mesh",
+                                  ghosts=self._ghosts_asked(outInfo))
                 self._output(vtkPolyData() if result is None else result, mesh, outInfo, shared)
             # nothing to map (or another process's turn); a writer in one process is told
             elif mesh.GetNumberOfPoints() == 0 and (ranks.parallel
@@ -297,6 +301,12 @@ class Algorithm(VTKPythonAlgorithmBase):
         for warning in caught:
             self._report(warning.message, vtkCommand.WarningEvent)
         return 1
+
+    def _ghosts_asked(self, outInfo):
+        """The ghost levels the output is asked for (none without an output)."""
+        if not self.GetNumberOfOutputPorts():
+            return 0
+        return outInfo.GetInformationObject(0).Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS()) or 0
 
     def _run(self, mesh, kwargs, caught):
         """The operation on ``mesh``, its warnings added to ``caught``."""

@@ -751,23 +751,64 @@ def drop_ghost_cells(mesh, keep_levels=0):
     ghost = _ghosts(mesh.GetCellData(), vtkDataSetAttributes.DUPLICATECELL)
     if ghost is None or not ghost.any():
         return mesh
+    keep = ghost_levels(mesh, ~ghost, keep_levels) >= 0
+    if keep.all():
+        return mesh
+    return _subset(mesh, keep, *_connectivity(mesh), unused=True)
+
+
+def _connectivity(mesh):
+    """VTK's cell lists, every cell's point ids one after the other, and the cell of each."""
     lists = _cell_lists(mesh)
     sizes = np.concatenate([np.diff(offsets) for offsets, _ in lists])
     conn = np.concatenate([c for _, c in lists]).astype(np.int64, copy=False)
-    cell_of = np.repeat(np.arange(sizes.size), sizes)  # the cell of each connectivity entry
-    keep = ~ghost
-    if keep_levels > 0:
-        original = mesh.GetPointData().GetArray(ORIGINAL_IDS)
-        node = conn if original is None else vtk_to_numpy(original).astype(np.int64)[conn]
-        reached = np.zeros(node.max() + 1, bool)
-        reached[node[keep[cell_of]]] = True
-        for _ in range(keep_levels):
-            layer = ghost & ~keep & (np.bincount(cell_of, reached[node], sizes.size) > 0)
-            keep |= layer
-            reached[node[layer[cell_of]]] = True
-    if keep.all():
-        return mesh
-    return _subset(mesh, keep, lists, conn, cell_of, unused=True)
+    return lists, conn, np.repeat(np.arange(sizes.size), sizes)
+
+
+def ghost_levels(mesh, own, levels):
+    """Each cell's ghost layer around the cells ``own``, as VTK's ghost cells generator
+    layers them.
+
+    Layer 0 is ``own``; layer k holds the cells that share a point with layer
+    k - 1, up to ``levels``; -1 marks the others. Points split at seams count
+    as the point they were split from (``vtkOriginalPointIds``), so the layers
+    are those of the unsplit mesh.
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+    own : (C,) bool array
+        One per cell, in VTK's order (verts, lines, polys, strips).
+    levels : int
+
+    Returns
+    -------
+    (C,) int array
+    """
+    _, conn, cell_of = _connectivity(mesh)
+    original = mesh.GetPointData().GetArray(ORIGINAL_IDS)
+    node = conn
+    if original is not None:  # a point split from none (-1) is itself
+        ids = vtk_to_numpy(original).astype(np.int64)
+        node = np.where(ids >= 0, ids, ids.max(initial=0) + 1 + np.arange(ids.size))[conn]
+    level = np.where(np.asarray(own, bool), 0, -1)
+    reached = np.zeros(node.max(initial=-1) + 1, bool)
+    reached[node[level[cell_of] == 0]] = True
+    for k in range(1, levels + 1):
+        layer = (level < 0) & (np.bincount(cell_of, reached[node], level.size) > 0)
+        level[layer] = k
+        reached[node[layer[cell_of]]] = True
+    return level
+
+
+def lowest_of_cells(mesh, values):
+    """For each point, the lowest of the ``values`` (one per cell, in VTK's order) of the
+    cells that use it; a point no cell uses gets the largest value plus one."""
+    _, conn, cell_of = _connectivity(mesh)
+    values = np.asarray(values)
+    lowest = np.full(mesh.GetNumberOfPoints(), values.max(initial=0) + 1, values.dtype)
+    np.minimum.at(lowest, conn, values[cell_of])
+    return lowest
 
 
 def cells_of(mesh, keep):
@@ -785,11 +826,7 @@ def cells_of(mesh, keep):
     vtkPolyData
         Point and cell data follow, global ids included.
     """
-    lists = _cell_lists(mesh)
-    sizes = np.concatenate([np.diff(offsets) for offsets, _ in lists])
-    conn = np.concatenate([c for _, c in lists]).astype(np.int64, copy=False)
-    return _subset(mesh, np.asarray(keep, bool), lists, conn,
-                   np.repeat(np.arange(sizes.size), sizes), unused=False)
+    return _subset(mesh, np.asarray(keep, bool), *_connectivity(mesh), unused=False)
 
 
 def _subset(mesh, keep, lists, conn, cell_of, *, unused):

@@ -1,4 +1,5 @@
-"""The processes of a data-parallel VTK pipeline, as the filters reduce over them.
+"""The processes of a data-parallel VTK pipeline, as the filters reduce over them
+and gather their pieces.
 
 Under MPI (``mpiexec -n N pvbatch --symmetric``, ``pvserver``) every process
 runs the same pipeline on its own piece of the mesh, and VTK's global
@@ -8,7 +9,10 @@ with the core's partial functions (:func:`pvtexmap.uv.plane_moments`,
 :func:`pvtexmap.uv.axial_extent`, ...), :class:`Ranks` combines the parts, and
 the filter passes the result to :mod:`pvtexmap.ops` as an explicit option.
 :data:`REDUCE` holds these reductions, one per name the operation table's
-``Parallel.reduce`` gives.
+``Parallel.reduce`` gives. An operation that needs the whole connected
+surface (an atlas, a decimation, a file) runs :func:`gathered`: the pieces
+go to one process, which runs it and sends each piece its cells of the
+result.
 
 Every process must take part in every reduction, in the same order, or the
 pipeline hangs. So a process whose part fails (bad points, an empty piece)
@@ -27,8 +31,8 @@ from vtkmodules.vtkCommonDataModel import vtkDataSetAttributes, vtkPolyData
 from vtkmodules.vtkFiltersCore import vtkAppendPolyData
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
-from .meshdata import (Surface, as_polydata, bounds, cells_of, drop_ghost_cells,
-                       merged_points, owned_points)
+from .meshdata import (Surface, as_polydata, bounds, cells_of, drop_ghost_cells, ghost_levels,
+                       lowest_of_cells, merged_points, owned_points)
 from .names import HANDEDNESS, ORIGINAL_IDS
 from .ops import uv_area_totals
 from .ops.mapping import scalar_range
@@ -185,7 +189,7 @@ def whole_center(mesh, ranks):
     return None if total[3] == 0 and total[7] == 0 else centroid(total)
 
 
-def gathered(run, mesh, ranks, why, *, scatter=True):
+def gathered(run, mesh, ranks, why, *, scatter=True, ghosts=0):
     """``run(whole)`` on the whole mesh in one process, and this process's cells of it.
 
     For the operations that need the whole connected surface. Every process
@@ -197,8 +201,9 @@ def gathered(run, mesh, ranks, why, *, scatter=True):
     order of their GlobalIds, so a mesh cut into pieces is gathered as the
     mesh it was cut from. Process 0 runs ``run`` on it and sends every process
     the cells of the result that came from (or, for new cells, were made
-    from) its own cells, with the points they use; their
-    ``vtkOriginalPointIds`` index that process's input. A mesh that one
+    from) its own cells, with the points they use, and the ``ghosts``
+    layers of ghost cells around them it asks for (marked as VTK marks them);
+    their ``vtkOriginalPointIds`` index that process's input. A mesh that one
     process holds (the others empty) is run there as it is. Process 0 holds
     the whole mesh and the whole result at once: the memory of one process
     running the operation on the whole mesh, plus the pieces it receives.
@@ -215,6 +220,8 @@ def gathered(run, mesh, ranks, why, *, scatter=True):
     scatter : bool, default: True
         False for an operation without an output mesh (a writer): then
         ``run``'s result is returned where it ran, None elsewhere.
+    ghosts : int, default: 0
+        The layers of ghost cells this process's output is to have.
 
     Returns
     -------
@@ -231,13 +238,15 @@ def gathered(run, mesh, ranks, why, *, scatter=True):
     has_points = mesh.GetNumberOfPoints() > 0
     lacking = has_points and mesh.GetPointData().GetGlobalIds() is None
 
-    def part():  # who holds points, who has no GlobalIds, whose points need them
+    def part():  # who holds points and asks for which ghost levels, who has no GlobalIds,
+        # whose points need them
         keys = _keys(drop_ghost_cells(mesh), by_ids=False) if has_points else np.zeros((0, 1))
-        return [*((np.arange(ranks.size) == ranks.rank) * has_points), lacking,
+        here = np.arange(ranks.size) == ranks.rank
+        return [*(here * has_points), *(here * ghosts), lacking,
                 np.unique(keys, axis=0).shape[0] < keys.shape[0]]
 
-    held = ranks.sum(part, np.zeros(ranks.size + 2))
-    holders = np.flatnonzero(held[:-2])
+    held = ranks.sum(part, np.zeros(2 * ranks.size + 2))
+    holders, levels = np.flatnonzero(held[:ranks.size]), held[ranks.size:-2].astype(int)
     by_ids = not held[-2]
     if holders.size > 1 and not by_ids and held[-1]:
         raise ValueError(
@@ -271,8 +280,10 @@ def gathered(run, mesh, ranks, why, *, scatter=True):
         result = made["result"]
         owner = vtk_to_numpy(result.GetCellData().GetArray(_OWNER))
         keys = _keys(made["whole"], by_ids=by_ids)
+        if levels.any():  # a point is its lowest owning process's, as ghost cells see it
+            result.GetPointData().AddArray(_named(lowest_of_cells(result, owner), _OWNER))
         for rank in holders:
-            share = _share(cells_of(result, owner == rank), keys)
+            share = _share(_with_ghosts(result, owner, rank, levels[rank]), keys)
             if rank == root:
                 mine = share
             else:
@@ -280,6 +291,29 @@ def gathered(run, mesh, ranks, why, *, scatter=True):
     elif has_points:
         mine = ranks.receive(root)
     return None if mine is None else _localized(mine, _keys(mesh, by_ids=by_ids))
+
+
+def joined(pieces):
+    """The whole mesh that :func:`gathered` makes of the pieces (one per process).
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
+    >>> from pvtexmap.meshdata import cells_of
+    >>> from pvtexmap.parallel import joined
+    >>> plane = vtkPlaneSource()
+    >>> plane.SetResolution(2, 1)
+    >>> _ = plane.Update()
+    >>> halves = [cells_of(plane.GetOutput(), [True, False]),
+    ...           cells_of(plane.GetOutput(), [False, True])]
+    >>> [half.GetNumberOfPoints() for half in halves], joined(halves).GetNumberOfPoints()
+    ([4, 4], 6)
+    """
+    by_ids = all(piece.GetPointData().GetGlobalIds() is not None for piece in pieces)
+    whole = _joined([_owned(piece, rank, by_ids=by_ids) for rank, piece in enumerate(pieces)],
+                    by_ids=by_ids)
+    whole.GetCellData().RemoveArray(_OWNER)
+    return whole
 
 
 def _keys(mesh, *, by_ids):
@@ -320,6 +354,22 @@ def _joined(pieces, *, by_ids):
         data.RemoveArray(vtkDataSetAttributes.GhostArrayName())
     whole.GetPointData().RemoveArray(ORIGINAL_IDS)
     return whole
+
+
+def _with_ghosts(result, owner, rank, levels):
+    """The cells of ``result`` process ``rank`` owns, and ``levels`` layers of ghost cells."""
+    level = ghost_levels(result, owner == rank, levels)
+    piece = cells_of(result, level >= 0)
+    if levels:
+        marks = np.where(level[level >= 0] > 0, vtkDataSetAttributes.DUPLICATECELL, 0)
+        piece.GetCellData().AddArray(_named(marks.astype(np.uint8),
+                                            vtkDataSetAttributes.GhostArrayName()))
+        point_owner = vtk_to_numpy(piece.GetPointData().GetArray(_OWNER))
+        marks = np.where(point_owner != rank, vtkDataSetAttributes.DUPLICATEPOINT, 0)
+        piece.GetPointData().RemoveArray(_OWNER)
+        piece.GetPointData().AddArray(_named(marks.astype(np.uint8),
+                                             vtkDataSetAttributes.GhostArrayName()))
+    return piece
 
 
 def _share(piece, keys):

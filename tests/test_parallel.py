@@ -418,11 +418,11 @@ BAKES = {"BakeNormalMap": "the high mesh", "BakeArrays": None,
          "TransferTexture": "the source mesh", "BakeViews": None}
 
 
-def _quiet_update(alg, rank, size=2):
+def _quiet_update(alg, rank, size=2, ghost_levels=0):
     """Update piece ``rank`` of ``size`` without printing VTK's reports; the errors reported."""
     messages = vtk_messages(alg)
     with vtk_quiet():
-        alg.UpdatePiece(rank, size, 0)
+        alg.UpdatePiece(rank, size, ghost_levels)
     return messages
 
 
@@ -465,9 +465,7 @@ def _gathered_ranks(name, mesh, size, source, ghost_levels=0):
 
     def work(rank, controller):
         alg = run_filters(source(mesh), [(getattr(filters, name), {})], controller)
-        messages = _quiet_update(alg, rank, size) if ghost_levels == 0 else []
-        if ghost_levels:
-            alg.UpdatePiece(rank, size, ghost_levels)
+        messages = _quiet_update(alg, rank, size, ghost_levels)
         out, given = vtkPolyData(), vtkPolyData()
         out.ShallowCopy(alg.GetOutputDataObject(0))
         given.ShallowCopy(alg.GetInputDataObject(0, 0))
@@ -476,10 +474,14 @@ def _gathered_ranks(name, mesh, size, source, ghost_levels=0):
     return run_ranks(size, work)
 
 
-def _own_cell_ids(piece):
-    ids = vtk_to_numpy(piece.GetCellData().GetGlobalIds())
+def _own_cells(piece):
     ghost = piece.GetCellData().GetArray("vtkGhostType")
-    return ids if ghost is None else ids[vtk_to_numpy(ghost) == 0]
+    return (np.ones(piece.GetNumberOfCells(), bool) if ghost is None
+            else vtk_to_numpy(ghost) == 0)
+
+
+def _own_cell_ids(piece):
+    return vtk_to_numpy(piece.GetCellData().GetGlobalIds())[_own_cells(piece)]
 
 
 @pytest.mark.parametrize("ghost_levels", [0, 1])
@@ -494,7 +496,7 @@ def test_gathered_filters_give_each_piece_its_cells_of_the_whole_result(name, si
     if name == "DecimateTextured":  # new cells, no global ids: the same triangles, once each
         def rows(out):
             points = vtk_to_numpy(out.GetPoints().GetData())
-            return np.sort(points[triangles(out)].reshape(-1, 9), axis=0)
+            return np.sort(points[triangles(out)[_own_cells(out)]].reshape(-1, 9), axis=0)
 
         parts = np.concatenate([rows(out) for _, _, out in outputs])
         np.testing.assert_array_equal(np.sort(parts, axis=0), rows(whole))
@@ -503,18 +505,47 @@ def test_gathered_filters_give_each_piece_its_cells_of_the_whole_result(name, si
     found = assert_pieces_equal_whole([corners(out) for _, _, out in outputs], corners(whole),
                                       mesh.GetNumberOfCells())
     assert found[TCOORDS] == 0  # the very coordinates of one process
-    for _, given, out in outputs:
-        # its own cells (by global id), no ghost cells, its points split at the seams
-        np.testing.assert_array_equal(vtk_to_numpy(out.GetCellData().GetGlobalIds()),
-                                      np.sort(_own_cell_ids(given)))
-        assert out.GetCellData().GetArray("vtkGhostType") is None
+    for rank, (_, given, out) in enumerate(outputs):
+        # its own cells (by global id), the ghost levels asked for, its points split at the
+        # seams; the input came without ghost cells (the filter makes them)
+        assert given.GetCellData().GetArray("vtkGhostType") is None
+        np.testing.assert_array_equal(_own_cell_ids(out), np.sort(_own_cell_ids(given)))
+        if ghost_levels:  # the layers a ghost cells generator adds to the piece
+            np.testing.assert_array_equal(
+                np.sort(vtk_to_numpy(out.GetCellData().GetGlobalIds())),
+                np.sort(vtk_to_numpy(cut(mesh, rank, size, ghost_levels)
+                                     .GetCellData().GetGlobalIds())))
+        else:
+            assert out.GetCellData().GetArray("vtkGhostType") is None
         original = out.GetPointData().GetArray(ORIGINAL_IDS)
         if original is not None:  # made by the operation: they index the piece's input
+            ids = vtk_to_numpy(original)
+            own_points = np.unique(triangles(out)[_own_cells(out)])
+            assert (ids[own_points] >= 0).all()  # a ghost cell's may not be there
             np.testing.assert_array_equal(
-                vtk_to_numpy(out.GetPoints().GetData()),
-                vtk_to_numpy(given.GetPoints().GetData())[vtk_to_numpy(original)])
+                vtk_to_numpy(out.GetPoints().GetData())[ids >= 0],
+                vtk_to_numpy(given.GetPoints().GetData())[ids[ids >= 0]])
         if whole.GetPointData().GetGlobalIds() is None:
             assert out.GetPointData().GetGlobalIds() is None  # split points name no one point
+
+
+def test_tangents_after_the_atlas_get_the_ghost_level_they_ask_for():
+    stages = [(filters.TextureMapToAtlas, {}), (filters.ComputeTangents, {})]
+    mesh = MESHES["sphere"]
+
+    def work(rank, controller):
+        source = PieceSource(mesh)
+        last = run_filters(source, stages, controller)
+        messages = _quiet_update(last, rank)  # no warning of a piece without ghost cells
+        out = vtkPolyData()
+        out.ShallowCopy(last.GetOutputDataObject(0))
+        return messages, out
+
+    outputs = run_ranks(2, work)
+    assert [messages for messages, _ in outputs] == [[], []]
+    found = assert_pieces_equal_whole([corners(out) for _, out in outputs],
+                                      corners(run_whole(mesh, stages)), mesh.GetNumberOfCells())
+    assert found[TCOORDS] == 0 and found[TANGENTS] <= FRAME_TOL_DEG
 
 
 @pytest.mark.parametrize("name", list(GATHERED))
