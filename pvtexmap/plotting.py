@@ -40,7 +40,9 @@ per-point colours, and :func:`animate` writes a
 from __future__ import annotations
 
 
+import importlib.util
 from contextlib import nullcontext
+from pathlib import Path
 
 import numpy as np
 import pyvista as pv
@@ -1386,9 +1388,6 @@ def animate(mesh, series, path, *, times=None, fps=10, method="linear", wrap=Non
     >>> animate(plane, series, path, times=np.linspace(0, 1, 8), progress=False).name
     'scroll.gif'
     """
-    import importlib.util
-    from pathlib import Path
-
     if not isinstance(series, TextureSeries):
         series = read_series(series)
     times = series.times if times is None else np.asarray(times, dtype=np.float64).ravel()
