@@ -162,6 +162,21 @@ def test_one_chart_counts_once_on_its_edges_and_corners():
     np.testing.assert_allclose(found.point[:, :2], np.array(queries) - 0.5, atol=1e-13)
 
 
+def test_the_probes_give_the_same_bits_on_one_and_two_threads(on_one_and_two_threads):
+    one, two = on_one_and_two_threads(
+        "import numpy as np, pyvista as pv\n"
+        "from pvtexmap.probe import locate, surface_points\n"
+        "m = pv.Sphere(theta_resolution=120, phi_resolution=120).texmap.spherical(up='z')\n"
+        "p, t, uv = m.points, m.regular_faces, m.active_texture_coordinates\n"
+        "rng = np.random.default_rng(0)\n"
+        "found = locate(p, t, rng.normal(size=(20000, 3)) * 0.4, tcoords=uv)\n"
+        "back = surface_points(p, t, uv, rng.random((20000, 2)), every=True)\n"
+        "np.savez(OUT, *found, *back)\n")
+    assert sorted(one.files) == sorted(two.files) and len(one.files) == 10
+    for name in one.files:
+        np.testing.assert_array_equal(one[name], two[name])
+
+
 def test_overlapping_charts_are_reported():
     # a square's two triangles, and a mirrored copy one unit up stacked on them in uv
     square = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
