@@ -16,9 +16,11 @@ how the tree was traversed.
 
 The bakes (:mod:`pvtexmap.bake`: the normal-map baker casts a ray per texel,
 ``transfer_texture`` and ``bake`` from a source look up closest points),
-camera occlusion (:func:`pvtexmap.camera.visibility`) and decimation (which
-carries point and cell data to the decimated mesh by closest point) all query
-it.
+camera occlusion (:func:`pvtexmap.camera.visibility`), decimation (which
+carries point and cell data to the decimated mesh by closest point) and the
+barycentric probe (:func:`pvtexmap.probe.locate`) all query it. A batch of
+closest points is answered in the Morton order of the queries (neighbours walk
+the same nodes, which are then in cache), each answer in its query's row.
 """
 
 from __future__ import annotations
