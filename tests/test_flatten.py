@@ -134,6 +134,22 @@ def test_curved_surfaces_flatten_without_flips(surface, method, request, unchang
     assert q.mirrored == 0 and q.overlapping == 0
 
 
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), height=st.floats(0.0, 0.6))
+def test_random_terrains_flatten_without_flips_or_nan(seed, height):
+    rng = np.random.default_rng(seed)
+    grid = pv.Plane(i_resolution=16, j_resolution=12).triangulate()
+    points = grid.points.astype(np.float64)
+    # a smooth random height field: a few random waves
+    for _ in range(3):
+        k, phase, amp = rng.uniform(1, 6, 2), rng.uniform(0, 2 * np.pi), rng.uniform(0, height)
+        points[:, 2] += amp * np.sin(k[0] * points[:, 0] + k[1] * points[:, 1] + phase)
+    for method in FLATTEN_METHODS:
+        uv = flatten_uv(points, grid.regular_faces, method=method)
+        assert np.isfinite(uv).all() and uv.min() >= 0.0 and uv.max() <= 1.0
+        assert (signed_areas(uv, grid.regular_faces) > 0).all(), method
+
+
 def test_lscm_and_arap_bars_on_the_hills(hills):
     lscm = hills.texmap.flatten().texmap.uv_quality()
     arap = hills.texmap.flatten(method="arap").texmap.uv_quality()
