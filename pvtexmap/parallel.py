@@ -34,8 +34,7 @@ from vtkmodules.vtkParallelCore import vtkCommunicator
 from .meshdata import (Surface, as_polydata, bounds, cells_of, drop_ghost_cells, ghost_levels,
                        lowest_of_cells, merged_points, owned_points)
 from .names import HANDEDNESS, ORIGINAL_IDS
-from .ops import uv_area_totals
-from .ops.mapping import scalar_range
+from .ops import scalar_range, uv_area_totals
 from .uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, plane_extent,
                   plane_moments, plane_points)
 
@@ -517,6 +516,42 @@ REDUCE = {"plane": _plane, "center": _center, "cylinder": _cylinder, "cube": _cu
           "uv_scale": _uv_scale, "bounds": _bounds, "clim": _clim}
 # when a reduction that asks for a ghost level (Parallel.ghosts) needs it: while it computes
 _GHOSTS_WHILE = {"plane": _fitting}
+
+
+# what a filter's docstring says of each MPI policy
+_SAID = {
+    "local": "Under MPI each piece runs on its own.",
+    "reduced": "Under MPI its defaults are the whole mesh's, reduced over every piece.",
+    "ghosts": "Under MPI it asks for one more ghost level and drops it again (without one, "
+              "{why}).",
+    "gathered": "Under MPI the cells each piece owns are gathered into process 0 ({why}), "
+                "which runs it on the whole mesh.",
+    "whole": "Under MPI the mesh must be in one process (the others empty): {why}.",
+}
+
+
+def described(parallel, output):
+    """What a split mesh gets under the MPI policy ``parallel`` (a
+    :class:`pvtexmap.operations.Parallel`) of an operation whose output is ``output``
+    ("mesh", "image" or "file"), as a filter's docstring says it."""
+    text = _SAID[parallel.policy].format(why=parallel.why)
+    if parallel.ghosts:
+        text += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
+    if parallel.policy == "gathered" and output == "mesh":
+        text += (" Each piece's output is its own cells of the result, and the ghost levels "
+                 "asked for (made from the result).")
+    return text
+
+
+def ghosts_upstream(parallel, values, levels):
+    """The ghost levels an operation of MPI policy ``parallel`` asks its input for when its
+    output is asked for ``levels``, given its option ``values``: one more for the
+    triangles around the points of the last level; one while a reduction needs the ghost
+    marks that any level brings; none for a gathered one, which makes the ghost cells it
+    gives."""
+    if wants_ghost_level(parallel, values):
+        return levels + 1 if parallel.policy == "ghosts" else max(levels, 1)
+    return 0 if parallel.policy == "gathered" else levels
 
 
 def wants_ghost_level(parallel, values):

@@ -13,7 +13,8 @@ from ..names import TCOORDS
 from ..seams import split_points
 from ._common import _corner_tcoords_output, _report, _tcoords, _tcoords_output
 
-__all__ = ["cube", "cylindrical", "planar", "scalar_coordinates", "solid", "spherical"]
+__all__ = ["cube", "cylindrical", "planar", "scalar_coordinates", "scalar_range", "solid",
+           "spherical"]
 
 
 def planar(mesh, *, origin=None, point_u=None, point_v=None, name=TCOORDS, progress=None):
@@ -101,7 +102,18 @@ def _scalar_values(surface, scalars):
 
 def scalar_range(mesh, *, scalars=None, component=None):
     """(low, high) of the values :func:`scalar_coordinates` scales (a vector's magnitude,
-    or its ``component``): its default ``clim``."""
+    or its ``component``): its default ``clim``, which the front ends reduce over the
+    pieces of a mesh split across MPI processes.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from pvtexmap.ops import scalar_range
+    >>> plane = pv.Plane()
+    >>> plane["x"] = plane.points[:, 0]
+    >>> scalar_range(plane, scalars="x")
+    (-0.5, 0.5)
+    """
     values = _sampling.scalar_values(_scalar_values(Surface(mesh), scalars)[0],
                                      component=component)
     return float(values.min()), float(values.max())
