@@ -632,6 +632,7 @@ class _Images:
         self._doc, self._max_pixels = doc, max_pixels
         self._images, self._sources, self._materials = {}, {}, {}
         self.transformed = []  # the textures with a KHR_texture_transform
+        self.unread = {}  # extension: the materials whose extension no field holds
 
     def image(self, index):
         """The pixels of image ``index``, or None when the file it names is not opened."""
@@ -674,7 +675,9 @@ class _Images:
         where = f"{element} {key}"
         index = doc.index(info, "index", where, "textures", required=True)
         texcoord = doc.integer(info, "texCoord", where, default=0)
-        transform = doc.object(doc.object(info, "extensions", where, {}), "KHR_texture_transform",
+        extensions = doc.object(info, "extensions", where, {})
+        self._unread(extensions, ("KHR_texture_transform",), element)
+        transform = doc.object(extensions, "KHR_texture_transform",
                                f"{where} KHR_texture_transform", None)
         if transform is not None:
             transform, texcoord = self._transform(transform, f"{where} KHR_texture_transform",
@@ -688,6 +691,12 @@ class _Images:
         sampler = doc.index(texture, "sampler", f"texture {index}", "samplers")
         pixels = None if source is None else self.image(source)
         return (None, None, None) if pixels is None else (pixels, sampler, transform)
+
+    def _unread(self, extensions, read, element):
+        """Note the extensions of ``element`` other than those ``read``."""
+        for name in extensions:
+            if name not in read:
+                self.unread.setdefault(name, []).append(element)
 
     def _transform(self, transform, where, texcoord):
         """A KHR_texture_transform as a :attr:`Material.transforms` entry (the parts it
@@ -732,8 +741,9 @@ class _Images:
             fields[field] = float(doc.get(pbr, key, where, _is_number, "a number", 1.0))
         color = doc.numbers(pbr, "baseColorFactor", where, 4)
         emissive = doc.numbers(material, "emissiveFactor", element, 3)
-        strength = doc.object(doc.object(material, "extensions", element, {}),
-                              "KHR_materials_emissive_strength", element, {})
+        extensions = doc.object(material, "extensions", element, {})
+        self._unread(extensions, ("KHR_materials_emissive_strength",), element)
+        strength = doc.object(extensions, "KHR_materials_emissive_strength", element, {})
         mode = doc.get(material, "alphaMode", element, lambda v: v in _ALPHA_MODES,
                        f"one of {', '.join(_ALPHA_MODES)}", "OPAQUE")
         magnify = wrap = None
@@ -972,6 +982,11 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
             f"{str(path)!r}: the KHR_texture_transform of {', '.join(images.transformed)} is "
             "kept in Material.transforms (and written back), not applied to the texture "
             "coordinates"), stacklevel=3)
+    if images.unread:
+        said = "; ".join(f"{name} ({', '.join(dict.fromkeys(elements))})"
+                         for name, elements in images.unread.items())
+        warnings.warn(MaterialWarning(f"{str(path)!r}: material extensions no Material field "
+                                      f"holds, left out: {said}"), stacklevel=3)
     if not primitives:
         doc.fail(None, "it has no triangle primitives")
     bad = {key: rows for key, rows in bad.items() if rows is not None}

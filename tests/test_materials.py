@@ -429,3 +429,20 @@ def test_mtl_metallic_and_roughness_files_pack_into_one_image(tmp_path):
                   "Ke 2 1 0\nnewmtl bumpy\n"))
     assert np.array_equal(material.metallic_roughness, metal)
     assert material.emissive_color == (1.0, 0.5, 0.0) and material.emissive_strength == 2.0
+
+
+def test_gltf_material_extensions_no_field_holds_are_reported(tmp_path):
+    path = globe().texmap.save(tmp_path / "m.gltf", texture=checker(8, 8))[0]
+    doc = json.loads(path.read_text())
+    material = doc["materials"][0]
+    material["extensions"] = {"KHR_materials_clearcoat": {"clearcoatFactor": 1.0},
+                              "KHR_materials_emissive_strength": {"emissiveStrength": 2.0}}
+    material["pbrMetallicRoughness"]["baseColorTexture"]["extensions"] = {
+        "EXT_texture_webp": {"source": 0}}
+    doc["extensionsUsed"] = ["KHR_materials_clearcoat", "KHR_materials_emissive_strength",
+                             "EXT_texture_webp"]
+    path.write_text(json.dumps(doc))
+    with pytest.warns(MaterialWarning, match=r"extensions no Material field holds, left out: "
+                      r"EXT_texture_webp \(material 0\); KHR_materials_clearcoat \(material 0\)"):
+        _, (back,) = pvtexmap.read(path)
+    assert back.emissive_strength == 2.0
