@@ -32,7 +32,6 @@ from ._checks import OPTION, OptionError, OptionTypeError, as_choice, as_image, 
 from .names import METHOD_ALIASES, METHODS, UNITS, WRAPS
 from .series import TextureSeries
 
-TEXTURE_KINDS = {1: "1-D texture", 2: "2-D image", 3: "3-D texture (volume)"}
 # how far (in texels) a point may lie outside a world-space volume and still count as
 # inside: rounding of points that sit on its faces
 INSIDE_TOLERANCE = 1e-9
