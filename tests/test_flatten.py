@@ -11,7 +11,7 @@ from helpers import vtk_messages
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pvtexmap import cli, filters, flatten_uv, uv_distortion
+from pvtexmap import FlattenWarning, cli, filters, flatten_uv, uv_distortion
 from pvtexmap.flatten import CHART_STATUS, flatten_chart, flatten_charts
 from pvtexmap.names import FLATTEN_METHODS
 from pvtexmap.plotting import seam_edges
@@ -203,6 +203,19 @@ def test_pieces_are_laid_out_apart_at_one_scale():
     piece = flat.points[flat.regular_faces[:, 0], 0] > 2.5
     means = [np.average(d.area[piece == k], weights=d.area_3d[piece == k]) for k in (0, 1)]
     np.testing.assert_allclose(means, 1.0, rtol=1e-5)  # float32 texture coordinates
+
+
+def test_folds_are_reported_never_nan():
+    # a sphere with a pinhole: ARAP's rotations cannot open it without folding; LSCM can
+    cup = pv.Sphere(theta_resolution=30, phi_resolution=30, end_phi=179).clean()
+    with pytest.warns(FlattenWarning, match=r"\d+ triangle\(s\) fold over in the arap layout"):
+        uv = flatten_uv(cup.points, cup.regular_faces, method="arap")
+    assert np.isfinite(uv).all()
+    result = flatten_charts(cup.points, cup.regular_faces, np.zeros(cup.n_cells, int),
+                            method="arap")
+    flipped = signed_areas(uv, cup.regular_faces) <= 0
+    assert result.flipped.tolist() == [int(flipped.sum())] and flipped.any()
+    assert (signed_areas(flatten_uv(cup.points, cup.regular_faces), cup.regular_faces) > 0).all()
 
 
 # --- against PyMeshLab (libigl's LSCM) ---------------------------------------------------
