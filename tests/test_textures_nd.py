@@ -747,3 +747,18 @@ def test_a_pyvista_texture_of_height_1_is_a_1d_texture():
     np.testing.assert_array_equal(
         plane.texmap.sample(pv.Texture(row), method="nearest")["Texture Colors"],
         plane.texmap.sample(row, method="nearest")["Texture Colors"])
+
+
+def test_the_command_line_maps_scalars_and_boxes(tmp_path):
+    from pvtexmap import cli
+
+    plane = _plane()
+    plane.save(tmp_path / "p.vtp")
+    cli.main(["--quiet", "map", "scalars", str(tmp_path / "p.vtp"), str(tmp_path / "s.vtp"),
+              "--scalars", "x", "--clim", "0", "10"])
+    np.testing.assert_allclose(pv.read(tmp_path / "s.vtp").active_texture_coordinates,
+                               np.clip(plane["x"] / 10, 0, 1), atol=1e-7)
+    cli.main(["--quiet", "map", "solid", str(tmp_path / "p.vtp"), str(tmp_path / "b.vtp"),
+              "--bounds", "-2", "2", "-1", "1", "-1", "1"])
+    np.testing.assert_allclose(pv.read(tmp_path / "b.vtp").active_texture_coordinates,
+                               (plane.points - [-2, -1, -1]) / [4, 2, 2], atol=1e-7)
