@@ -823,6 +823,10 @@ def test_3d_textured_mesh_refuses_what_it_cannot_draw(unchanged):
         add_3d_textured_mesh(pl, solid, np.full((2, 2, 2), np.nan, np.float32))
     with pytest.raises(TypeError, match="uint8, uint16 or float"):
         add_3d_textured_mesh(pl, solid, np.zeros((2, 2, 2), np.int32))
+    broken = solid_plane()
+    broken.active_texture_coordinates[1, 2] = np.inf
+    with pytest.raises(ValueError, match="NaN or infinite values; call mesh.texmap.solid"):
+        add_3d_textured_mesh(pl, broken, volume)
     with pytest.raises(ValueError, match="method"):
         add_3d_textured_mesh(pl, plane, grid, method="cubic")
     with unchanged(plane):
