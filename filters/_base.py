@@ -32,7 +32,8 @@ from .._checks import as_size
 from ..imagedata import image_data
 from ..meshdata import drop_ghost_cells, has_ghost_array
 from ..operations import by_topic, operation
-from ..parallel import Ranks, gathered, take_part, wants_ghost_level
+from ..parallel import (Ranks, described, gathered, ghosts_upstream, take_part,
+                        wants_ghost_level)
 
 # what the reports of an operation may be: its own checks, and a missing optional extra
 _REPORTED = (ValueError, TypeError, ImportError)
@@ -41,16 +42,6 @@ _OUTPUT_TYPES = {"mesh": "vtkPolyData", "image": "vtkImageData", "file": None}
 # threads (a pipeline per thread) record an operation's warnings one at a time, or one
 # would restore the state another had replaced
 _RECORDING = threading.RLock()
-# the class docstring's sentence on each MPI policy
-_MPI = {
-    "local": "Under MPI each piece runs on its own.",
-    "reduced": "Under MPI its defaults are the whole mesh's, reduced over every piece.",
-    "ghosts": "Under MPI it asks for one more ghost level and drops it again (without one, "
-              "{why}).",
-    "gathered": "Under MPI the cells each piece owns are gathered into process 0 ({why}), "
-                "which runs it on the whole mesh.",
-    "whole": "Under MPI the mesh must be in one process (the others empty): {why}.",
-}
 
 
 def _value(first, *rest):
@@ -110,14 +101,8 @@ def _methods(option, port):
 
 def _docstring(cls, entry):
     """The class docstring: the entry's summary, the class's own text, the options."""
-    parallel = entry.parallel
     text = (f"The filter of ``mesh.texmap.{entry.accessor}`` (:mod:`pvtexmap.filters` says how "
-            f"options are set). {_MPI[parallel.policy].format(why=parallel.why)}")
-    if parallel.ghosts:
-        text += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
-    if parallel.policy == "gathered" and entry.output == "mesh":
-        text += (" Each piece's output is its own cells of the result, and the ghost levels "
-                 "asked for (made from the result).")
+            f"options are set). {described(entry.parallel, entry.output)}")
     if entry.output == "image":  # the image(s), then the mask (see Algorithm._output)
         first, last = entry.products[0], entry.products[-1]
         images = (f"the ``{entry.option(first.name).camel}`` baked" if first.option else
@@ -247,15 +232,11 @@ class Algorithm(VTKPythonAlgorithmBase):
 
     def RequestUpdateExtent(self, request, inInfo, outInfo):
         asked = outInfo.GetInformationObject(0)
-        if asked.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES()) > 1 and self._wants_ghost_level():
-            levels = asked.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS())
-            # the triangles around the points of the last level asked for; the fitted
-            # plane's reduction needs only the ghost marks that any level brings
+        if asked.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES()) > 1:
             inInfo[0].GetInformationObject(0).Set(
                 _Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(),
-                levels + 1 if self._entry.parallel.policy == "ghosts" else max(levels, 1))
-        elif self._entry.parallel.policy == "gathered":  # it makes the ghost cells it gives
-            inInfo[0].GetInformationObject(0).Set(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(), 0)
+                ghosts_upstream(self._entry.parallel, self._values,
+                                asked.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS())))
         return 1
 
     def RequestInformation(self, request, inInfo, outInfo):
