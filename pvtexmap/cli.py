@@ -79,13 +79,13 @@ def _warned(message, category, filename, lineno, file=None, line=None):
     say(f"pvtexmap: warning: {_said(message, spell=_flag)}")  # its option as a flag
 
 
-def _read(path):
+def _read(path, volumes=False):
     """The mesh in ``path`` and its materials (:func:`pvtexmap.meshfile.read_mesh`), read
-    as the options of every command say."""
+    as the options of every command say; with ``volumes`` a volume (``.vti``) too."""
     from .meshfile import read_mesh
 
     try:
-        return read_mesh(path, **_settings["read"])
+        return read_mesh(path, **_settings["read"], volumes=volumes)
     except (ValueError, TypeError) as error:
         _fail(_said(error))
 
@@ -222,8 +222,10 @@ def _value(option, value):
             return " ".join(value)
     if option.kind == "size":
         return value[0] if len(value) == 1 else tuple(value)
-    if option.kind == "mesh":
-        return _read(value)[0]
+    if option.kind == "mesh":  # a bake's source may be a volume
+        return _read(value, volumes=True)[0]
+    if option.kind == "image" and Path(value).suffix.lower() == ".vti":  # sample a volume
+        return _read(value, volumes=True)[0]
     if option.kind == "mapping":
         from .atlas import parse_atlas_options
 

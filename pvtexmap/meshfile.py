@@ -22,6 +22,7 @@ from pyvista.core.utilities.observers import VtkErrorCatcher
 from ._checks import OPTION, OptionError, OptionTypeError
 from .fileaccess import MAX_PIXELS, FileFormatError
 from .meshdata import as_polydata
+from .volume import is_volume
 from . import ops, textured
 
 __all__ = ["holds", "read_mesh", "write_mesh"]
@@ -50,7 +51,8 @@ def _vtk_held():
         logging.disable(logging.NOTSET)
 
 
-def read_mesh(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS):
+def read_mesh(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
+              volumes=False):
     """Read the surface mesh in a file of any format, and its materials.
 
     Textured files (``.obj``, ``.gltf``, ``.glb``) are read by
@@ -64,6 +66,9 @@ def read_mesh(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXE
     path : str or os.PathLike
     search_paths, allow_outside, max_pixels
         As for :func:`pvtexmap.read`.
+    volumes : bool, optional
+        Return a volume (an image data set of more than one slice, a ``.vti``) as it
+        is, for what samples one; otherwise it is refused as no surface.
 
     Returns
     -------
@@ -111,6 +116,8 @@ def read_mesh(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXE
         blocks = [block for block in mesh.recursive_iterator() if block is not None]
         mesh = (blocks[0].append_polydata(*blocks[1:])
                 if blocks and all(isinstance(b, pv.PolyData) for b in blocks) else mesh.combine())
+    if volumes and is_volume(mesh):
+        return mesh, None
     try:
         as_polydata(mesh)
     except OptionTypeError as error:  # a volume mesh: the file named, the advice kept
