@@ -389,7 +389,7 @@ void flatten_charts(const In &points_, const In &triangles_, const In &charts_, 
     std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) {
         return start[a + 1] - start[a] > start[b + 1] - start[b];
     });
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (k > 1)  // one chart: no threads to wake
     for (int64_t o = 0; o < k; ++o) {
         const int64_t c = order[o], count = start[c + 1] - start[c];
         const int64_t *mine = members.data() + start[c];
