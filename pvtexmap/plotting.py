@@ -1006,6 +1006,10 @@ def _volume_texels(values, cmap, clim):
         where = np.clip((scalar - low) / ((high - low) or 1.0), 0.0, 1.0) * (len(table) - 1)
         values = table[np.rint(where).astype(np.int64)]
     elif values.dtype != np.uint8:
+        if values.dtype.kind == "f" and (values.min() < 0.0 or values.max() > 1.0):
+            raise ValueError(f"the volume's values run from {values.min():g} to "
+                             f"{values.max():g}, but float colours run from 0 to 1; pass "
+                             "cmap (and clim) to colour the values")
         values = (values / full_scale(values.dtype)).astype(np.float32)
     full = values.dtype.type(full_scale(values.dtype))
     gray = values.shape[3] <= 2

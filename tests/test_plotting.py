@@ -710,12 +710,12 @@ def test_1d_textured_mesh_refuses_what_it_cannot_draw(unchanged):
 
 def rotated_grid():
     """An image data with spacing, origin and a direction matrix (a turn about z) whose
-    point scalar is linear in the grid index: g = 0.1 i + 0.15 j + 0.1 k, in [0, 1]."""
+    point scalar is linear in the grid index: g = 0.1 (i + j + k), in [0, 1]."""
     grid = pv.ImageData(dimensions=(5, 4, 3), spacing=(0.5, 0.25, 1.0), origin=(0.3, -0.2, 0.1))
     c, s = np.cos(0.5), np.sin(0.5)
     grid.direction_matrix = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
     i, j, k = np.meshgrid(np.arange(5), np.arange(4), np.arange(3), indexing="ij")
-    grid.point_data["g"] = (0.1 * i + 0.15 * j + 0.1 * k).ravel(order="F").astype(np.float32)
+    grid.point_data["g"] = (0.1 * (i + j + k)).ravel(order="F").astype(np.float32)
     return grid
 
 
@@ -743,7 +743,7 @@ def test_3d_world_volume_is_trilinear_in_the_grid_per_pixel():
     for point in grid_world(grid, index):
         x, y = display(point[0], point[1], z).astype(int)
         seen.append(image[image.shape[0] - 1 - y, x, 0])
-    expected = 255 * (0.1 * index[:, 0] + 0.15 * index[:, 1] + 0.1 * index[:, 2])
+    expected = 255 * 0.1 * index.sum(axis=1)
     np.testing.assert_allclose(seen, expected, atol=2.0)
     assert np.ptp(expected) > 100
 
@@ -823,6 +823,9 @@ def test_3d_textured_mesh_refuses_what_it_cannot_draw(unchanged):
         add_3d_textured_mesh(pl, solid, np.full((2, 2, 2), np.nan, np.float32))
     with pytest.raises(TypeError, match="uint8, uint16 or float"):
         add_3d_textured_mesh(pl, solid, np.zeros((2, 2, 2), np.int32))
+    with pytest.raises(ValueError, match="values run from -1000 to 1200, but float colours "
+                                         "run from 0 to 1; pass cmap"):
+        add_3d_textured_mesh(pl, solid, np.array([-1000.0, 1200.0]).reshape(1, 1, 2))
     broken = solid_plane()
     broken.active_texture_coordinates[1, 2] = np.inf
     with pytest.raises(ValueError, match="NaN or infinite values; call mesh.texmap.solid"):
