@@ -483,7 +483,9 @@ class Surface:
 
     def probed(self, *, points, corners, weights, arrays=()):
         """A new PolyData of points, one vertex each, carrying the input's point data at
-        the surface points a probe found (as ``vtkProbeFilter`` outputs).
+        the surface points a probe found (as ``vtkProbeFilter`` outputs), but for the
+        arrays that name the input's own points: its ghost marks and
+        ``vtkOriginalPointIds``.
 
         Parameters
         ----------
@@ -511,6 +513,8 @@ class Surface:
         out.SetVerts(_cell_array(ids, ids[:-1]))
         data = _take(self.mesh.GetPointData(), np.where(missing[:, None], 0, corners), 0,
                      np.asarray(weights, np.float64), global_ids=False)
+        for own in (vtkDataSetAttributes.GhostArrayName(), ORIGINAL_IDS):
+            data.RemoveArray(own)
         for i in range(data.GetNumberOfArrays()) if missing.any() else ():
             if data.GetArray(i) is not None:  # numeric: zeros where nothing was found
                 vtk_to_numpy(data.GetArray(i))[missing] = 0

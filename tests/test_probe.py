@@ -335,6 +335,16 @@ def test_locate_writes_the_probe_arrays_and_interpolates_point_data():
                                [[0.6, 0.7], [0.1, 0.8]], atol=1e-7)
 
 
+def test_the_arrays_naming_the_meshs_own_points_are_not_carried():
+    mapped = pv.Sphere().texmap.spherical()  # split at the seam: vtkOriginalPointIds
+    mapped.point_data["vtkGhostType"] = np.zeros(mapped.n_points, np.uint8)
+    mapped.point_data["label"] = np.arange(mapped.n_points)
+    for out in (mapped.texmap.locate([[0.0, 0, 1]]), mapped.texmap.surface_points([[0.5, 0.5]])):
+        assert "vtkOriginalPointIds" not in out.point_data
+        assert "vtkGhostType" not in out.point_data
+        assert "label" in out.point_data  # the corner of the largest weight's
+
+
 def test_the_cell_ids_count_verts_and_lines_before_the_polygons():
     square = pv.PolyData(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [5, 5, 5]]),
                          faces=[4, 0, 1, 2, 3], verts=[1, 4])
