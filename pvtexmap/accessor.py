@@ -302,8 +302,8 @@ class TexmapAccessor:
         return self._apply('solid', locals())
 
     @_operation
-    def atlas(self, *, repair=False, unmirror=True, name=TCOORDS, progress_bar=False,
-              **options):
+    def atlas(self, *, method="xatlas", repair=False, unmirror=True, name=TCOORDS,
+              progress_bar=False, **options):
         """Automatic UV atlas: charts cut and packed by xatlas, UVs in [0, 1], none mirrored.
 
         xatlas's packer mirrors the charts it "rotates" (it swaps u and v); each

@@ -725,3 +725,264 @@ def _fill(pack, image_area, chart_area):
         if attempt is not None:
             low, packed = high * (1 + step * _DENSITY_TOLERANCE), attempt
     return low, packed
+
+
+# ---------------------------------------------------------------------------
+# An atlas of our own: charts grown on the normals, flattened, split where they fold
+# ---------------------------------------------------------------------------
+
+# The largest angle (degrees) between a triangle's normal and those of its chart's seed and
+# mean: charts this flat flatten with little distortion and without folds
+CHART_CONE = 40.0
+# How many times a chart that folds (or overlaps itself) is cut in two before its
+# triangles become charts of their own
+SPLIT_ROUNDS = 8
+
+
+def _edge_pairs(ids):
+    """The half-edges (corner ``3 t + k``, from corner k to k + 1 of triangle t) of the
+    triangles that meet along an edge of ``ids`` (M, 3), in pairs that follow one another
+    along it: (h1, h2)."""
+    start, end = ids.ravel(), ids[:, [1, 2, 0]].ravel()
+    low, high = np.minimum(start, end), np.maximum(start, end)
+    order = np.lexsort((high, low))
+    same = ((low[order][1:] == low[order][:-1]) & (high[order][1:] == high[order][:-1]) &
+            (low[order][1:] != high[order][1:]))
+    return order[:-1][same], order[1:][same]
+
+
+def _grouped(labels, h1, h2, keep):
+    """Charts: connected components of the triangles in ``keep`` joined across the edge
+    pairs (h1, h2) whose triangles have the same label; -1 outside ``keep``."""
+    t1, t2 = h1 // 3, h2 // 3
+    joined = keep[t1] & keep[t2] & (labels[t1] == labels[t2])
+    charts, _ = components(labels.size, t1[joined], t2[joined])
+    charts = np.where(keep, charts, -1)
+    _, charts[keep] = np.unique(charts[keep], return_inverse=True)
+    return charts
+
+
+def _halves(charts, bad, centres, weights):
+    """A label per triangle that cuts each chart in ``bad`` in two across its centroid,
+    perpendicular to the axis its triangles spread most along (0 elsewhere)."""
+    rows = bad[np.maximum(charts, 0)] & (charts >= 0)
+    n = int(charts.max()) + 1
+    c = np.maximum(charts, 0)
+    w = np.where(rows, weights, 0.0) + np.where(rows, 1e-300, 0.0)
+    total = np.bincount(c, weights=w, minlength=n)[:, None]
+    mean = np.stack([np.bincount(c, weights=w * centres[:, k], minlength=n) for k in range(3)],
+                    axis=1) / np.maximum(total, 1e-300)
+    d = centres - mean[c]
+    cov = np.zeros((n, 3, 3))
+    for i in range(3):
+        for j in range(3):
+            cov[:, i, j] = np.bincount(c, weights=w * d[:, i] * d[:, j], minlength=n)
+    axis = np.linalg.eigh(cov)[1][:, :, -1]  # the largest spread
+    side = (np.einsum("ij,ij->i", d, axis[c]) > 0).astype(np.int64)
+    return np.where(rows, 1 + side, 0)
+
+
+def segment_charts(points, triangles, *, cone=None):
+    """Charts of a surface grown on its normals (a compiled kernel).
+
+    Each chart starts from the first triangle no chart holds yet (its seed) and
+    grows across edges, always by the neighbouring triangle whose normal is
+    nearest the chart's area-weighted mean normal, as long as that is within
+    ``cone`` degrees of the mean and of the seed's normal: every normal of a
+    chart lies within ``cone`` of its seed's, so the chart projects onto the
+    seed's plane without folding, and flattens with low distortion.
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates.
+    triangles : (M, 3) int array
+        Triangle connectivity (triangles meet where they share two points, or
+        two points at the same place).
+    cone : float, optional
+        The largest angle, in degrees, between a triangle's normal and the
+        mean normal of the chart it joins (by default ``CHART_CONE``).
+
+    Returns
+    -------
+    (M,) int64
+        The chart of every triangle (0, 1, ...); -1 for triangles of no area.
+
+    Examples
+    --------
+    A cube's six faces are six charts:
+
+    >>> import pyvista as pv
+    >>> from pvtexmap.atlas import segment_charts
+    >>> cube = pv.Cube().triangulate()
+    >>> int(segment_charts(cube.points, cube.regular_faces).max()) + 1
+    6
+    """
+    points = as_points(points).astype(np.float64)
+    triangles = as_triangles(triangles, points.shape[0])
+    corners = points[triangles]
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    length = np.linalg.norm(normals, axis=1)
+    normals = np.divide(normals, length[:, None], out=np.zeros_like(normals),
+                        where=length[:, None] > 0)
+    h1, h2 = _edge_pairs(merge_points(points).group[triangles])
+    neighbours = np.full(triangles.size, -1, np.int64)
+    neighbours[h1], neighbours[h2] = h2 // 3, h1 // 3
+    charts = np.empty(triangles.shape[0], np.int64)
+    cone = CHART_CONE if cone is None else as_distance(cone, "cone")
+    _kernels.grow_charts(normals, 0.5 * length, neighbours.reshape(-1, 3), charts,
+                         float(np.cos(np.radians(min(cone, 180.0)))))
+    return charts
+
+
+def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=False):
+    """An atlas of pvtexmap's own: charts grown on the normals (:func:`segment_charts`),
+    each flattened in parallel (:func:`pvtexmap.flatten.flatten_charts`), cut in two
+    where it folds over, cannot be flattened or overlaps itself, and packed at one texel
+    density by :func:`pack_charts`.
+
+    Every chart that still folds after ``SPLIT_ROUNDS`` cuts is taken apart into its
+    triangles, so no triangle of the result is flipped and none overlaps another on the
+    texels of ``size`` (:func:`pvtexmap.quality.uv_overlaps`). Triangles of no area
+    are collapsed onto a point of a neighbouring chart (see the module notes).
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+        Point coordinates.
+    triangles : (M, 3) int array
+        Triangle connectivity.
+    method : {"lscm", "arap"}, default: "lscm"
+        The flattening of each chart.
+    size : int or (int, int), default: 1024
+        The texture's width and height, in texels.
+    padding : int, default: 2
+        Free texels between any two charts.
+    repair : bool, default: False
+        Cut the mesh at its non-manifold edges and points first (as
+        :func:`atlas_charts` does); charts never cross them anyway, but a
+        non-manifold point inside a chart would cost it a cut.
+
+    Returns
+    -------
+    Atlas
+
+    Raises
+    ------
+    ValueError
+        When no triangle has an area, or the charts still overlap after every
+        cut (never seen; a sign of a broken mesh).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap.atlas import own_atlas
+    >>> from pvtexmap.quality import uv_quality
+    >>> sphere = pv.Sphere(theta_resolution=24, phi_resolution=24)
+    >>> atlas = own_atlas(sphere.points, sphere.regular_faces, size=256)
+    >>> q = uv_quality(sphere.points, sphere.regular_faces, atlas.uv, size=atlas.size)
+    >>> q.mirrored, q.overlapping, bool(q.angle_p95 < 1.12)
+    (0, 0, True)
+    """
+    from .flatten import flatten_charts
+
+    points = as_points(points).astype(np.float64)
+    triangles = as_triangles(triangles, points.shape[0])
+    if triangles.shape[0] == 0:
+        raise ValueError("the mesh has no triangles to unwrap")
+    width, height = as_size(size)
+    if as_flag(repair, "repair"):
+        split = split_non_manifold(triangles, points.shape[0])
+        points, triangles = extend_rows(points, split.source), split.triangles
+    charts = segment_charts(points, triangles)
+    keep = charts >= 0
+    if not keep.any():
+        raise ValueError("every triangle of the mesh has zero area; there is no surface to "
+                         "unwrap")
+    corners = points[triangles]
+    centres = corners.mean(axis=1)
+    area = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0],
+                                         corners[:, 2] - corners[:, 0]), axis=1)
+    # about the texels per unit length the packing will give (charts cover ~70%): the
+    # grid a chart's own overlaps are looked for on before it is packed
+    density = np.sqrt(0.7 * width * height / area.sum())
+    h1, h2 = _edge_pairs(merge_points(points).group[triangles])
+    uv = np.zeros((triangles.shape[0], 3, 2))
+    todo = np.ones(int(charts.max()) + 1, bool)  # the charts to flatten
+    for round_ in range(SPLIT_ROUNDS + 2):
+        rows = todo[np.maximum(charts, 0)] & keep
+        flat = flatten_charts(points, triangles, np.where(rows, charts, -1), method=method)
+        uv[rows] = _upright(flat.uv[rows], charts[rows])
+        bad = np.zeros(todo.size, bool)  # flatten_charts counts up to the last one done
+        done = flat.status.size
+        bad[:done] = todo[:done] & ((flat.status != 0) | (flat.flipped > 0))
+        bad[np.unique(charts[rows][_self_overlaps(uv[rows], charts[rows], density)])] = True
+        if not bad.any():
+            packed = pack_charts(points, triangles, uv, charts=np.where(keep, charts, 0),
+                                 size=(width, height), padding=padding)
+            overlapping = (uv_overlaps(packed.uv, (width, height)) > 0) & keep
+            if not overlapping.any():
+                break
+            bad[np.unique(charts[overlapping])] = True
+        if round_ > SPLIT_ROUNDS:
+            raise ValueError("the atlas's charts still overlap after every cut; repair the "
+                             "mesh (mesh.clean()) or use method='xatlas'")
+        cut = bad[np.maximum(charts, 0)] & keep
+        if round_ == SPLIT_ROUNDS:  # the charts left folding: one triangle each
+            labels = np.where(cut, -1 - np.arange(charts.size), charts)
+        else:
+            labels = charts * 3 + _halves(charts, bad, centres, area)
+        charts = _grouped(labels, h1, h2, keep)
+        todo = np.zeros(int(charts.max()) + 1, bool)  # flatten again only the cut ones
+        todo[charts[cut]] = True
+    out_charts = np.where(keep, charts, 0).astype(np.int32)
+    corner_uv = packed.uv
+    if not keep.all():
+        _collapse(corner_uv, out_charts, triangles, ~keep)
+    return Atlas(corner_uv, out_charts, (width, height))
+
+
+def _upright(corner_uv, charts):
+    """Every chart turned about its centroid so that its principal axes lie along u and
+    v (a chart long and thin along a diagonal packs badly)."""
+    n = int(charts.max(initial=-1)) + 1
+    of = np.repeat(charts, 3)
+    flat = corner_uv.reshape(-1, 2)
+    count = np.maximum(np.bincount(of, minlength=n), 1)
+    mean = np.stack([np.bincount(of, weights=flat[:, k], minlength=n) for k in range(2)],
+                    axis=1) / count[:, None]
+    d = flat - mean[of]
+    sxx = np.bincount(of, weights=d[:, 0] ** 2, minlength=n)
+    syy = np.bincount(of, weights=d[:, 1] ** 2, minlength=n)
+    sxy = np.bincount(of, weights=d[:, 0] * d[:, 1], minlength=n)
+    angle = 0.5 * np.arctan2(2 * sxy, sxx - syy)[of]
+    cos, sin = np.cos(angle), np.sin(angle)
+    turned = np.stack([cos * d[:, 0] + sin * d[:, 1], -sin * d[:, 0] + cos * d[:, 1]], axis=1)
+    return turned.reshape(-1, 3, 2)
+
+
+def _self_overlaps(corner_uv, charts, density):
+    """(R,) bool: the triangles that overlap another of their own chart on a texel grid of
+    ``density`` texels per unit, the charts set apart from one another first."""
+    if corner_uv.shape[0] == 0:
+        return np.zeros(0, bool)
+    texels = corner_uv * density
+    low = texels.min(axis=1)
+    n = int(charts.max()) + 1
+    chart_low = np.full((n, 2), np.inf)
+    np.minimum.at(chart_low, charts, low)
+    chart_high = np.full((n, 2), -np.inf)
+    np.maximum.at(chart_high, charts, texels.max(axis=1))
+    step = float(np.nanmax(np.where(np.isfinite(chart_high), chart_high - chart_low, 0))) + 2
+    # chart c in column c % k, row c // k of a grid of cells ``step`` texels a side
+    k = int(np.ceil(np.sqrt(n)))
+    offset = np.stack([charts % k, charts // k], axis=1) * np.ceil(step)
+    apart = texels - np.floor(chart_low[charts])[:, None, :] + offset[:, None, :]
+    return _kernels_overlaps(apart)
+
+
+def _kernels_overlaps(texels):
+    counts = np.empty(texels.shape[0], np.int32)
+    _kernels.overlap_counts(np.ascontiguousarray(texels, np.float64), 1, 1, counts)
+    return counts > 0

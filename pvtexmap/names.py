@@ -69,6 +69,8 @@ AXIS_NAMES = ("x", "y", "z", "-x", "-y", "-z")
 # looks from the other side
 VIEWS = ("iso", "xy", "xz", "yz", "-iso", "-xy", "-xz", "-yz")
 FLATTEN_METHODS = ("lscm", "arap", "harmonic")  # the order of src/flatten.cpp's Flattening
+# atlas(): xatlas's charts, or pvtexmap's own (grown on the normals) flattened by LSCM or ARAP
+ATLAS_METHODS = ("xatlas", "lscm", "arap")
 
 # What to do when something is missing or refused: the key an error carries
 # (pvtexmap._checks.Advised), said by each front end in its own terms

@@ -31,16 +31,16 @@ import importlib
 import textwrap
 from dataclasses import dataclass, replace
 
-from .names import (AMBIENT_OCCLUSION, ATLAS_SIZE, AXIS_NAMES, BAKE_DTYPES, BAKE_MASK, BITANGENTS,
-                    BLENDS, CHART_IDS, CLOSEST_POINTS, CONVENTIONS, CUBE_LAYOUTS, DEFAULT_CMAP,
-                    DISTANCE, DISTORTION_ARRAYS, FLATTEN_METHODS, GEOMETRIC_NORMALS, HANDEDNESS,
-                    HEIGHT, ID_MAP, METHODS, NORMALS, NORMAL_MAP, POSITION, PROBE_ARRAYS, SPACES,
-                    SURFACE_HITS, TANGENTS, TCOORDS, TEXTURE, TEXTURE_COLORS, THICKNESS, UNITS,
-                    VISIBLE, WRAPS)
+from .names import (AMBIENT_OCCLUSION, ATLAS_METHODS, ATLAS_SIZE, AXIS_NAMES, BAKE_DTYPES,
+                    BAKE_MASK, BITANGENTS, BLENDS, CHART_IDS, CLOSEST_POINTS, CONVENTIONS,
+                    CUBE_LAYOUTS, DEFAULT_CMAP, DISTANCE, DISTORTION_ARRAYS, FLATTEN_METHODS,
+                    GEOMETRIC_NORMALS, HANDEDNESS, HEIGHT, ID_MAP, METHODS, NORMALS, NORMAL_MAP,
+                    POSITION, PROBE_ARRAYS, SPACES, SURFACE_HITS, TANGENTS, TCOORDS, TEXTURE,
+                    TEXTURE_COLORS, THICKNESS, UNITS, VISIBLE, WRAPS)
 
 KINDS = ("vector", "direction", "number", "count", "flag", "choice", "name", "array", "arrays",
          "size", "pair", "bounds", "image", "mesh", "camera", "views", "materials", "cmap", "path",
-         "mapping")
+         "mapping", "padding")
 FRONT_ENDS = ("python", "vtk", "paraview", "cli")
 
 
@@ -447,8 +447,14 @@ OPERATIONS = (
         products=_WRITES_TCOORDS, vtk="TextureMapToBox", cli=("map", "solid"),
         parallel=Parallel("reduced", reduce="bounds")),
     Operation(
-        "atlas", "Automatic UV atlas from xatlas, no chart mirrored.", "unwrap",
-        options=(Option("repair", "flag", False,
+        "atlas", "Automatic UV atlas (xatlas's, or pvtexmap's own), no chart mirrored.",
+        "unwrap",
+        options=(Option("method", "choice", "xatlas",
+                        '"xatlas" cuts and packs the charts with xatlas; "lscm" and "arap" grow '
+                        'pvtexmap\'s own charts on the normals, flatten each by that method, cut '
+                        'any that folds or overlaps, and pack them at one texel density.',
+                        choices=ATLAS_METHODS),
+                 Option("repair", "flag", False,
                         "Cut non-manifold edges and vertices apart before unwrapping (every "
                         "cell is kept)."),
                  Option("unmirror", "flag", True,
@@ -456,8 +462,9 @@ OPERATIONS = (
                  NAME,
                  Option("options", "mapping", None,
                         "Options of xatlas's charting and packing by name (max_chart_area, "
-                        "max_cost, padding, resolution, ...; see pvtexmap.atlas_charts).",
-                        none="xatlas's defaults")),
+                        "max_cost, padding, resolution, ...; see pvtexmap.atlas_charts); of "
+                        "pvtexmap's own, size and padding (see pvtexmap.atlas.own_atlas).",
+                        none="the method's defaults")),
         products=(*_WRITES_TCOORDS, Product("cells", CHART_IDS), Product("field", ATLAS_SIZE)),
         vtk="TextureMapToAtlas", cli=("map", "atlas"),
         parallel=_gathered("xatlas charts the whole surface at once")),

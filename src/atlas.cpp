@@ -665,6 +665,69 @@ bool pack_charts(const Out &corners_, const In &order_, const In &starts_, const
     return true;
 }
 
+
+// Serves atlas.segment_charts: grows charts over the triangles, joined across the edges
+// ``neighbours`` names ((M, 3): the triangle across edge k of triangle t, -1 for none),
+// each from the first triangle left (in index order), always adding the neighbouring
+// triangle whose unit normal is nearest the chart's area-weighted mean normal, as long as
+// it is within ``min_cos`` (a cosine) of that and of the seed's normal. Triangles of no
+// area (a zero normal) join
+// no chart (-1). Writes the chart of every triangle and returns how many there are.
+int64_t grow_charts(const In &normals_, const In &areas_, const In &neighbours_,
+                    const Out &charts_, double min_cos) {
+    auto normals = in<double>(normals_, "normals", 2, 3);
+    auto areas = in<double>(areas_, "areas", 1);
+    auto neighbours = in<int64_t>(neighbours_, "neighbours", 2, 3);
+    auto charts = out<int64_t>(charts_, "charts", 1);
+    const int64_t m = normals.rows;
+    if (areas.rows != m || neighbours.rows != m || charts.rows != m)
+        throw nb::type_error("grow_charts: one row per triangle in every array");
+    for (int64_t i = 0; i < 3 * m; ++i)
+        if (neighbours.data[i] < -1 || neighbours.data[i] >= m)
+            throw nb::type_error("grow_charts: neighbours names a triangle that does not exist");
+    nb::gil_scoped_release release;
+    for (int64_t t = 0; t < m; ++t) charts[t] = -1;
+    int64_t count = 0;
+    using Entry = std::pair<double, int64_t>;  // (1 - cosine to the mean, triangle)
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> front;
+    for (int64_t seed = 0; seed < m; ++seed) {
+        const double *n0 = normals.row(seed);
+        if (charts[seed] >= 0 || (n0[0] == 0 && n0[1] == 0 && n0[2] == 0)) continue;
+        double sum[3] = {0, 0, 0}, mean[3] = {0, 0, 0};
+        auto add = [&](int64_t t) {
+            charts[t] = count;
+            const double *n = normals.row(t);
+            for (int k = 0; k < 3; ++k) sum[k] += areas[t] * n[k];
+            const double length = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+            if (length > 0)
+                for (int k = 0; k < 3; ++k) mean[k] = sum[k] / length;
+            for (int e = 0; e < 3; ++e) {
+                const int64_t o = neighbours.row(t)[e];
+                if (o < 0 || charts[o] >= 0) continue;
+                const double *no = normals.row(o);
+                front.push({1.0 - (no[0] * mean[0] + no[1] * mean[1] + no[2] * mean[2]), o});
+            }
+        };
+        for (int k = 0; k < 3; ++k) mean[k] = n0[k];
+        add(seed);
+        while (!front.empty()) {
+            const int64_t t = front.top().second;
+            front.pop();
+            if (charts[t] >= 0) continue;
+            const double *n = normals.row(t);
+            if (n[0] == 0 && n[1] == 0 && n[2] == 0) continue;
+            // the mean moved since it was queued: judged again against today's; and never
+            // further than min_cos from the seed, so the chart's normals lie in that cone
+            if (n[0] * mean[0] + n[1] * mean[1] + n[2] * mean[2] < min_cos ||
+                n[0] * n0[0] + n[1] * n0[1] + n[2] * n0[2] < min_cos)
+                continue;
+            add(t);
+        }
+        ++count;
+    }
+    return count;
+}
+
 }  // namespace
 
 void bind_atlas(nb::module_ &m) {
@@ -672,6 +735,8 @@ void bind_atlas(nb::module_ &m) {
           "width"_a, "height"_a, "gap"_a);
     m.def("pack_charts", &pack_charts, "corners"_a, "order"_a, "starts"_a, "rank"_a, "tiles"_a,
           "width"_a, "height"_a, "gap"_a, "rotate"_a, "max_tiles"_a);
+    m.def("grow_charts", &grow_charts, "normals"_a, "areas"_a, "neighbours"_a, "charts"_a,
+          "min_cos"_a);
 }
 
 }  // namespace pvtexmap

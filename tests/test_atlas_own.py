@@ -74,3 +74,78 @@ def test_own_charts_of_a_multiblock_are_packed_together():
 def test_no_mesh_is_an_error():
     with pytest.raises(ValueError, match="at least one mesh"):
         pvtexmap.atlas_many([])
+
+
+# ---------------------------------------------------------------------------
+# pvtexmap's own atlas: charts grown on the normals, flattened, cut where they fold
+# ---------------------------------------------------------------------------
+
+from pvtexmap.atlas import own_atlas, segment_charts  # noqa: E402
+from pvtexmap.quality import uv_quality  # noqa: E402
+
+
+def test_segmentation_keeps_every_chart_within_its_cone():
+    sphere = pv.Sphere(theta_resolution=40, phi_resolution=40)
+    charts = segment_charts(sphere.points, sphere.regular_faces, cone=30)
+    corners = sphere.points[sphere.regular_faces].astype(np.float64)
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    area = np.linalg.norm(normals, axis=1)
+    normals /= area[:, None]
+    for c in np.unique(charts):
+        rows = np.flatnonzero(charts == c)
+        seed = normals[rows[0]]  # the chart's first triangle
+        assert np.degrees(np.arccos(np.clip(normals[rows] @ seed, -1, 1))).max() <= 30 + 1e-9
+    assert 6 <= charts.max() + 1 < 200
+    cube = pv.Cube().triangulate()
+    assert segment_charts(cube.points, cube.regular_faces).max() + 1 == 6
+
+
+@pytest.mark.parametrize("method", ["lscm", "arap"])
+def test_own_atlas_of_a_hemisphere_meets_the_quality_bars(method):
+    hemisphere = pv.Sphere(theta_resolution=48, phi_resolution=48, end_phi=90).triangulate()
+    atlas = own_atlas(hemisphere.points, hemisphere.regular_faces, method=method, size=512)
+    q = uv_quality(hemisphere.points, hemisphere.regular_faces, atlas.uv, size=atlas.size)
+    assert (q.mirrored, q.overlapping) == (0, 0)
+    assert q.angle_p95 <= 1.12
+    assert q.coverage >= 0.55
+    assert np.isfinite(atlas.uv).all() and atlas.uv.min() >= 0 and atlas.uv.max() <= 1
+
+
+def test_own_atlas_cuts_what_cannot_flatten(touching_spheres):
+    # a non-manifold point where two spheres touch, and zero-area triangles: charts are
+    # cut until every one flattens, the zero-area ones collapsed onto a neighbour
+    mesh = touching_spheres
+    points = np.vstack([mesh.points, mesh.points[:1]])
+    triangles = np.vstack([mesh.regular_faces, [[0, 1, 1], [0, len(points) - 1, 1]]])
+    atlas = own_atlas(points, triangles, size=256)
+    q = uv_quality(points, triangles, atlas.uv, size=atlas.size)
+    assert (q.mirrored, q.overlapping) == (0, 0)
+    assert np.isfinite(atlas.uv).all()
+    assert atlas.charts.shape == (triangles.shape[0],)
+
+
+def test_own_atlas_is_deterministic():
+    sphere = pv.Sphere(theta_resolution=20, phi_resolution=20)
+    first = own_atlas(sphere.points, sphere.regular_faces, size=128)
+    second = own_atlas(sphere.points, sphere.regular_faces, size=128)
+    assert np.array_equal(first.uv, second.uv) and np.array_equal(first.charts, second.charts)
+
+
+def test_atlas_method_through_the_front_ends():
+    from pvtexmap.filters import TextureMapToAtlas
+
+    sphere = pv.Sphere(theta_resolution=20, phi_resolution=20)
+    out = sphere.texmap.atlas(method="lscm", size=128)
+    assert out.field_data["Atlas Size"].tolist() == [128, 128]
+    assert out.texmap.uv_quality(size=128).overlapping == 0
+    alg = TextureMapToAtlas()
+    alg.SetInputData(sphere)
+    alg.SetMethod("lscm")
+    alg.SetOptions({"size": 128})
+    alg.Update()
+    assert np.array_equal(pv.wrap(alg.GetOutput()).active_texture_coordinates,
+                          out.active_texture_coordinates)
+    with pytest.raises(ValueError, match="max_cost are xatlas's"):
+        sphere.texmap.atlas(method="lscm", max_cost=2)
+    with pytest.raises(ValueError, match="method"):
+        sphere.texmap.atlas(method="blender")

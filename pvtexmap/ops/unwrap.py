@@ -7,14 +7,14 @@ import inspect
 
 import numpy as np
 
-from .._checks import as_points
-from ..atlas import atlas_charts, pack_charts, uv_islands
+from .._checks import as_choice, as_points
+from ..atlas import atlas_charts, own_atlas, pack_charts, uv_islands
 from ..bvh import Bvh
 from ..meshdata import Surface, has_polygons, quadric_decimation
 from ..flatten import flatten_uv
 from ..meshlab import as_reduction, decimate_textured
-from ..names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_SIZE, CHART_IDS, MIRRORED, NORMALS,
-                     ORIGINAL_IDS, OVERLAP, TCOORDS, TEXEL_DENSITY)
+from ..names import (ANGLE_DISTORTION, AREA_DISTORTION, ATLAS_METHODS, ATLAS_SIZE, CHART_IDS,
+                     MIRRORED, NORMALS, ORIGINAL_IDS, OVERLAP, TCOORDS, TEXEL_DENSITY)
 from ..quality import COVERAGE_GRID, uv_area_totals as _area_totals, uv_distortion, uv_overlaps
 from ..quality import uv_quality as _uv_quality
 from ..seams import extend_rows, merge_points, split_seams
@@ -25,7 +25,8 @@ __all__ = ["atlas", "decimate", "distortion", "flatten", "repack", "uv_area_tota
            "uv_quality"]
 
 
-def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **options):
+def atlas(mesh, *, method="xatlas", repair=False, unmirror=True, name=TCOORDS, progress=None,
+          **options):
     """Automatic UV atlas from xatlas (see :func:`pvtexmap.atlas_charts`), written as the
     active texture coordinates ``name``, with the chart of every triangle as the cell
     array ``"Chart Ids"`` (int32; -1 on verts and lines) and the texture size the charts
@@ -34,11 +35,22 @@ def atlas(mesh, *, repair=False, unmirror=True, name=TCOORDS, progress=None, **o
     non-manifold edges and vertices apart for xatlas (the output keeps every cell). The
     triangles xatlas leaves out (zero-area ones, slivers) are collapsed onto a point of a
     neighbouring chart, and an :class:`pvtexmap.atlas.AtlasWarning` counts them and any
-    triangles that overlap on the atlas's texels."""
+    triangles that overlap on the atlas's texels. With ``method`` "lscm" or "arap" the
+    atlas is pvtexmap's own (:func:`pvtexmap.atlas.own_atlas`, whose ``size`` and
+    ``padding`` are the options it takes)."""
     surface = Surface(mesh)
     _report(progress, 0.1, "computing charts")
-    result = atlas_charts(surface.points, surface.triangles, repair=repair, unmirror=unmirror,
-                          **options)
+    method = as_choice(method, "method", ATLAS_METHODS)
+    if method == "xatlas":
+        result = atlas_charts(surface.points, surface.triangles, repair=repair,
+                              unmirror=unmirror, **options)
+    else:
+        others = sorted(set(options) - {"size", "padding"})
+        if others:
+            raise ValueError(f"atlas option(s) {', '.join(others)} are xatlas's; "
+                             f"method {method!r} takes size and padding")
+        result = own_atlas(surface.points, surface.triangles, method=method, repair=repair,
+                           **options)
     return _corner_tcoords_output(surface, result.uv, name, progress,
                                   cell_arrays=[(CHART_IDS, result.charts, -1)],
                                   field_arrays=[(ATLAS_SIZE, np.array(result.size, np.int64))])
