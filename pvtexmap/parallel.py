@@ -337,7 +337,24 @@ def _owned(mesh, rank, *, by_ids):
     ids = piece.GetPointData().GetGlobalIds()
     if not by_ids and ids is not None:  # another piece has none: positions join them all
         piece.GetPointData().RemoveArray(ids.GetName())
+    for data in (piece.GetPointData(), piece.GetCellData()):
+        _numpy_classes(data)
     return piece
+
+
+def _numpy_classes(data):
+    """Every numeric array of ``data`` as the VTK class its numpy type makes (a
+    vtkIdTypeArray for int64, ...): pieces append only the arrays whose classes agree,
+    and readers and filters make an int64 array of either class."""
+    roles = {role: data.GetAbstractAttribute(role) for role in
+             range(vtkDataSetAttributes.NUM_ATTRIBUTES)}
+    for index in range(data.GetNumberOfArrays()):
+        array = data.GetArray(index)
+        if array is not None and array.GetName():
+            data.AddArray(_named(vtk_to_numpy(array), array.GetName()))  # replaces it
+    for role, array in roles.items():
+        if array is not None and array.GetName():
+            data.SetActiveAttribute(array.GetName(), role)
 
 
 def _joined(pieces, *, by_ids):

@@ -6,8 +6,11 @@ piece of each test mesh, coming from two sources that answer piece and ghost
 requests (tests/pieces.py's own, and a serial reader followed by VTK's
 vtkRedistributeDataSetFilter and vtkGhostCellsGenerator, as in ParaView), and
 writes OUT/<case>-<source>-<rank>.npz: the global cell ids of its own cells,
-their corners' values, and what is left of ghosts and global ids. First it
-checks that mapped cells outlive the numpy arrays they were made of.
+their corners' values, and what is left of ghosts and global ids. The filters
+that gather the pieces into one process write each rank's input and output
+piece as OUT/gathered-<case>-<source>-<rank>-{in,out}.vtp, and the writer's
+file as OUT/<source>/mesh.glb. First it checks that mapped cells outlive the
+numpy arrays they were made of.
 """
 
 import gc
@@ -22,11 +25,15 @@ from vtkmodules.vtkFiltersCore import vtkTriangleFilter
 from vtkmodules.vtkFiltersGeometry import vtkGeometryFilter
 from vtkmodules.vtkFiltersParallelDIY2 import vtkGhostCellsGenerator, vtkRedistributeDataSetFilter
 from vtkmodules.vtkFiltersSources import vtkSphereSource
+from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
-from pvtexmap import ops
+from pvtexmap import filters, ops
 
 MESHES = meshes()
+# the filters that gather the pieces into one process, on the mesh of :func:`meshes`
+GATHERED = {"atlas": ("sphere", filters.TextureMapToAtlas),
+            "decimate": ("sphere", filters.DecimateTextured)}
 
 
 def redistributed(mesh):
@@ -95,6 +102,28 @@ def main(out, image):
                 own_point_ids=np.zeros(0, np.int64) if point_ids is None else
                 vtk_to_numpy(point_ids)[own_points],
                 **values)
+    for case, (mesh_name, cls) in GATHERED.items():
+        for source_name, make_source in SOURCES.items():
+            mesh = type(MESHES[mesh_name])()
+            mesh.DeepCopy(MESHES[mesh_name])
+            source, keep_alive = make_source(mesh)
+            last = run_filters(source, [(cls, {})])
+            last.UpdatePiece(rank, size, 0)
+            for end, piece in (("in", last.GetInputDataObject(0, 0)),
+                               ("out", last.GetOutputDataObject(0))):
+                writer = vtkXMLPolyDataWriter()
+                writer.SetInputData(piece)
+                name = f"gathered-{case}-{source_name}-{rank}-{end}.vtp"
+                writer.SetFileName(str(Path(out) / name))
+                writer.Write()
+    for source_name, make_source in SOURCES.items():
+        (Path(out) / source_name).mkdir(exist_ok=True)
+        mesh = type(MESHES["sphere"])()
+        mesh.DeepCopy(MESHES["sphere"])
+        source, keep_alive = make_source(mesh)
+        writer = run_filters(source, [(filters.TexturedMeshWriter, {})])
+        writer.SetFileName(str(Path(out) / source_name / "mesh.glb"))
+        writer.Write()
     print(f"rank {rank} of {size}: done")
 
 
