@@ -432,6 +432,7 @@ void flatten_charts(const In &points_, const In &triangles_, const In &charts_, 
                 }
         } catch (...) {  // out of memory in a solver: this chart fails, the others go on
             status[c] = kFailed;
+            flipped[c] = 0;
         }
     }
 }
