@@ -499,13 +499,16 @@ def bands(n, *, width=0.0, colors=None, line_color=(0, 0, 0)):
 # ---------------------------------------------------------------------------
 
 
+MAX_VOLUME_SIDE = 256  # texels: a 256^3 volume's coordinates alone take 400 MB
+
+
 def _volume_size(size):
     """(W, H, D) of a volume from an int or three."""
     sides = (size,) * 3 if np.ndim(size) == 0 else tuple(size)
-    if len(sides) != 3 or not all(isinstance(s, (int, np.integer)) and 2 <= s <= 1024
-                                  for s in sides):
+    if len(sides) != 3 or not all(isinstance(s, (int, np.integer))
+                                  and 2 <= s <= MAX_VOLUME_SIDE for s in sides):
         raise ValueError(f"size must be an int or three (width, height, depth), each in "
-                         f"2..1024, got {size!r}")
+                         f"2..{MAX_VOLUME_SIDE}, got {size!r}")
     return sides
 
 
@@ -538,6 +541,7 @@ def texel_centres(size):
 
 
 _FADE = (6.0, -15.0, 10.0)  # Perlin's quintic 6t^5 - 15t^4 + 10t^3
+NOISE_CHUNK = 1 << 17  # points per pass of gradient_noise: its temporaries stay small
 
 
 def gradient_noise(coords, *, scale=4, seed=0):
@@ -573,21 +577,30 @@ def gradient_noise(coords, *, scale=4, seed=0):
     coords = np.asarray(coords, np.float64)
     if coords.shape[-1:] != (3,) or not np.isfinite(coords).all():
         raise ValueError("coords must be finite (..., 3) texture coordinates")
-    gradients = np.random.default_rng(seed).normal(size=(scale, scale, scale, 3))
-    gradients /= np.linalg.norm(gradients, axis=-1, keepdims=True)
-    x = coords * scale
+    gradients = np.random.default_rng(seed).normal(size=(scale ** 3, 3))
+    gradients /= np.linalg.norm(gradients, axis=1, keepdims=True)
+    flat = coords.reshape(-1, 3)
+    out = np.empty(flat.shape[0])
+    for lo in range(0, flat.shape[0], NOISE_CHUNK):  # bounded temporaries
+        out[lo:lo + NOISE_CHUNK] = _noise_rows(flat[lo:lo + NOISE_CHUNK] * scale, gradients,
+                                               scale)
+    return out.reshape(coords.shape[:-1])
+
+
+def _noise_rows(x, gradients, scale):
+    """Gradient noise at (M, 3) lattice coordinates ``x`` (gradients per lattice point)."""
     cell = np.floor(x)
     f = x - cell
-    cell = cell.astype(np.int64)
+    cell = cell.astype(np.int64) % scale
     a, b, c = _FADE
-    t = f ** 3 * (f * (f * a + b) + c)
-    total = np.zeros(coords.shape[:-1])
+    fade = f ** 3 * (f * (f * a + b) + c)
+    total = np.zeros(x.shape[0])
     for corner in np.ndindex(2, 2, 2):
-        offset = np.array(corner)
-        index = (cell + offset) % scale
-        g = gradients[index[..., 0], index[..., 1], index[..., 2]]
-        dot = np.einsum("...k,...k->...", g, f - offset)
-        weight = np.prod(np.where(offset == 1, t, 1.0 - t), axis=-1)
+        index = (cell + corner) % scale
+        g = gradients[(index[:, 0] * scale + index[:, 1]) * scale + index[:, 2]]
+        dot = sum(g[:, k] * (f[:, k] - corner[k]) for k in range(3))
+        weight = np.prod([fade[:, k] if corner[k] else 1.0 - fade[:, k] for k in range(3)],
+                         axis=0)
         total += weight * dot
     return total
 
