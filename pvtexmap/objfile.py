@@ -427,8 +427,9 @@ def _mtl_material(name, statements, path, images, max_pixels, decoded, unused):
                 material.emissive_strength = max(top, 1.0)
             elif key in _MAPS.values() and key not in maps:
                 file_name, options = _map_file(args)
-                if options.get("-bm"):
-                    options["-bm"] = _finite(options["-bm"][:1])
+                for option in ("-bm", "-o", "-s"):
+                    if options.get(option):
+                        options[option] = _finite(options[option][:1 if option == "-bm" else 2])
                 image, file = _read_map(file_name, images, path, max_pixels, decoded)
                 if image is not None:
                     maps[key] = (image, options, file, number)
@@ -439,8 +440,8 @@ def _mtl_material(name, statements, path, images, max_pixels, decoded, unused):
             setattr(material, field, maps[key][0])
     if "map_Kd" in maps and maps["map_Kd"][1].get("-clamp") == ["on"]:
         material.wrap = "clamp"
-    normal = ["norm"] if "norm" in maps else [key for key in _BUMP_MAPS if key in maps]
-    for key in normal:
+    normal = None  # the statement the normal map came from
+    for key in ["norm"] if "norm" in maps else [key for key in _BUMP_MAPS if key in maps]:
         image, _, _, number = maps[key]
         if key != "norm" and (np.ndim(image) != 3 or image.shape[2] < 3
                               or normal_map_problem(image)):
@@ -448,6 +449,7 @@ def _mtl_material(name, statements, path, images, max_pixels, decoded, unused):
                               "pvtexmap.textures.height_to_normal_map)", []).append(number)
             continue
         material.normal_map = image
+        normal = key
         scales = [maps[other][1]["-bm"][0] for other in ("norm", *_BUMP_MAPS)
                   if other in maps and "-bm" in maps[other][1]]
         if scales:  # the bump statement beside a norm carries the scale, as pvtexmap writes
@@ -460,8 +462,34 @@ def _mtl_material(name, statements, path, images, max_pixels, decoded, unused):
         material.texture = _with_alpha(maps.get("map_Kd"), maps["map_d"])
     if "map_d" in maps or material.base_color[3] < 1:
         material.alpha_mode = "blend"
+    sources = {**{field: key for key, field in _IMAGE_MAPS.items()}, "normal_map": normal,
+               "metallic_roughness": "map_Pr" if "map_Pr" in maps else "map_Pm"}
+    material.transforms = {field: transform for field, key in sources.items()
+                           if getattr(material, field) is not None and key in maps
+                           and (transform := _transform(maps[key][1]))}
     material.__post_init__()  # the checks, on the values read
     return material
+
+
+def _transform(options):
+    """The ``KHR_texture_transform`` (glTF's terms, v down) of a map's ``-o`` and ``-s``,
+    or None for none (or the identity). A map is looked up at ``o + s * (u, v)``, v up,
+    as Blender's importer reads them."""
+    offset = (*options.get("-o", ()), 0.0, 0.0)[:2]
+    scale = (*options.get("-s", ()), 1.0, 1.0)[:2]
+    if offset == (0.0, 0.0) and scale == (1.0, 1.0):
+        return None
+    return {"offset": (offset[0], 1.0 - offset[1] - scale[1]), "scale": scale}
+
+
+def _map_options(material, field):
+    """The ``-o`` and ``-s`` options of the map of ``field`` (its transform without the
+    rotation, which MTL has no option for)."""
+    transform = material.transforms.get(field)
+    if not transform:
+        return ""
+    (ou, ov), (su, sv) = transform.get("offset", (0.0, 0.0)), transform.get("scale", (1.0, 1.0))
+    return f"-o {ou:.9g} {1.0 - ov - sv:.9g} -s {su:.9g} {sv:.9g} "
 
 
 def _channel(image, options, default):
@@ -577,14 +605,15 @@ def _write_rows(file, parts, values, precision=9):
 # the fields of a Material an MTL holds (some of them not at every value: _unheld)
 _KEPT = {"base_color", "texture", "normal_map", "normal_scale", "wrap", "metallic", "roughness",
          "metallic_roughness", "emissive", "emissive_color", "emissive_strength", "alpha_mode",
-         "specular", "shininess"}
+         "specular", "shininess", "transforms"}
 
 
 def _unheld(material):
     """The fields of ``material`` whose values an MTL has no statement for."""
     return (["wrap"] * (material.wrap == "mirror")
             + ["alpha_mode"] * (material.alpha_mode == "mask" or material.alpha_mode == "blend"
-                                and material.base_color[3] == 1 and not _has_alpha(material)))
+                                and material.base_color[3] == 1 and not _has_alpha(material))
+            + ["transforms"] * any(t.get("rotation", 0.0) for t in material.transforms.values()))
 
 
 def _has_alpha(material):
@@ -631,22 +660,26 @@ def _mtl_lines(material, name, files):
         return files.name(pixels, f"{name}_{stem}", f"material {material.name!r} {stem}")
 
     if material.texture is not None:
-        clamp = "-clamp on " if material.wrap == "clamp" else ""
-        lines.append(f"map_Kd {clamp}{image(material.texture, 'color')}")
+        options = ("-clamp on " if material.wrap == "clamp" else "") + _map_options(material,
+                                                                                   "texture")
+        lines.append(f"map_Kd {options}{image(material.texture, 'color')}")
         if material.alpha_mode == "blend" and _has_alpha(material):
-            lines.append(f"map_d -imfchan m {image(material.texture, 'color')}")
+            lines.append(f"map_d -imfchan m {options}{image(material.texture, 'color')}")
     if material.normal_map is not None:
-        file = image(material.normal_map, "normal")
+        file = _map_options(material, "normal_map") + image(material.normal_map, "normal")
         lines += [f"norm {file}", f"map_Bump -bm {material.normal_scale:.9g} {file}"]
     if material.metallic_roughness is not None:  # one grey image each, as tools read them
         packed = np.asarray(material.metallic_roughness)
         packed = packed if packed.ndim == 3 else packed[:, :, None]
+        options = _map_options(material, "metallic_roughness")
         for key, column, stem in (("map_Pr", 1, "roughness"), ("map_Pm", 2, "metallic")):
-            lines.append(f"{key} {image(packed[:, :, min(column, packed.shape[2] - 1)], stem)}")
+            file = image(packed[:, :, min(column, packed.shape[2] - 1)], stem)
+            lines.append(f"{key} {options}{file}")
     for key, field, stem in (("map_Ke", "emissive", "emissive"), ("map_Ks", "specular", "specular"),
                              ("map_Ns", "shininess", "shininess")):
         if getattr(material, field) is not None:
-            lines.append(f"{key} {image(getattr(material, field), stem)}")
+            file = image(getattr(material, field), stem)
+            lines.append(f"{key} {_map_options(material, field)}{file}")
     return "".join(line + "\n" for line in lines)
 
 

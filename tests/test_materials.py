@@ -327,7 +327,7 @@ def test_obj_round_trip_keeps_what_mtl_holds_and_names_the_rest(tmp_path):
             "transforms") in message
     mtl = written[1].read_text()
     for statement in ("Pr 0.625", "Pm 0.25", "Ke 0.75 1.5 3", "map_Pr m_full_roughness.png",
-                      "map_Pm m_full_metallic.png", "map_Ke m_full_emissive.png",
+                      "map_Pm m_full_metallic.png", "map_Ke -o 0 0.5 -s 0.5 0.5 m_full_emissive.png",
                       "norm m_full_normal.png", "map_Bump -bm 0.7 m_full_normal.png"):
         assert statement + "\n" in mtl, statement
     _, (back,) = pvtexmap.read(written[0])
@@ -339,7 +339,10 @@ def test_obj_round_trip_keeps_what_mtl_holds_and_names_the_rest(tmp_path):
                        np.multiply(material.emissive_color, material.emissive_strength))
     # metallic-roughness: its green and blue channels, as two grey files
     assert np.array_equal(back.metallic_roughness[..., 1:], material.metallic_roughness[..., 1:])
-    assert back.occlusion is None and back.double_sided and back.transforms == {}
+    assert back.occlusion is None and back.double_sided
+    # transforms: offset and scale as -o and -s, the rotation left out (and said)
+    assert back.transforms == {"texture": {"offset": (0.125, 0.25), "scale": (2.0, 4.0)},
+                               "emissive": {"offset": (0.0, 0.0), "scale": (0.5, 0.5)}}
     assert back.alpha_mode == "blend"  # d 0.75
 
 
@@ -446,3 +449,21 @@ def test_gltf_material_extensions_no_field_holds_are_reported(tmp_path):
                       r"EXT_texture_webp \(material 0\); KHR_materials_clearcoat \(material 0\)"):
         _, (back,) = pvtexmap.read(path)
     assert back.emissive_strength == 2.0
+
+
+def test_mtl_offset_and_scale_are_texture_transforms_both_ways(tmp_path):
+    Image.fromarray(gradient(4, 4, seed=20)).save(tmp_path / "tex.png")
+    _, (material, _) = pvtexmap.read(write_mtl_model(
+        tmp_path, "newmtl real\nmap_Kd -o 0.25 0.5 -s 2 4 tex.png\nnewmtl bumpy\n"))
+    # looked up at o + s * (u, v), v up: in glTF's v down, offset v is 1 - 0.5 - 4
+    assert material.transforms == {"texture": {"offset": (0.25, -3.5), "scale": (2.0, 4.0)}}
+    written = pvtexmap.save(pvtexmap.read(tmp_path / "m.obj"), tmp_path / "out.obj")
+    assert "map_Kd -o 0.25 0.5 -s 2 4 out_real_color.png\n" in written[1].read_text()
+    glb = pvtexmap.save(pvtexmap.read(tmp_path / "m.obj"), tmp_path / "out.glb")[0]
+    with pytest.warns(MaterialWarning, match="KHR_texture_transform"):
+        _, (back, _) = pvtexmap.read(glb)
+    assert back.transforms == material.transforms
+    rotated = Material("turned", texture=checker(8, 8),
+                       transforms={"texture": {"rotation": 0.5}})
+    with pytest.warns(MaterialWarning, match="'turned': transforms"):
+        globe().texmap.save(tmp_path / "turned.obj", materials=[rotated])
