@@ -453,8 +453,9 @@ void UvGrid::build(const View<const P> &points, const View<const U> &uv, const V
     if (covering > 0) {
         double w = ghi[0] - glo[0], h = ghi[1] - glo[1];
         double cells_wanted = (double)std::min<int64_t>(covering, kMaxCells);
-        nx = std::max<int64_t>(1, std::min<int64_t>(kMaxCells, (int64_t)std::sqrt(cells_wanted * w / h)));
-        ny = std::max<int64_t>(1, std::min<int64_t>(kMaxCells / nx, (int64_t)(cells_wanted / (double)nx)));
+        // square cells, clamped in double before the cast (a sliver of a layout: w / h huge)
+        nx = (int64_t)std::max(1.0, std::min((double)kMaxCells, std::sqrt(cells_wanted * (w / h))));
+        ny = (int64_t)std::max(1.0, std::min((double)(kMaxCells / nx), cells_wanted / (double)nx));
         for (int k = 0; k < 2; ++k) lo[k] = glo[k];
         inv[0] = (double)nx / w;
         inv[1] = (double)ny / h;

@@ -197,6 +197,23 @@ def test_overlapping_charts_are_reported():
     assert every.triangle[:2].tolist() == [1, 2]
 
 
+def test_a_sliver_of_a_layout_gets_a_grid_all_the_same():
+    # 2000 triangles in a strip 1e-12 high in texture space: the grid's cells stay square
+    # in number (at most one per triangle), the lookups exact
+    x = np.linspace(0.0, 1.0, 1001)
+    points = np.vstack([np.column_stack([x, np.zeros_like(x), np.zeros_like(x)]),
+                        np.column_stack([x, np.ones_like(x), np.zeros_like(x)])])
+    uv = points[:, :2] * [1.0, 1e-12]
+    i = np.arange(1000)
+    triangles = np.vstack([np.column_stack([i, i + 1, i + 1002]),
+                           np.column_stack([i, i + 1002, i + 1001])])
+    queries = np.column_stack([np.linspace(0.0005, 0.9995, 500), np.full(500, 0.25e-12)])
+    found = surface_points(points, triangles, uv, queries)
+    assert (found.hits == 1).all()
+    np.testing.assert_allclose(found.point, np.column_stack([queries[:, 0], np.full(500, 0.25),
+                                                             np.zeros(500)]), atol=1e-12)
+
+
 def test_surface_points_of_locates_texture_coordinates_returns_the_points():
     # an atlas: many charts, whose outlines (seams) are queried too
     mesh = _bumpy_sphere(40).texmap.atlas()
