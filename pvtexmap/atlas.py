@@ -435,6 +435,8 @@ MAX_UDIM_TILES = 100
 _DENSITY_TOLERANCE = 2e-3
 # How many densities, a tolerance apart, are tried above the one the search found
 _DENSITY_PROBES = 4
+# Up to how many charts the packer tries them in several orders
+_FEW_CHARTS = 64
 
 
 class Packing(NamedTuple):
@@ -668,7 +670,9 @@ def pack_charts(points, triangles, corner_uv, *, charts=None, size=1024, padding
     order = np.argsort(charts, kind="stable").astype(np.int64)
     starts = np.searchsorted(charts[order], np.arange(n_charts + 1)).astype(np.int64)
     surface = corner_uv * scale[charts][:, None, None]  # in surface lengths
-    ranks = _ranks(surface, charts, n_charts, chart_area)
+    # the other orders pay where a few large charts leave large gaps; among many charts
+    # the gaps are small, and each order costs a whole search
+    ranks = _ranks(surface, charts, n_charts, chart_area)[:1 if n_charts > _FEW_CHARTS else 3]
 
     def packer(rank):
         return lambda density, max_tiles: _pack(surface * density, order, starts, rank, width,

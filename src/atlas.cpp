@@ -26,10 +26,12 @@ struct Image {
     };
     std::vector<Span> spans;
     Span widest{0, 0, 0};
+    std::vector<int64_t> row_widest;  // per row, its longest span
 
     void make_spans() {
         spans.clear();
         widest = {0, 0, 0};
+        row_widest.assign(h, 0);
         for (int64_t r = 0; r < h; ++r) {
             int64_t c = 0;
             while (c < w) {
@@ -38,6 +40,7 @@ struct Image {
                 while (c < w && bits[r * w + c]) ++c;
                 if (c > a) spans.push_back({r, a, c});
                 if (c - a > widest.b - widest.a) widest = {r, a, c};
+                row_widest[r] = std::max(row_widest[r], c - a);
             }
         }
     }
@@ -317,6 +320,10 @@ bool free_spot(const Grid &grid, int64_t gap, const std::vector<double> &shape, 
             if (grid.longest_free[core.y0 + y + core.widest.row] <
                 core.widest.b - core.widest.a)
                 continue;  // the chart's widest span fits nowhere in that row
+            bool rows_fit = true;  // nor any other row's longest, in its row
+            for (int64_t r = 0; r < core.h && rows_fit; ++r)
+                rows_fit = grid.longest_free[core.y0 + y + r] >= core.row_widest[r];
+            if (!rows_fit) continue;
             size_t hint = 0;
             for (int64_t x = 0; x + core.w <= grid.w;) {
                 const int64_t skip = grid.blocked(halo, x, y, hint);
