@@ -788,6 +788,21 @@ def ghost_levels(mesh, own, levels):
     Returns
     -------
     (C,) int array
+
+    Examples
+    --------
+    A strip of five squares, each two triangles: the ring around the first.
+
+    >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
+    >>> from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+    >>> from pvtexmap.meshdata import ghost_levels
+    >>> plane, triangles = vtkPlaneSource(), vtkTriangleFilter()
+    >>> plane.SetResolution(5, 1)
+    >>> triangles.SetInputConnection(plane.GetOutputPort())
+    >>> _ = triangles.Update()
+    >>> own = [True, True] + [False] * 8
+    >>> ghost_levels(triangles.GetOutput(), own, 1).tolist()
+    [0, 0, 1, 1, -1, -1, -1, -1, -1, -1]
     """
     _, conn, cell_of = _connectivity(mesh)
     original = mesh.GetPointData().GetArray(ORIGINAL_IDS)
@@ -807,7 +822,18 @@ def ghost_levels(mesh, own, levels):
 
 def lowest_of_cells(mesh, values):
     """For each point, the lowest of the ``values`` (one per cell, in VTK's order) of the
-    cells that use it; a point no cell uses gets the largest value plus one."""
+    cells that use it; a point no cell uses gets the largest value plus one.
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
+    >>> from pvtexmap.meshdata import lowest_of_cells
+    >>> plane = vtkPlaneSource()
+    >>> plane.SetResolution(2, 1)
+    >>> _ = plane.Update()
+    >>> lowest_of_cells(plane.GetOutput(), [1, 0]).tolist()
+    [1, 0, 0, 1, 0, 0]
+    """
     _, conn, cell_of = _connectivity(mesh)
     values = np.asarray(values)
     lowest = np.full(mesh.GetNumberOfPoints(), values.max(initial=0) + 1, values.dtype)
