@@ -287,10 +287,13 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
     for name in ("LocatePoints", "SurfacePointsFromUV"):  # a vertex per query
         assert int(one[f"{name}_points"]) > 0, name
         assert "Barycentric Weights" in str(one[f"{name}_arrays"]), name
-    for name in ("TextureMapToCamera", "Flatten", "DecimateTextured", "LocatePoints",
+    for name in ("TextureMapToCamera", "DecimateTextured", "LocatePoints",
                  "SurfacePointsFromUV", "BakeNormalMap", "BakeArrays", "TransferTexture",
                  "BakeViews"):
         assert all(int(result[f"{name}_points"]) == 0 for result in plugin_runs[2][1]), name
+    # the flattening gathers the pieces too: each rank its cells of the one chart
+    assert int(one["Flatten_points"]) > 0
+    assert all(int(result["Flatten_points"]) > 0 for result in plugin_runs[2][1])
     assert bool(plugin_runs[1][1][0]["TexturedMeshWriter_wrote"])
     assert all(bool(result["TexturedMeshWriter_wrote"]) for result in plugin_runs[2][1])
 
