@@ -158,14 +158,21 @@ def _whole(annotation, tokens):
     return numbers if origin is list else tuple(numbers) if origin is tuple else numbers[0]
 
 
+def _rings_or_fill(annotation, tokens):
+    """A bake's padding: a whole number of rings, or the word fill."""
+    (token,) = tokens
+    return token.value if token.value == "fill" else _whole(int, tokens)
+
+
 _NUMBER_OF = {"direction": (1, 3), "size": (1, 2)}  # how many words a kind takes
 _METAVARS = {"direction": "AXIS|X Y Z", "size": "W [H]", "vector": "X Y Z", "pair": "A B",
-             "bounds": "XMIN XMAX YMIN YMAX ZMIN ZMAX", "mapping": "NAME=VALUE"}
+             "bounds": "XMIN XMAX YMIN YMAX ZMIN ZMAX", "mapping": "NAME=VALUE",
+             "padding": "INT|fill"}
 _TYPES = {"vector": tuple[float, float, float], "pair": tuple[float, float],
           "bounds": tuple[float, float, float, float, float, float], "number": float,
           "count": int, "flag": bool, "name": str, "array": str, "cmap": str, "arrays": list[str],
           "direction": list[str], "size": list[int], "image": Path, "mesh": Path, "path": Path,
-          "mapping": list[str]}
+          "mapping": list[str], "padding": int | str}
 
 
 def _help(option):
@@ -196,6 +203,8 @@ def _parameter(option):
         extra["consume_multiple"] = _NUMBER_OF[option.kind]
     if option.kind in ("count", "size"):
         extra["converter"] = _whole
+    if option.kind == "padding":
+        extra["converter"] = _rings_or_fill
     if option.kind == "mapping":
         extra["name"] = [option.flag, "-o"]
     if option.positional and option.required:

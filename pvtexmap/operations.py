@@ -22,7 +22,8 @@ Kinds of option (:data:`KINDS`), and what each front end makes of one:
 - ``image``: an image file, array, ``pyvista.Texture`` or ``vtkImageData``;
 - ``mesh``: a second mesh (the filters' input port 1); ``camera``; ``views``:
   (image, camera) pairs; ``materials``; ``cmap``: a colour map name or table;
-  ``path``: a file to write; ``mapping``: options passed through by name.
+  ``path``: a file to write; ``mapping``: options passed through by name;
+  ``padding``: a bake's rings of texels around its charts, or "fill".
 """
 
 from __future__ import annotations
@@ -58,6 +59,7 @@ _TYPES = {
     "vector": "sequence[float]",
     "direction": "sequence[float] or {" + ", ".join(f'"{a}"' for a in AXIS_NAMES) + "}",
     "number": "float", "count": "int", "flag": "bool", "name": "str", "array": "str",
+    "padding": 'int or "fill"',
     "arrays": "str or list of str", "size": "int or (int, int)", "pair": "(float, float)",
     "bounds": "(float, float, float, float, float, float)",
     "image": "str, os.PathLike, numpy.ndarray, pyvista.Texture or vtkImageData",
@@ -324,7 +326,9 @@ CONVENTION = Option("convention", "choice", "opengl",
 OCCLUSION = Option("occlusion", "flag", True, "Whether the mesh can hide parts of itself.")
 SIZE = Option("size", "size", 1024,
               "The image's width and height in texels; one number for a square image.")
-PADDING = Option("padding", "count", 4, "Rings of texels filled around every chart.")
+PADDING = Option("padding", "padding", 4,
+                 'Rings of texels filled around every chart, or "fill": every texel outside '
+                 "them, from the charts (push-pull, so no mip level shows the background).")
 CHECK_MEMORY = Option("check_memory", "flag", True,
                       "Refuse a bake whose estimated peak memory exceeds the memory available "
                       "(as pvtexmap.bake.bake_memory estimates it); off, it goes ahead anyway.")

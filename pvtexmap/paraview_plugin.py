@@ -90,6 +90,7 @@ _KINDS = {
     "vector": ("Double", 3, ""), "direction": ("Double", 3, ""), "pair": ("Double", 2, ""),
     "bounds": ("Double", 6, ""),
     "number": ("Double", 1, ""), "count": ("Int", 1, ""), "size": ("Int", 2, ""),
+    "padding": ("Int", 1, ""),  # rings; "fill" is for Python, VTK and the command line
     "flag": ("Int", 1, '<BooleanDomain name="bool"/>'), "choice": ("String", 1, ""),
     "name": ("String", 1, ""), "array": ("String", 1, ""), "mapping": ("String", 1, ""),
     "image": ("String", 1, _chooser("png jpg jpeg tif tiff bmp pnm", "Images")),

@@ -131,6 +131,24 @@ def test_fill_refuses_what_it_cannot_fill():
         fill(np.zeros(4), np.ones(4, bool))
 
 
+def test_the_command_line_fills_with_padding_fill(tmp_path, capsys):
+    from pvtexmap import cli
+    from pvtexmap.imagedata import read_image
+
+    low = pv.Sphere(theta_resolution=16, phi_resolution=16).texmap.atlas()
+    low.save(tmp_path / "low.vtp")
+    for padding in ("fill", "0"):
+        out = tmp_path / f"ao-{padding}.png"
+        cli.main(["--quiet", "bake", "ao", str(tmp_path / "low.vtp"), str(out), "--size", "32",
+                  "--samples", "2", "--padding", padding])
+    assert read_image(tmp_path / "ao-fill.png").min() > 0
+    assert read_image(tmp_path / "ao-0.png").min() == 0  # outside the charts
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "bake", "ao", str(tmp_path / "low.vtp"), str(out), "--padding",
+                  "all"])
+    assert "--padding" in capsys.readouterr().err
+
+
 def test_every_bake_fills_with_padding_fill():
     low = pv.Sphere(theta_resolution=16, phi_resolution=16).texmap.atlas().texmap.tangents()
     high = pv.Sphere(theta_resolution=40, phi_resolution=40).scale((1, 0.9, 1))

@@ -1,6 +1,6 @@
 """What several topics of :mod:`pvtexmap.ops` share: progress reports, the
-texture-coordinate output, MikkTSpace's triangles and frames, seam-aware normals
-and the memory check of a bake."""
+texture-coordinate output, MikkTSpace's triangles and frames, seam-aware normals,
+the memory check and the padding of a bake."""
 
 from __future__ import annotations
 
@@ -9,10 +9,12 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import bake as _bake
-from .._checks import as_flag, as_name, as_size
-from ..names import BITANGENTS, HANDEDNESS, NORMALS, ORIGINAL_IDS, TANGENTS
+from .._checks import OPTION, OptionError, as_count, as_flag, as_name, as_size
+from ..names import (BITANGENTS, HANDEDNESS, NORMALS, ORIGINAL_IDS, TANGENTS, TEXEL_COVERED,
+                     TEXEL_MISSED)
 from ..seams import extend_rows, merge_points, split_seams
 from ..tangents import TangentFrames, smooth_normals, split_quads, tangent_frames
+from ..textures import fill
 
 
 def _report(progress, fraction, stage):
@@ -146,3 +148,24 @@ def _require_memory(check_memory, what, size, texel_bytes, *meshes):
     triangles = sum(getattr(mesh, "triangles", mesh.points).shape[0] for mesh in meshes)
     _bake.require_memory(_bake.bake_memory((width, height), texel_bytes, triangles=triangles),
                          f"a {width} x {height} {what}")
+
+
+FILL = "fill"  # padding="fill": every texel outside the charts filled (pvtexmap.textures.fill)
+
+
+def _rings(padding):
+    """The rasterizer's rings of ``padding`` and whether every other texel is filled."""
+    if isinstance(padding, str) and padding == FILL:
+        return 0, True
+    if isinstance(padding, str):
+        raise OptionError(f"{OPTION} must be a number of rings or \"fill\", got {padding!r}",
+                          "padding")
+    return as_count(padding, "padding", low=0, high=_bake.MAX_PADDING), False
+
+
+def _filled(image, mask, fill_rest):
+    """``image`` with every texel outside the charts (and every missed one) filled from
+    the others when ``fill_rest``."""
+    if not fill_rest:
+        return image
+    return fill(image, ((mask & TEXEL_COVERED) > 0) & ((mask & TEXEL_MISSED) == 0))

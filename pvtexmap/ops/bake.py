@@ -8,21 +8,20 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import bake as _bake
-from .._checks import OPTION, OptionError, as_choice, as_count, as_distance, as_dtype, as_image
+from .._checks import OPTION, OptionError, as_choice, as_distance, as_dtype, as_image
 from ..bake import (BakedArrays, BakedImage, BakedMap, BakeWarning, ambient_occlusion,
                     bake_normals, colorize, default_max_distance, diagonal, height_normals,
                     missed, rasterize_uv, texel_values, thickness)
 from ..bvh import Bvh, MeshArrays, closest_points
 from ..imagedata import color_table, read_image
 from ..meshdata import PointCloud, Surface, active_scalars_name, array_names, has_polygons
-from ..names import (BAKE_DTYPES, CONVENTIONS, HANDEDNESS, MATERIAL_IDS, SPACES, TEXEL_COVERED,
-                     TEXEL_MISSED)
+from ..names import BAKE_DTYPES, CONVENTIONS, HANDEDNESS, MATERIAL_IDS, SPACES, TEXEL_MISSED
 from ..normalmap import encode_normal_map
 from ..sampling import filter_pixels, sample_volume, to_image_dtype
 from ..seams import extend_rows
 from ..volume import is_volume, read_volume
-from ..textures import fill
-from ._common import _frames, _mikktspace_triangles, _report, _require_memory, _surface_normals
+from ._common import (_filled, _frames, _mikktspace_triangles, _report, _require_memory,
+                      _rings, _surface_normals)
 
 __all__ = ["bake", "bake_ao", "bake_height", "bake_ids", "bake_normal_map", "bake_position",
            "bake_thickness", "normal_map_from_height", "transfer_texture"]
@@ -57,27 +56,6 @@ def _warn_missed(mask, max_distance, what, option="max_distance", stacklevel=3):
             f"{count} texel(s) found no {what} within {OPTION} {max_distance:g} and hold the "
             f"fallback (their mask has TEXEL_MISSED); raise {OPTION} or check that the meshes "
             "overlap", option), stacklevel=stacklevel)
-
-
-FILL = "fill"  # padding="fill": every texel outside the charts filled (pvtexmap.textures.fill)
-
-
-def _rings(padding):
-    """The rasterizer's rings of ``padding`` and whether every other texel is filled."""
-    if isinstance(padding, str) and padding == FILL:
-        return 0, True
-    if isinstance(padding, str):
-        raise OptionError(f"{OPTION} must be a number of rings or \"fill\", got {padding!r}",
-                          "padding")
-    return as_count(padding, "padding", low=0, high=_bake.MAX_PADDING), False
-
-
-def _filled(image, mask, fill_rest):
-    """``image`` with every texel outside the charts (and every missed one) filled from
-    the others when ``fill_rest``."""
-    if not fill_rest:
-        return image
-    return fill(image, ((mask & TEXEL_COVERED) > 0) & ((mask & TEXEL_MISSED) == 0))
 
 
 def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", max_distance=None,

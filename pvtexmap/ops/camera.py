@@ -17,7 +17,7 @@ from ..imagedata import read_image
 from ..meshdata import Surface
 from ..names import TCOORDS, VISIBLE
 from ..sampling import to_image_dtype
-from ._common import _report, _require_memory, _surface_normals, _tcoords
+from ._common import _filled, _report, _require_memory, _rings, _surface_normals, _tcoords
 
 __all__ = ["bake_views", "project"]
 
@@ -75,8 +75,9 @@ def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=Tr
                     _bake.VIEWS_TEXEL_BYTES + _bake.VIEW_TEXEL_BYTES * len(views), surface)
     _report(progress, 0.05, "reading views")
     views = [_view(view) for view in views]
+    rings, fill_rest = _rings(padding)
     _report(progress, 0.1, "rasterizing")
-    raster = rasterize_uv(uv, surface.triangles, size, padding=padding)
+    raster = rasterize_uv(uv, surface.triangles, size, padding=rings)
     _report(progress, 0.2, "looking through the cameras")
     colours, mask = bake_camera_views(
         raster, MeshArrays(surface.points, surface.triangles, _surface_normals(surface)),
@@ -86,4 +87,4 @@ def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=Tr
         warnings.warn(f"{count} texel(s) are seen by no view and stay black (their mask has "
                       "TEXEL_MISSED); add views that see them", BakeWarning, stacklevel=2)
     image = to_image_dtype(colours.reshape(-1, colours.shape[2]), views[0][0].dtype)
-    return BakedImage(image.reshape(colours.shape), mask)
+    return BakedImage(_filled(image.reshape(colours.shape), mask, fill_rest), mask)
