@@ -4,8 +4,8 @@
 of :class:`Material` its ``"Material Ids"`` cell array indexes. :func:`write`
 takes the arrays of a mesh (:class:`Geometry`) and its materials. This module
 is the table of formats: it picks :mod:`pvtexmap.objfile`,
-:mod:`pvtexmap.gltffile` or :mod:`pvtexmap.plyfile` by the file's suffix. The formats know nothing of
-it; they and this module take the types from :mod:`pvtexmap.texturedtypes`
+:mod:`pvtexmap.gltffile` or :mod:`pvtexmap.plyfile` by the file's suffix. The
+formats know nothing of it; they and this module take the types from :mod:`pvtexmap.texturedtypes`
 (``Material``, ``Geometry`` and ``TexturedMesh`` are documented here, as
 ``pvtexmap.textured.Material`` and so on). Images go through
 :mod:`pvtexmap.imagedata`. Only numpy and vtkmodules are imported (no

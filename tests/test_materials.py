@@ -327,8 +327,9 @@ def test_obj_round_trip_keeps_what_mtl_holds_and_names_the_rest(tmp_path):
             "transforms") in message
     mtl = written[1].read_text()
     for statement in ("Pr 0.625", "Pm 0.25", "Ke 0.75 1.5 3", "map_Pr m_full_roughness.png",
-                      "map_Pm m_full_metallic.png", "map_Ke -o 0 0.5 -s 0.5 0.5 m_full_emissive.png",
-                      "norm m_full_normal.png", "map_Bump -bm 0.7 m_full_normal.png"):
+                      "map_Pm m_full_metallic.png", "norm m_full_normal.png",
+                      "map_Ke -o 0 0.5 -s 0.5 0.5 m_full_emissive.png",
+                      "map_Bump -bm 0.7 m_full_normal.png"):
         assert statement + "\n" in mtl, statement
     _, (back,) = pvtexmap.read(written[0])
     assert_same_material(back, material, fields=("base_color", "normal_scale", "wrap",
