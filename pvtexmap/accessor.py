@@ -800,6 +800,37 @@ class TexmapAccessor:
         return self._apply('bake_thickness', locals())
 
     @_operation
+    def bake_curvature(self, *, high=None, curvature="mean", size=1024, dtype="uint16",
+                       max_curvature=None, search_distance=None, padding=4, check_memory=True,
+                       progress_bar=False):
+        """Bake the curvature of a detailed mesh (or this one) into a map on this mesh's UVs.
+
+        The point curvatures of ``high`` (this mesh when None; welded by position;
+        Meyer et al.'s cotangent and angle-deficit operators,
+        :func:`pvtexmap.bake.point_curvatures`) interpolated at each texel's point
+        on it, found as for :meth:`bake_height`: ``"mean"``, ``"gaussian"``, or
+        ``"convexity"``, the mean curvature mapped to 0..1 around 0.5.
+
+        Returns
+        -------
+        pvtexmap.bake.BakedMap
+            ``image`` (H, W), ``mask`` and, for uint8/uint16, the ``range`` the
+            pixels span.
+
+        Examples
+        --------
+        A sphere of radius 0.5 has mean curvature 2 everywhere:
+
+        >>> import pyvista as pv
+        >>> ball = pv.Sphere(radius=0.5, theta_resolution=80, phi_resolution=80)
+        >>> image, mask, _ = ball.texmap.atlas().texmap.bake_curvature(size=64,
+        ...                                                            dtype="float32")
+        >>> round(float(image[mask > 0].mean()), 2)
+        2.0
+        """
+        return self._apply('bake_curvature', locals())
+
+    @_operation
     def bake_height(self, high, *, size=1024, dtype="uint16", search_distance=None, padding=4,
                     check_memory=True, progress_bar=False):
         """Bake a height (displacement) map of a detailed mesh on this mesh's UVs.
@@ -1181,7 +1212,8 @@ class TexmapAccessor:
         S2/S, S3/S`` on the triangle's corners), the distance, and the texture
         coordinates (1, 2 or 3 components) interpolated with those weights.
         Like ``vtkProbeFilter`` the result is the points themselves, carrying
-        the mesh's point arrays interpolated at their closest points. See
+        the mesh's point arrays interpolated at their closest points and its
+        cell arrays. See
         :func:`pvtexmap.probe.locate`; :meth:`surface_points` goes back.
 
         Returns
@@ -1192,8 +1224,8 @@ class TexmapAccessor:
             ``max_distance``), ``"Corner Ids"`` (the triangle's point ids; for
             a polygon, of the triangle it was cut into), ``"Barycentric
             Weights"``, ``"vtkValidPointMask"`` (1 where found), the active
-            texture coordinates (float64) and the mesh's point arrays (zeros
-            where nothing was found).
+            texture coordinates (float64) and the mesh's point and cell arrays
+            (zeros where nothing was found).
 
         Examples
         --------
@@ -1233,7 +1265,7 @@ class TexmapAccessor:
             queries as active texture coordinates, ``"Surface Hits"``, ``"Cell
             Ids"`` (-1: none), ``"Corner Ids"``, ``"Barycentric Weights"``,
             ``"vtkValidPointMask"`` (``every``: ``"Query Ids"``) and the mesh's
-            point arrays interpolated there.
+            point and cell arrays there.
 
         Examples
         --------

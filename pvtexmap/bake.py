@@ -17,7 +17,8 @@ another surface by ray or by closest point (:mod:`pvtexmap.bvh`), and normal
 maps are baked (:func:`bake_normals`, or from a height map:
 :func:`height_normals`); from the points found, hemispheres of rays measure
 ambient occlusion (:func:`ambient_occlusion`) and thickness
-(:func:`thickness`).
+(:func:`thickness`), and point curvatures (:func:`point_curvatures`) are
+interpolated at them.
 
 Every result comes with a mask of bit flags per texel: ``TEXEL_COVERED``,
 ``TEXEL_PADDING`` and ``TEXEL_MISSED`` (:mod:`pvtexmap.names`).
@@ -936,3 +937,112 @@ def thickness(points, normals, mesh, *, samples=SAMPLES, max_distance, seed=0):
     _kernels.hemisphere(tree.kernel, _kernels.RayFan(points, normals, values, np.empty((0, 3))),
                         samples, RAY_OFFSET * max_distance, max_distance, seed, True)
     return values
+
+
+class Curvatures(NamedTuple):
+    """Discrete curvatures per point (the result of :func:`point_curvatures`).
+
+    Attributes
+    ----------
+    mean : (N,) float64
+        Mean curvature, positive where the surface bends away from its normals
+        (a sphere with outward normals: ``1 / r``).
+    gaussian : (N,) float64
+        Gaussian curvature (a sphere: ``1 / r^2``; a saddle: negative).
+    """
+
+    mean: np.ndarray
+    gaussian: np.ndarray
+
+
+def point_curvatures(points, triangles, normals):
+    """Mean and Gaussian curvature at each point of a triangle mesh.
+
+    Meyer, Desbrun, Schröder and Barr's operators ("Discrete differential-geometry
+    operators for triangulated 2-manifolds", 2003): the mean curvature is half
+    the length of the cotangent Laplacian of the positions over the point's
+    mixed Voronoi area, signed by the normal; the Gaussian curvature the angle
+    deficit (``2 pi`` less the corner angles; ``pi`` at a boundary point) over the
+    same area. Points must be welded (a seam's copies of a point see only their
+    side).
+
+    Parameters
+    ----------
+    points : (N, 3) float array
+    triangles : (M, 3) int array
+    normals : (N, 3) float array
+        Outward normals per point: the sign of the mean curvature.
+
+    Returns
+    -------
+    Curvatures
+        ``mean`` and ``gaussian`` (N,) float64; 0 at a point no triangle with
+        an area uses.
+
+    Examples
+    --------
+    A unit sphere: mean curvature 1, Gaussian 1, within the tessellation's error.
+
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap.bake import point_curvatures
+    >>> ball = pv.Sphere(radius=1.0, theta_resolution=100, phi_resolution=100)
+    >>> curvatures = point_curvatures(ball.points, ball.regular_faces, ball.points)
+    >>> round(float(np.median(curvatures.mean)), 3), round(float(np.median(curvatures.gaussian)), 3)
+    (1.0, 1.0)
+    """
+    points = as_points(points).astype(np.float64)
+    triangles = as_triangles(triangles, points.shape[0]).astype(np.int64)
+    normals = as_points(normals, "normals").astype(np.float64)
+    if normals.shape != points.shape:
+        raise ValueError(f"normals must have one row per point ({points.shape[0]}), got "
+                         f"{normals.shape[0]}")
+    n = points.shape[0]
+    corners = points[triangles]  # (M, 3, 3)
+    # edge k is opposite corner k: from corner k + 1 to corner k + 2
+    edges = np.stack([corners[:, (k + 2) % 3] - corners[:, (k + 1) % 3] for k in range(3)], axis=1)
+    doubled = np.linalg.norm(np.cross(edges[:, 0], edges[:, 1]), axis=1)  # twice the area
+    used = doubled > 0
+    triangles, corners, edges, doubled = triangles[used], corners[used], edges[used], doubled[used]
+    # the angle at corner k, between the edges that meet there, and its cotangent
+    angles = np.empty((triangles.shape[0], 3))
+    cotangents = np.empty_like(angles)
+    for k in range(3):
+        a, b = -edges[:, (k + 2) % 3], edges[:, (k + 1) % 3]
+        dot = (a * b).sum(axis=1)
+        angles[:, k] = np.arctan2(doubled, dot)
+        cotangents[:, k] = dot / doubled
+    laplacian = np.zeros((n, 3))
+    for k in range(3):  # the cotangent at k weighs the edge between the other two corners
+        i, j = triangles[:, (k + 1) % 3], triangles[:, (k + 2) % 3]
+        term = cotangents[:, k, None] * (points[i] - points[j])
+        np.add.at(laplacian, i, term)
+        np.add.at(laplacian, j, -term)
+    # the mixed area: Voronoi for triangles without an obtuse angle, else halves and quarters
+    area = np.zeros(n)
+    squared = (edges**2).sum(axis=2)
+    obtuse = angles > np.pi / 2
+    for k in range(3):
+        voronoi = (squared[:, (k + 1) % 3] * cotangents[:, (k + 1) % 3]
+                   + squared[:, (k + 2) % 3] * cotangents[:, (k + 2) % 3]) / 8
+        share = np.where(obtuse[:, k], doubled / 4,
+                         np.where(obtuse.any(axis=1), doubled / 8, voronoi))
+        np.add.at(area, triangles[:, k], share)
+    deficit = np.zeros(n)
+    np.add.at(deficit, triangles.ravel(), angles.ravel())
+    boundary = _boundary_points(triangles, n)
+    deficit = np.where(boundary, np.pi, 2 * np.pi) - deficit
+    safe = np.where(area > 0, area, 1.0)
+    mean = np.linalg.norm(laplacian, axis=1) / (4 * safe)
+    mean *= np.where((laplacian * normals).sum(axis=1) < 0, -1.0, 1.0)
+    return Curvatures(np.where(area > 0, mean, 0.0), np.where(area > 0, deficit / safe, 0.0))
+
+
+def _boundary_points(triangles, n):
+    """Which of ``n`` points lie on an edge only one triangle has."""
+    edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
+                                    triangles[:, [2, 0]]]), axis=1)
+    unique, counts = np.unique(edges, axis=0, return_counts=True)
+    boundary = np.zeros(n, bool)
+    boundary[unique[counts == 1].ravel()] = True
+    return boundary

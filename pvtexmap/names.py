@@ -91,6 +91,8 @@ ADVICE = {
                             "surface into charts"},
     "meshlab": {"python": "install it with pip install 'pvtexmap[meshlab]'",
                 "cli": "install it with pip install 'pvtexmap[meshlab]'"},
+    "usd": {"python": "install it with pip install 'pvtexmap[usd]'",
+            "cli": "install it with pip install 'pvtexmap[usd]'"},
     "memory": {"python": "pass check_memory=False to go ahead anyway",
                "cli": "pass --no-check-memory to go ahead anyway"},
     "outside": {"python": "pass search_paths= for another folder, or allow_outside=True for a "
@@ -126,6 +128,8 @@ THICKNESS = "Thickness"
 HEIGHT = "Height"
 POSITION = "Position"
 ID_MAP = "Id Map"
+CURVATURE = "Curvature"
+CURVATURES = ("mean", "gaussian", "convexity")  # what a curvature bake holds
 TEXTURE = "Texture"
 BAKE_MASK = "Bake Mask"
 TEXEL_COVERED = 1  # the texel centre lies in a triangle

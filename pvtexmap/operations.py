@@ -34,10 +34,10 @@ from dataclasses import dataclass, replace
 
 from .names import (AMBIENT_OCCLUSION, ATLAS_METHODS, ATLAS_SIZE, AXIS_NAMES, BAKE_DTYPES,
                     BAKE_MASK, BITANGENTS, BLENDS, CHART_IDS, CLOSEST_POINTS, CONVENTIONS,
-                    CUBE_LAYOUTS, DEFAULT_CMAP, DISTANCE, DISTORTION_ARRAYS, FLATTEN_METHODS,
-                    GEOMETRIC_NORMALS, HANDEDNESS, HEIGHT, ID_MAP, METHODS, NORMALS, NORMAL_MAP,
-                    POSITION, PROBE_ARRAYS, SPACES, SURFACE_HITS, TANGENTS, TCOORDS, TEXTURE,
-                    TEXTURE_COLORS, THICKNESS, UNITS, VISIBLE, WRAPS)
+                    CUBE_LAYOUTS, CURVATURE, CURVATURES, DEFAULT_CMAP, DISTANCE, DISTORTION_ARRAYS,
+                    FLATTEN_METHODS, GEOMETRIC_NORMALS, HANDEDNESS, HEIGHT, ID_MAP, METHODS,
+                    NORMALS, NORMAL_MAP, POSITION, PROBE_ARRAYS, SPACES, SURFACE_HITS, TANGENTS,
+                    TCOORDS, TEXTURE, TEXTURE_COLORS, THICKNESS, UNITS, VISIBLE, WRAPS)
 
 KINDS = ("vector", "direction", "number", "count", "flag", "choice", "name", "array", "arrays",
          "size", "pair", "bounds", "image", "mesh", "camera", "views", "materials", "cmap", "path",
@@ -695,6 +695,27 @@ OPERATIONS = (
         products=(Product("image", THICKNESS), Product("image", BAKE_MASK)), output="image",
         vtk="BakeThickness", cli=("bake", "thickness"),
         parallel=_whole("its rays cross the whole mesh")),
+    Operation(
+        "bake_curvature", "Mean or Gaussian curvature, or the convexity map, of a detailed "
+        "mesh, or of the mesh itself, baked on the mesh's texture coordinates.", "bake",
+        options=(_HIGH_OR_SELF,
+                 Option("curvature", "choice", "mean",
+                        '"mean" and "gaussian" curvature; "convexity": the mean curvature '
+                        "mapped to 0..1 around 0.5 (flat), brighter where convex.",
+                        choices=CURVATURES),
+                 SIZE,
+                 replace(_MAP_DTYPE, doc="The pixel type: uint8 and uint16 scale the "
+                         "curvature symmetrically about 0 (returned with the image); float32 "
+                         "(an array, not a PNG) holds it."),
+                 Option("max_curvature", "number", None,
+                        "The mean curvature that gets the full value (its square for Gaussian "
+                        "curvature, 1 for convexity).",
+                        none="the largest magnitude baked"),
+                 _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+        products=(Product("image", CURVATURE), Product("image", BAKE_MASK)), output="image",
+        vtk="BakeCurvature", cli=("bake", "curvature"),
+        parallel=_whole("it bakes one image from the whole mesh, whose curvature needs every "
+                        "point's neighbours")),
     Operation(
         "bake_height", "A height (displacement) map: the signed distance along the mesh's "
         "normals to a detailed mesh.", "bake",

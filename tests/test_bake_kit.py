@@ -411,6 +411,48 @@ def test_position_and_ids_are_the_texels_own():
 
 
 # ---------------------------------------------------------------------------
+# curvature
+# ---------------------------------------------------------------------------
+
+
+def test_the_curvature_of_a_fine_sphere_is_one_over_its_radius():
+    radius = 0.7
+    ball = pv.Sphere(radius=radius, theta_resolution=200, phi_resolution=200)
+    mapped = ball.texmap.spherical(up="z")
+    image, mask, _ = mapped.texmap.bake_curvature(size=128, dtype="float32", padding=0)
+    covered = (mask & TEXEL_COVERED) > 0
+    error = np.abs(image[covered] * radius - 1)
+    assert covered.sum() > 5000 and np.percentile(error, 99) <= 0.02
+    gaussian, _, _ = mapped.texmap.bake_curvature(curvature="gaussian", size=128,
+                                                  dtype="float32", padding=0)
+    assert np.percentile(np.abs(gaussian[covered] * radius**2 - 1), 99) <= 0.02
+    convexity, _, value_range = mapped.texmap.bake_curvature(curvature="convexity", size=128,
+                                                             max_curvature=2 / radius)
+    assert value_range == (0.0, 1.0)
+    assert np.abs(convexity[covered].astype(float) / 65535 - 0.75).max() <= 0.01
+
+
+def test_the_curvatures_of_a_torus_are_analytic():
+    ring, tube = 1.0, 0.3
+    torus = pv.ParametricTorus(ringradius=ring, crosssectionradius=tube).clean()
+    torus = torus.compute_normals(auto_orient_normals=True).texmap.atlas()
+    size = 256
+    mean, mask, _ = torus.texmap.bake_curvature(size=size, dtype="float32", padding=0)
+    gaussian, _, _ = torus.texmap.bake_curvature(curvature="gaussian", size=size,
+                                                 dtype="float32", padding=0)
+    position = torus.texmap.bake_position(size=size, dtype="float32", padding=0).image
+    covered = (mask & TEXEL_COVERED) > 0
+    p = position[covered].astype(np.float64)
+    cos_v = (np.hypot(p[:, 0], p[:, 1]) - ring) / tube  # around the tube, 1 outside
+    expect_mean = (ring + 2 * tube * cos_v) / (2 * tube * (ring + tube * cos_v))
+    expect_gaussian = cos_v / (tube * (ring + tube * cos_v))
+    assert covered.sum() > 20000
+    assert np.percentile(np.abs(mean[covered] / expect_mean - 1), 95) <= 0.05
+    assert np.percentile(np.abs(gaussian[covered] / expect_gaussian - 1), 95) <= 0.05
+    assert (gaussian[covered][cos_v < -0.5] < 0).all()  # the saddles inside the ring
+
+
+# ---------------------------------------------------------------------------
 # bad input
 # ---------------------------------------------------------------------------
 
@@ -421,17 +463,20 @@ def test_position_and_ids_are_the_texels_own():
     ({"search_distance": -1.0}, ValueError, "search_distance must be"),
     ({"seed": -1}, ValueError, "seed must be between 0"),
     ({"dtype": "int8"}, ValueError, "dtype"),
+    ({"curvature": "sharp"}, ValueError, "curvature"),
+    ({"max_curvature": 0}, ValueError, "max_curvature"),
 ])
 def test_bad_options_say_what_to_do(kwargs, error, match):
     mesh = pv.Sphere(theta_resolution=8, phi_resolution=8).texmap.atlas()
+    bake = mesh.texmap.bake_curvature if "curvature" in " ".join(kwargs) else mesh.texmap.bake_ao
     with pytest.raises(error, match=match):
-        mesh.texmap.bake_ao(size=16, **kwargs)
+        bake(size=16, **kwargs)
 
 
 def test_a_mesh_without_uvs_and_bad_arrays_are_refused():
     bare = pv.Sphere(theta_resolution=8, phi_resolution=8)
     bare.point_data.active_texture_coordinates_name = None
-    for bake in ("bake_ao", "bake_thickness", "bake_position", "bake_ids"):
+    for bake in ("bake_ao", "bake_thickness", "bake_position", "bake_ids", "bake_curvature"):
         with pytest.raises(ValueError, match="texture coordinates"):
             getattr(bare.texmap, bake)(size=16)
     with pytest.raises(ValueError, match="texture coordinates"):
@@ -457,7 +502,7 @@ def test_the_inputs_are_never_modified(unchanged):
     low = pv.Sphere(theta_resolution=12, phi_resolution=12).texmap.atlas()
     high = pv.Sphere(theta_resolution=30, phi_resolution=30)
     with unchanged(low), unchanged(high):
-        for bake in ("bake_ao", "bake_thickness", "bake_position", "bake_ids"):
+        for bake in ("bake_ao", "bake_thickness", "bake_position", "bake_ids", "bake_curvature"):
             getattr(low.texmap, bake)(high=high, size=32)
         low.texmap.bake_height(high, size=32)
 

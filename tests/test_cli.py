@@ -47,8 +47,8 @@ def test_defaults_show_as_typed_and_bake_names_its_subcommands(capsys, monkeypat
     assert "[default: 0 1 0]" in spherical and "--up AXIS|X Y Z" in spherical
     assert "--size W [H]" in help_text(capsys, "bake", "arrays")
     bake = help_text(capsys, "bake")
-    assert ("normal-map, arrays, transfer-texture, ao, thickness, height, position, ids, "
-            "normal-map-from-height, views") in bake
+    assert ("normal-map, arrays, transfer-texture, ao, thickness, curvature, height, position, "
+            "ids, normal-map-from-height, views") in bake
     atlas = help_text(capsys, "map", "atlas")
     assert "-o NAME=VALUE" in atlas and "max_chart_area" in atlas and "rotate_charts" in atlas
     assert "Usage: pvtexmap distortion [OPTIONS] INPUT [OUTPUT]" in help_text(capsys,

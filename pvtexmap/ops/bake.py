@@ -11,20 +11,21 @@ from .. import bake as _bake
 from .._checks import OPTION, OptionError, as_choice, as_distance, as_dtype, as_image
 from ..bake import (BakedArrays, BakedImage, BakedMap, BakeWarning, ambient_occlusion,
                     bake_normals, colorize, default_max_distance, diagonal, height_normals,
-                    missed, rasterize_uv, texel_values, thickness)
+                    missed, point_curvatures, rasterize_uv, texel_values, thickness)
 from ..bvh import Bvh, MeshArrays, closest_points
 from ..imagedata import color_table, read_image
 from ..meshdata import PointCloud, Surface, active_scalars_name, array_names, has_polygons
-from ..names import BAKE_DTYPES, CONVENTIONS, HANDEDNESS, MATERIAL_IDS, SPACES, TEXEL_MISSED
+from ..names import (BAKE_DTYPES, CONVENTIONS, CURVATURES, HANDEDNESS, MATERIAL_IDS, SPACES,
+                     TEXEL_MISSED)
 from ..normalmap import encode_normal_map
 from ..sampling import filter_pixels, sample_volume, to_image_dtype
-from ..seams import extend_rows
+from ..seams import extend_rows, merge_points
 from ..volume import is_volume, read_volume
 from ._common import (_filled, _frames, _mikktspace_triangles, _report, _require_memory,
                       _rings, _surface_normals)
 
-__all__ = ["bake", "bake_ao", "bake_height", "bake_ids", "bake_normal_map", "bake_position",
-           "bake_thickness", "normal_map_from_height", "transfer_texture"]
+__all__ = ["bake", "bake_ao", "bake_curvature", "bake_height", "bake_ids", "bake_normal_map",
+           "bake_position", "bake_thickness", "normal_map_from_height", "transfer_texture"]
 
 
 def _bake_frames(surface, uv, *, tangent, progress):
@@ -397,6 +398,7 @@ class _Texels(NamedTuple):
     points: np.ndarray
     normals: np.ndarray
     triangle: np.ndarray
+    barycentric: np.ndarray
     distance: np.ndarray
     high: Surface
     tree: Bvh
@@ -447,7 +449,8 @@ def _texels(mesh, high, size, padding, search_distance, check_memory, progress, 
     zero = ~(np.linalg.norm(at_hit, axis=1) > 0)
     at_hit[zero] = low_normals[zero]
     return _Texels(raster.triangle.shape, inside, mask, low_points, low_normals, points,
-                   _unit_rows(at_hit), hits.triangle, distance, high_surface, tree, fill_rest)
+                   _unit_rows(at_hit), hits.triangle, hits.barycentric, distance, high_surface,
+                   tree, fill_rest)
 
 
 def _image(texels, values, fallback=0.0):
@@ -564,6 +567,48 @@ def bake_position(mesh, *, high=None, size=1024, dtype="uint16", search_distance
     coordinates = texels.points if texels.points.size else np.zeros(1)
     image, value_range = _encoded(_image(texels, texels.points), dtype,
                                   (coordinates.min(), coordinates.max()))
+    return BakedMap(image, texels.mask, value_range)
+
+
+def bake_curvature(mesh, *, high=None, curvature="mean", size=1024, dtype="uint16",
+                   max_curvature=None, search_distance=None, padding=4, check_memory=True,
+                   progress=None):
+    """The curvature of ``high`` (this mesh when None) at each texel's point on it (found
+    as for :func:`bake_height`): the discrete point curvatures of
+    :func:`pvtexmap.bake.point_curvatures` on ``high`` welded by position,
+    interpolated at the hit. ``curvature`` is ``"mean"``, ``"gaussian"`` or
+    ``"convexity"`` (the artists' map: ``0.5 + 0.5 * mean / max_curvature``, clipped
+    to [0, 1]: 0.5 flat, brighter convex). float32 holds the values; uint8/uint16
+    scale mean and Gaussian curvature from ``[-max_curvature, max_curvature]``
+    (its square for Gaussian; by default the largest magnitude baked), returned in
+    the result's ``range``. Returns a :class:`pvtexmap.bake.BakedMap`."""
+    curvature = as_choice(curvature, "curvature", CURVATURES)
+    dtype = as_dtype(dtype, BAKE_DTYPES)
+    if max_curvature is not None:
+        max_curvature = as_distance(max_curvature, "max_curvature")
+    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+                     "curvature map")
+    _report(progress, 0.5, "measuring curvature")
+    surface = texels.high
+    merged = merge_points(surface.points)
+    welded = point_curvatures(surface.points[merged.first], merged.group[surface.triangles],
+                              _surface_normals(surface)[merged.first])
+    values = (welded.gaussian if curvature == "gaussian" else welded.mean)[merged.group]
+    found = texels.triangle >= 0
+    corners = surface.triangles[np.where(found, texels.triangle, 0)]
+    at_hit = np.where(found, sum(texels.barycentric[:, k] * values[corners[:, k]]
+                                 for k in range(3)), 0.0)
+    if max_curvature is None:
+        largest = float(np.abs(at_hit[found]).max()) if found.any() else 0.0
+        max_curvature = np.sqrt(largest) if curvature == "gaussian" else largest
+    _report(progress, 0.9, "writing the image")
+    if curvature == "convexity":
+        scaled = 0.5 + 0.5 * at_hit / max_curvature if max_curvature > 0 else 0.5 + 0 * at_hit
+        image, value_range = _encoded(_image(texels, np.clip(scaled, 0.0, 1.0)), dtype,
+                                      (0.0, 1.0))
+        return BakedMap(image, texels.mask, value_range)
+    limit = max_curvature**2 if curvature == "gaussian" else max_curvature
+    image, value_range = _encoded(_image(texels, at_hit), dtype, (-limit, limit))
     return BakedMap(image, texels.mask, value_range)
 
 
