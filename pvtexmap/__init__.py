@@ -32,6 +32,7 @@ from .tangents import (
 from .texturedtypes import MaterialWarning
 from .textures import normal_map_from_height
 from .uv import cube_uv, cylindrical_uv, planar_uv, spherical_uv, wrap_corners
+from .viewer import view
 
 
 def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
@@ -257,5 +258,6 @@ __all__ = [
     "triangle_tangents",
     "uv_distortion",
     "uv_quality",
+    "view",
     "wrap_corners",
 ]
