@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 import struct
+import threading
 import zlib
 from contextlib import contextmanager
 
@@ -86,13 +87,26 @@ def vtk_messages(alg, event="ErrorEvent"):
     return messages
 
 
+# VTK's warning display is one switch for the process: threads standing in for ranks
+# (tests/test_parallel.py) are quiet together, and the first one in saves the setting
+# the last one out restores
+_QUIET_LOCK = threading.Lock()
+_QUIET = {"inside": 0, "before": None}
+
+
 @contextmanager
 def vtk_quiet():
     """VTK's errors and warnings not printed inside the block (tests read them through
     :func:`vtk_messages`); the setting before it comes back after."""
-    previous = vtkObject.GetGlobalWarningDisplay()
-    vtkObject.GlobalWarningDisplayOff()
+    with _QUIET_LOCK:
+        if not _QUIET["inside"]:
+            _QUIET["before"] = vtkObject.GetGlobalWarningDisplay()
+            vtkObject.GlobalWarningDisplayOff()
+        _QUIET["inside"] += 1
     try:
         yield
     finally:
-        vtkObject.SetGlobalWarningDisplay(previous)
+        with _QUIET_LOCK:
+            _QUIET["inside"] -= 1
+            if not _QUIET["inside"]:
+                vtkObject.SetGlobalWarningDisplay(_QUIET["before"])
