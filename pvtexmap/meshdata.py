@@ -481,21 +481,24 @@ class Surface:
         return out
 
 
-    def probed(self, *, points, corners, weights, arrays=()):
-        """A new PolyData of points, one vertex each, carrying the input's point data at
-        the surface points a probe found (as ``vtkProbeFilter`` outputs), but for the
-        arrays that name the input's own points: its ghost marks and
-        ``vtkOriginalPointIds``.
+    def probed(self, *, points, triangle, weights, arrays=()):
+        """A new PolyData of points, one vertex each, carrying the input's data at the
+        surface points a probe found, as ``vtkProbeFilter`` outputs it: its point arrays
+        interpolated, its cell arrays as point arrays (where no point array has the
+        name), but for the arrays that name the input's own points and cells: its ghost
+        marks, ``vtkOriginalPointIds`` and the global ids.
 
         Parameters
         ----------
         points : (K, 3) float array
             The new points (copied).
-        corners, weights : (K, 3) int and float arrays
-            Point ``i`` takes ``sum_k weights[i, k] * value[corners[i, k]]`` of
-            every float point array of the input, the value at the corner of the
-            largest weight of the others, and zeros where ``corners[i]`` is -1
-            (nothing found).
+        triangle, weights : (K,) int and (K, 3) float arrays
+            The row of :attr:`triangles` each point lies on (-1: nothing found)
+            and its weights there: point ``i`` takes ``sum_k weights[i, k] *
+            value[corners[i, k]]`` of every float point array of the input, the
+            value at the corner of the largest weight of the others, the
+            triangle's cell's values of the cell arrays, and zeros where
+            nothing was found.
         arrays : iterable of (name, (K, ...) array, role)
             Point arrays to add or replace, as in :meth:`output`.
 
@@ -503,18 +506,27 @@ class Surface:
         -------
         vtkPolyData
         """
-        corners = np.asarray(corners, np.int64)
-        missing = corners[:, 0] < 0
+        triangle = np.asarray(triangle, np.int64)
+        missing = triangle < 0
+        rows = np.where(missing, 0, triangle)
         out = vtkPolyData()
         vtk_points = vtkPoints()
         vtk_points.SetData(_to_vtk(np.array(points), "Points"))
         out.SetPoints(vtk_points)
-        ids = np.arange(corners.shape[0] + 1, dtype=np.int64)
+        ids = np.arange(triangle.shape[0] + 1, dtype=np.int64)
         out.SetVerts(_cell_array(ids, ids[:-1]))
-        data = _take(self.mesh.GetPointData(), np.where(missing[:, None], 0, corners), 0,
+        data = _take(self.mesh.GetPointData(), self.triangles[rows], 0,
                      np.asarray(weights, np.float64), global_ids=False)
         for own in (vtkDataSetAttributes.GhostArrayName(), ORIGINAL_IDS):
             data.RemoveArray(own)
+        cells = self.mesh.GetCellData()
+        left_out = (cells.GetGlobalIds(), cells.GetArray(vtkDataSetAttributes.GhostArrayName()))
+        for i in range(cells.GetNumberOfArrays()):
+            arr = cells.GetArray(i)  # numeric ones only
+            if arr is None or any(arr is other for other in left_out) or \
+                    data.GetAbstractArray(arr.GetName()) is not None:
+                continue
+            data.AddArray(_to_vtk(self.cell_values(arr.GetName())[rows], arr.GetName()))
         for i in range(data.GetNumberOfArrays()) if missing.any() else ():
             if data.GetArray(i) is not None:  # numeric: zeros where nothing was found
                 vtk_to_numpy(data.GetArray(i))[missing] = 0

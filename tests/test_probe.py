@@ -362,6 +362,21 @@ def test_the_arrays_naming_the_meshs_own_points_are_not_carried():
         assert "label" in out.point_data  # the corner of the largest weight's
 
 
+def test_cell_arrays_are_probed_as_vtks_probe_filter_does():
+    # quads cut into triangles: the cell values are the quads'
+    plane = pv.Plane(i_resolution=2, j_resolution=1)
+    plane.cell_data["material"] = np.array([7, 9], np.int32)
+    plane.cell_data["pressure"] = np.array([0.5, 1.5])
+    plane.point_data["pressure"] = np.zeros(plane.n_points)  # point data keeps its name
+    queries = [[-0.25, 0.1, 1.0], [0.3, -0.2, -1.0], [5.0, 0.0, 0.0]]
+    found = plane.texmap.locate(queries, max_distance=2)
+    assert found["material"].tolist() == [7, 9, 0]
+    assert found["material"].dtype == np.int32
+    assert found["pressure"].tolist() == [0.0, 0.0, 0.0]
+    probe = pv.PolyData(np.array(queries[:2]) * [1, 1, 0]).sample(plane)  # vtkProbeFilter
+    assert probe["material"].tolist() == found["material"][:2].tolist()
+
+
 def test_the_cell_ids_count_verts_and_lines_before_the_polygons():
     square = pv.PolyData(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [5, 5, 5]]),
                          faces=[4, 0, 1, 2, 3], verts=[1, 4])

@@ -15,15 +15,15 @@ from ._common import _report
 __all__ = ["locate", "surface_points"]
 
 
-def _found_arrays(surface, triangle, weights, corners):
+def _found_arrays(surface, triangle, weights):
     """The point arrays every probe writes: the input cell, the corners, their weights and
     the mask of what was found."""
     found = triangle >= 0
     cells = np.full(triangle.shape, -1, np.int64)
     cells[found] = surface.cell_of_triangle(triangle[found])
-    corners = np.where(found[:, None], corners, -1)
-    return corners, [(CELL_IDS, cells, None), (CORNER_IDS, corners, None),
-                     (BARYCENTRIC, weights, None), (VALID_MASK, found.astype(np.uint8), None)]
+    corners = np.where(found[:, None], surface.triangles[np.where(found, triangle, 0)], -1)
+    return [(CELL_IDS, cells, None), (CORNER_IDS, corners, None),
+            (BARYCENTRIC, weights, None), (VALID_MASK, found.astype(np.uint8), None)]
 
 
 def _tcoords_of(surface, tcoords):
@@ -51,9 +51,10 @@ def _texels(size, components):
 def locate(mesh, *, points, max_distance=None, tcoords=None, size=None, progress=None):
     """For each of ``points`` its closest point on this mesh (see
     :func:`pvtexmap.probe.locate`), as a new PolyData of those points (one vertex
-    each) with the input's point arrays interpolated there (zeros where nothing lies
-    within ``max_distance``), and "Closest Points", "Distance", "Cell Ids", "Corner
-    Ids", "Barycentric Weights" and "vtkValidPointMask"; the texture coordinates there,
+    each) carrying the input's point arrays interpolated there and its cell arrays, as
+    ``vtkProbeFilter`` carries them (zeros where nothing lies within
+    ``max_distance``), and "Closest Points", "Distance", "Cell Ids", "Corner Ids",
+    "Barycentric Weights" and "vtkValidPointMask"; the texture coordinates there,
     float64 (in texels of a ``size`` image if given), are its active texture
     coordinates."""
     surface = Surface(mesh)
@@ -63,25 +64,25 @@ def locate(mesh, *, points, max_distance=None, tcoords=None, size=None, progress
     found = _probe.locate(surface.points, surface.triangles, queries, tcoords=uv,
                           max_distance=max_distance)
     _report(progress, 0.8, "writing")
-    corners, arrays = _found_arrays(surface, found.triangle, found.weights,
-                                    surface.triangles[np.maximum(found.triangle, 0)])
+    arrays = _found_arrays(surface, found.triangle, found.weights)
     arrays += [(CLOSEST_POINTS, found.point, None), (DISTANCE, found.distance, None)]
     if found.tcoords is not None:
         name = TCOORDS if tcoords is None else tcoords
         scale = _texels(size, found.tcoords.shape[1])
         arrays.append((name, found.tcoords if scale is None else found.tcoords * scale,
                        "tcoords"))
-    return surface.probed(points=queries, corners=corners, weights=found.weights, arrays=arrays)
+    return surface.probed(points=queries, triangle=found.triangle, weights=found.weights,
+                          arrays=arrays)
 
 
 def surface_points(mesh, *, uv, every=False, tcoords=None, size=None, progress=None):
     """The surface points of this mesh at the texture coordinates ``uv`` (see
     :func:`pvtexmap.probe.surface_points`), as a new PolyData of one vertex per query
-    at its 3-D point (the origin where no triangle covers it), with the input's point
-    arrays interpolated there, the queries as active "Texture Coordinates", "Surface
-    Hits", "Cell Ids", "Corner Ids", "Barycentric Weights" and "vtkValidPointMask";
-    with ``every``, one vertex per distinct surface point found, and "Query Ids". With
-    ``size``, ``uv`` is in texels of an image of that size."""
+    at its 3-D point (the origin where no triangle covers it) carrying the input's
+    point arrays interpolated there and its cell arrays, the queries as active "Texture
+    Coordinates", "Surface Hits", "Cell Ids", "Corner Ids", "Barycentric Weights" and
+    "vtkValidPointMask"; with ``every``, one vertex per distinct surface point found,
+    and "Query Ids". With ``size``, ``uv`` is in texels of an image of that size."""
     every = as_flag(every, "every")
     surface = Surface(mesh)
     mesh_uv = _tcoords_of(surface, tcoords)
@@ -97,11 +98,10 @@ def surface_points(mesh, *, uv, every=False, tcoords=None, size=None, progress=N
     covered = _probe.surface_points(surface.points, surface.triangles, mesh_uv, queries,
                                     every=every)
     _report(progress, 0.8, "writing")
-    corners, arrays = _found_arrays(surface, covered.triangle, covered.weights,
-                                    surface.triangles[np.maximum(covered.triangle, 0)])
+    arrays = _found_arrays(surface, covered.triangle, covered.weights)
     query_uv = np.asarray(given_uv, np.float64)[covered.query]
     arrays += [(SURFACE_HITS, covered.hits, None), (TCOORDS, query_uv, "tcoords")]
     if every:
         arrays.append((QUERY_IDS, covered.query, None))
-    return surface.probed(points=covered.point, corners=corners, weights=covered.weights,
-                          arrays=arrays)
+    return surface.probed(points=covered.point, triangle=covered.triangle,
+                          weights=covered.weights, arrays=arrays)
