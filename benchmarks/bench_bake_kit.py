@@ -21,12 +21,26 @@ bounding-box diagonal, so the two cast the same number of rays per texel and
 their means differ by the weighting only (printed). Both are timed alternately
 (best of ``--repeat``). libigl is an optional extra: ``pip install -e ".[bench]"``.
 
-Run: ``python benchmarks/bench_bake_kit.py [--size 1024] [--samples 64] [--repeat 3]``
+With ``--cycles``, Blender 4.5's Cycles ambient-occlusion bake (``bpy``, CPU, as
+many samples, selected-to-active from the detailed mesh onto the coarse one,
+two threads) is timed once in a child process (``bpy`` must load its Embree
+before anything else does) against one bake here (bar: <= 0.5x).
+
+Run: ``python benchmarks/bench_bake_kit.py [--size 1024] [--samples 64] [--repeat 3]
+[--cycles]``
 """
 
 from __future__ import annotations
 
+import sys
+
+if __name__ == "__main__" and "--cycles-child" in sys.argv:
+    import bpy  # noqa: F401  (first: Blender's Embree, not another library's)
+
 import argparse
+import json
+import subprocess
+import time
 
 import igl
 import igl.embree
@@ -60,12 +74,72 @@ def texel_points(low, high, size):
     return points, at / np.linalg.norm(at, axis=1)[:, None]
 
 
+def blender_mesh(bpy, name, mesh, uv=None):
+    """``mesh`` as a smooth-shaded Blender object (with ``uv`` per point)."""
+    faces = mesh.regular_faces
+    data = bpy.data.meshes.new(name)
+    data.vertices.add(mesh.n_points)
+    data.vertices.foreach_set("co", np.asarray(mesh.points, np.float32).ravel())
+    data.loops.add(faces.size)
+    data.loops.foreach_set("vertex_index", faces.ravel().astype(np.int32))
+    data.polygons.add(faces.shape[0])
+    data.polygons.foreach_set("loop_start", np.arange(0, faces.size, 3, dtype=np.int32))
+    data.polygons.foreach_set("loop_total", np.full(faces.shape[0], 3, np.int32))
+    data.polygons.foreach_set("use_smooth", np.ones(faces.shape[0], bool))
+    data.update()
+    if uv is not None:
+        data.uv_layers.new(name="uv").data.foreach_set(
+            "uv", np.asarray(uv, np.float32)[faces.ravel()].ravel())
+    obj = bpy.data.objects.new(name, data)
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+def cycles_child(size, samples):
+    """Time Cycles' AO bake of the detailed sphere onto the coarse one; print JSON."""
+    bpy = sys.modules["bpy"]
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = samples
+    scene.render.threads_mode = "FIXED"
+    scene.render.threads = 2
+    scene.world = bpy.data.worlds.new("world")
+    high = detailed_sphere()
+    low = pv.Sphere(theta_resolution=32, phi_resolution=33).texmap.atlas()
+    scene.world.light_settings.distance = diagonal(high.points)  # every occluder counts
+    low_object = blender_mesh(bpy, "low", low, low.active_texture_coordinates)
+    high_object = blender_mesh(bpy, "high", high)
+    image = bpy.data.images.new("ao", size, size, float_buffer=True)
+    material = bpy.data.materials.new("baked")
+    material.use_nodes = True
+    node = material.node_tree.nodes.new("ShaderNodeTexImage")
+    node.image = image
+    material.node_tree.nodes.active = node
+    low_object.data.materials.append(material)
+    for obj in scene.objects:
+        obj.select_set(obj is high_object or obj is low_object)
+    bpy.context.view_layer.objects.active = low_object
+    start = time.perf_counter()
+    bpy.ops.object.bake(type="AO", use_selected_to_active=True, cage_extrusion=0.05,
+                        max_ray_distance=default_max_distance(high.points), margin=0)
+    elapsed = time.perf_counter() - start
+    pixels = np.array(image.pixels[:]).reshape(size, size, 4)
+    print(json.dumps({"seconds": elapsed,
+                      "mean": float(pixels[..., 0][pixels[..., 3] > 0].mean())}))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", type=int, default=1024)
     parser.add_argument("--samples", type=int, default=64)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--cycles", action="store_true")
+    parser.add_argument("--cycles-child", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.cycles_child:
+        return cycles_child(args.size, args.samples)
     warm_memory()
     high = detailed_sphere()
     low = pv.Sphere(theta_resolution=32, phi_resolution=33).texmap.atlas()
@@ -101,6 +175,18 @@ def main():
         print(f"{label:12s} pvtexmap {ours_time:7.3f} s (first {first:.3f} s)   "
               f"libigl embree {their_time:7.3f} s   ratio {ours_time / their_time:.2f}x "
               f"(bar: <= 1x)")
+    if args.cycles:
+        child = subprocess.run([sys.executable, __file__, "--cycles-child", "--size",
+                                str(args.size), "--samples", str(args.samples)],
+                               capture_output=True, text=True, check=True)
+        cycles = json.loads([line for line in child.stdout.splitlines()
+                             if line.startswith("{")][-1])
+        start = time.perf_counter()
+        bake()
+        ours_time = time.perf_counter() - start
+        print(f"{'cycles':12s} pvtexmap {ours_time:7.3f} s   Blender Cycles AO bake "
+              f"{cycles['seconds']:7.3f} s (mean {cycles['mean']:.4f})   ratio "
+              f"{ours_time / cycles['seconds']:.2f}x (bar: <= 0.5x)")
 
 
 if __name__ == "__main__":
