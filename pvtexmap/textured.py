@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import gltffile, objfile, plyfile
+from . import gltffile, objfile, plyfile, usdfile
 from .fileaccess import MAX_PIXELS, FileFormatError, ModelFolder
 from .meshdata import polydata
 from .names import MATERIAL_IDS
@@ -28,11 +28,13 @@ __all__ = ["FORMATS", "HOLDS", "Geometry", "Material", "TexturedMesh", "as_textu
            "format_module", "read", "write"]
 
 # the module that reads and writes each suffix
-_FORMATS = {".obj": objfile, ".gltf": gltffile, ".glb": gltffile, ".ply": plyfile}
+_FORMATS = {".obj": objfile, ".gltf": gltffile, ".glb": gltffile, ".ply": plyfile,
+            **dict.fromkeys(usdfile.SUFFIXES, usdfile)}
 FORMATS = tuple(_FORMATS)
 # what each format keeps of a mesh's point data: the roles it writes
 HOLDS = {".glb": ("tcoords", "normals", "tangents"), ".gltf": ("tcoords", "normals", "tangents"),
-         ".obj": ("tcoords", "normals")}
+         ".obj": ("tcoords", "normals"),
+         **dict.fromkeys(usdfile.SUFFIXES, ("tcoords", "normals", "tangents"))}
 
 
 def as_textured_mesh(value, *, alone="mesh.texmap.save(path, texture=...)"):
@@ -134,7 +136,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
     return TexturedMesh(mesh, parsed.materials)
 
 
-def write(path, geometry, materials):
+def write(path, geometry, materials, *, compress=None, **bits):
     """Write a mesh's arrays and materials as OBJ + MTL + images, glTF, GLB or PLY.
 
     What would be written is checked before any file is made: NaN or
@@ -150,6 +152,11 @@ def write(path, geometry, materials):
     geometry : Geometry
     materials : list of Material
         One per material id (at least one).
+    compress : {"draco", "meshopt"}, optional
+        glTF only: the geometry compressed (see :func:`pvtexmap.gltffile.write`).
+    **bits
+        ``position_bits``, ``normal_bits``, ``texcoord_bits``: the quantization of
+        compressed glTF (:mod:`pvtexmap.gltfcompress`).
 
     Returns
     -------
@@ -173,8 +180,14 @@ def write(path, geometry, materials):
     """
     module = format_module(path, "write")
     _check_written(path, geometry)
+    options = {}
+    if compress is not None:
+        if module is not gltffile:
+            raise ValueError(f"cannot write {str(path)!r} compressed: compress is for .glb and "
+                             ".gltf files")
+        options = {"compress": compress, **bits}
     try:
-        return module.write(Path(path), geometry, list(materials))
+        return module.write(Path(path), geometry, list(materials), **options)
     except MemoryError:
         raise ValueError(f"cannot write {str(path)!r}: the mesh needs more memory to write than "
                          "this process can have") from None
