@@ -1,4 +1,21 @@
-"""Automatic UV atlas (charts cut and packed by xatlas), with no mirrored chart.
+"""Automatic UV atlases (xatlas's, or pvtexmap's own), and charts packed anew.
+
+Three parts. :func:`atlas_charts` is xatlas's atlas with no mirrored chart
+(below). :func:`pack_charts` packs charts anew (a mesh's own UV islands,
+:func:`uv_islands`, or those of several meshes: :func:`pvtexmap.atlas_many`)
+at one texel density with a compiled packer: largest chart first, each at the
+lowest free row (then column) of the texel grid, turned by the quarter turn
+that puts it lowest, moved by whole texels, so the texels a chart covers (every
+texel one of its triangles meets) stay ``padding`` texels clear of every other
+chart's; the largest density that fits is searched for, and with ``udim`` the
+charts go on as many UDIM tiles as they need. :func:`own_atlas` is pvtexmap's
+own atlas: charts grown on the normals (:func:`segment_charts`), flattened in
+parallel by :mod:`pvtexmap.flatten`, cut in two wherever one folds, cannot be
+flattened or overlaps itself, and packed by the same packer, so no triangle of
+it is flipped or overlaps another.
+
+xatlas's atlas
+--------------
 
 xatlas's packer "rotates" a chart by swapping u and v, which mirrors it: its
 tangent frames flip, and a shader that ignores the handedness renders it
@@ -737,7 +754,7 @@ def _fill(pack, image_area, chart_area):
 
 # The largest angle (degrees) between a triangle's normal and those of its chart's seed and
 # mean: charts this flat flatten with little distortion and without folds
-CHART_CONE = 40.0
+CHART_CONE = 60.0
 # How many times a chart that folds (or overlaps itself) is cut in two before its
 # triangles become charts of their own
 SPLIT_ROUNDS = 8
