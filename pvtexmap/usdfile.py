@@ -513,11 +513,14 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
     return _joined(parts, materials)
 
 
+def _earliest():
+    """The time a stage is read at: the default value, else the first time sample."""
+    return _pxr()[3].TimeCode.EarliestTime()
+
+
 def _values(attribute, path, element, dtype, width):
     """The value of an attribute (its earliest time sample) as an (R, width) array."""
-    from pxr import Usd
-
-    value = attribute.Get(Usd.TimeCode.EarliestTime()) if attribute else None
+    value = attribute.Get(_earliest()) if attribute else None
     if value is None:
         return None
     values = np.asarray(value, dtype)
@@ -553,9 +556,7 @@ def _primvar(mesh, name, pxr):
     primvar = UsdGeom.PrimvarsAPI(mesh).GetPrimvar(name)
     if not primvar or not primvar.HasValue():
         return None, None
-    from pxr import Usd
-
-    return primvar.ComputeFlattened(Usd.TimeCode.EarliestTime()), primvar.GetInterpolation()
+    return primvar.ComputeFlattened(_earliest()), primvar.GetInterpolation()
 
 
 def _uv_primvar(mesh, pxr):
@@ -571,8 +572,6 @@ def _uv_primvar(mesh, pxr):
 
 def _mesh_arrays(path, mesh, pxr, drop_nonfinite):
     """The checked arrays of one UsdGeom.Mesh, in world space."""
-    from pxr import Usd
-
     UsdGeom = pxr[4]
     element = f"prim <{mesh.GetPath()}>"
 
@@ -598,7 +597,7 @@ def _mesh_arrays(path, mesh, pxr, drop_nonfinite):
     columns = []  # (values, the row of each corner, role)
     normals, interpolation = _primvar(mesh, "normals", pxr)
     if normals is None:
-        normals = mesh.GetNormalsAttr().Get(Usd.TimeCode.EarliestTime())
+        normals = mesh.GetNormalsAttr().Get(_earliest())
         interpolation = mesh.GetNormalsInterpolation()
     uv_name = _uv_primvar(mesh, pxr)
     uv, uv_interpolation = _primvar(mesh, uv_name, pxr) if uv_name else (None, None)
@@ -617,7 +616,7 @@ def _mesh_arrays(path, mesh, pxr, drop_nonfinite):
         columns.append((values, rows, role))
     # world space: USD's matrices act on row vectors (p' = p M)
     matrix = np.array(UsdGeom.Xformable(mesh).ComputeLocalToWorldTransform(
-        Usd.TimeCode.EarliestTime()), np.float64)
+        _earliest()), np.float64)
     if not np.isfinite(matrix).all():
         refuse("its transform holds a NaN or infinity")
     linear = matrix[:3, :3]

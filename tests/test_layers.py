@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]  # the checkout (or unpacked sdist) t
 CORE = ("uv", "seams", "tangents", "sampling", "normalmap", "atlas", "textures", "names", "bake",
         "_checks", "topology", "quality", "camera", "memory", "bvh", "series")
 BOUNDARY = ("meshdata", "imagedata", "textured", "texturedtypes", "objfile", "gltffile",
-            "plyfile", "camerafile", "fileaccess", "volume")
+            "plyfile", "usdfile", "camerafile", "fileaccess", "volume")
 FRONT_ENDS = ("pvtexmap.accessor", "pvtexmap.cli", "pvtexmap.plotting",
               "pvtexmap.paraview_plugin", "pvtexmap.__main__")
 
@@ -251,6 +251,7 @@ LAZY = {
     ("pvtexmap", "pvtexmap.ops"): NO_PYVISTA_AT_IMPORT + " (ops works on VTK meshes)",
     ("pvtexmap.cli", None): STARTUP,
     ("pvtexmap._meshlab_worker", "pymeshlab"): "an optional extra (pvtexmap[meshlab])",
+    ("pvtexmap.usdfile", "pxr"): "an optional extra (pvtexmap[usd])",
     ("pvtexmap.atlas", "xatlas"): "xatlas loads only when a mesh is unwrapped",
     ("pvtexmap._offscreen", "vtkmodules"): "the OpenGL module loads only where there is no "
                                            "display to pick a window for",
@@ -262,6 +263,11 @@ LAZY = {
     ("pvtexmap.accessor", "pvtexmap.plotting"): "mesh.texmap loads VTK's rendering only for "
                                                 "its plot methods",
     ("pvtexmap.paraview_plugin", "paraview"): "only inside ParaView",
+    ("pvtexmap.viewer", "pvtexmap.ops"): NO_PYVISTA_AT_IMPORT + " (the root exports view)",
+    ("pvtexmap.viewer", "pvtexmap.textured"): NO_PYVISTA_AT_IMPORT + " (the root exports view)",
+    ("pvtexmap.viewer", "IPython"): "only inside a notebook",
+    ("pvtexmap.viewer", "anywidget"): "an optional extra (pvtexmap[web]), in a notebook",
+    ("pvtexmap.viewer", "traitlets"): "anywidget's, in a notebook",
 }
 
 
@@ -324,7 +330,7 @@ def test_the_boundary_imports_no_pyvista_and_no_policy(module):
 def test_the_formats_take_the_types_and_the_table_takes_the_formats():
     """One way, as trimesh's exchange/: each format imports the material types, the table
     of formats imports each format, and no format imports the table."""
-    for fmt in ("objfile", "gltffile", "plyfile"):
+    for fmt in ("objfile", "gltffile", "plyfile", "usdfile"):
         assert "pvtexmap.texturedtypes" in imports(fmt)
         assert "pvtexmap.textured" not in imports(fmt)
         assert f"pvtexmap.{fmt}" in imports("textured", lazy=False)
@@ -497,7 +503,8 @@ def _shipped_files():
         for path in sorted(top.rglob("*")) if top.is_dir() else [top]:
             relative = path.relative_to(ROOT).as_posix()
             if not path.is_file() or any(part in ("_build", "__pycache__", ".hypothesis",
-                                                  "_failed_images") for part in path.parts):
+                                                  "_failed_images", "node_modules")
+                                         for part in path.parts):
                 continue
             if relative.startswith("docs/gallery/"):  # sphinx-gallery's copies of gallery/
                 continue
