@@ -37,7 +37,7 @@ from .viewer import view
 
 def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
          drop_nonfinite=False):
-    """Read a textured mesh file: OBJ (+ MTL and images), glTF, GLB or PLY (+ its textures).
+    """Read a textured mesh file: OBJ (+ MTL and images), glTF, GLB, PLY (+ its textures) or USD.
 
     Files from anyone are safe to read: what the file names (buffers,
     images, material libraries) is opened only inside its folder and
@@ -49,7 +49,8 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
     Parameters
     ----------
     path : str or os.PathLike
-        A ``.obj``, ``.gltf``, ``.glb`` or ``.ply`` file.
+        A ``.obj``, ``.gltf``, ``.glb``, ``.ply`` or ``.usd``/``.usda``/``.usdc``/``.usdz``
+        file (USD needs the ``usd`` extra).
     search_paths : sequence of str or os.PathLike, optional
         More folders the file may take images and buffers from.
     allow_outside : bool, default: False
@@ -95,7 +96,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
 
 
 def save(textured_mesh, path, *, progress=None):
-    """Write what :func:`read` returned (or any ``(mesh, materials)``) as OBJ, glTF, GLB or PLY.
+    """Write what :func:`read` returned (or any ``(mesh, materials)``): OBJ, glTF, GLB, PLY, USD.
 
     See ``mesh.texmap.save`` for what each format gets; ``mesh.texmap.save``
     also takes images and scalar colours directly.
@@ -104,7 +105,7 @@ def save(textured_mesh, path, *, progress=None):
     ----------
     textured_mesh : pvtexmap.textured.TexturedMesh or (mesh, materials)
     path : str or os.PathLike
-        ``.obj``, ``.gltf``, ``.glb`` or ``.ply``.
+        ``.obj``, ``.gltf``, ``.glb``, ``.ply``, ``.usd``, ``.usda``, ``.usdc`` or ``.usdz``.
 
     Returns
     -------

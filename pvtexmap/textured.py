@@ -65,7 +65,7 @@ def format_module(path, verb):
 
 def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
          drop_nonfinite=False):
-    """Read a textured OBJ (+ MTL), glTF, GLB or PLY file.
+    """Read a textured OBJ (+ MTL), glTF, GLB, PLY or USD (usda, usdc, usdz) file.
 
     The file may come from anyone: the files it names (buffers, images,
     material libraries) are opened only inside its folder and
@@ -137,7 +137,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
 
 
 def write(path, geometry, materials, *, compress=None, **bits):
-    """Write a mesh's arrays and materials as OBJ + MTL + images, glTF, GLB or PLY.
+    """Write a mesh's arrays and materials as OBJ + MTL + images, glTF, GLB, PLY or USD.
 
     What would be written is checked before any file is made: NaN or
     infinite points, normals, texture coordinates or tangents, and triangles

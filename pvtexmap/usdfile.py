@@ -495,7 +495,7 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
         for prim in meshes:
             part = _mesh_arrays(path, UsdGeom.Mesh(prim), pxr, drop_nonfinite)
             ids = np.empty(part["faces"], np.int64)
-            for faces, shading in _bindings(UsdGeom.Mesh(prim), part["faces"], pxr):
+            for faces, shading in _bindings(path, UsdGeom.Mesh(prim), part["faces"], pxr):
                 key = None if shading is None else str(shading.GetPath())
                 if key not in keys:
                     keys[key] = len(materials)
@@ -689,7 +689,7 @@ def _by_point(values, rows, indices, n_points):
     return out
 
 
-def _bindings(mesh, faces, pxr):
+def _bindings(path, mesh, faces, pxr):
     """``(face ids, UsdShade.Material or None)`` of a mesh: its material-bind subsets, then
     the faces no subset names with the mesh's own material."""
     UsdShade, UsdGeom = pxr[5], pxr[4]
@@ -702,7 +702,7 @@ def _bindings(mesh, faces, pxr):
             continue
         ids = np.asarray(subset.GetIndicesAttr().Get() or [], np.int64)
         if ids.size and (ids.min() < 0 or ids.max() >= faces):
-            raise FileFormatError(mesh.GetPath(), f"its subset <{subset.GetPath()}> names face "
+            raise FileFormatError(path, f"its subset <{subset.GetPath()}> names face "
                                   f"{int(ids[(ids < 0) | (ids >= faces)][0])}, but the mesh "
                                   f"has {faces}", element=element)
         bound = UsdShade.MaterialBindingAPI(subset.GetPrim()).ComputeBoundMaterial()[0]

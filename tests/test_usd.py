@@ -327,6 +327,11 @@ def test_face_varying_st_splits_a_point_where_its_corners_differ(tmp_path):
      "face 0 uses a point, normal, texture coordinate or tangent holding a NaN"),
     (("int[] primvars:st:indices = [0, 1, 2, 3]", "int[] primvars:st:indices = [0, 1, 2]"),
      "its st has 3 values; its faceVarying interpolation needs 4"),
+    (("    }\n}\n", '    def GeomSubset "Part"\n    {\n'
+      '        uniform token elementType = "face"\n'
+      '        uniform token familyName = "materialBind"\n        int[] indices = [0, 3]\n'
+      '    }\n    }\n}\n'),  # the mesh's closing brace, a subset before it
+     "its subset </Moved/Quad/Part> names face 3, but the mesh has 1"),
 ])
 def test_bad_meshes_are_refused_naming_the_prim(tmp_path, change, message):
     path = tmp_path / "bad.usda"
