@@ -1000,10 +1000,4 @@ def _self_overlaps(corner_uv, charts, density):
     k = int(np.ceil(np.sqrt(n)))
     offset = np.stack([charts % k, charts // k], axis=1) * np.ceil(step)
     apart = texels - np.floor(chart_low[charts])[:, None, :] + offset[:, None, :]
-    return _kernels_overlaps(apart)
-
-
-def _kernels_overlaps(texels):
-    counts = np.empty(texels.shape[0], np.int32)
-    _kernels.overlap_counts(np.ascontiguousarray(texels, np.float64), 1, 1, counts)
-    return counts > 0
+    return uv_overlaps(apart, (1, 1)) > 0  # in texels already: a grid of 1 x 1 per unit
