@@ -32,7 +32,7 @@ from .._checks import as_size
 from ..imagedata import image_data
 from ..meshdata import drop_ghost_cells, has_ghost_array
 from ..operations import by_topic, operation
-from ..parallel import (Ranks, described, gathered, ghosts_upstream, take_part,
+from ..parallel import (Ranks, described, distributed, gathered, ghosts_upstream, take_part,
                         wants_ghost_level)
 
 # what the reports of an operation may be: its own checks, and a missing optional extra
@@ -270,6 +270,12 @@ class Algorithm(VTKPythonAlgorithmBase):
                                   self._entry.parallel.why, scatter=self._entry.output == "mesh",
                                   ghosts=self._ghosts_asked(outInfo))
                 self._output(vtkPolyData() if result is None else result, mesh, outInfo, shared)
+            elif ranks.parallel and self._entry.parallel.policy == "distributed":
+                result = distributed(
+                    self._entry.parallel,
+                    lambda piece, **changed: self._run(piece, {**kwargs, **changed}, caught),
+                    kwargs, mesh, ranks)
+                self._output(result, mesh, outInfo, shared)
             # nothing to map (or another process's turn); a writer in one process is told
             elif mesh.GetNumberOfPoints() == 0 and (ranks.parallel
                                                    or self.GetNumberOfOutputPorts()):

@@ -400,7 +400,8 @@ def visibility(points, normals, camera, *, occluders=None, tolerance=None):
     seen = _in_view(points, normals, camera)
     if occluders is not None and seen.visible.any():
         rows = np.flatnonzero(seen.visible)
-        seen.visible[rows[_hidden(points[rows], camera.center, occluders, tolerance)]] = False
+        seen.visible[rows[hidden(points[rows], camera.center, occluders,
+                                      tolerance=tolerance)]] = False
     return seen
 
 
@@ -419,14 +420,45 @@ def _in_view(points, normals, camera):
     return Visibility(projection.pixels, facing, visible)
 
 
-def _hidden(points, centers, occluders, tolerance):
-    """Whether the segment from each point to its camera's centre (``centers``: (3,) or
-    one row per point) hits a triangle of ``occluders`` further than ``tolerance`` from
-    the point; one ray query for all of them."""
+def hidden(points, centers, occluders, *, tolerance=None):
+    """Whether each point's segment to its camera's centre hits a triangle of ``occluders``.
+
+    What :func:`visibility` hides points by; on a mesh split into pieces, a
+    point is hidden when it is hidden by any piece (the pieces' flags OR-ed).
+
+    Parameters
+    ----------
+    points : (N, 3) array_like
+        The points.
+    centers : (3,) or (N, 3) array_like
+        The camera's centre, or one per point.
+    occluders : pvtexmap.bvh.MeshArrays
+        The triangles that may hide them (none: nothing is hidden).
+    tolerance : float, optional
+        How far from its point (and from the centre) a hit starts to count;
+        default 1e-6 of the occluders' bounding-box diagonal (give the whole
+        mesh's for a piece of it).
+
+    Returns
+    -------
+    (N,) bool
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.bvh import MeshArrays
+    >>> from pvtexmap.camera import hidden
+    >>> roof = MeshArrays(np.array([[0.1, -1, 1], [2, -1, 1], [0.1, 1, 1.0]]), [[0, 1, 2]], None)
+    >>> hidden([[-0.5, 0, 0], [0.5, 0, 0]], [0, 0, 10], roof).tolist()
+    [False, True]
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) == 0 or len(occluders.triangles) == 0:
+        return np.zeros(len(points), bool)
     occluder_points = np.asarray(occluders.points, dtype=np.float64)
     if tolerance is None:
         tolerance = 1e-6 * float(np.linalg.norm(np.ptp(occluder_points, axis=0)))
-    to_camera = centers - points
+    to_camera = np.asarray(centers, dtype=np.float64) - points
     distance = np.linalg.norm(to_camera, axis=1)
     hits = ray_hits(occluder_points, occluders.triangles, points, to_camera,
                     max_distance=float(distance.max()), min_distance=tolerance)
@@ -494,9 +526,9 @@ def bake_views(raster, mesh, views, *, blend="angle", occlusion=True):
         centers = np.concatenate([np.broadcast_to(camera.center, (r.size, 3))
                                   for r, (_, camera) in zip(rows, views)])
         if centers.size:
-            hidden = _hidden(points[np.concatenate(rows)], centers, mesh, None)
+            hidden_rows = hidden(points[np.concatenate(rows)], centers, mesh)
             ends = np.cumsum([r.size for r in rows])[:-1]
-            for view, r, h in zip(seen, rows, np.split(hidden, ends)):
+            for view, r, h in zip(seen, rows, np.split(hidden_rows, ends)):
                 view.visible[r[h]] = False
     for (image, camera), view in zip(views, seen):
         rows = np.flatnonzero(view.visible)

@@ -192,6 +192,9 @@ class Parallel:
     - "gathered": the pieces are gathered into one process, which runs it on the
       whole mesh and sends each piece its cells of the result (``why`` says why
       it needs the whole mesh);
+    - "distributed": each piece runs it, and sends what other pieces may decide
+      (occlusion rays) to them (``reduce`` names the filters' hook that exchanges
+      them; ``why`` says what the piece would get wrong without a ghost level);
     - "whole": the mesh must be in one process (``why`` says why).
 
     ``ghosts`` with a "reduced" policy: it also asks for a ghost level while
@@ -204,10 +207,11 @@ class Parallel:
     ghosts: bool = False
 
     def __post_init__(self):
-        if self.policy not in ("local", "reduced", "ghosts", "gathered", "whole"):
+        if self.policy not in ("local", "reduced", "ghosts", "gathered", "distributed",
+                               "whole"):
             raise ValueError(f"unknown MPI policy {self.policy!r}")
-        if (self.policy == "reduced") != (self.reduce is not None):
-            raise ValueError("a 'reduced' policy names its reduce hook, others none")
+        if (self.policy in ("reduced", "distributed")) != (self.reduce is not None):
+            raise ValueError("a 'reduced' or 'distributed' policy names its hook, others none")
 
 
 LOCAL = Parallel()
@@ -781,7 +785,8 @@ OPERATIONS = (
                         none="the camera's own (a camera file's, a plotter's window)"),
                  NAME, OCCLUSION),
         products=(*_WRITES_TCOORDS, Product("points", VISIBLE)), vtk="TextureMapToCamera",
-        parallel=_whole("other pieces may hide a point from the camera")),
+        parallel=Parallel("distributed", "the normals of the points on a piece's edge "
+                          "would be the piece's own", reduce="occlusion")),
     Operation(
         "bake_views", "Photos from calibrated cameras baked into a texture on the mesh's "
         "texture coordinates.", "camera",

@@ -12,7 +12,9 @@ the filter passes the result to :mod:`pvtexmap.ops` as an explicit option.
 ``Parallel.reduce`` gives. An operation that needs the whole connected
 surface (an atlas, a decimation, a file) runs :func:`gathered`: the pieces
 go to one process, which runs it and sends each piece its cells of the
-result.
+result. One whose queries may meet any piece (a camera's occlusion rays) runs
+:func:`distributed`: each process sends its queries to the others, which
+answer them from their own pieces, and no piece leaves its process.
 
 Every process must take part in every reduction, in the same order, or the
 pipeline hangs. So a process whose part fails (bad points, an empty piece)
@@ -31,9 +33,13 @@ from vtkmodules.vtkCommonDataModel import vtkDataSetAttributes, vtkPolyData
 from vtkmodules.vtkFiltersCore import vtkAppendPolyData
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
+from ._checks import as_flag
+from .bvh import MeshArrays
+from .camera import hidden
+from .camerafile import to_camera
 from .meshdata import (Surface, as_polydata, bounds, cells_of, drop_ghost_cells, ghost_levels,
                        lowest_of_cells, merged_points, owned_points)
-from .names import HANDEDNESS, ORIGINAL_IDS
+from .names import HANDEDNESS, ORIGINAL_IDS, VISIBLE
 from .ops import scalar_range, uv_area_totals
 from .uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, plane_extent,
                   plane_moments, plane_points)
@@ -81,6 +87,24 @@ class Ranks:
     def receive(self, source):
         """The vtkPolyData process ``source`` sends (with :meth:`send`)."""
         return self._controller.ReceiveDataObject(int(source), _TAG)
+
+    def send_array(self, values, to):
+        """Send a (K,) or (K, C) numeric array to process ``to`` (which calls
+        :meth:`receive_array`)."""
+        carrier = vtkPolyData()
+        carrier.GetFieldData().AddArray(_named(values, _OWNER))
+        self.send(carrier, to)
+
+    def receive_array(self, source):
+        """The array process ``source`` sends (with :meth:`send_array`)."""
+        return vtk_to_numpy(self.receive(source).GetFieldData().GetArray(_OWNER))
+
+    def pairs(self):
+        """Every pair ``(first, second)`` of processes this one is in, first < second, in
+        the one order all processes take them: each process meeting its pairs in that
+        order, exchanges of blocking sends and receives never wait on each other."""
+        return [(first, second) for first in range(self.size)
+                for second in range(first + 1, self.size) if self.rank in (first, second)]
 
     def max(self, part, neutral):
         """The elementwise maximum of ``part()`` over the processes (a float64 array).
@@ -290,6 +314,74 @@ def gathered(run, mesh, ranks, why, *, scatter=True, ghosts=0):
     elif has_points:
         mine = ranks.receive(root)
     return None if mine is None else _localized(mine, _keys(mesh, by_ids=by_ids))
+
+
+def distributed(parallel, run, values, mesh, ranks):
+    """An operation of MPI policy "distributed" on this process's piece (may be empty),
+    every process taking part: the hook :data:`DISTRIBUTE` names by ``parallel.reduce``
+    runs ``run(piece, **changed)`` (the operation with some of its option ``values``
+    changed) and exchanges the queries the piece cannot answer alone with the other
+    processes. Returns this process's result, None for an empty piece."""
+    return DISTRIBUTE[parallel.reduce](run, values, mesh, ranks)
+
+
+def _occlusion(run, values, mesh, ranks):
+    """project on a piece, its points hidden by any piece of the mesh.
+
+    The piece is projected without occlusion; the points the camera would
+    see send their rays (their positions: the camera's centre is every
+    process's) to every other process, which tests them against its own
+    triangles (as :func:`pvtexmap.camera.hidden`, with the tolerance of the
+    whole mesh's bounding box that one process takes) and sends back a flag
+    per ray. A point hidden on any piece is hidden: the nearest hit over the
+    pieces is the whole mesh's nearest hit, so the flags are one process's.
+    Memory: a piece, its rays and one other process's rays at a time.
+    """
+    made = {}
+
+    def part():  # a failure (a bad camera) is every process's
+        if mesh.GetNumberOfPoints():
+            made["result"] = run(mesh, occlusion=False)
+        if as_flag(values["occlusion"], "occlusion"):
+            made["center"] = to_camera(values["camera"], image_size=values["image_size"]).center
+        return [0.0]
+
+    ranks.sum(part, [0.0])
+    result, center = made.get("result"), made.get("center")
+    box = None if center is None else whole_bounds(mesh, ranks)
+    if box is None:
+        return result
+    tolerance = 1e-6 * float(np.linalg.norm(box[1] - box[0]))
+    visible, origins, occluders = np.zeros(0, np.uint8), np.zeros((0, 3)), None
+    if result is not None:
+        surface = Surface(mesh)
+        occluders = MeshArrays(surface.points, surface.triangles, None)
+        visible = vtk_to_numpy(result.GetPointData().GetArray(VISIBLE))
+        origins = np.asarray(surface.points, np.float64)[visible > 0]
+
+    def test(points):
+        if occluders is None:
+            return np.zeros(len(points), np.uint8)
+        return hidden(points, center, occluders, tolerance=tolerance).astype(np.uint8)
+
+    flags = test(origins)
+    for first, second in ranks.pairs():
+        other = second if ranks.rank == first else first
+        if ranks.rank == first:
+            ranks.send_array(origins, other)
+            theirs = ranks.receive_array(other)
+            ranks.send_array(test(theirs), other)
+            flags |= ranks.receive_array(other)
+        else:
+            theirs = ranks.receive_array(other)
+            ranks.send_array(origins, other)
+            answer = test(theirs)
+            flags |= ranks.receive_array(other)
+            ranks.send_array(answer, other)
+    if result is not None:
+        visible[np.flatnonzero(visible)[flags > 0]] = 0
+        result.GetPointData().GetArray(VISIBLE).Modified()
+    return result
 
 
 def joined(pieces):
@@ -529,6 +621,9 @@ def _clim(values, mesh, ranks):
     return {"clim": (-total[0], total[1])} if -total[0] <= total[1] else {}
 
 
+# the hooks of the policy "distributed", by the table's Parallel.reduce
+DISTRIBUTE = {"occlusion": _occlusion}
+
 REDUCE = {"plane": _plane, "center": _center, "cylinder": _cylinder, "cube": _cube,
           "uv_scale": _uv_scale, "bounds": _bounds, "clim": _clim}
 # when a reduction that asks for a ghost level (Parallel.ghosts) needs it: while it computes
@@ -543,6 +638,11 @@ _SAID = {
               "{why}).",
     "gathered": "Under MPI the cells each piece owns are gathered into process 0 ({why}), "
                 "which runs it on the whole mesh.",
+    "distributed": "Under MPI each piece runs it and sends what another piece may decide "
+                   "(a point's occlusion ray) to the other processes, which answer from "
+                   "their own pieces: the queries travel, never the pieces, and N processes "
+                   "give what one gives. It asks for one more ghost level and drops it "
+                   "again (without one, {why}).",
     "whole": "Under MPI the mesh must be in one process (the others empty): {why}.",
 }
 
@@ -567,14 +667,14 @@ def ghosts_upstream(parallel, values, levels):
     marks that any level brings; none for a gathered one, which makes the ghost cells it
     gives."""
     if wants_ghost_level(parallel, values):
-        return levels + 1 if parallel.policy == "ghosts" else max(levels, 1)
+        return levels + 1 if parallel.policy in ("ghosts", "distributed") else max(levels, 1)
     return 0 if parallel.policy == "gathered" else levels
 
 
 def wants_ghost_level(parallel, values):
     """Whether an operation of MPI policy ``parallel`` (a :class:`pvtexmap.operations.Parallel`)
     asks for a ghost level, given its option ``values``."""
-    return parallel.policy == "ghosts" or (
+    return parallel.policy in ("ghosts", "distributed") or (
         parallel.ghosts and _GHOSTS_WHILE[parallel.reduce](values))
 
 

@@ -407,7 +407,6 @@ def test_weld_on_pieces_merges_each_piece_as_the_whole_mesh_merges_it():
 # the filters that need the whole mesh in one process, each with what it needs to run
 CAMERA = {"K": [[100.0, 0, 31.5], [0, 100, 23.5], [0, 0, 1]], "R": np.eye(3).tolist(),
           "t": [0.0, 0.0, 4.0], "image_size": (64, 48)}
-WHOLE_MESH = {"TextureMapToCamera": {"SetCamera": CAMERA}}
 # the filters that gather the pieces into one process, and the mesh each is tried on
 GATHERED = {"TextureMapToAtlas": MESHES["sphere"], "Flatten": MESHES["cap"],
             "DecimateTextured": MESHES["sphere"],
@@ -426,22 +425,90 @@ def _quiet_update(alg, rank, size=2, ghost_levels=0):
     return messages
 
 
-@pytest.mark.parametrize("name", list(WHOLE_MESH))
-def test_whole_mesh_filters_refuse_a_split_mesh_on_every_rank(name):
-    mapped = pv.wrap(sphere(theta=16, phi=12)).texmap.spherical()
-    stages = [(getattr(filters, name), WHOLE_MESH[name])]
+def _two_spheres(normals):
+    """A sphere at z = 1.5 in front of one at z = -1.5 (shifted along x, so that the camera
+    on +z sees part of it): the pieces (cut by the sign of z) hide each other's points."""
+    both = pv.Sphere(center=(0, 0, 1.5), theta_resolution=24, phi_resolution=16).merge(
+        pv.Sphere(center=(0.8, 0, -1.5), theta_resolution=24, phi_resolution=16))
+    if not normals:
+        both.point_data.remove("Normals")
+    both.point_data["GlobalIds"] = np.arange(both.n_points)
+    both.cell_data["GlobalIds"] = np.arange(both.n_cells)
+    return both
 
-    def work(rank, controller, source):
-        alg = run_filters(source(mapped), stages, controller)
-        return _quiet_update(alg, rank), alg.GetOutputDataObject(0).GetNumberOfPoints()
 
-    for messages, n_points in run_ranks(2, lambda rank, c: work(rank, c, PieceSource)):
-        assert n_points == 0
-        assert len(messages) == 1 and "the mesh is split across 2 of 2 processes" in messages[0]
-    (held, n_held), (nothing, n_nothing) = run_ranks(
-        2, lambda rank, c: work(rank, c, FirstPieceSource))
-    assert held == nothing == [] and n_nothing == 0
-    assert n_held == run_whole(mapped, stages).GetNumberOfPoints() > 0
+# on +z looking down -z (OpenCV's y down: the camera turned half round x)
+CAMERA_ABOVE = {"K": [[200.0, 0, 63.5], [0, 200, 47.5], [0, 0, 1]],
+                "R": np.diag([1.0, -1.0, -1.0]).tolist(), "t": [0.0, 0.0, 7.0],
+                "image_size": (128, 96)}
+
+
+def _by_global_id(piece):
+    """Point GlobalIds -> (Visible, texture coordinates) of a piece's own points."""
+    out = pv.wrap(piece)
+    ghost = out.point_data.get(meshdata.vtkDataSetAttributes.GhostArrayName())
+    own = np.ones(out.n_points, bool) if ghost is None else np.asarray(ghost) == 0
+    return (np.asarray(out.point_data["GlobalIds"])[own],
+            np.asarray(out.point_data["Visible"])[own], np.asarray(out.point_data[TCOORDS])[own])
+
+
+@pytest.mark.parametrize(("size", "ghost_levels", "normals"),
+                         [(2, 0, True), (3, 0, True), (2, 1, True), (2, 0, False), (3, 0, False)])
+def test_camera_projection_on_pieces_is_hidden_by_every_piece(size, ghost_levels, normals):
+    mesh = _two_spheres(normals)
+    stages = [(filters.TextureMapToCamera, {"SetCamera": CAMERA_ABOVE})]
+    whole = pv.wrap(run_whole(mesh, stages))
+    unoccluded = pv.wrap(run_whole(mesh, [(filters.TextureMapToCamera,
+                                           {"SetCamera": CAMERA_ABOVE, "SetOcclusion": False})]))
+    back = mesh.points[:, 2] < 0
+    # the front sphere hides part of the back one (another piece): the bar means something
+    hidden_by_front = (unoccluded["Visible"] == 1) & (whole["Visible"] == 0) & back
+    assert hidden_by_front.sum() > 10 and ((whole["Visible"] == 1) & back).sum() > 10
+    seen = np.zeros(mesh.n_points, int)
+    for out, requests in run_split(mesh, stages, size, ghost_levels):
+        assert requests[-1][2] == ghost_levels + 1
+        if out.GetNumberOfPoints() == 0:  # 3 slices: the middle one holds no cell
+            continue
+        ids, visible, uv = _by_global_id(out)
+        np.testing.assert_array_equal(visible, whole["Visible"][ids])
+        np.testing.assert_array_equal(uv, whole.point_data[TCOORDS][ids])
+        seen[ids] += 1
+    assert (seen >= 1).all()
+
+
+def test_camera_projection_with_an_empty_piece_and_without_occlusion():
+    mesh = _two_spheres(True)
+    for settings in ({"SetCamera": CAMERA_ABOVE},
+                     {"SetCamera": CAMERA_ABOVE, "SetOcclusion": False}):
+        stages = [(filters.TextureMapToCamera, settings)]
+        whole = pv.wrap(run_whole(mesh, stages))
+
+        def work(rank, controller):
+            alg = run_filters(SomePiecesSource(mesh, 2), stages, controller)
+            alg.UpdatePiece(rank, 3, 0)
+            out = vtkPolyData()
+            out.ShallowCopy(alg.GetOutputDataObject(0))
+            return out
+
+        pieces = run_ranks(3, work)
+        assert pieces[2].GetNumberOfPoints() == 0
+        for out in pieces[:2]:
+            ids, visible, _ = _by_global_id(out)
+            np.testing.assert_array_equal(visible, whole["Visible"][ids])
+
+
+def test_a_bad_camera_on_one_rank_is_an_error_on_every_rank():
+    mesh = _two_spheres(True)
+
+    def work(rank, controller):
+        camera = CAMERA_ABOVE if rank else {**CAMERA_ABOVE, "K": [[1.0, 0], [0, 1]]}
+        alg = run_filters(PieceSource(mesh), [(filters.TextureMapToCamera,
+                                               {"SetCamera": camera})], controller)
+        return _quiet_update(alg, rank)
+
+    first, second = run_ranks(2, work)
+    assert len(first) == 1 and "K" in first[0]
+    assert len(second) == 1 and "another process failed" in second[0]
 
 
 class SomePiecesSource(PieceSource):
@@ -614,12 +681,14 @@ def test_the_mpi_policies_are_the_ones_documented():
     for name in filters.__all__:
         by_policy.setdefault(getattr(filters, name)._entry.parallel.policy, set()).add(name)
     assert by_policy["gathered"] == {*GATHERED, "TexturedMeshWriter"}
-    assert {*WHOLE_MESH, *BAKES} <= by_policy["whole"]
+    assert set(BAKES) <= by_policy["whole"]
+    assert by_policy["distributed"] == {"TextureMapToCamera"}
     text = (Path(__file__).parents[1] / "docs" / "paraview.rst").read_text()
-    for name in by_policy["gathered"] | by_policy["whole"]:
+    for name in by_policy["gathered"] | by_policy["whole"] | by_policy["distributed"]:
         assert f"``{name}``" in text, name
     for name in by_policy["gathered"]:
         assert "gathered into process 0" in getattr(filters, name).__doc__, name
+    assert "the queries travel, never the pieces" in filters.TextureMapToCamera.__doc__
 
 
 def _baked(name):
