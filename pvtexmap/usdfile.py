@@ -476,13 +476,19 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
     ([0, 1, 2], 'red')
     """
     pxr = _pxr()
-    _, _, _, Usd, UsdGeom, _, _, _ = pxr
     path = Path(path)
-    _check_layers(path, folder, pxr)
     try:
-        stage = Usd.Stage.Open(str(path), Usd.Stage.LoadAll)
-    except Exception as error:  # noqa: BLE001 - usd-core raises Tf.ErrorException
-        raise FileFormatError(path, f"usd-core cannot open it: {str(error).strip()}") from None
+        return _read(path, folder, max_pixels, drop_nonfinite, pxr)
+    except pxr[2].ErrorException as error:  # usd-core's word on a file it cannot read
+        lines = str(error).strip().splitlines() or ["(no message)"]
+        said = lines[0].split(" : ", 1)[-1].strip(" '")
+        raise FileFormatError(path, f"usd-core cannot read it: {said}") from None
+
+
+def _read(path, folder, max_pixels, drop_nonfinite, pxr):
+    _, _, _, Usd, UsdGeom, _, _, _ = pxr
+    _check_layers(path, folder, pxr)
+    stage = Usd.Stage.Open(str(path), Usd.Stage.LoadAll)
     if stage is None:
         raise FileFormatError(path, "usd-core cannot open it")
     meshes = [prim for prim in stage.Traverse() if prim.IsA(UsdGeom.Mesh)]

@@ -403,3 +403,30 @@ def test_saved_through_the_front_ends(tmp_path):
                                mesh.active_texture_coordinates, atol=1e-7)
     again = pvtexmap.save((back, [material]), tmp_path / "again.usda")
     assert again[0].read_text().startswith("#usda 1.0")
+
+
+@needs_usd
+def test_corrupt_crate_files_raise_file_format_errors(tmp_path):
+    """Bytes changed anywhere in a .usdc: the file reads (checked as any other) or raises
+    a FileFormatError, never usd-core's own exception or a crash."""
+    good = tmp_path / "good.usdc"
+    textured.write(good, geometry(), [Material("m")])
+    data = good.read_bytes()
+    rng = np.random.default_rng(3)
+    refused = 0
+    for trial in range(30):
+        changed = bytearray(data)
+        for at in rng.integers(0, len(data), rng.integers(1, 8)):
+            changed[at] = rng.integers(0, 256)
+        path = tmp_path / f"bad{trial}.usdc"
+        path.write_bytes(bytes(changed))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                mesh, _ = textured.read(path)
+            except FileFormatError as error:
+                assert str(error).startswith(f"cannot read {str(path)!r}: ")
+                refused += 1
+            else:
+                assert np.isfinite(pv.wrap(mesh).points).all()
+    assert refused >= 10  # most changes break the crate's compressed sections
