@@ -13,7 +13,7 @@ import inspect
 
 import pyvista as pv
 
-from . import ops
+from . import ops, viewer
 from ._progress import ProgressBar
 from .operations import PROGRESS, operation
 from .names import TCOORDS, TEXTURE_COLORS
@@ -432,6 +432,39 @@ class TexmapAccessor:
 
         return _plot(plot_frames, self._mesh, options)
 
+    def view(self, path=None, **options):
+        """Show the mesh in a web browser or a notebook with three.js, every map included.
+
+        A shortcut for :func:`pvtexmap.view` on this mesh: one self-contained
+        HTML page with orbit controls and toggles for a UV checker, the normal
+        map and the tangent frames.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            Write the page here (else: the notebook's widget, or a temporary
+            page opened in the browser).
+        **options
+            Keyword options of :func:`pvtexmap.view`: ``serve``,
+            ``open_browser``, ``title``, and the images ``mesh.texmap.save``
+            takes (``texture``, ``normal_map``, ``occlusion``,
+            ``metallic_roughness``, ``emissive``, ``materials``, ``scalars``, ...).
+
+        Returns
+        -------
+        pathlib.Path or widget
+            The page written, or the notebook's widget.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> from pvtexmap.textures import checker
+        >>> globe = pv.Sphere().texmap.spherical(up="z")
+        >>> globe.texmap.view("globe.html", texture=checker(256, 128))  # doctest: +SKIP
+        PosixPath('globe.html')
+        """
+        return viewer.view(self._mesh, path, **options)
+
     @_operation
     def sample(self, texture, *, method="bilinear", wrap=None, units="normalized", fill=None,
                name=TEXTURE_COLORS, tcoords=None, progress_bar=False):
@@ -585,8 +618,9 @@ class TexmapAccessor:
     @_operation
     def save(self, path, *, texture=None, normal_map=None, occlusion=None,
              metallic_roughness=None, emissive=None, materials=None, scalars=None, cmap=None,
-             clim=None, tcoords=None, progress_bar=False):
-        """Write the mesh with its textures as glTF (``.glb``, ``.gltf``), OBJ + MTL or PLY.
+             clim=None, tcoords=None, compress=None, position_bits=None,
+             normal_bits=None, texcoord_bits=None, progress_bar=False):
+        """Write the mesh with its textures as glTF (``.glb``, ``.gltf``), OBJ + MTL, PLY or USD.
 
         glTF gets POSITION, NORMAL, TEXCOORD_0 (v flipped to glTF's
         convention), TANGENT (xyz and the handedness w; computed with
@@ -599,9 +633,15 @@ class TexmapAccessor:
         material id and an MTL (``Kd``, ``Pr``, ``Pm``, ``Ke``, ``map_Kd``,
         ``norm``/``map_Bump``, ``map_Pr``, ``map_Pm``, ``map_Ke``) beside the
         images; PLY its texture (``comment TextureFile``) and ``texcoord``
-        lists. Material fields a format cannot hold are named in a warning.
+        lists; USD (``.usd``, ``.usda``, ``.usdc``, ``.usdz``, the ``usd`` extra) a
+        ``UsdGeom.Mesh`` with ``st``, normals and tangents and a ``UsdPreviewSurface``
+        per material (a ``.usdz`` packaged with its images, for AR Quick Look).
+        Material fields a format cannot hold are named in a warning.
         Every ``.glb``/``.gltf`` passes the Khronos glTF Validator with no
-        errors or warnings.
+        errors or warnings. ``compress="draco"`` or ``"meshopt"`` stores a
+        glTF's geometry compressed and quantized by ``position_bits``,
+        ``normal_bits`` and ``texcoord_bits`` (the ``draco`` and ``meshopt``
+        extras; see :mod:`pvtexmap.gltfcompress` for the error each promises).
 
         Returns
         -------

@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import gltfcompress
 from ._version import __version__
 from .fileaccess import MAX_FILE_BYTES, MAX_IMAGE_BYTES, FileFormatError, fault, replacing
 from .imagedata import decode_image, encode_png
@@ -60,7 +61,8 @@ _TRIANGLES, _STRIP, _FAN = 4, 5, 6
 _MODES = range(7)  # points, lines, line loop, line strip, triangles, strip, fan
 # extensions whose data this reader does not decode: a file that requires one is refused
 _KNOWN_EXTENSIONS = {"KHR_materials_emissive_strength", "KHR_materials_unlit",
-                     "KHR_mesh_quantization", "KHR_texture_transform"}
+                     "KHR_mesh_quantization", "KHR_texture_transform", gltfcompress.DRACO,
+                     gltfcompress.MESHOPT}
 _GLB_MAGIC, _JSON_CHUNK, _BIN_CHUNK = b"glTF", b"JSON", b"BIN\0"
 # The numbers the accessors of one file may decode to, every instance of a mesh counted:
 # 1 GiB of float32, far above a real model (the 2-million-point sphere of
@@ -243,6 +245,7 @@ class _Document:
         self.path, self.folder, self.json, self.binary = path, folder, document, binary
         self._arrays, self._buffers, self._decoded, self.decoded = {}, {}, {}, 0
         self._zeros = 0  # the numbers of accessors without a bufferView
+        self._meshopt = {}  # bufferView: its decoded EXT_meshopt_compression bytes
         self.quantized = "KHR_mesh_quantization" in self.strings(document, "extensionsUsed",
                                                                   None)
 
@@ -387,7 +390,8 @@ class _Document:
         return self._buffers[index]
 
     def view(self, index):
-        """(bytes, byteOffset in its buffer, byteStride or None) of bufferView ``index``."""
+        """(bytes, byteOffset in its buffer, byteStride or None) of bufferView ``index``; an
+        EXT_meshopt_compression view decoded (once), at offset 0."""
         element = f"bufferView {index}"
         view = self.array("bufferViews")[index]
         buffer = self.index(view, "buffer", element, "buffers", required=True)
@@ -397,11 +401,65 @@ class _Document:
         if stride is not None and (stride > 252 or stride % 4):
             self.fail(element, f"its byteStride {stride} is not a multiple of 4 from 4 to 252 "
                       "(the glTF 2.0 schema; validator: VALUE_MULTIPLE_OF)")
+        compressed = self.object(self.object(view, "extensions", element, {}),
+                                 gltfcompress.MESHOPT, element, None)
+        if compressed is not None:
+            if index not in self._meshopt:
+                self._meshopt[index] = self._unpack(compressed, length, element)
+            return self._meshopt[index], 0, stride
         data = self.buffer(buffer)
         if offset + length > len(data):
             self.fail(element, f"byteOffset {offset} + byteLength {length} runs past buffer "
                       f"{buffer}'s {len(data)} bytes (validator: BUFFER_VIEW_TOO_LONG)")
         return data[offset:offset + length], offset, stride
+
+    def _unpack(self, compressed, length, element):
+        """The ``length`` bytes an EXT_meshopt_compression bufferView decodes to, its
+        count, stride and mode checked against them first."""
+        where = f"{element} {gltfcompress.MESHOPT}"
+        buffer = self.index(compressed, "buffer", where, "buffers", required=True)
+        offset = self.integer(compressed, "byteOffset", where, default=0)
+        size = self.integer(compressed, "byteLength", where, minimum=1)
+        stride = self.integer(compressed, "byteStride", where, minimum=1)
+        count = self.integer(compressed, "count", where, minimum=1)
+        mode = self.get(compressed, "mode", where, lambda v: v in _MESHOPT_MODES,
+                        f"one of {', '.join(_MESHOPT_MODES)}")
+        kind = self.get(compressed, "filter", where, lambda v: v in _MESHOPT_FILTERS,
+                        f"one of {', '.join(_MESHOPT_FILTERS)}", "NONE")
+        if kind != "NONE":
+            self.fail(where, f"its filter is {kind}; pvtexmap decodes meshopt data without a "
+                      "filter (write the file again with gltf-transform meshopt --no-filter, "
+                      "or decompress it first)")
+        if (stride not in (2, 4) if mode != "ATTRIBUTES" else stride % 4 or stride > 256):
+            self.fail(where, f"its byteStride {stride} is not one {mode} data may have "
+                      "(EXT_meshopt_compression: 2 or 4 for indices, a multiple of 4 up to "
+                      "256 for attributes)")
+        if count * stride != length:
+            self.fail(where, f"its count {count} x byteStride {stride} is not the bufferView's "
+                      f"byteLength {length} (EXT_meshopt_compression)")
+        self._count(length // 4, element)
+        data = self.buffer(buffer)
+        if offset + size > len(data):
+            self.fail(where, f"byteOffset {offset} + byteLength {size} runs past buffer "
+                      f"{buffer}'s {len(data)} bytes (validator: BUFFER_VIEW_TOO_LONG)")
+        return memoryview(gltfcompress.meshopt_decode(
+            data[offset:offset + size], count, stride, mode,
+            lambda problem: self.fail(where, problem)))
+
+    def provide(self, index, role, values, element):
+        """Take ``values`` (decoded by an extension) as accessor ``index`` read as ``role``,
+        after checking them against the accessor's type and count."""
+        name = f"accessor {index}"
+        accessor = self.array("accessors")[index]
+        kind = self.string(accessor, "type", name)
+        count = self.integer(accessor, "count", name, minimum=1)
+        width = _SIZES.get(kind)
+        if kind != _FORMATS[role][0] or values.ndim != 2 or values.shape != (count, width):
+            self.fail(name, f"it is the {role} of {element}, a {_shown(kind)} of {count} rows, "
+                      f"but its compressed data decodes to {values.shape[0]} rows of "
+                      f"{values.shape[1] if values.ndim == 2 else 0} values")
+        self._count(values.size, name)
+        self._decoded[index, role] = values
 
     def rows(self, owner, element, dtype, width, count, *, strided):
         """``count`` rows of ``width`` values at ``owner``'s bufferView and byteOffset, a
@@ -786,6 +844,37 @@ _KEPT = {f.name for f in dataclass_fields(Material)} - {"specular", "shininess"}
 
 
 _VERTEX_ROLES = ("POSITION", "NORMAL", "TEXCOORD_0", "TANGENT")
+_MESHOPT_MODES = ("ATTRIBUTES", "TRIANGLES", "INDICES")
+_MESHOPT_FILTERS = ("NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL")
+
+
+def _draco(doc, primitive, attributes, element):
+    """Decode a primitive's KHR_draco_mesh_compression data into its accessors (the values
+    checked against each accessor's type and count, the indices by the reader after)."""
+    extensions = doc.object(primitive, "extensions", element, {})
+    draco = doc.object(extensions, gltfcompress.DRACO, element, None)
+    if draco is None:
+        return
+    where = f"{element} {gltfcompress.DRACO}"
+    view = doc.index(draco, "bufferView", where, "bufferViews", required=True)
+    ids = doc.object(draco, "attributes", where)
+    data, _, _ = doc.view(view)
+    indices, decoded = gltfcompress.draco_decode(data, lambda problem: doc.fail(where, problem))
+    for role in _VERTEX_ROLES:
+        if role not in ids:
+            continue
+        if role not in attributes:
+            doc.fail(where, f"it compresses {role}, which the primitive's attributes do not "
+                     "name (KHR_draco_mesh_compression)")
+        unique = doc.integer(ids, role, f"{where} attributes")
+        if unique not in decoded:
+            doc.fail(where, f"its {role} is Draco attribute {unique}, which the data does "
+                     f"not hold (it holds {sorted(decoded)})")
+        doc.provide(attributes[role], role, decoded[unique].astype(np.float32, copy=False),
+                    element)
+    index = doc.index(primitive, "indices", element, "accessors")
+    if index is not None:
+        doc.provide(index, "indices", indices.reshape(-1, 1), element)
 
 
 def _attributes(doc, primitive, element):
@@ -962,6 +1051,7 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
             if mode not in (_TRIANGLES, _STRIP, _FAN) or "POSITION" not in attributes:
                 skipped.add(mode)
                 continue
+            _draco(doc, primitive, attributes, element)
             key = (instance, *(attributes.get(role) for role in _VERTEX_ROLES))
             if key not in blocks:
                 blocks[key], bad[key] = _vertices(doc, attributes, node, matrix, element,
@@ -1065,20 +1155,40 @@ class _Blob:
 
     def __init__(self):
         self.parts, self.size, self.views = [], 0, []
+        self.fallback = 0  # the bytes the meshopt views decode to (buffer 1, which holds none)
 
     def add(self, data, target=None):
-        data = memoryview(data).cast("B")
-        view = {"buffer": 0, "byteOffset": self.size, "byteLength": data.nbytes}
+        offset, length = self._append(data)
+        view = {"buffer": 0, "byteOffset": offset, "byteLength": length}
         if target is not None:
             view["target"] = target
         self.views.append(view)
+        return len(self.views) - 1
+
+    def add_meshopt(self, data, length, stride, count, mode, target):
+        """A bufferView of ``length`` bytes in the fallback buffer, its meshopt ``data`` in
+        buffer 0 (EXT_meshopt_compression)."""
+        offset, size = self._append(data)
+        compressed = {"buffer": 0, "byteOffset": offset, "byteLength": size,
+                      "byteStride": stride, "count": count, "mode": mode}
+        view = {"buffer": 1, "byteOffset": self.fallback, "byteLength": length,
+                "target": target, "extensions": {gltfcompress.MESHOPT: compressed}}
+        if mode == "ATTRIBUTES":
+            view["byteStride"] = stride
+        self.fallback += length + -length % 4
+        self.views.append(view)
+        return len(self.views) - 1
+
+    def _append(self, data):
+        data = memoryview(data).cast("B")
+        offset = self.size
         self.parts.append(data)
         self.size += data.nbytes
         pad = -self.size % 4
         if pad:
             self.parts.append(b"\0" * pad)
             self.size += pad
-        return len(self.views) - 1
+        return offset, data.nbytes
 
     def write_to(self, file):
         for part in self.parts:
@@ -1094,6 +1204,101 @@ def _add_accessor(blob, accessors, values, kind, *, target, bounds=False):
     if bounds:
         accessor["min"] = values.min(axis=0).tolist()
         accessor["max"] = values.max(axis=0).tolist()
+    accessors.append(accessor)
+    return len(accessors) - 1
+
+
+_KINDS = {"POSITION": "VEC3", "NORMAL": "VEC3", "TANGENT": "VEC4", "TEXCOORD_0": "VEC2"}
+
+
+def _vertex_arrays(geometry):
+    """The vertex attributes glTF gets (role: float32 rows): unit NORMAL, TANGENT with
+    w = +-1, TEXCOORD_0 with v flipped."""
+    points = np.asarray(geometry.points, np.float32)
+    vertex = {"POSITION": points}
+    if geometry.normals is not None:
+        vertex["NORMAL"] = _unit_or(geometry.normals, (0, 0, 1))
+    if geometry.tangents is not None:
+        tangents = np.empty((points.shape[0], 4), np.float32)
+        tangents[:, :3] = _unit_or(geometry.tangents[:, :3], (1, 0, 0))
+        tangents[:, 3] = np.where(geometry.tangents[:, 3] < 0, -1.0, 1.0)
+        vertex["TANGENT"] = tangents
+    if geometry.uv is not None:
+        uv = np.array(geometry.uv, np.float32)
+        uv[:, 1] = 1 - uv[:, 1]
+        vertex["TEXCOORD_0"] = uv
+    return vertex
+
+
+def _draco_primitive(blob, accessors, vertex, rows, bits):
+    """The attributes, indices and extension of a primitive of ``rows`` (triangles) as one
+    Draco mesh of the vertices they use; its accessors have no bufferView."""
+    used, local = np.unique(rows, return_inverse=True)
+    data, ids, count, low, high, indices = gltfcompress.draco_encode(
+        vertex["POSITION"][used], local.reshape(-1, 3),
+        **{key: vertex[role][used] if role in vertex else None for key, role in
+           (("normals", "NORMAL"), ("uv", "TEXCOORD_0"), ("tangents", "TANGENT"))}, bits=bits)
+    attributes = {}
+    for role in vertex:
+        accessor = {"componentType": 5126, "count": count, "type": _KINDS[role]}
+        if role == "POSITION":
+            accessor.update(min=low, max=high)
+        accessors.append(accessor)
+        attributes[role] = len(accessors) - 1
+    accessors.append({"componentType": 5123 if count < 65535 else 5125, "count": indices,
+                      "type": "SCALAR"})
+    return {"attributes": attributes, "indices": len(accessors) - 1,
+            "extensions": {gltfcompress.DRACO: {"bufferView": blob.add(data),
+                                                "attributes": {role: ids[role]
+                                                               for role in vertex}}}}
+
+
+def _meshopt_attributes(blob, accessors, vertex, bits, node):
+    """The attributes (role: accessor) of ``vertex`` quantized (KHR_mesh_quantization) as
+    meshopt data; the node gets the translation and scale that dequantize POSITION."""
+    points = vertex["POSITION"].astype(np.float64)
+    low, high = points.min(axis=0), points.max(axis=0)
+    steps = (1 << bits["position_bits"]) - 1
+    step = float(np.max(high - low)) / steps or 1.0
+    quantized = np.zeros((points.shape[0], 4), np.uint16)
+    quantized[:, :3] = np.round((points - low) / step)
+    node.update(translation=low.tolist(), scale=[step] * 3)
+    attributes = {"POSITION": _add_meshopt(blob, accessors, quantized, "VEC3", "ATTRIBUTES",
+                                           bounds=True)}
+    unit = np.int8 if bits["normal_bits"] <= 8 else np.int16
+    for role in ("NORMAL", "TANGENT"):
+        if role in vertex:
+            rows = np.zeros((points.shape[0], 4), unit)
+            width = 3 if role == "NORMAL" else 4
+            rows[:, :width] = gltfcompress.quantize_unit(vertex[role], bits["normal_bits"], unit)
+            attributes[role] = _add_meshopt(blob, accessors, rows, _KINDS[role], "ATTRIBUTES",
+                                            normalized=True)
+    if "TEXCOORD_0" in vertex:
+        uv = vertex["TEXCOORD_0"]
+        inside = bool(uv.size) and uv.min() >= 0 and uv.max() <= 1
+        attributes["TEXCOORD_0"] = _add_meshopt(
+            blob, accessors, gltfcompress.quantize_fraction(uv, bits["texcoord_bits"])
+            if inside else uv, "VEC2", "ATTRIBUTES", normalized=inside)
+    return attributes
+
+
+def _add_meshopt(blob, accessors, values, kind, mode, *, target=_ARRAY_BUFFER, bounds=False,
+                 normalized=False):
+    """An accessor of ``values`` (rows padded to 4 bytes, or flat indices) in a meshopt
+    bufferView."""
+    stride = values.itemsize * (1 if mode == "TRIANGLES" else values.shape[1])
+    view = blob.add_meshopt(gltfcompress.meshopt_encode(values, mode), values.nbytes, stride,
+                            values.shape[0], mode, target)
+    component = {np.dtype(np.float32): 5126, np.dtype(np.uint16): 5123,
+                 np.dtype(np.uint32): 5125, np.dtype(np.int8): 5120,
+                 np.dtype(np.int16): 5122}[values.dtype]
+    accessor = {"bufferView": view, "componentType": component, "count": values.shape[0],
+                "type": kind}
+    if normalized:
+        accessor["normalized"] = True
+    if bounds:
+        accessor["min"] = values[:, :3].min(axis=0).tolist()
+        accessor["max"] = values[:, :3].max(axis=0).tolist()
     accessors.append(accessor)
     return len(accessors) - 1
 
@@ -1205,7 +1410,7 @@ def _material_entry(material, textures):
     return entry
 
 
-def write(path, geometry, materials):
+def write(path, geometry, materials, *, compress=None, **bits):
     """Write a ``.glb`` (everything in one file) or ``.gltf`` (+ ``.bin`` + images).
 
     The vertex attributes are shared by one primitive per material id
@@ -1216,28 +1421,33 @@ def write(path, geometry, materials):
     :class:`~pvtexmap.texturedtypes.MaterialWarning`), and primitives of one
     material share one glTF material. Each distinct image is stored once: as
     the PNG or JPEG bytes it was read from while its pixels are unchanged,
-    else as PNG (8- or 16-bit as given). Returns the paths written.
+    else as PNG (8- or 16-bit as given). ``compress="draco"`` stores each
+    primitive as a ``KHR_draco_mesh_compression`` mesh of the vertices it uses,
+    ``compress="meshopt"`` the shared attributes quantized
+    (``KHR_mesh_quantization``, positions dequantized by the node's scale and
+    translation) and every vertex and index buffer as ``EXT_meshopt_compression``
+    data; ``position_bits``, ``normal_bits`` and ``texcoord_bits`` give the
+    quantization (:mod:`pvtexmap.gltfcompress` states the error each promises).
+    Returns the paths written.
     """
+    bits = {**gltfcompress.BITS, **bits}
+    gltfcompress.check_options(compress, bits)
     dropped_fields(path, used_materials(geometry, materials), _KEPT, "glTF")
     blob, accessors = _Blob(), []
-    points = np.asarray(geometry.points, np.float32)
-    attributes = {"POSITION": _add_accessor(blob, accessors, points, "VEC3",
-                                            target=_ARRAY_BUFFER, bounds=True)}
-    if geometry.normals is not None:
-        attributes["NORMAL"] = _add_accessor(
-            blob, accessors, _unit_or(geometry.normals, (0, 0, 1)), "VEC3", target=_ARRAY_BUFFER)
-    if geometry.tangents is not None:
-        tangents = np.empty((points.shape[0], 4), np.float32)
-        tangents[:, :3] = _unit_or(geometry.tangents[:, :3], (1, 0, 0))
-        tangents[:, 3] = np.where(geometry.tangents[:, 3] < 0, -1.0, 1.0)
-        attributes["TANGENT"] = _add_accessor(blob, accessors, tangents, "VEC4",
-                                              target=_ARRAY_BUFFER)
-    if geometry.uv is not None:
-        uv = np.array(geometry.uv, np.float32)
-        uv[:, 1] = 1 - uv[:, 1]
-        attributes["TEXCOORD_0"] = _add_accessor(blob, accessors, uv, "VEC2",
-                                                 target=_ARRAY_BUFFER)
+    vertex = _vertex_arrays(geometry)
+    node = {"mesh": 0, "name": path.stem}
+    used = set()
+    if compress == "meshopt":
+        attributes = _meshopt_attributes(blob, accessors, vertex, bits, node)
+        used |= {gltfcompress.MESHOPT, "KHR_mesh_quantization"}
+    elif compress is None:
+        attributes = {role: _add_accessor(blob, accessors, values, _KINDS[role],
+                                          target=_ARRAY_BUFFER, bounds=role == "POSITION")
+                      for role, values in vertex.items()}
+    else:
+        used.add(gltfcompress.DRACO)
     triangles = np.asarray(geometry.triangles)
+    points = vertex["POSITION"]
     index_type = np.uint16 if points.shape[0] < 65535 else np.uint32  # 65535 restarts strips
     material_ids = (np.zeros(triangles.shape[0], np.int64) if geometry.material_ids is None
                     else np.asarray(geometry.material_ids))
@@ -1251,20 +1461,34 @@ def write(path, geometry, materials):
             entries.append(_material_entry(material, textures))
             material_index[id(material)] = len(entries) - 1
         rows = by_material[ends[mid] - counts[mid]:ends[mid]]
-        indices = _add_accessor(blob, accessors, rows.reshape(-1, 1).astype(index_type),
-                                "SCALAR", target=_ELEMENT_ARRAY_BUFFER)
-        primitives.append({"attributes": attributes, "indices": indices,
-                           "material": material_index[id(material)], "mode": _TRIANGLES})
+        primitive = {"material": material_index[id(material)], "mode": _TRIANGLES}
+        if compress == "draco":
+            primitive.update(_draco_primitive(blob, accessors, vertex, rows, bits))
+        elif compress == "meshopt":
+            flat = rows.reshape(-1).astype(index_type)
+            primitive.update(attributes=attributes, indices=_add_meshopt(
+                blob, accessors, flat, "SCALAR", "TRIANGLES", target=_ELEMENT_ARRAY_BUFFER))
+        else:
+            primitive.update(attributes=attributes, indices=_add_accessor(
+                blob, accessors, rows.reshape(-1, 1).astype(index_type), "SCALAR",
+                target=_ELEMENT_ARRAY_BUFFER))
+        primitives.append(primitive)
     textures.finish()
+    buffers = [{"byteLength": blob.size}]
+    if blob.fallback:  # the meshopt views' uncompressed home, which holds no bytes
+        buffers.append({"byteLength": blob.fallback,
+                        "extensions": {gltfcompress.MESHOPT: {"fallback": True}}})
     document = {"asset": {"version": "2.0", "generator": f"pvtexmap {__version__}"},
-                "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0, "name": path.stem}],
+                "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [node],
                 "meshes": [{"primitives": primitives, "name": path.stem}],
                 "materials": entries, "accessors": accessors, "bufferViews": blob.views,
-                "buffers": [{"byteLength": blob.size}]}
+                "buffers": buffers}
     document.update((key, value) for key, value in (("images", textures.images),
                                                     ("samplers", textures.samplers),
                                                     ("textures", textures.textures),
-                                                    ("extensionsUsed", sorted(textures.used)))
+                                                    ("extensionsUsed",
+                                                     sorted(textures.used | used)),
+                                                    ("extensionsRequired", sorted(used)))
                     if value)
     written = [path]
     if textures.binary:

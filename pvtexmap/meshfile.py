@@ -23,7 +23,7 @@ from ._checks import OPTION, OptionError, OptionTypeError
 from .fileaccess import MAX_PIXELS, FileFormatError
 from .meshdata import as_polydata
 from .volume import is_volume
-from . import ops, textured
+from . import gltfcompress, ops, textured
 
 __all__ = ["holds", "read_mesh", "write_mesh"]
 
@@ -199,7 +199,8 @@ def write_mesh(mesh, path, *, materials=None, keep=(), **save_options):
         lost = [p for p in keep if p[0] not in textured.HOLDS[suffix]]
         if lost:
             _refuse(path, lost)
-        images = [k for k in given if k != "tcoords"]  # another UV set keeps the materials
+        # another UV set, or compression, keeps the materials
+        images = [k for k in given if k not in ("tcoords", *gltfcompress.OPTIONS)]
         return ops.save(mesh, path, **(given if images or materials is None
                                        else {**given, "materials": materials}))
     if given:

@@ -93,6 +93,10 @@ ADVICE = {
                 "cli": "install it with pip install 'pvtexmap[meshlab]'"},
     "usd": {"python": "install it with pip install 'pvtexmap[usd]'",
             "cli": "install it with pip install 'pvtexmap[usd]'"},
+    "draco": {"python": "install it with pip install 'pvtexmap[draco]'",
+              "cli": "install it with pip install 'pvtexmap[draco]'"},
+    "meshopt": {"python": "install it with pip install 'pvtexmap[meshopt]'",
+                "cli": "install it with pip install 'pvtexmap[meshopt]'"},
     "memory": {"python": "pass check_memory=False to go ahead anyway",
                "cli": "pass --no-check-memory to go ahead anyway"},
     "outside": {"python": "pass search_paths= for another folder, or allow_outside=True for a "

@@ -618,7 +618,17 @@ OPERATIONS = (
                  replace(CMAP, doc="The colour map of the scalars: any 1-D texture (a matplotlib "
                                    "name, a lookup table, a (K, 3|4) table, bands).",
                          none=f"{DEFAULT_CMAP!r}, PyVista's default"), CLIM,
-                 replace(TCOORDS_READ, doc="The texture-coordinate set to write.")),
+                 replace(TCOORDS_READ, doc="The texture-coordinate set to write."),
+                 Option("compress", "choice", None, "For glTF only: the geometry as Draco "
+                        "(KHR_draco_mesh_compression) or meshopt (EXT_meshopt_compression) "
+                        "data, quantized by the *_bits options.", none="uncompressed",
+                        choices=("draco", "meshopt")),
+                 Option("position_bits", "count", None, "Compressed glTF: bits per position "
+                        "coordinate over the bounding box's largest side (1 to 16).", none="14"),
+                 Option("normal_bits", "count", None, "Compressed glTF: bits per normal and "
+                        "tangent component (2 to 16).", none="10"),
+                 Option("texcoord_bits", "count", None, "Compressed glTF: bits per texture "
+                        "coordinate (1 to 16).", none="12")),
         products=(Product("file", "path", option=True),), output="file",
         vtk="TexturedMeshWriter", cli=("convert",), label="Textured Mesh Writer",
         parallel=_gathered("the mesh goes to one file")),

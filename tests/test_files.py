@@ -466,10 +466,10 @@ def test_node_transforms_are_applied_and_a_mirror_flips_winding_and_handedness(t
 def test_file_requiring_an_unknown_extension_is_refused(tmp_path):
     sphere().texmap.save(tmp_path / "m.gltf")
     gltf = json.loads((tmp_path / "m.gltf").read_text())
-    gltf["extensionsUsed"] = gltf["extensionsRequired"] = ["KHR_draco_mesh_compression"]
-    (tmp_path / "draco.gltf").write_text(json.dumps(gltf))
-    with pytest.raises(ValueError, match="KHR_draco_mesh_compression.*gltf-transform"):
-        pvtexmap.read(tmp_path / "draco.gltf")
+    gltf["extensionsUsed"] = gltf["extensionsRequired"] = ["KHR_mesh_gpu_instancing"]
+    (tmp_path / "instanced.gltf").write_text(json.dumps(gltf))
+    with pytest.raises(ValueError, match="KHR_mesh_gpu_instancing.*gltf-transform"):
+        pvtexmap.read(tmp_path / "instanced.gltf")
 
 
 def bunny_obj():

@@ -36,8 +36,9 @@ def _texture_1d(texture, name):
 
 def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_roughness=None,
          emissive=None, materials=None, scalars=None, cmap=None, clim=None, tcoords=None,
+         compress=None, position_bits=None, normal_bits=None, texcoord_bits=None,
          progress=None):
-    """Write a mesh with its textures as glTF (``.glb``, ``.gltf``), OBJ + MTL (``.obj``) or PLY.
+    """Write a mesh with its textures as glTF (``.glb``, ``.gltf``), OBJ + MTL, PLY or USD(Z).
 
     Parameters
     ----------
@@ -72,6 +73,16 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
         ``texture`` as its 1-D texture.
     tcoords : str, optional
         The texture-coordinate set to write (the active one by default).
+    compress : {"draco", "meshopt"}, optional
+        glTF only: store the geometry as ``KHR_draco_mesh_compression``
+        (DracoPy, the ``draco`` extra) or ``EXT_meshopt_compression`` (the
+        meshoptimizer binding, the ``meshopt`` extra) data.
+    position_bits, normal_bits, texcoord_bits : int, optional
+        The quantization of compressed glTF (14, 10 and 12 bits by default,
+        glTF-Transform's); a position is then within
+        ``extent / (2**position_bits - 1) / 2`` per coordinate of the one
+        written (``extent`` the bounding box's largest side), see
+        :mod:`pvtexmap.gltfcompress` for the others.
 
     Returns
     -------
@@ -159,4 +170,7 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
     _report(progress, 0.3, "writing")
     geometry = textured.Geometry(surface.points, triangles, surface.point_array("normals"), uv,
                                  frames, ids)
-    return textured.write(path, geometry, materials)
+    bits = {"position_bits": position_bits, "normal_bits": normal_bits,
+            "texcoord_bits": texcoord_bits}
+    return textured.write(path, geometry, materials, compress=compress,
+                          **{name: value for name, value in bits.items() if value is not None})
