@@ -575,6 +575,43 @@ def show(input: Path, screenshot: Path, /, *, texture: Path | None = None,
     print(f"wrote {screenshot}" + (f" and {save_camera}" if save_camera is not None else ""))
 
 
+@app.command(name="view")
+@_unwrapped
+def view_command(input: Path, /, *, output: Annotated[Path | None, Parameter(
+                     name=["--output", "-o"])] = None, serve: bool = False,
+                 texture: Path | None = None, normal_map: Path | None = None):
+    """Write a (textured) mesh as one web page drawn with three.js, every map included.
+
+    The page needs no network: the mesh and three.js are inside it. It has orbit
+    controls and toggles for a UV checker, the normal map and the tangent frames.
+
+    Parameters
+    ----------
+    input
+        Mesh file to read; .glb/.gltf/.obj/.ply bring their materials.
+    output
+        HTML file to write; without it a temporary page opens in the web browser.
+    serve
+        Also serve the page on localhost and print its URL (Ctrl-C stops).
+    texture
+        Base-colour image (instead of the file's materials).
+    normal_map
+        Tangent-space normal map (instead of the file's materials).
+    """
+    from .viewer import view
+
+    _folder_of(output)
+    mesh, materials = _read(input)
+    images = {name: image for name, image in (("texture", texture),
+                                              ("normal_map", normal_map)) if image is not None}
+    shown = mesh if images or materials is None else (mesh, materials)
+    try:
+        page = view(shown, output, serve=serve, title=input.name, **images)
+    except (ValueError, TypeError) as error:
+        _fail(_said(error, spell=_flag))
+    print(f"wrote {page}")
+
+
 @app.command
 @_unwrapped
 def demo(*, out: Path = Path("pvtexmap-demo")):

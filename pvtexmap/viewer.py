@@ -91,7 +91,12 @@ def page(mesh_or_file, *, title=None, **options):
     if title is None:
         title = (Path(mesh_or_file).name if isinstance(mesh_or_file, (str, os.PathLike))
                  else "pvtexmap")
-    glb = base64.b64encode(_glb(mesh_or_file, options)).decode("ascii")
+    return _document(_glb(mesh_or_file, options), title)
+
+
+def _document(glb, title):
+    """The page of the GLB bytes ``glb``."""
+    glb = base64.b64encode(glb).decode("ascii")
     # 76-character lines, as MIME writes base64: atob ignores the breaks
     glb = "\n".join(glb[i:i + 76] for i in range(0, len(glb), 76))
     return string.Template(_asset("viewer.html")).substitute(
@@ -160,8 +165,8 @@ def _notebook(mesh_or_file, title, options):
         from IPython.display import HTML
 
         document = html.escape(page(mesh_or_file, title=title, **options), quote=True)
-        return HTML(f'<iframe srcdoc="{document}" style="width: 100%; height: '
-                    f'{NOTEBOOK_HEIGHT}px; border: 0"></iframe>')
+        return HTML(f'<div><iframe srcdoc="{document}" style="width: 100%; height: '
+                    f'{NOTEBOOK_HEIGHT}px; border: 0"></iframe></div>')
     return viewer(glb=base64.b64encode(_glb(mesh_or_file, options)).decode("ascii"))
 
 
