@@ -403,6 +403,12 @@ def test_saved_through_the_front_ends(tmp_path):
                                mesh.active_texture_coordinates, atol=1e-7)
     again = pvtexmap.save((back, [material]), tmp_path / "again.usda")
     assert again[0].read_text().startswith("#usda 1.0")
+    from pvtexmap import cli
+
+    cli.main(["--quiet", "convert", str(path), str(tmp_path / "cli.glb")])
+    from_cli, (converted,) = pvtexmap.read(tmp_path / "cli.glb")
+    assert np.array_equal(converted.texture, photo)
+    np.testing.assert_allclose(from_cli.points, back.points, atol=1e-6)
 
 
 @needs_usd
@@ -430,3 +436,28 @@ def test_corrupt_crate_files_raise_file_format_errors(tmp_path):
             else:
                 assert np.isfinite(pv.wrap(mesh).points).all()
     assert refused >= 10  # most changes break the crate's compressed sections
+
+
+@needs_usd
+def test_an_unchanged_jpeg_is_packaged_as_the_same_bytes(tmp_path):
+    import io
+    import zipfile
+
+    from PIL import Image
+
+    from pvtexmap.imagedata import decode_image
+    from pvtexmap.texturedtypes import keep_encoding
+
+    out = io.BytesIO()
+    Image.fromarray(image(16, 16, 3)).save(out, format="JPEG", quality=90)
+    jpeg = out.getvalue()
+    pixels = keep_encoding(np.asarray(decode_image(jpeg)), jpeg)  # as a reader leaves it
+    path = tmp_path / "photo.usdz"
+    textured.write(path, geometry(), [Material("photo", texture=pixels)])
+    with zipfile.ZipFile(path) as package:
+        names = package.namelist()
+        assert names[0].endswith(".usdc")  # the root layer first, as USDZ requires
+        (stored,) = [name for name in names if name.endswith(".jpg")]
+        assert package.read(stored) == jpeg
+    _, (material,) = textured.read(path)
+    assert np.array_equal(material.texture, pixels)
