@@ -142,7 +142,7 @@ export default { render({ model, el }) {
   const text = atob(model.get('glb'));
   const glb = new Uint8Array(text.length);
   for (let i = 0; i < text.length; i++) glb[i] = text.charCodeAt(i);
-  pvtexmapView(el, glb);
+  el.pvtexmapViewer = pvtexmapView(el, glb);
 } };
 """
 

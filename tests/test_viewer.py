@@ -277,3 +277,29 @@ def test_browser_check_fails_without_the_files_tangents(browser, bumpy, tmp_path
     report = _rendered(browser, tmp_path, _without_tangents(glb))
     angle, _ = _mean_angle(report["pass"], _cpu_normals(mesh, bumps, report["pass"]))
     assert angle > 2 * MEAN_DEGREES
+
+
+def test_notebook_widget_draws_the_same_in_a_browser(browser, bumpy, tmp_path):
+    """The anywidget's module, rendered into an element as a notebook renders it."""
+    pytest.importorskip("anywidget")
+    glb, mesh, bumps = bumpy
+    widget = viewer._widget_class()(glb=base64.b64encode(glb).decode("ascii"))
+    assert "</script" not in widget._esm
+    page = tmp_path / "widget.html"
+    page.write_text(f"""<!DOCTYPE html>
+<html><body style="margin: 0"><div id="view" style="width: {SIZE}px"></div>
+<script id="esm" type="text/plain">{widget._esm}</script>
+<script>
+const source = document.getElementById('esm').textContent;
+import(URL.createObjectURL(new Blob([source], {{ type: 'text/javascript' }}))).then(module => {{
+  const el = document.getElementById('view');
+  const values = {{ glb: '{widget.glb}', height: {SIZE} }};
+  module.default.render({{ model: {{ get: key => values[key] }}, el }});
+  window.pvtexmapViewer = el.pvtexmapViewer;
+}});
+</script></body></html>""", encoding="utf-8")
+    report = browser(page)
+    assert report["errors"] == []
+    angle, covered = _mean_angle(report["pass"], _cpu_normals(mesh, bumps, report["pass"]))
+    assert covered > 0.2
+    assert angle <= MEAN_DEGREES
