@@ -36,8 +36,9 @@ composes (sublayers, references, payloads) and the images it names are
 opened only inside the model's folder (or inside the ``.usdz`` package),
 every index and count is checked against what it indexes, non-finite numbers
 are refused, and a stage without a ``UsdGeom.Mesh`` is a
-:class:`~pvtexmap.fileaccess.FileFormatError`. Meshes are placed by their
-world transforms. Used through :mod:`pvtexmap.textured`, which picks a
+:class:`~pvtexmap.fileaccess.FileFormatError`. Every mesh drawn is read
+(those of instances too; hidden ones and guides not), placed by its world
+transform. Used through :mod:`pvtexmap.textured`, which picks a
 format by the file's suffix; usd-core is imported only when a USD file is
 read or written.
 """
@@ -315,6 +316,7 @@ def write(path, geometry, materials):
         UsdGeom.SetStageMetersPerUnit(stage, 1.0)
         root = Sdf.Path.absoluteRootPath.AppendChild(Tf.MakeValidIdentifier(path.stem))
         stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, root).GetPrim())
+        UsdGeom.Scope.Define(stage, root.AppendChild("Materials"))
         mesh = _mesh(stage, root, geometry, pxr)
         mesh.CreateDoubleSidedAttr(True in sides)
         writer, bound = _Writer(stage, root, files, pxr), {}
@@ -419,6 +421,8 @@ def _check_layers(path, folder, pxr):
         if layer is None:
             raise FileFormatError(path, f"usd-core cannot open the layer {identifier!r}")
         for reference in layer.GetCompositionAssetDependencies():
+            if not reference:  # a reference inside the layer itself (</Prototype>)
+                continue
             absolute = layer.ComputeAbsolutePath(reference)
             file = absolute[:-1].split("[", 1)[0] if absolute.endswith("]") else absolute
             if "://" in absolute or not folder.contains(Path(file).resolve()):
@@ -450,7 +454,8 @@ def read(path, *, folder, max_pixels, drop_nonfinite=False):
     Returns
     -------
     pvtexmap.texturedtypes.Parsed
-        Every ``UsdGeom.Mesh`` in world space, one after the other;
+        Every ``UsdGeom.Mesh`` drawn (instanced ones too; not hidden ones or
+        guides) in world space, one after the other;
         ``"Material Ids"`` from the materials bound to the meshes and their
         ``GeomSubset`` (one material per distinct ``UsdShade.Material``).
         Face-varying ``st`` or normals split a point where its corners
@@ -491,7 +496,11 @@ def _read(path, folder, max_pixels, drop_nonfinite, pxr):
     stage = Usd.Stage.Open(str(path), Usd.Stage.LoadAll)
     if stage is None:
         raise FileFormatError(path, "usd-core cannot open it")
-    meshes = [prim for prim in stage.Traverse() if prim.IsA(UsdGeom.Mesh)]
+    # every mesh drawn: instances' too, none hidden or a guide
+    meshes = [prim for prim in stage.Traverse(Usd.TraverseInstanceProxies())
+              if prim.IsA(UsdGeom.Mesh)
+              and UsdGeom.Imageable(prim).ComputeVisibility() != UsdGeom.Tokens.invisible
+              and UsdGeom.Imageable(prim).ComputePurpose() != UsdGeom.Tokens.guide]
     if not meshes:
         raise FileFormatError(path, "it has no UsdGeom.Mesh prim (a USD with no mesh: "
                               "nothing to read)")

@@ -461,3 +461,44 @@ def test_an_unchanged_jpeg_is_packaged_as_the_same_bytes(tmp_path):
         assert package.read(stored) == jpeg
     _, (material,) = textured.read(path)
     assert np.array_equal(material.texture, pixels)
+
+
+@needs_usd
+def test_instances_are_read_and_hidden_meshes_and_guides_are_not(tmp_path):
+    quad = (USDA_QUAD % "rightHanded").split("def Xform", 1)[1]
+    path = tmp_path / "scene.usda"
+    path.write_text(textwrap.dedent("""\
+        #usda 1.0
+        class Xform "Prototype"
+        {
+            def Xform""") + quad + textwrap.dedent("""\
+        }
+        def Xform "A" (instanceable = true; references = </Prototype>)
+        {
+            double3 xformOp:translate = (0, 5, 0)
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+        }
+        def Xform "B" (instanceable = true; references = </Prototype>)
+        {
+            double3 xformOp:translate = (0, 9, 0)
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+        }
+        def Mesh "Hidden"
+        {
+            token visibility = "invisible"
+            point3f[] points = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]
+            int[] faceVertexCounts = [3]
+            int[] faceVertexIndices = [0, 1, 2]
+        }
+        def Mesh "Guide"
+        {
+            uniform token purpose = "guide"
+            point3f[] points = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]
+            int[] faceVertexCounts = [3]
+            int[] faceVertexIndices = [0, 1, 2]
+        }
+        """))
+    mesh = pv.wrap(textured.read(path).mesh)
+    assert mesh.n_points == 8 and mesh.n_cells == 2
+    np.testing.assert_array_equal(sorted(set(mesh.points[:, 1])), [5, 6, 9, 10])
+    np.testing.assert_array_equal(mesh.points[:, 0].min(), 10)  # the quad's own transform
