@@ -593,8 +593,9 @@ OPERATIONS = (
         vtk="ApplyNormalMap",
         parallel=_ghosts("frames at the points it shares with other pieces see only its side")),
     Operation(
-        "save", "Write the mesh with its textures as glTF/GLB or OBJ + MTL.", "files",
-        options=(Option("path", "path", REQUIRED, "The file: .glb, .gltf or .obj.",
+        "save", "Write the mesh with its textures as glTF/GLB, OBJ + MTL, PLY or USD(Z).", "files",
+        options=(Option("path", "path", REQUIRED, "The file: .glb, .gltf, .obj, .ply, .usd, "
+                        ".usda, .usdc or .usdz.",
                         positional=True, vtk_name="FileName"),
                  Option("texture", "image", None, "The base-colour image (float images in "
                         "[0, 1] are stored 16-bit).", none="no image"),
