@@ -29,7 +29,7 @@ from pvtexmap.operations import OPERATIONS
 LoadPlugin(plugin.__file__, remote=False, ns=globals())
 
 MAPPINGS = ("TextureMapToPlane", "TextureMapToSphere", "TextureMapToCylinder",
-            "TextureMapToCube", "TextureMapToAtlas")
+            "TextureMapToCube", "TextureMapToAtlas", "TextureMapToBox")
 ON_MAPPED = ("ComputeTangents", "SampleTexture", "ApplyNormalMap", "ComputeNormals",
              "WeldPoints")
 
@@ -101,13 +101,14 @@ def main(out, image):
             result["centres"] = points[tri].mean(axis=1)
             result["tcoords"] = vtk_to_numpy(piece.GetPointData().GetTCoords())[tri]
             result["tangents"] = vtk_to_numpy(piece.GetPointData().GetTangents())[tri]
-    # the UV distortion, the filters that need the whole mesh (they refuse a split one)
-    # and the bakes
+    # the UV distortion, the camera's projection (distributed), the filters that need the
+    # whole mesh (they refuse a split one) and the bakes
     camera = Path(out) / "camera.json"  # for the 64 x 32 image, 4 in front of the sphere
     camera.write_text(json.dumps({"K": [[60, 0, 31.5], [0, 60, 15.5], [0, 0, 1]],
                                   "rvec": [0, 0, 0], "t": [0, 0, 4], "image_size": [64, 32]}))
     settings = {
         "UVDistortion": {}, "Flatten": {}, "DecimateTextured": {},
+        "TextureMapToScalars": {"Scalars": "Normals", "Component": 2},
         "TextureMapToCamera": {"Camera": str(camera)},
         "BakeNormalMap": {"High": ghosts, "Size": [16, 16]},
         "BakeArrays": {"Arrays": ["Normals"], "Size": [16, 16]},
@@ -123,6 +124,14 @@ def main(out, image):
         result[f"{name}_arrays"] = " ".join(
             data.GetArrayName(i) for data in (piece.GetPointData(), piece.GetCellData())
             for i in range(data.GetNumberOfArrays()))
+        if name == "TextureMapToCamera":  # each corner's flag and coordinates, by cell
+            ghost = piece.GetCellData().GetArray(GHOST)
+            tri = triangles(piece)
+            tri = tri if ghost is None else tri[vtk_to_numpy(ghost) == 0]
+            points = vtk_to_numpy(piece.GetPoints().GetData())
+            result["camera_centres"] = points[tri].mean(axis=1)
+            result["camera_visible"] = vtk_to_numpy(piece.GetPointData().GetArray("Visible"))[tri]
+            result["camera_tcoords"] = vtk_to_numpy(piece.GetPointData().GetTCoords())[tri]
         if name == "UVDistortion":  # judged per piece against the whole mesh's UV scale
             own = vtk_to_numpy(piece.GetCellData().GetArray(GHOST)) == 0
             points = vtk_to_numpy(piece.GetPoints().GetData())

@@ -222,7 +222,8 @@ def plugin_runs(paraview_env, normal_map, tmp_path_factory):
 
 # the kinds of option that are None for "from the mesh" with an Automatic box beside them,
 # and how many values each holds
-AUTOMATIC = {"vector": 3, "direction": 3, "number": 1, "count": 1, "size": 2, "pair": 2}
+AUTOMATIC = {"vector": 3, "direction": 3, "number": 1, "count": 1, "size": 2, "pair": 2,
+             "bounds": 6}
 LISTS = ("arrays", "views", "cmap")  # lists, empty by default
 
 
@@ -279,6 +280,7 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
     assert int(one["UVDistortion_points"]) > 0
     assert "UV Area Distortion" in str(one["UVDistortion_arrays"])
     assert int(one["TextureMapToCamera_points"]) > 0
+    assert all(int(result["TextureMapToCamera_points"]) > 0 for result in plugin_runs[2][1])
     assert "Visible" in str(one["TextureMapToCamera_arrays"])
     for name, array in (("BakeNormalMap", "Normal Map"), ("BakeArrays", "Normals"),
                         ("TransferTexture", "Texture"), ("BakeViews", "Texture")):
@@ -287,7 +289,7 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
     for name in ("LocatePoints", "SurfacePointsFromUV"):  # a vertex per query
         assert int(one[f"{name}_points"]) > 0, name
         assert "Barycentric Weights" in str(one[f"{name}_arrays"]), name
-    for name in ("TextureMapToCamera", "DecimateTextured", "LocatePoints",
+    for name in ("DecimateTextured", "LocatePoints",
                  "SurfacePointsFromUV", "BakeNormalMap", "BakeArrays", "TransferTexture",
                  "BakeViews"):
         assert all(int(result[f"{name}_points"]) == 0 for result in plugin_runs[2][1]), name
@@ -344,6 +346,19 @@ def test_the_plugin_on_two_ranks_gives_what_it_gives_on_one(plugin_runs):
     assert all(len(r["quality_area"]) for r in plugin_runs[2][1])
     np.testing.assert_allclose(quality[1][0], quality[0][0], atol=1e-9)
     np.testing.assert_allclose(quality[1][1], quality[0][1], rtol=1e-6)
+    # the camera's projection is distributed: every corner's flag and coordinates are one
+    # rank's, bit for bit
+    camera = []
+    for results in (plugin_runs[1][1], plugin_runs[2][1]):
+        centres = np.concatenate([r["camera_centres"] for r in results])
+        order = np.lexsort(np.round(centres, 9).T)
+        camera.append([centres[order], *(np.concatenate([r[k] for r in results])[order]
+                                         for k in ("camera_visible", "camera_tcoords"))])
+    assert all(len(r["camera_centres"]) for r in plugin_runs[2][1])
+    assert 0 < camera[0][1].sum() < camera[0][1].size  # some corners seen, some not
+    np.testing.assert_allclose(camera[1][0], camera[0][0], atol=1e-9)
+    np.testing.assert_array_equal(camera[1][1], camera[0][1])
+    np.testing.assert_array_equal(camera[1][2], camera[0][2])
 
 
 def test_the_plugins_properties_are_the_tables(paraview_env):
