@@ -122,9 +122,13 @@ def meshopt_encode(values, mode):
     return library.encode_vertex_buffer(rows, rows.shape[0], rows.shape[1])
 
 
-def meshopt_decode(data, count, stride, mode, fail):
-    """The ``count * stride`` bytes a meshopt bufferView decodes to; ``fail(problem)`` refuses
-    data the decoder cannot read."""
+# the byteStrides each meshopt filter takes (EXT_meshopt_compression, 'Filters')
+FILTER_STRIDES = {"OCTAHEDRAL": (4, 8), "QUATERNION": (8,), "EXPONENTIAL": range(4, 257, 4)}
+
+
+def meshopt_decode(data, count, stride, mode, fail, kind="NONE"):
+    """The ``count * stride`` bytes a meshopt bufferView decodes to, its filter ``kind``
+    undone; ``fail(problem)`` refuses data the decoder cannot read."""
     library = _library("meshopt")
     try:
         if mode == "ATTRIBUTES":
@@ -142,7 +146,32 @@ def meshopt_decode(data, count, stride, mode, fail):
     if data.size != count * stride:
         fail(f"it decodes to {data.size} bytes, not the count {count} x byteStride {stride} "
              "it declares")
+    if kind != "NONE":
+        undo = {"OCTAHEDRAL": library.decode_filter_oct, "QUATERNION": library.decode_filter_quat,
+                "EXPONENTIAL": library.decode_filter_exp}[kind]
+        data = np.ascontiguousarray(undo(data, count, stride)).view(np.uint8).reshape(-1)
     return data
+
+
+def octahedral(vectors, bits, handedness=None):
+    """Unit ``vectors`` as EXT_meshopt_compression's OCTAHEDRAL filter stores them, which
+    the decoder turns back into normalized integers: int8 rows (x, y, the scale, w) for
+    ``bits`` <= 8, int16 above (meshopt_encodeFilterOct)."""
+    dtype = np.int8 if bits <= 8 else np.int16
+    n = np.asarray(vectors, np.float64)
+    length = np.abs(n).sum(axis=1)
+    n = n / np.where(length > 0, length, 1)[:, None]
+    x, y, z = n.T
+    u = np.where(z >= 0, x, (1 - np.abs(y)) * np.where(x >= 0, 1, -1))
+    v = np.where(z >= 0, y, (1 - np.abs(x)) * np.where(y >= 0, 1, -1))
+    rows = np.empty((n.shape[0], 4), dtype)
+    scale = (1 << (bits - 1)) - 1
+    rows[:, 0] = np.round(np.clip(u, -1, 1) * scale)
+    rows[:, 1] = np.round(np.clip(v, -1, 1) * scale)
+    rows[:, 2] = scale
+    rows[:, 3] = 0 if handedness is None else np.where(handedness < 0, -1, 1) * \
+        np.iinfo(dtype).max
+    return rows
 
 
 def quantize_unit(values, bits, dtype):

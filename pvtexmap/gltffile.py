@@ -426,14 +426,14 @@ class _Document:
                         f"one of {', '.join(_MESHOPT_MODES)}")
         kind = self.get(compressed, "filter", where, lambda v: v in _MESHOPT_FILTERS,
                         f"one of {', '.join(_MESHOPT_FILTERS)}", "NONE")
-        if kind != "NONE":
-            self.fail(where, f"its filter is {kind}; pvtexmap decodes meshopt data without a "
-                      "filter (write the file again with gltf-transform meshopt --no-filter, "
-                      "or decompress it first)")
         if (stride not in (2, 4) if mode != "ATTRIBUTES" else stride % 4 or stride > 256):
             self.fail(where, f"its byteStride {stride} is not one {mode} data may have "
                       "(EXT_meshopt_compression: 2 or 4 for indices, a multiple of 4 up to "
                       "256 for attributes)")
+        if kind != "NONE" and (mode != "ATTRIBUTES"
+                               or stride not in gltfcompress.FILTER_STRIDES[kind]):
+            self.fail(where, f"its filter {kind} does not go with {mode} data of byteStride "
+                      f"{stride} (EXT_meshopt_compression, 'Filters')")
         if count * stride != length:
             self.fail(where, f"its count {count} x byteStride {stride} is not the bufferView's "
                       f"byteLength {length} (EXT_meshopt_compression)")
@@ -444,7 +444,7 @@ class _Document:
                       f"{buffer}'s {len(data)} bytes (validator: BUFFER_VIEW_TOO_LONG)")
         return memoryview(gltfcompress.meshopt_decode(
             data[offset:offset + size], count, stride, mode,
-            lambda problem: self.fail(where, problem)))
+            lambda problem: self.fail(where, problem), kind))
 
     def provide(self, index, role, values, element):
         """Take ``values`` (decoded by an extension) as accessor ``index`` read as ``role``,
@@ -1165,12 +1165,14 @@ class _Blob:
         self.views.append(view)
         return len(self.views) - 1
 
-    def add_meshopt(self, data, length, stride, count, mode, target):
+    def add_meshopt(self, data, length, stride, count, mode, target, kind="NONE"):
         """A bufferView of ``length`` bytes in the fallback buffer, its meshopt ``data`` in
-        buffer 0 (EXT_meshopt_compression)."""
+        buffer 0 (EXT_meshopt_compression, with its filter ``kind``)."""
         offset, size = self._append(data)
         compressed = {"buffer": 0, "byteOffset": offset, "byteLength": size,
                       "byteStride": stride, "count": count, "mode": mode}
+        if kind != "NONE":
+            compressed["filter"] = kind
         view = {"buffer": 1, "byteOffset": self.fallback, "byteLength": length,
                 "target": target, "extensions": {gltfcompress.MESHOPT: compressed}}
         if mode == "ATTRIBUTES":
@@ -1265,14 +1267,13 @@ def _meshopt_attributes(blob, accessors, vertex, bits, node):
     node.update(translation=low.tolist(), scale=[step] * 3)
     attributes = {"POSITION": _add_meshopt(blob, accessors, quantized, "VEC3", "ATTRIBUTES",
                                            bounds=True)}
-    unit = np.int8 if bits["normal_bits"] <= 8 else np.int16
     for role in ("NORMAL", "TANGENT"):
         if role in vertex:
-            rows = np.zeros((points.shape[0], 4), unit)
-            width = 3 if role == "NORMAL" else 4
-            rows[:, :width] = gltfcompress.quantize_unit(vertex[role], bits["normal_bits"], unit)
+            values = vertex[role]
+            rows = gltfcompress.octahedral(values[:, :3], bits["normal_bits"],
+                                           values[:, 3] if role == "TANGENT" else None)
             attributes[role] = _add_meshopt(blob, accessors, rows, _KINDS[role], "ATTRIBUTES",
-                                            normalized=True)
+                                            normalized=True, filter="OCTAHEDRAL")
     if "TEXCOORD_0" in vertex:
         uv = vertex["TEXCOORD_0"]
         inside = bool(uv.size) and uv.min() >= 0 and uv.max() <= 1
@@ -1283,12 +1284,12 @@ def _meshopt_attributes(blob, accessors, vertex, bits, node):
 
 
 def _add_meshopt(blob, accessors, values, kind, mode, *, target=_ARRAY_BUFFER, bounds=False,
-                 normalized=False):
+                 normalized=False, filter="NONE"):  # noqa: A002 - the extension's name
     """An accessor of ``values`` (rows padded to 4 bytes, or flat indices) in a meshopt
-    bufferView."""
+    bufferView (its rows in the form ``filter`` takes)."""
     stride = values.itemsize * (1 if mode == "TRIANGLES" else values.shape[1])
     view = blob.add_meshopt(gltfcompress.meshopt_encode(values, mode), values.nbytes, stride,
-                            values.shape[0], mode, target)
+                            values.shape[0], mode, target, filter)
     component = {np.dtype(np.float32): 5126, np.dtype(np.uint16): 5123,
                  np.dtype(np.uint32): 5125, np.dtype(np.int8): 5120,
                  np.dtype(np.int16): 5122}[values.dtype]
@@ -1436,6 +1437,15 @@ def write(path, geometry, materials, *, compress=None, **bits):
     blob, accessors = _Blob(), []
     vertex = _vertex_arrays(geometry)
     node = {"mesh": 0, "name": path.stem}
+    triangles = np.asarray(geometry.triangles)
+    index_type = (np.uint16 if vertex["POSITION"].shape[0] < 65535  # 65535 restarts strips
+                  else np.uint32)
+    material_ids = (np.zeros(triangles.shape[0], np.int64) if geometry.material_ids is None
+                    else np.asarray(geometry.material_ids))
+    textures, primitives, entries, material_index = _Textures(blob, path), [], [], {}
+    counts = np.bincount(material_ids)
+    by_material = triangles[np.argsort(material_ids, kind="stable")]  # each material's in order
+    ends = np.cumsum(counts)
     used = set()
     if compress == "meshopt":
         attributes = _meshopt_attributes(blob, accessors, vertex, bits, node)
@@ -1446,15 +1456,6 @@ def write(path, geometry, materials, *, compress=None, **bits):
                       for role, values in vertex.items()}
     else:
         used.add(gltfcompress.DRACO)
-    triangles = np.asarray(geometry.triangles)
-    points = vertex["POSITION"]
-    index_type = np.uint16 if points.shape[0] < 65535 else np.uint32  # 65535 restarts strips
-    material_ids = (np.zeros(triangles.shape[0], np.int64) if geometry.material_ids is None
-                    else np.asarray(geometry.material_ids))
-    textures, primitives, entries, material_index = _Textures(blob, path), [], [], {}
-    counts = np.bincount(material_ids)
-    by_material = triangles[np.argsort(material_ids, kind="stable")]  # each material's in order
-    ends = np.cumsum(counts)
     for mid in np.flatnonzero(counts):
         material = materials[mid]
         if id(material) not in material_index:

@@ -161,7 +161,8 @@ def _rewrite(path, change):
     ("meshopt", lambda d: d["bufferViews"][0]["extensions"]["EXT_meshopt_compression"]
      .update(byteLength=8), "cannot be decoded by meshoptimizer"),
     ("meshopt", lambda d: d["bufferViews"][0]["extensions"]["EXT_meshopt_compression"]
-     .update(filter="OCTAHEDRAL"), "without a filter"),
+     .update(filter="QUATERNION", byteStride=4),
+     "filter QUATERNION does not go with ATTRIBUTES data of byteStride 4"),
     ("draco", lambda d: [a.update(count=3) for a in d["accessors"][:3]],
      "compressed data decodes to 121 rows"),
     ("draco", lambda d: d["meshes"][0]["primitives"][0]["extensions"]
