@@ -13,8 +13,10 @@ import base64
 import functools
 import html
 import http.server
+import json
 import os
 import string
+import struct
 import tempfile
 import threading
 import webbrowser
@@ -31,6 +33,19 @@ NOTEBOOK_HEIGHT = 600
 def _asset(name):
     """The text of a file of ``pvtexmap/web``."""
     return resources.files("pvtexmap").joinpath("web", name).read_text(encoding="utf-8")
+
+
+def _decoders(glb):
+    """The decoders the page needs for the GLB bytes ``glb`` (pvtexmap's own), as the
+    viewer's ``options.decoders``: Draco's for ``KHR_draco_mesh_compression`` (meshopt's
+    is in the bundle, a few kilobytes)."""
+    length, = struct.unpack_from("<I", glb, 12)
+    used = json.loads(glb[20:20 + length]).get("extensionsUsed", ())
+    if "KHR_draco_mesh_compression" not in used:
+        return {}
+    wasm = resources.files("pvtexmap").joinpath("web", "draco_decoder.wasm").read_bytes()
+    return {"draco": {"js": _asset("draco_wasm_wrapper.js"),
+                      "wasm": base64.b64encode(wasm).decode("ascii")}}
 
 
 def _glb(mesh_or_file, options):
@@ -96,12 +111,14 @@ def page(mesh_or_file, *, title=None, **options):
 
 def _document(glb, title):
     """The page of the GLB bytes ``glb``."""
+    # "</" would end the script element the decoders are written into
+    decoders = json.dumps(_decoders(glb)).replace("</", "<\\/")
     glb = base64.b64encode(glb).decode("ascii")
     # 76-character lines, as MIME writes base64: atob ignores the breaks
     glb = "\n".join(glb[i:i + 76] for i in range(0, len(glb), 76))
     return string.Template(_asset("viewer.html")).substitute(
         title=html.escape(str(title)), three=_asset("three-bundle.min.js"),
-        viewer=_asset("viewer.js"), glb=glb)
+        viewer=_asset("viewer.js"), glb=glb, decoders=decoders)
 
 
 class _Handler(http.server.SimpleHTTPRequestHandler):
@@ -142,7 +159,7 @@ export default { render({ model, el }) {
   const text = atob(model.get('glb'));
   const glb = new Uint8Array(text.length);
   for (let i = 0; i < text.length; i++) glb[i] = text.charCodeAt(i);
-  el.pvtexmapViewer = pvtexmapView(el, glb);
+  el.pvtexmapViewer = pvtexmapView(el, glb, { decoders: model.get('decoders') });
 } };
 """
 
@@ -151,6 +168,7 @@ export default { render({ model, el }) {
 
         _esm = _asset("three-bundle.min.js") + "\n" + _asset("viewer.js") + render
         glb = traitlets.Unicode().tag(sync=True)
+        decoders = traitlets.Dict().tag(sync=True)
         height = traitlets.Int(NOTEBOOK_HEIGHT).tag(sync=True)
 
     return Viewer
@@ -167,7 +185,8 @@ def _notebook(mesh_or_file, title, options):
         document = html.escape(page(mesh_or_file, title=title, **options), quote=True)
         return HTML(f'<div><iframe srcdoc="{document}" style="width: 100%; height: '
                     f'{NOTEBOOK_HEIGHT}px; border: 0"></iframe></div>')
-    return viewer(glb=base64.b64encode(_glb(mesh_or_file, options)).decode("ascii"))
+    glb = _glb(mesh_or_file, options)
+    return viewer(glb=base64.b64encode(glb).decode("ascii"), decoders=_decoders(glb))
 
 
 def view(mesh_or_file, path=None, *, serve=False, open_browser=None, title=None, **options):

@@ -279,6 +279,34 @@ def test_browser_check_fails_without_the_files_tangents(browser, bumpy, tmp_path
     assert angle > 2 * MEAN_DEGREES
 
 
+@pytest.mark.parametrize("compress, library", [("draco", "DracoPy"),
+                                               ("meshopt", "meshoptimizer")])
+def test_browser_draws_compressed_files_offline(browser, tmp_path, compress, library):
+    """A compressed GLB in the page, decoded by the decoders the page holds."""
+    pytest.importorskip(library)
+    bumps = bumps_normal_map(128, 64, bumps=6, depth=0.6)
+    saved = tmp_path / "bumpy.glb"
+    _sphere().texmap.save(saved, texture=checker(128, 64), normal_map=bumps, compress=compress)
+    mesh, _ = pvtexmap.read(saved)  # the geometry as quantized
+    page = tmp_path / "page.html"
+    page.write_text(viewer._document(saved.read_bytes(), "compressed"), encoding="utf-8")
+    report = browser(page)
+    assert report["errors"] == []
+    assert all(url.startswith("blob:") for url in report["requests"][1:])
+    angle, covered = _mean_angle(report["pass"], _cpu_normals(mesh, bumps, report["pass"]))
+    assert covered > 0.2
+    assert angle <= MEAN_DEGREES
+
+
+def test_the_page_holds_dracos_decoder_only_for_a_draco_file(tmp_path):
+    pytest.importorskip("DracoPy")
+    mesh = _sphere()
+    plain = viewer.page(mesh)
+    draco = viewer.page(mesh, compress="draco")
+    assert '{ decoders: {} }' in plain
+    assert '{ decoders: {"draco": {"js": ' in draco and len(draco) > len(plain) + 250_000
+
+
 def test_notebook_widget_draws_the_same_in_a_browser(browser, bumpy, tmp_path):
     """The anywidget's module, rendered into an element as a notebook renders it."""
     pytest.importorskip("anywidget")

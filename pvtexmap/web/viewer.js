@@ -1,6 +1,7 @@
 // The pvtexmap viewer: draws one GLB (given as bytes) with three.js, which the page defines
 // as the global PVTEXMAP_THREE (three-bundle.min.js, inlined beside this file). Nothing is
-// fetched: the GLB is parsed from memory and its images are decoded from blob URLs.
+// fetched: the GLB is parsed from memory, its images are decoded from blob URLs, and
+// options.decoders.draco ({js, wasm: base64}) is Draco's decoder for a Draco GLB.
 function pvtexmapView(container, glb, options = {}) {
   const THREE = PVTEXMAP_THREE;
   const width = () => Math.max(container.clientWidth, 1);
@@ -161,7 +162,16 @@ function pvtexmapView(container, glb, options = {}) {
   }
 
   const ready = new Promise((resolve, reject) => {
-    new THREE.GLTFLoader().parse(glb.buffer, '', gltf => {
+    const loader = new THREE.GLTFLoader().setMeshoptDecoder(THREE.MeshoptDecoder);
+    const draco = (options.decoders || {}).draco;
+    if (draco) {
+      // Draco's decoder from the page, never from the network (its default is a CDN)
+      const url = (data, type) => URL.createObjectURL(new Blob([data], { type }));
+      const wasm = Uint8Array.from(atob(draco.wasm), c => c.charCodeAt(0));
+      loader.setDRACOLoader(new THREE.DRACOLoader().setDecoderPath({
+        js: url(draco.js, 'text/javascript'), wasm: url(wasm, 'application/wasm') }));
+    }
+    loader.parse(glb.buffer, '', gltf => {
       const root = gltf.scene;
       scene.add(root);
       root.updateMatrixWorld(true);

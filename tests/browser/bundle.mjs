@@ -1,6 +1,7 @@
-// Refreshes pvtexmap/web/three-bundle.min.js: three.js, GLTFLoader and OrbitControls at the
-// versions package-lock.json pins, bundled and minified into one classic script that
-// defines the global PVTEXMAP_THREE (the viewer page inlines it and loads nothing else).
+// Refreshes pvtexmap/web/three-bundle.min.js: three.js, GLTFLoader, OrbitControls,
+// DRACOLoader and MeshoptDecoder at the versions package-lock.json pins, bundled and
+// minified into one classic script that defines the global PVTEXMAP_THREE (the viewer page
+// inlines it and loads nothing else), and Draco's decoder beside it.
 //   cd tests/browser && npm install && node bundle.mjs
 import { build } from 'esbuild';
 import { copyFileSync, readFileSync } from 'node:fs';
@@ -14,6 +15,8 @@ await build({
       "export * from 'three';",
       "export { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';",
       "export { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';",
+      "export { DRACOLoader } from 'three/examples/jsm/loaders/DRACOLoader.js';",
+      "export { MeshoptDecoder } from 'three/examples/jsm/libs/meshopt_decoder.module.js';",
     ].join('\n'),
     resolveDir: process.cwd(),
   },
@@ -23,8 +26,15 @@ await build({
   globalName: 'PVTEXMAP_THREE',
   target: 'es2020',
   legalComments: 'none',
-  banner: { js: `/* three.js ${three} (MIT, see LICENSE.three.txt), GLTFLoader, OrbitControls */` },
+  // DRACOLoader's default decoder URLs (a CDN) resolve against import.meta.url, which a
+  // classic script lacks; the viewer always sets them to its own blob URLs
+  define: { 'import.meta.url': 'document.baseURI' },
+  banner: { js: `/* three.js ${three} (MIT, see LICENSE.three.txt), GLTFLoader, OrbitControls, DRACOLoader, MeshoptDecoder */` },
   outfile: web + 'three-bundle.min.js',
 });
 copyFileSync('node_modules/three/LICENSE', web + 'LICENSE.three.txt');
+// Draco's decoder (Apache-2.0, LICENSE.draco.txt), which a page holds only for a Draco GLB
+for (const name of ['draco_wasm_wrapper.js', 'draco_decoder.wasm']) {
+  copyFileSync(`node_modules/three/examples/jsm/libs/draco/gltf/${name}`, web + name);
+}
 console.log(`three ${three} -> ${web}three-bundle.min.js`);
