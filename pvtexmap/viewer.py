@@ -1,9 +1,9 @@
 """A textured mesh in a web browser: one self-contained HTML page drawn with three.js.
 
 The page holds the mesh as a GLB written by :func:`pvtexmap.save` (base64 in the
-page) and three.js with its GLTFLoader and OrbitControls (bundled with the
-package in ``pvtexmap/web``, MIT licence beside them), so it opens offline and
-fetches nothing. Only numpy and vtkmodules are imported here (through
+page) and three.js with its GLTFLoader, OrbitControls and the meshopt and Draco
+decoders (bundled with the package in ``pvtexmap/web``, their licences beside
+them), so it opens offline and fetches nothing. Only numpy and vtkmodules are imported here (through
 :mod:`pvtexmap.textured`); IPython and anywidget only inside a notebook.
 """
 
@@ -87,7 +87,9 @@ def page(mesh_or_file, *, title=None, **options):
     **options
         For a mesh: what ``mesh.texmap.save`` takes (``texture``,
         ``normal_map``, ``occlusion``, ``metallic_roughness``, ``emissive``,
-        ``materials``, ``scalars``, ``cmap``, ``clim``, ``tcoords``).
+        ``materials``, ``scalars``, ``cmap``, ``clim``, ``tcoords``, and
+        ``compress`` for a smaller page of a large mesh: the page holds the
+        decoder it needs).
 
     Returns
     -------
