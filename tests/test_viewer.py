@@ -261,6 +261,24 @@ def test_browser_shades_the_normals_pvtexmap_decodes(browser, bumpy, tmp_path):
     assert angle <= MEAN_DEGREES
 
 
+def test_browser_shows_every_map_and_the_toggles_switch_them(browser, tmp_path):
+    grey = np.full((32, 64, 3), 200, np.uint8)
+    page = pvtexmap.view(_sphere(), tmp_path / "page.html", texture=checker(64, 32),
+                         normal_map=bumps_normal_map(64, 32), occlusion=grey,
+                         metallic_roughness=grey, emissive=checker(64, 32))
+    report = browser(page)
+    assert report["errors"] == []
+    (shown,), (toggled,) = report["maps"], report["toggled"]
+    assert shown["tangents"] and not shown["frames"]
+    assert all(shown[key] for key in ("map", "normalMap", "aoMap", "emissiveMap"))
+    # one metallic-roughness image serves both
+    assert shown["metalnessMap"] == shown["roughnessMap"] is not None
+    assert toggled["map"] not in (None, shown["map"])  # the UV checker
+    assert toggled["normalMap"] is None and toggled["frames"]
+    assert {key: toggled[key] for key in ("aoMap", "emissiveMap", "metalnessMap")} == {
+        key: shown[key] for key in ("aoMap", "emissiveMap", "metalnessMap")}
+
+
 def test_browser_check_fails_for_a_flipped_green_channel(browser, bumpy, tmp_path):
     glb, mesh, bumps = bumpy
     flipped = bumps.copy()
