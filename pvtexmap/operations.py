@@ -39,6 +39,9 @@ from .names import (AMBIENT_OCCLUSION, ATLAS_METHODS, ATLAS_SIZE, AXIS_NAMES, BA
                     NORMALS, NORMAL_MAP, POSITION, PROBE_ARRAYS, SPACES, SURFACE_HITS, TANGENTS,
                     TCOORDS, TEXTURE, TEXTURE_COLORS, THICKNESS, UNITS, VISIBLE, WRAPS)
 
+# compressed glTF is for Python, VTK and the command line (ParaView's Python has no
+# DracoPy or meshoptimizer)
+_COMPRESSED = ("python", "vtk", "cli")
 KINDS = ("vector", "direction", "number", "count", "flag", "choice", "name", "array", "arrays",
          "size", "pair", "bounds", "image", "mesh", "camera", "views", "materials", "cmap", "path",
          "mapping", "padding")
@@ -435,7 +438,8 @@ OPERATIONS = (
                                    "clamped)."),
                  Option("log", "flag", False, "Scale logarithmically (positive values only)."),
                  NAME),
-        products=_WRITES_TCOORDS, vtk="TextureMapToScalars", cli=("map", "scalars"),
+        products=_WRITES_TCOORDS, vtk="TextureMapToScalars",
+        cli=("map", "scalar-coordinates"),
         parallel=Parallel("reduced", reduce="clim")),
     Operation(
         "solid", "3-component texture coordinates (u, v, w) for a 3-D texture: a box into "
@@ -623,13 +627,14 @@ OPERATIONS = (
                  Option("compress", "choice", None, "For glTF only: the geometry as Draco "
                         "(KHR_draco_mesh_compression) or meshopt (EXT_meshopt_compression) "
                         "data, quantized by the *_bits options.", none="uncompressed",
-                        choices=("draco", "meshopt")),
+                        choices=("draco", "meshopt"), front_ends=_COMPRESSED),
                  Option("position_bits", "count", None, "Compressed glTF: bits per position "
-                        "coordinate over the bounding box's largest side (1 to 16).", none="14"),
+                        "coordinate over the bounding box's largest side (1 to 16).", none="14",
+                        front_ends=_COMPRESSED),
                  Option("normal_bits", "count", None, "Compressed glTF: bits per normal and "
-                        "tangent component (2 to 16).", none="10"),
+                        "tangent component (2 to 16).", none="10", front_ends=_COMPRESSED),
                  Option("texcoord_bits", "count", None, "Compressed glTF: bits per texture "
-                        "coordinate (1 to 16).", none="12")),
+                        "coordinate (1 to 16).", none="12", front_ends=_COMPRESSED)),
         products=(Product("file", "path", option=True),), output="file",
         vtk="TexturedMeshWriter", cli=("convert",), label="Textured Mesh Writer",
         parallel=_gathered("the mesh goes to one file")),

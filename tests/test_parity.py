@@ -68,8 +68,9 @@ def test_the_table_holds_every_operation_of_ops():
     functions = {name for name in public
                  if inspect.isfunction(getattr(ops, name, None)) and not name.startswith("_")}
     listed = {entry.function for entry in OPERATIONS}
-    # the helpers that are not operations of their own: MPI reductions' sums, the summary
-    helpers = {"uv_area_totals", "uv_quality"}
+    # the helpers that are not operations of their own: MPI reductions' sums and ranges,
+    # the summary
+    helpers = {"uv_area_totals", "uv_quality", "scalar_range"}
     assert functions - helpers <= listed, f"not in the table: {sorted(functions - listed)}"
     assert listed <= functions
 

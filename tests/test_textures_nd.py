@@ -749,13 +749,13 @@ def test_a_pyvista_texture_of_height_1_is_a_1d_texture():
         plane.texmap.sample(row, method="nearest")["Texture Colors"])
 
 
-def test_the_command_line_maps_scalars_and_boxes(tmp_path):
+def test_the_command_line_maps_scalar_coordinates_and_boxes(tmp_path):
     from pvtexmap import cli
 
     plane = _plane()
     plane.save(tmp_path / "p.vtp")
-    cli.main(["--quiet", "map", "scalars", str(tmp_path / "p.vtp"), str(tmp_path / "s.vtp"),
-              "--scalars", "x", "--clim", "0", "10"])
+    cli.main(["--quiet", "map", "scalar-coordinates", str(tmp_path / "p.vtp"),
+              str(tmp_path / "s.vtp"), "--scalars", "x", "--clim", "0", "10"])
     np.testing.assert_allclose(pv.read(tmp_path / "s.vtp").active_texture_coordinates,
                                np.clip(plane["x"] / 10, 0, 1), atol=1e-7)
     cli.main(["--quiet", "map", "solid", str(tmp_path / "p.vtp"), str(tmp_path / "b.vtp"),
