@@ -112,6 +112,30 @@ def test_serve_answers_with_the_page(tmp_path):
         server.server_close()
 
 
+def test_cli_serve_prints_the_url_and_stops_on_ctrl_c(tmp_path):
+    import signal
+    import sys
+
+    saved = tmp_path / "globe.glb"
+    _sphere().texmap.save(saved, texture=checker(32, 16))
+    out = tmp_path / "page.html"
+    server = subprocess.Popen([sys.executable, "-m", "pvtexmap", "view", str(saved), "-o",
+                               str(out), "--serve"], stdout=subprocess.PIPE, text=True)
+    try:
+        line = server.stdout.readline()
+        url = re.fullmatch(r"serving (http://127\.0\.0\.1:\d+/page\.html) \(Ctrl-C to stop\)\n",
+                           line).group(1)
+        with urllib.request.urlopen(url, timeout=10) as answer:
+            assert answer.read() == out.read_bytes()
+        server.send_signal(signal.SIGINT)
+        assert server.wait(timeout=20) == 0
+        assert server.stdout.read() == f"wrote {out}\n"
+    finally:
+        if server.poll() is None:
+            server.kill()
+            server.wait()
+
+
 def test_notebook_without_anywidget_shows_the_page_in_an_iframe(monkeypatch):
     pytest.importorskip("IPython")
 
