@@ -204,7 +204,7 @@ def view(mesh_or_file, path=None, *, serve=False, open_browser=None, title=None,
     Parameters
     ----------
     mesh_or_file : pyvista.PolyData, vtkPolyData, (mesh, materials) or path
-        What :func:`page` takes.
+        What :func:`pvtexmap.viewer.page` takes.
     path : str or os.PathLike, optional
         Write the page here. Without it: in a Jupyter notebook the view is
         returned as a widget (through anywidget when installed, the
