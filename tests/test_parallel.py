@@ -483,7 +483,7 @@ def test_camera_projection_with_an_empty_piece_and_without_occlusion():
         stages = [(filters.TextureMapToCamera, settings)]
         whole = pv.wrap(run_whole(mesh, stages))
 
-        def work(rank, controller):
+        def work(rank, controller, stages=stages):
             alg = run_filters(SomePiecesSource(mesh, 2), stages, controller)
             alg.UpdatePiece(rank, 3, 0)
             out = vtkPolyData()
