@@ -36,7 +36,8 @@ for method, mapped in atlases.items():
     q = mapped.texmap.uv_quality(size=size)
     print(f"{method:7s} {int(mapped['Chart Ids'].max()) + 1:3d} charts on {size[0]}x{size[1]}: "
           f"angle p95 {q.angle_p95:5.3f} | area p95 {q.area_p95:5.2f} | "
-          f"overlapping {q.overlapping} | mirrored {q.mirrored} | coverage {100 * q.coverage:4.1f}%")
+          f"overlapping {q.overlapping} | mirrored {q.mirrored} | "
+          f"coverage {100 * q.coverage:4.1f}%")
 
 # %%
 # The layouts, coloured by angle distortion on one scale (1 = conformal).

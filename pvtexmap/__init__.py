@@ -163,9 +163,10 @@ def atlas_many(meshes, *, size=1024, padding=2, texel_density=None, rotate=True,
     -------
     list of pyvista.PolyData, or pyvista.MultiBlock
         A new mesh per input (a MultiBlock of the same shape for a
-        MultiBlock; without PyVista, a list of ``vtkPolyData``), each with the shared atlas's texture coordinates, the
-        chart of every triangle as ``"Chart Ids"`` (numbered across all the
-        meshes) and the image size as the field data ``"Atlas Size"``.
+        MultiBlock; without PyVista, a list of ``vtkPolyData``), each with
+        the shared atlas's texture coordinates, the chart of every triangle
+        as ``"Chart Ids"`` (numbered across all the meshes) and the image
+        size as the field data ``"Atlas Size"``.
 
     Examples
     --------

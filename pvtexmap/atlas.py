@@ -57,6 +57,7 @@ import numpy as np
 
 from . import _kernels
 from ._checks import as_count, as_distance, as_flag, as_points, as_size, as_triangles, as_uv
+from .flatten import flatten_charts
 from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS
 from .quality import uv_overlaps
 from .seams import extend_rows, merge_points
@@ -809,9 +810,9 @@ def segment_charts(points, triangles, *, cone=None):
     Each chart starts from the first triangle no chart holds yet (its seed) and
     grows across edges, always by the neighbouring triangle whose normal is
     nearest the chart's area-weighted mean normal, as long as that is within
-    ``cone`` degrees of the mean and of the seed's normal: every normal of a
-    chart lies within ``cone`` of its seed's, so the chart projects onto the
-    seed's plane without folding, and flattens with low distortion.
+    ``cone`` degrees of the mean and of the first triangle's normal: every
+    normal of a chart lies within ``cone`` of its first triangle's, so the
+    chart projects onto that triangle's plane without folding, and flattens with low distortion.
 
     Parameters
     ----------
@@ -906,8 +907,6 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
     >>> q.mirrored, q.overlapping, bool(q.angle_p95 < 1.12)
     (0, 0, True)
     """
-    from .flatten import flatten_charts
-
     points = as_points(points).astype(np.float64)
     triangles = as_triangles(triangles, points.shape[0])
     if triangles.shape[0] == 0:

@@ -59,6 +59,7 @@ from ._checks import (OPTION, Advised, OptionError, as_choice, as_count, as_dist
                       as_points, as_size, as_triangles, as_uv)
 from .bvh import Bvh
 from .names import SPACES, TEXEL_MISSED
+from .textures import slopes
 
 MAX_DISTANCE_FRACTION = 0.05  # default ray length, of the bounding-box diagonal
 MAX_PADDING = 254  # the rasterizer counts padding rings in a byte
@@ -537,8 +538,6 @@ def height_normals(raster, uv, low, height, *, strength=1.0, wrap="repeat"):
     >>> (normals[3, 4] * np.sqrt(1.25)).round(6).tolist()
     [-0.5, 0.0, 1.0]
     """
-    from .textures import slopes
-
     uv = as_uv(uv).astype(np.float64)
     low_points, low_triangles, low_normals = _normals_of(low, "low")
     if uv.shape[0] != low_points.shape[0]:

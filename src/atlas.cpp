@@ -677,9 +677,8 @@ bool pack_charts(const Out &corners_, const In &order_, const In &starts_, const
 // ``neighbours`` names ((M, 3): the triangle across edge k of triangle t, -1 for none),
 // each from the first triangle left (in index order), always adding the neighbouring
 // triangle whose unit normal is nearest the chart's area-weighted mean normal, as long as
-// it is within ``min_cos`` (a cosine) of that and of the seed's normal. Triangles of no
-// area (a zero normal) join
-// no chart (-1). Writes the chart of every triangle and returns how many there are.
+// it is within ``min_cos`` (a cosine) of that and of its first triangle's normal.
+// Triangles of no area (a zero normal) join no chart (-1). Writes the chart of every triangle and returns how many there are.
 int64_t grow_charts(const In &normals_, const In &areas_, const In &neighbours_,
                     const Out &charts_, double min_cos) {
     auto normals = in<double>(normals_, "normals", 2, 3);
@@ -724,7 +723,7 @@ int64_t grow_charts(const In &normals_, const In &areas_, const In &neighbours_,
             const double *n = normals.row(t);
             if (n[0] == 0 && n[1] == 0 && n[2] == 0) continue;
             // the mean moved since it was queued: judged again against today's; and never
-            // further than min_cos from the seed, so the chart's normals lie in that cone
+            // further than min_cos from the first triangle, so the chart's normals lie in that cone
             if (n[0] * mean[0] + n[1] * mean[1] + n[2] * mean[2] < min_cos ||
                 n[0] * n0[0] + n[1] * n0[1] + n[2] * n0[2] < min_cos)
                 continue;

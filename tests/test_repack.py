@@ -8,7 +8,7 @@ import pyvista as pv
 
 from pvtexmap.atlas import MAX_UDIM_TILES, pack_charts, uv_islands
 from pvtexmap.meshdata import Surface
-from pvtexmap.quality import uv_coverage, uv_overlaps
+from pvtexmap.quality import uv_coverage
 
 SQUARE = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
 SQUARE_TRIANGLES = np.array([[0, 1, 2], [0, 2, 3]])
@@ -184,7 +184,8 @@ def test_udim_spreads_charts_over_tiles(sphere_atlas):
     column, row = tiles % 10, tiles // 10
     assert (packed.uv[..., 0] >= column[:, None]).all()
     assert (packed.uv[..., 0] <= column[:, None] + 1).all()
-    assert (packed.uv[..., 1] >= row[:, None]).all() and (packed.uv[..., 1] <= row[:, None] + 1).all()
+    assert (packed.uv[..., 1] >= row[:, None]).all()
+    assert (packed.uv[..., 1] <= row[:, None] + 1).all()
     # apart on every tile
     _assert_apart(packed.uv - np.stack([column, row], -1)[:, None, :] + 2 * tiles[:, None, None],
                   packed.charts, (64, 64), 2)
