@@ -12,7 +12,7 @@ the README, "In ParaView and under MPI"), in pvpython or pvbatch (run with
 In the GUI, load this file with Tools > Manage Plugins > Load New. Every
 filter of :mod:`pvtexmap.filters` is there, named ``pvtexmap`` + its class
 name, its options as properties documented as the filter's (the writer is a
-writer: File > Save Data, ``.glb``, ``.gltf``, ``.obj``; the bakes output
+writer: File > Save Data, every format of ``pvtexmap.save``; the bakes output
 images; a second mesh is a second input). An option that is None for "from
 the mesh" (a centre, a size, a point of the plane, a colour range, a ray
 length) shows as its value and an ``Automatic...`` checkbox, and one that is
@@ -32,8 +32,10 @@ in the GUI, run ``import pvtexmap.paraview_plugin`` in View > Python Shell
 first. Where the loader does not need it, the import changes nothing.
 """
 
+import dataclasses
 import importlib.util
 import inspect
+import json
 import os
 import sys
 from collections import namedtuple
@@ -69,10 +71,14 @@ if importlib.util.find_spec("pvtexmap") is None:
     # pvtexmap; last on the path, so ParaView's own VTK and numpy come first
     sys.path.append(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase  # noqa: E402
+
 from pvtexmap import filters  # noqa: E402
 from pvtexmap._version import __version__  # noqa: E402
 from pvtexmap.atlas import parse_atlas_options  # noqa: E402
 from pvtexmap.operations import OPERATIONS, REQUIRED  # noqa: E402
+from pvtexmap.textured import FORMATS  # noqa: E402
+from pvtexmap.texturedtypes import IMAGE_FIELDS  # noqa: E402
 
 paraview_plugin_name = "pvtexmap"
 paraview_plugin_version = __version__
@@ -229,9 +235,75 @@ def _proxy(entry):
     names = {"name": f"pvtexmap{entry.vtk}", "label": f"pvtexmap {entry.label}",
              "support_reload": False}
     if entry.output == "file":
-        return smproxy.writer(extensions="glb gltf obj", **names,
+        return smproxy.writer(extensions=" ".join(s.lstrip(".") for s in FORMATS), **names,
                               file_description="Textured mesh (pvtexmap)")(cls)
     return smproxy.filter(**names)(smhint.xml('<ShowInMenu category="pvtexmap"/>')(cls))
 
 
 globals().update((entry.vtk, _proxy(entry)) for entry in OPERATIONS)
+
+
+def _described(material):
+    """A material's fields as JSON text: its numbers and modes, and the names of the images
+    it has (the images themselves stay in the file)."""
+    fields = {field.name: getattr(material, field.name) for field in dataclasses.fields(material)
+              if field.name not in IMAGE_FIELDS}
+    fields["images"] = [field for field, _ in material.images()]
+    return json.dumps(fields, default=list)
+
+
+@smproxy.reader(name="pvtexmapTexturedMeshReader", label="pvtexmap Textured Mesh Reader",
+                extensions=" ".join(s.lstrip(".") for s in FORMATS),
+                file_description="Textured mesh (pvtexmap)")
+class TexturedMeshReader(VTKPythonAlgorithmBase):
+    """A textured file (every format of ``pvtexmap.read``) as one vtkPolyData.
+
+    Its points carry the file's texture coordinates, normals and tangents; its
+    cells the ``"Material Ids"`` (when the file has several materials); its
+    field data ``"Material Names"`` and ``"Materials"`` (each material's fields
+    as JSON, with the names of the images it has; the images stay in the
+    file: load the base-colour image as the view's texture). The file is read
+    on rank 0; the other ranks get an empty piece.
+    """
+
+    def __init__(self):
+        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkPolyData")
+        self._path = None
+
+    @smproperty.stringvector(name="FileName", panel_visibility="never")
+    @smdomain.filelist()
+    @smhint.filechooser(extensions=" ".join(s.lstrip(".") for s in FORMATS),
+                        file_description="Textured mesh (pvtexmap)")
+    def SetFileName(self, path):
+        if path != self._path:
+            self._path = path
+            self.Modified()
+
+    def RequestData(self, request, inInfo, outInfo):
+        from vtkmodules.vtkCommonCore import vtkStringArray
+        from vtkmodules.vtkCommonDataModel import vtkPolyData
+        from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline
+
+        from pvtexmap.textured import read
+
+        info = outInfo.GetInformationObject(0)
+        output = vtkPolyData.GetData(info)
+        if info.Get(vtkStreamingDemandDrivenPipeline.UPDATE_PIECE_NUMBER()) > 0:
+            return 1
+        result = read(self._path)
+        output.ShallowCopy(result.mesh)
+        for name, values in (("Material Names", [m.name for m in result.materials]),
+                             ("Materials", [_described(m) for m in result.materials])):
+            array = vtkStringArray()
+            array.SetName(name)
+            for value in values:
+                array.InsertNextValue(value)
+            output.GetFieldData().AddArray(array)
+        return 1
+
+if __name__ == "__main__":
+    # paraview --script=this file: the GUI's one step, this file loaded as its plugin (the
+    # stand-in above already lent, as the loader needs it first)
+    from paraview.simple import LoadPlugin
+
+    LoadPlugin(os.path.abspath(__file__), remote=False, ns=globals())

@@ -255,7 +255,7 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
         assert all(f"rank {rank}: plugin done" in stdout for rank in range(ranks))
         for result in results:
             assert not result["getargspec_left"]  # the stand-in was taken back
-            for entry in OPERATIONS:  # every filter ran, with the table's properties
+            for entry in OPERATIONS:  # every filter's proxy has the table's properties
                 listed = str(result[f"{entry.vtk}_properties"]).split()
                 assert listed == sorted(shown(entry)), entry.vtk
             for name in ("TextureMapToPlane", "TextureMapToSphere", "TextureMapToCylinder",
@@ -361,6 +361,20 @@ def test_the_plugin_on_two_ranks_gives_what_it_gives_on_one(plugin_runs):
     np.testing.assert_array_equal(camera[1][2], camera[0][2])
 
 
+@pytest.mark.skipif(shutil.which("paraview") is None or shutil.which("xvfb-run") is None,
+                    reason="needs ParaView's GUI and Xvfb (apt-get install paraview xvfb)")
+def test_the_gui_loads_the_plugin_in_one_step_and_applies_a_filter(paraview_env, tmp_path):
+    # the step docs/paraview.rst gives, in the GUI itself (its Python, its render view)
+    env = {**paraview_env, "PVTEXMAP_GUI_OUT": str(tmp_path)}
+    _run(["xvfb-run", "-a", "paraview", f"--script={TESTS / 'paraview_gui.py'}"], env, TESTS)
+    result = json.loads((tmp_path / "gui.json").read_text())
+    assert "error" not in result, result["error"]
+    assert result["menu"] == ["pvtexmapBakeNormalMap", "pvtexmapTextureMapToCamera",
+                              "pvtexmapTextureMapToSphere"]
+    assert result["points"] > 16 * 10 and result["tcoords"] == TCOORDS
+    assert result["screenshot"] > 1000  # a PNG of the render view
+
+
 def test_the_plugins_properties_are_the_tables(paraview_env):
     # every operation a proxy, every option offered a property (a second mesh an input
     # port) with the table's default and description as its documentation
@@ -392,3 +406,35 @@ def test_the_docs_pvbatch_script_maps_every_cell_once(paraview_env, tmp_path):
     assert (ghosts == 0).sum() == 128 * 61 * 2 + 2 * 128  # the sphere's cells, each once
     for name in ("Texture Coordinates", "Tangents", "Geometric Normals", "Normals"):
         assert mesh.GetPointData().GetArray(name) is not None, name
+
+
+def test_the_plugins_reader_gives_the_mesh_its_material_ids_and_materials(paraview_env,
+                                                                          tmp_path):
+    import pyvista as pv
+
+    import pvtexmap
+    from pvtexmap.textured import Material
+    from pvtexmap.textures import checker
+
+    mesh = pv.Sphere(theta_resolution=16, phi_resolution=12).texmap.spherical(up="z")
+    mesh.cell_data["Material Ids"] = (mesh.cell_centers().points[:, 2] > 0).astype(np.int32)
+    materials = [Material("south", texture=checker(16, 8), roughness=0.25),
+                 Material("north", base_color=(1.0, 0.5, 0.0, 1.0), alpha_mode="mask")]
+    path = tmp_path / "two.glb"
+    mesh.texmap.save(path, materials=materials)
+    want = pvtexmap.read(path).mesh
+    for ranks in (1, 2):
+        lines = _pvbatch("paraview_reader.py", ranks, paraview_env, path).splitlines()
+        pieces = sorted((json.loads(line) for line in lines if line.startswith("{")),
+                        key=lambda piece: piece["rank"])
+        assert len(pieces) == ranks
+        first = pieces[0]
+        assert (first["points"], first["cells"]) == (want.n_points, want.n_cells)
+        assert first["ids"] == np.bincount(want.cell_data["Material Ids"]).tolist()
+        assert {"Normals", "Texture Coordinates"} <= set(first["point_arrays"])
+        assert first["fields"]["Material Names"] == ["south", "north"]
+        south, north = (json.loads(text) for text in first["fields"]["Materials"])
+        assert (south["roughness"], south["images"]) == (0.25, ["texture"])
+        assert (north["base_color"], north["alpha_mode"], north["images"]) == (
+            [1.0, 0.5, 0.0, 1.0], "mask", [])
+        assert all(piece["points"] == 0 for piece in pieces[1:])  # rank 0 reads the file
