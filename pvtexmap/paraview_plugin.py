@@ -9,7 +9,8 @@ the README, "In ParaView and under MPI"), in pvpython or pvbatch (run with
     LoadPlugin(plugin.__file__, remote=False, ns=globals())
     mapped = pvtexmapTextureMapToSphere(Input=GhostCellsGenerator(Input=Sphere()))
 
-In the GUI, load this file with Tools > Manage Plugins > Load New. Every
+In the GUI, start ParaView with this file as its startup script, ``paraview
+--script=.../pvtexmap/paraview_plugin.py``: it loads itself. Every
 filter of :mod:`pvtexmap.filters` is there, named ``pvtexmap`` + its class
 name, its options as properties documented as the filter's (the writer is a
 writer: File > Save Data, every format of ``pvtexmap.save``; the bakes output
@@ -28,8 +29,10 @@ ParaView 5.11's plugin loader imports ``inspect.getargspec``, which Python
 loader fails before the plugin's own code could help. Importing this module
 lends the loader a stand-in while its module is imported (and takes it back:
 ``inspect`` stays as it was), so import it before ``LoadPlugin`` on every rank;
-in the GUI, run ``import pvtexmap.paraview_plugin`` in View > Python Shell
-first. Where the loader does not need it, the import changes nothing.
+the GUI's startup script above does both (in a GUI already running, run
+``import pvtexmap.paraview_plugin`` in View > Python Shell, then load the file
+with Tools > Manage Plugins > Load New). Where the loader does not need it,
+the import changes nothing.
 """
 
 import dataclasses

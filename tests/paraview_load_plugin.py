@@ -48,8 +48,8 @@ def ghost_cells(piece):
 def what_the_filters_get(ghosts, mapped):
     """What properties set the filters' options to (as text): an Automatic box unticked and
     ticked again, a colour table's rows, an array's name emptied, the atlas's options (read
-    when it runs: a bad one is the filter's error), every option and the label of a new
-    proxy."""
+    when it runs: a bad one is the filter's error), every option, the properties and the
+    label of a new proxy of every operation."""
     sphere = globals()["pvtexmapTextureMapToSphere"](Input=ghosts, AutomaticCenter=0,
                                                      Center=[1, 2, 3])
     got = {"center": repr(sphere.GetClientSideObject().GetCenter())}
@@ -70,6 +70,7 @@ def what_the_filters_get(ghosts, mapped):
         group = servermanager.writers if entry.output == "file" else servermanager.filters
         proxy = getattr(group, f"pvtexmap{entry.vtk}")()
         got[f"{entry.vtk}_values"] = json.dumps(proxy.GetClientSideObject()._values)
+        got[f"{entry.vtk}_properties"] = " ".join(sorted(proxy.ListProperties()))
         got[f"{entry.vtk}_label"] = proxy.SMProxy.GetXMLLabel()
     return got
 
@@ -86,7 +87,6 @@ def main(out, image):
         if hasattr(proxy, "Texture"):
             proxy.Texture = image
         piece = local(proxy)
-        result[f"{name}_properties"] = " ".join(sorted(proxy.ListProperties()))
         result[f"{name}_points"] = piece.GetNumberOfPoints()
         result[f"{name}_ghost_cells"] = ghost_cells(piece)
         result[f"{name}_arrays"] = " ".join(
@@ -119,7 +119,6 @@ def main(out, image):
     for name, properties in settings.items():
         proxy = globals()[f"pvtexmap{name}"](Input=mapped, **properties)
         piece = local(proxy)
-        result[f"{name}_properties"] = " ".join(sorted(proxy.ListProperties()))
         result[f"{name}_points"] = piece.GetNumberOfPoints()
         result[f"{name}_arrays"] = " ".join(
             data.GetArrayName(i) for data in (piece.GetPointData(), piece.GetCellData())
@@ -143,7 +142,6 @@ def main(out, image):
     writer = servermanager.writers.pvtexmapTexturedMeshWriter(Input=mapped, FileName=str(path),
                                                               Texture=image)
     writer.UpdatePipeline()
-    result["TexturedMeshWriter_properties"] = " ".join(sorted(writer.ListProperties()))
     result["TexturedMeshWriter_wrote"] = path.is_file()
     result.update(what_the_filters_get(ghosts, mapped))
     np.savez(Path(out) / f"plugin-{rank}.npz", **result)
