@@ -173,7 +173,8 @@ def test_a_mapping_option_passes_its_keywords_through(recorded):
     alg.SetOptions({"padding": 2, "resolution": 64})
     alg.Update()
     plain, given = ({k: v for k, v in call.items() if k != "progress"} for call in calls)
-    assert plain == {"repair": False, "unmirror": True, "name": "Texture Coordinates"}
+    assert plain == {"method": "xatlas", "repair": False, "unmirror": True,
+                     "name": "Texture Coordinates"}
     assert given == {**plain, "padding": 2, "resolution": 64}
 
 

@@ -21,8 +21,8 @@ from ..seams import extend_rows, merge_points, split_seams
 from ..tangents import smooth_normals
 from ._common import _corner_tcoords_output, _report, _tcoords
 
-__all__ = ["atlas", "decimate", "distortion", "flatten", "repack", "uv_area_totals",
-           "uv_quality"]
+__all__ = ["atlas", "atlas_many", "decimate", "distortion", "flatten", "repack",
+           "uv_area_totals", "uv_quality"]
 
 
 def atlas(mesh, *, method="xatlas", repair=False, unmirror=True, name=TCOORDS, progress=None,
