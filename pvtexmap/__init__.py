@@ -95,7 +95,8 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
     return textured.TexturedMesh(pyvista.wrap(result.mesh), result.materials)
 
 
-def save(textured_mesh, path, *, progress=None):
+def save(textured_mesh, path, *, compress=None, position_bits=None, normal_bits=None,
+         texcoord_bits=None, progress=None):
     """Write what :func:`read` returned (or any ``(mesh, materials)``): OBJ, glTF, GLB, PLY, USD.
 
     See ``mesh.texmap.save`` for what each format gets; ``mesh.texmap.save``
@@ -106,6 +107,11 @@ def save(textured_mesh, path, *, progress=None):
     textured_mesh : pvtexmap.textured.TexturedMesh or (mesh, materials)
     path : str or os.PathLike
         ``.obj``, ``.gltf``, ``.glb``, ``.ply``, ``.usd``, ``.usda``, ``.usdc`` or ``.usdz``.
+    compress : {"draco", "meshopt"}, optional
+        glTF only: the geometry compressed, quantized by ``position_bits``,
+        ``normal_bits`` and ``texcoord_bits`` (14, 10 and 12 by default; see
+        :mod:`pvtexmap.gltfcompress` for the error each promises).
+    position_bits, normal_bits, texcoord_bits : int, optional
 
     Returns
     -------
@@ -121,7 +127,9 @@ def save(textured_mesh, path, *, progress=None):
     from .textured import as_textured_mesh
 
     mesh, materials = as_textured_mesh(textured_mesh)
-    return ops.save(mesh, path, materials=materials, progress=progress)
+    return ops.save(mesh, path, materials=materials, compress=compress,
+                    position_bits=position_bits, normal_bits=normal_bits,
+                    texcoord_bits=texcoord_bits, progress=progress)
 
 
 def atlas_many(meshes, *, size=1024, padding=2, texel_density=None, rotate=True, udim=False,

@@ -178,3 +178,18 @@ def test_files_from_strangers_are_checked_before_use(tmp_path, codec, change, me
     _rewrite(path, change)
     with pytest.raises(FileFormatError, match=message):
         pvtexmap.read(path)
+
+
+@pytest.mark.parametrize("codec", CODECS)
+def test_pvtexmap_save_compresses_what_read_returned(tmp_path, two_materials, codec):
+    mesh, materials = two_materials
+    mesh.texmap.save(tmp_path / "plain.glb", materials=materials)
+    pvtexmap.save(pvtexmap.read(tmp_path / "plain.glb"), tmp_path / "small.glb", compress=codec,
+                  position_bits=10)
+    document = test_files.gltf_json_and_bin(tmp_path / "small.glb")[0]
+    assert document["extensionsRequired"][0] == {"draco": "KHR_draco_mesh_compression",
+                                                 "meshopt": "EXT_meshopt_compression"}[codec]
+    back = pvtexmap.read(tmp_path / "small.glb")
+    assert [m.name for m in back.materials] == ["left", "right"]
+    step = np.ptp(mesh.points, axis=0).max() / (2 ** 10 - 1)
+    assert np.abs(np.asarray(back.mesh.bounds) - mesh.bounds).max() <= step / 2 * 1.01
