@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -64,6 +65,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--npm-dir", default=None)
     args = parser.parse_args()
+    sys.stdout.reconfigure(line_buffering=True)  # each line as it is measured
     print(f"memory warm-up: {warm_memory():.1f} s (see _timing.warm_memory)")
     npm_dir = args.npm_dir or tempfile.mkdtemp(prefix="gltf-transform-")
     cli = gltf_transform(npm_dir)
