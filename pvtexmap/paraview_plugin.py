@@ -75,12 +75,15 @@ if importlib.util.find_spec("pvtexmap") is None:
     sys.path.append(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkStringArray  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkPolyData  # noqa: E402
+from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline  # noqa: E402
 
 from pvtexmap import filters  # noqa: E402
 from pvtexmap._version import __version__  # noqa: E402
 from pvtexmap.atlas import parse_atlas_options  # noqa: E402
 from pvtexmap.operations import OPERATIONS, REQUIRED  # noqa: E402
-from pvtexmap.textured import FORMATS  # noqa: E402
+from pvtexmap.textured import FORMATS, read  # noqa: E402
 from pvtexmap.texturedtypes import IMAGE_FIELDS  # noqa: E402
 
 paraview_plugin_name = "pvtexmap"
@@ -283,12 +286,6 @@ class TexturedMeshReader(VTKPythonAlgorithmBase):
             self.Modified()
 
     def RequestData(self, request, inInfo, outInfo):
-        from vtkmodules.vtkCommonCore import vtkStringArray
-        from vtkmodules.vtkCommonDataModel import vtkPolyData
-        from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline
-
-        from pvtexmap.textured import read
-
         info = outInfo.GetInformationObject(0)
         output = vtkPolyData.GetData(info)
         if info.Get(vtkStreamingDemandDrivenPipeline.UPDATE_PIECE_NUMBER()) > 0:
@@ -303,6 +300,7 @@ class TexturedMeshReader(VTKPythonAlgorithmBase):
                 array.InsertNextValue(value)
             output.GetFieldData().AddArray(array)
         return 1
+
 
 if __name__ == "__main__":
     # paraview --script=this file: the GUI's one step, this file loaded as its plugin (the

@@ -252,6 +252,8 @@ LAZY = {
     ("pvtexmap.cli", None): STARTUP,
     ("pvtexmap._meshlab_worker", "pymeshlab"): "an optional extra (pvtexmap[meshlab])",
     ("pvtexmap.usdfile", "pxr"): "an optional extra (pvtexmap[usd])",
+    ("pvtexmap.gltfcompress", "DracoPy"): "an optional extra (pvtexmap[draco])",
+    ("pvtexmap.gltfcompress", "meshoptimizer"): "an optional extra (pvtexmap[meshopt])",
     ("pvtexmap.atlas", "xatlas"): "xatlas loads only when a mesh is unwrapped",
     ("pvtexmap._offscreen", "vtkmodules"): "the OpenGL module loads only where there is no "
                                            "display to pick a window for",
