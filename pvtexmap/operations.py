@@ -626,7 +626,8 @@ OPERATIONS = (
                  replace(TCOORDS_READ, doc="The texture-coordinate set to write."),
                  Option("compress", "choice", None, "For glTF only: the geometry as Draco "
                         "(KHR_draco_mesh_compression) or meshopt (EXT_meshopt_compression) "
-                        "data, quantized by the *_bits options.", none="uncompressed",
+                        "data, quantized by the position, normal and texcoord bits options.",
+                        none="uncompressed",
                         choices=("draco", "meshopt"), front_ends=_COMPRESSED),
                  Option("position_bits", "count", None, "Compressed glTF: bits per position "
                         "coordinate over the bounding box's largest side (1 to 16).", none="14",

@@ -556,9 +556,9 @@ def _gltf_structure_cases():
                   element=r"POSITION|primitive|triangle"),
         gltf_case("gltf-mode-bad", _set(("meshes", 0, "primitives", 0, "mode"), 99),
                   element=r"mode|primitive|triangle"),
-        gltf_case("gltf-requires-draco", _set(("extensionsRequired",),
-                                              ["KHR_draco_mesh_compression"]),
-                  element=r"KHR_draco"),
+        gltf_case("gltf-requires-instancing", _set(("extensionsRequired",),
+                                                   ["EXT_mesh_gpu_instancing"]),
+                  element=r"EXT_mesh_gpu_instancing"),
         gltf_case("gltf-asset-missing", lambda d, b: ({k: v for k, v in d.items()
                                                        if k != "asset"}, b), expect="safe",
                   element=r"asset"),

@@ -353,8 +353,8 @@ BROKEN = {  # id: (mutation, element named, what the problem says)
     "image not an image": (_rows("image", [1, 2, 3, 4], np.uint8), "image 0", "not an image"),
     "image view out of range": (_set(["images", 0, "bufferView"], 8), "image 0",
                                 "'bufferView' 8 is past"),
-    "required extension": (_set(["extensionsRequired"], ["KHR_draco_mesh_compression"]), None,
-                           "requires KHR_draco_mesh_compression.*gltf-transform"),
+    "required extension": (_set(["extensionsRequired"], ["EXT_mesh_gpu_instancing"]), None,
+                           "requires EXT_mesh_gpu_instancing.*gltf-transform"),
 }
 
 

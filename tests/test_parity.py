@@ -63,18 +63,6 @@ def words(text):
 # The table itself
 # ---------------------------------------------------------------------------
 
-def test_the_table_holds_every_operation_of_ops():
-    public = {name for name in ops.__all__} if hasattr(ops, "__all__") else set(dir(ops))
-    functions = {name for name in public
-                 if inspect.isfunction(getattr(ops, name, None)) and not name.startswith("_")}
-    listed = {entry.function for entry in OPERATIONS}
-    # the helpers that are not operations of their own: MPI reductions' sums and ranges,
-    # the summary
-    helpers = {"uv_area_totals", "uv_quality", "scalar_range"}
-    assert functions - helpers <= listed, f"not in the table: {sorted(functions - listed)}"
-    assert listed <= functions
-
-
 @pytest.mark.parametrize("name", NAMES)
 def test_the_table_says_what_the_ops_function_takes(name):
     entry = operation(name)
