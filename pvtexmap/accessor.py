@@ -467,7 +467,7 @@ class TexmapAccessor:
 
     @_operation
     def sample(self, texture, *, method="bilinear", wrap=None, units="normalized", fill=None,
-               name=TEXTURE_COLORS, tcoords=None, progress_bar=False):
+               name=TEXTURE_COLORS, tcoords=None, time=None, progress_bar=False):
         """Texture colours at the points, as point data ready for ``plot(rgb=True)``.
 
         The texture is sampled at the active texture coordinates (texel centres
@@ -480,7 +480,8 @@ class TexmapAccessor:
         outside get the edge values or ``fill``, and a warning counts them). The
         colours are clamped to the texture's range (0..255, 0..65535, or [0, 1]
         for a float image) and kept in its dtype; a float volume's values are
-        kept as they are.
+        kept as they are. An animated texture
+        (:class:`pvtexmap.textures.TextureSeries`) is sampled at ``time``.
 
         Returns
         -------

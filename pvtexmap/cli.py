@@ -235,6 +235,13 @@ def _value(option, value):
         return _read(value, volumes=True)[0]
     if option.kind == "image" and Path(value).suffix.lower() == ".vti":  # sample a volume
         return _read(value, volumes=True)[0]
+    if option.kind == "image" and "*" in str(value):  # an animated texture's frames
+        from .imagedata import read_series
+
+        try:
+            return read_series(str(value))
+        except (ValueError, TypeError) as error:
+            _fail(error)
     if option.kind == "mapping":
         from .atlas import parse_atlas_options
 

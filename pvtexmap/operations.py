@@ -347,6 +347,11 @@ TEXELS = Option("size", "size", None,
                 "Texture coordinates in texels of an image of this width and height (u times "
                 "the width, v times the height; texel centres at half-integers), as sampling "
                 "takes pixel units.", none="normalized texture coordinates, 0 to 1")
+TIME = Option("time", "number", None, "For an animated texture (a "
+              "pvtexmap.textures.TextureSeries): the time to sample it at, within its frames' "
+              "times; on the command line a texture given as a file pattern with * is read as "
+              "one (pvtexmap.imagedata.read_series), its frames at times 0, 1, ... in the "
+              "order of their names.", none="a still texture")
 PROGRESS = "progress_bar : bool, default: False\n    Show a progress bar."
 # the map bakes' (occlusion, thickness, height, position, ids)
 _HIGH_OR_SELF = Option("high", "mesh", None, "The detailed surface baked from.",
@@ -571,7 +576,8 @@ OPERATIONS = (
                          "array, a pyvista.Texture), a 1-D texture for 1-component texture "
                          "coordinates (an (N[, C]) array, a colour-map name, a "
                          "pyvista.LookupTable), a (D, H, W[, C]) volume for 3-component ones, "
-                         "or a pyvista.ImageData volume, sampled at the points' positions."),
+                         "or a pyvista.ImageData volume, sampled at the points' positions; "
+                         "or a pvtexmap.textures.TextureSeries of such arrays, with time."),
                  replace(METHOD, doc="Texture filter (linear along a 1-D texture, trilinear in "
                                      "a volume; bicubic: Catmull-Rom per axis)."),
                  replace(WRAP, default=None, none="repeat; clamp for a 1-D texture and a "
@@ -581,7 +587,8 @@ OPERATIONS = (
                  Option("fill", "number", None, "The value of points outside a "
                         "pyvista.ImageData volume.", none="the wrap's (clamp: the edge values)"),
                  replace(NAME, default=TEXTURE_COLORS, doc="Name of the point array of colours."),
-                 replace(TCOORDS_READ, doc="The texture-coordinate set to sample at.")),
+                 replace(TCOORDS_READ, doc="The texture-coordinate set to sample at."),
+                 TIME),
         products=(Product("points", "name", option=True),), vtk="SampleTexture"),
     Operation(
         "apply_normal_map", "Point normals perturbed by a tangent-space normal map.", "frames",

@@ -247,11 +247,16 @@ def sample_texture(texture, uv, *, method="bilinear", wrap="repeat", units="norm
         return sum(weight * filter_texels(as_texture(texture.frames[frame], coords.shape[1]),
                                           coords, method=method, wrap=wrap, units=units)
                    for frame, weight in texture.weights(time))
-    if time is not None:
-        raise OptionError(f"{OPTION} is for an animated texture (a "
-                          "pvtexmap.textures.TextureSeries); this texture has no frames", "time")
+    still_texture(time)
     return filter_texels(as_texture(texture, coords.shape[1]), coords, method=method,
                          wrap=wrap, units=units)
+
+
+def still_texture(time, what="texture"):
+    """Refuse a ``time`` for a texture without frames (``what``: what to call it)."""
+    if time is not None:
+        raise OptionError(f"{OPTION} is for an animated texture (a "
+                          f"pvtexmap.textures.TextureSeries); this {what} has no frames", "time")
 
 
 def filter_pixels(pixels, uv, *, method, wrap):

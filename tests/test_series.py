@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import pyvista as pv
+from helpers import vtk_messages, vtk_quiet
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pvtexmap import sample_texture
+from pvtexmap import cli, filters, sample_texture
 from pvtexmap._checks import OptionError, OptionTypeError
 from pvtexmap.imagedata import read_series, write_image
 from pvtexmap.textures import TextureSeries
@@ -168,3 +170,112 @@ def test_sample_texture_takes_a_series_and_a_time():
         sample_texture(series, uv, time=9)
     with pytest.raises(OptionError, match="time is for an animated texture"):
         sample_texture(frames[0], uv, time=1.0)
+
+
+@pytest.fixture
+def mapped():
+    return pv.Sphere(theta_resolution=8, phi_resolution=6).texmap.spherical()
+
+
+def test_mesh_sample_takes_a_series_at_a_time(mapped):
+    """mesh.texmap.sample(series, time=t) equals sampling series.at(t): float frames (the
+    unrounded path), images and volumes, linear and nearest filters."""
+    rng = np.random.default_rng(12)
+    solid = mapped.texmap.solid()
+    for mesh, shape in ((mapped, (4, 5, 3)), (solid, (3, 4, 5, 2))):
+        frames = [rng.uniform(0, 1, shape) for _ in range(3)]
+        series = TextureSeries(frames, times=[0.0, 1.0, 4.0])
+        before = mesh.copy(deep=True)
+        for method in ("bilinear", "nearest"):
+            for t in (0.0, 0.7, 2.5, 4.0):
+                got = mesh.texmap.sample(series, time=t, method=method)["Texture Colors"]
+                want = mesh.texmap.sample(series.at(t), method=method)["Texture Colors"]
+                assert got.dtype == np.float64 and got.shape == (mesh.n_points, shape[-1])
+                np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+        assert mesh == before
+        cut = TextureSeries(frames, times=[0.0, 1.0, 4.0], method="nearest")
+        np.testing.assert_array_equal(
+            mesh.texmap.sample(cut, time=2.4)["Texture Colors"],
+            mesh.texmap.sample(frames[1])["Texture Colors"])
+
+
+def test_an_8_bit_series_is_sampled_in_its_dtype(mapped):
+    frames = np.random.default_rng(13).integers(0, 256, (2, 4, 5, 3), dtype=np.uint8)
+    series = TextureSeries(frames)
+    got = mapped.texmap.sample(series, time=0.5)["Texture Colors"]
+    assert got.dtype == np.uint8
+    # the frames' samples blended, then rounded once: within one level of the rounded blend
+    want = mapped.texmap.sample(series.at(0.5))["Texture Colors"].astype(int)
+    assert np.abs(got.astype(int) - want).max() <= 1
+    np.testing.assert_array_equal(mapped.texmap.sample(series, time=1.0)["Texture Colors"],
+                                  mapped.texmap.sample(frames[1])["Texture Colors"])
+
+
+def test_the_accessor_refuses_a_time_outside_or_without_a_series(mapped):
+    series = TextureSeries(np.zeros((2, 3, 4)), times=[1.0, 2.0])
+    with pytest.raises(OptionError, match="time 3 is outside the series, whose frames run "
+                                          "from 1 to 2"):
+        mapped.texmap.sample(series, time=3.0)
+    with pytest.raises(OptionError, match="needs time, the time to sample it at"):
+        mapped.texmap.sample(series)
+    with pytest.raises(OptionError, match="time is for an animated texture .* this texture "
+                                          "has no frames"):
+        mapped.texmap.sample(np.zeros((3, 4)), time=1.0)
+    volume = pv.ImageData(dimensions=(3, 3, 3))
+    volume["v"] = np.arange(27.0)
+    with pytest.raises(OptionError, match="this volume has no frames"):
+        mapped.texmap.sample(volume, time=1.0)
+
+
+def test_the_filter_takes_a_series_and_set_time(mapped):
+    frames = np.random.default_rng(14).uniform(0, 1, (2, 4, 5, 3))
+    series = TextureSeries(frames, times=[0.0, 2.0])
+    alg = filters.SampleTexture()
+    alg.SetInputData(mapped)
+    alg.SetTexture(series)
+    alg.SetTime(0.5)
+    alg.Update()
+    np.testing.assert_allclose(pv.wrap(alg.GetOutput())["Texture Colors"],
+                               mapped.texmap.sample(series.at(0.5))["Texture Colors"],
+                               atol=1e-12)
+    errors = vtk_messages(alg)
+    alg.SetTime(5.0)
+    with vtk_quiet():
+        alg.Update()
+    assert errors == ["SampleTexture: time 5 is outside the series, whose frames run from 0 "
+                      "to 2; pass a time in that range"]
+    alg.SetTexture(frames[0])
+    with vtk_quiet():
+        alg.Update()
+    assert errors[1].startswith("SampleTexture: time is for an animated texture")
+    assert alg.GetOutput().GetNumberOfPoints() == 0
+
+
+def test_the_cli_reads_a_file_pattern_as_a_series_with_time(mapped, tmp_path, capsys):
+    frames = np.random.default_rng(15).integers(0, 256, (3, 4, 5, 3), dtype=np.uint8)
+    for i, frame in enumerate(frames):
+        write_image(frame, tmp_path / f"wave_{i}.png")
+    mesh, out = tmp_path / "m.vtp", tmp_path / "o.vtp"
+    mapped.save(mesh)
+    pattern = str(tmp_path / "wave_*.png")
+    cli.main(["--quiet", "sample", str(mesh), pattern, str(out), "--time", "1.25"])
+    np.testing.assert_array_equal(
+        pv.read(out)["Texture Colors"],
+        mapped.texmap.sample(TextureSeries(frames), time=1.25)["Texture Colors"])
+    capsys.readouterr()
+    for extra, said in ((["--time", "7"], "--time 7 is outside the series, whose frames run "
+                                          "from 0 to 2; pass a time in that range"),
+                        ([], "an animated texture (a TextureSeries) needs --time, the time "
+                             "to sample it at")):
+        with pytest.raises(SystemExit):
+            cli.main(["--quiet", "sample", str(mesh), pattern, str(out), *extra])
+        assert capsys.readouterr().err == f"pvtexmap: error: {said}\n"
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "sample", str(mesh), str(tmp_path / "wave_0.png"), str(out),
+                  "--time", "1"])
+    assert capsys.readouterr().err.startswith("pvtexmap: error: --time is for an animated "
+                                              "texture")
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "sample", str(mesh), str(tmp_path / "none_*.png"), str(out),
+                  "--time", "1"])
+    assert "no file matches the frames' pattern" in capsys.readouterr().err

@@ -10,7 +10,9 @@ from ..imagedata import read_image, read_texture_1d
 from ..meshdata import Surface
 from ..names import BITANGENTS, GEOMETRIC_NORMALS, HANDEDNESS, NORMALS, TEXTURE_COLORS
 from ..normalmap import perturb_normals, sample_normal_map
-from ..sampling import as_texture, filter_texels, sample_volume, to_image_dtype
+from ..sampling import (as_texture, filter_texels, sample_texture, sample_volume,
+                        still_texture, to_image_dtype)
+from ..series import TextureSeries
 from ..seams import extend_rows, merge_points
 from ..volume import is_volume, read_volume
 from ._common import _active_set, _frames, _report, _seam_normals
@@ -36,7 +38,7 @@ def _texture_at(texture, coords):
 
 
 def sample(mesh, *, texture, method="bilinear", wrap=None, units="normalized", fill=None,
-           name=TEXTURE_COLORS, tcoords=None, progress=None):
+           name=TEXTURE_COLORS, tcoords=None, time=None, progress=None):
     """Texture colours at the points (see :func:`pvtexmap.sample_texture`).
 
     The texture coordinates ``tcoords`` (the active ones by default) have 1, 2
@@ -51,11 +53,15 @@ def sample(mesh, *, texture, method="bilinear", wrap=None, units="normalized", f
     texture's range and kept in its dtype (uint8 for an 8-bit image); a float
     or signed-integer volume's values are kept as floats, unclamped. They are
     written as the active scalars ``name``: (N, C), or (N,) for one channel.
+    A :class:`pvtexmap.textures.TextureSeries` (an animated texture of such
+    arrays) is sampled at ``time``: the samples of the frames around it
+    blended, as :func:`pvtexmap.sample_texture` does.
     """
     name = as_name(name, "name")
     surface = Surface(mesh)
     _report(progress, 0.1, "reading texture")
     if is_volume(texture):
+        still_texture(time, "volume")
         if fill is not None and wrap not in (None, "clamp"):
             raise OptionError(f"{OPTION} is for points outside the volume, which wrap "
                               f"{wrap!r} tiles; leave one out", "fill")
@@ -71,11 +77,17 @@ def sample(mesh, *, texture, method="bilinear", wrap=None, units="normalized", f
         if fill is not None:
             raise OptionError(f"{OPTION} is for points outside a world-space volume (a "
                               "pyvista.ImageData); use wrap for a texture", "fill")
-        texels, coords = _texture_at(texture, surface.texture_coordinates(tcoords,
-                                                                           components=None))
+        series = isinstance(texture, TextureSeries)
+        texels, coords = _texture_at(texture.frames[0] if series else texture,
+                                     surface.texture_coordinates(tcoords, components=None))
         _report(progress, 0.3, "sampling")
-        values = filter_texels(texels, coords, method=method, units=units,
-                               wrap=wrap or ("clamp" if coords.shape[1] == 1 else "repeat"))
+        wrap = wrap or ("clamp" if coords.shape[1] == 1 else "repeat")
+        if series:
+            values = sample_texture(texture, coords, method=method, wrap=wrap, units=units,
+                                    time=time)
+        else:
+            still_texture(time)
+            values = filter_texels(texels, coords, method=method, wrap=wrap, units=units)
         colors = to_image_dtype(values, texels.dtype)
     _report(progress, 0.9, "writing")
     return surface.output(arrays=[(name, colors[:, 0] if colors.shape[1] == 1 else colors,
