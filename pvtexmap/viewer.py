@@ -256,10 +256,10 @@ def view(mesh_or_file, path=None, *, serve=False, open_browser=None, title=None,
             webbrowser.open(path.resolve().as_uri())
         return path
     server, url = _serve(path)
-    print(f"serving {url} (Ctrl-C to stop)", flush=True)
-    if open_browser:
-        webbrowser.open(url)
-    try:
+    try:  # a Ctrl-C from the moment the server runs stops it
+        print(f"serving {url} (Ctrl-C to stop)", flush=True)
+        if open_browser:
+            webbrowser.open(url)
         threading.Event().wait()
     except KeyboardInterrupt:
         pass

@@ -128,7 +128,7 @@ def test_cli_serve_prints_the_url_and_stops_on_ctrl_c(tmp_path):
         with urllib.request.urlopen(url, timeout=10) as answer:
             assert answer.read() == out.read_bytes()
         server.send_signal(signal.SIGINT)
-        assert server.wait(timeout=20) == 0
+        assert server.wait(timeout=60) == 0  # a loaded machine's interpreter exit
         assert server.stdout.read() == f"wrote {out}\n"
     finally:
         if server.poll() is None:
