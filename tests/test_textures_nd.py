@@ -764,10 +764,7 @@ def test_the_command_line_maps_scalar_coordinates_and_boxes(tmp_path):
                                (plane.points - [-2, -1, -1]) / [4, 2, 2], atol=1e-7)
 
 
-def test_the_command_line_samples_and_bakes_a_vti_volume(tmp_path, fine_field):
-    import subprocess
-    import sys
-
+def test_the_command_line_samples_and_bakes_a_vti_volume(tmp_path, fine_field, run_python):
     from pvtexmap import cli
 
     plane = pv.Plane().triangulate().texmap.planar()
@@ -777,10 +774,9 @@ def test_the_command_line_samples_and_bakes_a_vti_volume(tmp_path, fine_field):
               str(tmp_path / "s.vtp")])
     np.testing.assert_allclose(pv.read(tmp_path / "s.vtp")["Texture Colors"],
                                plane.texmap.sample(fine_field)["Texture Colors"], rtol=1e-6)
-    subprocess.run([sys.executable, "-m", "pvtexmap", "--quiet", "bake", "arrays",
-                    str(tmp_path / "p.vtp"), str(tmp_path / "b.png"), "--source",
-                    str(tmp_path / "v.vti"), "--arrays", "f", "--size", "16", "--cmap",
-                    "viridis"], check=True)
+    run_python("-m", "pvtexmap", "--quiet", "bake", "arrays", str(tmp_path / "p.vtp"),
+               str(tmp_path / "b.png"), "--source", str(tmp_path / "v.vti"), "--arrays", "f",
+               "--size", "16", "--cmap", "viridis")
     expected = plane.texmap.bake(source=fine_field, arrays="f", size=16, cmap="viridis")
     np.testing.assert_array_equal(np.asarray(Image.open(tmp_path / "b.png"))[..., :3],
                                   expected.images["f"])

@@ -120,7 +120,8 @@ def test_cli_serve_prints_the_url_and_stops_on_ctrl_c(tmp_path):
     _sphere().texmap.save(saved, texture=checker(32, 16))
     out = tmp_path / "page.html"
     server = subprocess.Popen([sys.executable, "-m", "pvtexmap", "view", str(saved), "-o",
-                               str(out), "--serve"], stdout=subprocess.PIPE, text=True)
+                               str(out), "--serve"], stdout=subprocess.PIPE, text=True,
+                              cwd=tmp_path)  # the installed pvtexmap (a wheel's in .ci/test-wheel)
     try:
         line = server.stdout.readline()
         url = re.fullmatch(r"serving (http://127\.0\.0\.1:\d+/page\.html) \(Ctrl-C to stop\)\n",
