@@ -119,9 +119,13 @@ def test_cli_serve_prints_the_url_and_stops_on_ctrl_c(tmp_path):
     saved = tmp_path / "globe.glb"
     _sphere().texmap.save(saved, texture=checker(32, 16))
     out = tmp_path / "page.html"
+    # in the test's folder: the installed pvtexmap (a wheel's in .ci/test-wheel); Ctrl-C as
+    # in a terminal, even where this run ignores it (a shell's background job does, and a
+    # child would inherit that)
     server = subprocess.Popen([sys.executable, "-m", "pvtexmap", "view", str(saved), "-o",
                                str(out), "--serve"], stdout=subprocess.PIPE, text=True,
-                              cwd=tmp_path)  # the installed pvtexmap (a wheel's in .ci/test-wheel)
+                              cwd=tmp_path,
+                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         line = server.stdout.readline()
         url = re.fullmatch(r"serving (http://127\.0\.0\.1:\d+/page\.html) \(Ctrl-C to stop\)\n",
@@ -129,7 +133,7 @@ def test_cli_serve_prints_the_url_and_stops_on_ctrl_c(tmp_path):
         with urllib.request.urlopen(url, timeout=10) as answer:
             assert answer.read() == out.read_bytes()
         server.send_signal(signal.SIGINT)
-        assert server.wait(timeout=60) == 0  # a loaded machine's interpreter exit
+        assert server.wait(timeout=60) == 0
         assert server.stdout.read() == f"wrote {out}\n"
     finally:
         if server.poll() is None:
