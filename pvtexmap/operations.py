@@ -374,6 +374,11 @@ def _whole(why):
     return Parallel("whole", why)
 
 
+# the policy of every bake whose rays may hit any part of the high mesh
+_RAYS_ANYWHERE = _whole("it bakes one image from the whole mesh, with rays that may hit any of "
+                        "the high mesh")
+
+
 def _gathered(why):
     return Parallel("gathered", why)
 
@@ -664,8 +669,7 @@ OPERATIONS = (
                  PADDING, CONVENTION, CHECK_MEMORY),
         products=(Product("image", NORMAL_MAP), Product("image", BAKE_MASK)), output="image",
         vtk="BakeNormalMap", cli=("bake", "normal-map"),
-        parallel=_whole("it bakes one image from the whole mesh, with rays that may hit any "
-                        "of the high mesh")),
+        parallel=_RAYS_ANYWHERE),
     Operation(
         "bake", "Point and cell arrays baked into textures on the mesh's texture "
         "coordinates.", "bake",
@@ -754,8 +758,7 @@ OPERATIONS = (
                  _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
         products=(Product("image", HEIGHT), Product("image", BAKE_MASK)), output="image",
         vtk="BakeHeight", cli=("bake", "height"),
-        parallel=_whole("it bakes one image from the whole mesh, with rays that may hit any "
-                        "of the high mesh")),
+        parallel=_RAYS_ANYWHERE),
     Operation(
         "bake_position", "A position map: the object-space point of a detailed mesh, or of "
         "the mesh itself, at each texel.", "bake",
@@ -766,8 +769,7 @@ OPERATIONS = (
                  _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
         products=(Product("image", POSITION), Product("image", BAKE_MASK)), output="image",
         vtk="BakePosition", cli=("bake", "position"),
-        parallel=_whole("it bakes one image from the whole mesh, with rays that may hit any "
-                        "of the high mesh")),
+        parallel=_RAYS_ANYWHERE),
     Operation(
         "bake_ids", "A material or ID map: a cell array of a detailed mesh, or of the mesh "
         "itself, as a colour per value.", "bake",
@@ -777,8 +779,7 @@ OPERATIONS = (
                  SIZE, _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
         products=(Product("image", ID_MAP), Product("image", BAKE_MASK)), output="image",
         vtk="BakeIds", cli=("bake", "ids"),
-        parallel=_whole("it bakes one image from the whole mesh, with rays that may hit any "
-                        "of the high mesh")),
+        parallel=_RAYS_ANYWHERE),
     Operation(
         "normal_map_from_height", "A tangent-space normal map from a height map on the mesh's "
         "texture coordinates, in the frames a normal-map bake uses.", "bake",
