@@ -105,6 +105,9 @@ def save(textured_mesh, path, *, compress=None, position_bits=None, normal_bits=
     Parameters
     ----------
     textured_mesh : pvtexmap.textured.TexturedMesh or (mesh, materials)
+        ``mesh`` may be a list of meshes or a ``pyvista.MultiBlock`` (sharing
+        one atlas, as :func:`atlas_many` maps them): one file, each mesh its
+        own part, with one material for all of them or one each.
     path : str or os.PathLike
         ``.obj``, ``.gltf``, ``.glb``, ``.ply``, ``.usd``, ``.usda``, ``.usdc`` or ``.usdz``.
     compress : {"draco", "meshopt"}, optional
@@ -189,6 +192,7 @@ def atlas_many(meshes, *, size=1024, padding=2, texel_density=None, rotate=True,
     True
     """
     from . import ops
+    from .meshdata import leaves as _leaves
 
     multiblock = hasattr(meshes, "GetNumberOfBlocks")
     leaves = _leaves(meshes) if multiblock else [((k,), mesh) for k, mesh in enumerate(meshes)]
@@ -209,19 +213,6 @@ def atlas_many(meshes, *, size=1024, padding=2, texel_density=None, rotate=True,
         parent.replace(path[-1], pyvista.wrap(mesh))  # keeps the block's name
     return out
 
-
-def _leaves(multiblock, path=()):
-    """(path, block) of every dataset of a multiblock, nested ones included."""
-    found = []
-    for index in range(multiblock.GetNumberOfBlocks()):
-        block = multiblock.GetBlock(index)
-        if block is None:
-            continue
-        if hasattr(block, "GetNumberOfBlocks"):
-            found.extend(_leaves(block, (*path, index)))
-        else:
-            found.append(((*path, index), block))
-    return found
 
 __all__ = [
     "Atlas",

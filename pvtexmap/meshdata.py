@@ -23,7 +23,7 @@ from vtkmodules.vtkCommonDataModel import (
     vtkDataSetAttributes,
     vtkPolyData,
 )
-from vtkmodules.vtkFiltersCore import vtkQuadricDecimation, vtkTriangleFilter
+from vtkmodules.vtkFiltersCore import vtkAppendPolyData, vtkQuadricDecimation, vtkTriangleFilter
 
 from . import _kernels
 from ._checks import OPTION, OptionError, OptionTypeError, as_name, uv_problem
@@ -47,6 +47,77 @@ def as_polydata(mesh):
     raise TypeError(
         f"expected a pyvista.PolyData or vtkPolyData, got {type(mesh).__name__}"
     )
+
+
+def leaves(multiblock, path=()):
+    """(path, block) of every dataset of a ``vtkMultiBlockDataSet``, nested ones included:
+    ``path`` the block indices down to it."""
+    found = []
+    for index in range(multiblock.GetNumberOfBlocks()):
+        block = multiblock.GetBlock(index)
+        if block is None:
+            continue
+        if hasattr(block, "GetNumberOfBlocks"):
+            found.extend(leaves(block, (*path, index)))
+        else:
+            found.append(((*path, index), block))
+    return found
+
+
+def mesh_list(meshes):
+    """The meshes of a list, tuple or ``vtkMultiBlockDataSet`` (its datasets, nested ones
+    included), each checked to be a ``vtkPolyData``; None for one ``vtkPolyData``."""
+    if isinstance(meshes, vtkPolyData):
+        return None
+    if hasattr(meshes, "GetNumberOfBlocks"):
+        blocks = [block for _, block in leaves(meshes)]
+    else:
+        if not isinstance(meshes, (list, tuple)):
+            as_polydata(meshes)  # raises, saying what was expected
+        blocks = list(meshes)
+    if not blocks:
+        raise ValueError("no meshes given; give a list of PolyData (or a MultiBlock of them)")
+    for k, block in enumerate(blocks):
+        try:
+            as_polydata(block)
+        except TypeError as error:
+            raise TypeError(f"mesh {k} of the list: {error}") from None
+    return blocks
+
+
+def joined(meshes, *, part_ids=None):
+    """One ``vtkPolyData`` of several that share one UV atlas (what
+    :func:`pvtexmap.atlas_many` makes), to bake one image for all of them or write them
+    to one file.
+
+    ``meshes`` is a ``vtkPolyData`` (returned as it is) or what :func:`mesh_list`
+    takes. The result holds every mesh's points and cells, in order, and the point and
+    cell arrays that all of them have (``vtkAppendPolyData``'s rule); the meshes'
+    texture coordinates are taken as they are, so charts of different meshes must not
+    overlap. With ``part_ids`` (a name), the cells of the ``k``-th mesh get ``k`` in
+    that int32 cell array. The inputs are not modified.
+    """
+    blocks = mesh_list(meshes)
+    if blocks is None:
+        return meshes
+    names = {None if block.GetPointData().GetTCoords() is None
+             else block.GetPointData().GetTCoords().GetName() for block in blocks}
+    if len(names) > 1:
+        raise ValueError(
+            "the meshes' active texture coordinates differ "
+            f"({', '.join(sorted(repr(n) for n in names))}); give every mesh the same active "
+            "set, as pvtexmap.atlas_many does")
+    append = vtkAppendPolyData()
+    for block in blocks:
+        append.AddInputData(block)
+    append.Update()
+    out = vtkPolyData()
+    out.ShallowCopy(append.GetOutput())
+    if part_ids is not None:
+        counts = [block.GetNumberOfCells() for block in blocks]
+        out.GetCellData().AddArray(_to_vtk(np.repeat(np.arange(len(blocks), dtype=np.int32),
+                                                     counts), part_ids))
+    return out
 
 
 def _to_vtk(array, name):

@@ -14,7 +14,8 @@ from ..bake import (BakedArrays, BakedImage, BakedMap, BakeWarning, ambient_occl
                     missed, point_curvatures, rasterize_uv, texel_values, thickness)
 from ..bvh import Bvh, MeshArrays, closest_points
 from ..imagedata import color_table, read_image
-from ..meshdata import PointCloud, Surface, active_scalars_name, array_names, has_polygons
+from ..meshdata import (PointCloud, Surface, active_scalars_name, array_names, has_polygons,
+                        joined)
 from ..names import (BAKE_DTYPES, CONVENTIONS, CURVATURES, HANDEDNESS, MATERIAL_IDS, SPACES,
                      TEXEL_MISSED)
 from ..normalmap import encode_normal_map
@@ -73,9 +74,9 @@ def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", ma
     dtype = as_dtype(dtype, BAKE_DTYPES)
     space = as_choice(space, "space", SPACES)
     convention = as_choice(convention, "convention", CONVENTIONS)
-    surface = Surface(mesh)
+    surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
-    high_surface = Surface(high)
+    high_surface = Surface(joined(high))
     _require_memory(check_memory, "normal map", size, _bake.FLOAT_NORMAL_MAP_TEXEL_BYTES
                     if dtype == np.float32 else _bake.NORMAL_MAP_TEXEL_BYTES, surface,
                     high_surface)
@@ -119,7 +120,7 @@ def normal_map_from_height(mesh, *, height, value_range=None, strength=1.0, dtyp
     (what ``bake_height`` returns). Returns a :class:`pvtexmap.bake.BakedImage`."""
     dtype = as_dtype(dtype, BAKE_DTYPES)
     convention = as_choice(convention, "convention", CONVENTIONS)
-    surface = Surface(mesh)
+    surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
     pixels = as_image(read_image(height, name="height"), "height")
     if pixels.shape[2] != 1:
@@ -250,13 +251,13 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     with a ValueError unless ``check_memory`` is False. Returns a
     :class:`pvtexmap.bake.BakedArrays`.
     """
-    surface = Surface(mesh)
+    surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
     what = "mesh" if source is None else "source"
     volume = is_volume(source)
     if arrays is None:
         name = (read_volume(source, name="source").name if volume else
-                active_scalars_name(mesh if source is None else source))
+                active_scalars_name(surface.mesh if source is None else source))
         if name is None:
             raise OptionError(f"the {what} has no active scalars; name the arrays to bake "
                               f"with {OPTION}", "arrays")
@@ -348,7 +349,7 @@ def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bil
     exceeds the memory available is refused with a ValueError unless
     ``check_memory`` is False. Returns a :class:`pvtexmap.bake.BakedImage`.
     """
-    surface = Surface(mesh)
+    surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
     source_surface = Surface(source)
     try:
@@ -414,9 +415,9 @@ def _texels(mesh, high, size, padding, search_distance, check_memory, progress, 
     """Rasterize ``mesh`` and find each texel's point on ``high`` (the mesh itself when
     None) along its normal, both ways within ``search_distance``."""
     rings, fill_rest = _rings(padding)
-    surface = Surface(mesh)
+    surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
-    high_surface = surface if high is None else Surface(high)
+    high_surface = surface if high is None else Surface(joined(high))
     _require_memory(check_memory, what, size, _bake.MAP_TEXEL_BYTES, surface,
                     *(() if high is None else (high_surface,)))
     if search_distance is None:

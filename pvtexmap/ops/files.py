@@ -10,7 +10,7 @@ import numpy as np
 from .. import textured
 from .._checks import OPTION, OptionError, as_name
 from ..imagedata import read_texture_1d, stored_image
-from ..meshdata import Surface
+from ..meshdata import Surface, array_names, joined, mesh_list
 from ..names import DEFAULT_CMAP, HANDEDNESS, MATERIAL_IDS
 from ..sampling import as_texture
 from ._common import _mikktspace_triangles, _report
@@ -34,6 +34,26 @@ def _texture_1d(texture, name):
     return as_texture(read_texture_1d(texture, name=name), 1, name)[0]
 
 
+def _parts(meshes):
+    """How many meshes a list or MultiBlock given to :func:`save` holds, when each is to be
+    its own primitive (None: one mesh, or meshes that all have their own material ids)."""
+    blocks = mesh_list(meshes)
+    if blocks is None or all(MATERIAL_IDS in array_names(block)[1] for block in blocks):
+        return None
+    return len(blocks)
+
+
+def _part_materials(materials, parts):
+    """The material of each of ``parts`` meshes: one material shared by all, or one each."""
+    if len(materials) == 1:
+        return materials * parts  # listed again, written once
+    if len(materials) != parts:
+        raise ValueError(f"{len(materials)} materials for {parts} meshes: give one material "
+                         "for all of them, one per mesh, or meshes with a "
+                         f"{MATERIAL_IDS!r} cell array saying which cell uses which")
+    return materials
+
+
 def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_roughness=None,
          emissive=None, materials=None, scalars=None, cmap=None, clim=None, tcoords=None,
          compress=None, position_bits=None, normal_bits=None, texcoord_bits=None,
@@ -42,7 +62,11 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
 
     Parameters
     ----------
-    mesh : vtkPolyData
+    mesh : vtkPolyData, list of vtkPolyData or vtkMultiBlockDataSet
+        Several meshes (sharing one atlas, as :func:`pvtexmap.atlas_many` maps them)
+        are written to one file, each its own part (a glTF primitive, a USD
+        subset), with one material for all of them or one each; meshes that all
+        have a ``"Material Ids"`` cell array keep theirs.
     path : str or os.PathLike
         The file; its suffix picks the format.
     texture, normal_map : image, optional
@@ -98,6 +122,8 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
     """
     path = Path(path)
     textured.format_module(path, "write")  # refuse an unknown format before any work
+    parts = _parts(mesh)
+    mesh = joined(mesh, part_ids=None if parts is None else MATERIAL_IDS)
     images = {name: image for name, image in (
         ("texture", texture), ("normal_map", normal_map), ("occlusion", occlusion),
         ("metallic_roughness", metallic_roughness), ("emissive", emissive)) if image is not None}
@@ -122,6 +148,8 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
             images["texture"] = _texture_1d(images["texture"], "texture")
             materials[0].wrap = "clamp"  # a colour map's ends extend
         vars(materials[0]).update(images)
+    if parts is not None:
+        materials = _part_materials(materials, parts)
     _report(progress, 0.05, "reading images")
     # every image checked and stored as uint8/uint16; a new Material, so the caller's is
     # kept; materials listed more than once (primitives sharing one) stay one
