@@ -5,7 +5,9 @@ Bars: ``mesh.texmap.save(..., compress="draco"|"meshopt")`` of the
 mapped, normals and texture coordinates, a 256x256 texture) is at most 1.1x the
 size of the GLB that glTF-Transform's CLI (npm ``@gltf-transform/cli``, 4.x)
 writes from the uncompressed GLB with the same quantization (14 position, 10
-normal, 12 texture-coordinate bits), and takes at most the CLI's time (the CLI
+normal, 12 texture-coordinate bits; for meshopt 8 normal bits, as the CLI's meshopt
+command stores normals in 8-bit octahedral rows whatever ``--quantize-normal`` says),
+and takes at most the CLI's time (the CLI
 reads a file and writes one; pvtexmap writes from the mesh in memory; the
 CLI's Node start-up, timed apart with ``--help``, is in its time). Both files
 are read back with ``pvtexmap.read`` and their positions compared with the
@@ -85,12 +87,14 @@ def main():
         subprocess.run([str(cli), "--help"], capture_output=True, check=True)
         print(f"uncompressed GLB: {plain.stat().st_size / 1e6:.2f} MB; the CLI's start-up "
               f"alone: {time.perf_counter() - start:.2f} s")
-        flags = ["--quantize-position", "14", "--quantize-normal", "10",
-                 "--quantize-texcoord", "12"]
         for codec in ("draco", "meshopt"):
+            # the bits the CLI's file holds: its meshopt command caps normals at 8
+            bits = {**BITS, "normal_bits": 8} if codec == "meshopt" else BITS
+            flags = [f"--quantize-{name}" for name in ("position", "normal", "texcoord")]
+            flags = [value for pair in zip(flags, map(str, bits.values())) for value in pair]
             ours, theirs = folder / f"ours_{codec}.glb", folder / f"theirs_{codec}.glb"
-            ours_time = timed(lambda ours=ours, codec=codec: mesh.texmap.save(
-                ours, texture=texture, compress=codec, **BITS), args.repeat)
+            ours_time = timed(lambda ours=ours, codec=codec, bits=bits: mesh.texmap.save(
+                ours, texture=texture, compress=codec, **bits), args.repeat)
             command = [str(cli), codec, str(plain), str(theirs), *flags]
             theirs_time = timed(lambda command=command: subprocess.run(
                 command, check=True, capture_output=True), args.repeat)

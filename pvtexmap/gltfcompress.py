@@ -76,7 +76,9 @@ def draco_encode(points, triangles, *, normals, uv, tangents, bits):
     generic = None if tangents is None else {"TANGENT": np.ascontiguousarray(tangents)}
     data = library.encode(
         np.ascontiguousarray(points, np.float32), np.ascontiguousarray(triangles, np.uint32),
-        quantization_bits=bits["position_bits"], compression_level=7,
+        # speed 5 for encoding and decoding (DracoPy's level is 10 - speed), glTF-Transform's
+        # default: Draco's slower settings choose other predictors and make this mesh larger
+        quantization_bits=bits["position_bits"], compression_level=5,
         tex_coord=None if uv is None else np.asarray(uv, np.float64),  # DracoPy's types
         normals=None if normals is None else np.asarray(normals, np.float64),
         generic_attributes=generic,
@@ -108,6 +110,31 @@ def draco_decode(data, fail):
 
 
 # -- meshopt -------------------------------------------------------------------
+
+
+def meshopt_order(triangles, ends, count):
+    """The vertex order and triangles meshopt's codecs compress best, as glTF-Transform's
+    ``reorder`` makes them: the triangles of each primitive (the rows of ``triangles`` up to
+    each of ``ends``) in meshoptimizer's vertex-cache order for strips, then the ``count``
+    vertices in the order those triangles first use them, the unused ones last.
+
+    Returns ``(order, renumbered)``: ``order[i]`` is the old index of vertex ``i`` and
+    ``renumbered`` the reordered triangles in the new numbering."""
+    library = _library("meshopt")
+    flat = np.ascontiguousarray(triangles, np.uint32).reshape(-1)
+    optimized = np.empty_like(flat)
+    for start, end in zip(np.r_[0, ends[:-1]].tolist(), np.asarray(ends).tolist()):
+        start, end = 3 * start, 3 * end
+        if end > start:
+            library.optimize_vertex_cache_strip(optimized[start:end], flat[start:end],
+                                                end - start, count)
+    remap = np.empty(count, np.uint32)
+    used = library.optimize_vertex_fetch_remap(remap, optimized, optimized.size, count)
+    unused = remap == np.iinfo(np.uint32).max
+    remap[unused] = used + np.arange(np.count_nonzero(unused), dtype=np.uint32)
+    order = np.empty(count, np.int64)
+    order[remap] = np.arange(count)
+    return order, remap[optimized].reshape(-1, 3)
 
 
 def meshopt_encode(values, mode):

@@ -1448,6 +1448,9 @@ def write(path, geometry, materials, *, compress=None, **bits):
     ends = np.cumsum(counts)
     used = set()
     if compress == "meshopt":
+        order, by_material = gltfcompress.meshopt_order(by_material, ends,
+                                                        vertex["POSITION"].shape[0])
+        vertex = {role: values[order] for role, values in vertex.items()}
         attributes = _meshopt_attributes(blob, accessors, vertex, bits, node)
         used |= {gltfcompress.MESHOPT, "KHR_mesh_quantization"}
     elif compress is None:

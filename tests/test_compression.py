@@ -107,14 +107,35 @@ def test_compressed_files_pass_the_khronos_validator(tmp_path, two_materials, gl
         < sum(f.stat().st_size for f in tmp_path.glob("plain*"))
 
 
+def test_meshopt_orders_the_vertices_as_its_triangles_first_use_them(tmp_path, two_materials):
+    # what meshopt's codecs compress best (glTF-Transform's reorder): each vertex is first
+    # used after every vertex before it, across both primitives; a point no triangle uses
+    # is kept, last
+    mesh, materials = two_materials
+    path = tmp_path / "m.glb"
+    mesh.texmap.save(path, materials=materials, compress="meshopt")
+    flat = pvtexmap.read(path).mesh.regular_faces.reshape(-1)
+    assert np.all(flat <= np.r_[-1, np.maximum.accumulate(flat)[:-1]] + 1)
+    original = mesh.regular_faces.reshape(-1)  # the sphere's own order is not
+    assert not np.all(original <= np.r_[-1, np.maximum.accumulate(original)[:-1]] + 1)
+    plane = pv.Plane(i_resolution=3, j_resolution=3).triangulate()
+    lonely = pv.PolyData(np.vstack([plane.points, [[5, 5, 5]]]), plane.faces)
+    lonely.active_texture_coordinates = np.vstack([plane.active_texture_coordinates, [0, 0]])
+    lonely.texmap.save(path, texture=checker(8, 8), compress="meshopt")
+    back = pvtexmap.read(path).mesh
+    assert back.n_points == lonely.n_points
+    np.testing.assert_allclose(back.points[-1], [5, 5, 5], atol=1e-3)
+
+
 def test_uncompressed_meshopt_texture_coordinates_outside_the_unit_square(tmp_path):
     mesh = pv.Plane(i_resolution=3, j_resolution=3).triangulate()
     mesh.active_texture_coordinates = mesh.active_texture_coordinates * 3 - 1  # tiled
     path = tmp_path / "tiled.glb"
     mesh.texmap.save(path, texture=checker(8, 8), compress="meshopt")
     back = pvtexmap.read(path).mesh
+    match = nearest(np.asarray(mesh.points), np.asarray(back.points))  # meshopt's order
     np.testing.assert_allclose(back.active_texture_coordinates,
-                               mesh.active_texture_coordinates, atol=1e-6)
+                               mesh.active_texture_coordinates[match], atol=1e-6)
 
 
 def test_bad_options_say_what_to_pass(tmp_path):
