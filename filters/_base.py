@@ -32,6 +32,7 @@ from .._checks import as_size
 from ..imagedata import image_data
 from ..meshdata import drop_ghost_cells, has_ghost_array
 from ..operations import by_topic, operation
+from ..series import TextureSeries
 from ..parallel import (Ranks, described, distributed, gathered, ghosts_upstream, take_part,
                         wants_ghost_level)
 
@@ -70,9 +71,14 @@ def _methods(option, port):
     camel, name = option.camel, option.name
     if option.kind == "mesh":
         def set_data(self, data):
-            self.SetInputDataObject(port, data)
+            # an animated volume (a bake's source) is no data object: held beside the port
+            held = vars(self).setdefault("_series", {})
+            held[port] = data if isinstance(data, TextureSeries) else None
+            self.SetInputDataObject(port, None if held[port] is not None else data)
+            self.Modified()
 
         def set_connection(self, output_port):
+            vars(self).setdefault("_series", {})[port] = None
             self.SetInputConnection(port, output_port)
 
         return {f"Set{camel}Data": set_data, f"Set{camel}Connection": set_connection}
@@ -216,9 +222,10 @@ class Algorithm(VTKPythonAlgorithmBase):
         kwargs = {}
         for option in self._entry.offered("vtk"):
             if option.kind == "mesh":
-                port = inInfo[1 + self._ports.index(option)]
-                kwargs[option.name] = (vtkDataObject.GetData(port)
-                                       if port.GetNumberOfInformationObjects() else None)
+                index = 1 + self._ports.index(option)
+                port, held = inInfo[index], vars(self).get("_series", {}).get(index)
+                kwargs[option.name] = held if held is not None else (
+                    vtkDataObject.GetData(port) if port.GetNumberOfInformationObjects() else None)
             elif option.kind == "mapping":
                 kwargs[option.name] = self._mapping(option)
             elif option.required and self._values[option.name] is None:
@@ -237,6 +244,13 @@ class Algorithm(VTKPythonAlgorithmBase):
                 _Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(),
                 ghosts_upstream(self._entry.parallel, self._values,
                                 asked.Get(_Pipeline.UPDATE_NUMBER_OF_GHOST_LEVELS())))
+        # a volume on another port (a bake's source) is read whole, not in the extent of
+        # the image baked
+        for port in inInfo[1:]:
+            for index in range(port.GetNumberOfInformationObjects()):
+                info = port.GetInformationObject(index)
+                if info.Has(_Pipeline.WHOLE_EXTENT()):
+                    info.Set(_Pipeline.UPDATE_EXTENT(), *info.Get(_Pipeline.WHOLE_EXTENT()))
         return 1
 
     def RequestInformation(self, request, inInfo, outInfo):

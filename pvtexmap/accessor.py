@@ -711,7 +711,7 @@ class TexmapAccessor:
 
     @_operation
     def bake(self, *, source=None, arrays=None, size=1024, padding=4, max_distance=None,
-             cmap=None, clim=None, check_memory=True, progress_bar=False):
+             cmap=None, clim=None, time=None, check_memory=True, progress_bar=False):
         """Bake point or cell arrays into textures on this mesh's UVs.
 
         Point arrays are interpolated barycentrically at each texel centre, cell
@@ -720,7 +720,8 @@ class TexmapAccessor:
         arrays). With ``source`` the values come from another mesh's nearest
         surface point, or a point cloud's nearest point; a ``pyvista.ImageData``
         volume (a CT scan, a simulation field) is sampled trilinearly at every
-        texel's surface point, so detail finer than the mesh's points survives.
+        texel's surface point, so detail finer than the mesh's points survives;
+        an animated volume (:class:`pvtexmap.volume.VolumeSeries`) at ``time``.
 
         Returns
         -------

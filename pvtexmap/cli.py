@@ -231,6 +231,15 @@ def _value(option, value):
             return " ".join(value)
     if option.kind == "size":
         return value[0] if len(value) == 1 else tuple(value)
+    if option.kind == "mesh" and "*" in str(value):  # an animated volume's frames
+        from .imagedata import frame_files
+        from .volume import VolumeSeries
+
+        try:
+            return VolumeSeries([_read(path, volumes=True)[0]
+                                 for path in frame_files(value, "volumes/step_*.vti")])
+        except (ValueError, TypeError) as error:
+            _fail(error)
     if option.kind == "mesh":  # a bake's source may be a volume
         return _read(value, volumes=True)[0]
     if option.kind == "image" and Path(value).suffix.lower() == ".vti":  # sample a volume

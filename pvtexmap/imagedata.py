@@ -629,16 +629,23 @@ def read_series(frames, times=None, *, method="linear", max_pixels=MAX_PIXELS):
     (3, [120])
     """
     if isinstance(frames, (str, os.PathLike)):
-        pattern = os.fspath(frames)
-        paths = sorted(glob.glob(pattern), key=lambda path: [
-            int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path)])
-        if not paths:
-            raise OptionError(f"no file matches the frames' pattern {pattern!r}; give a pattern "
-                              "such as 'frames/frame_*.png', or a list of the frames", "frames")
-        frames = paths
+        frames = frame_files(frames)
     pixels = [read_image(frame, name=f"frame {index}", max_pixels=max_pixels)
               for index, frame in enumerate(frames)]
     return TextureSeries(pixels, times, method=method)
+
+
+def frame_files(pattern, example="frames/frame_*.png"):
+    """The files that match ``pattern`` (as :mod:`glob` matches it) in the order of their
+    names, numbers compared as numbers (``frame_2`` before ``frame_10``): the frames of an
+    animated texture. ``example``: a pattern to suggest when none matches."""
+    pattern = os.fspath(pattern)
+    paths = sorted(glob.glob(pattern), key=lambda path: [
+        int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path)])
+    if not paths:
+        raise OptionError(f"no file matches the frames' pattern {pattern!r}; give a pattern "
+                          f"such as {example!r}, or a list of the frames", "frames")
+    return paths
 
 
 def _image_data_pixels(data, name):

@@ -682,7 +682,14 @@ OPERATIONS = (
                  Option("max_distance", "number", None, "With a source: take no value from "
                         "further away.", none="any distance"),
                  replace(CMAP, none="the values themselves"),
-                 replace(CLIM, none="the baked range"), CHECK_MEMORY),
+                 replace(CLIM, none="the baked range"),
+                 replace(TIME, doc="For an animated volume as the source (a "
+                         "pvtexmap.volume.VolumeSeries): the time to bake it at, within its "
+                         "frames' times; on the command line a source given as a file pattern "
+                         "with * (.vti volumes) is read as one, its frames at times 0, 1, ... "
+                         "in the order of their names.", none="a still source",
+                         front_ends=("python", "vtk", "cli")),
+                 CHECK_MEMORY),
         products=(Product("image", "arrays", option=True), Product("image", BAKE_MASK)),
         output="image", vtk="BakeArrays", cli=("bake", "arrays"),
         parallel=_whole("it bakes one image from the whole mesh, with source values from "

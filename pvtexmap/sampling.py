@@ -240,10 +240,7 @@ def sample_texture(texture, uv, *, method="bilinear", wrap="repeat", units="norm
     array([[3.5]])
     """
     coords = as_coordinates(uv)
-    if isinstance(texture, TextureSeries):
-        if time is None:
-            raise OptionError(f"an animated texture (a TextureSeries) needs {OPTION}, the time "
-                              "to sample it at", "time")
+    if isinstance(texture, TextureSeries):  # the series refuses a time of None
         return sum(weight * filter_texels(as_texture(texture.frames[frame], coords.shape[1]),
                                           coords, method=method, wrap=wrap, units=units)
                    for frame, weight in texture.weights(time))

@@ -124,7 +124,7 @@ class TextureSeries:
         Raises
         ------
         ValueError
-            A time outside the series, or not a finite number.
+            No time (None), or a time outside the series or not a finite number.
         """
         method = self.method if method is None else as_choice(method, "method", TIME_METHODS)
         time = self._as_time(time)
@@ -163,6 +163,9 @@ class TextureSeries:
         return blend.astype(self.dtype)
 
     def _as_time(self, time):
+        if time is None:
+            raise OptionError(f"an animated texture (a TextureSeries) needs {OPTION}, the time "
+                              "to sample it at", "time")
         try:
             value = float(time)
         except (TypeError, ValueError):

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from pvtexmap import cli, filters, sample_texture
 from pvtexmap._checks import OptionError, OptionTypeError
-from pvtexmap.imagedata import read_series, write_image
+from pvtexmap.imagedata import read_image, read_series, write_image
 from pvtexmap.textures import TextureSeries
 
 
@@ -278,4 +278,209 @@ def test_the_cli_reads_a_file_pattern_as_a_series_with_time(mapped, tmp_path, ca
     with pytest.raises(SystemExit):
         cli.main(["--quiet", "sample", str(mesh), str(tmp_path / "none_*.png"), str(out),
                   "--time", "1"])
+    assert "no file matches the frames' pattern" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------
+# An animated volume baked at a time: bake(source=VolumeSeries, time=t)
+# --------------------------------------------------------------------------
+
+LINEAR = ((1.0, 2.0, -3.0, 0.5), (-2.0, 0.5, 1.5, 4.0))  # f = a x + b y + c z + d per frame
+
+
+def linear_volume(coefficients, *, shift=(0.0, 0.0, 0.0), array="f"):
+    """A volume of a field linear in position around the origin (``shift`` moves it), its
+    spacing and direction matrix (a turn about z) not the identity's."""
+    turn = np.array([[0.8, -0.6, 0.0], [0.6, 0.8, 0.0], [0.0, 0.0, 1.0]])
+    dimensions, spacing = np.array([9, 8, 7]), np.array([0.3, 0.32, 0.35])
+    grid = pv.ImageData(dimensions=dimensions, spacing=spacing, direction_matrix=turn,
+                        origin=-turn @ ((dimensions - 1) * spacing / 2) + shift)
+    a, b, c, d = coefficients
+    p = grid.points
+    grid.point_data[array] = a * p[:, 0] + b * p[:, 1] + c * p[:, 2] + d
+    return grid
+
+
+def linear_field(coefficients, points):
+    a, b, c, d = coefficients
+    return points @ np.array([a, b, c]) + d
+
+
+@pytest.fixture(scope="module")
+def atlas_sphere():
+    return pv.Sphere(radius=0.8, theta_resolution=24, phi_resolution=18).texmap.atlas()
+
+
+def texel_points(mesh, size, mask):
+    """The surface point of every covered texel of a bake of ``size`` (texel centres looked
+    up with surface_points), with the texels' (row, column)."""
+    rows, cols = np.nonzero((mask & 1) > 0)
+    uv = np.column_stack([(cols + 0.5) / size, 1 - (rows + 0.5) / size])
+    found = mesh.texmap.surface_points(uv)
+    hit = found["Surface Hits"] > 0
+    return found.points[hit].astype(np.float64), rows[hit], cols[hit]
+
+
+def test_a_volume_series_bakes_halfway_to_the_mean_of_its_frames(atlas_sphere):
+    """Two linear volumes f0, f1 at t = 0 and 2: baked at t = 1, every texel holds
+    (f0 + f1) / 2 at its surface point (trilinear sampling is exact on linear fields,
+    the blend is linear in time), within float32's rounding; at a frame's time, that
+    frame's still bake exactly."""
+    from pvtexmap.volume import VolumeSeries
+
+    frames = [linear_volume(c) for c in LINEAR]
+    series = VolumeSeries(frames, times=[0.0, 2.0])
+    before = [frame.copy(deep=True) for frame in frames]
+    size = 64
+    images, mask = atlas_sphere.texmap.bake(source=series, time=1.0, size=size, padding=0)
+    points, rows, cols = texel_points(atlas_sphere, size, mask)
+    assert len(points) > 0.9 * np.count_nonzero(mask & 1)
+    want = (linear_field(LINEAR[0], points) + linear_field(LINEAR[1], points)) / 2
+    np.testing.assert_allclose(images["f"][rows, cols], want, rtol=1e-6, atol=1e-5)
+    # a quarter of the way: 3/4 of f0 and 1/4 of f1
+    quarter = atlas_sphere.texmap.bake(source=series, time=0.5, size=size, padding=0)
+    np.testing.assert_allclose(quarter.images["f"][rows, cols],
+                               0.75 * linear_field(LINEAR[0], points)
+                               + 0.25 * linear_field(LINEAR[1], points), rtol=1e-6, atol=1e-5)
+    for time, frame in ((0.0, frames[0]), (2.0, frames[1])):
+        np.testing.assert_array_equal(
+            atlas_sphere.texmap.bake(source=series, time=time, size=size).images["f"],
+            atlas_sphere.texmap.bake(source=frame, size=size).images["f"])
+    nearest = VolumeSeries(frames, times=[0.0, 2.0], method="nearest")
+    np.testing.assert_array_equal(
+        atlas_sphere.texmap.bake(source=nearest, time=1.2, size=size).images["f"],
+        atlas_sphere.texmap.bake(source=frames[1], size=size).images["f"])
+    for frame, copy in zip(frames, before):
+        assert frame == copy
+
+
+def test_a_volume_series_bake_samples_back_within_the_documented_bound(atlas_sphere):
+    """Sampled back at random surface points, the bake at t differs from the series sampled
+    there at t by at most the field's gradient times a texel's world size (the bound
+    docs/api/textures.rst states for a still volume)."""
+    from pvtexmap.sampling import sample_volume
+    from pvtexmap.volume import VolumeSeries
+
+    def wavy(scale):
+        grid = pv.ImageData(dimensions=(40, 40, 40), spacing=(2 / 39,) * 3, origin=(-1,) * 3)
+        grid["g"] = scale * np.sin(6 * grid.points[:, 0]) + grid.points[:, 1]
+        return grid
+
+    series = VolumeSeries([wavy(1.0), wavy(-1.0)], times=[0.0, 1.0])
+    size = 256
+    images, _ = atlas_sphere.texmap.bake(source=series, time=0.25, size=size)
+    rng = np.random.default_rng(5)
+    corners = atlas_sphere.regular_faces[rng.integers(0, atlas_sphere.n_cells, 2000)]
+    weights = rng.dirichlet([1, 1, 1], len(corners))
+    p = atlas_sphere.points[corners].astype(np.float64)
+    t = atlas_sphere.active_texture_coordinates[corners].astype(np.float64)
+    points, uv = np.einsum("nk,nkd->nd", weights, p), np.einsum("nk,nkd->nd", weights, t)
+    direct = sum(weight * sample_volume(volume.values, points, **volume.placement())[:, 0]
+                 for volume, weight in series.volumes(0.25))
+    error = np.abs(sample_texture(images["g"], uv)[:, 0] - direct)
+    jacobian = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], axis=2) @ np.linalg.inv(
+        np.stack([t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]], axis=2))
+    texel = np.linalg.norm(jacobian, axis=1).sum(axis=1) / size
+    gradient = np.hypot(0.5 * 6, 1.0)  # of 0.5 sin(6x) + y, the blend at t = 0.25
+    assert (error <= gradient * texel).all()
+    assert error.max() > 0  # the bound is not met trivially
+
+
+def test_a_volume_series_bake_is_refused_without_or_outside_its_times(atlas_sphere):
+    from pvtexmap.volume import VolumeSeries
+
+    series = VolumeSeries([linear_volume(c) for c in LINEAR], times=[1.0, 2.0])
+    with pytest.raises(OptionError, match="needs time, the time to sample it at"):
+        atlas_sphere.texmap.bake(source=series, size=8)
+    with pytest.raises(OptionError, match="time 3 is outside the series, whose frames run "
+                                          "from 1 to 2; pass a time in that range"):
+        atlas_sphere.texmap.bake(source=series, time=3.0, size=8)
+    with pytest.raises(OptionError, match="time is for an animated texture .* this source "
+                                          "has no frames"):
+        atlas_sphere.texmap.bake(source=linear_volume(LINEAR[0]), time=1.0, size=8)
+    with pytest.raises(OptionError, match="this mesh has no frames"):
+        atlas_sphere.texmap.bake(arrays="Normals", time=1.0, size=8)
+    with pytest.raises(OptionTypeError, match="an animated texture of arrays, which sit "
+                                              r"nowhere in the world; .*VolumeSeries\(frames"):
+        atlas_sphere.texmap.bake(source=TextureSeries(np.zeros((2, 3, 3, 3))), time=0.5, size=8)
+    with pytest.raises(OptionError, match="arrays of an animated volume is its frames' array "
+                                          r"'f', not \['g'\]; .* VolumeSeries\(frames, array="):
+        atlas_sphere.texmap.bake(source=series, arrays="g", time=1.5, size=8)
+
+
+def test_the_frames_of_a_volume_series_must_sit_in_one_place():
+    from pvtexmap.volume import VolumeSeries
+
+    first = linear_volume(LINEAR[0])
+    with pytest.raises(OptionError, match=r"frame 1 of frames differs from frame 0 in its "
+                                          r"origin: \(-0.188, -1.616, -1.05\) against "
+                                          r"\(-0.288, -1.616, -1.05\); every frame of an "
+                                          "animated volume must sit in the same place"):
+        VolumeSeries([first, linear_volume(LINEAR[1], shift=(0.1, 0.0, 0.0))])
+    with pytest.raises(OptionError, match="differs from frame 0 in its array name"):
+        VolumeSeries([first, linear_volume(LINEAR[1], array="g")])
+    smaller = pv.ImageData(dimensions=(3, 3, 3))
+    smaller["f"] = np.zeros(27)
+    with pytest.raises(OptionError, match="differs from frame 0 in its dimensions"):
+        VolumeSeries([first, smaller])
+    with pytest.raises(OptionError, match="frame 1 is empty"):
+        VolumeSeries([first, pv.ImageData()])
+    with pytest.raises(OptionError, match="frames is empty"):
+        VolumeSeries([])
+    with pytest.raises(OptionTypeError, match="must be a list of pyvista.ImageData"):
+        VolumeSeries(first)
+    with pytest.raises(OptionTypeError, match="frame 0 must be a pyvista.ImageData"):
+        VolumeSeries([np.zeros((2, 2, 2))])
+    both = VolumeSeries([first, linear_volume(LINEAR[1])], times=[0.0, 4.0], array="f")
+    assert both.name == "f" and both.shape == (7, 8, 9, 1) and len(both) == 2
+    assert repr(both).startswith("VolumeSeries(2 volumes of (7, 8, 9, 1) float64, array 'f'")
+
+
+def test_the_bake_filter_takes_a_volume_series_and_set_time(atlas_sphere):
+    from pvtexmap.volume import VolumeSeries
+
+    series = VolumeSeries([linear_volume(c) for c in LINEAR], times=[0.0, 2.0])
+    alg = filters.BakeArrays()
+    alg.SetInputData(atlas_sphere)
+    alg.SetSourceData(series)
+    alg.SetTime(0.5)
+    alg.SetSize(16)
+    alg.Update()
+    image = np.asarray(pv.wrap(alg.GetOutput())["f"]).reshape(16, 16)[::-1]  # row 0 on top
+    np.testing.assert_array_equal(image, atlas_sphere.texmap.bake(
+        source=series, time=0.5, size=16).images["f"])
+    errors = vtk_messages(alg)
+    alg.SetTime(None)
+    with vtk_quiet():
+        alg.Update()
+    assert errors == ["BakeArrays: an animated texture (a TextureSeries) needs time, the time "
+                      "to sample it at"]
+    alg.SetSourceData(linear_volume(LINEAR[0]))  # a still volume again, on the port
+    alg.Update()
+    image = np.asarray(pv.wrap(alg.GetOutput())["f"]).reshape(16, 16)[::-1]
+    np.testing.assert_array_equal(image, atlas_sphere.texmap.bake(
+        source=linear_volume(LINEAR[0]), size=16).images["f"])
+
+
+def test_the_cli_bakes_a_pattern_of_volumes_at_a_time(atlas_sphere, tmp_path, capsys):
+    from pvtexmap.volume import VolumeSeries
+
+    frames = [linear_volume(c) for c in LINEAR]
+    for i, frame in enumerate(frames):
+        frame.save(tmp_path / f"step_{i}.vti")
+    atlas_sphere.save(tmp_path / "m.vtp")
+    pattern, out = str(tmp_path / "step_*.vti"), tmp_path / "f.png"
+    cli.main(["--quiet", "bake", "arrays", str(tmp_path / "m.vtp"), str(out), "--source",
+              pattern, "--time", "0.25", "--size", "16", "--cmap", "viridis"])
+    np.testing.assert_array_equal(read_image(out)[..., :3], atlas_sphere.texmap.bake(
+        source=VolumeSeries(frames), time=0.25, size=16, cmap="viridis").images["f"])
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "bake", "arrays", str(tmp_path / "m.vtp"), str(out), "--source",
+                  pattern, "--time", "3", "--size", "16"])
+    assert capsys.readouterr().err == ("pvtexmap: error: --time 3 is outside the series, whose "
+                                       "frames run from 0 to 1; pass a time in that range\n")
+    with pytest.raises(SystemExit):
+        cli.main(["--quiet", "bake", "arrays", str(tmp_path / "m.vtp"), str(out), "--source",
+                  str(tmp_path / "none_*.vti"), "--time", "0", "--size", "16"])
     assert "no file matches the frames' pattern" in capsys.readouterr().err

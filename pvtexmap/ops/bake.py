@@ -8,7 +8,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import bake as _bake
-from .._checks import OPTION, OptionError, as_choice, as_distance, as_dtype, as_image
+from .._checks import (OPTION, OptionError, OptionTypeError, as_choice, as_distance, as_dtype,
+                       as_image)
 from ..bake import (BakedArrays, BakedImage, BakedMap, BakeWarning, ambient_occlusion,
                     bake_normals, colorize, default_max_distance, diagonal, height_normals,
                     missed, point_curvatures, rasterize_uv, texel_values, thickness)
@@ -19,9 +20,10 @@ from ..meshdata import (PointCloud, Surface, active_scalars_name, array_names, h
 from ..names import (BAKE_DTYPES, CONVENTIONS, CURVATURES, HANDEDNESS, MATERIAL_IDS, SPACES,
                      TEXEL_MISSED)
 from ..normalmap import encode_normal_map
-from ..sampling import filter_pixels, sample_volume, to_image_dtype
+from ..sampling import filter_pixels, sample_volume, still_texture, to_image_dtype
 from ..seams import extend_rows, merge_points
-from ..volume import is_volume, read_volume
+from ..series import TextureSeries
+from ..volume import VolumeSeries, is_volume, read_volume
 from ._common import (_filled, _frames, _mikktspace_triangles, _report, _require_memory,
                       _rings, _surface_normals)
 
@@ -215,23 +217,25 @@ def _source_values(surface, raster, reader, arrays, max_distance):
     return results, mask
 
 
-def _volume_values(surface, raster, volumes):
-    """Per texel, the values of ``volumes`` (name: :class:`pvtexmap.volume.Volume`)
-    sampled trilinearly at the texel's surface point (padding texels: its extrapolation
-    from the nearest chart's triangle), as ``(values, the volume's values)``."""
+def _volume_values(surface, raster, volumes, values_of):
+    """Per texel, the values of ``volumes`` (name: (:class:`pvtexmap.volume.Volume`,
+    weight) pairs, one still volume or an animated one's frames around a time) sampled
+    trilinearly at the texel's surface point (padding texels: its extrapolation from the
+    nearest chart's triangle) and summed by weight, as ``(values, values_of[name])``."""
     inside = raster.triangle.ravel() >= 0
     positions = texel_values(raster, surface.triangles, surface.points).reshape(-1, 3)[inside]
     results = {}
-    for name, grid in volumes.items():
-        sampled = sample_volume(grid.values, positions, **grid.placement())
+    for name, parts in volumes.items():
+        sampled = sum(weight * sample_volume(grid.values, positions, **grid.placement())
+                      for grid, weight in parts)
         full = np.zeros((raster.triangle.size, sampled.shape[1]))
         full[inside] = sampled
-        results[name] = (full, grid.values)
+        results[name] = (full, values_of[name][1])
     return results
 
 
 def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=None, cmap=None,
-         clim=None, check_memory=True, progress=None):
+         clim=None, time=None, check_memory=True, progress=None):
     """Arrays baked into textures on this mesh's texture coordinates.
 
     Point arrays are interpolated at each texel (:func:`pvtexmap.bake.texel_values`),
@@ -243,21 +247,32 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     trilinearly at every texel's surface point, in world space
     (:func:`pvtexmap.sampling.sample_volume`; texels outside it take its edge
     values, counted in a :class:`pvtexmap.sampling.SamplingWarning`), so detail
-    finer than the mesh's points survives. ``arrays`` defaults to the active
-    scalars (of the volume: its active point, else cell, scalars). With ``cmap`` a
-    scalar bakes to RGB uint8 through the colour map (:func:`pvtexmap.bake.colorize`) over ``clim``
-    (default: the array's range). A bake whose estimated peak memory
-    (:func:`pvtexmap.bake.bake_memory`) exceeds the memory available is refused
-    with a ValueError unless ``check_memory`` is False. Returns a
-    :class:`pvtexmap.bake.BakedArrays`.
+    finer than the mesh's points survives. An animated volume (a
+    :class:`pvtexmap.volume.VolumeSeries`, whose frames share one placement) is
+    sampled so at ``time``: the samples of the frames around it summed with the
+    series' weights (:meth:`~pvtexmap.textures.TextureSeries.weights`). ``arrays``
+    defaults to the active scalars (of the volume: its active point, else cell,
+    scalars; of a series: its frames' array). With ``cmap`` a scalar bakes to RGB
+    uint8 through the colour map (:func:`pvtexmap.bake.colorize`) over ``clim``
+    (default: the array's range; a series': that of all its frames). A bake whose
+    estimated peak memory (:func:`pvtexmap.bake.bake_memory`) exceeds the memory
+    available is refused with a ValueError unless ``check_memory`` is False. Returns
+    a :class:`pvtexmap.bake.BakedArrays`.
     """
     surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
     what = "mesh" if source is None else "source"
-    volume = is_volume(source)
+    series = isinstance(source, TextureSeries)
+    if series and not isinstance(source, VolumeSeries):
+        raise OptionTypeError(f"{OPTION} is an animated texture of arrays, which sit nowhere in "
+                              "the world; bake an animated volume, made from pyvista.ImageData "
+                              "frames by pvtexmap.volume.VolumeSeries(frames, times)", "source")
+    if not series:
+        still_texture(time, what)
+    volume = series or is_volume(source)
     if arrays is None:
-        name = (read_volume(source, name="source").name if volume else
-                active_scalars_name(surface.mesh if source is None else source))
+        name = (source.name if series else read_volume(source, name="source").name if volume
+                else active_scalars_name(surface.mesh if source is None else source))
         if name is None:
             raise OptionError(f"the {what} has no active scalars; name the arrays to bake "
                               f"with {OPTION}", "arrays")
@@ -280,8 +295,15 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     if volume:
         if not all(isinstance(name, str) for name in arrays):
             raise TypeError(f"array names must be strings, got {arrays!r}")
-        reader = {name: read_volume(source, array=name, name="source") for name in arrays}
-        values_of = {name: ("volume", grid.values) for name, grid in reader.items()}
+        if series and arrays != [source.name]:
+            raise OptionError(f"{OPTION} of an animated volume is its frames' array "
+                              f"{source.name!r}, not {arrays}; for another array make the "
+                              "series with VolumeSeries(frames, array=...)", "arrays")
+        reader = ({source.name: source.volumes(time)} if series else
+                  {name: ((read_volume(source, array=name, name="source"), 1.0),)
+                   for name in arrays})
+        values_of = {name: ("volume", source.frames if series else parts[0][0].values)
+                     for name, parts in reader.items()}
     elif source is not None:
         reader = Surface(source) if has_polygons(source) else PointCloud(source)
     if not volume:
@@ -309,7 +331,7 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
                 baked[inside] = rows[raster.triangle.ravel()[inside]]
             results[name] = (baked, values)
     elif volume:
-        mask, results = raster.mask, _volume_values(surface, raster, reader)
+        mask, results = raster.mask, _volume_values(surface, raster, reader, values_of)
     else:
         results, mask = _source_values(surface, raster, reader, values_of, max_distance)
         _warn_missed(mask, max_distance or np.inf, "source point")
