@@ -1323,7 +1323,7 @@ def animate(mesh, series, path, *, times=None, fps=10, method="linear", wrap=Non
     on 1-component texture coordinates (as :func:`add_1d_textured_mesh`),
     an image on 2-component ones, a volume on 3-component ones (as
     :func:`add_3d_textured_mesh`). PyVista's movie writers write the file
-    (imageio: ``pip install imageio``, and ``imageio-ffmpeg`` for MP4).
+    (imageio, and imageio-ffmpeg for MP4: ``pip install 'pvtexmap[animation]'``).
 
     Parameters
     ----------

@@ -897,6 +897,31 @@ def test_animate_volumes_and_1d_textures_and_a_given_plotter(tmp_path):
     assert np.abs(pictures[0] - pictures[1]).max() > 200  # the bands swapped colours
 
 
+def test_animate_writes_an_mp4_and_a_gif_that_decode_to_one_frame_per_time(tmp_path, capsys):
+    """Read back through imageio (FFmpeg for the MP4): one frame per time at the fps asked,
+    each the blend of the series' frames at its time (H.264 is lossy: within 12 levels)."""
+    from pvtexmap.textures import TextureSeries
+
+    imageio = pytest.importorskip("imageio")
+    pytest.importorskip("imageio_ffmpeg")
+    series = TextureSeries(flat_colours((255, 0, 0), (0, 0, 255)), times=[0.0, 2.0])
+    times = np.linspace(0.0, 2.0, 5)
+    want = [[255 * (1 - t / 2), 0, 255 * t / 2] for t in times]
+    for name in ("fade.mp4", "fade.gif"):
+        path = animate(plain_plane(2), series, tmp_path / name, times=times, fps=10,
+                       window_size=(64, 64), lighting=False)
+        assert path.is_file() and path.stat().st_size > 0
+        assert "animate: done" in capsys.readouterr().err  # the progress bar
+        with imageio.get_reader(str(path)) as reader:
+            pictures = [np.asarray(picture)[..., :3] for picture in reader]
+            rate = reader.get_meta_data().get("fps")
+        assert len(pictures) == len(times)
+        assert pictures[0].shape == (64, 64, 3)
+        np.testing.assert_allclose([picture[32, 32] for picture in pictures], want, atol=12)
+        if name.endswith(".mp4"):
+            assert rate == 10.0
+
+
 def test_animate_refuses_before_writing(tmp_path):
     from pvtexmap.textures import TextureSeries
 
