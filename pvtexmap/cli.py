@@ -4,8 +4,8 @@ Every operation of :mod:`pvtexmap.operations` is a command at its ``cli``
 words (``pvtexmap map spherical IN OUT``, ``pvtexmap bake normal-map ...``,
 ``pvtexmap convert IN OUT`` for save), with one parameter per option the
 table offers on the command line, its help the option's description. A mesh
-command reads any mesh file PyVista reads (and textured OBJ, glTF and GLB
-files with their materials), runs the :mod:`pvtexmap.ops` function and writes
+command reads any mesh file PyVista reads (and textured OBJ, glTF, GLB, USD and
+PLY files with their materials), runs the :mod:`pvtexmap.ops` function and writes
 OUT, refusing a format that cannot hold what it made; a bake writes a PNG.
 ``show`` renders a mesh to a PNG and ``demo`` the built-in demo. A progress
 bar runs on stderr (``--quiet`` hides it), warnings print as ``pvtexmap:
@@ -357,12 +357,15 @@ def _project_camera(options, hooked):
 
 
 def _project_write(entry, result, output, materials, options, hooked):
-    """A textured OUTPUT carries the photo as its texture (it cannot hold "Visible")."""
+    """A textured OUTPUT carries the photo as its texture where the camera saw the mesh,
+    and is transparent elsewhere (:func:`pvtexmap.ops.photo_textured`)."""
+    from .ops import photo_textured
     from .textured import HOLDS
 
-    textured = Path(output).suffix.lower() in HOLDS
-    _write_mesh(entry, result, output, None, options,
-                {"texture": hooked["photo"]} if textured else None)
+    materials = None
+    if Path(output).suffix.lower() in HOLDS:
+        result, materials = photo_textured(result, hooked["photo"])
+    _write_mesh(entry, result, output, materials, options)
 
 
 def _views(options, hooked):

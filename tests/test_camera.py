@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import json
+import warnings
+
 import numpy as np
 import pytest
 import pyvista as pv
+import test_files
+from test_files import assert_valid, gltf_json_and_bin
 
 from pvtexmap import sample_texture
 from pvtexmap._checks import OptionError
@@ -12,6 +17,8 @@ from pvtexmap.bake import BakeWarning
 from pvtexmap.camera import as_camera, camera_from_view, pixels_to_uv, project_points
 from pvtexmap.names import TEXEL_COVERED, TEXEL_MISSED
 from pvtexmap.textures import checker
+
+gltf_validator = test_files.gltf_validator  # the Khronos validator fixture, shared
 
 
 def vtk_display(plotter, points):
@@ -252,8 +259,6 @@ def test_k_r_t_and_the_pyvista_camera_give_the_same_coordinates(airplane):
 
 
 def test_camera_files_in_opencv_conventions(tmp_path):
-    import json
-
     K = np.array([[800.0, 0, 320], [0, 810, 240], [0, 0, 1]])
     rvec, t, dist = [0.1, -0.2, 0.05], [0.1, 0.2, 4.0], [0.1, -0.05, 0.001, 0.002, 0.01]
     (tmp_path / "cam.json").write_text(json.dumps(
@@ -569,8 +574,6 @@ def test_texture_map_to_camera_maps_again_when_its_vtk_camera_moves():
 
 
 def test_cli_project_and_bake_views(tmp_path, capsys):
-    import json
-
     from pvtexmap import cli
     from pvtexmap.imagedata import read_image, write_image
 
@@ -592,8 +595,9 @@ def test_cli_project_and_bake_views(tmp_path, capsys):
               *map(str, TVEC), "--quiet"])
     import pvtexmap
 
-    back, (material,) = pvtexmap.read(tmp_path / "out.glb")
+    back, (material, unseen) = pvtexmap.read(tmp_path / "out.glb")
     np.testing.assert_array_equal(material.texture, checker(320, 240))
+    assert (unseen.alpha_mode, unseen.base_color[3]) == ("mask", 0.0)  # the far side
     # the camera files name the views of a bake
     cli.main(["bake", "views", str(tmp_path / "sphere.vtp"), str(tmp_path / "baked.png"),
               "--image", str(tmp_path / "photo.png"), "--camera", str(tmp_path / "cam.json"),
@@ -602,6 +606,95 @@ def test_cli_project_and_bake_views(tmp_path, capsys):
     with pytest.warns(BakeWarning):
         expected, _ = sphere.texmap.bake_views([(checker(320, 240), (K, RVEC, TVEC))], size=64)
     np.testing.assert_array_equal(read_image(tmp_path / "baked.png"), expected)
+
+
+# a floor z = 0 over [-1, 1]^2 under a roof z = 1 over x in [0, 1.2], seen from (0, 0, 10)
+# looking down: the roof hides the floor where 0.9 x is in [0, 1.2], the half x > 0
+_DOWN = {"K": [[200.0, 0, 31.5], [0, 200, 31.5], [0, 0, 1]], "R": np.diag([1.0, -1, -1]),
+         "t": [0.0, 0, 10]}
+
+
+def _floor_and_roof():
+    floor = pv.Plane(i_size=2, j_size=2, i_resolution=20, j_resolution=20)
+    roof = pv.Plane(center=(0.6, 0, 1), i_size=1.2, j_size=2.4, i_resolution=6, j_resolution=6)
+    return floor.append_polydata(roof).triangulate()
+
+
+def _alpha(material, texture_alpha=1.0):
+    """The alpha a renderer draws a material with (its alpha mode applied)."""
+    _, opacity = material.appearance()
+    return opacity * texture_alpha
+
+
+@pytest.mark.parametrize("suffix", [".glb", ".obj", ".usdz"])
+def test_project_writes_what_the_camera_never_saw_transparent(tmp_path, suffix):
+    """`pvtexmap project MESH PHOTO out.glb`: the floor under the roof, which the camera
+    never saw, reads back transparent (alpha 0, masked); what it saw shows the photo."""
+    import pvtexmap
+    from pvtexmap import cli, ops
+    from pvtexmap.imagedata import write_image
+    from pvtexmap.texturedtypes import MaterialWarning
+
+    if suffix == ".usdz":
+        pytest.importorskip("pxr")
+    scene = _floor_and_roof()
+    scene.save(tmp_path / "scene.vtp")
+    photo = checker(64, 64, squares=4)
+    write_image(photo, tmp_path / "photo.png")
+    (tmp_path / "cam.json").write_text(json.dumps({k: np.asarray(v).tolist()
+                                                   for k, v in _DOWN.items()}))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MaterialWarning)  # an MTL has no mask: d 0 blends
+        cli.main(["project", str(tmp_path / "scene.vtp"), str(tmp_path / "photo.png"),
+                  str(tmp_path / f"out{suffix}"), "--camera", str(tmp_path / "cam.json"),
+                  "--quiet"])
+    back, materials = pvtexmap.read(tmp_path / f"out{suffix}")
+    assert [m.name for m in materials] == ["photo", "unseen"]
+    np.testing.assert_array_equal(materials[0].texture[..., :3], photo)
+    assert _alpha(materials[0]) == 1.0 and _alpha(materials[1]) == 0.0
+    ids = np.asarray(back.cell_data["Material Ids"])
+    corners = back.points[back.regular_faces]
+    floor = np.abs(corners[:, :, 2]).max(axis=1) < 1e-6
+    hidden = floor & (corners[:, :, 0].min(axis=1) > 0.05)  # every corner under the roof
+    seen = floor & (corners[:, :, 0].max(axis=1) < -0.05) | ~floor  # open floor, the roof
+    assert hidden.sum() == 2 * 9 * 20 and seen.sum() == 2 * (9 * 20 + 36)
+    assert (ids[hidden] == 1).all() and (ids[seen] == 0).all()
+    mapped = ops.project(scene, camera=(_DOWN["K"], _DOWN["R"], _DOWN["t"]),
+                         image_size=(64, 64))
+    if suffix == ".glb":  # the Python path writes the same file
+        (tmp_path / "py").mkdir()
+        pvtexmap.save(ops.photo_textured(mapped, photo), tmp_path / "py" / "out.glb")
+        assert (tmp_path / "py" / "out.glb").read_bytes() == (tmp_path / "out.glb").read_bytes()
+    # no point the camera never saw is a corner of a triangle that shows the photo
+    mapped = pv.wrap(mapped)
+    shown = np.asarray(pv.wrap(ops.photo_textured(mapped, photo)[0]).cell_data[
+        "Material Ids"]) == 0
+    corners = mapped.regular_faces[shown]
+    assert mapped["Visible"][corners].all()
+    assert not mapped["Visible"][mapped.regular_faces[~shown]].all(axis=1).any()
+
+
+def test_projected_glb_passes_the_khronos_validator(tmp_path, gltf_validator):
+    import pvtexmap
+    from pvtexmap import ops
+
+    mapped = ops.project(_floor_and_roof(), camera=(_DOWN["K"], _DOWN["R"], _DOWN["t"]),
+                         image_size=(64, 64))
+    path = pvtexmap.save(ops.photo_textured(mapped, checker(64, 64)), tmp_path / "p.glb")[0]
+    assert_valid(gltf_validator, path)
+    document, _ = gltf_json_and_bin(path)
+    assert document["materials"][1]["alphaMode"] == "MASK"
+    assert document["materials"][1]["pbrMetallicRoughness"]["baseColorFactor"][3] == 0
+
+
+def test_photo_textured_says_what_it_needs():
+    from pvtexmap import ops
+
+    with pytest.raises(ValueError, match=r"no 'Visible' .*texmap.project\(camera\) first"):
+        ops.photo_textured(pv.Sphere(), checker(8, 8))
+    seen = pv.Sphere().texmap.project((K, RVEC, TVEC), image_size=(320, 240))
+    with pytest.raises((ValueError, TypeError), match="photo"):
+        ops.photo_textured(seen, "no-such-photo.png")
 
 
 @pytest.mark.parametrize("args, match", [

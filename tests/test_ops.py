@@ -40,7 +40,7 @@ def test_the_package_only_re_exports():
     assert isinstance(body[-1], ast.Assign) and body[-1].targets[0].id == "__all__"
     functions = {name for name, value in vars(ops).items() if inspect.isfunction(value)}
     assert functions == set(ops.__all__)
-    helpers = {"uv_area_totals", "uv_quality", "scalar_range", "atlas_many"}
+    helpers = {"uv_area_totals", "uv_quality", "scalar_range", "atlas_many", "photo_textured"}
     assert {entry.function for entry in OPERATIONS} | helpers == set(ops.__all__)
 
 

@@ -15,11 +15,12 @@ from ..camera import bake_views as bake_camera_views, pixels_to_uv, visibility
 from ..camerafile import to_camera
 from ..imagedata import read_image
 from ..meshdata import Surface
-from ..names import TCOORDS, VISIBLE
+from ..names import MATERIAL_IDS, TCOORDS, VISIBLE
 from ..sampling import to_image_dtype
+from ..texturedtypes import Material, TexturedMesh
 from ._common import _filled, _report, _require_memory, _rings, _surface_normals, _tcoords
 
-__all__ = ["bake_views", "project"]
+__all__ = ["bake_views", "photo_textured", "project"]
 
 
 def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, progress=None):
@@ -32,8 +33,9 @@ def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, prog
     the camera, inside the image, faces the camera (its normal; smooth normals
     when the mesh has none) and, with ``occlusion``, is hidden by no other part
     of the mesh (a ray from it to the camera's centre). Coordinates where
-    ``"Visible"`` is 0 point at pixels that show something else, or at none.
-    ``camera`` is any form :func:`pvtexmap.camerafile.to_camera` takes.
+    ``"Visible"`` is 0 point at pixels that show something else, or at none:
+    :func:`photo_textured` saves the mesh with its photo shown only where it
+    was seen. ``camera`` is any form :func:`pvtexmap.camerafile.to_camera` takes.
     """
     occlusion = as_flag(occlusion, "occlusion")
     camera = to_camera(camera, image_size=image_size)
@@ -45,6 +47,54 @@ def project(mesh, *, camera, image_size=None, name=TCOORDS, occlusion=True, prog
     uv = pixels_to_uv(seen.pixels, camera.image_size)
     return surface.output(arrays=[_tcoords(uv, name),
                                   (VISIBLE, seen.visible.astype(np.uint8), None)])
+
+
+def photo_textured(mesh, photo):
+    """The mesh :func:`project` made, textured with the photo only where the camera saw it.
+
+    A triangle whose three corners are ``"Visible"`` shows the photo
+    (material ``"photo"``, clamped at the image's edges); every other one
+    gets material ``"unseen"``: base colour alpha 0 in ``"mask"`` mode, so
+    every viewer discards it (no depth sorting, no depth written) and the
+    points the camera never saw are not painted with what it saw in front
+    of them. The ``"Material Ids"`` cell array says which is which (any the
+    mesh had is replaced). Pass the result to :func:`pvtexmap.save`.
+
+    Parameters
+    ----------
+    mesh : vtkPolyData
+        With the texture coordinates and ``"Visible"`` of :func:`project`.
+    photo : image
+        The camera's photo (anything :func:`pvtexmap.imagedata.read_image` reads).
+
+    Returns
+    -------
+    pvtexmap.textured.TexturedMesh
+        A new mesh (polygons triangulated) and its one or two materials.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pyvista as pv
+    >>> from pvtexmap import ops
+    >>> camera = pv.Camera()
+    >>> camera.position, camera.focal_point = (3, 0, 0), (0, 0, 0)
+    >>> seen = ops.project(pv.Sphere(), camera=camera, image_size=(64, 48))
+    >>> mesh, materials = ops.photo_textured(seen, np.zeros((48, 64, 3), np.uint8))
+    >>> [m.name for m in materials], np.unique(mesh.cell_data["Material Ids"]).tolist()
+    (['photo', 'unseen'], [0, 1])
+    """
+    surface = Surface(mesh)
+    visible = surface.named_array(VISIBLE)
+    if visible is None:
+        raise ValueError(f"the mesh has no {VISIBLE!r} point array to show the photo on; "
+                         "call mesh.texmap.project(camera) first")
+    unseen = ~(visible[surface.triangles] != 0).all(axis=1)
+    materials = [Material("photo", texture=read_image(photo, name="photo"), wrap="clamp")]
+    if unseen.any():
+        materials.append(Material("unseen", base_color=(0, 0, 0, 0), alpha_mode="mask"))
+    return TexturedMesh(surface.output(cell_arrays=[(MATERIAL_IDS, unseen.astype(np.int32), 0)]),
+                        materials)
 
 
 def _view(view):
