@@ -23,7 +23,7 @@ from ._checks import OPTION, OptionError, OptionTypeError
 from .fileaccess import MAX_PIXELS, FileFormatError
 from .meshdata import as_polydata
 from .volume import is_volume
-from . import gltfcompress, ops, textured
+from . import gltfcompress, ops, plyfile, textured
 
 __all__ = ["holds", "read_mesh", "write_mesh"]
 
@@ -55,8 +55,9 @@ def read_mesh(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXE
               volumes=False):
     """Read the surface mesh in a file of any format, and its materials.
 
-    Textured files (``.obj``, ``.gltf``, ``.glb``) are read by
-    :func:`pvtexmap.read`, safely whoever made them; other formats by
+    Textured files (``.obj``, ``.gltf``, ``.glb``, USD, and a ``.ply`` that names
+    a texture or has per-face ``texcoord`` lists, :func:`pvtexmap.plyfile.has_texture`)
+    are read by :func:`pvtexmap.read`, safely whoever made them; other formats by
     :func:`pyvista.read`. A multi-block file is combined into one mesh; a file
     that names other files (``.vtm``, ``.pvd``, ...) is read only with
     ``allow_outside``, since VTK opens what it names wherever that lies.
@@ -98,7 +99,8 @@ def read_mesh(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXE
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"input file {str(path)!r} does not exist")
-    if path.suffix.lower() in textured.HOLDS:
+    if path.suffix.lower() in textured.HOLDS or (path.suffix.lower() == ".ply"
+                                                 and plyfile.has_texture(path)):
         mesh, materials = textured.read(path, search_paths=search_paths,
                                         allow_outside=allow_outside, max_pixels=max_pixels)
         return pv.wrap(mesh), materials

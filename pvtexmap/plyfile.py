@@ -271,6 +271,33 @@ class _Body:
         return values if counts is None else (counts.astype(np.int64), values)
 
 
+def has_texture(path):
+    """Whether a PLY file's header names a texture (``comment TextureFile``) or gives
+    faces ``texcoord`` lists: what VTK's reader drops (a file with neither, or with a
+    header this reader refuses, reads as it always has, through VTK's).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pvtexmap import plyfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "m.ply")
+    >>> with open(path, "w") as f:
+    ...     _ = f.write("ply\\nformat ascii 1.0\\ncomment TextureFile m.png\\n"
+    ...                 "element vertex 0\\nend_header\\n")
+    >>> plyfile.has_texture(path)
+    True
+    """
+    path = Path(path)
+    with open(path, "rb") as file:
+        data = file.read(_MAX_HEADER + 2)
+    try:
+        _, elements, textures, _ = _header(path, data)
+    except FileFormatError:
+        return False
+    return bool(textures) or any(p.name == "texcoord" and p.count is not None
+                                 for e in elements if e.name == "face" for p in e.properties)
+
+
 def read(path, *, folder, max_pixels, drop_nonfinite=False):
     """Read a PLY mesh, its texture coordinates and the textures its header names.
 

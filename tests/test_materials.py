@@ -468,3 +468,37 @@ def test_mtl_offset_and_scale_are_texture_transforms_both_ways(tmp_path):
                        transforms={"texture": {"rotation": 0.5}})
     with pytest.warns(MaterialWarning, match="'turned': transforms"):
         globe().texmap.save(tmp_path / "turned.obj", materials=[rotated])
+
+
+def test_command_line_reads_a_textured_ply_with_its_texture(tmp_path, capsys):
+    """`pvtexmap convert in.ply out.glb` (and every command that reads a mesh) takes a PLY
+    that names its texture through pvtexmap.read: the texture and the per-face texcoord
+    lists arrive; a PLY without either still reads through VTK's reader, colours kept."""
+    from test_files import PLY_FACES, PLY_HEADER
+
+    from pvtexmap.cli import main
+
+    image = gradient(8, 16)
+    Image.fromarray(image).save(tmp_path / "tex.png")
+    (tmp_path / "square.ply").write_text(PLY_HEADER.format(texture="tex.png") + PLY_FACES)
+    main(["convert", str(tmp_path / "square.ply"), str(tmp_path / "square.glb"), "--quiet"])
+    direct, _ = pvtexmap.read(tmp_path / "square.ply")
+    back, (material,) = pvtexmap.read(tmp_path / "square.glb")
+    np.testing.assert_array_equal(material.texture, image)
+    np.testing.assert_allclose(back.points[back.regular_faces],
+                               direct.points[direct.regular_faces])
+    np.testing.assert_allclose(back.active_texture_coordinates[back.regular_faces],
+                               direct.active_texture_coordinates[direct.regular_faces],
+                               atol=1e-7)
+    # an operation on it keeps the file's own material (tangents from its texcoords)
+    main(["tangents", str(tmp_path / "square.ply"), str(tmp_path / "framed.glb"), "--quiet"])
+    framed, (material,) = pvtexmap.read(tmp_path / "framed.glb")
+    np.testing.assert_array_equal(material.texture, image)
+    assert "Tangents" in framed.point_data
+    # coloured vertices without a texture: VTK's reader, which keeps the colours
+    coloured = pv.Plane(i_resolution=2, j_resolution=2).triangulate()
+    coloured.point_data["RGB"] = np.arange(27, dtype=np.uint8).reshape(9, 3)
+    coloured.save(tmp_path / "coloured.ply", texture="RGB")
+    main(["convert", str(tmp_path / "coloured.ply"), str(tmp_path / "coloured.vtp"), "--quiet"])
+    kept = pv.read(tmp_path / "coloured.vtp")
+    np.testing.assert_array_equal(kept.point_data["RGB"], coloured.point_data["RGB"])
