@@ -9,6 +9,7 @@ statements are used as real files use them.
 
 from __future__ import annotations
 
+import importlib.util
 import io
 import json
 import warnings
@@ -29,6 +30,11 @@ from pvtexmap.texturedtypes import IMAGE_FIELDS, MaterialWarning
 from pvtexmap.textures import bumps_normal_map, checker
 
 gltf_validator = test_files.gltf_validator  # the Khronos validator fixture, shared
+# the geometry compressions whose library is installed, and the extensions each writes
+CODECS = {codec: extensions for codec, library, extensions in (
+    ("draco", "DracoPy", ("KHR_draco_mesh_compression",)),
+    ("meshopt", "meshoptimizer", ("EXT_meshopt_compression", "KHR_mesh_quantization")))
+    if importlib.util.find_spec(library) is not None}
 
 SCALARS = ("base_color", "normal_scale", "method", "wrap", "metallic", "roughness",
            "occlusion_strength", "emissive_color", "emissive_strength", "alpha_mode",
@@ -167,19 +173,23 @@ def test_alpha_modes_render_opaque_masked_and_blended():
 # ---------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("compress", [None, *CODECS])
 @pytest.mark.parametrize("suffix", [".glb", ".gltf"])
-def test_gltf_round_trip_keeps_every_field(tmp_path, suffix, recwarn):
+def test_gltf_round_trip_keeps_every_field(tmp_path, suffix, compress, recwarn):
     material = full_material()
-    path = globe().texmap.save(tmp_path / f"m{suffix}", materials=[material])[0]
-    check_gltf_rules(path)
+    path = globe().texmap.save(tmp_path / f"m{suffix}", materials=[material],
+                               compress=compress)[0]
+    if compress is None:  # the Python rules read plain accessors (the validator: every file)
+        check_gltf_rules(path)
     with pytest.warns(MaterialWarning, match="KHR_texture_transform of material 0's "
                                              "baseColorTexture, material 0's emissiveTexture"):
         _, (back,) = pvtexmap.read(path)
     assert back.name == "full"
     assert_same_material(back, material)
     _, doc = images_of(path)
-    assert sorted(doc["extensionsUsed"]) == ["KHR_materials_emissive_strength",
-                                             "KHR_texture_transform"]
+    assert sorted(doc["extensionsUsed"]) == sorted(["KHR_materials_emissive_strength",
+                                                    "KHR_texture_transform",
+                                                    *CODECS.get(compress, ())])
     written = doc["materials"][0]
     assert written["alphaMode"] == "MASK" and written["alphaCutoff"] == 0.375
     assert "doubleSided" not in written  # glTF's default, false
@@ -289,10 +299,18 @@ def test_written_material_files_pass_the_khronos_validator(tmp_path, gltf_valida
     doc["images"][0]["uri"] = "photo.jpg"
     source.write_text(json.dumps(doc))
     read = pvtexmap.read(source)  # its JPEG passes through
-    for suffix in (".glb", ".gltf"):
-        path = mesh.texmap.save(tmp_path / f"m{suffix}", materials=materials)[0]
-        assert_valid(gltf_validator, path)
-        assert_valid(gltf_validator, pvtexmap.save(read, tmp_path / f"jpeg{suffix}")[0])
+    # every extension pvtexmap writes, with each geometry compression it has
+    for compress in (None, *CODECS):
+        for suffix in (".glb", ".gltf"):
+            name = f"{compress}{suffix}"
+            path = mesh.texmap.save(tmp_path / f"m_{name}", materials=materials,
+                                    compress=compress)[0]
+            assert_valid(gltf_validator, path)
+            used = set(gltf_json_and_bin(path)[0]["extensionsUsed"])
+            assert {"KHR_texture_transform", "KHR_materials_emissive_strength",
+                    *CODECS.get(compress, ())} <= used, name
+            assert_valid(gltf_validator, pvtexmap.save(read, tmp_path / f"jpeg_{name}",
+                                                       compress=compress)[0])
 
 
 def test_save_puts_bakes_into_their_slots(tmp_path):
