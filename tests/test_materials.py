@@ -520,3 +520,60 @@ def test_command_line_reads_a_textured_ply_with_its_texture(tmp_path, capsys):
     main(["convert", str(tmp_path / "coloured.ply"), str(tmp_path / "coloured.vtp"), "--quiet"])
     kept = pv.read(tmp_path / "coloured.vtp")
     np.testing.assert_array_equal(kept.point_data["RGB"], coloured.point_data["RGB"])
+
+
+# ---------------------------------------------------------------------------
+# bad input: clear errors, nothing half-written
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", [".glb", ".gltf", ".obj", ".ply", ".usda"])
+@pytest.mark.parametrize("field, value", [
+    ("texture", "notes.txt"), ("normal_map", np.zeros(5, np.uint8)),
+    ("emissive", np.zeros((4, 4, 7), np.uint8)), ("occlusion", {"not": "an image"})])
+def test_a_material_image_that_is_not_an_image_is_refused_naming_it(tmp_path, suffix, field,
+                                                                   value):
+    if suffix == ".usda":
+        pytest.importorskip("pxr")
+    (tmp_path / "notes.txt").write_text("not an image")
+    if isinstance(value, str):
+        value = tmp_path / value
+    material = Material("bad", texture=checker(8, 8))
+    setattr(material, field, value)
+    out = tmp_path / "out"
+    out.mkdir()
+    with pytest.raises((ValueError, TypeError), match=f"bad {field.replace('_', ' ')}"):
+        globe().texmap.save(out / f"m{suffix}", materials=[material])
+    assert list(out.iterdir()) == []
+
+
+@pytest.mark.parametrize("kind", ["ply", "draco", "meshopt"])
+def test_a_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch, kind):
+    """PLY and compressed glTF go to a temporary name too: a write that fails half-way
+    leaves the file that was there as it was, and no part file."""
+    from contextlib import contextmanager
+
+    from pvtexmap import fileaccess, gltffile, plyfile
+
+    library = {"draco": "DracoPy", "meshopt": "meshoptimizer"}.get(kind)
+    if library is not None:
+        pytest.importorskip(library)
+    path = tmp_path / ("m.ply" if kind == "ply" else "m.glb")
+    options = {} if kind == "ply" else {"compress": kind}
+    mesh = globe()
+    mesh.texmap.save(path, **options)
+    before = {file.name: file.read_bytes() for file in tmp_path.iterdir()}
+
+    @contextmanager
+    def failing(target):
+        with fileaccess.replacing(target) as file:
+            file.write(b"half")
+            raise OSError("disk full")
+
+    if kind == "ply":
+        monkeypatch.setattr(plyfile, "replacing", failing)
+    else:
+        monkeypatch.setattr(gltffile, "replacing", failing)
+    with pytest.raises(OSError, match="disk full"):
+        mesh.scale(2).texmap.save(path, **options)
+    assert {file.name: file.read_bytes() for file in tmp_path.iterdir()} == before
