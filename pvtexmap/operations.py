@@ -85,7 +85,8 @@ class Option:
     materials has no command-line or ParaView form). ``positional``: the
     accessor takes it as its first argument(s) after the mesh. ``vtk_name``: the
     VTK/ParaView spelling where VTK's convention names the idea otherwise (a writer's
-    ``FileName``).
+    ``FileName``). ``volume``: a "mesh" option that takes a volume (a
+    ``vtkImageData``) too, so ParaView's input port accepts one.
     """
 
     name: str
@@ -97,10 +98,13 @@ class Option:
     front_ends: tuple = FRONT_ENDS
     positional: bool = False
     vtk_name: str = ""
+    volume: bool = False
 
     def __post_init__(self):
         if self.kind not in KINDS:
             raise ValueError(f"option {self.name}: unknown kind {self.kind!r}")
+        if self.volume and self.kind != "mesh":
+            raise ValueError(f"option {self.name}: only a mesh option takes a volume too")
         if (self.kind == "choice") != bool(self.choices):
             raise ValueError(f"option {self.name}: choices go with kind 'choice' only")
         if self.default is None and self.none is None:
@@ -675,7 +679,7 @@ OPERATIONS = (
         "coordinates.", "bake",
         options=(Option("source", "mesh", None, "Where the values come from: a surface, a "
                         "point cloud, or a volume (an image data set, sampled at each "
-                        "texel's surface point).", none="this mesh"),
+                        "texel's surface point).", none="this mesh", volume=True),
                  Option("arrays", "arrays", None, "The arrays to bake (point data first, then "
                         "cell data).", none="the active scalars"),
                  SIZE, PADDING,

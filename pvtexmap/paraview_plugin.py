@@ -207,14 +207,16 @@ def _methods(base, option):
         option, camel, f"Set{camel}", _defaults(option), doc, **hidden))}
 
 
-def _input(name, port, doc, optional=False):
-    """An input port of vtkPolyData (``optional``: it may be left unconnected)."""
+def _input(name, port, doc, optional=False, volume=False):
+    """An input port of vtkPolyData (``optional``: it may be left unconnected; ``volume``:
+    it takes a vtkImageData too)."""
 
     def decorate(cls):
         if optional:
             cls = smhint.xml("<Optional/>")(cls)
         cls = smdomain.xml(f"<Documentation>{escape(doc)}</Documentation>")(cls)
-        cls = smdomain.datatype(dataTypes=["vtkPolyData"], composite_data_supported=False)(cls)
+        types = ["vtkPolyData", "vtkImageData"] if volume else ["vtkPolyData"]
+        cls = smdomain.datatype(dataTypes=types, composite_data_supported=False)(cls)
         return smproperty.input(name=name, port_index=port)(cls)
 
     return decorate
@@ -237,7 +239,8 @@ def _proxy(entry):
             namespace.update(_methods(base, option))
     cls = _input("Input", 0, "The surface.")(type(entry.vtk, (base,), namespace))
     for port, option in enumerate(meshes, 1):
-        cls = _input(option.camel, port, option.description, not option.required)(cls)
+        cls = _input(option.camel, port, option.description, not option.required,
+                     option.volume)(cls)
     names = {"name": f"pvtexmap{entry.vtk}", "label": f"pvtexmap {entry.label}",
              "support_reload": False}
     if entry.output == "file":

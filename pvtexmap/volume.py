@@ -45,10 +45,12 @@ class Volume(NamedTuple):
                 "cells": self.cells}
 
 
-def is_volume(data):
+def is_volume(data, *, flat=False):
     """Whether ``data`` is a ``vtkImageData`` of more than one slice (a 3-D texture in
-    world space) rather than an image."""
-    return isinstance(data, vtkImageData) and data.GetDimensions()[2] > 1
+    world space) rather than an image; with ``flat``, any ``vtkImageData`` (where no
+    image is meant, as a bake's source: one slice, or none, for :func:`read_volume` to
+    refuse)."""
+    return isinstance(data, vtkImageData) and (flat or data.GetDimensions()[2] > 1)
 
 
 def read_volume(data, *, array=None, name="volume"):

@@ -7,8 +7,8 @@ properties on ParaView's own sphere (with ParaView's ghost cells generator)
 and writes OUT/plugin-<rank>.npz: what each filter gave on this rank, and the
 spherical mapping's and tangents' corners and the area distortion keyed by
 cell centre; runs the filters that need the whole mesh
-and the bakes on the mapped sphere; and writes OUT/mapped.obj with the
-plugin's writer.
+and the bakes on the mapped sphere (the arrays' bake from a volume too); and
+writes OUT/mapped.obj with the plugin's writer.
 """
 
 import inspect
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 from paraview import servermanager
-from paraview.simple import GhostCellsGenerator, LoadPlugin, Sphere
+from paraview.simple import GhostCellsGenerator, LoadPlugin, Sphere, Wavelet
 from pieces import GHOST, triangles
 from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
@@ -137,6 +137,16 @@ def main(out, image):
             result["quality_centres"] = points[triangles(piece)[own]].mean(axis=1)
             result["quality_area"] = vtk_to_numpy(
                 piece.GetCellData().GetArray("UV Area Distortion"))[own]
+    # a volume (ParaView's Wavelet, vtkImageData) on the bake's source port, which takes one;
+    # the texture transfer's takes none
+    volume = Wavelet(WholeExtent=[-2, 2, -2, 2, -2, 2])
+    bake = globals()["pvtexmapBakeArrays"](Input=mapped, Source=volume, Size=[16, 16])
+    transfer = globals()["pvtexmapTransferTexture"](Input=mapped, Texture=image)
+    for name, proxy in (("volume_source", bake), ("volume_transfer_source", transfer)):
+        domain = proxy.GetProperty("Source").SMProperty.GetDomain("input_type")
+        result[f"{name}_accepted"] = bool(domain.IsInDomain(volume.SMProxy, 0))
+    baked = local(bake).GetPointData().GetArray("RTData")
+    result["volume_bake"] = np.zeros(0) if baked is None else vtk_to_numpy(baked)
     # the writer (File > Save Data in the GUI): one file, from process 0
     path = Path(out) / "mapped.obj"
     writer = servermanager.writers.pvtexmapTexturedMeshWriter(Input=mapped, FileName=str(path),

@@ -250,6 +250,35 @@ def shown(entry):
     return properties
 
 
+def test_the_bake_takes_a_volume_on_its_source_port_in_paraview(plugin_runs):
+    """ParaView's bake of the arrays takes a vtkImageData (the Wavelet) as its source, as
+    bake(source=volume) does, and bakes what this Python's filter bakes from the same
+    volume; the texture transfer's source port takes none."""
+    from vtkmodules.vtkFiltersSources import vtkSphereSource
+    from vtkmodules.vtkImagingCore import vtkRTAnalyticSource
+
+    from pvtexmap import filters
+
+    one, = plugin_runs[1][1]
+    assert bool(one["volume_source_accepted"])
+    assert not bool(one["volume_transfer_source_accepted"])
+    sphere = vtkSphereSource()
+    sphere.SetThetaResolution(40)
+    sphere.SetPhiResolution(24)
+    mapped = filters.TextureMapToSphere()
+    mapped.SetInputConnection(sphere.GetOutputPort())
+    volume = vtkRTAnalyticSource()
+    volume.SetWholeExtent(-2, 2, -2, 2, -2, 2)
+    bake = filters.BakeArrays()
+    bake.SetInputConnection(mapped.GetOutputPort())
+    bake.SetSourceConnection(volume.GetOutputPort())
+    bake.SetSize(16)
+    bake.Update()
+    want = vtk_to_numpy(bake.GetOutput().GetPointData().GetArray("RTData"))
+    assert want.shape == (16 * 16,) and np.ptp(want) > 1
+    np.testing.assert_allclose(one["volume_bake"], want, rtol=1e-5)
+
+
 def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
     for ranks, (stdout, results) in plugin_runs.items():
         assert all(f"rank {rank}: plugin done" in stdout for rank in range(ranks))

@@ -724,6 +724,21 @@ def test_volume_bake_bad_input(fine_field):
         plane.texmap.bake(source=fine_field, arrays="f", size=8, max_distance=0.1)
     with pytest.warns(SamplingWarning, match="outside the volume"):
         plane.translate((5, 0, 0)).texmap.bake(source=fine_field, arrays="f", size=8)
+    for empty in (vtkImageData(), pv.ImageData()):  # a volume, not a mesh to extract
+        with pytest.raises(ValueError, match="source is empty .*give it dimensions and values"):
+            plane.texmap.bake(source=empty, size=8)
+
+
+def test_a_volume_of_one_slice_bakes_in_world_space():
+    """A vtkImageData of one slice is a bake's volume too (no image is meant there): a field
+    linear in x and y on the plane z = 0 bakes to its values at the texel centres."""
+    plane = pv.Plane(i_size=1.5, j_size=2).triangulate().texmap.planar()
+    flat = pv.ImageData(dimensions=(4, 5, 1), spacing=(0.5, 0.5, 1), origin=(-0.75, -1, 0))
+    flat["f"] = flat.points[:, 0] + 2 * flat.points[:, 1]
+    image = plane.texmap.bake(source=flat, size=8, padding=0).images["f"]
+    x = (np.arange(8) + 0.5) / 8 * 1.5 - 0.75
+    y = 1 - (np.arange(8) + 0.5) / 8 * 2  # row 0 at the top
+    np.testing.assert_allclose(image, x[None, :] + 2 * y[:, None], atol=1e-6)
 
 
 def test_volume_bake_filter_matches_accessor(fine_field):
@@ -739,6 +754,30 @@ def test_volume_bake_filter_matches_accessor(fine_field):
     image = np.asarray(pv.wrap(alg.GetOutput())["f"]).reshape(16, 16)[::-1]  # row 0 on top
     np.testing.assert_array_equal(image, plane.texmap.bake(source=fine_field, arrays="f",
                                                            size=16).images["f"])
+
+
+def test_the_bake_filter_reads_a_volume_smaller_than_its_image_whole():
+    """A volume on the source port (here through a pipeline connection) is asked for its
+    whole extent, not the baked image's (VTK reported that a 4^3 volume lacks the 32 x 32
+    image's extent)."""
+    from vtkmodules.vtkCommonExecutionModel import vtkTrivialProducer
+
+    from pvtexmap.filters import BakeArrays
+
+    plane = pv.Plane().triangulate().texmap.planar()
+    grid = pv.ImageData(dimensions=(4, 4, 4), spacing=(0.4,) * 3, origin=(-0.6,) * 3)
+    grid["f"] = grid.points[:, 0] ** 2
+    producer = vtkTrivialProducer()
+    producer.SetOutput(grid)
+    alg = BakeArrays()
+    alg.SetInputData(plane)
+    alg.SetSourceConnection(producer.GetOutputPort())
+    alg.SetSize(32)
+    with pv.VtkErrorCatcher() as caught:
+        alg.Update()
+    assert caught.events == []
+    image = np.asarray(pv.wrap(alg.GetOutput())["f"]).reshape(32, 32)[::-1]
+    np.testing.assert_array_equal(image, plane.texmap.bake(source=grid, size=32).images["f"])
 
 
 def test_a_pyvista_texture_of_height_1_is_a_1d_texture():

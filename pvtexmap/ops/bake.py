@@ -269,7 +269,7 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
                               "frames by pvtexmap.volume.VolumeSeries(frames, times)", "source")
     if not series:
         still_texture(time, what)
-    volume = series or is_volume(source)
+    volume = series or is_volume(source, flat=True)
     if arrays is None:
         name = (source.name if series else read_volume(source, name="source").name if volume
                 else active_scalars_name(surface.mesh if source is None else source))
