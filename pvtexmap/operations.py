@@ -200,12 +200,14 @@ class Parallel:
       whole mesh and sends each piece its cells of the result (``why`` says why
       it needs the whole mesh);
     - "distributed": each piece runs it, and sends what other pieces may decide
-      (occlusion rays) to them (``reduce`` names the filters' hook that exchanges
-      them; ``why`` says what the piece would get wrong without a ghost level);
+      (occlusion rays, points to locate) to them (``reduce`` names the filters' hook
+      that exchanges them; ``why`` says why another piece may decide, or with
+      ``ghosts``, what the piece would get wrong without a ghost level);
     - "whole": the mesh must be in one process (``why`` says why).
 
     ``ghosts`` with a "reduced" policy: it also asks for a ghost level while
-    the defaults are computed (the fitted plane counts a shared point once).
+    the defaults are computed (the fitted plane counts a shared point once); with a
+    "distributed" one: it asks for one more ghost level and drops it again.
     """
 
     policy: str = "local"
@@ -822,7 +824,7 @@ OPERATIONS = (
                  NAME, OCCLUSION),
         products=(*_WRITES_TCOORDS, Product("points", VISIBLE)), vtk="TextureMapToCamera",
         parallel=Parallel("distributed", "the normals of the points on a piece's edge "
-                          "would be the piece's own", reduce="occlusion")),
+                          "would be the piece's own", reduce="occlusion", ghosts=True)),
     Operation(
         "bake_views", "Photos from calibrated cameras baked into a texture on the mesh's "
         "texture coordinates.", "camera",
@@ -852,7 +854,8 @@ OPERATIONS = (
                   Product("points", CLOSEST_POINTS), Product("points", DISTANCE),
                   Product("tcoords", "tcoords", option=True)),
         vtk="LocatePoints",
-        parallel=_whole("the closest point may lie on any piece of the mesh")),
+        parallel=Parallel("distributed", "the closest point may lie on any piece of the mesh",
+                          reduce="nearest")),
     Operation(
         "surface_points", "The surface points at texture coordinates: the cell covering each, "
         "its barycentric weights and 3-D point, and how many charts overlap there.", "probe",
@@ -869,7 +872,8 @@ OPERATIONS = (
         products=(*(Product("points", name) for name in PROBE_ARRAYS),
                   Product("points", SURFACE_HITS), Product("tcoords", TCOORDS)),
         vtk="SurfacePointsFromUV",
-        parallel=_whole("any piece of the mesh may cover a texture coordinate")),
+        parallel=Parallel("distributed", "any piece of the mesh may cover a texture "
+                          "coordinate", reduce="covering")),
 )
 
 BY_NAME = {operation.name: operation for operation in OPERATIONS}

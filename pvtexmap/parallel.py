@@ -27,20 +27,23 @@ exchanged.
 from __future__ import annotations
 
 import numpy as np
-from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkDoubleArray
-from vtkmodules.vtkCommonDataModel import vtkDataSetAttributes, vtkPolyData
+from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
+from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkPoints
+from vtkmodules.vtkCommonDataModel import (vtkCellArray, vtkDataSet, vtkDataSetAttributes,
+                                           vtkPolyData)
 from vtkmodules.vtkFiltersCore import vtkAppendPolyData
 from vtkmodules.vtkParallelCore import vtkCommunicator
 
-from ._checks import as_flag
+from ._checks import as_flag, as_points, as_uv
 from .bvh import MeshArrays
 from .camera import hidden
 from .camerafile import to_camera
 from .meshdata import (Surface, as_polydata, bounds, cells_of, drop_ghost_cells, ghost_levels,
-                       lowest_of_cells, merged_points, owned_points)
-from .names import HANDEDNESS, ORIGINAL_IDS, VISIBLE
+                       lowest_of_cells, merged_points, owned_points, query_array)
+from .names import (CELL_IDS, CORNER_IDS, DISTANCE, HANDEDNESS, ORIGINAL_IDS, QUERY_IDS,
+                    SURFACE_HITS, TCOORDS, VALID_MASK, VISIBLE)
 from .ops import scalar_range, uv_area_totals
+from .probe import SAME_POINT
 from .uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, plane_extent,
                   plane_moments, plane_points)
 
@@ -365,23 +368,220 @@ def _occlusion(run, values, mesh, ranks):
         return hidden(points, center, occluders, tolerance=tolerance).astype(np.uint8)
 
     flags = test(origins)
-    for first, second in ranks.pairs():
-        other = second if ranks.rank == first else first
-        if ranks.rank == first:
-            ranks.send_array(origins, other)
-            theirs = ranks.receive_array(other)
-            ranks.send_array(test(theirs), other)
-            flags |= ranks.receive_array(other)
-        else:
-            theirs = ranks.receive_array(other)
-            ranks.send_array(origins, other)
-            answer = test(theirs)
-            flags |= ranks.receive_array(other)
-            ranks.send_array(answer, other)
+    for answer in _asked(ranks, origins, test, meshes=False).values():
+        flags |= answer
     if result is not None:
         visible[np.flatnonzero(visible)[flags > 0]] = 0
         result.GetPointData().GetArray(VISIBLE).Modified()
     return result
+
+
+def _asked(ranks, queries, answer, *, meshes=True):
+    """Every other process's answer to this process's ``queries`` (a (K, C) array), by
+    process: each process sends its queries to every other, which answers them from its
+    own piece with ``answer(theirs)``, a vtkPolyData (``meshes``) or an array. Taken in
+    the order of :meth:`Ranks.pairs`, so no exchange waits on another. Memory: this
+    process's queries and one other process's queries and answer at a time."""
+    send = ranks.send if meshes else ranks.send_array
+    receive = ranks.receive if meshes else ranks.receive_array
+    answers = {}
+    for first, second in ranks.pairs():
+        other = second if ranks.rank == first else first
+        if ranks.rank == first:
+            ranks.send_array(queries, other)
+            theirs = ranks.receive_array(other)
+            send(answer(theirs), other)
+            answers[other] = receive(other)
+        else:
+            theirs = ranks.receive_array(other)
+            ranks.send_array(queries, other)
+            mine = answer(theirs)
+            answers[other] = receive(other)
+            send(mine, other)
+    return answers
+
+
+def _probed_everywhere(run, mesh, ranks, queries, changed):
+    """A probe's answers to this process's queries from every piece of the mesh, in
+    process order (None for a process without a piece), every process taking part.
+
+    ``queries()`` gives this process's queries, checked (so a bad one fails here,
+    on every process, and never in another's answer); each piece's own cells
+    (its ghost cells are another's) answer with ``run(piece, **changed(asked))``,
+    their "Cell Ids" and "Corner Ids" made the cell and point GlobalIds where the
+    piece has them, so that they name the same cells on every process.
+    """
+    own = drop_ghost_cells(mesh)
+    made = {}
+
+    def answer(asked):
+        if not len(asked):
+            return vtkPolyData()
+        found = run(own, **changed(asked))
+        for name, ids in ((CELL_IDS, own.GetCellData().GetGlobalIds()),
+                          (CORNER_IDS, own.GetPointData().GetGlobalIds())):
+            if ids is not None:
+                local = vtk_to_numpy(found.GetPointData().GetArray(name))
+                local[local >= 0] = vtk_to_numpy(ids)[local[local >= 0]]
+        return found
+
+    def part():  # a failure (a bad query, a bad option) is every process's
+        made["queries"] = np.ascontiguousarray(queries())
+        if own.GetNumberOfPoints():
+            # with no queries of its own, one at the origin checks the options
+            made["mine"] = answer(made["queries"] if len(made["queries"]) else
+                                  np.zeros((1, made["queries"].shape[1])))
+        return [0.0]
+
+    ranks.sum(part, [0.0])
+    answers = _asked(ranks, made["queries"], answer if "mine" in made else
+                     lambda asked: vtkPolyData())
+    answers[ranks.rank] = made.get("mine")
+    found = [answers[rank] for rank in range(ranks.size)]
+    return made["queries"], [None if piece is None or not piece.GetPointData().GetNumberOfArrays()
+                             else piece for piece in found]
+
+
+def _query_rows(value, name, tcoords):
+    """A probe's queries on this process as :func:`pvtexmap.meshdata.query_array` gives
+    them (none for an empty piece of the query mesh), checked finite."""
+    if isinstance(value, vtkDataSet) and value.GetNumberOfPoints() == 0:
+        return np.zeros((0, 2 if tcoords else 3))
+    rows = query_array(value, name, tcoords=tcoords)
+    if tcoords:
+        as_uv(rows)
+    else:
+        as_points(rows, name)
+    return rows
+
+
+def _nearest(run, values, mesh, ranks):
+    """locate on a piece: each of its queries' closest point over every piece of the mesh.
+
+    Each process sends its points to every other, which locates them on its
+    own cells (:func:`_probed_everywhere`); the nearest found wins, a tie of
+    distance going to the lower global cell id (without cell GlobalIds, to
+    the lower process), as one process's tie goes to the lower triangle: a
+    mesh whose cell GlobalIds follow its cells gives one process's output bit
+    for bit. Memory: a piece's queries, and one answer per process for them.
+    """
+    queries, found = _probed_everywhere(
+        run, mesh, ranks, lambda: _query_rows(values["points"], "points", False),
+        lambda asked: {"points": asked})
+    found = [piece for piece in found if piece is not None]
+    if not len(queries):
+        return vtkPolyData()
+    if not found:  # no process holds a piece: the empty input
+        return None
+    columns = {name: np.stack([vtk_to_numpy(piece.GetPointData().GetArray(name))
+                               for piece in found]) for name in (VALID_MASK, DISTANCE, CELL_IDS)}
+    key = [(-columns[VALID_MASK][i].astype(np.int64), columns[DISTANCE][i], columns[CELL_IDS][i])
+           for i in range(len(found))]
+    pick = np.zeros(len(queries), np.int64)
+    best = key[0]
+    for index, (valid, distance, cell) in enumerate(key[1:], 1):
+        better = (valid < best[0]) | ((valid == best[0]) & (
+            (distance < best[1]) | ((distance == best[1]) & (cell < best[2]))))
+        pick[better] = index
+        best = tuple(np.where(better, new, old) for new, old in zip((valid, distance, cell), best))
+    return _vertex_rows(found, pick * len(queries) + np.arange(len(queries)))
+
+
+def _covering(run, values, mesh, ranks):
+    """surface_points on a piece: its queries' surface points on every piece of the mesh.
+
+    Each process sends its (u, v) to every other, which finds every surface
+    point of them on its own cells (:func:`_probed_everywhere`); the hits of
+    all pieces are taken in the order of their global cell ids (without cell
+    GlobalIds, process by process), and a hit within
+    :data:`pvtexmap.probe.SAME_POINT` of the whole mesh's diagonal of one taken
+    before is the same surface point, as one process counts them: each query
+    gets its first hit (with ``every``, all) and how many there are.
+    """
+    every = as_flag(values["every"], "every")
+    queries, found = _probed_everywhere(
+        run, mesh, ranks, lambda: _query_rows(values["uv"], "uv", True),
+        lambda asked: {"uv": asked, "every": True})
+    box = whole_bounds(mesh, ranks)
+    found = [piece for piece in found if piece is not None]
+    if not len(queries):
+        return vtkPolyData()
+    if not found:  # no process holds a piece: the empty input
+        return None
+    rows = {name: np.concatenate([vtk_to_numpy(piece.GetPointData().GetArray(name))
+                                  for piece in found]) for name in (QUERY_IDS, CELL_IDS)}
+    points = np.concatenate([vtk_to_numpy(piece.GetPoints().GetData()) for piece in found])
+    order = np.lexsort((np.arange(len(points)), rows[CELL_IDS], rows[QUERY_IDS]))
+    query = rows[QUERY_IDS][order]
+    same2 = (SAME_POINT ** 2) * float(np.sum((box[1] - box[0]) ** 2))
+    kept = np.ones(len(order), bool)
+    starts = np.flatnonzero(np.diff(query, prepend=-1))
+    for start, end in zip(starts, [*starts[1:], len(order)]):
+        for row in range(start + 1, end):  # a query that several hits share
+            taken = points[order[start:row][kept[start:row]]]
+            kept[row] = not (((taken - points[order[row]]) ** 2).sum(axis=1) <= same2).any()
+    order, query = order[kept], query[kept]
+    hits = np.bincount(query, minlength=len(queries))
+    if not every:
+        first = np.full(len(queries), -1, np.int64)
+        first[query[::-1]] = order[::-1]  # the first of each query's hits
+        order, query = first, np.arange(len(queries))
+    out = _vertex_rows(found, order)
+    data = out.GetPointData()
+    for name in (CELL_IDS, CORNER_IDS):
+        vtk_to_numpy(data.GetArray(name))[order < 0] = -1
+    vtk_to_numpy(data.GetArray(SURFACE_HITS))[:] = hits[query]
+    vtk_to_numpy(data.GetArray(TCOORDS))[:] = np.asarray(queries, np.float64)[query]
+    if not every:
+        data.RemoveArray(QUERY_IDS)
+    return out
+
+
+def _vertex_rows(meshes, rows):
+    """The vertices ``rows`` of probe outputs (one vertex per point), counted through
+    ``meshes`` one after another, as one new vtkPolyData with the point arrays every one
+    has (their roles the first's); a row of -1 gets zeros."""
+    rows = np.asarray(rows, np.int64)
+    take, missing = np.maximum(rows, 0), rows < 0
+
+    def stacked(arrays):
+        values = np.concatenate(arrays)
+        values = (values[take] if len(values) else
+                  np.zeros((rows.size, *values.shape[1:]), values.dtype))
+        values[missing] = 0
+        return values
+
+    out = vtkPolyData()
+    points = vtkPoints()
+    points.SetData(_named(stacked([vtk_to_numpy(mesh.GetPoints().GetData())
+                                   for mesh in meshes]), "Points"))
+    out.SetPoints(points)
+    verts = vtkCellArray()
+    verts.SetData(numpy_to_vtkIdTypeArray(np.arange(rows.size + 1, dtype=np.int64), deep=True),
+                  numpy_to_vtkIdTypeArray(np.arange(rows.size, dtype=np.int64), deep=True))
+    out.SetVerts(verts)
+    first, data = meshes[0].GetPointData(), out.GetPointData()
+    for index in range(first.GetNumberOfArrays()):
+        name = first.GetArrayName(index)
+        arrays = [mesh.GetPointData().GetArray(name) for mesh in meshes]
+        if first.GetArray(index) is not None and all(
+                array is not None and array.GetNumberOfComponents() ==
+                first.GetArray(index).GetNumberOfComponents() for array in arrays):
+            data.AddArray(_named(stacked([vtk_to_numpy(array) for array in arrays]), name))
+    for role in range(vtkDataSetAttributes.NUM_ATTRIBUTES):
+        active = first.GetAbstractAttribute(role)
+        if active is not None and data.GetArray(active.GetName()) is not None:
+            data.SetActiveAttribute(active.GetName(), role)
+    return out
+
+
+
+# ---------------------------------------------------------------------------
+# The ray bakes: the mesh on every process, each its own piece of the detailed
+# mesh, the nearest hit over the pieces
+# ---------------------------------------------------------------------------
+
+_CHUNK = 1 << 20  # values per reduction: a large image's buffers stay a few MB
 
 
 def joined(pieces):
@@ -622,7 +822,7 @@ def _clim(values, mesh, ranks):
 
 
 # the hooks of the policy "distributed", by the table's Parallel.reduce
-DISTRIBUTE = {"occlusion": _occlusion}
+DISTRIBUTE = {"occlusion": _occlusion, "nearest": _nearest, "covering": _covering}
 
 REDUCE = {"plane": _plane, "center": _center, "cylinder": _cylinder, "cube": _cube,
           "uv_scale": _uv_scale, "bounds": _bounds, "clim": _clim}
@@ -639,10 +839,9 @@ _SAID = {
     "gathered": "Under MPI the cells each piece owns are gathered into process 0 ({why}), "
                 "which runs it on the whole mesh.",
     "distributed": "Under MPI each piece runs it and sends what another piece may decide "
-                   "(a point's occlusion ray) to the other processes, which answer from "
-                   "their own pieces: the queries travel, never the pieces, and N processes "
-                   "give what one gives. It asks for one more ghost level and drops it "
-                   "again (without one, {why}).",
+                   "(a point's occlusion ray, a point to locate) to the other processes, "
+                   "which answer from their own pieces: the queries travel, never the "
+                   "pieces, and N processes give what one gives.",
     "whole": "Under MPI the mesh must be in one process (the others empty): {why}.",
 }
 
@@ -652,7 +851,11 @@ def described(parallel, output):
     :class:`pvtexmap.operations.Parallel`) of an operation whose output is ``output``
     ("mesh", "image" or "file"), as a filter's docstring says it."""
     text = _SAID[parallel.policy].format(why=parallel.why)
-    if parallel.ghosts:
+    if parallel.policy == "distributed":
+        text += (f" It asks for one more ghost level and drops it again (without one, "
+                 f"{parallel.why})." if parallel.ghosts else
+                 f" Another piece may decide: {parallel.why}.")
+    elif parallel.ghosts:
         text += f" It asks for a ghost level while it computes them; without one, {parallel.why}."
     if parallel.policy == "gathered" and output == "mesh":
         text += (" Each piece's output is its own cells of the result, and the ghost levels "
@@ -674,7 +877,9 @@ def ghosts_upstream(parallel, values, levels):
 def wants_ghost_level(parallel, values):
     """Whether an operation of MPI policy ``parallel`` (a :class:`pvtexmap.operations.Parallel`)
     asks for a ghost level, given its option ``values``."""
-    return parallel.policy in ("ghosts", "distributed") or (
+    if parallel.policy == "distributed":
+        return parallel.ghosts
+    return parallel.policy == "ghosts" or (
         parallel.ghosts and _GHOSTS_WHILE[parallel.reduce](values))
 
 

@@ -35,6 +35,9 @@ from ._checks import as_points, as_triangles, as_uv
 from .bvh import Bvh
 
 MAX_COMPONENTS = 3  # texture coordinates of 1 (u), 2 (u, v) or 3 (u, v, w) components
+# two triangles' 3-D points within this fraction of the bounding-box diagonal are one surface
+# point (bvh.cpp's kSamePoint, which UvGrid counts hits by)
+SAME_POINT = 1e-9
 
 
 class Located(NamedTuple):

@@ -198,6 +198,35 @@ class PieceSource(VTKPythonAlgorithmBase):
         return 1
 
 
+class QueryPieces(VTKPythonAlgorithmBase):
+    """Points to look up (a probe's second input) handed out in contiguous chunks, one
+    per piece, in their order: the pieces' outputs one after another are the whole's.
+
+    ``uv``, if given, become the points' active texture coordinates.
+    """
+
+    def __init__(self, points, uv=None):
+        super().__init__(nInputPorts=0, nOutputPorts=1, outputType="vtkPolyData")
+        self.points, self.uv = np.asarray(points, np.float64), uv
+
+    def RequestInformation(self, request, inInfo, outInfo):
+        outInfo.GetInformationObject(0).Set(vtkAlgorithm.CAN_HANDLE_PIECE_REQUEST(), 1)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        info = outInfo.GetInformationObject(0)
+        rows = np.array_split(np.arange(len(self.points)),
+                              info.Get(Pipeline.UPDATE_NUMBER_OF_PIECES()))[
+            info.Get(Pipeline.UPDATE_PIECE_NUMBER())]
+        out = vtkPolyData.GetData(outInfo)
+        points = vtkPoints()
+        points.SetData(_array(self.points[rows], "Points"))
+        out.SetPoints(points)
+        if self.uv is not None:
+            out.GetPointData().SetTCoords(_array(np.asarray(self.uv)[rows], "uv"))
+        return 1
+
+
 class FirstPieceSource(VTKPythonAlgorithmBase):
     """A serial reader: the whole mesh as piece 0, every other piece empty."""
 

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 import pyvista as pv
 from helpers import vtk_messages, vtk_quiet
-from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, PieceSource,
+from pieces import (FRAME_TOL_DEG, UV_TOL, FirstPieceSource, PieceSource, QueryPieces,
                     assert_pieces_equal_whole, cases, corners, cut, differences,
-                    meshes, run_filters, sphere, triangles)
+                    meshes, owners, run_filters, sphere, triangles)
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkDoubleArray
 from vtkmodules.vtkCommonDataModel import vtkPolyData
@@ -527,6 +527,145 @@ class SomePiecesSource(PieceSource):
         return 1
 
 
+def _probe_mesh():
+    """The two spheres with texture coordinates projected along z (each sphere's front
+    and back, and the two spheres, overlap in texture space), a point and a cell array."""
+    mesh = _two_spheres(True)
+    xy = mesh.points[:, :2]
+    mesh.active_texture_coordinates = (xy - xy.min(axis=0)) / np.ptp(xy, axis=0)
+    mesh.point_data["height"] = mesh.points[:, 2]
+    mesh.cell_data["part"] = np.arange(mesh.n_cells, dtype=np.int32) % 7
+    for data in (mesh.GetPointData(), mesh.GetCellData()):
+        data.SetActiveGlobalIds("GlobalIds")
+    return mesh
+
+
+def _probe(cls, mesh, queries, settings, source, rank=0, size=1, ghost_levels=0,
+           controller=None):
+    """Probe ``cls`` on piece ``rank`` of ``size`` of ``mesh`` (from ``source``) and of
+    ``queries`` (a :class:`QueryPieces`): the errors reported, and the output."""
+    alg = cls()
+    if controller is not None:
+        alg.SetController(controller)
+    for setter, value in settings.items():
+        getattr(alg, setter)(value)
+    upstream = source(mesh), queries()  # Python algorithms: kept while the pipeline runs
+    alg.SetInputConnection(upstream[0].GetOutputPort())
+    alg.SetInputConnection(1, upstream[1].GetOutputPort())
+    messages = _quiet_update(alg, rank, size, ghost_levels)
+    out = vtkPolyData()
+    out.ShallowCopy(alg.GetOutputDataObject(0))
+    return messages, out
+
+
+def _probe_split(cls, mesh, queries, settings, size, ghost_levels=0, source=PieceSource):
+    return run_ranks(size, lambda rank, controller: _probe(
+        cls, mesh, queries, settings, source, rank, size, ghost_levels, controller))
+
+
+def _stacked(outputs):
+    """name -> the point array of the outputs one after another (and "points")."""
+    outs = [pv.wrap(out) for out in outputs if out.GetNumberOfPoints()]
+    found = {name: np.concatenate([out.point_data[name] for out in outs])
+             for name in outs[0].point_data.keys()}
+    found["points"] = np.concatenate([out.points for out in outs])
+    return found, outs[0].point_data.active_texture_coordinates_name
+
+
+# queries: points round both spheres, on them (their points and edges' midpoints: ties
+# between the cells that share them, across pieces too)
+_RNG = np.random.default_rng(28)
+_PROBED = _probe_mesh()
+_AROUND = np.concatenate([_RNG.uniform((-1.2, -1.2, -3.0), (2.0, 1.2, 3.0), (400, 3)),
+                          _PROBED.points[::3],
+                          _PROBED.points[_PROBED.regular_faces[::5, :2]].mean(axis=1)])
+
+
+@pytest.mark.parametrize(("size", "ghost_levels", "settings"),
+                         [(2, 0, {}), (3, 0, {}), (2, 1, {}), (2, 0, {"SetMaxDistance": 0.3})])
+def test_locate_on_pieces_finds_the_closest_point_of_every_piece(size, ghost_levels, settings):
+    queries = lambda: QueryPieces(_AROUND)  # noqa: E731
+    _, whole = _probe(filters.LocatePoints, _PROBED, queries, settings, FirstPieceSource)
+    split = _probe_split(filters.LocatePoints, _PROBED, queries, settings, size, ghost_levels)
+    assert not any(messages for messages, _ in split)
+    (want, tcoords), (got, got_tcoords) = _stacked([whole]), _stacked([o for _, o in split])
+    assert sorted(got) == sorted(want) and got_tcoords == tcoords
+    for name, values in want.items():  # one process's, bit for bit (cell GlobalIds in order)
+        np.testing.assert_array_equal(got[name], values, err_msg=name)
+    assert {"height", "part", "Distance", "Cell Ids"} <= set(want)
+    # the bar means something: many points' closest cell lies on another rank's piece
+    chunks = np.array_split(np.arange(len(_AROUND)), size)
+    owner = np.array([ranks for ranks, rows in enumerate(chunks) for _ in rows])
+    cell_owner = owners(_PROBED, size)[np.maximum(want["Cell Ids"], 0)]
+    assert ((cell_owner != owner) & (want["vtkValidPointMask"] == 1)).sum() > 100
+    if settings:
+        assert 0 < (want["vtkValidPointMask"] == 0).sum() < len(_AROUND)
+
+
+_UV = np.concatenate([np.stack(np.meshgrid(np.linspace(-0.05, 1.05, 23),
+                                           np.linspace(-0.05, 1.05, 19)), -1).reshape(-1, 2),
+                      _PROBED.active_texture_coordinates[::4]])
+
+
+@pytest.mark.parametrize(("size", "ghost_levels", "every"),
+                         [(2, 0, False), (3, 0, False), (2, 1, True), (3, 0, True)])
+def test_surface_points_on_pieces_are_every_pieces_hits(size, ghost_levels, every):
+    queries = lambda: QueryPieces(np.zeros((len(_UV), 3)), _UV)  # noqa: E731
+    settings = {"SetEvery": every}
+    _, whole = _probe(filters.SurfacePointsFromUV, _PROBED, queries, settings,
+                      FirstPieceSource)
+    split = _probe_split(filters.SurfacePointsFromUV, _PROBED, queries, settings, size,
+                         ghost_levels)
+    assert not any(messages for messages, _ in split)
+    (want, tcoords), (got, got_tcoords) = _stacked([whole]), _stacked([o for _, o in split])
+    if every:  # each piece's query ids are its own queries'
+        starts = np.cumsum([0, *(len(rows) for rows in np.array_split(_UV, size))])
+        got["Query Ids"] = np.concatenate([pv.wrap(out)["Query Ids"] + start
+                                           for start, (_, out) in zip(starts, split)])
+    assert sorted(got) == sorted(want) and got_tcoords == tcoords
+    for name, values in want.items():
+        np.testing.assert_array_equal(got[name], values, err_msg=name)
+    # hits where charts overlap, and none off the charts; overlaps across pieces among them
+    hits = want["Surface Hits"]
+    assert (hits >= 2).sum() > 50 and (hits >= 3).sum() > 0
+    missed = len(_UV) - np.unique(want["Query Ids"]).size if every else (hits == 0).sum()
+    assert missed > 10
+    if every:
+        cell_owner = owners(_PROBED, size)[want["Cell Ids"]]
+        spread = [len(set(cell_owner[want["Query Ids"] == q])) for q in np.flatnonzero(hits > 1)]
+        assert sum(count > 1 for count in spread) > 20
+
+
+def test_probes_with_empty_pieces_of_the_mesh_or_of_the_queries():
+    # 3 ranks, the mesh on two, the queries on all three: the empty piece's queries are
+    # answered by the others; a rank whose query piece is empty outputs no point
+    queries = lambda: QueryPieces(_AROUND)  # noqa: E731
+    _, whole = _probe(filters.LocatePoints, _PROBED, queries, {}, FirstPieceSource)
+    split = _probe_split(filters.LocatePoints, _PROBED, queries, {}, 3,
+                         source=lambda mesh: SomePiecesSource(mesh, 2))
+    assert all(out.GetNumberOfPoints() for _, out in split)
+    np.testing.assert_array_equal(_stacked([o for _, o in split])[0]["Distance"],
+                                  pv.wrap(whole)["Distance"])
+    few = lambda: QueryPieces(_AROUND[:1])  # noqa: E731
+    split = _probe_split(filters.LocatePoints, _PROBED, few, {}, 2)
+    assert [out.GetNumberOfPoints() for _, out in split] == [1, 0]
+    assert pv.wrap(split[0][1])["Distance"][0] == pv.wrap(_probe(
+        filters.LocatePoints, _PROBED, few, {}, FirstPieceSource)[1])["Distance"][0]
+
+
+def test_a_bad_query_on_one_rank_is_an_error_on_every_rank():
+    def work(rank, controller):
+        points = _AROUND.copy()
+        if rank == 1:
+            points[-1] = np.nan  # rank 1's piece of the queries
+        return _probe(filters.LocatePoints, _PROBED, lambda: QueryPieces(points), {},
+                      PieceSource, rank, 2, 0, controller)[0]
+
+    first, second = run_ranks(2, work)
+    assert len(second) == 1 and "NaN" in second[0]
+    assert len(first) == 1 and "another process failed" in first[0]
+
+
 def _gathered_ranks(name, mesh, size, source, ghost_levels=0):
     """Filter ``name`` on ``size`` ranks: each rank's (messages, input piece, output)."""
 
@@ -682,13 +821,15 @@ def test_the_mpi_policies_are_the_ones_documented():
         by_policy.setdefault(getattr(filters, name)._entry.parallel.policy, set()).add(name)
     assert by_policy["gathered"] == {*GATHERED, "TexturedMeshWriter"}
     assert set(BAKES) <= by_policy["whole"]
-    assert by_policy["distributed"] == {"TextureMapToCamera"}
+    assert {"TextureMapToCamera", "LocatePoints", "SurfacePointsFromUV"} <= by_policy[
+        "distributed"]
     text = (Path(__file__).parents[1] / "docs" / "paraview.rst").read_text()
     for name in by_policy["gathered"] | by_policy["whole"] | by_policy["distributed"]:
         assert f"``{name}``" in text, name
     for name in by_policy["gathered"]:
         assert "gathered into process 0" in getattr(filters, name).__doc__, name
-    assert "the queries travel, never the pieces" in filters.TextureMapToCamera.__doc__
+    for name in by_policy["distributed"]:
+        assert "the queries travel, never the pieces" in getattr(filters, name).__doc__, name
 
 
 def _baked(name):
