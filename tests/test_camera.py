@@ -674,6 +674,31 @@ def test_project_writes_what_the_camera_never_saw_transparent(tmp_path, suffix):
     assert not mapped["Visible"][mapped.regular_faces[~shown]].all(axis=1).any()
 
 
+def test_what_the_camera_never_saw_is_not_drawn(tmp_path):
+    """The projected file read back and rendered: of a floor whose right half lies outside
+    the photo, the left half alone is drawn (not the whole 2 x 2)."""
+    import pvtexmap
+    from pvtexmap import ops
+    from pvtexmap.imagedata import read_image
+    from pvtexmap.plotting import render
+
+    floor = pv.Plane(i_size=2, j_size=2, i_resolution=20, j_resolution=20)
+    # the image's right edge at x = 0: u = (20 x + 31.5 + 0.5) / 32
+    camera = ([[200.0, 0, 31.5], [0, 200, 31.5], [0, 0, 1]], _DOWN["R"], _DOWN["t"])
+    mapped = ops.project(floor, camera=camera, image_size=(32, 64))
+    white = np.full((64, 32, 3), 255, np.uint8)
+    pvtexmap.save(ops.photo_textured(mapped, white), tmp_path / "p.glb")
+    mesh, materials = pvtexmap.read(tmp_path / "p.glb")
+    render(mesh, tmp_path / "shot.png", materials=materials, view="xy", background="black",
+           window_size=(200, 200))
+    drawn = read_image(tmp_path / "shot.png")[..., :3].min(axis=2) > 100  # lit white
+    width, height = (np.ptp(np.flatnonzero(drawn.any(axis=a))) + 1 for a in (0, 1))
+    assert drawn.sum() == width * height  # one rectangle
+    # the points at x = 0 land on the image's edge, outside it: the triangles that touch
+    # them are not drawn either, so the drawn part is 0.9 wide
+    assert width / height == pytest.approx(0.9 / 2, abs=0.01)
+
+
 def test_projected_glb_passes_the_khronos_validator(tmp_path, gltf_validator):
     import pvtexmap
     from pvtexmap import ops

@@ -513,6 +513,14 @@ def test_command_line_reads_a_textured_ply_with_its_texture(tmp_path, capsys):
     framed, (material,) = pvtexmap.read(tmp_path / "framed.glb")
     np.testing.assert_array_equal(material.texture, image)
     assert "Tangents" in framed.point_data
+    # texcoord lists of the wrong length: one line naming the file and the face
+    (tmp_path / "bad.ply").write_text(PLY_HEADER.format(texture="tex.png") + PLY_FACES.replace(
+        "3 0 2 3 6 0.5 0 1 1 0.5 1", "3 0 2 3 4 0.5 0 1 1"))
+    with pytest.raises(SystemExit) as exited:
+        main(["convert", str(tmp_path / "bad.ply"), str(tmp_path / "bad.glb"), "--quiet"])
+    assert exited.value.code == 2 and not (tmp_path / "bad.glb").exists()
+    assert ("bad.ply': face 1: its texcoord list has 4 numbers; a face of 3 corners needs 6"
+            in capsys.readouterr().err)
     # coloured vertices without a texture: VTK's reader, which keeps the colours
     coloured = pv.Plane(i_resolution=2, j_resolution=2).triangulate()
     coloured.point_data["RGB"] = np.arange(27, dtype=np.uint8).reshape(9, 3)
