@@ -106,8 +106,8 @@ def save(textured_mesh, path, *, compress=None, position_bits=None, normal_bits=
     ----------
     textured_mesh : pvtexmap.textured.TexturedMesh or (mesh, materials)
         ``mesh`` may be a list of meshes or a ``pyvista.MultiBlock`` (sharing
-        one atlas, as :func:`atlas_many` maps them): one file, each mesh its
-        own part, with one material for all of them or one each.
+        one atlas, as :func:`atlas_many` maps them): one file, with one
+        material for all of them or one each.
     path : str or os.PathLike
         ``.obj``, ``.gltf``, ``.glb``, ``.ply``, ``.usd``, ``.usda``, ``.usdc`` or ``.usdz``.
     compress : {"draco", "meshopt"}, optional

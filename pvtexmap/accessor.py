@@ -663,8 +663,8 @@ class TexmapAccessor:
 
     @_operation
     def bake_normal_map(self, high, *, size=1024, dtype="uint8", space="tangent",
-                        max_distance=None, padding=4, convention="opengl", check_memory=True,
-                        progress_bar=False):
+                        max_distance=None, padding=4, convention="opengl", udim=False,
+                        check_memory=True, progress_bar=False):
         """Bake the normals of a detailed mesh into a normal map on this mesh's UVs.
 
         For every texel (centre ``u = (col + 0.5) / W``, ``v = 1 - (row + 0.5) / H``)
@@ -711,7 +711,7 @@ class TexmapAccessor:
 
     @_operation
     def bake(self, *, source=None, arrays=None, size=1024, padding=4, max_distance=None,
-             cmap=None, clim=None, time=None, check_memory=True, progress_bar=False):
+             cmap=None, clim=None, time=None, udim=False, check_memory=True, progress_bar=False):
         """Bake point or cell arrays into textures on this mesh's UVs.
 
         Point arrays are interpolated barycentrically at each texel centre, cell
@@ -747,7 +747,7 @@ class TexmapAccessor:
 
     @_operation
     def transfer_texture(self, source, texture, *, size=1024, padding=4, method="bilinear",
-                         wrap="repeat", check_memory=True, progress_bar=False):
+                         wrap="repeat", udim=False, check_memory=True, progress_bar=False):
         """The image a texture on ``source``'s UV layout makes on this mesh's layout.
 
         Meant for the same surface unwrapped again (for example after
@@ -777,7 +777,7 @@ class TexmapAccessor:
     @_operation
     def bake_ao(self, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
                 bent_normals=False, dtype="uint8", search_distance=None, padding=4,
-                check_memory=True, progress_bar=False):
+                udim=False, check_memory=True, progress_bar=False):
         """Bake ambient occlusion (or bent normals) into a map on this mesh's UVs.
 
         Each texel's point is found on ``high`` (this mesh when None) by the ray
@@ -815,8 +815,8 @@ class TexmapAccessor:
 
     @_operation
     def bake_thickness(self, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
-                       dtype="uint16", search_distance=None, padding=4, check_memory=True,
-                       progress_bar=False):
+                       dtype="uint16", search_distance=None, padding=4, udim=False,
+                       check_memory=True, progress_bar=False):
         """Bake the thickness of a closed mesh behind each texel into a map on this mesh's UVs.
 
         Each texel's point on ``high`` (this mesh when None) is found as for
@@ -843,8 +843,8 @@ class TexmapAccessor:
 
     @_operation
     def bake_curvature(self, *, high=None, curvature="mean", size=1024, dtype="uint16",
-                       max_curvature=None, search_distance=None, padding=4, check_memory=True,
-                       progress_bar=False):
+                       max_curvature=None, search_distance=None, padding=4, udim=False,
+                       check_memory=True, progress_bar=False):
         """Bake the curvature of a detailed mesh (or this one) into a map on this mesh's UVs.
 
         The point curvatures of ``high`` (this mesh when None; welded by position;
@@ -874,7 +874,7 @@ class TexmapAccessor:
 
     @_operation
     def bake_height(self, high, *, size=1024, dtype="uint16", search_distance=None, padding=4,
-                    check_memory=True, progress_bar=False):
+                    udim=False, check_memory=True, progress_bar=False):
         """Bake a height (displacement) map of a detailed mesh on this mesh's UVs.
 
         Each texel holds the signed distance along this mesh's unit normal from
@@ -905,7 +905,7 @@ class TexmapAccessor:
 
     @_operation
     def bake_position(self, *, high=None, size=1024, dtype="uint16", search_distance=None,
-                      padding=4, check_memory=True, progress_bar=False):
+                      padding=4, udim=False, check_memory=True, progress_bar=False):
         """Bake a position map (the object-space point of each texel) on this mesh's UVs.
 
         The points are those :meth:`bake_height` finds on ``high`` (this mesh's
@@ -929,7 +929,7 @@ class TexmapAccessor:
 
     @_operation
     def bake_ids(self, *, high=None, array=None, size=1024, search_distance=None, padding=4,
-                 check_memory=True, progress_bar=False):
+                 udim=False, check_memory=True, progress_bar=False):
         """Bake a material or ID map: a colour per value of a cell array, on this mesh's UVs.
 
         Each texel takes the value of the integer cell array ``array`` of ``high``

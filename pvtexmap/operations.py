@@ -345,6 +345,11 @@ PADDING = Option("padding", "padding", 4,
 CHECK_MEMORY = Option("check_memory", "flag", True,
                       "Refuse a bake whose estimated peak memory exceeds the memory available "
                       "(as pvtexmap.bake.bake_memory estimates it); off, it goes ahead anyway.")
+UDIM_BAKE = Option("udim", "flag", False,
+                   "Bake one image of the size per UDIM tile the texture coordinates lie on "
+                   "(tile 1001 at u, v in [0, 1), then upward along u, ten a row: what "
+                   "repack(udim=True) lays out), each tile on its own; the result is a dict "
+                   "of each tile's number to its bake.", front_ends=("python",))
 CMAP = Option("cmap", "cmap", None, "A colour map for a scalar: a matplotlib name or a (K, 3|4) "
               "table of colours.", none="no colour map")
 CLIM = Option("clim", "pair", None, "The scalar values at the ends of the colour map.",
@@ -672,7 +677,7 @@ OPERATIONS = (
                         choices=SPACES),
                  Option("max_distance", "number", None, "How far the rays look either way.",
                         none="5% of the high mesh's bounding-box diagonal"),
-                 PADDING, CONVENTION, CHECK_MEMORY),
+                 PADDING, CONVENTION, UDIM_BAKE, CHECK_MEMORY),
         products=(Product("image", NORMAL_MAP), Product("image", BAKE_MASK)), output="image",
         vtk="BakeNormalMap", cli=("bake", "normal-map"),
         parallel=_RAYS_ANYWHERE),
@@ -695,7 +700,7 @@ OPERATIONS = (
                          "with * (.vti volumes) is read as one, its frames at times 0, 1, ... "
                          "in the order of their names.", none="a still source",
                          front_ends=("python", "vtk", "cli")),
-                 CHECK_MEMORY),
+                 UDIM_BAKE, CHECK_MEMORY),
         products=(Product("image", "arrays", option=True), Product("image", BAKE_MASK)),
         output="image", vtk="BakeArrays", cli=("bake", "arrays"),
         parallel=_whole("it bakes one image from the whole mesh, with source values from "
@@ -706,7 +711,7 @@ OPERATIONS = (
         options=(Option("source", "mesh", REQUIRED, "The mesh the texture belongs to, with "
                         "texture coordinates.", positional=True),
                  replace(TEXTURE_IN, doc="Its texture, as any texture."),
-                 SIZE, PADDING, METHOD, WRAP, CHECK_MEMORY),
+                 SIZE, PADDING, METHOD, WRAP, UDIM_BAKE, CHECK_MEMORY),
         products=(Product("image", TEXTURE), Product("image", BAKE_MASK)), output="image",
         vtk="TransferTexture", cli=("bake", "transfer-texture"),
         parallel=_whole("it bakes one image from the whole mesh, looking anywhere on the "
@@ -724,7 +729,7 @@ OPERATIONS = (
                  replace(_MAP_DTYPE, default="uint8", doc="The pixel type: uint8 and uint16 "
                          "scale the unoccluded fraction from 0 to 1; float32 (an array, not a "
                          "PNG) holds it."),
-                 _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+                 _SEARCH_DISTANCE, PADDING, UDIM_BAKE, CHECK_MEMORY),
         products=(Product("image", AMBIENT_OCCLUSION), Product("image", BAKE_MASK)),
         output="image", vtk="BakeAmbientOcclusion", cli=("bake", "ao"),
         parallel=_whole("its rays may meet any part of the mesh")),
@@ -736,7 +741,7 @@ OPERATIONS = (
                         "How far the rays look for the far side; uint8 and uint16 scale the "
                         "thickness from 0 to it.",
                         none="the high mesh's bounding-box diagonal"),
-                 _SEED, _MAP_DTYPE, _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+                 _SEED, _MAP_DTYPE, _SEARCH_DISTANCE, PADDING, UDIM_BAKE, CHECK_MEMORY),
         products=(Product("image", THICKNESS), Product("image", BAKE_MASK)), output="image",
         vtk="BakeThickness", cli=("bake", "thickness"),
         parallel=_whole("its rays cross the whole mesh")),
@@ -756,7 +761,7 @@ OPERATIONS = (
                         "The mean curvature that gets the full value (its square for Gaussian "
                         "curvature, 1 for convexity).",
                         none="the largest magnitude baked"),
-                 _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+                 _SEARCH_DISTANCE, PADDING, UDIM_BAKE, CHECK_MEMORY),
         products=(Product("image", CURVATURE), Product("image", BAKE_MASK)), output="image",
         vtk="BakeCurvature", cli=("bake", "curvature"),
         parallel=_whole("it bakes one image from the whole mesh, whose curvature needs every "
@@ -768,7 +773,7 @@ OPERATIONS = (
                  SIZE, replace(_MAP_DTYPE, doc="The pixel type: uint8 and uint16 scale the "
                                "heights from their range (returned with the image); float32 "
                                "(an array, not a PNG) holds them in world units."),
-                 _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+                 _SEARCH_DISTANCE, PADDING, UDIM_BAKE, CHECK_MEMORY),
         products=(Product("image", HEIGHT), Product("image", BAKE_MASK)), output="image",
         vtk="BakeHeight", cli=("bake", "height"),
         parallel=_RAYS_ANYWHERE),
@@ -779,7 +784,7 @@ OPERATIONS = (
                  replace(_MAP_DTYPE, doc="The pixel type: uint8 and uint16 scale the "
                          "coordinates from one range for x, y and z (returned with the "
                          "image); float32 (an array, not a PNG) holds them."),
-                 _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+                 _SEARCH_DISTANCE, PADDING, UDIM_BAKE, CHECK_MEMORY),
         products=(Product("image", POSITION), Product("image", BAKE_MASK)), output="image",
         vtk="BakePosition", cli=("bake", "position"),
         parallel=_RAYS_ANYWHERE),
@@ -789,7 +794,7 @@ OPERATIONS = (
         options=(_HIGH_OR_SELF,
                  Option("array", "array", None, "The integer cell array whose values get the "
                         "colours.", none='"Material Ids", or the cell index without it'),
-                 SIZE, _SEARCH_DISTANCE, PADDING, CHECK_MEMORY),
+                 SIZE, _SEARCH_DISTANCE, PADDING, UDIM_BAKE, CHECK_MEMORY),
         products=(Product("image", ID_MAP), Product("image", BAKE_MASK)), output="image",
         vtk="BakeIds", cli=("bake", "ids"),
         parallel=_RAYS_ANYWHERE),

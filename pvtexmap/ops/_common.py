@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import bake as _bake
 from .._checks import OPTION, OptionError, as_count, as_flag, as_name, as_size
+from ..atlas import MAX_UDIM_TILES, UDIM_COLUMNS, UDIM_FIRST
 from ..names import (BITANGENTS, HANDEDNESS, NORMALS, ORIGINAL_IDS, TANGENTS, TEXEL_COVERED,
                      TEXEL_MISSED)
 from ..seams import extend_rows, merge_points, split_seams
@@ -169,3 +170,88 @@ def _filled(image, mask, fill_rest):
     if not fill_rest:
         return image
     return fill(image, ((mask & TEXEL_COVERED) > 0) & ((mask & TEXEL_MISSED) == 0))
+
+
+def _udim_tiles(uv, triangles):
+    """The UDIM number of each triangle: of the tile its centroid lies on (tile 1001 at
+    u, v in [0, 1), ten a row along u), or a ValueError for triangles off every tile."""
+    centres = np.floor(np.asarray(uv, np.float64)[triangles].mean(axis=1)).astype(np.int64)
+    column, row = centres[:, 0], centres[:, 1]
+    rows = MAX_UDIM_TILES // UDIM_COLUMNS
+    off = int(np.count_nonzero((column < 0) | (column >= UDIM_COLUMNS) | (row < 0)
+                               | (row >= rows)))
+    if off:
+        raise OptionError(f"{off} triangle(s) lie off the UDIM tiles (u in [0, {UDIM_COLUMNS}), "
+                          f"v in [0, {rows})); lay the charts out on tiles with "
+                          "mesh.texmap.repack(udim=True), or bake without " + OPTION, "udim")
+    return UDIM_FIRST + column + UDIM_COLUMNS * row
+
+
+class _Layout(NamedTuple):
+    """Where a bake's texels go: one image of ``size`` (W, H), or one of that size per
+    UDIM tile of ``tiles`` (their numbers, ascending), side by side in one raster as
+    wide as all of them, each tile rasterized, padded and filled on its own. The bakes
+    compute on the whole raster and :meth:`result` cuts it into tiles."""
+
+    size: tuple
+    rings: int
+    fill: bool
+    tiles: tuple | None
+
+    @property
+    def canvas(self):
+        """(width, height) of the whole raster."""
+        width, height = self.size
+        return (width * max(1, len(self.tiles or ())), height)
+
+    def _columns(self, value, k):
+        """Tile ``k``'s columns of an (H, W, ...) image (a copy), of every image of a dict."""
+        if isinstance(value, dict):
+            return {name: self._columns(image, k) for name, image in value.items()}
+        if isinstance(value, np.ndarray) and value.ndim >= 2:
+            width = self.size[0]
+            return value[:, k * width:(k + 1) * width].copy()
+        return value
+
+    def raster(self, uv, triangles):
+        """:func:`pvtexmap.bake.rasterize_uv` of the triangles, tile by tile (each moved
+        back to [0, 1]), its triangle ids those of ``triangles``."""
+        if not self.tiles:  # one image (or no triangle: rasterize_uv says so)
+            return _bake.rasterize_uv(uv, triangles, self.size, padding=self.rings)
+        numbers, parts = _udim_tiles(uv, triangles), []
+        for number in self.tiles:
+            rows = np.flatnonzero(numbers == number)
+            tile = number - UDIM_FIRST
+            part = _bake.rasterize_uv(uv - (tile % UDIM_COLUMNS, tile // UDIM_COLUMNS),
+                                      triangles[rows], self.size, padding=self.rings)
+            found = part.triangle >= 0
+            parts.append(part._replace(triangle=np.where(
+                found, rows[np.where(found, part.triangle, 0)], -1).astype(np.int32)))
+        return _bake.Raster(*(np.concatenate(arrays, axis=1) for arrays in zip(*parts)))
+
+    def filled(self, image, mask):
+        """``image`` (the whole raster's) filled as the bake's padding says, tile by tile."""
+        if not self.fill or self.tiles is None:
+            return _filled(image, mask, self.fill)
+        return np.concatenate([_filled(self._columns(image, k), self._columns(mask, k), True)
+                               for k in range(len(self.tiles))], axis=1)
+
+    def result(self, baked):
+        """The bake's result (a NamedTuple of images, mask and the like), or with tiles a
+        dict of each tile's UDIM number to its result: the tile's columns of every image
+        and of the mask, the rest (a range) shared by all tiles."""
+        if self.tiles is None:
+            return baked
+        return {number: type(baked)(*(self._columns(value, k) for value in baked))
+                for k, number in enumerate(self.tiles)}
+
+
+def _layout(padding, size, udim, uv, triangles):
+    """The :class:`_Layout` of a bake of ``size`` with ``padding``: with ``udim``, on the
+    tiles ``uv`` (per point) lays ``triangles`` on."""
+    rings, fill_rest = _rings(padding)
+    size = as_size(size)
+    if not as_flag(udim, "udim"):
+        return _Layout(size, rings, fill_rest, None)
+    return _Layout(size, rings, fill_rest,
+                   tuple(int(n) for n in np.unique(_udim_tiles(uv, triangles))))

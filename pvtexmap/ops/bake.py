@@ -12,7 +12,7 @@ from .._checks import (OPTION, OptionError, OptionTypeError, as_choice, as_dista
                        as_image)
 from ..bake import (BakedArrays, BakedImage, BakedMap, BakeWarning, ambient_occlusion,
                     bake_normals, colorize, default_max_distance, diagonal, height_normals,
-                    missed, point_curvatures, rasterize_uv, texel_values, thickness)
+                    missed, point_curvatures, texel_values, thickness)
 from ..bvh import Bvh, MeshArrays, closest_points
 from ..imagedata import color_table, read_image
 from ..meshdata import (PointCloud, Surface, active_scalars_name, array_names, has_polygons,
@@ -24,8 +24,8 @@ from ..sampling import filter_pixels, sample_volume, still_texture, to_image_dty
 from ..seams import extend_rows, merge_points
 from ..series import TextureSeries
 from ..volume import VolumeSeries, is_volume, read_volume
-from ._common import (_filled, _frames, _mikktspace_triangles, _report, _require_memory,
-                      _rings, _surface_normals)
+from ._common import (_frames, _Layout, _layout, _mikktspace_triangles, _report,
+                      _require_memory, _surface_normals)
 
 __all__ = ["bake", "bake_ao", "bake_curvature", "bake_height", "bake_ids", "bake_normal_map",
            "bake_position", "bake_thickness", "normal_map_from_height", "transfer_texture"]
@@ -63,7 +63,8 @@ def _warn_missed(mask, max_distance, what, option="max_distance", stacklevel=3):
 
 
 def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", max_distance=None,
-                    padding=4, convention="opengl", check_memory=True, progress=None):
+                    padding=4, convention="opengl", udim=False, check_memory=True,
+                    progress=None):
     """A normal map of ``high`` on this mesh's texture coordinates (see
     :func:`pvtexmap.bake.bake_normals`), encoded by
     :func:`pvtexmap.normalmap.encode_normal_map` (float32: the unit vectors
@@ -72,38 +73,39 @@ def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", ma
     counted in a :class:`pvtexmap.bake.BakeWarning`. A bake whose estimated peak
     memory (:func:`pvtexmap.bake.bake_memory`) exceeds the memory available is
     refused with a ValueError unless ``check_memory`` is False. Returns a
-    :class:`pvtexmap.bake.BakedImage`."""
+    :class:`pvtexmap.bake.BakedImage` (with ``udim``: one per tile, see
+    :ref:`udim-bakes`)."""
     dtype = as_dtype(dtype, BAKE_DTYPES)
     space = as_choice(space, "space", SPACES)
     convention = as_choice(convention, "convention", CONVENTIONS)
     surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
+    layout = _layout(padding, size, udim, uv, surface.triangles)
     high_surface = Surface(joined(high))
-    _require_memory(check_memory, "normal map", size, _bake.FLOAT_NORMAL_MAP_TEXEL_BYTES
+    _require_memory(check_memory, "normal map", layout.canvas, _bake.FLOAT_NORMAL_MAP_TEXEL_BYTES
                     if dtype == np.float32 else _bake.NORMAL_MAP_TEXEL_BYTES, surface,
                     high_surface)
     if max_distance is None:
         max_distance = default_max_distance(high_surface.points)
     uv, low = _bake_frames(surface, uv, tangent=space == "tangent", progress=None if progress
                            is None else lambda fraction, stage: progress(0.1 * fraction, stage))
-    rings, fill_rest = _rings(padding)
     _report(progress, 0.1, "rasterizing")
-    raster = rasterize_uv(uv, low.triangles, size, padding=rings)
+    raster = layout.raster(uv, low.triangles)
     _report(progress, 0.2, "casting rays")
     high_arrays = MeshArrays(high_surface.points, high_surface.triangles,
                              _surface_normals(high_surface))
     baked = bake_normals(raster, low, high_arrays, space=space, max_distance=max_distance)
     _warn_missed(baked.mask, max_distance, "surface of the high mesh")
     _report(progress, 0.9, "encoding")
-    return BakedImage(_normal_image(baked.normals, baked.mask, fill_rest, dtype, convention),
-                      baked.mask)
+    return layout.result(BakedImage(_normal_image(baked.normals, baked.mask, layout, dtype,
+                                                  convention), baked.mask))
 
 
-def _normal_image(normals, mask, fill_rest, dtype, convention):
+def _normal_image(normals, mask, layout, dtype, convention):
     """Unit normals per texel as a normal map's image (float32: the vectors themselves,
-    green flipped for DirectX), filled first when ``fill_rest``."""
-    if fill_rest:  # the means of unit vectors, made unit again
-        normals = _filled(normals, mask, True)
+    green flipped for DirectX), filled first when the ``layout``'s padding says so."""
+    if layout.fill:  # the means of unit vectors, made unit again
+        normals = layout.filled(normals, mask)
         normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
     if dtype != np.float32:
         return encode_normal_map(normals, dtype=dtype, convention=convention)
@@ -143,15 +145,15 @@ def normal_map_from_height(mesh, *, height, value_range=None, strength=1.0, dtyp
         heights = lo + pixels / float(np.iinfo(pixels.dtype).max) * (hi - lo)
     rows, cols = heights.shape
     _require_memory(check_memory, "normal map", (cols, rows), _bake.MAP_TEXEL_BYTES, surface)
-    rings, fill_rest = _rings(padding)
+    layout = _layout(padding, (cols, rows), False, uv, surface.triangles)
     uv, low = _bake_frames(surface, uv, tangent=True, progress=None if progress is None
                            else lambda fraction, stage: progress(0.2 * fraction, stage))
     _report(progress, 0.2, "rasterizing")
-    raster = rasterize_uv(uv, low.triangles, (cols, rows), padding=rings)
+    raster = layout.raster(uv, low.triangles)
     _report(progress, 0.4, "differentiating")
     normals = height_normals(raster, uv, low, heights, strength=strength)
     _report(progress, 0.9, "encoding")
-    return BakedImage(_normal_image(normals, raster.mask, fill_rest, dtype, convention),
+    return BakedImage(_normal_image(normals, raster.mask, layout, dtype, convention),
                       raster.mask)
 
 
@@ -235,7 +237,7 @@ def _volume_values(surface, raster, volumes, values_of):
 
 
 def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=None, cmap=None,
-         clim=None, time=None, check_memory=True, progress=None):
+         clim=None, time=None, udim=False, check_memory=True, progress=None):
     """Arrays baked into textures on this mesh's texture coordinates.
 
     Point arrays are interpolated at each texel (:func:`pvtexmap.bake.texel_values`),
@@ -257,10 +259,12 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     (default: the array's range; a series': that of all its frames). A bake whose
     estimated peak memory (:func:`pvtexmap.bake.bake_memory`) exceeds the memory
     available is refused with a ValueError unless ``check_memory`` is False. Returns
-    a :class:`pvtexmap.bake.BakedArrays`.
+    a :class:`pvtexmap.bake.BakedArrays` (with ``udim``: one per tile, see
+    :ref:`udim-bakes`).
     """
     surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
+    layout = _layout(padding, size, udim, uv, surface.triangles)
     what = "mesh" if source is None else "source"
     series = isinstance(source, TextureSeries)
     if series and not isinstance(source, VolumeSeries):
@@ -312,11 +316,10 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
                      for kind, values in values_of.values())
     texel_bytes = (_bake.ARRAYS_TEXEL_BYTES + _bake.COMPONENT_TEXEL_BYTES * components
                    + (0 if source is None else _bake.SOURCE_TEXEL_BYTES))
-    _require_memory(check_memory, "bake", size, texel_bytes, surface,
+    _require_memory(check_memory, "bake", layout.canvas, texel_bytes, surface,
                     *(() if source is None or volume else (reader,)))
-    rings, fill_rest = _rings(padding)
     _report(progress, 0.1, "rasterizing")
-    raster = rasterize_uv(uv, surface.triangles, size, padding=rings)
+    raster = layout.raster(uv, surface.triangles)
     shape = raster.triangle.shape
     _report(progress, 0.3, "looking up values")
     if source is None:
@@ -338,7 +341,7 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
     _report(progress, 0.8, "writing images")
     images = {}
     for name, (baked, values) in results.items():
-        baked = _filled(baked.reshape(shape + (-1,)), mask, fill_rest).reshape(baked.shape)
+        baked = layout.filled(baked.reshape(shape + (-1,)), mask).reshape(baked.shape)
         if table is None:
             images[name] = _image_of(baked, values.dtype, shape)
             continue
@@ -352,14 +355,14 @@ def bake(mesh, *, source=None, arrays=None, size=1024, padding=4, max_distance=N
             raise OptionError(f"{OPTION} must be two numbers (low, high), got {clim!r}",
                               "clim") from None
         rgb = colorize(baked[:, 0], table, clim=(lo, hi))
-        if not fill_rest:
+        if not layout.fill:
             rgb[~(mask.ravel() > 0) | ((mask.ravel() & TEXEL_MISSED) > 0)] = 0
         images[name] = rgb.reshape(shape + (3,))
-    return BakedArrays(images, mask)
+    return layout.result(BakedArrays(images, mask))
 
 
 def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bilinear",
-                     wrap="repeat", check_memory=True, progress=None):
+                     wrap="repeat", udim=False, check_memory=True, progress=None):
     """The image a texture on ``source``'s texture coordinates makes on this mesh's.
 
     For each texel of this mesh, its surface point is looked up on ``source``
@@ -369,22 +372,23 @@ def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bil
     (:func:`pvtexmap.sample_texture`). The result keeps the texture's dtype and
     channels. A bake whose estimated peak memory (:func:`pvtexmap.bake.bake_memory`)
     exceeds the memory available is refused with a ValueError unless
-    ``check_memory`` is False. Returns a :class:`pvtexmap.bake.BakedImage`.
+    ``check_memory`` is False. Returns a :class:`pvtexmap.bake.BakedImage` (with
+    ``udim``: one per tile, see :ref:`udim-bakes`).
     """
     surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
+    layout = _layout(padding, size, udim, uv, surface.triangles)
     source_surface = Surface(source)
     try:
         source_uv = source_surface.texture_coordinates()
     except ValueError as error:
         raise ValueError(f"source: {error}") from None
-    _require_memory(check_memory, "texture transfer", size, _bake.TRANSFER_TEXEL_BYTES,
+    _require_memory(check_memory, "texture transfer", layout.canvas, _bake.TRANSFER_TEXEL_BYTES,
                     surface, source_surface)
     _report(progress, 0.05, "reading texture")
     pixels = as_image(read_image(texture, name="texture"), "texture")
-    rings, fill_rest = _rings(padding)
     _report(progress, 0.1, "rasterizing")
-    raster = rasterize_uv(uv, surface.triangles, size, padding=rings)
+    raster = layout.raster(uv, surface.triangles)
     inside = raster.triangle.ravel() >= 0
     positions = texel_values(raster, surface.triangles, surface.points).reshape(-1, 3)[inside]
     _report(progress, 0.3, "finding the source's points")
@@ -396,9 +400,8 @@ def transfer_texture(mesh, *, source, texture, size=1024, padding=4, method="bil
     colours = to_image_dtype(filter_pixels(pixels, lookup, method=method, wrap=wrap), pixels.dtype)
     image = np.zeros((raster.triangle.size, pixels.shape[2]), pixels.dtype)
     image[inside] = colours
-    image = _filled(image.reshape(raster.triangle.shape + (pixels.shape[2],)), raster.mask,
-                    fill_rest)
-    return BakedImage(image, raster.mask)
+    image = layout.filled(image.reshape(raster.triangle.shape + (pixels.shape[2],)), raster.mask)
+    return layout.result(BakedImage(image, raster.mask))
 
 
 # ---------------------------------------------------------------------------
@@ -425,7 +428,7 @@ class _Texels(NamedTuple):
     distance: np.ndarray
     high: Surface
     tree: Bvh
-    fill: bool
+    layout: _Layout
 
 
 def _unit_rows(vectors):
@@ -433,20 +436,21 @@ def _unit_rows(vectors):
     return vectors / np.where(length > 0, length, 1.0)[:, None]
 
 
-def _texels(mesh, high, size, padding, search_distance, check_memory, progress, what):
-    """Rasterize ``mesh`` and find each texel's point on ``high`` (the mesh itself when
-    None) along its normal, both ways within ``search_distance``."""
-    rings, fill_rest = _rings(padding)
+def _texels(mesh, high, size, padding, udim, search_distance, check_memory, progress, what):
+    """Rasterize ``mesh`` (on its UDIM tiles with ``udim``) and find each texel's point on
+    ``high`` (the mesh itself when None) along its normal, both ways within
+    ``search_distance``."""
     surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
+    layout = _layout(padding, size, udim, uv, surface.triangles)
     high_surface = surface if high is None else Surface(joined(high))
-    _require_memory(check_memory, what, size, _bake.MAP_TEXEL_BYTES, surface,
+    _require_memory(check_memory, what, layout.canvas, _bake.MAP_TEXEL_BYTES, surface,
                     *(() if high is None else (high_surface,)))
     if search_distance is None:
         search_distance = default_max_distance(high_surface.points)
     search_distance = as_distance(search_distance, "search_distance")
     _report(progress, 0.05, "rasterizing")
-    raster = rasterize_uv(uv, surface.triangles, size, padding=rings)
+    raster = layout.raster(uv, surface.triangles)
     inside = np.flatnonzero(raster.triangle.ravel() >= 0)
     normals = _surface_normals(surface)
     low_points = texel_values(raster, surface.triangles, surface.points).reshape(-1, 3)[inside]
@@ -473,7 +477,7 @@ def _texels(mesh, high, size, padding, search_distance, check_memory, progress, 
     at_hit[zero] = low_normals[zero]
     return _Texels(raster.triangle.shape, inside, mask, low_points, low_normals, points,
                    _unit_rows(at_hit), hits.triangle, hits.barycentric, distance, high_surface,
-                   tree, fill_rest)
+                   tree, layout)
 
 
 def _image(texels, values, fallback=0.0):
@@ -484,7 +488,7 @@ def _image(texels, values, fallback=0.0):
     image = np.full((texels.shape[0] * texels.shape[1], rows.shape[1]), fallback)
     image[texels.inside] = rows
     image = image.reshape(texels.shape + ((rows.shape[1],) if values.ndim > 1 else ()))
-    return _filled(image, texels.mask, texels.fill)
+    return texels.layout.filled(image, texels.mask)
 
 
 def _encoded(image, dtype, value_range):
@@ -504,7 +508,7 @@ def _checked_dtype(dtype):
 
 def bake_ao(mesh, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
             bent_normals=False, dtype="uint8", search_distance=None, padding=4,
-            check_memory=True, progress=None):
+            udim=False, check_memory=True, progress=None):
     """Ambient occlusion (or bent normals) of ``high`` (this mesh when None) on this mesh's
     texture coordinates: per texel, the point its ray along this mesh's normal finds
     on ``high`` (within ``search_distance``, 5% of ``high``'s bounding-box
@@ -513,9 +517,11 @@ def bake_ao(mesh, *, high=None, size=1024, samples=64, max_distance=None, seed=0
     diagonal: every part of ``high`` occludes). The image is the unoccluded fraction
     (1: open), uint8/uint16 scaled from [0, 1]; with ``bent_normals`` the object-space
     mean unoccluded direction, encoded as a normal map. Returns a
-    :class:`pvtexmap.bake.BakedMap`."""
+    :class:`pvtexmap.bake.BakedMap` (with ``udim``: one per tile, see
+    :ref:`udim-bakes`; the rays' shifts follow each texel's place among all the
+    tiles' texels)."""
     dtype = _checked_dtype(dtype)
-    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+    texels = _texels(mesh, high, size, padding, udim, search_distance, check_memory, progress,
                      "occlusion map")
     if max_distance is None:
         max_distance = diagonal(texels.high.points)
@@ -526,24 +532,25 @@ def bake_ao(mesh, *, high=None, size=1024, samples=64, max_distance=None, seed=0
     _report(progress, 0.95, "writing the image")
     if not bent_normals:
         image, value_range = _encoded(_image(texels, occlusion.visible), dtype, (0.0, 1.0))
-        return BakedMap(image, texels.mask, value_range)
+        return texels.layout.result(BakedMap(image, texels.mask, value_range))
     bent = _image(texels, occlusion.bent)
     bent = _unit_rows(bent.reshape(-1, 3)).reshape(bent.shape)
     if dtype == np.float32:
-        return BakedMap(bent.astype(np.float32), texels.mask, None)
-    return BakedMap(encode_normal_map(bent, dtype=dtype), texels.mask, (-1.0, 1.0))
+        return texels.layout.result(BakedMap(bent.astype(np.float32), texels.mask, None))
+    return texels.layout.result(BakedMap(encode_normal_map(bent, dtype=dtype), texels.mask,
+                                         (-1.0, 1.0)))
 
 
 def bake_thickness(mesh, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
-                   dtype="uint16", search_distance=None, padding=4, check_memory=True,
-                   progress=None):
+                   dtype="uint16", search_distance=None, padding=4, udim=False,
+                   check_memory=True, progress=None):
     """The thickness of ``high`` (this mesh when None) behind each texel's point on it
     (:func:`pvtexmap.bake.thickness`: a sphere's diameter, a slab's width), found as
     for :func:`bake_ao`. float32 in world units; uint8/uint16 scaled from
     [0, ``max_distance``] (by default the bounding-box diagonal of ``high``).
-    Returns a :class:`pvtexmap.bake.BakedMap`."""
+    Returns a :class:`pvtexmap.bake.BakedMap` (with ``udim``: one per tile)."""
     dtype = _checked_dtype(dtype)
-    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+    texels = _texels(mesh, high, size, padding, udim, search_distance, check_memory, progress,
                      "thickness map")
     if max_distance is None:
         max_distance = diagonal(texels.high.points)
@@ -553,49 +560,51 @@ def bake_thickness(mesh, *, high=None, size=1024, samples=64, max_distance=None,
     _report(progress, 0.95, "writing the image")
     image, value_range = _encoded(_image(texels, values), dtype,
                                   (0.0, as_distance(max_distance, "max_distance")))
-    return BakedMap(image, texels.mask, value_range)
+    return texels.layout.result(BakedMap(image, texels.mask, value_range))
 
 
 def bake_height(mesh, *, high, size=1024, dtype="uint16", search_distance=None, padding=4,
-                check_memory=True, progress=None):
+                udim=False, check_memory=True, progress=None):
     """A height (displacement) map: per texel, the signed distance along this mesh's
     unit normal from its point to ``high`` (the nearest hit either way within
     ``search_distance``; 0 and TEXEL_MISSED where none). float32 in world units, or
     uint8/uint16 scaled from the baked heights' range, returned in the result's
     ``range`` (``height = lo + pixel / full * (hi - lo)``).
     :func:`pvtexmap.normal_map_from_height` turns it into a normal map. Returns a
-    :class:`pvtexmap.bake.BakedMap`."""
+    :class:`pvtexmap.bake.BakedMap` (with ``udim``: one per tile, all with the range
+    of every tile's heights)."""
     dtype = _checked_dtype(dtype)
-    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+    texels = _texels(mesh, high, size, padding, udim, search_distance, check_memory, progress,
                      "height map")
     _report(progress, 0.9, "writing the image")
     image = _image(texels, texels.distance)
     found = texels.triangle >= 0
     heights = texels.distance[found] if found.any() else np.zeros(1)
     image, value_range = _encoded(image, dtype, (heights.min(), heights.max()))
-    return BakedMap(image, texels.mask, value_range)
+    return texels.layout.result(BakedMap(image, texels.mask, value_range))
 
 
 def bake_position(mesh, *, high=None, size=1024, dtype="uint16", search_distance=None,
-                  padding=4, check_memory=True, progress=None):
+                  padding=4, udim=False, check_memory=True, progress=None):
     """A position map: per texel, the object-space point its ray finds on ``high`` (as
     for :func:`bake_height`; this mesh's own point when None or where it finds none),
     (H, W, 3). float32 in world units, or uint8/uint16 scaled from one range for all
     three axes (the smallest and largest coordinate of the points baked), returned in
-    the result's ``range``. Returns a :class:`pvtexmap.bake.BakedMap`."""
+    the result's ``range`` (with ``udim``: one per tile, all with one range).
+    Returns a :class:`pvtexmap.bake.BakedMap`."""
     dtype = _checked_dtype(dtype)
-    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+    texels = _texels(mesh, high, size, padding, udim, search_distance, check_memory, progress,
                      "position map")
     _report(progress, 0.9, "writing the image")
     coordinates = texels.points if texels.points.size else np.zeros(1)
     image, value_range = _encoded(_image(texels, texels.points), dtype,
                                   (coordinates.min(), coordinates.max()))
-    return BakedMap(image, texels.mask, value_range)
+    return texels.layout.result(BakedMap(image, texels.mask, value_range))
 
 
 def bake_curvature(mesh, *, high=None, curvature="mean", size=1024, dtype="uint16",
-                   max_curvature=None, search_distance=None, padding=4, check_memory=True,
-                   progress=None):
+                   max_curvature=None, search_distance=None, padding=4, udim=False,
+                   check_memory=True, progress=None):
     """The curvature of ``high`` (this mesh when None) at each texel's point on it (found
     as for :func:`bake_height`): the discrete point curvatures of
     :func:`pvtexmap.bake.point_curvatures` on ``high`` welded by position,
@@ -604,12 +613,13 @@ def bake_curvature(mesh, *, high=None, curvature="mean", size=1024, dtype="uint1
     to [0, 1]: 0.5 flat, brighter convex). float32 holds the values; uint8/uint16
     scale mean and Gaussian curvature from ``[-max_curvature, max_curvature]``
     (its square for Gaussian; by default the largest magnitude baked), returned in
-    the result's ``range``. Returns a :class:`pvtexmap.bake.BakedMap`."""
+    the result's ``range`` (with ``udim``: one per tile, all with one range).
+    Returns a :class:`pvtexmap.bake.BakedMap`."""
     curvature = as_choice(curvature, "curvature", CURVATURES)
     dtype = as_dtype(dtype, BAKE_DTYPES)
     if max_curvature is not None:
         max_curvature = as_distance(max_curvature, "max_curvature")
-    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+    texels = _texels(mesh, high, size, padding, udim, search_distance, check_memory, progress,
                      "curvature map")
     _report(progress, 0.5, "measuring curvature")
     surface = texels.high
@@ -629,10 +639,10 @@ def bake_curvature(mesh, *, high=None, curvature="mean", size=1024, dtype="uint1
         scaled = 0.5 + 0.5 * at_hit / max_curvature if max_curvature > 0 else 0.5 + 0 * at_hit
         image, value_range = _encoded(_image(texels, np.clip(scaled, 0.0, 1.0)), dtype,
                                       (0.0, 1.0))
-        return BakedMap(image, texels.mask, value_range)
+        return texels.layout.result(BakedMap(image, texels.mask, value_range))
     limit = max_curvature**2 if curvature == "gaussian" else max_curvature
     image, value_range = _encoded(_image(texels, at_hit), dtype, (-limit, limit))
-    return BakedMap(image, texels.mask, value_range)
+    return texels.layout.result(BakedMap(image, texels.mask, value_range))
 
 
 def _id_colors(ids):
@@ -651,13 +661,14 @@ def _id_colors(ids):
 
 
 def bake_ids(mesh, *, high=None, array=None, size=1024, search_distance=None, padding=4,
-             check_memory=True, progress=None):
+             udim=False, check_memory=True, progress=None):
     """A material or ID map: per texel, the cell array ``array`` of ``high`` (this mesh
     when None) at the triangle its ray finds, as colours (an id's colour is the same
     in every bake: hues a golden-ratio step apart), uint8 RGB; black where nothing was
     found. ``array`` defaults to ``"Material Ids"``, and without that array to the
-    cell index. Returns a :class:`pvtexmap.bake.BakedMap` (range None)."""
-    texels = _texels(mesh, high, size, padding, search_distance, check_memory, progress,
+    cell index. Returns a :class:`pvtexmap.bake.BakedMap` (range None; with ``udim``:
+    one per tile)."""
+    texels = _texels(mesh, high, size, padding, udim, search_distance, check_memory, progress,
                      "ID map")
     name = array
     if name is None and texels.high.cell_values(MATERIAL_IDS) is not None:
@@ -674,4 +685,4 @@ def bake_ids(mesh, *, high=None, array=None, size=1024, search_distance=None, pa
     colours = np.where(found[:, None], _id_colors(ids), 0)
     _report(progress, 0.9, "writing the image")
     image = _image(texels, colours)
-    return BakedMap(np.rint(image).astype(np.uint8), texels.mask, None)
+    return texels.layout.result(BakedMap(np.rint(image).astype(np.uint8), texels.mask, None))

@@ -64,8 +64,8 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
     ----------
     mesh : vtkPolyData, list of vtkPolyData or vtkMultiBlockDataSet
         Several meshes (sharing one atlas, as :func:`pvtexmap.atlas_many` maps them)
-        are written to one file, each its own part (a glTF primitive, a USD
-        subset), with one material for all of them or one each; meshes that all
+        are written to one file, with one material for all of them (written
+        once; in glTF each mesh its own primitive) or one each; meshes that all
         have a ``"Material Ids"`` cell array keep theirs.
     path : str or os.PathLike
         The file; its suffix picks the format.
