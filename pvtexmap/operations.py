@@ -593,7 +593,8 @@ OPERATIONS = (
                          "coordinates (an (N[, C]) array, a colour-map name, a "
                          "pyvista.LookupTable), a (D, H, W[, C]) volume for 3-component ones, "
                          "or a pyvista.ImageData volume, sampled at the points' positions; "
-                         "or a pvtexmap.textures.TextureSeries of such arrays, with time."),
+                         "or a pvtexmap.textures.TextureSeries of such arrays (a "
+                         "pvtexmap.volume.VolumeSeries of such volumes), with time."),
                  replace(METHOD, doc="Texture filter (linear along a 1-D texture, trilinear in "
                                      "a volume; bicubic: Catmull-Rom per axis)."),
                  replace(WRAP, default=None, none="repeat; clamp for a 1-D texture and a "

@@ -484,3 +484,20 @@ def test_the_cli_bakes_a_pattern_of_volumes_at_a_time(atlas_sphere, tmp_path, ca
         cli.main(["--quiet", "bake", "arrays", str(tmp_path / "m.vtp"), str(out), "--source",
                   str(tmp_path / "none_*.vti"), "--time", "0", "--size", "16"])
     assert "no file matches the frames' pattern" in capsys.readouterr().err
+
+
+def test_sample_takes_a_volume_series_at_the_points_world_positions(atlas_sphere):
+    """mesh.texmap.sample(VolumeSeries, time=t) samples in world space as a still volume is
+    sampled: two linear volumes halfway give their mean at every point."""
+    from pvtexmap.volume import VolumeSeries
+
+    frames = [linear_volume(c) for c in LINEAR]
+    series = VolumeSeries(frames, times=[0.0, 2.0])
+    points = atlas_sphere.points.astype(np.float64)
+    got = atlas_sphere.texmap.sample(series, time=1.0)["Texture Colors"]
+    want = (linear_field(LINEAR[0], points) + linear_field(LINEAR[1], points)) / 2
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(atlas_sphere.texmap.sample(series, time=2.0)["Texture Colors"],
+                                  atlas_sphere.texmap.sample(frames[1])["Texture Colors"])
+    with pytest.raises(OptionError, match="needs time, the time to sample it at"):
+        atlas_sphere.texmap.sample(series)

@@ -14,7 +14,7 @@ from ..sampling import (as_texture, filter_texels, sample_texture, sample_volume
                         still_texture, to_image_dtype)
 from ..series import TextureSeries
 from ..seams import extend_rows, merge_points
-from ..volume import is_volume, read_volume
+from ..volume import VolumeSeries, is_volume, read_volume
 from ._common import _active_set, _frames, _report, _seam_normals
 
 __all__ = ["apply_normal_map", "normals", "sample", "tangents", "weld"]
@@ -54,25 +54,32 @@ def sample(mesh, *, texture, method="bilinear", wrap=None, units="normalized", f
     or signed-integer volume's values are kept as floats, unclamped. They are
     written as the active scalars ``name``: (N, C), or (N,) for one channel.
     A :class:`pvtexmap.textures.TextureSeries` (an animated texture of such
-    arrays) is sampled at ``time``: the samples of the frames around it
-    blended, as :func:`pvtexmap.sample_texture` does.
+    arrays, or a :class:`pvtexmap.volume.VolumeSeries` of world-space volumes)
+    is sampled at ``time``: the samples of the frames around it blended, as
+    :func:`pvtexmap.sample_texture` does.
     """
     name = as_name(name, "name")
     surface = Surface(mesh)
     _report(progress, 0.1, "reading texture")
-    if is_volume(texture):
-        still_texture(time, "volume")
+    animated = isinstance(texture, VolumeSeries)
+    if animated or is_volume(texture):
+        if not animated:
+            still_texture(time, "volume")
         if fill is not None and wrap not in (None, "clamp"):
             raise OptionError(f"{OPTION} is for points outside the volume, which wrap "
                               f"{wrap!r} tiles; leave one out", "fill")
-        volume = read_volume(texture, name="texture")
+        parts = (texture.volumes(time) if animated else
+                 ((read_volume(texture, name="texture"), 1.0),))
         _report(progress, 0.3, "sampling")
-        values = sample_volume(volume.values, surface.points, method=method,
-                               wrap=wrap or "clamp", fill=fill, **volume.placement())
-        if volume.values.dtype.kind == "f":  # a field's values, not colours
-            colors = values.astype(volume.values.dtype)
+        values = sum(weight * sample_volume(grid.values, surface.points, method=method,
+                                            wrap=wrap or "clamp", fill=fill,
+                                            **grid.placement())
+                     for grid, weight in parts)
+        stored = parts[0][0].values.dtype
+        if stored.kind == "f":  # a field's values, not colours
+            colors = values.astype(stored)
         else:
-            colors = to_image_dtype(values, volume.values.dtype)
+            colors = to_image_dtype(values, stored)
     else:
         if fill is not None:
             raise OptionError(f"{OPTION} is for points outside a world-space volume (a "
