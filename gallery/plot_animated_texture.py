@@ -11,7 +11,8 @@ within them, ``series.at(t)``: the two frames around ``t`` blended by the
 time's distance to each (or, with ``method="nearest"``, the nearest frame). A
 time outside the series is refused. :func:`pvtexmap.plotting.animate` writes
 the animation (GIF, or MP4 with imageio-ffmpeg), a picture per time drawn per
-pixel on the GPU, with a progress bar.
+pixel on the GPU, with a progress bar. An animated volume in world space, a
+:class:`pvtexmap.volume.VolumeSeries`, is baked into a texture at any time.
 """
 
 # %%
@@ -59,5 +60,35 @@ for column, t in enumerate(times):
     image = series.at(t, method="nearest" if nearest else None)
     pl.add_mesh(globe, texture=pv.Texture(image), smooth_shading=True)
     pl.add_text(f"t = {t} s" + (" (nearest)" if nearest else ""), font_size=10)
+pl.link_views()
+pl.show()
+
+# %%
+# An animated volume: a simulation's field written at three time steps (a warm
+# blob rising through a box), each a ``pyvista.ImageData`` in the same place.
+# A :class:`~pvtexmap.volume.VolumeSeries` holds them (frames that do not sit in
+# one place are refused), and ``bake(source=series, time=t)`` paints the field
+# at ``t`` into the ball's texture, per texel: at 0.5 the first two frames
+# blended half and half (linear in time, as the series says; nothing moves
+# between frames).
+from pvtexmap.volume import VolumeSeries
+
+steps = []
+for step in range(3):
+    grid = pv.ImageData(dimensions=(48, 48, 48), spacing=(2.4 / 47,) * 3, origin=(-1.2,) * 3)
+    centre = np.array([0.0, -0.3, -0.7 + 0.7 * step])
+    grid["temperature"] = np.exp(-3 * np.sum((grid.points - centre) ** 2, axis=1))
+    steps.append(grid)
+blob = VolumeSeries(steps, times=[0.0, 1.0, 2.0])
+print(blob)
+
+ball = pv.Sphere(radius=0.7, theta_resolution=40, phi_resolution=40).texmap.atlas()
+pl = pv.Plotter(shape=(1, 4), window_size=(1200, 330))
+for column, t in enumerate((0.0, 0.5, 1.0, 2.0)):
+    images, _ = ball.texmap.bake(source=blob, time=t, size=256, cmap="inferno", clim=(0, 1))
+    pl.subplot(0, column)
+    pl.add_mesh(ball, texture=pv.Texture(images["temperature"]))
+    pl.add_text(f"t = {t}", font_size=10)
+    pl.view_xz()
 pl.link_views()
 pl.show()
