@@ -31,6 +31,10 @@ __all__ = ["holds", "read_mesh", "write_mesh"]
 # unchecked): read only when the caller trusts them
 _NAMING_OTHERS = (".vtm", ".vtmb", ".pvd", ".vtpd", ".series")
 _SAID = {"tcoords": "texture coordinates", "normals": "normals"}
+# formats PyVista reads and writes too, which are pvtexmap's own only for a file with
+# images (plyfile.has_texture reading; images given or in the materials writing), and what
+# pvtexmap's writer keeps of them then
+_TEXTURED_WITH_IMAGES = {".ply": ("tcoords", "normals")}
 
 
 @contextmanager
@@ -99,7 +103,7 @@ def read_mesh(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXE
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"input file {str(path)!r} does not exist")
-    if path.suffix.lower() in textured.HOLDS or (path.suffix.lower() == ".ply"
+    if path.suffix.lower() in textured.HOLDS or (path.suffix.lower() in _TEXTURED_WITH_IMAGES
                                                  and plyfile.has_texture(path)):
         mesh, materials = textured.read(path, search_paths=search_paths,
                                         allow_outside=allow_outside, max_pixels=max_pixels)
@@ -159,10 +163,11 @@ def write_mesh(mesh, path, *, materials=None, keep=(), **save_options):
     """Write a mesh to a file of any format, refusing one that loses what it must keep.
 
     Textured formats go through :func:`pvtexmap.ops.save`, with ``materials``
-    unless ``save_options`` give new images or colours; other formats through
-    PyVista, read back to see what they kept (a file that lost something is
-    removed again). A format that keeps no images warns when ``materials`` had
-    some.
+    unless ``save_options`` give new images or colours (a ``.ply`` too when it
+    has images to hold: its textures and ``texcoord`` lists); other formats
+    through PyVista, read back to see what they kept (a file that lost
+    something is removed again). A format that keeps no images warns when
+    ``materials`` had some.
 
     Parameters
     ----------
@@ -197,12 +202,15 @@ def write_mesh(mesh, path, *, materials=None, keep=(), **save_options):
     path = Path(path)
     suffix = path.suffix.lower()
     given = {k: v for k, v in save_options.items() if v is not None}
-    if suffix in textured.HOLDS:
-        lost = [p for p in keep if p[0] not in textured.HOLDS[suffix]]
+    # another UV set, or compression, keeps the materials
+    images = [k for k in given if k not in ("tcoords", *gltfcompress.OPTIONS)]
+    kept = textured.HOLDS.get(suffix)
+    if kept is None and (images or any(m.images() for m in materials or ())):
+        kept = _TEXTURED_WITH_IMAGES.get(suffix)
+    if kept is not None:
+        lost = [p for p in keep if p[0] not in kept]
         if lost:
             _refuse(path, lost)
-        # another UV set, or compression, keeps the materials
-        images = [k for k in given if k not in ("tcoords", *gltfcompress.OPTIONS)]
         return ops.save(mesh, path, **(given if images or materials is None
                                        else {**given, "materials": materials}))
     if given:

@@ -491,7 +491,8 @@ def test_mtl_offset_and_scale_are_texture_transforms_both_ways(tmp_path):
 def test_command_line_reads_a_textured_ply_with_its_texture(tmp_path, capsys):
     """`pvtexmap convert in.ply out.glb` (and every command that reads a mesh) takes a PLY
     that names its texture through pvtexmap.read: the texture and the per-face texcoord
-    lists arrive; a PLY without either still reads through VTK's reader, colours kept."""
+    lists arrive, and a PLY written with images is pvtexmap's; a PLY without either still
+    goes through VTK's reader and writer, colours kept."""
     from test_files import PLY_FACES, PLY_HEADER
 
     from pvtexmap.cli import main
@@ -513,6 +514,19 @@ def test_command_line_reads_a_textured_ply_with_its_texture(tmp_path, capsys):
     framed, (material,) = pvtexmap.read(tmp_path / "framed.glb")
     np.testing.assert_array_equal(material.texture, image)
     assert "Tangents" in framed.point_data
+    # written to PLY with images: pvtexmap's writer, its texture beside it
+    main(["convert", str(tmp_path / "square.glb"), str(tmp_path / "again.ply"), "--quiet"])
+    again, (material,) = pvtexmap.read(tmp_path / "again.ply")
+    np.testing.assert_array_equal(material.texture, image)
+    np.testing.assert_allclose(again.active_texture_coordinates[again.regular_faces],
+                               direct.active_texture_coordinates[direct.regular_faces],
+                               atol=1e-7)
+    plane = pv.Plane(i_resolution=2, j_resolution=2).triangulate().texmap.planar()
+    plane.save(tmp_path / "plane.vtp")
+    main(["convert", str(tmp_path / "plane.vtp"), str(tmp_path / "plane.ply"), "--texture",
+          str(tmp_path / "tex.png"), "--quiet"])
+    np.testing.assert_array_equal(pvtexmap.read(tmp_path / "plane.ply").materials[0].texture,
+                                  image)
     # texcoord lists of the wrong length: one line naming the file and the face
     (tmp_path / "bad.ply").write_text(PLY_HEADER.format(texture="tex.png") + PLY_FACES.replace(
         "3 0 2 3 6 0.5 0 1 1 0.5 1", "3 0 2 3 4 0.5 0 1 1"))
@@ -528,6 +542,8 @@ def test_command_line_reads_a_textured_ply_with_its_texture(tmp_path, capsys):
     main(["convert", str(tmp_path / "coloured.ply"), str(tmp_path / "coloured.vtp"), "--quiet"])
     kept = pv.read(tmp_path / "coloured.vtp")
     np.testing.assert_array_equal(kept.point_data["RGB"], coloured.point_data["RGB"])
+    main(["convert", str(tmp_path / "coloured.vtp"), str(tmp_path / "again.ply"), "--quiet"])
+    assert b"comment VTK generated PLY File" in (tmp_path / "again.ply").read_bytes()[:100]
 
 
 # ---------------------------------------------------------------------------
@@ -538,7 +554,7 @@ def test_command_line_reads_a_textured_ply_with_its_texture(tmp_path, capsys):
 @pytest.mark.parametrize("suffix", [".glb", ".gltf", ".obj", ".ply", ".usda"])
 @pytest.mark.parametrize("field, value", [
     ("texture", "notes.txt"), ("normal_map", np.zeros(5, np.uint8)),
-    ("emissive", np.zeros((4, 4, 7), np.uint8)), ("occlusion", {"not": "an image"})])
+    ("emissive", np.zeros((4, 4, 7), np.uint8)), ("occlusion", 3.5)])
 def test_a_material_image_that_is_not_an_image_is_refused_naming_it(tmp_path, suffix, field,
                                                                    value):
     if suffix == ".usda":
