@@ -231,7 +231,8 @@ def _value(option, value):
             return " ".join(value)
     if option.kind == "size":
         return value[0] if len(value) == 1 else tuple(value)
-    if option.kind == "mesh" and "*" in str(value):  # an animated volume's frames
+    if "*" in str(value) and (option.kind == "mesh" or option.kind == "image" and Path(
+            value).suffix.lower() == ".vti"):  # an animated volume's frames
         from .imagedata import frame_files
         from .volume import VolumeSeries
 

@@ -361,8 +361,9 @@ TEXELS = Option("size", "size", None,
 TIME = Option("time", "number", None, "For an animated texture (a "
               "pvtexmap.textures.TextureSeries): the time to sample it at, within its frames' "
               "times; on the command line a texture given as a file pattern with * is read as "
-              "one (pvtexmap.imagedata.read_series), its frames at times 0, 1, ... in the "
-              "order of their names.", none="a still texture")
+              "one (pvtexmap.imagedata.read_series; .vti volumes as a "
+              "pvtexmap.volume.VolumeSeries), its frames at times 0, 1, ... in the order of "
+              "their names.", none="a still texture")
 PROGRESS = "progress_bar : bool, default: False\n    Show a progress bar."
 # the map bakes' (occlusion, thickness, height, position, ids)
 _HIGH_OR_SELF = Option("high", "mesh", None, "The detailed surface baked from.",

@@ -501,3 +501,17 @@ def test_sample_takes_a_volume_series_at_the_points_world_positions(atlas_sphere
                                   atlas_sphere.texmap.sample(frames[1])["Texture Colors"])
     with pytest.raises(OptionError, match="needs time, the time to sample it at"):
         atlas_sphere.texmap.sample(series)
+
+
+def test_the_cli_samples_a_pattern_of_volumes_at_a_time(atlas_sphere, tmp_path):
+    from pvtexmap.volume import VolumeSeries
+
+    frames = [linear_volume(c) for c in LINEAR]
+    for i, frame in enumerate(frames):
+        frame.save(tmp_path / f"step_{i}.vti")
+    atlas_sphere.save(tmp_path / "m.vtp")
+    cli.main(["--quiet", "sample", str(tmp_path / "m.vtp"), str(tmp_path / "step_*.vti"),
+              str(tmp_path / "s.vtp"), "--time", "0.5"])
+    np.testing.assert_allclose(pv.read(tmp_path / "s.vtp")["Texture Colors"],
+                               atlas_sphere.texmap.sample(VolumeSeries(frames), time=0.5)[
+                                   "Texture Colors"], rtol=1e-12, atol=1e-12)
