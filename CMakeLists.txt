@@ -9,9 +9,9 @@ endif()
 
 find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(nanobind CONFIG REQUIRED)
-# Eigen (header-only, MPL-2) for the sparse solvers of src/flatten.cpp: the cmeel-eigen
-# build requirement puts it under <site-packages>/cmeel.prefix; an Eigen found elsewhere
-# (CMAKE_PREFIX_PATH, a system package) is used as it is.
+# Eigen (header-only, MPL-2) for the sparse solvers of src/flatten.cpp and src/normalmap.cpp:
+# the cmeel-eigen build requirement puts it under <site-packages>/cmeel.prefix; an Eigen
+# found elsewhere (CMAKE_PREFIX_PATH, a system package) is used as it is.
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -c
     "import os, sys; print(next((p for p in (os.path.join(s, 'cmeel.prefix') for s in sys.path) if os.path.isdir(os.path.join(p, 'share', 'eigen3'))), ''))"

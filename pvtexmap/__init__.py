@@ -17,7 +17,8 @@ from .memory import MemoryCache, memory_cache
 from .flatten import FlattenWarning, flatten_uv
 from .meshlab import Decimated, decimate_textured
 from .names import TCOORDS
-from .normalmap import NotANormalMapWarning, decode_normal_map, encode_normal_map, perturb_normals
+from .normalmap import (NotANormalMapWarning, decode_normal_map, encode_normal_map,
+                        height_from_normal_map, perturb_normals)
 from .quality import UVDistortion, UVQuality, uv_distortion, uv_quality
 from .sampling import sample_texture
 from .seams import Split, split_points, split_seams
@@ -243,6 +244,7 @@ __all__ = [
     "memory_cache",
     "mikktspace_corners",
     "normal_map_from_height",
+    "height_from_normal_map",
     "perturb_normals",
     "planar_uv",
     "rasterize_uv",

@@ -59,7 +59,7 @@ from ._checks import (OPTION, Advised, OptionError, as_choice, as_count, as_dist
                       as_points, as_size, as_triangles, as_uv)
 from .bvh import Bvh
 from .names import SPACES, TEXEL_MISSED
-from .textures import slopes
+from .textures import HEIGHT_WRAPS, slopes
 
 MAX_DISTANCE_FRACTION = 0.05  # default ray length, of the bounding-box diagonal
 MAX_PADDING = 254  # the rasterizer counts padding rings in a byte
@@ -552,7 +552,7 @@ def height_normals(raster, uv, low, height, *, strength=1.0, wrap="repeat"):
     if not np.isfinite(h).all():
         raise ValueError("height has NaN or infinite values; fill them first "
                          "(pvtexmap.textures.fill with the bake's mask)")
-    wrap = as_choice(wrap, "wrap", ("repeat", "clamp"))
+    wrap = as_choice(wrap, "wrap", HEIGHT_WRAPS)
     d_col, d_row = slopes(h, wrap=wrap)
     # per triangle, dP/du and dP/dv: its edges through the inverse of its uv edges
     corners = low_points.astype(np.float64)[low_triangles]

@@ -1,4 +1,5 @@
-"""Tangent-space normal maps: decoding and applying them to point normals.
+"""Tangent-space normal maps: decoding them, applying them to point normals, and
+integrating one back into a height map (:func:`height_from_normal_map`).
 
 Conventions (:doc:`/conventions`, "Normal-map colours"): a texel ``c``
 decodes to ``n = c / full * 2 - 1`` per channel (``full`` = 255 for 8-bit,
@@ -21,6 +22,7 @@ from ._checks import (OPTION, OptionError, OptionTypeError, as_choice, as_dtype,
                       normal_map_problem)
 from .names import BAKE_DTYPES, CONVENTIONS
 from .sampling import filter_pixels, full_scale
+from .textures import HEIGHT_WRAPS, _strength, _texel_size
 
 
 class NotANormalMapWarning(UserWarning):
@@ -275,3 +277,147 @@ def encode_normal_map(normals, *, dtype="uint8", convention="opengl"):
     work *= full_scale(dtype) / 2.0
     np.rint(work, out=work)
     return work.astype(dtype)
+
+
+def height_from_normal_map(normal_map, *, mask=None, strength=1.0, texel_size=1.0,
+                           convention="opengl", wrap="repeat"):
+    """The height map whose normal map is ``normal_map``: the reverse of
+    :func:`normal_map_from_height`, by a Poisson solve per chart.
+
+    Each texel's normal ``n`` gives the height's slopes, per texel along
+    columns and rows, ``-n_x / n_z`` and ``n_y / n_z`` (v runs up, rows down)
+    times the texel size over ``strength``. Between 4-neighbours of ``mask``
+    (across the image's borders too with ``wrap="repeat"``) the heights should
+    differ by the mean of their two slopes (the trapezoid rule, exact for
+    heights of degree 2 in u and v); the least-squares heights are those of
+    the Poisson equation over each chart, a connected component of
+    ``mask``, solved by a sparse LDL^T factorization per chart (charts in
+    parallel), or by FFT when ``mask`` keeps the whole image. The slopes fix a
+    height only up to a constant per chart, so each chart's mean height is 0.
+    A factorization's time and memory grow faster than its chart: about a
+    second for a chart of 256 x 256 texels, a minute and 0.5 GB for one of
+    1024 x 1024 (the whole image by FFT: a fraction of a second).
+
+    A height field ``h`` turned into a normal map and back gives ``h`` minus
+    its mean per chart: to rounding for heights of degree 2 (inside a chart,
+    and at the image's borders with ``wrap="repeat"``), and to second order in
+    the texel size for smooth ones: a wave of period ``N`` texels comes back
+    scaled by ``cos(pi / N)^2``, within ``(pi / N)^2`` of its amplitude (0.24%
+    for 64 texels; an 8-bit map also rounds the slopes to about 1/128).
+
+    Parameters
+    ----------
+    normal_map : (H, W, 3) or (H, W, 4) array
+        Tangent-space normals: uint8 or uint16 encoded as
+        :func:`pvtexmap.decode_normal_map` reads them, or floats holding the
+        vectors themselves (as ``normal_map_from_height(..., dtype="float32")``
+        and the bakes return them); alpha is ignored. Every normal in ``mask``
+        must point out of the surface (``n_z > 0``).
+    mask : (H, W) array, optional
+        The texels to integrate (nonzero); its connected components are the
+        charts. A bake's mask ``& TEXEL_COVERED`` keeps charts apart whose
+        padding rings touch. By default the whole image, one chart.
+    strength : float, default: 1.0
+        The ``strength`` the map was made with (not 0): heights come back
+        divided by it.
+    texel_size : float or (float, float), default: 1.0
+        The world size of one texel along u and v, as for
+        :func:`normal_map_from_height`; the heights are in its units.
+    convention : {"opengl", "directx"}, default: "opengl"
+        Green along +v (OpenGL, glTF) or along -v (DirectX).
+    wrap : {"repeat", "clamp"}, default: "repeat"
+        ``"repeat"``: the map tiles, so texels on opposite borders are
+        neighbours; ``"clamp"``: they are not.
+
+    Returns
+    -------
+    (H, W) float64 array
+        Heights, row 0 at the top, with mean 0 over each chart; 0 outside
+        ``mask``.
+
+    Examples
+    --------
+    Two charts, each with its own normal map (as an atlas's charts have), come
+    back each about its own mean:
+
+    >>> import numpy as np
+    >>> from pvtexmap import height_from_normal_map, normal_map_from_height
+    >>> rows, cols = np.mgrid[0:3, 0:6].astype(float)
+    >>> ramp = normal_map_from_height(0.5 * cols, wrap="clamp", dtype="float32")
+    >>> tilt = normal_map_from_height(0.2 * rows - 0.1 * cols, wrap="clamp", dtype="float32")
+    >>> normals = np.where((cols < 3)[..., None], ramp, tilt)
+    >>> back = height_from_normal_map(normals, mask=cols != 3, wrap="clamp")
+    >>> for row in back.round(3) + 0.0:
+    ...     print(row.tolist())
+    [-0.5, 0.0, 0.5, 0.0, -0.15, -0.25]
+    [-0.5, 0.0, 0.5, 0.0, 0.05, -0.05]
+    [-0.5, 0.0, 0.5, 0.0, 0.25, 0.15]
+    """
+    pixels = as_image(normal_map, "normal_map")
+    if pixels.shape[2] < 3 or min(pixels.shape[:2]) < 2:
+        raise ValueError(f"normal_map must be an (H, W, 3) or (H, W, 4) image with H, W >= 2, "
+                         f"got shape {pixels.shape}")
+    convention = as_choice(convention, "convention", CONVENTIONS)
+    wrap = as_choice(wrap, "wrap", HEIGHT_WRAPS)
+    strength = _strength(strength, nonzero=True)
+    size = _texel_size(texel_size)
+    if pixels.dtype.kind == "f":
+        vectors = pixels[..., :3].astype(np.float64)
+        if convention == "directx":
+            np.negative(vectors[..., 1], out=vectors[..., 1])
+    else:
+        vectors = _decode(pixels, pixels.dtype, convention, np.float64)
+    keep = np.ones(pixels.shape[:2], bool) if mask is None else np.asarray(mask)
+    if keep.shape != pixels.shape[:2]:
+        raise ValueError(f"mask must be (H, W) = {pixels.shape[:2]}, the normal map's size, "
+                         f"got {keep.shape}")
+    keep = np.ascontiguousarray(keep != 0, dtype=np.uint8)
+    n_z = vectors[..., 2]
+    inward = np.count_nonzero(keep & (n_z <= 0))
+    if inward:
+        raise ValueError(f"{inward} normal(s) of normal_map in mask point along or into the "
+                         "surface (n_z <= 0), which no height field has; check the map's "
+                         "convention and encoding, or leave those texels out of mask")
+    z = np.where(keep, n_z, 1.0)
+    d_col = np.where(keep, -vectors[..., 0] / z * (size[0] / strength), 0.0)
+    d_row = np.where(keep, vectors[..., 1] / z * (size[1] / strength), 0.0)
+    if keep.all():
+        return _integrate_image(d_col, d_row, wrap == "repeat")
+    height = np.empty(keep.shape)
+    charts = np.empty(keep.shape, np.int32)
+    _, failed = _kernels.integrate_slopes(keep, d_col, d_row, wrap == "repeat", height, charts)
+    if failed:  # a factorization of a grounded graph Laplacian fails only out of memory
+        raise MemoryError(f"{failed} chart(s) of the height map could not be solved; free "
+                          "memory or integrate a smaller map")
+    return height
+
+
+def _integrate_image(d_col, d_row, repeat):
+    """The heights ``_kernels.integrate_slopes`` gives an image kept whole, by FFT.
+
+    The same edges and targets (across a border only where it repeats and its side
+    is over 2 texels); their Laplacian on the whole image is diagonal in Fourier
+    space, and a border that does not repeat is mirrored: the periodic Laplacian of
+    the image and its mirror image is the free-border one. Exact, and far faster
+    than a sparse factorization of a large chart.
+    """
+    rows, cols = d_col.shape
+    across_rows, across_cols = repeat and rows > 2, repeat and cols > 2
+    t_col = (d_col + np.roll(d_col, -1, axis=1)) / 2.0  # target of the edge to the next column
+    t_row = (d_row + np.roll(d_row, -1, axis=0)) / 2.0
+    if not across_cols:
+        t_col[:, -1] = 0.0
+    if not across_rows:
+        t_row[-1] = 0.0
+    rhs = np.roll(t_col, 1, axis=1) - t_col + np.roll(t_row, 1, axis=0) - t_row
+    if not across_rows:
+        rhs = np.concatenate([rhs, rhs[::-1]], axis=0)
+    if not across_cols:
+        rhs = np.concatenate([rhs, rhs[:, ::-1]], axis=1)
+    ext_rows, ext_cols = rhs.shape
+    eigen = (2.0 - 2.0 * np.cos(2.0 * np.pi * np.arange(ext_rows) / ext_rows))[:, None] \
+        + (2.0 - 2.0 * np.cos(2.0 * np.pi * np.arange(ext_cols // 2 + 1) / ext_cols))[None, :]
+    eigen[0, 0] = 1.0
+    spectrum = np.fft.rfft2(rhs) / eigen
+    spectrum[0, 0] = 0.0  # mean 0
+    return np.fft.irfft2(spectrum, s=rhs.shape)[:rows, :cols]

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import as_choice
-from .names import CONVENTIONS
+from ._checks import as_choice, as_dtype
+from .names import BAKE_DTYPES, CONVENTIONS
 from .series import TextureSeries  # noqa: F401 (the animated texture, shown here)
+
+HEIGHT_WRAPS = ("repeat", "clamp")  # how a height map's differences treat its borders
 
 
 def checker(width=512, height=512, *, squares=8, colors=((235, 235, 235), (40, 40, 40)),
@@ -182,18 +184,11 @@ def normal_map_from_height(height, *, strength=1.0, texel_size=1.0, convention="
         raise ValueError(f"height has {int(np.count_nonzero(~np.isfinite(h)))} NaN or infinite "
                          "value(s); fill them first (pvtexmap.textures.fill with the bake's "
                          "mask)")
-    wrap = as_choice(wrap, "wrap", ("repeat", "clamp"))
+    wrap = as_choice(wrap, "wrap", HEIGHT_WRAPS)
     convention = as_choice(convention, "convention", CONVENTIONS)
-    dtype = as_choice(np.dtype(dtype).name if isinstance(dtype, type) else str(dtype), "dtype",
-                      ("uint8", "uint16", "float32"))
-    if isinstance(strength, bool) or not isinstance(strength, (int, float, np.number)) \
-            or not np.isfinite(strength):
-        raise ValueError(f"strength must be a finite number, got {strength!r}")
-    size = np.broadcast_to(np.asarray(texel_size, dtype=np.float64), (2,)) \
-        if np.ndim(texel_size) in (0, 1) and np.size(texel_size) in (1, 2) else None
-    if size is None or not (np.isfinite(size).all() and (size > 0).all()):
-        raise ValueError(f"texel_size must be one or two positive lengths (along u, v), got "
-                         f"{texel_size!r}")
+    dtype = as_dtype(dtype, BAKE_DTYPES)
+    strength = _strength(strength)
+    size = _texel_size(texel_size)
     d_col, d_row = slopes(h, wrap=wrap)
     # x grows with the column, y shrinks with the row (row 0 is v = 1)
     normal = np.stack([-strength * d_col / size[0], strength * d_row / size[1],
@@ -205,6 +200,25 @@ def normal_map_from_height(height, *, strength=1.0, texel_size=1.0, convention="
         return normal.astype(np.float32)
     full = np.iinfo(dtype).max
     return np.rint((normal + 1.0) / 2.0 * full).astype(dtype)
+
+
+def _strength(strength, *, nonzero=False):
+    """``strength`` as a float: finite (and with ``nonzero``, not 0), or a ValueError."""
+    if isinstance(strength, bool) or not isinstance(strength, (int, float, np.number)) \
+            or not np.isfinite(strength) or (nonzero and strength == 0):
+        raise ValueError(f"strength must be a finite{' nonzero' if nonzero else ''} number, "
+                         f"got {strength!r}")
+    return float(strength)
+
+
+def _texel_size(texel_size):
+    """``texel_size`` as two positive lengths (along u, v), or a ValueError."""
+    size = np.broadcast_to(np.asarray(texel_size, dtype=np.float64), (2,)) \
+        if np.ndim(texel_size) in (0, 1) and np.size(texel_size) in (1, 2) else None
+    if size is None or not (np.isfinite(size).all() and (size > 0).all()):
+        raise ValueError(f"texel_size must be one or two positive lengths (along u, v), got "
+                         f"{texel_size!r}")
+    return size
 
 
 def slopes(height, *, wrap="repeat"):

@@ -1,5 +1,20 @@
-// Kernels of pvtexmap.normalmap: tangent-space normals moved to object space.
+// Kernels of pvtexmap.normalmap: tangent-space normals moved to object space, and a
+// height map integrated from a normal map's slopes.
+//
+// integrate_slopes serves normalmap.height_from_normal_map. The texels kept are the
+// nodes of a graph whose edges join 4-neighbours (across the image's borders too when
+// it repeats); an edge asks that the heights of its two texels differ by the mean of
+// their two slopes along it (the trapezoid rule: exact for heights of degree 2, whose
+// central differences are the exact derivatives). Per connected component (a chart),
+// the least-squares heights solve the edges' normal equations, the graph Laplacian
+// L h = b, whose kernel is the constants: the chart's first texel (in raster order) is
+// pinned at 0, Eigen's simplicial LDL^T (AMD ordering) solves for the rest, and the
+// chart's mean is subtracted. Charts are solved in parallel, each from its own texels
+// alone, so any thread count gives the same heights.
 #include "common.hpp"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 
 namespace pvtexmap {
 namespace {
@@ -36,6 +51,142 @@ void perturb_normals(const In &normals_, const In &tangents_, const In &bitangen
     }
 }
 
+using Sparse = Eigen::SparseMatrix<double>;
+using Triplet = Eigen::Triplet<double>;
+
+// The texel after p along columns (dc = 1) or rows (dr = 1), or -1 past a border
+// that does not repeat. A side of 2 texels repeats onto the edge it already has.
+inline int64_t next_texel(int64_t p, int64_t rows, int64_t cols, bool repeat, bool along_row) {
+    int64_t r = p / cols, c = p % cols;
+    if (along_row) {
+        if (c + 1 < cols) return p + 1;
+        return repeat && cols > 2 ? r * cols : -1;
+    }
+    if (r + 1 < rows) return p + cols;
+    return repeat && rows > 2 ? c : -1;
+}
+
+inline int64_t previous_texel(int64_t p, int64_t rows, int64_t cols, bool repeat,
+                              bool along_row) {
+    int64_t r = p / cols, c = p % cols;
+    if (along_row) {
+        if (c > 0) return p - 1;
+        return repeat && cols > 2 ? r * cols + cols - 1 : -1;
+    }
+    if (r > 0) return p - cols;
+    return repeat && rows > 2 ? (rows - 1) * cols + c : -1;
+}
+
+// Heights of one chart (its texels in ``members``, raster order) into ``height``;
+// false if the solve failed.
+bool solve_chart(const std::vector<int64_t> &members, const View<const double> &d_col,
+                 const View<const double> &d_row, const View<const int32_t> &chart,
+                 int32_t label, bool repeat, std::vector<int64_t> &local,
+                 const View<double> &height) {
+    const int64_t rows = height.rows, cols = height.cols, n = (int64_t)members.size();
+    for (int64_t i = 0; i < n; ++i) local[members[i]] = i;
+    if (n == 1) {
+        height[members[0]] = 0.0;
+        return true;
+    }
+    // unknowns 1..n-1 (texel 0 pinned at 0) as rows 0..n-2
+    std::vector<Triplet> entries;
+    entries.reserve(8 * n);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n - 1);
+    for (int64_t i = 0; i < n; ++i) {
+        const int64_t p = members[i];
+        for (int along = 0; along < 2; ++along) {
+            const int64_t q = next_texel(p, rows, cols, repeat, along == 0);
+            if (q < 0 || chart[q] != label) continue;
+            const double target = along == 0 ? 0.5 * (d_col[p] + d_col[q])
+                                             : 0.5 * (d_row[p] + d_row[q]);
+            // (h_j - h_i - target)^2: d/dh_i = -(...), d/dh_j = +(...)
+            const int64_t a = i - 1, b = local[q] - 1;
+            if (a >= 0) {
+                entries.emplace_back(a, a, 1.0);
+                rhs[a] -= target;
+            }
+            if (b >= 0) {
+                entries.emplace_back(b, b, 1.0);
+                rhs[b] += target;
+            }
+            if (a >= 0 && b >= 0) {
+                entries.emplace_back(a, b, -1.0);
+                entries.emplace_back(b, a, -1.0);
+            }
+        }
+    }
+    Sparse matrix(n - 1, n - 1);
+    matrix.setFromTriplets(entries.begin(), entries.end());  // duplicates are summed
+    std::vector<Triplet>().swap(entries);
+    Eigen::SimplicialLDLT<Sparse> solver(matrix);
+    if (solver.info() != Eigen::Success) return false;
+    Eigen::VectorXd solution = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !solution.allFinite()) return false;
+    double sum = 0.0;
+    for (int64_t i = 1; i < n; ++i) sum += solution[i - 1];
+    const double mean = sum / (double)n;
+    height[members[0]] = -mean;
+    for (int64_t i = 1; i < n; ++i) height[members[i]] = solution[i - 1] - mean;
+    return true;
+}
+
+// keep (H, W) uint8: the texels to integrate (nonzero); d_col, d_row (H, W) float64:
+// dh per column and per row (rows run down); height (H, W) float64 out: zero-mean
+// heights per chart, 0 outside; chart (H, W) int32 out: the chart of each texel, -1
+// outside. Returns (charts, charts whose solve failed).
+std::pair<int64_t, int64_t> integrate_slopes(const In &keep_, const In &d_col_, const In &d_row_,
+                                             bool repeat, const Out &height_, const Out &chart_) {
+    auto keep = in<uint8_t>(keep_, "keep", 2);
+    auto d_col = in<double>(d_col_, "d_col", 2);
+    auto d_row = in<double>(d_row_, "d_row", 2);
+    auto height = out<double>(height_, "height", 2);
+    auto chart = out<int32_t>(chart_, "chart", 2);
+    const int64_t rows = keep.rows, cols = keep.cols, count = rows * cols;
+    for (const auto *v : {&d_col, &d_row})
+        if (v->rows != rows || v->cols != cols)
+            throw nb::type_error("integrate_slopes: d_col and d_row must be keep's shape");
+    if (height.rows != rows || height.cols != cols || chart.rows != rows || chart.cols != cols)
+        throw nb::type_error("integrate_slopes: height and chart must be keep's shape");
+    nb::gil_scoped_release release;
+    // charts: connected components over the same edges the solve uses, found from
+    // their first texel in raster order
+    std::vector<std::vector<int64_t>> charts;
+    std::fill(chart.data, chart.data + count, -1);
+    std::fill(height.data, height.data + count, 0.0);
+    std::vector<int64_t> stack;
+    for (int64_t seed = 0; seed < count; ++seed) {
+        if (!keep[seed] || chart[seed] >= 0) continue;
+        const int32_t label = (int32_t)charts.size();
+        charts.emplace_back();
+        std::vector<int64_t> &members = charts.back();
+        chart[seed] = label;
+        stack.assign(1, seed);
+        while (!stack.empty()) {
+            const int64_t p = stack.back();
+            stack.pop_back();
+            members.push_back(p);
+            for (int along = 0; along < 2; ++along)
+                for (int64_t q : {next_texel(p, rows, cols, repeat, along == 0),
+                                  previous_texel(p, rows, cols, repeat, along == 0)})
+                    if (q >= 0 && keep[q] && chart[q] < 0) {
+                        chart[q] = label;
+                        stack.push_back(q);
+                    }
+        }
+        std::sort(members.begin(), members.end());
+    }
+    std::vector<int64_t> local(count, -1);  // each chart writes only its own texels
+    const View<const int32_t> labels{chart.data, rows, cols};
+    const int64_t total = (int64_t)charts.size();
+    int64_t failed = 0;
+#pragma omp parallel for schedule(dynamic, 1) reduction(+ : failed)
+    for (int64_t k = 0; k < total; ++k)
+        if (!solve_chart(charts[k], d_col, d_row, labels, (int32_t)k, repeat, local, height))
+            ++failed;
+    return {total, failed};
+}
+
 }  // namespace
 
 void bind_normalmap(nb::module_ &m) {
@@ -48,6 +199,8 @@ void bind_normalmap(nb::module_ &m) {
             });
         });
     }, "normals"_a, "tangents"_a, "bitangents"_a, "ts_normals"_a, "strength"_a, "out"_a);
+    m.def("integrate_slopes", &integrate_slopes, "keep"_a, "d_col"_a, "d_row"_a, "repeat"_a,
+          "height"_a, "chart"_a);
 }
 
 }  // namespace pvtexmap
