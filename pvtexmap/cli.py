@@ -410,7 +410,8 @@ _CAMERA, _PHOTOS = operation("project").option("camera"), operation("bake_views"
 _HOOKS = {
     "project": _Hook(
         before=(_positional("image", Path, "The photo (a textured OUTPUT carries it as its "
-                            "texture)."),),
+                            "texture where the camera saw the mesh, and is transparent "
+                            "elsewhere)."),),
         keywords=(_keyword("camera", Path | None, None, f"{_CAMERA.description} Here: a JSON "
                            "or YAML camera file (K, R or rvec, t, optional distortion and "
                            "image_size; what cv2.FileStorage writes is read too), or --K --R "
