@@ -449,10 +449,17 @@ UDIM_FIRST, UDIM_COLUMNS = 1001, 10
 # The most tiles a packing may spread over (1001..1100)
 MAX_UDIM_TILES = 100
 # How close the texel density chosen to fill one image comes to the largest that fits
-# (relative): the search halves its bracket until then
+# (relative), for pack_charts; and for pvtexmap's own atlas, which trades a little
+# coverage for fewer packings (each is most of its time)
 _DENSITY_TOLERANCE = 2e-3
-# How many densities, a tolerance apart, are tried above the one the search found
-_DENSITY_PROBES = 4
+_ATLAS_TOLERANCE = 2e-2
+# The share of the image the charts' surface area is first scaled to (about what the
+# packer's layouts cover, so the first packing is near the end of the search), and the
+# most packings tried after it to come within the tolerance
+_FIRST_FILL = 0.68
+_FILL_PACKS = 10
+# How many image heights the one strip the density search packs on may grow to
+_STRIP_ROWS = 2
 # Up to how many charts the packer tries them in several orders
 _FEW_CHARTS = 64
 
@@ -575,14 +582,15 @@ def _chart_scales(corner_points, corner_uv, charts, n_charts):
 
 def _pack(texels, order, starts, rank, width, height, gap, rotate, max_tiles):
     """The kernel's packing of charts given in texels, highest ``rank`` first: the packed
-    corners and the tile of each chart, or None when they need more than ``max_tiles``
-    tiles."""
+    corners, the tile of each chart and the rows they take on the last tile (with one
+    tile, a strip that may grow to ``_STRIP_ROWS`` heights: more rows than ``height``
+    tell how far they are from fitting), or None when they need more than ``max_tiles``
+    tiles (or that strip)."""
     packed = np.ascontiguousarray(texels, dtype=np.float64).copy()
     tiles = np.empty(starts.size - 1, np.int64)
-    if not _kernels.pack_charts(packed, order, starts, rank, tiles, width, height, gap, rotate,
-                                max_tiles):
-        return None
-    return packed, tiles
+    rows = _kernels.pack_charts(packed, order, starts, rank, tiles, width, height, gap, rotate,
+                                max_tiles, _STRIP_ROWS * height)
+    return None if rows < 0 else (packed, tiles, rows)
 
 
 def _ranks(surface, charts, n_charts, chart_area):
@@ -682,6 +690,14 @@ def pack_charts(points, triangles, corner_uv, *, charts=None, size=1024, padding
                 or charts.min() < 0:
             raise ValueError(f"charts must be ({triangles.shape[0]},) ints >= 0, one per "
                              "triangle")
+    return _packed(points, triangles, corner_uv, charts, width, height, gap, texel_density,
+                   rotate, udim, _DENSITY_TOLERANCE)
+
+
+def _packed(points, triangles, corner_uv, charts, width, height, gap, texel_density, rotate,
+            udim, tolerance, first=None):
+    """:func:`pack_charts` of checked arguments, the density searched for within
+    ``tolerance`` (relative) from ``first`` (by default from the charts' area)."""
     n_charts = int(charts.max()) + 1
     scale, chart_area = _chart_scales(points[triangles].astype(np.float64), corner_uv, charts,
                                       n_charts)
@@ -689,30 +705,32 @@ def pack_charts(points, triangles, corner_uv, *, charts=None, size=1024, padding
     starts = np.searchsorted(charts[order], np.arange(n_charts + 1)).astype(np.int64)
     surface = corner_uv * scale[charts][:, None, None]  # in surface lengths
     # the other orders pay where a few large charts leave large gaps; among many charts
-    # the gaps are small, and each order costs a whole search
+    # the gaps are small
     ranks = _ranks(surface, charts, n_charts, chart_area)[:1 if n_charts > _FEW_CHARTS else 3]
 
-    def packer(rank):
-        return lambda density, max_tiles: _pack(surface * density, order, starts, rank, width,
-                                                height, gap, rotate, max_tiles)
+    def packer(rank, max_tiles=1):
+        return lambda density: _pack(surface * density, order, starts, rank, width, height,
+                                     gap, rotate, max_tiles)
 
     if texel_density is not None:
         density = as_distance(texel_density, "texel_density")
         packed = None
         for rank in ranks:  # the first order in which they fit
-            packed = packer(rank)(density, MAX_UDIM_TILES if udim else 1)
-            if packed is not None:
+            packed = packer(rank, MAX_UDIM_TILES if udim else 1)(density)
+            if packed is not None and packed[2] <= height:
                 break
+            packed = None
         if packed is None:
             where = f"{MAX_UDIM_TILES} tiles" if udim else "one image (udim=True spreads them)"
             raise ValueError(f"at texel_density {density:g} the charts need more than {where} "
                              f"of {width} x {height} texels, or one is larger than an image; "
                              "give a smaller texel_density or a larger size")
     else:
-        # the densest of the orders (the first of equals)
-        fills = [_fill(packer(rank), width * height, chart_area.sum()) for rank in ranks]
-        density, packed = max(fills, key=lambda fill: fill[0])
-    texels, tiles = packed
+        if first is None:
+            first = np.sqrt(_FIRST_FILL * width * height / chart_area.sum()) \
+                if chart_area.sum() > 0 else 1.0
+        density, packed = _fill([packer(rank) for rank in ranks], height, first, tolerance)
+    texels, tiles, _ = packed
     uv = texels / (width, height)
     tile_of = tiles[charts]
     uv[..., 0] += (tile_of % UDIM_COLUMNS)[:, None]
@@ -721,32 +739,51 @@ def pack_charts(points, triangles, corner_uv, *, charts=None, size=1024, padding
                    float(density))
 
 
+def _fill(packers, height, first, tolerance):
+    """The largest texel density (within ``tolerance``, relative) at which a packer fits
+    the charts on one image ``height`` rows high, and that packing.
 
-def _fill(pack, image_area, chart_area):
-    """The largest texel density (within ``_DENSITY_TOLERANCE``) at which ``pack(density,
-    1)`` fits the charts on one image, and that packing."""
-    # charts of this surface area cover at most the whole image: an upper bound
-    high = np.sqrt(image_area / chart_area) if chart_area > 0 else 1.0
-    low, packed = high, None
-    while packed is None:  # down until they fit (a chart of no area always does)
-        low *= 0.8
-        packed = pack(low, 1)
-        if low < high * 1e-6:
-            raise ValueError("the charts fit one image at no texel density; give a larger size")
-    while high - low > _DENSITY_TOLERANCE * low:
-        middle = 0.5 * (low + high)
-        attempt = pack(middle, 1)
-        if attempt is None:
-            high = middle
-        else:
-            low, packed = middle, attempt
-    # a packing is no monotonic function of the density (a larger one may leave other
-    # gaps, where everything fits): a few steps above the bisection's answer too
-    for step in range(1, _DENSITY_PROBES + 1):
-        attempt = pack(high * (1 + step * _DENSITY_TOLERANCE), 1)
+    Every packer (chart order) packs at the density ``first``, and the one whose charts take
+    the fewest rows goes on. A packing on the strip tells the rows the charts take, fitting
+    or not, and rows grow about as a power of the density (2 for many small charts, 1
+    for a few large ones; measured between the last two packings): each next density is
+    the one that power says fills the height, kept between the densest that fitted and
+    the least that did not (their geometric mean where it falls outside). The search
+    ends when those two are within the tolerance, or the densest fills the height to
+    within it; a packing is no monotonic function of the density, so the densest found
+    is kept.
+    """
+    density = first
+    attempts = [pack(density) for pack in packers]
+    rows = [np.inf if attempt is None else attempt[2] for attempt in attempts]
+    pack, attempt = packers[int(np.argmin(rows))], attempts[int(np.argmin(rows))]
+    fit, packed, fail, known, tried = 0.0, None, np.inf, [], 0
+    while True:
+        rows = np.inf if attempt is None else attempt[2]
+        if rows <= height and density > fit:
+            fit, packed = density, attempt
+        elif rows > height:
+            fail = min(fail, density)
         if attempt is not None:
-            low, packed = high * (1 + step * _DENSITY_TOLERANCE), attempt
-    return low, packed
+            known.append((np.log(density), np.log(max(rows, 1))))
+        if packed is not None and (fail <= fit * (1 + tolerance) or tried == _FILL_PACKS or
+                                   packed[2] >= height * (1 - tolerance)):
+            return fit, packed
+        if density < first * 1e-6:
+            raise ValueError("the charts fit one image at no texel density; give a larger size")
+        power = 2.0
+        if len(known) > 1 and known[-1][0] != known[-2][0]:
+            power = np.clip((known[-1][1] - known[-2][1]) / (known[-1][0] - known[-2][0]),
+                            0.5, 3.0)
+        density = 0.8 * density if attempt is None else density * (height / rows) ** (1 / power)
+        if packed is not None and fail < np.inf and not fit < density < fail:
+            density = np.sqrt(fit * fail)
+        elif not density < fail:
+            density = 0.8 * fail
+        elif not density > fit:
+            density = fit * (1 + tolerance)
+        attempt = pack(density)
+        tried += 1
 
 
 # ---------------------------------------------------------------------------
@@ -912,6 +949,7 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
     if triangles.shape[0] == 0:
         raise ValueError("the mesh has no triangles to unwrap")
     width, height = as_size(size)
+    gap = as_count(padding, "padding", low=0, high=min(width, height))
     if as_flag(repair, "repair"):
         split = split_non_manifold(triangles, points.shape[0])
         points, triangles = extend_rows(points, split.source), split.triangles
@@ -930,7 +968,8 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
     h1, h2 = _edge_pairs(merge_points(points).group[triangles])
     uv = np.zeros((triangles.shape[0], 3, 2))
     todo = np.ones(int(charts.max()) + 1, bool)  # the charts to flatten
-    for round_ in range(SPLIT_ROUNDS + 2):
+    first = None  # the density to start the packing's search at: the last one's
+    for round_ in range(SPLIT_ROUNDS + 3):
         rows = todo[np.maximum(charts, 0)] & keep
         flat = flatten_charts(points, triangles, np.where(rows, charts, -1), method=method)
         uv[rows] = _upright(flat.uv[rows], charts[rows])
@@ -939,17 +978,20 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
         bad[:done] = todo[:done] & ((flat.status != 0) | (flat.flipped > 0))
         bad[np.unique(charts[rows][_self_overlaps(uv[rows], charts[rows], density)])] = True
         if not bad.any():
-            packed = pack_charts(points, triangles, uv, charts=np.where(keep, charts, 0),
-                                 size=(width, height), padding=padding)
+            packed = _packed(points, triangles, uv, np.where(keep, charts, 0), width, height,
+                             gap, None, True, False, _ATLAS_TOLERANCE, first)
+            # the packer keeps charts apart, so these overlap themselves: on the texels of
+            # this density, not of the one they were checked on
             overlapping = (uv_overlaps(packed.uv, (width, height)) > 0) & keep
             if not overlapping.any():
                 break
             bad[np.unique(charts[overlapping])] = True
-        if round_ > SPLIT_ROUNDS:
+            first = packed.texel_density
+        if round_ > SPLIT_ROUNDS + 1:
             raise ValueError("the atlas's charts still overlap after every cut; repair the "
                              "mesh (mesh.clean()) or use method='xatlas'")
         cut = bad[np.maximum(charts, 0)] & keep
-        if round_ == SPLIT_ROUNDS:  # the charts left folding: one triangle each
+        if round_ >= SPLIT_ROUNDS:  # the charts left folding: one triangle each
             labels = np.where(cut, -1 - np.arange(charts.size), charts)
         else:
             labels = charts * 3 + _halves(charts, bad, centres, area)

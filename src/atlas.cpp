@@ -17,20 +17,42 @@
 namespace pvtexmap {
 namespace {
 
+// the index of the lowest set bit of a word that has one, and of its highest
+PVTEXMAP_INLINE int lowest_bit(uint64_t word) {
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_ctzll(word);
+#else
+    int k = 0;
+    while (!((word >> k) & 1)) ++k;
+    return k;
+#endif
+}
+PVTEXMAP_INLINE int floor_log2(uint64_t word) {
+#if defined(__GNUC__) || defined(__clang__)
+    return 63 - __builtin_clzll(word);
+#else
+    int k = 0;
+    while (word >> (k + 1)) ++k;
+    return k;
+#endif
+}
+
 // The texels a chart covers, on the atlas grid: bits[r * w + c] for texel (x0 + c, y0 + r).
 struct Image {
     int64_t x0 = 0, y0 = 0, w = 0, h = 0;
     std::vector<uint8_t> bits;
     struct Span {
         int64_t row, a, b;  // texels a..b-1 of the row, relative to x0
+        int level;          // the largest power of two in its length, 2^level
     };
     std::vector<Span> spans;
-    Span widest{0, 0, 0};
+    size_t widest = 0;                // the index of the longest span
     std::vector<int64_t> row_widest;  // per row, its longest span
+    int64_t narrowest = 0;            // the shortest of those
 
     void make_spans() {
         spans.clear();
-        widest = {0, 0, 0};
+        widest = 0;
         row_widest.assign(h, 0);
         for (int64_t r = 0; r < h; ++r) {
             int64_t c = 0;
@@ -38,16 +60,39 @@ struct Image {
                 while (c < w && !bits[r * w + c]) ++c;
                 const int64_t a = c;
                 while (c < w && bits[r * w + c]) ++c;
-                if (c > a) spans.push_back({r, a, c});
-                if (c - a > widest.b - widest.a) widest = {r, a, c};
+                if (c == a) continue;
+                if (spans.empty() || c - a > spans[widest].b - spans[widest].a)
+                    widest = spans.size();
+                spans.push_back({r, a, c, floor_log2((uint64_t)(c - a))});
                 row_widest[r] = std::max(row_widest[r], c - a);
             }
         }
+        narrowest = h ? *std::min_element(row_widest.begin(), row_widest.end()) : 0;
     }
 };
 
 PVTEXMAP_INLINE double orient(double px, double py, double qx, double qy, double rx, double ry) {
     return (qx - px) * (ry - py) - (qy - py) * (rx - px);
+}
+
+// The texels an image marks, dilated by a (2 pad + 1)^2 square: its box grows by ``pad``
+// on every side, rows first, then columns.
+Image dilated(const Image &img, int64_t pad) {
+    if (pad == 0) return img;
+    Image out;
+    out.x0 = img.x0 - pad;
+    out.y0 = img.y0 - pad;
+    out.w = img.w + 2 * pad;
+    out.h = img.h + 2 * pad;
+    out.bits.assign(out.w * out.h, 0);
+    std::vector<uint8_t> wide(out.w * img.h, 0);  // the rows widened
+    for (const Image::Span &s : img.spans)
+        std::fill(&wide[s.row * out.w + s.a], &wide[s.row * out.w + s.b + 2 * pad], 1);
+    for (int64_t r = 0; r < img.h; ++r)
+        for (int64_t d = r; d <= r + 2 * pad; ++d)
+            for (int64_t c = 0; c < out.w; ++c) out.bits[d * out.w + c] |= wide[r * out.w + c];
+    out.make_spans();
+    return out;
 }
 
 // The texels whose square [i, i+1] x [j, j+1] meets one of the triangles (xy holds
@@ -62,10 +107,10 @@ Image raster(const std::vector<double> &xy, int64_t pad) {
         hy = std::max(hy, xy[2 * k + 1]);
     }
     Image img;
-    img.x0 = (int64_t)std::floor(lx) - pad;
-    img.y0 = (int64_t)std::floor(ly) - pad;
-    img.w = std::max<int64_t>(1, (int64_t)std::ceil(hx) - (int64_t)std::floor(lx)) + 2 * pad;
-    img.h = std::max<int64_t>(1, (int64_t)std::ceil(hy) - (int64_t)std::floor(ly)) + 2 * pad;
+    img.x0 = (int64_t)std::floor(lx);
+    img.y0 = (int64_t)std::floor(ly);
+    img.w = std::max<int64_t>(1, (int64_t)std::ceil(hx) - (int64_t)std::floor(lx));
+    img.h = std::max<int64_t>(1, (int64_t)std::ceil(hy) - (int64_t)std::floor(ly));
     img.bits.assign(img.w * img.h, 0);
     for (int64_t t = 0; t < n; ++t) {
         const double *c = &xy[6 * t];
@@ -81,136 +126,203 @@ Image raster(const std::vector<double> &xy, int64_t pad) {
         const int64_t i1 = std::max(i0, (int64_t)std::ceil(thx) - 1);
         const int64_t j0 = (int64_t)std::floor(tly);
         const int64_t j1 = std::max(j0, (int64_t)std::ceil(thy) - 1);
+        // the square is outside edge k when its corner furthest inside the edge is: the
+        // corner (i + qx, j + qy) picked by the signs of the edge's inward normal
+        int qx[3], qy[3];
+        for (int k = 0; k < 3; ++k) {
+            const int l = (k + 1) % 3;
+            qx[k] = y[k] > y[l];   // inward normal (y_k - y_l, x_l - x_k) points to +x
+            qy[k] = x[l] > x[k];
+        }
         for (int64_t j = j0; j <= j1; ++j)
             for (int64_t i = i0; i <= i1; ++i) {
                 bool meets = true;  // a segment (no area) marks its bounding box
                 for (int k = 0; k < 3 && meets && area2 != 0.0; ++k) {
                     const int l = (k + 1) % 3;
-                    // the square is outside edge k when its four corners all are
-                    bool outside = true;
-                    for (int q = 0; q < 4 && outside; ++q)
-                        outside = orient(x[k], y[k], x[l], y[l], (double)(i + (q & 1)),
-                                         (double)(j + (q >> 1))) < 0;
-                    meets = !outside;
+                    meets = orient(x[k], y[k], x[l], y[l], (double)(i + qx[k]),
+                                   (double)(j + qy[k])) >= 0;
                 }
                 if (meets) img.bits[(j - img.y0) * img.w + (i - img.x0)] = 1;
             }
     }
-    if (pad > 0) {  // dilate by a (2 pad + 1)^2 square: rows, then columns
-        std::vector<uint8_t> tmp(img.bits.size(), 0);
-        for (int64_t r = 0; r < img.h; ++r)
-            for (int64_t c = 0; c < img.w; ++c)
-                if (img.bits[r * img.w + c])
-                    for (int64_t d = std::max<int64_t>(0, c - pad); d <= std::min(img.w - 1, c + pad); ++d)
-                        tmp[r * img.w + d] = 1;
-        std::fill(img.bits.begin(), img.bits.end(), 0);
-        for (int64_t r = 0; r < img.h; ++r)
-            for (int64_t c = 0; c < img.w; ++c)
-                if (tmp[r * img.w + c])
-                    for (int64_t d = std::max<int64_t>(0, r - pad); d <= std::min(img.h - 1, r + pad); ++d)
-                        img.bits[d * img.w + c] = 1;
-    }
     img.make_spans();
-    return img;
+    return dilated(img, pad);
 }
 
-// The atlas's texels and the chart each belongs to (-1: free), with per-row prefix
-// counts of the taken ones for span queries.
+// The atlas's texels as rows of 64-bit words, each bit a texel that may take a chart
+// (free and at least ``gap`` texels from every chart placed, whose halos are marked),
+// with for each power of two p = 2^k the texels where p free ones start (the run
+// "levels"), so that where a span of any length fits is a few word operations; and,
+// with ``owners``, the chart of every texel and how many halos cover it, so charts can
+// be taken off again.
 struct Grid {
     int64_t w, h;
-    std::vector<int32_t> owner;
-    std::vector<int32_t> prefix;  // h rows of w + 1
+    int64_t max_h;  // rows it may grow to; those beyond h are free
+    int64_t words;  // per row and level
+    int levels;     // 2^(levels - 1) <= w
+    std::vector<uint64_t> runs;  // h rows of levels x (words + 2)
     std::vector<int64_t> longest_free;  // per row: the longest run of free texels
+    bool owners;
+    std::vector<int32_t> owner;  // with owners: the chart of each texel, -1 for none
+    std::vector<int32_t> cover;  // with owners: how many halos cover each texel
 
-    Grid(int64_t w_, int64_t h_)
-        : w(w_), h(h_), owner(w_ * h_, -1), prefix(h_ * (w_ + 1), 0), longest_free(h_, w_) {}
-
-    void update_row(int64_t y) {
-        int32_t *p = &prefix[y * (w + 1)];
-        p[0] = 0;
-        int64_t run = 0, longest = 0;
-        for (int64_t x = 0; x < w; ++x) {
-            const bool taken = owner[y * w + x] >= 0;
-            p[x + 1] = p[x] + taken;
-            run = taken ? 0 : run + 1;
-            longest = std::max(longest, run);
-        }
-        longest_free[y] = longest;
+    Grid(int64_t w_, int64_t h_, bool owners_, int64_t max_h_ = 0)
+        : w(w_), h(0), max_h(std::max(h_, max_h_)), words((w_ + 63) / 64), levels(1),
+          owners(owners_) {
+        while (((int64_t)1 << levels) <= w) ++levels;
+        add_rows(h_);
     }
-    // taken texels in row y, columns a..b-1 (clipped to the grid)
-    int64_t count(int64_t y, int64_t a, int64_t b) const {
-        if (y < 0 || y >= h) return 0;
-        a = std::max<int64_t>(a, 0);
-        b = std::min(b, w);
-        if (a >= b) return 0;
-        return prefix[y * (w + 1) + b] - prefix[y * (w + 1) + a];
+    // a level's words, and two of 0 after them (see starts)
+    uint64_t *row(int64_t y, int k) { return &runs[(y * levels + k) * (words + 2)]; }
+    const uint64_t *row(int64_t y, int k) const { return &runs[(y * levels + k) * (words + 2)]; }
+    // free rows up to ``rows`` (no more than max_h)
+    void add_rows(int64_t rows) {
+        rows = std::min(rows, max_h);
+        if (rows <= h) return;
+        const int64_t old = h;
+        h = rows;
+        runs.resize(h * levels * (words + 2));
+        longest_free.resize(h, w);
+        if (owners) {
+            owner.resize(w * h, -1);
+            cover.resize(w * h, 0);
+        }
+        for (int64_t y = old; y < h; ++y) {
+            uint64_t *free = row(y, 0);
+            for (int64_t i = 0; i < words; ++i)
+                free[i] = i < w / 64 ? ~(uint64_t)0 : (((uint64_t)1 << (w % 64)) - 1);
+            update_levels(y, 0, w);
+        }
+    }
+    // the 64 bits of level k of row y from bit z on (0 beyond the row)
+    PVTEXMAP_INLINE uint64_t bits(const uint64_t *level, int64_t z) const {
+        const int64_t i = z >> 6, s = z & 63;
+        if (i >= words) return 0;
+        const uint64_t low = level[i] >> s;
+        return s == 0 || i + 1 >= words ? low : low | (level[i + 1] << (64 - s));
+    }
+    // the 64 bits from z on of row y's texels where the span's length of free ones
+    // start: those of its level where that level's run starts again as far on as makes
+    // up the length. A span that lies inside the grid reads no further than the two
+    // words of 0 after the row's.
+    PVTEXMAP_INLINE uint64_t starts(int64_t y, const Image::Span &span, int64_t z) const {
+        const int64_t length = span.b - span.a;
+        if (y >= h) {  // a free row, grown later: the starts that keep the span inside
+            const int64_t count = w - length + 1 - z;
+            return count <= 0 ? 0 : count >= 64 ? ~(uint64_t)0 : ((uint64_t)1 << count) - 1;
+        }
+        const uint64_t *level = row(y, span.level);
+        auto at = [level](int64_t bit) {  // (x << 1) << (63 - s): no shift by 64 when s = 0
+            const int64_t i = bit >> 6, s = bit & 63;
+            return (level[i] >> s) | ((level[i + 1] << 1) << (63 - s));
+        };
+        return at(z) & at(z + length - ((int64_t)1 << span.level));
+    }
+    int64_t longest(int64_t y) const { return y < h ? longest_free[y] : w; }
+    // levels 1.. of row y, and its longest run, after level 0 changed in columns c0..c1-1
+    void update_levels(int64_t y, int64_t c0, int64_t c1) {
+        for (int k = 1; k < levels; ++k) {
+            const int64_t p = (int64_t)1 << (k - 1);
+            const uint64_t *below = row(y, k - 1);
+            uint64_t *level = row(y, k);
+            const int64_t first = std::max<int64_t>(0, c0 - 2 * p + 1) >> 6;
+            for (int64_t i = first; i <= (c1 - 1) >> 6 && i < words; ++i)
+                level[i] = below[i] & bits(below, 64 * i + p);
+        }
+        // the longest run: the highest level with a start, then the length within it
+        // whose starts (of that level, again as far on) are there, bit by bit
+        auto any = [&](int k, int64_t tail) {
+            const uint64_t *level = row(y, k);
+            for (int64_t i = 0; i < words; ++i)
+                if (level[i] & bits(level, 64 * i + tail)) return true;
+            return false;
+        };
+        int k = levels - 1;
+        while (k >= 0 && !any(k, 0)) --k;
+        int64_t length = k < 0 ? 0 : (int64_t)1 << k;
+        for (int64_t step = length >> 1; step > 0; step >>= 1)
+            if (any(k, length + step - ((int64_t)1 << k))) length += step;
+        longest_free[y] = length;
+    }
+    // the halo shifted by (dx, dy) marked taken (``delta`` 1), or taken off (-1: with owners)
+    void mark(const Image &halo, int64_t dx, int64_t dy, int delta) {
+        add_rows(halo.y0 + dy + halo.h);
+        int64_t s = 0;
+        const int64_t n = (int64_t)halo.spans.size();
+        while (s < n) {
+            const int64_t r = halo.spans[s].row, y = halo.y0 + dy + r;
+            int64_t c0 = w, c1 = 0;
+            for (; s < n && halo.spans[s].row == r; ++s) {
+                const int64_t a = std::max<int64_t>(0, halo.x0 + dx + halo.spans[s].a);
+                const int64_t b = std::min(w, halo.x0 + dx + halo.spans[s].b);
+                if (y < 0 || y >= h || a >= b) continue;
+                c0 = std::min(c0, a);
+                c1 = std::max(c1, b);
+                uint64_t *free = row(y, 0);
+                for (int64_t x = a; x < b; ++x) {
+                    bool is_free = false;
+                    if (owners) {
+                        int32_t &count = cover[y * w + x];
+                        count += delta;
+                        is_free = count == 0;
+                    }
+                    const uint64_t bit = (uint64_t)1 << (x & 63);
+                    free[x >> 6] = is_free ? free[x >> 6] | bit : free[x >> 6] & ~bit;
+                }
+            }
+            if (c0 < c1) update_levels(y, c0, c1);
+        }
+    }
+    // chart ``id`` placed: its texels ``core`` and its halo, shifted by (dx, dy)
+    void place(const Image &core, const Image &halo, int64_t dx, int64_t dy, int32_t id) {
+        mark(halo, dx, dy, 1);
+        if (owners) set_owner(core, dx, dy, id, id);
+    }
+    // chart ``id`` taken off again (with owners)
+    void release(const Image &core, const Image &halo, int64_t dx, int64_t dy, int32_t id) {
+        mark(halo, dx, dy, -1);
+        set_owner(core, dx, dy, id, -1);
+    }
+    void set_owner(const Image &core, int64_t dx, int64_t dy, int32_t id, int32_t to) {
+        for (const Image::Span &s : core.spans) {
+            const int64_t y = core.y0 + dy + s.row;
+            if (y < 0 || y >= h) continue;
+            for (int64_t x = std::max<int64_t>(0, core.x0 + dx + s.a);
+                 x < std::min(w, core.x0 + dx + s.b); ++x) {
+                int32_t &o = owner[y * w + x];
+                if (to >= 0) o = to;
+                else if (o == id) o = -1;
+            }
+        }
     }
     bool inside(const Image &core) const {
         return core.x0 >= 0 && core.y0 >= 0 && core.x0 + core.w <= w && core.y0 + core.h <= h;
     }
-    // 0 when ``halo`` shifted by (dx, dy) meets no taken texel; otherwise how far right
-    // the next position worth trying is (where the span that meets one meets none). The span ``hint`` is tried first, and set to the
-    // one that blocks (neighbouring positions tend to be blocked by the same span).
-    int64_t blocked(const Image &halo, int64_t dx, int64_t dy, size_t &hint) const {
-        const size_t n = halo.spans.size();
-        for (size_t i = 0; i < n; ++i) {
-            const size_t k = (hint + i) % n;
-            const Image::Span &s = halo.spans[k];
-            const int64_t y = halo.y0 + dy + s.row;
-            const int64_t a = halo.x0 + dx + s.a, b = halo.x0 + dx + s.b;
-            if (!count(y, a, b)) continue;
-            hint = k;
-            // the span moved right, past the last taken texel it meets, until it meets none
-            int64_t start = a;
-            do {
-                int64_t last = std::min(start + (b - a), w) - 1;
-                while (owner[y * w + last] < 0) --last;
-                start = last + 1;
-            } while (start + (b - a) <= w && count(y, start, start + (b - a)));
-            return start - a;
-        }
-        return 0;
-    }
-    // the charts ``halo`` shifted by (dx, dy) meets, sorted
-    std::vector<int32_t> owners(const Image &halo, int64_t dx, int64_t dy) const {
+    // the charts ``halo`` shifted by (dx, dy) meets, sorted (with owners)
+    std::vector<int32_t> owners_met(const Image &halo, int64_t dx, int64_t dy) const {
         std::vector<int32_t> found;
         for (const Image::Span &s : halo.spans) {
             const int64_t y = halo.y0 + dy + s.row;
-            const int64_t a = std::max<int64_t>(0, halo.x0 + dx + s.a);
-            const int64_t b = std::min(w, halo.x0 + dx + s.b);
-            if (!count(y, a, b)) continue;
-            for (int64_t x = a; x < b; ++x)
+            if (y < 0 || y >= h) continue;
+            for (int64_t x = std::max<int64_t>(0, halo.x0 + dx + s.a);
+                 x < std::min(w, halo.x0 + dx + s.b); ++x)
                 if (owner[y * w + x] >= 0) found.push_back(owner[y * w + x]);
         }
         std::sort(found.begin(), found.end());
         found.erase(std::unique(found.begin(), found.end()), found.end());
         return found;
     }
-    // give the texels of ``core`` shifted by (dx, dy) to chart ``id`` (-1: free those of id)
-    void stamp(const Image &core, int64_t dx, int64_t dy, int32_t id, bool release = false) {
-        for (int64_t r = 0; r < core.h; ++r) {
-            const int64_t y = core.y0 + dy + r;
-            if (y < 0 || y >= h) continue;
-            for (int64_t c = 0; c < core.w; ++c) {
-                const int64_t x = core.x0 + dx + c;
-                if (!core.bits[r * core.w + c] || x < 0 || x >= w) continue;
-                int32_t &o = owner[y * w + x];
-                if (!release) o = id;
-                else if (o == id) o = -1;
-            }
-            update_row(y);
-        }
-    }
+    // larger, the texels kept where they are (with owners)
     void grow(int64_t new_w, int64_t new_h) {
-        std::vector<int32_t> bigger(new_w * new_h, -1);
+        Grid bigger(new_w, new_h, true);
         for (int64_t y = 0; y < h; ++y)
-            std::copy(owner.begin() + y * w, owner.begin() + (y + 1) * w, bigger.begin() + y * new_w);
-        owner.swap(bigger);
-        w = new_w;
-        h = new_h;
-        prefix.assign(h * (w + 1), 0);
-        longest_free.assign(h, w);
-        for (int64_t y = 0; y < h; ++y) update_row(y);
+            for (int64_t x = 0; x < w; ++x) {
+                bigger.owner[y * new_w + x] = owner[y * w + x];
+                bigger.cover[y * new_w + x] = cover[y * w + x];
+                if (cover[y * w + x]) bigger.row(y, 0)[x >> 6] &= ~((uint64_t)1 << (x & 63));
+            }
+        for (int64_t y = 0; y < h; ++y) bigger.update_levels(y, 0, new_w);
+        *this = std::move(bigger);
     }
 };
 
@@ -290,16 +402,17 @@ Image quarter(const Image &img) {
 }
 
 // A free position on ``grid`` for ``shape`` turned by any of the first ``turns`` quarter
-// turns, its halo of ``gap`` texels clear of every taken texel: the nearest to where its
-// bounding box's centre was, (cx, cy), with ``home``, else the lowest row, then
-// column. False if there is none.
-bool free_spot(const Grid &grid, int64_t gap, const std::vector<double> &shape, int turns,
+// turns, its texels on free ones (outside the halo of every chart placed, so it stays
+// that far from each) and below row ``rows``: the nearest to where its bounding box's
+// centre was, (cx, cy), with ``home``, else the lowest row, then column. False if there
+// is none.
+bool free_spot(const Grid &grid, int64_t rows, const std::vector<double> &shape, int turns,
                bool home, double cx, double cy, std::vector<double> &best_xy, int64_t &bx,
                int64_t &by, Image *best_core = nullptr) {
     double best = INFINITY;
     std::vector<double> xy = turned(shape, 0);
-    Image core = raster(xy, 0), halo = raster(xy, gap);
-    // a quarter turn maps the texel grid onto itself, so the rasters turn with the chart,
+    Image core = raster(xy, 0);
+    // a quarter turn maps the texel grid onto itself, so the raster turns with the chart,
     // unless it has no extent along an axis (its raster is then one texel wider than it)
     double lx, ly, hx, hy;
     bounds(xy, lx, ly, hx, hy);
@@ -308,42 +421,65 @@ bool free_spot(const Grid &grid, int64_t gap, const std::vector<double> &shape, 
         if (q > 0) {
             xy = turned(shape, q);
             core = exact ? quarter(core) : raster(xy, 0);
-            halo = exact ? quarter(halo) : raster(xy, gap);
         }
+        if (core.w > grid.w) continue;
         const double half_w = 0.5 * (double)core.w, half_h = 0.5 * (double)core.h;
-        for (int64_t y = 0; y + core.h <= grid.h; ++y) {
+        const int64_t last_x = grid.w - core.w;  // positions 0..last_x keep it inside
+        for (int64_t y = 0; y + core.h <= rows;) {
             const double dy = (double)y + half_h - cy;
             if (home ? dy * dy >= best : (double)y * (double)(grid.w + 1) >= best) {
                 if (!home || dy > 0) break;  // the rows above are further away (or later) still
+                ++y;
                 continue;
             }
-            if (grid.longest_free[core.y0 + y + core.widest.row] <
-                core.widest.b - core.widest.a)
-                continue;  // the chart's widest span fits nowhere in that row
-            bool rows_fit = true;  // nor any other row's longest, in its row
-            for (int64_t r = 0; r < core.h && rows_fit; ++r)
-                rows_fit = grid.longest_free[core.y0 + y + r] >= core.row_widest[r];
-            if (!rows_fit) continue;
-            size_t hint = 0;
-            for (int64_t x = 0; x + core.w <= grid.w;) {
-                const int64_t skip = grid.blocked(halo, x, y, hint);
-                if (skip) {
-                    x += skip;
-                    continue;
-                }
-                const double dx = (double)x + half_w - cx;
-                const double score = home ? dx * dx + dy * dy
-                                          : (double)y * (double)(grid.w + 1) + (double)x;
-                if (score < best) {
-                    best = score;
-                    bx = x;
-                    by = y;
-                    best_xy = xy;
-                    if (best_core) *best_core = core;
-                }
-                if (!home || dx >= 0) break;  // further right is worse
-                ++x;
+            // every row of the chart needs a free run as long as its longest span there;
+            // a row of the grid shorter than the narrowest of those rules out every
+            // position whose chart covers it
+            int64_t skip = 0;
+            for (int64_t r = core.h - 1; r >= 0 && !skip; --r) {
+                const int64_t run = grid.longest(y + r);
+                if (run < core.row_widest[r]) skip = run < core.narrowest ? r + 1 : 1;
             }
+            if (skip) {
+                y += skip;
+                continue;
+            }
+            // the positions where every span of the chart lies on free texels, 64 at a
+            // time, its longest span first: the lowest (or, with ``home``, the one nearest
+            // the centre's column, the left one of two)
+            const double target = cx - half_w;
+            int64_t x = -1;
+            const size_t n = core.spans.size();
+            for (int64_t i = 0; i <= last_x >> 6; ++i) {
+                uint64_t fits = i < last_x >> 6 ? ~(uint64_t)0 : ~(uint64_t)0 >> (63 - (last_x & 63));
+                for (size_t k = 0; k < n && fits; ++k) {
+                    const Image::Span &s = core.spans[(core.widest + k) % n];
+                    fits &= grid.starts(core.y0 + y + s.row, s, 64 * i + core.x0 + s.a);
+                }
+                bool past = false;  // a position right of the target seen: the rest are further
+                for (; fits && !past; fits &= fits - 1) {
+                    const int64_t at = 64 * i + lowest_bit(fits);
+                    if (x < 0 || (double)at <= target || (double)at - target < target - (double)x)
+                        x = at;
+                    past = !home || (double)at > target;
+                }
+                if (past) break;
+            }
+            if (x < 0) {
+                ++y;
+                continue;
+            }
+            const double dx = (double)x + half_w - cx;
+            const double score = home ? dx * dx + dy * dy
+                                      : (double)y * (double)(grid.w + 1) + (double)x;
+            if (score < best) {
+                best = score;
+                bx = x;
+                by = y;
+                best_xy = xy;
+                if (best_core) *best_core = core;
+            }
+            ++y;
         }
     }
     return best < INFINITY;
@@ -357,7 +493,7 @@ constexpr size_t kCrowdedCandidates = 64;
 // The charts of one atlas on its texel grid, being laid out again.
 struct Layout {
     std::vector<Chart> charts;
-    std::vector<Image> placed;  // the texels each chart holds now
+    std::vector<Image> placed, halos;  // the texels each chart holds now, and its halo
     Grid grid;
     int64_t gap;
     // homeless charts, largest first (smaller ones pushed out of the way join it)
@@ -367,15 +503,17 @@ struct Layout {
     bool failed = false;  // without ``crowd``: a chart found no free place
 
     Layout(std::vector<Chart> charts_, int64_t w, int64_t h, int64_t gap_, bool crowd_)
-        : charts(std::move(charts_)), placed(charts.size()), grid(w, h), gap(gap_),
+        : charts(std::move(charts_)), placed(charts.size()), halos(charts.size()),
+          grid(w, h, true), gap(gap_),
           flip(charts.size(), false), crowd(crowd_) {}
 
     void put(int64_t c) {
         placed[c] = raster(charts[c].xy, 0);
-        grid.stamp(placed[c], 0, 0, (int32_t)c);
+        halos[c] = dilated(placed[c], gap);
+        grid.place(placed[c], halos[c], 0, 0, (int32_t)c);
     }
     void evict(int32_t c) {
-        grid.stamp(placed[c], 0, 0, c, true);
+        grid.release(placed[c], halos[c], 0, 0, c);
         homeless.push({charts[c].area, c});
     }
     void move(int64_t c, const std::vector<double> &xy, double dx, double dy) {
@@ -404,7 +542,7 @@ struct Layout {
         for (int axis = 0; axis < 2; ++axis) {
             const std::vector<double> xy = flipped(charts[c].xy, axis, axis ? grid.h : grid.w);
             if (!grid.inside(raster(xy, 0))) continue;
-            std::vector<int32_t> hit = grid.owners(raster(xy, gap), 0, 0);
+            std::vector<int32_t> hit = grid.owners_met(raster(xy, gap), 0, 0);
             const double total = cost(c, hit);
             if (total < best_cost) {
                 best_cost = total;
@@ -420,7 +558,7 @@ struct Layout {
 
     bool free_spot(const std::vector<double> &shape, bool home, double cx, double cy,
                    std::vector<double> &best_xy, int64_t &bx, int64_t &by) const {
-        return pvtexmap::free_spot(grid, gap, shape, 4, home, cx, cy, best_xy, bx, by);
+        return pvtexmap::free_spot(grid, grid.h, shape, 4, home, cx, cy, best_xy, bx, by);
     }
 
     // A position for chart c whose halo meets only smaller charts, of least total area:
@@ -460,7 +598,7 @@ struct Layout {
                 }
             for (; !fewest.empty(); fewest.pop()) {
                 const auto [count, x, y] = fewest.top();
-                std::vector<int32_t> hit = grid.owners(halo, x, y);
+                std::vector<int32_t> hit = grid.owners_met(halo, x, y);
                 const double total = cost(c, hit);
                 if (total < best) {
                     best = total;
@@ -619,13 +757,17 @@ std::pair<int64_t, int64_t> unmirror_charts(const Out &corners_, const In &order
 // lowest free row (then column) of the first tile it fits on, turned by the quarter
 // turn that puts it lowest (with ``rotate``; else as it is) and moved by whole texels,
 // so that its texels (every texel a triangle meets) stay ``gap`` texels clear of every
-// other chart's. Chart c holds the triangles order[starts[c]:starts[c + 1]]. Writes the
-// packed corners in place (texel units of their tile) and each chart's tile (-1 for a
-// chart without triangles) into ``tiles``; returns false, with nothing written, when a
-// chart fits on none of ``max_tiles`` tiles.
-bool pack_charts(const Out &corners_, const In &order_, const In &starts_, const In &rank_,
-                 const Out &tiles_, int64_t width, int64_t height, int64_t gap, bool rotate,
-                 int64_t max_tiles) {
+// other chart's. With one tile (``max_tiles`` 1) that tile is a strip that grows up to
+// ``max_height`` rows: a chart that finds no place below ``height`` takes the lowest
+// above, so the packing is the one on the tile where they fit, and else tells how many
+// rows more they need.
+// Chart c holds the triangles order[starts[c]:starts[c + 1]]. Writes the packed corners
+// in place (texel units of their tile) and each chart's tile (-1 for a chart without
+// triangles) into ``tiles``, and returns the rows the charts take on the last tile;
+// returns -1, with nothing written, when a chart fits on none of ``max_tiles`` tiles.
+int64_t pack_charts(const Out &corners_, const In &order_, const In &starts_, const In &rank_,
+                    const Out &tiles_, int64_t width, int64_t height, int64_t gap, bool rotate,
+                    int64_t max_tiles, int64_t max_height) {
     auto corners = out<double>(corners_, "corners", 3, 6);
     auto tiles = out<int64_t>(tiles_, "tiles", 1);
     auto rank = in<double>(rank_, "rank", 1);
@@ -633,34 +775,41 @@ bool pack_charts(const Out &corners_, const In &order_, const In &starts_, const
         gather_charts("pack_charts", corners, order_, starts_, tiles.rows, width, height, gap);
     if (rank.rows != tiles.rows) throw nb::type_error("pack_charts: rank must have one per chart");
     if (max_tiles < 1) throw nb::type_error("pack_charts: max_tiles must be positive");
+    const int64_t rows = max_tiles == 1 ? std::max(height, max_height) : height;
     nb::gil_scoped_release release;
     std::vector<std::pair<double, int64_t>> largest;
     for (int64_t c = 0; c < (int64_t)charts.size(); ++c)
         if (!charts[c].tris.empty()) largest.push_back({-rank[c], c});
     std::sort(largest.begin(), largest.end());  // highest rank first, then by index
     std::vector<Grid> grids;
-    std::vector<int64_t> tile(charts.size(), -1);
+    std::vector<int64_t> tile(charts.size(), -1), used;
     for (const auto &[minus_area, c] : largest) {
         double lx, ly, hx, hy;
         bounds(charts[c].xy, lx, ly, hx, hy);
-        const double side = (double)std::max(width, height);
-        if (std::ceil(hx) - std::floor(lx) > side || std::ceil(hy) - std::floor(ly) > side)
-            return false;  // larger than a tile either way (and not rasterized)
+        const double a = std::ceil(hx) - std::floor(lx), b = std::ceil(hy) - std::floor(ly);
+        if (std::min(a, b) > (double)width || std::max(a, b) > (double)std::max(width, rows))
+            return -1;  // fits a tile no way it turns (and is not rasterized)
         std::vector<double> xy;
         Image core;
         int64_t x = 0, y = 0, t = 0;
         const int turns = rotate ? 4 : 1;
+        auto spot = [&](int64_t limit) {  // on tile t, below row limit
+            return free_spot(grids[t], limit, charts[c].xy, turns, false, 0, 0, xy, x, y, &core);
+        };
         for (; t < (int64_t)grids.size(); ++t)
-            if (free_spot(grids[t], gap, charts[c].xy, turns, false, 0, 0, xy, x, y, &core))
-                break;
-        if (t == (int64_t)grids.size()) {
-            if (t == max_tiles) return false;
-            grids.emplace_back(width, height);
-            if (!free_spot(grids[t], gap, charts[c].xy, turns, false, 0, 0, xy, x, y, &core))
-                return false;  // larger than a tile
+            if (spot(height)) break;
+        if (t == (int64_t)grids.size() && t < max_tiles) {
+            grids.emplace_back(width, height, false, rows);
+            used.push_back(0);
+            if (!spot(height)) ++t;
+        }
+        if (t == (int64_t)grids.size()) {  // the strip's rows above its height, if it has them
+            t = (int64_t)grids.size() - 1;
+            if (rows <= height || !spot(rows)) return -1;
         }
         for (size_t k = 0; k < xy.size(); ++k) xy[k] += k % 2 ? (double)y : (double)x;
-        grids[t].stamp(core, x, y, (int32_t)c);
+        grids[t].place(core, dilated(core, gap), x, y, (int32_t)c);
+        used[t] = std::max(used[t], y + core.y0 + core.h);
         charts[c].xy = std::move(xy);
         tile[c] = t;
     }
@@ -669,7 +818,7 @@ bool pack_charts(const Out &corners_, const In &order_, const In &starts_, const
         for (size_t k = 0; k < charts[c].tris.size(); ++k)
             std::copy(&charts[c].xy[6 * k], &charts[c].xy[6 * k + 6], corners.row(charts[c].tris[k]));
     }
-    return true;
+    return used.empty() ? 0 : used.back();
 }
 
 
@@ -740,7 +889,7 @@ void bind_atlas(nb::module_ &m) {
     m.def("unmirror_charts", &unmirror_charts, "corners"_a, "order"_a, "starts"_a, "mirrored"_a,
           "width"_a, "height"_a, "gap"_a);
     m.def("pack_charts", &pack_charts, "corners"_a, "order"_a, "starts"_a, "rank"_a, "tiles"_a,
-          "width"_a, "height"_a, "gap"_a, "rotate"_a, "max_tiles"_a);
+          "width"_a, "height"_a, "gap"_a, "rotate"_a, "max_tiles"_a, "max_height"_a);
     m.def("grow_charts", &grow_charts, "normals"_a, "areas"_a, "neighbours"_a, "charts"_a,
           "min_cos"_a);
 }
