@@ -15,6 +15,7 @@ through the entry, and called with exactly the options its setters hold.
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import threading
 import types
@@ -39,10 +40,46 @@ from ..parallel import (Ranks, described, distributed, gathered, ghosts_upstream
 # what the reports of an operation may be: its own checks, and a missing optional extra
 _REPORTED = (ValueError, TypeError, ImportError)
 _OUTPUT_TYPES = {"mesh": "vtkPolyData", "image": "vtkImageData", "file": None}
-# catch_warnings swaps the process's warning filters and printer: filters running in
-# threads (a pipeline per thread) record an operation's warnings one at a time, or one
-# would restore the state another had replaced
-_RECORDING = threading.RLock()
+# catch_warnings swaps the process's warning filters and printer, and filters running in
+# threads (a pipeline per thread, or threads standing in for MPI processes, which wait
+# for each other inside an operation) would restore them in each other's place: while
+# any thread records, one printer sends each thread's warnings to its own list
+_RECORDING = threading.Lock()
+_RECORDERS = {}  # thread -> the list its operation's warnings go to
+_SWAPPED = []  # the catch_warnings of the first thread recording, and the printer it saved
+
+
+def _show(message, category, filename, lineno, file=None, line=None):
+    caught = _RECORDERS.get(threading.get_ident())
+    if caught is None:  # a thread that records nothing: printed as before
+        return _SWAPPED[0][1](message, category, filename, lineno, file, line)
+    caught.append(warnings.WarningMessage(message, category, filename, lineno, file, line))
+
+
+@contextlib.contextmanager
+def _recording(caught):
+    """Every warning this thread raises inside, added to ``caught`` (as
+    ``warnings.catch_warnings(record=True)`` records them)."""
+    me = threading.get_ident()
+    with _RECORDING:
+        if not _RECORDERS:
+            swapped = warnings.catch_warnings()
+            swapped.__enter__()
+            warnings.simplefilter("always")
+            _SWAPPED.append((swapped, warnings.showwarning))
+            warnings.showwarning = _show
+        outer = _RECORDERS.get(me)
+        _RECORDERS[me] = caught
+    try:
+        yield
+    finally:
+        with _RECORDING:
+            if outer is None:
+                del _RECORDERS[me]
+            else:
+                _RECORDERS[me] = outer
+            if not _RECORDERS:
+                _SWAPPED.pop()[0].__exit__(None, None, None)
 
 
 def _value(first, *rest):
@@ -311,11 +348,8 @@ class Algorithm(VTKPythonAlgorithmBase):
 
     def _run(self, mesh, kwargs, caught):
         """The operation on ``mesh``, its warnings added to ``caught``."""
-        with _RECORDING, warnings.catch_warnings(record=True) as recorded:
-            warnings.simplefilter("always")
-            result = self._entry.ops_function(mesh, progress=self._progress, **kwargs)
-        caught.extend(recorded)
-        return result
+        with _recording(caught):
+            return self._entry.ops_function(mesh, progress=self._progress, **kwargs)
 
     def _output(self, result, mesh, outInfo, shared):
         """The output from the operation's result (None: of an empty mesh): a mesh without

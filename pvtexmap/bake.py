@@ -142,10 +142,17 @@ class BakedNormals(NamedTuple):
         The raster's mask with ``TEXEL_MISSED`` where no hit was found (those
         texels hold the flat normal: (0, 0, 1), or the low mesh's own normal in
         object space).
+    distance : (H, W) float64 or None
+        With ``hits=True``: each texel's ``|t|`` to its hit (+inf where its ray
+        met nothing).
+    triangle : (H, W) int64 or None
+        With ``hits=True``: the high mesh's triangle hit (-1: none).
     """
 
     normals: np.ndarray
     mask: np.ndarray
+    distance: np.ndarray | None = None
+    triangle: np.ndarray | None = None
 
 
 class BakedImage(NamedTuple):
@@ -341,7 +348,7 @@ def _normals_of(mesh, name):
     return points, triangles, normals
 
 
-def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
+def bake_normals(raster, low, high, *, space="tangent", max_distance=None, hits=False):
     """Bake the normals of a detailed mesh into a texture of a coarse one.
 
     For every texel of ``raster`` (made from ``low``'s texture coordinates and
@@ -369,12 +376,16 @@ def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
     max_distance : float, optional
         How far the rays look either way; :func:`default_max_distance` of the
         high mesh's points by default.
+    hits : bool, default: False
+        Also return each texel's hit (its distance and triangle): what decides
+        which of several pieces of a detailed mesh a texel's normal comes from.
 
     Returns
     -------
     BakedNormals
         ``normals`` (H, W, 3) float32 and the ``mask``, with ``TEXEL_MISSED``
-        where nothing was hit (those texels hold the flat normal).
+        where nothing was hit (those texels hold the flat normal); with
+        ``hits``, the hits.
 
     Examples
     --------
@@ -406,14 +417,16 @@ def bake_normals(raster, low, high, *, space="tangent", max_distance=None):
     normals = np.empty((height, width, 3), np.float32)
     mask = raster.mask.copy()
     tree = Bvh(high_points, high_triangles, normals=high_normals)
-    arrays = _normal_bake(raster, low, normals, mask, tangent_space)
+    found = (np.empty((height, width)), np.empty((height, width), np.int64)) if hits else ()
+    arrays = _normal_bake(raster, low, normals, mask, tangent_space, *found)
     _kernels.bake_normals(tree.kernel, arrays, max_distance, tangent_space)
-    return BakedNormals(normals, mask)
+    return BakedNormals(normals, mask, *found)
 
 
-def _normal_bake(raster, low, out, mask, tangent_space):
+def _normal_bake(raster, low, out, mask, tangent_space, distance=None, triangle=None):
     """The kernels' arrays of a normal-map bake on ``raster`` of ``low`` (with its
-    frames for ``tangent_space``), writing ``out``."""
+    frames for ``tangent_space``), writing ``out`` (and each texel's hit, given
+    ``distance`` and ``triangle``)."""
     low_points, low_triangles, low_normals = _normals_of(low, "low")
     tangents = handedness = None
     if tangent_space:
@@ -430,7 +443,7 @@ def _normal_bake(raster, low, out, mask, tangent_space):
         triangle=raster.triangle, barycentric=raster.barycentric,
         points=low_points.astype(np.float64), triangles=low_triangles.astype(np.int64),
         normals=low_normals.astype(np.float64), tangents=tangents, handedness=handedness,
-        normals_out=out, mask=mask)
+        normals_out=out, mask=mask, distance_out=distance, triangle_out=triangle)
 
 
 def tangent_space(raster, low, vectors):

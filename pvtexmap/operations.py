@@ -40,7 +40,7 @@ from .names import (AMBIENT_OCCLUSION, ATLAS_METHODS, ATLAS_SIZE, AXIS_NAMES, BA
                     TCOORDS, TEXTURE, TEXTURE_COLORS, THICKNESS, UNITS, VISIBLE, WRAPS)
 
 # compressed glTF is for Python, VTK and the command line (ParaView's Python has no
-# DracoPy or meshoptimizer)
+# DracoPy, meshoptimizer or pyktx)
 _COMPRESSED = ("python", "vtk", "cli")
 KINDS = ("vector", "direction", "number", "count", "flag", "choice", "name", "array", "arrays",
          "size", "pair", "bounds", "image", "mesh", "camera", "views", "materials", "cmap", "path",
@@ -387,8 +387,8 @@ def _whole(why):
 
 
 # the policy of every bake whose rays may hit any part of the high mesh
-_RAYS_ANYWHERE = _whole("it bakes one image from the whole mesh, with rays that may hit any of "
-                        "the high mesh")
+_RAYS_ANYWHERE = Parallel("distributed", "a texel's ray may hit any piece of the detailed "
+                          "mesh", reduce="rays")
 
 
 def _gathered(why):
@@ -660,7 +660,10 @@ OPERATIONS = (
                  Option("normal_bits", "count", None, "Compressed glTF: bits per normal and "
                         "tangent component (2 to 16).", none="10", front_ends=_COMPRESSED),
                  Option("texcoord_bits", "count", None, "Compressed glTF: bits per texture "
-                        "coordinate (1 to 16).", none="12", front_ends=_COMPRESSED)),
+                        "coordinate (1 to 16).", none="12", front_ends=_COMPRESSED),
+                 Option("textures", "choice", None, "For glTF only: the images as KTX2 "
+                        "(KHR_texture_basisu; Basis Universal, lossy).", none="PNG or JPEG",
+                        choices=("ktx2",), front_ends=_COMPRESSED)),
         products=(Product("file", "path", option=True),), output="file",
         vtk="TexturedMeshWriter", cli=("convert",), label="Textured Mesh Writer",
         parallel=_gathered("the mesh goes to one file")),
@@ -726,8 +729,12 @@ OPERATIONS = (
                         none="the high mesh's bounding-box diagonal (all of it occludes)"),
                  _SEED,
                  Option("bent_normals", "flag", False,
-                        "Bake the bent normals instead (the mean unoccluded direction, in "
-                        "object space, encoded as a normal map)."),
+                        "Bake the bent normals instead (the mean unoccluded direction, "
+                        "encoded as a normal map)."),
+                 Option("space", "choice", "object",
+                        "The bent normals' space: object, or tangent (the mesh's MikkTSpace "
+                        "frames, as a tangent-space normal-map bake writes in).",
+                        choices=SPACES),
                  replace(_MAP_DTYPE, default="uint8", doc="The pixel type: uint8 and uint16 "
                          "scale the unoccluded fraction from 0 to 1; float32 (an array, not a "
                          "PNG) holds it."),

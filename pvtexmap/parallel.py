@@ -26,6 +26,8 @@ exchanged.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkPoints
@@ -43,6 +45,7 @@ from .meshdata import (Surface, as_polydata, bounds, cells_of, drop_ghost_cells,
 from .names import (CELL_IDS, CORNER_IDS, DISTANCE, HANDEDNESS, ORIGINAL_IDS, QUERY_IDS,
                     SURFACE_HITS, TCOORDS, VALID_MASK, VISIBLE)
 from .ops import scalar_range, uv_area_totals
+from .ops.bake import PIECES
 from .probe import SAME_POINT
 from .uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, plane_extent,
                   plane_moments, plane_points)
@@ -584,6 +587,145 @@ def _vertex_rows(meshes, rows):
 _CHUNK = 1 << 20  # values per reduction: a large image's buffers stay a few MB
 
 
+def everywhere(mesh, ranks, why):
+    """The whole mesh on every process (None everywhere when no process has a point),
+    every process taking part: :func:`gathered` into one process (so ``why`` and its
+    errors are the gathered ones), which sends it to the others. Memory: the whole
+    mesh on every process."""
+    whole = gathered(lambda joined_mesh: joined_mesh, mesh, ranks, why, scatter=False)
+    root = int(ranks.max(lambda: [-1 if whole is None else ranks.rank], [-1.0])[0])
+    if root < 0:
+        return None
+    if ranks.rank != root:
+        return ranks.receive(root)
+    if whole is not mesh:  # joined here: without the marks of the pieces' processes
+        whole.GetCellData().RemoveArray(_OWNER)
+    for other in range(ranks.size):
+        if other != root:
+            ranks.send(whole, other)
+    return whole
+
+
+class _Pieces:
+    """What a ray bake on this process's piece of a detailed mesh asks of the other
+    pieces (:data:`pvtexmap.ops.bake.PIECES` while it runs).
+
+    Every texel's ray is cast at every piece, and the nearest hit wins: the
+    smallest ``|t|``, a tie going to the lower whole-mesh cell id (as one process
+    takes the lower triangle of a mesh whose cells come in the order of their
+    GlobalIds), and where no piece has a hit, the lowest process (every process
+    baked the same fallback). Each reduction goes in parts of :data:`_CHUNK`
+    values and starts where the processes :meth:`meet`.
+    """
+
+    def __init__(self, ranks, surface, cell_ids, corners):
+        self._ranks = ranks
+        self.surface, self.cell_ids, self.corners = surface, cell_ids, corners
+        self.told = False  # whether every process knows of a failure (and raises)
+
+    def meet(self):
+        """Where the processes meet before each reduction: one that failed meets the
+        others here with its failure, and then every process raises."""
+        try:
+            self._ranks.sum(lambda: [0.0], [0.0])
+        except _SHARED:
+            self.told = True
+            raise
+
+    def nearest(self, distance, triangle):
+        """(K,) bool: the texels whose nearest hit over the pieces is this piece's, given
+        each texel's ``|t|`` (K,) and triangle (K,) here (-1 and +inf: none)."""
+        self.meet()
+        distance, triangle = np.asarray(distance, np.float64), np.asarray(triangle)
+        nearest = distance == -self._max(-distance)
+        size, rank = self._ranks.size, self._ranks.rank
+        key = np.where(triangle >= 0, self.cell_ids[np.maximum(triangle, 0)] * float(size)
+                       + rank, float(rank))
+        key = np.where(nearest, key, np.inf)
+        return key == -self._max(-key)
+
+    def merged(self, values, won):
+        """``values`` (one row per texel, any shape after) with each texel's row from the
+        process that ``won`` it (each process's :meth:`nearest`): exact for every
+        dtype that float64 holds exactly."""
+        self.meet()
+        values = np.asarray(values)
+        rows = values.reshape(won.size, -1)
+        mine = np.where(won[:, None], rows.astype(np.float64), -np.inf)
+        return self._max(mine.ravel()).reshape(values.shape).astype(values.dtype)
+
+    def _max(self, values):
+        out = np.empty(values.size)
+        for start in range(0, values.size, _CHUNK):
+            part = values[start:start + _CHUNK]
+            out[start:start + _CHUNK] = self._ranks.max(lambda part=part: part, part)
+        return out
+
+
+def _rays(run, values, mesh, ranks):
+    """A ray bake on the whole mesh (gathered onto every process) and this process's
+    piece of the detailed mesh (``values["high"]``, or the mesh's own piece for a bake of
+    itself), which never leaves it; the nearest hit over the pieces wins (:class:`_Pieces`),
+    so every process returns one process's image. A piece with no cells takes part with
+    a stand-in that no ray meets. Memory: the whole mesh and a piece of the detailed one,
+    the image's arrays, and reductions of :data:`_CHUNK` values.
+    """
+    low = everywhere(mesh, ranks, "every texel's ray starts on it")
+    detailed = values.get("high")
+    detailed = drop_ghost_cells(mesh if detailed is None else detailed)
+    holds = detailed.GetNumberOfPolys() + detailed.GetNumberOfStrips() > 0
+    cell_ids = detailed.GetCellData().GetGlobalIds()
+    count, lacking = ranks.sum(lambda: [holds, holds and cell_ids is None], [0.0, 0.0])
+    box = whole_bounds(detailed, ranks)
+    if count > 1 and lacking:
+        raise ValueError(
+            f"the detailed mesh is split across {int(count)} of {ranks.size} processes, and "
+            "each texel's ray takes the nearest hit over the pieces, a tie going to the "
+            "lower cell GlobalId, which some pieces have none of; put ParaView's "
+            "GenerateGlobalIds filter (vtkGenerateGlobalIds) before this filter")
+    if low is None or count == 0:  # nothing to bake, or nothing to look for (its error)
+        return None if low is None else run(low)
+    if not holds:
+        detailed = _stand_in(box[0])
+    elif cell_ids is not None and (np.diff(vtk_to_numpy(cell_ids)) < 0).any():
+        # in the order of their GlobalIds, so that a tie within the piece goes the same way
+        detailed = merged_points(detailed, np.arange(detailed.GetNumberOfPoints())[:, None])
+    surface = Surface(detailed)
+    rows = surface.cell_of_triangle(np.arange(surface.triangles.shape[0]))
+    ids = rows if not holds or cell_ids is None else vtk_to_numpy(
+        detailed.GetCellData().GetGlobalIds())[rows]
+    pieces = _Pieces(ranks, surface, np.asarray(ids, np.float64), np.stack(box))
+    token = PIECES.set(pieces)
+    try:
+        result = run(low)
+    except _SHARED as error:
+        if not pieces.told:  # its own: the others meet it where they meet next, and raise
+            ranks.sum(partial(_raised, error), [0.0])
+        raise
+    finally:
+        PIECES.reset(token)
+    pieces.meet()  # where a failure after the last reduction is met
+    return result
+
+
+def _raised(error):
+    raise error
+
+
+def _stand_in(corner):
+    """A piece no ray meets: one triangle of no area at ``corner``, normal +z."""
+    piece = vtkPolyData()
+    points = vtkPoints()
+    points.SetData(_named(np.tile(np.asarray(corner, np.float64), (3, 1)), "Points"))
+    piece.SetPoints(points)
+    polys = vtkCellArray()
+    polys.SetData(numpy_to_vtkIdTypeArray(np.array([0, 3], np.int64), deep=True),
+                  numpy_to_vtkIdTypeArray(np.arange(3, dtype=np.int64), deep=True))
+    piece.SetPolys(polys)
+    piece.GetPointData().SetNormals(_named(np.tile([0.0, 0.0, 1.0], (3, 1)), "Normals"))
+    return piece
+
+
 def joined(pieces):
     """The whole mesh that :func:`gathered` makes of the pieces (one per process).
 
@@ -822,7 +964,8 @@ def _clim(values, mesh, ranks):
 
 
 # the hooks of the policy "distributed", by the table's Parallel.reduce
-DISTRIBUTE = {"occlusion": _occlusion, "nearest": _nearest, "covering": _covering}
+DISTRIBUTE = {"occlusion": _occlusion, "nearest": _nearest, "covering": _covering,
+              "rays": _rays}
 
 REDUCE = {"plane": _plane, "center": _center, "cylinder": _cylinder, "cube": _cube,
           "uv_scale": _uv_scale, "bounds": _bounds, "clim": _clim}
@@ -843,6 +986,12 @@ _SAID = {
                    "which answer from their own pieces: the queries travel, never the "
                    "pieces, and N processes give what one gives.",
     "whole": "Under MPI the mesh must be in one process (the others empty): {why}.",
+    # the distributed bakes: their hits are reduced, and no query travels
+    "rays": "Under MPI the mesh (the small one) is gathered onto every process, and each "
+            "process casts every texel's ray at its own piece of the detailed mesh, which "
+            "never leaves it: the nearest hit over the pieces wins (a tie of distance going "
+            "to the lower cell GlobalId), with that piece's values, so N processes give "
+            "one process's image bit for bit, whole on every process.",
 }
 
 
@@ -850,7 +999,8 @@ def described(parallel, output):
     """What a split mesh gets under the MPI policy ``parallel`` (a
     :class:`pvtexmap.operations.Parallel`) of an operation whose output is ``output``
     ("mesh", "image" or "file"), as a filter's docstring says it."""
-    text = _SAID[parallel.policy].format(why=parallel.why)
+    text = _SAID["rays" if parallel.reduce == "rays" else parallel.policy].format(
+        why=parallel.why)
     if parallel.policy == "distributed":
         text += (f" It asks for one more ghost level and drops it again (without one, "
                  f"{parallel.why})." if parallel.ghosts else

@@ -36,11 +36,13 @@ struct Raster {
 // the low mesh; the low mesh's points, triangles (int64), normals, tangents and
 // handedness (float64; tangents and handedness may be empty for object space). The
 // high mesh is the BVH, built with its normals. Output: normals (H, W, 3) float32
-// and the mask, where kMissed is set.
+// and the mask, where kMissed is set; optionally (for the nearest hit over several
+// pieces of the high mesh) each texel's hit: |t| (H, W) float64 (+inf: none) and the
+// triangle id (H, W) int64 (-1).
 struct NormalBake {
     In triangle, barycentric;
     In points, triangles, normals, tangents, handedness;
-    Out normals_out, mask;
+    Out normals_out, mask, distance_out, triangle_out;
 };
 
 // The hemisphere bakes' arrays: per point (a texel's point on the detailed mesh) its
@@ -301,6 +303,8 @@ struct BakeViews {
     View<const int64_t> triangles;
     View<float> normals_out;
     View<uint8_t> mask;
+    View<double> distance_out;  // empty: not asked for
+    View<int64_t> triangle_out;
     bool tangent_space;
 };
 
@@ -354,6 +358,7 @@ PVTEXMAP_HOT void bake_texels(const Bvh &bvh, const BakeViews &v, double limit, 
         float *o = v.normals_out.data + 3 * texel;
         int64_t f = v.triangle[texel];
         double result[3] = {0.0, 0.0, 1.0};  // flat
+        if (v.distance_out.data) v.distance_out[texel] = INFINITY, v.triangle_out[texel] = -1;
         if (f < 0 || f >= m) {
             for (int k = 0; k < 3; ++k) o[k] = (float)result[k];
             continue;
@@ -367,6 +372,8 @@ PVTEXMAP_HOT void bake_texels(const Bvh &bvh, const BakeViews &v, double limit, 
         bool found = false;
         if (normalize3(dir)) {
             Hit hit = nearest_on_line(bvh, p, dir, -limit, limit, stack);
+            if (v.distance_out.data && hit.prim >= 0)
+                v.distance_out[texel] = std::fabs(hit.t), v.triangle_out[texel] = bvh.ids[hit.prim];
             if (hit.prim >= 0) {
                 const double hb[3] = {1.0 - hit.u - hit.v, hit.u, hit.v};
                 const double *corner = bvh.normals.data() + 9 * hit.prim;
@@ -409,8 +416,15 @@ BakeViews normal_bake_views(const NormalBake &a, bool tangent_space) {
                 in<int64_t>(a.triangles, "triangles", 2, 3),
                 out<float>(a.normals_out, "normals_out", 3),
                 out<uint8_t>(a.mask, "mask", 2),
+                a.distance_out.is_valid() ? out<double>(a.distance_out, "distance_out", 2)
+                                          : View<double>{},
+                a.distance_out.is_valid() ? out<int64_t>(a.triangle_out, "triangle_out", 2)
+                                          : View<int64_t>{},
                 tangent_space};
     const int64_t n_texels = v.triangle.rows * v.triangle.cols;
+    if (v.distance_out.data && (v.distance_out.rows * v.distance_out.cols != n_texels ||
+                                v.triangle_out.rows * v.triangle_out.cols != n_texels))
+        throw nb::type_error("bake_normals: the hit arrays must have the raster's (H, W) shape");
     if (v.barycentric.rows * v.barycentric.cols != 3 * n_texels || v.mask.rows * v.mask.cols != n_texels ||
         v.normals_out.rows * v.normals_out.cols != 3 * n_texels)
         throw nb::type_error("bake_normals: the raster and output arrays must share one (H, W) shape");
@@ -632,12 +646,14 @@ void bind_bake(nb::module_ &m) {
         }, "triangle"_a, "barycentric"_a, "mask"_a);
     nb::class_<NormalBake>(m, "NormalBake", "The normal-map bake's arrays (see bake.cpp).")
         .def("__init__", [](NormalBake *self, In triangle, In barycentric, In points, In triangles,
-                            In normals, In tangents, In handedness, Out normals_out, Out mask) {
+                            In normals, In tangents, In handedness, Out normals_out, Out mask,
+                            Out distance_out, Out triangle_out) {
             new (self) NormalBake{triangle, barycentric, points, triangles, normals, tangents,
-                                  handedness, normals_out, mask};
+                                  handedness, normals_out, mask, distance_out, triangle_out};
         }, "triangle"_a, "barycentric"_a, "points"_a, "triangles"_a, "normals"_a,
            nb::arg("tangents").none() = nb::none(), nb::arg("handedness").none() = nb::none(),
-           "normals_out"_a, "mask"_a);
+           "normals_out"_a, "mask"_a, nb::arg("distance_out").none() = nb::none(),
+           nb::arg("triangle_out").none() = nb::none());
     m.def("rasterize", [](const In &uv, const In &triangles, const Raster &raster, int64_t padding) {
         with_float(uv, "uv", [&](auto u) {
             with_index(triangles, "triangles", [&](auto i) {

@@ -413,8 +413,9 @@ GATHERED = {"TextureMapToAtlas": MESHES["sphere"], "Flatten": MESHES["cap"],
             # charts without point GlobalIds (the atlas split its points): joined by position
             "RepackUV": pv.wrap(sphere(theta=24, phi=16)).texmap.atlas()}
 # the bakes, and what their port 1 holds (None: no port 1 used here)
-BAKES = {"BakeNormalMap": "the high mesh", "BakeArrays": None,
-         "TransferTexture": "the source mesh", "BakeViews": None}
+BAKES = {"BakeArrays": None, "TransferTexture": "the source mesh", "BakeViews": None}
+# the bakes whose texels' rays are cast at every piece of the detailed mesh (port 1)
+RAY_BAKES = ("BakeNormalMap", "BakeHeight", "BakePosition", "BakeIds")
 
 
 def _quiet_update(alg, rank, size=2, ghost_levels=0):
@@ -821,7 +822,7 @@ def test_the_mpi_policies_are_the_ones_documented():
         by_policy.setdefault(getattr(filters, name)._entry.parallel.policy, set()).add(name)
     assert by_policy["gathered"] == {*GATHERED, "TexturedMeshWriter"}
     assert set(BAKES) <= by_policy["whole"]
-    assert {"TextureMapToCamera", "LocatePoints", "SurfacePointsFromUV"} <= by_policy[
+    assert {"TextureMapToCamera", "LocatePoints", "SurfacePointsFromUV", *RAY_BAKES} <= by_policy[
         "distributed"]
     text = (Path(__file__).parents[1] / "docs" / "paraview.rst").read_text()
     for name in by_policy["gathered"] | by_policy["whole"] | by_policy["distributed"]:
@@ -829,7 +830,9 @@ def test_the_mpi_policies_are_the_ones_documented():
     for name in by_policy["gathered"]:
         assert "gathered into process 0" in getattr(filters, name).__doc__, name
     for name in by_policy["distributed"]:
-        assert "the queries travel, never the pieces" in getattr(filters, name).__doc__, name
+        said = ("casts every texel's ray at its own piece of the detailed mesh" if name in
+                RAY_BAKES else "the queries travel, never the pieces")
+        assert said in getattr(filters, name).__doc__, name
 
 
 def _baked(name):
@@ -912,6 +915,161 @@ def test_a_bake_of_a_mesh_one_rank_holds_is_the_whole_bake_and_empty_elsewhere(n
     with vtk_quiet():
         alone.Update()
     np.testing.assert_array_equal(image, read_image(alone.GetOutput()))
+
+
+class ListedPieces(FirstPieceSource):
+    """A source whose piece k of n is the k-th of its meshes (the last ones empty)."""
+
+    def RequestInformation(self, request, inInfo, outInfo):
+        outInfo.GetInformationObject(0).Set(vtkAlgorithm.CAN_HANDLE_PIECE_REQUEST(), 1)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        piece = outInfo.GetInformationObject(0).Get(_Pipeline.UPDATE_PIECE_NUMBER())
+        if piece < len(self.mesh):
+            vtkPolyData.GetData(outInfo).ShallowCopy(self.mesh[piece])
+        return 1
+
+
+def _with_normals(mesh):
+    """``mesh`` (a sphere about the origin) with its exact point normals: every piece reads
+    the whole mesh's."""
+    mesh = pv.wrap(mesh)
+    mesh.point_data.set_array(mesh.points / np.linalg.norm(mesh.points, axis=1)[:, None],
+                              "Normals")
+    mesh.point_data.active_normals_name = "Normals"
+    return mesh
+
+
+LOW = pv.wrap(sphere(theta=16, phi=12)).texmap.spherical()
+HIGH = _with_normals(sphere(theta=48, phi=32))
+HIGH.cell_data["Material Ids"] = np.arange(HIGH.n_cells) % 5
+
+
+def _ray_bake(name, size=40):
+    alg = getattr(filters, name)()
+    alg.SetSize(size)
+    return alg
+
+
+def _alone(name, low, high, size=40):
+    alg = _ray_bake(name, size)
+    alg.SetInputData(low)
+    alg.SetInputDataObject(1, high)
+    with vtk_quiet():
+        alg.Update()
+    return read_image(alg.GetOutput()), _mask(alg.GetOutput())
+
+
+def _mask(image):
+    return vtk_to_numpy(image.GetPointData().GetArray("Bake Mask")).copy()
+
+
+def _ray_ranks(name, size, low_source, high_source, ghost_levels=0, image=40, low=LOW,
+               high=HIGH):
+    """The bake ``name`` on ``size`` ranks: per rank, its errors, image and mask."""
+
+    def work(rank, controller):
+        alg = _ray_bake(name, image)
+        alg.SetController(controller)
+        sources = [low_source(low), high_source(high)]  # alive while the pipeline runs
+        alg.SetInputConnection(0, sources[0].GetOutputPort())
+        alg.SetInputConnection(1, sources[1].GetOutputPort())
+        messages = _quiet_update(alg, rank, size, ghost_levels)
+        out = alg.GetOutput()
+        if not out.GetNumberOfPoints():
+            return messages, None, None
+        return messages, read_image(out), _mask(out)
+
+    return run_ranks(size, work)
+
+
+@pytest.mark.parametrize(("size", "ghost_levels"), [(2, 0), (3, 1)])
+@pytest.mark.parametrize("name", RAY_BAKES)
+def test_ray_bakes_on_pieces_give_one_process_image_bit_for_bit_on_every_rank(name, size,
+                                                                            ghost_levels):
+    # the low mesh and the detailed one both split: each piece of the detailed mesh
+    # holds a slice of the texels' hits, and the nearest over them is the whole's
+    want, want_mask = _alone(name, LOW, HIGH)
+    for messages, image, mask in _ray_ranks(name, size, PieceSource, PieceSource,
+                                            ghost_levels):
+        assert messages == []
+        assert image.dtype == want.dtype and image.tobytes() == want.tobytes()
+        np.testing.assert_array_equal(mask, want_mask)
+    # one piece alone gets another image: the reduction is what makes them agree
+    piece = meshdata.drop_ghost_cells(cut(HIGH, 0, size))
+    assert _alone(name, LOW, piece)[0].tobytes() != want.tobytes()
+
+
+@pytest.mark.parametrize("name", RAY_BAKES)
+def test_ray_bakes_with_empty_pieces_give_the_one_process_image(name):
+    want, want_mask = _alone(name, LOW, HIGH)
+    half = [cut(HIGH, 0, 2), cut(HIGH, 1, 2)]
+    for low, high in ((FirstPieceSource, lambda mesh: ListedPieces([vtkPolyData(), *half])),
+                      (LastPieceSource, FirstPieceSource), (PieceSource, LastPieceSource)):
+        for messages, image, mask in _ray_ranks(name, 3, low, high):
+            assert messages == []
+            assert image.tobytes() == want.tobytes()
+            np.testing.assert_array_equal(mask, want_mask)
+
+
+def _tilted_plane(angle, rows=4):
+    """A unit square of 2 * rows * rows triangles in z = 0 whose point normals lean by
+    ``angle`` radians about y."""
+    plane = pv.Plane(center=(0.5, 0.5, 0.0), i_resolution=rows, j_resolution=rows).triangulate()
+    plane.point_data.set_array(np.tile([np.sin(angle), 0.0, np.cos(angle)], (plane.n_points, 1)),
+                               "Normals")
+    plane.point_data.active_normals_name = "Normals"
+    return plane
+
+
+def test_a_tie_of_pieces_goes_to_the_lower_cell_global_id_as_in_one_process():
+    # two copies of one surface, leaning their normals apart: every ray meets both at one
+    # distance, and the copy of the lower GlobalIds wins, wherever it is
+    low = pv.Plane(center=(0.5, 0.5, -0.01), i_resolution=2, j_resolution=2).triangulate()
+    low = low.texmap.planar()
+    first, second = _tilted_plane(0.3), _tilted_plane(-0.3)
+    n = first.n_cells
+    first.cell_data["GlobalIds"], second.cell_data["GlobalIds"] = np.arange(n), n + np.arange(n)
+    for copy in (first, second):
+        copy.GetCellData().SetActiveGlobalIds("GlobalIds")
+    whole = first.merge(second, merge_points=False)
+    whole.GetCellData().SetActiveGlobalIds("GlobalIds")
+    want, _ = _alone("BakeNormalMap", low, whole, size=16)
+    # the lower ids on the higher rank: the rule is the ids', not the ranks'
+    for _, image, _ in _ray_ranks("BakeNormalMap", 2, FirstPieceSource,
+                                  lambda mesh: ListedPieces([second, first]), image=16,
+                                  low=low, high=whole):
+        assert image.tobytes() == want.tobytes()
+        leaning = image[..., 0].astype(float) / 255 * 2 - 1
+        assert np.allclose(leaning, np.sin(0.3), atol=0.01)  # the first copy's normals
+
+
+def test_ray_bakes_on_pieces_without_cell_global_ids_name_generate_global_ids():
+    bare = pv.PolyData(HIGH.points.copy(), HIGH.faces.copy())
+    bare.point_data.set_array(HIGH.point_data["Normals"], "Normals")
+    outputs = _ray_ranks("BakeNormalMap", 2, PieceSource, PieceSource, high=bare)
+    for messages, image, _ in outputs:
+        assert image is None and len(messages) == 1
+        assert "the detailed mesh is split across 2 of 2 processes" in messages[0]
+        assert "GenerateGlobalIds" in messages[0]
+    # one process holding all of it needs none
+    want, _ = _alone("BakeNormalMap", LOW, bare)
+    for messages, image, _ in _ray_ranks("BakeNormalMap", 2, PieceSource, LastPieceSource,
+                                         high=bare):
+        assert messages == [] and image.tobytes() == want.tobytes()
+
+
+def test_a_ray_bakes_error_on_one_rank_is_every_ranks():
+    # a piece of the detailed mesh whose normals cannot be read fails on its own rank,
+    # after the other rank has begun to reduce: both report, neither hangs
+    broken = pv.wrap(cut(HIGH, 1, 2))
+    broken.point_data.set_array(np.full((broken.n_points, 3), np.nan), "Normals")
+    broken.point_data.active_normals_name = "Normals"
+    outputs = _ray_ranks("BakeNormalMap", 2, PieceSource,
+                         lambda mesh: ListedPieces([cut(HIGH, 0, 2), broken]))
+    assert all(image is None and len(messages) == 1 for messages, image, _ in outputs)
+    assert "another process failed" in outputs[0][0][0]
 
 
 def test_a_bake_of_an_empty_mesh_in_one_process_is_an_empty_image():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextvars
 import warnings
 from typing import NamedTuple
 
@@ -12,7 +13,7 @@ from .._checks import (OPTION, OptionError, OptionTypeError, as_choice, as_dista
                        as_image)
 from ..bake import (BakedArrays, BakedImage, BakedMap, BakeWarning, ambient_occlusion,
                     bake_normals, colorize, default_max_distance, diagonal, height_normals,
-                    missed, point_curvatures, texel_values, thickness)
+                    missed, point_curvatures, tangent_space, texel_values, thickness)
 from ..bvh import Bvh, MeshArrays, closest_points
 from ..imagedata import color_table, read_image
 from ..meshdata import (PointCloud, Surface, active_scalars_name, array_names, has_polygons,
@@ -29,6 +30,30 @@ from ._common import (_frames, _Layout, _layout, _mikktspace_triangles, _report,
 
 __all__ = ["bake", "bake_ao", "bake_curvature", "bake_height", "bake_ids", "bake_normal_map",
            "bake_position", "bake_thickness", "normal_map_from_height", "transfer_texture"]
+
+# Set (by pvtexmap.parallel) while a ray bake runs on the whole mesh and one piece of a
+# detailed mesh split across processes, None otherwise. It has ``surface`` (the Surface
+# of this process's piece), ``corners`` ((2, 3): the bounding box of every piece, for the
+# whole mesh's defaults), ``cell_ids`` (the whole mesh's cell id of each triangle of the
+# piece), ``nearest(distance, triangle)`` (which texels this piece's hit wins, given
+# each texel's |t| and triangle, -1: none) and ``merged(values, won)`` (every texel's
+# values from the piece that won it).
+PIECES = contextvars.ContextVar("pvtexmap pieces", default=None)
+
+
+def _detailed(surface, high):
+    """The Surface a bake's rays look for: this process's piece of the detailed mesh
+    while :data:`PIECES` is set, else ``high`` (``surface``, the mesh itself, when None)."""
+    pieces = PIECES.get()
+    if pieces is not None:
+        return pieces.surface
+    return surface if high is None else Surface(joined(high))
+
+
+def _whole_points(surface):
+    """Points whose bounding box is the detailed mesh's (all its pieces')."""
+    pieces = PIECES.get()
+    return surface.points if pieces is None else pieces.corners
 
 
 def _bake_frames(surface, uv, *, tangent, progress):
@@ -81,12 +106,12 @@ def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", ma
     surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
     layout = _layout(padding, size, udim, uv, surface.triangles)
-    high_surface = Surface(joined(high))
+    high_surface = _detailed(surface, high)
     _require_memory(check_memory, "normal map", layout.canvas, _bake.FLOAT_NORMAL_MAP_TEXEL_BYTES
                     if dtype == np.float32 else _bake.NORMAL_MAP_TEXEL_BYTES, surface,
                     high_surface)
     if max_distance is None:
-        max_distance = default_max_distance(high_surface.points)
+        max_distance = default_max_distance(_whole_points(high_surface))
     uv, low = _bake_frames(surface, uv, tangent=space == "tangent", progress=None if progress
                            is None else lambda fraction, stage: progress(0.1 * fraction, stage))
     _report(progress, 0.1, "rasterizing")
@@ -94,7 +119,13 @@ def bake_normal_map(mesh, *, high, size=1024, dtype="uint8", space="tangent", ma
     _report(progress, 0.2, "casting rays")
     high_arrays = MeshArrays(high_surface.points, high_surface.triangles,
                              _surface_normals(high_surface))
-    baked = bake_normals(raster, low, high_arrays, space=space, max_distance=max_distance)
+    pieces = PIECES.get()
+    baked = bake_normals(raster, low, high_arrays, space=space, max_distance=max_distance,
+                         hits=pieces is not None)
+    if pieces is not None:
+        won = pieces.nearest(baked.distance.ravel(), baked.triangle.ravel())
+        baked = baked._replace(normals=pieces.merged(baked.normals, won),
+                               mask=pieces.merged(baked.mask, won))
     _warn_missed(baked.mask, max_distance, "surface of the high mesh")
     _report(progress, 0.9, "encoding")
     return layout.result(BakedImage(_normal_image(baked.normals, baked.mask, layout, dtype,
@@ -414,7 +445,9 @@ class _Texels(NamedTuple):
     low surface's point and unit normal there, and what the ray along that normal found
     on the detailed mesh: its point, unit normal, triangle (-1: none) and the signed
     distance along the ray; the points and normals fall back to the low ones where it
-    found nothing (flagged TEXEL_MISSED in ``mask``)."""
+    found nothing (flagged TEXEL_MISSED in ``mask``). Under :data:`PIECES` the distances
+    (so the points) and ``mask`` are the whole mesh's; the triangles, barycentric
+    coordinates and normals this piece's, which holds the hits of the texels ``won``."""
 
     shape: tuple
     inside: np.ndarray
@@ -426,6 +459,7 @@ class _Texels(NamedTuple):
     triangle: np.ndarray
     barycentric: np.ndarray
     distance: np.ndarray
+    won: np.ndarray
     high: Surface
     tree: Bvh
     layout: _Layout
@@ -443,11 +477,11 @@ def _texels(mesh, high, size, padding, udim, search_distance, check_memory, prog
     surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
     layout = _layout(padding, size, udim, uv, surface.triangles)
-    high_surface = surface if high is None else Surface(joined(high))
+    high_surface = _detailed(surface, high)
     _require_memory(check_memory, what, layout.canvas, _bake.MAP_TEXEL_BYTES, surface,
                     *(() if high is None else (high_surface,)))
     if search_distance is None:
-        search_distance = default_max_distance(high_surface.points)
+        search_distance = default_max_distance(_whole_points(high_surface))
     search_distance = as_distance(search_distance, "search_distance")
     _report(progress, 0.05, "rasterizing")
     raster = layout.raster(uv, surface.triangles)
@@ -464,6 +498,11 @@ def _texels(mesh, high, size, padding, udim, search_distance, check_memory, prog
     tree = Bvh(high_surface.points, high_surface.triangles, normals=high_normals)
     hits = tree.ray_hits(low_points, low_normals, max_distance=search_distance)
     found = hits.triangle >= 0
+    pieces, won = PIECES.get(), found
+    if pieces is not None:  # the hit of the piece that won each texel: its distance
+        won = pieces.nearest(np.where(found, np.abs(hits.distance), np.inf), hits.triangle)
+        hits = hits._replace(distance=pieces.merged(hits.distance, won))
+        found = pieces.merged(found, won)
     mask = raster.mask.copy()
     mask.reshape(-1)[inside[~found]] |= TEXEL_MISSED
     if high is not None:
@@ -476,8 +515,8 @@ def _texels(mesh, high, size, padding, udim, search_distance, check_memory, prog
     zero = ~(np.linalg.norm(at_hit, axis=1) > 0)
     at_hit[zero] = low_normals[zero]
     return _Texels(raster.triangle.shape, inside, mask, low_points, low_normals, points,
-                   _unit_rows(at_hit), hits.triangle, hits.barycentric, distance, high_surface,
-                   tree, layout)
+                   _unit_rows(at_hit), hits.triangle, hits.barycentric, distance, won,
+                   high_surface, tree, layout)
 
 
 def _image(texels, values, fallback=0.0):
@@ -507,20 +546,25 @@ def _checked_dtype(dtype):
 
 
 def bake_ao(mesh, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
-            bent_normals=False, dtype="uint8", search_distance=None, padding=4,
-            udim=False, check_memory=True, progress=None):
+            bent_normals=False, space="object", dtype="uint8", search_distance=None,
+            padding=4, udim=False, check_memory=True, progress=None):
     """Ambient occlusion (or bent normals) of ``high`` (this mesh when None) on this mesh's
     texture coordinates: per texel, the point its ray along this mesh's normal finds
     on ``high`` (within ``search_distance``, 5% of ``high``'s bounding-box
     diagonal by default), and :func:`pvtexmap.bake.ambient_occlusion` there about
     ``high``'s interpolated normal, with rays of ``max_distance`` (by default the
     diagonal: every part of ``high`` occludes). The image is the unoccluded fraction
-    (1: open), uint8/uint16 scaled from [0, 1]; with ``bent_normals`` the object-space
-    mean unoccluded direction, encoded as a normal map. Returns a
+    (1: open), uint8/uint16 scaled from [0, 1]; with ``bent_normals`` the mean
+    unoccluded direction, encoded as a normal map, in object ``space`` or in the
+    mesh's tangent frames (those :func:`bake_normal_map` writes in). Returns a
     :class:`pvtexmap.bake.BakedMap` (with ``udim``: one per tile, see
     :ref:`udim-bakes`; the rays' shifts follow each texel's place among all the
     tiles' texels)."""
     dtype = _checked_dtype(dtype)
+    space = as_choice(space, "space", SPACES)
+    if space == "tangent" and not bent_normals:
+        raise OptionError(f"{OPTION} 'tangent' is a space of bent normals; bake them "
+                          "(bent_normals) or leave the space as 'object'", "space")
     texels = _texels(mesh, high, size, padding, udim, search_distance, check_memory, progress,
                      "occlusion map")
     if max_distance is None:
@@ -533,12 +577,30 @@ def bake_ao(mesh, *, high=None, size=1024, samples=64, max_distance=None, seed=0
     if not bent_normals:
         image, value_range = _encoded(_image(texels, occlusion.visible), dtype, (0.0, 1.0))
         return texels.layout.result(BakedMap(image, texels.mask, value_range))
-    bent = _image(texels, occlusion.bent)
+    if space == "tangent":
+        _report(progress, 0.96, "writing the bent normals in tangent space")
+        bent = _tangent_image(mesh, texels, occlusion.bent)
+    else:
+        bent = _image(texels, occlusion.bent)
     bent = _unit_rows(bent.reshape(-1, 3)).reshape(bent.shape)
     if dtype == np.float32:
         return texels.layout.result(BakedMap(bent.astype(np.float32), texels.mask, None))
     return texels.layout.result(BakedMap(encode_normal_map(bent, dtype=dtype), texels.mask,
                                          (-1.0, 1.0)))
+
+
+def _tangent_image(mesh, texels, vectors):
+    """Object-space vectors (K, 3) of the texels in charts, written in the mesh's
+    MikkTSpace frames (:func:`_bake_frames`, on a raster of the triangles they were
+    computed on) as a filled (H, W, 3) float64 image."""
+    surface = Surface(joined(mesh))
+    uv, low = _bake_frames(surface, surface.texture_coordinates(), tangent=True,
+                           progress=None)
+    image = np.zeros((texels.shape[0] * texels.shape[1], 3))
+    image[texels.inside] = vectors
+    image = tangent_space(texels.layout.raster(uv, low.triangles), low,
+                          image.reshape(texels.shape + (3,)))
+    return texels.layout.filled(image.astype(np.float64), texels.mask)
 
 
 def bake_thickness(mesh, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
@@ -578,7 +640,7 @@ def bake_height(mesh, *, high, size=1024, dtype="uint16", search_distance=None, 
                      "height map")
     _report(progress, 0.9, "writing the image")
     image = _image(texels, texels.distance)
-    found = texels.triangle >= 0
+    found = (texels.mask.reshape(-1)[texels.inside] & TEXEL_MISSED) == 0  # on any piece
     heights = texels.distance[found] if found.any() else np.zeros(1)
     image, value_range = _encoded(image, dtype, (heights.min(), heights.max()))
     return texels.layout.result(BakedMap(image, texels.mask, value_range))
@@ -673,15 +735,18 @@ def bake_ids(mesh, *, high=None, array=None, size=1024, search_distance=None, pa
     name = array
     if name is None and texels.high.cell_values(MATERIAL_IDS) is not None:
         name = MATERIAL_IDS
-    found = texels.triangle >= 0
+    found, pieces = texels.triangle >= 0, PIECES.get()
     if name is None:
-        ids = np.where(found, texels.triangle, 0)
+        index = texels.triangle if pieces is None else pieces.cell_ids[texels.triangle]
+        ids = np.where(found, index, 0)
     else:
         kind, values = _array_kind(texels.high, name, "mesh" if high is None else "high mesh")
         if kind != "cell" or values.ndim != 1 or values.dtype.kind not in "iub":
             raise OptionError(f"{OPTION} must name an integer cell array with one value per "
                               f"cell; {name!r} is not one", "array")
         ids = values[np.where(found, texels.triangle, 0)]
+    if pieces is not None:  # each texel's from the piece whose hit won it
+        found, ids = pieces.merged(found, texels.won), pieces.merged(ids, texels.won)
     colours = np.where(found[:, None], _id_colors(ids), 0)
     _report(progress, 0.9, "writing the image")
     image = _image(texels, colours)
