@@ -962,9 +962,9 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
     centres = corners.mean(axis=1)
     area = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0],
                                          corners[:, 2] - corners[:, 0]), axis=1)
-    # about the texels per unit length the packing will give (charts cover ~70%): the
+    # the texels per unit length the packing starts its search at (and often ends): the
     # grid a chart's own overlaps are looked for on before it is packed
-    density = np.sqrt(0.7 * width * height / area.sum())
+    density = np.sqrt(_FIRST_FILL * width * height / area.sum())
     h1, h2 = _edge_pairs(merge_points(points).group[triangles])
     uv = np.zeros((triangles.shape[0], 3, 2))
     todo = np.ones(int(charts.max()) + 1, bool)  # the charts to flatten
