@@ -776,8 +776,8 @@ class TexmapAccessor:
 
     @_operation
     def bake_ao(self, *, high=None, size=1024, samples=64, max_distance=None, seed=0,
-                bent_normals=False, dtype="uint8", search_distance=None, padding=4,
-                udim=False, check_memory=True, progress_bar=False):
+                bent_normals=False, space="object", dtype="uint8", search_distance=None,
+                padding=4, udim=False, check_memory=True, progress_bar=False):
         """Bake ambient occlusion (or bent normals) into a map on this mesh's UVs.
 
         Each texel's point is found on ``high`` (this mesh when None) by the ray
@@ -791,7 +791,8 @@ class TexmapAccessor:
         -------
         pvtexmap.bake.BakedMap
             ``image`` (H, W) of the unoccluded fraction, or (H, W, 3) bent normals
-            (object space, encoded as a normal map; float32: unit vectors), the
+            (in object ``space`` or in the tangent frames :meth:`bake_normal_map`
+            writes in, encoded as a normal map; float32: unit vectors), the
             ``mask`` and the ``range`` the pixels stand for.
 
         Examples

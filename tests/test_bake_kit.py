@@ -274,6 +274,49 @@ def test_the_point_occlusion_sees_a_roof_and_bends_away_from_it():
     assert bent[1] == pytest.approx(0, abs=2e-3)
 
 
+def upright_plane():
+    """A plane facing +y, with planar UVs and tangent frames: (x, -z, y) in object space."""
+    plane = pv.Plane(direction=(0, 1, 0), i_resolution=4, j_resolution=4).triangulate()
+    return plane.texmap.planar().texmap.tangents()
+
+
+def test_tangent_space_bent_normals_of_an_open_plane_are_the_flat_normal():
+    plane = upright_plane()
+    tangent = plane.texmap.bake_ao(size=32, samples=256, bent_normals=True, space="tangent",
+                                   dtype="float32")
+    covered = (tangent.mask & TEXEL_COVERED) > 0
+    assert covered.sum() == 32 * 32 and tangent.range is None
+    # nothing occludes: each texel's mean escaping direction is the normal, to the
+    # lattice of 256 rays (within 0.5 degrees), and within 1e-4 on average
+    angles = np.degrees(np.arccos(np.clip(tangent.image[covered][:, 2], -1, 1)))
+    assert angles.max() < 0.5
+    np.testing.assert_allclose(tangent.image[covered].mean(axis=0), [0, 0, 1], atol=1e-4)
+    objects = plane.texmap.bake_ao(size=32, samples=256, bent_normals=True, dtype="float32")
+    np.testing.assert_allclose(objects.image[covered].mean(axis=0), [0, 1, 0], atol=1e-4)
+    pixels = plane.texmap.bake_ao(size=32, samples=256, bent_normals=True, space="tangent")
+    assert pixels.range == (-1.0, 1.0)
+    assert (np.abs(pixels.image[covered].astype(int) - (128, 128, 255)) <= 1).all()
+
+
+def test_tangent_space_bent_normals_are_the_object_ones_in_the_mesh_frames():
+    plane = upright_plane()
+    wall = pv.Plane(center=(0.55, 1, 0), direction=(1, 0, 0), i_size=4, j_size=4)
+    high = plane.merge(wall.triangulate()).extract_surface(algorithm=None).triangulate()
+    options = dict(high=high, size=32, samples=64, bent_normals=True, dtype="float32",
+                   max_distance=10)
+    tangent = plane.texmap.bake_ao(space="tangent", **options)
+    objects = plane.texmap.bake_ao(**options)
+    covered = (tangent.mask & TEXEL_COVERED) > 0
+    frame = [plane[name][0].astype(np.float64) for name in ("Tangents", "Bitangents", "Normals")]
+    assert np.allclose(frame, [[1, 0, 0], [0, 0, -1], [0, 1, 0]])
+    decoded = sum(tangent.image[..., k, None] * frame[k] for k in range(3))
+    np.testing.assert_allclose(decoded[covered], objects.image[covered], atol=1e-6)
+    # the wall at x = 0.55 bends every normal away from it (towards -x: the tangent)
+    assert (tangent.image[covered][:, 0] < -0.25).all()
+    with pytest.raises(ValueError, match="space 'tangent' is a space of bent normals"):
+        plane.texmap.bake_ao(size=8, space="tangent")
+
+
 def test_thickness_of_a_sphere_is_its_diameter():
     sphere = pv.Sphere(radius=RADIUS, theta_resolution=400, phi_resolution=400)
     image, mask, _ = sphere.texmap.spherical(up="z").texmap.bake_thickness(
