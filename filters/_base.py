@@ -33,9 +33,9 @@ from .._checks import as_size
 from ..imagedata import image_data
 from ..meshdata import drop_ghost_cells, has_ghost_array
 from ..operations import by_topic, operation
-from ..series import TextureSeries
 from ..parallel import (Ranks, described, distributed, gathered, ghosts_upstream, take_part,
                         wants_ghost_level)
+from ..series import TextureSeries
 
 # what the reports of an operation may be: its own checks, and a missing optional extra
 _REPORTED = (ValueError, TypeError, ImportError)
@@ -313,6 +313,7 @@ class Algorithm(VTKPythonAlgorithmBase):
             if ranks.parallel:
                 found, shared = take_part(self._entry.parallel, self._values, mesh, [
                     (f"the {option.name} mesh", kwargs[option.name]) for option in self._ports
+                    if not isinstance(kwargs[option.name], TextureSeries)  # every rank's own
                 ], ranks)
                 kwargs.update(found)
             caught = []

@@ -515,3 +515,34 @@ def test_the_cli_samples_a_pattern_of_volumes_at_a_time(atlas_sphere, tmp_path):
     np.testing.assert_allclose(pv.read(tmp_path / "s.vtp")["Texture Colors"],
                                atlas_sphere.texmap.sample(VolumeSeries(frames), time=0.5)[
                                    "Texture Colors"], rtol=1e-12, atol=1e-12)
+
+
+def test_the_bake_filter_on_two_ranks_takes_each_ranks_own_series(atlas_sphere):
+    """Under MPI (threads standing in for ranks) every rank holds the series it was given, so
+    it is never "split": the rank holding the mesh bakes the one-process image, the other
+    outputs an empty one."""
+    from pieces import FirstPieceSource
+    from test_parallel import run_ranks
+
+    from pvtexmap.volume import VolumeSeries
+
+    series = VolumeSeries([linear_volume(c) for c in LINEAR], times=[0.0, 2.0])
+
+    def work(rank, controller):
+        alg = filters.BakeArrays()
+        alg.SetController(controller)
+        source = FirstPieceSource(atlas_sphere)
+        alg.SetInputConnection(source.GetOutputPort())
+        alg.SetSourceData(series)
+        alg.SetTime(1.5)
+        alg.SetSize(16)
+        errors = vtk_messages(alg)
+        with vtk_quiet():
+            alg.UpdatePiece(rank, 2, 0)
+        out = pv.wrap(alg.GetOutput())
+        return errors, out.n_points, None if out.n_points == 0 else np.asarray(out["f"])
+
+    (errors0, n0, image), (errors1, n1, _) = run_ranks(2, work)
+    assert errors0 == errors1 == [] and n0 == 16 * 16 and n1 == 0
+    np.testing.assert_array_equal(image.reshape(16, 16)[::-1], atlas_sphere.texmap.bake(
+        source=series, time=1.5, size=16).images["f"])
