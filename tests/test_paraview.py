@@ -185,6 +185,31 @@ def test_decimation_on_two_ranks_keeps_every_cell_it_makes_once(pieces_runs, sou
                                       _triangle_rows([one]))
 
 
+@pytest.fixture(scope="session")
+def bakes_runs(paraview_env, tmp_path_factory):
+    """paraview_bakes.py on one rank and on two: {ranks: folder}."""
+    runs = {}
+    for ranks in (1, 2):
+        runs[ranks] = tmp_path_factory.mktemp(f"bakes-{ranks}")
+        stdout = _pvbatch("paraview_bakes.py", ranks, paraview_env, runs[ranks])
+        assert all(f"rank {rank} of {ranks}: bakes done" in stdout for rank in range(ranks))
+    return runs
+
+
+@pytest.mark.parametrize("source", SOURCES)
+@pytest.mark.parametrize("bake", ("BakeNormalMap", "BakeHeight", "BakePosition", "BakeIds"))
+def test_the_ray_bakes_on_two_ranks_give_every_rank_one_ranks_image(bakes_runs, bake, source):
+    # the coarse and the fine sphere both split; each rank casts every texel's ray at its
+    # own piece of the fine one, and the nearest hits over both make one rank's image
+    (one,) = [np.load(bakes_runs[1] / f"{bake}-{source}-0.npz")]
+    assert one["image"].size and one["mask"].size
+    for rank in range(2):
+        two = np.load(bakes_runs[2] / f"{bake}-{source}-{rank}.npz")
+        assert two["image"].dtype == one["image"].dtype
+        assert two["image"].tobytes() == one["image"].tobytes(), rank
+        np.testing.assert_array_equal(two["mask"], one["mask"])
+
+
 @pytest.mark.parametrize("source", SOURCES)
 def test_the_writer_on_two_ranks_writes_one_file_as_one_rank(pieces_runs, source):
     from pvtexmap import textured
@@ -243,6 +268,8 @@ def shown(entry):
             default = [""]
         elif kind == "size" and isinstance(default, int):
             default = [default, default]
+        elif kind == "padding":  # a text field: rings or "fill"
+            default = [str(default)]
         else:
             default = list(default) if isinstance(default, tuple) else [
                 int(default) if kind == "flag" else default]
@@ -315,11 +342,11 @@ def test_the_plugin_loads_on_both_ranks_and_its_filters_run(plugin_runs):
                         ("TransferTexture", "Texture"), ("BakeViews", "Texture")):
         assert int(one[f"{name}_points"]) == 16 * 16, name  # the image's texels
         assert array in str(one[f"{name}_arrays"]) and "Bake Mask" in str(one[f"{name}_arrays"])
-    for name in ("LocatePoints", "SurfacePointsFromUV"):  # a vertex per query
+    for name in ("LocatePoints", "SurfacePointsFromUV"):  # a vertex per query, distributed
         assert int(one[f"{name}_points"]) > 0, name
         assert "Barycentric Weights" in str(one[f"{name}_arrays"]), name
-    for name in ("DecimateTextured", "LocatePoints",
-                 "SurfacePointsFromUV", "BakeNormalMap", "BakeArrays", "TransferTexture",
+        assert all(int(result[f"{name}_points"]) > 0 for result in plugin_runs[2][1]), name
+    for name in ("DecimateTextured", "BakeNormalMap", "BakeArrays", "TransferTexture",
                  "BakeViews"):
         assert all(int(result[f"{name}_points"]) == 0 for result in plugin_runs[2][1]), name
     # the flattening gathers the pieces too: each rank its cells of the one chart
@@ -339,6 +366,11 @@ def test_the_plugins_properties_set_the_filters_options(plugin_runs):
     # the atlas's options are text, parsed when it runs: a bad one is its error
     assert str(one["atlas_options"]) == "'padding'"
     assert int(one["atlas_points"]) > 0 and int(one["bad_atlas_points"]) == 0
+    # a bake's padding is text: "fill" fills every texel, a number is the rings; the
+    # range its 8-bit pixels span is its output's field data
+    assert str(one["padding_fill"]) == "'fill'" and str(one["padding_rings"]) == "2"
+    assert int(one["filled_texels"]) == 16 * 16
+    assert one["value_range"].tolist() == [0.0, 1.0]
     # a new proxy gives its filter the table's defaults (a size of W = H as (W, H))
     for entry in OPERATIONS:
         assert str(one[f"{entry.vtk}_label"]) == f"pvtexmap {entry.label}"  # in the menu
@@ -437,6 +469,29 @@ def test_the_docs_pvbatch_script_maps_every_cell_once(paraview_env, tmp_path):
         assert mesh.GetPointData().GetArray(name) is not None, name
 
 
+def test_the_docs_mpi_example_bakes_a_split_surface_into_one_glb(paraview_env, tmp_path):
+    import re
+
+    import pvtexmap
+
+    detail, size = 192, 128  # the docs' 1024 and 1024, smaller
+    stdout = _pvbatch(ROOT / "docs" / "paraview_mpi.py", 2, paraview_env, tmp_path, detail, size)
+    held = [tuple(map(int, found)) for found in re.findall(
+        r"atlas of (\d+) cells here, (\d+) detailed triangles here", stdout)]
+    # both ranks held part of the coarse sphere's atlas and of the detailed surface
+    assert len(held) == 2 and all(cells and triangles for cells, triangles in held)
+    assert sum(cells for cells, _ in held) == 2 * 48 * 23  # every coarse cell once
+    assert sum(triangles for _, triangles in held) == 2 * detail * (detail // 2 - 1)
+    found = pvtexmap.read(tmp_path / "ripples.glb")
+    assert found.mesh.n_cells == 2 * 48 * 23 and found.mesh.active_texture_coordinates is not None
+    normal_map = found.materials[0].normal_map
+    assert normal_map.shape[:2] == (size, size)
+    # the ripples are in it: the baked normals lean away from the coarse sphere's
+    n = normal_map[..., :3].astype(np.float64) / 255 * 2 - 1
+    covered = np.linalg.norm(n, axis=-1) > 0.5
+    assert covered.mean() > 0.3 and (n[covered][:, 2] < 0.97).mean() > 0.2
+
+
 def test_the_plugins_reader_gives_the_mesh_its_material_ids_and_materials(paraview_env,
                                                                           tmp_path):
     import pyvista as pv
@@ -467,3 +522,133 @@ def test_the_plugins_reader_gives_the_mesh_its_material_ids_and_materials(paravi
         assert (north["base_color"], north["alpha_mode"], north["images"]) == (
             [1.0, 0.5, 0.0, 1.0], "mask", [])
         assert all(piece["points"] == 0 for piece in pieces[1:])  # rank 0 reads the file
+
+
+# --- every filter of the table on two ranks (paraview_sweep.py) ---------------------------
+
+# the bars: what N ranks give is one rank's, texture coordinates and images bit for bit,
+# tangent frames within
+SWEEP_FRAME_DEG = 1.2e-6
+FRAMES = ("Tangents", "Bitangents", "Normals", "Geometric Normals")
+# the arrays that name a piece's own points and cells (its input's, not the mesh's)
+OWN_IDS = ("GlobalIds", "vtkGhostType", "vtkOriginalPointIds", "vtkOriginalCellIds")
+
+
+@pytest.fixture(scope="session")
+def sweep_runs(paraview_env, normal_map, tmp_path_factory):
+    """paraview_sweep.py on one rank and on two (each run every filter, both sources):
+    {ranks: folder}."""
+    runs = {}
+    for ranks in (1, 2):
+        out = tmp_path_factory.mktemp(f"sweep-{ranks}")
+        stdout = _pvbatch("paraview_sweep.py", ranks, paraview_env, out, normal_map)
+        assert all(f"rank {rank} of {ranks}: swept" in stdout for rank in range(ranks))
+        runs[ranks] = out
+    return runs
+
+
+def _read(path):
+    from vtkmodules.vtkIOXML import vtkXMLImageDataReader
+
+    reader = vtkXMLPolyDataReader() if path.suffix == ".vtp" else vtkXMLImageDataReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    return reader.GetOutput()
+
+
+def _swept(runs, ranks, source, entry):
+    """Each rank's errors and output (a vtkPolyData or vtkImageData; None for the writer)."""
+    folder = runs[ranks] / source
+    suffix = {"mesh": ".vtp", "image": ".vti"}.get(entry.output)
+    return [(json.loads((folder / f"errors-{rank}.json").read_text())[entry.vtk],
+             suffix and _read(folder / f"{entry.vtk}-{rank}{suffix}")) for rank in range(ranks)]
+
+
+def _arrays(data, rows, where):
+    """``{"<where> <name>": values[rows]}`` of the arrays of ``data`` (not the ids of pieces)."""
+    found = {}
+    for i in range(data.GetNumberOfArrays()):
+        array, name = data.GetArray(i), data.GetArrayName(i)
+        if array is not None and name not in OWN_IDS:
+            found[f"{where} {name}"] = vtk_to_numpy(array)[rows]
+    return found
+
+
+def _by_cell(piece):
+    """A piece's own cells: their GlobalIds, and each point array at their corners and each
+    cell array."""
+    cells = piece.GetCellData()
+    ghost = cells.GetArray("vtkGhostType")
+    own = (np.ones(piece.GetNumberOfCells(), bool) if ghost is None
+           else vtk_to_numpy(ghost) == 0)
+    return (vtk_to_numpy(cells.GetArray("GlobalIds"))[own],
+            {**_arrays(piece.GetPointData(), triangles(piece)[own], "point"),
+             **_arrays(cells, np.flatnonzero(own), "cell")})
+
+
+def _assert_same(got, want):
+    """The arrays of two ranks as one rank's: frames by angle, the rest bit for bit."""
+    assert sorted(got) == sorted(want)
+    for name, values in want.items():
+        if name.split(" ", 1)[1] in FRAMES:
+            assert angle_deg(got[name], values).max() <= SWEEP_FRAME_DEG, name
+        else:
+            np.testing.assert_array_equal(got[name], values, err_msg=name)
+
+
+def _not_yet(entry, request):
+    """Filters that refuse a split mesh still (their distributed path is not built): each
+    must fail here, strictly, so that one built shows up as a pass to take off the list."""
+    if entry.parallel.policy == "whole":
+        request.applymarker(pytest.mark.xfail(
+            reason=f"{entry.vtk} needs the whole mesh in one process ({entry.parallel.why})",
+            strict=True))
+
+
+@pytest.mark.parametrize("source", SOURCES)
+@pytest.mark.parametrize("entry", OPERATIONS, ids=lambda entry: entry.vtk)
+def test_every_filter_on_two_ranks_gives_what_one_rank_gives(sweep_runs, entry, source,
+                                                             request):
+    _not_yet(entry, request)
+    (one_errors, one), = _swept(sweep_runs, 1, source, entry)
+    two = _swept(sweep_runs, 2, source, entry)
+    if one_errors:  # in one process too (an optional extra ParaView's Python lacks)
+        assert all(errors == one_errors for errors, _ in two), (one_errors, two)
+        return
+    assert not any(errors for errors, _ in two), [errors for errors, _ in two]
+    if entry.output == "file":  # one file, from rank 0
+        files = [sweep_runs[ranks] / source / f"{entry.vtk}.glb" for ranks in (1, 2)]
+        if source == "pieces":  # cut in the order of the global ids: the very mesh
+            assert files[1].read_bytes() == files[0].read_bytes()
+        else:
+            from pvtexmap import textured
+
+            meshes = [textured.read(path)[0] for path in files]
+            np.testing.assert_array_equal(_triangle_rows(meshes[1:]), _triangle_rows(meshes[:1]))
+    elif entry.output == "image":  # the whole image on rank 0, and wherever else it is
+        assert two[0][1].GetNumberOfPoints() == one.GetNumberOfPoints() > 0
+        for _, image in two:
+            if image.GetNumberOfPoints():
+                _assert_same(_arrays(image.GetPointData(), slice(None), "point"),
+                             _arrays(one.GetPointData(), slice(None), "point"))
+    elif one.GetNumberOfPolys() == 0:  # a probe's points: each rank its queries' rows
+        pieces = [piece for _, piece in two if piece.GetNumberOfPoints()]
+        assert len(pieces) == 2  # the queries really are split
+        got = [_arrays(piece.GetPointData(), slice(None), "point") for piece in pieces]
+        _assert_same({name: np.concatenate([part[name] for part in got]) for name in got[0]},
+                     _arrays(one.GetPointData(), slice(None), "point"))
+    elif one.GetCellData().GetArray("GlobalIds") is None:  # new cells (a decimation)
+        assert all(piece.GetNumberOfCells() for _, piece in two)
+        if source == "pieces":  # the gathered mesh is the one mesh: one rank's triangles
+            np.testing.assert_array_equal(_triangle_rows([piece for _, piece in two]),
+                                          _triangle_rows([one]))
+    else:  # cell for cell by GlobalIds, every cell once
+        ids, values = _by_cell(one)
+        parts = [_by_cell(piece) for _, piece in two]
+        assert all(len(part[0]) for part in parts)  # the mesh really is split
+        got_ids = np.concatenate([part[0] for part in parts])
+        np.testing.assert_array_equal(np.sort(got_ids), np.sort(ids))
+        order = np.argsort(ids)[np.searchsorted(np.sort(ids), got_ids)]
+        _assert_same({name: np.concatenate([part[1][name] for part in parts])
+                      for name in parts[0][1]},
+                     {name: value[order] for name, value in values.items()})
