@@ -27,8 +27,9 @@ from .fileaccess import (MAX_IMAGE_BYTES, AdvisedWarning, FileFormatError, Model
 from .imagedata import decode_image, encode_png
 from .names import NORMALS, ORIGINAL_IDS, TCOORDS
 from .seams import merge_points
-from .texturedtypes import (Material, MaterialWarning, Parsed, dropped_fields, encoding_of,
-                           image_key, image_kind, keep_encoding, used_materials)
+from .texturedtypes import (UDIM_TILES, UDIM_TOKEN, Material, MaterialWarning, Parsed,
+                           UdimTiles, dropped_fields, encoding_of, image_key, image_kind,
+                           keep_encoding, tilewise, used_materials)
 
 _BLOCK = 1 << 20  # rows of numbers formatted at a time
 # map options and how many values each takes (-o, -s, -t: up to 3)
@@ -443,8 +444,9 @@ def _mtl_material(name, statements, path, images, max_pixels, decoded, unused):
     normal = None  # the statement the normal map came from
     for key in ["norm"] if "norm" in maps else [key for key in _BUMP_MAPS if key in maps]:
         image, _, _, number = maps[key]
-        if key != "norm" and (np.ndim(image) != 3 or image.shape[2] < 3
-                              or normal_map_problem(image)):
+        probe = next(iter(image.values())) if isinstance(image, UdimTiles) else image
+        if key != "norm" and (np.ndim(probe) != 3 or probe.shape[2] < 3
+                              or normal_map_problem(probe)):
             unused.setdefault(f"{key} of a height map, not a normal map (make one with "
                               "pvtexmap.textures.height_to_normal_map)", []).append(number)
             continue
@@ -456,10 +458,12 @@ def _mtl_material(name, statements, path, images, max_pixels, decoded, unused):
             material.normal_scale = scales[0]
         break
     if "map_Pr" in maps or "map_Pm" in maps:
-        material.metallic_roughness = _metallic_roughness(maps.get("map_Pr"),
-                                                          maps.get("map_Pm"))
+        material.metallic_roughness = _tiled(_metallic_roughness, maps.get("map_Pr"),
+                                             maps.get("map_Pm"))
     if "map_d" in maps:
-        material.texture = _with_alpha(maps.get("map_Kd"), maps["map_d"])
+        material.texture = _tiled(lambda color, alpha: color[0] if alpha is None
+                                  else _with_alpha(color, alpha), maps.get("map_Kd"),
+                                  maps["map_d"])
     if "map_d" in maps or material.base_color[3] < 1:
         material.alpha_mode = "blend"
     sources = {**{field: key for key, field in _IMAGE_MAPS.items()}, "normal_map": normal,
@@ -469,6 +473,24 @@ def _mtl_material(name, statements, path, images, max_pixels, decoded, unused):
                            and (transform := _transform(maps[key][1]))}
     material.__post_init__()  # the checks, on the values read
     return material
+
+
+def _tiled(function, *entries):
+    """``function(*entries)`` of map entries ``(pixels, options, file, line)`` (or None),
+    tile by tile where some entry's pixels are :class:`UdimTiles`: an entry without tiles
+    serves every tile, one without a tile is None there."""
+    numbers = sorted({number for entry in entries if entry is not None
+                      and isinstance(entry[0], UdimTiles) for number in entry[0]})
+    if not numbers:
+        return function(*entries)
+
+    def at(entry, number):
+        if entry is None or not isinstance(entry[0], UdimTiles):
+            return entry
+        return (entry[0][number], *entry[1:]) if number in entry[0] else None
+
+    return UdimTiles({number: function(*(at(entry, number) for entry in entries))
+                      for number in numbers})
 
 
 def _transform(options):
@@ -568,10 +590,29 @@ def _finite(words):
 def _read_map(name, images, mtl_path, max_pixels, decoded):
     """``(pixels, file)`` of the image an MTL map statement names, or (None, None) (warned
     about); ``decoded`` holds them by file, so materials naming one image share one array,
-    and each array remembers the bytes it was decoded from (written again while unchanged)."""
+    and each array remembers the bytes it was decoded from (written again while unchanged).
+    A name with ``<UDIM>`` gives the :class:`UdimTiles` of the files with a tile number
+    there (each found as any file the MTL names), and its first tile's file."""
+    if UDIM_TOKEN in name:
+        found = {number: path for number in UDIM_TILES
+                 if (path := images.resolve(name.replace(UDIM_TOKEN, str(number)),
+                                            warn=False)) is not None}
+        if not found:
+            warnings.warn(f"{str(mtl_path)!r}: its UDIM texture {name!r} has no tile files "
+                          "(1001 to 1100) beside it; it is left out", UserWarning, stacklevel=7)
+            return None, None
+        tiles = {number: _decoded(path, images, mtl_path, max_pixels, decoded)
+                 for number, path in found.items()}
+        tiles = {number: pixels for number, pixels in tiles.items() if pixels is not None}
+        return (UdimTiles(tiles), next(iter(found.values()))) if tiles else (None, None)
     image_path = images.resolve(name, what="texture")
     if image_path is None:
         return None, None
+    return _decoded(image_path, images, mtl_path, max_pixels, decoded), image_path
+
+
+def _decoded(image_path, images, mtl_path, max_pixels, decoded):
+    """The pixels of the image file ``image_path``, decoded once (None: warned about)."""
     if image_path not in decoded:
         try:
             data = images.read_bytes(image_path, limit=MAX_IMAGE_BYTES, element="texture")
@@ -581,9 +622,9 @@ def _read_map(name, images, mtl_path, max_pixels, decoded):
         except (ValueError, TypeError) as error:
             text, advice = fault(error)  # the image's fault, and what to do
             warnings.warn(AdvisedWarning(f"{str(mtl_path)!r}: {text}; the material goes "
-                                         "without it", advice), stacklevel=7)
+                                         "without it", advice), stacklevel=8)
             decoded[image_path] = None
-    return decoded[image_path], image_path
+    return decoded[image_path]
 
 
 def _file_name(text):
@@ -616,6 +657,12 @@ def _unheld(material):
             + ["transforms"] * any(t.get("rotation", 0.0) for t in material.transforms.values()))
 
 
+def _three_dimensional(image):
+    """An (H, W) or (H, W, C) image as (H, W, C)."""
+    image = np.asarray(image)
+    return image if image.ndim == 3 else image[:, :, None]
+
+
 def _has_alpha(material):
     return material.texture is not None and np.ndim(material.texture) == 3 \
         and np.shape(material.texture)[2] in (2, 4)
@@ -629,7 +676,19 @@ class _ImageFiles:
         self.path, self.names, self.written = path, {}, []
 
     def name(self, image, stem, what):
-        """The file name of ``image`` (written as ``<obj stem>_<stem>.png`` the first time)."""
+        """The file name of ``image`` (written as ``<obj stem>_<stem>.png`` the first time);
+        of an image on UDIM tiles, the name with ``<UDIM>`` for the tile number of its
+        files ``<obj stem>_<stem>.1001.png`` and so on, one per tile, always PNG."""
+        if isinstance(image, UdimTiles):
+            key = ("tiles", id(image))
+            if key not in self.names:
+                for number, tile in image.items():
+                    file = self.path.with_name(f"{self.path.stem}_{stem}.{number}.png")
+                    with replacing(file) as out:
+                        out.write(encode_png(tile, name=f"{what} tile {number}"))
+                    self.written.append(file)
+                self.names[key] = f"{self.path.stem}_{stem}.{UDIM_TOKEN}.png"
+            return self.names[key]
         key = image_key(image)
         if key not in self.names:
             data = encoding_of(key)
@@ -669,11 +728,11 @@ def _mtl_lines(material, name, files):
         file = _map_options(material, "normal_map") + image(material.normal_map, "normal")
         lines += [f"norm {file}", f"map_Bump -bm {material.normal_scale:.9g} {file}"]
     if material.metallic_roughness is not None:  # one grey image each, as tools read them
-        packed = np.asarray(material.metallic_roughness)
-        packed = packed if packed.ndim == 3 else packed[:, :, None]
+        packed = tilewise(material.metallic_roughness, _three_dimensional)
         options = _map_options(material, "metallic_roughness")
         for key, column, stem in (("map_Pr", 1, "roughness"), ("map_Pm", 2, "metallic")):
-            file = image(packed[:, :, min(column, packed.shape[2] - 1)], stem)
+            file = image(tilewise(packed, lambda p, c=column: p[:, :, min(c, p.shape[2] - 1)]),
+                         stem)
             lines.append(f"{key} {options}{file}")
     for key, field, stem in (("map_Ke", "emissive", "emissive"), ("map_Ks", "specular", "specular"),
                              ("map_Ns", "shininess", "shininess")):

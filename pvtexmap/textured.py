@@ -5,9 +5,10 @@ of :class:`Material` its ``"Material Ids"`` cell array indexes. :func:`write`
 takes the arrays of a mesh (:class:`Geometry`) and its materials. This module
 is the table of formats: it picks :mod:`pvtexmap.objfile`,
 :mod:`pvtexmap.gltffile` or :mod:`pvtexmap.plyfile` by the file's suffix. The
-formats know nothing of it; they and this module take the types from :mod:`pvtexmap.texturedtypes`
-(``Material``, ``Geometry`` and ``TexturedMesh`` are documented here, as
-``pvtexmap.textured.Material`` and so on). Images go through
+formats know nothing of it; they and this module take the types from
+:mod:`pvtexmap.texturedtypes` (``Material``, ``Geometry``, ``TexturedMesh`` and
+``UdimTiles`` are documented here, as ``pvtexmap.textured.Material`` and so on);
+it refuses images on UDIM tiles for the formats without tiles. Images go through
 :mod:`pvtexmap.imagedata`. Only numpy and vtkmodules are imported (no
 pyvista).
 """
@@ -22,15 +23,17 @@ from . import gltffile, objfile, plyfile, usdfile
 from .fileaccess import MAX_PIXELS, FileFormatError, ModelFolder
 from .meshdata import polydata
 from .names import MATERIAL_IDS
-from .texturedtypes import Geometry, Material, TexturedMesh
+from .texturedtypes import Geometry, Material, TexturedMesh, UdimTiles
 
-__all__ = ["FORMATS", "HOLDS", "Geometry", "Material", "TexturedMesh", "as_textured_mesh",
-           "format_module", "read", "write"]
+__all__ = ["FORMATS", "HOLDS", "UDIM_FORMATS", "Geometry", "Material", "TexturedMesh",
+           "UdimTiles", "as_textured_mesh", "format_module", "read", "write"]
 
 # the module that reads and writes each suffix
 _FORMATS = {".obj": objfile, ".gltf": gltffile, ".glb": gltffile, ".ply": plyfile,
             **dict.fromkeys(usdfile.SUFFIXES, usdfile)}
 FORMATS = tuple(_FORMATS)
+# the formats that hold images on UDIM tiles (a <UDIM> token in their file names)
+UDIM_FORMATS = (".obj", *usdfile.SUFFIXES)
 # what each format keeps of a mesh's point data: the roles it writes
 HOLDS = {".glb": ("tcoords", "normals", "tangents"), ".gltf": ("tcoords", "normals", "tangents"),
          ".obj": ("tcoords", "normals"),
@@ -180,6 +183,7 @@ def write(path, geometry, materials, *, compress=None, **bits):
     """
     module = format_module(path, "write")
     _check_written(path, geometry)
+    _check_tiles(path, materials)
     options = {}
     if compress is not None:
         if module is not gltffile:
@@ -191,6 +195,18 @@ def write(path, geometry, materials, *, compress=None, **bits):
     except MemoryError:
         raise ValueError(f"cannot write {str(path)!r}: the mesh needs more memory to write than "
                          "this process can have") from None
+
+
+def _check_tiles(path, materials):
+    """Refuse images on UDIM tiles for a format that has none (glTF, PLY)."""
+    suffix = Path(path).suffix.lower()
+    tiled = [f"{m.name!r} {field}" for m in materials for field, image in m.images()
+             if isinstance(image, UdimTiles)]
+    if tiled and suffix not in UDIM_FORMATS:
+        raise ValueError(
+            f"cannot write {str(path)!r}: {suffix} has no UDIM tiles, and the images of "
+            f"{', '.join(tiled)} are on tiles; save as .obj or .usd, or lay the charts out "
+            "on one image (mesh.texmap.repack() without udim) and bake again")
 
 
 def _check_written(path, geometry):

@@ -32,6 +32,59 @@ ALPHA_MODES = ("opaque", "mask", "blend")
 TRANSFORM_KEYS = ("offset", "rotation", "scale")
 
 
+#: What a file name holds in place of the tile number of an image on UDIM tiles.
+UDIM_TOKEN = "<UDIM>"
+#: The UDIM tile numbers an image may have (ten tiles a row along u, ten rows).
+UDIM_TILES = range(1001, 1101)
+
+
+class UdimTiles(dict):
+    """An image on UDIM tiles: a dict of tile number (1001 to 1100; 1001 at u, v in
+    [0, 1), then upward along u, ten a row) to that tile's (H, W, C) image.
+
+    A :class:`Material` image field holds one where the mesh's texture
+    coordinates lie on several tiles (a ``udim=True`` bake's images); OBJ and
+    USD files name its files with a ``<UDIM>`` token, glTF and PLY have no
+    tiles. A plain dict given to a :class:`Material` becomes one.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvtexmap.textured import UdimTiles
+    >>> image = np.zeros((4, 4, 3), np.uint8)
+    >>> list(UdimTiles({1002: image, 1001: image}))
+    [1001, 1002]
+    >>> UdimTiles({1000: image})
+    Traceback (most recent call last):
+    ...
+    ValueError: UDIM tiles are numbered 1001 to 1100, got 1000
+    """
+
+    def __init__(self, tiles, *, name=None):
+        tiles = dict(tiles)
+        said = "" if name is None else f"{name}: "
+        if not tiles:
+            raise ValueError(f"{said}an image on UDIM tiles needs at least one tile")
+        for number in tiles:
+            if not isinstance(number, (int, np.integer)) or isinstance(number, bool) \
+                    or number not in UDIM_TILES:
+                raise ValueError(f"{said}UDIM tiles are numbered 1001 to 1100, got {number!r}")
+        super().__init__((int(number), tiles[number]) for number in sorted(tiles))
+
+    def map(self, function):
+        """A new :class:`UdimTiles` of ``function(image)`` for every tile."""
+        return UdimTiles({number: function(image) for number, image in self.items()})
+
+
+def tilewise(image, function, *, name=None):
+    """``function(image)``, or for an image on tiles (:class:`UdimTiles`, or a dict of
+    them; ``name`` says whose in an error) the :class:`UdimTiles` of ``function`` of every
+    tile."""
+    if isinstance(image, dict):
+        return UdimTiles(image, name=name).map(function)
+    return function(image)
+
+
 class MaterialWarning(UserWarning):
     """A material field a format cannot hold (it is left out of the file), or a
     material statement of a file that is not understood (it is left out of the
@@ -146,6 +199,11 @@ class Material:
         as_choice(self.alpha_mode, "alpha_mode", ALPHA_MODES)
         self.double_sided = bool(self.double_sided)
         self.transforms = self._transforms(self.transforms)
+        for field in IMAGE_FIELDS:  # a dict of tiles, as a udim=True bake gives them
+            value = getattr(self, field)
+            if isinstance(value, dict) and not isinstance(value, UdimTiles):
+                setattr(self, field, UdimTiles(
+                    value, name=f"material {self.name!r} {field.replace('_', ' ')}"))
 
     def _color(self, name, value, size):
         color = np.asarray(value, dtype=float).ravel()
@@ -239,6 +297,8 @@ class Material:
 
     def __repr__(self):
         def image(pixels):
+            if isinstance(pixels, UdimTiles):
+                return f"<UDIM {', '.join(map(str, pixels))}: {image(next(iter(pixels.values())))}>"
             return f"<{'x'.join(map(str, np.shape(pixels)))} {np.asarray(pixels).dtype}>"
 
         shown = [f"name={self.name!r}", f"base_color={self.base_color}"]

@@ -53,6 +53,7 @@ import warnings
 import zipfile
 from dataclasses import fields as dataclass_fields
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -62,8 +63,8 @@ from .imagedata import decode_image
 from .names import HANDEDNESS, NORMALS, ORIGINAL_IDS, TANGENTS, TCOORDS
 from .objfile import MAX_FACE_CORNERS, _file_name, _ImageFiles, _metallic_roughness, \
     corner_points
-from .texturedtypes import (Material, MaterialWarning, Parsed, dropped_fields, image_kind,
-                            keep_encoding, used_materials)
+from .texturedtypes import (UDIM_TILES, UDIM_TOKEN, Material, MaterialWarning, Parsed,
+                            UdimTiles, dropped_fields, image_kind, keep_encoding, used_materials)
 
 #: The suffixes read and written here.
 SUFFIXES = (".usd", ".usda", ".usdc", ".usdz")
@@ -363,6 +364,13 @@ def write(path, geometry, materials):
 # ---------------------------------------------------------------------------------------------
 # reading
 
+class _Asset(NamedTuple):
+    """An asset path as ``Sdf.AssetPath`` has it, for the files of an image on tiles."""
+
+    path: str
+    resolvedPath: str  # noqa: N815 (Sdf.AssetPath's spelling)
+
+
 class _Source:
     """Where a stage's images are read from: the package itself, or files inside the model's
     folder; each decoded once."""
@@ -373,11 +381,38 @@ class _Source:
         self.decoded = {}
 
     def image(self, asset, element):
-        """The pixels of the Sdf.AssetPath ``asset``, or None (warned about)."""
+        """The pixels of the Sdf.AssetPath ``asset``, or None (warned about); of a path
+        with ``<UDIM>``, the :class:`UdimTiles` of the files with a tile number there."""
         key = asset.resolvedPath or asset.path
         if key not in self.decoded:
-            self.decoded[key] = self._decode(asset, element)
+            self.decoded[key] = (self._tiles(asset.path, element) if UDIM_TOKEN in asset.path
+                                 else self._decode(asset, element))
         return self.decoded[key]
+
+    def _tiles(self, pattern, element):
+        """The :class:`UdimTiles` of the tile files of ``pattern`` in the package (or the
+        model's folder), or None (warned about)."""
+        tiles = {}
+        for number in UDIM_TILES:
+            name = pattern.replace(UDIM_TOKEN, str(number))
+            if self.package is not None:
+                inner = name.removeprefix("./")
+                if inner not in self.package.namelist():
+                    continue
+                asset = _Asset(name, f"{self.path}[{inner}]")
+            elif self.folder.resolve(name, warn=False) is not None:
+                asset = _Asset(name, "")
+            else:
+                continue
+            pixels = self._decode(asset, element)
+            if pixels is not None:
+                tiles[number] = pixels
+        if not tiles:
+            warnings.warn(f"{str(self.path)!r}: {element}: its UDIM texture {pattern!r} has no "
+                          "tile files (1001 to 1100); the material goes without it",
+                          UserWarning, stacklevel=5)
+            return None
+        return UdimTiles(tiles)
 
     def _decode(self, asset, element):
         resolved = asset.resolvedPath

@@ -13,6 +13,7 @@ from ..imagedata import read_texture_1d, stored_image
 from ..meshdata import Surface, array_names, joined, mesh_list
 from ..names import DEFAULT_CMAP, HANDEDNESS, MATERIAL_IDS
 from ..sampling import as_texture
+from ..texturedtypes import tilewise
 from ._common import _mikktspace_triangles, _report
 from .mapping import scalar_coordinates
 from .frames import tangents
@@ -157,7 +158,9 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
     for m in materials:
         if id(m) not in stored:
             stored[id(m)] = dataclasses.replace(m, **{
-                field: stored_image(image, name=f"{m.name} {field.replace('_', ' ')}")
+                field: tilewise(image, lambda tile, m=m, field=field: stored_image(
+                    tile, name=f"{m.name} {field.replace('_', ' ')}"),
+                    name=f"{m.name} {field.replace('_', ' ')}")
                 for field, image in m.images()})
     materials = [stored[id(m)] for m in materials]
     keeps_tangents = "tangents" in textured.HOLDS.get(path.suffix.lower(), ())
