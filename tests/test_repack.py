@@ -97,6 +97,41 @@ def test_two_squares_fill_the_image_exactly():
     assert packed.uv.min() == 0 and packed.uv.max() <= 1
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_each_chart_goes_to_the_lowest_then_leftmost_free_place(seed):
+    # triangles and squares of random sizes (corners on eighths of a texel, so whole-texel
+    # moves are exact), packed unturned at one texel per unit: replayed largest first,
+    # every chart sits at the first whole-texel move, lowest row then column, that keeps
+    # its texels inside the image and clear of the charts placed before it
+    rng = np.random.default_rng(seed)
+    width, height, padding = 40, 40, 1
+    points, triangles = [], []
+    for k in range(14):
+        a, b = rng.integers(8, 72, size=2) / 8
+        corners = [[0, 0], [a, 0], [0, b]] if k % 2 else [[0, 0], [a, 0], [a, b], [0, b]]
+        base = len(points)
+        points += [[x + 100.0 * k, y, 0.0] for x, y in corners]
+        triangles += [[base, base + 1, base + 2]] + ([] if k % 2 else [[base, base + 2, base + 3]])
+    points, triangles = np.array(points), np.array(triangles)
+    charts = np.repeat(np.arange(14), [1 if k % 2 else 2 for k in range(14)])
+    uv = points[triangles][..., :2] - [[[100.0, 0]]] * charts[:, None, None]
+    packed = pack_charts(points, triangles, uv, charts=charts, size=(width, height),
+                         padding=padding, texel_density=1.0, rotate=False)
+    texels = packed.uv * (width, height)
+    area = np.bincount(charts, weights=np.abs(_cross(uv[:, 1] - uv[:, 0], uv[:, 2] - uv[:, 0])))
+    blocked = np.zeros((height, width), bool)  # within the padding of a chart placed
+    for c in sorted(range(14), key=lambda c: (-area[c], c)):
+        shift = texels[charts == c] - uv[charts == c]
+        assert np.array_equal(shift, np.round(shift)) and np.ptp(shift.reshape(-1, 2), 0).max() == 0
+        own = np.array(sorted(_texels(uv[charts == c] / (width, height), (width, height))))
+        free = [(dy, dx) for dy in range(-own[:, 1].min(), height - own[:, 1].max())
+                for dx in range(-own[:, 0].min(), width - own[:, 0].max())
+                if not blocked[own[:, 1] + dy, own[:, 0] + dx].any()]
+        assert tuple(shift[0, 0, ::-1].astype(int)) == min(free)
+        for x, y in own + shift[0, 0].astype(int):
+            blocked[max(y - padding, 0):y + padding + 1, max(x - padding, 0):x + padding + 1] = True
+
+
 def test_islands_follow_shared_edges_and_their_coordinates(sphere_atlas):
     points, triangles, uv, charts = sphere_atlas
     islands = uv_islands(points, triangles, uv)
