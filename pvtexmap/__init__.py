@@ -97,7 +97,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=_MAX_PIXELS,
 
 
 def save(textured_mesh, path, *, compress=None, position_bits=None, normal_bits=None,
-         texcoord_bits=None, progress=None):
+         texcoord_bits=None, textures=None, progress=None):
     """Write what :func:`read` returned (or any ``(mesh, materials)``): OBJ, glTF, GLB, PLY, USD.
 
     See ``mesh.texmap.save`` for what each format gets; ``mesh.texmap.save``
@@ -116,6 +116,9 @@ def save(textured_mesh, path, *, compress=None, position_bits=None, normal_bits=
         ``normal_bits`` and ``texcoord_bits`` (14, 10 and 12 by default; see
         :mod:`pvtexmap.gltfcompress` for the error each promises).
     position_bits, normal_bits, texcoord_bits : int, optional
+    textures : {"ktx2"}, optional
+        glTF only: the images as KTX2 (``KHR_texture_basisu``, the ``ktx2``
+        extra), lossy and several times smaller.
 
     Returns
     -------
@@ -133,7 +136,7 @@ def save(textured_mesh, path, *, compress=None, position_bits=None, normal_bits=
     mesh, materials = as_textured_mesh(textured_mesh)
     return ops.save(mesh, path, materials=materials, compress=compress,
                     position_bits=position_bits, normal_bits=normal_bits,
-                    texcoord_bits=texcoord_bits, progress=progress)
+                    texcoord_bits=texcoord_bits, textures=textures, progress=progress)
 
 
 def atlas_many(meshes, *, size=1024, padding=2, texel_density=None, rotate=True, udim=False,

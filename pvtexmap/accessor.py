@@ -620,7 +620,7 @@ class TexmapAccessor:
     def save(self, path, *, texture=None, normal_map=None, occlusion=None,
              metallic_roughness=None, emissive=None, materials=None, scalars=None, cmap=None,
              clim=None, tcoords=None, compress=None, position_bits=None,
-             normal_bits=None, texcoord_bits=None, progress_bar=False):
+             normal_bits=None, texcoord_bits=None, textures=None, progress_bar=False):
         """Write the mesh with its textures as glTF (``.glb``, ``.gltf``), OBJ + MTL, PLY or USD.
 
         glTF gets POSITION, NORMAL, TEXCOORD_0 (v flipped to glTF's
@@ -642,7 +642,9 @@ class TexmapAccessor:
         errors or warnings. ``compress="draco"`` or ``"meshopt"`` stores a
         glTF's geometry compressed and quantized by ``position_bits``,
         ``normal_bits`` and ``texcoord_bits`` (the ``draco`` and ``meshopt``
-        extras; see :mod:`pvtexmap.gltfcompress` for the error each promises).
+        extras; see :mod:`pvtexmap.gltfcompress` for the error each promises);
+        ``textures="ktx2"`` stores its images as KTX2 (``KHR_texture_basisu``,
+        the ``ktx2`` extra).
 
         Returns
         -------

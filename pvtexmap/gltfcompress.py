@@ -1,12 +1,22 @@
-"""The codecs of compressed glTF: ``KHR_draco_mesh_compression`` and ``EXT_meshopt_compression``.
+"""The codecs of compressed glTF: ``KHR_draco_mesh_compression``, ``EXT_meshopt_compression``
+and ``KHR_texture_basisu``.
 
 Each codec is the library made for it, an optional extra: Google's Draco
-through DracoPy (``pip install 'pvtexmap[draco]'``) and meshoptimizer through
-its Python binding (``pip install 'pvtexmap[meshopt]'``); asking for one that
-is missing raises an :class:`~pvtexmap._checks.AdvisedImportError` naming the
-extra. :mod:`pvtexmap.gltffile` builds and checks the glTF around them; this
+through DracoPy (``pip install 'pvtexmap[draco]'``), meshoptimizer through
+its Python binding (``pip install 'pvtexmap[meshopt]'``) and KTX2 textures
+through libktx's binding pyktx (``pip install 'pvtexmap[ktx2]'``, which
+builds against an installed libktx); asking for one that is missing raises
+an :class:`~pvtexmap._checks.AdvisedImportError` naming the extra.
+:mod:`pvtexmap.gltffile` builds and checks the glTF around them; this
 module only turns arrays into bytes and back, and checks what a decoder
 returns against what the file declares before anything uses it.
+
+KTX2 textures are Basis Universal, as ``KHR_texture_basisu`` asks: colour
+images (base colour, emissive) ETC1S in sRGB, the others (normal,
+metallic-roughness, occlusion maps) UASTC with Zstandard, linear; each with
+its full mip chain (2 x 2 box filter), 8-bit, its sides multiples of 4.
+They are lossy: :func:`ktx2_decode` gives back pixels near, not equal to,
+those written.
 
 Quantization (the ``*_bits`` options of :func:`pvtexmap.textured.write`)
 promises, per coordinate, an error of at most half a step: positions
@@ -20,47 +30,70 @@ coding, about ``0.1`` degree at 10 bits; meshopt's normalized integers).
 
 from __future__ import annotations
 
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 
 from ._checks import AdvisedImportError
 
 CODECS = ("draco", "meshopt")
+TEXTURES = ("ktx2",)  # the choices of textures=
 DRACO, MESHOPT = "KHR_draco_mesh_compression", "EXT_meshopt_compression"
+BASISU = "KHR_texture_basisu"
+KTX2_MAGIC = b"\xabKTX 20\xbb\r\n\x1a\n"
 # the quantization defaults, glTF-Transform's
 BITS = {"position_bits": 14, "normal_bits": 10, "texcoord_bits": 12}
 # the options of pvtexmap.ops.save that only compression reads
-OPTIONS = ("compress", *BITS)
+OPTIONS = ("compress", "textures", *BITS)
 _RANGES = {"position_bits": (1, 16), "normal_bits": (2, 16), "texcoord_bits": (1, 16)}
 
 
 def _library(codec):
-    """The module of ``codec`` ("draco" or "meshopt"), or an AdvisedImportError naming the
-    extra."""
+    """The module of ``codec`` ("draco", "meshopt" or "ktx2"), or an AdvisedImportError
+    naming the extra."""
     try:
         if codec == "draco":
             import DracoPy as module
-        else:
+        elif codec == "meshopt":
             import meshoptimizer as module
+        else:
+            import pyktx as module
     except ImportError as error:
-        package = "DracoPy" if codec == "draco" else "meshoptimizer"
+        package = {"draco": "DracoPy", "meshopt": "meshoptimizer", "ktx2": "pyktx"}[codec]
         raise AdvisedImportError(f"{codec} compression needs {package}, an optional extra, "
                                  f"which cannot be imported ({error})", advice=codec) from None
     return module
 
 
-def check_options(compress, bits):
-    """``compress`` and the quantization ``bits`` (a dict), checked; a ValueError says what to
-    pass."""
+def available(codec):
+    """Whether the extra of ``codec`` can be imported."""
+    try:
+        _library(codec)
+    except AdvisedImportError:
+        return False
+    return True
+
+
+def check_options(compress, bits, textures=None):
+    """``compress``, the quantization ``bits`` (a dict) and ``textures``, checked; a
+    ValueError says what to pass."""
     if compress is not None and compress not in CODECS:
         raise ValueError(f"compress must be one of {', '.join(map(repr, CODECS))} or None, got "
                          f"{compress!r}")
+    if textures is not None and textures not in TEXTURES:
+        raise ValueError(f"textures must be {' or '.join(map(repr, TEXTURES))} or None, got "
+                         f"{textures!r}")
     for name, value in bits.items():
         low, high = _RANGES[name]
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
                 or not low <= value <= high:
             raise ValueError(f"{name} must be an integer from {low} to {high}, got {value!r}")
-    if compress is not None:
-        _library(compress)
+    for codec in (compress, textures):
+        if codec is not None:
+            _library(codec)
 
 
 # -- Draco ---------------------------------------------------------------------
@@ -214,3 +247,117 @@ def quantize_fraction(values, bits):
     """Components in [0, 1] rounded to ``bits`` and stored as normalized uint16."""
     steps = (1 << bits) - 1
     return np.round(np.round(np.clip(values, 0, 1) * steps) / steps * 65535).astype(np.uint16)
+
+
+# -- KTX2 (KHR_texture_basisu) -------------------------------------------------
+
+# Zstandard's level for UASTC data (glTF-Transform's uastc default)
+_ZSTD_LEVEL = 18
+_WORKER = Path(__file__).with_name("_ktx2_worker.py")
+_NO_PYKTX = 4  # the worker's exit status without pyktx (_ktx2_worker.NO_PYKTX)
+
+
+def ktx2_encode(pixels, *, colour, name="image"):
+    """The KTX2 file bytes of ``(H, W[, C])`` uint8 ``pixels`` (row 0 at the top), as
+    ``KHR_texture_basisu`` asks: ETC1S in sRGB for ``colour`` data, else UASTC with
+    Zstandard and linear (primaries unspecified); every mip level, 2 x 2 box-filtered.
+
+    A 16-bit or float image, or sides that are not multiples of 4, raise a ValueError
+    naming ``name``."""
+    pyktx = _library("ktx2")
+    pixels = np.asarray(pixels)
+    if pixels.dtype != np.uint8:
+        raise ValueError(f"{name} is {pixels.dtype}; KTX2 textures hold 8-bit images: store it "
+                         "as uint8, or save without textures='ktx2'")
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    height, width, channels = pixels.shape
+    if height % 4 or width % 4:
+        raise ValueError(f"{name} is {width} x {height}; KHR_texture_basisu needs sides that "
+                         "are multiples of 4: resize it, or save without textures='ktx2'")
+    if channels == 2:  # grey and alpha: RGBA, the layouts Basis knows
+        pixels = pixels[:, :, [0, 0, 0, 1]]
+    elif channels == 1 and colour:  # a grey colour image: RGB in sRGB (red-only is linear)
+        pixels = np.repeat(pixels, 3, axis=2)
+    channels = pixels.shape[2]
+    formats = {1: "R8", 3: "R8G8B8", 4: "R8G8B8A8"}
+    vk_format = getattr(pyktx.VkFormat, f"VK_FORMAT_{formats[channels]}_"
+                                        f"{'SRGB' if colour else 'UNORM'}")
+    levels = _mip_chain(pixels)
+    texture = pyktx.KtxTexture2.create(
+        pyktx.KtxTextureCreateInfo(gl_internal_format=None, base_width=width,
+                                   base_height=height, base_depth=1, vk_format=vk_format,
+                                   num_levels=len(levels)),
+        pyktx.KtxTextureCreateStorage.ALLOC)
+    for level, image in enumerate(levels):
+        texture.set_image_from_memory(level, 0, 0, image.tobytes())
+    params = pyktx.KtxBasisParams()
+    params.thread_count = 2
+    if not colour:
+        params.normal_map = False  # the channels are kept as they are, whatever they hold
+        if hasattr(params, "codec"):  # pyktx 5 names the codec, 4.x has a uastc flag
+            params.codec = pyktx.ktx_basis_codec.KtxBasisCodec.UASTC_LDR_4x4
+        else:
+            params.uastc = True
+        params.uastc_flags = pyktx.KtxPackUastcFlagBits.DEFAULT
+    texture.compress_basis(params)
+    if not colour:
+        texture.deflate_zstd(_ZSTD_LEVEL)
+    data = bytearray(texture.write_to_memory())
+    if not colour:
+        # libktx describes every image as BT.709; KHR_texture_basisu wants data
+        # (non-colour) images' primaries unspecified, and pyktx has no setter for them: the
+        # byte after the colour model in the DFD's basic block
+        data[struct.unpack_from("<I", data, 48)[0] + 13] = 0  # KHR_DF_PRIMARIES_UNSPECIFIED
+    return bytes(data)
+
+
+def _mip_chain(pixels):
+    """``pixels`` and each level below it down to 1 x 1: the mean of 2 x 2 texels of the
+    level above (sides halved and rounded down, as the mip levels of KTX2 and GPUs are)."""
+    levels = [np.ascontiguousarray(pixels)]
+    while max(levels[-1].shape[:2]) > 1:
+        above = levels[-1].astype(np.float32)
+        height, width = above.shape[:2]
+        if height > 1:
+            above = (above[0:height - height % 2:2] + above[1:height:2]) / 2
+        if width > 1:
+            above = (above[:, 0:width - width % 2:2] + above[:, 1:width:2]) / 2
+        levels.append(np.round(above).astype(np.uint8))
+    return levels
+
+
+def ktx2_decode(data, fail, max_pixels):
+    """The ``(H, W, C)`` uint8 pixels (row 0 at the top) of a KTX2 file's base level,
+    transcoded to RGBA and its alpha dropped where it is all opaque; ``fail(problem)``
+    refuses a file libktx cannot read, or one of more than ``max_pixels`` pixels (from the
+    header, before anything is decoded).
+
+    libktx reads in a process of its own (:mod:`pvtexmap._ktx2_worker`): it crashes on
+    some corrupt files, which then are refused like any other."""
+    data = bytes(data)
+    if len(data) < 80 or data[:12] != KTX2_MAGIC:
+        fail("its image is not KTX 2 data (no KTX 2 identifier, or shorter than its header)")
+    width, height = struct.unpack_from("<II", data, 20)
+    if width * height > max_pixels:
+        fail(f"its KTX2 image declares {width} x {height} pixels, more than the "
+             f"{max_pixels} allowed (max_pixels)")
+    _library("ktx2")  # the extra named here, in this process, when it is missing
+    worker = subprocess.run([sys.executable, str(_WORKER)], input=data, capture_output=True,
+                            check=False)
+    message = worker.stderr.decode(errors="replace").strip()
+    if worker.returncode == _NO_PYKTX:
+        raise AdvisedImportError(f"KTX2 textures need pyktx, which the process reading them "
+                                 f"cannot import ({message})", advice="ktx2")
+    if worker.returncode:
+        fail(f"its KTX2 data cannot be read by libktx "
+             f"({message or f'it ended the process reading it, status {worker.returncode}'})")
+    width, height = struct.unpack_from("<II", worker.stdout)
+    base = worker.stdout[8:]
+    channels = len(base) // max(1, width * height)
+    if channels not in (1, 2, 3, 4) or len(base) != width * height * channels:
+        fail(f"its KTX2 image decodes to {len(base)} bytes, not {width} x {height} pixels")
+    pixels = np.frombuffer(base, np.uint8).reshape(height, width, channels)
+    if channels == 4 and np.all(pixels[:, :, 3] == 255):
+        pixels = pixels[:, :, :3]
+    return np.array(pixels)

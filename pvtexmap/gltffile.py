@@ -62,7 +62,7 @@ _MODES = range(7)  # points, lines, line loop, line strip, triangles, strip, fan
 # extensions whose data this reader does not decode: a file that requires one is refused
 _KNOWN_EXTENSIONS = {"KHR_materials_emissive_strength", "KHR_materials_unlit",
                      "KHR_mesh_quantization", "KHR_texture_transform", gltfcompress.DRACO,
-                     gltfcompress.MESHOPT}
+                     gltfcompress.MESHOPT, gltfcompress.BASISU}
 _GLB_MAGIC, _JSON_CHUNK, _BIN_CHUNK = b"glTF", b"JSON", b"BIN\0"
 # The numbers the accessors of one file may decode to, every instance of a mesh counted:
 # 1 GiB of float32, far above a real model (the 2-million-point sphere of
@@ -711,7 +711,10 @@ class _Images:
                 else:  # a file that is not opened leaves the material without it, with a warning
                     data = doc.resource(uri, element, optional=True, limit=MAX_IMAGE_BYTES)
                 pixels = None
-                if data is not None:
+                if data is not None and bytes(data[:12]) == gltfcompress.KTX2_MAGIC:
+                    pixels = gltfcompress.ktx2_decode(
+                        data, lambda problem: doc.fail(element, problem), self._max_pixels)
+                elif data is not None:
                     try:
                         pixels = decode_image(data, name=element, max_pixels=self._max_pixels)
                     except ValueError as error:  # the image's fault, and what to do
@@ -745,10 +748,22 @@ class _Images:
             warnings.warn(f"{str(doc.path)!r}: the {key} of {element} uses "
                           f"TEXCOORD_{texcoord}; read as if it used TEXCOORD_0", stacklevel=5)
         texture = doc.array("textures")[index]
-        source = doc.index(texture, "source", f"texture {index}", "images")
+        source = self._source(texture, f"texture {index}")
         sampler = doc.index(texture, "sampler", f"texture {index}", "samplers")
         pixels = None if source is None else self.image(source)
         return (None, None, None) if pixels is None else (pixels, sampler, transform)
+
+    def _source(self, texture, element):
+        """The image a texture shows: its KHR_texture_basisu (KTX2) image, unless it has
+        another and pyktx is missing."""
+        doc = self._doc
+        source = doc.index(texture, "source", element, "images")
+        basisu = doc.object(doc.object(texture, "extensions", element, {}), gltfcompress.BASISU,
+                            element, None)
+        if basisu is None or (source is not None and not gltfcompress.available("ktx2")):
+            return source
+        return doc.index(basisu, "source", f"{element} {gltfcompress.BASISU}", "images",
+                         required=True)
 
     def _unread(self, extensions, read, element):
         """Note the extensions of ``element`` other than those ``read``."""
@@ -839,6 +854,8 @@ _TEXTURE_SLOTS = {"texture": ("pbr", "baseColorTexture"),
                   "occlusion": ("material", "occlusionTexture"),
                   "emissive": ("material", "emissiveTexture")}
 _ALPHA_MODES = ("OPAQUE", "MASK", "BLEND")
+# the images that hold colours (sRGB), not data (KHR_texture_basisu's colour spaces)
+_COLOUR_FIELDS = ("texture", "emissive")
 # the fields of a Material a glTF file holds (OBJ's specular and shininess maps it has not)
 _KEPT = {f.name for f in dataclass_fields(Material)} - {"specular", "shininess"}
 
@@ -1235,9 +1252,12 @@ def _vertex_arrays(geometry):
 def _draco_primitive(blob, accessors, vertex, rows, bits):
     """The attributes, indices and extension of a primitive of ``rows`` (triangles) as one
     Draco mesh of the vertices they use; its accessors have no bufferView."""
-    used, local = np.unique(rows, return_inverse=True)
+    # the vertices the rows use, in order, and the rows renumbered (a lookup, not a sort)
+    used = np.flatnonzero(np.bincount(rows.reshape(-1), minlength=vertex["POSITION"].shape[0]))
+    local = np.empty(vertex["POSITION"].shape[0], np.uint32)
+    local[used] = np.arange(used.size, dtype=np.uint32)
     data, ids, count, low, high, indices = gltfcompress.draco_encode(
-        vertex["POSITION"][used], local.reshape(-1, 3),
+        vertex["POSITION"][used], local[rows],
         **{key: vertex[role][used] if role in vertex else None for key, role in
            (("normals", "NORMAL"), ("uv", "TEXCOORD_0"), ("tangents", "TANGENT"))}, bits=bits)
     attributes = {}
@@ -1320,8 +1340,8 @@ class _Textures:
     pixels), stored as the bytes it was read from while they are unchanged, the others
     encoded as PNG side by side in threads (zlib lets them run), stored by :meth:`finish`."""
 
-    def __init__(self, blob, path):
-        self.blob, self.path = blob, path
+    def __init__(self, blob, path, ktx2=False):
+        self.blob, self.path, self.ktx2 = blob, path, ktx2
         self.binary = path.suffix.lower() == ".glb"
         self.images, self.samplers, self.textures = [], [], []
         self._image_ids, self._sampler_ids, self._texture_ids, self._keys = {}, {}, {}, {}
@@ -1334,11 +1354,18 @@ class _Textures:
         if id(image) not in self._keys:  # the pixels' digest, once per array
             self._keys[id(image)] = image_key(image)
         key = self._keys[id(image)]
+        colour = field in _COLOUR_FIELDS
+        if self.ktx2:  # one KTX2 image per colour space the pixels are used in
+            key = (key, colour)
         if key not in self._image_ids:
-            data = encoding_of(key)
+            name = f"material {material.name!r} {field}"
+            if self.ktx2:
+                data = self._pool.submit(gltfcompress.ktx2_encode, image, colour=colour,
+                                         name=name)
+            else:
+                data = encoding_of(key)
             if data is None:
-                data = self._pool.submit(encode_png, image,
-                                         name=f"material {material.name!r} {field}")
+                data = self._pool.submit(encode_png, image, name=name)
             self._encoding.append(data)
             self.images.append({"name": f"{material.name} {field}"})
             self._image_ids[key] = len(self.images) - 1
@@ -1352,7 +1379,9 @@ class _Textures:
             self._sampler_ids[sampling] = len(self.samplers) - 1
         texture = (self._image_ids[key], self._sampler_ids[sampling])
         if texture not in self._texture_ids:
-            self.textures.append({"source": texture[0], "sampler": texture[1]})
+            self.textures.append({"sampler": texture[1], "extensions": {
+                gltfcompress.BASISU: {"source": texture[0]}}} if self.ktx2 else
+                {"source": texture[0], "sampler": texture[1]})
             self._texture_ids[texture] = len(self.textures) - 1
         info = {"index": self._texture_ids[texture]}
         transform = material.transforms.get(field)
@@ -1368,13 +1397,13 @@ class _Textures:
         try:
             for image, encoding in zip(self.images, self._encoding):
                 data = encoding if isinstance(encoding, bytes) else encoding.result()
-                kind = image_kind(data)
+                kind = "ktx2" if self.ktx2 else image_kind(data)
                 if self.binary:
                     image.update(bufferView=self.blob.add(data), mimeType=f"image/{kind}")
                 else:
                     index = len(self.files)
                     file = self.path.with_name(
-                        f"{self.path.stem}_{index}.{'jpg' if kind == 'jpeg' else 'png'}")
+                        f"{self.path.stem}_{index}.{'jpg' if kind == 'jpeg' else kind}")
                     with replacing(file) as out:
                         out.write(data)
                     self.files.append(file)
@@ -1411,7 +1440,7 @@ def _material_entry(material, textures):
     return entry
 
 
-def write(path, geometry, materials, *, compress=None, **bits):
+def write(path, geometry, materials, *, compress=None, textures=None, **bits):
     """Write a ``.glb`` (everything in one file) or ``.gltf`` (+ ``.bin`` + images).
 
     The vertex attributes are shared by one primitive per material id
@@ -1429,10 +1458,12 @@ def write(path, geometry, materials, *, compress=None, **bits):
     translation) and every vertex and index buffer as ``EXT_meshopt_compression``
     data; ``position_bits``, ``normal_bits`` and ``texcoord_bits`` give the
     quantization (:mod:`pvtexmap.gltfcompress` states the error each promises).
+    ``textures="ktx2"`` stores every image as a KTX2 file (``KHR_texture_basisu``,
+    required: no PNG beside it), lossy, through pyktx.
     Returns the paths written.
     """
     bits = {**gltfcompress.BITS, **bits}
-    gltfcompress.check_options(compress, bits)
+    gltfcompress.check_options(compress, bits, textures)
     dropped_fields(path, used_materials(geometry, materials), _KEPT, "glTF")
     blob, accessors = _Blob(), []
     vertex = _vertex_arrays(geometry)
@@ -1442,7 +1473,8 @@ def write(path, geometry, materials, *, compress=None, **bits):
                   else np.uint32)
     material_ids = (np.zeros(triangles.shape[0], np.int64) if geometry.material_ids is None
                     else np.asarray(geometry.material_ids))
-    textures, primitives, entries, material_index = _Textures(blob, path), [], [], {}
+    textures, primitives, entries, material_index = (_Textures(blob, path, textures == "ktx2"),
+                                                     [], [], {})
     counts = np.bincount(material_ids)
     by_material = triangles[np.argsort(material_ids, kind="stable")]  # each material's in order
     ends = np.cumsum(counts)
@@ -1478,6 +1510,8 @@ def write(path, geometry, materials, *, compress=None, **bits):
                 target=_ELEMENT_ARRAY_BUFFER))
         primitives.append(primitive)
     textures.finish()
+    if textures.ktx2 and textures.images:
+        used.add(gltfcompress.BASISU)
     buffers = [{"byteLength": blob.size}]
     if blob.fallback:  # the meshopt views' uncompressed home, which holds no bytes
         buffers.append({"byteLength": blob.fallback,

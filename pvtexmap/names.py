@@ -97,6 +97,10 @@ ADVICE = {
               "cli": "install it with pip install 'pvtexmap[draco]'"},
     "meshopt": {"python": "install it with pip install 'pvtexmap[meshopt]'",
                 "cli": "install it with pip install 'pvtexmap[meshopt]'"},
+    "ktx2": {"python": "install it with pip install 'pvtexmap[ktx2]' (pyktx builds against an "
+                       "installed libktx, KTX-Software 4.3 or later)",
+             "cli": "install it with pip install 'pvtexmap[ktx2]' (pyktx builds against an "
+                    "installed libktx, KTX-Software 4.3 or later)"},
     "memory": {"python": "pass check_memory=False to go ahead anyway",
                "cli": "pass --no-check-memory to go ahead anyway"},
     "outside": {"python": "pass search_paths= for another folder, or allow_outside=True for a "

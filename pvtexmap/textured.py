@@ -139,7 +139,7 @@ def read(path, *, search_paths=(), allow_outside=False, max_pixels=MAX_PIXELS,
     return TexturedMesh(mesh, parsed.materials)
 
 
-def write(path, geometry, materials, *, compress=None, **bits):
+def write(path, geometry, materials, *, compress=None, textures=None, **bits):
     """Write a mesh's arrays and materials as OBJ + MTL + images, glTF, GLB, PLY or USD.
 
     What would be written is checked before any file is made: NaN or
@@ -157,6 +157,8 @@ def write(path, geometry, materials, *, compress=None, **bits):
         One per material id (at least one).
     compress : {"draco", "meshopt"}, optional
         glTF only: the geometry compressed (see :func:`pvtexmap.gltffile.write`).
+    textures : {"ktx2"}, optional
+        glTF only: the images as KTX2 (``KHR_texture_basisu``, the ``ktx2`` extra).
     **bits
         ``position_bits``, ``normal_bits``, ``texcoord_bits``: the quantization of
         compressed glTF (:mod:`pvtexmap.gltfcompress`).
@@ -185,11 +187,12 @@ def write(path, geometry, materials, *, compress=None, **bits):
     _check_written(path, geometry)
     _check_tiles(path, materials)
     options = {}
-    if compress is not None:
+    if compress is not None or textures is not None:
         if module is not gltffile:
-            raise ValueError(f"cannot write {str(path)!r} compressed: compress is for .glb and "
-                             ".gltf files")
-        options = {"compress": compress, **bits}
+            raise ValueError(f"cannot write {str(path)!r} compressed: "
+                             f"{'compress' if compress is not None else 'textures'} is for .glb "
+                             "and .gltf files")
+        options = {"compress": compress, "textures": textures, **bits}
     try:
         return module.write(Path(path), geometry, list(materials), **options)
     except MemoryError:

@@ -37,15 +37,20 @@ def _asset(name):
 
 def _decoders(glb):
     """The decoders the page needs for the GLB bytes ``glb`` (pvtexmap's own), as the
-    viewer's ``options.decoders``: Draco's for ``KHR_draco_mesh_compression`` (meshopt's
-    is in the bundle, a few kilobytes)."""
+    viewer's ``options.decoders``: Draco's for ``KHR_draco_mesh_compression``, Basis
+    Universal's transcoder for ``KHR_texture_basisu`` (meshopt's is in the bundle, a few
+    kilobytes)."""
     length, = struct.unpack_from("<I", glb, 12)
     used = json.loads(glb[20:20 + length]).get("extensionsUsed", ())
-    if "KHR_draco_mesh_compression" not in used:
-        return {}
-    wasm = resources.files("pvtexmap").joinpath("web", "draco_decoder.wasm").read_bytes()
-    return {"draco": {"js": _asset("draco_wasm_wrapper.js"),
-                      "wasm": base64.b64encode(wasm).decode("ascii")}}
+    decoders = {}
+    for extension, name, js, wasm in (
+            ("KHR_draco_mesh_compression", "draco", "draco_wasm_wrapper.js",
+             "draco_decoder.wasm"),
+            ("KHR_texture_basisu", "ktx2", "basis_transcoder.js", "basis_transcoder.wasm")):
+        if extension in used:
+            data = resources.files("pvtexmap").joinpath("web", wasm).read_bytes()
+            decoders[name] = {"js": _asset(js), "wasm": base64.b64encode(data).decode("ascii")}
+    return decoders
 
 
 def _glb(mesh_or_file, options):
@@ -113,14 +118,17 @@ def page(mesh_or_file, *, title=None, **options):
 
 def _document(glb, title):
     """The page of the GLB bytes ``glb``."""
+    decoders = _decoders(glb)
+    # Basis Universal's transcoder (emscripten's embind) builds its functions from strings
+    evaluates = " 'unsafe-eval'" if "ktx2" in decoders else ""
     # "</" would end the script element the decoders are written into
-    decoders = json.dumps(_decoders(glb)).replace("</", "<\\/")
+    decoders = json.dumps(decoders).replace("</", "<\\/")
     glb = base64.b64encode(glb).decode("ascii")
     # 76-character lines, as MIME writes base64: atob ignores the breaks
     glb = "\n".join(glb[i:i + 76] for i in range(0, len(glb), 76))
     return string.Template(_asset("viewer.html")).substitute(
         title=html.escape(str(title)), three=_asset("three-bundle.min.js"),
-        viewer=_asset("viewer.js"), glb=glb, decoders=decoders)
+        viewer=_asset("viewer.js"), glb=glb, decoders=decoders, evaluates=evaluates)
 
 
 class _Handler(http.server.SimpleHTTPRequestHandler):

@@ -15,7 +15,7 @@ import test_files
 from test_files import assert_valid
 
 import pvtexmap
-from pvtexmap import FileFormatError
+from pvtexmap import FileFormatError, gltfcompress
 from pvtexmap._checks import AdvisedImportError
 from pvtexmap.textured import Material
 from pvtexmap.textures import bumps_normal_map, checker
@@ -214,3 +214,145 @@ def test_pvtexmap_save_compresses_what_read_returned(tmp_path, two_materials, co
     assert [m.name for m in back.materials] == ["left", "right"]
     step = np.ptp(mesh.points, axis=0).max() / (2 ** 10 - 1)
     assert np.abs(np.asarray(back.mesh.bounds) - mesh.bounds).max() <= step / 2 * 1.01
+
+
+# -- KTX2 textures (KHR_texture_basisu, pyktx) --------------------------------------------
+
+needs_pyktx = pytest.mark.skipif(not gltfcompress.available("ktx2"),
+                                 reason="pyktx (the ktx2 extra, built against libktx) is absent")
+
+
+def assert_valid_but_ktx2(validate, path):
+    """No errors, and no warnings but the two the Khronos glTF Validator (2.0.0-dev.3.10)
+    gives every KTX2 image: it has no KHR_texture_basisu, so it knows no 'image/ktx2' and
+    no KTX2 bytes (KhronosGroup/glTF-Validator#177, open). A canary: once a validator
+    reads KTX2, the second assertion fails, and this becomes assert_valid."""
+    report = validate(path)
+    document = test_files.gltf_json_and_bin(path)[0]
+    ktx2 = {f"/images/{i}" for i, image in enumerate(document["images"])
+            if image.get("mimeType", "image/ktx2") == "image/ktx2"}
+    assert ktx2 and report["issues"]["numErrors"] == 0
+    warnings = {(m["code"], m["pointer"]) for m in report["issues"]["messages"]
+                if m["severity"] <= 1}
+    allowed = {("IMAGE_UNRECOGNIZED_FORMAT", image) for image in ktx2} \
+        | {("VALUE_NOT_IN_LIST", f"{image}/mimeType") for image in ktx2}
+    assert warnings <= allowed and ("IMAGE_UNRECOGNIZED_FORMAT", min(ktx2)) in warnings
+
+
+def _ktx2_header(data):
+    """(levelCount, supercompressionScheme, colorModel, colorPrimaries, transferFunction) of
+    KTX2 file bytes."""
+    assert data[:12] == gltfcompress.KTX2_MAGIC
+    levels, scheme, dfd = struct.unpack_from("<II", data, 40) + struct.unpack_from("<I", data, 48)
+    model, primaries, transfer = data[dfd + 12:dfd + 15]
+    return levels, scheme, model, primaries, transfer
+
+
+@needs_pyktx
+@pytest.mark.parametrize("codec", [None, "meshopt"])
+def test_ktx2_textures_are_basis_universal_as_the_extension_asks(tmp_path, two_materials,
+                                                                 gltf_validator, codec):
+    mesh, materials = two_materials
+    path = tmp_path / "m.glb"
+    mesh.texmap.save(path, materials=materials, textures="ktx2", compress=codec)
+    assert_valid_but_ktx2(gltf_validator, path)
+    document, blob = test_files.gltf_json_and_bin(path)
+    assert gltfcompress.BASISU in document["extensionsRequired"]
+    assert all("source" not in t and "source" in t["extensions"][gltfcompress.BASISU]
+               for t in document["textures"])
+    headers = {}
+    for image in document["images"]:
+        assert image["mimeType"] == "image/ktx2"
+        view = document["bufferViews"][image["bufferView"]]
+        data = blob[view["byteOffset"]:view["byteOffset"] + view["byteLength"]]
+        headers[image["name"]] = _ktx2_header(data)
+    # every mip level (32 x 16: 6, 16 x 16: 5); colour as ETC1S (BasisLZ, model 163) in
+    # sRGB (transfer 2, primaries BT.709); the normal map UASTC (model 166) with Zstandard,
+    # linear (1), primaries unspecified (0)
+    assert headers == {"left texture": (6, 1, 163, 1, 2), "left normal_map": (6, 2, 166, 0, 1),
+                       "right texture": (5, 1, 163, 1, 2)}
+    # read back near what was written (Basis is lossy), the same size
+    back = pvtexmap.read(path)
+    for read, written in zip(back.materials, materials):
+        assert read.texture.shape == written.texture.shape
+        error = np.abs(read.texture.astype(int) - written.texture).mean()
+        assert 0 < error < 16  # ETC1S on a tiny checker with hard edges: its worst case
+    normals = back.materials[0].normal_map
+    assert normals.shape == materials[0].normal_map.shape
+    assert np.abs(normals.astype(int) - materials[0].normal_map).max() <= 16
+
+
+@needs_pyktx
+def test_ktx2_beside_a_gltf_and_a_grey_occlusion(tmp_path, gltf_validator):
+    mesh = pv.Plane(i_resolution=4, j_resolution=4).triangulate()
+    grey = np.tile(np.linspace(0, 255, 8, dtype=np.uint8), (8, 1))
+    files = mesh.texmap.save(tmp_path / "m.gltf", texture=checker(8, 8), occlusion=grey,
+                             textures="ktx2")
+    assert [f.suffix for f in files] == [".gltf", ".bin", ".ktx2", ".ktx2"]
+    assert_valid_but_ktx2(gltf_validator, files[0])
+    # the grey occlusion is a red-only (linear) texture
+    assert _ktx2_header(files[3].read_bytes())[4] == 1
+    back = pvtexmap.read(files[0]).materials[0]
+    assert np.abs(back.occlusion[:, :, 0].astype(int) - grey).max() <= 8
+
+
+def test_ktx2_needs_its_extra_and_8_bit_images_with_sides_of_4(tmp_path, monkeypatch):
+    mesh = pv.Plane().triangulate()
+    monkeypatch.setitem(sys.modules, "pyktx", None)
+    with pytest.raises(AdvisedImportError, match=r"pip install 'pvtexmap\[ktx2\]'"):
+        mesh.texmap.save(tmp_path / "a.glb", texture=checker(8, 8), textures="ktx2")
+    with pytest.raises(ValueError, match="textures must be 'ktx2' or None, got 'webp'"):
+        mesh.texmap.save(tmp_path / "a.glb", textures="webp")
+    with pytest.raises(ValueError, match="textures is for .glb and .gltf"):
+        mesh.texmap.save(tmp_path / "a.obj", textures="ktx2")
+    monkeypatch.undo()
+    if gltfcompress.available("ktx2"):
+        with pytest.raises(ValueError, match="is 10 x 8; KHR_texture_basisu needs sides"):
+            mesh.texmap.save(tmp_path / "a.glb", texture=checker(10, 8), textures="ktx2")
+        with pytest.raises(ValueError, match="is uint16; KTX2 textures hold 8-bit"):
+            mesh.texmap.save(tmp_path / "a.glb", texture=checker(8, 8).astype(np.uint16) * 257,
+                             textures="ktx2")
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_ktx2_texture_with_a_png_beside_it_reads_the_png_without_pyktx(tmp_path,
+                                                                         monkeypatch):
+    mesh = pv.Plane(i_resolution=4, j_resolution=4).triangulate()
+    path = tmp_path / "a.glb"
+    mesh.texmap.save(path, texture=checker(8, 8))
+
+    def basisu(document):  # a KTX2 source beside the PNG: image 1, garbage
+        document["images"].append({"bufferView": len(document["bufferViews"]),
+                                   "mimeType": "image/ktx2"})
+        document["bufferViews"].append({"buffer": 0, "byteOffset": 0, "byteLength": 4})
+        document["textures"][0]["extensions"] = {gltfcompress.BASISU: {"source": 1}}
+        document["extensionsUsed"] = [gltfcompress.BASISU]
+    _rewrite(path, basisu)
+    monkeypatch.setitem(sys.modules, "pyktx", None)
+    np.testing.assert_array_equal(pvtexmap.read(path).materials[0].texture, checker(8, 8))
+
+
+@needs_pyktx
+def test_a_ktx2_file_read_without_pyktx_names_the_extra(tmp_path, monkeypatch):
+    mesh = pv.Plane(i_resolution=4, j_resolution=4).triangulate()
+    path = tmp_path / "a.glb"
+    mesh.texmap.save(path, texture=checker(8, 8), textures="ktx2")
+    monkeypatch.setitem(sys.modules, "pyktx", None)
+    with pytest.raises(AdvisedImportError, match=r"pip install 'pvtexmap\[ktx2\]'"):
+        pvtexmap.read(path)
+
+
+@needs_pyktx
+@pytest.mark.parametrize("change,message", [
+    (lambda data: data[:-16], "cannot be read by libktx"),
+    (lambda data: data[:20] + struct.pack("<II", 1 << 16, 1 << 16) + data[28:],
+     "declares 65536 x 65536 pixels, more than"),
+    (lambda data: data[:40], "is not KTX 2 data"),
+])
+def test_ktx2_from_strangers_is_checked_before_use(tmp_path, change, message):
+    mesh = pv.Plane(i_resolution=4, j_resolution=4).triangulate()
+    path = tmp_path / "a.gltf"
+    files = mesh.texmap.save(path, texture=checker(8, 8), textures="ktx2")
+    files[2].write_bytes(change(files[2].read_bytes()))
+    with pytest.raises(FileFormatError, match=message):
+        pvtexmap.read(path)

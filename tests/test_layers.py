@@ -254,6 +254,8 @@ LAZY = {
     ("pvtexmap.usdfile", "pxr"): "an optional extra (pvtexmap[usd])",
     ("pvtexmap.gltfcompress", "DracoPy"): "an optional extra (pvtexmap[draco])",
     ("pvtexmap.gltfcompress", "meshoptimizer"): "an optional extra (pvtexmap[meshopt])",
+    ("pvtexmap.gltfcompress", "pyktx"): "an optional extra (pvtexmap[ktx2])",
+    ("pvtexmap._ktx2_worker", "pyktx"): "an optional extra (pvtexmap[ktx2])",
     ("pvtexmap.atlas", "xatlas"): "xatlas loads only when a mesh is unwrapped",
     ("pvtexmap._offscreen", "vtkmodules"): "the OpenGL module loads only where there is no "
                                            "display to pick a window for",

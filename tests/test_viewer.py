@@ -326,15 +326,18 @@ def test_browser_check_fails_without_the_files_tangents(browser, bumpy, tmp_path
     assert angle > 2 * MEAN_DEGREES
 
 
-@pytest.mark.parametrize("compress, library", [("draco", "DracoPy"),
-                                               ("meshopt", "meshoptimizer")])
-def test_browser_draws_compressed_files_offline(browser, tmp_path, compress, library):
-    """A compressed GLB in the page, decoded by the decoders the page holds."""
+@pytest.mark.parametrize("compressed, library", [({"compress": "draco"}, "DracoPy"),
+                                                 ({"compress": "meshopt"}, "meshoptimizer"),
+                                                 ({"textures": "ktx2"}, "pyktx")])
+def test_browser_draws_compressed_files_offline(browser, tmp_path, compressed, library):
+    """A compressed GLB in the page, decoded by the decoders the page holds (KTX2 images
+    by Basis Universal's transcoder in KTX2Loader)."""
     pytest.importorskip(library)
     bumps = bumps_normal_map(128, 64, bumps=6, depth=0.6)
     saved = tmp_path / "bumpy.glb"
-    _sphere().texmap.save(saved, texture=checker(128, 64), normal_map=bumps, compress=compress)
-    mesh, _ = pvtexmap.read(saved)  # the geometry as quantized
+    _sphere().texmap.save(saved, texture=checker(128, 64), normal_map=bumps, **compressed)
+    mesh, materials = pvtexmap.read(saved)  # the geometry as quantized
+    bumps = materials[0].normal_map  # and the normal map as stored (KTX2 is lossy)
     page = tmp_path / "page.html"
     page.write_text(viewer._document(saved.read_bytes(), "compressed"), encoding="utf-8")
     report = browser(page)

@@ -58,7 +58,7 @@ def _part_materials(materials, parts):
 def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_roughness=None,
          emissive=None, materials=None, scalars=None, cmap=None, clim=None, tcoords=None,
          compress=None, position_bits=None, normal_bits=None, texcoord_bits=None,
-         progress=None):
+         textures=None, progress=None):
     """Write a mesh with its textures as glTF (``.glb``, ``.gltf``), OBJ + MTL, PLY or USD(Z).
 
     Parameters
@@ -108,6 +108,10 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
         ``extent / (2**position_bits - 1) / 2`` per coordinate of the one
         written (``extent`` the bounding box's largest side), see
         :mod:`pvtexmap.gltfcompress` for the others.
+    textures : {"ktx2"}, optional
+        glTF only: store every image as KTX2 (``KHR_texture_basisu``, Basis
+        Universal through pyktx, the ``ktx2`` extra): lossy, several times
+        smaller than PNG; 8-bit images whose sides are multiples of 4.
 
     Returns
     -------
@@ -203,5 +207,5 @@ def save(mesh, path, *, texture=None, normal_map=None, occlusion=None, metallic_
                                  frames, ids)
     bits = {"position_bits": position_bits, "normal_bits": normal_bits,
             "texcoord_bits": texcoord_bits}
-    return textured.write(path, geometry, materials, compress=compress,
+    return textured.write(path, geometry, materials, compress=compress, textures=textures,
                           **{name: value for name, value in bits.items() if value is not None})

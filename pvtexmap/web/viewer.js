@@ -1,7 +1,8 @@
 // The pvtexmap viewer: draws one GLB (given as bytes) with three.js, which the page defines
 // as the global PVTEXMAP_THREE (three-bundle.min.js, inlined beside this file). Nothing is
 // fetched: the GLB is parsed from memory, its images are decoded from blob URLs, and
-// options.decoders.draco ({js, wasm: base64}) is Draco's decoder for a Draco GLB.
+// options.decoders.draco ({js, wasm: base64}) is Draco's decoder for a Draco GLB,
+// options.decoders.ktx2 Basis Universal's transcoder for KTX2 textures.
 function pvtexmapView(container, glb, options = {}) {
   const THREE = PVTEXMAP_THREE;
   const width = () => Math.max(container.clientWidth, 1);
@@ -163,13 +164,22 @@ function pvtexmapView(container, glb, options = {}) {
 
   const ready = new Promise((resolve, reject) => {
     const loader = new THREE.GLTFLoader().setMeshoptDecoder(THREE.MeshoptDecoder);
-    const draco = (options.decoders || {}).draco;
+    const { draco, ktx2 } = options.decoders || {};
+    const url = (data, type) => URL.createObjectURL(new Blob([data], { type }));
+    const bytes = base64 => Uint8Array.from(atob(base64), c => c.charCodeAt(0));
     if (draco) {
       // Draco's decoder from the page, never from the network (its default is a CDN)
-      const url = (data, type) => URL.createObjectURL(new Blob([data], { type }));
-      const wasm = Uint8Array.from(atob(draco.wasm), c => c.charCodeAt(0));
       loader.setDRACOLoader(new THREE.DRACOLoader().setDecoderPath({
-        js: url(draco.js, 'text/javascript'), wasm: url(wasm, 'application/wasm') }));
+        js: url(draco.js, 'text/javascript'), wasm: url(bytes(draco.wasm), 'application/wasm') }));
+    }
+    if (ktx2) {
+      // Basis Universal's transcoder from the page too: the loader asks its manager for
+      // the two files by name, and gets blob URLs
+      const files = { 'page:basis_transcoder.js': url(ktx2.js, 'text/javascript'),
+                      'page:basis_transcoder.wasm': url(bytes(ktx2.wasm), 'application/wasm') };
+      const manager = new THREE.LoadingManager().setURLModifier(name => files[name] || name);
+      loader.setKTX2Loader(new THREE.KTX2Loader(manager).setTranscoderPath('page:')
+        .detectSupport(renderer));
     }
     loader.parse(glb.buffer, '', gltf => {
       const root = gltf.scene;
