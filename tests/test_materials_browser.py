@@ -3,16 +3,21 @@ Chromium (the viewer's page and browser of test_viewer): no console error, and e
 file holds on the material three.js made of it. test_viewer holds the normal-map angle check;
 this holds the breadth: alpha modes, texture transforms, emission strength, packed ORM, a JPEG
 passed through, 16-bit images, colour maps, the projection's masked material, no material at
-all, and each of them compressed."""
+all, each of them compressed; and a .gltf with the files beside it, drawn with its normal map
+within the angle the GLB's are."""
 
 from __future__ import annotations
 
+import base64
 import json
+import mimetypes
+import re
 
 import numpy as np
 import pytest
 import pyvista as pv
 from test_materials import full_material, globe, gradient, jpeg_bytes
+from test_viewer import MEAN_DEGREES, _cpu_normals, _mean_angle, _sphere
 from test_viewer import browser  # noqa: F401 - the headless-Chromium fixture, shared
 
 import pvtexmap
@@ -110,3 +115,56 @@ def test_three_js_loads_a_jpeg_passed_through(browser, tmp_path):  # noqa: F811
     path = pvtexmap.save(read, tmp_path / "jpeg.glb")[0]
     assert b"image/jpeg" in path.read_bytes()
     _assert_maps(_loaded(browser, tmp_path, path), read.materials)
+
+
+def _gltf_page(written, glb):
+    """The viewer's page of a .gltf and the files it names (``written``, as
+    :func:`pvtexmap.save` returns them), each a blob URL that three.js's loading manager
+    gives for its name, so the page fetches nothing, as for a GLB: the page of ``glb``, a
+    GLB of the same extensions (and so the same decoders), holding the .gltf instead."""
+    files = {path.name: (base64.b64encode(path.read_bytes()).decode("ascii"),
+                         mimetypes.guess_type(path.name)[0] or "application/octet-stream")
+             for path in written[1:]}
+    beside = f"""<script>
+(function () {{
+  const urls = {{}};
+  for (const [name, [data, type]] of Object.entries({json.dumps(files)})) {{
+    const bytes = Uint8Array.from(atob(data), c => c.charCodeAt(0));
+    urls[name] = URL.createObjectURL(new Blob([bytes], {{ type }}));
+  }}
+  PVTEXMAP_THREE.DefaultLoadingManager.setURLModifier(url => urls[url] || url);
+}})();
+</script>
+"""
+    document = viewer._document(glb.read_bytes(), "gltf")
+    gltf = base64.b64encode(written[0].read_bytes()).decode("ascii")
+    document = re.sub(r'(<script id="glb"[^>]*>).*?(</script>)',
+                      lambda found: f"{found[1]}\n{gltf}\n{found[2]}", document, flags=re.S)
+    last = document.rindex("<script>")  # the one that starts the viewer
+    return document[:last] + beside + document[last:]
+
+
+@pytest.mark.parametrize("compress, library", [(None, None), ("draco", "DracoPy"),
+                                               ("meshopt", "meshoptimizer")])
+def test_three_js_loads_a_gltf_and_the_files_beside_it(browser, tmp_path,  # noqa: F811
+                                                       compress, library):
+    """A .gltf with its .bin and images, plain and compressed: loaded with no console error
+    and nothing fetched, and drawn with its normal map and tangents as pvtexmap decodes
+    them (the same 1.5-degree check as a GLB's)."""
+    if library is not None:
+        pytest.importorskip(library)
+    bumps = bumps_normal_map(128, 64, bumps=6, depth=0.6)
+    options = {"texture": checker(128, 64), "normal_map": bumps, "compress": compress}
+    written = _sphere().texmap.save(tmp_path / "bumpy.gltf", **options)
+    assert [p.suffix for p in written] == [".gltf", ".bin", ".png", ".png"]
+    glb = _sphere().texmap.save(tmp_path / "same.glb", **options)[0]
+    page = tmp_path / "page.html"
+    page.write_text(_gltf_page(written, glb), encoding="utf-8")
+    report = browser(page)
+    assert report["errors"] == []
+    assert all(url.startswith("blob:") for url in report["requests"][1:])
+    assert len(report["requests"]) >= len(written)  # the .bin and the images were asked for
+    mesh, _ = pvtexmap.read(written[0])  # the geometry as the file has it (quantized)
+    angle, covered = _mean_angle(report["pass"], _cpu_normals(mesh, bumps, report["pass"]))
+    assert covered > 0.2
+    assert angle <= MEAN_DEGREES
