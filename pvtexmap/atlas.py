@@ -894,7 +894,8 @@ def segment_charts(points, triangles, *, cone=None):
     return charts
 
 
-def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=False):
+def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=False,
+              progress=None):
     """An atlas of pvtexmap's own: charts grown on the normals (:func:`segment_charts`),
     each flattened in parallel (:func:`pvtexmap.flatten.flatten_charts`), cut in two
     where it folds over, cannot be flattened or overlaps itself, and packed at one texel
@@ -921,6 +922,9 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
         Cut the mesh at its non-manifold edges and points first (as
         :func:`atlas_charts` does); charts never cross them anyway, but a
         non-manifold point inside a chart would cost it a cut.
+    progress : callable, optional
+        ``progress(fraction, stage)``, called as the charts are grown, each
+        round of flattening and cutting starts, and they are packed.
 
     Returns
     -------
@@ -953,6 +957,8 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
     if as_flag(repair, "repair"):
         split = split_non_manifold(triangles, points.shape[0])
         points, triangles = extend_rows(points, split.source), split.triangles
+    report = progress if progress is not None else lambda fraction, stage: None
+    report(0.0, "growing charts")
     charts = segment_charts(points, triangles)
     keep = charts >= 0
     if not keep.any():
@@ -970,6 +976,8 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
     todo = np.ones(int(charts.max()) + 1, bool)  # the charts to flatten
     first = None  # the density to start the packing's search at: the last one's
     for round_ in range(SPLIT_ROUNDS + 3):
+        report(0.1 + 0.5 * round_ / (SPLIT_ROUNDS + 3),
+               f"flattening {int(todo.sum())} charts (round {round_ + 1})")
         rows = todo[np.maximum(charts, 0)] & keep
         flat = flatten_charts(points, triangles, np.where(rows, charts, -1), method=method)
         uv[rows] = _upright(flat.uv[rows], charts[rows])
@@ -978,6 +986,7 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
         bad[:done] = todo[:done] & ((flat.status != 0) | (flat.flipped > 0))
         bad[np.unique(charts[rows][_self_overlaps(uv[rows], charts[rows], density)])] = True
         if not bad.any():
+            report(0.6, f"packing {int(charts.max()) + 1} charts")
             packed = _packed(points, triangles, uv, np.where(keep, charts, 0), width, height,
                              gap, None, True, False, _ATLAS_TOLERANCE, first)
             # the packer keeps charts apart, so these overlap themselves: on the texels of

@@ -131,6 +131,29 @@ def test_own_atlas_is_deterministic():
     assert np.array_equal(first.uv, second.uv) and np.array_equal(first.charts, second.charts)
 
 
+def test_own_atlas_reports_its_progress():
+    sphere = pv.Sphere(theta_resolution=20, phi_resolution=20)
+    calls = []
+    atlas = own_atlas(sphere.points, sphere.regular_faces, size=128,
+                      progress=lambda fraction, stage: calls.append((fraction, stage)))
+    fractions = [fraction for fraction, _ in calls]
+    assert fractions == sorted(fractions) and 0 <= fractions[0] and fractions[-1] < 1
+    stages = [stage for _, stage in calls]
+    assert stages[0] == "growing charts" and stages[1].startswith("flattening")
+    assert stages[-1] == f"packing {int(atlas.charts.max()) + 1} charts"
+    # the accessor's bar gets them, scaled into its own stages
+    seen = []
+    from pvtexmap.ops import unwrap
+
+    unwrap.atlas(sphere, method="lscm", size=128,
+                 progress=lambda fraction, stage: seen.append((fraction, stage)))
+    assert [stage for _, stage in seen][1:len(stages) + 1] == stages
+    assert all(0.1 <= fraction <= 0.9 for fraction, _ in seen[1:len(stages) + 1])
+    out = sphere.texmap.atlas(method="lscm", size=128, progress_bar=True)
+    assert np.array_equal(out.active_texture_coordinates,
+                          sphere.texmap.atlas(method="lscm", size=128).active_texture_coordinates)
+
+
 def test_atlas_method_through_the_front_ends():
     from pvtexmap.filters import TextureMapToAtlas
 

@@ -50,6 +50,8 @@ def atlas(mesh, *, method="xatlas", repair=False, unmirror=True, name=TCOORDS, p
             raise ValueError(f"atlas option(s) {', '.join(others)} are xatlas's; "
                              f"method {method!r} takes size and padding")
         result = own_atlas(surface.points, surface.triangles, method=method, repair=repair,
+                           progress=None if progress is None else
+                           lambda fraction, stage: progress(0.1 + 0.8 * fraction, stage),
                            **options)
     return _corner_tcoords_output(surface, result.uv, name, progress,
                                   cell_arrays=[(CHART_IDS, result.charts, -1)],
