@@ -54,9 +54,12 @@ def _run(entry, mesh, progress_bar, kwargs):
     one another's result."""
     if isinstance(mesh, pv.MultiBlock):
         if entry.output != "mesh":
+            whole = (f"pvtexmap.ops.{entry.name}(blocks, ...) bakes one image for all of "
+                     "them" if entry.output == "image" else
+                     "pvtexmap.save((blocks, materials), path) writes them to one file")
             raise TypeError(f"{entry.accessor}() takes one mesh, not a MultiBlock: call it "
-                            "block by block, or combine the blocks first "
-                            "(blocks.combine().extract_surface())")
+                            f"block by block, or {whole} (blocks sharing one atlas, as "
+                            "pvtexmap.atlas_many maps them)")
         return _map_blocks(lambda block: _run(entry, block, progress_bar, kwargs), mesh)
     function = entry.ops_function
     if progress_bar:

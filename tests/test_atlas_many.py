@@ -159,3 +159,28 @@ def test_saving_the_list_with_a_material_each_or_a_wrong_count(tmp_path):
     assert [materials[i].name for i in ids[[0, -1]]] == ["red", "blue"]
     with pytest.raises(ValueError, match="3 materials for 2 meshes"):
         pvtexmap.save((meshes, [red, blue, red]), tmp_path / "three.glb")
+
+
+def test_the_accessor_stays_one_meshs_and_names_the_function(halves):
+    _, parts = halves
+    with pytest.raises(TypeError, match=r"pvtexmap\.ops\.bake_position\(blocks, \.\.\.\)"):
+        pv.MultiBlock(parts).texmap.bake_position(size=16)
+    with pytest.raises(TypeError, match=r"pvtexmap\.save\(\(blocks, materials\), path\)"):
+        pv.MultiBlock(parts).texmap.save("never.glb")
+
+
+def test_meshes_on_udim_tiles_bake_each_tile_once_for_all_of_them():
+    meshes = [pv.Sphere(radius=0.5), pv.Cube(center=(2, 0, 0)).triangulate().subdivide(2)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mapped = pvtexmap.atlas_many(meshes, size=32, udim=True, texel_density=20.0)
+    tiles = ops.bake_position(mapped, size=32, udim=True, dtype="float32")
+    assert len(tiles) >= 2
+    each = [ops.bake_position(m, size=32, udim=True, dtype="float32") for m in mapped]
+    for number, baked in tiles.items():
+        covered = (baked.mask & TEXEL_COVERED) > 0
+        assert covered.any()
+        for mine in each:  # every mesh's texels of the tile as it bakes them alone
+            if number in mine:
+                own = (mine[number].mask & TEXEL_COVERED) > 0
+                assert np.array_equal(baked.image[own], mine[number].image[own])

@@ -14,7 +14,7 @@ from ..bvh import MeshArrays
 from ..camera import bake_views as bake_camera_views, pixels_to_uv, visibility
 from ..camerafile import to_camera
 from ..imagedata import read_image
-from ..meshdata import Surface
+from ..meshdata import Surface, joined
 from ..names import MATERIAL_IDS, TCOORDS, VISIBLE
 from ..sampling import to_image_dtype
 from ..texturedtypes import Material, TexturedMesh
@@ -119,7 +119,7 @@ def bake_views(mesh, *, views, size=2048, padding=4, blend="angle", occlusion=Tr
     :class:`pvtexmap.bake.BakedImage`."""
     if isinstance(views, (str, bytes)) or not hasattr(views, "__len__"):
         raise TypeError("views must be a list of (image, camera) pairs")
-    surface = Surface(mesh)
+    surface = Surface(joined(mesh))
     uv = surface.texture_coordinates()
     _require_memory(check_memory, "bake of views", size,
                     _bake.VIEWS_TEXEL_BYTES + _bake.VIEW_TEXEL_BYTES * len(views), surface)
