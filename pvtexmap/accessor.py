@@ -1011,7 +1011,9 @@ class TexmapAccessor:
         pyvista.PolyData
             A copy with active texture coordinates ``name`` (N, 2) float32 and
             ``"Visible"`` (N,) uint8. The coordinates of points that are not
-            visible point at pixels showing something else, or at none.
+            visible point at pixels showing something else, or at none; save it
+            with its photo through :func:`pvtexmap.ops.photo_textured`, which
+            leaves those parts transparent.
 
         Examples
         --------
