@@ -450,7 +450,8 @@ UDIM_FIRST, UDIM_COLUMNS = 1001, 10
 MAX_UDIM_TILES = 100
 # How close the texel density chosen to fill one image comes to the largest that fits
 # (relative), for pack_charts; and for pvtexmap's own atlas, which trades a little
-# coverage for fewer packings (each is most of its time)
+# coverage for fewer packings (each is most of its time: it packs its charts in one
+# order, too)
 _DENSITY_TOLERANCE = 2e-3
 _ATLAS_TOLERANCE = 2e-2
 # The share of the image the charts' surface area is first scaled to (about what the
@@ -695,9 +696,10 @@ def pack_charts(points, triangles, corner_uv, *, charts=None, size=1024, padding
 
 
 def _packed(points, triangles, corner_uv, charts, width, height, gap, texel_density, rotate,
-            udim, tolerance, first=None):
+            udim, tolerance, first=None, orders=3):
     """:func:`pack_charts` of checked arguments, the density searched for within
-    ``tolerance`` (relative) from ``first`` (by default from the charts' area)."""
+    ``tolerance`` (relative) from ``first`` (by default from the charts' area), up to
+    ``_FEW_CHARTS`` charts in ``orders`` orders."""
     n_charts = int(charts.max()) + 1
     scale, chart_area = _chart_scales(points[triangles].astype(np.float64), corner_uv, charts,
                                       n_charts)
@@ -706,7 +708,8 @@ def _packed(points, triangles, corner_uv, charts, width, height, gap, texel_dens
     surface = corner_uv * scale[charts][:, None, None]  # in surface lengths
     # the other orders pay where a few large charts leave large gaps; among many charts
     # the gaps are small
-    ranks = _ranks(surface, charts, n_charts, chart_area)[:1 if n_charts > _FEW_CHARTS else 3]
+    ranks = _ranks(surface, charts, n_charts, chart_area)[:1 if n_charts > _FEW_CHARTS else
+                                                          orders]
 
     def packer(rank, max_tiles=1):
         return lambda density: _pack(surface * density, order, starts, rank, width, height,
@@ -988,7 +991,7 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
         if not bad.any():
             report(0.6, f"packing {int(charts.max()) + 1} charts")
             packed = _packed(points, triangles, uv, np.where(keep, charts, 0), width, height,
-                             gap, None, True, False, _ATLAS_TOLERANCE, first)
+                             gap, None, True, False, _ATLAS_TOLERANCE, first, orders=1)
             # the packer keeps charts apart, so these overlap themselves: on the texels of
             # this density, not of the one they were checked on
             overlapping = (uv_overlaps(packed.uv, (width, height)) > 0) & keep
