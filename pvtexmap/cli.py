@@ -473,6 +473,11 @@ def _command(entry):
         result = None if output is None else _run(entry, mesh, options)
         if hook.finish is not None:
             hook.finish(entry, result, output, materials, options, hooked)
+        elif image and isinstance(result, dict):  # --udim: a PNG per tile, OUT.1001.png ...
+            for tile, baked in result.items():
+                path = Path(output)
+                _write_png(entry, baked, path.with_name(f"{path.stem}.{tile}{path.suffix}"),
+                           options, hooked)
         elif image:
             _write_png(entry, result, output, options, hooked)
         else:

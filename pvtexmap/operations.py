@@ -349,7 +349,9 @@ UDIM_BAKE = Option("udim", "flag", False,
                    "Bake one image of the size per UDIM tile the texture coordinates lie on "
                    "(tile 1001 at u, v in [0, 1), then upward along u, ten a row: what "
                    "repack(udim=True) lays out), each tile on its own; the result is a dict "
-                   "of each tile's number to its bake.", front_ends=("python",))
+                   "of each tile's number to its bake (on the command line: a PNG per tile, "
+                   "OUTPUT's name with the number before its suffix).",
+                   front_ends=("python", "cli"))
 CMAP = Option("cmap", "cmap", None, "A colour map for a scalar: a matplotlib name or a (K, 3|4) "
               "table of colours.", none="no colour map")
 CLIM = Option("clim", "pair", None, "The scalar values at the ends of the colour map.",

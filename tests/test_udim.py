@@ -249,3 +249,18 @@ def test_a_dict_that_is_no_tiles_is_refused_naming_the_material(tmp_path, two_ti
     with pytest.raises(ValueError, match="bad occlusion: UDIM tiles are numbered"):
         mesh.texmap.save(tmp_path / "m.obj", materials=[material])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_command_line_writes_a_png_per_tile(tmp_path, tiled):
+    from pvtexmap.cli import main
+    from pvtexmap.imagedata import read_image
+
+    mesh, _ = tiled
+    mesh.save(tmp_path / "tiled.vtp")
+    main(["bake", "position", str(tmp_path / "tiled.vtp"), str(tmp_path / "position.png"),
+          "--size", str(SIZE), "--udim", "--quiet"])
+    tiles = ops.bake_position(mesh, size=SIZE, udim=True)
+    assert sorted(p.name for p in tmp_path.glob("position*.png")) == [
+        f"position.{n}.png" for n in tiles]
+    for number, baked in tiles.items():
+        assert np.array_equal(read_image(tmp_path / f"position.{number}.png"), baked.image)
