@@ -348,7 +348,7 @@ CHECK_MEMORY = Option("check_memory", "flag", True,
 UDIM_BAKE = Option("udim", "flag", False,
                    "Bake one image of the size per UDIM tile the texture coordinates lie on "
                    "(tile 1001 at u, v in [0, 1), then upward along u, ten a row: what "
-                   "repack(udim=True) lays out), each tile on its own; the result is a dict "
+                   "repack lays out with udim), each tile on its own; the result is a dict "
                    "of each tile's number to its bake (on the command line: a PNG per tile, "
                    "OUTPUT's name with the number before its suffix).",
                    front_ends=("python", "cli"))
