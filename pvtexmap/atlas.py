@@ -8,7 +8,14 @@ lowest free row (then column) of the texel grid, turned by the quarter turn
 that puts it lowest, moved by whole texels, so the texels a chart covers (every
 texel one of its triangles meets) stay ``padding`` texels clear of every other
 chart's; the largest density that fits is searched for, and with ``udim`` the
-charts go on as many UDIM tiles as they need. :func:`own_atlas` is pvtexmap's
+charts go on as many UDIM tiles as they need. The grid is rows of 64-bit words
+of free texels with, for every power of two, the texels where that many free
+ones start, so where a span of a chart fits is two word reads for 64 positions
+at a time; each chart placed marks its texels grown by ``padding`` taken, so a
+chart's own texels are all that is tested. The search packs on a strip as wide
+as the image that grows taller where the charts need it: each packing tells how
+many rows they take, fitting or not, and the next density is the one that fills
+the height (most end after one to three packings). :func:`own_atlas` is pvtexmap's
 own atlas: charts grown on the normals (:func:`segment_charts`), flattened in
 parallel by :mod:`pvtexmap.flatten`, cut in two wherever one folds, cannot be
 flattened or overlaps itself, and packed by the same packer, so no triangle of
@@ -637,7 +644,8 @@ def pack_charts(points, triangles, corner_uv, *, charts=None, size=1024, padding
         Free texels between any two charts.
     texel_density : float, optional
         Texels per unit of surface length; by default the largest at which every
-        chart fits one image (within 0.2%).
+        chart fits one image, within 0.2% (searched for until 0.2% more does not
+        fit, or the charts fill the image's height to within 0.2%).
     rotate : bool, default: True
         Let charts turn by quarter turns.
     udim : bool, default: False
@@ -902,7 +910,8 @@ def own_atlas(points, triangles, *, method="lscm", size=1024, padding=2, repair=
     """An atlas of pvtexmap's own: charts grown on the normals (:func:`segment_charts`),
     each flattened in parallel (:func:`pvtexmap.flatten.flatten_charts`), cut in two
     where it folds over, cannot be flattened or overlaps itself, and packed at one texel
-    density by :func:`pack_charts`.
+    density by the packer of :func:`pack_charts` (the density within 2% of the largest
+    that fits, the charts in one order: the packing is most of its time).
 
     Every chart that still folds after ``SPLIT_ROUNDS`` cuts is taken apart into its
     triangles, so no triangle of the result is flipped and none overlaps another on the
