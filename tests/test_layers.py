@@ -249,6 +249,8 @@ LAZY = {
     ("pvtexmap", "pyvista"): NO_PYVISTA_AT_IMPORT,
     ("pvtexmap", "pvtexmap.textured"): NO_PYVISTA_AT_IMPORT + " (textured reads with VTK)",
     ("pvtexmap", "pvtexmap.ops"): NO_PYVISTA_AT_IMPORT + " (ops works on VTK meshes)",
+    ("pvtexmap", "pvtexmap.meshdata"): NO_PYVISTA_AT_IMPORT + " (atlas_many walks a "
+                                       "MultiBlock through the VTK boundary)",
     ("pvtexmap.cli", None): STARTUP,
     ("pvtexmap._meshlab_worker", "pymeshlab"): "an optional extra (pvtexmap[meshlab])",
     ("pvtexmap.usdfile", "pxr"): "an optional extra (pvtexmap[usd])",
