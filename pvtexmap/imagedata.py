@@ -41,6 +41,7 @@ from . import _kernels
 from ._checks import OptionError, as_image
 from .fileaccess import MAX_IMAGE_BYTES, MAX_PIXELS, FileFormatError, read_bytes, replacing
 from .series import TextureSeries
+from .texturedtypes import image_kind, keep_encoding
 
 
 def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
@@ -71,7 +72,9 @@ def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
         file uint8 (uint16 for a 16-bit PNG, PGM or TIFF), 1 channel for
         grey, 2 for grey + alpha, 3 for RGB (a CMYK JPEG too), 4 for RGBA (a
         palette with transparency too); for a VTK image its dtype (a view
-        where possible); an array passes through unchanged.
+        where possible); an array passes through unchanged. The pixels of a
+        PNG or JPEG file keep its bytes while they live, so a textured file
+        written with them unchanged stores that file (a JPEG stays the JPEG).
 
     Raises
     ------
@@ -94,10 +97,12 @@ def read_image(image, *, name="image", max_pixels=MAX_PIXELS):
             raise ValueError(f"{name} file {str(path)!r} does not exist")
         data = read_bytes(path, limit=MAX_IMAGE_BYTES, element=name)
         try:
-            return _decode(data, max_pixels)
+            pixels = _decode(data, max_pixels)
         except _Refused as refused:
             raise FileFormatError(path, str(refused), element=name,
                                   advice=refused.advice) from None
+        # a PNG or JPEG written again unchanged is written as these bytes
+        return keep_encoding(pixels, data) if image_kind(data) else pixels
     if isinstance(image, vtkObjectBase):
         data = image.GetInput() if image.IsA("vtkTexture") else image
         if data is None:
@@ -664,7 +669,7 @@ def _image_data_pixels(data, name):
     return vtk_to_numpy(scalars).reshape(height, width, -1)[::-1]
 
 
-def image_data(pixels, *, name="Image", arrays=()):
+def image_data(pixels, *, name="Image", arrays=(), field_arrays=()):
     """A 2-D ``vtkImageData`` holding an image, its texels placed in texture space.
 
     Parameters
@@ -675,6 +680,8 @@ def image_data(pixels, *, name="Image", arrays=()):
         Their name.
     arrays : iterable of (str, (H, W) or (H, W, C) array), optional
         More point arrays of the same size (a bake's mask, other baked arrays).
+    field_arrays : iterable of (str, (K,) array), optional
+        Field-data arrays (the values a bake's pixels span).
 
     Returns
     -------
@@ -713,5 +720,9 @@ def image_data(pixels, *, name="Image", arrays=()):
             data.GetPointData().SetScalars(vtk_array)
         else:
             data.GetPointData().AddArray(vtk_array)
+    for array_name, values in field_arrays:
+        vtk_array = numpy_to_vtk(np.ascontiguousarray(values), deep=True)
+        vtk_array.SetName(array_name)
+        data.GetFieldData().AddArray(vtk_array)
     return data
 

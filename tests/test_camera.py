@@ -699,6 +699,27 @@ def test_what_the_camera_never_saw_is_not_drawn(tmp_path):
     assert width / height == pytest.approx(0.9 / 2, abs=0.01)
 
 
+def test_a_jpeg_photo_is_written_as_its_own_bytes(tmp_path):
+    """A camera's JPEG in the projected file is that JPEG, not a PNG several times larger."""
+    from PIL import Image
+
+    from pvtexmap import cli
+
+    (tmp_path / "cam.json").write_text(json.dumps({k: np.asarray(v).tolist()
+                                                   for k, v in _DOWN.items()}))
+    rng = np.random.default_rng(3)
+    Image.fromarray(rng.integers(0, 256, (64, 64, 3), np.uint8)).save(tmp_path / "photo.jpg")
+    _floor_and_roof().save(tmp_path / "scene.vtp")
+    cli.main(["project", str(tmp_path / "scene.vtp"), str(tmp_path / "photo.jpg"),
+              str(tmp_path / "out.glb"), "--camera", str(tmp_path / "cam.json"), "--quiet"])
+    document, blob = gltf_json_and_bin(tmp_path / "out.glb")
+    (image,) = document["images"]
+    view = document["bufferViews"][image["bufferView"]]
+    assert image["mimeType"] == "image/jpeg"
+    stored = blob[view.get("byteOffset", 0):view.get("byteOffset", 0) + view["byteLength"]]
+    assert stored == (tmp_path / "photo.jpg").read_bytes()
+
+
 def test_projected_glb_passes_the_khronos_validator(tmp_path, gltf_validator):
     import pvtexmap
     from pvtexmap import ops

@@ -243,6 +243,10 @@ def test_an_unchanged_jpeg_stays_the_same_bytes(tmp_path):
     materials[0].texture[0, 0] += 1  # changed: encoded anew
     (stored,), written = images_of(pvtexmap.save((mesh, materials), tmp_path / "new.glb")[0])
     assert stored[:8] == b"\x89PNG\r\n\x1a\n" and written["images"][0]["mimeType"] == "image/png"
+    # a JPEG given as a path is that JPEG too
+    (stored,), _ = images_of(globe().texmap.save(tmp_path / "path.glb",
+                                                 texture=tmp_path / "photo.jpg")[0])
+    assert stored == jpeg
 
 
 def test_khronos_model_materials_and_images_pass_through(refdata, tmp_path):

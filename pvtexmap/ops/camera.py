@@ -65,7 +65,8 @@ def photo_textured(mesh, photo):
     mesh : vtkPolyData
         With the texture coordinates and ``"Visible"`` of :func:`project`.
     photo : image
-        The camera's photo (anything :func:`pvtexmap.imagedata.read_image` reads).
+        The camera's photo (anything :func:`pvtexmap.imagedata.read_image` reads);
+        a PNG or JPEG file is written as its own bytes.
 
     Returns
     -------
