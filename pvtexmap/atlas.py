@@ -786,7 +786,8 @@ def _fill(packers, height, first, tolerance):
         if len(known) > 1 and known[-1][0] != known[-2][0]:
             power = np.clip((known[-1][1] - known[-2][1]) / (known[-1][0] - known[-2][0]),
                             0.5, 3.0)
-        density = 0.8 * density if attempt is None else density * (height / rows) ** (1 / power)
+        density = 0.8 * density if attempt is None else \
+            density * (height / max(rows, 1)) ** (1 / power)
         if packed is not None and fail < np.inf and not fit < density < fail:
             density = np.sqrt(fit * fail)
         elif not density < fail:
