@@ -32,6 +32,7 @@ from vtkmodules.vtkParallelCore import vtkMultiProcessController
 from .._checks import as_size
 from ..imagedata import image_data
 from ..meshdata import drop_ghost_cells, has_ghost_array
+from ..names import VALUE_RANGE
 from ..operations import by_topic, operation
 from ..parallel import (Ranks, described, distributed, gathered, ghosts_upstream, take_part,
                         wants_ghost_level)
@@ -150,7 +151,9 @@ def _docstring(cls, entry):
         first, last = entry.products[0], entry.products[-1]
         images = (f"the ``{entry.option(first.name).camel}`` baked" if first.option else
                   f'``"{first.name}"``')
-        text += f' Output point arrays: {images} and ``"{last.name}"`` (row 0 at the bottom).'
+        text += (f' Output point arrays: {images} and ``"{last.name}"`` (row 0 at the bottom); '
+                 f'where its pixels stand for a range of values (a map bake\'s 8 or 16 bits), '
+                 f'field data ``"{VALUE_RANGE}"``: the values of the pixels 0 and full.')
     options = "\n".join(option.camel + option.numpydoc()[len(option.name):]
                         for option in entry.offered("vtk"))
     # the class's own text goes on the summary, its examples after the options
@@ -361,10 +364,13 @@ class Algorithm(VTKPythonAlgorithmBase):
         if result is None:
             return output.ShallowCopy(mesh) if self._entry.output == "mesh" else output.Initialize()
         if self._entry.output == "image":
-            images, mask = result[:2]  # a map bake also says the range its pixels span
+            images, mask = result[:2]
             first, last = self._entry.products[0], self._entry.products[-1]
             (name, pixels), *others = (images if first.option else {first.name: images}).items()
-            result = image_data(pixels, name=name, arrays=[*others, (last.name, mask)])
+            value_range = getattr(result, "range", None)  # what a map bake's pixels span
+            result = image_data(pixels, name=name, arrays=[*others, (last.name, mask)],
+                                field_arrays=() if value_range is None else
+                                [(VALUE_RANGE, np.array(value_range, np.float64))])
         info = outInfo.GetInformationObject(0)
         pieces = info.Get(_Pipeline.UPDATE_NUMBER_OF_PIECES())
         if self._entry.output == "mesh" and pieces > 1 and self._wants_ghost_level():

@@ -2,7 +2,9 @@
 
 The image's texels are placed in texture space (see
 :func:`pvtexmap.imagedata.image_data`): its point scalars hold the baked image,
-row 0 at the bottom as VTK stores images, and ``"Bake Mask"`` the mask.
+row 0 at the bottom as VTK stores images, and ``"Bake Mask"`` the mask; where
+the pixels stand for a range of values (a map bake's 8 or 16 bits), the field
+data ``"Value Range"`` holds it, as :class:`pvtexmap.bake.BakedMap` does.
 ``BakeWarning``s of a bake become VTK warnings, as in every filter.
 """
 

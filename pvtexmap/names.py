@@ -140,6 +140,7 @@ CURVATURE = "Curvature"
 CURVATURES = ("mean", "gaussian", "convexity")  # what a curvature bake holds
 TEXTURE = "Texture"
 BAKE_MASK = "Bake Mask"
+VALUE_RANGE = "Value Range"  # field data of a bake's image: the values its pixels span
 TEXEL_COVERED = 1  # the texel centre lies in a triangle
 TEXEL_PADDING = 2  # filled from the nearest chart (``padding`` texels around every chart)
 TEXEL_MISSED = 4  # the bake found no surface within max_distance: it holds the fallback

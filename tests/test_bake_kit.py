@@ -555,3 +555,24 @@ def test_the_ops_are_the_accessors():
     low = pv.Sphere(theta_resolution=12, phi_resolution=12).texmap.atlas()
     np.testing.assert_array_equal(ops.bake_ao(low, size=32, samples=8).image,
                                   low.texmap.bake_ao(size=32, samples=8).image)
+
+
+def test_the_filters_keep_the_range_of_the_pixels_as_field_data():
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    from pvtexmap.filters import BakeHeight
+    from pvtexmap.names import VALUE_RANGE
+    low = pv.Sphere(theta_resolution=16, phi_resolution=16).texmap.atlas()
+    high = pv.Sphere(theta_resolution=64, phi_resolution=64)
+    alg = BakeHeight()
+    alg.SetInputData(low)
+    alg.SetHighData(high)
+    alg.SetSize(32)
+    alg.Update()
+    expect = low.texmap.bake_height(high, size=32).range
+    assert expect[0] < 0 < expect[1]  # the facets lie inside the fine sphere, and out
+    field = alg.GetOutput().GetFieldData().GetArray(VALUE_RANGE)
+    np.testing.assert_array_equal(vtk_to_numpy(field), expect)
+    alg.SetDtype("float32")  # the heights themselves: no range
+    alg.Update()
+    assert alg.GetOutput().GetFieldData().GetArray(VALUE_RANGE) is None
