@@ -94,16 +94,26 @@ class Ranks:
         """The vtkPolyData process ``source`` sends (with :meth:`send`)."""
         return self._controller.ReceiveDataObject(int(source), _TAG)
 
-    def send_array(self, values, to):
-        """Send a (K,) or (K, C) numeric array to process ``to`` (which calls
-        :meth:`receive_array`)."""
+    def send_arrays(self, arrays, to):
+        """Send ``{name: numeric array}`` to process ``to`` (which calls
+        :meth:`receive_arrays`) bit for bit: as their bytes, since MPI's marshalling of a
+        data object (VTK 9.2's) keeps 11 digits of a float64 array."""
         carrier = vtkPolyData()
-        carrier.GetFieldData().AddArray(_named(values, _OWNER))
+        for name, values in arrays.items():
+            values = np.ascontiguousarray(values)
+            shape = ",".join(map(str, values.shape))
+            carrier.GetFieldData().AddArray(_named(values.reshape(-1).view(np.uint8),
+                                                   f"{name}|{values.dtype.name}|{shape}"))
         self.send(carrier, to)
 
-    def receive_array(self, source):
-        """The array process ``source`` sends (with :meth:`send_array`)."""
-        return vtk_to_numpy(self.receive(source).GetFieldData().GetArray(_OWNER))
+    def receive_arrays(self, source):
+        """The arrays process ``source`` sends (with :meth:`send_arrays`), by name."""
+        data, found = self.receive(source).GetFieldData(), {}
+        for index in range(data.GetNumberOfArrays()):
+            name, dtype, shape = data.GetArrayName(index).rsplit("|", 2)
+            found[name] = np.ascontiguousarray(vtk_to_numpy(data.GetArray(index))).view(
+                dtype).reshape([int(side) for side in shape.split(",") if side])
+        return found
 
     def pairs(self):
         """Every pair ``(first, second)`` of processes this one is in, first < second, in
@@ -371,36 +381,35 @@ def _occlusion(run, values, mesh, ranks):
         return hidden(points, center, occluders, tolerance=tolerance).astype(np.uint8)
 
     flags = test(origins)
-    for answer in _asked(ranks, origins, test, meshes=False).values():
-        flags |= answer
+    for answer in _asked(ranks, origins, lambda theirs: {VISIBLE: test(theirs)}).values():
+        flags |= answer[VISIBLE]
     if result is not None:
         visible[np.flatnonzero(visible)[flags > 0]] = 0
         result.GetPointData().GetArray(VISIBLE).Modified()
     return result
 
 
-def _asked(ranks, queries, answer, *, meshes=True):
+def _asked(ranks, queries, answer):
     """Every other process's answer to this process's ``queries`` (a (K, C) array), by
     process: each process sends its queries to every other, which answers them from its
-    own piece with ``answer(theirs)``, a vtkPolyData (``meshes``) or an array. Taken in
-    the order of :meth:`Ranks.pairs`, so no exchange waits on another. Memory: this
-    process's queries and one other process's queries and answer at a time."""
-    send = ranks.send if meshes else ranks.send_array
-    receive = ranks.receive if meshes else ranks.receive_array
+    own piece with ``answer(theirs)``, ``{name: array}``, all bit for bit
+    (:meth:`Ranks.send_arrays`). Taken in the order of :meth:`Ranks.pairs`, so no exchange
+    waits on another. Memory: this process's queries and one other process's queries and
+    answer at a time."""
     answers = {}
     for first, second in ranks.pairs():
         other = second if ranks.rank == first else first
         if ranks.rank == first:
-            ranks.send_array(queries, other)
-            theirs = ranks.receive_array(other)
-            send(answer(theirs), other)
-            answers[other] = receive(other)
+            ranks.send_arrays({_OWNER: queries}, other)
+            theirs = ranks.receive_arrays(other)[_OWNER]
+            ranks.send_arrays(answer(theirs), other)
+            answers[other] = ranks.receive_arrays(other)
         else:
-            theirs = ranks.receive_array(other)
-            ranks.send_array(queries, other)
+            theirs = ranks.receive_arrays(other)[_OWNER]
+            ranks.send_arrays({_OWNER: queries}, other)
             mine = answer(theirs)
-            answers[other] = receive(other)
-            send(mine, other)
+            answers[other] = ranks.receive_arrays(other)
+            ranks.send_arrays(mine, other)
     return answers
 
 
@@ -412,21 +421,22 @@ def _probed_everywhere(run, mesh, ranks, queries, changed):
     on every process, and never in another's answer); each piece's own cells
     (its ghost cells are another's) answer with ``run(piece, **changed(asked))``,
     their "Cell Ids" and "Corner Ids" made the cell and point GlobalIds where the
-    piece has them, so that they name the same cells on every process.
+    piece has them, so that they name the same cells on every process. An answer
+    is its output's :func:`_columns`.
     """
     own = drop_ghost_cells(mesh)
     made = {}
 
     def answer(asked):
         if not len(asked):
-            return vtkPolyData()
+            return {}
         found = run(own, **changed(asked))
         for name, ids in ((CELL_IDS, own.GetCellData().GetGlobalIds()),
                           (CORNER_IDS, own.GetPointData().GetGlobalIds())):
             if ids is not None:
                 local = vtk_to_numpy(found.GetPointData().GetArray(name))
                 local[local >= 0] = vtk_to_numpy(ids)[local[local >= 0]]
-        return found
+        return _columns(found)
 
     def part():  # a failure (a bad query, a bad option) is every process's
         made["queries"] = np.ascontiguousarray(queries())
@@ -437,12 +447,29 @@ def _probed_everywhere(run, mesh, ranks, queries, changed):
         return [0.0]
 
     ranks.sum(part, [0.0])
-    answers = _asked(ranks, made["queries"], answer if "mine" in made else
-                     lambda asked: vtkPolyData())
+    answers = _asked(ranks, made["queries"], answer if "mine" in made else lambda asked: {})
     answers[ranks.rank] = made.get("mine")
-    found = [answers[rank] for rank in range(ranks.size)]
-    return made["queries"], [None if piece is None or not piece.GetPointData().GetNumberOfArrays()
-                             else piece for piece in found]
+    return made["queries"], [answers[rank] or None for rank in range(ranks.size)]
+
+
+_POINTS = f"{_OWNER} points"  # the points among a probe output's columns
+_ROLE = f"{_OWNER} role "  # + an attribute's number: the name of its active array
+
+
+def _columns(mesh):
+    """A probe's output (one vertex per point) as ``{name: array}``: its points, its point
+    arrays and the names of its active ones, to be sent (:meth:`Ranks.send_arrays`) and
+    taken rows of (:func:`_vertex_rows`)."""
+    data = mesh.GetPointData()
+    columns = {_POINTS: vtk_to_numpy(mesh.GetPoints().GetData())}
+    for index in range(data.GetNumberOfArrays()):
+        if data.GetArray(index) is not None:
+            columns[data.GetArrayName(index)] = vtk_to_numpy(data.GetArray(index))
+    for role in range(vtkDataSetAttributes.NUM_ATTRIBUTES):
+        active = data.GetAbstractAttribute(role)
+        if active is not None and active.GetName() in columns:
+            columns[f"{_ROLE}{role}"] = np.frombuffer(active.GetName().encode(), np.uint8)
+    return columns
 
 
 def _query_rows(value, name, tcoords):
@@ -476,10 +503,8 @@ def _nearest(run, values, mesh, ranks):
         return vtkPolyData()
     if not found:  # no process holds a piece: the empty input
         return None
-    columns = {name: np.stack([vtk_to_numpy(piece.GetPointData().GetArray(name))
-                               for piece in found]) for name in (VALID_MASK, DISTANCE, CELL_IDS)}
-    key = [(-columns[VALID_MASK][i].astype(np.int64), columns[DISTANCE][i], columns[CELL_IDS][i])
-           for i in range(len(found))]
+    key = [(-piece[VALID_MASK].astype(np.int64), piece[DISTANCE], piece[CELL_IDS])
+           for piece in found]
     pick = np.zeros(len(queries), np.int64)
     best = key[0]
     for index, (valid, distance, cell) in enumerate(key[1:], 1):
@@ -511,11 +536,10 @@ def _covering(run, values, mesh, ranks):
         return vtkPolyData()
     if not found:  # no process holds a piece: the empty input
         return None
-    rows = {name: np.concatenate([vtk_to_numpy(piece.GetPointData().GetArray(name))
-                                  for piece in found]) for name in (QUERY_IDS, CELL_IDS)}
-    points = np.concatenate([vtk_to_numpy(piece.GetPoints().GetData()) for piece in found])
-    order = np.lexsort((np.arange(len(points)), rows[CELL_IDS], rows[QUERY_IDS]))
-    query = rows[QUERY_IDS][order]
+    query, cells, points = (np.concatenate([piece[name] for piece in found])
+                            for name in (QUERY_IDS, CELL_IDS, _POINTS))
+    order = np.lexsort((np.arange(len(points)), cells, query))
+    query = query[order]
     same2 = (SAME_POINT ** 2) * float(np.sum((box[1] - box[0]) ** 2))
     kept = np.ones(len(order), bool)
     starts = np.flatnonzero(np.diff(query, prepend=-1))
@@ -540,15 +564,15 @@ def _covering(run, values, mesh, ranks):
     return out
 
 
-def _vertex_rows(meshes, rows):
-    """The vertices ``rows`` of probe outputs (one vertex per point), counted through
-    ``meshes`` one after another, as one new vtkPolyData with the point arrays every one
+def _vertex_rows(answers, rows):
+    """The vertices ``rows`` of probe outputs (their :func:`_columns`), counted through
+    ``answers`` one after another, as one new vtkPolyData with the point arrays every one
     has (their roles the first's); a row of -1 gets zeros."""
     rows = np.asarray(rows, np.int64)
     take, missing = np.maximum(rows, 0), rows < 0
 
-    def stacked(arrays):
-        values = np.concatenate(arrays)
+    def stacked(name):
+        values = np.concatenate([answer[name] for answer in answers])
         values = (values[take] if len(values) else
                   np.zeros((rows.size, *values.shape[1:]), values.dtype))
         values[missing] = 0
@@ -556,27 +580,24 @@ def _vertex_rows(meshes, rows):
 
     out = vtkPolyData()
     points = vtkPoints()
-    points.SetData(_named(stacked([vtk_to_numpy(mesh.GetPoints().GetData())
-                                   for mesh in meshes]), "Points"))
+    points.SetData(_named(stacked(_POINTS), "Points"))
     out.SetPoints(points)
     verts = vtkCellArray()
     verts.SetData(numpy_to_vtkIdTypeArray(np.arange(rows.size + 1, dtype=np.int64), deep=True),
                   numpy_to_vtkIdTypeArray(np.arange(rows.size, dtype=np.int64), deep=True))
     out.SetVerts(verts)
-    first, data = meshes[0].GetPointData(), out.GetPointData()
-    for index in range(first.GetNumberOfArrays()):
-        name = first.GetArrayName(index)
-        arrays = [mesh.GetPointData().GetArray(name) for mesh in meshes]
-        if first.GetArray(index) is not None and all(
-                array is not None and array.GetNumberOfComponents() ==
-                first.GetArray(index).GetNumberOfComponents() for array in arrays):
-            data.AddArray(_named(stacked([vtk_to_numpy(array) for array in arrays]), name))
+    first, data = answers[0], out.GetPointData()
+    for name, values in first.items():
+        if not name.startswith(_OWNER) and all(
+                name in answer and answer[name].shape[1:] == values.shape[1:]
+                for answer in answers):
+            data.AddArray(_named(stacked(name), name))
     for role in range(vtkDataSetAttributes.NUM_ATTRIBUTES):
-        active = first.GetAbstractAttribute(role)
-        if active is not None and data.GetArray(active.GetName()) is not None:
-            data.SetActiveAttribute(active.GetName(), role)
+        if f"{_ROLE}{role}" in first:
+            name = first[f"{_ROLE}{role}"].tobytes().decode()
+            if data.GetArray(name) is not None:
+                data.SetActiveAttribute(name, role)
     return out
-
 
 
 # ---------------------------------------------------------------------------
@@ -587,7 +608,7 @@ def _vertex_rows(meshes, rows):
 _CHUNK = 1 << 20  # values per reduction: a large image's buffers stay a few MB
 
 
-def everywhere(mesh, ranks, why):
+def _everywhere(mesh, ranks, why):
     """The whole mesh on every process (None everywhere when no process has a point),
     every process taking part: :func:`gathered` into one process (so ``why`` and its
     errors are the gathered ones), which sends it to the others. Memory: the whole
@@ -670,7 +691,7 @@ def _rays(run, values, mesh, ranks):
     a stand-in that no ray meets. Memory: the whole mesh and a piece of the detailed one,
     the image's arrays, and reductions of :data:`_CHUNK` values.
     """
-    low = everywhere(mesh, ranks, "every texel's ray starts on it")
+    low = _everywhere(mesh, ranks, "every texel's ray starts on it")
     detailed = values.get("high")
     detailed = drop_ghost_cells(mesh if detailed is None else detailed)
     holds = detailed.GetNumberOfPolys() + detailed.GetNumberOfStrips() > 0
