@@ -658,12 +658,15 @@ class _Pieces:
         each texel's ``|t|`` (K,) and triangle (K,) here (-1 and +inf: none)."""
         self.meet()
         distance, triangle = np.asarray(distance, np.float64), np.asarray(triangle)
-        nearest = distance == -self._max(-distance)
-        size, rank = self._ranks.size, self._ranks.rank
-        key = np.where(triangle >= 0, self.cell_ids[np.maximum(triangle, 0)] * float(size)
-                       + rank, float(rank))
-        key = np.where(nearest, key, np.inf)
-        return key == -self._max(-key)
+        size, rank = float(self._ranks.size), float(self._ranks.rank)
+        won = np.empty(distance.size, bool)
+        for start in range(0, distance.size, _CHUNK):  # the minima as maxima of negatives
+            part, hit = distance[start:start + _CHUNK], triangle[start:start + _CHUNK]
+            nearest = part == -self._max(-part)
+            key = np.where(hit >= 0, self.cell_ids[np.maximum(hit, 0)] * size + rank, rank)
+            key = np.where(nearest, key, np.inf)
+            won[start:start + _CHUNK] = key == -self._max(-key)
+        return won
 
     def merged(self, values, won):
         """``values`` (one row per texel, any shape after) with each texel's row from the
@@ -672,15 +675,17 @@ class _Pieces:
         self.meet()
         values = np.asarray(values)
         rows = values.reshape(won.size, -1)
-        mine = np.where(won[:, None], rows.astype(np.float64), -np.inf)
-        return self._max(mine.ravel()).reshape(values.shape).astype(values.dtype)
+        out = np.empty_like(rows)
+        step = max(1, _CHUNK // max(rows.shape[1], 1))
+        for start in range(0, won.size, step):
+            out[start:start + step] = self._max(
+                np.where(won[start:start + step, None], rows[start:start + step], -np.inf))
+        return out.reshape(values.shape)
 
     def _max(self, values):
-        out = np.empty(values.size)
-        for start in range(0, values.size, _CHUNK):
-            part = values[start:start + _CHUNK]
-            out[start:start + _CHUNK] = self._ranks.max(lambda part=part: part, part)
-        return out
+        """The elementwise maximum over the processes of (at most :data:`_CHUNK`)
+        ``values``, float64."""
+        return self._ranks.max(lambda: values, values).reshape(values.shape)
 
 
 def _rays(run, values, mesh, ranks):

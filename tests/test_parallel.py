@@ -1001,6 +1001,18 @@ def test_ray_bakes_on_pieces_give_one_process_image_bit_for_bit_on_every_rank(na
     assert _alone(name, LOW, piece)[0].tobytes() != want.tobytes()
 
 
+def test_ray_bakes_reduce_in_parts_as_in_one(monkeypatch):
+    # reductions of a few values at a time (a large image's are a million): the same image
+    import pvtexmap.parallel
+
+    monkeypatch.setattr(pvtexmap.parallel, "_CHUNK", 7)
+    for name in ("BakeNormalMap", "BakeIds"):
+        want, want_mask = _alone(name, LOW, HIGH, size=12)
+        for messages, image, mask in _ray_ranks(name, 2, PieceSource, PieceSource, image=12):
+            assert messages == [] and image.tobytes() == want.tobytes()
+            np.testing.assert_array_equal(mask, want_mask)
+
+
 @pytest.mark.parametrize("name", RAY_BAKES)
 def test_ray_bakes_with_empty_pieces_give_the_one_process_image(name):
     want, want_mask = _alone(name, LOW, HIGH)
