@@ -4,7 +4,7 @@ Bar: an occlusion bake at 1024 x 1024 with 64 rays per texel from a 300k-triangl
 detailed mesh takes at most the time of libigl's Embree ``ambient_occlusion`` on
 the texel points (the same points, normals and number of rays). The detailed mesh
 is the bumpy sphere of ``bench_bake.py`` (299,536 triangles), the low one its
-2k-triangle atlas-mapped copy. Three lines are printed:
+2k-triangle atlas-mapped copy. These lines are printed:
 
 - ``rays``: :func:`pvtexmap.bake.ambient_occlusion` on the covered texels' points
   on the detailed mesh (the tree built once beforehand, as libigl's
@@ -13,7 +13,10 @@ is the bumpy sphere of ``bench_bake.py`` (299,536 triangles), the low one its
   call: its build is timed in, and so is ours on a second line);
 - ``bake``: the whole ``mesh.texmap.bake_ao(high=..., size=1024, samples=64)``
   (rasterizing, finding each texel's point, the rays, the image) against the
-  same libigl call.
+  same libigl call;
+- ``cpu``: the processor time of every thread of one call of each (the rays and
+  the tree against libigl's call), which the load of other work on the machine
+  moves far less than the wall time.
 
 libigl samples its own directions (uniform over the hemisphere) and counts every
 hit at any distance; the bake's rays are cosine-weighted and reach the whole
@@ -72,6 +75,13 @@ def texel_points(low, high, size):
     at = sum(hits.barycentric[:, k, None] * np.asarray(high.point_normals, np.float64)[
         corners[:, k]] for k in range(3))
     return points, at / np.linalg.norm(at, axis=1)[:, None]
+
+
+def cpu_seconds(func):
+    """The processor time (every thread's) of one call of ``func``."""
+    start = time.process_time()
+    func()
+    return time.process_time() - start
 
 
 def blender_mesh(bpy, name, mesh, uv=None):
@@ -175,6 +185,11 @@ def main():
         print(f"{label:12s} pvtexmap {ours_time:7.3f} s (first {first:.3f} s)   "
               f"libigl embree {their_time:7.3f} s   ratio {ours_time / their_time:.2f}x "
               f"(bar: <= 1x)")
+    # on a machine other work keeps busy the wall times swing with its load; the processor
+    # time both spend (every thread's) swings far less
+    ours_cpu, their_cpu = cpu_seconds(rays_and_tree), cpu_seconds(theirs)
+    print(f"{'cpu':12s} pvtexmap {ours_cpu:7.3f} s   libigl embree {their_cpu:7.3f} s   "
+          f"ratio {ours_cpu / their_cpu:.2f}x (processor time of all threads)")
     if args.cycles:
         child = subprocess.run([sys.executable, __file__, "--cycles-child", "--size",
                                 str(args.size), "--samples", str(args.samples)],
