@@ -12,9 +12,10 @@ process, each casts every texel's ray at its own piece of the height field, and
 the nearest hits are reduced. The two images are checked equal bit for bit.
 
 It prints the bake's wall time on each (the slowest process's), their ratio
-(the bar: at most 0.65), the largest per-process peak resident memory against
-the one process's (the bar: at most 0.6; also without the memory each
-process had before it made its piece, ParaView's own), and the parts that do not
+(the bar: at most 0.65), the largest per-process peak resident memory during
+the bake (its pieces held) against the one process's (the bar: at most 0.6;
+also without the memory each process had before it made its pieces, ParaView's
+own, and the whole process's peak, making the pieces too), and the parts that do not
 shrink with the processes, measured on two: the texel work every process
 repeats (the same bake of a two-triangle surface), the gather of the plane
 onto every process, and the reduction of the hits (the nearest-hit and the
@@ -113,12 +114,17 @@ def grid_piece(cells, rank, size, *, z=None):
     return piece
 
 
-def _rss_mb():
-    """This process's resident memory now, MB."""
+def _rss_mb(field="VmRSS"):
+    """This process's resident memory now (``VmHWM``: its peak), MB."""
     for line in Path("/proc/self/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
+        if line.startswith(f"{field}:"):
             return int(line.split()[1]) / 1024
     return float("nan")
+
+
+def _reset_peak():
+    """Start the peak (VmHWM) again from the memory held now (Linux 4.0 and later)."""
+    Path("/proc/self/clear_refs").write_text("5")
 
 
 def worker(triangles, size, out):
@@ -144,13 +150,16 @@ def worker(triangles, size, out):
         alg.SetInputData(low)
         alg.SetInputDataObject(1, detailed)
         controller.Barrier()
+        _reset_peak()  # the bake's own peak, not the pieces' making
         start = time.perf_counter()
         alg.Update()
         controller.Barrier()
         return time.perf_counter() - start, read_image(alg.GetOutput())
 
+    held = _rss_mb()  # the process with its pieces
     seconds, image = bake(high)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    peak = _rss_mb("VmHWM")
+    process_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     np.save(Path(out) / f"image-{ranks}-{rank}.npy", image)
     # what every process repeats whatever its piece: the same bake of a surface of two
     # triangles (the high field's own plane, at the same distance)
@@ -163,7 +172,7 @@ def worker(triangles, size, out):
         start = time.perf_counter()
         _everywhere(low, parts, "the benchmark")
         gather = time.perf_counter() - start
-        pieces = _Pieces(parts, None, np.arange(2.0), np.zeros((2, 3)))
+        pieces = _Pieces(parts, None, None, np.zeros((2, 3)))  # hits on triangle 0
         count = size * size
         distance = np.random.default_rng(rank).random(count)
         controller.Barrier()
@@ -173,7 +182,8 @@ def worker(triangles, size, out):
         pieces.merged(np.zeros(count, np.uint8), won)
         reduce = time.perf_counter() - start
     print(f"RESULT ranks={ranks} rank={rank} bake={seconds:.3f} texels={texels:.3f} "
-          f"gather={gather:.4f} reduce={reduce:.4f} peak={peak:.0f} before={before:.0f} "
+          f"gather={gather:.4f} reduce={reduce:.4f} peak={peak:.0f} held={held:.0f} "
+          f"before={before:.0f} process={process_peak:.0f} "
           f"triangles={high.GetNumberOfCells()}", flush=True)
 
 
@@ -225,15 +235,18 @@ def main():
     wall = max(part["bake"] for part in two)
     peak = max(part["peak"] for part in two)
     grown = max(part["peak"] - part["before"] for part in two)
+    process = max(part["process"] for part in two)
     split = " + ".join(f"{int(part['triangles']):,}" for part in two)
     print(f"normal map {args.size}^2 of {int(one['triangles']):,} triangles ({split} on 2 "
           f"ranks), OMP_NUM_THREADS=1; 2 ranks' images equal to 1 rank's bit for bit: {same}")
     print(f"wall time     1 rank {one['bake']:7.2f} s   2 ranks {wall:7.2f} s   "
           f"ratio {wall / one['bake']:.3f} (bar <= 0.65)")
     print(f"peak RSS      1 rank {one['peak']:7.0f} MB  2 ranks {peak:7.0f} MB  "
-          f"ratio {peak / one['peak']:.3f} (bar <= 0.6)")
-    print(f"  grown in the run: 1 rank {one['peak'] - one['before']:7.0f} MB  2 ranks "
+          f"ratio {peak / one['peak']:.3f} (bar <= 0.6; in the bake, its pieces held)")
+    print(f"  above ParaView's own: 1 rank {one['peak'] - one['before']:7.0f} MB  2 ranks "
           f"{grown:7.0f} MB  ratio {grown / (one['peak'] - one['before']):.3f}")
+    print(f"  the whole process's (making the pieces too): 1 rank {one['process']:7.0f} MB  "
+          f"2 ranks {process:7.0f} MB  ratio {process / one['process']:.3f}")
     texels = one["texels"]  # on one rank: no exchange in it
     gather = max(part["gather"] for part in two)
     reduce = max(part["reduce"] for part in two)

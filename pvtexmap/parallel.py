@@ -639,9 +639,9 @@ class _Pieces:
     values and starts where the processes :meth:`meet`.
     """
 
-    def __init__(self, ranks, surface, cell_ids, corners):
-        self._ranks = ranks
-        self.surface, self.cell_ids, self.corners = surface, cell_ids, corners
+    def __init__(self, ranks, surface, global_ids, corners):
+        self._ranks, self._global_ids = ranks, global_ids
+        self.surface, self.corners = surface, corners
         self.told = False  # whether every process knows of a failure (and raises)
 
     def meet(self):
@@ -653,6 +653,14 @@ class _Pieces:
             self.told = True
             raise
 
+    def cell_id(self, triangles):
+        """The whole mesh's cell id of each of the piece's ``triangles`` (rows of its
+        Surface): the cell GlobalIds, or without them (the mesh in one process) the rows."""
+        rows = np.maximum(np.asarray(triangles), 0)
+        if self._global_ids is None:
+            return rows
+        return self._global_ids[self.surface.cell_of_triangle(rows)]
+
     def nearest(self, distance, triangle):
         """(K,) bool: the texels whose nearest hit over the pieces is this piece's, given
         each texel's ``|t|`` (K,) and triangle (K,) here (-1 and +inf: none)."""
@@ -663,24 +671,23 @@ class _Pieces:
         for start in range(0, distance.size, _CHUNK):  # the minima as maxima of negatives
             part, hit = distance[start:start + _CHUNK], triangle[start:start + _CHUNK]
             nearest = part == -self._max(-part)
-            key = np.where(hit >= 0, self.cell_ids[np.maximum(hit, 0)] * size + rank, rank)
+            key = np.where(hit >= 0, self.cell_id(hit) * size + rank, rank)
             key = np.where(nearest, key, np.inf)
             won[start:start + _CHUNK] = key == -self._max(-key)
         return won
 
     def merged(self, values, won):
-        """``values`` (one row per texel, any shape after) with each texel's row from the
-        process that ``won`` it (each process's :meth:`nearest`): exact for every
-        dtype that float64 holds exactly."""
+        """``values`` (one row per texel, any shape after; an array of the caller's, which
+        is overwritten) with each texel's row from the process that ``won`` it (each
+        process's :meth:`nearest`): exact for every dtype that float64 holds exactly."""
         self.meet()
         values = np.asarray(values)
         rows = values.reshape(won.size, -1)
-        out = np.empty_like(rows)
         step = max(1, _CHUNK // max(rows.shape[1], 1))
         for start in range(0, won.size, step):
-            out[start:start + step] = self._max(
+            rows[start:start + step] = self._max(
                 np.where(won[start:start + step, None], rows[start:start + step], -np.inf))
-        return out.reshape(values.shape)
+        return rows.reshape(values.shape)
 
     def _max(self, values):
         """The elementwise maximum over the processes of (at most :data:`_CHUNK`)
@@ -716,11 +723,8 @@ def _rays(run, values, mesh, ranks):
     elif cell_ids is not None and (np.diff(vtk_to_numpy(cell_ids)) < 0).any():
         # in the order of their GlobalIds, so that a tie within the piece goes the same way
         detailed = merged_points(detailed, np.arange(detailed.GetNumberOfPoints())[:, None])
-    surface = Surface(detailed)
-    rows = surface.cell_of_triangle(np.arange(surface.triangles.shape[0]))
-    ids = rows if not holds or cell_ids is None else vtk_to_numpy(
-        detailed.GetCellData().GetGlobalIds())[rows]
-    pieces = _Pieces(ranks, surface, np.asarray(ids, np.float64), np.stack(box))
+    pieces = _Pieces(ranks, Surface(detailed), None if not holds or cell_ids is None else
+                     vtk_to_numpy(detailed.GetCellData().GetGlobalIds()), np.stack(box))
     token = PIECES.set(pieces)
     try:
         result = run(low)

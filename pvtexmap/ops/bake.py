@@ -34,10 +34,10 @@ __all__ = ["bake", "bake_ao", "bake_curvature", "bake_height", "bake_ids", "bake
 # Set (by pvtexmap.parallel) while a ray bake runs on the whole mesh and one piece of a
 # detailed mesh split across processes, None otherwise. It has ``surface`` (the Surface
 # of this process's piece), ``corners`` ((2, 3): the bounding box of every piece, for the
-# whole mesh's defaults), ``cell_ids`` (the whole mesh's cell id of each triangle of the
-# piece), ``nearest(distance, triangle)`` (which texels this piece's hit wins, given
+# whole mesh's defaults), ``cell_id(triangles)`` (the whole mesh's cell ids of triangles
+# of the piece), ``nearest(distance, triangle)`` (which texels this piece's hit wins, given
 # each texel's |t| and triangle, -1: none) and ``merged(values, won)`` (every texel's
-# values from the piece that won it).
+# values, merged into ``values``, from the piece that won it).
 PIECES = contextvars.ContextVar("pvtexmap pieces", default=None)
 
 
@@ -737,7 +737,7 @@ def bake_ids(mesh, *, high=None, array=None, size=1024, search_distance=None, pa
         name = MATERIAL_IDS
     found, pieces = texels.triangle >= 0, PIECES.get()
     if name is None:
-        index = texels.triangle if pieces is None else pieces.cell_ids[texels.triangle]
+        index = texels.triangle if pieces is None else pieces.cell_id(texels.triangle)
         ids = np.where(found, index, 0)
     else:
         kind, values = _array_kind(texels.high, name, "mesh" if high is None else "high mesh")
