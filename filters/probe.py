@@ -9,6 +9,10 @@ class LocatePoints(Algorithm, entry="locate"):
     """Like ``vtkProbeFilter`` with the surface as its source: the points to locate go
     to input port 1 (``SetPointsData``/``SetPointsConnection``), and the output has
     one vertex per point, carrying the surface's point arrays at its closest point.
+    Under MPI the points are split over the processes too: each process's output has a
+    vertex per point of its piece of them, and "Cell Ids" and "Corner Ids" are then the
+    cell and point ``GlobalIds`` (where the mesh has them), which name the same cells on
+    every process.
 
     Examples
     --------
@@ -27,7 +31,8 @@ class LocatePoints(Algorithm, entry="locate"):
 class SurfacePointsFromUV(Algorithm, entry="surface_points"):
     """The texture coordinates to find are the active ones of the mesh on input port 1
     (``SetQueriesData``/``SetQueriesConnection``): a ``LocatePoints`` output leads back
-    to its closest points.
+    to its closest points. Under MPI the queries are split over the processes too, as in
+    ``LocatePoints``, and "Surface Hits" counts the distinct surface points of every piece.
 
     Examples
     --------

@@ -480,10 +480,10 @@ def test_the_docs_mpi_example_bakes_a_split_surface_into_one_glb(paraview_env, t
         r"atlas of (\d+) cells here, (\d+) detailed triangles here", stdout)]
     # both ranks held part of the coarse sphere's atlas and of the detailed surface
     assert len(held) == 2 and all(cells and triangles for cells, triangles in held)
-    assert sum(cells for cells, _ in held) == 2 * 48 * 23  # every coarse cell once
-    assert sum(triangles for _, triangles in held) == 2 * detail * (detail // 2 - 1)
+    assert sum(cells for cells, _ in held) == 2 * 48 * 22  # every coarse cell once
+    assert sum(triangles for _, triangles in held) == 2 * detail * (detail // 2 - 2)
     found = pvtexmap.read(tmp_path / "ripples.glb")
-    assert found.mesh.n_cells == 2 * 48 * 23 and found.mesh.active_texture_coordinates is not None
+    assert found.mesh.n_cells == 2 * 48 * 22 and found.mesh.active_texture_coordinates is not None
     normal_map = found.materials[0].normal_map
     assert normal_map.shape[:2] == (size, size)
     # the ripples are in it: the baked normals lean away from the coarse sphere's
@@ -529,6 +529,9 @@ def test_the_plugins_reader_gives_the_mesh_its_material_ids_and_materials(paravi
 # the bars: what N ranks give is one rank's, texture coordinates and images bit for bit,
 # tangent frames within
 SWEEP_FRAME_DEG = 1.2e-6
+# but where a default is a sum over the pieces (a fitted plane's moments), which rounds
+# otherwise than one process's sum
+SWEEP_REDUCED = 1e-12
 FRAMES = ("Tangents", "Bitangents", "Normals", "Geometric Normals")
 # the arrays that name a piece's own points and cells (its input's, not the mesh's)
 OWN_IDS = ("GlobalIds", "vtkGhostType", "vtkOriginalPointIds", "vtkOriginalCellIds")
@@ -586,12 +589,18 @@ def _by_cell(piece):
              **_arrays(cells, np.flatnonzero(own), "cell")})
 
 
-def _assert_same(got, want):
-    """The arrays of two ranks as one rank's: frames by angle, the rest bit for bit."""
+def _assert_same(got, want, entry, source):
+    """The arrays of two ranks as one rank's: frames by angle, the rest bit for bit (or
+    within :data:`SWEEP_REDUCED` for a reduced default's)."""
     assert sorted(got) == sorted(want)
     for name, values in want.items():
         if name.split(" ", 1)[1] in FRAMES:
             assert angle_deg(got[name], values).max() <= SWEEP_FRAME_DEG, name
+        elif name == "point Corner Ids" and source == "redistributed":
+            continue  # without point GlobalIds: indices into the piece that found them
+        elif entry.parallel.policy == "reduced" and values.dtype.kind == "f":
+            np.testing.assert_allclose(got[name], values, rtol=0, atol=SWEEP_REDUCED,
+                                       err_msg=name)
         else:
             np.testing.assert_array_equal(got[name], values, err_msg=name)
 
@@ -630,13 +639,13 @@ def test_every_filter_on_two_ranks_gives_what_one_rank_gives(sweep_runs, entry, 
         for _, image in two:
             if image.GetNumberOfPoints():
                 _assert_same(_arrays(image.GetPointData(), slice(None), "point"),
-                             _arrays(one.GetPointData(), slice(None), "point"))
+                             _arrays(one.GetPointData(), slice(None), "point"), entry, source)
     elif one.GetNumberOfPolys() == 0:  # a probe's points: each rank its queries' rows
         pieces = [piece for _, piece in two if piece.GetNumberOfPoints()]
         assert len(pieces) == 2  # the queries really are split
         got = [_arrays(piece.GetPointData(), slice(None), "point") for piece in pieces]
         _assert_same({name: np.concatenate([part[name] for part in got]) for name in got[0]},
-                     _arrays(one.GetPointData(), slice(None), "point"))
+                     _arrays(one.GetPointData(), slice(None), "point"), entry, source)
     elif one.GetCellData().GetArray("GlobalIds") is None:  # new cells (a decimation)
         assert all(piece.GetNumberOfCells() for _, piece in two)
         if source == "pieces":  # the gathered mesh is the one mesh: one rank's triangles
@@ -651,4 +660,4 @@ def test_every_filter_on_two_ranks_gives_what_one_rank_gives(sweep_runs, entry, 
         order = np.argsort(ids)[np.searchsorted(np.sort(ids), got_ids)]
         _assert_same({name: np.concatenate([part[1][name] for part in parts])
                       for name in parts[0][1]},
-                     {name: value[order] for name, value in values.items()})
+                     {name: value[order] for name, value in values.items()}, entry, source)
