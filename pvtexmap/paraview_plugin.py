@@ -22,7 +22,8 @@ image files; cameras (``TextureMapToCamera``, ``BakeViews``) are camera files
 (JSON, or YAML where PyYAML is installed), since a property cannot hold a
 ``vtkCamera`` or OpenCV's matrices; a colour table is RGB rows in [0, 1]
 (none: no colour map); the atlas's ``Options`` are text, ``padding=2
-max_cost=4``, read when the filter runs.
+max_cost=4``, read when the filter runs. A bake's ``Padding`` is text too: a
+number of rings, or ``fill``.
 
 ParaView 5.11's plugin loader imports ``inspect.getargspec``, which Python
 3.11 removed, so that ParaView loads no Python plugin on Python 3.11, and the
@@ -102,7 +103,7 @@ _KINDS = {
     "vector": ("Double", 3, ""), "direction": ("Double", 3, ""), "pair": ("Double", 2, ""),
     "bounds": ("Double", 6, ""),
     "number": ("Double", 1, ""), "count": ("Int", 1, ""), "size": ("Int", 2, ""),
-    "padding": ("Int", 1, ""),  # rings; "fill" is for Python, VTK and the command line
+    "padding": ("String", 1, ""),  # a number of rings, or "fill" (see _padding)
     "flag": ("Int", 1, '<BooleanDomain name="bool"/>'), "choice": ("String", 1, ""),
     "name": ("String", 1, ""), "array": ("String", 1, ""), "mapping": ("String", 1, ""),
     "image": ("String", 1, _chooser("png jpg jpeg tif tiff bmp pnm", "Images")),
@@ -199,12 +200,25 @@ def _methods(base, option):
                     f"Set{camel}", lambda self, *values: _show(self, option, setter, value=values),
                     xml=_property(option, camel, f"Set{camel}", _SHOWN[option.kind], doc,
                                   hints=_ENABLED_UNTICKED.format(camel)))}
+    if option.kind == "padding":
+        setter = _padding(setter)
     # a writer's FileName is set by File > Save Data, not in the panel
     hidden = {"panel_visibility": "never"} if option.kind == "path" else {}
     # the values as ParaView gives them: a checkbox's 1 or 0 (which the options take as
     # True or False), an empty text as None (no image, the active array)
     return {f"Set{camel}": _method(f"Set{camel}", setter, xml=_property(
         option, camel, f"Set{camel}", _defaults(option), doc, **hidden))}
+
+
+def _padding(setter):
+    """The setter of a "padding" option given ParaView's text: a whole number is the
+    rings, any other text ("fill") goes to the operation as it is, to be judged there."""
+
+    def set_padding(self, text):
+        text = str(text).strip()
+        setter(self, int(text) if text.isdigit() else text)
+
+    return set_padding
 
 
 def _input(name, port, doc, optional=False, volume=False):

@@ -66,6 +66,16 @@ def what_the_filters_get(ghosts, mapped):
         atlas = globals()["pvtexmapTextureMapToAtlas"](Input=mapped, Options=text)
         got[f"{name}_points"] = local(atlas).GetNumberOfPoints()
     got["atlas_options"] = repr(atlas.GetClientSideObject().GetOptions())
+    occlusion = globals()["pvtexmapBakeAmbientOcclusion"](Input=mapped, Size=[16, 16],
+                                                          Samples=4, Padding="fill")
+    got["padding_fill"] = repr(occlusion.GetClientSideObject().GetPadding())
+    if vtkMultiProcessController.GetGlobalController().GetNumberOfProcesses() == 1:
+        baked = local(occlusion)  # (the occlusion bake needs the whole mesh in one process)
+        texture = baked.GetPointData().GetArray("Ambient Occlusion")
+        got["filled_texels"] = int((vtk_to_numpy(texture) > 0).sum())  # every texel: filled
+        got["value_range"] = vtk_to_numpy(baked.GetFieldData().GetArray("Value Range"))
+    occlusion.Padding = "2"
+    got["padding_rings"] = repr(occlusion.GetClientSideObject().GetPadding())
     for entry in OPERATIONS:  # what a new proxy's properties set the options to
         group = servermanager.writers if entry.output == "file" else servermanager.filters
         proxy = getattr(group, f"pvtexmap{entry.vtk}")()
