@@ -52,12 +52,15 @@ def gltf_transform(folder):
     return cli
 
 
-def timed(func, repeat):
-    best = np.inf
+def timed(funcs, repeat):
+    """The best time of each of ``funcs`` over ``repeat`` rounds, run in turn in each round
+    (on a shared machine the load moves; taking turns gives both the same)."""
+    best = [np.inf] * len(funcs)
     for _ in range(repeat):
-        start = time.perf_counter()
-        func()
-        best = min(best, time.perf_counter() - start)
+        for k, func in enumerate(funcs):
+            start = time.perf_counter()
+            func()
+            best[k] = min(best[k], time.perf_counter() - start)
     return best
 
 
@@ -93,11 +96,12 @@ def main():
             flags = [f"--quantize-{name}" for name in ("position", "normal", "texcoord")]
             flags = [value for pair in zip(flags, map(str, bits.values())) for value in pair]
             ours, theirs = folder / f"ours_{codec}.glb", folder / f"theirs_{codec}.glb"
-            ours_time = timed(lambda ours=ours, codec=codec, bits=bits: mesh.texmap.save(
-                ours, texture=texture, compress=codec, **bits), args.repeat)
             command = [str(cli), codec, str(plain), str(theirs), *flags]
-            theirs_time = timed(lambda command=command: subprocess.run(
-                command, check=True, capture_output=True), args.repeat)
+            ours_time, theirs_time = timed(
+                [lambda ours=ours, codec=codec, bits=bits: mesh.texmap.save(
+                    ours, texture=texture, compress=codec, **bits),
+                 lambda command=command: subprocess.run(command, check=True,
+                                                        capture_output=True)], args.repeat)
             sizes = ours.stat().st_size, theirs.stat().st_size
             errors = []
             for path in (ours, theirs):
