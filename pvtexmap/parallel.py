@@ -42,8 +42,8 @@ from .camera import hidden
 from .camerafile import to_camera
 from .meshdata import (Surface, as_polydata, bounds, cells_of, drop_ghost_cells, ghost_levels,
                        lowest_of_cells, merged_points, owned_points, query_array)
-from .names import (CELL_IDS, CORNER_IDS, DISTANCE, HANDEDNESS, ORIGINAL_IDS, QUERY_IDS,
-                    SURFACE_HITS, TCOORDS, VALID_MASK, VISIBLE)
+from .names import (CELL_IDS, CORNER_IDS, DISTANCE, HANDEDNESS, NORMALS, ORIGINAL_IDS,
+                    QUERY_IDS, SURFACE_HITS, TCOORDS, VALID_MASK, VISIBLE)
 from .ops import scalar_range, uv_area_totals
 from .ops.bake import PIECES
 from .probe import SAME_POINT
@@ -52,6 +52,7 @@ from .uv import (axial_extent, centroid, centroid_sums, cube_box, fit_plane, pla
 
 
 _TAG = 2804  # of the meshes pvtexmap's filters send each other
+_ARRAYS_TAG = 2805  # of the queries and answers they exchange (Ranks.send_arrays)
 # what a process's failure may be (an operation's own checks, a missing optional extra):
 # every process raises after taking part
 _SHARED = (ValueError, TypeError, ImportError)
@@ -104,11 +105,12 @@ class Ranks:
             shape = ",".join(map(str, values.shape))
             carrier.GetFieldData().AddArray(_named(values.reshape(-1).view(np.uint8),
                                                    f"{name}|{values.dtype.name}|{shape}"))
-        self.send(carrier, to)
+        self._controller.Send(carrier, int(to), _ARRAYS_TAG)
 
     def receive_arrays(self, source):
         """The arrays process ``source`` sends (with :meth:`send_arrays`), by name."""
-        data, found = self.receive(source).GetFieldData(), {}
+        data = self._controller.ReceiveDataObject(int(source), _ARRAYS_TAG).GetFieldData()
+        found = {}
         for index in range(data.GetNumberOfArrays()):
             name, dtype, shape = data.GetArrayName(index).rsplit("|", 2)
             found[name] = np.ascontiguousarray(vtk_to_numpy(data.GetArray(index))).view(
@@ -752,7 +754,7 @@ def _stand_in(corner):
     polys.SetData(numpy_to_vtkIdTypeArray(np.array([0, 3], np.int64), deep=True),
                   numpy_to_vtkIdTypeArray(np.arange(3, dtype=np.int64), deep=True))
     piece.SetPolys(polys)
-    piece.GetPointData().SetNormals(_named(np.tile([0.0, 0.0, 1.0], (3, 1)), "Normals"))
+    piece.GetPointData().SetNormals(_named(np.tile([0.0, 0.0, 1.0], (3, 1)), NORMALS))
     return piece
 
 
