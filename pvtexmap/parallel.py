@@ -98,13 +98,15 @@ class Ranks:
     def send_arrays(self, arrays, to):
         """Send ``{name: numeric array}`` to process ``to`` (which calls
         :meth:`receive_arrays`) bit for bit: as their bytes, since MPI's marshalling of a
-        data object (VTK 9.2's) keeps 11 digits of a float64 array."""
+        data object (VTK 9.2's) keeps 11 digits of a float64 array (and drops an empty
+        one: each goes with one byte more)."""
         carrier = vtkPolyData()
         for name, values in arrays.items():
             values = np.ascontiguousarray(values)
             shape = ",".join(map(str, values.shape))
-            carrier.GetFieldData().AddArray(_named(values.reshape(-1).view(np.uint8),
-                                                   f"{name}|{values.dtype.name}|{shape}"))
+            carrier.GetFieldData().AddArray(_named(
+                np.append(values.reshape(-1).view(np.uint8), np.uint8(0)),
+                f"{name}|{values.dtype.name}|{shape}"))
         self._controller.Send(carrier, int(to), _ARRAYS_TAG)
 
     def receive_arrays(self, source):
@@ -113,7 +115,7 @@ class Ranks:
         found = {}
         for index in range(data.GetNumberOfArrays()):
             name, dtype, shape = data.GetArrayName(index).rsplit("|", 2)
-            found[name] = np.ascontiguousarray(vtk_to_numpy(data.GetArray(index))).view(
+            found[name] = np.ascontiguousarray(vtk_to_numpy(data.GetArray(index))[:-1]).view(
                 dtype).reshape([int(side) for side in shape.split(",") if side])
         return found
 
