@@ -605,24 +605,39 @@ def _assert_same(got, want, entry, source):
             np.testing.assert_array_equal(got[name], values, err_msg=name)
 
 
-def _not_yet(entry, request):
-    """Filters that refuse a split mesh still (their distributed path is not built): each
-    must fail here, strictly, so that one built shows up as a pass to take off the list."""
+# what two ranks do not give yet as one does, measured: each fails here, strictly, so that
+# one fixed shows up as a pass to take off the list
+SWEEP_KNOWN = {
+    ("UVDistortion", "pieces"): "its UV Overlap is judged on each piece alone",
+    ("ComputeTangents", "redistributed"): "6 of 2088 corners' tangents 2.3e-6 degrees off",
+    ("ApplyNormalMap", "redistributed"): "its tangents as ComputeTangents' (2.3e-6 degrees)",
+}
+
+
+def _not_yet(entry, source, request):
+    """Filters that refuse a split mesh still (their distributed path is not built), and
+    :data:`SWEEP_KNOWN`: each must fail here, strictly."""
     if entry.parallel.policy == "whole":
         request.applymarker(pytest.mark.xfail(
             reason=f"{entry.vtk} needs the whole mesh in one process ({entry.parallel.why})",
             strict=True))
+    elif (entry.vtk, source) in SWEEP_KNOWN:
+        request.applymarker(pytest.mark.xfail(reason=SWEEP_KNOWN[entry.vtk, source],
+                                              strict=True))
 
 
 @pytest.mark.parametrize("source", SOURCES)
 @pytest.mark.parametrize("entry", OPERATIONS, ids=lambda entry: entry.vtk)
 def test_every_filter_on_two_ranks_gives_what_one_rank_gives(sweep_runs, entry, source,
                                                              request):
-    _not_yet(entry, request)
+    _not_yet(entry, source, request)
     (one_errors, one), = _swept(sweep_runs, 1, source, entry)
     two = _swept(sweep_runs, 2, source, entry)
-    if one_errors:  # in one process too (an optional extra ParaView's Python lacks)
-        assert all(errors == one_errors for errors, _ in two), (one_errors, two)
+    if one_errors:  # in one process too (an optional extra ParaView's Python lacks): the
+        # same error where it ran, and on the others that it failed there
+        assert two[0][0] == one_errors, (one_errors, two)
+        assert all(errors == [f"{entry.vtk}: another process failed on its piece of the mesh "
+                              "(its error says why)"] for errors, _ in two[1:]), two
         return
     assert not any(errors for errors, _ in two), [errors for errors, _ in two]
     if entry.output == "file":  # one file, from rank 0
