@@ -65,7 +65,7 @@ import numpy as np
 from . import _kernels
 from ._checks import as_count, as_distance, as_flag, as_points, as_size, as_triangles, as_uv
 from .flatten import flatten_charts
-from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS
+from .names import ATLAS_CHART_OPTIONS, ATLAS_PACK_OPTIONS, MAX_UDIM_TILES, UDIM_COLUMNS
 from .quality import uv_overlaps
 from .seams import extend_rows, merge_points
 from .topology import components, split_non_manifold
@@ -450,11 +450,6 @@ def atlas_uv(points, triangles, *, unmirror=True, repair=False, **options):
 # Packing charts anew: repack, atlas_many, UDIM tiles
 # ---------------------------------------------------------------------------
 
-# UDIM tiles lie ten to a row of u: tile t covers u in [t % 10, t % 10 + 1) and v in
-# [t // 10, t // 10 + 1), and is numbered 1001 + t
-UDIM_FIRST, UDIM_COLUMNS = 1001, 10
-# The most tiles a packing may spread over (1001..1100)
-MAX_UDIM_TILES = 100
 # How close the texel density chosen to fill one image comes to the largest that fits
 # (relative), for pack_charts; and for pvtexmap's own atlas, which trades a little
 # coverage for fewer packings (each is most of its time: it packs its charts in one

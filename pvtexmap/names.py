@@ -144,3 +144,9 @@ VALUE_RANGE = "Value Range"  # field data of a bake's image: the values its pixe
 TEXEL_COVERED = 1  # the texel centre lies in a triangle
 TEXEL_PADDING = 2  # filled from the nearest chart (``padding`` texels around every chart)
 TEXEL_MISSED = 4  # the bake found no surface within max_distance: it holds the fallback
+
+# UDIM tiles lie ten to a row of u: tile t covers u in [t % 10, t % 10 + 1) and v in
+# [t // 10, t // 10 + 1), and is numbered 1001 + t; a packing, a bake or a file holds
+# at most 100 of them (1001..1100)
+UDIM_FIRST, UDIM_COLUMNS = 1001, 10
+MAX_UDIM_TILES = 100

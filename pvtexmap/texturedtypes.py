@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._checks import as_choice
-from .names import METHODS, WRAPS
+from .names import MAX_UDIM_TILES, METHODS, UDIM_FIRST, WRAPS
 
 
 #: The images of a :class:`Material`, by field name, as glTF calls each slot.
@@ -35,7 +35,7 @@ TRANSFORM_KEYS = ("offset", "rotation", "scale")
 #: What a file name holds in place of the tile number of an image on UDIM tiles.
 UDIM_TOKEN = "<UDIM>"
 #: The UDIM tile numbers an image may have (ten tiles a row along u, ten rows).
-UDIM_TILES = range(1001, 1101)
+UDIM_TILES = range(UDIM_FIRST, UDIM_FIRST + MAX_UDIM_TILES)
 
 
 class UdimTiles(dict):

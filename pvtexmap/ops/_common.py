@@ -10,9 +10,8 @@ import numpy as np
 
 from .. import bake as _bake
 from .._checks import OPTION, OptionError, as_count, as_flag, as_name, as_size
-from ..atlas import MAX_UDIM_TILES, UDIM_COLUMNS, UDIM_FIRST
-from ..names import (BITANGENTS, HANDEDNESS, NORMALS, ORIGINAL_IDS, TANGENTS, TEXEL_COVERED,
-                     TEXEL_MISSED)
+from ..names import (BITANGENTS, HANDEDNESS, MAX_UDIM_TILES, NORMALS, ORIGINAL_IDS, TANGENTS,
+                     TEXEL_COVERED, TEXEL_MISSED, UDIM_COLUMNS, UDIM_FIRST)
 from ..seams import extend_rows, merge_points, split_seams
 from ..tangents import TangentFrames, smooth_normals, split_quads, tangent_frames
 from ..textures import fill
